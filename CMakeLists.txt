@@ -1,0 +1,45 @@
+# foldspace: a Vulkan compute engine for non-Euclidean worlds made of glued convex polytopes.
+cmake_minimum_required(VERSION 3.20)
+project(foldspace VERSION 0.1 LANGUAGES C CXX)
+
+set(CMAKE_C_STANDARD 17)
+set(CMAKE_C_STANDARD_REQUIRED ON)
+set(CMAKE_C_EXTENSIONS OFF)
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "" FORCE)
+endif()
+
+option(FS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+add_compile_options(-Wall -Wextra -Werror -Wshadow -Wno-unused-parameter)
+add_compile_definitions(_DEFAULT_SOURCE)
+if(FS_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Threads REQUIRED)
+find_package(Vulkan REQUIRED COMPONENTS glslangValidator)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
+pkg_check_modules(JANSSON REQUIRED IMPORTED_TARGET jansson)
+find_package(OpenEXR 3.1 CONFIG REQUIRED)
+find_package(glfw3 3.3 CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+
+set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
+set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
+
+# One folder per subsystem; each builds a static library fs_<name>.
+foreach(sub math world image plot level ref gpu light concat nav)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${sub}/CMakeLists.txt)
+    add_subdirectory(engine/${sub})
+  endif()
+endforeach()
+add_subdirectory(shaders)
+add_subdirectory(game)
+
+enable_testing()
+add_subdirectory(tests)

@@ -1,0 +1,3 @@
+add_library(fs_world STATIC fs_world.c)
+target_include_directories(fs_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fs_world PUBLIC fs_math)

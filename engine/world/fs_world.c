@@ -1,0 +1,966 @@
+/* fs_world.c - building and querying the world model: polytopes in local coordinates, door patches
+ * with the intrinsic gluing isometry derived from a vertex correspondence, objects, lights, poses.
+ * Geometry checks live here (not in the loader) so that every way of building a world gets them. */
+#include "fs_world.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---------------------------------------------------------------- errors */
+
+fs_status fs_error_set(fs_error *err, fs_status status, const char *fmt, ...)
+{
+    if (err) {
+        err->status = status;
+        va_list ap;
+        va_start(ap, fmt);
+        vsnprintf(err->msg, sizeof err->msg, fmt, ap);
+        va_end(ap);
+    }
+    return status;
+}
+
+void fs_error_format(const fs_error *err, char *out, size_t out_size)
+{
+    size_t k = 0;
+    out[0] = 0;
+    if (err->file[0]) {
+        if (err->line > 0)
+            k += (size_t)snprintf(out + k, out_size - k, "%s:%d:%d: ", err->file, err->line, err->column);
+        else
+            k += (size_t)snprintf(out + k, out_size - k, "%s: ", err->file);
+    }
+    if (k < out_size && err->path[0])
+        k += (size_t)snprintf(out + k, out_size - k, "at %s: ", err->path);
+    if (k < out_size)
+        snprintf(out + k, out_size - k, "%s", err->msg);
+}
+
+const char *fs_status_name(fs_status s)
+{
+    switch (s) {
+    case FS_OK: return "ok";
+    case FS_ERR_IO: return "io error";
+    case FS_ERR_SYNTAX: return "syntax error";
+    case FS_ERR_SCHEMA: return "schema error";
+    case FS_ERR_VALUE: return "bad value";
+    case FS_ERR_LIMIT: return "limit exceeded";
+    case FS_ERR_GEOMETRY: return "geometry error";
+    case FS_ERR_REFERENCE: return "unknown name";
+    case FS_ERR_DEVICE: return "device error";
+    case FS_ERR_NOMEM: return "out of memory";
+    case FS_ERR_INTERNAL: return "internal error";
+    }
+    return "unknown status";
+}
+
+/* ---------------------------------------------------------------- small 3-vector helpers */
+
+static double v3dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void v3sub(const double a[3], const double b[3], double o[3]) { o[0] = a[0] - b[0]; o[1] = a[1] - b[1]; o[2] = a[2] - b[2]; }
+static void v3cross(const double a[3], const double b[3], double o[3])
+{
+    double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
+    o[0] = x; o[1] = y; o[2] = z;
+}
+static double v3len(const double a[3]) { return sqrt(v3dot(a, a)); }
+static void v3copy(double o[3], const double a[3]) { o[0] = a[0]; o[1] = a[1]; o[2] = a[2]; }
+static bool v3finite(const double a[3]) { return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]); }
+
+/* ---------------------------------------------------------------- create / destroy */
+
+fs_world *fs_world_create(int m)
+{
+    if (m != 2 && m != 3) return NULL;
+    fs_world *w = calloc(1, sizeof *w);
+    if (!w) return NULL;
+    w->m = m;
+    w->render.max_crossings = 32;
+    w->render.max_distance = 200.0;
+    w->render.background[0] = 0.02f; w->render.background[1] = 0.02f; w->render.background[2] = 0.05f;
+    w->render.ambient[0] = w->render.ambient[1] = w->render.ambient[2] = 0.08f;
+    w->camera.polytope = -1;
+    w->camera.view[0] = 1.0;
+    w->camera.up[2] = 1.0;
+    w->camera.fov_deg = 70.0;
+    return w;
+}
+
+void fs_world_destroy(fs_world *w)
+{
+    if (!w) return;
+    free(w->materials);
+    free(w->polytopes);
+    free(w->doors);
+    free(w->objects);
+    free(w->tris);
+    free(w->lights);
+    free(w);
+}
+
+/* Grow a dynamic array to hold `need` elements. */
+static bool world__reserve(void **arr, int *cap, int need, size_t elem)
+{
+    if (need <= *cap) return true;
+    int nc = *cap ? *cap : 8;
+    while (nc < need) nc *= 2;
+    void *p = realloc(*arr, (size_t)nc * elem);
+    if (!p) return false;
+    memset((char *)p + (size_t)*cap * elem, 0, (size_t)(nc - *cap) * elem);
+    *arr = p;
+    *cap = nc;
+    return true;
+}
+#define WORLD_PUSH(w, arr, count, cap, err)                                                  \
+    do {                                                                                     \
+        if (!world__reserve((void **)&(w)->arr, &(w)->cap, (w)->count + 1, sizeof *(w)->arr)) \
+            return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing " #arr);           \
+    } while (0)
+
+static void world__copy_name(char *dst, size_t size, const char *src)
+{
+    snprintf(dst, size, "%s", src ? src : "");
+}
+
+/* ---------------------------------------------------------------- materials */
+
+fs_status fs_world_add_material(fs_world *w, const fs_material *mat, int *out_index, fs_error *err)
+{
+    if (fs_world_find_material(w, mat->name) >= 0)
+        return fs_error_set(err, FS_ERR_VALUE, "material \"%s\" is defined twice", mat->name);
+    if (w->nmaterials >= 65535) return fs_error_set(err, FS_ERR_LIMIT, "more than 65535 materials");
+    WORLD_PUSH(w, materials, nmaterials, cap_materials, err);
+    w->materials[w->nmaterials] = *mat;
+    if (out_index) *out_index = w->nmaterials;
+    w->nmaterials++;
+    return FS_OK;
+}
+
+int fs_world_find_material(const fs_world *w, const char *name)
+{
+    for (int i = 0; i < w->nmaterials; i++)
+        if (strcmp(w->materials[i].name, name) == 0) return i;
+    return -1;
+}
+
+int fs_world_find_polytope(const fs_world *w, const char *name)
+{
+    for (int i = 0; i < w->npolytopes; i++)
+        if (strcmp(w->polytopes[i].name, name) == 0) return i;
+    return -1;
+}
+
+/* ---------------------------------------------------------------- polytopes */
+
+static double polytope__extent(const fs_polytope *p)
+{
+    double e = 0;
+    for (int i = 0; i < p->nverts; i++)
+        for (int k = 0; k < 3; k++) e = fmax(e, fabs(p->verts[i][k] - p->centroid[k]));
+    return e > 0 ? e : 1.0;
+}
+
+static fs_status world__new_polytope(fs_world *w, const char *name, int material, fs_polytope **out, fs_error *err)
+{
+    if (!name || !name[0]) return fs_error_set(err, FS_ERR_VALUE, "polytope name is empty");
+    if (fs_world_find_polytope(w, name) >= 0)
+        return fs_error_set(err, FS_ERR_VALUE, "polytope name \"%s\" is used twice", name);
+    if (w->npolytopes >= FS_MAX_POLYTOPES)
+        return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_POLYTOPES = %d polytopes", FS_MAX_POLYTOPES);
+    if (material < 0 || material >= w->nmaterials)
+        return fs_error_set(err, FS_ERR_REFERENCE, "material index %d out of range", material);
+    WORLD_PUSH(w, polytopes, npolytopes, cap_polytopes, err);
+    fs_polytope *p = &w->polytopes[w->npolytopes];
+    memset(p, 0, sizeof *p);
+    world__copy_name(p->name, sizeof p->name, name);
+    *out = p;
+    return FS_OK;
+}
+
+fs_status fs_world_add_box(fs_world *w, const char *name, const double size[3], int material,
+                           int *out_index, fs_error *err)
+{
+    int m = w->m;
+    for (int k = 0; k < m; k++)
+        if (!isfinite(size[k]) || size[k] <= 0)
+            return fs_error_set(err, FS_ERR_VALUE, "box size along axis %d must be a positive finite number, found %g", k, size[k]);
+    fs_polytope *p;
+    fs_status s = world__new_polytope(w, name, material, &p, err);
+    if (s) return s;
+    p->is_box = true;
+    for (int k = 0; k < 3; k++) p->box_size[k] = k < m ? size[k] : 0.0;
+    /* Vertex index bits: 1 = +x, 2 = +y, 4 = +z. */
+    p->nverts = 1 << m;
+    for (int i = 0; i < p->nverts; i++)
+        for (int k = 0; k < 3; k++) p->verts[i][k] = (i >> k & 1) ? p->box_size[k] : 0.0;
+    /* Canonical facet vertex orders: opposite facets list the same tangential pattern, so the
+     * identity correspondence between +x of one box and -x of another is a translation. */
+    static const int f3[6][4] = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 3, 7, 6 },
+                                  { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
+    static const int f2[4][2] = { { 0, 2 }, { 1, 3 }, { 0, 1 }, { 2, 3 } };
+    p->nfacets = 2 * m;
+    for (int f = 0; f < p->nfacets; f++) {
+        fs_facet *fa = &p->facets[f];
+        fa->nverts = m == 3 ? 4 : 2;
+        for (int j = 0; j < fa->nverts; j++) fa->verts[j] = m == 3 ? f3[f][j] : f2[f][j];
+        int axis = f / 2;
+        double sgn = (f & 1) ? 1.0 : -1.0;
+        fa->normal[axis] = sgn;
+        fa->offset = (f & 1) ? p->box_size[axis] : 0.0;
+        fa->material = material;
+        fa->first_door = 0;
+        fa->door_count = 0;
+    }
+    for (int k = 0; k < 3; k++) p->centroid[k] = 0.5 * p->box_size[k];
+    p->pose.valid = false;
+    if (out_index) *out_index = w->npolytopes;
+    w->npolytopes++;
+    return FS_OK;
+}
+
+fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const double (*verts)[3],
+                                int nfacets, const int *facet_nverts, const int *facet_verts,
+                                int material, int *out_index, fs_error *err)
+{
+    int m = w->m;
+    if (nverts < m + 1 || nverts > FS_MAX_POLY_VERTS)
+        return fs_error_set(err, nverts > FS_MAX_POLY_VERTS ? FS_ERR_LIMIT : FS_ERR_VALUE,
+                            "a polytope needs %d to FS_MAX_POLY_VERTS = %d vertices, found %d", m + 1, FS_MAX_POLY_VERTS, nverts);
+    if (nfacets < m + 1 || nfacets > FS_MAX_FACETS)
+        return fs_error_set(err, nfacets > FS_MAX_FACETS ? FS_ERR_LIMIT : FS_ERR_VALUE,
+                            "a polytope needs %d to FS_MAX_FACETS = %d facets, found %d", m + 1, FS_MAX_FACETS, nfacets);
+    for (int i = 0; i < nverts; i++)
+        if (!v3finite(verts[i]))
+            return fs_error_set(err, FS_ERR_VALUE, "vertex %d is not finite", i);
+    fs_polytope tmp;
+    memset(&tmp, 0, sizeof tmp);
+    tmp.nverts = nverts;
+    for (int i = 0; i < nverts; i++) {
+        v3copy(tmp.verts[i], verts[i]);
+        if (m == 2) tmp.verts[i][2] = 0.0;
+        for (int k = 0; k < 3; k++) tmp.centroid[k] += tmp.verts[i][k] / nverts;
+    }
+    double ext = polytope__extent(&tmp);
+    double tol = 1e-7 * ext;
+    const int *fv = facet_verts;
+    for (int f = 0; f < nfacets; f++) {
+        fs_facet *fa = &tmp.facets[f];
+        int k = facet_nverts[f];
+        if (k < m || k > FS_MAX_FACET_VERTS || (m == 2 && k != 2))
+            return fs_error_set(err, k > FS_MAX_FACET_VERTS ? FS_ERR_LIMIT : FS_ERR_VALUE,
+                                "facet %d has %d vertices; expected %s", f, k, m == 2 ? "2" : "3 to FS_MAX_FACET_VERTS = 16");
+        fa->nverts = k;
+        for (int j = 0; j < k; j++) {
+            if (fv[j] < 0 || fv[j] >= nverts)
+                return fs_error_set(err, FS_ERR_VALUE, "facet %d vertex %d: index %d out of range [0, %d)", f, j, fv[j], nverts);
+            for (int j2 = 0; j2 < j; j2++)
+                if (fv[j2] == fv[j])
+                    return fs_error_set(err, FS_ERR_VALUE, "facet %d lists vertex %d twice", f, fv[j]);
+            fa->verts[j] = fv[j];
+        }
+        fv += k;
+        double nrm[3] = { 0, 0, 0 }, c[3] = { 0, 0, 0 };
+        for (int j = 0; j < k; j++)
+            for (int q = 0; q < 3; q++) c[q] += tmp.verts[fa->verts[j]][q] / k;
+        if (m == 3) { /* Newell's normal: robust for any planar polygon */
+            for (int j = 0; j < k; j++) {
+                const double *a = tmp.verts[fa->verts[j]], *b = tmp.verts[fa->verts[(j + 1) % k]];
+                nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+                nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+                nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+            }
+        } else {
+            const double *a = tmp.verts[fa->verts[0]], *b = tmp.verts[fa->verts[1]];
+            nrm[0] = b[1] - a[1];
+            nrm[1] = -(b[0] - a[0]);
+        }
+        double len = v3len(nrm);
+        if (len < 1e-12 * ext * ext)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "facet %d is degenerate (zero area)", f);
+        for (int q = 0; q < 3; q++) nrm[q] /= len;
+        double toc[3];
+        v3sub(tmp.centroid, c, toc);
+        if (v3dot(nrm, toc) > 0)
+            for (int q = 0; q < 3; q++) nrm[q] = -nrm[q];
+        v3copy(fa->normal, nrm);
+        fa->offset = v3dot(nrm, c);
+        for (int j = 0; j < k; j++) {
+            double dev = v3dot(nrm, tmp.verts[fa->verts[j]]) - fa->offset;
+            if (fabs(dev) > tol)
+                return fs_error_set(err, FS_ERR_GEOMETRY, "facet %d is not planar: vertex %d is %.3g off its plane", f, fa->verts[j], dev);
+        }
+        for (int i = 0; i < nverts; i++) {
+            double dev = v3dot(nrm, tmp.verts[i]) - fa->offset;
+            if (dev > tol)
+                return fs_error_set(err, FS_ERR_GEOMETRY,
+                                    "polytope is not convex: vertex %d lies %.3g outside the plane of facet %d", i, dev, f);
+        }
+        fa->material = material;
+    }
+    tmp.nfacets = nfacets;
+    fs_polytope *p;
+    fs_status s = world__new_polytope(w, name, material, &p, err);
+    if (s) return s;
+    char nm[64];
+    memcpy(nm, p->name, sizeof nm);
+    *p = tmp;
+    memcpy(p->name, nm, sizeof nm);
+    if (out_index) *out_index = w->npolytopes;
+    w->npolytopes++;
+    return FS_OK;
+}
+
+fs_status fs_world_set_pose(fs_world *w, int poly, int n, const double *origin, const double *tangents,
+                            const double *normals, fs_error *err)
+{
+    int m = w->m;
+    if (poly < 0 || poly >= w->npolytopes) return fs_error_set(err, FS_ERR_VALUE, "polytope index %d out of range", poly);
+    if (n <= m || n > FS_NMAX)
+        return fs_error_set(err, n > FS_NMAX ? FS_ERR_LIMIT : FS_ERR_VALUE,
+                            "embedding dimension must be in [%d, FS_NMAX = %d], found %d", m + 1, FS_NMAX, n);
+    if (w->n && w->n != n)
+        return fs_error_set(err, FS_ERR_VALUE, "pose dimension %d differs from the world's embedding dimension %d", n, w->n);
+    fs_pose pose;
+    memset(&pose, 0, sizeof pose);
+    for (int i = 0; i < n; i++) {
+        if (!isfinite(origin[i])) return fs_error_set(err, FS_ERR_VALUE, "pose origin component %d is not finite", i);
+        pose.origin.v[i] = origin[i];
+    }
+    fs_vec cols[FS_NMAX];
+    for (int j = 0; j < m; j++) {
+        cols[j] = fs_vzero();
+        for (int i = 0; i < n; i++) {
+            if (!isfinite(tangents[j * n + i])) return fs_error_set(err, FS_ERR_VALUE, "pose tangent %d is not finite", j);
+            cols[j].v[i] = tangents[j * n + i];
+        }
+    }
+    for (int a = 0; a < m; a++)
+        for (int b = 0; b <= a; b++) {
+            double d = fs_vdot(n, cols[a], cols[b]) - (a == b ? 1.0 : 0.0);
+            if (fabs(d) > 1e-6)
+                return fs_error_set(err, FS_ERR_GEOMETRY,
+                                    "pose tangents are not orthonormal: tangent %d . tangent %d = %.9g, expected %d", a, b, d + (a == b), a == b);
+        }
+    int k = m;
+    if (normals) {
+        for (int j = 0; j < n - m; j++) {
+            cols[k] = fs_vzero();
+            for (int i = 0; i < n; i++) cols[k].v[i] = normals[j * n + i];
+            k++;
+        }
+        for (int a = 0; a < n; a++)
+            for (int b = 0; b <= a; b++) {
+                double d = fs_vdot(n, cols[a], cols[b]) - (a == b ? 1.0 : 0.0);
+                if (fabs(d) > 1e-6)
+                    return fs_error_set(err, FS_ERR_GEOMETRY, "pose frame (tangents + normals) is not orthonormal at columns %d, %d", a, b);
+            }
+    } else {
+        /* Complete the frame with the standard basis vectors that Gram-Schmidt keeps. */
+        for (int e = 0; e < n && k < n; e++) {
+            fs_vec cand[FS_NMAX + 1];
+            for (int j = 0; j < k; j++) cand[j] = cols[j];
+            cand[k] = fs_vbasis(n, e);
+            int r = fs_gram_schmidt(n, k + 1, cand, 1e-6);
+            if (r == k + 1) { cols[k] = cand[k]; k++; }
+        }
+    }
+    for (int j = 0; j < n; j++) fs_mset_col(n, &pose.frame, j, cols[j]);
+    if (fs_mdet(n, &pose.frame) < 0) {
+        if (normals)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "pose frame has determinant -1; flip one normal");
+        fs_mset_col(n, &pose.frame, n - 1, fs_vscale(n, cols[n - 1], -1.0));
+    }
+    pose.valid = true;
+    w->polytopes[poly].pose = pose;
+    w->n = n;
+    return FS_OK;
+}
+
+/* ---------------------------------------------------------------- doors */
+
+/* Is local point x inside the convex polygon `pts` (k >= 3) lying in the plane with normal nrm? */
+static bool world__in_polygon(int k, const double (*pts)[3], const double nrm[3], const double x[3], double tol)
+{
+    int pos = 0, neg = 0;
+    for (int i = 0; i < k; i++) {
+        double e[3], r[3], c[3];
+        v3sub(pts[(i + 1) % k], pts[i], e);
+        v3sub(x, pts[i], r);
+        v3cross(e, r, c);
+        double el = v3len(e);
+        double s = v3dot(c, nrm) / (el > 0 ? el : 1.0); /* signed distance from the edge line */
+        if (s > tol) pos++;
+        else if (s < -tol) neg++;
+    }
+    return !(pos && neg);
+}
+
+static bool world__on_segment(const double a[3], const double b[3], const double x[3], double tol)
+{
+    double e[3], r[3];
+    v3sub(b, a, e);
+    v3sub(x, a, r);
+    double el2 = v3dot(e, e);
+    double t = v3dot(r, e) / el2;
+    double el = sqrt(el2);
+    if (t < -tol / el || t > 1 + tol / el) return false;
+    double perp[3] = { r[0] - t * e[0], r[1] - t * e[1], r[2] - t * e[2] };
+    return v3len(perp) <= tol;
+}
+
+static bool world__same_point(const double a[3], const double b[3], double tol)
+{
+    double d[3];
+    v3sub(a, b, d);
+    return v3len(d) <= tol;
+}
+
+/* Validate one patch against its facet; fills pts (whole facet when given NULL). */
+static fs_status world__patch(const fs_world *w, const fs_polytope *p, int f, int np, const double (*pin)[3],
+                              const char *side, int *out_n, double (*pts)[3], fs_error *err)
+{
+    int m = w->m;
+    const fs_facet *fa = &p->facets[f];
+    double tol = 1e-6 * polytope__extent(p);
+    if (!pin) {
+        *out_n = fa->nverts;
+        for (int j = 0; j < fa->nverts; j++) v3copy(pts[j], p->verts[fa->verts[j]]);
+        return FS_OK;
+    }
+    if (np > FS_MAX_PATCH_VERTS)
+        return fs_error_set(err, FS_ERR_LIMIT, "door side %s: patch has %d vertices, more than FS_MAX_PATCH_VERTS = %d", side, np, FS_MAX_PATCH_VERTS);
+    if ((m == 3 && np < 3) || (m == 2 && np != 2))
+        return fs_error_set(err, FS_ERR_VALUE, "door side %s: patch needs %s vertices, found %d", side, m == 3 ? "at least 3" : "exactly 2", np);
+    for (int j = 0; j < np; j++) {
+        if (!v3finite(pin[j])) return fs_error_set(err, FS_ERR_VALUE, "door side %s: patch vertex %d is not finite", side, j);
+        v3copy(pts[j], pin[j]);
+        if (m == 2) pts[j][2] = 0;
+        double dev = v3dot(fa->normal, pts[j]) - fa->offset;
+        if (fabs(dev) > tol)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch vertex %d is %.6g off the plane of facet %d of \"%s\"",
+                                side, j, dev, f, p->name);
+        bool inside;
+        if (m == 3) {
+            double fpts[FS_MAX_FACET_VERTS][3];
+            for (int q = 0; q < fa->nverts; q++) v3copy(fpts[q], p->verts[fa->verts[q]]);
+            inside = world__in_polygon(fa->nverts, (const double (*)[3])fpts, fa->normal, pts[j], tol);
+        } else {
+            inside = world__on_segment(p->verts[fa->verts[0]], p->verts[fa->verts[1]], pts[j], tol);
+        }
+        if (!inside)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch vertex %d (%g, %g, %g) lies outside facet %d of \"%s\"",
+                                side, j, pts[j][0], pts[j][1], pts[j][2], f, p->name);
+    }
+    if (m == 3) {
+        /* Convex and non-degenerate: every turn has the same sign in the facet plane. */
+        int pos = 0, neg = 0;
+        double area = 0;
+        for (int j = 0; j < np; j++) {
+            double e1[3], e2[3], c[3];
+            v3sub(pts[(j + 1) % np], pts[j], e1);
+            v3sub(pts[(j + 2) % np], pts[(j + 1) % np], e2);
+            v3cross(e1, e2, c);
+            double s = v3dot(c, fa->normal);
+            if (s > tol * tol) pos++;
+            else if (s < -tol * tol) neg++;
+            double r1[3], r2[3], c2[3];
+            v3sub(pts[j], pts[0], r1);
+            v3sub(pts[(j + 1) % np], pts[0], r2);
+            v3cross(r1, r2, c2);
+            area += 0.5 * v3dot(c2, fa->normal);
+        }
+        if (pos && neg) return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch is not convex (or its vertices are out of order)", side);
+        if (fabs(area) < tol * tol) return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch has zero area", side);
+    } else if (world__same_point(pts[0], pts[1], tol)) {
+        return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch has zero length", side);
+    }
+    *out_n = np;
+    return FS_OK;
+}
+
+static void door__set_xform(fs_door *d, int m, const fs_mat *q, fs_vec t)
+{
+    memset(d->xform, 0, sizeof d->xform);
+    for (int r = 0; r < 3; r++) {
+        for (int c = 0; c < 3; c++) d->xform[r][c] = (r < m && c < m) ? q->m[r][c] : (r == c ? 1.0 : 0.0);
+        d->xform[r][3] = r < m ? t.v[r] : 0.0;
+    }
+    d->xform[3][3] = 1.0;
+}
+
+fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*pa)[3],
+                            int b, int fb, int npb, const double (*pb)[3], const int *map,
+                            int *out_index, fs_error *err)
+{
+    int m = w->m;
+    if (a < 0 || a >= w->npolytopes) return fs_error_set(err, FS_ERR_REFERENCE, "door side a: polytope index %d out of range", a);
+    if (b < 0 || b >= w->npolytopes) return fs_error_set(err, FS_ERR_REFERENCE, "door side b: polytope index %d out of range", b);
+    const fs_polytope *A = &w->polytopes[a], *B = &w->polytopes[b];
+    if (fa < 0 || fa >= A->nfacets)
+        return fs_error_set(err, FS_ERR_VALUE, "door side a: facet index %d out of range: \"%s\" has facets 0..%d", fa, A->name, A->nfacets - 1);
+    if (fb < 0 || fb >= B->nfacets)
+        return fs_error_set(err, FS_ERR_VALUE, "door side b: facet index %d out of range: \"%s\" has facets 0..%d", fb, B->name, B->nfacets - 1);
+    double PA[FS_MAX_PATCH_VERTS][3], PB[FS_MAX_PATCH_VERTS][3];
+    int na, nb;
+    fs_status s = world__patch(w, A, fa, npa, pa, "a", &na, PA, err);
+    if (s) return s;
+    s = world__patch(w, B, fb, npb, pb, "b", &nb, PB, err);
+    if (s) return s;
+    if (na != nb)
+        return fs_error_set(err, FS_ERR_GEOMETRY, "door patches have different vertex counts: a has %d, b has %d", na, nb);
+    int mp[FS_MAX_PATCH_VERTS];
+    bool used[FS_MAX_PATCH_VERTS] = { false };
+    for (int i = 0; i < na; i++) {
+        mp[i] = map ? map[i] : i;
+        if (mp[i] < 0 || mp[i] >= nb)
+            return fs_error_set(err, FS_ERR_VALUE, "vertex correspondence is not a bijection: map[%d] = %d is outside [0, %d)", i, mp[i], nb);
+        if (used[mp[i]])
+            return fs_error_set(err, FS_ERR_VALUE, "vertex correspondence is not a bijection: b-vertex %d is the image of two a-vertices", mp[i]);
+        used[mp[i]] = true;
+    }
+    /* The isometry sends each a-vertex to its b-vertex and the point one unit outside A (across its
+     * facet) to the point one unit inside B: A's outward normal becomes B's inward normal. */
+    fs_vec src[FS_MAX_PATCH_VERTS + 1], dst[FS_MAX_PATCH_VERTS + 1];
+    double ca[3] = { 0, 0, 0 }, cb[3] = { 0, 0, 0 };
+    for (int i = 0; i < na; i++) {
+        src[i] = fs_vmake(m, PA[i]);
+        dst[i] = fs_vmake(m, PB[mp[i]]);
+        for (int k = 0; k < 3; k++) { ca[k] += PA[i][k] / na; cb[k] += PB[i][k] / nb; }
+    }
+    double outa[3], inb[3];
+    for (int k = 0; k < 3; k++) { outa[k] = ca[k] + A->facets[fa].normal[k]; inb[k] = cb[k] - B->facets[fb].normal[k]; }
+    src[na] = fs_vmake(m, outa);
+    dst[na] = fs_vmake(m, inb);
+    fs_mat q;
+    fs_vec t;
+    double resid = fs_procrustes(m, na + 1, src, dst, true, &q, &t);
+    double scale = fmax(polytope__extent(A), polytope__extent(B));
+    if (!(resid <= 1e-6 * scale))
+        return fs_error_set(err, FS_ERR_GEOMETRY,
+                            "door patches are not congruent under the vertex correspondence: after the best isometry corresponding vertices are %.6g apart (tolerance %.3g)",
+                            resid, 1e-6 * scale);
+    if (w->ndoors + 2 > 2 * FS_MAX_POLYTOPES * FS_MAX_FACETS)
+        return fs_error_set(err, FS_ERR_LIMIT, "too many doors");
+    if (!world__reserve((void **)&w->doors, &w->cap_doors, w->ndoors + 2, sizeof *w->doors))
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing doors");
+    fs_door *d0 = &w->doors[w->ndoors], *d1 = &w->doors[w->ndoors + 1];
+    memset(d0, 0, sizeof *d0);
+    memset(d1, 0, sizeof *d1);
+    d0->from = a; d0->facet = fa; d0->to = b; d0->to_facet = fb; d0->twin = w->ndoors + 1;
+    d1->from = b; d1->facet = fb; d1->to = a; d1->to_facet = fa; d1->twin = w->ndoors;
+    d0->npatch = d1->npatch = na;
+    for (int i = 0; i < na; i++) { v3copy(d0->patch[i], PA[i]); v3copy(d1->patch[i], PB[i]); }
+    d0->residual = d1->residual = resid;
+    door__set_xform(d0, m, &q, t);
+    fs_mat qt = fs_mtranspose(m, m, &q);
+    fs_vec ti = fs_vscale(m, fs_mvmul(m, m, &qt, t), -1.0);
+    door__set_xform(d1, m, &qt, ti);
+    if (out_index) *out_index = w->ndoors;
+    w->ndoors += 2;
+    return FS_OK;
+}
+
+/* ---------------------------------------------------------------- objects and lights */
+
+static fs_status world__check_obj(const fs_world *w, int poly, int material, fs_error *err)
+{
+    if (poly < 0 || poly >= w->npolytopes) return fs_error_set(err, FS_ERR_REFERENCE, "object polytope index %d out of range", poly);
+    if (material < 0 || material >= w->nmaterials) return fs_error_set(err, FS_ERR_REFERENCE, "object material index %d out of range", material);
+    if (w->nobjects >= FS_MAX_OBJECTS) return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_OBJECTS = %d objects", FS_MAX_OBJECTS);
+    return FS_OK;
+}
+
+static fs_object *world__push_obj(fs_world *w, fs_object_kind kind, int poly, int material, const char *name)
+{
+    if (!world__reserve((void **)&w->objects, &w->cap_objects, w->nobjects + 1, sizeof *w->objects)) return NULL;
+    fs_object *o = &w->objects[w->nobjects++];
+    memset(o, 0, sizeof *o);
+    o->kind = kind;
+    o->polytope = poly;
+    o->material = material;
+    world__copy_name(o->name, sizeof o->name, name);
+    return o;
+}
+
+fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], const double bmax[3],
+                                  int material, const char *name, fs_error *err)
+{
+    fs_status s = world__check_obj(w, poly, material, err);
+    if (s) return s;
+    for (int k = 0; k < w->m; k++) {
+        if (!isfinite(bmin[k]) || !isfinite(bmax[k])) return fs_error_set(err, FS_ERR_VALUE, "box object bounds are not finite");
+        if (!(bmax[k] > bmin[k]))
+            return fs_error_set(err, FS_ERR_VALUE, "box object has zero or negative size along axis %d: min %g, max %g", k, bmin[k], bmax[k]);
+    }
+    fs_object *o = world__push_obj(w, FS_OBJ_BOX, poly, material, name);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
+    v3copy(o->bmin, bmin);
+    v3copy(o->bmax, bmax);
+    if (w->m == 2) { o->bmin[2] = -0.5; o->bmax[2] = 0.5; } /* 2-manifold rays stay at z = 0 */
+    for (int k = 0; k < 3; k++) o->center[k] = 0.5 * (o->bmin[k] + o->bmax[k]);
+    return FS_OK;
+}
+
+fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], double radius,
+                              int material, const char *name, fs_error *err)
+{
+    fs_status s = world__check_obj(w, poly, material, err);
+    if (s) return s;
+    if (!v3finite(center)) return fs_error_set(err, FS_ERR_VALUE, "sphere centre is not finite");
+    if (!isfinite(radius) || radius <= 0) return fs_error_set(err, FS_ERR_VALUE, "sphere radius must be positive, found %g", radius);
+    fs_object *o = world__push_obj(w, FS_OBJ_SPHERE, poly, material, name);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
+    v3copy(o->center, center);
+    if (w->m == 2) o->center[2] = 0;
+    o->radius = radius;
+    for (int k = 0; k < 3; k++) { o->bmin[k] = o->center[k] - radius; o->bmax[k] = o->center[k] + radius; }
+    return FS_OK;
+}
+
+fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*verts)[3], int ntris,
+                            const int (*tris)[3], int material, const char *name, fs_error *err)
+{
+    if (w->m != 3) return fs_error_set(err, FS_ERR_VALUE, "meshes are only allowed in 3-manifolds");
+    fs_status s = world__check_obj(w, poly, material, err);
+    if (s) return s;
+    if (ntris <= 0) return fs_error_set(err, FS_ERR_VALUE, "mesh has no triangles");
+    if ((long long)w->ntris + ntris > FS_MAX_TRIANGLES)
+        return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_TRIANGLES = %d triangles in the level (%d so far + %d)",
+                            FS_MAX_TRIANGLES, w->ntris, ntris);
+    for (int i = 0; i < nverts; i++)
+        if (!v3finite(verts[i])) return fs_error_set(err, FS_ERR_VALUE, "mesh vertex %d is not finite", i);
+    if (!world__reserve((void **)&w->tris, &w->cap_tris, w->ntris + ntris, sizeof *w->tris))
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing triangles");
+    double bmin[3] = { INFINITY, INFINITY, INFINITY }, bmax[3] = { -INFINITY, -INFINITY, -INFINITY };
+    for (int t = 0; t < ntris; t++) {
+        for (int j = 0; j < 3; j++) {
+            int vi = tris[t][j];
+            if (vi < 0 || vi >= nverts)
+                return fs_error_set(err, FS_ERR_VALUE, "mesh triangle %d vertex %d: index %d out of range [0, %d)", t, j, vi, nverts);
+            v3copy(w->tris[w->ntris + t].v[j], verts[vi]);
+            for (int k = 0; k < 3; k++) { bmin[k] = fmin(bmin[k], verts[vi][k]); bmax[k] = fmax(bmax[k], verts[vi][k]); }
+        }
+        double e1[3], e2[3], c[3];
+        v3sub(verts[tris[t][1]], verts[tris[t][0]], e1);
+        v3sub(verts[tris[t][2]], verts[tris[t][0]], e2);
+        v3cross(e1, e2, c);
+        if (v3len(c) == 0) return fs_error_set(err, FS_ERR_GEOMETRY, "mesh triangle %d is degenerate (zero area)", t);
+    }
+    fs_object *o = world__push_obj(w, FS_OBJ_MESH, poly, material, name);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
+    o->first_tri = w->ntris;
+    o->tri_count = ntris;
+    w->ntris += ntris;
+    v3copy(o->bmin, bmin);
+    v3copy(o->bmax, bmax);
+    for (int k = 0; k < 3; k++) o->center[k] = 0.5 * (bmin[k] + bmax[k]);
+    return FS_OK;
+}
+
+fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const float color[3],
+                             float intensity, float falloff, fs_error *err)
+{
+    if (poly < 0 || poly >= w->npolytopes) return fs_error_set(err, FS_ERR_REFERENCE, "light polytope index %d out of range", poly);
+    if (w->nlights >= FS_MAX_LIGHTS) return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_LIGHTS = %d lights", FS_MAX_LIGHTS);
+    if (!v3finite(pos)) return fs_error_set(err, FS_ERR_VALUE, "light position is not finite");
+    if (!isfinite(intensity) || intensity < 0) return fs_error_set(err, FS_ERR_VALUE, "light intensity must be >= 0, found %g", intensity);
+    if (!isfinite(falloff) || falloff < 0) return fs_error_set(err, FS_ERR_VALUE, "light falloff must be >= 0, found %g", falloff);
+    for (int k = 0; k < 3; k++)
+        if (!isfinite(color[k]) || color[k] < 0) return fs_error_set(err, FS_ERR_VALUE, "light colour must be finite and >= 0");
+    WORLD_PUSH(w, lights, nlights, cap_lights, err);
+    fs_light *l = &w->lights[w->nlights++];
+    memset(l, 0, sizeof *l);
+    l->polytope = poly;
+    v3copy(l->pos, pos);
+    if (w->m == 2) l->pos[2] = 0;
+    memcpy(l->color, color, sizeof l->color);
+    l->intensity = intensity;
+    l->falloff = falloff;
+    return FS_OK;
+}
+
+/* ---------------------------------------------------------------- finalize */
+
+static int world__cmp_obj(const void *a, const void *b)
+{
+    const fs_object *x = a, *y = b;
+    if (x->polytope != y->polytope) return x->polytope < y->polytope ? -1 : 1;
+    return 0;
+}
+
+/* Stable sort by key using insertion into buckets (qsort is not stable). */
+static fs_status world__stable_sort_objects(fs_world *w, fs_error *err)
+{
+    if (w->nobjects == 0) return FS_OK;
+    fs_object *tmp = malloc(sizeof *tmp * (size_t)w->nobjects);
+    if (!tmp) return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting objects");
+    int k = 0;
+    for (int p = 0; p < w->npolytopes; p++) {
+        w->polytopes[p].first_object = k;
+        for (int i = 0; i < w->nobjects; i++)
+            if (w->objects[i].polytope == p) tmp[k++] = w->objects[i];
+        w->polytopes[p].object_count = k - w->polytopes[p].first_object;
+    }
+    memcpy(w->objects, tmp, sizeof *tmp * (size_t)w->nobjects);
+    free(tmp);
+    (void)world__cmp_obj;
+    return FS_OK;
+}
+
+fs_status fs_world_finalize(fs_world *w, fs_error *err)
+{
+    if (w->finalized) return fs_error_set(err, FS_ERR_INTERNAL, "world finalized twice");
+    if (w->npolytopes == 0) return fs_error_set(err, FS_ERR_VALUE, "the world has no polytopes");
+    fs_status s = world__stable_sort_objects(w, err);
+    if (s) return s;
+    for (int p = 0; p < w->npolytopes; p++)
+        if (w->polytopes[p].object_count > (int)FS_ID_FACET_BASE)
+            return fs_error_set(err, FS_ERR_LIMIT, "polytope \"%s\" has %d objects, more than %d", w->polytopes[p].name,
+                                w->polytopes[p].object_count, (int)FS_ID_FACET_BASE);
+    /* lights: stable bucket sort too */
+    if (w->nlights) {
+        fs_light *tmp = malloc(sizeof *tmp * (size_t)w->nlights);
+        if (!tmp) return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting lights");
+        int k = 0;
+        for (int p = 0; p < w->npolytopes; p++) {
+            w->polytopes[p].first_light = k;
+            for (int i = 0; i < w->nlights; i++)
+                if (w->lights[i].polytope == p) tmp[k++] = w->lights[i];
+            w->polytopes[p].light_count = k - w->polytopes[p].first_light;
+        }
+        memcpy(w->lights, tmp, sizeof *tmp * (size_t)w->nlights);
+        free(tmp);
+    }
+    /* doors: sort by (from, facet), remapping twins */
+    if (w->ndoors) {
+        fs_door *tmp = malloc(sizeof *tmp * (size_t)w->ndoors);
+        int *newidx = malloc(sizeof *newidx * (size_t)w->ndoors);
+        if (!tmp || !newidx) { free(tmp); free(newidx); return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting doors"); }
+        int k = 0;
+        for (int p = 0; p < w->npolytopes; p++)
+            for (int f = 0; f < w->polytopes[p].nfacets; f++) {
+                fs_facet *fa = &w->polytopes[p].facets[f];
+                fa->first_door = k;
+                for (int i = 0; i < w->ndoors; i++)
+                    if (w->doors[i].from == p && w->doors[i].facet == f) { newidx[i] = k; tmp[k++] = w->doors[i]; }
+                fa->door_count = k - fa->first_door;
+            }
+        for (int i = 0; i < w->ndoors; i++) tmp[i].twin = newidx[tmp[i].twin];
+        memcpy(w->doors, tmp, sizeof *tmp * (size_t)w->ndoors);
+        free(tmp);
+        free(newidx);
+    }
+    for (int p = 0; p < w->npolytopes; p++) {
+        const fs_polytope *P = &w->polytopes[p];
+        double tol = 1e-6 * polytope__extent(P);
+        for (int f = 0; f < P->nfacets; f++) {
+            const fs_facet *fa = &P->facets[f];
+            if (fa->door_count > FS_MAX_DOORS_PER_FACET)
+                return fs_error_set(err, FS_ERR_LIMIT, "facet %d of \"%s\" has %d door patches, more than FS_MAX_DOORS_PER_FACET = %d",
+                                    f, P->name, fa->door_count, FS_MAX_DOORS_PER_FACET);
+            /* Overlapping patches on one facet would make the crossing ambiguous. */
+            for (int i = 0; i < fa->door_count; i++)
+                for (int j = 0; j < fa->door_count; j++) {
+                    if (i == j) continue;
+                    const fs_door *di = &w->doors[fa->first_door + i], *dj = &w->doors[fa->first_door + j];
+                    double c[3] = { 0, 0, 0 };
+                    for (int q = 0; q < di->npatch; q++)
+                        for (int k = 0; k < 3; k++) c[k] += di->patch[q][k] / di->npatch;
+                    if (fs_world_door_at(w, p, f, c, -tol) == (int)(dj - w->doors))
+                        return fs_error_set(err, FS_ERR_GEOMETRY, "facet %d of \"%s\" has overlapping door patches", f, P->name);
+                }
+        }
+        for (int i = 0; i < P->object_count; i++) {
+            const fs_object *o = &w->objects[P->first_object + i];
+            bool inside = true;
+            if (o->kind == FS_OBJ_SPHERE) {
+                inside = fs_polytope_sdist(P, o->center) <= -o->radius + tol;
+            } else {
+                for (int c = 0; c < 8 && inside; c++) {
+                    double x[3] = { (c & 1) ? o->bmax[0] : o->bmin[0], (c & 2) ? o->bmax[1] : o->bmin[1],
+                                    w->m == 2 ? 0.0 : ((c & 4) ? o->bmax[2] : o->bmin[2]) };
+                    if (o->kind == FS_OBJ_MESH) break; /* checked per vertex below */
+                    inside = fs_polytope_sdist(P, x) <= tol;
+                }
+                if (o->kind == FS_OBJ_MESH)
+                    for (int t = 0; t < o->tri_count && inside; t++)
+                        for (int j = 0; j < 3 && inside; j++) inside = fs_polytope_sdist(P, w->tris[o->first_tri + t].v[j]) <= tol;
+            }
+            if (!inside)
+                return fs_error_set(err, FS_ERR_GEOMETRY, "object %d (\"%s\") of polytope \"%s\" is not inside the polytope", i, o->name, P->name);
+        }
+        for (int i = 0; i < P->light_count; i++)
+            if (fs_polytope_sdist(P, w->lights[P->first_light + i].pos) >= -tol)
+                return fs_error_set(err, FS_ERR_GEOMETRY, "light %d of polytope \"%s\" is not strictly inside the polytope", i, P->name);
+    }
+    int nposed = 0;
+    for (int p = 0; p < w->npolytopes; p++) nposed += w->polytopes[p].pose.valid;
+    if (nposed && nposed != w->npolytopes) {
+        for (int p = 0; p < w->npolytopes; p++)
+            if (!w->polytopes[p].pose.valid)
+                return fs_error_set(err, FS_ERR_VALUE, "polytope \"%s\" has no pose; poses must be given for all polytopes or none", w->polytopes[p].name);
+    }
+    w->has_poses = nposed == w->npolytopes;
+    if (w->has_poses) {
+        double r = fs_world_pose_residual(w), scale = 0;
+        for (int p = 0; p < w->npolytopes; p++) scale = fmax(scale, polytope__extent(&w->polytopes[p]));
+        /* Computed embeddings leave small gaps (issue: residual link lengths); a gap this large
+         * means the poses describe another world. */
+        if (!(r <= 1e-3 * scale))
+            return fs_error_set(err, FS_ERR_GEOMETRY, "poses disagree with the door gluing: corresponding door vertices are %.6g apart in R^%d", r, w->n);
+    }
+    fs_camera *c = &w->camera;
+    if (c->polytope < 0 || c->polytope >= w->npolytopes) return fs_error_set(err, FS_ERR_VALUE, "the camera has no valid polytope");
+    if (fs_polytope_sdist(&w->polytopes[c->polytope], c->pos) > 1e-6 * polytope__extent(&w->polytopes[c->polytope]))
+        return fs_error_set(err, FS_ERR_GEOMETRY, "the camera position is outside polytope \"%s\"", w->polytopes[c->polytope].name);
+    double vl = v3len(c->view);
+    if (!(vl > 0) || !isfinite(vl)) return fs_error_set(err, FS_ERR_VALUE, "the camera view direction is zero or not finite");
+    if (!(c->fov_deg > 0 && c->fov_deg < 179)) return fs_error_set(err, FS_ERR_VALUE, "camera fov must be in (0, 179) degrees, found %g", c->fov_deg);
+    if (w->m == 3) {
+        double cr[3];
+        v3cross(c->view, c->up, cr);
+        if (v3len(cr) < 1e-9 * vl * v3len(c->up)) return fs_error_set(err, FS_ERR_VALUE, "the camera up vector is parallel to its view direction");
+    }
+    fs_camera_orthonormalize(c, w->m);
+    if (w->render.max_crossings < 0) return fs_error_set(err, FS_ERR_VALUE, "render.max_crossings must be >= 0");
+    if (!(w->render.max_distance > 0)) return fs_error_set(err, FS_ERR_VALUE, "render.max_distance must be > 0");
+    w->finalized = true;
+    return FS_OK;
+}
+
+/* ---------------------------------------------------------------- queries */
+
+double fs_polytope_sdist(const fs_polytope *p, const double x[3])
+{
+    double d = -INFINITY;
+    for (int f = 0; f < p->nfacets; f++) d = fmax(d, v3dot(p->facets[f].normal, x) - p->facets[f].offset);
+    return d;
+}
+
+int fs_polytope_exit(const fs_polytope *p, const double x[3], const double d[3], int skip, double *t)
+{
+    int best = -1;
+    double bt = INFINITY;
+    for (int f = 0; f < p->nfacets; f++) {
+        if (f == skip) continue;
+        double dn = v3dot(p->facets[f].normal, d);
+        if (dn <= 0) continue; /* moving away from (or along) this plane: cannot leave through it */
+        double tt = (p->facets[f].offset - v3dot(p->facets[f].normal, x)) / dn;
+        if (tt < bt) { bt = tt; best = f; }
+    }
+    if (best >= 0 && bt < 0) bt = 0; /* starting slightly outside: leave at once */
+    *t = bt;
+    return best;
+}
+
+int fs_world_door_at(const fs_world *w, int poly, int facet, const double x[3], double tol)
+{
+    const fs_facet *fa = &w->polytopes[poly].facets[facet];
+    for (int i = 0; i < fa->door_count; i++) {
+        const fs_door *d = &w->doors[fa->first_door + i];
+        bool in = w->m == 3 ? world__in_polygon(d->npatch, (const double (*)[3])d->patch, fa->normal, x, tol)
+                            : world__on_segment(d->patch[0], d->patch[1], x, tol);
+        if (in) return fa->first_door + i;
+    }
+    return -1;
+}
+
+void fs_door_map_point(const fs_door *d, const double x[3], double out[3])
+{
+    double r[3];
+    for (int i = 0; i < 3; i++) r[i] = d->xform[i][0] * x[0] + d->xform[i][1] * x[1] + d->xform[i][2] * x[2] + d->xform[i][3];
+    v3copy(out, r);
+}
+
+void fs_door_map_dir(const fs_door *d, const double v[3], double out[3])
+{
+    double r[3];
+    for (int i = 0; i < 3; i++) r[i] = d->xform[i][0] * v[0] + d->xform[i][1] * v[1] + d->xform[i][2] * v[2];
+    v3copy(out, r);
+}
+
+fs_vec fs_pose_point(const fs_world *w, int poly, const double x[3])
+{
+    const fs_pose *ps = &w->polytopes[poly].pose;
+    fs_vec r = ps->origin;
+    for (int i = 0; i < w->n; i++)
+        for (int j = 0; j < w->m; j++) r.v[i] += ps->frame.m[i][j] * x[j];
+    return r;
+}
+
+fs_vec fs_pose_dir(const fs_world *w, int poly, const double v[3])
+{
+    const fs_pose *ps = &w->polytopes[poly].pose;
+    fs_vec r = fs_vzero();
+    for (int i = 0; i < w->n; i++)
+        for (int j = 0; j < w->m; j++) r.v[i] += ps->frame.m[i][j] * v[j];
+    return r;
+}
+
+void fs_pose_local_dir(const fs_world *w, int poly, fs_vec v, double out[3])
+{
+    const fs_pose *ps = &w->polytopes[poly].pose;
+    for (int j = 0; j < 3; j++) {
+        out[j] = 0;
+        if (j < w->m)
+            for (int i = 0; i < w->n; i++) out[j] += ps->frame.m[i][j] * v.v[i];
+    }
+}
+
+void fs_pose_local_point(const fs_world *w, int poly, fs_vec p, double out[3])
+{
+    fs_pose_local_dir(w, poly, fs_vsub(w->n, p, w->polytopes[poly].pose.origin), out);
+}
+
+double fs_world_pose_residual(const fs_world *w)
+{
+    double r = 0;
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (!w->polytopes[d->from].pose.valid || !w->polytopes[d->to].pose.valid) continue;
+        for (int j = 0; j < d->npatch; j++) {
+            double y[3];
+            fs_door_map_point(d, d->patch[j], y);
+            r = fmax(r, fs_vdist(w->n, fs_pose_point(w, d->from, d->patch[j]), fs_pose_point(w, d->to, y)));
+        }
+    }
+    return r;
+}
+
+void fs_camera_orthonormalize(fs_camera *c, int m)
+{
+    if (m == 2) {
+        c->view[2] = 0;
+        c->up[0] = c->up[1] = 0;
+        c->up[2] = 1;
+    }
+    double l = v3len(c->view);
+    if (l > 0)
+        for (int k = 0; k < 3; k++) c->view[k] /= l;
+    double d = v3dot(c->up, c->view);
+    for (int k = 0; k < 3; k++) c->up[k] -= d * c->view[k];
+    l = v3len(c->up);
+    if (l > 0)
+        for (int k = 0; k < 3; k++) c->up[k] /= l;
+}
+
+void fs_camera_left(const fs_camera *c, double left[3])
+{
+    v3cross(c->up, c->view, left);
+}
+
+void fs_camera_ray(const fs_camera *c, int m, int width, int height, double px, double py, double dir[3])
+{
+    double ty = tan(0.5 * c->fov_deg * M_PI / 180.0);
+    double u = 2.0 * px / width - 1.0, v = 1.0 - 2.0 * py / height;
+    double left[3];
+    fs_camera_left(c, left);
+    double tx = m == 3 ? ty * width / height : ty;
+    if (m == 2) v = 0;
+    for (int k = 0; k < 3; k++) dir[k] = c->view[k] - u * tx * left[k] + v * ty * c->up[k];
+    double l = v3len(dir);
+    for (int k = 0; k < 3; k++) dir[k] /= l;
+}

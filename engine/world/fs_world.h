@@ -1,0 +1,246 @@
+/* fs_world.h - the world model: an m-manifold (m = 2 or 3) made of convex m-polytopes glued at door
+ * patches, with objects, materials, point lights, a camera and the ray budget.
+ *
+ * Everything a polytope owns is in its own local m-D coordinates, stored as 3 doubles (for m = 2 the
+ * third coordinate is 0 and unused). A polytope may also carry a rigid pose in R^n (origin plus an
+ * n x n orthonormal frame whose first m columns are its tangents and the rest its normals); the CPU
+ * reference tracer works from poses, the GPU tracer and the game work intrinsically from the gluing
+ * isometries of the doors (../shared/notes/math.md: "the gluing map").
+ *
+ * Ownership: fs_world_create / fs_world_destroy; the world owns all its arrays. Builders validate
+ * what they are given and return FS_OK or an error with a message; a world that failed to build is
+ * still safe to destroy. Call fs_world_finalize once after building, before using the world.
+ */
+#ifndef FS_WORLD_H
+#define FS_WORLD_H
+
+#include <stdbool.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "fs_math.h"
+#include "../../shaders/fs_shared.h"
+
+typedef enum fs_status {
+    FS_OK = 0,
+    FS_ERR_IO,          /* a file could not be read or written */
+    FS_ERR_SYNTAX,      /* JSON syntax */
+    FS_ERR_SCHEMA,      /* wrong type, missing or unknown key */
+    FS_ERR_VALUE,       /* right type, bad value (NaN, zero size, out of range index, ...) */
+    FS_ERR_LIMIT,       /* beyond a stated limit */
+    FS_ERR_GEOMETRY,    /* non-convex, non-planar, patches not congruent, poses disagree, ... */
+    FS_ERR_REFERENCE,   /* an unknown name */
+    FS_ERR_DEVICE,      /* Vulkan / GPU */
+    FS_ERR_NOMEM,
+    FS_ERR_INTERNAL
+} fs_status;
+
+/* An error report: a message and, where known, where it came from (file, line, column, JSON path). */
+typedef struct fs_error {
+    fs_status status;
+    char file[256];
+    int line, column;       /* 0 when unknown */
+    char path[256];         /* JSON path like $.doors[2].b.facet, empty when unknown */
+    char msg[768];          /* "expected ..., found ..." */
+} fs_error;
+
+/* Set an error (printf-style message); returns status so callers can `return fs_error_set(...)`. */
+fs_status fs_error_set(fs_error *err, fs_status status, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* Format as "file:line:column: path: message" leaving out the parts that are unknown. */
+void fs_error_format(const fs_error *err, char *out, size_t out_size);
+const char *fs_status_name(fs_status s);
+
+typedef struct fs_material {
+    char name[64];
+    float diffuse[3];
+    float specular[3];
+    float shininess;
+    float checker_color[3];     /* second diffuse colour of a checker texture */
+    float checker_scale;        /* cell size in local units; 0 = no checker */
+    float emission[3];          /* for the path tracer (later); Phong ignores it */
+    float reflectivity, transparency, ior;   /* stored for Whitted / path tracing (later) */
+} fs_material;
+
+typedef struct fs_facet {
+    int nverts;
+    int verts[FS_MAX_FACET_VERTS];  /* indices into the polytope's vertices, in order around the facet
+                                       (m = 2: the two endpoints) */
+    double normal[3];               /* outward unit normal, local coordinates */
+    double offset;                  /* plane: dot(normal, x) = offset */
+    int material;                   /* index into world->materials */
+    int first_door, door_count;     /* this facet's door patches: world->doors[first_door ...] */
+} fs_facet;
+
+typedef struct fs_pose {
+    bool valid;
+    fs_vec origin;  /* R^n */
+    fs_mat frame;   /* n x n orthonormal; columns 0..m-1 tangents (local axes), m..n-1 normals */
+} fs_pose;
+
+typedef struct fs_polytope {
+    char name[64];
+    bool is_box;
+    double box_size[3];             /* for boxes: the box is [0,size] in local coordinates */
+    int nverts;
+    double verts[FS_MAX_POLY_VERTS][3];
+    int nfacets;
+    fs_facet facets[FS_MAX_FACETS];
+    double centroid[3];
+    fs_pose pose;
+    int first_object, object_count; /* world->objects[first_object ...] */
+    int first_light, light_count;   /* world->lights[first_light ...] */
+} fs_polytope;
+
+/* Canonical box facets: 0 -x, 1 +x, 2 -y, 3 +y, 4 -z (floor), 5 +z (ceiling); m = 2 boxes have
+ * facets 0..3. The vertex order of opposite facets agrees under translation, so gluing +x of one box
+ * to -x of another with the identity correspondence is the translation along x. */
+enum { FS_BOX_NX = 0, FS_BOX_PX, FS_BOX_NY, FS_BOX_PY, FS_BOX_NZ, FS_BOX_PZ };
+
+/* One directed door patch: leaving polytope `from` through facet `facet` inside the convex polygon
+ * `patch` enters polytope `to` through `to_facet`. Every level door makes two of these (twins). */
+typedef struct fs_door {
+    int from, facet;
+    int npatch;                          /* m = 3: >= 3 vertices; m = 2: 2 endpoints */
+    double patch[FS_MAX_PATCH_VERTS][3]; /* in `from` local coordinates, on the facet plane */
+    int to, to_facet;
+    int twin;                            /* the door going back */
+    double xform[4][4];                  /* affine isometry from-local -> to-local, homogeneous, row-major:
+                                            x' = xform[0..2][0..2] x + xform[0..2][3]; row 3 = 0 0 0 1 */
+    double residual;                     /* congruence residual of the vertex correspondence */
+} fs_door;
+
+typedef enum fs_object_kind { FS_OBJ_BOX = 0, FS_OBJ_SPHERE = 1, FS_OBJ_MESH = 2 } fs_object_kind;
+
+typedef struct fs_object {
+    char name[64];
+    fs_object_kind kind;
+    int polytope;
+    int material;
+    double bmin[3], bmax[3];   /* box: axis-aligned in local coordinates; mesh: its bounds */
+    double center[3];          /* sphere */
+    double radius;
+    int first_tri, tri_count;  /* mesh: world->tris[first_tri ...] */
+} fs_object;
+
+typedef struct fs_tri { double v[3][3]; } fs_tri;
+
+typedef struct fs_light {
+    int polytope;
+    double pos[3];
+    float color[3];
+    float intensity;
+    float falloff;     /* attenuation 1 / (1 + falloff * d^2) */
+} fs_light;
+
+typedef struct fs_camera {
+    int polytope;
+    double pos[3];
+    double view[3], up[3];   /* local, orthonormal after fs_camera_orthonormalize */
+    double fov_deg;          /* vertical field of view for m = 3, horizontal for m = 2 */
+} fs_camera;
+
+typedef struct fs_render_settings {
+    int max_crossings;       /* door crossings before the ray gives up */
+    double max_distance;     /* total path length before the ray gives up */
+    float background[3];     /* colour of a ray that ran out of budget or left into nothing */
+    float ambient[3];
+} fs_render_settings;
+
+typedef struct fs_world {
+    char name[128];
+    int m;                   /* manifold dimension, 2 or 3 */
+    int n;                   /* embedding dimension when poses are known (m < n <= FS_NMAX), else 0 */
+    bool has_poses;          /* every polytope has a valid pose */
+
+    fs_material *materials; int nmaterials, cap_materials;
+    fs_polytope *polytopes; int npolytopes, cap_polytopes;
+    fs_door *doors;         int ndoors, cap_doors;
+    fs_object *objects;     int nobjects, cap_objects;
+    fs_tri *tris;           int ntris, cap_tris;
+    fs_light *lights;       int nlights, cap_lights;
+
+    fs_camera camera;
+    fs_render_settings render;
+    bool finalized;
+} fs_world;
+
+fs_world *fs_world_create(int m);
+void fs_world_destroy(fs_world *w);
+
+/* Builders. Each returns FS_OK and writes the new index to *out_index (may be NULL), or an error. */
+fs_status fs_world_add_material(fs_world *w, const fs_material *mat, int *out_index, fs_error *err);
+int fs_world_find_material(const fs_world *w, const char *name);   /* -1 if absent */
+int fs_world_find_polytope(const fs_world *w, const char *name);   /* -1 if absent */
+
+/* A box [0,size]^m; all facets get `material`. */
+fs_status fs_world_add_box(fs_world *w, const char *name, const double size[3], int material,
+                           int *out_index, fs_error *err);
+/* A general convex polytope: vertices, and facets as vertex index lists (m = 3: ordered around the
+ * polygon, either winding; m = 2: two indices). Checks convexity, planarity and that every facet
+ * plane has all vertices on its inner side. */
+fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const double (*verts)[3],
+                                int nfacets, const int *facet_nverts, const int *facet_verts /* concatenated */,
+                                int material, int *out_index, fs_error *err);
+/* Pose of a polytope in R^n: origin (n) and the m tangents (n each); normals are completed
+ * (Gram-Schmidt) if not given, with the sign chosen so that det(frame) = +1. */
+fs_status fs_world_set_pose(fs_world *w, int poly, int n, const double *origin, const double *tangents /* m*n */,
+                            const double *normals /* (n-m)*n or NULL */, fs_error *err);
+
+/* A door between facet fa of polytope a and facet fb of polytope b (a == b allowed). Patches are
+ * given in each polytope's local coordinates; NULL means the whole facet, vertices in the facet's
+ * order. map[i] is the index of the b-patch vertex that corresponds to a-patch vertex i (NULL:
+ * identity). Derives the gluing isometry (the a-outward facet normal goes to the b-inward one), checks
+ * that the map is a bijection, that each patch lies on its facet and inside it, is convex, and that
+ * the patches are congruent under the map (error gives the residual). Creates both directed doors. */
+fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*pa)[3],
+                            int b, int fb, int npb, const double (*pb)[3], const int *map,
+                            int *out_index /* the a->b door */, fs_error *err);
+
+fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], const double bmax[3],
+                                  int material, const char *name, fs_error *err);
+fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], double radius,
+                              int material, const char *name, fs_error *err);
+/* Triangles (m = 3 only) as vertex positions plus index triples. */
+fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*verts)[3], int ntris,
+                            const int (*tris)[3], int material, const char *name, fs_error *err);
+fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const float color[3],
+                             float intensity, float falloff, fs_error *err);
+
+/* Sorts objects and lights by polytope and doors by (from, facet), fills the per-polytope and
+ * per-facet ranges, checks every object and light lies inside its polytope, checks poses against the
+ * gluing when poses are known (has_poses, n), orthonormalizes the camera. Call once. */
+fs_status fs_world_finalize(fs_world *w, fs_error *err);
+
+/* ---- queries used by tracers, navigation and tests ---- */
+/* Signed distance of local point x to the polytope (negative inside): max over facets of n.x - d. */
+double fs_polytope_sdist(const fs_polytope *p, const double x[3]);
+/* Exit of the ray x + t d (t > 0) from the polytope: smallest t over facets whose plane the ray
+ * leaves through, skipping facet `skip` (-1 for none). Returns the facet index or -1. */
+int fs_polytope_exit(const fs_polytope *p, const double x[3], const double d[3], int skip, double *t);
+/* The door of facet `facet` of `poly` whose patch contains local point x (within tol), or -1. */
+int fs_world_door_at(const fs_world *w, int poly, int facet, const double x[3], double tol);
+/* Apply a door's gluing isometry to a point / a direction. */
+void fs_door_map_point(const fs_door *d, const double x[3], double out[3]);
+void fs_door_map_dir(const fs_door *d, const double v[3], double out[3]);
+/* Local point / direction of polytope p to R^n (needs a pose) and back (projection). */
+fs_vec fs_pose_point(const fs_world *w, int poly, const double x[3]);
+fs_vec fs_pose_dir(const fs_world *w, int poly, const double v[3]);
+void fs_pose_local_point(const fs_world *w, int poly, fs_vec p, double out[3]);
+void fs_pose_local_dir(const fs_world *w, int poly, fs_vec v, double out[3]);
+/* Largest distance in R^n between corresponding door patch vertices under the poses (0 if exact). */
+double fs_world_pose_residual(const fs_world *w);
+/* Make camera view unit, up orthogonal to view and unit (m = 2: up = +z, view in the xy plane). */
+void fs_camera_orthonormalize(fs_camera *c, int m);
+/* Local left = up x view (m = 3); m = 2: (0,0,1) x view. */
+void fs_camera_left(const fs_camera *c, double left[3]);
+/* Primary ray direction (local, unit) through image point (px, py) of a width x height image (pixel
+ * (i, j) has its centre at (i + 0.5, j + 0.5)): Appendix A, a
+ * linear combination of view, left and up; m = 2 ignores py (the 1-D view is
+ * stretched over the image height). */
+void fs_camera_ray(const fs_camera *c, int m, int width, int height, double px, double py, double dir[3]);
+
+#endif
