@@ -1,0 +1,605 @@
+/* fs_light.c - enumeration of light-ray paths (paper Section 4.2, Fig. 7b) by the paper's sampled
+ * light rays or by exact beam tracing through door windows, and their packing for the GPU. */
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "light_local.h"
+
+fs_light_config fs_light_config_default(void)
+{
+    fs_light_config c;
+    memset(&c, 0, sizeof c);
+    c.method = FS_LIGHT_EXACT;
+    c.max_crossings = -1;
+    c.max_distance = 0;
+    return c;
+}
+
+/* ---------------------------------------------------------------- directions */
+
+static uint64_t light__splitmix(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ull);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+    return z ^ (z >> 31);
+}
+
+static double light__radical_inverse(uint32_t i, uint32_t base)
+{
+    double inv = 1.0 / base, f = inv, r = 0;
+    while (i) { r += f * (double)(i % base); i /= base; f *= inv; }
+    return r;
+}
+
+void fs_light_direction(int m, uint64_t seed, uint32_t i, double dir[3])
+{
+    /* A prefix-nested low-discrepancy set: the first N directions are the same for every total, so
+     * doubling N only adds rays and "paths added by doubling" measures completeness cleanly. The
+     * Cranley-Patterson shift keeps directions off the axes (doors are often axis-aligned). */
+    uint64_t s = seed;
+    double s1 = (double)(light__splitmix(&s) >> 11) * (1.0 / 9007199254740992.0);
+    double s2 = (double)(light__splitmix(&s) >> 11) * (1.0 / 9007199254740992.0);
+    double u = light__radical_inverse(i, 2) + s1;
+    u -= floor(u);
+    if (m == 2) {
+        double phi = 2.0 * LIGHT_PI * u;
+        dir[0] = cos(phi); dir[1] = sin(phi); dir[2] = 0;
+        return;
+    }
+    double v = light__radical_inverse(i, 3) + s2;
+    v -= floor(v);
+    double z = 1.0 - 2.0 * u, r = sqrt(fmax(0.0, 1.0 - z * z)), phi = 2.0 * LIGHT_PI * v;
+    dir[0] = r * cos(phi); dir[1] = r * sin(phi); dir[2] = z;
+}
+
+/* ---------------------------------------------------------------- the path trie */
+
+typedef struct light_node {
+    int parent, door, light, poly, depth;
+    double pos[3];   /* the light in this node's polytope coordinates */
+    double reach;
+} light_node;
+
+typedef struct light_trie {
+    light_node *nodes;
+    int n, cap, max_nodes;
+    /* (parent, door) -> child, open addressing; keys are parent * ndoors + door */
+    long long *keys;
+    int *vals;
+    size_t hcap;
+    int ndoors_world;
+    bool overflow, nomem;
+} light_trie;
+
+static int light__trie_push(light_trie *t, int parent, int door, int light, int poly, int depth, const double pos[3],
+                            double reach)
+{
+    if (t->n >= t->max_nodes) { t->overflow = true; return -1; }
+    if (t->n == t->cap) {
+        int nc = t->cap ? 2 * t->cap : 256;
+        light_node *nn = realloc(t->nodes, sizeof *nn * (size_t)nc);
+        if (!nn) { t->nomem = true; return -1; }
+        t->nodes = nn;
+        t->cap = nc;
+    }
+    light_node *nd = &t->nodes[t->n];
+    nd->parent = parent; nd->door = door; nd->light = light; nd->poly = poly; nd->depth = depth;
+    l3copy(nd->pos, pos);
+    nd->reach = reach;
+    return t->n++;
+}
+
+static size_t light__hash(long long k) { uint64_t x = (uint64_t)k * 0x9E3779B97F4A7C15ull; return (size_t)(x ^ (x >> 29)); }
+
+static bool light__hash_grow(light_trie *t)
+{
+    size_t nc = t->hcap ? 2 * t->hcap : 1024;
+    long long *nk = malloc(sizeof *nk * nc);
+    int *nv = malloc(sizeof *nv * nc);
+    if (!nk || !nv) { free(nk); free(nv); t->nomem = true; return false; }
+    for (size_t i = 0; i < nc; i++) nk[i] = -1;
+    for (size_t i = 0; i < t->hcap; i++) {
+        if (t->keys[i] < 0) continue;
+        size_t h = light__hash(t->keys[i]) & (nc - 1);
+        while (nk[h] >= 0) h = (h + 1) & (nc - 1);
+        nk[h] = t->keys[i];
+        nv[h] = t->vals[i];
+    }
+    free(t->keys);
+    free(t->vals);
+    t->keys = nk; t->vals = nv; t->hcap = nc;
+    return true;
+}
+
+/* The child of `parent` through `door`, created (with the light mapped through the door) if new. */
+static int light__trie_child(light_trie *t, const fs_world *w, int parent, int door, double reach)
+{
+    if ((size_t)(t->n + 1) * 2 > t->hcap && !light__hash_grow(t)) return -1;
+    long long key = (long long)parent * t->ndoors_world + door;
+    size_t h = light__hash(key) & (t->hcap - 1);
+    while (t->keys[h] >= 0) {
+        if (t->keys[h] == key) {
+            int c = t->vals[h];
+            if (reach < t->nodes[c].reach) t->nodes[c].reach = reach;
+            return c;
+        }
+        h = (h + 1) & (t->hcap - 1);
+    }
+    const light_node *p = &t->nodes[parent];
+    double pos[3];
+    fs_door_map_point(&w->doors[door], p->pos, pos);
+    int c = light__trie_push(t, parent, door, p->light, w->doors[door].to, p->depth + 1, pos, reach);
+    if (c < 0) return -1;
+    t->keys[h] = key;
+    t->vals[h] = c;
+    return c;
+}
+
+static void light__trie_free(light_trie *t)
+{
+    free(t->nodes);
+    free(t->keys);
+    free(t->vals);
+}
+
+/* ---------------------------------------------------------------- sampled light rays */
+
+/* One light ray (Fig. 7b): walked intrinsically through doors; every polytope it enters within the
+ * budget gets the door sequence so far. Objects are transparent to light rays (see fs_light.h). */
+static void light__trace_ray(const fs_world *w, light_trie *t, int root, const double dir[3], int max_crossings,
+                             double max_distance)
+{
+    int node = root, poly = t->nodes[root].poly, skip = -1, crossings = 0;
+    double x[3], d[3], travelled = 0;
+    l3copy(x, t->nodes[root].pos);
+    l3copy(d, dir);
+    while (crossings < max_crossings) {
+        double te;
+        int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
+        if (f < 0) return;
+        if (travelled + te > max_distance) return;   /* reaches the door beyond the budget */
+        double xe[3];
+        l3mad(x, d, te, xe);
+        int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
+        if (door < 0) return;                        /* a wall stops the light ray */
+        travelled += te;
+        crossings++;
+        node = light__trie_child(t, w, node, door, travelled);
+        if (node < 0) return;
+        const fs_door *D = &w->doors[door];
+        fs_door_map_point(D, xe, x);
+        fs_door_map_dir(D, d, d);
+        poly = D->to;
+        skip = D->to_facet;
+    }
+}
+
+/* ---------------------------------------------------------------- exact beam tracing */
+
+/* A window: the part of a door patch that straight rays from the (unfolded) light reach through
+ * all previous doors. m = 3: a convex polygon; m = 2: a segment (2 points). */
+typedef struct light_window { int n; double v[FS_LIGHT_MAX_WINDOW_VERTS][3]; } light_window;
+
+typedef struct light_beam {
+    const fs_world *w;
+    light_trie *t;
+    int max_crossings;
+    double max_distance;
+    light_window *stack;   /* one window per depth */
+    long long clipped;
+    bool limit;            /* a window outgrew FS_LIGHT_MAX_WINDOW_VERTS */
+} light_beam;
+
+static double light__poly_measure(int m, const light_window *wi)
+{
+    if (m == 2) return wi->n == 2 ? l3dist(wi->v[0], wi->v[1]) : 0.0;
+    double a[3] = { 0, 0, 0 };
+    for (int i = 1; i + 1 < wi->n; i++) {
+        double e1[3], e2[3], c[3];
+        l3sub(wi->v[i], wi->v[0], e1);
+        l3sub(wi->v[i + 1], wi->v[0], e2);
+        l3cross(e1, e2, c);
+        l3add(a, c, a);
+    }
+    return 0.5 * l3len(a);
+}
+
+static double light__seg_dist(const double p[3], const double a[3], const double b[3])
+{
+    double e[3], r[3];
+    l3sub(b, a, e);
+    l3sub(p, a, r);
+    double ee = l3dot(e, e);
+    double s = ee > 0 ? fmin(1.0, fmax(0.0, l3dot(r, e) / ee)) : 0.0;
+    double c[3];
+    l3mad(a, e, s, c);
+    return l3dist(p, c);
+}
+
+/* Distance from p to a window (convex polygon, or a segment for m = 2). */
+static double light__window_dist(int m, const light_window *wi, const double p[3])
+{
+    if (m == 2 || wi->n < 3) return light__seg_dist(p, wi->v[0], wi->v[wi->n > 1 ? 1 : 0]);
+    /* a robust normal: Newell's sum */
+    double nrm[3] = { 0, 0, 0 };
+    for (int i = 0; i < wi->n; i++) {
+        const double *a = wi->v[i], *b = wi->v[(i + 1) % wi->n];
+        nrm[0] += (a[1] - b[1]) * (a[2] + b[2]);
+        nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
+        nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
+    }
+    double nl = l3len(nrm);
+    if (nl <= 0) return light__seg_dist(p, wi->v[0], wi->v[1]);
+    l3scale(nrm, 1.0 / nl, nrm);
+    double r[3];
+    l3sub(p, wi->v[0], r);
+    double h = l3dot(r, nrm);
+    double proj[3];
+    l3mad(p, nrm, -h, proj);
+    bool inside = true;
+    for (int i = 0; i < wi->n && inside; i++) {
+        double e[3], rr[3], c[3];
+        l3sub(wi->v[(i + 1) % wi->n], wi->v[i], e);
+        l3sub(proj, wi->v[i], rr);
+        l3cross(e, rr, c);
+        if (l3dot(c, nrm) < 0) inside = false;
+    }
+    if (inside) return fabs(h);
+    double best = INFINITY;
+    for (int i = 0; i < wi->n; i++) best = fmin(best, light__seg_dist(p, wi->v[i], wi->v[(i + 1) % wi->n]));
+    return best;
+}
+
+/* Clip `in` to the half-space nrm.x >= off (Sutherland-Hodgman; m = 2 clips the segment). */
+static bool light__clip(int m, const light_window *in, const double nrm[3], double off, light_window *out)
+{
+    out->n = 0;
+    if (m == 2) {
+        if (in->n != 2) return true;
+        double f0 = l3dot(nrm, in->v[0]) - off, f1 = l3dot(nrm, in->v[1]) - off;
+        if (f0 < 0 && f1 < 0) return true;
+        double a[3], b[3];
+        l3copy(a, in->v[0]);
+        l3copy(b, in->v[1]);
+        double e[3];
+        l3sub(b, a, e);
+        if (f0 < 0) l3mad(in->v[0], e, f0 / (f0 - f1), a);
+        if (f1 < 0) l3mad(in->v[0], e, f0 / (f0 - f1), b);
+        l3copy(out->v[0], a);
+        l3copy(out->v[1], b);
+        out->n = 2;
+        return true;
+    }
+    for (int i = 0; i < in->n; i++) {
+        const double *a = in->v[i], *b = in->v[(i + 1) % in->n];
+        double fa = l3dot(nrm, a) - off, fb = l3dot(nrm, b) - off;
+        if (fa >= 0) {
+            if (out->n >= FS_LIGHT_MAX_WINDOW_VERTS) return false;
+            l3copy(out->v[out->n++], a);
+        }
+        if ((fa >= 0) != (fb >= 0)) {
+            if (out->n >= FS_LIGHT_MAX_WINDOW_VERTS) return false;
+            double e[3];
+            l3sub(b, a, e);
+            l3mad(a, e, fa / (fa - fb), out->v[out->n++]);
+        }
+    }
+    if (out->n < 3) out->n = 0;
+    return true;
+}
+
+/* Clip door patch `cand` to the cone from apex over window `win` (Fig. 7c's flattening, done for
+ * the whole beam): a point of the patch is reached by a straight ray from the light through every
+ * earlier door iff it lies in that cone. Inside a convex polytope the ray from the entry window to
+ * the patch meets no wall, so the cone is the whole test. */
+static bool light__clip_cone(int m, const double apex[3], const light_window *win, light_window *cand)
+{
+    double c[3] = { 0, 0, 0 };
+    for (int i = 0; i < win->n; i++) l3mad(c, win->v[i], 1.0 / win->n, c);
+    light_window tmp;
+    int nedges = m == 2 ? 2 : win->n;
+    for (int i = 0; i < nedges && cand->n; i++) {
+        double nrm[3], a[3];
+        if (m == 2) {
+            /* the line through the apex and endpoint i, facing the other endpoint */
+            l3sub(win->v[i], apex, a);
+            nrm[0] = -a[1]; nrm[1] = a[0]; nrm[2] = 0;
+        } else {
+            double b[3];
+            l3sub(win->v[i], apex, a);
+            l3sub(win->v[(i + 1) % win->n], apex, b);
+            l3cross(a, b, nrm);
+        }
+        double nl = l3len(nrm);
+        if (!(nl > 0)) { cand->n = 0; return true; }   /* apex in the window's plane: no beam */
+        l3scale(nrm, 1.0 / nl, nrm);
+        double off = l3dot(nrm, apex);
+        if (l3dot(nrm, c) - off < 0) { l3scale(nrm, -1.0, nrm); off = -off; }
+        if (!light__clip(m, cand, nrm, off, &tmp)) return false;
+        *cand = tmp;
+    }
+    return true;
+}
+
+static void light__beam(light_beam *b, int node, int depth)
+{
+    const fs_world *w = b->w;
+    light_trie *t = b->t;
+    int m = w->m;
+    if (depth >= b->max_crossings || b->limit || t->overflow || t->nomem) return;
+    const light_node nd = t->nodes[node];   /* copy: the node array may move */
+    const fs_polytope *P = &w->polytopes[nd.poly];
+    int entry_facet = nd.door >= 0 ? w->doors[nd.door].to_facet : -1;
+    const light_window *win = nd.door >= 0 ? &b->stack[depth] : NULL;
+    light_window *next = &b->stack[depth + 1];
+    for (int f = 0; f < P->nfacets; f++) {
+        if (f == entry_facet) continue;   /* a straight ray cannot leave through the facet it entered */
+        for (int k = 0; k < P->facets[f].door_count; k++) {
+            int di = P->facets[f].first_door + k;
+            const fs_door *D = &w->doors[di];
+            next->n = D->npatch;
+            for (int j = 0; j < D->npatch; j++) l3copy(next->v[j], D->patch[j]);
+            if (m == 2) next->n = 2;
+            double full = light__poly_measure(m, next);
+            if (win && !light__clip_cone(m, nd.pos, win, next)) { b->limit = true; return; }
+            b->clipped++;
+            /* Positive measure: a beam of rays, not a grazing line (sampling finds only those). */
+            if (next->n == 0 || light__poly_measure(m, next) <= 1e-9 * full) continue;
+            double reach = light__window_dist(m, next, nd.pos);
+            if (reach > b->max_distance) continue;
+            int c = light__trie_child(t, w, node, di, reach);
+            if (c < 0) return;
+            /* the window, in the next polytope's coordinates */
+            for (int j = 0; j < next->n; j++) fs_door_map_point(D, next->v[j], next->v[j]);
+            light__beam(b, c, depth + 1);
+            if (b->limit || t->overflow || t->nomem) return;
+        }
+    }
+}
+
+/* ---------------------------------------------------------------- packing */
+
+typedef struct light_sort_item { int poly, light, depth, node; const int *seq; } light_sort_item;
+
+static int light__cmp_seq(int la, const int *a, int lb, const int *b)
+{
+    if (la != lb) return la < lb ? -1 : 1;
+    for (int i = 0; i < la; i++)
+        if (a[i] != b[i]) return a[i] < b[i] ? -1 : 1;
+    return 0;
+}
+
+static int light__cmp_item(const void *pa, const void *pb)
+{
+    const light_sort_item *a = pa, *b = pb;
+    if (a->poly != b->poly) return a->poly < b->poly ? -1 : 1;
+    if (a->light != b->light) return a->light < b->light ? -1 : 1;
+    return light__cmp_seq(a->depth, a->seq, b->depth, b->seq);
+}
+
+static fs_status light__pack(const fs_world *w, const light_trie *t, fs_light_paths *lp, fs_error *err)
+{
+    int n = t->n;
+    long long total = 0;
+    for (int i = 0; i < n; i++) total += t->nodes[i].depth;
+    if (total > INT32_MAX) return fs_error_set(err, FS_ERR_LIMIT, "light paths: %lld door indices, too many", total);
+    int *seqs = malloc(sizeof *seqs * (size_t)(total + 1));
+    light_sort_item *items = malloc(sizeof *items * (size_t)(n + 1));
+    lp->paths = calloc((size_t)n + 1, sizeof *lp->paths);
+    lp->doors = malloc(sizeof *lp->doors * (size_t)(total + 1));
+    lp->poly_first = calloc((size_t)w->npolytopes, sizeof *lp->poly_first);
+    lp->poly_count = calloc((size_t)w->npolytopes, sizeof *lp->poly_count);
+    lp->gpu_paths = calloc((size_t)n + 1, sizeof *lp->gpu_paths);
+    lp->gpu_walk_doors = malloc(sizeof *lp->gpu_walk_doors * (size_t)(total + 1));
+    lp->gpu_ranges = calloc((size_t)w->npolytopes, sizeof *lp->gpu_ranges);
+    if (!seqs || !items || !lp->paths || !lp->doors || !lp->poly_first || !lp->poly_count || !lp->gpu_paths ||
+        !lp->gpu_walk_doors || !lp->gpu_ranges) {
+        free(seqs);
+        free(items);
+        return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory packing %d paths", n);
+    }
+    long long at = 0;
+    for (int i = 0; i < n; i++) {
+        const light_node *nd = &t->nodes[i];
+        int *s = seqs + at;
+        int k = nd->depth, c = i;
+        while (k > 0) { s[--k] = t->nodes[c].door; c = t->nodes[c].parent; }
+        items[i] = (light_sort_item){ nd->poly, nd->light, nd->depth, i, s };
+        at += nd->depth;
+    }
+    qsort(items, (size_t)n, sizeof *items, light__cmp_item);
+    lp->npolytopes = w->npolytopes;
+    lp->npaths = n;
+    lp->ndoors = (int)total;
+    int dpos = 0;
+    for (int i = 0; i < n; i++) {
+        const light_sort_item *it = &items[i];
+        const light_node *nd = &t->nodes[it->node];
+        fs_light_path *p = &lp->paths[i];
+        p->polytope = nd->poly;
+        p->light = nd->light;
+        l3copy(p->light_pos, nd->pos);
+        p->reach = nd->reach;
+        p->first_door = dpos;
+        p->door_count = nd->depth;
+        for (int j = 0; j < nd->depth; j++) {
+            lp->doors[dpos + j] = it->seq[j];
+            /* the shadow ray walks back: it leaves P through twin(d_k) first */
+            lp->gpu_walk_doors[dpos + j] = (uint32_t)w->doors[it->seq[nd->depth - 1 - j]].twin;
+        }
+        fs_light_path_gpu *g = &lp->gpu_paths[i];
+        for (int k = 0; k < 3; k++) g->light_pos[k] = (float)nd->pos[k];
+        g->light_pos[3] = (float)nd->reach;
+        g->polytope = (uint32_t)nd->poly;
+        g->light = (uint32_t)nd->light;
+        g->first_door = (uint32_t)dpos;
+        g->door_count = (uint32_t)nd->depth;
+        dpos += nd->depth;
+        if (lp->poly_count[nd->poly] == 0) lp->poly_first[nd->poly] = i;
+        lp->poly_count[nd->poly]++;
+    }
+    for (int p = 0, acc = 0; p < w->npolytopes; p++) {
+        if (lp->poly_count[p] == 0) lp->poly_first[p] = acc;
+        acc += lp->poly_count[p];
+        lp->gpu_ranges[p].first = (uint32_t)lp->poly_first[p];
+        lp->gpu_ranges[p].count = (uint32_t)lp->poly_count[p];
+    }
+    free(seqs);
+    free(items);
+    return FS_OK;
+}
+
+/* ---------------------------------------------------------------- public */
+
+fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in, fs_light_paths **out, fs_error *err)
+{
+    *out = NULL;
+    if (!w || !w->finalized) return fs_error_set(err, FS_ERR_VALUE, "light paths need a finalized world");
+    fs_light_config cfg = cfg_in ? *cfg_in : fs_light_config_default();
+    int maxc = cfg.max_crossings >= 0 ? cfg.max_crossings : w->render.max_crossings;
+    double maxd = cfg.max_distance > 0 ? cfg.max_distance : w->render.max_distance;
+    int rays = cfg.rays > 0 ? cfg.rays : (w->m == 3 ? 16384 : 4096);
+    if (cfg.method != FS_LIGHT_EXACT && cfg.method != FS_LIGHT_SAMPLED)
+        return fs_error_set(err, FS_ERR_VALUE, "light paths: unknown method %d", (int)cfg.method);
+    fs_light_paths *lp = calloc(1, sizeof *lp);
+    if (!lp) return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory");
+    lp->m = w->m;
+    lp->max_crossings = maxc;
+    lp->max_distance = maxd;
+    light_trie t;
+    memset(&t, 0, sizeof t);
+    t.max_nodes = cfg.max_paths > 0 ? cfg.max_paths : FS_LIGHT_DEFAULT_MAX_PATHS;
+    t.ndoors_world = w->ndoors > 0 ? w->ndoors : 1;
+    light_beam b;
+    memset(&b, 0, sizeof b);
+    if (cfg.method == FS_LIGHT_EXACT) {
+        b.stack = malloc(sizeof *b.stack * (size_t)(maxc + 2));
+        if (!b.stack) { free(lp); return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory"); }
+        b.w = w; b.t = &t; b.max_crossings = maxc; b.max_distance = maxd;
+    }
+    for (int l = 0; l < w->nlights && !t.overflow && !t.nomem && !b.limit; l++) {
+        const fs_light *L = &w->lights[l];
+        int root = light__trie_push(&t, -1, -1, l, L->polytope, 0, L->pos, 0.0);
+        if (root < 0) break;
+        if (cfg.method == FS_LIGHT_EXACT) {
+            light__beam(&b, root, 0);
+        } else {
+            for (int i = 0; i < rays && !t.overflow && !t.nomem; i++) {
+                double d[3];
+                fs_light_direction(w->m, cfg.seed, (uint32_t)i, d);
+                light__trace_ray(w, &t, root, d, maxc, maxd);
+            }
+            lp->rays_traced += rays;
+        }
+    }
+    if (cfg.method == FS_LIGHT_EXACT) lp->rays_traced = b.clipped;
+    free(b.stack);
+    fs_status s = FS_OK;
+    if (t.nomem) s = fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory");
+    else if (t.overflow)
+        s = fs_error_set(err, FS_ERR_LIMIT, "light paths: more than %d paths within the budget (max_crossings %d, max_distance %g); lower the budget or raise max_paths",
+                         t.max_nodes, maxc, maxd);
+    else if (b.limit) s = fs_error_set(err, FS_ERR_LIMIT, "light paths: a door window has more than %d vertices", FS_LIGHT_MAX_WINDOW_VERTS);
+    if (!s) s = light__pack(w, &t, lp, err);
+    light__trie_free(&t);
+    if (s) { fs_light_paths_destroy(lp); return s; }
+    *out = lp;
+    return FS_OK;
+}
+
+void fs_light_paths_destroy(fs_light_paths *lp)
+{
+    if (!lp) return;
+    free(lp->paths);
+    free(lp->doors);
+    free(lp->poly_first);
+    free(lp->poly_count);
+    free(lp->gpu_paths);
+    free(lp->gpu_walk_doors);
+    free(lp->gpu_ranges);
+    free(lp);
+}
+
+static int light__cmp_path(const fs_light_paths *a, int i, const fs_light_paths *b, int j)
+{
+    const fs_light_path *p = &a->paths[i], *q = &b->paths[j];
+    if (p->polytope != q->polytope) return p->polytope < q->polytope ? -1 : 1;
+    if (p->light != q->light) return p->light < q->light ? -1 : 1;
+    return light__cmp_seq(p->door_count, a->doors + p->first_door, q->door_count, b->doors + q->first_door);
+}
+
+int fs_light_paths_find(const fs_light_paths *lp, int poly, int light, int ndoors, const int *doors)
+{
+    if (poly < 0 || poly >= lp->npolytopes) return -1;
+    /* binary search within the polytope's group (sorted by light, length, doors) */
+    int lo = lp->poly_first[poly], hi = lo + lp->poly_count[poly];
+    while (lo < hi) {
+        int mid = (lo + hi) / 2;
+        const fs_light_path *p = &lp->paths[mid];
+        int c = p->light != light ? (p->light < light ? -1 : 1)
+                                  : light__cmp_seq(p->door_count, lp->doors + p->first_door, ndoors, doors);
+        if (c == 0) return mid;
+        if (c < 0) lo = mid + 1;
+        else hi = mid;
+    }
+    return -1;
+}
+
+void fs_light_paths_diff(const fs_light_paths *a, const fs_light_paths *b, int *only_a, int *only_b)
+{
+    int i = 0, j = 0, na = 0, nb = 0;
+    while (i < a->npaths && j < b->npaths) {
+        int c = light__cmp_path(a, i, b, j);
+        if (c == 0) { i++; j++; }
+        else if (c < 0) { na++; i++; }
+        else { nb++; j++; }
+    }
+    na += a->npaths - i;
+    nb += b->npaths - j;
+    if (only_a) *only_a = na;
+    if (only_b) *only_b = nb;
+}
+
+static double light__now_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+fs_status fs_light_measure_completeness(const fs_world *w, int rays, fs_light_completeness *out, fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    fs_light_config c = fs_light_config_default();
+    fs_light_paths *ex = NULL, *s1 = NULL, *s2 = NULL;
+    double t0 = light__now_ms();
+    fs_status s = fs_light_paths_build(w, &c, &ex, err);
+    double t1 = light__now_ms();
+    c.method = FS_LIGHT_SAMPLED;
+    c.rays = rays > 0 ? rays : (w->m == 3 ? 16384 : 4096);
+    if (!s) s = fs_light_paths_build(w, &c, &s1, err);
+    double t2 = light__now_ms();
+    c.rays *= 2;
+    if (!s) s = fs_light_paths_build(w, &c, &s2, err);
+    double t3 = light__now_ms();
+    if (!s) {
+        out->rays = c.rays / 2;
+        out->exact = ex->npaths;
+        out->sampled = s1->npaths;
+        out->sampled2 = s2->npaths;
+        fs_light_paths_diff(s2, s1, &out->added_by_doubling, &out->lost_by_doubling);
+        int sp1, sp2;
+        fs_light_paths_diff(ex, s1, &out->missed, &sp1);
+        fs_light_paths_diff(ex, s2, &out->missed2, &sp2);
+        out->spurious = sp1 > sp2 ? sp1 : sp2;
+        out->ms_exact = t1 - t0;
+        out->ms_sampled = t2 - t1;
+        out->ms_sampled2 = t3 - t2;
+    }
+    fs_light_paths_destroy(ex);
+    fs_light_paths_destroy(s1);
+    fs_light_paths_destroy(s2);
+    return s;
+}
