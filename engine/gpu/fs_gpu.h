@@ -1,0 +1,87 @@
+/* fs_gpu.h - the Vulkan compute tracer: a context on one Vulkan device, a world uploaded as a GPU
+ * scene (intrinsic model only: facet planes, door patches with their gluing isometries, objects,
+ * materials, lights; poses are never needed), and one compute pass per frame into an fs_frame.
+ *
+ * Ownership: fs_gpu_create / fs_gpu_destroy, fs_gpu_scene_create / fs_gpu_scene_destroy (destroy
+ * scenes before their context). Every call reports failure as an fs_status plus fs_error (with the
+ * Vulkan call, its VkResult name and the source line); nothing aborts. Not thread-safe: use one
+ * context from one thread. Validation: with env FS_VALIDATION=1 (or desc.validation) the Khronos
+ * validation layer and a debug messenger are on; every warning or error message is printed and
+ * counted (fs_gpu_validation_message_count), tests fail on any. */
+#ifndef FS_GPU_H
+#define FS_GPU_H
+
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "fs_world.h"
+#include "fs_image.h"
+
+typedef struct fs_gpu fs_gpu;
+typedef struct fs_gpu_scene fs_gpu_scene;
+
+typedef enum fs_gpu_device_type {
+    FS_GPU_DEVICE_OTHER = 0,
+    FS_GPU_DEVICE_INTEGRATED,
+    FS_GPU_DEVICE_DISCRETE,
+    FS_GPU_DEVICE_VIRTUAL,
+    FS_GPU_DEVICE_CPU            /* lavapipe / llvmpipe */
+} fs_gpu_device_type;
+
+typedef struct fs_gpu_device_info {
+    int index;                   /* position in the Vulkan enumeration: what --device N means */
+    char name[256];
+    fs_gpu_device_type type;
+    uint32_t api_version;        /* VK_MAKE_API_VERSION packed */
+    bool usable;                 /* Vulkan >= 1.2 and a compute queue */
+} fs_gpu_device_info;
+
+const char *fs_gpu_device_type_name(fs_gpu_device_type t);
+
+/* Lists the Vulkan devices (up to cap into out; *count gets the total). FS_ERR_DEVICE when there is
+ * no Vulkan loader/driver at all. */
+fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_error *err);
+
+typedef struct fs_gpu_desc {
+    int device;                  /* index from fs_gpu_list_devices, or -1: automatic (a discrete GPU,
+                                    else integrated, else virtual, else CPU/lavapipe) */
+    bool validation;             /* force validation on (also on with env FS_VALIDATION=1) */
+} fs_gpu_desc;
+#define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1, .validation = false })
+
+fs_status fs_gpu_create(const fs_gpu_desc *desc, fs_gpu **out, fs_error *err);
+void fs_gpu_destroy(fs_gpu *g);                         /* NULL is fine */
+const fs_gpu_device_info *fs_gpu_device(const fs_gpu *g);
+/* Validation warnings and errors seen by every context of this process so far (destroy included). */
+uint32_t fs_gpu_validation_message_count(void);
+
+/* Uploads a finalized world. The scene keeps the world's camera and render settings as defaults;
+ * the world may be destroyed afterwards. */
+fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err);
+void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
+
+typedef enum fs_gpu_mode {
+    FS_GPU_PHONG = 0,            /* docs/shading.md; the only mode implemented so far */
+    FS_GPU_WHITTED = 1,
+    FS_GPU_PATH = 2
+} fs_gpu_mode;
+
+typedef struct fs_gpu_render_desc {
+    const fs_camera *camera;             /* NULL: the world's camera */
+    const fs_render_settings *render;    /* NULL: the world's settings */
+    fs_gpu_mode mode;
+    uint32_t *steps;                     /* optional, width*height: polytope steps of each pixel */
+} fs_gpu_render_desc;
+
+typedef struct fs_gpu_stats {
+    double gpu_ms;               /* the trace dispatch, by timestamp queries (0 if unsupported) */
+    uint64_t rays;               /* primary rays (pixels) */
+    uint64_t steps;              /* polytope steps of all primary rays: one per polytope visited */
+} fs_gpu_stats;
+
+/* Renders one frame (frame->width x frame->height, any size) and reads colour and ids back into
+ * frame. stats may be NULL. */
+fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_frame *frame,
+                        fs_gpu_stats *stats, fs_error *err);
+
+#endif

@@ -1,0 +1,109 @@
+/* fs_gpu_local.h - internals of the GPU module shared by its .c files and by tests/gpu: the context,
+ * Vulkan error checks, buffers and compute programs. Not part of the public API (fs_gpu.h). */
+#ifndef FS_GPU_LOCAL_H
+#define FS_GPU_LOCAL_H
+
+#include <vulkan/vulkan.h>
+
+#include "fs_gpu.h"
+#include "fs_gpu_types.h"
+
+/* ---- errors: every failing Vulkan call becomes an fs_error naming the call, its VkResult and the
+ * source line; it never compiles away and never aborts (notes/style.md rule 7). ---- */
+const char *fs_vk_result_name(VkResult r);
+fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *file, int line);
+/* Use in functions with a `fail:` label and an `fs_error *err` in scope. */
+#define FS_VK_TRY(call) do { VkResult vr_ = (call); \
+        if (vr_ < 0) { fs_vk_error(err, vr_, #call, __FILE__, __LINE__); goto fail; } } while (0)
+/* Same for fs_status-returning helpers. */
+#define FS_TRY(expr) do { if ((expr) != FS_OK) goto fail; } while (0)
+
+/* ---- compute programs: the X-macro list of every pipeline the engine builds at context creation
+ * (name, SPIR-V array from the generated header, number of storage-buffer bindings). Later render
+ * modes add entries here. ---- */
+#define FS_GPU_PROGRAM_LIST(X) \
+    X(TRACE, fs_trace_comp, FS_BIND_COUNT)
+#define FS_GPU_PROGRAM_ENUM(name, spirv, nbind) FS_PROG_##name,
+enum fs_gpu_program_id { FS_GPU_PROGRAM_LIST(FS_GPU_PROGRAM_ENUM) FS_PROG_COUNT };
+
+typedef struct fs_vk_program {
+    VkDescriptorSetLayout set_layout;
+    VkPipelineLayout layout;
+    VkPipeline pipeline;
+    uint32_t nbindings;          /* storage buffers 0..nbindings-1 */
+} fs_vk_program;
+
+typedef struct fs_vk_buffer {
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    VkDeviceSize size;
+    void *map;                   /* host pointer when the memory is host visible, else NULL */
+} fs_vk_buffer;
+
+typedef enum fs_vk_mem {
+    FS_MEM_DEVICE,               /* device local; host visible too where the device allows it */
+    FS_MEM_HOST                  /* host visible + coherent (staging, readback) */
+} fs_vk_mem;
+
+struct fs_gpu {
+    VkInstance instance;
+    VkDebugUtilsMessengerEXT messenger;
+    VkPhysicalDevice physical;
+    VkDevice device;
+    VkQueue queue;
+    uint32_t queue_family;
+    VkPhysicalDeviceMemoryProperties mem_props;
+    VkCommandPool cmd_pool;
+    VkCommandBuffer cmd;
+    VkFence fence;
+    VkQueryPool timestamps;      /* 2 queries, VK_NULL_HANDLE when unsupported */
+    double timestamp_ns;         /* nanoseconds per tick */
+    uint64_t timestamp_mask;
+    fs_gpu_device_info info;
+    bool validation;
+    fs_vk_program programs[FS_PROG_COUNT];
+};
+
+fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags usage, fs_vk_mem mem,
+                              fs_vk_buffer *out, fs_error *err);
+void fs_vk_buffer_destroy(fs_gpu *g, fs_vk_buffer *b);
+/* Copies host data in (through a staging buffer when the memory is not host visible) / out. */
+fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDeviceSize size, fs_error *err);
+fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, VkDeviceSize size, fs_error *err);
+
+fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
+                               fs_vk_program *out, fs_error *err);
+void fs_vk_program_destroy(fs_gpu *g, fs_vk_program *p);
+
+/* A descriptor set for a program, pointing binding i at buffers[i]. */
+typedef struct fs_vk_bindings {
+    VkDescriptorPool pool;
+    VkDescriptorSet set;
+} fs_vk_bindings;
+fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_buffer *const *buffers,
+                                fs_vk_bindings *out, fs_error *err);
+void fs_vk_bindings_destroy(fs_gpu *g, fs_vk_bindings *b);
+
+/* Records and runs one dispatch (groups gx x gy x gz), waits for it, makes its writes visible to the
+ * host. gpu_ms (may be NULL) gets the timestamp-measured dispatch time (0 when unsupported). */
+fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings *b,
+                         uint32_t gx, uint32_t gy, uint32_t gz, double *gpu_ms, fs_error *err);
+
+/* Builds the GPU arrays of a world on the host (no Vulkan): used by fs_gpu_scene_create and tests. */
+typedef struct fs_gpu_host_scene {
+    fs_gpu_polytope *polytopes; uint32_t npolytopes;
+    fs_gpu_facet *facets;       uint32_t nfacets;
+    fs_gpu_door *doors;         uint32_t ndoors;
+    fs_gpu_edge *edges;         uint32_t nedges;
+    fs_gpu_object *objects;     uint32_t nobjects;
+    fs_gpu_tri *tris;           uint32_t ntris;
+    fs_gpu_material *materials; uint32_t nmaterials;
+    fs_gpu_light *lights;       uint32_t nlights;
+} fs_gpu_host_scene;
+fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
+void fs_gpu_host_scene_free(fs_gpu_host_scene *s);
+/* Frame parameters from a camera and settings (m from the world). */
+fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam, const fs_render_settings *rs,
+                             int width, int height, fs_gpu_mode mode, fs_gpu_params *out, fs_error *err);
+
+#endif

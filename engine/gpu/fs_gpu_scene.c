@@ -1,0 +1,369 @@
+/* fs_gpu_scene.c - a world as GPU arrays (shaders/fs_gpu_types.h) and the per-frame trace pass.
+ * Only the intrinsic model is used: facet planes, door patches as edge planes plus the gluing
+ * isometry fs_door.xform, objects, materials and lights in local coordinates. Poses are ignored,
+ * so levels without n-D poses render. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fs_gpu_local.h"
+
+static fs_gpu_vec4 v4(double x, double y, double z, double w)
+{
+    return (fs_gpu_vec4){ (float)x, (float)y, (float)z, (float)w };
+}
+
+static fs_gpu_vec4 v4a(const double *a, double w) { return v4(a[0], a[1], a[2], w); }
+static fs_gpu_vec4 v4f(const float *a, float w) { return (fs_gpu_vec4){ a[0], a[1], a[2], w }; }
+
+static void sub3(const double *a, const double *b, double *o) { for (int i = 0; i < 3; i++) o[i] = a[i] - b[i]; }
+static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
+static void cross3(const double *a, const double *b, double *o)
+{
+    o[0] = a[1] * b[2] - a[2] * b[1];
+    o[1] = a[2] * b[0] - a[0] * b[2];
+    o[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* Is the patch the whole facet (same vertex set)? Then the GPU skips the containment test, which
+ * keeps whole-facet gluings watertight in float32 along the facet's edges and corners. */
+static bool patch_is_whole_facet(const fs_polytope *p, const fs_facet *f, const fs_door *d)
+{
+    if (d->npatch != f->nverts) return false;
+    for (int i = 0; i < d->npatch; i++) {
+        bool found = false;
+        for (int j = 0; j < f->nverts && !found; j++) {
+            double e[3];
+            sub3(d->patch[i], p->verts[f->verts[j]], e);
+            found = sqrt(dot3(e, e)) < 1e-9;
+        }
+        if (!found) return false;
+    }
+    return true;
+}
+
+/* Outward in-plane edge planes of a convex patch on a facet with normal n (m = 3), or the two end
+ * caps of a segment (m = 2). Returns the count written (<= FS_MAX_PATCH_VERTS). */
+static int patch_edges(int m, const fs_door *d, const double n[3], fs_gpu_edge *out)
+{
+    int k = 0;
+    if (m == 2) {
+        double e[3];
+        sub3(d->patch[1], d->patch[0], e);
+        double len = sqrt(dot3(e, e));
+        if (len <= 0) return 0;
+        for (int i = 0; i < 3; i++) e[i] /= len;
+        out[k++].plane = v4(e[0], e[1], e[2], dot3(e, d->patch[1]));
+        out[k++].plane = v4(-e[0], -e[1], -e[2], -dot3(e, d->patch[0]));
+        return k;
+    }
+    double c[3] = { 0, 0, 0 };
+    for (int i = 0; i < d->npatch; i++) for (int j = 0; j < 3; j++) c[j] += d->patch[i][j] / d->npatch;
+    for (int i = 0; i < d->npatch; i++) {
+        const double *a = d->patch[i], *b = d->patch[(i + 1) % d->npatch];
+        double e[3], en[3], ca[3];
+        sub3(b, a, e);
+        cross3(e, n, en);
+        double len = sqrt(dot3(en, en));
+        if (len < 1e-12) continue;
+        for (int j = 0; j < 3; j++) en[j] /= len;
+        sub3(c, a, ca);
+        if (dot3(en, ca) > 0) for (int j = 0; j < 3; j++) en[j] = -en[j];
+        out[k++].plane = v4(en[0], en[1], en[2], dot3(en, a));
+    }
+    return k;
+}
+
+/* Box facets in the canonical order (fs_world.h)? The slab exit relies on it. */
+static bool canonical_box(int m, const fs_polytope *p)
+{
+    if (!p->is_box || p->nfacets != 2 * m) return false;
+    for (int f = 0; f < p->nfacets; f++) {
+        int axis = f / 2;
+        double want = (f & 1) ? 1.0 : -1.0;
+        for (int j = 0; j < 3; j++) {
+            double e = (j == axis ? want : 0.0) - p->facets[f].normal[j];
+            if (fabs(e) > 1e-9) return false;
+        }
+        double off = (f & 1) ? p->box_size[axis] : 0.0;
+        if (fabs(p->facets[f].offset - off) > 1e-9) return false;
+    }
+    return true;
+}
+
+void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
+{
+    free(s->polytopes); free(s->facets); free(s->doors); free(s->edges);
+    free(s->objects); free(s->tris); free(s->materials); free(s->lights);
+    memset(s, 0, sizeof *s);
+}
+
+fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err)
+{
+    memset(s, 0, sizeof *s);
+    if (!w->finalized) return fs_error_set(err, FS_ERR_INTERNAL, "fs_gpu: the world is not finalized");
+    if (w->m != 2 && w->m != 3) return fs_error_set(err, FS_ERR_VALUE, "fs_gpu: manifold dimension %d", w->m);
+    uint32_t nfacets = 0;
+    for (int i = 0; i < w->npolytopes; i++) nfacets += (uint32_t)w->polytopes[i].nfacets;
+
+    s->polytopes = calloc((size_t)w->npolytopes + 1, sizeof *s->polytopes);
+    s->facets = calloc((size_t)nfacets + 1, sizeof *s->facets);
+    s->doors = calloc((size_t)w->ndoors + 1, sizeof *s->doors);
+    s->edges = calloc((size_t)w->ndoors * FS_MAX_PATCH_VERTS + 1, sizeof *s->edges);
+    s->objects = calloc((size_t)w->nobjects + 1, sizeof *s->objects);
+    s->tris = calloc((size_t)w->ntris + 1, sizeof *s->tris);
+    s->materials = calloc((size_t)w->nmaterials + 1, sizeof *s->materials);
+    s->lights = calloc((size_t)w->nlights + 1, sizeof *s->lights);
+    if (!s->polytopes || !s->facets || !s->doors || !s->edges || !s->objects || !s->tris || !s->materials || !s->lights) {
+        fs_gpu_host_scene_free(s);
+        return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory building the scene");
+    }
+
+    /* Doors first: the facets point at them, the GPU copy keeps the world's (from, facet) order. */
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        const fs_polytope *p = &w->polytopes[d->from];
+        const fs_facet *f = &p->facets[d->facet];
+        fs_gpu_door *g = &s->doors[i];
+        g->row0 = v4(d->xform[0][0], d->xform[0][1], d->xform[0][2], d->xform[0][3]);
+        g->row1 = v4(d->xform[1][0], d->xform[1][1], d->xform[1][2], d->xform[1][3]);
+        g->row2 = v4(d->xform[2][0], d->xform[2][1], d->xform[2][2], d->xform[2][3]);
+        g->to = (uint32_t)d->to;
+        g->to_facet = (uint32_t)d->to_facet;
+        g->first_edge = s->nedges;
+        g->nedges = patch_is_whole_facet(p, f, d) ? 0 : (uint32_t)patch_edges(w->m, d, f->normal, s->edges + s->nedges);
+        s->nedges += g->nedges;
+    }
+    s->ndoors = (uint32_t)w->ndoors;
+
+    for (int i = 0; i < w->npolytopes; i++) {
+        const fs_polytope *p = &w->polytopes[i];
+        fs_gpu_polytope *g = &s->polytopes[i];
+        bool box = canonical_box(w->m, p);
+        g->box_size = box ? v4(p->box_size[0], p->box_size[1], w->m == 3 ? p->box_size[2] : 0.0, 0) : v4(0, 0, 0, 0);
+        g->flags = box ? FS_GPU_POLY_BOX : 0;
+        g->first_facet = s->nfacets;
+        g->nfacets = (uint32_t)p->nfacets;
+        g->first_object = (uint32_t)p->first_object;
+        g->nobjects = (uint32_t)p->object_count;
+        g->first_light = (uint32_t)p->first_light;
+        g->nlights = (uint32_t)p->light_count;
+        for (int k = 0; k < p->nfacets; k++) {
+            const fs_facet *f = &p->facets[k];
+            fs_gpu_facet *gf = &s->facets[s->nfacets++];
+            gf->plane = v4a(f->normal, f->offset);
+            gf->first_door = (uint32_t)f->first_door;
+            gf->ndoors = (uint32_t)f->door_count;
+            gf->material = (uint32_t)f->material;
+            int axis = 0;
+            for (int j = 1; j < 3; j++) if (fabs(f->normal[j]) > fabs(f->normal[axis])) axis = j;
+            gf->tex_axis = (uint32_t)axis;
+        }
+    }
+    s->npolytopes = (uint32_t)w->npolytopes;
+
+    for (int i = 0; i < w->nobjects; i++) {
+        const fs_object *o = &w->objects[i];
+        fs_gpu_object *g = &s->objects[i];
+        g->kind = (uint32_t)o->kind;
+        g->material = (uint32_t)o->material;
+        if (o->kind == FS_OBJ_SPHERE) {
+            g->a = v4a(o->center, o->radius);
+        } else {
+            g->a = v4a(o->bmin, 0);
+            g->b = v4a(o->bmax, 0);
+            if (w->m == 2) { g->a.z = -1.0f; g->b.z = 1.0f; }   /* rays stay at z = 0: a slab the ray is always in */
+            g->first_tri = (uint32_t)o->first_tri;
+            g->ntris = o->kind == FS_OBJ_MESH ? (uint32_t)o->tri_count : 0;
+        }
+    }
+    s->nobjects = (uint32_t)w->nobjects;
+
+    for (int i = 0; i < w->ntris; i++) {
+        const fs_tri *t = &w->tris[i];
+        double e1[3], e2[3];
+        sub3(t->v[1], t->v[0], e1);
+        sub3(t->v[2], t->v[0], e2);
+        s->tris[i] = (fs_gpu_tri){ .v0 = v4a(t->v[0], 0), .e1 = v4a(e1, 0), .e2 = v4a(e2, 0) };
+    }
+    s->ntris = (uint32_t)w->ntris;
+
+    for (int i = 0; i < w->nmaterials; i++) {
+        const fs_material *m = &w->materials[i];
+        fs_gpu_material *g = &s->materials[i];
+        g->diffuse = v4f(m->diffuse, m->shininess);
+        g->specular = v4f(m->specular, m->checker_scale);
+        g->checker = v4f(m->checker_color, 0);
+        g->emission = v4f(m->emission, m->reflectivity);
+        g->optics = (fs_gpu_vec4){ m->transparency, m->ior, 0, 0 };
+    }
+    s->nmaterials = (uint32_t)w->nmaterials;
+
+    for (int i = 0; i < w->nlights; i++) {
+        const fs_light *l = &w->lights[i];
+        s->lights[i] = (fs_gpu_light){ .pos = v4a(l->pos, l->falloff), .color = v4f(l->color, l->intensity) };
+    }
+    s->nlights = (uint32_t)w->nlights;
+    return FS_OK;
+}
+
+fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in, const fs_render_settings *rs,
+                             int width, int height, fs_gpu_mode mode, fs_gpu_params *out, fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (width <= 0 || height <= 0) return fs_error_set(err, FS_ERR_VALUE, "frame size %dx%d", width, height);
+    if (cam_in->polytope < 0 || (uint32_t)cam_in->polytope >= npolytopes)
+        return fs_error_set(err, FS_ERR_VALUE, "camera polytope %d out of range (%u polytopes)", cam_in->polytope, npolytopes);
+    if (mode != FS_GPU_PHONG)
+        return fs_error_set(err, FS_ERR_VALUE, "render mode %d is not implemented on the GPU yet (phong only)", (int)mode);
+    fs_camera cam = *cam_in;
+    fs_camera_orthonormalize(&cam, m);
+    double left[3];
+    fs_camera_left(&cam, left);
+    double ty = tan(cam.fov_deg * 0.5 * 3.14159265358979323846 / 180.0);
+    double tx = m == 3 ? ty * width / height : ty;
+    if (m == 2) ty = 0.0;
+    out->cam_pos = v4a(cam.pos, tx);
+    out->cam_view = v4a(cam.view, ty);
+    out->cam_up = v4a(cam.up, rs->max_distance);
+    out->cam_left = v4a(left, 0);
+    out->background = v4f(rs->background, 1);
+    out->ambient = v4f(rs->ambient, 1);
+    out->width = (uint32_t)width;
+    out->height = (uint32_t)height;
+    out->cam_polytope = (uint32_t)cam.polytope;
+    out->max_crossings = rs->max_crossings > 0 ? (uint32_t)rs->max_crossings : 0;
+    out->m = (uint32_t)m;
+    out->mode = (uint32_t)mode;
+    out->npolytopes = npolytopes;
+    return FS_OK;
+}
+
+/* ---- the scene on the device ---- */
+#define FS_SCENE_INPUTS(X) \
+    X(POLYTOPES, polytopes, npolytopes) X(FACETS, facets, nfacets) X(DOORS, doors, ndoors) \
+    X(EDGES, edges, nedges) X(OBJECTS, objects, nobjects) X(TRIS, tris, ntris) \
+    X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights)
+
+struct fs_gpu_scene {
+    fs_gpu *gpu;
+    int m;
+    uint32_t npolytopes;
+    fs_camera camera;
+    fs_render_settings render;
+    fs_vk_buffer buffers[FS_BIND_COUNT];
+    size_t out_pixels;           /* capacity of the output buffers */
+    fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
+};
+
+void fs_gpu_scene_destroy(fs_gpu_scene *s)
+{
+    if (!s) return;
+    if (s->gpu->device) vkDeviceWaitIdle(s->gpu->device);
+    fs_vk_bindings_destroy(s->gpu, &s->bindings);
+    for (int i = 0; i < FS_BIND_COUNT; i++) fs_vk_buffer_destroy(s->gpu, &s->buffers[i]);
+    free(s);
+}
+
+fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err)
+{
+    *out = NULL;
+    fs_gpu_host_scene hs;
+    fs_status st = fs_gpu_host_scene_build(w, &hs, err);
+    if (st != FS_OK) return st;
+    fs_gpu_scene *s = calloc(1, sizeof *s);
+    if (!s) { fs_gpu_host_scene_free(&hs); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    s->gpu = g;
+    s->m = w->m;
+    s->npolytopes = hs.npolytopes;
+    s->camera = w->camera;
+    s->render = w->render;
+    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
+#define FS_UPLOAD(BIND, field, count) \
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.count * sizeof *hs.field, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err));
+    FS_SCENE_INPUTS(FS_UPLOAD)
+#undef FS_UPLOAD
+    fs_gpu_host_scene_free(&hs);
+    *out = s;
+    return FS_OK;
+fail:
+    fs_gpu_host_scene_free(&hs);
+    fs_gpu_scene_destroy(s);
+    return err->status;
+}
+
+static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
+{
+    if (pixels <= s->out_pixels) return FS_OK;
+    fs_gpu *g = s->gpu;
+    fs_vk_bindings_destroy(g, &s->bindings);
+    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_COLOR]);
+    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
+    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
+    s->out_pixels = 0;
+    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_COLOR], err));
+    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
+    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_STEPS], err));
+    const fs_vk_buffer *bufs[FS_BIND_COUNT];
+    for (int i = 0; i < FS_BIND_COUNT; i++) bufs[i] = &s->buffers[i];
+    FS_TRY(fs_vk_bindings_create(g, &g->programs[FS_PROG_TRACE], bufs, &s->bindings, err));
+    s->out_pixels = pixels;
+    return FS_OK;
+fail:
+    return err->status;
+}
+
+/* Host view of an output buffer: the mapping itself, or a downloaded copy (*owned set). */
+static const void *output_view(fs_gpu *g, const fs_vk_buffer *b, size_t bytes, void **owned, fs_error *err)
+{
+    *owned = NULL;
+    if (b->map) return b->map;
+    *owned = malloc(bytes);
+    if (!*owned) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); return NULL; }
+    if (fs_vk_buffer_download(g, b, *owned, bytes, err) != FS_OK) { free(*owned); *owned = NULL; return NULL; }
+    return *owned;
+}
+
+fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_frame *frame, fs_gpu_stats *stats,
+                        fs_error *err)
+{
+    fs_gpu *g = s->gpu;
+    fs_gpu_render_desc d = desc ? *desc : (fs_gpu_render_desc){ 0 };
+    const fs_camera *cam = d.camera ? d.camera : &s->camera;
+    const fs_render_settings *rs = d.render ? d.render : &s->render;
+    if (stats) memset(stats, 0, sizeof *stats);
+    fs_gpu_params params;
+    fs_status st = fs_gpu_params_make(s->m, s->npolytopes, cam, rs, frame->width, frame->height, d.mode, &params, err);
+    if (st != FS_OK) return st;
+    size_t pixels = (size_t)frame->width * (size_t)frame->height;
+    if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
+    if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_PARAMS], &params, sizeof params, err)) != FS_OK) return st;
+
+    double ms = 0;
+    uint32_t gx = (uint32_t)(frame->width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
+    uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
+    if ((st = fs_vk_dispatch(g, &g->programs[FS_PROG_TRACE], &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+
+    void *own_c = NULL, *own_i = NULL, *own_s = NULL;
+    const float *color = output_view(g, &s->buffers[FS_BIND_OUT_COLOR], pixels * 16, &own_c, err);
+    const uint32_t *ids = color ? output_view(g, &s->buffers[FS_BIND_OUT_ID], pixels * 4, &own_i, err) : NULL;
+    const uint32_t *steps = ids ? output_view(g, &s->buffers[FS_BIND_OUT_STEPS], pixels * 4, &own_s, err) : NULL;
+    if (steps) {
+        uint64_t total = 0;
+        for (size_t i = 0; i < pixels; i++) {
+            frame->rgb[3 * i + 0] = color[4 * i + 0];
+            frame->rgb[3 * i + 1] = color[4 * i + 1];
+            frame->rgb[3 * i + 2] = color[4 * i + 2];
+            frame->id[i] = ids[i];
+            total += steps[i];
+        }
+        if (d.steps) memcpy(d.steps, steps, pixels * 4);
+        if (stats) { stats->gpu_ms = ms; stats->rays = pixels; stats->steps = total; }
+    }
+    free(own_c); free(own_i); free(own_s);
+    return steps ? FS_OK : err->status;
+}

@@ -1,0 +1,584 @@
+/* fs_vk.c - the Vulkan side of the GPU module: instance (validation layer and a counting debug
+ * messenger when asked), device choice, queue, command buffer, buffers, compute programs and one
+ * timed dispatch. Every failure returns an fs_error naming the call and its VkResult. */
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fs_gpu_local.h"
+
+/* The generated SPIR-V headers (shaders/CMakeLists.txt). */
+#include "fs_trace_comp.h"
+
+static atomic_uint g_validation_messages;
+
+uint32_t fs_gpu_validation_message_count(void) { return atomic_load(&g_validation_messages); }
+
+const char *fs_vk_result_name(VkResult r)
+{
+    switch (r) {
+#define R(x) case x: return #x;
+    R(VK_SUCCESS) R(VK_NOT_READY) R(VK_TIMEOUT) R(VK_EVENT_SET) R(VK_EVENT_RESET) R(VK_INCOMPLETE)
+    R(VK_ERROR_OUT_OF_HOST_MEMORY) R(VK_ERROR_OUT_OF_DEVICE_MEMORY) R(VK_ERROR_INITIALIZATION_FAILED)
+    R(VK_ERROR_DEVICE_LOST) R(VK_ERROR_MEMORY_MAP_FAILED) R(VK_ERROR_LAYER_NOT_PRESENT)
+    R(VK_ERROR_EXTENSION_NOT_PRESENT) R(VK_ERROR_FEATURE_NOT_PRESENT) R(VK_ERROR_INCOMPATIBLE_DRIVER)
+    R(VK_ERROR_TOO_MANY_OBJECTS) R(VK_ERROR_FORMAT_NOT_SUPPORTED) R(VK_ERROR_FRAGMENTED_POOL)
+    R(VK_ERROR_UNKNOWN) R(VK_ERROR_OUT_OF_POOL_MEMORY) R(VK_ERROR_INVALID_EXTERNAL_HANDLE)
+    R(VK_ERROR_FRAGMENTATION) R(VK_ERROR_INVALID_OPAQUE_CAPTURE_ADDRESS)
+#undef R
+    default: return "VK_RESULT_UNKNOWN";
+    }
+}
+
+fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *file, int line)
+{
+    const char *base = strrchr(file, '/');
+    return fs_error_set(err, FS_ERR_DEVICE, "%s:%d: %s failed: %s (%d)", base ? base + 1 : file, line,
+                        call, fs_vk_result_name(r), (int)r);
+}
+
+const char *fs_gpu_device_type_name(fs_gpu_device_type t)
+{
+    switch (t) {
+    case FS_GPU_DEVICE_INTEGRATED: return "integrated GPU";
+    case FS_GPU_DEVICE_DISCRETE: return "discrete GPU";
+    case FS_GPU_DEVICE_VIRTUAL: return "virtual GPU";
+    case FS_GPU_DEVICE_CPU: return "CPU";
+    default: return "other";
+    }
+}
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                    VkDebugUtilsMessageTypeFlagsEXT types,
+                                                    const VkDebugUtilsMessengerCallbackDataEXT *data,
+                                                    void *user)
+{
+    (void)user;
+    if (!(severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)))
+        return VK_FALSE;
+    /* The loader's own general warnings (e.g. "env var VK_INSTANCE_LAYERS defined and adding layers",
+     * which the test environment causes on purpose) are shown but not counted: they are not
+     * validation messages. Loader errors and everything from the layers count. */
+    bool loader_note = types == VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT &&
+                       !(severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) && data && data->pMessageIdName &&
+                       strcmp(data->pMessageIdName, "Loader Message") == 0;
+    if (!loader_note) atomic_fetch_add(&g_validation_messages, 1);
+    fprintf(stderr, "vulkan %s%s: %s\n", (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning",
+            loader_note ? " (loader, not counted)" : "", data && data->pMessage ? data->pMessage : "(no message)");
+    return VK_FALSE;
+}
+
+static const VkDebugUtilsMessengerCreateInfoEXT k_messenger_info = {
+    .sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT,
+    .messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
+    .messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                   VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
+    .pfnUserCallback = debug_callback,
+};
+
+static bool has_instance_layer(const char *name)
+{
+    uint32_t n = 0;
+    if (vkEnumerateInstanceLayerProperties(&n, NULL) != VK_SUCCESS || n == 0) return false;
+    VkLayerProperties *props = calloc(n, sizeof *props);
+    if (!props) return false;
+    bool found = false;
+    if (vkEnumerateInstanceLayerProperties(&n, props) >= 0)
+        for (uint32_t i = 0; i < n; i++) if (strcmp(props[i].layerName, name) == 0) found = true;
+    free(props);
+    return found;
+}
+
+static fs_status instance_create(bool validation, VkInstance *out, fs_error *err)
+{
+    static const char *layer = "VK_LAYER_KHRONOS_validation";
+    static const char *ext = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+    if (validation && !has_instance_layer(layer))
+        return fs_error_set(err, FS_ERR_DEVICE, "validation was asked for (FS_VALIDATION=1) but %s is not "
+                            "installed (Debian: vulkan-validationlayers)", layer);
+    VkApplicationInfo app = {
+        .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO, .pApplicationName = "foldspace",
+        .pEngineName = "foldspace", .apiVersion = VK_API_VERSION_1_2,
+    };
+    VkInstanceCreateInfo ci = {
+        .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO, .pApplicationInfo = &app,
+        .pNext = validation ? &k_messenger_info : NULL,
+        .enabledLayerCount = validation ? 1 : 0, .ppEnabledLayerNames = &layer,
+        .enabledExtensionCount = validation ? 1 : 0, .ppEnabledExtensionNames = &ext,
+    };
+    VkResult r = vkCreateInstance(&ci, NULL, out);
+    if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
+        return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan driver found (vkCreateInstance: %s); install a GPU "
+                            "driver or lavapipe (Debian: mesa-vulkan-drivers)", fs_vk_result_name(r));
+    if (r < 0) return fs_vk_error(err, r, "vkCreateInstance", __FILE__, __LINE__);
+    return FS_OK;
+}
+
+static fs_gpu_device_type device_type(VkPhysicalDeviceType t)
+{
+    switch (t) {
+    case VK_PHYSICAL_DEVICE_TYPE_INTEGRATED_GPU: return FS_GPU_DEVICE_INTEGRATED;
+    case VK_PHYSICAL_DEVICE_TYPE_DISCRETE_GPU: return FS_GPU_DEVICE_DISCRETE;
+    case VK_PHYSICAL_DEVICE_TYPE_VIRTUAL_GPU: return FS_GPU_DEVICE_VIRTUAL;
+    case VK_PHYSICAL_DEVICE_TYPE_CPU: return FS_GPU_DEVICE_CPU;
+    default: return FS_GPU_DEVICE_OTHER;
+    }
+}
+
+static int compute_queue_family(VkPhysicalDevice pd)
+{
+    uint32_t n = 0;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, NULL);
+    VkQueueFamilyProperties props[32];
+    if (n > 32) n = 32;
+    vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, props);
+    for (uint32_t i = 0; i < n; i++)
+        if (props[i].queueFlags & VK_QUEUE_COMPUTE_BIT) return (int)i;
+    return -1;
+}
+
+static void device_info(VkPhysicalDevice pd, int index, fs_gpu_device_info *out)
+{
+    VkPhysicalDeviceProperties p;
+    vkGetPhysicalDeviceProperties(pd, &p);
+    memset(out, 0, sizeof *out);
+    out->index = index;
+    snprintf(out->name, sizeof out->name, "%s", p.deviceName);
+    out->type = device_type(p.deviceType);
+    out->api_version = p.apiVersion;
+    out->usable = p.apiVersion >= VK_API_VERSION_1_2 && compute_queue_family(pd) >= 0;
+}
+
+static fs_status enumerate(VkInstance inst, VkPhysicalDevice **pds, uint32_t *n, fs_error *err)
+{
+    *pds = NULL; *n = 0;
+    VkResult r = vkEnumeratePhysicalDevices(inst, n, NULL);
+    if (r < 0) return fs_vk_error(err, r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__);
+    if (*n == 0) return FS_OK;
+    *pds = calloc(*n, sizeof **pds);
+    if (!*pds) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    r = vkEnumeratePhysicalDevices(inst, n, *pds);
+    if (r < 0) { free(*pds); *pds = NULL; return fs_vk_error(err, r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__); }
+    return FS_OK;
+}
+
+fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_error *err)
+{
+    VkInstance inst = VK_NULL_HANDLE;
+    VkPhysicalDevice *pds = NULL;
+    uint32_t n = 0;
+    *count = 0;
+    fs_status st = instance_create(false, &inst, err);
+    if (st != FS_OK) return st;
+    st = enumerate(inst, &pds, &n, err);
+    if (st == FS_OK) {
+        for (uint32_t i = 0; i < n; i++)
+            if ((int)i < cap) device_info(pds[i], (int)i, &out[i]);
+        *count = (int)n;
+    }
+    free(pds);
+    vkDestroyInstance(inst, NULL);
+    return st;
+}
+
+static int device_score(fs_gpu_device_type t)
+{
+    switch (t) {
+    case FS_GPU_DEVICE_DISCRETE: return 4;
+    case FS_GPU_DEVICE_INTEGRATED: return 3;
+    case FS_GPU_DEVICE_VIRTUAL: return 2;
+    case FS_GPU_DEVICE_CPU: return 1;
+    default: return 0;
+    }
+}
+
+static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
+{
+    VkPhysicalDevice *pds = NULL;
+    uint32_t n = 0;
+    fs_status st = enumerate(g->instance, &pds, &n, err);
+    if (st != FS_OK) return st;
+    if (n == 0) {
+        free(pds);
+        return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device found; install a GPU driver or lavapipe "
+                            "(Debian: mesa-vulkan-drivers)");
+    }
+    int best = -1, best_score = -1;
+    fs_gpu_device_info info;
+    if (wanted >= 0) {
+        if ((uint32_t)wanted >= n) {
+            free(pds);
+            return fs_error_set(err, FS_ERR_VALUE, "--device %d: there are %u Vulkan devices (0..%u); see --device list",
+                                wanted, n, n - 1);
+        }
+        device_info(pds[wanted], wanted, &info);
+        if (!info.usable) {
+            free(pds);
+            return fs_error_set(err, FS_ERR_DEVICE, "device %d (%s) lacks Vulkan 1.2 or a compute queue", wanted, info.name);
+        }
+        best = wanted;
+    } else {
+        for (uint32_t i = 0; i < n; i++) {
+            device_info(pds[i], (int)i, &info);
+            if (info.usable && device_score(info.type) > best_score) { best = (int)i; best_score = device_score(info.type); }
+        }
+        if (best < 0) {
+            free(pds);
+            return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device with Vulkan 1.2 and a compute queue");
+        }
+    }
+    g->physical = pds[best];
+    device_info(g->physical, best, &g->info);
+    g->queue_family = (uint32_t)compute_queue_family(g->physical);
+    free(pds);
+    return FS_OK;
+}
+
+static bool env_flag(const char *name)
+{
+    const char *v = getenv(name);
+    return v && *v && strcmp(v, "0") != 0;
+}
+
+fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
+{
+    fs_gpu_desc desc = desc_in ? *desc_in : FS_GPU_DESC_DEFAULT;
+    *out = NULL;
+    fs_gpu *g = calloc(1, sizeof *g);
+    if (!g) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    g->validation = desc.validation || env_flag("FS_VALIDATION");
+
+    FS_TRY(instance_create(g->validation, &g->instance, err));
+    if (g->validation) {
+        PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)
+            vkGetInstanceProcAddr(g->instance, "vkCreateDebugUtilsMessengerEXT");
+        if (!create) { fs_error_set(err, FS_ERR_DEVICE, "vkCreateDebugUtilsMessengerEXT not available"); goto fail; }
+        FS_VK_TRY(create(g->instance, &k_messenger_info, NULL, &g->messenger));
+    }
+    FS_TRY(pick_device(g, desc.device, err));
+    vkGetPhysicalDeviceMemoryProperties(g->physical, &g->mem_props);
+
+    float prio = 1.0f;
+    VkDeviceQueueCreateInfo qci = {
+        .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO, .queueFamilyIndex = g->queue_family,
+        .queueCount = 1, .pQueuePriorities = &prio,
+    };
+    VkDeviceCreateInfo dci = {
+        .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, .queueCreateInfoCount = 1, .pQueueCreateInfos = &qci,
+    };
+    FS_VK_TRY(vkCreateDevice(g->physical, &dci, NULL, &g->device));
+    vkGetDeviceQueue(g->device, g->queue_family, 0, &g->queue);
+
+    VkCommandPoolCreateInfo pci = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
+        .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, .queueFamilyIndex = g->queue_family,
+    };
+    FS_VK_TRY(vkCreateCommandPool(g->device, &pci, NULL, &g->cmd_pool));
+    VkCommandBufferAllocateInfo cai = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = g->cmd_pool,
+        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 1,
+    };
+    FS_VK_TRY(vkAllocateCommandBuffers(g->device, &cai, &g->cmd));
+    VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
+    FS_VK_TRY(vkCreateFence(g->device, &fci, NULL, &g->fence));
+
+    /* Timestamps, where the queue family has valid bits. */
+    {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(g->physical, &p);
+        uint32_t nq = 0;
+        vkGetPhysicalDeviceQueueFamilyProperties(g->physical, &nq, NULL);
+        VkQueueFamilyProperties qp[32];
+        if (nq > 32) nq = 32;
+        vkGetPhysicalDeviceQueueFamilyProperties(g->physical, &nq, qp);
+        uint32_t bits = qp[g->queue_family].timestampValidBits;
+        if (bits > 0 && p.limits.timestampPeriod > 0) {
+            VkQueryPoolCreateInfo qpi = {
+                .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP, .queryCount = 2,
+            };
+            FS_VK_TRY(vkCreateQueryPool(g->device, &qpi, NULL, &g->timestamps));
+            g->timestamp_ns = p.limits.timestampPeriod;
+            g->timestamp_mask = bits >= 64 ? ~0ull : ((1ull << bits) - 1);
+        }
+    }
+
+#define FS_CREATE_PROGRAM(name, spirv, nbind) \
+    FS_TRY(fs_vk_program_create(g, spirv, sizeof(spirv), nbind, &g->programs[FS_PROG_##name], err));
+    FS_GPU_PROGRAM_LIST(FS_CREATE_PROGRAM)
+#undef FS_CREATE_PROGRAM
+
+    *out = g;
+    return FS_OK;
+fail:
+    fs_gpu_destroy(g);
+    return err ? err->status : FS_ERR_DEVICE;
+}
+
+void fs_gpu_destroy(fs_gpu *g)
+{
+    if (!g) return;
+    if (g->device) {
+        vkDeviceWaitIdle(g->device);
+        for (int i = 0; i < FS_PROG_COUNT; i++) fs_vk_program_destroy(g, &g->programs[i]);
+        if (g->timestamps) vkDestroyQueryPool(g->device, g->timestamps, NULL);
+        if (g->fence) vkDestroyFence(g->device, g->fence, NULL);
+        if (g->cmd_pool) vkDestroyCommandPool(g->device, g->cmd_pool, NULL);
+        vkDestroyDevice(g->device, NULL);
+    }
+    if (g->messenger) {
+        PFN_vkDestroyDebugUtilsMessengerEXT destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)
+            vkGetInstanceProcAddr(g->instance, "vkDestroyDebugUtilsMessengerEXT");
+        if (destroy) destroy(g->instance, g->messenger, NULL);
+    }
+    if (g->instance) vkDestroyInstance(g->instance, NULL);
+    free(g);
+}
+
+const fs_gpu_device_info *fs_gpu_device(const fs_gpu *g) { return &g->info; }
+
+/* ---- one-shot command buffer ---- */
+static fs_status cmd_begin(fs_gpu *g, fs_error *err)
+{
+    FS_VK_TRY(vkResetCommandBuffer(g->cmd, 0));
+    VkCommandBufferBeginInfo bi = {
+        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO, .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
+    };
+    FS_VK_TRY(vkBeginCommandBuffer(g->cmd, &bi));
+    return FS_OK;
+fail:
+    return err->status;
+}
+
+static fs_status cmd_submit_wait(fs_gpu *g, fs_error *err)
+{
+    FS_VK_TRY(vkEndCommandBuffer(g->cmd));
+    VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &g->cmd };
+    FS_VK_TRY(vkQueueSubmit(g->queue, 1, &si, g->fence));
+    FS_VK_TRY(vkWaitForFences(g->device, 1, &g->fence, VK_TRUE, UINT64_MAX));
+    FS_VK_TRY(vkResetFences(g->device, 1, &g->fence));
+    return FS_OK;
+fail:
+    return err->status;
+}
+
+/* ---- buffers ---- */
+static int find_memory_type(const fs_gpu *g, uint32_t bits, VkMemoryPropertyFlags want)
+{
+    for (uint32_t i = 0; i < g->mem_props.memoryTypeCount; i++)
+        if ((bits & (1u << i)) && (g->mem_props.memoryTypes[i].propertyFlags & want) == want) return (int)i;
+    return -1;
+}
+
+fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags usage, fs_vk_mem mem,
+                              fs_vk_buffer *out, fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (size == 0) size = 16;   /* Vulkan buffers cannot be empty; an empty array still binds */
+    VkBufferCreateInfo bci = {
+        .sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, .size = size,
+        .usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+        .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
+    };
+    FS_VK_TRY(vkCreateBuffer(g->device, &bci, NULL, &out->buffer));
+    out->size = size;
+    VkMemoryRequirements req;
+    vkGetBufferMemoryRequirements(g->device, out->buffer, &req);
+
+    const VkMemoryPropertyFlags HV = VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT;
+    VkMemoryPropertyFlags tries[3];
+    int ntries = 0;
+    if (mem == FS_MEM_DEVICE) {
+        tries[ntries++] = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | HV;   /* lavapipe, integrated, ReBAR */
+        tries[ntries++] = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
+    } else {
+        tries[ntries++] = HV | VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
+        tries[ntries++] = HV;
+    }
+    VkResult last = VK_ERROR_OUT_OF_DEVICE_MEMORY;
+    for (int i = 0; i < ntries && !out->memory; i++) {
+        int type = find_memory_type(g, req.memoryTypeBits, tries[i]);
+        if (type < 0) continue;
+        VkMemoryAllocateInfo mai = {
+            .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, .allocationSize = req.size, .memoryTypeIndex = (uint32_t)type,
+        };
+        last = vkAllocateMemory(g->device, &mai, NULL, &out->memory);
+        if (last < 0) { out->memory = VK_NULL_HANDLE; continue; }
+        if (tries[i] & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
+            FS_VK_TRY(vkMapMemory(g->device, out->memory, 0, VK_WHOLE_SIZE, 0, &out->map));
+    }
+    if (!out->memory) { fs_vk_error(err, last, "vkAllocateMemory", __FILE__, __LINE__); goto fail; }
+    FS_VK_TRY(vkBindBufferMemory(g->device, out->buffer, out->memory, 0));
+    return FS_OK;
+fail:
+    fs_vk_buffer_destroy(g, out);
+    return err->status;
+}
+
+void fs_vk_buffer_destroy(fs_gpu *g, fs_vk_buffer *b)
+{
+    if (b->buffer) vkDestroyBuffer(g->device, b->buffer, NULL);
+    if (b->memory) vkFreeMemory(g->device, b->memory, NULL);   /* unmaps */
+    memset(b, 0, sizeof *b);
+}
+
+fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDeviceSize size, fs_error *err)
+{
+    if (size == 0) return FS_OK;
+    if (size > b->size) return fs_error_set(err, FS_ERR_INTERNAL, "upload of %llu bytes into a %llu byte buffer",
+                                            (unsigned long long)size, (unsigned long long)b->size);
+    if (b->map) { memcpy(b->map, data, size); return FS_OK; }
+    fs_vk_buffer staging;
+    fs_status st = fs_vk_buffer_create(g, size, 0, FS_MEM_HOST, &staging, err);
+    if (st != FS_OK) return st;
+    memcpy(staging.map, data, size);
+    if ((st = cmd_begin(g, err)) == FS_OK) {
+        VkBufferCopy region = { .size = size };
+        vkCmdCopyBuffer(g->cmd, staging.buffer, b->buffer, 1, &region);
+        st = cmd_submit_wait(g, err);
+    }
+    fs_vk_buffer_destroy(g, &staging);
+    return st;
+}
+
+fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, VkDeviceSize size, fs_error *err)
+{
+    if (size == 0) return FS_OK;
+    if (size > b->size) return fs_error_set(err, FS_ERR_INTERNAL, "download of %llu bytes from a %llu byte buffer",
+                                            (unsigned long long)size, (unsigned long long)b->size);
+    if (b->map) { memcpy(data, b->map, size); return FS_OK; }
+    fs_vk_buffer staging;
+    fs_status st = fs_vk_buffer_create(g, size, 0, FS_MEM_HOST, &staging, err);
+    if (st != FS_OK) return st;
+    if ((st = cmd_begin(g, err)) == FS_OK) {
+        VkBufferCopy region = { .size = size };
+        vkCmdCopyBuffer(g->cmd, b->buffer, staging.buffer, 1, &region);
+        VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+                               .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
+        vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
+        st = cmd_submit_wait(g, err);
+    }
+    if (st == FS_OK) memcpy(data, staging.map, size);
+    fs_vk_buffer_destroy(g, &staging);
+    return st;
+}
+
+/* ---- programs ---- */
+fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
+                               fs_vk_program *p, fs_error *err)
+{
+    VkShaderModule module = VK_NULL_HANDLE;
+    memset(p, 0, sizeof *p);
+    p->nbindings = nbindings;
+    VkDescriptorSetLayoutBinding binds[32];
+    if (nbindings > 32) return fs_error_set(err, FS_ERR_INTERNAL, "too many bindings");
+    for (uint32_t i = 0; i < nbindings; i++)
+        binds[i] = (VkDescriptorSetLayoutBinding){
+            .binding = i, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .descriptorCount = 1,
+            .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
+        };
+    VkDescriptorSetLayoutCreateInfo dli = {
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, .bindingCount = nbindings, .pBindings = binds,
+    };
+    FS_VK_TRY(vkCreateDescriptorSetLayout(g->device, &dli, NULL, &p->set_layout));
+    VkPipelineLayoutCreateInfo pli = {
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1, .pSetLayouts = &p->set_layout,
+    };
+    FS_VK_TRY(vkCreatePipelineLayout(g->device, &pli, NULL, &p->layout));
+    VkShaderModuleCreateInfo smi = {
+        .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = spirv_bytes, .pCode = spirv,
+    };
+    FS_VK_TRY(vkCreateShaderModule(g->device, &smi, NULL, &module));
+    VkComputePipelineCreateInfo cpi = {
+        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                   .module = module, .pName = "main" },
+        .layout = p->layout,
+    };
+    FS_VK_TRY(vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &cpi, NULL, &p->pipeline));
+    vkDestroyShaderModule(g->device, module, NULL);
+    return FS_OK;
+fail:
+    if (module) vkDestroyShaderModule(g->device, module, NULL);
+    fs_vk_program_destroy(g, p);
+    return err->status;
+}
+
+void fs_vk_program_destroy(fs_gpu *g, fs_vk_program *p)
+{
+    if (p->pipeline) vkDestroyPipeline(g->device, p->pipeline, NULL);
+    if (p->layout) vkDestroyPipelineLayout(g->device, p->layout, NULL);
+    if (p->set_layout) vkDestroyDescriptorSetLayout(g->device, p->set_layout, NULL);
+    memset(p, 0, sizeof *p);
+}
+
+fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_buffer *const *buffers,
+                                fs_vk_bindings *b, fs_error *err)
+{
+    memset(b, 0, sizeof *b);
+    VkDescriptorPoolSize ps = { .type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .descriptorCount = p->nbindings };
+    VkDescriptorPoolCreateInfo dpi = {
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 1, .poolSizeCount = 1, .pPoolSizes = &ps,
+    };
+    FS_VK_TRY(vkCreateDescriptorPool(g->device, &dpi, NULL, &b->pool));
+    VkDescriptorSetAllocateInfo dai = {
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = b->pool,
+        .descriptorSetCount = 1, .pSetLayouts = &p->set_layout,
+    };
+    FS_VK_TRY(vkAllocateDescriptorSets(g->device, &dai, &b->set));
+    VkDescriptorBufferInfo infos[32];
+    VkWriteDescriptorSet writes[32];
+    for (uint32_t i = 0; i < p->nbindings; i++) {
+        infos[i] = (VkDescriptorBufferInfo){ .buffer = buffers[i]->buffer, .offset = 0, .range = VK_WHOLE_SIZE };
+        writes[i] = (VkWriteDescriptorSet){
+            .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = b->set, .dstBinding = i, .descriptorCount = 1,
+            .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &infos[i],
+        };
+    }
+    vkUpdateDescriptorSets(g->device, p->nbindings, writes, 0, NULL);
+    return FS_OK;
+fail:
+    fs_vk_bindings_destroy(g, b);
+    return err->status;
+}
+
+void fs_vk_bindings_destroy(fs_gpu *g, fs_vk_bindings *b)
+{
+    if (b->pool) vkDestroyDescriptorPool(g->device, b->pool, NULL);   /* frees the set */
+    memset(b, 0, sizeof *b);
+}
+
+fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings *b,
+                         uint32_t gx, uint32_t gy, uint32_t gz, double *gpu_ms, fs_error *err)
+{
+    if (gpu_ms) *gpu_ms = 0;
+    fs_status st = cmd_begin(g, err);
+    if (st != FS_OK) return st;
+    if (g->timestamps) {
+        vkCmdResetQueryPool(g->cmd, g->timestamps, 0, 2);
+        vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, g->timestamps, 0);
+    }
+    vkCmdBindPipeline(g->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->pipeline);
+    vkCmdBindDescriptorSets(g->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &b->set, 0, NULL);
+    vkCmdDispatch(g->cmd, gx, gy, gz);
+    VkMemoryBarrier mb = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+        .dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+    };
+    vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,
+                         VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
+    if (g->timestamps)
+        vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, g->timestamps, 1);
+    st = cmd_submit_wait(g, err);
+    if (st != FS_OK) return st;
+    if (g->timestamps && gpu_ms) {
+        uint64_t ts[2];
+        FS_VK_TRY(vkGetQueryPoolResults(g->device, g->timestamps, 0, 2, sizeof ts, ts, sizeof ts[0],
+                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        uint64_t ticks = (ts[1] - ts[0]) & g->timestamp_mask;
+        *gpu_ms = (double)ticks * g->timestamp_ns * 1e-6;
+    }
+    return FS_OK;
+fail:
+    return err->status;
+}

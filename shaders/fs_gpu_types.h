@@ -1,0 +1,176 @@
+/* fs_gpu_types.h - every struct, binding index and constant the GPU tracer shares between C and GLSL.
+ * Read by both compilers: the shader build defines FS_GLSL. Each struct is declared once as an
+ * X-macro field list, so the C declaration, the GLSL declaration and the field-wise readback test
+ * (tests/gpu/test_gpu_types.c + shaders/readback.comp) cannot drift apart. Layout rule: std430,
+ * vec4 members first, then scalars in groups of four, every struct a multiple of 16 bytes, no bare
+ * vec3 (docs: notes/style.md rules 1-3). The C side checks sizes and offsets with _Static_assert. */
+#ifndef FS_GPU_TYPES_H
+#define FS_GPU_TYPES_H
+
+#include "fs_shared.h"
+
+#ifdef FS_GLSL
+#define FS_VEC4 vec4
+#define FS_UINT uint
+#define FS_FLOAT float
+#define FS_GPU_STRUCT(name, FIELDS) struct name { FIELDS(FS_GPU_DECL_FIELD) };
+#define FS_F32(x) float(x)
+#else
+#include <stddef.h>
+#include <stdint.h>
+typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
+#define FS_VEC4 fs_gpu_vec4
+#define FS_UINT uint32_t
+#define FS_FLOAT float
+#define FS_GPU_STRUCT(name, FIELDS) typedef struct name { FIELDS(FS_GPU_DECL_FIELD) } name;
+#define FS_F32(x) ((float)(x))
+#endif
+#define FS_GPU_DECL_FIELD(type, name) type name;
+
+/* ---- constants ---- */
+#define FS_GPU_LOCAL_X          8       /* compute workgroup: 8 x 4 pixels */
+#define FS_GPU_LOCAL_Y          4
+#define FS_GPU_T_MIN            FS_F32(1e-6)   /* object hits need t > this (docs/shading.md) */
+#define FS_GPU_PATCH_TOL        FS_F32(1e-5)   /* door patch containment, local units (float32) */
+#define FS_GPU_SHADOW_OFFSET    FS_F32(1e-4)   /* shadow rays start at p + offset N */
+#define FS_GPU_MAX_LIGHT_MASK   4       /* lights recorded in the pixel id */
+
+/* object kinds (fs_object_kind values) */
+#define FS_GPU_OBJ_BOX          FS_U32(0)
+#define FS_GPU_OBJ_SPHERE       FS_U32(1)
+#define FS_GPU_OBJ_MESH         FS_U32(2)
+
+/* render modes (later issues add whitted and path) */
+#define FS_GPU_MODE_PHONG       FS_U32(0)
+#define FS_GPU_MODE_WHITTED     FS_U32(1)
+#define FS_GPU_MODE_PATH        FS_U32(2)
+
+/* polytope flags */
+#define FS_GPU_POLY_BOX         FS_U32(1)   /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
+
+/* ---- structs ---- */
+
+/* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0). */
+#define FS_GPU_POLYTOPE_FIELDS(X) \
+    X(FS_VEC4, box_size) \
+    X(FS_UINT, first_facet) X(FS_UINT, nfacets) X(FS_UINT, first_object) X(FS_UINT, nobjects) \
+    X(FS_UINT, first_light) X(FS_UINT, nlights) X(FS_UINT, flags) X(FS_UINT, pad0)
+FS_GPU_STRUCT(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS)
+
+/* One facet: plane.xyz outward unit normal, plane.w offset (dot(n, x) = w on the facet).
+ * first_door/ndoors index fs_gpu_door; tex_axis: the largest component of the normal (the checker
+ * uses the other two coordinates). */
+#define FS_GPU_FACET_FIELDS(X) \
+    X(FS_VEC4, plane) \
+    X(FS_UINT, first_door) X(FS_UINT, ndoors) X(FS_UINT, material) X(FS_UINT, tex_axis)
+FS_GPU_STRUCT(fs_gpu_facet, FS_GPU_FACET_FIELDS)
+
+/* One directed door patch: rows 0..2 of the affine gluing isometry fs_door.xform (x' = R x + t,
+ * row i = (R[i][0..2], t[i])), the polytope and facet it enters, and the patch as nedges edge planes
+ * in fs_gpu_edge[first_edge ...] (nedges = 0: the patch is the whole facet, no test). */
+#define FS_GPU_DOOR_FIELDS(X) \
+    X(FS_VEC4, row0) X(FS_VEC4, row1) X(FS_VEC4, row2) \
+    X(FS_UINT, to) X(FS_UINT, to_facet) X(FS_UINT, first_edge) X(FS_UINT, nedges)
+FS_GPU_STRUCT(fs_gpu_door, FS_GPU_DOOR_FIELDS)
+
+/* A door patch edge: a point x of the facet plane is inside the patch when
+ * dot(plane.xyz, x) <= plane.w + FS_GPU_PATCH_TOL for every edge (outward in-plane normals). */
+#define FS_GPU_EDGE_FIELDS(X) X(FS_VEC4, plane)
+FS_GPU_STRUCT(fs_gpu_edge, FS_GPU_EDGE_FIELDS)
+
+/* An object. box: a = min, b = max; sphere: a.xyz = centre, a.w = radius; mesh: a, b = bounds,
+ * triangles fs_gpu_tri[first_tri ...]. */
+#define FS_GPU_OBJECT_FIELDS(X) \
+    X(FS_VEC4, a) X(FS_VEC4, b) \
+    X(FS_UINT, kind) X(FS_UINT, material) X(FS_UINT, first_tri) X(FS_UINT, ntris)
+FS_GPU_STRUCT(fs_gpu_object, FS_GPU_OBJECT_FIELDS)
+
+/* A triangle as v0 and the two edges v1 - v0, v2 - v0 (Moller-Trumbore needs only these). */
+#define FS_GPU_TRI_FIELDS(X) X(FS_VEC4, v0) X(FS_VEC4, e1) X(FS_VEC4, e2)
+FS_GPU_STRUCT(fs_gpu_tri, FS_GPU_TRI_FIELDS)
+
+/* A material. diffuse.w = shininess, specular.w = checker_scale (0: none), checker.xyz = second
+ * diffuse colour; emission (w: reflectivity) and optics (x transparency, y ior) for later modes. */
+#define FS_GPU_MATERIAL_FIELDS(X) \
+    X(FS_VEC4, diffuse) X(FS_VEC4, specular) X(FS_VEC4, checker) X(FS_VEC4, emission) X(FS_VEC4, optics)
+FS_GPU_STRUCT(fs_gpu_material, FS_GPU_MATERIAL_FIELDS)
+
+/* A point light: pos.xyz, pos.w = falloff; color.xyz, color.w = intensity. */
+#define FS_GPU_LIGHT_FIELDS(X) X(FS_VEC4, pos) X(FS_VEC4, color)
+FS_GPU_STRUCT(fs_gpu_light, FS_GPU_LIGHT_FIELDS)
+
+/* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
+ * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). */
+#define FS_GPU_PARAMS_FIELDS(X) \
+    X(FS_VEC4, cam_pos) X(FS_VEC4, cam_view) X(FS_VEC4, cam_up) X(FS_VEC4, cam_left) \
+    X(FS_VEC4, background) X(FS_VEC4, ambient) \
+    X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
+    X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, pad0)
+FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+
+/* All structs, for code that walks every one (the readback test). */
+#define FS_GPU_STRUCT_LIST(S) \
+    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS) \
+    S(fs_gpu_facet, FS_GPU_FACET_FIELDS) \
+    S(fs_gpu_door, FS_GPU_DOOR_FIELDS) \
+    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS) \
+    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS) \
+    S(fs_gpu_tri, FS_GPU_TRI_FIELDS) \
+    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS) \
+    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS) \
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+
+/* ---- bindings of the trace pass (set 0, all storage buffers) ---- */
+#define FS_GPU_TRACE_BINDINGS(X) \
+    X(PARAMS, 0)      /* fs_gpu_params, one */ \
+    X(POLYTOPES, 1)   /* fs_gpu_polytope[] */ \
+    X(FACETS, 2)      /* fs_gpu_facet[] */ \
+    X(DOORS, 3)       /* fs_gpu_door[] */ \
+    X(EDGES, 4)       /* fs_gpu_edge[] */ \
+    X(OBJECTS, 5)     /* fs_gpu_object[] */ \
+    X(TRIS, 6)        /* fs_gpu_tri[] */ \
+    X(MATERIALS, 7)   /* fs_gpu_material[] */ \
+    X(LIGHTS, 8)      /* fs_gpu_light[] */ \
+    X(OUT_COLOR, 9)   /* vec4[] per pixel, linear RGB */ \
+    X(OUT_ID, 10)     /* uint[] per pixel, fs_shared.h id */ \
+    X(OUT_STEPS, 11)  /* uint[] per pixel, polytope steps */
+#ifndef FS_GLSL
+#define FS_GPU_BIND_ENUM(name, index) FS_BIND_##name = index,
+enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
+#else
+#define FS_GPU_BIND_CONST(name, index) const int FS_BIND_##name = index;
+FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
+#endif
+
+/* ---- C-side layout checks (std430 offsets as glslang lays them out) ---- */
+#ifndef FS_GLSL
+_Static_assert(sizeof(fs_gpu_vec4) == 16, "vec4");
+_Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
+_Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
+_Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");
+_Static_assert(offsetof(fs_gpu_polytope, pad0) == 44, "fs_gpu_polytope.pad0");
+_Static_assert(sizeof(fs_gpu_facet) == 32, "fs_gpu_facet size");
+_Static_assert(offsetof(fs_gpu_facet, first_door) == 16, "fs_gpu_facet.first_door");
+_Static_assert(offsetof(fs_gpu_facet, tex_axis) == 28, "fs_gpu_facet.tex_axis");
+_Static_assert(sizeof(fs_gpu_door) == 64, "fs_gpu_door size");
+_Static_assert(offsetof(fs_gpu_door, row2) == 32, "fs_gpu_door.row2");
+_Static_assert(offsetof(fs_gpu_door, to) == 48, "fs_gpu_door.to");
+_Static_assert(offsetof(fs_gpu_door, nedges) == 60, "fs_gpu_door.nedges");
+_Static_assert(sizeof(fs_gpu_edge) == 16, "fs_gpu_edge size");
+_Static_assert(sizeof(fs_gpu_object) == 48, "fs_gpu_object size");
+_Static_assert(offsetof(fs_gpu_object, kind) == 32, "fs_gpu_object.kind");
+_Static_assert(offsetof(fs_gpu_object, ntris) == 44, "fs_gpu_object.ntris");
+_Static_assert(sizeof(fs_gpu_tri) == 48, "fs_gpu_tri size");
+_Static_assert(offsetof(fs_gpu_tri, e2) == 32, "fs_gpu_tri.e2");
+_Static_assert(sizeof(fs_gpu_material) == 80, "fs_gpu_material size");
+_Static_assert(offsetof(fs_gpu_material, optics) == 64, "fs_gpu_material.optics");
+_Static_assert(sizeof(fs_gpu_light) == 32, "fs_gpu_light size");
+_Static_assert(offsetof(fs_gpu_light, color) == 16, "fs_gpu_light.color");
+_Static_assert(sizeof(fs_gpu_params) == 128, "fs_gpu_params size");
+_Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.background");
+_Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");
+_Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
+_Static_assert(offsetof(fs_gpu_params, pad0) == 124, "fs_gpu_params.pad0");
+#endif
+
+#endif

@@ -1,0 +1,34 @@
+// readback.comp - copies every GPU struct field by field into a flat uint buffer, so that
+// tests/gpu/test_gpu_types.c can check that C and GLSL agree on each field's place (std430).
+// Binding i (0..8) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST; binding 9 the output.
+#version 460
+#extension GL_GOOGLE_include_directive : require
+#include "fs_gpu_types.h"
+
+layout(local_size_x = 1) in;
+
+#define RB_BUFFER(T, FIELDS) layout(std430, binding = RB_##T) readonly buffer Buf_##T { T in_##T[]; };
+const int RB_fs_gpu_polytope = 0;
+const int RB_fs_gpu_facet = 1;
+const int RB_fs_gpu_door = 2;
+const int RB_fs_gpu_edge = 3;
+const int RB_fs_gpu_object = 4;
+const int RB_fs_gpu_tri = 5;
+const int RB_fs_gpu_material = 6;
+const int RB_fs_gpu_light = 7;
+const int RB_fs_gpu_params = 8;
+FS_GPU_STRUCT_LIST(RB_BUFFER)
+layout(std430, binding = 9) writeonly buffer Out { uint out_words[]; };
+
+uint k = 0;
+#define RB_FS_VEC4(v) out_words[k++] = floatBitsToUint(v.x); out_words[k++] = floatBitsToUint(v.y); \
+                      out_words[k++] = floatBitsToUint(v.z); out_words[k++] = floatBitsToUint(v.w);
+#define RB_FS_UINT(v) out_words[k++] = v;
+#define RB_FS_FLOAT(v) out_words[k++] = floatBitsToUint(v);
+#define RB_FIELD(type, name) RB_##type(s.name)
+#define RB_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = in_##T[e]; FIELDS(RB_FIELD) }
+
+void main()
+{
+    FS_GPU_STRUCT_LIST(RB_STRUCT)
+}
