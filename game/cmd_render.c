@@ -1,0 +1,298 @@
+/* cmd_render.c - `foldspace render LEVEL`: one frame of a level to a PNG, with the GPU tracer (Vulkan
+ * compute, intrinsic, default) or the CPU reference (n-D from poses, --backend ref). Also lists the
+ * Vulkan devices (--device list). The options shared with `bench` are parsed in cmd_common below. */
+#include <errno.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fs_commands.h"
+#include "fs_gpu.h"
+#include "fs_image.h"
+#include "fs_level.h"
+#include "fs_ref.h"
+#include "fs_world.h"
+
+typedef enum render_backend { BACKEND_GPU = 0, BACKEND_REF } render_backend;
+
+/* Later issues add whitted and path; the names are parsed now so the option is stable. */
+static const struct { const char *name; fs_gpu_mode mode; bool implemented; } k_modes[] = {
+    { "phong", FS_GPU_PHONG, true },
+    { "whitted", FS_GPU_WHITTED, false },
+    { "path", FS_GPU_PATH, false },
+};
+
+typedef struct render_opts {
+    const char *level;
+    render_backend backend;
+    int width, height;
+    const char *out, *ids;
+    int device;                  /* -1 auto */
+    bool list_devices;
+    fs_gpu_mode mode;
+    const char *camera;          /* POLYTOPE:X,Y,Z:LX,LY,LZ */
+    double fov;                  /* <= 0: the level's */
+    int max_crossings;           /* < 0: the level's */
+    double max_distance;         /* <= 0: the level's */
+    bool quiet;
+} render_opts;
+
+static void render_usage(FILE *f)
+{
+    fprintf(f,
+        "usage: foldspace render LEVEL [options]\n"
+        "Renders one frame of LEVEL (a foldspace-level/1 JSON file) to a PNG and prints the PNG's path.\n\n"
+        "options:\n"
+        "  --backend gpu|ref     gpu: Vulkan compute tracer, intrinsic (default); ref: CPU reference,\n"
+        "                        n-D from the level's poses (needs poses)\n"
+        "  --size WxH            image size in pixels (default 640x360)\n"
+        "  -o, --output PATH     output PNG, written atomically (default: LEVELNAME_BACKEND.png)\n"
+        "  --ids PATH            also write a false-colour PNG of the pixel ids\n"
+        "  --device N|list       Vulkan device index, or list the devices and exit (default: automatic,\n"
+        "                        a discrete or integrated GPU if any, else lavapipe on the CPU)\n"
+        "  --mode phong          shading (phong; whitted and path are reserved for later)\n"
+        "  --camera P:X,Y,Z:LX,LY,LZ\n"
+        "                        camera in polytope P (name or index) at local X,Y,Z looking at LX,LY,LZ\n"
+        "                        (up and field of view from the level)\n"
+        "  --fov DEG             field of view (vertical for m = 3, horizontal for m = 2)\n"
+        "  --max-crossings N     override the level's ray budget: door crossings\n"
+        "  --max-distance D      override the level's ray budget: path length\n"
+        "  -q, --quiet           no progress or timing on stderr\n"
+        "  -h, --help            this help\n\n"
+        "exit status: 0 written, 1 failure (level, device, write), 2 bad usage\n");
+}
+
+static bool parse_size(const char *s, int *w, int *h)
+{
+    char x;
+    int a, b;
+    if (sscanf(s, "%d%c%d", &a, &x, &b) != 3 || (x != 'x' && x != 'X') || a <= 0 || b <= 0 || a > 16384 || b > 16384)
+        return false;
+    *w = a; *h = b;
+    return true;
+}
+
+static bool parse_int(const char *s, int *out)
+{
+    char *end;
+    errno = 0;
+    long v = strtol(s, &end, 10);
+    if (errno || end == s || *end || v < -1000000000L || v > 1000000000L) return false;
+    *out = (int)v;
+    return true;
+}
+
+static bool parse_double(const char *s, double *out)
+{
+    char *end;
+    errno = 0;
+    double v = strtod(s, &end);
+    if (errno || end == s || *end || !isfinite(v)) return false;
+    *out = v;
+    return true;
+}
+
+static bool parse_vec3(const char *s, double v[3])
+{
+    int n = 0;
+    return sscanf(s, "%lf,%lf,%lf%n", &v[0], &v[1], &v[2], &n) == 3 && s[n] == '\0' &&
+           isfinite(v[0]) && isfinite(v[1]) && isfinite(v[2]);
+}
+
+/* Returns 0 to go on, 1 for --help printed, 2 for a usage error (message printed). */
+static int parse_render_args(int argc, char **argv, render_opts *o)
+{
+    *o = (render_opts){ .backend = BACKEND_GPU, .width = 640, .height = 360, .device = -1, .mode = FS_GPU_PHONG,
+                        .max_crossings = -1 };
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        const char *v = i + 1 < argc ? argv[i + 1] : NULL;
+#define NEED_VALUE() do { if (!v) { fprintf(stderr, "foldspace render: %s needs a value\n", a); return 2; } i++; } while (0)
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) { render_usage(stdout); return 1; }
+        else if (!strcmp(a, "-q") || !strcmp(a, "--quiet")) o->quiet = true;
+        else if (!strcmp(a, "--backend")) {
+            NEED_VALUE();
+            if (!strcmp(v, "gpu")) o->backend = BACKEND_GPU;
+            else if (!strcmp(v, "ref")) o->backend = BACKEND_REF;
+            else { fprintf(stderr, "foldspace render: --backend must be gpu or ref, not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "--size")) {
+            NEED_VALUE();
+            if (!parse_size(v, &o->width, &o->height)) { fprintf(stderr, "foldspace render: --size wants WxH (e.g. 640x360), not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) { NEED_VALUE(); o->out = v; }
+        else if (!strcmp(a, "--ids")) { NEED_VALUE(); o->ids = v; }
+        else if (!strcmp(a, "--device")) {
+            NEED_VALUE();
+            if (!strcmp(v, "list")) o->list_devices = true;
+            else if (!parse_int(v, &o->device) || o->device < 0) { fprintf(stderr, "foldspace render: --device wants an index or \"list\", not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "--mode")) {
+            NEED_VALUE();
+            int found = -1;
+            for (size_t k = 0; k < sizeof k_modes / sizeof k_modes[0]; k++) if (!strcmp(v, k_modes[k].name)) found = (int)k;
+            if (found < 0) { fprintf(stderr, "foldspace render: --mode must be phong, whitted or path, not \"%s\"\n", v); return 2; }
+            if (!k_modes[found].implemented) { fprintf(stderr, "foldspace render: --mode %s is not implemented yet (phong only)\n", v); return 2; }
+            o->mode = k_modes[found].mode;
+        } else if (!strcmp(a, "--camera")) { NEED_VALUE(); o->camera = v; }
+        else if (!strcmp(a, "--fov")) {
+            NEED_VALUE();
+            if (!parse_double(v, &o->fov) || o->fov <= 0 || o->fov >= 180) { fprintf(stderr, "foldspace render: --fov wants degrees in (0, 180), not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "--max-crossings")) {
+            NEED_VALUE();
+            if (!parse_int(v, &o->max_crossings) || o->max_crossings < 0) { fprintf(stderr, "foldspace render: --max-crossings wants an integer >= 0, not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "--max-distance")) {
+            NEED_VALUE();
+            if (!parse_double(v, &o->max_distance) || o->max_distance <= 0) { fprintf(stderr, "foldspace render: --max-distance wants a number > 0, not \"%s\"\n", v); return 2; }
+        } else if (a[0] == '-' && a[1]) { fprintf(stderr, "foldspace render: unknown option %s (see --help)\n", a); return 2; }
+        else if (!o->level) o->level = a;
+        else { fprintf(stderr, "foldspace render: more than one level given (\"%s\", \"%s\")\n", o->level, a); return 2; }
+#undef NEED_VALUE
+    }
+    if (!o->level && !o->list_devices) { fprintf(stderr, "foldspace render: no level given\n\n"); render_usage(stderr); return 2; }
+    return 0;
+}
+
+static int list_devices(void)
+{
+    fs_gpu_device_info devs[16];
+    int n = 0;
+    fs_error err = { 0 };
+    if (fs_gpu_list_devices(devs, 16, &n, &err) != FS_OK || n == 0) {
+        fprintf(stderr, "foldspace: %s\n", n == 0 && err.status == FS_OK ? "no Vulkan device found; install a GPU driver "
+                        "or lavapipe (Debian: mesa-vulkan-drivers)" : err.msg);
+        return 1;
+    }
+    int best = -1, best_rank = -1;
+    static const int rank[] = { [FS_GPU_DEVICE_OTHER] = 0, [FS_GPU_DEVICE_INTEGRATED] = 3, [FS_GPU_DEVICE_DISCRETE] = 4,
+                                [FS_GPU_DEVICE_VIRTUAL] = 2, [FS_GPU_DEVICE_CPU] = 1 };
+    for (int i = 0; i < n && i < 16; i++)
+        if (devs[i].usable && rank[devs[i].type] > best_rank) { best = i; best_rank = rank[devs[i].type]; }
+    for (int i = 0; i < n && i < 16; i++) {
+        uint32_t v = devs[i].api_version;
+        printf("%d: %s (%s, Vulkan %u.%u.%u)%s%s\n", i, devs[i].name, fs_gpu_device_type_name(devs[i].type),
+               (v >> 22) & 0x7Fu, (v >> 12) & 0x3FFu, v & 0xFFFu,
+               devs[i].usable ? "" : " [unusable: needs Vulkan 1.2 and a compute queue]", i == best ? "  <- automatic choice" : "");
+    }
+    return 0;
+}
+
+/* Applies --camera/--fov/budget overrides to a copy of the level's camera and settings. */
+static bool apply_overrides(const fs_world *w, const render_opts *o, fs_camera *cam, fs_render_settings *rs)
+{
+    *cam = w->camera;
+    *rs = w->render;
+    if (o->fov > 0) cam->fov_deg = o->fov;
+    if (o->max_crossings >= 0) rs->max_crossings = o->max_crossings;
+    if (o->max_distance > 0) rs->max_distance = o->max_distance;
+    if (!o->camera) return true;
+    char buf[512];
+    snprintf(buf, sizeof buf, "%s", o->camera);
+    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+    if (!c1 || !c2) { fprintf(stderr, "foldspace render: --camera wants POLYTOPE:X,Y,Z:LX,LY,LZ\n"); return false; }
+    *c1 = *c2 = '\0';
+    int poly = fs_world_find_polytope(w, buf);
+    if (poly < 0 && !(parse_int(buf, &poly) && poly >= 0 && poly < w->npolytopes)) {
+        fprintf(stderr, "foldspace render: --camera: no polytope \"%s\" in the level\n", buf);
+        return false;
+    }
+    double pos[3], look[3];
+    if (!parse_vec3(c1 + 1, pos) || !parse_vec3(c2 + 1, look)) {
+        fprintf(stderr, "foldspace render: --camera wants POLYTOPE:X,Y,Z:LX,LY,LZ with numbers\n");
+        return false;
+    }
+    double v[3] = { look[0] - pos[0], look[1] - pos[1], look[2] - pos[2] }, len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    if (!(len > 1e-9)) { fprintf(stderr, "foldspace render: --camera: the look-at point is the position\n"); return false; }
+    cam->polytope = poly;
+    for (int i = 0; i < 3; i++) { cam->pos[i] = pos[i]; cam->view[i] = v[i] / len; }
+    fs_camera_orthonormalize(cam, w->m);
+    return true;
+}
+
+static void print_error(const char *what, const fs_error *err)
+{
+    char msg[1400];
+    fs_error_format(err, msg, sizeof msg);
+    fprintf(stderr, "foldspace render: %s: %s\n", what, msg);
+}
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
+static void default_output(const render_opts *o, char *out, size_t n)
+{
+    const char *base = strrchr(o->level, '/');
+    base = base ? base + 1 : o->level;
+    size_t len = strlen(base);
+    if (len > 5 && !strcmp(base + len - 5, ".json")) len -= 5;
+    snprintf(out, n, "%.*s_%s.png", (int)len, base, o->backend == BACKEND_GPU ? "gpu" : "ref");
+}
+
+int fs_cmd_render(int argc, char **argv)
+{
+    render_opts o;
+    int pr = parse_render_args(argc, argv, &o);
+    if (pr == 1) return 0;
+    if (pr) return 2;
+    if (o.list_devices) return list_devices();
+
+    fs_error err = { 0 };
+    fs_world *w = NULL;
+    fs_frame *frame = NULL;
+    fs_gpu *gpu = NULL;
+    fs_gpu_scene *scene = NULL;
+    int rc = 1;
+    char outbuf[1024];
+    const char *out = o.out;
+    if (!out) { default_output(&o, outbuf, sizeof outbuf); out = outbuf; }
+
+    if (fs_level_load(o.level, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
+    fs_camera cam;
+    fs_render_settings rs;
+    if (!apply_overrides(w, &o, &cam, &rs)) { rc = 2; goto done; }
+    w->render = rs;   /* the reference reads the budget from the world */
+    frame = fs_frame_create(o.width, o.height);
+    if (!frame) { fprintf(stderr, "foldspace render: out of memory for a %dx%d frame\n", o.width, o.height); goto done; }
+
+    double t0 = now_s();
+    if (o.backend == BACKEND_GPU) {
+        fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+        desc.device = o.device;
+        if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); goto done; }
+        if (!o.quiet) fprintf(stderr, "device: %s (%s)\n", fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type));
+        if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) { print_error("cannot upload the level", &err); goto done; }
+        fs_gpu_render_desc rd = { .camera = &cam, .render = &rs, .mode = o.mode };
+        fs_gpu_stats stats;
+        if (fs_gpu_render(scene, &rd, frame, &stats, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
+        if (!o.quiet)
+            fprintf(stderr, "gpu: %dx%d in %.1f ms on the GPU (first frame, includes shader compilation on lavapipe), "
+                    "%.2f polytope steps per ray\n", o.width, o.height, stats.gpu_ms, (double)stats.steps / (double)stats.rays);
+    } else {
+        if (!w->has_poses) {
+            fprintf(stderr, "foldspace render: --backend ref needs a level with poses (\"pose\" on every polytope); "
+                    "%s has none: use --backend gpu\n", o.level);
+            goto done;
+        }
+        if (o.mode != FS_GPU_PHONG) { fprintf(stderr, "foldspace render: the reference renders phong only\n"); goto done; }
+        if (fs_ref_render(w, &cam, frame, o.quiet ? NULL : fs_progress_stderr, (void *)"ref", &err) != FS_OK) {
+            print_error("reference render failed", &err);
+            goto done;
+        }
+        if (!o.quiet) fprintf(stderr, "ref: %dx%d in %.2f s\n", o.width, o.height, now_s() - t0);
+    }
+
+    if (fs_frame_write_png(frame, out, &err) != FS_OK) { print_error("cannot write the image", &err); goto done; }
+    if (o.ids && fs_frame_write_id_png(frame, o.ids, &err) != FS_OK) { print_error("cannot write the id image", &err); goto done; }
+    printf("%s\n", out);
+    if (o.ids) printf("%s\n", o.ids);
+    rc = 0;
+done:
+    fs_gpu_scene_destroy(scene);
+    fs_gpu_destroy(gpu);
+    fs_frame_destroy(frame);
+    if (w) fs_world_destroy(w);
+    return rc;
+}
