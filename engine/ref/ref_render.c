@@ -1,0 +1,210 @@
+/* ref_render.c - Phong from the lights of the hit's own polytope (docs/shading.md) and the frame
+ * render, rows shared among pthreads. */
+#include <math.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "ref_local.h"
+
+static int checker_parity(const fs_ref_scene *s, const fs_ref_hit *hit, const fs_material *mat)
+{
+    if (!(mat->checker_scale > 0.0f)) return 0;
+    double x[3];
+    fs_pose_local_point(s->w, hit->poly, hit->point, x);
+    double sc = mat->checker_scale;
+    long long sum = 0;
+    if (hit->end == FS_REF_END_WALL) {
+        /* Walls: the two local coordinates other than the facet normal's largest component. */
+        const double *fn = s->w->polytopes[hit->poly].facets[hit->facet].normal;
+        int big = 0;
+        for (int i = 1; i < 3; i++)
+            if (fabs(fn[i]) > fabs(fn[big])) big = i;
+        for (int i = 0; i < 3; i++)
+            if (i != big) sum += (long long)floor(x[i] / sc);
+    } else {
+        for (int i = 0; i < 3; i++) sum += (long long)floor(x[i] / sc);
+    }
+    return (int)(sum & 1);
+}
+
+static void shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], uint32_t *id, ref_counters *c)
+{
+    const fs_world *w = s->w;
+    int n = s->n;
+    if (hit->end != FS_REF_END_OBJECT && hit->end != FS_REF_END_WALL) {
+        for (int i = 0; i < 3; i++) rgb[i] = w->render.background[i];
+        *id = FS_ID_BACKGROUND;
+        return;
+    }
+    int p = hit->poly;
+    int mi = hit->end == FS_REF_END_OBJECT ? w->objects[hit->object].material
+                                           : w->polytopes[p].facets[hit->facet].material;
+    const fs_material *mat = &w->materials[mi];
+    int parity = checker_parity(s, hit, mat);
+    const float *kd = parity ? mat->checker_color : mat->diffuse;
+
+    fs_vec N = hit->normal;
+    if (fs_vdot(n, N, hit->dir) > 0.0) N = fs_vscale(n, N, -1.0);   /* face the incoming ray */
+    fs_vec V = fs_vscale(n, hit->dir, -1.0);
+    double col[3];
+    for (int i = 0; i < 3; i++) col[i] = (double)w->render.ambient[i] * kd[i];
+
+    unsigned mask = 0;
+    const fs_polytope *wp = &w->polytopes[p];
+    for (int k = 0; k < wp->light_count; k++) {
+        int li = wp->first_light + k;
+        const fs_light *L = &w->lights[li];
+        fs_vec Ld = fs_vsub(n, s->lights[li], hit->point);
+        double d = fs_vnorm(n, Ld);
+        if (!(d > 0.0)) continue;
+        fs_vec Lu = fs_vscale(n, Ld, 1.0 / d);
+        double ndl = fs_vdot(n, N, Lu);
+        if (!(ndl > 0.0)) continue;
+        /* Shadow ray from p + 1e-4 N to the light, objects of this polytope only: walls never block,
+         * the room is convex and the light inside it (issue 2). */
+        fs_vec so = fs_vmad(n, hit->point, N, FS_REF_SHADOW_OFFSET);
+        fs_vec seg = fs_vsub(n, s->lights[li], so);
+        double sd = fs_vnorm(n, seg);
+        if (c) c->shadow_rays++;
+        if (sd > 0.0 && ref_any_object(s, p, so, fs_vscale(n, seg, 1.0 / sd), FS_REF_TMIN, sd, c)) continue;
+        if (k < 4) mask |= 1u << k;
+        double att = L->intensity / (1.0 + L->falloff * d * d);
+        fs_vec R = fs_vsub(n, fs_vscale(n, N, 2.0 * ndl), Lu);
+        double rv = fmax(fs_vdot(n, R, V), 0.0);
+        double spec = pow(rv, mat->shininess);
+        for (int i = 0; i < 3; i++) col[i] += L->color[i] * att * (kd[i] * ndl + mat->specular[i] * spec);
+    }
+    for (int i = 0; i < 3; i++) rgb[i] = (float)col[i];
+    *id = FS_ID_MAKE(p, hit->surface, mask, parity);
+}
+
+void fs_ref_shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], uint32_t *id, fs_ref_stats *stats)
+{
+    ref_counters c;
+    memset(&c, 0, sizeof c);
+    shade(s, hit, rgb, id, &c);
+    if (stats) {
+        stats->shadow_rays += c.shadow_rays;
+        stats->eq4_solves += c.eq4;
+        stats->lstsq_solves += c.lstsq;
+    }
+}
+
+typedef struct render_job {
+    const fs_ref_scene *s;
+    const fs_ref_camera *cam;
+    fs_frame *out;
+    atomic_int next_row;
+    atomic_int rows_done;
+} render_job;
+
+typedef struct render_worker {
+    render_job *job;
+    ref_counters c;
+    uint64_t rays;
+    fs_progress_fn progress;   /* only the calling thread reports */
+    void *progress_user;
+} render_worker;
+
+static void render_rows(render_worker *wk)
+{
+    render_job *job = wk->job;
+    const fs_ref_scene *s = job->s;
+    const fs_world *w = s->w;
+    int W = job->out->width, H = job->out->height;
+    fs_ref_hit hit;
+    for (;;) {
+        int row = atomic_fetch_add(&job->next_row, 1);
+        if (row >= H) break;
+        for (int i = 0; i < W; i++) {
+            fs_vec d = fs_ref_camera_ray(job->cam, W, H, i + 0.5, row + 0.5);
+            ref_walk(s, job->cam->poly, job->cam->origin, d, -1, w->render.max_crossings, w->render.max_distance,
+                     false, &hit, &wk->c);
+            size_t px = (size_t)row * (size_t)W + (size_t)i;
+            shade(s, &hit, &job->out->rgb[3 * px], &job->out->id[px], &wk->c);
+            wk->rays++;
+        }
+        int done = atomic_fetch_add(&job->rows_done, 1) + 1;
+        if (wk->progress) wk->progress(wk->progress_user, (double)done / H);
+    }
+}
+
+static void *render_thread(void *arg)
+{
+    render_rows(arg);
+    return NULL;
+}
+
+fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *out, const fs_ref_options *opt,
+                           fs_ref_stats *stats, fs_progress_fn progress, void *progress_user, fs_error *err)
+{
+    struct timespec t0, t1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    if (stats) memset(stats, 0, sizeof *stats);
+    if (!out || out->width <= 0 || out->height <= 0 || !out->rgb || !out->id)
+        return fs_error_set(err, FS_ERR_VALUE, "reference render: no frame or an empty one");
+    if (!cam) return fs_error_set(err, FS_ERR_VALUE, "reference render: no camera");
+    fs_ref_scene *s = NULL;
+    fs_status st = fs_ref_scene_create(w, &s, err);
+    if (st != FS_OK) return st;
+    fs_ref_camera rc;
+    st = fs_ref_camera_setup(s, cam, &rc, err);
+    if (st != FS_OK) {
+        fs_ref_scene_destroy(s);
+        return st;
+    }
+
+    int nthreads = opt ? opt->threads : 0;
+    if (nthreads <= 0) {
+        long nc = sysconf(_SC_NPROCESSORS_ONLN);
+        nthreads = nc > 0 ? (int)nc : 1;
+    }
+    if (nthreads > 16) nthreads = 16;
+    if (nthreads > out->height) nthreads = out->height;
+
+    render_job job = {.s = s, .cam = &rc, .out = out};
+    atomic_init(&job.next_row, 0);
+    atomic_init(&job.rows_done, 0);
+    render_worker wk[16];
+    memset(wk, 0, sizeof wk);
+    pthread_t th[16];
+    int started = 1;
+    for (int i = 0; i < nthreads; i++) wk[i].job = &job;
+    wk[0].progress = progress;
+    wk[0].progress_user = progress_user;
+    for (int i = 1; i < nthreads; i++) {
+        if (pthread_create(&th[i], NULL, render_thread, &wk[i]) != 0) break;   /* fewer threads is fine */
+        started++;
+    }
+    render_rows(&wk[0]);
+    for (int i = 1; i < started; i++) pthread_join(th[i], NULL);
+    if (progress) progress(progress_user, 1.0);
+
+    if (stats) {
+        for (int i = 0; i < started; i++) {
+            stats->primary_rays += wk[i].rays;
+            stats->shadow_rays += wk[i].c.shadow_rays;
+            stats->polytope_steps += wk[i].c.steps;
+            stats->crossings += wk[i].c.crossings;
+            stats->eq4_solves += wk[i].c.eq4;
+            stats->lstsq_solves += wk[i].c.lstsq;
+            stats->plane_fallbacks += wk[i].c.plane_fallbacks;
+            if (wk[i].c.max_drift > stats->max_drift) stats->max_drift = wk[i].c.max_drift;
+        }
+        stats->threads = started;
+        clock_gettime(CLOCK_MONOTONIC, &t1);
+        stats->seconds = (double)(t1.tv_sec - t0.tv_sec) + 1e-9 * (double)(t1.tv_nsec - t0.tv_nsec);
+    }
+    fs_ref_scene_destroy(s);
+    return FS_OK;
+}
+
+fs_status fs_ref_render(const fs_world *w, const fs_camera *cam, fs_frame *out, fs_progress_fn progress,
+                        void *progress_user, fs_error *err)
+{
+    return fs_ref_render_ex(w, cam, out, NULL, NULL, progress, progress_user, err);
+}
