@@ -1,0 +1,42 @@
+/* fs_level.h - level files: JSON ("foldspace-level/1", docs/level-format.md) to fs_world and back.
+ *
+ * The loader checks everything a JSON document can get wrong (types, required and unknown keys,
+ * non-finite numbers, ranges, limits, names) and then builds the world with the fs_world builders,
+ * which do the geometric checks; any error carries the file, the JSON path of the element
+ * ($.doors[2].b.facet) and, where it can be found, its line:column. Nothing here exposes jansson.
+ *
+ * Ownership: a loaded world belongs to the caller (fs_world_destroy). On error *out is NULL and
+ * everything the loader allocated has been freed. Strings returned by fs_level_save_string are
+ * freed with fs_level_free_string.
+ */
+#ifndef FS_LEVEL_H
+#define FS_LEVEL_H
+
+#include "fs_world.h"
+
+#define FS_LEVEL_FORMAT "foldspace-level/1"
+
+/* Limits of the file format itself (the world's limits are in shaders/fs_shared.h). */
+#define FS_LEVEL_MAX_FILE_BYTES (512u * 1024u * 1024u) /* a level file larger than this is refused */
+#define FS_LEVEL_MAX_COORD      1.0e6   /* |coordinate|, size, radius: keeps geometry far from overflow */
+#define FS_LEVEL_MAX_CROSSINGS  4096    /* render.max_crossings */
+#define FS_LEVEL_ORTHO_TOL      1.0e-6  /* pose frames: max |F^T F - I| accepted */
+
+/* Load a level file. On success *out is a finalized world. */
+fs_status fs_level_load(const char *path, fs_world **out, fs_error *err);
+/* Same from a NUL-terminated string; name_for_errors (may be NULL) goes into err->file. */
+fs_status fs_level_load_string(const char *json_text, const char *name_for_errors, fs_world **out,
+                               fs_error *err);
+
+/* Write a world as level JSON, atomically (temp file in the same folder, then rename), with poses
+ * when the world has them. The text is checked by loading it back before anything is written, so
+ * a saved level always loads. Numbers are written with the fewest digits that read back exactly. */
+fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err);
+/* Same, into a malloc'd string (*out_text, free with fs_level_free_string); no reload check. */
+fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err);
+void fs_level_free_string(char *text);
+
+/* One line describing a world for `foldspace validate`: "3 polytopes, 3 doors, 2 objects, ...". */
+void fs_level_summary(const fs_world *w, char *out, size_t out_size);
+
+#endif

@@ -1,0 +1,1054 @@
+/* fs_level_load.c - level JSON -> fs_world. The order of checks follows docs/level-format.md: every
+ * key of every object is known, typed, finite and in range before a builder sees it; the builders
+ * then check geometry (congruence, convexity, bijections) and their errors get the JSON path of the
+ * element that was being built. */
+#include <errno.h>
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "level_local.h"
+
+/* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
+#define LEVEL__INSIDE_REL 1e-6
+
+static const char *const level__box_facet_names[6] = {"-x", "+x", "-y", "+y", "-z", "+z"};
+
+/* ---------------------------------------------------------------- small helpers */
+
+/* max over facets of n.x - d (negative inside), and which facet attains it. */
+static double level__outside(const fs_polytope *p, const double x[3], int *facet) {
+    double worst = -INFINITY;
+    int wf = -1;
+    for (int f = 0; f < p->nfacets; f++) {
+        const fs_facet *fc = &p->facets[f];
+        double s = fc->normal[0] * x[0] + fc->normal[1] * x[1] + fc->normal[2] * x[2] - fc->offset;
+        if (s > worst) { worst = s; wf = f; }
+    }
+    if (facet) *facet = wf;
+    return worst;
+}
+
+static void level__fmt_point(int m, const double x[3], char *out, size_t out_size) {
+    if (m == 2) snprintf(out, out_size, "(%.6g, %.6g)", x[0], x[1]);
+    else snprintf(out, out_size, "(%.6g, %.6g, %.6g)", x[0], x[1], x[2]);
+}
+
+static double level__extent(const fs_polytope *p) {
+    double e = 0;
+    for (int i = 0; i < p->nverts; i++)
+        for (int k = 0; k < 3; k++) e = fmax(e, fabs(p->verts[i][k] - p->centroid[k]));
+    return e > 0 ? e : 1.0;
+}
+
+/* A point that must lie in polytope `poly`: within tolerance of it, or with strict, at least the
+ * tolerance away from every wall (lights: a light on a wall would light both sides of it). */
+static fs_status level__check_inside(level__ctx *c, int poly, const double x[3], double margin, bool strict,
+                                     const char *what) {
+    const fs_polytope *p = &c->w->polytopes[poly];
+    const double tol = LEVEL__INSIDE_REL * level__extent(p);
+    int f;
+    double s = level__outside(p, x, &f) + margin;
+    bool bad = strict ? !(s < -tol) : !(s <= tol);
+    if (!bad) return FS_OK;
+    char pt[96];
+    level__fmt_point(c->m, x, pt, sizeof pt);
+    if (strict && s <= tol)
+        return level__fail(c, FS_ERR_GEOMETRY, "%s %s is on the boundary of polytope \"%s\" (facet %d); it must be "
+                           "strictly inside", what, pt, p->name, f);
+    return level__fail(c, FS_ERR_GEOMETRY, "%s %s is outside polytope \"%s\": %.6g beyond facet %d", what, pt,
+                       p->name, s, f);
+}
+
+static fs_status level__find_material(level__ctx *c, const json_t *j, const char *what, int *out) {
+    const char *name;
+    fs_status st = level__str(c, j, 63, what, &name);
+    if (st) return st;
+    int mi = fs_world_find_material(c->w, name);
+    if (mi >= 0) { *out = mi; return FS_OK; }
+    const char *best = NULL;
+    int bd = 0;
+    for (int i = 0; i < c->w->nmaterials; i++) level__consider(name, c->w->materials[i].name, &best, &bd);
+    if (best)
+        return level__fail(c, FS_ERR_REFERENCE, "unknown material \"%s\": did you mean \"%s\"?", name, best);
+    return level__fail(c, FS_ERR_REFERENCE, "unknown material \"%s\" (not a key of $.materials)", name);
+}
+
+static fs_status level__key_material(level__ctx *c, const json_t *obj, const char *what, int *out) {
+    json_t *v = json_object_get(obj, "material");
+    if (!v) return level__missing(c, "material", what);
+    level__push_key(c, "material");
+    fs_status st = level__find_material(c, v, "a material name", out);
+    level__pop(c);
+    return st;
+}
+
+static fs_status level__find_polytope(level__ctx *c, const json_t *j, int *out) {
+    const char *name;
+    fs_status st = level__str(c, j, 63, "a polytope name", &name);
+    if (st) return st;
+    int pi = fs_world_find_polytope(c->w, name);
+    if (pi >= 0) { *out = pi; return FS_OK; }
+    const char *best = NULL;
+    int bd = 0;
+    for (int i = 0; i < c->w->npolytopes; i++) level__consider(name, c->w->polytopes[i].name, &best, &bd);
+    if (best) return level__fail(c, FS_ERR_REFERENCE, "unknown polytope \"%s\": did you mean \"%s\"?", name, best);
+    return level__fail(c, FS_ERR_REFERENCE, "unknown polytope \"%s\" (no polytope has that name)", name);
+}
+
+/* A facet: an index, or for boxes one of -x +x -y +y (-z +z). */
+static fs_status level__facet_index(level__ctx *c, const json_t *j, int poly, int *out) {
+    const fs_polytope *p = &c->w->polytopes[poly];
+    if (json_is_string(j)) {
+        const char *s = json_string_value(j);
+        for (int i = 0; i < 2 * c->m; i++)
+            if (strcmp(s, level__box_facet_names[i]) == 0) {
+                if (!p->is_box)
+                    return level__fail(c, FS_ERR_VALUE, "facet name \"%s\" is only for box polytopes, and \"%s\" is "
+                                       "given by vertices: use a facet index 0..%d", s, p->name, p->nfacets - 1);
+                *out = i;
+                return FS_OK;
+            }
+        return level__fail(c, FS_ERR_VALUE, "unknown facet name \"%s\": expected a facet index 0..%d%s", s,
+                           p->nfacets - 1,
+                           !p->is_box ? "" : c->m == 3 ? " or one of -x, +x, -y, +y, -z, +z" : " or one of -x, +x, -y, +y");
+    }
+    int f;
+    if (!json_is_number(j)) {
+        char found[96];
+        level__describe(j, found, sizeof found);
+        return level__fail(c, FS_ERR_SCHEMA, "expected a facet index (an integer%s), found %s",
+                           p->is_box ? " or a box facet name like \"+x\"" : "", found);
+    }
+    fs_status st = level__int(c, j, INT_MIN, INT_MAX, &f);
+    if (st) return st;
+    if (f < 0 || f >= p->nfacets)
+        return level__fail(c, FS_ERR_VALUE, "facet %d is out of range: polytope \"%s\" has %d facets (0..%d)", f,
+                           p->name, p->nfacets, p->nfacets - 1);
+    *out = f;
+    return FS_OK;
+}
+
+/* Largest |F F^T - I| over the rows F (k vectors in R^n). */
+static double level__ortho_error(int k, int n, const double *rows) {
+    double worst = 0.0;
+    for (int a = 0; a < k; a++)
+        for (int b = 0; b < k; b++) {
+            double d = 0.0;
+            for (int i = 0; i < n; i++) d += rows[a * n + i] * rows[b * n + i];
+            double e = fabs(d - (a == b ? 1.0 : 0.0));
+            if (e > worst) worst = e;
+        }
+    return worst;
+}
+
+/* ---------------------------------------------------------------- materials */
+
+static fs_status level__parse_material(level__ctx *c, const char *name, const json_t *mj) {
+    static const char *const keys[] = {"diffuse", "specular", "shininess", "checker", "emission",
+                                       "reflectivity", "transparency", "ior", NULL};
+    static const float zero[3] = {0, 0, 0};
+    fs_status st;
+    if ((st = level__expect_object(c, mj, "a material"))) return st;
+    if ((st = level__check_keys(c, mj, keys, "a material"))) return st;
+    if (strlen(name) == 0) return level__fail(c, FS_ERR_VALUE, "a material name must not be empty");
+    if (strlen(name) > 63)
+        return level__fail(c, FS_ERR_LIMIT, "material name \"%.20s...\" is %zu bytes long, the limit is 63", name,
+                           strlen(name));
+    fs_material mat;
+    memset(&mat, 0, sizeof mat);
+    snprintf(mat.name, sizeof mat.name, "%s", name);
+    double v;
+    if ((st = level__key_color(c, mj, "diffuse", "a material", true, zero, LEVEL__RANGE(0, 1), mat.diffuse))) return st;
+    if ((st = level__key_color(c, mj, "specular", "a material", false, zero, LEVEL__RANGE(0, 1), mat.specular)))
+        return st;
+    if ((st = level__key_num(c, mj, "shininess", "a material", false, 16, LEVEL__RANGE(0, 1e4), &v))) return st;
+    mat.shininess = (float)v;
+    json_t *ch = json_object_get(mj, "checker");
+    if (ch) {
+        static const char *const ckeys[] = {"color", "scale", NULL};
+        level__push_key(c, "checker");
+        if (!(st = level__expect_object(c, ch, "a checker texture")) &&
+            !(st = level__check_keys(c, ch, ckeys, "a checker texture")) &&
+            !(st = level__key_color(c, ch, "color", "a checker texture", true, zero, LEVEL__RANGE(0, 1),
+                                    mat.checker_color)) &&
+            !(st = level__key_num(c, ch, "scale", "a checker texture", false, 1.0, LEVEL__POSITIVE(FS_LEVEL_MAX_COORD),
+                                  &v)))
+            mat.checker_scale = (float)v;
+        level__pop(c);
+        if (st) return st;
+    }
+    if ((st = level__key_color(c, mj, "emission", "a material", false, zero, LEVEL__RANGE(0, 1e6), mat.emission)))
+        return st;
+    if ((st = level__key_num(c, mj, "reflectivity", "a material", false, 0, LEVEL__RANGE(0, 1), &v))) return st;
+    mat.reflectivity = (float)v;
+    if ((st = level__key_num(c, mj, "transparency", "a material", false, 0, LEVEL__RANGE(0, 1), &v))) return st;
+    mat.transparency = (float)v;
+    if ((st = level__key_num(c, mj, "ior", "a material", false, 1.5, LEVEL__RANGE(1, 10), &v))) return st;
+    mat.ior = (float)v;
+    st = fs_world_add_material(c->w, &mat, NULL, c->err);
+    return st ? level__wrap(c, st) : FS_OK;
+}
+
+static fs_status level__parse_materials(level__ctx *c, const json_t *root) {
+    json_t *mats = json_object_get(root, "materials");
+    if (!mats) return level__missing(c, "materials", "the level");
+    fs_status st;
+    level__push_key(c, "materials");
+    if (!(st = level__expect_object(c, mats, "the materials (name -> material)")) && json_object_size(mats) == 0)
+        st = level__fail(c, FS_ERR_VALUE, "expected at least one material, found none");
+    const char *key;
+    json_t *val;
+    if (!st) json_object_foreach(mats, key, val) {
+        level__push_key(c, key);
+        st = level__parse_material(c, key, val);
+        level__pop(c);
+        if (st) break;
+    }
+    level__pop(c);
+    return st;
+}
+
+/* ---------------------------------------------------------------- polytope shape */
+
+static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *name, int material, int *idx) {
+    double size[3] = {0, 0, 0};
+    fs_status st;
+    json_t *bj = json_object_get(pj, "box");
+    level__push_key(c, "box");
+    st = level__point(c, bj, LEVEL__COORD, size);
+    for (int k = 0; !st && k < c->m; k++)
+        if (!(size[k] > 0.0)) {
+            level__push_index(c, k);
+            st = level__fail(c, FS_ERR_VALUE, "box sizes must be positive: the size along %c is %.9g (the box is "
+                             "[0,size] in each coordinate)", "xyz"[k], size[k]);
+            level__pop(c);
+        }
+    level__pop(c);
+    if (st) return st;
+    st = fs_world_add_box(c->w, name, size, material, idx, c->err);
+    return st ? level__wrap(c, st) : FS_OK;
+}
+
+static fs_status level__parse_general(level__ctx *c, const json_t *pj, const char *name, int material, int *idx) {
+    json_t *vj = json_object_get(pj, "vertices"), *fj = json_object_get(pj, "facets");
+    if (!vj) return level__missing(c, "vertices", "a polytope given by facets");
+    if (!fj) return level__missing(c, "facets", "a polytope given by vertices");
+    fs_status st;
+    double verts[FS_MAX_POLY_VERTS][3];
+    int fnv[FS_MAX_FACETS], fverts[FS_MAX_FACETS * FS_MAX_FACET_VERTS];
+    level__push_key(c, "vertices");
+    if (json_is_array(vj) && json_array_size(vj) > FS_MAX_POLY_VERTS)
+        st = level__fail(c, FS_ERR_LIMIT, "too many vertices: %zu > FS_MAX_POLY_VERTS (%d)", json_array_size(vj),
+                         FS_MAX_POLY_VERTS);
+    else
+        st = level__expect_array(c, vj, (size_t)c->m + 1, FS_MAX_POLY_VERTS, "the polytope's vertices");
+    int nv = st ? 0 : (int)json_array_size(vj);
+    for (int i = 0; !st && i < nv; i++) {
+        level__push_index(c, i);
+        st = level__point(c, json_array_get(vj, (size_t)i), LEVEL__COORD, verts[i]);
+        level__pop(c);
+    }
+    level__pop(c);
+    if (st) return st;
+
+    level__push_key(c, "facets");
+    if (json_is_array(fj) && json_array_size(fj) > FS_MAX_FACETS)
+        st = level__fail(c, FS_ERR_LIMIT, "too many facets: %zu > FS_MAX_FACETS (%d)", json_array_size(fj),
+                         FS_MAX_FACETS);
+    else
+        st = level__expect_array(c, fj, (size_t)c->m + 1, FS_MAX_FACETS, "the polytope's facets");
+    int nf = st ? 0 : (int)json_array_size(fj), nfv = 0;
+    for (int f = 0; !st && f < nf; f++) {
+        json_t *one = json_array_get(fj, (size_t)f);
+        level__push_index(c, f);
+        if (json_is_array(one) && json_array_size(one) > FS_MAX_FACET_VERTS)
+            st = level__fail(c, FS_ERR_LIMIT, "a facet with %zu vertices: over FS_MAX_FACET_VERTS (%d)",
+                             json_array_size(one), FS_MAX_FACET_VERTS);
+        else if (c->m == 2)
+            st = level__expect_array(c, one, 2, 2, "a facet of a 2-polytope (its two endpoint indices)");
+        else
+            st = level__expect_array(c, one, 3, FS_MAX_FACET_VERTS, "a facet (vertex indices around a polygon)");
+        if (!st) fnv[f] = (int)json_array_size(one);
+        for (int k = 0; !st && k < fnv[f]; k++) {
+            int vi = 0;
+            level__push_index(c, k);
+            st = level__int(c, json_array_get(one, (size_t)k), INT_MIN, INT_MAX, &vi);
+            if (!st && (vi < 0 || vi >= nv))
+                st = level__fail(c, FS_ERR_VALUE, "vertex index %d is out of range: the polytope has %d vertices "
+                                 "(0..%d)", vi, nv, nv - 1);
+            level__pop(c);
+            fverts[nfv++] = vi;
+        }
+        level__pop(c);
+    }
+    level__pop(c);
+    if (st) return st;
+    st = fs_world_add_polytope(c->w, name, nv, (const double(*)[3])verts, nf, fnv, fverts, material, idx, c->err);
+    return st ? level__wrap(c, st) : FS_OK;
+}
+
+static fs_status level__parse_facet_materials(level__ctx *c, const json_t *pj, int poly) {
+    json_t *fm = json_object_get(pj, "facet_materials");
+    if (!fm) return FS_OK;
+    fs_status st;
+    level__push_key(c, "facet_materials");
+    st = level__expect_object(c, fm, "facet_materials (facet -> material name)");
+    const char *key;
+    json_t *val;
+    if (!st) json_object_foreach(fm, key, val) {
+        fs_polytope *p = &c->w->polytopes[poly];
+        level__push_key(c, key);
+        int f = -1;
+        char *end = NULL;
+        errno = 0;
+        long lf = strtol(key, &end, 10);
+        if (key[0] >= '0' && key[0] <= '9' && end && *end == '\0' && errno == 0 && lf < INT_MAX) {
+            f = (int)lf;
+            if (f >= p->nfacets)
+                st = level__fail(c, FS_ERR_VALUE, "facet %d is out of range: polytope \"%s\" has %d facets (0..%d)",
+                                 f, p->name, p->nfacets, p->nfacets - 1);
+        } else {
+            for (int i = 0; i < 2 * c->m; i++)
+                if (strcmp(key, level__box_facet_names[i]) == 0) f = i;
+            if (f < 0)
+                st = level__fail(c, FS_ERR_VALUE, "facet key \"%s\" is neither a facet index (\"0\"..\"%d\") nor a "
+                                 "box facet name", key, p->nfacets - 1);
+            else if (!p->is_box)
+                st = level__fail(c, FS_ERR_VALUE, "facet name \"%s\" is only for box polytopes; \"%s\" is given by "
+                                 "vertices: use an index \"0\"..\"%d\"", key, p->name, p->nfacets - 1);
+        }
+        int mi;
+        if (!st) st = level__find_material(c, val, "a material name", &mi);
+        if (!st) p->facets[f].material = mi;
+        level__pop(c);
+        if (st) break;
+    }
+    level__pop(c);
+    return st;
+}
+
+static fs_status level__parse_pose(level__ctx *c, const json_t *pj, int poly) {
+    static const char *const keys[] = {"origin", "tangents", "normals", NULL};
+    json_t *pose = json_object_get(pj, "pose");
+    const int m = c->m, n = c->n;
+    double origin[FS_NMAX], frame[FS_NMAX * FS_NMAX]; /* rows: m tangents, then n-m normals */
+    fs_status st;
+    level__push_key(c, "pose");
+    if ((st = level__expect_object(c, pose, "a pose")) || (st = level__check_keys(c, pose, keys, "a pose")) ||
+        (st = level__key_vec(c, pose, "origin", "a pose", true, n, LEVEL__COORD, origin, NULL)))
+        goto done;
+    for (int part = 0; part < 2; part++) {
+        const char *key = part == 0 ? "tangents" : "normals";
+        int count = part == 0 ? m : n - m;
+        json_t *arr = json_object_get(pose, key);
+        if (!arr) {
+            if (part == 0) { st = level__missing(c, key, "a pose"); goto done; }
+            continue;
+        }
+        char what[96];
+        snprintf(what, sizeof what, "%s (%d vectors of embedding_dim %d numbers)", key, count, n);
+        level__push_key(c, key);
+        st = level__expect_array(c, arr, (size_t)count, (size_t)count, what);
+        for (int i = 0; !st && i < count; i++) {
+            level__push_index(c, i);
+            st = level__vec(c, json_array_get(arr, (size_t)i), n, LEVEL__COORD, &frame[(part * m + i) * n]);
+            level__pop(c);
+        }
+        if (!st) {
+            /* The builder checks too; here the message can say which list is wrong and by how much. */
+            int k = part == 0 ? m : n;
+            double e = level__ortho_error(k, n, frame);
+            if (e > FS_LEVEL_ORTHO_TOL)
+                st = level__fail(c, FS_ERR_GEOMETRY, "%s not orthonormal: max |F F^T - I| = %.3g > %.0e (write "
+                                 "frames with at least 9 significant digits)",
+                                 part == 0 ? "the tangents are" : "tangents and normals together are", e,
+                                 FS_LEVEL_ORTHO_TOL);
+        }
+        level__pop(c);
+        if (st) goto done;
+    }
+    st = fs_world_set_pose(c->w, poly, n, origin, frame, json_object_get(pose, "normals") ? frame + m * n : NULL,
+                           c->err);
+    if (st) st = level__wrap(c, st);
+done:
+    level__pop(c);
+    return st;
+}
+
+/* ---------------------------------------------------------------- objects and lights */
+
+static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, int material, const char *name) {
+    json_t *vj = json_object_get(oj, "vertices"), *tj = json_object_get(oj, "triangles");
+    double (*verts)[3] = NULL;
+    int (*tris)[3] = NULL;
+    double translate[3] = {0, 0, 0}, scale = 1.0;
+    fs_status st;
+    if (!vj) return level__missing(c, "vertices", "a mesh object");
+    if (!tj) return level__missing(c, "triangles", "a mesh object");
+    if ((st = level__key_point(c, oj, "translate", "a mesh object", false, LEVEL__COORD, translate, NULL)) ||
+        (st = level__key_num(c, oj, "scale", "a mesh object", false, 1.0, LEVEL__POSITIVE(FS_LEVEL_MAX_COORD),
+                             &scale)))
+        return st;
+
+    level__push_key(c, "vertices");
+    st = level__expect_array(c, vj, 3, 3 * (size_t)FS_MAX_TRIANGLES, "the mesh's vertices");
+    size_t nv = st ? 0 : json_array_size(vj);
+    if (!st && !(verts = malloc(nv * sizeof *verts))) st = level__fail(c, FS_ERR_NOMEM, "out of memory");
+    for (size_t i = 0; !st && i < nv; i++) {
+        level__push_index(c, (int)i);
+        st = level__point(c, json_array_get(vj, i), LEVEL__COORD, verts[i]);
+        for (int k = 0; !st && k < 3; k++) verts[i][k] = verts[i][k] * scale + translate[k];
+        level__pop(c);
+    }
+    level__pop(c);
+
+    level__push_key(c, "triangles");
+    size_t nt = 0;
+    if (!st) {
+        /* Count against the level's limit before reading a million index triples. */
+        if (json_is_array(tj) && (size_t)c->w->ntris + json_array_size(tj) > FS_MAX_TRIANGLES)
+            st = level__fail(c, FS_ERR_LIMIT, "too many triangles: this mesh has %zu and brings the level to %zu, over "
+                             "FS_MAX_TRIANGLES (%d)", json_array_size(tj), (size_t)c->w->ntris + json_array_size(tj),
+                             FS_MAX_TRIANGLES);
+        else
+            st = level__expect_array(c, tj, 1, FS_MAX_TRIANGLES, "the mesh's triangles");
+    }
+    nt = st ? 0 : json_array_size(tj);
+    if (!st && !(tris = malloc(nt * sizeof *tris))) st = level__fail(c, FS_ERR_NOMEM, "out of memory");
+    for (size_t t = 0; !st && t < nt; t++) {
+        json_t *one = json_array_get(tj, t);
+        level__push_index(c, (int)t);
+        st = level__expect_array(c, one, 3, 3, "a triangle (three vertex indices)");
+        for (int k = 0; !st && k < 3; k++) {
+            level__push_index(c, k);
+            st = level__int(c, json_array_get(one, (size_t)k), INT_MIN, INT_MAX, &tris[t][k]);
+            if (!st && (tris[t][k] < 0 || (size_t)tris[t][k] >= nv))
+                st = level__fail(c, FS_ERR_VALUE, "vertex index %d is out of range: the mesh has %zu vertices (0..%zu)",
+                                 tris[t][k], nv, nv - 1);
+            level__pop(c);
+        }
+        level__pop(c);
+    }
+    level__pop(c);
+
+    /* Every used vertex, after translate and scale, must be in the room. */
+    for (size_t t = 0; !st && t < nt; t++)
+        for (int k = 0; !st && k < 3; k++) {
+            level__push_key(c, "triangles");
+            level__push_index(c, (int)t);
+            st = level__check_inside(c, poly, verts[tris[t][k]], 0.0, false, "a mesh vertex (after translate/scale)");
+            level__pop(c);
+            level__pop(c);
+        }
+    if (!st) {
+        st = fs_world_add_mesh(c->w, poly, (int)nv, (const double(*)[3])verts, (int)nt, (const int(*)[3])tris,
+                               material, name, c->err);
+        if (st) st = level__wrap(c, st);
+    }
+    free(verts);
+    free(tris);
+    return st;
+}
+
+static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) {
+    static const char *const types[] = {"box", "sphere", "mesh", NULL};
+    static const char *const box_keys[] = {"type", "name", "material", "min", "max", NULL};
+    static const char *const sphere_keys[] = {"type", "name", "material", "center", "radius", NULL};
+    static const char *const mesh_keys[] = {"type", "name", "material", "vertices", "triangles", "translate",
+                                            "scale", NULL};
+    fs_status st;
+    const char *type, *name;
+    if ((st = level__expect_object(c, oj, "an object"))) return st;
+    if (c->w->nobjects >= FS_MAX_OBJECTS)
+        return level__fail(c, FS_ERR_LIMIT, "too many objects: more than FS_MAX_OBJECTS (%d)", FS_MAX_OBJECTS);
+    if ((st = level__key_str(c, oj, "type", "an object", true, 63, &type))) return st;
+    int kind = -1;
+    for (int i = 0; types[i]; i++)
+        if (strcmp(type, types[i]) == 0) kind = i;
+    if (kind < 0) {
+        const char *best = NULL;
+        int bd = 0;
+        for (int i = 0; types[i]; i++) level__consider(type, types[i], &best, &bd);
+        level__push_key(c, "type");
+        if (best) st = level__fail(c, FS_ERR_VALUE, "unknown object type \"%s\": did you mean \"%s\"? (box, sphere, "
+                                   "mesh)", type, best);
+        else st = level__fail(c, FS_ERR_VALUE, "unknown object type \"%s\": expected box, sphere or mesh", type);
+        level__pop(c);
+        return st;
+    }
+    const char *const *keys = kind == 0 ? box_keys : kind == 1 ? sphere_keys : mesh_keys;
+    char what[32];
+    snprintf(what, sizeof what, "a %s object", type);
+    if ((st = level__check_keys(c, oj, keys, what))) return st;
+    if ((st = level__key_str(c, oj, "name", what, false, 63, &name))) return st;
+    int material;
+    if ((st = level__key_material(c, oj, what, &material))) return st;
+
+    if (kind == FS_OBJ_BOX) {
+        double bmin[3], bmax[3];
+        if ((st = level__key_point(c, oj, "min", what, true, LEVEL__COORD, bmin, NULL)) ||
+            (st = level__key_point(c, oj, "max", what, true, LEVEL__COORD, bmax, NULL)))
+            return st;
+        for (int k = 0; k < c->m; k++)
+            if (!(bmin[k] < bmax[k])) {
+                level__push_key(c, "max");
+                level__push_index(c, k);
+                st = level__fail(c, FS_ERR_VALUE, "a box object needs min < max in every coordinate: along %c min is "
+                                 "%.9g and max is %.9g", "xyz"[k], bmin[k], bmax[k]);
+                level__pop(c);
+                level__pop(c);
+                return st;
+            }
+        for (int corner = 0; corner < (1 << c->m); corner++) {
+            double x[3] = {0, 0, 0};
+            for (int k = 0; k < c->m; k++) x[k] = (corner >> k) & 1 ? bmax[k] : bmin[k];
+            if ((st = level__check_inside(c, poly, x, 0.0, false, "corner"))) {
+                level__prefix(c->err, "box object%s%s%s: ", name ? " \"" : "", name ? name : "", name ? "\"" : "");
+                return st;
+            }
+        }
+        st = fs_world_add_box_object(c->w, poly, bmin, bmax, material, name, c->err);
+    } else if (kind == FS_OBJ_SPHERE) {
+        double center[3], radius;
+        if ((st = level__key_point(c, oj, "center", what, true, LEVEL__COORD, center, NULL)) ||
+            (st = level__key_num(c, oj, "radius", what, true, 0, LEVEL__POSITIVE(FS_LEVEL_MAX_COORD), &radius)))
+            return st;
+        if ((st = level__check_inside(c, poly, center, radius, false, "sphere (center, plus radius)"))) return st;
+        st = fs_world_add_sphere(c->w, poly, center, radius, material, name, c->err);
+    } else {
+        if (c->m != 3) {
+            level__push_key(c, "type");
+            st = level__fail(c, FS_ERR_VALUE, "mesh objects need manifold_dim 3 (this level has 2)");
+            level__pop(c);
+            return st;
+        }
+        return level__parse_mesh(c, oj, poly, material, name);
+    }
+    return st ? level__wrap(c, st) : FS_OK;
+}
+
+static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
+    static const char *const keys[] = {"position", "color", "intensity", "falloff", NULL};
+    static const float white[3] = {1, 1, 1};
+    fs_status st;
+    double pos[3], intensity, falloff;
+    float color[3];
+    if ((st = level__expect_object(c, lj, "a light")) || (st = level__check_keys(c, lj, keys, "a light"))) return st;
+    if (c->w->nlights >= FS_MAX_LIGHTS)
+        return level__fail(c, FS_ERR_LIMIT, "too many lights: more than FS_MAX_LIGHTS (%d)", FS_MAX_LIGHTS);
+    if ((st = level__key_point(c, lj, "position", "a light", true, LEVEL__COORD, pos, NULL)) ||
+        (st = level__key_color(c, lj, "color", "a light", false, white, LEVEL__RANGE(0, 1e6), color)) ||
+        (st = level__key_num(c, lj, "intensity", "a light", false, 1.0, LEVEL__RANGE(0, 1e6), &intensity)) ||
+        (st = level__key_num(c, lj, "falloff", "a light", false, 0.05, LEVEL__RANGE(0, 1e6), &falloff)))
+        return st;
+    level__push_key(c, "position");
+    st = level__check_inside(c, poly, pos, 0.0, true, "light");
+    level__pop(c);
+    if (st) return st;
+    st = fs_world_add_light(c->w, poly, pos, color, (float)intensity, (float)falloff, c->err);
+    return st ? level__wrap(c, st) : FS_OK;
+}
+
+/* objects or lights of one polytope */
+static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bool lights) {
+    const char *key = lights ? "lights" : "objects";
+    json_t *arr = json_object_get(pj, key);
+    if (!arr) return FS_OK;
+    fs_status st;
+    level__push_key(c, key);
+    /* Objects per polytope are bounded by the pixel id's surface field (shaders/fs_shared.h). */
+    const size_t max = lights ? FS_MAX_LIGHTS : (size_t)FS_ID_FACET_BASE;
+    st = level__expect_array(c, arr, 0, max, lights ? "the polytope's lights" : "the polytope's objects");
+    if (st == FS_ERR_VALUE) /* only "too many" can fail on size here */
+        st = level__fail(c, FS_ERR_LIMIT, "too many %s in one polytope: %zu > %s (%zu)", key, json_array_size(arr),
+                         lights ? "FS_MAX_LIGHTS" : "FS_ID_FACET_BASE, the objects a pixel id can name", max);
+    for (size_t i = 0; !st && i < json_array_size(arr); i++) {
+        level__push_index(c, (int)i);
+        st = lights ? level__parse_light(c, json_array_get(arr, i), poly)
+                    : level__parse_object(c, json_array_get(arr, i), poly);
+        level__pop(c);
+    }
+    level__pop(c);
+    return st;
+}
+
+/* ---------------------------------------------------------------- polytopes */
+
+static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
+    static const char *const keys[] = {"name", "box", "vertices", "facets", "material", "facet_materials",
+                                       "pose", "objects", "lights", NULL};
+    fs_status st;
+    const char *name;
+    int material, idx = -1;
+    if ((st = level__expect_object(c, pj, "a polytope")) || (st = level__check_keys(c, pj, keys, "a polytope")) ||
+        (st = level__key_str(c, pj, "name", "a polytope", true, 63, &name)))
+        return st;
+    int other = fs_world_find_polytope(c->w, name);
+    if (other >= 0) {
+        level__push_key(c, "name");
+        st = level__fail(c, FS_ERR_VALUE, "duplicate polytope name \"%s\" (also $.polytopes[%d]); names must be unique",
+                         name, other);
+        level__pop(c);
+        return st;
+    }
+    if ((st = level__key_material(c, pj, "a polytope", &material))) return st;
+    bool has_box = json_object_get(pj, "box") != NULL;
+    bool has_general = json_object_get(pj, "vertices") || json_object_get(pj, "facets");
+    if (has_box && has_general)
+        return level__fail(c, FS_ERR_SCHEMA, "a polytope has either \"box\" or \"vertices\" and \"facets\", not both");
+    if (!has_box && !has_general)
+        return level__fail(c, FS_ERR_SCHEMA, "missing required key \"box\" (or \"vertices\" and \"facets\") in a "
+                           "polytope");
+    st = has_box ? level__parse_box(c, pj, name, material, &idx) : level__parse_general(c, pj, name, material, &idx);
+    if (st) return st;
+    if ((st = level__parse_facet_materials(c, pj, idx))) return st;
+    if (c->n > 0) {
+        if (!json_object_get(pj, "pose"))
+            return level__fail(c, FS_ERR_VALUE, "polytope \"%s\" has no pose, but others have: give every polytope a "
+                               "pose or none", name);
+        if ((st = level__parse_pose(c, pj, idx))) return st;
+    }
+    if ((st = level__parse_list(c, pj, idx, false))) return st;
+    return level__parse_list(c, pj, idx, true);
+}
+
+/* ---------------------------------------------------------------- doors */
+
+typedef struct level__end {
+    int poly, facet, np;
+    bool has_patch;
+    double patch[FS_MAX_PATCH_VERTS][3];
+} level__end;
+
+static fs_status level__parse_end(level__ctx *c, const json_t *door, const char *key, level__end *e) {
+    static const char *const keys[] = {"polytope", "facet", "patch", NULL};
+    json_t *ej = json_object_get(door, key);
+    if (!ej) return level__missing(c, key, "a door");
+    fs_status st;
+    level__push_key(c, key);
+    if ((st = level__expect_object(c, ej, "a door side {polytope, facet, patch}")) ||
+        (st = level__check_keys(c, ej, keys, "a door side")))
+        goto done;
+    json_t *pj = json_object_get(ej, "polytope"), *fj = json_object_get(ej, "facet"),
+           *patch = json_object_get(ej, "patch");
+    if (!pj) { st = level__missing(c, "polytope", "a door side"); goto done; }
+    if (!fj) { st = level__missing(c, "facet", "a door side"); goto done; }
+    level__push_key(c, "polytope");
+    st = level__find_polytope(c, pj, &e->poly);
+    level__pop(c);
+    if (st) goto done;
+    level__push_key(c, "facet");
+    st = level__facet_index(c, fj, e->poly, &e->facet);
+    level__pop(c);
+    if (st) goto done;
+    e->has_patch = patch != NULL;
+    if (!patch) {
+        e->np = c->w->polytopes[e->poly].facets[e->facet].nverts;
+        goto done;
+    }
+    level__push_key(c, "patch");
+    if (json_is_array(patch) && json_array_size(patch) > FS_MAX_PATCH_VERTS)
+        st = level__fail(c, FS_ERR_LIMIT, "a patch with %zu vertices: over FS_MAX_PATCH_VERTS (%d)",
+                         json_array_size(patch), FS_MAX_PATCH_VERTS);
+    else if (c->m == 2)
+        st = level__expect_array(c, patch, 2, 2, "a door patch of a 2-manifold (its two endpoints)");
+    else
+        st = level__expect_array(c, patch, 3, FS_MAX_PATCH_VERTS, "a door patch (a convex polygon)");
+    e->np = st ? 0 : (int)json_array_size(patch);
+    for (int i = 0; !st && i < e->np; i++) {
+        level__push_index(c, i);
+        st = level__point(c, json_array_get(patch, (size_t)i), LEVEL__COORD, e->patch[i]);
+        level__pop(c);
+    }
+    level__pop(c);
+done:
+    level__pop(c);
+    return st;
+}
+
+static int level__doors_on(const fs_world *w, int poly, int facet) {
+    int k = 0;
+    for (int i = 0; i < w->ndoors; i++)
+        if (w->doors[i].from == poly && w->doors[i].facet == facet) k++;
+    return k;
+}
+
+static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
+    static const char *const keys[] = {"a", "b", "map", NULL};
+    fs_status st;
+    level__end a, b;
+    int map[FS_MAX_PATCH_VERTS];
+    if ((st = level__expect_object(c, dj, "a door")) || (st = level__check_keys(c, dj, keys, "a door")) ||
+        (st = level__parse_end(c, dj, "a", &a)) || (st = level__parse_end(c, dj, "b", &b)))
+        return st;
+    const fs_world *w = c->w;
+    if (a.np != b.np)
+        return level__fail(c, FS_ERR_GEOMETRY, "the a side has %d vertices and the b side %d: patches with different "
+                           "vertex counts cannot be congruent", a.np, b.np);
+    json_t *mj = json_object_get(dj, "map");
+    if (mj) {
+        level__push_key(c, "map");
+        st = level__expect_array(c, mj, (size_t)a.np, (size_t)a.np, "the vertex map (one b index per a vertex)");
+        int used_by[FS_MAX_PATCH_VERTS];
+        for (int i = 0; i < FS_MAX_PATCH_VERTS; i++) used_by[i] = -1;
+        for (int i = 0; !st && i < a.np; i++) {
+            level__push_index(c, i);
+            st = level__int(c, json_array_get(mj, (size_t)i), INT_MIN, INT_MAX, &map[i]);
+            if (!st && (map[i] < 0 || map[i] >= b.np))
+                st = level__fail(c, FS_ERR_VALUE, "map entry %d is out of range: the b side has %d vertices (0..%d)",
+                                 map[i], b.np, b.np - 1);
+            if (!st && used_by[map[i]] >= 0) {
+                int unused = 0;
+                for (int k = 0; k < b.np; k++) {
+                    bool hit = false;
+                    for (int q = 0; q < a.np && !hit; q++) {
+                        json_t *e = json_array_get(mj, (size_t)q);
+                        hit = json_is_number(e) && (int)json_number_value(e) == k;
+                    }
+                    if (!hit) { unused = k; break; }
+                }
+                st = level__fail(c, FS_ERR_VALUE, "the map is not a bijection: a vertices %d and %d both go to b "
+                                 "vertex %d, and no a vertex goes to b vertex %d", used_by[map[i]], i, map[i], unused);
+            }
+            if (!st) used_by[map[i]] = i;
+            level__pop(c);
+        }
+        level__pop(c);
+        if (st) return st;
+    }
+    int need_a = 1 + (a.poly == b.poly && a.facet == b.facet);
+    if (level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
+        level__doors_on(w, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
+        bool on_a = level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET;
+        const level__end *e = on_a ? &a : &b;
+        return level__fail(c, FS_ERR_LIMIT, "too many doors on facet %d of polytope \"%s\": over "
+                           "FS_MAX_DOORS_PER_FACET (%d)", e->facet, w->polytopes[e->poly].name, FS_MAX_DOORS_PER_FACET);
+    }
+    st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
+                           a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
+                           b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
+                           mj ? map : NULL, NULL, c->err);
+    return st ? level__wrap(c, st) : FS_OK;
+}
+
+/* ---------------------------------------------------------------- camera, render */
+
+static fs_status level__parse_camera(level__ctx *c, const json_t *root) {
+    static const char *const keys[] = {"polytope", "position", "look_at", "view", "up", "fov", NULL};
+    json_t *cj = json_object_get(root, "camera");
+    if (!cj) return level__missing(c, "camera", "the level");
+    fs_camera *cam = &c->w->camera;
+    fs_status st;
+    double look[3], up[3] = {0, 0, 1};
+    bool has_look, has_view, has_up;
+    level__push_key(c, "camera");
+    if ((st = level__expect_object(c, cj, "the camera")) || (st = level__check_keys(c, cj, keys, "the camera")))
+        goto done;
+    json_t *pj = json_object_get(cj, "polytope");
+    if (!pj) { st = level__missing(c, "polytope", "the camera"); goto done; }
+    level__push_key(c, "polytope");
+    st = level__find_polytope(c, pj, &cam->polytope);
+    level__pop(c);
+    if (st) goto done;
+    if ((st = level__key_point(c, cj, "position", "the camera", true, LEVEL__COORD, cam->pos, NULL))) goto done;
+    level__push_key(c, "position");
+    st = level__check_inside(c, cam->polytope, cam->pos, 0.0, false, "the camera");
+    level__pop(c);
+    if (st) goto done;
+    has_look = json_object_get(cj, "look_at") != NULL;
+    has_view = json_object_get(cj, "view") != NULL;
+    if (has_look && has_view) { st = level__fail(c, FS_ERR_SCHEMA, "give either look_at or view, not both"); goto done; }
+    if (!has_look && !has_view) { st = level__missing(c, "look_at\" (or \"view", "the camera"); goto done; }
+    if ((st = level__key_point(c, cj, has_look ? "look_at" : "view", "the camera", true, LEVEL__COORD, look, NULL)))
+        goto done;
+    for (int k = 0; k < 3; k++) cam->view[k] = has_look ? look[k] - cam->pos[k] : look[k];
+    double vl = sqrt(cam->view[0] * cam->view[0] + cam->view[1] * cam->view[1] + cam->view[2] * cam->view[2]);
+    if (!(vl > 1e-12)) {
+        level__push_key(c, has_look ? "look_at" : "view");
+        st = level__fail(c, FS_ERR_VALUE, has_look ? "look_at equals the camera position: no view direction"
+                                                   : "view is the zero vector: no view direction");
+        level__pop(c);
+        goto done;
+    }
+    has_up = json_object_get(cj, "up") != NULL;
+    if (has_up && c->m == 2) {
+        level__push_key(c, "up");
+        st = level__fail(c, FS_ERR_SCHEMA, "up is only for manifold_dim 3 (a 2-D camera's up is the manifold normal)");
+        level__pop(c);
+        goto done;
+    }
+    if (has_up && (st = level__key_vec(c, cj, "up", "the camera", true, 3, LEVEL__COORD, up, NULL))) goto done;
+    if (c->m == 3) {
+        double cr[3] = {cam->view[1] * up[2] - cam->view[2] * up[1], cam->view[2] * up[0] - cam->view[0] * up[2],
+                        cam->view[0] * up[1] - cam->view[1] * up[0]};
+        double ul = sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
+        double sn = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) / (vl * (ul > 0 ? ul : 1));
+        if (!(ul > 1e-12) || sn < 1e-6) {
+            /* At $.camera.up when given; the default +z is the camera's fault as a whole. */
+            if (has_up) level__push_key(c, "up");
+            st = level__fail(c, FS_ERR_VALUE, "%s is %s the view direction: cannot orient the camera%s",
+                             has_up ? "up" : "the default up +z", ul > 1e-12 ? "parallel to" : "zero, not orthogonal to",
+                             has_up ? "" : " (give \"up\")");
+            if (has_up) level__pop(c);
+            goto done;
+        }
+    }
+    for (int k = 0; k < 3; k++) cam->up[k] = c->m == 3 ? up[k] : (k == 2 ? 1.0 : 0.0);
+    st = level__key_num(c, cj, "fov", "the camera", false, 70.0, ((level__range){0, 179, true, true}), &cam->fov_deg);
+done:
+    level__pop(c);
+    return st;
+}
+
+static fs_status level__parse_render(level__ctx *c, const json_t *root) {
+    static const char *const keys[] = {"max_crossings", "max_distance", "background", "ambient", NULL};
+    static const float bg[3] = {0.02f, 0.02f, 0.05f}, amb[3] = {0.08f, 0.08f, 0.08f};
+    fs_render_settings *r = &c->w->render;
+    json_t *rj = json_object_get(root, "render");
+    json_t *empty = NULL;
+    fs_status st;
+    if (!rj) rj = empty = json_object(); /* every default in one place: the calls below */
+    if (!rj) return level__fail(c, FS_ERR_NOMEM, "out of memory");
+    level__push_key(c, "render");
+    if (!(st = level__expect_object(c, rj, "the render settings")) &&
+        !(st = level__check_keys(c, rj, keys, "the render settings")) &&
+        !(st = level__key_int(c, rj, "max_crossings", "the render settings", false, 32, 0, FS_LEVEL_MAX_CROSSINGS,
+                              &r->max_crossings)) &&
+        !(st = level__key_num(c, rj, "max_distance", "the render settings", false, 200.0, LEVEL__POSITIVE(1e9),
+                              &r->max_distance)) &&
+        !(st = level__key_color(c, rj, "background", "the render settings", false, bg, LEVEL__RANGE(0, 1e6),
+                                r->background)))
+        st = level__key_color(c, rj, "ambient", "the render settings", false, amb, LEVEL__RANGE(0, 1e6), r->ambient);
+    level__pop(c);
+    json_decref(empty);
+    return st;
+}
+
+/* ---------------------------------------------------------------- the document */
+
+static fs_status level__parse_root(level__ctx *c, const json_t *root) {
+    static const char *const keys[] = {"$schema", "format", "name", "manifold_dim", "embedding_dim", "materials",
+                                       "polytopes", "doors", "camera", "render", NULL};
+    fs_status st;
+    const char *format, *name, *schema;
+    int m, n = 0;
+    if ((st = level__expect_object(c, root, "a level"))) return st;
+    if ((st = level__check_keys(c, root, keys, "the level"))) return st;
+    if ((st = level__key_str(c, root, "$schema", "the level", false, 1024, &schema))) return st;
+    if ((st = level__key_str(c, root, "format", "the level", true, 64, &format))) return st;
+    if (strcmp(format, FS_LEVEL_FORMAT) != 0) {
+        level__push_key(c, "format");
+        st = level__fail(c, FS_ERR_VALUE, "unsupported format \"%s\": this loader reads \"%s\"", format,
+                         FS_LEVEL_FORMAT);
+        level__pop(c);
+        return st;
+    }
+    if ((st = level__key_int(c, root, "manifold_dim", "the level", true, 0, INT_MIN, INT_MAX, &m))) return st;
+    if (m != 2 && m != 3) {
+        level__push_key(c, "manifold_dim");
+        st = level__fail(c, FS_ERR_VALUE, "manifold_dim must be 2 or 3, found %d", m);
+        level__pop(c);
+        return st;
+    }
+    c->m = m;
+    if ((st = level__key_str(c, root, "name", "the level", false, 127, &name))) return st;
+
+    /* Poses decide whether embedding_dim is required; find the first polytope that has one. */
+    json_t *polys = json_object_get(root, "polytopes");
+    int first_pose = -1;
+    for (size_t i = 0; json_is_array(polys) && i < json_array_size(polys) && first_pose < 0; i++)
+        if (json_is_object(json_array_get(polys, i)) && json_object_get(json_array_get(polys, i), "pose"))
+            first_pose = (int)i;
+    json_t *nj = json_object_get(root, "embedding_dim");
+    if (nj) {
+        level__push_key(c, "embedding_dim");
+        st = level__int(c, nj, INT_MIN, INT_MAX, &n);
+        if (!st && n > FS_NMAX)
+            st = level__fail(c, FS_ERR_LIMIT, "embedding_dim %d is over the maximum FS_NMAX (%d)", n, FS_NMAX);
+        if (!st && n <= m)
+            st = level__fail(c, FS_ERR_VALUE, "embedding_dim must be greater than manifold_dim (%d), found %d", m, n);
+        level__pop(c);
+        if (st) return st;
+    } else if (first_pose >= 0) {
+        return level__fail(c, FS_ERR_SCHEMA, "missing required key \"embedding_dim\" in the level (required because "
+                           "$.polytopes[%d] has a pose)", first_pose);
+    }
+    c->n = first_pose >= 0 ? n : 0; /* without poses embedding_dim is checked, then has nothing to apply to */
+
+    if (!(c->w = fs_world_create(m))) return level__fail(c, FS_ERR_NOMEM, "out of memory creating the world");
+    if (name) snprintf(c->w->name, sizeof c->w->name, "%s", name);
+
+    if ((st = level__parse_materials(c, root))) return st;
+
+    if (!polys) return level__missing(c, "polytopes", "the level");
+    level__push_key(c, "polytopes");
+    if (json_is_array(polys) && json_array_size(polys) > FS_MAX_POLYTOPES)
+        st = level__fail(c, FS_ERR_LIMIT, "too many polytopes: %zu > FS_MAX_POLYTOPES (%d)", json_array_size(polys),
+                         FS_MAX_POLYTOPES);
+    else
+        st = level__expect_array(c, polys, 1, FS_MAX_POLYTOPES, "the polytopes");
+    for (size_t i = 0; !st && i < json_array_size(polys); i++) {
+        level__push_index(c, (int)i);
+        st = level__parse_polytope(c, json_array_get(polys, i));
+        level__pop(c);
+    }
+    level__pop(c);
+    if (st) return st;
+
+    json_t *doors = json_object_get(root, "doors");
+    if (doors) {
+        level__push_key(c, "doors");
+        st = level__expect_array(c, doors, 0, SIZE_MAX, "the doors");
+        for (size_t i = 0; !st && i < json_array_size(doors); i++) {
+            level__push_index(c, (int)i);
+            st = level__parse_door(c, json_array_get(doors, i));
+            level__pop(c);
+        }
+        level__pop(c);
+        if (st) return st;
+    }
+    if ((st = level__parse_camera(c, root))) return st;
+    if ((st = level__parse_render(c, root))) return st;
+
+    st = fs_world_finalize(c->w, c->err);
+    if (st) {
+        /* The world's final checks know no JSON path; keep the file so the report says where. */
+        if (c->err->msg[0] == '\0') snprintf(c->err->msg, sizeof c->err->msg, "%s", fs_status_name(st));
+        c->err->status = st;
+        snprintf(c->err->file, sizeof c->err->file, "%s", c->file ? c->file : "");
+        c->err->path[0] = '\0';
+        c->err->line = c->err->column = 0;
+    }
+    return st;
+}
+
+/* jansson's messages are terse; say what the usual causes mean in level terms. */
+static fs_status level__syntax_error(level__ctx *c, const json_error_t *je) {
+    fs_error *e = c->err;
+    const char *hint = "";
+    if (json_error_code(je) == json_error_duplicate_key)
+        hint = " (a key may appear only once in an object)";
+    else if (strstr(je->text, "real number overflow"))
+        hint = " (a number too large for a double, the largest is about 1.8e308; JSON has no infinity)";
+    else if (strstr(je->text, "too big integer") || strstr(je->text, "too big negative integer"))
+        hint = " (integers must fit in 64 bits)";
+    else if (strstr(je->text, "NaN") || strstr(je->text, "nan") || strstr(je->text, "Infinity") ||
+             strstr(je->text, "inf"))
+        hint = " (JSON has no NaN or Infinity literals)";
+    memset(e, 0, sizeof *e);
+    e->status = FS_ERR_SYNTAX;
+    snprintf(e->file, sizeof e->file, "%s", c->file ? c->file : "");
+    e->line = je->line > 0 ? je->line : 0;
+    e->column = je->column > 0 ? je->column : 0;
+    snprintf(e->msg, sizeof e->msg, "%s: %s%s",
+             json_error_code(je) == json_error_duplicate_key ? "duplicate key" : "invalid JSON", je->text, hint);
+    return FS_ERR_SYNTAX;
+}
+
+static fs_status level__load_text(const char *text, size_t len, const char *name, fs_world **out, fs_error *err) {
+    fs_error local;
+    if (!err) err = &local;
+    memset(err, 0, sizeof *err);
+    if (out) *out = NULL;
+    level__ctx c;
+    memset(&c, 0, sizeof c);
+    c.err = err;
+    c.file = name;
+    c.text = text;
+    c.text_len = len;
+    if (!out) return level__fail(&c, FS_ERR_INTERNAL, "fs_level_load: out is NULL");
+    size_t i = 0;
+    while (i < len && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) i++;
+    if (i == len) {
+        fs_status st = level__fail(&c, FS_ERR_SYNTAX, "the level is empty: expected a JSON object");
+        err->path[0] = '\0';
+        err->line = 1;
+        err->column = 1;
+        return st;
+    }
+    json_error_t je;
+    json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
+    if (!root) return level__syntax_error(&c, &je);
+    fs_status st = level__parse_root(&c, root);
+    json_decref(root);
+    if (st) {
+        fs_world_destroy(c.w);
+        return st;
+    }
+    *out = c.w;
+    return FS_OK;
+}
+
+fs_status fs_level_load_string(const char *json_text, const char *name_for_errors, fs_world **out, fs_error *err) {
+    if (!json_text) {
+        fs_error local;
+        if (!err) err = &local;
+        if (out) *out = NULL;
+        memset(err, 0, sizeof *err);
+        return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load_string: json_text is NULL");
+    }
+    return level__load_text(json_text, strlen(json_text), name_for_errors ? name_for_errors : "<string>", out, err);
+}
+
+fs_status fs_level_load(const char *path, fs_world **out, fs_error *err) {
+    fs_error local;
+    if (!err) err = &local;
+    memset(err, 0, sizeof *err);
+    if (out) *out = NULL;
+    snprintf(err->file, sizeof err->file, "%s", path ? path : "");
+    if (!path) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load: path is NULL");
+    FILE *f = fopen(path, "rb");
+    if (!f) {
+        int e = errno;
+        fs_error_set(err, FS_ERR_IO, "cannot open the level: %s", strerror(e));
+        snprintf(err->file, sizeof err->file, "%s", path);
+        return FS_ERR_IO;
+    }
+    char *buf = NULL;
+    size_t len = 0, cap = 0;
+    fs_status st = FS_OK;
+    for (;;) {
+        if (len + 65536 + 1 > cap) {
+            size_t ncap = cap ? cap * 2 : 131072;
+            char *nb = realloc(buf, ncap);
+            if (!nb) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory reading the level"); break; }
+            buf = nb;
+            cap = ncap;
+        }
+        size_t got = fread(buf + len, 1, cap - len - 1, f);
+        len += got;
+        if (len > FS_LEVEL_MAX_FILE_BYTES) {
+            st = fs_error_set(err, FS_ERR_LIMIT, "the level file is over FS_LEVEL_MAX_FILE_BYTES (%u bytes)",
+                              FS_LEVEL_MAX_FILE_BYTES);
+            break;
+        }
+        if (got == 0) {
+            if (ferror(f)) st = fs_error_set(err, FS_ERR_IO, "cannot read the level: %s", strerror(errno));
+            break;
+        }
+    }
+    fclose(f);
+    if (st) {
+        free(buf);
+        snprintf(err->file, sizeof err->file, "%s", path);
+        return st;
+    }
+    buf[len] = '\0';
+    st = level__load_text(buf, len, path, out, err);
+    free(buf);
+    return st;
+}
+
+void fs_level_summary(const fs_world *w, char *out, size_t out_size) {
+    int ntri = w->ntris;
+    char dims[64];
+    if (w->has_poses) snprintf(dims, sizeof dims, "m = %d, poses in R^%d", w->m, w->n);
+    else snprintf(dims, sizeof dims, "m = %d, no poses", w->m);
+    snprintf(out, out_size, "%d polytope%s, %d door%s, %d object%s (%d triangle%s), %d light%s, %d material%s, %s",
+             w->npolytopes, w->npolytopes == 1 ? "" : "s", w->ndoors / 2, w->ndoors / 2 == 1 ? "" : "s", w->nobjects,
+             w->nobjects == 1 ? "" : "s", ntri, ntri == 1 ? "" : "s", w->nlights, w->nlights == 1 ? "" : "s",
+             w->nmaterials, w->nmaterials == 1 ? "" : "s", dims);
+}

@@ -1,0 +1,53 @@
+# Level loader tests: broken levels with expected status and location, limits, good levels,
+# content/levels, round trips, `foldspace validate`, and the JSON Schema.
+set(FS_LEVEL_TEST_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+if(NOT DEFINED FS_CONTENT_DIR)
+  set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/../../content)
+endif()
+
+add_executable(test_level test_level.c)
+target_link_libraries(test_level PRIVATE fs_level fs_testlib m)
+add_test(NAME level COMMAND test_level ${FS_LEVEL_TEST_DIR} ${FS_CONTENT_DIR}/levels)
+set_tests_properties(level PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 600)
+
+# The validate subcommand, linked alone (game/main.c wires it into foldspace).
+add_executable(fs_validate_driver validate_main.c ${CMAKE_CURRENT_SOURCE_DIR}/../../game/cmd_validate.c)
+target_link_libraries(fs_validate_driver PRIVATE fs_level)
+add_test(NAME level_validate_ok COMMAND fs_validate_driver validate
+         ${FS_LEVEL_TEST_DIR}/good/two_rooms.json ${FS_LEVEL_TEST_DIR}/good/flat_2d.json)
+set_tests_properties(level_validate_ok PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+                     PASS_REGULAR_EXPRESSION "two_rooms.json: ok \\(2 polytopes, 1 door.*flat_2d.json: ok")
+add_test(NAME level_validate_quiet COMMAND fs_validate_driver validate --quiet ${FS_LEVEL_TEST_DIR}/good/two_rooms.json)
+set_tests_properties(level_validate_quiet PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" FAIL_REGULAR_EXPRESSION "ok")
+add_test(NAME level_validate_bad COMMAND fs_validate_driver validate ${FS_LEVEL_TEST_DIR}/bad/unknown_key_typo.json)
+set_tests_properties(level_validate_bad PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" WILL_FAIL TRUE)
+# The message must be there too (WILL_FAIL alone would pass on a crash): check the exit status and
+# the text at once.
+add_test(NAME level_validate_bad_message
+         COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:fs_validate_driver>
+                 -DLEVEL=${FS_LEVEL_TEST_DIR}/bad/unknown_key_typo.json
+                 "-DEXPECT=at $.polytopes[1].materail: unknown key"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_fail.cmake)
+set_tests_properties(level_validate_bad_message PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+add_test(NAME level_validate_help COMMAND fs_validate_driver validate --help)
+set_tests_properties(level_validate_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: foldspace validate")
+add_test(NAME level_validate_usage COMMAND fs_validate_driver validate)
+set_tests_properties(level_validate_usage PROPERTIES WILL_FAIL TRUE)
+if(EXISTS ${FS_CONTENT_DIR}/levels)
+  file(GLOB FS_CONTENT_LEVELS ${FS_CONTENT_DIR}/levels/*.json)
+  if(FS_CONTENT_LEVELS)
+    add_test(NAME level_validate_content COMMAND fs_validate_driver validate ${FS_CONTENT_LEVELS})
+    set_tests_properties(level_validate_content PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+  endif()
+endif()
+
+# JSON Schema (draft 2020-12) with a real validator; skipped (77) when python3-jsonschema is missing.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME level_schema
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/check_schema.py
+                   ${CMAKE_CURRENT_SOURCE_DIR}/../../content/schema/level.schema.json
+                   ${FS_CONTENT_DIR}/levels ${FS_LEVEL_TEST_DIR}/good ${FS_LEVEL_TEST_DIR}/bad
+                   ${CMAKE_CURRENT_SOURCE_DIR}/../../docs/level-format.md)
+  set_tests_properties(level_schema PROPERTIES SKIP_RETURN_CODE 77)
+endif()
