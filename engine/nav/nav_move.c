@@ -1,0 +1,222 @@
+/* nav_move.c - the player body (ioq3 bg_pmove style): a sphere that walks on floors under gravity,
+ * slides along walls, jumps and passes door patches. It reaches the world only through
+ * fs_nav_world_if. Long moves are cut into substeps so nothing tunnels and door crossings are seen
+ * one at a time; after each substep the body centre decides the room, with a hysteresis band so a
+ * body standing in a doorway neither jitters nor crosses twice. Also the fixed-step clock. */
+#include "nav_local.h"
+
+#define NAV__MAX_BUMPS 4
+#define NAV__OVERBOUNCE 1.001
+#define NAV__BACKOFF 1e-6        /* stay this far short of a contact */
+#define NAV__GROUND_PROBE 0.02
+#define NAV__PITCH_MAX 1.5533    /* 89 degrees */
+
+void fs_nav_player_init(fs_nav_player *p, int room, const double pos[3], const double fwd[3])
+{
+    memset(p, 0, sizeof *p);
+    p->room = room;
+    nav__copy(p->pos, pos);
+    nav__copy(p->fwd, fwd);
+    p->fwd[2] = 0;
+    if (nav__normalize(p->fwd) < 1e-12) nav__set(p->fwd, 1, 0, 0);
+}
+
+static void move__clip(double v[3], const double n[3])
+{
+    double b = nav__dot(v, n);
+    if (b < 0) nav__mad(v, n, -b * NAV__OVERBOUNCE, v);
+}
+
+/* ioq3 PM_SlideMove, reduced: trace, stop short of the contact, clip the rest of the move and the
+ * velocity against every plane touched in this step, follow the crease of two, stop at three. */
+static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs_nav_world_if *wi, const double step[3])
+{
+    double move[3], planes[NAV__MAX_BUMPS][3];
+    int np = 0;
+    nav__copy(move, step);
+    for (int bump = 0; bump < NAV__MAX_BUMPS; bump++) {
+        double len = nav__len(move);
+        if (len < 1e-12) break;
+        double end[3];
+        nav__add(p->pos, move, end);
+        fs_nav_trace tr;
+        wi->trace(wi->user, p->room, p->pos, end, bp->radius, &tr);
+        if (!tr.hit) { nav__copy(p->pos, end); break; }
+        double f = fmax(0.0, tr.fraction - NAV__BACKOFF / len);
+        nav__mad(p->pos, move, f, p->pos);
+        nav__scale(move, 1.0 - f);
+        if (np < NAV__MAX_BUMPS) nav__copy(planes[np++], tr.normal);
+        for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(p->vel, planes[i]); }
+        /* still into an earlier plane: slide along the crease of the last two */
+        if (np >= 2) {
+            bool into = false;
+            for (int i = 0; i < np; i++) if (nav__dot(move, planes[i]) < -1e-12) into = true;
+            if (into) {
+                double cr[3];
+                nav__cross(planes[np - 2], planes[np - 1], cr);
+                if (nav__normalize(cr) < 1e-9 || np >= 3) { nav__set(move, 0, 0, 0); nav__set(p->vel, 0, 0, 0); break; }
+                double s = nav__dot(move, cr);
+                nav__copy(move, cr);
+                nav__scale(move, s);
+                double sv = nav__dot(p->vel, cr);
+                nav__copy(p->vel, cr);
+                nav__scale(p->vel, sv);
+            }
+        }
+    }
+}
+
+/* The centre decides the room: after a substep, if it is beyond a door plane by more than the
+ * hysteresis band, carry position, velocity and heading through the door isometry. */
+static void move__transit(fs_nav_player *p, const fs_nav_world_if *wi)
+{
+    for (int k = 0; k < 2; k++) {
+        int to = -1;
+        double xf[4][4];
+        if (wi->contents(wi->user, p->room, p->pos, &to, xf) != FS_NAV_CROSSED) return;
+        nav__xpoint((const double (*)[4])xf, p->pos, p->pos);
+        nav__xdir((const double (*)[4])xf, p->vel, p->vel);
+        double f[3];
+        nav__xdir((const double (*)[4])xf, p->fwd, f);
+        f[2] = 0; /* doors between floors keep +z up; if one tilts, walk on in the new room's horizontal */
+        if (nav__normalize(f) > 1e-9) nav__copy(p->fwd, f);
+        p->room = to;
+        p->crossings++;
+    }
+}
+
+void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs_nav_world_if *wi,
+                        const fs_nav_input *in, double dt)
+{
+    const bool flat = wi->m == 2;
+    /* look: yaw about the room's +z (no roll for a walker), pitch clamped */
+    if (in->yaw != 0) {
+        double c = cos(in->yaw), s = sin(in->yaw), l[3] = { -p->fwd[1], p->fwd[0], 0 }; /* z x fwd */
+        double f[3] = { c * p->fwd[0] + s * l[0], c * p->fwd[1] + s * l[1], 0 };
+        nav__normalize(f);
+        nav__copy(p->fwd, f);
+    }
+    if (!flat) p->pitch = fmin(NAV__PITCH_MAX, fmax(-NAV__PITCH_MAX, p->pitch + in->pitch));
+
+    /* wish velocity: forward along the heading, side > 0 to the right (= -left) */
+    double left[3] = { -p->fwd[1], p->fwd[0], 0 };
+    double wish[3];
+    for (int i = 0; i < 3; i++) wish[i] = in->fwd * p->fwd[i] - in->side * left[i];
+    double wl = nav__len(wish);
+    if (wl > 1) nav__scale(wish, 1.0 / wl);
+    nav__scale(wish, bp->walk_speed);
+    if (flat) {
+        double k = fmin(1.0, bp->accel * dt);
+        for (int i = 0; i < 2; i++) p->vel[i] += (wish[i] - p->vel[i]) * k;
+        p->vel[2] = 0;
+    } else {
+        double k = fmin(1.0, (p->on_ground ? bp->accel : bp->air_accel) * dt);
+        for (int i = 0; i < 2; i++) p->vel[i] += (wish[i] - p->vel[i]) * k;
+        if ((in->buttons & FS_NAV_BTN_JUMP) && p->on_ground) { p->vel[2] = bp->jump_speed; p->on_ground = false; }
+        if (!p->on_ground) p->vel[2] -= bp->gravity * dt;
+    }
+
+    /* move, cut into substeps no longer than max_substep (and never more than half the radius) */
+    double disp[3];
+    nav__copy(disp, p->vel);
+    nav__scale(disp, dt);
+    double maxs = fmin(bp->max_substep, 0.5 * bp->radius);
+    int nsub = (int)ceil(nav__len(disp) / maxs);
+    if (nsub < 1) nsub = 1;
+    if (nsub > 4096) nsub = 4096;
+    for (int s = 0; s < nsub; s++) {
+        /* the velocity may have been clipped or mapped by a door: recompute the remaining step */
+        double step[3];
+        nav__copy(step, p->vel);
+        nav__scale(step, dt / nsub);
+        if (flat) step[2] = 0;
+        move__slide(p, bp, wi, step);
+        move__transit(p, wi);
+    }
+
+    /* ground: probe a little below */
+    if (!flat) {
+        double end[3] = { p->pos[0], p->pos[1], p->pos[2] - NAV__GROUND_PROBE };
+        fs_nav_trace tr;
+        wi->trace(wi->user, p->room, p->pos, end, bp->radius, &tr);
+        bool was = p->on_ground;
+        p->on_ground = tr.hit && tr.normal[2] > 0.7 && p->vel[2] <= 1e-9;
+        if (p->on_ground) {
+            if (p->vel[2] < 0) p->vel[2] = 0;
+            /* snap down onto the floor while walking, so going down a slope does not launch us */
+            if (was) {
+                double len = NAV__GROUND_PROBE;
+                double f = fmax(0.0, tr.fraction - NAV__BACKOFF / len);
+                p->pos[2] -= NAV__GROUND_PROBE * f;
+            }
+        }
+    }
+    p->ticks++;
+}
+
+void fs_nav_player_camera(const fs_nav_player *p, const fs_world *w, const fs_nav_body_params *bp, double fov_deg,
+                          fs_camera *out)
+{
+    /* First bring the centre into the polytope it is geometrically in (it may sit in the hysteresis
+     * band just beyond a door plane), then raise the eye with the camera mover (which crosses a
+     * door or stops at the ceiling). */
+    fs_nav_cam c;
+    double up[3] = { 0, 0, 1 }, view[3];
+    double cp = cos(p->pitch), sp = sin(p->pitch);
+    for (int i = 0; i < 3; i++) view[i] = cp * p->fwd[i] + sp * up[i];
+    if (w->m == 2) nav__copy(view, p->fwd);
+    double upv[3];
+    for (int i = 0; i < 3; i++) upv[i] = -sp * p->fwd[i] + cp * up[i];
+    if (w->m == 2) nav__copy(upv, up);
+    int room = p->room;
+    double pos[3], rise[3] = { 0, 0, bp->eye_height };
+    nav__copy(pos, p->pos);
+    const fs_polytope *P = &w->polytopes[room];
+    int bf = -1;
+    double bs = 0;
+    for (int f = 0; f < P->nfacets; f++) {
+        double s = nav__dot(P->facets[f].normal, pos) - P->facets[f].offset;
+        if (s > bs) { bs = s; bf = f; }
+    }
+    if (bf >= 0) {
+        double q[3];
+        nav__mad(pos, P->facets[bf].normal, -bs, q);
+        int d = fs_world_door_at(w, room, bf, q, 1e-6);
+        if (d >= 0) {
+            const fs_door *D = &w->doors[d];
+            fs_door_map_point(D, pos, pos);
+            fs_door_map_dir(D, view, view);
+            fs_door_map_dir(D, upv, upv);
+            fs_door_map_dir(D, rise, rise);
+            room = D->to;
+        }
+    }
+    fs_nav_cam_init(&c, w, room, pos, view, upv);
+    /* raise the eye along the body's +z; a move maps the basis along if it crosses a door */
+    if (w->m == 3) fs_nav_cam_move(&c, w, rise);
+    fs_nav_cam_to_camera(&c, fov_deg, out);
+}
+
+/* ------------------------------------------------------------------ clock */
+
+void fs_nav_clock_init(fs_nav_clock *c, double tick_rate)
+{
+    memset(c, 0, sizeof *c);
+    c->dt = 1.0 / (tick_rate > 0 ? tick_rate : 60.0);
+    c->max_frame = 0.25;
+}
+
+int fs_nav_clock_advance(fs_nav_clock *c, double frame_seconds)
+{
+    if (!(frame_seconds > 0)) frame_seconds = 0;
+    if (frame_seconds > c->max_frame) frame_seconds = c->max_frame; /* clamp catch-up after a stall */
+    c->accum += frame_seconds;
+    int n = 0;
+    /* a tiny tolerance so 1/144 s frames that sum to exactly one tick are not lost to rounding */
+    while (c->accum >= c->dt * (1.0 - 1e-9)) { c->accum -= c->dt; n++; }
+    if (c->accum < 0) c->accum = 0;
+    c->tick += (uint64_t)n;
+    return n;
+}
+
+double fs_nav_clock_alpha(const fs_nav_clock *c) { return c->accum / c->dt; }

@@ -1,0 +1,540 @@
+/* nav_path.c - path planning over the polytopes' floors (paper Sec. 7.5, Fig. 22): a grid of nodes on
+ * each floor, door nodes on the door patches, edges where the straight segment is clear of walls and
+ * objects (inflated by the body radius), edge costs = intrinsic lengths. A* uses the L2 distance in
+ * R^n between the nodes' images under the poses (a lower bound of the geodesic distance when the
+ * embedding is exact); with residual gaps the bound can fail by the gap at each door node crossed
+ * (math.md), so the heuristic subtracts margin = residual x (number of door nodes): a simple path
+ * passes each door node at most once, so L2 - margin stays admissible. A* re-opens closed nodes,
+ * so admissibility (not consistency) is all optimality needs. Also Dijkstra, and the agents. */
+#include <stdlib.h>
+
+#include "nav_local.h"
+
+struct fs_nav_graph {
+    const fs_world *w;
+    fs_nav_graph_params gp;
+    fs_nav_node *nodes; int nnodes, cap_nodes;
+    fs_vec *img;                 /* n-D image of each node (poses), for the heuristic */
+    int *adj_first, *adj_to; double *adj_cost; int nedges;
+    int *room_first, *room_nodes; /* nodes usable in each room (grid, and door nodes on either side) */
+    bool heur;
+    double margin;
+    int ndoor_nodes;
+};
+
+typedef struct path__edge { int a, b; double c; } path__edge;
+
+static const double *path__pos_in(const fs_nav_graph *g, int i, int room)
+{
+    const fs_nav_node *nd = &g->nodes[i];
+    return nd->room == room ? nd->pos : nd->pos2;
+}
+
+static int path__floor_facet(const fs_world *w, int room)
+{
+    if (w->m == 2) return -1;
+    const fs_polytope *P = &w->polytopes[room];
+    if (P->is_box) return FS_BOX_NZ;
+    int best = -1;
+    for (int f = 0; f < P->nfacets; f++)
+        if (P->facets[f].normal[2] < -0.999 && (best < 0 || P->facets[f].offset > P->facets[best].offset)) best = f;
+    return best;
+}
+
+/* Distance from a point to an object (lower bound for meshes: their bounding box). */
+static double path__obj_dist(const fs_world *w, const fs_object *o, const double x[3])
+{
+    if (o->kind == FS_OBJ_SPHERE) {
+        double d = nav__dist(x, o->center) - o->radius;
+        if (w->m == 2) { double a[3] = { x[0], x[1], 0 }, c[3] = { o->center[0], o->center[1], 0 }; d = nav__dist(a, c) - o->radius; }
+        return d;
+    }
+    double s = 0;
+    int dims = w->m == 2 ? 2 : 3;
+    for (int i = 0; i < dims; i++) {
+        double e = fmax(o->bmin[i] - x[i], fmax(0.0, x[i] - o->bmax[i]));
+        s += e * e;
+    }
+    return sqrt(s);
+}
+
+/* Point clearance in a room: walls (except facet `skip`, the door's own) and objects. */
+static bool path__point_clear(const fs_world *w, int room, const double x[3], double r, int skip, int floorf)
+{
+    const fs_polytope *P = &w->polytopes[room];
+    for (int f = 0; f < P->nfacets; f++) {
+        if (f == skip || f == floorf) continue;
+        double s = nav__dot(P->facets[f].normal, x) - P->facets[f].offset;
+        if (s > -r + 1e-9) return false;
+    }
+    for (int o = P->first_object; o < P->first_object + P->object_count; o++)
+        if (path__obj_dist(w, &w->objects[o], x) < r) return false;
+    return true;
+}
+
+/* Segment clearance: walls by convexity (both ends clear of every wall but the ones they stand on),
+ * objects by sampling every 5 cm (spheres exactly would be nicer; sampling keeps one code path). */
+static bool path__segment_clear(const fs_world *w, int room, const double a[3], const double b[3], double r,
+                                int skip_a, int skip_b)
+{
+    const fs_polytope *P = &w->polytopes[room];
+    int floorf = path__floor_facet(w, room);
+    for (int f = 0; f < P->nfacets; f++) {
+        if (f == floorf) continue;
+        double sa = nav__dot(P->facets[f].normal, a) - P->facets[f].offset;
+        double sb = nav__dot(P->facets[f].normal, b) - P->facets[f].offset;
+        double lim_a = f == skip_a ? 1e-9 : -r + 1e-9, lim_b = f == skip_b ? 1e-9 : -r + 1e-9;
+        if (sa > lim_a || sb > lim_b) return false;
+        /* a door node stands on its facet: the segment may only leave the door perpendicularly enough
+         * for the body to clear the door frame; the patch clearance check at the node covers that */
+    }
+    double L = nav__dist(a, b);
+    int ns = (int)ceil(L / 0.05) + 1;
+    for (int o = P->first_object; o < P->first_object + P->object_count; o++) {
+        const fs_object *ob = &w->objects[o];
+        for (int k = 0; k <= ns; k++) {
+            double x[3];
+            for (int i = 0; i < 3; i++) x[i] = a[i] + (b[i] - a[i]) * k / ns;
+            if (path__obj_dist(w, ob, x) < r - 1e-9) return false;
+        }
+    }
+    return true;
+}
+
+static bool path__push_node(fs_nav_graph *g, const fs_nav_node *n)
+{
+    if (g->nnodes == g->cap_nodes) {
+        int nc = g->cap_nodes ? g->cap_nodes * 2 : 256;
+        fs_nav_node *q = realloc(g->nodes, sizeof *q * (size_t)nc);
+        if (!q) return false;
+        g->nodes = q;
+        g->cap_nodes = nc;
+    }
+    g->nodes[g->nnodes++] = *n;
+    return true;
+}
+
+/* Is x inside the door's patch with at least `margin` to its edges (in the facet plane)? */
+static bool path__in_patch(const fs_world *w, const fs_door *D, const double n[3], const double x[3], double margin)
+{
+    if (w->m == 2) {
+        double ab[3], ax[3];
+        nav__sub(D->patch[1], D->patch[0], ab);
+        nav__sub(x, D->patch[0], ax);
+        double L = nav__len(ab), u = nav__dot(ax, ab) / L;
+        return u >= margin && u <= L - margin;
+    }
+    double cen[3] = { 0, 0, 0 };
+    for (int i = 0; i < D->npatch; i++) nav__add(cen, D->patch[i], cen);
+    nav__scale(cen, 1.0 / D->npatch);
+    for (int i = 0; i < D->npatch; i++) {
+        const double *a = D->patch[i], *b = D->patch[(i + 1) % D->npatch];
+        double e[3], in[3], rc[3], ra[3];
+        nav__sub(b, a, e);
+        nav__cross(n, e, in);
+        nav__normalize(in);
+        nav__sub(cen, a, rc);
+        if (nav__dot(in, rc) < 0) nav__scale(in, -1.0);
+        nav__sub(x, a, ra);
+        if (nav__dot(in, ra) < margin - 1e-9) return false;
+    }
+    return true;
+}
+
+static double path__floor_z(const fs_world *w, int room)
+{
+    int f = path__floor_facet(w, room);
+    return f < 0 ? 0.0 : -w->polytopes[room].facets[f].offset;
+}
+
+/* Door nodes along the bottom of a walkable door patch (m = 3) or along the door segment (m = 2). */
+static bool path__door_nodes(fs_nav_graph *g, int di)
+{
+    const fs_world *w = g->w;
+    const fs_door *D = &w->doors[di];
+    double r = g->gp.radius, hover = 1e-3;
+    const fs_polytope *A = &w->polytopes[D->from];
+    const double *n = A->facets[D->facet].normal;
+    double t[3], base[3];
+    if (w->m == 2) {
+        nav__sub(D->patch[1], D->patch[0], t);
+        nav__normalize(t);
+        nav__copy(base, D->patch[0]);
+    } else {
+        if (fabs(n[2]) > 0.1) return true; /* a door in a floor or ceiling is not walked through */
+        double z[3] = { 0, 0, 1 };
+        nav__cross(n, z, t);
+        nav__normalize(t);
+        double zb = INFINITY, zt = -INFINITY;
+        for (int i = 0; i < D->npatch; i++) { zb = fmin(zb, D->patch[i][2]); zt = fmax(zt, D->patch[i][2]); }
+        double zf = path__floor_z(w, D->from);
+        if (zb > zf + 0.05 || zt - zb < 2 * r + 2 * hover) return true; /* a window, or too low to pass */
+        nav__copy(base, D->patch[0]);
+        base[2] = zf + r + hover;
+    }
+    double smin = INFINITY, smax = -INFINITY;
+    for (int i = 0; i < D->npatch; i++) {
+        double rel[3];
+        nav__sub(D->patch[i], base, rel);
+        double s = nav__dot(rel, t);
+        smin = fmin(smin, s);
+        smax = fmax(smax, s);
+    }
+    double lo = smin + r + hover, hi = smax - r - hover;
+    if (hi < lo) return true;
+    int k = (int)floor((hi - lo) / g->gp.cell) + 1;
+    for (int i = 0; i < k; i++) {
+        double s = k == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * i / (k - 1);
+        fs_nav_node nd = { .room = D->from, .room2 = D->to, .door = di };
+        double rel[3];
+        nav__mad(base, t, s, nd.pos);
+        /* onto the facet plane exactly */
+        nav__sub(nd.pos, D->patch[0], rel);
+        nav__mad(nd.pos, n, -nav__dot(rel, n), nd.pos);
+        double inpatch[3];
+        nav__copy(inpatch, nd.pos);
+        if (w->m == 3 && !path__in_patch(w, D, n, inpatch, r)) continue;
+        fs_door_map_point(D, nd.pos, nd.pos2);
+        int fb = path__floor_facet(w, D->to);
+        if (w->m == 3 && fabs(nd.pos2[2] - (path__floor_z(w, D->to) + r + hover)) > 0.05) continue; /* floors disagree */
+        if (!path__point_clear(w, D->from, nd.pos, r, D->facet, path__floor_facet(w, D->from))) continue;
+        if (!path__point_clear(w, D->to, nd.pos2, r, D->to_facet, fb)) continue;
+        if (!path__push_node(g, &nd)) return false;
+        g->ndoor_nodes++;
+    }
+    return true;
+}
+
+static int path__facet_of(const fs_nav_graph *g, int i, int room)
+{
+    const fs_nav_node *nd = &g->nodes[i];
+    if (nd->door < 0) return -1;
+    const fs_door *D = &g->w->doors[nd->door];
+    return nd->room == room ? D->facet : D->to_facet;
+}
+
+void fs_nav_graph_destroy(fs_nav_graph *g)
+{
+    if (!g) return;
+    free(g->nodes);
+    free(g->img);
+    free(g->adj_first);
+    free(g->adj_to);
+    free(g->adj_cost);
+    free(g->room_first);
+    free(g->room_nodes);
+    free(g);
+}
+
+fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, fs_nav_graph **out, fs_error *err)
+{
+    *out = NULL;
+    if (!w || !w->finalized) return fs_error_set(err, FS_ERR_VALUE, "nav graph: world not finalized");
+    fs_nav_graph_params p = gp ? *gp : FS_NAV_GRAPH_DEFAULT;
+    if (!(p.cell > 0) || !(p.radius > 0) || !(p.connect >= p.cell))
+        return fs_error_set(err, FS_ERR_VALUE, "nav graph: need cell > 0, radius > 0, connect >= cell");
+    fs_nav_graph *g = calloc(1, sizeof *g);
+    if (!g) return fs_error_set(err, FS_ERR_NOMEM, "nav graph: out of memory");
+    g->w = w;
+    g->gp = p;
+    path__edge *edges = NULL;
+    int nedges = 0, cap_edges = 0;
+    double r = p.radius, hover = 1e-3;
+    /* grid nodes */
+    for (int room = 0; room < w->npolytopes; room++) {
+        const fs_polytope *P = &w->polytopes[room];
+        int ff = path__floor_facet(w, room);
+        if (w->m == 3 && ff < 0) continue;
+        double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
+        for (int v = 0; v < P->nverts; v++)
+            for (int i = 0; i < 3; i++) { lo[i] = fmin(lo[i], P->verts[v][i]); hi[i] = fmax(hi[i], P->verts[v][i]); }
+        double z = w->m == 2 ? 0.0 : path__floor_z(w, room) + r + hover;
+        int nx = (int)floor((hi[0] - lo[0]) / p.cell), ny = (int)floor((hi[1] - lo[1]) / p.cell);
+        double ox = lo[0] + 0.5 * ((hi[0] - lo[0]) - nx * p.cell), oy = lo[1] + 0.5 * ((hi[1] - lo[1]) - ny * p.cell);
+        for (int j = 0; j <= ny; j++)
+            for (int i = 0; i <= nx; i++) {
+                fs_nav_node nd = { .room = room, .room2 = -1, .door = -1 };
+                nav__set(nd.pos, ox + i * p.cell, oy + j * p.cell, z);
+                if (!path__point_clear(w, room, nd.pos, r, -1, ff)) continue;
+                if (w->m == 3 && fs_polytope_sdist(P, nd.pos) > 0) continue;
+                if (!path__push_node(g, &nd)) goto nomem;
+            }
+    }
+    /* door nodes, one set per door pair */
+    for (int d = 0; d < w->ndoors; d++)
+        if (d < w->doors[d].twin || w->doors[d].twin == d)
+            if (!path__door_nodes(g, d)) goto nomem;
+    /* nodes per room */
+    g->room_first = calloc((size_t)w->npolytopes + 1, sizeof *g->room_first);
+    g->room_nodes = malloc(sizeof *g->room_nodes * (size_t)(2 * g->nnodes + 1));
+    if (!g->room_first || !g->room_nodes) goto nomem;
+    {
+        int k = 0;
+        for (int room = 0; room < w->npolytopes; room++) {
+            g->room_first[room] = k;
+            for (int i = 0; i < g->nnodes; i++)
+                if (g->nodes[i].room == room || g->nodes[i].room2 == room) g->room_nodes[k++] = i;
+        }
+        g->room_first[w->npolytopes] = k;
+    }
+    /* edges within each room */
+    for (int room = 0; room < w->npolytopes; room++) {
+        for (int x = g->room_first[room]; x < g->room_first[room + 1]; x++)
+            for (int y = x + 1; y < g->room_first[room + 1]; y++) {
+                int i = g->room_nodes[x], j = g->room_nodes[y];
+                const double *a = path__pos_in(g, i, room), *b = path__pos_in(g, j, room);
+                double c = nav__dist(a, b);
+                if (c > p.connect || c < 1e-12) continue;
+                if (!path__segment_clear(w, room, a, b, r, path__facet_of(g, i, room), path__facet_of(g, j, room))) continue;
+                if (nedges == cap_edges) {
+                    cap_edges = cap_edges ? 2 * cap_edges : 1024;
+                    path__edge *q = realloc(edges, sizeof *q * (size_t)cap_edges);
+                    if (!q) goto nomem;
+                    edges = q;
+                }
+                edges[nedges++] = (path__edge){ i, j, c };
+            }
+    }
+    /* CSR adjacency, both directions */
+    g->adj_first = calloc((size_t)g->nnodes + 1, sizeof *g->adj_first);
+    g->adj_to = malloc(sizeof *g->adj_to * (size_t)(2 * nedges + 1));
+    g->adj_cost = malloc(sizeof *g->adj_cost * (size_t)(2 * nedges + 1));
+    if (!g->adj_first || !g->adj_to || !g->adj_cost) goto nomem;
+    for (int e = 0; e < nedges; e++) { g->adj_first[edges[e].a + 1]++; g->adj_first[edges[e].b + 1]++; }
+    for (int i = 0; i < g->nnodes; i++) g->adj_first[i + 1] += g->adj_first[i];
+    {
+        int *fill = calloc((size_t)g->nnodes + 1, sizeof *fill);
+        if (!fill) goto nomem;
+        for (int e = 0; e < nedges; e++) {
+            int a = edges[e].a, b = edges[e].b;
+            int ka = g->adj_first[a] + fill[a]++, kb = g->adj_first[b] + fill[b]++;
+            g->adj_to[ka] = b; g->adj_cost[ka] = edges[e].c;
+            g->adj_to[kb] = a; g->adj_cost[kb] = edges[e].c;
+        }
+        free(fill);
+    }
+    g->nedges = nedges;
+    free(edges);
+    edges = NULL;
+    /* heuristic: node images in R^n */
+    if (w->has_poses && w->n > w->m) {
+        g->img = malloc(sizeof *g->img * (size_t)(g->nnodes + 1));
+        if (!g->img) goto nomem;
+        for (int i = 0; i < g->nnodes; i++) g->img[i] = fs_pose_point(w, g->nodes[i].room, g->nodes[i].pos);
+        g->heur = true;
+        g->margin = fs_world_pose_residual(w) * (double)g->ndoor_nodes;
+    }
+    *out = g;
+    return FS_OK;
+nomem:
+    free(edges);
+    fs_nav_graph_destroy(g);
+    return fs_error_set(err, FS_ERR_NOMEM, "nav graph: out of memory");
+}
+
+int fs_nav_graph_count(const fs_nav_graph *g) { return g->nnodes; }
+int fs_nav_graph_edge_count(const fs_nav_graph *g) { return g->nedges; }
+const fs_nav_node *fs_nav_graph_node(const fs_nav_graph *g, int i) { return &g->nodes[i]; }
+
+bool fs_nav_graph_has_heuristic(const fs_nav_graph *g, double *margin)
+{
+    if (margin) *margin = g->margin;
+    return g->heur;
+}
+
+double fs_nav_graph_heuristic(const fs_nav_graph *g, int node, int goal)
+{
+    if (!g->heur) return 0;
+    int n = g->w->n;
+    /* (1 - 1e-12): rounding in the node images must not make the bound exceed the true cost */
+    return fmax(0.0, fs_vdist(n, g->img[node], g->img[goal]) * (1.0 - 1e-12) - g->margin);
+}
+
+int fs_nav_graph_nearest(const fs_nav_graph *g, int room, const double pos[3])
+{
+    if (room < 0 || room >= g->w->npolytopes) return -1;
+    int best = -1;
+    double bd = INFINITY;
+    /* the nearest with a clear segment; fall back to the nearest at all */
+    int any = -1;
+    double ad = INFINITY;
+    for (int x = g->room_first[room]; x < g->room_first[room + 1]; x++) {
+        int i = g->room_nodes[x];
+        const double *q = path__pos_in(g, i, room);
+        double d = nav__dist(q, pos);
+        if (d < ad) { ad = d; any = i; }
+        if (d >= bd) continue;
+        const fs_polytope *P = &g->w->polytopes[room];
+        bool clear = true;
+        for (int o = P->first_object; o < P->first_object + P->object_count && clear; o++) {
+            int ns = (int)ceil(d / 0.05) + 1;
+            for (int k = 0; k <= ns; k++) {
+                double x3[3];
+                for (int j = 0; j < 3; j++) x3[j] = pos[j] + (q[j] - pos[j]) * k / ns;
+                if (path__obj_dist(g->w, &g->w->objects[o], x3) < 0.5 * g->gp.radius) { clear = false; break; }
+            }
+        }
+        if (clear) { bd = d; best = i; }
+    }
+    return best >= 0 ? best : any;
+}
+
+/* ------------------------------------------------------------------ search */
+
+typedef struct path__heap { double *f; int *node; double *g; int n, cap; } path__heap;
+
+static bool heap__push(path__heap *h, double f, int node, double g)
+{
+    if (h->n == h->cap) {
+        int nc = h->cap ? 2 * h->cap : 256;
+        double *nf = realloc(h->f, sizeof *nf * (size_t)nc);
+        if (!nf) return false;
+        h->f = nf;
+        int *nn = realloc(h->node, sizeof *nn * (size_t)nc);
+        if (!nn) return false;
+        h->node = nn;
+        double *ng = realloc(h->g, sizeof *ng * (size_t)nc);
+        if (!ng) return false;
+        h->g = ng;
+        h->cap = nc;
+    }
+    int i = h->n++;
+    while (i > 0) {
+        int p = (i - 1) / 2;
+        if (h->f[p] <= f) break;
+        h->f[i] = h->f[p]; h->node[i] = h->node[p]; h->g[i] = h->g[p];
+        i = p;
+    }
+    h->f[i] = f; h->node[i] = node; h->g[i] = g;
+    return true;
+}
+
+static void heap__pop(path__heap *h, double *f, int *node, double *g)
+{
+    *f = h->f[0]; *node = h->node[0]; *g = h->g[0];
+    double lf = h->f[--h->n];
+    int ln = h->node[h->n];
+    double lg = h->g[h->n];
+    int i = 0;
+    for (;;) {
+        int c = 2 * i + 1;
+        if (c >= h->n) break;
+        if (c + 1 < h->n && h->f[c + 1] < h->f[c]) c++;
+        if (h->f[c] >= lf) break;
+        h->f[i] = h->f[c]; h->node[i] = h->node[c]; h->g[i] = h->g[c];
+        i = c;
+    }
+    if (h->n > 0) { h->f[i] = lf; h->node[i] = ln; h->g[i] = lg; }
+}
+
+fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_algo algo, fs_nav_path *out, fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    out->cost = INFINITY;
+    if (start < 0 || start >= g->nnodes || goal < 0 || goal >= g->nnodes)
+        return fs_error_set(err, FS_ERR_VALUE, "path: node out of range (start %d, goal %d, %d nodes)", start, goal, g->nnodes);
+    bool astar = algo == FS_NAV_ASTAR && g->heur;
+    out->used_heuristic = astar;
+    double *gs = malloc(sizeof *gs * (size_t)g->nnodes);
+    int *par = malloc(sizeof *par * (size_t)g->nnodes);
+    path__heap h = { 0 };
+    if (!gs || !par) { free(gs); free(par); return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory"); }
+    for (int i = 0; i < g->nnodes; i++) { gs[i] = INFINITY; par[i] = -1; }
+    gs[start] = 0;
+    if (!heap__push(&h, astar ? fs_nav_graph_heuristic(g, start, goal) : 0, start, 0)) goto nomem;
+    while (h.n > 0) {
+        double f, gv;
+        int u;
+        heap__pop(&h, &f, &u, &gv);
+        if (gv > gs[u]) continue; /* stale entry */
+        out->expanded++;
+        if (u == goal) break;
+        for (int k = g->adj_first[u]; k < g->adj_first[u + 1]; k++) {
+            int v = g->adj_to[k];
+            double ng = gs[u] + g->adj_cost[k];
+            if (ng < gs[v]) {
+                gs[v] = ng;
+                par[v] = u;
+                /* no closed set: a node reached again more cheaply is re-opened */
+                if (!heap__push(&h, ng + (astar ? fs_nav_graph_heuristic(g, v, goal) : 0), v, ng)) goto nomem;
+            }
+        }
+    }
+    if (gs[goal] < INFINITY) {
+        int cnt = 0;
+        for (int v = goal; v >= 0; v = par[v]) cnt++;
+        out->nodes = malloc(sizeof *out->nodes * (size_t)cnt);
+        if (!out->nodes) goto nomem;
+        out->count = cnt;
+        int k = cnt;
+        for (int v = goal; v >= 0; v = par[v]) out->nodes[--k] = v;
+        out->cost = gs[goal];
+    }
+    free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    return FS_OK;
+nomem:
+    free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory");
+}
+
+void fs_nav_path_free(fs_nav_path *p)
+{
+    free(p->nodes);
+    memset(p, 0, sizeof *p);
+    p->cost = INFINITY;
+}
+
+/* ------------------------------------------------------------------ agents */
+
+fs_status fs_nav_agent_plan(fs_nav_agent *a, const fs_nav_graph *g, int goal_room, const double goal[3], fs_error *err)
+{
+    fs_nav_path_free(&a->path);
+    a->next = 0;
+    a->done = false;
+    int s = fs_nav_graph_nearest(g, a->body.room, a->body.pos);
+    int t = fs_nav_graph_nearest(g, goal_room, goal);
+    if (s < 0 || t < 0) return fs_error_set(err, FS_ERR_VALUE, "agent: no navigation node near start or goal");
+    fs_status st = fs_nav_find_path(g, s, t, FS_NAV_ASTAR, &a->path, err);
+    if (st) return st;
+    if (a->path.count == 0) return fs_error_set(err, FS_ERR_VALUE, "agent: goal unreachable");
+    return FS_OK;
+}
+
+void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_body_params *bp, fs_nav_input *out)
+{
+    memset(out, 0, sizeof *out);
+    if (a->done || a->path.count == 0) { a->done = true; return; }
+    const fs_nav_player *b = &a->body;
+    /* the waypoint being approached, seen from the body's room; after passing a door the next node
+     * on the far side is already in this room */
+    for (;;) {
+        if (a->next >= a->path.count) { a->done = true; return; }
+        int i = a->path.nodes[a->next];
+        const fs_nav_node *nd = &g->nodes[i];
+        const double *q = nd->room == b->room ? nd->pos : nd->room2 == b->room ? nd->pos2 : NULL;
+        if (!q) {
+            /* not in this room: if a later waypoint is, skip ahead; otherwise head on (we are crossing) */
+            bool found = false;
+            for (int k = a->next + 1; k < a->path.count && k <= a->next + 3; k++) {
+                const fs_nav_node *nk = &g->nodes[a->path.nodes[k]];
+                if (nk->room == b->room || nk->room2 == b->room) { a->next = k; found = true; break; }
+            }
+            if (!found) { out->fwd = (float)a->speed; return; }
+            continue;
+        }
+        double d[3] = { q[0] - b->pos[0], q[1] - b->pos[1], 0 };
+        double dist = nav__len(d);
+        bool last = a->next == a->path.count - 1;
+        if (dist < (last ? 0.08 : 0.25)) { a->next++; continue; }
+        double cr = b->fwd[0] * d[1] - b->fwd[1] * d[0], dt = b->fwd[0] * d[0] + b->fwd[1] * d[1];
+        double ang = atan2(cr, dt);
+        double maxturn = 0.12;
+        out->yaw = (float)fmax(-maxturn, fmin(maxturn, ang));
+        double sp = a->speed * (fabs(ang) > 1.0 ? 0.2 : 1.0);
+        if (last) sp = fmin(sp, dist / (bp->walk_speed * 0.25));
+        out->fwd = (float)sp;
+        return;
+    }
+}
+
+void fs_nav_agent_free(fs_nav_agent *a) { fs_nav_path_free(&a->path); }
