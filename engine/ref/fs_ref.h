@@ -165,7 +165,8 @@ typedef struct fs_ref_options {
  * ray that ran out of budget or got lost. stats may be NULL. */
 void fs_ref_shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], uint32_t *id, fs_ref_stats *stats);
 
-/* Render the whole frame (out->width x out->height; rgb and id are filled). The world needs poses
+/* Render the whole frame (out->width x out->height; rgb and id are filled) from cam (NULL: the world's
+ * camera). The world needs poses
  * (w->has_poses), else FS_ERR_VALUE. Rows are shared among pthreads (one per core by default) through
  * an atomic row counter; progress (may be NULL) is called from the calling thread only. */
 fs_status fs_ref_render(const fs_world *w, const fs_camera *cam, fs_frame *out, fs_progress_fn progress,

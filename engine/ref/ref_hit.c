@@ -133,6 +133,20 @@ static bool sphere_hit(const fs_ref_scene *s, const ref_poly *p, const ref_objec
     return false;
 }
 
+/* Hyperplane cull of one simplex: dotting eq. 4 with the simplex's surface normal nrm (orthogonal to
+ * its edges and to every polytope normal) leaves nrm.(p0 - s) = gamma nrm.r, so gamma is known before
+ * the system is solved. A simplex whose gamma cannot beat (tmin, tmax) is skipped; the margins keep
+ * the cull conservative, and eq. 4 still decides every candidate. Rays parallel to the simplex are
+ * skipped too: eq. 4 is singular there and least squares would reject them (gamma not unique). */
+static bool plane_may_hit(int n, const ref_simplex *sx, fs_vec org, fs_vec dir, double tmin, double tmax)
+{
+    double dn = fs_vdot(n, sx->nrm, dir);
+    if (fabs(dn) < 1e-15) return false;
+    double t = fs_vdot(n, sx->nrm, fs_vsub(n, sx->p0, org)) / dn;
+    double slack = 1e-9 * (1.0 + fabs(t));
+    return t > tmin - slack && t < tmax + slack;
+}
+
 /* Bounding-sphere cull for boxes and meshes: can the ray come within radius of the centre at some
  * t in (tmin, tmax)? Only a speed-up; every candidate is decided by eq. 4. */
 static bool bound_may_hit(int n, const ref_object *o, fs_vec org, fs_vec dir, double tmax)
@@ -169,6 +183,7 @@ int ref_nearest_object(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, do
         if (!bound_may_hit(s->n, o, org, dir, best_t)) continue;
         for (int si = o->first_simplex; si < o->first_simplex + o->nsimplex; si++) {
             const ref_simplex *sx = &s->simplices[si];
+            if (!plane_may_hit(s->n, sx, org, dir, tmin, best_t)) continue;
             if (ref_simplex_hit(s, p, sx, org, dir, FS_REF_OBJECT_TOL, tmin, &th, c) && th < best_t) {
                 best_t = th;
                 best = oi;
@@ -196,9 +211,11 @@ bool ref_any_object(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, doubl
             continue;
         }
         if (!bound_may_hit(s->n, o, org, dir, tmax)) continue;
-        for (int si = o->first_simplex; si < o->first_simplex + o->nsimplex; si++)
-            if (ref_simplex_hit(s, p, &s->simplices[si], org, dir, FS_REF_OBJECT_TOL, tmin, &th, c) && th < tmax)
-                return true;
+        for (int si = o->first_simplex; si < o->first_simplex + o->nsimplex; si++) {
+            const ref_simplex *sx = &s->simplices[si];
+            if (!plane_may_hit(s->n, sx, org, dir, tmin, tmax)) continue;
+            if (ref_simplex_hit(s, p, sx, org, dir, FS_REF_OBJECT_TOL, tmin, &th, c) && th < tmax) return true;
+        }
     }
     return false;
 }

@@ -147,7 +147,8 @@ fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *ou
     if (stats) memset(stats, 0, sizeof *stats);
     if (!out || out->width <= 0 || out->height <= 0 || !out->rgb || !out->id)
         return fs_error_set(err, FS_ERR_VALUE, "reference render: no frame or an empty one");
-    if (!cam) return fs_error_set(err, FS_ERR_VALUE, "reference render: no camera");
+    if (!w) return fs_error_set(err, FS_ERR_VALUE, "reference render: no world");
+    if (!cam) cam = &w->camera;
     fs_ref_scene *s = NULL;
     fs_status st = fs_ref_scene_create(w, &s, err);
     if (st != FS_OK) return st;
