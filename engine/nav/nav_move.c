@@ -140,7 +140,7 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
         fs_nav_trace tr;
         wi->trace(wi->user, p->room, p->pos, end, bp->radius, &tr);
         bool was = p->on_ground;
-        p->on_ground = tr.hit && tr.normal[2] > 0.7 && p->vel[2] <= 1e-9;
+        p->on_ground = tr.hit && tr.normal[2] > 0.7 && p->vel[2] <= 0.05; /* the overbounce leaves a tiny upward speed */
         if (p->on_ground) {
             if (p->vel[2] < 0) p->vel[2] = 0;
             /* snap down onto the floor while walking, so going down a slope does not launch us */

@@ -4,6 +4,7 @@
 #define NAV_TEST_UTIL_H
 
 #include <dirent.h>
+#include <unistd.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
