@@ -118,4 +118,74 @@ static inline fs_vec rw_dir(const fs_world *w, int poly, double x, double y, dou
     return fs_pose_dir(w, poly, p);
 }
 
+/* Room W (index 0): the face/cell of [0,L]^(m+1) with the last coordinate 0, local axes = x, y (, z).
+ * Room X (1): x = 0, local (a, b [, h]) -> (F, y [, z]).  Room Y (2): y = 0, local -> (x, F [, z]);
+ * F is the extra axis (z for m = 2, w for m = 3). Whole walls glued pairwise with the identity
+ * correspondence: A = W -x ~ X -x, B = X -y ~ Y -x, C = Y -y ~ W -y. furnished: checker walls, and in
+ * each room a sphere, a box and a light (for L = 4), camera in room W looking at the corner of doors A, C;
+ * otherwise bare walls and the camera at W's centre looking at door A. */
+static inline fs_world *rw_build_house(int m, double L, int n, unsigned long long seed, bool furnished)
+{
+    fs_world *w = fs_world_create(m);
+    int F = m;
+    /* The house in R^(m+1), carried into R^n (n >= m + 1) by a random rotation and translation (the
+     * identity when n = m + 1 and seed = 0): the walk must not notice. */
+    fs_mat q = fs_mident(n);
+    fs_vec shift = fs_vzero();
+    if (seed) {
+        q = rw_random_rotation(n, &seed);
+        for (int i = 0; i < n; i++) shift.v[i] = 4.0 * fs_test_rand(&seed) - 2.0;
+    }
+    int mat = rw_material(w, "wall", 0.8f, 0.8f, 0.8f);
+    int cols[3] = {mat, mat, mat};
+    if (furnished) {
+        w->materials[mat].checker_scale = 1.0f;
+        w->materials[mat].checker_color[0] = 0.3f;
+        w->materials[mat].checker_color[1] = 0.3f;
+        w->materials[mat].checker_color[2] = 0.35f;
+        cols[0] = rw_material(w, "red", 0.9f, 0.2f, 0.2f);
+        cols[1] = rw_material(w, "green", 0.2f, 0.9f, 0.2f);
+        cols[2] = rw_material(w, "blue", 0.2f, 0.3f, 0.9f);
+    }
+    double size[3] = {L, L, L};
+    const char *names[3] = {"W", "X", "Y"};
+    int axes[3][3] = {{0, 1, 2}, {F, 1, 2}, {0, F, 2}};
+    fs_error e;
+    for (int r = 0; r < 3; r++) {
+        int idx;
+        fs_status st = fs_world_add_box(w, names[r], size, mat, &idx, &e);
+        RW_CHECK_OK(st, e);
+        double tan[3 * FS_NMAX] = {0};
+        for (int j = 0; j < m; j++)
+            for (int i = 0; i < n; i++) tan[j * n + i] = q.m[i][axes[r][j]];
+        st = fs_world_set_pose(w, idx, n, shift.v, tan, NULL, &e);
+        RW_CHECK_OK(st, e);
+        if (!furnished) continue;
+        double hz = m == 3 ? 1.0 : 0.0;
+        double c[3] = {0.7 * L, 0.3 * L, hz * 0.25 * L}, bmin[3] = {0.25 * L, 0.65 * L, 0.0},
+               bmax[3] = {0.45 * L, 0.85 * L, hz * 0.2 * L}, lp[3] = {0.5 * L, 0.5 * L, hz * 0.9 * L};
+        st = fs_world_add_sphere(w, idx, c, 0.175 * L, cols[r], "ball", &e);
+        RW_CHECK_OK(st, e);
+        st = fs_world_add_box_object(w, idx, bmin, bmax, cols[(r + 1) % 3], "crate", &e);
+        RW_CHECK_OK(st, e);
+        float white[3] = {1, 1, 1};
+        st = fs_world_add_light(w, idx, lp, white, 1.2f, 0.05f, &e);
+        RW_CHECK_OK(st, e);
+    }
+    int pairs[3][4] = {{0, FS_BOX_NX, 1, FS_BOX_NX}, {1, FS_BOX_NY, 2, FS_BOX_NX}, {2, FS_BOX_NY, 0, FS_BOX_NY}};
+    for (int d = 0; d < 3; d++) {
+        fs_status st = fs_world_add_door(w, pairs[d][0], pairs[d][1], 0, NULL, pairs[d][2], pairs[d][3], 0, NULL,
+                                         NULL, NULL, &e);
+        RW_CHECK_OK(st, e);
+    }
+    rw_default_render(w);
+    if (furnished)
+        rw_camera(w, 0, 0.875 * L, 0.875 * L, m == 3 ? 0.425 * L : 0.0, -1, -1, m == 3 ? -0.1 : 0.0, 70);
+    else
+        rw_camera(w, 0, L / 2, L / 2, m == 3 ? L / 2 : 0.0, -1, 0, 0, 60);
+    fs_status st = fs_world_finalize(w, &e);
+    RW_CHECK_OK(st, e);
+    return w;
+}
+
 #endif

@@ -5,7 +5,7 @@
  * at 90 degrees, which is why the reference does not use them. */
 #include "ref_worlds.h"
 
-static fs_world *build_pair(int m, double L, double dihedral_deg)
+static fs_world *build_pair(int m, double L, double dihedral_deg, double gap)
 {
     fs_world *w = fs_world_create(m);
     int n = m + 1, F = m;
@@ -23,6 +23,7 @@ static fs_world *build_pair(int m, double L, double dihedral_deg)
      * the two boxes at the facet is 180 - phi. */
     double phi = (180.0 - dihedral_deg) * RW_PI / 180.0;
     double org[FS_NMAX] = {L}, tan[3 * FS_NMAX] = {0};
+    org[F] = gap;   /* a residual gap in R^n, as a computed embedding leaves */
     tan[0 * n + 0] = cos(phi);
     tan[0 * n + F] = sin(phi);
     tan[1 * n + 1] = 1.0;
@@ -41,7 +42,7 @@ static fs_world *build_pair(int m, double L, double dihedral_deg)
 static void check_angle(int m, double dihedral)
 {
     const double L = 3.0;
-    fs_world *w = build_pair(m, L, dihedral);
+    fs_world *w = build_pair(m, L, dihedral, 0.0);
     int n = w->n;
     fs_ref_scene *s = NULL;
     fs_error e;
@@ -131,8 +132,54 @@ static void check_angle(int m, double dihedral)
     fs_world_destroy(w);
 }
 
+/* An inexact embedding: B sits a gap of 1e-5 off A along the extra axis (finalize accepts gaps up to
+ * 1e-3 of the size). The walk re-projects onto B's affine hull at the crossing: the drift it reports
+ * is at most the gap, and the n-D crossing lands within the gap of the intrinsic one. */
+static void check_gap(int m)
+{
+    const double L = 3.0, gap = 1e-5;
+    fs_world *w = build_pair(m, L, 120.0, gap);
+    int n = w->n;
+    fs_ref_scene *s = NULL;
+    fs_error e;
+    fs_status st = fs_ref_scene_create(w, &s, &e);
+    RW_CHECK_OK(st, e);
+    if (!s) { fs_world_destroy(w); return; }
+    CHECK_NEAR(fs_world_pose_residual(w), gap, 1e-12);
+    int door = rw_door_of(w, 0, FS_BOX_PX);
+    unsigned long long seed = 4242;
+    double worst_drift = 0, worst_local = 0;
+    for (int trial = 0; trial < 100; trial++) {
+        double o[3] = {0, 0, 0}, tg[3] = {L, 0, 0};
+        for (int i = 0; i < m; i++) o[i] = L * (0.1 + 0.8 * fs_test_rand(&seed));
+        for (int i = 1; i < m; i++) tg[i] = L * (0.05 + 0.9 * fs_test_rand(&seed));
+        fs_vec org = fs_pose_point(w, 0, o), target = fs_pose_point(w, 0, tg);
+        fs_ref_hit h;
+        st = fs_ref_scene_trace(s, 0, org, fs_vsub(n, target, org), 1, 100.0, &h, &e);
+        RW_CHECK_OK(st, e);
+        CHECK_EQ_INT(h.npath, 2);
+        CHECK_EQ_INT(h.end, FS_REF_END_WALL);
+        if (h.npath != 2) continue;
+        worst_drift = fmax(worst_drift, h.max_drift);
+        double pa[3], pb[3], pl[3];
+        fs_pose_local_point(w, 0, target, pa);
+        fs_door_map_point(&w->doors[door], pa, pb);
+        fs_pose_local_point(w, 1, h.path_entry[1], pl);
+        for (int i = 0; i < m; i++) worst_local = fmax(worst_local, fabs(pl[i] - pb[i]));
+    }
+    CHECK(worst_drift > 0.1 * gap && worst_drift <= gap * (1 + 1e-9));
+    CHECK(worst_local <= gap * (1 + 1e-9));
+    CHECK(fs_ref_scene_door_agreement(s) < 1e-9);   /* the rotation depends on normals, not on the gap */
+    printf("m=%d gap %.0e: drift re-projected at crossings up to %.3g, n-D vs intrinsic entry %.3g\n", m, gap,
+           worst_drift, worst_local);
+    fs_ref_scene_destroy(s);
+    fs_world_destroy(w);
+}
+
 int main(void)
 {
+    check_gap(2);
+    check_gap(3);
     const double angles[] = {45.0, 90.0, 120.0, 135.0, 180.0};
     for (int m = 2; m <= 3; m++)
         for (int i = 0; i < 5; i++) check_angle(m, angles[i]);

@@ -5,38 +5,6 @@
  * back rotated by the 90 degree deficit. Checked against the intrinsic door transforms too. */
 #include "ref_worlds.h"
 
-/* Room W (index 0): the face/cell of [0,L]^(m+1) with the last coordinate 0, local axes = x, y (, z).
- * Room X (1): x = 0, local (a, b [, h]) -> (F, y [, z]).  Room Y (2): y = 0, local -> (x, F [, z]);
- * F is the extra axis (z for m = 2, w for m = 3). Whole walls glued pairwise with the identity
- * correspondence: A = W -x ~ X -x, B = X -y ~ Y -x, C = Y -y ~ W -y. */
-static fs_world *build_house(int m, double L)
-{
-    fs_world *w = fs_world_create(m);
-    int n = m + 1, F = m;
-    int mat = rw_material(w, "wall", 0.8f, 0.8f, 0.8f);
-    double size[3] = {L, L, L};
-    const char *names[3] = {"W", "X", "Y"};
-    int axes[3][3] = {{0, 1, 2}, {F, 1, 2}, {0, F, 2}};
-    fs_error e;
-    for (int r = 0; r < 3; r++) {
-        int idx;
-        fs_status st = fs_world_add_box(w, names[r], size, mat, &idx, &e);
-        RW_CHECK_OK(st, e);
-        rw_pose_axes(w, idx, n, axes[r], NULL);
-    }
-    int pairs[3][4] = {{0, FS_BOX_NX, 1, FS_BOX_NX}, {1, FS_BOX_NY, 2, FS_BOX_NX}, {2, FS_BOX_NY, 0, FS_BOX_NY}};
-    for (int d = 0; d < 3; d++) {
-        fs_status st = fs_world_add_door(w, pairs[d][0], pairs[d][1], 0, NULL, pairs[d][2], pairs[d][3], 0, NULL,
-                                         NULL, NULL, &e);
-        RW_CHECK_OK(st, e);
-    }
-    rw_default_render(w);
-    rw_camera(w, 0, L / 2, L / 2, m == 3 ? L / 2 : 0.0, -1, 0, 0, 60);
-    fs_status st = fs_world_finalize(w, &e);
-    RW_CHECK_OK(st, e);
-    return w;
-}
-
 /* The intrinsic walk (what the GPU tracer does): local coordinates, fs_polytope_exit, door patches
  * and the door's isometry; no n-D at all. Walks exactly `dist`, returns the end polytope. */
 static int local_walk(const fs_world *w, int poly, double x[3], double d[3], double dist, int *doors, int *ndoors)
@@ -69,10 +37,10 @@ static int local_walk(const fs_world *w, int poly, double x[3], double d[3], dou
 
 /* One loop: exit_facet[k] is the facet room k of the walk leaves by (its centre is straight ahead of
  * the room centre). */
-static void check_loop(int m, const int rooms[3], const int exit_facet[3])
+static void check_loop(int m, int nn, unsigned long long seed, const int rooms[3], const int exit_facet[3])
 {
     const double L = 2.0;
-    fs_world *w = build_house(m, L);
+    fs_world *w = rw_build_house(m, L, nn, seed, false);
     int n = w->n;
     fs_ref_scene *s = NULL;
     fs_error e;
@@ -81,6 +49,7 @@ static void check_loop(int m, const int rooms[3], const int exit_facet[3])
     if (!s) { fs_world_destroy(w); return; }
     CHECK(fs_world_pose_residual(w) < 1e-12);
     CHECK(fs_ref_scene_door_agreement(s) < 1e-12);
+    const double tol = 1e-12 * (seed ? 10 : 1);
 
     double hc = m == 3 ? L / 2 : 0.0;   /* the centre's third coordinate */
     int poly = rooms[0];
@@ -115,16 +84,16 @@ static void check_loop(int m, const int rooms[3], const int exit_facet[3])
         CHECK_EQ_INT(h.path_poly[1], next);
         CHECK_EQ_INT(h.path_door[1], door);
         CHECK_EQ_INT(h.poly, rooms[(k + 1) % 3]);
-        CHECK_NEAR(h.distance, L, 1e-12);
-        CHECK(h.max_drift < 1e-12);
+        CHECK_NEAR(h.distance, L, tol);
+        CHECK(h.max_drift < tol);
         /* Arrives at the next room's centre, heading straight in from the door (the inward normal). */
         fs_vec centre_next = rw_pt(w, next, L / 2, L / 2, hc);
-        CHECK_NEAR(fs_vdist(n, h.point, centre_next), 0.0, 1e-12);
+        CHECK_NEAR(fs_vdist(n, h.point, centre_next), 0.0, tol);
         const double *nf = w->polytopes[next].facets[w->doors[door].to_facet].normal;
         fs_vec inward = rw_dir(w, next, -nf[0], -nf[1], -nf[2]);
-        CHECK_NEAR(fs_vdist(n, h.dir, inward), 0.0, 1e-12);
+        CHECK_NEAR(fs_vdist(n, h.dir, inward), 0.0, tol);
         /* The door point is where the ray entered. */
-        CHECK_NEAR(fs_vdist(n, h.path_entry[1], door_centre), 0.0, 1e-12);
+        CHECK_NEAR(fs_vdist(n, h.path_entry[1], door_centre), 0.0, tol);
 
         /* The same leg intrinsically: local coordinates and the door's 4x4 isometry. */
         double xl[3], dl[3];
@@ -140,8 +109,8 @@ static void check_loop(int m, const int rooms[3], const int exit_facet[3])
             fs_pose_local_point(w, endp, h.point, xr);
             fs_pose_local_dir(w, endp, h.dir, dr);
             for (int i = 0; i < 3; i++) {
-                CHECK_NEAR(xr[i], xl[i], 1e-12);
-                CHECK_NEAR(dr[i], dl[i], 1e-12);
+                CHECK_NEAR(xr[i], xl[i], tol);
+                CHECK_NEAR(dr[i], dl[i], tol);
             }
         }
 
@@ -161,7 +130,7 @@ static void check_loop(int m, const int rooms[3], const int exit_facet[3])
     /* Back in room 1 after three crossings; the last turn, towards the first door, closes the loop. */
     CHECK_EQ_INT(poly, rooms[0]);
     CHECK_EQ_INT(total_crossings, 3);
-    CHECK_NEAR(fs_vdist(n, pos, rw_pt(w, rooms[0], L / 2, L / 2, hc)), 0.0, 1e-12);
+    CHECK_NEAR(fs_vdist(n, pos, rw_pt(w, rooms[0], L / 2, L / 2, hc)), 0.0, tol);
     double last = rw_angle_deg(n, arrival, heading0);
     CHECK_NEAR(last, 90.0, 1e-9);
     turn_sum += last;
@@ -175,8 +144,8 @@ static void check_loop(int m, const int rooms[3], const int exit_facet[3])
     CHECK_NEAR(hol, 360.0 - turn_sum, 1e-8);
     const fs_door *last_door = &w->doors[rw_door_of(w, rooms[2], exit_facet[2])];
     const double *nb = w->polytopes[rooms[0]].facets[last_door->to_facet].normal;
-    CHECK_NEAR(fs_vdist(n, transported, rw_dir(w, rooms[0], nb[0], nb[1], nb[2])), 0.0, 1e-12);
-    printf("m=%d loop %d-%d-%d: turns sum %.9f deg, holonomy %.9f deg\n", m, rooms[0], rooms[1], rooms[2], turn_sum, hol);
+    CHECK_NEAR(fs_vdist(n, transported, rw_dir(w, rooms[0], nb[0], nb[1], nb[2])), 0.0, tol);
+    printf("m=%d n=%d loop %d-%d-%d: turns sum %.9f deg, holonomy %.9f deg\n", m, n, rooms[0], rooms[1], rooms[2], turn_sum, hol);
     fs_ref_scene_destroy(s);
     fs_world_destroy(w);
 }
@@ -186,10 +155,15 @@ int main(void)
     for (int m = 2; m <= 3; m++) {
         /* Forward (Fig. 8b): 1 -A-> 2 -B-> 3 -C-> 1. */
         int fwd_rooms[3] = {0, 1, 2}, fwd_exit[3] = {FS_BOX_NX, FS_BOX_NY, FS_BOX_NY};
-        check_loop(m, fwd_rooms, fwd_exit);
         /* Reverse (Fig. 8c): 1 -C-> 3 -B-> 2 -A-> 1. */
         int rev_rooms[3] = {0, 2, 1}, rev_exit[3] = {FS_BOX_NY, FS_BOX_NX, FS_BOX_NX};
-        check_loop(m, rev_rooms, rev_exit);
+        check_loop(m, m + 1, 0, fwd_rooms, fwd_exit);
+        check_loop(m, m + 1, 0, rev_rooms, rev_exit);
+        /* The same house rotated into R^n, every n up to 8. */
+        for (int n = m + 1; n <= FS_NMAX; n++) {
+            check_loop(m, n, 1000u + (unsigned)n, fwd_rooms, fwd_exit);
+            check_loop(m, n, 2000u + (unsigned)n, rev_rooms, rev_exit);
+        }
     }
     return TEST_RESULT();
 }

@@ -226,8 +226,41 @@ static void check_no_poses(void)
     fs_world_destroy(w);
 }
 
+/* The furnished house in R^(m+1) and carried into R^8 by a random rotation renders the same ids
+ * (pixels on an edge may round either way) and colours within float rounding. */
+static void check_embedding_invariance(int m)
+{
+    fs_world *w1 = rw_build_house(m, 4.0, m + 1, 0, true), *w8 = rw_build_house(m, 4.0, 8, 31337, true);
+    fs_frame *f1 = fs_frame_create(160, 120), *f8 = fs_frame_create(160, 120);
+    fs_error e;
+    fs_status st = fs_ref_render(w1, NULL, f1, NULL, NULL, &e);
+    RW_CHECK_OK(st, e);
+    st = fs_ref_render(w8, NULL, f8, NULL, NULL, &e);
+    RW_CHECK_OK(st, e);
+    int same = 0, polys[3] = {0, 0, 0};
+    float worst = 0;
+    for (int i = 0; i < 160 * 120; i++) {
+        if (f1->id[i] != f8->id[i]) continue;
+        same++;
+        int p = FS_ID_POLY(f1->id[i]);
+        if (p >= 0 && p < 3) polys[p]++;
+        for (int c = 0; c < 3; c++) worst = fmaxf(worst, fabsf(f1->rgb[3 * i + c] - f8->rgb[3 * i + c]));
+    }
+    CHECK(same >= 160 * 120 - 10);
+    CHECK(worst < 1e-5f);
+    CHECK(polys[0] > 0 && polys[1] > 0 && polys[2] > 0);   /* all three rooms in view */
+    printf("house m=%d in R^%d vs R^8: %d/%d same ids (rooms %d/%d/%d), colour diff %.2g\n", m, m + 1, same,
+           160 * 120, polys[0], polys[1], polys[2], worst);
+    fs_frame_destroy(f1);
+    fs_frame_destroy(f8);
+    fs_world_destroy(w1);
+    fs_world_destroy(w8);
+}
+
 int main(void)
 {
+    check_embedding_invariance(2);
+    check_embedding_invariance(3);
     check_box_room();
     check_two_rooms(3);
     check_two_rooms(2);
