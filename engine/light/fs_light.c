@@ -149,8 +149,9 @@ static void light__trie_free(light_trie *t)
 /* One light ray (Fig. 7b): walked intrinsically through doors; every polytope it enters within the
  * budget gets the door sequence so far. Objects are transparent to light rays (see fs_light.h). */
 static void light__trace_ray(const fs_world *w, light_trie *t, int root, const double dir[3], int max_crossings,
-                             double max_distance)
+                             double max_distance, double min_att)
 {
+    const fs_light *L = &w->lights[t->nodes[root].light];
     int node = root, poly = t->nodes[root].poly, skip = -1, crossings = 0;
     double x[3], d[3], travelled = 0;
     l3copy(x, t->nodes[root].pos);
@@ -160,6 +161,8 @@ static void light__trace_ray(const fs_world *w, light_trie *t, int root, const d
         int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
         if (f < 0) return;
         if (travelled + te > max_distance) return;   /* reaches the door beyond the budget */
+        double r = travelled + te;
+        if (min_att > 0 && L->intensity / (1.0 + L->falloff * r * r) < min_att) return;
         double xe[3];
         l3mad(x, d, te, xe);
         int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
@@ -187,6 +190,7 @@ typedef struct light_beam {
     light_trie *t;
     int max_crossings;
     double max_distance;
+    double min_att;
     light_window *stack;   /* one window per depth */
     long long clipped;
     bool limit;            /* a window outgrew FS_LIGHT_MAX_WINDOW_VERTS */
@@ -313,7 +317,8 @@ static bool light__clip_cone(int m, const double apex[3], const light_window *wi
             l3cross(a, b, nrm);
         }
         double nl = l3len(nrm);
-        if (!(nl > 0)) { cand->n = 0; return true; }   /* apex in the window's plane: no beam */
+        /* A zero-length edge (a clip plane through a vertex leaves a duplicate) bounds nothing. */
+        if (!(nl > 1e-12 * (l3dot(a, a) + 1e-300))) continue;
         l3scale(nrm, 1.0 / nl, nrm);
         double off = l3dot(nrm, apex);
         if (l3dot(nrm, c) - off < 0) { l3scale(nrm, -1.0, nrm); off = -off; }
@@ -349,6 +354,10 @@ static void light__beam(light_beam *b, int node, int depth)
             if (next->n == 0 || light__poly_measure(m, next) <= 1e-9 * full) continue;
             double reach = light__window_dist(m, next, nd.pos);
             if (reach > b->max_distance) continue;
+            if (b->min_att > 0) {
+                const fs_light *L = &w->lights[nd.light];
+                if (L->intensity / (1.0 + L->falloff * reach * reach) < b->min_att) continue;
+            }
             int c = light__trie_child(t, w, node, di, reach);
             if (c < 0) return;
             /* the window, in the next polytope's coordinates */
@@ -468,6 +477,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     lp->m = w->m;
     lp->max_crossings = maxc;
     lp->max_distance = maxd;
+    lp->min_attenuation = cfg.min_attenuation > 0 ? cfg.min_attenuation : 0.0;
     light_trie t;
     memset(&t, 0, sizeof t);
     t.max_nodes = cfg.max_paths > 0 ? cfg.max_paths : FS_LIGHT_DEFAULT_MAX_PATHS;
@@ -477,7 +487,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     if (cfg.method == FS_LIGHT_EXACT) {
         b.stack = malloc(sizeof *b.stack * (size_t)(maxc + 2));
         if (!b.stack) { free(lp); return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory"); }
-        b.w = w; b.t = &t; b.max_crossings = maxc; b.max_distance = maxd;
+        b.w = w; b.t = &t; b.max_crossings = maxc; b.max_distance = maxd; b.min_att = cfg.min_attenuation;
     }
     for (int l = 0; l < w->nlights && !t.overflow && !t.nomem && !b.limit; l++) {
         const fs_light *L = &w->lights[l];
@@ -489,7 +499,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
             for (int i = 0; i < rays && !t.overflow && !t.nomem; i++) {
                 double d[3];
                 fs_light_direction(w->m, cfg.seed, (uint32_t)i, d);
-                light__trace_ray(w, &t, root, d, maxc, maxd);
+                light__trace_ray(w, &t, root, d, maxc, maxd, cfg.min_attenuation);
             }
             lp->rays_traced += rays;
         }
@@ -569,10 +579,12 @@ static double light__now_ms(void)
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
-fs_status fs_light_measure_completeness(const fs_world *w, int rays, fs_light_completeness *out, fs_error *err)
+fs_status fs_light_measure_completeness(const fs_world *w, const fs_light_config *base, int rays,
+                                        fs_light_completeness *out, fs_error *err)
 {
     memset(out, 0, sizeof *out);
-    fs_light_config c = fs_light_config_default();
+    fs_light_config c = base ? *base : fs_light_config_default();
+    c.method = FS_LIGHT_EXACT;
     fs_light_paths *ex = NULL, *s1 = NULL, *s2 = NULL;
     double t0 = light__now_ms();
     fs_status s = fs_light_paths_build(w, &c, &ex, err);

@@ -72,6 +72,10 @@ typedef struct fs_light_config {
     int max_crossings;     /* < 0: world->render.max_crossings */
     double max_distance;   /* <= 0: world->render.max_distance */
     int max_paths;         /* 0: FS_LIGHT_DEFAULT_MAX_PATHS; more gives FS_ERR_LIMIT */
+    double min_attenuation;/* > 0: drop paths whose light cannot give any point of P more than this
+                              (intensity / (1 + falloff reach^2) < min_attenuation; reach is a lower
+                              bound of the unfolded distance, so this never drops a visible
+                              contribution above the threshold). 0: off */
 } fs_light_config;
 #define FS_LIGHT_DEFAULT_MAX_PATHS (1 << 20)
 #define FS_LIGHT_MAX_WINDOW_VERTS 128
@@ -83,6 +87,7 @@ typedef struct fs_light_paths {
     int m;
     int max_crossings;
     double max_distance;
+    double min_attenuation;         /* the cutoff the set was built with (0: none) */
     int npaths;
     fs_light_path *paths;           /* grouped by polytope (sorted by polytope, light, length, doors) */
     int ndoors;
@@ -141,7 +146,9 @@ typedef struct fs_light_completeness {
     int spurious;           /* sampled (N or 2N) paths the exact method does not have (numerical) */
     double ms_exact, ms_sampled, ms_sampled2;
 } fs_light_completeness;
-fs_status fs_light_measure_completeness(const fs_world *w, int rays, fs_light_completeness *out, fs_error *err);
+/* base (may be NULL: defaults) gives the budget; its method and rays are ignored. */
+fs_status fs_light_measure_completeness(const fs_world *w, const fs_light_config *base, int rays,
+                                        fs_light_completeness *out, fs_error *err);
 
 /* ---- independent visibility check (does not use any path set) ----
  * From q, enumerate door sequences by DFS up to the budget, unfold every light reached, and walk the

@@ -30,11 +30,31 @@ static int report_level(const char *path, int rays, int agree, long long max_nod
     printf("%s: m=%d polytopes=%d doors=%d lights=%d budget: max_crossings=%d max_distance=%g\n", base, w->m,
            w->npolytopes, w->ndoors / 2, w->nlights, w->render.max_crossings, w->render.max_distance);
     int rc = 0;
+    fs_light_config budget = fs_light_config_default();
+    {
+        /* A periodic world under the camera budget can have more paths than any shader could loop
+         * over: report that, then measure under a reduced light budget (stated in the output). */
+        fs_light_paths *probe = NULL;
+        fs_status ps = fs_light_paths_build(w, &budget, &probe, &err);
+        fs_light_paths_destroy(probe);
+        if (ps == FS_ERR_LIMIT) {
+            budget.max_crossings = 4;
+            budget.min_attenuation = 1.0 / 256.0;
+            printf("  world budget: more than %d paths (%s); below with the light budget max_crossings=4, min_attenuation=1/256\n",
+                   FS_LIGHT_DEFAULT_MAX_PATHS, fs_status_name(ps));
+        } else if (ps) {
+            char msg[1400];
+            fs_error_format(&err, msg, sizeof msg);
+            printf("  exact paths: FAILED: %s\n", msg);
+            fs_world_destroy(w);
+            return 1;
+        }
+    }
     /* Sweep the ray count up to the requested one, so the table shows how completeness converges. */
     int start = rays >= 64 ? 64 : rays;
     for (int n = start; n <= rays; n *= 4) {
         fs_light_completeness c;
-        if (fs_light_measure_completeness(w, n, &c, &err) != FS_OK) {
+        if (fs_light_measure_completeness(w, &budget, n, &c, &err) != FS_OK) {
             char msg[1400];
             fs_error_format(&err, msg, sizeof msg);
             printf("  completeness at %d rays: FAILED: %s\n", n, msg);
@@ -47,7 +67,7 @@ static int report_level(const char *path, int rays, int agree, long long max_nod
         if (n > rays / 4 && n != rays) n = rays / 4; /* make the last step land on `rays` */
     }
     fs_light_paths *lp = NULL;
-    if (!rc && fs_light_paths_build(w, NULL, &lp, &err) == FS_OK) {
+    if (!rc && fs_light_paths_build(w, &budget, &lp, &err) == FS_OK) {
         printf("  exact paths per polytope:");
         for (int p = 0; p < w->npolytopes; p++) printf(" %s=%d", w->polytopes[p].name, lp->poly_count[p]);
         int maxk = 0;

@@ -98,6 +98,16 @@ static bool light__random_point(const fs_world *w, int poly, uint64_t *s, bool o
     return false;
 }
 
+/* Pairs whose light gives less than the set's attenuation cutoff are outside the comparison: the
+ * set drops them by design (fs_light_config.min_attenuation). */
+static bool light__below_cutoff(const fs_world *w, const fs_light_paths *lp, int light, const double o[3], const double I[3])
+{
+    if (!(lp->min_attenuation > 0)) return false;
+    double d = l3dist(o, I);
+    const fs_light *L = &w->lights[light];
+    return L->intensity / (1.0 + L->falloff * d * d) < lp->min_attenuation;
+}
+
 void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int points, uint64_t seed,
                                 long long max_nodes, fs_light_agreement *out)
 {
@@ -115,8 +125,11 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
         if (found < 0 || L.nomem) { out->skipped++; continue; }
         out->points++;
         bool agree = true;
+        double o[3];
+        if (np) l3mad(q, np, FS_LIGHT_SHADOW_OFFSET, o); else l3copy(o, q);
         /* check -> paths */
         for (int i = 0; i < L.n; i++) {
+            if (light__below_cutoff(w, lp, L.v[i].light, o, L.v[i].pos)) continue;
             int pi = fs_light_paths_find(lp, poly, L.v[i].light, L.v[i].n, L.v[i].doors);
             fs_light_vis v = pi >= 0 ? fs_light_visible(w, lp, pi, poly, q, np, NULL, NULL) : FS_LIGHT_BUDGET;
             if (v == FS_LIGHT_LIT) { out->pairs_both++; continue; }
@@ -128,8 +141,6 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
                 l3copy(dg->q, q);
                 dg->lit_by_paths = false;
                 dg->vis = v;
-                double o[3];
-                if (np) l3mad(q, np, FS_LIGHT_SHADOW_OFFSET, o); else l3copy(o, q);
                 dg->margin = light__margin(w, poly, o, L.v[i].pos);
             }
         }
@@ -140,6 +151,7 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
             double I[3];
             if (fs_light_visible(w, lp, pi, poly, q, np, I, NULL) != FS_LIGHT_LIT) continue;
             const fs_light_path *p = &lp->paths[pi];
+            if (light__below_cutoff(w, lp, p->light, o, I)) continue;
             bool seen = false;
             for (int j = 0; j < L.n && !seen; j++)
                 seen = L.v[j].light == p->light && L.v[j].n == p->door_count &&
@@ -153,8 +165,6 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
                 l3copy(dg->q, q);
                 dg->lit_by_paths = true;
                 dg->vis = FS_LIGHT_LIT;
-                double o[3];
-                if (np) l3mad(q, np, FS_LIGHT_SHADOW_OFFSET, o); else l3copy(o, q);
                 dg->margin = light__margin(w, poly, o, I);
             }
         }
