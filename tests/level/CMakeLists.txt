@@ -7,7 +7,8 @@ endif()
 
 add_executable(test_level test_level.c)
 target_link_libraries(test_level PRIVATE fs_level fs_testlib m)
-add_test(NAME level COMMAND test_level ${FS_LEVEL_TEST_DIR} ${FS_CONTENT_DIR}/levels)
+add_test(NAME level COMMAND test_level ${FS_LEVEL_TEST_DIR} ${FS_CONTENT_DIR}/levels
+         ${CMAKE_CURRENT_SOURCE_DIR}/../../docs/level-format.md)
 set_tests_properties(level PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 600)
 
 # The validate subcommand, linked alone (game/main.c wires it into foldspace).

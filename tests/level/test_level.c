@@ -2,7 +2,7 @@
  * path or line:column), generated over-the-limit levels, the good levels in tests/level/good and
  * content/levels, and load -> save -> load round trips. Every error message is printed so a reader
  * of the test log can judge that it says what is wrong and where.
- * usage: test_level TESTS_LEVEL_DIR [CONTENT_LEVELS_DIR] */
+ * usage: test_level TESTS_LEVEL_DIR [CONTENT_LEVELS_DIR [LEVEL_FORMAT_MD]] */
 #include <dirent.h>
 #include <errno.h>
 #include <math.h>
@@ -17,6 +17,7 @@
 
 static const char *g_dir;      /* tests/level */
 static const char *g_content;  /* content/levels, may be missing */
+static const char *g_doc;      /* docs/level-format.md, may be NULL */
 
 /* ------------------------------------------------------------------------------------ bad levels */
 
@@ -630,6 +631,42 @@ static void test_save_built_world(void) {
     fs_world_destroy(w);
 }
 
+/* The full example in docs/level-format.md is a level the loader accepts (and round-trips). */
+static void test_doc_example(void) {
+    printf("docs example:\n");
+    if (!g_doc) { printf("  (no docs path given: skipped)\n"); return; }
+    FILE *f = fopen(g_doc, "rb");
+    CHECK(f != NULL);
+    if (!f) return;
+    static char md[1 << 18];
+    size_t n = fread(md, 1, sizeof md - 1, f);
+    fclose(f);
+    md[n] = '\0';
+    int found = 0;
+    for (char *p = md; (p = strstr(p, "```json\n")) != NULL;) {
+        p += 8;
+        char *end = strstr(p, "```");
+        if (!end) break;
+        *end = '\0';
+        if (strstr(p, "\"format\"")) {
+            fs_world *w = NULL;
+            fs_error e;
+            fs_status st = fs_level_load_string(p, "docs/level-format.md example", &w, &e);
+            if (st) print_error("docs example", &e);
+            CHECK_EQ_INT(st, FS_OK);
+            if (w) {
+                CHECK(w->has_poses && w->n == 4 && w->npolytopes == 2 && w->ntris == 4);
+                round_trip("docs example", w);
+                printf("  docs/level-format.md example      ok\n");
+            }
+            fs_world_destroy(w);
+            found++;
+        }
+        p = end + 3;
+    }
+    CHECK(found >= 1);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: test_level TESTS_LEVEL_DIR [CONTENT_LEVELS_DIR]\n");
@@ -637,6 +674,7 @@ int main(int argc, char **argv) {
     }
     g_dir = argv[1];
     g_content = argc > 2 ? argv[2] : NULL;
+    g_doc = argc > 3 ? argv[3] : NULL;
     setvbuf(stdout, NULL, _IOLBF, 0);
     test_bad_table_complete();
     test_bad_files();
@@ -646,6 +684,7 @@ int main(int argc, char **argv) {
     test_all_features();
     test_good_levels();
     test_content_levels();
+    test_doc_example();
     test_save_file();
     test_save_built_world();
     return TEST_RESULT();
