@@ -12,6 +12,22 @@
  *    eq. 5-6, which only hold at right angles;
  *  - Phong from the lights of the hit's own polytope and the ray budget of docs/shading.md; pixel ids
  *    as shaders/fs_shared.h encodes them.
+ * Where it goes beyond or departs from the paper, and why:
+ *  - Least squares (singular eq. 4): a hit needs gamma to be determined, i.e. r outside span(edges,
+ *    normals); a ray parallel to a normal or to the simplex is a miss, with finite numbers throughout.
+ *    Only l = m-1 simplices are used (square systems); the paper's l < m-1 "thick" primitives are not.
+ *  - Barycentric slack: FS_REF_FACET_TOL on facets so no ray escapes through a fan diagonal or an edge;
+ *    FS_REF_OBJECT_TOL on objects. Facets are tried nearest hyperplane first (usually one solve) and
+ *    object simplices are culled by their hyperplane distance; eq. 4 accepts every hit. When no facet
+ *    simplex accepts an exit (a ray entering exactly at an edge), the nearest facet plane is used
+ *    (counted in plane_fallbacks).
+ *  - Crossing: math.md's rotation in span(v1, v2); eq. 5-6 as printed are right only at 90 degrees
+ *    (test_ref_dihedral shows the error). After the rotation the point is re-projected onto the next
+ *    polytope's affine hull and the direction onto its tangent space: no-ops for an exact embedding,
+ *    they stop the residual gaps of a computed one from accumulating (the size is reported as drift).
+ *    A door folded flat back (v2 = -v1) uses the half turn in span(v1, first normal).
+ *  - Boxes are 12 triangles (m = 3) or 4 segments (m = 2), as the brief asks, where the GPU uses a slab
+ *    test: ids can differ on box edges only.
  * Conventions: n-D vectors are fs_vec (entries past n are zero), dimensions come from the world. Output
  * arguments last. Nothing here writes to the world; a scene (the n-D data built from a finalized
  * world with poses) is read-only once built, so several threads may trace one scene at once.

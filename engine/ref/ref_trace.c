@@ -43,12 +43,17 @@ static int find_exit(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, int 
             }
         }
     }
-    for (int i = 0; i < cnt; i++) {
-        if (tplane[i] > FS_REF_TMIN) {
-            if (c) c->plane_fallbacks++;
-            *t_exit = tplane[i];
-            return order[i];
-        }
+    /* No simplex accepted the ray: it starts on (or a rounding error outside) the boundary, e.g. it
+     * entered at an edge of the polytope. Take the nearest plane ahead; if every plane it leaves
+     * through is at or behind the start, it leaves through the nearest one at once (t = 0), as the
+     * intrinsic tracer does (fs_polytope_exit, trace.comp). */
+    if (cnt > 0) {
+        int i = 0;
+        while (i < cnt && !(tplane[i] > FS_REF_TMIN)) i++;
+        if (i == cnt) i = cnt - 1;
+        if (c) c->plane_fallbacks++;
+        *t_exit = fmax(tplane[i], 0.0);
+        return order[i];
     }
     return -1;
 }
