@@ -20,6 +20,8 @@ struct fs_nav_graph {
     bool heur;
     double margin;
     int ndoor_nodes;
+    int *comp;                   /* connected component of each node */
+    int *comp_size;
 };
 
 typedef struct path__edge { int a, b; double c; } path__edge;
@@ -223,6 +225,8 @@ void fs_nav_graph_destroy(fs_nav_graph *g)
     free(g->adj_cost);
     free(g->room_first);
     free(g->room_nodes);
+    free(g->comp);
+    free(g->comp_size);
     free(g);
 }
 
@@ -316,6 +320,26 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
     g->nedges = nedges;
     free(edges);
     edges = NULL;
+    /* connected components (iterative flood fill), so a start snaps onto the walkable part */
+    g->comp = malloc(sizeof *g->comp * (size_t)(g->nnodes + 1));
+    g->comp_size = calloc((size_t)g->nnodes + 1, sizeof *g->comp_size);
+    int *stack = malloc(sizeof *stack * (size_t)(g->nnodes + 1));
+    if (!g->comp || !g->comp_size || !stack) { free(stack); goto nomem; }
+    for (int i = 0; i < g->nnodes; i++) g->comp[i] = -1;
+    for (int i = 0, nc = 0; i < g->nnodes; i++) {
+        if (g->comp[i] >= 0) continue;
+        int sp = 0;
+        stack[sp++] = i;
+        g->comp[i] = nc;
+        while (sp) {
+            int u = stack[--sp];
+            g->comp_size[nc]++;
+            for (int k = g->adj_first[u]; k < g->adj_first[u + 1]; k++)
+                if (g->comp[g->adj_to[k]] < 0) { g->comp[g->adj_to[k]] = nc; stack[sp++] = g->adj_to[k]; }
+        }
+        nc++;
+    }
+    free(stack);
     /* heuristic: node images in R^n */
     if (w->has_poses && w->n > w->m) {
         g->img = malloc(sizeof *g->img * (size_t)(g->nnodes + 1));
@@ -361,7 +385,8 @@ int fs_nav_graph_nearest(const fs_nav_graph *g, int room, const double pos[3])
     for (int x = g->room_first[room]; x < g->room_first[room + 1]; x++) {
         int i = g->room_nodes[x];
         const double *q = path__pos_in(g, i, room);
-        double d = nav__dist(q, pos);
+        /* prefer well-connected nodes: a node cut off in a pocket by an object counts as farther */
+        double d = nav__dist(q, pos) + (g->comp_size[g->comp[i]] * 4 < g->nnodes ? 100.0 : 0.0);
         if (d < ad) { ad = d; any = i; }
         if (d >= bd) continue;
         const fs_polytope *P = &g->w->polytopes[room];

@@ -12,6 +12,7 @@
 
 #include "fs_level.h"
 #include "fs_nav.h"
+#include "nav_local.h"
 #include "fs_test.h"
 
 #ifndef M_PI

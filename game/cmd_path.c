@@ -1,0 +1,120 @@
+/* cmd_path.c - `foldspace path`: plan a path between two points of a level with A* (L2 heuristic of
+ * paper Sec. 7.5) or Dijkstra over the navigation graph of engine/nav, and print it. */
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fs_level.h"
+#include "fs_nav.h"
+
+static void path__usage(FILE *f)
+{
+    fprintf(f,
+            "usage: foldspace path LEVEL --from ROOM:x,y,z --to ROOM:x,y,z [--algo astar|dijkstra]\n"
+            "                      [--cell C] [--radius R] [--quiet]\n"
+            "Plans a walk for a body of radius R (default 0.3) over a grid of spacing C (default 0.5) on the\n"
+            "rooms' floors and through their doors. Prints one node per line as room:x,y,z (room-local),\n"
+            "then the cost (intrinsic length), the nodes expanded and the heuristic used. m = 2 levels\n"
+            "take ROOM:x,y. Exit status 0: path found, 1: no path, 2: bad arguments or level.\n");
+}
+
+/* "ROOM:x,y[,z]" */
+static bool path__parse_point(const fs_world *w, const char *s, int *room, double pos[3])
+{
+    const char *colon = strrchr(s, ':');
+    if (!colon) return false;
+    char name[128];
+    size_t l = (size_t)(colon - s);
+    if (l == 0 || l >= sizeof name) return false;
+    memcpy(name, s, l);
+    name[l] = 0;
+    *room = fs_world_find_polytope(w, name);
+    if (*room < 0) return false;
+    pos[0] = pos[1] = pos[2] = 0;
+    int k = sscanf(colon + 1, "%lf,%lf,%lf", &pos[0], &pos[1], &pos[2]);
+    return k >= 2;
+}
+
+int fs_cmd_path(int argc, char **argv)
+{
+    const char *level = NULL, *from = NULL, *to = NULL, *algo = "astar";
+    bool quiet = false;
+    fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { path__usage(stdout); return 0; }
+        else if (!strcmp(a, "--from") && i + 1 < argc) from = argv[++i];
+        else if (!strcmp(a, "--to") && i + 1 < argc) to = argv[++i];
+        else if (!strcmp(a, "--algo") && i + 1 < argc) algo = argv[++i];
+        else if (!strcmp(a, "--cell") && i + 1 < argc) gp.cell = atof(argv[++i]);
+        else if (!strcmp(a, "--radius") && i + 1 < argc) gp.radius = atof(argv[++i]);
+        else if (!strcmp(a, "--quiet")) quiet = true;
+        else if (a[0] != '-' && !level) level = a;
+        else { fprintf(stderr, "path: unexpected argument \"%s\"\n", a); path__usage(stderr); return 2; }
+    }
+    if (!level || !from || !to) { path__usage(stderr); return 2; }
+    fs_nav_algo al;
+    if (!strcmp(algo, "astar")) al = FS_NAV_ASTAR;
+    else if (!strcmp(algo, "dijkstra")) al = FS_NAV_DIJKSTRA;
+    else { fprintf(stderr, "path: --algo must be astar or dijkstra, not \"%s\"\n", algo); return 2; }
+    if (!(gp.cell > 0) || !(gp.radius > 0)) { fprintf(stderr, "path: --cell and --radius must be > 0\n"); return 2; }
+    gp.connect = 2.4 * gp.cell;
+
+    fs_world *w = NULL;
+    fs_error err = { 0 };
+    char msg[1400];
+    if (fs_level_load(level, &w, &err) != FS_OK) {
+        fs_error_format(&err, msg, sizeof msg);
+        fprintf(stderr, "path: %s\n", msg);
+        return 2;
+    }
+    int ra, rb;
+    double pa[3], pb[3];
+    if (!path__parse_point(w, from, &ra, pa) || !path__parse_point(w, to, &rb, pb)) {
+        fprintf(stderr, "path: --from/--to must be ROOM:x,y,z with ROOM a polytope of the level\n");
+        fs_world_destroy(w);
+        return 2;
+    }
+    fs_nav_graph *g = NULL;
+    if (fs_nav_graph_build(w, &gp, &g, &err) != FS_OK) {
+        fs_error_format(&err, msg, sizeof msg);
+        fprintf(stderr, "path: %s\n", msg);
+        fs_world_destroy(w);
+        return 2;
+    }
+    int s = fs_nav_graph_nearest(g, ra, pa), t = fs_nav_graph_nearest(g, rb, pb);
+    int rc = 1;
+    if (s < 0 || t < 0) {
+        fprintf(stderr, "path: no walkable node in room %s\n", s < 0 ? w->polytopes[ra].name : w->polytopes[rb].name);
+    } else {
+        fs_nav_path p;
+        if (fs_nav_find_path(g, s, t, al, &p, &err) != FS_OK) {
+            fs_error_format(&err, msg, sizeof msg);
+            fprintf(stderr, "path: %s\n", msg);
+            rc = 2;
+        } else {
+            double margin = 0;
+            bool h = fs_nav_graph_has_heuristic(g, &margin);
+            if (!quiet)
+                for (int i = 0; i < p.count; i++) {
+                    const fs_nav_node *nd = fs_nav_graph_node(g, p.nodes[i]);
+                    printf("%s:%.4f,%.4f,%.4f%s\n", w->polytopes[nd->room].name, nd->pos[0], nd->pos[1], nd->pos[2],
+                           nd->door >= 0 ? "  (door)" : "");
+                }
+            if (p.count) {
+                printf("cost %.9f\n", p.cost);
+                rc = 0;
+            } else {
+                printf("no path\n");
+            }
+            printf("expanded %d of %d nodes (%d edges)\n", p.expanded, fs_nav_graph_count(g), fs_nav_graph_edge_count(g));
+            if (al == FS_NAV_DIJKSTRA) printf("algorithm dijkstra\n");
+            else if (h) printf("algorithm astar, heuristic L2 in R^%d minus margin %.3g (pose residual x door nodes)\n", w->n, margin);
+            else printf("algorithm astar without poses: zero heuristic (= Dijkstra)\n");
+            fs_nav_path_free(&p);
+        }
+    }
+    fs_nav_graph_destroy(g);
+    fs_world_destroy(w);
+    return rc;
+}
