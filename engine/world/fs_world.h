@@ -198,7 +198,7 @@ fs_status fs_world_set_pose(fs_world *w, int poly, int n, const double *origin, 
  * the patches are congruent under the map (error gives the residual). Creates both directed doors. */
 fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*pa)[3],
                             int b, int fb, int npb, const double (*pb)[3], const int *map,
-                            int *out_index /* the a->b door */, fs_error *err);
+                            int *out_index /* the a->b door; valid until fs_world_finalize, which sorts the doors */, fs_error *err);
 
 fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], const double bmax[3],
                                   int material, const char *name, fs_error *err);
