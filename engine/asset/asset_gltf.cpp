@@ -1,0 +1,427 @@
+/* asset_gltf.cpp - the C++ shim behind fs_asset.h: glTF 2.0 meshes through tinygltf (parsing) and glm
+ * (node transforms). The only C++ in the engine's asset path; every entry point catches everything,
+ * so no exception crosses into C. tinygltf's implementation (and stb) live in Debian's .so: this file
+ * includes <tiny_gltf.h> without TINYGLTF_IMPLEMENTATION or any STB_*_IMPLEMENTATION.
+ */
+#include "fs_asset.h"
+
+#include <cerrno>
+#include <cstdarg>
+#include <cstdint>
+#include <climits>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <string>
+#include <vector>
+
+/* Both compile cleanly under -Wall -Wextra -Werror -Wshadow (checked, also outside system dirs), so no
+ * diagnostic pragmas are needed around them. */
+#include <tiny_gltf.h>
+#include <glm/glm.hpp>
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/gtc/type_ptr.hpp>
+
+namespace {
+
+/* Internal failure, thrown inside the shim and turned into an fs_error at the C boundary. */
+struct asset_failure {
+    fs_status status;
+    std::string msg;
+};
+
+[[noreturn]] void fail(fs_status st, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+[[noreturn]] void fail(fs_status st, const char *fmt, ...)
+{
+    char buf[768];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    throw asset_failure{st, buf};
+}
+
+void read_whole_file(const char *path, std::vector<unsigned char> &buf)
+{
+    FILE *f = std::fopen(path, "rb");
+    if (!f) fail(FS_ERR_IO, "cannot open: %s", std::strerror(errno));
+    unsigned char chunk[65536];
+    size_t n;
+    while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) buf.insert(buf.end(), chunk, chunk + n);
+    int bad = std::ferror(f);
+    int e = errno;
+    std::fclose(f);
+    if (bad) fail(FS_ERR_IO, "cannot read: %s", std::strerror(e));
+}
+
+uint32_t le32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+
+/* Check the .glb container ourselves so the errors say what was expected and found; returns the
+ * container length to hand to tinygltf. */
+size_t check_glb(const std::vector<unsigned char> &b)
+{
+    const size_t n = b.size();
+    if (n < 20) fail(FS_ERR_SYNTAX, "truncated .glb: %zu bytes, expected at least 20 (header + JSON chunk header)", n);
+    uint32_t version = le32(&b[4]), length = le32(&b[8]);
+    if (version != 2) fail(FS_ERR_SYNTAX, ".glb version %u, expected 2", version);
+    if (length > n) fail(FS_ERR_SYNTAX, "truncated .glb: header says %u bytes, file has %zu", length, n);
+    if (length < 20) fail(FS_ERR_SYNTAX, "bad .glb: header length %u, expected at least 20", length);
+    uint32_t c0len = le32(&b[12]), c0type = le32(&b[16]);
+    if (c0type != 0x4E4F534Au) fail(FS_ERR_SYNTAX, "bad .glb: first chunk type 0x%08x, expected JSON (0x4E4F534A)", c0type);
+    if (c0len == 0 || 20ull + c0len > length)
+        fail(FS_ERR_SYNTAX, "truncated .glb: JSON chunk of %u bytes does not fit in %u bytes", c0len, length);
+    uint64_t at = 20ull + c0len;
+    if (at < length) {
+        if (at + 8 > length) fail(FS_ERR_SYNTAX, "truncated .glb: %llu bytes after the JSON chunk, expected a chunk header (8)",
+                                  (unsigned long long)(length - at));
+        uint32_t c1len = le32(&b[at]), c1type = le32(&b[at + 4]);
+        if (c1type != 0x004E4942u) fail(FS_ERR_SYNTAX, "bad .glb: second chunk type 0x%08x, expected BIN (0x004E4942)", c1type);
+        if (at + 8 + c1len > length)
+            fail(FS_ERR_SYNTAX, "truncated .glb: BIN chunk of %u bytes, only %llu left", c1len,
+                 (unsigned long long)(length - at - 8));
+    }
+    return length;
+}
+
+/* Images are irrelevant to meshes: accept them without decoding (and without failing on them). */
+bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int, const unsigned char *, int,
+                void *)
+{
+    return true;
+}
+
+const char *mode_name(int mode)
+{
+    switch (mode) {
+    case TINYGLTF_MODE_POINTS: return "POINTS";
+    case TINYGLTF_MODE_LINE: return "LINES";
+    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
+    case TINYGLTF_MODE_LINE_STRIP: return "LINE_STRIP";
+    case TINYGLTF_MODE_TRIANGLES: return "TRIANGLES";
+    case TINYGLTF_MODE_TRIANGLE_STRIP: return "TRIANGLE_STRIP";
+    case TINYGLTF_MODE_TRIANGLE_FAN: return "TRIANGLE_FAN";
+    default: return "unknown";
+    }
+}
+
+/* A validated view of an accessor's elements: element i starts at data + i*stride (data == nullptr:
+ * no bufferView, all zeros as the spec says). */
+struct view {
+    const unsigned char *data;
+    size_t stride, count;
+};
+
+view accessor_view(const tinygltf::Model &m, int ai, size_t elem_size, const char *what)
+{
+    if (ai < 0 || (size_t)ai >= m.accessors.size())
+        fail(FS_ERR_VALUE, "%s: accessor %d, expected 0..%zu", what, ai, m.accessors.size() - 1);
+    const tinygltf::Accessor &a = m.accessors[ai];
+    if (a.sparse.isSparse) fail(FS_ERR_VALUE, "%s: accessor %d is sparse (not supported)", what, ai);
+    view v{nullptr, elem_size, a.count};
+    if (a.bufferView < 0) return v;
+    if ((size_t)a.bufferView >= m.bufferViews.size())
+        fail(FS_ERR_VALUE, "%s: accessor %d names bufferView %d, the file has %zu", what, ai, a.bufferView,
+             m.bufferViews.size());
+    const tinygltf::BufferView &bv = m.bufferViews[a.bufferView];
+    if (bv.buffer < 0 || (size_t)bv.buffer >= m.buffers.size())
+        fail(FS_ERR_VALUE, "%s: bufferView %d names buffer %d, the file has %zu", what, a.bufferView, bv.buffer,
+             m.buffers.size());
+    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+        fail(FS_ERR_VALUE, "%s: bufferView %d spans bytes %zu..%zu, buffer %d has %zu", what, a.bufferView,
+             bv.byteOffset, bv.byteOffset + bv.byteLength, bv.buffer, buf.data.size());
+    size_t stride = bv.byteStride ? bv.byteStride : elem_size;
+    if (stride < elem_size)
+        fail(FS_ERR_VALUE, "%s: bufferView %d byteStride %zu, expected >= %zu", what, a.bufferView, stride, elem_size);
+    if (a.count > 0) {
+        size_t avail = bv.byteLength;
+        bool fits = a.byteOffset <= avail && elem_size <= avail - a.byteOffset &&
+                    (a.count - 1) <= (avail - a.byteOffset - elem_size) / stride;
+        if (!fits)
+            fail(FS_ERR_VALUE, "%s: accessor %d (%zu elements of %zu bytes, stride %zu, offset %zu) overruns "
+                 "bufferView %d of %zu bytes", what, ai, a.count, elem_size, stride, a.byteOffset, a.bufferView, avail);
+    }
+    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
+    v.stride = stride;
+    return v;
+}
+
+struct builder {
+    const tinygltf::Model &m;
+    std::vector<double> verts;   /* 3 per vertex */
+    std::vector<int> tris;       /* 3 per triangle */
+
+    void add_primitive(int mi, int pi, const glm::dmat4 &xf)
+    {
+        const tinygltf::Primitive &p = m.meshes[mi].primitives[pi];
+        char what[160];
+        std::snprintf(what, sizeof what, "mesh %d (\"%.40s\") primitive %d", mi, m.meshes[mi].name.c_str(), pi);
+        int mode = p.mode < 0 ? TINYGLTF_MODE_TRIANGLES : p.mode;
+        if (mode != TINYGLTF_MODE_TRIANGLES && mode != TINYGLTF_MODE_TRIANGLE_STRIP && mode != TINYGLTF_MODE_TRIANGLE_FAN)
+            fail(FS_ERR_VALUE, "%s: mode %s (%d), expected TRIANGLES (4), TRIANGLE_STRIP (5) or TRIANGLE_FAN (6)", what,
+                 mode_name(mode), mode);
+        auto it = p.attributes.find("POSITION");
+        if (it == p.attributes.end()) fail(FS_ERR_VALUE, "%s: no POSITION attribute", what);
+        char pwhat[200];
+        std::snprintf(pwhat, sizeof pwhat, "%s POSITION", what);
+        if (it->second >= 0 && (size_t)it->second < m.accessors.size()) {
+            const tinygltf::Accessor &a = m.accessors[it->second];
+            if (a.type != TINYGLTF_TYPE_VEC3 || a.componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+                fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d, expected VEC3 (%d) of FLOAT (%d)",
+                     pwhat, it->second, a.type, a.componentType, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT);
+        }
+        view pv = accessor_view(m, it->second, 12, pwhat);
+
+        /* Indices: explicit, or 0..count-1. */
+        std::vector<uint32_t> idx;
+        if (p.indices >= 0) {
+            char iwhat[200];
+            std::snprintf(iwhat, sizeof iwhat, "%s indices", what);
+            if ((size_t)p.indices >= m.accessors.size())
+                fail(FS_ERR_VALUE, "%s: accessor %d, expected 0..%zu", iwhat, p.indices, m.accessors.size() - 1);
+            const tinygltf::Accessor &a = m.accessors[p.indices];
+            size_t cs = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
+                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
+                                                                                    : 0;
+            if (a.type != TINYGLTF_TYPE_SCALAR || cs == 0)
+                fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d, expected SCALAR of UNSIGNED_BYTE, "
+                     "UNSIGNED_SHORT or UNSIGNED_INT", iwhat, p.indices, a.type, a.componentType);
+            view iv = accessor_view(m, p.indices, cs, iwhat);
+            idx.resize(iv.count);
+            for (size_t i = 0; i < iv.count; i++) {
+                uint32_t k = 0;
+                if (iv.data) {
+                    const unsigned char *q = iv.data + i * iv.stride;
+                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8) : le32(q);
+                }
+                if (k >= pv.count)
+                    fail(FS_ERR_VALUE, "%s: index %zu is %u, expected < %zu (the POSITION count)", iwhat, i, k, pv.count);
+                idx[i] = k;
+            }
+        } else {
+            idx.resize(pv.count);
+            for (size_t i = 0; i < pv.count; i++) idx[i] = (uint32_t)i;
+        }
+        if (mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3 != 0)
+            fail(FS_ERR_VALUE, "%s: %zu indices for TRIANGLES, expected a multiple of 3", what, idx.size());
+
+        size_t base = verts.size() / 3;
+        if (pv.count > (size_t)INT_MAX - base) fail(FS_ERR_LIMIT, "%s: more than %d vertices in all", what, INT_MAX);
+        for (size_t i = 0; i < pv.count; i++) {
+            float f[3] = {0, 0, 0};
+            if (pv.data) std::memcpy(f, pv.data + i * pv.stride, sizeof f);
+            if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(f[2]))
+                fail(FS_ERR_VALUE, "%s: vertex %zu is (%g, %g, %g), expected finite", pwhat, i, f[0], f[1], f[2]);
+            glm::dvec4 q = xf * glm::dvec4(f[0], f[1], f[2], 1.0);
+            verts.push_back(q.x);
+            verts.push_back(q.y);
+            verts.push_back(q.z);
+        }
+
+        size_t n = idx.size();
+        size_t ntri = mode == TINYGLTF_MODE_TRIANGLES ? n / 3 : (n >= 3 ? n - 2 : 0);
+        if (ntri > (size_t)INT_MAX - tris.size() / 3) fail(FS_ERR_LIMIT, "%s: more than %d triangles in all", what, INT_MAX);
+        for (size_t t = 0; t < ntri; t++) {
+            uint32_t a, b, c;
+            if (mode == TINYGLTF_MODE_TRIANGLES) {
+                a = idx[3 * t]; b = idx[3 * t + 1]; c = idx[3 * t + 2];
+            } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {   /* keep the winding of the first triangle */
+                a = idx[t + (t & 1)]; b = idx[t + 1 - (t & 1)]; c = idx[t + 2];
+            } else {
+                a = idx[0]; b = idx[t + 1]; c = idx[t + 2];
+            }
+            tris.push_back((int)(base + a));
+            tris.push_back((int)(base + b));
+            tris.push_back((int)(base + c));
+        }
+    }
+
+    void add_mesh(int mi, const glm::dmat4 &xf)
+    {
+        if (mi < 0 || (size_t)mi >= m.meshes.size())
+            fail(FS_ERR_VALUE, "mesh index %d, expected 0..%zu", mi, m.meshes.size() - 1);
+        for (size_t pi = 0; pi < m.meshes[mi].primitives.size(); pi++) add_primitive(mi, (int)pi, xf);
+    }
+};
+
+glm::dmat4 local_matrix(const tinygltf::Node &n, int ni)
+{
+    if (!n.matrix.empty()) {
+        if (n.matrix.size() != 16) fail(FS_ERR_VALUE, "node %d: matrix has %zu numbers, expected 16", ni, n.matrix.size());
+        for (double x : n.matrix)
+            if (!std::isfinite(x)) fail(FS_ERR_VALUE, "node %d: matrix has a non-finite entry", ni);
+        return glm::make_mat4(n.matrix.data());   /* both column-major */
+    }
+    glm::dmat4 t(1.0), r(1.0), s(1.0);
+    if (!n.translation.empty()) {
+        if (n.translation.size() != 3) fail(FS_ERR_VALUE, "node %d: translation has %zu numbers, expected 3", ni, n.translation.size());
+        t = glm::translate(glm::dmat4(1.0), glm::dvec3(n.translation[0], n.translation[1], n.translation[2]));
+    }
+    if (!n.rotation.empty()) {
+        if (n.rotation.size() != 4) fail(FS_ERR_VALUE, "node %d: rotation has %zu numbers, expected 4 (x, y, z, w)", ni, n.rotation.size());
+        glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);   /* glm: (w, x, y, z) */
+        double len = glm::length(q);
+        if (!(len > 1e-12) || !std::isfinite(len)) fail(FS_ERR_VALUE, "node %d: rotation quaternion has length %g, expected 1", ni, len);
+        r = glm::mat4_cast(q / len);
+    }
+    if (!n.scale.empty()) {
+        if (n.scale.size() != 3) fail(FS_ERR_VALUE, "node %d: scale has %zu numbers, expected 3", ni, n.scale.size());
+        s = glm::scale(glm::dmat4(1.0), glm::dvec3(n.scale[0], n.scale[1], n.scale[2]));
+    }
+    glm::dmat4 out = t * r * s;
+    for (int c = 0; c < 4; c++)
+        for (int k = 0; k < 4; k++)
+            if (!std::isfinite(out[c][k])) fail(FS_ERR_VALUE, "node %d: TRS has a non-finite entry", ni);
+    return out;
+}
+
+void load_model(const tinygltf::Model &m, builder &b)
+{
+    if (m.scenes.empty()) {   /* no scene: nothing says how to place the meshes, take them as they are */
+        for (size_t mi = 0; mi < m.meshes.size(); mi++) b.add_mesh((int)mi, glm::dmat4(1.0));
+        return;
+    }
+    int si = m.defaultScene >= 0 ? m.defaultScene : 0;
+    if ((size_t)si >= m.scenes.size()) fail(FS_ERR_VALUE, "default scene %d, the file has %zu", si, m.scenes.size());
+    /* Iterative walk (no recursion depth to exhaust); glTF nodes form disjoint trees, so a node seen twice
+     * means a cycle or a shared child: refuse both. */
+    std::vector<char> seen(m.nodes.size(), 0);
+    struct item { int node; glm::dmat4 parent; };
+    std::vector<item> stack;
+    for (auto it = m.scenes[si].nodes.rbegin(); it != m.scenes[si].nodes.rend(); ++it) stack.push_back({*it, glm::dmat4(1.0)});
+    while (!stack.empty()) {
+        item cur = stack.back();
+        stack.pop_back();
+        if (cur.node < 0 || (size_t)cur.node >= m.nodes.size())
+            fail(FS_ERR_VALUE, "scene %d: node index %d, the file has %zu nodes", si, cur.node, m.nodes.size());
+        if (seen[cur.node]) fail(FS_ERR_VALUE, "scene %d: node %d is reached twice (a cycle or two parents)", si, cur.node);
+        seen[cur.node] = 1;
+        const tinygltf::Node &n = m.nodes[cur.node];
+        glm::dmat4 xf = cur.parent * local_matrix(n, cur.node);
+        if (n.mesh >= 0) b.add_mesh(n.mesh, xf);
+        for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({*it, xf});
+    }
+}
+
+void load(const char *path, fs_mesh_data *out)
+{
+    std::vector<unsigned char> bytes;
+    read_whole_file(path, bytes);
+
+    std::string dir(path);
+    size_t slash = dir.find_last_of('/');
+    dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash + 1);
+
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(skip_image, nullptr);
+    tinygltf::Model model;
+    std::string terr, twarn;
+    bool ok;
+    if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
+        size_t len = check_glb(bytes);
+        ok = loader.LoadBinaryFromMemory(&model, &terr, &twarn, bytes.data(), (unsigned)len, dir);
+    } else {
+        size_t i = 0;
+        if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;   /* UTF-8 BOM */
+        while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n')) i++;
+        if (i == bytes.size()) fail(FS_ERR_SYNTAX, "not glTF: the file is empty, expected a JSON object or .glb ('glTF' magic)");
+        if (bytes[i] != '{') {
+            char shown[24];
+            size_t k = 0;
+            for (size_t j = i; j < bytes.size() && k < 16; j++, k++)
+                shown[k] = (bytes[j] >= 32 && bytes[j] < 127) ? (char)bytes[j] : '?';
+            shown[k] = 0;
+            fail(FS_ERR_SYNTAX, "not glTF: expected a JSON object ('{') or .glb ('glTF' magic), found \"%s\"", shown);
+        }
+        if (bytes.size() > UINT_MAX) fail(FS_ERR_LIMIT, "%zu bytes of JSON, at most %u", bytes.size(), UINT_MAX);
+        ok = loader.LoadASCIIFromString(&model, &terr, &twarn, reinterpret_cast<const char *>(bytes.data()),
+                                        (unsigned)bytes.size(), dir);
+    }
+    if (!ok) {
+        while (!terr.empty() && (terr.back() == '\n' || terr.back() == ' ')) terr.pop_back();
+        for (char &c : terr) if (c == '\n') c = ';';
+        /* tinygltf reports JSON failures as parser exceptions ("[json.exception.parse_error...") */
+        bool syntax = terr.find("parse_error") != std::string::npos || terr.find("JSON") != std::string::npos;
+        fail(syntax ? FS_ERR_SYNTAX : FS_ERR_SCHEMA, "%s: %.600s", syntax ? "not glTF (bad JSON)" : "bad glTF", terr.c_str());
+    }
+
+    builder b{model, {}, {}};
+    load_model(model, b);
+    if (b.tris.empty())
+        fail(FS_ERR_VALUE, "no triangles: expected at least one triangle primitive in the default scene, found %zu "
+             "mesh(es), %zu node(s)", model.meshes.size(), model.nodes.size());
+
+    size_t nv = b.verts.size() / 3, nt = b.tris.size() / 3;
+    void *v = std::malloc(nv * sizeof(double[3]));
+    void *t = std::malloc(nt * sizeof(int[3]));
+    if (!v || !t) {
+        std::free(v);
+        std::free(t);
+        fail(FS_ERR_NOMEM, "out of memory for %zu vertices and %zu triangles", nv, nt);
+    }
+    std::memcpy(v, b.verts.data(), nv * sizeof(double[3]));
+    std::memcpy(t, b.tris.data(), nt * sizeof(int[3]));
+    out->nverts = (int)nv;
+    out->verts = static_cast<double(*)[3]>(v);
+    out->ntris = (int)nt;
+    out->tris = static_cast<int(*)[3]>(t);
+}
+
+}  // namespace
+
+extern "C" fs_status fs_asset_load_gltf(const char *path, fs_mesh_data *out, fs_error *err)
+{
+    fs_status st = FS_ERR_INTERNAL;
+    try {
+        if (err) {
+            std::memset(err, 0, sizeof *err);
+            std::snprintf(err->file, sizeof err->file, "%s", path ? path : "");
+        }
+        if (!out) return fs_error_set(err, FS_ERR_INTERNAL, "fs_asset_load_gltf: out is NULL");
+        std::memset(out, 0, sizeof *out);
+        if (!path) return fs_error_set(err, FS_ERR_IO, "fs_asset_load_gltf: path is NULL");
+        load(path, out);
+        return FS_OK;
+    } catch (const asset_failure &f) {
+        st = fs_error_set(err, f.status, "%s", f.msg.c_str());
+    } catch (const std::bad_alloc &) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory loading glTF");
+    } catch (const std::exception &e) {
+        st = fs_error_set(err, FS_ERR_INTERNAL, "tinygltf threw: %.600s", e.what());
+    } catch (...) {
+        st = fs_error_set(err, FS_ERR_INTERNAL, "unknown C++ exception loading glTF");
+    }
+    if (out) fs_mesh_data_free(out);   /* load() only fills *out at its very end, but stay safe */
+    return st;
+}
+
+extern "C" void fs_mesh_data_free(fs_mesh_data *m)
+{
+    if (!m) return;
+    std::free(m->verts);
+    std::free(m->tris);
+    std::memset(m, 0, sizeof *m);
+}
+
+extern "C" void fs_mesh_data_bounds(const fs_mesh_data *m, double lo[3], double hi[3])
+{
+    for (int k = 0; k < 3; k++) lo[k] = hi[k] = 0.0;
+    if (!m || m->nverts <= 0) return;
+    for (int k = 0; k < 3; k++) lo[k] = hi[k] = m->verts[0][k];
+    for (int i = 1; i < m->nverts; i++)
+        for (int k = 0; k < 3; k++) {
+            if (m->verts[i][k] < lo[k]) lo[k] = m->verts[i][k];
+            if (m->verts[i][k] > hi[k]) hi[k] = m->verts[i][k];
+        }
+}
