@@ -4,9 +4,8 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "fs_commands.h"
 #include "fs_level.h"
-
-int fs_cmd_validate(int argc, char **argv); /* declared in fs_commands.h; repeated so this file stands alone */
 
 static void validate__usage(FILE *out) {
     fprintf(out,

@@ -836,16 +836,18 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root) {
     const char *format, *name, *schema;
     int m, n = 0;
     if ((st = level__expect_object(c, root, "a level"))) return st;
-    if ((st = level__check_keys(c, root, keys, "the level"))) return st;
-    if ((st = level__key_str(c, root, "$schema", "the level", false, 1024, &schema))) return st;
+    /* The format first: another kind of file (a game script, a newer level) is named as such
+     * instead of being reported by its first unknown key. */
     if ((st = level__key_str(c, root, "format", "the level", true, 64, &format))) return st;
     if (strcmp(format, FS_LEVEL_FORMAT) != 0) {
         level__push_key(c, "format");
-        st = level__fail(c, FS_ERR_VALUE, "unsupported format \"%s\": this loader reads \"%s\"", format,
-                         FS_LEVEL_FORMAT);
+        st = level__fail(c, FS_ERR_VALUE, "unsupported format \"%s\": this loader reads \"%s\"%s", format,
+                         FS_LEVEL_FORMAT, strncmp(format, "foldspace-level/", 16) == 0 ? "" : " (is this a level file?)");
         level__pop(c);
         return st;
     }
+    if ((st = level__check_keys(c, root, keys, "the level"))) return st;
+    if ((st = level__key_str(c, root, "$schema", "the level", false, 1024, &schema))) return st;
     if ((st = level__key_int(c, root, "manifold_dim", "the level", true, 0, INT_MIN, INT_MAX, &m))) return st;
     if (m != 2 && m != 3) {
         level__push_key(c, "manifold_dim");

@@ -13,6 +13,7 @@ set_tests_properties(level PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 600)
 
 # The validate subcommand, linked alone (game/main.c wires it into foldspace).
 add_executable(fs_validate_driver validate_main.c ${CMAKE_CURRENT_SOURCE_DIR}/../../game/cmd_validate.c)
+target_include_directories(fs_validate_driver PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../game)
 target_link_libraries(fs_validate_driver PRIVATE fs_level)
 add_test(NAME level_validate_ok COMMAND fs_validate_driver validate
          ${FS_LEVEL_TEST_DIR}/good/two_rooms.json ${FS_LEVEL_TEST_DIR}/good/flat_2d.json)
@@ -35,7 +36,16 @@ set_tests_properties(level_validate_help PROPERTIES PASS_REGULAR_EXPRESSION "usa
 add_test(NAME level_validate_usage COMMAND fs_validate_driver validate)
 set_tests_properties(level_validate_usage PROPERTIES WILL_FAIL TRUE)
 if(EXISTS ${FS_CONTENT_DIR}/levels)
-  file(GLOB FS_CONTENT_LEVELS ${FS_CONTENT_DIR}/levels/*.json)
+  # Only the files that are levels: content/levels also holds game scripts ("foldspace-game/1").
+  file(GLOB FS_CONTENT_JSON CONFIGURE_DEPENDS ${FS_CONTENT_DIR}/levels/*.json)
+  set(FS_CONTENT_LEVELS "")
+  foreach(f ${FS_CONTENT_JSON})
+    file(READ ${f} head LIMIT 4096)
+    string(FIND "${head}" "\"foldspace-level/" is_level)
+    if(NOT is_level EQUAL -1)
+      list(APPEND FS_CONTENT_LEVELS ${f})
+    endif()
+  endforeach()
   if(FS_CONTENT_LEVELS)
     add_test(NAME level_validate_content COMMAND fs_validate_driver validate ${FS_CONTENT_LEVELS})
     set_tests_properties(level_validate_content PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")

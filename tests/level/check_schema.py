@@ -89,7 +89,12 @@ def main():
     else:
         print(f"  (no {content_dir}: content levels skipped)")
     for path in goods:
-        errs = errors_of(validator, strict_load(path))
+        doc = strict_load(path)
+        fmt_name = doc.get("format", "") if isinstance(doc, dict) else ""
+        if fmt_name.startswith("foldspace-") and not fmt_name.startswith("foldspace-level/"):
+            print(f"  skip {path} (a {fmt_name} file, not a level)")
+            continue
+        errs = errors_of(validator, doc)
         print(f"  {'ok  ' if not errs else 'FAIL'} {path}")
         for e in errs[:10]:
             print(f"       {fmt(e)}")

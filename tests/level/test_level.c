@@ -52,6 +52,7 @@ static const bad_case bad_cases[] = {
     /* values */
     {"manifold_dim_4.json", FS_ERR_VALUE, "$.manifold_dim", 0, 0, "must be 2 or 3, found 4"},
     {"unsupported_format.json", FS_ERR_VALUE, "$.format", 0, 0, "foldspace-level/2"},
+    {"not_a_level.json", FS_ERR_VALUE, "$.format", 2, 13, "is this a level file?"},
     {"zero_size_box.json", FS_ERR_VALUE, "$.polytopes[1].box[1]", 0, 0, "size along y is 0"},
     {"nan_as_string.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].radius", 0, 0, "JSON has no NaN"},
     {"diffuse_out_of_range.json", FS_ERR_VALUE, "$.materials.red.diffuse[0]", 0, 0, "in [0, 1], found 1.5"},
@@ -417,6 +418,18 @@ static void load_ok(const char *path, const char *label) {
     fs_world_destroy(w);
 }
 
+/* content/levels also holds other foldspace files (game scripts, "foldspace-game/1"); a level is a
+ * file that says it is one. */
+static bool is_level_file(const char *path) {
+    FILE *f = fopen(path, "rb");
+    if (!f) return true; /* let the loader report it */
+    char head[4096];
+    size_t n = fread(head, 1, sizeof head - 1, f);
+    fclose(f);
+    head[n] = '\0';
+    return strstr(head, "\"foldspace-level/") != NULL || strstr(head, "\"foldspace-") == NULL;
+}
+
 static int load_dir(const char *dir, bool required) {
     DIR *d = opendir(dir);
     if (!d) {
@@ -438,7 +451,8 @@ static int load_dir(const char *dir, bool required) {
         char *path = malloc(len);
         if (!path) return n;
         snprintf(path, len, "%s/%s", dir, names[i]);
-        load_ok(path, names[i]);
+        if (is_level_file(path)) load_ok(path, names[i]);
+        else printf("  %-34s (not a level file: skipped)\n", names[i]);
         free(path);
     }
     return n;
@@ -667,6 +681,73 @@ static void test_doc_example(void) {
     CHECK(found >= 1);
 }
 
+/* Mutated good levels (deterministic): the loader must never crash or leak, and must either give a
+ * finalized world or NULL with a message. Run under ASan this is a small fuzzer. */
+static void test_mutations(void) {
+    static const char *const files[] = {"all_features_3d.json", "flat_2d.json", "two_rooms_4d.json"};
+    static const char *const tokens[] = {"nan", "\"nan\"", "1e999", "-1", "0", "null", "[]", "{}", "\"x\"",
+                                         "true", "1e308", "-0", "99999999999", "\"+x\"", "\"\\u0000\"", ",", "]"};
+    unsigned long long seed = 12345;
+    int ok = 0, failed = 0;
+    for (size_t fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/good/%s", g_dir, files[fi]);
+        FILE *f = fopen(path, "rb");
+        CHECK(f != NULL);
+        if (!f) continue;
+        static char orig[1 << 16], buf[(1 << 16) + 256];
+        size_t n = fread(orig, 1, sizeof orig - 1, f);
+        fclose(f);
+        orig[n] = '\0';
+        for (int it = 0; it < 1500; it++) {
+            size_t len = n;
+            memcpy(buf, orig, n + 1);
+            int edits = 1 + (int)(fs_test_rand(&seed) * 3);
+            for (int k = 0; k < edits; k++) {
+                size_t at = (size_t)(fs_test_rand(&seed) * (double)len);
+                double kind = fs_test_rand(&seed);
+                if (kind < 0.3) { /* replace a number-ish run with a token */
+                    const char *t = tokens[(size_t)(fs_test_rand(&seed) * (sizeof tokens / sizeof tokens[0]))];
+                    size_t run = 0;
+                    while (at + run < len && strchr("0123456789.-e", buf[at + run])) run++;
+                    size_t tl = strlen(t);
+                    if (len - run + tl >= sizeof buf) continue;
+                    memmove(buf + at + tl, buf + at + run, len - at - run + 1);
+                    memcpy(buf + at, t, tl);
+                    len = len - run + tl;
+                } else if (kind < 0.6) { /* delete a few bytes */
+                    size_t del = 1 + (size_t)(fs_test_rand(&seed) * 8);
+                    if (at + del > len) del = len - at;
+                    memmove(buf + at, buf + at + del, len - at - del + 1);
+                    len -= del;
+                } else if (kind < 0.8) { /* change one byte */
+                    static const char alphabet[] = "0123456789abcxyz{}[],:\" -+";
+                    if (at < len) buf[at] = alphabet[(size_t)(fs_test_rand(&seed) * (sizeof alphabet - 1))];
+                } else { /* a digit becomes another: geometry goes wrong in subtle ways */
+                    while (at < len && !(buf[at] >= '0' && buf[at] <= '9')) at++;
+                    if (at < len) buf[at] = (char)('0' + (int)(fs_test_rand(&seed) * 10));
+                }
+            }
+            fs_world *w = (fs_world *)1;
+            fs_error e;
+            fs_status st = fs_level_load_string(buf, "mutant", &w, &e);
+            if (st == FS_OK) {
+                ok++;
+                CHECK(w != NULL && w->finalized);
+                if (w) round_trip("mutant", w); /* whatever loads also saves and loads back the same */
+            } else {
+                failed++;
+                CHECK(w == NULL);
+                CHECK(e.msg[0] != '\0');
+                CHECK(e.status == st);
+                w = NULL;
+            }
+            fs_world_destroy(w);
+        }
+    }
+    printf("mutated levels: %d loaded, %d rejected, no crash\n", ok, failed);
+}
+
 int main(int argc, char **argv) {
     if (argc < 2) {
         fprintf(stderr, "usage: test_level TESTS_LEVEL_DIR [CONTENT_LEVELS_DIR]\n");
@@ -685,6 +766,7 @@ int main(int argc, char **argv) {
     test_good_levels();
     test_content_levels();
     test_doc_example();
+    test_mutations();
     test_save_file();
     test_save_built_world();
     return TEST_RESULT();
