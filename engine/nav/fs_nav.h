@@ -229,6 +229,7 @@ typedef struct fs_nav_agent {
     int next;                 /* index into path.nodes of the waypoint being approached */
     double speed;             /* fraction of walk_speed, 0..1 */
     bool done;
+    int mark_node, mark_crossings; /* door waypoint being passed, and the body's crossings then */
 } fs_nav_agent;
 fs_status fs_nav_agent_plan(fs_nav_agent *a, const fs_nav_graph *g, int goal_room, const double goal[3],
                             fs_error *err);

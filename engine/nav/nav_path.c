@@ -200,6 +200,10 @@ static bool path__door_nodes(fs_nav_graph *g, int di)
         int fb = path__floor_facet(w, D->to);
         if (w->m == 3 && fabs(nd.pos2[2] - (path__floor_z(w, D->to) + r + hover)) > 0.05) continue; /* floors disagree */
         if (!path__point_clear(w, D->from, nd.pos, r, D->facet, path__floor_facet(w, D->from))) continue;
+        if (w->m == 3) {
+            double fl[3] = { nd.pos[0], nd.pos[1], path__floor_z(w, D->from) };
+            if (fs_world_door_at(w, D->from, path__floor_facet(w, D->from), fl, 1e-6) >= 0) continue; /* no floor */
+        }
         if (!path__point_clear(w, D->to, nd.pos2, r, D->to_facet, fb)) continue;
         if (!path__push_node(g, &nd)) return false;
         g->ndoor_nodes++;
@@ -261,6 +265,11 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
                 nav__set(nd.pos, ox + i * p.cell, oy + j * p.cell, z);
                 if (!path__point_clear(w, room, nd.pos, r, -1, ff)) continue;
                 if (w->m == 3 && fs_polytope_sdist(P, nd.pos) > 0) continue;
+                if (w->m == 3) {
+                    /* no floor where the floor is a door patch (a 3-torus falls through forever) */
+                    double fl[3] = { nd.pos[0], nd.pos[1], path__floor_z(w, room) };
+                    if (fs_world_door_at(w, room, ff, fl, 1e-6) >= 0) continue;
+                }
                 if (!path__push_node(g, &nd)) goto nomem;
             }
     }
@@ -516,6 +525,8 @@ fs_status fs_nav_agent_plan(fs_nav_agent *a, const fs_nav_graph *g, int goal_roo
     fs_nav_path_free(&a->path);
     a->next = 0;
     a->done = false;
+    a->mark_node = -1;
+    a->mark_crossings = a->body.crossings;
     int s = fs_nav_graph_nearest(g, a->body.room, a->body.pos);
     int t = fs_nav_graph_nearest(g, goal_room, goal);
     if (s < 0 || t < 0) return fs_error_set(err, FS_ERR_VALUE, "agent: no navigation node near start or goal");
@@ -525,32 +536,67 @@ fs_status fs_nav_agent_plan(fs_nav_agent *a, const fs_nav_graph *g, int goal_roo
     return FS_OK;
 }
 
+/* Which side of a door node (0: pos in room, 1: pos2 in room2) a point of room `room` is on; for a
+ * self-glued door (room == room2) the nearer image decides. */
+static int agent__side(const fs_nav_node *d, int room, const double x[3])
+{
+    if (d->room == room && d->room2 != room) return 0;
+    if (d->room2 == room && d->room != room) return 1;
+    if (d->room != room) return -1;
+    return nav__dist(x, d->pos) <= nav__dist(x, d->pos2) ? 0 : 1;
+}
+
 void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_body_params *bp, fs_nav_input *out)
 {
     memset(out, 0, sizeof *out);
     if (a->done || a->path.count == 0) { a->done = true; return; }
     const fs_nav_player *b = &a->body;
-    /* the waypoint being approached, seen from the body's room; after passing a door the next node
-     * on the far side is already in this room */
-    for (;;) {
+    const fs_world *w = g->w;
+    for (int guard = 0; guard < 8; guard++) {
         if (a->next >= a->path.count) { a->done = true; return; }
         int i = a->path.nodes[a->next];
         const fs_nav_node *nd = &g->nodes[i];
-        const double *q = nd->room == b->room ? nd->pos : nd->room2 == b->room ? nd->pos2 : NULL;
-        if (!q) {
-            /* not in this room: if a later waypoint is, skip ahead; otherwise head on (we are crossing) */
-            bool found = false;
-            for (int k = a->next + 1; k < a->path.count && k <= a->next + 3; k++) {
-                const fs_nav_node *nk = &g->nodes[a->path.nodes[k]];
-                if (nk->room == b->room || nk->room2 == b->room) { a->next = k; found = true; break; }
+        bool last = a->next == a->path.count - 1;
+        double q[3];
+        double reach = last ? 0.08 : 0.25;
+        if (nd->door >= 0) {
+            int arrive = agent__side(nd, b->room, b->pos);
+            if (arrive < 0) {
+                /* already through (the centre crossed before the waypoint was reached): move on */
+                if (b->crossings > a->mark_crossings && a->mark_node == a->next) { a->next++; continue; }
+                out->fwd = (float)a->speed;
+                return;
             }
-            if (!found) { out->fwd = (float)a->speed; return; }
-            continue;
+            int depart = arrive;
+            if (!last) {
+                const fs_nav_node *k = &g->nodes[a->path.nodes[a->next + 1]];
+                int kr = k->room2 >= 0 && k->room != nd->room && k->room != nd->room2 ? k->room2 : k->room;
+                const double *kp = kr == k->room ? k->pos : k->pos2;
+                depart = agent__side(nd, kr, kp);
+                if (depart < 0) depart = arrive;
+            }
+            if (a->mark_node != a->next) { a->mark_node = a->next; a->mark_crossings = b->crossings; }
+            const double *dp = arrive == 0 ? nd->pos : nd->pos2;
+            if (depart != arrive) {
+                /* to pass the door: aim half a metre beyond the patch, until the body has crossed */
+                if (b->crossings > a->mark_crossings) { a->next++; continue; }
+                const fs_door *D = &w->doors[arrive == 0 ? nd->door : w->doors[nd->door].twin];
+                const double *n = w->polytopes[D->from].facets[D->facet].normal;
+                nav__mad(dp, n, 0.5, q);
+                reach = -1;
+            } else {
+                nav__copy(q, dp);
+            }
+        } else {
+            if (nd->room != b->room) {
+                out->fwd = (float)a->speed; /* crossing a door towards it: keep going */
+                return;
+            }
+            nav__copy(q, nd->pos);
         }
         double d[3] = { q[0] - b->pos[0], q[1] - b->pos[1], 0 };
         double dist = nav__len(d);
-        bool last = a->next == a->path.count - 1;
-        if (dist < (last ? 0.08 : 0.25)) { a->next++; continue; }
+        if (dist < reach) { a->next++; continue; }
         double cr = b->fwd[0] * d[1] - b->fwd[1] * d[0], dt = b->fwd[0] * d[0] + b->fwd[1] * d[1];
         double ang = atan2(cr, dt);
         double maxturn = 0.12;

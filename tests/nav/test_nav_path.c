@@ -16,7 +16,14 @@ static void level_pairs(const char *name, double *ratio_sum, int *nlev)
     CHECK(fs_nav_graph_build(w, &gp, &g, &err) == FS_OK);
     if (!g) { fs_world_destroy(w); return; }
     int n = fs_nav_graph_count(g);
-    CHECK(n > 0);
+    if (n == 0) {
+        /* the 3-torus benches: the floor is a door to the ceiling, nothing to stand on */
+        printf("%-20s no walkable floor (floor glued to the ceiling): no nodes\n", name);
+        CHECK(w->npolytopes == 1);
+        fs_nav_graph_destroy(g);
+        fs_world_destroy(w);
+        return;
+    }
     unsigned long long seed = 12345;
     long long ea = 0, ed = 0;
     int found = 0, pairs = 1000, bad = 0;
