@@ -112,6 +112,8 @@ static int report_path(const char *path, int rays, int agree, long long max_node
     while ((e = readdir(d))) {
         size_t l = strlen(e->d_name);
         if (l < 6 || strcmp(e->d_name + l - 5, ".json") != 0) continue;
+        /* *.game.json files hold game settings for a level, not a level */
+        if (l > 10 && strcmp(e->d_name + l - 10, ".game.json") == 0) continue;
         if (n == cap) {
             cap = cap ? 2 * cap : 16;
             char **nn = realloc(names, sizeof *nn * (size_t)cap);

@@ -528,6 +528,106 @@ static void test_sampled_agreement(void)
     fs_world_destroy(w);
 }
 
+
+/* Dense brute force for m = 2, independent of everything in engine/light: shoot many rays from q
+ * over the circle, walk them through doors with fs_polytope_exit / fs_world_door_at only, and record
+ * (light, door sequence) whenever a ray passes within `r` of a light of the polytope it is in.
+ * Compared with the LIT paths of the exact set at random points (worlds without objects). */
+typedef struct bf_hit { int light, n, doors[16]; } bf_hit;
+
+static int bf_point(const fs_world *w, int poly0, const double q[3], int rays, double r, int maxc, double maxd,
+                    bf_hit *hits, int max_hits)
+{
+    int nh = 0;
+    for (int i = 0; i < rays; i++) {
+        double th = 2 * 3.14159265358979323846 * (i + 0.5) / rays;
+        double x[3] = { q[0], q[1], 0 }, d[3] = { cos(th), sin(th), 0 };
+        int poly = poly0, skip = -1, n = 0, seq[16];
+        double travelled = 0;
+        for (;;) {
+            double te;
+            int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
+            if (f < 0) break;
+            const fs_polytope *P = &w->polytopes[poly];
+            int hit = -1;
+            for (int l = 0; l < P->light_count; l++) {
+                const double *L = w->lights[P->first_light + l].pos;
+                double t = (L[0] - x[0]) * d[0] + (L[1] - x[1]) * d[1];
+                if (t < 0 || t > te || travelled + t > maxd) continue;
+                double px = x[0] + t * d[0] - L[0], py = x[1] + t * d[1] - L[1];
+                if (px * px + py * py < r * r) hit = P->first_light + l;
+            }
+            if (hit >= 0) {
+                bf_hit h = { hit, n, { 0 } };
+                for (int j = 0; j < n; j++) h.doors[j] = w->doors[seq[n - 1 - j]].twin;
+                bool dup = false;
+                for (int k = 0; k < nh && !dup; k++)
+                    dup = hits[k].light == h.light && hits[k].n == h.n && !memcmp(hits[k].doors, h.doors, sizeof(int) * (size_t)n);
+                if (!dup && nh < max_hits) hits[nh++] = h;
+                break;
+            }
+            double xe[3] = { x[0] + te * d[0], x[1] + te * d[1], 0 };
+            int door = fs_world_door_at(w, poly, f, xe, 1e-6);
+            if (door < 0 || n + 1 > maxc || n >= 16 || travelled + te > maxd) break;
+            seq[n++] = door;
+            travelled += te;
+            fs_door_map_point(&w->doors[door], xe, x);
+            fs_door_map_dir(&w->doors[door], d, d);
+            poly = w->doors[door].to;
+            skip = w->doors[door].to_facet;
+        }
+    }
+    return nh;
+}
+
+static void dense_run(const char *name, const fs_world *w, const fs_light_paths *lp, int rays, double r, long long *out_bf_only,
+                      long long *out_lit_only)
+{
+    unsigned long long seed = 77;
+    long long both = 0, bf_only = 0, lit_only = 0;
+    int points = 0, agree = 0;
+    static bf_hit hits[4096];
+    for (int pt = 0; pt < 60; pt++) {
+        int poly = (int)(fs_test_rand(&seed) * w->npolytopes) % w->npolytopes;
+        const fs_polytope *P = &w->polytopes[poly];
+        double q[3] = { 0.05 + (P->box_size[0] - 0.1) * fs_test_rand(&seed), 0.05 + (P->box_size[1] - 0.1) * fs_test_rand(&seed), 0 };
+        int nh = bf_point(w, poly, q, rays, r, lp->max_crossings, lp->max_distance, hits, 4096);
+        int lit = 0, matched = 0;
+        for (int i = 0; i < lp->poly_count[poly]; i++)
+            lit += fs_light_visible(w, lp, lp->poly_first[poly] + i, poly, q, NULL, NULL, NULL) == FS_LIGHT_LIT;
+        for (int k = 0; k < nh; k++) {
+            int pi = fs_light_paths_find(lp, poly, hits[k].light, hits[k].n, hits[k].doors);
+            if (pi >= 0 && fs_light_visible(w, lp, pi, poly, q, NULL, NULL, NULL) == FS_LIGHT_LIT) matched++;
+            else bf_only++;
+        }
+        both += matched;
+        lit_only += lit - matched;
+        points++;
+        agree += matched == nh && matched == lit;
+    }
+    printf("dense brute force %-14s (%6d rays, r = %.3f): %d/%d points agree; pairs both %lld, brute-force only %lld, paths only %lld\n",
+           name, rays, r, agree, points, both, bf_only, lit_only);
+    CHECK(both > 0);
+    *out_bf_only = bf_only;
+    *out_lit_only = lit_only;
+}
+
+/* A ray that passes within r of the light copy while the exact segment to the copy just misses a
+ * door edge (by less than r at the door) is a grazing false positive of the brute force: its count
+ * must shrink with r. Every lit path must be found by the rays (no paths-only pairs). */
+static void test_dense_2d(const char *name, fs_world *w)
+{
+    fs_light_paths *lp = build(w, FS_LIGHT_EXACT, 0);
+    long long bf1, lit1, bf2, lit2;
+    dense_run(name, w, lp, 40000, 0.01, &bf1, &lit1);
+    dense_run(name, w, lp, 200000, 0.001, &bf2, &lit2);
+    CHECK_EQ_INT(lit1, 0);
+    CHECK_EQ_INT(lit2, 0);
+    CHECK(bf2 <= bf1);
+    CHECK(bf2 <= 3);
+    fs_light_paths_destroy(lp);
+}
+
 static void test_directions(void)
 {
     for (int m = 2; m <= 3; m++) {
@@ -599,5 +699,18 @@ int main(void)
     test_two_shadows();
     test_sampled_agreement();
     test_limits();
+    {
+        fs_world *w = make_house(2);
+        test_dense_2d("house m=2", w);
+        fs_world_destroy(w);
+        w = mk(2);
+        int P = box(w, "corridor", 4, 4, 0);
+        const double r[4] = { 1.5, 2.5, 0, 0 };
+        door(w, P, FS_BOX_PX, P, FS_BOX_NX, r, NULL);
+        light(w, P, 1, 1.4, 0);
+        finish(w, P, 12, 60);
+        test_dense_2d("periodic m=2", w);
+        fs_world_destroy(w);
+    }
     return TEST_RESULT();
 }
