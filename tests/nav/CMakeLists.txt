@@ -6,3 +6,25 @@ foreach(t cam move path stream replay)
   set_tests_properties(nav_${t} PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 endforeach()
 target_sources(test_nav_path PRIVATE ${FS_ROOT}/game/cmd_path.c)
+
+# `foldspace play` through a test driver (the lead wires game/cmd_play.c and game/play/*.c into the
+# foldspace executable): a headless replay, and a windowed replay under Xvfb.
+if(TARGET fs_gpu AND TARGET glfw)
+  file(GLOB NAV_PLAY_SOURCES ${FS_ROOT}/game/play/*.c)
+  add_executable(nav_play_driver play_driver.c ${FS_ROOT}/game/cmd_play.c ${NAV_PLAY_SOURCES})
+  target_include_directories(nav_play_driver PRIVATE ${FS_ROOT}/game)
+  target_link_libraries(nav_play_driver PRIVATE fs_nav fs_level fs_gpu fs_image fs_world fs_math glfw Vulkan::Vulkan m)
+  add_test(NAME nav_play_headless
+           COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:nav_play_driver> -DCONTENT=${FS_CONTENT_DIR}
+                   -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/play_out -DMODE=headless
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/play_test.cmake)
+  set_tests_properties(nav_play_headless PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+  find_program(XVFB_RUN xvfb-run)
+  if(XVFB_RUN)
+    add_test(NAME nav_play_window
+             COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:nav_play_driver> -DCONTENT=${FS_CONTENT_DIR}
+                     -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/play_out -DMODE=window
+                     -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/play_test.cmake)
+    set_tests_properties(nav_play_window PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+  endif()
+endif()

@@ -1,0 +1,241 @@
+/* play_game.c - the game state of `foldspace play`: the player (engine/nav walk code), the guides
+ * of <level>.game.json walking planned paths back and forth, input record/replay per simulation tick,
+ * the residency set of the camera (Sec. 7.5), and rendering through the GPU tracer with markers for
+ * the guides and a HUD line. Shared by the window and the headless replay. */
+#include <stdlib.h>
+
+#include "fs_level.h"
+#include "play_local.h"
+
+static const float k_agent_colors[PLAY_MAX_AGENTS][3] = {
+    { 1.0f, 0.55f, 0.1f }, { 0.2f, 0.9f, 0.9f }, { 0.9f, 0.2f, 0.9f }, { 0.95f, 0.95f, 0.2f },
+    { 0.3f, 1.0f, 0.3f }, { 1.0f, 0.3f, 0.3f }, { 0.5f, 0.5f, 1.0f }, { 1.0f, 1.0f, 1.0f } };
+
+static double game__floor_z(const fs_world *w, int room)
+{
+    const fs_polytope *P = &w->polytopes[room];
+    if (w->m == 2) return 0;
+    if (P->is_box) return 0;
+    double z = INFINITY;
+    for (int v = 0; v < P->nverts; v++) z = fmin(z, P->verts[v][2]);
+    return z;
+}
+
+static void game__start_agent(play_game *g, play_agent *a, bool back)
+{
+    fs_error err = { 0 };
+    int room = back ? a->def.start_room : a->def.goal_room;
+    const double *goal = back ? a->def.start : a->def.goal;
+    if (fs_nav_agent_plan(&a->a, g->graph, room, goal, &err) != FS_OK) a->a.done = true;
+    a->going_back = back;
+}
+
+fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
+{
+    memset(g, 0, sizeof *g);
+    fs_status st = fs_level_load(o->level, &g->w, err);
+    if (st) return st;
+    const fs_world *w = g->w;
+    g->bp = FS_NAV_BODY_DEFAULT;
+    g->bp.eye_height = 1.0; /* eye 1.3 m above the floor */
+    g->fov = w->camera.fov_deg > 0 ? w->camera.fov_deg : 70;
+    if ((st = fs_nav_collision_create(w, g->bp.radius, &g->coll, err))) return st;
+    g->wi = fs_nav_collision_iface(g->coll);
+    fs_nav_clock_init(&g->clock, o->tick_rate > 0 ? o->tick_rate : 60);
+    fs_nav_script_init(&g->record, g->clock.dt > 0 ? 1.0 / g->clock.dt : 60);
+    g->recording = o->record != NULL;
+    if (o->replay) {
+        if ((st = fs_nav_script_load(o->replay, &g->replay, err))) return st;
+        g->replaying = true;
+        fs_nav_clock_init(&g->clock, g->replay.tick_rate);
+        g->record.tick_rate = g->replay.tick_rate;
+    }
+    /* the player starts where the level's camera is, standing on the floor, facing its view */
+    const fs_camera *c = &w->camera;
+    double pos[3] = { c->pos[0], c->pos[1], w->m == 3 ? game__floor_z(w, c->polytope) + g->bp.radius + 0.01 : 0 };
+    fs_nav_player_init(&g->player, c->polytope, pos, c->view);
+    if (w->m == 3) g->player.pitch = asin(fmax(-1.0, fmin(1.0, c->view[2])));
+    g->resident = calloc((size_t)w->npolytopes, 1);
+    if (!g->resident) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    g->budget = w->render.max_distance > 0 ? w->render.max_distance : 60;
+    /* guides */
+    if (!o->no_guides) {
+        char path[1200];
+        size_t l = strlen(o->level);
+        if (l > 5 && !strcmp(o->level + l - 5, ".json")) snprintf(path, sizeof path, "%.*s.game.json", (int)(l - 5), o->level);
+        else snprintf(path, sizeof path, "%s.game.json", o->level);
+        fs_nav_guide_def defs[PLAY_MAX_AGENTS];
+        int nd = 0;
+        fs_error gerr = { 0 };
+        st = fs_nav_guides_load(path, w, defs, PLAY_MAX_AGENTS, &nd, &gerr);
+        if (st == FS_OK && nd > 0) {
+            fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
+            gp.radius = g->bp.radius + 0.02;
+            if ((st = fs_nav_graph_build(w, &gp, &g->graph, err))) return st;
+            for (int i = 0; i < nd; i++) {
+                play_agent *a = &g->agents[g->nagents];
+                memset(a, 0, sizeof *a);
+                a->def = defs[i];
+                a->a.speed = defs[i].speed;
+                memcpy(a->color, k_agent_colors[g->nagents], sizeof a->color);
+                int sn = fs_nav_graph_nearest(g->graph, defs[i].start_room, defs[i].start);
+                if (sn < 0) continue;
+                const fs_nav_node *n = fs_nav_graph_node(g->graph, sn);
+                double fwd[3] = { 1, 0, 0 };
+                fs_nav_player_init(&a->a.body, n->room, n->pos, fwd);
+                game__start_agent(g, a, false);
+                g->nagents++;
+            }
+        } else if (st != FS_OK && st != FS_ERR_IO) {
+            char msg[1400];
+            fs_error_format(&gerr, msg, sizeof msg);
+            fprintf(stderr, "play: ignoring guides: %s\n", msg);
+        }
+    }
+    return FS_OK;
+}
+
+void play_game_destroy(play_game *g)
+{
+    for (int i = 0; i < g->nagents; i++) fs_nav_agent_free(&g->agents[i].a);
+    fs_gpu_scene_destroy(g->scene);
+    fs_gpu_destroy(g->gpu);
+    fs_nav_graph_destroy(g->graph);
+    fs_nav_collision_destroy(g->coll);
+    fs_nav_script_free(&g->replay);
+    fs_nav_script_free(&g->record);
+    free(g->resident);
+    if (g->w) fs_world_destroy(g->w);
+    memset(g, 0, sizeof *g);
+}
+
+bool play_game_replay_done(const play_game *g) { return g->replaying && g->replay_pos >= g->replay.count; }
+
+void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot)
+{
+    fs_nav_input in = { 0 };
+    if (g->replaying) {
+        if (g->replay_pos < g->replay.count) in = g->replay.ticks[g->replay_pos++];
+    } else if (live) {
+        in = *live;
+    }
+    if (g->recording) {
+        fs_error err = { 0 };
+        fs_nav_script_push(&g->record, &in, 1, &err);
+    }
+    if (shot) *shot = (in.buttons & FS_NAV_BTN_SHOT) != 0;
+    fs_nav_player_tick(&g->player, &g->bp, &g->wi, &in, g->clock.dt);
+    for (int i = 0; i < g->nagents; i++) {
+        play_agent *a = &g->agents[i];
+        fs_nav_input ai;
+        fs_nav_agent_think(&a->a, g->graph, &g->bp, &ai);
+        if (a->a.done) game__start_agent(g, a, !a->going_back); /* there and back again */
+        fs_nav_player_tick(&a->a.body, &g->bp, &g->wi, &ai, g->clock.dt);
+    }
+}
+
+void play_game_camera(const play_game *g, fs_camera *cam)
+{
+    fs_nav_player_camera(&g->player, g->w, &g->bp, g->fov, cam);
+}
+
+void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, size_t n)
+{
+    fs_camera cam;
+    play_game_camera(g, &cam);
+    snprintf(out, n, "FPS %.1f | ROOM %s | RESIDENT %d/%d | %dx%d | TICK %llu%s", fps, g->w->polytopes[cam.polytope].name,
+             g->nresident, g->w->npolytopes, rw, rh, (unsigned long long)g->player.ticks, g->replaying ? " | REPLAY" : "");
+}
+
+/* A guide's body centre seen from the camera's polytope: the same polytope, or one door away
+ * (mapped through that door's isometry). Returns false if neither. */
+static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs_nav_player *b, double out[3])
+{
+    if (b->room == cam->polytope) { memcpy(out, b->pos, sizeof(double) * 3); return true; }
+    double best = INFINITY;
+    for (int d = 0; d < w->ndoors; d++) {
+        const fs_door *D = &w->doors[d];
+        if (D->from != b->room || D->to != cam->polytope) continue;
+        double p[3];
+        fs_door_map_point(D, b->pos, p);
+        double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
+                    (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
+        if (dd < best) { best = dd; memcpy(out, p, sizeof p); }
+    }
+    return best < INFINITY;
+}
+
+static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
+{
+    const fs_world *w = g->w;
+    if (w->m != 3) return;
+    double left[3];
+    fs_camera_left(cam, left);
+    double ty = tan(cam->fov_deg * M_PI / 360.0), tx = ty * f->width / f->height;
+    for (int i = 0; i < g->nagents; i++) {
+        double p[3];
+        if (!game__agent_in_cam(w, cam, &g->agents[i].a.body, p)) continue;
+        double d[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
+        double z = d[0] * cam->view[0] + d[1] * cam->view[1] + d[2] * cam->view[2];
+        if (z < 0.2) continue;
+        double x = d[0] * left[0] + d[1] * left[1] + d[2] * left[2], y = d[0] * cam->up[0] + d[1] * cam->up[1] + d[2] * cam->up[2];
+        double u = -(x / z) / tx, v = (y / z) / ty; /* docs/shading.md: dir = view - u tx left + v ty up */
+        double px = (u + 1) * 0.5 * f->width, py = (1 - v) * 0.5 * f->height;
+        double rad = g->bp.radius / z / ty * 0.5 * f->height;
+        if (px < -rad || px > f->width + rad || py < -rad || py > f->height + rad) continue;
+        play_fill_disc(f, px, py, rad, g->agents[i].color);
+        int sc = f->height >= 500 ? 2 : 1;
+        play_draw_text(f, (int)(px - play_text_width(g->agents[i].def.name, sc) / 2), (int)(py - rad - 10 * sc), sc,
+                       g->agents[i].def.name, g->agents[i].color, true);
+    }
+}
+
+void play_game_render(play_game *g, fs_frame *f, double fps, bool hud)
+{
+    fs_camera cam;
+    play_game_camera(g, &cam);
+    g->nresident = fs_nav_resident(g->w, cam.polytope, cam.pos, g->budget, g->resident);
+    if (!g->gpu_tried) {
+        g->gpu_tried = true;
+        fs_error err = { 0 };
+        fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+        if (fs_gpu_create(&desc, &g->gpu, &err) != FS_OK || fs_gpu_scene_create(g->gpu, g->w, &g->scene, &err) != FS_OK) {
+            char msg[1400];
+            fs_error_format(&err, msg, sizeof msg);
+            fprintf(stderr, "play: no GPU tracer (%s); frames stay dark\n", msg);
+            fs_gpu_scene_destroy(g->scene);
+            fs_gpu_destroy(g->gpu);
+            g->scene = NULL;
+            g->gpu = NULL;
+        }
+    }
+    bool ok = false;
+    if (g->scene) {
+        fs_error err = { 0 };
+        fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG };
+        ok = fs_gpu_render(g->scene, &rd, f, NULL, &err) == FS_OK;
+        if (!ok) fprintf(stderr, "play: render failed: %s\n", err.msg);
+    }
+    if (!ok) memset(f->rgb, 0, sizeof(float) * 3 * (size_t)f->width * (size_t)f->height);
+    game__markers(g, f, &cam);
+    if (hud) {
+        char line[256];
+        play_game_hud(g, fps, f->width, f->height, line, sizeof line);
+        int sc = f->height >= 700 ? 2 : 1;
+        static const float bg[3] = { 0, 0, 0 }, fg[3] = { 1, 1, 0.85f };
+        play_fill_rect(f, 0, 0, f->width, 11 * sc, bg, 0.55f);
+        play_draw_text(f, 3 * sc, 2 * sc, sc, line, fg, false);
+    }
+}
+
+fs_status play_game_screenshot(play_game *g, const char *prefix, fs_frame *f, fs_error *err)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s_%05llu.png", prefix, (unsigned long long)g->player.ticks);
+    fs_status st = fs_frame_write_png(f, path, err);
+    if (st == FS_OK) {
+        g->shots_taken++;
+        printf("screenshot %s\n", path);
+    }
+    return st;
+}
