@@ -1,0 +1,751 @@
+/* concat_solve.c - finding the poses (paper Section 5): links between corresponding door-patch
+ * vertices are closed either by Levenberg-Marquardt on the link energy plus a contact penalty (our
+ * default), or by the paper's alternation of n-D rigid-body spring forces and collision resolution
+ * (5.1). Both are tried in n = m+1, m+2, ... with random restarts before a joint polytope (5.2) is
+ * made, because Section 7.4 reports that joints are often created needlessly. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include "concat_internal.h"
+
+#define SHRINK 0.05   /* neighbours are shrunk by 5% about their centroids: measured away from the shared facet */
+
+typedef struct contact { int i, j; double phi; fs_vec u, qa, qb; } contact;
+
+typedef struct ctx {
+    const fs_concat_problem *p;
+    int m, n, nb, P, nrot;
+    int rot_a[64], rot_b[64];
+    double scale, h, link_tol, pen_tol, wc;
+    bool contacts_on;
+    cc_link *links; int nl;
+    unsigned char *nbr;
+    fs_vec *loc;            /* nb * MAXV offsets from the centroid */
+    fs_vec *wf, *ws;        /* world vertices, full and shrunk */
+    contact *con; int ncon, capcon;
+    double *H, *g, *Hs, *dx;
+    /* history */
+    bool rec; int nh, caph; double *hd, *hp;
+} ctx;
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
+static uint64_t rng_next(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+static double rng_uni(uint64_t *s) { return (double)(rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
+static double rng_gauss(uint64_t *s)
+{
+    double u1 = rng_uni(s), u2 = rng_uni(s);
+    if (u1 < 1e-300) u1 = 1e-300;
+    return sqrt(-2 * log(u1)) * cos(6.283185307179586 * u2);
+}
+
+static fs_vec pad(int m, const double *x, const double *c)
+{
+    fs_vec v = fs_vzero();
+    for (int k = 0; k < m; k++) v.v[k] = x[k] - (c ? c[k] : 0);
+    return v;
+}
+
+/* ---- context ---- */
+static void ctx_free(ctx *c)
+{
+    free(c->links); free(c->nbr); free(c->loc); free(c->wf); free(c->ws); free(c->con);
+    free(c->H); free(c->g); free(c->Hs); free(c->dx); free(c->hd); free(c->hp);
+    memset(c, 0, sizeof *c);
+}
+
+static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, double h, double link_tol)
+{
+    memset(c, 0, sizeof *c);
+    c->p = p; c->m = p->m; c->n = n; c->nb = p->nb; c->scale = scale; c->h = h;
+    c->link_tol = link_tol; c->pen_tol = 0.02 * h; c->wc = 100; c->contacts_on = true;
+    c->nrot = 0;
+    for (int a = 0; a < c->m; a++)
+        for (int b = a + 1; b < n; b++) { c->rot_a[c->nrot] = a; c->rot_b[c->nrot] = b; c->nrot++; }
+    c->P = n + c->nrot;
+    int nl = 0;
+    for (int d = 0; d < p->nd; d++) if (!p->d[d].replaced) nl += p->d[d].np;
+    c->links = calloc((size_t)nl + 1, sizeof(cc_link));
+    c->nbr = calloc((size_t)(c->nb * c->nb), 1);
+    c->loc = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
+    c->wf = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
+    c->ws = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
+    size_t N = (size_t)c->nb * (size_t)c->P;
+    c->H = calloc(N * N, sizeof(double)); c->Hs = calloc(N * N, sizeof(double));
+    c->g = calloc(N, sizeof(double)); c->dx = calloc(N, sizeof(double));
+    if (!c->links || !c->nbr || !c->loc || !c->wf || !c->ws || !c->H || !c->Hs || !c->g || !c->dx) return false;
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced) continue;
+        for (int k = 0; k < dd->np; k++) {
+            cc_link *l = &c->links[c->nl++];
+            l->a = dd->a; l->b = dd->b; l->door = d;
+            l->ra = pad(c->m, dd->pa[k], p->b[dd->a].c);
+            l->rb = pad(c->m, dd->pb[k], p->b[dd->b].c);
+        }
+        c->nbr[dd->a * c->nb + dd->b] = c->nbr[dd->b * c->nb + dd->a] = 1;
+    }
+    for (int i = 0; i < c->nb; i++)
+        for (int k = 0; k < p->b[i].nv; k++) c->loc[i * FS_CONCAT_MAX_VERTS + k] = pad(c->m, p->b[i].v[k], p->b[i].c);
+    return true;
+}
+
+static void world_verts(ctx *c, const cc_pose *ps)
+{
+    int n = c->n;
+    for (int i = 0; i < c->nb; i++)
+        for (int k = 0; k < c->p->b[i].nv; k++) {
+            fs_vec q = fs_mvmul(n, n, &ps[i].R, c->loc[i * FS_CONCAT_MAX_VERTS + k]);
+            c->wf[i * FS_CONCAT_MAX_VERTS + k] = fs_vadd(n, ps[i].p, q);
+            c->ws[i * FS_CONCAT_MAX_VERTS + k] = fs_vmad(n, ps[i].p, q, 1 - SHRINK);
+        }
+}
+
+static fs_vec link_res(const ctx *c, const cc_pose *ps, const cc_link *l)
+{
+    int n = c->n;
+    fs_vec wa = fs_vadd(n, ps[l->a].p, fs_mvmul(n, n, &ps[l->a].R, l->ra));
+    fs_vec wb = fs_vadd(n, ps[l->b].p, fs_mvmul(n, n, &ps[l->b].R, l->rb));
+    return fs_vsub(n, wa, wb);
+}
+
+/* Contacts of the bodies thickened by h (Section 5.4): the ball-swept extrusion makes the signed
+ * distance of the thick bodies phi + h, so "penetrating" means closer than h. Neighbours use the
+ * shrunk copies so that the shared facet does not count. */
+static int find_contacts(ctx *c, const cc_pose *ps, double *max_pen, double *sum_pen)
+{
+    int n = c->n;
+    world_verts(c, ps);
+    c->ncon = 0;
+    double mp = 0, sp = 0;
+    for (int i = 0; i < c->nb; i++)
+        for (int j = i + 1; j < c->nb; j++) {
+            const cc_body *bi = &c->p->b[i], *bj = &c->p->b[j];
+            if (fs_vdist(n, ps[i].p, ps[j].p) > bi->radius + bj->radius + c->h) continue;
+            bool nb = c->nbr[i * c->nb + j];
+            const fs_vec *A = (nb ? c->ws : c->wf) + i * FS_CONCAT_MAX_VERTS;
+            const fs_vec *B = (nb ? c->ws : c->wf) + j * FS_CONCAT_MAX_VERTS;
+            fs_vec u, wa, wb;
+            double phi = cc_signed_dist(n, bi->nv, A, bj->nv, B, &u, &wa, &wb) + c->h;
+            if (phi <= 0) continue;
+            mp = fmax(mp, phi); sp += phi;
+            if (c->ncon == c->capcon) {
+                int cap = c->capcon ? 2 * c->capcon : 64;
+                contact *nc = realloc(c->con, sizeof(contact) * (size_t)cap);
+                if (!nc) continue;
+                c->con = nc; c->capcon = cap;
+            }
+            contact *ct = &c->con[c->ncon++];
+            ct->i = i; ct->j = j; ct->phi = phi; ct->u = u;
+            ct->qa = fs_vsub(n, wa, ps[i].p); ct->qb = fs_vsub(n, wb, ps[j].p);
+        }
+    if (max_pen) *max_pen = mp;
+    if (sum_pen) *sum_pen = sp;
+    return c->ncon;
+}
+
+static double eval_cost(ctx *c, const cc_pose *ps, double *max_link, double *max_pen)
+{
+    double e = 0, ml = 0;
+    for (int k = 0; k < c->nl; k++) {
+        fs_vec r = link_res(c, ps, &c->links[k]);
+        double d2 = fs_vdot(c->n, r, r);
+        e += 0.5 * d2; ml = fmax(ml, sqrt(d2));
+    }
+    double mp = 0;
+    if (c->contacts_on) {
+        find_contacts(c, ps, &mp, NULL);
+        for (int k = 0; k < c->ncon; k++) e += 0.5 * c->wc * c->con[k].phi * c->con[k].phi;
+    }
+    if (max_link) *max_link = ml;
+    if (max_pen) *max_pen = mp;
+    return e;
+}
+
+/* dw/dparams for the point at world offset q of a body: translation, then the body-frame
+ * rotation generators E_ab (a tangent, b > a): R (e_a r_b - e_b r_a), r = R^T q. */
+static void point_jac(const ctx *c, const cc_pose *ps, int i, fs_vec q, double J[FS_NMAX][FS_NMAX * FS_NMAX])
+{
+    int n = c->n;
+    fs_vec r = fs_mtvmul(n, n, &ps[i].R, q);
+    for (int row = 0; row < n; row++) {
+        for (int k = 0; k < n; k++) J[row][k] = row == k;
+        for (int t = 0; t < c->nrot; t++) {
+            int a = c->rot_a[t], b = c->rot_b[t];
+            J[row][n + t] = ps[i].R.m[row][a] * r.v[b] - ps[i].R.m[row][b] * r.v[a];
+        }
+    }
+}
+
+static void hist_push(ctx *c, double d, double pen)
+{
+    if (!c->rec) return;
+    if (c->nh == c->caph) {
+        int cap = c->caph ? 2 * c->caph : 256;
+        double *a = realloc(c->hd, sizeof(double) * (size_t)cap);
+        if (!a) return;
+        c->hd = a;
+        double *b = realloc(c->hp, sizeof(double) * (size_t)cap);
+        if (!b) return;
+        c->hp = b;
+        c->caph = cap;
+    }
+    c->hd[c->nh] = d; c->hp[c->nh] = pen; c->nh++;
+}
+
+/* Fig. 15: average minimum distance between mating facets, average penetration per polytope. */
+static void record(ctx *c, const cc_pose *ps)
+{
+    if (!c->rec) return;
+    int n = c->n;
+    const fs_concat_problem *p = c->p;
+    double sd = 0; int nd = 0;
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced) continue;
+        fs_vec A[FS_CONCAT_MAX_PATCH], B[FS_CONCAT_MAX_PATCH];
+        for (int k = 0; k < dd->np; k++) {
+            A[k] = fs_vadd(n, ps[dd->a].p, fs_mvmul(n, n, &ps[dd->a].R, pad(c->m, dd->pa[k], p->b[dd->a].c)));
+            B[k] = fs_vadd(n, ps[dd->b].p, fs_mvmul(n, n, &ps[dd->b].R, pad(c->m, dd->pb[k], p->b[dd->b].c)));
+        }
+        sd += cc_gjk_dist(n, dd->np, A, dd->np, B); nd++;
+    }
+    double sp = 0;
+    find_contacts(c, ps, NULL, &sp);
+    hist_push(c, nd ? sd / nd : 0, sp / c->nb);
+}
+
+static bool chol_solve(int N, double *A, double *b)
+{
+    for (int j = 0; j < N; j++) {
+        double s = A[j * N + j];
+        for (int k = 0; k < j; k++) s -= A[j * N + k] * A[j * N + k];
+        if (!(s > 0)) return false;
+        double d = sqrt(s);
+        A[j * N + j] = d;
+        for (int i = j + 1; i < N; i++) {
+            double t = A[i * N + j];
+            for (int k = 0; k < j; k++) t -= A[i * N + k] * A[j * N + k];
+            A[i * N + j] = t / d;
+        }
+    }
+    for (int i = 0; i < N; i++) {
+        double t = b[i];
+        for (int k = 0; k < i; k++) t -= A[i * N + k] * b[k];
+        b[i] = t / A[i * N + i];
+    }
+    for (int i = N - 1; i >= 0; i--) {
+        double t = b[i];
+        for (int k = i + 1; k < N; k++) t -= A[k * N + i] * b[k];
+        b[i] = t / A[i * N + i];
+    }
+    return true;
+}
+
+/* Accumulate a residual block r (rows) with Jacobians Ja (body i) and -Jb (body j). */
+static void accum(ctx *c, int rows, const double *r, int i, double Ja[FS_NMAX][FS_NMAX * FS_NMAX], int j,
+                  double Jb[FS_NMAX][FS_NMAX * FS_NMAX])
+{
+    int P = c->P, N = c->nb * P;
+    for (int x = 0; x < P; x++) {
+        for (int y = 0; y < P; y++) {
+            double aa = 0, bb = 0, ab = 0;
+            for (int k = 0; k < rows; k++) { aa += Ja[k][x] * Ja[k][y]; bb += Jb[k][x] * Jb[k][y]; ab += Ja[k][x] * Jb[k][y]; }
+            c->H[(i * P + x) * N + i * P + y] += aa;
+            c->H[(j * P + x) * N + j * P + y] += bb;
+            c->H[(i * P + x) * N + j * P + y] -= ab;
+            c->H[(j * P + y) * N + i * P + x] -= ab;
+        }
+        double ga = 0, gb = 0;
+        for (int k = 0; k < rows; k++) { ga += Ja[k][x] * r[k]; gb += Jb[k][x] * r[k]; }
+        c->g[i * P + x] += ga;
+        c->g[j * P + x] -= gb;
+    }
+}
+
+static void build_normal_eq(ctx *c, const cc_pose *ps)
+{
+    int n = c->n, N = c->nb * c->P;
+    memset(c->H, 0, sizeof(double) * (size_t)N * (size_t)N);
+    memset(c->g, 0, sizeof(double) * (size_t)N);
+    static double Ja[FS_NMAX][FS_NMAX * FS_NMAX], Jb[FS_NMAX][FS_NMAX * FS_NMAX];
+    for (int k = 0; k < c->nl; k++) {
+        const cc_link *l = &c->links[k];
+        fs_vec r = link_res(c, ps, l);
+        point_jac(c, ps, l->a, fs_mvmul(n, n, &ps[l->a].R, l->ra), Ja);
+        point_jac(c, ps, l->b, fs_mvmul(n, n, &ps[l->b].R, l->rb), Jb);
+        if (l->a == l->b) {
+            /* a self-door: the difference of two points of one body */
+            for (int row = 0; row < n; row++) for (int x = 0; x < c->P; x++) Ja[row][x] -= Jb[row][x];
+            double Z[FS_NMAX][FS_NMAX * FS_NMAX] = {{0}};
+            accum(c, n, r.v, l->a, Ja, l->b, Z);
+            continue;
+        }
+        accum(c, n, r.v, l->a, Ja, l->b, Jb);
+    }
+    if (c->contacts_on) {
+        find_contacts(c, ps, NULL, NULL);
+        double sw = sqrt(c->wc);
+        for (int k = 0; k < c->ncon; k++) {
+            const contact *ct = &c->con[k];
+            point_jac(c, ps, ct->i, ct->qa, Ja);
+            point_jac(c, ps, ct->j, ct->qb, Jb);
+            double ra[1][FS_NMAX * FS_NMAX], rb[1][FS_NMAX * FS_NMAX];
+            for (int x = 0; x < c->P; x++) {
+                double sa = 0, sb = 0;
+                for (int row = 0; row < n; row++) { sa += ct->u.v[row] * Ja[row][x]; sb += ct->u.v[row] * Jb[row][x]; }
+                ra[0][x] = sw * sa; rb[0][x] = sw * sb;
+            }
+            double r = sw * ct->phi;
+            double RA[FS_NMAX][FS_NMAX * FS_NMAX], RB[FS_NMAX][FS_NMAX * FS_NMAX];
+            memcpy(RA[0], ra[0], sizeof ra[0]); memcpy(RB[0], rb[0], sizeof rb[0]);
+            accum(c, 1, &r, ct->i, RA, ct->j, RB);
+        }
+    }
+}
+
+static void apply_step(const ctx *c, const cc_pose *ps, const double *dx, cc_pose *out)
+{
+    int n = c->n, P = c->P;
+    for (int i = 0; i < c->nb; i++) {
+        out[i].p = ps[i].p;
+        for (int k = 0; k < n; k++) out[i].p.v[k] += dx[i * P + k];
+        fs_mat G = fs_mzero();
+        for (int t = 0; t < c->nrot; t++) {
+            double th = dx[i * P + n + t];
+            G.m[c->rot_a[t]][c->rot_b[t]] += th;
+            G.m[c->rot_b[t]][c->rot_a[t]] -= th;
+        }
+        fs_mat E = fs_mexp(n, &G);
+        fs_mat R = fs_mmul(n, n, n, &ps[i].R, &E);
+        out[i].R = fs_reorthonormalize(n, &R);
+    }
+}
+
+static bool converged(const ctx *c, double ml, double mp) { return ml <= c->link_tol && mp <= c->pen_tol; }
+
+/* Levenberg-Marquardt on E = 1/2 sum |link|^2 + wc/2 sum max(0, phi)^2. The contact set is
+ * recomputed at every trial point, so E is an honest (piecewise smooth, C^1) objective and only
+ * decreasing steps are taken. */
+static bool attempt_lm(ctx *c, cc_pose *ps, int max_iters, double *cost_out, int *iters)
+{
+    int N = c->nb * c->P;
+    cc_pose *trial = malloc(sizeof(cc_pose) * (size_t)c->nb);
+    if (!trial) return false;
+    double ml, mp;
+    double cost = eval_cost(c, ps, &ml, &mp);
+    double lambda = 1e-3;
+    bool ok = converged(c, ml, mp);
+    int it = 0, stall = 0;
+    record(c, ps);
+    for (; it < max_iters && !ok; it++) {
+        build_normal_eq(c, ps);
+        double dmax = 0;
+        for (int i = 0; i < N; i++) dmax = fmax(dmax, c->H[i * N + i]);
+        bool accepted = false;
+        for (int tries = 0; tries < 12 && !accepted; tries++) {
+            memcpy(c->Hs, c->H, sizeof(double) * (size_t)N * (size_t)N);
+            for (int i = 0; i < N; i++) { c->Hs[i * N + i] += lambda * (c->H[i * N + i] + 1e-6 * dmax) + 1e-14; c->dx[i] = -c->g[i]; }
+            if (!chol_solve(N, c->Hs, c->dx)) { lambda *= 10; continue; }
+            apply_step(c, ps, c->dx, trial);
+            double tml, tmp;
+            double tc = eval_cost(c, trial, &tml, &tmp);
+            if (tc < cost) {
+                accepted = true;
+                stall = (cost - tc) < 1e-5 * cost + 1e-30 ? stall + 1 : 0;
+                memcpy(ps, trial, sizeof(cc_pose) * (size_t)c->nb);
+                cost = tc; ml = tml; mp = tmp;
+                lambda = fmax(lambda / 3, 1e-12);
+            } else lambda *= 6;
+        }
+        record(c, ps);
+        if (converged(c, ml, mp)) { ok = true; it++; break; }
+        if (!accepted || stall > 10) { it++; break; }
+    }
+    free(trial);
+    *cost_out = cost;
+    *iters = it;
+    return ok;
+}
+
+/* The paper's procedure (5.1): spring forces on the n-D rigid bodies (Hooke, Bosch 2020 dynamics,
+ * damping, fixed step) until they settle, then collision resolution, alternated. */
+static bool attempt_sim(ctx *c, cc_pose *ps, int rounds, double *cost_out, int *iters)
+{
+    int n = c->n, nb = c->nb;
+    fs_concat_body_state *bs = malloc(sizeof *bs * (size_t)nb);
+    fs_vec *F = malloc(sizeof(fs_vec) * (size_t)nb);
+    fs_mat *T = malloc(sizeof(fs_mat) * (size_t)nb);
+    if (!bs || !F || !T) { free(bs); free(F); free(T); return false; }
+    for (int i = 0; i < nb; i++) {
+        fs_concat_body_init(&bs[i], n, c->m, c->p->b[i].nv, c->loc + i * FS_CONCAT_MAX_VERTS, 1.0, c->h);
+        bs[i].x = ps[i].p; bs[i].R = ps[i].R;
+    }
+    const double k = 1.0, damping = 2.0, dt = 0.02;
+    double ml = INFINITY, mp = INFINITY;
+    bool ok = false;
+    int steps = 0, r = 0;
+    for (; r < rounds && !ok; r++) {
+        for (int s = 0; s < 20000; s++, steps++) {
+            for (int i = 0; i < nb; i++) { F[i] = fs_vzero(); T[i] = fs_mzero(); }
+            double mlk = 0;
+            for (int q = 0; q < c->nl; q++) {
+                const cc_link *l = &c->links[q];
+                fs_vec qa = fs_mvmul(n, n, &bs[l->a].R, l->ra), qb = fs_mvmul(n, n, &bs[l->b].R, l->rb);
+                fs_vec d = fs_vsub(n, fs_vadd(n, bs[l->b].x, qb), fs_vadd(n, bs[l->a].x, qa));
+                mlk = fmax(mlk, fs_vnorm(n, d));
+                fs_vec f = fs_vscale(n, d, k);
+                F[l->a] = fs_vadd(n, F[l->a], f); F[l->b] = fs_vsub(n, F[l->b], f);
+                fs_mat ta = fs_concat_torque(n, qa, f), tb = fs_concat_torque(n, qb, fs_vscale(n, f, -1));
+                T[l->a] = fs_madd(n, n, &T[l->a], &ta); T[l->b] = fs_madd(n, n, &T[l->b], &tb);
+            }
+            for (int i = 0; i < nb; i++) fs_concat_body_step(&bs[i], F[i], &T[i], damping, dt);
+            if (s % 25 == 0) {
+                for (int i = 0; i < nb; i++) { ps[i].p = bs[i].x; ps[i].R = bs[i].R; }
+                record(c, ps);
+                double ke = 0;
+                for (int i = 0; i < nb; i++) ke += fs_concat_body_kinetic(&bs[i]);
+                if (mlk <= c->link_tol && ke < 1e-14 * c->scale * c->scale) break;
+            }
+        }
+        for (int i = 0; i < nb; i++) { ps[i].p = bs[i].x; ps[i].R = bs[i].R; }
+        /* collision resolution: push penetrating pairs apart along the depth direction */
+        for (int sweep = 0; sweep < 200; sweep++) {
+            if (!find_contacts(c, ps, NULL, NULL)) break;
+            for (int q = 0; q < c->ncon; q++) {
+                const contact *ct = &c->con[q];
+                double push = 0.5 * (ct->phi + 0.1 * c->h);
+                bs[ct->i].x = fs_vmad(n, bs[ct->i].x, ct->u, -push);
+                bs[ct->j].x = fs_vmad(n, bs[ct->j].x, ct->u, push);
+                bs[ct->i].v = bs[ct->j].v = fs_vzero();
+                ps[ct->i].p = bs[ct->i].x; ps[ct->j].p = bs[ct->j].x;
+            }
+            record(c, ps);
+        }
+        eval_cost(c, ps, &ml, &mp);
+        ok = converged(c, ml, mp);
+    }
+    *cost_out = eval_cost(c, ps, NULL, NULL);
+    *iters = r;
+    (void)steps;
+    free(bs); free(F); free(T);
+    return ok;
+}
+
+static void random_poses(const ctx *c, uint64_t *rs, cc_pose *ps)
+{
+    int n = c->n;
+    double box = c->scale * (1.0 + pow((double)c->nb, 1.0 / c->m));
+    for (int i = 0; i < c->nb; i++) {
+        for (int k = 0; k < n; k++) ps[i].p.v[k] = 0;
+        for (int k = 0; k < n; k++) ps[i].p.v[k] = (rng_uni(rs) - 0.5) * box;
+        fs_mat G = fs_mzero(), Q, Rr;
+        for (int a = 0; a < n; a++) for (int b = 0; b < n; b++) G.m[a][b] = rng_gauss(rs);
+        fs_qr(n, n, &G, &Q, &Rr);
+        if (fs_mdet(n, &Q) < 0) for (int a = 0; a < n; a++) Q.m[a][0] = -Q.m[a][0];
+        ps[i].R = Q;
+    }
+}
+
+static void logf_(const fs_concat_options *o, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+#include <stdarg.h>
+static void logf_(const fs_concat_options *o, const char *fmt, ...)
+{
+    if (!o->log) return;
+    char buf[512];
+    va_list ap;
+    va_start(ap, fmt);
+    vsnprintf(buf, sizeof buf, fmt, ap);
+    va_end(ap);
+    o->log(o->log_user, buf);
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : x > y;
+}
+
+/* A joint polytope (5.2): the door patch extruded along the outward normal of a by `t`; its
+ * bottom is glued to a's patch and its top to b's patch with the original correspondence, so
+ * the composite gluing a -> joint -> b is the original one plus a corridor of length t. */
+static int make_joint(fs_concat_problem *p, int door, double t, const char *name)
+{
+    cc_door d = p->d[door];
+    int m = p->m, np = d.np;
+    double e[2][3] = {{0}};
+    if (m >= 2) {
+        double l = 0;
+        int k1 = 1;
+        for (int k = 0; k < 3; k++) { e[0][k] = d.pa[k1][k] - d.pa[0][k]; l += e[0][k] * e[0][k]; }
+        l = sqrt(l);
+        for (int k = 0; k < 3; k++) e[0][k] /= l;
+        if (m == 3) {
+            const double *nn = d.na;
+            e[1][0] = nn[1] * e[0][2] - nn[2] * e[0][1];
+            e[1][1] = nn[2] * e[0][0] - nn[0] * e[0][2];
+            e[1][2] = nn[0] * e[0][1] - nn[1] * e[0][0];
+        }
+    }
+    double v[2 * FS_CONCAT_MAX_PATCH * 3], bot[FS_CONCAT_MAX_PATCH * 3], top[FS_CONCAT_MAX_PATCH * 3];
+    double pa[FS_CONCAT_MAX_PATCH * 3], pb[FS_CONCAT_MAX_PATCH * 3];
+    for (int k = 0; k < np; k++) {
+        double y[3] = {0};
+        for (int q = 0; q < m - 1; q++)
+            for (int r = 0; r < m; r++) y[q] += e[q][r] * (d.pa[k][r] - d.pa[0][r]);
+        for (int q = 0; q < m; q++) {
+            double yb = q < m - 1 ? y[q] : 0, yt = q < m - 1 ? y[q] : t;
+            bot[k * m + q] = yb; top[k * m + q] = yt;
+            v[k * m + q] = yb; v[(np + k) * m + q] = yt;
+            pa[k * m + q] = d.pa[k][q]; pb[k * m + q] = d.pb[k][q];
+        }
+    }
+    int nv = 2 * np;
+    if (m == 1) nv = 2;
+    int jb = fs_concat_add_body(p, name, nv, v);
+    if (jb < 0) return -1;
+    p->b[jb].is_joint = true;
+    int d1 = fs_concat_add_door(p, jb, d.a, np, bot, pa);
+    int d2 = fs_concat_add_door(p, jb, d.b, np, top, pb);
+    if (d1 < 0 || d2 < 0) return -1;
+    p->d[d1].joint_of = p->d[d2].joint_of = door;
+    p->d[d1].wfa = 0; p->d[d1].wfb = d.wfa;     /* joint facet 0 = bottom, 1 = top */
+    p->d[d2].wfa = 1; p->d[d2].wfb = d.wfb;
+    p->d[door].replaced = true;
+    return jb;
+}
+
+void fs_concat_result_free(fs_concat_result *r)
+{
+    if (!r) return;
+    free(r->origin); free(r->frame); free(r->joints); free(r->hist_dist); free(r->hist_pen);
+    memset(r, 0, sizeof *r);
+}
+
+static double problem_scale(const fs_concat_problem *p)
+{
+    double *d = malloc(sizeof(double) * (size_t)p->nb);
+    if (!d) return 1;
+    for (int i = 0; i < p->nb; i++) d[i] = 2 * p->b[i].radius;
+    qsort(d, (size_t)p->nb, sizeof(double), cmp_d);
+    double s = d[p->nb / 2];
+    free(d);
+    return s;
+}
+
+static void fill_poses(const ctx *c, const cc_pose *ps, fs_concat_result *res)
+{
+    int n = c->n;
+    free(res->origin); free(res->frame);
+    res->nbodies = c->nb;
+    res->origin = malloc(sizeof(fs_vec) * (size_t)c->nb);
+    res->frame = malloc(sizeof(fs_mat) * (size_t)c->nb);
+    if (!res->origin || !res->frame) return;
+    for (int i = 0; i < c->nb; i++) {
+        fs_vec cc = pad(c->m, c->p->b[i].c, NULL);
+        res->origin[i] = fs_vsub(n, ps[i].p, fs_mvmul(n, n, &ps[i].R, cc));
+        res->frame[i] = ps[i].R;
+    }
+    res->n = n;
+}
+
+fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in, fs_concat_result *res)
+{
+    fs_concat_options opt = opt_in ? *opt_in : (fs_concat_options){0};
+    memset(res, 0, sizeof *res);
+    double t0 = now_s();
+    if (!p || p->nb < 1) { res->status = FS_CONCAT_BAD_INPUT; snprintf(res->message, sizeof res->message, "empty problem"); return res->status; }
+    int m = p->m;
+    int n0 = opt.dim_start ? opt.dim_start : m + 1;
+    int nmax = opt.dim_max ? opt.dim_max : 2 * m + 1;
+    if (nmax > FS_NMAX) nmax = FS_NMAX;
+    if (n0 <= m || n0 > nmax) { res->status = FS_CONCAT_BAD_INPUT; snprintf(res->message, sizeof res->message, "bad dimension range %d..%d for m = %d", n0, nmax, m); return res->status; }
+    int restarts = opt.restarts > 0 ? opt.restarts : 8;
+    int iters = opt.max_iters > 0 ? opt.max_iters : (opt.method == FS_CONCAT_SIM ? 20 : 400);
+    int max_joints = opt.max_joints < 0 ? 0 : (opt.max_joints ? opt.max_joints : 16);
+    double scale = problem_scale(p);
+    double h = (opt.thickness > 0 ? opt.thickness : 2e-3) * scale;
+    double ltol = (opt.link_tol > 0 ? opt.link_tol : 1e-6) * scale;
+    res->scale = scale;
+    uint64_t seed = opt.seed;
+    for (int jr = 0;; jr++) {
+        cc_pose *best = malloc(sizeof(cc_pose) * (size_t)p->nb), *ps = malloc(sizeof(cc_pose) * (size_t)p->nb);
+        if (!best || !ps) { free(best); free(ps); res->status = FS_CONCAT_FAILED; return res->status; }
+        double best_cost = INFINITY; int best_n = n0;
+        for (int n = n0; n <= nmax; n++) {
+            ctx c;
+            if (!ctx_init(&c, p, n, scale, h, ltol)) { ctx_free(&c); continue; }
+            res->dims_tried++;
+            for (int r = 0; r < restarts; r++) {
+                uint64_t rs = seed ^ (0x1000193ULL * (uint64_t)(n * 131 + r * 7 + jr * 100003 + 1));
+                rng_next(&rs);
+                random_poses(&c, &rs, ps);
+                c.rec = opt.record_history; c.nh = 0;
+                double cost; int it;
+                bool ok;
+                if (opt.method == FS_CONCAT_SIM) ok = attempt_sim(&c, ps, iters, &cost, &it);
+                else {
+                    ok = attempt_lm(&c, ps, iters, &cost, &it);
+                }
+                res->attempts++; res->iterations += it;
+                double ml, mp;
+                c.contacts_on = true;
+                eval_cost(&c, ps, &ml, &mp);
+                logf_(&opt, "n=%d attempt %d: %s after %d iterations, largest link %.3g, penetration %.3g",
+                      n, r + 1, ok ? "concatenated" : "not concatenated", it, ml, mp);
+                if (opt.record_history) {
+                    free(res->hist_dist); free(res->hist_pen);
+                    res->hist_dist = c.hd; res->hist_pen = c.hp; res->nhist = c.nh;
+                    c.hd = c.hp = NULL; c.caph = 0;
+                }
+                if (ok) {
+                    fill_poses(&c, ps, res);
+                    res->max_link = ml; res->max_pen = mp;
+                    res->status = FS_CONCAT_OK;
+                    snprintf(res->message, sizeof res->message, "concatenated in %dD with %d joint(s) after %d attempt(s)",
+                             n, res->njoints, res->attempts);
+                    ctx_free(&c); free(best); free(ps);
+                    res->wall_s = now_s() - t0;
+                    return res->status;
+                }
+                if (cost < best_cost) { best_cost = cost; best_n = n; memcpy(best, ps, sizeof(cc_pose) * (size_t)p->nb); }
+            }
+            ctx_free(&c);
+        }
+        /* No success in n0..nmax. First rule out that the links cannot close at all (Fig. 20b):
+         * minimise the link energy alone in the largest dimension; if even that leaves a gap, no
+         * dimension helps and a joint would change the designer's manifold, so report it. */
+        if (jr == 0) {
+            ctx c;
+            double bl = INFINITY;
+            if (ctx_init(&c, p, nmax, scale, h, ltol)) {
+                c.contacts_on = false;
+                for (int r = 0; r < restarts * 2; r++) {
+                    uint64_t rs = seed ^ (0xABCDEF12345ULL + (uint64_t)r * 977);
+                    random_poses(&c, &rs, ps);
+                    double cost; int it;
+                    attempt_lm(&c, ps, 1000, &cost, &it);
+                    double ml;
+                    eval_cost(&c, ps, &ml, NULL);
+                    bl = fmin(bl, ml);
+                    if (ml <= ltol) break;
+                }
+            }
+            ctx_free(&c);
+            if (bl > ltol) {
+                res->status = FS_CONCAT_IMPOSSIBLE;
+                snprintf(res->message, sizeof res->message,
+                         "impossible: even ignoring collisions the links cannot be closed in %dD (best largest link %.4g, tolerance %.2g): "
+                         "the door correspondences are metrically inconsistent (e.g. a closed chain whose lengths violate the triangle inequality); "
+                         "a joint would change the manifold, so none was made", nmax, bl, ltol);
+                free(best); free(ps);
+                res->wall_s = now_s() - t0;
+                return res->status;
+            }
+        }
+        if (jr >= max_joints) {
+            res->status = FS_CONCAT_FAILED;
+            snprintf(res->message, sizeof res->message, "not concatenated in %dD..%dD with %d joint(s) (joint limit %d)",
+                     n0, nmax, res->njoints, max_joints);
+            free(best); free(ps);
+            res->wall_s = now_s() - t0;
+            return res->status;
+        }
+        /* Joint for the door whose links stayed longest in the best attempt (one at a time, so as
+         * few joints as possible are made). */
+        ctx c;
+        if (!ctx_init(&c, p, best_n, scale, h, ltol)) { ctx_free(&c); free(best); free(ps); res->status = FS_CONCAT_FAILED; return res->status; }
+        double ml, mp;
+        eval_cost(&c, best, &ml, &mp);
+        int worst = -1; double wl = -1, wsum = 0; int wcnt = 0;
+        for (int d = 0; d < p->nd; d++) {
+            if (p->d[d].replaced) continue;
+            double dl = 0, s = 0; int cnt = 0;
+            for (int k = 0; k < c.nl; k++) if (c.links[k].door == d) {
+                double l = fs_vnorm(best_n, link_res(&c, best, &c.links[k])); dl = fmax(dl, l); s += l; cnt++;
+            }
+            if (dl > wl) { wl = dl; worst = d; wsum = s; wcnt = cnt; }
+        }
+        ctx_free(&c);
+        free(best); free(ps);
+        if (worst < 0 || p->d[worst].joint_of >= 0) {
+            /* a joint already sits on the worst door and the conflict persists: more joints would
+             * only pile up (Section 7.4), so stop with the reason */
+            res->status = FS_CONCAT_FAILED;
+            snprintf(res->message, sizeof res->message,
+                     "not concatenated in %dD..%dD: with %d joint(s) the worst door (%.40s-%.40s, links up to %.3g, penetration %.3g) "
+                     "is already a joint's; the polytopes touch where no dimension or joint can separate them",
+                     n0, nmax, res->njoints, worst >= 0 ? p->b[p->d[worst].a].name : "?", worst >= 0 ? p->b[p->d[worst].b].name : "?", wl, mp);
+            res->wall_s = now_s() - t0;
+            return res->status;
+        }
+        int a = p->d[worst].a, b = p->d[worst].b;
+        double t = wcnt ? wsum / wcnt : 0;
+        if (t < 0.25 * scale) t = 0.25 * scale;
+        if (t > scale) t = scale;
+        fs_concat_joint *nj = realloc(res->joints, sizeof(fs_concat_joint) * (size_t)(res->njoints + 1));
+        if (!nj) { res->status = FS_CONCAT_FAILED; return res->status; }
+        res->joints = nj;
+        fs_concat_joint *J = &res->joints[res->njoints];
+        memset(J, 0, sizeof *J);
+        snprintf(J->name, sizeof J->name, "joint_%.24s_%.24s_%d", p->b[a].name, p->b[b].name, res->njoints);
+        int jb = make_joint(p, worst, t, J->name);
+        if (jb < 0) { res->status = FS_CONCAT_FAILED; snprintf(res->message, sizeof res->message, "could not build a joint"); return res->status; }
+        J->door = worst; J->a = a; J->b = b; J->body = jb; J->thickness = t;
+        J->door_a = p->nd - 2; J->door_b = p->nd - 1;
+        snprintf(J->reason, sizeof J->reason,
+                 "%.40s-%.40s not concatenated in %dD..%dD (%d restarts each): best attempt (%dD) left links up to %.3g, penetration %.3g",
+                 p->b[a].name, p->b[b].name, n0, nmax, restarts, best_n, wl, mp);
+        res->njoints++;
+        logf_(&opt, "joint %s (thickness %.3g): %s", J->name, t, J->reason);
+    }
+}
+
+void fs_concat_measure(const fs_concat_problem *p, int n, const fs_vec *origin, const fs_mat *frame,
+                       double thickness, double *max_link, double *max_pen, double *min_hinge_deg)
+{
+    ctx c;
+    double ml = 0, mp = 0, mh = 180;
+    if (ctx_init(&c, p, n, 1, thickness, 0)) {
+        cc_pose *ps = malloc(sizeof(cc_pose) * (size_t)p->nb);
+        if (ps) {
+            for (int i = 0; i < p->nb; i++) {
+                ps[i].R = frame[i];
+                ps[i].p = fs_vadd(n, origin[i], fs_mvmul(n, n, &frame[i], pad(p->m, p->b[i].c, NULL)));
+            }
+            eval_cost(&c, ps, &ml, &mp);
+            /* hinge angle at each door: between the inward directions of a and b at the patch */
+            for (int d = 0; d < p->nd; d++) {
+                const cc_door *dd = &p->d[d];
+                if (dd->replaced || dd->a == dd->b) continue;
+                fs_vec ia = fs_mvmul(n, n, &ps[dd->a].R, pad(p->m, dd->na, NULL));
+                fs_vec ib = fs_mvmul(n, n, &ps[dd->b].R, pad(p->m, dd->nb, NULL));
+                double cs = -fs_vdot(n, ia, ib);   /* flat continuation: na = -nb in R^n -> 180 deg */
+                double ang = 180 - acos(fmax(-1, fmin(1, cs))) * 180 / 3.141592653589793;
+                mh = fmin(mh, ang);
+            }
+            free(ps);
+        }
+    }
+    ctx_free(&c);
+    if (max_link) *max_link = ml;
+    if (max_pen) *max_pen = mp;
+    if (min_hinge_deg) *min_hinge_deg = mh;
+}

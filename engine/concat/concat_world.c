@@ -1,0 +1,172 @@
+/* concat_world.c - the concatenation problem of a world, and the world with the computed poses and
+ * joint polytopes (Section 5.2: a joint is a new polytope glued to both mating facets). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "concat_internal.h"
+
+fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **out, fs_error *err)
+{
+    *out = NULL;
+    fs_concat_problem *p = fs_concat_problem_create(w->m);
+    if (!p) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    int m = w->m;
+    for (int i = 0; i < w->npolytopes; i++) {
+        const fs_polytope *P = &w->polytopes[i];
+        double v[FS_MAX_POLY_VERTS * 3];
+        for (int k = 0; k < P->nverts; k++) for (int q = 0; q < m; q++) v[k * m + q] = P->verts[k][q];
+        if (P->nverts > FS_CONCAT_MAX_VERTS || fs_concat_add_body(p, P->name, P->nverts, v) < 0) {
+            fs_concat_problem_destroy(p);
+            return fs_error_set(err, FS_ERR_LIMIT, "polytope \"%s\": cannot make a body of %d vertices", P->name, P->nverts);
+        }
+        p->b[i].world_poly = i;
+    }
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (d->twin < i) continue;   /* one door of each twin pair */
+        double pa[FS_MAX_PATCH_VERTS * 3], pb[FS_MAX_PATCH_VERTS * 3];
+        for (int k = 0; k < d->npatch; k++) {
+            double q[3];
+            fs_door_map_point(d, d->patch[k], q);
+            for (int c = 0; c < m; c++) { pa[k * m + c] = d->patch[k][c]; pb[k * m + c] = q[c]; }
+        }
+        int id = fs_concat_add_door(p, d->from, d->to, d->npatch, pa, pb);
+        if (id < 0) {
+            fs_concat_problem_destroy(p);
+            return fs_error_set(err, FS_ERR_GEOMETRY, "door %d (%s -> %s): patch not usable", i, w->polytopes[d->from].name, w->polytopes[d->to].name);
+        }
+        p->d[id].world_door = i; p->d[id].wfa = d->facet; p->d[id].wfb = d->to_facet;
+    }
+    *out = p;
+    return FS_OK;
+}
+
+fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p, const fs_concat_result *res,
+                                   fs_world **out, fs_error *err)
+{
+    *out = NULL;
+    int m = w->m;
+    if (!res->origin || res->nbodies != p->nb) return fs_error_set(err, FS_ERR_VALUE, "no poses to apply");
+    fs_world *o = fs_world_create(m);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    fs_status st = FS_OK;
+#define TRY(x) do { if ((st = (x)) != FS_OK) goto fail; } while (0)
+    snprintf(o->name, sizeof o->name, "%s", w->name);
+    for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
+    for (int i = 0; i < w->npolytopes; i++) {
+        const fs_polytope *P = &w->polytopes[i];
+        int idx;
+        if (P->is_box) TRY(fs_world_add_box(o, P->name, P->box_size, P->facets[0].material, &idx, err));
+        else {
+            int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], c = 0;
+            for (int f = 0; f < P->nfacets; f++) {
+                fnv[f] = P->facets[f].nverts;
+                for (int k = 0; k < fnv[f]; k++) fv[c++] = P->facets[f].verts[k];
+            }
+            TRY(fs_world_add_polytope(o, P->name, P->nverts, (const double (*)[3])P->verts, P->nfacets, fnv, fv,
+                                      P->facets[0].material, &idx, err));
+        }
+        for (int f = 0; f < P->nfacets && f < o->polytopes[idx].nfacets; f++) o->polytopes[idx].facets[f].material = P->facets[f].material;
+    }
+    /* joints: prisms over the door patch, facet 0 bottom, 1 top, then the sides */
+    for (int b = w->npolytopes; b < p->nb; b++) {
+        const cc_body *B = &p->b[b];
+        int np = B->nv / 2;
+        double v[FS_CONCAT_MAX_VERTS][3];
+        memset(v, 0, sizeof v);
+        for (int k = 0; k < B->nv; k++) for (int q = 0; q < m; q++) v[k][q] = B->v[k][q];
+        int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], nf = 0, c = 0;
+        if (m == 2) {
+            int F[4][2] = {{0, 1}, {2, 3}, {0, 2}, {1, 3}};
+            for (int f = 0; f < 4; f++) { fnv[nf++] = 2; fv[c++] = F[f][0]; fv[c++] = F[f][1]; }
+        } else {
+            fnv[nf++] = np; for (int k = 0; k < np; k++) fv[c++] = k;
+            fnv[nf++] = np; for (int k = 0; k < np; k++) fv[c++] = np + k;
+            for (int k = 0; k < np; k++) {
+                int k1 = (k + 1) % np;
+                fnv[nf++] = 4; fv[c++] = k; fv[c++] = k1; fv[c++] = np + k1; fv[c++] = np + k;
+            }
+        }
+        /* material of the first door's facet on the polytope it was cut from */
+        int mat = 0;
+        for (int d = 0; d < p->nd; d++)
+            if (p->d[d].a == b && p->d[d].b < w->npolytopes) { mat = w->polytopes[p->d[d].b].facets[p->d[d].wfb].material; break; }
+        int idx;
+        TRY(fs_world_add_polytope(o, B->name, B->nv, (const double (*)[3])v, nf, fnv, fv, mat, &idx, err));
+    }
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *D = &p->d[d];
+        if (D->replaced) continue;
+        TRY(fs_world_add_door(o, D->a, D->wfa, D->np, (const double (*)[3])D->pa, D->b, D->wfb, D->np,
+                              (const double (*)[3])D->pb, NULL, NULL, err));
+    }
+    for (int i = 0; i < w->nobjects; i++) {
+        const fs_object *ob = &w->objects[i];
+        if (ob->kind == FS_OBJ_BOX) TRY(fs_world_add_box_object(o, ob->polytope, ob->bmin, ob->bmax, ob->material, ob->name, err));
+        else if (ob->kind == FS_OBJ_SPHERE) TRY(fs_world_add_sphere(o, ob->polytope, ob->center, ob->radius, ob->material, ob->name, err));
+        else {
+            int nt = ob->tri_count;
+            double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
+            int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
+            if (!vv || !tt) { free(vv); free(tt); st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
+            for (int t = 0; t < nt; t++)
+                for (int k = 0; k < 3; k++) { memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3])); tt[t][k] = 3 * t + k; }
+            st = fs_world_add_mesh(o, ob->polytope, 3 * nt, (const double (*)[3])vv, nt, (const int (*)[3])tt, ob->material, ob->name, err);
+            free(vv); free(tt);
+            if (st != FS_OK) goto fail;
+        }
+    }
+    for (int i = 0; i < w->nlights; i++) {
+        const fs_light *L = &w->lights[i];
+        TRY(fs_world_add_light(o, L->polytope, L->pos, L->color, L->intensity, L->falloff, err));
+    }
+    o->camera = w->camera;
+    o->render = w->render;
+    int n = res->n;
+    for (int b = 0; b < p->nb; b++) {
+        double org[FS_NMAX], tan[3 * FS_NMAX], nrm[FS_NMAX * FS_NMAX];
+        for (int i = 0; i < n; i++) org[i] = res->origin[b].v[i];
+        for (int j = 0; j < m; j++) for (int i = 0; i < n; i++) tan[j * n + i] = res->frame[b].m[i][j];
+        for (int j = m; j < n; j++) for (int i = 0; i < n; i++) nrm[(j - m) * n + i] = res->frame[b].m[i][j];
+        TRY(fs_world_set_pose(o, b, n, org, tan, nrm, err));
+    }
+    TRY(fs_world_finalize(o, err));
+#undef TRY
+    *out = o;
+    return FS_OK;
+fail:
+    fs_world_destroy(o);
+    return st;
+}
+
+void fs_concat_check_world(const fs_world *w, double *max_rot_err, double *max_link)
+{
+    int m = w->m, n = w->n;
+    double re = 0, ml = 0;
+    for (int i = 0; i < w->ndoors && w->has_poses; i++) {
+        const fs_door *d = &w->doors[i];
+        const fs_pose *A = &w->polytopes[d->from].pose, *B = &w->polytopes[d->to].pose;
+        const double *na = w->polytopes[d->from].facets[d->facet].normal;
+        const double *nb = w->polytopes[d->to].facets[d->to_facet].normal;
+        fs_vec v1 = fs_vzero(), v2 = fs_vzero();
+        for (int j = 0; j < m; j++) { v1 = fs_vmad(n, v1, fs_mcol(n, &A->frame, j), na[j]); v2 = fs_vmad(n, v2, fs_mcol(n, &B->frame, j), -nb[j]); }
+        v1 = fs_vnormalize(n, v1); v2 = fs_vnormalize(n, v2);
+        bool ok;
+        fs_mat Rot = fs_rot_between(n, v1, v2, &ok);
+        /* M = E_B^T Rot E_A against the door's linear part */
+        for (int r = 0; r < m; r++)
+            for (int c = 0; c < m; c++) {
+                fs_vec ea = fs_mvmul(n, n, &Rot, fs_mcol(n, &A->frame, c));
+                double v = fs_vdot(n, fs_mcol(n, &B->frame, r), ea);
+                re = fmax(re, fabs(v - d->xform[r][c]));
+            }
+        for (int k = 0; k < d->npatch; k++) {
+            double q[3];
+            fs_door_map_point(d, d->patch[k], q);
+            ml = fmax(ml, fs_vdist(n, fs_pose_point(w, d->from, d->patch[k]), fs_pose_point(w, d->to, q)));
+        }
+    }
+    if (max_rot_err) *max_rot_err = re;
+    if (max_link) *max_link = ml;
+}

@@ -1,0 +1,150 @@
+/* fs_concat.h - automatic polytope concatenation (paper Section 5): find rigid poses in R^n for
+ * convex m-polytopes so that the corresponding vertices of mating door patches coincide and no two
+ * polytopes interpenetrate; create joint polytopes (5.2) and raise n (5.3) only when needed.
+ *
+ * Conventions: a problem is built from bodies (convex m-polytopes, m = 1, 2 or 3, given by their
+ * local vertices, m doubles each) and doors (a patch on body a, the corresponding points on body b).
+ * It is independent of fs_world so that m = 1 (Fig. 21) works; fs_concat_problem_from_world and
+ * fs_concat_apply_to_world connect it to the world model. Functions return a status; results are
+ * written through the last arguments; the caller frees results with fs_concat_result_free.
+ */
+#ifndef FS_CONCAT_H
+#define FS_CONCAT_H
+
+#include <stdbool.h>
+#include <stdint.h>
+#include "fs_math.h"
+
+#define FS_CONCAT_MAX_VERTS 64
+#define FS_CONCAT_MAX_PATCH 16
+
+typedef struct fs_concat_problem fs_concat_problem;   /* opaque */
+
+fs_concat_problem *fs_concat_problem_create(int m);
+void fs_concat_problem_destroy(fs_concat_problem *p);
+/* A convex body from its local vertices (nverts * m doubles). Returns its index or -1. */
+int fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts, const double *verts);
+/* A box [0,size]^m (local). Returns its index or -1. */
+int fs_concat_add_box(fs_concat_problem *p, const char *name, const double *size);
+/* A door: npatch points on body a (npatch * m doubles, a-local, on one facet of a) and the
+ * corresponding points on body b (b-local). For m = 1 npatch is 1. Returns its index or -1. */
+int fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, const double *patch_a,
+                       const double *patch_b);
+int fs_concat_problem_m(const fs_concat_problem *p);
+int fs_concat_problem_nbodies(const fs_concat_problem *p);
+int fs_concat_problem_ndoors(const fs_concat_problem *p);
+const char *fs_concat_body_name(const fs_concat_problem *p, int body);
+/* Local vertices of a body, stride 3 doubles (first m used); returns the count. */
+int fs_concat_body_verts(const fs_concat_problem *p, int body, const double **verts);
+/* Door endpoints; *replaced is true when a joint took its place. Returns false for a bad index. */
+bool fs_concat_door_info(const fs_concat_problem *p, int door, int *a, int *b, bool *replaced);
+
+typedef enum fs_concat_method {
+    FS_CONCAT_LM = 0,   /* Levenberg-Marquardt on link energy + contact penalty (default) */
+    FS_CONCAT_SIM = 1   /* the paper's method: n-D rigid-body springs (Bosch 2020) + collision resolution */
+} fs_concat_method;
+
+typedef enum fs_concat_status {
+    FS_CONCAT_OK = 0,
+    FS_CONCAT_IMPOSSIBLE,   /* links cannot close even ignoring collisions (Fig. 20b) */
+    FS_CONCAT_FAILED,       /* iteration / dimension / joint limits reached */
+    FS_CONCAT_BAD_INPUT
+} fs_concat_status;
+
+typedef void (*fs_concat_log_fn)(void *user, const char *line);
+
+/* Zero-initialised options are the defaults. */
+typedef struct fs_concat_options {
+    uint64_t seed;
+    int dim_start;          /* 0: m + 1 */
+    int dim_max;            /* 0: min(FS_NMAX, 2m + 1) (Whitney: 2m suffices for any m-manifold) */
+    fs_concat_method method;
+    int restarts;           /* attempts per dimension; 0: 8 */
+    int max_iters;          /* LM iterations / SF+CR rounds per attempt; 0: method default */
+    double link_tol;        /* largest residual link, relative to the scale; 0: 1e-6 */
+    double thickness;       /* extrusion (Section 5.4) = clearance, relative to the scale; 0: 2e-3 */
+    int max_joints;         /* 0: 16; -1: no joints */
+    bool record_history;    /* fill hist_* (Fig. 15) for the successful (or last) attempt */
+    fs_concat_log_fn log; void *log_user;
+} fs_concat_options;
+
+typedef struct fs_concat_joint {
+    int door;               /* the replaced door */
+    int a, b;               /* the bodies it joined */
+    int body;               /* the new joint body */
+    int door_a, door_b;     /* the two new doors (joint-a, joint-b) */
+    double thickness;       /* absolute, local units */
+    char name[64];
+    char reason[320];
+} fs_concat_joint;
+
+typedef struct fs_concat_result {
+    fs_concat_status status;
+    char message[512];
+    int n;                  /* final embedding dimension */
+    int nbodies;            /* including joints */
+    fs_vec *origin;         /* per body: R^n image of local 0 */
+    fs_mat *frame;          /* per body: n x n rotation; columns 0..m-1 tangents, m.. normals */
+    int njoints; fs_concat_joint *joints;
+    int attempts, iterations;   /* over the whole run */
+    int dims_tried;         /* how many embedding dimensions were entered */
+    double max_link;        /* absolute */
+    double max_pen;         /* absolute depth of the thickened bodies, 0 = none */
+    double scale;           /* the length the relative tolerances refer to */
+    double wall_s;
+    int nhist; double *hist_dist, *hist_pen;   /* Fig. 15 curves (absolute) */
+} fs_concat_result;
+
+/* Solve; may add joint bodies and doors to p. */
+fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt, fs_concat_result *res);
+void fs_concat_result_free(fs_concat_result *res);
+const char *fs_concat_status_name(fs_concat_status s);
+
+/* Checks of a given set of poses (also used by the solver): largest link, largest penetration of
+ * the thickened bodies (neighbours measured away from their shared facet), smallest hinge angle
+ * in degrees. thickness is absolute. */
+void fs_concat_measure(const fs_concat_problem *p, int n, const fs_vec *origin, const fs_mat *frame,
+                       double thickness, double *max_link, double *max_pen, double *min_hinge_deg);
+
+/* Signed distance between conv(A) and conv(B) in R^n: -distance when apart, +penetration depth
+ * when they overlap (GJK; depth from the hull of the Minkowski difference, qhull). u: unit
+ * direction along which moving A by -phi*u... see fs_concat.c; wa, wb witness points. */
+double fs_concat_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b,
+                             fs_vec *u, fs_vec *wa, fs_vec *wb);
+
+/* ---- n-D rigid body (Bosch 2020), exposed for tests ---- */
+typedef struct fs_concat_body_state {
+    int n;
+    double mass;
+    fs_vec x, v;            /* centre of mass and its velocity */
+    fs_mat R;               /* orientation, SO(n) */
+    fs_mat L;               /* angular momentum bivector (world frame, antisymmetric) */
+    fs_mat Vb; fs_vec s;    /* body-frame second moment S = Vb diag(s) Vb^T */
+} fs_concat_body_state;
+
+/* Body from local points r_i (offsets from the centre of mass, n each, zero normal components)
+ * with equal point masses, extruded by `thickness` along the normals (Section 5.4). */
+void fs_concat_body_init(fs_concat_body_state *b, int n, int m, int count, const fs_vec *r, double mass,
+                         double thickness);
+fs_mat fs_concat_body_omega(const fs_concat_body_state *b);     /* world angular velocity */
+double fs_concat_body_kinetic(const fs_concat_body_state *b);
+/* One fixed step: apply force F and torque bivector T (world), damping rate c, step dt. */
+void fs_concat_body_step(fs_concat_body_state *b, fs_vec force, const fs_mat *torque, double damping, double dt);
+/* Torque bivector of force f applied at world offset q from the centre: f q^T - q f^T. */
+fs_mat fs_concat_torque(int n, fs_vec q, fs_vec f);
+
+#ifdef FS_CONCAT_HAS_WORLD
+#include "fs_world.h"
+/* The problem of a world: one body per polytope (same indices), one door per door pair. */
+fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **out, fs_error *err);
+/* A new finalized world: w's contents, the joints of p as polytopes "joint_A_B_k" with their doors
+ * (replacing the doors they split), and the poses of res. */
+fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p, const fs_concat_result *res,
+                                   fs_world **out, fs_error *err);
+/* Consistency of poses with the intrinsic gluing (notes/math.md, "the gluing map"): per directed door
+ * the linear part of xform against E_B^T Rot E_A (Rot: the rotation taking a's outward facet
+ * normal to b's inward one in R^n), and the link residual. Returns the largest of each. */
+void fs_concat_check_world(const fs_world *w, double *max_rot_err, double *max_link);
+#endif
+
+#endif

@@ -1,0 +1,23 @@
+/* concat_cases.h - the paper's concatenation examples (Figs. 8-11, 17, 18e, 20, 21) built with the
+ * fs_concat builder, shared by the ctest tests and the many-seed bench. */
+#ifndef CONCAT_CASES_H
+#define CONCAT_CASES_H
+#include "fs_concat.h"
+
+typedef struct concat_case {
+    const char *name;
+    const char *figure;
+    int m;
+    fs_concat_problem *(*build)(void);
+    /* what the paper reports (or what we require): largest dimension, most joints, expected status */
+    int paper_dim;          /* 0 = not reported */
+    int paper_joints;       /* -1 = not reported */
+    int max_dim;            /* tests assert final n <= max_dim */
+    int max_joints;         /* tests assert joints <= max_joints */
+    fs_concat_status expect;
+} concat_case;
+
+extern const concat_case concat_cases[];
+extern const int concat_ncases;
+const concat_case *concat_case_find(const char *name);
+#endif

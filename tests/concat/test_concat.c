@@ -1,0 +1,148 @@
+/* test_concat.c - n-D rigid-body invariants (Bosch 2020), signed distance / penetration depth, and
+ * the paper's concatenation cases (links closed, nothing penetrates, dimension and joints at most
+ * what the paper reports). Usage: test_concat rigid | collide | case NAME */
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+#include "concat_cases.h"
+#include "fs_test.h"
+
+static void test_rigid(void)
+{
+    unsigned long long s = 12345;
+    int n = 4, m = 2;
+    fs_vec r[4];
+    for (int i = 0; i < 4; i++) { r[i] = fs_vzero(); r[i].v[0] = (i & 1) ? 0.5 : -0.5; r[i].v[1] = (i & 2) ? 0.3 : -0.3; }
+    fs_concat_body_state b;
+    fs_concat_body_init(&b, n, m, 4, r, 2.0, 0.3);   /* thick enough that normal-normal spins are resolved by dt */
+    for (int i = 0; i < n; i++) for (int j = i + 1; j < n; j++) { double v = fs_test_rand(&s) - 0.5; b.L.m[i][j] = v; b.L.m[j][i] = -v; }
+    for (int i = 0; i < n; i++) b.v.v[i] = fs_test_rand(&s) - 0.5;
+    fs_mat L0 = b.L;
+    fs_vec v0 = b.v;
+    double e0 = fs_concat_body_kinetic(&b), emax = e0, emin = e0;
+    fs_vec F = fs_vzero();
+    fs_mat Z = fs_mzero();
+    double worst_orth = 0, worst_det = 0;
+    for (int step = 0; step < 100000; step++) {
+        fs_concat_body_step(&b, F, &Z, 0.0, 1e-3);
+        if (step % 1000 == 0) {
+            worst_orth = fmax(worst_orth, fs_morth_error(n, &b.R));
+            worst_det = fmax(worst_det, fabs(fs_mdet(n, &b.R) - 1));
+            double e = fs_concat_body_kinetic(&b);
+            emax = fmax(emax, e); emin = fmin(emin, e);
+        }
+    }
+    CHECK(worst_orth < 1e-12);
+    CHECK(worst_det < 1e-12);
+    /* a free body keeps its momenta (L is a world-frame bivector, unchanged without torque) */
+    double dl = 0;
+    for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) dl = fmax(dl, fabs(b.L.m[i][j] - L0.m[i][j]));
+    CHECK(dl < 1e-12);
+    CHECK_NEAR(fs_vdist(n, b.v, v0), 0, 1e-12);
+    fprintf(stderr, "free body: relative kinetic energy spread %.3g over 1e5 steps\n", (emax - emin) / e0);
+    CHECK((emax - emin) / e0 < 1e-2);
+    /* damping, no springs: the kinetic energy only decreases */
+    double prev = fs_concat_body_kinetic(&b);
+    bool mono = true;
+    for (int step = 0; step < 5000; step++) {
+        fs_concat_body_step(&b, F, &Z, 0.5, 1e-2);
+        double e = fs_concat_body_kinetic(&b);
+        if (e > prev * (1 + 1e-12)) mono = false;
+        prev = e;
+    }
+    CHECK(mono);
+    CHECK(prev < 0.01 * e0);
+    /* torque convention: a force at an offset changes L by dt (f q^T - q f^T) */
+    fs_vec q = fs_vbasis(n, 0), f = fs_vbasis(n, 1);
+    fs_mat T = fs_concat_torque(n, q, f);
+    CHECK_NEAR(T.m[1][0], 1, 0); CHECK_NEAR(T.m[0][1], -1, 0);
+}
+
+static void test_collide(void)
+{
+    int n = 3;
+    fs_vec a[4], b[4], u, wa, wb;
+    /* unit squares in parallel planes z = 0 and z = 0.5 */
+    for (int i = 0; i < 4; i++) {
+        a[i] = fs_vzero(); a[i].v[0] = i & 1; a[i].v[1] = i >> 1;
+        b[i] = a[i]; b[i].v[2] = 0.5;
+    }
+    double phi = fs_concat_signed_dist(n, 4, a, 4, b, &u, &wa, &wb);
+    CHECK_NEAR(phi, -0.5, 1e-9);
+    CHECK_NEAR(fabs(u.v[2]), 1, 1e-9);
+    /* crossing squares (b vertical through a's middle): overlap, depth positive and moving A by
+     * -phi*u separates them */
+    for (int i = 0; i < 4; i++) { b[i] = fs_vzero(); b[i].v[0] = 0.5; b[i].v[1] = -0.5 + 2 * (i & 1); b[i].v[2] = -0.5 + (i >> 1); }
+    phi = fs_concat_signed_dist(n, 4, a, 4, b, &u, &wa, &wb);
+    CHECK(phi > 0.4 && phi < 0.6 + 1e-9);
+    fs_vec a2[4];
+    for (int i = 0; i < 4; i++) a2[i] = fs_vmad(n, a[i], u, -(phi + 1e-6));
+    fs_vec u2;
+    double phi2 = fs_concat_signed_dist(n, 4, a2, 4, b, &u2, &wa, &wb);
+    CHECK(phi2 <= 1e-6);
+    /* full-dimensional cubes overlapping by 0.3 along x: depth 0.3 */
+    fs_vec ca[8], cb[8];
+    for (int i = 0; i < 8; i++) {
+        ca[i] = fs_vzero(); for (int k = 0; k < 3; k++) ca[i].v[k] = (i >> k) & 1;
+        cb[i] = ca[i]; cb[i].v[0] += 0.7; cb[i].v[1] += 0.1;
+    }
+    phi = fs_concat_signed_dist(n, 8, ca, 8, cb, &u, &wa, &wb);
+    CHECK_NEAR(phi, 0.3, 1e-6);
+    CHECK_NEAR(u.v[0], 1, 1e-6);
+    /* 2-polytopes in R^4 crossing transversally at one point: the difference is 4D, depth > 0 */
+    n = 4;
+    fs_vec p4[4], q4[4];
+    for (int i = 0; i < 4; i++) {
+        p4[i] = fs_vzero(); p4[i].v[0] = (i & 1) - 0.5; p4[i].v[1] = (i >> 1) - 0.5;
+        q4[i] = fs_vzero(); q4[i].v[2] = (i & 1) - 0.5; q4[i].v[3] = (i >> 1) - 0.5;
+    }
+    phi = fs_concat_signed_dist(n, 4, p4, 4, q4, &u, &wa, &wb);
+    CHECK(phi > 0.1);
+}
+
+static void test_case(const char *name)
+{
+    const concat_case *cs = concat_case_find(name);
+    CHECK(cs != NULL);
+    if (!cs) return;
+    fs_concat_problem *p = cs->build();
+    CHECK(p != NULL);
+    fs_concat_options o = {0};
+    o.seed = 1;
+    o.dim_max = cs->max_dim;
+    if (cs->m == 1) o.dim_start = 3;   /* Fig. 21c: the chain in 3D (2D is tried by the bench) */
+    fs_concat_result r;
+    fs_concat_status st = fs_concat_solve(p, &o, &r);
+    fprintf(stderr, "%s: %s n=%d joints=%d attempts=%d iterations=%d link %.3g pen %.3g %.2fs: %s\n", name,
+            fs_concat_status_name(st), r.n, r.njoints, r.attempts, r.iterations, r.max_link, r.max_pen, r.wall_s, r.message);
+    CHECK_EQ_INT(st, cs->expect);
+    if (st == FS_CONCAT_OK) {
+        CHECK(r.n <= cs->max_dim);
+        CHECK(r.njoints <= cs->max_joints);
+        CHECK(r.max_link <= 1e-6 * r.scale);
+        CHECK(r.max_pen <= 0.02 * 2e-3 * r.scale);
+        /* independent re-measure from the returned poses: links, thickened penetration, and no
+         * door folded flat onto itself */
+        double ml, mp, mh;
+        fs_concat_measure(p, r.n, r.origin, r.frame, 2e-3 * r.scale, &ml, &mp, &mh);
+        CHECK(ml <= 1e-6 * r.scale);
+        CHECK(mp <= 0.02 * 2e-3 * r.scale);
+        CHECK(mh > 1.0);
+        for (int b = 0; b < r.nbodies; b++) {
+            CHECK(fs_morth_error(r.n, &r.frame[b]) < 1e-9);
+            CHECK_NEAR(fs_mdet(r.n, &r.frame[b]), 1, 1e-9);
+        }
+        for (int j = 0; j < r.njoints; j++) fprintf(stderr, "  joint %s thickness %.3g: %s\n", r.joints[j].name, r.joints[j].thickness, r.joints[j].reason);
+    }
+    fs_concat_result_free(&r);
+    fs_concat_problem_destroy(p);
+}
+
+int main(int argc, char **argv)
+{
+    if (argc >= 2 && !strcmp(argv[1], "rigid")) test_rigid();
+    else if (argc >= 2 && !strcmp(argv[1], "collide")) test_collide();
+    else if (argc >= 3 && !strcmp(argv[1], "case")) test_case(argv[2]);
+    else { fprintf(stderr, "usage: test_concat rigid | collide | case NAME\n"); return 2; }
+    return TEST_RESULT();
+}
