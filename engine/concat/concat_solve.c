@@ -574,7 +574,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
     if (!p || p->nb < 1) { res->status = FS_CONCAT_BAD_INPUT; snprintf(res->message, sizeof res->message, "empty problem"); return res->status; }
     int m = p->m;
     int n0 = opt.dim_start ? opt.dim_start : m + 1;
-    int nmax = opt.dim_max ? opt.dim_max : 2 * m + 1;
+    int nmax = opt.dim_max ? opt.dim_max : m + 2;   /* the paper never needed more than m + 2 but for Fig. 20a */
     if (nmax > FS_NMAX) nmax = FS_NMAX;
     if (n0 <= m || n0 > nmax) { res->status = FS_CONCAT_BAD_INPUT; snprintf(res->message, sizeof res->message, "bad dimension range %d..%d for m = %d", n0, nmax, m); return res->status; }
     int restarts = opt.restarts > 0 ? opt.restarts : 8;

@@ -57,7 +57,7 @@ typedef void (*fs_concat_log_fn)(void *user, const char *line);
 typedef struct fs_concat_options {
     uint64_t seed;
     int dim_start;          /* 0: m + 1 */
-    int dim_max;            /* 0: min(FS_NMAX, 2m + 1) (Whitney: 2m suffices for any m-manifold) */
+    int dim_max;            /* 0: m + 2 (the paper's largest but Fig. 20a; Whitney: 2m always suffices) */
     fs_concat_method method;
     int restarts;           /* attempts per dimension; 0: 8 */
     int max_iters;          /* LM iterations / SF+CR rounds per attempt; 0: method default */

@@ -231,7 +231,7 @@ void fs_plot_shapes(fs_canvas *c, int ns, const fs_plot_shape *s, const char *ti
     double mean[16] = {0}, ax[3][16] = {{0}};
     for (int i = 0; i < ns; i++) for (int k = 0; k < s[i].npts; k++) for (int q = 0; q < n; q++) mean[q] += s[i].pts[k * n + q] / tot;
     int na = n < 3 ? n : 3;
-    if (n <= 3) for (int a = 0; a < na; a++) ax[a][a] = 1;
+    if (n < 3) for (int a = 0; a < na; a++) ax[a][a] = 1;   /* n >= 3: principal axes, so the view is never edge-on */
     else {
         double C[16][16] = {{0}};
         for (int i = 0; i < ns; i++) for (int k = 0; k < s[i].npts; k++)
@@ -301,6 +301,6 @@ void fs_plot_shapes(fs_canvas *c, int ns, const fs_plot_shape *s, const char *ti
         }
         free(xy);
     }
-    if (title) fs_canvas_text(c, 8, 8, title, 0x202020, 2);
+    if (title) fs_canvas_text(c, 8, 8, title, 0x202020, 1);
     free(P); free(order); free(start);
 }

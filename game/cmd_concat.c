@@ -1,0 +1,184 @@
+/* cmd_concat.c - `foldspace concat LEVEL -o OUT.json`: compute the polytopes' poses in R^n (paper
+ * Section 5) and write the level with them; optionally the Fig. 15 convergence plot and a picture.
+ * Declared in fs_commands.h as int fs_cmd_concat(int argc, char **argv), argv[0] = "concat". */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "fs_commands.h"
+#include "fs_concat.h"
+#include "fs_image.h"
+#include "fs_level.h"
+#include "fs_plot.h"
+
+static void usage(FILE *f)
+{
+    fprintf(f,
+            "usage: foldspace concat LEVEL -o OUT.json [options]\n"
+            "  --seed S          random initial poses (default 1; same seed, same result)\n"
+            "  --dim N           first embedding dimension to try (default m+1)\n"
+            "  --dim-max N       last dimension before joints are made (default m+2, at most 8)\n"
+            "  --method lm|sim   Levenberg-Marquardt with contact penalty (default) or the paper's\n"
+            "                    rigid-body springs + collision resolution\n"
+            "  --restarts K      attempts per dimension (default 8)\n"
+            "  --no-joints       never create joint polytopes\n"
+            "  --plot conv.png   Fig. 15: mean min distance of mating facets and mean penetration\n"
+            "  --picture res.png projection of the result (2-polytopes in 3D; principal axes for higher n)\n"
+            "  --quiet           no progress lines\n"
+            "Exit status: 0 concatenated, 1 error, 2 usage, 3 impossible, 4 not concatenated.\n"
+            "The many-seed table of the paper's cases is printed by build/tests/concat/concat_bench.\n");
+}
+
+static void log_line(void *user, const char *line)
+{
+    (void)user;
+    fprintf(stderr, "concat: %s\n", line);
+}
+
+static uint32_t mat_color(const fs_world *w, int poly)
+{
+    const fs_polytope *P = &w->polytopes[poly];
+    if (!strncmp(P->name, "joint_", 6)) return 0x909090;
+    int mi = P->facets[0].material;
+    if (mi < 0 || mi >= w->nmaterials) return 0x6080C0;
+    const float *d = w->materials[mi].diffuse;
+    uint32_t r = (uint32_t)fmin(255, d[0] * 255), g = (uint32_t)fmin(255, d[1] * 255), b = (uint32_t)fmin(255, d[2] * 255);
+    if (r + g + b < 60) { r += 60; g += 60; b += 60; }
+    return r << 16 | g << 8 | b;
+}
+
+/* A picture of the posed world: filled polygons for m = 2, facet edges for m = 3. */
+static fs_status picture(const fs_world *w, const char *path, fs_error *err)
+{
+    int n = w->n, m = w->m, np = w->npolytopes;
+    fs_plot_shape *sh = calloc((size_t)np, sizeof *sh);
+    double **pts = calloc((size_t)np, sizeof *pts);
+    int **edges = calloc((size_t)np, sizeof *edges);
+    fs_canvas *c = fs_canvas_create(800, 640, 0xFFFFFF);
+    fs_status st = FS_OK;
+    if (!sh || !pts || !edges || !c) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
+    for (int i = 0; i < np; i++) {
+        const fs_polytope *P = &w->polytopes[i];
+        pts[i] = malloc(sizeof(double) * (size_t)(P->nverts * n));
+        edges[i] = malloc(sizeof(int) * 2 * (size_t)(P->nfacets * FS_MAX_FACET_VERTS + 1));
+        if (!pts[i] || !edges[i]) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
+        int order[FS_MAX_POLY_VERTS], nv = P->nverts;
+        for (int k = 0; k < nv; k++) order[k] = k;
+        if (m == 2) {   /* convex polygon: sort by angle about the centroid */
+            double ang[FS_MAX_POLY_VERTS];
+            for (int k = 0; k < nv; k++) ang[k] = atan2(P->verts[k][1] - P->centroid[1], P->verts[k][0] - P->centroid[0]);
+            for (int a = 1; a < nv; a++) for (int b = a; b > 0 && ang[order[b - 1]] > ang[order[b]]; b--) { int t = order[b]; order[b] = order[b - 1]; order[b - 1] = t; }
+        }
+        for (int k = 0; k < nv; k++) {
+            fs_vec q = fs_pose_point(w, i, P->verts[order[k]]);
+            for (int a = 0; a < n; a++) pts[i][k * n + a] = q.v[a];
+        }
+        int ne = 0;
+        if (m == 3)
+            for (int f = 0; f < P->nfacets; f++)
+                for (int k = 0; k < P->facets[f].nverts; k++) {
+                    edges[i][2 * ne] = P->facets[f].verts[k];
+                    edges[i][2 * ne + 1] = P->facets[f].verts[(k + 1) % P->facets[f].nverts];
+                    ne++;
+                }
+        sh[i] = (fs_plot_shape){ n, nv, pts[i], m == 2, ne, edges[i], mat_color(w, i) };
+    }
+    char title[160];
+    snprintf(title, sizeof title, "%.48s: %d polytopes in R%d%s", w->name, np, n, n > 3 ? " (principal axes)" : "");
+    fs_plot_shapes(c, np, sh, title);
+    st = fs_write_png_rgb8(path, c->w, c->h, c->rgb, err);
+done:
+    for (int i = 0; i < np && pts; i++) free(pts[i]);
+    for (int i = 0; i < np && edges; i++) free(edges[i]);
+    free(pts); free(edges); free(sh);
+    fs_canvas_destroy(c);
+    return st;
+}
+
+static fs_status plot(const fs_concat_result *r, const char *path, const char *name, fs_error *err)
+{
+    fs_canvas *c = fs_canvas_create(720, 440, 0xFFFFFF);
+    if (!c) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    fs_plot_series s[2] = {
+        { "mean min distance of mating facets", 0xD02020, r->nhist, NULL, r->hist_dist },
+        { "mean penetration depth", 0x2040D0, r->nhist, NULL, r->hist_pen },
+    };
+    char title[160];
+    snprintf(title, sizeof title, "%.40s: R%d", name, r->n);
+    fs_plot_desc d = { title, "iteration of the final attempt", "distance (log)", true, 2, s };
+    fs_plot_lines(c, &d);
+    fs_status st = fs_write_png_rgb8(path, c->w, c->h, c->rgb, err);
+    fs_canvas_destroy(c);
+    return st;
+}
+
+int fs_cmd_concat(int argc, char **argv)
+{
+    const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL;
+    fs_concat_options o = {0};
+    o.seed = 1;
+    bool quiet = false;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        bool more = i + 1 < argc;
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(stdout); return 0; }
+        else if (!strcmp(a, "-o") && more) out = argv[++i];
+        else if (!strcmp(a, "--seed") && more) o.seed = strtoull(argv[++i], NULL, 10);
+        else if (!strcmp(a, "--dim") && more) o.dim_start = atoi(argv[++i]);
+        else if (!strcmp(a, "--dim-max") && more) o.dim_max = atoi(argv[++i]);
+        else if (!strcmp(a, "--restarts") && more) o.restarts = atoi(argv[++i]);
+        else if (!strcmp(a, "--method") && more) {
+            const char *mth = argv[++i];
+            if (!strcmp(mth, "sim")) o.method = FS_CONCAT_SIM;
+            else if (!strcmp(mth, "lm")) o.method = FS_CONCAT_LM;
+            else { fprintf(stderr, "concat: unknown method \"%s\" (lm or sim)\n", mth); return 2; }
+        }
+        else if (!strcmp(a, "--no-joints")) o.max_joints = -1;
+        else if (!strcmp(a, "--plot") && more) plot_path = argv[++i];
+        else if (!strcmp(a, "--picture") && more) pic_path = argv[++i];
+        else if (!strcmp(a, "--quiet")) quiet = true;
+        else if (a[0] != '-' && !in) in = a;
+        else { fprintf(stderr, "concat: unexpected argument \"%s\"\n", a); usage(stderr); return 2; }
+    }
+    if (!in || !out) { usage(stderr); return 2; }
+    if (o.dim_start && o.dim_max && o.dim_max < o.dim_start) o.dim_max = o.dim_start;
+    if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start;
+    o.record_history = plot_path != NULL;
+    if (!quiet) { o.log = log_line; o.log_user = NULL; }
+    fs_error err = {0};
+    char msg[1400];
+    fs_world *w = NULL, *posed = NULL;
+    fs_concat_problem *p = NULL;
+    fs_concat_result r = {0};
+    int rc = 1;
+    if (fs_level_load(in, &w, &err) != FS_OK) goto fail;
+    if (fs_concat_problem_from_world(w, &p, &err) != FS_OK) goto fail;
+    if (!quiet) fprintf(stderr, "concat: %s: %d %d-polytopes, %d doors\n", in, w->npolytopes, w->m, fs_concat_problem_ndoors(p));
+    fs_concat_status cs = fs_concat_solve(p, &o, &r);
+    printf("%s: %s\n", in, r.message);
+    if (cs == FS_CONCAT_IMPOSSIBLE) { rc = 3; goto out; }
+    if (cs != FS_CONCAT_OK) { rc = 4; goto out; }
+    for (int j = 0; j < r.njoints; j++)
+        printf("joint %s (thickness %.4g): %s\n", r.joints[j].name, r.joints[j].thickness, r.joints[j].reason);
+    if (fs_concat_apply_to_world(w, p, &r, &posed, &err) != FS_OK) goto fail;
+    double rot_err, link;
+    fs_concat_check_world(posed, &rot_err, &link);
+    printf("embedding dimension %d, %d joint(s), %d attempt(s), %d iteration(s), %.2f s\n", r.n, r.njoints, r.attempts, r.iterations, r.wall_s);
+    printf("largest residual link %.3g, largest penetration %.3g, door rotation vs intrinsic xform: max |E_B^T Rot E_A - T| = %.3g\n",
+           link, r.max_pen, rot_err);
+    if (fs_level_save(posed, out, &err) != FS_OK) goto fail;
+    if (plot_path && plot(&r, plot_path, w->name, &err) != FS_OK) goto fail;
+    if (pic_path && picture(posed, pic_path, &err) != FS_OK) goto fail;
+    rc = 0;
+    goto out;
+fail:
+    fs_error_format(&err, msg, sizeof msg);
+    fprintf(stderr, "concat: %s\n", msg);
+    rc = 1;
+out:
+    fs_concat_result_free(&r);
+    fs_concat_problem_destroy(p);
+    fs_world_destroy(posed);
+    fs_world_destroy(w);
+    return rc;
+}
