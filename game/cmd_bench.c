@@ -111,12 +111,31 @@ int fs_cmd_bench(int argc, char **argv)
         steps = st.steps;
         rays = st.rays;
     }
+    /* Distribution of polytope steps per ray (one more untimed frame with the per-pixel counts). */
+    uint32_t *px_steps = malloc((size_t)width * height * sizeof *px_steps);
+    uint32_t pct[3] = { 0, 0, 0 };
+    if (px_steps) {
+        fs_gpu_render_desc rd = { .steps = px_steps };
+        if (fs_gpu_render(scene, &rd, frame, &st, &err) != FS_OK) { free(px_steps); print_error("GPU render failed", &err); goto done; }
+        size_t n = (size_t)width * height;
+        uint32_t hist[4097] = { 0 };
+        for (size_t i = 0; i < n; i++) hist[px_steps[i] > 4096 ? 4096 : px_steps[i]]++;
+        const double q[3] = { 0.1, 0.5, 0.9 };
+        for (int k = 0; k < 3; k++) {
+            size_t acc = 0, want = (size_t)(q[k] * (double)n);
+            uint32_t v = 0;
+            while (v < 4096 && acc + hist[v] <= want) acc += hist[v++];
+            pct[k] = v;
+        }
+        free(px_steps);
+    }
     double gpu_ms = sum_ms / frames;
     double gpu_rays = (double)rays / (gpu_ms * 1e-3), gpu_steps = (double)steps / (gpu_ms * 1e-3);
     printf("gpu: %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up; min %.2f ms; %.2f ms wall incl. readback)\n",
            gpu_ms, frames, warmup, min_ms, 1e3 * wall / frames);
-    printf("gpu: %.3f Mrays/s, %.3f M polytope steps/s, %.2f steps/ray (%llu steps/frame)\n", gpu_rays * 1e-6,
-           gpu_steps * 1e-6, (double)steps / (double)rays, (unsigned long long)steps);
+    printf("gpu: %.3f Mrays/s, %.3f M polytope steps/s, %.2f steps/ray (%llu steps/frame; per ray p10 %u, "
+           "median %u, p90 %u)\n", gpu_rays * 1e-6, gpu_steps * 1e-6, (double)steps / (double)rays,
+           (unsigned long long)steps, pct[0], pct[1], pct[2]);
 
     if (ref_frames == 0) {
         printf("ref: skipped (--ref-frames 0)\n");

@@ -120,31 +120,55 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_light, FS_GPU_LIGHT_FIELDS) \
     S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
-/* ---- bindings of the trace pass (set 0, all storage buffers) ---- */
+/* ---- bindings of the trace pass (set 0): name, index, kind. Kinds: PARAMS a uniform buffer;
+ * SCENE a uniform buffer in the trace_ubo variant, a storage buffer in the trace variant; OUT a
+ * storage buffer written by the pass. ---- */
 #define FS_GPU_TRACE_BINDINGS(X) \
-    X(PARAMS, 0)      /* fs_gpu_params, one */ \
-    X(POLYTOPES, 1)   /* fs_gpu_polytope[] */ \
-    X(FACETS, 2)      /* fs_gpu_facet[] */ \
-    X(DOORS, 3)       /* fs_gpu_door[] */ \
-    X(EDGES, 4)       /* fs_gpu_edge[] */ \
-    X(OBJECTS, 5)     /* fs_gpu_object[] */ \
-    X(TRIS, 6)        /* fs_gpu_tri[] */ \
-    X(MATERIALS, 7)   /* fs_gpu_material[] */ \
-    X(LIGHTS, 8)      /* fs_gpu_light[] */ \
-    X(OUT_COLOR, 9)   /* vec4[] per pixel, linear RGB */ \
-    X(OUT_ID, 10)     /* uint[] per pixel, fs_shared.h id */ \
-    X(OUT_STEPS, 11)  /* uint[] per pixel, polytope steps */
+    X(PARAMS, 0, PARAMS)     /* fs_gpu_params, one */ \
+    X(POLYTOPES, 1, SCENE)   /* fs_gpu_polytope[] */ \
+    X(FACETS, 2, SCENE)      /* fs_gpu_facet[] */ \
+    X(DOORS, 3, SCENE)       /* fs_gpu_door[] */ \
+    X(EDGES, 4, SCENE)       /* fs_gpu_edge[] */ \
+    X(OBJECTS, 5, SCENE)     /* fs_gpu_object[] */ \
+    X(TRIS, 6, SCENE)        /* fs_gpu_tri[] */ \
+    X(MATERIALS, 7, SCENE)   /* fs_gpu_material[] */ \
+    X(LIGHTS, 8, SCENE)      /* fs_gpu_light[] */ \
+    X(OUT_COLOR, 9, OUT)     /* vec4[] per pixel, linear RGB */ \
+    X(OUT_ID, 10, OUT)       /* uint[] per pixel, fs_shared.h id */ \
+    X(OUT_STEPS, 11, OUT)    /* uint[] per pixel, polytope steps */
 #ifndef FS_GLSL
-#define FS_GPU_BIND_ENUM(name, index) FS_BIND_##name = index,
+#define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
 #else
-#define FS_GPU_BIND_CONST(name, index) const int FS_BIND_##name = index;
+#define FS_GPU_BIND_CONST(name, index, kind) const int FS_BIND_##name = index;
 FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
 #endif
+
+/* Capacity of each scene array in the uniform-buffer variant of the trace pass (64 KiB, the
+ * smallest maxUniformBufferRange of the devices we target, lavapipe included); a scene with a larger
+ * array uses the storage-buffer variant. */
+#define FS_GPU_UBO_BYTES            65536
+#define FS_GPU_UBO_CAP_POLYTOPES    1365    /* 65536 / 48 */
+#define FS_GPU_UBO_CAP_FACETS       2048    /* / 32 */
+#define FS_GPU_UBO_CAP_DOORS        1024    /* / 64 */
+#define FS_GPU_UBO_CAP_EDGES        4096    /* / 16 */
+#define FS_GPU_UBO_CAP_OBJECTS      1365    /* / 48 */
+#define FS_GPU_UBO_CAP_TRIS         1365    /* / 48 */
+#define FS_GPU_UBO_CAP_MATERIALS    819     /* / 80 */
+#define FS_GPU_UBO_CAP_LIGHTS       2048    /* / 32 */
 
 /* ---- C-side layout checks (std430 offsets as glslang lays them out) ---- */
 #ifndef FS_GLSL
 _Static_assert(sizeof(fs_gpu_vec4) == 16, "vec4");
+#define FS_GPU_UBO_FITS(T, CAP) _Static_assert((CAP) * sizeof(T) <= FS_GPU_UBO_BYTES && ((CAP) + 1) * sizeof(T) > FS_GPU_UBO_BYTES, #CAP);
+FS_GPU_UBO_FITS(fs_gpu_polytope, FS_GPU_UBO_CAP_POLYTOPES)
+FS_GPU_UBO_FITS(fs_gpu_facet, FS_GPU_UBO_CAP_FACETS)
+FS_GPU_UBO_FITS(fs_gpu_door, FS_GPU_UBO_CAP_DOORS)
+FS_GPU_UBO_FITS(fs_gpu_edge, FS_GPU_UBO_CAP_EDGES)
+FS_GPU_UBO_FITS(fs_gpu_object, FS_GPU_UBO_CAP_OBJECTS)
+FS_GPU_UBO_FITS(fs_gpu_tri, FS_GPU_UBO_CAP_TRIS)
+FS_GPU_UBO_FITS(fs_gpu_material, FS_GPU_UBO_CAP_MATERIALS)
+FS_GPU_UBO_FITS(fs_gpu_light, FS_GPU_UBO_CAP_LIGHTS)
 _Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
 _Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
 _Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");

@@ -8,15 +8,24 @@
 
 layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
 
-layout(std430, binding = FS_BIND_PARAMS) readonly buffer ParamsBuf { fs_gpu_params P; };
-layout(std430, binding = FS_BIND_POLYTOPES) readonly buffer PolytopeBuf { fs_gpu_polytope polytopes[]; };
-layout(std430, binding = FS_BIND_FACETS) readonly buffer FacetBuf { fs_gpu_facet facets[]; };
-layout(std430, binding = FS_BIND_DOORS) readonly buffer DoorBuf { fs_gpu_door doors[]; };
-layout(std430, binding = FS_BIND_EDGES) readonly buffer EdgeBuf { fs_gpu_edge edges[]; };
-layout(std430, binding = FS_BIND_OBJECTS) readonly buffer ObjectBuf { fs_gpu_object objects[]; };
-layout(std430, binding = FS_BIND_TRIS) readonly buffer TriBuf { fs_gpu_tri tris[]; };
-layout(std430, binding = FS_BIND_MATERIALS) readonly buffer MaterialBuf { fs_gpu_material materials[]; };
-layout(std430, binding = FS_BIND_LIGHTS) readonly buffer LightBuf { fs_gpu_light lights[]; };
+// Scene data. lavapipe (Mesa 22.3) loads a storage buffer element with a divergent index one lane
+// at a time (a loop with branches per dword), but a uniform buffer with one vector gather: the
+// uniform-buffer variant (FS_SCENE_UBO, used when the scene fits 64 KiB per array) is ~8x faster
+// there. Both variants come from this file (shaders/CMakeLists.txt).
+layout(std140, binding = FS_BIND_PARAMS) uniform ParamsBuf { fs_gpu_params P; };
+#ifdef FS_SCENE_UBO
+#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std140, binding = BIND) uniform name##_buf { T name[CAP]; };
+#else
+#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std430, binding = BIND) readonly buffer name##_buf { T name[]; };
+#endif
+FS_SCENE_ARRAY(FS_BIND_POLYTOPES, fs_gpu_polytope, polytopes, FS_GPU_UBO_CAP_POLYTOPES)
+FS_SCENE_ARRAY(FS_BIND_FACETS, fs_gpu_facet, facets, FS_GPU_UBO_CAP_FACETS)
+FS_SCENE_ARRAY(FS_BIND_DOORS, fs_gpu_door, doors, FS_GPU_UBO_CAP_DOORS)
+FS_SCENE_ARRAY(FS_BIND_EDGES, fs_gpu_edge, edges, FS_GPU_UBO_CAP_EDGES)
+FS_SCENE_ARRAY(FS_BIND_OBJECTS, fs_gpu_object, objects, FS_GPU_UBO_CAP_OBJECTS)
+FS_SCENE_ARRAY(FS_BIND_TRIS, fs_gpu_tri, tris, FS_GPU_UBO_CAP_TRIS)
+FS_SCENE_ARRAY(FS_BIND_MATERIALS, fs_gpu_material, materials, FS_GPU_UBO_CAP_MATERIALS)
+FS_SCENE_ARRAY(FS_BIND_LIGHTS, fs_gpu_light, lights, FS_GPU_UBO_CAP_LIGHTS)
 layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
 layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
@@ -145,12 +154,14 @@ void main()
         uint facet = 0u;
         if ((pt.flags & FS_GPU_POLY_BOX) != 0u) {
             // Box [0,size]: the exit plane on each axis is size where d > 0, 0 where d < 0.
+            // (No dynamic vector indexing here: llvmpipe spills it to scratch memory.)
             bvec3 pos = greaterThan(d, vec3(0.0));
             vec3 tt = (mix(vec3(0.0), pt.box_size.xyz, pos) - o) * inv;
             tt = mix(tt, vec3(INF), equal(d, vec3(0.0)));
-            uint axis = (tt.x <= tt.y && tt.x <= tt.z) ? 0u : (tt.y <= tt.z ? 1u : 2u);
-            t_exit = tt[axis];
-            facet = 2u * axis + (pos[axis] ? 1u : 0u);
+            uvec3 fid = uvec3(0u, 2u, 4u) + uvec3(pos);
+            if (tt.x <= tt.y && tt.x <= tt.z) { t_exit = tt.x; facet = fid.x; }
+            else if (tt.y <= tt.z) { t_exit = tt.y; facet = fid.y; }
+            else { t_exit = tt.z; facet = fid.z; }
         } else {
             for (uint k = 0u; k < pt.nfacets; k++) {
                 vec4 pl = facets[pt.first_facet + k].plane;
@@ -202,7 +213,8 @@ void main()
             scale = materials[mat].specular.w;
             if (scale > 0.0) {
                 uint a = fc.tex_axis;
-                parity = checker2(p[(a + 1u) % 3u], p[(a + 2u) % 3u], scale);
+                vec2 uv = a == 0u ? p.yz : (a == 1u ? p.zx : p.xy);
+                parity = checker2(uv.x, uv.y, scale);
             }
         } else {
             fs_gpu_object ob = objects[hit_index];
@@ -216,9 +228,10 @@ void main()
                 // The box face nearest to the hit point.
                 vec3 dl = abs(p - ob.a.xyz), dh = abs(p - ob.b.xyz);
                 vec3 dm = min(dl, dh);
-                uint a = (dm.x <= dm.y && dm.x <= dm.z) ? 0u : (dm.y <= dm.z ? 1u : 2u);
-                N = vec3(0.0);
-                N[a] = dl[a] < dh[a] ? -1.0 : 1.0;
+                vec3 sgn = mix(vec3(1.0), vec3(-1.0), lessThan(dl, dh));
+                if (dm.x <= dm.y && dm.x <= dm.z) N = vec3(sgn.x, 0.0, 0.0);
+                else if (dm.y <= dm.z) N = vec3(0.0, sgn.y, 0.0);
+                else N = vec3(0.0, 0.0, sgn.z);
             }
             scale = materials[mat].specular.w;
             if (scale > 0.0)

@@ -46,8 +46,11 @@ typedef struct fs_gpu_desc {
     int device;                  /* index from fs_gpu_list_devices, or -1: automatic (a discrete GPU,
                                     else integrated, else virtual, else CPU/lavapipe) */
     bool validation;             /* force validation on (also on with env FS_VALIDATION=1) */
+    bool storage_scene;          /* always use the storage-buffer variant of the trace pass (tests;
+                                    also env FS_GPU_STORAGE_SCENE=1). Default: the uniform-buffer
+                                    variant when every scene array fits 64 KiB (much faster on lavapipe) */
 } fs_gpu_desc;
-#define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1, .validation = false })
+#define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1 })
 
 fs_status fs_gpu_create(const fs_gpu_desc *desc, fs_gpu **out, fs_error *err);
 void fs_gpu_destroy(fs_gpu *g);                         /* NULL is fine */

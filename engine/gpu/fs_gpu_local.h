@@ -19,18 +19,21 @@ fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *f
 #define FS_TRY(expr) do { if ((expr) != FS_OK) goto fail; } while (0)
 
 /* ---- compute programs: the X-macro list of every pipeline the engine builds at context creation
- * (name, SPIR-V array from the generated header, number of storage-buffer bindings). Later render
- * modes add entries here. ---- */
+ * (name, SPIR-V array from the generated header, number of bindings, descriptor type of the SCENE
+ * bindings of FS_GPU_TRACE_BINDINGS). Later render modes add entries here. ---- */
 #define FS_GPU_PROGRAM_LIST(X) \
-    X(TRACE, fs_trace_comp, FS_BIND_COUNT)
-#define FS_GPU_PROGRAM_ENUM(name, spirv, nbind) FS_PROG_##name,
+    X(TRACE, fs_trace_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) \
+    X(TRACE_UBO, fs_trace_ubo_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER)
+#define FS_GPU_PROGRAM_ENUM(name, spirv, nbind, scene_type) FS_PROG_##name,
 enum fs_gpu_program_id { FS_GPU_PROGRAM_LIST(FS_GPU_PROGRAM_ENUM) FS_PROG_COUNT };
 
+#define FS_VK_MAX_BINDINGS 32
 typedef struct fs_vk_program {
     VkDescriptorSetLayout set_layout;
     VkPipelineLayout layout;
     VkPipeline pipeline;
-    uint32_t nbindings;          /* storage buffers 0..nbindings-1 */
+    uint32_t nbindings;          /* bindings 0..nbindings-1 */
+    VkDescriptorType types[FS_VK_MAX_BINDINGS];
 } fs_vk_program;
 
 typedef struct fs_vk_buffer {
@@ -60,7 +63,9 @@ struct fs_gpu {
     double timestamp_ns;         /* nanoseconds per tick */
     uint64_t timestamp_mask;
     fs_gpu_device_info info;
+    VkPhysicalDeviceLimits limits;
     bool validation;
+    bool force_storage_scene;    /* desc / env FS_GPU_STORAGE_SCENE=1: never the uniform variant */
     fs_vk_program programs[FS_PROG_COUNT];
 };
 
@@ -71,8 +76,9 @@ void fs_vk_buffer_destroy(fs_gpu *g, fs_vk_buffer *b);
 fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDeviceSize size, fs_error *err);
 fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, VkDeviceSize size, fs_error *err);
 
+/* types: the descriptor type of each binding (NULL: all storage buffers). */
 fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
-                               fs_vk_program *out, fs_error *err);
+                               const VkDescriptorType *types, fs_vk_program *out, fs_error *err);
 void fs_vk_program_destroy(fs_gpu *g, fs_vk_program *p);
 
 /* A descriptor set for a program, pointing binding i at buffers[i]. */

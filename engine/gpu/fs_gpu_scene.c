@@ -248,6 +248,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
+    int program;                 /* FS_PROG_TRACE_UBO or FS_PROG_TRACE */
     int m;
     uint32_t npolytopes;
     fs_camera camera;
@@ -279,10 +280,18 @@ fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, 
     s->npolytopes = hs.npolytopes;
     s->camera = w->camera;
     s->render = w->render;
-    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    /* The uniform-buffer variant when every array fits its fixed capacity (the buffers are then
+     * allocated at the full 64 KiB the shader declares). */
+    bool ubo = !g->force_storage_scene && g->limits.maxUniformBufferRange >= FS_GPU_UBO_BYTES;
+#define FS_FITS(BIND, field, count) ubo = ubo && hs.count <= FS_GPU_UBO_CAP_##BIND;
+    FS_SCENE_INPUTS(FS_FITS)
+#undef FS_FITS
+    s->program = ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
+    const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
 #define FS_UPLOAD(BIND, field, count) \
-    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.count * sizeof *hs.field, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
+    FS_TRY(fs_vk_buffer_create(g, ubo ? FS_GPU_UBO_BYTES : (VkDeviceSize)hs.count * sizeof *hs.field, usage, \
+                               FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
     FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err));
     FS_SCENE_INPUTS(FS_UPLOAD)
 #undef FS_UPLOAD
@@ -304,13 +313,13 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
     s->out_pixels = 0;
-    const VkBufferUsageFlags usage = VK_BUFFER_USAGE_STORAGE_BUFFER_BIT;
+    const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_COLOR], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_STEPS], err));
     const fs_vk_buffer *bufs[FS_BIND_COUNT];
     for (int i = 0; i < FS_BIND_COUNT; i++) bufs[i] = &s->buffers[i];
-    FS_TRY(fs_vk_bindings_create(g, &g->programs[FS_PROG_TRACE], bufs, &s->bindings, err));
+    FS_TRY(fs_vk_bindings_create(g, &g->programs[s->program], bufs, &s->bindings, err));
     s->out_pixels = pixels;
     return FS_OK;
 fail:
@@ -346,7 +355,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     double ms = 0;
     uint32_t gx = (uint32_t)(frame->width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
     uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
-    if ((st = fs_vk_dispatch(g, &g->programs[FS_PROG_TRACE], &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+    if ((st = fs_vk_dispatch(g, &g->programs[s->program], &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
 
     void *own_c = NULL, *own_i = NULL, *own_s = NULL;
     const float *color = output_view(g, &s->buffers[FS_BIND_OUT_COLOR], pixels * 16, &own_c, err);

@@ -1,6 +1,9 @@
 /* fs_vk.c - the Vulkan side of the GPU module: instance (validation layer and a counting debug
  * messenger when asked), device choice, queue, command buffer, buffers, compute programs and one
  * timed dispatch. Every failure returns an fs_error naming the call and its VkResult. */
+#if defined(__SANITIZE_ADDRESS__)
+#include <dlfcn.h>
+#endif
 #include <stdatomic.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,6 +13,7 @@
 
 /* The generated SPIR-V headers (shaders/CMakeLists.txt). */
 #include "fs_trace_comp.h"
+#include "fs_trace_ubo_comp.h"
 
 static atomic_uint g_validation_messages;
 
@@ -90,8 +94,25 @@ static bool has_instance_layer(const char *name)
     return found;
 }
 
+/* AddressSanitizer builds only: lavapipe keeps a small allocation reachable from its own globals
+ * after vkEnumeratePhysicalDevices; the loader dlclose()s the driver at vkDestroyInstance, so at exit
+ * LeakSanitizer no longer sees the globals and reports a 128-byte "leak" in an unknown module.
+ * Keeping the driver mapped (RTLD_NODELETE) removes the false positive without a suppression that
+ * could hide real leaks. Nothing happens if lavapipe is not installed. */
+static void pin_driver_for_leak_checks(void)
+{
+#if defined(__SANITIZE_ADDRESS__)
+    static bool pinned;
+    if (!pinned) {
+        pinned = true;
+        (void)dlopen("libvulkan_lvp.so", RTLD_NOW | RTLD_NODELETE);
+    }
+#endif
+}
+
 static fs_status instance_create(bool validation, VkInstance *out, fs_error *err)
 {
+    pin_driver_for_leak_checks();
     static const char *layer = "VK_LAYER_KHRONOS_validation";
     static const char *ext = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
     if (validation && !has_instance_layer(layer))
@@ -248,6 +269,7 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     fs_gpu *g = calloc(1, sizeof *g);
     if (!g) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     g->validation = desc.validation || env_flag("FS_VALIDATION");
+    g->force_storage_scene = desc.storage_scene || env_flag("FS_GPU_STORAGE_SCENE");
 
     FS_TRY(instance_create(g->validation, &g->instance, err));
     if (g->validation) {
@@ -258,6 +280,11 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     }
     FS_TRY(pick_device(g, desc.device, err));
     vkGetPhysicalDeviceMemoryProperties(g->physical, &g->mem_props);
+    {
+        VkPhysicalDeviceProperties p;
+        vkGetPhysicalDeviceProperties(g->physical, &p);
+        g->limits = p.limits;
+    }
 
     float prio = 1.0f;
     VkDeviceQueueCreateInfo qci = {
@@ -303,8 +330,16 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
         }
     }
 
-#define FS_CREATE_PROGRAM(name, spirv, nbind) \
-    FS_TRY(fs_vk_program_create(g, spirv, sizeof(spirv), nbind, &g->programs[FS_PROG_##name], err));
+#define FS_BIND_TYPE(name, index, kind) [index] = FS_BIND_KIND_##kind,
+    enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_OUT };
+    static const int kinds[FS_BIND_COUNT] = { FS_GPU_TRACE_BINDINGS(FS_BIND_TYPE) };
+#undef FS_BIND_TYPE
+#define FS_CREATE_PROGRAM(name, spirv, nbind, scene_type) { \
+        VkDescriptorType types[FS_BIND_COUNT]; \
+        for (int b = 0; b < FS_BIND_COUNT; b++) \
+            types[b] = kinds[b] == FS_BIND_KIND_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : \
+                       kinds[b] == FS_BIND_KIND_SCENE ? scene_type : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER; \
+        FS_TRY(fs_vk_program_create(g, spirv, sizeof(spirv), nbind, types, &g->programs[FS_PROG_##name], err)); }
     FS_GPU_PROGRAM_LIST(FS_CREATE_PROGRAM)
 #undef FS_CREATE_PROGRAM
 
@@ -377,7 +412,8 @@ fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags u
     if (size == 0) size = 16;   /* Vulkan buffers cannot be empty; an empty array still binds */
     VkBufferCreateInfo bci = {
         .sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, .size = size,
-        .usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT,
+        .usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
+                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
     };
     FS_VK_TRY(vkCreateBuffer(g->device, &bci, NULL, &out->buffer));
@@ -465,18 +501,20 @@ fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, Vk
 
 /* ---- programs ---- */
 fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
-                               fs_vk_program *p, fs_error *err)
+                               const VkDescriptorType *types, fs_vk_program *p, fs_error *err)
 {
     VkShaderModule module = VK_NULL_HANDLE;
     memset(p, 0, sizeof *p);
     p->nbindings = nbindings;
-    VkDescriptorSetLayoutBinding binds[32];
-    if (nbindings > 32) return fs_error_set(err, FS_ERR_INTERNAL, "too many bindings");
-    for (uint32_t i = 0; i < nbindings; i++)
+    VkDescriptorSetLayoutBinding binds[FS_VK_MAX_BINDINGS];
+    if (nbindings > FS_VK_MAX_BINDINGS) return fs_error_set(err, FS_ERR_INTERNAL, "too many bindings");
+    for (uint32_t i = 0; i < nbindings; i++) {
+        p->types[i] = types ? types[i] : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         binds[i] = (VkDescriptorSetLayoutBinding){
-            .binding = i, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .descriptorCount = 1,
+            .binding = i, .descriptorType = p->types[i], .descriptorCount = 1,
             .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
         };
+    }
     VkDescriptorSetLayoutCreateInfo dli = {
         .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, .bindingCount = nbindings, .pBindings = binds,
     };
@@ -516,9 +554,13 @@ fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_b
                                 fs_vk_bindings *b, fs_error *err)
 {
     memset(b, 0, sizeof *b);
-    VkDescriptorPoolSize ps = { .type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .descriptorCount = p->nbindings };
+    VkDescriptorPoolSize ps[2] = { { .type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER }, { .type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER } };
+    for (uint32_t i = 0; i < p->nbindings; i++) ps[p->types[i] == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER].descriptorCount++;
+    VkDescriptorPoolSize used[2];
+    uint32_t nused = 0;
+    for (int i = 0; i < 2; i++) if (ps[i].descriptorCount) used[nused++] = ps[i];
     VkDescriptorPoolCreateInfo dpi = {
-        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 1, .poolSizeCount = 1, .pPoolSizes = &ps,
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 1, .poolSizeCount = nused, .pPoolSizes = used,
     };
     FS_VK_TRY(vkCreateDescriptorPool(g->device, &dpi, NULL, &b->pool));
     VkDescriptorSetAllocateInfo dai = {
@@ -526,13 +568,13 @@ fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_b
         .descriptorSetCount = 1, .pSetLayouts = &p->set_layout,
     };
     FS_VK_TRY(vkAllocateDescriptorSets(g->device, &dai, &b->set));
-    VkDescriptorBufferInfo infos[32];
-    VkWriteDescriptorSet writes[32];
+    VkDescriptorBufferInfo infos[FS_VK_MAX_BINDINGS];
+    VkWriteDescriptorSet writes[FS_VK_MAX_BINDINGS];
     for (uint32_t i = 0; i < p->nbindings; i++) {
         infos[i] = (VkDescriptorBufferInfo){ .buffer = buffers[i]->buffer, .offset = 0, .range = VK_WHOLE_SIZE };
         writes[i] = (VkWriteDescriptorSet){
             .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = b->set, .dstBinding = i, .descriptorCount = 1,
-            .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &infos[i],
+            .descriptorType = p->types[i], .pBufferInfo = &infos[i],
         };
     }
     vkUpdateDescriptorSets(g->device, p->nbindings, writes, 0, NULL);

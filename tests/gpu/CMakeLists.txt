@@ -14,3 +14,12 @@ endfunction()
 
 fs_gpu_test(test_gpu_types)
 fs_gpu_test(test_gpu_vs_ref)
+fs_gpu_test(test_gpu_golden)
+target_compile_definitions(test_gpu_golden PRIVATE FS_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
+# Regenerates tests/gpu/golden/*.png on lavapipe; only on purpose (look at them before committing).
+add_custom_target(update-goldens
+  COMMAND ${CMAKE_COMMAND} -E env ${FS_TEST_ENV} $<TARGET_FILE:test_gpu_golden> --update
+  DEPENDS test_gpu_golden
+  COMMENT "Regenerating tests/gpu/golden/*.png"
+  VERBATIM)
+fs_gpu_test(test_gpu_watertight)

@@ -4,6 +4,7 @@
 #define GPU_TEST_UTIL_H
 
 #include <dirent.h>
+#include <stdbool.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,7 +30,19 @@ static inline const char *gpu_test_content_dir(void)
     return d;
 }
 
-/* Sorted list of the .json files in content/levels (caller frees each and the array). */
+/* Is this a level file (format foldspace-level/1)? content/levels also holds other formats. */
+static inline bool gpu_test_is_level(const char *path)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return false;
+    char buf[1024];
+    size_t n = fread(buf, 1, sizeof buf - 1, f);
+    fclose(f);
+    buf[n] = '\0';
+    return strstr(buf, "\"foldspace-level/1\"") != NULL;
+}
+
+/* Sorted list of the level files (.json, foldspace-level/1) in content/levels (caller frees each and the array). */
 static inline int gpu_test_cmp(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
 static inline int gpu_test_levels(char ***out)
 {
@@ -47,7 +60,8 @@ static inline int gpu_test_levels(char ***out)
         if (n == cap) { cap = cap ? 2 * cap : 16; list = realloc(list, (size_t)cap * sizeof *list); }
         list[n] = malloc(strlen(dir) + len + 2);
         sprintf(list[n], "%s/%s", dir, e->d_name);
-        n++;
+        if (gpu_test_is_level(list[n])) n++;
+        else free(list[n]);
     }
     closedir(d);
     if (n) qsort(list, (size_t)n, sizeof *list, gpu_test_cmp);

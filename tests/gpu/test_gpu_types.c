@@ -64,7 +64,7 @@ int main(void)
     fs_vk_program prog;
     fs_vk_buffer bufs[NSTRUCTS + 1];
     memset(bufs, 0, sizeof bufs);
-    CHECK(fs_vk_program_create(g, fs_readback_comp, sizeof fs_readback_comp, NSTRUCTS + 1, &prog, &err) == FS_OK);
+    CHECK(fs_vk_program_create(g, fs_readback_comp, sizeof fs_readback_comp, NSTRUCTS + 1, NULL, &prog, &err) == FS_OK);
     for (int i = 0; i < NSTRUCTS; i++) {
         CHECK(fs_vk_buffer_create(g, sizes[i], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[i], &err) == FS_OK);
         CHECK(fs_vk_buffer_upload(g, &bufs[i], data[i], sizes[i], &err) == FS_OK);
