@@ -7,7 +7,13 @@
 
 layout(local_size_x = 1) in;
 
+// FS_READBACK_UBO: the same structs read through std140 uniform blocks, the layout the trace_ubo
+// variant of the trace pass uses.
+#ifdef FS_READBACK_UBO
+#define RB_BUFFER(T, FIELDS) layout(std140, binding = RB_##T) uniform Buf_##T { T in_##T[2]; };
+#else
 #define RB_BUFFER(T, FIELDS) layout(std430, binding = RB_##T) readonly buffer Buf_##T { T in_##T[]; };
+#endif
 const int RB_fs_gpu_polytope = 0;
 const int RB_fs_gpu_facet = 1;
 const int RB_fs_gpu_door = 2;

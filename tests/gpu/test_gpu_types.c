@@ -9,6 +9,7 @@
 
 #include "fs_gpu_local.h"
 #include "fs_readback_comp.h"
+#include "fs_readback_ubo_comp.h"
 #include "fs_test.h"
 
 #define NSTRUCTS 9
@@ -61,41 +62,49 @@ int main(void)
 #undef COLLECT
     CHECK_EQ_INT(si, NSTRUCTS);
 
-    fs_vk_program prog;
-    fs_vk_buffer bufs[NSTRUCTS + 1];
-    memset(bufs, 0, sizeof bufs);
-    CHECK(fs_vk_program_create(g, fs_readback_comp, sizeof fs_readback_comp, NSTRUCTS + 1, NULL, &prog, &err) == FS_OK);
-    for (int i = 0; i < NSTRUCTS; i++) {
-        CHECK(fs_vk_buffer_create(g, sizes[i], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[i], &err) == FS_OK);
-        CHECK(fs_vk_buffer_upload(g, &bufs[i], data[i], sizes[i], &err) == FS_OK);
-    }
-    CHECK(fs_vk_buffer_create(g, MAX_WORDS * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[NSTRUCTS], &err) == FS_OK);
-    uint32_t *zero = calloc(MAX_WORDS, 4);
-    CHECK(fs_vk_buffer_upload(g, &bufs[NSTRUCTS], zero, MAX_WORDS * 4, &err) == FS_OK);
-    const fs_vk_buffer *bp[NSTRUCTS + 1];
-    for (int i = 0; i <= NSTRUCTS; i++) bp[i] = &bufs[i];
-    fs_vk_bindings b;
-    CHECK(fs_vk_bindings_create(g, &prog, bp, &b, &err) == FS_OK);
-    double ms = -1;
-    CHECK(fs_vk_dispatch(g, &prog, &b, 1, 1, 1, &ms, &err) == FS_OK);
-    uint32_t *out = calloc(MAX_WORDS, 4);
-    CHECK(fs_vk_buffer_download(g, &bufs[NSTRUCTS], out, MAX_WORDS * 4, &err) == FS_OK);
-
-    int bad = 0;
-    for (uint32_t k = 0; k < g_k; k++)
-        if (out[k] != g_expect[k].word) {
-            if (bad++ < 20)
-                fprintf(stderr, "word %u: %s[%d].%s: GPU read 0x%08x, C wrote 0x%08x\n", k, g_expect[k].structname,
-                        g_expect[k].element, g_expect[k].field, out[k], g_expect[k].word);
+    for (int variant = 0; variant < 2; variant++) {
+        /* variant 0: std430 storage buffers; 1: std140 uniform buffers (the trace_ubo layout) */
+        const char *vname = variant ? "std140 uniform" : "std430 storage";
+        VkDescriptorType types[NSTRUCTS + 1];
+        for (int i = 0; i <= NSTRUCTS; i++)
+            types[i] = variant && i < NSTRUCTS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        fs_vk_program prog;
+        fs_vk_buffer bufs[NSTRUCTS + 1];
+        memset(bufs, 0, sizeof bufs);
+        if (variant) CHECK(fs_vk_program_create(g, fs_readback_ubo_comp, sizeof fs_readback_ubo_comp, NSTRUCTS + 1, types, &prog, &err) == FS_OK);
+        else CHECK(fs_vk_program_create(g, fs_readback_comp, sizeof fs_readback_comp, NSTRUCTS + 1, types, &prog, &err) == FS_OK);
+        for (int i = 0; i < NSTRUCTS; i++) {
+            CHECK(fs_vk_buffer_create(g, sizes[i], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[i], &err) == FS_OK);
+            CHECK(fs_vk_buffer_upload(g, &bufs[i], data[i], sizes[i], &err) == FS_OK);
         }
-    CHECK_EQ_INT(bad, 0);
-    CHECK(out[g_k] == 0);   /* nothing past the last field */
-    printf("readback: %u words over %d structs x 2 elements, %d mismatches, dispatch %.3f ms\n", g_k, NSTRUCTS, bad, ms);
+        CHECK(fs_vk_buffer_create(g, MAX_WORDS * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[NSTRUCTS], &err) == FS_OK);
+        uint32_t *zero = calloc(MAX_WORDS, 4);
+        CHECK(fs_vk_buffer_upload(g, &bufs[NSTRUCTS], zero, MAX_WORDS * 4, &err) == FS_OK);
+        const fs_vk_buffer *bp[NSTRUCTS + 1];
+        for (int i = 0; i <= NSTRUCTS; i++) bp[i] = &bufs[i];
+        fs_vk_bindings b;
+        CHECK(fs_vk_bindings_create(g, &prog, bp, &b, &err) == FS_OK);
+        double ms = -1;
+        CHECK(fs_vk_dispatch(g, &prog, &b, 1, 1, 1, &ms, &err) == FS_OK);
+        uint32_t *out = calloc(MAX_WORDS, 4);
+        CHECK(fs_vk_buffer_download(g, &bufs[NSTRUCTS], out, MAX_WORDS * 4, &err) == FS_OK);
 
-    fs_vk_bindings_destroy(g, &b);
-    for (int i = 0; i <= NSTRUCTS; i++) fs_vk_buffer_destroy(g, &bufs[i]);
-    fs_vk_program_destroy(g, &prog);
-    free(zero); free(out);
+        int bad = 0;
+        for (uint32_t k = 0; k < g_k; k++)
+            if (out[k] != g_expect[k].word) {
+                if (bad++ < 20)
+                    fprintf(stderr, "word %u: %s[%d].%s: GPU read 0x%08x, C wrote 0x%08x\n", k, g_expect[k].structname,
+                            g_expect[k].element, g_expect[k].field, out[k], g_expect[k].word);
+            }
+        CHECK_EQ_INT(bad, 0);
+        CHECK(out[g_k] == 0);   /* nothing past the last field */
+        printf("readback (%s): %u words over %d structs x 2 elements, %d mismatches, dispatch %.3f ms\n", vname, g_k, NSTRUCTS, bad, ms);
+
+        fs_vk_bindings_destroy(g, &b);
+        for (int i = 0; i <= NSTRUCTS; i++) fs_vk_buffer_destroy(g, &bufs[i]);
+        fs_vk_program_destroy(g, &prog);
+        free(zero); free(out);
+    }
     fs_gpu_destroy(g);
     uint32_t msgs = fs_gpu_validation_message_count();
     printf("validation messages: %u\n", msgs);

@@ -1,7 +1,8 @@
 /* test_gpu_vs_ref.c - the GPU tracer (intrinsic, float32) against the CPU reference (n-D from poses,
  * double) on every demo level with poses, from the level camera and two turned views: at least
  * 99.5% of pixels must carry the same id, and on every pixel with the same id the 8-bit sRGB colour
- * may differ by at most 2/255 per channel. Prints the measured figures. */
+ * may differ by at most 2/255 per channel. Both variants of the trace pass are checked (scene in
+ * uniform buffers, the default here, and in storage buffers). Prints the measured figures. */
 #include "fs_level.h"
 #include "fs_ref.h"
 #include "fs_test.h"
@@ -15,8 +16,13 @@
 int main(void)
 {
     fs_error err = { 0 };
-    fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    fs_gpu *gs[2] = { NULL, NULL };
+    static const char *variant[2] = { "ubo", "ssbo" };
+    for (int k = 0; k < 2; k++) {
+        fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+        desc.storage_scene = k == 1;
+        if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    }
     char **levels;
     int nlevels = gpu_test_levels(&levels);
     CHECK(nlevels > 0);
@@ -30,35 +36,37 @@ int main(void)
             continue;
         }
         if (!w->has_poses) {
-            printf("%-22s skipped: no poses (the reference needs them)\n", gpu_test_basename(levels[li]));
+            printf("%-18s skipped: no poses (the reference needs them)\n", gpu_test_basename(levels[li]));
             fs_world_destroy(w);
             continue;
         }
-        fs_gpu_scene *s = NULL;
-        CHECK(fs_gpu_scene_create(g, w, &s, &err) == FS_OK);
+        fs_gpu_scene *sc[2] = { NULL, NULL };
+        for (int k = 0; k < 2; k++) CHECK(fs_gpu_scene_create(gs[k], w, &sc[k], &err) == FS_OK);
         static const double yaws[] = { 0.0, 50.0, -65.0 };
-        for (int v = 0; v < 3 && s; v++) {
+        for (int v = 0; v < 3 && sc[0] && sc[1]; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
-            fs_gpu_render_desc rd = { .camera = &cam };
-            if (fs_gpu_render(s, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
             if (fs_ref_render(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
-            gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
-            double frac = (double)c.same_id / (double)c.pixels;
-            printf("%-22s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, mean %.3f/255, "
-                   "%ld over %d/255\n", gpu_test_basename(levels[li]), yaws[v], 100.0 * frac, c.same_id, c.pixels,
-                   c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
-            CHECK(frac >= MIN_SAME_ID);
-            CHECK_EQ_INT(c.color_bad, 0);
-            compared++;
+            for (int k = 0; k < 2; k++) {
+                fs_gpu_render_desc rd = { .camera = &cam };
+                if (fs_gpu_render(sc[k], &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
+                gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
+                double frac = (double)c.same_id / (double)c.pixels;
+                printf("%-18s %-4s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
+                       "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), variant[k], yaws[v], 100.0 * frac,
+                       c.same_id, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
+                CHECK(frac >= MIN_SAME_ID);
+                CHECK_EQ_INT(c.color_bad, 0);
+                compared++;
+            }
         }
-        fs_gpu_scene_destroy(s);
+        for (int k = 0; k < 2; k++) fs_gpu_scene_destroy(sc[k]);
         fs_world_destroy(w);
     }
-    CHECK(compared >= 3);
+    CHECK(compared >= 6);
     fs_frame_destroy(fg);
     fs_frame_destroy(fr);
     gpu_test_free_levels(levels, nlevels);
-    fs_gpu_destroy(g);
+    for (int k = 0; k < 2; k++) fs_gpu_destroy(gs[k]);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
     return TEST_RESULT();
 }
