@@ -149,8 +149,10 @@ void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, si
 
 /* A guide's body centre seen from the camera's polytope: the same polytope, or one door away
  * (mapped through that door's isometry). Returns false if neither. */
-static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs_nav_player *b, double out[3])
+static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs_nav_player *b, double out[3], int *via,
+                               double through[3])
 {
+    *via = -1;
     if (b->room == cam->polytope) { memcpy(out, b->pos, sizeof(double) * 3); return true; }
     double best = INFINITY;
     for (int d = 0; d < w->ndoors; d++) {
@@ -158,11 +160,50 @@ static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs
         if (D->from != b->room || D->to != cam->polytope) continue;
         double p[3];
         fs_door_map_point(D, b->pos, p);
+        /* only if the line of sight passes through this door's patch (the camera's side of it) */
+        const fs_door *T = &w->doors[D->twin];
+        const fs_facet *fa = &w->polytopes[T->from].facets[T->facet];
+        double seg[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
+        double dn = fa->normal[0] * seg[0] + fa->normal[1] * seg[1] + fa->normal[2] * seg[2];
+        if (dn <= 1e-12) continue;
+        double t = (fa->offset - (fa->normal[0] * cam->pos[0] + fa->normal[1] * cam->pos[1] + fa->normal[2] * cam->pos[2])) / dn;
+        if (t < 0 || t > 1) continue;
+        double x[3] = { cam->pos[0] + t * seg[0], cam->pos[1] + t * seg[1], cam->pos[2] + t * seg[2] };
+        if (fs_world_door_at(w, T->from, T->facet, x, 1e-6) != D->twin) continue;
         double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
                     (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
-        if (dd < best) { best = dd; memcpy(out, p, sizeof p); }
+        if (dd < best) { best = dd; memcpy(out, p, sizeof p); *via = D->twin; memcpy(through, x, sizeof x); }
     }
     return best < INFINITY;
+}
+
+/* A thin sweep along the line of sight (the collision world, so walls, door frames and objects):
+ * in the camera's room up to the door, then in the guide's room, stopping short of its body. */
+static bool game__occluded(const play_game *g, const fs_camera *cam, const fs_nav_player *b, const double p[3], int via,
+                           const double x[3])
+{
+    const double r = 0.02, stop = g->bp.radius + 0.05;
+    fs_nav_trace tr;
+    if (via < 0) {
+        double d[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
+        double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (L <= stop) return false;
+        double e[3];
+        for (int k = 0; k < 3; k++) e[k] = cam->pos[k] + d[k] * (L - stop) / L;
+        g->wi.trace(g->wi.user, cam->polytope, cam->pos, e, r, &tr);
+        return tr.hit;
+    }
+    g->wi.trace(g->wi.user, cam->polytope, cam->pos, x, r, &tr);
+    if (tr.hit && tr.fraction < 0.999) return true;
+    double xb[3];
+    fs_door_map_point(&g->w->doors[via], x, xb);
+    double d[3] = { b->pos[0] - xb[0], b->pos[1] - xb[1], b->pos[2] - xb[2] };
+    double L = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if (L <= stop) return false;
+    double e[3];
+    for (int k = 0; k < 3; k++) e[k] = xb[k] + d[k] * (L - stop) / L;
+    g->wi.trace(g->wi.user, b->room, xb, e, r, &tr);
+    return tr.hit;
 }
 
 static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
@@ -173,8 +214,11 @@ static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
     fs_camera_left(cam, left);
     double ty = tan(cam->fov_deg * M_PI / 360.0), tx = ty * f->width / f->height;
     for (int i = 0; i < g->nagents; i++) {
-        double p[3];
-        if (!game__agent_in_cam(w, cam, &g->agents[i].a.body, p)) continue;
+        double p[3], door_x[3];
+        int via;
+        const fs_nav_player *b = &g->agents[i].a.body;
+        if (!game__agent_in_cam(w, cam, b, p, &via, door_x)) continue;
+        if (game__occluded(g, cam, b, p, via, door_x)) continue;
         double d[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
         double z = d[0] * cam->view[0] + d[1] * cam->view[1] + d[2] * cam->view[2];
         if (z < 0.2) continue;
