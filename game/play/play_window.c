@@ -43,7 +43,21 @@ typedef struct pv {
     void *map;
     VkDeviceSize bufsize;
     bool resized;
+    VkDebugUtilsMessengerEXT messenger;
 } pv;
+
+/* With FS_VALIDATION=1 (the tests) validation messages are printed and counted; any fails the run. */
+static unsigned pv__messages;
+static VKAPI_ATTR VkBool32 VKAPI_CALL pv__on_message(VkDebugUtilsMessageSeverityFlagBitsEXT sev, VkDebugUtilsMessageTypeFlagsEXT type,
+                                                     const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
+{
+    (void)type; (void)user;
+    if (sev >= VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT) {
+        fprintf(stderr, "play: vulkan validation: %s\n", data && data->pMessage ? data->pMessage : "?");
+        pv__messages++;
+    }
+    return VK_FALSE;
+}
 
 static void pv__on_resize(GLFWwindow *w, int width, int height)
 {
@@ -55,13 +69,39 @@ static void pv__on_resize(GLFWwindow *w, int width, int height)
 static bool pv__instance(pv *p)
 {
     uint32_t next = 0;
-    const char **ext = glfwGetRequiredInstanceExtensions(&next);
-    if (!ext) { fprintf(stderr, "play: GLFW has no Vulkan surface support here\n"); return false; }
+    const char **gext = glfwGetRequiredInstanceExtensions(&next);
+    if (!gext) { fprintf(stderr, "play: GLFW has no Vulkan surface support here\n"); return false; }
+    const char *ext[16];
+    if (next > 15) next = 15;
+    for (uint32_t i = 0; i < next; i++) ext[i] = gext[i];
+    const char *val = getenv("FS_VALIDATION");
+    bool want_debug = val && val[0] == '1';
+    if (want_debug) {
+        uint32_t ne = 0;
+        vkEnumerateInstanceExtensionProperties(NULL, &ne, NULL);
+        VkExtensionProperties props[256];
+        if (ne > 256) ne = 256;
+        vkEnumerateInstanceExtensionProperties(NULL, &ne, props);
+        want_debug = false;
+        for (uint32_t i = 0; i < ne; i++) if (!strcmp(props[i].extensionName, VK_EXT_DEBUG_UTILS_EXTENSION_NAME)) want_debug = true;
+        if (want_debug) ext[next++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+    }
     VkApplicationInfo app = { .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO, .pApplicationName = "foldspace play",
                               .apiVersion = VK_API_VERSION_1_1 };
     VkInstanceCreateInfo ci = { .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO, .pApplicationInfo = &app,
                                 .enabledExtensionCount = next, .ppEnabledExtensionNames = ext };
     PV_CHECK(vkCreateInstance(&ci, NULL, &p->inst), "vkCreateInstance");
+    if (want_debug) {
+        PFN_vkCreateDebugUtilsMessengerEXT create =
+            (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(p->inst, "vkCreateDebugUtilsMessengerEXT");
+        VkDebugUtilsMessengerCreateInfoEXT mi = {
+            .sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT,
+            .messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT,
+            .messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT |
+                           VK_DEBUG_UTILS_MESSAGE_TYPE_PERFORMANCE_BIT_EXT,
+            .pfnUserCallback = pv__on_message };
+        if (create) create(p->inst, &mi, NULL, &p->messenger);
+    }
     PV_CHECK(glfwCreateWindowSurface(p->inst, p->win, NULL, &p->surf), "glfwCreateWindowSurface");
     return true;
 }
@@ -214,6 +254,11 @@ static void pv__destroy(pv *p)
         vkDestroyDevice(p->dev, NULL);
     }
     if (p->surf) vkDestroySurfaceKHR(p->inst, p->surf, NULL);
+    if (p->messenger) {
+        PFN_vkDestroyDebugUtilsMessengerEXT destroy =
+            (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(p->inst, "vkDestroyDebugUtilsMessengerEXT");
+        if (destroy) destroy(p->inst, p->messenger, NULL);
+    }
     if (p->inst) vkDestroyInstance(p->inst, NULL);
     if (p->win) glfwDestroyWindow(p->win);
 }
@@ -375,5 +420,9 @@ out:
     fs_frame_destroy(frame);
     pv__destroy(&p);
     glfwTerminate();
+    if (pv__messages) {
+        fprintf(stderr, "play: %u Vulkan validation message(s) from the presenter\n", pv__messages);
+        if (rc == 0) rc = 3;
+    }
     return rc;
 }

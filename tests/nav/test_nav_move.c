@@ -275,8 +275,81 @@ static void test_frame_rate(void)
     fs_world_destroy(w);
 }
 
+/* Random walking, turning and jumping for 20000 ticks in every demo level: the centre never leaves
+ * the manifold (at most the hysteresis band beyond a door plane), never comes closer than the radius
+ * to a wall away from the door patches or to an object (up to 1 mm). */
+static double obj_dist(const fs_world *w, const fs_object *o, const double x[3])
+{
+    if (o->kind == FS_OBJ_SPHERE) {
+        double d[3] = { x[0] - o->center[0], x[1] - o->center[1], w->m == 3 ? x[2] - o->center[2] : 0 };
+        return sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) - o->radius;
+    }
+    if (o->kind != FS_OBJ_BOX) return INFINITY;
+    double s = 0;
+    for (int i = 0; i < (w->m == 3 ? 3 : 2); i++) {
+        double e = fmax(o->bmin[i] - x[i], fmax(0.0, x[i] - o->bmax[i]));
+        s += e * e;
+    }
+    return sqrt(s);
+}
+
+static void fuzz_level(const char *name)
+{
+    fs_world *w = nav_test_load(name);
+    CHECK(w != NULL);
+    if (!w) return;
+    fs_nav_collision *c = make_coll(w);
+    if (!c) { fs_world_destroy(w); return; }
+    fs_nav_world_if wi = fs_nav_collision_iface(c);
+    fs_nav_body_params bp = FS_NAV_BODY_DEFAULT;
+    fs_nav_player p;
+    double start[3] = { w->camera.pos[0], w->camera.pos[1], w->m == 3 ? bp.radius + 0.01 : 0 };
+    fs_nav_player_init(&p, w->camera.polytope, start, w->camera.view);
+    unsigned long long seed = 2024;
+    fs_nav_input in = { 0 };
+    int hold = 0, outside = 0, wall = 0, obj = 0;
+    double worst_out = -INFINITY, worst_wall = 0, worst_obj = 0;
+    for (int t = 0; t < 20000; t++) {
+        if (hold-- <= 0) {
+            in.fwd = (float)((int)(fs_test_rand(&seed) * 3) - 1);
+            in.side = (float)((int)(fs_test_rand(&seed) * 3) - 1);
+            in.buttons = fs_test_rand(&seed) < 0.1 ? FS_NAV_BTN_JUMP : 0;
+            in.yaw = (float)((fs_test_rand(&seed) - 0.5) * 0.2);
+            hold = (int)(fs_test_rand(&seed) * 60);
+            if (fs_test_rand(&seed) < 0.05) { in.fwd = 1; bp.walk_speed = 40; } else bp.walk_speed = 3; /* bursts of speed */
+        }
+        fs_nav_player_tick(&p, &bp, &wi, &in, 1.0 / 60);
+        int to;
+        double xf[4][4];
+        if (wi.contents(wi.user, p.room, p.pos, &to, xf) == FS_NAV_OUTSIDE) outside++;
+        const fs_polytope *P = &w->polytopes[p.room];
+        worst_out = fmax(worst_out, fs_polytope_sdist(P, p.pos));
+        for (int f = 0; f < P->nfacets; f++) {
+            double s = nav__dot(P->facets[f].normal, p.pos) - P->facets[f].offset, q[3];
+            nav__mad(p.pos, P->facets[f].normal, -s, q);
+            if (fs_world_door_at(w, p.room, f, q, bp.radius) >= 0) continue;
+            if (s > -bp.radius + 1e-3) { wall++; worst_wall = fmax(worst_wall, s + bp.radius); }
+        }
+        for (int o = P->first_object; o < P->first_object + P->object_count; o++) {
+            double d = obj_dist(w, &w->objects[o], p.pos);
+            if (d < bp.radius - 1e-3) { obj++; worst_obj = fmax(worst_obj, bp.radius - d); }
+        }
+    }
+    printf("fuzz %-18s 20000 ticks, %3d crossings: outside %d (max sdist %.1e), wall %d (%.1e), object %d (%.1e)\n", name,
+           p.crossings, outside, worst_out, wall, worst_wall, obj, worst_obj);
+    CHECK_EQ_INT(outside, 0);
+    CHECK(worst_out <= 1e-3 + 1e-6);
+    CHECK_EQ_INT(wall, 0);
+    CHECK_EQ_INT(obj, 0);
+    fs_nav_collision_destroy(c);
+    fs_world_destroy(w);
+}
+
 int main(void)
 {
+    char **levels = nav_test_levels();
+    for (int i = 0; levels[i]; i++) fuzz_level(levels[i]);
+    nav_test_levels_free(levels);
     test_tiny_world();
     test_through_door();
     test_straddle();
