@@ -20,6 +20,7 @@ static void play__usage(FILE *f)
             "  --target-fps F     window: lower the render resolution to hold F frames per second (30)\n"
             "  --tick-rate R      simulation ticks per second without a replay (60)\n"
             "  --no-guides        do not load LEVEL.game.json\n"
+            "  --fly              the free camera of paper Sec. 3.2 (no gravity, no body; Space rises)\n"
             "  --quiet\n"
             "Controls: WASD walk, mouse look, Space jump, F12 screenshot, Esc quit.\n");
 }
@@ -41,6 +42,12 @@ static bool play__in_list(const char *list, unsigned long long tick)
 
 static void play__final(const play_game *g)
 {
+    if (g->fly) {
+        const fs_nav_cam *c = &g->cam;
+        printf("final: tick %llu room %s pos %.6f %.6f %.6f crossings %d (fly)\n", (unsigned long long)g->player.ticks,
+               g->w->polytopes[c->poly].name, c->pos[0], c->pos[1], c->pos[2], c->crossings);
+        return;
+    }
     const fs_nav_player *p = &g->player;
     printf("final: tick %llu room %s pos %.6f %.6f %.6f crossings %d\n", (unsigned long long)p->ticks, g->w->polytopes[p->room].name,
            p->pos[0], p->pos[1], p->pos[2], p->crossings);
@@ -73,6 +80,7 @@ int fs_cmd_play(int argc, char **argv)
         else if (!strcmp(a, "--target-fps") && more) o.target_fps = atof(argv[++i]);
         else if (!strcmp(a, "--tick-rate") && more) o.tick_rate = atof(argv[++i]);
         else if (!strcmp(a, "--no-guides")) o.no_guides = true;
+        else if (!strcmp(a, "--fly")) o.fly = true;
         else if (!strcmp(a, "--quiet")) o.quiet = true;
         else if (a[0] != '-' && !o.level) o.level = a;
         else { fprintf(stderr, "play: unexpected argument \"%s\"\n", a); play__usage(stderr); return 2; }

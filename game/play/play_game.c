@@ -55,6 +55,10 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     double pos[3] = { c->pos[0], c->pos[1], w->m == 3 ? game__floor_z(w, c->polytope) + g->bp.radius + 0.01 : 0 };
     fs_nav_player_init(&g->player, c->polytope, pos, c->view);
     if (w->m == 3) g->player.pitch = asin(fmax(-1.0, fmin(1.0, c->view[2])));
+    /* fly mode: the paper's free camera (Sec. 3.2 look update, moved by a velocity, crossing doors
+     * with their isometries, sliding at walls), starting at the level's camera */
+    g->fly = o->fly;
+    fs_nav_cam_from_world(&g->cam, w);
     g->resident = calloc((size_t)w->npolytopes, 1);
     if (!g->resident) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     g->budget = w->render.max_distance > 0 ? w->render.max_distance : 60;
@@ -124,7 +128,16 @@ void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot)
         fs_nav_script_push(&g->record, &in, 1, &err);
     }
     if (shot) *shot = (in.buttons & FS_NAV_BTN_SHOT) != 0;
-    fs_nav_player_tick(&g->player, &g->bp, &g->wi, &in, g->clock.dt);
+    if (g->fly) {
+        fs_nav_cam_look(&g->cam, g->w->m, in.yaw, in.pitch);
+        double d[3];
+        double up = in.up != 0 ? in.up : (in.buttons & FS_NAV_BTN_JUMP) ? 1.0 : 0.0;
+        fs_nav_cam_velocity(&g->cam, g->bp.walk_speed * in.fwd, g->bp.walk_speed * in.side, g->bp.walk_speed * up, g->clock.dt, d);
+        fs_nav_cam_move(&g->cam, g->w, d);
+        g->player.ticks++;
+    } else {
+        fs_nav_player_tick(&g->player, &g->bp, &g->wi, &in, g->clock.dt);
+    }
     for (int i = 0; i < g->nagents; i++) {
         play_agent *a = &g->agents[i];
         fs_nav_input ai;
@@ -136,7 +149,8 @@ void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot)
 
 void play_game_camera(const play_game *g, fs_camera *cam)
 {
-    fs_nav_player_camera(&g->player, g->w, &g->bp, g->fov, cam);
+    if (g->fly) fs_nav_cam_to_camera(&g->cam, g->fov, cam);
+    else fs_nav_player_camera(&g->player, g->w, &g->bp, g->fov, cam);
 }
 
 void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, size_t n)

@@ -29,6 +29,7 @@ typedef struct play_opts {
     double target_fps;             /* window: the render scale adapts to hold this */
     double tick_rate;
     bool no_guides;
+    bool fly;                      /* free camera of paper Sec. 3.2 instead of the walker */
     bool quiet;
 } play_opts;
 
@@ -60,6 +61,8 @@ typedef struct play_game {
     bool gpu_tried;
     double fov;
     int shots_taken;
+    bool fly;
+    fs_nav_cam cam;                /* the free camera (fly mode) */
 } play_game;
 
 fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err);

@@ -26,6 +26,11 @@ if(MODE STREQUAL "headless")
   if(NOT rc EQUAL 0 OR NOT rc3 EQUAL 0 OR NOT f2 STREQUAL f3)
     message(FATAL_ERROR "record/replay mismatch: '${f2}' vs '${f3}'")
   endif()
+  # the free camera of Sec. 3.2: moves through the door into gray too
+  execute_process(COMMAND ${DRIVER} ${level} --headless --fly --replay ${script} --quiet RESULT_VARIABLE rc4 OUTPUT_VARIABLE out4)
+  if(NOT rc4 EQUAL 0 OR NOT out4 MATCHES "final: tick 153 room gray [^\n]* crossings 1 \\(fly\\)")
+    message(FATAL_ERROR "fly replay: ${rc4} ${out4}")
+  endif()
 else()
   execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${DRIVER} ${level} --replay ${script} --max-frames 20
                           --size 640x360 --shots ${OUT}/window
