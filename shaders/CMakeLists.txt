@@ -31,8 +31,10 @@ foreach(src ${FS_SHADER_SOURCES})
 endforeach()
 # The trace pass with the scene in uniform buffers (fast on lavapipe; see trace.comp).
 fs_add_shader(trace_ubo trace.comp FS_SCENE_UBO=1)
-# The struct readback test through std140 uniform blocks.
+fs_add_shader(trace_texel trace.comp FS_SCENE_TEXEL=1)
+# The struct readback test through std140 uniform blocks and through texel-buffer accessors.
 fs_add_shader(readback_ubo readback.comp FS_READBACK_UBO=1)
+fs_add_shader(readback_texel readback.comp FS_READBACK_TEXEL=1)
 
 add_custom_target(fs_shaders_spirv DEPENDS ${FS_SPIRV_HEADERS})
 add_library(fs_shaders INTERFACE)

@@ -50,7 +50,9 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 
 /* ---- structs ---- */
 
-/* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0). */
+/* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0);
+ * box_size.w: 1 for such a box, else 0 (the same bit as flags, in the 16 bytes the walk reads first,
+ * so a box step needs two texel fetches of its polytope, not three). */
 #define FS_GPU_POLYTOPE_FIELDS(X) \
     X(FS_VEC4, box_size) \
     X(FS_UINT, first_facet) X(FS_UINT, nfacets) X(FS_UINT, first_object) X(FS_UINT, nobjects) \
@@ -108,6 +110,30 @@ FS_GPU_STRUCT(fs_gpu_light, FS_GPU_LIGHT_FIELDS)
     X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
+/* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
+ * texel buffer (one texel per 16 bytes), field by field from the same lists; k counts 4-byte words
+ * and folds to constants, unused fields are dead code. */
+#ifdef FS_GLSL
+#define FS_GPU_FETCH_FS_VEC4(name) s.name = uintBitsToFloat(texelFetch(tb, base + (k >> 2))); k += 4;
+#define FS_GPU_FETCH_FS_UINT(name) s.name = texelFetch(tb, base + (k >> 2))[k & 3]; k += 1;
+#define FS_GPU_FETCH_FS_FLOAT(name) s.name = uintBitsToFloat(texelFetch(tb, base + (k >> 2))[k & 3]); k += 1;
+#define FS_GPU_FETCH_FIELD(type, name) FS_GPU_FETCH_##type(name)
+#define FS_GPU_FETCH_FN(T, FIELDS) \
+    T fs_gpu_fetch_##T(usamplerBuffer tb, uint i) { \
+        T s; int base = int(i) * (FS_GPU_SIZEOF_##T / 16); int k = 0; FIELDS(FS_GPU_FETCH_FIELD) return s; }
+#endif
+
+/* Sizes in bytes (checked against sizeof on the C side). */
+#define FS_GPU_SIZEOF_fs_gpu_polytope 48
+#define FS_GPU_SIZEOF_fs_gpu_facet 32
+#define FS_GPU_SIZEOF_fs_gpu_door 64
+#define FS_GPU_SIZEOF_fs_gpu_edge 16
+#define FS_GPU_SIZEOF_fs_gpu_object 48
+#define FS_GPU_SIZEOF_fs_gpu_tri 48
+#define FS_GPU_SIZEOF_fs_gpu_material 80
+#define FS_GPU_SIZEOF_fs_gpu_light 32
+#define FS_GPU_SIZEOF_fs_gpu_params 128
+
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
     S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS) \
@@ -120,8 +146,16 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_light, FS_GPU_LIGHT_FIELDS) \
     S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
+#ifdef FS_GLSL
+FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
+#else
+#define FS_GPU_SIZE_CHECK(T, FIELDS) _Static_assert(sizeof(T) == FS_GPU_SIZEOF_##T && sizeof(T) % 16 == 0, #T " size");
+FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
+#endif
+
 /* ---- bindings of the trace pass (set 0): name, index, kind. Kinds: PARAMS a uniform buffer;
- * SCENE a uniform buffer in the trace_ubo variant, a storage buffer in the trace variant; OUT a
+ * SCENE an RGBA32UI uniform texel buffer in the trace_texel variant, a uniform buffer in trace_ubo,
+ * a storage buffer in trace; OUT a
  * storage buffer written by the pass. ---- */
 #define FS_GPU_TRACE_BINDINGS(X) \
     X(PARAMS, 0, PARAMS)     /* fs_gpu_params, one */ \

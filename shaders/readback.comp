@@ -9,7 +9,11 @@ layout(local_size_x = 1) in;
 
 // FS_READBACK_UBO: the same structs read through std140 uniform blocks, the layout the trace_ubo
 // variant of the trace pass uses.
-#ifdef FS_READBACK_UBO
+// FS_READBACK_TEXEL: through RGBA32UI texel buffers and the generated fs_gpu_fetch_T accessors, the
+// path of the trace_texel variant.
+#if defined(FS_READBACK_TEXEL)
+#define RB_BUFFER(T, FIELDS) layout(binding = RB_##T) uniform usamplerBuffer tb_##T;
+#elif defined(FS_READBACK_UBO)
 #define RB_BUFFER(T, FIELDS) layout(std140, binding = RB_##T) uniform Buf_##T { T in_##T[2]; };
 #else
 #define RB_BUFFER(T, FIELDS) layout(std430, binding = RB_##T) readonly buffer Buf_##T { T in_##T[]; };
@@ -32,7 +36,11 @@ uint k = 0;
 #define RB_FS_UINT(v) out_words[k++] = v;
 #define RB_FS_FLOAT(v) out_words[k++] = floatBitsToUint(v);
 #define RB_FIELD(type, name) RB_##type(s.name)
+#ifdef FS_READBACK_TEXEL
+#define RB_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = fs_gpu_fetch_##T(tb_##T, uint(e)); FIELDS(RB_FIELD) }
+#else
 #define RB_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = in_##T[e]; FIELDS(RB_FIELD) }
+#endif
 
 void main()
 {

@@ -8,15 +8,22 @@
 
 layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
 
-// Scene data. lavapipe (Mesa 22.3) loads a storage buffer element with a divergent index one lane
-// at a time (a loop with branches per dword), but a uniform buffer with one vector gather: the
-// uniform-buffer variant (FS_SCENE_UBO, used when the scene fits 64 KiB per array) is ~8x faster
-// there. Both variants come from this file (shaders/CMakeLists.txt).
+// Scene data, read through NAME_at(i). lavapipe (Mesa 22.3) loads a storage buffer element with a
+// divergent index one lane at a time (a loop with branches per dword); a uniform buffer with one
+// scalar gather per dword; a uniform texel buffer (RGBA32UI) with one 16-byte gather per vec4. So
+// there are three variants of this file (shaders/CMakeLists.txt): FS_SCENE_TEXEL (default: no size
+// limit, fastest on lavapipe), FS_SCENE_UBO (each array <= 64 KiB) and plain storage buffers (the
+// generic form, kept as a cross-check). The accessors come from the struct field lists.
 layout(std140, binding = FS_BIND_PARAMS) uniform ParamsBuf { fs_gpu_params P; };
-#ifdef FS_SCENE_UBO
-#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std140, binding = BIND) uniform name##_buf { T name[CAP]; };
+#if defined(FS_SCENE_TEXEL)
+#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(binding = BIND) uniform usamplerBuffer name##_tb; \
+    T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
+#elif defined(FS_SCENE_UBO)
+#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std140, binding = BIND) uniform name##_buf { T name[CAP]; }; \
+    T name##_at(uint i) { return name[i]; }
 #else
-#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std430, binding = BIND) readonly buffer name##_buf { T name[]; };
+#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std430, binding = BIND) readonly buffer name##_buf { T name[]; }; \
+    T name##_at(uint i) { return name[i]; }
 #endif
 FS_SCENE_ARRAY(FS_BIND_POLYTOPES, fs_gpu_polytope, polytopes, FS_GPU_UBO_CAP_POLYTOPES)
 FS_SCENE_ARRAY(FS_BIND_FACETS, fs_gpu_facet, facets, FS_GPU_UBO_CAP_FACETS)
@@ -58,12 +65,12 @@ float hit_sphere(vec3 o, vec3 d, vec4 s)
 // Moller-Trumbore.
 float hit_tri(vec3 o, vec3 d, uint i)
 {
-    vec3 e1 = tris[i].e1.xyz, e2 = tris[i].e2.xyz;
+    vec3 e1 = tris_at(i).e1.xyz, e2 = tris_at(i).e2.xyz;
     vec3 p = cross(d, e2);
     float det = dot(e1, p);
     if (abs(det) < 1e-12) return INF;
     float inv_det = 1.0 / det;
-    vec3 s = o - tris[i].v0.xyz;
+    vec3 s = o - tris_at(i).v0.xyz;
     float u = dot(s, p) * inv_det;
     if (u < 0.0 || u > 1.0) return INF;
     vec3 q = cross(s, e1);
@@ -76,7 +83,7 @@ float hit_tri(vec3 o, vec3 d, uint i)
 // Nearest hit of object i (INF if none); tri gets the mesh triangle hit.
 float hit_object(uint i, vec3 o, vec3 d, vec3 inv, out uint tri)
 {
-    fs_gpu_object ob = objects[i];
+    fs_gpu_object ob = objects_at(i);
     tri = 0u;
     if (ob.kind == FS_GPU_OBJ_BOX) return hit_aabb(o, inv, ob.a.xyz, ob.b.xyz);
     if (ob.kind == FS_GPU_OBJ_SPHERE) return hit_sphere(o, d, ob.a);
@@ -97,7 +104,7 @@ vec3 safe_inverse(vec3 d)
 bool in_patch(fs_gpu_door dr, vec3 x)
 {
     for (uint k = 0u; k < dr.nedges; k++) {
-        vec4 e = edges[dr.first_edge + k].plane;
+        vec4 e = edges_at(dr.first_edge + k).plane;
         if (dot(e.xyz, x) > e.w + FS_GPU_PATCH_TOL) return false;
     }
     return true;
@@ -139,7 +146,7 @@ void main()
 
     for (;;) {
         steps++;
-        fs_gpu_polytope pt = polytopes[poly];
+        fs_gpu_polytope pt = polytopes_at(poly);
         vec3 inv = safe_inverse(d);
 
         float t_obj = INF;
@@ -152,7 +159,7 @@ void main()
 
         float t_exit = INF;
         uint facet = 0u;
-        if ((pt.flags & FS_GPU_POLY_BOX) != 0u) {
+        if (pt.box_size.w != 0.0) {   // FS_GPU_POLY_BOX
             // Box [0,size]: the exit plane on each axis is size where d > 0, 0 where d < 0.
             // (No dynamic vector indexing here: llvmpipe spills it to scratch memory.)
             bvec3 pos = greaterThan(d, vec3(0.0));
@@ -164,7 +171,7 @@ void main()
             else { t_exit = tt.z; facet = fid.z; }
         } else {
             for (uint k = 0u; k < pt.nfacets; k++) {
-                vec4 pl = facets[pt.first_facet + k].plane;
+                vec4 pl = facets_at(pt.first_facet + k).plane;
                 float dn = dot(pl.xyz, d);
                 if (dn > 0.0 && k != skip) {
                     float t = (pl.w - dot(pl.xyz, o)) / dn;
@@ -181,16 +188,16 @@ void main()
         if (t_exit == INF || dist + t_exit > max_dist) break;
 
         vec3 x = o + t_exit * d;
-        fs_gpu_facet fc = facets[pt.first_facet + facet];
+        fs_gpu_facet fc = facets_at(pt.first_facet + facet);
         uint door = 0xffffffffu;
         for (uint k = 0u; k < fc.ndoors; k++)
-            if (in_patch(doors[fc.first_door + k], x)) { door = fc.first_door + k; break; }
+            if (in_patch(doors_at(fc.first_door + k), x)) { door = fc.first_door + k; break; }
         if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; break; }
         if (crossings + 1u > P.max_crossings) break;
 
         crossings++;
         dist += t_exit;
-        fs_gpu_door dr = doors[door];
+        fs_gpu_door dr = doors_at(door);
         o = vec3(dot(dr.row0.xyz, x) + dr.row0.w, dot(dr.row1.xyz, x) + dr.row1.w, dot(dr.row2.xyz, x) + dr.row2.w);
         d = normalize(vec3(dot(dr.row0.xyz, d), dot(dr.row1.xyz, d), dot(dr.row2.xyz, d)));
         poly = dr.to;
@@ -200,30 +207,30 @@ void main()
     vec3 color = P.background.rgb;
     uint id = FS_ID_BACKGROUND;
     if (hit_kind != 0u) {
-        fs_gpu_polytope pt = polytopes[poly];
+        fs_gpu_polytope pt = polytopes_at(poly);
         vec3 p = o + hit_t * d;
         vec3 N;
         uint mat, surface, parity = 0u;
         float scale;
         if (hit_kind == 1u) {
-            fs_gpu_facet fc = facets[pt.first_facet + hit_index];
+            fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
             N = fc.plane.xyz;
             mat = fc.material;
             surface = FS_ID_FACET_BASE + hit_index;
-            scale = materials[mat].specular.w;
+            scale = materials_at(mat).specular.w;
             if (scale > 0.0) {
                 uint a = fc.tex_axis;
                 vec2 uv = a == 0u ? p.yz : (a == 1u ? p.zx : p.xy);
                 parity = checker2(uv.x, uv.y, scale);
             }
         } else {
-            fs_gpu_object ob = objects[hit_index];
+            fs_gpu_object ob = objects_at(hit_index);
             mat = ob.material;
             surface = hit_index - pt.first_object;
             if (ob.kind == FS_GPU_OBJ_SPHERE) {
                 N = normalize(p - ob.a.xyz);
             } else if (ob.kind == FS_GPU_OBJ_MESH) {
-                N = normalize(cross(tris[hit_tri_index].e1.xyz, tris[hit_tri_index].e2.xyz));
+                N = normalize(cross(tris_at(hit_tri_index).e1.xyz, tris_at(hit_tri_index).e2.xyz));
             } else {
                 // The box face nearest to the hit point.
                 vec3 dl = abs(p - ob.a.xyz), dh = abs(p - ob.b.xyz);
@@ -233,20 +240,20 @@ void main()
                 else if (dm.y <= dm.z) N = vec3(0.0, sgn.y, 0.0);
                 else N = vec3(0.0, 0.0, sgn.z);
             }
-            scale = materials[mat].specular.w;
+            scale = materials_at(mat).specular.w;
             if (scale > 0.0)
                 parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
         }
         if (dot(N, d) > 0.0) N = -N;
 
-        fs_gpu_material M = materials[mat];
+        fs_gpu_material M = materials_at(mat);
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
         float shininess = M.diffuse.w;
         vec3 V = -d;
         vec3 c = P.ambient.rgb * kd;
         uint mask = 0u;
         for (uint k = 0u; k < pt.nlights; k++) {
-            fs_gpu_light L = lights[pt.first_light + k];
+            fs_gpu_light L = lights_at(pt.first_light + k);
             vec3 Ld = L.pos.xyz - p;
             float dl = length(Ld);
             vec3 Lu = Ld / dl;

@@ -42,13 +42,23 @@ const char *fs_gpu_device_type_name(fs_gpu_device_type t);
  * no Vulkan loader/driver at all. */
 fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_error *err);
 
+/* How the trace pass reads scene arrays: three builds of one shader (shaders/trace.comp) that must
+ * give the same picture. AUTO: uniform buffers when every array fits 64 KiB, else texel buffers (else
+ * storage buffers where the device limits forbid both). Env FS_GPU_SCENE=texel|ubo|storage overrides
+ * AUTO (benchmarks). lavapipe loads storage buffers lane by lane: the other two are 5-8x faster there. */
+typedef enum fs_gpu_scene_access {
+    FS_GPU_SCENE_AUTO = 0,
+    FS_GPU_SCENE_TEXEL,          /* RGBA32UI uniform texel buffers: fastest on lavapipe, no size limit */
+    FS_GPU_SCENE_UBO,            /* uniform buffers, each array <= 64 KiB (else falls back to storage) */
+    FS_GPU_SCENE_STORAGE         /* std430 storage buffers: the generic form */
+} fs_gpu_scene_access;
+const char *fs_gpu_scene_access_name(fs_gpu_scene_access a);
+
 typedef struct fs_gpu_desc {
     int device;                  /* index from fs_gpu_list_devices, or -1: automatic (a discrete GPU,
                                     else integrated, else virtual, else CPU/lavapipe) */
     bool validation;             /* force validation on (also on with env FS_VALIDATION=1) */
-    bool storage_scene;          /* always use the storage-buffer variant of the trace pass (tests;
-                                    also env FS_GPU_STORAGE_SCENE=1). Default: the uniform-buffer
-                                    variant when every scene array fits 64 KiB (much faster on lavapipe) */
+    fs_gpu_scene_access scene_access;   /* how the trace pass reads the scene (see below) */
 } fs_gpu_desc;
 #define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1 })
 
@@ -62,6 +72,8 @@ uint32_t fs_gpu_validation_message_count(void);
  * the world may be destroyed afterwards. */
 fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err);
 void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
+/* The access path the scene ended up with (never AUTO). */
+fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
 
 typedef enum fs_gpu_mode {
     FS_GPU_PHONG = 0,            /* docs/shading.md; the only mode implemented so far */

@@ -23,7 +23,8 @@ fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *f
  * bindings of FS_GPU_TRACE_BINDINGS). Later render modes add entries here. ---- */
 #define FS_GPU_PROGRAM_LIST(X) \
     X(TRACE, fs_trace_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) \
-    X(TRACE_UBO, fs_trace_ubo_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER)
+    X(TRACE_UBO, fs_trace_ubo_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER) \
+    X(TRACE_TEXEL, fs_trace_texel_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER)
 #define FS_GPU_PROGRAM_ENUM(name, spirv, nbind, scene_type) FS_PROG_##name,
 enum fs_gpu_program_id { FS_GPU_PROGRAM_LIST(FS_GPU_PROGRAM_ENUM) FS_PROG_COUNT };
 
@@ -41,6 +42,7 @@ typedef struct fs_vk_buffer {
     VkDeviceMemory memory;
     VkDeviceSize size;
     void *map;                   /* host pointer when the memory is host visible, else NULL */
+    VkBufferView view;           /* RGBA32UI view for texel-buffer bindings, VK_NULL_HANDLE if none */
 } fs_vk_buffer;
 
 typedef enum fs_vk_mem {
@@ -65,13 +67,15 @@ struct fs_gpu {
     fs_gpu_device_info info;
     VkPhysicalDeviceLimits limits;
     bool validation;
-    bool force_storage_scene;    /* desc / env FS_GPU_STORAGE_SCENE=1: never the uniform variant */
+    fs_gpu_scene_access scene_access;   /* from the desc or env FS_GPU_SCENE */
     fs_vk_program programs[FS_PROG_COUNT];
 };
 
 fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags usage, fs_vk_mem mem,
                               fs_vk_buffer *out, fs_error *err);
 void fs_vk_buffer_destroy(fs_gpu *g, fs_vk_buffer *b);
+/* Creates b->view (R32G32B32A32_UINT over the whole buffer) for texel-buffer bindings. */
+fs_status fs_vk_buffer_make_view(fs_gpu *g, fs_vk_buffer *b, fs_error *err);
 /* Copies host data in (through a staging buffer when the memory is not host visible) / out. */
 fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDeviceSize size, fs_error *err);
 fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, VkDeviceSize size, fs_error *err);

@@ -141,7 +141,7 @@ fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_er
         const fs_polytope *p = &w->polytopes[i];
         fs_gpu_polytope *g = &s->polytopes[i];
         bool box = canonical_box(w->m, p);
-        g->box_size = box ? v4(p->box_size[0], p->box_size[1], w->m == 3 ? p->box_size[2] : 0.0, 0) : v4(0, 0, 0, 0);
+        g->box_size = box ? v4(p->box_size[0], p->box_size[1], w->m == 3 ? p->box_size[2] : 0.0, 1) : v4(0, 0, 0, 0);
         g->flags = box ? FS_GPU_POLY_BOX : 0;
         g->first_facet = s->nfacets;
         g->nfacets = (uint32_t)p->nfacets;
@@ -248,7 +248,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
-    int program;                 /* FS_PROG_TRACE_UBO or FS_PROG_TRACE */
+    int program;                 /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
+    fs_gpu_scene_access access;
     int m;
     uint32_t npolytopes;
     fs_camera camera;
@@ -280,19 +281,42 @@ fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, 
     s->npolytopes = hs.npolytopes;
     s->camera = w->camera;
     s->render = w->render;
-    /* The uniform-buffer variant when every array fits its fixed capacity (the buffers are then
-     * allocated at the full 64 KiB the shader declares). */
-    bool ubo = !g->force_storage_scene && g->limits.maxUniformBufferRange >= FS_GPU_UBO_BYTES;
-#define FS_FITS(BIND, field, count) ubo = ubo && hs.count <= FS_GPU_UBO_CAP_##BIND;
-    FS_SCENE_INPUTS(FS_FITS)
+    /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
+     * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
+     * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
+     * lavapipe leaks a few internal allocations when it runs the texel (or storage) variant
+     * (LeakSanitizer shows them in libvulkan_lvp.so; our views and sets are all destroyed and
+     * validation reports nothing alive), so texel is only the default where uniform buffers cannot
+     * hold the scene. */
+    fs_gpu_scene_access acc = g->scene_access;
+    if (acc == FS_GPU_SCENE_AUTO) {
+        acc = g->limits.maxUniformBufferRange >= FS_GPU_UBO_BYTES ? FS_GPU_SCENE_UBO : FS_GPU_SCENE_TEXEL;
+#define FS_FITS(BIND, field, count) if (hs.count > FS_GPU_UBO_CAP_##BIND) acc = FS_GPU_SCENE_TEXEL;
+        FS_SCENE_INPUTS(FS_FITS)
 #undef FS_FITS
-    s->program = ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
+    }
+    if (acc == FS_GPU_SCENE_TEXEL) {
+#define FS_FITS_TEXEL(BIND, field, count) \
+        if ((uint64_t)hs.count * sizeof *hs.field / 16 > g->limits.maxTexelBufferElements) acc = FS_GPU_SCENE_STORAGE;
+        FS_SCENE_INPUTS(FS_FITS_TEXEL)
+#undef FS_FITS_TEXEL
+    }
+    if (acc == FS_GPU_SCENE_UBO) {
+        if (g->limits.maxUniformBufferRange < FS_GPU_UBO_BYTES) acc = FS_GPU_SCENE_STORAGE;
+#define FS_FITS(BIND, field, count) if (hs.count > FS_GPU_UBO_CAP_##BIND) acc = FS_GPU_SCENE_STORAGE;
+        FS_SCENE_INPUTS(FS_FITS)
+#undef FS_FITS
+    }
+    bool ubo = acc == FS_GPU_SCENE_UBO;
+    s->access = acc;
+    s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
 #define FS_UPLOAD(BIND, field, count) \
     FS_TRY(fs_vk_buffer_create(g, ubo ? FS_GPU_UBO_BYTES : (VkDeviceSize)hs.count * sizeof *hs.field, usage, \
                                FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
-    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err));
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err)); \
+    if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
     FS_SCENE_INPUTS(FS_UPLOAD)
 #undef FS_UPLOAD
     fs_gpu_host_scene_free(&hs);
@@ -303,6 +327,8 @@ fail:
     fs_gpu_scene_destroy(s);
     return err->status;
 }
+
+fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s) { return s->access; }
 
 static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
 {

@@ -14,6 +14,7 @@
 /* The generated SPIR-V headers (shaders/CMakeLists.txt). */
 #include "fs_trace_comp.h"
 #include "fs_trace_ubo_comp.h"
+#include "fs_trace_texel_comp.h"
 
 static atomic_uint g_validation_messages;
 
@@ -40,6 +41,16 @@ fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *f
     const char *base = strrchr(file, '/');
     return fs_error_set(err, FS_ERR_DEVICE, "%s:%d: %s failed: %s (%d)", base ? base + 1 : file, line,
                         call, fs_vk_result_name(r), (int)r);
+}
+
+const char *fs_gpu_scene_access_name(fs_gpu_scene_access a)
+{
+    switch (a) {
+    case FS_GPU_SCENE_TEXEL: return "texel";
+    case FS_GPU_SCENE_UBO: return "ubo";
+    case FS_GPU_SCENE_STORAGE: return "storage";
+    default: return "auto";
+    }
 }
 
 const char *fs_gpu_device_type_name(fs_gpu_device_type t)
@@ -269,7 +280,13 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     fs_gpu *g = calloc(1, sizeof *g);
     if (!g) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     g->validation = desc.validation || env_flag("FS_VALIDATION");
-    g->force_storage_scene = desc.storage_scene || env_flag("FS_GPU_STORAGE_SCENE");
+    g->scene_access = desc.scene_access;
+    const char *sa = getenv("FS_GPU_SCENE");
+    if (g->scene_access == FS_GPU_SCENE_AUTO && sa) {
+        if (!strcmp(sa, "texel")) g->scene_access = FS_GPU_SCENE_TEXEL;
+        else if (!strcmp(sa, "ubo")) g->scene_access = FS_GPU_SCENE_UBO;
+        else if (!strcmp(sa, "storage")) g->scene_access = FS_GPU_SCENE_STORAGE;
+    }
 
     FS_TRY(instance_create(g->validation, &g->instance, err));
     if (g->validation) {
@@ -413,7 +430,8 @@ fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags u
     VkBufferCreateInfo bci = {
         .sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, .size = size,
         .usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
-                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT,
+                 VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
+                 VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
         .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
     };
     FS_VK_TRY(vkCreateBuffer(g->device, &bci, NULL, &out->buffer));
@@ -451,8 +469,22 @@ fail:
     return err->status;
 }
 
+fs_status fs_vk_buffer_make_view(fs_gpu *g, fs_vk_buffer *b, fs_error *err)
+{
+    if (b->view) return FS_OK;
+    VkBufferViewCreateInfo ci = {
+        .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = b->buffer,
+        .format = VK_FORMAT_R32G32B32A32_UINT, .offset = 0, .range = VK_WHOLE_SIZE,
+    };
+    FS_VK_TRY(vkCreateBufferView(g->device, &ci, NULL, &b->view));
+    return FS_OK;
+fail:
+    return err->status;
+}
+
 void fs_vk_buffer_destroy(fs_gpu *g, fs_vk_buffer *b)
 {
+    if (b->view) vkDestroyBufferView(g->device, b->view, NULL);
     if (b->buffer) vkDestroyBuffer(g->device, b->buffer, NULL);
     if (b->memory) vkFreeMemory(g->device, b->memory, NULL);   /* unmaps */
     memset(b, 0, sizeof *b);
@@ -554,11 +586,14 @@ fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_b
                                 fs_vk_bindings *b, fs_error *err)
 {
     memset(b, 0, sizeof *b);
-    VkDescriptorPoolSize ps[2] = { { .type = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER }, { .type = VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER } };
-    for (uint32_t i = 0; i < p->nbindings; i++) ps[p->types[i] == VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER].descriptorCount++;
-    VkDescriptorPoolSize used[2];
+    VkDescriptorPoolSize used[FS_VK_MAX_BINDINGS];
     uint32_t nused = 0;
-    for (int i = 0; i < 2; i++) if (ps[i].descriptorCount) used[nused++] = ps[i];
+    for (uint32_t i = 0; i < p->nbindings; i++) {
+        uint32_t k = 0;
+        while (k < nused && used[k].type != p->types[i]) k++;
+        if (k == nused) used[nused++] = (VkDescriptorPoolSize){ .type = p->types[i], .descriptorCount = 0 };
+        used[k].descriptorCount++;
+    }
     VkDescriptorPoolCreateInfo dpi = {
         .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 1, .poolSizeCount = nused, .pPoolSizes = used,
     };
@@ -571,10 +606,13 @@ fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_b
     VkDescriptorBufferInfo infos[FS_VK_MAX_BINDINGS];
     VkWriteDescriptorSet writes[FS_VK_MAX_BINDINGS];
     for (uint32_t i = 0; i < p->nbindings; i++) {
+        bool texel = p->types[i] == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
+        if (texel && !buffers[i]->view) { fs_error_set(err, FS_ERR_INTERNAL, "binding %u needs a buffer view", i); goto fail; }
         infos[i] = (VkDescriptorBufferInfo){ .buffer = buffers[i]->buffer, .offset = 0, .range = VK_WHOLE_SIZE };
         writes[i] = (VkWriteDescriptorSet){
             .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = b->set, .dstBinding = i, .descriptorCount = 1,
-            .descriptorType = p->types[i], .pBufferInfo = &infos[i],
+            .descriptorType = p->types[i], .pBufferInfo = texel ? NULL : &infos[i],
+            .pTexelBufferView = texel ? &buffers[i]->view : NULL,
         };
     }
     vkUpdateDescriptorSets(g->device, p->nbindings, writes, 0, NULL);

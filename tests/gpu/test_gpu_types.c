@@ -10,6 +10,7 @@
 #include "fs_gpu_local.h"
 #include "fs_readback_comp.h"
 #include "fs_readback_ubo_comp.h"
+#include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
 #define NSTRUCTS 9
@@ -62,20 +63,25 @@ int main(void)
 #undef COLLECT
     CHECK_EQ_INT(si, NSTRUCTS);
 
-    for (int variant = 0; variant < 2; variant++) {
-        /* variant 0: std430 storage buffers; 1: std140 uniform buffers (the trace_ubo layout) */
-        const char *vname = variant ? "std140 uniform" : "std430 storage";
+    for (int variant = 0; variant < 3; variant++) {
+        /* the three ways the trace pass reads the scene: std430 storage buffers, std140 uniform
+         * buffers, RGBA32UI texel buffers through the generated fs_gpu_fetch_T accessors */
+        static const char *names[3] = { "std430 storage", "std140 uniform", "texel accessors" };
+        static const VkDescriptorType in_type[3] = { VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER,
+                                                     VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER };
+        const char *vname = names[variant];
         VkDescriptorType types[NSTRUCTS + 1];
-        for (int i = 0; i <= NSTRUCTS; i++)
-            types[i] = variant && i < NSTRUCTS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        for (int i = 0; i <= NSTRUCTS; i++) types[i] = i < NSTRUCTS ? in_type[variant] : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         fs_vk_program prog;
         fs_vk_buffer bufs[NSTRUCTS + 1];
         memset(bufs, 0, sizeof bufs);
-        if (variant) CHECK(fs_vk_program_create(g, fs_readback_ubo_comp, sizeof fs_readback_ubo_comp, NSTRUCTS + 1, types, &prog, &err) == FS_OK);
-        else CHECK(fs_vk_program_create(g, fs_readback_comp, sizeof fs_readback_comp, NSTRUCTS + 1, types, &prog, &err) == FS_OK);
+        const uint32_t *code = variant == 0 ? fs_readback_comp : variant == 1 ? fs_readback_ubo_comp : fs_readback_texel_comp;
+        size_t code_size = variant == 0 ? sizeof fs_readback_comp : variant == 1 ? sizeof fs_readback_ubo_comp : sizeof fs_readback_texel_comp;
+        CHECK(fs_vk_program_create(g, code, code_size, NSTRUCTS + 1, types, &prog, &err) == FS_OK);
         for (int i = 0; i < NSTRUCTS; i++) {
             CHECK(fs_vk_buffer_create(g, sizes[i], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[i], &err) == FS_OK);
             CHECK(fs_vk_buffer_upload(g, &bufs[i], data[i], sizes[i], &err) == FS_OK);
+            if (variant == 2) CHECK(fs_vk_buffer_make_view(g, &bufs[i], &err) == FS_OK);
         }
         CHECK(fs_vk_buffer_create(g, MAX_WORDS * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[NSTRUCTS], &err) == FS_OK);
         uint32_t *zero = calloc(MAX_WORDS, 4);

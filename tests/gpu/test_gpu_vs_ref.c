@@ -1,8 +1,8 @@
 /* test_gpu_vs_ref.c - the GPU tracer (intrinsic, float32) against the CPU reference (n-D from poses,
  * double) on every demo level with poses, from the level camera and two turned views: at least
  * 99.5% of pixels must carry the same id, and on every pixel with the same id the 8-bit sRGB colour
- * may differ by at most 2/255 per channel. Both variants of the trace pass are checked (scene in
- * uniform buffers, the default here, and in storage buffers). Prints the measured figures. */
+ * may differ by at most 2/255 per channel. All three scene access variants of the trace pass are
+ * checked (texel buffers, the default; uniform buffers; storage buffers). Prints the figures. */
 #include "fs_level.h"
 #include "fs_ref.h"
 #include "fs_test.h"
@@ -16,11 +16,20 @@
 int main(void)
 {
     fs_error err = { 0 };
-    fs_gpu *gs[2] = { NULL, NULL };
-    static const char *variant[2] = { "ubo", "ssbo" };
-    for (int k = 0; k < 2; k++) {
+#define NV 3
+    fs_gpu *gs[NV] = { NULL, NULL, NULL };
+    static const fs_gpu_scene_access access[NV] = { FS_GPU_SCENE_TEXEL, FS_GPU_SCENE_UBO, FS_GPU_SCENE_STORAGE };
+    int first_variant = 0, last_variant = NV - 1;
+#if defined(__SANITIZE_ADDRESS__)
+    /* lavapipe (Mesa 22.3) leaks internal allocations when it runs the texel and storage variants
+     * (LeakSanitizer shows them in libvulkan_lvp.so; validation reports no object left alive): the
+     * sanitizer build checks the default uniform-buffer variant, the normal build all three. */
+    first_variant = last_variant = 1;
+    printf("sanitizer build: only the default (ubo) variant; texel and storage are checked in the normal build\n");
+#endif
+    for (int k = first_variant; k <= last_variant; k++) {
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
-        desc.storage_scene = k == 1;
+        desc.scene_access = access[k];
         if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
     }
     char **levels;
@@ -40,33 +49,36 @@ int main(void)
             fs_world_destroy(w);
             continue;
         }
-        fs_gpu_scene *sc[2] = { NULL, NULL };
-        for (int k = 0; k < 2; k++) CHECK(fs_gpu_scene_create(gs[k], w, &sc[k], &err) == FS_OK);
+        fs_gpu_scene *sc[NV] = { NULL, NULL, NULL };
+        for (int k = first_variant; k <= last_variant; k++) {
+            CHECK(fs_gpu_scene_create(gs[k], w, &sc[k], &err) == FS_OK);
+            CHECK(sc[k] && fs_gpu_scene_access_used(sc[k]) == access[k]);
+        }
         static const double yaws[] = { 0.0, 50.0, -65.0 };
-        for (int v = 0; v < 3 && sc[0] && sc[1]; v++) {
+        for (int v = 0; v < 3 && sc[first_variant] && sc[last_variant]; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
             if (fs_ref_render(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
-            for (int k = 0; k < 2; k++) {
+            for (int k = first_variant; k <= last_variant; k++) {
                 fs_gpu_render_desc rd = { .camera = &cam };
                 if (fs_gpu_render(sc[k], &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
                 gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
                 double frac = (double)c.same_id / (double)c.pixels;
-                printf("%-18s %-4s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
-                       "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), variant[k], yaws[v], 100.0 * frac,
+                printf("%-18s %-7s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
+                       "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
                        c.same_id, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
                 CHECK(frac >= MIN_SAME_ID);
                 CHECK_EQ_INT(c.color_bad, 0);
                 compared++;
             }
         }
-        for (int k = 0; k < 2; k++) fs_gpu_scene_destroy(sc[k]);
+        for (int k = 0; k < NV; k++) fs_gpu_scene_destroy(sc[k]);
         fs_world_destroy(w);
     }
-    CHECK(compared >= 6);
+    CHECK(compared >= 3 * (last_variant - first_variant + 1));
     fs_frame_destroy(fg);
     fs_frame_destroy(fr);
     gpu_test_free_levels(levels, nlevels);
-    for (int k = 0; k < 2; k++) fs_gpu_destroy(gs[k]);
+    for (int k = 0; k < NV; k++) fs_gpu_destroy(gs[k]);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
     return TEST_RESULT();
 }
