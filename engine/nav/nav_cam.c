@@ -4,6 +4,9 @@
  * eq. 7 and the general crossing rotation of math.md), so tests can check that they agree. */
 #include "nav_local.h"
 
+#ifndef M_PI
+#define M_PI 3.14159265358979323846
+#endif
 #define NAV__DOOR_TOL 1e-6     /* same patch tolerance as the tracers (docs/shading.md) */
 #define NAV__MAX_SEGMENTS 64   /* crossings + wall slides in one move */
 
@@ -267,7 +270,16 @@ int fs_nav_cam_nd_move(fs_nav_cam_nd *c, const fs_world *w, fs_vec delta)
              * identity on the complement (eq. 5-6 only hold at right angles). */
             fs_vec v1 = bn;
             fs_vec v2 = fs_vscale(n, nd__tangent(w, D->to, w->polytopes[D->to].facets[D->to_facet].normal), -1.0);
-            fs_mat R = fs_rot_between(n, v1, v2, NULL);
+            bool ok = true;
+            fs_mat R = fs_rot_between(n, v1, v2, &ok);
+            if (!ok) {
+                /* v2 = -v1: the next polytope folds back onto this one's flat. Any half turn in a plane
+                 * of v1 and a normal maps the tangent space correctly (the normal's sign is not seen
+                 * by tangent vectors): use the first normal. */
+                fs_vec N[FS_NMAX];
+                nd__normals(w, c->poly, N);
+                R = fs_rot_plane(n, v1, N[0], M_PI);
+            }
             rem = fs_mvmul(n, n, &R, rest);
             c->view = fs_mvmul(n, n, &R, c->view);
             c->up = fs_mvmul(n, n, &R, c->up);

@@ -58,7 +58,4 @@ static inline void nav__xmul(const double a[4][4], const double b[4][4], double 
         }
     memcpy(c, r, sizeof r);
 }
-
-/* Collision query shared with path planning: is the straight sweep of a sphere free (fraction 1)? */
-struct fs_nav_collision;
 #endif

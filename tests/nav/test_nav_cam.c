@@ -153,8 +153,51 @@ static void house_loop(const char *name)
     fs_world_destroy(w);
 }
 
+/* A polytope folded back onto its neighbour's flat (dihedral angle 0: v2 = -v1, where the rotation
+ * between v1 and v2 is ambiguous): the n-D camera must still agree with the intrinsic one. */
+static void fold_back(void)
+{
+    fs_world *w = fs_world_create(3);
+    fs_error err = { 0 };
+    fs_material mat = { .name = "m", .diffuse = { 0.5f, 0.5f, 0.5f } };
+    int mi, a, b;
+    double size[3] = { 4, 4, 3 };
+    fs_world_add_material(w, &mat, &mi, &err);
+    fs_world_add_box(w, "A", size, mi, &a, &err);
+    fs_world_add_box(w, "B", size, mi, &b, &err);
+    CHECK(fs_world_add_door(w, a, FS_BOX_PX, 0, NULL, b, FS_BOX_NX, 0, NULL, NULL, NULL, &err) == FS_OK);
+    double oa[4] = { 0, 0, 0, 0 }, ob[4] = { 4, 0, 0, 0 };
+    double ta[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 }, tb[12] = { -1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
+    double nb[4] = { 0, 0, 0, -1 };
+    CHECK(fs_world_set_pose(w, a, 4, oa, ta, NULL, &err) == FS_OK);
+    CHECK(fs_world_set_pose(w, b, 4, ob, tb, nb, &err) == FS_OK);
+    w->camera.polytope = a;
+    w->camera.pos[0] = 1; w->camera.pos[1] = 2; w->camera.pos[2] = 1.5;
+    w->camera.view[0] = 1; w->camera.up[2] = 1; w->camera.fov_deg = 70;
+    fs_status st = fs_world_finalize(w, &err);
+    if (st) fprintf(stderr, "fold: %s\n", err.msg);
+    CHECK(st == FS_OK);
+    fs_nav_cam c;
+    fs_nav_cam_from_world(&c, w);
+    fs_nav_cam_nd nd;
+    CHECK(fs_nav_cam_nd_init(&nd, w, &c));
+    fs_nav_cam_look(&c, 3, 0.3, 0.1);
+    fs_nav_cam_nd_look(&nd, w, 0.3, 0.1);
+    double d[3];
+    fs_nav_cam_velocity(&c, 1, 0, 0, 4.0, d);
+    fs_vec dv = fs_nav_cam_nd_velocity(&nd, 1, 0, 0, 4.0);
+    fs_nav_cam_move(&c, w, d);
+    fs_nav_cam_nd_move(&nd, w, dv);
+    CHECK_EQ_INT(c.poly, b);
+    double diff = fs_nav_cam_compare(w, &c, &nd);
+    printf("folded neighbour (v2 = -v1): intrinsic and n-D cameras agree to %.2e\n", diff);
+    CHECK(diff < 1e-9);
+    fs_world_destroy(w);
+}
+
 int main(void)
 {
+    fold_back();
     char **levels = nav_test_levels();
     int n = 0;
     for (int i = 0; levels[i]; i++, n++) random_walk(levels[i]);
