@@ -9,6 +9,10 @@ ring8_4d:  eight corridor rooms around a regular octagon in the x-w plane of R^4
            meet at a 135 degree dihedral angle, so crossing a door is the general rotation of
            ../shared/notes/math.md, not a quarter turn. The ring is intrinsically flat and closed:
            looking down the corridor shows the room behind the camera.
+pillared: eight quarter-rooms around one pillar glued in a cycle, so that walking once around the
+           pillar covers only half of the space (a 720 degree cone, paper Fig. 18 a-c): the bunny and
+           the teapot stand on either side and cannot both be where a Euclidean room puts them.
+           Intrinsic only (no poses); `foldspace concat` embeds it.
 Run from the repository root: python3 content/tools/make_demo_levels.py
 """
 import json, math, os
@@ -138,7 +142,36 @@ def ring8_4d():
         "camera": {"polytope": "room0", "position": [0.6, 1.5, 1.4], "look_at": [4.0, 1.5, 1.1], "fov": 70},
         "render": {"max_crossings": 12, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.1, 0.1, 0.1]}})
 
+def pillared():
+    L, H = 4.0, 3.0
+    mats = {"wall": mat((0.72, 0.68, 0.6)),
+            "floor": mat((0.55, 0.5, 0.45), checker=((0.32, 0.29, 0.25), 0.5)),
+            "ceiling": mat((0.85, 0.85, 0.8), specular=(0, 0, 0)),
+            "pillar": mat((0.8, 0.78, 0.74), specular=(0.3, 0.3, 0.3), shininess=32),
+            "bunny": mat((0.85, 0.85, 0.9), specular=(0.3, 0.3, 0.3), shininess=32),
+            "teapot": mat((0.8, 0.35, 0.15), specular=(0.6, 0.6, 0.6), shininess=64)}
+    polys, doors = [], []
+    for k in range(8):
+        objs = [{"type": "box", "min": [0, 0, 0], "max": [0.6, 0.6, H], "material": "pillar", "name": "pillar"}]
+        if k == 1:
+            objs.append({"type": "mesh", "file": "../meshes/bunny.glb", "scale": 1.4, "rotate_z": 200,
+                         "translate": [2.3, 2.2, 0.0], "material": "bunny", "name": "bunny"})
+        if k == 7:
+            objs.append({"type": "mesh", "file": "../meshes/teapot.glb", "scale": 1.3, "rotate_z": 30,
+                         "translate": [2.3, 2.3, 0.0], "material": "teapot", "name": "teapot"})
+        polys.append({"name": "q%d" % k, "box": [L, L, H], "material": "wall",
+                      "facet_materials": {"4": "floor", "5": "ceiling"}, "objects": objs,
+                      "lights": [{"position": [2.6, 2.6, 2.7], "color": [1, 0.96, 0.9], "intensity": 0.8, "falloff": 0.08}]})
+        # q_k's -x wall is q_{k+1}'s -y wall: a quarter turn about the pillar's axis
+        doors.append({"a": {"polytope": "q%d" % k, "facet": "-x"}, "b": {"polytope": "q%d" % ((k + 1) % 8), "facet": "-y"}})
+    write("pillared.json", {
+        "format": "foldspace-level/1", "name": "pillared rooms: eight quarters around one pillar (Fig. 18)",
+        "manifold_dim": 3, "materials": mats, "polytopes": polys, "doors": doors,
+        "camera": {"polytope": "q0", "position": [3.6, 3.6, 1.6], "look_at": [0.3, 0.3, 1.0], "fov": 95},
+        "render": {"max_crossings": 12, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.1, 0.1, 0.1]}})
+
 if __name__ == "__main__":
     house3_4d()
     house3_2d()
     ring8_4d()
+    pillared()

@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "level_local.h"
+#include "fs_asset.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -380,22 +381,79 @@ done:
 
 /* ---------------------------------------------------------------- objects and lights */
 
+/* A mesh from a glTF file, path relative to the level file's folder. Vertices come back already
+ * transformed by translate/scale/rotate_z like inline ones. */
+static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
+                                       double rot_z, size_t *nv, double (**verts)[3], size_t *nt, int (**tris)[3]) {
+    const char *rel;
+    fs_status st;
+    if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
+    char path[4096];
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
+    else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
+    fs_mesh_data md;
+    fs_error aerr;
+    memset(&aerr, 0, sizeof aerr);
+    level__push_key(c, "file");
+    st = fs_asset_load_gltf(path, &md, &aerr);
+    if (st) {
+        st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", path, aerr.msg);
+    } else if ((size_t)c->w->ntris + (size_t)md.ntris > FS_MAX_TRIANGLES) {
+        st = level__fail(c, FS_ERR_LIMIT, "too many triangles: \"%s\" has %d and brings the level to %zu, over "
+                         "FS_MAX_TRIANGLES (%d)", path, md.ntris, (size_t)c->w->ntris + (size_t)md.ntris, FS_MAX_TRIANGLES);
+    } else {
+        *verts = malloc((size_t)md.nverts * sizeof **verts);
+        *tris = malloc((size_t)md.ntris * sizeof **tris);
+        if (!*verts || !*tris) {
+            st = level__fail(c, FS_ERR_NOMEM, "out of memory");
+        } else {
+            double cz = cos(rot_z * M_PI / 180.0), sz = sin(rot_z * M_PI / 180.0);
+            for (int i = 0; i < md.nverts; i++) {
+                const double *v = md.verts[i];
+                double x = v[0] * cz - v[1] * sz, y = v[0] * sz + v[1] * cz;
+                (*verts)[i][0] = x * scale + translate[0];
+                (*verts)[i][1] = y * scale + translate[1];
+                (*verts)[i][2] = v[2] * scale + translate[2];
+            }
+            memcpy(*tris, md.tris, (size_t)md.ntris * sizeof **tris);
+            *nv = (size_t)md.nverts;
+            *nt = (size_t)md.ntris;
+        }
+    }
+    level__pop(c);
+    fs_mesh_data_free(&md);
+    return st;
+}
+
 static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, int material, const char *name) {
     json_t *vj = json_object_get(oj, "vertices"), *tj = json_object_get(oj, "triangles");
+    json_t *fj = json_object_get(oj, "file");
     double (*verts)[3] = NULL;
     int (*tris)[3] = NULL;
-    double translate[3] = {0, 0, 0}, scale = 1.0;
+    double translate[3] = {0, 0, 0}, scale = 1.0, rot_z = 0.0;
     fs_status st;
-    if (!vj) return level__missing(c, "vertices", "a mesh object");
-    if (!tj) return level__missing(c, "triangles", "a mesh object");
+    if (fj && (vj || tj))
+        return level__fail(c, FS_ERR_SCHEMA, "a mesh object takes either \"file\" or \"vertices\" and \"triangles\", "
+                           "found both");
+    if (!fj && !vj) return level__missing(c, "vertices", "a mesh object (or give \"file\")");
+    if (!fj && !tj) return level__missing(c, "triangles", "a mesh object");
     if ((st = level__key_point(c, oj, "translate", "a mesh object", false, LEVEL__COORD, translate, NULL)) ||
         (st = level__key_num(c, oj, "scale", "a mesh object", false, 1.0, LEVEL__POSITIVE(FS_LEVEL_MAX_COORD),
-                             &scale)))
+                             &scale)) ||
+        (st = level__key_num(c, oj, "rotate_z", "a mesh object", false, 0.0, LEVEL__RANGE(-360.0, 360.0), &rot_z)))
         return st;
+    if (!fj && rot_z != 0.0)
+        return level__fail(c, FS_ERR_SCHEMA, "\"rotate_z\" applies to mesh files only; rotate inline vertices in place");
 
+    size_t nv = 0, nt = 0;
+    if (fj) {
+        st = level__load_mesh_file(c, oj, translate, scale, rot_z, &nv, &verts, &nt, &tris);
+        goto check;
+    }
     level__push_key(c, "vertices");
     st = level__expect_array(c, vj, 3, 3 * (size_t)FS_MAX_TRIANGLES, "the mesh's vertices");
-    size_t nv = st ? 0 : json_array_size(vj);
+    nv = st ? 0 : json_array_size(vj);
     if (!st && !(verts = malloc(nv * sizeof *verts))) st = level__fail(c, FS_ERR_NOMEM, "out of memory");
     for (size_t i = 0; !st && i < nv; i++) {
         level__push_index(c, (int)i);
@@ -406,7 +464,6 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
     level__pop(c);
 
     level__push_key(c, "triangles");
-    size_t nt = 0;
     if (!st) {
         /* Count against the level's limit before reading a million index triples. */
         if (json_is_array(tj) && (size_t)c->w->ntris + json_array_size(tj) > FS_MAX_TRIANGLES)
@@ -434,13 +491,17 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
     }
     level__pop(c);
 
+check:
     /* Every used vertex, after translate and scale, must be in the room. */
     for (size_t t = 0; !st && t < nt; t++)
         for (int k = 0; !st && k < 3; k++) {
-            level__push_key(c, "triangles");
-            level__push_index(c, (int)t);
-            st = level__check_inside(c, poly, verts[tris[t][k]], 0.0, false, "a mesh vertex (after translate/scale)");
-            level__pop(c);
+            /* a file's triangles have no JSON path of their own: point at "file" */
+            level__push_key(c, fj ? "file" : "triangles");
+            if (!fj) level__push_index(c, (int)t);
+            st = level__check_inside(c, poly, verts[tris[t][k]], 0.0, false,
+                                     fj ? "a vertex of the mesh file (after translate/scale/rotate_z)"
+                                        : "a mesh vertex (after translate/scale)");
+            if (!fj) level__pop(c);
             level__pop(c);
         }
     if (!st) {
@@ -457,8 +518,8 @@ static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) 
     static const char *const types[] = {"box", "sphere", "mesh", NULL};
     static const char *const box_keys[] = {"type", "name", "material", "min", "max", NULL};
     static const char *const sphere_keys[] = {"type", "name", "material", "center", "radius", NULL};
-    static const char *const mesh_keys[] = {"type", "name", "material", "vertices", "triangles", "translate",
-                                            "scale", NULL};
+    static const char *const mesh_keys[] = {"type", "name", "material", "vertices", "triangles", "file",
+                                            "translate", "scale", "rotate_z", NULL};
     fs_status st;
     const char *type, *name;
     if ((st = level__expect_object(c, oj, "an object"))) return st;
