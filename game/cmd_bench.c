@@ -28,6 +28,7 @@ static void bench_usage(FILE *f)
         "  --warmup N        untimed GPU frames first (default 2; lavapipe compiles on first use)\n"
         "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
         "  --device N        Vulkan device index (see foldspace render --device list)\n"
+        "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
         "  -h, --help        this help\n");
 }
 
@@ -59,6 +60,7 @@ int fs_cmd_bench(int argc, char **argv)
 {
     const char *level = NULL;
     int width = 640, height = 360, frames = 10, warmup = 2, ref_frames = 1, device = -1;
+    fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) { bench_usage(stdout); return 0; }
@@ -74,6 +76,15 @@ int fs_cmd_bench(int argc, char **argv)
         else if (!strcmp(a, "--warmup")) { if (!parse_count(v, 0, &warmup)) { fprintf(stderr, "foldspace bench: --warmup wants N >= 0\n"); return 2; } i++; }
         else if (!strcmp(a, "--ref-frames")) { if (!parse_count(v, 0, &ref_frames)) { fprintf(stderr, "foldspace bench: --ref-frames wants N >= 0\n"); return 2; } i++; }
         else if (!strcmp(a, "--device")) { if (!parse_count(v, 0, &device)) { fprintf(stderr, "foldspace bench: --device wants an index\n"); return 2; } i++; }
+        else if (!strcmp(a, "--scene-access")) {
+            if (!v) { fprintf(stderr, "foldspace bench: --scene-access needs a value\n"); return 2; }
+            if (!strcmp(v, "auto")) access = FS_GPU_SCENE_AUTO;
+            else if (!strcmp(v, "ubo")) access = FS_GPU_SCENE_UBO;
+            else if (!strcmp(v, "texel")) access = FS_GPU_SCENE_TEXEL;
+            else if (!strcmp(v, "storage")) access = FS_GPU_SCENE_STORAGE;
+            else { fprintf(stderr, "foldspace bench: --scene-access must be auto, ubo, texel or storage\n"); return 2; }
+            i++;
+        }
         else if (a[0] == '-' && a[1]) { fprintf(stderr, "foldspace bench: unknown option %s (see --help)\n", a); return 2; }
         else if (!level) level = a;
         else { fprintf(stderr, "foldspace bench: more than one level given\n"); return 2; }
@@ -91,12 +102,14 @@ int fs_cmd_bench(int argc, char **argv)
     if (!frame) { fprintf(stderr, "foldspace bench: out of memory\n"); goto done; }
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
     desc.device = device;
+    desc.scene_access = access;
     if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); goto done; }
     if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) { print_error("cannot upload the level", &err); goto done; }
 
     printf("level: %s (%s), %dx%d, max_crossings %d, max_distance %g\n", level, w->name, width, height,
            w->render.max_crossings, w->render.max_distance);
-    printf("gpu device: %s (%s)\n", fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type));
+    printf("gpu device: %s (%s), scene access: %s\n", fs_gpu_device(gpu)->name,
+           fs_gpu_device_type_name(fs_gpu_device(gpu)->type), fs_gpu_scene_access_name(fs_gpu_scene_access_used(scene)));
     fs_gpu_stats st;
     for (int i = 0; i < warmup; i++)
         if (fs_gpu_render(scene, NULL, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }

@@ -286,8 +286,8 @@ fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, 
      * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
      * lavapipe leaks a few internal allocations when it runs the texel (or storage) variant
      * (LeakSanitizer shows them in libvulkan_lvp.so; our views and sets are all destroyed and
-     * validation reports nothing alive), so texel is only the default where uniform buffers cannot
-     * hold the scene. */
+     * validation reports nothing alive; tests/gpu/lsan_lavapipe.supp), so texel is only the default
+     * where uniform buffers cannot hold the scene. */
     fs_gpu_scene_access acc = g->scene_access;
     if (acc == FS_GPU_SCENE_AUTO) {
         acc = g->limits.maxUniformBufferRange >= FS_GPU_UBO_BYTES ? FS_GPU_SCENE_UBO : FS_GPU_SCENE_TEXEL;

@@ -9,7 +9,8 @@ function(fs_gpu_test name)
   endforeach()
   target_compile_definitions(${name} PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
   add_test(NAME gpu_${name} COMMAND ${name})
-  set_tests_properties(gpu_${name} PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" LABELS gpu)
+  set_tests_properties(gpu_${name} PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_lavapipe.supp:print_suppressions=0")
 endfunction()
 
 fs_gpu_test(test_gpu_types)

@@ -19,14 +19,9 @@ int main(void)
 #define NV 3
     fs_gpu *gs[NV] = { NULL, NULL, NULL };
     static const fs_gpu_scene_access access[NV] = { FS_GPU_SCENE_TEXEL, FS_GPU_SCENE_UBO, FS_GPU_SCENE_STORAGE };
-    int first_variant = 0, last_variant = NV - 1;
-#if defined(__SANITIZE_ADDRESS__)
-    /* lavapipe (Mesa 22.3) leaks internal allocations when it runs the texel and storage variants
-     * (LeakSanitizer shows them in libvulkan_lvp.so; validation reports no object left alive): the
-     * sanitizer build checks the default uniform-buffer variant, the normal build all three. */
-    first_variant = last_variant = 1;
-    printf("sanitizer build: only the default (ubo) variant; texel and storage are checked in the normal build\n");
-#endif
+    /* (Sanitizer builds: lavapipe's own leaks with the texel and storage variants are suppressed by
+     * tests/gpu/lsan_lavapipe.supp.) */
+    const int first_variant = 0, last_variant = NV - 1;
     for (int k = first_variant; k <= last_variant; k++) {
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
         desc.scene_access = access[k];
