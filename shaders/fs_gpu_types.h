@@ -45,6 +45,20 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_MODE_WHITTED     FS_U32(1)
 #define FS_GPU_MODE_PATH        FS_U32(2)
 
+/* Scene features: the specialization constant FS_FEATURES of the trace pass (bit set: the scene has
+ * it). fs_gpu_host_scene_build computes them; all bits set is the generic shader. */
+#define FS_GPU_FEAT_BOX_ROOM        FS_U32(1)     /* a polytope walked by the box slab exit */
+#define FS_GPU_FEAT_GENERAL_ROOM    FS_U32(2)     /* a polytope walked by its facet planes */
+#define FS_GPU_FEAT_PATCH           FS_U32(4)     /* a door patch smaller than its facet */
+#define FS_GPU_FEAT_MULTIDOOR       FS_U32(8)     /* a facet with more than one door */
+#define FS_GPU_FEAT_BOX_OBJ         FS_U32(16)
+#define FS_GPU_FEAT_SPHERE          FS_U32(32)
+#define FS_GPU_FEAT_MESH            FS_U32(64)
+#define FS_GPU_FEAT_OBJECTS         (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
+#define FS_GPU_FEAT_LIGHTS          FS_U32(128)
+#define FS_GPU_FEAT_CHECKER         FS_U32(256)   /* a material with a checker texture */
+#define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
+
 /* polytope flags */
 #define FS_GPU_POLY_BOX         FS_U32(1)   /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
 

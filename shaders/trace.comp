@@ -39,6 +39,13 @@ layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint 
 
 const float INF = 1.0 / 0.0;   // +infinity
 
+// What the scene contains (FS_GPU_FEAT_*), a specialization constant set per scene: llvmpipe runs
+// both sides of every branch and every loop body at least once under a mask, so code for features
+// the scene lacks (meshes, door patches, non-box rooms, ...) would cost time on every step. The
+// default (all bits) is the generic shader.
+layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
+#define HAS(f) ((FS_FEATURES & (f)) != 0u)
+
 // Slab test. inv = 1 / d with zero components replaced by a huge value (no NaN from 0 * inf).
 float hit_aabb(vec3 o, vec3 inv, vec3 bmin, vec3 bmax)
 {
@@ -85,8 +92,10 @@ float hit_object(uint i, vec3 o, vec3 d, vec3 inv, out uint tri)
 {
     fs_gpu_object ob = objects_at(i);
     tri = 0u;
-    if (ob.kind == FS_GPU_OBJ_BOX) return hit_aabb(o, inv, ob.a.xyz, ob.b.xyz);
-    if (ob.kind == FS_GPU_OBJ_SPHERE) return hit_sphere(o, d, ob.a);
+    if (!HAS(FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)) return hit_aabb(o, inv, ob.a.xyz, ob.b.xyz);
+    if (HAS(FS_GPU_FEAT_BOX_OBJ) && ob.kind == FS_GPU_OBJ_BOX) return hit_aabb(o, inv, ob.a.xyz, ob.b.xyz);
+    if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) return hit_sphere(o, d, ob.a);
+    if (!HAS(FS_GPU_FEAT_MESH)) return INF;
     if (hit_aabb(o, inv, ob.a.xyz, ob.b.xyz) == INF) return INF;
     float best = INF;
     for (uint k = 0u; k < ob.ntris; k++) {
@@ -113,6 +122,7 @@ bool in_patch(fs_gpu_door dr, vec3 x)
 // Any object of polytope pt between so and so + len * sd (docs/shading.md: walls never block).
 bool occluded(fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
 {
+    if (!HAS(FS_GPU_FEAT_OBJECTS)) return false;
     vec3 inv = safe_inverse(sd);
     uint tri;
     for (uint k = 0u; k < pt.nobjects; k++)
@@ -151,7 +161,7 @@ void main()
 
         float t_obj = INF;
         uint obj = 0u, obj_tri = 0u;
-        for (uint k = 0u; k < pt.nobjects; k++) {
+        for (uint k = 0u; HAS(FS_GPU_FEAT_OBJECTS) && k < pt.nobjects; k++) {
             uint tri;
             float t = hit_object(pt.first_object + k, o, d, inv, tri);
             if (t < t_obj) { t_obj = t; obj = pt.first_object + k; obj_tri = tri; }
@@ -159,7 +169,7 @@ void main()
 
         float t_exit = INF;
         uint facet = 0u;
-        if (pt.box_size.w != 0.0) {   // FS_GPU_POLY_BOX
+        if (HAS(FS_GPU_FEAT_BOX_ROOM) && (!HAS(FS_GPU_FEAT_GENERAL_ROOM) || pt.box_size.w != 0.0)) {   // FS_GPU_POLY_BOX
             // Box [0,size]: the exit plane on each axis is size where d > 0, 0 where d < 0.
             // (No dynamic vector indexing here: llvmpipe spills it to scratch memory.)
             bvec3 pos = greaterThan(d, vec3(0.0));
@@ -190,8 +200,12 @@ void main()
         vec3 x = o + t_exit * d;
         fs_gpu_facet fc = facets_at(pt.first_facet + facet);
         uint door = 0xffffffffu;
-        for (uint k = 0u; k < fc.ndoors; k++)
-            if (in_patch(doors_at(fc.first_door + k), x)) { door = fc.first_door + k; break; }
+        if (!HAS(FS_GPU_FEAT_PATCH | FS_GPU_FEAT_MULTIDOOR)) {
+            if (fc.ndoors > 0u) door = fc.first_door;   // every door is one whole facet: no search
+        } else {
+            for (uint k = 0u; k < fc.ndoors; k++)
+                if (in_patch(doors_at(fc.first_door + k), x)) { door = fc.first_door + k; break; }
+        }
         if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; break; }
         if (crossings + 1u > P.max_crossings) break;
 
@@ -212,13 +226,13 @@ void main()
         vec3 N;
         uint mat, surface, parity = 0u;
         float scale;
-        if (hit_kind == 1u) {
+        if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
             fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
             N = fc.plane.xyz;
             mat = fc.material;
             surface = FS_ID_FACET_BASE + hit_index;
             scale = materials_at(mat).specular.w;
-            if (scale > 0.0) {
+            if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0) {
                 uint a = fc.tex_axis;
                 vec2 uv = a == 0u ? p.yz : (a == 1u ? p.zx : p.xy);
                 parity = checker2(uv.x, uv.y, scale);
@@ -227,9 +241,9 @@ void main()
             fs_gpu_object ob = objects_at(hit_index);
             mat = ob.material;
             surface = hit_index - pt.first_object;
-            if (ob.kind == FS_GPU_OBJ_SPHERE) {
+            if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) {
                 N = normalize(p - ob.a.xyz);
-            } else if (ob.kind == FS_GPU_OBJ_MESH) {
+            } else if (HAS(FS_GPU_FEAT_MESH) && ob.kind == FS_GPU_OBJ_MESH) {
                 N = normalize(cross(tris_at(hit_tri_index).e1.xyz, tris_at(hit_tri_index).e2.xyz));
             } else {
                 // The box face nearest to the hit point.
@@ -241,7 +255,7 @@ void main()
                 else N = vec3(0.0, 0.0, sgn.z);
             }
             scale = materials_at(mat).specular.w;
-            if (scale > 0.0)
+            if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0)
                 parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
         }
         if (dot(N, d) > 0.0) N = -N;
@@ -252,7 +266,7 @@ void main()
         vec3 V = -d;
         vec3 c = P.ambient.rgb * kd;
         uint mask = 0u;
-        for (uint k = 0u; k < pt.nlights; k++) {
+        for (uint k = 0u; HAS(FS_GPU_FEAT_LIGHTS) && k < pt.nlights; k++) {
             fs_gpu_light L = lights_at(pt.first_light + k);
             vec3 Ld = L.pos.xyz - p;
             float dl = length(Ld);

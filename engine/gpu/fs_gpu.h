@@ -58,7 +58,9 @@ typedef struct fs_gpu_desc {
     int device;                  /* index from fs_gpu_list_devices, or -1: automatic (a discrete GPU,
                                     else integrated, else virtual, else CPU/lavapipe) */
     bool validation;             /* force validation on (also on with env FS_VALIDATION=1) */
-    fs_gpu_scene_access scene_access;   /* how the trace pass reads the scene (see below) */
+    fs_gpu_scene_access scene_access;   /* how the trace pass reads the scene (see above) */
+    bool generic_shader;         /* use the trace pass compiled for every feature instead of one
+                                    specialized to the scene's (tests; also env FS_GPU_GENERIC=1) */
 } fs_gpu_desc;
 #define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1 })
 

@@ -30,6 +30,7 @@ enum fs_gpu_program_id { FS_GPU_PROGRAM_LIST(FS_GPU_PROGRAM_ENUM) FS_PROG_COUNT 
 
 #define FS_VK_MAX_BINDINGS 32
 typedef struct fs_vk_program {
+    VkShaderModule module;       /* kept for specialized pipelines */
     VkDescriptorSetLayout set_layout;
     VkPipelineLayout layout;
     VkPipeline pipeline;
@@ -68,6 +69,11 @@ struct fs_gpu {
     VkPhysicalDeviceLimits limits;
     bool validation;
     fs_gpu_scene_access scene_access;   /* from the desc or env FS_GPU_SCENE */
+    bool generic_shader;
+    /* Pipelines of a program specialized to a scene's FS_GPU_FEAT_* bits (constant_id 0), shared
+     * by the scenes of this context, destroyed with it. */
+    struct { int program; uint32_t features; VkPipeline pipeline; } specialized[32];
+    int nspecialized;
     fs_vk_program programs[FS_PROG_COUNT];
 };
 
@@ -81,6 +87,9 @@ fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDe
 fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, VkDeviceSize size, fs_error *err);
 
 /* types: the descriptor type of each binding (NULL: all storage buffers). */
+/* The pipeline of program `prog` with specialization constant 0 = features (cached). */
+fs_status fs_gpu_specialized_pipeline(fs_gpu *g, int prog, uint32_t features, VkPipeline *out, fs_error *err);
+
 fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
                                const VkDescriptorType *types, fs_vk_program *out, fs_error *err);
 void fs_vk_program_destroy(fs_gpu *g, fs_vk_program *p);
@@ -109,6 +118,7 @@ typedef struct fs_gpu_host_scene {
     fs_gpu_tri *tris;           uint32_t ntris;
     fs_gpu_material *materials; uint32_t nmaterials;
     fs_gpu_light *lights;       uint32_t nlights;
+    uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
 } fs_gpu_host_scene;
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
 void fs_gpu_host_scene_free(fs_gpu_host_scene *s);

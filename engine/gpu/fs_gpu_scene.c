@@ -205,6 +205,17 @@ fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_er
         s->lights[i] = (fs_gpu_light){ .pos = v4a(l->pos, l->falloff), .color = v4f(l->color, l->intensity) };
     }
     s->nlights = (uint32_t)w->nlights;
+
+    /* Features, for the specialized trace pipeline. */
+    uint32_t f = 0;
+    for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
+    for (uint32_t i = 0; i < s->ndoors; i++) if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
+    for (uint32_t i = 0; i < s->nfacets; i++) if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
+    for (uint32_t i = 0; i < s->nobjects; i++)
+        f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE : FS_GPU_FEAT_MESH;
+    if (s->nlights) f |= FS_GPU_FEAT_LIGHTS;
+    for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
+    s->features = f;
     return FS_OK;
 }
 
@@ -249,6 +260,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;                 /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
+    VkPipeline pipeline;         /* that program specialized to the scene's features (owned by the context) */
+    uint32_t features;
     fs_gpu_scene_access access;
     int m;
     uint32_t npolytopes;
@@ -310,6 +323,8 @@ fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, 
     bool ubo = acc == FS_GPU_SCENE_UBO;
     s->access = acc;
     s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
+    s->features = g->generic_shader ? FS_GPU_FEAT_ALL : hs.features;
+    FS_TRY(fs_gpu_specialized_pipeline(g, s->program, s->features, &s->pipeline, err));
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
 #define FS_UPLOAD(BIND, field, count) \
@@ -381,7 +396,9 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     double ms = 0;
     uint32_t gx = (uint32_t)(frame->width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
     uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
-    if ((st = fs_vk_dispatch(g, &g->programs[s->program], &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+    fs_vk_program prog = g->programs[s->program];
+    prog.pipeline = s->pipeline;
+    if ((st = fs_vk_dispatch(g, &prog, &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
 
     void *own_c = NULL, *own_i = NULL, *own_s = NULL;
     const float *color = output_view(g, &s->buffers[FS_BIND_OUT_COLOR], pixels * 16, &own_c, err);

@@ -281,6 +281,7 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     if (!g) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     g->validation = desc.validation || env_flag("FS_VALIDATION");
     g->scene_access = desc.scene_access;
+    g->generic_shader = desc.generic_shader || env_flag("FS_GPU_GENERIC");
     const char *sa = getenv("FS_GPU_SCENE");
     if (g->scene_access == FS_GPU_SCENE_AUTO && sa) {
         if (!strcmp(sa, "texel")) g->scene_access = FS_GPU_SCENE_TEXEL;
@@ -372,6 +373,7 @@ void fs_gpu_destroy(fs_gpu *g)
     if (!g) return;
     if (g->device) {
         vkDeviceWaitIdle(g->device);
+        for (int i = 0; i < g->nspecialized; i++) vkDestroyPipeline(g->device, g->specialized[i].pipeline, NULL);
         for (int i = 0; i < FS_PROG_COUNT; i++) fs_vk_program_destroy(g, &g->programs[i]);
         if (g->timestamps) vkDestroyQueryPool(g->device, g->timestamps, NULL);
         if (g->fence) vkDestroyFence(g->device, g->fence, NULL);
@@ -566,7 +568,7 @@ fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_by
         .layout = p->layout,
     };
     FS_VK_TRY(vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &cpi, NULL, &p->pipeline));
-    vkDestroyShaderModule(g->device, module, NULL);
+    p->module = module;
     return FS_OK;
 fail:
     if (module) vkDestroyShaderModule(g->device, module, NULL);
@@ -574,9 +576,43 @@ fail:
     return err->status;
 }
 
+fs_status fs_gpu_specialized_pipeline(fs_gpu *g, int prog, uint32_t features, VkPipeline *out, fs_error *err)
+{
+    const fs_vk_program *p = &g->programs[prog];
+    if (features == FS_GPU_FEAT_ALL) { *out = p->pipeline; return FS_OK; }
+    for (int i = 0; i < g->nspecialized; i++)
+        if (g->specialized[i].program == prog && g->specialized[i].features == features) {
+            *out = g->specialized[i].pipeline;
+            return FS_OK;
+        }
+    if (g->nspecialized == (int)(sizeof g->specialized / sizeof g->specialized[0])) {
+        *out = p->pipeline;   /* cache full: the generic pipeline gives the same picture */
+        return FS_OK;
+    }
+    VkSpecializationMapEntry entry = { .constantID = 0, .offset = 0, .size = sizeof(uint32_t) };
+    VkSpecializationInfo spec = { .mapEntryCount = 1, .pMapEntries = &entry, .dataSize = sizeof features, .pData = &features };
+    VkComputePipelineCreateInfo cpi = {
+        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                   .module = p->module, .pName = "main", .pSpecializationInfo = &spec },
+        .layout = p->layout,
+    };
+    VkPipeline pipe = VK_NULL_HANDLE;
+    FS_VK_TRY(vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &cpi, NULL, &pipe));
+    g->specialized[g->nspecialized].program = prog;
+    g->specialized[g->nspecialized].features = features;
+    g->specialized[g->nspecialized].pipeline = pipe;
+    g->nspecialized++;
+    *out = pipe;
+    return FS_OK;
+fail:
+    return err->status;
+}
+
 void fs_vk_program_destroy(fs_gpu *g, fs_vk_program *p)
 {
     if (p->pipeline) vkDestroyPipeline(g->device, p->pipeline, NULL);
+    if (p->module) vkDestroyShaderModule(g->device, p->module, NULL);
     if (p->layout) vkDestroyPipelineLayout(g->device, p->layout, NULL);
     if (p->set_layout) vkDestroyDescriptorSetLayout(g->device, p->set_layout, NULL);
     memset(p, 0, sizeof *p);

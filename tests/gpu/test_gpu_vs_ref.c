@@ -1,8 +1,9 @@
 /* test_gpu_vs_ref.c - the GPU tracer (intrinsic, float32) against the CPU reference (n-D from poses,
  * double) on every demo level with poses, from the level camera and two turned views: at least
  * 99.5% of pixels must carry the same id, and on every pixel with the same id the 8-bit sRGB colour
- * may differ by at most 2/255 per channel. All three scene access variants of the trace pass are
- * checked (texel buffers, the default; uniform buffers; storage buffers). Prints the figures. */
+ * may differ by at most 2/255 per channel. All variants of the trace pass are checked: the three
+ * scene access paths (texel, uniform, storage buffers), each specialized to the scene's features,
+ * and the unspecialized (generic) shader. Prints the measured figures. */
 #include "fs_level.h"
 #include "fs_ref.h"
 #include "fs_test.h"
@@ -16,15 +17,17 @@
 int main(void)
 {
     fs_error err = { 0 };
-#define NV 3
-    fs_gpu *gs[NV] = { NULL, NULL, NULL };
-    static const fs_gpu_scene_access access[NV] = { FS_GPU_SCENE_TEXEL, FS_GPU_SCENE_UBO, FS_GPU_SCENE_STORAGE };
+#define NV 4
+    fs_gpu *gs[NV] = { NULL, NULL, NULL, NULL };
+    static const fs_gpu_scene_access access[NV] = { FS_GPU_SCENE_TEXEL, FS_GPU_SCENE_UBO, FS_GPU_SCENE_STORAGE, FS_GPU_SCENE_UBO };
+    static const bool generic[NV] = { false, false, false, true };   /* the unspecialized shader */
     /* (Sanitizer builds: lavapipe's own leaks with the texel and storage variants are suppressed by
      * tests/gpu/lsan_lavapipe.supp.) */
     const int first_variant = 0, last_variant = NV - 1;
     for (int k = first_variant; k <= last_variant; k++) {
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
         desc.scene_access = access[k];
+        desc.generic_shader = generic[k];
         if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
     }
     char **levels;
@@ -44,7 +47,7 @@ int main(void)
             fs_world_destroy(w);
             continue;
         }
-        fs_gpu_scene *sc[NV] = { NULL, NULL, NULL };
+        fs_gpu_scene *sc[NV] = { NULL, NULL, NULL, NULL };
         for (int k = first_variant; k <= last_variant; k++) {
             CHECK(fs_gpu_scene_create(gs[k], w, &sc[k], &err) == FS_OK);
             CHECK(sc[k] && fs_gpu_scene_access_used(sc[k]) == access[k]);
@@ -59,7 +62,7 @@ int main(void)
                 gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
                 double frac = (double)c.same_id / (double)c.pixels;
                 printf("%-18s %-7s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
-                       "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
+                       "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), generic[k] ? "generic" : fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
                        c.same_id, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
                 CHECK(frac >= MIN_SAME_ID);
                 CHECK_EQ_INT(c.color_bad, 0);
