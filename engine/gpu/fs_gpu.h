@@ -7,7 +7,7 @@
  * Vulkan call, its VkResult name and the source line); nothing aborts. Not thread-safe: use one
  * context from one thread. Validation: with env FS_VALIDATION=1 (or desc.validation) the Khronos
  * validation layer and a debug messenger are on; every warning or error message is printed and
- * counted (fs_gpu_validation_message_count), tests fail on any. */
+ * counted (fs_gpu_validation_message_count), tests fail on any. err may be NULL everywhere. */
 #ifndef FS_GPU_H
 #define FS_GPU_H
 

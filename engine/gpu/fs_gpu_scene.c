@@ -283,6 +283,8 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
 
 fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err)
 {
+    fs_error local;
+    if (!err) err = &local;
     *out = NULL;
     fs_gpu_host_scene hs;
     fs_status st = fs_gpu_host_scene_build(w, &hs, err);
@@ -381,6 +383,8 @@ static const void *output_view(fs_gpu *g, const fs_vk_buffer *b, size_t bytes, v
 fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_frame *frame, fs_gpu_stats *stats,
                         fs_error *err)
 {
+    fs_error local;
+    if (!err) err = &local;
     fs_gpu *g = s->gpu;
     fs_gpu_render_desc d = desc ? *desc : (fs_gpu_render_desc){ 0 };
     const fs_camera *cam = d.camera ? d.camera : &s->camera;

@@ -197,6 +197,8 @@ static fs_status enumerate(VkInstance inst, VkPhysicalDevice **pds, uint32_t *n,
 
 fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_error *err)
 {
+    fs_error local;
+    if (!err) err = &local;
     VkInstance inst = VK_NULL_HANDLE;
     VkPhysicalDevice *pds = NULL;
     uint32_t n = 0;
@@ -275,6 +277,8 @@ static bool env_flag(const char *name)
 
 fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
 {
+    fs_error local;
+    if (!err) err = &local;
     fs_gpu_desc desc = desc_in ? *desc_in : FS_GPU_DESC_DEFAULT;
     *out = NULL;
     fs_gpu *g = calloc(1, sizeof *g);
@@ -365,7 +369,7 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     return FS_OK;
 fail:
     fs_gpu_destroy(g);
-    return err ? err->status : FS_ERR_DEVICE;
+    return err->status;
 }
 
 void fs_gpu_destroy(fs_gpu *g)
