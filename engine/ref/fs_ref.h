@@ -11,7 +11,9 @@
  *    polytope to the n-D inward facet normal v2 of the next (shared/notes/math.md), not the printed
  *    eq. 5-6, which only hold at right angles;
  *  - Phong from the lights of the hit's own polytope and the ray budget of docs/shading.md; pixel ids
- *    as shaders/fs_shared.h encodes them.
+ *    as shaders/fs_shared.h encodes them. With light-ray paths (fs_ref_options.paths, Section 4.2,
+ *    Fig. 7), the shadow ray of each path is the straight n-D segment to the posed unfolded light,
+ *    walked back through the path's doors like a primary ray (ref_light.c, docs/lighting.md).
  * Where it goes beyond or departs from the paper, and why:
  *  - Least squares (singular eq. 4): a hit needs gamma to be determined, i.e. r outside span(edges,
  *    normals); a ray parallel to a normal or to the simplex is a miss, with finite numbers throughout.
@@ -39,6 +41,7 @@
 #include <stdint.h>
 
 #include "fs_image.h"
+#include "fs_light.h"
 #include "fs_math.h"
 #include "fs_world.h"
 
@@ -175,11 +178,32 @@ typedef struct fs_ref_stats {
 
 typedef struct fs_ref_options {
     int threads;               /* 0: one per online core (capped at 16); 1: single-threaded */
+    /* Light-ray paths (Section 4.2, Fig. 7; docs/lighting.md), built with fs_light_paths_build on the
+     * same world; NULL: the own-room rule of docs/shading.md. When set, every hit of polytope P is
+     * shaded by the paths of P: the unfolded light I' of each is posed into R^n through P's pose, and
+     * the shadow ray is the straight n-D segment from q + 1e-4 N to it, walked back through the
+     * path's doors one polytope at a time like the primary rays (eq. 4 exits and object hits, the
+     * crossing rotation of math.md; Fig. 7c). Blocked by any object; invalid when it leaves through
+     * another door (Fig. 7e) or a wall (Fig. 7d); each valid path contributes on its own (Fig. 7f).
+     * The id's light mask: bit i = path slot i of P's range (fs_light_paths.poly_first[P] + i), i < 4. */
+    const struct fs_light_paths *paths;
 } fs_ref_options;
 
 /* Phong of a traced hit (docs/shading.md): linear RGB and the pixel id. Background and id 0 for a
  * ray that ran out of budget or got lost. stats may be NULL. */
 void fs_ref_shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], uint32_t *id, fs_ref_stats *stats);
+
+/* The same with light-ray paths (see fs_ref_options.paths); lp NULL is fs_ref_shade. */
+void fs_ref_shade_paths(const fs_ref_scene *s, const struct fs_light_paths *lp, const fs_ref_hit *hit, float rgb[3],
+                        uint32_t *id, fs_ref_stats *stats);
+
+/* The n-D shadow ray of path `path` of lp for the hit point q (n-D, in polytope poly) with unit normal
+ * nrm facing the viewer (NULL: no offset, no facing test), with the verdicts of fs_light_visible (the
+ * intrinsic one) so that the two can be compared path by path: the same order of tests and the same
+ * tolerances, but every step in R^n (docs/lighting.md "n-D reference"). light_nd (may be NULL): the
+ * posed unfolded light I'; dist (may be NULL): |I' - origin|. */
+fs_light_vis fs_ref_shadow_path(const fs_ref_scene *s, const struct fs_light_paths *lp, int path, int poly,
+                                fs_vec q, const fs_vec *nrm, fs_vec *light_nd, double *dist);
 
 /* Render the whole frame (out->width x out->height; rgb and id are filled) from cam (NULL: the world's
  * camera). The world needs poses
@@ -187,8 +211,14 @@ void fs_ref_shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], ui
  * an atomic row counter; progress (may be NULL) is called from the calling thread only. */
 fs_status fs_ref_render(const fs_world *w, const fs_camera *cam, fs_frame *out, fs_progress_fn progress,
                         void *progress_user, fs_error *err);
-/* The same with options and statistics (both may be NULL). */
+/* The same with options and statistics (both may be NULL). opt->paths must have been built on w
+ * (same number of polytopes), else FS_ERR_VALUE. */
 fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *out, const fs_ref_options *opt,
                            fs_ref_stats *stats, fs_progress_fn progress, void *progress_user, fs_error *err);
+/* fs_ref_render with light-ray paths: builds the paths with fs_light_config_default() (exact method,
+ * the camera budget), renders with them (fs_ref_options.paths) and frees them. Errors of the path
+ * build (e.g. FS_ERR_LIMIT on periodic levels with a long budget) are returned. */
+fs_status fs_ref_render_lit(const fs_world *w, const fs_camera *cam, fs_frame *out, fs_progress_fn progress,
+                            void *progress_user, fs_error *err);
 
 #endif

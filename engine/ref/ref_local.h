@@ -42,6 +42,12 @@ typedef struct ref_door {
     fs_vec v1, v2;           /* outward normal of the from-facet, inward normal of the to-facet (n-D) */
     fs_mat rot;              /* rotation taking v1 to v2, identity on the complement (math.md) */
     bool folded;             /* v2 = -v1: the next polytope folds back onto this one (see ref_scene.c) */
+    /* The door patch posed into R^n (for the shadow rays of light-ray paths, ref_light.c): its vertices
+     * and, for m = 3, the unit in-facet normal of each edge (eq. 7's cross product of the edge, the
+     * facet's outward normal and the polytope's n-m normals), all pointing to the same side. */
+    int npatch;
+    fs_vec patch[FS_MAX_PATCH_VERTS];
+    fs_vec edge_nrm[FS_MAX_PATCH_VERTS];
 } ref_door;
 
 struct fs_ref_scene {
@@ -71,6 +77,17 @@ int ref_nearest_object(const fs_ref_scene *s, int p, fs_vec org, fs_vec dir, dou
 /* Any object of polytope p hit with tmin < t < tmax (shadow rays). */
 bool ref_any_object(const fs_ref_scene *s, int p, fs_vec org, fs_vec dir, double tmin, double tmax,
                     ref_counters *c);
+/* The exit facet of org + t dir from polytope pi (not `skip`) by eq. 4 on the facet simplices, or -1;
+ * writes the distance. */
+int ref_find_exit(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, int skip, double *t_exit, ref_counters *c);
+/* Is the n-D point x (on door d's facet) inside d's patch within tol (the patch test of
+ * fs_world_door_at, done in R^n)? */
+bool ref_in_patch(const fs_ref_scene *s, int d, fs_vec x, double tol);
+/* Phong with light-ray paths (ref_light.c). */
+void ref_shade_paths(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_hit *hit, float rgb[3],
+                     uint32_t *id, ref_counters *c);
+fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, int path, int poly, fs_vec q,
+                             const fs_vec *nrm, fs_vec *light_nd, double *dist, ref_counters *c);
 /* The walk itself; record: fill the path arrays of hit. */
 void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry_facet, int max_crossings,
               double max_distance, bool record, fs_ref_hit *hit, ref_counters *c);

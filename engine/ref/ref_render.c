@@ -1,5 +1,6 @@
-/* ref_render.c - Phong from the lights of the hit's own polytope (docs/shading.md) and the frame
- * render, rows shared among pthreads. */
+/* ref_render.c - Phong from the lights of the hit's own polytope (docs/shading.md) or, with light-ray
+ * paths, from every path reaching the hit's polytope (Section 4.2, Fig. 7f; docs/lighting.md), and
+ * the frame render, rows shared among pthreads. */
 #include <math.h>
 #include <pthread.h>
 #include <stdatomic.h>
@@ -31,7 +32,8 @@ static int checker_parity(const fs_ref_scene *s, const fs_ref_hit *hit, const fs
     return (int)(sum & 1);
 }
 
-static void shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], uint32_t *id, ref_counters *c)
+static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_hit *hit, float rgb[3], uint32_t *id,
+                  ref_counters *c)
 {
     const fs_world *w = s->w;
     int n = s->n;
@@ -55,7 +57,28 @@ static void shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], ui
 
     unsigned mask = 0;
     const fs_polytope *wp = &w->polytopes[p];
-    for (int k = 0; k < wp->light_count; k++) {
+    if (lp && p < lp->npolytopes) {
+        /* Light-ray paths (docs/lighting.md "Phong with paths"): each valid path contributes on its own
+         * (Fig. 7f), with the unfolded distance and direction from o = p + 1e-4 N to its I'. */
+        int first = lp->poly_first[p], cnt = lp->poly_count[p];
+        fs_vec so = fs_vmad(n, hit->point, N, FS_REF_SHADOW_OFFSET);
+        for (int k = 0; k < cnt; k++) {
+            fs_vec I;
+            double d = 0.0;
+            if (ref_shadow_path(s, lp, first + k, p, hit->point, &N, &I, &d, c) != FS_LIGHT_LIT) continue;
+            if (!(d > 0.0)) continue;
+            const fs_light *L = &w->lights[lp->paths[first + k].light];
+            fs_vec Lu = fs_vscale(n, fs_vsub(n, I, so), 1.0 / d);
+            double ndl = fs_vdot(n, N, Lu);
+            if (k < 4) mask |= 1u << k;
+            double att = L->intensity / (1.0 + L->falloff * d * d);
+            fs_vec R = fs_vsub(n, fs_vscale(n, N, 2.0 * ndl), Lu);
+            double rv = fmax(fs_vdot(n, R, V), 0.0);
+            double spec = pow(rv, mat->shininess);
+            for (int i = 0; i < 3; i++) col[i] += L->color[i] * att * (kd[i] * ndl + mat->specular[i] * spec);
+        }
+    }
+    for (int k = 0; !lp && k < wp->light_count; k++) {
         int li = wp->first_light + k;
         const fs_light *L = &w->lights[li];
         fs_vec Ld = fs_vsub(n, s->lights[li], hit->point);
@@ -86,7 +109,7 @@ void fs_ref_shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], ui
 {
     ref_counters c;
     memset(&c, 0, sizeof c);
-    shade(s, hit, rgb, id, &c);
+    shade(s, NULL, hit, rgb, id, &c);
     if (stats) {
         stats->shadow_rays += c.shadow_rays;
         stats->eq4_solves += c.eq4;
@@ -94,9 +117,24 @@ void fs_ref_shade(const fs_ref_scene *s, const fs_ref_hit *hit, float rgb[3], ui
     }
 }
 
+void fs_ref_shade_paths(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_hit *hit, float rgb[3],
+                        uint32_t *id, fs_ref_stats *stats)
+{
+    ref_counters c;
+    memset(&c, 0, sizeof c);
+    shade(s, lp, hit, rgb, id, &c);
+    if (stats) {
+        stats->shadow_rays += c.shadow_rays;
+        stats->eq4_solves += c.eq4;
+        stats->lstsq_solves += c.lstsq;
+        stats->plane_fallbacks += c.plane_fallbacks;
+    }
+}
+
 typedef struct render_job {
     const fs_ref_scene *s;
     const fs_ref_camera *cam;
+    const fs_light_paths *paths;   /* NULL: own-room rule */
     fs_frame *out;
     atomic_int next_row;
     atomic_int rows_done;
@@ -125,7 +163,7 @@ static void render_rows(render_worker *wk)
             ref_walk(s, job->cam->poly, job->cam->origin, d, -1, w->render.max_crossings, w->render.max_distance,
                      false, &hit, &wk->c);
             size_t px = (size_t)row * (size_t)W + (size_t)i;
-            shade(s, &hit, &job->out->rgb[3 * px], &job->out->id[px], &wk->c);
+            shade(s, job->paths, &hit, &job->out->rgb[3 * px], &job->out->id[px], &wk->c);
             wk->rays++;
         }
         int done = atomic_fetch_add(&job->rows_done, 1) + 1;
@@ -149,6 +187,10 @@ fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *ou
         return fs_error_set(err, FS_ERR_VALUE, "reference render: no frame or an empty one");
     if (!w) return fs_error_set(err, FS_ERR_VALUE, "reference render: no world");
     if (!cam) cam = &w->camera;
+    const fs_light_paths *lp = opt ? opt->paths : NULL;
+    if (lp && (lp->npolytopes != w->npolytopes || lp->m != w->m))
+        return fs_error_set(err, FS_ERR_VALUE, "reference render: light paths for %d polytopes (m = %d), world '%s' has %d (m = %d)",
+                            lp->npolytopes, lp->m, w->name, w->npolytopes, w->m);
     fs_ref_scene *s = NULL;
     fs_status st = fs_ref_scene_create(w, &s, err);
     if (st != FS_OK) return st;
@@ -167,7 +209,7 @@ fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *ou
     if (nthreads > 16) nthreads = 16;
     if (nthreads > out->height) nthreads = out->height;
 
-    render_job job = {.s = s, .cam = &rc, .out = out};
+    render_job job = {.s = s, .cam = &rc, .paths = lp, .out = out};
     atomic_init(&job.next_row, 0);
     atomic_init(&job.rows_done, 0);
     render_worker wk[16];
@@ -208,4 +250,18 @@ fs_status fs_ref_render(const fs_world *w, const fs_camera *cam, fs_frame *out, 
                         void *progress_user, fs_error *err)
 {
     return fs_ref_render_ex(w, cam, out, NULL, NULL, progress, progress_user, err);
+}
+
+fs_status fs_ref_render_lit(const fs_world *w, const fs_camera *cam, fs_frame *out, fs_progress_fn progress,
+                            void *progress_user, fs_error *err)
+{
+    if (!w) return fs_error_set(err, FS_ERR_VALUE, "reference render: no world");
+    fs_light_config cfg = fs_light_config_default();
+    fs_light_paths *lp = NULL;
+    fs_status st = fs_light_paths_build(w, &cfg, &lp, err);
+    if (st != FS_OK) return st;
+    fs_ref_options opt = {.threads = 0, .paths = lp};
+    st = fs_ref_render_ex(w, cam, out, &opt, NULL, progress, progress_user, err);
+    fs_light_paths_destroy(lp);
+    return st;
 }

@@ -229,6 +229,19 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
             rd->folded = true;
             rd->rot = fs_rot_plane(n, rd->v1, s->polys[dr->from].nrm[0], REF_PI);
         }
+        /* The patch in R^n (light-ray shadow rays test "inside THIS door" in n-D, ref_light.c). */
+        rd->npatch = dr->npatch;
+        for (int i = 0; i < dr->npatch; i++) rd->patch[i] = fs_pose_point(w, dr->from, dr->patch[i]);
+        if (m == 3) {
+            for (int i = 0; i < dr->npatch; i++) {
+                fs_vec args[FS_NMAX];
+                int na = 0;
+                args[na++] = fs_vsub(n, rd->patch[(i + 1) % dr->npatch], rd->patch[i]);
+                args[na++] = rd->v1;
+                for (int j = 0; j < s->k; j++) args[na++] = s->polys[dr->from].nrm[j];
+                rd->edge_nrm[i] = fs_vnormalize(n, fs_vcross(n, args));
+            }
+        }
     }
     *out = s;
     return FS_OK;

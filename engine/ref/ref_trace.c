@@ -11,7 +11,7 @@
  * exit is the nearest plane the ray leaves through); eq. 4 on the facet's simplices is what accepts
  * it, with FS_REF_FACET_TOL slack so that a ray through a fan diagonal or a facet edge is not lost.
  * If no simplex accepts (a start on an edge, drift), the nearest plane is taken and counted. */
-static int find_exit(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, int skip, double *t_exit,
+int ref_find_exit(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, int skip, double *t_exit,
                      ref_counters *c)
 {
     const ref_poly *p = &s->polys[pi];
@@ -100,7 +100,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
         hit->distance = travelled;
 
         double t_exit = INFINITY;
-        int f = find_exit(s, poly, org, dir, entry, &t_exit, c);
+        int f = ref_find_exit(s, poly, org, dir, entry, &t_exit, c);
         double t_obj = INFINITY;
         fs_vec nrm = fs_vzero();
         int obj = ref_nearest_object(s, poly, org, dir, FS_REF_TMIN, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, c);

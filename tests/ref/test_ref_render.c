@@ -117,7 +117,7 @@ static void check_box_room(void)
 
     /* One thread and all threads give the same frame, bit for bit. */
     fs_frame *g = fs_frame_create(160, 120);
-    fs_ref_options one = {1};
+    fs_ref_options one = {.threads = 1};
     st = fs_ref_render_ex(w, &w->camera, g, &one, NULL, NULL, NULL, &e);
     RW_CHECK_OK(st, e);
     CHECK(memcmp(f->rgb, g->rgb, sizeof(float) * 3 * 160 * 120) == 0);
