@@ -6,6 +6,14 @@ foreach(t house dihedral hit render camera)
   set_tests_properties(ref_${t} PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 120)
 endforeach()
 
+# Shadow rays of light-ray paths in n-D against the intrinsic ones, on the levels with poses.
+if(TARGET fs_level)
+  add_executable(test_ref_light test_ref_light.c)
+  target_link_libraries(test_ref_light PRIVATE fs_ref fs_light fs_level fs_testlib)
+  add_test(NAME ref_light COMMAND test_ref_light)
+  set_tests_properties(ref_light PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 300)
+endif()
+
 # Timing of the reference renderer on a small level (not a test): fs_ref_bench [width height [threads]].
 add_executable(fs_ref_bench bench_ref.c)
 target_link_libraries(fs_ref_bench PRIVATE fs_ref fs_testlib)
