@@ -40,7 +40,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_OBJ_SPHERE       FS_U32(1)
 #define FS_GPU_OBJ_MESH         FS_U32(2)
 
-/* render modes (later issues add whitted and path) */
+/* render modes (FS_GPU_PARAMS.mode; also bits 24..25 of the specialization constant, 3 = read P.mode) */
 #define FS_GPU_MODE_PHONG       FS_U32(0)
 #define FS_GPU_MODE_WHITTED     FS_U32(1)
 #define FS_GPU_MODE_PATH        FS_U32(2)
@@ -57,7 +57,10 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_OBJECTS         (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
 #define FS_GPU_FEAT_LIGHTS          FS_U32(128)
 #define FS_GPU_FEAT_CHECKER         FS_U32(256)   /* a material with a checker texture */
+#define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
+#define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
+#define FS_GPU_MAX_DEPTH            7       /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
 
 /* polytope flags */
 #define FS_GPU_POLY_BOX         FS_U32(1)   /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
@@ -115,13 +118,30 @@ FS_GPU_STRUCT(fs_gpu_material, FS_GPU_MATERIAL_FIELDS)
 #define FS_GPU_LIGHT_FIELDS(X) X(FS_VEC4, pos) X(FS_VEC4, color)
 FS_GPU_STRUCT(fs_gpu_light, FS_GPU_LIGHT_FIELDS)
 
+/* Light-ray paths (docs/lighting.md "Storage"): the paths of polytope p are
+ * paths[range[p].first .. first + count); a path's shadow ray exits through walk_doors[first_door ..
+ * first_door + door_count) in order. fs_gpu_path is fs_light_path_gpu word for word; the range and
+ * the walk door are padded to 16 bytes (texel fetch and std140 array stride), and the walk door
+ * also carries the facet it is on (the shadow ray checks the exit facet before the patch). */
+#define FS_GPU_PATH_RANGE_FIELDS(X) X(FS_UINT, first) X(FS_UINT, count) X(FS_UINT, pad0) X(FS_UINT, pad1)
+FS_GPU_STRUCT(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS)
+#define FS_GPU_PATH_FIELDS(X) \
+    X(FS_VEC4, light_pos) \
+    X(FS_UINT, polytope) X(FS_UINT, light) X(FS_UINT, first_door) X(FS_UINT, door_count)
+FS_GPU_STRUCT(fs_gpu_path, FS_GPU_PATH_FIELDS)
+#define FS_GPU_WALK_DOOR_FIELDS(X) X(FS_UINT, door) X(FS_UINT, facet) X(FS_UINT, from) X(FS_UINT, pad0)
+FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
+
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
- * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). */
+ * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). depth: Whitted tree depth
+ * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
+ * are traced in this dispatch (sample_base 0 clears the accumulation), seed mixes the RNG. */
 #define FS_GPU_PARAMS_FIELDS(X) \
     X(FS_VEC4, cam_pos) X(FS_VEC4, cam_view) X(FS_VEC4, cam_up) X(FS_VEC4, cam_left) \
     X(FS_VEC4, background) X(FS_VEC4, ambient) \
     X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
-    X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, pad0)
+    X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, depth) \
+    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
@@ -146,7 +166,10 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_tri 48
 #define FS_GPU_SIZEOF_fs_gpu_material 80
 #define FS_GPU_SIZEOF_fs_gpu_light 32
-#define FS_GPU_SIZEOF_fs_gpu_params 128
+#define FS_GPU_SIZEOF_fs_gpu_path_range 16
+#define FS_GPU_SIZEOF_fs_gpu_path 32
+#define FS_GPU_SIZEOF_fs_gpu_walk_door 16
+#define FS_GPU_SIZEOF_fs_gpu_params 144
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -158,6 +181,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_tri, FS_GPU_TRI_FIELDS) \
     S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS) \
     S(fs_gpu_light, FS_GPU_LIGHT_FIELDS) \
+    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS) \
+    S(fs_gpu_path, FS_GPU_PATH_FIELDS) \
+    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
     S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 #ifdef FS_GLSL
@@ -181,9 +207,13 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(TRIS, 6, SCENE)        /* fs_gpu_tri[] */ \
     X(MATERIALS, 7, SCENE)   /* fs_gpu_material[] */ \
     X(LIGHTS, 8, SCENE)      /* fs_gpu_light[] */ \
-    X(OUT_COLOR, 9, OUT)     /* vec4[] per pixel, linear RGB */ \
-    X(OUT_ID, 10, OUT)       /* uint[] per pixel, fs_shared.h id */ \
-    X(OUT_STEPS, 11, OUT)    /* uint[] per pixel, polytope steps */
+    X(PATH_RANGES, 9, SCENE) /* fs_gpu_path_range[] per polytope */ \
+    X(PATHS, 10, SCENE)      /* fs_gpu_path[] */ \
+    X(WALK_DOORS, 11, SCENE) /* fs_gpu_walk_door[] */ \
+    X(OUT_COLOR, 12, OUT)    /* vec4[] per pixel, linear RGB (path tracing: the running mean) */ \
+    X(OUT_ID, 13, OUT)       /* uint[] per pixel, fs_shared.h id */ \
+    X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
+    X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -204,6 +234,9 @@ FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
 #define FS_GPU_UBO_CAP_TRIS         1365    /* / 48 */
 #define FS_GPU_UBO_CAP_MATERIALS    819     /* / 80 */
 #define FS_GPU_UBO_CAP_LIGHTS       2048    /* / 32 */
+#define FS_GPU_UBO_CAP_PATH_RANGES  4096    /* / 16 */
+#define FS_GPU_UBO_CAP_PATHS        2048    /* / 32 */
+#define FS_GPU_UBO_CAP_WALK_DOORS   4096    /* / 16 */
 
 /* ---- C-side layout checks (std430 offsets as glslang lays them out) ---- */
 #ifndef FS_GLSL
@@ -217,6 +250,12 @@ FS_GPU_UBO_FITS(fs_gpu_object, FS_GPU_UBO_CAP_OBJECTS)
 FS_GPU_UBO_FITS(fs_gpu_tri, FS_GPU_UBO_CAP_TRIS)
 FS_GPU_UBO_FITS(fs_gpu_material, FS_GPU_UBO_CAP_MATERIALS)
 FS_GPU_UBO_FITS(fs_gpu_light, FS_GPU_UBO_CAP_LIGHTS)
+FS_GPU_UBO_FITS(fs_gpu_path_range, FS_GPU_UBO_CAP_PATH_RANGES)
+FS_GPU_UBO_FITS(fs_gpu_path, FS_GPU_UBO_CAP_PATHS)
+FS_GPU_UBO_FITS(fs_gpu_walk_door, FS_GPU_UBO_CAP_WALK_DOORS)
+_Static_assert(offsetof(fs_gpu_path, polytope) == 16 && offsetof(fs_gpu_path, door_count) == 28, "fs_gpu_path offsets");
+_Static_assert(offsetof(fs_gpu_path_range, count) == 4, "fs_gpu_path_range.count");
+_Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet");
 _Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
 _Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
 _Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");
@@ -238,11 +277,12 @@ _Static_assert(sizeof(fs_gpu_material) == 80, "fs_gpu_material size");
 _Static_assert(offsetof(fs_gpu_material, optics) == 64, "fs_gpu_material.optics");
 _Static_assert(sizeof(fs_gpu_light) == 32, "fs_gpu_light size");
 _Static_assert(offsetof(fs_gpu_light, color) == 16, "fs_gpu_light.color");
-_Static_assert(sizeof(fs_gpu_params) == 128, "fs_gpu_params size");
+_Static_assert(sizeof(fs_gpu_params) == 144, "fs_gpu_params size");
 _Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.background");
 _Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");
 _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
-_Static_assert(offsetof(fs_gpu_params, pad0) == 124, "fs_gpu_params.pad0");
+_Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
+_Static_assert(offsetof(fs_gpu_params, pad0) == 140, "fs_gpu_params.pad0");
 #endif
 
 #endif

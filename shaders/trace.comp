@@ -1,7 +1,10 @@
 // trace.comp - the GPU tracer: one invocation per pixel, rays carried in each polytope's local
 // coordinates (notes/math.md "the gluing map"), one straight step per polytope (paper Section 4):
 // nearest object vs exit facet, through a door patch into the glued polytope by its affine
-// isometry, stop on a wall or object, Phong with the hit polytope's lights (docs/shading.md).
+// isometry, stop on a wall or object. Shading (docs/shading.md, docs/lighting.md): Phong with shadow
+// rays walked back along the light-ray paths (Sec. 4.2, Fig. 7), Whitted ray tracing (mirror and
+// Fresnel refraction, an explicit stack instead of recursion) and Lambertian path tracing with
+// next-event estimation through the same paths, accumulated over several dispatches.
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "fs_gpu_types.h"
@@ -33,9 +36,13 @@ FS_SCENE_ARRAY(FS_BIND_OBJECTS, fs_gpu_object, objects, FS_GPU_UBO_CAP_OBJECTS)
 FS_SCENE_ARRAY(FS_BIND_TRIS, fs_gpu_tri, tris, FS_GPU_UBO_CAP_TRIS)
 FS_SCENE_ARRAY(FS_BIND_MATERIALS, fs_gpu_material, materials, FS_GPU_UBO_CAP_MATERIALS)
 FS_SCENE_ARRAY(FS_BIND_LIGHTS, fs_gpu_light, lights, FS_GPU_UBO_CAP_LIGHTS)
+FS_SCENE_ARRAY(FS_BIND_PATH_RANGES, fs_gpu_path_range, path_ranges, FS_GPU_UBO_CAP_PATH_RANGES)
+FS_SCENE_ARRAY(FS_BIND_PATHS, fs_gpu_path, paths, FS_GPU_UBO_CAP_PATHS)
+FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_WALK_DOORS)
 layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
 layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
+layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
 
 const float INF = 1.0 / 0.0;   // +infinity
 
@@ -45,6 +52,8 @@ const float INF = 1.0 / 0.0;   // +infinity
 // default (all bits) is the generic shader.
 layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
 #define HAS(f) ((FS_FEATURES & (f)) != 0u)
+// The render mode compiled in (bits 24..25; 3 in the generic shader: read P.mode at run time).
+const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 3u;
 
 // Slab test. inv = 1 / d with zero components replaced by a huge value (no NaN from 0 * inf).
 float hit_aabb(vec3 o, vec3 inv, vec3 bmin, vec3 bmax)
@@ -119,7 +128,7 @@ bool in_patch(fs_gpu_door dr, vec3 x)
     return true;
 }
 
-// Any object of polytope pt between so and so + len * sd (docs/shading.md: walls never block).
+// Any object of polytope pt between so and so + len * sd.
 bool occluded(fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
 {
     if (!HAS(FS_GPU_FEAT_OBJECTS)) return false;
@@ -135,25 +144,53 @@ uint checker2(float a, float b, float s)
     return uint(int(floor(a / s)) + int(floor(b / s))) & 1u;
 }
 
-void main()
+// Exit of the ray (o, d) from polytope pt: the nearest facet plane it leaves through, skipping the
+// entry facet (box rooms: by slabs, the entry plane is never ahead). Returns t (INF: none), facet.
+float exit_facet(fs_gpu_polytope pt, vec3 o, vec3 d, vec3 inv, uint skip, out uint facet)
 {
-    uvec2 pix = gl_GlobalInvocationID.xy;
-    if (pix.x >= P.width || pix.y >= P.height) return;
-    uint idx = pix.y * P.width + pix.x;
+    float t_exit = INF;
+    facet = 0u;
+    if (HAS(FS_GPU_FEAT_BOX_ROOM) && (!HAS(FS_GPU_FEAT_GENERAL_ROOM) || pt.box_size.w != 0.0)) {   // FS_GPU_POLY_BOX
+        // Box [0,size]: the exit plane on each axis is size where d > 0, 0 where d < 0.
+        // (No dynamic vector indexing here: llvmpipe spills it to scratch memory.)
+        bvec3 pos = greaterThan(d, vec3(0.0));
+        vec3 tt = (mix(vec3(0.0), pt.box_size.xyz, pos) - o) * inv;
+        tt = mix(tt, vec3(INF), equal(d, vec3(0.0)));
+        uvec3 fid = uvec3(0u, 2u, 4u) + uvec3(pos);
+        if (tt.x <= tt.y && tt.x <= tt.z) { t_exit = tt.x; facet = fid.x; }
+        else if (tt.y <= tt.z) { t_exit = tt.y; facet = fid.y; }
+        else { t_exit = tt.z; facet = fid.z; }
+    } else {
+        for (uint k = 0u; k < pt.nfacets; k++) {
+            vec4 pl = facets_at(pt.first_facet + k).plane;
+            float dn = dot(pl.xyz, d);
+            if (dn > 0.0 && k != skip) {
+                float t = (pl.w - dot(pl.xyz, o)) / dn;
+                if (t < t_exit) { t_exit = t; facet = k; }
+            }
+        }
+    }
+    return max(t_exit, 0.0);   // a point a rounding error outside leaves at once
+}
 
-    // Primary ray (Appendix A; docs/shading.md). m = 2: ty = 0, the 1-D view fills every row.
-    float u = 2.0 * (float(pix.x) + 0.5) / float(P.width) - 1.0;
-    float v = 1.0 - 2.0 * (float(pix.y) + 0.5) / float(P.height);
-    vec3 d = normalize(P.cam_view.xyz - u * P.cam_pos.w * P.cam_left.xyz + v * P.cam_view.w * P.cam_up.xyz);
-    vec3 o = P.cam_pos.xyz;
-    uint poly = P.cam_polytope;
-    uint skip = 0xffffffffu;      // the facet the ray entered by
-    float dist = 0.0, max_dist = P.cam_up.w;
-    uint crossings = 0u, steps = 0u;
-    uint hit_kind = 0u;           // 0 background, 1 wall (facet), 2 object
-    uint hit_index = 0u, hit_tri_index = 0u;
-    float hit_t = 0.0;
+vec3 door_point(fs_gpu_door dr, vec3 x)
+{
+    return vec3(dot(dr.row0.xyz, x) + dr.row0.w, dot(dr.row1.xyz, x) + dr.row1.w, dot(dr.row2.xyz, x) + dr.row2.w);
+}
+vec3 door_dir(fs_gpu_door dr, vec3 d)
+{
+    return vec3(dot(dr.row0.xyz, d), dot(dr.row1.xyz, d), dot(dr.row2.xyz, d));
+}
 
+// ---- a ray through the polytopes (docs/shading.md "Walking") ----
+// State (o, d, poly, skip) and the budget used so far (dist, crossings) are updated in place; the ray
+// ends on hit_kind 0 (background: budget or nothing), 1 (wall: facet hit_index) or 2 (object
+// hit_index, mesh triangle hit_tri) at o + hit_t d.
+void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout float dist, inout uint crossings,
+          inout uint steps, out uint hit_kind, out uint hit_index, out uint hit_tri, out float hit_t)
+{
+    float max_dist = P.cam_up.w;
+    hit_kind = 0u; hit_index = 0u; hit_tri = 0u; hit_t = 0.0;
     for (;;) {
         steps++;
         fs_gpu_polytope pt = polytopes_at(poly);
@@ -166,36 +203,14 @@ void main()
             float t = hit_object(pt.first_object + k, o, d, inv, tri);
             if (t < t_obj) { t_obj = t; obj = pt.first_object + k; obj_tri = tri; }
         }
-
-        float t_exit = INF;
-        uint facet = 0u;
-        if (HAS(FS_GPU_FEAT_BOX_ROOM) && (!HAS(FS_GPU_FEAT_GENERAL_ROOM) || pt.box_size.w != 0.0)) {   // FS_GPU_POLY_BOX
-            // Box [0,size]: the exit plane on each axis is size where d > 0, 0 where d < 0.
-            // (No dynamic vector indexing here: llvmpipe spills it to scratch memory.)
-            bvec3 pos = greaterThan(d, vec3(0.0));
-            vec3 tt = (mix(vec3(0.0), pt.box_size.xyz, pos) - o) * inv;
-            tt = mix(tt, vec3(INF), equal(d, vec3(0.0)));
-            uvec3 fid = uvec3(0u, 2u, 4u) + uvec3(pos);
-            if (tt.x <= tt.y && tt.x <= tt.z) { t_exit = tt.x; facet = fid.x; }
-            else if (tt.y <= tt.z) { t_exit = tt.y; facet = fid.y; }
-            else { t_exit = tt.z; facet = fid.z; }
-        } else {
-            for (uint k = 0u; k < pt.nfacets; k++) {
-                vec4 pl = facets_at(pt.first_facet + k).plane;
-                float dn = dot(pl.xyz, d);
-                if (dn > 0.0 && k != skip) {
-                    float t = (pl.w - dot(pl.xyz, o)) / dn;
-                    if (t < t_exit) { t_exit = t; facet = k; }
-                }
-            }
-        }
-        t_exit = max(t_exit, 0.0);   // a point a rounding error outside leaves at once
+        uint facet;
+        float t_exit = exit_facet(pt, o, d, inv, skip, facet);
 
         if (t_obj < t_exit) {
-            if (dist + t_obj <= max_dist) { hit_kind = 2u; hit_index = obj; hit_tri_index = obj_tri; hit_t = t_obj; }
-            break;
+            if (dist + t_obj <= max_dist) { hit_kind = 2u; hit_index = obj; hit_tri = obj_tri; hit_t = t_obj; }
+            return;
         }
-        if (t_exit == INF || dist + t_exit > max_dist) break;
+        if (t_exit == INF || dist + t_exit > max_dist) return;
 
         vec3 x = o + t_exit * d;
         fs_gpu_facet fc = facets_at(pt.first_facet + facet);
@@ -206,86 +221,288 @@ void main()
             for (uint k = 0u; k < fc.ndoors; k++)
                 if (in_patch(doors_at(fc.first_door + k), x)) { door = fc.first_door + k; break; }
         }
-        if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; break; }
-        if (crossings + 1u > P.max_crossings) break;
+        if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }
+        if (crossings + 1u > P.max_crossings) return;
 
         crossings++;
         dist += t_exit;
         fs_gpu_door dr = doors_at(door);
-        o = vec3(dot(dr.row0.xyz, x) + dr.row0.w, dot(dr.row1.xyz, x) + dr.row1.w, dot(dr.row2.xyz, x) + dr.row2.w);
-        d = normalize(vec3(dot(dr.row0.xyz, d), dot(dr.row1.xyz, d), dot(dr.row2.xyz, d)));
+        o = door_point(dr, x);
+        d = normalize(door_dir(dr, d));
         poly = dr.to;
         skip = dr.to_facet;
     }
+}
 
-    vec3 color = P.background.rgb;
-    uint id = FS_ID_BACKGROUND;
-    if (hit_kind != 0u) {
-        fs_gpu_polytope pt = polytopes_at(poly);
-        vec3 p = o + hit_t * d;
-        vec3 N;
-        uint mat, surface, parity = 0u;
-        float scale;
-        if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
-            fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
-            N = fc.plane.xyz;
-            mat = fc.material;
-            surface = FS_ID_FACET_BASE + hit_index;
-            scale = materials_at(mat).specular.w;
-            if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0) {
-                uint a = fc.tex_axis;
-                vec2 uv = a == 0u ? p.yz : (a == 1u ? p.zx : p.xy);
-                parity = checker2(uv.x, uv.y, scale);
-            }
-        } else {
-            fs_gpu_object ob = objects_at(hit_index);
-            mat = ob.material;
-            surface = hit_index - pt.first_object;
-            if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) {
-                N = normalize(p - ob.a.xyz);
-            } else if (HAS(FS_GPU_FEAT_MESH) && ob.kind == FS_GPU_OBJ_MESH) {
-                N = normalize(cross(tris_at(hit_tri_index).e1.xyz, tris_at(hit_tri_index).e2.xyz));
-            } else {
-                // The box face nearest to the hit point.
-                vec3 dl = abs(p - ob.a.xyz), dh = abs(p - ob.b.xyz);
-                vec3 dm = min(dl, dh);
-                vec3 sgn = mix(vec3(1.0), vec3(-1.0), lessThan(dl, dh));
-                if (dm.x <= dm.y && dm.x <= dm.z) N = vec3(sgn.x, 0.0, 0.0);
-                else if (dm.y <= dm.z) N = vec3(0.0, sgn.y, 0.0);
-                else N = vec3(0.0, 0.0, sgn.z);
-            }
-            scale = materials_at(mat).specular.w;
-            if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0)
-                parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
+// ---- the shadow ray of one light-ray path (docs/lighting.md "The shadow ray", Fig. 7c-7f) ----
+// From so (already offset along the normal) towards the unfolded light at distance len in
+// direction L, walked back through the path's doors one polytope at a time: blocked by any object,
+// invalid when it leaves through a door not on the path or a wall (Fig. 7d, 7e) or the light lies
+// before the next door.
+bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
+{
+    vec3 x = so, dir = L;
+    float left = len;
+    uint c = poly, skip = 0xffffffffu;
+    for (uint j = 0u; j < pa.door_count; j++) {
+        fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
+        fs_gpu_polytope pt = polytopes_at(c);
+        vec3 inv = safe_inverse(dir);
+        uint facet;
+        float t = exit_facet(pt, x, dir, inv, skip, facet);
+        if (t == INF) return false;
+        if (occluded(pt, x, dir, min(t, left))) return false;
+        if (left <= t || facet != wd.facet) return false;
+        vec3 xe = x + t * dir;
+        fs_gpu_door dr = doors_at(wd.door);
+        if (HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) return false;
+        x = door_point(dr, xe);
+        dir = normalize(door_dir(dr, dir));
+        left -= t;
+        c = dr.to;
+        skip = dr.to_facet;
+    }
+    return !occluded(polytopes_at(c), x, dir, left);
+}
+
+// Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
+// Phong diffuse + specular (ks = 0 for the path tracer's next-event estimate). mask: bit i = path
+// slot i of poly's range was lit (i < 4).
+vec3 direct_light(uint poly, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
+{
+    mask = 0u;
+    vec3 c = vec3(0.0);
+    if (!HAS(FS_GPU_FEAT_LIGHTS)) return c;
+    fs_gpu_path_range r = path_ranges_at(poly);
+    vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
+    for (uint k = 0u; k < r.count; k++) {
+        fs_gpu_path pa = paths_at(r.first + k);
+        vec3 Ld = pa.light_pos.xyz - so;
+        float dl = length(Ld);
+        vec3 Lu = Ld / dl;
+        float ndl = dot(N, Lu);
+        if (!(ndl > 0.0) || dl > P.cam_up.w) continue;
+        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+        fs_gpu_light L = lights_at(pa.light);
+        float att = L.color.w / (1.0 + L.pos.w * dl * dl);
+        vec3 R = 2.0 * ndl * N - Lu;
+        float rv = max(dot(R, V), 0.0);
+        float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
+        c += L.color.rgb * att * (kd * ndl + ks * spec);
+    }
+    return c;
+}
+
+// Surface at a hit: unit normal facing the ray, material, id surface, checker parity.
+void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, vec3 d,
+                out vec3 N, out uint mat, out uint surface, out uint parity)
+{
+    fs_gpu_polytope pt = polytopes_at(poly);
+    float scale;
+    parity = 0u;
+    if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
+        fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
+        N = fc.plane.xyz;
+        mat = fc.material;
+        surface = FS_ID_FACET_BASE + hit_index;
+        scale = materials_at(mat).specular.w;
+        if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0) {
+            uint a = fc.tex_axis;
+            vec2 uv = a == 0u ? p.yz : (a == 1u ? p.zx : p.xy);
+            parity = checker2(uv.x, uv.y, scale);
         }
-        if (dot(N, d) > 0.0) N = -N;
+    } else {
+        fs_gpu_object ob = objects_at(hit_index);
+        mat = ob.material;
+        surface = hit_index - pt.first_object;
+        if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) {
+            N = normalize(p - ob.a.xyz);
+        } else if (HAS(FS_GPU_FEAT_MESH) && ob.kind == FS_GPU_OBJ_MESH) {
+            N = normalize(cross(tris_at(hit_tri).e1.xyz, tris_at(hit_tri).e2.xyz));
+        } else {
+            // The box face nearest to the hit point.
+            vec3 dl = abs(p - ob.a.xyz), dh = abs(p - ob.b.xyz);
+            vec3 dm = min(dl, dh);
+            vec3 sgn = mix(vec3(1.0), vec3(-1.0), lessThan(dl, dh));
+            if (dm.x <= dm.y && dm.x <= dm.z) N = vec3(sgn.x, 0.0, 0.0);
+            else if (dm.y <= dm.z) N = vec3(0.0, sgn.y, 0.0);
+            else N = vec3(0.0, 0.0, sgn.z);
+        }
+        scale = materials_at(mat).specular.w;
+        if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0)
+            parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
+    }
+    if (dot(N, d) > 0.0) N = -N;
+}
 
+vec3 primary_dir(vec2 pix)
+{
+    float u = 2.0 * pix.x / float(P.width) - 1.0;
+    float v = 1.0 - 2.0 * pix.y / float(P.height);
+    return normalize(P.cam_view.xyz - u * P.cam_pos.w * P.cam_left.xyz + v * P.cam_view.w * P.cam_up.xyz);
+}
+
+// ---- random numbers (path tracing): PCG hash per pixel, sample and seed ----
+uint rng_state;
+uint pcg(uint v)
+{
+    uint s = v * 747796405u + 2891336453u;
+    uint w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
+    return (w >> 22u) ^ w;
+}
+float rnd()
+{
+    rng_state = pcg(rng_state);
+    return float(rng_state >> 8) * (1.0 / 16777216.0);
+}
+
+// Cosine-weighted direction about N (m = 3); in the plane z = 0 for m = 2 (flatland Lambert,
+// sin(theta) uniform in [-1, 1]). Either way the estimator's weight is the albedo.
+vec3 cosine_dir(vec3 N)
+{
+    float u1 = rnd(), u2 = rnd();
+    if (P.m == 2u) {
+        vec3 T = vec3(-N.y, N.x, 0.0);
+        float st = 2.0 * u1 - 1.0;
+        return normalize(sqrt(max(1.0 - st * st, 0.0)) * N + st * T);
+    }
+    vec3 a = abs(N.x) > 0.5 ? vec3(0.0, 1.0, 0.0) : vec3(1.0, 0.0, 0.0);
+    vec3 T = normalize(cross(a, N)), B = cross(N, T);
+    float r = sqrt(u1), ph = 6.28318530718 * u2;
+    return normalize(r * cos(ph) * T + r * sin(ph) * B + sqrt(max(1.0 - u1, 0.0)) * N);
+}
+
+// One path-tracing sample (docs/lighting.md "Path tracing"): emission at vertices 0..depth, point
+// lights by next-event estimation through the light-ray paths at vertices 0..depth-1, continuation
+// by Russian roulette on the albedo (probability q = max(kd), weight kd / q), background radiance
+// when a ray ends on the background (budget or nothing).
+vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
+{
+    vec3 L = vec3(0.0), T = vec3(1.0);
+    uint poly = P.cam_polytope, skip = 0xffffffffu, crossings = 0u;
+    float dist = 0.0;
+    id0 = FS_ID_BACKGROUND;
+    for (uint b = 0u; b <= P.depth; b++) {
+        uint hk, hi, ht; float t;
+        walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
+        if (hk == 0u) { L += T * P.background.rgb; break; }
+        vec3 p = o + t * d;
+        vec3 N; uint mat, surf, parity;
+        surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
         fs_gpu_material M = materials_at(mat);
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
-        float shininess = M.diffuse.w;
-        vec3 V = -d;
-        vec3 c = P.ambient.rgb * kd;
-        uint mask = 0u;
-        for (uint k = 0u; HAS(FS_GPU_FEAT_LIGHTS) && k < pt.nlights; k++) {
-            fs_gpu_light L = lights_at(pt.first_light + k);
-            vec3 Ld = L.pos.xyz - p;
-            float dl = length(Ld);
-            vec3 Lu = Ld / dl;
-            float ndl = dot(N, Lu);
-            if (!(ndl > 0.0)) continue;
-            vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
-            vec3 sd = L.pos.xyz - so;
-            float sl = length(sd);
-            if (occluded(pt, so, sd / sl, sl)) continue;
-            if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
-            float att = L.color.w / (1.0 + L.pos.w * dl * dl);
-            vec3 R = 2.0 * ndl * N - Lu;
-            float rv = max(dot(R, V), 0.0);
-            float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
-            c += L.color.rgb * att * (kd * ndl + M.specular.rgb * spec);
+        L += T * M.emission.rgb;
+        if (b == 0u) id0 = FS_ID_MAKE(poly, surf, 0u, parity);
+        if (b == P.depth) break;
+        uint mask;
+        L += T * direct_light(poly, p, N, -d, kd, vec3(0.0), 0.0, mask);
+        float q = max(kd.r, max(kd.g, kd.b));
+        if (!(q > 0.0) || rnd() >= q) break;
+        T *= kd / min(q, 1.0);
+        o = p + FS_GPU_SHADOW_OFFSET * N;
+        d = cosine_dir(N);
+        skip = 0xffffffffu;
+    }
+    return L;
+}
+
+void main()
+{
+    uvec2 pix = gl_GlobalInvocationID.xy;
+    if (pix.x >= P.width || pix.y >= P.height) return;
+    uint idx = pix.y * P.width + pix.x;
+    uint mode = SPEC_MODE == 3u ? P.mode : SPEC_MODE;
+    uint steps = 0u;
+
+    if (mode == FS_GPU_MODE_PATH) {
+        vec3 sum = vec3(0.0);
+        uint id = FS_ID_BACKGROUND;
+        for (uint s = 0u; s < P.samples; s++) {
+            uint sidx = P.sample_base + s;
+            rng_state = pcg(idx ^ pcg(sidx * 9781u + pcg(P.seed + 0x9e3779b9u)));
+            // Sample 0 goes through the pixel centre (its primary hit gives the id), later ones jitter.
+            vec2 jit = sidx == 0u ? vec2(0.5) : vec2(rnd(), rnd());
+            uint id_s;
+            sum += path_sample(P.cam_pos.xyz, primary_dir(vec2(pix) + jit), id_s, steps);
+            if (sidx == 0u) id = id_s;
         }
-        color = c;
-        id = FS_ID_MAKE(poly, surface, mask, parity);
+        vec4 acc = P.sample_base == 0u ? vec4(0.0) : out_accum[idx];
+        acc += vec4(sum, float(P.samples));
+        out_accum[idx] = acc;
+        out_color[idx] = vec4(acc.rgb / max(acc.w, 1.0), 1.0);
+        if (P.sample_base == 0u) { out_id[idx] = id; out_steps[idx] = steps; }
+        return;
+    }
+
+    // Phong and Whitted. Whitted: an explicit stack of rays (no recursion in GLSL); each entry
+    // carries its state, the budget used so far, its weight and its generation. Phong: depth 0.
+    uint max_gen = mode == FS_GPU_MODE_WHITTED ? min(P.depth, uint(FS_GPU_MAX_DEPTH)) : 0u;
+    const int STACK = FS_GPU_MAX_DEPTH + 1;
+    vec3 st_o[STACK], st_d[STACK], st_w[STACK];
+    uint st_poly[STACK], st_cross[STACK], st_gen[STACK];
+    float st_dist[STACK];
+    int sp = 0;
+    st_o[0] = P.cam_pos.xyz; st_d[0] = primary_dir(vec2(pix) + 0.5); st_w[0] = vec3(1.0);
+    st_poly[0] = P.cam_polytope; st_cross[0] = 0u; st_gen[0] = 0u; st_dist[0] = 0.0;
+    sp = 1;
+    vec3 color = vec3(0.0);
+    uint id = FS_ID_BACKGROUND;
+    bool primary = true;
+    while (sp > 0) {
+        sp--;
+        vec3 o = st_o[sp], d = st_d[sp], w = st_w[sp];
+        uint poly = st_poly[sp], crossings = st_cross[sp], gen = st_gen[sp], skip = 0xffffffffu;
+        float dist = st_dist[sp];
+        uint hk, hi, ht; float t;
+        walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
+        if (hk == 0u) { color += w * P.background.rgb; primary = false; continue; }
+        vec3 p = o + t * d;
+        vec3 N; uint mat, surf, parity;
+        surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
+        fs_gpu_material M = materials_at(mat);
+        vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
+        vec3 V = -d;
+        uint mask;
+        vec3 local = P.ambient.rgb * kd + direct_light(poly, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
+        if (primary) id = FS_ID_MAKE(poly, surf, mask, parity);
+        primary = false;
+        if (mode != FS_GPU_MODE_WHITTED) { color += w * local; continue; }
+        local += M.emission.rgb;
+        float kr = M.emission.w, kt = hk == 2u ? M.optics.x : 0.0;   // walls do not refract
+        if (gen >= max_gen || kr + kt <= 0.0) { color += w * local; continue; }
+        // Fresnel (Schlick) for the transparent part; the ray is inside the object when it leaves
+        // through the outward normal (N was flipped to face it).
+        bool inside = false;
+        float ior = max(M.optics.y, 1.0);
+        vec3 refr = vec3(0.0);
+        float F = 1.0;
+        if (kt > 0.0) {
+            fs_gpu_object ob = objects_at(hi);
+            vec3 n_geom = (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) ? normalize(p - ob.a.xyz) : -N;
+            if (!(HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE)) {
+                // box or mesh: inside when the point is strictly within the bounds along the ray
+                inside = all(greaterThan(p - d * 1e-4, ob.a.xyz)) && all(lessThan(p - d * 1e-4, ob.b.xyz));
+            } else inside = dot(n_geom, d) > 0.0;
+            float eta = inside ? ior : 1.0 / ior;
+            float cosi = clamp(dot(V, N), 0.0, 1.0);
+            refr = refract(d, N, eta);
+            float r0 = (1.0 - ior) / (1.0 + ior); r0 *= r0;
+            float cosx = inside ? sqrt(max(1.0 - eta * eta * (1.0 - cosi * cosi), 0.0)) : cosi;   // Schlick on the outer side
+            F = dot(refr, refr) == 0.0 ? 1.0 : r0 + (1.0 - r0) * pow(1.0 - cosx, 5.0);
+        }
+        float w_refl = kr + kt * F, w_refr = kt * (1.0 - F);
+        color += w * (1.0 - kr - kt) * local;
+        if (w_refl > 0.0 && sp < STACK) {
+            st_o[sp] = p + FS_GPU_SHADOW_OFFSET * N; st_d[sp] = reflect(d, N); st_w[sp] = w * w_refl;
+            st_poly[sp] = poly; st_cross[sp] = crossings; st_gen[sp] = gen + 1u; st_dist[sp] = dist + t;
+            sp++;
+        }
+        if (w_refr > 0.0 && sp < STACK) {
+            st_o[sp] = p - FS_GPU_SHADOW_OFFSET * N; st_d[sp] = normalize(refr); st_w[sp] = w * w_refr;
+            st_poly[sp] = poly; st_cross[sp] = crossings; st_gen[sp] = gen + 1u; st_dist[sp] = dist + t;
+            sp++;
+        }
     }
     out_color[idx] = vec4(color, 1.0);
     out_id[idx] = id;

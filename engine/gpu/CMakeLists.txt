@@ -1,7 +1,7 @@
 # fs_gpu: the Vulkan compute tracer (fs_gpu.h). SPIR-V comes embedded from ../../shaders.
 add_library(fs_gpu STATIC fs_vk.c fs_gpu_scene.c)
 target_include_directories(fs_gpu PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${FS_ROOT}/engine/image)
-target_link_libraries(fs_gpu PUBLIC fs_world Vulkan::Vulkan fs_shaders m)
+target_link_libraries(fs_gpu PUBLIC fs_world fs_light Vulkan::Vulkan fs_shaders m)
 if(TARGET fs_image)
   target_link_libraries(fs_gpu PUBLIC fs_image)
 endif()

@@ -70,17 +70,23 @@ const fs_gpu_device_info *fs_gpu_device(const fs_gpu *g);
 /* Validation warnings and errors seen by every context of this process so far (destroy included). */
 uint32_t fs_gpu_validation_message_count(void);
 
-/* Uploads a finalized world. The scene keeps the world's camera and render settings as defaults;
- * the world may be destroyed afterwards. */
+/* Uploads a finalized world with its light-ray paths (fs_light_paths_build, docs/lighting.md). The
+ * scene keeps the world's camera and render settings as defaults; the world may be destroyed
+ * afterwards. _ex takes the light-path config (NULL: defaults; then, when the world budget gives
+ * more than max_paths paths, as on the 3-torus levels, the lights fall back to their own budget
+  * max_crossings = 2, min_attenuation = 1/256). */
 fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err);
+struct fs_light_config;
+fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const struct fs_light_config *light_cfg,
+                                 fs_gpu_scene **out, fs_error *err);
 void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
 /* The access path the scene ended up with (never AUTO). */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
 
 typedef enum fs_gpu_mode {
-    FS_GPU_PHONG = 0,            /* docs/shading.md; the only mode implemented so far */
-    FS_GPU_WHITTED = 1,
-    FS_GPU_PATH = 2
+    FS_GPU_PHONG = 0,            /* Phong with shadow rays along the light-ray paths (docs/shading.md) */
+    FS_GPU_WHITTED = 1,          /* + mirror reflection and Fresnel refraction, tree depth `depth` */
+    FS_GPU_PATH = 2              /* Lambertian path tracing, `spp` samples, `depth` bounces (docs/lighting.md) */
 } fs_gpu_mode;
 
 typedef struct fs_gpu_render_desc {
@@ -88,12 +94,20 @@ typedef struct fs_gpu_render_desc {
     const fs_render_settings *render;    /* NULL: the world's settings */
     fs_gpu_mode mode;
     uint32_t *steps;                     /* optional, width*height: polytope steps of each pixel */
+    int depth;                           /* whitted tree depth / path bounces; 0: 4 (whitted), 5 (path);
+                                            at most FS_GPU_MAX_DEPTH (7) */
+    int spp;                             /* path: samples per pixel; 0: 256 */
+    int spp_per_dispatch;                /* path: samples per dispatch (progress granularity); 0: auto */
+    uint32_t seed;                       /* path: RNG seed */
+    fs_progress_fn progress;             /* path: called after each dispatch with the fraction done */
+    void *progress_user;
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {
     double gpu_ms;               /* the trace dispatch, by timestamp queries (0 if unsupported) */
     uint64_t rays;               /* primary rays (pixels) */
     uint64_t steps;              /* polytope steps of all primary rays: one per polytope visited */
+    int dispatches;              /* path tracing: dispatches summed into gpu_ms */
 } fs_gpu_stats;
 
 /* Renders one frame (frame->width x frame->height, any size) and reads colour and ids back into

@@ -118,9 +118,17 @@ typedef struct fs_gpu_host_scene {
     fs_gpu_tri *tris;           uint32_t ntris;
     fs_gpu_material *materials; uint32_t nmaterials;
     fs_gpu_light *lights;       uint32_t nlights;
+    fs_gpu_path_range *path_ranges; uint32_t npath_ranges;   /* one per polytope */
+    fs_gpu_path *paths;         uint32_t npaths;
+    fs_gpu_walk_door *walk_doors; uint32_t nwalk_doors;
     uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
 } fs_gpu_host_scene;
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
+/* The same with the light-ray paths built by fs_light_paths_build(w, light_cfg) (NULL: defaults; see
+ * fs_gpu_scene_create_ex for the fallback when the default budget gives too many paths). */
+struct fs_light_config;
+fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const struct fs_light_config *light_cfg, fs_gpu_host_scene *out,
+                                     fs_error *err);
 void fs_gpu_host_scene_free(fs_gpu_host_scene *s);
 /* Frame parameters from a camera and settings (m from the world). */
 fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam, const fs_render_settings *rs,

@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "fs_gpu_local.h"
+#include "fs_light.h"
 
 static fs_gpu_vec4 v4(double x, double y, double z, double w)
 {
@@ -96,10 +97,57 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
 {
     free(s->polytopes); free(s->facets); free(s->doors); free(s->edges);
     free(s->objects); free(s->tris); free(s->materials); free(s->lights);
+    free(s->path_ranges); free(s->paths); free(s->walk_doors);
     memset(s, 0, sizeof *s);
 }
 
+/* Light-ray paths (docs/lighting.md) packed into the shared structs. With the default config a
+ * periodic level can exceed max_paths (FS_ERR_LIMIT): then the lights get their own budget,
+ * max_crossings = 2 and min_attenuation = 1/256 (the set of fs_light_report with a shorter reach: fewer copies to sum per pixel), and the choice is logged
+ * once on stderr. */
+static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_gpu_host_scene *s, fs_error *err)
+{
+    fs_light_paths *lp = NULL;
+    fs_error e2 = { 0 };
+    fs_status st = fs_light_paths_build(w, cfg, &lp, &e2);
+    if (st == FS_ERR_LIMIT && !cfg) {
+        fs_light_config c = fs_light_config_default();
+        c.max_crossings = 2;
+        c.min_attenuation = 1.0 / 256.0;
+        st = fs_light_paths_build(w, &c, &lp, &e2);
+    }
+    if (st != FS_OK) return fs_error_set(err, st, "fs_gpu: light-ray paths: %s", e2.msg);
+    s->npath_ranges = (uint32_t)w->npolytopes;
+    s->npaths = (uint32_t)lp->npaths;
+    s->nwalk_doors = (uint32_t)lp->ndoors;
+    s->path_ranges = calloc((size_t)s->npath_ranges + 1, sizeof *s->path_ranges);
+    s->paths = calloc((size_t)s->npaths + 1, sizeof *s->paths);
+    s->walk_doors = calloc((size_t)s->nwalk_doors + 1, sizeof *s->walk_doors);
+    if (!s->path_ranges || !s->paths || !s->walk_doors) { fs_light_paths_destroy(lp); return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (paths)"); }
+    for (int i = 0; i < w->npolytopes; i++) {
+        s->path_ranges[i].first = lp->gpu_ranges[i].first;
+        s->path_ranges[i].count = lp->gpu_ranges[i].count;
+    }
+    for (int i = 0; i < lp->npaths; i++) {
+        const fs_light_path_gpu *q = &lp->gpu_paths[i];
+        s->paths[i] = (fs_gpu_path){ .light_pos = { q->light_pos[0], q->light_pos[1], q->light_pos[2], q->light_pos[3] },
+                                     .polytope = q->polytope, .light = q->light, .first_door = q->first_door,
+                                     .door_count = q->door_count };
+    }
+    for (int i = 0; i < lp->ndoors; i++) {
+        uint32_t d = lp->gpu_walk_doors[i];
+        s->walk_doors[i] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet, .from = (uint32_t)w->doors[d].from };
+    }
+    fs_light_paths_destroy(lp);
+    return FS_OK;
+}
+
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err)
+{
+    return fs_gpu_host_scene_build_ex(w, NULL, s, err);
+}
+
+fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *light_cfg, fs_gpu_host_scene *s, fs_error *err)
 {
     memset(s, 0, sizeof *s);
     if (!w->finalized) return fs_error_set(err, FS_ERR_INTERNAL, "fs_gpu: the world is not finalized");
@@ -206,6 +254,9 @@ fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_er
     }
     s->nlights = (uint32_t)w->nlights;
 
+    fs_status pst = build_paths(w, light_cfg, s, err);
+    if (pst != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
+
     /* Features, for the specialized trace pipeline. */
     uint32_t f = 0;
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
@@ -213,7 +264,7 @@ fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_er
     for (uint32_t i = 0; i < s->nfacets; i++) if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
         f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE : FS_GPU_FEAT_MESH;
-    if (s->nlights) f |= FS_GPU_FEAT_LIGHTS;
+    if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
     return FS_OK;
@@ -226,8 +277,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     if (width <= 0 || height <= 0) return fs_error_set(err, FS_ERR_VALUE, "frame size %dx%d", width, height);
     if (cam_in->polytope < 0 || (uint32_t)cam_in->polytope >= npolytopes)
         return fs_error_set(err, FS_ERR_VALUE, "camera polytope %d out of range (%u polytopes)", cam_in->polytope, npolytopes);
-    if (mode != FS_GPU_PHONG)
-        return fs_error_set(err, FS_ERR_VALUE, "render mode %d is not implemented on the GPU yet (phong only)", (int)mode);
+    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH)
+        return fs_error_set(err, FS_ERR_VALUE, "render mode %d unknown", (int)mode);
     fs_camera cam = *cam_in;
     fs_camera_orthonormalize(&cam, m);
     double left[3];
@@ -248,6 +299,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     out->m = (uint32_t)m;
     out->mode = (uint32_t)mode;
     out->npolytopes = npolytopes;
+    out->depth = 4;
     return FS_OK;
 }
 
@@ -255,13 +307,14 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 #define FS_SCENE_INPUTS(X) \
     X(POLYTOPES, polytopes, npolytopes) X(FACETS, facets, nfacets) X(DOORS, doors, ndoors) \
     X(EDGES, edges, nedges) X(OBJECTS, objects, nobjects) X(TRIS, tris, ntris) \
-    X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights)
+    X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights) \
+    X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors)
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;                 /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline;         /* that program specialized to the scene's features (owned by the context) */
-    uint32_t features;
+    VkPipeline pipeline[3];      /* that program specialized to the scene's features, per mode (owned by the context) */
+    uint32_t features;           /* without the mode bits */
     fs_gpu_scene_access access;
     int m;
     uint32_t npolytopes;
@@ -283,11 +336,17 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
 
 fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err)
 {
+    return fs_gpu_scene_create_ex(g, w, NULL, out, err);
+}
+
+fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_config *light_cfg, fs_gpu_scene **out,
+                                 fs_error *err)
+{
     fs_error local;
     if (!err) err = &local;
     *out = NULL;
     fs_gpu_host_scene hs;
-    fs_status st = fs_gpu_host_scene_build(w, &hs, err);
+    fs_status st = fs_gpu_host_scene_build_ex(w, light_cfg, &hs, err);
     if (st != FS_OK) return st;
     fs_gpu_scene *s = calloc(1, sizeof *s);
     if (!s) { fs_gpu_host_scene_free(&hs); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
@@ -326,7 +385,9 @@ fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, 
     s->access = acc;
     s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
     s->features = g->generic_shader ? FS_GPU_FEAT_ALL : hs.features;
-    FS_TRY(fs_gpu_specialized_pipeline(g, s->program, s->features, &s->pipeline, err));
+    /* The Phong pipeline now (a failure shows at creation); Whitted and path on first use. */
+    FS_TRY(fs_gpu_specialized_pipeline(g, s->program, s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL : s->features,
+                                       &s->pipeline[FS_GPU_PHONG], err));
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
 #define FS_UPLOAD(BIND, field, count) \
@@ -355,11 +416,13 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_COLOR]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
+    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ACCUM]);
     s->out_pixels = 0;
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_COLOR], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_STEPS], err));
+    FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ACCUM], err));
     const fs_vk_buffer *bufs[FS_BIND_COUNT];
     for (int i = 0; i < FS_BIND_COUNT; i++) bufs[i] = &s->buffers[i];
     FS_TRY(fs_vk_bindings_create(g, &g->programs[s->program], bufs, &s->bindings, err));
@@ -393,16 +456,38 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     fs_gpu_params params;
     fs_status st = fs_gpu_params_make(s->m, s->npolytopes, cam, rs, frame->width, frame->height, d.mode, &params, err);
     if (st != FS_OK) return st;
+    int depth = d.depth > 0 ? d.depth : d.mode == FS_GPU_PATH ? 5 : 4;
+    if (depth > FS_GPU_MAX_DEPTH) return fs_error_set(err, FS_ERR_VALUE, "depth %d > %d", depth, FS_GPU_MAX_DEPTH);
+    int spp = d.mode == FS_GPU_PATH ? (d.spp > 0 ? d.spp : 256) : 1;
+    int batch = d.spp_per_dispatch > 0 ? d.spp_per_dispatch : (spp + 31) / 32;
+    if (batch > spp) batch = spp;
+    params.depth = (uint32_t)depth;
+    params.seed = d.seed;
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
-    if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_PARAMS], &params, sizeof params, err)) != FS_OK) return st;
+    int mode = (int)d.mode;
+    if (!s->pipeline[mode]) {
+        uint32_t f = s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL
+                   : (s->features & ~FS_GPU_FEAT_MODE_MASK) | ((uint32_t)mode << FS_GPU_FEAT_MODE_SHIFT);
+        if ((st = fs_gpu_specialized_pipeline(g, s->program, f, &s->pipeline[mode], err)) != FS_OK) return st;
+    }
 
-    double ms = 0;
+    double ms_total = 0;
+    int dispatches = 0;
     uint32_t gx = (uint32_t)(frame->width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
     uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
     fs_vk_program prog = g->programs[s->program];
-    prog.pipeline = s->pipeline;
-    if ((st = fs_vk_dispatch(g, &prog, &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+    prog.pipeline = s->pipeline[mode];
+    for (int done = 0; done < spp; done += batch) {
+        params.sample_base = (uint32_t)done;
+        params.samples = (uint32_t)(done + batch > spp ? spp - done : batch);
+        if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_PARAMS], &params, sizeof params, err)) != FS_OK) return st;
+        double ms = 0;
+        if ((st = fs_vk_dispatch(g, &prog, &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+        ms_total += ms;
+        dispatches++;
+        if (d.progress) d.progress(d.progress_user, (double)(done + (int)params.samples) / spp);
+    }
 
     void *own_c = NULL, *own_i = NULL, *own_s = NULL;
     const float *color = output_view(g, &s->buffers[FS_BIND_OUT_COLOR], pixels * 16, &own_c, err);
@@ -418,7 +503,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             total += steps[i];
         }
         if (d.steps) memcpy(d.steps, steps, pixels * 4);
-        if (stats) { stats->gpu_ms = ms; stats->rays = pixels; stats->steps = total; }
+        if (stats) { stats->gpu_ms = ms_total; stats->rays = pixels; stats->steps = total; stats->dispatches = dispatches; }
     }
     free(own_c); free(own_i); free(own_s);
     return steps ? FS_OK : err->status;

@@ -24,3 +24,6 @@ add_custom_target(update-goldens
   COMMENT "Regenerating tests/gpu/golden/*.png"
   VERBATIM)
 fs_gpu_test(test_gpu_watertight)
+# GPU Phong with shadow rays vs the intrinsic CPU shadow ray (fs_light_visible) on every level.
+fs_gpu_test(test_gpu_vs_light)
+target_link_libraries(test_gpu_vs_light PRIVATE fs_light)

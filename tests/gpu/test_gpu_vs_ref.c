@@ -1,7 +1,10 @@
 /* test_gpu_vs_ref.c - the GPU tracer (intrinsic, float32) against the CPU reference (n-D from poses,
- * double) on every demo level with poses, from the level camera and two turned views: at least
- * 99.5% of pixels must carry the same id, and on every pixel with the same id the 8-bit sRGB colour
- * may differ by at most 2/255 per channel. All variants of the trace pass are checked: the three
+ * double) on every demo level with poses, lit through the light-ray paths on both sides (Phong with
+ * shadow rays, docs/lighting.md; the reference through fs_ref_render_lit), from the level camera and
+ * two turned views: at least 99.5% of pixels must carry the same id, and on pixels with the same id
+ * the 8-bit sRGB colour may differ by at most 2/255 per channel. The id's light mask holds path
+ * slots 0..3 only: a same-id pixel whose colour differs by more (a grazing shadow ray of slot >= 4
+ * decided differently) counts as an id mismatch, and at most 0.01% of the pixels may be such. All variants of the trace pass are checked: the three
  * scene access paths (texel, uniform, storage buffers), each specialized to the scene's features,
  * and the unspecialized (generic) shader. Prints the measured figures. */
 #include "fs_level.h"
@@ -55,17 +58,17 @@ int main(void)
         static const double yaws[] = { 0.0, 50.0, -65.0 };
         for (int v = 0; v < 3 && sc[first_variant] && sc[last_variant]; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
-            if (fs_ref_render(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
+            if (fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
             for (int k = first_variant; k <= last_variant; k++) {
                 fs_gpu_render_desc rd = { .camera = &cam };
                 if (fs_gpu_render(sc[k], &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
                 gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
-                double frac = (double)c.same_id / (double)c.pixels;
+                double frac = (double)(c.same_id - c.color_bad) / (double)c.pixels;
                 printf("%-18s %-7s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
                        "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), generic[k] ? "generic" : fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
                        c.same_id, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
                 CHECK(frac >= MIN_SAME_ID);
-                CHECK_EQ_INT(c.color_bad, 0);
+                CHECK(c.color_bad * 10000 <= c.pixels);
                 compared++;
             }
         }
