@@ -1,6 +1,7 @@
 /* cmd_render.c - `foldspace render LEVEL`: one frame of a level to a PNG, with the GPU tracer (Vulkan
- * compute, intrinsic, default) or the CPU reference (n-D from poses, --backend ref). Also lists the
- * Vulkan devices (--device list). The options shared with `bench` are parsed in cmd_common below. */
+ * compute, intrinsic, default) or the CPU reference (n-D from poses, --backend ref), in one of three
+ * modes: Phong with shadow rays (real time), Whitted ray tracing, path tracing (progressive, with a
+ * progress bar, OpenEXR linear output and a tone-mapped PNG). Also lists the Vulkan devices. */
 #include <errno.h>
 #include <math.h>
 #include <stdio.h>
@@ -9,6 +10,7 @@
 #include <time.h>
 
 #include "fs_commands.h"
+#include "fs_exr.h"
 #include "fs_gpu.h"
 #include "fs_image.h"
 #include "fs_level.h"
@@ -17,11 +19,10 @@
 
 typedef enum render_backend { BACKEND_GPU = 0, BACKEND_REF } render_backend;
 
-/* Later issues add whitted and path; the names are parsed now so the option is stable. */
 static const struct { const char *name; fs_gpu_mode mode; bool implemented; } k_modes[] = {
     { "phong", FS_GPU_PHONG, true },
-    { "whitted", FS_GPU_WHITTED, false },
-    { "path", FS_GPU_PATH, false },
+    { "whitted", FS_GPU_WHITTED, true },
+    { "path", FS_GPU_PATH, true },
 };
 
 typedef struct render_opts {
@@ -36,6 +37,10 @@ typedef struct render_opts {
     double fov;                  /* <= 0: the level's */
     int max_crossings;           /* < 0: the level's */
     double max_distance;         /* <= 0: the level's */
+    int depth;                   /* 0: the mode's default (whitted 4, path 5) */
+    int spp;                     /* path: samples per pixel (256) */
+    uint32_t seed;
+    const char *exr;             /* path: linear OpenEXR output */
     bool quiet;
 } render_opts;
 
@@ -52,7 +57,14 @@ static void render_usage(FILE *f)
         "  --ids PATH            also write a false-colour PNG of the pixel ids\n"
         "  --device N|list       Vulkan device index, or list the devices and exit (default: automatic,\n"
         "                        a discrete or integrated GPU if any, else lavapipe on the CPU)\n"
-        "  --mode phong          shading (phong; whitted and path are reserved for later)\n"
+        "  --mode MODE           phong (default: Phong with shadow rays along the light-ray paths, real\n"
+        "                        time), whitted (mirror reflection and refraction, ray tree), path\n"
+        "                        (Lambertian path tracing, progressive, with a progress bar)\n"
+        "  --depth N             whitted: tree depth (default 4); path: bounces (default 5); at most 7\n"
+        "  --spp N               path: samples per pixel (default 256)\n"
+        "  --seed N              path: random seed (default 0)\n"
+        "  --exr PATH            path: also write the linear HDR image as OpenEXR (-o X.exr does the same\n"
+        "                        and writes the tone-mapped PNG next to it as X.png)\n"
         "  --camera P:X,Y,Z:LX,LY,LZ\n"
         "                        camera in polytope P (name or index) at local X,Y,Z looking at LX,LY,LZ\n"
         "                        (up and field of view from the level)\n"
@@ -133,7 +145,19 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             if (found < 0) { fprintf(stderr, "foldspace render: --mode must be phong, whitted or path, not \"%s\"\n", v); return 2; }
             if (!k_modes[found].implemented) { fprintf(stderr, "foldspace render: --mode %s is not implemented yet (phong only)\n", v); return 2; }
             o->mode = k_modes[found].mode;
-        } else if (!strcmp(a, "--camera")) { NEED_VALUE(); o->camera = v; }
+        } else if (!strcmp(a, "--depth")) {
+            NEED_VALUE();
+            if (!parse_int(v, &o->depth) || o->depth < 1 || o->depth > 7) { fprintf(stderr, "foldspace render: --depth wants 1..7, not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "--spp")) {
+            NEED_VALUE();
+            if (!parse_int(v, &o->spp) || o->spp < 1 || o->spp > 1000000) { fprintf(stderr, "foldspace render: --spp wants 1..1000000, not \"%s\"\n", v); return 2; }
+        } else if (!strcmp(a, "--seed")) {
+            NEED_VALUE();
+            int sd;
+            if (!parse_int(v, &sd) || sd < 0) { fprintf(stderr, "foldspace render: --seed wants an integer >= 0, not \"%s\"\n", v); return 2; }
+            o->seed = (uint32_t)sd;
+        } else if (!strcmp(a, "--exr")) { NEED_VALUE(); o->exr = v; }
+        else if (!strcmp(a, "--camera")) { NEED_VALUE(); o->camera = v; }
         else if (!strcmp(a, "--fov")) {
             NEED_VALUE();
             if (!parse_double(v, &o->fov) || o->fov <= 0 || o->fov >= 180) { fprintf(stderr, "foldspace render: --fov wants degrees in (0, 180), not \"%s\"\n", v); return 2; }
@@ -149,6 +173,10 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
 #undef NEED_VALUE
     }
     if (!o->level && !o->list_devices) { fprintf(stderr, "foldspace render: no level given\n\n"); render_usage(stderr); return 2; }
+    if ((o->exr || (o->out && strlen(o->out) > 4 && !strcmp(o->out + strlen(o->out) - 4, ".exr"))) && o->mode != FS_GPU_PATH) {
+        fprintf(stderr, "foldspace render: OpenEXR output is for --mode path\n");
+        return 2;
+    }
     return 0;
 }
 
@@ -222,6 +250,31 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* Tone map for the PNG of an HDR (path-traced) frame: extended Reinhard on luminance with the white
+ * point at max(1, the 99th percentile luminance), so an image already within [0, 1] is unchanged. */
+static void tone_map(fs_frame *f)
+{
+    size_t n = (size_t)f->width * (size_t)f->height;
+    float *lum = malloc(n * sizeof *lum);
+    if (!lum) return;
+    for (size_t i = 0; i < n; i++) lum[i] = 0.2126f * f->rgb[3 * i] + 0.7152f * f->rgb[3 * i + 1] + 0.0722f * f->rgb[3 * i + 2];
+    /* 99th percentile by a histogram over [0, 64) */
+    int hist[4096] = { 0 };
+    for (size_t i = 0; i < n; i++) { int b = (int)(lum[i] / 64.0f * 4096); hist[b < 0 ? 0 : b > 4095 ? 4095 : b]++; }
+    size_t acc = 0;
+    int b = 0;
+    while (b < 4095 && (acc += (size_t)hist[b]) < (size_t)(0.99 * (double)n)) b++;
+    double white = (b + 1) * 64.0 / 4096.0;
+    if (white < 1) white = 1;
+    for (size_t i = 0; i < n; i++) {
+        double L = lum[i];
+        if (L <= 0) continue;
+        double Lo = L * (1 + L / (white * white)) / (1 + L);
+        for (int k = 0; k < 3; k++) f->rgb[3 * i + k] = (float)(f->rgb[3 * i + k] * Lo / L);
+    }
+    free(lum);
+}
+
 static void default_output(const render_opts *o, char *out, size_t n)
 {
     const char *base = strrchr(o->level, '/');
@@ -248,6 +301,14 @@ int fs_cmd_render(int argc, char **argv)
     char outbuf[1024];
     const char *out = o.out;
     if (!out) { default_output(&o, outbuf, sizeof outbuf); out = outbuf; }
+    char pngbuf[1024];
+    const char *exr = o.exr;
+    size_t olen = strlen(out);
+    if (olen > 4 && !strcmp(out + olen - 4, ".exr")) {   /* -o X.exr: the EXR, and X.png beside it */
+        exr = out;
+        snprintf(pngbuf, sizeof pngbuf, "%.*s.png", (int)(olen - 4), out);
+        out = pngbuf;
+    }
 
     if (fs_level_load(o.level, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
     fs_camera cam;
@@ -264,12 +325,21 @@ int fs_cmd_render(int argc, char **argv)
         if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); goto done; }
         if (!o.quiet) fprintf(stderr, "device: %s (%s)\n", fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type));
         if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) { print_error("cannot upload the level", &err); goto done; }
-        fs_gpu_render_desc rd = { .camera = &cam, .render = &rs, .mode = o.mode };
+        fs_gpu_render_desc rd = { .camera = &cam, .render = &rs, .mode = o.mode, .depth = o.depth, .spp = o.spp,
+                                  .seed = o.seed };
+        if (o.mode == FS_GPU_PATH && !o.quiet) { rd.progress = fs_progress_stderr; rd.progress_user = (void *)"path"; }
         fs_gpu_stats stats;
         if (fs_gpu_render(scene, &rd, frame, &stats, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
         if (!o.quiet)
-            fprintf(stderr, "gpu: %dx%d in %.1f ms on the GPU (first frame, includes shader compilation on lavapipe), "
-                    "%.2f polytope steps per ray\n", o.width, o.height, stats.gpu_ms, (double)stats.steps / (double)stats.rays);
+            fprintf(stderr, "gpu (%s): %dx%d in %.1f ms on the GPU (%d dispatch%s; the first includes shader compilation on "
+                    "lavapipe), %.2f polytope steps per primary ray, %.2f s wall\n", k_modes[o.mode].name, o.width, o.height,
+                    stats.gpu_ms, stats.dispatches, stats.dispatches == 1 ? "" : "es",
+                    (double)stats.steps / (double)stats.rays, now_s() - t0);
+        if (exr) {
+            if (fs_exr_write_rgb(exr, frame->width, frame->height, frame->rgb, &err) != FS_OK) { print_error("cannot write the EXR", &err); goto done; }
+            printf("%s\n", exr);
+        }
+        if (o.mode == FS_GPU_PATH) tone_map(frame);
     } else {
         if (!w->has_poses) {
             fprintf(stderr, "foldspace render: --backend ref needs a level with poses (\"pose\" on every polytope); "
@@ -277,7 +347,7 @@ int fs_cmd_render(int argc, char **argv)
             goto done;
         }
         if (o.mode != FS_GPU_PHONG) { fprintf(stderr, "foldspace render: the reference renders phong only\n"); goto done; }
-        if (fs_ref_render(w, &cam, frame, o.quiet ? NULL : fs_progress_stderr, (void *)"ref", &err) != FS_OK) {
+        if (fs_ref_render_lit(w, &cam, frame, o.quiet ? NULL : fs_progress_stderr, (void *)"ref", &err) != FS_OK) {
             print_error("reference render failed", &err);
             goto done;
         }

@@ -374,9 +374,9 @@ vec3 cosine_dir(vec3 N)
 }
 
 // One path-tracing sample (docs/lighting.md "Path tracing"): emission at vertices 0..depth, point
-// lights by next-event estimation through the light-ray paths at vertices 0..depth-1, continuation
-// by Russian roulette on the albedo (probability q = max(kd), weight kd / q), background radiance
-// when a ray ends on the background (budget or nothing).
+// lights by next-event estimation through the light-ray paths at diffuse vertices 0..depth-1,
+// continuation by Russian roulette on the albedo (probability q = max(kd), weight kd / q), mirror
+// and glass as delta lobes, background radiance when a ray ends on the background (budget or nothing).
 vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
 {
     vec3 L = vec3(0.0), T = vec3(1.0);
@@ -395,6 +395,30 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
         L += T * M.emission.rgb;
         if (b == 0u) id0 = FS_ID_MAKE(poly, surf, 0u, parity);
         if (b == P.depth) break;
+        // Lobe choice with the material's weights: mirror (reflectivity kr), dielectric (transparency
+        // kt, objects only: Fresnel-Schlick picks reflection or refraction), else Lambertian. Each
+        // lobe is picked with its own weight, so the throughput stays as it is for the delta lobes
+        // and the diffuse lobe weighs kd (next-event estimation only on the diffuse lobe).
+        float kr = M.emission.w, kt = hk == 2u ? M.optics.x : 0.0;
+        float u = rnd();
+        if (u < kr + kt) {
+            vec3 nd = reflect(d, N);
+            vec3 no = p + FS_GPU_SHADOW_OFFSET * N;
+            if (u >= kr) {
+                fs_gpu_object ob = objects_at(hi);
+                bool inside = (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) ? dot(p - ob.a.xyz, d) > 0.0
+                            : (all(greaterThan(p - d * 1e-4, ob.a.xyz)) && all(lessThan(p - d * 1e-4, ob.b.xyz)));
+                float ior = max(M.optics.y, 1.0), eta = inside ? ior : 1.0 / ior;
+                float cosi = clamp(dot(-d, N), 0.0, 1.0);
+                vec3 refr = refract(d, N, eta);
+                float r0 = (1.0 - ior) / (1.0 + ior); r0 *= r0;
+                float cosx = inside ? sqrt(max(1.0 - eta * eta * (1.0 - cosi * cosi), 0.0)) : cosi;
+                float F = dot(refr, refr) == 0.0 ? 1.0 : r0 + (1.0 - r0) * pow(1.0 - cosx, 5.0);
+                if (rnd() >= F) { nd = normalize(refr); no = p - FS_GPU_SHADOW_OFFSET * N; }
+            }
+            o = no; d = nd; skip = 0xffffffffu;
+            continue;
+        }
         uint mask;
         L += T * direct_light(poly, p, N, -d, kd, vec3(0.0), 0.0, mask);
         float q = max(kd.r, max(kd.g, kd.b));

@@ -478,6 +478,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
     fs_vk_program prog = g->programs[s->program];
     prog.pipeline = s->pipeline[mode];
+    if (d.progress) d.progress(d.progress_user, 0.0);
     for (int done = 0; done < spp; done += batch) {
         params.sample_base = (uint32_t)done;
         params.samples = (uint32_t)(done + batch > spp ? spp - done : batch);
