@@ -1,6 +1,9 @@
 /* cmd_bench.c - `foldspace bench LEVEL`: times the GPU tracer (timestamp queries around the trace
  * dispatch, after warm-up) and the CPU reference (wall clock; levels with poses only) on the same
- * view, and prints rays/s, polytope steps/s and their ratio. */
+ * view, and prints rays/s, polytope steps/s and their ratio. With --modes or --table: per-frame GPU
+ * times of the three render modes in the shape of the paper's Table 1 (rows: Phong lighting, ray
+ * tracing, path tracing at 1 spp and at the full spp; columns: levels). */
+#include <dirent.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -29,7 +32,157 @@ static void bench_usage(FILE *f)
         "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
         "  --device N        Vulkan device index (see foldspace render --device list)\n"
         "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
+        "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
+        "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
+        "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
+        "                    unless --modes is given\n"
+        "  --depth N         whitted tree depth (default 4) / path bounces (default 5)\n"
+        "  --spp N           path: the full sample count of the last row (default 256); its time is the\n"
+        "                    1-spp time x N (extrapolated) unless --measure-full\n"
+        "  --measure-full    path: render the full spp once and report the measured time\n"
         "  -h, --help        this help\n");
+}
+
+static void print_error(const char *what, const fs_error *err);
+
+/* ---- Table 1 (paper): per-frame times of the modes on several levels ---- */
+typedef struct table_opts {
+    int width, height, frames, warmup, device, depth, spp;
+    bool modes[3], measure_full;
+    fs_gpu_scene_access access;
+} table_opts;
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+/* Level files (foldspace-level/1 .json) of dir, sorted. */
+static int list_levels(const char *dir, char ***out)
+{
+    DIR *d = opendir(dir);
+    *out = NULL;
+    if (!d) return 0;
+    int n = 0, cap = 0;
+    char **list = NULL;
+    struct dirent *e;
+    while ((e = readdir(d))) {
+        size_t len = strlen(e->d_name);
+        if (len < 6 || strcmp(e->d_name + len - 5, ".json") || (len > 10 && !strcmp(e->d_name + len - 10, ".game.json"))) continue;
+        char path[2048];
+        snprintf(path, sizeof path, "%s/%s", dir, e->d_name);
+        FILE *f = fopen(path, "rb");
+        if (!f) continue;
+        char buf[1024];
+        size_t k = fread(buf, 1, sizeof buf - 1, f);
+        fclose(f);
+        buf[k] = '\0';
+        if (!strstr(buf, "\"foldspace-level/1\"")) continue;
+        if (n == cap) { cap = cap ? 2 * cap : 16; char **nl = realloc(list, (size_t)cap * sizeof *nl); if (!nl) break; list = nl; }
+        list[n++] = strdup(path);
+    }
+    closedir(d);
+    if (n) qsort(list, (size_t)n, sizeof *list, cmp_str);
+    *out = list;
+    return n;
+}
+
+/* Mean GPU ms per frame of one mode (after warm-up); spp applies to path. */
+static bool time_mode(fs_gpu_scene *scene, fs_frame *frame, fs_gpu_mode mode, int depth, int spp, int frames, int warmup,
+                      double *ms, fs_error *err)
+{
+    fs_gpu_render_desc rd = { .mode = mode, .depth = depth, .spp = spp, .spp_per_dispatch = spp };
+    fs_gpu_stats st;
+    for (int i = 0; i < warmup; i++) if (fs_gpu_render(scene, &rd, frame, &st, err) != FS_OK) return false;
+    double sum = 0;
+    for (int i = 0; i < frames; i++) {
+        if (fs_gpu_render(scene, &rd, frame, &st, err) != FS_OK) return false;
+        sum += st.gpu_ms;
+    }
+    *ms = sum / frames;
+    return true;
+}
+
+static int bench_table(char **levels, int nlevels, const table_opts *o)
+{
+    enum { ROWS = 4 };
+    double (*t)[ROWS] = calloc((size_t)nlevels, sizeof *t);
+    if (!t) return 1;
+    fs_error err = { 0 };
+    fs_gpu *gpu = NULL;
+    fs_frame *frame = fs_frame_create(o->width, o->height);
+    int rc = 1;
+    fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+    desc.device = o->device;
+    desc.scene_access = o->access;
+    if (!frame || fs_gpu_create(&desc, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); goto done; }
+    int depth_w = o->depth > 0 ? o->depth : 4, depth_p = o->depth > 0 ? o->depth : 5;
+    printf("Table 1 (paper, Sec. 6): GPU ms per frame at %dx%d on %s (%s); GPU timestamps, mean of %d frames after %d "
+           "warm-up\n", o->width, o->height, fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type),
+           o->frames, o->warmup);
+    for (int li = 0; li < nlevels; li++) {
+        for (int r = 0; r < ROWS; r++) t[li][r] = -1;
+        fs_world *w = NULL;
+        fs_gpu_scene *scene = NULL;
+        if (fs_level_load(levels[li], &w, &err) != FS_OK || fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) {
+            print_error(levels[li], &err);
+            if (w) fs_world_destroy(w);
+            continue;
+        }
+        bool ok = true;
+        if (o->modes[0]) ok = ok && time_mode(scene, frame, FS_GPU_PHONG, 0, 1, o->frames, o->warmup, &t[li][0], &err);
+        if (o->modes[1]) ok = ok && time_mode(scene, frame, FS_GPU_WHITTED, depth_w, 1, o->frames, o->warmup, &t[li][1], &err);
+        if (o->modes[2]) {
+            ok = ok && time_mode(scene, frame, FS_GPU_PATH, depth_p, 1, o->frames, o->warmup, &t[li][2], &err);
+            if (ok && o->measure_full) ok = time_mode(scene, frame, FS_GPU_PATH, depth_p, o->spp, 1, 0, &t[li][3], &err);
+            else if (ok) t[li][3] = t[li][2] * o->spp;
+        }
+        if (!ok) print_error(levels[li], &err);
+        fprintf(stderr, "bench: %s done\n", levels[li]);
+        fs_gpu_scene_destroy(scene);
+        fs_world_destroy(w);
+    }
+    char head[64];
+    printf("%-34s", "");
+    for (int li = 0; li < nlevels; li++) {
+        const char *b = strrchr(levels[li], '/');
+        b = b ? b + 1 : levels[li];
+        snprintf(head, sizeof head, "%.*s", (int)(strlen(b) > 5 ? strlen(b) - 5 : strlen(b)), b);
+        printf(" %13s", head);
+    }
+    printf("\n");
+    char rowname[ROWS][64];
+    snprintf(rowname[0], 64, "Phong lighting (shadow rays)");
+    snprintf(rowname[1], 64, "ray tracing (Whitted, depth %d)", depth_w);
+    snprintf(rowname[2], 64, "path tracing, 1 spp (depth %d)", depth_p);
+    snprintf(rowname[3], 64, "path tracing, %d spp (%s)", o->spp, o->measure_full ? "measured" : "x spp");
+    for (int r = 0; r < ROWS; r++) {
+        if (!o->modes[r < 2 ? r : 2]) continue;
+        printf("%-34s", rowname[r]);
+        for (int li = 0; li < nlevels; li++) {
+            if (t[li][r] < 0) printf(" %13s", "-");
+            else if (t[li][r] >= 10000) printf(" %11.1f s", t[li][r] * 1e-3);
+            else printf(" %10.1f ms", t[li][r]);
+        }
+        printf("\n");
+    }
+    rc = 0;
+done:
+    fs_gpu_destroy(gpu);
+    fs_frame_destroy(frame);
+    free(t);
+    return rc;
+}
+
+static bool parse_modes(const char *v, bool modes[3])
+{
+    modes[0] = modes[1] = modes[2] = false;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", v);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        if (!strcmp(tok, "phong")) modes[0] = true;
+        else if (!strcmp(tok, "whitted")) modes[1] = true;
+        else if (!strcmp(tok, "path")) modes[2] = true;
+        else return false;
+    }
+    return modes[0] || modes[1] || modes[2];
 }
 
 static double now_s(void)
@@ -61,6 +214,8 @@ int fs_cmd_bench(int argc, char **argv)
     const char *level = NULL;
     int width = 640, height = 360, frames = 10, warmup = 2, ref_frames = 1, device = -1;
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
+    bool modes[3] = { false, false, false }, have_modes = false, table = false, measure_full = false, frames_set = false;
+    int depth = 0, spp = 256;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) { bench_usage(stdout); return 0; }
@@ -72,7 +227,16 @@ int fs_cmd_bench(int argc, char **argv)
                 return 2;
             }
             i++;
-        } else if (!strcmp(a, "--frames")) { if (!parse_count(v, 1, &frames)) { fprintf(stderr, "foldspace bench: --frames wants N >= 1\n"); return 2; } i++; }
+        } else if (!strcmp(a, "--frames")) { if (!parse_count(v, 1, &frames)) { fprintf(stderr, "foldspace bench: --frames wants N >= 1\n"); return 2; } i++; frames_set = true; }
+        else if (!strcmp(a, "--modes")) {
+            if (!v || !parse_modes(v, modes)) { fprintf(stderr, "foldspace bench: --modes wants a comma list of phong, whitted, path\n"); return 2; }
+            have_modes = true;
+            i++;
+        }
+        else if (!strcmp(a, "--table")) table = true;
+        else if (!strcmp(a, "--measure-full")) measure_full = true;
+        else if (!strcmp(a, "--depth")) { if (!parse_count(v, 1, &depth) || depth > 7) { fprintf(stderr, "foldspace bench: --depth wants 1..7\n"); return 2; } i++; }
+        else if (!strcmp(a, "--spp")) { if (!parse_count(v, 1, &spp)) { fprintf(stderr, "foldspace bench: --spp wants N >= 1\n"); return 2; } i++; }
         else if (!strcmp(a, "--warmup")) { if (!parse_count(v, 0, &warmup)) { fprintf(stderr, "foldspace bench: --warmup wants N >= 0\n"); return 2; } i++; }
         else if (!strcmp(a, "--ref-frames")) { if (!parse_count(v, 0, &ref_frames)) { fprintf(stderr, "foldspace bench: --ref-frames wants N >= 0\n"); return 2; } i++; }
         else if (!strcmp(a, "--device")) { if (!parse_count(v, 0, &device)) { fprintf(stderr, "foldspace bench: --device wants an index\n"); return 2; } i++; }
@@ -88,6 +252,30 @@ int fs_cmd_bench(int argc, char **argv)
         else if (a[0] == '-' && a[1]) { fprintf(stderr, "foldspace bench: unknown option %s (see --help)\n", a); return 2; }
         else if (!level) level = a;
         else { fprintf(stderr, "foldspace bench: more than one level given\n"); return 2; }
+    }
+    if (table || have_modes) {
+        table_opts to = { .width = width, .height = height, .frames = frames_set ? frames : 3, .warmup = warmup < 1 ? 1 : warmup,
+                          .device = device, .depth = depth, .spp = spp, .measure_full = measure_full, .access = access };
+        for (int k = 0; k < 3; k++) to.modes[k] = have_modes ? modes[k] : true;
+        char **levels = NULL;
+        int n = 0;
+        if (table) {
+            const char *cd = getenv("FS_CONTENT_DIR");
+            char dir[1024];
+            snprintf(dir, sizeof dir, "%s/levels", cd && *cd ? cd : FS_CONTENT_DIR);
+            n = list_levels(dir, &levels);
+            if (n == 0) { fprintf(stderr, "foldspace bench: no levels in %s\n", dir); return 1; }
+        } else {
+            if (!level) { fprintf(stderr, "foldspace bench: no level given\n\n"); bench_usage(stderr); return 2; }
+            levels = malloc(sizeof *levels);
+            if (!levels) return 1;
+            levels[0] = strdup(level);
+            n = 1;
+        }
+        int trc = bench_table(levels, n, &to);
+        for (int i = 0; i < n; i++) free(levels[i]);
+        free(levels);
+        return trc;
     }
     if (!level) { fprintf(stderr, "foldspace bench: no level given\n\n"); bench_usage(stderr); return 2; }
 

@@ -57,6 +57,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_OBJECTS         (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
 #define FS_GPU_FEAT_LIGHTS          FS_U32(128)
 #define FS_GPU_FEAT_CHECKER         FS_U32(256)   /* a material with a checker texture */
+#define FS_GPU_FEAT_RESIDENCY       FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
@@ -213,7 +214,8 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(OUT_COLOR, 12, OUT)    /* vec4[] per pixel, linear RGB (path tracing: the running mean) */ \
     X(OUT_ID, 13, OUT)       /* uint[] per pixel, fs_shared.h id */ \
     X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
-    X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */
+    X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
+    X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };

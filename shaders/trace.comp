@@ -43,6 +43,7 @@ layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 
 layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
 layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
+layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
 
 const float INF = 1.0 / 0.0;   // +infinity
 
@@ -224,9 +225,11 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }
         if (crossings + 1u > P.max_crossings) return;
 
+        fs_gpu_door dr = doors_at(door);
+        // Streaming: a ray entering a polytope that is not resident ends as background.
+        if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[dr.to] == 0u) return;
         crossings++;
         dist += t_exit;
-        fs_gpu_door dr = doors_at(door);
         o = door_point(dr, x);
         d = normalize(door_dir(dr, d));
         poly = dr.to;
@@ -438,6 +441,12 @@ void main()
     uint idx = pix.y * P.width + pix.x;
     uint mode = SPEC_MODE == 3u ? P.mode : SPEC_MODE;
     uint steps = 0u;
+    if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[P.cam_polytope] == 0u) {
+        out_color[idx] = vec4(P.background.rgb, 1.0);
+        out_id[idx] = FS_ID_BACKGROUND;
+        out_steps[idx] = 0u;
+        return;
+    }
 
     if (mode == FS_GPU_MODE_PATH) {
         vec3 sum = vec3(0.0);

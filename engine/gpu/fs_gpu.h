@@ -101,6 +101,9 @@ typedef struct fs_gpu_render_desc {
     uint32_t seed;                       /* path: RNG seed */
     fs_progress_fn progress;             /* path: called after each dispatch with the fraction done */
     void *progress_user;
+    const uint8_t *resident;             /* optional, one byte per polytope: 0 = not resident (streamed
+                                            out); a camera or secondary ray entering such a polytope
+                                            ends as background (id 0). Shadow rays ignore it. NULL: all */
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {

@@ -313,7 +313,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;                 /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline[3];      /* that program specialized to the scene's features, per mode (owned by the context) */
+    VkPipeline pipeline[2][3];   /* that program specialized to the scene's features, per residency mask
+                                    (none / given) and mode (owned by the context) */
     uint32_t features;           /* without the mode bits */
     fs_gpu_scene_access access;
     int m;
@@ -387,7 +388,7 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->features = g->generic_shader ? FS_GPU_FEAT_ALL : hs.features;
     /* The Phong pipeline now (a failure shows at creation); Whitted and path on first use. */
     FS_TRY(fs_gpu_specialized_pipeline(g, s->program, s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL : s->features,
-                                       &s->pipeline[FS_GPU_PHONG], err));
+                                       &s->pipeline[0][FS_GPU_PHONG], err));
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
 #define FS_UPLOAD(BIND, field, count) \
@@ -418,6 +419,8 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ACCUM]);
     s->out_pixels = 0;
+    if (!s->buffers[FS_BIND_RESIDENT].buffer)
+        FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)s->npolytopes * 4, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_RESIDENT], err));
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_COLOR], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
@@ -466,10 +469,20 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
-    if (!s->pipeline[mode]) {
+    int res = d.resident ? 1 : 0;
+    if (!s->pipeline[res][mode]) {
         uint32_t f = s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL
-                   : (s->features & ~FS_GPU_FEAT_MODE_MASK) | ((uint32_t)mode << FS_GPU_FEAT_MODE_SHIFT);
-        if ((st = fs_gpu_specialized_pipeline(g, s->program, f, &s->pipeline[mode], err)) != FS_OK) return st;
+                   : (s->features & ~FS_GPU_FEAT_MODE_MASK) | ((uint32_t)mode << FS_GPU_FEAT_MODE_SHIFT) |
+                     (res ? FS_GPU_FEAT_RESIDENCY : 0);
+        if ((st = fs_gpu_specialized_pipeline(g, s->program, f, &s->pipeline[res][mode], err)) != FS_OK) return st;
+    }
+    if (d.resident || s->features == FS_GPU_FEAT_ALL) {   /* the generic shader always reads the mask */
+        uint32_t *rm = malloc((size_t)s->npolytopes * 4 + 4);
+        if (!rm) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        for (uint32_t i = 0; i < s->npolytopes; i++) rm[i] = d.resident ? d.resident[i] != 0 : 1u;
+        st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_RESIDENT], rm, (VkDeviceSize)s->npolytopes * 4, err);
+        free(rm);
+        if (st != FS_OK) return st;
     }
 
     double ms_total = 0;
@@ -477,7 +490,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     uint32_t gx = (uint32_t)(frame->width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
     uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
     fs_vk_program prog = g->programs[s->program];
-    prog.pipeline = s->pipeline[mode];
+    prog.pipeline = s->pipeline[res][mode];
     if (d.progress) d.progress(d.progress_user, 0.0);
     for (int done = 0; done < spp; done += batch) {
         params.sample_base = (uint32_t)done;

@@ -30,3 +30,5 @@ target_link_libraries(test_gpu_vs_light PRIVATE fs_light)
 # Path tracer vs the closed form on a furnace (tests/gpu/data/furnace.json), 32x32.
 fs_gpu_test(test_gpu_path)
 target_compile_definitions(test_gpu_path PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
+# Residency mask (streaming) of fs_gpu_render_desc.
+fs_gpu_test(test_gpu_resident)
