@@ -100,7 +100,7 @@ static void test_collide(void)
     CHECK(phi > 0.1);
 }
 
-static void test_case(const char *name)
+static void test_case(const char *name, uint64_t seed, int restarts, int dim_start)
 {
     const concat_case *cs = concat_case_find(name);
     CHECK(cs != NULL);
@@ -108,9 +108,11 @@ static void test_case(const char *name)
     fs_concat_problem *p = cs->build();
     CHECK(p != NULL);
     fs_concat_options o = {0};
-    o.seed = 1;
+    o.seed = seed;
+    o.restarts = restarts;
     o.dim_max = cs->max_dim;
-    if (cs->m == 1) o.dim_start = 3;   /* Fig. 21c: the chain in 3D (2D is tried by the bench) */
+    if (cs->m == 1) o.dim_start = 3;
+    if (dim_start) o.dim_start = dim_start;   /* Fig. 21c: the chain in 3D (2D is tried by the bench) */
     fs_concat_result r;
     fs_concat_status st = fs_concat_solve(p, &o, &r);
     fprintf(stderr, "%s: %s n=%d joints=%d attempts=%d iterations=%d link %.3g pen %.3g %.2fs: %s\n", name,
@@ -142,7 +144,16 @@ int main(int argc, char **argv)
 {
     if (argc >= 2 && !strcmp(argv[1], "rigid")) test_rigid();
     else if (argc >= 2 && !strcmp(argv[1], "collide")) test_collide();
-    else if (argc >= 3 && !strcmp(argv[1], "case")) test_case(argv[2]);
+    else if (argc >= 3 && !strcmp(argv[1], "case")) {
+        /* optional: seed S, restarts K (attempts per dimension), dim N (first dimension) */
+        uint64_t seed = 1; int restarts = 0, dim = 0;
+        for (int i = 3; i + 1 < argc; i += 2) {
+            if (!strcmp(argv[i], "seed")) seed = strtoull(argv[i + 1], NULL, 10);
+            else if (!strcmp(argv[i], "restarts")) restarts = atoi(argv[i + 1]);
+            else if (!strcmp(argv[i], "dim")) dim = atoi(argv[i + 1]);
+        }
+        test_case(argv[2], seed, restarts, dim);
+    }
     else { fprintf(stderr, "usage: test_concat rigid | collide | case NAME\n"); return 2; }
     return TEST_RESULT();
 }

@@ -1,0 +1,107 @@
+/* test_concat_render.c - consistency of a concatenation with rendering: concatenate a 3-manifold demo
+ * level (poses and joints by fs_concat), write it with its computed poses (fs_level_save to a temp
+ * dir), load it back, and render the loaded level lit through the light-ray paths with the CPU
+ * reference (n-D, from the computed poses: fs_ref_render_lit) and with the GPU tracer (intrinsic, the same loaded level, joints included). At least 99.5%
+ * of the pixels must carry the same id and same-id pixels may differ by at most 2/255 per 8-bit sRGB
+ * channel (the criteria of tests/gpu/test_gpu_vs_ref.c). Prints the figures and the residual link
+ * lengths (how far the n-D picture is from the intrinsic one).
+ * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include "fs_concat.h"
+#include "fs_level.h"
+#include "fs_ref.h"
+#include "fs_test.h"
+#include "gpu_test_util.h"
+
+#define W 96
+#define H 54
+#define MIN_SAME_ID 0.995
+#define COLOR_TOL 2
+
+int main(int argc, char **argv)
+{
+    if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
+    fs_concat_options o = { 0 };
+    o.seed = 1;
+    int want_joints = -1;
+    for (int i = 2; i + 1 < argc; i += 2) {
+        if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
+        else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "dim")) o.dim_start = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "joints")) want_joints = atoi(argv[i + 1]);
+    }
+    char path[1200];
+    snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), argv[1]);
+    fs_error err = { 0 };
+    fs_world *w = NULL, *posed = NULL, *back = NULL;
+    fs_concat_problem *p = NULL;
+    fs_concat_result r = { 0 };
+    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return 1; }
+    CHECK(w->m == 3);
+    CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
+    if (!p) { fs_world_destroy(w); return TEST_RESULT(); }
+    if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;
+    fs_concat_status st = fs_concat_solve(p, &o, &r);
+    printf("%s: %s (%d attempts, %.2f s)\n", argv[1], r.message, r.attempts, r.wall_s);
+    CHECK_EQ_INT(st, FS_CONCAT_OK);
+    if (st != FS_CONCAT_OK) goto done;
+    if (want_joints >= 0) CHECK_EQ_INT(r.njoints, want_joints);
+    CHECK(fs_concat_apply_to_world(w, p, &r, &posed, &err) == FS_OK);
+    if (!posed) goto done;
+    double rot_err, link;
+    fs_concat_check_world(posed, &rot_err, &link);
+    printf("%s: n = %d, %d joint(s), residual links: largest %.3g (solver %.3g, scale %.3g), "
+           "max |E_B^T Rot E_A - T| = %.3g\n", argv[1], r.n, r.njoints, link, r.max_link, r.scale, rot_err);
+    CHECK(link <= 1e-6 * r.scale);
+    CHECK(rot_err <= 1e-6);
+
+    /* write with the computed poses, load back */
+    char dir[] = "/tmp/fs_concat_render_XXXXXX", out[256];
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(out, sizeof out, "%s/posed.json", dir);
+    CHECK(fs_level_save(posed, out, &err) == FS_OK);
+    CHECK(fs_level_load(out, &back, &err) == FS_OK);
+    remove(out);
+    rmdir(dir);
+    if (!back) { gpu_test_print_error("reload", &err); goto done; }
+    CHECK(back->has_poses);
+    CHECK_EQ_INT(back->n, r.n);
+    CHECK_EQ_INT(back->npolytopes, w->npolytopes + r.njoints);
+
+    fs_gpu *g = NULL;
+    fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+    if (fs_gpu_create(&desc, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); CHECK(0); goto done; }
+    fs_gpu_scene *sc = NULL;
+    CHECK(fs_gpu_scene_create(g, back, &sc, &err) == FS_OK);
+    fs_frame *fg = fs_frame_create(W, H), *fr = fs_frame_create(W, H);
+    static const double yaws[] = { 0.0, 50.0, -65.0 };
+    for (int v = 0; v < 3 && sc; v++) {
+        fs_camera cam = gpu_test_turn(&back->camera, back->m, yaws[v]);
+        if (fs_ref_render_lit(back, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
+        fs_gpu_render_desc rd = { .camera = &cam };
+        if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
+        gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
+        double frac = (double)c.same_id / (double)c.pixels;
+        printf("%s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, mean %.3f/255, "
+               "%ld over %d/255\n", argv[1], yaws[v], 100.0 * frac, c.same_id, c.pixels, c.max_diff, c.mean_diff,
+               c.color_bad, COLOR_TOL);
+        CHECK(frac >= MIN_SAME_ID);
+        CHECK_EQ_INT(c.color_bad, 0);
+    }
+    fs_frame_destroy(fg);
+    fs_frame_destroy(fr);
+    fs_gpu_scene_destroy(sc);
+    fs_gpu_destroy(g);
+    CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
+done:
+    fs_concat_result_free(&r);
+    fs_concat_problem_destroy(p);
+    fs_world_destroy(back);
+    fs_world_destroy(posed);
+    fs_world_destroy(w);
+    return TEST_RESULT();
+}
