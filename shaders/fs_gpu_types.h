@@ -58,6 +58,9 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_LIGHTS          FS_U32(128)
 #define FS_GPU_FEAT_CHECKER         FS_U32(256)   /* a material with a checker texture */
 #define FS_GPU_FEAT_RESIDENCY       FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
+#define FS_GPU_FEAT_DYNAMIC         FS_U32(1024)  /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
+#define FS_GPU_MAX_DYN_SPHERES      256
+#define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
@@ -133,6 +136,11 @@ FS_GPU_STRUCT(fs_gpu_path, FS_GPU_PATH_FIELDS)
 #define FS_GPU_WALK_DOOR_FIELDS(X) X(FS_UINT, door) X(FS_UINT, facet) X(FS_UINT, from) X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 
+/* A dynamic sphere (agents), uploaded per frame: sphere.xyz centre in the polytope's local
+ * coordinates, sphere.w radius. It blocks camera, secondary and shadow rays of its polytope. */
+#define FS_GPU_DYN_SPHERE_FIELDS(X) X(FS_VEC4, sphere) X(FS_UINT, polytope) X(FS_UINT, material) X(FS_UINT, pad0) X(FS_UINT, pad1)
+FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
+
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
  * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). depth: Whitted tree depth
  * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
@@ -142,7 +150,7 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
     X(FS_VEC4, background) X(FS_VEC4, ambient) \
     X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
     X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, depth) \
-    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, pad0)
+    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
@@ -170,6 +178,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_path_range 16
 #define FS_GPU_SIZEOF_fs_gpu_path 32
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
+#define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
 #define FS_GPU_SIZEOF_fs_gpu_params 144
 
 /* All structs, for code that walks every one (the readback test). */
@@ -185,6 +194,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS) \
     S(fs_gpu_path, FS_GPU_PATH_FIELDS) \
     S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
+    S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
     S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 #ifdef FS_GLSL
@@ -215,7 +225,8 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(OUT_ID, 13, OUT)       /* uint[] per pixel, fs_shared.h id */ \
     X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
     X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
-    X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */
+    X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
+    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -284,7 +295,8 @@ _Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.backgro
 _Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");
 _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
 _Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
-_Static_assert(offsetof(fs_gpu_params, pad0) == 140, "fs_gpu_params.pad0");
+_Static_assert(offsetof(fs_gpu_params, ndyn_spheres) == 140, "fs_gpu_params.ndyn_spheres");
+_Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.polytope");
 #endif
 
 #endif

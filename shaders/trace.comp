@@ -44,6 +44,7 @@ layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
 layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
 layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
+layout(std430, binding = FS_BIND_DYN_SPHERES) readonly buffer DynBuf { fs_gpu_dyn_sphere dyn_spheres[]; };
 
 const float INF = 1.0 / 0.0;   // +infinity
 
@@ -129,9 +130,24 @@ bool in_patch(fs_gpu_door dr, vec3 x)
     return true;
 }
 
-// Any object of polytope pt between so and so + len * sd.
-bool occluded(fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
+// Nearest dynamic sphere of polytope poly (INF if none); k gets its index.
+float hit_dynamic(uint poly, vec3 o, vec3 d, out uint k)
 {
+    float best = INF;
+    k = 0u;
+    for (uint i = 0u; HAS(FS_GPU_FEAT_DYNAMIC) && i < P.ndyn_spheres; i++) {
+        if (dyn_spheres[i].polytope != poly) continue;
+        float t = hit_sphere(o, d, dyn_spheres[i].sphere);
+        if (t < best) { best = t; k = i; }
+    }
+    return best;
+}
+
+// Any object (or dynamic sphere) of polytope poly (= pt) between so and so + len * sd.
+bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
+{
+    uint kd_;
+    if (HAS(FS_GPU_FEAT_DYNAMIC) && hit_dynamic(poly, so, sd, kd_) < len) return true;
     if (!HAS(FS_GPU_FEAT_OBJECTS)) return false;
     vec3 inv = safe_inverse(sd);
     uint tri;
@@ -185,8 +201,8 @@ vec3 door_dir(fs_gpu_door dr, vec3 d)
 
 // ---- a ray through the polytopes (docs/shading.md "Walking") ----
 // State (o, d, poly, skip) and the budget used so far (dist, crossings) are updated in place; the ray
-// ends on hit_kind 0 (background: budget or nothing), 1 (wall: facet hit_index) or 2 (object
-// hit_index, mesh triangle hit_tri) at o + hit_t d.
+// ends on hit_kind 0 (background: budget or nothing), 1 (wall: facet hit_index), 2 (object
+// hit_index, mesh triangle hit_tri) or 3 (dynamic sphere hit_index) at o + hit_t d.
 void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout float dist, inout uint crossings,
           inout uint steps, out uint hit_kind, out uint hit_index, out uint hit_tri, out float hit_t)
 {
@@ -204,11 +220,17 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
             float t = hit_object(pt.first_object + k, o, d, inv, tri);
             if (t < t_obj) { t_obj = t; obj = pt.first_object + k; obj_tri = tri; }
         }
+        uint obj_kind = 2u;
+        if (HAS(FS_GPU_FEAT_DYNAMIC)) {
+            uint kdyn;
+            float t = hit_dynamic(poly, o, d, kdyn);
+            if (t < t_obj) { t_obj = t; obj = kdyn; obj_kind = 3u; }
+        }
         uint facet;
         float t_exit = exit_facet(pt, o, d, inv, skip, facet);
 
         if (t_obj < t_exit) {
-            if (dist + t_obj <= max_dist) { hit_kind = 2u; hit_index = obj; hit_tri = obj_tri; hit_t = t_obj; }
+            if (dist + t_obj <= max_dist) { hit_kind = obj_kind; hit_index = obj; hit_tri = obj_tri; hit_t = t_obj; }
             return;
         }
         if (t_exit == INF || dist + t_exit > max_dist) return;
@@ -254,7 +276,7 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
         uint facet;
         float t = exit_facet(pt, x, dir, inv, skip, facet);
         if (t == INF) return false;
-        if (occluded(pt, x, dir, min(t, left))) return false;
+        if (occluded(c, pt, x, dir, min(t, left))) return false;
         if (left <= t || facet != wd.facet) return false;
         vec3 xe = x + t * dir;
         fs_gpu_door dr = doors_at(wd.door);
@@ -265,7 +287,7 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
         c = dr.to;
         skip = dr.to_facet;
     }
-    return !occluded(polytopes_at(c), x, dir, left);
+    return !occluded(c, polytopes_at(c), x, dir, left);
 }
 
 // Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
@@ -304,7 +326,15 @@ void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, 
     fs_gpu_polytope pt = polytopes_at(poly);
     float scale;
     parity = 0u;
-    if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
+    if (HAS(FS_GPU_FEAT_DYNAMIC) && hit_kind == 3u) {
+        fs_gpu_dyn_sphere ds = dyn_spheres[hit_index];
+        N = normalize(p - ds.sphere.xyz);
+        mat = ds.material;
+        surface = FS_GPU_DYN_SURFACE_BASE + hit_index;
+        scale = materials_at(mat).specular.w;
+        if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0)
+            parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
+    } else if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
         fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
         N = fc.plane.xyz;
         mat = fc.material;

@@ -89,6 +89,16 @@ typedef enum fs_gpu_mode {
     FS_GPU_PATH = 2              /* Lambertian path tracing, `spp` samples, `depth` bounces (docs/lighting.md) */
 } fs_gpu_mode;
 
+/* A sphere that moves from frame to frame (agents): in polytope `polytope`, local centre, radius,
+ * material index of the world. It blocks camera, secondary and shadow rays of that polytope (a sphere
+ * straddling a door shows only on the side of its polytope: give it twice, once per side, mapped). */
+typedef struct fs_gpu_sphere {
+    int polytope;
+    double center[3];
+    double radius;
+    int material;
+} fs_gpu_sphere;
+
 typedef struct fs_gpu_render_desc {
     const fs_camera *camera;             /* NULL: the world's camera */
     const fs_render_settings *render;    /* NULL: the world's settings */
@@ -104,6 +114,9 @@ typedef struct fs_gpu_render_desc {
     const uint8_t *resident;             /* optional, one byte per polytope: 0 = not resident (streamed
                                             out); a camera or secondary ray entering such a polytope
                                             ends as background (id 0). Shadow rays ignore it. NULL: all */
+    const fs_gpu_sphere *spheres;        /* optional dynamic spheres (at most FS_GPU_MAX_DYN_SPHERES = 256);
+                                            id surface of sphere k: 0x600 + k */
+    int nspheres;
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {

@@ -72,7 +72,7 @@ struct fs_gpu {
     bool generic_shader;
     /* Pipelines of a program specialized to a scene's FS_GPU_FEAT_* bits (constant_id 0), shared
      * by the scenes of this context, destroyed with it. */
-    struct { int program; uint32_t features; VkPipeline pipeline; } specialized[32];
+    struct { int program; uint32_t features; VkPipeline pipeline; } specialized[64];
     int nspecialized;
     fs_vk_program programs[FS_PROG_COUNT];
 };

@@ -313,8 +313,10 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;                 /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline[2][3];   /* that program specialized to the scene's features, per residency mask
-                                    (none / given) and mode (owned by the context) */
+    VkPipeline pipeline[4][3];   /* that program specialized to the scene's features, per per-frame
+                                    feature set (bit 0 residency mask, bit 1 dynamic spheres) and mode
+                                    (owned by the context) */
+    int nmaterials;
     uint32_t features;           /* without the mode bits */
     fs_gpu_scene_access access;
     int m;
@@ -354,6 +356,7 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->gpu = g;
     s->m = w->m;
     s->npolytopes = hs.npolytopes;
+    s->nmaterials = (int)hs.nmaterials;
     s->camera = w->camera;
     s->render = w->render;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
@@ -421,6 +424,9 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     s->out_pixels = 0;
     if (!s->buffers[FS_BIND_RESIDENT].buffer)
         FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)s->npolytopes * 4, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_RESIDENT], err));
+    if (!s->buffers[FS_BIND_DYN_SPHERES].buffer)
+        FS_TRY(fs_vk_buffer_create(g, FS_GPU_MAX_DYN_SPHERES * sizeof(fs_gpu_dyn_sphere), 0, FS_MEM_DEVICE,
+                                   &s->buffers[FS_BIND_DYN_SPHERES], err));
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_COLOR], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
@@ -469,14 +475,27 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
-    int res = d.resident ? 1 : 0;
+    if (d.nspheres < 0 || d.nspheres > FS_GPU_MAX_DYN_SPHERES || (d.nspheres > 0 && !d.spheres))
+        return fs_error_set(err, FS_ERR_VALUE, "%d dynamic spheres (at most %d)", d.nspheres, FS_GPU_MAX_DYN_SPHERES);
+    int res = (d.resident ? 1 : 0) | (d.nspheres > 0 ? 2 : 0);
     if (!s->pipeline[res][mode]) {
         uint32_t f = s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL
                    : (s->features & ~FS_GPU_FEAT_MODE_MASK) | ((uint32_t)mode << FS_GPU_FEAT_MODE_SHIFT) |
-                     (res ? FS_GPU_FEAT_RESIDENCY : 0);
+                     ((res & 1) ? FS_GPU_FEAT_RESIDENCY : 0) | ((res & 2) ? FS_GPU_FEAT_DYNAMIC : 0);
         if ((st = fs_gpu_specialized_pipeline(g, s->program, f, &s->pipeline[res][mode], err)) != FS_OK) return st;
     }
-    if (d.resident || s->features == FS_GPU_FEAT_ALL) {   /* the generic shader always reads the mask */
+    params.ndyn_spheres = (uint32_t)d.nspheres;
+    if (d.nspheres > 0) {
+        fs_gpu_dyn_sphere ds[FS_GPU_MAX_DYN_SPHERES];
+        for (int i = 0; i < d.nspheres; i++) {
+            const fs_gpu_sphere *q = &d.spheres[i];
+            if (q->polytope < 0 || (uint32_t)q->polytope >= s->npolytopes || q->material < 0 || q->material >= s->nmaterials || !(q->radius > 0))
+                return fs_error_set(err, FS_ERR_VALUE, "dynamic sphere %d: polytope %d, material %d, radius %g", i, q->polytope, q->material, q->radius);
+            ds[i] = (fs_gpu_dyn_sphere){ .sphere = v4a(q->center, q->radius), .polytope = (uint32_t)q->polytope, .material = (uint32_t)q->material };
+        }
+        if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_DYN_SPHERES], ds, (VkDeviceSize)d.nspheres * sizeof ds[0], err)) != FS_OK) return st;
+    }
+    {   /* always: the generic shader (also the fallback when the pipeline cache is full) reads it */
         uint32_t *rm = malloc((size_t)s->npolytopes * 4 + 4);
         if (!rm) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
         for (uint32_t i = 0; i < s->npolytopes; i++) rm[i] = d.resident ? d.resident[i] != 0 : 1u;

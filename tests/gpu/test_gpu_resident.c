@@ -1,7 +1,10 @@
-/* test_gpu_resident.c - the residency mask of fs_gpu_render_desc (streaming): all resident renders
- * exactly like no mask; a non-resident camera polytope gives background everywhere; with polytope X
- * streamed out, no pixel shows X and every pixel whose ray ended in the camera's polytope is unchanged
- * (its primary ray never crossed). Specialized and generic shader, every mode at a small size. */
+/* test_gpu_resident.c - the per-frame inputs of fs_gpu_render_desc. Residency mask (streaming): all
+ * resident renders exactly like no mask; a non-resident camera polytope gives background everywhere;
+ * with polytope X streamed out, no pixel shows X and every pixel whose ray ended in the camera's
+ * polytope is unchanged (its primary ray never crossed). Dynamic spheres (agents): a sphere in the
+ * camera's polytope shows with its id, casts a shadow (fewer lit floor pixels outside it), and
+ * nspheres = 0 renders like before. Specialized and generic shader, every mode at a small size. */
+#include "fs_gpu_types.h"
 #include "fs_level.h"
 #include "fs_test.h"
 #include "gpu_test_util.h"
@@ -58,6 +61,36 @@ static void run(bool generic)
                generic ? "generic" : "specialized", mode, x, cnt[x], shown, same, own);
         CHECK_EQ_INT((int)shown, 0);
         CHECK(same == own);
+    }
+    /* dynamic spheres */
+    for (int mode = 0; mode < 2 && s; mode++) {
+        fs_gpu_render_desc rd = { .mode = (fs_gpu_mode)mode };
+        CHECK(fs_gpu_render(s, &rd, a, NULL, &err) == FS_OK);
+        fs_gpu_sphere sp = { .polytope = cam, .center = { 2.9, 2.2, 0.45 }, .radius = 0.45, .material = 0 };
+        rd.spheres = &sp;
+        rd.nspheres = 1;
+        CHECK(fs_gpu_render(s, &rd, b, NULL, &err) == FS_OK);
+        long shown = 0, lit_a = 0, lit_b = 0;
+        for (int i = 0; i < W * H; i++) {
+            bool dyn = FS_ID_POLY(b->id[i]) == cam && FS_ID_SURFACE(b->id[i]) == FS_GPU_DYN_SURFACE_BASE;
+            shown += dyn;
+            if (!dyn && FS_ID_POLY(a->id[i]) == cam && FS_ID_SURFACE(a->id[i]) == FS_ID_FACET_BASE + 4) {   /* the floor (-z) */
+                lit_a += FS_ID_LIGHTMASK(a->id[i]) != 0;
+                lit_b += FS_ID_LIGHTMASK(b->id[i]) != 0;
+            }
+        }
+        printf("%s mode %d: dynamic sphere covers %ld pixels; lit floor pixels outside it %ld -> %ld\n",
+               generic ? "generic" : "specialized", mode, shown, lit_a, lit_b);
+        CHECK(shown > 20);
+        CHECK(lit_b < lit_a);
+        rd.nspheres = 0;
+        CHECK(fs_gpu_render(s, &rd, b, NULL, &err) == FS_OK);
+        CHECK(memcmp(a->id, b->id, 4 * W * H) == 0);
+        fs_gpu_sphere bad = sp;
+        bad.polytope = 99;
+        rd.spheres = &bad;
+        rd.nspheres = 1;
+        CHECK(fs_gpu_render(s, &rd, b, NULL, &err) == FS_ERR_VALUE);
     }
     fs_frame_destroy(a);
     fs_frame_destroy(b);
