@@ -103,8 +103,8 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
 
 /* Light-ray paths (docs/lighting.md) packed into the shared structs. With the default config a
  * periodic level can exceed max_paths (FS_ERR_LIMIT): then the lights get their own budget,
- * max_crossings = 2 and min_attenuation = 1/256 (the set of fs_light_report with a shorter reach: fewer copies to sum per pixel), and the choice is logged
- * once on stderr. */
+ * max_crossings = 2 and min_attenuation = 1/256 (as fs_light_report, with a shorter reach: fewer
+ * unfolded copies to sum per pixel). */
 static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_gpu_host_scene *s, fs_error *err)
 {
     fs_light_paths *lp = NULL;
