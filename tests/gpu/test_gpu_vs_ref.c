@@ -66,7 +66,7 @@ int main(void)
                 double frac = (double)(c.same_id - c.color_bad) / (double)c.pixels;
                 printf("%-18s %-7s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
                        "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), generic[k] ? "generic" : fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
-                       c.same_id, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
+                       c.same_id - c.color_bad, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
                 CHECK(frac >= MIN_SAME_ID);
                 CHECK(c.color_bad * 10000 <= c.pixels);
                 compared++;
