@@ -59,7 +59,7 @@ def house3_4d():
     polys = [
         # red = cell w=0: local (x, y, z) -> (x, y, z, 0)
         room("red", "red_wall", [e(X), e(Y), e(Z)],
-             [{"type": "sphere", "center": [2.6, 2.6, 0.8], "radius": 0.8, "material": "white", "name": "ball"}],
+             [{"type": "sphere", "center": [1.1, 2.9, 0.6], "radius": 0.6, "material": "white", "name": "ball"}],
              light([2.0, 2.0, 3.5])),
         # blue = cell x=0: local (a, b, h) -> (0, b, h, a)
         room("blue", "blue_wall", [e(W), e(Y), e(Z)],
