@@ -220,6 +220,36 @@ static bool game__occluded(const play_game *g, const fs_camera *cam, const fs_na
     return tr.hit;
 }
 
+/* The agents' bodies as spheres for the tracer; a body straddling a door is also added, mapped by
+ * the door, in the room beyond, since the tracer tests a sphere only in its own polytope. */
+static int game__agent_spheres(const play_game *g, fs_gpu_sphere *out, int cap)
+{
+    const fs_world *w = g->w;
+    int n = 0;
+    if (w->m != 3) return 0;
+    for (int i = 0; i < g->nagents && n < cap; i++) {
+        if (g->agent_material[i] < 0) continue;
+        const fs_nav_player *b = &g->agents[i].a.body;
+        double r = g->bp.radius;
+        out[n++] = (fs_gpu_sphere){ .polytope = b->room, .center = { b->pos[0], b->pos[1], b->pos[2] }, .radius = r,
+                                    .material = g->agent_material[i] };
+        const fs_polytope *P = &w->polytopes[b->room];
+        for (int f = 0; f < P->nfacets; f++) {
+            const fs_facet *fa = &P->facets[f];
+            double dist = fa->offset - (fa->normal[0] * b->pos[0] + fa->normal[1] * b->pos[1] + fa->normal[2] * b->pos[2]);
+            if (dist >= r) continue;
+            for (int k = 0; k < fa->door_count && n < cap; k++) {
+                const fs_door *d = &w->doors[fa->first_door + k];
+                double c[3];
+                fs_door_map_point(d, b->pos, c);
+                out[n++] = (fs_gpu_sphere){ .polytope = d->to, .center = { c[0], c[1], c[2] }, .radius = r,
+                                            .material = g->agent_material[i] };
+            }
+        }
+    }
+    return n;
+}
+
 static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
 {
     const fs_world *w = g->w;
@@ -241,7 +271,6 @@ static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
         double px = (u + 1) * 0.5 * f->width, py = (1 - v) * 0.5 * f->height;
         double rad = g->bp.radius / z / ty * 0.5 * f->height;
         if (px < -rad || px > f->width + rad || py < -rad || py > f->height + rad) continue;
-        play_fill_disc(f, px, py, rad, g->agents[i].color);
         int sc = f->height >= 500 ? 2 : 1;
         play_draw_text(f, (int)(px - play_text_width(g->agents[i].def.name, sc) / 2), (int)(py - rad - 10 * sc), sc,
                        g->agents[i].def.name, g->agents[i].color, true);
@@ -257,6 +286,14 @@ void play_game_render(play_game *g, fs_frame *f, double fps, bool hud)
         g->gpu_tried = true;
         fs_error err = { 0 };
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+        /* Agents are traced as dynamic spheres: each gets a material of its own colour, added
+         * before the scene is uploaded (materials are not sorted, so indices stay valid). */
+        for (int i = 0; i < g->nagents; i++) {
+            fs_material m = { .diffuse = { g->agents[i].color[0], g->agents[i].color[1], g->agents[i].color[2] },
+                              .specular = { 0.4f, 0.4f, 0.4f }, .shininess = 32 };
+            snprintf(m.name, sizeof m.name, "play:agent%d", i);
+            if (fs_world_add_material(g->w, &m, &g->agent_material[i], &err) != FS_OK) g->agent_material[i] = -1;
+        }
         if (fs_gpu_create(&desc, &g->gpu, &err) != FS_OK || fs_gpu_scene_create(g->gpu, g->w, &g->scene, &err) != FS_OK) {
             char msg[1400];
             fs_error_format(&err, msg, sizeof msg);
@@ -270,7 +307,9 @@ void play_game_render(play_game *g, fs_frame *f, double fps, bool hud)
     bool ok = false;
     if (g->scene) {
         fs_error err = { 0 };
-        fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG };
+        fs_gpu_sphere spheres[4 * PLAY_MAX_AGENTS];
+        int ns = game__agent_spheres(g, spheres, 4 * PLAY_MAX_AGENTS);
+        fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns };
         ok = fs_gpu_render(g->scene, &rd, f, NULL, &err) == FS_OK;
         if (!ok) fprintf(stderr, "play: render failed: %s\n", err.msg);
     }

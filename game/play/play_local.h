@@ -48,6 +48,7 @@ typedef struct play_game {
     fs_nav_body_params bp;
     fs_nav_player player;
     play_agent agents[PLAY_MAX_AGENTS];
+    int agent_material[PLAY_MAX_AGENTS];  /* world material of each agent's traced sphere, -1 if none */
     int nagents;
     fs_nav_script replay, record;
     bool replaying, recording;
