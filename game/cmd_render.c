@@ -19,10 +19,10 @@
 
 typedef enum render_backend { BACKEND_GPU = 0, BACKEND_REF } render_backend;
 
-static const struct { const char *name; fs_gpu_mode mode; bool implemented; } k_modes[] = {
-    { "phong", FS_GPU_PHONG, true },
-    { "whitted", FS_GPU_WHITTED, true },
-    { "path", FS_GPU_PATH, true },
+static const struct { const char *name; fs_gpu_mode mode; } k_modes[] = {
+    { "phong", FS_GPU_PHONG },
+    { "whitted", FS_GPU_WHITTED },
+    { "path", FS_GPU_PATH },
 };
 
 typedef struct render_opts {
@@ -143,7 +143,6 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             int found = -1;
             for (size_t k = 0; k < sizeof k_modes / sizeof k_modes[0]; k++) if (!strcmp(v, k_modes[k].name)) found = (int)k;
             if (found < 0) { fprintf(stderr, "foldspace render: --mode must be phong, whitted or path, not \"%s\"\n", v); return 2; }
-            if (!k_modes[found].implemented) { fprintf(stderr, "foldspace render: --mode %s is not implemented yet (phong only)\n", v); return 2; }
             o->mode = k_modes[found].mode;
         } else if (!strcmp(a, "--depth")) {
             NEED_VALUE();
