@@ -684,14 +684,7 @@ fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const f
 
 /* ---------------------------------------------------------------- finalize */
 
-static int world__cmp_obj(const void *a, const void *b)
-{
-    const fs_object *x = a, *y = b;
-    if (x->polytope != y->polytope) return x->polytope < y->polytope ? -1 : 1;
-    return 0;
-}
-
-/* Stable sort by key using insertion into buckets (qsort is not stable). */
+/* Stable bucket sort by polytope (qsort is not stable, and object order within a room is the id). */
 static fs_status world__stable_sort_objects(fs_world *w, fs_error *err)
 {
     if (w->nobjects == 0) return FS_OK;
@@ -706,7 +699,6 @@ static fs_status world__stable_sort_objects(fs_world *w, fs_error *err)
     }
     memcpy(w->objects, tmp, sizeof *tmp * (size_t)w->nobjects);
     free(tmp);
-    (void)world__cmp_obj;
     return FS_OK;
 }
 
