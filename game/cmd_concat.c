@@ -22,6 +22,8 @@ static void usage(FILE *f)
             "                    rigid-body springs + collision resolution\n"
             "  --restarts K      attempts per dimension (default 8)\n"
             "  --no-joints       never create joint polytopes\n"
+            "  --keep-joints     keep every joint made (default: after a success each joint is\n"
+            "                    taken out in turn and dropped if the rest still concatenates)\n"
             "  --plot conv.png   Fig. 15: mean min distance of mating facets and mean penetration\n"
             "  --picture res.png projection of the result (2-polytopes in 3D; principal axes for higher n)\n"
             "  --quiet           no progress lines\n"
@@ -134,6 +136,7 @@ int fs_cmd_concat(int argc, char **argv)
             else { fprintf(stderr, "concat: unknown method \"%s\" (lm or sim)\n", mth); return 2; }
         }
         else if (!strcmp(a, "--no-joints")) o.max_joints = -1;
+        else if (!strcmp(a, "--keep-joints")) o.keep_joints = true;
         else if (!strcmp(a, "--plot") && more) plot_path = argv[++i];
         else if (!strcmp(a, "--picture") && more) pic_path = argv[++i];
         else if (!strcmp(a, "--quiet")) quiet = true;

@@ -41,4 +41,18 @@ typedef struct cc_pose { fs_vec p; fs_mat R; } cc_pose;
 double cc_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec *u, fs_vec *wa, fs_vec *wb);
 double cc_gjk_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b);
 
+/* Which bodies the gluing forces to share points of R^n (concat_touch.c): classes of points
+ * that coincide in every concatenation, followed through the doors' facet maps. */
+typedef struct cc_touch cc_touch;
+cc_touch *cc_touch_create(const fs_concat_problem *p);
+void cc_touch_destroy(cc_touch *t);
+bool cc_touch_pair(const cc_touch *t, int i, int j);        /* i and j meet by construction */
+/* A body forced to meet itself at two distinct points (no rigid embedding): why, else NULL. */
+const char *cc_touch_conflict(const cc_touch *t);
+/* The points of body i (local) that coincide with points of body j by construction. */
+int cc_touch_shared(const cc_touch *t, int i, int j, double (*out)[3], int max);
+
+/* The body minus the neighbourhood (rel times its width) of the shared points (count, 0 if none). */
+int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], double rel, double (*out)[3], int max);
+
 #endif

@@ -11,6 +11,9 @@
 #include "concat_internal.h"
 
 #define SHRINK 0.05   /* neighbours are shrunk by 5% about their centroids: measured away from the shared facet */
+#define CLEAR 0.02    /* bodies meeting by construction are cut 2% of their width clear of the shared points */
+
+typedef struct tpair { int i, j, ni, nj; fs_vec vi[FS_CONCAT_MAX_VERTS], vj[FS_CONCAT_MAX_VERTS]; } tpair;
 
 typedef struct contact { int i, j; double phi; fs_vec u, qa, qb; } contact;
 
@@ -21,7 +24,10 @@ typedef struct ctx {
     double scale, h, link_tol, pen_tol, wc;
     bool contacts_on;
     cc_link *links; int nl;
-    unsigned char *nbr;
+    unsigned char *nbr;     /* share a door */
+    unsigned char *touch;   /* meet by construction (concat_touch.c) */
+    int *tp_of; struct tpair *tp; int ntp;   /* per touching pair: the bodies cut clear of the shared points */
+    fs_vec *wcut;            /* scratch: world vertices of cut bodies */
     fs_vec *loc;            /* nb * MAXV offsets from the centroid */
     fs_vec *wf, *ws;        /* world vertices, full and shrunk */
     contact *con; int ncon, capcon;
@@ -62,7 +68,7 @@ static fs_vec pad(int m, const double *x, const double *c)
 /* ---- context ---- */
 static void ctx_free(ctx *c)
 {
-    free(c->links); free(c->nbr); free(c->loc); free(c->wf); free(c->ws); free(c->con);
+    free(c->links); free(c->nbr); free(c->touch); free(c->tp_of); free(c->tp); free(c->wcut); free(c->loc); free(c->wf); free(c->ws); free(c->con);
     free(c->H); free(c->g); free(c->Hs); free(c->dx); free(c->hd); free(c->hp);
     memset(c, 0, sizeof *c);
 }
@@ -80,13 +86,14 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
     for (int d = 0; d < p->nd; d++) if (!p->d[d].replaced) nl += p->d[d].np;
     c->links = calloc((size_t)nl + 1, sizeof(cc_link));
     c->nbr = calloc((size_t)(c->nb * c->nb), 1);
+    c->touch = calloc((size_t)(c->nb * c->nb), 1);
     c->loc = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     c->wf = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     c->ws = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     size_t N = (size_t)c->nb * (size_t)c->P;
     c->H = calloc(N * N, sizeof(double)); c->Hs = calloc(N * N, sizeof(double));
     c->g = calloc(N, sizeof(double)); c->dx = calloc(N, sizeof(double));
-    if (!c->links || !c->nbr || !c->loc || !c->wf || !c->ws || !c->H || !c->Hs || !c->g || !c->dx) return false;
+    if (!c->links || !c->nbr || !c->touch || !c->loc || !c->wf || !c->ws || !c->H || !c->Hs || !c->g || !c->dx) return false;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced) continue;
@@ -100,18 +107,46 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
     }
     for (int i = 0; i < c->nb; i++)
         for (int k = 0; k < p->b[i].nv; k++) c->loc[i * FS_CONCAT_MAX_VERTS + k] = pad(c->m, p->b[i].v[k], p->b[i].c);
+    /* bodies that meet by construction but share no door: each is also kept cut clear of the
+     * shared points, and the cut part must stay clear of the other whole body */
+    cc_touch *t = cc_touch_create(p);
+    if (!t) return false;
+    c->tp_of = malloc(sizeof(int) * (size_t)(c->nb * c->nb));
+    c->wcut = calloc(2 * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
+    if (!c->tp_of || !c->wcut) { cc_touch_destroy(t); return false; }
+    for (int k = 0; k < c->nb * c->nb; k++) c->tp_of[k] = -1;
+    for (int i = 0; i < c->nb; i++)
+        for (int j = i + 1; j < c->nb; j++) {
+            if (!cc_touch_pair(t, i, j) || c->nbr[i * c->nb + j]) continue;
+            tpair *ntp = realloc(c->tp, sizeof(tpair) * (size_t)(c->ntp + 1));
+            if (!ntp) { cc_touch_destroy(t); return false; }
+            c->tp = ntp;
+            tpair *q = &c->tp[c->ntp];
+            q->i = i; q->j = j;
+            double sh[FS_CONCAT_MAX_VERTS][3], cv[FS_CONCAT_MAX_VERTS][3];
+            int ns = cc_touch_shared(t, i, j, sh, FS_CONCAT_MAX_VERTS);
+            q->ni = cc_clip_shared(c->m, &p->b[i], ns, (const double (*)[3])sh, CLEAR, cv, FS_CONCAT_MAX_VERTS);
+            for (int k = 0; k < q->ni; k++) q->vi[k] = pad(c->m, cv[k], p->b[i].c);
+            ns = cc_touch_shared(t, j, i, sh, FS_CONCAT_MAX_VERTS);
+            q->nj = cc_clip_shared(c->m, &p->b[j], ns, (const double (*)[3])sh, CLEAR, cv, FS_CONCAT_MAX_VERTS);
+            for (int k = 0; k < q->nj; k++) q->vj[k] = pad(c->m, cv[k], p->b[j].c);
+            c->touch[i * c->nb + j] = c->touch[j * c->nb + i] = 1;
+            c->tp_of[i * c->nb + j] = c->tp_of[j * c->nb + i] = c->ntp++;
+        }
+    cc_touch_destroy(t);
     return true;
 }
 
 static void world_verts(ctx *c, const cc_pose *ps)
 {
     int n = c->n;
-    for (int i = 0; i < c->nb; i++)
+    for (int i = 0; i < c->nb; i++) {
         for (int k = 0; k < c->p->b[i].nv; k++) {
             fs_vec q = fs_mvmul(n, n, &ps[i].R, c->loc[i * FS_CONCAT_MAX_VERTS + k]);
             c->wf[i * FS_CONCAT_MAX_VERTS + k] = fs_vadd(n, ps[i].p, q);
             c->ws[i * FS_CONCAT_MAX_VERTS + k] = fs_vmad(n, ps[i].p, q, 1 - SHRINK);
         }
+    }
 }
 
 static fs_vec link_res(const ctx *c, const cc_pose *ps, const cc_link *l)
@@ -124,7 +159,10 @@ static fs_vec link_res(const ctx *c, const cc_pose *ps, const cc_link *l)
 
 /* Contacts of the bodies thickened by h (Section 5.4): the ball-swept extrusion makes the signed
  * distance of the thick bodies phi + h, so "penetrating" means closer than h. Neighbours use the
- * shrunk copies so that the shared facet does not count. */
+ * shrunk copies so that the shared facet does not count (folding flat is caught by the hinge
+ * angle, fs_concat_measure). Bodies the gluing makes meet without a door (a shared corner
+ * edge, concat_touch.c) are each cut clear of the shared points and the cut part must clear the
+ * other whole body: the forced contact is accepted, any other contact is not. */
 static int find_contacts(ctx *c, const cc_pose *ps, double *max_pen, double *sum_pen)
 {
     int n = c->n;
@@ -139,7 +177,24 @@ static int find_contacts(ctx *c, const cc_pose *ps, double *max_pen, double *sum
             const fs_vec *A = (nb ? c->ws : c->wf) + i * FS_CONCAT_MAX_VERTS;
             const fs_vec *B = (nb ? c->ws : c->wf) + j * FS_CONCAT_MAX_VERTS;
             fs_vec u, wa, wb;
-            double phi = cc_signed_dist(n, bi->nv, A, bj->nv, B, &u, &wa, &wb) + c->h;
+            double phi;
+            int t = c->tp_of[i * c->nb + j];
+            if (t >= 0) {
+                /* i cut clear of the shared points against all of j, and the other way round */
+                const tpair *q = &c->tp[t];
+                fs_vec *Ci = c->wcut, *Cj = c->wcut + FS_CONCAT_MAX_VERTS;
+                for (int k = 0; k < q->ni; k++) Ci[k] = fs_vadd(n, ps[i].p, fs_mvmul(n, n, &ps[i].R, q->vi[k]));
+                for (int k = 0; k < q->nj; k++) Cj[k] = fs_vadd(n, ps[j].p, fs_mvmul(n, n, &ps[j].R, q->vj[k]));
+                phi = -INFINITY;
+                if (q->ni) phi = cc_signed_dist(n, q->ni, Ci, bj->nv, B, &u, &wa, &wb);
+                if (q->nj) {
+                    fs_vec u2, wa2, wb2;
+                    double phi2 = cc_signed_dist(n, bi->nv, A, q->nj, Cj, &u2, &wa2, &wb2);
+                    if (phi2 > phi) { phi = phi2; u = u2; wa = wa2; wb = wb2; }
+                }
+                phi += c->h;
+            } else
+                phi = cc_signed_dist(n, bi->nv, A, bj->nv, B, &u, &wa, &wb) + c->h;
             if (phi <= 0) continue;
             mp = fmax(mp, phi); sp += phi;
             if (c->ncon == c->capcon) {
@@ -566,6 +621,117 @@ static void fill_poses(const ctx *c, const cc_pose *ps, fs_concat_result *res)
     res->n = n;
 }
 
+
+/* ---- joint pruning (Section 7.4: joints are often made that are not needed) ----
+ * Joints are made one at a time from failed attempts, so an early one may be superfluous once a
+ * later one exists. After a success each joint is taken out in turn (newest first) and the rest
+ * re-solved, warm-started from the solution and then from a few random poses; a joint whose
+ * removal still concatenates is dropped for good. */
+static bool problem_copy(const fs_concat_problem *p, fs_concat_problem *q)
+{
+    *q = *p;
+    q->b = malloc(sizeof(cc_body) * (size_t)(p->capb ? p->capb : 1));
+    q->d = malloc(sizeof(cc_door) * (size_t)(p->capd ? p->capd : 1));
+    if (!q->b || !q->d) { free(q->b); free(q->d); return false; }
+    memcpy(q->b, p->b, sizeof(cc_body) * (size_t)p->nb);
+    memcpy(q->d, p->d, sizeof(cc_door) * (size_t)p->nd);
+    return true;
+}
+
+/* Take joint body jb and its two doors out of q; the door it replaced is restored. */
+static void remove_joint_body(fs_concat_problem *q, int jb, cc_pose *ps)
+{
+    int replaced = -1, w = 0;
+    int *remap = malloc(sizeof(int) * (size_t)q->nd);
+    if (!remap) return;
+    for (int d = 0; d < q->nd; d++) {
+        if (q->d[d].a == jb || q->d[d].b == jb) { replaced = q->d[d].joint_of; remap[d] = -1; continue; }
+        remap[d] = w;
+        q->d[w++] = q->d[d];
+    }
+    q->nd = w;
+    for (int d = 0; d < q->nd; d++) {
+        cc_door *dd = &q->d[d];
+        if (dd->a > jb) dd->a--;
+        if (dd->b > jb) dd->b--;
+        if (dd->joint_of >= 0) dd->joint_of = remap[dd->joint_of];
+    }
+    if (replaced >= 0 && remap[replaced] >= 0) q->d[remap[replaced]].replaced = false;
+    memmove(&q->b[jb], &q->b[jb + 1], sizeof(cc_body) * (size_t)(q->nb - jb - 1));
+    memmove(&ps[jb], &ps[jb + 1], sizeof(cc_pose) * (size_t)(q->nb - jb - 1));
+    q->nb--;
+    free(remap);
+}
+
+/* The joints' bodies and doors in res after p changed: found again by name. */
+static void relink_joints(const fs_concat_problem *p, fs_concat_result *res)
+{
+    for (int j = 0; j < res->njoints; j++) {
+        fs_concat_joint *J = &res->joints[j];
+        for (int i = 0; i < p->nb; i++) if (!strcmp(p->b[i].name, J->name)) J->body = i;
+        int k = 0;
+        for (int d = 0; d < p->nd; d++)
+            if (p->d[d].a == J->body && p->d[d].joint_of >= 0) {
+                if (k == 0) { J->door_a = d; J->door = p->d[d].joint_of; J->a = p->d[J->door].a; J->b = p->d[J->door].b; }
+                else J->door_b = d;
+                k++;
+            }
+    }
+}
+
+static int prune_joints(fs_concat_problem *p, cc_pose **psp, int n, int nmax, double scale, double h, double ltol,
+                        int restarts, uint64_t seed, const fs_concat_options *opt, fs_concat_result *res)
+{
+    int pruned = 0;
+    for (int j = res->njoints - 1; j >= 0; j--) {
+        fs_concat_problem q;
+        if (!problem_copy(p, &q)) break;
+        cc_pose *ps = malloc(sizeof(cc_pose) * (size_t)p->nb), *start = malloc(sizeof(cc_pose) * (size_t)p->nb);
+        if (!ps || !start) { free(ps); free(start); free(q.b); free(q.d); break; }
+        memcpy(start, *psp, sizeof(cc_pose) * (size_t)p->nb);
+        remove_joint_body(&q, res->joints[j].body, start);
+        bool ok = false;
+        int tries = 0;
+        for (int dim = n; dim <= nmax && !ok; dim++) {
+            ctx c;
+            if (!ctx_init(&c, &q, dim, scale, h, ltol)) { ctx_free(&c); continue; }
+            for (int r = 0; r <= restarts && !ok; r++, tries++) {
+                if (r == 0) {
+                    if (dim != n) continue;
+                    memcpy(ps, start, sizeof(cc_pose) * (size_t)q.nb);   /* warm start */
+                } else {
+                    uint64_t rs = seed ^ (0x5bd1e995ULL * (uint64_t)(dim * 31 + r + 7 * j + 1));
+                    rng_next(&rs);
+                    random_poses(&c, &rs, ps);
+                }
+                double cost; int it;
+                ok = attempt_lm(&c, ps, 400, &cost, &it);
+                res->attempts++; res->iterations += it;
+                if (ok) {
+                    /* dimension may have risen: poses of this ctx are n = dim */
+                    res->n = dim;
+                }
+            }
+            ctx_free(&c);
+        }
+        logf_(opt, "joint %s %s after %d trial(s) without it", res->joints[j].name,
+              ok ? "not needed: removed" : "needed: kept", tries);
+        if (ok) {
+            free(p->b); free(p->d);
+            *p = q;
+            free(*psp);
+            *psp = ps;
+            memmove(&res->joints[j], &res->joints[j + 1], sizeof(fs_concat_joint) * (size_t)(res->njoints - j - 1));
+            res->njoints--;
+            relink_joints(p, res);
+            pruned++;
+            n = res->n;
+        } else { free(q.b); free(q.d); free(ps); }
+        free(start);
+    }
+    return pruned;
+}
+
 fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in, fs_concat_result *res)
 {
     fs_concat_options opt = opt_in ? *opt_in : (fs_concat_options){0};
@@ -584,6 +750,18 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
     double h = (opt.thickness > 0 ? opt.thickness : 2e-3) * scale;
     double ltol = (opt.link_tol > 0 ? opt.link_tol : 1e-6) * scale;
     res->scale = scale;
+    char proof[480] = "";
+    cc_touch *tt = cc_touch_create(p);
+    if (tt && cc_touch_conflict(tt)) snprintf(proof, sizeof proof, "%s", cc_touch_conflict(tt));
+    cc_touch_destroy(tt);
+    if (proof[0]) {
+        /* a proof, not a numerical failure: no restarts, dimensions or joints (a joint would change
+         * the manifold's metric; Section 5.2 makes them for collisions only) */
+        res->status = FS_CONCAT_IMPOSSIBLE;
+        snprintf(res->message, sizeof res->message, "impossible: %s", proof);
+        res->wall_s = now_s() - t0;
+        return res->status;
+    }
     uint64_t seed = opt.seed;
     for (int jr = 0;; jr++) {
         cc_pose *best = malloc(sizeof(cc_pose) * (size_t)p->nb), *ps = malloc(sizeof(cc_pose) * (size_t)p->nb);
@@ -616,11 +794,20 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
                     c.hd = c.hp = NULL; c.caph = 0;
                 }
                 if (ok) {
+                    int pruned = 0, nfin = n;
+                    res->n = n;
+                    if (res->njoints > 0 && !opt.keep_joints) {
+                        ctx_free(&c);
+                        pruned = prune_joints(p, &ps, n, nmax, scale, h, ltol, restarts, seed, &opt, res);
+                        nfin = res->n;
+                        if (!ctx_init(&c, p, nfin, scale, h, ltol)) { ctx_free(&c); free(best); free(ps); res->status = FS_CONCAT_FAILED; return res->status; }
+                        eval_cost(&c, ps, &ml, &mp);
+                    }
                     fill_poses(&c, ps, res);
                     res->max_link = ml; res->max_pen = mp;
                     res->status = FS_CONCAT_OK;
-                    snprintf(res->message, sizeof res->message, "concatenated in %dD with %d joint(s) after %d attempt(s)",
-                             n, res->njoints, res->attempts);
+                    snprintf(res->message, sizeof res->message, "concatenated in %dD with %d joint(s) after %d attempt(s)%s",
+                             nfin, res->njoints, res->attempts, pruned ? " (unneeded joints removed)" : "");
                     ctx_free(&c); free(best); free(ps);
                     res->wall_s = now_s() - t0;
                     return res->status;
@@ -674,9 +861,10 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
         if (!ctx_init(&c, p, best_n, scale, h, ltol)) { ctx_free(&c); free(best); free(ps); res->status = FS_CONCAT_FAILED; return res->status; }
         double ml, mp;
         eval_cost(&c, best, &ml, &mp);
+        /* a joint's own doors get no second joint: that would only pile joints up (Section 7.4) */
         int worst = -1; double wl = -1, wsum = 0; int wcnt = 0;
         for (int d = 0; d < p->nd; d++) {
-            if (p->d[d].replaced) continue;
+            if (p->d[d].replaced || p->d[d].joint_of >= 0) continue;
             double dl = 0, s = 0; int cnt = 0;
             for (int k = 0; k < c.nl; k++) if (c.links[k].door == d) {
                 double l = fs_vnorm(best_n, link_res(&c, best, &c.links[k])); dl = fmax(dl, l); s += l; cnt++;
@@ -685,14 +873,11 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
         }
         ctx_free(&c);
         free(best); free(ps);
-        if (worst < 0 || p->d[worst].joint_of >= 0) {
-            /* a joint already sits on the worst door and the conflict persists: more joints would
-             * only pile up (Section 7.4), so stop with the reason */
+        if (worst < 0) {
             res->status = FS_CONCAT_FAILED;
             snprintf(res->message, sizeof res->message,
-                     "not concatenated in %dD..%dD: with %d joint(s) the worst door (%.40s-%.40s, links up to %.3g, penetration %.3g) "
-                     "is already a joint's; the polytopes touch where no dimension or joint can separate them",
-                     n0, nmax, res->njoints, worst >= 0 ? p->b[p->d[worst].a].name : "?", worst >= 0 ? p->b[p->d[worst].b].name : "?", wl, mp);
+                     "not concatenated in %dD..%dD: every door already has a joint (%d joint(s)); best attempt left penetration %.3g",
+                     n0, nmax, res->njoints, mp);
             res->wall_s = now_s() - t0;
             return res->status;
         }

@@ -65,6 +65,8 @@ typedef struct fs_concat_options {
     double thickness;       /* extrusion (Section 5.4) = clearance, relative to the scale; 0: 2e-3 */
     int max_joints;         /* 0: 16; -1: no joints */
     bool record_history;    /* fill hist_* (Fig. 15) for the successful (or last) attempt */
+    bool keep_joints;       /* skip pruning: by default, after a success each joint is taken out in turn
+                               and kept only if the rest no longer concatenates (Section 7.4) */
     fs_concat_log_fn log; void *log_user;
 } fs_concat_options;
 

@@ -3,6 +3,7 @@
  * map M x + t to b's local coordinates. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include "concat_cases.h"
 
@@ -264,4 +265,56 @@ const concat_case *concat_case_find(const char *name)
 {
     for (int i = 0; i < concat_ncases; i++) if (!strcmp(concat_cases[i].name, name)) return &concat_cases[i];
     return NULL;
+}
+
+static bool eroded_box(const fs_concat_problem *p, const fs_concat_result *r, int b, double rel, fs_vec *out)
+{
+    int m = fs_concat_problem_m(p), n = r->n;
+    const double *v;
+    int nv = fs_concat_body_verts(p, b, &v);
+    if (nv != 1 << m) return false;
+    double lo[3], hi[3];
+    for (int k = 0; k < m; k++) { lo[k] = INFINITY; hi[k] = -INFINITY; }
+    for (int i = 0; i < nv; i++)
+        for (int k = 0; k < m; k++) { lo[k] = fmin(lo[k], v[3 * i + k]); hi[k] = fmax(hi[k], v[3 * i + k]); }
+    double ext = INFINITY;
+    for (int k = 0; k < m; k++) ext = fmin(ext, hi[k] - lo[k]);
+    double e = rel * ext, tol = 1e-9 * (ext + 1);
+    for (int i = 0; i < nv; i++) {
+        fs_vec q = fs_vzero();
+        for (int k = 0; k < m; k++) {
+            double x = v[3 * i + k];
+            if (fabs(x - lo[k]) < tol) q.v[k] = x + e;
+            else if (fabs(x - hi[k]) < tol) q.v[k] = x - e;
+            else return false;   /* not a box */
+        }
+        out[i] = fs_vadd(n, r->origin[b], fs_mvmul(n, n, &r->frame[b], q));
+    }
+    return true;
+}
+
+int concat_case_overlaps(const fs_concat_problem *p, const fs_concat_result *r, double rel, int *skipped,
+                         char *msg, size_t msg_size)
+{
+    int nb = r->nbodies, n = r->n, bad = 0, skip = 0;
+    if (msg && msg_size) msg[0] = 0;
+    fs_vec *w = calloc((size_t)nb * 8, sizeof(fs_vec));
+    bool *ok = calloc((size_t)nb, sizeof(bool));
+    int nv = 1 << fs_concat_problem_m(p);
+    if (!w || !ok) { free(w); free(ok); return -1; }
+    for (int b = 0; b < nb; b++) { ok[b] = eroded_box(p, r, b, rel, w + 8 * b); skip += !ok[b]; }
+    for (int i = 0; i < nb; i++)
+        for (int j = i + 1; j < nb; j++) {
+            if (!ok[i] || !ok[j]) continue;
+            fs_vec u, wa, wb;
+            double phi = fs_concat_signed_dist(n, nv, w + 8 * i, nv, w + 8 * j, &u, &wa, &wb);
+            if (phi < 0) continue;
+            if (!bad && msg && msg_size)
+                snprintf(msg, msg_size, "%s and %s overlap by %.3g after erosion", fs_concat_body_name(p, i),
+                         fs_concat_body_name(p, j), phi);
+            bad++;
+        }
+    free(w); free(ok);
+    if (skipped) *skipped = skip;
+    return bad;
 }

@@ -130,6 +130,11 @@ static void test_case(const char *name, uint64_t seed, int restarts, int dim_sta
         CHECK(ml <= 1e-6 * r.scale);
         CHECK(mp <= 0.02 * 2e-3 * r.scale);
         CHECK(mh > 1.0);
+        char why[256];
+        int skipped = 0, over = concat_case_overlaps(p, &r, 0.001, &skipped, why, sizeof why);
+        if (over) fprintf(stderr, "  overlap: %d pair(s), %s\n", over, why);
+        CHECK_EQ_INT(over, 0);
+        CHECK_EQ_INT(skipped, 0);
         for (int b = 0; b < r.nbodies; b++) {
             CHECK(fs_morth_error(r.n, &r.frame[b]) < 1e-9);
             CHECK_NEAR(fs_mdet(r.n, &r.frame[b]), 1, 1e-9);

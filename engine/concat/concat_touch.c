@@ -1,0 +1,357 @@
+/* concat_touch.c - which polytopes the gluing itself forces to meet in R^n.
+ *
+ * A door's patch spans its facet's plane, so once its links are closed the rigid bodies a and b
+ * agree on that whole plane: every point x of a's facet sits at the same point of R^n as
+ * T(x) of b's facet plane (T: the door's affine map), also outside the patch. Where T(x) lies on
+ * b, the two bodies share that point in every solution. Following vertices through these maps
+ * (both ways, to a fixed point) gives classes of points that coincide in any concatenation:
+ *  - two bodies in one class touch by construction (the eight quarter-rooms round a pillar share
+ *    the pillar's edge; two rooms on adjacent walls of a third share its corner edge), so their
+ *    contact is measured like that of neighbours, away from the shared boundary, rather than
+ *    counted as penetration forever;
+ *  - two distinct points of one body in one class (a tunnel whose two mouths are glued into one
+ *    rim) make a rigid embedding impossible in every dimension: that is a proof, reported at
+ *    once instead of being discovered by failing restarts. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "concat_internal.h"
+
+#define MAX_PLANES 128
+#define MAX_NODES 8192
+
+typedef struct hull { int np; double n[MAX_PLANES][3], o[MAX_PLANES]; } hull;   /* n.x <= o inside */
+typedef struct node { int body; double x[3]; } node;
+typedef struct door_map { double L[3][3], t[3]; bool ok; } door_map;   /* x -> L x + t */
+
+static double dot3(int m, const double *a, const double *b)
+{
+    double s = 0;
+    for (int k = 0; k < m; k++) s += a[k] * b[k];
+    return s;
+}
+
+/* Facet planes of the convex hull of the body's vertices (m = 1, 2, 3), by brute force: a
+ * candidate plane through m vertices is a facet when every vertex lies on one side. */
+static void body_hull(int m, const cc_body *b, double eps, hull *h)
+{
+    h->np = 0;
+    int nv = b->nv;
+    for (int i = 0; i < nv; i++)
+        for (int j = (m >= 2 ? i + 1 : i); j < (m >= 2 ? nv : i + 1); j++)
+            for (int k = (m == 3 ? j + 1 : j); k < (m == 3 ? nv : j + 1); k++) {
+                double nr[3] = {0};
+                if (m == 1) nr[0] = 1;
+                else if (m == 2) { nr[0] = b->v[j][1] - b->v[i][1]; nr[1] = -(b->v[j][0] - b->v[i][0]); }
+                else {
+                    double e1[3], e2[3];
+                    for (int q = 0; q < 3; q++) { e1[q] = b->v[j][q] - b->v[i][q]; e2[q] = b->v[k][q] - b->v[i][q]; }
+                    nr[0] = e1[1] * e2[2] - e1[2] * e2[1]; nr[1] = e1[2] * e2[0] - e1[0] * e2[2]; nr[2] = e1[0] * e2[1] - e1[1] * e2[0];
+                }
+                double l = sqrt(dot3(m, nr, nr));
+                if (l < 1e-12 * b->radius * b->radius) continue;
+                for (int q = 0; q < m; q++) nr[q] /= l;
+                for (int sign = -1; sign <= 1; sign += 2) {
+                    double nn[3] = { sign * nr[0], sign * nr[1], sign * nr[2] };
+                    double o = dot3(m, nn, b->v[i]);
+                    bool facet = true;
+                    for (int q = 0; q < nv && facet; q++) facet = dot3(m, nn, b->v[q]) <= o + eps;
+                    if (!facet) continue;
+                    bool dup = false;
+                    for (int q = 0; q < h->np && !dup; q++)
+                        dup = fabs(h->o[q] - o) < eps && dot3(m, h->n[q], nn) > 1 - 1e-9;
+                    if (!dup && h->np < MAX_PLANES) {
+                        memcpy(h->n[h->np], nn, sizeof nn);
+                        h->o[h->np++] = o;
+                    }
+                }
+            }
+}
+
+static bool hull_inside(int m, const hull *h, const double *x, double eps)
+{
+    for (int q = 0; q < h->np; q++)
+        if (dot3(m, h->n[q], x) > h->o[q] + eps) return false;
+    return true;
+}
+
+static bool inv3(int m, double A[3][3], double out[3][3])
+{
+    double M[3][6] = {{0}};
+    for (int i = 0; i < m; i++) { for (int j = 0; j < m; j++) M[i][j] = A[i][j]; M[i][m + i] = 1; }
+    for (int c = 0; c < m; c++) {
+        int piv = c;
+        for (int r = c + 1; r < m; r++) if (fabs(M[r][c]) > fabs(M[piv][c])) piv = r;
+        if (fabs(M[piv][c]) < 1e-12) return false;
+        for (int j = 0; j < 2 * m; j++) { double t = M[c][j]; M[c][j] = M[piv][j]; M[piv][j] = t; }
+        double d = M[c][c];
+        for (int j = 0; j < 2 * m; j++) M[c][j] /= d;
+        for (int r = 0; r < m; r++) if (r != c) {
+            double f = M[r][c];
+            for (int j = 0; j < 2 * m; j++) M[r][j] -= f * M[c][j];
+        }
+    }
+    for (int i = 0; i < m; i++) for (int j = 0; j < m; j++) out[i][j] = M[i][m + j];
+    return true;
+}
+
+/* The affine map from the source side's local coordinates to the target's: the patch points go
+ * to their partners, the source's outward normal to the target's inward one. */
+static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt)[3], const double *ns, const double *nt)
+{
+    door_map d = { .ok = false };
+    double U[3][3] = {{0}}, V[3][3] = {{0}};
+    int col = 0;
+    /* m - 1 patch edges from point 0 that are as independent as possible */
+    if (m >= 2) {
+        int i1 = 1;
+        double best = -1;
+        for (int i = 1; i < np; i++) {
+            double e[3], l;
+            for (int k = 0; k < 3; k++) e[k] = ps[i][k] - ps[0][k];
+            l = dot3(m, e, e);
+            if (l > best) { best = l; i1 = i; }
+        }
+        if (best <= 0) return d;
+        for (int k = 0; k < m; k++) { U[k][col] = ps[i1][k] - ps[0][k]; V[k][col] = pt[i1][k] - pt[0][k]; }
+        col++;
+        if (m == 3) {
+            int i2 = -1;
+            best = 0;
+            for (int i = 1; i < np; i++) {
+                double e[3], c[3];
+                for (int k = 0; k < 3; k++) e[k] = ps[i][k] - ps[0][k];
+                c[0] = U[1][0] * e[2] - U[2][0] * e[1]; c[1] = U[2][0] * e[0] - U[0][0] * e[2]; c[2] = U[0][0] * e[1] - U[1][0] * e[0];
+                double l = dot3(3, c, c);
+                if (l > best) { best = l; i2 = i; }
+            }
+            if (i2 < 0) return d;
+            for (int k = 0; k < m; k++) { U[k][col] = ps[i2][k] - ps[0][k]; V[k][col] = pt[i2][k] - pt[0][k]; }
+            col++;
+        }
+    }
+    for (int k = 0; k < m; k++) { U[k][col] = ns[k]; V[k][col] = -nt[k]; }
+    double Ui[3][3];
+    if (!inv3(m, U, Ui)) return d;
+    for (int i = 0; i < m; i++)
+        for (int j = 0; j < m; j++) {
+            double s = 0;
+            for (int k = 0; k < m; k++) s += V[i][k] * Ui[k][j];
+            d.L[i][j] = s;
+        }
+    for (int i = 0; i < m; i++) d.t[i] = pt[0][i] - dot3(m, d.L[i], ps[0]);
+    d.ok = true;
+    return d;
+}
+
+static int uf_find(int *par, int x)
+{
+    while (par[x] != x) { par[x] = par[par[x]]; x = par[x]; }
+    return x;
+}
+
+static double tidy(double x) { return fabs(x) < 1e-9 ? 0 : x; }   /* no "-1.8e-15" in messages */
+
+static void fmt_point(int m, const double *x, char *buf, size_t sz)
+{
+    if (m == 1) snprintf(buf, sz, "(%.4g)", tidy(x[0]));
+    else if (m == 2) snprintf(buf, sz, "(%.4g, %.4g)", tidy(x[0]), tidy(x[1]));
+    else snprintf(buf, sz, "(%.4g, %.4g, %.4g)", tidy(x[0]), tidy(x[1]), tidy(x[2]));
+}
+
+struct cc_touch {
+    int m, nb, nn;
+    node *N;
+    int *root;              /* class of each node */
+    unsigned char *pair;    /* nb * nb */
+    bool conflict;
+    char why[400];
+};
+
+cc_touch *cc_touch_create(const fs_concat_problem *p)
+{
+    int m = p->m, nb = p->nb;
+    cc_touch *t = calloc(1, sizeof *t);
+    if (!t) return NULL;
+    t->m = m; t->nb = nb;
+    double scale = 0;
+    for (int i = 0; i < nb; i++) scale = fmax(scale, p->b[i].radius);
+    double eps = 1e-7 * scale;
+    hull *H = malloc(sizeof(hull) * (size_t)(nb ? nb : 1));
+    door_map (*M)[2] = malloc(sizeof *M * (size_t)(p->nd ? p->nd : 1));
+    node *N = malloc(sizeof(node) * MAX_NODES);
+    int *par = malloc(sizeof(int) * MAX_NODES);
+    t->pair = calloc((size_t)nb * (size_t)nb + 1, 1);
+    if (!H || !M || !N || !par || !t->pair) { free(H); free(M); free(N); free(par); cc_touch_destroy(t); return NULL; }
+    for (int i = 0; i < nb; i++) body_hull(m, &p->b[i], eps, &H[i]);
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        M[d][0] = make_map(m, dd->np, (const double (*)[3])dd->pa, (const double (*)[3])dd->pb, dd->na, dd->nb);
+        M[d][1] = make_map(m, dd->np, (const double (*)[3])dd->pb, (const double (*)[3])dd->pa, dd->nb, dd->na);
+    }
+    int nn = 0;
+    for (int i = 0; i < nb; i++)
+        for (int k = 0; k < p->b[i].nv && nn < MAX_NODES; k++) {
+            node *q = &N[nn];
+            q->body = i;
+            for (int c = 0; c < 3; c++) q->x[c] = c < m ? p->b[i].v[k][c] : 0;
+            par[nn] = nn; nn++;
+        }
+    for (int head = 0; head < nn; head++) {
+        for (int d = 0; d < p->nd; d++) {
+            const cc_door *dd = &p->d[d];
+            if (dd->replaced) continue;
+            for (int side = 0; side < 2; side++) {
+                int src = side ? dd->b : dd->a, dst = side ? dd->a : dd->b;
+                if (N[head].body != src || !M[d][side].ok) continue;
+                const double *p0 = side ? dd->pb[0] : dd->pa[0], *ns = side ? dd->nb : dd->na;
+                double r[3];
+                for (int c = 0; c < m; c++) r[c] = N[head].x[c] - p0[c];
+                if (fabs(dot3(m, r, ns)) > eps) continue;          /* not on this door's facet plane */
+                double y[3] = {0};
+                for (int c = 0; c < m; c++) y[c] = dot3(m, M[d][side].L[c], N[head].x) + M[d][side].t[c];
+                if (!hull_inside(m, &H[dst], y, eps)) continue;     /* lands beside the other body */
+                int hit = -1;
+                for (int q = 0; q < nn && hit < 0; q++) {
+                    if (N[q].body != dst) continue;
+                    double dd2 = 0;
+                    for (int c = 0; c < m; c++) dd2 += (N[q].x[c] - y[c]) * (N[q].x[c] - y[c]);
+                    if (dd2 <= eps * eps) hit = q;
+                }
+                if (hit < 0) {
+                    if (nn == MAX_NODES) continue;
+                    hit = nn++;
+                    N[hit].body = dst;
+                    memcpy(N[hit].x, y, sizeof y);
+                    par[hit] = hit;
+                }
+                int ra = uf_find(par, head), rb = uf_find(par, hit);
+                if (ra != rb) par[ra] = rb;
+            }
+        }
+    }
+    for (int i = 0; i < nn; i++) par[i] = uf_find(par, i);
+    /* classes: bodies that share a point, and bodies that meet themselves */
+    for (int i = 0; i < nn; i++)
+        for (int j = i + 1; j < nn; j++) {
+            if (par[i] != par[j]) continue;
+            int bi = N[i].body, bj = N[j].body;
+            if (bi != bj) { t->pair[bi * nb + bj] = t->pair[bj * nb + bi] = 1; continue; }
+            double d2 = 0;
+            for (int c = 0; c < m; c++) d2 += (N[i].x[c] - N[j].x[c]) * (N[i].x[c] - N[j].x[c]);
+            if (d2 <= eps * eps || t->conflict) continue;
+            t->conflict = true;
+            char a[64], b[64], others[200] = "";
+            fmt_point(m, N[i].x, a, sizeof a);
+            fmt_point(m, N[j].x, b, sizeof b);
+            size_t len = 0;
+            for (int q = 0; q < nn && len + 80 < sizeof others; q++) {
+                if (par[q] != par[i] || N[q].body == bi) continue;
+                char pt[64];
+                fmt_point(m, N[q].x, pt, sizeof pt);
+                len += (size_t)snprintf(others + len, sizeof others - len, "%s%.20s %s", len ? ", " : "", p->b[N[q].body].name, pt);
+            }
+            snprintf(t->why, sizeof t->why,
+                     "%.40s's points %s and %s (%.4g apart) are glued to one point of the manifold%s%s: "
+                     "no rigid placement in any dimension brings them together",
+                     p->b[bi].name, a, b, sqrt(d2), others[0] ? " through " : "", others);
+        }
+    t->N = N; t->root = par; t->nn = nn;
+    free(H); free(M);
+    return t;
+}
+
+void cc_touch_destroy(cc_touch *t)
+{
+    if (!t) return;
+    free(t->N); free(t->root); free(t->pair); free(t);
+}
+
+bool cc_touch_pair(const cc_touch *t, int i, int j) { return t && i != j && t->pair[i * t->nb + j]; }
+
+const char *cc_touch_conflict(const cc_touch *t) { return t && t->conflict ? t->why : NULL; }
+
+int cc_touch_shared(const cc_touch *t, int i, int j, double (*out)[3], int max)
+{
+    int cnt = 0;
+    for (int a = 0; a < t->nn && cnt < max; a++) {
+        if (t->N[a].body != i) continue;
+        bool shared = false;
+        for (int b = 0; b < t->nn && !shared; b++) shared = t->N[b].body == j && t->root[b] == t->root[a];
+        if (shared) memcpy(out[cnt++], t->N[a].x, sizeof out[0]);
+    }
+    return cnt;
+}
+
+/* Vertices of {x : n_f . x <= o_f} (m-D): all m-subsets of the planes, kept when inside the rest. */
+static int halfspace_verts(int m, const hull *h, double tol, double dup_eps, double (*out)[3], int max)
+{
+    int cnt = 0, np = h->np;
+    for (int i = 0; i < np; i++)
+        for (int j = (m >= 2 ? i + 1 : i); j < (m >= 2 ? np : i + 1); j++)
+            for (int k = (m == 3 ? j + 1 : j); k < (m == 3 ? np : j + 1); k++) {
+                int idx[3] = { i, j, k };
+                double A[3][3] = {{0}}, Ai[3][3], rhs[3] = {0}, x[3] = {0};
+                for (int r = 0; r < m; r++) {
+                    for (int c = 0; c < m; c++) A[r][c] = h->n[idx[r]][c];
+                    rhs[r] = h->o[idx[r]];
+                }
+                if (!inv3(m, A, Ai)) continue;
+                for (int r = 0; r < m; r++) x[r] = dot3(m, Ai[r], rhs);
+                bool in = true;
+                for (int f = 0; f < np && in; f++) in = dot3(m, h->n[f], x) <= h->o[f] + tol;
+                if (!in) continue;
+                bool dup = false;
+                for (int q = 0; q < cnt && !dup; q++) {
+                    double s2 = 0;
+                    for (int c = 0; c < m; c++) s2 += (out[q][c] - x[c]) * (out[q][c] - x[c]);
+                    dup = s2 <= dup_eps * dup_eps;
+                }
+                if (dup) continue;
+                if (cnt == max) return -1;
+                memcpy(out[cnt], x, sizeof x);
+                cnt++;
+            }
+    return cnt;
+}
+
+static double hull_width(int m, const cc_body *b, const hull *h)
+{
+    double width = INFINITY;
+    for (int f = 0; f < h->np; f++) {
+        double lo = INFINITY;
+        for (int v = 0; v < b->nv; v++) lo = fmin(lo, dot3(m, h->n[f], b->v[v]));
+        width = fmin(width, h->o[f] - lo);
+    }
+    return width;
+}
+
+/* The body with the neighbourhood of the points it shares by construction cut away: the part
+ * beyond the plane, normal to the direction from their mean to the centroid, that clears every
+ * shared point by rel times the body's width. The cut part must stay clear of the other body:
+ * this accepts the forced contact and rejects any other (a room's edge lying on another's wall).
+ * Returns the count, 0 if nothing is left or the cut is degenerate. */
+int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], double rel, double (*out)[3], int max)
+{
+    if (ns < 1) return 0;
+    hull *h = malloc(sizeof *h);
+    if (!h) return 0;
+    body_hull(m, b, 1e-7 * b->radius, h);
+    double mean[3] = {0}, g[3] = {0};
+    for (int k = 0; k < ns; k++) for (int c = 0; c < m; c++) mean[c] += shared[k][c] / ns;
+    for (int c = 0; c < m; c++) g[c] = b->c[c] - mean[c];
+    double l = sqrt(dot3(m, g, g));
+    int cnt = 0;
+    if (l > 1e-9 * b->radius && h->np < MAX_PLANES) {
+        for (int c = 0; c < m; c++) g[c] /= l;
+        double off = -INFINITY;
+        for (int k = 0; k < ns; k++) off = fmax(off, dot3(m, g, shared[k]));
+        off += rel * hull_width(m, b, h);
+        for (int c = 0; c < 3; c++) h->n[h->np][c] = c < m ? -g[c] : 0;   /* g.x >= off */
+        h->o[h->np++] = -off;
+        cnt = halfspace_verts(m, h, 1e-7 * b->radius, 1e-9 * b->radius, out, max);
+    }
+    free(h);
+    return cnt > m ? cnt : 0;
+}
