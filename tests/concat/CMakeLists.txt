@@ -19,19 +19,24 @@ set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 # Consistency with rendering: concatenate a 3-manifold demo level, save + reload it with the computed
 # poses, render it with the reference (n-D, poses) and the GPU tracer (intrinsic); GPU tests run with
 # validation on (FS_TEST_ENV) and lavapipe's own leaks suppressed as in tests/gpu.
-# Not here: tunnel.json (impossible by design: its inside is longer than its outside, so the
-# door correspondences are metrically inconsistent), two_shadows.json (not concatenated: the
-# polytopes touch where no dimension or joint separates them), bench_* (render benchmarks: no
-# concatenation content, large polytope counts), pillared.json (see docs/concat.md: minutes).
+# Every 3-manifold demo level is here but the render benchmarks (bench_*: no concatenation
+# content, large polytope counts). tunnel.json is proven impossible (its tunnel's two mouths are
+# glued into one rim, so two points of the tunnel 10 apart are one point of the manifold): the
+# test asserts that proof, found before any attempt.
 if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   add_executable(test_concat_render test_concat_render.c)
-  target_link_libraries(test_concat_render PRIVATE fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
+  target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
   target_include_directories(test_concat_render PRIVATE ${CMAKE_SOURCE_DIR}/tests/gpu)
   target_compile_definitions(test_concat_render PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
-  foreach(lv house3_4d ring8_4d red_blue)
-    set(args "")
+  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel)
+    set(args joints 0)
     if(lv STREQUAL "red_blue")
       set(args joints 1)
+    elseif(lv STREQUAL "two_shadows")
+      # 2 restarts per dimension: the same 2 joints in 8 s instead of 30 s (default: 3 made, 1 pruned)
+      set(args joints 2 restarts 2)
+    elseif(lv STREQUAL "tunnel")
+      set(args impossible 1)
     endif()
     add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lv}.json ${args})
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu

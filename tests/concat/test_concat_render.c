@@ -5,12 +5,16 @@
  * of the pixels must carry the same id and same-id pixels may differ by at most 2/255 per 8-bit sRGB
  * channel (the criteria of tests/gpu/test_gpu_vs_ref.c). Prints the figures and the residual link
  * lengths (how far the n-D picture is from the intrinsic one).
- * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] */
+ * Also checks, independently of the solver's contact model, that no two bodies overlap once eroded
+ * by 0.1% of their width (concat_case_overlaps). With "impossible 1" the level must instead be
+ * reported impossible with the proof of concat_touch.c (two points of one polytope glued together).
+ * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+#include "concat_cases.h"
 #include "fs_concat.h"
 #include "fs_level.h"
 #include "fs_ref.h"
@@ -27,12 +31,13 @@ int main(int argc, char **argv)
     if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
     fs_concat_options o = { 0 };
     o.seed = 1;
-    int want_joints = -1;
+    int want_joints = -1, want_impossible = 0;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "dim")) o.dim_start = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "joints")) want_joints = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "impossible")) want_impossible = atoi(argv[i + 1]);
     }
     char path[1200];
     snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), argv[1]);
@@ -47,8 +52,23 @@ int main(int argc, char **argv)
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;
     fs_concat_status st = fs_concat_solve(p, &o, &r);
     printf("%s: %s (%d attempts, %.2f s)\n", argv[1], r.message, r.attempts, r.wall_s);
+    if (want_impossible) {
+        /* a proof, found before any attempt: no iterations spent */
+        CHECK_EQ_INT(st, FS_CONCAT_IMPOSSIBLE);
+        CHECK(strstr(r.message, "glued to one point of the manifold") != NULL);
+        CHECK_EQ_INT(r.attempts, 0);
+        goto done;
+    }
     CHECK_EQ_INT(st, FS_CONCAT_OK);
     if (st != FS_CONCAT_OK) goto done;
+    {
+        char why[256];
+        int skipped = 0, over = concat_case_overlaps(p, &r, 0.001, &skipped, why, sizeof why);
+        printf("%s: independent overlap check (bodies eroded by 0.1%%): %d overlapping pair(s)%s%s, %d non-box bod(ies) skipped\n",
+               argv[1], over, over ? ": " : "", why, skipped);
+        CHECK_EQ_INT(over, 0);
+        CHECK_EQ_INT(skipped, 0);
+    }
     if (want_joints >= 0) CHECK_EQ_INT(r.njoints, want_joints);
     CHECK(fs_concat_apply_to_world(w, p, &r, &posed, &err) == FS_OK);
     if (!posed) goto done;
