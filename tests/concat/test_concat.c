@@ -5,6 +5,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "concat_cases.h"
+#include "concat_internal.h"
 #include "fs_test.h"
 
 static void test_rigid(void)
@@ -100,6 +101,125 @@ static void test_collide(void)
     CHECK(phi > 0.1);
 }
 
+
+/* Forced contacts (concat_touch.c): which bodies the gluing makes meet, and the impossibility
+ * proof, on problems whose answer is known by hand. */
+static int count_pairs(const fs_concat_problem *p, const cc_touch *t, bool exclude_neighbours)
+{
+    int nb = fs_concat_problem_nbodies(p), cnt = 0;
+    for (int i = 0; i < nb; i++)
+        for (int j = i + 1; j < nb; j++) {
+            if (!cc_touch_pair(t, i, j)) continue;
+            bool nbr = false;
+            for (int d = 0; d < fs_concat_problem_ndoors(p); d++) {
+                int a, b;
+                fs_concat_door_info(p, d, &a, &b, NULL);
+                nbr |= (a == i && b == j) || (a == j && b == i);
+            }
+            if (!exclude_neighbours || !nbr) cnt++;
+        }
+    return cnt;
+}
+
+static void test_touch(void)
+{
+    double sq[2] = {1, 1};
+    /* L: B on A's +x wall, D on A's +y wall (whole walls): B and D share A's corner (1,1) */
+    fs_concat_problem *p = fs_concat_problem_create(2);
+    int A = fs_concat_add_box(p, "A", sq), B = fs_concat_add_box(p, "B", sq), D = fs_concat_add_box(p, "D", sq);
+    double ax[4] = {1, 0, 1, 1}, bx[4] = {0, 0, 0, 1}, ay[4] = {0, 1, 1, 1}, dy[4] = {0, 0, 1, 0};
+    fs_concat_add_door(p, A, B, 2, ax, bx);
+    fs_concat_add_door(p, A, D, 2, ay, dy);
+    cc_touch *t = cc_touch_create(p);
+    CHECK(t != NULL);
+    CHECK(cc_touch_pair(t, B, D));
+    CHECK(cc_touch_conflict(t) == NULL);
+    CHECK_EQ_INT(count_pairs(p, t, true), 1);
+    double sh[8][3];
+    CHECK_EQ_INT(cc_touch_shared(t, B, D, sh, 8), 1);      /* B's (0,1) */
+    CHECK_NEAR(sh[0][0], 0, 1e-12); CHECK_NEAR(sh[0][1], 1, 1e-12);
+    CHECK_EQ_INT(cc_touch_shared(t, D, B, sh, 8), 1);      /* D's (1,0) */
+    CHECK_NEAR(sh[0][0], 1, 1e-12); CHECK_NEAR(sh[0][1], 0, 1e-12);
+    /* B cut 2% clear of that point: the corner becomes two vertices 0.02 along the cut normal */
+    double cv[16][3];
+    const double (*shp)[3] = (const double (*)[3])sh;
+    cc_touch_shared(t, B, D, sh, 8);
+    int nc = cc_clip_shared(2, &p->b[B], 1, shp, 0.02, cv, 16);
+    CHECK_EQ_INT(nc, 5);
+    double gmin = INFINITY;   /* g = (1,-1)/sqrt2 from (0,1) to the centre */
+    for (int k = 0; k < nc; k++) gmin = fmin(gmin, (cv[k][0] - (cv[k][1] - 1)) / sqrt(2.0));
+    CHECK_NEAR(gmin, 0.02, 1e-12);
+    cc_touch_destroy(t);
+    fs_concat_problem_destroy(p);
+
+    /* the same with the doors as patches in the middle of the walls: the rigid gluing still puts
+     * B's and D's whole walls on A's, so they still meet at A's corner */
+    p = fs_concat_problem_create(2);
+    A = fs_concat_add_box(p, "A", sq); B = fs_concat_add_box(p, "B", sq); D = fs_concat_add_box(p, "D", sq);
+    double ax2[4] = {1, 0.3, 1, 0.7}, bx2[4] = {0, 0.3, 0, 0.7}, ay2[4] = {0.3, 1, 0.7, 1}, dy2[4] = {0.3, 0, 0.7, 0};
+    fs_concat_add_door(p, A, B, 2, ax2, bx2);
+    fs_concat_add_door(p, A, D, 2, ay2, dy2);
+    t = cc_touch_create(p);
+    CHECK(cc_touch_pair(t, B, D));
+    cc_touch_destroy(t);
+    /* a smaller B (its wall inside A's, clear of the corner) does not reach it */
+    fs_concat_problem_destroy(p);
+    p = fs_concat_problem_create(2);
+    double small[2] = {1, 0.5};
+    A = fs_concat_add_box(p, "A", sq); B = fs_concat_add_box(p, "B", small); D = fs_concat_add_box(p, "D", sq);
+    double ax3[4] = {1, 0.1, 1, 0.4}, bx3[4] = {0, 0, 0, 0.3};
+    fs_concat_add_door(p, A, B, 2, ax3, bx3);
+    fs_concat_add_door(p, A, D, 2, ay2, dy2);
+    t = cc_touch_create(p);
+    CHECK(!cc_touch_pair(t, B, D));
+    CHECK(cc_touch_conflict(t) == NULL);
+    cc_touch_destroy(t);
+    fs_concat_problem_destroy(p);
+
+    /* tunnel: A's +x wall glued to C's -x wall on its upper half and to a tunnel T (length 3) on
+     * its lower half, T's far end on C's lower half: T's ends are one rim, a proof of failure */
+    p = fs_concat_problem_create(2);
+    double big[2] = {2, 2}, tun[2] = {3, 1};
+    A = fs_concat_add_box(p, "A", big);
+    int C = fs_concat_add_box(p, "C", big), T = fs_concat_add_box(p, "T", tun);
+    double up_a[4] = {2, 1.5, 2, 2}, up_c[4] = {0, 1.5, 0, 2};          /* a wall gap 1..1.5 between the doors */
+    double lo_a[4] = {2, 0, 2, 1}, t_in[4] = {0, 0, 0, 1}, t_out[4] = {3, 0, 3, 1}, lo_c[4] = {0, 0, 0, 1};
+    fs_concat_add_door(p, A, C, 2, up_a, up_c);
+    fs_concat_add_door(p, A, T, 2, lo_a, t_in);
+    fs_concat_add_door(p, T, C, 2, t_out, lo_c);
+    t = cc_touch_create(p);
+    const char *why = cc_touch_conflict(t);
+    CHECK(why != NULL);
+    if (why) {
+        fprintf(stderr, "tunnel: %s\n", why);
+        CHECK(strstr(why, "T's points") != NULL);
+        CHECK(strstr(why, "3 apart") != NULL);
+    }
+    cc_touch_destroy(t);
+    fs_concat_options o = {0};
+    fs_concat_result r;
+    CHECK_EQ_INT(fs_concat_solve(p, &o, &r), FS_CONCAT_IMPOSSIBLE);
+    CHECK_EQ_INT(r.attempts, 0);
+    fs_concat_result_free(&r);
+    fs_concat_problem_destroy(p);
+
+    /* the paper's cases: pillared rooms (Fig. 18e) share the pillar's corner with every room but
+     * their two neighbours; the four seasons each meet the two next to them at the dark room's
+     * corners (their near walls are wider than its walls); the band of 8 meets nothing */
+    const struct { const char *name; int pairs; } want[] = { {"pillared", 2}, {"pillared3", 2}, {"seasons", 4}, {"seasons3", 4}, {"band8", 0}, {"house", 0} };
+    for (size_t k = 0; k < sizeof want / sizeof want[0]; k++) {
+        const concat_case *cs = concat_case_find(want[k].name);
+        p = cs->build();
+        t = cc_touch_create(p);
+        int np = count_pairs(p, t, true);
+        fprintf(stderr, "%s: %d pair(s) meeting by construction without a door\n", want[k].name, np);
+        CHECK_EQ_INT(np, want[k].pairs);
+        CHECK(cc_touch_conflict(t) == NULL);
+        cc_touch_destroy(t);
+        fs_concat_problem_destroy(p);
+    }
+}
+
 static void test_case(const char *name, uint64_t seed, int restarts, int dim_start)
 {
     const concat_case *cs = concat_case_find(name);
@@ -149,6 +269,7 @@ int main(int argc, char **argv)
 {
     if (argc >= 2 && !strcmp(argv[1], "rigid")) test_rigid();
     else if (argc >= 2 && !strcmp(argv[1], "collide")) test_collide();
+    else if (argc >= 2 && !strcmp(argv[1], "touch")) test_touch();
     else if (argc >= 3 && !strcmp(argv[1], "case")) {
         /* optional: seed S, restarts K (attempts per dimension), dim N (first dimension) */
         uint64_t seed = 1; int restarts = 0, dim = 0;
@@ -159,6 +280,6 @@ int main(int argc, char **argv)
         }
         test_case(argv[2], seed, restarts, dim);
     }
-    else { fprintf(stderr, "usage: test_concat rigid | collide | case NAME\n"); return 2; }
+    else { fprintf(stderr, "usage: test_concat rigid | collide | touch | case NAME\n"); return 2; }
     return TEST_RESULT();
 }
