@@ -22,14 +22,14 @@ int main(int argc, char **argv)
         else if (nonly < 64) only[nonly++] = argv[i];
     }
     printf("method: %s, seeds 1..%d\n", method == FS_CONCAT_SIM ? "sim (springs + collision resolution)" : "lm (Levenberg-Marquardt + contact penalty)", seeds);
-    printf("| case | fig | m | success | attempts (med) | iterations (med) | wall s (med/max) | dim (min-max) | joints (min-max) | max link | max pen | paper dim / joints |\n");
-    printf("|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    printf("| case | fig | m | success | attempts (med) | iterations (med) | wall s (med/max) | dim (min-max) | joints (min-max) | max link | max pen | overlap-free (indep.) | paper dim / joints |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int c = 0; c < concat_ncases; c++) {
         const concat_case *cs = &concat_cases[c];
         if (nonly) { bool f = false; for (int k = 0; k < nonly; k++) if (!strcmp(only[k], cs->name)) f = true; if (!f) continue; }
         int ok = 0, *its = calloc((size_t)seeds, sizeof(int)), *att = calloc((size_t)seeds, sizeof(int));
         double *wt = calloc((size_t)seeds, sizeof(double));
-        int dmin = 99, dmax = 0, jmin = 99, jmax = 0;
+        int dmin = 99, dmax = 0, jmin = 99, jmax = 0, nok = 0, clean = 0;
         double ml = 0, mp = 0;
         for (int s = 0; s < seeds; s++) {
             fs_concat_problem *p = cs->build();
@@ -49,6 +49,10 @@ int main(int argc, char **argv)
                 if (r.njoints > jmax) jmax = r.njoints;
                 if (r.max_link > ml) ml = r.max_link;
                 if (r.max_pen > mp) mp = r.max_pen;
+                /* the independent check of the tests: bodies eroded by 0.1% of their width */
+                int skipped = 0;
+                nok++;
+                if (concat_case_overlaps(p, &r, 0.001, &skipped, NULL, 0) == 0 && skipped == 0) clean++;
             }
             fs_concat_result_free(&r);
             fs_concat_problem_destroy(p);
@@ -61,8 +65,10 @@ int main(int argc, char **argv)
         else snprintf(pd, sizeof pd, "%s", cs->expect == FS_CONCAT_IMPOSSIBLE ? "impossible" : "-");
         char dm[48] = "-", jm[48] = "-";
         if (dmax) { snprintf(dm, sizeof dm, "%d-%d", dmin, dmax); snprintf(jm, sizeof jm, "%d-%d", jmin, jmax); }
-        printf("| %s | %s | %d | %d/%d | %d | %d | %.3f / %.3f | %s | %s | %.1e | %.1e | %s |\n", cs->name, cs->figure, cs->m, ok, seeds,
-               att[seeds / 2], its[seeds / 2], wt[seeds / 2], wmax, dm, jm, ml, mp, pd);
+        char ov[32] = "-";
+        if (nok) snprintf(ov, sizeof ov, "%d/%d", clean, nok);
+        printf("| %s | %s | %d | %d/%d | %d | %d | %.3f / %.3f | %s | %s | %.1e | %.1e | %s | %s |\n", cs->name, cs->figure, cs->m, ok, seeds,
+               att[seeds / 2], its[seeds / 2], wt[seeds / 2], wmax, dm, jm, ml, mp, ov, pd);
         fflush(stdout);
         free(its); free(att); free(wt);
     }
