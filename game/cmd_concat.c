@@ -105,8 +105,13 @@ static fs_status plot(const fs_concat_result *r, const char *path, const char *n
         { "mean min distance of mating facets", 0xD02020, r->nhist, NULL, r->hist_dist },
         { "mean penetration depth", 0x2040D0, r->nhist, NULL, r->hist_pen },
     };
+    /* the level's short name: up to a ':' ("Pillared rooms: eight quarters ..."), whole words */
+    char shortname[48];
+    snprintf(shortname, sizeof shortname, "%.47s", name);
+    char *colon = strchr(shortname, ':');
+    if (colon) *colon = 0;
     char title[160];
-    snprintf(title, sizeof title, "%.40s: R%d", name, r->n);
+    snprintf(title, sizeof title, "%s: R%d, %d joint(s)", shortname, r->n, r->njoints);
     fs_plot_desc d = { title, "iteration of the final attempt", "distance (log)", true, 2, s };
     fs_plot_lines(c, &d);
     fs_status st = fs_write_png_rgb8(path, c->w, c->h, c->rgb, err);

@@ -332,8 +332,6 @@ void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, 
         mat = ds.material;
         surface = FS_GPU_DYN_SURFACE_BASE + hit_index;
         scale = materials_at(mat).specular.w;
-        if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0)
-            parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
     } else if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
         fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
         N = fc.plane.xyz;
@@ -363,10 +361,14 @@ void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, 
             else N = vec3(0.0, 0.0, sgn.z);
         }
         scale = materials_at(mat).specular.w;
-        if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0)
-            parity = (checker2(p.x, p.y, scale) + uint(int(floor(p.z / scale)))) & 1u;
     }
     if (dot(N, d) > 0.0) N = -N;
+    // Objects: the 3-D checker at the hit moved 1e-3 cells into the object (docs/shading.md), so
+    // that a face lying on a cell boundary has one parity, not one per rounding of the hit.
+    if (hit_kind != 1u && HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0) {
+        vec3 q = p - (1e-3 * scale) * N;
+        parity = (checker2(q.x, q.y, scale) + uint(int(floor(q.z / scale)))) & 1u;
+    }
 }
 
 vec3 primary_dir(vec2 pix)

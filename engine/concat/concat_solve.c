@@ -752,7 +752,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
     res->scale = scale;
     char proof[480] = "";
     cc_touch *tt = cc_touch_create(p);
-    if (tt && cc_touch_conflict(tt)) snprintf(proof, sizeof proof, "%s", cc_touch_conflict(tt));
+    if (tt && cc_touch_conflict(tt)) snprintf(proof, sizeof proof, "%.470s", cc_touch_conflict(tt));
     cc_touch_destroy(tt);
     if (proof[0]) {
         /* a proof, not a numerical failure: no restarts, dimensions or joints (a joint would change

@@ -166,7 +166,7 @@ struct cc_touch {
     int *root;              /* class of each node */
     unsigned char *pair;    /* nb * nb */
     bool conflict;
-    char why[400];
+    char why[720];
 };
 
 cc_touch *cc_touch_create(const fs_concat_problem *p)

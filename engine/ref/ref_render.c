@@ -27,7 +27,14 @@ static int checker_parity(const fs_ref_scene *s, const fs_ref_hit *hit, const fs
         for (int i = 0; i < 3; i++)
             if (i != big) sum += (long long)floor(x[i] / sc);
     } else {
-        for (int i = 0; i < 3; i++) sum += (long long)floor(x[i] / sc);
+        /* Objects: the 3-D checker at the hit moved 1e-3 cells into the object, against the normal
+         * facing the ray, so that a face on a cell boundary has one parity (docs/shading.md). */
+        double nl[3], dl[3];
+        fs_pose_local_dir(s->w, hit->poly, hit->normal, nl);
+        fs_pose_local_dir(s->w, hit->poly, hit->dir, dl);
+        double dn = nl[0] * dl[0] + nl[1] * dl[1] + nl[2] * dl[2];
+        double sg = dn > 0 ? -1 : 1;   /* sg * nl faces the ray */
+        for (int i = 0; i < 3; i++) sum += (long long)floor((x[i] - 1e-3 * sc * sg * nl[i]) / sc);
     }
     return (int)(sum & 1);
 }

@@ -21,9 +21,10 @@ set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 # poses, render it with the reference (n-D, poses) and the GPU tracer (intrinsic); GPU tests run with
 # validation on (FS_TEST_ENV) and lavapipe's own leaks suppressed as in tests/gpu.
 # Every 3-manifold demo level is here but the render benchmarks (bench_*: no concatenation
-# content, large polytope counts). tunnel.json is proven impossible (its tunnel's two mouths are
-# glued into one rim, so two points of the tunnel 10 apart are one point of the manifold): the
-# test asserts that proof, found before any attempt.
+# content, large polytope counts). data/tunnel_one_piece.json is the tunnel level with its tunnel
+# as one box: its two mouths are glued into one rim, so two points of the box 10 apart are one
+# point of the manifold, and the test asserts that proof (found before any attempt). The demo level
+# cuts the same tunnel into three boxes, which close a triangle in 4D.
 if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   add_executable(test_concat_render test_concat_render.c)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
@@ -36,11 +37,11 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
     elseif(lv STREQUAL "two_shadows")
       # 2 restarts per dimension: the same 2 joints in 8 s instead of 30 s (default: 3 made, 1 pruned)
       set(args joints 2 restarts 2)
-    elseif(lv STREQUAL "tunnel")
-      set(args impossible 1)
     endif()
     add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lv}.json ${args})
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   endforeach()
+  add_test(NAME concat.render.tunnel_one_piece COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json impossible 1)
+  set_tests_properties(concat.render.tunnel_one_piece PROPERTIES LABELS gpu ENVIRONMENT "${FS_TEST_ENV}")
 endif()

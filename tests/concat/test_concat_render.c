@@ -18,6 +18,7 @@
 #include "fs_concat.h"
 #include "fs_level.h"
 #include "fs_ref.h"
+#include "fs_shared.h"
 #include "fs_test.h"
 #include "gpu_test_util.h"
 
@@ -40,7 +41,8 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "impossible")) want_impossible = atoi(argv[i + 1]);
     }
     char path[1200];
-    snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), argv[1]);
+    if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]);   /* a test fixture */
+    else snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), argv[1]);
     fs_error err = { 0 };
     fs_world *w = NULL, *posed = NULL, *back = NULL;
     fs_concat_problem *p = NULL;
@@ -109,6 +111,22 @@ int main(int argc, char **argv)
         printf("%s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, mean %.3f/255, "
                "%ld over %d/255\n", argv[1], yaws[v], 100.0 * frac, c.same_id, c.pixels, c.max_diff, c.mean_diff,
                c.color_bad, COLOR_TOL);
+        /* what the disagreeing pixels disagree on (polytope, surface, light mask, checker parity) */
+        int kinds[4] = {0};
+        for (long i = 0; i < (long)W * H; i++) {
+            uint32_t a = fg->id[i], b = fr->id[i];
+            if (a == b) continue;
+            if (FS_ID_POLY(a) != FS_ID_POLY(b)) kinds[0]++;
+            else if (FS_ID_SURFACE(a) != FS_ID_SURFACE(b)) kinds[1]++;
+            else if (FS_ID_LIGHTMASK(a) != FS_ID_LIGHTMASK(b)) kinds[2]++;
+            else kinds[3]++;
+            if (getenv("FS_TEST_VERBOSE"))
+                printf("  pixel (%ld, %ld): gpu poly %d surface %u mask %x parity %u, ref poly %d surface %u mask %x parity %u\n",
+                       i % W, i / W, FS_ID_POLY(a), FS_ID_SURFACE(a), FS_ID_LIGHTMASK(a), FS_ID_PARITY(a),
+                       FS_ID_POLY(b), FS_ID_SURFACE(b), FS_ID_LIGHTMASK(b), FS_ID_PARITY(b));
+        }
+        if (c.same_id < c.pixels)
+            printf("  differing ids: %d polytope, %d surface, %d light mask, %d checker parity\n", kinds[0], kinds[1], kinds[2], kinds[3]);
         CHECK(frac >= MIN_SAME_ID);
         CHECK_EQ_INT(c.color_bad, 0);
     }
