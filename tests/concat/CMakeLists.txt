@@ -7,15 +7,12 @@ target_link_libraries(test_concat PRIVATE concat_cases fs_testlib)
 add_test(NAME concat.rigid COMMAND test_concat rigid)
 add_test(NAME concat.collide COMMAND test_concat collide)
 add_test(NAME concat.touch COMMAND test_concat touch)
-foreach(c house house_yard band8 red_blue pillared octahedral impossible chain100 house3 red_blue3 octahedral3)
+# Every paper case with the default options (8 restarts per dimension, seed 1); the 20-seed table
+# of the same cases is printed by concat_bench (docs/concat.md).
+foreach(c house house_yard band8 red_blue seasons pillared octahedral impossible chain100 house3 red_blue3 seasons3
+          pillared3 octahedral3)
   add_test(NAME concat.case.${c} COMMAND test_concat case ${c})
 endforeach()
-# The slow cases seasons, seasons3, pillared3 (default 8 restarts: ~105 s and ~75 s plain for the last two, minutes under
-# ASan) run one attempt per dimension from a seed known to succeed quickly; the same assertions
-# (status, dimension, joints, links, penetration, hinges). The 20-seed default runs: concat_bench.
-add_test(NAME concat.case.seasons COMMAND test_concat case seasons seed 1 restarts 1)
-add_test(NAME concat.case.seasons3 COMMAND test_concat case seasons3 seed 2 restarts 1)
-add_test(NAME concat.case.pillared3 COMMAND test_concat case pillared3 seed 2 restarts 1)
 set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 # Consistency with rendering: concatenate a 3-manifold demo level, save + reload it with the computed
 # poses, render it with the reference (n-D, poses) and the GPU tracer (intrinsic); GPU tests run with

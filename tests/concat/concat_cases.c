@@ -243,21 +243,22 @@ static fs_concat_problem *chain100(void)
     return p;
 }
 
+/* max_dim / max_joints: what we measured over 20 seeds (docs/concat.md), never more than the paper's */
 const concat_case concat_cases[] = {
     { "house",        "Fig. 8",   2, house2,     3, 0, 3, 0, FS_CONCAT_OK },
     { "house_yard",   "Fig. 9",   2, house_yard, 3, 0, 3, 0, FS_CONCAT_OK },
     { "band8",        "Fig. 10",  2, band8,      3, 0, 3, 0, FS_CONCAT_OK },
-    { "red_blue",     "Fig. 11",  2, red_blue2,  3, 2, 3, 2, FS_CONCAT_OK },
-    { "seasons",      "Fig. 17",  2, seasons2,   4, 4, 4, 4, FS_CONCAT_OK },
-    { "pillared",     "Fig. 18e", 2, pillared2,  4, 4, 4, 4, FS_CONCAT_OK },
-    { "octahedral",   "Fig. 20a", 2, octa2,      0, -1, 5, 0, FS_CONCAT_OK },
+    { "red_blue",     "Fig. 11",  2, red_blue2,  3, 2, 3, 1, FS_CONCAT_OK },
+    { "seasons",      "Fig. 17",  2, seasons2,   4, 4, 4, 0, FS_CONCAT_OK },
+    { "pillared",     "Fig. 18e", 2, pillared2,  4, 4, 3, 0, FS_CONCAT_OK },
+    { "octahedral",   "Fig. 20a", 2, octa2,      0, -1, 3, 0, FS_CONCAT_OK },
     { "impossible",   "Fig. 20b", 2, impossible, 0, -1, 5, 0, FS_CONCAT_IMPOSSIBLE },
     { "chain100",     "Fig. 21",  1, chain100,   3, 0, 3, 0, FS_CONCAT_OK },
     { "house3",       "Fig. 14",  3, house3,     4, 0, 4, 0, FS_CONCAT_OK },
-    { "red_blue3",    "Fig. 13",  3, red_blue3,  4, 2, 4, 2, FS_CONCAT_OK },
-    { "seasons3",     "Fig. 17",  3, seasons3,   5, 4, 5, 4, FS_CONCAT_OK },
-    { "pillared3",    "Fig. 18",  3, pillared3,  5, 4, 5, 4, FS_CONCAT_OK },
-    { "octahedral3",  "Fig. 20a", 3, octa3,      6, -1, 6, 0, FS_CONCAT_OK },
+    { "red_blue3",    "Fig. 13",  3, red_blue3,  4, 2, 4, 1, FS_CONCAT_OK },
+    { "seasons3",     "Fig. 17",  3, seasons3,   5, 4, 5, 0, FS_CONCAT_OK },
+    { "pillared3",    "Fig. 18",  3, pillared3,  5, 4, 4, 0, FS_CONCAT_OK },
+    { "octahedral3",  "Fig. 20a", 3, octa3,      6, -1, 4, 0, FS_CONCAT_OK },
 };
 const int concat_ncases = (int)(sizeof concat_cases / sizeof concat_cases[0]);
 

@@ -12,8 +12,8 @@ typedef struct concat_case {
     /* what the paper reports (or what we require): largest dimension, most joints, expected status */
     int paper_dim;          /* 0 = not reported */
     int paper_joints;       /* -1 = not reported */
-    int max_dim;            /* tests assert final n <= max_dim */
-    int max_joints;         /* tests assert joints <= max_joints */
+    int max_dim;            /* tests assert final n <= max_dim (our 20-seed result, at most the paper's) */
+    int max_joints;         /* tests assert joints <= max_joints (likewise) */
     fs_concat_status expect;
 } concat_case;
 
