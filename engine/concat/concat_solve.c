@@ -705,11 +705,17 @@ static int prune_joints(fs_concat_problem *p, cc_pose **psp, int n, int nmax, do
                     random_poses(&c, &rs, ps);
                 }
                 double cost; int it;
+                c.rec = opt->record_history; c.nh = 0;
                 ok = attempt_lm(&c, ps, 400, &cost, &it);
                 res->attempts++; res->iterations += it;
                 if (ok) {
                     /* dimension may have risen: poses of this ctx are n = dim */
                     res->n = dim;
+                    if (opt->record_history) {   /* Fig. 15 of the attempt that is returned */
+                        free(res->hist_dist); free(res->hist_pen);
+                        res->hist_dist = c.hd; res->hist_pen = c.hp; res->nhist = c.nh;
+                        c.hd = c.hp = NULL; c.caph = 0;
+                    }
                 }
             }
             ctx_free(&c);

@@ -46,7 +46,8 @@ typedef enum fs_concat_method {
 
 typedef enum fs_concat_status {
     FS_CONCAT_OK = 0,
-    FS_CONCAT_IMPOSSIBLE,   /* links cannot close even ignoring collisions (Fig. 20b) */
+    FS_CONCAT_IMPOSSIBLE,   /* links cannot close even ignoring collisions (Fig. 20b), or, proven before
+                               any attempt, the gluing makes one polytope meet itself at two points */
     FS_CONCAT_FAILED,       /* iteration / dimension / joint limits reached */
     FS_CONCAT_BAD_INPUT
 } fs_concat_status;
@@ -64,7 +65,7 @@ typedef struct fs_concat_options {
     double link_tol;        /* largest residual link, relative to the scale; 0: 1e-6 */
     double thickness;       /* extrusion (Section 5.4) = clearance, relative to the scale; 0: 2e-3 */
     int max_joints;         /* 0: 16; -1: no joints */
-    bool record_history;    /* fill hist_* (Fig. 15) for the successful (or last) attempt */
+    bool record_history;    /* fill hist_* (Fig. 15) for the attempt returned (after pruning), or the last */
     bool keep_joints;       /* skip pruning: by default, after a success each joint is taken out in turn
                                and kept only if the rest no longer concatenates (Section 7.4) */
     fs_concat_log_fn log; void *log_user;
