@@ -134,7 +134,12 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         double l = l3len(N);
         l3scale(N, 1.0 / l, N);
         scale = w->materials[mat].checker_scale;
-        if (scale > 0) parity = (checker2(p[0], p[1], scale) + (uint32_t)(long)floor(p[2] / scale)) & 1u;
+        if (scale > 0) {
+            /* docs/shading.md: at the hit moved 1e-3 cells into the object (against the normal facing the ray) */
+            double sg = l3dot(N, d) > 0 ? 1 : -1, q[3];
+            for (int k = 0; k < 3; k++) q[k] = p[k] + 1e-3 * scale * sg * N[k];
+            parity = (checker2(q[0], q[1], scale) + (uint32_t)(long)floor(q[2] / scale)) & 1u;
+        }
     }
     if (l3dot(N, d) > 0) l3scale(N, -1, N);
     const fs_material *M = &w->materials[mat];
