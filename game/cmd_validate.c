@@ -1,11 +1,14 @@
 /* cmd_validate.c - `foldspace validate LEVEL... [--quiet]`: load each level with the full loader and
  * the world's checks, and print "LEVEL: ok (...)" or the error with its file:line:column / JSON
- * path. Exit status: 0 all levels valid, 1 some level is not, 2 usage error. */
+ * path. A game sidecar (X.game.json, the play guides) is checked against its level X.json, so that
+ * validating every .json file of content/levels checks everything there. Exit status: 0 all valid, 1 some file
+ * is not, 2 usage error. */
 #include <stdio.h>
 #include <string.h>
 
 #include "fs_commands.h"
 #include "fs_level.h"
+#include "fs_nav.h"
 
 static void validate__usage(FILE *out) {
     fprintf(out,
@@ -13,7 +16,8 @@ static void validate__usage(FILE *out) {
             "\n"
             "Loads each level as the game would (docs/level-format.md) and reports the first problem in\n"
             "each: file:line:column or the JSON path ($.doors[2].b.facet), what was expected and what was\n"
-            "found. Prints LEVEL: ok (counts) for a valid level.\n"
+            "found. Prints LEVEL: ok (counts) for a valid level. A game sidecar X.game.json (the guides of\n"
+            "foldspace play) is checked against its level X.json: rooms named, positions inside.\n"
             "\n"
             "  --quiet   print nothing for valid levels (errors are still printed, to stderr)\n"
             "  --help    this text\n"
@@ -46,6 +50,25 @@ int fs_cmd_validate(int argc, char **argv) {
         if (argv[i][0] == '-' && argv[i][1] != '\0') continue;
         fs_world *w = NULL;
         fs_error err;
+        size_t len = strlen(argv[i]);
+        const char *suffix = ".game.json";
+        if (len > strlen(suffix) && strcmp(argv[i] + len - strlen(suffix), suffix) == 0) {
+            char level[1024];
+            snprintf(level, sizeof level, "%.*s.json", (int)(len - strlen(suffix)), argv[i]);
+            fs_status st = fs_level_load(level, &w, &err);
+            fs_nav_guide_def guides[64];
+            int ng = 0;
+            if (st == FS_OK) st = fs_nav_guides_load(argv[i], w, guides, 64, &ng, &err);
+            if (st != FS_OK) {
+                char line[1600];
+                fs_error_format(&err, line, sizeof line);
+                fprintf(stderr, "%s (game sidecar of %s): %s [%s]\n", argv[i], level, line, fs_status_name(st));
+                bad++;
+            } else if (!quiet)
+                printf("%s: ok (game sidecar: %d guide(s) for %s)\n", argv[i], ng, level);
+            fs_world_destroy(w);
+            continue;
+        }
         fs_status st = fs_level_load(argv[i], &w, &err);
         if (st != FS_OK) {
             char line[1600];

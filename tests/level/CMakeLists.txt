@@ -14,7 +14,7 @@ set_tests_properties(level PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 600)
 # The validate subcommand, linked alone (game/main.c wires it into foldspace).
 add_executable(fs_validate_driver validate_main.c ${CMAKE_CURRENT_SOURCE_DIR}/../../game/cmd_validate.c)
 target_include_directories(fs_validate_driver PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../game)
-target_link_libraries(fs_validate_driver PRIVATE fs_level)
+target_link_libraries(fs_validate_driver PRIVATE fs_level fs_nav)   # fs_nav: game sidecars (guides)
 add_test(NAME level_validate_ok COMMAND fs_validate_driver validate
          ${FS_LEVEL_TEST_DIR}/good/two_rooms.json ${FS_LEVEL_TEST_DIR}/good/flat_2d.json)
 set_tests_properties(level_validate_ok PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
@@ -31,6 +31,13 @@ add_test(NAME level_validate_bad_message
                  "-DEXPECT=at $.polytopes[1].materail: unknown key"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_fail.cmake)
 set_tests_properties(level_validate_bad_message PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+# A sidecar naming a room its level does not have: exit 1 and the guide's JSON path.
+add_test(NAME level_validate_sidecar_bad
+         COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:fs_validate_driver>
+                 -DLEVEL=${FS_LEVEL_TEST_DIR}/sidecar/rooms.game.json
+                 "-DEXPECT=guides[0].start: unknown room \"green\""
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_fail.cmake)
+set_tests_properties(level_validate_sidecar_bad PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 add_test(NAME level_validate_help COMMAND fs_validate_driver validate --help)
 set_tests_properties(level_validate_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: foldspace validate")
 add_test(NAME level_validate_usage COMMAND fs_validate_driver validate)
@@ -50,6 +57,9 @@ if(EXISTS ${FS_CONTENT_DIR}/levels)
     add_test(NAME level_validate_content COMMAND fs_validate_driver validate ${FS_CONTENT_LEVELS})
     set_tests_properties(level_validate_content PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
   endif()
+  # Everything in content/levels, game sidecars included (checked against their levels).
+  add_test(NAME level_validate_content_all COMMAND fs_validate_driver validate ${FS_CONTENT_JSON})
+  set_tests_properties(level_validate_content_all PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 endif()
 
 # JSON Schema (draft 2020-12) with a real validator; skipped (77) when python3-jsonschema is missing.
