@@ -22,6 +22,8 @@ static void usage(FILE *f)
             "                    rigid-body springs + collision resolution\n"
             "  --restarts K      attempts per dimension (default 8)\n"
             "  --no-joints       never create joint polytopes\n"
+            "  --no-split        report a box that the gluing makes meet itself as impossible (with\n"
+            "                    the proof) instead of cutting it in 3 slabs: the same manifold\n"
             "  --keep-joints     keep every joint made (default: after a success each joint is\n"
             "                    taken out in turn and dropped if the rest still concatenates)\n"
             "  --plot conv.png   Fig. 15: mean min distance of mating facets and mean penetration\n"
@@ -124,7 +126,7 @@ int fs_cmd_concat(int argc, char **argv)
     const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL;
     fs_concat_options o = {0};
     o.seed = 1;
-    bool quiet = false;
+    bool quiet = false, split = true;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool more = i + 1 < argc;
@@ -142,6 +144,7 @@ int fs_cmd_concat(int argc, char **argv)
         }
         else if (!strcmp(a, "--no-joints")) o.max_joints = -1;
         else if (!strcmp(a, "--keep-joints")) o.keep_joints = true;
+        else if (!strcmp(a, "--no-split")) split = false;
         else if (!strcmp(a, "--plot") && more) plot_path = argv[++i];
         else if (!strcmp(a, "--picture") && more) pic_path = argv[++i];
         else if (!strcmp(a, "--quiet")) quiet = true;
@@ -160,6 +163,23 @@ int fs_cmd_concat(int argc, char **argv)
     fs_concat_result r = {0};
     int rc = 1;
     if (fs_level_load(in, &w, &err) != FS_OK) goto fail;
+    if (split) {
+        /* a box glued to itself at two distinct points cannot be placed rigidly, but the same
+         * manifold cut into slabs can (concat_split.c) */
+        fs_world *cut = NULL;
+        int ns = 0;
+        char why[600];
+        if (fs_concat_split_self_meeting(w, 4, &cut, &ns, why, sizeof why, &err) != FS_OK) {
+            /* not cut: the solver below reports the proof */
+            fs_error_format(&err, msg, sizeof msg);
+            fprintf(stderr, "concat: not cut: %s\n", msg);
+            memset(&err, 0, sizeof err);
+        } else if (cut) {
+            printf("%s: %s\n", in, why);
+            fs_world_destroy(w);
+            w = cut;
+        }
+    }
     if (fs_concat_problem_from_world(w, &p, &err) != FS_OK) goto fail;
     if (!quiet) fprintf(stderr, "concat: %s: %d %d-polytopes, %d doors\n", in, w->npolytopes, w->m, fs_concat_problem_ndoors(p));
     fs_concat_status cs = fs_concat_solve(p, &o, &r);

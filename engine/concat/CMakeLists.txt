@@ -5,7 +5,7 @@ add_library(fs_concat STATIC concat_problem.c concat_rigid.c concat_collide.c co
 target_include_directories(fs_concat PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_concat PUBLIC fs_math PRIVATE PkgConfig::QHULL_R)
 if(TARGET fs_world AND NOT FS_CONCAT_CORE_ONLY)
-  target_sources(fs_concat PRIVATE concat_world.c)
+  target_sources(fs_concat PRIVATE concat_world.c concat_split.c)
   target_link_libraries(fs_concat PUBLIC fs_world)
   target_compile_definitions(fs_concat PUBLIC FS_CONCAT_HAS_WORLD=1)
 endif()

@@ -49,6 +49,8 @@ void cc_touch_destroy(cc_touch *t);
 bool cc_touch_pair(const cc_touch *t, int i, int j);        /* i and j meet by construction */
 /* A body forced to meet itself at two distinct points (no rigid embedding): why, else NULL. */
 const char *cc_touch_conflict(const cc_touch *t);
+/* The body of that conflict and its two points (local); false when there is none. */
+bool cc_touch_conflict_points(const cc_touch *t, int *body, double a[3], double b[3]);
 /* The points of body i (local) that coincide with points of body j by construction. */
 int cc_touch_shared(const cc_touch *t, int i, int j, double (*out)[3], int max);
 

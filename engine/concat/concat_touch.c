@@ -166,6 +166,8 @@ struct cc_touch {
     int *root;              /* class of each node */
     unsigned char *pair;    /* nb * nb */
     bool conflict;
+    int conflict_body;
+    double conflict_a[3], conflict_b[3];
     char why[720];
 };
 
@@ -242,6 +244,9 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
             for (int c = 0; c < m; c++) d2 += (N[i].x[c] - N[j].x[c]) * (N[i].x[c] - N[j].x[c]);
             if (d2 <= eps * eps || t->conflict) continue;
             t->conflict = true;
+            t->conflict_body = bi;
+            memcpy(t->conflict_a, N[i].x, sizeof t->conflict_a);
+            memcpy(t->conflict_b, N[j].x, sizeof t->conflict_b);
             char a[64], b[64], others[200] = "";
             fmt_point(m, N[i].x, a, sizeof a);
             fmt_point(m, N[j].x, b, sizeof b);
@@ -271,6 +276,15 @@ void cc_touch_destroy(cc_touch *t)
 bool cc_touch_pair(const cc_touch *t, int i, int j) { return t && i != j && t->pair[i * t->nb + j]; }
 
 const char *cc_touch_conflict(const cc_touch *t) { return t && t->conflict ? t->why : NULL; }
+
+bool cc_touch_conflict_points(const cc_touch *t, int *body, double a[3], double b[3])
+{
+    if (!t || !t->conflict) return false;
+    *body = t->conflict_body;
+    memcpy(a, t->conflict_a, sizeof t->conflict_a);
+    memcpy(b, t->conflict_b, sizeof t->conflict_b);
+    return true;
+}
 
 int cc_touch_shared(const cc_touch *t, int i, int j, double (*out)[3], int max)
 {

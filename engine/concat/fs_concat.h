@@ -148,6 +148,16 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
  * the linear part of xform against E_B^T Rot E_A (Rot: the rotation taking a's outward facet
  * normal to b's inward one in R^n), and the link residual. Returns the largest of each. */
 void fs_concat_check_world(const fs_world *w, double *max_rot_err, double *max_link);
+/* The same manifold with box `poly` cut into npieces slabs across its local axis `axis`, glued
+ * back by whole faces (concat_split.c). The pieces keep the box's local coordinates (named
+ * NAME_1..NAME_k); cuts sit near the equal division, moved off objects, lights, the camera and door
+ * patches. Poses are dropped. */
+fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err);
+/* While some box of w meets itself (two of its points glued to one point of the manifold, which
+ * no rigid placement allows), cut it in 3 across the axis between those points, at most max_splits
+ * times. *out: the cut world, or NULL when nothing needed cutting; log: what was cut and why. */
+fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_world **out, int *nsplits,
+                                       char *log, size_t log_size, fs_error *err);
 #endif
 
 #endif

@@ -41,4 +41,21 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   endforeach()
   add_test(NAME concat.render.tunnel_one_piece COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json impossible 1)
   set_tests_properties(concat.render.tunnel_one_piece PROPERTIES LABELS gpu ENVIRONMENT "${FS_TEST_ENV}")
+  # ... and what `foldspace concat` does with it by default: cut the box in 3 (the same manifold,
+  # checked by rendering both), then concatenate and compare as for every level.
+  add_test(NAME concat.render.tunnel_one_piece_cut COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json split 1 joints 0)
+  set_tests_properties(concat.render.tunnel_one_piece_cut PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
+endif()
+# The command line: a self-glued 3-torus room cannot be cut clear of its light, so the proof is
+# reported (exit 3); the one-box tunnel is cut and concatenated.
+if(TARGET foldspace)
+  add_test(NAME concat.cli.torus_proof COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/bench_torus3.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/torus_posed.json --quiet)
+  set_tests_properties(concat.cli.torus_proof PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "impossible: cell's points \\(0, 0, 0\\) and \\(4, 0, 0\\)")
+  add_test(NAME concat.cli.tunnel_cut COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/tunnel_cut_posed.json --quiet)
+  set_tests_properties(concat.cli.tunnel_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "B cut in 3 across its x axis.*concatenated in 4D with 0 joint")
 endif()

@@ -8,7 +8,10 @@
  * Also checks, independently of the solver's contact model, that no two bodies overlap once eroded
  * by 0.1% of their width (concat_case_overlaps). With "impossible 1" the level must instead be
  * reported impossible with the proof of concat_touch.c (two points of one polytope glued together).
- * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] */
+ * With "split K" the level is first cut (fs_concat_split_self_meeting, K cuts expected), and the GPU
+ * renders of the cut and the uncut level (both intrinsic) must be identical in colour: the cut
+ * world is the same manifold.
+ * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -32,13 +35,14 @@ int main(int argc, char **argv)
     if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
     fs_concat_options o = { 0 };
     o.seed = 1;
-    int want_joints = -1, want_impossible = 0;
+    int want_joints = -1, want_impossible = 0, want_split = 0;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "dim")) o.dim_start = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "joints")) want_joints = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "impossible")) want_impossible = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "split")) want_split = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]);   /* a test fixture */
@@ -49,6 +53,45 @@ int main(int argc, char **argv)
     fs_concat_result r = { 0 };
     if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return 1; }
     CHECK(w->m == 3);
+    if (want_split) {
+        fs_world *cut = NULL;
+        int ns = 0;
+        char why[600];
+        CHECK(fs_concat_split_self_meeting(w, 4, &cut, &ns, why, sizeof why, &err) == FS_OK);
+        printf("%s: %d cut(s): %s\n", argv[1], ns, why);
+        CHECK_EQ_INT(ns, want_split);
+        if (!cut) { fs_world_destroy(w); return TEST_RESULT(); }
+        CHECK_EQ_INT(cut->npolytopes, w->npolytopes + 2 * ns);
+        /* the same manifold: the intrinsic GPU renders agree in colour (ids name other polytopes) */
+        fs_gpu *g0 = NULL;
+        fs_gpu_desc d0 = FS_GPU_DESC_DEFAULT;
+        fs_gpu_scene *s0 = NULL, *s1 = NULL;
+        fs_frame *f0 = fs_frame_create(W, H), *f1 = fs_frame_create(W, H);
+        if (fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
+            fs_gpu_scene_create(g0, cut, &s1, &err) == FS_OK) {
+            static const double yaws0[] = { 0.0, 50.0, -65.0 };
+            for (int v = 0; v < 3; v++) {
+                fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws0[v]);
+                fs_camera cam1 = cam;
+                cam1.polytope = cut->camera.polytope;
+                fs_gpu_render_desc r0 = { .camera = &cam }, r1 = { .camera = &cam1 };
+                CHECK(fs_gpu_render(s0, &r0, f0, NULL, &err) == FS_OK);
+                CHECK(fs_gpu_render(s1, &r1, f1, NULL, &err) == FS_OK);
+                int worst = 0;
+                for (long i = 0; i < 3L * W * H; i++) {
+                    int dd = abs((int)fs_linear_to_srgb8(f0->rgb[i]) - (int)fs_linear_to_srgb8(f1->rgb[i]));
+                    if (dd > worst) worst = dd;
+                }
+                printf("%s view %+4.0f deg: cut vs uncut level (GPU, intrinsic): max colour diff %d/255\n", argv[1], yaws0[v], worst);
+                CHECK(worst <= 1);
+            }
+        } else { gpu_test_print_error("gpu (cut vs uncut)", &err); CHECK(0); }
+        fs_frame_destroy(f0); fs_frame_destroy(f1);
+        fs_gpu_scene_destroy(s0); fs_gpu_scene_destroy(s1);
+        fs_gpu_destroy(g0);
+        fs_world_destroy(w);
+        w = cut;
+    }
     CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
     if (!p) { fs_world_destroy(w); return TEST_RESULT(); }
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;

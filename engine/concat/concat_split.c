@@ -1,0 +1,248 @@
+/* concat_split.c - cutting a box that the gluing makes meet itself into slabs, so that the same
+ * manifold can be concatenated.
+ *
+ * When two distinct points of one polytope are glued to one point of the manifold (concat_touch.c:
+ * the tunnel whose two mouths are one rim), no rigid placement exists, but the manifold itself is
+ * fine: cut the polytope across the direction between the two points and glue the pieces back by
+ * whole faces, and the pieces can bend in R^n where the whole could not (three slabs close a
+ * triangle). The cut world is the same manifold: the pieces keep the parent's local coordinates
+ * (objects, lights, door patches and checker textures do not move), so its intrinsic render is the
+ * parent's. Only boxes cut across one of their axes are handled. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "concat_internal.h"
+
+/* Extent [lo, hi] of an object along axis k, local coordinates. */
+static void object_extent(const fs_world *w, const fs_object *o, int k, double *lo, double *hi)
+{
+    if (o->kind == FS_OBJ_SPHERE) { *lo = o->center[k] - o->radius; *hi = o->center[k] + o->radius; }
+    else { *lo = o->bmin[k]; *hi = o->bmax[k]; }
+    (void)w;
+}
+
+/* A cut at x (on axis k of polytope poly) is allowed when nothing of the polytope straddles it:
+ * objects, lights, the camera, door patches on the facets along the axis. */
+static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol)
+{
+    for (int i = 0; i < w->nobjects; i++) {
+        const fs_object *o = &w->objects[i];
+        if (o->polytope != poly) continue;
+        double lo, hi;
+        object_extent(w, o, k, &lo, &hi);
+        if (lo < x + tol && hi > x - tol) return false;
+    }
+    for (int i = 0; i < w->nlights; i++)
+        if (w->lights[i].polytope == poly && fabs(w->lights[i].pos[k] - x) < tol) return false;
+    if (w->camera.polytope == poly && fabs(w->camera.pos[k] - x) < tol) return false;
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (d->from != poly || d->facet / 2 == k) continue;
+        double lo = INFINITY, hi = -INFINITY;
+        for (int q = 0; q < d->npatch; q++) { lo = fmin(lo, d->patch[q][k]); hi = fmax(hi, d->patch[q][k]); }
+        if (lo < x - tol && hi > x + tol) return false;
+    }
+    return true;
+}
+
+/* The piece (0..np-1) that holds the interval [lo, hi] on the axis, -1 when it straddles a cut. */
+static int piece_of(const double *edges, int np, double lo, double hi, double tol)
+{
+    for (int i = 0; i < np; i++)
+        if (lo >= edges[i] - tol && hi <= edges[i + 1] + tol) return i;
+    return -1;
+}
+
+fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err)
+{
+    *out = NULL;
+    int m = w->m;
+    if (poly < 0 || poly >= w->npolytopes || axis < 0 || axis >= m || npieces < 2 || npieces > 8)
+        return fs_error_set(err, FS_ERR_VALUE, "split: bad polytope %d, axis %d or piece count %d", poly, axis, npieces);
+    const fs_polytope *P = &w->polytopes[poly];
+    if (!P->is_box)
+        return fs_error_set(err, FS_ERR_LIMIT, "split: polytope \"%s\" is not a box (only boxes are cut)", P->name);
+    if (w->npolytopes + npieces - 1 > FS_MAX_POLYTOPES)
+        return fs_error_set(err, FS_ERR_LIMIT, "split: more than %d polytopes", FS_MAX_POLYTOPES);
+    double L = P->box_size[axis], tol = 1e-9 * L;
+    /* cuts near the equal division, moved (at most a third of a piece) off anything they would cut */
+    double edges[9];
+    edges[0] = 0; edges[npieces] = L;
+    for (int c = 1; c < npieces; c++) {
+        double target = L * c / npieces, best = NAN;
+        for (int s = 0; s <= 400 && isnan(best); s++)
+            for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
+                double x = target + sg * s * (L / npieces / 3) / 400;
+                if (x > edges[c - 1] + 0.1 * L / npieces && x < L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol)) best = x;
+            }
+        if (isnan(best))
+            return fs_error_set(err, FS_ERR_GEOMETRY, "split: no place to cut \"%s\" near %.4g along axis %d clear of its objects, lights and doors",
+                                P->name, target, axis);
+        edges[c] = best;
+    }
+    fs_world *o = fs_world_create(m);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    fs_status st = FS_OK;
+#define TRY(x) do { if ((st = (x)) != FS_OK) goto fail; } while (0)
+    snprintf(o->name, sizeof o->name, "%s", w->name);
+    for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
+    /* polytopes: poly's place is taken by its pieces; new index of old polytope i */
+    int shift = npieces - 1;
+#define NEWIDX(i) ((i) < poly ? (i) : (i) + shift)
+    for (int i = 0; i < w->npolytopes; i++) {
+        const fs_polytope *Q = &w->polytopes[i];
+        int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], c = 0;
+        for (int f = 0; f < Q->nfacets; f++) {
+            fnv[f] = Q->facets[f].nverts;
+            for (int k = 0; k < fnv[f]; k++) fv[c++] = Q->facets[f].verts[k];
+        }
+        int reps = i == poly ? npieces : 1;
+        for (int r = 0; r < reps; r++) {
+            int idx;
+            if (i != poly) {
+                if (Q->is_box) TRY(fs_world_add_box(o, Q->name, Q->box_size, Q->facets[0].material, &idx, err));
+                else TRY(fs_world_add_polytope(o, Q->name, Q->nverts, (const double (*)[3])Q->verts, Q->nfacets, fnv, fv,
+                                                Q->facets[0].material, &idx, err));
+            } else {
+                /* the box's own vertices and facet lists, its extent along the axis narrowed */
+                double v[FS_MAX_POLY_VERTS][3];
+                for (int k = 0; k < Q->nverts; k++) {
+                    memcpy(v[k], Q->verts[k], sizeof v[k]);
+                    v[k][axis] = Q->verts[k][axis] < 0.5 * L ? edges[r] : edges[r + 1];
+                }
+                char name[64];
+                snprintf(name, sizeof name, "%.56s_%d", Q->name, r + 1);
+                if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%d", Q->name, r + 1);
+                TRY(fs_world_add_polytope(o, name, Q->nverts, (const double (*)[3])v, Q->nfacets, fnv, fv,
+                                          Q->facets[0].material, &idx, err));
+            }
+            for (int f = 0; f < Q->nfacets && f < o->polytopes[idx].nfacets; f++)
+                o->polytopes[idx].facets[f].material = Q->facets[f].material;
+        }
+    }
+    /* doors: one per twin pair; a side on poly goes to the piece holding its patch */
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (d->twin < i) continue;
+        double pb[FS_MAX_PATCH_VERTS][3];
+        for (int k = 0; k < d->npatch; k++) fs_door_map_point(d, d->patch[k], pb[k]);
+        int a = NEWIDX(d->from), b = NEWIDX(d->to);
+        for (int side = 0; side < 2; side++) {
+            int pp = side ? d->to : d->from;
+            if (pp != poly) continue;
+            double lo = INFINITY, hi = -INFINITY;
+            for (int k = 0; k < d->npatch; k++) {
+                double x = side ? pb[k][axis] : d->patch[k][axis];
+                lo = fmin(lo, x); hi = fmax(hi, x);
+            }
+            int piece = piece_of(edges, npieces, lo, hi, tol);
+            if (piece < 0) { st = fs_error_set(err, FS_ERR_GEOMETRY, "split: a door patch of \"%s\" straddles a cut", P->name); goto fail; }
+            if (side) b = poly + piece; else a = poly + piece;
+        }
+        TRY(fs_world_add_door(o, a, d->facet, d->npatch, (const double (*)[3])d->patch, b, d->to_facet, d->npatch,
+                              (const double (*)[3])pb, NULL, NULL, err));
+    }
+    /* the cuts: piece r's +axis facet glued to piece r+1's -axis facet, whole faces, same coordinates */
+    for (int r = 0; r + 1 < npieces; r++) {
+        const fs_facet *F = &P->facets[2 * axis + 1];
+        double face[FS_MAX_PATCH_VERTS][3];
+        for (int k = 0; k < F->nverts; k++) {
+            memcpy(face[k], P->verts[F->verts[k]], sizeof face[k]);
+            face[k][axis] = edges[r + 1];
+        }
+        TRY(fs_world_add_door(o, poly + r, 2 * axis + 1, F->nverts, (const double (*)[3])face, poly + r + 1, 2 * axis,
+                              F->nverts, (const double (*)[3])face, NULL, NULL, err));
+    }
+    for (int i = 0; i < w->nobjects; i++) {
+        const fs_object *ob = &w->objects[i];
+        int q = NEWIDX(ob->polytope);
+        if (ob->polytope == poly) {
+            double lo, hi;
+            object_extent(w, ob, axis, &lo, &hi);
+            q = poly + piece_of(edges, npieces, lo, hi, tol);
+        }
+        if (ob->kind == FS_OBJ_BOX) TRY(fs_world_add_box_object(o, q, ob->bmin, ob->bmax, ob->material, ob->name, err));
+        else if (ob->kind == FS_OBJ_SPHERE) TRY(fs_world_add_sphere(o, q, ob->center, ob->radius, ob->material, ob->name, err));
+        else {
+            int nt = ob->tri_count;
+            double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
+            int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
+            if (!vv || !tt) { free(vv); free(tt); st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
+            for (int t = 0; t < nt; t++)
+                for (int k = 0; k < 3; k++) { memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3])); tt[t][k] = 3 * t + k; }
+            st = fs_world_add_mesh(o, q, 3 * nt, (const double (*)[3])vv, nt, (const int (*)[3])tt, ob->material, ob->name, err);
+            free(vv); free(tt);
+            if (st != FS_OK) goto fail;
+        }
+    }
+    for (int i = 0; i < w->nlights; i++) {
+        const fs_light *Lt = &w->lights[i];
+        int q = Lt->polytope == poly ? poly + piece_of(edges, npieces, Lt->pos[axis], Lt->pos[axis], tol) : NEWIDX(Lt->polytope);
+        TRY(fs_world_add_light(o, q, Lt->pos, Lt->color, Lt->intensity, Lt->falloff, err));
+    }
+    o->camera = w->camera;
+    if (w->camera.polytope == poly) o->camera.polytope = poly + piece_of(edges, npieces, w->camera.pos[axis], w->camera.pos[axis], tol);
+    else o->camera.polytope = NEWIDX(w->camera.polytope);
+    o->render = w->render;
+#undef NEWIDX
+    TRY(fs_world_finalize(o, err));
+#undef TRY
+    *out = o;
+    return FS_OK;
+fail:
+    fs_world_destroy(o);
+    return st;
+}
+
+fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_world **out, int *nsplits,
+                                       char *log, size_t log_size, fs_error *err)
+{
+    *out = NULL;
+    *nsplits = 0;
+    if (log && log_size) log[0] = 0;
+    size_t len = 0;
+    const fs_world *cur = w;
+    fs_world *owned = NULL;
+    for (;;) {
+        fs_concat_problem *p = NULL;
+        fs_status st = fs_concat_problem_from_world(cur, &p, err);
+        if (st != FS_OK) { fs_world_destroy(owned); return st; }
+        cc_touch *t = cc_touch_create(p);
+        int body = -1;
+        double a[3], b[3];
+        bool conflict = t && cc_touch_conflict_points(t, &body, a, b);
+        cc_touch_destroy(t);
+        int poly = conflict ? p->b[body].world_poly : -1;
+        fs_concat_problem_destroy(p);
+        if (!conflict) break;
+        if (*nsplits >= max_splits || poly < 0) {
+            fs_world_destroy(owned);
+            return fs_error_set(err, FS_ERR_LIMIT, "split: \"%s\" still meets itself after %d cut(s)",
+                                poly >= 0 ? cur->polytopes[poly].name : "?", *nsplits);
+        }
+        /* across the box axis closest to the direction between the two glued points */
+        int axis = 0;
+        double dv[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] }, dl = 0;
+        for (int k = 0; k < cur->m; k++) { dl += dv[k] * dv[k]; if (fabs(dv[k]) > fabs(dv[axis])) axis = k; }
+        if (fabs(dv[axis]) < 0.99 * sqrt(dl)) {
+            fs_world_destroy(owned);
+            return fs_error_set(err, FS_ERR_LIMIT, "split: \"%s\" meets itself along a direction that is not one of its axes",
+                                cur->polytopes[poly].name);
+        }
+        fs_world *next = NULL;
+        char name[64];
+        snprintf(name, sizeof name, "%s", cur->polytopes[poly].name);
+        st = fs_concat_split_box(cur, poly, axis, 3, &next, err);
+        fs_world_destroy(owned);
+        if (st != FS_OK) return st;
+        owned = next; cur = next;
+        (*nsplits)++;
+        if (log && len + 1 < log_size)
+            len += (size_t)snprintf(log + len, log_size - len, "%s%s cut in 3 across its %c axis (its points %.4g apart were glued together)",
+                                    len ? "; " : "", name, "xyz"[axis], sqrt(dl));
+    }
+    /* nothing cut: *out stays NULL and the caller keeps its world */
+    *out = owned;
+    return FS_OK;
+}
