@@ -112,8 +112,8 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
                     v[k][axis] = Q->verts[k][axis] < 0.5 * L ? edges[r] : edges[r + 1];
                 }
                 char name[64];
-                snprintf(name, sizeof name, "%.56s_%d", Q->name, r + 1);
-                if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%d", Q->name, r + 1);
+                snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
+                if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
                 TRY(fs_world_add_polytope(o, name, Q->nverts, (const double (*)[3])v, Q->nfacets, fnv, fv,
                                           Q->facets[0].material, &idx, err));
             }
