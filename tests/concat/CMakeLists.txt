@@ -47,7 +47,7 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   set_tests_properties(concat.render.tunnel_one_piece_cut PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 endif()
-# The command line: a self-glued 3-torus room cannot be cut clear of its light, so the proof is
+# The command line: a self-glued 3-torus room cannot be cut (any cut crosses its whole-face doors), so the proof is
 # reported (exit 3); the one-box tunnel is cut and concatenated.
 if(TARGET foldspace)
   add_test(NAME concat.cli.torus_proof COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/bench_torus3.json
