@@ -57,4 +57,13 @@ int cc_touch_shared(const cc_touch *t, int i, int j, double (*out)[3], int max);
 /* The body minus the neighbourhood (rel times its width) of the shared points (count, 0 if none). */
 int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], double rel, double (*out)[3], int max);
 
+#ifdef FS_CONCAT_HAS_WORLD
+/* Copies of a world's parts into a world being built (concat_world.c; used by concat_split.c):
+ * polytope Q under name (NULL: Q's), with verts replacing its vertices (NULL: Q's own; a box stays
+ * a box) and Q's facet lists and facet materials; object ob put into polytope poly. */
+fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
+                                     int *idx, fs_error *err);
+fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err);
+#endif
+
 #endif

@@ -13,7 +13,7 @@
 #define SHRINK 0.05   /* neighbours are shrunk by 5% about their centroids: measured away from the shared facet */
 #define CLEAR 0.02    /* bodies meeting by construction are cut 2% of their width clear of the shared points */
 
-typedef struct tpair { int i, j, ni, nj; fs_vec vi[FS_CONCAT_MAX_VERTS], vj[FS_CONCAT_MAX_VERTS]; } tpair;
+typedef struct tpair { int ni, nj; fs_vec vi[FS_CONCAT_MAX_VERTS], vj[FS_CONCAT_MAX_VERTS]; } tpair;
 
 typedef struct contact { int i, j; double phi; fs_vec u, qa, qb; } contact;
 
@@ -25,9 +25,8 @@ typedef struct ctx {
     bool contacts_on;
     cc_link *links; int nl;
     unsigned char *nbr;     /* share a door */
-    unsigned char *touch;   /* meet by construction (concat_touch.c) */
-    int *tp_of; struct tpair *tp; int ntp;   /* per touching pair: the bodies cut clear of the shared points */
-    fs_vec *wcut;            /* scratch: world vertices of cut bodies */
+    int *tp_of; struct tpair *tp; int ntp;   /* pairs meeting by construction (concat_touch.c): the bodies cut clear of the shared points */
+    fs_vec *wcut;           /* scratch: world vertices of cut bodies */
     fs_vec *loc;            /* nb * MAXV offsets from the centroid */
     fs_vec *wf, *ws;        /* world vertices, full and shrunk */
     contact *con; int ncon, capcon;
@@ -68,7 +67,7 @@ static fs_vec pad(int m, const double *x, const double *c)
 /* ---- context ---- */
 static void ctx_free(ctx *c)
 {
-    free(c->links); free(c->nbr); free(c->touch); free(c->tp_of); free(c->tp); free(c->wcut); free(c->loc); free(c->wf); free(c->ws); free(c->con);
+    free(c->links); free(c->nbr); free(c->tp_of); free(c->tp); free(c->wcut); free(c->loc); free(c->wf); free(c->ws); free(c->con);
     free(c->H); free(c->g); free(c->Hs); free(c->dx); free(c->hd); free(c->hp);
     memset(c, 0, sizeof *c);
 }
@@ -86,14 +85,13 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
     for (int d = 0; d < p->nd; d++) if (!p->d[d].replaced) nl += p->d[d].np;
     c->links = calloc((size_t)nl + 1, sizeof(cc_link));
     c->nbr = calloc((size_t)(c->nb * c->nb), 1);
-    c->touch = calloc((size_t)(c->nb * c->nb), 1);
     c->loc = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     c->wf = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     c->ws = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     size_t N = (size_t)c->nb * (size_t)c->P;
     c->H = calloc(N * N, sizeof(double)); c->Hs = calloc(N * N, sizeof(double));
     c->g = calloc(N, sizeof(double)); c->dx = calloc(N, sizeof(double));
-    if (!c->links || !c->nbr || !c->touch || !c->loc || !c->wf || !c->ws || !c->H || !c->Hs || !c->g || !c->dx) return false;
+    if (!c->links || !c->nbr || !c->loc || !c->wf || !c->ws || !c->H || !c->Hs || !c->g || !c->dx) return false;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced) continue;
@@ -122,7 +120,6 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
             if (!ntp) { cc_touch_destroy(t); return false; }
             c->tp = ntp;
             tpair *q = &c->tp[c->ntp];
-            q->i = i; q->j = j;
             double sh[FS_CONCAT_MAX_VERTS][3], cv[FS_CONCAT_MAX_VERTS][3];
             int ns = cc_touch_shared(t, i, j, sh, FS_CONCAT_MAX_VERTS);
             q->ni = cc_clip_shared(c->m, &p->b[i], ns, (const double (*)[3])sh, CLEAR, cv, FS_CONCAT_MAX_VERTS);
@@ -130,7 +127,6 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
             ns = cc_touch_shared(t, j, i, sh, FS_CONCAT_MAX_VERTS);
             q->nj = cc_clip_shared(c->m, &p->b[j], ns, (const double (*)[3])sh, CLEAR, cv, FS_CONCAT_MAX_VERTS);
             for (int k = 0; k < q->nj; k++) q->vj[k] = pad(c->m, cv[k], p->b[j].c);
-            c->touch[i * c->nb + j] = c->touch[j * c->nb + i] = 1;
             c->tp_of[i * c->nb + j] = c->tp_of[j * c->nb + i] = c->ntp++;
         }
     cc_touch_destroy(t);
@@ -140,13 +136,12 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
 static void world_verts(ctx *c, const cc_pose *ps)
 {
     int n = c->n;
-    for (int i = 0; i < c->nb; i++) {
+    for (int i = 0; i < c->nb; i++)
         for (int k = 0; k < c->p->b[i].nv; k++) {
             fs_vec q = fs_mvmul(n, n, &ps[i].R, c->loc[i * FS_CONCAT_MAX_VERTS + k]);
             c->wf[i * FS_CONCAT_MAX_VERTS + k] = fs_vadd(n, ps[i].p, q);
             c->ws[i * FS_CONCAT_MAX_VERTS + k] = fs_vmad(n, ps[i].p, q, 1 - SHRINK);
         }
-    }
 }
 
 static fs_vec link_res(const ctx *c, const cc_pose *ps, const cc_link *l)
@@ -621,7 +616,6 @@ static void fill_poses(const ctx *c, const cc_pose *ps, fs_concat_result *res)
     res->n = n;
 }
 
-
 /* ---- joint pruning (Section 7.4: joints are often made that are not needed) ----
  * Joints are made one at a time from failed attempts, so an early one may be superfluous once a
  * later one exists. After a success each joint is taken out in turn (newest first) and the rest
@@ -695,11 +689,10 @@ static int prune_joints(fs_concat_problem *p, cc_pose **psp, int n, int nmax, do
         for (int dim = n; dim <= nmax && !ok; dim++) {
             ctx c;
             if (!ctx_init(&c, &q, dim, scale, h, ltol)) { ctx_free(&c); continue; }
-            for (int r = 0; r <= restarts && !ok; r++, tries++) {
-                if (r == 0) {
-                    if (dim != n) continue;
-                    memcpy(ps, start, sizeof(cc_pose) * (size_t)q.nb);   /* warm start */
-                } else {
+            /* r = 0: warm start from the solution (its dimension only), then random poses */
+            for (int r = dim == n ? 0 : 1; r <= restarts && !ok; r++, tries++) {
+                if (r == 0) memcpy(ps, start, sizeof(cc_pose) * (size_t)q.nb);
+                else {
                     uint64_t rs = seed ^ (0x5bd1e995ULL * (uint64_t)(dim * 31 + r + 7 * j + 1));
                     rng_next(&rs);
                     random_poses(&c, &rs, ps);

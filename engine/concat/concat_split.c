@@ -15,11 +15,10 @@
 #include "concat_internal.h"
 
 /* Extent [lo, hi] of an object along axis k, local coordinates. */
-static void object_extent(const fs_world *w, const fs_object *o, int k, double *lo, double *hi)
+static void object_extent(const fs_object *o, int k, double *lo, double *hi)
 {
     if (o->kind == FS_OBJ_SPHERE) { *lo = o->center[k] - o->radius; *hi = o->center[k] + o->radius; }
-    else { *lo = o->bmin[k]; *hi = o->bmax[k]; }
-    (void)w;
+    else { *lo = o->bmin[k]; *hi = o->bmax[k]; }   /* boxes, and meshes by their bounds */
 }
 
 /* A cut at x (on axis k of polytope poly) is allowed when nothing of the polytope straddles it:
@@ -30,7 +29,7 @@ static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol)
         const fs_object *o = &w->objects[i];
         if (o->polytope != poly) continue;
         double lo, hi;
-        object_extent(w, o, k, &lo, &hi);
+        object_extent(o, k, &lo, &hi);
         if (lo < x + tol && hi > x - tol) return false;
     }
     for (int i = 0; i < w->nlights; i++)
@@ -92,33 +91,19 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
 #define NEWIDX(i) ((i) < poly ? (i) : (i) + shift)
     for (int i = 0; i < w->npolytopes; i++) {
         const fs_polytope *Q = &w->polytopes[i];
-        int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], c = 0;
-        for (int f = 0; f < Q->nfacets; f++) {
-            fnv[f] = Q->facets[f].nverts;
-            for (int k = 0; k < fnv[f]; k++) fv[c++] = Q->facets[f].verts[k];
-        }
-        int reps = i == poly ? npieces : 1;
-        for (int r = 0; r < reps; r++) {
-            int idx;
-            if (i != poly) {
-                if (Q->is_box) TRY(fs_world_add_box(o, Q->name, Q->box_size, Q->facets[0].material, &idx, err));
-                else TRY(fs_world_add_polytope(o, Q->name, Q->nverts, (const double (*)[3])Q->verts, Q->nfacets, fnv, fv,
-                                                Q->facets[0].material, &idx, err));
-            } else {
-                /* the box's own vertices and facet lists, its extent along the axis narrowed */
-                double v[FS_MAX_POLY_VERTS][3];
-                for (int k = 0; k < Q->nverts; k++) {
-                    memcpy(v[k], Q->verts[k], sizeof v[k]);
-                    v[k][axis] = Q->verts[k][axis] < 0.5 * L ? edges[r] : edges[r + 1];
-                }
-                char name[64];
-                snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
-                if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
-                TRY(fs_world_add_polytope(o, name, Q->nverts, (const double (*)[3])v, Q->nfacets, fnv, fv,
-                                          Q->facets[0].material, &idx, err));
+        int idx;
+        if (i != poly) { TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err)); continue; }
+        for (int r = 0; r < npieces; r++) {
+            /* the box's own vertices and facet lists, its extent along the axis narrowed */
+            double v[FS_MAX_POLY_VERTS][3];
+            for (int k = 0; k < Q->nverts; k++) {
+                memcpy(v[k], Q->verts[k], sizeof v[k]);
+                v[k][axis] = Q->verts[k][axis] < 0.5 * L ? edges[r] : edges[r + 1];
             }
-            for (int f = 0; f < Q->nfacets && f < o->polytopes[idx].nfacets; f++)
-                o->polytopes[idx].facets[f].material = Q->facets[f].material;
+            char name[64];
+            snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
+            if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
+            TRY(cc_world_add_polytope_like(o, Q, name, (const double (*)[3])v, &idx, err));
         }
     }
     /* doors: one per twin pair; a side on poly goes to the piece holding its patch */
@@ -159,22 +144,10 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
         int q = NEWIDX(ob->polytope);
         if (ob->polytope == poly) {
             double lo, hi;
-            object_extent(w, ob, axis, &lo, &hi);
+            object_extent(ob, axis, &lo, &hi);
             q = poly + piece_of(edges, npieces, lo, hi, tol);
         }
-        if (ob->kind == FS_OBJ_BOX) TRY(fs_world_add_box_object(o, q, ob->bmin, ob->bmax, ob->material, ob->name, err));
-        else if (ob->kind == FS_OBJ_SPHERE) TRY(fs_world_add_sphere(o, q, ob->center, ob->radius, ob->material, ob->name, err));
-        else {
-            int nt = ob->tri_count;
-            double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
-            int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
-            if (!vv || !tt) { free(vv); free(tt); st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
-            for (int t = 0; t < nt; t++)
-                for (int k = 0; k < 3; k++) { memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3])); tt[t][k] = 3 * t + k; }
-            st = fs_world_add_mesh(o, q, 3 * nt, (const double (*)[3])vv, nt, (const int (*)[3])tt, ob->material, ob->name, err);
-            free(vv); free(tt);
-            if (st != FS_OK) goto fail;
-        }
+        TRY(cc_world_add_object_like(o, w, ob, q, err));
     }
     for (int i = 0; i < w->nlights; i++) {
         const fs_light *Lt = &w->lights[i];

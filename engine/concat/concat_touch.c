@@ -76,23 +76,14 @@ static bool hull_inside(int m, const hull *h, const double *x, double eps)
     return true;
 }
 
-static bool inv3(int m, double A[3][3], double out[3][3])
+/* A x = b for m <= 3 with fs_solve; false when singular. */
+static bool solve3(int m, const double A[3][3], const double *b, double *x)
 {
-    double M[3][6] = {{0}};
-    for (int i = 0; i < m; i++) { for (int j = 0; j < m; j++) M[i][j] = A[i][j]; M[i][m + i] = 1; }
-    for (int c = 0; c < m; c++) {
-        int piv = c;
-        for (int r = c + 1; r < m; r++) if (fabs(M[r][c]) > fabs(M[piv][c])) piv = r;
-        if (fabs(M[piv][c]) < 1e-12) return false;
-        for (int j = 0; j < 2 * m; j++) { double t = M[c][j]; M[c][j] = M[piv][j]; M[piv][j] = t; }
-        double d = M[c][c];
-        for (int j = 0; j < 2 * m; j++) M[c][j] /= d;
-        for (int r = 0; r < m; r++) if (r != c) {
-            double f = M[r][c];
-            for (int j = 0; j < 2 * m; j++) M[r][j] -= f * M[c][j];
-        }
-    }
-    for (int i = 0; i < m; i++) for (int j = 0; j < m; j++) out[i][j] = M[i][m + j];
+    fs_mat a = fs_mzero();
+    fs_vec bv = fs_vzero(), xv;
+    for (int r = 0; r < m; r++) { bv.v[r] = b[r]; for (int c = 0; c < m; c++) a.m[r][c] = A[r][c]; }
+    if (fs_solve(m, &a, bv, &xv) != FS_MATH_OK) return false;
+    for (int r = 0; r < m; r++) x[r] = xv.v[r];
     return true;
 }
 
@@ -132,14 +123,11 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
         }
     }
     for (int k = 0; k < m; k++) { U[k][col] = ns[k]; V[k][col] = -nt[k]; }
-    double Ui[3][3];
-    if (!inv3(m, U, Ui)) return d;
+    /* L U = V, row by row: U^T l_i = v_i */
+    double Ut[3][3] = {{0}};
+    for (int r = 0; r < m; r++) for (int c = 0; c < m; c++) Ut[r][c] = U[c][r];
     for (int i = 0; i < m; i++)
-        for (int j = 0; j < m; j++) {
-            double s = 0;
-            for (int k = 0; k < m; k++) s += V[i][k] * Ui[k][j];
-            d.L[i][j] = s;
-        }
+        if (!solve3(m, Ut, V[i], d.L[i])) return d;
     for (int i = 0; i < m; i++) d.t[i] = pt[0][i] - dot3(m, d.L[i], ps[0]);
     d.ok = true;
     return d;
@@ -222,6 +210,8 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
                     if (dd2 <= eps * eps) hit = q;
                 }
                 if (hit < 0) {
+                    /* past the cap a point is not followed: a missed pair only makes the contact
+                     * test stricter, a missed conflict is still found by the solver's link test */
                     if (nn == MAX_NODES) continue;
                     hit = nn++;
                     N[hit].body = dst;
@@ -306,13 +296,12 @@ static int halfspace_verts(int m, const hull *h, double tol, double dup_eps, dou
         for (int j = (m >= 2 ? i + 1 : i); j < (m >= 2 ? np : i + 1); j++)
             for (int k = (m == 3 ? j + 1 : j); k < (m == 3 ? np : j + 1); k++) {
                 int idx[3] = { i, j, k };
-                double A[3][3] = {{0}}, Ai[3][3], rhs[3] = {0}, x[3] = {0};
+                double A[3][3] = {{0}}, rhs[3] = {0}, x[3] = {0};
                 for (int r = 0; r < m; r++) {
                     for (int c = 0; c < m; c++) A[r][c] = h->n[idx[r]][c];
                     rhs[r] = h->o[idx[r]];
                 }
-                if (!inv3(m, A, Ai)) continue;
-                for (int r = 0; r < m; r++) x[r] = dot3(m, Ai[r], rhs);
+                if (!solve3(m, A, rhs, x)) continue;
                 bool in = true;
                 for (int f = 0; f < np && in; f++) in = dot3(m, h->n[f], x) <= h->o[f] + tol;
                 if (!in) continue;

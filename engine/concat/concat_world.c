@@ -42,6 +42,41 @@ fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **ou
     return FS_OK;
 }
 
+fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
+                                     int *idx, fs_error *err)
+{
+    fs_status st;
+    if (!name) name = Q->name;
+    if (Q->is_box && !verts) st = fs_world_add_box(o, name, Q->box_size, Q->facets[0].material, idx, err);
+    else {
+        int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], c = 0;
+        for (int f = 0; f < Q->nfacets; f++) {
+            fnv[f] = Q->facets[f].nverts;
+            for (int k = 0; k < fnv[f]; k++) fv[c++] = Q->facets[f].verts[k];
+        }
+        st = fs_world_add_polytope(o, name, Q->nverts, verts ? verts : (const double (*)[3])Q->verts, Q->nfacets, fnv, fv,
+                                   Q->facets[0].material, idx, err);
+    }
+    if (st != FS_OK) return st;
+    for (int f = 0; f < Q->nfacets && f < o->polytopes[*idx].nfacets; f++) o->polytopes[*idx].facets[f].material = Q->facets[f].material;
+    return FS_OK;
+}
+
+fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err)
+{
+    if (ob->kind == FS_OBJ_BOX) return fs_world_add_box_object(o, poly, ob->bmin, ob->bmax, ob->material, ob->name, err);
+    if (ob->kind == FS_OBJ_SPHERE) return fs_world_add_sphere(o, poly, ob->center, ob->radius, ob->material, ob->name, err);
+    int nt = ob->tri_count;
+    double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
+    int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
+    if (!vv || !tt) { free(vv); free(tt); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    for (int t = 0; t < nt; t++)
+        for (int k = 0; k < 3; k++) { memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3])); tt[t][k] = 3 * t + k; }
+    fs_status st = fs_world_add_mesh(o, poly, 3 * nt, (const double (*)[3])vv, nt, (const int (*)[3])tt, ob->material, ob->name, err);
+    free(vv); free(tt);
+    return st;
+}
+
 fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p, const fs_concat_result *res,
                                    fs_world **out, fs_error *err)
 {
@@ -55,19 +90,8 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     snprintf(o->name, sizeof o->name, "%s", w->name);
     for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     for (int i = 0; i < w->npolytopes; i++) {
-        const fs_polytope *P = &w->polytopes[i];
         int idx;
-        if (P->is_box) TRY(fs_world_add_box(o, P->name, P->box_size, P->facets[0].material, &idx, err));
-        else {
-            int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], c = 0;
-            for (int f = 0; f < P->nfacets; f++) {
-                fnv[f] = P->facets[f].nverts;
-                for (int k = 0; k < fnv[f]; k++) fv[c++] = P->facets[f].verts[k];
-            }
-            TRY(fs_world_add_polytope(o, P->name, P->nverts, (const double (*)[3])P->verts, P->nfacets, fnv, fv,
-                                      P->facets[0].material, &idx, err));
-        }
-        for (int f = 0; f < P->nfacets && f < o->polytopes[idx].nfacets; f++) o->polytopes[idx].facets[f].material = P->facets[f].material;
+        TRY(cc_world_add_polytope_like(o, &w->polytopes[i], NULL, NULL, &idx, err));
     }
     /* joints: prisms over the door patch, facet 0 bottom, 1 top, then the sides */
     for (int b = w->npolytopes; b < p->nb; b++) {
@@ -101,22 +125,7 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
         TRY(fs_world_add_door(o, D->a, D->wfa, D->np, (const double (*)[3])D->pa, D->b, D->wfb, D->np,
                               (const double (*)[3])D->pb, NULL, NULL, err));
     }
-    for (int i = 0; i < w->nobjects; i++) {
-        const fs_object *ob = &w->objects[i];
-        if (ob->kind == FS_OBJ_BOX) TRY(fs_world_add_box_object(o, ob->polytope, ob->bmin, ob->bmax, ob->material, ob->name, err));
-        else if (ob->kind == FS_OBJ_SPHERE) TRY(fs_world_add_sphere(o, ob->polytope, ob->center, ob->radius, ob->material, ob->name, err));
-        else {
-            int nt = ob->tri_count;
-            double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
-            int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
-            if (!vv || !tt) { free(vv); free(tt); st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
-            for (int t = 0; t < nt; t++)
-                for (int k = 0; k < 3; k++) { memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3])); tt[t][k] = 3 * t + k; }
-            st = fs_world_add_mesh(o, ob->polytope, 3 * nt, (const double (*)[3])vv, nt, (const int (*)[3])tt, ob->material, ob->name, err);
-            free(vv); free(tt);
-            if (st != FS_OK) goto fail;
-        }
-    }
+    for (int i = 0; i < w->nobjects; i++) TRY(cc_world_add_object_like(o, w, &w->objects[i], w->objects[i].polytope, err));
     for (int i = 0; i < w->nlights; i++) {
         const fs_light *L = &w->lights[i];
         TRY(fs_world_add_light(o, L->polytope, L->pos, L->color, L->intensity, L->falloff, err));
