@@ -1,5 +1,6 @@
 /* fs_light.c - enumeration of light-ray paths (paper Section 4.2, Fig. 7b) by the paper's sampled
  * light rays or by exact beam tracing through door windows, and their packing for the GPU. */
+#include <limits.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -192,6 +193,8 @@ typedef struct light_beam {
     double max_distance;
     double min_att;
     light_window *stack;   /* one window per depth */
+    struct light_frame *frames;   /* one frame per depth */
+    int cap;               /* entries of stack and frames */
     long long clipped;
     bool limit;            /* a window outgrew FS_LIGHT_MAX_WINDOW_VERTS */
 } light_beam;
@@ -328,43 +331,84 @@ static bool light__clip_cone(int m, const double apex[3], const light_window *wi
     return true;
 }
 
-static void light__beam(light_beam *b, int node, int depth)
+/* One level of the depth-first beam search: the node, and where its door loop resumes. */
+typedef struct light_frame { int node, f, k; } light_frame;
+
+/* Grow the frame and window stacks to hold depth `need` (windows[depth] is the window that a frame at
+ * that depth entered through; windows[depth + 1] its children's candidates). */
+static bool light__beam_reserve(light_beam *b, int need)
+{
+    if (need < b->cap) return true;
+    int nc = b->cap ? b->cap : 64;
+    while (nc <= need) {
+        if (nc > INT_MAX / 2) return false;
+        nc *= 2;
+    }
+    light_window *ws = realloc(b->stack, sizeof *ws * (size_t)nc);
+    if (!ws) return false;
+    b->stack = ws;
+    light_frame *fr = realloc(b->frames, sizeof *fr * (size_t)nc);
+    if (!fr) return false;
+    b->frames = fr;
+    b->cap = nc;
+    return true;
+}
+
+/* Depth-first enumeration of every door sequence a beam from the light gets through. Iterative with
+ * explicit stacks grown on demand: the depth is input (max_crossings, up to 10^9 from the command
+ * line), so it must not be the C stack's; the depth is bounded by the trie's node budget anyway,
+ * since every level adds a node. */
+static void light__beam(light_beam *b, int root)
 {
     const fs_world *w = b->w;
     light_trie *t = b->t;
     int m = w->m;
-    if (depth >= b->max_crossings || b->limit || t->overflow || t->nomem) return;
-    const light_node nd = t->nodes[node];   /* copy: the node array may move */
-    const fs_polytope *P = &w->polytopes[nd.poly];
-    int entry_facet = nd.door >= 0 ? w->doors[nd.door].to_facet : -1;
-    const light_window *win = nd.door >= 0 ? &b->stack[depth] : NULL;
-    light_window *next = &b->stack[depth + 1];
-    for (int f = 0; f < P->nfacets; f++) {
-        if (f == entry_facet) continue;   /* a straight ray cannot leave through the facet it entered */
-        for (int k = 0; k < P->facets[f].door_count; k++) {
-            int di = P->facets[f].first_door + k;
-            const fs_door *D = &w->doors[di];
-            next->n = D->npatch;
-            for (int j = 0; j < D->npatch; j++) l3copy(next->v[j], D->patch[j]);
-            if (m == 2) next->n = 2;
-            double full = light__poly_measure(m, next);
-            if (win && !light__clip_cone(m, nd.pos, win, next)) { b->limit = true; return; }
-            b->clipped++;
-            /* Positive measure: a beam of rays, not a grazing line (sampling finds only those). */
-            if (next->n == 0 || light__poly_measure(m, next) <= 1e-9 * full) continue;
-            double reach = light__window_dist(m, next, nd.pos);
-            if (reach > b->max_distance) continue;
-            if (b->min_att > 0) {
-                const fs_light *L = &w->lights[nd.light];
-                if (L->intensity / (1.0 + L->falloff * reach * reach) < b->min_att) continue;
+    if (!light__beam_reserve(b, 1)) { t->nomem = true; return; }
+    int top = 0;
+    b->frames[0] = (light_frame){ root, 0, 0 };
+    while (top >= 0) {
+        if (b->limit || t->overflow || t->nomem) return;
+        const int depth = top;
+        light_frame *fr = &b->frames[top];
+        if (depth >= b->max_crossings) { top--; continue; }
+        const light_node nd = t->nodes[fr->node];   /* copy: the node array may move */
+        const fs_polytope *P = &w->polytopes[nd.poly];
+        int entry_facet = nd.door >= 0 ? w->doors[nd.door].to_facet : -1;
+        const light_window *win = nd.door >= 0 ? &b->stack[depth] : NULL;
+        light_window *next = &b->stack[depth + 1];
+        int pushed = -1;
+        for (; fr->f < P->nfacets && pushed < 0; fr->f++, fr->k = 0) {
+            int f = fr->f;
+            if (f == entry_facet) continue;   /* a straight ray cannot leave through the facet it entered */
+            while (fr->k < P->facets[f].door_count) {
+                int di = P->facets[f].first_door + fr->k++;
+                const fs_door *D = &w->doors[di];
+                next->n = D->npatch;
+                for (int j = 0; j < D->npatch; j++) l3copy(next->v[j], D->patch[j]);
+                if (m == 2) next->n = 2;
+                double full = light__poly_measure(m, next);
+                if (win && !light__clip_cone(m, nd.pos, win, next)) { b->limit = true; return; }
+                b->clipped++;
+                /* Positive measure: a beam of rays, not a grazing line (sampling finds only those). */
+                if (next->n == 0 || light__poly_measure(m, next) <= 1e-9 * full) continue;
+                double reach = light__window_dist(m, next, nd.pos);
+                if (reach > b->max_distance) continue;
+                if (b->min_att > 0) {
+                    const fs_light *L = &w->lights[nd.light];
+                    if (L->intensity / (1.0 + L->falloff * reach * reach) < b->min_att) continue;
+                }
+                int c = light__trie_child(t, w, fr->node, di, reach);
+                if (c < 0) return;
+                /* the window, in the next polytope's coordinates */
+                for (int j = 0; j < next->n; j++) fs_door_map_point(D, next->v[j], next->v[j]);
+                pushed = c;
+                break;
             }
-            int c = light__trie_child(t, w, node, di, reach);
-            if (c < 0) return;
-            /* the window, in the next polytope's coordinates */
-            for (int j = 0; j < next->n; j++) fs_door_map_point(D, next->v[j], next->v[j]);
-            light__beam(b, c, depth + 1);
-            if (b->limit || t->overflow || t->nomem) return;
+            if (pushed >= 0) break;   /* resume this facet's remaining doors when the child is done */
         }
+        if (pushed < 0) { top--; continue; }
+        if (!light__beam_reserve(b, depth + 2)) { t->nomem = true; return; }
+        b->frames[++top] = (light_frame){ pushed, 0, 0 };
     }
 }
 
@@ -485,8 +529,6 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     light_beam b;
     memset(&b, 0, sizeof b);
     if (cfg.method == FS_LIGHT_EXACT) {
-        b.stack = malloc(sizeof *b.stack * (size_t)(maxc + 2));
-        if (!b.stack) { free(lp); return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory"); }
         b.w = w; b.t = &t; b.max_crossings = maxc; b.max_distance = maxd; b.min_att = cfg.min_attenuation;
     }
     for (int l = 0; l < w->nlights && !t.overflow && !t.nomem && !b.limit; l++) {
@@ -494,7 +536,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
         int root = light__trie_push(&t, -1, -1, l, L->polytope, 0, L->pos, 0.0);
         if (root < 0) break;
         if (cfg.method == FS_LIGHT_EXACT) {
-            light__beam(&b, root, 0);
+            light__beam(&b, root);
         } else {
             for (int i = 0; i < rays && !t.overflow && !t.nomem; i++) {
                 double d[3];
@@ -506,6 +548,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     }
     if (cfg.method == FS_LIGHT_EXACT) lp->rays_traced = b.clipped;
     free(b.stack);
+    free(b.frames);
     fs_status s = FS_OK;
     if (t.nomem) s = fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory");
     else if (t.overflow)

@@ -163,7 +163,11 @@ double fs_nav_clock_alpha(const fs_nav_clock *c);   /* for render interpolation 
 /* Text format, one tick per line (see docs/playing.md):
  *   foldspace-input/1 <tick_rate>
  *   <fwd> <side> <up> <yaw> <pitch> <buttons> [xCOUNT]
- * '#' starts a comment. xCOUNT repeats the line COUNT ticks. */
+ * '#' starts a comment. xCOUNT repeats the line COUNT ticks. A script holds at most
+ * FS_NAV_SCRIPT_MAX_TICKS ticks (24 MiB of inputs; 4.8 hours at 60 Hz) and its file at most
+ * FS_NAV_SCRIPT_MAX_BYTES; both are checked before anything is allocated. */
+#define FS_NAV_SCRIPT_MAX_TICKS (1 << 20)
+#define FS_NAV_SCRIPT_MAX_BYTES (64u << 20)
 typedef struct fs_nav_script {
     double tick_rate;
     int count, cap;

@@ -6,6 +6,7 @@
 
 #include <jansson.h>
 
+#include "fs_io.h"
 #include "nav_local.h"
 
 void fs_nav_script_init(fs_nav_script *s, double tick_rate)
@@ -25,10 +26,14 @@ void fs_nav_script_free(fs_nav_script *s)
 fs_status fs_nav_script_push(fs_nav_script *s, const fs_nav_input *in, int repeat, fs_error *err)
 {
     if (repeat < 1) return FS_OK;
-    if (s->count + repeat > 100000000) return fs_error_set(err, FS_ERR_LIMIT, "input script longer than 1e8 ticks");
+    /* subtract, never add: count + repeat overflows for a repeat near INT_MAX */
+    if (repeat > FS_NAV_SCRIPT_MAX_TICKS - s->count)
+        return fs_error_set(err, FS_ERR_LIMIT, "input script longer than FS_NAV_SCRIPT_MAX_TICKS (%d ticks): %d ticks "
+                            "so far and a repeat of %d", FS_NAV_SCRIPT_MAX_TICKS, s->count, repeat);
     if (s->count + repeat > s->cap) {
         int nc = s->cap ? s->cap : 1024;
-        while (nc < s->count + repeat) nc *= 2;
+        while (nc < s->count + repeat) nc *= 2;   /* <= 2 * FS_NAV_SCRIPT_MAX_TICKS: no overflow */
+        if (nc > FS_NAV_SCRIPT_MAX_TICKS) nc = FS_NAV_SCRIPT_MAX_TICKS;
         fs_nav_input *q = realloc(s->ticks, sizeof *q * (size_t)nc);
         if (!q) return fs_error_set(err, FS_ERR_NOMEM, "input script: out of memory");
         s->ticks = q;
@@ -41,9 +46,11 @@ fs_status fs_nav_script_push(fs_nav_script *s, const fs_nav_input *in, int repea
 fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
 {
     fs_nav_script_init(s, 60.0);
-    FILE *f = fopen(path, "r");
+    /* a regular file of bounded size (not /dev/zero, not a FIFO), checked before reading */
+    fs_status cst = fs_io_check_input(path, FS_NAV_SCRIPT_MAX_BYTES, "the input script", NULL, err);
+    FILE *f = cst ? NULL : fopen(path, "r");
     if (!f) {
-        fs_status st = fs_error_set(err, FS_ERR_IO, "cannot open input script: %s", strerror(errno));
+        fs_status st = cst ? cst : fs_error_set(err, FS_ERR_IO, "cannot open input script: %s", strerror(errno));
         if (err) snprintf(err->file, sizeof err->file, "%s", path);
         return st;
     }
@@ -77,9 +84,20 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
         }
         char *rest = p + used;
         while (*rest == ' ' || *rest == '\t') rest++;
-        if (*rest == 'x' && (sscanf(rest + 1, "%d", &rep) != 1 || rep < 1)) {
-            st = fs_error_set(err, FS_ERR_SYNTAX, "bad repeat count \"%s\"", rest);
-            break;
+        if (*rest == 'x') {
+            char *end = NULL;
+            errno = 0;
+            long lr = strtol(rest + 1, &end, 10);
+            if (end == rest + 1 || lr < 1) {
+                st = fs_error_set(err, FS_ERR_SYNTAX, "bad repeat count: expected xCOUNT with COUNT >= 1");
+                break;
+            }
+            if (errno == ERANGE || lr > FS_NAV_SCRIPT_MAX_TICKS) {
+                st = fs_error_set(err, FS_ERR_LIMIT, "repeat count over FS_NAV_SCRIPT_MAX_TICKS (%d ticks)",
+                                  FS_NAV_SCRIPT_MAX_TICKS);
+                break;
+            }
+            rep = (int)lr;
         }
         if (!isfinite(in.fwd) || !isfinite(in.side) || !isfinite(in.up) || !isfinite(in.yaw) || !isfinite(in.pitch) ||
             fabsf(in.fwd) > 1 || fabsf(in.side) > 1 || fabsf(in.up) > 1) {
@@ -151,8 +169,12 @@ fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_d
 {
     *count = 0;
     json_error_t je;
+    fs_status st = fs_io_check_input(path, FS_NAV_SCRIPT_MAX_BYTES, "the game file", NULL, err);
+    if (st) {
+        if (err) snprintf(err->file, sizeof err->file, "%s", path);
+        return st;
+    }
     json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES, &je);
-    fs_status st = FS_OK;
     if (!root) {
         st = fs_error_set(err, strstr(je.text, "unable to open") ? FS_ERR_IO : FS_ERR_SYNTAX, "%s", je.text);
         if (err) { snprintf(err->file, sizeof err->file, "%s", path); err->line = je.line; err->column = je.column; }
