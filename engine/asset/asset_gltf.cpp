@@ -4,6 +4,7 @@
  * includes <tiny_gltf.h> without TINYGLTF_IMPLEMENTATION or any STB_*_IMPLEMENTATION.
  */
 #include "fs_asset.h"
+#include "fs_io.h"
 
 #include <cerrno>
 #include <cstdarg>
@@ -50,16 +51,103 @@ struct asset_failure {
 
 void read_whole_file(const char *path, std::vector<unsigned char> &buf)
 {
-    FILE *f = std::fopen(path, "rb");
-    if (!f) fail(FS_ERR_IO, "cannot open: %s", std::strerror(errno));
-    unsigned char chunk[65536];
-    size_t n;
-    while ((n = std::fread(chunk, 1, sizeof chunk, f)) > 0) buf.insert(buf.end(), chunk, chunk + n);
-    int bad = std::ferror(f);
-    int e = errno;
-    std::fclose(f);
-    if (bad) fail(FS_ERR_IO, "cannot read: %s", std::strerror(e));
+    /* a regular file, its size bounded by fstat before a byte is read (not /dev/zero, not 3 GiB) */
+    char *data = nullptr;
+    size_t len = 0;
+    fs_error e;
+    std::memset(&e, 0, sizeof e);
+    fs_status st = fs_io_read_file(path, FS_ASSET_MAX_FILE_BYTES, "the glTF file", &data, &len, &e);
+    if (st) fail(st, "%s", e.msg);
+    try {
+        buf.assign(data, data + len);
+    } catch (...) {
+        std::free(data);
+        throw;
+    }
+    std::free(data);
 }
+
+/* tinygltf parses JSON recursively (nlohmann::json): 20,000 nested '[' overflow the stack before it
+ * reports anything. Count the nesting ourselves first, outside strings. */
+void check_json_depth(const unsigned char *p, size_t n)
+{
+    int depth = 0;
+    bool in_str = false;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char ch = p[i];
+        if (in_str) {
+            if (ch == '\\') i++;
+            else if (ch == '"') in_str = false;
+        } else if (ch == '"') {
+            in_str = true;
+        } else if (ch == '{' || ch == '[') {
+            if (++depth > FS_ASSET_MAX_JSON_DEPTH)
+                fail(FS_ERR_LIMIT, "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
+                     FS_ASSET_MAX_JSON_DEPTH, i);
+        } else if (ch == '}' || ch == ']') {
+            depth--;
+        }
+    }
+}
+
+/* External buffers: tinygltf asks these callbacks, and only these, for files. A URI resolves against
+ * the glTF file's folder and must stay inside the content root (fs_io_resolve); the current
+ * directory, which tinygltf also searches, never matches. */
+struct fs_ctx {
+    std::string base;   /* the glTF file's folder, with a trailing '/' */
+    std::string root;   /* canonical content root */
+    std::string refused;   /* the last refusal, for the error message */
+};
+
+bool fs_resolve(const std::string &p, fs_ctx *c, char out[FS_IO_PATH_MAX])
+{
+    if (p.compare(0, c->base.size(), c->base) != 0) return false;   /* another search folder (the cwd) */
+    std::string rel = p.substr(c->base.size());
+    fs_error e;
+    std::memset(&e, 0, sizeof e);
+    if (fs_io_resolve(c->root.c_str(), c->base.c_str(), rel.c_str(), out, &e) != FS_OK) {
+        c->refused = e.msg;
+        return false;
+    }
+    return true;
+}
+
+bool cb_exists(const std::string &p, void *u)
+{
+    char out[FS_IO_PATH_MAX];
+    return fs_resolve(p, static_cast<fs_ctx *>(u), out);
+}
+
+std::string cb_expand(const std::string &p, void *) { return p; }   /* no '~' or $VAR expansion */
+
+bool cb_read(std::vector<unsigned char> *out, std::string *terr, const std::string &p, void *u)
+{
+    fs_ctx *c = static_cast<fs_ctx *>(u);
+    char real[FS_IO_PATH_MAX];
+    if (!fs_resolve(p, c, real)) {
+        if (terr) *terr += c->refused.empty() ? "buffer file not found\n" : c->refused + "\n";
+        return false;
+    }
+    char *data = nullptr;
+    size_t len = 0;
+    fs_error e;
+    std::memset(&e, 0, sizeof e);
+    if (fs_io_read_file(real, FS_ASSET_MAX_FILE_BYTES, "a glTF buffer file", &data, &len, &e) != FS_OK) {
+        c->refused = e.msg;
+        if (terr) *terr += c->refused + "\n";
+        return false;
+    }
+    try {
+        out->assign(data, data + len);
+    } catch (...) {
+        std::free(data);
+        throw;
+    }
+    std::free(data);
+    return true;
+}
+
+bool cb_write(std::string *, const std::string &, const std::vector<unsigned char> &, void *) { return false; }
 
 uint32_t le32(const unsigned char *p)
 {
@@ -181,6 +269,13 @@ struct builder {
                      pwhat, it->second, a.type, a.componentType, TINYGLTF_TYPE_VEC3, TINYGLTF_COMPONENT_TYPE_FLOAT);
         }
         view pv = accessor_view(m, it->second, 12, pwhat);
+        /* declared counts bounded before anything is sized by them */
+        if (!pv.data && pv.count > FS_ASSET_MAX_ZERO_ELEMENTS)
+            fail(FS_ERR_LIMIT, "%s: accessor %d declares %zu vertices with no bufferView (all zeros), over "
+                 "FS_ASSET_MAX_ZERO_ELEMENTS (%d)", pwhat, it->second, pv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
+        if (pv.count > (size_t)FS_ASSET_MAX_VERTICES - verts.size() / 3)
+            fail(FS_ERR_LIMIT, "%s: %zu vertices bring the mesh over FS_ASSET_MAX_VERTICES (%d)", pwhat, pv.count,
+                 FS_ASSET_MAX_VERTICES);
 
         /* Indices: explicit, or 0..count-1. */
         std::vector<uint32_t> idx;
@@ -198,6 +293,12 @@ struct builder {
                 fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d, expected SCALAR of UNSIGNED_BYTE, "
                      "UNSIGNED_SHORT or UNSIGNED_INT", iwhat, p.indices, a.type, a.componentType);
             view iv = accessor_view(m, p.indices, cs, iwhat);
+            if (!iv.data && iv.count > FS_ASSET_MAX_ZERO_ELEMENTS)
+                fail(FS_ERR_LIMIT, "%s: accessor %d declares %zu indices with no bufferView (all zeros), over "
+                     "FS_ASSET_MAX_ZERO_ELEMENTS (%d)", iwhat, p.indices, iv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
+            if (iv.count / 3 > (size_t)FS_ASSET_MAX_TRIANGLES + 2)
+                fail(FS_ERR_LIMIT, "%s: %zu indices, over 3 x FS_ASSET_MAX_TRIANGLES (%d)", iwhat, iv.count,
+                     FS_ASSET_MAX_TRIANGLES);
             idx.resize(iv.count);
             for (size_t i = 0; i < iv.count; i++) {
                 uint32_t k = 0;
@@ -217,7 +318,6 @@ struct builder {
             fail(FS_ERR_VALUE, "%s: %zu indices for TRIANGLES, expected a multiple of 3", what, idx.size());
 
         size_t base = verts.size() / 3;
-        if (pv.count > (size_t)INT_MAX - base) fail(FS_ERR_LIMIT, "%s: more than %d vertices in all", what, INT_MAX);
         for (size_t i = 0; i < pv.count; i++) {
             float f[3] = {0, 0, 0};
             if (pv.data) std::memcpy(f, pv.data + i * pv.stride, sizeof f);
@@ -231,7 +331,9 @@ struct builder {
 
         size_t n = idx.size();
         size_t ntri = mode == TINYGLTF_MODE_TRIANGLES ? n / 3 : (n >= 3 ? n - 2 : 0);
-        if (ntri > (size_t)INT_MAX - tris.size() / 3) fail(FS_ERR_LIMIT, "%s: more than %d triangles in all", what, INT_MAX);
+        if (ntri > (size_t)FS_ASSET_MAX_TRIANGLES - tris.size() / 3)
+            fail(FS_ERR_LIMIT, "%s: %zu triangles bring the mesh over FS_ASSET_MAX_TRIANGLES (%d)", what, ntri,
+                 FS_ASSET_MAX_TRIANGLES);
         for (size_t t = 0; t < ntri; t++) {
             uint32_t a, b, c;
             if (mode == TINYGLTF_MODE_TRIANGLES) {
@@ -314,36 +416,44 @@ void load_model(const tinygltf::Model &m, builder &b)
     }
 }
 
-void load(const char *path, fs_mesh_data *out)
+void load(const char *path, const char *root, fs_mesh_data *out)
 {
     std::vector<unsigned char> bytes;
     read_whole_file(path, bytes);
 
     std::string dir(path);
     size_t slash = dir.find_last_of('/');
-    dir = slash == std::string::npos ? std::string(".") : dir.substr(0, slash + 1);
+    dir = slash == std::string::npos ? std::string("./") : dir.substr(0, slash + 1);
 
+    fs_ctx fctx;
+    fctx.base = dir;
+    {
+        char croot[FS_IO_PATH_MAX];
+        fs_error e;
+        std::memset(&e, 0, sizeof e);
+        /* no root given: the glTF file's own folder, the strictest */
+        if (fs_io_content_root(path, root ? root : dir.c_str(), croot, &e) != FS_OK) fail(e.status, "%s", e.msg);
+        fctx.root = croot;
+    }
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skip_image, nullptr);
+    tinygltf::FsCallbacks cbs = {cb_exists, cb_expand, cb_read, cb_write, &fctx};
+    loader.SetFsCallbacks(cbs);
     tinygltf::Model model;
     std::string terr, twarn;
     bool ok;
     if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
         size_t len = check_glb(bytes);
+        check_json_depth(bytes.data() + 20, le32(&bytes[12]));
         ok = loader.LoadBinaryFromMemory(&model, &terr, &twarn, bytes.data(), (unsigned)len, dir);
     } else {
         size_t i = 0;
         if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;   /* UTF-8 BOM */
         while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n')) i++;
         if (i == bytes.size()) fail(FS_ERR_SYNTAX, "not glTF: the file is empty, expected a JSON object or .glb ('glTF' magic)");
-        if (bytes[i] != '{') {
-            char shown[24];
-            size_t k = 0;
-            for (size_t j = i; j < bytes.size() && k < 16; j++, k++)
-                shown[k] = (bytes[j] >= 32 && bytes[j] < 127) ? (char)bytes[j] : '?';
-            shown[k] = 0;
-            fail(FS_ERR_SYNTAX, "not glTF: expected a JSON object ('{') or .glb ('glTF' magic), found \"%s\"", shown);
-        }
+        if (bytes[i] != '{')   /* the bytes themselves are not echoed: the file may be anything */
+            fail(FS_ERR_SYNTAX, "not glTF: expected a JSON object ('{') or .glb ('glTF' magic) at byte %zu", i);
+        check_json_depth(bytes.data(), bytes.size());
         if (bytes.size() > UINT_MAX) fail(FS_ERR_LIMIT, "%zu bytes of JSON, at most %u", bytes.size(), UINT_MAX);
         ok = loader.LoadASCIIFromString(&model, &terr, &twarn, reinterpret_cast<const char *>(bytes.data()),
                                         (unsigned)bytes.size(), dir);
@@ -351,8 +461,16 @@ void load(const char *path, fs_mesh_data *out)
     if (!ok) {
         while (!terr.empty() && (terr.back() == '\n' || terr.back() == ' ')) terr.pop_back();
         for (char &c : terr) if (c == '\n') c = ';';
+        /* nlohmann's parse errors quote the bytes last read: keep the file's bytes out of the message */
+        for (size_t at = terr.find("last read: '"); at != std::string::npos; at = terr.find("last read: '", at)) {
+            size_t q = terr.find("'; ", at + 12);
+            size_t end = q == std::string::npos ? terr.size() : q + 1;
+            terr.replace(at, end - at, "(bytes not shown)");
+            at += 17;
+        }
         /* tinygltf reports JSON failures as parser exceptions ("[json.exception.parse_error...") */
         bool syntax = terr.find("parse_error") != std::string::npos || terr.find("JSON") != std::string::npos;
+        if (!fctx.refused.empty()) fail(FS_ERR_VALUE, "a buffer URI is refused: %.600s", fctx.refused.c_str());
         fail(syntax ? FS_ERR_SYNTAX : FS_ERR_SCHEMA, "%s: %.600s", syntax ? "not glTF (bad JSON)" : "bad glTF", terr.c_str());
     }
 
@@ -382,6 +500,11 @@ void load(const char *path, fs_mesh_data *out)
 
 extern "C" fs_status fs_asset_load_gltf(const char *path, fs_mesh_data *out, fs_error *err)
 {
+    return fs_asset_load_gltf_in(path, nullptr, out, err);
+}
+
+extern "C" fs_status fs_asset_load_gltf_in(const char *path, const char *content_root, fs_mesh_data *out, fs_error *err)
+{
     fs_status st = FS_ERR_INTERNAL;
     try {
         if (err) {
@@ -391,7 +514,7 @@ extern "C" fs_status fs_asset_load_gltf(const char *path, fs_mesh_data *out, fs_
         if (!out) return fs_error_set(err, FS_ERR_INTERNAL, "fs_asset_load_gltf: out is NULL");
         std::memset(out, 0, sizeof *out);
         if (!path) return fs_error_set(err, FS_ERR_IO, "fs_asset_load_gltf: path is NULL");
-        load(path, out);
+        load(path, content_root, out);
         return FS_OK;
     } catch (const asset_failure &f) {
         st = fs_error_set(err, f.status, "%s", f.msg.c_str());

@@ -32,6 +32,16 @@ typedef struct fs_mesh_data {
  *                       out of its buffer, index past the positions), a bad node / mesh index or a node cycle;
  *         FS_ERR_LIMIT  more than INT_MAX vertices or triangles; FS_ERR_NOMEM; FS_ERR_INTERNAL. */
 fs_status fs_asset_load_gltf(const char *path, fs_mesh_data *out, fs_error *err);
+/* The same with external buffer URIs resolved inside content_root (fs_io.h: relative, never absolute,
+ * never outside, never from the current directory); fs_asset_load_gltf uses the glTF file's folder.
+ * Limits, checked before anything is allocated by them (FS_ERR_LIMIT): the file size, the JSON nesting
+ * depth (tinygltf's parser recurses), the declared vertex / index / triangle counts. */
+#define FS_ASSET_MAX_FILE_BYTES    (256u << 20)
+#define FS_ASSET_MAX_JSON_DEPTH    64
+#define FS_ASSET_MAX_VERTICES      (1 << 20)
+#define FS_ASSET_MAX_TRIANGLES     FS_MAX_TRIANGLES
+#define FS_ASSET_MAX_ZERO_ELEMENTS 65536   /* elements of an accessor with no bufferView (all zeros) */
+fs_status fs_asset_load_gltf_in(const char *path, const char *content_root, fs_mesh_data *out, fs_error *err);
 
 /* Free the arrays and zero *m (NULL and zeroed meshes are fine). */
 void fs_mesh_data_free(fs_mesh_data *m);

@@ -12,6 +12,8 @@
 
 #include <openexr.h>
 
+#include "fs_io.h"
+
 enum { EXR_MAX_SIDE = 16384 };
 
 /* The library reports through a callback: keep the last message for our own error text. */
@@ -169,10 +171,13 @@ fs_status fs_exr_write_rgb(const char *path, int w, int h, const float *rgb, fs_
         }                                                                                                    \
     } while (0)
 
-/* Decode one chunk into the planes (plane[k] = w*h floats for channel name k; NULL planes skipped). */
+/* Decode one chunk. Every channel of the chunk gets a decode target of its own in `scratch` (a
+ * channel left without one is what OpenEXRCore 3.1.5's 4-channel HALF fast path writes through: a
+ * NULL target for a skipped alpha or Z channel crashed here), then R, G, B (or Y) are copied into
+ * rgb. *scratch grows to the largest chunk seen; a chunk holds at most a tile or a few scanlines. */
 static exr_result_t exr__decode_chunk(exr_context_t ctx, const exr_chunk_info_t *ci, exr_decode_pipeline_t *dec,
-                                      int *dec_live, float *const planes[4], const char *const names[4],
-                                      int x0, int y0, int w)
+                                      int *dec_live, float **scratch, size_t *scratch_cap, const char *const names[4],
+                                      int use_rgb, float *rgb, int x0, int y0, int w, int h)
 {
     exr_result_t rv;
     if (!*dec_live) {
@@ -183,24 +188,53 @@ static exr_result_t exr__decode_chunk(exr_context_t ctx, const exr_chunk_info_t 
         rv = exr_decoding_update(ctx, 0, ci, dec);
         if (rv != EXR_ERR_SUCCESS) return rv;
     }
+    size_t need = 0;
+    for (int c = 0; c < dec->channel_count; c++) {
+        const exr_coding_channel_info_t *ch = &dec->channels[c];
+        if (ch->width < 0 || ch->height < 0) return EXR_ERR_CORRUPT_CHUNK;
+        need += (size_t)ch->width * (size_t)ch->height;
+    }
+    if (need == 0) need = 1;
+    if (need > *scratch_cap) {
+        float *ns = realloc(*scratch, need * sizeof(float));
+        if (!ns) return EXR_ERR_OUT_OF_MEMORY;
+        *scratch = ns;
+        *scratch_cap = need;
+    }
+    int src[4] = {-1, -1, -1, -1};
+    size_t off[4] = {0, 0, 0, 0}, at = 0;
     for (int c = 0; c < dec->channel_count; c++) {
         exr_coding_channel_info_t *ch = &dec->channels[c];
-        ch->decode_to_ptr = NULL;
-        for (int k = 0; k < 4; k++) {
-            if (planes[k] && strcmp(ch->channel_name, names[k]) == 0) {
-                size_t off = (size_t)(ci->start_y - y0) * (size_t)w + (size_t)(ci->start_x - x0);
-                ch->decode_to_ptr = (uint8_t *)(planes[k] + off);
-                break;
-            }
-        }
+        ch->decode_to_ptr = (uint8_t *)(*scratch + at);
         ch->user_pixel_stride = (int32_t)sizeof(float);
-        ch->user_line_stride = (int32_t)sizeof(float) * w;
+        ch->user_line_stride = (int32_t)sizeof(float) * ch->width;
         ch->user_data_type = EXR_PIXEL_FLOAT;
         ch->user_bytes_per_element = (int16_t)sizeof(float);
+        for (int k = 0; k < 4; k++)
+            if (strcmp(ch->channel_name, names[k]) == 0) { src[k] = c; off[k] = at; }
+        at += (size_t)ch->width * (size_t)ch->height;
     }
     rv = exr_decoding_choose_default_routines(ctx, 0, dec);
     if (rv != EXR_ERR_SUCCESS) return rv;
-    return exr_decoding_run(ctx, 0, dec);
+    rv = exr_decoding_run(ctx, 0, dec);
+    if (rv != EXR_ERR_SUCCESS) return rv;
+    /* R, G, B (or Y) are full resolution (checked before decoding): the chunk's pixel grid */
+    int cx = ci->start_x - x0, cy = ci->start_y - y0, cw = ci->width, chh = ci->height;
+    if (cx < 0 || cy < 0 || cw < 0 || chh < 0 || cx > w - cw || cy > h - chh) return EXR_ERR_CORRUPT_CHUNK;
+    for (int k = 0; k < 4; k++) {
+        if (use_rgb ? k == 3 : k != 3) continue;
+        int c = src[k];
+        if (c < 0 || dec->channels[c].width != cw || dec->channels[c].height != chh) return EXR_ERR_CORRUPT_CHUNK;
+        const float *pl = *scratch + off[k];
+        for (int y = 0; y < chh; y++)
+            for (int x = 0; x < cw; x++) {
+                float v = pl[(size_t)y * (size_t)cw + (size_t)x];
+                float *px = rgb + (((size_t)(cy + y) * (size_t)w) + (size_t)(cx + x)) * 3;
+                if (k == 3) px[0] = px[1] = px[2] = v;
+                else px[k] = v;
+            }
+    }
+    return EXR_ERR_SUCCESS;
 }
 
 fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_out, fs_error *err)
@@ -219,12 +253,15 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
     exr_context_t ctx = NULL;
     exr_decode_pipeline_t dec;
     int dec_live = 0;
-    float *planes[4] = {NULL, NULL, NULL, NULL};   /* R, G, B, Y */
+    float *scratch = NULL;   /* one chunk, every channel */
+    size_t scratch_cap = 0;
     static const char *const names[4] = {"R", "G", "B", "Y"};
     float *rgb = NULL;
     int w = 0, h = 0;
 
-    FILE *probe = fopen(path, "rb");   /* a clear FS_ERR_IO before the library's own wording */
+    /* a clear FS_ERR_IO before the library's own wording; a regular file of bounded size only */
+    if ((st = fs_io_check_input(path, FS_EXR_MAX_FILE_BYTES, "the EXR file", NULL, err))) return st;
+    FILE *probe = fopen(path, "rb");
     if (!probe) return fs_error_set(err, FS_ERR_IO, "cannot open: %s", strerror(errno));
     fclose(probe);
 
@@ -249,6 +286,12 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
     long long lw = (long long)dw.max.x - dw.min.x + 1, lh = (long long)dw.max.y - dw.min.y + 1;
     if (lw < 1 || lh < 1 || lw > EXR_MAX_SIDE || lh > EXR_MAX_SIDE) {
         st = fs_error_set(err, FS_ERR_LIMIT, "data window %lld x %lld, expected 1..%d per side", lw, lh, EXR_MAX_SIDE);
+        goto done;
+    }
+    if (lw * lh > FS_EXR_MAX_READ_PIXELS) {
+        /* a few bytes of compressed header can declare gigabytes of pixels: bound before allocating */
+        st = fs_error_set(err, FS_ERR_LIMIT, "data window %lld x %lld = %lld pixels, over FS_EXR_MAX_READ_PIXELS (%d)",
+                          lw, lh, lw * lh, FS_EXR_MAX_READ_PIXELS);
         goto done;
     }
     w = (int)lw;
@@ -281,12 +324,7 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
         goto done;
     }
     size_t npix = (size_t)w * (size_t)h;
-    for (int k = 0; k < 4; k++) {
-        if (use_rgb ? k == 3 : k != 3) continue;
-        planes[k] = calloc(npix, sizeof(float));
-        if (!planes[k]) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory for %d x %d planes", w, h); goto done; }
-    }
-    rgb = malloc(npix * 3 * sizeof(float));
+    rgb = calloc(npix * 3, sizeof(float));
     if (!rgb) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory for %d x %d pixels", w, h); goto done; }
 
     if (storage == EXR_STORAGE_SCANLINE) {
@@ -295,8 +333,8 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
         for (long long y = dw.min.y; y <= dw.max.y; y += spc) {
             exr_chunk_info_t ci;
             EXR_TRY(exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci), "corrupt scanline chunk");
-            EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, planes, names, dw.min.x, dw.min.y, w),
-                    "cannot decode pixels");
+            EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb, dw.min.x,
+                                      dw.min.y, w, h), "cannot decode pixels");
         }
     } else {
         uint32_t tx = 0, ty = 0;
@@ -309,17 +347,15 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
             for (int i = 0; i < ntx; i++) {
                 exr_chunk_info_t ci;
                 EXR_TRY(exr_read_tile_chunk_info(ctx, 0, i, j, 0, 0, &ci), "corrupt tile chunk");
-                EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, planes, names, dw.min.x, dw.min.y, w),
-                        "cannot decode pixels");
+                EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb,
+                                          dw.min.x, dw.min.y, w, h), "cannot decode pixels");
             }
     }
-    for (size_t p = 0; p < npix; p++)
-        for (int k = 0; k < 3; k++) rgb[3 * p + k] = use_rgb ? planes[k][p] : planes[3][p];
 
 done:
     if (dec_live) exr_decoding_destroy(ctx, &dec);
     if (ctx) exr_finish(&ctx);
-    for (int k = 0; k < 4; k++) free(planes[k]);
+    free(scratch);
     if (st != FS_OK) {
         free(rgb);
         return st;

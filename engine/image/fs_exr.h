@@ -26,7 +26,10 @@ fs_status fs_exr_write_rgb_as(const char *path, int w, int h, const float *rgb, 
  * *w = *h = 0 and *rgb = NULL.
  * Errors: FS_ERR_IO (cannot open / read), FS_ERR_SYNTAX (not an EXR, corrupt data), FS_ERR_SCHEMA
  * (no R, G, B or Y channel; UINT, deep or subsampled data; DWAA/DWAB compression, which
- * OpenEXRCore 3.1 cannot decode), FS_ERR_LIMIT (larger than 16384 x 16384), FS_ERR_NOMEM. */
+ * OpenEXRCore 3.1 cannot decode), FS_ERR_LIMIT (larger than 16384 x 16384 or FS_EXR_MAX_READ_PIXELS,
+ * a file over FS_EXR_MAX_FILE_BYTES), FS_ERR_NOMEM. The file must be a regular file. */
+#define FS_EXR_MAX_READ_PIXELS (1 << 22)          /* 4 Mpixel (e.g. 4096 x 1024): 48 MiB of floats */
+#define FS_EXR_MAX_FILE_BYTES  (256u << 20)
 fs_status fs_exr_read_rgb(const char *path, int *w, int *h, float **rgb, fs_error *err);
 
 #endif

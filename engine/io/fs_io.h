@@ -9,6 +9,9 @@
 #ifndef FS_IO_H
 #define FS_IO_H
 
+#ifdef __cplusplus
+extern "C" {   /* fs_world.h has no guards of its own */
+#endif
 #include <stdbool.h>
 #include <stddef.h>
 #include "fs_world.h"
@@ -46,4 +49,7 @@ fs_status fs_io_resolve(const char *root, const char *base_dir, const char *rel,
  * FIFOs, folders, symbolic links to such. */
 fs_status fs_io_check_output(const char *path, bool force, fs_error *err);
 
+#ifdef __cplusplus
+}
+#endif
 #endif

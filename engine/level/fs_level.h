@@ -17,13 +17,17 @@
 #define FS_LEVEL_FORMAT "foldspace-level/1"
 
 /* Limits of the file format itself (the world's limits are in shaders/fs_shared.h). */
-#define FS_LEVEL_MAX_FILE_BYTES (512u * 1024u * 1024u) /* a level file larger than this is refused */
+#define FS_LEVEL_MAX_FILE_BYTES (64u * 1024u * 1024u) /* a level file larger than this is refused (fstat, before reading) */
 #define FS_LEVEL_MAX_COORD      1.0e6   /* |coordinate|, size, radius: keeps geometry far from overflow */
 #define FS_LEVEL_MAX_CROSSINGS  4096    /* render.max_crossings */
 #define FS_LEVEL_ORTHO_TOL      1.0e-6  /* pose frames: max |F^T F - I| accepted */
 
 /* Load a level file. On success *out is a finalized world. */
 fs_status fs_level_load(const char *path, fs_world **out, fs_error *err);
+/* Same with asset paths (mesh files, glTF buffers) resolved inside content_dir; NULL: the content root
+ * is the nearest folder at or above the level's holding FS_IO_ROOT_MARKER, else the level's folder
+ * (fs_io.h, docs/hardening.md). Absolute paths and paths leaving the root are refused. */
+fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world **out, fs_error *err);
 /* Same from a NUL-terminated string; name_for_errors (may be NULL) goes into err->file. */
 fs_status fs_level_load_string(const char *json_text, const char *name_for_errors, fs_world **out,
                                fs_error *err);

@@ -11,6 +11,7 @@
 
 #include "level_local.h"
 #include "fs_asset.h"
+#include "fs_io.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -388,17 +389,23 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
-    char path[4096];
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
-    if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
-    else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
+    char path[FS_IO_PATH_MAX], base[FS_IO_PATH_MAX];
     fs_mesh_data md;
+    memset(&md, 0, sizeof md);
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
     level__push_key(c, "file");
-    st = fs_asset_load_gltf(path, &md, &aerr);
-    if (st) {
-        st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", path, aerr.msg);
+    /* the content root: relative paths only, resolved from the level's folder, inside the root */
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!slash) snprintf(base, sizeof base, ".");
+    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
+    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
+        st = level__fail(c, st, "mesh file \"%.200s\": %s", rel, aerr.msg);
+        c->content_root[0] = '\0';
+    } else if ((st = fs_io_resolve(c->content_root, base, rel, path, &aerr))) {
+        st = level__fail(c, st, "mesh file refused: %s", aerr.msg);
+    } else if ((st = fs_asset_load_gltf_in(path, c->content_root, &md, &aerr))) {
+        st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", rel, aerr.msg);
     } else if ((size_t)c->w->ntris + (size_t)md.ntris > FS_MAX_TRIANGLES) {
         st = level__fail(c, FS_ERR_LIMIT, "too many triangles: \"%s\" has %d and brings the level to %zu, over "
                          "FS_MAX_TRIANGLES (%d)", path, md.ntris, (size_t)c->w->ntris + (size_t)md.ntris, FS_MAX_TRIANGLES);
@@ -1011,7 +1018,53 @@ static fs_status level__syntax_error(level__ctx *c, const json_error_t *je) {
     return FS_ERR_SYNTAX;
 }
 
+/* The top-level "polytopes" array is counted in the text before jansson builds it: 10^6 polytopes in
+ * a file would take the better part of a gigabyte as a JSON tree before FS_MAX_POLYTOPES could refuse
+ * them. A plain scan (strings skipped, depth tracked); the parse that follows reports everything else. */
+static size_t level__count_top_array(const char *text, size_t len, const char *key) {
+    int depth = 0;
+    size_t klen = strlen(key), count = 0;
+    bool counting = false, any = false;
+    for (size_t i = 0; i < len; i++) {
+        char ch = text[i];
+        if (ch == '"') {
+            size_t j = i + 1;
+            while (j < len && text[j] != '"') j += text[j] == '\\' ? 2 : 1;
+            if (depth == 1 && j - i - 1 == klen && memcmp(text + i + 1, key, klen) == 0) {
+                size_t k = j + 1;
+                while (k < len && (text[k] == ' ' || text[k] == '\t' || text[k] == '\n' || text[k] == '\r')) k++;
+                if (k < len && text[k] == ':') {
+                    k++;
+                    while (k < len && (text[k] == ' ' || text[k] == '\t' || text[k] == '\n' || text[k] == '\r')) k++;
+                    if (k < len && text[k] == '[') { counting = true; depth++; i = k; continue; }
+                }
+            }
+            if (counting && depth == 2) any = true;
+            i = j;
+            continue;
+        }
+        if (ch == '{' || ch == '[') {
+            if (counting && depth == 2) any = true;
+            depth++;
+        } else if (ch == '}' || ch == ']') {
+            depth--;
+            if (counting && depth == 1) return any ? count + 1 : 0;
+        } else if (counting && depth == 2) {
+            if (ch == ',') count++;
+            else if (ch != ' ' && ch != '\t' && ch != '\n' && ch != '\r') any = true;
+        }
+    }
+    return counting && any ? count + 1 : 0;
+}
+
+static fs_status level__load_text_in(const char *text, size_t len, const char *name, const char *content_dir,
+                                     fs_world **out, fs_error *err);
 static fs_status level__load_text(const char *text, size_t len, const char *name, fs_world **out, fs_error *err) {
+    return level__load_text_in(text, len, name, NULL, out, err);
+}
+
+static fs_status level__load_text_in(const char *text, size_t len, const char *name, const char *content_dir,
+                                     fs_world **out, fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
@@ -1022,6 +1075,7 @@ static fs_status level__load_text(const char *text, size_t len, const char *name
     c.file = name;
     c.text = text;
     c.text_len = len;
+    c.content_dir = content_dir;
     if (!out) return level__fail(&c, FS_ERR_INTERNAL, "fs_level_load: out is NULL");
     size_t i = 0;
     while (i < len && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) i++;
@@ -1031,6 +1085,13 @@ static fs_status level__load_text(const char *text, size_t len, const char *name
         err->line = 1;
         err->column = 1;
         return st;
+    }
+    size_t npoly = level__count_top_array(text, len, "polytopes");
+    if (npoly > FS_MAX_POLYTOPES) {
+        fs_status lst = level__fail(&c, FS_ERR_LIMIT, "too many polytopes: %zu > FS_MAX_POLYTOPES (%d), counted before "
+                                    "parsing", npoly, FS_MAX_POLYTOPES);
+        snprintf(err->path, sizeof err->path, "$.polytopes");
+        return lst;
     }
     json_error_t je;
     json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
@@ -1057,50 +1118,25 @@ fs_status fs_level_load_string(const char *json_text, const char *name_for_error
 }
 
 fs_status fs_level_load(const char *path, fs_world **out, fs_error *err) {
+    return fs_level_load_in(path, NULL, out, err);
+}
+
+fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world **out, fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
     if (out) *out = NULL;
     snprintf(err->file, sizeof err->file, "%s", path ? path : "");
     if (!path) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load: path is NULL");
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        int e = errno;
-        fs_error_set(err, FS_ERR_IO, "cannot open the level: %s", strerror(e));
-        snprintf(err->file, sizeof err->file, "%s", path);
-        return FS_ERR_IO;
-    }
+    /* a regular file (not /dev/zero, not a FIFO), its size checked before a byte is read */
     char *buf = NULL;
-    size_t len = 0, cap = 0;
-    fs_status st = FS_OK;
-    for (;;) {
-        if (len + 65536 + 1 > cap) {
-            size_t ncap = cap ? cap * 2 : 131072;
-            char *nb = realloc(buf, ncap);
-            if (!nb) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory reading the level"); break; }
-            buf = nb;
-            cap = ncap;
-        }
-        size_t got = fread(buf + len, 1, cap - len - 1, f);
-        len += got;
-        if (len > FS_LEVEL_MAX_FILE_BYTES) {
-            st = fs_error_set(err, FS_ERR_LIMIT, "the level file is over FS_LEVEL_MAX_FILE_BYTES (%u bytes)",
-                              FS_LEVEL_MAX_FILE_BYTES);
-            break;
-        }
-        if (got == 0) {
-            if (ferror(f)) st = fs_error_set(err, FS_ERR_IO, "cannot read the level: %s", strerror(errno));
-            break;
-        }
-    }
-    fclose(f);
+    size_t len = 0;
+    fs_status st = fs_io_read_file(path, FS_LEVEL_MAX_FILE_BYTES, "the level", &buf, &len, err);
     if (st) {
-        free(buf);
         snprintf(err->file, sizeof err->file, "%s", path);
         return st;
     }
-    buf[len] = '\0';
-    st = level__load_text(buf, len, path, out, err);
+    st = level__load_text_in(buf, len, path, content_dir, out, err);
     free(buf);
     return st;
 }

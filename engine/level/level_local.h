@@ -27,6 +27,8 @@ typedef struct level__ctx {
     int n;                   /* embedding_dim, 0 without poses */
     level__seg segs[LEVEL__MAX_DEPTH];
     int depth;               /* may exceed LEVEL__MAX_DEPTH; deeper steps are not recorded */
+    const char *content_dir; /* --content DIR, or NULL: the marker rule of fs_io_content_root */
+    char content_root[4096]; /* canonical content root, found at the first asset path ("" until then) */
 } level__ctx;
 
 /* A closed or open interval for number checks. */
