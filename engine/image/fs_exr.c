@@ -177,7 +177,7 @@ fs_status fs_exr_write_rgb(const char *path, int w, int h, const float *rgb, fs_
  * rgb. *scratch grows to the largest chunk seen; a chunk holds at most a tile or a few scanlines. */
 static exr_result_t exr__decode_chunk(exr_context_t ctx, const exr_chunk_info_t *ci, exr_decode_pipeline_t *dec,
                                       int *dec_live, float **scratch, size_t *scratch_cap, const char *const names[4],
-                                      int use_rgb, float *rgb, int x0, int y0, int w, int h)
+                                      int use_rgb, float *rgb, int cx, int cy, int w, int h)
 {
     exr_result_t rv;
     if (!*dec_live) {
@@ -218,8 +218,10 @@ static exr_result_t exr__decode_chunk(exr_context_t ctx, const exr_chunk_info_t 
     if (rv != EXR_ERR_SUCCESS) return rv;
     rv = exr_decoding_run(ctx, 0, dec);
     if (rv != EXR_ERR_SUCCESS) return rv;
-    /* R, G, B (or Y) are full resolution (checked before decoding): the chunk's pixel grid */
-    int cx = ci->start_x - x0, cy = ci->start_y - y0, cw = ci->width, chh = ci->height;
+    /* R, G, B (or Y) are full resolution (checked before decoding): the chunk's pixel grid. (cx, cy) is
+     * the chunk's corner in the data window, from the caller: OpenEXRCore 3.1 gives a tile's
+     * start_x / start_y as tile indices, not pixels. */
+    int cw = ci->width, chh = ci->height;
     if (cx < 0 || cy < 0 || cw < 0 || chh < 0 || cx > w - cw || cy > h - chh) return EXR_ERR_CORRUPT_CHUNK;
     for (int k = 0; k < 4; k++) {
         if (use_rgb ? k == 3 : k != 3) continue;
@@ -333,8 +335,8 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
         for (long long y = dw.min.y; y <= dw.max.y; y += spc) {
             exr_chunk_info_t ci;
             EXR_TRY(exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci), "corrupt scanline chunk");
-            EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb, dw.min.x,
-                                      dw.min.y, w, h), "cannot decode pixels");
+            EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb, 0,
+                                      (int)(y - dw.min.y), w, h), "cannot decode pixels");
         }
     } else {
         uint32_t tx = 0, ty = 0;
@@ -348,7 +350,7 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
                 exr_chunk_info_t ci;
                 EXR_TRY(exr_read_tile_chunk_info(ctx, 0, i, j, 0, 0, &ci), "corrupt tile chunk");
                 EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb,
-                                          dw.min.x, dw.min.y, w, h), "cannot decode pixels");
+                                          i * (int)tx, j * (int)ty, w, h), "cannot decode pixels");
             }
     }
 

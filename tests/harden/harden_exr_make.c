@@ -66,7 +66,9 @@ int harden_exr_make(const char *path, int w, int h, const char *chans, bool half
         for (int c = 0; c < enc.channel_count; c++) {
             exr_coding_channel_info_t *ch = &enc.channels[c];
             int pc = (int)(strchr(sorted, ch->channel_name[0]) - sorted);
-            ch->encode_from_ptr = (const uint8_t *)(planes + ((size_t)pc * h + ci.start_y) * w + ci.start_x);
+            /* tiles: OpenEXRCore 3.1's start_x / start_y are tile indices */
+            int x0 = tiled ? (k % ntx) * 4 : 0, y0 = tiled ? (k / ntx) * 4 : ci.start_y;
+            ch->encode_from_ptr = (const uint8_t *)(planes + ((size_t)pc * h + y0) * w + x0);
             ch->user_pixel_stride = (int32_t)sizeof(float);
             ch->user_line_stride = (int32_t)sizeof(float) * w;
             ch->user_data_type = EXR_PIXEL_FLOAT;

@@ -1,0 +1,396 @@
+/* test_harden.c - the hostile inputs of issue 14, each run in a forked child: the child must return
+ * the expected error (no crash, no hang: a signal or a wrong status fails the case) and its peak RSS,
+ * from wait4's rusage, must stay under the stated bound (100 MB for every input here, all under 1 MB).
+ * Under ASan the bound applies to the growth over an empty case, since the sanitizer's own shadow and
+ * quarantine are not the program's. Prints the table that docs/hardening.md shows. */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "fs_asset.h"
+#include "fs_exr.h"
+#include "fs_io.h"
+#include "fs_level.h"
+#include "fs_light.h"
+#include "fs_nav.h"
+#include "fs_test.h"
+#include "harden_exr_make.h"
+
+#if defined(__SANITIZE_ADDRESS__)
+#define HARDEN_ASAN 1
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define HARDEN_ASAN 1
+#endif
+#endif
+#ifndef HARDEN_ASAN
+#define HARDEN_ASAN 0
+#endif
+
+#define RSS_BOUND_MB 100.0
+
+static char g_dir[1024];   /* scratch folder inside the build dir (a content root of its own) */
+
+static const char *tmp_path(const char *name)
+{
+    static char buf[8][1200];
+    static int k;
+    k = (k + 1) % 8;
+    snprintf(buf[k], sizeof buf[k], "%s/%s", g_dir, name);
+    return buf[k];
+}
+
+static void write_file(const char *path, const char *text, size_t len)
+{
+    FILE *f = fopen(path, "wb");
+    if (!f) { perror(path); exit(3); }
+    fwrite(text, 1, len, f);
+    fclose(f);
+}
+
+/* ---------------------------------------------------------------- the cases (run in the child) */
+
+static int expect(fs_status got, fs_status want, const fs_error *err, const char *must, const char *must_not)
+{
+    if (got != want) {
+        fprintf(stderr, "    status %s, expected %s: %s\n", fs_status_name(got), fs_status_name(want), err->msg);
+        return 1;
+    }
+    if (must && !strstr(err->msg, must)) { fprintf(stderr, "    message lacks \"%s\": %s\n", must, err->msg); return 1; }
+    if (must_not && strstr(err->msg, must_not)) { fprintf(stderr, "    message echoes \"%s\": %s\n", must_not, err->msg); return 1; }
+    return 0;
+}
+
+static int case_noop(void) { return 0; }
+
+static int script_case(const char *text, fs_status want, const char *must)
+{
+    const char *p = tmp_path("script.txt");
+    write_file(p, text, strlen(text));
+    fs_nav_script s;
+    fs_error err = {0};
+    fs_status st = fs_nav_script_load(p, &s, &err);
+    if (!st) fs_nav_script_free(&s);
+    return expect(st, want, &err, must, NULL);
+}
+static int case_script_repeat_overflow(void)
+{
+    return script_case("foldspace-input/1 60\n0 0 0 0 0 0\n1 0 0 0 0 0 x2147483647\n", FS_ERR_LIMIT, "FS_NAV_SCRIPT_MAX_TICKS");
+}
+static int case_script_repeat_bomb(void)
+{
+    return script_case("foldspace-input/1 60\n0 0 0 0 0 0 x99999999\n", FS_ERR_LIMIT, "FS_NAV_SCRIPT_MAX_TICKS");
+}
+static int case_script_repeat_sum(void)   /* each repeat under the bound, the sum over it */
+{
+    return script_case("foldspace-input/1 60\n0 0 0 0 0 0 x1000000\n0 0 0 0 0 0 x1000000\n", FS_ERR_LIMIT, "so far");
+}
+static int case_script_repeat_ok(void)
+{
+    fs_status st = script_case("foldspace-input/1 60\n0 0 0 0 0 0 x1000\n1 0 0 0 0 1 x24\n", FS_OK, NULL);
+    return st;
+}
+static int case_script_devzero(void)
+{
+    fs_nav_script s;
+    fs_error err = {0};
+    return expect(fs_nav_script_load("/dev/zero", &s, &err), FS_ERR_IO, &err, "character device", NULL);
+}
+
+static int exr_case(const char *chans, bool half, bool tiled, bool zip)
+{
+    const char *p = tmp_path("t.exr");
+    int w = 11, h = 7;   /* not a multiple of the 4 x 4 tiles: edge tiles are partial */
+    if (harden_exr_make(p, w, h, chans, half, tiled, zip)) { fprintf(stderr, "    cannot write the test EXR\n"); return 1; }
+    int rw, rh;
+    float *rgb;
+    fs_error err = {0};
+    fs_status st = fs_exr_read_rgb(p, &rw, &rh, &rgb, &err);
+    if (st) { fprintf(stderr, "    read: %s\n", err.msg); return 1; }
+    int bad = rw != w || rh != h;
+    bool has_rgb = strchr(chans, 'R') && strchr(chans, 'G') && strchr(chans, 'B');
+    for (int y = 0; y < h && !bad; y++)
+        for (int x = 0; x < w && !bad; x++)
+            for (int k = 0; k < 3; k++) {
+                float want = has_rgb ? harden_exr_expect("RGB"[k], x, y) : harden_exr_expect('Y', x, y);
+                if (rgb[((size_t)y * w + x) * 3 + k] != want) {
+                    fprintf(stderr, "    pixel (%d, %d) channel %d: %g, expected %g\n", x, y, k,
+                            rgb[((size_t)y * w + x) * 3 + k], want);
+                    bad = 1;
+                }
+            }
+    free(rgb);
+    return bad;
+}
+static int case_exr_half_rgba(void) { return exr_case("RGBA", true, false, false); }
+static int case_exr_half_rgbz(void) { return exr_case("RGBZ", true, false, true); }
+static int case_exr_half_rgba_tiled(void) { return exr_case("RGBA", true, true, false); }
+static int case_exr_half_rgba_tiled_zip(void) { return exr_case("RGBA", true, true, true); }
+static int case_exr_float_rgba(void) { return exr_case("RGBA", false, false, true); }
+static int case_exr_half_yaz(void) { return exr_case("YAZ", true, false, true); }
+
+/* A valid 8 x 8 file whose header then claims a 16384 x 16384 data window: a bomb in a few hundred
+ * bytes. The window attribute is patched in place. */
+static int case_exr_huge_window(void)
+{
+    const char *p = tmp_path("huge.exr");
+    if (harden_exr_make(p, 8, 8, "RGB", true, false, true)) return 1;
+    FILE *f = fopen(p, "r+b");
+    char head[4096];
+    size_t n = fread(head, 1, sizeof head, f);
+    const char key[] = "dataWindow\0box2i";
+    char *at = memmem(head, n, key, sizeof key);
+    if (!at) { fclose(f); fprintf(stderr, "    no dataWindow attribute\n"); return 1; }
+    long off = (long)(at - head) + (long)sizeof key + 4 + 8;   /* name, type, size; then min.x, min.y */
+    int32_t mx[2] = {16383, 16383};
+    fseek(f, off, SEEK_SET);
+    fwrite(mx, sizeof mx, 1, f);
+    fclose(f);
+    int rw, rh;
+    float *rgb;
+    fs_error err = {0};
+    return expect(fs_exr_read_rgb(p, &rw, &rh, &rgb, &err), FS_ERR_LIMIT, &err, "FS_EXR_MAX_READ_PIXELS", NULL);
+}
+static int case_exr_devzero(void)
+{
+    int rw, rh;
+    float *rgb;
+    fs_error err = {0};
+    return expect(fs_exr_read_rgb("/dev/zero", &rw, &rh, &rgb, &err), FS_ERR_IO, &err, "regular file", NULL);
+}
+
+static int gltf_case(const char *text, size_t len, fs_status want, const char *must, const char *must_not)
+{
+    const char *p = tmp_path("t.gltf");
+    write_file(p, text, len);
+    fs_mesh_data md;
+    fs_error err = {0};
+    fs_status st = fs_asset_load_gltf(p, &md, &err);
+    fs_mesh_data_free(&md);
+    return expect(st, want, &err, must, must_not);
+}
+static int case_gltf_deep_extras(void)   /* 20,000 nested arrays in "extras": ~40 KB */
+{
+    const int depth = 20000;
+    size_t cap = (size_t)depth * 2 + 256, n = 0;
+    char *t = malloc(cap);
+    n += (size_t)sprintf(t, "{\"asset\":{\"version\":\"2.0\"},\"extras\":");
+    for (int i = 0; i < depth; i++) t[n++] = '[';
+    for (int i = 0; i < depth; i++) t[n++] = ']';
+    t[n++] = '}';
+    int r = gltf_case(t, n, FS_ERR_LIMIT, "FS_ASSET_MAX_JSON_DEPTH", NULL);
+    free(t);
+    return r;
+}
+static const char k_gltf_counts[] =   /* 3e7 vertices declared, no bufferView: 1.6 GB before the fix */
+    "{\"asset\":{\"version\":\"2.0\"},\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+    "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+    "\"accessors\":[{\"componentType\":5126,\"count\":30000000,\"type\":\"VEC3\",\"max\":[0,0,0],\"min\":[0,0,0]}]}";
+static int case_gltf_declared_counts(void)
+{
+    return gltf_case(k_gltf_counts, strlen(k_gltf_counts), FS_ERR_LIMIT, "FS_ASSET_MAX_ZERO_ELEMENTS", NULL);
+}
+static int gltf_uri_case(const char *uri, const char *must)
+{
+    char t[1024];
+    int n = snprintf(t, sizeof t,
+                     "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"uri\":\"%s\",\"byteLength\":12}],"
+                     "\"bufferViews\":[{\"buffer\":0,\"byteLength\":12}],\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
+                     "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0}}]}],"
+                     "\"accessors\":[{\"bufferView\":0,\"componentType\":5126,\"count\":1,\"type\":\"VEC3\"}]}",
+                     uri);
+    return gltf_case(t, (size_t)n, FS_ERR_VALUE, must, "root:");
+}
+static int case_gltf_uri_absolute(void) { return gltf_uri_case("/etc/passwd", "absolute"); }
+static int case_gltf_uri_dotdot(void)
+{
+    char u[64];
+    snprintf(u, sizeof u, "../%s", "outside.bin");
+    return gltf_uri_case(u, "outside the content root");
+}
+static int case_gltf_uri_cwd(void)   /* a file only the current directory has: never found */
+{
+    if (chdir(g_dir) != 0) return 1;
+    if (mkdir("cwd_only", 0755) != 0 && errno != EEXIST) return 1;
+    write_file("cwd_only/only_here.bin", "012345678901", 12);
+    char sub[1200];
+    snprintf(sub, sizeof sub, "%s/sub", g_dir);
+    if (mkdir(sub, 0755) != 0 && errno != EEXIST) return 1;
+    char t[1024];
+    int n = snprintf(t, sizeof t,
+                     "{\"asset\":{\"version\":\"2.0\"},\"buffers\":[{\"uri\":\"cwd_only/only_here.bin\",\"byteLength\":12}]}");
+    char p[1300];
+    snprintf(p, sizeof p, "%s/t.gltf", sub);
+    write_file(p, t, (size_t)n);
+    fs_mesh_data md;
+    fs_error err = {0};
+    fs_status st = fs_asset_load_gltf(p, &md, &err);
+    fs_mesh_data_free(&md);
+    if (st == FS_OK) { fprintf(stderr, "    loaded a buffer from the current directory\n"); return 1; }
+    return 0;
+}
+
+/* A level with one box room and a mesh object whose file is `file`. */
+static int level_mesh_case(const char *file, fs_status want, const char *must)
+{
+    char t[4096];
+    int n = snprintf(t, sizeof t,
+        "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}},"
+        "\"polytopes\":[{\"name\":\"r\",\"box\":[4,4,3],\"material\":\"m\","
+        "\"objects\":[{\"type\":\"mesh\",\"material\":\"m\",\"file\":\"%s\"}]}],\"doors\":[],"
+        "\"camera\":{\"polytope\":\"r\",\"position\":[1,1,1.5],\"view\":[1,0,0],\"up\":[0,0,1],\"fov\":60}}", file);
+    const char *p = tmp_path("lvl/level.json");
+    write_file(p, t, (size_t)n);
+    fs_world *w = NULL;
+    fs_error err = {0};
+    fs_status st = fs_level_load(p, &w, &err);
+    fs_world_destroy(w);
+    return expect(st, want, &err, must, "root:x:");
+}
+static int case_level_mesh_absolute(void) { return level_mesh_case("/etc/passwd", FS_ERR_VALUE, "absolute"); }
+static int case_level_mesh_climb(void)
+{
+    return level_mesh_case("../../../../../../../../../../etc/passwd", FS_ERR_VALUE, "outside the content root");
+}
+static int case_level_mesh_symlink_out(void)   /* inside by name, outside by a link */
+{
+    const char *l = tmp_path("lvl/zero.glb");
+    unlink(l);
+    if (symlink("/dev/zero", l) != 0) return 1;
+    return level_mesh_case("zero.glb", FS_ERR_VALUE, "outside the content root");
+}
+static int case_level_mesh_fifo(void)
+{
+    const char *fp = tmp_path("lvl/fifo.glb");
+    unlink(fp);
+    if (mkfifo(fp, 0644) != 0) return 1;
+    return level_mesh_case("fifo.glb", FS_ERR_IO, "FIFO");
+}
+static int case_level_mesh_not_gltf(void)   /* a file inside the root that is not glTF: no bytes echoed */
+{
+    write_file(tmp_path("lvl/secret.glb"), "root:x:0:0:root:/root:/bin/bash\n", 33);
+    return level_mesh_case("secret.glb", FS_ERR_SYNTAX, "not glTF");
+}
+static int case_level_devzero(void)
+{
+    fs_world *w = NULL;
+    fs_error err = {0};
+    return expect(fs_level_load("/dev/zero", &w, &err), FS_ERR_IO, &err, "character device", NULL);
+}
+static int case_level_many_polytopes(void)   /* 10^5 polytopes in under 1 MB: counted before parsing */
+{
+    size_t cap = 1200000, n = 0;
+    char *t = malloc(cap);
+    n += (size_t)sprintf(t, "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"polytopes\":[");
+    for (int i = 0; i < 100000; i++) n += (size_t)sprintf(t + n, "%s{}", i ? "," : "");
+    n += (size_t)sprintf(t + n, "]}");
+    const char *p = tmp_path("many.json");
+    write_file(p, t, n);
+    free(t);
+    fs_world *w = NULL;
+    fs_error err = {0};
+    return expect(fs_level_load(p, &w, &err), FS_ERR_LIMIT, &err, "FS_MAX_POLYTOPES", NULL);
+}
+
+/* The beam search with a budget of 10^5 crossings and an unbounded distance on the 3-torus: it
+ * recursed once per crossing (SIGSEGV); now it ends at the path budget with FS_ERR_LIMIT. */
+static int light_case(int crossings)
+{
+    char p[1200];
+    snprintf(p, sizeof p, "%s/levels/bench_torus3.json", FS_CONTENT_DIR_DEFAULT);
+    fs_world *w = NULL;
+    fs_error err = {0};
+    if (fs_level_load(p, &w, &err)) { fprintf(stderr, "    %s\n", err.msg); return 1; }
+    fs_light_config cfg = fs_light_config_default();
+    cfg.max_crossings = crossings;
+    cfg.max_distance = 1e308;
+    fs_light_paths *lp = NULL;
+    fs_status st = fs_light_paths_build(w, &cfg, &lp, &err);
+    fs_light_paths_destroy(lp);
+    fs_world_destroy(w);
+    return expect(st, FS_ERR_LIMIT, &err, "paths within the budget", NULL);
+}
+
+static int case_light_deep_beam(void) { return light_case(100000); }
+static int case_light_format_cap(void) { return light_case(FS_LEVEL_MAX_CROSSINGS); }
+
+/* ---------------------------------------------------------------- the driver */
+
+typedef struct hcase { const char *name; int (*fn)(void); const char *input; double bound_mb; } hcase;
+static const hcase k_cases[] = {
+    {"noop", case_noop, "nothing (the baseline)", 0},
+    {"script_repeat_overflow", case_script_repeat_overflow, "script, repeat x2147483647 (was SIGSEGV)", 0},
+    {"script_repeat_bomb", case_script_repeat_bomb, "40-byte script x99999999 (was 2.3 GB)", 0},
+    {"script_repeat_sum", case_script_repeat_sum, "two repeats of 10^6", 0},
+    {"script_repeat_ok", case_script_repeat_ok, "a good script with repeats", 0},
+    {"script_devzero", case_script_devzero, "/dev/zero as a script (was a hang)", 0},
+    {"exr_half_rgba", case_exr_half_rgba, "HALF RGBA scanline (was SIGSEGV)", 0},
+    {"exr_half_rgbz", case_exr_half_rgbz, "HALF RGBZ scanline ZIP (was SIGSEGV)", 0},
+    {"exr_half_rgba_tiled", case_exr_half_rgba_tiled, "HALF RGBA tiled (was SIGSEGV)", 0},
+    {"exr_half_rgba_tiled_zip", case_exr_half_rgba_tiled_zip, "HALF RGBA tiled ZIP", 0},
+    {"exr_float_rgba", case_exr_float_rgba, "FLOAT RGBA scanline", 0},
+    {"exr_half_yaz", case_exr_half_yaz, "HALF Y + A + Z", 0},
+    {"exr_huge_window", case_exr_huge_window, "header claiming 16384 x 16384", 0},
+    {"exr_devzero", case_exr_devzero, "/dev/zero as an EXR", 0},
+    {"gltf_deep_extras", case_gltf_deep_extras, "40 KB glTF, extras nested 20000 deep (was SIGSEGV)", 0},
+    {"gltf_declared_counts", case_gltf_declared_counts, "266-byte glTF declaring 3e7 vertices (was 1.6 GB)", 0},
+    {"gltf_uri_absolute", case_gltf_uri_absolute, "buffer uri /etc/passwd", 0},
+    {"gltf_uri_dotdot", case_gltf_uri_dotdot, "buffer uri ../outside.bin", 0},
+    {"gltf_uri_cwd", case_gltf_uri_cwd, "buffer only in the current directory", 0},
+    {"level_mesh_absolute", case_level_mesh_absolute, "mesh file /etc/passwd", 0},
+    {"level_mesh_climb", case_level_mesh_climb, "mesh file ../../../etc/passwd", 0},
+    {"level_mesh_symlink_out", case_level_mesh_symlink_out, "mesh file: link to /dev/zero", 0},
+    {"level_mesh_fifo", case_level_mesh_fifo, "mesh file: a FIFO", 0},
+    {"level_mesh_not_gltf", case_level_mesh_not_gltf, "mesh file: text (bytes not echoed)", 0},
+    {"level_devzero", case_level_devzero, "/dev/zero as a level", 0},
+    {"level_many_polytopes", case_level_many_polytopes, "10^5 polytopes, 0.3 MB", 0},
+    /* the path trie's budget (1 << 20 paths) bounds this one, not the input's size: stated as 200 MB */
+    {"light_format_cap", case_light_format_cap, "3-torus, 4096 crossings (the format's cap)", 200},
+    /* not an input-size case: memory follows the budget (1 << 20 paths, 3 KB of window per crossing of
+     * depth), which --max-crossings now caps at 4096 */
+    {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 1000},
+};
+
+int main(int argc, char **argv)
+{
+    snprintf(g_dir, sizeof g_dir, "%s/harden_scratch", FS_TEST_OUT_DIR);
+    mkdir(g_dir, 0755);
+    mkdir(tmp_path("lvl"), 0755);
+    write_file(tmp_path(FS_IO_ROOT_MARKER), "test content root\n", 18);   /* keeps the cases inside g_dir */
+    write_file(tmp_path("../outside.bin"), "012345678901", 12);
+    const char *only = argc > 1 ? argv[1] : NULL;
+    double base_mb = 0;
+    printf("%-26s %-52s %8s %10s  %-8s %s\n", "case", "input", "result", "peak RSS", "bound", HARDEN_ASAN ? "(ASan: bound on growth over noop)" : "");
+    for (size_t i = 0; i < sizeof k_cases / sizeof k_cases[0]; i++) {
+        const hcase *c = &k_cases[i];
+        if (only && strcmp(only, c->name) && strcmp(c->name, "noop")) continue;
+        fflush(stdout);
+        pid_t pid = fork();
+        if (pid == 0) {
+            alarm(60);   /* a hang is a failure too */
+            _exit(c->fn() ? 1 : 0);
+        }
+        int status = 0;
+        struct rusage ru;
+        memset(&ru, 0, sizeof ru);
+        if (wait4(pid, &status, 0, &ru) < 0) { perror("wait4"); return 2; }
+        double mb = (double)ru.ru_maxrss / 1024.0;   /* ru_maxrss is in KiB on Linux */
+        if (i == 0) base_mb = mb;
+        const char *res = WIFSIGNALED(status) ? strsignal(WTERMSIG(status)) : WEXITSTATUS(status) ? "FAIL" : "ok";
+        double measured = HARDEN_ASAN ? mb - base_mb : mb;
+        double bound = c->bound_mb > 0 ? c->bound_mb : RSS_BOUND_MB;
+        bool over = measured > bound;
+        printf("%-26s %-52s %8s %7.1f MB  < %.0f MB%s\n", c->name, c->input, res, mb, bound, over ? "  OVER THE BOUND" : "");
+        if (WIFSIGNALED(status) || WEXITSTATUS(status)) { fprintf(stderr, "case %s failed\n", c->name); fs_test_failures++; }
+        if (over) { fprintf(stderr, "case %s: %.1f MB over the %.0f MB bound\n", c->name, measured, bound); fs_test_failures++; }
+    }
+    return TEST_RESULT();
+}
