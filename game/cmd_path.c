@@ -1,5 +1,6 @@
 /* cmd_path.c - `foldspace path`: plan a path between two points of a level with A* (L2 heuristic of
  * paper Sec. 7.5) or Dijkstra over the navigation graph of engine/nav, and print it. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -31,8 +32,16 @@ static bool path__parse_point(const fs_world *w, const char *s, int *room, doubl
     *room = fs_world_find_polytope(w, name);
     if (*room < 0) return false;
     pos[0] = pos[1] = pos[2] = 0;
-    int k = sscanf(colon + 1, "%lf,%lf,%lf", &pos[0], &pos[1], &pos[2]);
-    return k >= 2;
+    int k = 0, used = 0;
+    k = sscanf(colon + 1, "%lf,%lf,%lf%n", &pos[0], &pos[1], &pos[2], &used);
+    if (k == 2) { used = 0; k = sscanf(colon + 1, "%lf,%lf%n", &pos[0], &pos[1], &used); }
+    if (k < 2 || colon[1 + used] != '\0' || !isfinite(pos[0]) || !isfinite(pos[1]) || !isfinite(pos[2])) return false;
+    /* the same rule as the level's points: inside the room */
+    if (!(fs_polytope_sdist(&w->polytopes[*room], pos) < 0)) {
+        fprintf(stderr, "path: %s is not inside room \"%s\"\n", s, name);
+        return false;
+    }
+    return true;
 }
 
 int fs_cmd_path(int argc, char **argv)

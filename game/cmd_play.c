@@ -78,7 +78,12 @@ int fs_cmd_play(int argc, char **argv)
             }
         }
         else if (!strcmp(a, "--target-fps") && more) o.target_fps = atof(argv[++i]);
-        else if (!strcmp(a, "--tick-rate") && more) o.tick_rate = atof(argv[++i]);
+        else if (!strcmp(a, "--tick-rate") && more) {
+            char *end;
+            const char *v = argv[++i];
+            o.tick_rate = strtod(v, &end);
+            if (end == v || *end) o.tick_rate = -1;   /* refused below */
+        }
         else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
         else if (!strcmp(a, "--quiet")) o.quiet = true;
@@ -86,8 +91,8 @@ int fs_cmd_play(int argc, char **argv)
         else { fprintf(stderr, "play: unexpected argument \"%s\"\n", a); play__usage(stderr); return 2; }
     }
     if (!o.level) { play__usage(stderr); return 2; }
-    if (o.max_frames < 0 || !(o.tick_rate > 0 && o.tick_rate <= 1000) || !(o.target_fps > 0)) {
-        fprintf(stderr, "play: --max-frames >= 0, --tick-rate in (0, 1000], --target-fps > 0\n");
+    if (o.max_frames < 0 || !(o.tick_rate >= 1 && o.tick_rate <= 1000) || !(o.target_fps > 0)) {
+        fprintf(stderr, "play: --max-frames >= 0, --tick-rate in [1, 1000] ticks per second, --target-fps > 0\n");
         return 2;
     }
     if (o.headless && !o.replay && o.max_frames == 0) { fprintf(stderr, "play: --headless needs --replay or --max-frames\n"); return 2; }

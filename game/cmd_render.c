@@ -13,6 +13,7 @@
 #include "fs_exr.h"
 #include "fs_gpu.h"
 #include "fs_image.h"
+#include "fs_io.h"
 #include "fs_level.h"
 #include "fs_ref.h"
 #include "fs_world.h"
@@ -42,6 +43,8 @@ typedef struct render_opts {
     uint32_t seed;
     const char *exr;             /* path: linear OpenEXR output */
     bool quiet;
+    bool force;                  /* replace read-only outputs */
+    const char *content;         /* content root for asset paths (NULL: the marker rule) */
 } render_opts;
 
 static void render_usage(FILE *f)
@@ -71,19 +74,28 @@ static void render_usage(FILE *f)
         "  --fov DEG             field of view (vertical for m = 3, horizontal for m = 2)\n"
         "  --max-crossings N     override the level's ray budget: door crossings\n"
         "  --max-distance D      override the level's ray budget: path length\n"
+        "  --force               replace read-only output files (never devices, FIFOs or folders)\n"
+        "  --content DIR         content root: the level's mesh files must lie inside DIR (default: the\n"
+        "                        nearest folder above the level holding .foldspace-root, else its folder)\n"
         "  -q, --quiet           no progress or timing on stderr\n"
         "  -h, --help            this help\n\n"
         "exit status: 0 written, 1 failure (level, device, write), 2 bad usage\n");
 }
 
-static bool parse_size(const char *s, int *w, int *h)
+/* WxH, whole string; 0 ok, 1 bad format, 2 beyond the limit (1..16384 per side). */
+static int parse_size(const char *s, int *w, int *h)
 {
-    char x;
-    int a, b;
-    if (sscanf(s, "%d%c%d", &a, &x, &b) != 3 || (x != 'x' && x != 'X') || a <= 0 || b <= 0 || a > 16384 || b > 16384)
-        return false;
-    *w = a; *h = b;
-    return true;
+    char *end;
+    errno = 0;
+    long a = strtol(s, &end, 10);
+    if (end == s || (*end != 'x' && *end != 'X') || s[0] == '-' || s[0] == '+' || s[0] == ' ') return 1;
+    const char *t = end + 1;
+    if (*t == '-' || *t == '+' || *t == ' ') return 1;
+    long b = strtol(t, &end, 10);
+    if (end == t || *end) return 1;
+    if (errno == ERANGE || a < 1 || b < 1 || a > 16384 || b > 16384) return 2;
+    *w = (int)a; *h = (int)b;
+    return 0;
 }
 
 static bool parse_int(const char *s, int *out)
@@ -131,7 +143,9 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             else { fprintf(stderr, "foldspace render: --backend must be gpu or ref, not \"%s\"\n", v); return 2; }
         } else if (!strcmp(a, "--size")) {
             NEED_VALUE();
-            if (!parse_size(v, &o->width, &o->height)) { fprintf(stderr, "foldspace render: --size wants WxH (e.g. 640x360), not \"%s\"\n", v); return 2; }
+            int ps = parse_size(v, &o->width, &o->height);
+            if (ps == 1) { fprintf(stderr, "foldspace render: --size wants WxH (e.g. 640x360), not \"%s\"\n", v); return 2; }
+            if (ps == 2) { fprintf(stderr, "foldspace render: --size %s: each side must be 1..16384 (the image limit)\n", v); return 2; }
         } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) { NEED_VALUE(); o->out = v; }
         else if (!strcmp(a, "--ids")) { NEED_VALUE(); o->ids = v; }
         else if (!strcmp(a, "--device")) {
@@ -156,6 +170,8 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             if (!parse_int(v, &sd) || sd < 0) { fprintf(stderr, "foldspace render: --seed wants an integer >= 0, not \"%s\"\n", v); return 2; }
             o->seed = (uint32_t)sd;
         } else if (!strcmp(a, "--exr")) { NEED_VALUE(); o->exr = v; }
+        else if (!strcmp(a, "--force")) o->force = true;
+        else if (!strcmp(a, "--content")) { NEED_VALUE(); o->content = v; }
         else if (!strcmp(a, "--camera")) { NEED_VALUE(); o->camera = v; }
         else if (!strcmp(a, "--fov")) {
             NEED_VALUE();
@@ -163,9 +179,11 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
         } else if (!strcmp(a, "--max-crossings")) {
             NEED_VALUE();
             if (!parse_int(v, &o->max_crossings) || o->max_crossings < 0) { fprintf(stderr, "foldspace render: --max-crossings wants an integer >= 0, not \"%s\"\n", v); return 2; }
+            if (o->max_crossings > FS_LEVEL_MAX_CROSSINGS) { fprintf(stderr, "foldspace render: --max-crossings %d is over the limit FS_LEVEL_MAX_CROSSINGS (%d), the level format's\n", o->max_crossings, FS_LEVEL_MAX_CROSSINGS); return 2; }
         } else if (!strcmp(a, "--max-distance")) {
             NEED_VALUE();
             if (!parse_double(v, &o->max_distance) || o->max_distance <= 0) { fprintf(stderr, "foldspace render: --max-distance wants a number > 0, not \"%s\"\n", v); return 2; }
+            if (o->max_distance > 1e9) { fprintf(stderr, "foldspace render: --max-distance %g is over the limit 1e9, the level format's\n", o->max_distance); return 2; }
         } else if (a[0] == '-' && a[1]) { fprintf(stderr, "foldspace render: unknown option %s (see --help)\n", a); return 2; }
         else if (!o->level) o->level = a;
         else { fprintf(stderr, "foldspace render: more than one level given (\"%s\", \"%s\")\n", o->level, a); return 2; }
@@ -229,6 +247,12 @@ static bool apply_overrides(const fs_world *w, const render_opts *o, fs_camera *
     }
     double v[3] = { look[0] - pos[0], look[1] - pos[1], look[2] - pos[2] }, len = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     if (!(len > 1e-9)) { fprintf(stderr, "foldspace render: --camera: the look-at point is the position\n"); return false; }
+    /* the same rule as the level's camera: inside its polytope */
+    if (!(fs_polytope_sdist(&w->polytopes[poly], pos) < 0)) {
+        fprintf(stderr, "foldspace render: --camera: position (%g, %g, %g) is not inside polytope \"%s\"\n", pos[0], pos[1],
+                pos[2], w->polytopes[poly].name);
+        return false;
+    }
     cam->polytope = poly;
     for (int i = 0; i < 3; i++) { cam->pos[i] = pos[i]; cam->view[i] = v[i] / len; }
     fs_camera_orthonormalize(cam, w->m);
@@ -309,7 +333,11 @@ int fs_cmd_render(int argc, char **argv)
         out = pngbuf;
     }
 
-    if (fs_level_load(o.level, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
+    /* every output checked before the render starts, not after a long path trace */
+    const char *outs[3] = { out, o.ids, exr };
+    for (int k = 0; k < 3; k++)
+        if (outs[k] && fs_io_check_output(outs[k], o.force, &err) != FS_OK) { print_error("refusing the output", &err); rc = 1; goto done; }
+    if (fs_level_load_in(o.level, o.content, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
     fs_camera cam;
     fs_render_settings rs;
     if (!apply_overrides(w, &o, &cam, &rs)) { rc = 2; goto done; }

@@ -67,8 +67,12 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
         if (*p == 0 || *p == '\n' || *p == '\r') continue;
         if (!header) {
             double rate = 0;
-            if (sscanf(p, "foldspace-input/1 %lf", &rate) != 1 || !(rate > 0) || rate > 10000) {
+            if (sscanf(p, "foldspace-input/1 %lf", &rate) != 1) {
                 st = fs_error_set(err, FS_ERR_SYNTAX, "expected \"foldspace-input/1 <tick_rate>\"");
+                break;
+            }
+            if (!(rate >= 1 && rate <= 10000)) {   /* 1e-300 Hz made the step 1e300 s and the player NaN */
+                st = fs_error_set(err, FS_ERR_VALUE, "tick rate %g, expected 1..10000 ticks per second", rate);
                 break;
             }
             s->tick_rate = rate;
