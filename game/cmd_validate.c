@@ -20,6 +20,8 @@ static void validate__usage(FILE *out) {
             "foldspace play) is checked against its level X.json: rooms named, positions inside.\n"
             "\n"
             "  --quiet   print nothing for valid levels (errors are still printed, to stderr)\n"
+            "  --content DIR  content root: mesh files must lie inside DIR (default: the nearest folder above\n"
+            "            the level holding .foldspace-root, else the level's folder)\n"
             "  --help    this text\n"
             "\n"
             "exit status: 0 every level is valid, 1 some level is not, 2 bad usage\n");
@@ -27,6 +29,7 @@ static void validate__usage(FILE *out) {
 
 int fs_cmd_validate(int argc, char **argv) {
     bool quiet = false;
+    const char *content = NULL;
     int nlevels = 0;
     for (int i = 1; i < argc; i++) {
         if (strcmp(argv[i], "--help") == 0 || strcmp(argv[i], "-h") == 0) {
@@ -34,6 +37,7 @@ int fs_cmd_validate(int argc, char **argv) {
             return 0;
         }
         if (strcmp(argv[i], "--quiet") == 0 || strcmp(argv[i], "-q") == 0) quiet = true;
+        else if (strcmp(argv[i], "--content") == 0 && i + 1 < argc) content = argv[++i];
         else if (argv[i][0] == '-' && argv[i][1] != '\0') {
             fprintf(stderr, "foldspace validate: unknown option \"%s\"\n\n", argv[i]);
             validate__usage(stderr);
@@ -47,6 +51,7 @@ int fs_cmd_validate(int argc, char **argv) {
     }
     int bad = 0;
     for (int i = 1; i < argc; i++) {
+        if (strcmp(argv[i], "--content") == 0) { i++; continue; }
         if (argv[i][0] == '-' && argv[i][1] != '\0') continue;
         fs_world *w = NULL;
         fs_error err;
@@ -55,7 +60,7 @@ int fs_cmd_validate(int argc, char **argv) {
         if (len > strlen(suffix) && strcmp(argv[i] + len - strlen(suffix), suffix) == 0) {
             char level[1024];
             snprintf(level, sizeof level, "%.*s.json", (int)(len - strlen(suffix)), argv[i]);
-            fs_status st = fs_level_load(level, &w, &err);
+            fs_status st = fs_level_load_in(level, content, &w, &err);
             fs_nav_guide_def guides[64];
             int ng = 0;
             if (st == FS_OK) st = fs_nav_guides_load(argv[i], w, guides, 64, &ng, &err);
@@ -69,7 +74,7 @@ int fs_cmd_validate(int argc, char **argv) {
             fs_world_destroy(w);
             continue;
         }
-        fs_status st = fs_level_load(argv[i], &w, &err);
+        fs_status st = fs_level_load_in(argv[i], content, &w, &err);
         if (st != FS_OK) {
             char line[1600];
             fs_error_format(&err, line, sizeof line);

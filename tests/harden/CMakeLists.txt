@@ -8,3 +8,8 @@ target_compile_definitions(test_harden PRIVATE FS_TEST_OUT_DIR="${CMAKE_CURRENT_
                            FS_CONTENT_DIR_DEFAULT="${FS_CONTENT_DIR}")
 add_test(NAME harden_inputs COMMAND test_harden)
 set_tests_properties(harden_inputs PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+
+# The same reproductions through the foldspace executable (exit status, message, nothing replaced).
+add_test(NAME harden_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_harden.sh $<TARGET_FILE:foldspace> ${FS_CONTENT_DIR}
+                                 ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
+set_tests_properties(harden_cli PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")

@@ -302,7 +302,7 @@ static int case_level_many_polytopes(void)   /* 10^5 polytopes in under 1 MB: co
 
 /* The beam search with a budget of 10^5 crossings and an unbounded distance on the 3-torus: it
  * recursed once per crossing (SIGSEGV); now it ends at the path budget with FS_ERR_LIMIT. */
-static int light_case(int crossings)
+static int light_case(int crossings, int max_paths)
 {
     char p[1200];
     snprintf(p, sizeof p, "%s/levels/bench_torus3.json", FS_CONTENT_DIR_DEFAULT);
@@ -311,6 +311,7 @@ static int light_case(int crossings)
     if (fs_level_load(p, &w, &err)) { fprintf(stderr, "    %s\n", err.msg); return 1; }
     fs_light_config cfg = fs_light_config_default();
     cfg.max_crossings = crossings;
+    cfg.max_paths = max_paths;
     cfg.max_distance = 1e308;
     fs_light_paths *lp = NULL;
     fs_status st = fs_light_paths_build(w, &cfg, &lp, &err);
@@ -319,8 +320,9 @@ static int light_case(int crossings)
     return expect(st, FS_ERR_LIMIT, &err, "paths within the budget", NULL);
 }
 
-static int case_light_deep_beam(void) { return light_case(100000); }
-static int case_light_format_cap(void) { return light_case(FS_LEVEL_MAX_CROSSINGS); }
+/* 2^17 paths: enough for the depth-first search to go 10^5 crossings deep, as the crash needed */
+static int case_light_deep_beam(void) { return light_case(100000, 1 << 17); }
+static int case_light_format_cap(void) { return light_case(FS_LEVEL_MAX_CROSSINGS, 0); }
 
 /* ---------------------------------------------------------------- the driver */
 
@@ -354,9 +356,8 @@ static const hcase k_cases[] = {
     {"level_many_polytopes", case_level_many_polytopes, "10^5 polytopes, 0.3 MB", 0},
     /* the path trie's budget (1 << 20 paths) bounds this one, not the input's size: stated as 200 MB */
     {"light_format_cap", case_light_format_cap, "3-torus, 4096 crossings (the format's cap)", 200},
-    /* not an input-size case: memory follows the budget (1 << 20 paths, 3 KB of window per crossing of
-     * depth), which --max-crossings now caps at 4096 */
-    {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 1000},
+    /* API only (the format and --max-crossings cap depth at 4096): 3 KB of door window per crossing of depth */
+    {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 400},
 };
 
 int main(int argc, char **argv)
