@@ -234,6 +234,85 @@ static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *n
     return st ? level__wrap(c, st) : FS_OK;
 }
 
+/* A closed, non-degenerate polytope, before the world builder sees it (each failure its own error):
+ * its vertices span m dimensions (zero volume / area otherwise), no facet is listed twice, and every
+ * edge (m = 3) or endpoint (m = 2) is shared by exactly two facets (once: a facet is missing; three
+ * or more: facets overlap). The JSON path is the polytope's. */
+static fs_status level__check_closed(level__ctx *c, int nv, const double (*v)[3], int nf, const int *fnv,
+                                     const int *fverts) {
+    int m = c->m;
+    /* affine span: the farthest point from v0, then from the line, then from the plane */
+    double scale = 0;
+    for (int i = 1; i < nv; i++)
+        for (int k = 0; k < 3; k++) scale = fmax(scale, fabs(v[i][k] - v[0][k]));
+    if (!(scale > 0)) return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero %s: all its vertices coincide",
+                                          m == 3 ? "volume" : "area");
+    double e1[3] = {0}, e2[3] = {0}, best = 0;
+    int i1 = -1;
+    for (int i = 1; i < nv; i++) {
+        double d[3] = {v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2]};
+        double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (l > best) { best = l; i1 = i; for (int k = 0; k < 3; k++) e1[k] = d[k] / l; }
+    }
+    best = 0;
+    for (int i = 1; i < nv; i++) {
+        double d[3] = {v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2]};
+        double t = d[0] * e1[0] + d[1] * e1[1] + d[2] * e1[2];
+        double r[3] = {d[0] - t * e1[0], d[1] - t * e1[1], d[2] - t * e1[2]};
+        double l = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        if (l > best) { best = l; for (int k = 0; k < 3; k++) e2[k] = r[k] / l; }
+    }
+    (void)i1;
+    const double tol = 1e-9 * scale;
+    if (!(best > tol))
+        return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero %s: its vertices lie on one line",
+                           m == 3 ? "volume" : "area");
+    if (m == 3) {
+        double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        double off = 0;
+        for (int i = 1; i < nv; i++)
+            off = fmax(off, fabs((v[i][0] - v[0][0]) * nrm[0] + (v[i][1] - v[0][1]) * nrm[1] + (v[i][2] - v[0][2]) * nrm[2]));
+        if (!(off > tol))
+            return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero volume: its vertices lie in one plane");
+    }
+    /* repeated facets: the same vertex set */
+    int start[FS_MAX_FACETS + 1];
+    start[0] = 0;
+    for (int f = 0; f < nf; f++) start[f + 1] = start[f] + fnv[f];
+    for (int a = 0; a < nf; a++)
+        for (int b = a + 1; b < nf; b++) {
+            if (fnv[a] != fnv[b]) continue;
+            bool same = true;
+            for (int i = 0; i < fnv[a] && same; i++) {
+                bool found = false;
+                for (int j = 0; j < fnv[b] && !found; j++) found = fverts[start[a] + i] == fverts[start[b] + j];
+                same = found;
+            }
+            if (same) return level__fail(c, FS_ERR_GEOMETRY, "facets %d and %d are the same facet (listed twice)", a, b);
+        }
+    /* closed: every edge (m = 3: consecutive vertices of a facet; m = 2: the endpoints) in exactly 2 facets */
+    for (int f = 0; f < nf; f++)
+        for (int i = 0; i < fnv[f]; i++) {
+            int a = fverts[start[f] + i], b = fverts[start[f] + (i + 1) % fnv[f]];
+            if (m == 2) b = -1;
+            if (m == 2 && i > 0) a = fverts[start[f] + 1];
+            if (a == b) return level__fail(c, FS_ERR_GEOMETRY, "facet %d repeats vertex %d", f, a);
+            int uses = 0;
+            for (int g = 0; g < nf; g++)
+                for (int j = 0; j < fnv[g]; j++) {
+                    int x = fverts[start[g] + j], y = m == 2 ? -1 : fverts[start[g] + (j + 1) % fnv[g]];
+                    if (m == 2 ? x == a : ((x == a && y == b) || (x == b && y == a))) uses++;
+                }
+            if (uses == 2) continue;
+            if (m == 2)
+                return level__fail(c, FS_ERR_GEOMETRY, "vertex %d ends %d facet(s), expected 2: the polygon is %s", a, uses,
+                                   uses < 2 ? "not closed (a facet is missing)" : "not simple (facets overlap)");
+            return level__fail(c, FS_ERR_GEOMETRY, "edge %d-%d belongs to %d facet(s), expected 2: the polytope is %s", a,
+                               b, uses, uses < 2 ? "not closed (a facet is missing)" : "not simple (facets overlap)");
+        }
+    return FS_OK;
+}
+
 static fs_status level__parse_general(level__ctx *c, const json_t *pj, const char *name, int material, int *idx) {
     json_t *vj = json_object_get(pj, "vertices"), *fj = json_object_get(pj, "facets");
     if (!vj) return level__missing(c, "vertices", "a polytope given by facets");
@@ -288,6 +367,7 @@ static fs_status level__parse_general(level__ctx *c, const json_t *pj, const cha
     }
     level__pop(c);
     if (st) return st;
+    if ((st = level__check_closed(c, nv, (const double(*)[3])verts, nf, fnv, fverts))) return st;
     st = fs_world_add_polytope(c->w, name, nv, (const double(*)[3])verts, nf, fnv, fverts, material, idx, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
@@ -614,6 +694,24 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
         return st;
     level__push_key(c, "position");
     st = level__check_inside(c, poly, pos, 0.0, true, "light");
+    /* a light inside an object lights nothing but that object's inside: refused. Boxes and spheres;
+     * meshes need not be closed, so they have no inside to test. */
+    for (int o = 0; !st && o < c->w->nobjects; o++) {
+        const fs_object *ob = &c->w->objects[o];
+        if (ob->polytope != poly) continue;
+        bool in = false;
+        if (ob->kind == FS_OBJ_BOX) {
+            in = true;
+            for (int k = 0; k < c->m; k++) in = in && pos[k] > ob->bmin[k] && pos[k] < ob->bmax[k];
+        } else if (ob->kind == FS_OBJ_SPHERE) {
+            double d2 = 0;
+            for (int k = 0; k < c->m; k++) d2 += (pos[k] - ob->center[k]) * (pos[k] - ob->center[k]);
+            in = d2 < ob->radius * ob->radius;
+        }
+        if (in)
+            st = level__fail(c, FS_ERR_GEOMETRY, "the light at (%g, %g, %g) is inside %s object \"%s\"", pos[0], pos[1],
+                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : "sphere", ob->name);
+    }
     level__pop(c);
     if (st) return st;
     st = fs_world_add_light(c->w, poly, pos, color, (float)intensity, (float)falloff, c->err);

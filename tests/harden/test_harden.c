@@ -300,6 +300,50 @@ static int case_level_many_polytopes(void)   /* 10^5 polytopes in under 1 MB: co
     return expect(fs_level_load(p, &w, &err), FS_ERR_LIMIT, &err, "FS_MAX_POLYTOPES", NULL);
 }
 
+/* Closed, non-degenerate worlds: one general polytope (a unit-ish cube by facets) with variations. */
+static int world_case(const char *verts, const char *facets, const char *extra, const char *must)
+{
+    char t[4096];
+    snprintf(t, sizeof t,
+        "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}},"
+        "\"polytopes\":[{\"name\":\"r\",\"vertices\":%s,\"facets\":%s,\"material\":\"m\"%s}],\"doors\":[],"
+        "\"camera\":{\"polytope\":\"r\",\"position\":[1,1,1.5],\"view\":[1,0,0],\"up\":[0,0,1],\"fov\":60}}",
+        verts, facets, extra);
+    fs_world *w = NULL;
+    fs_error err = {0};
+    fs_status st = fs_level_load_string(t, "world_case.json", &w, &err);
+    fs_world_destroy(w);
+    if (!must) return expect(st, FS_OK, &err, NULL, NULL);
+    return expect(st, FS_ERR_GEOMETRY, &err, must, NULL);
+}
+#define CUBE_V "[[0,0,0],[4,0,0],[4,4,0],[0,4,0],[0,0,3],[4,0,3],[4,4,3],[0,4,3]]"
+#define CUBE_F6 "[[0,3,2,1],[4,5,6,7],[0,1,5,4],[1,2,6,5],[2,3,7,6],[3,0,4,7]]"
+static int case_world_cube_ok(void) { return world_case(CUBE_V, CUBE_F6, "", NULL); }
+static int case_world_zero_volume(void)
+{
+    return world_case("[[0,0,0],[4,0,0],[4,4,0],[0,4,0]]", "[[0,1,2],[0,2,3],[0,1,3],[1,2,3]]", "", "zero volume");
+}
+static int case_world_missing_facet(void)   /* no floor */
+{
+    return world_case(CUBE_V, "[[4,5,6,7],[0,1,5,4],[1,2,6,5],[2,3,7,6],[3,0,4,7]]", "", "a facet is missing");
+}
+static int case_world_repeated_facet(void)
+{
+    return world_case(CUBE_V, "[[0,3,2,1],[4,5,6,7],[0,1,5,4],[1,2,6,5],[2,3,7,6],[3,0,4,7],[4,5,6,7]]", "", "listed twice");
+}
+static int case_world_light_in_box(void)
+{
+    return world_case(CUBE_V, CUBE_F6,
+                      ",\"objects\":[{\"type\":\"box\",\"name\":\"crate\",\"min\":[1,1,0],\"max\":[2,2,1],\"material\":\"m\"}],"
+                      "\"lights\":[{\"position\":[1.5,1.5,0.5]}]", "inside box object \"crate\"");
+}
+static int case_world_light_in_sphere(void)
+{
+    return world_case(CUBE_V, CUBE_F6,
+                      ",\"objects\":[{\"type\":\"sphere\",\"name\":\"ball\",\"center\":[2,2,1.5],\"radius\":0.5,\"material\":\"m\"}],"
+                      "\"lights\":[{\"position\":[2.1,2,1.5]}]", "inside sphere object \"ball\"");
+}
+
 /* The beam search with a budget of 10^5 crossings and an unbounded distance on the 3-torus: it
  * recursed once per crossing (SIGSEGV); now it ends at the path budget with FS_ERR_LIMIT. */
 static int light_case(int crossings, int max_paths)
@@ -352,6 +396,12 @@ static const hcase k_cases[] = {
     {"level_mesh_symlink_out", case_level_mesh_symlink_out, "mesh file: link to /dev/zero", 0},
     {"level_mesh_fifo", case_level_mesh_fifo, "mesh file: a FIFO", 0},
     {"level_mesh_not_gltf", case_level_mesh_not_gltf, "mesh file: text (bytes not echoed)", 0},
+    {"world_cube_ok", case_world_cube_ok, "a cube by facets (accepted)", 0},
+    {"world_zero_volume", case_world_zero_volume, "a flat polytope", 0},
+    {"world_missing_facet", case_world_missing_facet, "a box with no floor facet", 0},
+    {"world_repeated_facet", case_world_repeated_facet, "a facet listed twice", 0},
+    {"world_light_in_box", case_world_light_in_box, "a light inside a box object", 0},
+    {"world_light_in_sphere", case_world_light_in_sphere, "a light inside a sphere object", 0},
     {"level_devzero", case_level_devzero, "/dev/zero as a level", 0},
     {"level_many_polytopes", case_level_many_polytopes, "10^5 polytopes, 0.3 MB", 0},
     /* the path trie's budget (1 << 20 paths) bounds this one, not the input's size: stated as 200 MB */
