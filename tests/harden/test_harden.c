@@ -279,6 +279,16 @@ static int case_level_mesh_not_gltf(void)   /* a file inside the root that is no
     write_file(tmp_path("lvl/secret.glb"), "root:x:0:0:root:/root:/bin/bash\n", 33);
     return level_mesh_case("secret.glb", FS_ERR_SYNTAX, "not glTF");
 }
+static int case_level_mesh_huge(void)   /* a sparse 3 GiB file: refused by its size, before reading */
+{
+    const char *p = tmp_path("lvl/huge.glb");
+    int fd = open(p, O_CREAT | O_TRUNC | O_WRONLY, 0644);
+    if (fd < 0 || ftruncate(fd, 3LL << 30) != 0) { if (fd >= 0) close(fd); return 1; }
+    close(fd);
+    int r = level_mesh_case("huge.glb", FS_ERR_LIMIT, "over the limit");
+    unlink(p);
+    return r;
+}
 static int case_level_devzero(void)
 {
     fs_world *w = NULL;
@@ -395,6 +405,7 @@ static const hcase k_cases[] = {
     {"level_mesh_climb", case_level_mesh_climb, "mesh file ../../../etc/passwd", 0},
     {"level_mesh_symlink_out", case_level_mesh_symlink_out, "mesh file: link to /dev/zero", 0},
     {"level_mesh_fifo", case_level_mesh_fifo, "mesh file: a FIFO", 0},
+    {"level_mesh_huge", case_level_mesh_huge, "mesh file of 3 GiB (sparse; was 4.1 GB RSS)", 0},
     {"level_mesh_not_gltf", case_level_mesh_not_gltf, "mesh file: text (bytes not echoed)", 0},
     {"world_cube_ok", case_world_cube_ok, "a cube by facets (accepted)", 0},
     {"world_zero_volume", case_world_zero_volume, "a flat polytope", 0},
