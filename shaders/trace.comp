@@ -208,6 +208,10 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
 {
     float max_dist = P.cam_up.w;
     hit_kind = 0u; hit_index = 0u; hit_tri = 0u; hit_t = 0.0;
+    // After a door, an object face lying in the door plane is at t = 0, which the hit tests' t > T_MIN
+    // would skip (the box rendered hollow): objects are tested from a point backed off behind the
+    // door plane, where nothing of this polytope lies. 1e-4 is well above float rounding of o.
+    float back = 0.0;
     for (;;) {
         steps++;
         fs_gpu_polytope pt = polytopes_at(poly);
@@ -215,9 +219,10 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
 
         float t_obj = INF;
         uint obj = 0u, obj_tri = 0u;
+        vec3 ob_o = o - back * d;
         for (uint k = 0u; HAS(FS_GPU_FEAT_OBJECTS) && k < pt.nobjects; k++) {
             uint tri;
-            float t = hit_object(pt.first_object + k, o, d, inv, tri);
+            float t = hit_object(pt.first_object + k, ob_o, d, inv, tri) - back;
             if (t < t_obj) { t_obj = t; obj = pt.first_object + k; obj_tri = tri; }
         }
         uint obj_kind = 2u;
@@ -256,6 +261,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         d = normalize(door_dir(dr, d));
         poly = dr.to;
         skip = dr.to_facet;
+        back = 1e-4;
     }
 }
 

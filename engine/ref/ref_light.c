@@ -58,15 +58,36 @@ fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, in
     fs_vec x = o, d = fs_vscale(n, ld, 1.0 / len);
     int cp = poly, skip = -1;
     double left = len;
+    /* A surface lying in a door plane (an object face touching the door) whose normal points through
+     * the door: the offset origin is already behind that facet, so the walk starts by leaving through
+     * it at t <= 0 (ref_find_exit accepts only t > FS_REF_TMIN and would miss it). */
+    int behind = -1;
+    double behind_t = 0.0;
+    if (nrm) {
+        const ref_poly *rp = &s->polys[poly];
+        double worst = 0.0;
+        for (int f = 0; f < rp->nfacets; f++) {
+            double sd = fs_vdot(n, o, rp->facets[f].out) - rp->facets[f].offset;
+            double dn = fs_vdot(n, d, rp->facets[f].out);
+            if (sd > worst && dn > 1e-12) { worst = sd; behind = f; behind_t = -sd / dn; }
+        }
+    }
     /* Walk back from P towards the light: the doors twin(d_k), ..., twin(d_1) (fs_light.h). */
     for (int j = p->door_count - 1; j >= 0; j--) {
         int wd = w->doors[lp->doors[p->first_door + j]].twin;
         const fs_door *W = &w->doors[wd];
         double te = INFINITY;
-        int f = ref_find_exit(s, cp, x, d, skip, &te, c);
-        if (f < 0) return FS_LIGHT_WALL;
-        /* "If it intersects any object in a polytope, we judge that q is not lit" (Section 4.2). */
-        if (ref_any_object(s, cp, x, d, FS_REF_TMIN, fmin(te, left), c)) return FS_LIGHT_BLOCKED;
+        int f;
+        if (behind >= 0) {
+            f = behind;
+            te = behind_t;
+            behind = -1;
+        } else {
+            f = ref_find_exit(s, cp, x, d, skip, &te, c);
+            if (f < 0) return FS_LIGHT_WALL;
+            /* "If it intersects any object in a polytope, we judge that q is not lit" (Section 4.2). */
+            if (ref_any_object(s, cp, x, d, FS_REF_TMIN, fmin(te, left), c)) return FS_LIGHT_BLOCKED;
+        }
         if (left <= te) return FS_LIGHT_SHORT;
         fs_vec xe = fs_vmad(n, x, d, te);
         if (f != W->facet || !ref_in_patch(s, wd, xe, FS_REF_DOOR_TOL)) {

@@ -103,7 +103,10 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
         int f = ref_find_exit(s, poly, org, dir, entry, &t_exit, c);
         double t_obj = INFINITY;
         fs_vec nrm = fs_vzero();
-        int obj = ref_nearest_object(s, poly, org, dir, FS_REF_TMIN, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, c);
+        /* After a door, an object face in the door plane is at t = 0: accept it (tmin below 0; nothing of
+         * this polytope lies behind its own facet), or a box touching the door renders hollow. */
+        double tmin_obj = hit->crossings > 0 ? -FS_REF_TMIN : FS_REF_TMIN;
+        int obj = ref_nearest_object(s, poly, org, dir, tmin_obj, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, c);
 
         double t_event = obj >= 0 ? t_obj : t_exit;
         if (obj < 0 && f < 0) return;   /* lost: no exit and nothing hit */

@@ -13,3 +13,14 @@ set_tests_properties(harden_inputs PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 add_test(NAME harden_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_harden.sh $<TARGET_FILE:foldspace> ${FS_CONTENT_DIR}
                                  ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
 set_tests_properties(harden_cli PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+
+# Object faces on door planes (both tracers): tests/harden/levels/door_face_{touch,gap}.json.
+if(TARGET fs_gpu)
+  add_executable(test_door_face test_door_face.c)
+  target_link_libraries(test_door_face PRIVATE fs_gpu fs_ref fs_level fs_image fs_world fs_math fs_testlib m)
+  target_include_directories(test_door_face PRIVATE ${FS_ROOT}/tests/gpu)
+  target_compile_definitions(test_door_face PRIVATE FS_HARDEN_LEVELS="${CMAKE_CURRENT_SOURCE_DIR}/levels")
+  add_test(NAME harden_door_face COMMAND test_door_face)
+  set_tests_properties(harden_door_face PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
+endif()
