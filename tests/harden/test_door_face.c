@@ -1,8 +1,8 @@
 /* test_door_face.c - an object face lying in a door plane renders as a face, on both tracers (issue
  * 14): a box in room "blue" touching the plane of the red/blue door, seen from red through that door,
  * against the same box 1e-3 behind the plane. Both must give the same picture up to the visible gap
- * (a few edge pixels); before the fix the touching box was skipped at t = 0 and rendered hollow
- * (6.8% of the pixels differed). The two tracers are also compared with each other on the touching box. */
+ * (a few edge pixels); before the fix the touching box's near face was skipped at t = 0 and the box
+ * rendered hollow (6.8% of the GPU's pixels differed). The two tracers are also compared with each other on the touching box. */
 #include "fs_level.h"
 #include "fs_ref.h"
 #include "fs_test.h"
