@@ -3,7 +3,7 @@
  * X-macro field list, so the C declaration, the GLSL declaration and the field-wise readback test
  * (tests/gpu/test_gpu_types.c + shaders/readback.comp) cannot drift apart. Layout rule: std430,
  * vec4 members first, then scalars in groups of four, every struct a multiple of 16 bytes, no bare
- * vec3 (docs: notes/style.md rules 1-3). The C side checks sizes and offsets with _Static_assert. */
+ * vec3 (docs/style.md rule 2). The C side checks sizes and offsets with _Static_assert. */
 #ifndef FS_GPU_TYPES_H
 #define FS_GPU_TYPES_H
 

@@ -1,5 +1,5 @@
 // trace.comp - the GPU tracer: one invocation per pixel, rays carried in each polytope's local
-// coordinates (notes/math.md "the gluing map"), one straight step per polytope (paper Section 4):
+// coordinates (docs/math.md "the gluing map"), one straight step per polytope (paper Section 4):
 // nearest object vs exit facet, through a door patch into the glued polytope by its affine
 // isometry, stop on a wall or object. Shading (docs/shading.md, docs/lighting.md): Phong with shadow
 // rays walked back along the light-ray paths (Sec. 4.2, Fig. 7), Whitted ray tracing (mirror and

@@ -7,7 +7,7 @@ house3_2d: three square rooms = the faces z=0, x=0, y=0 of the cube [0,4]^3 arou
            (paper Fig. 8).
 ring8_4d:  eight corridor rooms around a regular octagon in the x-w plane of R^4; consecutive rooms
            meet at a 135 degree dihedral angle, so crossing a door is the general rotation of
-           ../shared/notes/math.md, not a quarter turn. The ring is intrinsically flat and closed:
+           docs/math.md, not a quarter turn. The ring is intrinsically flat and closed:
            looking down the corridor shows the room behind the camera.
 pillared: eight quarter-rooms around one pillar glued in a cycle, so that walking once around the
            pillar covers only half of the space (a 720 degree cone, paper Fig. 18 a-c): the bunny and

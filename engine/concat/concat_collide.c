@@ -1,6 +1,6 @@
 /* concat_collide.c - distance and penetration depth of convex hulls of point sets in R^n: GJK with
  * an exact subset solver for the distance, and the hull of the Minkowski difference (qhull, any
- * dimension) for the depth when they overlap (notes/math.md, "n-D rigid bodies"). */
+ * dimension) for the depth when they overlap (docs/math.md, "n-D rigid bodies"). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -1,6 +1,6 @@
 /* concat_rigid.c - n-D rigid bodies after Bosch 2020 (paper Section 5.4): orientation in SO(n),
  * angular velocity and momentum as bivectors (antisymmetric n x n matrices), the elementwise
- * inverse inertia in the eigenbasis of the body's second-moment matrix (notes/math.md). */
+ * inverse inertia in the eigenbasis of the body's second-moment matrix (docs/math.md). */
 #include <math.h>
 #include <string.h>
 #include "fs_concat.h"

@@ -144,7 +144,7 @@ fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **ou
  * (replacing the doors they split), and the poses of res. */
 fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p, const fs_concat_result *res,
                                    fs_world **out, fs_error *err);
-/* Consistency of poses with the intrinsic gluing (notes/math.md, "the gluing map"): per directed door
+/* Consistency of poses with the intrinsic gluing (docs/math.md, "the gluing map"): per directed door
  * the linear part of xform against E_B^T Rot E_A (Rot: the rotation taking a's outward facet
  * normal to b's inward one in R^n), and the link residual. Returns the largest of each. */
 void fs_concat_check_world(const fs_world *w, double *max_rot_err, double *max_link);

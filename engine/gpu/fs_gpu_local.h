@@ -9,7 +9,7 @@
 #include "fs_gpu_types.h"
 
 /* ---- errors: every failing Vulkan call becomes an fs_error naming the call, its VkResult and the
- * source line; it never compiles away and never aborts (notes/style.md rule 7). ---- */
+ * source line; it never compiles away and never aborts (docs/style.md rule 5). ---- */
 const char *fs_vk_result_name(VkResult r);
 fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *file, int line);
 /* Use in functions with a `fail:` label and an `fs_error *err` in scope. */

@@ -1,7 +1,7 @@
 /* fs_light_report.c - prints, for every level given (files or folders; default
  * $FS_CONTENT_DIR/levels), its light-ray paths and the completeness of the paper's sampled light rays
  * against exact beam tracing: how many new paths doubling the ray count adds (Section 4.2; the
- * narrow-door concern of ../shared/notes/math.md), and optionally the shadow-ray agreement.
+ * narrow-door concern of docs/math.md), and optionally the shadow-ray agreement.
  *
  *   fs_light_report [--rays N] [--agree POINTS] [--max-nodes K] [level.json | folder]...
  * Exit status: 0 when every level loaded and built, 1 otherwise. */

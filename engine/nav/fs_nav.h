@@ -60,7 +60,7 @@ bool fs_nav_cam_nd_init(fs_nav_cam_nd *c, const fs_world *w, const fs_nav_cam *f
  * (the normals go last; with this order the result agrees with the local convention). */
 void fs_nav_cam_nd_look(fs_nav_cam_nd *c, const fs_world *w, double a_left, double b_up);
 /* Advance by an n-D displacement (in the tangent space); exits are found with the n-D facet planes
- * and crossings apply the rotation of math.md (NOT eq. 5-6 as printed), after which position and
+ * and crossings apply the rotation of docs/math.md (NOT eq. 5-6 as printed), after which position and
  * basis are projected onto the new polytope's flat and re-orthonormalized (Appendix A). */
 int fs_nav_cam_nd_move(fs_nav_cam_nd *c, const fs_world *w, fs_vec delta);
 fs_vec fs_nav_cam_nd_velocity(const fs_nav_cam_nd *c, double fwd, double right, double upv, double dt);
@@ -210,7 +210,7 @@ int fs_nav_graph_edge_count(const fs_nav_graph *g);
 const fs_nav_node *fs_nav_graph_node(const fs_nav_graph *g, int i);
 /* Nearest node of `room` to a local point with a free straight segment to it (-1 if none). */
 int fs_nav_graph_nearest(const fs_nav_graph *g, int room, const double pos[3]);
-/* The heuristic in use: L2 in R^n minus `margin` (pose residual x door nodes, math.md), or none. */
+/* The heuristic in use: L2 in R^n minus `margin` (pose residual x door nodes, docs/math.md), or none. */
 bool fs_nav_graph_has_heuristic(const fs_nav_graph *g, double *margin);
 double fs_nav_graph_heuristic(const fs_nav_graph *g, int node, int goal);
 /* A* (re-opens closed nodes, so an admissible heuristic suffices) or Dijkstra. */

@@ -1,7 +1,7 @@
 /* nav_cam.c - the free camera of paper Sections 3.2 and 4.1 (and Appendix A for n-D): mouse look
  * by the cross-product update of Fig. 3, movement by a velocity, and crossing door patches.
  * Two independent implementations: intrinsic (door isometries, the authority) and n-D (poses,
- * eq. 7 and the general crossing rotation of math.md), so tests can check that they agree. */
+ * eq. 7 and the general crossing rotation of docs/math.md), so tests can check that they agree. */
 #include "nav_local.h"
 
 #ifndef M_PI
@@ -97,7 +97,7 @@ int fs_nav_cam_move(fs_nav_cam *c, const fs_world *w, const double delta[3])
         int d = fs_world_door_at(w, c->poly, f, q, NAV__DOOR_TOL);
         if (d >= 0) {
             /* Sec. 4.1: the intersection is the new position, the velocity is re-expressed in the next
-             * polytope. The door's isometry is the intrinsic form of the crossing rotation (math.md). */
+             * polytope. The door's isometry is the intrinsic form of the crossing rotation (docs/math.md). */
             const fs_door *D = &w->doors[d];
             fs_door_map_point(D, q, c->pos);
             fs_door_map_dir(D, rest, rem);
@@ -265,7 +265,7 @@ int fs_nav_cam_nd_move(fs_nav_cam_nd *c, const fs_world *w, fs_vec delta)
         int d = fs_world_door_at(w, c->poly, best, ql, NAV__DOOR_TOL);
         if (d >= 0) {
             const fs_door *D = &w->doors[d];
-            /* math.md: v1 = outward unit normal of the facet in the current polytope, v2 = inward unit
+            /* docs/math.md: v1 = outward unit normal of the facet in the current polytope, v2 = inward unit
              * normal of the mating facet in the next one; rotate by angle(v1, v2) in their plane,
              * identity on the complement (eq. 5-6 only hold at right angles). */
             fs_vec v1 = bn;

@@ -3,7 +3,7 @@
  * objects (inflated by the body radius), edge costs = intrinsic lengths. A* uses the L2 distance in
  * R^n between the nodes' images under the poses (a lower bound of the geodesic distance when the
  * embedding is exact); with residual gaps the bound can fail by the gap at each door node crossed
- * (math.md), so the heuristic subtracts margin = residual x (number of door nodes): a simple path
+ * (docs/math.md), so the heuristic subtracts margin = residual x (number of door nodes): a simple path
  * passes each door node at most once, so L2 - margin stays admissible. A* re-opens closed nodes,
  * so admissibility (not consistency) is all optimality needs. Also Dijkstra, and the agents. */
 #include <stdlib.h>

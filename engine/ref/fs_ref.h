@@ -8,7 +8,7 @@
  *    for alphas, betas, gamma with the (m-1)-simplex extruded along the n-m normals (least squares
  *    when it is singular, as Section 3.1 says for eq. 1); spheres analytically in the tangent space;
  *  - door crossing by the general rotation from the n-D outward facet normal v1 of the current
- *    polytope to the n-D inward facet normal v2 of the next (shared/notes/math.md), not the printed
+ *    polytope to the n-D inward facet normal v2 of the next (docs/math.md), not the printed
  *    eq. 5-6, which only hold at right angles;
  *  - Phong from the lights of the hit's own polytope and the ray budget of docs/shading.md; pixel ids
  *    as shaders/fs_shared.h encodes them. With light-ray paths (fs_ref_options.paths, Section 4.2,
@@ -23,7 +23,7 @@
  *    object simplices are culled by their hyperplane distance; eq. 4 accepts every hit. When no facet
  *    simplex accepts an exit (a ray entering exactly at an edge), the nearest facet plane is used
  *    (counted in plane_fallbacks).
- *  - Crossing: math.md's rotation in span(v1, v2); eq. 5-6 as printed are right only at 90 degrees
+ *  - Crossing: docs/math.md's rotation in span(v1, v2); eq. 5-6 as printed are right only at 90 degrees
  *    (test_ref_dihedral shows the error). After the rotation the point is re-projected onto the next
  *    polytope's affine hull and the direction onto its tangent space: no-ops for an exact embedding,
  *    they stop the residual gaps of a computed one from accumulating (the size is reported as drift).
@@ -92,7 +92,7 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
 void fs_ref_scene_destroy(fs_ref_scene *s);
 
 /* Largest |E_B^T Rot E_A - door linear part| over all doors: how well the n-D crossing (rotation from
- * v1 to v2) agrees with the intrinsic gluing isometry (shared/notes/math.md, "the gluing map"). */
+ * v1 to v2) agrees with the intrinsic gluing isometry (docs/math.md, "the gluing map"). */
 double fs_ref_scene_door_agreement(const fs_ref_scene *s);
 /* The n x n rotation of door d (v1 = outward normal in `from`, v2 = inward normal in `to`). */
 fs_mat fs_ref_scene_door_rotation(const fs_ref_scene *s, int door);
@@ -183,7 +183,7 @@ typedef struct fs_ref_options {
      * shaded by the paths of P: the unfolded light I' of each is posed into R^n through P's pose, and
      * the shadow ray is the straight n-D segment from q + 1e-4 N to it, walked back through the
      * path's doors one polytope at a time like the primary rays (eq. 4 exits and object hits, the
-     * crossing rotation of math.md; Fig. 7c). Blocked by any object; invalid when it leaves through
+     * crossing rotation of docs/math.md; Fig. 7c). Blocked by any object; invalid when it leaves through
      * another door (Fig. 7e) or a wall (Fig. 7d); each valid path contributes on its own (Fig. 7f).
      * The id's light mask: bit i = path slot i of P's range (fs_light_paths.poly_first[P] + i), i < 4. */
     const struct fs_light_paths *paths;

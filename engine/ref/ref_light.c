@@ -3,7 +3,7 @@
  * path is posed into R^n through the hit polytope's pose; the shadow ray is the straight n-D segment
  * from q + 1e-4 N to it, walked back through the path's doors one polytope at a time exactly like a
  * primary ray (ref_walk): exits by eq. 4 on the facet simplices, objects by eq. 4 / spheres, and at
- * each door the crossing rotation from v1 to v2 of shared/notes/math.md. In an exact embedding this is
+ * each door the crossing rotation from v1 to v2 of docs/math.md. In an exact embedding this is
  * the paper's "flatten the polytopes included in the light-ray path ... making the shadow ray
  * straight" (Fig. 7c), done by rotating the ray instead of the polytopes. The order of the tests and
  * the tolerances are those of the intrinsic walk, so verdicts can be compared path by path. */
@@ -77,7 +77,7 @@ fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, in
                 if (ref_in_patch(s, e, xe, FS_REF_DOOR_TOL)) return FS_LIGHT_WRONG_DOOR;
             return FS_LIGHT_WALL;
         }
-        /* Cross as the primary rays do (ref_walk): math.md's rotation, then the re-projections onto the
+        /* Cross as the primary rays do (ref_walk): docs/math.md's rotation, then the re-projections onto the
          * next polytope (no-ops for an exact embedding). */
         int next = W->to;
         fs_vec nd = fs_mvmul(n, n, &s->doors[wd].rot, d);

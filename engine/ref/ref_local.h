@@ -40,7 +40,7 @@ typedef struct ref_poly {
 
 typedef struct ref_door {
     fs_vec v1, v2;           /* outward normal of the from-facet, inward normal of the to-facet (n-D) */
-    fs_mat rot;              /* rotation taking v1 to v2, identity on the complement (math.md) */
+    fs_mat rot;              /* rotation taking v1 to v2, identity on the complement (docs/math.md) */
     bool folded;             /* v2 = -v1: the next polytope folds back onto this one (see ref_scene.c) */
     /* The door patch posed into R^n (for the shadow rays of light-ray paths, ref_light.c): its vertices
      * and, for m = 3, the unit in-facet normal of each edge (eq. 7's cross product of the edge, the

@@ -95,7 +95,7 @@ static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_
         double ndl = fs_vdot(n, N, Lu);
         if (!(ndl > 0.0)) continue;
         /* Shadow ray from p + 1e-4 N to the light, objects of this polytope only: walls never block,
-         * the room is convex and the light inside it (issue 2). */
+         * the room is convex and the light inside it. */
         fs_vec so = fs_vmad(n, hit->point, N, FS_REF_SHADOW_OFFSET);
         fs_vec seg = fs_vsub(n, s->lights[li], so);
         double sd = fs_vnorm(n, seg);

@@ -212,7 +212,7 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
 
     for (int li = 0; li < w->nlights; li++) s->lights[li] = fs_pose_point(w, w->lights[li].polytope, w->lights[li].pos);
 
-    /* Doors: the crossing rotation of math.md, v1 = outward normal of the from-facet in R^n, v2 =
+    /* Doors: the crossing rotation of docs/math.md, v1 = outward normal of the from-facet in R^n, v2 =
      * inward normal of the to-facet. Precomputed once per door; it is the same for every ray. */
     for (int d = 0; d < w->ndoors; d++) {
         const fs_door *dr = &w->doors[d];
@@ -254,7 +254,7 @@ fs_mat fs_ref_scene_door_rotation(const fs_ref_scene *s, int door)
 
 double fs_ref_scene_door_agreement(const fs_ref_scene *s)
 {
-    /* E_B^T Rot E_A against the linear part of the door's homogeneous xform (math.md). */
+    /* E_B^T Rot E_A against the linear part of the door's homogeneous xform (docs/math.md). */
     double worst = 0.0;
     for (int d = 0; d < s->w->ndoors; d++) {
         const fs_door *dr = &s->w->doors[d];

@@ -146,7 +146,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
             return;
         }
 
-        /* Cross (Section 4.1, with math.md's general rotation instead of eq. 5-6): r' = Rot r with Rot
+        /* Cross (Section 4.1, with docs/math.md's general rotation instead of eq. 5-6): r' = Rot r with Rot
          * the rotation in span(v1, v2) taking v1 to v2. Then two re-projections that the paper does not
          * need because its embedding is exact: the point onto the next polytope's affine hull and the
          * direction onto its tangent space (renormalized). With an exact concatenation they move

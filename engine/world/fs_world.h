@@ -5,7 +5,7 @@
  * third coordinate is 0 and unused). A polytope may also carry a rigid pose in R^n (origin plus an
  * n x n orthonormal frame whose first m columns are its tangents and the rest its normals); the CPU
  * reference tracer works from poses, the GPU tracer and the game work intrinsically from the gluing
- * isometries of the doors (../shared/notes/math.md: "the gluing map").
+ * isometries of the doors (docs/math.md: "the gluing map").
  *
  * Ownership: fs_world_create / fs_world_destroy; the world owns all its arrays. Builders validate
  * what they are given and return FS_OK or an error with a message; a world that failed to build is
@@ -61,8 +61,8 @@ typedef struct fs_material {
     float shininess;
     float checker_color[3];     /* second diffuse colour of a checker texture */
     float checker_scale;        /* cell size in local units; 0 = no checker */
-    float emission[3];          /* for the path tracer (later); Phong ignores it */
-    float reflectivity, transparency, ior;   /* stored for Whitted / path tracing (later) */
+    float emission[3];          /* for the path tracer; Phong ignores it */
+    float reflectivity, transparency, ior;   /* used by Whitted and path tracing */
 } fs_material;
 
 typedef struct fs_facet {

@@ -1,6 +1,6 @@
 /* test_ref_dihedral.c - two boxes glued at a facet, the second rotated out of the first's hyperplane
  * (R^4 for m = 3, R^3 for m = 2) at dihedral angles 45, 90, 120, 135 and 180 degrees. A ray crossing the
- * door keeps its angle to the facet; the n-D crossing rotation (math.md) and the intrinsic gluing
+ * door keeps its angle to the facet; the n-D crossing rotation (docs/math.md) and the intrinsic gluing
  * isometry agree: E_B^T Rot E_A == the door xform's linear part (1e-9). The printed eq. 5-6 agree only
  * at 90 degrees, which is why the reference does not use them. */
 #include "ref_worlds.h"
