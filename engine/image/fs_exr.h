@@ -7,7 +7,7 @@
 #ifndef FS_EXR_H
 #define FS_EXR_H
 
-#include "fs_world.h"
+#include "fs_base.h"
 
 typedef enum fs_exr_pixel {
     FS_EXR_FLOAT = 0,   /* 32-bit channels: exact round trip */

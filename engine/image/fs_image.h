@@ -4,7 +4,7 @@
 #define FS_IMAGE_H
 
 #include <stdint.h>
-#include "fs_world.h"
+#include "fs_base.h"
 
 /* Progress of long work, fraction in [0, 1]. */
 typedef void (*fs_progress_fn)(void *user, double fraction);

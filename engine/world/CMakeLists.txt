@@ -1,3 +1,4 @@
 add_library(fs_world STATIC fs_world.c)
 target_include_directories(fs_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_world PUBLIC fs_math)
+target_link_libraries(fs_world PUBLIC fs_base fs_math)
+target_include_directories(fs_world PUBLIC ${FS_ROOT}/shaders)
