@@ -329,7 +329,7 @@ static int case_gltf_many_nodes(void)
     n += (size_t)sprintf(t + n, "]}]}");
     int r = 0;
     if (n >= (1u << 20) + (1u << 19)) { fprintf(stderr, "    input too large: %zu\n", n); r = 1; }
-    /* the scene list makes it ~1.6 MB; over the limit of vertices or not, no crash and bounded memory */
+    /* the scene list (cut at ~1.1 MB) names the first 18519 nodes: no crash, bounded memory */
     const char *p = tmp_path("nodes.gltf");
     write_file(p, t, n);
     free(t);
@@ -448,7 +448,7 @@ static const hcase k_cases[] = {
     {"exr_devzero", case_exr_devzero, "/dev/zero as an EXR", 0},
     {"gltf_deep_extras", case_gltf_deep_extras, "40 KB glTF, extras nested 20000 deep (was SIGSEGV)", 0},
     {"gltf_declared_counts", case_gltf_declared_counts, "266-byte glTF declaring 3e7 vertices (was 1.6 GB)", 0},
-    {"gltf_many_nodes", case_gltf_many_nodes, "1.6 MB glTF: one triangle in ~90000 nodes", 0},
+    {"gltf_many_nodes", case_gltf_many_nodes, "1.1 MB glTF: 90861 nodes of one triangle", 0},
     {"gltf_uri_absolute", case_gltf_uri_absolute, "buffer uri /etc/passwd", 0},
     {"gltf_uri_dotdot", case_gltf_uri_dotdot, "buffer uri ../outside.bin", 0},
     {"gltf_uri_cwd", case_gltf_uri_cwd, "buffer only in the current directory", 0},
