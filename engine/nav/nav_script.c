@@ -120,10 +120,12 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
     return st;
 }
 
+/* Bit for bit, not ==: -0 == 0, and merging a -0 run with a 0 run saved the other run's sign (found by
+ * tests/fuzz/fuzz_script). */
 static bool script__same(const fs_nav_input *a, const fs_nav_input *b)
 {
-    return a->fwd == b->fwd && a->side == b->side && a->up == b->up && a->yaw == b->yaw && a->pitch == b->pitch &&
-           a->buttons == b->buttons;
+    const float fa[5] = {a->fwd, a->side, a->up, a->yaw, a->pitch}, fb[5] = {b->fwd, b->side, b->up, b->yaw, b->pitch};
+    return memcmp(fa, fb, sizeof fa) == 0 && a->buttons == b->buttons;
 }
 
 fs_status fs_nav_script_save(const char *path, const fs_nav_script *s, fs_error *err)

@@ -98,6 +98,23 @@ static int case_script_repeat_ok(void)
     fs_status st = script_case("foldspace-input/1 60\n0 0 0 0 0 0 x1000\n1 0 0 0 0 1 x24\n", FS_OK, NULL);
     return st;
 }
+/* Found by fuzz_script: a run of yaw -0 followed by a run of yaw 0 saved as one run of -0. */
+static int case_script_signed_zero(void)
+{
+    const char *p = tmp_path("sz.txt"), *q = tmp_path("sz_saved.txt");
+    const char *text = "foldspace-input/1 60\n0 0 0 -0 0 0 x150\n0 0 0 0 0 0 x30\n";
+    write_file(p, text, strlen(text));
+    fs_nav_script s, s2;
+    fs_error err = {0};
+    if (fs_nav_script_load(p, &s, &err) || fs_nav_script_save(q, &s, &err) || fs_nav_script_load(q, &s2, &err)) {
+        fprintf(stderr, "    %s\n", err.msg);
+        return 1;
+    }
+    int bad = s.count != s2.count || memcmp(s.ticks, s2.ticks, sizeof *s.ticks * (size_t)s.count) != 0;
+    fs_nav_script_free(&s);
+    fs_nav_script_free(&s2);
+    return bad;
+}
 static int case_script_devzero(void)
 {
     fs_nav_script s;
@@ -437,6 +454,7 @@ static const hcase k_cases[] = {
     {"script_repeat_bomb", case_script_repeat_bomb, "40-byte script x99999999 (was 2.3 GB)", 0},
     {"script_repeat_sum", case_script_repeat_sum, "two repeats of 10^6", 0},
     {"script_repeat_ok", case_script_repeat_ok, "a good script with repeats", 0},
+    {"script_signed_zero", case_script_signed_zero, "runs of yaw -0 and 0 save and load back", 0},
     {"script_devzero", case_script_devzero, "/dev/zero as a script (was a hang)", 0},
     {"exr_half_rgba", case_exr_half_rgba, "HALF RGBA scanline (was SIGSEGV)", 0},
     {"exr_half_rgbz", case_exr_half_rgbz, "HALF RGBZ scanline ZIP (was SIGSEGV)", 0},
