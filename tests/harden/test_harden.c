@@ -503,6 +503,8 @@ int main(int argc, char **argv)
     for (size_t i = 0; i < sizeof k_cases / sizeof k_cases[0]; i++) {
         const hcase *c = &k_cases[i];
         if (only && strcmp(only, c->name) && strcmp(c->name, "noop")) continue;
+        /* a memory case only (it crashed nothing), and slow under ASan, which does not assert memory */
+        if (HARDEN_ASAN && !strcmp(c->name, "light_format_cap")) { printf("%-26s skipped under ASan\n", c->name); continue; }
         fflush(stdout);
         pid_t pid = fork();
         if (pid == 0) {
