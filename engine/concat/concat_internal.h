@@ -57,6 +57,22 @@ int cc_touch_shared(const cc_touch *t, int i, int j, double (*out)[3], int max);
 /* The body minus the neighbourhood (rel times its width) of the shared points (count, 0 if none). */
 int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], double rel, double (*out)[3], int max);
 
+/* The LM normal equations solved in the envelope of a reverse Cuthill-McKee ordering of the
+ * body graph (concat_sparse.c). */
+typedef struct cc_env {
+    int nb, P, N;
+    int *perm, *pos;        /* position -> body, body -> position */
+    int *first;             /* per scalar row (ordered): first column of its envelope */
+    int *deg, *adj, *queue; /* scratch of the ordering */
+    unsigned char *graph;   /* the graph the ordering was made for */
+    bool ordered;
+    double *A, *b;          /* factor and right-hand side, ordered */
+} cc_env;
+bool cc_env_init(cc_env *s, int nb, int P);
+void cc_env_free(cc_env *s);
+void cc_env_order(cc_env *s, const unsigned char *graph);
+bool cc_env_solve(cc_env *s, const double *H, const double *g, double lambda, double dmax, double *dx);
+
 #ifdef FS_CONCAT_HAS_WORLD
 /* Copies of a world's parts into a world being built (concat_world.c; used by concat_split.c):
  * polytope Q under name (NULL: Q's), with verts replacing its vertices (NULL: Q's own; a box stays

@@ -30,7 +30,10 @@ typedef struct ctx {
     fs_vec *loc;            /* nb * MAXV offsets from the centroid */
     fs_vec *wf, *ws;        /* world vertices, full and shrunk */
     contact *con; int ncon, capcon;
-    double *H, *g, *Hs, *dx;
+    double *H, *g, *dx;     /* normal equations (dense storage, body order; only graph blocks nonzero) */
+    unsigned char *graph;   /* blocks of H written by the last build: doors and contacts */
+    cc_env env;             /* the envelope solver (concat_sparse.c) */
+    double (*Ja)[FS_NMAX * FS_NMAX], (*Jb)[FS_NMAX * FS_NMAX], (*Jz)[FS_NMAX * FS_NMAX];   /* Jacobian scratch, FS_NMAX rows each */
     /* history */
     bool rec; int nh, caph; double *hd, *hp;
 } ctx;
@@ -68,7 +71,8 @@ static fs_vec pad(int m, const double *x, const double *c)
 static void ctx_free(ctx *c)
 {
     free(c->links); free(c->nbr); free(c->tp_of); free(c->tp); free(c->wcut); free(c->loc); free(c->wf); free(c->ws); free(c->con);
-    free(c->H); free(c->g); free(c->Hs); free(c->dx); free(c->hd); free(c->hp);
+    free(c->H); free(c->g); free(c->dx); free(c->hd); free(c->hp); free(c->graph); free(c->Ja);
+    cc_env_free(&c->env);
     memset(c, 0, sizeof *c);
 }
 
@@ -89,9 +93,13 @@ static bool ctx_init(ctx *c, const fs_concat_problem *p, int n, double scale, do
     c->wf = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     c->ws = calloc((size_t)c->nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     size_t N = (size_t)c->nb * (size_t)c->P;
-    c->H = calloc(N * N, sizeof(double)); c->Hs = calloc(N * N, sizeof(double));
+    c->H = calloc(N * N, sizeof(double));
     c->g = calloc(N, sizeof(double)); c->dx = calloc(N, sizeof(double));
-    if (!c->links || !c->nbr || !c->loc || !c->wf || !c->ws || !c->H || !c->Hs || !c->g || !c->dx) return false;
+    c->graph = calloc((size_t)(c->nb * c->nb), 1);
+    c->Ja = calloc(3 * FS_NMAX, sizeof *c->Ja);
+    if (!c->links || !c->nbr || !c->loc || !c->wf || !c->ws || !c->H || !c->g || !c->dx || !c->graph || !c->Ja) return false;
+    c->Jb = c->Ja + FS_NMAX; c->Jz = c->Jb + FS_NMAX;
+    if (!cc_env_init(&c->env, c->nb, c->P)) return false;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced) continue;
@@ -167,7 +175,10 @@ static int find_contacts(ctx *c, const cc_pose *ps, double *max_pen, double *sum
     for (int i = 0; i < c->nb; i++)
         for (int j = i + 1; j < c->nb; j++) {
             const cc_body *bi = &c->p->b[i], *bj = &c->p->b[j];
-            if (fs_vdist(n, ps[i].p, ps[j].p) > bi->radius + bj->radius + c->h) continue;
+            /* bounding spheres first (inline: called for every pair at every trial point) */
+            double d2 = 0, rr = bi->radius + bj->radius + c->h;
+            for (int k = 0; k < n; k++) { double t = ps[i].p.v[k] - ps[j].p.v[k]; d2 += t * t; }
+            if (d2 > rr * rr) continue;
             bool nb = c->nbr[i * c->nb + j];
             const fs_vec *A = (nb ? c->ws : c->wf) + i * FS_CONCAT_MAX_VERTS;
             const fs_vec *B = (nb ? c->ws : c->wf) + j * FS_CONCAT_MAX_VERTS;
@@ -278,33 +289,6 @@ static void record(ctx *c, const cc_pose *ps)
     hist_push(c, nd ? sd / nd : 0, sp / c->nb);
 }
 
-static bool chol_solve(int N, double *A, double *b)
-{
-    for (int j = 0; j < N; j++) {
-        double s = A[j * N + j];
-        for (int k = 0; k < j; k++) s -= A[j * N + k] * A[j * N + k];
-        if (!(s > 0)) return false;
-        double d = sqrt(s);
-        A[j * N + j] = d;
-        for (int i = j + 1; i < N; i++) {
-            double t = A[i * N + j];
-            for (int k = 0; k < j; k++) t -= A[i * N + k] * A[j * N + k];
-            A[i * N + j] = t / d;
-        }
-    }
-    for (int i = 0; i < N; i++) {
-        double t = b[i];
-        for (int k = 0; k < i; k++) t -= A[i * N + k] * b[k];
-        b[i] = t / A[i * N + i];
-    }
-    for (int i = N - 1; i >= 0; i--) {
-        double t = b[i];
-        for (int k = i + 1; k < N; k++) t -= A[k * N + i] * b[k];
-        b[i] = t / A[i * N + i];
-    }
-    return true;
-}
-
 /* Accumulate a residual block r (rows) with Jacobians Ja (body i) and -Jb (body j). */
 static void accum(ctx *c, int rows, const double *r, int i, double Ja[FS_NMAX][FS_NMAX * FS_NMAX], int j,
                   double Jb[FS_NMAX][FS_NMAX * FS_NMAX])
@@ -328,10 +312,16 @@ static void accum(ctx *c, int rows, const double *r, int i, double Ja[FS_NMAX][F
 
 static void build_normal_eq(ctx *c, const cc_pose *ps)
 {
-    int n = c->n, N = c->nb * c->P;
-    memset(c->H, 0, sizeof(double) * (size_t)N * (size_t)N);
+    int n = c->n, N = c->nb * c->P, P = c->P, nb = c->nb;
+    /* clear only the blocks the last build wrote */
+    for (int i = 0; i < nb; i++)
+        for (int j = 0; j < nb; j++)
+            if (c->graph[i * nb + j])
+                for (int x = 0; x < P; x++) memset(&c->H[(size_t)(i * P + x) * N + j * P], 0, sizeof(double) * (size_t)P);
     memset(c->g, 0, sizeof(double) * (size_t)N);
-    static double Ja[FS_NMAX][FS_NMAX * FS_NMAX], Jb[FS_NMAX][FS_NMAX * FS_NMAX];
+    memcpy(c->graph, c->nbr, (size_t)(nb * nb));
+    for (int i = 0; i < nb; i++) c->graph[i * nb + i] = 1;
+    double (*Ja)[FS_NMAX * FS_NMAX] = c->Ja, (*Jb)[FS_NMAX * FS_NMAX] = c->Jb, (*Z)[FS_NMAX * FS_NMAX] = c->Jz;
     for (int k = 0; k < c->nl; k++) {
         const cc_link *l = &c->links[k];
         fs_vec r = link_res(c, ps, l);
@@ -340,7 +330,7 @@ static void build_normal_eq(ctx *c, const cc_pose *ps)
         if (l->a == l->b) {
             /* a self-door: the difference of two points of one body */
             for (int row = 0; row < n; row++) for (int x = 0; x < c->P; x++) Ja[row][x] -= Jb[row][x];
-            double Z[FS_NMAX][FS_NMAX * FS_NMAX] = {{0}};
+            memset(Z, 0, sizeof(double) * FS_NMAX * FS_NMAX * FS_NMAX);
             accum(c, n, r.v, l->a, Ja, l->b, Z);
             continue;
         }
@@ -353,18 +343,71 @@ static void build_normal_eq(ctx *c, const cc_pose *ps)
             const contact *ct = &c->con[k];
             point_jac(c, ps, ct->i, ct->qa, Ja);
             point_jac(c, ps, ct->j, ct->qb, Jb);
-            double ra[1][FS_NMAX * FS_NMAX], rb[1][FS_NMAX * FS_NMAX];
+            /* the one-row Jacobian of phi along u, in row 0 of each */
             for (int x = 0; x < c->P; x++) {
                 double sa = 0, sb = 0;
                 for (int row = 0; row < n; row++) { sa += ct->u.v[row] * Ja[row][x]; sb += ct->u.v[row] * Jb[row][x]; }
-                ra[0][x] = sw * sa; rb[0][x] = sw * sb;
+                Z[0][x] = sw * sa; Z[1][x] = sw * sb;
             }
+            memcpy(Ja[0], Z[0], sizeof Ja[0]); memcpy(Jb[0], Z[1], sizeof Jb[0]);
             double r = sw * ct->phi;
-            double RA[FS_NMAX][FS_NMAX * FS_NMAX], RB[FS_NMAX][FS_NMAX * FS_NMAX];
-            memcpy(RA[0], ra[0], sizeof ra[0]); memcpy(RB[0], rb[0], sizeof rb[0]);
-            accum(c, 1, &r, ct->i, RA, ct->j, RB);
+            accum(c, 1, &r, ct->i, Ja, ct->j, Jb);
+            c->graph[ct->i * nb + ct->j] = c->graph[ct->j * nb + ct->i] = 1;
         }
     }
+    cc_env_order(&c->env, c->graph);
+}
+
+/* The retraction of a step: translation added, rotation R <- R Cay(G) with the Cayley map
+ * Cay(G) = (I - G/2)^-1 (I + G/2) of the generator G (antisymmetric), orthogonal to rounding and
+ * equal to exp(G) to second order, which is all an accept-if-decreasing LM step needs; then one
+ * Gram-Schmidt pass against drift. (exp by Pade and an SVD polar factor per body and trial were
+ * 15% of the chain100 profile.) */
+static fs_mat rotate_by(int n, const fs_mat *R, const fs_mat *G)
+{
+    double A[FS_NMAX][FS_NMAX], B[FS_NMAX][FS_NMAX];
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            A[i][j] = (i == j) - 0.5 * G->m[i][j];
+            B[i][j] = (i == j) + 0.5 * G->m[i][j];
+        }
+    /* solve A X = B by Gauss-Jordan with partial pivoting (A = I - G/2 is never singular: the
+     * eigenvalues of G are imaginary) */
+    for (int k = 0; k < n; k++) {
+        int piv = k;
+        for (int i = k + 1; i < n; i++) if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
+        if (piv != k)
+            for (int j = 0; j < n; j++) {
+                double t = A[k][j]; A[k][j] = A[piv][j]; A[piv][j] = t;
+                t = B[k][j]; B[k][j] = B[piv][j]; B[piv][j] = t;
+            }
+        double d = 1.0 / A[k][k];
+        for (int j = 0; j < n; j++) { A[k][j] *= d; B[k][j] *= d; }
+        for (int i = 0; i < n; i++) {
+            if (i == k || A[i][k] == 0) continue;
+            double f = A[i][k];
+            for (int j = 0; j < n; j++) { A[i][j] -= f * A[k][j]; B[i][j] -= f * B[k][j]; }
+        }
+    }
+    fs_mat out = fs_mzero();
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            double t = 0;
+            for (int k = 0; k < n; k++) t += R->m[i][k] * B[k][j];
+            out.m[i][j] = t;
+        }
+    for (int j = 0; j < n; j++) {   /* modified Gram-Schmidt on the columns: keeps det = +1 */
+        for (int q = 0; q < j; q++) {
+            double d = 0;
+            for (int i = 0; i < n; i++) d += out.m[i][j] * out.m[i][q];
+            for (int i = 0; i < n; i++) out.m[i][j] -= d * out.m[i][q];
+        }
+        double l = 0;
+        for (int i = 0; i < n; i++) l += out.m[i][j] * out.m[i][j];
+        l = 1.0 / sqrt(l);
+        for (int i = 0; i < n; i++) out.m[i][j] *= l;
+    }
+    return out;
 }
 
 static void apply_step(const ctx *c, const cc_pose *ps, const double *dx, cc_pose *out)
@@ -379,9 +422,7 @@ static void apply_step(const ctx *c, const cc_pose *ps, const double *dx, cc_pos
             G.m[c->rot_a[t]][c->rot_b[t]] += th;
             G.m[c->rot_b[t]][c->rot_a[t]] -= th;
         }
-        fs_mat E = fs_mexp(n, &G);
-        fs_mat R = fs_mmul(n, n, n, &ps[i].R, &E);
-        out[i].R = fs_reorthonormalize(n, &R);
+        out[i].R = rotate_by(n, &ps[i].R, &G);
     }
 }
 
@@ -407,9 +448,7 @@ static bool attempt_lm(ctx *c, cc_pose *ps, int max_iters, double *cost_out, int
         for (int i = 0; i < N; i++) dmax = fmax(dmax, c->H[i * N + i]);
         bool accepted = false;
         for (int tries = 0; tries < 12 && !accepted; tries++) {
-            memcpy(c->Hs, c->H, sizeof(double) * (size_t)N * (size_t)N);
-            for (int i = 0; i < N; i++) { c->Hs[i * N + i] += lambda * (c->H[i * N + i] + 1e-6 * dmax) + 1e-14; c->dx[i] = -c->g[i]; }
-            if (!chol_solve(N, c->Hs, c->dx)) { lambda *= 10; continue; }
+            if (!cc_env_solve(&c->env, c->H, c->g, lambda, dmax, c->dx)) { lambda *= 10; continue; }
             apply_step(c, ps, c->dx, trial);
             double tml, tmp;
             double tc = eval_cost(c, trial, &tml, &tmp);
