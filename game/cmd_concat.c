@@ -21,7 +21,10 @@ static void usage(FILE *f)
             "  --method lm|sim   Levenberg-Marquardt with contact penalty (default) or the paper's\n"
             "                    rigid-body springs + collision resolution\n"
             "  --restarts K      attempts per dimension (default 8)\n"
-            "  --no-joints       never create joint polytopes\n"
+            "  --allow-joints    where no cut of a box across a designed loop lets the level concatenate,\n"
+            "                    make joint polytopes (Section 5.2: rooms that were not designed) and\n"
+            "                    say which loop could not be kept; default: never (exit 4 instead)\n"
+            "  --no-joints       never create joint polytopes (the default)\n"
             "  --no-split        report a box that the gluing makes meet itself as impossible (with\n"
             "                    the proof) instead of cutting it in 3 slabs: the same manifold\n"
             "  --keep-joints     keep every joint made (default: after a success each joint is\n"
@@ -126,7 +129,7 @@ int fs_cmd_concat(int argc, char **argv)
     const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL;
     fs_concat_options o = {0};
     o.seed = 1;
-    bool quiet = false, split = true;
+    bool quiet = false, split = true, allow_joints = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool more = i + 1 < argc;
@@ -142,7 +145,8 @@ int fs_cmd_concat(int argc, char **argv)
             else if (!strcmp(mth, "lm")) o.method = FS_CONCAT_LM;
             else { fprintf(stderr, "concat: unknown method \"%s\" (lm or sim)\n", mth); return 2; }
         }
-        else if (!strcmp(a, "--no-joints")) o.max_joints = -1;
+        else if (!strcmp(a, "--no-joints")) allow_joints = false;
+        else if (!strcmp(a, "--allow-joints")) allow_joints = true;
         else if (!strcmp(a, "--keep-joints")) o.keep_joints = true;
         else if (!strcmp(a, "--no-split")) split = false;
         else if (!strcmp(a, "--plot") && more) plot_path = argv[++i];
@@ -180,12 +184,37 @@ int fs_cmd_concat(int argc, char **argv)
             w = cut;
         }
     }
-    if (fs_concat_problem_from_world(w, &p, &err) != FS_OK) goto fail;
-    if (!quiet) fprintf(stderr, "concat: %s: %d %d-polytopes, %d doors\n", in, w->npolytopes, w->m, fs_concat_problem_ndoors(p));
-    fs_concat_status cs = fs_concat_solve(p, &o, &r);
+    if (!quiet) fprintf(stderr, "concat: %s: %d %d-polytopes, %d doors\n", in, w->npolytopes, w->m, w->ndoors / 2);
+    {
+        /* cut, do not add: boxes that a designed loop passes through are cut into slabs (the same
+         * manifold) until the level concatenates with no joint */
+        fs_world *cut = NULL;
+        char why[400];
+        if (fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) != FS_OK) goto fail;
+        if (cut) {
+            printf("%s: %s\n", in, why);
+            fs_world_destroy(w);
+            w = cut;
+        }
+    }
+    if (r.status == FS_CONCAT_FAILED && allow_joints) {
+        printf("%s: %s\n", in, r.message);
+        fs_concat_result_free(&r);
+        fs_concat_problem_destroy(p);
+        p = NULL;
+        if (fs_concat_problem_from_world(w, &p, &err) != FS_OK) goto fail;
+        fs_concat_solve(p, &o, &r);
+        for (int j = 0; j < r.njoints; j++)
+            printf("designed loop through the door %s-%s not kept: a joint polytope was made there, because %s\n",
+                   fs_concat_body_name(p, r.joints[j].a), fs_concat_body_name(p, r.joints[j].b), r.joints[j].reason);
+    }
+    fs_concat_status cs = r.status;
     printf("%s: %s\n", in, r.message);
     if (cs == FS_CONCAT_IMPOSSIBLE) { rc = 3; goto out; }
-    if (cs != FS_CONCAT_OK) { rc = 4; goto out; }
+    if (cs != FS_CONCAT_OK) {
+        if (!allow_joints) fprintf(stderr, "concat: not concatenated without joints; --allow-joints makes joint polytopes\n");
+        rc = 4; goto out;
+    }
     for (int j = 0; j < r.njoints; j++)
         printf("joint %s (thickness %.4g): %s\n", r.joints[j].name, r.joints[j].thickness, r.joints[j].reason);
     if (fs_concat_apply_to_world(w, p, &r, &posed, &err) != FS_OK) goto fail;

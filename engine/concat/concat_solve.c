@@ -857,7 +857,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
         /* No success in n0..nmax. First rule out that the links cannot close at all (Fig. 20b):
          * minimise the link energy alone in the largest dimension; if even that leaves a gap, no
          * dimension helps and a joint would change the designer's manifold, so report it. */
-        if (jr == 0) {
+        if (jr == 0 && !opt.skip_consistency_check) {
             ctx c;
             double bl = INFINITY;
             if (ctx_init(&c, p, nmax, scale, h, ltol)) {

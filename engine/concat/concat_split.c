@@ -219,3 +219,122 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
     *out = owned;
     return FS_OK;
 }
+
+/* ---- cut, do not add: the search that keeps the designed loops ---- */
+
+/* A solve of world w with no joints; *pp receives its problem. */
+static fs_status cuts__solve(const fs_world *w, const fs_concat_options *opt, fs_concat_problem **pp,
+                             fs_concat_result *res, fs_error *err)
+{
+    *pp = NULL;
+    fs_status st = fs_concat_problem_from_world(w, pp, err);
+    if (st != FS_OK) return st;
+    fs_concat_options o = *opt;
+    o.max_joints = -1;
+    fs_concat_solve(*pp, &o, res);
+    return FS_OK;
+}
+
+/* Does a designed loop pass through box poly along axis k? Then doors leave it through both of
+ * its facets across k, and cutting it there adds a piece to that loop without touching any door. */
+static bool cuts__through(const fs_world *w, int poly, int k)
+{
+    bool lo = false, hi = false;
+    for (int i = 0; i < w->ndoors; i++) {
+        if (w->doors[i].from != poly) continue;
+        if (w->doors[i].facet == 2 * k) lo = true;
+        if (w->doors[i].facet == 2 * k + 1) hi = true;
+    }
+    return lo && hi;
+}
+
+fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *opt, int max_cuts, fs_world **cut_out,
+                                  fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size,
+                                  fs_error *err)
+{
+    *cut_out = NULL;
+    *p_out = NULL;
+    memset(res, 0, sizeof *res);
+    if (log && log_size) log[0] = 0;
+    fs_concat_options o = opt ? *opt : (fs_concat_options){0};
+    fs_concat_problem *p = NULL;
+    fs_status st = cuts__solve(w, &o, &p, res, err);
+    if (st != FS_OK || res->status != FS_CONCAT_FAILED) { *p_out = p; return st; }
+    /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
+     * the cut worlds, the same manifold, need not repeat that check */
+    o.skip_consistency_check = true;
+    double spent = res->wall_s;
+    int attempts = res->attempts, iterations = res->iterations, tried = 0;
+    char first_fail[512];
+    snprintf(first_fail, sizeof first_fail, "%s", res->message);
+    /* Every box that a designed loop passes through is cut across that axis, in 2 pieces where a
+     * clear place exists near the middle, else in 3. One box is not enough in general: red/blue
+     * is a loop of two 4 m rooms, and pieces of one room (2.1 + 1.9) against the other (4) still
+     * make a flat triangle; a loop closes only when every piece is shorter than the rest of it. */
+    {
+        char names[FS_MAX_POLYTOPES][64];
+        int axes[FS_MAX_POLYTOPES], nc = 0;
+        for (int poly = 0; poly < w->npolytopes && nc < FS_MAX_POLYTOPES; poly++)
+            for (int k = 0; k < w->m; k++)
+                if (w->polytopes[poly].is_box && cuts__through(w, poly, k)) {
+                    snprintf(names[nc], sizeof names[nc], "%s", w->polytopes[poly].name);
+                    axes[nc++] = k;
+                    break;   /* one axis per box: the first loop through it */
+                }
+        fs_world *cw = NULL;
+        size_t len = 0;
+        for (int i = 0; i < nc && (max_cuts <= 0 || tried < max_cuts); i++) {
+            const fs_world *cur = cw ? cw : w;
+            int poly = fs_world_find_polytope(cur, names[i]);
+            if (poly < 0) continue;
+            fs_world *next = NULL;
+            int pieces = 2;
+            fs_error e2 = {0};
+            if (fs_concat_split_box(cur, poly, axes[i], 2, &next, &e2) != FS_OK) {
+                pieces = 3;
+                memset(&e2, 0, sizeof e2);
+                if (fs_concat_split_box(cur, poly, axes[i], 3, &next, &e2) != FS_OK) continue;   /* no clear place */
+            }
+            fs_world_destroy(cw);
+            cw = next;
+            tried++;
+            if (log && len + 1 < log_size)
+                len += (size_t)snprintf(log + len, log_size - len, "%s%s cut in %d across its %c axis", len ? ", " : "",
+                                        names[i], pieces, "xyz"[axes[i]]);
+        }
+        if (cw) {
+            fs_concat_problem *q = NULL;
+            fs_concat_result r2;
+            st = cuts__solve(cw, &o, &q, &r2, err);
+            if (st != FS_OK) { fs_world_destroy(cw); fs_concat_problem_destroy(p); fs_concat_result_free(res); return st; }
+            attempts += r2.attempts; iterations += r2.iterations; spent += r2.wall_s;
+            if (o.log) {
+                char line[600];
+                snprintf(line, sizeof line, "%.300s: %.280s", log ? log : "cut", r2.message);
+                o.log(o.log_user, line);
+            }
+            if (r2.status == FS_CONCAT_OK) {
+                fs_concat_problem_destroy(p);
+                fs_concat_result_free(res);
+                *res = r2;
+                res->attempts = attempts; res->iterations = iterations; res->wall_s = spent;
+                if (log && len + 1 < log_size)
+                    snprintf(log + len, log_size - len, " (the designed loops through them could not close with fewer pieces: "
+                             "%.200s)", first_fail);
+                *cut_out = cw;
+                *p_out = q;
+                return FS_OK;
+            }
+            fs_concat_result_free(&r2);
+            fs_concat_problem_destroy(q);
+            fs_world_destroy(cw);
+        }
+    }
+
+    res->attempts = attempts; res->iterations = iterations; res->wall_s = spent;
+    snprintf(res->message, sizeof res->message, "%.300s; cutting the %d box(es) that designed loops pass through did not help",
+             first_fail, tried);
+    if (log) log[0] = 0;
+    *p_out = p;
+    return FS_OK;
+}

@@ -68,6 +68,8 @@ typedef struct fs_concat_options {
     bool record_history;    /* fill hist_* (Fig. 15) for the attempt returned (after pruning), or the last */
     bool keep_joints;       /* skip pruning: by default, after a success each joint is taken out in turn
                                and kept only if the rest no longer concatenates (Section 7.4) */
+    bool skip_consistency_check;   /* do not minimise the links alone before giving up (fs_concat_solve_by_cuts
+                                      sets it for cut worlds: the uncut one passed that check) */
     fs_concat_log_fn log; void *log_user;
 } fs_concat_options;
 
@@ -158,6 +160,17 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
  * times. *out: the cut world, or NULL when nothing needed cutting; log: what was cut and why. */
 fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_world **out, int *nsplits,
                                        char *log, size_t log_size, fs_error *err);
+/* Cut, do not add (the default of `foldspace concat`): solve w with no joints; when that fails
+ * (and the links are not inconsistent), cut one box that a designed loop passes through (doors on
+ * both of its facets across an axis) into 2, then 3 slabs across that axis (fs_concat_split_box:
+ * the same manifold) and solve again, for each such box and axis in turn (max_cuts: most cut
+ * worlds tried, 0 = all). *cut_out: the cut world that concatenated, or NULL (then *p_out is w's
+ * problem); *p_out: the problem that was solved (caller destroys both); res: the solve, with
+ * attempts, iterations and wall time summed over the tries; log: what was cut and why. Returns an
+ * error only for bad input or memory; the outcome is res->status. */
+fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *opt, int max_cuts, fs_world **cut_out,
+                                  fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size,
+                                  fs_error *err);
 #endif
 
 #endif
