@@ -45,6 +45,13 @@ static double now_s(void)
     return t.tv_sec + 1e-9 * t.tv_nsec;
 }
 
+static double cpu_now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return t.tv_sec + 1e-9 * t.tv_nsec;
+}
+
 static uint64_t rng_next(uint64_t *s)
 {
     uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
@@ -358,44 +365,52 @@ static void build_normal_eq(ctx *c, const cc_pose *ps)
     cc_env_order(&c->env, c->graph);
 }
 
-/* The retraction of a step: translation added, rotation R <- R Cay(G) with the Cayley map
- * Cay(G) = (I - G/2)^-1 (I + G/2) of the generator G (antisymmetric), orthogonal to rounding and
- * equal to exp(G) to second order, which is all an accept-if-decreasing LM step needs; then one
- * Gram-Schmidt pass against drift. (exp by Pade and an SVD polar factor per body and trial were
- * 15% of the chain100 profile.) */
-static fs_mat rotate_by(int n, const fs_mat *R, const fs_mat *G)
+/* The retraction of a step: translation added, rotation R <- R exp(G) for the generator G
+ * (antisymmetric), then one modified Gram-Schmidt pass against drift instead of the SVD polar
+ * factor (R exp(G) is orthogonal to rounding, so the two agree to 1e-15; the SVD per body and trial
+ * was 5% of the chain100 profile). The Cayley map, cheaper still, was tried and rejected: it
+ * shortens large rotation steps and seasons needed 2.5x the iterations. */
+static void small_mmul(int n, const double (*a)[FS_NMAX], const double (*b)[FS_NMAX], double (*out)[FS_NMAX])
 {
-    double A[FS_NMAX][FS_NMAX], B[FS_NMAX][FS_NMAX];
-    for (int i = 0; i < n; i++)
-        for (int j = 0; j < n; j++) {
-            A[i][j] = (i == j) - 0.5 * G->m[i][j];
-            B[i][j] = (i == j) + 0.5 * G->m[i][j];
-        }
-    /* solve A X = B by Gauss-Jordan with partial pivoting (A = I - G/2 is never singular: the
-     * eigenvalues of G are imaginary) */
-    for (int k = 0; k < n; k++) {
-        int piv = k;
-        for (int i = k + 1; i < n; i++) if (fabs(A[i][k]) > fabs(A[piv][k])) piv = i;
-        if (piv != k)
-            for (int j = 0; j < n; j++) {
-                double t = A[k][j]; A[k][j] = A[piv][j]; A[piv][j] = t;
-                t = B[k][j]; B[k][j] = B[piv][j]; B[piv][j] = t;
-            }
-        double d = 1.0 / A[k][k];
-        for (int j = 0; j < n; j++) { A[k][j] *= d; B[k][j] *= d; }
-        for (int i = 0; i < n; i++) {
-            if (i == k || A[i][k] == 0) continue;
-            double f = A[i][k];
-            for (int j = 0; j < n; j++) { A[i][j] -= f * A[k][j]; B[i][j] -= f * B[k][j]; }
-        }
-    }
-    fs_mat out = fs_mzero();
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             double t = 0;
-            for (int k = 0; k < n; k++) t += R->m[i][k] * B[k][j];
-            out.m[i][j] = t;
+            for (int k = 0; k < n; k++) t += a[i][k] * b[k][j];
+            out[i][j] = t;
         }
+}
+
+/* exp(G) by scaling and squaring with a degree-14 Taylor polynomial (Horner) on |G/2^k|_1 <= 1/2,
+ * where the remainder is below 1e-16; in place on small arrays (fs_mexp's general Pade with LU
+ * on full-size matrices was most of a step's cost for 100 bodies). */
+static void small_mexp(int n, const fs_mat *G, double (*E)[FS_NMAX])
+{
+    double norm1 = 0;
+    for (int j = 0; j < n; j++) {
+        double col = 0;
+        for (int i = 0; i < n; i++) col += fabs(G->m[i][j]);
+        norm1 = fmax(norm1, col);
+    }
+    int k = norm1 > 0.5 ? (int)ceil(log2(norm1 / 0.5)) : 0;
+    double X[FS_NMAX][FS_NMAX], T[FS_NMAX][FS_NMAX];
+    double sc = ldexp(1.0, -k);
+    for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) { X[i][j] = G->m[i][j] * sc; E[i][j] = i == j; }
+    for (int d = 14; d >= 1; d--) {   /* E <- I + X E / d */
+        small_mmul(n, (const double (*)[FS_NMAX])X, (const double (*)[FS_NMAX])E, T);
+        for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) E[i][j] = (i == j) + T[i][j] / d;
+    }
+    for (int q = 0; q < k; q++) {
+        small_mmul(n, (const double (*)[FS_NMAX])E, (const double (*)[FS_NMAX])E, T);
+        memcpy(E, T, sizeof T);
+    }
+}
+
+static fs_mat rotate_by(int n, const fs_mat *R, const fs_mat *G)
+{
+    double E[FS_NMAX][FS_NMAX];
+    small_mexp(n, G, E);
+    fs_mat out = fs_mzero();
+    small_mmul(n, (const double (*)[FS_NMAX])R->m, (const double (*)[FS_NMAX])E, out.m);
     for (int j = 0; j < n; j++) {   /* modified Gram-Schmidt on the columns: keeps det = +1 */
         for (int q = 0; q < j; q++) {
             double d = 0;
@@ -774,7 +789,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
 {
     fs_concat_options opt = opt_in ? *opt_in : (fs_concat_options){0};
     memset(res, 0, sizeof *res);
-    double t0 = now_s();
+    double t0 = now_s(), c0 = cpu_now_s();
     if (!p || p->nb < 1) { res->status = FS_CONCAT_BAD_INPUT; snprintf(res->message, sizeof res->message, "empty problem"); return res->status; }
     int m = p->m;
     int n0 = opt.dim_start ? opt.dim_start : m + 1;
@@ -797,7 +812,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
          * the manifold's metric; Section 5.2 makes them for collisions only) */
         res->status = FS_CONCAT_IMPOSSIBLE;
         snprintf(res->message, sizeof res->message, "impossible: %s", proof);
-        res->wall_s = now_s() - t0;
+        res->wall_s = now_s() - t0; res->cpu_s = cpu_now_s() - c0;
         return res->status;
     }
     uint64_t seed = opt.seed;
@@ -847,7 +862,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
                     snprintf(res->message, sizeof res->message, "concatenated in %dD with %d joint(s) after %d attempt(s)%s",
                              nfin, res->njoints, res->attempts, pruned ? " (unneeded joints removed)" : "");
                     ctx_free(&c); free(best); free(ps);
-                    res->wall_s = now_s() - t0;
+                    res->wall_s = now_s() - t0; res->cpu_s = cpu_now_s() - c0;
                     return res->status;
                 }
                 if (cost < best_cost) { best_cost = cost; best_n = n; memcpy(best, ps, sizeof(cc_pose) * (size_t)p->nb); }
@@ -881,7 +896,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
                          "the door correspondences are metrically inconsistent (e.g. a closed chain whose lengths violate the triangle inequality); "
                          "a joint would change the manifold, so none was made", nmax, bl, ltol);
                 free(best); free(ps);
-                res->wall_s = now_s() - t0;
+                res->wall_s = now_s() - t0; res->cpu_s = cpu_now_s() - c0;
                 return res->status;
             }
         }
@@ -890,7 +905,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
             snprintf(res->message, sizeof res->message, "not concatenated in %dD..%dD with %d joint(s) (joint limit %d)",
                      n0, nmax, res->njoints, max_joints);
             free(best); free(ps);
-            res->wall_s = now_s() - t0;
+            res->wall_s = now_s() - t0; res->cpu_s = cpu_now_s() - c0;
             return res->status;
         }
         /* Joint for the door whose links stayed longest in the best attempt (one at a time, so as
@@ -916,7 +931,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
             snprintf(res->message, sizeof res->message,
                      "not concatenated in %dD..%dD: every door already has a joint (%d joint(s)); best attempt left penetration %.3g",
                      n0, nmax, res->njoints, mp);
-            res->wall_s = now_s() - t0;
+            res->wall_s = now_s() - t0; res->cpu_s = cpu_now_s() - c0;
             return res->status;
         }
         int a = p->d[worst].a, b = p->d[worst].b;

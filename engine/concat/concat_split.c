@@ -263,7 +263,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
     /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
      * the cut worlds, the same manifold, need not repeat that check */
     o.skip_consistency_check = true;
-    double spent = res->wall_s;
+    double spent = res->wall_s, cpu = res->cpu_s;
     int attempts = res->attempts, iterations = res->iterations, tried = 0;
     char first_fail[512];
     snprintf(first_fail, sizeof first_fail, "%s", res->message);
@@ -307,7 +307,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             fs_concat_result r2;
             st = cuts__solve(cw, &o, &q, &r2, err);
             if (st != FS_OK) { fs_world_destroy(cw); fs_concat_problem_destroy(p); fs_concat_result_free(res); return st; }
-            attempts += r2.attempts; iterations += r2.iterations; spent += r2.wall_s;
+            attempts += r2.attempts; iterations += r2.iterations; spent += r2.wall_s; cpu += r2.cpu_s;
             if (o.log) {
                 char line[600];
                 snprintf(line, sizeof line, "%.300s: %.280s", log ? log : "cut", r2.message);
@@ -317,7 +317,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
                 fs_concat_problem_destroy(p);
                 fs_concat_result_free(res);
                 *res = r2;
-                res->attempts = attempts; res->iterations = iterations; res->wall_s = spent;
+                res->attempts = attempts; res->iterations = iterations; res->wall_s = spent; res->cpu_s = cpu;
                 if (log && len + 1 < log_size)
                     snprintf(log + len, log_size - len, " (the designed loops through them could not close with fewer pieces: "
                              "%.200s)", first_fail);
@@ -331,9 +331,13 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
         }
     }
 
-    res->attempts = attempts; res->iterations = iterations; res->wall_s = spent;
-    snprintf(res->message, sizeof res->message, "%.300s; cutting the %d box(es) that designed loops pass through did not help",
-             first_fail, tried);
+    res->attempts = attempts; res->iterations = iterations; res->wall_s = spent; res->cpu_s = cpu;
+    if (tried)
+        snprintf(res->message, sizeof res->message, "%.300s; cutting the %d box(es) that designed loops pass through did not help",
+                 first_fail, tried);
+    else
+        snprintf(res->message, sizeof res->message, "%.300s; no box that a designed loop passes through can be cut clear of its "
+                 "objects, lights, camera and doors", first_fail);
     if (log) log[0] = 0;
     *p_out = p;
     return FS_OK;

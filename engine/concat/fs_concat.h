@@ -97,6 +97,7 @@ typedef struct fs_concat_result {
     double max_pen;         /* absolute depth of the thickened bodies, 0 = none */
     double scale;           /* the length the relative tolerances refer to */
     double wall_s;
+    double cpu_s;           /* process CPU time of the solve (wall time is noisy on a shared machine) */
     int nhist; double *hist_dist, *hist_pen;   /* Fig. 15 curves (absolute) */
 } fs_concat_result;
 

@@ -34,10 +34,13 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel)
     set(args joints 0)
     if(lv STREQUAL "red_blue")
-      set(args joints 1)
+      # cut, do not add: red in 2 and blue in 3 slabs close the loop in 4D; the reference on the
+      # cut level's poses is compared with the GPU on the original, uncut level
+      set(args joints 0 cuts 2)
     elseif(lv STREQUAL "two_shadows")
-      # 2 restarts per dimension: the same 2 joints in 8 s instead of 30 s (default: 3 made, 1 pruned)
-      set(args joints 2 restarts 2)
+      # no cut across its loops can help (docs/concat.md): its two joints, made with allow_joints
+      # after the cut search failed; 2 restarts per dimension keep the test short
+      set(args joints 2 restarts 2 allow_joints 1 cuts 0)
     endif()
     add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lv}.json ${args})
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
@@ -62,4 +65,18 @@ if(TARGET foldspace)
            -o ${CMAKE_CURRENT_BINARY_DIR}/tunnel_cut_posed.json --quiet)
   set_tests_properties(concat.cli.tunnel_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "B cut in 3 across its x axis.*concatenated in 4D with 0 joint")
+  # cut, do not add: red/blue closes with its rooms cut in slabs and no joint
+  add_test(NAME concat.cli.red_blue_cut COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/red_blue.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/red_blue_posed.json --quiet)
+  set_tests_properties(concat.cli.red_blue_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "red cut in 2 across its x axis, blue cut in 3 across its x axis.*concatenated in 4D with 0 joint")
+  # rails along both rooms leave no clear place to cut: no joint without --allow-joints (exit 4) ...
+  add_test(NAME concat.cli.rails_no_joints COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_rails.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/rails_posed.json --quiet --restarts 2)
+  set_tests_properties(concat.cli.rails_no_joints PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" WILL_FAIL TRUE)
+  # ... and with it the joint, and which designed loop was not kept and why
+  add_test(NAME concat.cli.rails_allow_joints COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_rails.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/rails_posed.json --quiet --restarts 2 --allow-joints)
+  set_tests_properties(concat.cli.rails_allow_joints PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "designed loop through the door red-blue not kept: a joint polytope was made there.*concatenated in 4D with 1 joint")
 endif()

@@ -22,13 +22,13 @@ int main(int argc, char **argv)
         else if (nonly < 64) only[nonly++] = argv[i];
     }
     printf("method: %s, seeds 1..%d\n", method == FS_CONCAT_SIM ? "sim (springs + collision resolution)" : "lm (Levenberg-Marquardt + contact penalty)", seeds);
-    printf("| case | fig | m | success | attempts (med) | iterations (med) | wall s (med/max) | dim (min-max) | joints (min-max) | max link | max pen | overlap-free (indep.) | paper dim / joints |\n");
-    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+    printf("| case | fig | m | success | attempts (med) | iterations (med) | wall s (med/max) | CPU s (med/max) | dim (min-max) | joints (min-max) | max link | max pen | overlap-free (indep.) | paper dim / joints |\n");
+    printf("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (int c = 0; c < concat_ncases; c++) {
         const concat_case *cs = &concat_cases[c];
         if (nonly) { bool f = false; for (int k = 0; k < nonly; k++) if (!strcmp(only[k], cs->name)) f = true; if (!f) continue; }
         int ok = 0, *its = calloc((size_t)seeds, sizeof(int)), *att = calloc((size_t)seeds, sizeof(int));
-        double *wt = calloc((size_t)seeds, sizeof(double));
+        double *wt = calloc((size_t)seeds, sizeof(double)), *ct = calloc((size_t)seeds, sizeof(double));
         int dmin = 99, dmax = 0, jmin = 99, jmax = 0, nok = 0, clean = 0;
         double ml = 0, mp = 0;
         for (int s = 0; s < seeds; s++) {
@@ -41,7 +41,7 @@ int main(int argc, char **argv)
             if (r.status == cs->expect && (cs->expect != FS_CONCAT_OK || (r.n <= cs->max_dim && r.njoints <= cs->max_joints))) ok++;
             if (verbose) fprintf(stderr, "%s seed %d: %s n=%d joints=%d link %.2g pen %.2g %.2fs: %s\n", cs->name, s + 1,
                                  fs_concat_status_name(r.status), r.n, r.njoints, r.max_link, r.max_pen, r.wall_s, r.message);
-            its[s] = r.iterations; att[s] = r.attempts; wt[s] = r.wall_s;
+            its[s] = r.iterations; att[s] = r.attempts; wt[s] = r.wall_s; ct[s] = r.cpu_s;
             if (r.status == FS_CONCAT_OK) {
                 if (r.n < dmin) dmin = r.n;
                 if (r.n > dmax) dmax = r.n;
@@ -57,9 +57,9 @@ int main(int argc, char **argv)
             fs_concat_result_free(&r);
             fs_concat_problem_destroy(p);
         }
-        double wmax = 0;
-        for (int s = 0; s < seeds; s++) if (wt[s] > wmax) wmax = wt[s];
-        qsort(its, (size_t)seeds, sizeof(int), cmpi); qsort(att, (size_t)seeds, sizeof(int), cmpi); qsort(wt, (size_t)seeds, sizeof(double), cmpd);
+        double wmax = 0, cmax = 0;
+        for (int s = 0; s < seeds; s++) { if (wt[s] > wmax) wmax = wt[s]; if (ct[s] > cmax) cmax = ct[s]; }
+        qsort(its, (size_t)seeds, sizeof(int), cmpi); qsort(att, (size_t)seeds, sizeof(int), cmpi); qsort(wt, (size_t)seeds, sizeof(double), cmpd); qsort(ct, (size_t)seeds, sizeof(double), cmpd);
         char pd[64];
         if (cs->paper_dim) snprintf(pd, sizeof pd, "%dD / %s", cs->paper_dim, cs->paper_joints < 0 ? "-" : (char[8]){(char)('0' + cs->paper_joints), 0});
         else snprintf(pd, sizeof pd, "%s", cs->expect == FS_CONCAT_IMPOSSIBLE ? "impossible" : "-");
@@ -67,10 +67,10 @@ int main(int argc, char **argv)
         if (dmax) { snprintf(dm, sizeof dm, "%d-%d", dmin, dmax); snprintf(jm, sizeof jm, "%d-%d", jmin, jmax); }
         char ov[32] = "-";
         if (nok) snprintf(ov, sizeof ov, "%d/%d", clean, nok);
-        printf("| %s | %s | %d | %d/%d | %d | %d | %.3f / %.3f | %s | %s | %.1e | %.1e | %s | %s |\n", cs->name, cs->figure, cs->m, ok, seeds,
-               att[seeds / 2], its[seeds / 2], wt[seeds / 2], wmax, dm, jm, ml, mp, ov, pd);
+        printf("| %s | %s | %d | %d/%d | %d | %d | %.3f / %.3f | %.3f / %.3f | %s | %s | %.1e | %.1e | %s | %s |\n", cs->name, cs->figure, cs->m, ok, seeds,
+               att[seeds / 2], its[seeds / 2], wt[seeds / 2], wmax, ct[seeds / 2], cmax, dm, jm, ml, mp, ov, pd);
         fflush(stdout);
-        free(its); free(att); free(wt);
+        free(its); free(att); free(wt); free(ct);
     }
     return 0;
 }

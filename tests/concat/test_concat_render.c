@@ -11,7 +11,12 @@
  * With "split K" the level is first cut (fs_concat_split_self_meeting, K cuts expected), and the GPU
  * renders of the cut and the uncut level (both intrinsic) must be identical in colour: the cut
  * world is the same manifold.
- * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K] */
+ * The solve is fs_concat_solve_by_cuts (cut, do not add), as in `foldspace concat`: with "cuts K" K
+ * boxes must have been cut, and then the reference on the cut level's poses is compared with the
+ * GPU on the ORIGINAL, uncut level (pixel ids mapped from the pieces to the polytope they were cut
+ * from): the same world, checked. "allow_joints 1" makes joints where cuts do not help.
+ * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K]
+ *        [cuts K] [allow_joints 1] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -27,7 +32,7 @@
 
 #define W 96
 #define H 54
-#define MIN_SAME_ID 0.995
+#define MIN_SAME_ID 0.999
 #define COLOR_TOL 2
 
 int main(int argc, char **argv)
@@ -35,7 +40,7 @@ int main(int argc, char **argv)
     if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
     fs_concat_options o = { 0 };
     o.seed = 1;
-    int want_joints = -1, want_impossible = 0, want_split = 0;
+    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
@@ -43,12 +48,14 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "joints")) want_joints = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "impossible")) want_impossible = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "split")) want_split = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "cuts")) want_cuts = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "allow_joints")) allow_joints = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]);   /* a test fixture */
     else snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), argv[1]);
     fs_error err = { 0 };
-    fs_world *w = NULL, *posed = NULL, *back = NULL;
+    fs_world *w = NULL, *posed = NULL, *back = NULL, *orig = NULL;
     fs_concat_problem *p = NULL;
     fs_concat_result r = { 0 };
     if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return 1; }
@@ -92,10 +99,27 @@ int main(int argc, char **argv)
         fs_world_destroy(w);
         w = cut;
     }
-    CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
-    if (!p) { fs_world_destroy(w); return TEST_RESULT(); }
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;
-    fs_concat_status st = fs_concat_solve(p, &o, &r);
+    {
+        fs_world *cut = NULL;
+        char why[400];
+        CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) == FS_OK);
+        if (!p) { fs_world_destroy(w); return TEST_RESULT(); }
+        int ncut = 0;
+        for (const char *q = why; cut && (q = strstr(q, " cut in ")) != NULL; q++) ncut++;
+        printf("%s: %d box(es) cut%s%s\n", argv[1], ncut, cut ? ": " : "", cut ? why : "");
+        CHECK_EQ_INT(ncut, want_cuts);
+        if (cut) { orig = w; w = cut; }
+        if (r.status == FS_CONCAT_FAILED && allow_joints) {
+            fs_concat_result_free(&r);
+            fs_concat_problem_destroy(p);
+            p = NULL;
+            CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
+            if (!p) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
+            fs_concat_solve(p, &o, &r);
+        }
+    }
+    fs_concat_status st = r.status;
     printf("%s: %s (%d attempts, %.2f s)\n", argv[1], r.message, r.attempts, r.wall_s);
     if (want_impossible) {
         /* a proof, found before any attempt: no iterations spent */
@@ -136,19 +160,80 @@ int main(int argc, char **argv)
     CHECK(back->has_poses);
     CHECK_EQ_INT(back->n, r.n);
     CHECK_EQ_INT(back->npolytopes, w->npolytopes + r.njoints);
+    if (orig) printf("%s: reference on the cut level's poses against the GPU on the original, uncut level\n", argv[1]);
 
     fs_gpu *g = NULL;
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
     if (fs_gpu_create(&desc, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); CHECK(0); goto done; }
+    /* the GPU renders the designed level: the original when boxes were cut, else the loaded one
+     * (its joints included when --allow-joints made any) */
+    const fs_world *gw = orig ? orig : back;
+    int pmap[FS_MAX_POLYTOPES];
+    for (int i = 0; i < back->npolytopes; i++) {
+        /* a piece "NAME_k" / "NAME_cutk" (concat_split.c) is polytope NAME of the original */
+        const char *nm = back->polytopes[i].name;
+        int q = fs_world_find_polytope(gw, nm);
+        char base[64];
+        snprintf(base, sizeof base, "%s", nm);
+        for (int strip = 0; q < 0 && strip < 2; strip++) {
+            char *us = strrchr(base, '_');
+            if (!us) break;
+            *us = 0;
+            q = fs_world_find_polytope(gw, base);
+        }
+        pmap[i] = q;
+    }
+    /* an object's surface id is its index within its polytope: per object of the cut level, its
+     * index within its piece (high half) and that of the same object (same kind and geometry)
+     * within the original polytope (low half) */
+    int *omap = calloc((size_t)back->nobjects + 1, sizeof(int)), *opoly = calloc((size_t)back->nobjects + 1, sizeof(int));
+    CHECK(omap && opoly);
+    if (omap && opoly && orig) {
+        CHECK_EQ_INT(back->nobjects, gw->nobjects);
+        for (int i = 0; i < back->nobjects; i++) {
+            const fs_object *ob = &back->objects[i];
+            int lc = 0, lo = -1;
+            for (int k = 0; k < i; k++) lc += back->objects[k].polytope == ob->polytope;
+            for (int k = 0, cnt = 0; k < gw->nobjects && lo < 0; k++) {
+                const fs_object *og = &gw->objects[k];
+                if (og->polytope != pmap[ob->polytope]) continue;
+                if (og->kind == ob->kind && !memcmp(og->bmin, ob->bmin, sizeof og->bmin) && !memcmp(og->bmax, ob->bmax, sizeof og->bmax) &&
+                    !memcmp(og->center, ob->center, sizeof og->center) && og->radius == ob->radius) lo = cnt;
+                cnt++;
+            }
+            CHECK(lo >= 0);
+            opoly[i] = ob->polytope;
+            omap[i] = lc << 16 | (lo < 0 ? 0x7FF : lo);
+        }
+    }
     fs_gpu_scene *sc = NULL;
-    CHECK(fs_gpu_scene_create(g, back, &sc, &err) == FS_OK);
+    CHECK(fs_gpu_scene_create(g, gw, &sc, &err) == FS_OK);
     fs_frame *fg = fs_frame_create(W, H), *fr = fs_frame_create(W, H);
     static const double yaws[] = { 0.0, 50.0, -65.0 };
     for (int v = 0; v < 3 && sc; v++) {
         fs_camera cam = gpu_test_turn(&back->camera, back->m, yaws[v]);
         if (fs_ref_render_lit(back, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
-        fs_gpu_render_desc rd = { .camera = &cam };
+        fs_camera gcam = cam;
+        gcam.polytope = gw->camera.polytope;
+        fs_gpu_render_desc rd = { .camera = &gcam };
         if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
+        if (orig)   /* the reference's ids name pieces: name the polytopes they were cut from */
+            for (long i = 0; i < (long)W * H; i++) {
+                uint32_t b = fr->id[i];
+                int q = FS_ID_POLY(b);
+                if (b == FS_ID_BACKGROUND || q < 0 || q >= back->npolytopes) continue;
+                uint32_t sf = FS_ID_SURFACE(b);
+                if (sf < FS_ID_FACET_BASE && omap)
+                    for (int k = 0; k < back->nobjects; k++)
+                        if (opoly[k] == q && (omap[k] >> 16) == (int)sf) { sf = (uint32_t)(omap[k] & 0xFFFF); break; }
+                fr->id[i] = FS_ID_MAKE((uint32_t)(pmap[q] < 0 ? 0xFFFE : pmap[q]), sf, FS_ID_LIGHTMASK(b), FS_ID_PARITY(b));
+            }
+        if (orig)   /* the light mask numbers the light paths, which the cuts' extra doors renumber:
+                     * compared are polytope, surface and parity, and the colour */
+            for (long i = 0; i < (long)W * H; i++) {
+                fr->id[i] &= ~(0xFu << 12);
+                fg->id[i] &= ~(0xFu << 12);
+            }
         gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
         double frac = (double)c.same_id / (double)c.pixels;
         printf("%s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, mean %.3f/255, "
@@ -175,6 +260,7 @@ int main(int argc, char **argv)
     }
     fs_frame_destroy(fg);
     fs_frame_destroy(fr);
+    free(omap); free(opoly);
     fs_gpu_scene_destroy(sc);
     fs_gpu_destroy(g);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
@@ -184,5 +270,6 @@ done:
     fs_world_destroy(back);
     fs_world_destroy(posed);
     fs_world_destroy(w);
+    fs_world_destroy(orig);
     return TEST_RESULT();
 }
