@@ -30,7 +30,9 @@ static void usage(FILE *f)
             "  --keep-joints     keep every joint made (default: after a success each joint is\n"
             "                    taken out in turn and dropped if the rest still concatenates)\n"
             "  --plot conv.png   Fig. 15: mean min distance of mating facets and mean penetration\n"
-            "  --picture res.png projection of the result (2-polytopes in 3D; principal axes for higher n)\n"
+            "  --picture res.png projection of the result (2-polytopes in 3D; principal axes for higher n;\n"
+            "                    coloured by room, cuts black, joints grey)\n"
+            "  --turntable out_%%03d.png N  N frames turning the projection through the extra dimensions\n"
             "  --quiet           no progress lines\n"
             "Exit status: 0 concatenated, 1 error, 2 usage, 3 impossible, 4 not concatenated.\n"
             "The many-seed table of the paper's cases is printed by build/tests/concat/concat_bench.\n");
@@ -54,8 +56,18 @@ static uint32_t mat_color(const fs_world *w, int poly)
     return r << 16 | g << 8 | b;
 }
 
-/* A picture of the posed world: filled polygons for m = 2, facet edges for m = 3. */
-static fs_status picture(const fs_world *w, const char *path, fs_error *err)
+/* A polytope's name without a cut suffix "_k" / "_cutk" (concat_split.c): the room it came from. */
+static void room_of(const char *name, char *out, size_t size)
+{
+    snprintf(out, size, "%s", name);
+    char *us = strrchr(out, '_');
+    if (us && us[1] && (us[1] >= '1' && us[1] <= '9' ? !us[2] : !strncmp(us + 1, "cut", 3))) *us = 0;
+}
+
+/* A picture of the posed world: filled polygons for m = 2, facet edges for m = 3, coloured by room;
+ * the faces where a room was cut are drawn in black, joints grey. turn: NAN for the plain picture,
+ * else the turntable angle through the extra dimensions (fs_plot_shapes_turn). */
+static fs_status picture(const fs_world *w, const char *path, double turn, fs_error *err)
 {
     int n = w->n, m = w->m, np = w->npolytopes;
     fs_plot_shape *sh = calloc((size_t)np, sizeof *sh);
@@ -63,6 +75,8 @@ static fs_status picture(const fs_world *w, const char *path, fs_error *err)
     int **edges = calloc((size_t)np, sizeof *edges);
     fs_canvas *c = fs_canvas_create(800, 640, 0xFFFFFF);
     fs_status st = FS_OK;
+    int ncut = 0;
+    double (*cutpts)[2 * FS_NMAX] = NULL;
     if (!sh || !pts || !edges || !c) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
     for (int i = 0; i < np; i++) {
         const fs_polytope *P = &w->polytopes[i];
@@ -90,14 +104,38 @@ static fs_status picture(const fs_world *w, const char *path, fs_error *err)
                 }
         sh[i] = (fs_plot_shape){ n, nv, pts[i], m == 2, ne, edges[i], mat_color(w, i) };
     }
+    /* cut faces: doors between two pieces of one room, their facet's edges as extra black shapes */
+    int maxcut = 0;
+    for (int i = 0; i < w->ndoors; i++) maxcut += w->doors[i].npatch;
+    cutpts = calloc((size_t)maxcut + 1, sizeof *cutpts);
+    fs_plot_shape *all = realloc(sh, sizeof *sh * (size_t)(np + maxcut + 1));
+    if (!cutpts || !all) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
+    sh = all;
+    static const int seg[2] = { 0, 1 };
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (d->twin < i) continue;
+        char ra[64], rb[64];
+        room_of(w->polytopes[d->from].name, ra, sizeof ra);
+        room_of(w->polytopes[d->to].name, rb, sizeof rb);
+        if (strcmp(ra, rb) || !strcmp(w->polytopes[d->from].name, w->polytopes[d->to].name)) continue;
+        for (int k = 0; k < d->npatch && (m == 3 || k == 0); k++) {
+            fs_vec a = fs_pose_point(w, d->from, d->patch[k]), b = fs_pose_point(w, d->from, d->patch[(k + 1) % d->npatch]);
+            memcpy(cutpts[ncut], a.v, sizeof(double) * (size_t)n);   /* the two points, n doubles each */
+            memcpy(cutpts[ncut] + n, b.v, sizeof(double) * (size_t)n);
+            sh[np + ncut] = (fs_plot_shape){ n, 2, cutpts[ncut], false, 1, seg, 0x000000 };
+            ncut++;
+        }
+    }
     char title[160];
-    snprintf(title, sizeof title, "%.48s: %d polytopes in R%d%s", w->name, np, n, n > 3 ? " (principal axes)" : "");
-    fs_plot_shapes(c, np, sh, title);
+    snprintf(title, sizeof title, "%.48s: %d polytopes in R%d%s%s", w->name, np, n, n > 3 ? " (principal axes)" : "",
+             ncut ? ", cuts black" : "");
+    fs_plot_shapes_turn(c, np + ncut, sh, title, turn);
     st = fs_write_png_rgb8(path, c->w, c->h, c->rgb, err);
 done:
     for (int i = 0; i < np && pts; i++) free(pts[i]);
     for (int i = 0; i < np && edges; i++) free(edges[i]);
-    free(pts); free(edges); free(sh);
+    free(pts); free(edges); free(sh); free(cutpts);
     fs_canvas_destroy(c);
     return st;
 }
@@ -126,7 +164,8 @@ static fs_status plot(const fs_concat_result *r, const char *path, const char *n
 
 int fs_cmd_concat(int argc, char **argv)
 {
-    const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL;
+    const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL, *turn_pat = NULL;
+    int turn_frames = 0;
     fs_concat_options o = {0};
     o.seed = 1;
     bool quiet = false, split = true, allow_joints = false;
@@ -151,6 +190,19 @@ int fs_cmd_concat(int argc, char **argv)
         else if (!strcmp(a, "--no-split")) split = false;
         else if (!strcmp(a, "--plot") && more) plot_path = argv[++i];
         else if (!strcmp(a, "--picture") && more) pic_path = argv[++i];
+        else if (!strcmp(a, "--turntable") && i + 2 < argc) {
+            turn_pat = argv[++i];
+            char *end = NULL;
+            long nf = strtol(argv[++i], &end, 10);
+            /* exactly one conversion, %d with optional flags/width digits */
+            const char *pc = strchr(turn_pat, '%'), *q = pc ? pc + 1 : NULL;
+            while (q && *q >= '0' && *q <= '9') q++;
+            if (!end || *end || nf < 1 || nf > 3600 || !q || *q != 'd' || strchr(q, '%')) {
+                fprintf(stderr, "concat: --turntable wants a pattern with one %%d (e.g. out_%%03d.png) and a frame count 1..3600\n");
+                return 2;
+            }
+            turn_frames = (int)nf;
+        }
         else if (!strcmp(a, "--quiet")) quiet = true;
         else if (a[0] != '-' && !in) in = a;
         else { fprintf(stderr, "concat: unexpected argument \"%s\"\n", a); usage(stderr); return 2; }
@@ -225,7 +277,13 @@ int fs_cmd_concat(int argc, char **argv)
            link, r.max_pen, rot_err);
     if (fs_level_save(posed, out, &err) != FS_OK) goto fail;
     if (plot_path && plot(&r, plot_path, w->name, &err) != FS_OK) goto fail;
-    if (pic_path && picture(posed, pic_path, &err) != FS_OK) goto fail;
+    if (pic_path && picture(posed, pic_path, NAN, &err) != FS_OK) goto fail;
+    for (int f = 0; f < turn_frames; f++) {
+        char fp[1024];
+        snprintf(fp, sizeof fp, turn_pat, f);
+        if (picture(posed, fp, 2 * 3.14159265358979323846 * f / turn_frames, &err) != FS_OK) goto fail;
+    }
+    if (turn_frames) printf("%d turntable frame(s) written\n", turn_frames);
     rc = 0;
     goto out;
 fail:

@@ -223,12 +223,18 @@ static int cmp_depth(const void *a, const void *b)
 
 void fs_plot_shapes(fs_canvas *c, int ns, const fs_plot_shape *s, const char *title)
 {
+    fs_plot_shapes_turn(c, ns, s, title, NAN);
+}
+
+void fs_plot_shapes_turn(fs_canvas *c, int ns, const fs_plot_shape *s, const char *title, double turn)
+{
     if (ns <= 0) return;
+    bool turning = !isnan(turn);
     int n = s[0].n, tot = 0;
     for (int i = 0; i < ns; i++) tot += s[i].npts;
     if (n < 1 || n > 16 || tot == 0) return;
     /* principal axes (power iteration with deflation) when n > 3, the identity otherwise */
-    double mean[16] = {0}, ax[3][16] = {{0}};
+    double mean[16] = {0}, ax[16][16] = {{0}};
     for (int i = 0; i < ns; i++) for (int k = 0; k < s[i].npts; k++) for (int q = 0; q < n; q++) mean[q] += s[i].pts[k * n + q] / tot;
     int na = n < 3 ? n : 3;
     if (n < 3) for (int a = 0; a < na; a++) ax[a][a] = 1;   /* n >= 3: principal axes, so the view is never edge-on */
@@ -237,7 +243,8 @@ void fs_plot_shapes(fs_canvas *c, int ns, const fs_plot_shape *s, const char *ti
         for (int i = 0; i < ns; i++) for (int k = 0; k < s[i].npts; k++)
             for (int p = 0; p < n; p++) for (int q = 0; q < n; q++)
                 C[p][q] += (s[i].pts[k * n + p] - mean[p]) * (s[i].pts[k * n + q] - mean[q]);
-        for (int a = 0; a < 3; a++) {
+        int nax = turning ? n : 3;   /* turning needs the axes beyond the third */
+        for (int a = 0; a < nax; a++) {
             double v[16];
             for (int q = 0; q < n; q++) v[q] = 1.0 + 0.1 * q + a;
             for (int it = 0; it < 200; it++) {
@@ -251,6 +258,19 @@ void fs_plot_shapes(fs_canvas *c, int ns, const fs_plot_shape *s, const char *ti
             }
             memcpy(ax[a], v, sizeof(double) * (size_t)n);
         }
+        /* the turntable: the depth axis turns into the 4th principal axis, and (n >= 5) the
+         * vertical one into the 5th at half the rate, so a frame sequence reads the extra
+         * dimensions as a rotation */
+        if (turning && n > 3)
+            for (int r = 0; r < 2 && 3 + r < n; r++) {
+                double t = r ? 0.5 * turn : turn, cs = cos(t), sn = sin(t);
+                int a = 2 - r, b = 3 + r;
+                for (int q = 0; q < n; q++) {
+                    double x = ax[a][q], y = ax[b][q];
+                    ax[a][q] = cs * x + sn * y;
+                    ax[b][q] = -sn * x + cs * y;
+                }
+            }
     }
     /* oblique view of the 3D coordinates */
     const double yaw = 0.6, pitch = 0.45;
@@ -267,6 +287,17 @@ void fs_plot_shapes(fs_canvas *c, int ns, const fs_plot_shape *s, const char *ti
             P[3 * off] = sx; P[3 * off + 1] = -sy; P[3 * off + 2] = dep;
             bbox[0] = fmin(bbox[0], sx); bbox[1] = fmin(bbox[1], -sy); bbox[2] = fmax(bbox[2], sx); bbox[3] = fmax(bbox[3], -sy);
         }
+    if (turning) {
+        /* a frame-independent extent (the bounding sphere about the mean), so that turntable
+         * frames keep their scale and centre */
+        double rad = 0;
+        for (int i = 0; i < ns; i++) for (int k = 0; k < s[i].npts; k++) {
+            double d2 = 0;
+            for (int q = 0; q < n; q++) d2 += (s[i].pts[k * n + q] - mean[q]) * (s[i].pts[k * n + q] - mean[q]);
+            rad = fmax(rad, sqrt(d2));
+        }
+        bbox[0] = bbox[1] = -rad; bbox[2] = bbox[3] = rad;
+    }
     int top = title ? 28 : 8;
     double sc = fmin((c->w - 16) / fmax(bbox[2] - bbox[0], 1e-9), (c->h - top - 8) / fmax(bbox[3] - bbox[1], 1e-9));
     double ox = 8 + (c->w - 16 - sc * (bbox[2] - bbox[0])) / 2 - sc * bbox[0];

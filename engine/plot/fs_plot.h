@@ -41,5 +41,9 @@ typedef struct fs_plot_shape {
     uint32_t color;
 } fs_plot_shape;
 void fs_plot_shapes(fs_canvas *c, int nshapes, const fs_plot_shape *s, const char *title);
+/* The same with the projection turned by `turn` radians through the extra dimensions (n > 3: the
+ * depth axis rotates into the 4th principal axis, the vertical into the 5th at half the rate) and
+ * a frame-independent scale (turn = NAN: fs_plot_shapes). For turntable frame sequences. */
+void fs_plot_shapes_turn(fs_canvas *c, int nshapes, const fs_plot_shape *s, const char *title, double turn);
 
 #endif
