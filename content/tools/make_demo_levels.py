@@ -73,8 +73,10 @@ def house3_4d():
              light([2.0, 2.0, 3.5])),
     ]
     doors = [
-        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}},
-        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}},
+        # -x onto -x (and -y onto -y) with the identity correspondence is a reflection in the rooms'
+        # local coordinates (their frames in R^n differ in handedness): "mirror" says so
+        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}, "mirror": True},
+        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}, "mirror": True},
         {"a": {"polytope": "blue", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-x"}},
     ]
     write("house3_4d.json", {
@@ -102,8 +104,10 @@ def house3_2d():
          "objects": [{"type": "sphere", "center": [1.2, 3.0], "radius": 0.4, "material": "gold"}], "lights": light([2.5, 2.0])},
     ]
     doors = [
-        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}},
-        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}},
+        # -x onto -x (and -y onto -y) with the identity correspondence is a reflection in the rooms'
+        # local coordinates (their frames in R^n differ in handedness): "mirror" says so
+        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}, "mirror": True},
+        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}, "mirror": True},
         {"a": {"polytope": "blue", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-x"}},
     ]
     write("house3_2d.json", {

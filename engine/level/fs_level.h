@@ -39,4 +39,24 @@ void fs_level_free_string(char *text);
 /* One line describing a world for `foldspace validate`: "3 polytopes, 3 doors, 2 objects, ...". */
 void fs_level_summary(const fs_world *w, char *out, size_t out_size);
 
+/* What a designer wants to know about a world (level_facts.c, `foldspace validate`). */
+typedef struct fs_level_facts {
+    int rooms, doors, self_doors, mirror_doors, components;
+    bool orientable;          /* no loop of doors reverses orientation */
+    bool closed;              /* every facet is covered by door patches */
+    int open_facets;          /* facets with some wall left */
+    double open_measure;      /* wall area (m = 3) or length (m = 2) that is not door */
+    bool euler_known;         /* the doors glue whole facets onto whole facets: a cell complex */
+    int euler;                /* its Euler characteristic (0 for every closed 3-manifold) */
+    int cod2_classes;         /* edges (m = 3) or vertices (m = 2) after gluing */
+    int cod2_interior, cod2_flat, cod2_cone;   /* interior ones; angle sum 360 deg; other sums */
+    char singular[512];       /* the first cone edges/vertices with their angle sums */
+    char note[160];           /* why the cell facts are missing */
+} fs_level_facts;
+void fs_level_facts_compute(const fs_world *w, fs_level_facts *out);
+/* Does this door's gluing reverse orientation (det of its linear part < 0: "mirror": true)? */
+bool fs_door_reverses_orientation(const fs_world *w, const fs_door *d);
+/* The turn (degrees, [0, 360)) and mirror flag that describe a built door (docs/level-format.md). */
+bool fs_level_door_gluing(const fs_world *w, const fs_door *d, bool *mirror, double *turn);
+
 #endif

@@ -11,6 +11,7 @@
 
 #include "level_local.h"
 #include "fs_asset.h"
+#include "level_door.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -737,8 +738,60 @@ static int level__doors_on(const fs_world *w, int poly, int facet) {
     return k;
 }
 
+/* `turn` and `mirror` (level_door.c): check them, and write the vertex map they select (or the
+ * given map, checked for orientation) into map_out. */
+static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__end *a, const level__end *b,
+                                  const int *map, int *map_out) {
+    json_t *tj = json_object_get(dj, "turn"), *mj = json_object_get(dj, "mirror");
+    fs_status st;
+    double turn = 0;
+    bool mirror = false;
+    if (tj && map) {
+        level__push_key(c, "turn");
+        st = level__fail(c, FS_ERR_VALUE, "a door has either \"map\" (the general form) or \"turn\", not both");
+        level__pop(c);
+        return st;
+    }
+    if (tj) {
+        level__push_key(c, "turn");
+        st = level__num(c, tj, LEVEL__RANGE(-3600.0, 3600.0), &turn);
+        level__pop(c);
+        if (st) return st;
+    }
+    if (mj) {
+        level__push_key(c, "mirror");
+        if (!json_is_boolean(mj)) {
+            char found[96];
+            level__describe(mj, found, sizeof found);
+            st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"mirror\", found %s", found);
+            level__pop(c);
+            return st;
+        }
+        mirror = json_is_true(mj);
+        level__pop(c);
+    }
+    const fs_polytope *A = &c->w->polytopes[a->poly], *B = &c->w->polytopes[b->poly];
+    double pa[FS_MAX_PATCH_VERTS][3], pb[FS_MAX_PATCH_VERTS][3];
+    const level__end *ends[2] = {a, b};
+    double (*pts[2])[3] = {pa, pb};
+    for (int e = 0; e < 2; e++) {
+        const fs_polytope *P = e ? B : A;
+        const fs_facet *F = &P->facets[ends[e]->facet];
+        for (int i = 0; i < ends[e]->np; i++)
+            for (int k = 0; k < 3; k++)
+                pts[e][i][k] = ends[e]->has_patch ? ends[e]->patch[i][k] : P->verts[F->verts[i]][k];
+    }
+    level_door_spec spec = {.m = c->m, .A = A, .B = B, .fa = a->facet, .fb = b->facet, .np = a->np,
+                            .pa = (const double(*)[3])pa, .pb = (const double(*)[3])pb, .has_map = map != NULL,
+                            .map = map, .has_turn = tj != NULL, .turn = turn, .mirror = mirror};
+    char msg[700];
+    st = level_door_resolve(&spec, map_out, msg, sizeof msg);
+    if (st) return level__fail(c, st, "%s", msg);
+    return FS_OK;
+}
+
 static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
-    static const char *const keys[] = {"a", "b", "map", NULL};
+    static const char *const keys[] = {"a", "b", "map", "turn", "mirror", NULL};
     fs_status st;
     level__end a, b;
     int map[FS_MAX_PATCH_VERTS];
@@ -780,6 +833,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
         level__pop(c);
         if (st) return st;
     }
+    if ((st = level__door_turn(c, dj, &a, &b, mj ? map : NULL, map))) return st;
     int need_a = 1 + (a.poly == b.poly && a.facet == b.facet);
     if (level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
         level__doors_on(w, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
@@ -791,7 +845,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
     st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
                            b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
-                           mj ? map : NULL, NULL, c->err);
+                           map, NULL, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
 

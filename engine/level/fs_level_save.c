@@ -442,6 +442,8 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             for (int i = 0; i < d->npatch; i++) level__outf(o, "%s%d", i ? ", " : "", map[i]);
             level__outf(o, "]");
         }
+        /* an orientation-reversing gluing loads only when it says so (level_door.c) */
+        if (fs_door_reverses_orientation(w, d)) level__outf(o, ",\n     \"mirror\": true");
         level__outf(o, "}");
     }
     level__outf(o, "%s],\n", first ? "" : "\n  ");
