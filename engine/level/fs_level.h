@@ -50,6 +50,7 @@ typedef struct fs_level_facts {
     int euler;                /* its Euler characteristic (0 for every closed 3-manifold) */
     int cod2_classes;         /* edges (m = 3) or vertices (m = 2) after gluing */
     int cod2_interior, cod2_flat, cod2_cone;   /* interior ones; angle sum 360 deg; other sums */
+    double defect_deg;        /* sum over interior ones of 360 - angle (m = 2 closed: 360 chi, Gauss-Bonnet) */
     char singular[512];       /* the first cone edges/vertices with their angle sums */
     char note[160];           /* why the cell facts are missing */
 } fs_level_facts;

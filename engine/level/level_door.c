@@ -6,13 +6,14 @@
  * vertex i" (k vertices; m = 2: the two endpoint orders). Each one that is congruent is described by
  * two numbers a designer can see: whether it reverses orientation (det of its linear part < 0:
  * the world is mirrored through the door) and its turn, the angle about the direction of travel
- * (b's inward normal, right-hand rule) from b's reference direction (centroid to b vertex 0) to the
- * image of a's (centroid to a vertex 0). Turn 0 without mirror is the identity correspondence
+ * (b's inward normal, right-hand rule) from b's reference direction (its first edge, vertex 0 to
+ * vertex 1) to the image of a's first edge. Turn 0 without mirror is the identity correspondence
  * whenever that one is congruent and orientation-preserving, so levels written before turns existed
  * keep their gluings. Resolving a door is choosing the candidate that matches what was asked for;
  * the world builder then checks and builds it as before. */
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "level_door.h"
@@ -53,7 +54,7 @@ static void door__fit(const level_door_spec *s, const int *map, level_door_gluin
     g->mirror = fs_mdet(m, &q) < 0;
     memcpy(g->map, map, sizeof(int) * (size_t)np);
     double ua[3], ub[3], qa[3] = {0, 0, 0};
-    for (int k = 0; k < 3; k++) { ua[k] = s->pa[0][k] - ca[k]; ub[k] = s->pb[0][k] - cb[k]; }
+    for (int k = 0; k < 3; k++) { ua[k] = s->pa[1][k] - s->pa[0][k]; ub[k] = s->pb[1][k] - s->pb[0][k]; }
     door__unit(ua);
     door__unit(ub);
     for (int r = 0; r < m; r++)
@@ -92,7 +93,16 @@ int level_door_gluings(const level_door_spec *s, level_door_gluing *out, int cap
     return n;
 }
 
-void level_door_describe(const level_door_gluing *g, int n, int which, char *out, size_t size) {
+static int door__by_turn(const void *x, const void *y) {
+    const level_door_gluing *a = x, *b = y;
+    return (a->turn > b->turn) - (a->turn < b->turn);
+}
+
+void level_door_describe(const level_door_gluing *g_in, int n, int which, char *out, size_t size) {
+    level_door_gluing g[DOOR__MAX_CAND];
+    if (n > DOOR__MAX_CAND) n = DOOR__MAX_CAND;
+    memcpy(g, g_in, sizeof *g * (size_t)n);
+    qsort(g, (size_t)n, sizeof *g, door__by_turn);
     size_t len = 0;
     out[0] = 0;
     for (int pass = 0; pass < 2; pass++) {

@@ -244,6 +244,7 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
         if (boundary[root]) continue;
         out->cod2_interior++;
         double deg = sum[root] * 180.0 / M_PI;
+        out->defect_deg += 360.0 - deg;
         if (fabs(deg - 360.0) < 1e-6) { out->cod2_flat++; continue; }
         out->cod2_cone++;
         if (out->cod2_cone <= 6 && len + 1 < sizeof out->singular) {

@@ -11,10 +11,16 @@ add_test(NAME level COMMAND test_level ${FS_LEVEL_TEST_DIR} ${FS_CONTENT_DIR}/le
          ${CMAKE_CURRENT_SOURCE_DIR}/../../docs/level-format.md)
 set_tests_properties(level PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 600)
 
+# Doors by turn and mirror, the world facts (closed forms for known manifolds).
+add_executable(test_level_door test_level_door.c)
+target_link_libraries(test_level_door PRIVATE fs_level fs_testlib m)
+add_test(NAME level_door COMMAND test_level_door ${CMAKE_CURRENT_SOURCE_DIR}/../../docs/level-format.md)
+set_tests_properties(level_door PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+
 # The validate subcommand, linked alone (game/main.c wires it into foldspace).
 add_executable(fs_validate_driver validate_main.c ${CMAKE_CURRENT_SOURCE_DIR}/../../game/cmd_validate.c)
 target_include_directories(fs_validate_driver PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../../game)
-target_link_libraries(fs_validate_driver PRIVATE fs_level fs_nav)   # fs_nav: game sidecars (guides)
+target_link_libraries(fs_validate_driver PRIVATE fs_level fs_nav fs_concat)   # fs_nav: game sidecars (guides); fs_concat: the embedding proof
 add_test(NAME level_validate_ok COMMAND fs_validate_driver validate
          ${FS_LEVEL_TEST_DIR}/good/two_rooms.json ${FS_LEVEL_TEST_DIR}/good/flat_2d.json)
 set_tests_properties(level_validate_ok PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
@@ -38,6 +44,20 @@ add_test(NAME level_validate_sidecar_bad
                  "-DEXPECT=guides[0].start: unknown room \"green\""
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_fail.cmake)
 set_tests_properties(level_validate_sidecar_bad PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+# A reversed vertex order is a mirror: refused, saying which turn or mirror would do.
+add_test(NAME level_validate_reversed_winding
+         COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:fs_validate_driver>
+                 -DLEVEL=${FS_LEVEL_TEST_DIR}/bad/door_reversed_winding.json
+                 "-DEXPECT=at $.doors[0]: this gluing reverses orientation"
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/expect_fail.cmake)
+set_tests_properties(level_validate_reversed_winding PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+# The facts under "ok": the 3-torus is closed, orientable, chi 0, three flat edges, and its one
+# room meets itself (the proof of engine/concat/concat_touch.c).
+if(EXISTS ${FS_CONTENT_DIR}/levels/bench_torus3.json)
+  add_test(NAME level_validate_facts COMMAND fs_validate_driver validate ${FS_CONTENT_DIR}/levels/bench_torus3.json)
+  set_tests_properties(level_validate_facts PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" PASS_REGULAR_EXPRESSION
+    "orientable: yes\n  closed: yes[^\n]*\n  Euler characteristic: 0 [^\n]*\n  edges after gluing: 3, 3 interior: 3 flat[^\n]*\n  embedding: impossible")
+endif()
 add_test(NAME level_validate_help COMMAND fs_validate_driver validate --help)
 set_tests_properties(level_validate_help PROPERTIES PASS_REGULAR_EXPRESSION "usage: foldspace validate")
 add_test(NAME level_validate_usage COMMAND fs_validate_driver validate)

@@ -26,7 +26,7 @@ NEEDS_THE_LOADER = {
     "unknown_polytope_in_door.json", "unknown_material.json", "facet_out_of_range.json",
     "facet_vertex_out_of_range.json", "map_not_bijection.json", "map_out_of_range.json",
     "mesh_index_out_of_range.json", "mesh_file_missing.json", "mesh_file_outside_room.json",
-    "duplicate_polytope_name.json", "patches_not_congruent.json",
+    "duplicate_polytope_name.json", "patches_not_congruent.json", "door_reversed_winding.json",
     "patch_vertex_counts_differ.json", "patch_off_facet.json", "patch_outside_facet.json",
     "patch_not_convex.json", "polytope_not_convex.json", "sphere_outside_room.json",
     "box_object_outside_room.json", "light_outside_room.json", "camera_outside_room.json",

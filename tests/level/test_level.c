@@ -78,6 +78,7 @@ static const bad_case bad_cases[] = {
     {"unknown_material.json", FS_ERR_REFERENCE, "$.polytopes[1].material", 0, 0, "did you mean \"blue\"?"},
     /* geometry: from the loader's own checks and from the world's builders (path of the element) */
     {"patches_not_congruent.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "apart"},
+    {"door_reversed_winding.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "reverses orientation"},
     {"patch_vertex_counts_differ.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "cannot be congruent"},
     {"patch_off_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "off the plane"},
     {"patch_outside_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "outside facet"},
