@@ -1,5 +1,6 @@
 /* cmd_path.c - `foldspace path`: plan a path between two points of a level with A* (L2 heuristic of
  * paper Sec. 7.5) or Dijkstra over the navigation graph of engine/nav, and print it. */
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -12,10 +13,29 @@ static void path__usage(FILE *f)
     fprintf(f,
             "usage: foldspace path LEVEL --from ROOM:x,y,z --to ROOM:x,y,z [--algo astar|dijkstra]\n"
             "                      [--cell C] [--radius R] [--quiet]\n"
-            "Plans a walk for a body of radius R (default 0.3) over a grid of spacing C (default 0.5) on the\n"
-            "rooms' floors and through their doors. Prints one node per line as room:x,y,z (room-local),\n"
-            "then the cost (intrinsic length), the nodes expanded and the heuristic used. m = 2 levels\n"
-            "take ROOM:x,y. Exit status 0: path found, 1: no path, 2: bad arguments or level.\n");
+            "\n"
+            "Plans a walk for a body of radius R (default 0.3) from one point to another, over a grid of\n"
+            "spacing C (default 0.5) on the rooms' floors and through their doors, doors from a room back\n"
+            "into itself included. Points are room-local; m = 2 levels take ROOM:x,y. For m = 3 the height z\n"
+            "only has to lie inside the room: the walk is on the walking plane z = floor + R.\n"
+            "\n"
+            "A point outside its room, over a floor that is a door, or where a body of radius R would overlap\n"
+            "a wall or an object is an error naming the room and the point (the point is never moved).\n"
+            "\n"
+            "Output, one item per line:\n"
+            "  start ROOM:x,y,z          the start as used (z on the walking plane)\n"
+            "  ROOM:x,y,z [(door)]       each graph node passed, room-local; (door): a node on a door patch,\n"
+            "                            printed in the room it is entered from; the next line is in the room\n"
+            "                            beyond (for a door into the same room, the same room's other side)\n"
+            "  goal ROOM:x,y,z           the goal as used\n"
+            "  cost L                    the walk's intrinsic length (straight legs to and from the grid\n"
+            "                            included), or \"no path\"\n"
+            "  expanded E of N nodes (M edges)   search effort, and the graph's size\n"
+            "  algorithm ...             dijkstra, or astar with the heuristic used (L2 in R^n minus a\n"
+            "                            margin when the level has poses; zero, i.e. Dijkstra, without)\n"
+            "With --quiet only the lines from cost on are printed.\n"
+            "\n"
+            "Exit status 0: path found, 1: no path, 2: bad arguments, level or point.\n");
 }
 
 /* "ROOM:x,y[,z]" */
@@ -82,37 +102,37 @@ int fs_cmd_path(int argc, char **argv)
         fs_world_destroy(w);
         return 2;
     }
-    int s = fs_nav_graph_nearest(g, ra, pa), t = fs_nav_graph_nearest(g, rb, pb);
     int rc = 1;
-    if (s < 0 || t < 0) {
-        fprintf(stderr, "path: no walkable node in room %s\n", s < 0 ? w->polytopes[ra].name : w->polytopes[rb].name);
+    fs_nav_path p;
+    double ps[3], pg[3];
+    if (fs_nav_plan(g, ra, pa, rb, pb, al, &p, ps, pg, &err) != FS_OK) {
+        fs_error_format(&err, msg, sizeof msg);
+        fprintf(stderr, "path: %s\n", msg);
+        rc = 2;
     } else {
-        fs_nav_path p;
-        if (fs_nav_find_path(g, s, t, al, &p, &err) != FS_OK) {
-            fs_error_format(&err, msg, sizeof msg);
-            fprintf(stderr, "path: %s\n", msg);
-            rc = 2;
-        } else {
-            double margin = 0;
-            bool h = fs_nav_graph_has_heuristic(g, &margin);
-            if (!quiet)
-                for (int i = 0; i < p.count; i++) {
-                    const fs_nav_node *nd = fs_nav_graph_node(g, p.nodes[i]);
-                    printf("%s:%.4f,%.4f,%.4f%s\n", w->polytopes[nd->room].name, nd->pos[0], nd->pos[1], nd->pos[2],
-                           nd->door >= 0 ? "  (door)" : "");
-                }
-            if (p.count) {
-                printf("cost %.9f\n", p.cost);
-                rc = 0;
-            } else {
-                printf("no path\n");
+        double margin = 0;
+        bool h = fs_nav_graph_has_heuristic(g, &margin);
+        bool found = p.cost < INFINITY;
+        if (!quiet && found) {
+            printf("start %s:%.4f,%.4f,%.4f\n", w->polytopes[ra].name, ps[0], ps[1], ps[2]);
+            for (int i = 0; i < p.count; i++) {
+                const fs_nav_node *nd = fs_nav_graph_node(g, p.nodes[i]);
+                printf("%s:%.4f,%.4f,%.4f%s\n", w->polytopes[nd->room].name, nd->pos[0], nd->pos[1], nd->pos[2],
+                       nd->door >= 0 ? "  (door)" : "");
             }
-            printf("expanded %d of %d nodes (%d edges)\n", p.expanded, fs_nav_graph_count(g), fs_nav_graph_edge_count(g));
-            if (al == FS_NAV_DIJKSTRA) printf("algorithm dijkstra\n");
-            else if (h) printf("algorithm astar, heuristic L2 in R^%d minus margin %.3g (pose residual x door nodes)\n", w->n, margin);
-            else printf("algorithm astar without poses: zero heuristic (= Dijkstra)\n");
-            fs_nav_path_free(&p);
+            printf("goal %s:%.4f,%.4f,%.4f\n", w->polytopes[rb].name, pg[0], pg[1], pg[2]);
         }
+        if (found) {
+            printf("cost %.9f\n", p.cost);
+            rc = 0;
+        } else {
+            printf("no path\n");
+        }
+        printf("expanded %d of %d nodes (%d edges)\n", p.expanded, fs_nav_graph_count(g), fs_nav_graph_edge_count(g));
+        if (al == FS_NAV_DIJKSTRA) printf("algorithm dijkstra\n");
+        else if (h) printf("algorithm astar, heuristic L2 in R^%d minus margin %.3g (pose residual x door nodes)\n", w->n, margin);
+        else printf("algorithm astar without poses: zero heuristic (= Dijkstra)\n");
+        fs_nav_path_free(&p);
     }
     fs_nav_graph_destroy(g);
     fs_world_destroy(w);

@@ -216,6 +216,15 @@ double fs_nav_graph_heuristic(const fs_nav_graph *g, int node, int goal);
 /* A* (re-opens closed nodes, so an admissible heuristic suffices) or Dijkstra. */
 fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_algo algo, fs_nav_path *out,
                            fs_error *err);
+/* A walk from point a of room_a to point b of room_b (room-local). Each point must lie in its room,
+ * over a floor that is not a door, with a body of the graph's radius there clear of walls and
+ * objects; otherwise an error names the room and the point (nothing is moved silently). For m = 3
+ * the height is taken down to the walking plane (floor + radius), where the nodes are; start and
+ * goal get the points used. The walk starts at a, follows straight clear legs to and from graph
+ * nodes (out->nodes: the nodes between, possibly none when b is in straight reach) and ends at b;
+ * out->cost is its whole length, INFINITY when b cannot be reached. */
+fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int room_b, const double b[3], fs_nav_algo algo,
+                      fs_nav_path *out, double start[3], double goal[3], fs_error *err);
 void fs_nav_path_free(fs_nav_path *p);
 
 /* ------------------------------------------------------------------ agents */

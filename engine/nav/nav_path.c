@@ -6,6 +6,7 @@
  * (math.md), so the heuristic subtracts margin = residual x (number of door nodes): a simple path
  * passes each door node at most once, so L2 - margin stays admissible. A* re-opens closed nodes,
  * so admissibility (not consistency) is all optimality needs. Also Dijkstra, and the agents. */
+#include <stdio.h>
 #include <stdlib.h>
 
 #include "nav_local.h"
@@ -207,6 +208,15 @@ static bool path__door_nodes(fs_nav_graph *g, int di)
         if (!path__point_clear(w, D->to, nd.pos2, r, D->to_facet, fb)) continue;
         if (!path__push_node(g, &nd)) return false;
         g->ndoor_nodes++;
+        if (D->from == D->to) {
+            /* a door from a room back into itself: one node per side (the same room holds both), tied
+             * by a crossing of length 0, so the walk through the door is an edge like any other */
+            fs_nav_node side = { .room = D->to, .room2 = D->from, .door = D->twin };
+            nav__copy(side.pos, nd.pos2);
+            nav__copy(side.pos2, nd.pos);
+            if (!path__push_node(g, &side)) return false;
+            g->ndoor_nodes++;
+        }
     }
     return true;
 }
@@ -307,6 +317,20 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
                 }
                 edges[nedges++] = (path__edge){ i, j, c };
             }
+    }
+    /* crossings of self-doors: consecutive nodes of one door pair with room == room2 */
+    for (int i = 0; i + 1 < g->nnodes; i++) {
+        const fs_nav_node *x = &g->nodes[i], *y = &g->nodes[i + 1];
+        if (x->door < 0 || x->room != x->room2 || y->door != w->doors[x->door].twin || y->room != x->room) continue;
+        if (nav__dist(x->pos, y->pos2) > 1e-12) continue;
+        if (nedges == cap_edges) {
+            cap_edges = cap_edges ? 2 * cap_edges : 1024;
+            path__edge *q = realloc(edges, sizeof *q * (size_t)cap_edges);
+            if (!q) goto nomem;
+            edges = q;
+        }
+        edges[nedges++] = (path__edge){ i, i + 1, 0.0 };
+        i++;
     }
     /* CSR adjacency, both directions */
     g->adj_first = calloc((size_t)g->nnodes + 1, sizeof *g->adj_first);
@@ -508,6 +532,143 @@ fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_al
     return FS_OK;
 nomem:
     free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory");
+}
+
+/* ------------------------------------------------------------------ point to point */
+
+/* Where the body of a walker at local point x of `room` stands, or an error naming the room and the
+ * point: inside the room, on a floor that is not a door, clear of walls and objects by the radius. */
+static fs_status path__stand(const fs_nav_graph *g, int room, const double x[3], const char *what, double out[3],
+                             fs_error *err)
+{
+    const fs_world *w = g->w;
+    if (room < 0 || room >= w->npolytopes) return fs_error_set(err, FS_ERR_REFERENCE, "%s: room index %d out of range", what, room);
+    const fs_polytope *P = &w->polytopes[room];
+    char pt[128];
+    if (w->m == 2) snprintf(pt, sizeof pt, "(%.6g, %.6g)", x[0], x[1]);
+    else snprintf(pt, sizeof pt, "(%.6g, %.6g, %.6g)", x[0], x[1], x[2]);
+    double ext = 0;
+    for (int i = 0; i < P->nverts; i++)
+        for (int k = 0; k < 3; k++) ext = fmax(ext, fabs(P->verts[i][k] - P->centroid[k]));
+    double tol = 1e-6 * fmax(ext, 1.0);
+    for (int f = 0; f < P->nfacets; f++) {
+        double sd = nav__dot(P->facets[f].normal, x) - P->facets[f].offset;
+        if (sd > tol)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s is outside room \"%s\": %.6g beyond its facet %d", what, pt,
+                                P->name, sd, f);
+    }
+    int ff = path__floor_facet(w, room);
+    nav__copy(out, x);
+    if (w->m == 3) {
+        if (ff < 0) return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s: room \"%s\" has no floor to walk on", what, pt, P->name);
+        double fl[3] = { x[0], x[1], path__floor_z(w, room) };
+        if (fs_world_door_at(w, room, ff, fl, 1e-6) >= 0)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\": the floor there is a door (nothing to stand on)",
+                                what, pt, P->name);
+        out[2] = path__floor_z(w, room) + g->gp.radius + 1e-3;   /* the walking plane, where the nodes are */
+    }
+    double r = g->gp.radius;
+    for (int f = 0; f < P->nfacets; f++) {
+        if (f == ff) continue;
+        double sd = nav__dot(P->facets[f].normal, out) - P->facets[f].offset;
+        if (sd > -r + 1e-9) {
+            /* the body stands wholly in its room, as the graph's nodes do (a door node is on the patch) */
+            double proj[3];
+            nav__mad(out, P->facets[f].normal, -sd, proj);
+            bool door = fs_world_door_at(w, room, f, proj, 1e-6) >= 0;
+            return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\": a body of radius %.3g there overlaps facet %d "
+                                "(%.3g from it)%s", what, pt, P->name, r, f, -sd,
+                                door ? "; that part of it is a door: stand at least the radius inside, or on the other side" : "");
+        }
+    }
+    for (int o = P->first_object; o < P->first_object + P->object_count; o++) {
+        double d = path__obj_dist(w, &w->objects[o], out);
+        if (d < r)
+            return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\" is %s object %d%s%s%s (a body of radius %.3g "
+                                "there is %.3g from it)", what, pt, P->name, d <= 0 ? "inside" : "too close to", o - P->first_object,
+                                w->objects[o].name[0] ? " \"" : "", w->objects[o].name, w->objects[o].name[0] ? "\"" : "", r, fmax(d, 0.0));
+    }
+    return FS_OK;
+}
+
+fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int room_b, const double b[3], fs_nav_algo algo,
+                      fs_nav_path *out, double start[3], double goal[3], fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    out->cost = INFINITY;
+    fs_status st;
+    if ((st = path__stand(g, room_a, a, "the start", start, err))) return st;
+    if ((st = path__stand(g, room_b, b, "the goal", goal, err))) return st;
+    const fs_world *w = g->w;
+    const int N = g->nnodes, S = N, T = N + 1;
+    double r = g->gp.radius;
+    /* legs: the straight, clear segments from the start to the nodes of its room, and from the nodes
+     * of the goal's room to the goal (a room is convex: walls need only the ends, objects are sampled) */
+    double *leg_s = malloc(sizeof *leg_s * (size_t)(N + 1)), *leg_t = malloc(sizeof *leg_t * (size_t)(N + 1));
+    double *gs = malloc(sizeof *gs * (size_t)(N + 2));
+    int *par = malloc(sizeof *par * (size_t)(N + 2));
+    path__heap h = { 0 };
+    if (!leg_s || !leg_t || !gs || !par) goto nomem;
+    for (int i = 0; i < N; i++) leg_s[i] = leg_t[i] = INFINITY;
+    for (int x = g->room_first[room_a]; x < g->room_first[room_a + 1]; x++) {
+        int i = g->room_nodes[x];
+        const double *q = path__pos_in(g, i, room_a);
+        if (path__segment_clear(w, room_a, start, q, r, -1, path__facet_of(g, i, room_a))) leg_s[i] = nav__dist(start, q);
+    }
+    for (int x = g->room_first[room_b]; x < g->room_first[room_b + 1]; x++) {
+        int i = g->room_nodes[x];
+        const double *q = path__pos_in(g, i, room_b);
+        if (path__segment_clear(w, room_b, q, goal, r, path__facet_of(g, i, room_b), -1)) leg_t[i] = nav__dist(q, goal);
+    }
+    double direct = room_a == room_b && path__segment_clear(w, room_a, start, goal, r, -1, -1) ? nav__dist(start, goal) : INFINITY;
+    bool astar = algo == FS_NAV_ASTAR && g->heur;
+    out->used_heuristic = astar;
+    fs_vec gimg = astar ? fs_pose_point(w, room_b, goal) : fs_vzero();
+    for (int i = 0; i < N + 2; i++) { gs[i] = INFINITY; par[i] = -1; }
+    gs[S] = 0;
+    if (!heap__push(&h, 0, S, 0)) goto nomem;
+    while (h.n > 0) {
+        double f, gv;
+        int u;
+        heap__pop(&h, &f, &u, &gv);
+        if (gv > gs[u]) continue;
+        out->expanded++;
+        if (u == T) break;
+        /* neighbours of u: the start's legs, or the graph's edges plus the leg to the goal */
+        int k0 = u == S ? 0 : g->adj_first[u], k1 = u == S ? N : g->adj_first[u + 1];
+        for (int k = k0; k <= k1; k++) {
+            int v;
+            double c;
+            if (k == k1) { v = T; c = u == S ? direct : leg_t[u]; }
+            else if (u == S) { v = k; c = leg_s[k]; }
+            else { v = g->adj_to[k]; c = g->adj_cost[k]; }
+            if (!(c < INFINITY)) continue;
+            double ng = gs[u] + c;
+            if (ng < gs[v]) {
+                gs[v] = ng;
+                par[v] = u;
+                double hv = 0;
+                if (astar && v != T)
+                    hv = fmax(0.0, fs_vdist(w->n, g->img[v], gimg) * (1.0 - 1e-12) - g->margin);
+                if (!heap__push(&h, ng + hv, v, ng)) goto nomem;
+            }
+        }
+    }
+    if (gs[T] < INFINITY) {
+        int cnt = 0;
+        for (int v = par[T]; v >= 0 && v != S; v = par[v]) cnt++;
+        out->nodes = malloc(sizeof *out->nodes * (size_t)(cnt + 1));
+        if (!out->nodes) goto nomem;
+        out->count = cnt;
+        int k = cnt;
+        for (int v = par[T]; v >= 0 && v != S; v = par[v]) out->nodes[--k] = v;
+        out->cost = gs[T];
+    }
+    free(leg_s); free(leg_t); free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    return FS_OK;
+nomem:
+    free(leg_s); free(leg_t); free(gs); free(par); free(h.f); free(h.node); free(h.g);
     return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory");
 }
 

@@ -1,5 +1,5 @@
 # Tests of the game runtime (engine/nav): camera, movement and collision, paths, streaming, replay.
-foreach(t cam move path stream replay)
+foreach(t cam move path stream replay selfdoor)
   add_executable(test_nav_${t} test_nav_${t}.c)
   target_link_libraries(test_nav_${t} PRIVATE fs_nav fs_level fs_world fs_math fs_testlib m)
   add_test(NAME nav_${t} COMMAND test_nav_${t})

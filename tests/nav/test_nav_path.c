@@ -71,6 +71,11 @@ static void cmd_path(void)
     CHECK_EQ_INT(fs_cmd_path(8, a1), 0);
     CHECK_EQ_INT(fs_cmd_path(9, a2), 0);
     CHECK_EQ_INT(fs_cmd_path(6, a3), 2);
+    /* a goal outside its room is an error (exit 2), not moved to the nearest node */
+    char *a4[] = { "path", level, "--from", "red:3,3,0.3", "--to", "gray:9,1,0.3", NULL };
+    CHECK_EQ_INT(fs_cmd_path(6, a4), 2);
+    char *a5[] = { "path", "--help", NULL };
+    CHECK_EQ_INT(fs_cmd_path(2, a5), 0);
 }
 
 int main(void)
