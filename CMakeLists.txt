@@ -44,5 +44,11 @@ foreach(sub shaders game)
   endif()
 endforeach()
 
-enable_testing()
-add_subdirectory(tests)
+include(cmake/foldspace_install.cmake)
+
+# Tests are optional for those who only build and install the library.
+option(BUILD_TESTING "Build the tests" ON)
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
