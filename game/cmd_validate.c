@@ -34,6 +34,16 @@ static void validate__facts(const fs_world *w) {
     } else {
         printf("  Euler characteristic, edge angles: not computed (%s)\n", f.note);
     }
+    /* meshes: their size as placed (scale and translate applied), so a designer can pick a scale */
+    for (int o = 0; o < w->nobjects; o++) {
+        const fs_object *ob = &w->objects[o];
+        if (ob->kind != FS_OBJ_MESH) continue;
+        printf("  mesh %s%s%s in %s: %.4g x %.4g x %.4g (x %.4g..%.4g, y %.4g..%.4g, z %.4g..%.4g), %d triangles\n",
+               ob->name[0] ? "\"" : "", ob->name[0] ? ob->name : "(unnamed)", ob->name[0] ? "\"" : "",
+               w->polytopes[ob->polytope].name, ob->bmax[0] - ob->bmin[0], ob->bmax[1] - ob->bmin[1],
+               ob->bmax[2] - ob->bmin[2], ob->bmin[0], ob->bmax[0], ob->bmin[1], ob->bmax[1], ob->bmin[2], ob->bmax[2],
+               ob->tri_count);
+    }
     if (w->has_poses) {
         printf("  embedding: posed in R^%d, door vertices meet within %.3g\n", w->n, fs_world_pose_residual(w));
         return;
