@@ -1,4 +1,5 @@
 # cmake -DBUILD=dir -DSRC=repo -DOUT=dir -DGEN=generator -P install_test.cmake (see CMakeLists.txt).
+cmake_policy(VERSION 3.20)
 function(run)
   execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
   message("$ ${ARGN}\n${out}${err}")
