@@ -49,3 +49,8 @@ foreach(sub ${FS_INSTALL_SUBS})
 endforeach()
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/foldspace.pc.in ${CMAKE_CURRENT_BINARY_DIR}/foldspace.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/foldspace.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
+
+# The command-line tool too (its content paths point into the source tree it was built from).
+if(TARGET foldspace)
+  install(TARGETS foldspace RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+endif()
