@@ -150,13 +150,16 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
     /* edges of every room (m = 3: consecutive facet vertices; m = 2 the codim-2 cells are vertices) */
     int cap = 0, ne = 0;
     facts__edge *edges = NULL;
+    int *efirst = calloc((size_t)np + 1, sizeof *efirst);   /* each room's edges: edges[efirst[p] ...] */
+    if (!efirst) { free(vbase); snprintf(out->note, sizeof out->note, "out of memory"); return; }
     if (m == 3) {
         for (int p = 0; p < np; p++) cap += w->polytopes[p].nfacets * FS_MAX_FACET_VERTS;
         edges = malloc(sizeof *edges * (size_t)(cap + 1));
-        if (!edges) { free(vbase); snprintf(out->note, sizeof out->note, "out of memory"); return; }
+        if (!edges) { free(vbase); free(efirst); snprintf(out->note, sizeof out->note, "out of memory"); return; }
         for (int p = 0; p < np; p++) {
             const fs_polytope *P = &w->polytopes[p];
             int first = ne;
+            efirst[p] = ne;
             for (int f = 0; f < P->nfacets; f++)
                 for (int i = 0; i < P->facets[f].nverts; i++) {
                     int a = P->facets[f].verts[i], b = P->facets[f].verts[(i + 1) % P->facets[f].nverts];
@@ -167,10 +170,11 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
                     else edges[ne++] = (facts__edge){p, lo, hi, f, -1};
                 }
         }
+        efirst[np] = ne;
     }
     int ncells = nv + ne;
     int *uf = malloc(sizeof *uf * (size_t)(ncells + 1));
-    if (!uf) { free(vbase); free(edges); snprintf(out->note, sizeof out->note, "out of memory"); return; }
+    if (!uf) { free(vbase); free(edges); free(efirst); snprintf(out->note, sizeof out->note, "out of memory"); return; }
     for (int i = 0; i < ncells; i++) uf[i] = i;
     int glued_facets = 0, facets = 0;
     for (int p = 0; p < np; p++) facets += w->polytopes[p].nfacets;
@@ -185,7 +189,7 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
             fs_door_map_point(D, A->verts[F->verts[i]], x);
             img[i] = facts__vertex_at(B, x);
             if (img[i] < 0) {
-                free(vbase); free(edges); free(uf);
+                free(vbase); free(edges); free(efirst); free(uf);
                 snprintf(out->note, sizeof out->note, "a door's vertex does not land on a vertex of \"%s\"", B->name);
                 return;
             }
@@ -195,10 +199,10 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
             for (int i = 0; i < F->nverts; i++) {
                 int a = F->verts[i], b = F->verts[(i + 1) % F->nverts], ia = img[i], ib = img[(i + 1) % F->nverts];
                 int ea = -1, eb = -1;
-                for (int k = 0; k < ne && (ea < 0 || eb < 0); k++) {
-                    if (edges[k].poly == D->from && edges[k].v0 == (a < b ? a : b) && edges[k].v1 == (a < b ? b : a)) ea = k;
-                    if (edges[k].poly == D->to && edges[k].v0 == (ia < ib ? ia : ib) && edges[k].v1 == (ia < ib ? ib : ia)) eb = k;
-                }
+                for (int k = efirst[D->from]; k < efirst[D->from + 1] && ea < 0; k++)
+                    if (edges[k].v0 == (a < b ? a : b) && edges[k].v1 == (a < b ? b : a)) ea = k;
+                for (int k = efirst[D->to]; k < efirst[D->to + 1] && eb < 0; k++)
+                    if (edges[k].v0 == (ia < ib ? ia : ib) && edges[k].v1 == (ia < ib ? ib : ia)) eb = k;
                 if (ea >= 0 && eb >= 0) facts__unite(uf, nv + ea, nv + eb);
             }
     }
@@ -215,7 +219,7 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
     int ncod = m == 3 ? ne : nv, base = m == 3 ? nv : 0;
     double *sum = calloc((size_t)ncells + 1, sizeof *sum);
     bool *boundary = calloc((size_t)ncells + 1, sizeof *boundary);
-    if (!sum || !boundary) { free(sum); free(boundary); free(vbase); free(edges); free(uf); return; }
+    if (!sum || !boundary) { free(sum); free(boundary); free(vbase); free(edges); free(efirst); free(uf); return; }
     for (int i = 0; i < ncod; i++) {
         int p, f0, f1;
         if (m == 3) { p = edges[i].poly; f0 = edges[i].f0; f1 = edges[i].f1; }
@@ -261,5 +265,5 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
                                         deg, 360.0 - deg);
         }
     }
-    free(sum); free(boundary); free(vbase); free(edges); free(uf);
+    free(sum); free(boundary); free(vbase); free(edges); free(efirst); free(uf);
 }
