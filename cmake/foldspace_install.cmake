@@ -8,7 +8,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(FS_INSTALL_SUBS math world image asset plot level ref light gpu concat nav)
+set(FS_INSTALL_SUBS base math world image asset plot level ref light gpu concat nav)
 set(FS_INSTALL_OBJECTS "")
 set(FS_INSTALL_HEADERS "")
 foreach(sub ${FS_INSTALL_SUBS})
@@ -30,7 +30,8 @@ set(FS_INSTALL_INCS "")
 foreach(sub ${FS_INSTALL_SUBS})
   list(APPEND FS_INSTALL_INCS "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/foldspace/engine/${sub}>")
 endforeach()
-target_include_directories(fs_foldspace INTERFACE "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>" ${FS_INSTALL_INCS})
+target_include_directories(fs_foldspace INTERFACE "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>" ${FS_INSTALL_INCS}
+                           "$<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/foldspace/shaders>")
 target_compile_definitions(fs_foldspace INTERFACE FS_CONCAT_HAS_WORLD=1)
 # What the engine's objects call: the static archive carries no dependencies of its own.
 target_link_libraries(fs_foldspace INTERFACE
@@ -47,6 +48,7 @@ set(FS_PC_CFLAGS "-I\${includedir}")
 foreach(sub ${FS_INSTALL_SUBS})
   string(APPEND FS_PC_CFLAGS " -I\${includedir}/foldspace/engine/${sub}")
 endforeach()
+string(APPEND FS_PC_CFLAGS " -I\${includedir}/foldspace/shaders")
 configure_file(${CMAKE_CURRENT_SOURCE_DIR}/cmake/foldspace.pc.in ${CMAKE_CURRENT_BINARY_DIR}/foldspace.pc @ONLY)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/foldspace.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)
 

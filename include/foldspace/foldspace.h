@@ -13,6 +13,7 @@
 #define FOLDSPACE_VERSION_MAJOR 0
 #define FOLDSPACE_VERSION_MINOR 1
 
+#include "engine/base/fs_base.h"
 #include "engine/math/fs_math.h"
 #include "engine/world/fs_world.h"
 #include "engine/image/fs_image.h"
