@@ -174,6 +174,18 @@ fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_d
             if (!(d->speed > 0 && d->speed <= 1)) { st = fs_error_set(err, FS_ERR_VALUE, "guides[%zu].speed must be in (0, 1]", i); break; }
             if ((st = guide__place(json_object_get(g, "start"), w, "start", (int)i, &d->start_room, d->start, err))) break;
             if ((st = guide__place(json_object_get(g, "goal"), w, "goal", (int)i, &d->goal_room, d->goal, err))) break;
+            json_t *via = json_object_get(g, "via");
+            if (via && (!json_is_array(via) || json_array_size(via) > FS_NAV_MAX_VIA)) {
+                st = fs_error_set(err, FS_ERR_SCHEMA, "guides[%zu].via: expected an array of at most %d stops", i, FS_NAV_MAX_VIA);
+                break;
+            }
+            for (size_t k = 0; via && k < json_array_size(via) && st == FS_OK; k++) {
+                char what[32];
+                snprintf(what, sizeof what, "via[%zu]", k);
+                st = guide__place(json_array_get(via, k), w, what, (int)i, &d->via_room[k], d->via[k], err);
+                d->nvia = (int)k + 1;
+            }
+            if (st) break;
             (*count)++;
         }
     }

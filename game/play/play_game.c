@@ -21,13 +21,27 @@ static double game__floor_z(const fs_world *w, int room)
     return z;
 }
 
+/* Plans the agent's walk to its next stop: start -> via... -> goal, then back through the same stops
+ * reversed (going_back), and so on. */
 static void game__start_agent(play_game *g, play_agent *a, bool back)
 {
     fs_error err = { 0 };
-    int room = back ? a->def.start_room : a->def.goal_room;
-    const double *goal = back ? a->def.start : a->def.goal;
+    const fs_nav_guide_def *d = &a->def;
+    a->leg = back ? a->leg - 1 : a->leg + 1;
+    if (a->leg < 0) a->leg = 0;
+    if (a->leg > d->nvia + 1) a->leg = d->nvia + 1;
+    int room = a->leg == 0 ? d->start_room : a->leg > d->nvia ? d->goal_room : d->via_room[a->leg - 1];
+    const double *goal = a->leg == 0 ? d->start : a->leg > d->nvia ? d->goal : d->via[a->leg - 1];
     if (fs_nav_agent_plan(&a->a, g->graph, room, goal, &err) != FS_OK) a->a.done = true;
     a->going_back = back;
+}
+
+/* At a stop: turn round at either end, else keep going. */
+static bool game__next_back(const play_agent *a)
+{
+    if (a->leg >= a->def.nvia + 1) return true;
+    if (a->leg <= 0) return false;
+    return a->going_back;
 }
 
 fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
@@ -142,7 +156,7 @@ void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot)
         play_agent *a = &g->agents[i];
         fs_nav_input ai;
         fs_nav_agent_think(&a->a, g->graph, &g->bp, &ai);
-        if (a->a.done) game__start_agent(g, a, !a->going_back); /* there and back again */
+        if (a->a.done) game__start_agent(g, a, game__next_back(a)); /* there and back again */
         fs_nav_player_tick(&a->a.body, &g->bp, &g->wi, &ai, g->clock.dt);
     }
 }

@@ -37,6 +37,7 @@ typedef struct play_agent {
     fs_nav_agent a;
     fs_nav_guide_def def;
     bool going_back;
+    int leg;                       /* stop walked to: 0 start, 1..nvia via, nvia + 1 goal */
     float color[3];
 } play_agent;
 
