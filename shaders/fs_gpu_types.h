@@ -60,6 +60,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_RESIDENCY       FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
 #define FS_GPU_FEAT_DYNAMIC         FS_U32(1024)  /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
 #define FS_GPU_MAX_DYN_SPHERES      256
+#define FS_GPU_FEAT_SKY             FS_U32(0x100000)  /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
@@ -141,6 +142,13 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 #define FS_GPU_DYN_SPHERE_FIELDS(X) X(FS_VEC4, sphere) X(FS_UINT, polytope) X(FS_UINT, material) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
 
+/* The sky of one polytope (one per polytope, binding SKIES): frame.x, y = cos, sin of the map's
+ * rotation about +z, frame.z = intensity; the map is width x height texels (vec4, rgb used) of
+ * binding SKY_TEXELS from first_texel, row 0 the zenith, read as fs_sky_radiance says
+ * (engine/world/fs_world.h); open_mask bit f: facet f opens onto the sky. width = 0: no sky. */
+#define FS_GPU_SKY_FIELDS(X) X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask)
+FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
  * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). depth: Whitted tree depth
  * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
@@ -180,6 +188,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
 #define FS_GPU_SIZEOF_fs_gpu_params 144
+#define FS_GPU_SIZEOF_fs_gpu_sky 32
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -195,7 +204,8 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_path, FS_GPU_PATH_FIELDS) \
     S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
     S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
-    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS) \
+    S(fs_gpu_sky, FS_GPU_SKY_FIELDS)
 
 #ifdef FS_GLSL
 FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
@@ -226,7 +236,9 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
     X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
     X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
-    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */
+    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */ \
+    X(SKIES, 18, OUT)        /* fs_gpu_sky[] per polytope, read only (storage: lavapipe has no descriptor indexing) */ \
+    X(SKY_TEXELS, 19, OUT)   /* vec4[] every sky map, read only, fs_gpu_sky.first_texel */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -297,6 +309,9 @@ _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
 _Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
 _Static_assert(offsetof(fs_gpu_params, ndyn_spheres) == 140, "fs_gpu_params.ndyn_spheres");
 _Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.polytope");
+_Static_assert(sizeof(fs_gpu_sky) == 32, "fs_gpu_sky size");
+_Static_assert(offsetof(fs_gpu_sky, first_texel) == 16, "fs_gpu_sky.first_texel");
+_Static_assert(offsetof(fs_gpu_sky, open_mask) == 28, "fs_gpu_sky.open_mask");
 #endif
 
 #endif

@@ -45,6 +45,8 @@ layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint 
 layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
 layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
 layout(std430, binding = FS_BIND_DYN_SPHERES) readonly buffer DynBuf { fs_gpu_dyn_sphere dyn_spheres[]; };
+layout(std430, binding = FS_BIND_SKIES) readonly buffer SkyBuf { fs_gpu_sky skies[]; };
+layout(std430, binding = FS_BIND_SKY_TEXELS) readonly buffer SkyTexBuf { vec4 sky_texels[]; };
 
 const float INF = 1.0 / 0.0;   // +infinity
 
@@ -154,6 +156,41 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     for (uint k = 0u; k < pt.nobjects; k++)
         if (hit_object(pt.first_object + k, so, sd, inv, tri) < len) return true;
     return false;
+}
+
+// ---- skies of outdoor polytopes (fs_gpu_sky; the same lookup as fs_sky_radiance on the CPU) ----
+// A ray that ended on wall `facet` (hit kind 1) of polytope poly left through an open side.
+bool sky_open(uint hk, uint poly, uint facet)
+{
+    return HAS(FS_GPU_FEAT_SKY) && hk == 1u && skies[poly].width != 0u && ((skies[poly].open_mask >> facet) & 1u) != 0u;
+}
+vec3 sky_texel(fs_gpu_sky k, int i, int j)
+{
+    return sky_texels[k.first_texel + uint(j) * k.width + uint(i)].rgb;
+}
+// Radiance of poly's sky in local direction d: lat-long, u = 0.5 - (phi - rotation) / 2pi wrapped,
+// v = 0.5 - theta / pi, bilinear between texel centres (wrap in u, clamp in v), times the intensity.
+vec3 sky_radiance(uint poly, vec3 d)
+{
+    fs_gpu_sky k = skies[poly];
+    vec2 r = vec2(k.frame.x * d.x + k.frame.y * d.y, k.frame.x * d.y - k.frame.y * d.x);   // turned by -rotation
+    float len = length(d);
+    if (!(len > 0.0)) return vec3(0.0);
+    float phi = (r.x == 0.0 && r.y == 0.0) ? 0.0 : atan(r.y, r.x);
+    float theta = asin(clamp(d.z / len, -1.0, 1.0));
+    float u = 0.5 - phi * (1.0 / 6.28318530718), v = 0.5 - theta * (1.0 / 3.14159265359);
+    u -= floor(u);
+    int W = int(k.width), H = int(k.height);
+    float x = u * float(W) - 0.5, y = v * float(H) - 0.5;
+    float x0 = floor(x), y0 = floor(y);
+    float fx = x - x0, fy = y - y0;
+    int i0 = int(x0) % W;
+    if (i0 < 0) i0 += W;
+    int i1 = (i0 + 1) % W;
+    int j0 = clamp(int(y0), 0, H - 1), j1 = clamp(int(y0) + 1, 0, H - 1);
+    vec3 top = mix(sky_texel(k, i0, j0), sky_texel(k, i1, j0), fx);
+    vec3 bot = mix(sky_texel(k, i0, j1), sky_texel(k, i1, j1), fx);
+    return mix(top, bot, fy) * k.frame.z;
 }
 
 uint checker2(float a, float b, float s)
@@ -422,6 +459,7 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
         uint hk, hi, ht; float t;
         walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
         if (hk == 0u) { L += T * P.background.rgb; break; }
+        if (sky_open(hk, poly, hi)) { L += T * sky_radiance(poly, d); break; }
         vec3 p = o + t * d;
         vec3 N; uint mat, surf, parity;
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
@@ -522,6 +560,7 @@ void main()
         uint hk, hi, ht; float t;
         walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
         if (hk == 0u) { color += w * P.background.rgb; primary = false; continue; }
+        if (sky_open(hk, poly, hi)) { color += w * sky_radiance(poly, d); primary = false; continue; }
         vec3 p = o + t * d;
         vec3 N; uint mat, surf, parity;
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);

@@ -11,7 +11,7 @@ pillared_fig18: Fig. 18 (a)-(e). Four rooms in a circular list around one pillar
     stand in one flat floor with the bunny on one side and the dragon on the other (Fig. 18a), and a
     step to the right (into the dragon's room) shows the dragon with the teapot's room behind, not
     the bunny (Fig. 18b). Intrinsic only (no poses); `foldspace concat` embeds it.
-seasons: Fig. 17 (written by seasons() below once skies exist in the level format).
+seasons: Fig. 17, see seasons() below.
 
 Run from the repository root: python3 content/tools/make_paper_scenes.py
 """
@@ -89,7 +89,89 @@ def pillared_fig18(dragon="../meshes/dragon_res4.glb"):
                     "goal": stop("bunny_room", 5.5, 0.9), "speed": 0.8}]})
 
 
+def seasons():
+    """Fig. 17: a dark room (8 x 8 x 3) with four French windows, two in its +x wall and two in its +y
+    wall, each a door onto its own outdoor polytope (a 40 x 40 x 20 box whose -x facet is the house
+    front holding the window, whose floor is the ground and whose other four sides are open onto its
+    own HDR sky). Each outdoor space has its own ground, trees or snowmen, and a sun (a point light
+    high in it), so each window shows a different season. Walking through a window takes you outside."""
+    R, H = 8.0, 3.0
+    O, OH = 40.0, 20.0
+    wz = 2.6                                  # window height (from the floor: you can walk out)
+    mats = {"room": mat((0.16, 0.15, 0.14), specular=(0.05, 0.05, 0.05)),
+            "room_floor": mat((0.2, 0.17, 0.14), checker=((0.12, 0.1, 0.08), 0.5)),
+            "facade": mat((0.62, 0.56, 0.5)),
+            "trunk": mat((0.35, 0.24, 0.15), specular=(0.05, 0.05, 0.05)),
+            "spring_ground": mat((0.35, 0.62, 0.25), specular=(0, 0, 0)),
+            "spring_leaf": mat((0.45, 0.75, 0.3), specular=(0.1, 0.1, 0.1)),
+            "blossom": mat((0.95, 0.65, 0.75), specular=(0.2, 0.2, 0.2)),
+            "summer_ground": mat((0.55, 0.6, 0.25), specular=(0, 0, 0), checker=((0.5, 0.55, 0.22), 2.0)),
+            "summer_leaf": mat((0.15, 0.45, 0.12), specular=(0.1, 0.1, 0.1)),
+            "water": mat((0.2, 0.35, 0.6), specular=(0.8, 0.8, 0.8), shininess=96, reflectivity=0.5),
+            "autumn_ground": mat((0.5, 0.35, 0.18), specular=(0, 0, 0)),
+            "autumn_leaf": mat((0.85, 0.4, 0.1), specular=(0.1, 0.1, 0.1)),
+            "autumn_red": mat((0.7, 0.15, 0.08), specular=(0.1, 0.1, 0.1)),
+            "snow": mat((0.92, 0.94, 0.98), specular=(0.2, 0.2, 0.2), shininess=8),
+            "coal": mat((0.05, 0.05, 0.05)),
+            "carrot": mat((0.9, 0.45, 0.1))}
+
+    def tree(x, y, h, r, leaf):
+        return [{"type": "box", "name": "trunk", "min": [x - 0.25, y - 0.25, 0], "max": [x + 0.25, y + 0.25, h], "material": "trunk"},
+                {"type": "sphere", "name": "crown", "center": [x, y, h + r * 0.6], "radius": r, "material": leaf}]
+
+    def snowman(x, y, s):
+        return [{"type": "sphere", "name": "snow_base", "center": [x, y, 0.6 * s], "radius": 0.6 * s, "material": "snow"},
+                {"type": "sphere", "name": "snow_body", "center": [x, y, 1.45 * s], "radius": 0.42 * s, "material": "snow"},
+                {"type": "sphere", "name": "snow_head", "center": [x, y, 2.05 * s], "radius": 0.28 * s, "material": "snow"},
+                {"type": "sphere", "name": "coal_eye", "center": [x - 0.26 * s, y - 0.08 * s, 2.12 * s], "radius": 0.04 * s, "material": "coal"},
+                {"type": "box", "name": "carrot", "min": [x - 0.45 * s, y - 0.03 * s, 2.02 * s], "max": [x - 0.26 * s, y + 0.03 * s, 2.08 * s], "material": "carrot"}]
+
+    seasons_def = [
+        ("spring", "forest.exr", 0, 1.0, "spring_ground",
+         tree(10, 17, 2.5, 1.6, "spring_leaf") + tree(14, 24, 2.0, 1.3, "blossom") + tree(22, 15, 3.0, 2.0, "spring_leaf")
+         + tree(26, 27, 2.2, 1.4, "blossom"),
+         ([25, 30, 18], [1.0, 0.97, 0.9], 1.1)),
+        ("summer", "courtyard.exr", 90, 1.0, "summer_ground",
+         tree(12, 25, 3.0, 2.2, "summer_leaf") + tree(24, 12, 3.5, 2.6, "summer_leaf")
+         + [{"type": "box", "name": "pool", "min": [9, 14, 0], "max": [17, 19, 0.15], "material": "water"}],
+         ([20, 20, 19], [1.0, 0.95, 0.85], 1.4)),
+        ("autumn", "sunset.exr", 200, 1.0, "autumn_ground",
+         tree(9, 15, 2.5, 1.7, "autumn_leaf") + tree(15, 25, 2.8, 1.9, "autumn_red") + tree(24, 18, 3.2, 2.1, "autumn_leaf"),
+         ([36, 8, 6], [1.0, 0.6, 0.3], 1.2)),
+        ("winter", "night.exr", 0, 2.0, "snow",
+         snowman(9, 18, 1.0) + snowman(13, 23, 0.8) + tree(20, 16, 3.0, 0.3, "trunk") + tree(24, 26, 2.6, 0.3, "trunk"),
+         ([30, 12, 18], [0.6, 0.7, 1.0], 0.7)),
+    ]
+    # windows: (room facet, room patch) -> outdoor -x facet, y in [18.8, 21.2], z in [0, wz]
+    wins = [("+x", [[R, 1.0, 0], [R, 3.4, 0], [R, 3.4, wz], [R, 1.0, wz]]),
+            ("+x", [[R, 4.6, 0], [R, 7.0, 0], [R, 7.0, wz], [R, 4.6, wz]]),
+            ("+y", [[7.0, R, 0], [4.6, R, 0], [4.6, R, wz], [7.0, R, wz]]),
+            ("+y", [[3.4, R, 0], [1.0, R, 0], [1.0, R, wz], [3.4, R, wz]])]
+    out_patch = [[0, 18.8, 0], [0, 21.2, 0], [0, 21.2, wz], [0, 18.8, wz]]
+    polys = [{"name": "room", "box": [R, R, H], "material": "room", "facet_materials": {"-z": "room_floor"}}]
+    doors = []
+    for (name, sky, rot, inten, ground, objs, sun), (facet, patch) in zip(seasons_def, wins):
+        polys.append({"name": name, "box": [O, O, OH], "material": ground, "facet_materials": {"-x": "facade"},
+                      "sky": {"file": "../skies/" + sky, "rotation": rot, "intensity": inten,
+                              "open": ["+x", "-y", "+y", "+z"]},
+                      "objects": objs,
+                      "lights": [{"position": sun[0], "color": sun[1], "intensity": sun[2], "falloff": 0}]})
+        doors.append({"a": {"polytope": "room", "facet": facet, "patch": patch},
+                      "b": {"polytope": name, "facet": "-x", "patch": out_patch}})
+    write("seasons.json", {
+        "format": "foldspace-level/1",
+        "name": "four seasons: a dark room with four windows onto four outdoor spaces (Fig. 17)",
+        "manifold_dim": 3, "materials": mats, "polytopes": polys, "doors": doors,
+        "camera": {"polytope": "room", "position": [0.7, 0.7, 1.4], "look_at": [8.0, 8.0, 1.5], "fov": 80},
+        "render": {"max_crossings": 6, "max_distance": 200, "background": [0.0, 0.0, 0.0], "ambient": [0.06, 0.06, 0.06]}})
+    stop = lambda room, x, y: {"room": room, "pos": [x, y, 0.31]}
+    write("seasons.game.json", {
+        "format": "foldspace-game/1",
+        "comment": "a guide walking from the dark room out into spring and back (docs/playing.md)",
+        "guides": [{"name": "guide", "start": stop("room", 4.0, 4.0), "goal": stop("spring", 6.0, 20.0), "speed": 0.8}]})
+
+
 if __name__ == "__main__":
-    which = sys.argv[1:] or ["pillared_fig18"]
+    which = sys.argv[1:] or ["pillared_fig18", "seasons"]
     for w in which:
         globals()[w]()

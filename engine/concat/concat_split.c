@@ -92,7 +92,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
     for (int i = 0; i < w->npolytopes; i++) {
         const fs_polytope *Q = &w->polytopes[i];
         int idx;
-        if (i != poly) { TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err)); continue; }
+        if (i != poly) { TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err)); TRY(fs_world_copy_sky(o, idx, w, i, err)); continue; }
         for (int r = 0; r < npieces; r++) {
             /* the box's own vertices and facet lists, its extent along the axis narrowed */
             double v[FS_MAX_POLY_VERTS][3];
@@ -104,6 +104,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
             if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
             TRY(cc_world_add_polytope_like(o, Q, name, (const double (*)[3])v, &idx, err));
+            TRY(fs_world_copy_sky(o, idx, w, i, err));   /* the pieces keep the box's facet lists */
         }
     }
     /* doors: one per twin pair; a side on poly goes to the piece holding its patch */

@@ -92,6 +92,7 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     for (int i = 0; i < w->npolytopes; i++) {
         int idx;
         TRY(cc_world_add_polytope_like(o, &w->polytopes[i], NULL, NULL, &idx, err));
+        TRY(fs_world_copy_sky(o, idx, w, i, err));
     }
     /* joints: prisms over the door patch, facet 0 bottom, 1 top, then the sides */
     for (int b = w->npolytopes; b < p->nb; b++) {

@@ -121,8 +121,12 @@ typedef struct fs_gpu_host_scene {
     fs_gpu_path_range *path_ranges; uint32_t npath_ranges;   /* one per polytope */
     fs_gpu_path *paths;         uint32_t npaths;
     fs_gpu_walk_door *walk_doors; uint32_t nwalk_doors;
+    fs_gpu_sky *skies;          uint32_t nskies;             /* one per polytope (fs_gpu_sky.c) */
+    fs_gpu_vec4 *sky_texels;    uint32_t nsky_texels;        /* every sky map, rgb + 0 */
     uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
 } fs_gpu_host_scene;
+/* The sky arrays of s from the world's skies (fs_gpu_sky.c); sets FS_GPU_FEAT_SKY when a polytope has one. */
+fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
 /* The same with the light-ray paths built by fs_light_paths_build(w, light_cfg) (NULL: defaults; see
  * fs_gpu_scene_create_ex for the fallback when the default budget gives too many paths). */

@@ -98,6 +98,7 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     free(s->polytopes); free(s->facets); free(s->doors); free(s->edges);
     free(s->objects); free(s->tris); free(s->materials); free(s->lights);
     free(s->path_ranges); free(s->paths); free(s->walk_doors);
+    free(s->skies); free(s->sky_texels);
     memset(s, 0, sizeof *s);
 }
 
@@ -267,6 +268,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
+    if ((pst = fs_gpu_sky_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
     return FS_OK;
 }
 
@@ -401,6 +403,13 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
     FS_SCENE_INPUTS(FS_UPLOAD)
 #undef FS_UPLOAD
+    /* skies: storage buffers in every variant (fs_gpu_sky.c) */
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.nskies + 1) * sizeof *hs.skies, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_SKIES], err));
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKIES], hs.skies, (VkDeviceSize)(hs.nskies + 1) * sizeof *hs.skies, err));
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, 0, FS_MEM_DEVICE,
+                               &s->buffers[FS_BIND_SKY_TEXELS], err));
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKY_TEXELS], hs.sky_texels,
+                               (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, err));
     fs_gpu_host_scene_free(&hs);
     *out = s;
     return FS_OK;

@@ -11,6 +11,7 @@
 
 #include "level_local.h"
 #include "fs_asset.h"
+#include "fs_exr.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -636,11 +637,73 @@ static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bo
     return st;
 }
 
+/* ---------------------------------------------------------------- skies */
+
+/* "sky": {"file", "rotation", "intensity", "open"} of an outdoor polytope (docs/level-format.md). The
+ * file is an OpenEXR lat-long map relative to the level's folder; polytopes naming the same file share
+ * one map. "open" defaults to every facet whose outward normal does not point down (n_z > -0.5). */
+static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
+    static const char *const keys[] = {"file", "rotation", "intensity", "open", NULL};
+    json_t *sj = json_object_get(pj, "sky");
+    if (!sj) return FS_OK;
+    fs_status st;
+    level__push_key(c, "sky");
+    const char *rel = NULL;
+    double rot = 0, inten = 1;
+    if ((st = level__expect_object(c, sj, "a sky")) || (st = level__check_keys(c, sj, keys, "a sky")) ||
+        (st = level__key_str(c, sj, "file", "a sky", true, 1000, &rel)) ||
+        (st = level__key_num(c, sj, "rotation", "a sky", false, 0.0, LEVEL__RANGE(-3600.0, 3600.0), &rot)) ||
+        (st = level__key_num(c, sj, "intensity", "a sky", false, 1.0, LEVEL__RANGE(0.0, 1e6), &inten))) {
+        level__pop(c);
+        return st;
+    }
+    const fs_polytope *p = &c->w->polytopes[poly];
+    uint32_t open = 0;
+    json_t *oj = json_object_get(sj, "open");
+    if (oj) {
+        level__push_key(c, "open");
+        st = level__expect_array(c, oj, 0, (size_t)p->nfacets, "a list of facets");
+        for (size_t i = 0; !st && i < json_array_size(oj); i++) {
+            int f;
+            level__push_index(c, (int)i);
+            st = level__facet_index(c, json_array_get(oj, i), poly, &f);
+            if (!st && (open >> f & 1u)) st = level__fail(c, FS_ERR_VALUE, "facet %d is listed twice", f);
+            if (!st) open |= 1u << f;
+            level__pop(c);
+        }
+        level__pop(c);
+    } else {
+        for (int f = 0; f < p->nfacets; f++)
+            if (p->facets[f].normal[2] > -0.5) open |= 1u << f;
+    }
+    char path[1100];
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!st) {
+        if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
+        else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
+    }
+    int idx = st ? -1 : fs_world_find_sky(c->w, path);
+    if (!st && idx < 0) {
+        int sw = 0, sh = 0;
+        float *rgb = NULL;
+        fs_error xerr;
+        memset(&xerr, 0, sizeof xerr);
+        level__push_key(c, "file");
+        st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
+        if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", path, xerr.msg);
+        else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        level__pop(c);
+    }
+    if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
+    level__pop(c);
+    return st;
+}
+
 /* ---------------------------------------------------------------- polytopes */
 
 static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     static const char *const keys[] = {"name", "box", "vertices", "facets", "material", "facet_materials",
-                                       "pose", "objects", "lights", NULL};
+                                       "pose", "objects", "lights", "sky", NULL};
     fs_status st;
     const char *name;
     int material, idx = -1;
@@ -666,6 +729,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     st = has_box ? level__parse_box(c, pj, name, material, &idx) : level__parse_general(c, pj, name, material, &idx);
     if (st) return st;
     if ((st = level__parse_facet_materials(c, pj, idx))) return st;
+    if ((st = level__parse_sky(c, pj, idx))) return st;
     if (c->n > 0) {
         if (!json_object_get(pj, "pose"))
             return level__fail(c, FS_ERR_VALUE, "polytope \"%s\" has no pose, but others have: give every polytope a "

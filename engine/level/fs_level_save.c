@@ -17,7 +17,10 @@ typedef struct level__out {
     size_t len, cap;
     bool oom;
     bool nonfinite; /* a NaN or infinity was met: JSON cannot hold it, the save fails */
+    const char *dir; /* the folder the level is saved into (sky files are written relative to it), or NULL */
 } level__out;
+
+static void level__sky_path(const char *stored, const char *dir, char *out, size_t size);
 
 static void level__outf(level__out *o, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -416,6 +419,21 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             level__outf(o, "}");
         }
         if (!first) level__outf(o, "\n      ]");
+        if (!st && p->sky >= 0 && p->sky < w->nskies) {
+            char rel[4200];
+            level__sky_path(w->skies[p->sky].path, o->dir, rel, sizeof rel);
+            level__outf(o, ",\n      \"sky\": {\"file\": ");
+            level__out_string(o, rel);
+            level__outf(o, ", \"rotation\": ");
+            level__out_double(o, p->sky_rotation_deg);
+            level__outf(o, ", \"intensity\": ");
+            level__out_float(o, p->sky_intensity);
+            level__outf(o, ", \"open\": [");
+            bool f1 = true;
+            for (int f = 0; f < p->nfacets; f++)
+                if (p->sky_open >> f & 1u) { level__outf(o, "%s%d", f1 ? "" : ", ", f); f1 = false; }
+            level__outf(o, "]}");
+        }
         level__outf(o, "\n    }");
     }
     if (st) return st;
@@ -471,7 +489,31 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
     return FS_OK;
 }
 
+/* A sky file as the saved level should name it: relative to the level's folder when both resolve
+ * (realpath), else absolute, else as stored. */
+static void level__sky_path(const char *stored, const char *dir, char *out, size_t size) {
+    char *f = realpath(stored, NULL), *d = dir ? realpath(dir, NULL) : NULL;
+    if (!f || !d) { snprintf(out, size, "%s", f ? f : stored); free(f); free(d); return; }
+    /* skip the common leading components ("/a/b" of "/a/b/x" and "/a/b/y/z") */
+    size_t i = 0, cf = 0;
+    while (f[i] && f[i] == d[i]) { i++; if (f[i] == '/' && (d[i] == '/' || !d[i])) cf = i; }
+    if (!d[i] && f[i] == '/') cf = i;
+    size_t len = 0;
+    out[0] = '\0';
+    for (const char *q = d + cf; *q; q++)   /* one "../" per folder of d below the common part */
+        if (*q == '/' && len + 4 < size) { memcpy(out + len, "../", 4); len += 3; }
+    snprintf(out + len, size - len, "%s", f + cf + 1);
+    free(f);
+    free(d);
+}
+
+static fs_status level__save_string_in(const fs_world *w, const char *dir, char **out_text, fs_error *err);
+
 fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err) {
+    return level__save_string_in(w, NULL, out_text, err);
+}
+
+static fs_status level__save_string_in(const fs_world *w, const char *dir, char **out_text, fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
@@ -480,6 +522,7 @@ fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err
     level__names nm = {malloc(sizeof *nm.mat * (size_t)(w->nmaterials + 1)),
                        malloc(sizeof *nm.poly * (size_t)(w->npolytopes + 1))};
     level__out o = {0};
+    o.dir = dir;
     fs_status st;
     if (!nm.mat || !nm.poly) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory saving the level");
@@ -504,7 +547,10 @@ fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     char *text = NULL;
-    fs_status st = fs_level_save_string(w, &text, err);
+    char dir[4096] = ".";
+    const char *slash = path ? strrchr(path, '/') : NULL;
+    if (slash) snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
+    fs_status st = level__save_string_in(w, dir, &text, err);
     if (st) { snprintf(err->file, sizeof err->file, "%s", path ? path : ""); return st; }
     if (!path) { free(text); return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_save: path is NULL"); }
 

@@ -49,6 +49,15 @@ static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_
         *id = FS_ID_BACKGROUND;
         return;
     }
+    if (hit->end == FS_REF_END_WALL && w->polytopes[hit->poly].sky >= 0 &&
+        (w->polytopes[hit->poly].sky_open >> hit->facet & 1u)) {
+        /* out through an open side of an outdoor polytope: its sky, read in its own frame */
+        double dl[3];
+        fs_pose_local_dir(w, hit->poly, hit->dir, dl);
+        fs_sky_radiance(w, hit->poly, dl, rgb);
+        *id = FS_ID_BACKGROUND;
+        return;
+    }
     int p = hit->poly;
     int mi = hit->end == FS_REF_END_OBJECT ? w->objects[hit->object].material
                                            : w->polytopes[p].facets[hit->facet].material;

@@ -1,3 +1,3 @@
-add_library(fs_world STATIC fs_world.c)
+add_library(fs_world STATIC fs_world.c fs_sky.c)
 target_include_directories(fs_world PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fs_world PUBLIC fs_math)
+target_link_libraries(fs_world PUBLIC fs_math m)

@@ -98,6 +98,8 @@ void fs_world_destroy(fs_world *w)
     free(w->objects);
     free(w->tris);
     free(w->lights);
+    for (int i = 0; i < w->nskies; i++) free(w->skies[i].rgb);
+    free(w->skies);
     free(w);
 }
 
@@ -176,6 +178,7 @@ static fs_status world__new_polytope(fs_world *w, const char *name, int material
     fs_polytope *p = &w->polytopes[w->npolytopes];
     memset(p, 0, sizeof *p);
     world__copy_name(p->name, sizeof p->name, name);
+    p->sky = -1;
     *out = p;
     return FS_OK;
 }

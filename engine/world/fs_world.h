@@ -93,7 +93,21 @@ typedef struct fs_polytope {
     fs_pose pose;
     int first_object, object_count; /* world->objects[first_object ...] */
     int first_light, light_count;   /* world->lights[first_light ...] */
+    /* Sky (outdoor spaces, fs_world_set_sky): a ray leaving through an open facet (bit f of
+     * sky_open, outside every door patch) sees world->skies[sky] in this polytope's frame. */
+    int sky;                        /* -1: none */
+    uint32_t sky_open;              /* bit f: facet f opens onto the sky */
+    double sky_rotation_deg;        /* the map turned about local +z */
+    float sky_intensity;            /* radiance scale */
 } fs_polytope;
+
+/* An HDR sky map: equirectangular (latitude-longitude), linear RGB, row 0 the zenith; see
+ * fs_sky_radiance for how a direction reads it. Shared by the polytopes that name the same file. */
+typedef struct fs_sky {
+    char path[1024];                /* the file it was read from (as the level named it, resolved) */
+    int width, height;
+    float *rgb;                     /* width * height * 3, owned by the world */
+} fs_sky;
 
 /* Canonical box facets: 0 -x, 1 +x, 2 -y, 3 +y, 4 -z (floor), 5 +z (ceiling); m = 2 boxes have
  * facets 0..3. The vertex order of opposite facets agrees under translation, so gluing +x of one box
@@ -162,6 +176,7 @@ typedef struct fs_world {
     fs_object *objects;     int nobjects, cap_objects;
     fs_tri *tris;           int ntris, cap_tris;
     fs_light *lights;       int nlights, cap_lights;
+    fs_sky *skies;          int nskies, cap_skies;
 
     fs_camera camera;
     fs_render_settings render;
@@ -209,6 +224,24 @@ fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*ve
                             const int (*tris)[3], int material, const char *name, fs_error *err);
 fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const float color[3],
                              float intensity, float falloff, fs_error *err);
+
+/* Skies. add_sky takes ownership of rgb (malloc'd, width * height * 3 floats; freed on error too);
+ * find_sky returns the index of the sky read from `path`, or -1. set_sky gives polytope poly the sky
+ * `sky` turned by rotation_deg about +z, scaled by intensity (>= 0), open at the facets of open_mask
+ * (bits beyond its facets are an error). copy_sky gives dst's polytope what src's has (sharing
+ * nothing: the map is copied unless dst already holds the same path). */
+fs_status fs_world_add_sky(fs_world *w, const char *path, int width, int height, float *rgb, int *out_index,
+                           fs_error *err);
+int fs_world_find_sky(const fs_world *w, const char *path);
+fs_status fs_world_set_sky(fs_world *w, int poly, int sky, double rotation_deg, float intensity, uint32_t open_mask,
+                           fs_error *err);
+fs_status fs_world_copy_sky(fs_world *dst, int dst_poly, const fs_world *src, int src_poly, fs_error *err);
+/* Radiance of the sky of polytope poly in the local direction d (not necessarily unit; black for a
+ * polytope without a sky or d = 0): longitude phi = atan2(d_y, d_x) - rotation, latitude
+ * theta = asin(d_z / |d|); u = 0.5 - phi / 2pi (wrapped), v = 0.5 - theta / pi; bilinear between
+ * texel centres ((i + 0.5) / width, (j + 0.5) / height), wrapping in u, clamped in v; times the
+ * intensity. The GPU tracer (shaders/trace.comp) reads the map the same way in float32. */
+void fs_sky_radiance(const fs_world *w, int poly, const double d[3], float rgb[3]);
 
 /* Sorts objects and lights by polytope and doors by (from, facet), fills the per-polytope and
  * per-facet ranges, checks every object and light lies inside its polytope, checks poses against the
