@@ -32,3 +32,8 @@ fs_gpu_test(test_gpu_path)
 target_compile_definitions(test_gpu_path PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Residency mask (streaming) of fs_gpu_render_desc.
 fs_gpu_test(test_gpu_resident)
+# Skies of outdoor polytopes: the lookup, GPU vs reference (a posed sky room, the posed four seasons),
+# the path tracer under a half sky against its closed form.
+fs_gpu_test(test_gpu_sky)
+target_compile_definitions(test_gpu_sky PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+                                                FS_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
