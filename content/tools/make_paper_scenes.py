@@ -79,14 +79,14 @@ def pillared_fig18(dragon="../meshes/dragon_res4.glb"):
         "manifold_dim": 3, "materials": mats, "polytopes": polys, "doors": doors,
         "camera": {"polytope": "bunny_room", "position": [4.0, 4.7, 1.5], "look_at": [4.0, 0.0, 0.9], "fov": 75},
         "render": {"max_crossings": 8, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.12, 0.12, 0.12]}})
-    # the guide walks twice round the pillar, through all four rooms, and back
+    # the guide walks round the pillar through the four rooms (twice round: 720 degrees), then back
     stop = lambda room, x, y: {"room": room, "pos": [x, y, 0.31]}
     write("pillared_fig18.game.json", {
         "format": "foldspace-game/1",
         "comment": "a guide walking round the pillar through the four rooms and back (docs/playing.md)",
         "guides": [{"name": "guide", "start": stop("bunny_room", 2.0, 1.2),
-                    "via": [stop("dragon_room", 2.0, 1.2), stop("third_room", 2.0, 1.2), stop("fourth_room", 2.0, 1.2)],
-                    "goal": stop("bunny_room", 5.5, 0.9), "speed": 0.8}]})
+                    "via": [stop("dragon_room", 2.0, 1.2), stop("third_room", 2.0, 1.2)],
+                    "goal": stop("fourth_room", 2.0, 1.2), "speed": 0.8}]})
 
 
 def seasons():
