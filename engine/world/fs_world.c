@@ -311,6 +311,7 @@ fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const
     memcpy(nm, p->name, sizeof nm);
     *p = tmp;
     memcpy(p->name, nm, sizeof nm);
+    p->sky = -1;
     if (out_index) *out_index = w->npolytopes;
     w->npolytopes++;
     return FS_OK;

@@ -82,6 +82,10 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         for (int k = 0; k < 3; k++) rgb[k] = rs->background[k];
         return FS_ID_BACKGROUND;
     }
+    if (kind == 1 && w->polytopes[poly].sky >= 0 && (w->polytopes[poly].sky_open >> index & 1u)) {
+        fs_sky_radiance(w, poly, d, rgb);   /* out through an open side: the sky (background id) */
+        return FS_ID_BACKGROUND;
+    }
     double p[3], N[3];
     l3mad(x, d, t, p);
     const fs_polytope *pt = &w->polytopes[poly];
