@@ -23,6 +23,23 @@ if(TARGET fs_gpu AND TARGET glfw)
   set(NAV_PLAY_ENV ${FS_TEST_ENV})
   list(TRANSFORM NAV_PLAY_ENV REPLACE "detect_leaks=1" "detect_leaks=0")
   set_tests_properties(nav_play_headless PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
+  # the paper's scenes of issue 10: a scripted walk reaches the expected room; the pillared guide
+  # has gone round the pillar through bunny, dragon and third room into the fourth (3 doors, not the
+  # 1 of the direct way) after 400 ticks
+  foreach(spec "seasons|seasons_walk|spring|||" "pillared_fig18|pillared_fig18_walk|fourth_room|fourth_room|400|3")
+    string(REPLACE "|" ";" parts "${spec}")
+    list(GET parts 0 lv)
+    list(GET parts 1 sc)
+    list(GET parts 2 room)
+    list(GET parts 3 groom)
+    list(GET parts 4 gticks)
+    list(GET parts 5 gcross)
+    add_test(NAME nav_play_reach_${lv}
+             COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:nav_play_driver> -DLEVEL=${FS_CONTENT_DIR}/levels/${lv}.json
+                     -DSCRIPT=${CMAKE_CURRENT_SOURCE_DIR}/scripts/${sc}.txt -DROOM=${room} -DGUIDE_ROOM=${groom}
+                     -DGUIDE_TICKS=${gticks} -DGUIDE_CROSSINGS=${gcross} -DOUT=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/play_reach.cmake)
+    set_tests_properties(nav_play_reach_${lv} PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
+  endforeach()
   find_program(XVFB_RUN xvfb-run)
   if(XVFB_RUN)
     add_test(NAME nav_play_window
