@@ -30,7 +30,7 @@ NEEDS_THE_LOADER = {
     "patch_vertex_counts_differ.json", "patch_off_facet.json", "patch_outside_facet.json",
     "patch_not_convex.json", "polytope_not_convex.json", "sphere_outside_room.json",
     "box_object_outside_room.json", "light_outside_room.json", "camera_outside_room.json",
-    "pose_not_orthonormal.json", "poses_disagree_with_doors.json",
+    "pose_not_orthonormal.json", "poses_disagree_with_doors.json", "sky_file_missing.json",
 }
 
 
