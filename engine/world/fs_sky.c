@@ -34,9 +34,10 @@ fs_status fs_world_add_sky(fs_world *w, const char *path, int width, int height,
     }
     for (size_t i = 0; i < (size_t)width * (size_t)height * 3; i++)
         if (!(rgb[i] >= 0.0f) || isinf(rgb[i])) {
+            double bad = rgb[i];
             free(rgb);
             return fs_error_set(err, FS_ERR_VALUE, "sky map \"%s\": texel %zu channel %zu is %g, expected a finite radiance >= 0",
-                                path ? path : "", i / 3, i % 3, (double)rgb[i]);
+                                path ? path : "", i / 3, i % 3, bad);
         }
     if (!sky__reserve(w)) {
         free(rgb);
