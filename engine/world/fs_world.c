@@ -50,6 +50,8 @@ void fs_world_destroy(fs_world *w)
     free(w->objects);
     free(w->tris);
     free(w->lights);
+    for (int i = 0; i < w->nskies; i++) free(w->skies[i].rgb);
+    free(w->skies);
     free(w);
 }
 
@@ -128,6 +130,7 @@ static fs_status world__new_polytope(fs_world *w, const char *name, int material
     fs_polytope *p = &w->polytopes[w->npolytopes];
     memset(p, 0, sizeof *p);
     world__copy_name(p->name, sizeof p->name, name);
+    p->sky = -1;
     *out = p;
     return FS_OK;
 }
@@ -260,6 +263,7 @@ fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const
     memcpy(nm, p->name, sizeof nm);
     *p = tmp;
     memcpy(p->name, nm, sizeof nm);
+    p->sky = -1;
     if (out_index) *out_index = w->npolytopes;
     w->npolytopes++;
     return FS_OK;
