@@ -5,6 +5,7 @@
  * tracing, path tracing at 1 spp and at the full spp; columns: levels). */
 #include <dirent.h>
 #include <errno.h>
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -32,6 +33,9 @@ static void bench_usage(FILE *f)
         "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
         "  --device N        Vulkan device index (see foldspace render --device list)\n"
         "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
+        "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
+        "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
+        "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
         "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
         "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
         "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
@@ -171,6 +175,62 @@ done:
     return rc;
 }
 
+/* --light compare: the exact and the fast light modes timed alternately on the same view (so that
+ * load on the machine hits both alike), then the fast picture's error against the exact one over the
+ * 8-bit sRGB channels (per pixel the largest channel difference). */
+static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames, int warmup, fs_error *err)
+{
+    fs_frame *ex = fs_frame_create(frame->width, frame->height);
+    if (!ex) return fs_error_set(err, FS_ERR_NOMEM, "out of memory") == FS_OK;
+    fs_gpu_render_desc rd_fast = { .light = FS_GPU_LIGHT_MODE_FAST }, rd_exact = { .light = FS_GPU_LIGHT_MODE_EXACT };
+    fs_gpu_stats st;
+    double ms[2] = { 0, 0 };
+    bool ok = true;
+    for (int i = 0; ok && i < warmup + frames; i++) {
+        ok = fs_gpu_render(scene, &rd_exact, ex, &st, err) == FS_OK;
+        if (ok && i >= warmup) ms[1] += st.gpu_ms;
+        ok = ok && fs_gpu_render(scene, &rd_fast, frame, &st, err) == FS_OK;
+        if (ok && i >= warmup) ms[0] += st.gpu_ms;
+    }
+    uint8_t *a = ok ? fs_frame_to_rgb8(frame) : NULL, *b = ok ? fs_frame_to_rgb8(ex) : NULL;
+    if (ok && a && b) {
+        size_t n = (size_t)frame->width * frame->height, over = 0;
+        double sum = 0;
+        int mx = 0;
+        for (size_t i = 0; i < n; i++) {
+            int d = 0;
+            for (int c = 0; c < 3; c++) { int e = abs((int)a[3 * i + c] - (int)b[3 * i + c]); if (e > d) d = e; }
+            sum += d;
+            if (d > mx) mx = d;
+            if (d > 1) over++;
+        }
+        double lsum = 0, lmax = 0;   /* the same in linear radiance, each value clamped to [0, 1] first */
+        for (size_t i = 0; i < n; i++) {
+            double d = 0;
+            for (int c = 0; c < 3; c++) {
+                double x = frame->rgb[3 * i + c], y = ex->rgb[3 * i + c];
+                x = x < 0 ? 0 : x > 1 ? 1 : x;
+                y = y < 0 ? 0 : y > 1 ? 1 : y;
+                if (fabs(x - y) > d) d = fabs(x - y);
+            }
+            lsum += d;
+            if (d > lmax) lmax = d;
+        }
+        printf("light compare: exact %.2f ms/frame, fast %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up, "
+               "alternating), speed-up %.2fx\n", ms[1] / frames, ms[0] / frames, frames, warmup, ms[1] / ms[0]);
+        printf("light compare: fast vs exact per pixel (largest 8-bit sRGB channel difference): mean %.3f/255, max %d/255, "
+               "%.2f%% of pixels over 1/255; linear radiance: mean %.3f/255, max %.1f/255\n", sum / (double)n, mx,
+               100.0 * (double)over / (double)n, 255.0 * lsum / (double)n, 255.0 * lmax);
+    } else if (ok) {
+        ok = false;
+        fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    }
+    free(a);
+    free(b);
+    fs_frame_destroy(ex);
+    return ok;
+}
+
 static bool parse_modes(const char *v, bool modes[3])
 {
     modes[0] = modes[1] = modes[2] = false;
@@ -216,6 +276,7 @@ int fs_cmd_bench(int argc, char **argv)
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
     bool modes[3] = { false, false, false }, have_modes = false, table = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
+    int light = 0;   /* 0 fast, 1 exact, 2 compare */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) { bench_usage(stdout); return 0; }
@@ -240,6 +301,13 @@ int fs_cmd_bench(int argc, char **argv)
         else if (!strcmp(a, "--warmup")) { if (!parse_count(v, 0, &warmup)) { fprintf(stderr, "foldspace bench: --warmup wants N >= 0\n"); return 2; } i++; }
         else if (!strcmp(a, "--ref-frames")) { if (!parse_count(v, 0, &ref_frames)) { fprintf(stderr, "foldspace bench: --ref-frames wants N >= 0\n"); return 2; } i++; }
         else if (!strcmp(a, "--device")) { if (!parse_count(v, 0, &device)) { fprintf(stderr, "foldspace bench: --device wants an index\n"); return 2; } i++; }
+        else if (!strcmp(a, "--light")) {
+            if (v && !strcmp(v, "fast")) light = 0;
+            else if (v && !strcmp(v, "exact")) light = 1;
+            else if (v && !strcmp(v, "compare")) light = 2;
+            else { fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n"); return 2; }
+            i++;
+        }
         else if (!strcmp(a, "--scene-access")) {
             if (!v) { fprintf(stderr, "foldspace bench: --scene-access needs a value\n"); return 2; }
             if (!strcmp(v, "auto")) access = FS_GPU_SCENE_AUTO;
@@ -299,13 +367,16 @@ int fs_cmd_bench(int argc, char **argv)
     printf("gpu device: %s (%s), scene access: %s\n", fs_gpu_device(gpu)->name,
            fs_gpu_device_type_name(fs_gpu_device(gpu)->type), fs_gpu_scene_access_name(fs_gpu_scene_access_used(scene)));
     fs_gpu_stats st;
+    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : FS_GPU_LIGHT_MODE_FAST };
+    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, &err)) { print_error("GPU render failed", &err); goto done; }
+    printf("light: %s\n", light == 1 ? "exact (every path)" : "fast (docs/lighting.md \"Many paths\")");
     for (int i = 0; i < warmup; i++)
-        if (fs_gpu_render(scene, NULL, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
+        if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
     double sum_ms = 0, min_ms = 1e300, wall = 0;
     uint64_t steps = 0, rays = 0;
     for (int i = 0; i < frames; i++) {
         double t0 = now_s();
-        if (fs_gpu_render(scene, NULL, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
+        if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
         wall += now_s() - t0;
         sum_ms += st.gpu_ms;
         if (st.gpu_ms < min_ms) min_ms = st.gpu_ms;
@@ -316,7 +387,7 @@ int fs_cmd_bench(int argc, char **argv)
     uint32_t *px_steps = malloc((size_t)width * height * sizeof *px_steps);
     uint32_t pct[3] = { 0, 0, 0 };
     if (px_steps) {
-        fs_gpu_render_desc rd = { .steps = px_steps };
+        fs_gpu_render_desc rd = { .steps = px_steps, .light = lrd.light };
         if (fs_gpu_render(scene, &rd, frame, &st, &err) != FS_OK) { free(px_steps); print_error("GPU render failed", &err); goto done; }
         size_t n = (size_t)width * height;
         uint32_t hist[4097] = { 0 };

@@ -40,6 +40,7 @@ typedef struct render_opts {
     int depth;                   /* 0: the mode's default (whitted 4, path 5) */
     int spp;                     /* path: samples per pixel (256) */
     uint32_t seed;
+    fs_gpu_light_mode light;
     const char *exr;             /* path: linear OpenEXR output */
     bool quiet;
 } render_opts;
@@ -62,7 +63,9 @@ static void render_usage(FILE *f)
         "                        (Lambertian path tracing, progressive, with a progress bar)\n"
         "  --depth N             whitted: tree depth (default 4); path: bounces (default 5); at most 7\n"
         "  --spp N               path: samples per pixel (default 256)\n"
-        "  --seed N              path: random seed (default 0)\n"
+        "  --seed N              path: random seed (default 0; also the fast light mode's)\n"
+        "  --light MODE          fast (default: polytopes with more than 8 light-ray paths get a bounded\n"
+        "                        number of shadow rays per point, docs/lighting.md) or exact (every path)\n"
         "  --exr PATH            path: also write the linear HDR image as OpenEXR (-o X.exr does the same\n"
         "                        and writes the tone-mapped PNG next to it as X.png)\n"
         "  --camera P:X,Y,Z:LX,LY,LZ\n"
@@ -155,6 +158,11 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             int sd;
             if (!parse_int(v, &sd) || sd < 0) { fprintf(stderr, "foldspace render: --seed wants an integer >= 0, not \"%s\"\n", v); return 2; }
             o->seed = (uint32_t)sd;
+        } else if (!strcmp(a, "--light")) {
+            NEED_VALUE();
+            if (!strcmp(v, "fast")) o->light = FS_GPU_LIGHT_MODE_FAST;
+            else if (!strcmp(v, "exact")) o->light = FS_GPU_LIGHT_MODE_EXACT;
+            else { fprintf(stderr, "foldspace render: --light must be fast or exact, not \"%s\"\n", v); return 2; }
         } else if (!strcmp(a, "--exr")) { NEED_VALUE(); o->exr = v; }
         else if (!strcmp(a, "--camera")) { NEED_VALUE(); o->camera = v; }
         else if (!strcmp(a, "--fov")) {
@@ -325,7 +333,7 @@ int fs_cmd_render(int argc, char **argv)
         if (!o.quiet) fprintf(stderr, "device: %s (%s)\n", fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type));
         if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) { print_error("cannot upload the level", &err); goto done; }
         fs_gpu_render_desc rd = { .camera = &cam, .render = &rs, .mode = o.mode, .depth = o.depth, .spp = o.spp,
-                                  .seed = o.seed };
+                                  .seed = o.seed, .light = o.light };
         if (o.mode == FS_GPU_PATH && !o.quiet) { rd.progress = fs_progress_stderr; rd.progress_user = (void *)"path"; }
         fs_gpu_stats stats;
         if (fs_gpu_render(scene, &rd, frame, &stats, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }

@@ -35,6 +35,18 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_SHADOW_OFFSET    FS_F32(1e-4)   /* shadow rays start at p + offset N */
 #define FS_GPU_MAX_LIGHT_MASK   4       /* lights recorded in the pixel id */
 
+/* Light modes (fs_gpu_params.light_mode; docs/lighting.md "Many paths"). EXACT: every path of the
+ * polytope gets its shadow ray. FAST: a polytope with at most FS_GPU_LIGHT_EXACT_MAX paths is summed
+ * exactly as well (the same code, the same picture); one with more gets FS_GPU_LIGHT_HEAD shadow
+ * rays for its strongest paths by unshadowed contribution at the point and FS_GPU_LIGHT_TAIL
+ * resampled (weighted reservoir) shadow rays for the rest: at most max(EXACT_MAX, HEAD + TAIL) per
+ * shading point however many paths there are. */
+#define FS_GPU_LIGHT_FAST       FS_U32(0)
+#define FS_GPU_LIGHT_EXACT      FS_U32(1)
+#define FS_GPU_LIGHT_EXACT_MAX  8
+#define FS_GPU_LIGHT_HEAD       8       /* the shader's head list is written out for exactly 8 */
+#define FS_GPU_LIGHT_TAIL       4       /* and its reservoirs for 2 or 4 */
+
 /* object kinds (fs_object_kind values) */
 #define FS_GPU_OBJ_BOX          FS_U32(0)
 #define FS_GPU_OBJ_SPHERE       FS_U32(1)
@@ -142,7 +154,7 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
 
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
- * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). depth: Whitted tree depth
+ * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). light_mode: FS_GPU_LIGHT_*. depth: Whitted tree depth
  * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
  * are traced in this dispatch (sample_base 0 clears the accumulation), seed mixes the RNG. */
 #define FS_GPU_PARAMS_FIELDS(X) \
@@ -150,7 +162,8 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
     X(FS_VEC4, background) X(FS_VEC4, ambient) \
     X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
     X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, depth) \
-    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres)
+    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres) \
+    X(FS_UINT, light_mode) X(FS_UINT, light_pad0) X(FS_UINT, light_pad1) X(FS_UINT, light_pad2)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
@@ -179,7 +192,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_path 32
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
-#define FS_GPU_SIZEOF_fs_gpu_params 144
+#define FS_GPU_SIZEOF_fs_gpu_params 160
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -290,7 +303,8 @@ _Static_assert(sizeof(fs_gpu_material) == 80, "fs_gpu_material size");
 _Static_assert(offsetof(fs_gpu_material, optics) == 64, "fs_gpu_material.optics");
 _Static_assert(sizeof(fs_gpu_light) == 32, "fs_gpu_light size");
 _Static_assert(offsetof(fs_gpu_light, color) == 16, "fs_gpu_light.color");
-_Static_assert(sizeof(fs_gpu_params) == 144, "fs_gpu_params size");
+_Static_assert(sizeof(fs_gpu_params) == 160, "fs_gpu_params size");
+_Static_assert(offsetof(fs_gpu_params, light_mode) == 144, "fs_gpu_params.light_mode");
 _Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.background");
 _Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");
 _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");

@@ -7,6 +7,9 @@
 // next-event estimation through the same paths, accumulated over several dispatches.
 #version 460
 #extension GL_GOOGLE_include_directive : require
+#extension GL_KHR_shader_subgroup_basic : require
+#extension GL_KHR_shader_subgroup_ballot : require
+#extension GL_KHR_shader_subgroup_arithmetic : require
 #include "fs_gpu_types.h"
 
 layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
@@ -259,6 +262,20 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     }
 }
 
+// ---- random numbers (path tracing, fast light): PCG hash per pixel, sample and seed ----
+uint rng_state;
+uint pcg(uint v)
+{
+    uint s = v * 747796405u + 2891336453u;
+    uint w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
+    return (w >> 22u) ^ w;
+}
+float rnd()
+{
+    rng_state = pcg(rng_state);
+    return float(rng_state >> 8) * (1.0 / 16777216.0);
+}
+
 // ---- the shadow ray of one light-ray path (docs/lighting.md "The shadow ray", Fig. 7c-7f) ----
 // From so (already offset along the normal) towards the unfolded light at distance len in
 // direction L, walked back through the path's doors one polytope at a time: blocked by any object,
@@ -276,11 +293,13 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
         uint facet;
         float t = exit_facet(pt, x, dir, inv, skip, facet);
         if (t == INF) return false;
-        if (occluded(c, pt, x, dir, min(t, left))) return false;
+        // The wrong exit (Fig. 7d, 7e) is tested before the objects: the same answer (either way not
+        // lit), but a path that cannot reach the point costs no object tests.
         if (left <= t || facet != wd.facet) return false;
         vec3 xe = x + t * dir;
         fs_gpu_door dr = doors_at(wd.door);
         if (HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) return false;
+        if (occluded(c, pt, x, dir, min(t, left))) return false;
         x = door_point(dr, xe);
         dir = normalize(door_dir(dr, dir));
         left -= t;
@@ -290,16 +309,31 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
     return !occluded(c, polytopes_at(c), x, dir, left);
 }
 
+// Phong terms of one path's light at so (unshadowed): colour x attenuation x (kd N.L + ks spec).
+// Lu, dl: unit direction and distance to the unfolded light. Zero when the surface faces away or the
+// light is beyond the budget.
+vec3 path_phong(fs_gpu_path pa, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out vec3 Lu, out float dl)
+{
+    vec3 Ld = pa.light_pos.xyz - so;
+    dl = length(Ld);
+    Lu = Ld / dl;
+    float ndl = dot(N, Lu);
+    if (!(ndl > 0.0) || dl > P.cam_up.w) return vec3(0.0);
+    fs_gpu_light L = lights_at(pa.light);
+    float att = L.color.w / (1.0 + L.pos.w * dl * dl);
+    vec3 R = 2.0 * ndl * N - Lu;
+    float rv = max(dot(R, V), 0.0);
+    float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
+    return L.color.rgb * att * (kd * ndl + ks * spec);
+}
+
 // Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
 // Phong diffuse + specular (ks = 0 for the path tracer's next-event estimate). mask: bit i = path
 // slot i of poly's range was lit (i < 4).
-vec3 direct_light(uint poly, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
+vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
 {
     mask = 0u;
     vec3 c = vec3(0.0);
-    if (!HAS(FS_GPU_FEAT_LIGHTS)) return c;
-    fs_gpu_path_range r = path_ranges_at(poly);
-    vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
     for (uint k = 0u; k < r.count; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Ld = pa.light_pos.xyz - so;
@@ -317,6 +351,121 @@ vec3 direct_light(uint poly, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks, float shi
         c += L.color.rgb * att * (kd * ndl + ks * spec);
     }
     return c;
+}
+
+// The first window of a path seen from so (the cheap culling test, docs/lighting.md "Many paths"):
+// the segment towards the unfolded light must leave poly (= pt) through the facet of the path's
+// first walk door, inside that door's patch, before reaching the light. A path of length 0 (the
+// light's own polytope) always passes. Necessary for the shadow ray to be lit, so culling by it
+// changes no lit path.
+bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_path pa)
+{
+    if (pa.door_count == 0u) return true;
+    fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
+    uint facet;
+    float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
+    if (t == INF || dl <= t || facet != wd.facet) return false;
+    return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
+}
+
+// Many paths (FS_GPU_LIGHT_FAST, more than FS_GPU_LIGHT_EXACT_MAX paths in poly; docs/lighting.md
+// "Many paths"). Pass 1 computes each path's unshadowed Phong term u_k (zero when culled by
+// path_first_window) and its weight w_k = u_k.r + u_k.g + u_k.b, and keeps the FS_GPU_LIGHT_HEAD
+// largest (the head); the rest (the tail, total weight W) gets FS_GPU_LIGHT_TAIL picks by
+// systematic resampling: pick s lands on the tail path whose stretch of the cumulative weight holds
+// W (s + o) / TAIL. Pass 2 walks the paths again and casts one shadow ray per head path (added
+// exactly) and per picked tail path; the tail adds (sum of the tail's u) x rho, rho = lit picks /
+// picks. With o uniform in [0, 1) that is unbiased for white light (the path tracer's estimate,
+// averaged over its samples). Phong and Whitted give the invocations of a subgroup (8 neighbouring
+// pixels on lavapipe) the offsets o = (lane + xi) / size, one stratum each, and pool (lit, picks)
+// over those that shade the same surface of the same polytope with the same normal: the tail's
+// visibility is taken as constant over the tile (a tail shadow edge is blurred over it) and its
+// picks form one stratified sample of the tail. Exact where at most HEAD paths pass the culling.
+// The head is kept in named registers, not an array: llvmpipe puts a dynamically indexed local
+// array in scratch memory. rng_state must be seeded per pixel.
+#define FS_HEAD_UP(a, b) if (h##b > h##a) { float tw = h##a; uint ti = i##a; h##a = h##b; i##a = i##b; h##b = tw; i##b = ti; }
+vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess,
+                       out uint mask)
+{
+    mask = 0u;
+    fs_gpu_polytope pt = polytopes_at(poly);
+    // head weights, h0 >= h1 >= ... >= h7 (0: empty), and their path slots
+    float h0 = 0.0, h1 = 0.0, h2 = 0.0, h3 = 0.0, h4 = 0.0, h5 = 0.0, h6 = 0.0, h7 = 0.0;
+    uint i0 = 0u, i1 = 0u, i2 = 0u, i3 = 0u, i4 = 0u, i5 = 0u, i6 = 0u, i7 = 0u;
+    float wall = 0.0;
+    vec3 uall = vec3(0.0);
+    for (uint k = 0u; k < r.count; k++) {
+        fs_gpu_path pa = paths_at(r.first + k);
+        vec3 Lu; float dl;
+        vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+        float w = u.r + u.g + u.b;
+        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
+        uall += u;
+        wall += w;
+        if (w > h7) {
+            h7 = w; i7 = k;
+            FS_HEAD_UP(6, 7) FS_HEAD_UP(5, 6) FS_HEAD_UP(4, 5) FS_HEAD_UP(3, 4)
+            FS_HEAD_UP(2, 3) FS_HEAD_UP(1, 2) FS_HEAD_UP(0, 1)
+        }
+    }
+    float W = wall - (h0 + h1 + h2 + h3 + h4 + h5 + h6 + h7);   // the tail's weight
+    bool pool = (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
+    vec3 c = vec3(0.0), uhead = vec3(0.0);
+    float picks = 0.0, lit = 0.0, cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
+    for (uint k = 0u; k < r.count && (h0 > 0.0); k++) {
+        fs_gpu_path pa = paths_at(r.first + k);
+        vec3 Lu; float dl;
+        vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+        float w = u.r + u.g + u.b;
+        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
+        bool head = (k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
+                    (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0);
+        float n = 0.0;   // picks of this tail path
+        if (!head) {
+            cum += w;
+            while (next < cum && picks + n < float(FS_GPU_LIGHT_TAIL)) { n += 1.0; next += step; }
+            if (n == 0.0) continue;
+            picks += n;
+        } else {
+            uhead += u;
+        }
+        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        if (head) {
+            c += u;
+            if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+        } else {
+            lit += n;
+        }
+    }
+    if (pool) {
+        // Pool (lit, picks) over the subgroup's invocations with the same surface, polytope and
+        // normal: one group per round, led by the first invocation not yet served.
+        bool served = false;
+        for (;;) {
+            if (served) break;
+            uint lkey = subgroupBroadcastFirst(key), lpoly = subgroupBroadcastFirst(poly);
+            vec3 lN = subgroupBroadcastFirst(N);
+            bool mine = key == lkey && poly == lpoly && dot(N, lN) > 0.999;
+            float gl = subgroupAdd(mine ? lit : 0.0), gp = subgroupAdd(mine ? picks : 0.0);
+            if (mine) { lit = gl; picks = gp; served = true; }
+        }
+    }
+    if (picks > 0.0) c += max(uall - uhead, vec3(0.0)) * (lit / picks);
+    return c;
+}
+
+// Direct light at p of polytope poly (docs/lighting.md): the exact sum over the paths, or, in the
+// fast light mode on a polytope with many paths, a bounded number of shadow rays.
+vec3 direct_light(uint poly, uint key, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
+{
+    mask = 0u;
+    if (!HAS(FS_GPU_FEAT_LIGHTS)) return vec3(0.0);
+    fs_gpu_path_range r = path_ranges_at(poly);
+    vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
+    if (P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
+        return direct_light_exact(r, poly, so, N, V, kd, ks, shininess, mask);
+    return direct_light_fast(r, poly, key, so, N, V, kd, ks, shininess, mask);
 }
 
 // Surface at a hit: unit normal facing the ray, material, id surface, checker parity.
@@ -376,20 +525,6 @@ vec3 primary_dir(vec2 pix)
     float u = 2.0 * pix.x / float(P.width) - 1.0;
     float v = 1.0 - 2.0 * pix.y / float(P.height);
     return normalize(P.cam_view.xyz - u * P.cam_pos.w * P.cam_left.xyz + v * P.cam_view.w * P.cam_up.xyz);
-}
-
-// ---- random numbers (path tracing): PCG hash per pixel, sample and seed ----
-uint rng_state;
-uint pcg(uint v)
-{
-    uint s = v * 747796405u + 2891336453u;
-    uint w = ((s >> ((s >> 28u) + 4u)) ^ s) * 277803737u;
-    return (w >> 22u) ^ w;
-}
-float rnd()
-{
-    rng_state = pcg(rng_state);
-    return float(rng_state >> 8) * (1.0 / 16777216.0);
 }
 
 // Cosine-weighted direction about N (m = 3); in the plane z = 0 for m = 2 (flatland Lambert,
@@ -455,7 +590,7 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
             continue;
         }
         uint mask;
-        L += T * direct_light(poly, p, N, -d, kd, vec3(0.0), 0.0, mask);
+        L += T * direct_light(poly, surf, p, N, -d, kd, vec3(0.0), 0.0, mask);
         float q = max(kd.r, max(kd.g, kd.b));
         if (!(q > 0.0) || rnd() >= q) break;
         T *= kd / min(q, 1.0);
@@ -468,7 +603,12 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
 
 void main()
 {
-    uvec2 pix = gl_GlobalInvocationID.xy;
+    // Tile shape: llvmpipe runs a workgroup as SIMD chunks of 8 consecutive invocation indices
+    // (8 x 1 pixels with the plain mapping); remapped, each chunk is a 4 x 2 block, whose rays stay
+    // together longer (less divergence) and whose shading points are closer (the fast light's pooling).
+    uint li = gl_LocalInvocationIndex;
+    uvec2 pix = gl_WorkGroupID.xy * uvec2(FS_GPU_LOCAL_X, FS_GPU_LOCAL_Y) +
+                uvec2(((li >> 3u) & 1u) * 4u + (li & 3u), (li >> 4u) * 2u + ((li >> 2u) & 1u));
     if (pix.x >= P.width || pix.y >= P.height) return;
     uint idx = pix.y * P.width + pix.x;
     uint mode = SPEC_MODE == 3u ? P.mode : SPEC_MODE;
@@ -500,6 +640,10 @@ void main()
         return;
     }
 
+    // The fast light mode's resampling (direct_light_fast) draws from a per-pixel stream: the same
+    // pixel and seed give the same picture.
+    rng_state = pcg(idx ^ pcg(P.seed + 0x85ebca6bu));
+
     // Phong and Whitted. Whitted: an explicit stack of rays (no recursion in GLSL); each entry
     // carries its state, the budget used so far, its weight and its generation. Phong: depth 0.
     uint max_gen = mode == FS_GPU_MODE_WHITTED ? min(P.depth, uint(FS_GPU_MAX_DEPTH)) : 0u;
@@ -529,7 +673,7 @@ void main()
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
         vec3 V = -d;
         uint mask;
-        vec3 local = P.ambient.rgb * kd + direct_light(poly, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
+        vec3 local = P.ambient.rgb * kd + direct_light(poly, surf, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
         if (primary) id = FS_ID_MAKE(poly, surf, mask, parity);
         primary = false;
         if (mode != FS_GPU_MODE_WHITTED) { color += w * local; continue; }

@@ -99,6 +99,15 @@ typedef struct fs_gpu_sphere {
     int material;
 } fs_gpu_sphere;
 
+/* Light through doors (docs/lighting.md "Many paths"). FAST (the default): a polytope with at most
+ * FS_GPU_LIGHT_EXACT_MAX (8) light-ray paths is summed exactly, one with more gets a bounded number
+ * of shadow rays per shading point (the strongest paths exactly, the rest resampled); EXACT: every
+ * path's shadow ray, the reference. */
+typedef enum fs_gpu_light_mode {
+    FS_GPU_LIGHT_MODE_FAST = 0,
+    FS_GPU_LIGHT_MODE_EXACT = 1
+} fs_gpu_light_mode;
+
 typedef struct fs_gpu_render_desc {
     const fs_camera *camera;             /* NULL: the world's camera */
     const fs_render_settings *render;    /* NULL: the world's settings */
@@ -117,6 +126,7 @@ typedef struct fs_gpu_render_desc {
     const fs_gpu_sphere *spheres;        /* optional dynamic spheres (at most FS_GPU_MAX_DYN_SPHERES = 256);
                                             id surface of sphere k: 0x600 + k */
     int nspheres;
+    fs_gpu_light_mode light;             /* light mode (0: fast) */
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {

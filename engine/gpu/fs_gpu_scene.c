@@ -472,6 +472,9 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     if (batch > spp) batch = spp;
     params.depth = (uint32_t)depth;
     params.seed = d.seed;
+    if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT)
+        return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
+    params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT : FS_GPU_LIGHT_FAST;
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
