@@ -32,3 +32,6 @@ fs_gpu_test(test_gpu_path)
 target_compile_definitions(test_gpu_path PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Residency mask (streaming) of fs_gpu_render_desc.
 fs_gpu_test(test_gpu_resident)
+# The fast light mode against the exact sum over the light-ray paths (docs/lighting.md "Many paths").
+fs_gpu_test(test_gpu_light_fast)
+target_link_libraries(test_gpu_light_fast PRIVATE fs_light)

@@ -197,7 +197,8 @@ int main(void)
         static const double yaws[] = { 0.0, 50.0 };
         for (int v = 0; v < 2 && s && lp; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
-            fs_gpu_render_desc rd = { .camera = &cam };
+            /* the exact sum over the paths (the fast mode is tested against it in test_gpu_light_fast) */
+            fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };
             if (fs_gpu_render(s, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
             long lit = 0;
             for (int j = 0; j < H; j++)

@@ -60,7 +60,7 @@ int main(void)
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
             if (fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
             for (int k = first_variant; k <= last_variant; k++) {
-                fs_gpu_render_desc rd = { .camera = &cam };
+                fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };   /* the reference sums every path */
                 if (fs_gpu_render(sc[k], &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
                 gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
                 double frac = (double)(c.same_id - c.color_bad) / (double)c.pixels;

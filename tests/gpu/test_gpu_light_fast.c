@@ -1,0 +1,147 @@
+/* test_gpu_light_fast.c - the fast light mode (docs/lighting.md "Many paths") against the exact sum
+ * over the light-ray paths (--light exact, the reference), Phong, on every demo level:
+ *  - a level whose polytopes all have at most FS_GPU_LIGHT_EXACT_MAX paths (every level but the
+ *    bench levels) renders bit for bit the same picture and ids in both modes (the rule that keeps
+ *    the goldens and the GPU-vs-reference tests unchanged);
+ *  - a level with more (bench_lattice, bench_torus3: 37 paths in their one room) has a mean error
+ *    under 1/255 (per pixel the largest 8-bit sRGB channel difference), printed with the max;
+ *  - where fast differs from exact, the image mean of the difference is near 0 (no bias), also with
+ *    the light budget raised to 4 crossings (385 paths in the room; each shading point still gets at
+ *    most HEAD + TAIL = 12 shadow rays; there the mean error is printed, not bounded: about 8/255);
+ *  - the fast mode is deterministic (same seed, same picture) and the seed changes only tail picks.
+ * Figures printed per level; the many-path levels at 320x180 (the pooling tile is 4x2 pixels, so
+ * the error grows as the image shrinks: this is half the bench size). */
+#include "fs_level.h"
+#include "fs_light.h"
+#include "fs_test.h"
+#include "gpu_test_util.h"
+#include "fs_gpu_types.h"   /* FS_GPU_LIGHT_EXACT_MAX */
+
+
+typedef struct err_stats { double mean, signed_lin; int max; double over1; bool ids_same; } err_stats;
+
+static err_stats compare(const fs_frame *fast, const fs_frame *exact)
+{
+    err_stats e = { 0, 0, 0, 0, true };
+    long n = (long)fast->width * fast->height, over = 0;
+    double sum = 0, sgn = 0;
+    for (long i = 0; i < n; i++) {
+        int d = 0;
+        for (int k = 0; k < 3; k++) {
+            int x = abs((int)fs_linear_to_srgb8(fast->rgb[3 * i + k]) - (int)fs_linear_to_srgb8(exact->rgb[3 * i + k]));
+            if (x > d) d = x;
+            sgn += (double)fast->rgb[3 * i + k] - (double)exact->rgb[3 * i + k];
+        }
+        sum += d;
+        if (d > e.max) e.max = d;
+        if (d > 1) over++;
+        if (fast->id[i] != exact->id[i]) e.ids_same = false;
+    }
+    e.mean = sum / (double)n;
+    e.over1 = (double)over / (double)n;
+    e.signed_lin = 255.0 * sgn / (3.0 * (double)n);
+    return e;
+}
+
+static bool same_frames(const fs_frame *a, const fs_frame *b)
+{
+    size_t n = (size_t)a->width * a->height;
+    return memcmp(a->rgb, b->rgb, n * 3 * sizeof a->rgb[0]) == 0 && memcmp(a->id, b->id, n * sizeof a->id[0]) == 0;
+}
+
+/* The most paths any polytope of w has under the GPU scene's light config (cfg NULL: the default,
+ * with the fallback fs_gpu_scene_create applies when the world budget gives too many). */
+static int max_paths_per_polytope(const fs_world *w, const fs_light_config *cfg)
+{
+    fs_light_paths *lp = NULL;
+    fs_error err = { 0 };
+    fs_status st = fs_light_paths_build(w, cfg, &lp, &err);
+    if (st == FS_ERR_LIMIT && !cfg) {
+        fs_light_config c = fs_light_config_default();
+        c.max_crossings = 2;
+        c.min_attenuation = 1.0 / 256.0;
+        st = fs_light_paths_build(w, &c, &lp, &err);
+    }
+    if (st != FS_OK) return -1;
+    int mx = 0;
+    for (int p = 0; p < lp->npolytopes; p++) if (lp->poly_count[p] > mx) mx = lp->poly_count[p];
+    fs_light_paths_destroy(lp);
+    return mx;
+}
+
+/* want_mean: the bound asserted on the mean error (0: none, figures only). Levels summed exactly
+ * either way are compared at 160x90 (the same code runs), the others at w x h. */
+static void check_level(fs_gpu *g, const char *path, const fs_light_config *cfg, const char *label, double want_mean,
+                        int W, int H)
+{
+    fs_error err = { 0 };
+    fs_world *w = NULL;
+    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); CHECK(!"level loads"); return; }
+    int npaths = max_paths_per_polytope(w, cfg);
+    CHECK(npaths >= 0);
+    if (npaths <= FS_GPU_LIGHT_EXACT_MAX) { W = 160; H = 90; }
+    fs_gpu_scene *s = NULL;
+    fs_frame *fa = fs_frame_create(W, H), *fb = fs_frame_create(W, H), *ex = fs_frame_create(W, H);
+    fs_gpu_render_desc rfast = { .light = FS_GPU_LIGHT_MODE_FAST }, rexact = { .light = FS_GPU_LIGHT_MODE_EXACT };
+    fs_gpu_render_desc rseed = { .light = FS_GPU_LIGHT_MODE_FAST, .seed = 7 };
+    bool ok = fa && fb && ex && fs_gpu_scene_create_ex(g, w, cfg, &s, &err) == FS_OK &&
+              fs_gpu_render(s, &rexact, ex, NULL, &err) == FS_OK && fs_gpu_render(s, &rfast, fa, NULL, &err) == FS_OK &&
+              fs_gpu_render(s, &rfast, fb, NULL, &err) == FS_OK;
+    if (!ok) { gpu_test_print_error(label, &err); CHECK(ok); goto done; }
+    CHECK(same_frames(fa, fb));   /* deterministic per pixel and seed */
+    err_stats e = compare(fa, ex);
+    printf("%-30s %3d paths/polytope: fast vs exact mean %.3f/255, max %d/255, %.2f%% of pixels over 1/255, ids %s; "
+           "image mean of fast - exact (linear) %+.3f/255\n", label, npaths, e.mean, e.max, 100.0 * e.over1,
+           e.ids_same ? "same" : "differ", e.signed_lin);
+    if (npaths <= FS_GPU_LIGHT_EXACT_MAX) {
+        CHECK(same_frames(fa, ex));   /* summed exactly: the very same picture */
+    } else {
+        if (want_mean > 0) CHECK(e.mean < want_mean);
+        /* The tail estimate is unbiased before pooling and the pooling mixes neighbours' tails, so
+         * over the image fast and exact agree on average (a biased estimator, e.g. taking the tail
+         * to be lit like the head, is off by +0.9/255 on the lattice). */
+        CHECK(fabs(e.signed_lin) < 0.25);
+        /* another seed moves the tail picks: another picture, the same error scale */
+        ok = fs_gpu_render(s, &rseed, fb, NULL, &err) == FS_OK;
+        CHECK(ok);
+        if (ok) {
+            err_stats e2 = compare(fb, ex);
+            printf("%-30s seed 7: mean %.3f/255, max %d/255, image mean of fast - exact %+.3f/255\n", label, e2.mean,
+                   e2.max, e2.signed_lin);
+            if (e.max > 0) CHECK(!same_frames(fb, fa));
+            if (want_mean > 0) CHECK(e2.mean < want_mean);
+            CHECK(fabs(e2.signed_lin) < 0.25);
+        }
+    }
+done:
+    fs_gpu_scene_destroy(s);
+    fs_frame_destroy(fa);
+    fs_frame_destroy(fb);
+    fs_frame_destroy(ex);
+    fs_world_destroy(w);
+}
+
+int main(void)
+{
+    fs_error err = { 0 };
+    fs_gpu *g = NULL;
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    char **levels;
+    int nlevels = gpu_test_levels(&levels);
+    CHECK(nlevels > 0);
+    for (int li = 0; li < nlevels; li++) check_level(g, levels[li], NULL, gpu_test_basename(levels[li]), 1.0, 320, 180);
+    /* Many more paths: the lattice's light through up to 4 doors. */
+    char path[2048];
+    snprintf(path, sizeof path, "%s/levels/bench_lattice.json", gpu_test_content_dir());
+    fs_light_config c = fs_light_config_default();
+    c.max_crossings = 4;
+    c.min_attenuation = 1.0 / 256.0;
+    /* 385 paths: the 12 shadow rays per point leave a tail of about 180 lit-or-not paths whose
+     * pooled estimate is noisy (mean error about 8/255, docs/lighting.md): figures and the
+     * unbiasedness check only, no bound on the mean. */
+    check_level(g, path, &c, "bench_lattice (4 crossings)", 0, 160, 90);
+    gpu_test_free_levels(levels, nlevels);
+    fs_gpu_destroy(g);
+    CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
+    return TEST_RESULT();
+}
