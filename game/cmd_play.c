@@ -1,8 +1,10 @@
-/* cmd_play.c - `foldspace play`: walk through a level in a window (GLFW + Vulkan swapchain, GPU
- * tracer), or replay an input script headless (no window, no GLFW) and render chosen ticks to PNG.
+/* cmd_play.c - `foldspace play`: walk through a level in a window (GLFW + Vulkan swapchain on the
+ * tracer's device), or replay an input script headless (no window, no GLFW) and render chosen ticks
+ * to PNG through the same presenter offscreen; `--bench N` times a scripted walk of N frames.
  * Input scripts hold one line per simulation tick, so a replay reaches the same state whatever the
  * frame rate (docs/playing.md). */
 #include <stdlib.h>
+#include <time.h>
 
 #include "play/play_local.h"
 
@@ -18,6 +20,9 @@ static void play__usage(FILE *f)
             "  --shot-at T,T,...  headless: also take screenshots at these ticks\n"
             "  --size WxH         window size, or the headless render size (default 1280x720 / 640x360)\n"
             "  --target-fps F     window: lower the render resolution to hold F frames per second (30)\n"
+            "  --render-scale S   render at S x the window size (0 < S <= 1), no adaptation\n"
+            "  --bench N          a scripted walk of N frames, then fps, frame-time percentiles and the\n"
+            "                     split between trace, present and simulation (with --headless: offscreen)\n"
             "  --tick-rate R      simulation ticks per second without a replay (60)\n"
             "  --no-guides        do not load LEVEL.game.json\n"
             "  --fly              the free camera of paper Sec. 3.2 (no gravity, no body; Space rises)\n"
@@ -78,6 +83,16 @@ int fs_cmd_play(int argc, char **argv)
             }
         }
         else if (!strcmp(a, "--target-fps") && more) o.target_fps = atof(argv[++i]);
+        else if (!strcmp(a, "--render-scale") && more) {
+            o.render_scale = atof(argv[++i]);
+            if (!(o.render_scale > 0 && o.render_scale <= 1)) { fprintf(stderr, "play: --render-scale needs 0 < S <= 1\n"); return 2; }
+        }
+        else if (!strcmp(a, "--bench") && more) {
+            char *end;
+            long n = strtol(argv[++i], &end, 10);
+            if (*end || n < 1 || n > 1000000) { fprintf(stderr, "play: --bench needs a frame count from 1 to 1000000\n"); return 2; }
+            o.bench = (int)n;
+        }
         else if (!strcmp(a, "--tick-rate") && more) o.tick_rate = atof(argv[++i]);
         else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
@@ -90,40 +105,64 @@ int fs_cmd_play(int argc, char **argv)
         fprintf(stderr, "play: --max-frames >= 0, --tick-rate in (0, 1000], --target-fps > 0\n");
         return 2;
     }
-    if (o.headless && !o.replay && o.max_frames == 0) { fprintf(stderr, "play: --headless needs --replay or --max-frames\n"); return 2; }
+    if (o.headless && !o.replay && o.max_frames == 0 && !o.bench) {
+        fprintf(stderr, "play: --headless needs --replay, --max-frames or --bench\n");
+        return 2;
+    }
+    if (o.bench && o.replay) { fprintf(stderr, "play: --bench walks its own script; leave out --replay\n"); return 2; }
     if (o.width == 0) { o.width = o.headless ? 640 : 1280; o.height = o.headless ? 360 : 720; }
 
     play_game g;
     fs_error err = { 0 };
     char msg[1400];
-    if (play_game_create(&g, &o, &err) != FS_OK) {
-        fs_error_format(&err, msg, sizeof msg);
-        fprintf(stderr, "play: %s\n", msg);
-        play_game_destroy(&g);
-        return 2;
-    }
     int rc = 0;
-    if (o.headless) {
-        fs_frame *frame = fs_frame_create(o.width, o.height);
-        if (!frame) { fprintf(stderr, "play: out of memory\n"); play_game_destroy(&g); return 2; }
-        const char *prefix = o.shots ? o.shots : "play_shot";
-        for (int frames = 0;; frames++) {
-            if (o.max_frames > 0 && frames >= o.max_frames) break;
-            if (g.replaying && play_game_replay_done(&g)) break;
-            bool shot = false;
-            play_game_tick(&g, NULL, &shot);
-            if (shot || play__in_list(o.shot_at, g.player.ticks)) {
-                play_game_render(&g, frame, 1.0 / g.clock.dt, true);
-                if (play_game_screenshot(&g, prefix, frame, &err) != FS_OK) {
-                    fs_error_format(&err, msg, sizeof msg);
-                    fprintf(stderr, "play: %s\n", msg);
-                    rc = 2;
+    if (!o.headless) {
+        /* the window comes first: it shows the loading screen while the level loads */
+        rc = play_window_run(&g, &o);
+        if (!g.w) { play_game_destroy(&g); return rc ? rc : 2; }
+    } else {
+        if (play_game_create(&g, &o, &err) != FS_OK) {
+            fs_error_format(&err, msg, sizeof msg);
+            fprintf(stderr, "play: %s\n", msg);
+            play_game_destroy(&g);
+            return 2;
+        }
+        if (o.bench) {
+            rc = play_headless_bench(&g, &o);
+        } else {
+            fs_gpu *gpu = NULL;
+            fs_gpu_desc gd = FS_GPU_DESC_DEFAULT;
+            bool have_gpu = fs_gpu_create(&gd, &gpu, &err) == FS_OK && play_game_gpu(&g, gpu, o.width, o.height, &err) == FS_OK;
+            if (!have_gpu) {
+                fs_error_format(&err, msg, sizeof msg);
+                fprintf(stderr, "play: no GPU tracer (%s); no screenshots\n", msg);
+            }
+            const char *prefix = o.shots ? o.shots : "play_shot";
+            double last_ms = 0;   /* the HUD shows the measured time of the previous rendered frame */
+            for (int frames = 0;; frames++) {
+                if (o.max_frames > 0 && frames >= o.max_frames) break;
+                if (g.replaying && play_game_replay_done(&g)) break;
+                bool shot = false;
+                play_game_tick(&g, NULL, &shot);
+                if (have_gpu && (shot || play__in_list(o.shot_at, g.player.ticks))) {
+                    struct timespec t0, t1;
+                    clock_gettime(CLOCK_MONOTONIC, &t0);
+                    fs_status st = play_game_frame(&g, o.width, o.height, last_ms > 0 ? 1000.0 / last_ms : 0, true, NULL, &err);
+                    if (st == FS_OK) st = play_game_screenshot(&g, prefix, &err);
+                    clock_gettime(CLOCK_MONOTONIC, &t1);
+                    last_ms = (double)(t1.tv_sec - t0.tv_sec) * 1e3 + (double)(t1.tv_nsec - t0.tv_nsec) * 1e-6;
+                    if (st != FS_OK) {
+                        fs_error_format(&err, msg, sizeof msg);
+                        fprintf(stderr, "play: %s\n", msg);
+                        rc = 2;
+                    }
                 }
             }
+            if (have_gpu && fs_gpu_validation_message_count()) {
+                fprintf(stderr, "play: %u Vulkan validation message(s)\n", fs_gpu_validation_message_count());
+                if (rc == 0) rc = 3;
+            }
         }
-        fs_frame_destroy(frame);
-    } else {
-        rc = play_window_run(&g, &o);
     }
     if (rc == 0 || o.headless) play__final(&g);
     if (o.record) {

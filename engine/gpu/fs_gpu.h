@@ -61,6 +61,15 @@ typedef struct fs_gpu_desc {
     fs_gpu_scene_access scene_access;   /* how the trace pass reads the scene (see above) */
     bool generic_shader;         /* use the trace pass compiled for every feature instead of one
                                     specialized to the scene's (tests; also env FS_GPU_GENERIC=1) */
+    /* Presentation (fs_gpu_present.h): the instance extensions the window system needs for its
+     * surface (GLFW: glfwGetRequiredInstanceExtensions), and a callback making the window's surface
+     * on the new instance (instance: a VkInstance, surface: a VkSurfaceKHR *; returns 0 on success).
+     * The device is then chosen among those whose compute queue can present to that surface, with
+     * VK_KHR_swapchain on; trace and presentation share that one device and queue. */
+    const char *const *instance_extensions;
+    int ninstance_extensions;
+    int (*make_surface)(void *user, void *instance, void *surface);
+    void *surface_user;
 } fs_gpu_desc;
 #define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1 })
 

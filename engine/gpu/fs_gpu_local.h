@@ -58,6 +58,7 @@ struct fs_gpu {
     VkDevice device;
     VkQueue queue;
     uint32_t queue_family;
+    VkSurfaceKHR surface;        /* the window's, when made through fs_gpu_desc.make_surface */
     VkPhysicalDeviceMemoryProperties mem_props;
     VkCommandPool cmd_pool;
     VkCommandBuffer cmd;
@@ -85,6 +86,10 @@ fs_status fs_vk_buffer_make_view(fs_gpu *g, fs_vk_buffer *b, fs_error *err);
 /* Copies host data in (through a staging buffer when the memory is not host visible) / out. */
 fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDeviceSize size, fs_error *err);
 fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, VkDeviceSize size, fs_error *err);
+
+/* The context's one-shot command buffer g->cmd: begin, then end + submit + wait. */
+fs_status fs_vk_cmd_begin(fs_gpu *g, fs_error *err);
+fs_status fs_vk_cmd_submit_wait(fs_gpu *g, fs_error *err);
 
 /* types: the descriptor type of each binding (NULL: all storage buffers). */
 /* The pipeline of program `prog` with specialization constant 0 = features (cached). */
@@ -133,5 +138,29 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s);
 /* Frame parameters from a camera and settings (m from the world). */
 fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam, const fs_render_settings *rs,
                              int width, int height, fs_gpu_mode mode, fs_gpu_params *out, fs_error *err);
+
+/* One trace pass prepared on the host (params, the specialized pipeline, dynamic spheres, residency
+ * mask): fs_gpu_render records it on the context's command buffer, submits, waits and reads back;
+ * the presenter (fs_gpu_present.c) records it into a frame's command buffer before its scaling pass.
+ * One code path for the headless tracer and the window. */
+typedef struct fs_gpu_trace_job {
+    fs_gpu_params params;
+    VkPipeline pipeline;
+    uint32_t gx, gy;
+    int spp, batch;              /* samples in all, per dispatch (path tracing; else 1, 1) */
+    int nspheres;
+    fs_gpu_dyn_sphere spheres[FS_GPU_MAX_DYN_SPHERES];
+    uint32_t *resident;          /* one word per polytope, owned */
+} fs_gpu_trace_job;
+/* Also grows the scene's output buffers to width x height (waits for the device when they move). */
+fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *d, int width, int height, fs_gpu_trace_job *job,
+                               fs_error *err);
+/* Records: the frame's inputs (params; with frame_data also the residency mask and spheres) by
+ * vkCmdUpdateBuffer behind a barrier, then the dispatch. The caller adds the barrier after it. */
+void fs_gpu_trace_record(fs_gpu_scene *s, VkCommandBuffer cb, const fs_gpu_trace_job *job, uint32_t sample_base,
+                         uint32_t samples, bool frame_data);
+void fs_gpu_trace_job_free(fs_gpu_trace_job *job);
+/* The trace's colour output (vec4 linear RGB per pixel, row-major at the traced width). */
+VkBuffer fs_gpu_scene_color_buffer(const fs_gpu_scene *s, VkDeviceSize *size);
 
 #endif

@@ -416,6 +416,7 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
 {
     if (pixels <= s->out_pixels) return FS_OK;
     fs_gpu *g = s->gpu;
+    if (s->out_pixels > 0) vkDeviceWaitIdle(g->device);   /* frames in flight may still use them */
     fs_vk_bindings_destroy(g, &s->bindings);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_COLOR]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
@@ -452,27 +453,32 @@ static const void *output_view(fs_gpu *g, const fs_vk_buffer *b, size_t bytes, v
     return *owned;
 }
 
-fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_frame *frame, fs_gpu_stats *stats,
-                        fs_error *err)
+void fs_gpu_trace_job_free(fs_gpu_trace_job *job)
+{
+    free(job->resident);
+    job->resident = NULL;
+}
+
+fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, int width, int height, fs_gpu_trace_job *job,
+                               fs_error *err)
 {
     fs_error local;
     if (!err) err = &local;
     fs_gpu *g = s->gpu;
+    memset(job, 0, sizeof *job);
     fs_gpu_render_desc d = desc ? *desc : (fs_gpu_render_desc){ 0 };
     const fs_camera *cam = d.camera ? d.camera : &s->camera;
     const fs_render_settings *rs = d.render ? d.render : &s->render;
-    if (stats) memset(stats, 0, sizeof *stats);
-    fs_gpu_params params;
-    fs_status st = fs_gpu_params_make(s->m, s->npolytopes, cam, rs, frame->width, frame->height, d.mode, &params, err);
+    fs_status st = fs_gpu_params_make(s->m, s->npolytopes, cam, rs, width, height, d.mode, &job->params, err);
     if (st != FS_OK) return st;
     int depth = d.depth > 0 ? d.depth : d.mode == FS_GPU_PATH ? 5 : 4;
     if (depth > FS_GPU_MAX_DEPTH) return fs_error_set(err, FS_ERR_VALUE, "depth %d > %d", depth, FS_GPU_MAX_DEPTH);
-    int spp = d.mode == FS_GPU_PATH ? (d.spp > 0 ? d.spp : 256) : 1;
-    int batch = d.spp_per_dispatch > 0 ? d.spp_per_dispatch : (spp + 31) / 32;
-    if (batch > spp) batch = spp;
-    params.depth = (uint32_t)depth;
-    params.seed = d.seed;
-    size_t pixels = (size_t)frame->width * (size_t)frame->height;
+    job->spp = d.mode == FS_GPU_PATH ? (d.spp > 0 ? d.spp : 256) : 1;
+    job->batch = d.spp_per_dispatch > 0 ? d.spp_per_dispatch : (job->spp + 31) / 32;
+    if (job->batch > job->spp) job->batch = job->spp;
+    job->params.depth = (uint32_t)depth;
+    job->params.seed = d.seed;
+    size_t pixels = (size_t)width * (size_t)height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
     if (d.nspheres < 0 || d.nspheres > FS_GPU_MAX_DYN_SPHERES || (d.nspheres > 0 && !d.spheres))
@@ -484,43 +490,132 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
                      ((res & 1) ? FS_GPU_FEAT_RESIDENCY : 0) | ((res & 2) ? FS_GPU_FEAT_DYNAMIC : 0);
         if ((st = fs_gpu_specialized_pipeline(g, s->program, f, &s->pipeline[res][mode], err)) != FS_OK) return st;
     }
-    params.ndyn_spheres = (uint32_t)d.nspheres;
-    if (d.nspheres > 0) {
-        fs_gpu_dyn_sphere ds[FS_GPU_MAX_DYN_SPHERES];
-        for (int i = 0; i < d.nspheres; i++) {
-            const fs_gpu_sphere *q = &d.spheres[i];
-            if (q->polytope < 0 || (uint32_t)q->polytope >= s->npolytopes || q->material < 0 || q->material >= s->nmaterials || !(q->radius > 0))
-                return fs_error_set(err, FS_ERR_VALUE, "dynamic sphere %d: polytope %d, material %d, radius %g", i, q->polytope, q->material, q->radius);
-            ds[i] = (fs_gpu_dyn_sphere){ .sphere = v4a(q->center, q->radius), .polytope = (uint32_t)q->polytope, .material = (uint32_t)q->material };
-        }
-        if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_DYN_SPHERES], ds, (VkDeviceSize)d.nspheres * sizeof ds[0], err)) != FS_OK) return st;
+    job->pipeline = s->pipeline[res][mode];
+    job->params.ndyn_spheres = (uint32_t)d.nspheres;
+    job->nspheres = d.nspheres;
+    for (int i = 0; i < d.nspheres; i++) {
+        const fs_gpu_sphere *q = &d.spheres[i];
+        if (q->polytope < 0 || (uint32_t)q->polytope >= s->npolytopes || q->material < 0 || q->material >= s->nmaterials || !(q->radius > 0))
+            return fs_error_set(err, FS_ERR_VALUE, "dynamic sphere %d: polytope %d, material %d, radius %g", i, q->polytope, q->material, q->radius);
+        job->spheres[i] = (fs_gpu_dyn_sphere){ .sphere = v4a(q->center, q->radius), .polytope = (uint32_t)q->polytope, .material = (uint32_t)q->material };
     }
-    {   /* always: the generic shader (also the fallback when the pipeline cache is full) reads it */
-        uint32_t *rm = malloc((size_t)s->npolytopes * 4 + 4);
-        if (!rm) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-        for (uint32_t i = 0; i < s->npolytopes; i++) rm[i] = d.resident ? d.resident[i] != 0 : 1u;
-        st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_RESIDENT], rm, (VkDeviceSize)s->npolytopes * 4, err);
-        free(rm);
-        if (st != FS_OK) return st;
+    /* always: the generic shader (also the fallback when the pipeline cache is full) reads it */
+    job->resident = malloc((size_t)s->npolytopes * 4 + 4);
+    if (!job->resident) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    for (uint32_t i = 0; i < s->npolytopes; i++) job->resident[i] = d.resident ? d.resident[i] != 0 : 1u;
+    job->gx = (uint32_t)(width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
+    job->gy = (uint32_t)(height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
+    return FS_OK;
+}
+
+/* vkCmdUpdateBuffer takes at most 65536 bytes at a time. */
+static void cmd_update(VkCommandBuffer cb, VkBuffer b, const void *data, size_t bytes)
+{
+    for (size_t off = 0; off < bytes; off += 65536) {
+        size_t n = bytes - off < 65536 ? bytes - off : 65536;
+        vkCmdUpdateBuffer(cb, b, off, n, (const char *)data + off);
     }
+}
+
+void fs_gpu_trace_record(fs_gpu_scene *s, VkCommandBuffer cb, const fs_gpu_trace_job *job, uint32_t sample_base,
+                         uint32_t samples, bool frame_data)
+{
+    fs_gpu_params params = job->params;
+    params.sample_base = sample_base;
+    params.samples = samples;
+    /* The frame's inputs go in through the command buffer, so they are ordered with the work of
+     * frames still in flight (no host write into a buffer a queued dispatch reads). */
+    VkMemoryBarrier before = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+        .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
+        .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+    };
+    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                         0, 1, &before, 0, NULL, 0, NULL);
+    cmd_update(cb, s->buffers[FS_BIND_PARAMS].buffer, &params, sizeof params);
+    if (frame_data) {
+        cmd_update(cb, s->buffers[FS_BIND_RESIDENT].buffer, job->resident, (size_t)s->npolytopes * 4);
+        if (job->nspheres > 0)
+            cmd_update(cb, s->buffers[FS_BIND_DYN_SPHERES].buffer, job->spheres, (size_t)job->nspheres * sizeof job->spheres[0]);
+    }
+    VkMemoryBarrier after = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+        .dstAccessMask = VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_SHADER_READ_BIT,
+    };
+    vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &after, 0, NULL, 0, NULL);
+    const fs_vk_program *p = &s->gpu->programs[s->program];
+    vkCmdBindPipeline(cb, VK_PIPELINE_BIND_POINT_COMPUTE, job->pipeline);
+    vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &s->bindings.set, 0, NULL);
+    vkCmdDispatch(cb, job->gx, job->gy, 1);
+}
+
+VkBuffer fs_gpu_scene_color_buffer(const fs_gpu_scene *s, VkDeviceSize *size)
+{
+    if (size) *size = s->buffers[FS_BIND_OUT_COLOR].size;
+    return s->buffers[FS_BIND_OUT_COLOR].buffer;
+}
+
+/* One batch of samples on the context's command buffer: submit, wait, timestamps. */
+static fs_status scene__run(fs_gpu_scene *s, const fs_gpu_trace_job *job, uint32_t base, uint32_t samples, bool first,
+                            double *gpu_ms, fs_error *err)
+{
+    fs_gpu *g = s->gpu;
+    *gpu_ms = 0;
+    fs_status st = fs_vk_cmd_begin(g, err);
+    if (st != FS_OK) return st;
+    if (g->timestamps) {
+        vkCmdResetQueryPool(g->cmd, g->timestamps, 0, 2);
+        vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, g->timestamps, 0);
+    }
+    fs_gpu_trace_record(s, g->cmd, job, base, samples, first);
+    VkMemoryBarrier mb = {
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+        .dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
+    };
+    vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
+                         1, &mb, 0, NULL, 0, NULL);
+    if (g->timestamps) vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, g->timestamps, 1);
+    if ((st = fs_vk_cmd_submit_wait(g, err)) != FS_OK) return st;
+    if (g->timestamps) {
+        uint64_t ts[2];
+        FS_VK_TRY(vkGetQueryPoolResults(g->device, g->timestamps, 0, 2, sizeof ts, ts, sizeof ts[0],
+                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        *gpu_ms = (double)((ts[1] - ts[0]) & g->timestamp_mask) * g->timestamp_ns * 1e-6;
+    }
+    return FS_OK;
+fail:
+    return err->status;
+}
+
+fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_frame *frame, fs_gpu_stats *stats,
+                        fs_error *err)
+{
+    fs_error local;
+    if (!err) err = &local;
+    fs_gpu *g = s->gpu;
+    fs_gpu_render_desc d = desc ? *desc : (fs_gpu_render_desc){ 0 };
+    if (stats) memset(stats, 0, sizeof *stats);
+    fs_gpu_trace_job *job = malloc(sizeof *job);
+    if (!job) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    fs_status st = fs_gpu_trace_prepare(s, &d, frame->width, frame->height, job, err);
+    if (st != FS_OK) { fs_gpu_trace_job_free(job); free(job); return st; }
+    size_t pixels = (size_t)frame->width * (size_t)frame->height;
+    int spp = job->spp, batch = job->batch;
 
     double ms_total = 0;
     int dispatches = 0;
-    uint32_t gx = (uint32_t)(frame->width + FS_GPU_LOCAL_X - 1) / FS_GPU_LOCAL_X;
-    uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
-    fs_vk_program prog = g->programs[s->program];
-    prog.pipeline = s->pipeline[res][mode];
     if (d.progress) d.progress(d.progress_user, 0.0);
     for (int done = 0; done < spp; done += batch) {
-        params.sample_base = (uint32_t)done;
-        params.samples = (uint32_t)(done + batch > spp ? spp - done : batch);
-        if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_PARAMS], &params, sizeof params, err)) != FS_OK) return st;
+        uint32_t n = (uint32_t)(done + batch > spp ? spp - done : batch);
         double ms = 0;
-        if ((st = fs_vk_dispatch(g, &prog, &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+        if ((st = scene__run(s, job, (uint32_t)done, n, done == 0, &ms, err)) != FS_OK) break;
         ms_total += ms;
         dispatches++;
-        if (d.progress) d.progress(d.progress_user, (double)(done + (int)params.samples) / spp);
+        if (d.progress) d.progress(d.progress_user, (double)(done + (int)n) / spp);
     }
+    fs_gpu_trace_job_free(job);
+    free(job);
+    if (st != FS_OK) return st;
 
     void *own_c = NULL, *own_i = NULL, *own_s = NULL;
     const float *color = output_view(g, &s->buffers[FS_BIND_OUT_COLOR], pixels * 16, &own_c, err);

@@ -121,14 +121,19 @@ static void pin_driver_for_leak_checks(void)
 #endif
 }
 
-static fs_status instance_create(bool validation, VkInstance *out, fs_error *err)
+static fs_status instance_create(bool validation, const char *const *extra, int nextra, VkInstance *out, fs_error *err)
 {
     pin_driver_for_leak_checks();
     static const char *layer = "VK_LAYER_KHRONOS_validation";
-    static const char *ext = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
     if (validation && !has_instance_layer(layer))
         return fs_error_set(err, FS_ERR_DEVICE, "validation was asked for (FS_VALIDATION=1) but %s is not "
                             "installed (Debian: vulkan-validationlayers)", layer);
+    /* the debug messenger's extension, then those the window system needs for its surface */
+    const char *ext[24];
+    uint32_t next = 0;
+    if (validation) ext[next++] = VK_EXT_DEBUG_UTILS_EXTENSION_NAME;
+    if (nextra > 23) return fs_error_set(err, FS_ERR_VALUE, "%d instance extensions asked for (at most 23)", nextra);
+    for (int i = 0; i < nextra; i++) ext[next++] = extra[i];
     VkApplicationInfo app = {
         .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO, .pApplicationName = "foldspace",
         .pEngineName = "foldspace", .apiVersion = VK_API_VERSION_1_2,
@@ -137,12 +142,15 @@ static fs_status instance_create(bool validation, VkInstance *out, fs_error *err
         .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO, .pApplicationInfo = &app,
         .pNext = validation ? &k_messenger_info : NULL,
         .enabledLayerCount = validation ? 1 : 0, .ppEnabledLayerNames = &layer,
-        .enabledExtensionCount = validation ? 1 : 0, .ppEnabledExtensionNames = &ext,
+        .enabledExtensionCount = next, .ppEnabledExtensionNames = ext,
     };
     VkResult r = vkCreateInstance(&ci, NULL, out);
     if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
         return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan driver found (vkCreateInstance: %s); install a GPU "
                             "driver or lavapipe (Debian: mesa-vulkan-drivers)", fs_vk_result_name(r));
+    if (r == VK_ERROR_EXTENSION_NOT_PRESENT && nextra > 0)
+        return fs_error_set(err, FS_ERR_DEVICE, "vkCreateInstance: the window system's surface extensions (%s...) "
+                            "are not supported by this Vulkan loader", extra[0]);
     if (r < 0) return fs_vk_error(err, r, "vkCreateInstance", __FILE__, __LINE__);
     return FS_OK;
 }
@@ -158,19 +166,40 @@ static fs_gpu_device_type device_type(VkPhysicalDeviceType t)
     }
 }
 
-static int compute_queue_family(VkPhysicalDevice pd)
+/* The first queue family with compute (and, given a surface, able to present to it): the tracer and
+ * the presenter share one queue, so a frame never leaves the device between trace and swapchain. */
+static int compute_queue_family(VkPhysicalDevice pd, VkSurfaceKHR surface)
 {
     uint32_t n = 0;
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, NULL);
     VkQueueFamilyProperties props[32];
     if (n > 32) n = 32;
     vkGetPhysicalDeviceQueueFamilyProperties(pd, &n, props);
-    for (uint32_t i = 0; i < n; i++)
-        if (props[i].queueFlags & VK_QUEUE_COMPUTE_BIT) return (int)i;
+    for (uint32_t i = 0; i < n; i++) {
+        if (!(props[i].queueFlags & VK_QUEUE_COMPUTE_BIT)) continue;
+        if (surface) {
+            VkBool32 present = VK_FALSE;
+            if (vkGetPhysicalDeviceSurfaceSupportKHR(pd, i, surface, &present) != VK_SUCCESS || !present) continue;
+        }
+        return (int)i;
+    }
     return -1;
 }
 
-static void device_info(VkPhysicalDevice pd, int index, fs_gpu_device_info *out)
+static bool has_device_extension(VkPhysicalDevice pd, const char *name)
+{
+    uint32_t n = 0;
+    if (vkEnumerateDeviceExtensionProperties(pd, NULL, &n, NULL) != VK_SUCCESS || n == 0) return false;
+    VkExtensionProperties *props = calloc(n, sizeof *props);
+    if (!props) return false;
+    bool found = false;
+    if (vkEnumerateDeviceExtensionProperties(pd, NULL, &n, props) >= 0)
+        for (uint32_t i = 0; i < n; i++) if (strcmp(props[i].extensionName, name) == 0) found = true;
+    free(props);
+    return found;
+}
+
+static void device_info(VkPhysicalDevice pd, int index, VkSurfaceKHR surface, fs_gpu_device_info *out)
 {
     VkPhysicalDeviceProperties p;
     vkGetPhysicalDeviceProperties(pd, &p);
@@ -179,7 +208,8 @@ static void device_info(VkPhysicalDevice pd, int index, fs_gpu_device_info *out)
     snprintf(out->name, sizeof out->name, "%s", p.deviceName);
     out->type = device_type(p.deviceType);
     out->api_version = p.apiVersion;
-    out->usable = p.apiVersion >= VK_API_VERSION_1_2 && compute_queue_family(pd) >= 0;
+    out->usable = p.apiVersion >= VK_API_VERSION_1_2 && compute_queue_family(pd, surface) >= 0 &&
+                  (!surface || has_device_extension(pd, VK_KHR_SWAPCHAIN_EXTENSION_NAME));
 }
 
 static fs_status enumerate(VkInstance inst, VkPhysicalDevice **pds, uint32_t *n, fs_error *err)
@@ -203,12 +233,12 @@ fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_e
     VkPhysicalDevice *pds = NULL;
     uint32_t n = 0;
     *count = 0;
-    fs_status st = instance_create(false, &inst, err);
+    fs_status st = instance_create(false, NULL, 0, &inst, err);
     if (st != FS_OK) return st;
     st = enumerate(inst, &pds, &n, err);
     if (st == FS_OK) {
         for (uint32_t i = 0; i < n; i++)
-            if ((int)i < cap) device_info(pds[i], (int)i, &out[i]);
+            if ((int)i < cap) device_info(pds[i], (int)i, VK_NULL_HANDLE, &out[i]);
         *count = (int)n;
     }
     free(pds);
@@ -246,28 +276,33 @@ static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
             return fs_error_set(err, FS_ERR_VALUE, "--device %d: there are %u Vulkan devices (0..%u); see --device list",
                                 wanted, n, n - 1);
         }
-        device_info(pds[wanted], wanted, &info);
+        device_info(pds[wanted], wanted, g->surface, &info);
         if (!info.usable) {
             free(pds);
-            return fs_error_set(err, FS_ERR_DEVICE, "device %d (%s) lacks Vulkan 1.2 or a compute queue", wanted, info.name);
+            return fs_error_set(err, FS_ERR_DEVICE, "device %d (%s) lacks Vulkan 1.2 or a compute queue%s", wanted, info.name,
+                                g->surface ? " that can present to the window" : "");
         }
         best = wanted;
     } else {
         for (uint32_t i = 0; i < n; i++) {
-            device_info(pds[i], (int)i, &info);
+            device_info(pds[i], (int)i, g->surface, &info);
             if (info.usable && device_score(info.type) > best_score) { best = (int)i; best_score = device_score(info.type); }
         }
         if (best < 0) {
             free(pds);
-            return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device with Vulkan 1.2 and a compute queue");
+            return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device with Vulkan 1.2 and a compute queue%s",
+                                g->surface ? " that can present to the window" : "");
         }
     }
     g->physical = pds[best];
-    device_info(g->physical, best, &g->info);
-    g->queue_family = (uint32_t)compute_queue_family(g->physical);
+    device_info(g->physical, best, g->surface, &g->info);
+    g->queue_family = (uint32_t)compute_queue_family(g->physical, g->surface);
     free(pds);
     return FS_OK;
 }
+
+static fs_status program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
+                                const VkDescriptorType *types, bool compile, fs_vk_program *p, fs_error *err);
 
 static bool env_flag(const char *name)
 {
@@ -293,12 +328,21 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
         else if (!strcmp(sa, "storage")) g->scene_access = FS_GPU_SCENE_STORAGE;
     }
 
-    FS_TRY(instance_create(g->validation, &g->instance, err));
+    FS_TRY(instance_create(g->validation, desc.instance_extensions, desc.ninstance_extensions, &g->instance, err));
     if (g->validation) {
         PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)
             vkGetInstanceProcAddr(g->instance, "vkCreateDebugUtilsMessengerEXT");
         if (!create) { fs_error_set(err, FS_ERR_DEVICE, "vkCreateDebugUtilsMessengerEXT not available"); goto fail; }
         FS_VK_TRY(create(g->instance, &k_messenger_info, NULL, &g->messenger));
+    }
+    if (desc.make_surface) {
+        /* the window's surface, made on this instance, so that the device chosen can present to it */
+        VkSurfaceKHR surface = VK_NULL_HANDLE;
+        if (desc.make_surface(desc.surface_user, (void *)g->instance, &surface) != 0 || !surface) {
+            fs_error_set(err, FS_ERR_DEVICE, "the window system could not make a Vulkan surface for the window");
+            goto fail;
+        }
+        g->surface = surface;
     }
     FS_TRY(pick_device(g, desc.device, err));
     vkGetPhysicalDeviceMemoryProperties(g->physical, &g->mem_props);
@@ -313,8 +357,10 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
         .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO, .queueFamilyIndex = g->queue_family,
         .queueCount = 1, .pQueuePriorities = &prio,
     };
+    const char *swapchain_ext = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
     VkDeviceCreateInfo dci = {
         .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, .queueCreateInfoCount = 1, .pQueueCreateInfos = &qci,
+        .enabledExtensionCount = g->surface ? 1 : 0, .ppEnabledExtensionNames = &swapchain_ext,
     };
     FS_VK_TRY(vkCreateDevice(g->physical, &dci, NULL, &g->device));
     vkGetDeviceQueue(g->device, g->queue_family, 0, &g->queue);
@@ -356,12 +402,14 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_OUT };
     static const int kinds[FS_BIND_COUNT] = { FS_GPU_TRACE_BINDINGS(FS_BIND_TYPE) };
 #undef FS_BIND_TYPE
+    /* Shader modules and layouts now; the generic pipelines only when used (a scene normally takes
+     * one specialized to its features), since lavapipe spends about half a second compiling each. */
 #define FS_CREATE_PROGRAM(name, spirv, nbind, scene_type) { \
         VkDescriptorType types[FS_BIND_COUNT]; \
         for (int b = 0; b < FS_BIND_COUNT; b++) \
             types[b] = kinds[b] == FS_BIND_KIND_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : \
                        kinds[b] == FS_BIND_KIND_SCENE ? scene_type : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER; \
-        FS_TRY(fs_vk_program_create(g, spirv, sizeof(spirv), nbind, types, &g->programs[FS_PROG_##name], err)); }
+        FS_TRY(program_create(g, spirv, sizeof(spirv), nbind, types, false, &g->programs[FS_PROG_##name], err)); }
     FS_GPU_PROGRAM_LIST(FS_CREATE_PROGRAM)
 #undef FS_CREATE_PROGRAM
 
@@ -384,6 +432,7 @@ void fs_gpu_destroy(fs_gpu *g)
         if (g->cmd_pool) vkDestroyCommandPool(g->device, g->cmd_pool, NULL);
         vkDestroyDevice(g->device, NULL);
     }
+    if (g->surface) vkDestroySurfaceKHR(g->instance, g->surface, NULL);
     if (g->messenger) {
         PFN_vkDestroyDebugUtilsMessengerEXT destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)
             vkGetInstanceProcAddr(g->instance, "vkDestroyDebugUtilsMessengerEXT");
@@ -396,7 +445,7 @@ void fs_gpu_destroy(fs_gpu *g)
 const fs_gpu_device_info *fs_gpu_device(const fs_gpu *g) { return &g->info; }
 
 /* ---- one-shot command buffer ---- */
-static fs_status cmd_begin(fs_gpu *g, fs_error *err)
+fs_status fs_vk_cmd_begin(fs_gpu *g, fs_error *err)
 {
     FS_VK_TRY(vkResetCommandBuffer(g->cmd, 0));
     VkCommandBufferBeginInfo bi = {
@@ -408,7 +457,7 @@ fail:
     return err->status;
 }
 
-static fs_status cmd_submit_wait(fs_gpu *g, fs_error *err)
+fs_status fs_vk_cmd_submit_wait(fs_gpu *g, fs_error *err)
 {
     FS_VK_TRY(vkEndCommandBuffer(g->cmd));
     VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &g->cmd };
@@ -506,10 +555,10 @@ fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDe
     fs_status st = fs_vk_buffer_create(g, size, 0, FS_MEM_HOST, &staging, err);
     if (st != FS_OK) return st;
     memcpy(staging.map, data, size);
-    if ((st = cmd_begin(g, err)) == FS_OK) {
+    if ((st = fs_vk_cmd_begin(g, err)) == FS_OK) {
         VkBufferCopy region = { .size = size };
         vkCmdCopyBuffer(g->cmd, staging.buffer, b->buffer, 1, &region);
-        st = cmd_submit_wait(g, err);
+        st = fs_vk_cmd_submit_wait(g, err);
     }
     fs_vk_buffer_destroy(g, &staging);
     return st;
@@ -524,13 +573,13 @@ fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, Vk
     fs_vk_buffer staging;
     fs_status st = fs_vk_buffer_create(g, size, 0, FS_MEM_HOST, &staging, err);
     if (st != FS_OK) return st;
-    if ((st = cmd_begin(g, err)) == FS_OK) {
+    if ((st = fs_vk_cmd_begin(g, err)) == FS_OK) {
         VkBufferCopy region = { .size = size };
         vkCmdCopyBuffer(g->cmd, b->buffer, staging.buffer, 1, &region);
         VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
                                .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
         vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
-        st = cmd_submit_wait(g, err);
+        st = fs_vk_cmd_submit_wait(g, err);
     }
     if (st == FS_OK) memcpy(data, staging.map, size);
     fs_vk_buffer_destroy(g, &staging);
@@ -540,6 +589,28 @@ fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, Vk
 /* ---- programs ---- */
 fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
                                const VkDescriptorType *types, fs_vk_program *p, fs_error *err)
+{
+    return program_create(g, spirv, spirv_bytes, nbindings, types, true, p, err);
+}
+
+/* The generic pipeline of a program made without one (compile false): on first use. */
+static fs_status program_generic(fs_gpu *g, fs_vk_program *p, fs_error *err)
+{
+    if (p->pipeline) return FS_OK;
+    VkComputePipelineCreateInfo cpi = {
+        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
+                   .module = p->module, .pName = "main" },
+        .layout = p->layout,
+    };
+    FS_VK_TRY(vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &cpi, NULL, &p->pipeline));
+    return FS_OK;
+fail:
+    return err->status;
+}
+
+static fs_status program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_bytes, uint32_t nbindings,
+                                const VkDescriptorType *types, bool compile, fs_vk_program *p, fs_error *err)
 {
     VkShaderModule module = VK_NULL_HANDLE;
     memset(p, 0, sizeof *p);
@@ -565,14 +636,9 @@ fs_status fs_vk_program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_by
         .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = spirv_bytes, .pCode = spirv,
     };
     FS_VK_TRY(vkCreateShaderModule(g->device, &smi, NULL, &module));
-    VkComputePipelineCreateInfo cpi = {
-        .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
-        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
-                   .module = module, .pName = "main" },
-        .layout = p->layout,
-    };
-    FS_VK_TRY(vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &cpi, NULL, &p->pipeline));
     p->module = module;
+    module = VK_NULL_HANDLE;
+    if (compile) FS_TRY(program_generic(g, p, err));
     return FS_OK;
 fail:
     if (module) vkDestroyShaderModule(g->device, module, NULL);
@@ -582,14 +648,15 @@ fail:
 
 fs_status fs_gpu_specialized_pipeline(fs_gpu *g, int prog, uint32_t features, VkPipeline *out, fs_error *err)
 {
-    const fs_vk_program *p = &g->programs[prog];
-    if (features == FS_GPU_FEAT_ALL) { *out = p->pipeline; return FS_OK; }
+    fs_vk_program *p = &g->programs[prog];
+    if (features == FS_GPU_FEAT_ALL) { FS_TRY(program_generic(g, p, err)); *out = p->pipeline; return FS_OK; }
     for (int i = 0; i < g->nspecialized; i++)
         if (g->specialized[i].program == prog && g->specialized[i].features == features) {
             *out = g->specialized[i].pipeline;
             return FS_OK;
         }
     if (g->nspecialized == (int)(sizeof g->specialized / sizeof g->specialized[0])) {
+        FS_TRY(program_generic(g, p, err));
         *out = p->pipeline;   /* cache full: the generic pipeline gives the same picture */
         return FS_OK;
     }
@@ -672,7 +739,7 @@ fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings
                          uint32_t gx, uint32_t gy, uint32_t gz, double *gpu_ms, fs_error *err)
 {
     if (gpu_ms) *gpu_ms = 0;
-    fs_status st = cmd_begin(g, err);
+    fs_status st = fs_vk_cmd_begin(g, err);
     if (st != FS_OK) return st;
     if (g->timestamps) {
         vkCmdResetQueryPool(g->cmd, g->timestamps, 0, 2);
@@ -689,7 +756,7 @@ fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings
                          VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
     if (g->timestamps)
         vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, g->timestamps, 1);
-    st = cmd_submit_wait(g, err);
+    st = fs_vk_cmd_submit_wait(g, err);
     if (st != FS_OK) return st;
     if (g->timestamps && gpu_ms) {
         uint64_t ts[2];

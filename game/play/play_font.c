@@ -1,5 +1,5 @@
-/* play_font.c - a 5x7 bitmap font for the HUD line, drawn straight into an fs_frame (linear RGB):
- * digits, capitals (lower case is drawn as capitals) and a little punctuation. */
+/* play_font.c - a 5x7 bitmap font for the HUD: digits, capitals (lower case is drawn as capitals)
+ * and a little punctuation, handed to the presenter, which draws it on the device (present.comp). */
 #include <ctype.h>
 
 #include "play_local.h"
@@ -71,52 +71,19 @@ static const unsigned char *play__rows(char c)
     return k_glyphs[0].rows; /* unknown: blank */
 }
 
-static void play__px(fs_frame *f, int x, int y, const float rgb[3])
-{
-    if (x < 0 || y < 0 || x >= f->width || y >= f->height) return;
-    float *p = &f->rgb[3 * ((size_t)y * (size_t)f->width + (size_t)x)];
-    p[0] = rgb[0]; p[1] = rgb[1]; p[2] = rgb[2];
-}
-
 int play_text_width(const char *s, int scale) { return (int)strlen(s) * 6 * scale; }
 
-void play_draw_text(fs_frame *f, int x, int y, int scale, const char *s, const float rgb[3], bool shadow)
+const unsigned char (*play_font_table(void))[7]
 {
-    static const float black[3] = { 0, 0, 0 };
-    for (int pass = shadow ? 0 : 1; pass < 2; pass++) {
-        int ox = pass == 0 ? scale : 0, oy = pass == 0 ? scale : 0;
-        const float *col = pass == 0 ? black : rgb;
-        int cx = x;
-        for (const char *c = s; *c; c++, cx += 6 * scale) {
-            const unsigned char *rows = play__rows(*c);
-            for (int r = 0; r < 7; r++)
-                for (int b = 0; b < 5; b++)
-                    if (rows[r] & (1 << (4 - b)))
-                        for (int sy = 0; sy < scale; sy++)
-                            for (int sx = 0; sx < scale; sx++) play__px(f, cx + b * scale + sx + ox, y + r * scale + sy + oy, col);
+    static unsigned char table[128][7];
+    static bool made;
+    if (!made) {
+        for (int c = 0; c < 128; c++) {
+            /* lower case as capitals, except 'x' which has its own glyph (as play__rows does) */
+            const unsigned char *rows = play__rows((char)c);
+            memcpy(table[c], rows, 7);
         }
+        made = true;
     }
-}
-
-void play_fill_rect(fs_frame *f, int x0, int y0, int x1, int y1, const float rgb[3], float alpha)
-{
-    for (int y = y0 < 0 ? 0 : y0; y < y1 && y < f->height; y++)
-        for (int x = x0 < 0 ? 0 : x0; x < x1 && x < f->width; x++) {
-            float *p = &f->rgb[3 * ((size_t)y * (size_t)f->width + (size_t)x)];
-            for (int k = 0; k < 3; k++) p[k] = p[k] * (1 - alpha) + rgb[k] * alpha;
-        }
-}
-
-void play_fill_disc(fs_frame *f, double cx, double cy, double r, const float rgb[3])
-{
-    int x0 = (int)floor(cx - r), x1 = (int)ceil(cx + r), y0 = (int)floor(cy - r), y1 = (int)ceil(cy + r);
-    for (int y = y0; y <= y1; y++)
-        for (int x = x0; x <= x1; x++) {
-            double dx = x + 0.5 - cx, dy = y + 0.5 - cy, d = sqrt(dx * dx + dy * dy);
-            if (d <= r) {
-                float shade = d > r - 1.5 ? 0.15f : 1.0f; /* dark rim */
-                float c[3] = { rgb[0] * shade, rgb[1] * shade, rgb[2] * shade };
-                play__px(f, x, y, c);
-            }
-        }
+    return (const unsigned char (*)[7])table;
 }

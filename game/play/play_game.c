@@ -62,6 +62,7 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     g->resident = calloc((size_t)w->npolytopes, 1);
     if (!g->resident) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     g->budget = w->render.max_distance > 0 ? w->render.max_distance : 60;
+    g->sim_speed = 1.0;
     /* guides */
     if (!o->no_guides) {
         char path[1200];
@@ -101,6 +102,7 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
 
 void play_game_destroy(play_game *g)
 {
+    fs_gpu_present_destroy(g->present);
     for (int i = 0; i < g->nagents; i++) fs_nav_agent_free(&g->agents[i].a);
     fs_gpu_scene_destroy(g->scene);
     fs_gpu_destroy(g->gpu);
@@ -157,7 +159,10 @@ void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, si
 {
     fs_camera cam;
     play_game_camera(g, &cam);
-    snprintf(out, n, "FPS %.1f | ROOM %s | RESIDENT %d/%d | %dx%d | TICK %llu%s", fps, g->w->polytopes[cam.polytope].name,
+    char f[32];
+    if (fps > 0) snprintf(f, sizeof f, "%.1f", fps);
+    else snprintf(f, sizeof f, "--");   /* nothing measured yet (the first frame) */
+    snprintf(out, n, "FPS %s | ROOM %s | RESIDENT %d/%d | %dx%d | TICK %llu%s", f, g->w->polytopes[cam.polytope].name,
              g->nresident, g->w->npolytopes, rw, rh, (unsigned long long)g->player.ticks, g->replaying ? " | REPLAY" : "");
 }
 
@@ -250,14 +255,16 @@ static int game__agent_spheres(const play_game *g, fs_gpu_sphere *out, int cap)
     return n;
 }
 
-static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
+/* The guides' names above their heads, at output resolution (ow x oh), where the camera sees them. */
+static int game__markers(play_game *g, int ow, int oh, const fs_camera *cam, fs_gpu_overlay_text *out, int cap)
 {
     const fs_world *w = g->w;
-    if (w->m != 3) return;
+    int n = 0;
+    if (w->m != 3) return 0;
     double left[3];
     fs_camera_left(cam, left);
-    double ty = tan(cam->fov_deg * M_PI / 360.0), tx = ty * f->width / f->height;
-    for (int i = 0; i < g->nagents; i++) {
+    double ty = tan(cam->fov_deg * M_PI / 360.0), tx = ty * ow / oh;
+    for (int i = 0; i < g->nagents && n < cap; i++) {
         double p[3], door_x[3];
         int via;
         const fs_nav_player *b = &g->agents[i].a.body;
@@ -268,71 +275,120 @@ static void game__markers(play_game *g, fs_frame *f, const fs_camera *cam)
         if (z < 0.2) continue;
         double x = d[0] * left[0] + d[1] * left[1] + d[2] * left[2], y = d[0] * cam->up[0] + d[1] * cam->up[1] + d[2] * cam->up[2];
         double u = -(x / z) / tx, v = (y / z) / ty; /* docs/shading.md: dir = view - u tx left + v ty up */
-        double px = (u + 1) * 0.5 * f->width, py = (1 - v) * 0.5 * f->height;
-        double rad = g->bp.radius / z / ty * 0.5 * f->height;
-        if (px < -rad || px > f->width + rad || py < -rad || py > f->height + rad) continue;
-        int sc = f->height >= 500 ? 2 : 1;
-        play_draw_text(f, (int)(px - play_text_width(g->agents[i].def.name, sc) / 2), (int)(py - rad - 10 * sc), sc,
-                       g->agents[i].def.name, g->agents[i].color, true);
+        double px = (u + 1) * 0.5 * ow, py = (1 - v) * 0.5 * oh;
+        double rad = g->bp.radius / z / ty * 0.5 * oh;
+        if (px < -rad || px > ow + rad || py < -rad || py > oh + rad) continue;
+        int sc = oh >= 500 ? 2 : 1;
+        const float *c = g->agents[i].color;
+        out[n++] = (fs_gpu_overlay_text){ .x = (int)(px - play_text_width(g->agents[i].def.name, sc) / 2), .y = (int)(py - rad - 10 * sc),
+                                          .scale = sc, .shadow = true, .rgb = { c[0], c[1], c[2] }, .text = g->agents[i].def.name };
     }
+    return n;
 }
 
-void play_game_render(play_game *g, fs_frame *f, double fps, bool hud)
+fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_error *err)
+{
+    g->gpu = gpu;
+    g->gpu_tried = true;
+    /* Agents are traced as dynamic spheres: each gets a material of its own colour, added before
+     * the scene is uploaded (materials are not sorted, so indices stay valid). */
+    for (int i = 0; i < g->nagents; i++) {
+        fs_material m = { .diffuse = { g->agents[i].color[0], g->agents[i].color[1], g->agents[i].color[2] },
+                          .specular = { 0.4f, 0.4f, 0.4f }, .shininess = 32 };
+        snprintf(m.name, sizeof m.name, "play:agent%d", i);
+        fs_error merr = { 0 };
+        if (fs_world_add_material(g->w, &m, &g->agent_material[i], &merr) != FS_OK) g->agent_material[i] = -1;
+    }
+    fs_status st = fs_gpu_scene_create(gpu, g->w, &g->scene, err);
+    if (st != FS_OK) return st;
+    if (!g->present) {
+        fs_gpu_present_desc pd = { .width = out_w, .height = out_h, .font = play_font_table() };
+        st = fs_gpu_present_create(gpu, &pd, &g->present, err);
+    }
+    return st;
+}
+
+static const float k_hud_fg[3] = { 1, 1, 0.85f }, k_warn[3] = { 1.0f, 0.25f, 0.15f };
+
+fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs_gpu_present_timing *done, fs_error *err)
 {
     fs_camera cam;
     play_game_camera(g, &cam);
     g->nresident = fs_nav_resident(g->w, cam.polytope, cam.pos, g->budget, g->resident);
-    if (!g->gpu_tried) {
-        g->gpu_tried = true;
-        fs_error err = { 0 };
-        fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
-        /* Agents are traced as dynamic spheres: each gets a material of its own colour, added
-         * before the scene is uploaded (materials are not sorted, so indices stay valid). */
-        for (int i = 0; i < g->nagents; i++) {
-            fs_material m = { .diffuse = { g->agents[i].color[0], g->agents[i].color[1], g->agents[i].color[2] },
-                              .specular = { 0.4f, 0.4f, 0.4f }, .shininess = 32 };
-            snprintf(m.name, sizeof m.name, "play:agent%d", i);
-            if (fs_world_add_material(g->w, &m, &g->agent_material[i], &err) != FS_OK) g->agent_material[i] = -1;
-        }
-        if (fs_gpu_create(&desc, &g->gpu, &err) != FS_OK || fs_gpu_scene_create(g->gpu, g->w, &g->scene, &err) != FS_OK) {
-            char msg[1400];
-            fs_error_format(&err, msg, sizeof msg);
-            fprintf(stderr, "play: no GPU tracer (%s); frames stay dark\n", msg);
-            fs_gpu_scene_destroy(g->scene);
-            fs_gpu_destroy(g->gpu);
-            g->scene = NULL;
-            g->gpu = NULL;
-        }
-    }
-    bool ok = false;
-    if (g->scene) {
-        fs_error err = { 0 };
-        fs_gpu_sphere spheres[4 * PLAY_MAX_AGENTS];
-        int ns = game__agent_spheres(g, spheres, 4 * PLAY_MAX_AGENTS);
-        fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns };
-        ok = fs_gpu_render(g->scene, &rd, f, NULL, &err) == FS_OK;
-        if (!ok) fprintf(stderr, "play: render failed: %s\n", err.msg);
-    }
-    if (!ok) memset(f->rgb, 0, sizeof(float) * 3 * (size_t)f->width * (size_t)f->height);
-    game__markers(g, f, &cam);
+    int ow, oh;
+    fs_gpu_present_size(g->present, &ow, &oh);
+    fs_gpu_sphere spheres[4 * PLAY_MAX_AGENTS];
+    int ns = game__agent_spheres(g, spheres, 4 * PLAY_MAX_AGENTS);
+    fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns };
+    fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 2];
+    fs_gpu_overlay_rect rects[2];
+    int nt = game__markers(g, ow, oh, &cam, texts, PLAY_MAX_AGENTS), nr = 0;
+    char line[256], warn[160];
     if (hud) {
-        char line[256];
-        play_game_hud(g, fps, f->width, f->height, line, sizeof line);
-        int sc = f->height >= 700 ? 2 : 1;
-        static const float bg[3] = { 0, 0, 0 }, fg[3] = { 1, 1, 0.85f };
-        play_fill_rect(f, 0, 0, f->width, 11 * sc, bg, 0.55f);
-        play_draw_text(f, 3 * sc, 2 * sc, sc, line, fg, false);
+        /* text at output resolution: 2x the 5x7 font from 700 px high, 3x from 1400 */
+        int sc = oh >= 1400 ? 3 : oh >= 700 ? 2 : 1;
+        play_game_hud(g, fps, rw, rh, line, sizeof line);
+        rects[nr++] = (fs_gpu_overlay_rect){ 0, 0, ow, 11 * sc, { 0, 0, 0 }, 0.55f };
+        texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 2 * sc, .scale = sc, .rgb = { k_hud_fg[0], k_hud_fg[1], k_hud_fg[2] }, .text = line };
+        if (g->sim_speed < 0.95) {
+            /* the clock caps catch-up per frame (fs_nav_clock.max_frame): say that the game runs slow */
+            snprintf(warn, sizeof warn, "SIMULATION BEHIND: %.0f%% SPEED (UNDER %.0f TICKS/S)", 100 * g->sim_speed, 1.0 / g->clock.dt);
+            rects[nr++] = (fs_gpu_overlay_rect){ 0, 11 * sc, ow, 22 * sc, { 0.2f, 0, 0 }, 0.6f };
+            texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 13 * sc, .scale = sc, .rgb = { k_warn[0], k_warn[1], k_warn[2] }, .text = warn };
+        }
     }
+    fs_gpu_frame_desc fd = { .scene = g->scene, .render = &rd, .render_width = rw, .render_height = rh,
+                             .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
+    return fs_gpu_present_frame(g->present, &fd, done, err);
 }
 
-fs_status play_game_screenshot(play_game *g, const char *prefix, fs_frame *f, fs_error *err)
+fs_status play_game_loading(fs_gpu_present *p, const char *title, const char *stage, double fraction, fs_error *err)
+{
+    int ow, oh;
+    fs_gpu_present_size(p, &ow, &oh);
+    int sc = oh >= 1400 ? 6 : oh >= 700 ? 4 : 2;
+    int bw = ow * 6 / 10, bx = (ow - bw) / 2, by = oh / 2, bh = 4 * sc;
+    if (fraction < 0) fraction = 0;
+    if (fraction > 1) fraction = 1;
+    char pct[32];
+    snprintf(pct, sizeof pct, "%d%%", (int)(100 * fraction + 0.5));
+    fs_gpu_overlay_rect rects[2] = {
+        { bx, by, bx + bw, by + bh, { 0.15f, 0.15f, 0.18f }, 1.0f },
+        { bx, by, bx + (int)(bw * fraction), by + bh, { 0.9f, 0.75f, 0.2f }, 1.0f },
+    };
+    fs_gpu_overlay_text texts[3] = {
+        { .x = bx, .y = by - 12 * sc, .scale = sc, .rgb = { 1, 1, 1 }, .text = title },
+        { .x = bx, .y = by + bh + 4 * sc, .scale = sc / 2, .rgb = { 0.8f, 0.8f, 0.8f }, .text = stage },
+        { .x = bx + bw - play_text_width(pct, sc / 2), .y = by + bh + 4 * sc, .scale = sc / 2, .rgb = { 0.8f, 0.8f, 0.8f }, .text = pct },
+    };
+    fs_gpu_frame_desc fd = { .background = { 0.02f, 0.02f, 0.03f }, .rects = rects, .nrects = 2, .texts = texts, .ntexts = 3 };
+    return fs_gpu_present_frame(p, &fd, NULL, err);
+}
+
+fs_status play_game_screenshot(play_game *g, const char *prefix, fs_error *err)
 {
     char path[1200];
     snprintf(path, sizeof path, "%s_%05llu.png", prefix, (unsigned long long)g->player.ticks);
-    fs_status st = fs_frame_write_png(f, path, err);
+    uint8_t *rgb = NULL;
+    int w = 0, h = 0;
+    fs_status st = fs_gpu_present_read(g->present, &rgb, &w, &h, err);
+    if (st == FS_OK) st = fs_write_png_rgb8(path, w, h, rgb, err);
+    free(rgb);
     if (st == FS_OK) {
         g->shots_taken++;
-        printf("screenshot %s\n", path);
+        printf("screenshot %s (%dx%d)\n", path, w, h);
     }
     return st;
+}
+
+void play_bench_input(uint64_t tick, double tick_rate, fs_nav_input *in)
+{
+    /* Walk forward turning slowly, with a sideways step and a look up and down now and then, so
+     * the view sweeps walls, doors and the rooms beyond; the same input on every level and run. */
+    memset(in, 0, sizeof *in);
+    double t = (double)tick / tick_rate;
+    in->fwd = 1.0f;
+    in->side = (float)(fmod(t, 8.0) < 2.0 ? 0.5 : 0.0);
+    in->yaw = (float)(0.6 / tick_rate * (fmod(t, 12.0) < 6.0 ? 1.0 : -1.0));
+    in->pitch = (float)(0.15 / tick_rate * sin(t * 0.7));
 }

@@ -9,6 +9,7 @@
 #include <string.h>
 
 #include "fs_gpu.h"
+#include "fs_gpu_present.h"
 #include "fs_image.h"
 #include "fs_nav.h"
 #include "fs_world.h"
@@ -27,11 +28,49 @@ typedef struct play_opts {
     bool headless;
     int width, height;             /* window size, or the headless render size */
     double target_fps;             /* window: the render scale adapts to hold this */
+    double render_scale;           /* > 0: fixed render scale (fraction of the window), no adaptation */
+    int bench;                     /* > 0: a scripted walk of this many frames, timed (play --bench N) */
     double tick_rate;
     bool no_guides;
     bool fly;                      /* free camera of paper Sec. 3.2 instead of the walker */
     bool quiet;
 } play_opts;
+
+/* Per-frame timings of a run: the exit summary and `play --bench`. */
+typedef struct play_frame_stat {
+    double frame_ms;               /* host wall time from this frame's start to the next's */
+    double sim_ms;                 /* host: the simulation ticks of the frame */
+    double trace_ms, scale_ms;     /* device: trace pass, scaling + HUD pass + copy (timestamps) */
+    double host_present_ms;        /* host: acquire + present + waiting for a frame slot */
+    int rw, rh;                    /* traced size */
+    int ticks;                     /* simulation ticks in the frame */
+    uint64_t pframe;               /* the presenter's number of the frame (fs_gpu_present_count before it) */
+} play_frame_stat;
+
+typedef struct play_stats {
+    play_frame_stat *f;
+    int n, cap;
+    int out_w, out_h;
+} play_stats;
+void play_stats_push(play_stats *s, const play_frame_stat *f);
+/* Device timings arrive frames later (frames in flight): matched by frame number. */
+void play_stats_device(play_stats *s, const fs_gpu_present_timing *t);
+void play_stats_free(play_stats *s);
+/* The summary: frames, fps, frame-time p50/p95/p99, render sizes, the split between trace,
+ * present and simulation; `skip` first frames (pipeline compile, warm-up) left out. */
+void play_stats_print(const play_stats *s, FILE *out, const char *label, int skip);
+
+/* The render scale controller: a per-pixel cost model fitted to the device's trace time of each
+ * finished frame, so one measurement sets the next scale (no slow multiplicative crawl). */
+typedef struct play_scaler {
+    double scale;                  /* fraction of the window's width and height */
+    double min_scale;              /* 64 px wide at least, whatever the window */
+    double ns_per_px;              /* fitted trace cost, 0 until the first measurement */
+    double fixed_ms;               /* fitted cost that does not grow with the render size */
+    bool fixed;
+} play_scaler;
+void play_scaler_init(play_scaler *c, double start, int window_w, bool fixed);
+void play_scaler_update(play_scaler *c, const fs_gpu_present_timing *t, double target_fps, int window_w, int window_h);
 
 typedef struct play_agent {
     fs_nav_agent a;
@@ -59,7 +98,9 @@ typedef struct play_game {
     double budget;
     fs_gpu *gpu;
     fs_gpu_scene *scene;
+    fs_gpu_present *present;
     bool gpu_tried;
+    double sim_speed;              /* simulated seconds per wall second over the last second (1 when keeping up) */
     double fov;
     int shots_taken;
     bool fly;
@@ -73,19 +114,30 @@ void play_game_destroy(play_game *g);
 void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot);
 bool play_game_replay_done(const play_game *g);
 void play_game_camera(const play_game *g, fs_camera *cam);
-/* Render the player's view with the GPU tracer (lazily created; a failure is reported once and the
- * frame is left dark), then the guides' markers and the HUD line. */
-void play_game_render(play_game *g, fs_frame *f, double fps, bool hud);
+/* The tracer: g->gpu (made by the caller: with the window's surface, or plain for headless) takes
+ * the scene (agent materials added first) and a presenter of out_w x out_h (offscreen without a
+ * surface). */
+fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_error *err);
+/* One frame: the player's view traced at rw x rh, scaled to the output, the guides' names and the
+ * HUD drawn at output resolution (on the device); *done gets the timing of a finished frame. */
+fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs_gpu_present_timing *done, fs_error *err);
+/* A loading screen: title, stage text and a progress bar (fraction in [0, 1]). */
+fs_status play_game_loading(fs_gpu_present *p, const char *title, const char *stage, double fraction, fs_error *err);
 void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, size_t n);
-fs_status play_game_screenshot(play_game *g, const char *prefix, fs_frame *f, fs_error *err);
+/* The last presented frame, at output size, to PREFIX_<tick>.png. */
+fs_status play_game_screenshot(play_game *g, const char *prefix, fs_error *err);
+/* The scripted walk of `play --bench`: input of tick t (walks, turns, sometimes back). */
+void play_bench_input(uint64_t tick, double tick_rate, fs_nav_input *in);
 
 /* play_font.c */
+/* The font as 128 ASCII glyphs of 7 rows (5 bits, bit 4 leftmost) for the presenter. */
+const unsigned char (*play_font_table(void))[7];
 int play_text_width(const char *s, int scale);
-void play_draw_text(fs_frame *f, int x, int y, int scale, const char *s, const float rgb[3], bool shadow);
-void play_fill_rect(fs_frame *f, int x0, int y0, int x1, int y1, const float rgb[3], float alpha);
-void play_fill_disc(fs_frame *f, double cx, double cy, double r, const float rgb[3]);
 
-/* play_window.c: GLFW window + Vulkan swapchain presenting fs_frames; returns the exit code. */
+/* play_window.c: opens the window, makes the tracer on its surface, shows the loading screen while
+ * play_game_create(g, o) and the GPU scene load, then runs the frames; returns the exit code. */
 int play_window_run(play_game *g, const play_opts *o);
+/* `play --bench N --headless`: the same frame loop offscreen at o->width x o->height (g created). */
+int play_headless_bench(play_game *g, const play_opts *o);
 
 #endif
