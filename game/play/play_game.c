@@ -308,7 +308,7 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
     return st;
 }
 
-static const float k_hud_fg[3] = { 1, 1, 0.85f }, k_warn[3] = { 1.0f, 0.25f, 0.15f };
+static const float k_hud_fg[3] = { 1, 1, 0.85f }, k_warn[3] = { 1.0f, 0.55f, 0.35f };
 
 fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs_gpu_present_timing *done, fs_error *err)
 {
@@ -333,7 +333,7 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
         if (g->sim_speed < 0.95) {
             /* the clock caps catch-up per frame (fs_nav_clock.max_frame): say that the game runs slow */
             snprintf(warn, sizeof warn, "SIMULATION BEHIND: %.0f%% SPEED (UNDER %.0f TICKS/S)", 100 * g->sim_speed, 1.0 / g->clock.dt);
-            rects[nr++] = (fs_gpu_overlay_rect){ 0, 11 * sc, ow, 22 * sc, { 0.2f, 0, 0 }, 0.6f };
+            rects[nr++] = (fs_gpu_overlay_rect){ 0, 11 * sc, ow, 22 * sc, { 0.12f, 0, 0 }, 0.85f };
             texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 13 * sc, .scale = sc, .rgb = { k_warn[0], k_warn[1], k_warn[2] }, .text = warn };
         }
     }

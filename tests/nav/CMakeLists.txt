@@ -23,6 +23,12 @@ if(TARGET fs_gpu AND TARGET glfw)
   set(NAV_PLAY_ENV ${FS_TEST_ENV})
   list(TRANSFORM NAV_PLAY_ENV REPLACE "detect_leaks=1" "detect_leaks=0")
   set_tests_properties(nav_play_headless PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
+  # the presenter against the headless tracer and a CPU bilinear filter, and the scale controller
+  add_executable(test_nav_present test_nav_present.c ${FS_ROOT}/game/play/play_font.c ${FS_ROOT}/game/play/play_stats.c)
+  target_include_directories(test_nav_present PRIVATE ${FS_ROOT}/game)
+  target_link_libraries(test_nav_present PRIVATE fs_nav fs_level fs_gpu fs_image fs_world fs_math fs_testlib m)
+  add_test(NAME nav_present COMMAND test_nav_present)
+  set_tests_properties(nav_present PROPERTIES LABELS gpu ENVIRONMENT "${NAV_PLAY_ENV}")
   find_program(XVFB_RUN xvfb-run)
   if(XVFB_RUN)
     add_test(NAME nav_play_window

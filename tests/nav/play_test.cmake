@@ -31,6 +31,17 @@ if(MODE STREQUAL "headless")
   if(NOT rc4 EQUAL 0 OR NOT out4 MATCHES "final: tick 153 room gray [^\n]* crossings 1 \\(fly\\)")
     message(FATAL_ERROR "fly replay: ${rc4} ${out4}")
   endif()
+  # the screenshot comes from the presenter at output size
+  if(NOT err MATCHES "no GPU tracer" AND NOT out MATCHES "screenshot [^\n]*headless_00133.png \\(640x360\\)")
+    message(FATAL_ERROR "screenshot not at the output size")
+  endif()
+  # play --bench offscreen: the timing summary
+  execute_process(COMMAND ${DRIVER} ${level} --headless --bench 8 --size 160x90 RESULT_VARIABLE rc5 OUTPUT_VARIABLE out5 ERROR_VARIABLE err5)
+  message("${out5}${err5}")
+  if(NOT rc5 EQUAL 0 OR NOT out5 MATCHES "bench: [0-9]+ frames in [^\n]* fps; frame time p50 [^\n]* p95 [^\n]* p99"
+     OR NOT out5 MATCHES "bench: per frame: trace [^\n]* present [^\n]* simulation")
+    message(FATAL_ERROR "play --bench: ${rc5}")
+  endif()
 else()
   execute_process(COMMAND ${XVFB_RUN} -a -s "-screen 0 1280x720x24" ${DRIVER} ${level} --replay ${script} --max-frames 20
                           --size 640x360 --shots ${OUT}/window
@@ -41,5 +52,8 @@ else()
   endif()
   if(NOT out MATCHES "window: [0-9]+ frames")
     message(FATAL_ERROR "no frames presented")
+  endif()
+  if(NOT out MATCHES "frames: [0-9]+ frames in [^\n]* p95")
+    message(FATAL_ERROR "no frame-time summary at exit")
   endif()
 endif()
