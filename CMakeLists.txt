@@ -44,5 +44,10 @@ foreach(sub shaders game)
   endif()
 endforeach()
 
+# Benchmarks that are programs of their own (bench/*/).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale/CMakeLists.txt)
+  add_subdirectory(bench/scale)
+endif()
+
 enable_testing()
 add_subdirectory(tests)

@@ -91,6 +91,9 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const struct fs_l
 void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
 /* The access path the scene ended up with (never AUTO). */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
+/* Bytes of device buffers the scene holds (scene arrays and frame outputs), and its light-ray paths. */
+uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s);
+uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s);
 
 typedef enum fs_gpu_mode {
     FS_GPU_PHONG = 0,            /* Phong with shadow rays along the light-ray paths (docs/shading.md) */

@@ -325,6 +325,7 @@ struct fs_gpu_scene {
     fs_render_settings render;
     fs_vk_buffer buffers[FS_BIND_COUNT];
     size_t out_pixels;           /* capacity of the output buffers */
+    uint32_t npaths;             /* light-ray paths uploaded */
     fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
 };
 
@@ -357,6 +358,7 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->m = w->m;
     s->npolytopes = hs.npolytopes;
     s->nmaterials = (int)hs.nmaterials;
+    s->npaths = hs.npaths;
     s->camera = w->camera;
     s->render = w->render;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
@@ -411,6 +413,15 @@ fail:
 }
 
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s) { return s->access; }
+
+uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s)
+{
+    uint64_t n = 0;
+    for (int i = 0; i < FS_BIND_COUNT; i++) n += s->buffers[i].size;
+    return n;
+}
+
+uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s) { return s->npaths; }
 
 static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
 {

@@ -1,0 +1,226 @@
+/* scale_bench.c - how frame time, load time and GPU memory grow with the size of the world.
+ *
+ *   build/bench/scale/fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both]
+ *
+ * Generates furnished worlds (no files): a corridor of N cubic rooms along x, and a 3-D grid of N
+ * rooms with doors to the six neighbours (floors and ceilings too); every room has a ball, a crate
+ * and a light. Each world gets exact poses (in R^4, flat), so streaming by L2 distance applies. Per world:
+ * the load time (world build + finalize + GPU scene upload with the light-ray paths), the GPU scene
+ * memory, the resident count of the camera (fs_nav_resident, budget = max_distance), and the median
+ * frame time of K frames (fs_gpu_render, Phong with shadows, residency mask on, as `play` renders),
+ * wall and device (timestamps). Then the least-squares exponent b of frame time ~ N^b per shape. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "fs_gpu.h"
+#include "fs_image.h"
+#include "fs_light.h"
+#include "fs_nav.h"
+#include "fs_world.h"
+
+static double now_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
+}
+
+#define TRY(x) do { if ((x) != FS_OK) { fprintf(stderr, "scale_bench: %s: %s\n", #x, err.msg); goto fail; } } while (0)
+
+/* dims: rooms along x, y, z (corridor: N x 1 x 1). */
+static fs_world *make_world(int nx, int ny, int nz)
+{
+    fs_world *w = fs_world_create(3);
+    fs_error err = { 0 };
+    fs_material walls = { .name = "wall", .diffuse = { 0.6f, 0.6f, 0.62f }, .shininess = 16 };
+    fs_material floor = { .name = "floor", .diffuse = { 0.55f, 0.5f, 0.45f }, .checker_color = { 0.3f, 0.27f, 0.24f },
+                          .checker_scale = 0.5f, .shininess = 16 };
+    fs_material ball = { .name = "ball", .diffuse = { 0.8f, 0.3f, 0.2f }, .specular = { 0.5f, 0.5f, 0.5f }, .shininess = 40 };
+    int mw, mf, mb;
+    TRY(fs_world_add_material(w, &walls, &mw, &err));
+    TRY(fs_world_add_material(w, &floor, &mf, &err));
+    TRY(fs_world_add_material(w, &ball, &mb, &err));
+    const double L = 3;
+    double size[3] = { L, L, L };
+    for (int k = 0; k < nz; k++)
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                char nm[48];
+                snprintf(nm, sizeof nm, "r%d_%d_%d", i, j, k);
+                int p;
+                TRY(fs_world_add_box(w, nm, size, mw, &p, &err));
+                w->polytopes[p].facets[FS_BOX_NZ].material = mf;
+                /* poses in R^4 (the engine's smallest embedding), all in the flat w = 0 */
+                double o[4] = { L * i, L * j, L * k, 0 }, t[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
+                TRY(fs_world_set_pose(w, p, 4, o, t, NULL, &err));
+                int q = i + j + k;
+                double c[3] = { 1.5, 0.6 + 1.8 * (q % 2), 0.4 }, bmin[3] = { 0.4, 1.2, 0 }, bmax[3] = { 0.8, 1.8, 0.5 };
+                TRY(fs_world_add_sphere(w, p, c, 0.35, mb, "ball", &err));
+                TRY(fs_world_add_box_object(w, p, bmin, bmax, mw, "crate", &err));
+                double lp[3] = { 1.5, 1.5, 2.6 };
+                float col[3] = { 1, 0.95, 0.9 };
+                TRY(fs_world_add_light(w, p, lp, col, 0.8f, 0.1f, &err));
+            }
+#define IDX(i, j, k) ((i) + nx * ((j) + ny * (k)))
+    /* doorways 1.4 wide in the middle of each shared wall */
+    const double a = 0.8, b = 2.2;
+    for (int k = 0; k < nz; k++)
+        for (int j = 0; j < ny; j++)
+            for (int i = 0; i < nx; i++) {
+                if (i + 1 < nx) {
+                    const double pa[4][3] = { { L, a, 0 }, { L, b, 0 }, { L, b, b }, { L, a, b } };
+                    const double pb[4][3] = { { 0, a, 0 }, { 0, b, 0 }, { 0, b, b }, { 0, a, b } };
+                    TRY(fs_world_add_door(w, IDX(i, j, k), FS_BOX_PX, 4, pa, IDX(i + 1, j, k), FS_BOX_NX, 4, pb, NULL, NULL, &err));
+                }
+                if (j + 1 < ny) {
+                    const double pa[4][3] = { { a, L, 0 }, { b, L, 0 }, { b, L, b }, { a, L, b } };
+                    const double pb[4][3] = { { a, 0, 0 }, { b, 0, 0 }, { b, 0, b }, { a, 0, b } };
+                    TRY(fs_world_add_door(w, IDX(i, j, k), FS_BOX_PY, 4, pa, IDX(i, j + 1, k), FS_BOX_NY, 4, pb, NULL, NULL, &err));
+                }
+                if (k + 1 < nz) {
+                    const double pa[4][3] = { { a, a, L }, { b, a, L }, { b, b, L }, { a, b, L } };
+                    const double pb[4][3] = { { a, a, 0 }, { b, a, 0 }, { b, b, 0 }, { a, b, 0 } };
+                    TRY(fs_world_add_door(w, IDX(i, j, k), FS_BOX_PZ, 4, pa, IDX(i, j, k + 1), FS_BOX_NZ, 4, pb, NULL, NULL, &err));
+                }
+            }
+#undef IDX
+    w->camera.polytope = 0;
+    w->camera.pos[0] = 0.3; w->camera.pos[1] = 1.5; w->camera.pos[2] = 1.4;
+    /* down the corridor; in a grid, diagonally into it */
+    double v[3] = { 1, ny > 1 ? 0.35 : 0, nz > 1 ? 0.12 : 0 }, vl = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int i = 0; i < 3; i++) w->camera.view[i] = v[i] / vl;
+    w->camera.up[2] = 1;
+    w->camera.fov_deg = 70;
+    w->render.max_distance = 20;
+    w->render.max_crossings = 16;
+    TRY(fs_world_finalize(w, &err));
+    return w;
+fail:
+    fs_world_destroy(w);
+    return NULL;
+}
+
+static int cmp_d(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return a < b ? -1 : a > b;
+}
+
+typedef struct row { int rooms; double load_s, frame_ms, gpu_ms; uint64_t bytes; int resident; uint32_t paths; } row;
+
+static double fit_exponent(const row *r, int n)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int i = 0; i < n; i++) {
+        double x = log((double)r[i].rooms), y = log(r[i].frame_ms);
+        sx += x; sy += y; sxx += x * x; sxy += x * y;
+    }
+    double d = n * sxx - sx * sx;
+    return d != 0 ? (n * sxy - sx * sy) / d : 0;
+}
+
+static void grid_dims(int n, int *nx, int *ny, int *nz)
+{
+    /* the most cube-like a x b x c = n */
+    int best = 1 << 30;
+    for (int a = 1; a <= n; a++) {
+        if (n % a) continue;
+        for (int b = 1; b <= n / a; b++) {
+            if ((n / a) % b) continue;
+            int c = n / a / b, spread = (a > b ? a : b) > c ? (a > b ? a : b) : c;
+            int lo = a < b ? a : b;
+            lo = lo < c ? lo : c;
+            if (a >= b && b >= c && spread - lo < best) { best = spread - lo; *nx = a; *ny = b; *nz = c; }
+        }
+    }
+}
+
+int main(int argc, char **argv)
+{
+    int sizes[16] = { 10, 100, 1000, 10000 }, nsizes = 4, W = 320, H = 180, K = 5;
+    const char *shape = "both";
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--sizes") && i + 1 < argc) {
+            nsizes = 0;
+            for (char *s = argv[++i]; *s && nsizes < 16;) {
+                char *e;
+                long v = strtol(s, &e, 10);
+                if (e == s || v < 1 || v > 100000) { fprintf(stderr, "scale_bench: --sizes needs counts 1..100000\n"); return 2; }
+                sizes[nsizes++] = (int)v;
+                s = *e == ',' ? e + 1 : e;
+            }
+        } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
+            if (sscanf(argv[++i], "%dx%d", &W, &H) != 2 || W < 8 || H < 8) { fprintf(stderr, "scale_bench: --size WxH\n"); return 2; }
+        } else if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
+            K = atoi(argv[++i]);
+            if (K < 1 || K > 1000) { fprintf(stderr, "scale_bench: --frames 1..1000\n"); return 2; }
+        } else if (!strcmp(argv[i], "--shape") && i + 1 < argc) {
+            shape = argv[++i];
+        } else {
+            fprintf(stderr, "usage: fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both]\n");
+            return 2;
+        }
+    }
+    fs_error err = { 0 };
+    fs_gpu *g = NULL;
+    fs_gpu_desc gd = FS_GPU_DESC_DEFAULT;
+    if (fs_gpu_create(&gd, &g, &err) != FS_OK) { fprintf(stderr, "scale_bench: %s\n", err.msg); return 1; }
+    printf("device: %s; render %dx%d, Phong with shadows, residency mask on, median of %d frames\n", fs_gpu_device(g)->name, W, H, K);
+    int rc = 0;
+    for (int sh = 0; sh < 2; sh++) {
+        const char *name = sh == 0 ? "corridor" : "grid";
+        if (strcmp(shape, "both") && strcmp(shape, name)) continue;
+        row rows[16];
+        int nr = 0;
+        printf("\n%s\n| rooms | dims | load s | GPU scene MiB | light paths | resident | frame ms (wall) | trace ms (device) |\n"
+               "|---:|---|---:|---:|---:|---:|---:|---:|\n", name);
+        for (int si = 0; si < nsizes; si++) {
+            int n = sizes[si], nx = n, ny = 1, nz = 1;
+            if (sh == 1) grid_dims(n, &nx, &ny, &nz);
+            double t0 = now_s();
+            fs_world *w = make_world(nx, ny, nz);
+            fs_gpu_scene *s = NULL;
+            if (!w || fs_gpu_scene_create(g, w, &s, &err) != FS_OK) {
+                fprintf(stderr, "scale_bench: %s %d: %s\n", name, n, w ? err.msg : "world");
+                fs_world_destroy(w);
+                rc = 1;
+                continue;
+            }
+            double load = now_s() - t0;
+            uint8_t *mask = calloc((size_t)w->npolytopes, 1);
+            int resident = fs_nav_resident(w, w->camera.polytope, w->camera.pos, w->render.max_distance, mask);
+            fs_frame *f = fs_frame_create(W, H);
+            fs_gpu_render_desc rd = { .mode = FS_GPU_PHONG, .resident = mask };
+            double wall[1000], dev[1000];
+            fs_gpu_stats st;
+            bool ok = fs_gpu_render(s, &rd, f, &st, &err) == FS_OK;   /* warm-up: pipeline compile */
+            for (int k = 0; k < K && ok; k++) {
+                double a = now_s();
+                ok = fs_gpu_render(s, &rd, f, &st, &err) == FS_OK;
+                wall[k] = (now_s() - a) * 1000;
+                dev[k] = st.gpu_ms;
+            }
+            if (!ok) { fprintf(stderr, "scale_bench: render: %s\n", err.msg); rc = 1; }
+            qsort(wall, (size_t)K, sizeof wall[0], cmp_d);
+            qsort(dev, (size_t)K, sizeof dev[0], cmp_d);
+            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_memory(s),
+                      .resident = resident, .paths = fs_gpu_scene_light_paths(s) };
+            if (ok) rows[nr++] = r;
+            char dims[32];
+            snprintf(dims, sizeof dims, "%dx%dx%d", nx, ny, nz);
+            printf("| %d | %s | %.3f | %.2f | %u | %d | %.1f | %.1f |\n", n, dims, r.load_s, r.bytes / 1048576.0, r.paths, r.resident,
+                   r.frame_ms, r.gpu_ms);
+            fflush(stdout);
+            free(mask);
+            fs_frame_destroy(f);
+            fs_gpu_scene_destroy(s);
+            fs_world_destroy(w);
+        }
+        if (nr >= 2) printf("%s: frame time ~ rooms^%.3f (least squares over %d sizes, wall time)\n", name, fit_exponent(rows, nr), nr);
+    }
+    fs_gpu_destroy(g);
+    return rc;
+}
