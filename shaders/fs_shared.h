@@ -14,7 +14,7 @@
 #endif
 
 /* Limits of a level (the loader rejects levels beyond them, naming the limit). */
-#define FS_MAX_POLYTOPES        4096
+#define FS_MAX_POLYTOPES        16384 /* worlds of 10,000 rooms (bench/scale); the pixel id has room for 65535 */
 #define FS_MAX_OBJECTS          65536
 #define FS_MAX_TRIANGLES        1000000
 #define FS_MAX_LIGHTS           256

@@ -3,8 +3,8 @@
  *   build/bench/scale/fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both]
  *
  * Generates furnished worlds (no files): a corridor of N cubic rooms along x, and a 3-D grid of N
- * rooms with doors to the six neighbours (floors and ceilings too); every room has a ball, a crate
- * and a light. Each world gets exact poses (in R^4, flat), so streaming by L2 distance applies. Per world:
+ * rooms with doors to the six neighbours (floors and ceilings too); every room has a ball and a
+ * crate, every 40th room a light. Each world gets exact poses (in R^4, flat), so streaming by L2 distance applies. Per world:
  * the load time (world build + finalize + GPU scene upload with the light-ray paths), the GPU scene
  * memory, the resident count of the camera (fs_nav_resident, budget = max_distance), and the median
  * frame time of K frames (fs_gpu_render, Phong with shadows, residency mask on, as `play` renders),
@@ -60,9 +60,13 @@ static fs_world *make_world(int nx, int ny, int nz)
                 double c[3] = { 1.5, 0.6 + 1.8 * (q % 2), 0.4 }, bmin[3] = { 0.4, 1.2, 0 }, bmax[3] = { 0.8, 1.8, 0.5 };
                 TRY(fs_world_add_sphere(w, p, c, 0.35, mb, "ball", &err));
                 TRY(fs_world_add_box_object(w, p, bmin, bmax, mw, "crate", &err));
-                double lp[3] = { 1.5, 1.5, 2.6 };
-                float col[3] = { 1, 0.95, 0.9 };
-                TRY(fs_world_add_light(w, p, lp, col, 0.8f, 0.1f, &err));
+                /* a light in every 40th room: the same density at every size, and 10,000 rooms stay
+                 * within FS_MAX_LIGHTS (256) */
+                if (p % 40 == 0) {
+                    double lp[3] = { 1.5, 1.5, 2.6 };
+                    float col[3] = { 1, 0.95, 0.9 };
+                    TRY(fs_world_add_light(w, p, lp, col, 0.8f, 0.1f, &err));
+                }
             }
 #define IDX(i, j, k) ((i) + nx * ((j) + ny * (k)))
     /* doorways 1.4 wide in the middle of each shared wall */

@@ -319,7 +319,9 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     fs_gpu_present_size(g->present, &ow, &oh);
     fs_gpu_sphere spheres[4 * PLAY_MAX_AGENTS];
     int ns = game__agent_spheres(g, spheres, 4 * PLAY_MAX_AGENTS);
-    fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns };
+    /* the resident set reaches the renderer: rays entering a streamed-out polytope end there (it
+     * lies beyond the ray budget, so the picture is the whole world's; tests/nav nav_stream_image) */
+    fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns, .resident = g->resident };
     fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 2];
     fs_gpu_overlay_rect rects[2];
     int nt = game__markers(g, ow, oh, &cam, texts, PLAY_MAX_AGENTS), nr = 0;
