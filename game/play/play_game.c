@@ -320,8 +320,11 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     fs_gpu_sphere spheres[4 * PLAY_MAX_AGENTS];
     int ns = game__agent_spheres(g, spheres, 4 * PLAY_MAX_AGENTS);
     /* the resident set reaches the renderer: rays entering a streamed-out polytope end there (it
-     * lies beyond the ray budget, so the picture is the whole world's; tests/nav nav_stream_image) */
-    fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns, .resident = g->resident };
+     * lies beyond the ray budget, so the picture is the whole world's; tests/nav nav_stream_image).
+     * Only when it leaves something out: the mask test per crossing doubles the trace time on
+     * lavapipe where every ray crosses many doors (the 3-torus, one polytope, always resident). */
+    const uint8_t *mask = g->nresident < g->w->npolytopes ? g->resident : NULL;
+    fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns, .resident = mask };
     fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 2];
     fs_gpu_overlay_rect rects[2];
     int nt = game__markers(g, ow, oh, &cam, texts, PLAY_MAX_AGENTS), nr = 0;
