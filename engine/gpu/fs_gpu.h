@@ -61,6 +61,15 @@ typedef struct fs_gpu_desc {
     fs_gpu_scene_access scene_access;   /* how the trace pass reads the scene (see above) */
     bool generic_shader;         /* use the trace pass compiled for every feature instead of one
                                     specialized to the scene's (tests; also env FS_GPU_GENERIC=1) */
+    /* Presentation (fs_gpu_present.h): the instance extensions the window system needs for its
+     * surface (GLFW: glfwGetRequiredInstanceExtensions), and a callback making the window's surface
+     * on the new instance (instance: a VkInstance, surface: a VkSurfaceKHR *; returns 0 on success).
+     * The device is then chosen among those whose compute queue can present to that surface, with
+     * VK_KHR_swapchain on; trace and presentation share that one device and queue. */
+    const char *const *instance_extensions;
+    int ninstance_extensions;
+    int (*make_surface)(void *user, void *instance, void *surface);
+    void *surface_user;
 } fs_gpu_desc;
 #define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1 })
 
@@ -82,6 +91,9 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const struct fs_l
 void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
 /* The access path the scene ended up with (never AUTO). */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
+/* Bytes of device buffers the scene holds (scene arrays and frame outputs), and its light-ray paths. */
+uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s);
+uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s);
 
 typedef enum fs_gpu_mode {
     FS_GPU_PHONG = 0,            /* Phong with shadow rays along the light-ray paths (docs/shading.md) */
