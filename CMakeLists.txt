@@ -50,8 +50,19 @@ foreach(sub shaders game)
   endif()
 endforeach()
 
-enable_testing()
-add_subdirectory(tests)
+# Benchmarks that are programs of their own (bench/*/).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale/CMakeLists.txt)
+  add_subdirectory(bench/scale)
+endif()
+
+include(cmake/foldspace_install.cmake)
+
+# Tests are optional for those who only build and install the library.
+option(BUILD_TESTING "Build the tests" ON)
+if(BUILD_TESTING)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
 if(FS_FUZZ)
   add_subdirectory(tests/fuzz)
 endif()

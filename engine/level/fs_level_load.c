@@ -11,7 +11,9 @@
 
 #include "level_local.h"
 #include "fs_asset.h"
+#include "fs_exr.h"
 #include "fs_io.h"
+#include "level_door.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -741,11 +743,73 @@ static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bo
     return st;
 }
 
+/* ---------------------------------------------------------------- skies */
+
+/* "sky": {"file", "rotation", "intensity", "open"} of an outdoor polytope (docs/level-format.md). The
+ * file is an OpenEXR lat-long map relative to the level's folder; polytopes naming the same file share
+ * one map. "open" defaults to every facet whose outward normal does not point down (n_z > -0.5). */
+static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
+    static const char *const keys[] = {"file", "rotation", "intensity", "open", NULL};
+    json_t *sj = json_object_get(pj, "sky");
+    if (!sj) return FS_OK;
+    fs_status st;
+    level__push_key(c, "sky");
+    const char *rel = NULL;
+    double rot = 0, inten = 1;
+    if ((st = level__expect_object(c, sj, "a sky")) || (st = level__check_keys(c, sj, keys, "a sky")) ||
+        (st = level__key_str(c, sj, "file", "a sky", true, 1000, &rel)) ||
+        (st = level__key_num(c, sj, "rotation", "a sky", false, 0.0, LEVEL__RANGE(-3600.0, 3600.0), &rot)) ||
+        (st = level__key_num(c, sj, "intensity", "a sky", false, 1.0, LEVEL__RANGE(0.0, 1e6), &inten))) {
+        level__pop(c);
+        return st;
+    }
+    const fs_polytope *p = &c->w->polytopes[poly];
+    uint32_t open = 0;
+    json_t *oj = json_object_get(sj, "open");
+    if (oj) {
+        level__push_key(c, "open");
+        st = level__expect_array(c, oj, 0, (size_t)p->nfacets, "a list of facets");
+        for (size_t i = 0; !st && i < json_array_size(oj); i++) {
+            int f;
+            level__push_index(c, (int)i);
+            st = level__facet_index(c, json_array_get(oj, i), poly, &f);
+            if (!st && (open >> f & 1u)) st = level__fail(c, FS_ERR_VALUE, "facet %d is listed twice", f);
+            if (!st) open |= 1u << f;
+            level__pop(c);
+        }
+        level__pop(c);
+    } else {
+        for (int f = 0; f < p->nfacets; f++)
+            if (p->facets[f].normal[2] > -0.5) open |= 1u << f;
+    }
+    char path[1100];
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!st) {
+        if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
+        else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
+    }
+    int idx = st ? -1 : fs_world_find_sky(c->w, path);
+    if (!st && idx < 0) {
+        int sw = 0, sh = 0;
+        float *rgb = NULL;
+        fs_error xerr;
+        memset(&xerr, 0, sizeof xerr);
+        level__push_key(c, "file");
+        st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
+        if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", path, xerr.msg);
+        else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        level__pop(c);
+    }
+    if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
+    level__pop(c);
+    return st;
+}
+
 /* ---------------------------------------------------------------- polytopes */
 
 static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     static const char *const keys[] = {"name", "box", "vertices", "facets", "material", "facet_materials",
-                                       "pose", "objects", "lights", NULL};
+                                       "pose", "objects", "lights", "sky", NULL};
     fs_status st;
     const char *name;
     int material, idx = -1;
@@ -771,6 +835,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     st = has_box ? level__parse_box(c, pj, name, material, &idx) : level__parse_general(c, pj, name, material, &idx);
     if (st) return st;
     if ((st = level__parse_facet_materials(c, pj, idx))) return st;
+    if ((st = level__parse_sky(c, pj, idx))) return st;
     if (c->n > 0) {
         if (!json_object_get(pj, "pose"))
             return level__fail(c, FS_ERR_VALUE, "polytope \"%s\" has no pose, but others have: give every polytope a "
@@ -842,8 +907,60 @@ static int level__doors_on(const fs_world *w, int poly, int facet) {
     return k;
 }
 
+/* `turn` and `mirror` (level_door.c): check them, and write the vertex map they select (or the
+ * given map, checked for orientation) into map_out. */
+static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__end *a, const level__end *b,
+                                  const int *map, int *map_out) {
+    json_t *tj = json_object_get(dj, "turn"), *mj = json_object_get(dj, "mirror");
+    fs_status st;
+    double turn = 0;
+    bool mirror = false;
+    if (tj && map) {
+        level__push_key(c, "turn");
+        st = level__fail(c, FS_ERR_VALUE, "a door has either \"map\" (the general form) or \"turn\", not both");
+        level__pop(c);
+        return st;
+    }
+    if (tj) {
+        level__push_key(c, "turn");
+        st = level__num(c, tj, LEVEL__RANGE(-3600.0, 3600.0), &turn);
+        level__pop(c);
+        if (st) return st;
+    }
+    if (mj) {
+        level__push_key(c, "mirror");
+        if (!json_is_boolean(mj)) {
+            char found[96];
+            level__describe(mj, found, sizeof found);
+            st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"mirror\", found %s", found);
+            level__pop(c);
+            return st;
+        }
+        mirror = json_is_true(mj);
+        level__pop(c);
+    }
+    const fs_polytope *A = &c->w->polytopes[a->poly], *B = &c->w->polytopes[b->poly];
+    double pa[FS_MAX_PATCH_VERTS][3], pb[FS_MAX_PATCH_VERTS][3];
+    const level__end *ends[2] = {a, b};
+    double (*pts[2])[3] = {pa, pb};
+    for (int e = 0; e < 2; e++) {
+        const fs_polytope *P = e ? B : A;
+        const fs_facet *F = &P->facets[ends[e]->facet];
+        for (int i = 0; i < ends[e]->np; i++)
+            for (int k = 0; k < 3; k++)
+                pts[e][i][k] = ends[e]->has_patch ? ends[e]->patch[i][k] : P->verts[F->verts[i]][k];
+    }
+    level_door_spec spec = {.m = c->m, .A = A, .B = B, .fa = a->facet, .fb = b->facet, .np = a->np,
+                            .pa = (const double(*)[3])pa, .pb = (const double(*)[3])pb, .has_map = map != NULL,
+                            .map = map, .has_turn = tj != NULL, .turn = turn, .mirror = mirror};
+    char msg[700];
+    st = level_door_resolve(&spec, map_out, msg, sizeof msg);
+    if (st) return level__fail(c, st, "%s", msg);
+    return FS_OK;
+}
+
 static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
-    static const char *const keys[] = {"a", "b", "map", NULL};
+    static const char *const keys[] = {"a", "b", "map", "turn", "mirror", NULL};
     fs_status st;
     level__end a, b;
     int map[FS_MAX_PATCH_VERTS];
@@ -885,6 +1002,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
         level__pop(c);
         if (st) return st;
     }
+    if ((st = level__door_turn(c, dj, &a, &b, mj ? map : NULL, map))) return st;
     int need_a = 1 + (a.poly == b.poly && a.facet == b.facet);
     if (level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
         level__doors_on(w, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
@@ -896,7 +1014,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
     st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
                            b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
-                           mj ? map : NULL, NULL, c->err);
+                           map, NULL, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
 

@@ -82,6 +82,10 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         for (int k = 0; k < 3; k++) rgb[k] = rs->background[k];
         return FS_ID_BACKGROUND;
     }
+    if (kind == 1 && w->polytopes[poly].sky >= 0 && (w->polytopes[poly].sky_open >> index & 1u)) {
+        fs_sky_radiance(w, poly, d, rgb);   /* out through an open side: the sky (background id) */
+        return FS_ID_BACKGROUND;
+    }
     double p[3], N[3];
     l3mad(x, d, t, p);
     const fs_polytope *pt = &w->polytopes[poly];
@@ -197,7 +201,8 @@ int main(void)
         static const double yaws[] = { 0.0, 50.0 };
         for (int v = 0; v < 2 && s && lp; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
-            fs_gpu_render_desc rd = { .camera = &cam };
+            /* the exact sum over the paths (the fast mode is tested against it in test_gpu_light_fast) */
+            fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };
             if (fs_gpu_render(s, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
             long lit = 0;
             for (int j = 0; j < H; j++)
