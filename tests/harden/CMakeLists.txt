@@ -12,7 +12,9 @@ set_tests_properties(harden_inputs PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 # The same reproductions through the foldspace executable (exit status, message, nothing replaced).
 add_test(NAME harden_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_harden.sh $<TARGET_FILE:foldspace> ${FS_CONTENT_DIR}
                                  ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
-set_tests_properties(harden_cli PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+# one render goes through the GPU: lavapipe's known leak is suppressed as in tests/gpu
+set_tests_properties(harden_cli PROPERTIES
+  ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 
 # Object faces on door planes (both tracers): tests/harden/levels/door_face_{touch,gap}.json.
 if(TARGET fs_gpu)
