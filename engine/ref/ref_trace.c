@@ -103,7 +103,10 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
         int f = ref_find_exit(s, poly, org, dir, entry, &t_exit, c);
         double t_obj = INFINITY;
         fs_vec nrm = fs_vzero();
-        int obj = ref_nearest_object(s, poly, org, dir, FS_REF_TMIN, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, c);
+        /* After a door, an object face in the door plane is at t = 0: accept it (tmin below 0; nothing of
+         * this polytope lies behind its own facet), or a box touching the door renders hollow. */
+        double tmin_obj = hit->crossings > 0 ? -FS_REF_TMIN : FS_REF_TMIN;
+        int obj = ref_nearest_object(s, poly, org, dir, tmin_obj, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, c);
 
         double t_event = obj >= 0 ? t_obj : t_exit;
         if (obj < 0 && f < 0) return;   /* lost: no exit and nothing hit */
@@ -146,7 +149,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
             return;
         }
 
-        /* Cross (Section 4.1, with math.md's general rotation instead of eq. 5-6): r' = Rot r with Rot
+        /* Cross (Section 4.1, with docs/math.md's general rotation instead of eq. 5-6): r' = Rot r with Rot
          * the rotation in span(v1, v2) taking v1 to v2. Then two re-projections that the paper does not
          * need because its embedding is exact: the point onto the next polytope's affine hull and the
          * direction onto its tangent space (renormalized). With an exact concatenation they move
