@@ -498,6 +498,9 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
     if (job->batch > job->spp) job->batch = job->spp;
     job->params.depth = (uint32_t)depth;
     job->params.seed = d.seed;
+    if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT)
+        return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
+    job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT : FS_GPU_LIGHT_FAST;
     size_t pixels = (size_t)width * (size_t)height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
