@@ -60,8 +60,11 @@ static uint32_t mat_color(const fs_world *w, int poly)
 static void room_of(const char *name, char *out, size_t size)
 {
     snprintf(out, size, "%s", name);
-    char *us = strrchr(out, '_');
-    if (us && us[1] && (us[1] >= '1' && us[1] <= '9' ? !us[2] : !strncmp(us + 1, "cut", 3))) *us = 0;
+    for (;;) {   /* pieces of pieces: cell_1_2_3 is a piece of cell */
+        char *us = strrchr(out, '_');
+        if (us && us[1] && (us[1] >= '1' && us[1] <= '9' ? !us[2] : !strncmp(us + 1, "cut", 3))) *us = 0;
+        else break;
+    }
 }
 
 /* A picture of the posed world: filled polygons for m = 2, facet edges for m = 3, coloured by room;
@@ -119,6 +122,10 @@ static fs_status picture(const fs_world *w, const char *path, double turn, fs_er
         room_of(w->polytopes[d->from].name, ra, sizeof ra);
         room_of(w->polytopes[d->to].name, rb, sizeof rb);
         if (strcmp(ra, rb) || !strcmp(w->polytopes[d->from].name, w->polytopes[d->to].name)) continue;
+        /* a cut glues the pieces in the room's own coordinates: the door map is the identity */
+        double q0[3];
+        fs_door_map_point(d, d->patch[0], q0);
+        if (fabs(q0[0] - d->patch[0][0]) + fabs(q0[1] - d->patch[0][1]) + fabs(q0[2] - d->patch[0][2]) > 1e-9) continue;
         for (int k = 0; k < d->npatch && (m == 3 || k == 0); k++) {
             fs_vec a = fs_pose_point(w, d->from, d->patch[k]), b = fs_pose_point(w, d->from, d->patch[(k + 1) % d->npatch]);
             memcpy(cutpts[ncut], a.v, sizeof(double) * (size_t)n);   /* the two points, n doubles each */
@@ -224,8 +231,8 @@ int fs_cmd_concat(int argc, char **argv)
          * manifold cut into slabs can (concat_split.c) */
         fs_world *cut = NULL;
         int ns = 0;
-        char why[600];
-        if (fs_concat_split_self_meeting(w, 4, &cut, &ns, why, sizeof why, &err) != FS_OK) {
+        char why[2400];
+        if (fs_concat_split_self_meeting(w, 16, &cut, &ns, why, sizeof why, &err) != FS_OK) {
             /* not cut: the solver below reports the proof */
             fs_error_format(&err, msg, sizeof msg);
             fprintf(stderr, "concat: not cut: %s\n", msg);

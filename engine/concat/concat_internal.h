@@ -79,6 +79,7 @@ bool cc_env_solve(cc_env *s, const double *H, const double *g, double lambda, do
  * a box) and Q's facet lists and facet materials; object ob put into polytope poly. */
 fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
                                      int *idx, fs_error *err);
+bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi);
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err);
 #endif
 

@@ -14,6 +14,32 @@
 #include <string.h>
 #include "concat_internal.h"
 
+/* Is P an axis-aligned box in its local coordinates (a level box, or a piece of one, which keeps
+ * the box's facet order: facet 2k at lo[k], 2k+1 at hi[k])? Its extent then. */
+bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi)
+{
+    double l[3], h[3];
+    if (P->nverts != (1 << m) || P->nfacets != 2 * m) return false;
+    for (int k = 0; k < m; k++) {
+        l[k] = INFINITY; h[k] = -INFINITY;
+        for (int v = 0; v < P->nverts; v++) { l[k] = fmin(l[k], P->verts[v][k]); h[k] = fmax(h[k], P->verts[v][k]); }
+    }
+    for (int v = 0; v < P->nverts; v++)
+        for (int k = 0; k < m; k++) {
+            double x = P->verts[v][k], e = 1e-9 * (h[k] - l[k]);
+            if (fabs(x - l[k]) > e && fabs(x - h[k]) > e) return false;
+        }
+    for (int k = 0; k < m; k++)   /* facet order as a level box's */
+        for (int f = 2 * k; f <= 2 * k + 1; f++) {
+            const fs_facet *F = &P->facets[f];
+            double want = f & 1 ? h[k] : l[k];
+            for (int q = 0; q < F->nverts; q++) if (fabs(P->verts[F->verts[q]][k] - want) > 1e-9 * (h[k] - l[k])) return false;
+        }
+    if (lo) memcpy(lo, l, sizeof(double) * (size_t)m);
+    if (hi) memcpy(hi, h, sizeof(double) * (size_t)m);
+    return true;
+}
+
 /* Extent [lo, hi] of an object along axis k, local coordinates. */
 static void object_extent(const fs_object *o, int k, double *lo, double *hi)
 {
@@ -23,7 +49,7 @@ static void object_extent(const fs_object *o, int k, double *lo, double *hi)
 
 /* A cut at x (on axis k of polytope poly) is allowed when nothing of the polytope straddles it:
  * objects, lights, the camera, door patches on the facets along the axis. */
-static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol)
+static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol, bool cut_patches)
 {
     for (int i = 0; i < w->nobjects; i++) {
         const fs_object *o = &w->objects[i];
@@ -35,7 +61,7 @@ static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol)
     for (int i = 0; i < w->nlights; i++)
         if (w->lights[i].polytope == poly && fabs(w->lights[i].pos[k] - x) < tol) return false;
     if (w->camera.polytope == poly && fabs(w->camera.pos[k] - x) < tol) return false;
-    for (int i = 0; i < w->ndoors; i++) {
+    for (int i = 0; i < w->ndoors && !cut_patches; i++) {
         const fs_door *d = &w->doors[i];
         if (d->from != poly || d->facet / 2 == k) continue;
         double lo = INFINITY, hi = -INFINITY;
@@ -43,6 +69,54 @@ static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol)
         if (lo < x - tol && hi > x + tol) return false;
     }
     return true;
+}
+
+/* The part of a convex patch (np points in order; a segment when np = 2) where the affine function
+ * with vertex values f lies in [lo, hi] (Sutherland-Hodgman against the two planes; f is affine on
+ * the patch, so it interpolates along edges). Writes the clipped points and their f values;
+ * returns the count. */
+static int clip_patch(int np, const double (*pts)[3], const double *f, double lo, double hi, double (*out)[3])
+{
+    double a[2 * FS_MAX_PATCH_VERTS + 4][3], fa[2 * FS_MAX_PATCH_VERTS + 4];
+    double b[2 * FS_MAX_PATCH_VERTS + 4][3], fb[2 * FS_MAX_PATCH_VERTS + 4];
+    int na = np;
+    for (int i = 0; i < np; i++) { memcpy(a[i], pts[i], sizeof a[i]); fa[i] = f[i]; }
+    if (np == 2) {   /* a segment: clip its parameter range */
+        double t0 = 0, t1 = 1, d = fa[1] - fa[0];
+        if (fabs(d) < 1e-300) { if (fa[0] < lo || fa[0] > hi) return 0; }
+        else {
+            double u = (lo - fa[0]) / d, v = (hi - fa[0]) / d;
+            if (u > v) { double t = u; u = v; v = t; }
+            t0 = fmax(t0, u); t1 = fmin(t1, v);
+            if (t1 <= t0) return 0;
+        }
+        for (int k = 0; k < 3; k++) { out[0][k] = a[0][k] + t0 * (a[1][k] - a[0][k]); out[1][k] = a[0][k] + t1 * (a[1][k] - a[0][k]); }
+        return 2;
+    }
+    for (int side = 0; side < 2; side++) {
+        int nb = 0;
+        for (int i = 0; i < na; i++) {
+            int j = (i + 1) % na;
+            double gi = side ? hi - fa[i] : fa[i] - lo, gj = side ? hi - fa[j] : fa[j] - lo;
+            if (gi >= 0) { memcpy(b[nb], a[i], sizeof b[nb]); fb[nb++] = fa[i]; }
+            if ((gi >= 0) != (gj >= 0)) {
+                double t = gi / (gi - gj);
+                for (int k = 0; k < 3; k++) b[nb][k] = a[i][k] + t * (a[j][k] - a[i][k]);
+                fb[nb++] = fa[i] + t * (fa[j] - fa[i]);
+            }
+        }
+        na = nb;
+        memcpy(a, b, sizeof(double) * 3 * (size_t)nb);
+        memcpy(fa, fb, sizeof(double) * (size_t)nb);
+    }
+    /* drop repeated points (a vertex on a cut plane) */
+    int n = 0;
+    for (int i = 0; i < na; i++) {
+        const double *q = a[i], *r = a[(i + na - 1) % na];
+        if (na > 1 && fabs(q[0] - r[0]) + fabs(q[1] - r[1]) + fabs(q[2] - r[2]) < 1e-12) continue;
+        if (n < FS_MAX_PATCH_VERTS) memcpy(out[n++], q, sizeof out[0]);
+    }
+    return n >= 3 ? n : 0;
 }
 
 /* The piece (0..np-1) that holds the interval [lo, hi] on the axis, -1 when it straddles a cut. */
@@ -60,20 +134,29 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
     if (poly < 0 || poly >= w->npolytopes || axis < 0 || axis >= m || npieces < 2 || npieces > 8)
         return fs_error_set(err, FS_ERR_VALUE, "split: bad polytope %d, axis %d or piece count %d", poly, axis, npieces);
     const fs_polytope *P = &w->polytopes[poly];
-    if (!P->is_box)
+    double blo[3], bhi[3];
+    if (!cc_box_extent(w->m, P, blo, bhi))
         return fs_error_set(err, FS_ERR_LIMIT, "split: polytope \"%s\" is not a box (only boxes are cut)", P->name);
     if (w->npolytopes + npieces - 1 > FS_MAX_POLYTOPES)
         return fs_error_set(err, FS_ERR_LIMIT, "split: more than %d polytopes", FS_MAX_POLYTOPES);
-    double L = P->box_size[axis], tol = 1e-9 * L;
+    /* a piece of an earlier cut is a box that keeps its room's coordinates: [blo, bhi] */
+    double L0 = blo[axis], L = bhi[axis] - blo[axis], tol = 1e-9 * L;
     /* cuts near the equal division, moved (at most a third of a piece) off anything they would cut */
     double edges[9];
-    edges[0] = 0; edges[npieces] = L;
+    edges[0] = L0; edges[npieces] = bhi[axis];
+    /* first clear of door patches too; where none is, a cut may cross patches, which are then cut
+     * with it (a room glued to itself by whole faces: every cut crosses them) */
     for (int c = 1; c < npieces; c++) {
-        double target = L * c / npieces, best = NAN;
+        double target = L0 + L * c / npieces, best = NAN;
         for (int s = 0; s <= 400 && isnan(best); s++)
             for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
                 double x = target + sg * s * (L / npieces / 3) / 400;
-                if (x > edges[c - 1] + 0.1 * L / npieces && x < L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol)) best = x;
+                if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol, false)) best = x;
+            }
+        for (int s = 0; s <= 400 && isnan(best); s++)
+            for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
+                double x = target + sg * s * (L / npieces / 3) / 400;
+                if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol, true)) best = x;
             }
         if (isnan(best))
             return fs_error_set(err, FS_ERR_GEOMETRY, "split: no place to cut \"%s\" near %.4g along axis %d clear of its objects, lights and doors",
@@ -98,7 +181,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             double v[FS_MAX_POLY_VERTS][3];
             for (int k = 0; k < Q->nverts; k++) {
                 memcpy(v[k], Q->verts[k], sizeof v[k]);
-                v[k][axis] = Q->verts[k][axis] < 0.5 * L ? edges[r] : edges[r + 1];
+                v[k][axis] = Q->verts[k][axis] < L0 + 0.5 * L ? edges[r] : edges[r + 1];
             }
             char name[64];
             snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
@@ -106,27 +189,49 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             TRY(cc_world_add_polytope_like(o, Q, name, (const double (*)[3])v, &idx, err));
         }
     }
-    /* doors: one per twin pair; a side on poly goes to the piece holding its patch */
+    /* doors: one per twin pair; a side on poly goes to the piece holding its patch, and a patch
+     * that a cut crosses is cut with it: the part in each piece (and, on the far side, the part
+     * whose image lies in each piece) becomes a door of its own, with the same gluing */
     for (int i = 0; i < w->ndoors; i++) {
         const fs_door *d = &w->doors[i];
         if (d->twin < i) continue;
         double pb[FS_MAX_PATCH_VERTS][3];
         for (int k = 0; k < d->npatch; k++) fs_door_map_point(d, d->patch[k], pb[k]);
-        int a = NEWIDX(d->from), b = NEWIDX(d->to);
-        for (int side = 0; side < 2; side++) {
-            int pp = side ? d->to : d->from;
-            if (pp != poly) continue;
-            double lo = INFINITY, hi = -INFINITY;
-            for (int k = 0; k < d->npatch; k++) {
-                double x = side ? pb[k][axis] : d->patch[k][axis];
-                lo = fmin(lo, x); hi = fmax(hi, x);
+        int nfrom = d->from == poly ? npieces : 1, nto = d->to == poly ? npieces : 1;
+        int made = 0;
+        for (int ra = 0; ra < nfrom; ra++)
+            for (int rb = 0; rb < nto; rb++) {
+                double fa[FS_MAX_PATCH_VERTS], fbv[FS_MAX_PATCH_VERTS], sub[FS_MAX_PATCH_VERTS][3], sub2[FS_MAX_PATCH_VERTS][3];
+                int ns = d->npatch;
+                memcpy(sub, d->patch, sizeof(double) * 3 * (size_t)ns);
+                if (d->from == poly) {
+                    for (int k = 0; k < ns; k++) fa[k] = sub[k][axis];
+                    ns = clip_patch(ns, (const double (*)[3])sub, fa, edges[ra] - (ra ? 0 : tol), edges[ra + 1] + (ra + 1 < npieces ? 0 : tol), sub2);
+                    memcpy(sub, sub2, sizeof(double) * 3 * (size_t)ns);
+                }
+                if (ns && d->to == poly) {
+                    for (int k = 0; k < ns; k++) { double q[3]; fs_door_map_point(d, sub[k], q); fbv[k] = q[axis]; }
+                    ns = clip_patch(ns, (const double (*)[3])sub, fbv, edges[rb] - (rb ? 0 : tol), edges[rb + 1] + (rb + 1 < npieces ? 0 : tol), sub2);
+                    memcpy(sub, sub2, sizeof(double) * 3 * (size_t)ns);
+                }
+                if (!ns) continue;
+                /* a sliver where the patch only touches a cut plane is not a door */
+                bool thin = false;
+                for (int q = 0; q < m; q++) {
+                    if (q == d->facet / 2) continue;
+                    double qlo = INFINITY, qhi = -INFINITY;
+                    for (int k = 0; k < ns; k++) { qlo = fmin(qlo, sub[k][q]); qhi = fmax(qhi, sub[k][q]); }
+                    if (qhi - qlo < 1e-6 * L) thin = true;
+                }
+                if (thin) continue;
+                double mb[FS_MAX_PATCH_VERTS][3];
+                for (int k = 0; k < ns; k++) fs_door_map_point(d, sub[k], mb[k]);
+                int a = d->from == poly ? poly + ra : NEWIDX(d->from), b = d->to == poly ? poly + rb : NEWIDX(d->to);
+                TRY(fs_world_add_door(o, a, d->facet, ns, (const double (*)[3])sub, b, d->to_facet, ns,
+                                      (const double (*)[3])mb, NULL, NULL, err));
+                made++;
             }
-            int piece = piece_of(edges, npieces, lo, hi, tol);
-            if (piece < 0) { st = fs_error_set(err, FS_ERR_GEOMETRY, "split: a door patch of \"%s\" straddles a cut", P->name); goto fail; }
-            if (side) b = poly + piece; else a = poly + piece;
-        }
-        TRY(fs_world_add_door(o, a, d->facet, d->npatch, (const double (*)[3])d->patch, b, d->to_facet, d->npatch,
-                              (const double (*)[3])pb, NULL, NULL, err));
+        if (!made) { st = fs_error_set(err, FS_ERR_GEOMETRY, "split: a door patch of \"%s\" was lost in the cut", P->name); goto fail; }
     }
     /* the cuts: piece r's +axis facet glued to piece r+1's -axis facet, whole faces, same coordinates */
     for (int r = 0; r + 1 < npieces; r++) {
@@ -203,17 +308,37 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
             return fs_error_set(err, FS_ERR_LIMIT, "split: \"%s\" meets itself along a direction that is not one of its axes",
                                 cur->polytopes[poly].name);
         }
-        fs_world *next = NULL;
-        char name[64];
-        snprintf(name, sizeof name, "%s", cur->polytopes[poly].name);
-        st = fs_concat_split_box(cur, poly, axis, 3, &next, err);
-        fs_world_destroy(owned);
-        if (st != FS_OK) return st;
-        owned = next; cur = next;
-        (*nsplits)++;
-        if (log && len + 1 < log_size)
-            len += (size_t)snprintf(log + len, log_size - len, "%s%s cut in 3 across its %c axis (its points %.4g apart were glued together)",
-                                    len ? "; " : "", name, "xyz"[axis], sqrt(dl));
+        /* the box, and with it every box glued to itself across the same axis (the slabs of a
+         * 3-torus room): cut together, so no facet faces more than 3 pieces at any stage */
+        char names[FS_MAX_POLYTOPES][64];
+        int nn = 0;
+        snprintf(names[nn++], sizeof names[0], "%s", cur->polytopes[poly].name);
+        for (int i = 0; i < cur->ndoors && nn < FS_MAX_POLYTOPES; i++) {
+            const fs_door *d = &cur->doors[i];
+            if (d->from != d->to || d->from == poly || d->facet / 2 != axis || !cc_box_extent(cur->m, &cur->polytopes[d->from], NULL, NULL)) continue;
+            bool dup = false;
+            for (int k = 0; k < nn; k++) dup |= !strcmp(names[k], cur->polytopes[d->from].name);
+            if (!dup) snprintf(names[nn++], sizeof names[0], "%s", cur->polytopes[d->from].name);
+        }
+        for (int k = 0; k < nn; k++) {
+            int q = fs_world_find_polytope(cur, names[k]);
+            if (q < 0) continue;
+            if (*nsplits >= max_splits) {
+                fs_world_destroy(owned);
+                return fs_error_set(err, FS_ERR_LIMIT, "split: more than %d cuts needed", max_splits);
+            }
+            fs_world *next = NULL;
+            st = fs_concat_split_box(cur, q, axis, 3, &next, err);
+            fs_world_destroy(owned);
+            if (st != FS_OK) return st;
+            owned = next; cur = next;
+            (*nsplits)++;
+            if (log && len + 1 < log_size)
+                len += (size_t)snprintf(log + len, log_size - len, "%s%s cut in 3 across its %c axis%s", len ? "; " : "", names[k],
+                                        "xyz"[axis], k ? " (glued to itself across it too)" : "");
+            if (!k && log && len + 1 < log_size)
+                len += (size_t)snprintf(log + len, log_size - len, " (its points %.4g apart were glued together)", sqrt(dl));
+        }
     }
     /* nothing cut: *out stays NULL and the caller keeps its world */
     *out = owned;
@@ -276,7 +401,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
         int axes[FS_MAX_POLYTOPES], nc = 0;
         for (int poly = 0; poly < w->npolytopes && nc < FS_MAX_POLYTOPES; poly++)
             for (int k = 0; k < w->m; k++)
-                if (w->polytopes[poly].is_box && cuts__through(w, poly, k)) {
+                if (cc_box_extent(w->m, &w->polytopes[poly], NULL, NULL) && cuts__through(w, poly, k)) {
                     snprintf(names[nc], sizeof names[nc], "%s", w->polytopes[poly].name);
                     axes[nc++] = k;
                     break;   /* one axis per box: the first loop through it */

@@ -51,14 +51,20 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   # ... and what `foldspace concat` does with it by default: cut the box in 3 (the same manifold,
   # checked by rendering both), then concatenate and compare as for every level.
   add_test(NAME concat.render.tunnel_one_piece_cut COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json split 1 joints 0)
+  # The 3-torus room, door patches cut too: 13 cuts make 27 boxes, the same manifold (GPU renders of
+  # the cut and uncut level equal). Its 6D solve takes ~10 s CPU (docs/concat.md), too slow for
+  # a test that CI runs twice, so the test stops after the cut check.
+  add_test(NAME concat.render.torus_cut COMMAND test_concat_render bench_torus3.json split 13 solve 0)
+  set_tests_properties(concat.render.torus_cut PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   set_tests_properties(concat.render.tunnel_one_piece_cut PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 endif()
-# The command line: a self-glued 3-torus room cannot be cut (any cut crosses its whole-face doors), so the proof is
-# reported (exit 3); the one-box tunnel is cut and concatenated.
+# The command line: with --no-split the self-glued 3-torus room is reported with the proof (exit 3);
+# the one-box tunnel is cut and concatenated.
 if(TARGET foldspace)
   add_test(NAME concat.cli.torus_proof COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/bench_torus3.json
-           -o ${CMAKE_CURRENT_BINARY_DIR}/torus_posed.json --quiet)
+           -o ${CMAKE_CURRENT_BINARY_DIR}/torus_posed.json --quiet --no-split)
   set_tests_properties(concat.cli.torus_proof PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "impossible: cell's points \\(0, 0, 0\\) and \\(4, 0, 0\\)")
   add_test(NAME concat.cli.tunnel_cut COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json

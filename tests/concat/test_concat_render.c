@@ -16,7 +16,7 @@
  * GPU on the ORIGINAL, uncut level (pixel ids mapped from the pieces to the polytope they were cut
  * from): the same world, checked. "allow_joints 1" makes joints where cuts do not help.
  * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K]
- *        [cuts K] [allow_joints 1] */
+ *        [cuts K] [allow_joints 1] [solve 0: stop after the cut check] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,7 +40,7 @@ int main(int argc, char **argv)
     if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
     fs_concat_options o = { 0 };
     o.seed = 1;
-    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0;
+    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
@@ -50,6 +50,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "split")) want_split = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "cuts")) want_cuts = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "allow_joints")) allow_joints = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "solve")) solve = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]);   /* a test fixture */
@@ -63,8 +64,8 @@ int main(int argc, char **argv)
     if (want_split) {
         fs_world *cut = NULL;
         int ns = 0;
-        char why[600];
-        CHECK(fs_concat_split_self_meeting(w, 4, &cut, &ns, why, sizeof why, &err) == FS_OK);
+        char why[2400];
+        CHECK(fs_concat_split_self_meeting(w, 16, &cut, &ns, why, sizeof why, &err) == FS_OK);
         printf("%s: %d cut(s): %s\n", argv[1], ns, why);
         CHECK_EQ_INT(ns, want_split);
         if (!cut) { fs_world_destroy(w); return TEST_RESULT(); }
@@ -96,20 +97,25 @@ int main(int argc, char **argv)
         fs_frame_destroy(f0); fs_frame_destroy(f1);
         fs_gpu_scene_destroy(s0); fs_gpu_scene_destroy(s1);
         fs_gpu_destroy(g0);
-        fs_world_destroy(w);
+        orig = w;   /* the same-world check below renders the original */
         w = cut;
+        if (!solve) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
     }
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;
     {
         fs_world *cut = NULL;
         char why[400];
         CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) == FS_OK);
-        if (!p) { fs_world_destroy(w); return TEST_RESULT(); }
+        if (!p) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
         int ncut = 0;
         for (const char *q = why; cut && (q = strstr(q, " cut in ")) != NULL; q++) ncut++;
         printf("%s: %d box(es) cut%s%s\n", argv[1], ncut, cut ? ": " : "", cut ? why : "");
         CHECK_EQ_INT(ncut, want_cuts);
-        if (cut) { orig = w; w = cut; }
+        if (cut) {
+            if (orig) fs_world_destroy(w);   /* keep the very first, uncut level */
+            else orig = w;
+            w = cut;
+        }
         if (r.status == FS_CONCAT_FAILED && allow_joints) {
             fs_concat_result_free(&r);
             fs_concat_problem_destroy(p);
@@ -175,7 +181,7 @@ int main(int argc, char **argv)
         int q = fs_world_find_polytope(gw, nm);
         char base[64];
         snprintf(base, sizeof base, "%s", nm);
-        for (int strip = 0; q < 0 && strip < 2; strip++) {
+        for (int strip = 0; q < 0 && strip < 8; strip++) {   /* pieces of pieces: cell_1_2_3 */
             char *us = strrchr(base, '_');
             if (!us) break;
             *us = 0;
