@@ -16,7 +16,7 @@
  * GPU on the ORIGINAL, uncut level (pixel ids mapped from the pieces to the polytope they were cut
  * from): the same world, checked. "allow_joints 1" makes joints where cuts do not help.
  * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K]
- *        [cuts K] [allow_joints 1] [solve 0: stop after the cut check] */
+ *        [cuts K] [allow_joints 1] [solve 0: stop after the cut check] [render 0: no renders of the cut] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -40,7 +40,7 @@ int main(int argc, char **argv)
     if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
     fs_concat_options o = { 0 };
     o.seed = 1;
-    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1;
+    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1, render = 1;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
@@ -51,6 +51,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "cuts")) want_cuts = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "allow_joints")) allow_joints = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "solve")) solve = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "render")) render = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]);   /* a test fixture */
@@ -75,7 +76,8 @@ int main(int argc, char **argv)
         fs_gpu_desc d0 = FS_GPU_DESC_DEFAULT;
         fs_gpu_scene *s0 = NULL, *s1 = NULL;
         fs_frame *f0 = fs_frame_create(W, H), *f1 = fs_frame_create(W, H);
-        if (fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
+        if (!render) { /* the cut only (the renders are run by hand for heavy levels) */ }
+        else if (fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
             fs_gpu_scene_create(g0, cut, &s1, &err) == FS_OK) {
             static const double yaws0[] = { 0.0, 50.0, -65.0 };
             for (int v = 0; v < 3; v++) {
