@@ -11,6 +11,9 @@
 
 #include "level_local.h"
 #include "fs_asset.h"
+#include "fs_exr.h"
+#include "fs_io.h"
+#include "level_door.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -233,6 +236,85 @@ static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *n
     return st ? level__wrap(c, st) : FS_OK;
 }
 
+/* A closed, non-degenerate polytope, before the world builder sees it (each failure its own error):
+ * its vertices span m dimensions (zero volume / area otherwise), no facet is listed twice, and every
+ * edge (m = 3) or endpoint (m = 2) is shared by exactly two facets (once: a facet is missing; three
+ * or more: facets overlap). The JSON path is the polytope's. */
+static fs_status level__check_closed(level__ctx *c, int nv, const double (*v)[3], int nf, const int *fnv,
+                                     const int *fverts) {
+    int m = c->m;
+    /* affine span: the farthest point from v0, then from the line, then from the plane */
+    double scale = 0;
+    for (int i = 1; i < nv; i++)
+        for (int k = 0; k < 3; k++) scale = fmax(scale, fabs(v[i][k] - v[0][k]));
+    if (!(scale > 0)) return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero %s: all its vertices coincide",
+                                          m == 3 ? "volume" : "area");
+    double e1[3] = {0}, e2[3] = {0}, best = 0;
+    int i1 = -1;
+    for (int i = 1; i < nv; i++) {
+        double d[3] = {v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2]};
+        double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+        if (l > best) { best = l; i1 = i; for (int k = 0; k < 3; k++) e1[k] = d[k] / l; }
+    }
+    best = 0;
+    for (int i = 1; i < nv; i++) {
+        double d[3] = {v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2]};
+        double t = d[0] * e1[0] + d[1] * e1[1] + d[2] * e1[2];
+        double r[3] = {d[0] - t * e1[0], d[1] - t * e1[1], d[2] - t * e1[2]};
+        double l = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+        if (l > best) { best = l; for (int k = 0; k < 3; k++) e2[k] = r[k] / l; }
+    }
+    (void)i1;
+    const double tol = 1e-9 * scale;
+    if (!(best > tol))
+        return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero %s: its vertices lie on one line",
+                           m == 3 ? "volume" : "area");
+    if (m == 3) {
+        double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        double off = 0;
+        for (int i = 1; i < nv; i++)
+            off = fmax(off, fabs((v[i][0] - v[0][0]) * nrm[0] + (v[i][1] - v[0][1]) * nrm[1] + (v[i][2] - v[0][2]) * nrm[2]));
+        if (!(off > tol))
+            return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero volume: its vertices lie in one plane");
+    }
+    /* repeated facets: the same vertex set */
+    int start[FS_MAX_FACETS + 1];
+    start[0] = 0;
+    for (int f = 0; f < nf; f++) start[f + 1] = start[f] + fnv[f];
+    for (int a = 0; a < nf; a++)
+        for (int b = a + 1; b < nf; b++) {
+            if (fnv[a] != fnv[b]) continue;
+            bool same = true;
+            for (int i = 0; i < fnv[a] && same; i++) {
+                bool found = false;
+                for (int j = 0; j < fnv[b] && !found; j++) found = fverts[start[a] + i] == fverts[start[b] + j];
+                same = found;
+            }
+            if (same) return level__fail(c, FS_ERR_GEOMETRY, "facets %d and %d are the same facet (listed twice)", a, b);
+        }
+    /* closed: every edge (m = 3: consecutive vertices of a facet; m = 2: the endpoints) in exactly 2 facets */
+    for (int f = 0; f < nf; f++)
+        for (int i = 0; i < fnv[f]; i++) {
+            int a = fverts[start[f] + i], b = fverts[start[f] + (i + 1) % fnv[f]];
+            if (m == 2) b = -1;
+            if (m == 2 && i > 0) a = fverts[start[f] + 1];
+            if (a == b) return level__fail(c, FS_ERR_GEOMETRY, "facet %d repeats vertex %d", f, a);
+            int uses = 0;
+            for (int g = 0; g < nf; g++)
+                for (int j = 0; j < fnv[g]; j++) {
+                    int x = fverts[start[g] + j], y = m == 2 ? -1 : fverts[start[g] + (j + 1) % fnv[g]];
+                    if (m == 2 ? x == a : ((x == a && y == b) || (x == b && y == a))) uses++;
+                }
+            if (uses == 2) continue;
+            if (m == 2)
+                return level__fail(c, FS_ERR_GEOMETRY, "vertex %d ends %d facet(s), expected 2: the polygon is %s", a, uses,
+                                   uses < 2 ? "not closed (a facet is missing)" : "not simple (facets overlap)");
+            return level__fail(c, FS_ERR_GEOMETRY, "edge %d-%d belongs to %d facet(s), expected 2: the polytope is %s", a,
+                               b, uses, uses < 2 ? "not closed (a facet is missing)" : "not simple (facets overlap)");
+        }
+    return FS_OK;
+}
+
 static fs_status level__parse_general(level__ctx *c, const json_t *pj, const char *name, int material, int *idx) {
     json_t *vj = json_object_get(pj, "vertices"), *fj = json_object_get(pj, "facets");
     if (!vj) return level__missing(c, "vertices", "a polytope given by facets");
@@ -287,6 +369,7 @@ static fs_status level__parse_general(level__ctx *c, const json_t *pj, const cha
     }
     level__pop(c);
     if (st) return st;
+    if ((st = level__check_closed(c, nv, (const double(*)[3])verts, nf, fnv, fverts))) return st;
     st = fs_world_add_polytope(c->w, name, nv, (const double(*)[3])verts, nf, fnv, fverts, material, idx, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
@@ -388,17 +471,23 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
-    char path[4096];
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
-    if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
-    else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
+    char path[FS_IO_PATH_MAX], base[FS_IO_PATH_MAX];
     fs_mesh_data md;
+    memset(&md, 0, sizeof md);
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
     level__push_key(c, "file");
-    st = fs_asset_load_gltf(path, &md, &aerr);
-    if (st) {
-        st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", path, aerr.msg);
+    /* the content root: relative paths only, resolved from the level's folder, inside the root */
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!slash) snprintf(base, sizeof base, ".");
+    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
+    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
+        st = level__fail(c, st, "mesh file \"%.200s\": %s", rel, aerr.msg);
+        c->content_root[0] = '\0';
+    } else if ((st = fs_io_resolve(c->content_root, base, rel, path, &aerr))) {
+        st = level__fail(c, st, "mesh file refused: %s", aerr.msg);
+    } else if ((st = fs_asset_load_gltf_in(path, c->content_root, &md, &aerr))) {
+        st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", rel, aerr.msg);
     } else if ((size_t)c->w->ntris + (size_t)md.ntris > FS_MAX_TRIANGLES) {
         st = level__fail(c, FS_ERR_LIMIT, "too many triangles: \"%s\" has %d and brings the level to %zu, over "
                          "FS_MAX_TRIANGLES (%d)", path, md.ntris, (size_t)c->w->ntris + (size_t)md.ntris, FS_MAX_TRIANGLES);
@@ -607,6 +696,24 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
         return st;
     level__push_key(c, "position");
     st = level__check_inside(c, poly, pos, 0.0, true, "light");
+    /* a light inside an object lights nothing but that object's inside: refused. Boxes and spheres;
+     * meshes need not be closed, so they have no inside to test. */
+    for (int o = 0; !st && o < c->w->nobjects; o++) {
+        const fs_object *ob = &c->w->objects[o];
+        if (ob->polytope != poly) continue;
+        bool in = false;
+        if (ob->kind == FS_OBJ_BOX) {
+            in = true;
+            for (int k = 0; k < c->m; k++) in = in && pos[k] > ob->bmin[k] && pos[k] < ob->bmax[k];
+        } else if (ob->kind == FS_OBJ_SPHERE) {
+            double d2 = 0;
+            for (int k = 0; k < c->m; k++) d2 += (pos[k] - ob->center[k]) * (pos[k] - ob->center[k]);
+            in = d2 < ob->radius * ob->radius;
+        }
+        if (in)
+            st = level__fail(c, FS_ERR_GEOMETRY, "the light at (%g, %g, %g) is inside %s object \"%s\"", pos[0], pos[1],
+                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : "sphere", ob->name);
+    }
     level__pop(c);
     if (st) return st;
     st = fs_world_add_light(c->w, poly, pos, color, (float)intensity, (float)falloff, c->err);
@@ -636,11 +743,73 @@ static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bo
     return st;
 }
 
+/* ---------------------------------------------------------------- skies */
+
+/* "sky": {"file", "rotation", "intensity", "open"} of an outdoor polytope (docs/level-format.md). The
+ * file is an OpenEXR lat-long map relative to the level's folder; polytopes naming the same file share
+ * one map. "open" defaults to every facet whose outward normal does not point down (n_z > -0.5). */
+static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
+    static const char *const keys[] = {"file", "rotation", "intensity", "open", NULL};
+    json_t *sj = json_object_get(pj, "sky");
+    if (!sj) return FS_OK;
+    fs_status st;
+    level__push_key(c, "sky");
+    const char *rel = NULL;
+    double rot = 0, inten = 1;
+    if ((st = level__expect_object(c, sj, "a sky")) || (st = level__check_keys(c, sj, keys, "a sky")) ||
+        (st = level__key_str(c, sj, "file", "a sky", true, 1000, &rel)) ||
+        (st = level__key_num(c, sj, "rotation", "a sky", false, 0.0, LEVEL__RANGE(-3600.0, 3600.0), &rot)) ||
+        (st = level__key_num(c, sj, "intensity", "a sky", false, 1.0, LEVEL__RANGE(0.0, 1e6), &inten))) {
+        level__pop(c);
+        return st;
+    }
+    const fs_polytope *p = &c->w->polytopes[poly];
+    uint32_t open = 0;
+    json_t *oj = json_object_get(sj, "open");
+    if (oj) {
+        level__push_key(c, "open");
+        st = level__expect_array(c, oj, 0, (size_t)p->nfacets, "a list of facets");
+        for (size_t i = 0; !st && i < json_array_size(oj); i++) {
+            int f;
+            level__push_index(c, (int)i);
+            st = level__facet_index(c, json_array_get(oj, i), poly, &f);
+            if (!st && (open >> f & 1u)) st = level__fail(c, FS_ERR_VALUE, "facet %d is listed twice", f);
+            if (!st) open |= 1u << f;
+            level__pop(c);
+        }
+        level__pop(c);
+    } else {
+        for (int f = 0; f < p->nfacets; f++)
+            if (p->facets[f].normal[2] > -0.5) open |= 1u << f;
+    }
+    char path[1100];
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!st) {
+        if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
+        else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
+    }
+    int idx = st ? -1 : fs_world_find_sky(c->w, path);
+    if (!st && idx < 0) {
+        int sw = 0, sh = 0;
+        float *rgb = NULL;
+        fs_error xerr;
+        memset(&xerr, 0, sizeof xerr);
+        level__push_key(c, "file");
+        st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
+        if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", path, xerr.msg);
+        else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        level__pop(c);
+    }
+    if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
+    level__pop(c);
+    return st;
+}
+
 /* ---------------------------------------------------------------- polytopes */
 
 static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     static const char *const keys[] = {"name", "box", "vertices", "facets", "material", "facet_materials",
-                                       "pose", "objects", "lights", NULL};
+                                       "pose", "objects", "lights", "sky", NULL};
     fs_status st;
     const char *name;
     int material, idx = -1;
@@ -666,6 +835,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     st = has_box ? level__parse_box(c, pj, name, material, &idx) : level__parse_general(c, pj, name, material, &idx);
     if (st) return st;
     if ((st = level__parse_facet_materials(c, pj, idx))) return st;
+    if ((st = level__parse_sky(c, pj, idx))) return st;
     if (c->n > 0) {
         if (!json_object_get(pj, "pose"))
             return level__fail(c, FS_ERR_VALUE, "polytope \"%s\" has no pose, but others have: give every polytope a "
@@ -737,8 +907,60 @@ static int level__doors_on(const fs_world *w, int poly, int facet) {
     return k;
 }
 
+/* `turn` and `mirror` (level_door.c): check them, and write the vertex map they select (or the
+ * given map, checked for orientation) into map_out. */
+static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__end *a, const level__end *b,
+                                  const int *map, int *map_out) {
+    json_t *tj = json_object_get(dj, "turn"), *mj = json_object_get(dj, "mirror");
+    fs_status st;
+    double turn = 0;
+    bool mirror = false;
+    if (tj && map) {
+        level__push_key(c, "turn");
+        st = level__fail(c, FS_ERR_VALUE, "a door has either \"map\" (the general form) or \"turn\", not both");
+        level__pop(c);
+        return st;
+    }
+    if (tj) {
+        level__push_key(c, "turn");
+        st = level__num(c, tj, LEVEL__RANGE(-3600.0, 3600.0), &turn);
+        level__pop(c);
+        if (st) return st;
+    }
+    if (mj) {
+        level__push_key(c, "mirror");
+        if (!json_is_boolean(mj)) {
+            char found[96];
+            level__describe(mj, found, sizeof found);
+            st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"mirror\", found %s", found);
+            level__pop(c);
+            return st;
+        }
+        mirror = json_is_true(mj);
+        level__pop(c);
+    }
+    const fs_polytope *A = &c->w->polytopes[a->poly], *B = &c->w->polytopes[b->poly];
+    double pa[FS_MAX_PATCH_VERTS][3], pb[FS_MAX_PATCH_VERTS][3];
+    const level__end *ends[2] = {a, b};
+    double (*pts[2])[3] = {pa, pb};
+    for (int e = 0; e < 2; e++) {
+        const fs_polytope *P = e ? B : A;
+        const fs_facet *F = &P->facets[ends[e]->facet];
+        for (int i = 0; i < ends[e]->np; i++)
+            for (int k = 0; k < 3; k++)
+                pts[e][i][k] = ends[e]->has_patch ? ends[e]->patch[i][k] : P->verts[F->verts[i]][k];
+    }
+    level_door_spec spec = {.m = c->m, .A = A, .B = B, .fa = a->facet, .fb = b->facet, .np = a->np,
+                            .pa = (const double(*)[3])pa, .pb = (const double(*)[3])pb, .has_map = map != NULL,
+                            .map = map, .has_turn = tj != NULL, .turn = turn, .mirror = mirror};
+    char msg[700];
+    st = level_door_resolve(&spec, map_out, msg, sizeof msg);
+    if (st) return level__fail(c, st, "%s", msg);
+    return FS_OK;
+}
+
 static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
-    static const char *const keys[] = {"a", "b", "map", NULL};
+    static const char *const keys[] = {"a", "b", "map", "turn", "mirror", NULL};
     fs_status st;
     level__end a, b;
     int map[FS_MAX_PATCH_VERTS];
@@ -780,6 +1002,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
         level__pop(c);
         if (st) return st;
     }
+    if ((st = level__door_turn(c, dj, &a, &b, mj ? map : NULL, map))) return st;
     int need_a = 1 + (a.poly == b.poly && a.facet == b.facet);
     if (level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
         level__doors_on(w, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
@@ -791,7 +1014,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
     st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
                            b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
-                           mj ? map : NULL, NULL, c->err);
+                           map, NULL, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
 
@@ -1011,7 +1234,53 @@ static fs_status level__syntax_error(level__ctx *c, const json_error_t *je) {
     return FS_ERR_SYNTAX;
 }
 
+/* The top-level "polytopes" array is counted in the text before jansson builds it: 10^6 polytopes in
+ * a file would take the better part of a gigabyte as a JSON tree before FS_MAX_POLYTOPES could refuse
+ * them. A plain scan (strings skipped, depth tracked); the parse that follows reports everything else. */
+static size_t level__count_top_array(const char *text, size_t len, const char *key) {
+    int depth = 0;
+    size_t klen = strlen(key), count = 0;
+    bool counting = false, any = false;
+    for (size_t i = 0; i < len; i++) {
+        char ch = text[i];
+        if (ch == '"') {
+            size_t j = i + 1;
+            while (j < len && text[j] != '"') j += text[j] == '\\' ? 2 : 1;
+            if (depth == 1 && j - i - 1 == klen && memcmp(text + i + 1, key, klen) == 0) {
+                size_t k = j + 1;
+                while (k < len && (text[k] == ' ' || text[k] == '\t' || text[k] == '\n' || text[k] == '\r')) k++;
+                if (k < len && text[k] == ':') {
+                    k++;
+                    while (k < len && (text[k] == ' ' || text[k] == '\t' || text[k] == '\n' || text[k] == '\r')) k++;
+                    if (k < len && text[k] == '[') { counting = true; depth++; i = k; continue; }
+                }
+            }
+            if (counting && depth == 2) any = true;
+            i = j;
+            continue;
+        }
+        if (ch == '{' || ch == '[') {
+            if (counting && depth == 2) any = true;
+            depth++;
+        } else if (ch == '}' || ch == ']') {
+            depth--;
+            if (counting && depth == 1) return any ? count + 1 : 0;
+        } else if (counting && depth == 2) {
+            if (ch == ',') count++;
+            else if (ch != ' ' && ch != '\t' && ch != '\n' && ch != '\r') any = true;
+        }
+    }
+    return counting && any ? count + 1 : 0;
+}
+
+static fs_status level__load_text_in(const char *text, size_t len, const char *name, const char *content_dir,
+                                     fs_world **out, fs_error *err);
 static fs_status level__load_text(const char *text, size_t len, const char *name, fs_world **out, fs_error *err) {
+    return level__load_text_in(text, len, name, NULL, out, err);
+}
+
+static fs_status level__load_text_in(const char *text, size_t len, const char *name, const char *content_dir,
+                                     fs_world **out, fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
@@ -1022,6 +1291,7 @@ static fs_status level__load_text(const char *text, size_t len, const char *name
     c.file = name;
     c.text = text;
     c.text_len = len;
+    c.content_dir = content_dir;
     if (!out) return level__fail(&c, FS_ERR_INTERNAL, "fs_level_load: out is NULL");
     size_t i = 0;
     while (i < len && (text[i] == ' ' || text[i] == '\t' || text[i] == '\n' || text[i] == '\r')) i++;
@@ -1031,6 +1301,13 @@ static fs_status level__load_text(const char *text, size_t len, const char *name
         err->line = 1;
         err->column = 1;
         return st;
+    }
+    size_t npoly = level__count_top_array(text, len, "polytopes");
+    if (npoly > FS_MAX_POLYTOPES) {
+        fs_status lst = level__fail(&c, FS_ERR_LIMIT, "too many polytopes: %zu > FS_MAX_POLYTOPES (%d), counted before "
+                                    "parsing", npoly, FS_MAX_POLYTOPES);
+        snprintf(err->path, sizeof err->path, "$.polytopes");
+        return lst;
     }
     json_error_t je;
     json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
@@ -1057,50 +1334,25 @@ fs_status fs_level_load_string(const char *json_text, const char *name_for_error
 }
 
 fs_status fs_level_load(const char *path, fs_world **out, fs_error *err) {
+    return fs_level_load_in(path, NULL, out, err);
+}
+
+fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world **out, fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
     if (out) *out = NULL;
     snprintf(err->file, sizeof err->file, "%s", path ? path : "");
     if (!path) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load: path is NULL");
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        int e = errno;
-        fs_error_set(err, FS_ERR_IO, "cannot open the level: %s", strerror(e));
-        snprintf(err->file, sizeof err->file, "%s", path);
-        return FS_ERR_IO;
-    }
+    /* a regular file (not /dev/zero, not a FIFO), its size checked before a byte is read */
     char *buf = NULL;
-    size_t len = 0, cap = 0;
-    fs_status st = FS_OK;
-    for (;;) {
-        if (len + 65536 + 1 > cap) {
-            size_t ncap = cap ? cap * 2 : 131072;
-            char *nb = realloc(buf, ncap);
-            if (!nb) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory reading the level"); break; }
-            buf = nb;
-            cap = ncap;
-        }
-        size_t got = fread(buf + len, 1, cap - len - 1, f);
-        len += got;
-        if (len > FS_LEVEL_MAX_FILE_BYTES) {
-            st = fs_error_set(err, FS_ERR_LIMIT, "the level file is over FS_LEVEL_MAX_FILE_BYTES (%u bytes)",
-                              FS_LEVEL_MAX_FILE_BYTES);
-            break;
-        }
-        if (got == 0) {
-            if (ferror(f)) st = fs_error_set(err, FS_ERR_IO, "cannot read the level: %s", strerror(errno));
-            break;
-        }
-    }
-    fclose(f);
+    size_t len = 0;
+    fs_status st = fs_io_read_file(path, FS_LEVEL_MAX_FILE_BYTES, "the level", &buf, &len, err);
     if (st) {
-        free(buf);
         snprintf(err->file, sizeof err->file, "%s", path);
         return st;
     }
-    buf[len] = '\0';
-    st = level__load_text(buf, len, path, out, err);
+    st = level__load_text_in(buf, len, path, content_dir, out, err);
     free(buf);
     return st;
 }

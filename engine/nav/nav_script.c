@@ -6,6 +6,7 @@
 
 #include <jansson.h>
 
+#include "fs_io.h"
 #include "nav_local.h"
 
 void fs_nav_script_init(fs_nav_script *s, double tick_rate)
@@ -25,10 +26,14 @@ void fs_nav_script_free(fs_nav_script *s)
 fs_status fs_nav_script_push(fs_nav_script *s, const fs_nav_input *in, int repeat, fs_error *err)
 {
     if (repeat < 1) return FS_OK;
-    if (s->count + repeat > 100000000) return fs_error_set(err, FS_ERR_LIMIT, "input script longer than 1e8 ticks");
+    /* subtract, never add: count + repeat overflows for a repeat near INT_MAX */
+    if (repeat > FS_NAV_SCRIPT_MAX_TICKS - s->count)
+        return fs_error_set(err, FS_ERR_LIMIT, "input script longer than FS_NAV_SCRIPT_MAX_TICKS (%d ticks): %d ticks "
+                            "so far and a repeat of %d", FS_NAV_SCRIPT_MAX_TICKS, s->count, repeat);
     if (s->count + repeat > s->cap) {
         int nc = s->cap ? s->cap : 1024;
-        while (nc < s->count + repeat) nc *= 2;
+        while (nc < s->count + repeat) nc *= 2;   /* <= 2 * FS_NAV_SCRIPT_MAX_TICKS: no overflow */
+        if (nc > FS_NAV_SCRIPT_MAX_TICKS) nc = FS_NAV_SCRIPT_MAX_TICKS;
         fs_nav_input *q = realloc(s->ticks, sizeof *q * (size_t)nc);
         if (!q) return fs_error_set(err, FS_ERR_NOMEM, "input script: out of memory");
         s->ticks = q;
@@ -41,9 +46,11 @@ fs_status fs_nav_script_push(fs_nav_script *s, const fs_nav_input *in, int repea
 fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
 {
     fs_nav_script_init(s, 60.0);
-    FILE *f = fopen(path, "r");
+    /* a regular file of bounded size (not /dev/zero, not a FIFO), checked before reading */
+    fs_status cst = fs_io_check_input(path, FS_NAV_SCRIPT_MAX_BYTES, "the input script", NULL, err);
+    FILE *f = cst ? NULL : fopen(path, "r");
     if (!f) {
-        fs_status st = fs_error_set(err, FS_ERR_IO, "cannot open input script: %s", strerror(errno));
+        fs_status st = cst ? cst : fs_error_set(err, FS_ERR_IO, "cannot open input script: %s", strerror(errno));
         if (err) snprintf(err->file, sizeof err->file, "%s", path);
         return st;
     }
@@ -60,8 +67,12 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
         if (*p == 0 || *p == '\n' || *p == '\r') continue;
         if (!header) {
             double rate = 0;
-            if (sscanf(p, "foldspace-input/1 %lf", &rate) != 1 || !(rate > 0) || rate > 10000) {
+            if (sscanf(p, "foldspace-input/1 %lf", &rate) != 1) {
                 st = fs_error_set(err, FS_ERR_SYNTAX, "expected \"foldspace-input/1 <tick_rate>\"");
+                break;
+            }
+            if (!(rate >= 1 && rate <= 10000)) {   /* 1e-300 Hz made the step 1e300 s and the player NaN */
+                st = fs_error_set(err, FS_ERR_VALUE, "tick rate %g, expected 1..10000 ticks per second", rate);
                 break;
             }
             s->tick_rate = rate;
@@ -77,9 +88,20 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
         }
         char *rest = p + used;
         while (*rest == ' ' || *rest == '\t') rest++;
-        if (*rest == 'x' && (sscanf(rest + 1, "%d", &rep) != 1 || rep < 1)) {
-            st = fs_error_set(err, FS_ERR_SYNTAX, "bad repeat count \"%s\"", rest);
-            break;
+        if (*rest == 'x') {
+            char *end = NULL;
+            errno = 0;
+            long lr = strtol(rest + 1, &end, 10);
+            if (end == rest + 1 || lr < 1) {
+                st = fs_error_set(err, FS_ERR_SYNTAX, "bad repeat count: expected xCOUNT with COUNT >= 1");
+                break;
+            }
+            if (errno == ERANGE || lr > FS_NAV_SCRIPT_MAX_TICKS) {
+                st = fs_error_set(err, FS_ERR_LIMIT, "repeat count over FS_NAV_SCRIPT_MAX_TICKS (%d ticks)",
+                                  FS_NAV_SCRIPT_MAX_TICKS);
+                break;
+            }
+            rep = (int)lr;
         }
         if (!isfinite(in.fwd) || !isfinite(in.side) || !isfinite(in.up) || !isfinite(in.yaw) || !isfinite(in.pitch) ||
             fabsf(in.fwd) > 1 || fabsf(in.side) > 1 || fabsf(in.up) > 1) {
@@ -151,8 +173,12 @@ fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_d
 {
     *count = 0;
     json_error_t je;
+    fs_status st = fs_io_check_input(path, FS_NAV_SCRIPT_MAX_BYTES, "the game file", NULL, err);
+    if (st) {
+        if (err) snprintf(err->file, sizeof err->file, "%s", path);
+        return st;
+    }
     json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES, &je);
-    fs_status st = FS_OK;
     if (!root) {
         st = fs_error_set(err, strstr(je.text, "unable to open") ? FS_ERR_IO : FS_ERR_SYNTAX, "%s", je.text);
         if (err) { snprintf(err->file, sizeof err->file, "%s", path); err->line = je.line; err->column = je.column; }
@@ -174,6 +200,18 @@ fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_d
             if (!(d->speed > 0 && d->speed <= 1)) { st = fs_error_set(err, FS_ERR_VALUE, "guides[%zu].speed must be in (0, 1]", i); break; }
             if ((st = guide__place(json_object_get(g, "start"), w, "start", (int)i, &d->start_room, d->start, err))) break;
             if ((st = guide__place(json_object_get(g, "goal"), w, "goal", (int)i, &d->goal_room, d->goal, err))) break;
+            json_t *via = json_object_get(g, "via");
+            if (via && (!json_is_array(via) || json_array_size(via) > FS_NAV_MAX_VIA)) {
+                st = fs_error_set(err, FS_ERR_SCHEMA, "guides[%zu].via: expected an array of at most %d stops", i, FS_NAV_MAX_VIA);
+                break;
+            }
+            for (size_t k = 0; via && k < json_array_size(via) && st == FS_OK; k++) {
+                char what[32];
+                snprintf(what, sizeof what, "via[%zu]", k);
+                st = guide__place(json_array_get(via, k), w, what, (int)i, &d->via_room[k], d->via[k], err);
+                d->nvia = (int)k + 1;
+            }
+            if (st) break;
             (*count)++;
         }
     }
