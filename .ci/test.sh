@@ -17,4 +17,5 @@ VK_ICD_FILENAMES=/usr/share/vulkan/icd.d/lvp_icd.x86_64.json \
 rm -rf "$fs_prefix"
 bash .ci/setup.sh build-asan -DFS_SANITIZE=ON -DCMAKE_BUILD_TYPE=Debug
 ctest --test-dir build-asan --output-on-failure -j 2 --timeout 1800
-echo "all tests passed (plain and sanitized)"
+bash tests/fuzz/ci_smoke.sh   # libFuzzer harnesses, 30 s each, in build-fuzz/ (docs/hardening.md)
+echo "all tests passed (plain and sanitized) and the fuzz smoke runs found nothing"

@@ -163,7 +163,11 @@ double fs_nav_clock_alpha(const fs_nav_clock *c);   /* for render interpolation 
 /* Text format, one tick per line (see docs/playing.md):
  *   foldspace-input/1 <tick_rate>
  *   <fwd> <side> <up> <yaw> <pitch> <buttons> [xCOUNT]
- * '#' starts a comment. xCOUNT repeats the line COUNT ticks. */
+ * '#' starts a comment. xCOUNT repeats the line COUNT ticks. A script holds at most
+ * FS_NAV_SCRIPT_MAX_TICKS ticks (24 MiB of inputs; 4.8 hours at 60 Hz) and its file at most
+ * FS_NAV_SCRIPT_MAX_BYTES; both are checked before anything is allocated. */
+#define FS_NAV_SCRIPT_MAX_TICKS (1 << 20)
+#define FS_NAV_SCRIPT_MAX_BYTES (64u << 20)
 typedef struct fs_nav_script {
     double tick_rate;
     int count, cap;
@@ -246,12 +250,17 @@ void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_bod
 void fs_nav_agent_free(fs_nav_agent *a);
 
 /* Guides of a level: content/levels/<level>.game.json, {"format": "foldspace-game/1", "guides":
- * [{"name", "start": {"room", "pos"}, "goal": {"room", "pos"}, "speed"}]}. */
+ * [{"name", "start": {"room", "pos"}, "via": [{"room", "pos"}, ...] (optional), "goal": {"room",
+ * "pos"}, "speed"}]}. A guide walks start -> via... -> goal and back the same stops reversed. */
+#define FS_NAV_MAX_VIA 8
 typedef struct fs_nav_guide_def {
     char name[64];
     int start_room, goal_room;
     double start[3], goal[3];
     double speed;
+    int nvia;                              /* stops between start and goal, in order */
+    int via_room[FS_NAV_MAX_VIA];
+    double via[FS_NAV_MAX_VIA][3];
 } fs_nav_guide_def;
 /* Reads up to cap guides; *count gets the number read. Missing file: FS_ERR_IO. */
 fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_def *out, int cap, int *count,
