@@ -211,13 +211,9 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
 {
     float max_dist = P.cam_up.w;
     hit_kind = 0u; hit_index = 0u; hit_tri = 0u; hit_t = 0.0;
-    fs_gpu_polytope pt = polytopes_at(poly);
-    uint pt_index = poly;
     for (;;) {
         steps++;
-        // A room glued to itself (the 3-torus levels) is entered again and again: its record is
-        // still in registers (two texel gathers per lane and step fewer on lavapipe).
-        if (poly != pt_index) { pt = polytopes_at(poly); pt_index = poly; }
+        fs_gpu_polytope pt = polytopes_at(poly);
         vec3 inv = safe_inverse(d);
 
         float t_obj = INF;
