@@ -71,6 +71,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_CHECKER         FS_U32(256)   /* a material with a checker texture */
 #define FS_GPU_FEAT_RESIDENCY       FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
 #define FS_GPU_FEAT_DYNAMIC         FS_U32(1024)  /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
+#define FS_GPU_FEAT_MANY_PATHS      FS_U32(2048)  /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
 #define FS_GPU_MAX_DYN_SPHERES      256
 #define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */

@@ -463,7 +463,8 @@ vec3 direct_light(uint poly, uint key, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks,
     if (!HAS(FS_GPU_FEAT_LIGHTS)) return vec3(0.0);
     fs_gpu_path_range r = path_ranges_at(poly);
     vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
-    if (P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
+    // (Without a polytope of many paths the fast code is compiled out: llvmpipe would run it masked.)
+    if (!HAS(FS_GPU_FEAT_MANY_PATHS) || P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
         return direct_light_exact(r, poly, so, N, V, kd, ks, shininess, mask);
     return direct_light_fast(r, poly, key, so, N, V, kd, ks, shininess, mask);
 }
