@@ -413,7 +413,10 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
     vec3 c = vec3(0.0), uhead = vec3(0.0);
     float picks = 0.0, lit = 0.0, cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
+    uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
+                 uint(h6 > 0.0) + uint(h7 > 0.0), heads_done = 0u;
     for (uint k = 0u; k < r.count && (h0 > 0.0); k++) {
+        if (heads_done == heads && picks >= float(FS_GPU_LIGHT_TAIL)) break;   // every shadow ray cast
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
         vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
@@ -429,6 +432,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             picks += n;
         } else {
             uhead += u;
+            heads_done++;
         }
         if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
         if (head) {
