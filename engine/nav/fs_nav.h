@@ -163,7 +163,11 @@ double fs_nav_clock_alpha(const fs_nav_clock *c);   /* for render interpolation 
 /* Text format, one tick per line (see docs/playing.md):
  *   foldspace-input/1 <tick_rate>
  *   <fwd> <side> <up> <yaw> <pitch> <buttons> [xCOUNT]
- * '#' starts a comment. xCOUNT repeats the line COUNT ticks. */
+ * '#' starts a comment. xCOUNT repeats the line COUNT ticks. A script holds at most
+ * FS_NAV_SCRIPT_MAX_TICKS ticks (24 MiB of inputs; 4.8 hours at 60 Hz) and its file at most
+ * FS_NAV_SCRIPT_MAX_BYTES; both are checked before anything is allocated. */
+#define FS_NAV_SCRIPT_MAX_TICKS (1 << 20)
+#define FS_NAV_SCRIPT_MAX_BYTES (64u << 20)
 typedef struct fs_nav_script {
     double tick_rate;
     int count, cap;
@@ -216,6 +220,15 @@ double fs_nav_graph_heuristic(const fs_nav_graph *g, int node, int goal);
 /* A* (re-opens closed nodes, so an admissible heuristic suffices) or Dijkstra. */
 fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_algo algo, fs_nav_path *out,
                            fs_error *err);
+/* A walk from point a of room_a to point b of room_b (room-local). Each point must lie in its room,
+ * over a floor that is not a door, with a body of the graph's radius there clear of walls and
+ * objects; otherwise an error names the room and the point (nothing is moved silently). For m = 3
+ * the height is taken down to the walking plane (floor + radius), where the nodes are; start and
+ * goal get the points used. The walk starts at a, follows straight clear legs to and from graph
+ * nodes (out->nodes: the nodes between, possibly none when b is in straight reach) and ends at b;
+ * out->cost is its whole length, INFINITY when b cannot be reached. */
+fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int room_b, const double b[3], fs_nav_algo algo,
+                      fs_nav_path *out, double start[3], double goal[3], fs_error *err);
 void fs_nav_path_free(fs_nav_path *p);
 
 /* ------------------------------------------------------------------ agents */
@@ -237,12 +250,17 @@ void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_bod
 void fs_nav_agent_free(fs_nav_agent *a);
 
 /* Guides of a level: content/levels/<level>.game.json, {"format": "foldspace-game/1", "guides":
- * [{"name", "start": {"room", "pos"}, "goal": {"room", "pos"}, "speed"}]}. */
+ * [{"name", "start": {"room", "pos"}, "via": [{"room", "pos"}, ...] (optional), "goal": {"room",
+ * "pos"}, "speed"}]}. A guide walks start -> via... -> goal and back the same stops reversed. */
+#define FS_NAV_MAX_VIA 8
 typedef struct fs_nav_guide_def {
     char name[64];
     int start_room, goal_room;
     double start[3], goal[3];
     double speed;
+    int nvia;                              /* stops between start and goal, in order */
+    int via_room[FS_NAV_MAX_VIA];
+    double via[FS_NAV_MAX_VIA][3];
 } fs_nav_guide_def;
 /* Reads up to cap guides; *count gets the number read. Missing file: FS_ERR_IO. */
 fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_def *out, int cap, int *count,

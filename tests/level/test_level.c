@@ -66,6 +66,9 @@ static const bad_case bad_cases[] = {
     {"unknown_object_type.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].type", 0, 0, "did you mean \"sphere\"?"},
     {"mesh_index_out_of_range.json", FS_ERR_VALUE, "$.polytopes[0].objects[1].triangles[1][2]", 0, 0, "vertex index 3"},
     {"mesh_file_missing.json", FS_ERR_IO, "$.polytopes[0].objects[1].file", 0, 0, "no_such_mesh.glb"},
+    {"sky_file_missing.json", FS_ERR_IO, "$.polytopes[0].sky.file", 0, 0, "no_such_sky.exr"},
+    {"sky_unknown_key.json", FS_ERR_SCHEMA, "$.polytopes[0].sky.intensty", 0, 0, "did you mean \"intensity\"?"},
+    {"sky_open_twice.json", FS_ERR_VALUE, "$.polytopes[0].sky.open[2]", 0, 0, "listed twice"},
     {"mesh_file_and_vertices.json", FS_ERR_SCHEMA, "$.polytopes[0].objects[1]", 0, 0, "found both"},
     {"mesh_file_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[1].file", 0, 0, "vertex of the mesh file"},
     {"duplicate_polytope_name.json", FS_ERR_VALUE, "$.polytopes[1].name", 0, 0, "duplicate polytope name"},
@@ -78,6 +81,7 @@ static const bad_case bad_cases[] = {
     {"unknown_material.json", FS_ERR_REFERENCE, "$.polytopes[1].material", 0, 0, "did you mean \"blue\"?"},
     /* geometry: from the loader's own checks and from the world's builders (path of the element) */
     {"patches_not_congruent.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "apart"},
+    {"door_reversed_winding.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "reverses orientation"},
     {"patch_vertex_counts_differ.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "cannot be congruent"},
     {"patch_off_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "off the plane"},
     {"patch_outside_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "outside facet"},
