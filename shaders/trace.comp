@@ -456,7 +456,10 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
     vec3 c = vec3(0.0), uhead = vec3(0.0);
     float picks = 0.0, lit = 0.0, cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
+    uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
+                 uint(h6 > 0.0) + uint(h7 > 0.0), heads_done = 0u;
     for (uint k = 0u; k < r.count && (h0 > 0.0); k++) {
+        if (heads_done == heads && picks >= float(FS_GPU_LIGHT_TAIL)) break;   // every shadow ray cast
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
         vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
@@ -472,6 +475,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             picks += n;
         } else {
             uhead += u;
+            heads_done++;
         }
         if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
         if (head) {
@@ -506,7 +510,8 @@ vec3 direct_light(uint poly, uint key, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks,
     if (!HAS(FS_GPU_FEAT_LIGHTS)) return vec3(0.0);
     fs_gpu_path_range r = path_ranges_at(poly);
     vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
-    if (P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
+    // (Without a polytope of many paths the fast code is compiled out: llvmpipe would run it masked.)
+    if (!HAS(FS_GPU_FEAT_MANY_PATHS) || P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
         return direct_light_exact(r, poly, so, N, V, kd, ks, shininess, mask);
     return direct_light_fast(r, poly, key, so, N, V, kd, ks, shininess, mask);
 }
