@@ -39,8 +39,8 @@ FS_SCENE_ARRAY(FS_BIND_LIGHTS, fs_gpu_light, lights, FS_GPU_UBO_CAP_LIGHTS)
 FS_SCENE_ARRAY(FS_BIND_PATH_RANGES, fs_gpu_path_range, path_ranges, FS_GPU_UBO_CAP_PATH_RANGES)
 FS_SCENE_ARRAY(FS_BIND_PATHS, fs_gpu_path, paths, FS_GPU_UBO_CAP_PATHS)
 FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_WALK_DOORS)
-layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
-layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
+layout(std430, binding = FS_BIND_OUT_COLOR) buffer OutColorBuf { vec4 out_color[]; };
+layout(std430, binding = FS_BIND_OUT_ID) buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
 layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
 layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
@@ -300,7 +300,14 @@ vec3 direct_light(uint poly, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks, float shi
     if (!HAS(FS_GPU_FEAT_LIGHTS)) return c;
     fs_gpu_path_range r = path_ranges_at(poly);
     vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
-    for (uint k = 0u; k < r.count; k++) {
+    // Phong and Whitted sum the path slots [sample_base, sample_base + samples) in this dispatch: the
+    // host splits a long sum over several dispatches (fs_gpu_render) because lavapipe ends every
+    // shader loop after 65535 iterations in total per invocation (LP_MAX_TGSI_LOOP_ITERATIONS),
+    // which silently dropped the later paths of scenes with thousands of paths per polytope.
+    bool split = (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    uint k0 = split ? P.sample_base : 0u;
+    uint k1 = split ? min(r.count, k0 + min(P.samples, r.count)) : r.count;
+    for (uint k = k0; k < k1; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Ld = pa.light_pos.xyz - so;
         float dl = length(Ld);
@@ -514,6 +521,10 @@ void main()
     vec3 color = vec3(0.0);
     uint id = FS_ID_BACKGROUND;
     bool primary = true;
+    // Later light-path passes (see direct_light) add only their paths' light: the ambient, emission
+    // and background terms and the id come from the first pass; the light mask bits are or-ed in.
+    bool first_pass = P.sample_base == 0u;
+    float once = first_pass ? 1.0 : 0.0;
     while (sp > 0) {
         sp--;
         vec3 o = st_o[sp], d = st_d[sp], w = st_w[sp];
@@ -521,7 +532,7 @@ void main()
         float dist = st_dist[sp];
         uint hk, hi, ht; float t;
         walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
-        if (hk == 0u) { color += w * P.background.rgb; primary = false; continue; }
+        if (hk == 0u) { color += once * w * P.background.rgb; primary = false; continue; }
         vec3 p = o + t * d;
         vec3 N; uint mat, surf, parity;
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
@@ -529,11 +540,11 @@ void main()
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
         vec3 V = -d;
         uint mask;
-        vec3 local = P.ambient.rgb * kd + direct_light(poly, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
+        vec3 local = once * P.ambient.rgb * kd + direct_light(poly, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
         if (primary) id = FS_ID_MAKE(poly, surf, mask, parity);
         primary = false;
         if (mode != FS_GPU_MODE_WHITTED) { color += w * local; continue; }
-        local += M.emission.rgb;
+        local += once * M.emission.rgb;
         float kr = M.emission.w, kt = hk == 2u ? M.optics.x : 0.0;   // walls do not refract
         if (gen >= max_gen || kr + kt <= 0.0) { color += w * local; continue; }
         // Fresnel (Schlick) for the transparent part; the ray is inside the object when it leaves
@@ -569,7 +580,12 @@ void main()
             sp++;
         }
     }
-    out_color[idx] = vec4(color, 1.0);
-    out_id[idx] = id;
-    out_steps[idx] = steps;
+    if (first_pass) {
+        out_color[idx] = vec4(color, 1.0);
+        out_id[idx] = id;
+        out_steps[idx] = steps;
+    } else {
+        out_color[idx] += vec4(color, 0.0);
+        out_id[idx] |= id & (FS_U32(0xF) << 12);   // the light mask (FS_ID_LIGHTMASK) of this pass's slots
+    }
 }

@@ -325,8 +325,13 @@ struct fs_gpu_scene {
     fs_render_settings render;
     fs_vk_buffer buffers[FS_BIND_COUNT];
     size_t out_pixels;           /* capacity of the output buffers */
+    /* Loop-iteration bounds of one shader invocation (see loop_costs): the most expensive room
+     * visit, the most expensive light-ray path, the most paths of one polytope. */
+    uint32_t room_cost, path_cost, max_poly_paths, path_rooms;
     fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
 };
+static void loop_costs(const fs_gpu_host_scene *hs, uint32_t *room_cost, uint32_t *path_cost, uint32_t *max_poly_paths,
+                       uint32_t *path_rooms);
 
 void fs_gpu_scene_destroy(fs_gpu_scene *s)
 {
@@ -359,6 +364,7 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->nmaterials = (int)hs.nmaterials;
     s->camera = w->camera;
     s->render = w->render;
+    loop_costs(&hs, &s->room_cost, &s->path_cost, &s->max_poly_paths, &s->path_rooms);
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
      * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
      * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
@@ -441,6 +447,50 @@ fail:
     return err->status;
 }
 
+/* lavapipe (llvmpipe) ends every loop of a shader invocation once 65535 loop iterations have run in
+ * total over all its loops (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS, "shared between every loop"),
+ * silently: a Phong sum over thousands of light-ray paths per polytope lost its later paths (the
+ * closed tesseract boundary with 8 lights, 22k paths per cell, was half as bright as the reference).
+ * Upper bounds of the loop iterations, counted from the loops of shaders/trace.comp: a room visit
+ * runs the walk/shadow loop once, the exit loop over its facets, the object loop, the triangles of
+ * its meshes and the patch-edge loop of a door (a primary ray also the door lookup); a path runs the light loop once and visits its
+ * door_count + 1 rooms. */
+#define FS_LAVAPIPE_LOOP_LIMIT 65535u
+#define FS_LAVAPIPE_LOOP_MARGIN 4096u
+
+static void loop_costs(const fs_gpu_host_scene *hs, uint32_t *room_cost, uint32_t *path_cost, uint32_t *max_poly_paths,
+                       uint32_t *path_rooms)
+{
+    uint32_t max_edges = 0;
+    for (uint32_t i = 0; i < hs->ndoors; i++) if (hs->doors[i].nedges > max_edges) max_edges = hs->doors[i].nedges;
+    uint32_t *cost = calloc((size_t)hs->npolytopes + 1, sizeof *cost);
+    uint32_t rc = 0, pc = 0, mp = 0, pr = 0;
+    for (uint32_t p = 0; p < hs->npolytopes; p++) {
+        const fs_gpu_polytope *pt = &hs->polytopes[p];
+        /* box rooms leave by slabs, without the facet loop (also in the generic shader) */
+        uint64_t c = 2u + ((pt->flags & FS_GPU_POLY_BOX) ? 0u : pt->nfacets) + pt->nobjects + max_edges;
+        for (uint32_t o = 0; o < pt->nobjects; o++) c += hs->objects[pt->first_object + o].ntris;
+        uint32_t c32 = c > UINT32_MAX / 2 ? UINT32_MAX / 2 : (uint32_t)c;
+        if (cost) cost[p] = c32;
+        if (c32 > rc) rc = c32;
+    }
+    for (uint32_t p = 0; p < hs->npath_ranges; p++) {
+        const fs_gpu_path_range *r = &hs->path_ranges[p];
+        if (r->count > mp) mp = r->count;
+        for (uint32_t k = 0; k < r->count; k++) {
+            const fs_gpu_path *pa = &hs->paths[r->first + k];
+            /* the light loop once, the rooms left through the walk doors (the first is p), then the light's */
+            uint64_t c = 1u + rc;
+            for (uint32_t j = 0; j < pa->door_count; j++) c += cost ? cost[hs->walk_doors[pa->first_door + j].from] : rc;
+            if (c > pc) pc = c > UINT32_MAX / 2 ? UINT32_MAX / 2 : (uint32_t)c;
+            if (pa->door_count + 1 > pr) pr = pa->door_count + 1;
+        }
+    }
+    free(cost);
+    /* a primary ray's room visit also looks up the door of its exit point */
+    *room_cost = rc + FS_MAX_DOORS_PER_FACET * (1u + max_edges); *path_cost = pc; *max_poly_paths = mp; *path_rooms = pr;
+}
+
 /* Host view of an output buffer: the mapping itself, or a downloaded copy (*owned set). */
 static const void *output_view(fs_gpu *g, const fs_vk_buffer *b, size_t bytes, void **owned, fs_error *err)
 {
@@ -510,15 +560,47 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     uint32_t gy = (uint32_t)(frame->height + FS_GPU_LOCAL_Y - 1) / FS_GPU_LOCAL_Y;
     fs_vk_program prog = g->programs[s->program];
     prog.pipeline = s->pipeline[res][mode];
+    /* Light-path slots per dispatch (Phong, Whitted): all of them, except on lavapipe where the loop
+     * limit (loop_costs) would cut the sum; then the slots are split over dispatches that add up. */
+    uint32_t slots = UINT32_MAX;
+    if (fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU && s->max_poly_paths > 0) {
+        uint64_t room = (uint64_t)s->room_cost + (uint64_t)d.nspheres;
+        uint64_t rays = d.mode == FS_GPU_WHITTED ? ((1ull << (depth + 1)) - 1) : 1;   /* ray tree nodes */
+        uint64_t walk = rays * ((uint64_t)rs->max_crossings + 1) * room;
+        uint64_t per_path = rays * ((uint64_t)s->path_cost + (uint64_t)d.nspheres * s->path_rooms);
+        uint64_t budget = FS_LAVAPIPE_LOOP_LIMIT - FS_LAVAPIPE_LOOP_MARGIN;
+        uint64_t whole = walk + per_path * s->max_poly_paths;
+        if (d.mode == FS_GPU_PATH) {
+            /* Path tracing: (depth + 1) light sums per sample; fewer samples per dispatch if needed. */
+            uint64_t per_sample = ((uint64_t)depth + 1) * (((uint64_t)rs->max_crossings + 1) * room + per_path * s->max_poly_paths);
+            if (per_sample > budget)
+                return fs_error_set(err, FS_ERR_LIMIT, "path tracing on lavapipe: one sample may need %llu shader loop iterations "
+                                    "(%u light-ray paths in one polytope), over lavapipe's limit of %u per invocation; give "
+                                    "the lights a smaller budget (fs_light_config)", (unsigned long long)per_sample,
+                                    s->max_poly_paths, FS_LAVAPIPE_LOOP_LIMIT);
+            uint64_t fit = budget / per_sample;
+            if ((uint64_t)batch > fit) batch = (int)fit;
+        } else if (whole > budget) {
+            if (walk + per_path >= budget)
+                return fs_error_set(err, FS_ERR_LIMIT, "lavapipe: one light-ray path may need %llu shader loop iterations, "
+                                    "over lavapipe's limit of %u per invocation", (unsigned long long)(walk + per_path),
+                                    FS_LAVAPIPE_LOOP_LIMIT);
+            slots = (uint32_t)((budget - walk) / per_path);
+        }
+    }
     if (d.progress) d.progress(d.progress_user, 0.0);
     for (int done = 0; done < spp; done += batch) {
         params.sample_base = (uint32_t)done;
         params.samples = (uint32_t)(done + batch > spp ? spp - done : batch);
-        if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_PARAMS], &params, sizeof params, err)) != FS_OK) return st;
-        double ms = 0;
-        if ((st = fs_vk_dispatch(g, &prog, &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
-        ms_total += ms;
-        dispatches++;
+        uint32_t passes = d.mode == FS_GPU_PATH || slots == UINT32_MAX ? 1 : (s->max_poly_paths + slots - 1) / slots;
+        for (uint32_t pass = 0; pass < passes; pass++) {
+            if (d.mode != FS_GPU_PATH) { params.sample_base = pass * slots; params.samples = slots; }
+            if ((st = fs_vk_buffer_upload(g, &s->buffers[FS_BIND_PARAMS], &params, sizeof params, err)) != FS_OK) return st;
+            double ms = 0;
+            if ((st = fs_vk_dispatch(g, &prog, &s->bindings, gx, gy, 1, &ms, err)) != FS_OK) return st;
+            ms_total += ms;
+            dispatches++;
+        }
         if (d.progress) d.progress(d.progress_user, (double)(done + (int)params.samples) / spp);
     }
 

@@ -32,3 +32,8 @@ fs_gpu_test(test_gpu_path)
 target_compile_definitions(test_gpu_path PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Residency mask (streaming) of fs_gpu_render_desc.
 fs_gpu_test(test_gpu_resident)
+# The closed tesseract boundary with a light in every cell (22k light-ray paths per cell): GPU vs
+# reference, the case that lavapipe's shader loop limit cut short.
+fs_gpu_test(test_gpu_tesseract_lit)
+target_link_libraries(test_gpu_tesseract_lit PRIVATE fs_light)
+target_compile_definitions(test_gpu_tesseract_lit PRIVATE FS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
