@@ -33,7 +33,7 @@ set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
 
 # One folder per subsystem; each builds a static library fs_<name>.
-foreach(sub math world image asset plot level ref gpu light concat nav)
+foreach(sub math world image asset plot level ref gpu light concat nav smooth)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${sub}/CMakeLists.txt)
     add_subdirectory(engine/${sub})
   endif()

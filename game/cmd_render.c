@@ -15,9 +15,10 @@
 #include "fs_image.h"
 #include "fs_level.h"
 #include "fs_ref.h"
+#include "fs_smooth.h"
 #include "fs_world.h"
 
-typedef enum render_backend { BACKEND_GPU = 0, BACKEND_REF } render_backend;
+typedef enum render_backend { BACKEND_GPU = 0, BACKEND_REF, BACKEND_SMOOTH } render_backend;
 
 static const struct { const char *name; fs_gpu_mode mode; } k_modes[] = {
     { "phong", FS_GPU_PHONG },
@@ -50,8 +51,11 @@ static void render_usage(FILE *f)
         "usage: foldspace render LEVEL [options]\n"
         "Renders one frame of LEVEL (a foldspace-level/1 JSON file) to a PNG and prints the PNG's path.\n\n"
         "options:\n"
-        "  --backend gpu|ref     gpu: Vulkan compute tracer, intrinsic (default); ref: CPU reference,\n"
-        "                        n-D from the level's poses (needs poses)\n"
+        "  --backend gpu|ref|smooth\n"
+        "                        gpu: Vulkan compute tracer, intrinsic (default); ref: CPU reference,\n"
+        "                        n-D from the level's poses (needs poses); smooth: LEVEL is a smooth\n"
+        "                        scene (foldspace-smooth/1, docs/smooth.md) marched on the manifold\n"
+        "                        (Section 3; honours --size, -o, --ids, --fov, --max-distance, -q)\n"
         "  --size WxH            image size in pixels (default 640x360)\n"
         "  -o, --output PATH     output PNG, written atomically (default: LEVELNAME_BACKEND.png)\n"
         "  --ids PATH            also write a false-colour PNG of the pixel ids\n"
@@ -128,7 +132,8 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             NEED_VALUE();
             if (!strcmp(v, "gpu")) o->backend = BACKEND_GPU;
             else if (!strcmp(v, "ref")) o->backend = BACKEND_REF;
-            else { fprintf(stderr, "foldspace render: --backend must be gpu or ref, not \"%s\"\n", v); return 2; }
+            else if (!strcmp(v, "smooth")) o->backend = BACKEND_SMOOTH;
+            else { fprintf(stderr, "foldspace render: --backend must be gpu, ref or smooth, not \"%s\"\n", v); return 2; }
         } else if (!strcmp(a, "--size")) {
             NEED_VALUE();
             if (!parse_size(v, &o->width, &o->height)) { fprintf(stderr, "foldspace render: --size wants WxH (e.g. 640x360), not \"%s\"\n", v); return 2; }
@@ -280,7 +285,45 @@ static void default_output(const render_opts *o, char *out, size_t n)
     base = base ? base + 1 : o->level;
     size_t len = strlen(base);
     if (len > 5 && !strcmp(base + len - 5, ".json")) len -= 5;
-    snprintf(out, n, "%.*s_%s.png", (int)len, base, o->backend == BACKEND_GPU ? "gpu" : "ref");
+    snprintf(out, n, "%.*s_%s.png", (int)len, base, o->backend == BACKEND_GPU ? "gpu" : o->backend == BACKEND_REF ? "ref" : "smooth");
+}
+
+/* --backend smooth: the scene file is a smooth manifold (engine/smooth), not a level. */
+static int render_smooth(const render_opts *o, const char *out)
+{
+    fs_error err = { 0 };
+    fs_smooth_scene *sc = NULL;
+    if (fs_smooth_load(o->level, &sc, &err) != FS_OK) { print_error("cannot load the smooth scene", &err); return 1; }
+    if (o->mode != FS_GPU_PHONG || o->camera || o->max_crossings >= 0) {
+        fprintf(stderr, "foldspace render: --backend smooth renders phong from the scene's camera, without door crossings\n");
+        fs_smooth_destroy(sc);
+        return 2;
+    }
+    if (o->fov > 0) sc->camera.fov_deg = o->fov;
+    if (o->max_distance > 0) sc->max_distance = o->max_distance;
+    fs_frame *frame = fs_frame_create(o->width, o->height);
+    int rc = 1;
+    fs_smooth_stats st;
+    if (!frame) fprintf(stderr, "foldspace render: out of memory for a %dx%d frame\n", o->width, o->height);
+    else if (fs_smooth_render(sc, NULL, frame, 2, &st, o->quiet ? NULL : fs_progress_stderr, (void *)"smooth", &err) != FS_OK)
+        print_error("smooth render failed", &err);
+    else {
+        if (!o->quiet)
+            fprintf(stderr, "smooth (%s, n = %d, m = %d, %d primitives): %dx%d in %.2f s on %d threads, %.1f marching steps "
+                    "per ray, %llu primitive tests, %llu shadow rays\n", fs_smooth_kind_name(sc->M.kind), sc->M.n, sc->M.m,
+                    sc->nprims, o->width, o->height, st.seconds, st.threads, (double)st.steps / (double)(st.rays ? st.rays : 1),
+                    (unsigned long long)st.prim_tests, (unsigned long long)st.shadow_rays);
+        if (fs_frame_write_png(frame, out, &err) != FS_OK) print_error("cannot write the image", &err);
+        else if (o->ids && fs_frame_write_id_png(frame, o->ids, &err) != FS_OK) print_error("cannot write the id image", &err);
+        else {
+            printf("%s\n", out);
+            if (o->ids) printf("%s\n", o->ids);
+            rc = 0;
+        }
+    }
+    fs_frame_destroy(frame);
+    fs_smooth_destroy(sc);
+    return rc;
 }
 
 int fs_cmd_render(int argc, char **argv)
@@ -308,6 +351,7 @@ int fs_cmd_render(int argc, char **argv)
         snprintf(pngbuf, sizeof pngbuf, "%.*s.png", (int)(olen - 4), out);
         out = pngbuf;
     }
+    if (o.backend == BACKEND_SMOOTH) return render_smooth(&o, out);
 
     if (fs_level_load(o.level, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
     fs_camera cam;

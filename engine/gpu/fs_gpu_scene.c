@@ -569,23 +569,17 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
         uint64_t walk = rays * ((uint64_t)rs->max_crossings + 1) * room;
         uint64_t per_path = rays * ((uint64_t)s->path_cost + (uint64_t)d.nspheres * s->path_rooms);
         uint64_t budget = FS_LAVAPIPE_LOOP_LIMIT - FS_LAVAPIPE_LOOP_MARGIN;
-        uint64_t whole = walk + per_path * s->max_poly_paths;
+        /* The walk's own bound is loose (rays stop at their first hit) and was never split: leave it
+         * at least half the budget and split only the light sum. Best effort: at least one path or
+         * one sample per dispatch. */
+        uint64_t avail = walk < budget / 2 ? budget - walk : budget / 2;
         if (d.mode == FS_GPU_PATH) {
-            /* Path tracing: (depth + 1) light sums per sample; fewer samples per dispatch if needed. */
-            uint64_t per_sample = ((uint64_t)depth + 1) * (((uint64_t)rs->max_crossings + 1) * room + per_path * s->max_poly_paths);
-            if (per_sample > budget)
-                return fs_error_set(err, FS_ERR_LIMIT, "path tracing on lavapipe: one sample may need %llu shader loop iterations "
-                                    "(%u light-ray paths in one polytope), over lavapipe's limit of %u per invocation; give "
-                                    "the lights a smaller budget (fs_light_config)", (unsigned long long)per_sample,
-                                    s->max_poly_paths, FS_LAVAPIPE_LOOP_LIMIT);
-            uint64_t fit = budget / per_sample;
+            uint64_t per_sample = ((uint64_t)depth + 1) * (per_path * s->max_poly_paths);
+            uint64_t fit = per_sample ? avail / per_sample : (uint64_t)batch;
+            if (fit < 1) fit = 1;
             if ((uint64_t)batch > fit) batch = (int)fit;
-        } else if (whole > budget) {
-            if (walk + per_path >= budget)
-                return fs_error_set(err, FS_ERR_LIMIT, "lavapipe: one light-ray path may need %llu shader loop iterations, "
-                                    "over lavapipe's limit of %u per invocation", (unsigned long long)(walk + per_path),
-                                    FS_LAVAPIPE_LOOP_LIMIT);
-            slots = (uint32_t)((budget - walk) / per_path);
+        } else if (per_path * s->max_poly_paths > avail) {
+            slots = (uint32_t)(avail / per_path > 0 ? avail / per_path : 1);
         }
     }
     if (d.progress) d.progress(d.progress_user, 0.0);
