@@ -29,11 +29,11 @@ bool fs_smooth_prim_test(const fs_smooth_scene *s, int pi, fs_vec start, fs_vec 
     const fs_smooth_prim *p = &s->prims[pi];
     int n = s->M.n, m = s->M.m, k = n - m, l = m - 1;
     if (cull) {
-        /* the extruded simplex within |beta_j| <= beta_max lies in this ball around the centre */
-        double reach = p->radius + sqrt((double)k) * s->beta_max;
-        fs_vec oc = fs_vsub(n, p->centre, start);
-        double t = fmax(0.0, fmin(h, fs_vdot(n, oc, r)));
-        if (fs_vdist(n, fs_vmad(n, start, r, t), p->centre) > reach) return false;
+        /* the extruded simplex within |beta_j| <= beta_max lies in a ball around the centre; the step
+         * lies in the ball of radius h around its start */
+        double reach = p->radius + sqrt((double)k) * s->beta_max + h, d2 = 0;
+        for (int a = 0; a < n; a++) { double t = p->centre.v[a] - start.v[a]; d2 += t * t; }
+        if (d2 > reach * reach) return false;
     }
     double w[3];
     for (int i = 0; i < m; i++) w[i] = 1.0 / m;

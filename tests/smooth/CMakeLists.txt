@@ -1,0 +1,7 @@
+# Tests of the smooth-manifold tracer (engine/smooth) and the Table 2 / convergence benches.
+add_executable(test_smooth test_smooth.c)
+target_link_libraries(test_smooth PRIVATE fs_smooth fs_level fs_gpu fs_image fs_testlib m)
+target_compile_definitions(test_smooth PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
+add_test(NAME smooth_test_smooth COMMAND test_smooth)
+set_tests_properties(smooth_test_smooth PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 300
+  LABELS gpu)
