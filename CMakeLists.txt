@@ -46,3 +46,6 @@ endforeach()
 
 enable_testing()
 add_subdirectory(tests)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()

@@ -482,7 +482,47 @@ def two_manifolds():
                                          {"step": 0.04, "max_distance": 2 * math.pi * R, "ambient": [1, 1, 1], "shadows": False},
                                          "S^2 of radius 2 with six arcs"))
 
+def table2():
+    """Section 7.1: the cylinder 3-manifold with 1K triangles spread uniformly, and ten boxes approximating
+    it with the same triangles (100 each), for bench/table2."""
+    R, Y, Z, k = 4.0, 6.0, 3.0, 10
+    w = 2 * R * math.sin(math.pi / k)
+    P = [[R * math.cos(2 * math.pi * i / k), R * math.sin(2 * math.pi * i / k), 0.0, 0.0] for i in range(k + 1)]
+    seed = [7]
+    def rnd():
+        seed[0] = (seed[0] * 1103515245 + 12345) % (1 << 31)
+        return seed[0] / float(1 << 31)
+    rooms, prims = [], []
+    for i in range(k):
+        t0 = unit(sub(P[i + 1], P[i]))
+        verts, tris = [], []
+        for t in range(100):
+            c = [0.15 * w + 0.7 * w * rnd(), 0.3 + (Y - 0.6) * rnd(), 0.3 + (Z - 0.6) * rnd()]
+            tri = [[c[0] + 0.1 * (rnd() - 0.5), c[1] + 0.2 * (rnd() - 0.5), c[2] + 0.2 * (rnd() - 0.5)] for _ in range(3)]
+            tris.append([len(verts), len(verts) + 1, len(verts) + 2])
+            verts += [r(v) for v in tri]
+            # the smooth triangle: the room point radially projected onto the cylinder
+            sv = []
+            for v in tri:
+                q = add(add(P[i], scale(t0, v[0])), [0, 0, v[1], v[2]])
+                rr = math.hypot(q[0], q[1])
+                sv.append(r([q[0] * R / rr, q[1] * R / rr, q[2], q[3]]))
+            prims.append({"material": "t", "vertices": sv})
+        rooms.append({"name": "r%d" % i, "box": [round(w, 12), Y, Z], "material": "wall",
+                      "pose": {"origin": r(P[i]), "tangents": [r(t0), [0, 0, 1, 0], [0, 0, 0, 1]]},
+                      "objects": [{"type": "mesh", "name": "tris", "material": "t", "vertices": verts, "triangles": tris}]})
+    doors = [{"a": {"polytope": "r%d" % i, "facet": "+x"}, "b": {"polytope": "r%d" % ((i + 1) % k), "facet": "-x"}} for i in range(k)]
+    mats = {"wall": {"diffuse": [0.6, 0.6, 0.6]}, "t": {"diffuse": [0.9, 0.3, 0.2]}}
+    write("levels/table2_ring10.json", {"format": "foldspace-level/1", "name": "Table 2: ten boxes around the cylinder, 100 triangles each",
+          "manifold_dim": 3, "embedding_dim": 4, "materials": mats, "polytopes": rooms, "doors": doors,
+          "camera": {"polytope": "r0", "position": [0.01, 3.05, 1.55], "view": [1, 0, 0], "up": [0, 0, 1]}})
+    th = 0.001
+    write("smooth/table2_cylinder.json", smooth_scene("cylinder", R, prims, mats,
+          {"position": r([R * math.cos(th), R * math.sin(th), 3.05, 1.55]), "view": r([-math.sin(th), math.cos(th), 0, 0]), "up": [0, 0, 0, 1]},
+          {"step": 0.01, "max_distance": 1000}, "Table 2: the cylinder with 1000 triangles"))
+
 if __name__ == "__main__":
+    table2()
     s3_all()
     cyl_all()
     two_manifolds()
