@@ -5,3 +5,7 @@ target_compile_definitions(test_smooth PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT
 add_test(NAME smooth_test_smooth COMMAND test_smooth)
 set_tests_properties(smooth_test_smooth PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 300
   LABELS gpu)
+# The convergence table and pictures of docs/smooth.md (not a test).
+add_executable(fs_smooth_converge smooth_converge.c)
+target_link_libraries(fs_smooth_converge PRIVATE fs_smooth fs_level fs_gpu fs_image m)
+target_compile_definitions(fs_smooth_converge PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
