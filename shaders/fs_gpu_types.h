@@ -3,7 +3,7 @@
  * X-macro field list, so the C declaration, the GLSL declaration and the field-wise readback test
  * (tests/gpu/test_gpu_types.c + shaders/readback.comp) cannot drift apart. Layout rule: std430,
  * vec4 members first, then scalars in groups of four, every struct a multiple of 16 bytes, no bare
- * vec3 (docs: notes/style.md rules 1-3). The C side checks sizes and offsets with _Static_assert. */
+ * vec3 (docs/style.md rule 2). The C side checks sizes and offsets with _Static_assert. */
 #ifndef FS_GPU_TYPES_H
 #define FS_GPU_TYPES_H
 
@@ -35,6 +35,18 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_SHADOW_OFFSET    FS_F32(1e-4)   /* shadow rays start at p + offset N */
 #define FS_GPU_MAX_LIGHT_MASK   4       /* lights recorded in the pixel id */
 
+/* Light modes (fs_gpu_params.light_mode; docs/lighting.md "Many paths"). EXACT: every path of the
+ * polytope gets its shadow ray. FAST: a polytope with at most FS_GPU_LIGHT_EXACT_MAX paths is summed
+ * exactly as well (the same code, the same picture); one with more gets FS_GPU_LIGHT_HEAD shadow
+ * rays for its strongest paths by unshadowed contribution at the point and FS_GPU_LIGHT_TAIL
+ * resampled (weighted reservoir) shadow rays for the rest: at most max(EXACT_MAX, HEAD + TAIL) per
+ * shading point however many paths there are. */
+#define FS_GPU_LIGHT_FAST       FS_U32(0)
+#define FS_GPU_LIGHT_EXACT      FS_U32(1)
+#define FS_GPU_LIGHT_EXACT_MAX  8
+#define FS_GPU_LIGHT_HEAD       8       /* the shader's head list is written out for exactly 8 */
+#define FS_GPU_LIGHT_TAIL       4       /* and its reservoirs for 2 or 4 */
+
 /* object kinds (fs_object_kind values) */
 #define FS_GPU_OBJ_BOX          FS_U32(0)
 #define FS_GPU_OBJ_SPHERE       FS_U32(1)
@@ -60,6 +72,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_RESIDENCY       FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
 #define FS_GPU_FEAT_DYNAMIC         FS_U32(1024)  /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
 #define FS_GPU_MAX_DYN_SPHERES      256
+#define FS_GPU_FEAT_SKY             FS_U32(0x100000)  /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
@@ -141,8 +154,15 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 #define FS_GPU_DYN_SPHERE_FIELDS(X) X(FS_VEC4, sphere) X(FS_UINT, polytope) X(FS_UINT, material) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
 
+/* The sky of one polytope (one per polytope, binding SKIES): frame.x, y = cos, sin of the map's
+ * rotation about +z, frame.z = intensity; the map is width x height texels (vec4, rgb used) of
+ * binding SKY_TEXELS from first_texel, row 0 the zenith, read as fs_sky_radiance says
+ * (engine/world/fs_world.h); open_mask bit f: facet f opens onto the sky. width = 0: no sky. */
+#define FS_GPU_SKY_FIELDS(X) X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask)
+FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
- * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). depth: Whitted tree depth
+ * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). light_mode: FS_GPU_LIGHT_*. depth: Whitted tree depth
  * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
  * are traced in this dispatch (sample_base 0 clears the accumulation), seed mixes the RNG. */
 #define FS_GPU_PARAMS_FIELDS(X) \
@@ -150,7 +170,8 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
     X(FS_VEC4, background) X(FS_VEC4, ambient) \
     X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
     X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, depth) \
-    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres)
+    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres) \
+    X(FS_UINT, light_mode) X(FS_UINT, light_pad0) X(FS_UINT, light_pad1) X(FS_UINT, light_pad2)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
@@ -179,7 +200,8 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_path 32
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
-#define FS_GPU_SIZEOF_fs_gpu_params 144
+#define FS_GPU_SIZEOF_fs_gpu_params 160
+#define FS_GPU_SIZEOF_fs_gpu_sky 32
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -195,7 +217,8 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_path, FS_GPU_PATH_FIELDS) \
     S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
     S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
-    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS) \
+    S(fs_gpu_sky, FS_GPU_SKY_FIELDS)
 
 #ifdef FS_GLSL
 FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
@@ -226,7 +249,9 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
     X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
     X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
-    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */
+    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */ \
+    X(SKIES, 18, OUT)        /* fs_gpu_sky[] per polytope, read only (storage: lavapipe has no descriptor indexing) */ \
+    X(SKY_TEXELS, 19, OUT)   /* vec4[] every sky map, read only, fs_gpu_sky.first_texel */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -290,13 +315,17 @@ _Static_assert(sizeof(fs_gpu_material) == 80, "fs_gpu_material size");
 _Static_assert(offsetof(fs_gpu_material, optics) == 64, "fs_gpu_material.optics");
 _Static_assert(sizeof(fs_gpu_light) == 32, "fs_gpu_light size");
 _Static_assert(offsetof(fs_gpu_light, color) == 16, "fs_gpu_light.color");
-_Static_assert(sizeof(fs_gpu_params) == 144, "fs_gpu_params size");
+_Static_assert(sizeof(fs_gpu_params) == 160, "fs_gpu_params size");
+_Static_assert(offsetof(fs_gpu_params, light_mode) == 144, "fs_gpu_params.light_mode");
 _Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.background");
 _Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");
 _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
 _Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
 _Static_assert(offsetof(fs_gpu_params, ndyn_spheres) == 140, "fs_gpu_params.ndyn_spheres");
 _Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.polytope");
+_Static_assert(sizeof(fs_gpu_sky) == 32, "fs_gpu_sky size");
+_Static_assert(offsetof(fs_gpu_sky, first_texel) == 16, "fs_gpu_sky.first_texel");
+_Static_assert(offsetof(fs_gpu_sky, open_mask) == 28, "fs_gpu_sky.open_mask");
 #endif
 
 #endif

@@ -7,7 +7,7 @@ house3_2d: three square rooms = the faces z=0, x=0, y=0 of the cube [0,4]^3 arou
            (paper Fig. 8).
 ring8_4d:  eight corridor rooms around a regular octagon in the x-w plane of R^4; consecutive rooms
            meet at a 135 degree dihedral angle, so crossing a door is the general rotation of
-           ../shared/notes/math.md, not a quarter turn. The ring is intrinsically flat and closed:
+           docs/math.md, not a quarter turn. The ring is intrinsically flat and closed:
            looking down the corridor shows the room behind the camera.
 pillared: eight quarter-rooms around one pillar glued in a cycle, so that walking once around the
            pillar covers only half of the space (a 720 degree cone, paper Fig. 18 a-c): the bunny and
@@ -73,8 +73,10 @@ def house3_4d():
              light([2.0, 2.0, 3.5])),
     ]
     doors = [
-        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}},
-        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}},
+        # -x onto -x (and -y onto -y) with the identity correspondence is a reflection in the rooms'
+        # local coordinates (their frames in R^n differ in handedness): "mirror" says so
+        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}, "mirror": True},
+        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}, "mirror": True},
         {"a": {"polytope": "blue", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-x"}},
     ]
     write("house3_4d.json", {
@@ -102,8 +104,10 @@ def house3_2d():
          "objects": [{"type": "sphere", "center": [1.2, 3.0], "radius": 0.4, "material": "gold"}], "lights": light([2.5, 2.0])},
     ]
     doors = [
-        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}},
-        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}},
+        # -x onto -x (and -y onto -y) with the identity correspondence is a reflection in the rooms'
+        # local coordinates (their frames in R^n differ in handedness): "mirror" says so
+        {"a": {"polytope": "red", "facet": "-x"}, "b": {"polytope": "blue", "facet": "-x"}, "mirror": True},
+        {"a": {"polytope": "red", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-y"}, "mirror": True},
         {"a": {"polytope": "blue", "facet": "-y"}, "b": {"polytope": "gray", "facet": "-x"}},
     ]
     write("house3_2d.json", {

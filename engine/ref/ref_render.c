@@ -49,6 +49,15 @@ static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_
         *id = FS_ID_BACKGROUND;
         return;
     }
+    if (hit->end == FS_REF_END_WALL && w->polytopes[hit->poly].sky >= 0 &&
+        (w->polytopes[hit->poly].sky_open >> hit->facet & 1u)) {
+        /* out through an open side of an outdoor polytope: its sky, read in its own frame */
+        double dl[3];
+        fs_pose_local_dir(w, hit->poly, hit->dir, dl);
+        fs_sky_radiance(w, hit->poly, dl, rgb);
+        *id = FS_ID_BACKGROUND;
+        return;
+    }
     int p = hit->poly;
     int mi = hit->end == FS_REF_END_OBJECT ? w->objects[hit->object].material
                                            : w->polytopes[p].facets[hit->facet].material;
@@ -95,7 +104,7 @@ static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_
         double ndl = fs_vdot(n, N, Lu);
         if (!(ndl > 0.0)) continue;
         /* Shadow ray from p + 1e-4 N to the light, objects of this polytope only: walls never block,
-         * the room is convex and the light inside it (issue 2). */
+         * the room is convex and the light inside it. */
         fs_vec so = fs_vmad(n, hit->point, N, FS_REF_SHADOW_OFFSET);
         fs_vec seg = fs_vsub(n, s->lights[li], so);
         double sd = fs_vnorm(n, seg);
