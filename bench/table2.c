@@ -44,7 +44,7 @@ int main(int argc, char **argv)
     if (H > N) H = N;
     char sp[1024], lp[1024];
     snprintf(sp, sizeof sp, "%s/smooth/table2_cylinder.json", content);
-    snprintf(lp, sizeof lp, "%s/levels/table2_ring10.json", content);
+    snprintf(lp, sizeof lp, "%s/curved/table2_ring10.json", content);
     fs_error e;
     fs_smooth_scene *s = NULL;
     fs_world *w = NULL;

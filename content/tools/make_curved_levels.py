@@ -16,8 +16,8 @@ approximations: k boxes on the chords of the inscribed k-gon, glued in a ring.
 For every approximation the objects of the smooth scene are carried over by the central projection
 from the origin onto the room's hyperplane (radial in the x0 x1 plane for the cylinder), and the
 camera likewise (its view by the differential), so the smooth tracer and the polytope tracers render
-corresponding views. Writes content/levels/{s3_*,cyl_k*}.json, the smooth scenes
-content/smooth/{s3,cylinder,clifford,s2}.json and the demo content/levels/s3_120cell_fly.json.
+corresponding views. Writes content/curved/{s3_*,cyl_k*}.json, the smooth scenes
+content/smooth/{s3,cylinder,clifford,s2}.json and the demo content/curved/s3_120cell_fly.json.
 Run from the repository root: python3 content/tools/make_curved_levels.py
 """
 import itertools, json, math, os
@@ -314,7 +314,7 @@ def s3_all():
                         ("120cell", "S^3 as the 120-cell boundary (120 dodecahedra)"), ("600cell", "S^3 as the 600-cell boundary (600 tetrahedra)")):
         lvl, camf = s3_level(name, R, objs, (cam_p, view, up), title)
         check_objects_inside(lvl)
-        write("levels/s3_%s.json" % name, lvl)
+        write("curved/s3_%s.json" % name, lvl)
         made[name] = (lvl, camf)
     # the smooth scene with the same objects and camera
     mats = {"o%d" % i: {"diffuse": o["color"], "specular": [0, 0, 0], "shininess": 1} for i, o in enumerate(objs)}
@@ -341,7 +341,7 @@ def s3_all():
     demo["name"] = "S^3 as 120 dodecahedra: fly straight and come back from behind"
     demo["materials"]["cell"] = {"diffuse": [0.55, 0.55, 0.6], "checker": {"color": [0.35, 0.35, 0.42], "scale": 0.5}}
     demo["render"] = {"max_crossings": 48, "max_distance": 30, "background": [0.02, 0.02, 0.05], "ambient": [0.35, 0.35, 0.35]}
-    write("levels/s3_120cell_fly.json", demo)
+    write("curved/s3_120cell_fly.json", demo)
 
 def check_objects_inside(lvl):
     for room in lvl["polytopes"]:
@@ -403,7 +403,7 @@ def cyl_all():
     # orientation: the polytope camera's left (local up x view) carried by room 0's pose, see below
     for k in (10, 20, 40, 80):
         lvl, left4 = cyl_level(k, R, Y, Z, posts, post_box, corners, box_tris, wallc, (cam_a, cam_y, cam_z, view))
-        write("levels/cyl_k%d.json" % k, lvl)
+        write("curved/cyl_k%d.json" % k, lvl)
     camera["left"] = r(left4)
     write("smooth/cylinder.json", smooth_scene("cylinder", R, prims, mats, camera, render, "cylinder S^1 x R^2 (radius 4) between four walls"))
 
@@ -513,7 +513,7 @@ def table2():
                       "objects": [{"type": "mesh", "name": "tris", "material": "t", "vertices": verts, "triangles": tris}]})
     doors = [{"a": {"polytope": "r%d" % i, "facet": "+x"}, "b": {"polytope": "r%d" % ((i + 1) % k), "facet": "-x"}} for i in range(k)]
     mats = {"wall": {"diffuse": [0.6, 0.6, 0.6]}, "t": {"diffuse": [0.9, 0.3, 0.2]}}
-    write("levels/table2_ring10.json", {"format": "foldspace-level/1", "name": "Table 2: ten boxes around the cylinder, 100 triangles each",
+    write("curved/table2_ring10.json", {"format": "foldspace-level/1", "name": "Table 2: ten boxes around the cylinder, 100 triangles each",
           "manifold_dim": 3, "embedding_dim": 4, "materials": mats, "polytopes": rooms, "doors": doors,
           "camera": {"polytope": "r0", "position": [0.01, 3.05, 1.55], "view": [1, 0, 0], "up": [0, 0, 1]}})
     th = 0.001

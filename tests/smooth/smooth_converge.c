@@ -72,7 +72,7 @@ int main(int argc, char **argv)
             fs_frame_write_png(fs_, path, &e);
         }
         for (int li = 0; li < 4; li++) {
-            snprintf(path, sizeof path, "%s/levels/%s.json", content, sets[si].levels[li]);
+            snprintf(path, sizeof path, "%s/curved/%s.json", content, sets[si].levels[li]);
             fs_world *w = NULL;
             if (fs_level_load(path, &w, &e) != FS_OK) { fprintf(stderr, "%s: %s\n", path, e.msg); return 1; }
             fs_gpu_scene *sc = NULL;

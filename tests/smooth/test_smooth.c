@@ -7,7 +7,7 @@
  *  (c) eq. 4 against a triangle crossed by a known step: hit, gamma equal to the crossing distance;
  *  (d) scene errors name the JSON path and say what was expected;
  *  (e) the flat cylinder (content/smooth/cylinder.json) against its 80-box approximation
- *      (content/levels/cyl_k80.json) on the GPU tracer: the same picture up to the chord/arc
+ *      (content/curved/cyl_k80.json) on the GPU tracer: the same picture up to the chord/arc
  *      difference of the approximation (pixels within 8/255 in sRGB). */
 #include <math.h>
 #include <stdio.h>
@@ -178,7 +178,7 @@ static void test_cylinder_vs_polytopes(const char *content)
 {
     char sp[1024], lp[1024];
     snprintf(sp, sizeof sp, "%s/smooth/cylinder.json", content);
-    snprintf(lp, sizeof lp, "%s/levels/cyl_k80.json", content);
+    snprintf(lp, sizeof lp, "%s/curved/cyl_k80.json", content);
     fs_smooth_scene *s = NULL;
     fs_world *w = NULL;
     fs_error e;
