@@ -38,7 +38,7 @@ set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
 
 # One folder per subsystem; each builds a static library fs_<name>.
-foreach(sub base math world image asset plot level ref gpu light concat nav)
+foreach(sub base math world image asset plot level ref gpu light concat nav smooth)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${sub}/CMakeLists.txt)
     add_subdirectory(engine/${sub})
   endif()
@@ -50,7 +50,10 @@ foreach(sub shaders game)
   endif()
 endforeach()
 
-# Benchmarks that are programs of their own (bench/*/).
+# Benchmarks that are programs of their own (bench/*/); bench/CMakeLists.txt: fs_table2.
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale/CMakeLists.txt)
   add_subdirectory(bench/scale)
 endif()
