@@ -141,6 +141,29 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 #define FS_GPU_DYN_SPHERE_FIELDS(X) X(FS_VEC4, sphere) X(FS_UINT, polytope) X(FS_UINT, material) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
 
+/* A BVH node (docs/rendering.md "Acceleration"): lo.xyz, hi.xyz the box; lo.w the left child (the
+ * right one is the next node) when hi.w = 0, else the first primitive of a leaf of hi.w primitives.
+ * The two indices are stored as exact float values (< 2^24, FS_GPU_BVH_MAX_INDEX), not as bit
+ * patterns: small integers as float bits are denormals, which a flush-to-zero path could lose.
+ * Node p (p < npolytopes) is the root of polytope p's top level (leaves: one object each, lo.w its
+ * index); a mesh's bottom level (leaves: triangles fs_gpu_tri[instance.first_tri + lo.w ...]) starts
+ * at its instance's root. */
+#define FS_GPU_BVH_NODE_FIELDS(X) X(FS_VEC4, lo) X(FS_VEC4, hi)
+FS_GPU_STRUCT(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS)
+
+/* The mesh placement of an object (one per object; only mesh objects use theirs): rows 0..2 of the
+ * affine map from the polytope's local coordinates into the mesh's own (x' = R x + t, row i =
+ * (R[i][0..2], t[i])), the root of the mesh's bottom-level BVH and its first triangle. identity = 1
+ * when the map is the identity (the first use of a mesh: its own coordinates), so the ray is used as
+ * it is. A mesh used several times is stored once; every other use is such an instance. */
+#define FS_GPU_INSTANCE_FIELDS(X) \
+    X(FS_VEC4, row0) X(FS_VEC4, row1) X(FS_VEC4, row2) \
+    X(FS_UINT, root) X(FS_UINT, first_tri) X(FS_UINT, identity) X(FS_UINT, pad0)
+FS_GPU_STRUCT(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
+#define FS_GPU_BVH_STACK        32      /* traversal stack entries; the builder keeps every tree shallower */
+#define FS_GPU_BVH_MAX_INDEX    16777216 /* node and primitive indices are exact in a float below this */
+#define FS_GPU_NO_PRIM          FS_U32(0xffffffff)  /* OUT_PRIM of a pixel whose primary ray hit no triangle */
+
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
  * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). depth: Whitted tree depth
  * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
@@ -180,6 +203,8 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
 #define FS_GPU_SIZEOF_fs_gpu_params 144
+#define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
+#define FS_GPU_SIZEOF_fs_gpu_instance 64
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -195,7 +220,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_path, FS_GPU_PATH_FIELDS) \
     S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
     S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
-    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS) \
+    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS) \
+    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
 
 #ifdef FS_GLSL
 FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
@@ -226,7 +253,10 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
     X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
     X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
-    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */
+    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */ \
+    X(BVH_NODES, 18, SCENE)  /* fs_gpu_bvh_node[]: per-polytope top levels, then the meshes' bottom levels */ \
+    X(INSTANCES, 19, SCENE)  /* fs_gpu_instance[] per object */ \
+    X(OUT_PRIM, 20, OUT)     /* uint[] per pixel: stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -250,6 +280,8 @@ FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
 #define FS_GPU_UBO_CAP_PATH_RANGES  4096    /* / 16 */
 #define FS_GPU_UBO_CAP_PATHS        2048    /* / 32 */
 #define FS_GPU_UBO_CAP_WALK_DOORS   4096    /* / 16 */
+#define FS_GPU_UBO_CAP_BVH_NODES    2048    /* / 32 */
+#define FS_GPU_UBO_CAP_INSTANCES    1024    /* / 64 */
 
 /* ---- C-side layout checks (std430 offsets as glslang lays them out) ---- */
 #ifndef FS_GLSL
@@ -266,6 +298,8 @@ FS_GPU_UBO_FITS(fs_gpu_light, FS_GPU_UBO_CAP_LIGHTS)
 FS_GPU_UBO_FITS(fs_gpu_path_range, FS_GPU_UBO_CAP_PATH_RANGES)
 FS_GPU_UBO_FITS(fs_gpu_path, FS_GPU_UBO_CAP_PATHS)
 FS_GPU_UBO_FITS(fs_gpu_walk_door, FS_GPU_UBO_CAP_WALK_DOORS)
+FS_GPU_UBO_FITS(fs_gpu_bvh_node, FS_GPU_UBO_CAP_BVH_NODES)
+FS_GPU_UBO_FITS(fs_gpu_instance, FS_GPU_UBO_CAP_INSTANCES)
 _Static_assert(offsetof(fs_gpu_path, polytope) == 16 && offsetof(fs_gpu_path, door_count) == 28, "fs_gpu_path offsets");
 _Static_assert(offsetof(fs_gpu_path_range, count) == 4, "fs_gpu_path_range.count");
 _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet");
@@ -297,6 +331,11 @@ _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
 _Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
 _Static_assert(offsetof(fs_gpu_params, ndyn_spheres) == 140, "fs_gpu_params.ndyn_spheres");
 _Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.polytope");
+_Static_assert(sizeof(fs_gpu_bvh_node) == 32 && offsetof(fs_gpu_bvh_node, hi) == 16, "fs_gpu_bvh_node");
+_Static_assert(sizeof(fs_gpu_instance) == 64, "fs_gpu_instance size");
+_Static_assert(offsetof(fs_gpu_instance, row2) == 32, "fs_gpu_instance.row2");
+_Static_assert(offsetof(fs_gpu_instance, root) == 48, "fs_gpu_instance.root");
+_Static_assert(offsetof(fs_gpu_instance, identity) == 56, "fs_gpu_instance.identity");
 #endif
 
 #endif

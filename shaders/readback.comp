@@ -1,6 +1,6 @@
 // readback.comp - copies every GPU struct field by field into a flat uint buffer, so that
 // tests/gpu/test_gpu_types.c can check that C and GLSL agree on each field's place (std430).
-// Binding i (0..12) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST; binding 13 the output.
+// Binding i (0..14) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST; binding 15 (RB_OUT) the output.
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "fs_gpu_types.h"
@@ -31,8 +31,11 @@ const int RB_fs_gpu_path = 9;
 const int RB_fs_gpu_walk_door = 10;
 const int RB_fs_gpu_dyn_sphere = 11;
 const int RB_fs_gpu_params = 12;
+const int RB_fs_gpu_bvh_node = 13;
+const int RB_fs_gpu_instance = 14;
+const int RB_OUT = 15;
 FS_GPU_STRUCT_LIST(RB_BUFFER)
-layout(std430, binding = 13) writeonly buffer Out { uint out_words[]; };
+layout(std430, binding = RB_OUT) writeonly buffer Out { uint out_words[]; };
 
 uint k = 0;
 #define RB_FS_VEC4(v) out_words[k++] = floatBitsToUint(v.x); out_words[k++] = floatBitsToUint(v.y); \

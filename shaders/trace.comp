@@ -39,12 +39,15 @@ FS_SCENE_ARRAY(FS_BIND_LIGHTS, fs_gpu_light, lights, FS_GPU_UBO_CAP_LIGHTS)
 FS_SCENE_ARRAY(FS_BIND_PATH_RANGES, fs_gpu_path_range, path_ranges, FS_GPU_UBO_CAP_PATH_RANGES)
 FS_SCENE_ARRAY(FS_BIND_PATHS, fs_gpu_path, paths, FS_GPU_UBO_CAP_PATHS)
 FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_WALK_DOORS)
+FS_SCENE_ARRAY(FS_BIND_BVH_NODES, fs_gpu_bvh_node, bvh_nodes, FS_GPU_UBO_CAP_BVH_NODES)
+FS_SCENE_ARRAY(FS_BIND_INSTANCES, fs_gpu_instance, instances, FS_GPU_UBO_CAP_INSTANCES)
 layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
 layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
 layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
 layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
 layout(std430, binding = FS_BIND_DYN_SPHERES) readonly buffer DynBuf { fs_gpu_dyn_sphere dyn_spheres[]; };
+layout(std430, binding = FS_BIND_OUT_PRIM) writeonly buffer OutPrimBuf { uint out_prim[]; };
 
 const float INF = 1.0 / 0.0;   // +infinity
 
@@ -83,12 +86,13 @@ float hit_sphere(vec3 o, vec3 d, vec4 s)
 // Moller-Trumbore.
 float hit_tri(vec3 o, vec3 d, uint i)
 {
-    vec3 e1 = tris_at(i).e1.xyz, e2 = tris_at(i).e2.xyz;
+    fs_gpu_tri tr = tris_at(i);
+    vec3 e1 = tr.e1.xyz, e2 = tr.e2.xyz;
     vec3 p = cross(d, e2);
     float det = dot(e1, p);
     if (abs(det) < 1e-12) return INF;
     float inv_det = 1.0 / det;
-    vec3 s = o - tris_at(i).v0.xyz;
+    vec3 s = o - tr.v0.xyz;
     float u = dot(s, p) * inv_det;
     if (u < 0.0 || u > 1.0) return INF;
     vec3 q = cross(s, e1);
@@ -98,8 +102,75 @@ float hit_tri(vec3 o, vec3 d, uint i)
     return t > FS_GPU_T_MIN ? t : INF;
 }
 
-// Nearest hit of object i (INF if none); tri gets the mesh triangle hit.
-float hit_object(uint i, vec3 o, vec3 d, vec3 inv, out uint tri)
+vec3 safe_inverse(vec3 d)
+{
+    return 1.0 / mix(d, vec3(1e-30), equal(d, vec3(0.0)));
+}
+
+// ---- BVH traversal (docs/rendering.md "Acceleration"; the C twin is engine/gpu/fs_gpu_bvh.c) ----
+// Entry t of a node's box within [0, tmax], INF when missed.
+float hit_node(fs_gpu_bvh_node n, vec3 o, vec3 inv, float tmax)
+{
+    vec3 t0 = (n.lo.xyz - o) * inv, t1 = (n.hi.xyz - o) * inv;
+    vec3 a = min(t0, t1), b = max(t0, t1);
+    float tn = max(max(a.x, a.y), max(a.z, 0.0)), tf = min(min(b.x, b.y), min(b.z, tmax));
+    return tn <= tf ? tn : INF;
+}
+
+// Nearest stored triangle of the mesh placed by instance ins hit with t < tmax (any: the first
+// found), by its bottom-level BVH: ordered descent, the far child on a fixed stack with its entry t
+// (skipped when a nearer hit was found since). tri gets the stored triangle.
+float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout uint tri)
+{
+    if (ins.identity == 0u) {   // into the mesh's own coordinates (the same t along the ray)
+        o = vec3(dot(ins.row0.xyz, o) + ins.row0.w, dot(ins.row1.xyz, o) + ins.row1.w, dot(ins.row2.xyz, o) + ins.row2.w);
+        d = vec3(dot(ins.row0.xyz, d), dot(ins.row1.xyz, d), dot(ins.row2.xyz, d));
+    }
+    vec3 inv = safe_inverse(d);
+    uint stack[FS_GPU_BVH_STACK];
+    float stack_t[FS_GPU_BVH_STACK];
+    int sp = 0;
+    float best = tmax;
+    bool found = false;
+    uint node = ins.root;
+    if (hit_node(bvh_nodes_at(node), o, inv, best) == INF) return INF;
+    for (;;) {
+        fs_gpu_bvh_node n = bvh_nodes_at(node);
+        uint first = uint(n.lo.w), cnt = uint(n.hi.w);
+        bool pop = true;
+        if (cnt > 0u) {
+            for (uint k = 0u; k < cnt; k++) {
+                uint ti = ins.first_tri + first + k;
+                float t = hit_tri(o, d, ti);
+                if (t < best) { best = t; tri = ti; found = true; }
+            }
+            if (any && found) break;
+        } else {
+            float tl = hit_node(bvh_nodes_at(first), o, inv, best), tr = hit_node(bvh_nodes_at(first + 1u), o, inv, best);
+            if (tl != INF || tr != INF) {
+                pop = false;
+                bool lnear = tl <= tr;
+                node = lnear ? first : first + 1u;
+                if (tl != INF && tr != INF && sp < FS_GPU_BVH_STACK) {
+                    stack[sp] = lnear ? first + 1u : first;
+                    stack_t[sp] = lnear ? tr : tl;
+                    sp++;
+                }
+            }
+        }
+        if (pop) {
+            while (sp > 0 && stack_t[sp - 1] >= best) sp--;
+            if (sp == 0) break;
+            sp--;
+            node = stack[sp];
+        }
+    }
+    return found ? best : INF;
+}
+
+// Nearest hit of object i with t < tmax (INF if none; any: a mesh stops at its first triangle);
+// tri gets the mesh triangle hit (stored index).
+float hit_object(uint i, vec3 o, vec3 d, vec3 inv, float tmax, bool any, out uint tri)
 {
     fs_gpu_object ob = objects_at(i);
     tri = 0u;
@@ -108,17 +179,64 @@ float hit_object(uint i, vec3 o, vec3 d, vec3 inv, out uint tri)
     if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) return hit_sphere(o, d, ob.a);
     if (!HAS(FS_GPU_FEAT_MESH)) return INF;
     if (hit_aabb(o, inv, ob.a.xyz, ob.b.xyz) == INF) return INF;
-    float best = INF;
-    for (uint k = 0u; k < ob.ntris; k++) {
-        float t = hit_tri(o, d, ob.first_tri + k);
-        if (t < best) { best = t; tri = ob.first_tri + k; }
-    }
-    return best;
+    return hit_mesh(instances_at(i), o, d, tmax, any, tri);
 }
 
-vec3 safe_inverse(vec3 d)
+// Nearest object of polytope poly (= pt) hit with t < tmax, by the polytope's top-level BVH (root:
+// node poly, leaves of one object each); any: stop at the first (shadow rays). obj gets the object,
+// tri the stored mesh triangle.
+float hit_objects(uint poly, fs_gpu_polytope pt, vec3 o, vec3 d, vec3 inv, float tmax, bool any, out uint obj, out uint tri)
 {
-    return 1.0 / mix(d, vec3(1e-30), equal(d, vec3(0.0)));
+    obj = 0u; tri = 0u;
+    if (pt.nobjects == 0u) return INF;
+    uint stack[FS_GPU_BVH_STACK];
+    float stack_t[FS_GPU_BVH_STACK];
+    int sp = 0;
+    float best = tmax;
+    bool found = false;
+    uint node = poly;
+    if (hit_node(bvh_nodes_at(node), o, inv, best) == INF) return INF;
+    for (;;) {
+        fs_gpu_bvh_node n = bvh_nodes_at(node);
+        uint first = uint(n.lo.w), cnt = uint(n.hi.w);
+        bool pop = true;
+        if (cnt > 0u) {
+            uint ti;
+            float t = hit_object(first, o, d, inv, best, any, ti);
+            if (t < best) { best = t; obj = first; tri = ti; found = true; }
+            if (any && found) break;
+        } else {
+            float tl = hit_node(bvh_nodes_at(first), o, inv, best), tr = hit_node(bvh_nodes_at(first + 1u), o, inv, best);
+            if (tl != INF || tr != INF) {
+                pop = false;
+                bool lnear = tl <= tr;
+                node = lnear ? first : first + 1u;
+                if (tl != INF && tr != INF && sp < FS_GPU_BVH_STACK) {
+                    stack[sp] = lnear ? first + 1u : first;
+                    stack_t[sp] = lnear ? tr : tl;
+                    sp++;
+                }
+            }
+        }
+        if (pop) {
+            while (sp > 0 && stack_t[sp - 1] >= best) sp--;
+            if (sp == 0) break;
+            sp--;
+            node = stack[sp];
+        }
+    }
+    return found ? best : INF;
+}
+
+// Unit normal of stored mesh triangle tri of object obj in the polytope's coordinates: an
+// instance's normal goes back by the transpose of its map (rows: polytope -> mesh coordinates).
+vec3 mesh_normal(uint obj, uint tri)
+{
+    fs_gpu_tri tr = tris_at(tri);
+    vec3 n = cross(tr.e1.xyz, tr.e2.xyz);
+    fs_gpu_instance ins = instances_at(obj);
+    if (ins.identity == 0u) n = n.x * ins.row0.xyz + n.y * ins.row1.xyz + n.z * ins.row2.xyz;
+    return normalize(n);
 }
 
 bool in_patch(fs_gpu_door dr, vec3 x)
@@ -150,10 +268,8 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     if (HAS(FS_GPU_FEAT_DYNAMIC) && hit_dynamic(poly, so, sd, kd_) < len) return true;
     if (!HAS(FS_GPU_FEAT_OBJECTS)) return false;
     vec3 inv = safe_inverse(sd);
-    uint tri;
-    for (uint k = 0u; k < pt.nobjects; k++)
-        if (hit_object(pt.first_object + k, so, sd, inv, tri) < len) return true;
-    return false;
+    uint obj, tri;
+    return hit_objects(poly, pt, so, sd, inv, len, true, obj, tri) < len;
 }
 
 uint checker2(float a, float b, float s)
@@ -215,11 +331,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
 
         float t_obj = INF;
         uint obj = 0u, obj_tri = 0u;
-        for (uint k = 0u; HAS(FS_GPU_FEAT_OBJECTS) && k < pt.nobjects; k++) {
-            uint tri;
-            float t = hit_object(pt.first_object + k, o, d, inv, tri);
-            if (t < t_obj) { t_obj = t; obj = pt.first_object + k; obj_tri = tri; }
-        }
+        if (HAS(FS_GPU_FEAT_OBJECTS)) t_obj = hit_objects(poly, pt, o, d, inv, INF, false, obj, obj_tri);
         uint obj_kind = 2u;
         if (HAS(FS_GPU_FEAT_DYNAMIC)) {
             uint kdyn;
@@ -350,7 +462,7 @@ void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, 
         if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) {
             N = normalize(p - ob.a.xyz);
         } else if (HAS(FS_GPU_FEAT_MESH) && ob.kind == FS_GPU_OBJ_MESH) {
-            N = normalize(cross(tris_at(hit_tri).e1.xyz, tris_at(hit_tri).e2.xyz));
+            N = mesh_normal(hit_index, hit_tri);
         } else {
             // The box face nearest to the hit point.
             vec3 dl = abs(p - ob.a.xyz), dh = abs(p - ob.b.xyz);
@@ -496,7 +608,7 @@ void main()
         acc += vec4(sum, float(P.samples));
         out_accum[idx] = acc;
         out_color[idx] = vec4(acc.rgb / max(acc.w, 1.0), 1.0);
-        if (P.sample_base == 0u) { out_id[idx] = id; out_steps[idx] = steps; }
+        if (P.sample_base == 0u) { out_id[idx] = id; out_steps[idx] = steps; out_prim[idx] = FS_GPU_NO_PRIM; }
         return;
     }
 
@@ -512,7 +624,7 @@ void main()
     st_poly[0] = P.cam_polytope; st_cross[0] = 0u; st_gen[0] = 0u; st_dist[0] = 0.0;
     sp = 1;
     vec3 color = vec3(0.0);
-    uint id = FS_ID_BACKGROUND;
+    uint id = FS_ID_BACKGROUND, prim = FS_GPU_NO_PRIM;
     bool primary = true;
     while (sp > 0) {
         sp--;
@@ -530,7 +642,7 @@ void main()
         vec3 V = -d;
         uint mask;
         vec3 local = P.ambient.rgb * kd + direct_light(poly, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
-        if (primary) id = FS_ID_MAKE(poly, surf, mask, parity);
+        if (primary) { id = FS_ID_MAKE(poly, surf, mask, parity); if (hk == 2u && objects_at(hi).kind == FS_GPU_OBJ_MESH) prim = ht; }
         primary = false;
         if (mode != FS_GPU_MODE_WHITTED) { color += w * local; continue; }
         local += M.emission.rgb;
@@ -572,4 +684,5 @@ void main()
     out_color[idx] = vec4(color, 1.0);
     out_id[idx] = id;
     out_steps[idx] = steps;
+    out_prim[idx] = prim;
 }

@@ -83,6 +83,20 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
 /* The access path the scene ended up with (never AUTO). */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
 
+/* What the scene build spent on its acceleration structure (fs_gpu_bvh.h, docs/rendering.md
+ * "Acceleration"; printed by `foldspace bench`). */
+typedef struct fs_gpu_bvh_stats {
+    double build_ms;        /* wall clock of the whole build (top and bottom levels, instance search) */
+    uint64_t bytes;         /* nodes + instances + stored triangles on the GPU */
+    uint32_t nodes;
+    uint32_t meshes;        /* bottom levels built (distinct meshes) */
+    uint32_t instances;     /* mesh objects that reuse another's bottom level */
+    uint32_t tris_world;    /* triangles in the world */
+    uint32_t tris_stored;   /* triangles on the GPU (each distinct mesh once) */
+    int max_depth;
+} fs_gpu_bvh_stats;
+fs_gpu_bvh_stats fs_gpu_scene_bvh_stats(const fs_gpu_scene *s);
+
 typedef enum fs_gpu_mode {
     FS_GPU_PHONG = 0,            /* Phong with shadow rays along the light-ray paths (docs/shading.md) */
     FS_GPU_WHITTED = 1,          /* + mirror reflection and Fresnel refraction, tree depth `depth` */
@@ -117,6 +131,9 @@ typedef struct fs_gpu_render_desc {
     const fs_gpu_sphere *spheres;        /* optional dynamic spheres (at most FS_GPU_MAX_DYN_SPHERES = 256);
                                             id surface of sphere k: 0x600 + k */
     int nspheres;
+    uint32_t *prim;                      /* optional, width*height: the world triangle (index into
+                                            fs_world.tris) the primary ray hit, FS_GPU_NO_PRIM (~0) when
+                                            it hit no mesh (Phong and Whitted; path: always ~0) */
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {

@@ -7,6 +7,7 @@
 
 #include "fs_gpu.h"
 #include "fs_gpu_types.h"
+#include "fs_gpu_bvh.h"
 
 /* ---- errors: every failing Vulkan call becomes an fs_error naming the call, its VkResult and the
  * source line; it never compiles away and never aborts (notes/style.md rule 7). ---- */
@@ -122,6 +123,14 @@ typedef struct fs_gpu_host_scene {
     fs_gpu_path *paths;         uint32_t npaths;
     fs_gpu_walk_door *walk_doors; uint32_t nwalk_doors;
     uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
+    /* Acceleration structure (fs_gpu_bvh.h): tris above are the stored triangles in bottom-level
+     * order; tri_src[j] is the world triangle of stored triangle j (of the mesh's first use), and
+     * object i's own triangle is tri_src[j] + obj_tri_delta[i]. */
+    fs_gpu_bvh_node *bvh_nodes; uint32_t nbvh_nodes;
+    fs_gpu_instance *instances; uint32_t ninstances;   /* one per object */
+    uint32_t *tri_src;
+    int32_t *obj_tri_delta;
+    fs_gpu_bvh_stats bvh_stats;
 } fs_gpu_host_scene;
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
 /* The same with the light-ray paths built by fs_light_paths_build(w, light_cfg) (NULL: defaults; see

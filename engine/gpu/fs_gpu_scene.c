@@ -98,6 +98,7 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     free(s->polytopes); free(s->facets); free(s->doors); free(s->edges);
     free(s->objects); free(s->tris); free(s->materials); free(s->lights);
     free(s->path_ranges); free(s->paths); free(s->walk_doors);
+    free(s->bvh_nodes); free(s->instances); free(s->tri_src); free(s->obj_tri_delta);
     memset(s, 0, sizeof *s);
 }
 
@@ -254,6 +255,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     }
     s->nlights = (uint32_t)w->nlights;
 
+    /* The BVH (fs_gpu_bvh.h): reorders s->tris, so after everything that reads them by world index. */
+    fs_status bst = fs_gpu_bvh_scene_build(w, s, err);
+    if (bst != FS_OK) { fs_gpu_host_scene_free(s); return bst; }
+
     fs_status pst = build_paths(w, light_cfg, s, err);
     if (pst != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
 
@@ -308,7 +313,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     X(POLYTOPES, polytopes, npolytopes) X(FACETS, facets, nfacets) X(DOORS, doors, ndoors) \
     X(EDGES, edges, nedges) X(OBJECTS, objects, nobjects) X(TRIS, tris, ntris) \
     X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights) \
-    X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors)
+    X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors) \
+    X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances)
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
@@ -325,6 +331,11 @@ struct fs_gpu_scene {
     fs_render_settings render;
     fs_vk_buffer buffers[FS_BIND_COUNT];
     size_t out_pixels;           /* capacity of the output buffers */
+    fs_gpu_bvh_stats bvh_stats;
+    /* stored triangle -> world triangle (fs_gpu_render_desc.prim): tri_src[j] + obj_tri_delta[object] */
+    uint32_t *tri_src; uint32_t ntris_stored;
+    int32_t *obj_tri_delta; uint32_t nobjects;
+    uint32_t *poly_first_object;
     fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
 };
 
@@ -334,6 +345,7 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
     if (s->gpu->device) vkDeviceWaitIdle(s->gpu->device);
     fs_vk_bindings_destroy(s->gpu, &s->bindings);
     for (int i = 0; i < FS_BIND_COUNT; i++) fs_vk_buffer_destroy(s->gpu, &s->buffers[i]);
+    free(s->tri_src); free(s->obj_tri_delta); free(s->poly_first_object);
     free(s);
 }
 
@@ -359,6 +371,12 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->nmaterials = (int)hs.nmaterials;
     s->camera = w->camera;
     s->render = w->render;
+    s->bvh_stats = hs.bvh_stats;
+    s->tri_src = hs.tri_src; hs.tri_src = NULL; s->ntris_stored = hs.ntris;
+    s->obj_tri_delta = hs.obj_tri_delta; hs.obj_tri_delta = NULL; s->nobjects = hs.nobjects;
+    s->poly_first_object = malloc(((size_t)hs.npolytopes + 1) * sizeof *s->poly_first_object);
+    if (!s->poly_first_object) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
+    for (uint32_t i = 0; i < hs.npolytopes; i++) s->poly_first_object[i] = hs.polytopes[i].first_object;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
      * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
      * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
@@ -411,6 +429,7 @@ fail:
 }
 
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s) { return s->access; }
+fs_gpu_bvh_stats fs_gpu_scene_bvh_stats(const fs_gpu_scene *s) { return s->bvh_stats; }
 
 static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
 {
@@ -421,6 +440,7 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ACCUM]);
+    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_PRIM]);
     s->out_pixels = 0;
     if (!s->buffers[FS_BIND_RESIDENT].buffer)
         FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)s->npolytopes * 4, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_RESIDENT], err));
@@ -432,6 +452,7 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_STEPS], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ACCUM], err));
+    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_PRIM], err));
     const fs_vk_buffer *bufs[FS_BIND_COUNT];
     for (int i = 0; i < FS_BIND_COUNT; i++) bufs[i] = &s->buffers[i];
     FS_TRY(fs_vk_bindings_create(g, &g->programs[s->program], bufs, &s->bindings, err));
@@ -536,6 +557,21 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             total += steps[i];
         }
         if (d.steps) memcpy(d.steps, steps, pixels * 4);
+        if (d.prim) {
+            void *own_p = NULL;
+            const uint32_t *pr = output_view(g, &s->buffers[FS_BIND_OUT_PRIM], pixels * 4, &own_p, err);
+            if (!pr) { free(own_c); free(own_i); free(own_s); return err->status; }
+            for (size_t i = 0; i < pixels; i++) {
+                uint32_t j = pr[i], id = ids[i];
+                int poly = (int)FS_ID_POLY(id);
+                uint32_t surf = FS_ID_SURFACE(id);
+                d.prim[i] = FS_GPU_NO_PRIM;
+                if (j == FS_GPU_NO_PRIM || j >= s->ntris_stored || poly < 0 || (uint32_t)poly >= s->npolytopes || surf >= FS_ID_FACET_BASE) continue;
+                uint32_t obj = s->poly_first_object[poly] + surf;
+                if (obj < s->nobjects) d.prim[i] = (uint32_t)((int64_t)s->tri_src[j] + s->obj_tri_delta[obj]);
+            }
+            free(own_p);
+        }
         if (stats) { stats->gpu_ms = ms_total; stats->rays = pixels; stats->steps = total; stats->dispatches = dispatches; }
     }
     free(own_c); free(own_i); free(own_s);

@@ -13,7 +13,7 @@
 #include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
-#define NSTRUCTS 13
+#define NSTRUCTS 15
 #define MAX_WORDS 4096
 
 typedef struct expect { uint32_t word; const char *structname, *field; int element; } expect;
