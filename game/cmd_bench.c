@@ -298,6 +298,12 @@ int fs_cmd_bench(int argc, char **argv)
            w->render.max_crossings, w->render.max_distance);
     printf("gpu device: %s (%s), scene access: %s\n", fs_gpu_device(gpu)->name,
            fs_gpu_device_type_name(fs_gpu_device(gpu)->type), fs_gpu_scene_access_name(fs_gpu_scene_access_used(scene)));
+    {
+        fs_gpu_bvh_stats bs = fs_gpu_scene_bvh_stats(scene);
+        printf("bvh: built in %.2f ms (CPU wall clock, binned SAH), %.1f KiB (nodes + instances + stored triangles), "
+               "%u nodes, max depth %d, %u meshes + %u instances, %u of %u triangles stored\n",
+               bs.build_ms, bs.bytes / 1024.0, bs.nodes, bs.max_depth, bs.meshes, bs.instances, bs.tris_stored, bs.tris_world);
+    }
     fs_gpu_stats st;
     for (int i = 0; i < warmup; i++)
         if (fs_gpu_render(scene, NULL, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }

@@ -32,3 +32,5 @@ fs_gpu_test(test_gpu_path)
 target_compile_definitions(test_gpu_path PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
 # Residency mask (streaming) of fs_gpu_render_desc.
 fs_gpu_test(test_gpu_resident)
+# The BVH of the GPU tracer on the CPU: tree sanity, instancing, traversal vs brute force (no Vulkan).
+fs_gpu_test(test_gpu_bvh)
