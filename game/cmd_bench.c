@@ -35,7 +35,10 @@ static void bench_usage(FILE *f)
         "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
         "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
         "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
-        "                    unless --modes is given\n"
+        "                    unless --modes is given; the paper's five scenes first, in its order (red &\n"
+        "                    blue, three-room house, tunnel, four seasons, pillared rooms: a pillared level\n"
+        "                    with the dragon when there is one), then the paper's own Table 1 beside them\n"
+        "  --paper           with --table: only the paper's scenes that content/levels has\n"
         "  --depth N         whitted tree depth (default 4) / path bounces (default 5)\n"
         "  --spp N           path: the full sample count of the last row (default 256); its time is the\n"
         "                    1-spp time x N (extrapolated) unless --measure-full\n"
@@ -82,6 +85,65 @@ static int list_levels(const char *dir, char ***out)
     if (n) qsort(list, (size_t)n, sizeof *list, cmp_str);
     *out = list;
     return n;
+}
+
+/* The paper's five scenes (Table 1 columns, Sec. 6) and its GPU times per frame (ms: Phong, ray
+ * tracing, path tracing), by level file stem. The pillared column prefers a level with the dragon. */
+static const struct paper_scene { const char *stem, *name; double ms[3]; } k_paper[] = {
+    { "red_blue", "Red-&-blue rooms (Fig. 13)", { 6.9, 24.7, 18416.3 } },
+    { "house3_4d", "Three-room house (Fig. 14)", { 4.3, 15.9, 108719.4 } },
+    { "tunnel", "Tunnel (Fig. 16)", { 3.9, 18.1, 5514.5 } },
+    { "seasons", "Four seasons (Fig. 17)", { 10.8, 24.8, 7493.2 } },
+    { "pillared", "Pillared rooms (Fig. 18)", { 8.1, 27.6, 301770.5 } },
+};
+enum { PAPER_SCENES = 5 };
+
+static void level_stem(const char *path, char *out, size_t cap)
+{
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    size_t n = strlen(b);
+    if (n > 5 && !strcmp(b + n - 5, ".json")) n -= 5;
+    snprintf(out, cap, "%.*s", (int)n, b);
+}
+
+/* Paper column of a level (0..4), or -1. has_dragon_pillared: some pillared*dragon* level exists,
+ * then plain pillared is not the paper's column. */
+static int paper_rank(const char *path, bool has_dragon_pillared)
+{
+    char stem[256];
+    level_stem(path, stem, sizeof stem);
+    for (int k = 0; k < PAPER_SCENES - 1; k++) if (!strcmp(stem, k_paper[k].stem)) return k;
+    if (!strncmp(stem, "pillared", 8)) {
+        bool dragon = strstr(stem, "dragon") != NULL;
+        if (dragon || (!has_dragon_pillared && !strcmp(stem, "pillared"))) return PAPER_SCENES - 1;
+    }
+    return -1;
+}
+
+/* Reorders levels: the paper's scenes first in its order, the rest as they were (sorted); with
+ * paper_only the rest is dropped (freed). Returns the new count. */
+static int order_paper_first(char **levels, int n, bool paper_only)
+{
+    bool dragon = false;
+    for (int i = 0; i < n; i++) {
+        char stem[256];
+        level_stem(levels[i], stem, sizeof stem);
+        if (!strncmp(stem, "pillared", 8) && strstr(stem, "dragon")) dragon = true;
+    }
+    char **tmp = malloc((size_t)(n ? n : 1) * sizeof *tmp);
+    if (!tmp) return n;
+    int m = 0;
+    for (int k = 0; k < PAPER_SCENES; k++)
+        for (int i = 0; i < n; i++) if (levels[i] && paper_rank(levels[i], dragon) == k) { tmp[m++] = levels[i]; levels[i] = NULL; }
+    for (int i = 0; i < n; i++) {
+        if (!levels[i]) continue;
+        if (paper_only) free(levels[i]);
+        else tmp[m++] = levels[i];
+    }
+    memcpy(levels, tmp, (size_t)m * sizeof *tmp);
+    free(tmp);
+    return m;
 }
 
 /* Mean GPU ms per frame of one mode (after warm-up); spp applies to path. */
@@ -163,6 +225,33 @@ static int bench_table(char **levels, int nlevels, const table_opts *o)
         }
         printf("\n");
     }
+    /* The paper's Table 1 (GPU, 2022) beside ours, for the paper's scenes that are here. */
+    bool dragon = false, any = false;
+    for (int li = 0; li < nlevels; li++) {
+        char stem[256];
+        level_stem(levels[li], stem, sizeof stem);
+        if (!strncmp(stem, "pillared", 8) && strstr(stem, "dragon")) dragon = true;
+    }
+    for (int li = 0; li < nlevels; li++) any = any || paper_rank(levels[li], dragon) >= 0;
+    if (any) {
+        printf("paper Table 1 (GPU, ms per frame; its resolution and spp are not stated) for the same columns:\n");
+        static const char *prow[3] = { "  Phong lighting", "  ray tracing", "  path tracing" };
+        for (int r = 0; r < 3; r++) {
+            printf("%-34s", prow[r]);
+            for (int li = 0; li < nlevels; li++) {
+                int k = paper_rank(levels[li], dragon);
+                if (k < 0) printf(" %13s", "");
+                else if (k_paper[k].ms[r] >= 10000) printf(" %11.1f s", k_paper[k].ms[r] * 1e-3);
+                else printf(" %10.1f ms", k_paper[k].ms[r]);
+            }
+            printf("\n");
+        }
+        for (int k = 0; k < PAPER_SCENES; k++) {
+            bool found = false;
+            for (int li = 0; li < nlevels; li++) found = found || paper_rank(levels[li], dragon) == k;
+            if (!found) printf("(paper scene not in the levels: %s)\n", k_paper[k].name);
+        }
+    }
     rc = 0;
 done:
     fs_gpu_destroy(gpu);
@@ -214,7 +303,7 @@ int fs_cmd_bench(int argc, char **argv)
     const char *level = NULL;
     int width = 640, height = 360, frames = 10, warmup = 2, ref_frames = 1, device = -1;
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
-    bool modes[3] = { false, false, false }, have_modes = false, table = false, measure_full = false, frames_set = false;
+    bool modes[3] = { false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
@@ -234,6 +323,7 @@ int fs_cmd_bench(int argc, char **argv)
             i++;
         }
         else if (!strcmp(a, "--table")) table = true;
+        else if (!strcmp(a, "--paper")) paper = true;
         else if (!strcmp(a, "--measure-full")) measure_full = true;
         else if (!strcmp(a, "--depth")) { if (!parse_count(v, 1, &depth) || depth > 7) { fprintf(stderr, "foldspace bench: --depth wants 1..7\n"); return 2; } i++; }
         else if (!strcmp(a, "--spp")) { if (!parse_count(v, 1, &spp)) { fprintf(stderr, "foldspace bench: --spp wants N >= 1\n"); return 2; } i++; }
@@ -265,6 +355,8 @@ int fs_cmd_bench(int argc, char **argv)
             snprintf(dir, sizeof dir, "%s/levels", cd && *cd ? cd : FS_CONTENT_DIR);
             n = list_levels(dir, &levels);
             if (n == 0) { fprintf(stderr, "foldspace bench: no levels in %s\n", dir); return 1; }
+            n = order_paper_first(levels, n, paper);
+            if (n == 0) { fprintf(stderr, "foldspace bench: none of the paper's scenes in %s\n", dir); free(levels); return 1; }
         } else {
             if (!level) { fprintf(stderr, "foldspace bench: no level given\n\n"); bench_usage(stderr); return 2; }
             levels = malloc(sizeof *levels);

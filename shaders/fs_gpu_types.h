@@ -61,6 +61,9 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_DYNAMIC         FS_U32(1024)  /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
 #define FS_GPU_MAX_DYN_SPHERES      256
 #define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
+#define FS_GPU_FEAT_BVH_TOP         FS_U32(0x100000) /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
+                                                       polytope's objects through its top-level BVH, not one by one */
+#define FS_GPU_BVH_TOP_MIN          8
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
@@ -233,7 +236,9 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
 
 /* ---- bindings of the trace pass (set 0): name, index, kind. Kinds: PARAMS a uniform buffer;
  * SCENE an RGBA32UI uniform texel buffer in the trace_texel variant, a uniform buffer in trace_ubo,
- * a storage buffer in trace; OUT a
+ * a storage buffer in trace; TEXEL an RGBA32UI uniform texel buffer in every variant (the BVH: two
+ * more 64 KiB uniform blocks made lavapipe's ubo variant 2-3x slower on scenes that never read
+ * them, and the texel form has no size cap); OUT a
  * storage buffer written by the pass. ---- */
 #define FS_GPU_TRACE_BINDINGS(X) \
     X(PARAMS, 0, PARAMS)     /* fs_gpu_params, one */ \
@@ -254,8 +259,8 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
     X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
     X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */ \
-    X(BVH_NODES, 18, SCENE)  /* fs_gpu_bvh_node[]: per-polytope top levels, then the meshes' bottom levels */ \
-    X(INSTANCES, 19, SCENE)  /* fs_gpu_instance[] per object */ \
+    X(BVH_NODES, 18, TEXEL)  /* fs_gpu_bvh_node[]: per-polytope top levels, then the meshes' bottom levels */ \
+    X(INSTANCES, 19, TEXEL)  /* fs_gpu_instance[] per object */ \
     X(OUT_PRIM, 20, OUT)     /* uint[] per pixel: stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
@@ -280,8 +285,6 @@ FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
 #define FS_GPU_UBO_CAP_PATH_RANGES  4096    /* / 16 */
 #define FS_GPU_UBO_CAP_PATHS        2048    /* / 32 */
 #define FS_GPU_UBO_CAP_WALK_DOORS   4096    /* / 16 */
-#define FS_GPU_UBO_CAP_BVH_NODES    2048    /* / 32 */
-#define FS_GPU_UBO_CAP_INSTANCES    1024    /* / 64 */
 
 /* ---- C-side layout checks (std430 offsets as glslang lays them out) ---- */
 #ifndef FS_GLSL
@@ -298,8 +301,6 @@ FS_GPU_UBO_FITS(fs_gpu_light, FS_GPU_UBO_CAP_LIGHTS)
 FS_GPU_UBO_FITS(fs_gpu_path_range, FS_GPU_UBO_CAP_PATH_RANGES)
 FS_GPU_UBO_FITS(fs_gpu_path, FS_GPU_UBO_CAP_PATHS)
 FS_GPU_UBO_FITS(fs_gpu_walk_door, FS_GPU_UBO_CAP_WALK_DOORS)
-FS_GPU_UBO_FITS(fs_gpu_bvh_node, FS_GPU_UBO_CAP_BVH_NODES)
-FS_GPU_UBO_FITS(fs_gpu_instance, FS_GPU_UBO_CAP_INSTANCES)
 _Static_assert(offsetof(fs_gpu_path, polytope) == 16 && offsetof(fs_gpu_path, door_count) == 28, "fs_gpu_path offsets");
 _Static_assert(offsetof(fs_gpu_path_range, count) == 4, "fs_gpu_path_range.count");
 _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet");

@@ -39,8 +39,11 @@ FS_SCENE_ARRAY(FS_BIND_LIGHTS, fs_gpu_light, lights, FS_GPU_UBO_CAP_LIGHTS)
 FS_SCENE_ARRAY(FS_BIND_PATH_RANGES, fs_gpu_path_range, path_ranges, FS_GPU_UBO_CAP_PATH_RANGES)
 FS_SCENE_ARRAY(FS_BIND_PATHS, fs_gpu_path, paths, FS_GPU_UBO_CAP_PATHS)
 FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_WALK_DOORS)
-FS_SCENE_ARRAY(FS_BIND_BVH_NODES, fs_gpu_bvh_node, bvh_nodes, FS_GPU_UBO_CAP_BVH_NODES)
-FS_SCENE_ARRAY(FS_BIND_INSTANCES, fs_gpu_instance, instances, FS_GPU_UBO_CAP_INSTANCES)
+// The BVH is a texel buffer in every variant (fs_gpu_types.h, binding kind TEXEL).
+#define FS_TEXEL_ARRAY(BIND, T, name) layout(binding = BIND) uniform usamplerBuffer name##_tb; \
+    T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
+FS_TEXEL_ARRAY(FS_BIND_BVH_NODES, fs_gpu_bvh_node, bvh_nodes)
+FS_TEXEL_ARRAY(FS_BIND_INSTANCES, fs_gpu_instance, instances)
 layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
 layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
@@ -269,7 +272,14 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     if (!HAS(FS_GPU_FEAT_OBJECTS)) return false;
     vec3 inv = safe_inverse(sd);
     uint obj, tri;
-    return hit_objects(poly, pt, so, sd, inv, len, true, obj, tri) < len;
+    if (HAS(FS_GPU_FEAT_BVH_TOP)) {
+        return hit_objects(poly, pt, so, sd, inv, len, true, obj, tri) < len;
+    } else {
+        // A few objects (no FS_GPU_FEAT_BVH_TOP): one by one, cheaper on lavapipe than a tree walk.
+        for (uint k = 0u; k < pt.nobjects; k++)
+            if (hit_object(pt.first_object + k, so, sd, inv, len, true, tri) < len) return true;
+        return false;
+    }
 }
 
 uint checker2(float a, float b, float s)
@@ -331,7 +341,16 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
 
         float t_obj = INF;
         uint obj = 0u, obj_tri = 0u;
-        if (HAS(FS_GPU_FEAT_OBJECTS)) t_obj = hit_objects(poly, pt, o, d, inv, INF, false, obj, obj_tri);
+        if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_BVH_TOP)) {
+            t_obj = hit_objects(poly, pt, o, d, inv, INF, false, obj, obj_tri);
+        } else {
+            // A few objects (no FS_GPU_FEAT_BVH_TOP): one by one, cheaper on lavapipe than a tree walk.
+            for (uint k = 0u; HAS(FS_GPU_FEAT_OBJECTS) && k < pt.nobjects; k++) {
+                uint tri;
+                float t = hit_object(pt.first_object + k, o, d, inv, t_obj, false, tri);
+                if (t < t_obj) { t_obj = t; obj = pt.first_object + k; obj_tri = tri; }
+            }
+        }
         uint obj_kind = 2u;
         if (HAS(FS_GPU_FEAT_DYNAMIC)) {
             uint kdyn;

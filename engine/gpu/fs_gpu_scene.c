@@ -269,6 +269,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     for (uint32_t i = 0; i < s->nfacets; i++) if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
         f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE : FS_GPU_FEAT_MESH;
+    for (uint32_t i = 0; i < s->npolytopes; i++) if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
@@ -313,8 +314,9 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     X(POLYTOPES, polytopes, npolytopes) X(FACETS, facets, nfacets) X(DOORS, doors, ndoors) \
     X(EDGES, edges, nedges) X(OBJECTS, objects, nobjects) X(TRIS, tris, ntris) \
     X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights) \
-    X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors) \
-    X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances)
+    X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors)
+/* Texel buffers in every access variant (binding kind TEXEL). */
+#define FS_SCENE_TEXEL_INPUTS(X) X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances)
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
@@ -419,6 +421,16 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
     FS_SCENE_INPUTS(FS_UPLOAD)
 #undef FS_UPLOAD
+#define FS_UPLOAD_TEXEL(BIND, field, count) \
+    if ((uint64_t)hs.count * sizeof *hs.field / 16 > g->limits.maxTexelBufferElements) { \
+        fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #field " need %llu texels, the device allows %u", hs.count, \
+                     (unsigned long long)((uint64_t)hs.count * sizeof *hs.field / 16), g->limits.maxTexelBufferElements); \
+        goto fail; } \
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.count * sizeof *hs.field, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err)); \
+    FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
+    FS_SCENE_TEXEL_INPUTS(FS_UPLOAD_TEXEL)
+#undef FS_UPLOAD_TEXEL
     fs_gpu_host_scene_free(&hs);
     *out = s;
     return FS_OK;

@@ -353,14 +353,15 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     }
 
 #define FS_BIND_TYPE(name, index, kind) [index] = FS_BIND_KIND_##kind,
-    enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_OUT };
+    enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_TEXEL, FS_BIND_KIND_OUT };
     static const int kinds[FS_BIND_COUNT] = { FS_GPU_TRACE_BINDINGS(FS_BIND_TYPE) };
 #undef FS_BIND_TYPE
 #define FS_CREATE_PROGRAM(name, spirv, nbind, scene_type) { \
         VkDescriptorType types[FS_BIND_COUNT]; \
         for (int b = 0; b < FS_BIND_COUNT; b++) \
             types[b] = kinds[b] == FS_BIND_KIND_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : \
-                       kinds[b] == FS_BIND_KIND_SCENE ? scene_type : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER; \
+                       kinds[b] == FS_BIND_KIND_SCENE ? scene_type : \
+                       kinds[b] == FS_BIND_KIND_TEXEL ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER; \
         FS_TRY(fs_vk_program_create(g, spirv, sizeof(spirv), nbind, types, &g->programs[FS_PROG_##name], err)); }
     FS_GPU_PROGRAM_LIST(FS_CREATE_PROGRAM)
 #undef FS_CREATE_PROGRAM

@@ -1,0 +1,13 @@
+# Benchmarks that need something the build does not (optional; never needed by the build or tests).
+# bvh_embree: the GPU tracer's BVH against Embree 3 on the same primary rays (docs/rendering.md
+# "Acceleration"). Built only where Embree 3 is found (Debian: apt-get install libembree-dev).
+find_path(FS_EMBREE_INCLUDE embree3/rtcore.h)
+find_library(FS_EMBREE_LIB embree3)
+if(FS_EMBREE_INCLUDE AND FS_EMBREE_LIB)
+  add_executable(bvh_embree bvh_embree.c)
+  target_include_directories(bvh_embree PRIVATE ${FS_EMBREE_INCLUDE})
+  target_link_libraries(bvh_embree PRIVATE fs_gpu fs_world ${FS_EMBREE_LIB} Threads::Threads m)
+  message(STATUS "bench/bvh_embree: Embree 3 found (${FS_EMBREE_LIB})")
+else()
+  message(STATUS "bench/bvh_embree: Embree 3 not found, not built")
+endif()
