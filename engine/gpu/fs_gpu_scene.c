@@ -98,6 +98,7 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     free(s->polytopes); free(s->facets); free(s->doors); free(s->edges);
     free(s->objects); free(s->tris); free(s->materials); free(s->lights);
     free(s->path_ranges); free(s->paths); free(s->walk_doors);
+    free(s->skies); free(s->sky_texels);
     free(s->bvh_nodes); free(s->instances); free(s->tri_src); free(s->obj_tri_delta);
     memset(s, 0, sizeof *s);
 }
@@ -273,6 +274,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
+    if ((pst = fs_gpu_sky_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
     return FS_OK;
 }
 
@@ -421,6 +423,13 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
     FS_SCENE_INPUTS(FS_UPLOAD)
 #undef FS_UPLOAD
+    /* skies: storage buffers in every variant (fs_gpu_sky.c) */
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.nskies + 1) * sizeof *hs.skies, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_SKIES], err));
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKIES], hs.skies, (VkDeviceSize)(hs.nskies + 1) * sizeof *hs.skies, err));
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, 0, FS_MEM_DEVICE,
+                               &s->buffers[FS_BIND_SKY_TEXELS], err));
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKY_TEXELS], hs.sky_texels,
+                               (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, err));
 #define FS_UPLOAD_TEXEL(BIND, field, count) \
     if ((uint64_t)hs.count * sizeof *hs.field / 16 > g->limits.maxTexelBufferElements) { \
         fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #field " need %llu texels, the device allows %u", hs.count, \
@@ -505,6 +514,9 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     if (batch > spp) batch = spp;
     params.depth = (uint32_t)depth;
     params.seed = d.seed;
+    if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT)
+        return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
+    params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT : FS_GPU_LIGHT_FAST;
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
