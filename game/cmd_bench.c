@@ -41,7 +41,7 @@ static void bench_usage(FILE *f)
         "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
         "                    unless --modes is given; the paper's five scenes first, in its order (red &\n"
         "                    blue, three-room house, tunnel, four seasons, pillared rooms: a pillared level\n"
-        "                    with the dragon when there is one), then the paper's own Table 1 beside them\n"
+        "                    whose file mentions the dragon when there is one), then the paper's own Table 1 beside them\n"
         "  --paper           with --table: only the paper's scenes that content/levels has\n"
         "  --depth N         whitted tree depth (default 4) / path bounces (default 5)\n"
         "  --spp N           path: the full sample count of the last row (default 256); its time is the\n"
@@ -111,16 +111,37 @@ static void level_stem(const char *path, char *out, size_t cap)
     snprintf(out, cap, "%.*s", (int)n, b);
 }
 
-/* Paper column of a level (0..4), or -1. has_dragon_pillared: some pillared*dragon* level exists,
- * then plain pillared is not the paper's column. */
+/* A pillared level with the dragon (Fig. 18 has the bunny and the dragon): its name starts with
+ * "pillared" and its file mentions "dragon" (the first 1 MiB). */
+static bool is_dragon_pillared(const char *path)
+{
+    char stem[256];
+    level_stem(path, stem, sizeof stem);
+    if (strncmp(stem, "pillared", 8)) return false;
+    FILE *f = fopen(path, "rb");
+    if (!f) return false;
+    enum { CAP = 1 << 20 };
+    char *buf = malloc(CAP + 1);
+    bool found = false;
+    if (buf) {
+        size_t k = fread(buf, 1, CAP, f);
+        buf[k] = '\0';
+        found = strstr(buf, "dragon") != NULL;
+        free(buf);
+    }
+    fclose(f);
+    return found;
+}
+
+/* Paper column of a level (0..4), or -1. has_dragon_pillared: some pillared level has the dragon,
+ * then plain pillared (the bunny and the teapot) is not the paper's column. */
 static int paper_rank(const char *path, bool has_dragon_pillared)
 {
     char stem[256];
     level_stem(path, stem, sizeof stem);
     for (int k = 0; k < PAPER_SCENES - 1; k++) if (!strcmp(stem, k_paper[k].stem)) return k;
     if (!strncmp(stem, "pillared", 8)) {
-        bool dragon = strstr(stem, "dragon") != NULL;
-        if (dragon || (!has_dragon_pillared && !strcmp(stem, "pillared"))) return PAPER_SCENES - 1;
+        if (has_dragon_pillared ? is_dragon_pillared(path) : !strcmp(stem, "pillared")) return PAPER_SCENES - 1;
     }
     return -1;
 }
@@ -130,11 +151,7 @@ static int paper_rank(const char *path, bool has_dragon_pillared)
 static int order_paper_first(char **levels, int n, bool paper_only)
 {
     bool dragon = false;
-    for (int i = 0; i < n; i++) {
-        char stem[256];
-        level_stem(levels[i], stem, sizeof stem);
-        if (!strncmp(stem, "pillared", 8) && strstr(stem, "dragon")) dragon = true;
-    }
+    for (int i = 0; i < n; i++) dragon = dragon || is_dragon_pillared(levels[i]);
     char **tmp = malloc((size_t)(n ? n : 1) * sizeof *tmp);
     if (!tmp) return n;
     int m = 0;
@@ -231,11 +248,7 @@ static int bench_table(char **levels, int nlevels, const table_opts *o)
     }
     /* The paper's Table 1 (GPU, 2022) beside ours, for the paper's scenes that are here. */
     bool dragon = false, any = false;
-    for (int li = 0; li < nlevels; li++) {
-        char stem[256];
-        level_stem(levels[li], stem, sizeof stem);
-        if (!strncmp(stem, "pillared", 8) && strstr(stem, "dragon")) dragon = true;
-    }
+    for (int li = 0; li < nlevels; li++) dragon = dragon || is_dragon_pillared(levels[li]);
     for (int li = 0; li < nlevels; li++) any = any || paper_rank(levels[li], dragon) >= 0;
     if (any) {
         printf("paper Table 1 (GPU, ms per frame; its resolution and spp are not stated) for the same columns:\n");
