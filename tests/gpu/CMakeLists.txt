@@ -42,3 +42,5 @@ fs_gpu_test(test_gpu_light_fast)
 target_link_libraries(test_gpu_light_fast PRIVATE fs_light)
 # The BVH of the GPU tracer on the CPU: tree sanity, instancing, traversal vs brute force (no Vulkan).
 fs_gpu_test(test_gpu_bvh)
+# Mesh instances on the GPU: the triangle of every primary hit (fs_gpu_render_desc.prim) vs brute force in double.
+fs_gpu_test(test_gpu_prim)
