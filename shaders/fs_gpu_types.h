@@ -245,15 +245,21 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
     S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
     S(fs_gpu_params, FS_GPU_PARAMS_FIELDS) \
-    S(fs_gpu_sky, FS_GPU_SKY_FIELDS) \
+    S(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+/* Structs read only through texel buffers, in every variant of the trace pass (binding kind TEXEL):
+ * the readback test reads them that way too (as uniform blocks they would also pass lavapipe's limit
+ * of 15 uniform buffers per stage). */
+#define FS_GPU_TEXEL_STRUCT_LIST(S) \
     S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS) \
     S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
 
 #ifdef FS_GLSL
 FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
+FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_FETCH_FN)
 #else
 #define FS_GPU_SIZE_CHECK(T, FIELDS) _Static_assert(sizeof(T) == FS_GPU_SIZEOF_##T && sizeof(T) % 16 == 0, #T " size");
 FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
+FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_SIZE_CHECK)
 #endif
 
 /* ---- bindings of the trace pass (set 0): name, index, kind. Kinds: PARAMS a uniform buffer;

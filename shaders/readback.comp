@@ -1,6 +1,8 @@
 // readback.comp - copies every GPU struct field by field into a flat uint buffer, so that
 // tests/gpu/test_gpu_types.c can check that C and GLSL agree on each field's place (std430).
-// Binding i (0..15) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST; binding 16 (RB_OUT) the output.
+// Binding i (0..13) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST, 14..15 those of
+// FS_GPU_TEXEL_STRUCT_LIST (texel buffers in every variant, as the trace pass reads them); binding 16
+// (RB_OUT) the output.
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "fs_gpu_types.h"
@@ -36,6 +38,8 @@ const int RB_fs_gpu_bvh_node = 14;
 const int RB_fs_gpu_instance = 15;
 const int RB_OUT = 16;
 FS_GPU_STRUCT_LIST(RB_BUFFER)
+#define RB_TEXEL_BUFFER(T, FIELDS) layout(binding = RB_##T) uniform usamplerBuffer tb_##T;
+FS_GPU_TEXEL_STRUCT_LIST(RB_TEXEL_BUFFER)
 layout(std430, binding = RB_OUT) writeonly buffer Out { uint out_words[]; };
 
 uint k = 0;
@@ -53,4 +57,6 @@ uint k = 0;
 void main()
 {
     FS_GPU_STRUCT_LIST(RB_STRUCT)
+#define RB_TEXEL_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = fs_gpu_fetch_##T(tb_##T, uint(e)); FIELDS(RB_FIELD) }
+    FS_GPU_TEXEL_STRUCT_LIST(RB_TEXEL_STRUCT)
 }

@@ -13,7 +13,8 @@
 #include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
-#define NSTRUCTS 16
+#define NSTRUCTS 16      /* FS_GPU_STRUCT_LIST, then FS_GPU_TEXEL_STRUCT_LIST */
+#define NTEXEL_ONLY 2    /* the last ones: texel buffers in every variant */
 #define MAX_WORDS 4096
 
 typedef struct expect { uint32_t word; const char *structname, *field; int element; } expect;
@@ -55,11 +56,13 @@ int main(void)
     printf("device: %s (%s)\n", g->info.name, fs_gpu_device_type_name(g->info.type));
 
     FS_GPU_STRUCT_LIST(FILL_STRUCT)
+    FS_GPU_TEXEL_STRUCT_LIST(FILL_STRUCT)
     const void *data[NSTRUCTS];
     size_t sizes[NSTRUCTS];
     int si = 0;
 #define COLLECT(T, FIELDS) data[si] = T##_data; sizes[si] = sizeof T##_data; si++;
     FS_GPU_STRUCT_LIST(COLLECT)
+    FS_GPU_TEXEL_STRUCT_LIST(COLLECT)
 #undef COLLECT
     CHECK_EQ_INT(si, NSTRUCTS);
 
@@ -71,7 +74,9 @@ int main(void)
                                                      VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER };
         const char *vname = names[variant];
         VkDescriptorType types[NSTRUCTS + 1];
-        for (int i = 0; i <= NSTRUCTS; i++) types[i] = i < NSTRUCTS ? in_type[variant] : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
+        for (int i = 0; i <= NSTRUCTS; i++)
+            types[i] = i == NSTRUCTS ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                     : i >= NSTRUCTS - NTEXEL_ONLY ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : in_type[variant];
         fs_vk_program prog;
         fs_vk_buffer bufs[NSTRUCTS + 1];
         memset(bufs, 0, sizeof bufs);
@@ -81,7 +86,7 @@ int main(void)
         for (int i = 0; i < NSTRUCTS; i++) {
             CHECK(fs_vk_buffer_create(g, sizes[i], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[i], &err) == FS_OK);
             CHECK(fs_vk_buffer_upload(g, &bufs[i], data[i], sizes[i], &err) == FS_OK);
-            if (variant == 2) CHECK(fs_vk_buffer_make_view(g, &bufs[i], &err) == FS_OK);
+            if (variant == 2 || i >= NSTRUCTS - NTEXEL_ONLY) CHECK(fs_vk_buffer_make_view(g, &bufs[i], &err) == FS_OK);
         }
         CHECK(fs_vk_buffer_create(g, MAX_WORDS * 4, VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[NSTRUCTS], &err) == FS_OK);
         uint32_t *zero = calloc(MAX_WORDS, 4);
