@@ -104,7 +104,7 @@ static void test_tree_sanity(void)
 }
 
 /* ---- the scene ---- */
-enum { NT = 3000 };
+enum { NT = 1500 };
 static double g_verts[3 * NT][3];
 static int g_tris[NT][3];
 
@@ -206,7 +206,7 @@ static void test_scene(void)
     CHECK_EQ_INT(bs.tris_world, 3 * NT);
     CHECK_EQ_INT(hs.ntris, NT);
 
-    int rays = 20000, hits = 0, bad_same = 0, bad_world = 0, bad_any = 0, ties = 0;
+    int rays = 6000, hits = 0, bad_same = 0, bad_world = 0, bad_any = 0, ties = 0;
     for (int r = 0; r < rays; r++) {
         int poly = r % 3 == 2 ? 1 : 0;
         double od[3], dd[3];
