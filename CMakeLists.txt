@@ -50,6 +50,11 @@ foreach(sub shaders game bench)
   endif()
 endforeach()
 
+# Benchmarks that are programs of their own (bench/*/).
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale/CMakeLists.txt)
+  add_subdirectory(bench/scale)
+endif()
+
 include(cmake/foldspace_install.cmake)
 
 # Tests are optional for those who only build and install the library.
