@@ -38,25 +38,15 @@ set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
 
 # One folder per subsystem; each builds a static library fs_<name>.
-foreach(sub base math world image asset plot level ref gpu light concat nav smooth)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/engine/${sub}/CMakeLists.txt)
-    add_subdirectory(engine/${sub})
-  endif()
+foreach(sub base io math world image asset plot level ref gpu light concat nav smooth)
+  add_subdirectory(engine/${sub})
 endforeach()
-add_subdirectory(engine/io)   # bounded inputs, content root, safe outputs (docs/hardening.md)
-foreach(sub shaders game)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
-endforeach()
-
-# Benchmarks that are programs of their own (bench/*/); bench/CMakeLists.txt: fs_table2.
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
-  add_subdirectory(bench)
-endif()
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/scale/CMakeLists.txt)
-  add_subdirectory(bench/scale)
-endif()
+add_subdirectory(shaders)
+add_subdirectory(game)
+# Benchmarks that are programs of their own: fs_table2 (docs/smooth.md), bvh_embree where Embree 3
+# is installed (docs/rendering.md), the scaling bench (docs/playing.md).
+add_subdirectory(bench)
+add_subdirectory(bench/scale)
 
 include(cmake/foldspace_install.cmake)
 

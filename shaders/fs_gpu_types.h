@@ -75,6 +75,9 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_MAX_DYN_SPHERES      256
 #define FS_GPU_FEAT_SKY             FS_U32(0x100000)  /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
+#define FS_GPU_FEAT_BVH_TOP         FS_U32(0x200000) /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
+                                                       polytope's objects through its top-level BVH, not one by one */
+#define FS_GPU_BVH_TOP_MIN          8
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
@@ -161,6 +164,28 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
  * (engine/world/fs_world.h); open_mask bit f: facet f opens onto the sky. width = 0: no sky. */
 #define FS_GPU_SKY_FIELDS(X) X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask)
 FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+/* A BVH node (docs/rendering.md "Acceleration"): lo.xyz, hi.xyz the box; lo.w the left child (the
+ * right one is the next node) when hi.w = 0, else the first primitive of a leaf of hi.w primitives.
+ * The two indices are stored as exact float values (< 2^24, FS_GPU_BVH_MAX_INDEX), not as bit
+ * patterns: small integers as float bits are denormals, which a flush-to-zero path could lose.
+ * Node p (p < npolytopes) is the root of polytope p's top level (leaves: one object each, lo.w its
+ * index); a mesh's bottom level (leaves: triangles fs_gpu_tri[instance.first_tri + lo.w ...]) starts
+ * at its instance's root. */
+#define FS_GPU_BVH_NODE_FIELDS(X) X(FS_VEC4, lo) X(FS_VEC4, hi)
+FS_GPU_STRUCT(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS)
+
+/* The mesh placement of an object (one per object; only mesh objects use theirs): rows 0..2 of the
+ * affine map from the polytope's local coordinates into the mesh's own (x' = R x + t, row i =
+ * (R[i][0..2], t[i])), the root of the mesh's bottom-level BVH and its first triangle. identity = 1
+ * when the map is the identity (the first use of a mesh: its own coordinates), so the ray is used as
+ * it is. A mesh used several times is stored once; every other use is such an instance. */
+#define FS_GPU_INSTANCE_FIELDS(X) \
+    X(FS_VEC4, row0) X(FS_VEC4, row1) X(FS_VEC4, row2) \
+    X(FS_UINT, root) X(FS_UINT, first_tri) X(FS_UINT, identity) X(FS_UINT, pad0)
+FS_GPU_STRUCT(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
+#define FS_GPU_BVH_STACK        32      /* traversal stack entries; the builder keeps every tree shallower */
+#define FS_GPU_BVH_MAX_INDEX    16777216 /* node and primitive indices are exact in a float below this */
+#define FS_GPU_NO_PRIM          FS_U32(0xffffffff)  /* OUT_PRIM of a pixel whose primary ray hit no triangle */
 
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
  * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). light_mode: FS_GPU_LIGHT_*. depth: Whitted tree depth
@@ -203,6 +228,8 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
 #define FS_GPU_SIZEOF_fs_gpu_params 160
 #define FS_GPU_SIZEOF_fs_gpu_sky 32
+#define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
+#define FS_GPU_SIZEOF_fs_gpu_instance 64
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -220,17 +247,27 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
     S(fs_gpu_params, FS_GPU_PARAMS_FIELDS) \
     S(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+/* Structs read only through texel buffers, in every variant of the trace pass (binding kind TEXEL):
+ * the readback test reads them that way too (as uniform blocks they would also pass lavapipe's limit
+ * of 15 uniform buffers per stage). */
+#define FS_GPU_TEXEL_STRUCT_LIST(S) \
+    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS) \
+    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
 
 #ifdef FS_GLSL
 FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
+FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_FETCH_FN)
 #else
 #define FS_GPU_SIZE_CHECK(T, FIELDS) _Static_assert(sizeof(T) == FS_GPU_SIZEOF_##T && sizeof(T) % 16 == 0, #T " size");
 FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
+FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_SIZE_CHECK)
 #endif
 
 /* ---- bindings of the trace pass (set 0): name, index, kind. Kinds: PARAMS a uniform buffer;
  * SCENE an RGBA32UI uniform texel buffer in the trace_texel variant, a uniform buffer in trace_ubo,
- * a storage buffer in trace; OUT a
+ * a storage buffer in trace; TEXEL an RGBA32UI uniform texel buffer in every variant (the BVH: two
+ * more 64 KiB uniform blocks made lavapipe's ubo variant 2-3x slower on scenes that never read
+ * them, and the texel form has no size cap); OUT a
  * storage buffer written by the pass. ---- */
 #define FS_GPU_TRACE_BINDINGS(X) \
     X(PARAMS, 0, PARAMS)     /* fs_gpu_params, one */ \
@@ -252,7 +289,10 @@ FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
     X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */ \
     X(SKIES, 18, OUT)        /* fs_gpu_sky[] per polytope, read only (storage: lavapipe has no descriptor indexing) */ \
-    X(SKY_TEXELS, 19, OUT)   /* vec4[] every sky map, read only, fs_gpu_sky.first_texel */
+    X(SKY_TEXELS, 19, OUT)   /* vec4[] every sky map, read only, fs_gpu_sky.first_texel */ \
+    X(BVH_NODES, 20, TEXEL)  /* fs_gpu_bvh_node[]: per-polytope top levels, then the meshes' bottom levels */ \
+    X(INSTANCES, 21, TEXEL)  /* fs_gpu_instance[] per object */ \
+    X(OUT_PRIM, 22, OUT)     /* uint[] per pixel: stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -327,6 +367,11 @@ _Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.p
 _Static_assert(sizeof(fs_gpu_sky) == 32, "fs_gpu_sky size");
 _Static_assert(offsetof(fs_gpu_sky, first_texel) == 16, "fs_gpu_sky.first_texel");
 _Static_assert(offsetof(fs_gpu_sky, open_mask) == 28, "fs_gpu_sky.open_mask");
+_Static_assert(sizeof(fs_gpu_bvh_node) == 32 && offsetof(fs_gpu_bvh_node, hi) == 16, "fs_gpu_bvh_node");
+_Static_assert(sizeof(fs_gpu_instance) == 64, "fs_gpu_instance size");
+_Static_assert(offsetof(fs_gpu_instance, row2) == 32, "fs_gpu_instance.row2");
+_Static_assert(offsetof(fs_gpu_instance, root) == 48, "fs_gpu_instance.root");
+_Static_assert(offsetof(fs_gpu_instance, identity) == 56, "fs_gpu_instance.identity");
 #endif
 
 #endif

@@ -7,6 +7,7 @@
 
 #include "fs_gpu.h"
 #include "fs_gpu_types.h"
+#include "fs_gpu_bvh.h"
 
 /* ---- errors: every failing Vulkan call becomes an fs_error naming the call, its VkResult and the
  * source line; it never compiles away and never aborts (docs/style.md rule 5). ---- */
@@ -129,6 +130,14 @@ typedef struct fs_gpu_host_scene {
     fs_gpu_sky *skies;          uint32_t nskies;             /* one per polytope (fs_gpu_sky.c) */
     fs_gpu_vec4 *sky_texels;    uint32_t nsky_texels;        /* every sky map, rgb + 0 */
     uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
+    /* Acceleration structure (fs_gpu_bvh.h): tris above are the stored triangles in bottom-level
+     * order; tri_src[j] is the world triangle of stored triangle j (of the mesh's first use), and
+     * object i's own triangle is tri_src[j] + obj_tri_delta[i]. */
+    fs_gpu_bvh_node *bvh_nodes; uint32_t nbvh_nodes;
+    fs_gpu_instance *instances; uint32_t ninstances;   /* one per object */
+    uint32_t *tri_src;
+    int32_t *obj_tri_delta;
+    fs_gpu_bvh_stats bvh_stats;
 } fs_gpu_host_scene;
 /* The sky arrays of s from the world's skies (fs_gpu_sky.c); sets FS_GPU_FEAT_SKY when a polytope has one. */
 fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);

@@ -99,6 +99,7 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     free(s->objects); free(s->tris); free(s->materials); free(s->lights);
     free(s->path_ranges); free(s->paths); free(s->walk_doors);
     free(s->skies); free(s->sky_texels);
+    free(s->bvh_nodes); free(s->instances); free(s->tri_src); free(s->obj_tri_delta);
     memset(s, 0, sizeof *s);
 }
 
@@ -255,6 +256,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     }
     s->nlights = (uint32_t)w->nlights;
 
+    /* The BVH (fs_gpu_bvh.h): reorders s->tris, so after everything that reads them by world index. */
+    fs_status bst = fs_gpu_bvh_scene_build(w, s, err);
+    if (bst != FS_OK) { fs_gpu_host_scene_free(s); return bst; }
+
     fs_status pst = build_paths(w, light_cfg, s, err);
     if (pst != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
 
@@ -265,6 +270,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     for (uint32_t i = 0; i < s->nfacets; i++) if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
         f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE : FS_GPU_FEAT_MESH;
+    for (uint32_t i = 0; i < s->npolytopes; i++) if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->npath_ranges; i++) if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
@@ -312,6 +318,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     X(EDGES, edges, nedges) X(OBJECTS, objects, nobjects) X(TRIS, tris, ntris) \
     X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights) \
     X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors)
+/* Texel buffers in every access variant (binding kind TEXEL). */
+#define FS_SCENE_TEXEL_INPUTS(X) X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances)
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
@@ -329,6 +337,11 @@ struct fs_gpu_scene {
     fs_vk_buffer buffers[FS_BIND_COUNT];
     size_t out_pixels;           /* capacity of the output buffers */
     uint32_t npaths;             /* light-ray paths uploaded */
+    fs_gpu_bvh_stats bvh_stats;
+    /* stored triangle -> world triangle (fs_gpu_render_desc.prim): tri_src[j] + obj_tri_delta[object] */
+    uint32_t *tri_src; uint32_t ntris_stored;
+    int32_t *obj_tri_delta; uint32_t nobjects;
+    uint32_t *poly_first_object;
     fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
 };
 
@@ -338,6 +351,7 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
     if (s->gpu->device) vkDeviceWaitIdle(s->gpu->device);
     fs_vk_bindings_destroy(s->gpu, &s->bindings);
     for (int i = 0; i < FS_BIND_COUNT; i++) fs_vk_buffer_destroy(s->gpu, &s->buffers[i]);
+    free(s->tri_src); free(s->obj_tri_delta); free(s->poly_first_object);
     free(s);
 }
 
@@ -364,6 +378,12 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->npaths = hs.npaths;
     s->camera = w->camera;
     s->render = w->render;
+    s->bvh_stats = hs.bvh_stats;
+    s->tri_src = hs.tri_src; hs.tri_src = NULL; s->ntris_stored = hs.ntris;
+    s->obj_tri_delta = hs.obj_tri_delta; hs.obj_tri_delta = NULL; s->nobjects = hs.nobjects;
+    s->poly_first_object = malloc(((size_t)hs.npolytopes + 1) * sizeof *s->poly_first_object);
+    if (!s->poly_first_object) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
+    for (uint32_t i = 0; i < hs.npolytopes; i++) s->poly_first_object[i] = hs.polytopes[i].first_object;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
      * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
      * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
@@ -413,6 +433,16 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
                                &s->buffers[FS_BIND_SKY_TEXELS], err));
     FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKY_TEXELS], hs.sky_texels,
                                (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, err));
+#define FS_UPLOAD_TEXEL(BIND, field, count) \
+    if ((uint64_t)hs.count * sizeof *hs.field / 16 > g->limits.maxTexelBufferElements) { \
+        fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #field " need %llu texels, the device allows %u", hs.count, \
+                     (unsigned long long)((uint64_t)hs.count * sizeof *hs.field / 16), g->limits.maxTexelBufferElements); \
+        goto fail; } \
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.count * sizeof *hs.field, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err)); \
+    FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
+    FS_SCENE_TEXEL_INPUTS(FS_UPLOAD_TEXEL)
+#undef FS_UPLOAD_TEXEL
     fs_gpu_host_scene_free(&hs);
     *out = s;
     return FS_OK;
@@ -423,6 +453,7 @@ fail:
 }
 
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s) { return s->access; }
+fs_gpu_bvh_stats fs_gpu_scene_bvh_stats(const fs_gpu_scene *s) { return s->bvh_stats; }
 
 uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s)
 {
@@ -443,6 +474,7 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
     fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ACCUM]);
+    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_PRIM]);
     s->out_pixels = 0;
     if (!s->buffers[FS_BIND_RESIDENT].buffer)
         FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)s->npolytopes * 4, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_RESIDENT], err));
@@ -454,6 +486,7 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_STEPS], err));
     FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ACCUM], err));
+    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_PRIM], err));
     const fs_vk_buffer *bufs[FS_BIND_COUNT];
     for (int i = 0; i < FS_BIND_COUNT; i++) bufs[i] = &s->buffers[i];
     FS_TRY(fs_vk_bindings_create(g, &g->programs[s->program], bufs, &s->bindings, err));
@@ -655,6 +688,21 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             total += steps[i];
         }
         if (d.steps) memcpy(d.steps, steps, pixels * 4);
+        if (d.prim) {
+            void *own_p = NULL;
+            const uint32_t *pr = output_view(g, &s->buffers[FS_BIND_OUT_PRIM], pixels * 4, &own_p, err);
+            if (!pr) { free(own_c); free(own_i); free(own_s); return err->status; }
+            for (size_t i = 0; i < pixels; i++) {
+                uint32_t j = pr[i], id = ids[i];
+                int poly = (int)FS_ID_POLY(id);
+                uint32_t surf = FS_ID_SURFACE(id);
+                d.prim[i] = FS_GPU_NO_PRIM;
+                if (j == FS_GPU_NO_PRIM || j >= s->ntris_stored || poly < 0 || (uint32_t)poly >= s->npolytopes || surf >= FS_ID_FACET_BASE) continue;
+                uint32_t obj = s->poly_first_object[poly] + surf;
+                if (obj < s->nobjects) d.prim[i] = (uint32_t)((int64_t)s->tri_src[j] + s->obj_tri_delta[obj]);
+            }
+            free(own_p);
+        }
         if (stats) { stats->gpu_ms = ms_total; stats->rays = pixels; stats->steps = total; stats->dispatches = dispatches; }
     }
     free(own_c); free(own_i); free(own_s);

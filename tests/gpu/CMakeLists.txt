@@ -48,3 +48,8 @@ target_link_libraries(test_gpu_light_fast PRIVATE fs_light)
 add_executable(test_gpu_tesseract_lit test_gpu_tesseract_lit.c)
 target_link_libraries(test_gpu_tesseract_lit PRIVATE fs_gpu fs_level fs_ref fs_image fs_light fs_testlib)
 target_compile_definitions(test_gpu_tesseract_lit PRIVATE FS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+# The BVH of the GPU tracer on the CPU: tree sanity, instancing, traversal vs brute force (no Vulkan).
+fs_gpu_test(test_gpu_bvh)
+# Mesh instances on the GPU: the triangle of every primary hit (fs_gpu_render_desc.prim) vs brute force in double.
+fs_gpu_test(test_gpu_prim)
