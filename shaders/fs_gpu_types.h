@@ -78,6 +78,11 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_FEAT_BVH_TOP         FS_U32(0x200000) /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
                                                        polytope's objects through its top-level BVH, not one by one */
 #define FS_GPU_BVH_TOP_MIN          8
+#define FS_GPU_FEAT_MESH_BVH        FS_U32(0x400000) /* a mesh with more than FS_GPU_BVH_MESH_MIN triangles: meshes
+                                                      through their bottom-level BVH; without it every mesh is small
+                                                      and its triangles are tested one by one (on lavapipe the
+                                                      traversal's stack costs more than a few triangle tests) */
+#define FS_GPU_BVH_MESH_MIN         32
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)

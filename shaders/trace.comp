@@ -187,7 +187,20 @@ float hit_object(uint i, vec3 o, vec3 d, vec3 inv, float tmax, bool any, out uin
     if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) return hit_sphere(o, d, ob.a);
     if (!HAS(FS_GPU_FEAT_MESH)) return INF;
     if (hit_aabb(o, inv, ob.a.xyz, ob.b.xyz) == INF) return INF;
-    return hit_mesh(instances_at(i), o, d, tmax, any, tri);
+    if (HAS(FS_GPU_FEAT_MESH_BVH)) return hit_mesh(instances_at(i), o, d, tmax, any, tri);
+    // Only small meshes in the scene: every stored triangle of the instance, in the mesh's coordinates.
+    fs_gpu_instance ins = instances_at(i);
+    if (ins.identity == 0u) {
+        o = vec3(dot(ins.row0.xyz, o) + ins.row0.w, dot(ins.row1.xyz, o) + ins.row1.w, dot(ins.row2.xyz, o) + ins.row2.w);
+        d = vec3(dot(ins.row0.xyz, d), dot(ins.row1.xyz, d), dot(ins.row2.xyz, d));
+    }
+    float best = tmax;
+    bool found = false;
+    for (uint k = 0u; k < ob.ntris; k++) {
+        float t = hit_tri(o, d, ins.first_tri + k);
+        if (t < best) { best = t; tri = ins.first_tri + k; found = true; }
+    }
+    return found ? best : INF;
 }
 
 // Nearest object of polytope poly (= pt) hit with t < tmax, by the polytope's top-level BVH (root:
@@ -855,7 +868,7 @@ void main()
         vec3 V = -d;
         uint mask;
         vec3 local = P.ambient.rgb * kd + direct_light(poly, surf, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
-        if (primary) { id = FS_ID_MAKE(poly, surf, mask, parity); if (hk == 2u && objects_at(hi).kind == FS_GPU_OBJ_MESH) prim = ht; }
+        if (primary) { id = FS_ID_MAKE(poly, surf, mask, parity); if (HAS(FS_GPU_FEAT_MESH) && hk == 2u && objects_at(hi).kind == FS_GPU_OBJ_MESH) prim = ht; }
         primary = false;
         if (mode != FS_GPU_MODE_WHITTED) { color += w * local; continue; }
         local += M.emission.rgb;

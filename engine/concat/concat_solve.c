@@ -751,7 +751,7 @@ static int prune_joints(fs_concat_problem *p, cc_pose **psp, int n, int nmax, do
                     rng_next(&rs);
                     random_poses(&c, &rs, ps);
                 }
-                double cost; int it;
+                double cost = 0.0; int it = 0;
                 c.rec = opt->record_history; c.nh = 0;
                 ok = attempt_lm(&c, ps, 400, &cost, &it);
                 res->attempts++; res->iterations += it;
@@ -829,7 +829,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
                 rng_next(&rs);
                 random_poses(&c, &rs, ps);
                 c.rec = opt.record_history; c.nh = 0;
-                double cost; int it;
+                double cost = 0.0; int it = 0;
                 bool ok;
                 if (opt.method == FS_CONCAT_SIM) ok = attempt_sim(&c, ps, iters, &cost, &it);
                 else {
@@ -880,7 +880,7 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
                 for (int r = 0; r < restarts * 2; r++) {
                     uint64_t rs = seed ^ (0xABCDEF12345ULL + (uint64_t)r * 977);
                     random_poses(&c, &rs, ps);
-                    double cost; int it;
+                    double cost = 0.0; int it = 0;
                     attempt_lm(&c, ps, 1000, &cost, &it);
                     double ml;
                     eval_cost(&c, ps, &ml, NULL);

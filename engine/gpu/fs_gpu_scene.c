@@ -271,6 +271,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     for (uint32_t i = 0; i < s->nobjects; i++)
         f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE : FS_GPU_FEAT_MESH;
     for (uint32_t i = 0; i < s->npolytopes; i++) if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
+    for (uint32_t i = 0; i < s->nobjects; i++)
+        if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) f |= FS_GPU_FEAT_MESH_BVH;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->npath_ranges; i++) if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
