@@ -77,7 +77,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
 #define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_BVH_TOP         FS_U32(0x200000) /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
                                                        polytope's objects through its top-level BVH, not one by one */
-#define FS_GPU_BVH_TOP_MIN          8
+#define FS_GPU_BVH_TOP_MIN          64
 #define FS_GPU_FEAT_MESH_BVH        FS_U32(0x400000) /* a mesh with more than FS_GPU_BVH_MESH_MIN triangles: meshes
                                                       through their bottom-level BVH; without it every mesh is small
                                                       and its triangles are tested one by one (on lavapipe the
