@@ -3,7 +3,9 @@ add_executable(test_smooth test_smooth.c)
 target_link_libraries(test_smooth PRIVATE fs_smooth fs_level fs_gpu fs_image fs_testlib m)
 target_compile_definitions(test_smooth PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
 add_test(NAME smooth_test_smooth COMMAND test_smooth)
-set_tests_properties(smooth_test_smooth PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" TIMEOUT 300
+# It renders on the GPU too, so it takes the GPU tests' lavapipe leak suppression (tests/gpu/lsan_lavapipe.supp).
+set_tests_properties(smooth_test_smooth PROPERTIES
+  ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0" TIMEOUT 300
   LABELS gpu)
 # The convergence table and pictures of docs/smooth.md (not a test).
 add_executable(fs_smooth_converge smooth_converge.c)
