@@ -25,7 +25,12 @@ static void play__usage(FILE *f)
             "                     split between trace, present and simulation (with --headless: offscreen)\n"
             "  --tick-rate R      simulation ticks per second without a replay (60)\n"
             "  --no-guides        do not load LEVEL.game.json\n"
-            "  --fly              the free camera of paper Sec. 3.2 (no gravity, no body; Space rises)\n"
+            "  --fly              free flight: the camera of paper Sec. 3.2 on a body with no gravity, through\n"
+            "                     doors, stopped by walls and objects (Space / C: up / down, Q / E: roll)\n"
+            "  --watch            reload the level when it or a file it uses changes (the player stays\n"
+            "                     where it is when its room still holds it; a load error keeps the world)\n"
+            "  --wait-at T,T,...  headless: after these ticks print \"wait: tick T ...\" and read a line from\n"
+            "                     stdin before going on (a hook for tests that edit the level mid-replay)\n"
             "  --quiet\n"
             "Controls: WASD walk, mouse look, Space jump, F12 screenshot, Esc quit.\n");
 }
@@ -49,8 +54,9 @@ static void play__final(const play_game *g)
 {
     if (g->fly) {
         const fs_nav_cam *c = &g->cam;
-        printf("final: tick %llu room %s pos %.6f %.6f %.6f crossings %d (fly)\n", (unsigned long long)g->player.ticks,
-               g->w->polytopes[c->poly].name, c->pos[0], c->pos[1], c->pos[2], c->crossings);
+        printf("final: tick %llu room %s pos %.6f %.6f %.6f crossings %d (fly) view %.6f %.6f %.6f up %.6f %.6f %.6f\n",
+               (unsigned long long)g->player.ticks, g->w->polytopes[c->poly].name, c->pos[0], c->pos[1], c->pos[2], c->crossings,
+               c->view[0], c->view[1], c->view[2], c->up[0], c->up[1], c->up[2]);
         return;
     }
     const fs_nav_player *p = &g->player;
@@ -101,6 +107,8 @@ int fs_cmd_play(int argc, char **argv)
         }
         else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
+        else if (!strcmp(a, "--watch")) o.watch = true;
+        else if (!strcmp(a, "--wait-at") && more) o.wait_at = argv[++i];
         else if (!strcmp(a, "--quiet")) o.quiet = true;
         else if (a[0] != '-' && !o.level) o.level = a;
         else { fprintf(stderr, "play: unexpected argument \"%s\"\n", a); play__usage(stderr); return 2; }
@@ -114,6 +122,7 @@ int fs_cmd_play(int argc, char **argv)
         fprintf(stderr, "play: --headless needs --replay, --max-frames or --bench\n");
         return 2;
     }
+    if (o.wait_at && !o.headless) { fprintf(stderr, "play: --wait-at is for --headless runs\n"); return 2; }
     if (o.bench && o.replay) { fprintf(stderr, "play: --bench walks its own script; leave out --replay\n"); return 2; }
     if (o.width == 0) { o.width = o.headless ? 640 : 1280; o.height = o.headless ? 360 : 720; }
 
@@ -144,11 +153,30 @@ int fs_cmd_play(int argc, char **argv)
             }
             const char *prefix = o.shots ? o.shots : "play_shot";
             double last_ms = 0;   /* the HUD shows the measured time of the previous rendered frame */
-            for (int frames = 0;; frames++) {
+            bool run = true;
+            if (o.watch && play_watch_create(&g, &o, &err) != FS_OK) {
+                fs_error_format(&err, msg, sizeof msg);
+                fprintf(stderr, "play: --watch: %s\n", msg);
+                rc = 2;
+                run = false;
+            }
+            for (int frames = 0; run; frames++) {
                 if (o.max_frames > 0 && frames >= o.max_frames) break;
                 if (g.replaying && play_game_replay_done(&g)) break;
+                /* --watch, headless: the files are polled before every tick and a change is loaded
+                 * here, so the new world is used from this tick on */
+                play_watch_poll(&g, &o, true, 0, NULL, 0, NULL);
                 bool shot = false;
                 play_game_tick(&g, NULL, &shot);
+                if (play__in_list(o.wait_at, g.player.ticks)) {
+                    const double *p = g.fly ? g.cam.pos : g.player.pos;
+                    int room = g.fly ? g.cam.poly : g.player.room;
+                    printf("wait: tick %llu room %s pos %.6f %.6f %.6f\n", (unsigned long long)g.player.ticks, g.w->polytopes[room].name,
+                           p[0], p[1], p[2]);
+                    fflush(stdout);
+                    char line[256];
+                    if (!fgets(line, sizeof line, stdin)) { fprintf(stderr, "play: --wait-at: stdin closed\n"); rc = 2; break; }
+                }
                 if (have_gpu && (shot || play__in_list(o.shot_at, g.player.ticks))) {
                     struct timespec t0, t1;
                     clock_gettime(CLOCK_MONOTONIC, &t0);

@@ -341,6 +341,18 @@ def s3_all():
     demo["name"] = "S^3 as 120 dodecahedra: fly straight and come back from behind"
     demo["materials"]["cell"] = {"diffuse": [0.55, 0.55, 0.6], "checker": {"color": [0.35, 0.35, 0.42], "scale": 0.5}}
     demo["render"] = {"max_crossings": 48, "max_distance": 30, "background": [0.02, 0.02, 0.05], "ambient": [0.35, 0.35, 0.35]}
+    # the start for `play --fly`: the centre of the camera's cell, looking at the centre of the facet
+    # nearest the camera's view. Opposite facets of a dodecahedron are parallel, so flying straight
+    # ahead runs through facet centres along a ring of 10 cells (a great circle of the 120-cell) and
+    # comes back to the start from behind after 10 x 2 x inradius (docs/playing.md, test_nav_fly)
+    cam = demo["camera"]
+    room = [p for p in demo["polytopes"] if p["name"] == cam["polytope"]][0]
+    V = room["vertices"]
+    centre = scale([sum(v[k] for v in V) for k in range(3)], 1.0 / len(V))
+    fcs = [scale([sum(V[i][k] for i in f) for k in range(3)], 1.0 / len(f)) for f in room["facets"]]
+    view = max((unit(sub(q, centre)) for q in fcs), key=lambda u: dot(u, cam["view"]))
+    up = unit(sub(cam["up"], scale(view, dot(cam["up"], view))))
+    demo["camera"] = {"polytope": cam["polytope"], "position": r(centre), "view": r(view), "up": r(up), "fov": 70}
     write("curved/s3_120cell_fly.json", demo)
 
 def check_objects_inside(lvl):

@@ -508,6 +508,7 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
             memcpy(*tris, md.tris, (size_t)md.ntris * sizeof **tris);
             *nv = (size_t)md.nverts;
             *nt = (size_t)md.ntris;
+            if ((st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
         }
     }
     level__pop(c);
@@ -801,6 +802,7 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
         level__pop(c);
     }
     if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
+    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
     level__pop(c);
     return st;
 }
@@ -1354,6 +1356,11 @@ fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world *
     }
     st = level__load_text_in(buf, len, path, content_dir, out, err);
     free(buf);
+    /* the level file itself is one of the world's files too (play --watch) */
+    if (st == FS_OK && out && *out && (st = fs_world_add_source(*out, path, err)) != FS_OK) {
+        fs_world_destroy(*out);
+        *out = NULL;
+    }
     return st;
 }
 

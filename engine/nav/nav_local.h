@@ -58,4 +58,7 @@ static inline void nav__xmul(const double a[4][4], const double b[4][4], double 
         }
     memcpy(c, r, sizeof r);
 }
+/* The slide move of one substep (nav_move.c): trace the sphere, stop short, clip the rest of the
+ * move and the velocity against the planes touched. */
+void nav__slide_move(const fs_nav_world_if *wi, int room, double radius, double pos[3], double vel[3], const double step[3]);
 #endif

@@ -28,8 +28,9 @@ static void move__clip(double v[3], const double n[3])
 }
 
 /* ioq3 PM_SlideMove, reduced: trace, stop short of the contact, clip the rest of the move and the
- * velocity against every plane touched in this step, follow the crease of two, stop at three. */
-static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs_nav_world_if *wi, const double step[3])
+ * velocity against every plane touched in this step, follow the crease of two, stop at three.
+ * Shared by the walker and free flight (nav_fly.c). */
+void nav__slide_move(const fs_nav_world_if *wi, int room, double radius, double pos[3], double vel[3], const double step[3])
 {
     double move[3], planes[NAV__MAX_BUMPS][3];
     int np = 0;
@@ -38,15 +39,15 @@ static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs
         double len = nav__len(move);
         if (len < 1e-12) break;
         double end[3];
-        nav__add(p->pos, move, end);
+        nav__add(pos, move, end);
         fs_nav_trace tr;
-        wi->trace(wi->user, p->room, p->pos, end, bp->radius, &tr);
-        if (!tr.hit) { nav__copy(p->pos, end); break; }
+        wi->trace(wi->user, room, pos, end, radius, &tr);
+        if (!tr.hit) { nav__copy(pos, end); break; }
         double f = fmax(0.0, tr.fraction - NAV__BACKOFF / len);
-        nav__mad(p->pos, move, f, p->pos);
+        nav__mad(pos, move, f, pos);
         nav__scale(move, 1.0 - f);
         if (np < NAV__MAX_BUMPS) nav__copy(planes[np++], tr.normal);
-        for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(p->vel, planes[i]); }
+        for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(vel, planes[i]); }
         /* still into an earlier plane: slide along the crease of the last two */
         if (np >= 2) {
             bool into = false;
@@ -54,13 +55,13 @@ static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs
             if (into) {
                 double cr[3];
                 nav__cross(planes[np - 2], planes[np - 1], cr);
-                if (nav__normalize(cr) < 1e-9 || np >= 3) { nav__set(move, 0, 0, 0); nav__set(p->vel, 0, 0, 0); break; }
+                if (nav__normalize(cr) < 1e-9 || np >= 3) { nav__set(move, 0, 0, 0); nav__set(vel, 0, 0, 0); break; }
                 double s = nav__dot(move, cr);
                 nav__copy(move, cr);
                 nav__scale(move, s);
-                double sv = nav__dot(p->vel, cr);
-                nav__copy(p->vel, cr);
-                nav__scale(p->vel, sv);
+                double sv = nav__dot(vel, cr);
+                nav__copy(vel, cr);
+                nav__scale(vel, sv);
             }
         }
     }
@@ -130,7 +131,7 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
         nav__copy(step, p->vel);
         nav__scale(step, dt / nsub);
         if (flat) step[2] = 0;
-        move__slide(p, bp, wi, step);
+        nav__slide_move(wi, p->room, bp->radius, p->pos, p->vel, step);
         move__transit(p, wi);
     }
 

@@ -52,6 +52,8 @@ void fs_world_destroy(fs_world *w)
     free(w->lights);
     for (int i = 0; i < w->nskies; i++) free(w->skies[i].rgb);
     free(w->skies);
+    for (int i = 0; i < w->nsources; i++) free(w->sources[i]);
+    free(w->sources);
     free(w);
 }
 
@@ -67,6 +69,21 @@ static bool world__reserve(void **arr, int *cap, int need, size_t elem)
     *arr = p;
     *cap = nc;
     return true;
+}
+
+fs_status fs_world_add_source(fs_world *w, const char *path, fs_error *err)
+{
+    if (!path || !path[0]) return FS_OK;
+    for (int i = 0; i < w->nsources; i++)
+        if (!strcmp(w->sources[i], path)) return FS_OK;
+    char *copy = malloc(strlen(path) + 1);
+    if (!copy || !world__reserve((void **)&w->sources, &w->cap_sources, w->nsources + 1, sizeof *w->sources)) {
+        free(copy);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory recording the world's files");
+    }
+    strcpy(copy, path);
+    w->sources[w->nsources++] = copy;
+    return FS_OK;
 }
 #define WORLD_PUSH(w, arr, count, cap, err)                                                  \
     do {                                                                                     \

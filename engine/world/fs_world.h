@@ -146,6 +146,9 @@ typedef struct fs_world {
     fs_tri *tris;           int ntris, cap_tris;
     fs_light *lights;       int nlights, cap_lights;
     fs_sky *skies;          int nskies, cap_skies;
+    /* The files the world was read from (the level, its mesh files, skies, textures), as the loader
+     * resolved them; `play --watch` reloads when one changes. Empty for worlds built in code. */
+    char **sources;         int nsources, cap_sources;
 
     fs_camera camera;
     fs_render_settings render;
@@ -211,6 +214,9 @@ fs_status fs_world_copy_sky(fs_world *dst, int dst_poly, const fs_world *src, in
  * texel centres ((i + 0.5) / width, (j + 0.5) / height), wrapping in u, clamped in v; times the
  * intensity. The GPU tracer (shaders/trace.comp) reads the map the same way in float32. */
 void fs_sky_radiance(const fs_world *w, int poly, const double d[3], float rgb[3]);
+
+/* Records a file the world was read from (a copy of path; a path already listed is not added twice). */
+fs_status fs_world_add_source(fs_world *w, const char *path, fs_error *err);
 
 /* Sorts objects and lights by polytope and doors by (from, facet), fills the per-polytope and
  * per-facet ranges, checks every object and light lies inside its polytope, checks poses against the

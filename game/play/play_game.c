@@ -44,17 +44,106 @@ static bool game__next_back(const play_agent *a)
     return a->going_back;
 }
 
+void play_guides_path(const char *level, char *path, size_t n)
+{
+    size_t l = strlen(level);
+    if (l > 5 && !strcmp(level + l - 5, ".json")) snprintf(path, n, "%.*s.game.json", (int)(l - 5), level);
+    else snprintf(path, n, "%s.game.json", level);
+}
+
+fs_status play_level_load(const play_opts *o, double radius, play_level *out, fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    fs_status st = fs_level_load(o->level, &out->w, err);
+    if (st) return st;
+    if ((st = fs_nav_collision_create(out->w, radius, &out->coll, err))) return st;
+    play_guides_path(o->level, out->guides_path, sizeof out->guides_path);
+    if (!o->no_guides) {
+        fs_error gerr = { 0 };
+        st = fs_nav_guides_load(out->guides_path, out->w, out->guides, PLAY_MAX_AGENTS, &out->nguides, &gerr);
+        if (st == FS_OK && out->nguides > 0) {
+            fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
+            gp.radius = radius + 0.02;
+            if ((st = fs_nav_graph_build(out->w, &gp, &out->graph, err))) return st;
+        } else {
+            if (st != FS_OK && st != FS_ERR_IO) {
+                char msg[1400];
+                fs_error_format(&gerr, msg, sizeof msg);
+                fprintf(stderr, "play: ignoring guides: %s\n", msg);
+            }
+            out->nguides = 0;
+        }
+    }
+    return FS_OK;
+}
+
+void play_level_free(play_level *l)
+{
+    fs_nav_graph_destroy(l->graph);
+    fs_nav_collision_destroy(l->coll);
+    if (l->w) fs_world_destroy(l->w);
+    memset(l, 0, sizeof *l);
+}
+
+/* The player at the level's start: where its camera is, standing on the floor, facing its view; the
+ * free camera (fly mode) at the camera itself. */
+static void game__player_at_start(play_game *g)
+{
+    const fs_world *w = g->w;
+    const fs_camera *c = &w->camera;
+    double pos[3] = { c->pos[0], c->pos[1], w->m == 3 ? game__floor_z(w, c->polytope) + g->bp.radius + 0.01 : 0 };
+    uint64_t ticks = g->player.ticks;
+    fs_nav_player_init(&g->player, c->polytope, pos, c->view);
+    g->player.ticks = ticks;
+    if (w->m == 3) g->player.pitch = asin(fmax(-1.0, fmin(1.0, c->view[2])));
+    fs_nav_cam_from_world(&g->cam, w);
+}
+
+/* Takes the level's world, collision and guides (l is emptied); the guides start from their starts. */
+static fs_status game__take_level(play_game *g, play_level *l, fs_error *err)
+{
+    uint8_t *res = calloc((size_t)l->w->npolytopes, 1);
+    if (!res) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    for (int i = 0; i < g->nagents; i++) fs_nav_agent_free(&g->agents[i].a);
+    g->nagents = 0;
+    fs_nav_graph_destroy(g->graph);
+    fs_nav_collision_destroy(g->coll);
+    if (g->w) fs_world_destroy(g->w);
+    free(g->resident);
+    g->resident = res;
+    g->w = l->w;
+    g->coll = l->coll;
+    g->graph = l->graph;
+    g->wi = fs_nav_collision_iface(g->coll);
+    g->fov = g->w->camera.fov_deg > 0 ? g->w->camera.fov_deg : 70;
+    g->budget = g->w->render.max_distance > 0 ? g->w->render.max_distance : 60;
+    for (int i = 0; i < l->nguides && g->graph; i++) {
+        play_agent *a = &g->agents[g->nagents];
+        memset(a, 0, sizeof *a);
+        a->def = l->guides[i];
+        a->a.speed = l->guides[i].speed;
+        memcpy(a->color, k_agent_colors[g->nagents], sizeof a->color);
+        int sn = fs_nav_graph_nearest(g->graph, l->guides[i].start_room, l->guides[i].start);
+        if (sn < 0) continue;
+        const fs_nav_node *n = fs_nav_graph_node(g->graph, sn);
+        double fwd[3] = { 1, 0, 0 };
+        fs_nav_player_init(&a->a.body, n->room, n->pos, fwd);
+        game__start_agent(g, a, false);
+        g->nagents++;
+    }
+    memset(l, 0, sizeof *l);
+    return FS_OK;
+}
+
 fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
 {
     memset(g, 0, sizeof *g);
-    fs_status st = fs_level_load(o->level, &g->w, err);
-    if (st) return st;
-    const fs_world *w = g->w;
     g->bp = FS_NAV_BODY_DEFAULT;
     g->bp.eye_height = 1.0; /* eye 1.3 m above the floor */
-    g->fov = w->camera.fov_deg > 0 ? w->camera.fov_deg : 70;
-    if ((st = fs_nav_collision_create(w, g->bp.radius, &g->coll, err))) return st;
-    g->wi = fs_nav_collision_iface(g->coll);
+    play_level l;
+    fs_status st = play_level_load(o, g->bp.radius, &l, err);
+    if (st == FS_OK) st = game__take_level(g, &l, err);
+    if (st) { play_level_free(&l); return st; }
     fs_nav_clock_init(&g->clock, o->tick_rate > 0 ? o->tick_rate : 60);
     fs_nav_script_init(&g->record, g->clock.dt > 0 ? 1.0 / g->clock.dt : 60);
     g->recording = o->record != NULL;
@@ -64,58 +153,83 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
         fs_nav_clock_init(&g->clock, g->replay.tick_rate);
         g->record.tick_rate = g->replay.tick_rate;
     }
-    /* the player starts where the level's camera is, standing on the floor, facing its view */
-    const fs_camera *c = &w->camera;
-    double pos[3] = { c->pos[0], c->pos[1], w->m == 3 ? game__floor_z(w, c->polytope) + g->bp.radius + 0.01 : 0 };
-    fs_nav_player_init(&g->player, c->polytope, pos, c->view);
-    if (w->m == 3) g->player.pitch = asin(fmax(-1.0, fmin(1.0, c->view[2])));
-    /* fly mode: the paper's free camera (Sec. 3.2 look update, moved by a velocity, crossing doors
-     * with their isometries, sliding at walls), starting at the level's camera */
+    /* fly mode: the paper's free camera (Sec. 3.2 look update) carried by a sphere body with no
+     * gravity, through the walker's collision (fs_nav_fly.h), starting at the level's camera */
     g->fly = o->fly;
-    fs_nav_cam_from_world(&g->cam, w);
-    g->resident = calloc((size_t)w->npolytopes, 1);
-    if (!g->resident) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-    g->budget = w->render.max_distance > 0 ? w->render.max_distance : 60;
+    game__player_at_start(g);
     g->sim_speed = 1.0;
-    /* guides */
-    if (!o->no_guides) {
-        char path[1200];
-        size_t l = strlen(o->level);
-        if (l > 5 && !strcmp(o->level + l - 5, ".json")) snprintf(path, sizeof path, "%.*s.game.json", (int)(l - 5), o->level);
-        else snprintf(path, sizeof path, "%s.game.json", o->level);
-        fs_nav_guide_def defs[PLAY_MAX_AGENTS];
-        int nd = 0;
-        fs_error gerr = { 0 };
-        st = fs_nav_guides_load(path, w, defs, PLAY_MAX_AGENTS, &nd, &gerr);
-        if (st == FS_OK && nd > 0) {
-            fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
-            gp.radius = g->bp.radius + 0.02;
-            if ((st = fs_nav_graph_build(w, &gp, &g->graph, err))) return st;
-            for (int i = 0; i < nd; i++) {
-                play_agent *a = &g->agents[g->nagents];
-                memset(a, 0, sizeof *a);
-                a->def = defs[i];
-                a->a.speed = defs[i].speed;
-                memcpy(a->color, k_agent_colors[g->nagents], sizeof a->color);
-                int sn = fs_nav_graph_nearest(g->graph, defs[i].start_room, defs[i].start);
-                if (sn < 0) continue;
-                const fs_nav_node *n = fs_nav_graph_node(g->graph, sn);
-                double fwd[3] = { 1, 0, 0 };
-                fs_nav_player_init(&a->a.body, n->room, n->pos, fwd);
-                game__start_agent(g, a, false);
-                g->nagents++;
-            }
-        } else if (st != FS_OK && st != FS_ERR_IO) {
-            char msg[1400];
-            fs_error_format(&gerr, msg, sizeof msg);
-            fprintf(stderr, "play: ignoring guides: %s\n", msg);
-        }
+    return FS_OK;
+}
+
+/* Is the sphere centre p inside polytope `poly` of w (within a hair beyond a door plane, as the
+ * collision world's hysteresis allows)? */
+static bool game__inside(const fs_world *w, int poly, const double p[3])
+{
+    return poly >= 0 && poly < w->npolytopes && fs_polytope_sdist(&w->polytopes[poly], p) <= 2e-3;
+}
+
+/* Agent k's traced sphere gets a material of its own colour, added to the world before its GPU scene
+ * is made (materials are not sorted, so indices stay valid). */
+static void game__agent_materials(fs_world *w, int nagents, int *material)
+{
+    for (int i = 0; i < PLAY_MAX_AGENTS; i++) material[i] = -1;
+    for (int i = 0; i < nagents; i++) {
+        const float *c = k_agent_colors[i];
+        fs_material m = { .diffuse = { c[0], c[1], c[2] }, .specular = { 0.4f, 0.4f, 0.4f }, .shininess = 32 };
+        snprintf(m.name, sizeof m.name, "play:agent%d", i);
+        fs_error merr = { 0 };
+        if (fs_world_add_material(w, &m, &material[i], &merr) != FS_OK) material[i] = -1;
+    }
+}
+
+fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *flushed, int cap, int *nflushed, char *note,
+                          size_t nnote, fs_error *err)
+{
+    if (nflushed) *nflushed = 0;
+    char room[64];
+    int old_poly = g->fly ? g->cam.poly : g->player.room;
+    snprintf(room, sizeof room, "%s", g->w->polytopes[old_poly].name);
+    int np = fs_world_find_polytope(l->w, room);
+    double pos[3];
+    memcpy(pos, g->fly ? g->cam.pos : g->player.pos, sizeof pos);
+    bool keep = np >= 0 && game__inside(l->w, np, pos);
+    /* the new world's GPU scene first (its light paths, upload and tracer): if it cannot be made,
+     * the old world goes on. The guides that will walk are those with a graph node at their start. */
+    fs_gpu_scene *scene = NULL;
+    int material[PLAY_MAX_AGENTS];
+    if (g->gpu) {
+        int nag = 0;
+        for (int i = 0; i < l->nguides && l->graph; i++)
+            if (fs_nav_graph_nearest(l->graph, l->guides[i].start_room, l->guides[i].start) >= 0) nag++;
+        game__agent_materials(l->w, nag, material);
+        fs_status st = fs_gpu_scene_create(g->gpu, l->w, &scene, err);
+        /* frames in flight still read the old scene */
+        if (st == FS_OK) st = fs_gpu_present_flush(g->present, flushed, cap, nflushed, err);
+        if (st != FS_OK) { fs_gpu_scene_destroy(scene); return st; }
+    }
+    fs_status st = game__take_level(g, l, err);
+    if (st != FS_OK) { fs_gpu_scene_destroy(scene); return st; }
+    if (g->gpu) {
+        fs_gpu_scene_destroy(g->scene);
+        g->scene = scene;
+        memcpy(g->agent_material, material, sizeof material);
+    }
+    if (keep) {
+        if (g->fly) g->cam.poly = np;
+        else g->player.room = np;
+        snprintf(note, nnote, "player kept in %s at %.6f %.6f %.6f", room, pos[0], pos[1], pos[2]);
+    } else {
+        game__player_at_start(g);
+        const double *p = g->fly ? g->cam.pos : g->player.pos;
+        snprintf(note, nnote, "%s %s %s: back to the level's start in %s at %.6f %.6f %.6f", np < 0 ? "room" : "the player's position in",
+                 room, np < 0 ? "is gone" : "is outside it", g->w->polytopes[g->fly ? g->cam.poly : g->player.room].name, p[0], p[1], p[2]);
     }
     return FS_OK;
 }
 
 void play_game_destroy(play_game *g)
 {
+    play_watch_destroy(g->watch);
     fs_gpu_present_destroy(g->present);
     for (int i = 0; i < g->nagents; i++) fs_nav_agent_free(&g->agents[i].a);
     fs_gpu_scene_destroy(g->scene);
@@ -145,11 +259,7 @@ void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot)
     }
     if (shot) *shot = (in.buttons & FS_NAV_BTN_SHOT) != 0;
     if (g->fly) {
-        fs_nav_cam_look(&g->cam, g->w->m, in.yaw, in.pitch);
-        double d[3];
-        double up = in.up != 0 ? in.up : (in.buttons & FS_NAV_BTN_JUMP) ? 1.0 : 0.0;
-        fs_nav_cam_velocity(&g->cam, g->bp.walk_speed * in.fwd, g->bp.walk_speed * in.side, g->bp.walk_speed * up, g->clock.dt, d);
-        fs_nav_cam_move(&g->cam, g->w, d);
+        fs_nav_fly_tick(&g->cam, &g->bp, &g->wi, &in, g->clock.dt);
         g->player.ticks++;
     } else {
         fs_nav_player_tick(&g->player, &g->bp, &g->wi, &in, g->clock.dt);
@@ -165,7 +275,7 @@ void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot)
 
 void play_game_camera(const play_game *g, fs_camera *cam)
 {
-    if (g->fly) fs_nav_cam_to_camera(&g->cam, g->fov, cam);
+    if (g->fly) fs_nav_fly_camera(&g->cam, g->w, g->fov, cam);
     else fs_nav_player_camera(&g->player, g->w, &g->bp, g->fov, cam);
 }
 
@@ -304,15 +414,7 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
 {
     g->gpu = gpu;
     g->gpu_tried = true;
-    /* Agents are traced as dynamic spheres: each gets a material of its own colour, added before
-     * the scene is uploaded (materials are not sorted, so indices stay valid). */
-    for (int i = 0; i < g->nagents; i++) {
-        fs_material m = { .diffuse = { g->agents[i].color[0], g->agents[i].color[1], g->agents[i].color[2] },
-                          .specular = { 0.4f, 0.4f, 0.4f }, .shininess = 32 };
-        snprintf(m.name, sizeof m.name, "play:agent%d", i);
-        fs_error merr = { 0 };
-        if (fs_world_add_material(g->w, &m, &g->agent_material[i], &merr) != FS_OK) g->agent_material[i] = -1;
-    }
+    game__agent_materials(g->w, g->nagents, g->agent_material);
     fs_status st = fs_gpu_scene_create(gpu, g->w, &g->scene, err);
     if (st != FS_OK) return st;
     if (!g->present) {
@@ -339,8 +441,8 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
      * lavapipe where every ray crosses many doors (the 3-torus, one polytope, always resident). */
     const uint8_t *mask = g->nresident < g->w->npolytopes ? g->resident : NULL;
     fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns, .resident = mask };
-    fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 2];
-    fs_gpu_overlay_rect rects[2];
+    fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 3];
+    fs_gpu_overlay_rect rects[3];
     int nt = game__markers(g, ow, oh, &cam, texts, PLAY_MAX_AGENTS), nr = 0;
     char line[256], warn[160];
     if (hud) {
@@ -354,6 +456,17 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
             snprintf(warn, sizeof warn, "SIMULATION BEHIND: %.0f%% SPEED (UNDER %.0f TICKS/S)", 100 * g->sim_speed, 1.0 / g->clock.dt);
             rects[nr++] = (fs_gpu_overlay_rect){ 0, 11 * sc, ow, 22 * sc, { 0.12f, 0, 0 }, 0.85f };
             texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 13 * sc, .scale = sc, .rgb = { k_warn[0], k_warn[1], k_warn[2] }, .text = warn };
+        }
+        /* --watch: the reload under way or just done, or the last reload's error (the world kept) */
+        int row = nr;
+        const char *rl = g->hud_error[0] ? g->hud_error
+                         : g->hud_reload[0] && (g->hud_reload_until == 0 || g->player.ticks < g->hud_reload_until) ? g->hud_reload : NULL;
+        if (rl) {
+            bool bad = g->hud_error[0] != 0;
+            rects[nr++] = (fs_gpu_overlay_rect){ 0, 11 * sc * row, ow, 11 * sc * (row + 1), { bad ? 0.12f : 0.0f, 0, bad ? 0 : 0.1f }, 0.85f };
+            texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 11 * sc * row + 2 * sc, .scale = sc,
+                                                 .rgb = { bad ? k_warn[0] : k_hud_fg[0], bad ? k_warn[1] : k_hud_fg[1], bad ? k_warn[2] : k_hud_fg[2] },
+                                                 .text = rl };
         }
     }
     fs_gpu_frame_desc fd = { .scene = g->scene, .render = &rd, .render_width = rw, .render_height = rh,

@@ -12,6 +12,7 @@
 #include "fs_gpu_present.h"
 #include "fs_image.h"
 #include "fs_nav.h"
+#include "fs_nav_fly.h"
 #include "fs_world.h"
 
 #define PLAY_MAX_AGENTS 8
@@ -32,7 +33,9 @@ typedef struct play_opts {
     int bench;                     /* > 0: a scripted walk of this many frames, timed (play --bench N) */
     double tick_rate;
     bool no_guides;
-    bool fly;                      /* free camera of paper Sec. 3.2 instead of the walker */
+    bool fly;                      /* free flight (fs_nav_fly.h) instead of the walker */
+    bool watch;                    /* reload the level when one of its files changes */
+    const char *wait_at;           /* headless test hook: at these ticks print "wait: ..." and read a line */
     bool quiet;
 } play_opts;
 
@@ -80,6 +83,27 @@ typedef struct play_agent {
     float color[3];
 } play_agent;
 
+/* Everything made from the level's files, apart from the GPU scene: what a reload builds off the
+ * frame thread and play_game_adopt swaps in. */
+typedef struct play_level {
+    fs_world *w;
+    fs_nav_collision *coll;
+    fs_nav_graph *graph;           /* only when there are guides */
+    fs_nav_guide_def guides[PLAY_MAX_AGENTS];
+    int nguides;
+    char guides_path[1200];        /* LEVEL.game.json (watched whether it exists or not) */
+} play_level;
+/* Reads o->level and its guides (thread-safe: touches nothing shared). On error l holds what was
+ * made; play_level_free frees it either way. */
+/* LEVEL.game.json beside LEVEL.json. */
+void play_guides_path(const char *level, char *path, size_t n);
+fs_status play_level_load(const play_opts *o, double radius, play_level *l, fs_error *err);
+void play_level_free(play_level *l);
+
+/* play_watch.c: the level's files (the world's sources and the guides' file), polled by their
+ * stat signature; a changed set is reloaded by a worker thread (window) or at once (headless). */
+typedef struct play_watch play_watch;
+
 typedef struct play_game {
     fs_world *w;
     fs_nav_collision *coll;
@@ -105,11 +129,22 @@ typedef struct play_game {
     double fov;
     int shots_taken;
     bool fly;
-    fs_nav_cam cam;                /* the free camera (fly mode) */
+    fs_nav_cam cam;                /* the free body's centre and view (fly mode) */
+    play_watch *watch;             /* --watch */
+    char hud_reload[320];          /* the HUD's reload line: "RELOADING ...", "RELOADED ..." */
+    char hud_error[600];           /* the last reload's error, shown until a reload succeeds */
+    uint64_t hud_reload_until;     /* tick until which hud_reload is shown (0: while set) */
 } play_game;
 
 fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err);
 void play_game_destroy(play_game *g);
+/* Swaps in a freshly loaded level (l is emptied on success and left to the caller on error): the
+ * new GPU scene is made first (the old world goes on if it cannot be), the frames in flight are
+ * finished (their timings to flushed[cap], *nflushed), the guides restart, and the player keeps its
+ * room (by polytope name) and position when the room still exists and holds the position, else goes
+ * to the level's start; `note` says which. */
+fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *flushed, int cap, int *nflushed, char *note,
+                          size_t nnote, fs_error *err);
 /* One fixed step: the input comes from the replay script if one is playing, else `live`; recorded
  * if recording. *shot is set when the tick's input asks for a screenshot. */
 void play_game_tick(play_game *g, const fs_nav_input *live, bool *shot);
@@ -129,6 +164,16 @@ void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, si
 fs_status play_game_screenshot(play_game *g, const char *prefix, fs_error *err);
 /* The scripted walk of `play --bench`: input of tick t (walks, turns, sometimes back). */
 void play_bench_input(uint64_t tick, double tick_rate, fs_nav_input *in);
+
+fs_status play_watch_create(play_game *g, const play_opts *o, fs_error *err);
+void play_watch_destroy(play_watch *w);
+/* Once per tick (headless) or frame (window): polls the files (window: every 0.25 s, and a change
+ * must hold still for one more poll, so a file being written is not read half way), runs a reload
+ * (headless: here and now; window: on a worker thread, adopting the result on a later call) and
+ * reports it on stdout / stderr and in the HUD lines. `sync` (headless) makes the whole reload happen
+ * in this call. Timings of frames flushed by the swap go to flushed[cap] (*nflushed). */
+void play_watch_poll(play_game *g, const play_opts *o, bool sync, double now_s, fs_gpu_present_timing *flushed, int cap,
+                     int *nflushed);
 
 /* play_font.c */
 /* The font as 128 ASCII glyphs of 7 rows (5 bits, bit 4 leftmost) for the presenter. */

@@ -70,6 +70,10 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
             live.fwd = (float)((glfwGetKey(win, GLFW_KEY_W) == GLFW_PRESS) - (glfwGetKey(win, GLFW_KEY_S) == GLFW_PRESS));
             live.side = (float)((glfwGetKey(win, GLFW_KEY_D) == GLFW_PRESS) - (glfwGetKey(win, GLFW_KEY_A) == GLFW_PRESS));
             if (glfwGetKey(win, GLFW_KEY_SPACE) == GLFW_PRESS) live.buttons |= FS_NAV_BTN_JUMP;
+            /* fly mode: C / left Ctrl down (Space up), Q / E roll */
+            if (glfwGetKey(win, GLFW_KEY_C) == GLFW_PRESS || glfwGetKey(win, GLFW_KEY_LEFT_CONTROL) == GLFW_PRESS) live.up = -1;
+            if (glfwGetKey(win, GLFW_KEY_Q) == GLFW_PRESS) live.buttons |= FS_NAV_BTN_ROLL_LEFT;
+            if (glfwGetKey(win, GLFW_KEY_E) == GLFW_PRESS) live.buttons |= FS_NAV_BTN_ROLL_RIGHT;
             bool f12 = glfwGetKey(win, GLFW_KEY_F12) == GLFW_PRESS;
             if (f12 && !f12_down) live.buttons |= FS_NAV_BTN_SHOT;
             f12_down = f12;
@@ -80,6 +84,14 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
             live.pitch = (float)(-(cy - my) * sens);
             mx = cx;
             my = cy;
+        }
+        if (g->watch) {
+            /* --watch: a reload loads on a worker thread while these frames go on; the swap (the new
+             * GPU scene) finishes the frames in flight, whose timings come back here */
+            fs_gpu_present_timing fl[8];
+            int nfl = 0;
+            play_watch_poll(g, o, false, now, fl, 8, &nfl);
+            for (int i = 0; i < nfl; i++) play_stats_device(&stats, &fl[i]);
         }
         double t_sim = pw__now();
         int n = frames == 0 ? 0 : fs_nav_clock_advance(&g->clock, dt);
@@ -216,6 +228,7 @@ int play_window_run(play_game *g, const play_opts *o)
     gpu = NULL;
     glfwPollEvents();
     if (play_game_loading(g->present, title, "COMPILING THE TRACER FOR THIS LEVEL", 0.7, &err) != FS_OK) { pw__error("loading screen", &err); rc = 2; goto out; }
+    if (o->watch && play_watch_create(g, o, &err) != FS_OK) { pw__error("--watch", &err); rc = 2; goto out; }
     rc = pw__loop(g, o, win);
 out:
     fs_gpu_present_destroy(present);

@@ -1,5 +1,5 @@
 # Tests of the game runtime (engine/nav): camera, movement and collision, paths, streaming, replay.
-foreach(t cam move path stream replay selfdoor)
+foreach(t cam move path stream replay selfdoor fly)
   add_executable(test_nav_${t} test_nav_${t}.c)
   target_link_libraries(test_nav_${t} PRIVATE fs_nav fs_level fs_world fs_math fs_testlib m)
   add_test(NAME nav_${t} COMMAND test_nav_${t})
@@ -23,6 +23,9 @@ if(TARGET fs_gpu AND TARGET glfw)
   set(NAV_PLAY_ENV ${FS_TEST_ENV})
   list(TRANSFORM NAV_PLAY_ENV REPLACE "detect_leaks=1" "detect_leaks=0")
   set_tests_properties(nav_play_headless PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
+  # play --fly through the 120-cell: straight ahead comes back from behind (test_nav_fly.c)
+  add_test(NAME nav_play_fly120 COMMAND test_nav_fly --play $<TARGET_FILE:nav_play_driver> ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(nav_play_fly120 PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
   # the presenter against the headless tracer and a CPU bilinear filter, and the scale controller
   add_executable(test_nav_present test_nav_present.c ${FS_ROOT}/game/play/play_font.c ${FS_ROOT}/game/play/play_stats.c)
   target_include_directories(test_nav_present PRIVATE ${FS_ROOT}/game)
