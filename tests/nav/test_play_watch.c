@@ -1,0 +1,161 @@
+/* test_play_watch.c - `play --watch` (hot reload) under a headless replay, driven step by step:
+ * play runs with --wait-at, so after the stated ticks it prints "wait: tick T room R pos x y z" and
+ * waits for a line on stdin; this driver edits the level then (atomically: a temp file renamed over
+ * it) and lets play go on. Headless play polls the level's files before every tick, so the edit is
+ * seen at the next tick: deterministic, no sleeps.
+ *
+ * The level is one hall 30 x 4 x 3; the replay walks straight along +x for 400 ticks.
+ *   tick  30: a block across the hall at x = 8 appears  -> reloaded, the player kept where it stands;
+ *   tick 200: the player stands at the block (x = 8 - radius): the new world is the one walked in;
+ *             the level is broken (truncated JSON)       -> the error on stderr (file:line:column),
+ *             the running world kept;
+ *   tick 230: still at the block, the replay going on; the block moved to x = 20 -> reloaded again,
+ *             the player walks on;
+ *   tick 330: past x = 8; the room renamed               -> "room hall is gone": back to the start.
+ * Usage: test_play_watch PLAY_DRIVER TMPDIR */
+#include <errno.h>
+#include <math.h>
+#include <stdbool.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include "fs_test.h"
+
+static char g_level[1100], g_tmp[1200];
+
+static void write_level(const char *room, double block_x, bool broken)
+{
+    char text[2048], objects[256] = "";
+    if (block_x > 0)
+        snprintf(objects, sizeof objects, ",\n      \"objects\": [{\"type\": \"box\", \"name\": \"block\", \"min\": [%g, 0, 0], \"max\": [%g, 4, 3], "
+                 "\"material\": \"red\"}]", block_x, block_x + 1);
+    int n = snprintf(text, sizeof text,
+                     "{\n  \"format\": \"foldspace-level/1\",\n  \"name\": \"watch test\",\n  \"manifold_dim\": 3,\n"
+                     "  \"materials\": {\"wall\": {\"diffuse\": [0.7, 0.7, 0.65]}, \"red\": {\"diffuse\": [0.85, 0.2, 0.15]}},\n"
+                     "  \"polytopes\": [\n    {\"name\": \"%s\", \"box\": [30, 4, 3], \"material\": \"wall\"%s,\n"
+                     "      \"lights\": [{\"position\": [5, 2, 2.5], \"intensity\": 0.8, \"falloff\": 0.05}]}\n  ],\n"
+                     "  \"camera\": {\"polytope\": \"%s\", \"position\": [1, 2, 1.3], \"look_at\": [2, 2, 1.3], \"fov\": 70},\n"
+                     "  \"render\": {\"max_crossings\": 4, \"max_distance\": 40, \"ambient\": [0.2, 0.2, 0.2]}\n}\n",
+                     room, objects, room);
+    /* broken: cut inside the polytopes array (an unterminated object), as a half-saved file would be */
+    if (broken) n = (int)(strstr(text, "\"lights\"") - text) + 12;
+    FILE *f = fopen(g_tmp, "w");
+    CHECK(f != NULL);
+    if (!f) exit(1);
+    fwrite(text, 1, (size_t)n, f);
+    fclose(f);
+    CHECK(rename(g_tmp, g_level) == 0);
+}
+
+typedef struct wait_state { unsigned long long tick; char room[64]; double pos[3]; } wait_state;
+
+int main(int argc, char **argv)
+{
+    if (argc < 3) { fprintf(stderr, "usage: test_play_watch PLAY_DRIVER TMPDIR\n"); return 2; }
+    char script[1100], errpath[1100];
+    snprintf(g_level, sizeof g_level, "%s/watch_hall.json", argv[2]);
+    snprintf(g_tmp, sizeof g_tmp, "%s/watch_hall.json.tmp", argv[2]);
+    snprintf(script, sizeof script, "%s/watch_walk.txt", argv[2]);
+    snprintf(errpath, sizeof errpath, "%s/watch_stderr.txt", argv[2]);
+    remove(g_level);
+    write_level("hall", 0, false);
+    FILE *f = fopen(script, "w");
+    CHECK(f != NULL);
+    if (!f) return 1;
+    fprintf(f, "foldspace-input/1 60\n1 0 0 0 0 0 x400\n");
+    fclose(f);
+
+    int to_child[2], from_child[2];
+    if (pipe(to_child) || pipe(from_child)) { perror("pipe"); return 1; }
+    pid_t pid = fork();
+    if (pid < 0) { perror("fork"); return 1; }
+    if (pid == 0) {
+        dup2(to_child[0], 0);
+        dup2(from_child[1], 1);
+        FILE *e = freopen(errpath, "w", stderr);
+        (void)e;
+        close(to_child[1]);
+        close(from_child[0]);
+        execl(argv[1], argv[1], g_level, "--headless", "--replay", script, "--watch", "--wait-at", "30,200,230,330", "--size", "160x90",
+              (char *)NULL);
+        fprintf(stderr, "exec %s: %s\n", argv[1], strerror(errno));
+        _exit(127);
+    }
+    close(to_child[0]);
+    close(from_child[1]);
+    FILE *in = fdopen(from_child[0], "r"), *out = fdopen(to_child[1], "w");
+    char line[2048];
+    wait_state ws[4];
+    int nw = 0;
+    char reload_ok[3][2048] = { "", "", "" }, reload_failed[2048] = "", final[2048] = "", watching[2048] = "";
+    int nok = 0;
+    while (fgets(line, sizeof line, in)) {
+        fputs(line, stdout);
+        if (!strncmp(line, "watch:", 6)) snprintf(watching, sizeof watching, "%s", line);
+        if (!strncmp(line, "final:", 6)) snprintf(final, sizeof final, "%s", line);
+        if (!strncmp(line, "reload: ", 8) && strstr(line, " reloaded ") && nok < 3) snprintf(reload_ok[nok++], sizeof reload_ok[0], "%s", line);
+        if (!strncmp(line, "reload: ", 8) && strstr(line, "failed")) snprintf(reload_failed, sizeof reload_failed, "%s", line);
+        wait_state w;
+        if (nw < 4 && sscanf(line, "wait: tick %llu room %63s pos %lf %lf %lf", &w.tick, w.room, &w.pos[0], &w.pos[1], &w.pos[2]) == 5) {
+            ws[nw++] = w;
+            if (w.tick == 30) write_level("hall", 8, false);
+            else if (w.tick == 200) write_level("hall", 8, true);
+            else if (w.tick == 230) write_level("hall", 20, false);
+            else if (w.tick == 330) write_level("hall2", 20, false);
+            fputs("go\n", out);
+            fflush(out);
+        }
+    }
+    fclose(in);
+    fclose(out);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    CHECK(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+    /* stderr of play */
+    char err[8192] = "";
+    FILE *e = fopen(errpath, "r");
+    if (e) {
+        size_t n = fread(err, 1, sizeof err - 1, e);
+        err[n] = '\0';
+        fclose(e);
+    }
+    fputs(err, stdout);
+
+    const double radius = 0.3;
+    CHECK(strstr(watching, "watch_hall.json") && strstr(watching, "watch_hall.game.json (absent)"));
+    CHECK_EQ_INT(nw, 4);
+    if (nw < 4) return TEST_RESULT();
+    /* 1: the block appears after tick 30; the player is kept where it stood, the new world from 31 */
+    char want[2048];
+    snprintf(want, sizeof want, "reload: after tick 30: %s reloaded (1 polytopes, 0 doors, 1 objects); the new world from tick 31; "
+             "player kept in hall at %.6f %.6f %.6f", g_level, ws[0].pos[0], ws[0].pos[1], ws[0].pos[2]);
+    CHECK(!strncmp(reload_ok[0], want, strlen(want)));
+    if (strncmp(reload_ok[0], want, strlen(want))) fprintf(stderr, "expected: %s\n     got: %s", want, reload_ok[0]);
+    /* 2: at tick 200 it stands at the block: the new world is the one it walks in (without the block
+     * it would be at x = 1 + 3 m/s x 200/60 s - the start-up, about 10.9) */
+    CHECK(!strcmp(ws[1].room, "hall"));
+    CHECK_NEAR(ws[1].pos[0], 8 - radius, 1e-3);
+    /* the broken edit: reported with its place in the file, the old world kept */
+    CHECK(strstr(reload_failed, "reload: after tick 200: failed, the running world is kept") != NULL);
+    CHECK(strstr(err, "reload after tick 200 failed, the running world is kept:") != NULL);
+    CHECK(strstr(err, "watch_hall.json:") != NULL);
+    /* 3: still at the block at tick 230 (the replay went on in the old world); the fix reloads */
+    CHECK_NEAR(ws[2].pos[0], 8 - radius, 1e-3);
+    CHECK(strstr(reload_ok[1], "reload: after tick 230:") && strstr(reload_ok[1], "the new world from tick 231; player kept in hall at"));
+    /* it walks on past x = 8 (100 ticks at up to 3 m/s) */
+    CHECK(ws[3].pos[0] > 8 + 2.0 && ws[3].pos[0] < 20 - radius);
+    /* 4: the room renamed: back to the level's start, said on stdout */
+    CHECK(strstr(reload_ok[2], "room hall is gone: back to the level's start in hall2 at 1.000000 2.000000") != NULL);
+    /* the replay ran to its end in the new world */
+    CHECK(!strncmp(final, "final: tick 400 room hall2 pos ", 31));
+    double fx = 0, fy = 0, fz = 0;
+    if (sscanf(final, "final: tick 400 room hall2 pos %lf %lf %lf", &fx, &fy, &fz) == 3) {
+        printf("after the rename at tick 330: 70 ticks from the start, x = %.6f\n", fx);
+        CHECK(fx > 1 + 1.0 && fx < 1 + 70 * 3.0 / 60 + 1e-6);
+    }
+    remove(g_level);
+    return TEST_RESULT();
+}
