@@ -28,7 +28,7 @@ if(TARGET fs_gpu AND TARGET glfw)
   set_tests_properties(nav_play_fly120 PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
   # play --watch: edits during a headless replay (test_play_watch.c drives play through --wait-at)
   add_executable(test_play_watch test_play_watch.c)
-  target_link_libraries(test_play_watch PRIVATE fs_testlib m)
+  target_link_libraries(test_play_watch PRIVATE fs_image fs_testlib m)
   add_test(NAME nav_play_watch COMMAND test_play_watch $<TARGET_FILE:nav_play_driver> ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(nav_play_watch PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
   # the presenter against the headless tracer and a CPU bilinear filter, and the scale controller

@@ -12,6 +12,8 @@
  *   tick 230: still at the block, the replay going on; the block moved to x = 20 -> reloaded again,
  *             the player walks on;
  *   tick 330: past x = 8; the room renamed               -> "room hall is gone": back to the start.
+ * Screenshots at ticks 20, 100, 201 and 232 show the HUD's reload line: none, the reload's, the error
+ * (red), the reload's again.
  * Usage: test_play_watch PLAY_DRIVER TMPDIR */
 #include <errno.h>
 #include <math.h>
@@ -22,9 +24,30 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "fs_image.h"
 #include "fs_test.h"
 
-static char g_level[1100], g_tmp[1200];
+static char g_level[1100], g_tmp[1200], g_shots[1100];
+
+/* Mean RGB of the HUD's second line band (rows 12..20 at 160x90: the 5x7 font at scale 1, 11 px a
+ * line) of screenshot PREFIX_<tick>.png; false when there is none (no GPU). */
+static bool band_rgb(unsigned long long tick, double out[3])
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s_%05llu.png", g_shots, tick);
+    int w = 0, h = 0;
+    uint8_t *rgb = NULL;
+    fs_error err = { 0 };
+    if (fs_read_png_rgb8(path, &w, &h, &rgb, &err) != FS_OK) return false;
+    double sum[3] = { 0, 0, 0 };
+    int n = 0;
+    for (int y = 12; y <= 20 && y < h; y++)
+        for (int x = 0; x < w; x++, n++)
+            for (int k = 0; k < 3; k++) sum[k] += rgb[3 * (y * w + x) + k];
+    for (int k = 0; k < 3; k++) out[k] = n ? sum[k] / n : 0;
+    free(rgb);
+    return true;
+}
 
 static void write_level(const char *room, double block_x, bool broken)
 {
@@ -60,6 +83,7 @@ int main(int argc, char **argv)
     snprintf(g_tmp, sizeof g_tmp, "%s/watch_hall.json.tmp", argv[2]);
     snprintf(script, sizeof script, "%s/watch_walk.txt", argv[2]);
     snprintf(errpath, sizeof errpath, "%s/watch_stderr.txt", argv[2]);
+    snprintf(g_shots, sizeof g_shots, "%s/watch_shot", argv[2]);
     remove(g_level);
     write_level("hall", 0, false);
     FILE *f = fopen(script, "w");
@@ -80,7 +104,7 @@ int main(int argc, char **argv)
         close(to_child[1]);
         close(from_child[0]);
         execl(argv[1], argv[1], g_level, "--headless", "--replay", script, "--watch", "--wait-at", "30,200,230,330", "--size", "160x90",
-              (char *)NULL);
+              "--shots", g_shots, "--shot-at", "20,100,201,232", (char *)NULL);
         fprintf(stderr, "exec %s: %s\n", argv[1], strerror(errno));
         _exit(127);
     }
@@ -155,6 +179,18 @@ int main(int argc, char **argv)
     if (sscanf(final, "final: tick 400 room hall2 pos %lf %lf %lf", &fx, &fy, &fz) == 3) {
         printf("after the rename at tick 330: 70 ticks from the start, x = %.6f\n", fx);
         CHECK(fx > 1 + 1.0 && fx < 1 + 70 * 3.0 / 60 + 1e-6);
+    }
+    /* the HUD: no reload line before the first reload (tick 20), the reload's line after it (100),
+     * the error line in red while the broken file is there (201), the reload's line again (232) */
+    double b20[3], b100[3], b201[3], b232[3];
+    if (band_rgb(20, b20) && band_rgb(100, b100) && band_rgb(201, b201) && band_rgb(232, b232)) {
+        printf("HUD line 2, mean sRGB: tick 20 %.1f %.1f %.1f | tick 100 %.1f %.1f %.1f | tick 201 %.1f %.1f %.1f | tick 232 %.1f %.1f %.1f\n",
+               b20[0], b20[1], b20[2], b100[0], b100[1], b100[2], b201[0], b201[1], b201[2], b232[0], b232[1], b232[2]);
+        CHECK(b201[0] > b201[2] + 15 && b201[0] > b201[1] + 10);   /* red band, orange text */
+        CHECK(b100[2] - b100[0] > b20[2] - b20[0] + 5 && b232[2] - b232[0] > b20[2] - b20[0] + 5);   /* dark blue band */
+        CHECK(b20[0] + b20[1] + b20[2] > b100[0] + b100[1] + b100[2] + 30);   /* no band: the lit wall */
+    } else {
+        printf("no screenshots (no GPU tracer here): the HUD is not checked\n");
     }
     remove(g_level);
     return TEST_RESULT();
