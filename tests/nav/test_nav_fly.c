@@ -241,8 +241,52 @@ static int through_play(const char *driver, const char *tmpdir)
     return TEST_RESULT();
 }
 
+/* Up, down and roll in a room with walls (house3_4d's red room, 4 m cube, walls on -z and +z): up
+ * stops at the ceiling with the body touching it, down at the floor; rolling for 1 s turns up about
+ * the view by 1.5 rad and leaves the view alone. */
+static void keys_and_walls(void)
+{
+    fs_world *w = nav_test_load("house3_4d.json");
+    CHECK(w != NULL);
+    if (!w) return;
+    fs_nav_collision *coll = NULL;
+    fs_error err = { 0 };
+    fs_nav_body_params bp = FS_NAV_BODY_DEFAULT;
+    CHECK(fs_nav_collision_create(w, bp.radius, &coll, &err) == FS_OK);
+    fs_nav_world_if wi = fs_nav_collision_iface(coll);
+    fs_nav_cam c;
+    double pos[3] = { 2, 2, 2 }, view[3] = { 1, 0, 0 }, up[3] = { 0, 0, 1 };
+    fs_nav_cam_init(&c, w, fs_world_find_polytope(w, "red"), pos, view, up);
+    fs_nav_input in = { .up = 1 };
+    for (int k = 0; k < 120; k++) fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);
+    printf("up for 2 s: z = %.6f (ceiling 4 - radius = %.2f)\n", c.pos[2], 4 - bp.radius);
+    CHECK_NEAR(c.pos[2], 4 - bp.radius, 1e-4);
+    CHECK_NEAR(c.pos[0], 2, 1e-9);
+    in.up = -1;
+    for (int k = 0; k < 120; k++) fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);
+    CHECK_NEAR(c.pos[2], bp.radius, 1e-4);
+    /* the jump button is up too when the up axis is 0 */
+    in = (fs_nav_input){ .buttons = FS_NAV_BTN_JUMP };
+    fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);
+    CHECK_NEAR(c.pos[2], bp.radius + bp.walk_speed / TICK, 1e-4);
+    in = (fs_nav_input){ .buttons = FS_NAV_BTN_ROLL_LEFT };
+    for (int k = 0; k < 60; k++) fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);
+    double ang = acos(fmax(-1.0, fmin(1.0, nav__dot(c.up, up))));
+    printf("roll left for 1 s: up turned by %.9f rad about the view (%.1f rad/s), towards the left: up.y = %.6f\n", ang,
+           FS_NAV_FLY_ROLL_RATE, c.up[1]);
+    CHECK_NEAR(ang, FS_NAV_FLY_ROLL_RATE, 1e-9);
+    CHECK(c.up[1] > 0.9);   /* left of +x view with +z up is +y */
+    CHECK(vec_dist(c.view, view) < 1e-12);
+    in = (fs_nav_input){ .buttons = FS_NAV_BTN_ROLL_RIGHT };
+    for (int k = 0; k < 60; k++) fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);
+    CHECK(vec_dist(c.up, up) < 1e-9);
+    fs_nav_collision_destroy(coll);
+    fs_world_destroy(w);
+}
+
 int main(int argc, char **argv)
 {
     if (argc >= 3 && !strcmp(argv[1], "--play")) return through_play(argv[2], argc >= 4 ? argv[3] : ".");
+    keys_and_walls();
     return in_process();
 }
