@@ -171,8 +171,10 @@ static void watch__finish(play_game *g, play_watch *w, fs_gpu_present_timing *fl
         if (st == FS_OK) {
             fs_error serr = { 0 };
             if (watch__set(w, g->w, gp, &serr) != FS_OK) fprintf(stderr, "play: --watch: %s\n", serr.msg);
-            printf("reload: after tick %llu: %s reloaded (%d polytopes, %d doors, %d objects); the new world from tick %llu; %s\n",
-                   tick, w->opts.level, g->w->npolytopes, g->w->ndoors / 2, g->w->nobjects, tick + 1, note);
+            const fs_world *nw = g->w;
+            printf("reload: after tick %llu: %s reloaded (%d polytope%s, %d door%s, %d object%s, %d triangle%s); the new world from tick %llu; "
+                   "%s\n", tick, w->opts.level, nw->npolytopes, nw->npolytopes == 1 ? "" : "s", nw->ndoors / 2, nw->ndoors / 2 == 1 ? "" : "s",
+                   nw->nobjects, nw->nobjects == 1 ? "" : "s", nw->ntris, nw->ntris == 1 ? "" : "s", tick + 1, note);
             fflush(stdout);
             snprintf(g->hud_reload, sizeof g->hud_reload, "RELOADED %.60s AT TICK %llu: %.200s", watch__base(w->opts.level), tick, note);
             g->hud_reload_until = g->player.ticks + (uint64_t)(3.0 / g->clock.dt);   /* 3 s of simulation */

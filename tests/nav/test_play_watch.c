@@ -73,6 +73,101 @@ static void write_level(const char *room, double block_x, bool broken)
     CHECK(rename(g_tmp, g_level) == 0);
 }
 
+/* Copies a file atomically (temp + rename), as an exporter saving over a mesh would. */
+static bool copy_file(const char *from, const char *to)
+{
+    char tmp[1200];
+    snprintf(tmp, sizeof tmp, "%s.tmp", to);
+    FILE *a = fopen(from, "rb"), *b = fopen(tmp, "wb");
+    bool ok = a && b;
+    char buf[65536];
+    size_t n;
+    while (ok && (n = fread(buf, 1, sizeof buf, a)) > 0) ok = fwrite(buf, 1, n, b) == n;
+    if (a) fclose(a);
+    if (b) fclose(b);
+    return ok && rename(tmp, to) == 0;
+}
+
+/* Runs play (headless, --watch) on `level`, answering each "wait:" line after calling on_wait; the
+ * stdout lines go to out_lines (up to cap bytes). Returns play's exit status. */
+static int run_play(const char *driver, const char *level, const char *script, const char *wait_at, const char *errpath,
+                    void (*on_wait)(unsigned long long tick), char *out_lines, size_t cap)
+{
+    int to_child[2], from_child[2];
+    if (pipe(to_child) || pipe(from_child)) { perror("pipe"); return -1; }
+    pid_t pid = fork();
+    if (pid < 0) { perror("fork"); return -1; }
+    if (pid == 0) {
+        dup2(to_child[0], 0);
+        dup2(from_child[1], 1);
+        FILE *e = freopen(errpath, "w", stderr);
+        (void)e;
+        close(to_child[1]);
+        close(from_child[0]);
+        execl(driver, driver, level, "--headless", "--replay", script, "--watch", "--wait-at", wait_at, "--quiet", (char *)NULL);
+        _exit(127);
+    }
+    close(to_child[0]);
+    close(from_child[1]);
+    FILE *in = fdopen(from_child[0], "r"), *out = fdopen(to_child[1], "w");
+    char line[2048];
+    size_t used = 0;
+    out_lines[0] = '\0';
+    while (fgets(line, sizeof line, in)) {
+        fputs(line, stdout);
+        size_t l = strlen(line);
+        if (used + l < cap) { memcpy(out_lines + used, line, l + 1); used += l; }
+        unsigned long long t;
+        if (sscanf(line, "wait: tick %llu", &t) == 1) {
+            on_wait(t);
+            fputs("go\n", out);
+            fflush(out);
+        }
+    }
+    fclose(in);
+    fclose(out);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+static char g_mesh[1100], g_mesh_src2[1100];
+static void mesh_edit(unsigned long long tick)
+{
+    if (tick == 10) CHECK(copy_file(g_mesh_src2, g_mesh));
+}
+
+/* A mesh file the level names is watched too: replacing the teapot (992 triangles) by the bunny
+ * (3674) reloads the level with the new mesh. */
+static void mesh_reload(const char *driver, const char *dir, const char *script, const char *errpath)
+{
+    const char *content = getenv("FS_CONTENT_DIR") ? getenv("FS_CONTENT_DIR") : "content";
+    char teapot[1100], level[1100], text[1024], out[8192];
+    snprintf(teapot, sizeof teapot, "%s/meshes/teapot.glb", content);
+    snprintf(g_mesh_src2, sizeof g_mesh_src2, "%s/meshes/bunny.glb", content);
+    snprintf(g_mesh, sizeof g_mesh, "%s/watch_mesh.glb", dir);
+    snprintf(level, sizeof level, "%s/watch_mesh.json", dir);
+    CHECK(copy_file(teapot, g_mesh));
+    snprintf(text, sizeof text,
+             "{\"format\": \"foldspace-level/1\", \"name\": \"watch mesh\", \"manifold_dim\": 3,\n"
+             " \"materials\": {\"wall\": {\"diffuse\": [0.7, 0.7, 0.65]}},\n"
+             " \"polytopes\": [{\"name\": \"hall\", \"box\": [30, 4, 3], \"material\": \"wall\",\n"
+             "   \"objects\": [{\"type\": \"mesh\", \"name\": \"thing\", \"file\": \"watch_mesh.glb\", \"material\": \"wall\", "
+             "\"translate\": [15, 2, 0.2]}]}],\n"
+             " \"camera\": {\"polytope\": \"hall\", \"position\": [1, 2, 1.3], \"look_at\": [2, 2, 1.3], \"fov\": 70}}\n");
+    FILE *f = fopen(level, "w");
+    CHECK(f != NULL);
+    if (!f) return;
+    fputs(text, f);
+    fclose(f);
+    int rc = run_play(driver, level, script, "10", errpath, mesh_edit, out, sizeof out);
+    CHECK(rc == 0);
+    CHECK(strstr(out, "reload: after tick 10: ") && strstr(out, "watch_mesh.glb changed, reloading"));
+    CHECK(strstr(out, "reloaded (1 polytope, 0 doors, 1 object, 3674 triangles); the new world from tick 11; player kept in hall") != NULL);
+    remove(level);
+    remove(g_mesh);
+}
+
 typedef struct wait_state { unsigned long long tick; char room[64]; double pos[3]; } wait_state;
 
 int main(int argc, char **argv)
@@ -154,7 +249,7 @@ int main(int argc, char **argv)
     if (nw < 4) return TEST_RESULT();
     /* 1: the block appears after tick 30; the player is kept where it stood, the new world from 31 */
     char want[2048];
-    snprintf(want, sizeof want, "reload: after tick 30: %s reloaded (1 polytopes, 0 doors, 1 objects); the new world from tick 31; "
+    snprintf(want, sizeof want, "reload: after tick 30: %s reloaded (1 polytope, 0 doors, 1 object, 0 triangles); the new world from tick 31; "
              "player kept in hall at %.6f %.6f %.6f", g_level, ws[0].pos[0], ws[0].pos[1], ws[0].pos[2]);
     CHECK(!strncmp(reload_ok[0], want, strlen(want)));
     if (strncmp(reload_ok[0], want, strlen(want))) fprintf(stderr, "expected: %s\n     got: %s", want, reload_ok[0]);
@@ -193,5 +288,6 @@ int main(int argc, char **argv)
         printf("no screenshots (no GPU tracer here): the HUD is not checked\n");
     }
     remove(g_level);
+    mesh_reload(argv[1], argv[2], script, errpath);
     return TEST_RESULT();
 }
