@@ -236,107 +236,113 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
 #define FS_GPU_SIZEOF_fs_gpu_instance 64
 
-/* All structs, for code that walks every one (the readback test). */
-#define FS_GPU_STRUCT_LIST(S) \
-    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS) \
-    S(fs_gpu_facet, FS_GPU_FACET_FIELDS) \
-    S(fs_gpu_door, FS_GPU_DOOR_FIELDS) \
-    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS) \
-    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS) \
-    S(fs_gpu_tri, FS_GPU_TRI_FIELDS) \
-    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS) \
-    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS) \
-    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS) \
-    S(fs_gpu_path, FS_GPU_PATH_FIELDS) \
-    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS) \
-    S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS) \
-    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS) \
-    S(fs_gpu_sky, FS_GPU_SKY_FIELDS)
-/* Structs read only through texel buffers, in every variant of the trace pass (binding kind TEXEL):
- * the readback test reads them that way too (as uniform blocks they would also pass lavapipe's limit
- * of 15 uniform buffers per stage). */
-#define FS_GPU_TEXEL_STRUCT_LIST(S) \
-    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS) \
-    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
+/* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
+ * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
+ * FS_GPU_NSTRUCTS is its output). READ: ANY, read through the access variant's kind (storage,
+ * uniform block or texel buffer), or TEXEL, read only through texel buffers, in every variant of the
+ * trace pass; the readback test reads it that way too (as uniform blocks these would also pass
+ * lavapipe's limit of 15 uniform buffers per stage). */
+#define FS_GPU_STRUCTS(S) \
+    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY) \
+    S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY) \
+    S(fs_gpu_door, FS_GPU_DOOR_FIELDS, 2, ANY) \
+    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS, 3, ANY) \
+    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS, 4, ANY) \
+    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY) \
+    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS, 6, ANY) \
+    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS, 7, ANY) \
+    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS, 8, ANY) \
+    S(fs_gpu_path, FS_GPU_PATH_FIELDS, 9, ANY) \
+    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS, 10, ANY) \
+    S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS, 11, ANY) \
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS, 12, ANY) \
+    S(fs_gpu_sky, FS_GPU_SKY_FIELDS, 13, ANY) \
+    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS, 14, TEXEL) \
+    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS, 15, TEXEL)
+#define FS_GPU_NSTRUCTS 16
 
 #ifdef FS_GLSL
-FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
-FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_FETCH_FN)
+#define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
+FS_GPU_STRUCTS(FS_GPU_FETCH_FN4)
 #else
-#define FS_GPU_SIZE_CHECK(T, FIELDS) _Static_assert(sizeof(T) == FS_GPU_SIZEOF_##T && sizeof(T) % 16 == 0, #T " size");
-FS_GPU_STRUCT_LIST(FS_GPU_SIZE_CHECK)
-FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_SIZE_CHECK)
+#define FS_GPU_SIZE_CHECK(T, FIELDS, RB, READ) _Static_assert(sizeof(T) == FS_GPU_SIZEOF_##T && sizeof(T) % 16 == 0, #T " size");
+FS_GPU_STRUCTS(FS_GPU_SIZE_CHECK)
+#define FS_GPU_STRUCT_POS(T, FIELDS, RB, READ) FS_GPU_POS_##T,
+enum fs_gpu_struct_pos { FS_GPU_STRUCTS(FS_GPU_STRUCT_POS) FS_GPU_POS_COUNT_ };
+#define FS_GPU_RB_CHECK(T, FIELDS, RB, READ) _Static_assert(FS_GPU_POS_##T == (RB), #T ": readback binding out of order");
+FS_GPU_STRUCTS(FS_GPU_RB_CHECK)
+_Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
 #endif
 
-/* ---- bindings of the trace pass (set 0): name, index, kind. Kinds: PARAMS a uniform buffer;
- * SCENE an RGBA32UI uniform texel buffer in the trace_texel variant, a uniform buffer in trace_ubo,
- * a storage buffer in trace; TEXEL an RGBA32UI uniform texel buffer in every variant (the BVH: two
- * more 64 KiB uniform blocks made lavapipe's ubo variant 2-3x slower on scenes that never read
- * them, and the texel form has no size cap); OUT a
- * storage buffer written by the pass. ---- */
-#define FS_GPU_TRACE_BINDINGS(X) \
-    X(PARAMS, 0, PARAMS)     /* fs_gpu_params, one */ \
-    X(POLYTOPES, 1, SCENE)   /* fs_gpu_polytope[] */ \
-    X(FACETS, 2, SCENE)      /* fs_gpu_facet[] */ \
-    X(DOORS, 3, SCENE)       /* fs_gpu_door[] */ \
-    X(EDGES, 4, SCENE)       /* fs_gpu_edge[] */ \
-    X(OBJECTS, 5, SCENE)     /* fs_gpu_object[] */ \
-    X(TRIS, 6, SCENE)        /* fs_gpu_tri[] */ \
-    X(MATERIALS, 7, SCENE)   /* fs_gpu_material[] */ \
-    X(LIGHTS, 8, SCENE)      /* fs_gpu_light[] */ \
-    X(PATH_RANGES, 9, SCENE) /* fs_gpu_path_range[] per polytope */ \
-    X(PATHS, 10, SCENE)      /* fs_gpu_path[] */ \
-    X(WALK_DOORS, 11, SCENE) /* fs_gpu_walk_door[] */ \
-    X(OUT_COLOR, 12, OUT)    /* vec4[] per pixel, linear RGB (path tracing: the running mean) */ \
-    X(OUT_ID, 13, OUT)       /* uint[] per pixel, fs_shared.h id */ \
-    X(OUT_STEPS, 14, OUT)    /* uint[] per pixel, polytope steps */ \
-    X(OUT_ACCUM, 15, OUT)    /* vec4[] per pixel, path tracing: sum of the samples so far */ \
-    X(RESIDENT, 16, OUT)     /* uint[] per polytope, read only: 0 = not resident (rays entering it end as background) */ \
-    X(DYN_SPHERES, 17, OUT)  /* fs_gpu_dyn_sphere[FS_GPU_MAX_DYN_SPHERES], read only, params.ndyn_spheres used */ \
-    X(SKIES, 18, OUT)        /* fs_gpu_sky[] per polytope, read only (storage: lavapipe has no descriptor indexing) */ \
-    X(SKY_TEXELS, 19, OUT)   /* vec4[] every sky map, read only, fs_gpu_sky.first_texel */ \
-    X(BVH_NODES, 20, TEXEL)  /* fs_gpu_bvh_node[]: per-polytope top levels, then the meshes' bottom levels */ \
-    X(INSTANCES, 21, TEXEL)  /* fs_gpu_instance[] per object */ \
-    X(OUT_PRIM, 22, OUT)     /* uint[] per pixel: stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
-#ifndef FS_GLSL
-#define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
-enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
-#else
-#define FS_GPU_BIND_CONST(name, index, kind) const int FS_BIND_##name = index;
-FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
-#endif
-
-/* Capacity of each scene array in the uniform-buffer variant of the trace pass (64 KiB, the
+/* Capacity of a scene array of T in the uniform-buffer variant of the trace pass (64 KiB, the
  * smallest maxUniformBufferRange of the devices we target, lavapipe included); a scene with a larger
- * array uses the storage-buffer variant. */
+ * array uses another variant. */
 #define FS_GPU_UBO_BYTES            65536
-#define FS_GPU_UBO_CAP_POLYTOPES    1365    /* 65536 / 48 */
-#define FS_GPU_UBO_CAP_FACETS       2048    /* / 32 */
-#define FS_GPU_UBO_CAP_DOORS        1024    /* / 64 */
-#define FS_GPU_UBO_CAP_EDGES        4096    /* / 16 */
-#define FS_GPU_UBO_CAP_OBJECTS      1365    /* / 48 */
-#define FS_GPU_UBO_CAP_TRIS         1365    /* / 48 */
-#define FS_GPU_UBO_CAP_MATERIALS    819     /* / 80 */
-#define FS_GPU_UBO_CAP_LIGHTS       2048    /* / 32 */
-#define FS_GPU_UBO_CAP_PATH_RANGES  4096    /* / 16 */
-#define FS_GPU_UBO_CAP_PATHS        2048    /* / 32 */
-#define FS_GPU_UBO_CAP_WALK_DOORS   4096    /* / 16 */
+#define FS_GPU_UBO_CAP(T)           (FS_GPU_UBO_BYTES / FS_GPU_SIZEOF_##T)
+
+/* ---- bindings of the trace pass (set 0), the one list: X(NAME, index, KIND, T, name). T is the
+ * element type, name the GLSL name and the fs_gpu_host_scene field (with its count n<name>). Kinds:
+ *   PARAMS   a uniform buffer holding one T (name: the GLSL instance)
+ *   SCENE    a scene array, uploaded once: an RGBA32UI uniform texel buffer in the trace_texel
+ *            variant, a uniform buffer of FS_GPU_UBO_CAP(T) elements in trace_ubo, a storage
+ *            buffer in trace; read in GLSL as name_at(i)
+ *   TEXEL    a scene array read as an RGBA32UI uniform texel buffer in every variant (the BVH: two
+ *            more 64 KiB uniform blocks made lavapipe's ubo variant 2-3x slower on scenes that never
+ *            read them, and the texel form has no size cap)
+ *   STORAGE  a scene array in a read-only storage buffer in every variant (skies: lavapipe has no
+ *            descriptor indexing); allocated one element longer (never an empty buffer)
+ *   OUT      per pixel, written by the pass (one T per pixel)
+ *   ACCUM    per pixel, read and written by the pass
+ *   FRAME    per-frame input, read only, written through the command buffer (fs_gpu_trace_record)
+ * This list generates the binding indices (here), the host arrays of fs_gpu_host_scene and their
+ * free (engine/gpu), the upload and the variant choice (fs_gpu_scene.c), the descriptor types
+ * (fs_vk.c) and the GLSL declarations (trace.comp). A new scene array is one SCENE/TEXEL/STORAGE
+ * line below with the next free index (FS_BIND_COUNT counts them; the check below catches a
+ * repeated or skipped index). ---- */
+#define FS_GPU_SCENE_ARRAYS(X) \
+    X(POLYTOPES, 1, SCENE, fs_gpu_polytope, polytopes) \
+    X(FACETS, 2, SCENE, fs_gpu_facet, facets) \
+    X(DOORS, 3, SCENE, fs_gpu_door, doors) \
+    X(EDGES, 4, SCENE, fs_gpu_edge, edges) \
+    X(OBJECTS, 5, SCENE, fs_gpu_object, objects) \
+    X(TRIS, 6, SCENE, fs_gpu_tri, tris) \
+    X(MATERIALS, 7, SCENE, fs_gpu_material, materials) \
+    X(LIGHTS, 8, SCENE, fs_gpu_light, lights) \
+    X(PATH_RANGES, 9, SCENE, fs_gpu_path_range, path_ranges)  /* one per polytope */ \
+    X(PATHS, 10, SCENE, fs_gpu_path, paths) \
+    X(WALK_DOORS, 11, SCENE, fs_gpu_walk_door, walk_doors) \
+    X(SKIES, 18, STORAGE, fs_gpu_sky, skies)                  /* one per polytope (fs_gpu_sky.c) */ \
+    X(SKY_TEXELS, 19, STORAGE, FS_VEC4, sky_texels)           /* every sky map, rgb + 0, fs_gpu_sky.first_texel */ \
+    X(BVH_NODES, 20, TEXEL, fs_gpu_bvh_node, bvh_nodes)       /* per-polytope top levels, then the meshes' bottom levels */ \
+    X(INSTANCES, 21, TEXEL, fs_gpu_instance, instances)       /* one per object */
+#define FS_GPU_FRAME_BINDINGS(X) \
+    X(OUT_COLOR, 12, OUT, FS_VEC4, out_color)     /* linear RGB (path tracing: the running mean) */ \
+    X(OUT_ID, 13, OUT, FS_UINT, out_id)           /* fs_shared.h id */ \
+    X(OUT_STEPS, 14, OUT, FS_UINT, out_steps)     /* polytope steps */ \
+    X(OUT_ACCUM, 15, ACCUM, FS_VEC4, out_accum)   /* path tracing: sum of the samples so far */ \
+    X(RESIDENT, 16, FRAME, FS_UINT, resident)     /* one per polytope: 0 = not resident (rays entering it end as background) */ \
+    X(DYN_SPHERES, 17, FRAME, fs_gpu_dyn_sphere, dyn_spheres)  /* FS_GPU_MAX_DYN_SPHERES, params.ndyn_spheres used */ \
+    X(OUT_PRIM, 22, OUT, FS_UINT, out_prim)       /* stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
+#define FS_GPU_TRACE_BINDINGS(X) \
+    X(PARAMS, 0, PARAMS, fs_gpu_params, P) \
+    FS_GPU_SCENE_ARRAYS(X) \
+    FS_GPU_FRAME_BINDINGS(X)
+#define FS_GPU_BIND_ONE(NAME, index, KIND, T, name) + 1
+#ifndef FS_GLSL
+#define FS_GPU_BIND_ENUM(NAME, index, KIND, T, name) FS_BIND_##NAME = index,
+enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT = 0 FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ONE) };
+/* every index below FS_BIND_COUNT used exactly once */
+#define FS_GPU_BIND_BIT(NAME, index, KIND, T, name) | (1ull << (index))
+_Static_assert((0 FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_BIT)) == (1ull << FS_BIND_COUNT) - 1, "trace bindings: an index repeated or skipped");
+#else
+#define FS_GPU_BIND_CONST(NAME, index, KIND, T, name) const int FS_BIND_##NAME = index;
+FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_CONST)
+const int FS_BIND_COUNT = 0 FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ONE);
+#endif
 
 /* ---- C-side layout checks (std430 offsets as glslang lays them out) ---- */
 #ifndef FS_GLSL
 _Static_assert(sizeof(fs_gpu_vec4) == 16, "vec4");
-#define FS_GPU_UBO_FITS(T, CAP) _Static_assert((CAP) * sizeof(T) <= FS_GPU_UBO_BYTES && ((CAP) + 1) * sizeof(T) > FS_GPU_UBO_BYTES, #CAP);
-FS_GPU_UBO_FITS(fs_gpu_polytope, FS_GPU_UBO_CAP_POLYTOPES)
-FS_GPU_UBO_FITS(fs_gpu_facet, FS_GPU_UBO_CAP_FACETS)
-FS_GPU_UBO_FITS(fs_gpu_door, FS_GPU_UBO_CAP_DOORS)
-FS_GPU_UBO_FITS(fs_gpu_edge, FS_GPU_UBO_CAP_EDGES)
-FS_GPU_UBO_FITS(fs_gpu_object, FS_GPU_UBO_CAP_OBJECTS)
-FS_GPU_UBO_FITS(fs_gpu_tri, FS_GPU_UBO_CAP_TRIS)
-FS_GPU_UBO_FITS(fs_gpu_material, FS_GPU_UBO_CAP_MATERIALS)
-FS_GPU_UBO_FITS(fs_gpu_light, FS_GPU_UBO_CAP_LIGHTS)
-FS_GPU_UBO_FITS(fs_gpu_path_range, FS_GPU_UBO_CAP_PATH_RANGES)
-FS_GPU_UBO_FITS(fs_gpu_path, FS_GPU_UBO_CAP_PATHS)
-FS_GPU_UBO_FITS(fs_gpu_walk_door, FS_GPU_UBO_CAP_WALK_DOORS)
 _Static_assert(offsetof(fs_gpu_path, polytope) == 16 && offsetof(fs_gpu_path, door_count) == 28, "fs_gpu_path offsets");
 _Static_assert(offsetof(fs_gpu_path_range, count) == 4, "fs_gpu_path_range.count");
 _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet");

@@ -1,8 +1,8 @@
 // readback.comp - copies every GPU struct field by field into a flat uint buffer, so that
 // tests/gpu/test_gpu_types.c can check that C and GLSL agree on each field's place (std430).
-// Binding i (0..13) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST, 14..15 those of
-// FS_GPU_TEXEL_STRUCT_LIST (texel buffers in every variant, as the trace pass reads them); binding 16
-// (RB_OUT) the output.
+// Binding RB (FS_GPU_STRUCTS in fs_gpu_types.h) holds two elements of its struct, read the way its
+// READ column says (TEXEL: texel buffers in every variant, as the trace pass reads them); binding
+// FS_GPU_NSTRUCTS the output.
 #version 460
 #extension GL_GOOGLE_include_directive : require
 #include "fs_gpu_types.h"
@@ -14,33 +14,16 @@ layout(local_size_x = 1) in;
 // FS_READBACK_TEXEL: through RGBA32UI texel buffers and the generated fs_gpu_fetch_T accessors, the
 // path of the trace_texel variant.
 #if defined(FS_READBACK_TEXEL)
-#define RB_BUFFER(T, FIELDS) layout(binding = RB_##T) uniform usamplerBuffer tb_##T;
+#define RB_BUFFER_ANY(T, RB) RB_BUFFER_TEXEL(T, RB)
 #elif defined(FS_READBACK_UBO)
-#define RB_BUFFER(T, FIELDS) layout(std140, binding = RB_##T) uniform Buf_##T { T in_##T[2]; };
+#define RB_BUFFER_ANY(T, RB) layout(std140, binding = RB) uniform Buf_##T { T in_##T[2]; };
 #else
-#define RB_BUFFER(T, FIELDS) layout(std430, binding = RB_##T) readonly buffer Buf_##T { T in_##T[]; };
+#define RB_BUFFER_ANY(T, RB) layout(std430, binding = RB) readonly buffer Buf_##T { T in_##T[]; };
 #endif
-const int RB_fs_gpu_polytope = 0;
-const int RB_fs_gpu_facet = 1;
-const int RB_fs_gpu_door = 2;
-const int RB_fs_gpu_edge = 3;
-const int RB_fs_gpu_object = 4;
-const int RB_fs_gpu_tri = 5;
-const int RB_fs_gpu_material = 6;
-const int RB_fs_gpu_light = 7;
-const int RB_fs_gpu_path_range = 8;
-const int RB_fs_gpu_path = 9;
-const int RB_fs_gpu_walk_door = 10;
-const int RB_fs_gpu_dyn_sphere = 11;
-const int RB_fs_gpu_params = 12;
-const int RB_fs_gpu_sky = 13;
-const int RB_fs_gpu_bvh_node = 14;
-const int RB_fs_gpu_instance = 15;
-const int RB_OUT = 16;
-FS_GPU_STRUCT_LIST(RB_BUFFER)
-#define RB_TEXEL_BUFFER(T, FIELDS) layout(binding = RB_##T) uniform usamplerBuffer tb_##T;
-FS_GPU_TEXEL_STRUCT_LIST(RB_TEXEL_BUFFER)
-layout(std430, binding = RB_OUT) writeonly buffer Out { uint out_words[]; };
+#define RB_BUFFER_TEXEL(T, RB) layout(binding = RB) uniform usamplerBuffer tb_##T;
+#define RB_BUFFER(T, FIELDS, RB, READ) RB_BUFFER_##READ(T, RB)
+FS_GPU_STRUCTS(RB_BUFFER)
+layout(std430, binding = FS_GPU_NSTRUCTS) writeonly buffer Out { uint out_words[]; };
 
 uint k = 0;
 #define RB_FS_VEC4(v) out_words[k++] = floatBitsToUint(v.x); out_words[k++] = floatBitsToUint(v.y); \
@@ -49,14 +32,14 @@ uint k = 0;
 #define RB_FS_FLOAT(v) out_words[k++] = floatBitsToUint(v);
 #define RB_FIELD(type, name) RB_##type(s.name)
 #ifdef FS_READBACK_TEXEL
-#define RB_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = fs_gpu_fetch_##T(tb_##T, uint(e)); FIELDS(RB_FIELD) }
+#define RB_LOAD_ANY(T, e) fs_gpu_fetch_##T(tb_##T, uint(e))
 #else
-#define RB_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = in_##T[e]; FIELDS(RB_FIELD) }
+#define RB_LOAD_ANY(T, e) in_##T[e]
 #endif
+#define RB_LOAD_TEXEL(T, e) fs_gpu_fetch_##T(tb_##T, uint(e))
+#define RB_STRUCT(T, FIELDS, RB, READ) for (int e = 0; e < 2; e++) { T s = RB_LOAD_##READ(T, e); FIELDS(RB_FIELD) }
 
 void main()
 {
-    FS_GPU_STRUCT_LIST(RB_STRUCT)
-#define RB_TEXEL_STRUCT(T, FIELDS) for (int e = 0; e < 2; e++) { T s = fs_gpu_fetch_##T(tb_##T, uint(e)); FIELDS(RB_FIELD) }
-    FS_GPU_TEXEL_STRUCT_LIST(RB_TEXEL_STRUCT)
+    FS_GPU_STRUCTS(RB_STRUCT)
 }

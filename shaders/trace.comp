@@ -19,43 +19,26 @@ layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
 // scalar gather per dword; a uniform texel buffer (RGBA32UI) with one 16-byte gather per vec4. So
 // there are three variants of this file (shaders/CMakeLists.txt): FS_SCENE_TEXEL (default: no size
 // limit, fastest on lavapipe), FS_SCENE_UBO (each array <= 64 KiB) and plain storage buffers (the
-// generic form, kept as a cross-check). The accessors come from the struct field lists.
-layout(std140, binding = FS_BIND_PARAMS) uniform ParamsBuf { fs_gpu_params P; };
+// generic form, kept as a cross-check). The accessors come from the struct field lists; every
+// binding is declared here from the one list FS_GPU_TRACE_BINDINGS (fs_gpu_types.h), by its kind.
 #if defined(FS_SCENE_TEXEL)
-#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(binding = BIND) uniform usamplerBuffer name##_tb; \
-    T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
+#define FS_DECL_SCENE(B, T, name) FS_DECL_TEXEL(B, T, name)
 #elif defined(FS_SCENE_UBO)
-#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std140, binding = BIND) uniform name##_buf { T name[CAP]; }; \
+#define FS_DECL_SCENE(B, T, name) layout(std140, binding = B) uniform name##_buf { T name[FS_GPU_UBO_CAP(T)]; }; \
     T name##_at(uint i) { return name[i]; }
 #else
-#define FS_SCENE_ARRAY(BIND, T, name, CAP) layout(std430, binding = BIND) readonly buffer name##_buf { T name[]; }; \
-    T name##_at(uint i) { return name[i]; }
+#define FS_DECL_SCENE(B, T, name) FS_DECL_STORAGE(B, T, name)
 #endif
-FS_SCENE_ARRAY(FS_BIND_POLYTOPES, fs_gpu_polytope, polytopes, FS_GPU_UBO_CAP_POLYTOPES)
-FS_SCENE_ARRAY(FS_BIND_FACETS, fs_gpu_facet, facets, FS_GPU_UBO_CAP_FACETS)
-FS_SCENE_ARRAY(FS_BIND_DOORS, fs_gpu_door, doors, FS_GPU_UBO_CAP_DOORS)
-FS_SCENE_ARRAY(FS_BIND_EDGES, fs_gpu_edge, edges, FS_GPU_UBO_CAP_EDGES)
-FS_SCENE_ARRAY(FS_BIND_OBJECTS, fs_gpu_object, objects, FS_GPU_UBO_CAP_OBJECTS)
-FS_SCENE_ARRAY(FS_BIND_TRIS, fs_gpu_tri, tris, FS_GPU_UBO_CAP_TRIS)
-FS_SCENE_ARRAY(FS_BIND_MATERIALS, fs_gpu_material, materials, FS_GPU_UBO_CAP_MATERIALS)
-FS_SCENE_ARRAY(FS_BIND_LIGHTS, fs_gpu_light, lights, FS_GPU_UBO_CAP_LIGHTS)
-FS_SCENE_ARRAY(FS_BIND_PATH_RANGES, fs_gpu_path_range, path_ranges, FS_GPU_UBO_CAP_PATH_RANGES)
-FS_SCENE_ARRAY(FS_BIND_PATHS, fs_gpu_path, paths, FS_GPU_UBO_CAP_PATHS)
-FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_WALK_DOORS)
-// The BVH is a texel buffer in every variant (fs_gpu_types.h, binding kind TEXEL).
-#define FS_TEXEL_ARRAY(BIND, T, name) layout(binding = BIND) uniform usamplerBuffer name##_tb; \
+#define FS_DECL_TEXEL(B, T, name) layout(binding = B) uniform usamplerBuffer name##_tb; \
     T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
-FS_TEXEL_ARRAY(FS_BIND_BVH_NODES, fs_gpu_bvh_node, bvh_nodes)
-FS_TEXEL_ARRAY(FS_BIND_INSTANCES, fs_gpu_instance, instances)
-layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
-layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
-layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
-layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
-layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
-layout(std430, binding = FS_BIND_DYN_SPHERES) readonly buffer DynBuf { fs_gpu_dyn_sphere dyn_spheres[]; };
-layout(std430, binding = FS_BIND_SKIES) readonly buffer SkyBuf { fs_gpu_sky skies[]; };
-layout(std430, binding = FS_BIND_SKY_TEXELS) readonly buffer SkyTexBuf { vec4 sky_texels[]; };
-layout(std430, binding = FS_BIND_OUT_PRIM) writeonly buffer OutPrimBuf { uint out_prim[]; };
+#define FS_DECL_STORAGE(B, T, name) layout(std430, binding = B) readonly buffer name##_buf { T name[]; }; \
+    T name##_at(uint i) { return name[i]; }
+#define FS_DECL_PARAMS(B, T, name) layout(std140, binding = B) uniform name##_buf { T name; };
+#define FS_DECL_OUT(B, T, name) layout(std430, binding = B) writeonly buffer name##_buf { T name[]; };
+#define FS_DECL_ACCUM(B, T, name) layout(std430, binding = B) buffer name##_buf { T name[]; };
+#define FS_DECL_FRAME(B, T, name) layout(std430, binding = B) readonly buffer name##_buf { T name[]; };
+#define FS_DECL(NAME, B, KIND, T, name) FS_DECL_##KIND(B, T, name)
+FS_GPU_TRACE_BINDINGS(FS_DECL)
 
 const float INF = 1.0 / 0.0;   // +infinity
 

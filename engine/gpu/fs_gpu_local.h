@@ -116,25 +116,17 @@ fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings
 
 /* Builds the GPU arrays of a world on the host (no Vulkan): used by fs_gpu_scene_create and tests. */
 typedef struct fs_gpu_host_scene {
-    fs_gpu_polytope *polytopes; uint32_t npolytopes;
-    fs_gpu_facet *facets;       uint32_t nfacets;
-    fs_gpu_door *doors;         uint32_t ndoors;
-    fs_gpu_edge *edges;         uint32_t nedges;
-    fs_gpu_object *objects;     uint32_t nobjects;
-    fs_gpu_tri *tris;           uint32_t ntris;
-    fs_gpu_material *materials; uint32_t nmaterials;
-    fs_gpu_light *lights;       uint32_t nlights;
-    fs_gpu_path_range *path_ranges; uint32_t npath_ranges;   /* one per polytope */
-    fs_gpu_path *paths;         uint32_t npaths;
-    fs_gpu_walk_door *walk_doors; uint32_t nwalk_doors;
-    fs_gpu_sky *skies;          uint32_t nskies;             /* one per polytope (fs_gpu_sky.c) */
-    fs_gpu_vec4 *sky_texels;    uint32_t nsky_texels;        /* every sky map, rgb + 0 */
+    /* T *name; uint32_t nname; for each scene array of FS_GPU_SCENE_ARRAYS (shaders/fs_gpu_types.h):
+     * polytopes, facets, doors, edges, objects, tris, materials, lights, path_ranges (one per
+     * polytope), paths, walk_doors, skies (one per polytope, fs_gpu_sky.c), sky_texels, bvh_nodes,
+     * instances (one per object). */
+#define FS_GPU_HOST_ARRAY(NAME, index, KIND, T, name) T *name; uint32_t n##name;
+    FS_GPU_SCENE_ARRAYS(FS_GPU_HOST_ARRAY)
+#undef FS_GPU_HOST_ARRAY
     uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
     /* Acceleration structure (fs_gpu_bvh.h): tris above are the stored triangles in bottom-level
      * order; tri_src[j] is the world triangle of stored triangle j (of the mesh's first use), and
      * object i's own triangle is tri_src[j] + obj_tri_delta[i]. */
-    fs_gpu_bvh_node *bvh_nodes; uint32_t nbvh_nodes;
-    fs_gpu_instance *instances; uint32_t ninstances;   /* one per object */
     uint32_t *tri_src;
     int32_t *obj_tri_delta;
     fs_gpu_bvh_stats bvh_stats;

@@ -95,11 +95,10 @@ static bool canonical_box(int m, const fs_polytope *p)
 
 void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
 {
-    free(s->polytopes); free(s->facets); free(s->doors); free(s->edges);
-    free(s->objects); free(s->tris); free(s->materials); free(s->lights);
-    free(s->path_ranges); free(s->paths); free(s->walk_doors);
-    free(s->skies); free(s->sky_texels);
-    free(s->bvh_nodes); free(s->instances); free(s->tri_src); free(s->obj_tri_delta);
+#define FS_FREE(NAME, index, KIND, T, name) free(s->name);
+    FS_GPU_SCENE_ARRAYS(FS_FREE)
+#undef FS_FREE
+    free(s->tri_src); free(s->obj_tri_delta);
     memset(s, 0, sizeof *s);
 }
 
@@ -315,13 +314,8 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 }
 
 /* ---- the scene on the device ---- */
-#define FS_SCENE_INPUTS(X) \
-    X(POLYTOPES, polytopes, npolytopes) X(FACETS, facets, nfacets) X(DOORS, doors, ndoors) \
-    X(EDGES, edges, nedges) X(OBJECTS, objects, nobjects) X(TRIS, tris, ntris) \
-    X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights) \
-    X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors)
-/* Texel buffers in every access variant (binding kind TEXEL). */
-#define FS_SCENE_TEXEL_INPUTS(X) X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances)
+/* FS_GPU_SCENE_ARRAYS by kind: X_SCENE, X_TEXEL, X_STORAGE(NAME, T, name) (the other kinds: nothing). */
+#define FS_BY_KIND(NAME, index, KIND, T, name) FS_BY_KIND_##KIND(NAME, T, name)
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
@@ -394,24 +388,27 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
      * validation reports nothing alive; tests/gpu/lsan_lavapipe.supp), so texel is only the default
      * where uniform buffers cannot hold the scene. */
     fs_gpu_scene_access acc = g->scene_access;
-    if (acc == FS_GPU_SCENE_AUTO) {
-        acc = g->limits.maxUniformBufferRange >= FS_GPU_UBO_BYTES ? FS_GPU_SCENE_UBO : FS_GPU_SCENE_TEXEL;
-#define FS_FITS(BIND, field, count) if (hs.count > FS_GPU_UBO_CAP_##BIND) acc = FS_GPU_SCENE_TEXEL;
-        FS_SCENE_INPUTS(FS_FITS)
-#undef FS_FITS
-    }
-    if (acc == FS_GPU_SCENE_TEXEL) {
-#define FS_FITS_TEXEL(BIND, field, count) \
-        if ((uint64_t)hs.count * sizeof *hs.field / 16 > g->limits.maxTexelBufferElements) acc = FS_GPU_SCENE_STORAGE;
-        FS_SCENE_INPUTS(FS_FITS_TEXEL)
-#undef FS_FITS_TEXEL
-    }
-    if (acc == FS_GPU_SCENE_UBO) {
-        if (g->limits.maxUniformBufferRange < FS_GPU_UBO_BYTES) acc = FS_GPU_SCENE_STORAGE;
-#define FS_FITS(BIND, field, count) if (hs.count > FS_GPU_UBO_CAP_##BIND) acc = FS_GPU_SCENE_STORAGE;
-        FS_SCENE_INPUTS(FS_FITS)
-#undef FS_FITS
-    }
+    /* the kinds' actions, chosen below by defining FS_BY_KIND_SCENE / _TEXEL / _STORAGE */
+#define FS_NOTHING(NAME, T, name)
+#define FS_UBO_FITS(NAME, T, name) if (hs.n##name > FS_GPU_UBO_CAP(T)) fits = false;
+#define FS_TEXEL_FITS(NAME, T, name) if ((uint64_t)hs.n##name * sizeof *hs.name / 16 > g->limits.maxTexelBufferElements) fits = false;
+#define FS_BY_KIND_TEXEL FS_NOTHING
+#define FS_BY_KIND_STORAGE FS_NOTHING
+    bool fits = true;
+#define FS_BY_KIND_SCENE FS_UBO_FITS
+    FS_GPU_SCENE_ARRAYS(FS_BY_KIND)
+#undef FS_BY_KIND_SCENE
+    bool ubo_fits = fits && g->limits.maxUniformBufferRange >= FS_GPU_UBO_BYTES;
+    fits = true;
+#define FS_BY_KIND_SCENE FS_TEXEL_FITS
+    FS_GPU_SCENE_ARRAYS(FS_BY_KIND)
+#undef FS_BY_KIND_SCENE
+    bool texel_fits = fits;
+    if (acc == FS_GPU_SCENE_AUTO) acc = ubo_fits ? FS_GPU_SCENE_UBO : FS_GPU_SCENE_TEXEL;
+    if (acc == FS_GPU_SCENE_TEXEL && !texel_fits) acc = FS_GPU_SCENE_STORAGE;
+    if (acc == FS_GPU_SCENE_UBO && !ubo_fits) acc = FS_GPU_SCENE_STORAGE;
+#undef FS_BY_KIND_TEXEL
+#undef FS_BY_KIND_STORAGE
     bool ubo = acc == FS_GPU_SCENE_UBO;
     s->access = acc;
     s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
@@ -421,30 +418,33 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
                                        &s->pipeline[0][FS_GPU_PHONG], err));
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
-#define FS_UPLOAD(BIND, field, count) \
-    FS_TRY(fs_vk_buffer_create(g, ubo ? FS_GPU_UBO_BYTES : (VkDeviceSize)hs.count * sizeof *hs.field, usage, \
-                               FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
-    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err)); \
-    if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
-    FS_SCENE_INPUTS(FS_UPLOAD)
-#undef FS_UPLOAD
-    /* skies: storage buffers in every variant (fs_gpu_sky.c) */
-    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.nskies + 1) * sizeof *hs.skies, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_SKIES], err));
-    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKIES], hs.skies, (VkDeviceSize)(hs.nskies + 1) * sizeof *hs.skies, err));
-    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, 0, FS_MEM_DEVICE,
-                               &s->buffers[FS_BIND_SKY_TEXELS], err));
-    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_SKY_TEXELS], hs.sky_texels,
-                               (VkDeviceSize)(hs.nsky_texels + 1) * sizeof *hs.sky_texels, err));
-#define FS_UPLOAD_TEXEL(BIND, field, count) \
-    if ((uint64_t)hs.count * sizeof *hs.field / 16 > g->limits.maxTexelBufferElements) { \
-        fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #field " need %llu texels, the device allows %u", hs.count, \
-                     (unsigned long long)((uint64_t)hs.count * sizeof *hs.field / 16), g->limits.maxTexelBufferElements); \
+    /* SCENE: in the variant's kind (uniform buffers at the full 64 KiB the shader declares) */
+#define FS_BY_KIND_SCENE(NAME, T, name) \
+    FS_TRY(fs_vk_buffer_create(g, ubo ? FS_GPU_UBO_BYTES : (VkDeviceSize)hs.n##name * sizeof *hs.name, usage, \
+                               FS_MEM_DEVICE, &s->buffers[FS_BIND_##NAME], err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)hs.n##name * sizeof *hs.name, err)); \
+    if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##NAME], err));
+    /* STORAGE: one element longer, as the host array (never an empty buffer) */
+#define FS_BY_KIND_STORAGE(NAME, T, name) \
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.n##name + 1) * sizeof *hs.name, usage, FS_MEM_DEVICE, \
+                               &s->buffers[FS_BIND_##NAME], err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)(hs.n##name + 1) * sizeof *hs.name, err));
+    /* TEXEL: texel buffers in every variant, within the device's texel limit */
+#define FS_BY_KIND_TEXEL(NAME, T, name) \
+    if ((uint64_t)hs.n##name * sizeof *hs.name / 16 > g->limits.maxTexelBufferElements) { \
+        fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #name " need %llu texels, the device allows %u", hs.n##name, \
+                     (unsigned long long)((uint64_t)hs.n##name * sizeof *hs.name / 16), g->limits.maxTexelBufferElements); \
         goto fail; } \
-    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.count * sizeof *hs.field, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##BIND], err)); \
-    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##BIND], hs.field, (VkDeviceSize)hs.count * sizeof *hs.field, err)); \
-    FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##BIND], err));
-    FS_SCENE_TEXEL_INPUTS(FS_UPLOAD_TEXEL)
-#undef FS_UPLOAD_TEXEL
+    FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.n##name * sizeof *hs.name, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##NAME], err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)hs.n##name * sizeof *hs.name, err)); \
+    FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##NAME], err));
+    FS_GPU_SCENE_ARRAYS(FS_BY_KIND)
+#undef FS_BY_KIND_SCENE
+#undef FS_BY_KIND_STORAGE
+#undef FS_BY_KIND_TEXEL
+#undef FS_NOTHING
+#undef FS_UBO_FITS
+#undef FS_TEXEL_FITS
     fs_gpu_host_scene_free(&hs);
     *out = s;
     return FS_OK;
@@ -472,11 +472,13 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
     fs_gpu *g = s->gpu;
     if (s->out_pixels > 0) vkDeviceWaitIdle(g->device);   /* frames in flight may still use them */
     fs_vk_bindings_destroy(g, &s->bindings);
-    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_COLOR]);
-    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ID]);
-    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_STEPS]);
-    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_ACCUM]);
-    fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_OUT_PRIM]);
+    /* the per-pixel bindings of FS_GPU_FRAME_BINDINGS (kinds OUT and ACCUM), one T per pixel */
+#define FS_PER_PIXEL_OUT(NAME, x) x
+#define FS_PER_PIXEL_ACCUM(NAME, x) x
+#define FS_PER_PIXEL_FRAME(NAME, x)
+#define FS_OUT_DESTROY(NAME, index, KIND, T, name) FS_PER_PIXEL_##KIND(NAME, fs_vk_buffer_destroy(g, &s->buffers[FS_BIND_##NAME]);)
+    FS_GPU_FRAME_BINDINGS(FS_OUT_DESTROY)
+#undef FS_OUT_DESTROY
     s->out_pixels = 0;
     if (!s->buffers[FS_BIND_RESIDENT].buffer)
         FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)s->npolytopes * 4, 0, FS_MEM_DEVICE, &s->buffers[FS_BIND_RESIDENT], err));
@@ -484,11 +486,13 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
         FS_TRY(fs_vk_buffer_create(g, FS_GPU_MAX_DYN_SPHERES * sizeof(fs_gpu_dyn_sphere), 0, FS_MEM_DEVICE,
                                    &s->buffers[FS_BIND_DYN_SPHERES], err));
     const VkBufferUsageFlags usage = 0;
-    FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_COLOR], err));
-    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ID], err));
-    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_STEPS], err));
-    FS_TRY(fs_vk_buffer_create(g, pixels * 16, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_ACCUM], err));
-    FS_TRY(fs_vk_buffer_create(g, pixels * 4, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_OUT_PRIM], err));
+#define FS_OUT_CREATE(NAME, index, KIND, T, name) \
+    FS_PER_PIXEL_##KIND(NAME, FS_TRY(fs_vk_buffer_create(g, pixels * sizeof(T), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##NAME], err));)
+    FS_GPU_FRAME_BINDINGS(FS_OUT_CREATE)
+#undef FS_OUT_CREATE
+#undef FS_PER_PIXEL_OUT
+#undef FS_PER_PIXEL_ACCUM
+#undef FS_PER_PIXEL_FRAME
     const fs_vk_buffer *bufs[FS_BIND_COUNT];
     for (int i = 0; i < FS_BIND_COUNT; i++) bufs[i] = &s->buffers[i];
     FS_TRY(fs_vk_bindings_create(g, &g->programs[s->program], bufs, &s->bindings, err));

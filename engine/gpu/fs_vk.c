@@ -398,8 +398,11 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
         }
     }
 
-#define FS_BIND_TYPE(name, index, kind) [index] = FS_BIND_KIND_##kind,
-    enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_TEXEL, FS_BIND_KIND_OUT };
+    /* descriptor kind per binding (shaders/fs_gpu_types.h FS_GPU_TRACE_BINDINGS): the uniform
+     * params, the variant's scene type, texel buffers, and storage buffers for the rest */
+#define FS_BIND_TYPE(NAME, index, KIND, T, name) [index] = FS_BIND_KIND_##KIND,
+    enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_TEXEL, FS_BIND_KIND_STORAGE,
+           FS_BIND_KIND_OUT = FS_BIND_KIND_STORAGE, FS_BIND_KIND_ACCUM = FS_BIND_KIND_STORAGE, FS_BIND_KIND_FRAME = FS_BIND_KIND_STORAGE };
     static const int kinds[FS_BIND_COUNT] = { FS_GPU_TRACE_BINDINGS(FS_BIND_TYPE) };
 #undef FS_BIND_TYPE
     /* Shader modules and layouts now; the generic pipelines only when used (a scene normally takes

@@ -1,5 +1,5 @@
 /* test_gpu_types.c - C and GLSL agree on every GPU struct: shaders/readback.comp copies each field of
- * two elements of each struct of FS_GPU_STRUCT_LIST into a flat word buffer; here the same field lists
+ * two elements of each struct of FS_GPU_STRUCTS into a flat word buffer; here the same field lists
  * fill the structs with distinct values and predict the words. A field at a different offset on the
  * two sides shows up as a wrong word naming the struct and field. Also: a trivial dispatch works and
  * validation stays silent through teardown. */
@@ -13,7 +13,7 @@
 #include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
-#define NSTRUCTS 16      /* FS_GPU_STRUCT_LIST, then FS_GPU_TEXEL_STRUCT_LIST */
+#define NSTRUCTS 16      /* FS_GPU_STRUCTS: the READ = ANY ones, then the TEXEL ones */
 #define NTEXEL_ONLY 2    /* the last ones: texel buffers in every variant */
 #define MAX_WORDS 4096
 
@@ -38,7 +38,7 @@ static float as_float(uint32_t w) { float v; memcpy(&v, &w, 4); return v; }
 #define FILL_FS_UINT(v, S, F, E) v = next_word(S, F, E, 0);
 #define FILL_FS_FLOAT(v, S, F, E) v = as_float(next_word(S, F, E, 1));
 #define FILL_FIELD(type, name) FILL_##type(s[e].name, sname, #name, e)
-#define FILL_STRUCT(T, FIELDS) \
+#define FILL_STRUCT(T, FIELDS, RB, READ) \
     static T T##_data[2]; \
     { T *s = T##_data; const char *sname = #T; for (int e = 0; e < 2; e++) { FIELDS(FILL_FIELD) } }
 
@@ -55,14 +55,12 @@ int main(void)
     }
     printf("device: %s (%s)\n", g->info.name, fs_gpu_device_type_name(g->info.type));
 
-    FS_GPU_STRUCT_LIST(FILL_STRUCT)
-    FS_GPU_TEXEL_STRUCT_LIST(FILL_STRUCT)
+    FS_GPU_STRUCTS(FILL_STRUCT)
     const void *data[NSTRUCTS];
     size_t sizes[NSTRUCTS];
     int si = 0;
-#define COLLECT(T, FIELDS) data[si] = T##_data; sizes[si] = sizeof T##_data; si++;
-    FS_GPU_STRUCT_LIST(COLLECT)
-    FS_GPU_TEXEL_STRUCT_LIST(COLLECT)
+#define COLLECT(T, FIELDS, RB, READ) data[si] = T##_data; sizes[si] = sizeof T##_data; si++;
+    FS_GPU_STRUCTS(COLLECT)
 #undef COLLECT
     CHECK_EQ_INT(si, NSTRUCTS);
 
