@@ -12,6 +12,8 @@
  *   tick 230: still at the block, the replay going on; the block moved to x = 20 -> reloaded again,
  *             the player walks on;
  *   tick 330: past x = 8; the room renamed               -> "room hall is gone": back to the start.
+ * Then a replaced mesh file reloads the level, and in fly mode on the 120-cell a reload of the
+ * unchanged level mid-flight ends the run exactly where a run without it ends.
  * Screenshots at ticks 20, 100, 201 and 232 show the HUD's reload line: none, the reload's, the error
  * (red), the reload's again.
  * Usage: test_play_watch PLAY_DRIVER TMPDIR */
@@ -91,7 +93,7 @@ static bool copy_file(const char *from, const char *to)
 /* Runs play (headless, --watch) on `level`, answering each "wait:" line after calling on_wait; the
  * stdout lines go to out_lines (up to cap bytes). Returns play's exit status. */
 static int run_play(const char *driver, const char *level, const char *script, const char *wait_at, const char *errpath,
-                    void (*on_wait)(unsigned long long tick), char *out_lines, size_t cap)
+                    void (*on_wait)(unsigned long long tick), char *out_lines, size_t cap, bool fly)
 {
     int to_child[2], from_child[2];
     if (pipe(to_child) || pipe(from_child)) { perror("pipe"); return -1; }
@@ -104,7 +106,8 @@ static int run_play(const char *driver, const char *level, const char *script, c
         (void)e;
         close(to_child[1]);
         close(from_child[0]);
-        execl(driver, driver, level, "--headless", "--replay", script, "--watch", "--wait-at", wait_at, "--quiet", (char *)NULL);
+        if (fly) execl(driver, driver, level, "--headless", "--fly", "--replay", script, "--watch", "--wait-at", wait_at, "--quiet", (char *)NULL);
+        else execl(driver, driver, level, "--headless", "--replay", script, "--watch", "--wait-at", wait_at, "--quiet", (char *)NULL);
         _exit(127);
     }
     close(to_child[0]);
@@ -160,12 +163,52 @@ static void mesh_reload(const char *driver, const char *dir, const char *script,
     if (!f) return;
     fputs(text, f);
     fclose(f);
-    int rc = run_play(driver, level, script, "10", errpath, mesh_edit, out, sizeof out);
+    int rc = run_play(driver, level, script, "10", errpath, mesh_edit, out, sizeof out, false);
     CHECK(rc == 0);
     CHECK(strstr(out, "reload: after tick 10: ") && strstr(out, "watch_mesh.glb changed, reloading"));
     CHECK(strstr(out, "reloaded (1 polytope, 0 doors, 1 object, 3674 triangles); the new world from tick 11; player kept in hall") != NULL);
     remove(level);
     remove(g_mesh);
+}
+
+static char g_fly_level[1100];
+static void touch_edit(unsigned long long tick)
+{
+    /* the same bytes saved again (a new file renamed over the old): a reload that changes nothing */
+    if (tick == 50) CHECK(copy_file(g_fly_level, g_fly_level));
+}
+
+/* In fly mode on the 120-cell, a reload of an unchanged level mid-flight keeps the body where it was
+ * and how it looked: the run ends exactly (to the printed digits) where a run without it ends. */
+static void noop_reload_fly(const char *driver, const char *dir, const char *errpath)
+{
+    const char *content = getenv("FS_CONTENT_DIR") ? getenv("FS_CONTENT_DIR") : "content";
+    char src[1100], script[1100], out[8192], cmd[4000], ref[2048] = "";
+    snprintf(src, sizeof src, "%s/curved/s3_120cell_fly.json", content);
+    snprintf(g_fly_level, sizeof g_fly_level, "%s/watch_fly120.json", dir);
+    snprintf(script, sizeof script, "%s/watch_fly.txt", dir);
+    CHECK(copy_file(src, g_fly_level));
+    FILE *f = fopen(script, "w");
+    CHECK(f != NULL);
+    if (!f) return;
+    fprintf(f, "foldspace-input/1 60\n1 0 0 0.01 0.004 0 x100\n");
+    fclose(f);
+    snprintf(cmd, sizeof cmd, "'%s' '%s' --headless --fly --replay '%s' --quiet", driver, g_fly_level, script);
+    FILE *p = popen(cmd, "r");
+    char line[2048];
+    while (p && fgets(line, sizeof line, p))
+        if (!strncmp(line, "final:", 6)) snprintf(ref, sizeof ref, "%s", line);
+    CHECK(p && pclose(p) == 0);
+    /* the same with --fly --watch and the reload after tick 50 */
+    CHECK(run_play(driver, g_fly_level, script, "50", errpath, touch_edit, out, sizeof out, true) == 0);
+    CHECK(strstr(out, "reload: after tick 50: ") && strstr(out, "reloaded (120 polytopes, 720 doors") && strstr(out, "player kept in"));
+    const char *fl = strstr(out, "final:");
+    char fin[2048] = "";
+    if (fl) snprintf(fin, sizeof fin, "%.*s", (int)(strcspn(fl, "\n") + 1), fl);
+    printf("fly, no reload: %sfly, reloaded after tick 50: %s", ref, fin);
+    CHECK(ref[0] && !strcmp(ref, fin));
+    remove(g_fly_level);
+    remove(script);
 }
 
 typedef struct wait_state { unsigned long long tick; char room[64]; double pos[3]; } wait_state;
@@ -289,5 +332,6 @@ int main(int argc, char **argv)
     }
     remove(g_level);
     mesh_reload(argv[1], argv[2], script, errpath);
+    noop_reload_fly(argv[1], argv[2], errpath);
     return TEST_RESULT();
 }
