@@ -61,6 +61,9 @@ if(TARGET fs_gpu AND TARGET glfw)
                      -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/play_out -DMODE=window
                      -DXVFB_RUN=${XVFB_RUN} -P ${CMAKE_CURRENT_SOURCE_DIR}/play_test.cmake)
     set_tests_properties(nav_play_window PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}")
+    # play --watch in a window: the reload on a worker thread (test_play_watch.c)
+    add_test(NAME nav_play_watch_window COMMAND test_play_watch --window ${XVFB_RUN} $<TARGET_FILE:nav_play_driver> ${CMAKE_CURRENT_BINARY_DIR})
+    set_tests_properties(nav_play_watch_window PROPERTIES ENVIRONMENT "${NAV_PLAY_ENV}" TIMEOUT 300)
   endif()
 endif()
 

@@ -16,7 +16,8 @@
  * unchanged level mid-flight ends the run exactly where a run without it ends.
  * Screenshots at ticks 20, 100, 201 and 232 show the HUD's reload line: none, the reload's, the error
  * (red), the reload's again.
- * Usage: test_play_watch PLAY_DRIVER TMPDIR */
+ * Usage: test_play_watch PLAY_DRIVER TMPDIR
+ *        test_play_watch --window XVFB_RUN PLAY_DRIVER TMPDIR   (the threaded reload of the window) */
 #include <errno.h>
 #include <math.h>
 #include <stdbool.h>
@@ -213,8 +214,51 @@ static void noop_reload_fly(const char *driver, const char *dir, const char *err
 
 typedef struct wait_state { unsigned long long tick; char room[64]; double pos[3]; } wait_state;
 
+/* The window (under Xvfb): the reload runs on a worker thread while the frames go on. The level is
+ * edited as soon as play says what it watches (before the first frame); the player, walking from
+ * x = 1, needs 2.2 s of simulation to reach x = 7.7, while the reload takes two polls 0.25 s of wall
+ * time apart plus a load and one frame, and the simulation never runs faster than the wall clock:
+ * the walk ends against the new block whatever the frame rate. */
+static int window_mode(const char *xvfb, const char *driver, const char *dir)
+{
+    char script[1100];
+    snprintf(g_level, sizeof g_level, "%s/watch_window.json", dir);
+    snprintf(g_tmp, sizeof g_tmp, "%s/watch_window.json.tmp", dir);
+    snprintf(script, sizeof script, "%s/watch_window_walk.txt", dir);
+    write_level("hall", 0, false);
+    FILE *f = fopen(script, "w");
+    CHECK(f != NULL);
+    if (!f) return 1;
+    fprintf(f, "foldspace-input/1 60\n1 0 0 0 0 0 x300\n");
+    fclose(f);
+    char cmd[4000];
+    snprintf(cmd, sizeof cmd, "'%s' -a -s '-screen 0 1280x720x24' '%s' '%s' --replay '%s' --watch --size 320x180 2>&1", xvfb, driver, g_level,
+             script);
+    FILE *p = popen(cmd, "r");
+    CHECK(p != NULL);
+    if (!p) return 1;
+    char line[2048], final[2048] = "";
+    bool edited = false, reloaded = false;
+    while (fgets(line, sizeof line, p)) {
+        fputs(line, stdout);
+        if (!edited && !strncmp(line, "watch:", 6)) { write_level("hall", 8, false); edited = true; }
+        if (!strncmp(line, "reload: ", 8) && strstr(line, "reloaded (1 polytope, 0 doors, 1 object") && strstr(line, "player kept in hall"))
+            reloaded = true;
+        if (!strncmp(line, "final:", 6)) snprintf(final, sizeof final, "%s", line);
+    }
+    CHECK(pclose(p) == 0);
+    CHECK(edited && reloaded);
+    double x = 0;
+    CHECK(sscanf(final, "final: tick %*u room hall pos %lf", &x) == 1);
+    CHECK_NEAR(x, 8 - 0.3, 1e-3);
+    remove(g_level);
+    remove(script);
+    return TEST_RESULT();
+}
+
 int main(int argc, char **argv)
 {
+    if (argc >= 5 && !strcmp(argv[1], "--window")) return window_mode(argv[2], argv[3], argv[4]);
     if (argc < 3) { fprintf(stderr, "usage: test_play_watch PLAY_DRIVER TMPDIR\n"); return 2; }
     char script[1100], errpath[1100];
     snprintf(g_level, sizeof g_level, "%s/watch_hall.json", argv[2]);
