@@ -12,6 +12,7 @@
 #include <stdatomic.h>
 #include <stdlib.h>
 #include <sys/stat.h>
+#include <time.h>
 
 #include "play_local.h"
 
@@ -41,7 +42,16 @@ struct play_watch {
     play_opts opts;
     double radius;
     char changed[1100];            /* the first file seen changed */
+    double load_s;                 /* the worker's time: level, meshes, collision, guides */
+    bool sync;                     /* this load ran in the tick (headless) */
 };
+
+static double watch__now(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 static void watch__stat(const char *path, watch__sig *s)
 {
@@ -146,7 +156,9 @@ void play_watch_destroy(play_watch *w)
 static void *watch__worker(void *arg)
 {
     play_watch *w = arg;
+    double t0 = watch__now();
     w->st = play_level_load(&w->opts, w->radius, &w->result, &w->err);
+    w->load_s = watch__now() - t0;
     atomic_store(&w->done, true);
     return NULL;
 }
@@ -167,14 +179,17 @@ static void watch__finish(play_game *g, play_watch *w, fs_gpu_present_timing *fl
     if (st == FS_OK) {
         char gp[1200];
         snprintf(gp, sizeof gp, "%s", w->result.guides_path);
+        double t0 = watch__now();
         st = play_game_adopt(g, &w->result, flushed, cap, nflushed, note, sizeof note, &err);
+        double adopt_s = watch__now() - t0;
         if (st == FS_OK) {
             fs_error serr = { 0 };
             if (watch__set(w, g->w, gp, &serr) != FS_OK) fprintf(stderr, "play: --watch: %s\n", serr.msg);
             const fs_world *nw = g->w;
             printf("reload: after tick %llu: %s reloaded (%d polytope%s, %d door%s, %d object%s, %d triangle%s); the new world from tick %llu; "
-                   "%s\n", tick, w->opts.level, nw->npolytopes, nw->npolytopes == 1 ? "" : "s", nw->ndoors / 2, nw->ndoors / 2 == 1 ? "" : "s",
-                   nw->nobjects, nw->nobjects == 1 ? "" : "s", nw->ntris, nw->ntris == 1 ? "" : "s", tick + 1, note);
+                   "%s; took %.3f s to load (%s) + %.3f s for the GPU scene (frame thread)\n", tick, w->opts.level, nw->npolytopes,
+                   nw->npolytopes == 1 ? "" : "s", nw->ndoors / 2, nw->ndoors / 2 == 1 ? "" : "s", nw->nobjects, nw->nobjects == 1 ? "" : "s",
+                   nw->ntris, nw->ntris == 1 ? "" : "s", tick + 1, note, w->load_s, w->sync ? "in the tick" : "worker thread", adopt_s);
             fflush(stdout);
             snprintf(g->hud_reload, sizeof g->hud_reload, "RELOADED %.60s AT TICK %llu: %.200s", watch__base(w->opts.level), tick, note);
             g->hud_reload_until = g->player.ticks + (uint64_t)(3.0 / g->clock.dt);   /* 3 s of simulation */
@@ -244,6 +259,7 @@ void play_watch_poll(play_game *g, const play_opts *o, bool sync, double now_s, 
     g->hud_reload_until = 0;
     memset(&w->err, 0, sizeof w->err);
     atomic_store(&w->done, false);
+    w->sync = sync;
     if (sync) {
         watch__worker(w);
         watch__finish(g, w, flushed, cap, nflushed);
@@ -251,6 +267,7 @@ void play_watch_poll(play_game *g, const play_opts *o, bool sync, double now_s, 
     }
     if (pthread_create(&w->thread, NULL, watch__worker, w) != 0) {
         /* no thread: load here (the window waits for it) */
+        w->sync = true;
         watch__worker(w);
         watch__finish(g, w, flushed, cap, nflushed);
         return;
