@@ -220,11 +220,7 @@ static int list_devices(void)
                         "or lavapipe (Debian: mesa-vulkan-drivers)" : err.msg);
         return 1;
     }
-    int best = -1, best_rank = -1;
-    static const int rank[] = { [FS_GPU_DEVICE_OTHER] = 0, [FS_GPU_DEVICE_INTEGRATED] = 3, [FS_GPU_DEVICE_DISCRETE] = 4,
-                                [FS_GPU_DEVICE_VIRTUAL] = 2, [FS_GPU_DEVICE_CPU] = 1 };
-    for (int i = 0; i < n && i < 16; i++)
-        if (devs[i].usable && rank[devs[i].type] > best_rank) { best = i; best_rank = rank[devs[i].type]; }
+    int best = fs_gpu_pick_device(devs, n < 16 ? n : 16);
     for (int i = 0; i < n && i < 16; i++) {
         uint32_t v = devs[i].api_version;
         printf("%d: %s (%s, Vulkan %u.%u.%u)%s%s\n", i, devs[i].name, fs_gpu_device_type_name(devs[i].type),

@@ -146,8 +146,8 @@ FS_GPU_STRUCT(fs_gpu_light, FS_GPU_LIGHT_FIELDS)
 
 /* Light-ray paths (docs/lighting.md "Storage"): the paths of polytope p are
  * paths[range[p].first .. first + count); a path's shadow ray exits through walk_doors[first_door ..
- * first_door + door_count) in order. fs_gpu_path is fs_light_path_gpu word for word; the range and
- * the walk door are padded to 16 bytes (texel fetch and std140 array stride), and the walk door
+ * first_door + door_count) in order. engine/gpu packs them from the light subsystem's CPU paths
+ * (fs_light_paths); the range and the walk door are padded to 16 bytes (texel fetch and std140 array stride), and the walk door
  * also carries the facet it is on (the shadow ray checks the exit facet before the patch). */
 #define FS_GPU_PATH_RANGE_FIELDS(X) X(FS_UINT, first) X(FS_UINT, count) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS)

@@ -93,6 +93,22 @@ float hit_tri(vec3 o, vec3 d, uint i)
     return t > FS_GPU_T_MIN ? t : INF;
 }
 
+// A dielectric object hit at p along d (N faces the ray): the Fresnel-Schlick reflectance, and in
+// refr the refracted direction (the zero vector at total internal reflection, where F = 1). The ray
+// is inside the object when it leaves it: a sphere when it moves away from the centre, a box or a
+// mesh when the point just behind p is strictly within the bounds. Whitted and path tracing alike.
+float fresnel(fs_gpu_object ob, vec3 p, vec3 d, vec3 N, float ior, out vec3 refr)
+{
+    bool inside = (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) ? dot(p - ob.a.xyz, d) > 0.0
+                : (all(greaterThan(p - d * 1e-4, ob.a.xyz)) && all(lessThan(p - d * 1e-4, ob.b.xyz)));
+    float eta = inside ? ior : 1.0 / ior;
+    float cosi = clamp(dot(-d, N), 0.0, 1.0);
+    refr = refract(d, N, eta);
+    float r0 = (1.0 - ior) / (1.0 + ior); r0 *= r0;
+    float cosx = inside ? sqrt(max(1.0 - eta * eta * (1.0 - cosi * cosi), 0.0)) : cosi;   // Schlick on the outer side
+    return dot(refr, refr) == 0.0 ? 1.0 : r0 + (1.0 - r0) * pow(1.0 - cosx, 5.0);
+}
+
 vec3 safe_inverse(vec3 d)
 {
     return 1.0 / mix(d, vec3(1e-30), equal(d, vec3(0.0)));
@@ -751,15 +767,8 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
             vec3 nd = reflect(d, N);
             vec3 no = p + FS_GPU_SHADOW_OFFSET * N;
             if (u >= kr) {
-                fs_gpu_object ob = objects_at(hi);
-                bool inside = (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) ? dot(p - ob.a.xyz, d) > 0.0
-                            : (all(greaterThan(p - d * 1e-4, ob.a.xyz)) && all(lessThan(p - d * 1e-4, ob.b.xyz)));
-                float ior = max(M.optics.y, 1.0), eta = inside ? ior : 1.0 / ior;
-                float cosi = clamp(dot(-d, N), 0.0, 1.0);
-                vec3 refr = refract(d, N, eta);
-                float r0 = (1.0 - ior) / (1.0 + ior); r0 *= r0;
-                float cosx = inside ? sqrt(max(1.0 - eta * eta * (1.0 - cosi * cosi), 0.0)) : cosi;
-                float F = dot(refr, refr) == 0.0 ? 1.0 : r0 + (1.0 - r0) * pow(1.0 - cosx, 5.0);
+                vec3 refr;
+                float F = fresnel(objects_at(hi), p, d, N, max(M.optics.y, 1.0), refr);
                 if (rnd() >= F) { nd = normalize(refr); no = p - FS_GPU_SHADOW_OFFSET * N; }
             }
             o = no; d = nd; skip = 0xffffffffu;
@@ -857,26 +866,10 @@ void main()
         local += M.emission.rgb;
         float kr = M.emission.w, kt = hk == 2u ? M.optics.x : 0.0;   // walls do not refract
         if (gen >= max_gen || kr + kt <= 0.0) { color += w * local; continue; }
-        // Fresnel (Schlick) for the transparent part; the ray is inside the object when it leaves
-        // through the outward normal (N was flipped to face it).
-        bool inside = false;
-        float ior = max(M.optics.y, 1.0);
+        // Fresnel (Schlick) for the transparent part.
         vec3 refr = vec3(0.0);
         float F = 1.0;
-        if (kt > 0.0) {
-            fs_gpu_object ob = objects_at(hi);
-            vec3 n_geom = (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) ? normalize(p - ob.a.xyz) : -N;
-            if (!(HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE)) {
-                // box or mesh: inside when the point is strictly within the bounds along the ray
-                inside = all(greaterThan(p - d * 1e-4, ob.a.xyz)) && all(lessThan(p - d * 1e-4, ob.b.xyz));
-            } else inside = dot(n_geom, d) > 0.0;
-            float eta = inside ? ior : 1.0 / ior;
-            float cosi = clamp(dot(V, N), 0.0, 1.0);
-            refr = refract(d, N, eta);
-            float r0 = (1.0 - ior) / (1.0 + ior); r0 *= r0;
-            float cosx = inside ? sqrt(max(1.0 - eta * eta * (1.0 - cosi * cosi), 0.0)) : cosi;   // Schlick on the outer side
-            F = dot(refr, refr) == 0.0 ? 1.0 : r0 + (1.0 - r0) * pow(1.0 - cosx, 5.0);
-        }
+        if (kt > 0.0) F = fresnel(objects_at(hi), p, d, N, max(M.optics.y, 1.0), refr);
         float w_refl = kr + kt * F, w_refr = kt * (1.0 - F);
         color += w * (1.0 - kr - kt) * local;
         if (w_refl > 0.0 && sp < STACK) {

@@ -17,6 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include "concat_internal.h"
+#include "fs_vec3.h"
 
 #define MAX_PLANES 128
 #define MAX_NODES 8192
@@ -24,13 +25,6 @@
 typedef struct hull { int np; double n[MAX_PLANES][3], o[MAX_PLANES]; } hull;   /* n.x <= o inside */
 typedef struct node { int body; double x[3]; } node;
 typedef struct door_map { double L[3][3], t[3]; bool ok; } door_map;   /* x -> L x + t */
-
-static double dot3(int m, const double *a, const double *b)
-{
-    double s = 0;
-    for (int k = 0; k < m; k++) s += a[k] * b[k];
-    return s;
-}
 
 /* Facet planes of the convex hull of the body's vertices (m = 1, 2, 3), by brute force: a
  * candidate plane through m vertices is a facet when every vertex lies on one side. */
@@ -49,18 +43,18 @@ static void body_hull(int m, const cc_body *b, double eps, hull *h)
                     for (int q = 0; q < 3; q++) { e1[q] = b->v[j][q] - b->v[i][q]; e2[q] = b->v[k][q] - b->v[i][q]; }
                     nr[0] = e1[1] * e2[2] - e1[2] * e2[1]; nr[1] = e1[2] * e2[0] - e1[0] * e2[2]; nr[2] = e1[0] * e2[1] - e1[1] * e2[0];
                 }
-                double l = sqrt(dot3(m, nr, nr));
+                double l = sqrt(fs_dot_n(m, nr, nr));
                 if (l < 1e-12 * b->radius * b->radius) continue;
                 for (int q = 0; q < m; q++) nr[q] /= l;
                 for (int sign = -1; sign <= 1; sign += 2) {
                     double nn[3] = { sign * nr[0], sign * nr[1], sign * nr[2] };
-                    double o = dot3(m, nn, b->v[i]);
+                    double o = fs_dot_n(m, nn, b->v[i]);
                     bool facet = true;
-                    for (int q = 0; q < nv && facet; q++) facet = dot3(m, nn, b->v[q]) <= o + eps;
+                    for (int q = 0; q < nv && facet; q++) facet = fs_dot_n(m, nn, b->v[q]) <= o + eps;
                     if (!facet) continue;
                     bool dup = false;
                     for (int q = 0; q < h->np && !dup; q++)
-                        dup = fabs(h->o[q] - o) < eps && dot3(m, h->n[q], nn) > 1 - 1e-9;
+                        dup = fabs(h->o[q] - o) < eps && fs_dot_n(m, h->n[q], nn) > 1 - 1e-9;
                     if (!dup && h->np < MAX_PLANES) {
                         memcpy(h->n[h->np], nn, sizeof nn);
                         h->o[h->np++] = o;
@@ -72,7 +66,7 @@ static void body_hull(int m, const cc_body *b, double eps, hull *h)
 static bool hull_inside(int m, const hull *h, const double *x, double eps)
 {
     for (int q = 0; q < h->np; q++)
-        if (dot3(m, h->n[q], x) > h->o[q] + eps) return false;
+        if (fs_dot_n(m, h->n[q], x) > h->o[q] + eps) return false;
     return true;
 }
 
@@ -101,7 +95,7 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
         for (int i = 1; i < np; i++) {
             double e[3], l;
             for (int k = 0; k < 3; k++) e[k] = ps[i][k] - ps[0][k];
-            l = dot3(m, e, e);
+            l = fs_dot_n(m, e, e);
             if (l > best) { best = l; i1 = i; }
         }
         if (best <= 0) return d;
@@ -114,7 +108,7 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
                 double e[3], c[3];
                 for (int k = 0; k < 3; k++) e[k] = ps[i][k] - ps[0][k];
                 c[0] = U[1][0] * e[2] - U[2][0] * e[1]; c[1] = U[2][0] * e[0] - U[0][0] * e[2]; c[2] = U[0][0] * e[1] - U[1][0] * e[0];
-                double l = dot3(3, c, c);
+                double l = fs_dot_n(3, c, c);
                 if (l > best) { best = l; i2 = i; }
             }
             if (i2 < 0) return d;
@@ -128,7 +122,7 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
     for (int r = 0; r < m; r++) for (int c = 0; c < m; c++) Ut[r][c] = U[c][r];
     for (int i = 0; i < m; i++)
         if (!solve3(m, Ut, V[i], d.L[i])) return d;
-    for (int i = 0; i < m; i++) d.t[i] = pt[0][i] - dot3(m, d.L[i], ps[0]);
+    for (int i = 0; i < m; i++) d.t[i] = pt[0][i] - fs_dot_n(m, d.L[i], ps[0]);
     d.ok = true;
     return d;
 }
@@ -198,9 +192,9 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
                 const double *p0 = side ? dd->pb[0] : dd->pa[0], *ns = side ? dd->nb : dd->na;
                 double r[3];
                 for (int c = 0; c < m; c++) r[c] = N[head].x[c] - p0[c];
-                if (fabs(dot3(m, r, ns)) > eps) continue;          /* not on this door's facet plane */
+                if (fabs(fs_dot_n(m, r, ns)) > eps) continue;          /* not on this door's facet plane */
                 double y[3] = {0};
-                for (int c = 0; c < m; c++) y[c] = dot3(m, M[d][side].L[c], N[head].x) + M[d][side].t[c];
+                for (int c = 0; c < m; c++) y[c] = fs_dot_n(m, M[d][side].L[c], N[head].x) + M[d][side].t[c];
                 if (!hull_inside(m, &H[dst], y, eps)) continue;     /* lands beside the other body */
                 int hit = -1;
                 for (int q = 0; q < nn && hit < 0; q++) {
@@ -303,7 +297,7 @@ static int halfspace_verts(int m, const hull *h, double tol, double dup_eps, dou
                 }
                 if (!solve3(m, A, rhs, x)) continue;
                 bool in = true;
-                for (int f = 0; f < np && in; f++) in = dot3(m, h->n[f], x) <= h->o[f] + tol;
+                for (int f = 0; f < np && in; f++) in = fs_dot_n(m, h->n[f], x) <= h->o[f] + tol;
                 if (!in) continue;
                 bool dup = false;
                 for (int q = 0; q < cnt && !dup; q++) {
@@ -324,7 +318,7 @@ static double hull_width(int m, const cc_body *b, const hull *h)
     double width = INFINITY;
     for (int f = 0; f < h->np; f++) {
         double lo = INFINITY;
-        for (int v = 0; v < b->nv; v++) lo = fmin(lo, dot3(m, h->n[f], b->v[v]));
+        for (int v = 0; v < b->nv; v++) lo = fmin(lo, fs_dot_n(m, h->n[f], b->v[v]));
         width = fmin(width, h->o[f] - lo);
     }
     return width;
@@ -344,12 +338,12 @@ int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], d
     double mean[3] = {0}, g[3] = {0};
     for (int k = 0; k < ns; k++) for (int c = 0; c < m; c++) mean[c] += shared[k][c] / ns;
     for (int c = 0; c < m; c++) g[c] = b->c[c] - mean[c];
-    double l = sqrt(dot3(m, g, g));
+    double l = sqrt(fs_dot_n(m, g, g));
     int cnt = 0;
     if (l > 1e-9 * b->radius && h->np < MAX_PLANES) {
         for (int c = 0; c < m; c++) g[c] /= l;
         double off = -INFINITY;
-        for (int k = 0; k < ns; k++) off = fmax(off, dot3(m, g, shared[k]));
+        for (int k = 0; k < ns; k++) off = fmax(off, fs_dot_n(m, g, shared[k]));
         off += rel * hull_width(m, b, h);
         for (int c = 0; c < 3; c++) h->n[h->np][c] = c < m ? -g[c] : 0;   /* g.x >= off */
         h->o[h->np++] = -off;

@@ -41,6 +41,10 @@ const char *fs_gpu_device_type_name(fs_gpu_device_type t);
 /* Lists the Vulkan devices (up to cap into out; *count gets the total). FS_ERR_DEVICE when there is
  * no Vulkan loader/driver at all. */
 fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_error *err);
+/* The automatic choice among n listed devices: the index of the first usable one of the best type
+ * (discrete, integrated, virtual, CPU, other), -1 when none is usable. fs_gpu_create with device -1
+ * takes this one (judging usability with its window surface when it has one). */
+int fs_gpu_pick_device(const fs_gpu_device_info *devs, int n);
 
 /* How the trace pass reads scene arrays: three builds of one shader (shaders/trace.comp) that must
  * give the same picture. AUTO: uniform buffers when every array fits 64 KiB, else texel buffers (else

@@ -9,6 +9,7 @@
 
 #include "fs_gpu_local.h"
 #include "fs_light.h"
+#include "fs_vec3.h"
 
 static fs_gpu_vec4 v4(double x, double y, double z, double w)
 {
@@ -17,15 +18,6 @@ static fs_gpu_vec4 v4(double x, double y, double z, double w)
 
 static fs_gpu_vec4 v4a(const double *a, double w) { return v4(a[0], a[1], a[2], w); }
 static fs_gpu_vec4 v4f(const float *a, float w) { return (fs_gpu_vec4){ a[0], a[1], a[2], w }; }
-
-static void sub3(const double *a, const double *b, double *o) { for (int i = 0; i < 3; i++) o[i] = a[i] - b[i]; }
-static double dot3(const double *a, const double *b) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static void cross3(const double *a, const double *b, double *o)
-{
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
 
 /* Is the patch the whole facet (same vertex set)? Then the GPU skips the containment test, which
  * keeps whole-facet gluings watertight in float32 along the facet's edges and corners. */
@@ -36,8 +28,8 @@ static bool patch_is_whole_facet(const fs_polytope *p, const fs_facet *f, const 
         bool found = false;
         for (int j = 0; j < f->nverts && !found; j++) {
             double e[3];
-            sub3(d->patch[i], p->verts[f->verts[j]], e);
-            found = sqrt(dot3(e, e)) < 1e-9;
+            fs_v3_sub(d->patch[i], p->verts[f->verts[j]], e);
+            found = sqrt(fs_v3_dot(e, e)) < 1e-9;
         }
         if (!found) return false;
     }
@@ -51,12 +43,12 @@ static int patch_edges(int m, const fs_door *d, const double n[3], fs_gpu_edge *
     int k = 0;
     if (m == 2) {
         double e[3];
-        sub3(d->patch[1], d->patch[0], e);
-        double len = sqrt(dot3(e, e));
+        fs_v3_sub(d->patch[1], d->patch[0], e);
+        double len = sqrt(fs_v3_dot(e, e));
         if (len <= 0) return 0;
         for (int i = 0; i < 3; i++) e[i] /= len;
-        out[k++].plane = v4(e[0], e[1], e[2], dot3(e, d->patch[1]));
-        out[k++].plane = v4(-e[0], -e[1], -e[2], -dot3(e, d->patch[0]));
+        out[k++].plane = v4(e[0], e[1], e[2], fs_v3_dot(e, d->patch[1]));
+        out[k++].plane = v4(-e[0], -e[1], -e[2], -fs_v3_dot(e, d->patch[0]));
         return k;
     }
     double c[3] = { 0, 0, 0 };
@@ -64,14 +56,14 @@ static int patch_edges(int m, const fs_door *d, const double n[3], fs_gpu_edge *
     for (int i = 0; i < d->npatch; i++) {
         const double *a = d->patch[i], *b = d->patch[(i + 1) % d->npatch];
         double e[3], en[3], ca[3];
-        sub3(b, a, e);
-        cross3(e, n, en);
-        double len = sqrt(dot3(en, en));
+        fs_v3_sub(b, a, e);
+        fs_v3_cross(e, n, en);
+        double len = sqrt(fs_v3_dot(en, en));
         if (len < 1e-12) continue;
         for (int j = 0; j < 3; j++) en[j] /= len;
-        sub3(c, a, ca);
-        if (dot3(en, ca) > 0) for (int j = 0; j < 3; j++) en[j] = -en[j];
-        out[k++].plane = v4(en[0], en[1], en[2], dot3(en, a));
+        fs_v3_sub(c, a, ca);
+        if (fs_v3_dot(en, ca) > 0) for (int j = 0; j < 3; j++) en[j] = -en[j];
+        out[k++].plane = v4(en[0], en[1], en[2], fs_v3_dot(en, a));
     }
     return k;
 }
@@ -102,7 +94,8 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     memset(s, 0, sizeof *s);
 }
 
-/* Light-ray paths (docs/lighting.md) packed into the shared structs. With the default config a
+/* Light-ray paths (docs/lighting.md): the light subsystem's plain CPU paths packed into the shared
+ * structs (the light position and reach as float, the shadow ray's walk doors in walk order). With the default config a
  * periodic level can exceed max_paths (FS_ERR_LIMIT): then the lights get their own budget,
  * max_crossings = 2 and min_attenuation = 1/256 (as fs_light_report, with a shorter reach: fewer
  * unfolded copies to sum per pixel). */
@@ -125,19 +118,19 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
     s->paths = calloc((size_t)s->npaths + 1, sizeof *s->paths);
     s->walk_doors = calloc((size_t)s->nwalk_doors + 1, sizeof *s->walk_doors);
     if (!s->path_ranges || !s->paths || !s->walk_doors) { fs_light_paths_destroy(lp); return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (paths)"); }
-    for (int i = 0; i < w->npolytopes; i++) {
-        s->path_ranges[i].first = lp->gpu_ranges[i].first;
-        s->path_ranges[i].count = lp->gpu_ranges[i].count;
-    }
+    for (int i = 0; i < w->npolytopes; i++)
+        s->path_ranges[i] = (fs_gpu_path_range){ .first = (uint32_t)lp->poly_first[i], .count = (uint32_t)lp->poly_count[i] };
     for (int i = 0; i < lp->npaths; i++) {
-        const fs_light_path_gpu *q = &lp->gpu_paths[i];
-        s->paths[i] = (fs_gpu_path){ .light_pos = { q->light_pos[0], q->light_pos[1], q->light_pos[2], q->light_pos[3] },
-                                     .polytope = q->polytope, .light = q->light, .first_door = q->first_door,
-                                     .door_count = q->door_count };
-    }
-    for (int i = 0; i < lp->ndoors; i++) {
-        uint32_t d = lp->gpu_walk_doors[i];
-        s->walk_doors[i] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet, .from = (uint32_t)w->doors[d].from };
+        const fs_light_path *q = &lp->paths[i];
+        s->paths[i] = (fs_gpu_path){ .light_pos = v4a(q->light_pos, q->reach), .polytope = (uint32_t)q->polytope,
+                                     .light = (uint32_t)q->light, .first_door = (uint32_t)q->first_door,
+                                     .door_count = (uint32_t)q->door_count };
+        /* the shadow ray walks back: it leaves the path's polytope through twin(d_k) first */
+        for (int j = 0; j < q->door_count; j++) {
+            uint32_t d = (uint32_t)w->doors[lp->doors[q->first_door + q->door_count - 1 - j]].twin;
+            s->walk_doors[q->first_door + j] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet,
+                                                                   .from = (uint32_t)w->doors[d].from };
+        }
     }
     fs_light_paths_destroy(lp);
     return FS_OK;
@@ -232,8 +225,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     for (int i = 0; i < w->ntris; i++) {
         const fs_tri *t = &w->tris[i];
         double e1[3], e2[3];
-        sub3(t->v[1], t->v[0], e1);
-        sub3(t->v[2], t->v[0], e2);
+        fs_v3_sub(t->v[1], t->v[0], e1);
+        fs_v3_sub(t->v[2], t->v[0], e2);
         s->tris[i] = (fs_gpu_tri){ .v0 = v4a(t->v[0], 0), .e1 = v4a(e1, 0), .e2 = v4a(e2, 0) };
     }
     s->ntris = (uint32_t)w->ntris;

@@ -257,6 +257,14 @@ static int device_score(fs_gpu_device_type t)
     }
 }
 
+int fs_gpu_pick_device(const fs_gpu_device_info *devs, int n)
+{
+    int best = -1, best_score = -1;
+    for (int i = 0; i < n; i++)
+        if (devs[i].usable && device_score(devs[i].type) > best_score) { best = i; best_score = device_score(devs[i].type); }
+    return best;
+}
+
 static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
 {
     VkPhysicalDevice *pds = NULL;
@@ -268,7 +276,7 @@ static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
         return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device found; install a GPU driver or lavapipe "
                             "(Debian: mesa-vulkan-drivers)");
     }
-    int best = -1, best_score = -1;
+    int best = -1;
     fs_gpu_device_info info;
     if (wanted >= 0) {
         if ((uint32_t)wanted >= n) {
@@ -284,10 +292,11 @@ static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
         }
         best = wanted;
     } else {
-        for (uint32_t i = 0; i < n; i++) {
-            device_info(pds[i], (int)i, g->surface, &info);
-            if (info.usable && device_score(info.type) > best_score) { best = (int)i; best_score = device_score(info.type); }
-        }
+        fs_gpu_device_info *all = calloc(n, sizeof *all);
+        if (!all) { free(pds); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+        for (uint32_t i = 0; i < n; i++) device_info(pds[i], (int)i, g->surface, &all[i]);
+        best = fs_gpu_pick_device(all, (int)n);
+        free(all);
         if (best < 0) {
             free(pds);
             return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device with Vulkan 1.2 and a compute queue%s",

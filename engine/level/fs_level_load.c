@@ -23,18 +23,6 @@ static const char *const level__box_facet_names[6] = {"-x", "+x", "-y", "+y", "-
 /* ---------------------------------------------------------------- small helpers */
 
 /* max over facets of n.x - d (negative inside), and which facet attains it. */
-static double level__outside(const fs_polytope *p, const double x[3], int *facet) {
-    double worst = -INFINITY;
-    int wf = -1;
-    for (int f = 0; f < p->nfacets; f++) {
-        const fs_facet *fc = &p->facets[f];
-        double s = fc->normal[0] * x[0] + fc->normal[1] * x[1] + fc->normal[2] * x[2] - fc->offset;
-        if (s > worst) { worst = s; wf = f; }
-    }
-    if (facet) *facet = wf;
-    return worst;
-}
-
 static void level__fmt_point(int m, const double x[3], char *out, size_t out_size) {
     if (m == 2) snprintf(out, out_size, "(%.6g, %.6g)", x[0], x[1]);
     else snprintf(out, out_size, "(%.6g, %.6g, %.6g)", x[0], x[1], x[2]);
@@ -54,7 +42,7 @@ static fs_status level__check_inside(level__ctx *c, int poly, const double x[3],
     const fs_polytope *p = &c->w->polytopes[poly];
     const double tol = LEVEL__INSIDE_REL * level__extent(p);
     int f;
-    double s = level__outside(p, x, &f) + margin;
+    double s = fs_polytope_sdist_facet(p, x, &f) + margin;
     bool bad = strict ? !(s < -tol) : !(s <= tol);
     if (!bad) return FS_OK;
     char pt[96];

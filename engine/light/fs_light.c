@@ -87,7 +87,7 @@ static int light__trie_push(light_trie *t, int parent, int door, int light, int 
     }
     light_node *nd = &t->nodes[t->n];
     nd->parent = parent; nd->door = door; nd->light = light; nd->poly = poly; nd->depth = depth;
-    l3copy(nd->pos, pos);
+    fs_v3_copy(nd->pos, pos);
     nd->reach = reach;
     return t->n++;
 }
@@ -155,8 +155,8 @@ static void light__trace_ray(const fs_world *w, light_trie *t, int root, const d
     const fs_light *L = &w->lights[t->nodes[root].light];
     int node = root, poly = t->nodes[root].poly, skip = -1, crossings = 0;
     double x[3], d[3], travelled = 0;
-    l3copy(x, t->nodes[root].pos);
-    l3copy(d, dir);
+    fs_v3_copy(x, t->nodes[root].pos);
+    fs_v3_copy(d, dir);
     while (crossings < max_crossings) {
         double te;
         int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
@@ -165,7 +165,7 @@ static void light__trace_ray(const fs_world *w, light_trie *t, int root, const d
         double r = travelled + te;
         if (min_att > 0 && L->intensity / (1.0 + L->falloff * r * r) < min_att) return;
         double xe[3];
-        l3mad(x, d, te, xe);
+        fs_v3_mad(x, d, te, xe);
         int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
         if (door < 0) return;                        /* a wall stops the light ray */
         travelled += te;
@@ -201,28 +201,28 @@ typedef struct light_beam {
 
 static double light__poly_measure(int m, const light_window *wi)
 {
-    if (m == 2) return wi->n == 2 ? l3dist(wi->v[0], wi->v[1]) : 0.0;
+    if (m == 2) return wi->n == 2 ? fs_v3_dist(wi->v[0], wi->v[1]) : 0.0;
     double a[3] = { 0, 0, 0 };
     for (int i = 1; i + 1 < wi->n; i++) {
         double e1[3], e2[3], c[3];
-        l3sub(wi->v[i], wi->v[0], e1);
-        l3sub(wi->v[i + 1], wi->v[0], e2);
-        l3cross(e1, e2, c);
-        l3add(a, c, a);
+        fs_v3_sub(wi->v[i], wi->v[0], e1);
+        fs_v3_sub(wi->v[i + 1], wi->v[0], e2);
+        fs_v3_cross(e1, e2, c);
+        fs_v3_add(a, c, a);
     }
-    return 0.5 * l3len(a);
+    return 0.5 * fs_v3_len(a);
 }
 
 static double light__seg_dist(const double p[3], const double a[3], const double b[3])
 {
     double e[3], r[3];
-    l3sub(b, a, e);
-    l3sub(p, a, r);
-    double ee = l3dot(e, e);
-    double s = ee > 0 ? fmin(1.0, fmax(0.0, l3dot(r, e) / ee)) : 0.0;
+    fs_v3_sub(b, a, e);
+    fs_v3_sub(p, a, r);
+    double ee = fs_v3_dot(e, e);
+    double s = ee > 0 ? fmin(1.0, fmax(0.0, fs_v3_dot(r, e) / ee)) : 0.0;
     double c[3];
-    l3mad(a, e, s, c);
-    return l3dist(p, c);
+    fs_v3_mad(a, e, s, c);
+    return fs_v3_dist(p, c);
 }
 
 /* Distance from p to a window (convex polygon, or a segment for m = 2). */
@@ -237,21 +237,21 @@ static double light__window_dist(int m, const light_window *wi, const double p[3
         nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
         nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
     }
-    double nl = l3len(nrm);
+    double nl = fs_v3_len(nrm);
     if (nl <= 0) return light__seg_dist(p, wi->v[0], wi->v[1]);
-    l3scale(nrm, 1.0 / nl, nrm);
+    fs_v3_scale(nrm, 1.0 / nl, nrm);
     double r[3];
-    l3sub(p, wi->v[0], r);
-    double h = l3dot(r, nrm);
+    fs_v3_sub(p, wi->v[0], r);
+    double h = fs_v3_dot(r, nrm);
     double proj[3];
-    l3mad(p, nrm, -h, proj);
+    fs_v3_mad(p, nrm, -h, proj);
     bool inside = true;
     for (int i = 0; i < wi->n && inside; i++) {
         double e[3], rr[3], c[3];
-        l3sub(wi->v[(i + 1) % wi->n], wi->v[i], e);
-        l3sub(proj, wi->v[i], rr);
-        l3cross(e, rr, c);
-        if (l3dot(c, nrm) < 0) inside = false;
+        fs_v3_sub(wi->v[(i + 1) % wi->n], wi->v[i], e);
+        fs_v3_sub(proj, wi->v[i], rr);
+        fs_v3_cross(e, rr, c);
+        if (fs_v3_dot(c, nrm) < 0) inside = false;
     }
     if (inside) return fabs(h);
     double best = INFINITY;
@@ -265,32 +265,32 @@ static bool light__clip(int m, const light_window *in, const double nrm[3], doub
     out->n = 0;
     if (m == 2) {
         if (in->n != 2) return true;
-        double f0 = l3dot(nrm, in->v[0]) - off, f1 = l3dot(nrm, in->v[1]) - off;
+        double f0 = fs_v3_dot(nrm, in->v[0]) - off, f1 = fs_v3_dot(nrm, in->v[1]) - off;
         if (f0 < 0 && f1 < 0) return true;
         double a[3], b[3];
-        l3copy(a, in->v[0]);
-        l3copy(b, in->v[1]);
+        fs_v3_copy(a, in->v[0]);
+        fs_v3_copy(b, in->v[1]);
         double e[3];
-        l3sub(b, a, e);
-        if (f0 < 0) l3mad(in->v[0], e, f0 / (f0 - f1), a);
-        if (f1 < 0) l3mad(in->v[0], e, f0 / (f0 - f1), b);
-        l3copy(out->v[0], a);
-        l3copy(out->v[1], b);
+        fs_v3_sub(b, a, e);
+        if (f0 < 0) fs_v3_mad(in->v[0], e, f0 / (f0 - f1), a);
+        if (f1 < 0) fs_v3_mad(in->v[0], e, f0 / (f0 - f1), b);
+        fs_v3_copy(out->v[0], a);
+        fs_v3_copy(out->v[1], b);
         out->n = 2;
         return true;
     }
     for (int i = 0; i < in->n; i++) {
         const double *a = in->v[i], *b = in->v[(i + 1) % in->n];
-        double fa = l3dot(nrm, a) - off, fb = l3dot(nrm, b) - off;
+        double fa = fs_v3_dot(nrm, a) - off, fb = fs_v3_dot(nrm, b) - off;
         if (fa >= 0) {
             if (out->n >= FS_LIGHT_MAX_WINDOW_VERTS) return false;
-            l3copy(out->v[out->n++], a);
+            fs_v3_copy(out->v[out->n++], a);
         }
         if ((fa >= 0) != (fb >= 0)) {
             if (out->n >= FS_LIGHT_MAX_WINDOW_VERTS) return false;
             double e[3];
-            l3sub(b, a, e);
-            l3mad(a, e, fa / (fa - fb), out->v[out->n++]);
+            fs_v3_sub(b, a, e);
+            fs_v3_mad(a, e, fa / (fa - fb), out->v[out->n++]);
         }
     }
     if (out->n < 3) out->n = 0;
@@ -304,27 +304,27 @@ static bool light__clip(int m, const light_window *in, const double nrm[3], doub
 static bool light__clip_cone(int m, const double apex[3], const light_window *win, light_window *cand)
 {
     double c[3] = { 0, 0, 0 };
-    for (int i = 0; i < win->n; i++) l3mad(c, win->v[i], 1.0 / win->n, c);
+    for (int i = 0; i < win->n; i++) fs_v3_mad(c, win->v[i], 1.0 / win->n, c);
     light_window tmp;
     int nedges = m == 2 ? 2 : win->n;
     for (int i = 0; i < nedges && cand->n; i++) {
         double nrm[3], a[3];
         if (m == 2) {
             /* the line through the apex and endpoint i, facing the other endpoint */
-            l3sub(win->v[i], apex, a);
+            fs_v3_sub(win->v[i], apex, a);
             nrm[0] = -a[1]; nrm[1] = a[0]; nrm[2] = 0;
         } else {
             double b[3];
-            l3sub(win->v[i], apex, a);
-            l3sub(win->v[(i + 1) % win->n], apex, b);
-            l3cross(a, b, nrm);
+            fs_v3_sub(win->v[i], apex, a);
+            fs_v3_sub(win->v[(i + 1) % win->n], apex, b);
+            fs_v3_cross(a, b, nrm);
         }
-        double nl = l3len(nrm);
+        double nl = fs_v3_len(nrm);
         /* A zero-length edge (a clip plane through a vertex leaves a duplicate) bounds nothing. */
-        if (!(nl > 1e-12 * (l3dot(a, a) + 1e-300))) continue;
-        l3scale(nrm, 1.0 / nl, nrm);
-        double off = l3dot(nrm, apex);
-        if (l3dot(nrm, c) - off < 0) { l3scale(nrm, -1.0, nrm); off = -off; }
+        if (!(nl > 1e-12 * (fs_v3_dot(a, a) + 1e-300))) continue;
+        fs_v3_scale(nrm, 1.0 / nl, nrm);
+        double off = fs_v3_dot(nrm, apex);
+        if (fs_v3_dot(nrm, c) - off < 0) { fs_v3_scale(nrm, -1.0, nrm); off = -off; }
         if (!light__clip(m, cand, nrm, off, &tmp)) return false;
         *cand = tmp;
     }
@@ -384,7 +384,7 @@ static void light__beam(light_beam *b, int root)
                 int di = P->facets[f].first_door + fr->k++;
                 const fs_door *D = &w->doors[di];
                 next->n = D->npatch;
-                for (int j = 0; j < D->npatch; j++) l3copy(next->v[j], D->patch[j]);
+                for (int j = 0; j < D->npatch; j++) fs_v3_copy(next->v[j], D->patch[j]);
                 if (m == 2) next->n = 2;
                 double full = light__poly_measure(m, next);
                 if (win && !light__clip_cone(m, nd.pos, win, next)) { b->limit = true; return; }
@@ -444,11 +444,7 @@ static fs_status light__pack(const fs_world *w, const light_trie *t, fs_light_pa
     lp->doors = malloc(sizeof *lp->doors * (size_t)(total + 1));
     lp->poly_first = calloc((size_t)w->npolytopes, sizeof *lp->poly_first);
     lp->poly_count = calloc((size_t)w->npolytopes, sizeof *lp->poly_count);
-    lp->gpu_paths = calloc((size_t)n + 1, sizeof *lp->gpu_paths);
-    lp->gpu_walk_doors = malloc(sizeof *lp->gpu_walk_doors * (size_t)(total + 1));
-    lp->gpu_ranges = calloc((size_t)w->npolytopes, sizeof *lp->gpu_ranges);
-    if (!seqs || !items || !lp->paths || !lp->doors || !lp->poly_first || !lp->poly_count || !lp->gpu_paths ||
-        !lp->gpu_walk_doors || !lp->gpu_ranges) {
+    if (!seqs || !items || !lp->paths || !lp->doors || !lp->poly_first || !lp->poly_count) {
         free(seqs);
         free(items);
         return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory packing %d paths", n);
@@ -473,22 +469,11 @@ static fs_status light__pack(const fs_world *w, const light_trie *t, fs_light_pa
         fs_light_path *p = &lp->paths[i];
         p->polytope = nd->poly;
         p->light = nd->light;
-        l3copy(p->light_pos, nd->pos);
+        fs_v3_copy(p->light_pos, nd->pos);
         p->reach = nd->reach;
         p->first_door = dpos;
         p->door_count = nd->depth;
-        for (int j = 0; j < nd->depth; j++) {
-            lp->doors[dpos + j] = it->seq[j];
-            /* the shadow ray walks back: it leaves P through twin(d_k) first */
-            lp->gpu_walk_doors[dpos + j] = (uint32_t)w->doors[it->seq[nd->depth - 1 - j]].twin;
-        }
-        fs_light_path_gpu *g = &lp->gpu_paths[i];
-        for (int k = 0; k < 3; k++) g->light_pos[k] = (float)nd->pos[k];
-        g->light_pos[3] = (float)nd->reach;
-        g->polytope = (uint32_t)nd->poly;
-        g->light = (uint32_t)nd->light;
-        g->first_door = (uint32_t)dpos;
-        g->door_count = (uint32_t)nd->depth;
+        for (int j = 0; j < nd->depth; j++) lp->doors[dpos + j] = it->seq[j];
         dpos += nd->depth;
         if (lp->poly_count[nd->poly] == 0) lp->poly_first[nd->poly] = i;
         lp->poly_count[nd->poly]++;
@@ -496,8 +481,6 @@ static fs_status light__pack(const fs_world *w, const light_trie *t, fs_light_pa
     for (int p = 0, acc = 0; p < w->npolytopes; p++) {
         if (lp->poly_count[p] == 0) lp->poly_first[p] = acc;
         acc += lp->poly_count[p];
-        lp->gpu_ranges[p].first = (uint32_t)lp->poly_first[p];
-        lp->gpu_ranges[p].count = (uint32_t)lp->poly_count[p];
     }
     free(seqs);
     free(items);
@@ -569,9 +552,6 @@ void fs_light_paths_destroy(fs_light_paths *lp)
     free(lp->doors);
     free(lp->poly_first);
     free(lp->poly_count);
-    free(lp->gpu_paths);
-    free(lp->gpu_walk_doors);
-    free(lp->gpu_ranges);
     free(lp);
 }
 

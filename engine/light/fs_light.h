@@ -1,6 +1,7 @@
 /* fs_light.h - light-ray paths (paper Section 4.2, Fig. 7): for every static point light, the door
  * sequences by which it reaches each polytope, with the light unfolded into that polytope's local
- * coordinates, packed for the GPU; and the intrinsic shadow-ray query that walks a path back.
+ * coordinates, as plain CPU data (engine/gpu packs it for the shaders: fs_gpu_path, fs_gpu_walk_door);
+ * and the intrinsic shadow-ray query that walks a path back.
  *
  * Conventions (docs/lighting.md is the full specification both tracers implement):
  *  - Everything is intrinsic: local polytope coordinates (3 doubles, z = 0 for m = 2) and the doors'
@@ -24,32 +25,6 @@
 #include <stdint.h>
 
 #include "fs_world.h"
-
-/* ---- GPU-ready packed layout (std430; will move to shaders/fs_shared.h at integration) ----
- * Three buffers:
- *   fs_light_poly_range ranges[npolytopes]   paths of polytope p are paths[first .. first+count)
- *   fs_light_path_gpu   paths[npaths]        grouped by polytope, then by light, then by length
- *   uint32_t            walk_doors[ndoors]   per path, the directed doors the SHADOW ray exits
- *                                            through, in walk order (from P back to the light):
- *                                            twin(d_k), twin(d_{k-1}), ..., twin(d_1)
- * Door indices are indices into world->doors after fs_world_finalize (sorted by from, facet). */
-typedef struct fs_light_path_gpu {
-    float light_pos[4];    /* xyz: unfolded light I' in the path's polytope; w: the nearest distance
-                              from I' at which the light enters the polytope (0 for k = 0), so a
-                              point q with |q - I'| < w cannot be on this path */
-    uint32_t polytope;     /* P */
-    uint32_t light;        /* index into world->lights (colour, intensity, falloff) */
-    uint32_t first_door;   /* into walk_doors */
-    uint32_t door_count;   /* k */
-} fs_light_path_gpu;
-_Static_assert(sizeof(fs_light_path_gpu) == 32, "fs_light_path_gpu must be 32 bytes (std430)");
-_Static_assert(offsetof(fs_light_path_gpu, polytope) == 16, "std430 offset");
-_Static_assert(offsetof(fs_light_path_gpu, door_count) == 28, "std430 offset");
-
-typedef struct fs_light_poly_range {
-    uint32_t first, count;
-} fs_light_poly_range;
-_Static_assert(sizeof(fs_light_poly_range) == 8, "fs_light_poly_range must be 8 bytes (std430 uvec2)");
 
 /* ---- CPU-side path set ---- */
 typedef struct fs_light_path {
@@ -94,10 +69,6 @@ typedef struct fs_light_paths {
     int *doors;                     /* forward door sequences */
     int npolytopes;
     int *poly_first, *poly_count;   /* paths of polytope p: paths[poly_first[p] ...] */
-    /* packed copies for upload */
-    fs_light_path_gpu *gpu_paths;   /* npaths */
-    uint32_t *gpu_walk_doors;       /* ndoors, walk order */
-    fs_light_poly_range *gpu_ranges;/* npolytopes */
     long long rays_traced;          /* sampled: light rays; exact: windows clipped */
 } fs_light_paths;
 

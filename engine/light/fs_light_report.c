@@ -72,8 +72,8 @@ static int report_level(const char *path, int rays, int agree, long long max_nod
         for (int p = 0; p < w->npolytopes; p++) printf(" %s=%d", w->polytopes[p].name, lp->poly_count[p]);
         int maxk = 0;
         for (int i = 0; i < lp->npaths; i++) maxk = lp->paths[i].door_count > maxk ? lp->paths[i].door_count : maxk;
-        printf("\n  packed: %d paths x %zu B + %d door indices x 4 B + %d ranges x %zu B; longest path %d doors\n",
-               lp->npaths, sizeof(fs_light_path_gpu), lp->ndoors, lp->npolytopes, sizeof(fs_light_poly_range), maxk);
+        printf("\n  paths: %d, %d door indices, %d polytopes; longest path %d doors\n", lp->npaths, lp->ndoors,
+               lp->npolytopes, maxk);
         if (agree > 0) {
             fs_light_agreement a;
             fs_light_measure_agreement(w, lp, agree, 12345, max_nodes, &a);

@@ -28,7 +28,7 @@ static void light__collect(void *user, int light, int ndoors, const int *doors, 
     s->light = light;
     s->n = ndoors < 64 ? ndoors : 64;
     memcpy(s->doors, doors, sizeof(int) * (size_t)s->n);
-    l3copy(s->pos, pos);
+    fs_v3_copy(s->pos, pos);
 }
 
 /* How close the straight segment o -> target grazes an edge: the smallest distance, over the facets it
@@ -37,11 +37,11 @@ static void light__collect(void *user, int light, int ndoors, const int *doors, 
 static double light__margin(const fs_world *w, int poly, const double o[3], const double target[3])
 {
     double x[3], d[3];
-    l3copy(x, o);
-    l3sub(target, o, d);
-    double left = l3len(d);
+    fs_v3_copy(x, o);
+    fs_v3_sub(target, o, d);
+    double left = fs_v3_len(d);
     if (!(left > 0)) return INFINITY;
-    l3scale(d, 1.0 / left, d);
+    fs_v3_scale(d, 1.0 / left, d);
     double best = INFINITY;
     int skip = -1;
     for (int guard = 0; guard < 256; guard++) {
@@ -49,20 +49,20 @@ static double light__margin(const fs_world *w, int poly, const double o[3], cons
         int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
         if (f < 0 || te >= left) break;
         double xe[3];
-        l3mad(x, d, te, xe);
+        fs_v3_mad(x, d, te, xe);
         const fs_facet *fa = &w->polytopes[poly].facets[f];
         for (int k = 0; k < fa->door_count; k++) {
             const fs_door *D = &w->doors[fa->first_door + k];
             int n = w->m == 2 ? 2 : D->npatch;
             for (int i = 0; i < n; i++) {
                 const double *a = D->patch[i], *b = D->patch[(i + 1) % n];
-                if (w->m == 2) { best = fmin(best, l3dist(xe, a)); continue; }
+                if (w->m == 2) { best = fmin(best, fs_v3_dist(xe, a)); continue; }
                 double e[3], r[3], c[3];
-                l3sub(b, a, e);
-                l3sub(xe, a, r);
-                double ee = l3dot(e, e), s = ee > 0 ? fmin(1, fmax(0, l3dot(r, e) / ee)) : 0;
-                l3mad(a, e, s, c);
-                best = fmin(best, l3dist(xe, c));
+                fs_v3_sub(b, a, e);
+                fs_v3_sub(xe, a, r);
+                double ee = fs_v3_dot(e, e), s = ee > 0 ? fmin(1, fmax(0, fs_v3_dot(r, e) / ee)) : 0;
+                fs_v3_mad(a, e, s, c);
+                best = fmin(best, fs_v3_dist(xe, c));
             }
         }
         int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
@@ -87,12 +87,12 @@ static bool light__random_point(const fs_world *w, int poly, uint64_t *s, bool o
         double x[3] = { 0, 0, 0 };
         for (int k = 0; k < w->m; k++) x[k] = lo[k] + (hi[k] - lo[k]) * light__rand(s);
         if (fs_polytope_sdist(P, x) > -1e-3) continue;
-        if (!on_wall) { l3copy(q, x); return true; }
+        if (!on_wall) { fs_v3_copy(q, x); return true; }
         int f = (int)(light__rand(s) * P->nfacets) % P->nfacets;
         const fs_facet *fa = &P->facets[f];
-        l3mad(x, fa->normal, -(l3dot(fa->normal, x) - fa->offset), q);
+        fs_v3_mad(x, fa->normal, -(fs_v3_dot(fa->normal, x) - fa->offset), q);
         if (fs_polytope_sdist(P, q) > 1e-9) continue;
-        l3scale(fa->normal, -1.0, nrm);
+        fs_v3_scale(fa->normal, -1.0, nrm);
         return true;
     }
     return false;
@@ -103,7 +103,7 @@ static bool light__random_point(const fs_world *w, int poly, uint64_t *s, bool o
 static bool light__below_cutoff(const fs_world *w, const fs_light_paths *lp, int light, const double o[3], const double I[3])
 {
     if (!(lp->min_attenuation > 0)) return false;
-    double d = l3dist(o, I);
+    double d = fs_v3_dist(o, I);
     const fs_light *L = &w->lights[light];
     return L->intensity / (1.0 + L->falloff * d * d) < lp->min_attenuation;
 }
@@ -126,7 +126,7 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
         out->points++;
         bool agree = true;
         double o[3];
-        if (np) l3mad(q, np, FS_LIGHT_SHADOW_OFFSET, o); else l3copy(o, q);
+        if (np) fs_v3_mad(q, np, FS_LIGHT_SHADOW_OFFSET, o); else fs_v3_copy(o, q);
         /* check -> paths */
         for (int i = 0; i < L.n; i++) {
             if (light__below_cutoff(w, lp, L.v[i].light, o, L.v[i].pos)) continue;
@@ -138,7 +138,7 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
             if (out->nkept < 16) {
                 fs_light_disagreement *dg = &out->kept[out->nkept++];
                 dg->poly = poly; dg->light = L.v[i].light; dg->ndoors = L.v[i].n;
-                l3copy(dg->q, q);
+                fs_v3_copy(dg->q, q);
                 dg->lit_by_paths = false;
                 dg->vis = v;
                 dg->margin = light__margin(w, poly, o, L.v[i].pos);
@@ -162,7 +162,7 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
             if (out->nkept < 16) {
                 fs_light_disagreement *dg = &out->kept[out->nkept++];
                 dg->poly = poly; dg->light = p->light; dg->ndoors = p->door_count;
-                l3copy(dg->q, q);
+                fs_v3_copy(dg->q, q);
                 dg->lit_by_paths = true;
                 dg->vis = FS_LIGHT_LIT;
                 dg->margin = light__margin(w, poly, o, I);

@@ -29,8 +29,8 @@ static bool light__hit_sphere(const fs_object *o, const double x[3], const doubl
                               double *t)
 {
     double oc[3];
-    l3sub(x, o->center, oc);
-    double a = l3dot(d, d), b = l3dot(oc, d), c = l3dot(oc, oc) - o->radius * o->radius;
+    fs_v3_sub(x, o->center, oc);
+    double a = fs_v3_dot(d, d), b = fs_v3_dot(oc, d), c = fs_v3_dot(oc, oc) - o->radius * o->radius;
     double disc = b * b - a * c;
     if (disc < 0 || a <= 0) return false;
     double s = sqrt(disc);
@@ -44,19 +44,19 @@ static bool light__hit_tri(const fs_tri *tr, const double x[3], const double d[3
 {
     /* Moller-Trumbore. */
     double e1[3], e2[3], p[3], s[3], q[3];
-    l3sub(tr->v[1], tr->v[0], e1);
-    l3sub(tr->v[2], tr->v[0], e2);
-    l3cross(d, e2, p);
-    double det = l3dot(e1, p);
+    fs_v3_sub(tr->v[1], tr->v[0], e1);
+    fs_v3_sub(tr->v[2], tr->v[0], e2);
+    fs_v3_cross(d, e2, p);
+    double det = fs_v3_dot(e1, p);
     if (fabs(det) < 1e-300) return false;
     double inv = 1.0 / det;
-    l3sub(x, tr->v[0], s);
-    double u = l3dot(s, p) * inv;
+    fs_v3_sub(x, tr->v[0], s);
+    double u = fs_v3_dot(s, p) * inv;
     if (u < 0 || u > 1) return false;
-    l3cross(s, e1, q);
-    double v = l3dot(d, q) * inv;
+    fs_v3_cross(s, e1, q);
+    double v = fs_v3_dot(d, q) * inv;
     if (v < 0 || u + v > 1) return false;
-    double tt = l3dot(e2, q) * inv;
+    double tt = fs_v3_dot(e2, q) * inv;
     if (tt <= tmin || tt >= tmax) return false;
     *t = tt;
     return true;
@@ -92,8 +92,8 @@ bool light__walk(const fs_world *w, int poly, const double x0[3], const double d
                  int *end_poly, int *doors, int max_doors, int *ndoors)
 {
     double x[3], d[3];
-    l3copy(x, x0);
-    l3copy(d, d0);
+    fs_v3_copy(x, x0);
+    fs_v3_copy(d, d0);
     int skip = -1, n = 0;
     double left = len;
     for (;;) {
@@ -104,7 +104,7 @@ bool light__walk(const fs_world *w, int poly, const double x0[3], const double d
         if (light__nearest_object(w, poly, x, d, LIGHT_T_MIN, lim, &to) >= 0) return false;
         if (f < 0 || left <= te) break; /* the segment ends inside this polytope */
         double xe[3];
-        l3mad(x, d, te, xe);
+        fs_v3_mad(x, d, te, xe);
         int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
         if (door < 0) return false;      /* a wall, or empty space beyond it (Fig. 7d) */
         if (n + 1 > max_crossings) return false;

@@ -25,24 +25,24 @@ static bool light__in_patch(const fs_world *w, const fs_door *d, const double x[
 {
     if (w->m == 2) {
         double e[3], r[3];
-        l3sub(d->patch[1], d->patch[0], e);
-        l3sub(x, d->patch[0], r);
-        double el2 = l3dot(e, e), el = sqrt(el2);
-        double s = l3dot(r, e) / el2;
+        fs_v3_sub(d->patch[1], d->patch[0], e);
+        fs_v3_sub(x, d->patch[0], r);
+        double el2 = fs_v3_dot(e, e), el = sqrt(el2);
+        double s = fs_v3_dot(r, e) / el2;
         if (s < -tol / el || s > 1 + tol / el) return false;
         double perp[3];
-        l3mad(r, e, -s, perp);
-        return l3len(perp) <= tol;
+        fs_v3_mad(r, e, -s, perp);
+        return fs_v3_len(perp) <= tol;
     }
     const double *nrm = w->polytopes[d->from].facets[d->facet].normal;
     int pos = 0, neg = 0;
     for (int i = 0; i < d->npatch; i++) {
         double e[3], r[3], c[3];
-        l3sub(d->patch[(i + 1) % d->npatch], d->patch[i], e);
-        l3sub(x, d->patch[i], r);
-        l3cross(e, r, c);
-        double el = l3len(e);
-        double s = l3dot(c, nrm) / (el > 0 ? el : 1.0);
+        fs_v3_sub(d->patch[(i + 1) % d->npatch], d->patch[i], e);
+        fs_v3_sub(x, d->patch[i], r);
+        fs_v3_cross(e, r, c);
+        double el = fs_v3_len(e);
+        double s = fs_v3_dot(c, nrm) / (el > 0 ? el : 1.0);
         if (s > tol) pos++;
         else if (s < -tol) neg++;
     }
@@ -55,20 +55,20 @@ fs_light_vis fs_light_visible(const fs_world *w, const fs_light_paths *lp, int p
     if (path < 0 || path >= lp->npaths || lp->paths[path].polytope != poly) return FS_LIGHT_BUDGET;
     const fs_light_path *p = &lp->paths[path];
     double o[3], ld[3];
-    if (nrm) l3mad(q, nrm, FS_LIGHT_SHADOW_OFFSET, o);
-    else l3copy(o, q);
-    l3sub(p->light_pos, o, ld);
-    double len = l3len(ld);
-    if (light_pos) l3copy(light_pos, p->light_pos);
+    if (nrm) fs_v3_mad(q, nrm, FS_LIGHT_SHADOW_OFFSET, o);
+    else fs_v3_copy(o, q);
+    fs_v3_sub(p->light_pos, o, ld);
+    double len = fs_v3_len(ld);
+    if (light_pos) fs_v3_copy(light_pos, p->light_pos);
     if (dist) *dist = len;
-    if (nrm && l3dot(nrm, ld) <= 0) return FS_LIGHT_FACING;
+    if (nrm && fs_v3_dot(nrm, ld) <= 0) return FS_LIGHT_FACING;
     if (len > lp->max_distance) return FS_LIGHT_BUDGET;
     if (!(len > 0)) return FS_LIGHT_LIT;
     /* Fig. 7c: in the flattened (unfolded) polytopes the shadow ray is the straight segment o -> I'.
      * Walk it one polytope at a time, back through the path's doors in reverse order. */
     double x[3], d[3];
-    l3copy(x, o);
-    l3scale(ld, 1.0 / len, d);
+    fs_v3_copy(x, o);
+    fs_v3_scale(ld, 1.0 / len, d);
     int c = poly, skip = -1;
     double left = len;
     for (int j = p->door_count - 1; j >= 0; j--) {
@@ -80,7 +80,7 @@ fs_light_vis fs_light_visible(const fs_world *w, const fs_light_paths *lp, int p
         if (light__nearest_object(w, c, x, d, LIGHT_T_MIN, fmin(te, left), &to) >= 0) return FS_LIGHT_BLOCKED;
         if (left <= te) return FS_LIGHT_SHORT;   /* I' lies before the door: not this path's geometry */
         double xe[3];
-        l3mad(x, d, te, xe);
+        fs_v3_mad(x, d, te, xe);
         if (f != W->facet || !light__in_patch(w, W, xe, LIGHT_DOOR_TOL))
             /* Fig. 7e: another door (an invalid polytope); Fig. 7d: a wall, i.e. empty space beyond */
             return fs_world_door_at(w, c, f, xe, LIGHT_DOOR_TOL) >= 0 ? FS_LIGHT_WRONG_DOOR : FS_LIGHT_WALL;
@@ -117,35 +117,15 @@ typedef struct light_check {
     bool overflow;
 } light_check;
 
-/* 4x4 rigid affine maps, row-major like fs_door.xform */
-static void light__m4mul(const double a[4][4], const double b[4][4], double o[4][4])
-{
-    double r[4][4];
-    for (int i = 0; i < 4; i++)
-        for (int j = 0; j < 4; j++) {
-            double s = 0;
-            for (int k = 0; k < 4; k++) s += a[i][k] * b[k][j];
-            r[i][j] = s;
-        }
-    memcpy(o, r, sizeof r);
-}
-
-static void light__m4point(const double a[4][4], const double x[3], double o[3])
-{
-    double r[3];
-    for (int i = 0; i < 3; i++) r[i] = a[i][0] * x[0] + a[i][1] * x[1] + a[i][2] * x[2] + a[i][3];
-    l3copy(o, r);
-}
-
 static double light__segdist(const double p[3], const double a[3], const double b[3])
 {
     double e[3], r[3], c[3];
-    l3sub(b, a, e);
-    l3sub(p, a, r);
-    double ee = l3dot(e, e);
-    double s = ee > 0 ? fmin(1.0, fmax(0.0, l3dot(r, e) / ee)) : 0.0;
-    l3mad(a, e, s, c);
-    return l3dist(p, c);
+    fs_v3_sub(b, a, e);
+    fs_v3_sub(p, a, r);
+    double ee = fs_v3_dot(e, e);
+    double s = ee > 0 ? fmin(1.0, fmax(0.0, fs_v3_dot(r, e) / ee)) : 0.0;
+    fs_v3_mad(a, e, s, c);
+    return fs_v3_dist(p, c);
 }
 
 /* Lower bound of the distance from p to a convex patch given by its vertices: the patch's plane
@@ -160,19 +140,19 @@ static double light__patch_dist(int m, int n, const double (*v)[3], const double
         nrm[1] += (a[2] - b[2]) * (a[0] + b[0]);
         nrm[2] += (a[0] - b[0]) * (a[1] + b[1]);
     }
-    double nl = l3len(nrm);
-    l3scale(nrm, 1.0 / nl, nrm);
+    double nl = fs_v3_len(nrm);
+    fs_v3_scale(nrm, 1.0 / nl, nrm);
     double r[3], f[3];
-    l3sub(p, v[0], r);
-    double h = l3dot(r, nrm);
-    l3mad(p, nrm, -h, f);
+    fs_v3_sub(p, v[0], r);
+    double h = fs_v3_dot(r, nrm);
+    fs_v3_mad(p, nrm, -h, f);
     int pos = 0, neg = 0;
     for (int i = 0; i < n; i++) {
         double e[3], rr[3], c[3];
-        l3sub(v[(i + 1) % n], v[i], e);
-        l3sub(f, v[i], rr);
-        l3cross(e, rr, c);
-        if (l3dot(c, nrm) >= 0) pos++;
+        fs_v3_sub(v[(i + 1) % n], v[i], e);
+        fs_v3_sub(f, v[i], rr);
+        fs_v3_cross(e, rr, c);
+        if (fs_v3_dot(c, nrm) >= 0) pos++;
         else neg++;
     }
     if (!pos || !neg) return fabs(h);
@@ -192,14 +172,14 @@ static void light__check_dfs(light_check *ck, int poly, int depth, int entry_fac
     for (int i = 0; i < P->light_count; i++) {
         int l = P->first_light + i;
         double I[3], ld[3];
-        light__m4point(M, w->lights[l].pos, I);
-        l3sub(I, ck->o, ld);
-        double len = l3len(ld);
+        fs_m4_point(M, w->lights[l].pos, I);
+        fs_v3_sub(I, ck->o, ld);
+        double len = fs_v3_len(ld);
         if (len > ck->max_distance) continue;
-        if (ck->nrm && l3dot(ck->nrm, ld) <= 0) continue;
+        if (ck->nrm && fs_v3_dot(ck->nrm, ld) <= 0) continue;
         int end = -1, nw = 0;
         double d[3];
-        l3scale(ld, 1.0 / len, d);
+        fs_v3_scale(ld, 1.0 / len, d);
         if (!light__walk(w, ck->start_poly, ck->o, d, len, ck->max_crossings, &end, ck->walked, ck->max_crossings + 1, &nw))
             continue;
         if (end != poly || nw != depth || memcmp(ck->walked, ck->seq, sizeof(int) * (size_t)depth) != 0) continue;
@@ -214,10 +194,10 @@ static void light__check_dfs(light_check *ck, int poly, int depth, int entry_fac
             int e = P->facets[f].first_door + k;
             const fs_door *D = &w->doors[e];
             double pv[FS_MAX_PATCH_VERTS][3];
-            for (int j = 0; j < D->npatch; j++) light__m4point(M, D->patch[j], pv[j]);
+            for (int j = 0; j < D->npatch; j++) fs_m4_point(M, D->patch[j], pv[j]);
             if (light__patch_dist(w->m, D->npatch, (const double (*)[3])pv, ck->o) > ck->max_distance) continue;
             double M2[4][4];
-            light__m4mul(M, (const double (*)[4])w->doors[D->twin].xform, M2);
+            fs_m4_mul(M, (const double (*)[4])w->doors[D->twin].xform, M2);
             ck->seq[depth] = e;
             light__check_dfs(ck, D->to, depth + 1, D->to_facet, (const double (*)[4])M2);
             if (ck->overflow) return;
@@ -231,8 +211,8 @@ int fs_light_check_point(const fs_world *w, int poly, const double q[3], const d
     light_check ck;
     memset(&ck, 0, sizeof ck);
     ck.w = w;
-    if (nrm) l3mad(q, nrm, FS_LIGHT_SHADOW_OFFSET, ck.o);
-    else l3copy(ck.o, q);
+    if (nrm) fs_v3_mad(q, nrm, FS_LIGHT_SHADOW_OFFSET, ck.o);
+    else fs_v3_copy(ck.o, q);
     ck.nrm = nrm;
     ck.start_poly = poly;
     ck.max_crossings = max_crossings >= 0 ? max_crossings : w->render.max_crossings;

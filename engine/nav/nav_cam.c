@@ -16,15 +16,15 @@ static void cam__orthonormalize(fs_nav_cam *c, int m)
 {
     if (m == 2) {
         c->view[2] = 0;
-        nav__normalize(c->view);
-        nav__set(c->up, 0, 0, 1);
+        fs_v3_normalize(c->view);
+        fs_v3_set(c->up, 0, 0, 1);
     } else {
-        nav__normalize(c->view);
-        nav__mad(c->up, c->view, -nav__dot(c->up, c->view), c->up);
-        nav__normalize(c->up);
+        fs_v3_normalize(c->view);
+        fs_v3_mad(c->up, c->view, -fs_v3_dot(c->up, c->view), c->up);
+        fs_v3_normalize(c->up);
     }
-    nav__cross(c->up, c->view, c->left); /* left = up x view (fs_camera_left) */
-    nav__normalize(c->left);
+    fs_v3_cross(c->up, c->view, c->left); /* left = up x view (fs_camera_left) */
+    fs_v3_normalize(c->left);
 }
 
 void fs_nav_cam_init(fs_nav_cam *c, const fs_world *w, int poly, const double pos[3], const double view[3],
@@ -32,9 +32,9 @@ void fs_nav_cam_init(fs_nav_cam *c, const fs_world *w, int poly, const double po
 {
     memset(c, 0, sizeof *c);
     c->poly = poly;
-    nav__copy(c->pos, pos);
-    nav__copy(c->view, view);
-    nav__copy(c->up, up);
+    fs_v3_copy(c->pos, pos);
+    fs_v3_copy(c->view, view);
+    fs_v3_copy(c->up, up);
     cam__orthonormalize(c, w->m);
 }
 
@@ -48,26 +48,26 @@ void fs_nav_cam_look(fs_nav_cam *c, int m, double a, double b)
     double v[3];
     if (m == 2) {
         /* Sec. 3.1: left = normal x view; the only look is yaw. */
-        nav__mad(c->view, c->left, a, v);
+        fs_v3_mad(c->view, c->left, a, v);
         v[2] = 0;
-        nav__normalize(v);
-        nav__copy(c->view, v);
-        nav__cross(c->up, c->view, c->left);
-        nav__normalize(c->left);
+        fs_v3_normalize(v);
+        fs_v3_copy(c->view, v);
+        fs_v3_cross(c->up, c->view, c->left);
+        fs_v3_normalize(c->left);
         return;
     }
     /* Fig. 3 (b)-(d): view' = normalize(view + a left + b up); left' = up x view'; up' = view' x left'. */
-    nav__mad(c->view, c->left, a, v);
-    nav__mad(v, c->up, b, v);
-    nav__normalize(v);
+    fs_v3_mad(c->view, c->left, a, v);
+    fs_v3_mad(v, c->up, b, v);
+    fs_v3_normalize(v);
     double l[3], u[3];
-    nav__cross(c->up, v, l);
-    nav__normalize(l);
-    nav__cross(v, l, u);
-    nav__normalize(u);
-    nav__copy(c->view, v);
-    nav__copy(c->left, l);
-    nav__copy(c->up, u);
+    fs_v3_cross(c->up, v, l);
+    fs_v3_normalize(l);
+    fs_v3_cross(v, l, u);
+    fs_v3_normalize(u);
+    fs_v3_copy(c->view, v);
+    fs_v3_copy(c->left, l);
+    fs_v3_copy(c->up, u);
 }
 
 void fs_nav_cam_velocity(const fs_nav_cam *c, double fwd, double right, double upv, double dt, double out[3])
@@ -78,22 +78,22 @@ void fs_nav_cam_velocity(const fs_nav_cam *c, double fwd, double right, double u
 int fs_nav_cam_move(fs_nav_cam *c, const fs_world *w, const double delta[3])
 {
     double rem[3];
-    nav__copy(rem, delta);
+    fs_v3_copy(rem, delta);
     if (w->m == 2) rem[2] = 0;
     int crossed = 0;
     for (int seg = 0; seg < NAV__MAX_SEGMENTS; seg++) {
-        if (nav__len(rem) < 1e-15) break;
+        if (fs_v3_len(rem) < 1e-15) break;
         const fs_polytope *P = &w->polytopes[c->poly];
         double t;
         int f = fs_polytope_exit(P, c->pos, rem, -1, &t);
         if (f < 0 || t >= 1.0) {
-            nav__add(c->pos, rem, c->pos);
+            fs_v3_add(c->pos, rem, c->pos);
             break;
         }
         double q[3], rest[3];
-        nav__mad(c->pos, rem, t, q);
-        nav__copy(rest, rem);
-        nav__scale(rest, 1.0 - t);
+        fs_v3_mad(c->pos, rem, t, q);
+        fs_v3_copy(rest, rem);
+        fs_v3_scale(rest, 1.0 - t, rest);
         int d = fs_world_door_at(w, c->poly, f, q, NAV__DOOR_TOL);
         if (d >= 0) {
             /* Sec. 4.1: the intersection is the new position, the velocity is re-expressed in the next
@@ -108,9 +108,9 @@ int fs_nav_cam_move(fs_nav_cam *c, const fs_world *w, const double delta[3])
             crossed++;
         } else {
             /* A wall: stop on it and slide (the camera never leaves the manifold). */
-            nav__copy(c->pos, q);
+            fs_v3_copy(c->pos, q);
             const double *n = P->facets[f].normal;
-            nav__mad(rest, n, -nav__dot(rest, n), rem);
+            fs_v3_mad(rest, n, -fs_v3_dot(rest, n), rem);
         }
     }
     c->crossings += crossed;
@@ -121,9 +121,9 @@ void fs_nav_cam_to_camera(const fs_nav_cam *c, double fov_deg, fs_camera *out)
 {
     memset(out, 0, sizeof *out);
     out->polytope = c->poly;
-    nav__copy(out->pos, c->pos);
-    nav__copy(out->view, c->view);
-    nav__copy(out->up, c->up);
+    fs_v3_copy(out->pos, c->pos);
+    fs_v3_copy(out->view, c->view);
+    fs_v3_copy(out->up, c->up);
     out->fov_deg = fov_deg;
 }
 

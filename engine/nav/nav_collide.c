@@ -62,7 +62,7 @@ static bool coll__grow(void **p, int *cap, int need, size_t elem)
 static int coll__pool_add(fs_nav_collision *c, const double x[3])
 {
     if (!coll__grow((void **)&c->pool, &c->cap_pool, c->npool + 1, sizeof *c->pool)) return -1;
-    nav__copy(c->pool[c->npool], x);
+    fs_v3_copy(c->pool[c->npool], x);
     return c->npool++;
 }
 
@@ -87,13 +87,13 @@ static bool coll__keep(const coll__cull *cu, const coll__prim *p)
 static bool coll__add_edge(fs_nav_collision *c, const coll__cull *cu, int filter, const double a[3], const double b[3])
 {
     coll__prim e = { .kind = PK_EDGE, .filter = filter, .poly = -1 };
-    nav__copy(e.a, a);
-    nav__copy(e.b, b);
+    fs_v3_copy(e.a, a);
+    fs_v3_copy(e.b, b);
     double pts[2][3];
-    nav__copy(pts[0], a);
-    nav__copy(pts[1], b);
+    fs_v3_copy(pts[0], a);
+    fs_v3_copy(pts[1], b);
     coll__bbox_pts(&e, (const double (*)[3])pts, 2);
-    if (nav__dist(a, b) < 1e-12 || !coll__keep(cu, &e)) return true;
+    if (fs_v3_dist(a, b) < 1e-12 || !coll__keep(cu, &e)) return true;
     coll__prim *p = COLL_PUSH(c, prims, nprims, cap_prims);
     if (!p) return false;
     *p = e;
@@ -103,9 +103,9 @@ static bool coll__add_edge(fs_nav_collision *c, const coll__cull *cu, int filter
 static bool coll__add_point(fs_nav_collision *c, const coll__cull *cu, int filter, const double a[3])
 {
     coll__prim e = { .kind = PK_POINT, .filter = filter, .poly = -1 };
-    nav__copy(e.a, a);
-    nav__copy(e.bmin, a);
-    nav__copy(e.bmax, a);
+    fs_v3_copy(e.a, a);
+    fs_v3_copy(e.bmin, a);
+    fs_v3_copy(e.bmax, a);
     if (!coll__keep(cu, &e)) return true;
     coll__prim *p = COLL_PUSH(c, prims, nprims, cap_prims);
     if (!p) return false;
@@ -133,9 +133,9 @@ static bool coll__add_polygon(fs_nav_collision *c, const coll__cull *cu, int fil
         nn[1] += (p0[2] - p1[2]) * (p0[0] + p1[0]);
         nn[2] += (p0[0] - p1[0]) * (p0[1] + p1[1]);
     }
-    nav__normalize(nn);
-    nav__copy(pl->n, nn);
-    pl->d = nav__dot(nn, pts[0]);
+    fs_v3_normalize(nn);
+    fs_v3_copy(pl->n, nn);
+    pl->d = fs_v3_dot(nn, pts[0]);
     pl->first_hole = c->nholes;
     pl->nholes = nh;
     for (int h = 0; h < nh; h++) {
@@ -169,22 +169,22 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
     for (int f = 0; f < P->nfacets; f++) {
         const fs_facet *fa = &P->facets[f];
         double pts[FS_MAX_FACET_VERTS][3];
-        for (int i = 0; i < fa->nverts; i++) nav__xpoint(xf, P->verts[fa->verts[i]], pts[i]);
+        for (int i = 0; i < fa->nverts; i++) fs_m4_point(xf, P->verts[fa->verts[i]], pts[i]);
         if (w->m == 2) {
             /* A wall segment minus its door intervals, as edges plus end points. */
             double ab[3];
-            nav__sub(pts[1], pts[0], ab);
-            double L2 = nav__dot(ab, ab);
+            fs_v3_sub(pts[1], pts[0], ab);
+            double L2 = fs_v3_dot(ab, ab);
             double iv[2 * FS_MAX_DOORS_PER_FACET + 2];
             int ni = 0;
             for (int k = 0; k < fa->door_count && ni + 2 <= 2 * FS_MAX_DOORS_PER_FACET; k++) {
                 const fs_door *D = &w->doors[fa->first_door + k];
                 double q0[3], q1[3], r0[3], r1[3];
-                nav__xpoint(xf, D->patch[0], q0);
-                nav__xpoint(xf, D->patch[1], q1);
-                nav__sub(q0, pts[0], r0);
-                nav__sub(q1, pts[0], r1);
-                double s0 = nav__dot(r0, ab) / L2, s1 = nav__dot(r1, ab) / L2;
+                fs_m4_point(xf, D->patch[0], q0);
+                fs_m4_point(xf, D->patch[1], q1);
+                fs_v3_sub(q0, pts[0], r0);
+                fs_v3_sub(q1, pts[0], r1);
+                double s0 = fs_v3_dot(r0, ab) / L2, s1 = fs_v3_dot(r1, ab) / L2;
                 iv[ni++] = fmin(s0, s1);
                 iv[ni++] = fmax(s0, s1);
             }
@@ -197,8 +197,8 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 double e = i < ni ? iv[i] : 1.0;
                 if (e > s + 1e-12) {
                     double a[3], b[3];
-                    nav__mad(pts[0], ab, s, a);
-                    nav__mad(pts[0], ab, e, b);
+                    fs_v3_mad(pts[0], ab, s, a);
+                    fs_v3_mad(pts[0], ab, e, b);
                     if (!coll__add_edge(c, cu, filter, a, b) || !coll__add_point(c, cu, filter, a) ||
                         !coll__add_point(c, cu, filter, b))
                         return false;
@@ -212,7 +212,7 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
             int nh = 0;
             for (int k = 0; k < fa->door_count && nh < FS_MAX_DOORS_PER_FACET; k++) {
                 const fs_door *D = &w->doors[fa->first_door + k];
-                for (int i = 0; i < D->npatch; i++) nav__xpoint(xf, D->patch[i], hpts[nh][i]);
+                for (int i = 0; i < D->npatch; i++) fs_m4_point(xf, D->patch[i], hpts[nh][i]);
                 hp[nh] = (const double (*)[3])hpts[nh];
                 hk[nh] = D->npatch;
                 nh++;
@@ -224,7 +224,7 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
         const fs_object *ob = &w->objects[o];
         if (ob->kind == FS_OBJ_SPHERE) {
             coll__prim s = { .kind = PK_SPHERE, .filter = filter, .poly = -1, .r = ob->radius };
-            nav__xpoint(xf, ob->center, s.a);
+            fs_m4_point(xf, ob->center, s.a);
             for (int i = 0; i < 3; i++) { s.bmin[i] = s.a[i] - s.r; s.bmax[i] = s.a[i] + s.r; }
             if (w->m == 2) { s.bmin[2] = s.bmax[2] = 0; }
             if (!coll__keep(cu, &s)) continue;
@@ -237,7 +237,7 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 double x[3] = { (i & 1) ? ob->bmax[0] : ob->bmin[0], (i & 2) ? ob->bmax[1] : ob->bmin[1],
                                 (i & 4) ? ob->bmax[2] : ob->bmin[2] };
                 if (w->m == 2) x[2] = 0;
-                nav__xpoint(xf, x, v[i]);
+                fs_m4_point(xf, x, v[i]);
             }
             if (w->m == 2) {
                 static const int q[4] = { 0, 1, 3, 2 };
@@ -249,19 +249,19 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                                              { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 6, 7, 5 } };
                 for (int i = 0; i < 6; i++) {
                     double pts[4][3];
-                    for (int j = 0; j < 4; j++) nav__copy(pts[j], v[F[i][j]]);
+                    for (int j = 0; j < 4; j++) fs_v3_copy(pts[j], v[F[i][j]]);
                     if (!coll__add_polygon(c, cu, filter, (const double (*)[3])pts, 4, 0, NULL, NULL)) return false;
                 }
             }
         } else if (ob->kind == FS_OBJ_MESH && w->m == 3) {
             for (int t = ob->first_tri; t < ob->first_tri + ob->tri_count; t++) {
                 double pts[3][3];
-                for (int j = 0; j < 3; j++) nav__xpoint(xf, w->tris[t].v[j], pts[j]);
+                for (int j = 0; j < 3; j++) fs_m4_point(xf, w->tris[t].v[j], pts[j]);
                 double e1[3], e2[3], cr[3];
-                nav__sub(pts[1], pts[0], e1);
-                nav__sub(pts[2], pts[0], e2);
-                nav__cross(e1, e2, cr);
-                if (nav__len(cr) < 1e-14) continue; /* degenerate triangle */
+                fs_v3_sub(pts[1], pts[0], e1);
+                fs_v3_sub(pts[2], pts[0], e2);
+                fs_v3_cross(e1, e2, cr);
+                if (fs_v3_len(cr) < 1e-14) continue; /* degenerate triangle */
                 if (!coll__add_polygon(c, cu, filter, (const double (*)[3])pts, 3, 0, NULL, NULL)) return false;
             }
         }
@@ -294,7 +294,7 @@ fs_status fs_nav_collision_create(const fs_world *w, double max_radius, fs_nav_c
     c->rooms = calloc((size_t)w->npolytopes, sizeof *c->rooms);
     if (!c->rooms) goto nomem;
     double id[4][4];
-    nav__xident(id);
+    fs_m4_identity(id);
     /* Neighbour geometry is needed up to about two radii beyond the door plane: the centre may be up
      * to a substep plus the hysteresis band beyond it before the room changes. */
     double depth = 3.0 * max_radius + 0.25;
@@ -309,7 +309,7 @@ fs_status fs_nav_collision_create(const fs_world *w, double max_radius, fs_nav_c
                 const fs_door *D = &w->doors[di];
                 coll__filter *fl = COLL_PUSH(c, filters, nfilters, cap_filters);
                 if (!fl) goto nomem;
-                nav__copy(fl->n, P->facets[f].normal);
+                fs_v3_copy(fl->n, P->facets[f].normal);
                 fl->d = P->facets[f].offset;
                 fl->depth = depth;
                 fl->first = c->npool;
@@ -345,18 +345,18 @@ static bool coll__in_convex(const fs_nav_collision *c, int first, int count, con
 {
     if (count < 3) return false;
     double cen[3] = { 0, 0, 0 };
-    for (int i = 0; i < count; i++) nav__add(cen, c->pool[first + i], cen);
-    nav__scale(cen, 1.0 / count);
+    for (int i = 0; i < count; i++) fs_v3_add(cen, c->pool[first + i], cen);
+    fs_v3_scale(cen, 1.0 / count, cen);
     for (int i = 0; i < count; i++) {
         const double *a = c->pool[first + i], *b = c->pool[first + (i + 1) % count];
         double e[3], in[3], ra[3], rc[3];
-        nav__sub(b, a, e);
-        nav__cross(n, e, in);
-        nav__normalize(in);
-        nav__sub(cen, a, rc);
-        if (nav__dot(in, rc) < 0) nav__scale(in, -1.0);
-        nav__sub(x, a, ra);
-        if (nav__dot(in, ra) < -tol) return false;
+        fs_v3_sub(b, a, e);
+        fs_v3_cross(n, e, in);
+        fs_v3_normalize(in);
+        fs_v3_sub(cen, a, rc);
+        if (fs_v3_dot(in, rc) < 0) fs_v3_scale(in, -1.0, in);
+        fs_v3_sub(x, a, ra);
+        if (fs_v3_dot(in, ra) < -tol) return false;
     }
     return true;
 }
@@ -373,18 +373,18 @@ static bool coll__face_contains(const fs_nav_collision *c, const coll__poly *pl,
 
 static bool coll__filter_ok(const fs_nav_collision *c, const coll__filter *fl, const double x[3])
 {
-    double s = nav__dot(fl->n, x) - fl->d;
+    double s = fs_v3_dot(fl->n, x) - fl->d;
     if (s < -1e-7 || s > fl->depth) return false;
     if (c->w->m == 2) {
         const double *a = c->pool[fl->first], *b = c->pool[fl->first + 1];
         double ab[3], ax[3];
-        nav__sub(b, a, ab);
-        nav__sub(x, a, ax);
-        double L = nav__len(ab), u = nav__dot(ax, ab) / (L * L);
+        fs_v3_sub(b, a, ab);
+        fs_v3_sub(x, a, ax);
+        double L = fs_v3_len(ab), u = fs_v3_dot(ax, ab) / (L * L);
         return u * L >= -fl->depth && (u - 1.0) * L <= fl->depth;
     }
     double proj[3];
-    nav__mad(x, fl->n, -s, proj);
+    fs_v3_mad(x, fl->n, -s, proj);
     return coll__in_convex(c, fl->first, fl->count, fl->n, proj, fl->depth);
 }
 
@@ -392,13 +392,13 @@ static bool coll__filter_ok(const fs_nav_collision *c, const coll__filter *fl, c
 static bool coll__sweep_point(const double p[3], const double D[3], const double v[3], double r, double *t, double nrm[3])
 {
     double w[3];
-    nav__sub(p, v, w);
-    double A = nav__dot(D, D), B = 2 * nav__dot(w, D), C = nav__dot(w, w) - r * r;
+    fs_v3_sub(p, v, w);
+    double A = fs_v3_dot(D, D), B = 2 * fs_v3_dot(w, D), C = fs_v3_dot(w, w) - r * r;
     if (C < 0) {
         if (B >= 0) return false; /* overlapping but separating: let it go */
         *t = 0;
-        nav__copy(nrm, w);
-        nav__normalize(nrm);
+        fs_v3_copy(nrm, w);
+        fs_v3_normalize(nrm);
         return true;
     }
     if (A < 1e-30) return false;
@@ -407,8 +407,8 @@ static bool coll__sweep_point(const double p[3], const double D[3], const double
     double tt = (-B - sqrt(disc)) / (2 * A);
     if (tt < 0 || tt > 1) return false;
     *t = tt;
-    nav__mad(w, D, tt, nrm);
-    nav__normalize(nrm);
+    fs_v3_mad(w, D, tt, nrm);
+    fs_v3_normalize(nrm);
     return true;
 }
 
@@ -416,13 +416,13 @@ static bool coll__sweep_edge(const double p[3], const double D[3], const double 
                              double *t, double nrm[3], double contact[3])
 {
     double u[3], w[3];
-    nav__sub(b, a, u);
-    double L = nav__normalize(u);
-    nav__sub(p, a, w);
+    fs_v3_sub(b, a, u);
+    double L = fs_v3_normalize(u);
+    fs_v3_sub(p, a, w);
     double wp[3], Dp[3];
-    nav__mad(w, u, -nav__dot(w, u), wp);
-    nav__mad(D, u, -nav__dot(D, u), Dp);
-    double A = nav__dot(Dp, Dp), B = 2 * nav__dot(wp, Dp), C = nav__dot(wp, wp) - r * r;
+    fs_v3_mad(w, u, -fs_v3_dot(w, u), wp);
+    fs_v3_mad(D, u, -fs_v3_dot(D, u), Dp);
+    double A = fs_v3_dot(Dp, Dp), B = 2 * fs_v3_dot(wp, Dp), C = fs_v3_dot(wp, wp) - r * r;
     double tt;
     if (C < 0) {
         if (B >= 0) return false;
@@ -435,13 +435,13 @@ static bool coll__sweep_edge(const double p[3], const double D[3], const double 
         if (tt < 0 || tt > 1) return false;
     }
     double x[3];
-    nav__mad(w, D, tt, x);
-    double s = nav__dot(x, u);
+    fs_v3_mad(w, D, tt, x);
+    double s = fs_v3_dot(x, u);
     if (s < 0 || s > L) return false;
     *t = tt;
-    nav__mad(x, u, -s, nrm);
-    nav__normalize(nrm);
-    nav__mad(a, u, s, contact);
+    fs_v3_mad(x, u, -s, nrm);
+    fs_v3_normalize(nrm);
+    fs_v3_mad(a, u, s, contact);
     return true;
 }
 
@@ -449,19 +449,19 @@ static bool coll__sweep_face(const fs_nav_collision *c, const coll__poly *pl, co
                              double *t, double nrm[3], double contact[3])
 {
     double n[3];
-    nav__copy(n, pl->n);
-    double s0 = nav__dot(n, p) - pl->d;
-    if (s0 < 0) { nav__scale(n, -1.0); s0 = -s0; } /* double-sided */
-    double dn = nav__dot(n, D);
+    fs_v3_copy(n, pl->n);
+    double s0 = fs_v3_dot(n, p) - pl->d;
+    if (s0 < 0) { fs_v3_scale(n, -1.0, n); s0 = -s0; } /* double-sided */
+    double dn = fs_v3_dot(n, D);
     if (dn >= 0) return false;
     double tt = s0 >= r ? (s0 - r) / -dn : 0.0;
     if (tt > 1) return false;
     double x[3];
-    nav__mad(p, D, tt, x);
-    nav__mad(x, pl->n, -(nav__dot(pl->n, x) - pl->d), contact); /* project onto the plane */
+    fs_v3_mad(p, D, tt, x);
+    fs_v3_mad(x, pl->n, -(fs_v3_dot(pl->n, x) - pl->d), contact); /* project onto the plane */
     if (!coll__face_contains(c, pl, contact)) return false;
     *t = tt;
-    nav__copy(nrm, n);
+    fs_v3_copy(nrm, n);
     return true;
 }
 
@@ -469,10 +469,10 @@ static void coll__trace(void *user, int room, const double start[3], const doubl
 {
     const fs_nav_collision *c = user;
     double D[3];
-    nav__sub(end, start, D);
+    fs_v3_sub(end, start, D);
     out->fraction = 1.0;
     out->hit = false;
-    nav__set(out->normal, 0, 0, 0);
+    fs_v3_set(out->normal, 0, 0, 0);
     double bmin[3], bmax[3];
     for (int i = 0; i < 3; i++) {
         bmin[i] = fmin(start[i], end[i]) - radius - 1e-9;
@@ -493,18 +493,18 @@ static void coll__trace(void *user, int room, const double start[3], const doubl
         case PK_EDGE: hit = coll__sweep_edge(start, D, pr->a, pr->b, radius, &t, nrm, contact); break;
         case PK_POINT:
             hit = coll__sweep_point(start, D, pr->a, radius, &t, nrm);
-            nav__copy(contact, pr->a);
+            fs_v3_copy(contact, pr->a);
             break;
         case PK_SPHERE:
             hit = coll__sweep_point(start, D, pr->a, radius + pr->r, &t, nrm);
-            if (hit) nav__mad(pr->a, nrm, pr->r, contact);
+            if (hit) fs_v3_mad(pr->a, nrm, pr->r, contact);
             break;
         }
         if (!hit || t >= out->fraction) continue;
         if (pr->filter >= 0 && !coll__filter_ok(c, &c->filters[pr->filter], contact)) continue;
         out->fraction = t;
         out->hit = true;
-        nav__copy(out->normal, nrm);
+        fs_v3_copy(out->normal, nrm);
     }
     if (c->w->m == 2) out->normal[2] = 0;
 }
@@ -517,12 +517,12 @@ static int coll__contents(void *user, int room, const double p[3], int *to_room,
     int bf = -1;
     double bs = c->hyst;
     for (int f = 0; f < P->nfacets; f++) {
-        double s = nav__dot(P->facets[f].normal, p) - P->facets[f].offset;
+        double s = fs_v3_dot(P->facets[f].normal, p) - P->facets[f].offset;
         if (s > bs) { bs = s; bf = f; }
     }
     if (bf < 0) return FS_NAV_IN_ROOM;
     double q[3];
-    nav__mad(p, P->facets[bf].normal, -bs, q);
+    fs_v3_mad(p, P->facets[bf].normal, -bs, q);
     int d = fs_world_door_at(w, room, bf, q, 1e-6);
     if (d < 0) return FS_NAV_OUTSIDE;
     *to_room = w->doors[d].to;

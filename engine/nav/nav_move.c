@@ -15,16 +15,16 @@ void fs_nav_player_init(fs_nav_player *p, int room, const double pos[3], const d
 {
     memset(p, 0, sizeof *p);
     p->room = room;
-    nav__copy(p->pos, pos);
-    nav__copy(p->fwd, fwd);
+    fs_v3_copy(p->pos, pos);
+    fs_v3_copy(p->fwd, fwd);
     p->fwd[2] = 0;
-    if (nav__normalize(p->fwd) < 1e-12) nav__set(p->fwd, 1, 0, 0);
+    if (fs_v3_normalize(p->fwd) < 1e-12) fs_v3_set(p->fwd, 1, 0, 0);
 }
 
 static void move__clip(double v[3], const double n[3])
 {
-    double b = nav__dot(v, n);
-    if (b < 0) nav__mad(v, n, -b * NAV__OVERBOUNCE, v);
+    double b = fs_v3_dot(v, n);
+    if (b < 0) fs_v3_mad(v, n, -b * NAV__OVERBOUNCE, v);
 }
 
 /* ioq3 PM_SlideMove, reduced: trace, stop short of the contact, clip the rest of the move and the
@@ -33,34 +33,34 @@ static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs
 {
     double move[3], planes[NAV__MAX_BUMPS][3];
     int np = 0;
-    nav__copy(move, step);
+    fs_v3_copy(move, step);
     for (int bump = 0; bump < NAV__MAX_BUMPS; bump++) {
-        double len = nav__len(move);
+        double len = fs_v3_len(move);
         if (len < 1e-12) break;
         double end[3];
-        nav__add(p->pos, move, end);
+        fs_v3_add(p->pos, move, end);
         fs_nav_trace tr;
         wi->trace(wi->user, p->room, p->pos, end, bp->radius, &tr);
-        if (!tr.hit) { nav__copy(p->pos, end); break; }
+        if (!tr.hit) { fs_v3_copy(p->pos, end); break; }
         double f = fmax(0.0, tr.fraction - NAV__BACKOFF / len);
-        nav__mad(p->pos, move, f, p->pos);
-        nav__scale(move, 1.0 - f);
-        if (np < NAV__MAX_BUMPS) nav__copy(planes[np++], tr.normal);
+        fs_v3_mad(p->pos, move, f, p->pos);
+        fs_v3_scale(move, 1.0 - f, move);
+        if (np < NAV__MAX_BUMPS) fs_v3_copy(planes[np++], tr.normal);
         for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(p->vel, planes[i]); }
         /* still into an earlier plane: slide along the crease of the last two */
         if (np >= 2) {
             bool into = false;
-            for (int i = 0; i < np; i++) if (nav__dot(move, planes[i]) < -1e-12) into = true;
+            for (int i = 0; i < np; i++) if (fs_v3_dot(move, planes[i]) < -1e-12) into = true;
             if (into) {
                 double cr[3];
-                nav__cross(planes[np - 2], planes[np - 1], cr);
-                if (nav__normalize(cr) < 1e-9 || np >= 3) { nav__set(move, 0, 0, 0); nav__set(p->vel, 0, 0, 0); break; }
-                double s = nav__dot(move, cr);
-                nav__copy(move, cr);
-                nav__scale(move, s);
-                double sv = nav__dot(p->vel, cr);
-                nav__copy(p->vel, cr);
-                nav__scale(p->vel, sv);
+                fs_v3_cross(planes[np - 2], planes[np - 1], cr);
+                if (fs_v3_normalize(cr) < 1e-9 || np >= 3) { fs_v3_set(move, 0, 0, 0); fs_v3_set(p->vel, 0, 0, 0); break; }
+                double s = fs_v3_dot(move, cr);
+                fs_v3_copy(move, cr);
+                fs_v3_scale(move, s, move);
+                double sv = fs_v3_dot(p->vel, cr);
+                fs_v3_copy(p->vel, cr);
+                fs_v3_scale(p->vel, sv, p->vel);
             }
         }
     }
@@ -74,12 +74,12 @@ static void move__transit(fs_nav_player *p, const fs_nav_world_if *wi)
         int to = -1;
         double xf[4][4];
         if (wi->contents(wi->user, p->room, p->pos, &to, xf) != FS_NAV_CROSSED) return;
-        nav__xpoint((const double (*)[4])xf, p->pos, p->pos);
-        nav__xdir((const double (*)[4])xf, p->vel, p->vel);
+        fs_m4_point((const double (*)[4])xf, p->pos, p->pos);
+        fs_m4_dir((const double (*)[4])xf, p->vel, p->vel);
         double f[3];
-        nav__xdir((const double (*)[4])xf, p->fwd, f);
+        fs_m4_dir((const double (*)[4])xf, p->fwd, f);
         f[2] = 0; /* doors between floors keep +z up; if one tilts, walk on in the new room's horizontal */
-        if (nav__normalize(f) > 1e-9) nav__copy(p->fwd, f);
+        if (fs_v3_normalize(f) > 1e-9) fs_v3_copy(p->fwd, f);
         p->room = to;
         p->crossings++;
     }
@@ -93,8 +93,8 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
     if (in->yaw != 0) {
         double c = cos(in->yaw), s = sin(in->yaw), l[3] = { -p->fwd[1], p->fwd[0], 0 }; /* z x fwd */
         double f[3] = { c * p->fwd[0] + s * l[0], c * p->fwd[1] + s * l[1], 0 };
-        nav__normalize(f);
-        nav__copy(p->fwd, f);
+        fs_v3_normalize(f);
+        fs_v3_copy(p->fwd, f);
     }
     if (!flat) p->pitch = fmin(NAV__PITCH_MAX, fmax(-NAV__PITCH_MAX, p->pitch + in->pitch));
 
@@ -102,9 +102,9 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
     double left[3] = { -p->fwd[1], p->fwd[0], 0 };
     double wish[3];
     for (int i = 0; i < 3; i++) wish[i] = in->fwd * p->fwd[i] - in->side * left[i];
-    double wl = nav__len(wish);
-    if (wl > 1) nav__scale(wish, 1.0 / wl);
-    nav__scale(wish, bp->walk_speed);
+    double wl = fs_v3_len(wish);
+    if (wl > 1) fs_v3_scale(wish, 1.0 / wl, wish);
+    fs_v3_scale(wish, bp->walk_speed, wish);
     if (flat) {
         double k = fmin(1.0, bp->accel * dt);
         for (int i = 0; i < 2; i++) p->vel[i] += (wish[i] - p->vel[i]) * k;
@@ -118,17 +118,17 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
 
     /* move, cut into substeps no longer than max_substep (and never more than half the radius) */
     double disp[3];
-    nav__copy(disp, p->vel);
-    nav__scale(disp, dt);
+    fs_v3_copy(disp, p->vel);
+    fs_v3_scale(disp, dt, disp);
     double maxs = fmin(bp->max_substep, 0.5 * bp->radius);
-    int nsub = (int)ceil(nav__len(disp) / maxs);
+    int nsub = (int)ceil(fs_v3_len(disp) / maxs);
     if (nsub < 1) nsub = 1;
     if (nsub > 4096) nsub = 4096;
     for (int s = 0; s < nsub; s++) {
         /* the velocity may have been clipped or mapped by a door: recompute the remaining step */
         double step[3];
-        nav__copy(step, p->vel);
-        nav__scale(step, dt / nsub);
+        fs_v3_copy(step, p->vel);
+        fs_v3_scale(step, dt / nsub, step);
         if (flat) step[2] = 0;
         move__slide(p, bp, wi, step);
         move__transit(p, wi);
@@ -164,23 +164,23 @@ void fs_nav_player_camera(const fs_nav_player *p, const fs_world *w, const fs_na
     double up[3] = { 0, 0, 1 }, view[3];
     double cp = cos(p->pitch), sp = sin(p->pitch);
     for (int i = 0; i < 3; i++) view[i] = cp * p->fwd[i] + sp * up[i];
-    if (w->m == 2) nav__copy(view, p->fwd);
+    if (w->m == 2) fs_v3_copy(view, p->fwd);
     double upv[3];
     for (int i = 0; i < 3; i++) upv[i] = -sp * p->fwd[i] + cp * up[i];
-    if (w->m == 2) nav__copy(upv, up);
+    if (w->m == 2) fs_v3_copy(upv, up);
     int room = p->room;
     double pos[3], rise[3] = { 0, 0, bp->eye_height };
-    nav__copy(pos, p->pos);
+    fs_v3_copy(pos, p->pos);
     const fs_polytope *P = &w->polytopes[room];
     int bf = -1;
     double bs = 0;
     for (int f = 0; f < P->nfacets; f++) {
-        double s = nav__dot(P->facets[f].normal, pos) - P->facets[f].offset;
+        double s = fs_v3_dot(P->facets[f].normal, pos) - P->facets[f].offset;
         if (s > bs) { bs = s; bf = f; }
     }
     if (bf >= 0) {
         double q[3];
-        nav__mad(pos, P->facets[bf].normal, -bs, q);
+        fs_v3_mad(pos, P->facets[bf].normal, -bs, q);
         int d = fs_world_door_at(w, room, bf, q, 1e-6);
         if (d >= 0) {
             const fs_door *D = &w->doors[d];

@@ -48,8 +48,8 @@ static int path__floor_facet(const fs_world *w, int room)
 static double path__obj_dist(const fs_world *w, const fs_object *o, const double x[3])
 {
     if (o->kind == FS_OBJ_SPHERE) {
-        double d = nav__dist(x, o->center) - o->radius;
-        if (w->m == 2) { double a[3] = { x[0], x[1], 0 }, c[3] = { o->center[0], o->center[1], 0 }; d = nav__dist(a, c) - o->radius; }
+        double d = fs_v3_dist(x, o->center) - o->radius;
+        if (w->m == 2) { double a[3] = { x[0], x[1], 0 }, c[3] = { o->center[0], o->center[1], 0 }; d = fs_v3_dist(a, c) - o->radius; }
         return d;
     }
     double s = 0;
@@ -67,7 +67,7 @@ static bool path__point_clear(const fs_world *w, int room, const double x[3], do
     const fs_polytope *P = &w->polytopes[room];
     for (int f = 0; f < P->nfacets; f++) {
         if (f == skip || f == floorf) continue;
-        double s = nav__dot(P->facets[f].normal, x) - P->facets[f].offset;
+        double s = fs_v3_dot(P->facets[f].normal, x) - P->facets[f].offset;
         if (s > -r + 1e-9) return false;
     }
     for (int o = P->first_object; o < P->first_object + P->object_count; o++)
@@ -84,14 +84,14 @@ static bool path__segment_clear(const fs_world *w, int room, const double a[3], 
     int floorf = path__floor_facet(w, room);
     for (int f = 0; f < P->nfacets; f++) {
         if (f == floorf) continue;
-        double sa = nav__dot(P->facets[f].normal, a) - P->facets[f].offset;
-        double sb = nav__dot(P->facets[f].normal, b) - P->facets[f].offset;
+        double sa = fs_v3_dot(P->facets[f].normal, a) - P->facets[f].offset;
+        double sb = fs_v3_dot(P->facets[f].normal, b) - P->facets[f].offset;
         double lim_a = f == skip_a ? 1e-9 : -r + 1e-9, lim_b = f == skip_b ? 1e-9 : -r + 1e-9;
         if (sa > lim_a || sb > lim_b) return false;
         /* a door node stands on its facet: the segment may only leave the door perpendicularly enough
          * for the body to clear the door frame; the patch clearance check at the node covers that */
     }
-    double L = nav__dist(a, b);
+    double L = fs_v3_dist(a, b);
     int ns = (int)ceil(L / 0.05) + 1;
     for (int o = P->first_object; o < P->first_object + P->object_count; o++) {
         const fs_object *ob = &w->objects[o];
@@ -122,24 +122,24 @@ static bool path__in_patch(const fs_world *w, const fs_door *D, const double n[3
 {
     if (w->m == 2) {
         double ab[3], ax[3];
-        nav__sub(D->patch[1], D->patch[0], ab);
-        nav__sub(x, D->patch[0], ax);
-        double L = nav__len(ab), u = nav__dot(ax, ab) / L;
+        fs_v3_sub(D->patch[1], D->patch[0], ab);
+        fs_v3_sub(x, D->patch[0], ax);
+        double L = fs_v3_len(ab), u = fs_v3_dot(ax, ab) / L;
         return u >= margin && u <= L - margin;
     }
     double cen[3] = { 0, 0, 0 };
-    for (int i = 0; i < D->npatch; i++) nav__add(cen, D->patch[i], cen);
-    nav__scale(cen, 1.0 / D->npatch);
+    for (int i = 0; i < D->npatch; i++) fs_v3_add(cen, D->patch[i], cen);
+    fs_v3_scale(cen, 1.0 / D->npatch, cen);
     for (int i = 0; i < D->npatch; i++) {
         const double *a = D->patch[i], *b = D->patch[(i + 1) % D->npatch];
         double e[3], in[3], rc[3], ra[3];
-        nav__sub(b, a, e);
-        nav__cross(n, e, in);
-        nav__normalize(in);
-        nav__sub(cen, a, rc);
-        if (nav__dot(in, rc) < 0) nav__scale(in, -1.0);
-        nav__sub(x, a, ra);
-        if (nav__dot(in, ra) < margin - 1e-9) return false;
+        fs_v3_sub(b, a, e);
+        fs_v3_cross(n, e, in);
+        fs_v3_normalize(in);
+        fs_v3_sub(cen, a, rc);
+        if (fs_v3_dot(in, rc) < 0) fs_v3_scale(in, -1.0, in);
+        fs_v3_sub(x, a, ra);
+        if (fs_v3_dot(in, ra) < margin - 1e-9) return false;
     }
     return true;
 }
@@ -160,26 +160,26 @@ static bool path__door_nodes(fs_nav_graph *g, int di)
     const double *n = A->facets[D->facet].normal;
     double t[3], base[3];
     if (w->m == 2) {
-        nav__sub(D->patch[1], D->patch[0], t);
-        nav__normalize(t);
-        nav__copy(base, D->patch[0]);
+        fs_v3_sub(D->patch[1], D->patch[0], t);
+        fs_v3_normalize(t);
+        fs_v3_copy(base, D->patch[0]);
     } else {
         if (fabs(n[2]) > 0.1) return true; /* a door in a floor or ceiling is not walked through */
         double z[3] = { 0, 0, 1 };
-        nav__cross(n, z, t);
-        nav__normalize(t);
+        fs_v3_cross(n, z, t);
+        fs_v3_normalize(t);
         double zb = INFINITY, zt = -INFINITY;
         for (int i = 0; i < D->npatch; i++) { zb = fmin(zb, D->patch[i][2]); zt = fmax(zt, D->patch[i][2]); }
         double zf = path__floor_z(w, D->from);
         if (zb > zf + 0.05 || zt - zb < 2 * r + 2 * hover) return true; /* a window, or too low to pass */
-        nav__copy(base, D->patch[0]);
+        fs_v3_copy(base, D->patch[0]);
         base[2] = zf + r + hover;
     }
     double smin = INFINITY, smax = -INFINITY;
     for (int i = 0; i < D->npatch; i++) {
         double rel[3];
-        nav__sub(D->patch[i], base, rel);
-        double s = nav__dot(rel, t);
+        fs_v3_sub(D->patch[i], base, rel);
+        double s = fs_v3_dot(rel, t);
         smin = fmin(smin, s);
         smax = fmax(smax, s);
     }
@@ -190,12 +190,12 @@ static bool path__door_nodes(fs_nav_graph *g, int di)
         double s = k == 1 ? 0.5 * (lo + hi) : lo + (hi - lo) * i / (k - 1);
         fs_nav_node nd = { .room = D->from, .room2 = D->to, .door = di };
         double rel[3];
-        nav__mad(base, t, s, nd.pos);
+        fs_v3_mad(base, t, s, nd.pos);
         /* onto the facet plane exactly */
-        nav__sub(nd.pos, D->patch[0], rel);
-        nav__mad(nd.pos, n, -nav__dot(rel, n), nd.pos);
+        fs_v3_sub(nd.pos, D->patch[0], rel);
+        fs_v3_mad(nd.pos, n, -fs_v3_dot(rel, n), nd.pos);
         double inpatch[3];
-        nav__copy(inpatch, nd.pos);
+        fs_v3_copy(inpatch, nd.pos);
         if (w->m == 3 && !path__in_patch(w, D, n, inpatch, r)) continue;
         fs_door_map_point(D, nd.pos, nd.pos2);
         int fb = path__floor_facet(w, D->to);
@@ -212,8 +212,8 @@ static bool path__door_nodes(fs_nav_graph *g, int di)
             /* a door from a room back into itself: one node per side (the same room holds both), tied
              * by a crossing of length 0, so the walk through the door is an edge like any other */
             fs_nav_node side = { .room = D->to, .room2 = D->from, .door = D->twin };
-            nav__copy(side.pos, nd.pos2);
-            nav__copy(side.pos2, nd.pos);
+            fs_v3_copy(side.pos, nd.pos2);
+            fs_v3_copy(side.pos2, nd.pos);
             if (!path__push_node(g, &side)) return false;
             g->ndoor_nodes++;
         }
@@ -272,7 +272,7 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
         for (int j = 0; j <= ny; j++)
             for (int i = 0; i <= nx; i++) {
                 fs_nav_node nd = { .room = room, .room2 = -1, .door = -1 };
-                nav__set(nd.pos, ox + i * p.cell, oy + j * p.cell, z);
+                fs_v3_set(nd.pos, ox + i * p.cell, oy + j * p.cell, z);
                 if (!path__point_clear(w, room, nd.pos, r, -1, ff)) continue;
                 if (w->m == 3 && fs_polytope_sdist(P, nd.pos) > 0) continue;
                 if (w->m == 3) {
@@ -306,7 +306,7 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
             for (int y = x + 1; y < g->room_first[room + 1]; y++) {
                 int i = g->room_nodes[x], j = g->room_nodes[y];
                 const double *a = path__pos_in(g, i, room), *b = path__pos_in(g, j, room);
-                double c = nav__dist(a, b);
+                double c = fs_v3_dist(a, b);
                 if (c > p.connect || c < 1e-12) continue;
                 if (!path__segment_clear(w, room, a, b, r, path__facet_of(g, i, room), path__facet_of(g, j, room))) continue;
                 if (nedges == cap_edges) {
@@ -322,7 +322,7 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
     for (int i = 0; i + 1 < g->nnodes; i++) {
         const fs_nav_node *x = &g->nodes[i], *y = &g->nodes[i + 1];
         if (x->door < 0 || x->room != x->room2 || y->door != w->doors[x->door].twin || y->room != x->room) continue;
-        if (nav__dist(x->pos, y->pos2) > 1e-12) continue;
+        if (fs_v3_dist(x->pos, y->pos2) > 1e-12) continue;
         if (nedges == cap_edges) {
             cap_edges = cap_edges ? 2 * cap_edges : 1024;
             path__edge *q = realloc(edges, sizeof *q * (size_t)cap_edges);
@@ -419,7 +419,7 @@ int fs_nav_graph_nearest(const fs_nav_graph *g, int room, const double pos[3])
         int i = g->room_nodes[x];
         const double *q = path__pos_in(g, i, room);
         /* prefer well-connected nodes: a node cut off in a pocket by an object counts as farther */
-        double d = nav__dist(q, pos) + (g->comp_size[g->comp[i]] * 4 < g->nnodes ? 100.0 : 0.0);
+        double d = fs_v3_dist(q, pos) + (g->comp_size[g->comp[i]] * 4 < g->nnodes ? 100.0 : 0.0);
         if (d < ad) { ad = d; any = i; }
         if (d >= bd) continue;
         const fs_polytope *P = &g->w->polytopes[room];
@@ -553,13 +553,13 @@ static fs_status path__stand(const fs_nav_graph *g, int room, const double x[3],
         for (int k = 0; k < 3; k++) ext = fmax(ext, fabs(P->verts[i][k] - P->centroid[k]));
     double tol = 1e-6 * fmax(ext, 1.0);
     for (int f = 0; f < P->nfacets; f++) {
-        double sd = nav__dot(P->facets[f].normal, x) - P->facets[f].offset;
+        double sd = fs_v3_dot(P->facets[f].normal, x) - P->facets[f].offset;
         if (sd > tol)
             return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s is outside room \"%s\": %.6g beyond its facet %d", what, pt,
                                 P->name, sd, f);
     }
     int ff = path__floor_facet(w, room);
-    nav__copy(out, x);
+    fs_v3_copy(out, x);
     if (w->m == 3) {
         if (ff < 0) return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s: room \"%s\" has no floor to walk on", what, pt, P->name);
         double fl[3] = { x[0], x[1], path__floor_z(w, room) };
@@ -571,11 +571,11 @@ static fs_status path__stand(const fs_nav_graph *g, int room, const double x[3],
     double r = g->gp.radius;
     for (int f = 0; f < P->nfacets; f++) {
         if (f == ff) continue;
-        double sd = nav__dot(P->facets[f].normal, out) - P->facets[f].offset;
+        double sd = fs_v3_dot(P->facets[f].normal, out) - P->facets[f].offset;
         if (sd > -r + 1e-9) {
             /* the body stands wholly in its room, as the graph's nodes do (a door node is on the patch) */
             double proj[3];
-            nav__mad(out, P->facets[f].normal, -sd, proj);
+            fs_v3_mad(out, P->facets[f].normal, -sd, proj);
             bool door = fs_world_door_at(w, room, f, proj, 1e-6) >= 0;
             return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\": a body of radius %.3g there overlaps facet %d "
                                 "(%.3g from it)%s", what, pt, P->name, r, f, -sd,
@@ -614,14 +614,14 @@ fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int 
     for (int x = g->room_first[room_a]; x < g->room_first[room_a + 1]; x++) {
         int i = g->room_nodes[x];
         const double *q = path__pos_in(g, i, room_a);
-        if (path__segment_clear(w, room_a, start, q, r, -1, path__facet_of(g, i, room_a))) leg_s[i] = nav__dist(start, q);
+        if (path__segment_clear(w, room_a, start, q, r, -1, path__facet_of(g, i, room_a))) leg_s[i] = fs_v3_dist(start, q);
     }
     for (int x = g->room_first[room_b]; x < g->room_first[room_b + 1]; x++) {
         int i = g->room_nodes[x];
         const double *q = path__pos_in(g, i, room_b);
-        if (path__segment_clear(w, room_b, q, goal, r, path__facet_of(g, i, room_b), -1)) leg_t[i] = nav__dist(q, goal);
+        if (path__segment_clear(w, room_b, q, goal, r, path__facet_of(g, i, room_b), -1)) leg_t[i] = fs_v3_dist(q, goal);
     }
-    double direct = room_a == room_b && path__segment_clear(w, room_a, start, goal, r, -1, -1) ? nav__dist(start, goal) : INFINITY;
+    double direct = room_a == room_b && path__segment_clear(w, room_a, start, goal, r, -1, -1) ? fs_v3_dist(start, goal) : INFINITY;
     bool astar = algo == FS_NAV_ASTAR && g->heur;
     out->used_heuristic = astar;
     fs_vec gimg = astar ? fs_pose_point(w, room_b, goal) : fs_vzero();
@@ -704,7 +704,7 @@ static int agent__side(const fs_nav_node *d, int room, const double x[3])
     if (d->room == room && d->room2 != room) return 0;
     if (d->room2 == room && d->room != room) return 1;
     if (d->room != room) return -1;
-    return nav__dist(x, d->pos) <= nav__dist(x, d->pos2) ? 0 : 1;
+    return fs_v3_dist(x, d->pos) <= fs_v3_dist(x, d->pos2) ? 0 : 1;
 }
 
 void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_body_params *bp, fs_nav_input *out)
@@ -743,20 +743,20 @@ void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_bod
                 if (b->crossings > a->mark_crossings) { a->next++; continue; }
                 const fs_door *D = &w->doors[arrive == 0 ? nd->door : w->doors[nd->door].twin];
                 const double *n = w->polytopes[D->from].facets[D->facet].normal;
-                nav__mad(dp, n, 0.5, q);
+                fs_v3_mad(dp, n, 0.5, q);
                 reach = -1;
             } else {
-                nav__copy(q, dp);
+                fs_v3_copy(q, dp);
             }
         } else {
             if (nd->room != b->room) {
                 out->fwd = (float)a->speed; /* crossing a door towards it: keep going */
                 return;
             }
-            nav__copy(q, nd->pos);
+            fs_v3_copy(q, nd->pos);
         }
         double d[3] = { q[0] - b->pos[0], q[1] - b->pos[1], 0 };
-        double dist = nav__len(d);
+        double dist = fs_v3_len(d);
         if (dist < reach) { a->next++; continue; }
         double cr = b->fwd[0] * d[1] - b->fwd[1] * d[0], dt = b->fwd[0] * d[0] + b->fwd[1] * d[1];
         double ang = atan2(cr, dt);

@@ -23,18 +23,18 @@ double fs_nav_poly_l2_lower(const fs_world *w, int poly, fs_vec c)
         else h2 += s * s;
     }
     double out = 0;
-    for (int f = 0; f < P->nfacets; f++) out = fmax(out, nav__dot(P->facets[f].normal, x0) - P->facets[f].offset);
+    for (int f = 0; f < P->nfacets; f++) out = fmax(out, fs_v3_dot(P->facets[f].normal, x0) - P->facets[f].offset);
     return sqrt(h2 + out * out);
 }
 
 /* Radius of a door patch's bounding sphere about its centroid. */
 static void stream__patch_sphere(const fs_door *D, double c[3], double *r)
 {
-    nav__set(c, 0, 0, 0);
-    for (int i = 0; i < D->npatch; i++) nav__add(c, D->patch[i], c);
-    nav__scale(c, 1.0 / D->npatch);
+    fs_v3_set(c, 0, 0, 0);
+    for (int i = 0; i < D->npatch; i++) fs_v3_add(c, D->patch[i], c);
+    fs_v3_scale(c, 1.0 / D->npatch, c);
     *r = 0;
-    for (int i = 0; i < D->npatch; i++) *r = fmax(*r, nav__dist(c, D->patch[i]));
+    for (int i = 0; i < D->npatch; i++) *r = fmax(*r, fs_v3_dist(c, D->patch[i]));
 }
 
 int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double budget, uint8_t *mask)
@@ -61,7 +61,7 @@ int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double bud
         if (w->doors[d].from == poly) {
             double cc[3], r;
             stream__patch_sphere(&w->doors[d], cc, &r);
-            best[d] = fmax(0.0, nav__dist(pos, cc) - r);
+            best[d] = fmax(0.0, fs_v3_dist(pos, cc) - r);
         }
     }
     mask[poly] = 1;
@@ -81,7 +81,7 @@ int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double bud
             if (w->doors[e].from != D->to || done[e]) continue;
             double cc[3], r;
             stream__patch_sphere(&w->doors[e], cc, &r);
-            double nd = best[u] + fmax(0.0, nav__dist(ce, cc) - r - re);
+            double nd = best[u] + fmax(0.0, fs_v3_dist(ce, cc) - r - re);
             if (nd < best[e]) best[e] = nd;
         }
     }

@@ -1,5 +1,5 @@
 /* fs_plot.c - see fs_plot.h. The font is the classic 5x7 dot-matrix set, one byte per row, bit 4
- * leftmost. */
+ * leftmost; the game's HUD uses the same one (fs_font_rows). */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -22,14 +22,21 @@ static const struct { char c; uint8_t r[7]; } font[] = {
     {'%',{24,25,2,4,8,19,3}}, {'=',{0,0,31,0,31,0,0}}, {'_',{0,0,0,0,0,0,31}}, {'^',{4,10,17,0,0,0,0}},
     {'[',{14,8,8,8,8,8,14}}, {']',{14,2,2,2,2,2,14}}, {'#',{10,10,31,10,31,10,10}}, {'*',{0,4,21,14,21,4,0}},
     {'<',{2,4,8,16,8,4,2}}, {'>',{8,4,2,1,2,4,8}}, {'!',{4,4,4,4,4,0,4}}, {'?',{14,17,1,2,4,0,4}},
-    {'\'',{4,4,8,0,0,0,0}}, {'"',{10,10,0,0,0,0,0}},
+    {'\'',{4,4,8,0,0,0,0}}, {'"',{10,10,0,0,0,0,0}}, {' ',{0,0,0,0,0,0,0}}, {'|',{4,4,4,4,4,4,4}},
+    {'x',{0,0,17,10,4,10,17}},   /* the one lower-case glyph: "640x360" in the HUD */
 };
 
+const uint8_t *fs_font_rows(char ch)
+{
+    for (size_t i = 0; i < sizeof font / sizeof font[0]; i++) if (font[i].c == ch) return font[i].r;
+    return NULL;
+}
+
+/* The canvas draws lower case as capitals (a blank for a character without a glyph). */
 static const uint8_t *glyph(char ch)
 {
     if (ch >= 'a' && ch <= 'z') ch = (char)(ch - 'a' + 'A');
-    for (size_t i = 0; i < sizeof font / sizeof font[0]; i++) if (font[i].c == ch) return font[i].r;
-    return NULL;
+    return fs_font_rows(ch);
 }
 
 fs_canvas *fs_canvas_create(int w, int h, uint32_t bg)

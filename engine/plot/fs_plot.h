@@ -19,6 +19,10 @@ void fs_canvas_polygon(fs_canvas *c, int n, const double *xy, uint32_t color, do
 /* Text in the built-in 5x7 font (ASCII 32..126, lower case drawn as upper), scale >= 1. Returns the width. */
 int fs_canvas_text(fs_canvas *c, int x, int y, const char *s, uint32_t color, int scale);
 int fs_canvas_text_width(const char *s, int scale);
+/* The built-in font itself: the 7 rows of character c (bit 4 the leftmost of 5 columns), NULL when
+ * there is no glyph for exactly c (lower case has only 'x'; callers map the rest to capitals). The
+ * game's HUD (game/play, drawn on the device by present.comp) uses the same glyphs. */
+const uint8_t *fs_font_rows(char c);
 /* Vertical text (rotated 90 degrees counter-clockwise), for y axis labels. */
 void fs_canvas_text_up(fs_canvas *c, int x, int y, const char *s, uint32_t color, int scale);
 

@@ -9,18 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* ---------------------------------------------------------------- small 3-vector helpers */
-
-static double v3dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static void v3sub(const double a[3], const double b[3], double o[3]) { o[0] = a[0] - b[0]; o[1] = a[1] - b[1]; o[2] = a[2] - b[2]; }
-static void v3cross(const double a[3], const double b[3], double o[3])
-{
-    double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
-    o[0] = x; o[1] = y; o[2] = z;
-}
-static double v3len(const double a[3]) { return sqrt(v3dot(a, a)); }
-static void v3copy(double o[3], const double a[3]) { o[0] = a[0]; o[1] = a[1]; o[2] = a[2]; }
-static bool v3finite(const double a[3]) { return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]); }
+#include "fs_vec3.h"
 
 /* ---------------------------------------------------------------- create / destroy */
 
@@ -188,13 +177,13 @@ fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const
         return fs_error_set(err, nfacets > FS_MAX_FACETS ? FS_ERR_LIMIT : FS_ERR_VALUE,
                             "a polytope needs %d to FS_MAX_FACETS = %d facets, found %d", m + 1, FS_MAX_FACETS, nfacets);
     for (int i = 0; i < nverts; i++)
-        if (!v3finite(verts[i]))
+        if (!fs_v3_finite(verts[i]))
             return fs_error_set(err, FS_ERR_VALUE, "vertex %d is not finite", i);
     fs_polytope tmp;
     memset(&tmp, 0, sizeof tmp);
     tmp.nverts = nverts;
     for (int i = 0; i < nverts; i++) {
-        v3copy(tmp.verts[i], verts[i]);
+        fs_v3_copy(tmp.verts[i], verts[i]);
         if (m == 2) tmp.verts[i][2] = 0.0;
         for (int k = 0; k < 3; k++) tmp.centroid[k] += tmp.verts[i][k] / nverts;
     }
@@ -232,23 +221,23 @@ fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const
             nrm[0] = b[1] - a[1];
             nrm[1] = -(b[0] - a[0]);
         }
-        double len = v3len(nrm);
+        double len = fs_v3_len(nrm);
         if (len < 1e-12 * ext * ext)
             return fs_error_set(err, FS_ERR_GEOMETRY, "facet %d is degenerate (zero area)", f);
         for (int q = 0; q < 3; q++) nrm[q] /= len;
         double toc[3];
-        v3sub(tmp.centroid, c, toc);
-        if (v3dot(nrm, toc) > 0)
+        fs_v3_sub(tmp.centroid, c, toc);
+        if (fs_v3_dot(nrm, toc) > 0)
             for (int q = 0; q < 3; q++) nrm[q] = -nrm[q];
-        v3copy(fa->normal, nrm);
-        fa->offset = v3dot(nrm, c);
+        fs_v3_copy(fa->normal, nrm);
+        fa->offset = fs_v3_dot(nrm, c);
         for (int j = 0; j < k; j++) {
-            double dev = v3dot(nrm, tmp.verts[fa->verts[j]]) - fa->offset;
+            double dev = fs_v3_dot(nrm, tmp.verts[fa->verts[j]]) - fa->offset;
             if (fabs(dev) > tol)
                 return fs_error_set(err, FS_ERR_GEOMETRY, "facet %d is not planar: vertex %d is %.3g off its plane", f, fa->verts[j], dev);
         }
         for (int i = 0; i < nverts; i++) {
-            double dev = v3dot(nrm, tmp.verts[i]) - fa->offset;
+            double dev = fs_v3_dot(nrm, tmp.verts[i]) - fa->offset;
             if (dev > tol)
                 return fs_error_set(err, FS_ERR_GEOMETRY,
                                     "polytope is not convex: vertex %d lies %.3g outside the plane of facet %d", i, dev, f);
@@ -343,11 +332,11 @@ static bool world__in_polygon(int k, const double (*pts)[3], const double nrm[3]
     int pos = 0, neg = 0;
     for (int i = 0; i < k; i++) {
         double e[3], r[3], c[3];
-        v3sub(pts[(i + 1) % k], pts[i], e);
-        v3sub(x, pts[i], r);
-        v3cross(e, r, c);
-        double el = v3len(e);
-        double s = v3dot(c, nrm) / (el > 0 ? el : 1.0); /* signed distance from the edge line */
+        fs_v3_sub(pts[(i + 1) % k], pts[i], e);
+        fs_v3_sub(x, pts[i], r);
+        fs_v3_cross(e, r, c);
+        double el = fs_v3_len(e);
+        double s = fs_v3_dot(c, nrm) / (el > 0 ? el : 1.0); /* signed distance from the edge line */
         if (s > tol) pos++;
         else if (s < -tol) neg++;
     }
@@ -357,21 +346,21 @@ static bool world__in_polygon(int k, const double (*pts)[3], const double nrm[3]
 static bool world__on_segment(const double a[3], const double b[3], const double x[3], double tol)
 {
     double e[3], r[3];
-    v3sub(b, a, e);
-    v3sub(x, a, r);
-    double el2 = v3dot(e, e);
-    double t = v3dot(r, e) / el2;
+    fs_v3_sub(b, a, e);
+    fs_v3_sub(x, a, r);
+    double el2 = fs_v3_dot(e, e);
+    double t = fs_v3_dot(r, e) / el2;
     double el = sqrt(el2);
     if (t < -tol / el || t > 1 + tol / el) return false;
     double perp[3] = { r[0] - t * e[0], r[1] - t * e[1], r[2] - t * e[2] };
-    return v3len(perp) <= tol;
+    return fs_v3_len(perp) <= tol;
 }
 
 static bool world__same_point(const double a[3], const double b[3], double tol)
 {
     double d[3];
-    v3sub(a, b, d);
-    return v3len(d) <= tol;
+    fs_v3_sub(a, b, d);
+    return fs_v3_len(d) <= tol;
 }
 
 /* Validate one patch against its facet; fills pts (whole facet when given NULL). */
@@ -383,7 +372,7 @@ static fs_status world__patch(const fs_world *w, const fs_polytope *p, int f, in
     double tol = 1e-6 * polytope__extent(p);
     if (!pin) {
         *out_n = fa->nverts;
-        for (int j = 0; j < fa->nverts; j++) v3copy(pts[j], p->verts[fa->verts[j]]);
+        for (int j = 0; j < fa->nverts; j++) fs_v3_copy(pts[j], p->verts[fa->verts[j]]);
         return FS_OK;
     }
     if (np > FS_MAX_PATCH_VERTS)
@@ -391,17 +380,17 @@ static fs_status world__patch(const fs_world *w, const fs_polytope *p, int f, in
     if ((m == 3 && np < 3) || (m == 2 && np != 2))
         return fs_error_set(err, FS_ERR_VALUE, "door side %s: patch needs %s vertices, found %d", side, m == 3 ? "at least 3" : "exactly 2", np);
     for (int j = 0; j < np; j++) {
-        if (!v3finite(pin[j])) return fs_error_set(err, FS_ERR_VALUE, "door side %s: patch vertex %d is not finite", side, j);
-        v3copy(pts[j], pin[j]);
+        if (!fs_v3_finite(pin[j])) return fs_error_set(err, FS_ERR_VALUE, "door side %s: patch vertex %d is not finite", side, j);
+        fs_v3_copy(pts[j], pin[j]);
         if (m == 2) pts[j][2] = 0;
-        double dev = v3dot(fa->normal, pts[j]) - fa->offset;
+        double dev = fs_v3_dot(fa->normal, pts[j]) - fa->offset;
         if (fabs(dev) > tol)
             return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch vertex %d is %.6g off the plane of facet %d of \"%s\"",
                                 side, j, dev, f, p->name);
         bool inside;
         if (m == 3) {
             double fpts[FS_MAX_FACET_VERTS][3];
-            for (int q = 0; q < fa->nverts; q++) v3copy(fpts[q], p->verts[fa->verts[q]]);
+            for (int q = 0; q < fa->nverts; q++) fs_v3_copy(fpts[q], p->verts[fa->verts[q]]);
             inside = world__in_polygon(fa->nverts, (const double (*)[3])fpts, fa->normal, pts[j], tol);
         } else {
             inside = world__on_segment(p->verts[fa->verts[0]], p->verts[fa->verts[1]], pts[j], tol);
@@ -416,17 +405,17 @@ static fs_status world__patch(const fs_world *w, const fs_polytope *p, int f, in
         double area = 0;
         for (int j = 0; j < np; j++) {
             double e1[3], e2[3], c[3];
-            v3sub(pts[(j + 1) % np], pts[j], e1);
-            v3sub(pts[(j + 2) % np], pts[(j + 1) % np], e2);
-            v3cross(e1, e2, c);
-            double s = v3dot(c, fa->normal);
+            fs_v3_sub(pts[(j + 1) % np], pts[j], e1);
+            fs_v3_sub(pts[(j + 2) % np], pts[(j + 1) % np], e2);
+            fs_v3_cross(e1, e2, c);
+            double s = fs_v3_dot(c, fa->normal);
             if (s > tol * tol) pos++;
             else if (s < -tol * tol) neg++;
             double r1[3], r2[3], c2[3];
-            v3sub(pts[j], pts[0], r1);
-            v3sub(pts[(j + 1) % np], pts[0], r2);
-            v3cross(r1, r2, c2);
-            area += 0.5 * v3dot(c2, fa->normal);
+            fs_v3_sub(pts[j], pts[0], r1);
+            fs_v3_sub(pts[(j + 1) % np], pts[0], r2);
+            fs_v3_cross(r1, r2, c2);
+            area += 0.5 * fs_v3_dot(c2, fa->normal);
         }
         if (pos && neg) return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch is not convex (or its vertices are out of order)", side);
         if (fabs(area) < tol * tol) return fs_error_set(err, FS_ERR_GEOMETRY, "door side %s: patch has zero area", side);
@@ -508,7 +497,7 @@ fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*
     d0->from = a; d0->facet = fa; d0->to = b; d0->to_facet = fb; d0->twin = w->ndoors + 1;
     d1->from = b; d1->facet = fb; d1->to = a; d1->to_facet = fa; d1->twin = w->ndoors;
     d0->npatch = d1->npatch = na;
-    for (int i = 0; i < na; i++) { v3copy(d0->patch[i], PA[i]); v3copy(d1->patch[i], PB[i]); }
+    for (int i = 0; i < na; i++) { fs_v3_copy(d0->patch[i], PA[i]); fs_v3_copy(d1->patch[i], PB[i]); }
     d0->residual = d1->residual = resid;
     door__set_xform(d0, m, &q, t);
     fs_mat qt = fs_mtranspose(m, m, &q);
@@ -553,8 +542,8 @@ fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], c
     }
     fs_object *o = world__push_obj(w, FS_OBJ_BOX, poly, material, name);
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
-    v3copy(o->bmin, bmin);
-    v3copy(o->bmax, bmax);
+    fs_v3_copy(o->bmin, bmin);
+    fs_v3_copy(o->bmax, bmax);
     if (w->m == 2) { o->bmin[2] = -0.5; o->bmax[2] = 0.5; } /* 2-manifold rays stay at z = 0 */
     for (int k = 0; k < 3; k++) o->center[k] = 0.5 * (o->bmin[k] + o->bmax[k]);
     return FS_OK;
@@ -565,11 +554,11 @@ fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], dou
 {
     fs_status s = world__check_obj(w, poly, material, err);
     if (s) return s;
-    if (!v3finite(center)) return fs_error_set(err, FS_ERR_VALUE, "sphere centre is not finite");
+    if (!fs_v3_finite(center)) return fs_error_set(err, FS_ERR_VALUE, "sphere centre is not finite");
     if (!isfinite(radius) || radius <= 0) return fs_error_set(err, FS_ERR_VALUE, "sphere radius must be positive, found %g", radius);
     fs_object *o = world__push_obj(w, FS_OBJ_SPHERE, poly, material, name);
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
-    v3copy(o->center, center);
+    fs_v3_copy(o->center, center);
     if (w->m == 2) o->center[2] = 0;
     o->radius = radius;
     for (int k = 0; k < 3; k++) { o->bmin[k] = o->center[k] - radius; o->bmax[k] = o->center[k] + radius; }
@@ -587,7 +576,7 @@ fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*ve
         return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_TRIANGLES = %d triangles in the level (%d so far + %d)",
                             FS_MAX_TRIANGLES, w->ntris, ntris);
     for (int i = 0; i < nverts; i++)
-        if (!v3finite(verts[i])) return fs_error_set(err, FS_ERR_VALUE, "mesh vertex %d is not finite", i);
+        if (!fs_v3_finite(verts[i])) return fs_error_set(err, FS_ERR_VALUE, "mesh vertex %d is not finite", i);
     if (!world__reserve((void **)&w->tris, &w->cap_tris, w->ntris + ntris, sizeof *w->tris))
         return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing triangles");
     double bmin[3] = { INFINITY, INFINITY, INFINITY }, bmax[3] = { -INFINITY, -INFINITY, -INFINITY };
@@ -596,22 +585,22 @@ fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*ve
             int vi = tris[t][j];
             if (vi < 0 || vi >= nverts)
                 return fs_error_set(err, FS_ERR_VALUE, "mesh triangle %d vertex %d: index %d out of range [0, %d)", t, j, vi, nverts);
-            v3copy(w->tris[w->ntris + t].v[j], verts[vi]);
+            fs_v3_copy(w->tris[w->ntris + t].v[j], verts[vi]);
             for (int k = 0; k < 3; k++) { bmin[k] = fmin(bmin[k], verts[vi][k]); bmax[k] = fmax(bmax[k], verts[vi][k]); }
         }
         double e1[3], e2[3], c[3];
-        v3sub(verts[tris[t][1]], verts[tris[t][0]], e1);
-        v3sub(verts[tris[t][2]], verts[tris[t][0]], e2);
-        v3cross(e1, e2, c);
-        if (v3len(c) == 0) return fs_error_set(err, FS_ERR_GEOMETRY, "mesh triangle %d is degenerate (zero area)", t);
+        fs_v3_sub(verts[tris[t][1]], verts[tris[t][0]], e1);
+        fs_v3_sub(verts[tris[t][2]], verts[tris[t][0]], e2);
+        fs_v3_cross(e1, e2, c);
+        if (fs_v3_len(c) == 0) return fs_error_set(err, FS_ERR_GEOMETRY, "mesh triangle %d is degenerate (zero area)", t);
     }
     fs_object *o = world__push_obj(w, FS_OBJ_MESH, poly, material, name);
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
     o->first_tri = w->ntris;
     o->tri_count = ntris;
     w->ntris += ntris;
-    v3copy(o->bmin, bmin);
-    v3copy(o->bmax, bmax);
+    fs_v3_copy(o->bmin, bmin);
+    fs_v3_copy(o->bmax, bmax);
     for (int k = 0; k < 3; k++) o->center[k] = 0.5 * (bmin[k] + bmax[k]);
     return FS_OK;
 }
@@ -621,7 +610,7 @@ fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const f
 {
     if (poly < 0 || poly >= w->npolytopes) return fs_error_set(err, FS_ERR_REFERENCE, "light polytope index %d out of range", poly);
     if (w->nlights >= FS_MAX_LIGHTS) return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_LIGHTS = %d lights", FS_MAX_LIGHTS);
-    if (!v3finite(pos)) return fs_error_set(err, FS_ERR_VALUE, "light position is not finite");
+    if (!fs_v3_finite(pos)) return fs_error_set(err, FS_ERR_VALUE, "light position is not finite");
     if (!isfinite(intensity) || intensity < 0) return fs_error_set(err, FS_ERR_VALUE, "light intensity must be >= 0, found %g", intensity);
     if (!isfinite(falloff) || falloff < 0) return fs_error_set(err, FS_ERR_VALUE, "light falloff must be >= 0, found %g", falloff);
     for (int k = 0; k < 3; k++)
@@ -630,7 +619,7 @@ fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const f
     fs_light *l = &w->lights[w->nlights++];
     memset(l, 0, sizeof *l);
     l->polytope = poly;
-    v3copy(l->pos, pos);
+    fs_v3_copy(l->pos, pos);
     if (w->m == 2) l->pos[2] = 0;
     memcpy(l->color, color, sizeof l->color);
     l->intensity = intensity;
@@ -764,13 +753,13 @@ fs_status fs_world_finalize(fs_world *w, fs_error *err)
     if (c->polytope < 0 || c->polytope >= w->npolytopes) return fs_error_set(err, FS_ERR_VALUE, "the camera has no valid polytope");
     if (fs_polytope_sdist(&w->polytopes[c->polytope], c->pos) > 1e-6 * polytope__extent(&w->polytopes[c->polytope]))
         return fs_error_set(err, FS_ERR_GEOMETRY, "the camera position is outside polytope \"%s\"", w->polytopes[c->polytope].name);
-    double vl = v3len(c->view);
+    double vl = fs_v3_len(c->view);
     if (!(vl > 0) || !isfinite(vl)) return fs_error_set(err, FS_ERR_VALUE, "the camera view direction is zero or not finite");
     if (!(c->fov_deg > 0 && c->fov_deg < 179)) return fs_error_set(err, FS_ERR_VALUE, "camera fov must be in (0, 179) degrees, found %g", c->fov_deg);
     if (w->m == 3) {
         double cr[3];
-        v3cross(c->view, c->up, cr);
-        if (v3len(cr) < 1e-9 * vl * v3len(c->up)) return fs_error_set(err, FS_ERR_VALUE, "the camera up vector is parallel to its view direction");
+        fs_v3_cross(c->view, c->up, cr);
+        if (fs_v3_len(cr) < 1e-9 * vl * fs_v3_len(c->up)) return fs_error_set(err, FS_ERR_VALUE, "the camera up vector is parallel to its view direction");
     }
     fs_camera_orthonormalize(c, w->m);
     if (w->render.max_crossings < 0) return fs_error_set(err, FS_ERR_VALUE, "render.max_crossings must be >= 0");
@@ -781,12 +770,19 @@ fs_status fs_world_finalize(fs_world *w, fs_error *err)
 
 /* ---------------------------------------------------------------- queries */
 
-double fs_polytope_sdist(const fs_polytope *p, const double x[3])
+double fs_polytope_sdist_facet(const fs_polytope *p, const double x[3], int *facet)
 {
     double d = -INFINITY;
-    for (int f = 0; f < p->nfacets; f++) d = fmax(d, v3dot(p->facets[f].normal, x) - p->facets[f].offset);
+    int worst = -1;
+    for (int f = 0; f < p->nfacets; f++) {
+        double s = fs_v3_dot(p->facets[f].normal, x) - p->facets[f].offset;
+        if (s > d) { d = s; worst = f; }
+    }
+    if (facet) *facet = worst;
     return d;
 }
+
+double fs_polytope_sdist(const fs_polytope *p, const double x[3]) { return fs_polytope_sdist_facet(p, x, NULL); }
 
 int fs_polytope_exit(const fs_polytope *p, const double x[3], const double d[3], int skip, double *t)
 {
@@ -794,9 +790,9 @@ int fs_polytope_exit(const fs_polytope *p, const double x[3], const double d[3],
     double bt = INFINITY;
     for (int f = 0; f < p->nfacets; f++) {
         if (f == skip) continue;
-        double dn = v3dot(p->facets[f].normal, d);
+        double dn = fs_v3_dot(p->facets[f].normal, d);
         if (dn <= 0) continue; /* moving away from (or along) this plane: cannot leave through it */
-        double tt = (p->facets[f].offset - v3dot(p->facets[f].normal, x)) / dn;
+        double tt = (p->facets[f].offset - fs_v3_dot(p->facets[f].normal, x)) / dn;
         if (tt < bt) { bt = tt; best = f; }
     }
     if (best >= 0 && bt < 0) bt = 0; /* starting slightly outside: leave at once */
@@ -820,14 +816,14 @@ void fs_door_map_point(const fs_door *d, const double x[3], double out[3])
 {
     double r[3];
     for (int i = 0; i < 3; i++) r[i] = d->xform[i][0] * x[0] + d->xform[i][1] * x[1] + d->xform[i][2] * x[2] + d->xform[i][3];
-    v3copy(out, r);
+    fs_v3_copy(out, r);
 }
 
 void fs_door_map_dir(const fs_door *d, const double v[3], double out[3])
 {
     double r[3];
     for (int i = 0; i < 3; i++) r[i] = d->xform[i][0] * v[0] + d->xform[i][1] * v[1] + d->xform[i][2] * v[2];
-    v3copy(out, r);
+    fs_v3_copy(out, r);
 }
 
 fs_vec fs_pose_point(const fs_world *w, int poly, const double x[3])
@@ -885,19 +881,19 @@ void fs_camera_orthonormalize(fs_camera *c, int m)
         c->up[0] = c->up[1] = 0;
         c->up[2] = 1;
     }
-    double l = v3len(c->view);
+    double l = fs_v3_len(c->view);
     if (l > 0)
         for (int k = 0; k < 3; k++) c->view[k] /= l;
-    double d = v3dot(c->up, c->view);
+    double d = fs_v3_dot(c->up, c->view);
     for (int k = 0; k < 3; k++) c->up[k] -= d * c->view[k];
-    l = v3len(c->up);
+    l = fs_v3_len(c->up);
     if (l > 0)
         for (int k = 0; k < 3; k++) c->up[k] /= l;
 }
 
 void fs_camera_left(const fs_camera *c, double left[3])
 {
-    v3cross(c->up, c->view, left);
+    fs_v3_cross(c->up, c->view, left);
 }
 
 void fs_camera_ray(const fs_camera *c, int m, int width, int height, double px, double py, double dir[3])
@@ -909,6 +905,6 @@ void fs_camera_ray(const fs_camera *c, int m, int width, int height, double px, 
     double tx = m == 3 ? ty * width / height : ty;
     if (m == 2) v = 0;
     for (int k = 0; k < 3; k++) dir[k] = c->view[k] - u * tx * left[k] + v * ty * c->up[k];
-    double l = v3len(dir);
+    double l = fs_v3_len(dir);
     for (int k = 0; k < 3; k++) dir[k] /= l;
 }

@@ -220,6 +220,8 @@ fs_status fs_world_finalize(fs_world *w, fs_error *err);
 /* ---- queries used by tracers, navigation and tests ---- */
 /* Signed distance of local point x to the polytope (negative inside): max over facets of n.x - d. */
 double fs_polytope_sdist(const fs_polytope *p, const double x[3]);
+/* The same, and the facet it is measured from (the first of largest n.x - d; -1 without facets). */
+double fs_polytope_sdist_facet(const fs_polytope *p, const double x[3], int *facet);
 /* Exit of the ray x + t d (t > 0) from the polytope: smallest t over facets whose plane the ray
  * leaves through, skipping facet `skip` (-1 for none). Returns the facet index or -1. */
 int fs_polytope_exit(const fs_polytope *p, const double x[3], const double d[3], int skip, double *t);

@@ -23,18 +23,18 @@
 static bool tri_hit(const fs_tri *t, const double o[3], const double d[3], double *tt)
 {
     double e1[3], e2[3], p[3], s[3], q[3];
-    l3sub(t->v[1], t->v[0], e1);
-    l3sub(t->v[2], t->v[0], e2);
-    l3cross(d, e2, p);
-    double det = l3dot(e1, p);
+    fs_v3_sub(t->v[1], t->v[0], e1);
+    fs_v3_sub(t->v[2], t->v[0], e2);
+    fs_v3_cross(d, e2, p);
+    double det = fs_v3_dot(e1, p);
     if (fabs(det) < 1e-15) return false;
-    l3sub(o, t->v[0], s);
-    double u = l3dot(s, p) / det;
+    fs_v3_sub(o, t->v[0], s);
+    double u = fs_v3_dot(s, p) / det;
     if (u < 0 || u > 1) return false;
-    l3cross(s, e1, q);
-    double v = l3dot(d, q) / det;
+    fs_v3_cross(s, e1, q);
+    double v = fs_v3_dot(d, q) / det;
     if (v < 0 || u + v > 1) return false;
-    *tt = l3dot(e2, q) / det;
+    *tt = fs_v3_dot(e2, q) / det;
     return *tt > 1e-6;
 }
 
@@ -45,7 +45,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
                           int i, int j, float rgb[3])
 {
     double x[3], d[3];
-    l3copy(x, cam->pos);
+    fs_v3_copy(x, cam->pos);
     fs_camera_ray(cam, w->m, W, H, i + 0.5, j + 0.5, d);
     int poly = cam->polytope, skip = -1, crossings = 0;
     double dist = 0;
@@ -62,7 +62,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         }
         if (facet < 0 || dist + te > rs->max_distance) break;
         double xe[3];
-        l3mad(x, d, te, xe);
+        fs_v3_mad(x, d, te, xe);
         int door = fs_world_door_at(w, poly, facet, xe, 1e-6);
         if (door < 0) { kind = 1; index = facet; t = te; break; }
         if (crossings + 1 > rs->max_crossings) break;
@@ -72,9 +72,9 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         double nx[3], nd[3];
         fs_door_map_point(dr, xe, nx);
         fs_door_map_dir(dr, d, nd);
-        double l = l3len(nd);
-        l3scale(nd, 1.0 / l, d);
-        l3copy(x, nx);
+        double l = fs_v3_len(nd);
+        fs_v3_scale(nd, 1.0 / l, d);
+        fs_v3_copy(x, nx);
         poly = dr->to;
         skip = dr->to_facet;
     }
@@ -87,14 +87,14 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         return FS_ID_BACKGROUND;
     }
     double p[3], N[3];
-    l3mad(x, d, t, p);
+    fs_v3_mad(x, d, t, p);
     const fs_polytope *pt = &w->polytopes[poly];
     int mat;
     uint32_t surface, parity = 0;
     double scale;
     if (kind == 1) {
         const fs_facet *f = &pt->facets[index];
-        l3copy(N, f->normal);
+        fs_v3_copy(N, f->normal);
         mat = f->material;
         surface = FS_ID_FACET_BASE + (uint32_t)index;
         scale = w->materials[mat].checker_scale;
@@ -108,7 +108,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         mat = o->material;
         surface = (uint32_t)(index - pt->first_object);
         if (o->kind == FS_OBJ_SPHERE) {
-            l3sub(p, o->center, N);
+            fs_v3_sub(p, o->center, N);
         } else if (o->kind == FS_OBJ_MESH) {
             double best = INFINITY;
             N[0] = 0; N[1] = 0; N[2] = 1;
@@ -118,15 +118,15 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
                 if (tri_hit(tr, x, d, &tk) && tk < best) {
                     double e1[3], e2[3];
                     best = tk;
-                    l3sub(tr->v[1], tr->v[0], e1);
-                    l3sub(tr->v[2], tr->v[0], e2);
-                    l3cross(e1, e2, N);
+                    fs_v3_sub(tr->v[1], tr->v[0], e1);
+                    fs_v3_sub(tr->v[2], tr->v[0], e2);
+                    fs_v3_cross(e1, e2, N);
                 }
             }
         } else {
             double bmin[3], bmax[3];
-            l3copy(bmin, o->bmin);
-            l3copy(bmax, o->bmax);
+            fs_v3_copy(bmin, o->bmin);
+            fs_v3_copy(bmax, o->bmax);
             if (w->m == 2) { bmin[2] = -1; bmax[2] = 1; }
             double best = INFINITY;
             for (int k = 0; k < 3; k++) {
@@ -135,17 +135,17 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
                 if (dm < best) { best = dm; N[0] = N[1] = N[2] = 0; N[k] = dl < dh ? -1 : 1; }
             }
         }
-        double l = l3len(N);
-        l3scale(N, 1.0 / l, N);
+        double l = fs_v3_len(N);
+        fs_v3_scale(N, 1.0 / l, N);
         scale = w->materials[mat].checker_scale;
         if (scale > 0) {
             /* docs/shading.md: at the hit moved 1e-3 cells into the object (against the normal facing the ray) */
-            double sg = l3dot(N, d) > 0 ? 1 : -1, q[3];
+            double sg = fs_v3_dot(N, d) > 0 ? 1 : -1, q[3];
             for (int k = 0; k < 3; k++) q[k] = p[k] + 1e-3 * scale * sg * N[k];
             parity = (checker2(q[0], q[1], scale) + (uint32_t)(long)floor(q[2] / scale)) & 1u;
         }
     }
-    if (l3dot(N, d) > 0) l3scale(N, -1, N);
+    if (fs_v3_dot(N, d) > 0) fs_v3_scale(N, -1, N);
     const fs_material *M = &w->materials[mat];
     const float *kd = parity ? M->checker_color : M->diffuse;
     double c[3];
@@ -157,15 +157,15 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         if (fs_light_visible(w, lp, path, poly, p, N, Ip, &dl) != FS_LIGHT_LIT) continue;
         if (k < 4) mask |= 1u << k;
         double o[3], L[3];
-        l3mad(p, N, FS_LIGHT_SHADOW_OFFSET, o);
-        l3sub(Ip, o, L);
-        l3scale(L, 1.0 / l3len(L), L);
-        double ndl = l3dot(N, L);
+        fs_v3_mad(p, N, FS_LIGHT_SHADOW_OFFSET, o);
+        fs_v3_sub(Ip, o, L);
+        fs_v3_scale(L, 1.0 / fs_v3_len(L), L);
+        double ndl = fs_v3_dot(N, L);
         const fs_light *li = &w->lights[lp->paths[path].light];
         double att = li->intensity / (1.0 + li->falloff * dl * dl);
         double R[3], V[3];
         for (int q = 0; q < 3; q++) { R[q] = 2 * ndl * N[q] - L[q]; V[q] = -d[q]; }
-        double rv = l3dot(R, V);
+        double rv = fs_v3_dot(R, V);
         if (rv < 0) rv = 0;
         double spec = rv > 0 ? pow(rv, M->shininess) : (M->shininess == 0 ? 1.0 : 0.0);
         for (int q = 0; q < 3; q++) c[q] += li->color[q] * att * (kd[q] * ndl + M->specular[q] * spec);

@@ -110,14 +110,12 @@ static fs_light_paths *build(const fs_world *w, fs_light_method method, int rays
 }
 
 /* Invariants every path set satisfies: door chains connect, unfolding is the composition of the
- * door maps, the packed copies agree, groups are contiguous. */
+ * door maps, groups are contiguous (the GPU packing is checked in tests/gpu/test_gpu_pack.c). */
 static void check_invariants(const fs_world *w, const fs_light_paths *lp)
 {
     int acc = 0;
     for (int p = 0; p < w->npolytopes; p++) {
         CHECK_EQ_INT(lp->poly_first[p], acc);
-        CHECK_EQ_INT(lp->gpu_ranges[p].first, (uint32_t)lp->poly_first[p]);
-        CHECK_EQ_INT(lp->gpu_ranges[p].count, (uint32_t)lp->poly_count[p]);
         acc += lp->poly_count[p];
     }
     CHECK_EQ_INT(acc, lp->npaths);
@@ -131,17 +129,9 @@ static void check_invariants(const fs_world *w, const fs_light_paths *lp)
             CHECK_EQ_INT(D->from, poly);
             fs_door_map_point(D, x, x);
             poly = D->to;
-            CHECK_EQ_INT(lp->gpu_walk_doors[p->first_door + p->door_count - 1 - j], D->twin);
         }
         CHECK_EQ_INT(poly, p->polytope);
-        for (int k = 0; k < 3; k++) {
-            CHECK_NEAR(x[k], p->light_pos[k], 1e-9);
-            CHECK_NEAR(lp->gpu_paths[i].light_pos[k], p->light_pos[k], 1e-5 * (1 + fabs(p->light_pos[k])));
-        }
-        CHECK_EQ_INT(lp->gpu_paths[i].polytope, (uint32_t)p->polytope);
-        CHECK_EQ_INT(lp->gpu_paths[i].light, (uint32_t)p->light);
-        CHECK_EQ_INT(lp->gpu_paths[i].first_door, (uint32_t)p->first_door);
-        CHECK_EQ_INT(lp->gpu_paths[i].door_count, (uint32_t)p->door_count);
+        for (int k = 0; k < 3; k++) CHECK_NEAR(x[k], p->light_pos[k], 1e-9);
         CHECK(p->door_count <= lp->max_crossings);
         CHECK(p->reach <= lp->max_distance);
         CHECK(fs_light_paths_find(lp, p->polytope, p->light, p->door_count, lp->doors + p->first_door) == i);

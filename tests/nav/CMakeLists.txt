@@ -13,7 +13,7 @@ if(TARGET fs_gpu AND TARGET glfw)
   file(GLOB NAV_PLAY_SOURCES ${FS_ROOT}/game/play/*.c)
   add_executable(nav_play_driver play_driver.c ${FS_ROOT}/game/cmd_play.c ${NAV_PLAY_SOURCES})
   target_include_directories(nav_play_driver PRIVATE ${FS_ROOT}/game)
-  target_link_libraries(nav_play_driver PRIVATE fs_nav fs_level fs_gpu fs_image fs_world fs_math glfw Vulkan::Vulkan m)
+  target_link_libraries(nav_play_driver PRIVATE fs_nav fs_level fs_gpu fs_image fs_plot fs_world fs_math glfw Vulkan::Vulkan m)
   add_test(NAME nav_play_headless
            COMMAND ${CMAKE_COMMAND} -DDRIVER=$<TARGET_FILE:nav_play_driver> -DCONTENT=${FS_CONTENT_DIR}
                    -DSRC=${CMAKE_CURRENT_SOURCE_DIR} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/play_out -DMODE=headless
@@ -26,7 +26,7 @@ if(TARGET fs_gpu AND TARGET glfw)
   # the presenter against the headless tracer and a CPU bilinear filter, and the scale controller
   add_executable(test_nav_present test_nav_present.c ${FS_ROOT}/game/play/play_font.c ${FS_ROOT}/game/play/play_stats.c)
   target_include_directories(test_nav_present PRIVATE ${FS_ROOT}/game)
-  target_link_libraries(test_nav_present PRIVATE fs_nav fs_level fs_gpu fs_image fs_world fs_math fs_testlib m)
+  target_link_libraries(test_nav_present PRIVATE fs_nav fs_level fs_gpu fs_image fs_plot fs_world fs_math fs_testlib m)
   add_test(NAME nav_present COMMAND test_nav_present)
   set_tests_properties(nav_present PROPERTIES LABELS gpu ENVIRONMENT "${NAV_PLAY_ENV}")
   # the paper's scenes of issue 10: a scripted walk reaches the expected room; the pillared guide

@@ -325,8 +325,8 @@ static void fuzz_level(const char *name)
         const fs_polytope *P = &w->polytopes[p.room];
         worst_out = fmax(worst_out, fs_polytope_sdist(P, p.pos));
         for (int f = 0; f < P->nfacets; f++) {
-            double s = nav__dot(P->facets[f].normal, p.pos) - P->facets[f].offset, q[3];
-            nav__mad(p.pos, P->facets[f].normal, -s, q);
+            double s = fs_v3_dot(P->facets[f].normal, p.pos) - P->facets[f].offset, q[3];
+            fs_v3_mad(p.pos, P->facets[f].normal, -s, q);
             if (fs_world_door_at(w, p.room, f, q, bp.radius) >= 0) continue;
             if (s > -bp.radius + 1e-3) { wall++; worst_wall = fmax(worst_wall, s + bp.radius); }
         }

@@ -41,7 +41,7 @@ static bool walk_agent(const fs_world *w, const fs_nav_graph *g, const fs_nav_wo
     res->done = a.done;
     res->ticks = t;
     res->crossings = a.body.crossings;
-    double miss = a.body.room == goal->room ? nav__dist(a.body.pos, goal->pos) : a.body.room == goal->room2 ? nav__dist(a.body.pos, goal->pos2) : INFINITY;
+    double miss = a.body.room == goal->room ? fs_v3_dist(a.body.pos, goal->pos) : a.body.room == goal->room2 ? fs_v3_dist(a.body.pos, goal->pos2) : INFINITY;
     printf("  %-34s %-6s -> %-6s path %3d nodes %6.2f m, walked %4d ticks, %d doors, ended in %s %.3f from the goal node\n", label,
            w->polytopes[sroom].name, w->polytopes[groom].name, a.path.count, a.path.cost, t, a.body.crossings,
            w->polytopes[a.body.room].name, miss);

@@ -45,7 +45,7 @@ static void door_path_dist(const fs_world *w, int poly, const double pos[3], dou
     dist[poly] = 0;
     for (int d = 0; d < nd; d++) {
         dd[d] = INFINITY;
-        if (w->doors[d].from == poly) { double c[3]; centre_of(&w->doors[d], c); dd[d] = nav__dist(pos, c); }
+        if (w->doors[d].from == poly) { double c[3]; centre_of(&w->doors[d], c); dd[d] = fs_v3_dist(pos, c); }
     }
     for (;;) {
         int u = -1;
@@ -60,7 +60,7 @@ static void door_path_dist(const fs_world *w, int poly, const double pos[3], dou
             if (w->doors[e].from != D->to || done[e]) continue;
             double c[3];
             centre_of(&w->doors[e], c);
-            double v = dd[u] + nav__dist(ce, c);
+            double v = dd[u] + fs_v3_dist(ce, c);
             if (v < dd[e]) dd[e] = v;
         }
     }
@@ -94,7 +94,7 @@ static void check_level(fs_world *w, const char *name, const double *budgets, in
             memset(seen, 0, (size_t)w->npolytopes);
             for (int r = 0; r < 64; r++) {
                 double dir[3] = { fs_test_rand(&seed) - 0.5, fs_test_rand(&seed) - 0.5, w->m == 3 ? fs_test_rand(&seed) - 0.5 : 0 };
-                nav__normalize(dir);
+                fs_v3_normalize(dir);
                 ray_visit(w, c.poly, c.pos, dir, budgets[b], seen);
             }
             for (int p = 0; p < w->npolytopes; p++) {
