@@ -149,35 +149,26 @@ static void light__trie_free(light_trie *t)
 
 /* One light ray (Fig. 7b): walked intrinsically through doors; every polytope it enters within the
  * budget gets the door sequence so far. Objects are transparent to light rays (see fs_light.h). */
+typedef struct light_ray_state { light_trie *t; const fs_light *L; int node, max_crossings; double max_distance, min_att; } light_ray_state;
+
+static int light__ray_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
+{
+    light_ray_state *rs = user;
+    if (s->crossings >= rs->max_crossings || f < 0) return -1;
+    double r = s->travelled + te;
+    if (r > rs->max_distance) return -1;   /* reaches the door beyond the budget */
+    if (rs->min_att > 0 && rs->L->intensity / (1.0 + rs->L->falloff * r * r) < rs->min_att) return -1;
+    int door = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
+    if (door < 0) return -1;               /* a wall stops the light ray */
+    rs->node = light__trie_child(rs->t, w, rs->node, door, r);
+    return rs->node < 0 ? -1 : door;
+}
+
 static void light__trace_ray(const fs_world *w, light_trie *t, int root, const double dir[3], int max_crossings,
                              double max_distance, double min_att)
 {
-    const fs_light *L = &w->lights[t->nodes[root].light];
-    int node = root, poly = t->nodes[root].poly, skip = -1, crossings = 0;
-    double x[3], d[3], travelled = 0;
-    fs_v3_copy(x, t->nodes[root].pos);
-    fs_v3_copy(d, dir);
-    while (crossings < max_crossings) {
-        double te;
-        int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
-        if (f < 0) return;
-        if (travelled + te > max_distance) return;   /* reaches the door beyond the budget */
-        double r = travelled + te;
-        if (min_att > 0 && L->intensity / (1.0 + L->falloff * r * r) < min_att) return;
-        double xe[3];
-        fs_v3_mad(x, d, te, xe);
-        int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
-        if (door < 0) return;                        /* a wall stops the light ray */
-        travelled += te;
-        crossings++;
-        node = light__trie_child(t, w, node, door, travelled);
-        if (node < 0) return;
-        const fs_door *D = &w->doors[door];
-        fs_door_map_point(D, xe, x);
-        fs_door_map_dir(D, d, d);
-        poly = D->to;
-        skip = D->to_facet;
-    }
+    light_ray_state rs = { t, &w->lights[t->nodes[root].light], root, max_crossings, max_distance, min_att };
+    light__walk_segment(w, t->nodes[root].poly, t->nodes[root].pos, dir, INFINITY, light__ray_visit, &rs);
 }
 
 /* ---------------------------------------------------------------- exact beam tracing */

@@ -34,46 +34,37 @@ static void light__collect(void *user, int light, int ndoors, const int *doors, 
 /* How close the straight segment o -> target grazes an edge: the smallest distance, over the facets it
  * leaves through, from the exit point to that facet's door-patch edges (or the facet's edges). Walks
  * with the generic rule, so it measures the geometry the two methods might round differently. */
+static int light__margin_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
+{
+    double *best = user;
+    if (s->crossings >= 256 || f < 0 || te >= s->left) return -1;
+    const fs_facet *fa = &w->polytopes[s->poly].facets[f];
+    for (int k = 0; k < fa->door_count; k++) {
+        const fs_door *D = &w->doors[fa->first_door + k];
+        int n = w->m == 2 ? 2 : D->npatch;
+        for (int i = 0; i < n; i++) {
+            const double *a = D->patch[i], *b = D->patch[(i + 1) % n];
+            if (w->m == 2) { *best = fmin(*best, fs_v3_dist(xe, a)); continue; }
+            double e[3], r[3], c[3];
+            fs_v3_sub(b, a, e);
+            fs_v3_sub(xe, a, r);
+            double ee = fs_v3_dot(e, e), sc = ee > 0 ? fmin(1, fmax(0, fs_v3_dot(r, e) / ee)) : 0;
+            fs_v3_mad(a, e, sc, c);
+            *best = fmin(*best, fs_v3_dist(xe, c));
+        }
+    }
+    return fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
+}
+
 static double light__margin(const fs_world *w, int poly, const double o[3], const double target[3])
 {
-    double x[3], d[3];
-    fs_v3_copy(x, o);
+    double d[3];
     fs_v3_sub(target, o, d);
     double left = fs_v3_len(d);
     if (!(left > 0)) return INFINITY;
     fs_v3_scale(d, 1.0 / left, d);
     double best = INFINITY;
-    int skip = -1;
-    for (int guard = 0; guard < 256; guard++) {
-        double te;
-        int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
-        if (f < 0 || te >= left) break;
-        double xe[3];
-        fs_v3_mad(x, d, te, xe);
-        const fs_facet *fa = &w->polytopes[poly].facets[f];
-        for (int k = 0; k < fa->door_count; k++) {
-            const fs_door *D = &w->doors[fa->first_door + k];
-            int n = w->m == 2 ? 2 : D->npatch;
-            for (int i = 0; i < n; i++) {
-                const double *a = D->patch[i], *b = D->patch[(i + 1) % n];
-                if (w->m == 2) { best = fmin(best, fs_v3_dist(xe, a)); continue; }
-                double e[3], r[3], c[3];
-                fs_v3_sub(b, a, e);
-                fs_v3_sub(xe, a, r);
-                double ee = fs_v3_dot(e, e), s = ee > 0 ? fmin(1, fmax(0, fs_v3_dot(r, e) / ee)) : 0;
-                fs_v3_mad(a, e, s, c);
-                best = fmin(best, fs_v3_dist(xe, c));
-            }
-        }
-        int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
-        if (door < 0) break;
-        const fs_door *D = &w->doors[door];
-        fs_door_map_point(D, xe, x);
-        fs_door_map_dir(D, d, d);
-        left -= te;
-        poly = D->to;
-        skip = D->to_facet;
-    }
+    light__walk_segment(w, poly, o, d, left, light__margin_visit, &best);
     return best;
 }
 

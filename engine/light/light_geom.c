@@ -1,6 +1,7 @@
-/* light_geom.c - ray-object hits and the generic walker of docs/shading.md ("Walking"), used by
- * the independent visibility check. The shadow ray (light_shadow.c) uses the same hit test, so the
- * two agree on what an object is; they differ in how they choose doors. */
+/* light_geom.c - ray-object hits, the one segment walk through doors (light__walk_segment) and the
+ * generic walker of docs/shading.md ("Walking") on it, used by the independent visibility check. The
+ * shadow ray (light_shadow.c) uses the same walk and hit test, so the two agree on what an object
+ * is; they differ in how they choose doors. */
 #include "light_local.h"
 
 static bool light__hit_box(int m, const fs_object *o, const double x[3], const double d[3], double tmin, double tmax,
@@ -88,36 +89,54 @@ int light__nearest_object(const fs_world *w, int poly, const double x[3], const 
     return best;
 }
 
+void light__walk_segment(const fs_world *w, int poly, const double x[3], const double d[3], double len,
+                         light_seg_visit visit, void *user)
+{
+    light_seg s = { .poly = poly, .skip = -1, .left = len };
+    fs_v3_copy(s.x, x);
+    fs_v3_copy(s.d, d);
+    for (;;) {
+        double te = INFINITY, xe[3] = { 0, 0, 0 };
+        int f = fs_polytope_exit(&w->polytopes[s.poly], s.x, s.d, s.skip, &te);
+        if (f >= 0) fs_v3_mad(s.x, s.d, te, xe);
+        int door = visit(user, w, &s, f, te, xe);
+        if (door < 0) return;
+        const fs_door *D = &w->doors[door];
+        fs_door_map_point(D, xe, s.x);
+        fs_door_map_dir(D, s.d, s.d);
+        s.left -= te;
+        s.travelled += te;
+        s.crossings++;
+        s.poly = D->to;
+        s.skip = D->to_facet;
+    }
+}
+
+/* The generic walker's rule: objects and walls stop the segment, any door at the exit point maps
+ * it, at most max_crossings doors. */
+typedef struct light_walk_state { int max_crossings, *doors, max_doors, end_poly, n; bool ok; } light_walk_state;
+
+static int light__walk_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
+{
+    light_walk_state *ws = user;
+    double lim = f < 0 ? s->left : fmin(te, s->left);
+    double to;
+    if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, lim, &to) >= 0) return -1;
+    if (f < 0 || s->left <= te) { ws->ok = true; ws->end_poly = s->poly; ws->n = s->crossings; return -1; } /* ends here */
+    int door = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
+    if (door < 0) return -1;            /* a wall, or empty space beyond it (Fig. 7d) */
+    if (s->crossings + 1 > ws->max_crossings) return -1;
+    if (s->crossings < ws->max_doors) ws->doors[s->crossings] = door;
+    return door;
+}
+
 bool light__walk(const fs_world *w, int poly, const double x0[3], const double d0[3], double len, int max_crossings,
                  int *end_poly, int *doors, int max_doors, int *ndoors)
 {
-    double x[3], d[3];
-    fs_v3_copy(x, x0);
-    fs_v3_copy(d, d0);
-    int skip = -1, n = 0;
-    double left = len;
-    for (;;) {
-        double te;
-        int f = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
-        double lim = f < 0 ? left : fmin(te, left);
-        double to;
-        if (light__nearest_object(w, poly, x, d, LIGHT_T_MIN, lim, &to) >= 0) return false;
-        if (f < 0 || left <= te) break; /* the segment ends inside this polytope */
-        double xe[3];
-        fs_v3_mad(x, d, te, xe);
-        int door = fs_world_door_at(w, poly, f, xe, LIGHT_DOOR_TOL);
-        if (door < 0) return false;      /* a wall, or empty space beyond it (Fig. 7d) */
-        if (n + 1 > max_crossings) return false;
-        if (n < max_doors) doors[n] = door;
-        n++;
-        const fs_door *D = &w->doors[door];
-        fs_door_map_point(D, xe, x);
-        fs_door_map_dir(D, d, d);
-        left -= te;
-        poly = D->to;
-        skip = D->to_facet;
-    }
-    *end_poly = poly;
-    *ndoors = n;
+    light_walk_state ws = { .max_crossings = max_crossings, .doors = doors, .max_doors = max_doors };
+    light__walk_segment(w, poly, x0, d0, len, light__walk_visit, &ws);
+    if (!ws.ok) return false;
+    *end_poly = ws.end_poly;
+    *ndoors = ws.n;
     return true;
 }

@@ -49,6 +49,35 @@ static bool light__in_patch(const fs_world *w, const fs_door *d, const double x[
     return !(pos && neg);
 }
 
+/* The shadow ray's rule: it must leave through exactly the path's doors (twin(d_k) first), then
+ * reach the light in the light's own polytope. */
+typedef struct light_shadow_state { const fs_light_paths *lp; const fs_light_path *p; fs_light_vis vis; } light_shadow_state;
+
+static int light__shadow_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
+{
+    light_shadow_state *ss = user;
+    const fs_light_path *p = ss->p;
+    double to;
+    if (s->crossings == p->door_count) {
+        /* In the light's own polytope: convex and the light strictly inside, so only objects can block. */
+        if (f >= 0 && te < s->left) ss->vis = FS_LIGHT_WALL;
+        else if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, s->left, &to) >= 0) ss->vis = FS_LIGHT_BLOCKED;
+        else ss->vis = FS_LIGHT_LIT;
+        return -1;
+    }
+    int wd = w->doors[ss->lp->doors[p->first_door + p->door_count - 1 - s->crossings]].twin;
+    const fs_door *W = &w->doors[wd];
+    if (f < 0) { ss->vis = FS_LIGHT_WALL; return -1; }
+    if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, fmin(te, s->left), &to) >= 0) { ss->vis = FS_LIGHT_BLOCKED; return -1; }
+    if (s->left <= te) { ss->vis = FS_LIGHT_SHORT; return -1; }   /* I' lies before the door: not this path's geometry */
+    if (f != W->facet || !light__in_patch(w, W, xe, LIGHT_DOOR_TOL)) {
+        /* Fig. 7e: another door (an invalid polytope); Fig. 7d: a wall, i.e. empty space beyond */
+        ss->vis = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL) >= 0 ? FS_LIGHT_WRONG_DOOR : FS_LIGHT_WALL;
+        return -1;
+    }
+    return wd;
+}
+
 fs_light_vis fs_light_visible(const fs_world *w, const fs_light_paths *lp, int path, int poly, const double q[3],
                               const double nrm[3], double light_pos[3], double *dist)
 {
@@ -66,36 +95,11 @@ fs_light_vis fs_light_visible(const fs_world *w, const fs_light_paths *lp, int p
     if (!(len > 0)) return FS_LIGHT_LIT;
     /* Fig. 7c: in the flattened (unfolded) polytopes the shadow ray is the straight segment o -> I'.
      * Walk it one polytope at a time, back through the path's doors in reverse order. */
-    double x[3], d[3];
-    fs_v3_copy(x, o);
+    double d[3];
     fs_v3_scale(ld, 1.0 / len, d);
-    int c = poly, skip = -1;
-    double left = len;
-    for (int j = p->door_count - 1; j >= 0; j--) {
-        int wd = w->doors[lp->doors[p->first_door + j]].twin;
-        const fs_door *W = &w->doors[wd];
-        double te, to;
-        int f = fs_polytope_exit(&w->polytopes[c], x, d, skip, &te);
-        if (f < 0) return FS_LIGHT_WALL;
-        if (light__nearest_object(w, c, x, d, LIGHT_T_MIN, fmin(te, left), &to) >= 0) return FS_LIGHT_BLOCKED;
-        if (left <= te) return FS_LIGHT_SHORT;   /* I' lies before the door: not this path's geometry */
-        double xe[3];
-        fs_v3_mad(x, d, te, xe);
-        if (f != W->facet || !light__in_patch(w, W, xe, LIGHT_DOOR_TOL))
-            /* Fig. 7e: another door (an invalid polytope); Fig. 7d: a wall, i.e. empty space beyond */
-            return fs_world_door_at(w, c, f, xe, LIGHT_DOOR_TOL) >= 0 ? FS_LIGHT_WRONG_DOOR : FS_LIGHT_WALL;
-        fs_door_map_point(W, xe, x);
-        fs_door_map_dir(W, d, d);
-        left -= te;
-        c = W->to;
-        skip = W->to_facet;
-    }
-    /* In the light's own polytope: convex and the light strictly inside, so only objects can block. */
-    double te, to;
-    int f = fs_polytope_exit(&w->polytopes[c], x, d, skip, &te);
-    if (f >= 0 && te < left) return FS_LIGHT_WALL;
-    if (light__nearest_object(w, c, x, d, LIGHT_T_MIN, left, &to) >= 0) return FS_LIGHT_BLOCKED;
-    return FS_LIGHT_LIT;
+    light_shadow_state ss = { lp, p, FS_LIGHT_LIT };
+    light__walk_segment(w, poly, o, d, len, light__shadow_visit, &ss);
+    return ss.vis;
 }
 
 /* ---------------------------------------------------------------- independent check */
