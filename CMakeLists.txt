@@ -37,7 +37,9 @@ find_package(glm CONFIG REQUIRED)
 set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
 
-# One folder per subsystem; each builds a static library fs_<name>.
+# One folder per subsystem; each builds a static library fs_<name> whose public include directory
+# holds only its public headers (cmake/fs_headers.cmake).
+include(cmake/fs_headers.cmake)
 foreach(sub base io math world image asset plot level ref gpu light concat nav smooth)
   add_subdirectory(engine/${sub})
 endforeach()

@@ -1,7 +1,7 @@
 # Benchmarks that print tables (not tests). fs_table2: the paper's Table 2 (docs/smooth.md).
 add_executable(fs_table2 table2.c)
 target_link_libraries(fs_table2 PRIVATE fs_smooth fs_level fs_light fs_world m)
-target_include_directories(fs_table2 PRIVATE ${FS_ROOT}/engine/light)
+fs_private_headers(fs_table2 light)
 target_compile_definitions(fs_table2 PRIVATE FS_BENCH_CONTENT_DIR="${FS_CONTENT_DIR}")
 
 # Benchmarks that need something the build does not (optional; never needed by the build or tests).
@@ -12,6 +12,7 @@ find_library(FS_EMBREE_LIB embree3)
 if(FS_EMBREE_INCLUDE AND FS_EMBREE_LIB)
   add_executable(bvh_embree bvh_embree.c)
   target_include_directories(bvh_embree PRIVATE ${FS_EMBREE_INCLUDE})
+  fs_private_headers(bvh_embree gpu)   # fs_gpu_local.h: the host scene and its BVH
   target_link_libraries(bvh_embree PRIVATE fs_gpu fs_world ${FS_EMBREE_LIB} Threads::Threads m)
   message(STATUS "bench/bvh_embree: Embree 3 found (${FS_EMBREE_LIB})")
 else()

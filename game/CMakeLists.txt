@@ -17,6 +17,7 @@ file(GLOB FS_PLAY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/play/*.c
 add_executable(foldspace ${FS_CMD_SOURCES} ${FS_PLAY_SOURCES})
 set_target_properties(foldspace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 target_include_directories(foldspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+fs_private_headers(foldspace concat)   # cmd_validate.c: the touch conflict report (concat_internal.h)
 target_compile_definitions(foldspace PRIVATE FS_CONTENT_DIR="${FS_CONTENT_DIR}")
 foreach(lib fs_level fs_ref fs_gpu fs_light fs_concat fs_plot fs_nav fs_smooth)
   if(TARGET ${lib})

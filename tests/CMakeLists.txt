@@ -14,3 +14,15 @@ foreach(sub math world image asset plot level ref gpu light concat nav cli harde
     add_subdirectory(${sub})
   endif()
 endforeach()
+
+# White-box tests that include a library's private headers, each named here (the libraries export
+# only their public fs_*.h: cmake/fs_headers.cmake).
+fs_private_headers(test_concat concat)                  # concat_internal.h: the touch analysis
+fs_private_headers(fs_validate_driver concat)           # game/cmd_validate.c: the touch conflict report
+foreach(t test_gpu_types test_gpu_bvh test_gpu_prim test_gpu_pack)
+  fs_private_headers(${t} gpu)                          # fs_gpu_local.h: host scene, programs, buffers
+endforeach()
+fs_private_headers(test_gpu_vs_light light)             # light_local.h: the CPU walk and hit tests
+foreach(t cam move path stream replay)
+  fs_private_headers(test_nav_${t} nav)                 # nav_local.h (tests/nav/nav_test_util.h)
+endforeach()

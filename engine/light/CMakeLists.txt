@@ -1,6 +1,6 @@
 # Light-ray paths (paper Section 4.2): enumeration, GPU packing, intrinsic shadow rays.
 add_library(fs_light STATIC fs_light.c light_geom.c light_shadow.c light_agree.c)
-target_include_directories(fs_light PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+fs_public_headers(fs_light)
 target_link_libraries(fs_light PUBLIC fs_world fs_math)
 
 # Completeness / path report for levels (needs the level loader).
