@@ -36,6 +36,20 @@ def write(name, obj):
     print("wrote", path)
 
 
+def write_level(name, title, mats, polys, doors, camera, render):
+    write(name, {"format": "foldspace-level/1", "name": title, "manifold_dim": 3, "materials": mats,
+                 "polytopes": polys, "doors": doors, "camera": camera, "render": render})
+
+
+def stop(room, x, y):
+    """A guide's stop: the body centre at walking height in room."""
+    return {"room": room, "pos": [x, y, 0.31]}
+
+
+def write_guides(name, comment, guide):
+    write(name, {"format": "foldspace-game/1", "comment": comment, "guides": [guide]})
+
+
 def pillared_fig18(dragon="../meshes/dragon_res4.glb"):
     W, D, H = 8.0, 5.0, 3.0           # room box
     px0, px1, py = 3.6, 4.4, 0.4      # pillar footprint on the -y wall
@@ -73,20 +87,16 @@ def pillared_fig18(dragon="../meshes/dragon_res4.glb"):
                             "patch": [[0, 0, 0], [px0, 0, 0], [px0, 0, H], [0, 0, H]]},
                       "b": {"polytope": names[(k + 1) % 4], "facet": "-y",
                             "patch": [[W, 0, 0], [px1, 0, 0], [px1, 0, H], [W, 0, H]]}})
-    write("pillared_fig18.json", {
-        "format": "foldspace-level/1",
-        "name": "pillared rooms: bunny, dragon and two more rooms round one pillar (Fig. 18)",
-        "manifold_dim": 3, "materials": mats, "polytopes": polys, "doors": doors,
-        "camera": {"polytope": "bunny_room", "position": [4.0, 4.7, 1.5], "look_at": [4.0, 0.0, 0.9], "fov": 75},
-        "render": {"max_crossings": 8, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.12, 0.12, 0.12]}})
+    write_level("pillared_fig18.json", "pillared rooms: bunny, dragon and two more rooms round one pillar (Fig. 18)",
+                mats, polys, doors,
+                {"polytope": "bunny_room", "position": [4.0, 4.7, 1.5], "look_at": [4.0, 0.0, 0.9], "fov": 75},
+                {"max_crossings": 8, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.12, 0.12, 0.12]})
     # the guide walks round the pillar through the four rooms (twice round: 720 degrees), then back
-    stop = lambda room, x, y: {"room": room, "pos": [x, y, 0.31]}
-    write("pillared_fig18.game.json", {
-        "format": "foldspace-game/1",
-        "comment": "a guide walking round the pillar through the four rooms and back (docs/playing.md)",
-        "guides": [{"name": "guide", "start": stop("bunny_room", 2.0, 1.2),
-                    "via": [stop("dragon_room", 2.0, 1.2), stop("third_room", 2.0, 1.2)],
-                    "goal": stop("fourth_room", 2.0, 1.2), "speed": 0.8}]})
+    write_guides("pillared_fig18.game.json",
+                 "a guide walking round the pillar through the four rooms and back (docs/playing.md)",
+                 {"name": "guide", "start": stop("bunny_room", 2.0, 1.2),
+                  "via": [stop("dragon_room", 2.0, 1.2), stop("third_room", 2.0, 1.2)],
+                  "goal": stop("fourth_room", 2.0, 1.2), "speed": 0.8})
 
 
 def seasons():
@@ -158,17 +168,12 @@ def seasons():
                       "lights": [{"position": sun[0], "color": sun[1], "intensity": sun[2], "falloff": 0}]})
         doors.append({"a": {"polytope": "room", "facet": facet, "patch": patch},
                       "b": {"polytope": name, "facet": "-x", "patch": out_patch}})
-    write("seasons.json", {
-        "format": "foldspace-level/1",
-        "name": "four seasons: a dark room with four windows onto four outdoor spaces (Fig. 17)",
-        "manifold_dim": 3, "materials": mats, "polytopes": polys, "doors": doors,
-        "camera": {"polytope": "room", "position": [0.7, 0.7, 1.4], "look_at": [8.0, 8.0, 1.5], "fov": 80},
-        "render": {"max_crossings": 6, "max_distance": 200, "background": [0.0, 0.0, 0.0], "ambient": [0.06, 0.06, 0.06]}})
-    stop = lambda room, x, y: {"room": room, "pos": [x, y, 0.31]}
-    write("seasons.game.json", {
-        "format": "foldspace-game/1",
-        "comment": "a guide walking from the dark room out into spring and back (docs/playing.md)",
-        "guides": [{"name": "guide", "start": stop("room", 4.0, 4.0), "goal": stop("spring", 6.0, 20.0), "speed": 0.8}]})
+    write_level("seasons.json", "four seasons: a dark room with four windows onto four outdoor spaces (Fig. 17)",
+                mats, polys, doors,
+                {"polytope": "room", "position": [0.7, 0.7, 1.4], "look_at": [8.0, 8.0, 1.5], "fov": 80},
+                {"max_crossings": 6, "max_distance": 200, "background": [0.0, 0.0, 0.0], "ambient": [0.06, 0.06, 0.06]})
+    write_guides("seasons.game.json", "a guide walking from the dark room out into spring and back (docs/playing.md)",
+                 {"name": "guide", "start": stop("room", 4.0, 4.0), "goal": stop("spring", 6.0, 20.0), "speed": 0.8})
 
 
 if __name__ == "__main__":

@@ -538,41 +538,28 @@ static float bvh__hit_sphere(const float o[3], const float d[3], const fs_gpu_ve
     return t > FS_GPU_T_MIN ? t : INFINITY;
 }
 
-/* Bottom level of instance ins: nearest stored triangle with t < tmax (any: the first found). */
-static float bvh__hit_mesh(const fs_gpu_host_scene *s, const fs_gpu_instance *ins, const float o_in[3], const float d_in[3],
-                           float tmax, bool any, uint32_t *tri)
+/* The ordered descent both levels share (the C twin of trace.comp's hit_mesh): from root, the
+ * nearer child first, the farther one on a fixed stack with its entry t (dropped once a nearer hit
+ * was found). leaf tests a leaf's primitives [first, first + cnt), lowers *best on a hit and returns
+ * true to stop (an any-hit query that found one). */
+typedef bool (*bvh__leaf_fn)(void *user, uint32_t first, uint32_t cnt, float *best);
+
+static void bvh__descend(const fs_gpu_bvh_node *nodes, uint32_t root, const float o[3], const float inv[3], float *best,
+                         bvh__leaf_fn leaf, void *user)
 {
-    float o[3] = { o_in[0], o_in[1], o_in[2] }, d[3] = { d_in[0], d_in[1], d_in[2] };
-    if (!ins->identity) {
-        const fs_gpu_vec4 *r[3] = { &ins->row0, &ins->row1, &ins->row2 };
-        for (int i = 0; i < 3; i++) {
-            o[i] = r[i]->x * o_in[0] + r[i]->y * o_in[1] + r[i]->z * o_in[2] + r[i]->w;
-            d[i] = r[i]->x * d_in[0] + r[i]->y * d_in[1] + r[i]->z * d_in[2];
-        }
-    }
-    float inv[3];
-    bvh__safe_inverse(d, inv);
     uint32_t stack[FS_GPU_BVH_STACK];
     float stack_t[FS_GPU_BVH_STACK];
     int sp = 0;
-    float best = tmax;
-    const fs_gpu_bvh_node *nodes = s->bvh_nodes;
-    uint32_t node = ins->root;
-    if (bvh__hit_node(&nodes[node], o, inv, best) == INFINITY) return INFINITY;
-    bool found = false;
+    uint32_t node = root;
+    if (bvh__hit_node(&nodes[node], o, inv, *best) == INFINITY) return;
     for (;;) {
         const fs_gpu_bvh_node *n = &nodes[node];
         uint32_t first = (uint32_t)n->lo.w, cnt = (uint32_t)n->hi.w;
         bool pop = true;
         if (cnt > 0) {
-            for (uint32_t k = 0; k < cnt; k++) {
-                uint32_t ti = ins->first_tri + first + k;
-                float t = bvh__hit_tri(&s->tris[ti], o, d);
-                if (t < best) { best = t; *tri = ti; found = true; }
-            }
-            if (any && found) break;
+            if (leaf(user, first, cnt, best)) break;
         } else {
-            float tl = bvh__hit_node(&nodes[first], o, inv, best), tr = bvh__hit_node(&nodes[first + 1], o, inv, best);
+            float tl = bvh__hit_node(&nodes[first], o, inv, *best), tr = bvh__hit_node(&nodes[first + 1], o, inv, *best);
             if (tl != INFINITY || tr != INFINITY) {
                 pop = false;
                 if (tl == INFINITY) node = first + 1;
@@ -587,12 +574,56 @@ static float bvh__hit_mesh(const fs_gpu_host_scene *s, const fs_gpu_instance *in
             }
         }
         if (pop) {
-            while (sp > 0 && stack_t[sp - 1] >= best) sp--;
+            while (sp > 0 && stack_t[sp - 1] >= *best) sp--;
             if (sp == 0) break;
             node = stack[--sp];
         }
     }
-    return found ? best : INFINITY;
+}
+
+typedef struct bvh__mesh_query {
+    const fs_gpu_host_scene *s;
+    const fs_gpu_instance *ins;
+    const float *o, *d;
+    bool any, found;
+    uint32_t *tri;
+} bvh__mesh_query;
+
+static bool bvh__mesh_leaf(void *user, uint32_t first, uint32_t cnt, float *best)
+{
+    bvh__mesh_query *q = user;
+    for (uint32_t k = 0; k < cnt; k++) {
+        uint32_t ti = q->ins->first_tri + first + k;
+        float t = bvh__hit_tri(&q->s->tris[ti], q->o, q->d);
+        if (t < *best) { *best = t; *q->tri = ti; q->found = true; }
+    }
+    return q->any && q->found;
+}
+
+/* The ray o + t d into the mesh's own coordinates by the instance's map (the same t along it). */
+static void bvh__into_mesh(const fs_gpu_instance *ins, const float o_in[3], const float d_in[3], float o[3], float d[3])
+{
+    for (int i = 0; i < 3; i++) { o[i] = o_in[i]; d[i] = d_in[i]; }
+    if (ins->identity) return;
+    const fs_gpu_vec4 *r[3] = { &ins->row0, &ins->row1, &ins->row2 };
+    for (int i = 0; i < 3; i++) {
+        o[i] = r[i]->x * o_in[0] + r[i]->y * o_in[1] + r[i]->z * o_in[2] + r[i]->w;
+        d[i] = r[i]->x * d_in[0] + r[i]->y * d_in[1] + r[i]->z * d_in[2];
+    }
+}
+
+/* Bottom level of instance ins: nearest stored triangle with t < tmax (any: the first found). */
+static float bvh__hit_mesh(const fs_gpu_host_scene *s, const fs_gpu_instance *ins, const float o_in[3], const float d_in[3],
+                           float tmax, bool any, uint32_t *tri)
+{
+    float o[3], d[3];
+    bvh__into_mesh(ins, o_in, d_in, o, d);
+    float inv[3];
+    bvh__safe_inverse(d, inv);
+    float best = tmax;
+    bvh__mesh_query q = { s, ins, o, d, any, false, tri };
+    bvh__descend(s->bvh_nodes, ins->root, o, inv, &best, bvh__mesh_leaf, &q);
+    return q.found ? best : INFINITY;
 }
 
 static float bvh__hit_object(const fs_gpu_host_scene *s, uint32_t i, const float o[3], const float d[3], const float inv[3],
@@ -607,6 +638,23 @@ static float bvh__hit_object(const fs_gpu_host_scene *s, uint32_t i, const float
     return bvh__hit_mesh(s, &s->instances[i], o, d, tmax, any, tri);
 }
 
+typedef struct bvh__object_query {
+    const fs_gpu_host_scene *s;
+    const float *o, *d, *inv;
+    bool any, found;
+    uint32_t *obj, *tri;
+} bvh__object_query;
+
+/* A top-level leaf holds one object, lo.w its index. */
+static bool bvh__object_leaf(void *user, uint32_t first, uint32_t cnt, float *best)
+{
+    bvh__object_query *q = user;
+    uint32_t ti;
+    float t = bvh__hit_object(q->s, first, q->o, q->d, q->inv, *best, q->any, &ti);
+    if (t < *best) { *best = t; *q->obj = first; *q->tri = ti; q->found = true; }
+    return q->any && q->found;
+}
+
 float fs_gpu_bvh_hit_objects(const fs_gpu_host_scene *s, uint32_t poly, const float o[3], const float d[3],
                              float tmax, bool any, uint32_t *obj, uint32_t *tri)
 {
@@ -614,45 +662,10 @@ float fs_gpu_bvh_hit_objects(const fs_gpu_host_scene *s, uint32_t poly, const fl
     if (s->polytopes[poly].nobjects == 0) return INFINITY;
     float inv[3];
     bvh__safe_inverse(d, inv);
-    uint32_t stack[FS_GPU_BVH_STACK];
-    float stack_t[FS_GPU_BVH_STACK];
-    int sp = 0;
     float best = tmax;
-    bool found = false;
-    const fs_gpu_bvh_node *nodes = s->bvh_nodes;
-    uint32_t node = poly;
-    if (bvh__hit_node(&nodes[node], o, inv, best) == INFINITY) return INFINITY;
-    for (;;) {
-        const fs_gpu_bvh_node *n = &nodes[node];
-        uint32_t first = (uint32_t)n->lo.w, cnt = (uint32_t)n->hi.w;
-        bool pop = true;
-        if (cnt > 0) {
-            uint32_t ti;
-            float t = bvh__hit_object(s, first, o, d, inv, best, any, &ti);
-            if (t < best) { best = t; *obj = first; *tri = ti; found = true; }
-            if (any && found) break;
-        } else {
-            float tl = bvh__hit_node(&nodes[first], o, inv, best), tr = bvh__hit_node(&nodes[first + 1], o, inv, best);
-            if (tl != INFINITY || tr != INFINITY) {
-                pop = false;
-                if (tl == INFINITY) node = first + 1;
-                else if (tr == INFINITY) node = first;
-                else {
-                    bool lnear = tl <= tr;
-                    node = lnear ? first : first + 1;
-                    stack[sp] = lnear ? first + 1 : first;
-                    stack_t[sp] = lnear ? tr : tl;
-                    sp++;
-                }
-            }
-        }
-        if (pop) {
-            while (sp > 0 && stack_t[sp - 1] >= best) sp--;
-            if (sp == 0) break;
-            node = stack[--sp];
-        }
-    }
-    return found ? best : INFINITY;
+    bvh__object_query q = { s, o, d, inv, any, false, obj, tri };
+    bvh__descend(s->bvh_nodes, poly, o, inv, &best, bvh__object_leaf, &q);
+    return q.found ? best : INFINITY;
 }
 
 float fs_gpu_bvh_hit_objects_brute(const fs_gpu_host_scene *s, uint32_t poly, const float o[3], const float d[3],
@@ -673,14 +686,8 @@ float fs_gpu_bvh_hit_objects_brute(const fs_gpu_host_scene *s, uint32_t poly, co
             t = bvh__hit_object(s, i, o, d, inv, best, false, &ti);
         } else {
             const fs_gpu_instance *ins = &s->instances[i];
-            float lo[3] = { o[0], o[1], o[2] }, ld[3] = { d[0], d[1], d[2] };
-            if (!ins->identity) {
-                const fs_gpu_vec4 *r[3] = { &ins->row0, &ins->row1, &ins->row2 };
-                for (int c = 0; c < 3; c++) {
-                    lo[c] = r[c]->x * o[0] + r[c]->y * o[1] + r[c]->z * o[2] + r[c]->w;
-                    ld[c] = r[c]->x * d[0] + r[c]->y * d[1] + r[c]->z * d[2];
-                }
-            }
+            float lo[3], ld[3];
+            bvh__into_mesh(ins, o, d, lo, ld);
             for (uint32_t j = 0; j < ob->ntris; j++) {
                 float tt = bvh__hit_tri(&s->tris[ins->first_tri + j], lo, ld);
                 if (tt < t) { t = tt; ti = ins->first_tri + j; }

@@ -344,21 +344,7 @@ void fs_nav_collision_set_hysteresis(fs_nav_collision *c, double h) { c->hyst = 
 static bool coll__in_convex(const fs_nav_collision *c, int first, int count, const double n[3], const double x[3], double tol)
 {
     if (count < 3) return false;
-    double cen[3] = { 0, 0, 0 };
-    for (int i = 0; i < count; i++) fs_v3_add(cen, c->pool[first + i], cen);
-    fs_v3_scale(cen, 1.0 / count, cen);
-    for (int i = 0; i < count; i++) {
-        const double *a = c->pool[first + i], *b = c->pool[first + (i + 1) % count];
-        double e[3], in[3], ra[3], rc[3];
-        fs_v3_sub(b, a, e);
-        fs_v3_cross(n, e, in);
-        fs_v3_normalize(in);
-        fs_v3_sub(cen, a, rc);
-        if (fs_v3_dot(in, rc) < 0) fs_v3_scale(in, -1.0, in);
-        fs_v3_sub(x, a, ra);
-        if (fs_v3_dot(in, ra) < -tol) return false;
-    }
-    return true;
+    return nav__convex_margin(count, (const double (*)[3])(c->pool + first), n, x) >= -tol;
 }
 
 static bool coll__face_contains(const fs_nav_collision *c, const coll__poly *pl, const double x[3])

@@ -127,21 +127,7 @@ static bool path__in_patch(const fs_world *w, const fs_door *D, const double n[3
         double L = fs_v3_len(ab), u = fs_v3_dot(ax, ab) / L;
         return u >= margin && u <= L - margin;
     }
-    double cen[3] = { 0, 0, 0 };
-    for (int i = 0; i < D->npatch; i++) fs_v3_add(cen, D->patch[i], cen);
-    fs_v3_scale(cen, 1.0 / D->npatch, cen);
-    for (int i = 0; i < D->npatch; i++) {
-        const double *a = D->patch[i], *b = D->patch[(i + 1) % D->npatch];
-        double e[3], in[3], rc[3], ra[3];
-        fs_v3_sub(b, a, e);
-        fs_v3_cross(n, e, in);
-        fs_v3_normalize(in);
-        fs_v3_sub(cen, a, rc);
-        if (fs_v3_dot(in, rc) < 0) fs_v3_scale(in, -1.0, in);
-        fs_v3_sub(x, a, ra);
-        if (fs_v3_dot(in, ra) < margin - 1e-9) return false;
-    }
-    return true;
+    return nav__convex_margin(D->npatch, (const double (*)[3])D->patch, n, x) >= margin - 1e-9;
 }
 
 static double path__floor_z(const fs_world *w, int room)

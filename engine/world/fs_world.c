@@ -5,6 +5,7 @@
 
 #include <math.h>
 #include <stdarg.h>
+#include <stddef.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -629,48 +630,47 @@ fs_status fs_world_add_light(fs_world *w, int poly, const double pos[3], const f
 
 /* ---------------------------------------------------------------- finalize */
 
-/* Stable bucket sort by polytope (qsort is not stable, and object order within a room is the id). */
-static fs_status world__stable_sort_objects(fs_world *w, fs_error *err)
+/* Stable bucket sort by polytope (qsort is not stable, and the order within a room is the id) of
+ * n elements of elem bytes whose int polytope is at poly_off; sets each polytope's first and count
+ * (int fields of fs_polytope at first_off, count_off). Objects and lights alike. False: no memory. */
+static bool world__sort_by_polytope(fs_world *w, void *arr, int n, size_t elem, size_t poly_off, size_t first_off,
+                                    size_t count_off)
 {
-    if (w->nobjects == 0) return FS_OK;
-    fs_object *tmp = malloc(sizeof *tmp * (size_t)w->nobjects);
-    if (!tmp) return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting objects");
+    if (n == 0) return true;
+    char *tmp = malloc(elem * (size_t)n), *a = arr;
+    if (!tmp) return false;
     int k = 0;
     for (int p = 0; p < w->npolytopes; p++) {
-        w->polytopes[p].first_object = k;
-        for (int i = 0; i < w->nobjects; i++)
-            if (w->objects[i].polytope == p) tmp[k++] = w->objects[i];
-        w->polytopes[p].object_count = k - w->polytopes[p].first_object;
+        char *P = (char *)&w->polytopes[p];
+        int first = k;
+        for (int i = 0; i < n; i++) {
+            int pi;
+            memcpy(&pi, a + (size_t)i * elem + poly_off, sizeof pi);
+            if (pi == p) memcpy(tmp + (size_t)k++ * elem, a + (size_t)i * elem, elem);
+        }
+        int count = k - first;
+        memcpy(P + first_off, &first, sizeof first);
+        memcpy(P + count_off, &count, sizeof count);
     }
-    memcpy(w->objects, tmp, sizeof *tmp * (size_t)w->nobjects);
+    memcpy(arr, tmp, elem * (size_t)n);
     free(tmp);
-    return FS_OK;
+    return true;
 }
 
 fs_status fs_world_finalize(fs_world *w, fs_error *err)
 {
     if (w->finalized) return fs_error_set(err, FS_ERR_INTERNAL, "world finalized twice");
     if (w->npolytopes == 0) return fs_error_set(err, FS_ERR_VALUE, "the world has no polytopes");
-    fs_status s = world__stable_sort_objects(w, err);
-    if (s) return s;
+    if (!world__sort_by_polytope(w, w->objects, w->nobjects, sizeof *w->objects, offsetof(fs_object, polytope),
+                                 offsetof(fs_polytope, first_object), offsetof(fs_polytope, object_count)))
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting objects");
     for (int p = 0; p < w->npolytopes; p++)
         if (w->polytopes[p].object_count > (int)FS_ID_FACET_BASE)
             return fs_error_set(err, FS_ERR_LIMIT, "polytope \"%s\" has %d objects, more than %d", w->polytopes[p].name,
                                 w->polytopes[p].object_count, (int)FS_ID_FACET_BASE);
-    /* lights: stable bucket sort too */
-    if (w->nlights) {
-        fs_light *tmp = malloc(sizeof *tmp * (size_t)w->nlights);
-        if (!tmp) return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting lights");
-        int k = 0;
-        for (int p = 0; p < w->npolytopes; p++) {
-            w->polytopes[p].first_light = k;
-            for (int i = 0; i < w->nlights; i++)
-                if (w->lights[i].polytope == p) tmp[k++] = w->lights[i];
-            w->polytopes[p].light_count = k - w->polytopes[p].first_light;
-        }
-        memcpy(w->lights, tmp, sizeof *tmp * (size_t)w->nlights);
-        free(tmp);
-    }
+    if (!world__sort_by_polytope(w, w->lights, w->nlights, sizeof *w->lights, offsetof(fs_light, polytope),
+                                 offsetof(fs_polytope, first_light), offsetof(fs_polytope, light_count)))
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting lights");
     /* doors: sort by (from, facet), remapping twins */
     if (w->ndoors) {
         fs_door *tmp = malloc(sizeof *tmp * (size_t)w->ndoors);
