@@ -6,7 +6,9 @@
 #ifndef FS_NAV_FLY_H
 #define FS_NAV_FLY_H
 
-#include "fs_nav.h"
+#include "fs_nav_cam.h"       /* fs_nav_cam */
+#include "fs_nav_collide.h"   /* fs_nav_world_if */
+#include "fs_nav_player.h"    /* fs_nav_body_params, fs_nav_input */
 
 /* Roll buttons of fs_nav_input.buttons (so input scripts record them): roll the up vector towards
  * the left / the right about the view at FS_NAV_FLY_ROLL_RATE radians per second. */

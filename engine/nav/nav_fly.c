@@ -8,10 +8,10 @@ static void fly__roll(fs_nav_cam *c, double r)
     /* turn up and left about view: r > 0 rolls up towards the left */
     double u[3], cr = cos(r), sr = sin(r);
     for (int i = 0; i < 3; i++) u[i] = cr * c->up[i] + sr * c->left[i];
-    nav__normalize(u);
-    nav__copy(c->up, u);
-    nav__cross(c->up, c->view, c->left); /* left = up x view (fs_camera_left) */
-    nav__normalize(c->left);
+    fs_v3_normalize(u);
+    fs_v3_copy(c->up, u);
+    fs_v3_cross(c->up, c->view, c->left); /* left = up x view (fs_camera_left) */
+    fs_v3_normalize(c->left);
 }
 
 /* The centre decides the room (the collision world's hysteresis): carry position and basis through. */
@@ -23,10 +23,10 @@ static int fly__transit(fs_nav_cam *c, const fs_nav_world_if *wi)
         double xf[4][4];
         if (wi->contents(wi->user, c->poly, c->pos, &to, xf) != FS_NAV_CROSSED) break;
         const double (*m)[4] = (const double (*)[4])xf;
-        nav__xpoint(m, c->pos, c->pos);
-        nav__xdir(m, c->view, c->view);
-        nav__xdir(m, c->up, c->up);
-        nav__xdir(m, c->left, c->left);
+        fs_m4_point(m, c->pos, c->pos);
+        fs_m4_dir(m, c->view, c->view);
+        fs_m4_dir(m, c->up, c->up);
+        fs_m4_dir(m, c->left, c->left);
         c->poly = to;
         crossed++;
     }
@@ -45,11 +45,11 @@ int fs_nav_fly_tick(fs_nav_cam *c, const fs_nav_body_params *bp, const fs_nav_wo
     double upv = m == 3 ? (in->up != 0 ? in->up : (in->buttons & FS_NAV_BTN_JUMP) ? 1.0 : 0.0) : 0.0;
     double wish[3];
     for (int i = 0; i < 3; i++) wish[i] = in->fwd * c->view[i] - in->side * c->left[i] + upv * c->up[i];
-    double wl = nav__len(wish);
-    if (wl > 1) nav__scale(wish, 1.0 / wl);
+    double wl = fs_v3_len(wish);
+    if (wl > 1) fs_v3_scale(wish, 1.0 / wl, wish);
     /* the wish is kept in view/left/up terms so that a door crossing mid-tick (which turns the basis)
      * turns the rest of the move with it */
-    double a = nav__dot(wish, c->view), b = nav__dot(wish, c->left), u = nav__dot(wish, c->up);
+    double a = fs_v3_dot(wish, c->view), b = fs_v3_dot(wish, c->left), u = fs_v3_dot(wish, c->up);
     double len = bp->walk_speed * dt * fmin(1.0, wl);
     double maxs = fmin(bp->max_substep, 0.5 * bp->radius);
     int nsub = (int)ceil(len / maxs);
@@ -74,12 +74,12 @@ void fs_nav_fly_camera(const fs_nav_cam *c, const fs_world *w, double fov_deg, f
     int bf = -1;
     double bs = 0;
     for (int f = 0; f < P->nfacets; f++) {
-        double s = nav__dot(P->facets[f].normal, e.pos) - P->facets[f].offset;
+        double s = fs_v3_dot(P->facets[f].normal, e.pos) - P->facets[f].offset;
         if (s > bs) { bs = s; bf = f; }
     }
     if (bf >= 0) {
         double q[3];
-        nav__mad(e.pos, P->facets[bf].normal, -bs, q);
+        fs_v3_mad(e.pos, P->facets[bf].normal, -bs, q);
         int d = fs_world_door_at(w, e.poly, bf, q, 1e-6);
         if (d >= 0) {
             const fs_door *D = &w->doors[d];

@@ -29,7 +29,7 @@ typedef struct fly_setup {
     int K;
 } fly_setup;
 
-static double vec_dist(const double a[3], const double b[3]) { return nav__dist(a, b); }
+static double vec_dist(const double a[3], const double b[3]) { return fs_v3_dist(a, b); }
 
 static bool setup(fly_setup *s, char *path, size_t n)
 {
@@ -48,8 +48,8 @@ static bool setup(fly_setup *s, char *path, size_t n)
     int f = fs_polytope_exit(P, w->camera.pos, w->camera.view, -1, &t);
     CHECK(f >= 0);
     if (f < 0) return false;
-    CHECK_NEAR(nav__dot(P->facets[f].normal, w->camera.view), 1.0, 1e-9);
-    s->r_in = P->facets[f].offset - nav__dot(P->facets[f].normal, s->centre);
+    CHECK_NEAR(fs_v3_dot(P->facets[f].normal, w->camera.view), 1.0, 1e-9);
+    s->r_in = P->facets[f].offset - fs_v3_dot(P->facets[f].normal, s->centre);
     /* the neighbour across that facet: its centre's direction from the centre of S^3 (poses) */
     int d = fs_world_door_at(w, s->start, f, (double[3]){ s->centre[0] + t * w->camera.view[0], s->centre[1] + t * w->camera.view[1],
                                                             s->centre[2] + t * w->camera.view[2] }, 1e-6);
@@ -75,23 +75,23 @@ static bool setup(fly_setup *s, char *path, size_t n)
 static double tri_dist(const double p[3], const double a[3], const double b[3], const double c[3])
 {
     double ab[3], ac[3], ap[3], q[3];
-    nav__sub(b, a, ab); nav__sub(c, a, ac); nav__sub(p, a, ap);
-    double d1 = nav__dot(ab, ap), d2 = nav__dot(ac, ap);
+    fs_v3_sub(b, a, ab); fs_v3_sub(c, a, ac); fs_v3_sub(p, a, ap);
+    double d1 = fs_v3_dot(ab, ap), d2 = fs_v3_dot(ac, ap);
     if (d1 <= 0 && d2 <= 0) return vec_dist(p, a);
-    double bp[3]; nav__sub(p, b, bp);
-    double d3 = nav__dot(ab, bp), d4 = nav__dot(ac, bp);
+    double bp[3]; fs_v3_sub(p, b, bp);
+    double d3 = fs_v3_dot(ab, bp), d4 = fs_v3_dot(ac, bp);
     if (d3 >= 0 && d4 <= d3) return vec_dist(p, b);
     double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) { nav__mad(a, ab, d1 / (d1 - d3), q); return vec_dist(p, q); }
-    double cp[3]; nav__sub(p, c, cp);
-    double d5 = nav__dot(ab, cp), d6 = nav__dot(ac, cp);
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) { fs_v3_mad(a, ab, d1 / (d1 - d3), q); return vec_dist(p, q); }
+    double cp[3]; fs_v3_sub(p, c, cp);
+    double d5 = fs_v3_dot(ab, cp), d6 = fs_v3_dot(ac, cp);
     if (d6 >= 0 && d5 <= d6) return vec_dist(p, c);
     double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) { nav__mad(a, ac, d2 / (d2 - d6), q); return vec_dist(p, q); }
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) { fs_v3_mad(a, ac, d2 / (d2 - d6), q); return vec_dist(p, q); }
     double va = d3 * d6 - d5 * d4;
     if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-        double bc[3]; nav__sub(c, b, bc);
-        nav__mad(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)), q);
+        double bc[3]; fs_v3_sub(c, b, bc);
+        fs_v3_mad(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)), q);
         return vec_dist(p, q);
     }
     double den = 1 / (va + vb + vc), v = vb * den, ww = vc * den;
@@ -131,10 +131,10 @@ static int in_process(void)
     for (int f = 0; f < P->nfacets; f++) {
         fs_nav_cam c;
         double view[3], up[3], tmp[3] = { 0, 0, 1 };
-        nav__copy(view, P->facets[f].normal);
-        if (fabs(view[2]) > 0.9) nav__set(tmp, 1, 0, 0);
-        nav__mad(tmp, view, -nav__dot(tmp, view), up);
-        nav__normalize(up);
+        fs_v3_copy(view, P->facets[f].normal);
+        if (fabs(view[2]) > 0.9) fs_v3_set(tmp, 1, 0, 0);
+        fs_v3_mad(tmp, view, -fs_v3_dot(tmp, view), up);
+        fs_v3_normalize(up);
         fs_nav_cam_init(&c, w, s.start, s.centre, view, up);
         fs_nav_cam start = c;
         fs_nav_cam_nd nd;
@@ -157,7 +157,7 @@ static int in_process(void)
         }
         double pe = c.poly == s.start ? vec_dist(c.pos, start.pos) : INFINITY;
         double ve = vec_dist(c.view, start.view);
-        double ut = acos(fmax(-1.0, fmin(1.0, nav__dot(c.up, start.up)))) * 180 / M_PI;
+        double ut = acos(fmax(-1.0, fmin(1.0, fs_v3_dot(c.up, start.up)))) * 180 / M_PI;
         bool came_back = c.poly == s.start && c.crossings == s.K && pe < 1e-6;
         if (came_back) {
             back++;
@@ -271,7 +271,7 @@ static void keys_and_walls(void)
     CHECK_NEAR(c.pos[2], bp.radius + bp.walk_speed / TICK, 1e-4);
     in = (fs_nav_input){ .buttons = FS_NAV_BTN_ROLL_LEFT };
     for (int k = 0; k < 60; k++) fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);
-    double ang = acos(fmax(-1.0, fmin(1.0, nav__dot(c.up, up))));
+    double ang = acos(fmax(-1.0, fmin(1.0, fs_v3_dot(c.up, up))));
     printf("roll left for 1 s: up turned by %.9f rad about the view (%.1f rad/s), towards the left: up.y = %.6f\n", ang,
            FS_NAV_FLY_ROLL_RATE, c.up[1]);
     CHECK_NEAR(ang, FS_NAV_FLY_ROLL_RATE, 1e-9);
