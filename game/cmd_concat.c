@@ -256,18 +256,18 @@ int fs_cmd_concat(int argc, char **argv)
             w = cut;
         }
     }
-    if (r.status == FS_CONCAT_FAILED && allow_joints) {
+    if (r.outcome == FS_CONCAT_FAILED && allow_joints) {
         printf("%s: %s\n", in, r.message);
         fs_concat_result_free(&r);
         fs_concat_problem_destroy(p);
         p = NULL;
         if (fs_concat_problem_from_world(w, &p, &err) != FS_OK) goto fail;
-        fs_concat_solve(p, &o, &r);
+        if (fs_concat_solve(p, &o, &r, &err) != FS_OK) goto fail;
         for (int j = 0; j < r.njoints; j++)
             printf("designed loop through the door %s-%s not kept: a joint polytope was made there, because %s\n",
                    fs_concat_body_name(p, r.joints[j].a), fs_concat_body_name(p, r.joints[j].b), r.joints[j].reason);
     }
-    fs_concat_status cs = r.status;
+    fs_concat_outcome cs = r.outcome;
     printf("%s: %s\n", in, r.message);
     if (cs == FS_CONCAT_IMPOSSIBLE) { rc = 3; goto out; }
     if (cs != FS_CONCAT_OK) {

@@ -5,6 +5,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <threads.h>
 #include <libqhull_r/qhull_ra.h>
 #include "concat_internal.h"
 
@@ -115,10 +116,15 @@ double cc_gjk_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b)
 /* Depth of the origin inside conv(A - B): the nearest facet of the hull of the Minkowski difference.
  * "QJ" joggles the input so that flat differences (coplanar overlap, 2m < n) still give a hull
  * whose nearest facet is the flat direction at depth ~0. */
+/* qhull's message sink, opened once for the process (call_once: solves may run in several threads) */
+static FILE *collide__devnull;
+static once_flag collide__devnull_once = ONCE_FLAG_INIT;
+static void collide__open_devnull(void) { collide__devnull = fopen("/dev/null", "w"); }
+
 static double md_depth(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec *u, fs_vec *wa, fs_vec *wb)
 {
-    static FILE *devnull;
-    if (!devnull) devnull = fopen("/dev/null", "w");
+    call_once(&collide__devnull_once, collide__open_devnull);
+    FILE *devnull = collide__devnull;
     int np = na * nb;
     coordT *pts = malloc(sizeof(coordT) * (size_t)(np * n));
     if (!pts) return 0;

@@ -22,24 +22,30 @@ void fs_concat_problem_destroy(fs_concat_problem *p)
     free(p);
 }
 
-int fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts, const double *verts)
+fs_status fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts, const double *verts, int *index,
+                             fs_error *err)
 {
-    if (!p || nverts < 2 || nverts > FS_CONCAT_MAX_VERTS) return -1;
+    if (!p || !verts) return fs_error_set(err, FS_ERR_VALUE, "concat body: no problem or no vertices");
+    const char *nm = name ? name : "body";
+    if (nverts < 2 || nverts > FS_CONCAT_MAX_VERTS)
+        return fs_error_set(err, FS_ERR_LIMIT, "concat body %s: expected 2..%d vertices, found %d", nm, FS_CONCAT_MAX_VERTS,
+                            nverts);
     if (p->nb == p->capb) {
         int cap = p->capb ? 2 * p->capb : 16;
         cc_body *nb = realloc(p->b, sizeof(cc_body) * (size_t)cap);
-        if (!nb) return -1;
+        if (!nb) return fs_error_set(err, FS_ERR_NOMEM, "concat body %s: out of memory", nm);
         p->b = nb; p->capb = cap;
     }
     cc_body *b = &p->b[p->nb];
     memset(b, 0, sizeof *b);
-    snprintf(b->name, sizeof b->name, "%s", name ? name : "body");
+    snprintf(b->name, sizeof b->name, "%s", nm);
     b->nv = nverts;
     b->world_poly = -1;
     for (int i = 0; i < nverts; i++)
         for (int k = 0; k < p->m; k++) {
             b->v[i][k] = verts[i * p->m + k];
-            if (!isfinite(b->v[i][k])) return -1;
+            if (!isfinite(b->v[i][k]))
+                return fs_error_set(err, FS_ERR_VALUE, "concat body %s: vertex %d coordinate %d: expected a finite number", nm, i, k);
             b->c[k] += b->v[i][k] / nverts;
         }
     for (int i = 0; i < nverts; i++) {
@@ -47,18 +53,20 @@ int fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts, const
         for (int k = 0; k < p->m; k++) r2 += (b->v[i][k] - b->c[k]) * (b->v[i][k] - b->c[k]);
         b->radius = fmax(b->radius, sqrt(r2));
     }
-    if (b->radius <= 0) return -1;
-    return p->nb++;
+    if (b->radius <= 0) return fs_error_set(err, FS_ERR_GEOMETRY, "concat body %s: all vertices coincide", nm);
+    if (index) *index = p->nb;
+    p->nb++;
+    return FS_OK;
 }
 
-int fs_concat_add_box(fs_concat_problem *p, const char *name, const double *size)
+fs_status fs_concat_add_box(fs_concat_problem *p, const char *name, const double *size, int *index, fs_error *err)
 {
-    if (!p) return -1;
+    if (!p || !size) return fs_error_set(err, FS_ERR_VALUE, "concat box: no problem or no size");
     int m = p->m, nv = 1 << m;
     double v[8 * 3];
     for (int i = 0; i < nv; i++)
         for (int k = 0; k < m; k++) v[i * m + k] = (i >> k & 1) ? size[k] : 0;
-    return fs_concat_add_body(p, name, nv, v);
+    return fs_concat_add_body(p, name, nv, v, index, err);
 }
 
 /* Outward normal of the facet holding the patch: orthogonal to the patch, away from the centroid. */
@@ -90,13 +98,19 @@ static bool patch_normal(int m, const cc_body *b, int np, double (*pt)[3], doubl
     return true;
 }
 
-int fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, const double *patch_a, const double *patch_b)
+fs_status fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, const double *patch_a,
+                             const double *patch_b, int *index, fs_error *err)
 {
-    if (!p || a < 0 || b < 0 || a >= p->nb || b >= p->nb || npatch < 1 || npatch > FS_CONCAT_MAX_PATCH) return -1;
+    if (!p || !patch_a || !patch_b) return fs_error_set(err, FS_ERR_VALUE, "concat door: no problem or no patch");
+    if (a < 0 || b < 0 || a >= p->nb || b >= p->nb)
+        return fs_error_set(err, FS_ERR_VALUE, "concat door %d-%d: expected body indices in 0..%d", a, b, p->nb - 1);
+    if (npatch < 1 || npatch > FS_CONCAT_MAX_PATCH)
+        return fs_error_set(err, FS_ERR_LIMIT, "concat door %s-%s: expected 1..%d patch points, found %d", p->b[a].name,
+                            p->b[b].name, FS_CONCAT_MAX_PATCH, npatch);
     if (p->nd == p->capd) {
         int cap = p->capd ? 2 * p->capd : 16;
         cc_door *nd = realloc(p->d, sizeof(cc_door) * (size_t)cap);
-        if (!nd) return -1;
+        if (!nd) return fs_error_set(err, FS_ERR_NOMEM, "concat door %s-%s: out of memory", p->b[a].name, p->b[b].name);
         p->d = nd; p->capd = cap;
     }
     cc_door *d = &p->d[p->nd];
@@ -105,9 +119,15 @@ int fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, const dou
     d->world_door = -1; d->joint_of = -1;
     for (int i = 0; i < npatch; i++)
         for (int k = 0; k < p->m; k++) { d->pa[i][k] = patch_a[i * p->m + k]; d->pb[i][k] = patch_b[i * p->m + k]; }
-    if (!patch_normal(p->m, &p->b[a], npatch, d->pa, d->na)) return -1;
-    if (!patch_normal(p->m, &p->b[b], npatch, d->pb, d->nb)) return -1;
-    return p->nd++;
+    if (!patch_normal(p->m, &p->b[a], npatch, d->pa, d->na))
+        return fs_error_set(err, FS_ERR_GEOMETRY, "concat door %s-%s: the patch on %s spans no facet plane", p->b[a].name,
+                            p->b[b].name, p->b[a].name);
+    if (!patch_normal(p->m, &p->b[b], npatch, d->pb, d->nb))
+        return fs_error_set(err, FS_ERR_GEOMETRY, "concat door %s-%s: the patch on %s spans no facet plane", p->b[a].name,
+                            p->b[b].name, p->b[b].name);
+    if (index) *index = p->nd;
+    p->nd++;
+    return FS_OK;
 }
 
 int fs_concat_problem_m(const fs_concat_problem *p) { return p->m; }
@@ -133,13 +153,12 @@ bool fs_concat_door_info(const fs_concat_problem *p, int door, int *a, int *b, b
     return true;
 }
 
-const char *fs_concat_status_name(fs_concat_status s)
+const char *fs_concat_outcome_name(fs_concat_outcome s)
 {
     switch (s) {
     case FS_CONCAT_OK: return "ok";
     case FS_CONCAT_IMPOSSIBLE: return "impossible";
     case FS_CONCAT_FAILED: return "failed";
-    case FS_CONCAT_BAD_INPUT: return "bad input";
     }
     return "?";
 }

@@ -357,8 +357,7 @@ static fs_status cuts__solve(const fs_world *w, const fs_concat_options *opt, fs
     if (st != FS_OK) return st;
     fs_concat_options o = *opt;
     o.max_joints = -1;
-    fs_concat_solve(*pp, &o, res);
-    return FS_OK;
+    return fs_concat_solve(*pp, &o, res, err);
 }
 
 /* Does a designed loop pass through box poly along axis k? Then doors leave it through both of
@@ -385,7 +384,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
     fs_concat_options o = opt ? *opt : (fs_concat_options){0};
     fs_concat_problem *p = NULL;
     fs_status st = cuts__solve(w, &o, &p, res, err);
-    if (st != FS_OK || res->status != FS_CONCAT_FAILED) { *p_out = p; return st; }
+    if (st != FS_OK || res->outcome != FS_CONCAT_FAILED) { *p_out = p; return st; }
     /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
      * the cut worlds, the same manifold, need not repeat that check */
     o.skip_consistency_check = true;
@@ -439,7 +438,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
                 snprintf(line, sizeof line, "%.300s: %.280s", log ? log : "cut", r2.message);
                 o.log(o.log_user, line);
             }
-            if (r2.status == FS_CONCAT_OK) {
+            if (r2.outcome == FS_CONCAT_OK) {
                 fs_concat_problem_destroy(p);
                 fs_concat_result_free(res);
                 *res = r2;

@@ -16,9 +16,12 @@ fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **ou
         const fs_polytope *P = &w->polytopes[i];
         double v[FS_MAX_POLY_VERTS * 3];
         for (int k = 0; k < P->nverts; k++) for (int q = 0; q < m; q++) v[k * m + q] = P->verts[k][q];
-        if (P->nverts > FS_CONCAT_MAX_VERTS || fs_concat_add_body(p, P->name, P->nverts, v) < 0) {
+        fs_error e2 = {0};
+        fs_status st = P->nverts > FS_CONCAT_MAX_VERTS ? FS_ERR_LIMIT : fs_concat_add_body(p, P->name, P->nverts, v, NULL, &e2);
+        if (st != FS_OK) {
             fs_concat_problem_destroy(p);
-            return fs_error_set(err, FS_ERR_LIMIT, "polytope \"%s\": cannot make a body of %d vertices", P->name, P->nverts);
+            return fs_error_set(err, st, "polytope \"%s\": cannot make a body of %d vertices%s%s", P->name, P->nverts,
+                                e2.msg[0] ? ": " : "", e2.msg);
         }
         p->b[i].world_poly = i;
     }
@@ -31,10 +34,13 @@ fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **ou
             fs_door_map_point(d, d->patch[k], q);
             for (int c = 0; c < m; c++) { pa[k * m + c] = d->patch[k][c]; pb[k * m + c] = q[c]; }
         }
-        int id = fs_concat_add_door(p, d->from, d->to, d->npatch, pa, pb);
-        if (id < 0) {
+        int id;
+        fs_error e2 = {0};
+        fs_status st = fs_concat_add_door(p, d->from, d->to, d->npatch, pa, pb, &id, &e2);
+        if (st != FS_OK) {
             fs_concat_problem_destroy(p);
-            return fs_error_set(err, FS_ERR_GEOMETRY, "door %d (%s -> %s): patch not usable", i, w->polytopes[d->from].name, w->polytopes[d->to].name);
+            return fs_error_set(err, st == FS_ERR_NOMEM ? st : FS_ERR_GEOMETRY, "door %d (%s -> %s): patch not usable: %s", i,
+                                w->polytopes[d->from].name, w->polytopes[d->to].name, e2.msg);
         }
         p->d[id].world_door = i; p->d[id].wfa = d->facet; p->d[id].wfb = d->to_facet;
     }

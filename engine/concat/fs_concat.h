@@ -5,14 +5,20 @@
  * Conventions: a problem is built from bodies (convex m-polytopes, m = 1, 2 or 3, given by their
  * local vertices, m doubles each) and doors (a patch on body a, the corresponding points on body b).
  * It is independent of fs_world so that m = 1 (Fig. 21) works; fs_concat_problem_from_world and
- * fs_concat_apply_to_world connect it to the world model. Functions return a status; results are
- * written through the last arguments; the caller frees results with fs_concat_result_free.
+ * fs_concat_apply_to_world connect it to the world model.
+ *
+ * Errors: one convention, the engine's (engine/base): a fallible call returns fs_status and fills an
+ * fs_error (err may be NULL); FS_OK means it ran. Indices come back through out arguments. Whether a
+ * solve concatenated is not an error but its outcome (fs_concat_result.outcome): a solve that
+ * ran and found no embedding returns FS_OK with outcome FS_CONCAT_FAILED or FS_CONCAT_IMPOSSIBLE.
+ * The caller frees results with fs_concat_result_free (also after an error).
  */
 #ifndef FS_CONCAT_H
 #define FS_CONCAT_H
 
 #include <stdbool.h>
 #include <stdint.h>
+#include "fs_base.h"
 #include "fs_math.h"
 
 #define FS_CONCAT_MAX_VERTS 64
@@ -22,14 +28,15 @@ typedef struct fs_concat_problem fs_concat_problem;   /* opaque */
 
 fs_concat_problem *fs_concat_problem_create(int m);
 void fs_concat_problem_destroy(fs_concat_problem *p);
-/* A convex body from its local vertices (nverts * m doubles). Returns its index or -1. */
-int fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts, const double *verts);
-/* A box [0,size]^m (local). Returns its index or -1. */
-int fs_concat_add_box(fs_concat_problem *p, const char *name, const double *size);
+/* A convex body from its local vertices (nverts * m doubles); its index in *index (may be NULL). */
+fs_status fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts, const double *verts, int *index,
+                             fs_error *err);
+/* A box [0,size]^m (local); its index in *index (may be NULL). */
+fs_status fs_concat_add_box(fs_concat_problem *p, const char *name, const double *size, int *index, fs_error *err);
 /* A door: npatch points on body a (npatch * m doubles, a-local, on one facet of a) and the
- * corresponding points on body b (b-local). For m = 1 npatch is 1. Returns its index or -1. */
-int fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, const double *patch_a,
-                       const double *patch_b);
+ * corresponding points on body b (b-local). For m = 1 npatch is 1. Its index in *index (may be NULL). */
+fs_status fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, const double *patch_a,
+                             const double *patch_b, int *index, fs_error *err);
 int fs_concat_problem_m(const fs_concat_problem *p);
 int fs_concat_problem_nbodies(const fs_concat_problem *p);
 int fs_concat_problem_ndoors(const fs_concat_problem *p);
@@ -44,13 +51,13 @@ typedef enum fs_concat_method {
     FS_CONCAT_SIM = 1   /* the paper's method: n-D rigid-body springs (Bosch 2020) + collision resolution */
 } fs_concat_method;
 
-typedef enum fs_concat_status {
+/* What a solve that ran found (errors, bad input and memory, are the fs_status it returns). */
+typedef enum fs_concat_outcome {
     FS_CONCAT_OK = 0,
     FS_CONCAT_IMPOSSIBLE,   /* links cannot close even ignoring collisions (Fig. 20b), or, proven before
                                any attempt, the gluing makes one polytope meet itself at two points */
-    FS_CONCAT_FAILED,       /* iteration / dimension / joint limits reached */
-    FS_CONCAT_BAD_INPUT
-} fs_concat_status;
+    FS_CONCAT_FAILED        /* iteration / dimension / joint limits reached */
+} fs_concat_outcome;
 
 typedef void (*fs_concat_log_fn)(void *user, const char *line);
 
@@ -70,6 +77,8 @@ typedef struct fs_concat_options {
                                and kept only if the rest no longer concatenates (Section 7.4) */
     bool skip_consistency_check;   /* do not minimise the links alone before giving up (fs_concat_solve_by_cuts
                                       sets it for cut worlds: the uncut one passed that check) */
+    double pen_tol;         /* largest accepted thick penetration, relative to the thickness; 0: 0.02 */
+    double contact_weight;  /* weight of the contact penalty against the link energy (LM); 0: 100 */
     fs_concat_log_fn log; void *log_user;
 } fs_concat_options;
 
@@ -84,7 +93,7 @@ typedef struct fs_concat_joint {
 } fs_concat_joint;
 
 typedef struct fs_concat_result {
-    fs_concat_status status;
+    fs_concat_outcome outcome;
     char message[512];
     int n;                  /* final embedding dimension */
     int nbodies;            /* including joints */
@@ -101,20 +110,22 @@ typedef struct fs_concat_result {
     int nhist; double *hist_dist, *hist_pen;   /* Fig. 15 curves (absolute) */
 } fs_concat_result;
 
-/* Solve; may add joint bodies and doors to p. */
-fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt, fs_concat_result *res);
+/* Solve; may add joint bodies and doors to p. Errors: bad input (empty problem, dimension range),
+ * memory. Otherwise FS_OK and the outcome in res->outcome, explained in res->message. */
+fs_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt, fs_concat_result *res, fs_error *err);
 void fs_concat_result_free(fs_concat_result *res);
-const char *fs_concat_status_name(fs_concat_status s);
+const char *fs_concat_outcome_name(fs_concat_outcome s);
 
 /* Checks of a given set of poses (also used by the solver): largest link, largest penetration of
  * the thickened bodies (neighbours measured away from their shared facet), smallest hinge angle
  * in degrees. thickness is absolute. */
-void fs_concat_measure(const fs_concat_problem *p, int n, const fs_vec *origin, const fs_mat *frame,
-                       double thickness, double *max_link, double *max_pen, double *min_hinge_deg);
+fs_status fs_concat_measure(const fs_concat_problem *p, int n, const fs_vec *origin, const fs_mat *frame,
+                            double thickness, double *max_link, double *max_pen, double *min_hinge_deg, fs_error *err);
 
 /* Signed distance between conv(A) and conv(B) in R^n: -distance when apart, +penetration depth
  * when they overlap (GJK; depth from the hull of the Minkowski difference, qhull). u: unit
- * direction along which moving A by -phi*u... see fs_concat.c; wa, wb witness points. */
+ * direction with phi = u.(wa - wb) (moving A by -phi u separates them); wa, wb witness points
+ * (concat_collide.c). */
 double fs_concat_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b,
                              fs_vec *u, fs_vec *wa, fs_vec *wb);
 
@@ -168,7 +179,7 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
  * worlds tried, 0 = all). *cut_out: the cut world that concatenated, or NULL (then *p_out is w's
  * problem); *p_out: the problem that was solved (caller destroys both); res: the solve, with
  * attempts, iterations and wall time summed over the tries; log: what was cut and why. Returns an
- * error only for bad input or memory; the outcome is res->status. */
+ * error only for bad input or memory; the outcome is res->outcome. */
 fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *opt, int max_cuts, fs_world **cut_out,
                                   fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size,
                                   fs_error *err);

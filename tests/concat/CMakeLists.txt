@@ -1,6 +1,8 @@
 add_library(concat_cases STATIC concat_cases.c)
 target_link_libraries(concat_cases PUBLIC fs_concat)
 add_executable(concat_bench concat_bench.c)
+add_executable(concat_dump concat_dump.c)   # bit-for-bit outputs (bench/concat_same.sh)
+target_link_libraries(concat_dump PRIVATE concat_cases)
 target_link_libraries(concat_bench PRIVATE concat_cases)
 if(TARGET fs_plot AND TARGET fs_image)
   add_executable(concat_picture concat_picture.c)   # docs pictures of the paper's cases (not a test)

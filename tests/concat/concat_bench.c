@@ -6,6 +6,8 @@
 #include <string.h>
 #include "concat_cases.h"
 
+static void log_line(void *user, const char *line) { fprintf(stderr, "  %s: %s\n", (const char *)user, line); }
+
 static int cmpi(const void *a, const void *b) { return *(const int *)a - *(const int *)b; }
 static int cmpd(const void *a, const void *b) { double x = *(const double *)a, y = *(const double *)b; return x < y ? -1 : x > y; }
 
@@ -14,11 +16,11 @@ int main(int argc, char **argv)
     int seeds = 20;
     fs_concat_method method = FS_CONCAT_LM;
     const char *only[64]; int nonly = 0;
-    bool verbose = false;
+    int verbose = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--method") && i + 1 < argc) { i++; method = !strcmp(argv[i], "sim") ? FS_CONCAT_SIM : FS_CONCAT_LM; }
-        else if (!strcmp(argv[i], "-v")) verbose = true;
+        else if (!strcmp(argv[i], "-v")) verbose++;
         else if (nonly < 64) only[nonly++] = argv[i];
     }
     printf("method: %s, seeds 1..%d\n", method == FS_CONCAT_SIM ? "sim (springs + collision resolution)" : "lm (Levenberg-Marquardt + contact penalty)", seeds);
@@ -36,13 +38,15 @@ int main(int argc, char **argv)
             fs_concat_options o = {0};
             o.seed = (uint64_t)(s + 1);
             o.method = method;
+            if (verbose > 1) { o.log = log_line; o.log_user = (void *)cs->name; }
             fs_concat_result r;
-            fs_concat_solve(p, &o, &r);
-            if (r.status == cs->expect && (cs->expect != FS_CONCAT_OK || (r.n <= cs->max_dim && r.njoints <= cs->max_joints))) ok++;
+            fs_error err = {0};
+            if (fs_concat_solve(p, &o, &r, &err) != FS_OK) fprintf(stderr, "%s seed %d: error: %s\n", cs->name, s + 1, err.msg);
+            if (r.outcome == cs->expect && (cs->expect != FS_CONCAT_OK || (r.n <= cs->max_dim && r.njoints <= cs->max_joints))) ok++;
             if (verbose) fprintf(stderr, "%s seed %d: %s n=%d joints=%d link %.2g pen %.2g %.2fs: %s\n", cs->name, s + 1,
-                                 fs_concat_status_name(r.status), r.n, r.njoints, r.max_link, r.max_pen, r.wall_s, r.message);
+                                 fs_concat_outcome_name(r.outcome), r.n, r.njoints, r.max_link, r.max_pen, r.wall_s, r.message);
             its[s] = r.iterations; att[s] = r.attempts; wt[s] = r.wall_s; ct[s] = r.cpu_s;
-            if (r.status == FS_CONCAT_OK) {
+            if (r.outcome == FS_CONCAT_OK) {
                 if (r.n < dmin) dmin = r.n;
                 if (r.n > dmax) dmax = r.n;
                 if (r.njoints < jmin) jmin = r.njoints;

@@ -35,6 +35,24 @@ static void map_pts(int m, int np, const double *in, const double *M, const doub
         }
 }
 
+/* The builder calls of the cases: an error is a bug of the case, said on stderr; -1 then makes
+ * the next call fail too and the test report it. */
+static int cases__box(fs_concat_problem *p, const char *name, const double *size)
+{
+    int i = -1;
+    fs_error err = {0};
+    if (fs_concat_add_box(p, name, size, &i, &err) != FS_OK) fprintf(stderr, "concat_cases: %s\n", err.msg);
+    return i;
+}
+
+static int cases__door(fs_concat_problem *p, int a, int b, int np, const double *pa, const double *pb)
+{
+    int i = -1;
+    fs_error err = {0};
+    if (fs_concat_add_door(p, a, b, np, pa, pb, &i, &err) != FS_OK) fprintf(stderr, "concat_cases: %s\n", err.msg);
+    return i;
+}
+
 static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
 static const double I2[4] = {1, 0, 0, 1};
 
@@ -44,7 +62,7 @@ static int glue(fs_concat_problem *p, int a, const double *sa, int fa, int b, co
     double pa[12], pb[12];
     int np = facet_pts(m, sa, fa, pa);
     map_pts(m, np, pa, M, t, pb);
-    return fs_concat_add_door(p, a, b, np, pa, pb);
+    return cases__door(p, a, b, np, pa, pb);
 }
 
 /* translation gluing of +x of a to -x of b */
@@ -60,7 +78,7 @@ static fs_concat_problem *house(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
     double s[3] = {1, 1, 1};
-    int A = fs_concat_add_box(p, "red", s), B = fs_concat_add_box(p, "blue", s), C = fs_concat_add_box(p, "gray", s);
+    int A = cases__box(p, "red", s), B = cases__box(p, "blue", s), C = cases__box(p, "gray", s);
     /* A.-x (0,y,z) -> B (y,0,z); A.-y -> C.-y identity; B.-x -> C.-x identity */
     double M2[4] = {0, 1, 0, 0}, M3[9] = {0, 1, 0, 0, 0, 0, 0, 0, 1};
     glue(p, A, s, 0, B, m == 3 ? M3 : M2, NULL);
@@ -78,9 +96,9 @@ static fs_concat_problem *house_yard(void)
 {
     fs_concat_problem *p = house(2);
     double sy[2] = {3, 3};
-    int Y = fs_concat_add_box(p, "yard", sy);
+    int Y = cases__box(p, "yard", sy);
     double pa[4] = {1, 0.2, 1, 1}, pb[4] = {0, 0, 0, 0.8};
-    fs_concat_add_door(p, 0, Y, 2, pa, pb);
+    cases__door(p, 0, Y, 2, pa, pb);
     return p;
 }
 
@@ -90,7 +108,7 @@ static fs_concat_problem *band8(void)
     fs_concat_problem *p = fs_concat_problem_create(2);
     double s[2] = {1, 1};
     char nm[16];
-    for (int i = 0; i < 8; i++) { snprintf(nm, sizeof nm, "room%d", i); fs_concat_add_box(p, nm, s); }
+    for (int i = 0; i < 8; i++) { snprintf(nm, sizeof nm, "room%d", i); cases__box(p, nm, s); }
     for (int i = 0; i < 8; i++) glue_x(p, i, s, (i + 1) % 8);
     return p;
 }
@@ -100,7 +118,7 @@ static fs_concat_problem *red_blue(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
     double s[3] = {1, 1, 1};
-    int R = fs_concat_add_box(p, "red", s), B = fs_concat_add_box(p, "blue", s);
+    int R = cases__box(p, "red", s), B = cases__box(p, "blue", s);
     glue_x(p, R, s, B);
     glue_x(p, B, s, R);
     return p;
@@ -114,11 +132,11 @@ static fs_concat_problem *seasons(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
     double sr[3] = {2, 2, 2}, ss[3] = {6, 4, 6};
-    int room = fs_concat_add_box(p, "dark", sr);
+    int room = cases__box(p, "dark", sr);
     static const char *nm[4] = {"spring", "summer", "autumn", "winter"};
     static const double nrm[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
     for (int k = 0; k < 4; k++) {
-        int s = fs_concat_add_box(p, nm[k], ss);
+        int s = cases__box(p, nm[k], ss);
         double nx = nrm[k][0], ny = nrm[k][1];
         double wc[2] = { 1 + nx, 1 + ny };              /* window centre on the wall */
         double tx = -ny, ty = nx;                        /* along the wall */
@@ -130,7 +148,7 @@ static fs_concat_problem *seasons(int m)
             double M[4] = { Rm[0][0], Rm[0][1], Rm[1][0], Rm[1][1] };
             double pb[4];
             map_pts(2, 2, pa, M, t, pb);
-            fs_concat_add_door(p, room, s, 2, pa, pb);
+            cases__door(p, room, s, 2, pa, pb);
         } else {
             double pa[12];
             static const double cz[4][2] = {{-0.5, 0.5}, {0.5, 0.5}, {0.5, 1.5}, {-0.5, 1.5}};
@@ -141,7 +159,7 @@ static fs_concat_problem *seasons(int m)
             double t3[3] = { t[0], t[1], 2 };
             double pb[12];
             map_pts(3, 4, pa, M, t3, pb);
-            fs_concat_add_door(p, room, s, 4, pa, pb);
+            cases__door(p, room, s, 4, pa, pb);
         }
     }
     return p;
@@ -160,15 +178,15 @@ static fs_concat_problem *pillared(int m)
     double s[3] = {2, 1, 1};
     char nm[16];
     static const char *names[4] = {"bunny", "dragon", "third", "fourth"};
-    for (int k = 0; k < 4; k++) { snprintf(nm, sizeof nm, "%s", names[k]); fs_concat_add_box(p, nm, s); }
+    for (int k = 0; k < 4; k++) { snprintf(nm, sizeof nm, "%s", names[k]); cases__box(p, nm, s); }
     for (int k = 0; k < 4; k++) {
         if (m == 2) {
             double pa[4] = {0, 0, 0.8, 0}, pb[4] = {2, 0, 1.2, 0};
-            fs_concat_add_door(p, k, (k + 1) % 4, 2, pa, pb);
+            cases__door(p, k, (k + 1) % 4, 2, pa, pb);
         } else {
             double pa[12] = {0, 0, 0, 0.8, 0, 0, 0.8, 0, 1, 0, 0, 1};
             double pb[12] = {2, 0, 0, 1.2, 0, 0, 1.2, 0, 1, 2, 0, 1};
-            fs_concat_add_door(p, k, (k + 1) % 4, 4, pa, pb);
+            cases__door(p, k, (k + 1) % 4, 4, pa, pb);
         }
     }
     return p;
@@ -184,7 +202,7 @@ static fs_concat_problem *octa(int m)
     fs_concat_problem *p = fs_concat_problem_create(m);
     double s[3] = {1, 1, 1};
     char nm[16];
-    for (int f = 0; f < 6; f++) { snprintf(nm, sizeof nm, "octa%d", f); fs_concat_add_box(p, nm, s); }
+    for (int f = 0; f < 6; f++) { snprintf(nm, sizeof nm, "octa%d", f); cases__box(p, nm, s); }
     for (int f = 0; f < 6; f++)
         for (int g = f + 1; g < 6; g++) {
             int af = f / 2, ag = g / 2;
@@ -213,7 +231,7 @@ static fs_concat_problem *octa(int m)
                 for (int k = 0; k < 4; k++) for (int q = 0; q < 3; q++) { ta[k * 3 + q] = pa[ord[k] * 3 + q]; tb[k * 3 + q] = pb[ord[k] * 3 + q]; }
                 memcpy(pa, ta, sizeof ta); memcpy(pb, tb, sizeof tb);
             }
-            fs_concat_add_door(p, f, g, np, pa, pb);
+            cases__door(p, f, g, np, pa, pb);
         }
     return p;
 }
@@ -225,7 +243,7 @@ static fs_concat_problem *impossible(void)
 {
     fs_concat_problem *p = fs_concat_problem_create(2);
     double sl[2] = {3, 1}, ss[2] = {1, 1};
-    int L = fs_concat_add_box(p, "long", sl), S1 = fs_concat_add_box(p, "short1", ss), S2 = fs_concat_add_box(p, "short2", ss);
+    int L = cases__box(p, "long", sl), S1 = cases__box(p, "short1", ss), S2 = cases__box(p, "short2", ss);
     glue_x(p, L, sl, S1);
     glue_x(p, S1, ss, S2);
     glue_x(p, S2, ss, L);
@@ -238,8 +256,8 @@ static fs_concat_problem *chain100(void)
     fs_concat_problem *p = fs_concat_problem_create(1);
     double s[1] = {1};
     char nm[16];
-    for (int i = 0; i < 100; i++) { snprintf(nm, sizeof nm, "seg%d", i); fs_concat_add_box(p, nm, s); }
-    for (int i = 0; i < 100; i++) { double a = 1, b = 0; fs_concat_add_door(p, i, (i + 1) % 100, 1, &a, &b); }
+    for (int i = 0; i < 100; i++) { snprintf(nm, sizeof nm, "seg%d", i); cases__box(p, nm, s); }
+    for (int i = 0; i < 100; i++) { double a = 1, b = 0; cases__door(p, i, (i + 1) % 100, 1, &a, &b); }
     return p;
 }
 

@@ -14,7 +14,7 @@ typedef struct concat_case {
     int paper_joints;       /* -1 = not reported */
     int max_dim;            /* tests assert final n <= max_dim (our 20-seed result, at most the paper's) */
     int max_joints;         /* tests assert joints <= max_joints (likewise) */
-    fs_concat_status expect;
+    fs_concat_outcome expect;
 } concat_case;
 
 extern const concat_case concat_cases[];

@@ -18,7 +18,9 @@ int main(int argc, char **argv)
     o.seed = argc >= 5 && !strcmp(argv[3], "seed") ? strtoull(argv[4], NULL, 10) : 1;
     fs_concat_problem *p = cs->build();
     fs_concat_result r;
-    fs_concat_status st = fs_concat_solve(p, &o, &r);
+    fs_error err = {0};
+    if (fs_concat_solve(p, &o, &r, &err) != FS_OK) { fprintf(stderr, "concat_picture: %s\n", err.msg); fs_concat_problem_destroy(p); return 1; }
+    fs_concat_outcome st = r.outcome;
     printf("%s: %s\n", cs->name, r.message);
     int rc = 1;
     if (st != FS_CONCAT_OK) goto out;
@@ -67,7 +69,6 @@ int main(int argc, char **argv)
     snprintf(title, sizeof title, "%s (%s): %d polytopes in R%d, %d joint(s)%s", cs->name, cs->figure, nb, n, r.njoints,
              n > 3 ? " (principal axes)" : "");
     fs_plot_shapes(c, nb, sh, title);
-    fs_error err;
     if (fs_write_png_rgb8(argv[2], c->w, c->h, c->rgb, &err) == FS_OK) { printf("%s\n", argv[2]); rc = 0; }
     else fprintf(stderr, "concat_picture: %s\n", err.msg);
 done:

@@ -8,6 +8,23 @@
 #include "concat_internal.h"
 #include "fs_test.h"
 
+/* builder calls of the hand-made problems: an error fails the test */
+static int box(fs_concat_problem *p, const char *name, const double *size)
+{
+    int i = -1;
+    fs_error err = {0};
+    CHECK(fs_concat_add_box(p, name, size, &i, &err) == FS_OK);
+    return i;
+}
+
+static int door(fs_concat_problem *p, int a, int b, int np, const double *pa, const double *pb)
+{
+    int i = -1;
+    fs_error err = {0};
+    CHECK(fs_concat_add_door(p, a, b, np, pa, pb, &i, &err) == FS_OK);
+    return i;
+}
+
 static void test_rigid(void)
 {
     unsigned long long s = 12345;
@@ -126,10 +143,10 @@ static void test_touch(void)
     double sq[2] = {1, 1};
     /* L: B on A's +x wall, D on A's +y wall (whole walls): B and D share A's corner (1,1) */
     fs_concat_problem *p = fs_concat_problem_create(2);
-    int A = fs_concat_add_box(p, "A", sq), B = fs_concat_add_box(p, "B", sq), D = fs_concat_add_box(p, "D", sq);
+    int A = box(p, "A", sq), B = box(p, "B", sq), D = box(p, "D", sq);
     double ax[4] = {1, 0, 1, 1}, bx[4] = {0, 0, 0, 1}, ay[4] = {0, 1, 1, 1}, dy[4] = {0, 0, 1, 0};
-    fs_concat_add_door(p, A, B, 2, ax, bx);
-    fs_concat_add_door(p, A, D, 2, ay, dy);
+    door(p, A, B, 2, ax, bx);
+    door(p, A, D, 2, ay, dy);
     cc_touch *t = cc_touch_create(p);
     CHECK(t != NULL);
     CHECK(cc_touch_pair(t, B, D));
@@ -155,10 +172,10 @@ static void test_touch(void)
     /* the same with the doors as patches in the middle of the walls: the rigid gluing still puts
      * B's and D's whole walls on A's, so they still meet at A's corner */
     p = fs_concat_problem_create(2);
-    A = fs_concat_add_box(p, "A", sq); B = fs_concat_add_box(p, "B", sq); D = fs_concat_add_box(p, "D", sq);
+    A = box(p, "A", sq); B = box(p, "B", sq); D = box(p, "D", sq);
     double ax2[4] = {1, 0.3, 1, 0.7}, bx2[4] = {0, 0.3, 0, 0.7}, ay2[4] = {0.3, 1, 0.7, 1}, dy2[4] = {0.3, 0, 0.7, 0};
-    fs_concat_add_door(p, A, B, 2, ax2, bx2);
-    fs_concat_add_door(p, A, D, 2, ay2, dy2);
+    door(p, A, B, 2, ax2, bx2);
+    door(p, A, D, 2, ay2, dy2);
     t = cc_touch_create(p);
     CHECK(cc_touch_pair(t, B, D));
     cc_touch_destroy(t);
@@ -166,10 +183,10 @@ static void test_touch(void)
     fs_concat_problem_destroy(p);
     p = fs_concat_problem_create(2);
     double small[2] = {1, 0.5};
-    A = fs_concat_add_box(p, "A", sq); B = fs_concat_add_box(p, "B", small); D = fs_concat_add_box(p, "D", sq);
+    A = box(p, "A", sq); B = box(p, "B", small); D = box(p, "D", sq);
     double ax3[4] = {1, 0.1, 1, 0.4}, bx3[4] = {0, 0, 0, 0.3};
-    fs_concat_add_door(p, A, B, 2, ax3, bx3);
-    fs_concat_add_door(p, A, D, 2, ay2, dy2);
+    door(p, A, B, 2, ax3, bx3);
+    door(p, A, D, 2, ay2, dy2);
     t = cc_touch_create(p);
     CHECK(!cc_touch_pair(t, B, D));
     CHECK(cc_touch_conflict(t) == NULL);
@@ -180,13 +197,13 @@ static void test_touch(void)
      * its lower half, T's far end on C's lower half: T's ends are one rim, a proof of failure */
     p = fs_concat_problem_create(2);
     double big[2] = {2, 2}, tun[2] = {3, 1};
-    A = fs_concat_add_box(p, "A", big);
-    int C = fs_concat_add_box(p, "C", big), T = fs_concat_add_box(p, "T", tun);
+    A = box(p, "A", big);
+    int C = box(p, "C", big), T = box(p, "T", tun);
     double up_a[4] = {2, 1.5, 2, 2}, up_c[4] = {0, 1.5, 0, 2};          /* a wall gap 1..1.5 between the doors */
     double lo_a[4] = {2, 0, 2, 1}, t_in[4] = {0, 0, 0, 1}, t_out[4] = {3, 0, 3, 1}, lo_c[4] = {0, 0, 0, 1};
-    fs_concat_add_door(p, A, C, 2, up_a, up_c);
-    fs_concat_add_door(p, A, T, 2, lo_a, t_in);
-    fs_concat_add_door(p, T, C, 2, t_out, lo_c);
+    door(p, A, C, 2, up_a, up_c);
+    door(p, A, T, 2, lo_a, t_in);
+    door(p, T, C, 2, t_out, lo_c);
     t = cc_touch_create(p);
     const char *why = cc_touch_conflict(t);
     CHECK(why != NULL);
@@ -198,7 +215,8 @@ static void test_touch(void)
     cc_touch_destroy(t);
     fs_concat_options o = {0};
     fs_concat_result r;
-    CHECK_EQ_INT(fs_concat_solve(p, &o, &r), FS_CONCAT_IMPOSSIBLE);
+    CHECK(fs_concat_solve(p, &o, &r, NULL) == FS_OK);
+    CHECK_EQ_INT(r.outcome, FS_CONCAT_IMPOSSIBLE);
     CHECK_EQ_INT(r.attempts, 0);
     fs_concat_result_free(&r);
     fs_concat_problem_destroy(p);
@@ -234,9 +252,11 @@ static void test_case(const char *name, uint64_t seed, int restarts, int dim_sta
     if (cs->m == 1) o.dim_start = 3;
     if (dim_start) o.dim_start = dim_start;   /* Fig. 21c: the chain in 3D (2D is tried by the bench) */
     fs_concat_result r;
-    fs_concat_status st = fs_concat_solve(p, &o, &r);
+    fs_error err = {0};
+    CHECK(fs_concat_solve(p, &o, &r, &err) == FS_OK);
+    fs_concat_outcome st = r.outcome;
     fprintf(stderr, "%s: %s n=%d joints=%d attempts=%d iterations=%d link %.3g pen %.3g %.2fs: %s\n", name,
-            fs_concat_status_name(st), r.n, r.njoints, r.attempts, r.iterations, r.max_link, r.max_pen, r.wall_s, r.message);
+            fs_concat_outcome_name(st), r.n, r.njoints, r.attempts, r.iterations, r.max_link, r.max_pen, r.wall_s, r.message);
     CHECK_EQ_INT(st, cs->expect);
     if (st == FS_CONCAT_OK) {
         CHECK(r.n <= cs->max_dim);
@@ -246,7 +266,7 @@ static void test_case(const char *name, uint64_t seed, int restarts, int dim_sta
         /* independent re-measure from the returned poses: links, thickened penetration, and no
          * door folded flat onto itself */
         double ml, mp, mh;
-        fs_concat_measure(p, r.n, r.origin, r.frame, 2e-3 * r.scale, &ml, &mp, &mh);
+        CHECK(fs_concat_measure(p, r.n, r.origin, r.frame, 2e-3 * r.scale, &ml, &mp, &mh, &err) == FS_OK);
         CHECK(ml <= 1e-6 * r.scale);
         CHECK(mp <= 0.02 * 2e-3 * r.scale);
         CHECK(mh > 1.0);

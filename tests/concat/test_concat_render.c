@@ -118,16 +118,16 @@ int main(int argc, char **argv)
             else orig = w;
             w = cut;
         }
-        if (r.status == FS_CONCAT_FAILED && allow_joints) {
+        if (r.outcome == FS_CONCAT_FAILED && allow_joints) {
             fs_concat_result_free(&r);
             fs_concat_problem_destroy(p);
             p = NULL;
             CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
             if (!p) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
-            fs_concat_solve(p, &o, &r);
+            CHECK(fs_concat_solve(p, &o, &r, &err) == FS_OK);
         }
     }
-    fs_concat_status st = r.status;
+    fs_concat_outcome st = r.outcome;
     printf("%s: %s (%d attempts, %.2f s)\n", argv[1], r.message, r.attempts, r.wall_s);
     if (want_impossible) {
         /* a proof, found before any attempt: no iterations spent */

@@ -1,0 +1,349 @@
+/* concat_attempt.c - one attempt from given poses: Levenberg-Marquardt on the link energy plus the
+ * contact penalty (our default), or the paper's alternation of n-D rigid-body spring forces and
+ * collision resolution (5.1); and the seeded random initial poses of the restarts. */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include "concat_solver.h"
+
+uint64_t cc_rng_next(uint64_t *s)
+{
+    uint64_t z = (*s += 0x9E3779B97F4A7C15ULL);
+    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+    return z ^ (z >> 31);
+}
+static double rng_uni(uint64_t *s) { return (double)(cc_rng_next(s) >> 11) * (1.0 / 9007199254740992.0); }
+static double rng_gauss(uint64_t *s)
+{
+    double u1 = rng_uni(s), u2 = rng_uni(s);
+    if (u1 < 1e-300) u1 = 1e-300;
+    return sqrt(-2 * log(u1)) * cos(6.283185307179586 * u2);
+}
+
+/* dw/dparams for the point at world offset q of a body: translation, then the body-frame
+ * rotation generators E_ab (a tangent, b > a): R (e_a r_b - e_b r_a), r = R^T q. */
+static void point_jac(const cc_solver *c, const cc_pose *ps, int i, fs_vec q, double J[FS_NMAX][FS_NMAX * FS_NMAX])
+{
+    int n = c->n;
+    fs_vec r = fs_mtvmul(n, n, &ps[i].R, q);
+    for (int row = 0; row < n; row++) {
+        for (int k = 0; k < n; k++) J[row][k] = row == k;
+        for (int t = 0; t < c->nrot; t++) {
+            int a = c->rot_a[t], b = c->rot_b[t];
+            J[row][n + t] = ps[i].R.m[row][a] * r.v[b] - ps[i].R.m[row][b] * r.v[a];
+        }
+    }
+}
+
+static void hist_push(cc_solver *c, double d, double pen)
+{
+    if (!c->record) return;
+    if (c->nhist == c->cap_hist) {
+        int cap = c->cap_hist ? 2 * c->cap_hist : 256;
+        double *a = realloc(c->hist_dist, sizeof(double) * (size_t)cap);
+        if (!a) { c->out_of_memory = true; return; }
+        c->hist_dist = a;
+        double *b = realloc(c->hist_pen, sizeof(double) * (size_t)cap);
+        if (!b) { c->out_of_memory = true; return; }
+        c->hist_pen = b;
+        c->cap_hist = cap;
+    }
+    c->hist_dist[c->nhist] = d; c->hist_pen[c->nhist] = pen; c->nhist++;
+}
+
+/* Fig. 15: average minimum distance between mating facets, average penetration per polytope. */
+static void record(cc_solver *c, const cc_pose *ps)
+{
+    if (!c->record) return;
+    int n = c->n;
+    const fs_concat_problem *p = c->problem;
+    double sd = 0; int nd = 0;
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced) continue;
+        fs_vec A[FS_CONCAT_MAX_PATCH], B[FS_CONCAT_MAX_PATCH];
+        for (int k = 0; k < dd->np; k++) {
+            A[k] = fs_vadd(n, ps[dd->a].p, fs_mvmul(n, n, &ps[dd->a].R, cc_pad(c->m, dd->pa[k], p->b[dd->a].c)));
+            B[k] = fs_vadd(n, ps[dd->b].p, fs_mvmul(n, n, &ps[dd->b].R, cc_pad(c->m, dd->pb[k], p->b[dd->b].c)));
+        }
+        sd += cc_gjk_dist(n, dd->np, A, dd->np, B); nd++;
+    }
+    double sp = 0;
+    cc_find_contacts(c, ps, NULL, &sp);
+    hist_push(c, nd ? sd / nd : 0, sp / c->nbodies);
+}
+
+/* Accumulate a residual block r (rows) with Jacobians Ja (body i) and -Jb (body j). */
+static void accum(cc_solver *c, int rows, const double *r, int i, double Ja[FS_NMAX][FS_NMAX * FS_NMAX], int j,
+                  double Jb[FS_NMAX][FS_NMAX * FS_NMAX])
+{
+    int P = c->nparams, N = c->nbodies * P;
+    for (int x = 0; x < P; x++) {
+        for (int y = 0; y < P; y++) {
+            double aa = 0, bb = 0, ab = 0;
+            for (int k = 0; k < rows; k++) { aa += Ja[k][x] * Ja[k][y]; bb += Jb[k][x] * Jb[k][y]; ab += Ja[k][x] * Jb[k][y]; }
+            c->normal[(i * P + x) * N + i * P + y] += aa;
+            c->normal[(j * P + x) * N + j * P + y] += bb;
+            c->normal[(i * P + x) * N + j * P + y] -= ab;
+            c->normal[(j * P + y) * N + i * P + x] -= ab;
+        }
+        double ga = 0, gb = 0;
+        for (int k = 0; k < rows; k++) { ga += Ja[k][x] * r[k]; gb += Jb[k][x] * r[k]; }
+        c->gradient[i * P + x] += ga;
+        c->gradient[j * P + x] -= gb;
+    }
+}
+
+static void build_normal_eq(cc_solver *c, const cc_pose *ps)
+{
+    int n = c->n, N = c->nbodies * c->nparams, P = c->nparams, nb = c->nbodies;
+    /* clear only the blocks the last build wrote */
+    for (int i = 0; i < nb; i++)
+        for (int j = 0; j < nb; j++)
+            if (c->written[i * nb + j])
+                for (int x = 0; x < P; x++) memset(&c->normal[(size_t)(i * P + x) * N + j * P], 0, sizeof(double) * (size_t)P);
+    memset(c->gradient, 0, sizeof(double) * (size_t)N);
+    memcpy(c->written, c->neighbours, (size_t)(nb * nb));
+    for (int i = 0; i < nb; i++) c->written[i * nb + i] = 1;
+    double (*Ja)[FS_NMAX * FS_NMAX] = c->jac_a, (*Jb)[FS_NMAX * FS_NMAX] = c->jac_b, (*Z)[FS_NMAX * FS_NMAX] = c->jac_tmp;
+    for (int k = 0; k < c->nlinks; k++) {
+        const cc_link *l = &c->links[k];
+        fs_vec r = cc_link_residual(c, ps, l);
+        point_jac(c, ps, l->a, fs_mvmul(n, n, &ps[l->a].R, l->ra), Ja);
+        point_jac(c, ps, l->b, fs_mvmul(n, n, &ps[l->b].R, l->rb), Jb);
+        if (l->a == l->b) {
+            /* a self-door: the difference of two points of one body */
+            for (int row = 0; row < n; row++) for (int x = 0; x < c->nparams; x++) Ja[row][x] -= Jb[row][x];
+            memset(Z, 0, sizeof(double) * FS_NMAX * FS_NMAX * FS_NMAX);
+            accum(c, n, r.v, l->a, Ja, l->b, Z);
+            continue;
+        }
+        accum(c, n, r.v, l->a, Ja, l->b, Jb);
+    }
+    if (c->contacts_on) {
+        cc_find_contacts(c, ps, NULL, NULL);
+        double sw = sqrt(c->par.contact_weight);
+        for (int k = 0; k < c->ncontacts; k++) {
+            const cc_contact *ct = &c->contacts[k];
+            point_jac(c, ps, ct->body_i, ct->offset_i, Ja);
+            point_jac(c, ps, ct->body_j, ct->offset_j, Jb);
+            /* the one-row Jacobian of phi along u, in row 0 of each */
+            for (int x = 0; x < c->nparams; x++) {
+                double sa = 0, sb = 0;
+                for (int row = 0; row < n; row++) { sa += ct->dir.v[row] * Ja[row][x]; sb += ct->dir.v[row] * Jb[row][x]; }
+                Z[0][x] = sw * sa; Z[1][x] = sw * sb;
+            }
+            memcpy(Ja[0], Z[0], sizeof Ja[0]); memcpy(Jb[0], Z[1], sizeof Jb[0]);
+            double r = sw * ct->depth;
+            accum(c, 1, &r, ct->body_i, Ja, ct->body_j, Jb);
+            c->written[ct->body_i * nb + ct->body_j] = c->written[ct->body_j * nb + ct->body_i] = 1;
+        }
+    }
+    cc_env_order(&c->envelope, c->written);
+}
+
+/* The retraction of a step: translation added, rotation R <- R exp(G) for the generator G
+ * (antisymmetric), then one modified Gram-Schmidt pass against drift instead of the SVD polar
+ * factor (R exp(G) is orthogonal to rounding, so the two agree to 1e-15; the SVD per body and trial
+ * was 5% of the chain100 profile). The Cayley map, cheaper still, was tried and rejected: it
+ * shortens large rotation steps and seasons needed 2.5x the iterations. */
+static void small_mmul(int n, const double (*a)[FS_NMAX], const double (*b)[FS_NMAX], double (*out)[FS_NMAX])
+{
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            double t = 0;
+            for (int k = 0; k < n; k++) t += a[i][k] * b[k][j];
+            out[i][j] = t;
+        }
+}
+
+/* exp(G) by scaling and squaring with a degree-14 Taylor polynomial (Horner) on |G/2^k|_1 <= 1/2,
+ * where the remainder is below 1e-16; in place on small arrays (fs_mexp's general Pade with LU
+ * on full-size matrices was most of a step's cost for 100 bodies). */
+static void small_mexp(int n, const fs_mat *G, double (*E)[FS_NMAX])
+{
+    double norm1 = 0;
+    for (int j = 0; j < n; j++) {
+        double col = 0;
+        for (int i = 0; i < n; i++) col += fabs(G->m[i][j]);
+        norm1 = fmax(norm1, col);
+    }
+    int k = norm1 > 0.5 ? (int)ceil(log2(norm1 / 0.5)) : 0;
+    double X[FS_NMAX][FS_NMAX], T[FS_NMAX][FS_NMAX];
+    double sc = ldexp(1.0, -k);
+    for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) { X[i][j] = G->m[i][j] * sc; E[i][j] = i == j; }
+    for (int d = 14; d >= 1; d--) {   /* E <- I + X E / d */
+        small_mmul(n, (const double (*)[FS_NMAX])X, (const double (*)[FS_NMAX])E, T);
+        for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) E[i][j] = (i == j) + T[i][j] / d;
+    }
+    for (int q = 0; q < k; q++) {
+        small_mmul(n, (const double (*)[FS_NMAX])E, (const double (*)[FS_NMAX])E, T);
+        memcpy(E, T, sizeof T);
+    }
+}
+
+static fs_mat rotate_by(int n, const fs_mat *R, const fs_mat *G)
+{
+    double E[FS_NMAX][FS_NMAX];
+    small_mexp(n, G, E);
+    fs_mat out = fs_mzero();
+    small_mmul(n, (const double (*)[FS_NMAX])R->m, (const double (*)[FS_NMAX])E, out.m);
+    for (int j = 0; j < n; j++) {   /* modified Gram-Schmidt on the columns: keeps det = +1 */
+        for (int q = 0; q < j; q++) {
+            double d = 0;
+            for (int i = 0; i < n; i++) d += out.m[i][j] * out.m[i][q];
+            for (int i = 0; i < n; i++) out.m[i][j] -= d * out.m[i][q];
+        }
+        double l = 0;
+        for (int i = 0; i < n; i++) l += out.m[i][j] * out.m[i][j];
+        l = 1.0 / sqrt(l);
+        for (int i = 0; i < n; i++) out.m[i][j] *= l;
+    }
+    return out;
+}
+
+static void apply_step(const cc_solver *c, const cc_pose *ps, const double *dx, cc_pose *out)
+{
+    int n = c->n, P = c->nparams;
+    for (int i = 0; i < c->nbodies; i++) {
+        out[i].p = ps[i].p;
+        for (int k = 0; k < n; k++) out[i].p.v[k] += dx[i * P + k];
+        fs_mat G = fs_mzero();
+        for (int t = 0; t < c->nrot; t++) {
+            double th = dx[i * P + n + t];
+            G.m[c->rot_a[t]][c->rot_b[t]] += th;
+            G.m[c->rot_b[t]][c->rot_a[t]] -= th;
+        }
+        out[i].R = rotate_by(n, &ps[i].R, &G);
+    }
+}
+
+static bool converged(const cc_solver *c, double ml, double mp) { return ml <= c->par.link_tol && mp <= c->par.pen_tol; }
+
+/* Levenberg-Marquardt on E = 1/2 sum |link|^2 + weight/2 sum max(0, phi)^2. The contact set is
+ * recomputed at every trial point, so E is an honest (piecewise smooth, C^1) objective and only
+ * decreasing steps are taken. Out of memory (a contact or history entry that could not be stored)
+ * ends the attempt with CC_ATTEMPT_NOMEM. */
+cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *cost_out, int *iters)
+{
+    int N = c->nbodies * c->nparams;
+    cc_pose *trial = malloc(sizeof(cc_pose) * (size_t)c->nbodies);
+    if (!trial) return CC_ATTEMPT_NOMEM;
+    double ml, mp;
+    double cost = cc_eval_cost(c, ps, &ml, &mp);
+    double lambda = CC_LM_LAMBDA0;
+    bool ok = converged(c, ml, mp);
+    int it = 0, stall = 0;
+    record(c, ps);
+    for (; it < max_iters && !ok && !c->out_of_memory; it++) {
+        build_normal_eq(c, ps);
+        double dmax = 0;
+        for (int i = 0; i < N; i++) dmax = fmax(dmax, c->normal[i * N + i]);
+        bool accepted = false;
+        for (int tries = 0; tries < CC_LM_MAX_TRIES && !accepted && !c->out_of_memory; tries++) {
+            if (!cc_env_solve(&c->envelope, c->normal, c->gradient, lambda, dmax, c->step)) { lambda *= CC_LM_LAMBDA_SINGULAR; continue; }
+            apply_step(c, ps, c->step, trial);
+            double tml, tmp;
+            double tc = cc_eval_cost(c, trial, &tml, &tmp);
+            if (c->out_of_memory) break;
+            if (tc < cost) {
+                accepted = true;
+                stall = (cost - tc) < CC_LM_STALL_DECREASE * cost + 1e-30 ? stall + 1 : 0;
+                memcpy(ps, trial, sizeof(cc_pose) * (size_t)c->nbodies);
+                cost = tc; ml = tml; mp = tmp;
+                lambda = fmax(lambda / CC_LM_LAMBDA_DOWN, CC_LM_LAMBDA_MIN);
+            } else lambda *= CC_LM_LAMBDA_UP;
+        }
+        if (c->out_of_memory) break;
+        record(c, ps);
+        if (converged(c, ml, mp)) { ok = true; it++; break; }
+        if (!accepted || stall > CC_LM_STALL_ITERS) { it++; break; }
+    }
+    free(trial);
+    *cost_out = cost;
+    *iters = it;
+    if (c->out_of_memory) return CC_ATTEMPT_NOMEM;
+    return ok ? CC_ATTEMPT_CONVERGED : CC_ATTEMPT_FAILED;
+}
+
+/* The paper's procedure (5.1): spring forces on the n-D rigid bodies (Hooke, Bosch 2020 dynamics,
+ * damping, fixed step) until they settle, then collision resolution, alternated. */
+cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cost_out, int *iters)
+{
+    int n = c->n, nb = c->nbodies;
+    fs_concat_body_state *bs = malloc(sizeof *bs * (size_t)nb);
+    fs_vec *F = malloc(sizeof(fs_vec) * (size_t)nb);
+    fs_mat *T = malloc(sizeof(fs_mat) * (size_t)nb);
+    if (!bs || !F || !T) { free(bs); free(F); free(T); return CC_ATTEMPT_NOMEM; }
+    for (int i = 0; i < nb; i++) {
+        fs_concat_body_init(&bs[i], n, c->m, c->problem->b[i].nv, c->local_verts + i * FS_CONCAT_MAX_VERTS, 1.0, c->par.thickness);
+        bs[i].x = ps[i].p; bs[i].R = ps[i].R;
+    }
+    double ml = INFINITY, mp = INFINITY;
+    bool ok = false;
+    int steps = 0, r = 0;
+    for (; r < rounds && !ok && !c->out_of_memory; r++) {
+        for (int s = 0; s < CC_SIM_MAX_STEPS; s++, steps++) {
+            for (int i = 0; i < nb; i++) { F[i] = fs_vzero(); T[i] = fs_mzero(); }
+            double mlk = 0;
+            for (int q = 0; q < c->nlinks; q++) {
+                const cc_link *l = &c->links[q];
+                fs_vec qa = fs_mvmul(n, n, &bs[l->a].R, l->ra), qb = fs_mvmul(n, n, &bs[l->b].R, l->rb);
+                fs_vec d = fs_vsub(n, fs_vadd(n, bs[l->b].x, qb), fs_vadd(n, bs[l->a].x, qa));
+                mlk = fmax(mlk, fs_vnorm(n, d));
+                fs_vec f = fs_vscale(n, d, CC_SIM_SPRING);
+                F[l->a] = fs_vadd(n, F[l->a], f); F[l->b] = fs_vsub(n, F[l->b], f);
+                fs_mat ta = fs_concat_torque(n, qa, f), tb = fs_concat_torque(n, qb, fs_vscale(n, f, -1));
+                T[l->a] = fs_madd(n, n, &T[l->a], &ta); T[l->b] = fs_madd(n, n, &T[l->b], &tb);
+            }
+            for (int i = 0; i < nb; i++) fs_concat_body_step(&bs[i], F[i], &T[i], CC_SIM_DAMPING, CC_SIM_DT);
+            if (s % CC_SIM_CHECK_EVERY == 0) {
+                for (int i = 0; i < nb; i++) { ps[i].p = bs[i].x; ps[i].R = bs[i].R; }
+                record(c, ps);
+                double ke = 0;
+                for (int i = 0; i < nb; i++) ke += fs_concat_body_kinetic(&bs[i]);
+                if (mlk <= c->par.link_tol && ke < CC_SIM_REST_KINETIC * c->par.scale * c->par.scale) break;
+            }
+        }
+        for (int i = 0; i < nb; i++) { ps[i].p = bs[i].x; ps[i].R = bs[i].R; }
+        /* collision resolution: push penetrating pairs apart along the depth direction */
+        for (int sweep = 0; sweep < CC_SIM_MAX_SWEEPS; sweep++) {
+            if (!cc_find_contacts(c, ps, NULL, NULL) || !c->ncontacts) break;
+            for (int q = 0; q < c->ncontacts; q++) {
+                const cc_contact *ct = &c->contacts[q];
+                double push = 0.5 * (ct->depth + CC_SIM_PUSH_EXTRA * c->par.thickness);
+                bs[ct->body_i].x = fs_vmad(n, bs[ct->body_i].x, ct->dir, -push);
+                bs[ct->body_j].x = fs_vmad(n, bs[ct->body_j].x, ct->dir, push);
+                bs[ct->body_i].v = bs[ct->body_j].v = fs_vzero();
+                ps[ct->body_i].p = bs[ct->body_i].x; ps[ct->body_j].p = bs[ct->body_j].x;
+            }
+            record(c, ps);
+        }
+        cc_eval_cost(c, ps, &ml, &mp);
+        ok = converged(c, ml, mp);
+    }
+    *cost_out = cc_eval_cost(c, ps, NULL, NULL);
+    *iters = r;
+    (void)steps;
+    free(bs); free(F); free(T);
+    if (c->out_of_memory) return CC_ATTEMPT_NOMEM;
+    return ok ? CC_ATTEMPT_CONVERGED : CC_ATTEMPT_FAILED;
+}
+
+void cc_random_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
+{
+    int n = c->n;
+    double box = c->par.scale * (1.0 + pow((double)c->nbodies, 1.0 / c->m));
+    for (int i = 0; i < c->nbodies; i++) {
+        for (int k = 0; k < n; k++) ps[i].p.v[k] = 0;
+        for (int k = 0; k < n; k++) ps[i].p.v[k] = (rng_uni(rs) - 0.5) * box;
+        fs_mat G = fs_mzero(), Q, Rr;
+        for (int a = 0; a < n; a++) for (int b = 0; b < n; b++) G.m[a][b] = rng_gauss(rs);
+        fs_qr(n, n, &G, &Q, &Rr);
+        if (fs_mdet(n, &Q) < 0) for (int a = 0; a < n; a++) Q.m[a][0] = -Q.m[a][0];
+        ps[i].R = Q;
+    }
+}
+
