@@ -11,47 +11,90 @@
 
 typedef struct sv { fs_vec w; int ia, ib; } sv;
 
-/* Closest point to the origin of the affine hull of k points (Sum lambda = 1); false if degenerate. */
+/* Small dense helpers on the first n entries (inlined here: GJK is most of a solve's time, and the
+ * fs_math calls pass 8-wide vectors by value across translation units). */
+static inline double cd_dot(int n, const fs_vec *a, const fs_vec *b)
+{
+    double d = 0.0;
+    for (int i = 0; i < n; i++) d += a->v[i] * b->v[i];
+    return d;
+}
+
+/* Closest point to the origin of the affine hull of k points (Sum lambda = 1); false if degenerate.
+ * The (k-1) x (k-1) Gram system of the edge vectors by LU with partial pivoting (pivots below
+ * 1e-12 x its largest entry count as singular, as fs_solve). */
 static bool affine_closest(int n, int k, const fs_vec *y, double *lam)
 {
     if (k == 1) { lam[0] = 1; return true; }
-    fs_mat G = fs_mzero();
-    fs_vec rhs = fs_vzero();
-    fs_vec d[FS_NMAX + 1];
-    for (int i = 1; i < k; i++) d[i - 1] = fs_vsub(n, y[i], y[0]);
-    for (int i = 0; i < k - 1; i++) {
-        for (int j = 0; j < k - 1; j++) G.m[i][j] = fs_vdot(n, d[i], d[j]);
-        rhs.v[i] = -fs_vdot(n, d[i], y[0]);
+    int q = k - 1;
+    double d[FS_NMAX + 1][FS_NMAX], G[FS_NMAX + 1][FS_NMAX + 1], r[FS_NMAX + 1];
+    for (int i = 0; i < q; i++)
+        for (int c = 0; c < n; c++) d[i][c] = y[i + 1].v[c] - y[0].v[c];
+    double amax = 0.0;
+    for (int i = 0; i < q; i++) {
+        for (int j = i; j < q; j++) {
+            double t = 0.0;
+            for (int c = 0; c < n; c++) t += d[i][c] * d[j][c];
+            G[i][j] = G[j][i] = t;
+            amax = fmax(amax, fabs(t));
+        }
+        double t = 0.0;
+        for (int c = 0; c < n; c++) t += d[i][c] * y[0].v[c];
+        r[i] = -t;
     }
-    fs_vec mu;
-    if (fs_solve(k - 1, &G, rhs, &mu) != FS_MATH_OK) return false;
+    if (amax == 0.0) return false;
+    double tol = 1e-12 * amax;
+    for (int c = 0; c < q; c++) {
+        int p = c;
+        for (int i = c + 1; i < q; i++) if (fabs(G[i][c]) > fabs(G[p][c])) p = i;
+        if (p != c) {
+            for (int j = 0; j < q; j++) { double t = G[c][j]; G[c][j] = G[p][j]; G[p][j] = t; }
+            double t = r[c]; r[c] = r[p]; r[p] = t;
+        }
+        if (!(fabs(G[c][c]) > tol)) return false;
+        for (int i = c + 1; i < q; i++) {
+            double f = G[i][c] / G[c][c];
+            for (int j = c + 1; j < q; j++) G[i][j] -= f * G[c][j];
+            r[i] -= f * r[c];
+        }
+    }
     double s = 0;
-    for (int i = 0; i < k - 1; i++) { lam[i + 1] = mu.v[i]; s += mu.v[i]; }
+    for (int i = q - 1; i >= 0; i--) {
+        double t = r[i];
+        for (int j = i + 1; j < q; j++) t -= G[i][j] * lam[j + 1];
+        lam[i + 1] = t / G[i][i];
+        s += lam[i + 1];
+    }
     lam[0] = 1 - s;
     return true;
 }
 
 /* Johnson's sub-algorithm by enumeration: the closest point of conv(Y) is the smallest of the
- * affine-hull closest points of the faces whose barycentrics are all positive. */
+ * affine-hull closest points of the faces whose barycentrics are all positive. Y[k-1] is the
+ * newest support point, and while GJK makes progress the closest face contains it, so only those
+ * faces are enumerated (half the faces; the older ones were the last step's candidates). */
 static fs_vec simplex_closest(int n, int *k, sv *Y)
 {
-    int kk = *k, best_mask = 1;
+    int kk = *k, newest = 1 << (kk - 1), best_mask = newest;
     double best = INFINITY;
-    fs_vec bestv = Y[0].w;
-    for (int mask = 1; mask < (1 << kk); mask++) {
+    fs_vec bestv = Y[kk - 1].w;
+    for (int mask = newest; mask < (1 << kk); mask++) {
         fs_vec pts[FS_NMAX + 1];
-        int idx[FS_NMAX + 1], c = 0;
-        for (int i = 0; i < kk; i++) if (mask & (1 << i)) { idx[c] = i; pts[c++] = Y[i].w; }
+        int c = 0;
+        for (int i = 0; i < kk; i++) if (mask & (1 << i)) pts[c++] = Y[i].w;
         double lam[FS_NMAX + 1];
         if (!affine_closest(n, c, pts, lam)) continue;
         bool ok = true;
         for (int i = 0; i < c; i++) if (lam[i] < -1e-12) ok = false;
         if (!ok) continue;
-        fs_vec v = fs_vzero();
-        for (int i = 0; i < c; i++) v = fs_vmad(n, v, pts[i], lam[i]);
-        double d2 = fs_vdot(n, v, v);
+        fs_vec v;
+        for (int j = 0; j < n; j++) {
+            double t = 0.0;
+            for (int i = 0; i < c; i++) t += lam[i] * pts[i].v[j];
+            v.v[j] = t;
+        }
+        double d2 = cd_dot(n, &v, &v);
         if (d2 < best) { best = d2; bestv = v; best_mask = mask; }
-        (void)idx;
     }
     sv nY[FS_NMAX + 1];
     int c = 0;
@@ -61,38 +104,54 @@ static fs_vec simplex_closest(int n, int *k, sv *Y)
     return bestv;
 }
 
-static sv support(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec d)
+static sv support(int n, int na, const fs_vec *a, int nb, const fs_vec *b, const fs_vec *d)
 {
     int ia = 0, ib = 0;
     double ba = -INFINITY, bb = INFINITY;
-    for (int i = 0; i < na; i++) { double t = fs_vdot(n, a[i], d); if (t > ba) { ba = t; ia = i; } }
-    for (int i = 0; i < nb; i++) { double t = fs_vdot(n, b[i], d); if (t < bb) { bb = t; ib = i; } }
-    sv s = { fs_vsub(n, a[ia], b[ib]), ia, ib };
+    for (int i = 0; i < na; i++) { double t = cd_dot(n, &a[i], d); if (t > ba) { ba = t; ia = i; } }
+    for (int i = 0; i < nb; i++) { double t = cd_dot(n, &b[i], d); if (t < bb) { bb = t; ib = i; } }
+    sv s;
+    s.ia = ia; s.ib = ib;
+    for (int j = 0; j < n; j++) s.w.v[j] = a[ia].v[j] - b[ib].v[j];
+    for (int j = n; j < FS_NMAX; j++) s.w.v[j] = 0;
     return s;
 }
 
-/* GJK: returns the distance (0 when the hulls overlap) and witness points. */
+/* GJK: returns the distance (0 when the hulls overlap) and witness points. Each step must bring v
+ * closer to the origin; a step that does not (rounding near convergence, where the subset solve
+ * of a nearly flat simplex is noise) ends the iteration with the previous simplex, which would
+ * otherwise cycle to the iteration limit: on large bodies in 4D and 5D that was most of a solve. */
 static double gjk(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec *wa, fs_vec *wb, bool *overlap)
 {
-    sv Y[FS_NMAX + 1];
+    sv Y[FS_NMAX + 1], prevY[FS_NMAX + 1];
     int k = 1;
     Y[0].w = fs_vsub(n, a[0], b[0]); Y[0].ia = 0; Y[0].ib = 0;
     fs_vec v = Y[0].w;
-    double scale = 0;
-    for (int i = 0; i < na; i++) scale = fmax(scale, fs_vnorm(n, a[i]));
-    for (int i = 0; i < nb; i++) scale = fmax(scale, fs_vnorm(n, b[i]));
-    double eps = 1e-12 * (1 + scale);
+    double scale2 = 0;
+    for (int i = 0; i < na; i++) scale2 = fmax(scale2, cd_dot(n, &a[i], &a[i]));
+    for (int i = 0; i < nb; i++) scale2 = fmax(scale2, cd_dot(n, &b[i], &b[i]));
+    double eps = 1e-12 * (1 + sqrt(scale2));
     *overlap = false;
     for (int it = 0; it < 128; it++) {
-        double vv = fs_vnorm(n, v);
-        if (vv <= eps || k == n + 1) { *overlap = true; break; }
-        sv w = support(n, na, a, nb, b, fs_vscale(n, v, -1));
-        if (vv * vv - fs_vdot(n, v, w.w) <= 1e-13 * vv * vv + eps * eps) break;
+        double vv2 = cd_dot(n, &v, &v);
+        if (vv2 <= eps * eps || k == n + 1) { *overlap = true; break; }
+        fs_vec nv;
+        for (int j = 0; j < FS_NMAX; j++) nv.v[j] = -v.v[j];
+        sv w = support(n, na, a, nb, b, &nv);
+        if (vv2 - cd_dot(n, &v, &w.w) <= 1e-13 * vv2 + eps * eps) break;
         bool dup = false;
         for (int i = 0; i < k; i++) if (Y[i].ia == w.ia && Y[i].ib == w.ib) dup = true;
         if (dup) break;
+        int prevk = k;
+        memcpy(prevY, Y, sizeof(sv) * (size_t)k);
         Y[k++] = w;
-        v = simplex_closest(n, &k, Y);
+        fs_vec v2 = simplex_closest(n, &k, Y);
+        if (cd_dot(n, &v2, &v2) >= vv2) {   /* no progress: keep the previous simplex */
+            memcpy(Y, prevY, sizeof(sv) * (size_t)prevk);
+            k = prevk;
+            break;
+        }
+        v = v2;
     }
     /* witnesses from the barycentrics of the final simplex */
     fs_vec pts[FS_NMAX + 1] = {{{0}}};
