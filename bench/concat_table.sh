@@ -19,7 +19,7 @@ OUT=$(mktemp -d /tmp/concat_table.XXXX)
 
 levels_table() {   # $1 tree, $2 seeds, $3 levels
   local t=$1 n0=$2
-  echo "| level | flags | success | CPU s median | CPU s worst | dim | joints | cuts | largest residual link |"
+  echo "| level | flags | success | CPU s median | CPU s worst | dim | joints | boxes cut | largest residual link |"
   echo "|---|---|---|---|---|---|---|---|---|"
   for spec in $3; do
     local n=$n0 lv flags=""
