@@ -195,14 +195,23 @@ FS_GPU_STRUCT(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
  * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). light_mode: FS_GPU_LIGHT_*. depth: Whitted tree depth
  * or path-tracer bounces; path tracing: samples [sample_base, sample_base + samples) of the pixel
- * are traced in this dispatch (sample_base 0 clears the accumulation), seed mixes the RNG. */
+ * are traced in this dispatch (sample_base 0 clears the accumulation), seed mixes the RNG.
+ * light_first, light_count: Phong and Whitted with the exact light sum add up the light-ray path
+ * slots [light_first, light_first + light_count) of each polytope in this dispatch (light_count 0:
+ * all of them); a dispatch with light_first > 0 adds its light to the frame left by the previous one.
+ * fs_gpu_render splits a long sum so on lavapipe, whose shader loops stop silently after 65535
+ * iterations per invocation (docs/rendering.md "Loop limit"). loop_probe: the trip count of the
+ * probe loop that detects that limit (FS_GPU_LOOP_PROBE); the shader sets FS_GPU_STEPS_LOOP_LIMIT in
+ * the pixel's OUT_STEPS word when the probe came up short. */
+#define FS_GPU_LOOP_PROBE        2u
+#define FS_GPU_STEPS_LOOP_LIMIT  FS_U32(0x80000000)
 #define FS_GPU_PARAMS_FIELDS(X) \
     X(FS_VEC4, cam_pos) X(FS_VEC4, cam_view) X(FS_VEC4, cam_up) X(FS_VEC4, cam_left) \
     X(FS_VEC4, background) X(FS_VEC4, ambient) \
     X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
     X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, depth) \
     X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres) \
-    X(FS_UINT, light_mode) X(FS_UINT, light_pad0) X(FS_UINT, light_pad1) X(FS_UINT, light_pad2)
+    X(FS_UINT, light_mode) X(FS_UINT, light_first) X(FS_UINT, light_count) X(FS_UINT, loop_probe)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI

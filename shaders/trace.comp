@@ -47,9 +47,9 @@ FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_
     T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
 FS_TEXEL_ARRAY(FS_BIND_BVH_NODES, fs_gpu_bvh_node, bvh_nodes)
 FS_TEXEL_ARRAY(FS_BIND_INSTANCES, fs_gpu_instance, instances)
-layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
-layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
-layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
+layout(std430, binding = FS_BIND_OUT_COLOR) buffer OutColorBuf { vec4 out_color[]; };   // read back by later light passes
+layout(std430, binding = FS_BIND_OUT_ID) buffer OutIdBuf { uint out_id[]; };
+layout(std430, binding = FS_BIND_OUT_STEPS) buffer OutStepsBuf { uint out_steps[]; };
 layout(std430, binding = FS_BIND_OUT_ACCUM) buffer OutAccumBuf { vec4 out_accum[]; };
 layout(std430, binding = FS_BIND_RESIDENT) readonly buffer ResidentBuf { uint resident[]; };
 layout(std430, binding = FS_BIND_DYN_SPHERES) readonly buffer DynBuf { fs_gpu_dyn_sphere dyn_spheres[]; };
@@ -521,7 +521,12 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
 {
     mask = 0u;
     vec3 c = vec3(0.0);
-    for (uint k = 0u; k < r.count; k++) {
+    // Phong and Whitted sum the slots [light_first, light_first + light_count) in this dispatch
+    // (fs_gpu_params; light_count 0: all): the host splits a long sum over dispatches on lavapipe.
+    bool ranged = P.light_count != 0u && (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    uint k0 = ranged ? P.light_first : 0u;
+    uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
+    for (uint k = k0; k < k1; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Ld = pa.light_pos.xyz - so;
         float dl = length(Ld);
@@ -794,6 +799,18 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
     return L;
 }
 
+// lavapipe (llvmpipe) ends every loop of an invocation, silently, once 65535 loop iterations have
+// run in total over all its loops (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS; the counter is per SIMD
+// group). Run last, this loop of P.loop_probe (2, unknown to the compiler) iterations stops after
+// its first one when the counter is spent: the pixel's results may then be cut short, and the host
+// is told through FS_GPU_STEPS_LOOP_LIMIT in its steps word (fs_gpu_render warns, or splits more).
+uint loop_limit_flag()
+{
+    uint n = 0u;
+    for (uint i = 0u; i < P.loop_probe; i++) n++;
+    return n == P.loop_probe ? 0u : FS_GPU_STEPS_LOOP_LIMIT;
+}
+
 void main()
 {
     // Tile shape: llvmpipe runs a workgroup as SIMD chunks of 8 consecutive invocation indices
@@ -829,7 +846,8 @@ void main()
         acc += vec4(sum, float(P.samples));
         out_accum[idx] = acc;
         out_color[idx] = vec4(acc.rgb / max(acc.w, 1.0), 1.0);
-        if (P.sample_base == 0u) { out_id[idx] = id; out_steps[idx] = steps; out_prim[idx] = FS_GPU_NO_PRIM; }
+        if (P.sample_base == 0u) { out_id[idx] = id; out_steps[idx] = steps | loop_limit_flag(); out_prim[idx] = FS_GPU_NO_PRIM; }
+        else out_steps[idx] |= loop_limit_flag();
         return;
     }
 
@@ -851,6 +869,9 @@ void main()
     vec3 color = vec3(0.0);
     uint id = FS_ID_BACKGROUND, prim = FS_GPU_NO_PRIM;
     bool primary = true;
+    // A later pass of a split light sum (fs_gpu_params.light_first > 0) adds only its paths' light:
+    // the ambient, emission, background and sky terms and the id come from the first pass.
+    bool first_pass = P.light_first == 0u;
     while (sp > 0) {
         sp--;
         vec3 o = st_o[sp], d = st_d[sp], w = st_w[sp];
@@ -858,8 +879,8 @@ void main()
         float dist = st_dist[sp];
         uint hk, hi, ht; float t;
         walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
-        if (hk == 0u) { color += w * P.background.rgb; primary = false; continue; }
-        if (sky_open(hk, poly, hi)) { color += w * sky_radiance(poly, d); primary = false; continue; }
+        if (hk == 0u) { if (first_pass) color += w * P.background.rgb; primary = false; continue; }
+        if (sky_open(hk, poly, hi)) { if (first_pass) color += w * sky_radiance(poly, d); primary = false; continue; }
         vec3 p = o + t * d;
         vec3 N; uint mat, surf, parity;
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
@@ -867,11 +888,12 @@ void main()
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
         vec3 V = -d;
         uint mask;
-        vec3 local = P.ambient.rgb * kd + direct_light(poly, surf, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
+        vec3 dl = direct_light(poly, surf, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);
+        vec3 local = first_pass ? P.ambient.rgb * kd + dl : dl;
         if (primary) { id = FS_ID_MAKE(poly, surf, mask, parity); if (HAS(FS_GPU_FEAT_MESH) && hk == 2u && objects_at(hi).kind == FS_GPU_OBJ_MESH) prim = ht; }
         primary = false;
         if (mode != FS_GPU_MODE_WHITTED) { color += w * local; continue; }
-        local += M.emission.rgb;
+        if (first_pass) local += M.emission.rgb;
         float kr = M.emission.w, kt = hk == 2u ? M.optics.x : 0.0;   // walls do not refract
         if (gen >= max_gen || kr + kt <= 0.0) { color += w * local; continue; }
         // Fresnel (Schlick) for the transparent part; the ray is inside the object when it leaves
@@ -907,8 +929,14 @@ void main()
             sp++;
         }
     }
-    out_color[idx] = vec4(color, 1.0);
-    out_id[idx] = id;
-    out_steps[idx] = steps;
-    out_prim[idx] = prim;
+    if (first_pass) {
+        out_color[idx] = vec4(color, 1.0);
+        out_id[idx] = id;
+        out_steps[idx] = steps | loop_limit_flag();
+        out_prim[idx] = prim;
+    } else {
+        out_color[idx] += vec4(color, 0.0);
+        out_id[idx] |= id & (FS_U32(0xF) << 12);   // the light mask bits (FS_ID_LIGHTMASK) of this pass's slots
+        out_steps[idx] |= loop_limit_flag();
+    }
 }

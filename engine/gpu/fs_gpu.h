@@ -163,6 +163,9 @@ typedef struct fs_gpu_stats {
     uint64_t rays;               /* primary rays (pixels) */
     uint64_t steps;              /* polytope steps of all primary rays: one per polytope visited */
     int dispatches;              /* path tracing: dispatches summed into gpu_ms */
+    int light_passes;            /* dispatches the exact light sum was split over (1: not split) */
+    uint64_t loop_limit_pixels;  /* lavapipe: pixels whose shader invocation still ran into its
+                                    65535-iteration loop limit (cut short; a warning is printed) */
 } fs_gpu_stats;
 
 /* Renders one frame (frame->width x frame->height, any size) and reads colour and ids back into

@@ -344,6 +344,10 @@ struct fs_gpu_scene {
     uint32_t *tri_src; uint32_t ntris_stored;
     int32_t *obj_tri_delta; uint32_t nobjects;
     uint32_t *poly_first_object;
+    /* lavapipe's loop limit (scene__loop_costs): estimated loop iterations of the costliest room
+     * visit and light-ray path, the most paths of one polytope; warned once */
+    uint32_t room_cost, path_cost, max_poly_paths;
+    bool loop_warned;
     fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
 };
 
@@ -355,6 +359,60 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
     for (int i = 0; i < FS_BIND_COUNT; i++) fs_vk_buffer_destroy(s->gpu, &s->buffers[i]);
     free(s->tri_src); free(s->obj_tri_delta); free(s->poly_first_object);
     free(s);
+}
+
+/* lavapipe (llvmpipe) ends every loop of a shader invocation once 65535 loop iterations have run in
+ * total over all its loops (gallivm's LP_MAX_TGSI_LOOP_ITERATIONS, one counter per SIMD group),
+ * silently: the exact Phong sum over the 22k light-ray paths of a cell of the closed tesseract
+ * boundary with 8 lights (tests/gpu/data/tesseract_lit.json) lost its later paths and came out half as
+ * bright as the reference. Estimates of the loop iterations, counted from the loops of
+ * shaders/trace.comp: a room visit runs the walk (or shadow) loop once, the exit loop over its facets
+ * (box rooms leave by slabs), the object loop, the triangles of its meshes (a mesh BVH: a few
+ * root-to-leaf paths, an estimate, not a bound) and the patch-edge loops of a facet's doors; a path
+ * runs the light loop once and visits its door_count + 1 rooms. The shader's own probe
+ * (loop_limit_flag) tells when an estimate was short; fs_gpu_render then splits finer. */
+#define FS_LAVAPIPE_LOOP_LIMIT 65535u
+#define FS_LAVAPIPE_LOOP_MARGIN 4096u
+
+static uint32_t scene__sat(uint64_t c) { return c > UINT32_MAX / 4 ? UINT32_MAX / 4 : (uint32_t)c; }
+
+static fs_status scene__loop_costs(const fs_gpu_host_scene *hs, fs_gpu_scene *s, fs_error *err)
+{
+    uint32_t max_edges = 0, max_doors = 1;
+    for (uint32_t i = 0; i < hs->ndoors; i++) if (hs->doors[i].nedges > max_edges) max_edges = hs->doors[i].nedges;
+    for (uint32_t i = 0; i < hs->nfacets; i++) if (hs->facets[i].ndoors > max_doors) max_doors = hs->facets[i].ndoors;
+    bool mesh_bvh = (hs->features & FS_GPU_FEAT_MESH_BVH) != 0;
+    uint32_t *cost = calloc((size_t)hs->npolytopes + 1, sizeof *cost);
+    if (!cost) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    uint32_t rc = 0, pc = 0, mp = 0;
+    for (uint32_t p = 0; p < hs->npolytopes; p++) {
+        const fs_gpu_polytope *pt = &hs->polytopes[p];
+        uint64_t c = 2u + ((pt->flags & FS_GPU_POLY_BOX) ? 0u : pt->nfacets) + pt->nobjects + (uint64_t)max_doors * (1u + max_edges);
+        for (uint32_t o = 0; o < pt->nobjects; o++) {
+            uint32_t nt = hs->objects[pt->first_object + o].kind == FS_GPU_OBJ_MESH ? hs->objects[pt->first_object + o].ntris : 0;
+            if (mesh_bvh && nt > FS_GPU_BVH_MESH_MIN) {
+                uint32_t depth = 1;
+                while (depth < 32 && (1u << depth) < nt) depth++;
+                c += 16u * depth;
+            } else c += nt;
+        }
+        cost[p] = scene__sat(c);
+        if (cost[p] > rc) rc = cost[p];
+    }
+    for (uint32_t p = 0; p < hs->npath_ranges; p++) {
+        const fs_gpu_path_range *r = &hs->path_ranges[p];
+        if (r->count > mp) mp = r->count;
+        for (uint32_t k = 0; k < r->count; k++) {
+            const fs_gpu_path *pa = &hs->paths[r->first + k];
+            /* the light loop once, the rooms left through the walk doors, then the light's */
+            uint64_t c = 1u + rc;
+            for (uint32_t j = 0; j < pa->door_count; j++) c += cost[hs->walk_doors[pa->first_door + j].from];
+            if (scene__sat(c) > pc) pc = scene__sat(c);
+        }
+    }
+    free(cost);
+    s->room_cost = rc; s->path_cost = pc; s->max_poly_paths = mp;
+    return FS_OK;
 }
 
 fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, fs_error *err)
@@ -386,6 +444,7 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->poly_first_object = malloc(((size_t)hs.npolytopes + 1) * sizeof *s->poly_first_object);
     if (!s->poly_first_object) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
     for (uint32_t i = 0; i < hs.npolytopes; i++) s->poly_first_object[i] = hs.polytopes[i].first_object;
+    if ((st = scene__loop_costs(&hs, s, err)) != FS_OK) goto fail;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
      * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
      * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
@@ -537,6 +596,7 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
     if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT)
         return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
     job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT : FS_GPU_LIGHT_FAST;
+    job->params.loop_probe = FS_GPU_LOOP_PROBE;
     size_t pixels = (size_t)width * (size_t)height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;
@@ -661,25 +721,78 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     int spp = job->spp, batch = job->batch;
 
-    double ms_total = 0;
-    int dispatches = 0;
-    if (d.progress) d.progress(d.progress_user, 0.0);
-    for (int done = 0; done < spp; done += batch) {
-        uint32_t n = (uint32_t)(done + batch > spp ? spp - done : batch);
-        double ms = 0;
-        if ((st = scene__run(s, job, (uint32_t)done, n, done == 0, &ms, err)) != FS_OK) break;
-        ms_total += ms;
-        dispatches++;
-        if (d.progress) d.progress(d.progress_user, (double)(done + (int)n) / spp);
+    /* lavapipe's loop limit (scene__loop_costs): the exact Phong/Whitted light sum goes over path
+     * slot ranges in dispatches that add up when one invocation could run past it; path tracing
+     * takes fewer samples per dispatch. When the shader's probe still reports the limit, the frame
+     * is traced again with ranges (or batches) a quarter as long; what cannot be split further is
+     * warned about (the walk itself, or the fast light mode, which is not a sum). */
+    bool cpu = fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU;
+    bool path = job->params.mode == FS_GPU_PATH;
+    bool split_light = cpu && !path && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
+    uint32_t slots = s->max_poly_paths > 0 ? s->max_poly_paths : 1;
+    if (cpu && s->max_poly_paths > 0) {
+        uint64_t room = (uint64_t)s->room_cost + job->params.ndyn_spheres;
+        uint64_t rays = job->params.mode == FS_GPU_WHITTED ? ((1ull << (job->params.depth + 1)) - 1) : 1;   /* ray tree nodes */
+        uint64_t walk = rays * ((uint64_t)job->params.max_crossings + 1) * room;
+        uint64_t per_path = rays * ((uint64_t)s->path_cost + (uint64_t)job->params.ndyn_spheres * (job->params.max_crossings + 1));
+        uint64_t budget = FS_LAVAPIPE_LOOP_LIMIT - FS_LAVAPIPE_LOOP_MARGIN;
+        /* the walk's estimate is loose (rays stop at their first hit): it keeps at most half the budget */
+        uint64_t avail = walk < budget / 2 ? budget - walk : budget / 2;
+        if (path) {
+            uint64_t per_sample = ((uint64_t)job->params.depth + 1) * (per_path * s->max_poly_paths);
+            uint64_t fit = per_sample ? avail / per_sample : (uint64_t)batch;
+            if (fit < 1) fit = 1;
+            if ((uint64_t)batch > fit) batch = (int)fit;
+        } else if (split_light && per_path * s->max_poly_paths > avail) {
+            slots = (uint32_t)(avail / per_path > 0 ? avail / per_path : 1);
+        }
     }
+
+    double ms_total = 0;
+    int dispatches = 0, passes = 1;
+    uint64_t flagged = 0;
+    void *own_c = NULL, *own_i = NULL, *own_s = NULL;
+    const uint32_t *steps = NULL;
+    if (d.progress) d.progress(d.progress_user, 0.0);
+    for (;;) {
+        passes = split_light ? (int)((s->max_poly_paths + slots - 1) / slots) : 1;
+        for (int done = 0; done < spp && st == FS_OK; done += batch) {
+            uint32_t n = (uint32_t)(done + batch > spp ? spp - done : batch);
+            for (int pass = 0; pass < passes; pass++) {
+                double ms = 0;
+                job->params.light_first = split_light && passes > 1 ? (uint32_t)pass * slots : 0u;
+                job->params.light_count = split_light && passes > 1 ? slots : 0u;
+                if ((st = scene__run(s, job, (uint32_t)done, n, done == 0 && pass == 0, &ms, err)) != FS_OK) break;
+                ms_total += ms;
+                dispatches++;
+            }
+            if (d.progress) d.progress(d.progress_user, (double)(done + (int)n) / spp);
+        }
+        if (st != FS_OK) break;
+        free(own_s); own_s = NULL;
+        if (!(steps = output_view(g, &s->buffers[FS_BIND_OUT_STEPS], pixels * 4, &own_s, err))) { st = err->status; break; }
+        flagged = 0;
+        for (size_t i = 0; i < pixels; i++) flagged += (steps[i] & FS_GPU_STEPS_LOOP_LIMIT) != 0;
+        if (flagged == 0) break;
+        if (split_light && slots > 1) slots = slots / 4 > 0 ? slots / 4 : 1;
+        else if (path && batch > 1) batch = batch / 4 > 0 ? batch / 4 : 1;
+        else break;
+    }
+    bool fast_many = job->params.light_mode == FS_GPU_LIGHT_FAST && s->max_poly_paths > FS_GPU_LIGHT_EXACT_MAX;
     fs_gpu_trace_job_free(job);
     free(job);
-    if (st != FS_OK) return st;
+    if (st != FS_OK) { free(own_s); return st; }
+    if (flagged && !s->loop_warned) {
+        s->loop_warned = true;
+        fprintf(stderr, "fs_gpu: warning: on %s, %llu of %zu pixels ran into the driver's limit of %u shader loop iterations "
+                "per invocation and may be cut short (too many crossings, light-ray paths or mesh triangles per ray%s)\n",
+                fs_gpu_device(g)->name, (unsigned long long)flagged, pixels, FS_LAVAPIPE_LOOP_LIMIT,
+                !path && fast_many ? "; the exact light mode can split the light sum" : "");
+    }
 
-    void *own_c = NULL, *own_i = NULL, *own_s = NULL;
     const float *color = output_view(g, &s->buffers[FS_BIND_OUT_COLOR], pixels * 16, &own_c, err);
     const uint32_t *ids = color ? output_view(g, &s->buffers[FS_BIND_OUT_ID], pixels * 4, &own_i, err) : NULL;
-    const uint32_t *steps = ids ? output_view(g, &s->buffers[FS_BIND_OUT_STEPS], pixels * 4, &own_s, err) : NULL;
+    if (!ids) steps = NULL;
     if (steps) {
         uint64_t total = 0;
         for (size_t i = 0; i < pixels; i++) {
@@ -687,9 +800,9 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             frame->rgb[3 * i + 1] = color[4 * i + 1];
             frame->rgb[3 * i + 2] = color[4 * i + 2];
             frame->id[i] = ids[i];
-            total += steps[i];
+            total += steps[i] & ~FS_GPU_STEPS_LOOP_LIMIT;
         }
-        if (d.steps) memcpy(d.steps, steps, pixels * 4);
+        if (d.steps) for (size_t i = 0; i < pixels; i++) d.steps[i] = steps[i] & ~FS_GPU_STEPS_LOOP_LIMIT;
         if (d.prim) {
             void *own_p = NULL;
             const uint32_t *pr = output_view(g, &s->buffers[FS_BIND_OUT_PRIM], pixels * 4, &own_p, err);
@@ -705,7 +818,10 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             }
             free(own_p);
         }
-        if (stats) { stats->gpu_ms = ms_total; stats->rays = pixels; stats->steps = total; stats->dispatches = dispatches; }
+        if (stats) {
+            stats->gpu_ms = ms_total; stats->rays = pixels; stats->steps = total; stats->dispatches = dispatches;
+            stats->light_passes = passes; stats->loop_limit_pixels = flagged;
+        }
     }
     free(own_c); free(own_i); free(own_s);
     return steps ? FS_OK : err->status;

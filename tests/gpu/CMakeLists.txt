@@ -41,12 +41,10 @@ target_compile_definitions(test_gpu_sky PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURREN
 fs_gpu_test(test_gpu_light_fast)
 target_link_libraries(test_gpu_light_fast PRIVATE fs_light)
 # The closed tesseract boundary with a light in every cell (22k light-ray paths per cell): GPU vs
-# reference, the case that lavapipe's shader loop limit cut short.
-# Built but NOT registered: it fails on main, whose fs_gpu_render was restructured (trace jobs) after
-# the fix was written on wt-smooth (commits b14f420 and d046007: the light sum split over dispatches
-# on lavapipe); register it again once that split is ported (docs/lighting.md).
-add_executable(test_gpu_tesseract_lit test_gpu_tesseract_lit.c)
-target_link_libraries(test_gpu_tesseract_lit PRIVATE fs_gpu fs_level fs_ref fs_image fs_light fs_testlib)
+# reference in the exact light mode, the case that lavapipe's shader loop limit cut short (the light
+# sum is split over dispatches), and the loop-limit probe on the fast mode.
+fs_gpu_test(test_gpu_tesseract_lit)
+target_link_libraries(test_gpu_tesseract_lit PRIVATE fs_light)
 target_compile_definitions(test_gpu_tesseract_lit PRIVATE FS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
 # The BVH of the GPU tracer on the CPU: tree sanity, instancing, traversal vs brute force (no Vulkan).
