@@ -343,6 +343,63 @@ def s3_all():
     demo["render"] = {"max_crossings": 48, "max_distance": 30, "background": [0.02, 0.02, 0.05], "ambient": [0.35, 0.35, 0.35]}
     write("curved/s3_120cell_fly.json", demo)
 
+def s3_dense(nobj=64):
+    """The convergence study's S^3 (docs/smooth.md): nobj small tetrahedra spread uniformly, each inside
+    one cell of every approximation, so that the image difference averages over many cell seams
+    instead of hanging on where a few objects happen to lie. curved/converge/s3d_*.json and
+    smooth/s3_dense.json; camera at the same kind of random point."""
+    R = 4.0
+    dirs = {name: [unit(u) for u in polytope(name)[1]] for name in ("tesseract", "24cell", "120cell", "600cell")}
+    def owner(q, U):
+        qu = unit(q)
+        ds = sorted(((dot(qu, u), ci) for ci, u in enumerate(U)), reverse=True)
+        return ds[0][1], ds[0][0] - ds[1][0]
+    def inside_all(points, margin):
+        for U in dirs.values():
+            own = set()
+            for q in points:
+                ci, gap = owner(q, U)
+                if gap < margin: return False
+                own.add(ci)
+            if len(own) > 1: return False
+        return True
+    seed = 2024
+    def rnd():
+        nonlocal seed
+        seed = (seed * 1103515245 + 12345) % (1 << 31)
+        return seed / float(1 << 31)
+    def uniform():
+        return sphere_point(R, math.asin(math.sqrt(rnd())), 2 * math.pi * rnd(), 2 * math.pi * rnd())
+    cam_p = None
+    while cam_p is None:
+        c = uniform()
+        if inside_all([c], 0.006): cam_p = c
+    objs, tries = [], 0
+    while len(objs) < nobj and tries < 20000:
+        tries += 1
+        c = uniform()
+        ob = tetra_on_s3(R, c, 0.3, COLORS[len(objs) % len(COLORS)])
+        if inside_all(ob["verts"], 0.0015) and all(norm(sub(c, o["centre"])) > 0.7 for o in objs) and norm(sub(c, cam_p)) > 0.8:
+            objs.append(ob)
+    Tb = tangent_basis(cam_p)
+    view, up = Tb[0], Tb[2]
+    made = {}
+    for name in ("tesseract", "24cell", "120cell", "600cell"):
+        lvl, camf = s3_level(name, R, objs, (cam_p, view, up), "S^3 with %d tetrahedra as the %s boundary" % (len(objs), name))
+        check_objects_inside(lvl)
+        write("curved/converge/s3d_%s.json" % name, lvl)
+        made[name] = (lvl, camf)
+    mats = {"o%d" % i: {"diffuse": o["color"], "specular": [0, 0, 0], "shininess": 1} for i, o in enumerate(objs)}
+    prims = [{"material": "o%d" % i, "vertices": [r(o["verts"][k]) for k in t]} for i, o in enumerate(objs) for t in o["tris"]]
+    lvl, (ci, (origin, T, u, h)) = made["600cell"]
+    cam = lvl["camera"]
+    left_loc = cross3(cam["up"], cam["view"])
+    left4 = [sum(left_loc[k] * T[k][i] for k in range(3)) for i in range(4)]
+    camera = {"position": r(cam_p), "view": r(view), "up": r(up), "left": r(left4), "fov": 70}
+    render = {"step": 0.04, "max_distance": round(2 * math.pi * R * 1.02, 6), "ambient": [1, 1, 1], "shadows": False,
+              "background": [0.02, 0.02, 0.05]}
+    write("smooth/s3_dense.json", smooth_scene("sphere3", R, prims, mats, camera, render, "S^3 of radius 4 with %d tetrahedra" % len(objs)))
+
 def check_objects_inside(lvl):
     for room in lvl["polytopes"]:
         V = room["vertices"]
@@ -524,5 +581,6 @@ def table2():
 if __name__ == "__main__":
     table2()
     s3_all()
+    s3_dense()
     cyl_all()
     two_manifolds()
