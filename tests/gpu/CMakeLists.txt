@@ -47,6 +47,9 @@ fs_gpu_test(test_gpu_tesseract_lit)
 target_link_libraries(test_gpu_tesseract_lit PRIVATE fs_light)
 target_compile_definitions(test_gpu_tesseract_lit PRIVATE FS_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
 
+# The four regular-polytope approximations of S^3 (content/curved/s3_*.json) against the reference.
+fs_gpu_test(test_gpu_curved)
+
 # The BVH of the GPU tracer on the CPU: tree sanity, instancing, traversal vs brute force (no Vulkan).
 fs_gpu_test(test_gpu_bvh)
 # Mesh instances on the GPU: the triangle of every primary hit (fs_gpu_render_desc.prim) vs brute force in double.

@@ -191,7 +191,12 @@ static void test_cylinder_vs_polytopes(const char *content)
         if (w) fs_world_destroy(w);
         return;
     }
-    const int W = 40, H = 22;
+    /* Small and coarse, to take seconds (the smooth tracer tests every primitive at every step):
+     * 32x18 pixels, step 0.1 instead of the scene's 0.04. On the flat cylinder the step only sets
+     * where eq. 4 is solved, not where the hit is (gamma is exact within the step); the chord of a
+     * step departs from the helix by h^2 / 8R = 3e-4 here, far below a pixel. */
+    const int W = 32, H = 18;
+    s->step = 0.1;
     fs_frame *fs_ = fs_frame_create(W, H), *fg = fs_frame_create(W, H);
     fs_smooth_stats st;
     CHECK(fs_smooth_render(s, NULL, fs_, 2, &st, NULL, NULL, &e) == FS_OK);
@@ -213,8 +218,8 @@ static void test_cylinder_vs_polytopes(const char *content)
         sum += worst;
         if (worst <= 8) close++;
     }
-    printf("cylinder: smooth tracer vs GPU on 80 boxes, %dx%d: %.1f%% of pixels within 8/255, mean difference %.2f/255 "
-           "(smooth: %.1f s, %.0f steps per ray)\n", W, H, 100.0 * close / total, sum / total, st.seconds,
+    printf("cylinder: smooth tracer (step %.2f) vs GPU on 80 boxes, %dx%d: %.1f%% of pixels within 8/255, mean difference %.2f/255 "
+           "(smooth: %.1f s, %.0f steps per ray)\n", s->step, W, H, 100.0 * close / total, sum / total, st.seconds,
            (double)st.steps / (double)st.rays);
     CHECK(close >= 0.97 * total);
     fs_gpu_scene_destroy(sc);
