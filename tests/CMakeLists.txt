@@ -23,6 +23,6 @@ foreach(t test_gpu_types test_gpu_bvh test_gpu_prim test_gpu_pack)
   fs_private_headers(${t} gpu)                          # fs_gpu_local.h: host scene, programs, buffers
 endforeach()
 fs_private_headers(test_gpu_vs_light light)             # light_local.h: the CPU walk and hit tests
-foreach(t cam move path stream replay)
+foreach(t cam move path stream replay fly)
   fs_private_headers(test_nav_${t} nav)                 # nav_local.h (tests/nav/nav_test_util.h)
 endforeach()
