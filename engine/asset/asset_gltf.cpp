@@ -248,6 +248,8 @@ struct builder {
     const tinygltf::Model &m;
     std::vector<double> verts;   /* 3 per vertex */
     std::vector<int> tris;       /* 3 per triangle */
+    std::vector<double> uvs;     /* 2 per vertex (TEXCOORD_0; zeros for a primitive without it) */
+    bool all_uv = true;          /* every primitive so far had TEXCOORD_0 */
 
     void add_primitive(int mi, int pi, const glm::dmat4 &xf)
     {
@@ -327,6 +329,47 @@ struct builder {
             verts.push_back(q.x);
             verts.push_back(q.y);
             verts.push_back(q.z);
+        }
+
+        /* TEXCOORD_0: FLOAT, or normalized UNSIGNED_BYTE / UNSIGNED_SHORT (glTF 2.0 3.7.2.1), one per vertex */
+        auto ut = p.attributes.find("TEXCOORD_0");
+        if (ut == p.attributes.end()) {
+            all_uv = false;
+            uvs.insert(uvs.end(), 2 * pv.count, 0.0);
+        } else {
+            char uwhat[200];
+            std::snprintf(uwhat, sizeof uwhat, "%s TEXCOORD_0", what);
+            size_t cs = 0;
+            if (ut->second >= 0 && (size_t)ut->second < m.accessors.size()) {
+                const tinygltf::Accessor &a = m.accessors[ut->second];
+                cs = a.componentType == TINYGLTF_COMPONENT_TYPE_FLOAT            ? 4
+                     : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
+                     : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE  ? 1
+                                                                                 : 0;
+                if (a.type != TINYGLTF_TYPE_VEC2 || cs == 0 || (cs < 4 && !a.normalized))
+                    fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d%s, expected VEC2 (%d) of FLOAT, or of "
+                         "normalized UNSIGNED_BYTE / UNSIGNED_SHORT", uwhat, ut->second, a.type, a.componentType,
+                         cs < 4 && cs > 0 && !a.normalized ? " (not normalized)" : "", TINYGLTF_TYPE_VEC2);
+            }
+            view uv = accessor_view(m, ut->second, 2 * (cs ? cs : 4), uwhat);
+            if (uv.count != pv.count)
+                fail(FS_ERR_VALUE, "%s: accessor %d has %zu elements, expected %zu (the POSITION count)", uwhat, ut->second,
+                     uv.count, pv.count);
+            for (size_t i = 0; i < uv.count; i++) {
+                double q[2] = {0, 0};
+                if (uv.data) {
+                    const unsigned char *e = uv.data + i * uv.stride;
+                    for (int k = 0; k < 2; k++) {
+                        if (cs == 4) { float f; std::memcpy(&f, e + 4 * k, 4); q[k] = f; }
+                        else if (cs == 2) q[k] = (double)(e[2 * k] | e[2 * k + 1] << 8) / 65535.0;
+                        else q[k] = (double)e[k] / 255.0;
+                    }
+                }
+                if (!std::isfinite(q[0]) || !std::isfinite(q[1]))
+                    fail(FS_ERR_VALUE, "%s: element %zu is not finite", uwhat, i);
+                uvs.push_back(q[0]);
+                uvs.push_back(q[1]);
+            }
         }
 
         size_t n = idx.size();
@@ -474,7 +517,7 @@ void load(const char *path, const char *root, fs_mesh_data *out)
         fail(syntax ? FS_ERR_SYNTAX : FS_ERR_SCHEMA, "%s: %.600s", syntax ? "not glTF (bad JSON)" : "bad glTF", terr.c_str());
     }
 
-    builder b{model, {}, {}};
+    builder b{model, {}, {}, {}, true};
     load_model(model, b);
     if (b.tris.empty())
         fail(FS_ERR_VALUE, "no triangles: expected at least one triangle primitive in the default scene, found %zu "
@@ -490,6 +533,16 @@ void load(const char *path, const char *root, fs_mesh_data *out)
     }
     std::memcpy(v, b.verts.data(), nv * sizeof(double[3]));
     std::memcpy(t, b.tris.data(), nt * sizeof(int[3]));
+    if (b.all_uv && b.uvs.size() == 2 * nv) {
+        void *u = std::malloc(nv * sizeof(double[2]));
+        if (!u) {
+            std::free(v);
+            std::free(t);
+            fail(FS_ERR_NOMEM, "out of memory for %zu texture coordinates", nv);
+        }
+        std::memcpy(u, b.uvs.data(), nv * sizeof(double[2]));
+        out->uvs = static_cast<double(*)[2]>(u);
+    }
     out->nverts = (int)nv;
     out->verts = static_cast<double(*)[3]>(v);
     out->ntris = (int)nt;
@@ -534,6 +587,7 @@ extern "C" void fs_mesh_data_free(fs_mesh_data *m)
     if (!m) return;
     std::free(m->verts);
     std::free(m->tris);
+    std::free(m->uvs);
     std::memset(m, 0, sizeof *m);
 }
 

@@ -19,6 +19,10 @@ typedef struct fs_mesh_data {
     double (*verts)[3];   /* nverts positions */
     int ntris;
     int (*tris)[3];       /* ntris triangles, indices into verts, in the file's winding order */
+    /* ---- texture coordinates (textures, docs/shading.md) ---- */
+    double (*uvs)[2];     /* nverts TEXCOORD_0 (u, v) as glTF gives them (v down the image), or NULL
+                             unless every primitive has TEXCOORD_0 (FLOAT, or normalized UNSIGNED_BYTE /
+                             UNSIGNED_SHORT, one per POSITION) */
 } fs_mesh_data;
 
 /* Load every triangle primitive (TRIANGLES, TRIANGLE_STRIP, TRIANGLE_FAN) of every mesh reachable

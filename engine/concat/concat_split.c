@@ -127,6 +127,20 @@ static int piece_of(const double *edges, int np, double lo, double hi, double to
     return -1;
 }
 
+
+/* The texture frames the level gave the facets of src's polytope sp, onto dst's polytope dp. */
+static fs_status split__copy_facet_uv(fs_world *dst, int dp, const fs_world *src, int sp, fs_error *err)
+{
+    for (int f = 0; f < src->polytopes[sp].nfacets; f++) {
+        int fi = src->polytopes[sp].facets[f].uv_frame - 1;
+        if (fi < 0) continue;
+        fs_status st = fs_world_set_facet_uv(dst, dp, f, src->facet_uvs[fi].origin, src->facet_uvs[fi].u,
+                                             src->facet_uvs[fi].v, err);
+        if (st != FS_OK) return st;
+    }
+    return FS_OK;
+}
+
 fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err)
 {
     *out = NULL;
@@ -168,6 +182,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
     fs_status st = FS_OK;
 #define TRY(x) do { if ((st = (x)) != FS_OK) goto fail; } while (0)
     snprintf(o->name, sizeof o->name, "%s", w->name);
+    TRY(fs_world_copy_textures(o, w, err));   /* first: the materials name them by index */
     for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     /* polytopes: poly's place is taken by its pieces; new index of old polytope i */
     int shift = npieces - 1;
@@ -175,7 +190,12 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
     for (int i = 0; i < w->npolytopes; i++) {
         const fs_polytope *Q = &w->polytopes[i];
         int idx;
-        if (i != poly) { TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err)); TRY(fs_world_copy_sky(o, idx, w, i, err)); continue; }
+        if (i != poly) {
+            TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err));
+            TRY(fs_world_copy_sky(o, idx, w, i, err));
+            TRY(split__copy_facet_uv(o, idx, w, i, err));
+            continue;
+        }
         for (int r = 0; r < npieces; r++) {
             /* the box's own vertices and facet lists, its extent along the axis narrowed */
             double v[FS_MAX_POLY_VERTS][3];
@@ -188,6 +208,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
             TRY(cc_world_add_polytope_like(o, Q, name, (const double (*)[3])v, &idx, err));
             TRY(fs_world_copy_sky(o, idx, w, i, err));   /* the pieces keep the box's facet lists */
+            TRY(split__copy_facet_uv(o, idx, w, i, err)); /* and its local frame: the same texture frames */
         }
     }
     /* doors: one per twin pair; a side on poly goes to the piece holding its patch, and a patch

@@ -68,12 +68,18 @@ fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_obje
     if (ob->kind == FS_OBJ_SPHERE) return fs_world_add_sphere(o, poly, ob->center, ob->radius, ob->material, ob->name, err);
     int nt = ob->tri_count;
     double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
+    double (*uv)[2] = malloc(sizeof(double[2]) * (size_t)(3 * nt + 1));
     int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
-    if (!vv || !tt) { free(vv); free(tt); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    if (!vv || !uv || !tt) { free(vv); free(uv); free(tt); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
     for (int t = 0; t < nt; t++)
-        for (int k = 0; k < 3; k++) { memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3])); tt[t][k] = 3 * t + k; }
-    fs_status st = fs_world_add_mesh(o, poly, 3 * nt, (const double (*)[3])vv, nt, (const int (*)[3])tt, ob->material, ob->name, err);
-    free(vv); free(tt);
+        for (int k = 0; k < 3; k++) {
+            memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3]));
+            memcpy(uv[3 * t + k], w->tris[ob->first_tri + t].uv[k], sizeof(double[2]));
+            tt[t][k] = 3 * t + k;
+        }
+    fs_status st = fs_world_add_mesh_uv(o, poly, 3 * nt, (const double (*)[3])vv, ob->has_uv ? (const double (*)[2])uv : NULL,
+                                        nt, (const int (*)[3])tt, ob->material, ob->name, err);
+    free(vv); free(uv); free(tt);
     return st;
 }
 
@@ -88,11 +94,16 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     fs_status st = FS_OK;
 #define TRY(x) do { if ((st = (x)) != FS_OK) goto fail; } while (0)
     snprintf(o->name, sizeof o->name, "%s", w->name);
+    TRY(fs_world_copy_textures(o, w, err));   /* first: the materials name them by index */
     for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     for (int i = 0; i < w->npolytopes; i++) {
         int idx;
         TRY(cc_world_add_polytope_like(o, &w->polytopes[i], NULL, NULL, &idx, err));
         TRY(fs_world_copy_sky(o, idx, w, i, err));
+        for (int f = 0; f < w->polytopes[i].nfacets; f++) {   /* the rooms keep their local frames */
+            int fi = w->polytopes[i].facets[f].uv_frame - 1;
+            if (fi >= 0) TRY(fs_world_set_facet_uv(o, idx, f, w->facet_uvs[fi].origin, w->facet_uvs[fi].u, w->facet_uvs[fi].v, err));
+        }
     }
     /* joints: prisms over the door patch, facet 0 bottom, 1 top, then the sides */
     for (int b = w->npolytopes; b < p->nb; b++) {

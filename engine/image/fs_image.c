@@ -12,6 +12,10 @@
 #include <unistd.h>
 
 #include <stb_image.h>
+#include <stdbool.h>
+#include <stdint.h>
+
+#include "fs_io.h"
 #include <stb_image_write.h>
 
 fs_frame *fs_frame_create(int width, int height)
@@ -142,4 +146,66 @@ void fs_progress_stderr(void *user, double fraction)
         active = 0;
     }
     fflush(stderr);
+}
+
+float fs_srgb8_to_linear(uint8_t c)
+{
+    double v = c / 255.0;
+    return (float)(v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4));
+}
+
+fs_status fs_image_read_texture(const char *path, size_t max_bytes, int max_side, size_t max_pixels, int *width,
+                                int *height, float **rgb, fs_error *err)
+{
+    *rgb = NULL;
+    *width = *height = 0;
+    char *data = NULL;
+    size_t len = 0;
+    fs_status st = fs_io_read_file(path, max_bytes, "the texture", &data, &len, err);
+    if (st != FS_OK) return st;
+    if (len > (size_t)INT32_MAX) {
+        free(data);
+        return fs_error_set(err, FS_ERR_LIMIT, "texture \"%s\": %zu bytes", path, len);
+    }
+    int w = 0, h = 0, comp = 0;
+    const stbi_uc *bytes = (const stbi_uc *)data;
+    /* PNG or JPEG only (stb_image also reads BMP, GIF, ...: the level format promises these two) */
+    bool png = len >= 8 && memcmp(bytes, "\x89PNG\r\n\x1a\n", 8) == 0;
+    bool jpg = len >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+    if (!png && !jpg) {
+        free(data);
+        return fs_error_set(err, FS_ERR_VALUE, "texture \"%s\" is not a PNG or JPEG file (no PNG or JPEG signature)", path);
+    }
+    if (!stbi_info_from_memory(bytes, (int)len, &w, &h, &comp)) {
+        const char *why = stbi_failure_reason();
+        free(data);
+        return fs_error_set(err, FS_ERR_VALUE, "texture \"%s\" cannot be decoded: %s", path, why ? why : "unknown");
+    }
+    if (w < 1 || h < 1 || w > max_side || h > max_side || (size_t)w * (size_t)h > max_pixels) {
+        free(data);
+        return fs_error_set(err, FS_ERR_LIMIT, "texture \"%s\" is %dx%d, over the limit (%d texels per side, %zu in all)",
+                            path, w, h, max_side, max_pixels);
+    }
+    int w2, h2, c2;
+    stbi_uc *px = stbi_load_from_memory(bytes, (int)len, &w2, &h2, &c2, 3);
+    free(data);
+    if (!px || w2 != w || h2 != h) {
+        const char *why = stbi_failure_reason();
+        stbi_image_free(px);
+        return fs_error_set(err, FS_ERR_VALUE, "texture \"%s\" cannot be decoded: %s", path, why ? why : "unknown");
+    }
+    float lut[256];
+    for (int i = 0; i < 256; i++) lut[i] = fs_srgb8_to_linear((uint8_t)i);
+    size_t n = (size_t)w * (size_t)h * 3;
+    float *out = malloc(n * sizeof *out);
+    if (!out) {
+        stbi_image_free(px);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory for a %dx%d texture", w, h);
+    }
+    for (size_t i = 0; i < n; i++) out[i] = lut[px[i]];
+    stbi_image_free(px);
+    *rgb = out;
+    *width = w;
+    *height = h;
+    return FS_OK;
 }

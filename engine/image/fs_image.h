@@ -32,4 +32,16 @@ fs_status fs_frame_write_id_png(const fs_frame *f, const char *path, fs_error *e
 /* Read a PNG as 8-bit RGB (for goldens). Caller frees *rgb. */
 fs_status fs_read_png_rgb8(const char *path, int *width, int *height, uint8_t **rgb, fs_error *err);
 
+/* A texture image (PNG or JPEG, through stb_image) as linear RGB floats (*rgb, width * height * 3,
+ * row 0 the top; free()): the bytes are sRGB-decoded (IEC 61966-2-1), alpha is dropped. The file goes
+ * through the bounded reader (fs_io.h: a regular file of at most max_bytes, size checked before
+ * reading) and its header is read before any pixel memory is allocated: more than max_side texels
+ * per side or max_pixels in all is FS_ERR_LIMIT. A file that is not a PNG or JPEG stb_image can
+ * decode is FS_ERR_VALUE, naming what stb_image said. */
+#define FS_IMAGE_TEXTURE_MAX_BYTES (64u << 20)
+fs_status fs_image_read_texture(const char *path, size_t max_bytes, int max_side, size_t max_pixels, int *width,
+                                int *height, float **rgb, fs_error *err);
+/* sRGB 8-bit code -> linear [0, 1] (the exact IEC 61966-2-1 curve). */
+float fs_srgb8_to_linear(uint8_t c);
+
 #endif

@@ -12,6 +12,7 @@
 #include "level_local.h"
 #include "fs_asset.h"
 #include "fs_exr.h"
+#include "fs_image.h"
 #include "fs_io.h"
 #include "level_door.h"
 
@@ -148,11 +149,81 @@ static double level__ortho_error(int k, int n, const double *rows) {
     return worst;
 }
 
+
+/* ---------------------------------------------------------------- asset paths */
+
+/* `rel` (a path the level names) resolved from the level's folder inside the content root
+ * (fs_io_resolve: relative only, never outside the root). what: "mesh file", "texture". */
+static fs_status level__resolve_asset(level__ctx *c, const char *rel, const char *what, char path[FS_IO_PATH_MAX]) {
+    char base[FS_IO_PATH_MAX];
+    fs_error aerr;
+    memset(&aerr, 0, sizeof aerr);
+    fs_status st;
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!slash) snprintf(base, sizeof base, ".");
+    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
+    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
+        c->content_root[0] = '\0';
+        return level__fail(c, st, "%s \"%.200s\": %s", what, rel, aerr.msg);
+    }
+    if ((st = fs_io_resolve(c->content_root, base, rel, path, &aerr)))
+        return level__fail(c, st, "%s refused: %s", what, aerr.msg);
+    return FS_OK;
+}
+
+/* "texture": {"file", "wrap"} of a material (docs/level-format.md): a PNG or JPEG inside the content
+ * root, decoded (sRGB -> linear) through the bounded reader and mip-mapped once; materials naming
+ * the same file and wrap share it. */
+static fs_status level__parse_texture(level__ctx *c, const json_t *tj, fs_material *mat) {
+    static const char *const keys[] = {"file", "wrap", NULL};
+    fs_status st;
+    const char *rel = NULL, *wrap_s = NULL;
+    level__push_key(c, "texture");
+    if ((st = level__expect_object(c, tj, "a texture")) || (st = level__check_keys(c, tj, keys, "a texture")) ||
+        (st = level__key_str(c, tj, "file", "a texture", true, 4095, &rel)) ||
+        (st = level__key_str(c, tj, "wrap", "a texture", false, 16, &wrap_s))) {
+        level__pop(c);
+        return st;
+    }
+    fs_tex_wrap wrap = FS_TEX_REPEAT;
+    if (wrap_s && strcmp(wrap_s, "clamp") == 0) wrap = FS_TEX_CLAMP;
+    else if (wrap_s && strcmp(wrap_s, "repeat") != 0) {
+        level__push_key(c, "wrap");
+        st = level__fail(c, FS_ERR_VALUE, "texture wrap \"%s\": expected \"repeat\" or \"clamp\"", wrap_s);
+        level__pop(c);
+        level__pop(c);
+        return st;
+    }
+    if (c->m != 3) {
+        st = level__fail(c, FS_ERR_VALUE, "textures need manifold_dim 3 (this level has 2)");
+        level__pop(c);
+        return st;
+    }
+    char path[FS_IO_PATH_MAX];
+    level__push_key(c, "file");
+    st = level__resolve_asset(c, rel, "texture", path);
+    int idx = st ? -1 : fs_world_find_texture(c->w, path, wrap);
+    if (!st && idx < 0) {
+        int tw = 0, th = 0;
+        float *rgb = NULL;
+        fs_error xerr;
+        memset(&xerr, 0, sizeof xerr);
+        st = fs_image_read_texture(path, FS_IMAGE_TEXTURE_MAX_BYTES, FS_TEX_MAX_SIDE, FS_TEX_MAX_PIXELS, &tw, &th, &rgb,
+                                   &xerr);
+        if (st) st = level__fail(c, st, "cannot load the texture \"%s\": %s", rel, xerr.msg);
+        else if ((st = fs_world_add_texture(c->w, path, wrap, tw, th, rgb, &idx, c->err))) st = level__wrap(c, st);
+    }
+    level__pop(c);
+    level__pop(c);
+    if (!st) mat->texture = idx + 1;
+    return st;
+}
+
 /* ---------------------------------------------------------------- materials */
 
 static fs_status level__parse_material(level__ctx *c, const char *name, const json_t *mj) {
     static const char *const keys[] = {"diffuse", "specular", "shininess", "checker", "emission",
-                                       "reflectivity", "transparency", "ior", NULL};
+                                       "reflectivity", "transparency", "ior", "texture", NULL};
     static const float zero[3] = {0, 0, 0};
     fs_status st;
     if ((st = level__expect_object(c, mj, "a material"))) return st;
@@ -192,6 +263,8 @@ static fs_status level__parse_material(level__ctx *c, const char *name, const js
     mat.transparency = (float)v;
     if ((st = level__key_num(c, mj, "ior", "a material", false, 1.5, LEVEL__RANGE(1, 10), &v))) return st;
     mat.ior = (float)v;
+    json_t *tj = json_object_get(mj, "texture");
+    if (tj && (st = level__parse_texture(c, tj, &mat))) return st;
     st = fs_world_add_material(c->w, &mat, NULL, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
@@ -374,6 +447,62 @@ static fs_status level__parse_general(level__ctx *c, const json_t *pj, const cha
     return st ? level__wrap(c, st) : FS_OK;
 }
 
+/* A facet key of facet_materials / facet_uv: an index "0".."n-1", or a box facet name ("-x" ...). */
+static fs_status level__facet_key(level__ctx *c, const char *key, int poly, int *out) {
+    const fs_polytope *p = &c->w->polytopes[poly];
+    fs_status st = FS_OK;
+    int f = -1;
+    char *end = NULL;
+    errno = 0;
+    long lf = strtol(key, &end, 10);
+    if (key[0] >= '0' && key[0] <= '9' && end && *end == '\0' && errno == 0 && lf < INT_MAX) {
+        f = (int)lf;
+        if (f >= p->nfacets)
+            st = level__fail(c, FS_ERR_VALUE, "facet %d is out of range: polytope \"%s\" has %d facets (0..%d)",
+                             f, p->name, p->nfacets, p->nfacets - 1);
+    } else {
+        for (int i = 0; i < 2 * c->m; i++)
+            if (strcmp(key, level__box_facet_names[i]) == 0) f = i;
+        if (f < 0)
+            st = level__fail(c, FS_ERR_VALUE, "facet key \"%s\" is neither a facet index (\"0\"..\"%d\") nor a "
+                             "box facet name", key, p->nfacets - 1);
+        else if (!p->is_box)
+            st = level__fail(c, FS_ERR_VALUE, "facet name \"%s\" is only for box polytopes; \"%s\" is given by "
+                             "vertices: use an index \"0\"..\"%d\"", key, p->name, p->nfacets - 1);
+    }
+    *out = f;
+    return st;
+}
+
+/* "facet_uv": {facet key: {"origin", "u", "v"}} (docs/level-format.md): a facet's texture frame. */
+static fs_status level__parse_facet_uv(level__ctx *c, const json_t *pj, int poly) {
+    static const char *const keys[] = {"origin", "u", "v", NULL};
+    json_t *fu = json_object_get(pj, "facet_uv");
+    if (!fu) return FS_OK;
+    fs_status st;
+    level__push_key(c, "facet_uv");
+    st = level__expect_object(c, fu, "facet_uv (facet -> {origin, u, v})");
+    if (!st && c->m != 3) st = level__fail(c, FS_ERR_VALUE, "facet_uv needs manifold_dim 3 (this level has 2)");
+    const char *key;
+    json_t *val;
+    if (!st) json_object_foreach(fu, key, val) {
+        level__push_key(c, key);
+        int f = -1;
+        double o[3], u[3], v[3];
+        if (!(st = level__facet_key(c, key, poly, &f)) && !(st = level__expect_object(c, val, "a facet texture frame")) &&
+            !(st = level__check_keys(c, val, keys, "a facet texture frame")) &&
+            !(st = level__key_point(c, val, "origin", "a facet texture frame", true, LEVEL__COORD, o, NULL)) &&
+            !(st = level__key_point(c, val, "u", "a facet texture frame", true, LEVEL__COORD, u, NULL)) &&
+            !(st = level__key_point(c, val, "v", "a facet texture frame", true, LEVEL__COORD, v, NULL)) &&
+            (st = fs_world_set_facet_uv(c->w, poly, f, o, u, v, c->err)))
+            st = level__wrap(c, st);
+        level__pop(c);
+        if (st) break;
+    }
+    level__pop(c);
+    return st;
+}
+
 static fs_status level__parse_facet_materials(level__ctx *c, const json_t *pj, int poly) {
     json_t *fm = json_object_get(pj, "facet_materials");
     if (!fm) return FS_OK;
@@ -386,24 +515,7 @@ static fs_status level__parse_facet_materials(level__ctx *c, const json_t *pj, i
         fs_polytope *p = &c->w->polytopes[poly];
         level__push_key(c, key);
         int f = -1;
-        char *end = NULL;
-        errno = 0;
-        long lf = strtol(key, &end, 10);
-        if (key[0] >= '0' && key[0] <= '9' && end && *end == '\0' && errno == 0 && lf < INT_MAX) {
-            f = (int)lf;
-            if (f >= p->nfacets)
-                st = level__fail(c, FS_ERR_VALUE, "facet %d is out of range: polytope \"%s\" has %d facets (0..%d)",
-                                 f, p->name, p->nfacets, p->nfacets - 1);
-        } else {
-            for (int i = 0; i < 2 * c->m; i++)
-                if (strcmp(key, level__box_facet_names[i]) == 0) f = i;
-            if (f < 0)
-                st = level__fail(c, FS_ERR_VALUE, "facet key \"%s\" is neither a facet index (\"0\"..\"%d\") nor a "
-                                 "box facet name", key, p->nfacets - 1);
-            else if (!p->is_box)
-                st = level__fail(c, FS_ERR_VALUE, "facet name \"%s\" is only for box polytopes; \"%s\" is given by "
-                                 "vertices: use an index \"0\"..\"%d\"", key, p->name, p->nfacets - 1);
-        }
+        st = level__facet_key(c, key, poly, &f);
         int mi;
         if (!st) st = level__find_material(c, val, "a material name", &mi);
         if (!st) p->facets[f].material = mi;
@@ -467,7 +579,8 @@ done:
 /* A mesh from a glTF file, path relative to the level file's folder. Vertices come back already
  * transformed by translate/scale/rotate_z like inline ones. */
 static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
-                                       double rot_z, size_t *nv, double (**verts)[3], size_t *nt, int (**tris)[3]) {
+                                       double rot_z, size_t *nv, double (**verts)[3], double (**uvs)[2], size_t *nt,
+                                       int (**tris)[3]) {
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
@@ -506,6 +619,10 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
                 (*verts)[i][2] = v[2] * scale + translate[2];
             }
             memcpy(*tris, md.tris, (size_t)md.ntris * sizeof **tris);
+            if (md.uvs) {   /* TEXCOORD_0: handed over as it is */
+                *uvs = md.uvs;
+                md.uvs = NULL;
+            }
             *nv = (size_t)md.nverts;
             *nt = (size_t)md.ntris;
         }
@@ -518,10 +635,13 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
 static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, int material, const char *name) {
     json_t *vj = json_object_get(oj, "vertices"), *tj = json_object_get(oj, "triangles");
     json_t *fj = json_object_get(oj, "file");
-    double (*verts)[3] = NULL;
+    json_t *uj = json_object_get(oj, "uvs");
+    double (*verts)[3] = NULL, (*uvs)[2] = NULL;
     int (*tris)[3] = NULL;
     double translate[3] = {0, 0, 0}, scale = 1.0, rot_z = 0.0;
     fs_status st;
+    if (fj && uj)
+        return level__fail(c, FS_ERR_SCHEMA, "\"uvs\" is for inline meshes; a mesh file brings its own (TEXCOORD_0)");
     if (fj && (vj || tj))
         return level__fail(c, FS_ERR_SCHEMA, "a mesh object takes either \"file\" or \"vertices\" and \"triangles\", "
                            "found both");
@@ -537,7 +657,7 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
 
     size_t nv = 0, nt = 0;
     if (fj) {
-        st = level__load_mesh_file(c, oj, translate, scale, rot_z, &nv, &verts, &nt, &tris);
+        st = level__load_mesh_file(c, oj, translate, scale, rot_z, &nv, &verts, &uvs, &nt, &tris);
         goto check;
     }
     level__push_key(c, "vertices");
@@ -551,6 +671,18 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
         level__pop(c);
     }
     level__pop(c);
+
+    if (!st && uj) {
+        level__push_key(c, "uvs");
+        st = level__expect_array(c, uj, nv, nv, "texture coordinates, one [u, v] per vertex");
+        if (!st && !(uvs = malloc((nv ? nv : 1) * sizeof *uvs))) st = level__fail(c, FS_ERR_NOMEM, "out of memory");
+        for (size_t i = 0; !st && i < nv; i++) {
+            level__push_index(c, (int)i);
+            st = level__vec(c, json_array_get(uj, i), 2, LEVEL__COORD, uvs[i]);
+            level__pop(c);
+        }
+        level__pop(c);
+    }
 
     level__push_key(c, "triangles");
     if (!st) {
@@ -593,12 +725,17 @@ check:
             if (!fj) level__pop(c);
             level__pop(c);
         }
+    if (!st && !uvs && c->w->materials[material].texture > 0)
+        st = level__fail(c, FS_ERR_VALUE, "the material \"%s\" is textured but this mesh has no texture coordinates "
+                         "(%s)", c->w->materials[material].name,
+                         fj ? "the mesh file has no TEXCOORD_0" : "give \"uvs\", one [u, v] per vertex");
     if (!st) {
-        st = fs_world_add_mesh(c->w, poly, (int)nv, (const double(*)[3])verts, (int)nt, (const int(*)[3])tris,
-                               material, name, c->err);
+        st = fs_world_add_mesh_uv(c->w, poly, (int)nv, (const double(*)[3])verts, (const double(*)[2])uvs, (int)nt,
+                                  (const int(*)[3])tris, material, name, c->err);
         if (st) st = level__wrap(c, st);
     }
     free(verts);
+    free(uvs);
     free(tris);
     return st;
 }
@@ -608,7 +745,7 @@ static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) 
     static const char *const box_keys[] = {"type", "name", "material", "min", "max", NULL};
     static const char *const sphere_keys[] = {"type", "name", "material", "center", "radius", NULL};
     static const char *const mesh_keys[] = {"type", "name", "material", "vertices", "triangles", "file",
-                                            "translate", "scale", "rotate_z", NULL};
+                                            "translate", "scale", "rotate_z", "uvs", NULL};
     fs_status st;
     const char *type, *name;
     if ((st = level__expect_object(c, oj, "an object"))) return st;
@@ -809,7 +946,7 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
 
 static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     static const char *const keys[] = {"name", "box", "vertices", "facets", "material", "facet_materials",
-                                       "pose", "objects", "lights", "sky", NULL};
+                                       "facet_uv", "pose", "objects", "lights", "sky", NULL};
     fs_status st;
     const char *name;
     int material, idx = -1;
@@ -835,6 +972,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     st = has_box ? level__parse_box(c, pj, name, material, &idx) : level__parse_general(c, pj, name, material, &idx);
     if (st) return st;
     if ((st = level__parse_facet_materials(c, pj, idx))) return st;
+    if ((st = level__parse_facet_uv(c, pj, idx))) return st;
     if ((st = level__parse_sky(c, pj, idx))) return st;
     if (c->n > 0) {
         if (!json_object_get(pj, "pose"))

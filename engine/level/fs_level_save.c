@@ -132,6 +132,7 @@ static void level__out_facet(level__out *o, const fs_world *w, int poly, int fac
 
 typedef struct level__corner {
     double p[3];
+    double uv[2];   /* corners weld only when their texture coordinates agree too (0 without them) */
     int idx;
 } level__corner;
 
@@ -140,6 +141,10 @@ static int level__corner_cmp(const void *pa, const void *pb) {
     for (int k = 0; k < 3; k++) {
         if (a->p[k] < b->p[k]) return -1;
         if (a->p[k] > b->p[k]) return 1;
+    }
+    for (int k = 0; k < 2; k++) {
+        if (a->uv[k] < b->uv[k]) return -1;
+        if (a->uv[k] > b->uv[k]) return 1;
     }
     return a->idx < b->idx ? -1 : a->idx > b->idx;
 }
@@ -159,13 +164,15 @@ static fs_status level__out_mesh(level__out *o, const fs_world *w, const fs_obje
         for (int k = 0; k < 3; k++) {
             level__corner *cn = &cs[3 * t + k];
             memcpy(cn->p, w->tris[ob->first_tri + t].v[k], sizeof cn->p);
+            memcpy(cn->uv, w->tris[ob->first_tri + t].uv[k], sizeof cn->uv);
             cn->idx = 3 * t + k;
         }
     qsort(cs, (size_t)nc, sizeof *cs, level__corner_cmp);
     /* group[corner] = the first corner (in file order) with the same position */
     for (int i = 0; i < nc;) {
         int j = i;
-        while (j < nc && memcmp(cs[j].p, cs[i].p, sizeof cs[i].p) == 0) j++;
+        while (j < nc && memcmp(cs[j].p, cs[i].p, sizeof cs[i].p) == 0 && memcmp(cs[j].uv, cs[i].uv, sizeof cs[i].uv) == 0)
+            j++;
         for (int k = i; k < j; k++) group[cs[k].idx] = cs[i].idx; /* cs sorted by idx within equal p */
         i = j;
     }
@@ -180,6 +187,15 @@ static fs_status level__out_mesh(level__out *o, const fs_world *w, const fs_obje
             level__out_vec(o, 3, p);
             nv++;
         }
+    if (ob->has_uv) {
+        level__outf(o, "\n%s  ],\n%s  \"uvs\": [", ind, ind);
+        int k = 0;
+        for (int i = 0; i < nc; i++)
+            if (group[i] == i) {
+                level__outf(o, "%s\n%s    ", k++ ? "," : "", ind);
+                level__out_vec(o, 2, w->tris[ob->first_tri + i / 3].uv[i % 3]);
+            }
+    }
     level__outf(o, "\n%s  ],\n%s  \"triangles\": [", ind, ind);
     for (int t = 0; t < ob->tri_count; t++) {
         level__outf(o, "%s%s", t ? "," : "", t % 8 == 0 ? "\n" : " ");
@@ -294,6 +310,16 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
         if (mt->reflectivity != 0) { level__outf(o, ", \"reflectivity\": "); level__out_float(o, mt->reflectivity); }
         if (mt->transparency != 0) { level__outf(o, ", \"transparency\": "); level__out_float(o, mt->transparency); }
         if (mt->ior != 1.5f) { level__outf(o, ", \"ior\": "); level__out_float(o, mt->ior); }
+        if (mt->texture > 0 && mt->texture <= w->ntextures) {
+            const fs_texture *tx = &w->textures[mt->texture - 1];
+            char rel[2200];
+            /* relative to the saved level's folder (save_string: to the current folder, where a level
+             * loaded from a name without a folder resolves it) */
+            level__sky_path(tx->path, o->dir ? o->dir : ".", rel, sizeof rel);
+            level__outf(o, ",\n      \"texture\": {\"file\": ");
+            level__out_string(o, rel);
+            level__outf(o, ", \"wrap\": \"%s\"}", tx->wrap == FS_TEX_CLAMP ? "clamp" : "repeat");
+        }
         level__outf(o, "}");
     }
     level__outf(o, "\n  },\n  \"polytopes\": [");
@@ -352,6 +378,21 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             level__outf(o, "}");
             if (st) break;
         }
+        bool uv_first = true;
+        for (int f = 0; f < p->nfacets; f++) {
+            int fi = p->facets[f].uv_frame - 1;
+            if (fi < 0 || fi >= w->nfacet_uvs) continue;
+            const fs_facet_uv *fu = &w->facet_uvs[fi];
+            level__outf(o, "%s\"%d\": {\"origin\": ", uv_first ? ",\n      \"facet_uv\": {" : ",\n                   ", f);
+            level__out_vec(o, m, fu->origin);
+            level__outf(o, ", \"u\": ");
+            level__out_vec(o, m, fu->u);
+            level__outf(o, ", \"v\": ");
+            level__out_vec(o, m, fu->v);
+            level__outf(o, "}");
+            uv_first = false;
+        }
+        if (!uv_first) level__outf(o, "}");
         if (any_pose) {
             const fs_pose *ps = &p->pose;
             level__outf(o, ",\n      \"pose\": {\"origin\": ");

@@ -112,6 +112,7 @@ typedef struct fs_ref_hit {
     fs_ref_end end;
     int poly;               /* polytope the ray ended in */
     int object;             /* world object index (END_OBJECT), else -1 */
+    int tri;                /* mesh objects: the triangle hit, within the object (0 ..), else -1 */
     int facet;              /* exit facet (END_WALL, END_CROSSINGS), else -1 */
     int door;               /* door not taken (END_CROSSINGS), else -1 */
     uint32_t surface;       /* pixel-id surface code (object index within poly, or FS_ID_FACET_BASE + facet) */
@@ -119,6 +120,8 @@ typedef struct fs_ref_hit {
     fs_vec dir;             /* n-D unit direction at the end */
     fs_vec normal;          /* n-D unit surface normal at the hit (not flipped), zero if none */
     double distance;        /* total path length from the origin to point */
+    double spread;          /* the ray cone's angle per unit length, for the texture level (docs/shading.md
+                               "Textures"): the renderer sets 2 tan(fov/2) / height; 0 (as traced): level 0 */
     int crossings;          /* doors crossed */
     int steps;              /* polytope steps (one per polytope visited, Section 4) */
     double max_drift;       /* largest re-projection onto a next polytope's affine hull at a crossing */

@@ -160,8 +160,9 @@ static bool bound_may_hit(int n, const ref_object *o, fs_vec org, fs_vec dir, do
 }
 
 int ref_nearest_object(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, double tmin, double tmax,
-                       double *t, fs_vec *normal, ref_counters *c)
+                       double *t, fs_vec *normal, int *tri, ref_counters *c)
 {
+    int best_tri = -1;
     const fs_world *w = s->w;
     const fs_polytope *wp = &w->polytopes[pi];
     const ref_poly *p = &s->polys[pi];
@@ -175,6 +176,7 @@ int ref_nearest_object(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, do
             if (sphere_hit(s, p, o, org, dir, tmin, &th) && th < best_t) {
                 best_t = th;
                 best = oi;
+                best_tri = -1;
                 fs_vec q = fs_vmad(s->n, org, dir, th);
                 best_n = fs_vnormalize(s->n, ref_project_dir(s, pi, fs_vsub(s->n, q, o->center)));
             }
@@ -188,12 +190,14 @@ int ref_nearest_object(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, do
                 best_t = th;
                 best = oi;
                 best_n = sx->nrm;
+                best_tri = o->kind == FS_OBJ_MESH ? si - o->first_simplex : -1;
             }
         }
     }
     if (best >= 0) {
         *t = best_t;
         *normal = best_n;
+        if (tri) *tri = best_tri;
     }
     return best;
 }

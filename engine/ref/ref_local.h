@@ -73,7 +73,8 @@ bool ref_simplex_hit(const fs_ref_scene *s, const ref_poly *p, const ref_simplex
 /* Nearest object of polytope p hit by org + t dir with tmin < t < tmax; returns the world object index
  * or -1 and writes t and the unit n-D normal (not flipped). */
 int ref_nearest_object(const fs_ref_scene *s, int p, fs_vec org, fs_vec dir, double tmin, double tmax,
-                       double *t, fs_vec *normal, ref_counters *c);
+                       double *t, fs_vec *normal, int *tri /* mesh: the triangle within the object, else -1 */,
+                       ref_counters *c);
 /* Any object of polytope p hit with tmin < t < tmax (shadow rays). */
 bool ref_any_object(const fs_ref_scene *s, int p, fs_vec org, fs_vec dir, double tmin, double tmax,
                     ref_counters *c);

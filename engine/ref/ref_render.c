@@ -67,6 +67,30 @@ static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_
 
     fs_vec N = hit->normal;
     if (fs_vdot(n, N, hit->dir) > 0.0) N = fs_vscale(n, N, -1.0);   /* face the incoming ray */
+    float kd_tex[3];
+    if (mat->texture > 0 && mat->texture <= w->ntextures) {
+        /* Textures (docs/shading.md "Textures"): texel colour x diffuse, at the level of the ray cone
+         * (distance x spread) over the texel footprint at the hit. */
+        const fs_texture *tx = &w->textures[mat->texture - 1];
+        double x[3], uv[2] = {0, 0}, dens = 0.0;
+        fs_pose_local_point(w, p, hit->point, x);
+        if (hit->end == FS_REF_END_WALL) {
+            double o[3], a[3], b[3], r[3];
+            fs_facet_uv_frame(w, p, hit->facet, o, a, b, &dens);
+            for (int i = 0; i < 3; i++) r[i] = x[i] - o[i];
+            uv[0] = r[0] * a[0] + r[1] * a[1] + r[2] * a[2];
+            uv[1] = r[0] * b[0] + r[1] * b[1] + r[2] * b[2];
+        } else if (hit->tri >= 0) {
+            const fs_object *ob = &w->objects[hit->object];
+            fs_tri_uv(&w->tris[ob->first_tri + hit->tri], x, uv, &dens);
+        }
+        double cosv = fabs(fs_vdot(n, N, hit->dir));
+        double level = fs_texture_level(tx, hit->distance * hit->spread, dens, cosv);
+        float tc[3];
+        fs_texture_sample(tx, uv[0], uv[1], level, tc);
+        for (int i = 0; i < 3; i++) kd_tex[i] = kd[i] * tc[i];
+        kd = kd_tex;
+    }
     fs_vec V = fs_vscale(n, hit->dir, -1.0);
     double col[3];
     for (int i = 0; i < 3; i++) col[i] = (double)w->render.ambient[i] * kd[i];
@@ -151,6 +175,7 @@ typedef struct render_job {
     const fs_ref_scene *s;
     const fs_ref_camera *cam;
     const fs_light_paths *paths;   /* NULL: own-room rule */
+    double spread;                 /* the pixel angle (fs_ref_hit.spread) */
     fs_frame *out;
     atomic_int next_row;
     atomic_int rows_done;
@@ -178,6 +203,7 @@ static void render_rows(render_worker *wk)
             fs_vec d = fs_ref_camera_ray(job->cam, W, H, i + 0.5, row + 0.5);
             ref_walk(s, job->cam->poly, job->cam->origin, d, -1, w->render.max_crossings, w->render.max_distance,
                      false, &hit, &wk->c);
+            hit.spread = job->spread;
             size_t px = (size_t)row * (size_t)W + (size_t)i;
             shade(s, job->paths, &hit, &job->out->rgb[3 * px], &job->out->id[px], &wk->c);
             wk->rays++;
@@ -225,7 +251,9 @@ fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *ou
     if (nthreads > 16) nthreads = 16;
     if (nthreads > out->height) nthreads = out->height;
 
-    render_job job = {.s = s, .cam = &rc, .paths = lp, .out = out};
+    /* the vertical angle of one pixel at the image centre (m = 2: the horizontal one) */
+    double spread = 2.0 * tan(0.5 * cam->fov_deg * REF_PI / 180.0) / (w->m == 2 ? out->width : out->height);
+    render_job job = {.s = s, .cam = &rc, .paths = lp, .spread = spread, .out = out};
     atomic_init(&job.next_row, 0);
     atomic_init(&job.rows_done, 0);
     render_worker wk[16];

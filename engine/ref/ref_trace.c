@@ -78,7 +78,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
     int n = s->n;
     hit->end = FS_REF_END_LOST;
     hit->poly = poly;
-    hit->object = hit->facet = hit->door = -1;
+    hit->object = hit->facet = hit->door = hit->tri = -1;
     hit->surface = 0;
     hit->normal = fs_vzero();
     hit->distance = 0.0;
@@ -106,7 +106,8 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
         /* After a door, an object face in the door plane is at t = 0: accept it (tmin below 0; nothing of
          * this polytope lies behind its own facet), or a box touching the door renders hollow. */
         double tmin_obj = hit->crossings > 0 ? -FS_REF_TMIN : FS_REF_TMIN;
-        int obj = ref_nearest_object(s, poly, org, dir, tmin_obj, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, c);
+        int obj_tri = -1;
+        int obj = ref_nearest_object(s, poly, org, dir, tmin_obj, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, &obj_tri, c);
 
         double t_event = obj >= 0 ? t_obj : t_exit;
         if (obj < 0 && f < 0) return;   /* lost: no exit and nothing hit */
@@ -121,6 +122,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
         if (obj >= 0) {
             hit->end = FS_REF_END_OBJECT;
             hit->object = obj;
+            hit->tri = obj_tri;
             hit->surface = (uint32_t)(obj - w->polytopes[poly].first_object);
             hit->point = fs_vmad(n, org, dir, t_obj);
             hit->normal = nrm;

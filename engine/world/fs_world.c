@@ -52,6 +52,9 @@ void fs_world_destroy(fs_world *w)
     free(w->lights);
     for (int i = 0; i < w->nskies; i++) free(w->skies[i].rgb);
     free(w->skies);
+    for (int i = 0; i < w->ntextures; i++) free(w->textures[i].texels);
+    free(w->textures);
+    free(w->facet_uvs);
     free(w);
 }
 
@@ -86,6 +89,11 @@ fs_status fs_world_add_material(fs_world *w, const fs_material *mat, int *out_in
     if (fs_world_find_material(w, mat->name) >= 0)
         return fs_error_set(err, FS_ERR_VALUE, "material \"%s\" is defined twice", mat->name);
     if (w->nmaterials >= 65535) return fs_error_set(err, FS_ERR_LIMIT, "more than 65535 materials");
+    if (mat->texture < 0 || mat->texture > w->ntextures)
+        return fs_error_set(err, FS_ERR_REFERENCE, "material \"%s\" names texture %d, the world has %d", mat->name,
+                            mat->texture - 1, w->ntextures);
+    if (mat->texture > 0 && w->m != 3)
+        return fs_error_set(err, FS_ERR_VALUE, "material \"%s\": textures need manifold_dim 3", mat->name);
     WORLD_PUSH(w, materials, nmaterials, cap_materials, err);
     w->materials[w->nmaterials] = *mat;
     if (out_index) *out_index = w->nmaterials;
@@ -546,6 +554,9 @@ fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], c
 {
     fs_status s = world__check_obj(w, poly, material, err);
     if (s) return s;
+    if (w->materials[material].texture > 0)
+        return fs_error_set(err, FS_ERR_VALUE, "box object \"%s\": the textured material \"%s\" is only for mesh objects "
+                            "with texture coordinates and for walls", name ? name : "", w->materials[material].name);
     for (int k = 0; k < w->m; k++) {
         if (!isfinite(bmin[k]) || !isfinite(bmax[k])) return fs_error_set(err, FS_ERR_VALUE, "box object bounds are not finite");
         if (!(bmax[k] > bmin[k]))
@@ -565,6 +576,9 @@ fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], dou
 {
     fs_status s = world__check_obj(w, poly, material, err);
     if (s) return s;
+    if (w->materials[material].texture > 0)
+        return fs_error_set(err, FS_ERR_VALUE, "sphere \"%s\": the textured material \"%s\" is only for mesh objects "
+                            "with texture coordinates and for walls", name ? name : "", w->materials[material].name);
     if (!v3finite(center)) return fs_error_set(err, FS_ERR_VALUE, "sphere centre is not finite");
     if (!isfinite(radius) || radius <= 0) return fs_error_set(err, FS_ERR_VALUE, "sphere radius must be positive, found %g", radius);
     fs_object *o = world__push_obj(w, FS_OBJ_SPHERE, poly, material, name);
@@ -579,9 +593,21 @@ fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], dou
 fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*verts)[3], int ntris,
                             const int (*tris)[3], int material, const char *name, fs_error *err)
 {
+    return fs_world_add_mesh_uv(w, poly, nverts, verts, NULL, ntris, tris, material, name, err);
+}
+
+fs_status fs_world_add_mesh_uv(fs_world *w, int poly, int nverts, const double (*verts)[3], const double (*uvs)[2],
+                               int ntris, const int (*tris)[3], int material, const char *name, fs_error *err)
+{
     if (w->m != 3) return fs_error_set(err, FS_ERR_VALUE, "meshes are only allowed in 3-manifolds");
     fs_status s = world__check_obj(w, poly, material, err);
     if (s) return s;
+    if (!uvs && w->materials[material].texture > 0)
+        return fs_error_set(err, FS_ERR_VALUE, "mesh \"%s\" has the textured material \"%s\" but no texture coordinates",
+                            name ? name : "", w->materials[material].name);
+    for (int i = 0; uvs && i < nverts; i++)
+        if (!isfinite(uvs[i][0]) || !isfinite(uvs[i][1]))
+            return fs_error_set(err, FS_ERR_VALUE, "mesh texture coordinate %d is not finite", i);
     if (ntris <= 0) return fs_error_set(err, FS_ERR_VALUE, "mesh has no triangles");
     if ((long long)w->ntris + ntris > FS_MAX_TRIANGLES)
         return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_TRIANGLES = %d triangles in the level (%d so far + %d)",
@@ -597,6 +623,8 @@ fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*ve
             if (vi < 0 || vi >= nverts)
                 return fs_error_set(err, FS_ERR_VALUE, "mesh triangle %d vertex %d: index %d out of range [0, %d)", t, j, vi, nverts);
             v3copy(w->tris[w->ntris + t].v[j], verts[vi]);
+            w->tris[w->ntris + t].uv[j][0] = uvs ? uvs[vi][0] : 0.0;
+            w->tris[w->ntris + t].uv[j][1] = uvs ? uvs[vi][1] : 0.0;
             for (int k = 0; k < 3; k++) { bmin[k] = fmin(bmin[k], verts[vi][k]); bmax[k] = fmax(bmax[k], verts[vi][k]); }
         }
         double e1[3], e2[3], c[3];
@@ -609,6 +637,7 @@ fs_status fs_world_add_mesh(fs_world *w, int poly, int nverts, const double (*ve
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
     o->first_tri = w->ntris;
     o->tri_count = ntris;
+    o->has_uv = uvs != NULL;
     w->ntris += ntris;
     v3copy(o->bmin, bmin);
     v3copy(o->bmax, bmax);

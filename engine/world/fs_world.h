@@ -32,6 +32,8 @@ typedef struct fs_material {
     float checker_scale;        /* cell size in local units; 0 = no checker */
     float emission[3];          /* for the path tracer; Phong ignores it */
     float reflectivity, transparency, ior;   /* used by Whitted and path tracing */
+    int texture;                /* 1 + index into world->textures (its texel colour multiplies diffuse);
+                                   0: none, so a zeroed material is untextured */
 } fs_material;
 
 typedef struct fs_facet {
@@ -42,6 +44,8 @@ typedef struct fs_facet {
     double offset;                  /* plane: dot(normal, x) = offset */
     int material;                   /* index into world->materials */
     int first_door, door_count;     /* this facet's door patches: world->doors[first_door ...] */
+    int uv_frame;                   /* 1 + index into world->facet_uvs (a texture frame the level gave);
+                                       0: the default frame (fs_facet_uv_frame) */
 } fs_facet;
 
 typedef struct fs_pose {
@@ -107,9 +111,13 @@ typedef struct fs_object {
     double center[3];          /* sphere */
     double radius;
     int first_tri, tri_count;  /* mesh: world->tris[first_tri ...] */
+    bool has_uv;               /* mesh: its triangles carry texture coordinates (fs_tri.uv) */
 } fs_object;
 
-typedef struct fs_tri { double v[3][3]; } fs_tri;
+typedef struct fs_tri {
+    double v[3][3];
+    double uv[3][2];           /* texture coordinates of the corners (meshes with has_uv; else 0) */
+} fs_tri;
 
 typedef struct fs_light {
     int polytope;
@@ -133,6 +141,34 @@ typedef struct fs_render_settings {
     float ambient[3];
 } fs_render_settings;
 
+/* ---- textures (docs/shading.md "Textures") ----
+ * A texture is a linear-RGB mip chain built from an sRGB image: level 0 is the image (texel (i, j),
+ * row j = 0 the top row, at u = (i + 0.5) / width, v = (j + 0.5) / height, as glTF), level l + 1 is a
+ * 2 x 2 box filter of level l in linear space (a last odd row or column is averaged with itself:
+ * the box is clamped to the level), down to 1 x 1. Texels are 4 floats (rgb, a = 1) in one array,
+ * level l at texels[4 * level_off[l] ...], the layout the GPU buffer copies. */
+#define FS_TEX_MAX_LEVELS 16
+#define FS_TEX_MAX_SIDE   8192          /* texels per side of level 0 */
+#define FS_TEX_MAX_PIXELS (1 << 22)     /* texels of level 0 (4 Mpixel: 85 MiB of floats with its mips) */
+typedef enum fs_tex_wrap { FS_TEX_REPEAT = 0, FS_TEX_CLAMP = 1 } fs_tex_wrap;
+typedef struct fs_texture {
+    char path[1024];                /* the file it was read from (resolved) */
+    fs_tex_wrap wrap;
+    int width, height, levels;
+    int level_w[FS_TEX_MAX_LEVELS], level_h[FS_TEX_MAX_LEVELS];
+    size_t level_off[FS_TEX_MAX_LEVELS];   /* first texel of each level */
+    size_t ntexels;                 /* all levels */
+    float *texels;                  /* 4 * ntexels floats, owned by the world */
+    float mean[3];                  /* the 1 x 1 level: the mean of the image in linear space */
+} fs_texture;
+
+/* A texture frame of one facet, as the level gave it ("facet_uv"): the texture coordinate of a point
+ * x of the facet is ((x - origin).u / |u|^2, (x - origin).v / |v|^2); u and v span one repeat. */
+typedef struct fs_facet_uv {
+    int poly, facet;
+    double origin[3], u[3], v[3];
+} fs_facet_uv;
+
 typedef struct fs_world {
     char name[128];
     int m;                   /* manifold dimension, 2 or 3 */
@@ -146,6 +182,8 @@ typedef struct fs_world {
     fs_tri *tris;           int ntris, cap_tris;
     fs_light *lights;       int nlights, cap_lights;
     fs_sky *skies;          int nskies, cap_skies;
+    fs_texture *textures;   int ntextures, cap_textures;
+    fs_facet_uv *facet_uvs; int nfacet_uvs, cap_facet_uvs;
 
     fs_camera camera;
     fs_render_settings render;
@@ -211,6 +249,38 @@ fs_status fs_world_copy_sky(fs_world *dst, int dst_poly, const fs_world *src, in
  * texel centres ((i + 0.5) / width, (j + 0.5) / height), wrapping in u, clamped in v; times the
  * intensity. The GPU tracer (shaders/trace.comp) reads the map the same way in float32. */
 void fs_sky_radiance(const fs_world *w, int poly, const double d[3], float rgb[3]);
+
+/* Textures (fs_texture.c). add_texture takes ownership of rgb (malloc'd, width * height * 3 floats,
+ * linear, >= 0 and finite; freed on error too), builds the mip chain and writes its index;
+ * find_texture returns the index of the texture read from `path` with that wrap, or -1.
+ * copy_textures appends every texture of src to dst (same indices when dst has none: copies of a
+ * world keep their materials' texture indices). */
+fs_status fs_world_add_texture(fs_world *w, const char *path, fs_tex_wrap wrap, int width, int height, float *rgb,
+                               int *out_index, fs_error *err);
+int fs_world_find_texture(const fs_world *w, const char *path, fs_tex_wrap wrap);
+fs_status fs_world_copy_textures(fs_world *dst, const fs_world *src, fs_error *err);
+/* Meshes with texture coordinates: as fs_world_add_mesh, uvs[i] the (u, v) of vertex i (NULL: none). */
+fs_status fs_world_add_mesh_uv(fs_world *w, int poly, int nverts, const double (*verts)[3], const double (*uvs)[2],
+                               int ntris, const int (*tris)[3], int material, const char *name, fs_error *err);
+/* The texture frame of facet `facet` of polytope `poly` (m = 3; u, v finite, non-zero, not parallel). */
+fs_status fs_world_set_facet_uv(fs_world *w, int poly, int facet, const double origin[3], const double u[3],
+                                const double v[3], fs_error *err);
+/* The frame texture coordinates of the facet are read in: uv(x) = ((x - o).a, (x - o).b), and
+ * density, the texture-space area per unit of facet area (|(a x b).n|). The level's facet_uv gives
+ * a = u / |u|^2, b = v / |v|^2; the default frame has o = the facet's first vertex, a = the unit
+ * vector along its first edge, b = n x a (n the outward normal): 1 unit of length per repeat. */
+void fs_facet_uv_frame(const fs_world *w, int poly, int facet, double o[3], double a[3], double b[3], double *density);
+/* Texture coordinates of local point x on a mesh triangle (barycentric, by least squares in the
+ * triangle's plane) and the texture-space area per unit of triangle area. */
+void fs_tri_uv(const fs_tri *t, const double x[3], double uv[2], double *density);
+/* The mip level (fractional, in [0, levels - 1]) for a ray cone of width cone (the distance
+ * travelled times the pixel angle) meeting a surface of texture density `density` at |cos| =
+ * cos_abs between the ray and the normal: log2(cone * sqrt(width * height * density) / max(cos_abs,
+ * 1e-4)), clamped; 0 when the footprint is not positive. */
+double fs_texture_level(const fs_texture *t, double cone, double density, double cos_abs);
+/* Trilinear sample: bilinear (texel centres, the texture's wrap; repeat takes u - floor(u), clamp
+ * clamps u to [0, 1]) in levels floor(level) and the next, mixed by the fraction. Linear RGB. */
+void fs_texture_sample(const fs_texture *t, double u, double v, double level, float rgb[3]);
 
 /* Sorts objects and lights by polytope and doors by (from, facet), fills the per-polytope and
  * per-facet ranges, checks every object and light lies inside its polytope, checks poses against the
