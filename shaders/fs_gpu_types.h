@@ -83,6 +83,7 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
                                                       and its triangles are tested one by one (on lavapipe the
                                                       traversal's stack costs more than a few triangle tests) */
 #define FS_GPU_BVH_MESH_MIN         32
+#define FS_GPU_FEAT_TEXTURE         FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
 #define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
 #define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
@@ -188,6 +189,27 @@ FS_GPU_STRUCT(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS)
     X(FS_VEC4, row0) X(FS_VEC4, row1) X(FS_VEC4, row2) \
     X(FS_UINT, root) X(FS_UINT, first_tri) X(FS_UINT, identity) X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
+/* Textures (docs/shading.md "Textures"; engine/world/fs_texture.c is the C twin). Every texture's
+ * mip chain lies in one array of linear-RGB texels (fs_gpu_texel, a = 1); level l of a texture whose
+ * level-0 entry is k is fs_gpu_tex_level[k + l]: width x height texels from first_texel, row 0 the
+ * top. info of the level-0 entry: the number of levels | wrap << 8 (FS_GPU_TEX_WRAP_*). A textured
+ * material has optics.z = k + 1 (0: none; an exact small integer in a float). */
+#define FS_GPU_TEX_LEVEL_FIELDS(X) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, info)
+FS_GPU_STRUCT(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS)
+#define FS_GPU_TEXEL_FIELDS(X) X(FS_VEC4, rgba)
+FS_GPU_STRUCT(fs_gpu_texel, FS_GPU_TEXEL_FIELDS)
+/* The texture coordinates of one stored triangle (same index as fs_gpu_tri): uv01 = (u0, v0, u1, v1),
+ * uv2.xy = (u2, v2), uv2.z = texture-space area per unit area of the stored triangle (an instance whose
+ * map into the mesh's coordinates scales lengths by s = |row0|: s^2 times that per unit local area). */
+#define FS_GPU_TRI_UV_FIELDS(X) X(FS_VEC4, uv01) X(FS_VEC4, uv2)
+FS_GPU_STRUCT(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS)
+/* The texture frame of one facet (same index as fs_gpu_facet): uv(x) = (dot(x - origin, a),
+ * dot(x - origin, b)); origin.w = texture-space area per unit facet area (fs_facet_uv_frame). */
+#define FS_GPU_FACET_UV_FIELDS(X) X(FS_VEC4, origin) X(FS_VEC4, a) X(FS_VEC4, b)
+FS_GPU_STRUCT(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS)
+#define FS_GPU_TEX_WRAP_REPEAT  FS_U32(0)
+#define FS_GPU_TEX_WRAP_CLAMP   FS_U32(1)
+
 #define FS_GPU_BVH_STACK        32      /* traversal stack entries; the builder keeps every tree shallower */
 #define FS_GPU_BVH_MAX_INDEX    16777216 /* node and primitive indices are exact in a float below this */
 #define FS_GPU_NO_PRIM          FS_U32(0xffffffff)  /* OUT_PRIM of a pixel whose primary ray hit no triangle */
@@ -235,6 +257,10 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_sky 32
 #define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
 #define FS_GPU_SIZEOF_fs_gpu_instance 64
+#define FS_GPU_SIZEOF_fs_gpu_tex_level 16
+#define FS_GPU_SIZEOF_fs_gpu_texel 16
+#define FS_GPU_SIZEOF_fs_gpu_tri_uv 32
+#define FS_GPU_SIZEOF_fs_gpu_facet_uv 48
 
 /* All structs, for code that walks every one (the readback test). */
 #define FS_GPU_STRUCT_LIST(S) \
@@ -257,7 +283,11 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
  * of 15 uniform buffers per stage). */
 #define FS_GPU_TEXEL_STRUCT_LIST(S) \
     S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS) \
-    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
+    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS) \
+    S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS) \
+    S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS) \
+    S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS) \
+    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS)
 
 #ifdef FS_GLSL
 FS_GPU_STRUCT_LIST(FS_GPU_FETCH_FN)
@@ -297,7 +327,11 @@ FS_GPU_TEXEL_STRUCT_LIST(FS_GPU_SIZE_CHECK)
     X(SKY_TEXELS, 19, OUT)   /* vec4[] every sky map, read only, fs_gpu_sky.first_texel */ \
     X(BVH_NODES, 20, TEXEL)  /* fs_gpu_bvh_node[]: per-polytope top levels, then the meshes' bottom levels */ \
     X(INSTANCES, 21, TEXEL)  /* fs_gpu_instance[] per object */ \
-    X(OUT_PRIM, 22, OUT)     /* uint[] per pixel: stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
+    X(OUT_PRIM, 22, OUT)     /* uint[] per pixel: stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */ \
+    X(TEX_LEVELS, 23, TEXEL) /* fs_gpu_tex_level[]: every texture's levels */ \
+    X(TEX_TEXELS, 24, TEXEL) /* fs_gpu_texel[]: every texture's mip chain */ \
+    X(TRI_UVS, 25, TEXEL)    /* fs_gpu_tri_uv[] per stored triangle (one dummy without textures) */ \
+    X(FACET_UVS, 26, TEXEL)  /* fs_gpu_facet_uv[] per facet (one dummy without textures) */
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(name, index, kind) FS_BIND_##name = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT };
@@ -377,6 +411,10 @@ _Static_assert(sizeof(fs_gpu_instance) == 64, "fs_gpu_instance size");
 _Static_assert(offsetof(fs_gpu_instance, row2) == 32, "fs_gpu_instance.row2");
 _Static_assert(offsetof(fs_gpu_instance, root) == 48, "fs_gpu_instance.root");
 _Static_assert(offsetof(fs_gpu_instance, identity) == 56, "fs_gpu_instance.identity");
+_Static_assert(sizeof(fs_gpu_tex_level) == 16 && offsetof(fs_gpu_tex_level, info) == 12, "fs_gpu_tex_level");
+_Static_assert(sizeof(fs_gpu_texel) == 16, "fs_gpu_texel");
+_Static_assert(sizeof(fs_gpu_tri_uv) == 32 && offsetof(fs_gpu_tri_uv, uv2) == 16, "fs_gpu_tri_uv");
+_Static_assert(sizeof(fs_gpu_facet_uv) == 48 && offsetof(fs_gpu_facet_uv, b) == 32, "fs_gpu_facet_uv");
 #endif
 
 #endif

@@ -1,7 +1,7 @@
 // readback.comp - copies every GPU struct field by field into a flat uint buffer, so that
 // tests/gpu/test_gpu_types.c can check that C and GLSL agree on each field's place (std430).
-// Binding i (0..13) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST, 14..15 those of
-// FS_GPU_TEXEL_STRUCT_LIST (texel buffers in every variant, as the trace pass reads them); binding 16
+// Binding i (0..13) holds two elements of the i-th struct of FS_GPU_STRUCT_LIST, 14..19 those of
+// FS_GPU_TEXEL_STRUCT_LIST (texel buffers in every variant, as the trace pass reads them); binding 20
 // (RB_OUT) the output.
 #version 460
 #extension GL_GOOGLE_include_directive : require
@@ -36,7 +36,11 @@ const int RB_fs_gpu_params = 12;
 const int RB_fs_gpu_sky = 13;
 const int RB_fs_gpu_bvh_node = 14;
 const int RB_fs_gpu_instance = 15;
-const int RB_OUT = 16;
+const int RB_fs_gpu_tex_level = 16;
+const int RB_fs_gpu_texel = 17;
+const int RB_fs_gpu_tri_uv = 18;
+const int RB_fs_gpu_facet_uv = 19;
+const int RB_OUT = 20;
 FS_GPU_STRUCT_LIST(RB_BUFFER)
 #define RB_TEXEL_BUFFER(T, FIELDS) layout(binding = RB_##T) uniform usamplerBuffer tb_##T;
 FS_GPU_TEXEL_STRUCT_LIST(RB_TEXEL_BUFFER)

@@ -47,6 +47,10 @@ FS_SCENE_ARRAY(FS_BIND_WALK_DOORS, fs_gpu_walk_door, walk_doors, FS_GPU_UBO_CAP_
     T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
 FS_TEXEL_ARRAY(FS_BIND_BVH_NODES, fs_gpu_bvh_node, bvh_nodes)
 FS_TEXEL_ARRAY(FS_BIND_INSTANCES, fs_gpu_instance, instances)
+FS_TEXEL_ARRAY(FS_BIND_TEX_LEVELS, fs_gpu_tex_level, tex_levels)
+FS_TEXEL_ARRAY(FS_BIND_TEX_TEXELS, fs_gpu_texel, tex_texels)
+FS_TEXEL_ARRAY(FS_BIND_TRI_UVS, fs_gpu_tri_uv, tri_uvs)
+FS_TEXEL_ARRAY(FS_BIND_FACET_UVS, fs_gpu_facet_uv, facet_uvs)
 layout(std430, binding = FS_BIND_OUT_COLOR) writeonly buffer OutColorBuf { vec4 out_color[]; };
 layout(std430, binding = FS_BIND_OUT_ID) writeonly buffer OutIdBuf { uint out_id[]; };
 layout(std430, binding = FS_BIND_OUT_STEPS) writeonly buffer OutStepsBuf { uint out_steps[]; };
@@ -333,6 +337,74 @@ vec3 sky_radiance(uint poly, vec3 d)
     vec3 top = mix(sky_texel(k, i0, j0), sky_texel(k, i1, j0), fx);
     vec3 bot = mix(sky_texel(k, i0, j1), sky_texel(k, i1, j1), fx);
     return mix(top, bot, fy) * k.frame.z;
+}
+
+// ---- textures (docs/shading.md "Textures"; the C twin is engine/world/fs_texture.c) ----
+// Bilinear in level entry e: texel centres at ((i + 0.5) / W, (j + 0.5) / H); repeat takes the
+// fractional part of uv, clamp clamps uv to [0, 1] (then the indices to the edge).
+vec3 tex_bilinear(uint e, uint wrap, vec2 uv)
+{
+    fs_gpu_tex_level L = tex_levels_at(e);
+    int W = int(L.width), H = int(L.height);
+    if (wrap == FS_GPU_TEX_WRAP_REPEAT) uv -= floor(uv);
+    else uv = clamp(uv, 0.0, 1.0);
+    vec2 x = uv * vec2(float(W), float(H)) - 0.5;
+    vec2 x0 = floor(x), f = x - x0;
+    ivec2 i0 = ivec2(x0), i1 = i0 + 1;
+    if (wrap == FS_GPU_TEX_WRAP_REPEAT) {
+        // uv in [0, 1]: i0 >= -1, i1 <= W (no negative modulo, undefined in GLSL)
+        i0 = ivec2(i0.x < 0 ? W - 1 : i0.x, i0.y < 0 ? H - 1 : i0.y);
+        i1 = ivec2(i1.x >= W ? i1.x - W : i1.x, i1.y >= H ? i1.y - H : i1.y);
+        i0 = min(i0, ivec2(W - 1, H - 1));
+    } else {
+        i0 = clamp(i0, ivec2(0), ivec2(W - 1, H - 1));
+        i1 = clamp(i1, ivec2(0), ivec2(W - 1, H - 1));
+    }
+    uint b = L.first_texel;
+    vec3 a00 = tex_texels_at(b + uint(i0.y * W + i0.x)).rgba.rgb, a10 = tex_texels_at(b + uint(i0.y * W + i1.x)).rgba.rgb;
+    vec3 a01 = tex_texels_at(b + uint(i1.y * W + i0.x)).rgba.rgb, a11 = tex_texels_at(b + uint(i1.y * W + i1.x)).rgba.rgb;
+    vec3 top = a00 + (a10 - a00) * f.x, bot = a01 + (a11 - a01) * f.x;
+    return top + (bot - top) * f.y;
+}
+
+// The texel colour (linear RGB) of texture entry k (material optics.z - 1) at the hit p of a wall
+// (hit_kind 1, facet hit_index) or a mesh (2, object hit_index, stored triangle hit_tri), seen along
+// d with N facing the ray after a path of length dist: trilinear at level log2(ray-cone width x
+// texels per unit length / |N.d|), the cone widening by 2 tan(fov / 2) / height per unit length.
+vec3 tex_color(uint k, uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, vec3 d, vec3 N, float dist)
+{
+    vec2 uv = vec2(0.0);
+    float dens = 0.0;
+    if (hit_kind == 1u) {
+        fs_gpu_facet_uv fu = facet_uvs_at(polytopes_at(poly).first_facet + hit_index);
+        vec3 r = p - fu.origin.xyz;
+        uv = vec2(dot(r, fu.a.xyz), dot(r, fu.b.xyz));
+        dens = fu.origin.w;
+    } else if (HAS(FS_GPU_FEAT_MESH) && hit_kind == 2u) {
+        fs_gpu_instance ins = instances_at(hit_index);
+        vec3 q = p;
+        float s2 = 1.0;
+        if (ins.identity == 0u) {
+            q = vec3(dot(ins.row0.xyz, p) + ins.row0.w, dot(ins.row1.xyz, p) + ins.row1.w, dot(ins.row2.xyz, p) + ins.row2.w);
+            s2 = dot(ins.row0.xyz, ins.row0.xyz);
+        }
+        fs_gpu_tri tr = tris_at(hit_tri);
+        vec3 e1 = tr.e1.xyz, e2 = tr.e2.xyz, r = q - tr.v0.xyz;
+        float d00 = dot(e1, e1), d01 = dot(e1, e2), d11 = dot(e2, e2), d20 = dot(r, e1), d21 = dot(r, e2);
+        float den = d00 * d11 - d01 * d01;
+        float b1 = den != 0.0 ? (d11 * d20 - d01 * d21) / den : 0.0, b2 = den != 0.0 ? (d00 * d21 - d01 * d20) / den : 0.0;
+        fs_gpu_tri_uv tu = tri_uvs_at(hit_tri);
+        uv = tu.uv01.xy + b1 * (tu.uv01.zw - tu.uv01.xy) + b2 * (tu.uv2.xy - tu.uv01.xy);
+        dens = tu.uv2.z * s2;
+    }
+    fs_gpu_tex_level L0 = tex_levels_at(k);
+    uint levels = L0.info & 0xffu, wrap = L0.info >> 8;
+    float spread = 2.0 * P.cam_view.w / float(P.height);
+    float foot = dist * spread * sqrt(float(L0.width) * float(L0.height) * dens) / max(abs(dot(N, d)), 1e-4);
+    float lev = foot > 0.0 ? clamp(log2(foot), 0.0, float(levels - 1u)) : 0.0;
+    uint l0 = uint(floor(lev)), l1 = min(l0 + 1u, levels - 1u);
+    vec3 c0 = tex_bilinear(k + l0, wrap, uv), c1 = tex_bilinear(k + l1, wrap, uv);
+    return c0 + (c1 - c0) * (lev - float(l0));
 }
 
 uint checker2(float a, float b, float s)
@@ -755,6 +827,7 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
         fs_gpu_material M = materials_at(mat);
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
+        if (HAS(FS_GPU_FEAT_TEXTURE) && M.optics.z > 0.0) kd *= tex_color(uint(M.optics.z) - 1u, poly, hk, hi, ht, p, d, N, dist + t);
         L += T * M.emission.rgb;
         if (b == 0u) id0 = FS_ID_MAKE(poly, surf, 0u, parity);
         if (b == P.depth) break;
@@ -865,6 +938,7 @@ void main()
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
         fs_gpu_material M = materials_at(mat);
         vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
+        if (HAS(FS_GPU_FEAT_TEXTURE) && M.optics.z > 0.0) kd *= tex_color(uint(M.optics.z) - 1u, poly, hk, hi, ht, p, d, N, dist + t);
         vec3 V = -d;
         uint mask;
         vec3 local = P.ambient.rgb * kd + direct_light(poly, surf, p, N, V, kd, M.specular.rgb, M.diffuse.w, mask);

@@ -286,6 +286,10 @@ static bool bvh__same_mesh(const fs_world *w, const fs_object *a, const fs_objec
 {
     if (a->tri_count != b->tri_count || a->tri_count <= 0) return false;
     const fs_tri *ta = &w->tris[a->first_tri], *tb = &w->tris[b->first_tri];
+    /* an instance traces a's triangles with a's texture coordinates: they must be b's too */
+    if (a->has_uv != b->has_uv) return false;
+    for (int k = 0; a->has_uv && k < a->tri_count; k++)
+        if (memcmp(ta[k].uv, tb[k].uv, sizeof ta[k].uv) != 0) return false;
     double Fa[3][3], Fb[3][3], Fbi[3][3];
     int k0 = -1;
     for (int k = 0; k < a->tri_count && k0 < 0; k++)

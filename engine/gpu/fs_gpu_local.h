@@ -129,6 +129,11 @@ typedef struct fs_gpu_host_scene {
     fs_gpu_walk_door *walk_doors; uint32_t nwalk_doors;
     fs_gpu_sky *skies;          uint32_t nskies;             /* one per polytope (fs_gpu_sky.c) */
     fs_gpu_vec4 *sky_texels;    uint32_t nsky_texels;        /* every sky map, rgb + 0 */
+    /* textures (fs_gpu_texture.c): counts include the one zero element that keeps a buffer non-empty */
+    fs_gpu_tex_level *tex_levels; uint32_t ntex_levels;
+    fs_gpu_texel *tex_texels;   uint32_t ntex_texels;
+    fs_gpu_facet_uv *facet_uvs; uint32_t nfacet_uvs;     /* per facet (textured scenes) */
+    fs_gpu_tri_uv *tri_uvs;     uint32_t ntri_uvs;       /* per stored triangle (textured scenes) */
     uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
     /* Acceleration structure (fs_gpu_bvh.h): tris above are the stored triangles in bottom-level
      * order; tri_src[j] is the world triangle of stored triangle j (of the mesh's first use), and
@@ -141,6 +146,8 @@ typedef struct fs_gpu_host_scene {
 } fs_gpu_host_scene;
 /* The sky arrays of s from the world's skies (fs_gpu_sky.c); sets FS_GPU_FEAT_SKY when a polytope has one. */
 fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
+/* The texture arrays of s (after the BVH); sets FS_GPU_FEAT_TEXTURE when a material is textured. */
+fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
 /* The same with the light-ray paths built by fs_light_paths_build(w, light_cfg) (NULL: defaults; see
  * fs_gpu_scene_create_ex for the fallback when the default budget gives too many paths). */

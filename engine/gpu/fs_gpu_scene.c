@@ -99,6 +99,7 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     free(s->objects); free(s->tris); free(s->materials); free(s->lights);
     free(s->path_ranges); free(s->paths); free(s->walk_doors);
     free(s->skies); free(s->sky_texels);
+    free(s->tex_levels); free(s->tex_texels); free(s->facet_uvs); free(s->tri_uvs);
     free(s->bvh_nodes); free(s->instances); free(s->tri_src); free(s->obj_tri_delta);
     memset(s, 0, sizeof *s);
 }
@@ -278,6 +279,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
     if ((pst = fs_gpu_sky_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
+    if ((pst = fs_gpu_texture_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
     return FS_OK;
 }
 
@@ -321,7 +323,9 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     X(MATERIALS, materials, nmaterials) X(LIGHTS, lights, nlights) \
     X(PATH_RANGES, path_ranges, npath_ranges) X(PATHS, paths, npaths) X(WALK_DOORS, walk_doors, nwalk_doors)
 /* Texel buffers in every access variant (binding kind TEXEL). */
-#define FS_SCENE_TEXEL_INPUTS(X) X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances)
+#define FS_SCENE_TEXEL_INPUTS(X) X(BVH_NODES, bvh_nodes, nbvh_nodes) X(INSTANCES, instances, ninstances) \
+    X(TEX_LEVELS, tex_levels, ntex_levels) X(TEX_TEXELS, tex_texels, ntex_texels) \
+    X(TRI_UVS, tri_uvs, ntri_uvs) X(FACET_UVS, facet_uvs, nfacet_uvs)
 
 struct fs_gpu_scene {
     fs_gpu *gpu;

@@ -53,3 +53,6 @@ target_compile_definitions(test_gpu_tesseract_lit PRIVATE FS_TEST_DATA_DIR="${CM
 fs_gpu_test(test_gpu_bvh)
 # Mesh instances on the GPU: the triangle of every primary hit (fs_gpu_render_desc.prim) vs brute force in double.
 fs_gpu_test(test_gpu_prim)
+# Textures: GPU vs reference on a textured room, a closed-form bilinear value, a far wall at its mean (mip).
+fs_gpu_test(test_gpu_texture)
+target_compile_definitions(test_gpu_texture PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")

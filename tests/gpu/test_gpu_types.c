@@ -13,8 +13,8 @@
 #include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
-#define NSTRUCTS 16      /* FS_GPU_STRUCT_LIST, then FS_GPU_TEXEL_STRUCT_LIST */
-#define NTEXEL_ONLY 2    /* the last ones: texel buffers in every variant */
+#define NSTRUCTS 20      /* FS_GPU_STRUCT_LIST, then FS_GPU_TEXEL_STRUCT_LIST */
+#define NTEXEL_ONLY 6    /* the last ones: texel buffers in every variant */
 #define MAX_WORDS 4096
 
 typedef struct expect { uint32_t word; const char *structname, *field; int element; } expect;
