@@ -92,3 +92,8 @@ if(Python3_Interpreter_FOUND)
                    ${CMAKE_CURRENT_SOURCE_DIR}/../../docs/level-format.md)
   set_tests_properties(level_schema PROPERTIES SKIP_RETURN_CODE 77)
 endif()
+# Textures in the level format: load, round trips, bad texture input (data: tests/gpu/data/tex).
+add_executable(test_level_texture test_level_texture.c)
+target_link_libraries(test_level_texture PRIVATE fs_level fs_image fs_testlib m)
+add_test(NAME level_texture COMMAND test_level_texture ${CMAKE_CURRENT_SOURCE_DIR}/../gpu/data/tex ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(level_texture PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")

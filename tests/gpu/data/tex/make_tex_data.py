@@ -7,7 +7,7 @@ checker4.png   4x4 texels, a two-colour checker: texel (i, j) is A when i + j is
 checker16.png  16x16 black / white checker (mean 0.5 in linear light: the mip test).
 ramp8x4.png    8x4, texel (i, j) = sRGB (32 i, 64 j, 128): asymmetric, for orientation.
 not_image.png  text with a .png name.
-huge.png       a valid PNG signature and IHDR declaring 20000 x 20000, no pixel data.
+huge.png       a valid PNG signature and IHDR declaring 9000 x 9000 (over 8192 per side), no pixel data.
 quad_uv.gltf   one quad (two triangles) in the x = 0 plane, 1 x 1, with TEXCOORD_0 (data URI buffer).
 """
 import base64, os, struct, zlib
@@ -32,7 +32,7 @@ def chunk(t, d):
     c = struct.pack(">I", len(d)) + t + d
     return c + struct.pack(">I", zlib.crc32(t + d) & 0xffffffff)
 open(os.path.join(HERE, "huge.png"), "wb").write(
-    b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 20000, 20000, 8, 2, 0, 0, 0)) + chunk(b"IEND", b""))
+    b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 9000, 9000, 8, 2, 0, 0, 0)) + chunk(b"IEND", b""))
 
 # quad: vertices (0, y, z) for y, z in {0, 1}; uv (u, v) = (1 - y, 1 - z) (seen from +x: u to the
 # right, v down the image)
