@@ -48,7 +48,10 @@ def house3_4d():
         "white": mat((0.9, 0.9, 0.9), specular=(0.6, 0.6, 0.6), shininess=64),
         "gold": mat((0.85, 0.65, 0.15), specular=(0.7, 0.6, 0.3), shininess=48),
         "green": mat((0.2, 0.7, 0.25)),
-        "painting": mat((0.45, 0.35, 0.12), checker=((0.15, 0.25, 0.1), 0.25)),
+        "frame": mat((0.25, 0.15, 0.07), specular=(0.3, 0.25, 0.2), shininess=48),
+        # the painting of Fig. 14 as a real picture (third_party_notes/textures.md); clamp: one copy
+        "picture": dict(mat((1.0, 1.0, 1.0), specular=(0.08, 0.08, 0.08), shininess=32),
+                        texture={"file": "../textures/grace_hopper.jpg", "wrap": "clamp"}),
     }
     fm = {"4": "floor", "5": "ceiling"}
     def room(name, wall, tangents, objects, lights):
@@ -63,7 +66,13 @@ def house3_4d():
              light([2.0, 2.0, 3.5])),
         # blue = cell x=0: local (a, b, h) -> (0, b, h, a)
         room("blue", "blue_wall", [e(W), e(Y), e(Z)],
-             [{"type": "box", "min": [3.9, 1.2, 1.4], "max": [3.98, 2.8, 3.0], "material": "painting", "name": "painting"},
+             [{"type": "box", "min": [3.9, 1.3, 1.4], "max": [3.98, 2.7, 3.0], "material": "frame", "name": "frame"},
+              # the picture (512 x 600) 1 cm in front of its frame: v down, u along +y. (Along +y, not
+              # -y: the blue room's local frame has the other handedness than the red room's, in
+              # which everyone sees it, so +y is to the viewer's right on this wall.)
+              {"type": "mesh", "name": "painting", "material": "picture",
+               "vertices": [[3.89, 2.6, 2.9], [3.89, 1.4, 2.9], [3.89, 1.4, 1.5], [3.89, 2.6, 1.5]],
+               "uvs": [[1, 0], [0, 0], [0, 1], [1, 1]], "triangles": [[0, 1, 2], [0, 2, 3]]},
               {"type": "box", "min": [1.0, 2.6, 0.0], "max": [2.0, 3.6, 1.0], "material": "gold", "name": "crate"}],
              light([2.0, 2.0, 3.5])),
         # gray = cell y=0: local (a, b, h) -> (a, 0, h, b)
