@@ -11,6 +11,8 @@
 #include <unistd.h>
 
 #include "level_local.h"
+#include "fs_image.h"
+#include "fs_io.h"
 
 typedef struct level__out {
     char *buf;
@@ -18,6 +20,7 @@ typedef struct level__out {
     bool oom;
     bool nonfinite; /* a NaN or infinity was met: JSON cannot hold it, the save fails */
     const char *dir; /* the folder the level is saved into (sky files are written relative to it), or NULL */
+    char **tex_rel;  /* per texture: the path to write (fs_level_save's copies), or NULL: relative to dir */
 } level__out;
 
 static void level__sky_path(const char *stored, const char *dir, char *out, size_t size);
@@ -315,7 +318,8 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             char rel[2200];
             /* relative to the saved level's folder (save_string: to the current folder, where a level
              * loaded from a name without a folder resolves it) */
-            level__sky_path(tx->path, o->dir ? o->dir : ".", rel, sizeof rel);
+            if (o->tex_rel && o->tex_rel[mt->texture - 1]) snprintf(rel, sizeof rel, "%s", o->tex_rel[mt->texture - 1]);
+            else level__sky_path(tx->path, o->dir ? o->dir : ".", rel, sizeof rel);
             level__outf(o, ",\n      \"texture\": {\"file\": ");
             level__out_string(o, rel);
             level__outf(o, ", \"wrap\": \"%s\"}", tx->wrap == FS_TEX_CLAMP ? "clamp" : "repeat");
@@ -550,13 +554,94 @@ static void level__sky_path(const char *stored, const char *dir, char *out, size
     free(d);
 }
 
-static fs_status level__save_string_in(const fs_world *w, const char *dir, char **out_text, fs_error *err);
+static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, char **out_text,
+                                       fs_error *err);
 
 fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err) {
-    return level__save_string_in(w, NULL, out_text, err);
+    return level__save_string_in(w, NULL, NULL, out_text, err);
 }
 
-static fs_status level__save_string_in(const fs_world *w, const char *dir, char **out_text, fs_error *err) {
+/* ---------------------------------------------------------------- textures beside a saved level */
+
+/* A saved level must load, and its texture paths must resolve inside its own content root
+ * (docs/level-format.md "Saving"). A texture that lies outside the destination's root (a level
+ * saved into /tmp, a concat output elsewhere) is copied beside the level as
+ * <level name>.texture<k><extension>, byte for byte, written atomically; an existing file of that
+ * name is reused only when it holds the same bytes, else the save fails. copied[k] is set for the
+ * files this call created (removed again when the save fails). */
+static fs_status level__place_textures(const fs_world *w, const char *path, const char *dir, char **tex_rel,
+                                       bool *copied, fs_error *err) {
+    char root[FS_IO_PATH_MAX], got[FS_IO_PATH_MAX];
+    fs_error e2;
+    memset(&e2, 0, sizeof e2);
+    bool have_root = fs_io_content_root(path, NULL, root, &e2) == FS_OK;
+    const char *slash = strrchr(path, '/');
+    const char *base = slash ? slash + 1 : path;
+    size_t blen = strlen(base);
+    if (blen > 5 && strcmp(base + blen - 5, ".json") == 0) blen -= 5;
+    for (int k = 0; k < w->ntextures; k++) {
+        bool used = false;
+        for (int i = 0; i < w->nmaterials; i++) used = used || w->materials[i].texture == k + 1;
+        if (!used) continue;
+        const fs_texture *t = &w->textures[k];
+        char rel[2200];
+        level__sky_path(t->path, dir, rel, sizeof rel);
+        memset(&e2, 0, sizeof e2);
+        if (have_root && fs_io_resolve(root, dir, rel, got, &e2) == FS_OK) continue;   /* reachable as it is */
+        const char *dot = strrchr(t->path, '.'), *tslash = strrchr(t->path, '/');
+        const char *ext = dot && (!tslash || dot > tslash) && strlen(dot) <= 8 ? dot : "";
+        char name[600], dst[FS_IO_PATH_MAX + 700];
+        snprintf(name, sizeof name, "%.*s.texture%d%s", (int)(blen < 500 ? blen : 500), base, k, ext);
+        snprintf(dst, sizeof dst, "%s/%s", dir, name);
+        char *src = NULL, *old = NULL;
+        size_t n = 0, on = 0;
+        fs_status st = fs_io_read_file(t->path, FS_IMAGE_TEXTURE_MAX_BYTES, "the texture", &src, &n, err);
+        if (st) return st;
+        struct stat sb;
+        if (lstat(dst, &sb) == 0) {
+            memset(&e2, 0, sizeof e2);
+            bool same = fs_io_read_file(dst, FS_IMAGE_TEXTURE_MAX_BYTES, "the texture", &old, &on, &e2) == FS_OK &&
+                        on == n && memcmp(old, src, n) == 0;
+            free(old);
+            if (!same) {
+                free(src);
+                return fs_error_set(err, FS_ERR_IO, "the texture \"%s\" is outside the saved level's content root and "
+                                    "would be copied beside it as \"%s\", which exists with other contents", t->path, dst);
+            }
+        } else {
+            char tmp[sizeof dst + 16];
+            snprintf(tmp, sizeof tmp, "%s.tmp.XXXXXX", dst);
+            int fd = mkstemp(tmp);
+            if (fd < 0) {
+                free(src);
+                return fs_error_set(err, FS_ERR_IO, "cannot copy the texture beside the level (%s): %s", dst, strerror(errno));
+            }
+            size_t done = 0;
+            while (done < n && !st) {
+                ssize_t wr = write(fd, src + done, n - done);
+                if (wr < 0 && errno == EINTR) continue;
+                if (wr <= 0) st = fs_error_set(err, FS_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+                else done += (size_t)wr;
+            }
+            if (!st && fchmod(fd, 0644) != 0) st = fs_error_set(err, FS_ERR_IO, "cannot chmod %s: %s", tmp, strerror(errno));
+            if (close(fd) != 0 && !st) st = fs_error_set(err, FS_ERR_IO, "cannot close %s: %s", tmp, strerror(errno));
+            if (!st && rename(tmp, dst) != 0) st = fs_error_set(err, FS_ERR_IO, "cannot rename %s: %s", tmp, strerror(errno));
+            if (st) {
+                unlink(tmp);
+                free(src);
+                return st;
+            }
+            copied[k] = true;
+        }
+        free(src);
+        tex_rel[k] = strdup(name);
+        if (!tex_rel[k]) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    }
+    return FS_OK;
+}
+
+static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, char **out_text,
+                                       fs_error *err) {
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
@@ -566,6 +651,7 @@ static fs_status level__save_string_in(const fs_world *w, const char *dir, char 
                        malloc(sizeof *nm.poly * (size_t)(w->npolytopes + 1))};
     level__out o = {0};
     o.dir = dir;
+    o.tex_rel = tex_rel;
     fs_status st;
     if (!nm.mat || !nm.poly) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory saving the level");
@@ -593,17 +679,32 @@ fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err) {
     char dir[4096] = ".";
     const char *slash = path ? strrchr(path, '/') : NULL;
     if (slash) snprintf(dir, sizeof dir, "%.*s", slash == path ? 1 : (int)(slash - path), path);
-    fs_status st = level__save_string_in(w, dir, &text, err);
-    if (st) { snprintf(err->file, sizeof err->file, "%s", path ? path : ""); return st; }
-    if (!path) { free(text); return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_save: path is NULL"); }
-
+    if (!path || !w) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_save: NULL argument");
+    char **tex_rel = calloc((size_t)w->ntextures + 1, sizeof *tex_rel);
+    bool *copied = calloc((size_t)w->ntextures + 1, sizeof *copied);
+    fs_status st = !tex_rel || !copied ? fs_error_set(err, FS_ERR_NOMEM, "out of memory")
+                                       : level__place_textures(w, path, dir, tex_rel, copied, err);
+    if (!st) st = level__save_string_in(w, dir, tex_rel, &text, err);
     /* Never write a file that would not load: check the text with the loader first. */
-    fs_world *back = NULL;
-    st = fs_level_load_string(text, path, &back, err);
-    fs_world_destroy(back);
+    if (!st) {
+        fs_world *back = NULL;
+        st = fs_level_load_string(text, path, &back, err);
+        fs_world_destroy(back);
+        if (st) level__prefix(err, "the world does not save as a valid level (nothing written): ");
+    }
+    for (int k = 0; k < w->ntextures && tex_rel; k++) {
+        if (st && copied && copied[k]) {   /* nothing half-written: the copies go with the failed save */
+            char dst[FS_IO_PATH_MAX + 700];
+            snprintf(dst, sizeof dst, "%s/%s", dir, tex_rel[k]);
+            unlink(dst);
+        }
+        free(tex_rel[k]);
+    }
+    free(tex_rel);
+    free(copied);
     if (st) {
-        level__prefix(err, "the world does not save as a valid level (nothing written): ");
         free(text);
+        snprintf(err->file, sizeof err->file, "%s", path);
         return st;
     }
 

@@ -163,6 +163,11 @@ int main(int argc, char **argv)
     CHECK(fs_level_save(posed, out, &err) == FS_OK);
     CHECK(fs_level_load(out, &back, &err) == FS_OK);
     remove(out);
+    for (int k = 0; k < 16; k++) {   /* textures the save copied beside the level (docs/level-format.md "Saving") */
+        char tex[300];
+        static const char *const exts[] = { ".png", ".jpg", ".jpeg", "" };
+        for (int x = 0; x < 4; x++) { snprintf(tex, sizeof tex, "%s/posed.texture%d%s", dir, k, exts[x]); remove(tex); }
+    }
     rmdir(dir);
     if (!back) { gpu_test_print_error("reload", &err); goto done; }
     CHECK(back->has_poses);

@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "fs_image.h"
 #include "fs_level.h"
@@ -234,6 +235,43 @@ static void test_good(void)
     CHECK(back && same_textures(w, back));
     printf("round trips (string and %s): same textures, frames and uvs\n", out);
     fs_world_destroy(back);
+    /* saved outside the textures' content root: the textures are copied beside the level */
+    char dir[] = "/tmp/fs_level_texture_XXXXXX";
+    CHECK(mkdtemp(dir) != NULL);
+    snprintf(out, sizeof out, "%s/away.json", dir);
+    st = fs_level_save(w, out, &e);
+    if (st) print_error("save outside the root", &e);
+    CHECK_EQ_INT(st, FS_OK);
+    back = NULL;
+    st = fs_level_load(out, &back, &e);
+    if (st) print_error("load outside the root", &e);
+    CHECK_EQ_INT(st, FS_OK);
+    int copies = 0;
+    for (int k = 0; back && k < back->ntextures; k++) {
+        CHECK(strstr(back->textures[k].path, "/away.texture") != NULL);
+        CHECK(back->textures[k].ntexels == w->textures[k].ntexels &&
+              memcmp(back->textures[k].texels, w->textures[k].texels, 4 * w->textures[k].ntexels * sizeof(float)) == 0);
+        copies++;
+    }
+    CHECK_EQ_INT(copies, 2);
+    printf("saved outside the content root (%s): %d textures copied beside it, same texels\n", out, copies);
+    /* a second save reuses identical copies; a different file of that name is not overwritten */
+    CHECK_EQ_INT(fs_level_save(w, out, &e), FS_OK);
+    char clash[1300];
+    snprintf(clash, sizeof clash, "%s/away.texture0.png", dir);
+    FILE *f = fopen(clash, "wb");
+    if (f) { fputs("something else", f); fclose(f); }
+    st = fs_level_save(w, out, &e);
+    print_error("save over another file", &e);
+    CHECK_EQ_INT(st, FS_ERR_IO);
+    fs_world_destroy(back);
+    for (int k = 0; k < 2; k++) {
+        static const char *const ext[2] = { ".png", ".png" };
+        snprintf(clash, sizeof clash, "%s/away.texture%d%s", dir, k, ext[k]);
+        remove(clash);
+    }
+    remove(out);
+    CHECK(rmdir(dir) == 0);
     fs_world_destroy(w);
 }
 
