@@ -13,8 +13,11 @@
 #include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
-#define NSTRUCTS 16      /* FS_GPU_STRUCTS: the READ = ANY ones, then the TEXEL ones */
-#define NTEXEL_ONLY 2    /* the last ones: texel buffers in every variant */
+#define NSTRUCTS FS_GPU_NSTRUCTS   /* FS_GPU_STRUCTS: the READ = ANY ones, then the TEXEL ones */
+#define TYPES_ONE_TEXEL + 1
+#define TYPES_ONE_ANY
+#define TYPES_COUNT_TEXEL(T, FIELDS, RB, READ) TYPES_ONE_##READ
+#define NTEXEL_ONLY (0 FS_GPU_STRUCTS(TYPES_COUNT_TEXEL))   /* the last ones: texel buffers in every variant */
 #define MAX_WORDS 4096
 
 typedef struct expect { uint32_t word; const char *structname, *field; int element; } expect;
