@@ -15,3 +15,10 @@ target_link_libraries(test_exr PRIVATE fs_image fs_testlib m)
 target_compile_definitions(test_exr PRIVATE ${FS_ASSET_TEST_DEFS})
 add_test(NAME asset_exr COMMAND test_exr)
 set_tests_properties(asset_exr PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+
+# TEXCOORD_0 of glTF meshes (textures): component types, missing, bad accessors.
+add_executable(test_asset_uv test_asset_uv.c)
+target_link_libraries(test_asset_uv PRIVATE fs_asset fs_testlib m)
+target_compile_definitions(test_asset_uv PRIVATE ${FS_ASSET_TEST_DEFS})
+add_test(NAME asset_uv COMMAND test_asset_uv)
+set_tests_properties(asset_uv PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
