@@ -89,7 +89,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
     double p[3], N[3];
     l3mad(x, d, t, p);
     const fs_polytope *pt = &w->polytopes[poly];
-    int mat;
+    int mat, hit_tri = -1;
     uint32_t surface, parity = 0;
     double scale;
     if (kind == 1) {
@@ -118,6 +118,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
                 if (tri_hit(tr, x, d, &tk) && tk < best) {
                     double e1[3], e2[3];
                     best = tk;
+                    hit_tri = o->first_tri + k;
                     l3sub(tr->v[1], tr->v[0], e1);
                     l3sub(tr->v[2], tr->v[0], e2);
                     l3cross(e1, e2, N);
@@ -148,6 +149,26 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
     if (l3dot(N, d) > 0) l3scale(N, -1, N);
     const fs_material *M = &w->materials[mat];
     const float *kd = parity ? M->checker_color : M->diffuse;
+    float kd_tex[3];
+    if (M->texture > 0) {
+        /* textures (docs/shading.md "Textures"): kd times the texel colour at the ray-cone level */
+        const fs_texture *tx = &w->textures[M->texture - 1];
+        double uv[2] = { 0, 0 }, dens = 0;
+        if (kind == 1) {
+            double o[3], a[3], b[3], r[3];
+            fs_facet_uv_frame(w, poly, index, o, a, b, &dens);
+            l3sub(p, o, r);
+            uv[0] = l3dot(r, a);
+            uv[1] = l3dot(r, b);
+        } else if (hit_tri >= 0) {
+            fs_tri_uv(&w->tris[hit_tri], p, uv, &dens);
+        }
+        double spread = 2.0 * tan(0.5 * cam->fov_deg * 3.14159265358979323846 / 180.0) / H;
+        float tc[3];
+        fs_texture_sample(tx, uv[0], uv[1], fs_texture_level(tx, (dist + t) * spread, dens, fabs(l3dot(N, d))), tc);
+        for (int k = 0; k < 3; k++) kd_tex[k] = kd[k] * tc[k];
+        kd = kd_tex;
+    }
     double c[3];
     for (int k = 0; k < 3; k++) c[k] = rs->ambient[k] * kd[k];
     uint32_t mask = 0;

@@ -49,6 +49,25 @@ static void intrinsic_shade(const fs_world *w, const fs_light_paths *lp, const f
     fs_pose_local_dir(w, p, Nn, N);
     fs_pose_local_dir(w, p, fs_vscale(n, hit->dir, -1.0), V);
     for (int i = 0; i < 3; i++) o[i] = q[i] + FS_LIGHT_SHADOW_OFFSET * N[i];
+    float kd_tex[3];
+    if (mat->texture > 0) {
+        /* textures (docs/shading.md "Textures"): kd times the texel colour at the ray-cone level of
+         * hit->spread, from the local hit point */
+        const fs_texture *tx = &w->textures[mat->texture - 1];
+        double uv[2] = {0, 0}, dens = 0;
+        if (hit->end == FS_REF_END_WALL) {
+            double fo[3], a[3], b[3];
+            fs_facet_uv_frame(w, p, hit->facet, fo, a, b, &dens);
+            for (int i = 0; i < 3; i++) { uv[0] += (q[i] - fo[i]) * a[i]; uv[1] += (q[i] - fo[i]) * b[i]; }
+        } else if (hit->tri >= 0) {
+            fs_tri_uv(&w->tris[w->objects[hit->object].first_tri + hit->tri], q, uv, &dens);
+        }
+        double cosv = fabs(N[0] * V[0] + N[1] * V[1] + N[2] * V[2]);
+        float tc[3];
+        fs_texture_sample(tx, uv[0], uv[1], fs_texture_level(tx, hit->distance * hit->spread, dens, cosv), tc);
+        for (int i = 0; i < 3; i++) kd_tex[i] = kd[i] * tc[i];
+        kd = kd_tex;
+    }
     double col[3];
     for (int i = 0; i < 3; i++) col[i] = (double)w->render.ambient[i] * kd[i];
     unsigned mask = 0;
@@ -209,6 +228,7 @@ static void check_level(const char *dir, const char *name)
             fs_ref_hit hit;
             fs_vec d = fs_ref_camera_ray(&rc, FW, FH, i + 0.5, j + 0.5);
             fs_ref_scene_trace(s, rc.poly, rc.origin, d, w->render.max_crossings, w->render.max_distance, &hit, &e);
+            hit.spread = 2.0 * tan(0.5 * w->camera.fov_deg * M_PI / 180.0) / FH;   /* as fs_ref_render sets it */
             size_t px = (size_t)j * FW + (size_t)i;
             float rgb[3];
             uint32_t id;
