@@ -201,6 +201,7 @@ static fs_status level__parse_texture(level__ctx *c, const json_t *tj, fs_materi
         if (st) st = level__fail(c, st, "cannot load the texture \"%s\": %s", rel, xerr.msg);
         else if ((st = fs_world_add_texture(c->w, path, wrap, tw, th, rgb, &idx, c->err))) st = level__wrap(c, st);
     }
+    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
     level__pop(c);
     level__pop(c);
     if (!st) mat->texture = idx + 1;
@@ -613,6 +614,7 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
             }
             *nv = (size_t)md.nverts;
             *nt = (size_t)md.ntris;
+            if ((st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
         }
     }
     level__pop(c);
@@ -926,6 +928,7 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
         level__pop(c);
     }
     if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
+    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
     level__pop(c);
     return st;
 }
@@ -1480,6 +1483,11 @@ fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world *
     }
     st = level__load_text_in(buf, len, path, content_dir, out, err);
     free(buf);
+    /* the level file itself is one of the world's files too (play --watch) */
+    if (st == FS_OK && out && *out && (st = fs_world_add_source(*out, path, err)) != FS_OK) {
+        fs_world_destroy(*out);
+        *out = NULL;
+    }
     return st;
 }
 

@@ -28,8 +28,9 @@ static void move__clip(double v[3], const double n[3])
 }
 
 /* ioq3 PM_SlideMove, reduced: trace, stop short of the contact, clip the rest of the move and the
- * velocity against every plane touched in this step, follow the crease of two, stop at three. */
-static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs_nav_world_if *wi, const double step[3])
+ * velocity against every plane touched in this step, follow the crease of two, stop at three.
+ * Shared by the walker and free flight (nav_fly.c). */
+void nav__slide_move(const fs_nav_world_if *wi, int room, double radius, double pos[3], double vel[3], const double step[3])
 {
     double move[3], planes[NAV__MAX_BUMPS][3];
     int np = 0;
@@ -38,15 +39,15 @@ static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs
         double len = fs_v3_len(move);
         if (len < 1e-12) break;
         double end[3];
-        fs_v3_add(p->pos, move, end);
+        fs_v3_add(pos, move, end);
         fs_nav_trace tr;
-        wi->trace(wi->user, p->room, p->pos, end, bp->radius, &tr);
-        if (!tr.hit) { fs_v3_copy(p->pos, end); break; }
+        wi->trace(wi->user, room, pos, end, radius, &tr);
+        if (!tr.hit) { fs_v3_copy(pos, end); break; }
         double f = fmax(0.0, tr.fraction - NAV__BACKOFF / len);
-        fs_v3_mad(p->pos, move, f, p->pos);
+        fs_v3_mad(pos, move, f, pos);
         fs_v3_scale(move, 1.0 - f, move);
         if (np < NAV__MAX_BUMPS) fs_v3_copy(planes[np++], tr.normal);
-        for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(p->vel, planes[i]); }
+        for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(vel, planes[i]); }
         /* still into an earlier plane: slide along the crease of the last two */
         if (np >= 2) {
             bool into = false;
@@ -54,13 +55,13 @@ static void move__slide(fs_nav_player *p, const fs_nav_body_params *bp, const fs
             if (into) {
                 double cr[3];
                 fs_v3_cross(planes[np - 2], planes[np - 1], cr);
-                if (fs_v3_normalize(cr) < 1e-9 || np >= 3) { fs_v3_set(move, 0, 0, 0); fs_v3_set(p->vel, 0, 0, 0); break; }
+                if (fs_v3_normalize(cr) < 1e-9 || np >= 3) { fs_v3_set(move, 0, 0, 0); fs_v3_set(vel, 0, 0, 0); break; }
                 double s = fs_v3_dot(move, cr);
                 fs_v3_copy(move, cr);
                 fs_v3_scale(move, s, move);
-                double sv = fs_v3_dot(p->vel, cr);
-                fs_v3_copy(p->vel, cr);
-                fs_v3_scale(p->vel, sv, p->vel);
+                double sv = fs_v3_dot(vel, cr);
+                fs_v3_copy(vel, cr);
+                fs_v3_scale(vel, sv, vel);
             }
         }
     }
@@ -130,7 +131,7 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
         fs_v3_copy(step, p->vel);
         fs_v3_scale(step, dt / nsub, step);
         if (flat) step[2] = 0;
-        move__slide(p, bp, wi, step);
+        nav__slide_move(wi, p->room, bp->radius, p->pos, p->vel, step);
         move__transit(p, wi);
     }
 

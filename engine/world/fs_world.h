@@ -184,6 +184,9 @@ typedef struct fs_world {
     fs_sky *skies;          int nskies, cap_skies;
     fs_texture *textures;   int ntextures, cap_textures;
     fs_facet_uv *facet_uvs; int nfacet_uvs, cap_facet_uvs;
+    /* The files the world was read from (the level, its mesh files, skies, textures), as the loader
+     * resolved them; `play --watch` reloads when one changes. Empty for worlds built in code. */
+    char **sources;         int nsources, cap_sources;
 
     fs_camera camera;
     fs_render_settings render;
@@ -281,6 +284,8 @@ double fs_texture_level(const fs_texture *t, double cone, double density, double
 /* Trilinear sample: bilinear (texel centres, the texture's wrap; repeat takes u - floor(u), clamp
  * clamps u to [0, 1]) in levels floor(level) and the next, mixed by the fraction. Linear RGB. */
 void fs_texture_sample(const fs_texture *t, double u, double v, double level, float rgb[3]);
+/* Records a file the world was read from (a copy of path; a path already listed is not added twice). */
+fs_status fs_world_add_source(fs_world *w, const char *path, fs_error *err);
 
 /* Sorts objects and lights by polytope and doors by (from, facet), fills the per-polytope and
  * per-facet ranges, checks every object and light lies inside its polytope, checks poses against the
