@@ -133,6 +133,8 @@ typedef struct fs_gpu_host_scene {
 } fs_gpu_host_scene;
 /* The sky arrays of s from the world's skies (fs_gpu_sky.c); sets FS_GPU_FEAT_SKY when a polytope has one. */
 fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
+/* The texture arrays of s (after the BVH); sets FS_GPU_FEAT_TEXTURE when a material is textured. */
+fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
 /* The same with the light-ray paths built by fs_light_paths_build(w, light_cfg) (NULL: defaults; see
  * fs_gpu_scene_create_ex for the fallback when the default budget gives too many paths). */

@@ -270,6 +270,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
     if ((pst = fs_gpu_sky_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
+    if ((pst = fs_gpu_texture_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
     return FS_OK;
 }
 

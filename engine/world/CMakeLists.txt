@@ -1,3 +1,3 @@
-add_library(fs_world STATIC fs_world.c fs_sky.c)
+add_library(fs_world STATIC fs_world.c fs_sky.c fs_texture.c)
 fs_public_headers(fs_world EXTRA ${FS_ROOT}/shaders/fs_shared.h)
 target_link_libraries(fs_world PUBLIC fs_base fs_math m)
