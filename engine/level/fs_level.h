@@ -24,11 +24,12 @@
 
 /* Load a level file. On success *out is a finalized world. */
 fs_status fs_level_load(const char *path, fs_world **out, fs_error *err);
-/* Same with asset paths (mesh files, glTF buffers) resolved inside content_dir; NULL: the content root
+/* Same with asset paths (mesh files, sky maps, glTF buffers) resolved inside content_dir; NULL: the content root
  * is the nearest folder at or above the level's holding FS_IO_ROOT_MARKER, else the level's folder
  * (fs_io.h, docs/hardening.md). Absolute paths and paths leaving the root are refused. */
 fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world **out, fs_error *err);
-/* Same from a NUL-terminated string; name_for_errors (may be NULL) goes into err->file. */
+/* Same from a NUL-terminated string; name_for_errors (may be NULL) goes into err->file and stands for
+ * the level's path: asset paths resolve from its folder (the current folder when it names none). */
 fs_status fs_level_load_string(const char *json_text, const char *name_for_errors, fs_world **out,
                                fs_error *err);
 
@@ -36,7 +37,9 @@ fs_status fs_level_load_string(const char *json_text, const char *name_for_error
  * when the world has them. The text is checked by loading it back before anything is written, so
  * a saved level always loads. Numbers are written with the fewest digits that read back exactly. */
 fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err);
-/* Same, into a malloc'd string (*out_text, free with fs_level_free_string); no reload check. */
+/* Same, into a malloc'd string (*out_text, free with fs_level_free_string); no reload check. Asset
+ * paths (sky maps) are written relative to the current folder, as for a file saved there. Both
+ * refuse a map outside the content root of the folder written to (the level would not load). */
 fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err);
 void fs_level_free_string(char *text);
 

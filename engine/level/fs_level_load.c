@@ -464,6 +464,27 @@ done:
 
 /* ---------------------------------------------------------------- objects and lights */
 
+/* An asset path written in the level (a mesh file, a sky map): relative to the level's folder (the
+ * folder of name_for_errors for a level given as a string; the current folder when that name has
+ * none), canonical, inside the content root (fs_io.h, docs/hardening.md). `what` names the asset in
+ * the message. On success out is the canonical path. */
+static fs_status level__asset_path(level__ctx *c, const char *rel, const char *what, char out[FS_IO_PATH_MAX]) {
+    char base[FS_IO_PATH_MAX];
+    fs_error aerr;
+    memset(&aerr, 0, sizeof aerr);
+    fs_status st;
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!slash) snprintf(base, sizeof base, ".");
+    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
+    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
+        c->content_root[0] = '\0';
+        return level__fail(c, st, "%s \"%.200s\": %s", what, rel, aerr.msg);
+    }
+    if ((st = fs_io_resolve(c->content_root, base, rel, out, &aerr)))
+        return level__fail(c, st, "%s refused: %s", what, aerr.msg);
+    return FS_OK;
+}
+
 /* A mesh from a glTF file, path relative to the level file's folder. Vertices come back already
  * transformed by translate/scale/rotate_z like inline ones. */
 static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
@@ -471,21 +492,14 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
-    char path[FS_IO_PATH_MAX], base[FS_IO_PATH_MAX];
+    char path[FS_IO_PATH_MAX];
     fs_mesh_data md;
     memset(&md, 0, sizeof md);
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
     level__push_key(c, "file");
-    /* the content root: relative paths only, resolved from the level's folder, inside the root */
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
-    if (!slash) snprintf(base, sizeof base, ".");
-    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
-    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
-        st = level__fail(c, st, "mesh file \"%.200s\": %s", rel, aerr.msg);
-        c->content_root[0] = '\0';
-    } else if ((st = fs_io_resolve(c->content_root, base, rel, path, &aerr))) {
-        st = level__fail(c, st, "mesh file refused: %s", aerr.msg);
+    if ((st = level__asset_path(c, rel, "mesh file", path))) {
+        /* refused: the message names the rule */
     } else if ((st = fs_asset_load_gltf_in(path, c->content_root, &md, &aerr))) {
         st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", rel, aerr.msg);
     } else if ((size_t)c->w->ntris + (size_t)md.ntris > FS_MAX_TRIANGLES) {
@@ -782,22 +796,26 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
         for (int f = 0; f < p->nfacets; f++)
             if (p->facets[f].normal[2] > -0.5) open |= 1u << f;
     }
-    char path[1100];
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    /* like a mesh file: relative to the level's folder, inside the content root; the world keeps the
+     * canonical path (maps named twice are read once; the saver writes it relative to its output) */
+    char path[FS_IO_PATH_MAX];
+    int idx = -1;
     if (!st) {
-        if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
-        else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
-    }
-    int idx = st ? -1 : fs_world_find_sky(c->w, path);
-    if (!st && idx < 0) {
-        int sw = 0, sh = 0;
-        float *rgb = NULL;
-        fs_error xerr;
-        memset(&xerr, 0, sizeof xerr);
         level__push_key(c, "file");
-        st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
-        if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", path, xerr.msg);
-        else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        st = level__asset_path(c, rel, "sky map", path);
+        if (!st && strlen(path) >= sizeof c->w->skies[0].path)
+            st = level__fail(c, FS_ERR_LIMIT, "sky map \"%.200s\": its canonical path has %zu bytes, over %zu", rel,
+                             strlen(path), sizeof c->w->skies[0].path - 1);
+        if (!st) idx = fs_world_find_sky(c->w, path);
+        if (!st && idx < 0) {
+            int sw = 0, sh = 0;
+            float *rgb = NULL;
+            fs_error xerr;
+            memset(&xerr, 0, sizeof xerr);
+            st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
+            if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", rel, xerr.msg);
+            else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        }
         level__pop(c);
     }
     if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);

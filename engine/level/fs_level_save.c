@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "level_local.h"
+#include "fs_io.h"
 
 typedef struct level__out {
     char *buf;
@@ -20,7 +21,7 @@ typedef struct level__out {
     const char *dir; /* the folder the level is saved into (sky files are written relative to it), or NULL */
 } level__out;
 
-static void level__sky_path(const char *stored, const char *dir, char *out, size_t size);
+static fs_status level__sky_path(const char *stored, const char *dir, char *out, size_t size, fs_error *err);
 
 static void level__outf(level__out *o, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -419,9 +420,11 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             level__outf(o, "}");
         }
         if (!first) level__outf(o, "\n      ]");
+        char rel[FS_IO_PATH_MAX];
         if (!st && p->sky >= 0 && p->sky < w->nskies) {
-            char rel[4200];
-            level__sky_path(w->skies[p->sky].path, o->dir, rel, sizeof rel);
+            st = level__sky_path(w->skies[p->sky].path, o->dir, rel, sizeof rel, err);
+        }
+        if (!st && p->sky >= 0 && p->sky < w->nskies) {
             level__outf(o, ",\n      \"sky\": {\"file\": ");
             level__out_string(o, rel);
             level__outf(o, ", \"rotation\": ");
@@ -491,22 +494,43 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
     return FS_OK;
 }
 
-/* A sky file as the saved level should name it: relative to the level's folder when both resolve
- * (realpath), else absolute, else as stored. */
-static void level__sky_path(const char *stored, const char *dir, char *out, size_t size) {
-    char *f = realpath(stored, NULL), *d = dir ? realpath(dir, NULL) : NULL;
-    if (!f || !d) { snprintf(out, size, "%s", f ? f : stored); free(f); free(d); return; }
-    /* skip the common leading components ("/a/b" of "/a/b/x" and "/a/b/y/z") */
-    size_t i = 0, cf = 0;
-    while (f[i] && f[i] == d[i]) { i++; if (f[i] == '/' && (d[i] == '/' || !d[i])) cf = i; }
-    if (!d[i] && f[i] == '/') cf = i;
+/* A sky file as the saved level must name it so that the level loads from where it is written: the
+ * map's canonical path relative to the output folder (the current folder for a string). The loader
+ * resolves it inside the content root of that folder (fs_io.h), so a map outside that root is
+ * refused here rather than written into a level that would not load. */
+static fs_status level__sky_path(const char *stored, const char *dir, char *out, size_t size, fs_error *err) {
+    char d[FS_IO_PATH_MAX], probe[FS_IO_PATH_MAX + 16], root[FS_IO_PATH_MAX];
+    char *f = realpath(stored, NULL);
+    if (!f) return fs_error_set(err, FS_ERR_IO, "cannot save the sky map \"%.300s\": %s", stored, strerror(errno));
+    if (!realpath(dir ? dir : ".", d)) {
+        fs_status st = fs_error_set(err, FS_ERR_IO, "output folder \"%.300s\": %s", dir ? dir : ".", strerror(errno));
+        free(f);
+        return st;
+    }
+    snprintf(probe, sizeof probe, "%s/level.json", d);
+    fs_status st = fs_io_content_root(probe, NULL, root, err);
+    size_t rn = strlen(root);
+    if (!st && !(strncmp(f, root, rn) == 0 && (f[rn] == '/' || (rn == 1 && root[0] == '/'))))
+        st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the sky map \"%.300s\" is outside the content root \"%.300s\" "
+                          "of the output folder, so the saved level would not load (save it below the folder holding "
+                          "the map, or put a %s file in a folder above both)", f, root, FS_IO_ROOT_MARKER);
+    if (st) { free(f); return st; }
+    /* the common leading folders of d and f: "/a/b" of "/a/b/c" and "/a/b/y/z.exr" */
+    size_t cf = 0, dn = strlen(d);
+    if (dn == 1) dn = 0;   /* d is "/" */
+    for (size_t i = 0;; i++) {
+        bool d_end = i == dn || d[i] == '/', f_end = f[i] == '/';
+        if (d_end && f_end) cf = i;
+        if (i == dn || f[i] == '\0' || d[i] != f[i]) break;
+    }
     size_t len = 0;
     out[0] = '\0';
-    for (const char *q = d + cf; *q; q++)   /* one "../" per folder of d below the common part */
-        if (*q == '/' && len + 4 < size) { memcpy(out + len, "../", 4); len += 3; }
-    snprintf(out + len, size - len, "%s", f + cf + 1);
+    for (size_t i = cf; i < dn; i++)   /* one "../" per folder of d below the common part */
+        if (d[i] == '/' && len + 4 < size) { memcpy(out + len, "../", 4); len += 3; }
+    int k = snprintf(out + len, size - len, "%s", f + cf + 1);
     free(f);
-    free(d);
+    if (k < 0 || (size_t)k >= size - len) return fs_error_set(err, FS_ERR_LIMIT, "sky map path too long to save");
+    return FS_OK;
 }
 
 static fs_status level__save_string_in(const fs_world *w, const char *dir, char **out_text, fs_error *err);

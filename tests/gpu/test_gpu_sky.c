@@ -108,17 +108,21 @@ static int compare_views(fs_gpu *g, const fs_world *w, const char *what, int W, 
 int main(void)
 {
     fs_error err = { 0 };
-    char tex_path[512], half_path[512];
-    snprintf(tex_path, sizeof tex_path, "%s/sky_tex_%d.exr", FS_TEST_OUT_DIR, (int)getpid());
-    snprintf(half_path, sizeof half_path, "%s/sky_half_%d.exr", FS_TEST_OUT_DIR, (int)getpid());
+    /* The maps are written next to where the levels stand (FS_TEST_OUT_DIR) and named relative to
+     * that folder: asset paths are relative and resolve inside the content root (docs/hardening.md). */
+    char tex_path[512], half_path[512], tex_rel[64], half_rel[64];
+    snprintf(tex_rel, sizeof tex_rel, "sky_tex_%d.exr", (int)getpid());
+    snprintf(half_rel, sizeof half_rel, "sky_half_%d.exr", (int)getpid());
+    snprintf(tex_path, sizeof tex_path, "%s/%s", FS_TEST_OUT_DIR, tex_rel);
+    snprintf(half_path, sizeof half_path, "%s/%s", FS_TEST_OUT_DIR, half_rel);
     const int TW = 16, TH = 8;
     CHECK(write_sky(tex_path, TW, TH, 0));
     CHECK(write_sky(half_path, 4, 512, 1));
 
     /* 1. lookup convention */
-    char *t = level_text(tex_path, 30, 0.5, NULL, false, false);
+    char *t = level_text(tex_rel, 30, 0.5, NULL, false, false);
     fs_world *w = NULL;
-    CHECK(fs_level_load_string(t, "sky_tex", &w, &err) == FS_OK);
+    CHECK(fs_level_load_string(t, FS_TEST_OUT_DIR "/sky_tex.json", &w, &err) == FS_OK);
     free(t);
     if (!w) { gpu_test_print_error("sky level", &err); return 1; }
     CHECK_EQ_INT(w->polytopes[0].sky_open, 0x2f);   /* default: every facet but the floor (-z, facet 4) */
@@ -150,9 +154,9 @@ int main(void)
     if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
 
     /* 2. GPU vs reference */
-    t = level_text(tex_path, 30, 0.7, "[\"+x\", \"-y\", \"+y\", \"+z\", \"-x\"]", true, true);
+    t = level_text(tex_rel, 30, 0.7, "[\"+x\", \"-y\", \"+y\", \"+z\", \"-x\"]", true, true);
     w = NULL;
-    CHECK(fs_level_load_string(t, "sky_posed", &w, &err) == FS_OK);
+    CHECK(fs_level_load_string(t, FS_TEST_OUT_DIR "/sky_posed.json", &w, &err) == FS_OK);
     free(t);
     static const double yaws3[] = { 0.0, 70.0, 180.0 }, yaws2[] = { 0.0, 35.0 };
     if (w) { CHECK_EQ_INT(compare_views(g, w, "sky room (R^4)", 64, 48, yaws3, 3), 3); fs_world_destroy(w); }
@@ -162,9 +166,9 @@ int main(void)
 
     /* 3. path tracer under the half sky */
     const double a = 0.5;
-    t = level_text(half_path, 0, 1.0, "[\"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\"]", false, false);
+    t = level_text(half_rel, 0, 1.0, "[\"-x\", \"+x\", \"-y\", \"+y\", \"-z\", \"+z\"]", false, false);
     w = NULL;
-    CHECK(fs_level_load_string(t, "sky_half", &w, &err) == FS_OK);
+    CHECK(fs_level_load_string(t, FS_TEST_OUT_DIR "/sky_half.json", &w, &err) == FS_OK);
     free(t);
     if (w) {
         const int W = 48, H = 48, spp = 64;
