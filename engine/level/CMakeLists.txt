@@ -1,4 +1,4 @@
 # fs_level: level JSON (docs/level-format.md, content/schema/level.schema.json) <-> fs_world.
-add_library(fs_level STATIC fs_level_load.c fs_level_save.c level_json.c level_door.c level_facts.c)
+add_library(fs_level STATIC fs_level_load.c fs_level_save.c level_json.c level_door.c level_facts.c level_inside.c)
 target_include_directories(fs_level PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fs_level PUBLIC fs_world PRIVATE fs_asset fs_io fs_image PkgConfig::JANSSON m)

@@ -14,6 +14,7 @@
 #include "fs_exr.h"
 #include "fs_io.h"
 #include "level_door.h"
+#include "level_inside.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -710,8 +711,9 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
         return st;
     level__push_key(c, "position");
     st = level__check_inside(c, poly, pos, 0.0, true, "light");
-    /* a light inside an object lights nothing but that object's inside: refused. Boxes and spheres;
-     * meshes need not be closed, so they have no inside to test. */
+    /* a light inside an object lights nothing but that object's inside: refused. Boxes, spheres, and
+     * closed meshes (every edge shared by an even number of triangles: ray parity is then defined);
+     * an open mesh has no inside, so a light "in" it is allowed (docs/hardening.md). */
     for (int o = 0; !st && o < c->w->nobjects; o++) {
         const fs_object *ob = &c->w->objects[o];
         if (ob->polytope != poly) continue;
@@ -723,10 +725,19 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
             double d2 = 0;
             for (int k = 0; k < c->m; k++) d2 += (pos[k] - ob->center[k]) * (pos[k] - ob->center[k]);
             in = d2 < ob->radius * ob->radius;
+        } else if (ob->kind == FS_OBJ_MESH) {
+            in = true;
+            for (int k = 0; k < 3; k++) in = in && pos[k] > ob->bmin[k] && pos[k] < ob->bmax[k];
+            const fs_tri *tris = c->w->tris + ob->first_tri;
+            /* parity first (linear); the closedness sort only for a light that parity puts inside */
+            bool nomem = false;
+            in = in && level_point_in_tris(tris, ob->tri_count, pos) == 1 && level_tris_closed(tris, ob->tri_count, &nomem);
+            if (nomem) st = level__fail(c, FS_ERR_NOMEM, "out of memory checking the light against mesh \"%s\"", ob->name);
         }
-        if (in)
+        if (in && !st)
             st = level__fail(c, FS_ERR_GEOMETRY, "the light at (%g, %g, %g) is inside %s object \"%s\"", pos[0], pos[1],
-                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : "sphere", ob->name);
+                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : ob->kind == FS_OBJ_SPHERE ? "sphere" : "closed mesh",
+                             ob->name);
     }
     level__pop(c);
     if (st) return st;

@@ -72,14 +72,47 @@ typedef struct light_trie {
     size_t hcap;
     int ndoors_world;
     bool overflow, nomem;
+    /* The byte budget (fs_light_config.max_bytes): every block the enumeration holds (nodes, hash,
+     * the beam's stacks, counted in stack_bytes) plus what packing the paths will need, checked
+     * before each growth, so the peak stays under max_bytes whatever max_crossings/max_distance ask. */
+    size_t max_bytes, stack_bytes;
+    long long total_doors;   /* sum of the nodes' depths: the door indices packing writes */
+    bool over_bytes;         /* overflow came from max_bytes, not max_nodes */
 } light_trie;
+
+typedef struct light_sort_item { int poly, light, depth, node; const int *seq; } light_sort_item;   /* packing */
+
+static size_t light__trie_bytes(const light_trie *t)
+{
+    return (size_t)t->cap * sizeof(light_node) + t->hcap * (sizeof(long long) + sizeof(int)) + t->stack_bytes;
+}
+
+/* light__pack's blocks for n paths and `total` door indices (its seqs, items and the result). */
+static size_t light__pack_bytes(size_t n, size_t total)
+{
+    return (total + 1) * 3 * sizeof(int) +
+           (n + 1) * (sizeof(light_sort_item) + sizeof(fs_light_path) + sizeof(fs_light_path_gpu));
+}
+
+/* May the enumeration hold `more` bytes beyond what it holds now (a new block while the old one is
+ * still there: realloc's peak)? No: the set is over the byte budget. */
+static bool light__fits(light_trie *t, size_t more)
+{
+    size_t have = light__trie_bytes(t) + light__pack_bytes((size_t)t->n + 1, (size_t)t->total_doors);
+    if (have <= t->max_bytes && more <= t->max_bytes - have) return true;
+    t->overflow = t->over_bytes = true;
+    return false;
+}
 
 static int light__trie_push(light_trie *t, int parent, int door, int light, int poly, int depth, const double pos[3],
                             double reach)
 {
     if (t->n >= t->max_nodes) { t->overflow = true; return -1; }
+    t->total_doors += depth;
+    if (!light__fits(t, 0)) return -1;
     if (t->n == t->cap) {
         int nc = t->cap ? 2 * t->cap : 256;
+        if (!light__fits(t, sizeof(light_node) * (size_t)nc)) return -1;
         light_node *nn = realloc(t->nodes, sizeof *nn * (size_t)nc);
         if (!nn) { t->nomem = true; return -1; }
         t->nodes = nn;
@@ -97,9 +130,11 @@ static size_t light__hash(long long k) { uint64_t x = (uint64_t)k * 0x9E3779B97F
 static bool light__hash_grow(light_trie *t)
 {
     size_t nc = t->hcap ? 2 * t->hcap : 1024;
+    if (!light__fits(t, (sizeof(long long) + sizeof(int)) * nc)) return false;
     long long *nk = malloc(sizeof *nk * nc);
     int *nv = malloc(sizeof *nv * nc);
     if (!nk || !nv) { free(nk); free(nv); t->nomem = true; return false; }
+    /* (the failed-fit case above is an overflow, not out of memory: light__fits set it) */
     for (size_t i = 0; i < nc; i++) nk[i] = -1;
     for (size_t i = 0; i < t->hcap; i++) {
         if (t->keys[i] < 0) continue;
@@ -117,7 +152,7 @@ static bool light__hash_grow(light_trie *t)
 /* The child of `parent` through `door`, created (with the light mapped through the door) if new. */
 static int light__trie_child(light_trie *t, const fs_world *w, int parent, int door, double reach)
 {
-    if ((size_t)(t->n + 1) * 2 > t->hcap && !light__hash_grow(t)) return -1;
+    if ((size_t)(t->n + 1) * 2 > t->hcap && !light__hash_grow(t)) return -1;   /* nomem or over the byte budget */
     long long key = (long long)parent * t->ndoors_world + door;
     size_t h = light__hash(key) & (t->hcap - 1);
     while (t->keys[h] >= 0) {
@@ -344,12 +379,16 @@ static bool light__beam_reserve(light_beam *b, int need)
         if (nc > INT_MAX / 2) return false;
         nc *= 2;
     }
+    /* the stacks count against the byte budget: 3 KB of window per level of depth */
+    const size_t per = sizeof(light_window) + sizeof(light_frame);
+    if (!light__fits(b->t, per * (size_t)nc)) return false;
     light_window *ws = realloc(b->stack, sizeof *ws * (size_t)nc);
-    if (!ws) return false;
+    if (!ws) { b->t->nomem = true; return false; }
     b->stack = ws;
     light_frame *fr = realloc(b->frames, sizeof *fr * (size_t)nc);
-    if (!fr) return false;
+    if (!fr) { b->t->nomem = true; return false; }
     b->frames = fr;
+    b->t->stack_bytes = per * (size_t)nc;
     b->cap = nc;
     return true;
 }
@@ -363,7 +402,7 @@ static void light__beam(light_beam *b, int root)
     const fs_world *w = b->w;
     light_trie *t = b->t;
     int m = w->m;
-    if (!light__beam_reserve(b, 1)) { t->nomem = true; return; }
+    if (!light__beam_reserve(b, 1)) return;   /* nomem or over the byte budget (set there) */
     int top = 0;
     b->frames[0] = (light_frame){ root, 0, 0 };
     while (top >= 0) {
@@ -407,14 +446,13 @@ static void light__beam(light_beam *b, int root)
             if (pushed >= 0) break;   /* resume this facet's remaining doors when the child is done */
         }
         if (pushed < 0) { top--; continue; }
-        if (!light__beam_reserve(b, depth + 2)) { t->nomem = true; return; }
+        if (!light__beam_reserve(b, depth + 2)) return;
         b->frames[++top] = (light_frame){ pushed, 0, 0 };
     }
 }
 
 /* ---------------------------------------------------------------- packing */
 
-typedef struct light_sort_item { int poly, light, depth, node; const int *seq; } light_sort_item;
 
 static int light__cmp_seq(int la, const int *a, int lb, const int *b)
 {
@@ -525,6 +563,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     light_trie t;
     memset(&t, 0, sizeof t);
     t.max_nodes = cfg.max_paths > 0 ? cfg.max_paths : FS_LIGHT_DEFAULT_MAX_PATHS;
+    t.max_bytes = cfg.max_bytes > 0 ? cfg.max_bytes : FS_LIGHT_DEFAULT_MAX_BYTES;
     t.ndoors_world = w->ndoors > 0 ? w->ndoors : 1;
     light_beam b;
     memset(&b, 0, sizeof b);
@@ -551,10 +590,16 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     free(b.frames);
     fs_status s = FS_OK;
     if (t.nomem) s = fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory");
+    else if (t.over_bytes)
+        s = fs_error_set(err, FS_ERR_LIMIT, "light paths: the paths within the budget (max_crossings %d, max_distance %g) "
+                         "need more than %zu MiB (%d paths found so far, the byte budget: fs_light_config.max_bytes, "
+                         "default FS_LIGHT_DEFAULT_MAX_BYTES); lower the budget or raise max_bytes",
+                         maxc, maxd, t.max_bytes >> 20, t.n);
     else if (t.overflow)
         s = fs_error_set(err, FS_ERR_LIMIT, "light paths: more than %d paths within the budget (max_crossings %d, max_distance %g); lower the budget or raise max_paths",
                          t.max_nodes, maxc, maxd);
     else if (b.limit) s = fs_error_set(err, FS_ERR_LIMIT, "light paths: a door window has more than %d vertices", FS_LIGHT_MAX_WINDOW_VERTS);
+    lp->bytes_peak = light__trie_bytes(&t) + light__pack_bytes((size_t)t.n, (size_t)t.total_doors);
     if (!s) s = light__pack(w, &t, lp, err);
     light__trie_free(&t);
     if (s) { fs_light_paths_destroy(lp); return s; }

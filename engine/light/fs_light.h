@@ -76,8 +76,14 @@ typedef struct fs_light_config {
                               (intensity / (1 + falloff reach^2) < min_attenuation; reach is a lower
                               bound of the unfolded distance, so this never drops a visible
                               contribution above the threshold). 0: off */
+    size_t max_bytes;      /* 0: FS_LIGHT_DEFAULT_MAX_BYTES. Bytes the enumeration may hold at its peak
+                              (paths, lookup hash, beam stacks, packing); a set that needs more gives
+                              FS_ERR_LIMIT, never a cut set (docs/hardening.md) */
 } fs_light_config;
 #define FS_LIGHT_DEFAULT_MAX_PATHS (1 << 20)
+/* Keeps a tiny level asking for 4096 crossings and distance 1e9 under 100 MB of process memory; the
+ * largest content/ level needs under 1 MiB (docs/hardening.md lists the measurements). */
+#define FS_LIGHT_DEFAULT_MAX_BYTES ((size_t)64 << 20)
 #define FS_LIGHT_MAX_WINDOW_VERTS 128
 
 /* Defaults: exact method, world budget. */
@@ -99,6 +105,7 @@ typedef struct fs_light_paths {
     uint32_t *gpu_walk_doors;       /* ndoors, walk order */
     fs_light_poly_range *gpu_ranges;/* npolytopes */
     long long rays_traced;          /* sampled: light rays; exact: windows clipped */
+    size_t bytes_peak;              /* the enumeration's peak as the byte budget counts it (max_bytes) */
 } fs_light_paths;
 
 /* Enumerate the paths of every light of a finalized world. cfg may be NULL (defaults). */

@@ -12,6 +12,8 @@
 #include <string.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
+#include <dirent.h>
+#include <stdint.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -391,6 +393,10 @@ static int world_case(const char *verts, const char *facets, const char *extra, 
     fs_status st = fs_level_load_string(t, "world_case.json", &w, &err);
     fs_world_destroy(w);
     if (!must) return expect(st, FS_OK, &err, NULL, NULL);
+    if (strncmp(must, "lights[", 7) == 0) {   /* the JSON path names the light */
+        if (st != FS_ERR_GEOMETRY || !strstr(err.path, must)) { fprintf(stderr, "    %s at %s: %s\n", fs_status_name(st), err.path, err.msg); return 1; }
+        return 0;
+    }
     return expect(st, FS_ERR_GEOMETRY, &err, must, NULL);
 }
 #define CUBE_V "[[0,0,0],[4,0,0],[4,4,0],[0,4,0],[0,0,3],[4,0,3],[4,4,3],[0,4,3]]"
@@ -421,8 +427,142 @@ static int case_world_light_in_sphere(void)
                       "\"lights\":[{\"position\":[2.1,2,1.5]}]", "inside sphere object \"ball\"");
 }
 
+/* ---------------------------------------------------------------- sky maps under the content root */
+
+/* A one-room level whose polytope has a sky map `file`, written to lvl/<name>. */
+static const char *sky_level(const char *name, const char *file)
+{
+    char t[4096];
+    int n = snprintf(t, sizeof t,
+        "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}},"
+        "\"polytopes\":[{\"name\":\"r\",\"box\":[4,4,3],\"material\":\"m\",\"sky\":{\"file\":\"%s\"}}],\"doors\":[],"
+        "\"camera\":{\"polytope\":\"r\",\"position\":[1,1,1.5],\"view\":[1,0,0],\"up\":[0,0,1],\"fov\":60}}", file);
+    char rel[96];
+    snprintf(rel, sizeof rel, "lvl/%.80s", name);
+    const char *p = tmp_path(rel);
+    write_file(p, t, (size_t)n);
+    return p;
+}
+static int sky_case(const char *file, fs_status want, const char *must)
+{
+    fs_world *w = NULL;
+    fs_error err = {0};
+    fs_status st = fs_level_load(sky_level("sky.json", file), &w, &err);
+    fs_world_destroy(w);
+    if (expect(st, want, &err, must, "root:x:")) return 1;
+    if (strcmp(err.path, "$.polytopes[0].sky.file") != 0) { fprintf(stderr, "    JSON path %s\n", err.path); return 1; }
+    return 0;
+}
+static int case_sky_absolute(void)   /* was read from anywhere: the loader joined nothing to a '/' path */
+{
+    char abs[1200];
+    snprintf(abs, sizeof abs, "%s/skies/blue.exr", g_dir);   /* exists, inside the root, but absolute */
+    return sky_case(abs, FS_ERR_VALUE, "is absolute");
+}
+static int case_sky_climb(void) { return sky_case("../../../../../../../../etc/passwd", FS_ERR_VALUE, "outside the content root"); }
+static int case_sky_symlink_out(void)
+{
+    const char *l = tmp_path("lvl/zero.exr");
+    unlink(l);
+    if (symlink("/dev/zero", l) != 0) return 1;
+    return sky_case("zero.exr", FS_ERR_VALUE, "outside the content root");
+}
+static int case_sky_cwd_only(void)   /* a map only the current directory has: never found */
+{
+    char d[1200];
+    snprintf(d, sizeof d, "%s/skies", g_dir);
+    if (chdir(d) != 0) return 1;   /* blue.exr is here, not in lvl/ */
+    return sky_case("blue.exr", FS_ERR_IO, "blue.exr");
+}
+/* Load a level naming ../skies/blue.exr, save it two folders deeper: the saved level names the map
+ * relative to its own folder and loads from there, whatever the current directory. */
+static int case_sky_save_relative(void)
+{
+    fs_world *w = NULL, *back = NULL;
+    fs_error err = {0};
+    if (fs_level_load(sky_level("rel.json", "../skies/blue.exr"), &w, &err)) { fprintf(stderr, "    %s\n", err.msg); return 1; }
+    mkdir(tmp_path("out"), 0755);
+    mkdir(tmp_path("out/deep"), 0755);
+    const char *dst = tmp_path("out/deep/saved.json");
+    unlink(dst);
+    int bad = 0;
+    if (fs_level_save(w, dst, &err)) { fprintf(stderr, "    save: %s\n", err.msg); bad = 1; }
+    char *text = NULL;
+    size_t len = 0;
+    if (!bad && fs_io_read_file(dst, 1 << 20, "the saved level", &text, &len, &err) == FS_OK) {
+        if (!strstr(text, "\"file\": \"../../skies/blue.exr\"")) { fprintf(stderr, "    saved sky path: %.300s\n", strstr(text, "\"sky\"")); bad = 1; }
+        free(text);
+    }
+    if (!bad && chdir("/") != 0) bad = 1;
+    if (!bad && fs_level_load(dst, &back, &err)) { fprintf(stderr, "    reload: %s\n", err.msg); bad = 1; }
+    if (back && (back->nskies != 1 || back->skies[0].width != 8 || strcmp(back->skies[0].path, w->skies[0].path))) bad = 1;
+    fs_world_destroy(back);
+    fs_world_destroy(w);
+    return bad;
+}
+/* Saving where the map is outside the output folder's content root: refused, nothing written. */
+static int case_sky_save_outside(void)
+{
+    fs_world *w = NULL;
+    fs_error err = {0};
+    if (fs_level_load(sky_level("rel2.json", "../skies/blue.exr"), &w, &err)) { fprintf(stderr, "    %s\n", err.msg); return 1; }
+    char dir[] = "/tmp/fs_harden_sky_XXXXXX", dst[64];
+    if (!mkdtemp(dir)) { fs_world_destroy(w); return 1; }
+    snprintf(dst, sizeof dst, "%s/saved.json", dir);
+    fs_status st = fs_level_save(w, dst, &err);
+    fs_world_destroy(w);
+    struct stat sb;
+    bool written = stat(dst, &sb) == 0;
+    int entries = 0;
+    DIR *d = opendir(dir);
+    for (struct dirent *de; d && (de = readdir(d));) entries += de->d_name[0] != '.';
+    if (d) closedir(d);
+    unlink(dst);
+    rmdir(dir);
+    if (written || entries) { fprintf(stderr, "    a level (or a temporary) was written\n"); return 1; }
+    return expect(st, FS_ERR_VALUE, &err, "outside the content root", NULL);
+}
+
+/* ---------------------------------------------------------------- lights inside mesh objects */
+
+#define MESH_CUBE_V(x0, y0, z0, x1, y1, z1)                                                                      \
+    "[" #x0 "," #y0 "," #z0 "],[" #x1 "," #y0 "," #z0 "],[" #x1 "," #y1 "," #z0 "],[" #x0 "," #y1 "," #z0 "],"      \
+    "[" #x0 "," #y0 "," #z1 "],[" #x1 "," #y0 "," #z1 "],[" #x1 "," #y1 "," #z1 "],[" #x0 "," #y1 "," #z1 "]"
+/* the 12 triangles of a cube whose corners start at index b (written out for b = 0 and 8) */
+#define MESH_CUBE_T0 "[0,2,1],[0,3,2],[4,5,6],[4,6,7],[0,1,5],[0,5,4],[1,2,6],[1,6,5],[2,3,7],[2,7,6],[3,0,4],[3,4,7]"
+#define MESH_CUBE_T8 "[8,10,9],[8,11,10],[12,13,14],[12,14,15],[8,9,13],[8,13,12],[9,10,14],[9,14,13],[10,11,15],[10,15,14],[11,8,12],[11,12,15]"
+static int mesh_light_case(const char *verts, const char *tris, const char *light, const char *must)
+{
+    char extra[4096];
+    snprintf(extra, sizeof extra,
+             ",\"objects\":[{\"type\":\"mesh\",\"name\":\"hull\",\"material\":\"m\",\"vertices\":[%s],\"triangles\":[%s]}],"
+             "\"lights\":[{\"position\":[2.5,0.5,0.5]},{\"position\":%s}]", verts, tris, light);
+    return world_case(CUBE_V, CUBE_F6, extra, must);
+}
+/* a closed mesh of two disjoint cubes, [1,1.6]^3 and [2.4,3]^3: its bounds hold the gap between them */
+#define TWO_CUBES_V MESH_CUBE_V(1, 1, 1, 1.6, 1.6, 1.6) "," MESH_CUBE_V(2.4, 2.4, 2.4, 3, 3, 3)
+#define TWO_CUBES_T MESH_CUBE_T0 "," MESH_CUBE_T8
+static int case_light_in_closed_mesh(void)
+{
+    return mesh_light_case(TWO_CUBES_V, TWO_CUBES_T, "[2.7,2.6,2.55]", "lights[1]") ||
+           mesh_light_case(TWO_CUBES_V, TWO_CUBES_T, "[1.3,1.2,1.5]", "inside closed mesh object \"hull\"");
+}
+static int case_light_between_mesh_parts(void)   /* inside the bounds, outside the solid: accepted */
+{
+    return mesh_light_case(TWO_CUBES_V, TWO_CUBES_T, "[2,2,2]", NULL) || mesh_light_case(TWO_CUBES_V, TWO_CUBES_T, "[1.3,2.7,1.3]", NULL);
+}
+static int case_light_on_closed_mesh(void)   /* on a face: not strictly inside */
+{
+    return mesh_light_case(TWO_CUBES_V, TWO_CUBES_T, "[1.3,1.2,1.6]", NULL);
+}
+static int case_light_in_open_mesh(void)   /* the second cube without its top: open, no inside, allowed */
+{
+    return mesh_light_case(TWO_CUBES_V, MESH_CUBE_T0 ",[8,10,9],[8,11,10],[8,9,13],[8,13,12],[9,10,14],[9,14,13],"
+                           "[10,11,15],[10,15,14],[11,8,12],[11,12,15]", "[2.7,2.6,2.55]", NULL);
+}
+
 /* The beam search with a budget of 10^5 crossings and an unbounded distance on the 3-torus: it
- * recursed once per crossing (SIGSEGV); now it ends at the path budget with FS_ERR_LIMIT. */
+ * recursed once per crossing (SIGSEGV); now it ends at the byte budget with FS_ERR_LIMIT. */
 static int light_case(int crossings, int max_paths)
 {
     char p[1200];
@@ -444,6 +584,28 @@ static int light_case(int crossings, int max_paths)
 /* 2^17 paths: enough for the depth-first search to go 10^5 crossings deep, as the crash needed */
 static int case_light_deep_beam(void) { return light_case(100000, 1 << 17); }
 static int case_light_format_cap(void) { return light_case(FS_LEVEL_MAX_CROSSINGS, 0); }
+/* The repro of issue 14: a level of a few hundred bytes (a 3-torus) asking for the format's 4096
+ * crossings and a distance of 1e9 took 143 MB in its light paths; the byte budget stops it. */
+static int case_light_tiny_level(void)
+{
+    static const char t[] =
+        "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}},"
+        "\"polytopes\":[{\"name\":\"c\",\"box\":[4,4,4],\"material\":\"m\","
+        "\"lights\":[{\"position\":[2,2,2]}]}],\"doors\":[{\"a\":{\"polytope\":\"c\",\"facet\":1},\"b\":{\"polytope\":\"c\",\"facet\":0}},"
+        "{\"a\":{\"polytope\":\"c\",\"facet\":3},\"b\":{\"polytope\":\"c\",\"facet\":2}},{\"a\":{\"polytope\":\"c\",\"facet\":5},"
+        "\"b\":{\"polytope\":\"c\",\"facet\":4}}],\"camera\":{\"polytope\":\"c\",\"position\":[1,1,1],\"look_at\":[3,2,2]},"
+        "\"render\":{\"max_crossings\":4096,\"max_distance\":1e9}}";
+    const char *p = tmp_path("tiny_torus.json");
+    write_file(p, t, sizeof t - 1);
+    fs_world *w = NULL;
+    fs_error err = {0};
+    if (fs_level_load(p, &w, &err)) { fprintf(stderr, "    %s\n", err.msg); return 1; }
+    fs_light_paths *lp = NULL;
+    fs_status st = fs_light_paths_build(w, NULL, &lp, &err);   /* the world's own budget */
+    fs_light_paths_destroy(lp);
+    fs_world_destroy(w);
+    return expect(st, FS_ERR_LIMIT, &err, "MiB", NULL);
+}
 
 /* ---------------------------------------------------------------- the driver */
 
@@ -485,10 +647,21 @@ static const hcase k_cases[] = {
     {"level_json_tree", case_level_json_tree, "1 MB level: 330000 empty arrays", 0},
     {"level_devzero", case_level_devzero, "/dev/zero as a level", 0},
     {"level_many_polytopes", case_level_many_polytopes, "10^5 polytopes, 0.3 MB", 0},
-    /* the path trie's budget (1 << 20 paths) bounds this one, not the input's size: stated as 200 MB */
-    {"light_format_cap", case_light_format_cap, "3-torus, 4096 crossings (the format's cap)", 200},
-    /* API only (the format and --max-crossings cap depth at 4096): 3 KB of door window per crossing of depth */
-    {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 400},
+    {"sky_absolute", case_sky_absolute, "sky file: an absolute path", 0},
+    {"sky_climb", case_sky_climb, "sky file ../../../etc/passwd", 0},
+    {"sky_symlink_out", case_sky_symlink_out, "sky file: link to /dev/zero", 0},
+    {"sky_cwd_only", case_sky_cwd_only, "sky file only in the current directory", 0},
+    {"sky_save_relative", case_sky_save_relative, "save 2 folders deeper: sky path relative, reloads", 0},
+    {"sky_save_outside", case_sky_save_outside, "save where the sky is outside the root: refused", 0},
+    {"light_in_closed_mesh", case_light_in_closed_mesh, "a light inside a closed mesh object", 0},
+    {"light_between_mesh_parts", case_light_between_mesh_parts, "a light in a mesh's bounds, outside it (ok)", 0},
+    {"light_on_closed_mesh", case_light_on_closed_mesh, "a light on a closed mesh's face (ok)", 0},
+    {"light_in_open_mesh", case_light_in_open_mesh, "a light inside an open mesh (ok)", 0},
+    /* the byte budget of the light paths (FS_LIGHT_DEFAULT_MAX_BYTES, 64 MiB) bounds these three */
+    {"light_tiny_level", case_light_tiny_level, "600-byte 3-torus, 4096 crossings, 1e9 (was 143 MB)", 0},
+    {"light_format_cap", case_light_format_cap, "3-torus, 4096 crossings, 1e308 (was 143 MB)", 0},
+    /* API only (the format and --max-crossings cap depth at 4096) */
+    {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 0},
 };
 
 int main(int argc, char **argv)
@@ -498,6 +671,8 @@ int main(int argc, char **argv)
     mkdir(tmp_path("lvl"), 0755);
     write_file(tmp_path(FS_IO_ROOT_MARKER), "test content root\n", 18);   /* keeps the cases inside g_dir */
     write_file(tmp_path("../outside.bin"), "012345678901", 12);
+    mkdir(tmp_path("skies"), 0755);
+    if (harden_exr_make(tmp_path("skies/blue.exr"), 8, 4, "RGB", false, false, false)) { fprintf(stderr, "cannot write a sky\n"); return 2; }
     const char *only = argc > 1 ? argv[1] : NULL;
     printf("%-26s %-52s %8s %10s  %-8s %s\n", "case", "input", "result", "peak RSS", "bound", HARDEN_ASAN ? "(ASan build: RSS printed, not asserted)" : "");
     for (size_t i = 0; i < sizeof k_cases / sizeof k_cases[0]; i++) {
