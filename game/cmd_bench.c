@@ -47,6 +47,8 @@ static void bench_usage(FILE *f)
         "  --spp N           path: the full sample count of the last row (default 256); its time is the\n"
         "                    1-spp time x N (extrapolated) unless --measure-full\n"
         "  --measure-full    path: render the full spp once and report the measured time\n"
+        "  --content DIR     content root: the levels' asset files must lie inside DIR (default: the\n"
+        "                    nearest folder above a level holding .foldspace-root, else its folder)\n"
         "  -h, --help        this help\n");
 }
 
@@ -57,6 +59,7 @@ typedef struct table_opts {
     int width, height, frames, warmup, device, depth, spp;
     bool modes[3], measure_full;
     fs_gpu_scene_access access;
+    const char *content;   /* --content DIR (NULL: the marker rule) */
 } table_opts;
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
@@ -204,7 +207,7 @@ static int bench_table(char **levels, int nlevels, const table_opts *o)
         for (int r = 0; r < ROWS; r++) t[li][r] = -1;
         fs_world *w = NULL;
         fs_gpu_scene *scene = NULL;
-        if (fs_level_load(levels[li], &w, &err) != FS_OK || fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) {
+        if (fs_level_load_in(levels[li], o->content, &w, &err) != FS_OK || fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) {
             print_error(levels[li], &err);
             if (w) fs_world_destroy(w);
             continue;
@@ -373,7 +376,7 @@ static void print_error(const char *what, const fs_error *err)
 
 int fs_cmd_bench(int argc, char **argv)
 {
-    const char *level = NULL;
+    const char *level = NULL, *content = NULL;
     int width = 640, height = 360, frames = 10, warmup = 2, ref_frames = 1, device = -1;
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
     bool modes[3] = { false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
@@ -411,6 +414,11 @@ int fs_cmd_bench(int argc, char **argv)
             else { fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n"); return 2; }
             i++;
         }
+        else if (!strcmp(a, "--content")) {
+            if (!v) { fprintf(stderr, "foldspace bench: --content needs a folder\n"); return 2; }
+            content = v;
+            i++;
+        }
         else if (!strcmp(a, "--scene-access")) {
             if (!v) { fprintf(stderr, "foldspace bench: --scene-access needs a value\n"); return 2; }
             if (!strcmp(v, "auto")) access = FS_GPU_SCENE_AUTO;
@@ -426,7 +434,8 @@ int fs_cmd_bench(int argc, char **argv)
     }
     if (table || have_modes) {
         table_opts to = { .width = width, .height = height, .frames = frames_set ? frames : 3, .warmup = warmup < 1 ? 1 : warmup,
-                          .device = device, .depth = depth, .spp = spp, .measure_full = measure_full, .access = access };
+                          .device = device, .depth = depth, .spp = spp, .measure_full = measure_full, .access = access,
+                          .content = content };
         for (int k = 0; k < 3; k++) to.modes[k] = have_modes ? modes[k] : true;
         char **levels = NULL;
         int n = 0;
@@ -458,7 +467,7 @@ int fs_cmd_bench(int argc, char **argv)
     fs_gpu *gpu = NULL;
     fs_gpu_scene *scene = NULL;
     int rc = 1;
-    if (fs_level_load(level, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
+    if (fs_level_load_in(level, content, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
     frame = fs_frame_create(width, height);
     if (!frame) { fprintf(stderr, "foldspace bench: out of memory\n"); goto done; }
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;

@@ -34,6 +34,7 @@ static void usage(FILE *f)
             "                    coloured by room, cuts black, joints grey)\n"
             "  --turntable out_%%03d.png N  N frames turning the projection through the extra dimensions\n"
             "  --quiet           no progress lines\n"
+            "  --content DIR     content root: the level's asset files (sky maps) must lie inside DIR\n"
             "Exit status: 0 concatenated, 1 error, 2 usage, 3 impossible, 4 not concatenated.\n"
             "The many-seed table of the paper's cases is printed by build/tests/concat/concat_bench.\n");
 }
@@ -171,6 +172,7 @@ static fs_status plot(const fs_concat_result *r, const char *path, const char *n
 
 int fs_cmd_concat(int argc, char **argv)
 {
+    const char *content = NULL;
     const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL, *turn_pat = NULL;
     int turn_frames = 0;
     fs_concat_options o = {0};
@@ -211,6 +213,7 @@ int fs_cmd_concat(int argc, char **argv)
             turn_frames = (int)nf;
         }
         else if (!strcmp(a, "--quiet")) quiet = true;
+        else if (!strcmp(a, "--content") && more) content = argv[++i];
         else if (a[0] != '-' && !in) in = a;
         else { fprintf(stderr, "concat: unexpected argument \"%s\"\n", a); usage(stderr); return 2; }
     }
@@ -225,7 +228,7 @@ int fs_cmd_concat(int argc, char **argv)
     fs_concat_problem *p = NULL;
     fs_concat_result r = {0};
     int rc = 1;
-    if (fs_level_load(in, &w, &err) != FS_OK) goto fail;
+    if (fs_level_load_in(in, content, &w, &err) != FS_OK) goto fail;
     if (split) {
         /* a box glued to itself at two distinct points cannot be placed rigidly, but the same
          * manifold cut into slabs can (concat_split.c) */

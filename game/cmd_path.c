@@ -12,7 +12,7 @@ static void path__usage(FILE *f)
 {
     fprintf(f,
             "usage: foldspace path LEVEL --from ROOM:x,y,z --to ROOM:x,y,z [--algo astar|dijkstra]\n"
-            "                      [--cell C] [--radius R] [--quiet]\n"
+            "                      [--cell C] [--radius R] [--quiet] [--content DIR]\n"
             "\n"
             "Plans a walk for a body of radius R (default 0.3) from one point to another, over a grid of\n"
             "spacing C (default 0.5) on the rooms' floors and through their doors, doors from a room back\n"
@@ -65,7 +65,7 @@ static bool path__parse_point(const fs_world *w, const char *s, int *room, doubl
 
 int fs_cmd_path(int argc, char **argv)
 {
-    const char *level = NULL, *from = NULL, *to = NULL, *algo = "astar";
+    const char *level = NULL, *from = NULL, *to = NULL, *algo = "astar", *content = NULL;
     bool quiet = false;
     fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
     for (int i = 1; i < argc; i++) {
@@ -77,6 +77,7 @@ int fs_cmd_path(int argc, char **argv)
         else if (!strcmp(a, "--cell") && i + 1 < argc) gp.cell = atof(argv[++i]);
         else if (!strcmp(a, "--radius") && i + 1 < argc) gp.radius = atof(argv[++i]);
         else if (!strcmp(a, "--quiet")) quiet = true;
+        else if (!strcmp(a, "--content") && i + 1 < argc) content = argv[++i];
         else if (a[0] != '-' && !level) level = a;
         else { fprintf(stderr, "path: unexpected argument \"%s\"\n", a); path__usage(stderr); return 2; }
     }
@@ -91,7 +92,7 @@ int fs_cmd_path(int argc, char **argv)
     fs_world *w = NULL;
     fs_error err = { 0 };
     char msg[1400];
-    if (fs_level_load(level, &w, &err) != FS_OK) {
+    if (fs_level_load_in(level, content, &w, &err) != FS_OK) {
         fs_error_format(&err, msg, sizeof msg);
         fprintf(stderr, "path: %s\n", msg);
         return 2;

@@ -26,6 +26,7 @@ static void play__usage(FILE *f)
             "  --tick-rate R      simulation ticks per second without a replay (60)\n"
             "  --no-guides        do not load LEVEL.game.json\n"
             "  --fly              the free camera of paper Sec. 3.2 (no gravity, no body; Space rises)\n"
+            "  --content DIR      content root: the level's asset files must lie inside DIR\n"
             "  --quiet\n"
             "Controls: WASD walk, mouse look, Space jump, F12 screenshot, Esc quit.\n");
 }
@@ -102,6 +103,7 @@ int fs_cmd_play(int argc, char **argv)
         else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
         else if (!strcmp(a, "--quiet")) o.quiet = true;
+        else if (!strcmp(a, "--content") && more) o.content = argv[++i];
         else if (a[0] != '-' && !o.level) o.level = a;
         else { fprintf(stderr, "play: unexpected argument \"%s\"\n", a); play__usage(stderr); return 2; }
     }

@@ -82,7 +82,7 @@ static void render_usage(FILE *f)
         "  --max-crossings N     override the level's ray budget: door crossings\n"
         "  --max-distance D      override the level's ray budget: path length\n"
         "  --force               replace read-only output files (never devices, FIFOs or folders)\n"
-        "  --content DIR         content root: the level's mesh files must lie inside DIR (default: the\n"
+        "  --content DIR         content root: the level's mesh files and sky maps must lie inside DIR (default: the\n"
         "                        nearest folder above the level holding .foldspace-root, else its folder)\n"
         "  -q, --quiet           no progress or timing on stderr\n"
         "  -h, --help            this help\n\n"

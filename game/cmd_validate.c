@@ -88,7 +88,7 @@ static void validate__usage(FILE *out) {
             "level X.json: rooms named, positions inside.\n"
             "\n"
             "  --quiet   print nothing for valid levels (errors are still printed, to stderr)\n"
-            "  --content DIR  content root: mesh files must lie inside DIR (default: the nearest folder above\n"
+            "  --content DIR  content root: mesh files and sky maps must lie inside DIR (default: the nearest folder above\n"
             "            the level holding .foldspace-root, else the level's folder)\n"
             "  --help    this text\n"
             "\n"

@@ -1373,6 +1373,11 @@ fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world *
     if (out) *out = NULL;
     snprintf(err->file, sizeof err->file, "%s", path ? path : "");
     if (!path) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load: path is NULL");
+    if (content_dir) {   /* a content root that is no folder is an error before the level is read */
+        char root[FS_IO_PATH_MAX];
+        fs_status rs = fs_io_content_root(path, content_dir, root, err);
+        if (rs) { snprintf(err->file, sizeof err->file, "%s", path); return rs; }
+    }
     /* a regular file (not /dev/zero, not a FIFO), its size checked before a byte is read */
     char *buf = NULL;
     size_t len = 0;

@@ -47,7 +47,7 @@ static bool game__next_back(const play_agent *a)
 fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
 {
     memset(g, 0, sizeof *g);
-    fs_status st = fs_level_load(o->level, &g->w, err);
+    fs_status st = fs_level_load_in(o->level, o->content, &g->w, err);
     if (st) return st;
     const fs_world *w = g->w;
     g->bp = FS_NAV_BODY_DEFAULT;

@@ -21,6 +21,7 @@
 
 typedef struct play_opts {
     const char *level;
+    const char *content;           /* --content DIR: content root of the level's assets (NULL: marker rule) */
     const char *replay, *record;   /* input scripts */
     const char *shots;             /* screenshot path prefix: PREFIX_<tick>.png */
     const char *shot_at;           /* comma-separated ticks to screenshot (headless) */

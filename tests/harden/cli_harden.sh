@@ -79,5 +79,33 @@ no_echo "root:x:" "$FS" validate "$T/lv/secret.json"
 expect 1 "outside the content root" -- "$FS" validate --content "$CONTENT/levels" "$CONTENT/levels/pillared.json"
 expect 0 "ok" -- "$FS" validate --content "$CONTENT" "$CONTENT/levels/pillared.json"
 
+
+# --content DIR on every command that reads a level: a root without the level's sky maps refuses them
+# (seasons.json names ../skies/*.exr), a root that is no folder is refused before the level is read
+S=$CONTENT/levels/seasons.json
+expect 1 "sky map refused" -- "$FS" validate --content "$CONTENT/levels" "$S"
+expect 0 "ok" -- "$FS" validate --content "$CONTENT" "$S"
+expect 1 "outside the content root" -- "$FS" render "$S" --content "$CONTENT/levels" -o "$T/c.png" -q
+expect 1 "outside the content root" -- "$FS" bench "$S" --content "$CONTENT/levels" --frames 1 --ref-frames 0
+expect 2 "outside the content root" -- "$FS" path "$S" --content "$CONTENT/levels" --from a:1,1,1 --to a:1,1,1 --quiet
+expect 2 "outside the content root" -- "$FS" play "$S" --content "$CONTENT/levels" --headless --max-frames 1 --quiet
+expect 1 "outside the content root" -- "$FS" concat "$S" --content "$CONTENT/levels" -o "$T/c.json" --quiet
+for cmd in validate render bench path play concat; do
+  case $cmd in
+    validate) args=() ;;
+    render) args=(-o "$T/c.png" -q) ;;
+    bench) args=(--frames 1 --ref-frames 0) ;;
+    path) args=(--from red:1,1,1 --to red:1,1,1 --quiet) ;;
+    play) args=(--headless --max-frames 1 --quiet) ;;
+    concat) args=(-o "$T/c.json" --quiet) ;;
+  esac
+  out=$("$FS" $cmd "$R" --content "$T/no_such_root" "${args[@]}" 2>&1); rc=$?
+  if [ "$rc" = 0 ] || ! grep -qF 'content root' <<<"$out"; then
+    echo "FAIL: $cmd --content missing folder -> rc $rc: $(head -2 <<<"$out")"; fails=$((fails+1))
+  else echo "ok: $cmd --content $T/no_such_root refused"; fi
+done
+expect 0 "cost 1.41421" -- "$FS" path "$R" --content "$CONTENT" --from red:1,1,1 --to red:2,2,1
+[ ! -e "$T/c.png" ] && [ ! -e "$T/c.json" ] || { echo "FAIL: a refused command wrote its output"; fails=$((fails+1)); }
+
 echo "$fails failure(s)"
 [ "$fails" = 0 ]
