@@ -273,6 +273,7 @@ int fs_cmd_concat(int argc, char **argv)
     fs_concat_status cs = r.status;
     printf("%s: %s\n", in, r.message);
     if (cs == FS_CONCAT_IMPOSSIBLE) { rc = 3; goto out; }
+    if (cs == FS_CONCAT_BAD_INPUT) { rc = 1; goto out; }   /* e.g. over FS_CONCAT_MAX_SYSTEM_BYTES */
     if (cs != FS_CONCAT_OK) {
         if (!allow_joints) fprintf(stderr, "concat: not concatenated without joints; --allow-joints makes joint polytopes\n");
         rc = 4; goto out;

@@ -797,6 +797,19 @@ fs_concat_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *
     if (nmax > FS_NMAX) nmax = FS_NMAX;
     if (n0 <= m || n0 > nmax) { res->status = FS_CONCAT_BAD_INPUT; snprintf(res->message, sizeof res->message, "bad dimension range %d..%d for m = %d", n0, nmax, m); return res->status; }
     int restarts = opt.restarts > 0 ? opt.restarts : 8;
+    {
+        /* ctx_init's dense system at the largest n tried, with every joint the search may add */
+        int joints = opt.max_joints < 0 ? 0 : (opt.max_joints ? opt.max_joints : 16);
+        double unknowns = nmax + (double)m * nmax - m * (m + 1) / 2.0;   /* translation + rotation planes */
+        double N = ((double)p->nb + joints) * unknowns, bytes = N * N * sizeof(double);
+        if (bytes > (double)FS_CONCAT_MAX_SYSTEM_BYTES) {
+            res->status = FS_CONCAT_BAD_INPUT;
+            snprintf(res->message, sizeof res->message, "too large to concatenate: %d polytopes (and up to %d joints) in "
+                     "R^%d need a %.0f x %.0f system of %.0f MiB, over FS_CONCAT_MAX_SYSTEM_BYTES (%zu MiB)", p->nb, joints,
+                     nmax, N, N, bytes / 1048576.0, FS_CONCAT_MAX_SYSTEM_BYTES >> 20);
+            return res->status;
+        }
+    }
     int iters = opt.max_iters > 0 ? opt.max_iters : (opt.method == FS_CONCAT_SIM ? 20 : 400);
     int max_joints = opt.max_joints < 0 ? 0 : (opt.max_joints ? opt.max_joints : 16);
     double scale = problem_scale(p);

@@ -17,6 +17,10 @@
 
 #define FS_CONCAT_MAX_VERTS 64
 #define FS_CONCAT_MAX_PATCH 16
+/* The solver's normal equations are stored dense: (bodies x unknowns per body)^2 doubles at the
+ * largest dimension tried. A problem whose system would pass this is refused (FS_CONCAT_BAD_INPUT)
+ * before anything is allocated: 250 boxes in a chain at n = 4, about 100 at n = 8 (docs/hardening.md). */
+#define FS_CONCAT_MAX_SYSTEM_BYTES ((size_t)48 << 20)
 
 typedef struct fs_concat_problem fs_concat_problem;   /* opaque */
 

@@ -251,6 +251,19 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
     fs_nav_graph_params p = gp ? *gp : FS_NAV_GRAPH_DEFAULT;
     if (!(p.cell > 0) || !(p.radius > 0) || !(p.connect >= p.cell))
         return fs_error_set(err, FS_ERR_VALUE, "nav graph: need cell > 0, radius > 0, connect >= cell");
+    /* count the grid points first, in double: (int) of a huge quotient would be undefined */
+    double npoints = 0;
+    for (int room = 0; room < w->npolytopes; room++) {
+        const fs_polytope *P = &w->polytopes[room];
+        if (w->m == 3 && path__floor_facet(w, room) < 0) continue;
+        double lo[2] = { INFINITY, INFINITY }, hi[2] = { -INFINITY, -INFINITY };
+        for (int v = 0; v < P->nverts; v++)
+            for (int i = 0; i < 2; i++) { lo[i] = fmin(lo[i], P->verts[v][i]); hi[i] = fmax(hi[i], P->verts[v][i]); }
+        npoints += (floor((hi[0] - lo[0]) / p.cell) + 1) * (floor((hi[1] - lo[1]) / p.cell) + 1);
+    }
+    if (!(npoints <= FS_NAV_GRAPH_MAX_NODES))
+        return fs_error_set(err, FS_ERR_LIMIT, "nav graph: a grid of cell %g over these floors has %.3g points, over "
+                            "FS_NAV_GRAPH_MAX_NODES (%d); use a larger cell", p.cell, npoints, FS_NAV_GRAPH_MAX_NODES);
     fs_nav_graph *g = calloc(1, sizeof *g);
     if (!g) return fs_error_set(err, FS_ERR_NOMEM, "nav graph: out of memory");
     g->w = w;

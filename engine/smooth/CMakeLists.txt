@@ -2,4 +2,4 @@
 # files with engine/level's JSON getters (level_local.h), so it links fs_level.
 add_library(fs_smooth STATIC smooth_manifold.c smooth_trace.c smooth_load.c)
 target_include_directories(fs_smooth PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} PRIVATE ${FS_ROOT}/engine/level)
-target_link_libraries(fs_smooth PUBLIC fs_world fs_image fs_math PRIVATE fs_level PkgConfig::JANSSON Threads::Threads m)
+target_link_libraries(fs_smooth PUBLIC fs_world fs_image fs_math PRIVATE fs_level fs_io PkgConfig::JANSSON Threads::Threads m)

@@ -9,6 +9,8 @@
 
 #include "fs_smooth.h"
 #include "level_local.h"
+#include "fs_io.h"
+#include "fs_level.h"
 
 #define SMOOTH_MAX_PRIMS 100000
 #define SMOOTH_MAX_LIGHTS 64
@@ -322,31 +324,12 @@ fs_status fs_smooth_load(const char *path, fs_smooth_scene **out, fs_error *err)
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
     *out = NULL;
-    FILE *f = fopen(path, "rb");
-    if (!f) {
-        int e = errno;
-        fs_error_set(err, FS_ERR_IO, "cannot open the scene: %s", strerror(e));
-        snprintf(err->file, sizeof err->file, "%s", path);
-        return FS_ERR_IO;
-    }
+    /* a regular file of at most FS_LEVEL_MAX_FILE_BYTES, its size checked before a byte is read
+     * (docs/hardening.md): /dev/zero read up to 512 MiB before */
     char *buf = NULL;
-    size_t len = 0, cap = 0;
-    for (;;) {
-        if (len + 65536 + 1 > cap) {
-            cap = cap ? cap * 2 : 1 << 20;
-            if (cap > ((size_t)512 << 20)) { free(buf); fclose(f); snprintf(err->file, sizeof err->file, "%s", path); return fs_error_set(err, FS_ERR_LIMIT, "the scene file is over 512 MiB"); }
-            char *nb = realloc(buf, cap);
-            if (!nb) { free(buf); fclose(f); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
-            buf = nb;
-        }
-        size_t r = fread(buf + len, 1, cap - len - 1, f);
-        len += r;
-        if (r == 0) break;
-    }
-    bool bad = ferror(f);
-    fclose(f);
-    if (bad) { free(buf); snprintf(err->file, sizeof err->file, "%s", path); return fs_error_set(err, FS_ERR_IO, "cannot read the scene"); }
-    buf[len] = '\0';
+    size_t len = 0;
+    fs_status rs = fs_io_read_file(path, FS_LEVEL_MAX_FILE_BYTES, "the scene", &buf, &len, err);
+    if (rs) { snprintf(err->file, sizeof err->file, "%s", path); return rs; }
     if (strlen(buf) != len) { free(buf); snprintf(err->file, sizeof err->file, "%s", path); return fs_error_set(err, FS_ERR_SYNTAX, "the scene contains a NUL byte"); }
     fs_status st = fs_smooth_load_string(buf, path, out, err);
     free(buf);

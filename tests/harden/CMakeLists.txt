@@ -3,7 +3,12 @@ add_library(harden_exr_make STATIC harden_exr_make.c)
 target_link_libraries(harden_exr_make PUBLIC OpenEXR::OpenEXRCore)
 add_executable(test_harden test_harden.c)
 target_link_libraries(test_harden PRIVATE fs_level fs_light fs_asset fs_image fs_nav fs_io fs_world fs_math
-                      harden_exr_make fs_testlib m)
+                      fs_smooth fs_concat harden_exr_make fs_testlib m)
+if(TARGET fs_gpu)   # the CPU side of a render: scene packing, BVH (no device is created)
+  target_link_libraries(test_harden PRIVATE fs_gpu)
+  target_include_directories(test_harden PRIVATE ${FS_ROOT}/engine/gpu)
+  target_compile_definitions(test_harden PRIVATE HARDEN_HAS_GPU=1)
+endif()
 target_compile_definitions(test_harden PRIVATE FS_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}"
                            FS_CONTENT_DIR_DEFAULT="${FS_CONTENT_DIR}")
 add_test(NAME harden_inputs COMMAND test_harden)

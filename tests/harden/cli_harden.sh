@@ -47,6 +47,19 @@ expect 0 "$T/ro.png" -- "$FS" render "$L" -o "$T/ro.png" -q --size 16x9 --force
 R=$CONTENT/levels/red_blue.json
 expect 2 "not inside room" -- "$FS" path "$R" --from red:100,1,1 --to red:1,1,1 --quiet
 expect 2 "ROOM:x,y,z" -- "$FS" path "$R" --from red:nan,1,1 --to red:1,1,1 --quiet
+expect 2 "FS_NAV_GRAPH_MAX_NODES" -- "$FS" path "$R" --from red:1,1,1 --to red:2,2,1 --cell 1e-6 --quiet
+# concat: a 60 KB chain of 512 boxes is refused before its dense system is allocated
+python3 - "$T/chain.json" <<'PY'
+import json, sys
+K = 512
+lvl = {"format": "foldspace-level/1", "manifold_dim": 3, "materials": {"m": {"diffuse": [0.5, 0.5, 0.5]}},
+       "polytopes": [{"name": "b%d" % i, "box": [2, 2, 2], "material": "m"} for i in range(K)],
+       "doors": [{"a": {"polytope": "b%d" % i, "facet": 1}, "b": {"polytope": "b%d" % (i + 1), "facet": 0}} for i in range(K - 1)],
+       "camera": {"polytope": "b0", "position": [1, 1, 1], "look_at": [2, 1.2, 1.1]}}
+open(sys.argv[1], "w").write(json.dumps(lvl))
+PY
+expect 1 "FS_CONCAT_MAX_SYSTEM_BYTES" -- "$FS" concat "$T/chain.json" -o "$T/chain_out.json" --quiet
+[ ! -e "$T/chain_out.json" ] || { echo "FAIL: concat wrote a refused level"; fails=$((fails+1)); }
 # play: the script reproductions and the tick rate
 printf 'foldspace-input/1 60\n0 0 0 0 0 0\n1 0 0 0 0 0 x2147483647\n' > "$T/s.txt"
 expect 2 "FS_NAV_SCRIPT_MAX_TICKS" -- "$FS" play "$R" --headless --replay "$T/s.txt"

@@ -23,6 +23,12 @@
 #include "fs_level.h"
 #include "fs_light.h"
 #include "fs_nav.h"
+#include "fs_smooth.h"
+#define FS_CONCAT_HAS_WORLD 1
+#include "fs_concat.h"
+#if HARDEN_HAS_GPU
+#include "fs_gpu_local.h"   /* fs_gpu_host_scene_build: the CPU side of a render (BVH, light paths) */
+#endif
 #include "fs_test.h"
 #include "harden_exr_make.h"
 
@@ -607,6 +613,144 @@ static int case_light_tiny_level(void)
     return expect(st, FS_ERR_LIMIT, &err, "MiB", NULL);
 }
 
+/* ---------------------------------------------------------------- other allocations a small input sizes */
+
+static fs_world *load_text(const char *name, const char *text, size_t len)
+{
+    const char *p = tmp_path(name);
+    write_file(p, text, len);
+    fs_world *w = NULL;
+    fs_error err = {0};
+    if (fs_level_load(p, &w, &err)) fprintf(stderr, "    %s\n", err.msg);
+    return w;
+}
+#define ONE_ROOM(size) \
+    "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}}," \
+    "\"polytopes\":[{\"name\":\"r\",\"box\":" size ",\"material\":\"m\"}],\"doors\":[]," \
+    "\"camera\":{\"polytope\":\"r\",\"position\":[1,1,1.5],\"view\":[1,0,0],\"up\":[0,0,1],\"fov\":60}}"
+/* the walking grid of `path` and the guides: one room of 10^6 m (a 300-byte level), or a cell of 1e-6 m */
+static int nav_case(const char *text, double cell)
+{
+    fs_world *w = load_text("nav.json", text, strlen(text));
+    if (!w) return 1;
+    fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
+    gp.cell = cell;
+    gp.connect = 2.4 * cell;
+    fs_nav_graph *g = NULL;
+    fs_error err = {0};
+    fs_status st = fs_nav_graph_build(w, &gp, &g, &err);
+    fs_nav_graph_destroy(g);
+    fs_world_destroy(w);
+    return expect(st, FS_ERR_LIMIT, &err, "FS_NAV_GRAPH_MAX_NODES", NULL);
+}
+static int case_nav_huge_room(void) { return nav_case(ONE_ROOM("[1000000,1000000,3]"), 0.5); }
+static int case_nav_tiny_cell(void) { return nav_case(ONE_ROOM("[4,4,3]"), 1e-6); }
+
+/* `concat` of 600 boxes in a chain (a 70 KB level): its dense normal equations would be 600 x 14
+ * unknowns squared (600 MB); refused before allocating */
+static int case_concat_many_boxes(void)
+{
+    size_t cap = 200000, n = 0;
+    char *t = malloc(cap);
+    n += (size_t)sprintf(t, "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}},\"polytopes\":[");
+    const int K = 600;
+    for (int i = 0; i < K; i++) n += (size_t)sprintf(t + n, "%s{\"name\":\"b%d\",\"box\":[2,2,2],\"material\":\"m\"}", i ? "," : "", i);
+    n += (size_t)sprintf(t + n, "],\"doors\":[");
+    for (int i = 0; i + 1 < K; i++)
+        n += (size_t)sprintf(t + n, "%s{\"a\":{\"polytope\":\"b%d\",\"facet\":1},\"b\":{\"polytope\":\"b%d\",\"facet\":0}}", i ? "," : "", i, i + 1);
+    n += (size_t)sprintf(t + n, "],\"camera\":{\"polytope\":\"b0\",\"position\":[1,1,1],\"look_at\":[2,1.2,1.1]}}");
+    fs_world *w = load_text("chain.json", t, n);
+    free(t);
+    if (!w) return 1;
+    fs_concat_problem *p = NULL;
+    fs_error err = {0};
+    if (fs_concat_problem_from_world(w, &p, &err)) { fprintf(stderr, "    %s\n", err.msg); fs_world_destroy(w); return 1; }
+    fs_concat_result r;
+    fs_concat_status cs = fs_concat_solve(p, NULL, &r);
+    int bad = cs != FS_CONCAT_BAD_INPUT || !strstr(r.message, "FS_CONCAT_MAX_SYSTEM_BYTES");
+    if (bad) fprintf(stderr, "    status %d: %s\n", (int)cs, r.message);
+    fs_concat_result_free(&r);
+    fs_concat_problem_destroy(p);
+    fs_world_destroy(w);
+    return bad;
+}
+static int case_smooth_devzero(void)   /* read up to 512 MiB before */
+{
+    fs_smooth_scene *sc = NULL;
+    fs_error err = {0};
+    fs_status st = fs_smooth_load("/dev/zero", &sc, &err);
+    fs_smooth_destroy(sc);
+    return expect(st, FS_ERR_IO, &err, "character device", NULL);
+}
+static int case_guides_json_tree(void)   /* a 1 MB game file that is one JSON tree */
+{
+    fs_world *w = load_text("g.json", ONE_ROOM("[4,4,3]"), strlen(ONE_ROOM("[4,4,3]")));
+    if (!w) return 1;
+    size_t cap = 1100000, n = 0;
+    char *t = malloc(cap);
+    n += (size_t)sprintf(t, "{\"format\":\"foldspace-game/1\",\"guides\":[");
+    for (int i = 0; n < 1000000 - 16; i++) n += (size_t)sprintf(t + n, "%s[]", i ? "," : "");
+    n += (size_t)sprintf(t + n, "]}");
+    const char *p = tmp_path("g.game.json");
+    write_file(p, t, n);
+    free(t);
+    fs_nav_guide_def defs[8];
+    int count = 0;
+    fs_error err = {0};
+    fs_status st = fs_nav_guides_load(p, w, defs, 8, &count, &err);
+    fs_world_destroy(w);
+    return st == FS_OK;   /* any error, no crash */
+}
+#if HARDEN_HAS_GPU
+/* The CPU side of a render (scene packing, BVH, light paths with the renderer's fallback). */
+static int host_scene_case(fs_world *w)
+{
+    if (!w) return 1;
+    fs_gpu_host_scene hs;
+    memset(&hs, 0, sizeof hs);
+    fs_error err = {0};
+    fs_status st = fs_gpu_host_scene_build(w, &hs, &err);
+    if (st) fprintf(stderr, "    %s\n", err.msg);
+    else fprintf(stderr, "    %u triangles, %u BVH nodes, %u light paths\n", hs.ntris, hs.nbvh_nodes, hs.npaths);
+    fs_gpu_host_scene_free(&hs);
+    fs_world_destroy(w);
+    return st != FS_OK;
+}
+/* a 1 MB level holding one inline mesh of as many triangles as fit (a 145 x 145 grid) */
+static int case_bvh_inline_mesh(void)
+{
+    const int G = 145;
+    size_t cap = 1300000, n = 0;
+    char *t = malloc(cap);
+    n += (size_t)sprintf(t, "{\"format\":\"foldspace-level/1\",\"manifold_dim\":3,\"materials\":{\"m\":{\"diffuse\":[0.5,0.5,0.5]}},"
+                         "\"polytopes\":[{\"name\":\"r\",\"box\":[20,20,5],\"material\":\"m\",\"objects\":[{\"type\":\"mesh\","
+                         "\"material\":\"m\",\"scale\":0.1,\"translate\":[2,2,1],\"vertices\":[");
+    for (int j = 0; j < G; j++)
+        for (int i = 0; i < G; i++) n += (size_t)sprintf(t + n, "%s[%d,%d,%d]", i || j ? "," : "", i, j, (i * 7 + j * 3) % 5);
+    n += (size_t)sprintf(t + n, "],\"triangles\":[");
+    for (int j = 0; j + 1 < G; j++)
+        for (int i = 0; i + 1 < G; i++) {
+            int a = j * G + i;
+            n += (size_t)sprintf(t + n, "%s[%d,%d,%d],[%d,%d,%d]", i || j ? "," : "", a, a + 1, a + G, a + 1, a + G + 1, a + G);
+        }
+    n += (size_t)sprintf(t + n, "]}]}],\"doors\":[],\"camera\":{\"polytope\":\"r\",\"position\":[1,1,4],\"look_at\":[10,10,1]}}");
+    fs_world *w = load_text("bvh.json", t, n);
+    free(t);
+    if (n > 1100000) { fprintf(stderr, "    input %zu bytes\n", n); fs_world_destroy(w); return 1; }
+    return host_scene_case(w);
+}
+/* the render side of the 3-torus asking for 4096 crossings: the light paths stop at the byte budget,
+ * the renderer falls back to the lights' own budget (max_crossings 2) */
+static int case_render_tiny_torus(void)
+{
+    if (case_light_tiny_level()) return 1;   /* writes tiny_torus.json */
+    fs_world *w = NULL;
+    fs_error err = {0};
+    if (fs_level_load(tmp_path("tiny_torus.json"), &w, &err)) { fprintf(stderr, "    %s\n", err.msg); return 1; }
+    return host_scene_case(w);
+}
+#endif
+
 /* ---------------------------------------------------------------- the driver */
 
 typedef struct hcase { const char *name; int (*fn)(void); const char *input; double bound_mb; } hcase;
@@ -662,6 +806,15 @@ static const hcase k_cases[] = {
     {"light_format_cap", case_light_format_cap, "3-torus, 4096 crossings, 1e308 (was 143 MB)", 0},
     /* API only (the format and --max-crossings cap depth at 4096) */
     {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 0},
+    {"nav_huge_room", case_nav_huge_room, "walking grid of a 10^6 m room (300-byte level)", 0},
+    {"nav_tiny_cell", case_nav_tiny_cell, "walking grid of cell 1e-6 m (path --cell)", 0},
+    {"concat_many_boxes", case_concat_many_boxes, "concat of 600 boxes in a chain (70 KB level)", 0},
+    {"smooth_devzero", case_smooth_devzero, "/dev/zero as a smooth scene (read 512 MiB before)", 0},
+    {"guides_json_tree", case_guides_json_tree, "1 MB game file: 330000 empty arrays", 0},
+#if HARDEN_HAS_GPU
+    {"bvh_inline_mesh", case_bvh_inline_mesh, "1 MB level, one mesh of 41472 triangles: BVH", 0},
+    {"render_tiny_torus", case_render_tiny_torus, "render side of light_tiny_level (fallback paths)", 0},
+#endif
 };
 
 int main(int argc, char **argv)
