@@ -421,9 +421,7 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
         }
         if (!first) level__outf(o, "\n      ]");
         char rel[FS_IO_PATH_MAX];
-        if (!st && p->sky >= 0 && p->sky < w->nskies) {
-            st = level__sky_path(w->skies[p->sky].path, o->dir, rel, sizeof rel, err);
-        }
+        if (!st && p->sky >= 0 && p->sky < w->nskies) st = level__sky_path(w->skies[p->sky].path, o->dir, rel, sizeof rel, err);
         if (!st && p->sky >= 0 && p->sky < w->nskies) {
             level__outf(o, ",\n      \"sky\": {\"file\": ");
             level__out_string(o, rel);
@@ -509,7 +507,7 @@ static fs_status level__sky_path(const char *stored, const char *dir, char *out,
     }
     snprintf(probe, sizeof probe, "%s/level.json", d);
     fs_status st = fs_io_content_root(probe, NULL, root, err);
-    size_t rn = strlen(root);
+    size_t rn = st ? 0 : strlen(root);
     if (!st && !(strncmp(f, root, rn) == 0 && (f[rn] == '/' || (rn == 1 && root[0] == '/'))))
         st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the sky map \"%.300s\" is outside the content root \"%.300s\" "
                           "of the output folder, so the saved level would not load (save it below the folder holding "

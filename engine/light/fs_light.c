@@ -134,7 +134,6 @@ static bool light__hash_grow(light_trie *t)
     long long *nk = malloc(sizeof *nk * nc);
     int *nv = malloc(sizeof *nv * nc);
     if (!nk || !nv) { free(nk); free(nv); t->nomem = true; return false; }
-    /* (the failed-fit case above is an overflow, not out of memory: light__fits set it) */
     for (size_t i = 0; i < nc; i++) nk[i] = -1;
     for (size_t i = 0; i < t->hcap; i++) {
         if (t->keys[i] < 0) continue;
@@ -376,7 +375,7 @@ static bool light__beam_reserve(light_beam *b, int need)
     if (need < b->cap) return true;
     int nc = b->cap ? b->cap : 64;
     while (nc <= need) {
-        if (nc > INT_MAX / 2) return false;
+        if (nc > INT_MAX / 2) { b->t->nomem = true; return false; }
         nc *= 2;
     }
     /* the stacks count against the byte budget: 3 KB of window per level of depth */
@@ -452,7 +451,6 @@ static void light__beam(light_beam *b, int root)
 }
 
 /* ---------------------------------------------------------------- packing */
-
 
 static int light__cmp_seq(int la, const int *a, int lb, const int *b)
 {

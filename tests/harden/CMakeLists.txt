@@ -14,6 +14,13 @@ target_compile_definitions(test_harden PRIVATE FS_TEST_OUT_DIR="${CMAKE_CURRENT_
 add_test(NAME harden_inputs COMMAND test_harden)
 set_tests_properties(harden_inputs PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 
+# The light paths' byte budget changes no content level's paths (docs/hardening.md).
+add_executable(test_light_levels test_light_levels.c)
+target_link_libraries(test_light_levels PRIVATE fs_level fs_light fs_io fs_world fs_testlib m)
+target_compile_definitions(test_light_levels PRIVATE FS_CONTENT_DIR_DEFAULT="${FS_CONTENT_DIR}")
+add_test(NAME harden_light_levels COMMAND test_light_levels)
+set_tests_properties(harden_light_levels PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+
 # The same reproductions through the foldspace executable (exit status, message, nothing replaced).
 add_test(NAME harden_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_harden.sh $<TARGET_FILE:foldspace> ${FS_CONTENT_DIR}
                                  ${CMAKE_CURRENT_BINARY_DIR}/cli_scratch)
