@@ -73,7 +73,7 @@ typedef struct fs_polytope {
 /* An HDR sky map: equirectangular (latitude-longitude), linear RGB, row 0 the zenith; see
  * fs_sky_radiance for how a direction reads it. Shared by the polytopes that name the same file. */
 typedef struct fs_sky {
-    char path[1024];                /* the file it was read from (as the level named it, resolved) */
+    char path[1024];                /* the file it was read from: canonical, inside the content root (fs_io_resolve) */
     int width, height;
     float *rgb;                     /* width * height * 3, owned by the world */
 } fs_sky;
