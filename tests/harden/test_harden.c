@@ -802,13 +802,13 @@ static const hcase k_cases[] = {
     {"light_on_closed_mesh", case_light_on_closed_mesh, "a light on a closed mesh's face (ok)", 0},
     {"light_in_open_mesh", case_light_in_open_mesh, "a light inside an open mesh (ok)", 0},
     /* the byte budget of the light paths (FS_LIGHT_DEFAULT_MAX_BYTES, 64 MiB) bounds these three */
-    {"light_tiny_level", case_light_tiny_level, "600-byte 3-torus, 4096 crossings, 1e9 (was 143 MB)", 0},
+    {"light_tiny_level", case_light_tiny_level, "495-byte 3-torus, 4096 crossings, 1e9 (was 143 MB)", 0},
     {"light_format_cap", case_light_format_cap, "3-torus, 4096 crossings, 1e308 (was 143 MB)", 0},
     /* API only (the format and --max-crossings cap depth at 4096) */
     {"light_deep_beam", case_light_deep_beam, "3-torus, 10^5 crossings via the API (was SIGSEGV)", 0},
-    {"nav_huge_room", case_nav_huge_room, "walking grid of a 10^6 m room (300-byte level)", 0},
+    {"nav_huge_room", case_nav_huge_room, "walking grid of a 10^6 m room (was 4e12 points)", 0},
     {"nav_tiny_cell", case_nav_tiny_cell, "walking grid of cell 1e-6 m (path --cell)", 0},
-    {"concat_many_boxes", case_concat_many_boxes, "concat of 600 boxes in a chain (70 KB level)", 0},
+    {"concat_many_boxes", case_concat_many_boxes, "concat, 600 boxes in a chain (512: 111 MB before)", 0},
     {"smooth_devzero", case_smooth_devzero, "/dev/zero as a smooth scene (read 512 MiB before)", 0},
     {"guides_json_tree", case_guides_json_tree, "1 MB game file: 330000 empty arrays", 0},
 #if HARDEN_HAS_GPU
