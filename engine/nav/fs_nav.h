@@ -191,7 +191,8 @@ typedef struct fs_nav_graph_params {
 #define FS_NAV_GRAPH_DEFAULT ((fs_nav_graph_params){ .cell = 0.5, .radius = 0.3, .connect = 1.2 })
 /* Grid points over all floors (counted from the rooms' bounds and the cell before anything is
  * allocated): a room of 10^6 m or a cell of 10^-6 m is FS_ERR_LIMIT, not a memory bomb. 65536
- * points keep the graph near 30 MB; the content levels need a few thousand (docs/hardening.md). */
+ * points keep the graph under about 60 MB; seasons.json, the largest content level, counts 26533
+ * (24945 nodes, 23 MB) (docs/hardening.md). */
 #define FS_NAV_GRAPH_MAX_NODES (1 << 16)
 
 typedef struct fs_nav_node {
