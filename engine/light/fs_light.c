@@ -87,11 +87,11 @@ static size_t light__trie_bytes(const light_trie *t)
     return (size_t)t->cap * sizeof(light_node) + t->hcap * (sizeof(long long) + sizeof(int)) + t->stack_bytes;
 }
 
-/* light__pack's blocks for n paths and `total` door indices (its seqs, items and the result). */
+/* light__pack's blocks for n paths and `total` door indices (its seqs, items and the result; the
+ * GPU's copy is made later from the result, by engine/gpu). */
 static size_t light__pack_bytes(size_t n, size_t total)
 {
-    return (total + 1) * 3 * sizeof(int) +
-           (n + 1) * (sizeof(light_sort_item) + sizeof(fs_light_path) + sizeof(fs_light_path_gpu));
+    return (total + 1) * 2 * sizeof(int) + (n + 1) * (sizeof(light_sort_item) + sizeof(fs_light_path));
 }
 
 /* May the enumeration hold `more` bytes beyond what it holds now (a new block while the old one is
