@@ -25,5 +25,6 @@
 #include "fs_nav_agent.h"     /* agents walking planned paths */
 #include "fs_nav_guide.h"     /* guides of a level */
 #include "fs_nav_stream.h"    /* streaming by distance */
+#include "fs_nav_fly.h"       /* free flight on the collision world */
 
 #endif

@@ -30,4 +30,7 @@ static inline double nav__convex_margin(int n, const double (*v)[3], const doubl
     return best;
 }
 
+/* The slide move of one substep (nav_move.c): trace the sphere, stop short, clip the rest of the
+ * move and the velocity against the planes touched. */
+void nav__slide_move(const fs_nav_world_if *wi, int room, double radius, double pos[3], double vel[3], const double step[3]);
 #endif

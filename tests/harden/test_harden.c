@@ -666,9 +666,9 @@ static int case_concat_many_boxes(void)
     fs_error err = {0};
     if (fs_concat_problem_from_world(w, &p, &err)) { fprintf(stderr, "    %s\n", err.msg); fs_world_destroy(w); return 1; }
     fs_concat_result r;
-    fs_concat_status cs = fs_concat_solve(p, NULL, &r);
-    int bad = cs != FS_CONCAT_BAD_INPUT || !strstr(r.message, "FS_CONCAT_MAX_SYSTEM_BYTES");
-    if (bad) fprintf(stderr, "    status %d: %s\n", (int)cs, r.message);
+    memset(&r, 0, sizeof r);
+    fs_status cs = fs_concat_solve(p, NULL, &r, &err);
+    int bad = expect(cs, FS_ERR_LIMIT, &err, "FS_CONCAT_MAX_SYSTEM_BYTES", NULL);
     fs_concat_result_free(&r);
     fs_concat_problem_destroy(p);
     fs_world_destroy(w);
