@@ -31,6 +31,7 @@ static void play__usage(FILE *f)
             "                     where it is when its room still holds it; a load error keeps the world)\n"
             "  --wait-at T,T,...  headless: after these ticks print \"wait: tick T ...\" and read a line from\n"
             "                     stdin before going on (a hook for tests that edit the level mid-replay)\n"
+            "  --content DIR      content root: the level's asset files must lie inside DIR\n"
             "  --quiet\n"
             "Controls: WASD walk, mouse look, Space jump, F12 screenshot, Esc quit.\n");
 }
@@ -110,6 +111,7 @@ int fs_cmd_play(int argc, char **argv)
         else if (!strcmp(a, "--watch")) o.watch = true;
         else if (!strcmp(a, "--wait-at") && more) o.wait_at = argv[++i];
         else if (!strcmp(a, "--quiet")) o.quiet = true;
+        else if (!strcmp(a, "--content") && more) o.content = argv[++i];
         else if (a[0] != '-' && !o.level) o.level = a;
         else { fprintf(stderr, "play: unexpected argument \"%s\"\n", a); play__usage(stderr); return 2; }
     }

@@ -301,6 +301,18 @@ fs_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in,
     s.restarts = s.opt.restarts > 0 ? s.opt.restarts : CC_DEFAULT_RESTARTS;
     s.iters = s.opt.max_iters > 0 ? s.opt.max_iters : (s.opt.method == FS_CONCAT_SIM ? CC_DEFAULT_SIM_ROUNDS : CC_DEFAULT_LM_ITERS);
     s.max_joints = s.opt.max_joints < 0 ? 0 : (s.opt.max_joints ? s.opt.max_joints : CC_DEFAULT_MAX_JOINTS);
+    {
+        /* the dense normal equations at the largest n tried, with every joint the search may add:
+         * refused before anything is allocated (FS_CONCAT_MAX_SYSTEM_BYTES, docs/hardening.md) */
+        double unknowns = s.nmax + (double)m * s.nmax - m * (m + 1) / 2.0;   /* translation + rotation planes */
+        double N = ((double)p->nb + s.max_joints) * unknowns, bytes = N * N * sizeof(double);
+        if (bytes > (double)FS_CONCAT_MAX_SYSTEM_BYTES) {
+            snprintf(res->message, sizeof res->message, "too large to concatenate");
+            return fs_error_set(err, FS_ERR_LIMIT, "concat: too large to concatenate: %d polytopes (and up to %d joints) "
+                                "in R^%d need a %.0f x %.0f system of %.0f MiB, over FS_CONCAT_MAX_SYSTEM_BYTES (%zu MiB)",
+                                p->nb, s.max_joints, s.nmax, N, N, bytes / 1048576.0, FS_CONCAT_MAX_SYSTEM_BYTES >> 20);
+        }
+    }
     double scale;
     if (!problem_scale(p, &scale)) return run_nomem(&s, err, "scale");
     s.par.scale = scale;

@@ -15,6 +15,7 @@
 #include "fs_image.h"
 #include "fs_io.h"
 #include "level_door.h"
+#include "level_inside.h"
 
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
@@ -565,6 +566,27 @@ done:
 
 /* ---------------------------------------------------------------- objects and lights */
 
+/* An asset path written in the level (a mesh file, a sky map): relative to the level's folder (the
+ * folder of name_for_errors for a level given as a string; the current folder when that name has
+ * none), canonical, inside the content root (fs_io.h, docs/hardening.md). `what` names the asset in
+ * the message. On success out is the canonical path. */
+static fs_status level__asset_path(level__ctx *c, const char *rel, const char *what, char out[FS_IO_PATH_MAX]) {
+    char base[FS_IO_PATH_MAX];
+    fs_error aerr;
+    memset(&aerr, 0, sizeof aerr);
+    fs_status st;
+    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    if (!slash) snprintf(base, sizeof base, ".");
+    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
+    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
+        c->content_root[0] = '\0';
+        return level__fail(c, st, "%s \"%.200s\": %s", what, rel, aerr.msg);
+    }
+    if ((st = fs_io_resolve(c->content_root, base, rel, out, &aerr)))
+        return level__fail(c, st, "%s refused: %s", what, aerr.msg);
+    return FS_OK;
+}
+
 /* A mesh from a glTF file, path relative to the level file's folder. Vertices come back already
  * transformed by translate/scale/rotate_z like inline ones. */
 static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
@@ -573,21 +595,14 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
-    char path[FS_IO_PATH_MAX], base[FS_IO_PATH_MAX];
+    char path[FS_IO_PATH_MAX];
     fs_mesh_data md;
     memset(&md, 0, sizeof md);
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
     level__push_key(c, "file");
-    /* the content root: relative paths only, resolved from the level's folder, inside the root */
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
-    if (!slash) snprintf(base, sizeof base, ".");
-    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
-    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
-        st = level__fail(c, st, "mesh file \"%.200s\": %s", rel, aerr.msg);
-        c->content_root[0] = '\0';
-    } else if ((st = fs_io_resolve(c->content_root, base, rel, path, &aerr))) {
-        st = level__fail(c, st, "mesh file refused: %s", aerr.msg);
+    if ((st = level__asset_path(c, rel, "mesh file", path))) {
+        /* refused: the message names the rule */
     } else if ((st = fs_asset_load_gltf_in(path, c->content_root, &md, &aerr))) {
         st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", rel, aerr.msg);
     } else if ((size_t)c->w->ntris + (size_t)md.ntris > FS_MAX_TRIANGLES) {
@@ -823,8 +838,9 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
         return st;
     level__push_key(c, "position");
     st = level__check_inside(c, poly, pos, 0.0, true, "light");
-    /* a light inside an object lights nothing but that object's inside: refused. Boxes and spheres;
-     * meshes need not be closed, so they have no inside to test. */
+    /* a light inside an object lights nothing but that object's inside: refused. Boxes, spheres, and
+     * closed meshes (every edge shared by an even number of triangles: ray parity is then defined);
+     * an open mesh has no inside, so a light "in" it is allowed (docs/hardening.md). */
     for (int o = 0; !st && o < c->w->nobjects; o++) {
         const fs_object *ob = &c->w->objects[o];
         if (ob->polytope != poly) continue;
@@ -836,10 +852,19 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
             double d2 = 0;
             for (int k = 0; k < c->m; k++) d2 += (pos[k] - ob->center[k]) * (pos[k] - ob->center[k]);
             in = d2 < ob->radius * ob->radius;
+        } else if (ob->kind == FS_OBJ_MESH) {
+            in = true;
+            for (int k = 0; k < 3; k++) in = in && pos[k] > ob->bmin[k] && pos[k] < ob->bmax[k];
+            const fs_tri *tris = c->w->tris + ob->first_tri;
+            /* parity first (linear); the closedness sort only for a light that parity puts inside */
+            bool nomem = false;
+            in = in && level_point_in_tris(tris, ob->tri_count, pos) == 1 && level_tris_closed(tris, ob->tri_count, &nomem);
+            if (nomem) st = level__fail(c, FS_ERR_NOMEM, "out of memory checking the light against mesh \"%s\"", ob->name);
         }
-        if (in)
+        if (in && !st)
             st = level__fail(c, FS_ERR_GEOMETRY, "the light at (%g, %g, %g) is inside %s object \"%s\"", pos[0], pos[1],
-                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : "sphere", ob->name);
+                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : ob->kind == FS_OBJ_SPHERE ? "sphere" : "closed mesh",
+                             ob->name);
     }
     level__pop(c);
     if (st) return st;
@@ -909,22 +934,26 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
         for (int f = 0; f < p->nfacets; f++)
             if (p->facets[f].normal[2] > -0.5) open |= 1u << f;
     }
-    char path[1100];
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
+    /* like a mesh file: relative to the level's folder, inside the content root; the world keeps the
+     * canonical path (maps named twice are read once; the saver writes it relative to its output) */
+    char path[FS_IO_PATH_MAX];
+    int idx = -1;
     if (!st) {
-        if (rel[0] == '/' || !slash) snprintf(path, sizeof path, "%s", rel);
-        else snprintf(path, sizeof path, "%.*s/%s", (int)(slash - c->file), c->file, rel);
-    }
-    int idx = st ? -1 : fs_world_find_sky(c->w, path);
-    if (!st && idx < 0) {
-        int sw = 0, sh = 0;
-        float *rgb = NULL;
-        fs_error xerr;
-        memset(&xerr, 0, sizeof xerr);
         level__push_key(c, "file");
-        st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
-        if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", path, xerr.msg);
-        else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        st = level__asset_path(c, rel, "sky map", path);
+        if (!st && strlen(path) >= sizeof c->w->skies[0].path)
+            st = level__fail(c, FS_ERR_LIMIT, "sky map \"%.200s\": its canonical path has %zu bytes, over %zu", rel,
+                             strlen(path), sizeof c->w->skies[0].path - 1);
+        if (!st) idx = fs_world_find_sky(c->w, path);
+        if (!st && idx < 0) {
+            int sw = 0, sh = 0;
+            float *rgb = NULL;
+            fs_error xerr;
+            memset(&xerr, 0, sizeof xerr);
+            st = fs_exr_read_rgb(path, &sw, &sh, &rgb, &xerr);
+            if (st) st = level__fail(c, st, "cannot load the sky map \"%s\": %s", rel, xerr.msg);
+            else if ((st = fs_world_add_sky(c->w, path, sw, sh, rgb, &idx, c->err))) st = level__wrap(c, st);
+        }
         level__pop(c);
     }
     if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
@@ -1473,6 +1502,11 @@ fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world *
     if (out) *out = NULL;
     snprintf(err->file, sizeof err->file, "%s", path ? path : "");
     if (!path) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load: path is NULL");
+    if (content_dir) {   /* a content root that is no folder is an error before the level is read */
+        char root[FS_IO_PATH_MAX];
+        fs_status rs = fs_io_content_root(path, content_dir, root, err);
+        if (rs) { snprintf(err->file, sizeof err->file, "%s", path); return rs; }
+    }
     /* a regular file (not /dev/zero, not a FIFO), its size checked before a byte is read */
     char *buf = NULL;
     size_t len = 0;

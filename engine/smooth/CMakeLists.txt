@@ -3,4 +3,4 @@
 add_library(fs_smooth STATIC smooth_manifold.c smooth_trace.c smooth_load.c)
 fs_public_headers(fs_smooth)
 fs_private_headers(fs_smooth level)
-target_link_libraries(fs_smooth PUBLIC fs_world fs_image fs_math PRIVATE fs_level PkgConfig::JANSSON Threads::Threads m)
+target_link_libraries(fs_smooth PUBLIC fs_world fs_image fs_math PRIVATE fs_level fs_io PkgConfig::JANSSON Threads::Threads m)

@@ -54,7 +54,7 @@ void play_guides_path(const char *level, char *path, size_t n)
 fs_status play_level_load(const play_opts *o, double radius, play_level *out, fs_error *err)
 {
     memset(out, 0, sizeof *out);
-    fs_status st = fs_level_load(o->level, &out->w, err);
+    fs_status st = fs_level_load_in(o->level, o->content, &out->w, err);
     if (st) return st;
     if ((st = fs_nav_collision_create(out->w, radius, &out->coll, err))) return st;
     play_guides_path(o->level, out->guides_path, sizeof out->guides_path);

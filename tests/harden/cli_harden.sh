@@ -47,6 +47,19 @@ expect 0 "$T/ro.png" -- "$FS" render "$L" -o "$T/ro.png" -q --size 16x9 --force
 R=$CONTENT/levels/red_blue.json
 expect 2 "not inside room" -- "$FS" path "$R" --from red:100,1,1 --to red:1,1,1 --quiet
 expect 2 "ROOM:x,y,z" -- "$FS" path "$R" --from red:nan,1,1 --to red:1,1,1 --quiet
+expect 2 "FS_NAV_GRAPH_MAX_NODES" -- "$FS" path "$R" --from red:1,1,1 --to red:2,2,1 --cell 1e-6 --quiet
+# concat: a 60 KB chain of 512 boxes is refused before its dense system is allocated
+python3 - "$T/chain.json" <<'PY'
+import json, sys
+K = 512
+lvl = {"format": "foldspace-level/1", "manifold_dim": 3, "materials": {"m": {"diffuse": [0.5, 0.5, 0.5]}},
+       "polytopes": [{"name": "b%d" % i, "box": [2, 2, 2], "material": "m"} for i in range(K)],
+       "doors": [{"a": {"polytope": "b%d" % i, "facet": 1}, "b": {"polytope": "b%d" % (i + 1), "facet": 0}} for i in range(K - 1)],
+       "camera": {"polytope": "b0", "position": [1, 1, 1], "look_at": [2, 1.2, 1.1]}}
+open(sys.argv[1], "w").write(json.dumps(lvl))
+PY
+expect 1 "FS_CONCAT_MAX_SYSTEM_BYTES" -- "$FS" concat "$T/chain.json" -o "$T/chain_out.json" --quiet
+[ ! -e "$T/chain_out.json" ] || { echo "FAIL: concat wrote a refused level"; fails=$((fails+1)); }
 # play: the script reproductions and the tick rate
 printf 'foldspace-input/1 60\n0 0 0 0 0 0\n1 0 0 0 0 0 x2147483647\n' > "$T/s.txt"
 expect 2 "FS_NAV_SCRIPT_MAX_TICKS" -- "$FS" play "$R" --headless --replay "$T/s.txt"
@@ -78,6 +91,34 @@ no_echo "root:x:" "$FS" validate "$T/lv/secret.json"
 # --content narrows the root: the shipped mesh level is refused inside a root that lacks its meshes
 expect 1 "outside the content root" -- "$FS" validate --content "$CONTENT/levels" "$CONTENT/levels/pillared.json"
 expect 0 "ok" -- "$FS" validate --content "$CONTENT" "$CONTENT/levels/pillared.json"
+
+
+# --content DIR on every command that reads a level: a root without the level's sky maps refuses them
+# (seasons.json names ../skies/*.exr), a root that is no folder is refused before the level is read
+S=$CONTENT/levels/seasons.json
+expect 1 "sky map refused" -- "$FS" validate --content "$CONTENT/levels" "$S"
+expect 0 "ok" -- "$FS" validate --content "$CONTENT" "$S"
+expect 1 "outside the content root" -- "$FS" render "$S" --content "$CONTENT/levels" -o "$T/c.png" -q
+expect 1 "outside the content root" -- "$FS" bench "$S" --content "$CONTENT/levels" --frames 1 --ref-frames 0
+expect 2 "outside the content root" -- "$FS" path "$S" --content "$CONTENT/levels" --from a:1,1,1 --to a:1,1,1 --quiet
+expect 2 "outside the content root" -- "$FS" play "$S" --content "$CONTENT/levels" --headless --max-frames 1 --quiet
+expect 1 "outside the content root" -- "$FS" concat "$S" --content "$CONTENT/levels" -o "$T/c.json" --quiet
+for cmd in validate render bench path play concat; do
+  case $cmd in
+    validate) args=() ;;
+    render) args=(-o "$T/c.png" -q) ;;
+    bench) args=(--frames 1 --ref-frames 0) ;;
+    path) args=(--from red:1,1,1 --to red:1,1,1 --quiet) ;;
+    play) args=(--headless --max-frames 1 --quiet) ;;
+    concat) args=(-o "$T/c.json" --quiet) ;;
+  esac
+  out=$("$FS" $cmd "$R" --content "$T/no_such_root" "${args[@]}" 2>&1); rc=$?
+  if [ "$rc" = 0 ] || ! grep -qF 'content root' <<<"$out"; then
+    echo "FAIL: $cmd --content missing folder -> rc $rc: $(head -2 <<<"$out")"; fails=$((fails+1))
+  else echo "ok: $cmd --content $T/no_such_root refused"; fi
+done
+expect 0 "cost 1.41421" -- "$FS" path "$R" --content "$CONTENT" --from red:1,1,1 --to red:2,2,1
+[ ! -e "$T/c.png" ] && [ ! -e "$T/c.json" ] || { echo "FAIL: a refused command wrote its output"; fails=$((fails+1)); }
 
 echo "$fails failure(s)"
 [ "$fails" = 0 ]
