@@ -38,7 +38,7 @@ set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
 
 # One folder per subsystem; each builds a static library fs_<name>.
-foreach(sub base io math world image asset plot level ref gpu light concat nav smooth)
+foreach(sub base io math world image asset plot level import ref gpu light concat nav smooth)
   add_subdirectory(engine/${sub})
 endforeach()
 add_subdirectory(shaders)

@@ -8,7 +8,7 @@
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 
-set(FS_INSTALL_SUBS base io math world image asset plot level ref light gpu concat nav)
+set(FS_INSTALL_SUBS base io math world image asset plot level import ref light gpu concat nav)
 set(FS_INSTALL_OBJECTS "")
 set(FS_INSTALL_HEADERS "")
 foreach(sub ${FS_INSTALL_SUBS})

@@ -10,7 +10,8 @@
     X(bench, "time the GPU tracer and the CPU reference on a level")                               \
     X(concat, "compute the polytopes' poses in R^n (paper Section 5)")                              \
     X(path, "plan a path between two points with A* or Dijkstra")                                   \
-    X(play, "walk through a level in a window (or replay an input script headless)")
+    X(play, "walk through a level in a window (or replay an input script headless)")              \
+    X(import, "make a level from a glTF scene (rooms, doors, objects, lights by node names)")
 
 #define FS_DECLARE_COMMAND(name, help) int fs_cmd_##name(int argc, char **argv);
 FS_COMMAND_LIST(FS_DECLARE_COMMAND)

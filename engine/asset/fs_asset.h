@@ -49,6 +49,81 @@ void fs_mesh_data_free(fs_mesh_data *m);
 /* Axis-aligned bounds of the vertices (lo = hi = 0 for an empty mesh). */
 void fs_mesh_data_bounds(const fs_mesh_data *m, double lo[3], double hi[3]);
 
+
+/* ---- glTF scenes, node by node, for `foldspace import` (asset_scene.cpp) ----
+ * Unlike fs_asset_load_gltf, which flattens a file into one triangle soup, this keeps what a level
+ * importer needs: every node of the default scene with its name, parent, composed transform and
+ * extras, its mesh primitives (positions with the node's transform applied, TEXCOORD_0, material),
+ * cameras, KHR_lights_punctual lights, materials and images (the encoded bytes, not decoded).
+ * Coordinates stay in the glTF frame (+Y up); the importer converts. Ownership: fs_scene_free. */
+typedef struct fs_scene_prim {
+    int node;                  /* index into fs_scene.nodes */
+    int material;              /* index into fs_scene.materials, -1: none */
+    int nverts;
+    double (*pos)[3];          /* scene frame: the node's composed transform applied */
+    float (*uv)[2];            /* TEXCOORD_0, NULL when the primitive has none */
+    int ntris;
+    int (*tris)[3];            /* indices into pos, the file's winding */
+} fs_scene_prim;
+
+typedef struct fs_scene_node {
+    char name[128];            /* "" when unnamed (cut at 127 bytes) */
+    int gltf_index;            /* its index in the file's "nodes" (for $.nodes[i] in messages) */
+    int parent;                /* index into fs_scene.nodes, -1 for a root of the scene */
+    double xform[4][4];        /* composed transform, row-major: x' = xform[0..2][0..2] x + xform[0..2][3] */
+    int first_prim, nprims;    /* its mesh's primitives in fs_scene.prims */
+    int gltf_mesh;             /* the file's mesh index, -1 */
+    int camera;                /* the file's camera index, -1 */
+    bool camera_perspective;   /* false: orthographic */
+    double camera_yfov_deg;
+    int light;                 /* index into fs_scene.lights, -1 */
+    bool has_turn, has_mirror; /* from extras {"turn": degrees, "mirror": bool} */
+    double turn;
+    bool mirror;
+} fs_scene_node;
+
+typedef struct fs_scene_material {
+    char name[64];
+    float base_color[4];       /* baseColorFactor, linear RGBA */
+    float metallic, roughness; /* factors */
+    float emissive[3];
+    bool alpha_blend;          /* alphaMode BLEND */
+    int base_texture_image;    /* index into fs_scene.images, -1: no base-colour texture */
+    bool base_texture_clamp;   /* the sampler clamps (CLAMP_TO_EDGE) in both directions; else repeat */
+    int base_texcoord;         /* the TEXCOORD set the texture uses */
+} fs_scene_material;
+
+typedef struct fs_scene_light {
+    char name[64];
+    char type[16];             /* "point", "spot", "directional" */
+    float color[3];
+    float intensity;           /* candela for point and spot lights */
+    float range;               /* 0: infinite */
+} fs_scene_light;
+
+typedef struct fs_scene_image {
+    char uri[1024];            /* as written in the file ("" when embedded in a bufferView) */
+    char mime[32];             /* "image/png", "image/jpeg" or "" */
+    unsigned char *bytes;      /* the encoded file, as is */
+    size_t len;
+} fs_scene_image;
+
+typedef struct fs_scene {
+    fs_scene_node *nodes; int nnodes;        /* the default scene's nodes, parents before children */
+    fs_scene_prim *prims; int nprims;
+    fs_scene_material *materials; int nmaterials;
+    fs_scene_light *lights; int nlights;
+    fs_scene_image *images; int nimages;
+} fs_scene;
+
+/* Load the default scene (scene 0 when none is named) of a .gltf / .glb. External buffer and image
+ * URIs resolve inside content_root (NULL: the file's folder), as for fs_asset_load_gltf_in, with its
+ * limits. Errors as fs_asset_load_gltf_in, plus FS_ERR_VALUE for extras of the wrong type
+ * ($.nodes[i].extras.turn: expected a number) and a node that is not in the default scene's trees
+ * is simply not listed. On failure *out is zeroed. */
+fs_status fs_asset_load_scene(const char *path, const char *content_root, fs_scene *out, fs_error *err);
+void fs_scene_free(fs_scene *s);
+
 #ifdef __cplusplus
 }
 #endif

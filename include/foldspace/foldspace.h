@@ -20,6 +20,7 @@
 #include "engine/image/fs_exr.h"
 #include "engine/asset/fs_asset.h"
 #include "engine/level/fs_level.h"
+#include "engine/import/fs_import.h"
 #include "engine/light/fs_light.h"
 #include "engine/ref/fs_ref.h"
 #include "engine/gpu/fs_gpu.h"
