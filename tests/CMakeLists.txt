@@ -9,7 +9,7 @@ set(FS_TEST_ENV
     "FS_CONTENT_DIR=${FS_CONTENT_DIR}"
     "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1"
     "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
-foreach(sub math world image asset plot level ref gpu light concat nav cli harden api tutorial smooth)
+foreach(sub math world image asset plot level ref gpu light concat nav cli harden api tutorial smooth import)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

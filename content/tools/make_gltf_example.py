@@ -121,7 +121,10 @@ class Scene:
 
     def light(self, node, color, intensity, kind="point"):
         ext = self.doc.setdefault("extensions", {}).setdefault("KHR_lights_punctual", {"lights": []})
-        ext["lights"].append({"type": kind, "color": list(color), "intensity": intensity})
+        light = {"type": kind, "color": list(color), "intensity": intensity}
+        if kind == "spot":
+            light["spot"] = {"innerConeAngle": 0.3, "outerConeAngle": 0.6}
+        ext["lights"].append(light)
         self.doc.setdefault("extensionsUsed", ["KHR_lights_punctual"])
         self.doc["nodes"][node]["extensions"] = {"KHR_lights_punctual": {"light": len(ext["lights"]) - 1}}
 
@@ -168,11 +171,6 @@ def box(lo, hi):
     return pts, tris, uvs
 
 
-def box_faces(lo, hi, faces):
-    pts, tris, _ = box(lo, hi)
-    return pts[4 * faces[0]:4 * faces[0] + 4] if False else None
-
-
 def box_prims(lo, hi, floor_mat, wall_mat):
     """a room box as two primitives: the floor (-z) and the other five faces"""
     pts, tris, _ = box(lo, hi)
@@ -215,7 +213,7 @@ def example(bad=None):
     green = s.material("green plaster", (0.4, 0.7, 0.4), roughness=0.9)
     crate = s.material("crate", (1.0, 1.0, 1.0), roughness=0.7,
                        texture=None if bad == "no_texture" else s.texture(png(32, 32, crate_texture)))
-    gold = s.material("gold", (1.0, 0.78, 0.34), metallic=1.0, roughness=0.3)
+    gold = s.material("gold", (1.0, 0.78, 0.34), metallic=0.5, roughness=0.3)
 
     hall_lo, hall_hi = (0, 0, 0), (4, 4, 3)
     if bad == "nonconvex":   # an L-shaped hall: a box with a notch
@@ -241,20 +239,25 @@ def example(bad=None):
     s.node("ornament", parent=gallery, mesh=s.mesh("ornament", [(op, ot, gold, None)]), translation=(2.0, 2.5, 1.0))
 
     # the arch: hall +x (x = 4) to gallery -x (x = 6), two quads of one name
-    s.node("door.arch.a", mesh=s.mesh("arch.a", [quad((4, 1, 0), (4, 3, 0), (4, 3, 2.2), (4, 1, 2.2))]))
+    arch_a = quad((4, 1, 0), (4, 3, 0), (4, 3, 2.2 if bad not in ("needs_mirror", "mirror_named") else 1.5), (4, 1, 2.2))
+    s.node("door.arch.a", mesh=s.mesh("arch.a", [arch_a]))
     arch_b = quad((6, 1, 0), (6, 3, 0), (6, 3, 2.2), (6, 1, 2.2)) if bad != "door_off_face" else \
         quad((6.3, 1, 0), (6.3, 3, 0), (6.3, 3, 2.2), (6.3, 1, 2.2))
     if bad == "noncongruent":
         arch_b = quad((6, 1, 0), (6, 3.5, 0), (6, 3.5, 2.2), (6, 1, 2.2))
+    if bad in ("needs_mirror", "mirror_named"):   # a slanted top: the b quad is the mirror image of the a quad
+        arch_b = quad((6, 1, 0), (6, 3, 0), (6, 3, 2.2), (6, 1, 1.5))
     if bad != "unpaired":
-        s.node("door.arch.b", mesh=s.mesh("arch.b", [arch_b]))
+        s.node("door.arch.b" if bad != "mirror_named" else "door.arch.turn180.mirror.b", mesh=s.mesh("arch.b", [arch_b]))
     # the loop: the gallery's +x wall back into its own -y wall, turned 90 degrees (square 2 x 2 quads);
     # its quads are children of the gallery node (Blender parenting), in the gallery's own coordinates
     loop_name = "door.loop.turn90.a" if bad != "bad_turn" else "door.loop.turn45.a"
     if bad == "unknown_token":
         loop_name = "door.loop.trun90.a"
-    s.node(loop_name, parent=gallery, mesh=s.mesh("loop.a", [quad((4, 1, 0.4), (4, 3, 0.4), (4, 3, 2.4), (4, 1, 2.4))]))
-    s.node("door.loop.b", parent=gallery, mesh=s.mesh("loop.b", [quad((1, 0, 0.4), (3, 0, 0.4), (3, 0, 2.4), (1, 0, 2.4))]))
+    if bad != "posable":
+        s.node(loop_name, parent=gallery, mesh=s.mesh("loop.a", [quad((4, 1, 0.4), (4, 3, 0.4), (4, 3, 2.4), (4, 1, 2.4))]))
+    if bad != "posable":
+        s.node("door.loop.b", parent=gallery, mesh=s.mesh("loop.b", [quad((1, 0, 0.4), (3, 0, 0.4), (3, 0, 2.4), (1, 0, 2.4))]))
     # the nook's door: one quad on the wall the hall and the nook share
     s.node("door.nook", mesh=s.mesh("nook door", [quad((1, 0, 0), (3, 0, 0), (3, 0, 2.2), (1, 0, 2.2))]))
 
@@ -262,7 +265,7 @@ def example(bad=None):
     s.light(lamp, (1.0, 0.9, 0.75), 6.0, "spot" if bad == "spot_light" else "point")
     glow = s.node("glow", parent=gallery, translation=(2.0, 1.0, 2.6))
     s.light(glow, (0.8, 0.85, 1.0), 5.0)
-    cam = s.node("camera", translation=(0.6, 1.6, 1.5), rotation=CAMERA_PLUS_X)
+    cam = s.node("camera", translation=(0.6, 1.7, 1.5), rotation=CAMERA_PLUS_X)
     s.camera(cam, 60.0)
     if bad == "unknown_prefix":
         s.node("wall.extra", mesh=s.mesh("extra", [quad((0, 5, 0), (1, 5, 0), (1, 5, 1), (0, 5, 1))]))
@@ -272,7 +275,7 @@ def example(bad=None):
 
 
 # The bad-input table: file -> the defect (tests/import/CMakeLists.txt lists what each error must say).
-BAD = ["nonconvex", "door_off_face", "unpaired", "noncongruent", "bad_turn", "unknown_token", "unknown_prefix",
+BAD = ["nonconvex", "door_off_face", "unpaired", "noncongruent", "needs_mirror", "bad_turn", "unknown_token", "unknown_prefix",
        "spot_light", "camera_outside"]
 
 
@@ -286,8 +289,11 @@ def write(path, data):
 def main():
     write(os.path.join(ROOT, "content", "gltf", "example.glb"), example().glb())
     for b in BAD:
-        write(os.path.join(ROOT, "tests", "import", "bad", b + ".gltf"), example(bad=b if b != "nonconvex" else b).gltf()
-              if b != "unpaired" else example(bad=b).gltf())
+        write(os.path.join(ROOT, "tests", "import", "bad", b + ".gltf"), example(bad=b).gltf())
+    # without the self-door (which no rigid embedding allows), for the CPU reference after `foldspace concat`
+    write(os.path.join(ROOT, "tests", "import", "posable.gltf"), example(bad="posable").gltf())
+    # the needs_mirror scene with the turn and mirror its error asks for, in the door's name
+    write(os.path.join(ROOT, "tests", "import", "mirror_named.gltf"), example(bad="mirror_named").gltf())
 
 
 if __name__ == "__main__":

@@ -224,6 +224,19 @@ template <class T> T *c_array(const std::vector<T> &v)
     return p;
 }
 
+/* A float32 as the shortest decimal that reads back to it: 2.4f is 2.4, not 2.4000000953674316, so
+ * what a modeller typed survives into the level (and door corners typed alike stay alike). */
+double shortest(float f)
+{
+    char buf[32];
+    for (int prec = 6; prec <= 9; prec++) {
+        std::snprintf(buf, sizeof buf, "%.*g", prec, (double)f);
+        double d = std::strtod(buf, nullptr);
+        if ((float)d == f) return d;
+    }
+    return (double)f;
+}
+
 struct loaded_prim {
     int node, material;
     std::vector<double> pos;
@@ -259,7 +272,7 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
             if (pv.data) std::memcpy(f, pv.data + i * pv.stride, sizeof f);
             if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(f[2]))
                 sfail(FS_ERR_VALUE, pp + ".attributes.POSITION", "vertex %zu is not finite", i);
-            glm::dvec4 q = xf * glm::dvec4(f[0], f[1], f[2], 1.0);
+            glm::dvec4 q = xf * glm::dvec4(shortest(f[0]), shortest(f[1]), shortest(f[2]), 1.0);
             lp.pos.insert(lp.pos.end(), {q.x, q.y, q.z});
         }
         auto ut = p.attributes.find("TEXCOORD_0");

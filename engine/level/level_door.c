@@ -112,7 +112,9 @@ void level_door_describe(const level_door_gluing *g_in, int n, int which, char *
             if (g[i].mirror != (pass == 1)) continue;
             if (len + 1 >= size) return;
             len += (size_t)snprintf(out + len, size - len, "%s%s%.10g",
-                                    first ? (len ? "; \"mirror\": true with turn " : "turn ") : ", ", "",
+                                    first ? (pass == 0 ? "turn " : len ? "; \"mirror\": true with turn "
+                                                                       : "\"mirror\": true with turn ")
+                                          : ", ", "",
                                     g[i].turn);
             first = false;
         }
