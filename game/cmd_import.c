@@ -40,7 +40,7 @@ static void import__error(const char *what, const fs_error *err) {
 
 int fs_cmd_import(int argc, char **argv) {
     const char *in = NULL, *out = NULL;
-    fs_import_options opt = {NULL, false};
+    fs_import_options opt = {NULL, false, NULL, false};
     bool force = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -63,10 +63,16 @@ int fs_cmd_import(int argc, char **argv) {
     memset(&err, 0, sizeof err);
     /* before any work: the output can be written */
     if (fs_io_check_output(out, force, &err) != FS_OK) { import__error("refusing the output", &err); return 1; }
+    opt.level_path = out;
+    opt.force = force;
     fs_world *w = NULL;
     if (fs_import_scene(in, &opt, &w, &err) != FS_OK) { import__error("cannot import the scene", &err); return 1; }
     int rc = 0;
-    if (fs_level_save(w, out, &err) != FS_OK) { import__error("cannot write the level", &err); rc = 1; }
+    if (fs_level_save(w, out, &err) != FS_OK) {
+        import__error("cannot write the level", &err);
+        fs_import_remove_textures(w);
+        rc = 1;
+    }
     else {
         char sum[256];
         fs_level_summary(w, sum, sizeof sum);

@@ -21,10 +21,17 @@ typedef struct fs_import_options {
     const char *content_dir;   /* --content DIR: where buffer and image URIs may resolve; NULL: the
                                   marker rule of fs_io_content_root from the scene's folder */
     bool no_textures;          /* import base-colour textures as their factor alone */
+    const char *level_path;    /* where the level will be written: each base-colour texture is written
+                                  beside it as LEVELSTEM.IMAGE.png (or .jpg), its bytes as the scene holds
+                                  them; NULL: a textured scene is refused unless no_textures */
+    bool force;                /* those texture files may replace read-only files */
 } fs_import_options;
 
 /* Convert the glTF scene at `path` (.gltf or .glb) into a finalized world (*out; fs_world_destroy).
  * opt may be NULL (defaults). On error *out is NULL and err says which node and why. */
 fs_status fs_import_scene(const char *path, const fs_import_options *opt, fs_world **out, fs_error *err);
+/* Remove the texture files an import wrote for world w (every texture of an imported world is one):
+ * when the level itself cannot be written, nothing of the import is left behind. */
+void fs_import_remove_textures(const fs_world *w);
 
 #endif

@@ -8,8 +8,14 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include <errno.h>
+#include <fcntl.h>
+#include <unistd.h>
+
 #include "fs_asset.h"
+#include "fs_image.h"
 #include "fs_import.h"
+#include "fs_io.h"
 #include "fs_level.h"
 #include "level_door.h"   /* turn / mirror -> vertex map, with the loader's own messages (engine/level) */
 
@@ -42,6 +48,9 @@ typedef struct imp {
     int default_mat;
     imp_room *rooms;
     int nrooms;
+    const char *level_path;  /* where the level goes: textures are written beside it */
+    bool force;
+    int *tex_of;         /* per glTF image x wrap (2 i + clamp): world texture, -1 not made yet */
 } imp;
 
 /* ---------------------------------------------------------------- errors */
@@ -181,6 +190,113 @@ static int imp__hull(const double (*pts)[3], const int *ids, int n, const double
     return k;
 }
 
+/* ---------------------------------------------------------------- textures */
+
+#ifdef FS_TEX_MAX_LEVELS   /* the world model holds textures (engine/world/fs_texture.c) */
+#define IMP_HAS_TEXTURES 1
+/* Write bytes to path: a temporary file in the same folder, then rename (as the level saver does). */
+static fs_status imp__write_file(imp *c, const char *path, const unsigned char *bytes, size_t len) {
+    char tmp[FS_IO_PATH_MAX + 16];
+    snprintf(tmp, sizeof tmp, "%s.tmp.XXXXXX", path);
+    int fd = mkstemp(tmp);
+    if (fd < 0) return fs_error_set(c->err, FS_ERR_IO, "cannot create a temporary file beside %s: %s", path, strerror(errno));
+    fs_status st = FS_OK;
+    size_t done = 0;
+    while (done < len && !st) {
+        ssize_t k = write(fd, bytes + done, len - done);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) st = fs_error_set(c->err, FS_ERR_IO, "cannot write %s: %s", tmp, strerror(errno));
+        else done += (size_t)k;
+    }
+    if (!st && fchmod(fd, 0644) != 0) st = fs_error_set(c->err, FS_ERR_IO, "cannot chmod %s: %s", tmp, strerror(errno));
+    if (!st && fsync(fd) != 0) st = fs_error_set(c->err, FS_ERR_IO, "cannot sync %s: %s", tmp, strerror(errno));
+    if (close(fd) != 0 && !st) st = fs_error_set(c->err, FS_ERR_IO, "cannot close %s: %s", tmp, strerror(errno));
+    if (!st && rename(tmp, path) != 0) st = fs_error_set(c->err, FS_ERR_IO, "cannot rename %s: %s", tmp, strerror(errno));
+    if (st) unlink(tmp);
+    return st;
+}
+
+/* The texture of glTF image gi: its bytes (embedded or read through the content root) copied as they
+ * are beside the level as LEVELSTEM.IMAGE.png (or .jpg), then read as every level texture is. */
+static fs_status imp__texture(imp *c, int node, int mat, int *out) {
+    const fs_scene_material *sm = &c->s->materials[mat];
+    int gi = sm->base_texture_image, key = 2 * gi + (sm->base_texture_clamp ? 1 : 0);
+    if (c->tex_of[key] >= 0) { *out = c->tex_of[key]; return FS_OK; }
+    const fs_scene_image *im = &c->s->images[gi];
+    char jp[64];
+    snprintf(jp, sizeof jp, "$.images[%d]", gi);
+    const char *ext = NULL;
+    if (im->len >= 8 && memcmp(im->bytes, "\x89PNG\r\n\x1a\n", 8) == 0) ext = "png";
+    else if (im->len >= 3 && im->bytes[0] == 0xFF && im->bytes[1] == 0xD8 && im->bytes[2] == 0xFF) ext = "jpg";
+    if (!ext) {
+        char msg[300];
+        snprintf(msg, sizeof msg, "image %d (the base-colour texture of material \"%.60s\"): expected a PNG or JPEG, "
+                 "found %zu bytes of neither", gi, sm->name, im->len);
+        return imp__set(c, jp, FS_ERR_VALUE, msg);
+    }
+    if (!c->level_path)
+        return imp__set(c, jp, FS_ERR_INTERNAL, "textures are written beside the level: no level path was given");
+    /* beside the level: "out/level.json" -> "out/level.3.png" */
+    char path[FS_IO_PATH_MAX];
+    const char *slash = strrchr(c->level_path, '/'), *dot = strrchr(c->level_path, '.');
+    size_t stem = dot && (!slash || dot > slash) ? (size_t)(dot - c->level_path) : strlen(c->level_path);
+    if (stem + 32 >= sizeof path) return imp__set(c, jp, FS_ERR_LIMIT, "the level path is too long for its textures");
+    snprintf(path, sizeof path, "%.*s.%d.%s", (int)stem, c->level_path, gi, ext);
+    fs_status st = fs_io_check_output(path, c->force, c->err);
+    if (!st) st = imp__write_file(c, path, im->bytes, im->len);
+    if (st) {
+        char inner[768];
+        snprintf(inner, sizeof inner, "%s", c->err->msg);
+        char msg[900];
+        snprintf(msg, sizeof msg, "the texture of material \"%.60s\": %s", sm->name, inner);
+        return imp__set(c, jp, st, msg);
+    }
+    int tw = 0, th = 0;
+    float *rgb = NULL;
+    fs_error xe;
+    st = fs_image_read_texture(path, FS_IMAGE_TEXTURE_MAX_BYTES, FS_TEX_MAX_SIDE, FS_TEX_MAX_PIXELS, &tw, &th, &rgb, &xe);
+    if (!st) st = fs_world_add_texture(c->w, path, sm->base_texture_clamp ? FS_TEX_CLAMP : FS_TEX_REPEAT, tw, th, rgb,
+                                       &c->tex_of[key], &xe);
+    if (st) {
+        unlink(path);
+        char msg[900];
+        snprintf(msg, sizeof msg, "image %d (the texture of material \"%.60s\"): %s", gi, sm->name, xe.msg);
+        return imp__set(c, jp, st, msg);
+    }
+    (void)node;
+    *out = c->tex_of[key];
+    return FS_OK;
+}
+
+/* The texture frame of a wall from one of its triangles' (point, uv) pairs: uv(x) = ((x - o).a, (x - o).b)
+ * with a, b in the facet plane, written as the level's facet_uv: u = a / |a|^2, v = b / |b|^2. */
+static bool imp__frame(const double p[3][3], const double uv[3][2], double o[3], double u[3], double v[3]) {
+    double e1[3], e2[3];
+    v3sub(p[1], p[0], e1);
+    v3sub(p[2], p[0], e2);
+    double g11 = v3dot(e1, e1), g12 = v3dot(e1, e2), g22 = v3dot(e2, e2), det = g11 * g22 - g12 * g12;
+    if (!(fabs(det) > 1e-18)) return false;
+    double ab[2][3];
+    for (int c2 = 0; c2 < 2; c2++) {
+        double d1 = uv[1][c2] - uv[0][c2], d2 = uv[2][c2] - uv[0][c2];
+        double al = (d1 * g22 - d2 * g12) / det, be = (d2 * g11 - d1 * g12) / det;
+        for (int k = 0; k < 3; k++) ab[c2][k] = al * e1[k] + be * e2[k];
+    }
+    double h11 = v3dot(ab[0], ab[0]), h12 = v3dot(ab[0], ab[1]), h22 = v3dot(ab[1], ab[1]), hd = h11 * h22 - h12 * h12;
+    if (!(h11 > 0 && h22 > 0 && fabs(hd) > 1e-18 * h11 * h22)) return false;
+    /* o = p0 - w with w.a = uv0.x, w.b = uv0.y, w in the plane of a and b */
+    double ga = (uv[0][0] * h22 - uv[0][1] * h12) / hd, gb = (uv[0][1] * h11 - uv[0][0] * h12) / hd;
+    for (int k = 0; k < 3; k++) {
+        o[k] = p[0][k] - (ga * ab[0][k] + gb * ab[1][k]);
+        u[k] = ab[0][k] / h11;
+        v[k] = ab[1][k] / h22;
+    }
+    return true;
+}
+#else
+#define IMP_HAS_TEXTURES 0
+#endif
+
 /* ---------------------------------------------------------------- materials */
 
 /* The documented rule (docs/import.md): glTF metallic-roughness -> the engine's Phong terms. */
@@ -217,7 +333,21 @@ static fs_status imp__material(imp *c, int node, int gi, int *out) {
     }
     if (c->mat_of[gi] >= 0) { *out = c->mat_of[gi]; return FS_OK; }
     const fs_scene_material *sm = &c->s->materials[gi];
+    int tex = -1;
+#if IMP_HAS_TEXTURES
     if (sm->base_texture_image >= 0 && !c->no_textures) {
+        if (sm->base_texcoord != 0) {
+            char jp[80], msg[300];
+            snprintf(jp, sizeof jp, "$.materials[%d].pbrMetallicRoughness.baseColorTexture.texCoord", gi);
+            snprintf(msg, sizeof msg, "material \"%.60s\": texCoord %d, expected 0 (TEXCOORD_0 is the one read)",
+                     sm->name, sm->base_texcoord);
+            return imp__set(c, jp, FS_ERR_VALUE, msg);
+        }
+        fs_status tst = imp__texture(c, node, gi, &tex);
+        if (tst) return tst;
+    }
+#endif
+    if (sm->base_texture_image >= 0 && !c->no_textures && !IMP_HAS_TEXTURES) {
         char jp[64], msg[700];
         snprintf(jp, sizeof jp, "$.materials[%d].pbrMetallicRoughness.baseColorTexture", gi);
         snprintf(msg, sizeof msg, "material \"%.60s\" (used by node \"%.60s\") has a base-colour texture, which this "
@@ -231,6 +361,10 @@ static fs_status imp__material(imp *c, int node, int gi, int *out) {
     else snprintf(mt.name, sizeof mt.name, "material%d", gi);
     if (fs_world_find_material(c->w, mt.name) >= 0) snprintf(mt.name, sizeof mt.name, "%.50s.%d", sm->name, gi);
     imp__map_material(sm, &mt);
+#if IMP_HAS_TEXTURES
+    mt.texture = tex + 1;
+#endif
+    (void)tex;
     fs_status st = fs_world_add_material(c->w, &mt, &c->mat_of[gi], c->err);
     if (st) {
         char jp[64], msg[800];
@@ -326,7 +460,7 @@ static fs_status imp__room(imp *c, int node) {
     double tol = 1e-5 * (size > 1 ? size : 1);
     double (*pts)[3] = malloc(IMP_MAX_ROOM_POINTS * sizeof *pts);
     int *idx = malloc((size_t)(nv ? nv : 1) * sizeof *idx);
-    typedef struct { double n[3], d; int first_prim; } plane;
+    typedef struct { double n[3], d; int first_prim, first_tri; } plane;
     plane *pl = malloc(IMP_MAX_ROOM_PLANES * sizeof *pl);
     int *on = malloc(IMP_MAX_ROOM_POINTS * sizeof *on), *hull = malloc(IMP_MAX_ROOM_POINTS * sizeof *hull);
     int *fnv = malloc(IMP_MAX_ROOM_PLANES * sizeof *fnv), *fv = malloc(IMP_MAX_ROOM_PLANES * 16 * sizeof *fv);
@@ -376,6 +510,7 @@ static fs_status imp__room(imp *c, int node) {
             memcpy(pl[npl].n, nn, sizeof nn);
             pl[npl].d = d;
             pl[npl].first_prim = p;
+            pl[npl].first_tri = t;
             npl++;
         }
         base += pr->nverts;
@@ -458,6 +593,29 @@ static fs_status imp__room(imp *c, int node) {
             f = 2 * ax + (pl[q].n[ax] > 0);
         }
         P->facets[f].material = mi;
+#if IMP_HAS_TEXTURES
+        /* a textured wall: its texture frame from the first triangle's TEXCOORD_0 */
+        const fs_scene_prim *pr = &s->prims[pl[q].first_prim];
+        if (c->w->materials[mi].texture > 0 && pr->uv) {
+            double tp[3][3], tuv[3][2], o[3], u[3], v[3];
+            for (int j = 0; j < 3; j++) {
+                int vi = pr->tris[pl[q].first_tri][j];
+                imp__conv(pr->pos[vi], tp[j]);
+                v3sub(tp[j], lo, tp[j]);
+                tuv[j][0] = pr->uv[vi][0];
+                tuv[j][1] = pr->uv[vi][1];
+            }
+            if (!imp__frame((const double(*)[3])tp, (const double(*)[2])tuv, o, u, v)) {
+                st = imp__fail(c, node, FS_ERR_VALUE, "a textured face whose texture coordinates are degenerate (all "
+                               "on a line): expected TEXCOORD_0 spanning the face");
+                break;
+            }
+            if ((st = fs_world_set_facet_uv(c->w, poly, f, o, u, v, c->err))) {
+                st = imp__wrap(c, node, st, "the face's texture frame");
+                break;
+            }
+        }
+#endif
     }
     R->poly = poly;
     c->nrooms++;
@@ -534,9 +692,29 @@ static fs_status imp__object(imp *c, int node) {
         if (n->nprims > 1) snprintf(name, sizeof name, "%.55s.%d", n->name, p - n->first_prim);
         else snprintf(name, sizeof name, "%.63s", n->name);
         if (nt > 0 && !(st = imp__material(c, node, pr->material, &mi))) {
-            st = fs_world_add_mesh(c->w, R->poly, pr->nverts, (const double(*)[3])v, nt, (const int(*)[3])t, mi, name,
-                                   c->err);
-            if (st) st = imp__wrap(c, node, st, "the object's mesh");
+#if IMP_HAS_TEXTURES
+            if (c->w->materials[mi].texture > 0) {
+                double (*uv)[2] = pr->uv ? malloc((size_t)pr->nverts * sizeof *uv) : NULL;
+                if (!pr->uv)
+                    st = imp__fail(c, node, FS_ERR_VALUE, "its material \"%s\" has a base-colour texture but primitive "
+                                   "%d has no TEXCOORD_0: expected texture coordinates (UV-unwrap it)",
+                                   c->w->materials[mi].name, p - n->first_prim);
+                else if (!uv)
+                    st = imp__fail(c, node, FS_ERR_NOMEM, "out of memory");
+                else {
+                    for (int i = 0; i < pr->nverts; i++) { uv[i][0] = pr->uv[i][0]; uv[i][1] = pr->uv[i][1]; }
+                    st = fs_world_add_mesh_uv(c->w, R->poly, pr->nverts, (const double(*)[3])v, (const double(*)[2])uv,
+                                              nt, (const int(*)[3])t, mi, name, c->err);
+                    if (st) st = imp__wrap(c, node, st, "the object's mesh");
+                }
+                free(uv);
+            } else
+#endif
+            {
+                st = fs_world_add_mesh(c->w, R->poly, pr->nverts, (const double(*)[3])v, nt, (const int(*)[3])t, mi,
+                                       name, c->err);
+                if (st) st = imp__wrap(c, node, st, "the object's mesh");
+            }
         }
         free(v);
         free(t);
@@ -954,10 +1132,14 @@ fs_status fs_import_scene(const char *path, const fs_import_options *opt, fs_wor
     c.room_of = calloc((size_t)s.nnodes + 1, sizeof *c.room_of);
     c.mat_of = malloc(((size_t)s.nmaterials + 1) * sizeof *c.mat_of);
     c.rooms = calloc((size_t)s.nnodes + 1, sizeof *c.rooms);
-    if (!c.w || !c.kind || !c.room_of || !c.mat_of || !c.rooms) {
+    c.tex_of = malloc((2 * (size_t)s.nimages + 1) * sizeof *c.tex_of);
+    c.level_path = opt ? opt->level_path : NULL;
+    c.force = opt && opt->force;
+    if (!c.w || !c.kind || !c.room_of || !c.mat_of || !c.rooms || !c.tex_of) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory importing the scene");
     } else {
         for (int i = 0; i < s.nmaterials; i++) c.mat_of[i] = -1;
+        for (int i = 0; i < 2 * s.nimages; i++) c.tex_of[i] = -1;
         const char *base = strrchr(path, '/');
         snprintf(c.w->name, sizeof c.w->name, "imported from %.100s", base ? base + 1 : path);
         st = imp__run(&c);
@@ -966,11 +1148,21 @@ fs_status fs_import_scene(const char *path, const fs_import_options *opt, fs_wor
     free(c.room_of);
     free(c.mat_of);
     free(c.rooms);
+    free(c.tex_of);
     fs_scene_free(&s);
     if (st) {
+        fs_import_remove_textures(c.w);   /* no half-written output */
         fs_world_destroy(c.w);
         return st;
     }
     *out = c.w;
     return FS_OK;
+}
+
+void fs_import_remove_textures(const fs_world *w) {
+#if IMP_HAS_TEXTURES
+    for (int i = 0; w && i < w->ntextures; i++) unlink(w->textures[i].path);
+#else
+    (void)w;
+#endif
 }

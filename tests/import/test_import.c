@@ -45,7 +45,7 @@ int main(int argc, char **argv) {
     CHECK(w == NULL);
     CHECK(strstr(err.path, "$.materials[") != NULL && strstr(err.msg, "\"crate\"") && strstr(err.msg, "--no-textures"));
 
-    fs_import_options opt = {NULL, true};
+    fs_import_options opt = {.no_textures = true};
     fs_status st = fs_import_scene(scene, &opt, &w, &err);
     if (st) {
         char line[1400];
@@ -88,9 +88,9 @@ int main(int argc, char **argv) {
     if (loop) {
         double c[3] = {4, 2, 1.4}, o[3];
         fs_door_map_point(loop, c, o);
-        CHECK_NEAR(o[0], 2, 1e-9);
-        CHECK_NEAR(o[1], 0, 1e-9);
-        CHECK_NEAR(o[2], 1.4, 1e-9);
+        CHECK_NEAR(o[0], 2, 1e-12);
+        CHECK_NEAR(o[1], 0, 1e-12);
+        CHECK_NEAR(o[2], 1.4, 1e-12);
         for (int r = 0; r < 3; r++)
             for (int k = 0; k < 3; k++) CHECK_NEAR(loop->xform[r][k], cyc[r][k], 1e-9);
         bool mirror = true;
