@@ -38,6 +38,13 @@ def png(width, height, pixel):
             chunk(b"IDAT", zlib.compress(raw, 9)) + chunk(b"IEND", b""))
 
 
+def tile_texture(i, j):
+    """terracotta tiles with light grout: 16 x 16, one tile"""
+    if i == 0 or j == 0:
+        return (225, 215, 195)
+    return (175, 85, 55) if (i + j) % 7 else (160, 75, 50)
+
+
 def crate_texture(i, j):
     """planks with a dark frame: 32 x 32"""
     if i < 3 or j < 3 or i > 28 or j > 28 or abs(i - j) < 2:
@@ -171,10 +178,13 @@ def box(lo, hi):
     return pts, tris, uvs
 
 
-def box_prims(lo, hi, floor_mat, wall_mat):
-    """a room box as two primitives: the floor (-z) and the other five faces"""
+def box_prims(lo, hi, floor_mat, wall_mat, floor_tile=None):
+    """a room box as two primitives: the floor (-z) and the other five faces; floor_tile: the floor's
+    TEXCOORD_0 repeats every floor_tile metres (u along +x, v along -y: v runs down the image)"""
     pts, tris, _ = box(lo, hi)
-    floor = ([pts[i] for i in range(16, 20)], [(t[0] - 16, t[1] - 16, t[2] - 16) for t in tris[8:10]], floor_mat, None)
+    fp = [pts[i] for i in range(16, 20)]
+    fuv = [(p[0] / floor_tile, -p[1] / floor_tile) for p in fp] if floor_tile else None
+    floor = (fp, [(t[0] - 16, t[1] - 16, t[2] - 16) for t in tris[8:10]], floor_mat, fuv)
     rest_pts = pts[:16] + pts[20:]
     rest_tris = [tuple(i if i < 16 else i - 4 for i in t) for t in tris[:8] + tris[10:]]
     return [floor, (rest_pts, rest_tris, wall_mat, None)]
@@ -209,6 +219,8 @@ def example(bad=None):
     s = Scene()
     plaster = s.material("plaster", (0.85, 0.82, 0.75), roughness=0.9)
     floor = s.material("floor", (0.55, 0.4, 0.3), roughness=0.6)
+    tiles = s.material("tiles", (1.0, 1.0, 1.0), roughness=0.6,
+                       texture=None if bad == "no_texture" else s.texture(png(16, 16, tile_texture)))
     blue = s.material("blue plaster", (0.35, 0.45, 0.8), roughness=0.9)
     green = s.material("green plaster", (0.4, 0.7, 0.4), roughness=0.9)
     crate = s.material("crate", (1.0, 1.0, 1.0), roughness=0.7,
@@ -225,7 +237,7 @@ def example(bad=None):
             tris += [(i, j, j + 6), (i, j + 6, i + 6)]
         hall = s.node("room.hall", mesh=s.mesh("hall", [(ring, tris, plaster, None)]))
     else:
-        hall = s.node("room.hall", mesh=s.mesh("hall", box_prims(hall_lo, hall_hi, floor, plaster)))
+        hall = s.node("room.hall", mesh=s.mesh("hall", box_prims(hall_lo, hall_hi, tiles, plaster, floor_tile=0.5)))
     # the gallery: a 4 x 4 x 3 box built at the origin and placed by its node
     gallery = s.node("room.gallery", mesh=s.mesh("gallery", box_prims((0, 0, 0), (4, 4, 3), floor, blue)),
                      translation=(6, 0, 0))

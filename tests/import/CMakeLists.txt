@@ -3,16 +3,23 @@
 # imported level validates, renders, plays; posed by concat it renders the same on the GPU and the CPU
 # reference; every refusal of the bad-input table says which node and why.
 set(FS_IMPORT_SCENE ${FS_CONTENT_DIR}/gltf/example.glb)
+# Until the world model holds textures (engine/world/fs_texture.c) the scenes import with --no-textures.
+if(EXISTS ${FS_ROOT}/engine/world/fs_texture.c)
+  set(FS_IMPORT_TEX "")
+else()
+  set(FS_IMPORT_TEX "--no-textures")
+endif()
 add_executable(test_import test_import.c)
-target_link_libraries(test_import PRIVATE fs_import fs_level fs_testlib m)
-add_test(NAME import_example COMMAND test_import ${FS_IMPORT_SCENE})
+target_link_libraries(test_import PRIVATE fs_import fs_asset fs_level fs_testlib m)
+file(MAKE_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/out)
+add_test(NAME import_example COMMAND test_import ${FS_IMPORT_SCENE} ${CMAKE_CURRENT_BINARY_DIR}/out)
 set_tests_properties(import_example PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 if(NOT TARGET foldspace)
   return()
 endif()
 set(FS_IMPORT_OUT ${CMAKE_CURRENT_BINARY_DIR}/out)
 add_test(NAME import_cli COMMAND ${CMAKE_COMMAND} -DFS=$<TARGET_FILE:foldspace> -DSCENE=${FS_IMPORT_SCENE}
-         -DDIR=${FS_IMPORT_OUT} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
+         -DDIR=${FS_IMPORT_OUT} "-DTEX=${FS_IMPORT_TEX}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_cli.cmake)
 set_tests_properties(import_cli PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" FIXTURES_SETUP import_example_level)
 # The Vulkan driver stack leaks one block per instance (tests/nav/CMakeLists.txt): no leak check there.
 set(FS_IMPORT_ENV ${FS_TEST_ENV})
@@ -27,8 +34,8 @@ set_tests_properties(import_render import_play PROPERTIES ENVIRONMENT "${FS_IMPO
 set_tests_properties(import_play PROPERTIES PASS_REGULAR_EXPRESSION "final: [^\n]* room gallery [^\n]* crossings 1")
 
 # the example without its self-door (no rigid embedding has one), posed in R^4 by concat, for the reference
-add_test(NAME import_posable COMMAND sh -c "\"$1\" import \"$2\" -o \"$3/posable.json\" --no-textures --force && \"$1\" concat \"$3/posable.json\" -o \"$3/posable_posed.json\""
-         sh $<TARGET_FILE:foldspace> ${CMAKE_CURRENT_SOURCE_DIR}/posable.gltf ${FS_IMPORT_OUT})
+add_test(NAME import_posable COMMAND sh -c "\"$1\" import \"$2\" -o \"$3/posable.json\" $4 --force && \"$1\" concat \"$3/posable.json\" -o \"$3/posable_posed.json\""
+         sh $<TARGET_FILE:foldspace> ${CMAKE_CURRENT_SOURCE_DIR}/posable.gltf ${FS_IMPORT_OUT} "${FS_IMPORT_TEX}")
 set_tests_properties(import_posable PROPERTIES ENVIRONMENT "${FS_TEST_ENV}" FIXTURES_SETUP import_posed_level
                      FIXTURES_REQUIRED import_example_level)
 if(TARGET fs_gpu AND TARGET fs_ref)

@@ -9,6 +9,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fs_asset.h"
 #include "fs_import.h"
 #include "fs_level.h"
 #include "fs_test.h"
@@ -40,10 +41,12 @@ int main(int argc, char **argv) {
     fs_error err;
     fs_world *w = NULL;
 
-    /* the texture is refused unless dropped on purpose, naming the material */
+#ifndef FS_TEX_MAX_LEVELS
+    /* a world model without textures: the texture is refused unless dropped on purpose, naming the material */
     CHECK_EQ_INT(fs_import_scene(scene, NULL, &w, &err), FS_ERR_VALUE);
     CHECK(w == NULL);
-    CHECK(strstr(err.path, "$.materials[") != NULL && strstr(err.msg, "\"crate\"") && strstr(err.msg, "--no-textures"));
+    CHECK(strstr(err.path, "$.materials[") != NULL && strstr(err.msg, "\"tiles\"") && strstr(err.msg, "--no-textures"));
+#endif
 
     fs_import_options opt = {.no_textures = true};
     fs_status st = fs_import_scene(scene, &opt, &w, &err);
@@ -67,7 +70,8 @@ int main(int argc, char **argv) {
     CHECK_EQ_INT(N->nverts, 6);
     CHECK_EQ_INT(N->nfacets, 5);
     /* floors and walls keep their glTF primitives' materials */
-    CHECK(strcmp(w->materials[H->facets[FS_BOX_NZ].material].name, "floor") == 0);
+    CHECK(strcmp(w->materials[H->facets[FS_BOX_NZ].material].name, "tiles") == 0);
+    CHECK(strcmp(w->materials[G->facets[FS_BOX_NZ].material].name, "floor") == 0);
     CHECK(strcmp(w->materials[H->facets[FS_BOX_PX].material].name, "plaster") == 0);
     CHECK(strcmp(w->materials[G->facets[FS_BOX_PZ].material].name, "blue plaster") == 0);
 
@@ -156,6 +160,66 @@ int main(int argc, char **argv) {
     CHECK(t1 && t3 && strcmp(t1, t3) == 0);
     printf("imported %s: %d rooms, %d doors, %d objects, %d lights; %zu bytes, the same twice and after load + save\n",
            scene, w->npolytopes, w->ndoors / 2, w->nobjects, w->nlights, t1 ? strlen(t1) : 0);
+#ifdef FS_TEX_MAX_LEVELS
+    /* with textures: the two embedded PNGs are written beside the level as they are, the crate keeps
+     * TEXCOORD_0, the hall's floor gets the frame of its uvs (u = x / 0.5, v = -y / 0.5), and the level
+     * written with them loads and saves to the same bytes */
+    if (argc > 2) {
+        char level[1024];
+        snprintf(level, sizeof level, "%s/textured.json", argv[2]);
+        fs_import_options topt = {.level_path = level, .force = true};
+        fs_world *tw = NULL, *tb = NULL;
+        st = fs_import_scene(scene, &topt, &tw, &err);
+        CHECK(st == FS_OK);
+        if (tw) {
+            CHECK_EQ_INT(tw->ntextures, 2);
+            const fs_object *tc = object_named(tw, "crate");
+            CHECK(tc && tc->has_uv && tw->materials[tc->material].texture > 0);
+            const fs_polytope *TH = &tw->polytopes[fs_world_find_polytope(tw, "hall")];
+            int fr = TH->facets[FS_BOX_NZ].uv_frame - 1;
+            CHECK(fr >= 0 && fr < tw->nfacet_uvs);
+            if (fr >= 0 && fr < tw->nfacet_uvs) {
+                const fs_facet_uv *fu = &tw->facet_uvs[fr];
+                const double wu[3] = {0.5, 0, 0}, wv[3] = {0, -0.5, 0};
+                for (int k = 0; k < 3; k++) {
+                    CHECK_NEAR(fu->origin[k], 0, 1e-12);
+                    CHECK_NEAR(fu->u[k], wu[k], 1e-12);
+                    CHECK_NEAR(fu->v[k], wv[k], 1e-12);
+                }
+            }
+            fs_scene sc;
+            CHECK(fs_asset_load_scene(scene, NULL, &sc, &err) == FS_OK);
+            for (int i = 0; i < sc.nimages; i++) {   /* the files are the embedded bytes */
+                char png[1100];
+                snprintf(png, sizeof png, "%s/textured.%d.png", argv[2], i);
+                FILE *f = fopen(png, "rb");
+                CHECK(f != NULL);
+                if (!f) continue;
+                unsigned char *buf = malloc(sc.images[i].len + 1);
+                size_t n = buf ? fread(buf, 1, sc.images[i].len + 1, f) : 0;
+                fclose(f);
+                CHECK(n == sc.images[i].len && memcmp(buf, sc.images[i].bytes, n) == 0);
+                free(buf);
+            }
+            fs_scene_free(&sc);
+            CHECK(fs_level_save(tw, level, &err) == FS_OK);
+            char *s1 = NULL, *s2 = NULL;
+            CHECK(fs_level_load(level, &tb, &err) == FS_OK);
+            if (tb) CHECK(tb->ntextures == 2 && tb->nfacet_uvs == 1);
+            /* relative file names are written against the current folder here: compare the two worlds' texts */
+            CHECK(fs_level_save_string(tw, &s1, &err) == FS_OK);
+            if (tb) CHECK(fs_level_save_string(tb, &s2, &err) == FS_OK);
+            CHECK(s1 && s2 && strcmp(s1, s2) == 0);
+            CHECK(s1 && strstr(s1, "\"uvs\"") && strstr(s1, "\"facet_uv\"") && strstr(s1, "textured.1.png"));
+            printf("textured: %d textures, %d facet frames, %zu bytes, the same after save + load\n", tw->ntextures,
+                   tw->nfacet_uvs, s1 ? strlen(s1) : 0);
+            fs_level_free_string(s1);
+            fs_level_free_string(s2);
+        }
+        fs_world_destroy(tw);
+        fs_world_destroy(tb);
+    }
+#endif
     fs_level_free_string(t1);
     fs_level_free_string(t2);
     fs_level_free_string(t3);
