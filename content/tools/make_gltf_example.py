@@ -304,6 +304,12 @@ def main():
         write(os.path.join(ROOT, "tests", "import", "bad", b + ".gltf"), example(bad=b).gltf())
     # without the self-door (which no rigid embedding allows), for the CPU reference after `foldspace concat`
     write(os.path.join(ROOT, "tests", "import", "posable.gltf"), example(bad="posable").gltf())
+    # a buffer URI outside the content root (tests/import, given by --content): refused before it is read
+    s = example()
+    doc = json.loads(s.gltf())
+    doc["buffers"][0]["uri"] = "../../../CMakeLists.txt"
+    write(os.path.join(ROOT, "tests", "import", "bad", "outside_uri.gltf"),
+          (json.dumps(doc, indent=1, sort_keys=True) + "\n").encode())
     # the needs_mirror scene with the turn and mirror its error asks for, in the door's name
     write(os.path.join(ROOT, "tests", "import", "mirror_named.gltf"), example(bad="mirror_named").gltf())
 

@@ -1118,8 +1118,12 @@ fs_status fs_import_scene(const char *path, const fs_import_options *opt, fs_wor
     memset(err, 0, sizeof *err);
     if (out) *out = NULL;
     if (!path || !out) return fs_error_set(err, FS_ERR_INTERNAL, "fs_import_scene: NULL argument");
+    /* the content root: --content, else the marker rule (fs_io.h), as for a level's mesh files */
+    char root[FS_IO_PATH_MAX];
+    fs_status st = fs_io_content_root(path, opt ? opt->content_dir : NULL, root, err);
+    if (st) return st;
     fs_scene s;
-    fs_status st = fs_asset_load_scene(path, opt ? opt->content_dir : NULL, &s, err);
+    st = fs_asset_load_scene(path, root, &s, err);
     if (st) return st;
     imp c;
     memset(&c, 0, sizeof c);

@@ -63,11 +63,13 @@ set(bad_bad_turn "node \"door.loop.b\": door \"loop\" from room \"gallery\" \\+x
 set(bad_unknown_token "node \"door.loop.trun90.a\": unknown token \"trun90\" in a door name: expected turn<degrees>")
 set(bad_unknown_prefix "node \"wall.extra\": a mesh with an unknown name prefix: expected room.<name>, door.<name> or start")
 set(bad_spot_light "node \"lamp\": a KHR_lights_punctual light of type \"spot\": expected \"point\"")
+set(bad_outside_uri "a URI is refused: asset path \"../../../CMakeLists.txt\" leads to \"[^\"]*/CMakeLists.txt\", outside the content root \"[^\"]*/tests/import\"")
+set(content_outside_uri ${CMAKE_CURRENT_SOURCE_DIR})
 set(bad_camera_outside "node \"camera\": the player start at \\(5, 2, 1.5\\) [^\n]*is inside no room")
 foreach(b nonconvex door_off_face unpaired noncongruent needs_mirror bad_turn unknown_token unknown_prefix spot_light
-          camera_outside)
+          camera_outside outside_uri)
   add_test(NAME import_bad_${b} COMMAND ${CMAKE_COMMAND} -DFS=$<TARGET_FILE:foldspace>
            -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/bad/${b}.gltf -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_${b}.json
-           "-DEXPECT=${bad_${b}}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad.cmake)
+           "-DEXPECT=${bad_${b}}" "-DCONTENT=${content_${b}}" -P ${CMAKE_CURRENT_SOURCE_DIR}/check_bad.cmake)
   set_tests_properties(import_bad_${b} PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 endforeach()

@@ -1,8 +1,12 @@
 # check_bad.cmake: `foldspace import` on one broken scene must fail with exit status 1, print an error
 # matching EXPECT (the node, the glTF JSON path, what was expected and found) and write nothing.
-# -DFS=foldspace -DSCENE=... -DOUT=... -DEXPECT=regex
+# -DFS=foldspace -DSCENE=... -DOUT=... -DEXPECT=regex [-DCONTENT=dir for --content]
 file(REMOVE ${OUT})
-execute_process(COMMAND ${FS} import ${SCENE} -o ${OUT} --no-textures RESULT_VARIABLE rc OUTPUT_VARIABLE out
+set(extra "")
+if(CONTENT)
+  set(extra --content ${CONTENT})
+endif()
+execute_process(COMMAND ${FS} import ${SCENE} -o ${OUT} --no-textures ${extra} RESULT_VARIABLE rc OUTPUT_VARIABLE out
                 ERROR_VARIABLE err)
 message("${err}")
 if(NOT rc EQUAL 1)
