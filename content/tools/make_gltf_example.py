@@ -310,6 +310,13 @@ def main():
     doc["buffers"][0]["uri"] = "../../../CMakeLists.txt"
     write(os.path.join(ROOT, "tests", "import", "bad", "outside_uri.gltf"),
           (json.dumps(doc, indent=1, sort_keys=True) + "\n").encode())
+    # the crate's texture as an external file beside the scene (copied beside the level by the import)
+    s = example()
+    doc = json.loads(s.gltf())
+    crate_png = png(32, 32, crate_texture)
+    doc["images"][1] = {"uri": "crate.png"}
+    write(os.path.join(ROOT, "tests", "import", "ext", "scene.gltf"), (json.dumps(doc, indent=1, sort_keys=True) + "\n").encode())
+    write(os.path.join(ROOT, "tests", "import", "ext", "crate.png"), crate_png)
     # the needs_mirror scene with the turn and mirror its error asks for, in the door's name
     write(os.path.join(ROOT, "tests", "import", "mirror_named.gltf"), example(bad="mirror_named").gltf())
 

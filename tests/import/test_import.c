@@ -219,6 +219,28 @@ int main(int argc, char **argv) {
         fs_world_destroy(tw);
         fs_world_destroy(tb);
     }
+    /* an external image URI (inside the content root) is copied beside the level as it is */
+    if (argc > 3) {
+        char level[1024], copy[1100], orig[1100];
+        snprintf(level, sizeof level, "%s/ext.json", argv[2]);
+        snprintf(copy, sizeof copy, "%s/ext.1.png", argv[2]);
+        snprintf(orig, sizeof orig, "%s/crate.png", argv[3]);
+        char scene_ext[1100];
+        snprintf(scene_ext, sizeof scene_ext, "%s/scene.gltf", argv[3]);
+        fs_import_options eopt = {.level_path = level, .force = true};
+        fs_world *ew = NULL;
+        CHECK(fs_import_scene(scene_ext, &eopt, &ew, &err) == FS_OK);
+        FILE *fa = fopen(copy, "rb"), *fb = fopen(orig, "rb");
+        CHECK(fa && fb);
+        if (fa && fb) {
+            unsigned char ba[4096], bb[4096];
+            size_t na = fread(ba, 1, sizeof ba, fa), nb = fread(bb, 1, sizeof bb, fb);
+            CHECK(na > 0 && na == nb && memcmp(ba, bb, na) == 0);
+        }
+        if (fa) fclose(fa);
+        if (fb) fclose(fb);
+        fs_world_destroy(ew);
+    }
 #endif
     fs_level_free_string(t1);
     fs_level_free_string(t2);
