@@ -228,7 +228,9 @@ def example(bad=None):
     gold = s.material("gold", (1.0, 0.78, 0.34), metallic=0.5, roughness=0.3)
 
     hall_lo, hall_hi = (0, 0, 0), (4, 4, 3)
-    if bad == "nonconvex":   # an L-shaped hall: a box with a notch
+    if bad == "flat_room":   # a room that is only its floor
+        hall = s.node("room.hall", mesh=s.mesh("hall", [quad((0, 0, 0), (4, 0, 0), (4, 4, 0), (0, 4, 0))]))
+    elif bad == "nonconvex":   # an L-shaped hall: a box with a notch
         pts = [(0, 0, 0), (4, 0, 0), (4, 2, 0), (2, 2, 0), (2, 4, 0), (0, 4, 0)]
         ring = [(p[0], p[1], 0.0) for p in pts] + [(p[0], p[1], 3.0) for p in pts]
         tris = [(0, 2, 1), (0, 3, 2), (0, 5, 3), (3, 5, 4), (6, 7, 8), (6, 8, 9), (6, 9, 11), (9, 10, 11)]
@@ -287,7 +289,7 @@ def example(bad=None):
 
 
 # The bad-input table: file -> the defect (tests/import/CMakeLists.txt lists what each error must say).
-BAD = ["nonconvex", "door_off_face", "unpaired", "noncongruent", "needs_mirror", "bad_turn", "unknown_token", "unknown_prefix",
+BAD = ["flat_room", "nonconvex", "door_off_face", "unpaired", "noncongruent", "needs_mirror", "bad_turn", "unknown_token", "unknown_prefix",
        "spot_light", "camera_outside"]
 
 

@@ -517,6 +517,11 @@ static fs_status imp__room(imp *c, int node) {
         base += pr->nverts;
     }
     if (st) goto done;
+    if (npl < 4) {   /* a tetrahedron has 4 */
+        st = imp__fail(c, node, FS_ERR_GEOMETRY, "the room's mesh has %d face plane%s: expected a closed convex mesh "
+                       "around a volume (at least 4)", npl, npl == 1 ? "" : "s");
+        goto done;
+    }
     /* convex: no vertex in front of any face plane */
     for (int q = 0; q < npl; q++)
         for (int i = 0; i < np; i++) {

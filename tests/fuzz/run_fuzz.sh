@@ -6,7 +6,7 @@
 set -uo pipefail
 cd "$(dirname "$0")/../.."
 SECS=${1:-60}; shift || true
-TARGETS=${*:-level level_roundtrip gltf exr script}
+TARGETS=${*:-level level_roundtrip gltf exr script import}
 B=${FS_FUZZ_BUILD:-build-fuzz}
 command -v clang >/dev/null || { echo "run_fuzz: clang missing (apt-get install -y clang libclang-rt-14-dev)"; exit 1; }
 if [ ! -f "$B/build.ninja" ]; then
@@ -27,6 +27,7 @@ for t in $TARGETS; do
     gltf) c=$(seed $t tests/asset/data/*.gltf content/meshes/*.glb) ;;
     exr) c=$(seed $t "$B"/seeds_exr/*.exr tests/fuzz/seeds/exr/*) ;;
     script) c=$(seed $t tests/nav/scripts/*.txt) ;;
+    import) c=$(seed $t content/gltf/*.glb tests/import/*.gltf tests/import/bad/*.gltf) ;;
     *) echo "run_fuzz: unknown harness $t"; exit 2 ;;
   esac
   dict=""; [ -f tests/fuzz/$t.dict ] && dict="-dict=tests/fuzz/$t.dict"

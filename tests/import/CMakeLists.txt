@@ -55,6 +55,7 @@ set_tests_properties(import_mirror_named PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
                      PASS_REGULAR_EXPRESSION "imported \\(3 polytopes, 3 doors")
 
 # The bad-input table: scene -> what its error must say (content/tools/make_gltf_example.py makes them).
+set(bad_flat_room "\\$.nodes\\[0\\]: node \"room.hall\": the room's mesh has 1 face plane: expected a closed convex mesh")
 set(bad_nonconvex "\\$.nodes\\[0\\]: node \"room.hall\": not convex: vertex \\(2, 4, 0\\) lies 2 in front of the plane")
 set(bad_door_off_face "node \"door.arch.b\": a door quad not on a room face: expected its 4 corners on a face of a room[^\n]*nearest face plane is room \"gallery\" -x, 0.3 away")
 set(bad_unpaired "node \"door.arch.a\": door \"arch\" is unpaired: expected a second quad named door.arch")
@@ -67,7 +68,7 @@ set(bad_spot_light "node \"lamp\": a KHR_lights_punctual light of type \"spot\":
 set(bad_outside_uri "a URI is refused: asset path \"../../../CMakeLists.txt\" leads to \"[^\"]*/CMakeLists.txt\", outside the content root \"[^\"]*/tests/import\"")
 set(content_outside_uri ${CMAKE_CURRENT_SOURCE_DIR})
 set(bad_camera_outside "node \"camera\": the player start at \\(5, 2, 1.5\\) [^\n]*is inside no room")
-foreach(b nonconvex door_off_face unpaired noncongruent needs_mirror bad_turn unknown_token unknown_prefix spot_light
+foreach(b flat_room nonconvex door_off_face unpaired noncongruent needs_mirror bad_turn unknown_token unknown_prefix spot_light
           camera_outside outside_uri)
   add_test(NAME import_bad_${b} COMMAND ${CMAKE_COMMAND} -DFS=$<TARGET_FILE:foldspace>
            -DSCENE=${CMAKE_CURRENT_SOURCE_DIR}/bad/${b}.gltf -DOUT=${CMAKE_CURRENT_BINARY_DIR}/bad_${b}.json
