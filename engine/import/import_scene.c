@@ -17,6 +17,7 @@
 #include "fs_image.h"
 #include "fs_import.h"
 #include "fs_io.h"
+#include "fs_vec3.h"
 #include "fs_level.h"
 #include "level_door.h"   /* turn / mirror -> vertex map, with the loader's own messages (engine/level) */
 
@@ -90,16 +91,6 @@ static fs_status imp__wrap(imp *c, int node, fs_status st, const char *what) {
 
 /* ---------------------------------------------------------------- geometry */
 
-static void v3sub(const double a[3], const double b[3], double o[3]) { for (int k = 0; k < 3; k++) o[k] = a[k] - b[k]; }
-static double v3dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static void v3cross(const double a[3], const double b[3], double o[3]) {
-    o[0] = a[1] * b[2] - a[2] * b[1];
-    o[1] = a[2] * b[0] - a[0] * b[2];
-    o[2] = a[0] * b[1] - a[1] * b[0];
-}
-static double v3len(const double a[3]) { return sqrt(v3dot(a, a)); }
-static double v3dist(const double a[3], const double b[3]) { double d[3]; v3sub(a, b, d); return v3len(d); }
-
 /* glTF is +Y up, levels are +Z up (floors are -z): a quarter turn about x, (x, y, z) -> (x, -z, y). */
 static void imp__conv(const double g[3], double o[3]) {
     double x = g[0], y = g[1], z = g[2];
@@ -128,7 +119,7 @@ static int imp__weld(const fs_scene *s, const fs_scene_node *n, double tol, doub
             imp__conv(pr->pos[v], q);
             int found = -1;
             for (int i = 0; i < np && found < 0; i++)
-                if (v3dist(pts[i], q) <= tol) found = i;
+                if (fs_v3_dist(pts[i], q) <= tol) found = i;
             if (found < 0) {
                 if (np == cap) return -1;
                 memcpy(pts[np], q, sizeof q);
@@ -152,16 +143,16 @@ static int imp__node_verts(const fs_scene *s, const fs_scene_node *n) {
 static int imp__hull(const double (*pts)[3], const int *ids, int n, const double nrm[3], double tol, int *hull) {
     double u[3], v[3], a[3] = {1, 0, 0};
     if (fabs(nrm[0]) > 0.6) { a[0] = 0; a[1] = 1; }
-    v3cross(nrm, a, u);
-    double ul = v3len(u);
+    fs_v3_cross(nrm, a, u);
+    double ul = fs_v3_len(u);
     for (int k = 0; k < 3; k++) u[k] /= ul;
-    v3cross(nrm, u, v);   /* u x v = nrm: counter-clockwise in (u, v) is counter-clockwise seen from outside */
+    fs_v3_cross(nrm, u, v);   /* u x v = nrm: counter-clockwise in (u, v) is counter-clockwise seen from outside */
     typedef struct { double x, y; int id; } p2;
     p2 *q = malloc((size_t)(n ? n : 1) * sizeof *q), *h = malloc((size_t)(2 * n + 1) * sizeof *h);
     if (!q || !h) { free(q); free(h); return -1; }
     for (int i = 0; i < n; i++) {
-        q[i].x = v3dot(pts[ids[i]], u);
-        q[i].y = v3dot(pts[ids[i]], v);
+        q[i].x = fs_v3_dot(pts[ids[i]], u);
+        q[i].y = fs_v3_dot(pts[ids[i]], v);
         q[i].id = ids[i];
     }
     for (int i = 1; i < n; i++)   /* insertion sort by (x, y): small n, and stable for determinism */
@@ -273,9 +264,9 @@ static fs_status imp__texture(imp *c, int node, int mat, int *out) {
  * with a, b in the facet plane, written as the level's facet_uv: u = a / |a|^2, v = b / |b|^2. */
 static bool imp__frame(const double p[3][3], const double uv[3][2], double o[3], double u[3], double v[3]) {
     double e1[3], e2[3];
-    v3sub(p[1], p[0], e1);
-    v3sub(p[2], p[0], e2);
-    double g11 = v3dot(e1, e1), g12 = v3dot(e1, e2), g22 = v3dot(e2, e2), det = g11 * g22 - g12 * g12;
+    fs_v3_sub(p[1], p[0], e1);
+    fs_v3_sub(p[2], p[0], e2);
+    double g11 = fs_v3_dot(e1, e1), g12 = fs_v3_dot(e1, e2), g22 = fs_v3_dot(e2, e2), det = g11 * g22 - g12 * g12;
     if (!(fabs(det) > 1e-18)) return false;
     double ab[2][3];
     for (int c2 = 0; c2 < 2; c2++) {
@@ -283,7 +274,7 @@ static bool imp__frame(const double p[3][3], const double uv[3][2], double o[3],
         double al = (d1 * g22 - d2 * g12) / det, be = (d2 * g11 - d1 * g12) / det;
         for (int k = 0; k < 3; k++) ab[c2][k] = al * e1[k] + be * e2[k];
     }
-    double h11 = v3dot(ab[0], ab[0]), h12 = v3dot(ab[0], ab[1]), h22 = v3dot(ab[1], ab[1]), hd = h11 * h22 - h12 * h12;
+    double h11 = fs_v3_dot(ab[0], ab[0]), h12 = fs_v3_dot(ab[0], ab[1]), h22 = fs_v3_dot(ab[1], ab[1]), hd = h11 * h22 - h12 * h12;
     if (!(h11 > 0 && h22 > 0 && fabs(hd) > 1e-18 * h11 * h22)) return false;
     /* o = p0 - w with w.a = uv0.x, w.b = uv0.y, w in the plane of a and b */
     double ga = (uv[0][0] * h22 - uv[0][1] * h12) / hd, gb = (uv[0][1] * h11 - uv[0][0] * h12) / hd;
@@ -457,7 +448,7 @@ static fs_status imp__room(imp *c, int node) {
             imp__conv(s->prims[p].pos[v], q);
             for (int k = 0; k < 3; k++) { if (q[k] < lo[k]) lo[k] = q[k]; if (q[k] > hi[k]) hi[k] = q[k]; }
         }
-    double size = v3dist(lo, hi);
+    double size = fs_v3_dist(lo, hi);
     double tol = 1e-5 * (size > 1 ? size : 1);
     double (*pts)[3] = malloc(IMP_MAX_ROOM_POINTS * sizeof *pts);
     int *idx = malloc((size_t)(nv ? nv : 1) * sizeof *idx);
@@ -488,19 +479,19 @@ static fs_status imp__room(imp *c, int node) {
             const double *a = pts[idx[base + pr->tris[t][0]]], *b = pts[idx[base + pr->tris[t][1]]],
                          *cc = pts[idx[base + pr->tris[t][2]]];
             double e1[3], e2[3], nn[3];
-            v3sub(b, a, e1);
-            v3sub(cc, a, e2);
-            v3cross(e1, e2, nn);
-            double l = v3len(nn);
+            fs_v3_sub(b, a, e1);
+            fs_v3_sub(cc, a, e2);
+            fs_v3_cross(e1, e2, nn);
+            double l = fs_v3_len(nn);
             if (l <= tol * tol) continue;   /* a sliver welded flat */
             for (int k = 0; k < 3; k++) nn[k] /= l;
-            double d = v3dot(nn, a);
-            if (v3dot(nn, cen) > d) { for (int k = 0; k < 3; k++) nn[k] = -nn[k]; d = -d; }
+            double d = fs_v3_dot(nn, a);
+            if (fs_v3_dot(nn, cen) > d) { for (int k = 0; k < 3; k++) nn[k] = -nn[k]; d = -d; }
             int found = -1;
             for (int q = 0; q < npl && found < 0; q++) {
                 double dn[3];
-                v3sub(pl[q].n, nn, dn);
-                if (v3len(dn) < IMP_NORMAL_TOL && fabs(pl[q].d - d) <= tol) found = q;
+                fs_v3_sub(pl[q].n, nn, dn);
+                if (fs_v3_len(dn) < IMP_NORMAL_TOL && fabs(pl[q].d - d) <= tol) found = q;
             }
             if (found >= 0) continue;
             if (npl == IMP_MAX_ROOM_PLANES) {
@@ -525,7 +516,7 @@ static fs_status imp__room(imp *c, int node) {
     /* convex: no vertex in front of any face plane */
     for (int q = 0; q < npl; q++)
         for (int i = 0; i < np; i++) {
-            double h = v3dot(pl[q].n, pts[i]) - pl[q].d;
+            double h = fs_v3_dot(pl[q].n, pts[i]) - pl[q].d;
             if (h > tol) {
                 st = imp__fail(c, node, FS_ERR_GEOMETRY, "not convex: vertex (%g, %g, %g) lies %g in front of the plane "
                                "of a face with outward normal (%g, %g, %g); expected a convex room (split it into convex "
@@ -540,7 +531,7 @@ static fs_status imp__room(imp *c, int node) {
     for (int q = 0; q < npl; q++) {
         int k = 0;
         for (int i = 0; i < np; i++)
-            if (fabs(v3dot(pl[q].n, pts[i]) - pl[q].d) <= tol) on[k++] = i;
+            if (fabs(fs_v3_dot(pl[q].n, pts[i]) - pl[q].d) <= tol) on[k++] = i;
         int h = imp__hull((const double(*)[3])pts, on, k, pl[q].n, tol, hull);
         if (h < 0) { st = imp__fail(c, node, FS_ERR_NOMEM, "out of memory"); goto done; }
         if (h > FS_MAX_FACET_VERTS) {
@@ -580,7 +571,7 @@ static fs_status imp__room(imp *c, int node) {
         double (*lv)[3] = malloc((size_t)(nused ? nused : 1) * sizeof *lv);
         if (!lv) { st = imp__fail(c, node, FS_ERR_NOMEM, "out of memory"); goto done; }
         for (int i = 0; i < np; i++)
-            if (used[i] >= 0) v3sub(pts[i], lo, lv[used[i]]);
+            if (used[i] >= 0) fs_v3_sub(pts[i], lo, lv[used[i]]);
         for (int j = 0; j < nfv; j++) fv[j] = used[fv[j]];
         st = fs_world_add_polytope(c->w, rname, nused, (const double(*)[3])lv, npl, fnv, fv, mat0, &poly, c->err);
         free(lv);
@@ -607,7 +598,7 @@ static fs_status imp__room(imp *c, int node) {
             for (int j = 0; j < 3; j++) {
                 int vi = pr->tris[pl[q].first_tri][j];
                 imp__conv(pr->pos[vi], tp[j]);
-                v3sub(tp[j], lo, tp[j]);
+                fs_v3_sub(tp[j], lo, tp[j]);
                 tuv[j][0] = pr->uv[vi][0];
                 tuv[j][1] = pr->uv[vi][1];
             }
@@ -634,7 +625,7 @@ done:
 static int imp__room_at(const imp *c, const double x[3], double local[3]) {
     for (int r = 0; r < c->nrooms; r++) {
         double q[3];
-        v3sub(x, c->rooms[r].origin, q);
+        fs_v3_sub(x, c->rooms[r].origin, q);
         if (fs_polytope_sdist(&c->w->polytopes[c->rooms[r].poly], q) < -c->rooms[r].tol) {
             memcpy(local, q, sizeof q);
             return r;
@@ -647,7 +638,7 @@ static int imp__room_at(const imp *c, const double x[3], double local[3]) {
 static fs_status imp__place(imp *c, int node, const double x[3], const char *what, int *room, double local[3]) {
     int r = c->room_of[node];
     if (r >= 0) {
-        v3sub(x, c->rooms[r].origin, local);
+        fs_v3_sub(x, c->rooms[r].origin, local);
         if (fs_polytope_sdist(&c->w->polytopes[c->rooms[r].poly], local) >= 0)
             return imp__fail(c, node, FS_ERR_GEOMETRY, "%s at (%g, %g, %g) (level axes, +z up) is below room node "
                              "\"%.60s\" but outside that room; expected a point inside it", what, x[0], x[1], x[2],
@@ -674,7 +665,7 @@ static fs_status imp__object(imp *c, int node) {
         for (int i = 0; i < pr->nverts; i++) {
             double q[3];
             imp__conv(pr->pos[i], q);
-            v3sub(q, R->origin, v[i]);
+            fs_v3_sub(q, R->origin, v[i]);
             if (fs_polytope_sdist(P, v[i]) > R->tol) {
                 fs_status st = imp__fail(c, node, FS_ERR_GEOMETRY, "an object's vertex (%g, %g, %g) lies %g outside "
                                          "its room \"%s\"; expected every object inside the room node it is below",
@@ -686,10 +677,10 @@ static fs_status imp__object(imp *c, int node) {
         int nt = 0;
         for (int i = 0; i < pr->ntris; i++) {   /* triangles welded to nothing by float32 say nothing: dropped */
             double e1[3], e2[3], cr[3];
-            v3sub(v[pr->tris[i][1]], v[pr->tris[i][0]], e1);
-            v3sub(v[pr->tris[i][2]], v[pr->tris[i][0]], e2);
-            v3cross(e1, e2, cr);
-            if (v3len(cr) == 0) continue;
+            fs_v3_sub(v[pr->tris[i][1]], v[pr->tris[i][0]], e1);
+            fs_v3_sub(v[pr->tris[i][2]], v[pr->tris[i][0]], e2);
+            fs_v3_cross(e1, e2, cr);
+            if (fs_v3_len(cr) == 0) continue;
             memcpy(t[nt++], pr->tris[i], sizeof t[0]);
         }
         fs_status st = FS_OK;
@@ -760,7 +751,7 @@ static fs_status imp__start(imp *c, int node) {
     if (st) return st;
     imp__node_dir(n, fwd, view);
     imp__node_dir(n, upg, up);
-    double lv = v3len(view), lu = v3len(up);
+    double lv = fs_v3_len(view), lu = fs_v3_len(up);
     if (!(lv > 1e-9) || !(lu > 1e-9)) return imp__fail(c, node, FS_ERR_GEOMETRY, "the start's transform is singular");
     for (int k = 0; k < 3; k++) { view[k] /= lv; up[k] /= lu; }
     fs_camera *cam = &c->w->camera;
@@ -793,8 +784,8 @@ static int imp__faces_of(const imp *c, const double (*pts)[3], int np, imp_side 
             bool inside = true;
             for (int i = 0; i < np; i++) {
                 double q[3];
-                v3sub(pts[i], c->rooms[r].origin, q);
-                double h = fabs(v3dot(P->facets[f].normal, q) - P->facets[f].offset);
+                fs_v3_sub(pts[i], c->rooms[r].origin, q);
+                double h = fabs(fs_v3_dot(P->facets[f].normal, q) - P->facets[f].offset);
                 if (h > worst) worst = h;
                 inside &= fs_polytope_sdist(P, q) <= tol;
             }
@@ -830,28 +821,28 @@ static fs_status imp__door_polygon(imp *c, int node, double (*pts)[3], int *np_o
             imp__conv(c->s->prims[p].pos[v], q);
             for (int k = 0; k < 3; k++) { if (q[k] < lo[k]) lo[k] = q[k]; if (q[k] > hi[k]) hi[k] = q[k]; }
         }
-    double size = v3dist(lo, hi), tol = 1e-5 * (size > 1 ? size : 1);
+    double size = fs_v3_dist(lo, hi), tol = 1e-5 * (size > 1 ? size : 1);
     int np = imp__weld(c->s, n, tol, raw, 64, NULL);
     if (np < 0 || np > FS_MAX_PATCH_VERTS)
         return imp__fail(c, node, FS_ERR_LIMIT, "a door polygon with over FS_MAX_PATCH_VERTS (%d) corners",
                          FS_MAX_PATCH_VERTS);
     if (np < 3) return imp__fail(c, node, FS_ERR_VALUE, "a door with %d distinct corners: expected a quad", np);
     double nrm[3] = {0, 0, 0};
-    for (int i = 1; i + 1 < np && v3len(nrm) <= tol * tol; i++) {
+    for (int i = 1; i + 1 < np && fs_v3_len(nrm) <= tol * tol; i++) {
         double e1[3], e2[3];
-        v3sub(raw[i], raw[0], e1);
-        v3sub(raw[i + 1], raw[0], e2);
-        v3cross(e1, e2, nrm);
+        fs_v3_sub(raw[i], raw[0], e1);
+        fs_v3_sub(raw[i + 1], raw[0], e2);
+        fs_v3_cross(e1, e2, nrm);
     }
-    double l = v3len(nrm);
+    double l = fs_v3_len(nrm);
     if (l <= tol * tol) return imp__fail(c, node, FS_ERR_GEOMETRY, "the door's corners are collinear: expected a quad");
     for (int k = 0; k < 3; k++) nrm[k] /= l;
     for (int i = 0; i < np; i++) {
         double d[3];
-        v3sub(raw[i], raw[0], d);
-        if (fabs(v3dot(d, nrm)) > tol)
+        fs_v3_sub(raw[i], raw[0], d);
+        if (fabs(fs_v3_dot(d, nrm)) > tol)
             return imp__fail(c, node, FS_ERR_GEOMETRY, "the door's corners are not in one plane (corner (%g, %g, %g) is "
-                             "%g off): expected a flat quad", raw[i][0], raw[i][1], raw[i][2], fabs(v3dot(d, nrm)));
+                             "%g off): expected a flat quad", raw[i][0], raw[i][1], raw[i][2], fabs(fs_v3_dot(d, nrm)));
     }
     int ids[FS_MAX_PATCH_VERTS], hull[FS_MAX_PATCH_VERTS];
     for (int i = 0; i < np; i++) ids[i] = i;
@@ -875,27 +866,27 @@ static void imp__patch(const imp *c, const imp_side *sd, bool side_b, const doub
     const fs_facet *F = &P->facets[sd->facet];
     double q[FS_MAX_PATCH_VERTS][3];
     for (int i = 0; i < np; i++) {
-        v3sub(pts[i], R->origin, q[i]);
-        double h = v3dot(F->normal, q[i]) - F->offset;   /* onto the plane */
+        fs_v3_sub(pts[i], R->origin, q[i]);
+        double h = fs_v3_dot(F->normal, q[i]) - F->offset;   /* onto the plane */
         for (int k = 0; k < 3; k++) q[i][k] -= h * F->normal[k];
         for (int j = 0; j < F->nverts; j++)
-            if (v3dist(q[i], P->verts[F->verts[j]]) <= R->tol) memcpy(q[i], P->verts[F->verts[j]], sizeof q[i]);
+            if (fs_v3_dist(q[i], P->verts[F->verts[j]]) <= R->tol) memcpy(q[i], P->verts[F->verts[j]], sizeof q[i]);
     }
     double t[3], e[3], u[3];
     for (int k = 0; k < 3; k++) t[k] = side_b ? -F->normal[k] : F->normal[k];
     if (fabs(t[2]) < 0.7) {   /* a wall: e = up x t, horizontal */
         double up[3] = {0, 0, 1};
-        v3cross(up, t, e);
+        fs_v3_cross(up, t, e);
     } else {                  /* a floor or ceiling: +x in the plane */
         double x[3] = {1, 0, 0};
-        double d = v3dot(x, t);
+        double d = fs_v3_dot(x, t);
         for (int k = 0; k < 3; k++) e[k] = x[k] - d * t[k];
     }
-    double el = v3len(e);
+    double el = fs_v3_len(e);
     for (int k = 0; k < 3; k++) e[k] /= el;
-    v3cross(t, e, u);
+    fs_v3_cross(t, e, u);
     double ce[FS_MAX_PATCH_VERTS], cu[FS_MAX_PATCH_VERTS], area = 0;
-    for (int i = 0; i < np; i++) { ce[i] = v3dot(q[i], e); cu[i] = v3dot(q[i], u); }
+    for (int i = 0; i < np; i++) { ce[i] = fs_v3_dot(q[i], e); cu[i] = fs_v3_dot(q[i], u); }
     for (int i = 0; i < np; i++) {
         int j = (i + 1) % np;
         area += ce[i] * cu[j] - ce[j] * cu[i];
