@@ -1,7 +1,7 @@
 # The foldspace executable. Subcommands live in cmd_*.c; game/play/ holds the window and loop.
 set(FS_CMD_SOURCES main.c)
 set(FS_CMD_MISSING "")
-foreach(cmd render validate bench concat path play)
+foreach(cmd render validate bench concat path play import)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_${cmd}.c)
     list(APPEND FS_CMD_SOURCES cmd_${cmd}.c)
   else()
@@ -19,7 +19,7 @@ set_target_properties(foldspace PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINA
 target_include_directories(foldspace PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 fs_private_headers(foldspace concat)   # cmd_validate.c: the touch conflict report (concat_internal.h)
 target_compile_definitions(foldspace PRIVATE FS_CONTENT_DIR="${FS_CONTENT_DIR}")
-foreach(lib fs_level fs_ref fs_gpu fs_light fs_concat fs_plot fs_nav fs_smooth)
+foreach(lib fs_level fs_import fs_ref fs_gpu fs_light fs_concat fs_plot fs_nav fs_smooth)
   if(TARGET ${lib})
     target_link_libraries(foldspace PRIVATE ${lib})
   endif()
