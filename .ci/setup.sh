@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PKGS="build-essential cmake ninja-build pkgconf python3 libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers
       vulkan-tools glslang-tools glslang-dev libglfw3-dev xvfb xauth libtinygltf-dev libglm-dev libstb-dev
-      libopenexr-dev libjansson-dev libqhull-dev clang libclang-rt-14-dev"
+      libopenexr-dev libjansson-dev libqhull-dev clang libclang-rt-14-dev clang-format-14"
 missing=""
 for p in $PKGS; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing="$missing $p"

@@ -9,10 +9,8 @@ set(FS_TEST_ENV
     "FS_CONTENT_DIR=${FS_CONTENT_DIR}"
     "ASAN_OPTIONS=detect_leaks=1:abort_on_error=1"
     "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
-foreach(sub math world image asset plot level ref gpu light concat nav cli harden api tutorial smooth import)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
-    add_subdirectory(${sub})
-  endif()
+foreach(sub math world asset plot level ref gpu light concat nav harden api tutorial smooth import)
+  add_subdirectory(${sub})
 endforeach()
 
 # White-box tests that include a library's private headers, each named here (the libraries export
