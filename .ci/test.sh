@@ -4,6 +4,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash .ci/setup.sh build
+bash .ci/format_check.sh   # one C layout (.clang-format; docs/style.md rule 11)
 ctest --test-dir build --output-on-failure -j 2 --timeout 900
 # The installed library as a user gets it: install to a temporary prefix, build examples/ out of
 # tree against it with find_package(foldspace), render a level with it.

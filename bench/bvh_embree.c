@@ -45,14 +45,18 @@ static void make_torus(int nu, int nv, double (**verts)[3], int *nverts, int (**
             p[2] = 5 + R * sin(u);
             int a = i * nv + j, b = ((i + 1) % nu) * nv + j, c = ((i + 1) % nu) * nv + (j + 1) % nv, d = i * nv + (j + 1) % nv;
             int *t = (*tris)[2 * (i * nv + j)];
-            t[0] = a; t[1] = b; t[2] = c;
-            t[3] = a; t[4] = c; t[5] = d;
+            t[0] = a;
+            t[1] = b;
+            t[2] = c;
+            t[3] = a;
+            t[4] = c;
+            t[5] = d;
         }
 }
 
 typedef struct ray_job {
     RTCScene scene;
-    const float *dirs;      /* 3 per pixel */
+    const float *dirs; /* 3 per pixel */
     float org[3];
     int npix, thread, nthreads;
     uint32_t *prim;
@@ -66,8 +70,12 @@ static void *trace_rows(void *arg)
     for (int i = j->thread; i < j->npix; i += j->nthreads) {
         struct RTCRayHit rh __attribute__((aligned(16)));
         memset(&rh, 0, sizeof rh);
-        rh.ray.org_x = j->org[0]; rh.ray.org_y = j->org[1]; rh.ray.org_z = j->org[2];
-        rh.ray.dir_x = j->dirs[3 * i]; rh.ray.dir_y = j->dirs[3 * i + 1]; rh.ray.dir_z = j->dirs[3 * i + 2];
+        rh.ray.org_x = j->org[0];
+        rh.ray.org_y = j->org[1];
+        rh.ray.org_z = j->org[2];
+        rh.ray.dir_x = j->dirs[3 * i];
+        rh.ray.dir_y = j->dirs[3 * i + 1];
+        rh.ray.dir_z = j->dirs[3 * i + 2];
         rh.ray.tnear = FS_GPU_T_MIN;
         rh.ray.tfar = INFINITY;
         rh.ray.mask = 0xFFFFFFFFu;
@@ -92,10 +100,16 @@ int main(int argc, char **argv)
     int sizes[8] = { 100, 4000, 100000, 870000 }, nsizes = 4;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--size") && i + 1 < argc) {
-            if (sscanf(argv[++i], "%dx%d", &width, &height) != 2 || width < 1 || height < 1) { fprintf(stderr, "bvh_embree: --size WxH\n"); return 2; }
+            if (sscanf(argv[++i], "%dx%d", &width, &height) != 2 || width < 1 || height < 1) {
+                fprintf(stderr, "bvh_embree: --size WxH\n");
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
             frames = atoi(argv[++i]);
-            if (frames < 1) { fprintf(stderr, "bvh_embree: --frames N >= 1\n"); return 2; }
+            if (frames < 1) {
+                fprintf(stderr, "bvh_embree: --frames N >= 1\n");
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--tris") && i + 1 < argc) {
             nsizes = 0;
             for (char *tok = strtok(argv[++i], ","); tok && nsizes < 8; tok = strtok(NULL, ",")) sizes[nsizes++] = atoi(tok);
@@ -106,9 +120,16 @@ int main(int argc, char **argv)
     }
     fs_error err = { 0 };
     fs_gpu *gpu = NULL;
-    if (fs_gpu_create(NULL, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); return 1; }
+    if (fs_gpu_create(NULL, &gpu, &err) != FS_OK) {
+        print_error("no usable Vulkan device", &err);
+        return 1;
+    }
     RTCDevice dev = rtcNewDevice("threads=2");
-    if (!dev) { fprintf(stderr, "bvh_embree: rtcNewDevice failed (%d)\n", (int)rtcGetDeviceError(NULL)); fs_gpu_destroy(gpu); return 1; }
+    if (!dev) {
+        fprintf(stderr, "bvh_embree: rtcNewDevice failed (%d)\n", (int)rtcGetDeviceError(NULL));
+        fs_gpu_destroy(gpu);
+        return 1;
+    }
     printf("bvh_embree: %dx%d primary rays, one mesh in one room; foldspace on %s (Phong, no lights, GPU timestamps, "
            "mean of %d after 1 warm-up) vs Embree %d.%d (2 threads, rtcIntersect1, wall clock, mean of %d)\n",
            width, height, fs_gpu_device(gpu)->name, frames, RTC_VERSION_MAJOR, RTC_VERSION_MINOR, frames);
@@ -119,7 +140,10 @@ int main(int argc, char **argv)
     float *dirs = malloc((size_t)npix * 3 * sizeof *dirs);
     uint32_t *prim_gpu = malloc((size_t)npix * sizeof *prim_gpu), *prim_emb = malloc((size_t)npix * sizeof *prim_emb);
     fs_frame *frame = fs_frame_create(width, height);
-    if (!dirs || !prim_gpu || !prim_emb || !frame) { fprintf(stderr, "bvh_embree: out of memory\n"); return 1; }
+    if (!dirs || !prim_gpu || !prim_emb || !frame) {
+        fprintf(stderr, "bvh_embree: out of memory\n");
+        return 1;
+    }
     for (int si = 0; si < nsizes; si++) {
         int want = sizes[si] < 8 ? 8 : sizes[si];
         /* nu x nv with nu ~ 2.5 nv (the torus is longer round than across) and 2 nu nv ~ want */
@@ -127,8 +151,8 @@ int main(int argc, char **argv)
         if (nv < 2) nv = 2;
         int nu = (int)floor(want / (2.0 * nv) + 0.5);
         if (nu < 3) nu = 3;
-        double (*verts)[3];
-        int (*tris)[3], nverts, ntris;
+        double(*verts)[3];
+        int(*tris)[3], nverts, ntris;
         make_torus(nu, nv, &verts, &nverts, &tris, &ntris);
 
         fs_world *w = fs_world_create(3);
@@ -143,7 +167,14 @@ int main(int argc, char **argv)
         double t0 = now_ms();
         ok = ok && fs_gpu_scene_create(gpu, w, &scene, &err) == FS_OK;
         double create_ms = now_ms() - t0;
-        if (!ok) { print_error("scene", &err); rc = 1; fs_world_destroy(w); free(verts); free(tris); continue; }
+        if (!ok) {
+            print_error("scene", &err);
+            rc = 1;
+            fs_world_destroy(w);
+            free(verts);
+            free(tris);
+            continue;
+        }
         fs_gpu_bvh_stats bs = fs_gpu_scene_bvh_stats(scene);
 
         /* foldspace */
@@ -157,7 +188,10 @@ int main(int argc, char **argv)
         }
         rd.prim = prim_gpu;
         ok = ok && fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
-        if (!ok) { print_error("render", &err); rc = 1; }
+        if (!ok) {
+            print_error("render", &err);
+            rc = 1;
+        }
 
         /* the same primary directions as trace.comp's primary_dir, from the same frame parameters */
         fs_gpu_params P;
@@ -170,7 +204,9 @@ int main(int argc, char **argv)
                                P.cam_view.z - u * P.cam_pos.w * P.cam_left.z + v * P.cam_view.w * P.cam_up.z };
                 float len = sqrtf(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
                 float *o = &dirs[3 * ((size_t)y * width + x)];
-                o[0] = d[0] / len; o[1] = d[1] / len; o[2] = d[2] / len;
+                o[0] = d[0] / len;
+                o[1] = d[1] / len;
+                o[2] = d[2] / len;
             }
 
         /* Embree */
@@ -196,12 +232,11 @@ int main(int argc, char **argv)
         for (int f = 0; f <= frames; f++) {
             t0 = now_ms();
             for (int k = 0; k < 2; k++) {
-                jobs[k] = (ray_job){ .scene = es, .dirs = dirs, .org = { P.cam_pos.x, P.cam_pos.y, P.cam_pos.z }, .npix = npix,
-                                     .thread = k, .nthreads = 2, .prim = prim_emb };
+                jobs[k] = (ray_job){ .scene = es, .dirs = dirs, .org = { P.cam_pos.x, P.cam_pos.y, P.cam_pos.z }, .npix = npix, .thread = k, .nthreads = 2, .prim = prim_emb };
                 pthread_create(&th[k], NULL, trace_rows, &jobs[k]);
             }
             for (int k = 0; k < 2; k++) pthread_join(th[k], NULL);
-            if (f > 0) emb_ms += (now_ms() - t0) / frames;   /* frame 0: warm-up */
+            if (f > 0) emb_ms += (now_ms() - t0) / frames; /* frame 0: warm-up */
         }
         rtcReleaseScene(es);
 
@@ -215,15 +250,22 @@ int main(int argc, char **argv)
         printf("%9d %8.1f ms %8.2f ms %11.3f %8.1f ms %8.2f ms %11.3f %7.2fx %9.3f %11.3f\n", w->ntris, bs.build_ms, gpu_ms,
                fs_mrays, emb_build, emb_ms, emb_mrays, fs_mrays / emb_mrays, pct, gpu_ms / log2((double)w->ntris));
         fprintf(stderr, "bvh_embree: %d triangles: %d of %d pixels on the mesh, scene upload %.1f ms (BVH %.1f ms, %.1f MiB, "
-                "%u nodes, depth %d)\n", w->ntris, hits, npix, create_ms, bs.build_ms, bs.bytes / 1048576.0, bs.nodes, bs.max_depth);
-        if (pct < 99.9) { fprintf(stderr, "bvh_embree: %d triangles: only %.3f%% of pixels agree (need 99.9%%)\n", w->ntris, pct); rc = 1; }
+                        "%u nodes, depth %d)\n",
+                w->ntris, hits, npix, create_ms, bs.build_ms, bs.bytes / 1048576.0, bs.nodes, bs.max_depth);
+        if (pct < 99.9) {
+            fprintf(stderr, "bvh_embree: %d triangles: only %.3f%% of pixels agree (need 99.9%%)\n", w->ntris, pct);
+            rc = 1;
+        }
         fs_gpu_scene_destroy(scene);
         fs_world_destroy(w);
-        free(verts); free(tris);
+        free(verts);
+        free(tris);
     }
     rtcReleaseDevice(dev);
     fs_frame_destroy(frame);
-    free(dirs); free(prim_gpu); free(prim_emb);
+    free(dirs);
+    free(prim_gpu);
+    free(prim_emb);
     fs_gpu_destroy(gpu);
     return rc;
 }

@@ -25,7 +25,7 @@
 static double now_s(void)
 {
     struct timespec t;
-    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);   /* CPU time: the machine is shared */
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t); /* CPU time: the machine is shared */
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
@@ -40,7 +40,10 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--hit-steps") && i + 1 < argc) H = atol(argv[++i]);
         else content = argv[i];
     }
-    if (N < 1 || H < 1) { fprintf(stderr, "usage: fs_table2 [--steps N] [--hit-steps H] [CONTENT_DIR]\n"); return 2; }
+    if (N < 1 || H < 1) {
+        fprintf(stderr, "usage: fs_table2 [--steps N] [--hit-steps H] [CONTENT_DIR]\n");
+        return 2;
+    }
     if (H > N) H = N;
     char sp[1024], lp[1024];
     snprintf(sp, sizeof sp, "%s/smooth/table2_cylinder.json", content);
@@ -64,12 +67,13 @@ int main(int argc, char **argv)
     double t0 = now_s();
     for (long i = 0; i < N; i++) {
         x = fs_vmad(n, x, d, h);
-        if ((i & 1023) == 0) x = s->camera.pos;   /* keep it near the manifold; the cost is the add */
+        if ((i & 1023) == 0) x = s->camera.pos; /* keep it near the manifold; the cost is the add */
     }
     double ms_march = 1e3 * (now_s() - t0);
     g_sink = x.v[0];
     /* (2) hit tests: every prism at every step, along the real path (H steps, scaled to N) */
-    x = s->camera.pos; d = s->camera.view;
+    x = s->camera.pos;
+    d = s->camera.view;
     long hits = 0;
     double ms_hit_sum = 0;
     for (long i = 0; i < H; i++) {
@@ -80,7 +84,8 @@ int main(int argc, char **argv)
     }
     double ms_hit = ms_hit_sum * (double)N / (double)H;
     /* (3) projections: project s + h r and carry r (the paper's "projection" of Fig. 2d) */
-    x = s->camera.pos; d = s->camera.view;
+    x = s->camera.pos;
+    d = s->camera.view;
     t0 = now_s();
     for (long i = 0; i < N; i++) fs_smooth_step(M, &x, &d, h);
     double ms_proj = 1e3 * (now_s() - t0);
@@ -89,9 +94,15 @@ int main(int argc, char **argv)
     /* ---- ten concatenated polytopes ---- */
     /* The walk is recorded first (state at each visit), then each component is timed in its own loop
      * over the recorded states, as on the manifold. */
-    typedef struct visit { int poly, facet; double x[3], d[3], te; } visit;
+    typedef struct visit {
+        int poly, facet;
+        double x[3], d[3], te;
+    } visit;
     visit *vs = malloc(sizeof *vs * (size_t)N);
-    if (!vs) { fprintf(stderr, "fs_table2: out of memory\n"); return 1; }
+    if (!vs) {
+        fprintf(stderr, "fs_table2: out of memory\n");
+        return 1;
+    }
     int poly = w->camera.polytope, skip = -1;
     double px[3] = { w->camera.pos[0], w->camera.pos[1], w->camera.pos[2] }, pd[3] = { 1, 0, 0 };
     for (long i = 0; i < N; i++) {
@@ -102,7 +113,10 @@ int main(int argc, char **argv)
         v->facet = fs_polytope_exit(&w->polytopes[poly], px, pd, skip, &v->te);
         double xe[3] = { px[0] + v->te * pd[0], px[1] + v->te * pd[1], px[2] + v->te * pd[2] };
         int di = v->facet >= 0 ? fs_world_door_at(w, poly, v->facet, xe, 1e-6) : -1;
-        if (di < 0) { fprintf(stderr, "fs_table2: the ray left the ring at visit %ld\n", i); return 1; }
+        if (di < 0) {
+            fprintf(stderr, "fs_table2: the ray left the ring at visit %ld\n", i);
+            return 1;
+        }
         const fs_door *D = &w->doors[di];
         for (int r = 0; r < 3; r++) {
             px[r] = D->xform[r][0] * xe[0] + D->xform[r][1] * xe[1] + D->xform[r][2] * xe[2] + D->xform[r][3];
@@ -147,7 +161,8 @@ int main(int argc, char **argv)
     printf("Table 2 (ms; one ray, %ld steps / polytope visits; CPU, one thread; the paper: Ryzen 7 3800X)\n", N);
     printf("%-26s %-36s %14s %12s %8s\n", "", "component", "ours", "paper", "ratio");
     char nl[32];
-    if (N % 1000000 == 0) snprintf(nl, sizeof nl, "%ldM", N / 1000000); else snprintf(nl, sizeof nl, "%ld", N);
+    if (N % 1000000 == 0) snprintf(nl, sizeof nl, "%ldM", N / 1000000);
+    else snprintf(nl, sizeof nl, "%ld", N);
     char c1[128];
     snprintf(c1, sizeof c1, "%s ray marching steps", nl);
     printf("%-26s %-36s %14.4f %12.4f %8.3f\n", "original 3-manifold", c1, ms_march, 0.6851, ms_march / 0.6851);

@@ -8,14 +8,16 @@
 
 #include <foldspace/foldspace.h>
 
-static int fail(const char *what, const fs_error *err) {
+static int fail(const char *what, const fs_error *err)
+{
     char line[1600];
     fs_error_format(err, line, sizeof line);
     fprintf(stderr, "render_level: %s: %s\n", what, line);
     return 1;
 }
 
-int main(int argc, char **argv) {
+int main(int argc, char **argv)
+{
     bool cpu = argc > 1 && strcmp(argv[argc - 1], "--cpu") == 0;
     if (cpu) argc--;
     if (argc != 3 && argc != 5) {
@@ -32,9 +34,15 @@ int main(int argc, char **argv) {
     if (fs_level_load(argv[1], &w, &err) != FS_OK) return fail("load", &err);
     fs_frame *frame = fs_frame_create(width, height);
     int rc = 1;
-    if (!frame) { fprintf(stderr, "render_level: out of memory\n"); goto out; }
+    if (!frame) {
+        fprintf(stderr, "render_level: out of memory\n");
+        goto out;
+    }
     if (cpu) {
-        if (fs_ref_render_lit(w, NULL, frame, NULL, NULL, &err) != FS_OK) { rc = fail("cpu render", &err); goto out; }
+        if (fs_ref_render_lit(w, NULL, frame, NULL, NULL, &err) != FS_OK) {
+            rc = fail("cpu render", &err);
+            goto out;
+        }
     } else {
         fs_gpu *gpu = NULL;
         fs_gpu_scene *scene = NULL;
@@ -46,9 +54,15 @@ int main(int argc, char **argv) {
         if (st == FS_OK) printf("rendered on %s\n", fs_gpu_device(gpu)->name);
         fs_gpu_scene_destroy(scene);
         fs_gpu_destroy(gpu);
-        if (st != FS_OK) { rc = fail("gpu render", &err); goto out; }
+        if (st != FS_OK) {
+            rc = fail("gpu render", &err);
+            goto out;
+        }
     }
-    if (fs_frame_write_png(frame, argv[2], &err) != FS_OK) { rc = fail("write", &err); goto out; }
+    if (fs_frame_write_png(frame, argv[2], &err) != FS_OK) {
+        rc = fail("write", &err);
+        goto out;
+    }
     printf("%s: %d x %d -> %s\n", argv[1], width, height, argv[2]);
     rc = 0;
 out:

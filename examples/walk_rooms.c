@@ -9,12 +9,13 @@
 
 #include <foldspace/foldspace.h>
 
-int main(int argc, char **argv) {
+int main(int argc, char **argv)
+{
     if (argc < 2) {
         fprintf(stderr, "usage: walk_rooms LEVEL.json [fSECONDS | tDEGREES ...]\n");
         return 2;
     }
-    char *def[] = {"f3", "t90", "f2"};
+    char *def[] = { "f3", "t90", "f2" };
     char **steps = argc > 2 ? argv + 2 : def;
     int nsteps = argc > 2 ? argc - 2 : 3;
     fs_error err;
@@ -34,9 +35,15 @@ int main(int argc, char **argv) {
     }
     fs_nav_world_if wi = fs_nav_collision_iface(coll);
     const fs_camera *cam = &w->camera;
-    double pos[3] = {cam->pos[0], cam->pos[1], cam->pos[2]}, fwd[3] = {cam->view[0], cam->view[1], 0};
+    double pos[3] = { cam->pos[0], cam->pos[1], cam->pos[2] }, fwd[3] = { cam->view[0], cam->view[1], 0 };
     double len = hypot(fwd[0], fwd[1]);
-    if (len < 1e-9) { fwd[0] = 1; fwd[1] = 0; } else { fwd[0] /= len; fwd[1] /= len; }
+    if (len < 1e-9) {
+        fwd[0] = 1;
+        fwd[1] = 0;
+    } else {
+        fwd[0] /= len;
+        fwd[1] /= len;
+    }
     fs_nav_player p;
     fs_nav_player_init(&p, cam->polytope, pos, fwd);
     const double dt = 1.0 / 60.0;
@@ -47,7 +54,7 @@ int main(int argc, char **argv) {
         double v = atof(steps[s] + 1);
         if (kind == 't') {
             /* one tick turning by the whole angle (yaw > 0 turns left) */
-            fs_nav_input in = {.yaw = (float)(v * 3.14159265358979323846 / 180.0)};
+            fs_nav_input in = { .yaw = (float)(v * 3.14159265358979323846 / 180.0) };
             fs_nav_player_tick(&p, &bp, &wi, &in, dt);
             continue;
         }
@@ -56,7 +63,7 @@ int main(int argc, char **argv) {
             break;
         }
         for (int t = 0; t < (int)lround(v / dt); t++) {
-            fs_nav_input in = {.fwd = 1.0f};
+            fs_nav_input in = { .fwd = 1.0f };
             fs_nav_player_tick(&p, &bp, &wi, &in, dt);
             if (p.room != room) {
                 room = p.room;

@@ -21,35 +21,35 @@
 static void bench_usage(FILE *f)
 {
     fprintf(f,
-        "usage: foldspace bench LEVEL [options]\n"
-        "Times the GPU tracer and the CPU reference on LEVEL's camera view and prints, per backend, the\n"
-        "time per frame, primary rays/s and polytope steps/s (one step = one polytope visited by a\n"
-        "primary ray, Section 4), and the GPU/reference ratio. The reference needs poses; without them it\n"
-        "is skipped with a note.\n\n"
-        "options:\n"
-        "  --size WxH        image size (default 640x360)\n"
-        "  --frames N        timed GPU frames after warm-up (default 10)\n"
-        "  --warmup N        untimed GPU frames first (default 2; lavapipe compiles on first use)\n"
-        "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
-        "  --device N        Vulkan device index (see foldspace render --device list)\n"
-        "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
-        "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
-        "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
-        "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
-        "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
-        "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
-        "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
-        "                    unless --modes is given; the paper's five scenes first, in its order (red &\n"
-        "                    blue, three-room house, tunnel, four seasons, pillared rooms: a pillared level\n"
-        "                    whose file mentions the dragon when there is one), then the paper's own Table 1 beside them\n"
-        "  --paper           with --table: only the paper's scenes that content/levels has\n"
-        "  --depth N         whitted tree depth (default 4) / path bounces (default 5)\n"
-        "  --spp N           path: the full sample count of the last row (default 256); its time is the\n"
-        "                    1-spp time x N (extrapolated) unless --measure-full\n"
-        "  --measure-full    path: render the full spp once and report the measured time\n"
-        "  --content DIR     content root: the levels' asset files must lie inside DIR (default: the\n"
-        "                    nearest folder above a level holding .foldspace-root, else its folder)\n"
-        "  -h, --help        this help\n");
+            "usage: foldspace bench LEVEL [options]\n"
+            "Times the GPU tracer and the CPU reference on LEVEL's camera view and prints, per backend, the\n"
+            "time per frame, primary rays/s and polytope steps/s (one step = one polytope visited by a\n"
+            "primary ray, Section 4), and the GPU/reference ratio. The reference needs poses; without them it\n"
+            "is skipped with a note.\n\n"
+            "options:\n"
+            "  --size WxH        image size (default 640x360)\n"
+            "  --frames N        timed GPU frames after warm-up (default 10)\n"
+            "  --warmup N        untimed GPU frames first (default 2; lavapipe compiles on first use)\n"
+            "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
+            "  --device N        Vulkan device index (see foldspace render --device list)\n"
+            "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
+            "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
+            "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
+            "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
+            "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
+            "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
+            "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
+            "                    unless --modes is given; the paper's five scenes first, in its order (red &\n"
+            "                    blue, three-room house, tunnel, four seasons, pillared rooms: a pillared level\n"
+            "                    whose file mentions the dragon when there is one), then the paper's own Table 1 beside them\n"
+            "  --paper           with --table: only the paper's scenes that content/levels has\n"
+            "  --depth N         whitted tree depth (default 4) / path bounces (default 5)\n"
+            "  --spp N           path: the full sample count of the last row (default 256); its time is the\n"
+            "                    1-spp time x N (extrapolated) unless --measure-full\n"
+            "  --measure-full    path: render the full spp once and report the measured time\n"
+            "  --content DIR     content root: the levels' asset files must lie inside DIR (default: the\n"
+            "                    nearest folder above a level holding .foldspace-root, else its folder)\n"
+            "  -h, --help        this help\n");
 }
 
 static void print_error(const char *what, const fs_error *err);
@@ -59,7 +59,7 @@ typedef struct table_opts {
     int width, height, frames, warmup, device, depth, spp;
     bool modes[3], measure_full;
     fs_gpu_scene_access access;
-    const char *content;   /* --content DIR (NULL: the marker rule) */
+    const char *content; /* --content DIR (NULL: the marker rule) */
 } table_opts;
 
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
@@ -85,7 +85,12 @@ static int list_levels(const char *dir, char ***out)
         fclose(f);
         buf[k] = '\0';
         if (!strstr(buf, "\"foldspace-level/1\"")) continue;
-        if (n == cap) { cap = cap ? 2 * cap : 16; char **nl = realloc(list, (size_t)cap * sizeof *nl); if (!nl) break; list = nl; }
+        if (n == cap) {
+            cap = cap ? 2 * cap : 16;
+            char **nl = realloc(list, (size_t)cap * sizeof *nl);
+            if (!nl) break;
+            list = nl;
+        }
         list[n++] = strdup(path);
     }
     closedir(d);
@@ -96,7 +101,10 @@ static int list_levels(const char *dir, char ***out)
 
 /* The paper's five scenes (Table 1 columns, Sec. 6) and its GPU times per frame (ms: Phong, ray
  * tracing, path tracing), by level file stem. The pillared column prefers a level with the dragon. */
-static const struct paper_scene { const char *stem, *name; double ms[3]; } k_paper[] = {
+static const struct paper_scene {
+    const char *stem, *name;
+    double ms[3];
+} k_paper[] = {
     { "red_blue", "Red-&-blue rooms (Fig. 13)", { 6.9, 24.7, 18416.3 } },
     { "house3_4d", "Three-room house (Fig. 14)", { 4.3, 15.9, 108719.4 } },
     { "tunnel", "Tunnel (Fig. 16)", { 3.9, 18.1, 5514.5 } },
@@ -142,7 +150,8 @@ static int paper_rank(const char *path, bool has_dragon_pillared)
 {
     char stem[256];
     level_stem(path, stem, sizeof stem);
-    for (int k = 0; k < PAPER_SCENES - 1; k++) if (!strcmp(stem, k_paper[k].stem)) return k;
+    for (int k = 0; k < PAPER_SCENES - 1; k++)
+        if (!strcmp(stem, k_paper[k].stem)) return k;
     if (!strncmp(stem, "pillared", 8)) {
         if (has_dragon_pillared ? is_dragon_pillared(path) : !strcmp(stem, "pillared")) return PAPER_SCENES - 1;
     }
@@ -159,7 +168,11 @@ static int order_paper_first(char **levels, int n, bool paper_only)
     if (!tmp) return n;
     int m = 0;
     for (int k = 0; k < PAPER_SCENES; k++)
-        for (int i = 0; i < n; i++) if (levels[i] && paper_rank(levels[i], dragon) == k) { tmp[m++] = levels[i]; levels[i] = NULL; }
+        for (int i = 0; i < n; i++)
+            if (levels[i] && paper_rank(levels[i], dragon) == k) {
+                tmp[m++] = levels[i];
+                levels[i] = NULL;
+            }
     for (int i = 0; i < n; i++) {
         if (!levels[i]) continue;
         if (paper_only) free(levels[i]);
@@ -176,7 +189,8 @@ static bool time_mode(fs_gpu_scene *scene, fs_frame *frame, fs_gpu_mode mode, in
 {
     fs_gpu_render_desc rd = { .mode = mode, .depth = depth, .spp = spp, .spp_per_dispatch = spp };
     fs_gpu_stats st;
-    for (int i = 0; i < warmup; i++) if (fs_gpu_render(scene, &rd, frame, &st, err) != FS_OK) return false;
+    for (int i = 0; i < warmup; i++)
+        if (fs_gpu_render(scene, &rd, frame, &st, err) != FS_OK) return false;
     double sum = 0;
     for (int i = 0; i < frames; i++) {
         if (fs_gpu_render(scene, &rd, frame, &st, err) != FS_OK) return false;
@@ -189,7 +203,7 @@ static bool time_mode(fs_gpu_scene *scene, fs_frame *frame, fs_gpu_mode mode, in
 static int bench_table(char **levels, int nlevels, const table_opts *o)
 {
     enum { ROWS = 4 };
-    double (*t)[ROWS] = calloc((size_t)nlevels, sizeof *t);
+    double(*t)[ROWS] = calloc((size_t)nlevels, sizeof *t);
     if (!t) return 1;
     fs_error err = { 0 };
     fs_gpu *gpu = NULL;
@@ -198,10 +212,14 @@ static int bench_table(char **levels, int nlevels, const table_opts *o)
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
     desc.device = o->device;
     desc.scene_access = o->access;
-    if (!frame || fs_gpu_create(&desc, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); goto done; }
+    if (!frame || fs_gpu_create(&desc, &gpu, &err) != FS_OK) {
+        print_error("no usable Vulkan device", &err);
+        goto done;
+    }
     int depth_w = o->depth > 0 ? o->depth : 4, depth_p = o->depth > 0 ? o->depth : 5;
     printf("Table 1 (paper, Sec. 6): GPU ms per frame at %dx%d on %s (%s); GPU timestamps, mean of %d frames after %d "
-           "warm-up\n", o->width, o->height, fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type),
+           "warm-up\n",
+           o->width, o->height, fs_gpu_device(gpu)->name, fs_gpu_device_type_name(fs_gpu_device(gpu)->type),
            o->frames, o->warmup);
     for (int li = 0; li < nlevels; li++) {
         for (int r = 0; r < ROWS; r++) t[li][r] = -1;
@@ -304,27 +322,34 @@ static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames
         int mx = 0;
         for (size_t i = 0; i < n; i++) {
             int d = 0;
-            for (int c = 0; c < 3; c++) { int e = abs((int)a[3 * i + c] - (int)b[3 * i + c]); if (e > d) d = e; }
+            for (int c = 0; c < 3; c++) {
+                int e = abs((int)a[3 * i + c] - (int)b[3 * i + c]);
+                if (e > d) d = e;
+            }
             sum += d;
             if (d > mx) mx = d;
             if (d > 1) over++;
         }
-        double lsum = 0, lmax = 0;   /* the same in linear radiance, each value clamped to [0, 1] first */
+        double lsum = 0, lmax = 0; /* the same in linear radiance, each value clamped to [0, 1] first */
         for (size_t i = 0; i < n; i++) {
             double d = 0;
             for (int c = 0; c < 3; c++) {
                 double x = frame->rgb[3 * i + c], y = ex->rgb[3 * i + c];
-                x = x < 0 ? 0 : x > 1 ? 1 : x;
-                y = y < 0 ? 0 : y > 1 ? 1 : y;
+                x = x < 0 ? 0 : x > 1 ? 1
+                                      : x;
+                y = y < 0 ? 0 : y > 1 ? 1
+                                      : y;
                 if (fabs(x - y) > d) d = fabs(x - y);
             }
             lsum += d;
             if (d > lmax) lmax = d;
         }
         printf("light compare: exact %.2f ms/frame, fast %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up, "
-               "alternating), speed-up %.2fx\n", ms[1] / frames, ms[0] / frames, frames, warmup, ms[1] / ms[0]);
+               "alternating), speed-up %.2fx\n",
+               ms[1] / frames, ms[0] / frames, frames, warmup, ms[1] / ms[0]);
         printf("light compare: fast vs exact per pixel (largest 8-bit sRGB channel difference): mean %.3f/255, max %d/255, "
-               "%.2f%% of pixels over 1/255; linear radiance: mean %.3f/255, max %.1f/255\n", sum / (double)n, mx,
+               "%.2f%% of pixels over 1/255; linear radiance: mean %.3f/255, max %.1f/255\n",
+               sum / (double)n, mx,
                100.0 * (double)over / (double)n, 255.0 * lsum / (double)n, 255.0 * lmax);
     } else if (ok) {
         ok = false;
@@ -381,11 +406,13 @@ int fs_cmd_bench(int argc, char **argv)
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
     bool modes[3] = { false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
-    int light = 0;   /* 0 fast, 1 exact, 2 compare */
+    int light = 0; /* 0 fast, 1 exact, 2 compare */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
-        if (!strcmp(a, "-h") || !strcmp(a, "--help")) { bench_usage(stdout); return 0; }
-        else if (!strcmp(a, "--size")) {
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            bench_usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--size")) {
             char x;
             if (!v || sscanf(v, "%d%c%d", &width, &x, &height) != 3 || (x != 'x' && x != 'X') || width <= 0 || height <= 0 ||
                 width > 16384 || height > 16384) {
@@ -393,49 +420,94 @@ int fs_cmd_bench(int argc, char **argv)
                 return 2;
             }
             i++;
-        } else if (!strcmp(a, "--frames")) { if (!parse_count(v, 1, &frames)) { fprintf(stderr, "foldspace bench: --frames wants N >= 1\n"); return 2; } i++; frames_set = true; }
-        else if (!strcmp(a, "--modes")) {
-            if (!v || !parse_modes(v, modes)) { fprintf(stderr, "foldspace bench: --modes wants a comma list of phong, whitted, path\n"); return 2; }
+        } else if (!strcmp(a, "--frames")) {
+            if (!parse_count(v, 1, &frames)) {
+                fprintf(stderr, "foldspace bench: --frames wants N >= 1\n");
+                return 2;
+            }
+            i++;
+            frames_set = true;
+        } else if (!strcmp(a, "--modes")) {
+            if (!v || !parse_modes(v, modes)) {
+                fprintf(stderr, "foldspace bench: --modes wants a comma list of phong, whitted, path\n");
+                return 2;
+            }
             have_modes = true;
             i++;
-        }
-        else if (!strcmp(a, "--table")) table = true;
+        } else if (!strcmp(a, "--table")) table = true;
         else if (!strcmp(a, "--paper")) paper = true;
         else if (!strcmp(a, "--measure-full")) measure_full = true;
-        else if (!strcmp(a, "--depth")) { if (!parse_count(v, 1, &depth) || depth > 7) { fprintf(stderr, "foldspace bench: --depth wants 1..7\n"); return 2; } i++; }
-        else if (!strcmp(a, "--spp")) { if (!parse_count(v, 1, &spp)) { fprintf(stderr, "foldspace bench: --spp wants N >= 1\n"); return 2; } i++; }
-        else if (!strcmp(a, "--warmup")) { if (!parse_count(v, 0, &warmup)) { fprintf(stderr, "foldspace bench: --warmup wants N >= 0\n"); return 2; } i++; }
-        else if (!strcmp(a, "--ref-frames")) { if (!parse_count(v, 0, &ref_frames)) { fprintf(stderr, "foldspace bench: --ref-frames wants N >= 0\n"); return 2; } i++; }
-        else if (!strcmp(a, "--device")) { if (!parse_count(v, 0, &device)) { fprintf(stderr, "foldspace bench: --device wants an index\n"); return 2; } i++; }
-        else if (!strcmp(a, "--light")) {
+        else if (!strcmp(a, "--depth")) {
+            if (!parse_count(v, 1, &depth) || depth > 7) {
+                fprintf(stderr, "foldspace bench: --depth wants 1..7\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--spp")) {
+            if (!parse_count(v, 1, &spp)) {
+                fprintf(stderr, "foldspace bench: --spp wants N >= 1\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--warmup")) {
+            if (!parse_count(v, 0, &warmup)) {
+                fprintf(stderr, "foldspace bench: --warmup wants N >= 0\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--ref-frames")) {
+            if (!parse_count(v, 0, &ref_frames)) {
+                fprintf(stderr, "foldspace bench: --ref-frames wants N >= 0\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--device")) {
+            if (!parse_count(v, 0, &device)) {
+                fprintf(stderr, "foldspace bench: --device wants an index\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--light")) {
             if (v && !strcmp(v, "fast")) light = 0;
             else if (v && !strcmp(v, "exact")) light = 1;
             else if (v && !strcmp(v, "compare")) light = 2;
-            else { fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n"); return 2; }
+            else {
+                fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n");
+                return 2;
+            }
             i++;
-        }
-        else if (!strcmp(a, "--content")) {
-            if (!v) { fprintf(stderr, "foldspace bench: --content needs a folder\n"); return 2; }
+        } else if (!strcmp(a, "--content")) {
+            if (!v) {
+                fprintf(stderr, "foldspace bench: --content needs a folder\n");
+                return 2;
+            }
             content = v;
             i++;
-        }
-        else if (!strcmp(a, "--scene-access")) {
-            if (!v) { fprintf(stderr, "foldspace bench: --scene-access needs a value\n"); return 2; }
+        } else if (!strcmp(a, "--scene-access")) {
+            if (!v) {
+                fprintf(stderr, "foldspace bench: --scene-access needs a value\n");
+                return 2;
+            }
             if (!strcmp(v, "auto")) access = FS_GPU_SCENE_AUTO;
             else if (!strcmp(v, "ubo")) access = FS_GPU_SCENE_UBO;
             else if (!strcmp(v, "texel")) access = FS_GPU_SCENE_TEXEL;
             else if (!strcmp(v, "storage")) access = FS_GPU_SCENE_STORAGE;
-            else { fprintf(stderr, "foldspace bench: --scene-access must be auto, ubo, texel or storage\n"); return 2; }
+            else {
+                fprintf(stderr, "foldspace bench: --scene-access must be auto, ubo, texel or storage\n");
+                return 2;
+            }
             i++;
+        } else if (a[0] == '-' && a[1]) {
+            fprintf(stderr, "foldspace bench: unknown option %s (see --help)\n", a);
+            return 2;
+        } else if (!level) level = a;
+        else {
+            fprintf(stderr, "foldspace bench: more than one level given\n");
+            return 2;
         }
-        else if (a[0] == '-' && a[1]) { fprintf(stderr, "foldspace bench: unknown option %s (see --help)\n", a); return 2; }
-        else if (!level) level = a;
-        else { fprintf(stderr, "foldspace bench: more than one level given\n"); return 2; }
     }
     if (table || have_modes) {
-        table_opts to = { .width = width, .height = height, .frames = frames_set ? frames : 3, .warmup = warmup < 1 ? 1 : warmup,
-                          .device = device, .depth = depth, .spp = spp, .measure_full = measure_full, .access = access,
-                          .content = content };
+        table_opts to = { .width = width, .height = height, .frames = frames_set ? frames : 3, .warmup = warmup < 1 ? 1 : warmup, .device = device, .depth = depth, .spp = spp, .measure_full = measure_full, .access = access, .content = content };
         for (int k = 0; k < 3; k++) to.modes[k] = have_modes ? modes[k] : true;
         char **levels = NULL;
         int n = 0;
@@ -444,11 +516,22 @@ int fs_cmd_bench(int argc, char **argv)
             char dir[1024];
             snprintf(dir, sizeof dir, "%s/levels", cd && *cd ? cd : FS_CONTENT_DIR);
             n = list_levels(dir, &levels);
-            if (n == 0) { fprintf(stderr, "foldspace bench: no levels in %s\n", dir); return 1; }
+            if (n == 0) {
+                fprintf(stderr, "foldspace bench: no levels in %s\n", dir);
+                return 1;
+            }
             n = order_paper_first(levels, n, paper);
-            if (n == 0) { fprintf(stderr, "foldspace bench: none of the paper's scenes in %s\n", dir); free(levels); return 1; }
+            if (n == 0) {
+                fprintf(stderr, "foldspace bench: none of the paper's scenes in %s\n", dir);
+                free(levels);
+                return 1;
+            }
         } else {
-            if (!level) { fprintf(stderr, "foldspace bench: no level given\n\n"); bench_usage(stderr); return 2; }
+            if (!level) {
+                fprintf(stderr, "foldspace bench: no level given\n\n");
+                bench_usage(stderr);
+                return 2;
+            }
             levels = malloc(sizeof *levels);
             if (!levels) return 1;
             levels[0] = strdup(level);
@@ -459,7 +542,11 @@ int fs_cmd_bench(int argc, char **argv)
         free(levels);
         return trc;
     }
-    if (!level) { fprintf(stderr, "foldspace bench: no level given\n\n"); bench_usage(stderr); return 2; }
+    if (!level) {
+        fprintf(stderr, "foldspace bench: no level given\n\n");
+        bench_usage(stderr);
+        return 2;
+    }
 
     fs_error err = { 0 };
     fs_world *w = NULL;
@@ -467,14 +554,26 @@ int fs_cmd_bench(int argc, char **argv)
     fs_gpu *gpu = NULL;
     fs_gpu_scene *scene = NULL;
     int rc = 1;
-    if (fs_level_load_in(level, content, &w, &err) != FS_OK) { print_error("cannot load the level", &err); goto done; }
+    if (fs_level_load_in(level, content, &w, &err) != FS_OK) {
+        print_error("cannot load the level", &err);
+        goto done;
+    }
     frame = fs_frame_create(width, height);
-    if (!frame) { fprintf(stderr, "foldspace bench: out of memory\n"); goto done; }
+    if (!frame) {
+        fprintf(stderr, "foldspace bench: out of memory\n");
+        goto done;
+    }
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
     desc.device = device;
     desc.scene_access = access;
-    if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) { print_error("no usable Vulkan device", &err); goto done; }
-    if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) { print_error("cannot upload the level", &err); goto done; }
+    if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) {
+        print_error("no usable Vulkan device", &err);
+        goto done;
+    }
+    if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) {
+        print_error("cannot upload the level", &err);
+        goto done;
+    }
 
     printf("level: %s (%s), %dx%d, max_crossings %d, max_distance %g\n", level, w->name, width, height,
            w->render.max_crossings, w->render.max_distance);
@@ -488,15 +587,24 @@ int fs_cmd_bench(int argc, char **argv)
     }
     fs_gpu_stats st;
     fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : FS_GPU_LIGHT_MODE_FAST };
-    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, &err)) { print_error("GPU render failed", &err); goto done; }
+    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, &err)) {
+        print_error("GPU render failed", &err);
+        goto done;
+    }
     printf("light: %s\n", light == 1 ? "exact (every path)" : "fast (docs/lighting.md \"Many paths\")");
     for (int i = 0; i < warmup; i++)
-        if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
+        if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) {
+            print_error("GPU render failed", &err);
+            goto done;
+        }
     double sum_ms = 0, min_ms = 1e300, wall = 0;
     uint64_t steps = 0, rays = 0;
     for (int i = 0; i < frames; i++) {
         double t0 = now_s();
-        if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) { print_error("GPU render failed", &err); goto done; }
+        if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) {
+            print_error("GPU render failed", &err);
+            goto done;
+        }
         wall += now_s() - t0;
         sum_ms += st.gpu_ms;
         if (st.gpu_ms < min_ms) min_ms = st.gpu_ms;
@@ -508,7 +616,11 @@ int fs_cmd_bench(int argc, char **argv)
     uint32_t pct[3] = { 0, 0, 0 };
     if (px_steps) {
         fs_gpu_render_desc rd = { .steps = px_steps, .light = lrd.light };
-        if (fs_gpu_render(scene, &rd, frame, &st, &err) != FS_OK) { free(px_steps); print_error("GPU render failed", &err); goto done; }
+        if (fs_gpu_render(scene, &rd, frame, &st, &err) != FS_OK) {
+            free(px_steps);
+            print_error("GPU render failed", &err);
+            goto done;
+        }
         size_t n = (size_t)width * height;
         uint32_t hist[4097] = { 0 };
         for (size_t i = 0; i < n; i++) hist[px_steps[i] > 4096 ? 4096 : px_steps[i]]++;
@@ -526,7 +638,8 @@ int fs_cmd_bench(int argc, char **argv)
     printf("gpu: %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up; min %.2f ms; %.2f ms wall incl. readback)\n",
            gpu_ms, frames, warmup, min_ms, 1e3 * wall / frames);
     printf("gpu: %.3f Mrays/s, %.3f M polytope steps/s, %.2f steps/ray (%llu steps/frame; per ray p10 %u, "
-           "median %u, p90 %u)\n", gpu_rays * 1e-6, gpu_steps * 1e-6, (double)steps / (double)rays,
+           "median %u, p90 %u)\n",
+           gpu_rays * 1e-6, gpu_steps * 1e-6, (double)steps / (double)rays,
            (unsigned long long)steps, pct[0], pct[1], pct[2]);
 
     if (ref_frames == 0) {
@@ -538,7 +651,10 @@ int fs_cmd_bench(int argc, char **argv)
         double ref_s = 0;
         uint64_t ref_steps = 0;
         for (int i = 0; i < ref_frames; i++) {
-            if (fs_ref_render_ex(w, NULL, frame, NULL, &rst, NULL, NULL, &err) != FS_OK) { print_error("reference render failed", &err); goto done; }
+            if (fs_ref_render_ex(w, NULL, frame, NULL, &rst, NULL, NULL, &err) != FS_OK) {
+                print_error("reference render failed", &err);
+                goto done;
+            }
             ref_s += rst.seconds;
             ref_steps = rst.polytope_steps;
         }

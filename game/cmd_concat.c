@@ -53,7 +53,11 @@ static uint32_t mat_color(const fs_world *w, int poly)
     if (mi < 0 || mi >= w->nmaterials) return 0x6080C0;
     const float *d = w->materials[mi].diffuse;
     uint32_t r = (uint32_t)fmin(255, d[0] * 255), g = (uint32_t)fmin(255, d[1] * 255), b = (uint32_t)fmin(255, d[2] * 255);
-    if (r + g + b < 60) { r += 60; g += 60; b += 60; }
+    if (r + g + b < 60) {
+        r += 60;
+        g += 60;
+        b += 60;
+    }
     return r << 16 | g << 8 | b;
 }
 
@@ -61,7 +65,7 @@ static uint32_t mat_color(const fs_world *w, int poly)
 static void room_of(const char *name, char *out, size_t size)
 {
     snprintf(out, size, "%s", name);
-    for (;;) {   /* pieces of pieces: cell_1_2_3 is a piece of cell */
+    for (;;) { /* pieces of pieces: cell_1_2_3 is a piece of cell */
         char *us = strrchr(out, '_');
         if (us && us[1] && (us[1] >= '1' && us[1] <= '9' ? !us[2] : !strncmp(us + 1, "cut", 3))) *us = 0;
         else break;
@@ -80,19 +84,30 @@ static fs_status picture(const fs_world *w, const char *path, double turn, fs_er
     fs_canvas *c = fs_canvas_create(800, 640, 0xFFFFFF);
     fs_status st = FS_OK;
     int ncut = 0;
-    double (*cutpts)[2 * FS_NMAX] = NULL;
-    if (!sh || !pts || !edges || !c) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
+    double(*cutpts)[2 * FS_NMAX] = NULL;
+    if (!sh || !pts || !edges || !c) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        goto done;
+    }
     for (int i = 0; i < np; i++) {
         const fs_polytope *P = &w->polytopes[i];
         pts[i] = malloc(sizeof(double) * (size_t)(P->nverts * n));
         edges[i] = malloc(sizeof(int) * 2 * (size_t)(P->nfacets * FS_MAX_FACET_VERTS + 1));
-        if (!pts[i] || !edges[i]) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
+        if (!pts[i] || !edges[i]) {
+            st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+            goto done;
+        }
         int order[FS_MAX_POLY_VERTS], nv = P->nverts;
         for (int k = 0; k < nv; k++) order[k] = k;
-        if (m == 2) {   /* convex polygon: sort by angle about the centroid */
+        if (m == 2) { /* convex polygon: sort by angle about the centroid */
             double ang[FS_MAX_POLY_VERTS];
             for (int k = 0; k < nv; k++) ang[k] = atan2(P->verts[k][1] - P->centroid[1], P->verts[k][0] - P->centroid[0]);
-            for (int a = 1; a < nv; a++) for (int b = a; b > 0 && ang[order[b - 1]] > ang[order[b]]; b--) { int t = order[b]; order[b] = order[b - 1]; order[b - 1] = t; }
+            for (int a = 1; a < nv; a++)
+                for (int b = a; b > 0 && ang[order[b - 1]] > ang[order[b]]; b--) {
+                    int t = order[b];
+                    order[b] = order[b - 1];
+                    order[b - 1] = t;
+                }
         }
         for (int k = 0; k < nv; k++) {
             fs_vec q = fs_pose_point(w, i, P->verts[order[k]]);
@@ -113,7 +128,10 @@ static fs_status picture(const fs_world *w, const char *path, double turn, fs_er
     for (int i = 0; i < w->ndoors; i++) maxcut += w->doors[i].npatch;
     cutpts = calloc((size_t)maxcut + 1, sizeof *cutpts);
     fs_plot_shape *all = realloc(sh, sizeof *sh * (size_t)(np + maxcut + 1));
-    if (!cutpts || !all) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto done; }
+    if (!cutpts || !all) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        goto done;
+    }
     sh = all;
     static const int seg[2] = { 0, 1 };
     for (int i = 0; i < w->ndoors; i++) {
@@ -129,7 +147,7 @@ static fs_status picture(const fs_world *w, const char *path, double turn, fs_er
         if (fabs(q0[0] - d->patch[0][0]) + fabs(q0[1] - d->patch[0][1]) + fabs(q0[2] - d->patch[0][2]) > 1e-9) continue;
         for (int k = 0; k < d->npatch && (m == 3 || k == 0); k++) {
             fs_vec a = fs_pose_point(w, d->from, d->patch[k]), b = fs_pose_point(w, d->from, d->patch[(k + 1) % d->npatch]);
-            memcpy(cutpts[ncut], a.v, sizeof(double) * (size_t)n);   /* the two points, n doubles each */
+            memcpy(cutpts[ncut], a.v, sizeof(double) * (size_t)n); /* the two points, n doubles each */
             memcpy(cutpts[ncut] + n, b.v, sizeof(double) * (size_t)n);
             sh[np + ncut] = (fs_plot_shape){ n, 2, cutpts[ncut], false, 1, seg, 0x000000 };
             ncut++;
@@ -143,7 +161,10 @@ static fs_status picture(const fs_world *w, const char *path, double turn, fs_er
 done:
     for (int i = 0; i < np && pts; i++) free(pts[i]);
     for (int i = 0; i < np && edges; i++) free(edges[i]);
-    free(pts); free(edges); free(sh); free(cutpts);
+    free(pts);
+    free(edges);
+    free(sh);
+    free(cutpts);
     fs_canvas_destroy(c);
     return st;
 }
@@ -175,14 +196,16 @@ int fs_cmd_concat(int argc, char **argv)
     const char *content = NULL;
     const char *in = NULL, *out = NULL, *plot_path = NULL, *pic_path = NULL, *turn_pat = NULL;
     int turn_frames = 0;
-    fs_concat_options o = {0};
+    fs_concat_options o = { 0 };
     o.seed = 1;
     bool quiet = false, split = true, allow_joints = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool more = i + 1 < argc;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { usage(stdout); return 0; }
-        else if (!strcmp(a, "-o") && more) out = argv[++i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "-o") && more) out = argv[++i];
         else if (!strcmp(a, "--seed") && more) o.seed = strtoull(argv[++i], NULL, 10);
         else if (!strcmp(a, "--dim") && more) o.dim_start = atoi(argv[++i]);
         else if (!strcmp(a, "--dim-max") && more) o.dim_max = atoi(argv[++i]);
@@ -191,9 +214,11 @@ int fs_cmd_concat(int argc, char **argv)
             const char *mth = argv[++i];
             if (!strcmp(mth, "sim")) o.method = FS_CONCAT_SIM;
             else if (!strcmp(mth, "lm")) o.method = FS_CONCAT_LM;
-            else { fprintf(stderr, "concat: unknown method \"%s\" (lm or sim)\n", mth); return 2; }
-        }
-        else if (!strcmp(a, "--no-joints")) allow_joints = false;
+            else {
+                fprintf(stderr, "concat: unknown method \"%s\" (lm or sim)\n", mth);
+                return 2;
+            }
+        } else if (!strcmp(a, "--no-joints")) allow_joints = false;
         else if (!strcmp(a, "--allow-joints")) allow_joints = true;
         else if (!strcmp(a, "--keep-joints")) o.keep_joints = true;
         else if (!strcmp(a, "--no-split")) split = false;
@@ -211,22 +236,31 @@ int fs_cmd_concat(int argc, char **argv)
                 return 2;
             }
             turn_frames = (int)nf;
-        }
-        else if (!strcmp(a, "--quiet")) quiet = true;
+        } else if (!strcmp(a, "--quiet")) quiet = true;
         else if (!strcmp(a, "--content") && more) content = argv[++i];
         else if (a[0] != '-' && !in) in = a;
-        else { fprintf(stderr, "concat: unexpected argument \"%s\"\n", a); usage(stderr); return 2; }
+        else {
+            fprintf(stderr, "concat: unexpected argument \"%s\"\n", a);
+            usage(stderr);
+            return 2;
+        }
     }
-    if (!in || !out) { usage(stderr); return 2; }
+    if (!in || !out) {
+        usage(stderr);
+        return 2;
+    }
     if (o.dim_start && o.dim_max && o.dim_max < o.dim_start) o.dim_max = o.dim_start;
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start;
     o.record_history = plot_path != NULL;
-    if (!quiet) { o.log = log_line; o.log_user = NULL; }
-    fs_error err = {0};
+    if (!quiet) {
+        o.log = log_line;
+        o.log_user = NULL;
+    }
+    fs_error err = { 0 };
     char msg[1400];
     fs_world *w = NULL, *posed = NULL;
     fs_concat_problem *p = NULL;
-    fs_concat_result r = {0};
+    fs_concat_result r = { 0 };
     int rc = 1;
     if (fs_level_load_in(in, content, &w, &err) != FS_OK) goto fail;
     if (split) {
@@ -272,10 +306,14 @@ int fs_cmd_concat(int argc, char **argv)
     }
     fs_concat_outcome cs = r.outcome;
     printf("%s: %s\n", in, r.message);
-    if (cs == FS_CONCAT_IMPOSSIBLE) { rc = 3; goto out; }
+    if (cs == FS_CONCAT_IMPOSSIBLE) {
+        rc = 3;
+        goto out;
+    }
     if (cs != FS_CONCAT_OK) {
         if (!allow_joints) fprintf(stderr, "concat: not concatenated without joints; --allow-joints makes joint polytopes\n");
-        rc = 4; goto out;
+        rc = 4;
+        goto out;
     }
     for (int j = 0; j < r.njoints; j++)
         printf("joint %s (thickness %.4g): %s\n", r.joints[j].name, r.joints[j].thickness, r.joints[j].reason);

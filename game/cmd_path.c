@@ -53,7 +53,10 @@ static bool path__parse_point(const fs_world *w, const char *s, int *room, doubl
     pos[0] = pos[1] = pos[2] = 0;
     int k = 0, used = 0;
     k = sscanf(colon + 1, "%lf,%lf,%lf%n", &pos[0], &pos[1], &pos[2], &used);
-    if (k == 2) { used = 0; k = sscanf(colon + 1, "%lf,%lf%n", &pos[0], &pos[1], &used); }
+    if (k == 2) {
+        used = 0;
+        k = sscanf(colon + 1, "%lf,%lf%n", &pos[0], &pos[1], &used);
+    }
     if (k < 2 || colon[1 + used] != '\0' || !isfinite(pos[0]) || !isfinite(pos[1]) || !isfinite(pos[2])) return false;
     /* the same rule as the level's points: inside the room */
     if (!(fs_polytope_sdist(&w->polytopes[*room], pos) < 0)) {
@@ -70,8 +73,10 @@ int fs_cmd_path(int argc, char **argv)
     fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { path__usage(stdout); return 0; }
-        else if (!strcmp(a, "--from") && i + 1 < argc) from = argv[++i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            path__usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--from") && i + 1 < argc) from = argv[++i];
         else if (!strcmp(a, "--to") && i + 1 < argc) to = argv[++i];
         else if (!strcmp(a, "--algo") && i + 1 < argc) algo = argv[++i];
         else if (!strcmp(a, "--cell") && i + 1 < argc) gp.cell = atof(argv[++i]);
@@ -79,14 +84,27 @@ int fs_cmd_path(int argc, char **argv)
         else if (!strcmp(a, "--quiet")) quiet = true;
         else if (!strcmp(a, "--content") && i + 1 < argc) content = argv[++i];
         else if (a[0] != '-' && !level) level = a;
-        else { fprintf(stderr, "path: unexpected argument \"%s\"\n", a); path__usage(stderr); return 2; }
+        else {
+            fprintf(stderr, "path: unexpected argument \"%s\"\n", a);
+            path__usage(stderr);
+            return 2;
+        }
     }
-    if (!level || !from || !to) { path__usage(stderr); return 2; }
+    if (!level || !from || !to) {
+        path__usage(stderr);
+        return 2;
+    }
     fs_nav_algo al;
     if (!strcmp(algo, "astar")) al = FS_NAV_ASTAR;
     else if (!strcmp(algo, "dijkstra")) al = FS_NAV_DIJKSTRA;
-    else { fprintf(stderr, "path: --algo must be astar or dijkstra, not \"%s\"\n", algo); return 2; }
-    if (!(gp.cell > 0) || !(gp.radius > 0)) { fprintf(stderr, "path: --cell and --radius must be > 0\n"); return 2; }
+    else {
+        fprintf(stderr, "path: --algo must be astar or dijkstra, not \"%s\"\n", algo);
+        return 2;
+    }
+    if (!(gp.cell > 0) || !(gp.radius > 0)) {
+        fprintf(stderr, "path: --cell and --radius must be > 0\n");
+        return 2;
+    }
     gp.connect = 2.4 * gp.cell;
 
     fs_world *w = NULL;

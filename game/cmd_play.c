@@ -46,7 +46,7 @@ static bool play__in_list(const char *list, unsigned long long tick)
         if (end == p) return false;
         if (v == tick) return true;
         p = *end == ',' ? end + 1 : end;
-        if (*end != ',' ) break;
+        if (*end != ',') break;
     }
     return false;
 }
@@ -76,8 +76,10 @@ int fs_cmd_play(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool more = i + 1 < argc;
-        if (!strcmp(a, "--help") || !strcmp(a, "-h")) { play__usage(stdout); return 0; }
-        else if (!strcmp(a, "--replay") && more) o.replay = argv[++i];
+        if (!strcmp(a, "--help") || !strcmp(a, "-h")) {
+            play__usage(stdout);
+            return 0;
+        } else if (!strcmp(a, "--replay") && more) o.replay = argv[++i];
         else if (!strcmp(a, "--record") && more) o.record = argv[++i];
         else if (!strcmp(a, "--max-frames") && more) o.max_frames = atoi(argv[++i]);
         else if (!strcmp(a, "--headless")) o.headless = true;
@@ -88,34 +90,43 @@ int fs_cmd_play(int argc, char **argv)
                 fprintf(stderr, "play: --size needs WxH between 16 and 8192\n");
                 return 2;
             }
-        }
-        else if (!strcmp(a, "--target-fps") && more) o.target_fps = atof(argv[++i]);
+        } else if (!strcmp(a, "--target-fps") && more) o.target_fps = atof(argv[++i]);
         else if (!strcmp(a, "--render-scale") && more) {
             o.render_scale = atof(argv[++i]);
-            if (!(o.render_scale > 0 && o.render_scale <= 1)) { fprintf(stderr, "play: --render-scale needs 0 < S <= 1\n"); return 2; }
-        }
-        else if (!strcmp(a, "--bench") && more) {
+            if (!(o.render_scale > 0 && o.render_scale <= 1)) {
+                fprintf(stderr, "play: --render-scale needs 0 < S <= 1\n");
+                return 2;
+            }
+        } else if (!strcmp(a, "--bench") && more) {
             char *end;
             long n = strtol(argv[++i], &end, 10);
-            if (*end || n < 1 || n > 1000000) { fprintf(stderr, "play: --bench needs a frame count from 1 to 1000000\n"); return 2; }
+            if (*end || n < 1 || n > 1000000) {
+                fprintf(stderr, "play: --bench needs a frame count from 1 to 1000000\n");
+                return 2;
+            }
             o.bench = (int)n;
-        }
-        else if (!strcmp(a, "--tick-rate") && more) {
+        } else if (!strcmp(a, "--tick-rate") && more) {
             char *end;
             const char *v = argv[++i];
             o.tick_rate = strtod(v, &end);
-            if (end == v || *end) o.tick_rate = -1;   /* refused below */
-        }
-        else if (!strcmp(a, "--no-guides")) o.no_guides = true;
+            if (end == v || *end) o.tick_rate = -1; /* refused below */
+        } else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
         else if (!strcmp(a, "--watch")) o.watch = true;
         else if (!strcmp(a, "--wait-at") && more) o.wait_at = argv[++i];
         else if (!strcmp(a, "--quiet")) o.quiet = true;
         else if (!strcmp(a, "--content") && more) o.content = argv[++i];
         else if (a[0] != '-' && !o.level) o.level = a;
-        else { fprintf(stderr, "play: unexpected argument \"%s\"\n", a); play__usage(stderr); return 2; }
+        else {
+            fprintf(stderr, "play: unexpected argument \"%s\"\n", a);
+            play__usage(stderr);
+            return 2;
+        }
     }
-    if (!o.level) { play__usage(stderr); return 2; }
+    if (!o.level) {
+        play__usage(stderr);
+        return 2;
+    }
     if (o.max_frames < 0 || !(o.tick_rate >= 1 && o.tick_rate <= 1000) || !(o.target_fps > 0)) {
         fprintf(stderr, "play: --max-frames >= 0, --tick-rate in [1, 1000] ticks per second, --target-fps > 0\n");
         return 2;
@@ -124,9 +135,18 @@ int fs_cmd_play(int argc, char **argv)
         fprintf(stderr, "play: --headless needs --replay, --max-frames or --bench\n");
         return 2;
     }
-    if (o.wait_at && !o.headless) { fprintf(stderr, "play: --wait-at is for --headless runs\n"); return 2; }
-    if (o.bench && o.replay) { fprintf(stderr, "play: --bench walks its own script; leave out --replay\n"); return 2; }
-    if (o.width == 0) { o.width = o.headless ? 640 : 1280; o.height = o.headless ? 360 : 720; }
+    if (o.wait_at && !o.headless) {
+        fprintf(stderr, "play: --wait-at is for --headless runs\n");
+        return 2;
+    }
+    if (o.bench && o.replay) {
+        fprintf(stderr, "play: --bench walks its own script; leave out --replay\n");
+        return 2;
+    }
+    if (o.width == 0) {
+        o.width = o.headless ? 640 : 1280;
+        o.height = o.headless ? 360 : 720;
+    }
 
     play_game g;
     fs_error err = { 0 };
@@ -135,7 +155,10 @@ int fs_cmd_play(int argc, char **argv)
     if (!o.headless) {
         /* the window comes first: it shows the loading screen while the level loads */
         rc = play_window_run(&g, &o);
-        if (!g.w) { play_game_destroy(&g); return rc ? rc : 2; }
+        if (!g.w) {
+            play_game_destroy(&g);
+            return rc ? rc : 2;
+        }
     } else {
         if (play_game_create(&g, &o, &err) != FS_OK) {
             fs_error_format(&err, msg, sizeof msg);
@@ -154,7 +177,7 @@ int fs_cmd_play(int argc, char **argv)
                 fprintf(stderr, "play: no GPU tracer (%s); no screenshots\n", msg);
             }
             const char *prefix = o.shots ? o.shots : "play_shot";
-            double last_ms = 0;   /* the HUD shows the measured time of the previous rendered frame */
+            double last_ms = 0; /* the HUD shows the measured time of the previous rendered frame */
             bool run = true;
             if (o.watch && play_watch_create(&g, &o, &err) != FS_OK) {
                 fs_error_format(&err, msg, sizeof msg);
@@ -177,7 +200,11 @@ int fs_cmd_play(int argc, char **argv)
                            p[0], p[1], p[2]);
                     fflush(stdout);
                     char line[256];
-                    if (!fgets(line, sizeof line, stdin)) { fprintf(stderr, "play: --wait-at: stdin closed\n"); rc = 2; break; }
+                    if (!fgets(line, sizeof line, stdin)) {
+                        fprintf(stderr, "play: --wait-at: stdin closed\n");
+                        rc = 2;
+                        break;
+                    }
                 }
                 if (have_gpu && (shot || play__in_list(o.shot_at, g.player.ticks))) {
                     struct timespec t0, t1;

@@ -15,7 +15,8 @@
 #include "concat_internal.h"
 
 /* The facts a designer wants (engine/level/level_facts.c), one per line under "LEVEL: ok". */
-static void validate__facts(const fs_world *w) {
+static void validate__facts(const fs_world *w)
+{
     fs_level_facts f;
     fs_level_facts_compute(w, &f);
     printf("  rooms %d, doors %d (%d from a room to itself, %d mirror), %s\n", f.rooms, f.doors, f.self_doors,
@@ -65,15 +66,16 @@ static void validate__facts(const fs_world *w) {
         printf("  embedding: impossible with the rooms as they are: %s; %s\n", why,
                box ? "`foldspace concat` cuts such a box into slabs (the same manifold) where it can"
                    : "cut that room into pieces (the same manifold) to embed it");
-    }
-    else
+    } else
         printf("  embedding: no poses; no room is glued to itself at two points, so `foldspace concat` can look "
-               "for poses in R^%d and up\n", w->m + 1);
+               "for poses in R^%d and up\n",
+               w->m + 1);
     cc_touch_destroy(t);
     fs_concat_problem_destroy(p);
 }
 
-static void validate__usage(FILE *out) {
+static void validate__usage(FILE *out)
+{
     fprintf(out,
             "usage: foldspace validate LEVEL.json [LEVEL.json ...] [--quiet]\n"
             "\n"
@@ -95,7 +97,8 @@ static void validate__usage(FILE *out) {
             "exit status: 0 every level is valid, 1 some level is not, 2 bad usage\n");
 }
 
-int fs_cmd_validate(int argc, char **argv) {
+int fs_cmd_validate(int argc, char **argv)
+{
     bool quiet = false;
     const char *content = NULL;
     int nlevels = 0;
@@ -119,7 +122,10 @@ int fs_cmd_validate(int argc, char **argv) {
     }
     int bad = 0;
     for (int i = 1; i < argc; i++) {
-        if (strcmp(argv[i], "--content") == 0) { i++; continue; }
+        if (strcmp(argv[i], "--content") == 0) {
+            i++;
+            continue;
+        }
         if (argv[i][0] == '-' && argv[i][1] != '\0') continue;
         fs_world *w = NULL;
         fs_error err;

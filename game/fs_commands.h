@@ -4,13 +4,13 @@
 #ifndef FS_COMMANDS_H
 #define FS_COMMANDS_H
 
-#define FS_COMMAND_LIST(X)                                                                          \
+#define FS_COMMAND_LIST(X)                                                                            \
     X(render, "render a level to a PNG (GPU tracer by default; --backend ref for the CPU reference)") \
-    X(validate, "check a level file and print every problem with its location")                    \
-    X(bench, "time the GPU tracer and the CPU reference on a level")                               \
-    X(concat, "compute the polytopes' poses in R^n (paper Section 5)")                              \
-    X(path, "plan a path between two points with A* or Dijkstra")                                   \
-    X(play, "walk through a level in a window (or replay an input script headless)")              \
+    X(validate, "check a level file and print every problem with its location")                       \
+    X(bench, "time the GPU tracer and the CPU reference on a level")                                  \
+    X(concat, "compute the polytopes' poses in R^n (paper Section 5)")                                \
+    X(path, "plan a path between two points with A* or Dijkstra")                                     \
+    X(play, "walk through a level in a window (or replay an input script headless)")                  \
     X(import, "make a level from a glTF scene (rooms, doors, objects, lights by node names)")
 
 #define FS_DECLARE_COMMAND(name, help) int fs_cmd_##name(int argc, char **argv);

@@ -13,27 +13,35 @@
 #define FS_VEC4 vec4
 #define FS_UINT uint
 #define FS_FLOAT float
-#define FS_GPU_STRUCT(name, FIELDS) struct name { FIELDS(FS_GPU_DECL_FIELD) };
+#define FS_GPU_STRUCT(name, FIELDS) \
+    struct name {                   \
+        FIELDS(FS_GPU_DECL_FIELD)   \
+    };
 #define FS_F32(x) float(x)
 #else
 #include <stddef.h>
 #include <stdint.h>
-typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
+typedef struct fs_gpu_vec4 {
+    float x, y, z, w;
+} fs_gpu_vec4;
 #define FS_VEC4 fs_gpu_vec4
 #define FS_UINT uint32_t
 #define FS_FLOAT float
-#define FS_GPU_STRUCT(name, FIELDS) typedef struct name { FIELDS(FS_GPU_DECL_FIELD) } name;
+#define FS_GPU_STRUCT(name, FIELDS) \
+    typedef struct name {           \
+        FIELDS(FS_GPU_DECL_FIELD)   \
+    } name;
 #define FS_F32(x) ((float)(x))
 #endif
 #define FS_GPU_DECL_FIELD(type, name) type name;
 
 /* ---- constants ---- */
-#define FS_GPU_LOCAL_X          8       /* compute workgroup: 8 x 4 pixels */
-#define FS_GPU_LOCAL_Y          4
-#define FS_GPU_T_MIN            FS_F32(1e-6)   /* object hits need t > this (docs/shading.md) */
-#define FS_GPU_PATCH_TOL        FS_F32(1e-5)   /* door patch containment, local units (float32) */
-#define FS_GPU_SHADOW_OFFSET    FS_F32(1e-4)   /* shadow rays start at p + offset N */
-#define FS_GPU_MAX_LIGHT_MASK   4       /* lights recorded in the pixel id */
+#define FS_GPU_LOCAL_X 8 /* compute workgroup: 8 x 4 pixels */
+#define FS_GPU_LOCAL_Y 4
+#define FS_GPU_T_MIN FS_F32(1e-6)         /* object hits need t > this (docs/shading.md) */
+#define FS_GPU_PATCH_TOL FS_F32(1e-5)     /* door patch containment, local units (float32) */
+#define FS_GPU_SHADOW_OFFSET FS_F32(1e-4) /* shadow rays start at p + offset N */
+#define FS_GPU_MAX_LIGHT_MASK 4           /* lights recorded in the pixel id */
 
 /* Light modes (fs_gpu_params.light_mode; docs/lighting.md "Many paths"). EXACT: every path of the
  * polytope gets its shadow ray. FAST: a polytope with at most FS_GPU_LIGHT_EXACT_MAX paths is summed
@@ -41,56 +49,56 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
  * rays for its strongest paths by unshadowed contribution at the point and FS_GPU_LIGHT_TAIL
  * resampled (weighted reservoir) shadow rays for the rest: at most max(EXACT_MAX, HEAD + TAIL) per
  * shading point however many paths there are. */
-#define FS_GPU_LIGHT_FAST       FS_U32(0)
-#define FS_GPU_LIGHT_EXACT      FS_U32(1)
-#define FS_GPU_LIGHT_EXACT_MAX  8
-#define FS_GPU_LIGHT_HEAD       8       /* the shader's head list is written out for exactly 8 */
-#define FS_GPU_LIGHT_TAIL       4       /* and its reservoirs for 2 or 4 */
+#define FS_GPU_LIGHT_FAST FS_U32(0)
+#define FS_GPU_LIGHT_EXACT FS_U32(1)
+#define FS_GPU_LIGHT_EXACT_MAX 8
+#define FS_GPU_LIGHT_HEAD 8 /* the shader's head list is written out for exactly 8 */
+#define FS_GPU_LIGHT_TAIL 4 /* and its reservoirs for 2 or 4 */
 
 /* object kinds (fs_object_kind values) */
-#define FS_GPU_OBJ_BOX          FS_U32(0)
-#define FS_GPU_OBJ_SPHERE       FS_U32(1)
-#define FS_GPU_OBJ_MESH         FS_U32(2)
+#define FS_GPU_OBJ_BOX FS_U32(0)
+#define FS_GPU_OBJ_SPHERE FS_U32(1)
+#define FS_GPU_OBJ_MESH FS_U32(2)
 
 /* render modes (FS_GPU_PARAMS.mode; also bits 24..25 of the specialization constant, 3 = read P.mode) */
-#define FS_GPU_MODE_PHONG       FS_U32(0)
-#define FS_GPU_MODE_WHITTED     FS_U32(1)
-#define FS_GPU_MODE_PATH        FS_U32(2)
+#define FS_GPU_MODE_PHONG FS_U32(0)
+#define FS_GPU_MODE_WHITTED FS_U32(1)
+#define FS_GPU_MODE_PATH FS_U32(2)
 
 /* Scene features: the specialization constant FS_FEATURES of the trace pass (bit set: the scene has
  * it). fs_gpu_host_scene_build computes them; all bits set is the generic shader. */
-#define FS_GPU_FEAT_BOX_ROOM        FS_U32(1)     /* a polytope walked by the box slab exit */
-#define FS_GPU_FEAT_GENERAL_ROOM    FS_U32(2)     /* a polytope walked by its facet planes */
-#define FS_GPU_FEAT_PATCH           FS_U32(4)     /* a door patch smaller than its facet */
-#define FS_GPU_FEAT_MULTIDOOR       FS_U32(8)     /* a facet with more than one door */
-#define FS_GPU_FEAT_BOX_OBJ         FS_U32(16)
-#define FS_GPU_FEAT_SPHERE          FS_U32(32)
-#define FS_GPU_FEAT_MESH            FS_U32(64)
-#define FS_GPU_FEAT_OBJECTS         (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
-#define FS_GPU_FEAT_LIGHTS          FS_U32(128)
-#define FS_GPU_FEAT_CHECKER         FS_U32(256)   /* a material with a checker texture */
-#define FS_GPU_FEAT_RESIDENCY       FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
-#define FS_GPU_FEAT_DYNAMIC         FS_U32(1024)  /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
-#define FS_GPU_FEAT_MANY_PATHS      FS_U32(2048)  /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
-#define FS_GPU_MAX_DYN_SPHERES      256
-#define FS_GPU_FEAT_SKY             FS_U32(0x100000)  /* an outdoor polytope with a sky (fs_gpu_sky) */
-#define FS_GPU_DYN_SURFACE_BASE     FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
-#define FS_GPU_FEAT_BVH_TOP         FS_U32(0x200000) /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
+#define FS_GPU_FEAT_BOX_ROOM FS_U32(1)     /* a polytope walked by the box slab exit */
+#define FS_GPU_FEAT_GENERAL_ROOM FS_U32(2) /* a polytope walked by its facet planes */
+#define FS_GPU_FEAT_PATCH FS_U32(4)        /* a door patch smaller than its facet */
+#define FS_GPU_FEAT_MULTIDOOR FS_U32(8)    /* a facet with more than one door */
+#define FS_GPU_FEAT_BOX_OBJ FS_U32(16)
+#define FS_GPU_FEAT_SPHERE FS_U32(32)
+#define FS_GPU_FEAT_MESH FS_U32(64)
+#define FS_GPU_FEAT_OBJECTS (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
+#define FS_GPU_FEAT_LIGHTS FS_U32(128)
+#define FS_GPU_FEAT_CHECKER FS_U32(256)     /* a material with a checker texture */
+#define FS_GPU_FEAT_RESIDENCY FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
+#define FS_GPU_FEAT_DYNAMIC FS_U32(1024)    /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
+#define FS_GPU_FEAT_MANY_PATHS FS_U32(2048) /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
+#define FS_GPU_MAX_DYN_SPHERES 256
+#define FS_GPU_FEAT_SKY FS_U32(0x100000)      /* an outdoor polytope with a sky (fs_gpu_sky) */
+#define FS_GPU_DYN_SURFACE_BASE FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
+#define FS_GPU_FEAT_BVH_TOP FS_U32(0x200000)  /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
                                                        polytope's objects through its top-level BVH, not one by one */
-#define FS_GPU_BVH_TOP_MIN          64
-#define FS_GPU_FEAT_MESH_BVH        FS_U32(0x400000) /* a mesh with more than FS_GPU_BVH_MESH_MIN triangles: meshes
+#define FS_GPU_BVH_TOP_MIN 64
+#define FS_GPU_FEAT_MESH_BVH FS_U32(0x400000) /* a mesh with more than FS_GPU_BVH_MESH_MIN triangles: meshes
                                                       through their bottom-level BVH; without it every mesh is small
                                                       and its triangles are tested one by one (on lavapipe the
                                                       traversal's stack costs more than a few triangle tests) */
-#define FS_GPU_BVH_MESH_MIN         32
-#define FS_GPU_FEAT_TEXTURE         FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
-#define FS_GPU_FEAT_MODE_SHIFT      24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
-#define FS_GPU_FEAT_MODE_MASK       FS_U32(0x3000000)
-#define FS_GPU_FEAT_ALL             FS_U32(0xffffffff)
-#define FS_GPU_MAX_DEPTH            7       /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
+#define FS_GPU_BVH_MESH_MIN 32
+#define FS_GPU_FEAT_TEXTURE FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
+#define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
+#define FS_GPU_FEAT_MODE_MASK FS_U32(0x3000000)
+#define FS_GPU_FEAT_ALL FS_U32(0xffffffff)
+#define FS_GPU_MAX_DEPTH 7 /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
 
 /* polytope flags */
-#define FS_GPU_POLY_BOX         FS_U32(1)   /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
+#define FS_GPU_POLY_BOX FS_U32(1) /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
 
 /* ---- structs ---- */
 
@@ -98,25 +106,39 @@ typedef struct fs_gpu_vec4 { float x, y, z, w; } fs_gpu_vec4;
  * box_size.w: 1 for such a box, else 0 (the same bit as flags, in the 16 bytes the walk reads first,
  * so a box step needs two texel fetches of its polytope, not three). */
 #define FS_GPU_POLYTOPE_FIELDS(X) \
-    X(FS_VEC4, box_size) \
-    X(FS_UINT, first_facet) X(FS_UINT, nfacets) X(FS_UINT, first_object) X(FS_UINT, nobjects) \
-    X(FS_UINT, first_light) X(FS_UINT, nlights) X(FS_UINT, flags) X(FS_UINT, pad0)
+    X(FS_VEC4, box_size)          \
+    X(FS_UINT, first_facet)       \
+    X(FS_UINT, nfacets)           \
+    X(FS_UINT, first_object)      \
+    X(FS_UINT, nobjects)          \
+    X(FS_UINT, first_light)       \
+    X(FS_UINT, nlights)           \
+    X(FS_UINT, flags)             \
+    X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS)
 
 /* One facet: plane.xyz outward unit normal, plane.w offset (dot(n, x) = w on the facet).
  * first_door/ndoors index fs_gpu_door; tex_axis: the largest component of the normal (the checker
  * uses the other two coordinates). */
 #define FS_GPU_FACET_FIELDS(X) \
-    X(FS_VEC4, plane) \
-    X(FS_UINT, first_door) X(FS_UINT, ndoors) X(FS_UINT, material) X(FS_UINT, tex_axis)
+    X(FS_VEC4, plane)          \
+    X(FS_UINT, first_door)     \
+    X(FS_UINT, ndoors)         \
+    X(FS_UINT, material)       \
+    X(FS_UINT, tex_axis)
 FS_GPU_STRUCT(fs_gpu_facet, FS_GPU_FACET_FIELDS)
 
 /* One directed door patch: rows 0..2 of the affine gluing isometry fs_door.xform (x' = R x + t,
  * row i = (R[i][0..2], t[i])), the polytope and facet it enters, and the patch as nedges edge planes
  * in fs_gpu_edge[first_edge ...] (nedges = 0: the patch is the whole facet, no test). */
 #define FS_GPU_DOOR_FIELDS(X) \
-    X(FS_VEC4, row0) X(FS_VEC4, row1) X(FS_VEC4, row2) \
-    X(FS_UINT, to) X(FS_UINT, to_facet) X(FS_UINT, first_edge) X(FS_UINT, nedges)
+    X(FS_VEC4, row0)          \
+    X(FS_VEC4, row1)          \
+    X(FS_VEC4, row2)          \
+    X(FS_UINT, to)            \
+    X(FS_UINT, to_facet)      \
+    X(FS_UINT, first_edge)    \
+    X(FS_UINT, nedges)
 FS_GPU_STRUCT(fs_gpu_door, FS_GPU_DOOR_FIELDS)
 
 /* A door patch edge: a point x of the facet plane is inside the patch when
@@ -127,8 +149,12 @@ FS_GPU_STRUCT(fs_gpu_edge, FS_GPU_EDGE_FIELDS)
 /* An object. box: a = min, b = max; sphere: a.xyz = centre, a.w = radius; mesh: a, b = bounds,
  * triangles fs_gpu_tri[first_tri ...]. */
 #define FS_GPU_OBJECT_FIELDS(X) \
-    X(FS_VEC4, a) X(FS_VEC4, b) \
-    X(FS_UINT, kind) X(FS_UINT, material) X(FS_UINT, first_tri) X(FS_UINT, ntris)
+    X(FS_VEC4, a)               \
+    X(FS_VEC4, b)               \
+    X(FS_UINT, kind)            \
+    X(FS_UINT, material)        \
+    X(FS_UINT, first_tri)       \
+    X(FS_UINT, ntris)
 FS_GPU_STRUCT(fs_gpu_object, FS_GPU_OBJECT_FIELDS)
 
 /* A triangle as v0 and the two edges v1 - v0, v2 - v0 (Moller-Trumbore needs only these). */
@@ -138,7 +164,11 @@ FS_GPU_STRUCT(fs_gpu_tri, FS_GPU_TRI_FIELDS)
 /* A material. diffuse.w = shininess, specular.w = checker_scale (0: none), checker.xyz = second
  * diffuse colour; emission (w: reflectivity) and optics (x transparency, y ior) for later modes. */
 #define FS_GPU_MATERIAL_FIELDS(X) \
-    X(FS_VEC4, diffuse) X(FS_VEC4, specular) X(FS_VEC4, checker) X(FS_VEC4, emission) X(FS_VEC4, optics)
+    X(FS_VEC4, diffuse)           \
+    X(FS_VEC4, specular)          \
+    X(FS_VEC4, checker)           \
+    X(FS_VEC4, emission)          \
+    X(FS_VEC4, optics)
 FS_GPU_STRUCT(fs_gpu_material, FS_GPU_MATERIAL_FIELDS)
 
 /* A point light: pos.xyz, pos.w = falloff; color.xyz, color.w = intensity. */
@@ -153,8 +183,11 @@ FS_GPU_STRUCT(fs_gpu_light, FS_GPU_LIGHT_FIELDS)
 #define FS_GPU_PATH_RANGE_FIELDS(X) X(FS_UINT, first) X(FS_UINT, count) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS)
 #define FS_GPU_PATH_FIELDS(X) \
-    X(FS_VEC4, light_pos) \
-    X(FS_UINT, polytope) X(FS_UINT, light) X(FS_UINT, first_door) X(FS_UINT, door_count)
+    X(FS_VEC4, light_pos)     \
+    X(FS_UINT, polytope)      \
+    X(FS_UINT, light)         \
+    X(FS_UINT, first_door)    \
+    X(FS_UINT, door_count)
 FS_GPU_STRUCT(fs_gpu_path, FS_GPU_PATH_FIELDS)
 #define FS_GPU_WALK_DOOR_FIELDS(X) X(FS_UINT, door) X(FS_UINT, facet) X(FS_UINT, from) X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
@@ -186,8 +219,13 @@ FS_GPU_STRUCT(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS)
  * when the map is the identity (the first use of a mesh: its own coordinates), so the ray is used as
  * it is. A mesh used several times is stored once; every other use is such an instance. */
 #define FS_GPU_INSTANCE_FIELDS(X) \
-    X(FS_VEC4, row0) X(FS_VEC4, row1) X(FS_VEC4, row2) \
-    X(FS_UINT, root) X(FS_UINT, first_tri) X(FS_UINT, identity) X(FS_UINT, pad0)
+    X(FS_VEC4, row0)              \
+    X(FS_VEC4, row1)              \
+    X(FS_VEC4, row2)              \
+    X(FS_UINT, root)              \
+    X(FS_UINT, first_tri)         \
+    X(FS_UINT, identity)          \
+    X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS)
 /* Textures (docs/shading.md "Textures"; engine/world/fs_texture.c is the C twin). Every texture's
  * mip chain lies in one array of linear-RGB texels (fs_gpu_texel, a = 1); level l of a texture whose
@@ -207,12 +245,12 @@ FS_GPU_STRUCT(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS)
  * dot(x - origin, b)); origin.w = texture-space area per unit facet area (fs_facet_uv_frame). */
 #define FS_GPU_FACET_UV_FIELDS(X) X(FS_VEC4, origin) X(FS_VEC4, a) X(FS_VEC4, b)
 FS_GPU_STRUCT(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS)
-#define FS_GPU_TEX_WRAP_REPEAT  FS_U32(0)
-#define FS_GPU_TEX_WRAP_CLAMP   FS_U32(1)
+#define FS_GPU_TEX_WRAP_REPEAT FS_U32(0)
+#define FS_GPU_TEX_WRAP_CLAMP FS_U32(1)
 
-#define FS_GPU_BVH_STACK        32      /* traversal stack entries; the builder keeps every tree shallower */
-#define FS_GPU_BVH_MAX_INDEX    16777216 /* node and primitive indices are exact in a float below this */
-#define FS_GPU_NO_PRIM          FS_U32(0xffffffff)  /* OUT_PRIM of a pixel whose primary ray hit no triangle */
+#define FS_GPU_BVH_STACK 32               /* traversal stack entries; the builder keeps every tree shallower */
+#define FS_GPU_BVH_MAX_INDEX 16777216     /* node and primitive indices are exact in a float below this */
+#define FS_GPU_NO_PRIM FS_U32(0xffffffff) /* OUT_PRIM of a pixel whose primary ray hit no triangle */
 
 /* Per-frame parameters. cam_pos.w = tan(fov/2) * aspect (tx), cam_view.w = tan(fov/2) (ty),
  * cam_up.w = max_distance; cam_left = up x view (m = 2: (0,0,1) x view). light_mode: FS_GPU_LIGHT_*. depth: Whitted tree depth
@@ -225,28 +263,56 @@ FS_GPU_STRUCT(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS)
  * iterations per invocation (docs/rendering.md "Loop limit"). loop_probe: the trip count of the
  * probe loop that detects that limit (FS_GPU_LOOP_PROBE); the shader sets FS_GPU_STEPS_LOOP_LIMIT in
  * the pixel's OUT_STEPS word when the probe came up short. */
-#define FS_GPU_LOOP_PROBE        2u
-#define FS_GPU_STEPS_LOOP_LIMIT  FS_U32(0x80000000)
+#define FS_GPU_LOOP_PROBE 2u
+#define FS_GPU_STEPS_LOOP_LIMIT FS_U32(0x80000000)
 #define FS_GPU_PARAMS_FIELDS(X) \
-    X(FS_VEC4, cam_pos) X(FS_VEC4, cam_view) X(FS_VEC4, cam_up) X(FS_VEC4, cam_left) \
-    X(FS_VEC4, background) X(FS_VEC4, ambient) \
-    X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, cam_polytope) X(FS_UINT, max_crossings) \
-    X(FS_UINT, m) X(FS_UINT, mode) X(FS_UINT, npolytopes) X(FS_UINT, depth) \
-    X(FS_UINT, sample_base) X(FS_UINT, samples) X(FS_UINT, seed) X(FS_UINT, ndyn_spheres) \
-    X(FS_UINT, light_mode) X(FS_UINT, light_first) X(FS_UINT, light_count) X(FS_UINT, loop_probe)
+    X(FS_VEC4, cam_pos)         \
+    X(FS_VEC4, cam_view)        \
+    X(FS_VEC4, cam_up)          \
+    X(FS_VEC4, cam_left)        \
+    X(FS_VEC4, background)      \
+    X(FS_VEC4, ambient)         \
+    X(FS_UINT, width)           \
+    X(FS_UINT, height)          \
+    X(FS_UINT, cam_polytope)    \
+    X(FS_UINT, max_crossings)   \
+    X(FS_UINT, m)               \
+    X(FS_UINT, mode)            \
+    X(FS_UINT, npolytopes)      \
+    X(FS_UINT, depth)           \
+    X(FS_UINT, sample_base)     \
+    X(FS_UINT, samples)         \
+    X(FS_UINT, seed)            \
+    X(FS_UINT, ndyn_spheres)    \
+    X(FS_UINT, light_mode)      \
+    X(FS_UINT, light_first)     \
+    X(FS_UINT, light_count)     \
+    X(FS_UINT, loop_probe)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
  * texel buffer (one texel per 16 bytes), field by field from the same lists; k counts 4-byte words
  * and folds to constants, unused fields are dead code. */
 #ifdef FS_GLSL
-#define FS_GPU_FETCH_FS_VEC4(name) s.name = uintBitsToFloat(texelFetch(tb, base + (k >> 2))); k += 4;
-#define FS_GPU_FETCH_FS_UINT(name) s.name = texelFetch(tb, base + (k >> 2))[k & 3]; k += 1;
-#define FS_GPU_FETCH_FS_FLOAT(name) s.name = uintBitsToFloat(texelFetch(tb, base + (k >> 2))[k & 3]); k += 1;
+#define FS_GPU_FETCH_FS_VEC4(name)                             \
+    s.name = uintBitsToFloat(texelFetch(tb, base + (k >> 2))); \
+    k += 4;
+#define FS_GPU_FETCH_FS_UINT(name)                   \
+    s.name = texelFetch(tb, base + (k >> 2))[k & 3]; \
+    k += 1;
+#define FS_GPU_FETCH_FS_FLOAT(name)                                   \
+    s.name = uintBitsToFloat(texelFetch(tb, base + (k >> 2))[k & 3]); \
+    k += 1;
 #define FS_GPU_FETCH_FIELD(type, name) FS_GPU_FETCH_##type(name)
-#define FS_GPU_FETCH_FN(T, FIELDS) \
-    T fs_gpu_fetch_##T(usamplerBuffer tb, uint i) { \
-        T s; int base = int(i) * (FS_GPU_SIZEOF_##T / 16); int k = 0; FIELDS(FS_GPU_FETCH_FIELD) return s; }
+#define FS_GPU_FETCH_FN(T, FIELDS)                    \
+    T fs_gpu_fetch_##T(usamplerBuffer tb, uint i)     \
+    {                                                 \
+        T s;                                          \
+        int base = int(i) * (FS_GPU_SIZEOF_##T / 16); \
+        int k = 0;                                    \
+        FIELDS(FS_GPU_FETCH_FIELD)                    \
+        return s;                                     \
+    }
 #endif
 
 /* Sizes in bytes (checked against sizeof on the C side). */
@@ -277,26 +343,26 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
  * uniform block or texel buffer), or TEXEL, read only through texel buffers, in every variant of the
  * trace pass; the readback test reads it that way too (as uniform blocks these would also pass
  * lavapipe's limit of 15 uniform buffers per stage). */
-#define FS_GPU_STRUCTS(S) \
-    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY) \
-    S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY) \
-    S(fs_gpu_door, FS_GPU_DOOR_FIELDS, 2, ANY) \
-    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS, 3, ANY) \
-    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS, 4, ANY) \
-    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY) \
-    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS, 6, ANY) \
-    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS, 7, ANY) \
-    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS, 8, ANY) \
-    S(fs_gpu_path, FS_GPU_PATH_FIELDS, 9, ANY) \
-    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS, 10, ANY) \
+#define FS_GPU_STRUCTS(S)                                   \
+    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY)      \
+    S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY)            \
+    S(fs_gpu_door, FS_GPU_DOOR_FIELDS, 2, ANY)              \
+    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS, 3, ANY)              \
+    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS, 4, ANY)          \
+    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY)                \
+    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS, 6, ANY)      \
+    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS, 7, ANY)            \
+    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS, 8, ANY)  \
+    S(fs_gpu_path, FS_GPU_PATH_FIELDS, 9, ANY)              \
+    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS, 10, ANY)   \
     S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS, 11, ANY) \
-    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS, 12, ANY) \
-    S(fs_gpu_sky, FS_GPU_SKY_FIELDS, 13, ANY) \
-    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS, 14, TEXEL) \
-    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS, 15, TEXEL) \
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS, 12, ANY)         \
+    S(fs_gpu_sky, FS_GPU_SKY_FIELDS, 13, ANY)               \
+    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS, 14, TEXEL)   \
+    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS, 15, TEXEL)   \
     S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL) \
-    S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL) \
-    S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL) \
+    S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
+    S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
     S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)
 #define FS_GPU_NSTRUCTS 20
 
@@ -316,8 +382,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
 /* Capacity of a scene array of T in the uniform-buffer variant of the trace pass (64 KiB, the
  * smallest maxUniformBufferRange of the devices we target, lavapipe included); a scene with a larger
  * array uses another variant. */
-#define FS_GPU_UBO_BYTES            65536
-#define FS_GPU_UBO_CAP(T)           (FS_GPU_UBO_BYTES / FS_GPU_SIZEOF_##T)
+#define FS_GPU_UBO_BYTES 65536
+#define FS_GPU_UBO_CAP(T) (FS_GPU_UBO_BYTES / FS_GPU_SIZEOF_##T)
 
 /* ---- bindings of the trace pass (set 0), the one list: X(NAME, index, KIND, T, name). T is the
  * element type, name the GLSL name and the fs_gpu_host_scene field (with its count n<name>). Kinds:
@@ -338,39 +404,39 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
  * (fs_vk.c) and the GLSL declarations (trace.comp). A new scene array is one SCENE/TEXEL/STORAGE
  * line below with the next free index (FS_BIND_COUNT counts them; the check below catches a
  * repeated or skipped index). ---- */
-#define FS_GPU_SCENE_ARRAYS(X) \
-    X(POLYTOPES, 1, SCENE, fs_gpu_polytope, polytopes) \
-    X(FACETS, 2, SCENE, fs_gpu_facet, facets) \
-    X(DOORS, 3, SCENE, fs_gpu_door, doors) \
-    X(EDGES, 4, SCENE, fs_gpu_edge, edges) \
-    X(OBJECTS, 5, SCENE, fs_gpu_object, objects) \
-    X(TRIS, 6, SCENE, fs_gpu_tri, tris) \
-    X(MATERIALS, 7, SCENE, fs_gpu_material, materials) \
-    X(LIGHTS, 8, SCENE, fs_gpu_light, lights) \
-    X(PATH_RANGES, 9, SCENE, fs_gpu_path_range, path_ranges)  /* one per polytope */ \
-    X(PATHS, 10, SCENE, fs_gpu_path, paths) \
-    X(WALK_DOORS, 11, SCENE, fs_gpu_walk_door, walk_doors) \
-    X(SKIES, 18, STORAGE, fs_gpu_sky, skies)                  /* one per polytope (fs_gpu_sky.c) */ \
-    X(SKY_TEXELS, 19, STORAGE, FS_VEC4, sky_texels)           /* every sky map, rgb + 0, fs_gpu_sky.first_texel */ \
-    X(BVH_NODES, 20, TEXEL, fs_gpu_bvh_node, bvh_nodes)       /* per-polytope top levels, then the meshes' bottom levels */ \
-    X(INSTANCES, 21, TEXEL, fs_gpu_instance, instances)       /* one per object */ \
-    X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels)    /* every texture's levels (fs_gpu_texture.c) */ \
-    X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)        /* every texture's mip chain */ \
-    X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)             /* per stored triangle (one zero element untextured) */ \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)       /* per facet (one zero element untextured) */
-#define FS_GPU_FRAME_BINDINGS(X) \
-    X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)   /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
-    X(OUT_ID, 13, ACCUM, FS_UINT, out_id)         /* fs_shared.h id; read-write: later light passes or in their mask bits */ \
-    X(OUT_STEPS, 14, ACCUM, FS_UINT, out_steps)   /* polytope steps, | FS_GPU_STEPS_LOOP_LIMIT (read-write: or-ed per dispatch) */ \
-    X(OUT_ACCUM, 15, ACCUM, FS_VEC4, out_accum)   /* path tracing: sum of the samples so far */ \
-    X(RESIDENT, 16, FRAME, FS_UINT, resident)     /* one per polytope: 0 = not resident (rays entering it end as background) */ \
-    X(DYN_SPHERES, 17, FRAME, fs_gpu_dyn_sphere, dyn_spheres)  /* FS_GPU_MAX_DYN_SPHERES, params.ndyn_spheres used */ \
-    X(OUT_PRIM, 22, OUT, FS_UINT, out_prim)       /* stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
-#define FS_GPU_TRACE_BINDINGS(X) \
+#define FS_GPU_SCENE_ARRAYS(X)                                                                                           \
+    X(POLYTOPES, 1, SCENE, fs_gpu_polytope, polytopes)                                                                   \
+    X(FACETS, 2, SCENE, fs_gpu_facet, facets)                                                                            \
+    X(DOORS, 3, SCENE, fs_gpu_door, doors)                                                                               \
+    X(EDGES, 4, SCENE, fs_gpu_edge, edges)                                                                               \
+    X(OBJECTS, 5, SCENE, fs_gpu_object, objects)                                                                         \
+    X(TRIS, 6, SCENE, fs_gpu_tri, tris)                                                                                  \
+    X(MATERIALS, 7, SCENE, fs_gpu_material, materials)                                                                   \
+    X(LIGHTS, 8, SCENE, fs_gpu_light, lights)                                                                            \
+    X(PATH_RANGES, 9, SCENE, fs_gpu_path_range, path_ranges) /* one per polytope */                                      \
+    X(PATHS, 10, SCENE, fs_gpu_path, paths)                                                                              \
+    X(WALK_DOORS, 11, SCENE, fs_gpu_walk_door, walk_doors)                                                               \
+    X(SKIES, 18, STORAGE, fs_gpu_sky, skies)               /* one per polytope (fs_gpu_sky.c) */                         \
+    X(SKY_TEXELS, 19, STORAGE, FS_VEC4, sky_texels)        /* every sky map, rgb + 0, fs_gpu_sky.first_texel */          \
+    X(BVH_NODES, 20, TEXEL, fs_gpu_bvh_node, bvh_nodes)    /* per-polytope top levels, then the meshes' bottom levels */ \
+    X(INSTANCES, 21, TEXEL, fs_gpu_instance, instances)    /* one per object */                                          \
+    X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
+    X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
+    X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */
+#define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
+    X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
+    X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
+    X(OUT_STEPS, 14, ACCUM, FS_UINT, out_steps)               /* polytope steps, | FS_GPU_STEPS_LOOP_LIMIT (read-write: or-ed per dispatch) */            \
+    X(OUT_ACCUM, 15, ACCUM, FS_VEC4, out_accum)               /* path tracing: sum of the samples so far */                                               \
+    X(RESIDENT, 16, FRAME, FS_UINT, resident)                 /* one per polytope: 0 = not resident (rays entering it end as background) */               \
+    X(DYN_SPHERES, 17, FRAME, fs_gpu_dyn_sphere, dyn_spheres) /* FS_GPU_MAX_DYN_SPHERES, params.ndyn_spheres used */                                      \
+    X(OUT_PRIM, 22, OUT, FS_UINT, out_prim)                   /* stored triangle of the primary hit (FS_GPU_NO_PRIM: none) */
+#define FS_GPU_TRACE_BINDINGS(X)           \
     X(PARAMS, 0, PARAMS, fs_gpu_params, P) \
-    FS_GPU_SCENE_ARRAYS(X) \
+    FS_GPU_SCENE_ARRAYS(X)                 \
     FS_GPU_FRAME_BINDINGS(X)
-#define FS_GPU_BIND_ONE(NAME, index, KIND, T, name) + 1
+#define FS_GPU_BIND_ONE(NAME, index, KIND, T, name) +1
 #ifndef FS_GLSL
 #define FS_GPU_BIND_ENUM(NAME, index, KIND, T, name) FS_BIND_##NAME = index,
 enum fs_gpu_binding { FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ENUM) FS_BIND_COUNT = 0 FS_GPU_TRACE_BINDINGS(FS_GPU_BIND_ONE) };

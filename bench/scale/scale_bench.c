@@ -28,7 +28,13 @@ static double now_s(void)
     return (double)t.tv_sec + (double)t.tv_nsec * 1e-9;
 }
 
-#define TRY(x) do { if ((x) != FS_OK) { fprintf(stderr, "scale_bench: %s: %s\n", #x, err.msg); goto fail; } } while (0)
+#define TRY(x)                                                     \
+    do {                                                           \
+        if ((x) != FS_OK) {                                        \
+            fprintf(stderr, "scale_bench: %s: %s\n", #x, err.msg); \
+            goto fail;                                             \
+        }                                                          \
+    } while (0)
 
 /* dims: rooms along x, y, z (corridor: N x 1 x 1). */
 static fs_world *make_world(int nx, int ny, int nz)
@@ -36,8 +42,7 @@ static fs_world *make_world(int nx, int ny, int nz)
     fs_world *w = fs_world_create(3);
     fs_error err = { 0 };
     fs_material walls = { .name = "wall", .diffuse = { 0.6f, 0.6f, 0.62f }, .shininess = 16 };
-    fs_material floor = { .name = "floor", .diffuse = { 0.55f, 0.5f, 0.45f }, .checker_color = { 0.3f, 0.27f, 0.24f },
-                          .checker_scale = 0.5f, .shininess = 16 };
+    fs_material floor = { .name = "floor", .diffuse = { 0.55f, 0.5f, 0.45f }, .checker_color = { 0.3f, 0.27f, 0.24f }, .checker_scale = 0.5f, .shininess = 16 };
     fs_material ball = { .name = "ball", .diffuse = { 0.8f, 0.3f, 0.2f }, .specular = { 0.5f, 0.5f, 0.5f }, .shininess = 40 };
     int mw, mf, mb;
     TRY(fs_world_add_material(w, &walls, &mw, &err));
@@ -92,7 +97,9 @@ static fs_world *make_world(int nx, int ny, int nz)
             }
 #undef IDX
     w->camera.polytope = 0;
-    w->camera.pos[0] = 0.3; w->camera.pos[1] = 1.5; w->camera.pos[2] = 1.4;
+    w->camera.pos[0] = 0.3;
+    w->camera.pos[1] = 1.5;
+    w->camera.pos[2] = 1.4;
     /* down the corridor; in a grid, diagonally into it */
     double v[3] = { 1, ny > 1 ? 0.35 : 0, nz > 1 ? 0.12 : 0 }, vl = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
     for (int i = 0; i < 3; i++) w->camera.view[i] = v[i] / vl;
@@ -113,14 +120,23 @@ static int cmp_d(const void *x, const void *y)
     return a < b ? -1 : a > b;
 }
 
-typedef struct row { int rooms; double load_s, frame_ms, gpu_ms; uint64_t bytes; int resident; uint32_t paths; } row;
+typedef struct row {
+    int rooms;
+    double load_s, frame_ms, gpu_ms;
+    uint64_t bytes;
+    int resident;
+    uint32_t paths;
+} row;
 
 static double fit_exponent(const row *r, int n)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (int i = 0; i < n; i++) {
         double x = log((double)r[i].rooms), y = log(r[i].frame_ms);
-        sx += x; sy += y; sxx += x * x; sxy += x * y;
+        sx += x;
+        sy += y;
+        sxx += x * x;
+        sxy += x * y;
     }
     double d = n * sxx - sx * sx;
     return d != 0 ? (n * sxy - sx * sy) / d : 0;
@@ -137,7 +153,12 @@ static void grid_dims(int n, int *nx, int *ny, int *nz)
             int c = n / a / b, spread = (a > b ? a : b) > c ? (a > b ? a : b) : c;
             int lo = a < b ? a : b;
             lo = lo < c ? lo : c;
-            if (a >= b && b >= c && spread - lo < best) { best = spread - lo; *nx = a; *ny = b; *nz = c; }
+            if (a >= b && b >= c && spread - lo < best) {
+                best = spread - lo;
+                *nx = a;
+                *ny = b;
+                *nz = c;
+            }
         }
     }
 }
@@ -152,15 +173,24 @@ int main(int argc, char **argv)
             for (char *s = argv[++i]; *s && nsizes < 16;) {
                 char *e;
                 long v = strtol(s, &e, 10);
-                if (e == s || v < 1 || v > 100000) { fprintf(stderr, "scale_bench: --sizes needs counts 1..100000\n"); return 2; }
+                if (e == s || v < 1 || v > 100000) {
+                    fprintf(stderr, "scale_bench: --sizes needs counts 1..100000\n");
+                    return 2;
+                }
                 sizes[nsizes++] = (int)v;
                 s = *e == ',' ? e + 1 : e;
             }
         } else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
-            if (sscanf(argv[++i], "%dx%d", &W, &H) != 2 || W < 8 || H < 8) { fprintf(stderr, "scale_bench: --size WxH\n"); return 2; }
+            if (sscanf(argv[++i], "%dx%d", &W, &H) != 2 || W < 8 || H < 8) {
+                fprintf(stderr, "scale_bench: --size WxH\n");
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--frames") && i + 1 < argc) {
             K = atoi(argv[++i]);
-            if (K < 1 || K > 1000) { fprintf(stderr, "scale_bench: --frames 1..1000\n"); return 2; }
+            if (K < 1 || K > 1000) {
+                fprintf(stderr, "scale_bench: --frames 1..1000\n");
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--shape") && i + 1 < argc) {
             shape = argv[++i];
         } else {
@@ -171,7 +201,10 @@ int main(int argc, char **argv)
     fs_error err = { 0 };
     fs_gpu *g = NULL;
     fs_gpu_desc gd = FS_GPU_DESC_DEFAULT;
-    if (fs_gpu_create(&gd, &g, &err) != FS_OK) { fprintf(stderr, "scale_bench: %s\n", err.msg); return 1; }
+    if (fs_gpu_create(&gd, &g, &err) != FS_OK) {
+        fprintf(stderr, "scale_bench: %s\n", err.msg);
+        return 1;
+    }
     printf("device: %s; render %dx%d, Phong with shadows, residency mask on, median of %d frames\n", fs_gpu_device(g)->name, W, H, K);
     int rc = 0;
     for (int sh = 0; sh < 2; sh++) {
@@ -180,7 +213,8 @@ int main(int argc, char **argv)
         row rows[16];
         int nr = 0;
         printf("\n%s\n| rooms | dims | load s | GPU scene MiB | light paths | resident | frame ms (wall) | trace ms (device) |\n"
-               "|---:|---|---:|---:|---:|---:|---:|---:|\n", name);
+               "|---:|---|---:|---:|---:|---:|---:|---:|\n",
+               name);
         for (int si = 0; si < nsizes; si++) {
             int n = sizes[si], nx = n, ny = 1, nz = 1;
             if (sh == 1) grid_dims(n, &nx, &ny, &nz);
@@ -200,18 +234,20 @@ int main(int argc, char **argv)
             fs_gpu_render_desc rd = { .mode = FS_GPU_PHONG, .resident = mask };
             double wall[1000], dev[1000];
             fs_gpu_stats st;
-            bool ok = fs_gpu_render(s, &rd, f, &st, &err) == FS_OK;   /* warm-up: pipeline compile */
+            bool ok = fs_gpu_render(s, &rd, f, &st, &err) == FS_OK; /* warm-up: pipeline compile */
             for (int k = 0; k < K && ok; k++) {
                 double a = now_s();
                 ok = fs_gpu_render(s, &rd, f, &st, &err) == FS_OK;
                 wall[k] = (now_s() - a) * 1000;
                 dev[k] = st.gpu_ms;
             }
-            if (!ok) { fprintf(stderr, "scale_bench: render: %s\n", err.msg); rc = 1; }
+            if (!ok) {
+                fprintf(stderr, "scale_bench: render: %s\n", err.msg);
+                rc = 1;
+            }
             qsort(wall, (size_t)K, sizeof wall[0], cmp_d);
             qsort(dev, (size_t)K, sizeof dev[0], cmp_d);
-            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_memory(s),
-                      .resident = resident, .paths = fs_gpu_scene_light_paths(s) };
+            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_memory(s), .resident = resident, .paths = fs_gpu_scene_light_paths(s) };
             if (ok) rows[nr++] = r;
             char dims[32];
             snprintf(dims, sizeof dims, "%dx%dx%d", nx, ny, nz);

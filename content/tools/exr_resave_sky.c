@@ -54,7 +54,7 @@ int main(int argc, char **argv)
      * small negative values (down to about -0.003) in the sources: radiance is not negative, clamp to 0. */
     for (int y = 0; y < oh; y++)
         for (int x = 0; x < ow; x++) {
-            float acc[3] = {0, 0, 0};
+            float acc[3] = { 0, 0, 0 };
             for (int j = 0; j < f; j++)
                 for (int i = 0; i < f; i++) {
                     const ImfRgba *p = &src[(size_t)(y * f + j) * w + (x * f + i)];

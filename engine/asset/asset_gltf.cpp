@@ -46,7 +46,7 @@ struct asset_failure {
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    throw asset_failure{st, buf};
+    throw asset_failure{ st, buf };
 }
 
 void read_whole_file(const char *path, std::vector<unsigned char> &buf)
@@ -94,14 +94,14 @@ void check_json_depth(const unsigned char *p, size_t n)
  * the glTF file's folder and must stay inside the content root (fs_io_resolve); the current
  * directory, which tinygltf also searches, never matches. */
 struct fs_ctx {
-    std::string base;   /* the glTF file's folder, with a trailing '/' */
-    std::string root;   /* canonical content root */
-    std::string refused;   /* the last refusal, for the error message */
+    std::string base;    /* the glTF file's folder, with a trailing '/' */
+    std::string root;    /* canonical content root */
+    std::string refused; /* the last refusal, for the error message */
 };
 
 bool fs_resolve(const std::string &p, fs_ctx *c, char out[FS_IO_PATH_MAX])
 {
-    if (p.compare(0, c->base.size(), c->base) != 0) return false;   /* another search folder (the cwd) */
+    if (p.compare(0, c->base.size(), c->base) != 0) return false; /* another search folder (the cwd) */
     std::string rel = p.substr(c->base.size());
     fs_error e;
     std::memset(&e, 0, sizeof e);
@@ -118,7 +118,7 @@ bool cb_exists(const std::string &p, void *u)
     return fs_resolve(p, static_cast<fs_ctx *>(u), out);
 }
 
-std::string cb_expand(const std::string &p, void *) { return p; }   /* no '~' or $VAR expansion */
+std::string cb_expand(const std::string &p, void *) { return p; } /* no '~' or $VAR expansion */
 
 bool cb_read(std::vector<unsigned char> *out, std::string *terr, const std::string &p, void *u)
 {
@@ -215,7 +215,7 @@ view accessor_view(const tinygltf::Model &m, int ai, size_t elem_size, const cha
         fail(FS_ERR_VALUE, "%s: accessor %d, expected 0..%zu", what, ai, m.accessors.size() - 1);
     const tinygltf::Accessor &a = m.accessors[ai];
     if (a.sparse.isSparse) fail(FS_ERR_VALUE, "%s: accessor %d is sparse (not supported)", what, ai);
-    view v{nullptr, elem_size, a.count};
+    view v{ nullptr, elem_size, a.count };
     if (a.bufferView < 0) return v;
     if ((size_t)a.bufferView >= m.bufferViews.size())
         fail(FS_ERR_VALUE, "%s: accessor %d names bufferView %d, the file has %zu", what, ai, a.bufferView,
@@ -237,7 +237,8 @@ view accessor_view(const tinygltf::Model &m, int ai, size_t elem_size, const cha
                     (a.count - 1) <= (avail - a.byteOffset - elem_size) / stride;
         if (!fits)
             fail(FS_ERR_VALUE, "%s: accessor %d (%zu elements of %zu bytes, stride %zu, offset %zu) overruns "
-                 "bufferView %d of %zu bytes", what, ai, a.count, elem_size, stride, a.byteOffset, a.bufferView, avail);
+                               "bufferView %d of %zu bytes",
+                 what, ai, a.count, elem_size, stride, a.byteOffset, a.bufferView, avail);
     }
     v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
     v.stride = stride;
@@ -246,10 +247,10 @@ view accessor_view(const tinygltf::Model &m, int ai, size_t elem_size, const cha
 
 struct builder {
     const tinygltf::Model &m;
-    std::vector<double> verts;   /* 3 per vertex */
-    std::vector<int> tris;       /* 3 per triangle */
-    std::vector<double> uvs;     /* 2 per vertex (TEXCOORD_0; zeros for a primitive without it) */
-    bool all_uv = true;          /* every primitive so far had TEXCOORD_0 */
+    std::vector<double> verts; /* 3 per vertex */
+    std::vector<int> tris;     /* 3 per triangle */
+    std::vector<double> uvs;   /* 2 per vertex (TEXCOORD_0; zeros for a primitive without it) */
+    bool all_uv = true;        /* every primitive so far had TEXCOORD_0 */
 
     void add_primitive(int mi, int pi, const glm::dmat4 &xf)
     {
@@ -274,7 +275,8 @@ struct builder {
         /* declared counts bounded before anything is sized by them */
         if (!pv.data && pv.count > FS_ASSET_MAX_ZERO_ELEMENTS)
             fail(FS_ERR_LIMIT, "%s: accessor %d declares %zu vertices with no bufferView (all zeros), over "
-                 "FS_ASSET_MAX_ZERO_ELEMENTS (%d)", pwhat, it->second, pv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
+                               "FS_ASSET_MAX_ZERO_ELEMENTS (%d)",
+                 pwhat, it->second, pv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
         if (pv.count > (size_t)FS_ASSET_MAX_VERTICES - verts.size() / 3)
             fail(FS_ERR_LIMIT, "%s: %zu vertices bring the mesh over FS_ASSET_MAX_VERTICES (%d)", pwhat, pv.count,
                  FS_ASSET_MAX_VERTICES);
@@ -293,11 +295,13 @@ struct builder {
                                                                                     : 0;
             if (a.type != TINYGLTF_TYPE_SCALAR || cs == 0)
                 fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d, expected SCALAR of UNSIGNED_BYTE, "
-                     "UNSIGNED_SHORT or UNSIGNED_INT", iwhat, p.indices, a.type, a.componentType);
+                                   "UNSIGNED_SHORT or UNSIGNED_INT",
+                     iwhat, p.indices, a.type, a.componentType);
             view iv = accessor_view(m, p.indices, cs, iwhat);
             if (!iv.data && iv.count > FS_ASSET_MAX_ZERO_ELEMENTS)
                 fail(FS_ERR_LIMIT, "%s: accessor %d declares %zu indices with no bufferView (all zeros), over "
-                     "FS_ASSET_MAX_ZERO_ELEMENTS (%d)", iwhat, p.indices, iv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
+                                   "FS_ASSET_MAX_ZERO_ELEMENTS (%d)",
+                     iwhat, p.indices, iv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
             if (iv.count / 3 > (size_t)FS_ASSET_MAX_TRIANGLES + 2)
                 fail(FS_ERR_LIMIT, "%s: %zu indices, over 3 x FS_ASSET_MAX_TRIANGLES (%d)", iwhat, iv.count,
                      FS_ASSET_MAX_TRIANGLES);
@@ -306,7 +310,8 @@ struct builder {
                 uint32_t k = 0;
                 if (iv.data) {
                     const unsigned char *q = iv.data + i * iv.stride;
-                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8) : le32(q);
+                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8)
+                                                 : le32(q);
                 }
                 if (k >= pv.count)
                     fail(FS_ERR_VALUE, "%s: index %zu is %u, expected < %zu (the POSITION count)", iwhat, i, k, pv.count);
@@ -321,7 +326,7 @@ struct builder {
 
         size_t base = verts.size() / 3;
         for (size_t i = 0; i < pv.count; i++) {
-            float f[3] = {0, 0, 0};
+            float f[3] = { 0, 0, 0 };
             if (pv.data) std::memcpy(f, pv.data + i * pv.stride, sizeof f);
             if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(f[2]))
                 fail(FS_ERR_VALUE, "%s: vertex %zu is (%g, %g, %g), expected finite", pwhat, i, f[0], f[1], f[2]);
@@ -348,7 +353,8 @@ struct builder {
                                                                                  : 0;
                 if (a.type != TINYGLTF_TYPE_VEC2 || cs == 0 || (cs < 4 && !a.normalized))
                     fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d%s, expected VEC2 (%d) of FLOAT, or of "
-                         "normalized UNSIGNED_BYTE / UNSIGNED_SHORT", uwhat, ut->second, a.type, a.componentType,
+                                       "normalized UNSIGNED_BYTE / UNSIGNED_SHORT",
+                         uwhat, ut->second, a.type, a.componentType,
                          cs < 4 && cs > 0 && !a.normalized ? " (not normalized)" : "", TINYGLTF_TYPE_VEC2);
             }
             view uv = accessor_view(m, ut->second, 2 * (cs ? cs : 4), uwhat);
@@ -356,12 +362,15 @@ struct builder {
                 fail(FS_ERR_VALUE, "%s: accessor %d has %zu elements, expected %zu (the POSITION count)", uwhat, ut->second,
                      uv.count, pv.count);
             for (size_t i = 0; i < uv.count; i++) {
-                double q[2] = {0, 0};
+                double q[2] = { 0, 0 };
                 if (uv.data) {
                     const unsigned char *e = uv.data + i * uv.stride;
                     for (int k = 0; k < 2; k++) {
-                        if (cs == 4) { float f; std::memcpy(&f, e + 4 * k, 4); q[k] = f; }
-                        else if (cs == 2) q[k] = (double)(e[2 * k] | e[2 * k + 1] << 8) / 65535.0;
+                        if (cs == 4) {
+                            float f;
+                            std::memcpy(&f, e + 4 * k, 4);
+                            q[k] = f;
+                        } else if (cs == 2) q[k] = (double)(e[2 * k] | e[2 * k + 1] << 8) / 65535.0;
                         else q[k] = (double)e[k] / 255.0;
                     }
                 }
@@ -380,11 +389,17 @@ struct builder {
         for (size_t t = 0; t < ntri; t++) {
             uint32_t a, b, c;
             if (mode == TINYGLTF_MODE_TRIANGLES) {
-                a = idx[3 * t]; b = idx[3 * t + 1]; c = idx[3 * t + 2];
-            } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {   /* keep the winding of the first triangle */
-                a = idx[t + (t & 1)]; b = idx[t + 1 - (t & 1)]; c = idx[t + 2];
+                a = idx[3 * t];
+                b = idx[3 * t + 1];
+                c = idx[3 * t + 2];
+            } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) { /* keep the winding of the first triangle */
+                a = idx[t + (t & 1)];
+                b = idx[t + 1 - (t & 1)];
+                c = idx[t + 2];
             } else {
-                a = idx[0]; b = idx[t + 1]; c = idx[t + 2];
+                a = idx[0];
+                b = idx[t + 1];
+                c = idx[t + 2];
             }
             tris.push_back((int)(base + a));
             tris.push_back((int)(base + b));
@@ -406,7 +421,7 @@ glm::dmat4 local_matrix(const tinygltf::Node &n, int ni)
         if (n.matrix.size() != 16) fail(FS_ERR_VALUE, "node %d: matrix has %zu numbers, expected 16", ni, n.matrix.size());
         for (double x : n.matrix)
             if (!std::isfinite(x)) fail(FS_ERR_VALUE, "node %d: matrix has a non-finite entry", ni);
-        return glm::make_mat4(n.matrix.data());   /* both column-major */
+        return glm::make_mat4(n.matrix.data()); /* both column-major */
     }
     glm::dmat4 t(1.0), r(1.0), s(1.0);
     if (!n.translation.empty()) {
@@ -415,7 +430,7 @@ glm::dmat4 local_matrix(const tinygltf::Node &n, int ni)
     }
     if (!n.rotation.empty()) {
         if (n.rotation.size() != 4) fail(FS_ERR_VALUE, "node %d: rotation has %zu numbers, expected 4 (x, y, z, w)", ni, n.rotation.size());
-        glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);   /* glm: (w, x, y, z) */
+        glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]); /* glm: (w, x, y, z) */
         double len = glm::length(q);
         if (!(len > 1e-12) || !std::isfinite(len)) fail(FS_ERR_VALUE, "node %d: rotation quaternion has length %g, expected 1", ni, len);
         r = glm::mat4_cast(q / len);
@@ -433,7 +448,7 @@ glm::dmat4 local_matrix(const tinygltf::Node &n, int ni)
 
 void load_model(const tinygltf::Model &m, builder &b)
 {
-    if (m.scenes.empty()) {   /* no scene: nothing says how to place the meshes, take them as they are */
+    if (m.scenes.empty()) { /* no scene: nothing says how to place the meshes, take them as they are */
         for (size_t mi = 0; mi < m.meshes.size(); mi++) b.add_mesh((int)mi, glm::dmat4(1.0));
         return;
     }
@@ -442,9 +457,12 @@ void load_model(const tinygltf::Model &m, builder &b)
     /* Iterative walk (no recursion depth to exhaust); glTF nodes form disjoint trees, so a node seen twice
      * means a cycle or a shared child: refuse both. */
     std::vector<char> seen(m.nodes.size(), 0);
-    struct item { int node; glm::dmat4 parent; };
+    struct item {
+        int node;
+        glm::dmat4 parent;
+    };
     std::vector<item> stack;
-    for (auto it = m.scenes[si].nodes.rbegin(); it != m.scenes[si].nodes.rend(); ++it) stack.push_back({*it, glm::dmat4(1.0)});
+    for (auto it = m.scenes[si].nodes.rbegin(); it != m.scenes[si].nodes.rend(); ++it) stack.push_back({ *it, glm::dmat4(1.0) });
     while (!stack.empty()) {
         item cur = stack.back();
         stack.pop_back();
@@ -455,7 +473,7 @@ void load_model(const tinygltf::Model &m, builder &b)
         const tinygltf::Node &n = m.nodes[cur.node];
         glm::dmat4 xf = cur.parent * local_matrix(n, cur.node);
         if (n.mesh >= 0) b.add_mesh(n.mesh, xf);
-        for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({*it, xf});
+        for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({ *it, xf });
     }
 }
 
@@ -480,7 +498,7 @@ void load(const char *path, const char *root, fs_mesh_data *out)
     }
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(skip_image, nullptr);
-    tinygltf::FsCallbacks cbs = {cb_exists, cb_expand, cb_read, cb_write, &fctx};
+    tinygltf::FsCallbacks cbs = { cb_exists, cb_expand, cb_read, cb_write, &fctx };
     loader.SetFsCallbacks(cbs);
     tinygltf::Model model;
     std::string terr, twarn;
@@ -491,10 +509,10 @@ void load(const char *path, const char *root, fs_mesh_data *out)
         ok = loader.LoadBinaryFromMemory(&model, &terr, &twarn, bytes.data(), (unsigned)len, dir);
     } else {
         size_t i = 0;
-        if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;   /* UTF-8 BOM */
+        if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3; /* UTF-8 BOM */
         while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n')) i++;
         if (i == bytes.size()) fail(FS_ERR_SYNTAX, "not glTF: the file is empty, expected a JSON object or .glb ('glTF' magic)");
-        if (bytes[i] != '{')   /* the bytes themselves are not echoed: the file may be anything */
+        if (bytes[i] != '{') /* the bytes themselves are not echoed: the file may be anything */
             fail(FS_ERR_SYNTAX, "not glTF: expected a JSON object ('{') or .glb ('glTF' magic) at byte %zu", i);
         check_json_depth(bytes.data(), bytes.size());
         if (bytes.size() > UINT_MAX) fail(FS_ERR_LIMIT, "%zu bytes of JSON, at most %u", bytes.size(), UINT_MAX);
@@ -503,7 +521,8 @@ void load(const char *path, const char *root, fs_mesh_data *out)
     }
     if (!ok) {
         while (!terr.empty() && (terr.back() == '\n' || terr.back() == ' ')) terr.pop_back();
-        for (char &c : terr) if (c == '\n') c = ';';
+        for (char &c : terr)
+            if (c == '\n') c = ';';
         /* nlohmann's parse errors quote the bytes last read: keep the file's bytes out of the message */
         for (size_t at = terr.find("last read: '"); at != std::string::npos; at = terr.find("last read: '", at)) {
             size_t q = terr.find("'; ", at + 12);
@@ -517,11 +536,12 @@ void load(const char *path, const char *root, fs_mesh_data *out)
         fail(syntax ? FS_ERR_SYNTAX : FS_ERR_SCHEMA, "%s: %.600s", syntax ? "not glTF (bad JSON)" : "bad glTF", terr.c_str());
     }
 
-    builder b{model, {}, {}, {}, true};
+    builder b{ model, {}, {}, {}, true };
     load_model(model, b);
     if (b.tris.empty())
         fail(FS_ERR_VALUE, "no triangles: expected at least one triangle primitive in the default scene, found %zu "
-             "mesh(es), %zu node(s)", model.meshes.size(), model.nodes.size());
+                           "mesh(es), %zu node(s)",
+             model.meshes.size(), model.nodes.size());
 
     size_t nv = b.verts.size() / 3, nt = b.tris.size() / 3;
     void *v = std::malloc(nv * sizeof(double[3]));
@@ -549,7 +569,7 @@ void load(const char *path, const char *root, fs_mesh_data *out)
     out->tris = static_cast<int(*)[3]>(t);
 }
 
-}  // namespace
+} // namespace
 
 extern "C" fs_status fs_asset_load_gltf(const char *path, fs_mesh_data *out, fs_error *err)
 {
@@ -578,7 +598,7 @@ extern "C" fs_status fs_asset_load_gltf_in(const char *path, const char *content
     } catch (...) {
         st = fs_error_set(err, FS_ERR_INTERNAL, "unknown C++ exception loading glTF");
     }
-    if (out) fs_mesh_data_free(out);   /* load() only fills *out at its very end, but stay safe */
+    if (out) fs_mesh_data_free(out); /* load() only fills *out at its very end, but stay safe */
     return st;
 }
 

@@ -29,7 +29,7 @@ namespace {
 
 struct scene_failure {
     fs_status status;
-    std::string path;   /* a JSON path into the glTF file, or "" */
+    std::string path; /* a JSON path into the glTF file, or "" */
     std::string msg;
 };
 
@@ -45,7 +45,7 @@ struct scene_failure {
     va_start(ap, fmt);
     vsnprintf(buf, sizeof buf, fmt, ap);
     va_end(ap);
-    throw scene_failure{st, jpath, buf};
+    throw scene_failure{ st, jpath, buf };
 }
 
 std::string npath(int ni) { return "$.nodes[" + std::to_string(ni) + "]"; }
@@ -81,7 +81,7 @@ struct ctx {
 
 bool resolve(const std::string &p, ctx *c, char out[FS_IO_PATH_MAX])
 {
-    if (p.compare(0, c->base.size(), c->base) != 0) return false;   /* tinygltf's other search folders */
+    if (p.compare(0, c->base.size(), c->base) != 0) return false; /* tinygltf's other search folders */
     std::string rel = p.substr(c->base.size());
     fs_error e;
     std::memset(&e, 0, sizeof e);
@@ -150,7 +150,7 @@ view accessor(const tinygltf::Model &m, int ai, int type, int ctype, size_t elem
     if (a.sparse.isSparse) sfail(FS_ERR_VALUE, jp, "%s: accessor %d is sparse (not supported)", what, ai);
     if (a.count > (size_t)FS_ASSET_MAX_VERTICES * 3)
         sfail(FS_ERR_LIMIT, jp, "%s: accessor %d declares %zu elements, over 3 x FS_ASSET_MAX_VERTICES", what, ai, a.count);
-    view v{nullptr, elem, a.count};
+    view v{ nullptr, elem, a.count };
     if (a.bufferView < 0) {
         if (a.count > FS_ASSET_MAX_ZERO_ELEMENTS)
             sfail(FS_ERR_LIMIT, jp, "%s: accessor %d: %zu elements without a bufferView, over FS_ASSET_MAX_ZERO_ELEMENTS",
@@ -215,7 +215,8 @@ void copy_name(char *dst, size_t cap, const std::string &s)
     std::snprintf(dst, cap, "%.*s", (int)(cap - 1), s.c_str());
 }
 
-template <class T> T *c_array(const std::vector<T> &v)
+template <class T>
+T *c_array(const std::vector<T> &v)
 {
     if (v.empty()) return nullptr;
     T *p = static_cast<T *>(std::malloc(v.size() * sizeof(T)));
@@ -268,12 +269,12 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
         if (p.material >= 0 && (size_t)p.material >= m.materials.size())
             sfail(FS_ERR_VALUE, pp + ".material", "material %d, the file has %zu", p.material, m.materials.size());
         for (size_t i = 0; i < pv.count; i++) {
-            float f[3] = {0, 0, 0};
+            float f[3] = { 0, 0, 0 };
             if (pv.data) std::memcpy(f, pv.data + i * pv.stride, sizeof f);
             if (!std::isfinite(f[0]) || !std::isfinite(f[1]) || !std::isfinite(f[2]))
                 sfail(FS_ERR_VALUE, pp + ".attributes.POSITION", "vertex %zu is not finite", i);
             glm::dvec4 q = xf * glm::dvec4(shortest(f[0]), shortest(f[1]), shortest(f[2]), 1.0);
-            lp.pos.insert(lp.pos.end(), {q.x, q.y, q.z});
+            lp.pos.insert(lp.pos.end(), { q.x, q.y, q.z });
         }
         auto ut = p.attributes.find("TEXCOORD_0");
         if (ut != p.attributes.end()) {
@@ -282,11 +283,11 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
             if (uv.count != pv.count)
                 sfail(FS_ERR_VALUE, pp + ".attributes.TEXCOORD_0", "%zu texture coordinates for %zu positions", uv.count, pv.count);
             for (size_t i = 0; i < uv.count; i++) {
-                float f[2] = {0, 0};
+                float f[2] = { 0, 0 };
                 if (uv.data) std::memcpy(f, uv.data + i * uv.stride, sizeof f);
                 if (!std::isfinite(f[0]) || !std::isfinite(f[1]))
                     sfail(FS_ERR_VALUE, pp + ".attributes.TEXCOORD_0", "coordinate %zu is not finite", i);
-                lp.uv.insert(lp.uv.end(), {f[0], f[1]});
+                lp.uv.insert(lp.uv.end(), { f[0], f[1] });
             }
         }
         std::vector<uint32_t> idx;
@@ -294,9 +295,10 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
             if ((size_t)p.indices >= m.accessors.size())
                 sfail(FS_ERR_VALUE, pp + ".indices", "accessor %d of %zu", p.indices, m.accessors.size());
             const tinygltf::Accessor &a = m.accessors[p.indices];
-            size_t cs = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ? 1
+            size_t cs = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
                         : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT ? 4 : 0;
+                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
+                                                                                    : 0;
             if (a.type != TINYGLTF_TYPE_SCALAR || cs == 0)
                 sfail(FS_ERR_VALUE, pp + ".indices", "expected SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
             view iv = accessor(m, p.indices, -1, 0, cs, pp + ".indices", "indices");
@@ -305,7 +307,8 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
                 uint32_t k = 0;
                 if (iv.data) {
                     const unsigned char *q = iv.data + i * iv.stride;
-                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8) : le32(q);
+                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8)
+                                                 : le32(q);
                 }
                 if (k >= pv.count) sfail(FS_ERR_VALUE, pp + ".indices", "index %zu is %u, expected < %zu", i, k, pv.count);
                 idx[i] = k;
@@ -320,10 +323,20 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
         if (ntri > (size_t)FS_ASSET_MAX_TRIANGLES) sfail(FS_ERR_LIMIT, pp, "over FS_ASSET_MAX_TRIANGLES triangles");
         for (size_t t = 0; t < ntri; t++) {
             uint32_t a, b, c;
-            if (mode == TINYGLTF_MODE_TRIANGLES) { a = idx[3 * t]; b = idx[3 * t + 1]; c = idx[3 * t + 2]; }
-            else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) { a = idx[t + (t & 1)]; b = idx[t + 1 - (t & 1)]; c = idx[t + 2]; }
-            else { a = idx[0]; b = idx[t + 1]; c = idx[t + 2]; }
-            lp.tris.insert(lp.tris.end(), {(int)a, (int)b, (int)c});
+            if (mode == TINYGLTF_MODE_TRIANGLES) {
+                a = idx[3 * t];
+                b = idx[3 * t + 1];
+                c = idx[3 * t + 2];
+            } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
+                a = idx[t + (t & 1)];
+                b = idx[t + 1 - (t & 1)];
+                c = idx[t + 2];
+            } else {
+                a = idx[0];
+                b = idx[t + 1];
+                c = idx[t + 2];
+            }
+            lp.tris.insert(lp.tris.end(), { (int)a, (int)b, (int)c });
         }
         out.push_back(std::move(lp));
     }
@@ -378,7 +391,7 @@ void load(const char *path, const char *root, fs_scene *out)
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keep_image, nullptr);
-    tinygltf::FsCallbacks cbs = {cb_exists, cb_expand, cb_read, cb_write, &c};
+    tinygltf::FsCallbacks cbs = { cb_exists, cb_expand, cb_read, cb_write, &c };
     loader.SetFsCallbacks(cbs);
     tinygltf::Model m;
     std::string terr, twarn;
@@ -405,7 +418,8 @@ void load(const char *path, const char *root, fs_scene *out)
     }
     if (!ok) {
         while (!terr.empty() && (terr.back() == '\n' || terr.back() == ' ')) terr.pop_back();
-        for (char &ch : terr) if (ch == '\n') ch = ';';
+        for (char &ch : terr)
+            if (ch == '\n') ch = ';';
         for (size_t at = terr.find("last read: '"); at != std::string::npos; at = terr.find("last read: '", at)) {
             size_t q = terr.find("'; ", at + 12);
             terr.replace(at, (q == std::string::npos ? terr.size() : q + 1) - at, "(bytes not shown)");
@@ -422,10 +436,13 @@ void load(const char *path, const char *root, fs_scene *out)
     int si = m.defaultScene >= 0 ? m.defaultScene : 0;
     if ((size_t)si >= m.scenes.size()) sfail(FS_ERR_VALUE, "$.scene", "scene %d, the file has %zu", si, m.scenes.size());
     std::vector<char> seen(m.nodes.size(), 0);
-    struct item { int node, parent; glm::dmat4 xf; };
+    struct item {
+        int node, parent;
+        glm::dmat4 xf;
+    };
     std::vector<item> stack;
     const std::vector<int> &roots = m.scenes[si].nodes;
-    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({*it, -1, glm::dmat4(1.0)});
+    for (auto it = roots.rbegin(); it != roots.rend(); ++it) stack.push_back({ *it, -1, glm::dmat4(1.0) });
     while (!stack.empty()) {
         item cur = stack.back();
         stack.pop_back();
@@ -442,7 +459,7 @@ void load(const char *path, const char *root, fs_scene *out)
         sn.gltf_index = cur.node;
         sn.parent = cur.parent;
         for (int r = 0; r < 4; r++)
-            for (int k = 0; k < 4; k++) sn.xform[r][k] = xf[k][r];   /* glm is column-major */
+            for (int k = 0; k < 4; k++) sn.xform[r][k] = xf[k][r]; /* glm is column-major */
         sn.gltf_mesh = n.mesh;
         sn.camera = -1;
         sn.light = -1;
@@ -468,7 +485,7 @@ void load(const char *path, const char *root, fs_scene *out)
         read_extras(n, cur.node, sn);
         int me = (int)nodes.size();
         nodes.push_back(sn);
-        for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({*it, me, xf});
+        for (auto it = n.children.rbegin(); it != n.children.rend(); ++it) stack.push_back({ *it, me, xf });
     }
 
     std::vector<fs_scene_material> mats;
@@ -543,10 +560,14 @@ void load(const char *path, const char *root, fs_scene *out)
     fs_scene s;
     std::memset(&s, 0, sizeof s);
     try {
-        s.nodes = c_array(nodes); s.nnodes = (int)nodes.size();
-        s.materials = c_array(mats); s.nmaterials = (int)mats.size();
-        s.lights = c_array(lights); s.nlights = (int)lights.size();
-        s.images = c_array(imgs); s.nimages = (int)imgs.size();
+        s.nodes = c_array(nodes);
+        s.nnodes = (int)nodes.size();
+        s.materials = c_array(mats);
+        s.nmaterials = (int)mats.size();
+        s.lights = c_array(lights);
+        s.nlights = (int)lights.size();
+        s.images = c_array(imgs);
+        s.nimages = (int)imgs.size();
         for (size_t i = 0; i < imgs.size(); i++) {
             const std::vector<unsigned char> &b = m.images[i].image;
             if (b.empty()) continue;
@@ -575,7 +596,7 @@ void load(const char *path, const char *root, fs_scene *out)
     *out = s;
 }
 
-}  // namespace
+} // namespace
 
 extern "C" fs_status fs_asset_load_scene(const char *path, const char *content_root, fs_scene *out, fs_error *err)
 {

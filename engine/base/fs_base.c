@@ -49,4 +49,3 @@ const char *fs_status_name(fs_status s)
     }
     return "unknown status";
 }
-

@@ -9,14 +9,14 @@
 
 typedef enum fs_status {
     FS_OK = 0,
-    FS_ERR_IO,          /* a file could not be read or written */
-    FS_ERR_SYNTAX,      /* JSON syntax */
-    FS_ERR_SCHEMA,      /* wrong type, missing or unknown key */
-    FS_ERR_VALUE,       /* right type, bad value (NaN, zero size, out of range index, ...) */
-    FS_ERR_LIMIT,       /* beyond a stated limit */
-    FS_ERR_GEOMETRY,    /* non-convex, non-planar, patches not congruent, poses disagree, ... */
-    FS_ERR_REFERENCE,   /* an unknown name */
-    FS_ERR_DEVICE,      /* Vulkan / GPU */
+    FS_ERR_IO,        /* a file could not be read or written */
+    FS_ERR_SYNTAX,    /* JSON syntax */
+    FS_ERR_SCHEMA,    /* wrong type, missing or unknown key */
+    FS_ERR_VALUE,     /* right type, bad value (NaN, zero size, out of range index, ...) */
+    FS_ERR_LIMIT,     /* beyond a stated limit */
+    FS_ERR_GEOMETRY,  /* non-convex, non-planar, patches not congruent, poses disagree, ... */
+    FS_ERR_REFERENCE, /* an unknown name */
+    FS_ERR_DEVICE,    /* Vulkan / GPU */
     FS_ERR_NOMEM,
     FS_ERR_INTERNAL
 } fs_status;
@@ -25,9 +25,9 @@ typedef enum fs_status {
 typedef struct fs_error {
     fs_status status;
     char file[256];
-    int line, column;       /* 0 when unknown */
-    char path[256];         /* JSON path like $.doors[2].b.facet, empty when unknown */
-    char msg[768];          /* "expected ..., found ..." */
+    int line, column; /* 0 when unknown */
+    char path[256];   /* JSON path like $.doors[2].b.facet, empty when unknown */
+    char msg[768];    /* "expected ..., found ..." */
 } fs_error;
 
 /* Set an error (printf-style message); returns status so callers can `return fs_error_set(...)`. */

@@ -12,24 +12,58 @@
 #include <string.h>
 
 static inline double fs_v3_dot(const double a[3], const double b[3]) { return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]; }
-static inline void fs_v3_copy(double o[3], const double a[3]) { o[0] = a[0]; o[1] = a[1]; o[2] = a[2]; }
-static inline void fs_v3_set(double o[3], double x, double y, double z) { o[0] = x; o[1] = y; o[2] = z; }
+static inline void fs_v3_copy(double o[3], const double a[3])
+{
+    o[0] = a[0];
+    o[1] = a[1];
+    o[2] = a[2];
+}
+static inline void fs_v3_set(double o[3], double x, double y, double z)
+{
+    o[0] = x;
+    o[1] = y;
+    o[2] = z;
+}
 /* o = a - b, o = a + b, o = a + s b, o = s a */
-static inline void fs_v3_sub(const double a[3], const double b[3], double o[3]) { o[0] = a[0] - b[0]; o[1] = a[1] - b[1]; o[2] = a[2] - b[2]; }
-static inline void fs_v3_add(const double a[3], const double b[3], double o[3]) { o[0] = a[0] + b[0]; o[1] = a[1] + b[1]; o[2] = a[2] + b[2]; }
+static inline void fs_v3_sub(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[0] - b[0];
+    o[1] = a[1] - b[1];
+    o[2] = a[2] - b[2];
+}
+static inline void fs_v3_add(const double a[3], const double b[3], double o[3])
+{
+    o[0] = a[0] + b[0];
+    o[1] = a[1] + b[1];
+    o[2] = a[2] + b[2];
+}
 static inline void fs_v3_mad(const double a[3], const double b[3], double s, double o[3])
 {
-    o[0] = a[0] + s * b[0]; o[1] = a[1] + s * b[1]; o[2] = a[2] + s * b[2];
+    o[0] = a[0] + s * b[0];
+    o[1] = a[1] + s * b[1];
+    o[2] = a[2] + s * b[2];
 }
-static inline void fs_v3_scale(const double a[3], double s, double o[3]) { o[0] = a[0] * s; o[1] = a[1] * s; o[2] = a[2] * s; }
+static inline void fs_v3_scale(const double a[3], double s, double o[3])
+{
+    o[0] = a[0] * s;
+    o[1] = a[1] * s;
+    o[2] = a[2] * s;
+}
 static inline double fs_v3_len(const double a[3]) { return sqrt(fs_v3_dot(a, a)); }
-static inline double fs_v3_dist(const double a[3], const double b[3]) { double d[3]; fs_v3_sub(a, b, d); return fs_v3_len(d); }
+static inline double fs_v3_dist(const double a[3], const double b[3])
+{
+    double d[3];
+    fs_v3_sub(a, b, d);
+    return fs_v3_len(d);
+}
 static inline bool fs_v3_finite(const double a[3]) { return isfinite(a[0]) && isfinite(a[1]) && isfinite(a[2]); }
 /* o = a x b */
 static inline void fs_v3_cross(const double a[3], const double b[3], double o[3])
 {
     double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
-    o[0] = x; o[1] = y; o[2] = z;
+    o[0] = x;
+    o[1] = y;
+    o[2] = z;
 }
 /* a /= |a| when |a| > 0; returns |a|. */
 static inline double fs_v3_normalize(double a[3])

@@ -43,14 +43,22 @@ static void hist_push(cc_solver *c, double d, double pen)
     if (c->nhist == c->cap_hist) {
         int cap = c->cap_hist ? 2 * c->cap_hist : 256;
         double *a = realloc(c->hist_dist, sizeof(double) * (size_t)cap);
-        if (!a) { c->out_of_memory = true; return; }
+        if (!a) {
+            c->out_of_memory = true;
+            return;
+        }
         c->hist_dist = a;
         double *b = realloc(c->hist_pen, sizeof(double) * (size_t)cap);
-        if (!b) { c->out_of_memory = true; return; }
+        if (!b) {
+            c->out_of_memory = true;
+            return;
+        }
         c->hist_pen = b;
         c->cap_hist = cap;
     }
-    c->hist_dist[c->nhist] = d; c->hist_pen[c->nhist] = pen; c->nhist++;
+    c->hist_dist[c->nhist] = d;
+    c->hist_pen[c->nhist] = pen;
+    c->nhist++;
 }
 
 /* Fig. 15: average minimum distance between mating facets, average penetration per polytope. */
@@ -59,7 +67,8 @@ static void record(cc_solver *c, const cc_pose *ps)
     if (!c->record) return;
     int n = c->n;
     const fs_concat_problem *p = c->problem;
-    double sd = 0; int nd = 0;
+    double sd = 0;
+    int nd = 0;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced) continue;
@@ -68,7 +77,8 @@ static void record(cc_solver *c, const cc_pose *ps)
             A[k] = fs_vadd(n, ps[dd->a].p, fs_mvmul(n, n, &ps[dd->a].R, cc_pad(c->m, dd->pa[k], p->b[dd->a].c)));
             B[k] = fs_vadd(n, ps[dd->b].p, fs_mvmul(n, n, &ps[dd->b].R, cc_pad(c->m, dd->pb[k], p->b[dd->b].c)));
         }
-        sd += cc_gjk_dist(n, dd->np, A, dd->np, B); nd++;
+        sd += cc_gjk_dist(n, dd->np, A, dd->np, B);
+        nd++;
     }
     double sp = 0;
     cc_find_contacts(c, ps, NULL, &sp);
@@ -83,14 +93,21 @@ static void accum(cc_solver *c, int rows, const double *r, int i, double Ja[FS_N
     for (int x = 0; x < P; x++) {
         for (int y = 0; y < P; y++) {
             double aa = 0, bb = 0, ab = 0;
-            for (int k = 0; k < rows; k++) { aa += Ja[k][x] * Ja[k][y]; bb += Jb[k][x] * Jb[k][y]; ab += Ja[k][x] * Jb[k][y]; }
+            for (int k = 0; k < rows; k++) {
+                aa += Ja[k][x] * Ja[k][y];
+                bb += Jb[k][x] * Jb[k][y];
+                ab += Ja[k][x] * Jb[k][y];
+            }
             c->normal[(i * P + x) * N + i * P + y] += aa;
             c->normal[(j * P + x) * N + j * P + y] += bb;
             c->normal[(i * P + x) * N + j * P + y] -= ab;
             c->normal[(j * P + y) * N + i * P + x] -= ab;
         }
         double ga = 0, gb = 0;
-        for (int k = 0; k < rows; k++) { ga += Ja[k][x] * r[k]; gb += Jb[k][x] * r[k]; }
+        for (int k = 0; k < rows; k++) {
+            ga += Ja[k][x] * r[k];
+            gb += Jb[k][x] * r[k];
+        }
         c->gradient[i * P + x] += ga;
         c->gradient[j * P + x] -= gb;
     }
@@ -107,7 +124,7 @@ static void build_normal_eq(cc_solver *c, const cc_pose *ps)
     memset(c->gradient, 0, sizeof(double) * (size_t)N);
     memcpy(c->written, c->neighbours, (size_t)(nb * nb));
     for (int i = 0; i < nb; i++) c->written[i * nb + i] = 1;
-    double (*Ja)[FS_NMAX * FS_NMAX] = c->jac_a, (*Jb)[FS_NMAX * FS_NMAX] = c->jac_b, (*Z)[FS_NMAX * FS_NMAX] = c->jac_tmp;
+    double(*Ja)[FS_NMAX * FS_NMAX] = c->jac_a, (*Jb)[FS_NMAX * FS_NMAX] = c->jac_b, (*Z)[FS_NMAX * FS_NMAX] = c->jac_tmp;
     for (int k = 0; k < c->nlinks; k++) {
         const cc_link *l = &c->links[k];
         fs_vec r = cc_link_residual(c, ps, l);
@@ -115,7 +132,8 @@ static void build_normal_eq(cc_solver *c, const cc_pose *ps)
         point_jac(c, ps, l->b, fs_mvmul(n, n, &ps[l->b].R, l->rb), Jb);
         if (l->a == l->b) {
             /* a self-door: the difference of two points of one body */
-            for (int row = 0; row < n; row++) for (int x = 0; x < c->nparams; x++) Ja[row][x] -= Jb[row][x];
+            for (int row = 0; row < n; row++)
+                for (int x = 0; x < c->nparams; x++) Ja[row][x] -= Jb[row][x];
             memset(Z, 0, sizeof(double) * FS_NMAX * FS_NMAX * FS_NMAX);
             accum(c, n, r.v, l->a, Ja, l->b, Z);
             continue;
@@ -132,10 +150,15 @@ static void build_normal_eq(cc_solver *c, const cc_pose *ps)
             /* the one-row Jacobian of phi along u, in row 0 of each */
             for (int x = 0; x < c->nparams; x++) {
                 double sa = 0, sb = 0;
-                for (int row = 0; row < n; row++) { sa += ct->dir.v[row] * Ja[row][x]; sb += ct->dir.v[row] * Jb[row][x]; }
-                Z[0][x] = sw * sa; Z[1][x] = sw * sb;
+                for (int row = 0; row < n; row++) {
+                    sa += ct->dir.v[row] * Ja[row][x];
+                    sb += ct->dir.v[row] * Jb[row][x];
+                }
+                Z[0][x] = sw * sa;
+                Z[1][x] = sw * sb;
             }
-            memcpy(Ja[0], Z[0], sizeof Ja[0]); memcpy(Jb[0], Z[1], sizeof Jb[0]);
+            memcpy(Ja[0], Z[0], sizeof Ja[0]);
+            memcpy(Jb[0], Z[1], sizeof Jb[0]);
             double r = sw * ct->depth;
             accum(c, 1, &r, ct->body_i, Ja, ct->body_j, Jb);
             c->written[ct->body_i * nb + ct->body_j] = c->written[ct->body_j * nb + ct->body_i] = 1;
@@ -173,13 +196,18 @@ static void small_mexp(int n, const fs_mat *G, double (*E)[FS_NMAX])
     int k = norm1 > 0.5 ? (int)ceil(log2(norm1 / 0.5)) : 0;
     double X[FS_NMAX][FS_NMAX], T[FS_NMAX][FS_NMAX];
     double sc = ldexp(1.0, -k);
-    for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) { X[i][j] = G->m[i][j] * sc; E[i][j] = i == j; }
-    for (int d = 14; d >= 1; d--) {   /* E <- I + X E / d */
-        small_mmul(n, (const double (*)[FS_NMAX])X, (const double (*)[FS_NMAX])E, T);
-        for (int i = 0; i < n; i++) for (int j = 0; j < n; j++) E[i][j] = (i == j) + T[i][j] / d;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            X[i][j] = G->m[i][j] * sc;
+            E[i][j] = i == j;
+        }
+    for (int d = 14; d >= 1; d--) { /* E <- I + X E / d */
+        small_mmul(n, (const double(*)[FS_NMAX])X, (const double(*)[FS_NMAX])E, T);
+        for (int i = 0; i < n; i++)
+            for (int j = 0; j < n; j++) E[i][j] = (i == j) + T[i][j] / d;
     }
     for (int q = 0; q < k; q++) {
-        small_mmul(n, (const double (*)[FS_NMAX])E, (const double (*)[FS_NMAX])E, T);
+        small_mmul(n, (const double(*)[FS_NMAX])E, (const double(*)[FS_NMAX])E, T);
         memcpy(E, T, sizeof T);
     }
 }
@@ -189,8 +217,8 @@ static fs_mat rotate_by(int n, const fs_mat *R, const fs_mat *G)
     double E[FS_NMAX][FS_NMAX];
     small_mexp(n, G, E);
     fs_mat out = fs_mzero();
-    small_mmul(n, (const double (*)[FS_NMAX])R->m, (const double (*)[FS_NMAX])E, out.m);
-    for (int j = 0; j < n; j++) {   /* modified Gram-Schmidt on the columns: keeps det = +1 */
+    small_mmul(n, (const double(*)[FS_NMAX])R->m, (const double(*)[FS_NMAX])E, out.m);
+    for (int j = 0; j < n; j++) { /* modified Gram-Schmidt on the columns: keeps det = +1 */
         for (int q = 0; q < j; q++) {
             double d = 0;
             for (int i = 0; i < n; i++) d += out.m[i][j] * out.m[i][q];
@@ -243,7 +271,10 @@ cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *c
         for (int i = 0; i < N; i++) dmax = fmax(dmax, c->normal[i * N + i]);
         bool accepted = false;
         for (int tries = 0; tries < CC_LM_MAX_TRIES && !accepted && !c->out_of_memory; tries++) {
-            if (!cc_env_solve(&c->envelope, c->normal, c->gradient, lambda, dmax, c->step)) { lambda *= CC_LM_LAMBDA_SINGULAR; continue; }
+            if (!cc_env_solve(&c->envelope, c->normal, c->gradient, lambda, dmax, c->step)) {
+                lambda *= CC_LM_LAMBDA_SINGULAR;
+                continue;
+            }
             apply_step(c, ps, c->step, trial);
             double tml, tmp;
             double tc = cc_eval_cost(c, trial, &tml, &tmp);
@@ -252,14 +283,23 @@ cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *c
                 accepted = true;
                 stall = (cost - tc) < CC_LM_STALL_DECREASE * cost + 1e-30 ? stall + 1 : 0;
                 memcpy(ps, trial, sizeof(cc_pose) * (size_t)c->nbodies);
-                cost = tc; ml = tml; mp = tmp;
+                cost = tc;
+                ml = tml;
+                mp = tmp;
                 lambda = fmax(lambda / CC_LM_LAMBDA_DOWN, CC_LM_LAMBDA_MIN);
             } else lambda *= CC_LM_LAMBDA_UP;
         }
         if (c->out_of_memory) break;
         record(c, ps);
-        if (converged(c, ml, mp)) { ok = true; it++; break; }
-        if (!accepted || stall > CC_LM_STALL_ITERS) { it++; break; }
+        if (converged(c, ml, mp)) {
+            ok = true;
+            it++;
+            break;
+        }
+        if (!accepted || stall > CC_LM_STALL_ITERS) {
+            it++;
+            break;
+        }
     }
     free(trial);
     *cost_out = cost;
@@ -276,17 +316,26 @@ cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cos
     fs_concat_body_state *bs = malloc(sizeof *bs * (size_t)nb);
     fs_vec *F = malloc(sizeof(fs_vec) * (size_t)nb);
     fs_mat *T = malloc(sizeof(fs_mat) * (size_t)nb);
-    if (!bs || !F || !T) { free(bs); free(F); free(T); return CC_ATTEMPT_NOMEM; }
+    if (!bs || !F || !T) {
+        free(bs);
+        free(F);
+        free(T);
+        return CC_ATTEMPT_NOMEM;
+    }
     for (int i = 0; i < nb; i++) {
         fs_concat_body_init(&bs[i], n, c->m, c->problem->b[i].nv, c->local_verts + i * FS_CONCAT_MAX_VERTS, 1.0, c->par.thickness);
-        bs[i].x = ps[i].p; bs[i].R = ps[i].R;
+        bs[i].x = ps[i].p;
+        bs[i].R = ps[i].R;
     }
     double ml = INFINITY, mp = INFINITY;
     bool ok = false;
     int steps = 0, r = 0;
     for (; r < rounds && !ok && !c->out_of_memory; r++) {
         for (int s = 0; s < CC_SIM_MAX_STEPS; s++, steps++) {
-            for (int i = 0; i < nb; i++) { F[i] = fs_vzero(); T[i] = fs_mzero(); }
+            for (int i = 0; i < nb; i++) {
+                F[i] = fs_vzero();
+                T[i] = fs_mzero();
+            }
             double mlk = 0;
             for (int q = 0; q < c->nlinks; q++) {
                 const cc_link *l = &c->links[q];
@@ -294,20 +343,28 @@ cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cos
                 fs_vec d = fs_vsub(n, fs_vadd(n, bs[l->b].x, qb), fs_vadd(n, bs[l->a].x, qa));
                 mlk = fmax(mlk, fs_vnorm(n, d));
                 fs_vec f = fs_vscale(n, d, CC_SIM_SPRING);
-                F[l->a] = fs_vadd(n, F[l->a], f); F[l->b] = fs_vsub(n, F[l->b], f);
+                F[l->a] = fs_vadd(n, F[l->a], f);
+                F[l->b] = fs_vsub(n, F[l->b], f);
                 fs_mat ta = fs_concat_torque(n, qa, f), tb = fs_concat_torque(n, qb, fs_vscale(n, f, -1));
-                T[l->a] = fs_madd(n, n, &T[l->a], &ta); T[l->b] = fs_madd(n, n, &T[l->b], &tb);
+                T[l->a] = fs_madd(n, n, &T[l->a], &ta);
+                T[l->b] = fs_madd(n, n, &T[l->b], &tb);
             }
             for (int i = 0; i < nb; i++) fs_concat_body_step(&bs[i], F[i], &T[i], CC_SIM_DAMPING, CC_SIM_DT);
             if (s % CC_SIM_CHECK_EVERY == 0) {
-                for (int i = 0; i < nb; i++) { ps[i].p = bs[i].x; ps[i].R = bs[i].R; }
+                for (int i = 0; i < nb; i++) {
+                    ps[i].p = bs[i].x;
+                    ps[i].R = bs[i].R;
+                }
                 record(c, ps);
                 double ke = 0;
                 for (int i = 0; i < nb; i++) ke += fs_concat_body_kinetic(&bs[i]);
                 if (mlk <= c->par.link_tol && ke < CC_SIM_REST_KINETIC * c->par.scale * c->par.scale) break;
             }
         }
-        for (int i = 0; i < nb; i++) { ps[i].p = bs[i].x; ps[i].R = bs[i].R; }
+        for (int i = 0; i < nb; i++) {
+            ps[i].p = bs[i].x;
+            ps[i].R = bs[i].R;
+        }
         /* collision resolution: push penetrating pairs apart along the depth direction */
         for (int sweep = 0; sweep < CC_SIM_MAX_SWEEPS; sweep++) {
             if (!cc_find_contacts(c, ps, NULL, NULL) || !c->ncontacts) break;
@@ -317,7 +374,8 @@ cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cos
                 bs[ct->body_i].x = fs_vmad(n, bs[ct->body_i].x, ct->dir, -push);
                 bs[ct->body_j].x = fs_vmad(n, bs[ct->body_j].x, ct->dir, push);
                 bs[ct->body_i].v = bs[ct->body_j].v = fs_vzero();
-                ps[ct->body_i].p = bs[ct->body_i].x; ps[ct->body_j].p = bs[ct->body_j].x;
+                ps[ct->body_i].p = bs[ct->body_i].x;
+                ps[ct->body_j].p = bs[ct->body_j].x;
             }
             record(c, ps);
         }
@@ -327,7 +385,9 @@ cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cos
     *cost_out = cc_eval_cost(c, ps, NULL, NULL);
     *iters = r;
     (void)steps;
-    free(bs); free(F); free(T);
+    free(bs);
+    free(F);
+    free(T);
     if (c->out_of_memory) return CC_ATTEMPT_NOMEM;
     return ok ? CC_ATTEMPT_CONVERGED : CC_ATTEMPT_FAILED;
 }
@@ -340,10 +400,11 @@ void cc_random_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
         for (int k = 0; k < n; k++) ps[i].p.v[k] = 0;
         for (int k = 0; k < n; k++) ps[i].p.v[k] = (rng_uni(rs) - 0.5) * box;
         fs_mat G = fs_mzero(), Q, Rr;
-        for (int a = 0; a < n; a++) for (int b = 0; b < n; b++) G.m[a][b] = rng_gauss(rs);
+        for (int a = 0; a < n; a++)
+            for (int b = 0; b < n; b++) G.m[a][b] = rng_gauss(rs);
         fs_qr(n, n, &G, &Q, &Rr);
-        if (fs_mdet(n, &Q) < 0) for (int a = 0; a < n; a++) Q.m[a][0] = -Q.m[a][0];
+        if (fs_mdet(n, &Q) < 0)
+            for (int a = 0; a < n; a++) Q.m[a][0] = -Q.m[a][0];
         ps[i].R = Q;
     }
 }
-

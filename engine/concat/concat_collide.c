@@ -9,7 +9,10 @@
 #include <libqhull_r/qhull_ra.h>
 #include "concat_internal.h"
 
-typedef struct sv { fs_vec w; int ia, ib; } sv;
+typedef struct sv {
+    fs_vec w;
+    int ia, ib;
+} sv;
 
 /* Small dense helpers on the first n entries (inlined here: GJK is most of a solve's time, and the
  * fs_math calls pass 8-wide vectors by value across translation units). */
@@ -25,7 +28,10 @@ static inline double cd_dot(int n, const fs_vec *a, const fs_vec *b)
  * 1e-12 x its largest entry count as singular, as fs_solve). */
 static bool affine_closest(int n, int k, const fs_vec *y, double *lam)
 {
-    if (k == 1) { lam[0] = 1; return true; }
+    if (k == 1) {
+        lam[0] = 1;
+        return true;
+    }
     int q = k - 1;
     double d[FS_NMAX + 1][FS_NMAX], G[FS_NMAX + 1][FS_NMAX + 1], r[FS_NMAX + 1];
     for (int i = 0; i < q; i++)
@@ -46,10 +52,17 @@ static bool affine_closest(int n, int k, const fs_vec *y, double *lam)
     double tol = 1e-12 * amax;
     for (int c = 0; c < q; c++) {
         int p = c;
-        for (int i = c + 1; i < q; i++) if (fabs(G[i][c]) > fabs(G[p][c])) p = i;
+        for (int i = c + 1; i < q; i++)
+            if (fabs(G[i][c]) > fabs(G[p][c])) p = i;
         if (p != c) {
-            for (int j = 0; j < q; j++) { double t = G[c][j]; G[c][j] = G[p][j]; G[p][j] = t; }
-            double t = r[c]; r[c] = r[p]; r[p] = t;
+            for (int j = 0; j < q; j++) {
+                double t = G[c][j];
+                G[c][j] = G[p][j];
+                G[p][j] = t;
+            }
+            double t = r[c];
+            r[c] = r[p];
+            r[p] = t;
         }
         if (!(fabs(G[c][c]) > tol)) return false;
         for (int i = c + 1; i < q; i++) {
@@ -81,11 +94,13 @@ static fs_vec simplex_closest(int n, int *k, sv *Y)
     for (int mask = newest; mask < (1 << kk); mask++) {
         fs_vec pts[FS_NMAX + 1];
         int c = 0;
-        for (int i = 0; i < kk; i++) if (mask & (1 << i)) pts[c++] = Y[i].w;
+        for (int i = 0; i < kk; i++)
+            if (mask & (1 << i)) pts[c++] = Y[i].w;
         double lam[FS_NMAX + 1];
         if (!affine_closest(n, c, pts, lam)) continue;
         bool ok = true;
-        for (int i = 0; i < c; i++) if (lam[i] < -1e-12) ok = false;
+        for (int i = 0; i < c; i++)
+            if (lam[i] < -1e-12) ok = false;
         if (!ok) continue;
         fs_vec v;
         for (int j = 0; j < n; j++) {
@@ -94,12 +109,17 @@ static fs_vec simplex_closest(int n, int *k, sv *Y)
             v.v[j] = t;
         }
         double d2 = cd_dot(n, &v, &v);
-        if (d2 < best) { best = d2; bestv = v; best_mask = mask; }
+        if (d2 < best) {
+            best = d2;
+            bestv = v;
+            best_mask = mask;
+        }
     }
     sv nY[FS_NMAX + 1];
     int c = 0;
-    for (int i = 0; i < kk; i++) if (best_mask & (1 << i)) nY[c++] = Y[i];
-    memcpy(Y, nY, sizeof(sv) * (size_t)c);   /* keep the supporting face only */
+    for (int i = 0; i < kk; i++)
+        if (best_mask & (1 << i)) nY[c++] = Y[i];
+    memcpy(Y, nY, sizeof(sv) * (size_t)c); /* keep the supporting face only */
     *k = c;
     return bestv;
 }
@@ -108,10 +128,23 @@ static sv support(int n, int na, const fs_vec *a, int nb, const fs_vec *b, const
 {
     int ia = 0, ib = 0;
     double ba = -INFINITY, bb = INFINITY;
-    for (int i = 0; i < na; i++) { double t = cd_dot(n, &a[i], d); if (t > ba) { ba = t; ia = i; } }
-    for (int i = 0; i < nb; i++) { double t = cd_dot(n, &b[i], d); if (t < bb) { bb = t; ib = i; } }
+    for (int i = 0; i < na; i++) {
+        double t = cd_dot(n, &a[i], d);
+        if (t > ba) {
+            ba = t;
+            ia = i;
+        }
+    }
+    for (int i = 0; i < nb; i++) {
+        double t = cd_dot(n, &b[i], d);
+        if (t < bb) {
+            bb = t;
+            ib = i;
+        }
+    }
     sv s;
-    s.ia = ia; s.ib = ib;
+    s.ia = ia;
+    s.ib = ib;
     for (int j = 0; j < n; j++) s.w.v[j] = a[ia].v[j] - b[ib].v[j];
     for (int j = n; j < FS_NMAX; j++) s.w.v[j] = 0;
     return s;
@@ -125,7 +158,9 @@ static double gjk(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_ve
 {
     sv Y[FS_NMAX + 1], prevY[FS_NMAX + 1];
     int k = 1;
-    Y[0].w = fs_vsub(n, a[0], b[0]); Y[0].ia = 0; Y[0].ib = 0;
+    Y[0].w = fs_vsub(n, a[0], b[0]);
+    Y[0].ia = 0;
+    Y[0].ib = 0;
     fs_vec v = Y[0].w;
     double scale2 = 0;
     for (int i = 0; i < na; i++) scale2 = fmax(scale2, cd_dot(n, &a[i], &a[i]));
@@ -134,19 +169,23 @@ static double gjk(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_ve
     *overlap = false;
     for (int it = 0; it < 128; it++) {
         double vv2 = cd_dot(n, &v, &v);
-        if (vv2 <= eps * eps || k == n + 1) { *overlap = true; break; }
+        if (vv2 <= eps * eps || k == n + 1) {
+            *overlap = true;
+            break;
+        }
         fs_vec nv;
         for (int j = 0; j < FS_NMAX; j++) nv.v[j] = -v.v[j];
         sv w = support(n, na, a, nb, b, &nv);
         if (vv2 - cd_dot(n, &v, &w.w) <= 1e-13 * vv2 + eps * eps) break;
         bool dup = false;
-        for (int i = 0; i < k; i++) if (Y[i].ia == w.ia && Y[i].ib == w.ib) dup = true;
+        for (int i = 0; i < k; i++)
+            if (Y[i].ia == w.ia && Y[i].ib == w.ib) dup = true;
         if (dup) break;
         int prevk = k;
         memcpy(prevY, Y, sizeof(sv) * (size_t)k);
         Y[k++] = w;
         fs_vec v2 = simplex_closest(n, &k, Y);
-        if (cd_dot(n, &v2, &v2) >= vv2) {   /* no progress: keep the previous simplex */
+        if (cd_dot(n, &v2, &v2) >= vv2) { /* no progress: keep the previous simplex */
             memcpy(Y, prevY, sizeof(sv) * (size_t)prevk);
             k = prevk;
             break;
@@ -154,12 +193,17 @@ static double gjk(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_ve
         v = v2;
     }
     /* witnesses from the barycentrics of the final simplex */
-    fs_vec pts[FS_NMAX + 1] = {{{0}}};
+    fs_vec pts[FS_NMAX + 1] = { { { 0 } } };
     for (int i = 0; i < k; i++) pts[i] = Y[i].w;
-    double lam[FS_NMAX + 1] = {0};
-    if (!affine_closest(n, k, pts, lam)) { for (int i = 0; i < k; i++) lam[i] = 1.0 / k; }
+    double lam[FS_NMAX + 1] = { 0 };
+    if (!affine_closest(n, k, pts, lam)) {
+        for (int i = 0; i < k; i++) lam[i] = 1.0 / k;
+    }
     fs_vec pa = fs_vzero(), pb = fs_vzero();
-    for (int i = 0; i < k; i++) { pa = fs_vmad(n, pa, a[Y[i].ia], lam[i]); pb = fs_vmad(n, pb, b[Y[i].ib], lam[i]); }
+    for (int i = 0; i < k; i++) {
+        pa = fs_vmad(n, pa, a[Y[i].ia], lam[i]);
+        pb = fs_vmad(n, pb, b[Y[i].ib], lam[i]);
+    }
     if (wa) *wa = pa;
     if (wb) *wb = pb;
     if (*overlap) return 0;
@@ -197,12 +241,17 @@ static double md_depth(int n, int na, const fs_vec *a, int nb, const fs_vec *b, 
     int exitcode = qh_new_qhull(qh, n, np, pts, False, flags, NULL, devnull ? devnull : stderr);
     double best = INFINITY;
     *u = fs_vbasis(n, n - 1);
-    *wa = a[0]; *wb = b[0];
+    *wa = a[0];
+    *wb = b[0];
     if (!exitcode) {
         facetT *facet, *bf = NULL;
-        FORALLfacets {
+        FORALLfacets
+        {
             double d = -facet->offset;
-            if (d < best) { best = d; bf = facet; }
+            if (d < best) {
+                best = d;
+                bf = facet;
+            }
         }
         if (bf) {
             for (int k = 0; k < n; k++) u->v[k] = bf->normal[k];
@@ -210,18 +259,27 @@ static double md_depth(int n, int na, const fs_vec *a, int nb, const fs_vec *b, 
             fs_vec fp[FS_NMAX + 1];
             int ia[FS_NMAX + 1], ib[FS_NMAX + 1], c = 0;
             vertexT *vertex, **vertexp;
-            FOREACHvertex_(bf->vertices) {
+            FOREACHvertex_(bf->vertices)
+            {
                 if (c > FS_NMAX) break;
                 int id = qh_pointid(qh, vertex->point);
-                ia[c] = id / nb; ib[c] = id % nb;
+                ia[c] = id / nb;
+                ib[c] = id % nb;
                 fp[c] = fs_vsub(n, fs_vsub(n, a[ia[c]], b[ib[c]]), fs_vscale(n, *u, best));
                 c++;
             }
             double lam[FS_NMAX + 1];
-            if (c == 0 || !affine_closest(n, c, fp, lam)) for (int i = 0; i < c; i++) lam[i] = 1.0 / c;
+            if (c == 0 || !affine_closest(n, c, fp, lam))
+                for (int i = 0; i < c; i++) lam[i] = 1.0 / c;
             fs_vec pa = fs_vzero(), pb = fs_vzero();
-            for (int i = 0; i < c; i++) { pa = fs_vmad(n, pa, a[ia[i]], lam[i]); pb = fs_vmad(n, pb, b[ib[i]], lam[i]); }
-            if (c) { *wa = pa; *wb = pb; }
+            for (int i = 0; i < c; i++) {
+                pa = fs_vmad(n, pa, a[ia[i]], lam[i]);
+                pb = fs_vmad(n, pb, b[ib[i]], lam[i]);
+            }
+            if (c) {
+                *wa = pa;
+                *wb = pb;
+            }
         }
     }
     qh_freeqhull(qh, !qh_ALL);
@@ -238,8 +296,9 @@ double cc_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, f
     fs_vec pa, pb;
     double d = gjk(n, na, a, nb, b, &pa, &pb, &ov);
     if (!ov && d > 0) {
-        *wa = pa; *wb = pb;
-        *u = fs_vscale(n, fs_vsub(n, pa, pb), -1.0 / d);   /* phi = u.(a - b) = -d */
+        *wa = pa;
+        *wb = pb;
+        *u = fs_vscale(n, fs_vsub(n, pa, pb), -1.0 / d); /* phi = u.(a - b) = -d */
         return -d;
     }
     return md_depth(n, na, a, nb, b, u, wa, wb);

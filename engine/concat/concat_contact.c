@@ -15,9 +15,21 @@ fs_vec cc_pad(int m, const double *x, const double *c)
 
 void cc_solver_free(cc_solver *c)
 {
-    free(c->links); free(c->neighbours); free(c->touch_of); free(c->touch_cuts); free(c->cut_world);
-    free(c->local_verts); free(c->world_verts); free(c->shrunk_verts); free(c->contacts);
-    free(c->normal); free(c->gradient); free(c->step); free(c->hist_dist); free(c->hist_pen); free(c->written);
+    free(c->links);
+    free(c->neighbours);
+    free(c->touch_of);
+    free(c->touch_cuts);
+    free(c->cut_world);
+    free(c->local_verts);
+    free(c->world_verts);
+    free(c->shrunk_verts);
+    free(c->contacts);
+    free(c->normal);
+    free(c->gradient);
+    free(c->step);
+    free(c->hist_dist);
+    free(c->hist_pen);
+    free(c->written);
     free(c->jac_a);
     cc_env_free(&c->envelope);
     memset(c, 0, sizeof *c);
@@ -27,15 +39,24 @@ void cc_solver_free(cc_solver *c)
 bool cc_solver_init(cc_solver *c, const fs_concat_problem *p, int n, const cc_params *par)
 {
     memset(c, 0, sizeof *c);
-    c->problem = p; c->m = p->m; c->n = n; c->nbodies = p->nb; c->par = *par;
+    c->problem = p;
+    c->m = p->m;
+    c->n = n;
+    c->nbodies = p->nb;
+    c->par = *par;
     c->contacts_on = true;
     c->nrot = 0;
     for (int a = 0; a < c->m; a++)
-        for (int b = a + 1; b < n; b++) { c->rot_a[c->nrot] = a; c->rot_b[c->nrot] = b; c->nrot++; }
+        for (int b = a + 1; b < n; b++) {
+            c->rot_a[c->nrot] = a;
+            c->rot_b[c->nrot] = b;
+            c->nrot++;
+        }
     c->nparams = n + c->nrot;
     int nb = c->nbodies;
     int nl = 0;
-    for (int d = 0; d < p->nd; d++) if (!p->d[d].replaced) nl += p->d[d].np;
+    for (int d = 0; d < p->nd; d++)
+        if (!p->d[d].replaced) nl += p->d[d].np;
     c->links = calloc((size_t)nl + 1, sizeof(cc_link));
     c->neighbours = calloc((size_t)(nb * nb), 1);
     c->local_verts = calloc((size_t)nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
@@ -43,20 +64,24 @@ bool cc_solver_init(cc_solver *c, const fs_concat_problem *p, int n, const cc_pa
     c->shrunk_verts = calloc((size_t)nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
     size_t N = (size_t)nb * (size_t)c->nparams;
     c->normal = calloc(N * N, sizeof(double));
-    c->gradient = calloc(N, sizeof(double)); c->step = calloc(N, sizeof(double));
+    c->gradient = calloc(N, sizeof(double));
+    c->step = calloc(N, sizeof(double));
     c->written = calloc((size_t)(nb * nb), 1);
     c->jac_a = calloc(3 * FS_NMAX, sizeof *c->jac_a);
     if (!c->links || !c->neighbours || !c->local_verts || !c->world_verts || !c->shrunk_verts || !c->normal || !c->gradient ||
         !c->step || !c->written || !c->jac_a)
         return false;
-    c->jac_b = c->jac_a + FS_NMAX; c->jac_tmp = c->jac_b + FS_NMAX;
+    c->jac_b = c->jac_a + FS_NMAX;
+    c->jac_tmp = c->jac_b + FS_NMAX;
     if (!cc_env_init(&c->envelope, nb, c->nparams)) return false;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced) continue;
         for (int k = 0; k < dd->np; k++) {
             cc_link *l = &c->links[c->nlinks++];
-            l->a = dd->a; l->b = dd->b; l->door = d;
+            l->a = dd->a;
+            l->b = dd->b;
+            l->door = d;
             l->ra = cc_pad(c->m, dd->pa[k], p->b[dd->a].c);
             l->rb = cc_pad(c->m, dd->pb[k], p->b[dd->b].c);
         }
@@ -70,21 +95,27 @@ bool cc_solver_init(cc_solver *c, const fs_concat_problem *p, int n, const cc_pa
     if (!t) return false;
     c->touch_of = malloc(sizeof(int) * (size_t)(nb * nb));
     c->cut_world = calloc(2 * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
-    if (!c->touch_of || !c->cut_world) { cc_touch_destroy(t); return false; }
+    if (!c->touch_of || !c->cut_world) {
+        cc_touch_destroy(t);
+        return false;
+    }
     for (int k = 0; k < nb * nb; k++) c->touch_of[k] = -1;
     for (int i = 0; i < nb; i++)
         for (int j = i + 1; j < nb; j++) {
             if (!cc_touch_pair(t, i, j) || c->neighbours[i * nb + j]) continue;
             cc_touch_cut *grown = realloc(c->touch_cuts, sizeof(cc_touch_cut) * (size_t)(c->ntouch + 1));
-            if (!grown) { cc_touch_destroy(t); return false; }
+            if (!grown) {
+                cc_touch_destroy(t);
+                return false;
+            }
             c->touch_cuts = grown;
             cc_touch_cut *q = &c->touch_cuts[c->ntouch];
             double shared[FS_CONCAT_MAX_VERTS][3], cut[FS_CONCAT_MAX_VERTS][3];
             int ns = cc_touch_shared(t, i, j, shared, FS_CONCAT_MAX_VERTS);
-            q->count_i = cc_clip_shared(c->m, &p->b[i], ns, (const double (*)[3])shared, CC_TOUCH_CLEAR, cut, FS_CONCAT_MAX_VERTS);
+            q->count_i = cc_clip_shared(c->m, &p->b[i], ns, (const double(*)[3])shared, CC_TOUCH_CLEAR, cut, FS_CONCAT_MAX_VERTS);
             for (int k = 0; k < q->count_i; k++) q->verts_i[k] = cc_pad(c->m, cut[k], p->b[i].c);
             ns = cc_touch_shared(t, j, i, shared, FS_CONCAT_MAX_VERTS);
-            q->count_j = cc_clip_shared(c->m, &p->b[j], ns, (const double (*)[3])shared, CC_TOUCH_CLEAR, cut, FS_CONCAT_MAX_VERTS);
+            q->count_j = cc_clip_shared(c->m, &p->b[j], ns, (const double(*)[3])shared, CC_TOUCH_CLEAR, cut, FS_CONCAT_MAX_VERTS);
             for (int k = 0; k < q->count_j; k++) q->verts_j[k] = cc_pad(c->m, cut[k], p->b[j].c);
             c->touch_of[i * nb + j] = c->touch_of[j * nb + i] = c->ntouch++;
         }
@@ -130,7 +161,10 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
             const cc_body *bi = &c->problem->b[i], *bj = &c->problem->b[j];
             /* bounding spheres first (inline: called for every pair at every trial point) */
             double d2 = 0, rr = bi->radius + bj->radius + h;
-            for (int k = 0; k < n; k++) { double t = ps[i].p.v[k] - ps[j].p.v[k]; d2 += t * t; }
+            for (int k = 0; k < n; k++) {
+                double t = ps[i].p.v[k] - ps[j].p.v[k];
+                d2 += t * t;
+            }
             if (d2 > rr * rr) continue;
             bool neighbours = c->neighbours[i * nb + j];
             const fs_vec *A = (neighbours ? c->shrunk_verts : c->world_verts) + i * FS_CONCAT_MAX_VERTS;
@@ -149,22 +183,36 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
                 if (q->count_j) {
                     fs_vec u2, wa2, wb2;
                     double phi2 = cc_signed_dist(n, bi->nv, A, q->count_j, Cj, &u2, &wa2, &wb2);
-                    if (phi2 > phi) { phi = phi2; u = u2; wa = wa2; wb = wb2; }
+                    if (phi2 > phi) {
+                        phi = phi2;
+                        u = u2;
+                        wa = wa2;
+                        wb = wb2;
+                    }
                 }
                 phi += h;
             } else
                 phi = cc_signed_dist(n, bi->nv, A, bj->nv, B, &u, &wa, &wb) + h;
             if (phi <= 0) continue;
-            mp = fmax(mp, phi); sp += phi;
+            mp = fmax(mp, phi);
+            sp += phi;
             if (c->ncontacts == c->cap_contacts) {
                 int cap = c->cap_contacts ? 2 * c->cap_contacts : 64;
                 cc_contact *grown = realloc(c->contacts, sizeof(cc_contact) * (size_t)cap);
-                if (!grown) { c->out_of_memory = true; return false; }
-                c->contacts = grown; c->cap_contacts = cap;
+                if (!grown) {
+                    c->out_of_memory = true;
+                    return false;
+                }
+                c->contacts = grown;
+                c->cap_contacts = cap;
             }
             cc_contact *ct = &c->contacts[c->ncontacts++];
-            ct->body_i = i; ct->body_j = j; ct->depth = phi; ct->dir = u;
-            ct->offset_i = fs_vsub(n, wa, ps[i].p); ct->offset_j = fs_vsub(n, wb, ps[j].p);
+            ct->body_i = i;
+            ct->body_j = j;
+            ct->depth = phi;
+            ct->dir = u;
+            ct->offset_i = fs_vsub(n, wa, ps[i].p);
+            ct->offset_j = fs_vsub(n, wb, ps[j].p);
         }
     if (max_pen) *max_pen = mp;
     if (sum_pen) *sum_pen = sp;
@@ -177,7 +225,8 @@ double cc_eval_cost(cc_solver *c, const cc_pose *ps, double *max_link, double *m
     for (int k = 0; k < c->nlinks; k++) {
         fs_vec r = cc_link_residual(c, ps, &c->links[k]);
         double d2 = fs_vdot(c->n, r, r);
-        e += 0.5 * d2; ml = fmax(ml, sqrt(d2));
+        e += 0.5 * d2;
+        ml = fmax(ml, sqrt(d2));
     }
     double mp = 0;
     if (c->contacts_on) {

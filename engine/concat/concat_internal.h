@@ -7,35 +7,43 @@
 typedef struct cc_body {
     char name[64];
     int nv;
-    double v[FS_CONCAT_MAX_VERTS][3];   /* local m-D */
-    double c[3];                        /* vertex centroid, local */
-    double radius;                      /* max |v - c| */
+    double v[FS_CONCAT_MAX_VERTS][3]; /* local m-D */
+    double c[3];                      /* vertex centroid, local */
+    double radius;                    /* max |v - c| */
     bool is_joint;
-    int world_poly;                     /* index in the source world, -1 for joints / none */
+    int world_poly; /* index in the source world, -1 for joints / none */
 } cc_body;
 
 typedef struct cc_door {
     int a, b;
     int np;
     double pa[FS_CONCAT_MAX_PATCH][3], pb[FS_CONCAT_MAX_PATCH][3];
-    double na[3], nb[3];                /* outward facet normals, local (derived) */
+    double na[3], nb[3]; /* outward facet normals, local (derived) */
     bool replaced;
-    int world_door;                     /* a->b door in the source world, -1 for none */
-    int wfa, wfb;                       /* world facet indices on a and b (joints: 0 bottom, 1 top) */
-    int joint_of;                       /* for joint doors: the replaced door, else -1 */
+    int world_door; /* a->b door in the source world, -1 for none */
+    int wfa, wfb;   /* world facet indices on a and b (joints: 0 bottom, 1 top) */
+    int joint_of;   /* for joint doors: the replaced door, else -1 */
 } cc_door;
 
 struct fs_concat_problem {
     int m;
-    cc_body *b; int nb, capb;
-    cc_door *d; int nd, capd;
+    cc_body *b;
+    int nb, capb;
+    cc_door *d;
+    int nd, capd;
 };
 
 /* A link: a point on body a (offset from its centroid, n-D, zero normal part) tied to one on b. */
-typedef struct cc_link { int a, b, door; fs_vec ra, rb; } cc_link;
+typedef struct cc_link {
+    int a, b, door;
+    fs_vec ra, rb;
+} cc_link;
 
 /* Poses during a solve: p = centroid in R^n, R in SO(n). */
-typedef struct cc_pose { fs_vec p; fs_mat R; } cc_pose;
+typedef struct cc_pose {
+    fs_vec p;
+    fs_mat R;
+} cc_pose;
 
 /* collision of two point sets (convex hulls), see fs_concat_signed_dist */
 double cc_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec *u, fs_vec *wa, fs_vec *wb);
@@ -46,7 +54,7 @@ double cc_gjk_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b);
 typedef struct cc_touch cc_touch;
 cc_touch *cc_touch_create(const fs_concat_problem *p);
 void cc_touch_destroy(cc_touch *t);
-bool cc_touch_pair(const cc_touch *t, int i, int j);        /* i and j meet by construction */
+bool cc_touch_pair(const cc_touch *t, int i, int j); /* i and j meet by construction */
 /* A body forced to meet itself at two distinct points (no rigid embedding): why, else NULL. */
 const char *cc_touch_conflict(const cc_touch *t);
 /* The body of that conflict and its two points (local); false when there is none. */
@@ -66,7 +74,7 @@ typedef struct cc_env {
     int *deg, *adj, *queue; /* scratch of the ordering */
     unsigned char *graph;   /* the graph the ordering was made for */
     bool ordered;
-    double *A, *b;          /* factor and right-hand side, ordered */
+    double *A, *b; /* factor and right-hand side, ordered */
 } cc_env;
 bool cc_env_init(cc_env *s, int nb, int P);
 void cc_env_free(cc_env *s);

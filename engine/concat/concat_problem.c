@@ -34,7 +34,8 @@ fs_status fs_concat_add_body(fs_concat_problem *p, const char *name, int nverts,
         int cap = p->capb ? 2 * p->capb : 16;
         cc_body *nb = realloc(p->b, sizeof(cc_body) * (size_t)cap);
         if (!nb) return fs_error_set(err, FS_ERR_NOMEM, "concat body %s: out of memory", nm);
-        p->b = nb; p->capb = cap;
+        p->b = nb;
+        p->capb = cap;
     }
     cc_body *b = &p->b[p->nb];
     memset(b, 0, sizeof *b);
@@ -72,26 +73,39 @@ fs_status fs_concat_add_box(fs_concat_problem *p, const char *name, const double
 /* Outward normal of the facet holding the patch: orthogonal to the patch, away from the centroid. */
 static bool patch_normal(int m, const cc_body *b, int np, double (*pt)[3], double nrm[3])
 {
-    double d[3] = {0};
+    double d[3] = { 0 };
     nrm[0] = nrm[1] = nrm[2] = 0;
     if (m == 1) nrm[0] = pt[0][0] >= b->c[0] ? 1 : -1;
     else if (m == 2) {
         if (np < 2) return false;
         double e[2] = { pt[1][0] - pt[0][0], pt[1][1] - pt[0][1] };
-        nrm[0] = e[1]; nrm[1] = -e[0];
+        nrm[0] = e[1];
+        nrm[1] = -e[0];
     } else {
         if (np < 3) return false;
         double best = 0;
         for (int i = 2; i < np; i++) {
             double e1[3], e2[3], c[3];
-            for (int k = 0; k < 3; k++) { e1[k] = pt[1][k] - pt[0][k]; e2[k] = pt[i][k] - pt[0][k]; }
-            c[0] = e1[1] * e2[2] - e1[2] * e2[1]; c[1] = e1[2] * e2[0] - e1[0] * e2[2]; c[2] = e1[0] * e2[1] - e1[1] * e2[0];
+            for (int k = 0; k < 3; k++) {
+                e1[k] = pt[1][k] - pt[0][k];
+                e2[k] = pt[i][k] - pt[0][k];
+            }
+            c[0] = e1[1] * e2[2] - e1[2] * e2[1];
+            c[1] = e1[2] * e2[0] - e1[0] * e2[2];
+            c[2] = e1[0] * e2[1] - e1[1] * e2[0];
             double l = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
-            if (l > best) { best = l; memcpy(nrm, c, sizeof c); }
+            if (l > best) {
+                best = l;
+                memcpy(nrm, c, sizeof c);
+            }
         }
     }
     double l = 0, s = 0;
-    for (int k = 0; k < m; k++) { l += nrm[k] * nrm[k]; d[k] = pt[0][k] - b->c[k]; s += nrm[k] * d[k]; }
+    for (int k = 0; k < m; k++) {
+        l += nrm[k] * nrm[k];
+        d[k] = pt[0][k] - b->c[k];
+        s += nrm[k] * d[k];
+    }
     l = sqrt(l);
     if (l < 1e-12) return false;
     for (int k = 0; k < m; k++) nrm[k] /= (s < 0 ? -l : l);
@@ -111,14 +125,21 @@ fs_status fs_concat_add_door(fs_concat_problem *p, int a, int b, int npatch, con
         int cap = p->capd ? 2 * p->capd : 16;
         cc_door *nd = realloc(p->d, sizeof(cc_door) * (size_t)cap);
         if (!nd) return fs_error_set(err, FS_ERR_NOMEM, "concat door %s-%s: out of memory", p->b[a].name, p->b[b].name);
-        p->d = nd; p->capd = cap;
+        p->d = nd;
+        p->capd = cap;
     }
     cc_door *d = &p->d[p->nd];
     memset(d, 0, sizeof *d);
-    d->a = a; d->b = b; d->np = npatch;
-    d->world_door = -1; d->joint_of = -1;
+    d->a = a;
+    d->b = b;
+    d->np = npatch;
+    d->world_door = -1;
+    d->joint_of = -1;
     for (int i = 0; i < npatch; i++)
-        for (int k = 0; k < p->m; k++) { d->pa[i][k] = patch_a[i * p->m + k]; d->pb[i][k] = patch_b[i * p->m + k]; }
+        for (int k = 0; k < p->m; k++) {
+            d->pa[i][k] = patch_a[i * p->m + k];
+            d->pb[i][k] = patch_b[i * p->m + k];
+        }
     if (!patch_normal(p->m, &p->b[a], npatch, d->pa, d->na))
         return fs_error_set(err, FS_ERR_GEOMETRY, "concat door %s-%s: the patch on %s spans no facet plane", p->b[a].name,
                             p->b[b].name, p->b[a].name);

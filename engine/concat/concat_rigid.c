@@ -80,7 +80,11 @@ void fs_concat_body_step(fs_concat_body_state *b, fs_vec force, const fs_mat *to
     /* keep L exactly antisymmetric */
     for (int i = 0; i < n; i++) {
         b->L.m[i][i] = 0;
-        for (int j = i + 1; j < n; j++) { double a = 0.5 * (b->L.m[i][j] - b->L.m[j][i]); b->L.m[i][j] = a; b->L.m[j][i] = -a; }
+        for (int j = i + 1; j < n; j++) {
+            double a = 0.5 * (b->L.m[i][j] - b->L.m[j][i]);
+            b->L.m[i][j] = a;
+            b->L.m[j][i] = -a;
+        }
     }
     /* midpoint rule for the orientation: Omega evaluated at the half-step orientation keeps the
      * energy of a free body from drifting at first order */

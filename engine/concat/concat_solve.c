@@ -33,7 +33,11 @@ static int cmp_d(const void *a, const void *b)
 void fs_concat_result_free(fs_concat_result *r)
 {
     if (!r) return;
-    free(r->origin); free(r->frame); free(r->joints); free(r->hist_dist); free(r->hist_pen);
+    free(r->origin);
+    free(r->frame);
+    free(r->joints);
+    free(r->hist_dist);
+    free(r->hist_pen);
     memset(r, 0, sizeof *r);
 }
 
@@ -52,7 +56,8 @@ static bool problem_scale(const fs_concat_problem *p, double *scale)
 static fs_status fill_poses(const cc_solver *c, const cc_pose *ps, fs_concat_result *res, fs_error *err)
 {
     int n = c->n;
-    free(res->origin); free(res->frame);
+    free(res->origin);
+    free(res->frame);
     res->nbodies = c->nbodies;
     res->origin = malloc(sizeof(fs_vec) * (size_t)c->nbodies);
     res->frame = malloc(sizeof(fs_mat) * (size_t)c->nbodies);
@@ -77,7 +82,11 @@ typedef struct solve_run {
     cc_pose *best, *ps;
 } solve_run;
 
-static void run_times(solve_run *s) { s->res->wall_s = now_s() - s->t0; s->res->cpu_s = cpu_now_s() - s->c0; }
+static void run_times(solve_run *s)
+{
+    s->res->wall_s = now_s() - s->t0;
+    s->res->cpu_s = cpu_now_s() - s->c0;
+}
 
 static fs_status run_nomem(solve_run *s, fs_error *err, const char *what)
 {
@@ -102,15 +111,24 @@ static fs_status run_success(solve_run *s, cc_solver *c, int n, double ml, doubl
     if (res->njoints > 0 && !s->opt.keep_joints) {
         cc_solver_free(c);
         fs_status st = cc_prune_joints(s->p, &s->ps, n, s->nmax, &s->par, s->restarts, s->opt.seed, &s->opt, res, &pruned, err);
-        if (st != FS_OK) { run_times(s); res->outcome = FS_CONCAT_FAILED; return st; }
+        if (st != FS_OK) {
+            run_times(s);
+            res->outcome = FS_CONCAT_FAILED;
+            return st;
+        }
         nfin = res->n;
         if (!cc_solver_init(c, s->p, nfin, &s->par)) return run_nomem(s, err, "solver context");
         cc_eval_cost(c, s->ps, &ml, &mp);
         if (c->out_of_memory) return run_nomem(s, err, "contacts");
     }
     fs_status st = fill_poses(c, s->ps, res, err);
-    if (st != FS_OK) { run_times(s); res->outcome = FS_CONCAT_FAILED; return st; }
-    res->max_link = ml; res->max_pen = mp;
+    if (st != FS_OK) {
+        run_times(s);
+        res->outcome = FS_CONCAT_FAILED;
+        return st;
+    }
+    res->max_link = ml;
+    res->max_pen = mp;
     res->outcome = FS_CONCAT_OK;
     snprintf(res->message, sizeof res->message, "concatenated in %dD with %d joint(s) after %d attempt(s)%s",
              nfin, res->njoints, res->attempts, pruned ? " (unneeded joints removed)" : "");
@@ -124,12 +142,16 @@ static fs_status run_consistency(solve_run *s, double *best_link, fs_error *err)
 {
     cc_solver c;
     double bl = INFINITY;
-    if (!cc_solver_init(&c, s->p, s->nmax, &s->par)) { cc_solver_free(&c); return run_nomem(s, err, "solver context"); }
+    if (!cc_solver_init(&c, s->p, s->nmax, &s->par)) {
+        cc_solver_free(&c);
+        return run_nomem(s, err, "solver context");
+    }
     c.contacts_on = false;
     for (int r = 0; r < s->restarts * CC_CONSISTENCY_ATTEMPTS_PER_RESTART; r++) {
         uint64_t rs = s->opt.seed ^ (0xABCDEF12345ULL + (uint64_t)r * 977);
         cc_random_poses(&c, &rs, s->ps);
-        double cost = 0.0; int it = 0;
+        double cost = 0.0;
+        int it = 0;
         if (cc_attempt_lm(&c, s->ps, CC_CONSISTENCY_ITERS, &cost, &it) == CC_ATTEMPT_NOMEM) {
             cc_solver_free(&c);
             return run_nomem(s, err, "consistency check");
@@ -154,27 +176,42 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
     *done = false;
     for (int n = s->n0; n <= s->nmax; n++) {
         cc_solver c;
-        if (!cc_solver_init(&c, s->p, n, &s->par)) { cc_solver_free(&c); *done = true; return run_nomem(s, err, "solver context"); }
+        if (!cc_solver_init(&c, s->p, n, &s->par)) {
+            cc_solver_free(&c);
+            *done = true;
+            return run_nomem(s, err, "solver context");
+        }
         res->dims_tried++;
         for (int r = 0; r < s->restarts; r++) {
             uint64_t rs = s->opt.seed ^ (0x1000193ULL * (uint64_t)(n * 131 + r * 7 + jr * 100003 + 1));
             cc_rng_next(&rs);
             cc_random_poses(&c, &rs, s->ps);
-            c.record = s->opt.record_history; c.nhist = 0;
-            double cost = 0.0; int it = 0;
+            c.record = s->opt.record_history;
+            c.nhist = 0;
+            double cost = 0.0;
+            int it = 0;
             cc_attempt_end end = run_attempt(s, &c, s->ps, s->iters, &cost, &it);
-            res->attempts++; res->iterations += it;
+            res->attempts++;
+            res->iterations += it;
             double ml = 0, mp = 0;
             c.contacts_on = true;
             if (end != CC_ATTEMPT_NOMEM) cc_eval_cost(&c, s->ps, &ml, &mp);
-            if (end == CC_ATTEMPT_NOMEM || c.out_of_memory) { cc_solver_free(&c); *done = true; return run_nomem(s, err, "attempt"); }
+            if (end == CC_ATTEMPT_NOMEM || c.out_of_memory) {
+                cc_solver_free(&c);
+                *done = true;
+                return run_nomem(s, err, "attempt");
+            }
             bool ok = end == CC_ATTEMPT_CONVERGED;
             cc_log(&s->opt, "n=%d attempt %d: %s after %d iterations, largest link %.3g, penetration %.3g",
                    n, r + 1, ok ? "concatenated" : "not concatenated", it, ml, mp);
             if (s->opt.record_history) {
-                free(res->hist_dist); free(res->hist_pen);
-                res->hist_dist = c.hist_dist; res->hist_pen = c.hist_pen; res->nhist = c.nhist;
-                c.hist_dist = c.hist_pen = NULL; c.cap_hist = 0;
+                free(res->hist_dist);
+                free(res->hist_pen);
+                res->hist_dist = c.hist_dist;
+                res->hist_pen = c.hist_pen;
+                res->nhist = c.nhist;
+                c.hist_dist = c.hist_pen = NULL;
+                c.cap_hist = 0;
             }
             if (ok) {
                 *done = true;
@@ -182,7 +219,11 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
                 cc_solver_free(&c);
                 return st;
             }
-            if (cost < best_cost) { best_cost = cost; *best_n = n; memcpy(s->best, s->ps, sizeof(cc_pose) * (size_t)s->p->nb); }
+            if (cost < best_cost) {
+                best_cost = cost;
+                *best_n = n;
+                memcpy(s->best, s->ps, sizeof(cc_pose) * (size_t)s->p->nb);
+            }
         }
         cc_solver_free(&c);
     }
@@ -197,10 +238,16 @@ static fs_status run_add_joint(solve_run *s, int best_n, bool *none, fs_error *e
     fs_concat_result *res = s->res;
     cc_solver c;
     *none = false;
-    if (!cc_solver_init(&c, p, best_n, &s->par)) { cc_solver_free(&c); return run_nomem(s, err, "solver context"); }
+    if (!cc_solver_init(&c, p, best_n, &s->par)) {
+        cc_solver_free(&c);
+        return run_nomem(s, err, "solver context");
+    }
     double ml, mp, wl, mean;
     cc_eval_cost(&c, s->best, &ml, &mp);
-    if (c.out_of_memory) { cc_solver_free(&c); return run_nomem(s, err, "contacts"); }
+    if (c.out_of_memory) {
+        cc_solver_free(&c);
+        return run_nomem(s, err, "contacts");
+    }
     int worst = cc_worst_door(&c, s->best, &wl, &mean);
     cc_solver_free(&c);
     if (worst < 0) {
@@ -231,8 +278,13 @@ static fs_status run_add_joint(solve_run *s, int best_n, bool *none, fs_error *e
         run_times(s);
         return st;
     }
-    J->door = worst; J->a = a; J->b = b; J->body = jb; J->thickness = t;
-    J->door_a = p->nd - 2; J->door_b = p->nd - 1;
+    J->door = worst;
+    J->a = a;
+    J->b = b;
+    J->body = jb;
+    J->thickness = t;
+    J->door_a = p->nd - 2;
+    J->door_b = p->nd - 1;
     snprintf(J->reason, sizeof J->reason,
              "%.40s-%.40s not concatenated in %dD..%dD (%d restarts each): best attempt (%dD) left links up to %.3g, penetration %.3g",
              p->b[a].name, p->b[b].name, s->n0, s->nmax, s->restarts, best_n, wl, mp);
@@ -246,7 +298,8 @@ static fs_status solve_rounds(solve_run *s, fs_error *err)
     fs_concat_problem *p = s->p;
     fs_concat_result *res = s->res;
     for (int jr = 0;; jr++) {
-        free(s->best); free(s->ps);
+        free(s->best);
+        free(s->ps);
         s->best = malloc(sizeof(cc_pose) * (size_t)p->nb);
         s->ps = malloc(sizeof(cc_pose) * (size_t)p->nb);
         if (!s->best || !s->ps) return run_nomem(s, err, "poses");
@@ -262,7 +315,8 @@ static fs_status solve_rounds(solve_run *s, fs_error *err)
                 snprintf(res->message, sizeof res->message,
                          "impossible: even ignoring collisions the links cannot be closed in %dD (best largest link %.4g, tolerance %.2g): "
                          "the door correspondences are metrically inconsistent (e.g. a closed chain whose lengths violate the triangle inequality); "
-                         "a joint would change the manifold, so none was made", s->nmax, bl, s->par.link_tol);
+                         "a joint would change the manifold, so none was made",
+                         s->nmax, bl, s->par.link_tol);
                 run_times(s);
                 return FS_OK;
             }
@@ -282,8 +336,9 @@ static fs_status solve_rounds(solve_run *s, fs_error *err)
 fs_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in, fs_concat_result *res, fs_error *err)
 {
     memset(res, 0, sizeof *res);
-    solve_run s = { .p = p, .opt = opt_in ? *opt_in : (fs_concat_options){0}, .res = res };
-    s.t0 = now_s(); s.c0 = cpu_now_s();
+    solve_run s = { .p = p, .opt = opt_in ? *opt_in : (fs_concat_options){ 0 }, .res = res };
+    s.t0 = now_s();
+    s.c0 = cpu_now_s();
     res->outcome = FS_CONCAT_FAILED;
     if (!p || p->nb < 1) {
         snprintf(res->message, sizeof res->message, "empty problem");
@@ -291,7 +346,7 @@ fs_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in,
     }
     int m = p->m;
     s.n0 = s.opt.dim_start ? s.opt.dim_start : m + 1;
-    s.nmax = s.opt.dim_max ? s.opt.dim_max : m + 2;   /* the paper never needed more than m + 2 but for Fig. 20a */
+    s.nmax = s.opt.dim_max ? s.opt.dim_max : m + 2; /* the paper never needed more than m + 2 but for Fig. 20a */
     if (s.nmax > FS_NMAX) s.nmax = FS_NMAX;
     if (s.n0 <= m || s.n0 > s.nmax) {
         snprintf(res->message, sizeof res->message, "bad dimension range %d..%d for m = %d", s.n0, s.nmax, m);
@@ -304,12 +359,12 @@ fs_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in,
     {
         /* the dense normal equations at the largest n tried, with every joint the search may add:
          * refused before anything is allocated (FS_CONCAT_MAX_SYSTEM_BYTES, docs/hardening.md) */
-        double unknowns = s.nmax + (double)m * s.nmax - m * (m + 1) / 2.0;   /* translation + rotation planes */
+        double unknowns = s.nmax + (double)m * s.nmax - m * (m + 1) / 2.0; /* translation + rotation planes */
         double N = ((double)p->nb + s.max_joints) * unknowns, bytes = N * N * sizeof(double);
         if (bytes > (double)FS_CONCAT_MAX_SYSTEM_BYTES) {
             snprintf(res->message, sizeof res->message, "too large to concatenate");
             return fs_error_set(err, FS_ERR_LIMIT, "concat: too large to concatenate: %d polytopes (and up to %d joints) "
-                                "in R^%d need a %.0f x %.0f system of %.0f MiB, over FS_CONCAT_MAX_SYSTEM_BYTES (%zu MiB)",
+                                                   "in R^%d need a %.0f x %.0f system of %.0f MiB, over FS_CONCAT_MAX_SYSTEM_BYTES (%zu MiB)",
                                 p->nb, s.max_joints, s.nmax, N, N, bytes / 1048576.0, FS_CONCAT_MAX_SYSTEM_BYTES >> 20);
         }
     }
@@ -335,7 +390,8 @@ fs_status fs_concat_solve(fs_concat_problem *p, const fs_concat_options *opt_in,
         return FS_OK;
     }
     fs_status st = solve_rounds(&s, err);
-    free(s.best); free(s.ps);
+    free(s.best);
+    free(s.ps);
     return st;
 }
 
@@ -344,8 +400,7 @@ fs_status fs_concat_measure(const fs_concat_problem *p, int n, const fs_vec *ori
 {
     cc_solver c;
     double ml = 0, mp = 0, mh = 180;
-    cc_params par = { .scale = 1, .thickness = thickness, .link_tol = 0, .pen_tol = CC_DEFAULT_PEN_TOL * thickness,
-                      .contact_weight = CC_DEFAULT_CONTACT_WEIGHT };
+    cc_params par = { .scale = 1, .thickness = thickness, .link_tol = 0, .pen_tol = CC_DEFAULT_PEN_TOL * thickness, .contact_weight = CC_DEFAULT_CONTACT_WEIGHT };
     cc_pose *ps = NULL;
     if (!cc_solver_init(&c, p, n, &par) || !(ps = malloc(sizeof(cc_pose) * (size_t)p->nb))) {
         cc_solver_free(&c);
@@ -363,7 +418,7 @@ fs_status fs_concat_measure(const fs_concat_problem *p, int n, const fs_vec *ori
         if (dd->replaced || dd->a == dd->b) continue;
         fs_vec ia = fs_mvmul(n, n, &ps[dd->a].R, cc_pad(p->m, dd->na, NULL));
         fs_vec ib = fs_mvmul(n, n, &ps[dd->b].R, cc_pad(p->m, dd->nb, NULL));
-        double cs = -fs_vdot(n, ia, ib);   /* flat continuation: na = -nb in R^n -> 180 deg */
+        double cs = -fs_vdot(n, ia, ib); /* flat continuation: na = -nb in R^n -> 180 deg */
         double ang = 180 - acos(fmax(-1, fmin(1, cs))) * 180 / 3.141592653589793;
         mh = fmin(mh, ang);
     }

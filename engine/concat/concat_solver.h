@@ -22,12 +22,12 @@
 /* Option defaults (fs_concat_options: 0 selects these). */
 #define CC_DEFAULT_RESTARTS 8
 #define CC_DEFAULT_MAX_JOINTS 16
-#define CC_DEFAULT_LM_ITERS 400        /* LM iterations per attempt */
-#define CC_DEFAULT_SIM_ROUNDS 20       /* spring + collision-resolution rounds per attempt */
-#define CC_DEFAULT_LINK_TOL 1e-6       /* relative to the scale */
-#define CC_DEFAULT_THICKNESS 2e-3      /* relative to the scale */
-#define CC_DEFAULT_PEN_TOL 0.02        /* largest accepted thick penetration, relative to the thickness */
-#define CC_DEFAULT_CONTACT_WEIGHT 100  /* weight of the contact penalty against the link energy */
+#define CC_DEFAULT_LM_ITERS 400       /* LM iterations per attempt */
+#define CC_DEFAULT_SIM_ROUNDS 20      /* spring + collision-resolution rounds per attempt */
+#define CC_DEFAULT_LINK_TOL 1e-6      /* relative to the scale */
+#define CC_DEFAULT_THICKNESS 2e-3     /* relative to the scale */
+#define CC_DEFAULT_PEN_TOL 0.02       /* largest accepted thick penetration, relative to the thickness */
+#define CC_DEFAULT_CONTACT_WEIGHT 100 /* weight of the contact penalty against the link energy */
 /* Levenberg-Marquardt schedule: initial damping, the most damped solves per iteration, the factors
  * on success / failure, the smallest damping, and the stall test (relative decrease below
  * CC_LM_STALL_DECREASE for more than CC_LM_STALL_ITERS iterations ends the attempt). */
@@ -36,7 +36,7 @@
 #define CC_LM_LAMBDA_DOWN 3
 #define CC_LM_LAMBDA_UP 6
 #define CC_LM_LAMBDA_MIN 1e-12
-#define CC_LM_LAMBDA_SINGULAR 10       /* damping factor when the damped system is not positive definite */
+#define CC_LM_LAMBDA_SINGULAR 10 /* damping factor when the damped system is not positive definite */
 #define CC_LM_STALL_DECREASE 1e-5
 #define CC_LM_STALL_ITERS 10
 /* The link-only consistency check (Fig. 20b): attempts per restart and LM iterations per attempt. */
@@ -62,17 +62,17 @@
 
 /* The resolved options of one solve (absolute lengths, defaults filled in). */
 typedef struct cc_params {
-    double scale;           /* the length relative tolerances refer to */
-    double thickness;       /* extrusion = clearance (Section 5.4) */
-    double link_tol;        /* largest accepted residual link */
-    double pen_tol;         /* largest accepted thick penetration */
-    double contact_weight;  /* weight of the contact penalty */
+    double scale;          /* the length relative tolerances refer to */
+    double thickness;      /* extrusion = clearance (Section 5.4) */
+    double link_tol;       /* largest accepted residual link */
+    double pen_tol;        /* largest accepted thick penetration */
+    double contact_weight; /* weight of the contact penalty */
 } cc_params;
 
 /* Bodies that meet by construction (concat_touch.c), each cut clear of the shared points. */
 typedef struct cc_touch_cut {
     int count_i, count_j;
-    fs_vec verts_i[FS_CONCAT_MAX_VERTS], verts_j[FS_CONCAT_MAX_VERTS];   /* offsets from the centroid */
+    fs_vec verts_i[FS_CONCAT_MAX_VERTS], verts_j[FS_CONCAT_MAX_VERTS]; /* offsets from the centroid */
 } cc_touch_cut;
 
 /* A penetrating pair of thick bodies: depth > 0 along direction dir (from body_j to body_i), with
@@ -85,29 +85,34 @@ typedef struct cc_contact {
 
 typedef struct cc_solver {
     const fs_concat_problem *problem;
-    int m, n;                       /* body dimension and embedding dimension (the paper's m and n) */
+    int m, n; /* body dimension and embedding dimension (the paper's m and n) */
     int nbodies;
-    int nparams;                    /* per body: n translations + nrot rotation generators */
-    int nrot;                       /* body-frame generators E_ab, a < m, b > a */
+    int nparams; /* per body: n translations + nrot rotation generators */
+    int nrot;    /* body-frame generators E_ab, a < m, b > a */
     int rot_a[64], rot_b[64];
     cc_params par;
-    bool contacts_on;               /* false: the link energy alone (consistency check) */
-    cc_link *links; int nlinks;
-    unsigned char *neighbours;      /* nbodies^2: the pair shares a door */
-    int *touch_of;                  /* nbodies^2: index into touch_cuts, -1 for none */
-    cc_touch_cut *touch_cuts; int ntouch;
-    fs_vec *cut_world;              /* scratch: world vertices of the two cut bodies of a pair */
-    fs_vec *local_verts;            /* nbodies * MAX_VERTS offsets from the centroid */
-    fs_vec *world_verts, *shrunk_verts;   /* posed vertices, whole and shrunk for neighbours */
-    cc_contact *contacts; int ncontacts, cap_contacts;
-    bool out_of_memory;             /* a contact could not be stored: the attempt is abandoned */
+    bool contacts_on; /* false: the link energy alone (consistency check) */
+    cc_link *links;
+    int nlinks;
+    unsigned char *neighbours; /* nbodies^2: the pair shares a door */
+    int *touch_of;             /* nbodies^2: index into touch_cuts, -1 for none */
+    cc_touch_cut *touch_cuts;
+    int ntouch;
+    fs_vec *cut_world;                  /* scratch: world vertices of the two cut bodies of a pair */
+    fs_vec *local_verts;                /* nbodies * MAX_VERTS offsets from the centroid */
+    fs_vec *world_verts, *shrunk_verts; /* posed vertices, whole and shrunk for neighbours */
+    cc_contact *contacts;
+    int ncontacts, cap_contacts;
+    bool out_of_memory; /* a contact could not be stored: the attempt is abandoned */
     /* normal equations (dense storage, body order; only the blocks of written are nonzero) */
     double *normal, *gradient, *step;
-    unsigned char *written;         /* blocks of the normal matrix written by the last build */
-    cc_env envelope;                /* the envelope solver (concat_sparse.c) */
-    double (*jac_a)[FS_NMAX * FS_NMAX], (*jac_b)[FS_NMAX * FS_NMAX], (*jac_tmp)[FS_NMAX * FS_NMAX];   /* FS_NMAX rows each */
+    unsigned char *written;                                                                         /* blocks of the normal matrix written by the last build */
+    cc_env envelope;                                                                                /* the envelope solver (concat_sparse.c) */
+    double (*jac_a)[FS_NMAX * FS_NMAX], (*jac_b)[FS_NMAX * FS_NMAX], (*jac_tmp)[FS_NMAX * FS_NMAX]; /* FS_NMAX rows each */
     /* Fig. 15 history of the current attempt */
-    bool record; int nhist, cap_hist; double *hist_dist, *hist_pen;
+    bool record;
+    int nhist, cap_hist;
+    double *hist_dist, *hist_pen;
 } cc_solver;
 
 /* concat_contact.c */
@@ -121,7 +126,9 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
 double cc_eval_cost(cc_solver *c, const cc_pose *ps, double *max_link, double *max_pen);
 
 /* concat_attempt.c */
-typedef enum cc_attempt_end { CC_ATTEMPT_FAILED = 0, CC_ATTEMPT_CONVERGED, CC_ATTEMPT_NOMEM } cc_attempt_end;
+typedef enum cc_attempt_end { CC_ATTEMPT_FAILED = 0,
+                              CC_ATTEMPT_CONVERGED,
+                              CC_ATTEMPT_NOMEM } cc_attempt_end;
 cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *cost_out, int *iters);
 cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cost_out, int *iters);
 void cc_random_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps);

@@ -12,15 +12,24 @@
 
 void cc_env_free(cc_env *s)
 {
-    free(s->perm); free(s->pos); free(s->first); free(s->deg); free(s->adj); free(s->queue);
-    free(s->A); free(s->b); free(s->graph);
+    free(s->perm);
+    free(s->pos);
+    free(s->first);
+    free(s->deg);
+    free(s->adj);
+    free(s->queue);
+    free(s->A);
+    free(s->b);
+    free(s->graph);
     memset(s, 0, sizeof *s);
 }
 
 bool cc_env_init(cc_env *s, int nb, int P)
 {
     memset(s, 0, sizeof *s);
-    s->nb = nb; s->P = P; s->N = nb * P;
+    s->nb = nb;
+    s->P = P;
+    s->N = nb * P;
     size_t N = (size_t)s->N;
     s->perm = malloc(sizeof(int) * (size_t)nb);
     s->pos = malloc(sizeof(int) * (size_t)nb);
@@ -48,34 +57,46 @@ void cc_env_order(cc_env *s, const unsigned char *g)
     memcpy(s->graph, g, (size_t)nb * (size_t)nb);
     for (int i = 0; i < nb; i++) {
         int d = 0;
-        for (int j = 0; j < nb; j++) if (j != i && g[i * nb + j]) s->adj[i * nb + d++] = j;
+        for (int j = 0; j < nb; j++)
+            if (j != i && g[i * nb + j]) s->adj[i * nb + d++] = j;
         s->deg[i] = d;
     }
     for (int i = 0; i < nb; i++) s->pos[i] = -1;
     int head = 0, tail = 0;
     while (tail < nb) {
         int start = -1;
-        for (int i = 0; i < nb; i++) if (s->pos[i] < 0 && (start < 0 || s->deg[i] < s->deg[start])) start = i;
-        s->queue[tail++] = start; s->pos[start] = 0;
+        for (int i = 0; i < nb; i++)
+            if (s->pos[i] < 0 && (start < 0 || s->deg[i] < s->deg[start])) start = i;
+        s->queue[tail++] = start;
+        s->pos[start] = 0;
         while (head < tail) {
             int v = s->queue[head++];
             int t0 = tail;
             for (int k = 0; k < s->deg[v]; k++) {
                 int u = s->adj[v * nb + k];
-                if (s->pos[u] < 0) { s->pos[u] = 0; s->queue[tail++] = u; }
+                if (s->pos[u] < 0) {
+                    s->pos[u] = 0;
+                    s->queue[tail++] = u;
+                }
             }
             /* neighbours by increasing degree (insertion sort: few of them) */
             for (int a = t0 + 1; a < tail; a++)
                 for (int b = a; b > t0 && s->deg[s->queue[b - 1]] > s->deg[s->queue[b]]; b--) {
-                    int t = s->queue[b]; s->queue[b] = s->queue[b - 1]; s->queue[b - 1] = t;
+                    int t = s->queue[b];
+                    s->queue[b] = s->queue[b - 1];
+                    s->queue[b - 1] = t;
                 }
         }
     }
-    for (int k = 0; k < nb; k++) { s->perm[k] = s->queue[nb - 1 - k]; s->pos[s->perm[k]] = k; }
+    for (int k = 0; k < nb; k++) {
+        s->perm[k] = s->queue[nb - 1 - k];
+        s->pos[s->perm[k]] = k;
+    }
     int P = s->P;
     for (int k = 0; k < nb; k++) {
         int i = s->perm[k], f = k;
-        for (int q = 0; q < s->deg[i]; q++) if (s->pos[s->adj[i * nb + q]] < f) f = s->pos[s->adj[i * nb + q]];
+        for (int q = 0; q < s->deg[i]; q++)
+            if (s->pos[s->adj[i * nb + q]] < f) f = s->pos[s->adj[i * nb + q]];
         for (int x = 0; x < P; x++) s->first[k * P + x] = f * P;
     }
     s->ordered = true;

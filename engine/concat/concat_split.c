@@ -21,19 +21,24 @@ bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi)
     double l[3], h[3];
     if (P->nverts != (1 << m) || P->nfacets != 2 * m) return false;
     for (int k = 0; k < m; k++) {
-        l[k] = INFINITY; h[k] = -INFINITY;
-        for (int v = 0; v < P->nverts; v++) { l[k] = fmin(l[k], P->verts[v][k]); h[k] = fmax(h[k], P->verts[v][k]); }
+        l[k] = INFINITY;
+        h[k] = -INFINITY;
+        for (int v = 0; v < P->nverts; v++) {
+            l[k] = fmin(l[k], P->verts[v][k]);
+            h[k] = fmax(h[k], P->verts[v][k]);
+        }
     }
     for (int v = 0; v < P->nverts; v++)
         for (int k = 0; k < m; k++) {
             double x = P->verts[v][k], e = 1e-9 * (h[k] - l[k]);
             if (fabs(x - l[k]) > e && fabs(x - h[k]) > e) return false;
         }
-    for (int k = 0; k < m; k++)   /* facet order as a level box's */
+    for (int k = 0; k < m; k++) /* facet order as a level box's */
         for (int f = 2 * k; f <= 2 * k + 1; f++) {
             const fs_facet *F = &P->facets[f];
             double want = f & 1 ? h[k] : l[k];
-            for (int q = 0; q < F->nverts; q++) if (fabs(P->verts[F->verts[q]][k] - want) > 1e-9 * (h[k] - l[k])) return false;
+            for (int q = 0; q < F->nverts; q++)
+                if (fabs(P->verts[F->verts[q]][k] - want) > 1e-9 * (h[k] - l[k])) return false;
         }
     if (lo) memcpy(lo, l, sizeof(double) * (size_t)m);
     if (hi) memcpy(hi, h, sizeof(double) * (size_t)m);
@@ -43,8 +48,13 @@ bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi)
 /* Extent [lo, hi] of an object along axis k, local coordinates. */
 static void object_extent(const fs_object *o, int k, double *lo, double *hi)
 {
-    if (o->kind == FS_OBJ_SPHERE) { *lo = o->center[k] - o->radius; *hi = o->center[k] + o->radius; }
-    else { *lo = o->bmin[k]; *hi = o->bmax[k]; }   /* boxes, and meshes by their bounds */
+    if (o->kind == FS_OBJ_SPHERE) {
+        *lo = o->center[k] - o->radius;
+        *hi = o->center[k] + o->radius;
+    } else {
+        *lo = o->bmin[k];
+        *hi = o->bmax[k];
+    } /* boxes, and meshes by their bounds */
 }
 
 /* A cut at x (on axis k of polytope poly) is allowed when nothing of the polytope straddles it:
@@ -65,7 +75,10 @@ static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol, boo
         const fs_door *d = &w->doors[i];
         if (d->from != poly || d->facet / 2 == k) continue;
         double lo = INFINITY, hi = -INFINITY;
-        for (int q = 0; q < d->npatch; q++) { lo = fmin(lo, d->patch[q][k]); hi = fmax(hi, d->patch[q][k]); }
+        for (int q = 0; q < d->npatch; q++) {
+            lo = fmin(lo, d->patch[q][k]);
+            hi = fmax(hi, d->patch[q][k]);
+        }
         if (lo < x - tol && hi > x + tol) return false;
     }
     return true;
@@ -80,17 +93,29 @@ static int clip_patch(int np, const double (*pts)[3], const double *f, double lo
     double a[2 * FS_MAX_PATCH_VERTS + 4][3], fa[2 * FS_MAX_PATCH_VERTS + 4];
     double b[2 * FS_MAX_PATCH_VERTS + 4][3], fb[2 * FS_MAX_PATCH_VERTS + 4];
     int na = np;
-    for (int i = 0; i < np; i++) { memcpy(a[i], pts[i], sizeof a[i]); fa[i] = f[i]; }
-    if (np == 2) {   /* a segment: clip its parameter range */
+    for (int i = 0; i < np; i++) {
+        memcpy(a[i], pts[i], sizeof a[i]);
+        fa[i] = f[i];
+    }
+    if (np == 2) { /* a segment: clip its parameter range */
         double t0 = 0, t1 = 1, d = fa[1] - fa[0];
-        if (fabs(d) < 1e-300) { if (fa[0] < lo || fa[0] > hi) return 0; }
-        else {
+        if (fabs(d) < 1e-300) {
+            if (fa[0] < lo || fa[0] > hi) return 0;
+        } else {
             double u = (lo - fa[0]) / d, v = (hi - fa[0]) / d;
-            if (u > v) { double t = u; u = v; v = t; }
-            t0 = fmax(t0, u); t1 = fmin(t1, v);
+            if (u > v) {
+                double t = u;
+                u = v;
+                v = t;
+            }
+            t0 = fmax(t0, u);
+            t1 = fmin(t1, v);
             if (t1 <= t0) return 0;
         }
-        for (int k = 0; k < 3; k++) { out[0][k] = a[0][k] + t0 * (a[1][k] - a[0][k]); out[1][k] = a[0][k] + t1 * (a[1][k] - a[0][k]); }
+        for (int k = 0; k < 3; k++) {
+            out[0][k] = a[0][k] + t0 * (a[1][k] - a[0][k]);
+            out[1][k] = a[0][k] + t1 * (a[1][k] - a[0][k]);
+        }
         return 2;
     }
     for (int side = 0; side < 2; side++) {
@@ -98,7 +123,10 @@ static int clip_patch(int np, const double (*pts)[3], const double *f, double lo
         for (int i = 0; i < na; i++) {
             int j = (i + 1) % na;
             double gi = side ? hi - fa[i] : fa[i] - lo, gj = side ? hi - fa[j] : fa[j] - lo;
-            if (gi >= 0) { memcpy(b[nb], a[i], sizeof b[nb]); fb[nb++] = fa[i]; }
+            if (gi >= 0) {
+                memcpy(b[nb], a[i], sizeof b[nb]);
+                fb[nb++] = fa[i];
+            }
             if ((gi >= 0) != (gj >= 0)) {
                 double t = gi / (gi - gj);
                 for (int k = 0; k < 3; k++) b[nb][k] = a[i][k] + t * (a[j][k] - a[i][k]);
@@ -157,7 +185,8 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
     double L0 = blo[axis], L = bhi[axis] - blo[axis], tol = 1e-9 * L;
     /* cuts near the equal division, moved (at most a third of a piece) off anything they would cut */
     double edges[9];
-    edges[0] = L0; edges[npieces] = bhi[axis];
+    edges[0] = L0;
+    edges[npieces] = bhi[axis];
     /* first clear of door patches too; where none is, a cut may cross patches, which are then cut
      * with it (a room glued to itself by whole faces: every cut crosses them) */
     for (int c = 1; c < npieces; c++) {
@@ -180,9 +209,12 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
     fs_world *o = fs_world_create(m);
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     fs_status st = FS_OK;
-#define TRY(x) do { if ((st = (x)) != FS_OK) goto fail; } while (0)
+#define TRY(x)                              \
+    do {                                    \
+        if ((st = (x)) != FS_OK) goto fail; \
+    } while (0)
     snprintf(o->name, sizeof o->name, "%s", w->name);
-    TRY(fs_world_copy_textures(o, w, err));   /* first: the materials name them by index */
+    TRY(fs_world_copy_textures(o, w, err)); /* first: the materials name them by index */
     for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     /* polytopes: poly's place is taken by its pieces; new index of old polytope i */
     int shift = npieces - 1;
@@ -206,8 +238,8 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             char name[64];
             snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
             if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
-            TRY(cc_world_add_polytope_like(o, Q, name, (const double (*)[3])v, &idx, err));
-            TRY(fs_world_copy_sky(o, idx, w, i, err));   /* the pieces keep the box's facet lists */
+            TRY(cc_world_add_polytope_like(o, Q, name, (const double(*)[3])v, &idx, err));
+            TRY(fs_world_copy_sky(o, idx, w, i, err));    /* the pieces keep the box's facet lists */
             TRY(split__copy_facet_uv(o, idx, w, i, err)); /* and its local frame: the same texture frames */
         }
     }
@@ -228,12 +260,16 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
                 memcpy(sub, d->patch, sizeof(double) * 3 * (size_t)ns);
                 if (d->from == poly) {
                     for (int k = 0; k < ns; k++) fa[k] = sub[k][axis];
-                    ns = clip_patch(ns, (const double (*)[3])sub, fa, edges[ra] - (ra ? 0 : tol), edges[ra + 1] + (ra + 1 < npieces ? 0 : tol), sub2);
+                    ns = clip_patch(ns, (const double(*)[3])sub, fa, edges[ra] - (ra ? 0 : tol), edges[ra + 1] + (ra + 1 < npieces ? 0 : tol), sub2);
                     memcpy(sub, sub2, sizeof(double) * 3 * (size_t)ns);
                 }
                 if (ns && d->to == poly) {
-                    for (int k = 0; k < ns; k++) { double q[3]; fs_door_map_point(d, sub[k], q); fbv[k] = q[axis]; }
-                    ns = clip_patch(ns, (const double (*)[3])sub, fbv, edges[rb] - (rb ? 0 : tol), edges[rb + 1] + (rb + 1 < npieces ? 0 : tol), sub2);
+                    for (int k = 0; k < ns; k++) {
+                        double q[3];
+                        fs_door_map_point(d, sub[k], q);
+                        fbv[k] = q[axis];
+                    }
+                    ns = clip_patch(ns, (const double(*)[3])sub, fbv, edges[rb] - (rb ? 0 : tol), edges[rb + 1] + (rb + 1 < npieces ? 0 : tol), sub2);
                     memcpy(sub, sub2, sizeof(double) * 3 * (size_t)ns);
                 }
                 if (!ns) continue;
@@ -242,18 +278,24 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
                 for (int q = 0; q < m; q++) {
                     if (q == d->facet / 2) continue;
                     double qlo = INFINITY, qhi = -INFINITY;
-                    for (int k = 0; k < ns; k++) { qlo = fmin(qlo, sub[k][q]); qhi = fmax(qhi, sub[k][q]); }
+                    for (int k = 0; k < ns; k++) {
+                        qlo = fmin(qlo, sub[k][q]);
+                        qhi = fmax(qhi, sub[k][q]);
+                    }
                     if (qhi - qlo < 1e-6 * L) thin = true;
                 }
                 if (thin) continue;
                 double mb[FS_MAX_PATCH_VERTS][3];
                 for (int k = 0; k < ns; k++) fs_door_map_point(d, sub[k], mb[k]);
                 int a = d->from == poly ? poly + ra : NEWIDX(d->from), b = d->to == poly ? poly + rb : NEWIDX(d->to);
-                TRY(fs_world_add_door(o, a, d->facet, ns, (const double (*)[3])sub, b, d->to_facet, ns,
-                                      (const double (*)[3])mb, NULL, NULL, err));
+                TRY(fs_world_add_door(o, a, d->facet, ns, (const double(*)[3])sub, b, d->to_facet, ns,
+                                      (const double(*)[3])mb, NULL, NULL, err));
                 made++;
             }
-        if (!made) { st = fs_error_set(err, FS_ERR_GEOMETRY, "split: a door patch of \"%s\" was lost in the cut", P->name); goto fail; }
+        if (!made) {
+            st = fs_error_set(err, FS_ERR_GEOMETRY, "split: a door patch of \"%s\" was lost in the cut", P->name);
+            goto fail;
+        }
     }
     /* the cuts: piece r's +axis facet glued to piece r+1's -axis facet, whole faces, same coordinates */
     for (int r = 0; r + 1 < npieces; r++) {
@@ -263,8 +305,8 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             memcpy(face[k], P->verts[F->verts[k]], sizeof face[k]);
             face[k][axis] = edges[r + 1];
         }
-        TRY(fs_world_add_door(o, poly + r, 2 * axis + 1, F->nverts, (const double (*)[3])face, poly + r + 1, 2 * axis,
-                              F->nverts, (const double (*)[3])face, NULL, NULL, err));
+        TRY(fs_world_add_door(o, poly + r, 2 * axis + 1, F->nverts, (const double(*)[3])face, poly + r + 1, 2 * axis,
+                              F->nverts, (const double(*)[3])face, NULL, NULL, err));
     }
     for (int i = 0; i < w->nobjects; i++) {
         const fs_object *ob = &w->objects[i];
@@ -307,7 +349,10 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
     for (;;) {
         fs_concat_problem *p = NULL;
         fs_status st = fs_concat_problem_from_world(cur, &p, err);
-        if (st != FS_OK) { fs_world_destroy(owned); return st; }
+        if (st != FS_OK) {
+            fs_world_destroy(owned);
+            return st;
+        }
         cc_touch *t = cc_touch_create(p);
         int body = -1;
         double a[3], b[3];
@@ -324,7 +369,10 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
         /* across the box axis closest to the direction between the two glued points */
         int axis = 0;
         double dv[3] = { b[0] - a[0], b[1] - a[1], b[2] - a[2] }, dl = 0;
-        for (int k = 0; k < cur->m; k++) { dl += dv[k] * dv[k]; if (fabs(dv[k]) > fabs(dv[axis])) axis = k; }
+        for (int k = 0; k < cur->m; k++) {
+            dl += dv[k] * dv[k];
+            if (fabs(dv[k]) > fabs(dv[axis])) axis = k;
+        }
         if (fabs(dv[axis]) < 0.99 * sqrt(dl)) {
             fs_world_destroy(owned);
             return fs_error_set(err, FS_ERR_LIMIT, "split: \"%s\" meets itself along a direction that is not one of its axes",
@@ -353,7 +401,8 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
             st = fs_concat_split_box(cur, q, axis, 3, &next, err);
             fs_world_destroy(owned);
             if (st != FS_OK) return st;
-            owned = next; cur = next;
+            owned = next;
+            cur = next;
             (*nsplits)++;
             if (log && len + 1 < log_size)
                 len += (size_t)snprintf(log + len, log_size - len, "%s%s cut in 3 across its %c axis%s", len ? "; " : "", names[k],
@@ -402,10 +451,13 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
     *p_out = NULL;
     memset(res, 0, sizeof *res);
     if (log && log_size) log[0] = 0;
-    fs_concat_options o = opt ? *opt : (fs_concat_options){0};
+    fs_concat_options o = opt ? *opt : (fs_concat_options){ 0 };
     fs_concat_problem *p = NULL;
     fs_status st = cuts__solve(w, &o, &p, res, err);
-    if (st != FS_OK || res->outcome != FS_CONCAT_FAILED) { *p_out = p; return st; }
+    if (st != FS_OK || res->outcome != FS_CONCAT_FAILED) {
+        *p_out = p;
+        return st;
+    }
     /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
      * the cut worlds, the same manifold, need not repeat that check */
     o.skip_consistency_check = true;
@@ -425,7 +477,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
                 if (cc_box_extent(w->m, &w->polytopes[poly], NULL, NULL) && cuts__through(w, poly, k)) {
                     snprintf(names[nc], sizeof names[nc], "%s", w->polytopes[poly].name);
                     axes[nc++] = k;
-                    break;   /* one axis per box: the first loop through it */
+                    break; /* one axis per box: the first loop through it */
                 }
         fs_world *cw = NULL;
         size_t len = 0;
@@ -435,11 +487,11 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             if (poly < 0) continue;
             fs_world *next = NULL;
             int pieces = 2;
-            fs_error e2 = {0};
+            fs_error e2 = { 0 };
             if (fs_concat_split_box(cur, poly, axes[i], 2, &next, &e2) != FS_OK) {
                 pieces = 3;
                 memset(&e2, 0, sizeof e2);
-                if (fs_concat_split_box(cur, poly, axes[i], 3, &next, &e2) != FS_OK) continue;   /* no clear place */
+                if (fs_concat_split_box(cur, poly, axes[i], 3, &next, &e2) != FS_OK) continue; /* no clear place */
             }
             fs_world_destroy(cw);
             cw = next;
@@ -452,8 +504,16 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             fs_concat_problem *q = NULL;
             fs_concat_result r2;
             st = cuts__solve(cw, &o, &q, &r2, err);
-            if (st != FS_OK) { fs_world_destroy(cw); fs_concat_problem_destroy(p); fs_concat_result_free(res); return st; }
-            attempts += r2.attempts; iterations += r2.iterations; spent += r2.wall_s; cpu += r2.cpu_s;
+            if (st != FS_OK) {
+                fs_world_destroy(cw);
+                fs_concat_problem_destroy(p);
+                fs_concat_result_free(res);
+                return st;
+            }
+            attempts += r2.attempts;
+            iterations += r2.iterations;
+            spent += r2.wall_s;
+            cpu += r2.cpu_s;
             if (o.log) {
                 char line[600];
                 snprintf(line, sizeof line, "%.300s: %.280s", log ? log : "cut", r2.message);
@@ -463,10 +523,14 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
                 fs_concat_problem_destroy(p);
                 fs_concat_result_free(res);
                 *res = r2;
-                res->attempts = attempts; res->iterations = iterations; res->wall_s = spent; res->cpu_s = cpu;
+                res->attempts = attempts;
+                res->iterations = iterations;
+                res->wall_s = spent;
+                res->cpu_s = cpu;
                 if (log && len + 1 < log_size)
                     snprintf(log + len, log_size - len, " (the designed loops through them could not close with fewer pieces: "
-                             "%.200s)", first_fail);
+                                                        "%.200s)",
+                             first_fail);
                 *cut_out = cw;
                 *p_out = q;
                 return FS_OK;
@@ -477,13 +541,17 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
         }
     }
 
-    res->attempts = attempts; res->iterations = iterations; res->wall_s = spent; res->cpu_s = cpu;
+    res->attempts = attempts;
+    res->iterations = iterations;
+    res->wall_s = spent;
+    res->cpu_s = cpu;
     if (tried)
         snprintf(res->message, sizeof res->message, "%.300s; cutting the %d box(es) that designed loops pass through did not help",
                  first_fail, tried);
     else
         snprintf(res->message, sizeof res->message, "%.300s; no box that a designed loop passes through can be cut clear of its "
-                 "objects, lights, camera and doors", first_fail);
+                                                    "objects, lights, camera and doors",
+                 first_fail);
     if (log) log[0] = 0;
     *p_out = p;
     return FS_OK;

@@ -22,9 +22,18 @@
 #define MAX_PLANES 128
 #define MAX_NODES 8192
 
-typedef struct hull { int np; double n[MAX_PLANES][3], o[MAX_PLANES]; } hull;   /* n.x <= o inside */
-typedef struct node { int body; double x[3]; } node;
-typedef struct door_map { double L[3][3], t[3]; bool ok; } door_map;   /* x -> L x + t */
+typedef struct hull {
+    int np;
+    double n[MAX_PLANES][3], o[MAX_PLANES];
+} hull; /* n.x <= o inside */
+typedef struct node {
+    int body;
+    double x[3];
+} node;
+typedef struct door_map {
+    double L[3][3], t[3];
+    bool ok;
+} door_map; /* x -> L x + t */
 
 /* Facet planes of the convex hull of the body's vertices (m = 1, 2, 3), by brute force: a
  * candidate plane through m vertices is a facet when every vertex lies on one side. */
@@ -35,13 +44,20 @@ static void body_hull(int m, const cc_body *b, double eps, hull *h)
     for (int i = 0; i < nv; i++)
         for (int j = (m >= 2 ? i + 1 : i); j < (m >= 2 ? nv : i + 1); j++)
             for (int k = (m == 3 ? j + 1 : j); k < (m == 3 ? nv : j + 1); k++) {
-                double nr[3] = {0};
+                double nr[3] = { 0 };
                 if (m == 1) nr[0] = 1;
-                else if (m == 2) { nr[0] = b->v[j][1] - b->v[i][1]; nr[1] = -(b->v[j][0] - b->v[i][0]); }
-                else {
+                else if (m == 2) {
+                    nr[0] = b->v[j][1] - b->v[i][1];
+                    nr[1] = -(b->v[j][0] - b->v[i][0]);
+                } else {
                     double e1[3], e2[3];
-                    for (int q = 0; q < 3; q++) { e1[q] = b->v[j][q] - b->v[i][q]; e2[q] = b->v[k][q] - b->v[i][q]; }
-                    nr[0] = e1[1] * e2[2] - e1[2] * e2[1]; nr[1] = e1[2] * e2[0] - e1[0] * e2[2]; nr[2] = e1[0] * e2[1] - e1[1] * e2[0];
+                    for (int q = 0; q < 3; q++) {
+                        e1[q] = b->v[j][q] - b->v[i][q];
+                        e2[q] = b->v[k][q] - b->v[i][q];
+                    }
+                    nr[0] = e1[1] * e2[2] - e1[2] * e2[1];
+                    nr[1] = e1[2] * e2[0] - e1[0] * e2[2];
+                    nr[2] = e1[0] * e2[1] - e1[1] * e2[0];
                 }
                 double l = sqrt(fs_dot_n(m, nr, nr));
                 if (l < 1e-12 * b->radius * b->radius) continue;
@@ -75,7 +91,10 @@ static bool solve3(int m, const double A[3][3], const double *b, double *x)
 {
     fs_mat a = fs_mzero();
     fs_vec bv = fs_vzero(), xv;
-    for (int r = 0; r < m; r++) { bv.v[r] = b[r]; for (int c = 0; c < m; c++) a.m[r][c] = A[r][c]; }
+    for (int r = 0; r < m; r++) {
+        bv.v[r] = b[r];
+        for (int c = 0; c < m; c++) a.m[r][c] = A[r][c];
+    }
     if (fs_solve(m, &a, bv, &xv) != FS_MATH_OK) return false;
     for (int r = 0; r < m; r++) x[r] = xv.v[r];
     return true;
@@ -86,7 +105,7 @@ static bool solve3(int m, const double A[3][3], const double *b, double *x)
 static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt)[3], const double *ns, const double *nt)
 {
     door_map d = { .ok = false };
-    double U[3][3] = {{0}}, V[3][3] = {{0}};
+    double U[3][3] = { { 0 } }, V[3][3] = { { 0 } };
     int col = 0;
     /* m - 1 patch edges from point 0 that are as independent as possible */
     if (m >= 2) {
@@ -96,10 +115,16 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
             double e[3], l;
             for (int k = 0; k < 3; k++) e[k] = ps[i][k] - ps[0][k];
             l = fs_dot_n(m, e, e);
-            if (l > best) { best = l; i1 = i; }
+            if (l > best) {
+                best = l;
+                i1 = i;
+            }
         }
         if (best <= 0) return d;
-        for (int k = 0; k < m; k++) { U[k][col] = ps[i1][k] - ps[0][k]; V[k][col] = pt[i1][k] - pt[0][k]; }
+        for (int k = 0; k < m; k++) {
+            U[k][col] = ps[i1][k] - ps[0][k];
+            V[k][col] = pt[i1][k] - pt[0][k];
+        }
         col++;
         if (m == 3) {
             int i2 = -1;
@@ -107,19 +132,31 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
             for (int i = 1; i < np; i++) {
                 double e[3], c[3];
                 for (int k = 0; k < 3; k++) e[k] = ps[i][k] - ps[0][k];
-                c[0] = U[1][0] * e[2] - U[2][0] * e[1]; c[1] = U[2][0] * e[0] - U[0][0] * e[2]; c[2] = U[0][0] * e[1] - U[1][0] * e[0];
+                c[0] = U[1][0] * e[2] - U[2][0] * e[1];
+                c[1] = U[2][0] * e[0] - U[0][0] * e[2];
+                c[2] = U[0][0] * e[1] - U[1][0] * e[0];
                 double l = fs_dot_n(3, c, c);
-                if (l > best) { best = l; i2 = i; }
+                if (l > best) {
+                    best = l;
+                    i2 = i;
+                }
             }
             if (i2 < 0) return d;
-            for (int k = 0; k < m; k++) { U[k][col] = ps[i2][k] - ps[0][k]; V[k][col] = pt[i2][k] - pt[0][k]; }
+            for (int k = 0; k < m; k++) {
+                U[k][col] = ps[i2][k] - ps[0][k];
+                V[k][col] = pt[i2][k] - pt[0][k];
+            }
             col++;
         }
     }
-    for (int k = 0; k < m; k++) { U[k][col] = ns[k]; V[k][col] = -nt[k]; }
+    for (int k = 0; k < m; k++) {
+        U[k][col] = ns[k];
+        V[k][col] = -nt[k];
+    }
     /* L U = V, row by row: U^T l_i = v_i */
-    double Ut[3][3] = {{0}};
-    for (int r = 0; r < m; r++) for (int c = 0; c < m; c++) Ut[r][c] = U[c][r];
+    double Ut[3][3] = { { 0 } };
+    for (int r = 0; r < m; r++)
+        for (int c = 0; c < m; c++) Ut[r][c] = U[c][r];
     for (int i = 0; i < m; i++)
         if (!solve3(m, Ut, V[i], d.L[i])) return d;
     for (int i = 0; i < m; i++) d.t[i] = pt[0][i] - fs_dot_n(m, d.L[i], ps[0]);
@@ -129,11 +166,14 @@ static door_map make_map(int m, int np, const double (*ps)[3], const double (*pt
 
 static int uf_find(int *par, int x)
 {
-    while (par[x] != x) { par[x] = par[par[x]]; x = par[x]; }
+    while (par[x] != x) {
+        par[x] = par[par[x]];
+        x = par[x];
+    }
     return x;
 }
 
-static double tidy(double x) { return fabs(x) < 1e-9 ? 0 : x; }   /* no "-1.8e-15" in messages */
+static double tidy(double x) { return fabs(x) < 1e-9 ? 0 : x; } /* no "-1.8e-15" in messages */
 
 static void fmt_point(int m, const double *x, char *buf, size_t sz)
 {
@@ -145,8 +185,8 @@ static void fmt_point(int m, const double *x, char *buf, size_t sz)
 struct cc_touch {
     int m, nb, nn;
     node *N;
-    int *root;              /* class of each node */
-    unsigned char *pair;    /* nb * nb */
+    int *root;           /* class of each node */
+    unsigned char *pair; /* nb * nb */
     bool conflict;
     int conflict_body;
     double conflict_a[3], conflict_b[3];
@@ -158,21 +198,29 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
     int m = p->m, nb = p->nb;
     cc_touch *t = calloc(1, sizeof *t);
     if (!t) return NULL;
-    t->m = m; t->nb = nb;
+    t->m = m;
+    t->nb = nb;
     double scale = 0;
     for (int i = 0; i < nb; i++) scale = fmax(scale, p->b[i].radius);
     double eps = 1e-7 * scale;
     hull *H = malloc(sizeof(hull) * (size_t)(nb ? nb : 1));
-    door_map (*M)[2] = malloc(sizeof *M * (size_t)(p->nd ? p->nd : 1));
+    door_map(*M)[2] = malloc(sizeof *M * (size_t)(p->nd ? p->nd : 1));
     node *N = malloc(sizeof(node) * MAX_NODES);
     int *par = malloc(sizeof(int) * MAX_NODES);
     t->pair = calloc((size_t)nb * (size_t)nb + 1, 1);
-    if (!H || !M || !N || !par || !t->pair) { free(H); free(M); free(N); free(par); cc_touch_destroy(t); return NULL; }
+    if (!H || !M || !N || !par || !t->pair) {
+        free(H);
+        free(M);
+        free(N);
+        free(par);
+        cc_touch_destroy(t);
+        return NULL;
+    }
     for (int i = 0; i < nb; i++) body_hull(m, &p->b[i], eps, &H[i]);
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
-        M[d][0] = make_map(m, dd->np, (const double (*)[3])dd->pa, (const double (*)[3])dd->pb, dd->na, dd->nb);
-        M[d][1] = make_map(m, dd->np, (const double (*)[3])dd->pb, (const double (*)[3])dd->pa, dd->nb, dd->na);
+        M[d][0] = make_map(m, dd->np, (const double(*)[3])dd->pa, (const double(*)[3])dd->pb, dd->na, dd->nb);
+        M[d][1] = make_map(m, dd->np, (const double(*)[3])dd->pb, (const double(*)[3])dd->pa, dd->nb, dd->na);
     }
     int nn = 0;
     for (int i = 0; i < nb; i++)
@@ -180,7 +228,8 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
             node *q = &N[nn];
             q->body = i;
             for (int c = 0; c < 3; c++) q->x[c] = c < m ? p->b[i].v[k][c] : 0;
-            par[nn] = nn; nn++;
+            par[nn] = nn;
+            nn++;
         }
     for (int head = 0; head < nn; head++) {
         for (int d = 0; d < p->nd; d++) {
@@ -192,10 +241,10 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
                 const double *p0 = side ? dd->pb[0] : dd->pa[0], *ns = side ? dd->nb : dd->na;
                 double r[3];
                 for (int c = 0; c < m; c++) r[c] = N[head].x[c] - p0[c];
-                if (fabs(fs_dot_n(m, r, ns)) > eps) continue;          /* not on this door's facet plane */
-                double y[3] = {0};
+                if (fabs(fs_dot_n(m, r, ns)) > eps) continue; /* not on this door's facet plane */
+                double y[3] = { 0 };
                 for (int c = 0; c < m; c++) y[c] = fs_dot_n(m, M[d][side].L[c], N[head].x) + M[d][side].t[c];
-                if (!hull_inside(m, &H[dst], y, eps)) continue;     /* lands beside the other body */
+                if (!hull_inside(m, &H[dst], y, eps)) continue; /* lands beside the other body */
                 int hit = -1;
                 for (int q = 0; q < nn && hit < 0; q++) {
                     if (N[q].body != dst) continue;
@@ -223,7 +272,10 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
         for (int j = i + 1; j < nn; j++) {
             if (par[i] != par[j]) continue;
             int bi = N[i].body, bj = N[j].body;
-            if (bi != bj) { t->pair[bi * nb + bj] = t->pair[bj * nb + bi] = 1; continue; }
+            if (bi != bj) {
+                t->pair[bi * nb + bj] = t->pair[bj * nb + bi] = 1;
+                continue;
+            }
             double d2 = 0;
             for (int c = 0; c < m; c++) d2 += (N[i].x[c] - N[j].x[c]) * (N[i].x[c] - N[j].x[c]);
             if (d2 <= eps * eps || t->conflict) continue;
@@ -246,15 +298,21 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
                      "no rigid placement in any dimension brings them together",
                      p->b[bi].name, a, b, sqrt(d2), others[0] ? " through " : "", others);
         }
-    t->N = N; t->root = par; t->nn = nn;
-    free(H); free(M);
+    t->N = N;
+    t->root = par;
+    t->nn = nn;
+    free(H);
+    free(M);
     return t;
 }
 
 void cc_touch_destroy(cc_touch *t)
 {
     if (!t) return;
-    free(t->N); free(t->root); free(t->pair); free(t);
+    free(t->N);
+    free(t->root);
+    free(t->pair);
+    free(t);
 }
 
 bool cc_touch_pair(const cc_touch *t, int i, int j) { return t && i != j && t->pair[i * t->nb + j]; }
@@ -290,7 +348,7 @@ static int halfspace_verts(int m, const hull *h, double tol, double dup_eps, dou
         for (int j = (m >= 2 ? i + 1 : i); j < (m >= 2 ? np : i + 1); j++)
             for (int k = (m == 3 ? j + 1 : j); k < (m == 3 ? np : j + 1); k++) {
                 int idx[3] = { i, j, k };
-                double A[3][3] = {{0}}, rhs[3] = {0}, x[3] = {0};
+                double A[3][3] = { { 0 } }, rhs[3] = { 0 }, x[3] = { 0 };
                 for (int r = 0; r < m; r++) {
                     for (int c = 0; c < m; c++) A[r][c] = h->n[idx[r]][c];
                     rhs[r] = h->o[idx[r]];
@@ -335,8 +393,9 @@ int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], d
     hull *h = malloc(sizeof *h);
     if (!h) return 0;
     body_hull(m, b, 1e-7 * b->radius, h);
-    double mean[3] = {0}, g[3] = {0};
-    for (int k = 0; k < ns; k++) for (int c = 0; c < m; c++) mean[c] += shared[k][c] / ns;
+    double mean[3] = { 0 }, g[3] = { 0 };
+    for (int k = 0; k < ns; k++)
+        for (int c = 0; c < m; c++) mean[c] += shared[k][c] / ns;
     for (int c = 0; c < m; c++) g[c] = b->c[c] - mean[c];
     double l = sqrt(fs_dot_n(m, g, g));
     int cnt = 0;
@@ -345,7 +404,7 @@ int cc_clip_shared(int m, const cc_body *b, int ns, const double (*shared)[3], d
         double off = -INFINITY;
         for (int k = 0; k < ns; k++) off = fmax(off, fs_dot_n(m, g, shared[k]));
         off += rel * hull_width(m, b, h);
-        for (int c = 0; c < 3; c++) h->n[h->np][c] = c < m ? -g[c] : 0;   /* g.x >= off */
+        for (int c = 0; c < 3; c++) h->n[h->np][c] = c < m ? -g[c] : 0; /* g.x >= off */
         h->o[h->np++] = -off;
         cnt = halfspace_verts(m, h, 1e-7 * b->radius, 1e-9 * b->radius, out, max);
     }

@@ -15,8 +15,9 @@ fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **ou
     for (int i = 0; i < w->npolytopes; i++) {
         const fs_polytope *P = &w->polytopes[i];
         double v[FS_MAX_POLY_VERTS * 3];
-        for (int k = 0; k < P->nverts; k++) for (int q = 0; q < m; q++) v[k * m + q] = P->verts[k][q];
-        fs_error e2 = {0};
+        for (int k = 0; k < P->nverts; k++)
+            for (int q = 0; q < m; q++) v[k * m + q] = P->verts[k][q];
+        fs_error e2 = { 0 };
         fs_status st = P->nverts > FS_CONCAT_MAX_VERTS ? FS_ERR_LIMIT : fs_concat_add_body(p, P->name, P->nverts, v, NULL, &e2);
         if (st != FS_OK) {
             fs_concat_problem_destroy(p);
@@ -27,22 +28,27 @@ fs_status fs_concat_problem_from_world(const fs_world *w, fs_concat_problem **ou
     }
     for (int i = 0; i < w->ndoors; i++) {
         const fs_door *d = &w->doors[i];
-        if (d->twin < i) continue;   /* one door of each twin pair */
+        if (d->twin < i) continue; /* one door of each twin pair */
         double pa[FS_MAX_PATCH_VERTS * 3], pb[FS_MAX_PATCH_VERTS * 3];
         for (int k = 0; k < d->npatch; k++) {
             double q[3];
             fs_door_map_point(d, d->patch[k], q);
-            for (int c = 0; c < m; c++) { pa[k * m + c] = d->patch[k][c]; pb[k * m + c] = q[c]; }
+            for (int c = 0; c < m; c++) {
+                pa[k * m + c] = d->patch[k][c];
+                pb[k * m + c] = q[c];
+            }
         }
         int id;
-        fs_error e2 = {0};
+        fs_error e2 = { 0 };
         fs_status st = fs_concat_add_door(p, d->from, d->to, d->npatch, pa, pb, &id, &e2);
         if (st != FS_OK) {
             fs_concat_problem_destroy(p);
             return fs_error_set(err, st == FS_ERR_NOMEM ? st : FS_ERR_GEOMETRY, "door %d (%s -> %s): patch not usable: %s", i,
                                 w->polytopes[d->from].name, w->polytopes[d->to].name, e2.msg);
         }
-        p->d[id].world_door = i; p->d[id].wfa = d->facet; p->d[id].wfb = d->to_facet;
+        p->d[id].world_door = i;
+        p->d[id].wfa = d->facet;
+        p->d[id].wfb = d->to_facet;
     }
     *out = p;
     return FS_OK;
@@ -60,7 +66,7 @@ fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const ch
             fnv[f] = Q->facets[f].nverts;
             for (int k = 0; k < fnv[f]; k++) fv[c++] = Q->facets[f].verts[k];
         }
-        st = fs_world_add_polytope(o, name, Q->nverts, verts ? verts : (const double (*)[3])Q->verts, Q->nfacets, fnv, fv,
+        st = fs_world_add_polytope(o, name, Q->nverts, verts ? verts : (const double(*)[3])Q->verts, Q->nfacets, fnv, fv,
                                    Q->facets[0].material, idx, err);
     }
     if (st != FS_OK) return st;
@@ -73,19 +79,26 @@ fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_obje
     if (ob->kind == FS_OBJ_BOX) return fs_world_add_box_object(o, poly, ob->bmin, ob->bmax, ob->material, ob->name, err);
     if (ob->kind == FS_OBJ_SPHERE) return fs_world_add_sphere(o, poly, ob->center, ob->radius, ob->material, ob->name, err);
     int nt = ob->tri_count;
-    double (*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
-    double (*uv)[2] = malloc(sizeof(double[2]) * (size_t)(3 * nt + 1));
-    int (*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
-    if (!vv || !uv || !tt) { free(vv); free(uv); free(tt); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    double(*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
+    double(*uv)[2] = malloc(sizeof(double[2]) * (size_t)(3 * nt + 1));
+    int(*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
+    if (!vv || !uv || !tt) {
+        free(vv);
+        free(uv);
+        free(tt);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    }
     for (int t = 0; t < nt; t++)
         for (int k = 0; k < 3; k++) {
             memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3]));
             memcpy(uv[3 * t + k], w->tris[ob->first_tri + t].uv[k], sizeof(double[2]));
             tt[t][k] = 3 * t + k;
         }
-    fs_status st = fs_world_add_mesh_uv(o, poly, 3 * nt, (const double (*)[3])vv, ob->has_uv ? (const double (*)[2])uv : NULL,
-                                        nt, (const int (*)[3])tt, ob->material, ob->name, err);
-    free(vv); free(uv); free(tt);
+    fs_status st = fs_world_add_mesh_uv(o, poly, 3 * nt, (const double(*)[3])vv, ob->has_uv ? (const double(*)[2])uv : NULL,
+                                        nt, (const int(*)[3])tt, ob->material, ob->name, err);
+    free(vv);
+    free(uv);
+    free(tt);
     return st;
 }
 
@@ -98,15 +111,18 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     fs_world *o = fs_world_create(m);
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     fs_status st = FS_OK;
-#define TRY(x) do { if ((st = (x)) != FS_OK) goto fail; } while (0)
+#define TRY(x)                              \
+    do {                                    \
+        if ((st = (x)) != FS_OK) goto fail; \
+    } while (0)
     snprintf(o->name, sizeof o->name, "%s", w->name);
-    TRY(fs_world_copy_textures(o, w, err));   /* first: the materials name them by index */
+    TRY(fs_world_copy_textures(o, w, err)); /* first: the materials name them by index */
     for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     for (int i = 0; i < w->npolytopes; i++) {
         int idx;
         TRY(cc_world_add_polytope_like(o, &w->polytopes[i], NULL, NULL, &idx, err));
         TRY(fs_world_copy_sky(o, idx, w, i, err));
-        for (int f = 0; f < w->polytopes[i].nfacets; f++) {   /* the rooms keep their local frames */
+        for (int f = 0; f < w->polytopes[i].nfacets; f++) { /* the rooms keep their local frames */
             int fi = w->polytopes[i].facets[f].uv_frame - 1;
             if (fi >= 0) TRY(fs_world_set_facet_uv(o, idx, f, w->facet_uvs[fi].origin, w->facet_uvs[fi].u, w->facet_uvs[fi].v, err));
         }
@@ -117,31 +133,45 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
         int np = B->nv / 2;
         double v[FS_CONCAT_MAX_VERTS][3];
         memset(v, 0, sizeof v);
-        for (int k = 0; k < B->nv; k++) for (int q = 0; q < m; q++) v[k][q] = B->v[k][q];
+        for (int k = 0; k < B->nv; k++)
+            for (int q = 0; q < m; q++) v[k][q] = B->v[k][q];
         int fnv[FS_MAX_FACETS], fv[FS_MAX_FACETS * FS_MAX_FACET_VERTS], nf = 0, c = 0;
         if (m == 2) {
-            int F[4][2] = {{0, 1}, {2, 3}, {0, 2}, {1, 3}};
-            for (int f = 0; f < 4; f++) { fnv[nf++] = 2; fv[c++] = F[f][0]; fv[c++] = F[f][1]; }
+            int F[4][2] = { { 0, 1 }, { 2, 3 }, { 0, 2 }, { 1, 3 } };
+            for (int f = 0; f < 4; f++) {
+                fnv[nf++] = 2;
+                fv[c++] = F[f][0];
+                fv[c++] = F[f][1];
+            }
         } else {
-            fnv[nf++] = np; for (int k = 0; k < np; k++) fv[c++] = k;
-            fnv[nf++] = np; for (int k = 0; k < np; k++) fv[c++] = np + k;
+            fnv[nf++] = np;
+            for (int k = 0; k < np; k++) fv[c++] = k;
+            fnv[nf++] = np;
+            for (int k = 0; k < np; k++) fv[c++] = np + k;
             for (int k = 0; k < np; k++) {
                 int k1 = (k + 1) % np;
-                fnv[nf++] = 4; fv[c++] = k; fv[c++] = k1; fv[c++] = np + k1; fv[c++] = np + k;
+                fnv[nf++] = 4;
+                fv[c++] = k;
+                fv[c++] = k1;
+                fv[c++] = np + k1;
+                fv[c++] = np + k;
             }
         }
         /* material of the first door's facet on the polytope it was cut from */
         int mat = 0;
         for (int d = 0; d < p->nd; d++)
-            if (p->d[d].a == b && p->d[d].b < w->npolytopes) { mat = w->polytopes[p->d[d].b].facets[p->d[d].wfb].material; break; }
+            if (p->d[d].a == b && p->d[d].b < w->npolytopes) {
+                mat = w->polytopes[p->d[d].b].facets[p->d[d].wfb].material;
+                break;
+            }
         int idx;
-        TRY(fs_world_add_polytope(o, B->name, B->nv, (const double (*)[3])v, nf, fnv, fv, mat, &idx, err));
+        TRY(fs_world_add_polytope(o, B->name, B->nv, (const double(*)[3])v, nf, fnv, fv, mat, &idx, err));
     }
     for (int d = 0; d < p->nd; d++) {
         const cc_door *D = &p->d[d];
         if (D->replaced) continue;
-        TRY(fs_world_add_door(o, D->a, D->wfa, D->np, (const double (*)[3])D->pa, D->b, D->wfb, D->np,
-                              (const double (*)[3])D->pb, NULL, NULL, err));
+        TRY(fs_world_add_door(o, D->a, D->wfa, D->np, (const double(*)[3])D->pa, D->b, D->wfb, D->np,
+                              (const double(*)[3])D->pb, NULL, NULL, err));
     }
     for (int i = 0; i < w->nobjects; i++) TRY(cc_world_add_object_like(o, w, &w->objects[i], w->objects[i].polytope, err));
     for (int i = 0; i < w->nlights; i++) {
@@ -154,8 +184,10 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     for (int b = 0; b < p->nb; b++) {
         double org[FS_NMAX], tan[3 * FS_NMAX], nrm[FS_NMAX * FS_NMAX];
         for (int i = 0; i < n; i++) org[i] = res->origin[b].v[i];
-        for (int j = 0; j < m; j++) for (int i = 0; i < n; i++) tan[j * n + i] = res->frame[b].m[i][j];
-        for (int j = m; j < n; j++) for (int i = 0; i < n; i++) nrm[(j - m) * n + i] = res->frame[b].m[i][j];
+        for (int j = 0; j < m; j++)
+            for (int i = 0; i < n; i++) tan[j * n + i] = res->frame[b].m[i][j];
+        for (int j = m; j < n; j++)
+            for (int i = 0; i < n; i++) nrm[(j - m) * n + i] = res->frame[b].m[i][j];
         TRY(fs_world_set_pose(o, b, n, org, tan, nrm, err));
     }
     TRY(fs_world_finalize(o, err));
@@ -177,8 +209,12 @@ void fs_concat_check_world(const fs_world *w, double *max_rot_err, double *max_l
         const double *na = w->polytopes[d->from].facets[d->facet].normal;
         const double *nb = w->polytopes[d->to].facets[d->to_facet].normal;
         fs_vec v1 = fs_vzero(), v2 = fs_vzero();
-        for (int j = 0; j < m; j++) { v1 = fs_vmad(n, v1, fs_mcol(n, &A->frame, j), na[j]); v2 = fs_vmad(n, v2, fs_mcol(n, &B->frame, j), -nb[j]); }
-        v1 = fs_vnormalize(n, v1); v2 = fs_vnormalize(n, v2);
+        for (int j = 0; j < m; j++) {
+            v1 = fs_vmad(n, v1, fs_mcol(n, &A->frame, j), na[j]);
+            v2 = fs_vmad(n, v2, fs_mcol(n, &B->frame, j), -nb[j]);
+        }
+        v1 = fs_vnormalize(n, v1);
+        v2 = fs_vnormalize(n, v2);
         bool ok;
         fs_mat Rot = fs_rot_between(n, v1, v2, &ok);
         /* M = E_B^T Rot E_A against the door's linear part */

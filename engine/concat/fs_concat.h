@@ -28,7 +28,7 @@
  * before anything is allocated: 250 boxes in a chain at n = 4, about 100 at n = 8 (docs/hardening.md). */
 #define FS_CONCAT_MAX_SYSTEM_BYTES ((size_t)48 << 20)
 
-typedef struct fs_concat_problem fs_concat_problem;   /* opaque */
+typedef struct fs_concat_problem fs_concat_problem; /* opaque */
 
 fs_concat_problem *fs_concat_problem_create(int m);
 void fs_concat_problem_destroy(fs_concat_problem *p);
@@ -51,16 +51,16 @@ int fs_concat_body_verts(const fs_concat_problem *p, int body, const double **ve
 bool fs_concat_door_info(const fs_concat_problem *p, int door, int *a, int *b, bool *replaced);
 
 typedef enum fs_concat_method {
-    FS_CONCAT_LM = 0,   /* Levenberg-Marquardt on link energy + contact penalty (default) */
-    FS_CONCAT_SIM = 1   /* the paper's method: n-D rigid-body springs (Bosch 2020) + collision resolution */
+    FS_CONCAT_LM = 0, /* Levenberg-Marquardt on link energy + contact penalty (default) */
+    FS_CONCAT_SIM = 1 /* the paper's method: n-D rigid-body springs (Bosch 2020) + collision resolution */
 } fs_concat_method;
 
 /* What a solve that ran found (errors, bad input and memory, are the fs_status it returns). */
 typedef enum fs_concat_outcome {
     FS_CONCAT_OK = 0,
-    FS_CONCAT_IMPOSSIBLE,   /* links cannot close even ignoring collisions (Fig. 20b), or, proven before
+    FS_CONCAT_IMPOSSIBLE, /* links cannot close even ignoring collisions (Fig. 20b), or, proven before
                                any attempt, the gluing makes one polytope meet itself at two points */
-    FS_CONCAT_FAILED        /* iteration / dimension / joint limits reached */
+    FS_CONCAT_FAILED      /* iteration / dimension / joint limits reached */
 } fs_concat_outcome;
 
 typedef void (*fs_concat_log_fn)(void *user, const char *line);
@@ -68,30 +68,31 @@ typedef void (*fs_concat_log_fn)(void *user, const char *line);
 /* Zero-initialised options are the defaults. */
 typedef struct fs_concat_options {
     uint64_t seed;
-    int dim_start;          /* 0: m + 1 */
-    int dim_max;            /* 0: m + 2 (the paper's largest but Fig. 20a; Whitney: 2m always suffices) */
+    int dim_start; /* 0: m + 1 */
+    int dim_max;   /* 0: m + 2 (the paper's largest but Fig. 20a; Whitney: 2m always suffices) */
     fs_concat_method method;
-    int restarts;           /* attempts per dimension; 0: 8 */
-    int max_iters;          /* LM iterations / SF+CR rounds per attempt; 0: method default */
-    double link_tol;        /* largest residual link, relative to the scale; 0: 1e-6 */
-    double thickness;       /* extrusion (Section 5.4) = clearance, relative to the scale; 0: 2e-3 */
-    int max_joints;         /* 0: 16; -1: no joints */
-    bool record_history;    /* fill hist_* (Fig. 15) for the attempt returned (after pruning), or the last */
-    bool keep_joints;       /* skip pruning: by default, after a success each joint is taken out in turn
+    int restarts;                /* attempts per dimension; 0: 8 */
+    int max_iters;               /* LM iterations / SF+CR rounds per attempt; 0: method default */
+    double link_tol;             /* largest residual link, relative to the scale; 0: 1e-6 */
+    double thickness;            /* extrusion (Section 5.4) = clearance, relative to the scale; 0: 2e-3 */
+    int max_joints;              /* 0: 16; -1: no joints */
+    bool record_history;         /* fill hist_* (Fig. 15) for the attempt returned (after pruning), or the last */
+    bool keep_joints;            /* skip pruning: by default, after a success each joint is taken out in turn
                                and kept only if the rest no longer concatenates (Section 7.4) */
-    bool skip_consistency_check;   /* do not minimise the links alone before giving up (fs_concat_solve_by_cuts
+    bool skip_consistency_check; /* do not minimise the links alone before giving up (fs_concat_solve_by_cuts
                                       sets it for cut worlds: the uncut one passed that check) */
-    double pen_tol;         /* largest accepted thick penetration, relative to the thickness; 0: 0.02 */
-    double contact_weight;  /* weight of the contact penalty against the link energy (LM); 0: 100 */
-    fs_concat_log_fn log; void *log_user;
+    double pen_tol;              /* largest accepted thick penetration, relative to the thickness; 0: 0.02 */
+    double contact_weight;       /* weight of the contact penalty against the link energy (LM); 0: 100 */
+    fs_concat_log_fn log;
+    void *log_user;
 } fs_concat_options;
 
 typedef struct fs_concat_joint {
-    int door;               /* the replaced door */
-    int a, b;               /* the bodies it joined */
-    int body;               /* the new joint body */
-    int door_a, door_b;     /* the two new doors (joint-a, joint-b) */
-    double thickness;       /* absolute, local units */
+    int door;           /* the replaced door */
+    int a, b;           /* the bodies it joined */
+    int body;           /* the new joint body */
+    int door_a, door_b; /* the two new doors (joint-a, joint-b) */
+    double thickness;   /* absolute, local units */
     char name[64];
     char reason[320];
 } fs_concat_joint;
@@ -99,19 +100,21 @@ typedef struct fs_concat_joint {
 typedef struct fs_concat_result {
     fs_concat_outcome outcome;
     char message[512];
-    int n;                  /* final embedding dimension */
-    int nbodies;            /* including joints */
-    fs_vec *origin;         /* per body: R^n image of local 0 */
-    fs_mat *frame;          /* per body: n x n rotation; columns 0..m-1 tangents, m.. normals */
-    int njoints; fs_concat_joint *joints;
-    int attempts, iterations;   /* over the whole run */
-    int dims_tried;         /* how many embedding dimensions were entered */
-    double max_link;        /* absolute */
-    double max_pen;         /* absolute depth of the thickened bodies, 0 = none */
-    double scale;           /* the length the relative tolerances refer to */
+    int n;          /* final embedding dimension */
+    int nbodies;    /* including joints */
+    fs_vec *origin; /* per body: R^n image of local 0 */
+    fs_mat *frame;  /* per body: n x n rotation; columns 0..m-1 tangents, m.. normals */
+    int njoints;
+    fs_concat_joint *joints;
+    int attempts, iterations; /* over the whole run */
+    int dims_tried;           /* how many embedding dimensions were entered */
+    double max_link;          /* absolute */
+    double max_pen;           /* absolute depth of the thickened bodies, 0 = none */
+    double scale;             /* the length the relative tolerances refer to */
     double wall_s;
-    double cpu_s;           /* process CPU time of the solve (wall time is noisy on a shared machine) */
-    int nhist; double *hist_dist, *hist_pen;   /* Fig. 15 curves (absolute) */
+    double cpu_s; /* process CPU time of the solve (wall time is noisy on a shared machine) */
+    int nhist;
+    double *hist_dist, *hist_pen; /* Fig. 15 curves (absolute) */
 } fs_concat_result;
 
 /* Solve; may add joint bodies and doors to p. Errors: bad input (empty problem, dimension range),
@@ -137,17 +140,18 @@ double fs_concat_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_ve
 typedef struct fs_concat_body_state {
     int n;
     double mass;
-    fs_vec x, v;            /* centre of mass and its velocity */
-    fs_mat R;               /* orientation, SO(n) */
-    fs_mat L;               /* angular momentum bivector (world frame, antisymmetric) */
-    fs_mat Vb; fs_vec s;    /* body-frame second moment S = Vb diag(s) Vb^T */
+    fs_vec x, v; /* centre of mass and its velocity */
+    fs_mat R;    /* orientation, SO(n) */
+    fs_mat L;    /* angular momentum bivector (world frame, antisymmetric) */
+    fs_mat Vb;
+    fs_vec s; /* body-frame second moment S = Vb diag(s) Vb^T */
 } fs_concat_body_state;
 
 /* Body from local points r_i (offsets from the centre of mass, n each, zero normal components)
  * with equal point masses, extruded by `thickness` along the normals (Section 5.4). */
 void fs_concat_body_init(fs_concat_body_state *b, int n, int m, int count, const fs_vec *r, double mass,
                          double thickness);
-fs_mat fs_concat_body_omega(const fs_concat_body_state *b);     /* world angular velocity */
+fs_mat fs_concat_body_omega(const fs_concat_body_state *b); /* world angular velocity */
 double fs_concat_body_kinetic(const fs_concat_body_state *b);
 /* One fixed step: apply force F and torque bivector T (world), damping rate c, step dt. */
 void fs_concat_body_step(fs_concat_body_state *b, fs_vec force, const fs_mat *torque, double damping, double dt);

@@ -25,15 +25,15 @@ typedef enum fs_gpu_device_type {
     FS_GPU_DEVICE_INTEGRATED,
     FS_GPU_DEVICE_DISCRETE,
     FS_GPU_DEVICE_VIRTUAL,
-    FS_GPU_DEVICE_CPU            /* lavapipe / llvmpipe */
+    FS_GPU_DEVICE_CPU /* lavapipe / llvmpipe */
 } fs_gpu_device_type;
 
 typedef struct fs_gpu_device_info {
-    int index;                   /* position in the Vulkan enumeration: what --device N means */
+    int index; /* position in the Vulkan enumeration: what --device N means */
     char name[256];
     fs_gpu_device_type type;
-    uint32_t api_version;        /* VK_MAKE_API_VERSION packed */
-    bool usable;                 /* Vulkan >= 1.2 and a compute queue */
+    uint32_t api_version; /* VK_MAKE_API_VERSION packed */
+    bool usable;          /* Vulkan >= 1.2 and a compute queue */
 } fs_gpu_device_info;
 
 const char *fs_gpu_device_type_name(fs_gpu_device_type t);
@@ -52,18 +52,18 @@ int fs_gpu_pick_device(const fs_gpu_device_info *devs, int n);
  * AUTO (benchmarks). lavapipe loads storage buffers lane by lane: the other two are 5-8x faster there. */
 typedef enum fs_gpu_scene_access {
     FS_GPU_SCENE_AUTO = 0,
-    FS_GPU_SCENE_TEXEL,          /* RGBA32UI uniform texel buffers: fastest on lavapipe, no size limit */
-    FS_GPU_SCENE_UBO,            /* uniform buffers, each array <= 64 KiB (else falls back to storage) */
-    FS_GPU_SCENE_STORAGE         /* std430 storage buffers: the generic form */
+    FS_GPU_SCENE_TEXEL,  /* RGBA32UI uniform texel buffers: fastest on lavapipe, no size limit */
+    FS_GPU_SCENE_UBO,    /* uniform buffers, each array <= 64 KiB (else falls back to storage) */
+    FS_GPU_SCENE_STORAGE /* std430 storage buffers: the generic form */
 } fs_gpu_scene_access;
 const char *fs_gpu_scene_access_name(fs_gpu_scene_access a);
 
 typedef struct fs_gpu_desc {
-    int device;                  /* index from fs_gpu_list_devices, or -1: automatic (a discrete GPU,
+    int device;                       /* index from fs_gpu_list_devices, or -1: automatic (a discrete GPU,
                                     else integrated, else virtual, else CPU/lavapipe) */
-    bool validation;             /* force validation on (also on with env FS_VALIDATION=1) */
-    fs_gpu_scene_access scene_access;   /* how the trace pass reads the scene (see above) */
-    bool generic_shader;         /* use the trace pass compiled for every feature instead of one
+    bool validation;                  /* force validation on (also on with env FS_VALIDATION=1) */
+    fs_gpu_scene_access scene_access; /* how the trace pass reads the scene (see above) */
+    bool generic_shader;              /* use the trace pass compiled for every feature instead of one
                                     specialized to the scene's (tests; also env FS_GPU_GENERIC=1) */
     /* Presentation (fs_gpu_present.h): the instance extensions the window system needs for its
      * surface (GLFW: glfwGetRequiredInstanceExtensions), and a callback making the window's surface
@@ -78,7 +78,7 @@ typedef struct fs_gpu_desc {
 #define FS_GPU_DESC_DEFAULT ((fs_gpu_desc){ .device = -1 })
 
 fs_status fs_gpu_create(const fs_gpu_desc *desc, fs_gpu **out, fs_error *err);
-void fs_gpu_destroy(fs_gpu *g);                         /* NULL is fine */
+void fs_gpu_destroy(fs_gpu *g); /* NULL is fine */
 const fs_gpu_device_info *fs_gpu_device(const fs_gpu *g);
 /* Validation warnings and errors seen by every context of this process so far (destroy included). */
 uint32_t fs_gpu_validation_message_count(void);
@@ -92,7 +92,7 @@ fs_status fs_gpu_scene_create(fs_gpu *g, const fs_world *w, fs_gpu_scene **out, 
 struct fs_light_config;
 fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const struct fs_light_config *light_cfg,
                                  fs_gpu_scene **out, fs_error *err);
-void fs_gpu_scene_destroy(fs_gpu_scene *s);             /* NULL is fine */
+void fs_gpu_scene_destroy(fs_gpu_scene *s); /* NULL is fine */
 /* The access path the scene ended up with (never AUTO). */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
 /* Bytes of device buffers the scene holds (scene arrays and frame outputs), and its light-ray paths. */
@@ -102,21 +102,21 @@ uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s);
 /* What the scene build spent on its acceleration structure (fs_gpu_bvh.h, docs/rendering.md
  * "Acceleration"; printed by `foldspace bench`). */
 typedef struct fs_gpu_bvh_stats {
-    double build_ms;        /* wall clock of the whole build (top and bottom levels, instance search) */
-    uint64_t bytes;         /* nodes + instances + stored triangles on the GPU */
+    double build_ms; /* wall clock of the whole build (top and bottom levels, instance search) */
+    uint64_t bytes;  /* nodes + instances + stored triangles on the GPU */
     uint32_t nodes;
-    uint32_t meshes;        /* bottom levels built (distinct meshes) */
-    uint32_t instances;     /* mesh objects that reuse another's bottom level */
-    uint32_t tris_world;    /* triangles in the world */
-    uint32_t tris_stored;   /* triangles on the GPU (each distinct mesh once) */
+    uint32_t meshes;      /* bottom levels built (distinct meshes) */
+    uint32_t instances;   /* mesh objects that reuse another's bottom level */
+    uint32_t tris_world;  /* triangles in the world */
+    uint32_t tris_stored; /* triangles on the GPU (each distinct mesh once) */
     int max_depth;
 } fs_gpu_bvh_stats;
 fs_gpu_bvh_stats fs_gpu_scene_bvh_stats(const fs_gpu_scene *s);
 
 typedef enum fs_gpu_mode {
-    FS_GPU_PHONG = 0,            /* Phong with shadow rays along the light-ray paths (docs/shading.md) */
-    FS_GPU_WHITTED = 1,          /* + mirror reflection and Fresnel refraction, tree depth `depth` */
-    FS_GPU_PATH = 2              /* Lambertian path tracing, `spp` samples, `depth` bounces (docs/lighting.md) */
+    FS_GPU_PHONG = 0,   /* Phong with shadow rays along the light-ray paths (docs/shading.md) */
+    FS_GPU_WHITTED = 1, /* + mirror reflection and Fresnel refraction, tree depth `depth` */
+    FS_GPU_PATH = 2     /* Lambertian path tracing, `spp` samples, `depth` bounces (docs/lighting.md) */
 } fs_gpu_mode;
 
 /* A sphere that moves from frame to frame (agents): in polytope `polytope`, local centre, radius,
@@ -139,36 +139,36 @@ typedef enum fs_gpu_light_mode {
 } fs_gpu_light_mode;
 
 typedef struct fs_gpu_render_desc {
-    const fs_camera *camera;             /* NULL: the world's camera */
-    const fs_render_settings *render;    /* NULL: the world's settings */
+    const fs_camera *camera;          /* NULL: the world's camera */
+    const fs_render_settings *render; /* NULL: the world's settings */
     fs_gpu_mode mode;
-    uint32_t *steps;                     /* optional, width*height: polytope steps of each pixel */
-    int depth;                           /* whitted tree depth / path bounces; 0: 4 (whitted), 5 (path);
+    uint32_t *steps;         /* optional, width*height: polytope steps of each pixel */
+    int depth;               /* whitted tree depth / path bounces; 0: 4 (whitted), 5 (path);
                                             at most FS_GPU_MAX_DEPTH (7) */
-    int spp;                             /* path: samples per pixel; 0: 256 */
-    int spp_per_dispatch;                /* path: samples per dispatch (progress granularity); 0: auto */
-    uint32_t seed;                       /* path: RNG seed */
-    fs_progress_fn progress;             /* path: called after each dispatch with the fraction done */
+    int spp;                 /* path: samples per pixel; 0: 256 */
+    int spp_per_dispatch;    /* path: samples per dispatch (progress granularity); 0: auto */
+    uint32_t seed;           /* path: RNG seed */
+    fs_progress_fn progress; /* path: called after each dispatch with the fraction done */
     void *progress_user;
-    const uint8_t *resident;             /* optional, one byte per polytope: 0 = not resident (streamed
+    const uint8_t *resident;      /* optional, one byte per polytope: 0 = not resident (streamed
                                             out); a camera or secondary ray entering such a polytope
                                             ends as background (id 0). Shadow rays ignore it. NULL: all */
-    const fs_gpu_sphere *spheres;        /* optional dynamic spheres (at most FS_GPU_MAX_DYN_SPHERES = 256);
+    const fs_gpu_sphere *spheres; /* optional dynamic spheres (at most FS_GPU_MAX_DYN_SPHERES = 256);
                                             id surface of sphere k: 0x600 + k */
     int nspheres;
-    fs_gpu_light_mode light;             /* light mode (0: fast) */
-    uint32_t *prim;                      /* optional, width*height: the world triangle (index into
+    fs_gpu_light_mode light; /* light mode (0: fast) */
+    uint32_t *prim;          /* optional, width*height: the world triangle (index into
                                             fs_world.tris) the primary ray hit, FS_GPU_NO_PRIM (~0) when
                                             it hit no mesh (Phong and Whitted; path: always ~0) */
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {
-    double gpu_ms;               /* the trace dispatch, by timestamp queries (0 if unsupported) */
-    uint64_t rays;               /* primary rays (pixels) */
-    uint64_t steps;              /* polytope steps of all primary rays: one per polytope visited */
-    int dispatches;              /* path tracing: dispatches summed into gpu_ms */
-    int light_passes;            /* dispatches the exact light sum was split over (1: not split) */
-    uint64_t loop_limit_pixels;  /* lavapipe: pixels whose shader invocation still ran into its
+    double gpu_ms;              /* the trace dispatch, by timestamp queries (0 if unsupported) */
+    uint64_t rays;              /* primary rays (pixels) */
+    uint64_t steps;             /* polytope steps of all primary rays: one per polytope visited */
+    int dispatches;             /* path tracing: dispatches summed into gpu_ms */
+    int light_passes;           /* dispatches the exact light sum was split over (1: not split) */
+    uint64_t loop_limit_pixels; /* lavapipe: pixels whose shader invocation still ran into its
                                     65535-iteration loop limit (cut short; a warning is printed) */
 } fs_gpu_stats;
 

@@ -35,7 +35,10 @@ static void bvh__grow(float lo[3], float hi[3], const float plo[3], const float 
 
 static void bvh__empty(float lo[3], float hi[3])
 {
-    for (int i = 0; i < 3; i++) { lo[i] = FLT_MAX; hi[i] = -FLT_MAX; }
+    for (int i = 0; i < 3; i++) {
+        lo[i] = FLT_MAX;
+        hi[i] = -FLT_MAX;
+    }
 }
 
 static int bvh__ceil_log2(uint32_t v)
@@ -82,8 +85,11 @@ static void bvh__nth(bvh__builder *B, int axis, int64_t l, int64_t r, int64_t k)
             while (B->cen[B->idx[i]][axis] < pv) i++;
             while (B->cen[B->idx[j]][axis] > pv) j--;
             if (i <= j) {
-                uint32_t t = B->idx[i]; B->idx[i] = B->idx[j]; B->idx[j] = t;
-                i++; j--;
+                uint32_t t = B->idx[i];
+                B->idx[i] = B->idx[j];
+                B->idx[j] = t;
+                i++;
+                j--;
             }
         }
         if (k <= j) r = j;
@@ -149,7 +155,11 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
                 lc += cnt[k];
                 if (lc == 0 || right_cnt[k + 1] == 0) continue;
                 double c = 1.0 + (bvh__area(llo, lhi) * lc + right_area[k + 1] * right_cnt[k + 1]) / parent_area;
-                if (c < best_cost) { best_cost = c; best_axis = axis; best_bin = k; }
+                if (c < best_cost) {
+                    best_cost = c;
+                    best_axis = axis;
+                    best_bin = k;
+                }
             }
         }
         if (n <= B->max_leaf && !(best_cost < (double)n)) leaf = true;
@@ -164,7 +174,11 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
                 int k = (int)((B->cen[p][best_axis] - clo[best_axis]) * scale);
                 if (k >= BVH__BINS) k = BVH__BINS - 1;
                 if (k <= best_bin) i++;
-                else { j--; B->idx[i] = B->idx[j]; B->idx[j] = p; }
+                else {
+                    j--;
+                    B->idx[i] = B->idx[j];
+                    B->idx[j] = p;
+                }
             }
             mid = i;
         }
@@ -173,7 +187,8 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
             if (n <= B->max_leaf && !force_median) leaf = true;
             else {
                 int axis = 0;
-                for (int a = 1; a < 3; a++) if (chi[a] - clo[a] > chi[axis] - clo[axis]) axis = a;
+                for (int a = 1; a < 3; a++)
+                    if (chi[a] - clo[a] > chi[axis] - clo[axis]) axis = a;
                 mid = begin + n / 2;
                 bvh__nth(B, axis, begin, (int64_t)end - 1, mid);
             }
@@ -220,10 +235,17 @@ fs_status fs_gpu_bvh_build(const float (*lo)[3], const float (*hi)[3], uint32_t 
         ok = bvh__build_node(&B, 0, 0, n, 0);
     }
     free(B.cen);
-    if (!ok) { free(B.idx); fs_gpu_bvh_free(out); return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory (%u primitives)", n); }
+    if (!ok) {
+        free(B.idx);
+        fs_gpu_bvh_free(out);
+        return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory (%u primitives)", n);
+    }
     out->order = B.idx;
     out->nprims = n;
-    if ((uint64_t)out->nnodes >= FS_GPU_BVH_MAX_INDEX) { fs_gpu_bvh_free(out); return fs_error_set(err, FS_ERR_LIMIT, "fs_gpu_bvh: too many nodes"); }
+    if ((uint64_t)out->nnodes >= FS_GPU_BVH_MAX_INDEX) {
+        fs_gpu_bvh_free(out);
+        return fs_error_set(err, FS_ERR_LIMIT, "fs_gpu_bvh: too many nodes");
+    }
     return FS_OK;
 }
 
@@ -250,14 +272,21 @@ double fs_gpu_bvh_sah_cost(const fs_gpu_bvh *b)
 static bool bvh__tri_frame(const fs_tri *t, double F[3][3])
 {
     double e1[3], e2[3], n[3];
-    for (int i = 0; i < 3; i++) { e1[i] = t->v[1][i] - t->v[0][i]; e2[i] = t->v[2][i] - t->v[0][i]; }
+    for (int i = 0; i < 3; i++) {
+        e1[i] = t->v[1][i] - t->v[0][i];
+        e2[i] = t->v[2][i] - t->v[0][i];
+    }
     n[0] = e1[1] * e2[2] - e1[2] * e2[1];
     n[1] = e1[2] * e2[0] - e1[0] * e2[2];
     n[2] = e1[0] * e2[1] - e1[1] * e2[0];
     double len = sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
     if (!(len > 1e-300)) return false;
     double s = 1.0 / sqrt(len);
-    for (int i = 0; i < 3; i++) { F[i][0] = e1[i]; F[i][1] = e2[i]; F[i][2] = n[i] * s; }
+    for (int i = 0; i < 3; i++) {
+        F[i][0] = e1[i];
+        F[i][1] = e2[i];
+        F[i][2] = n[i] * s;
+    }
     return true;
 }
 
@@ -312,11 +341,17 @@ static bool bvh__same_mesh(const fs_world *w, const fs_object *a, const fs_objec
     return true;
 }
 
-typedef struct bvh__nodes { fs_gpu_bvh_node *v; uint32_t n, cap; } bvh__nodes;
+typedef struct bvh__nodes {
+    fs_gpu_bvh_node *v;
+    uint32_t n, cap;
+} bvh__nodes;
 
 static bool bvh__push(bvh__nodes *a, uint32_t count)
 {
-    if (a->n + count <= a->cap) { a->n += count; return true; }
+    if (a->n + count <= a->cap) {
+        a->n += count;
+        return true;
+    }
     uint32_t cap = a->cap ? a->cap : 256;
     while (cap < a->n + count) cap *= 2;
     fs_gpu_bvh_node *v = realloc(a->v, (size_t)cap * sizeof *v);
@@ -360,13 +395,13 @@ fs_status fs_gpu_bvh_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_err
     bvh__nodes A = { 0 };
     uint32_t nobj = (uint32_t)w->nobjects;
     fs_gpu_instance *inst = calloc((size_t)nobj + 1, sizeof *inst);
-    int32_t *canon = malloc(((size_t)nobj + 1) * sizeof *canon);   /* the object whose triangles a mesh uses */
+    int32_t *canon = malloc(((size_t)nobj + 1) * sizeof *canon); /* the object whose triangles a mesh uses */
     int32_t *delta = calloc((size_t)nobj + 1, sizeof *delta);
     uint32_t ntris_stored = 0;
     fs_gpu_tri *tris = malloc(((size_t)w->ntris + 1) * sizeof *tris);
     uint32_t *tri_src = malloc(((size_t)w->ntris + 1) * sizeof *tri_src);
-    float (*lo)[3] = malloc(((size_t)(w->ntris > w->nobjects ? w->ntris : w->nobjects) + 1) * sizeof *lo);
-    float (*hi)[3] = malloc(((size_t)(w->ntris > w->nobjects ? w->ntris : w->nobjects) + 1) * sizeof *hi);
+    float(*lo)[3] = malloc(((size_t)(w->ntris > w->nobjects ? w->ntris : w->nobjects) + 1) * sizeof *lo);
+    float(*hi)[3] = malloc(((size_t)(w->ntris > w->nobjects ? w->ntris : w->nobjects) + 1) * sizeof *hi);
     fs_gpu_bvh_stats stats = { 0 };
     if (!inst || !canon || !delta || !tris || !tri_src || !lo || !hi || !bvh__push(&A, s->npolytopes)) {
         st = fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory");
@@ -411,7 +446,11 @@ fs_status fs_gpu_bvh_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_err
         fs_gpu_bvh b;
         if ((st = fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, (uint32_t)o->tri_count, 4, &b, err)) != FS_OK) goto done;
         uint32_t root = A.n;
-        if (!bvh__push(&A, 1) || !bvh__place(&A, root, &b, NULL, 0)) { fs_gpu_bvh_free(&b); st = fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory"); goto done; }
+        if (!bvh__push(&A, 1) || !bvh__place(&A, root, &b, NULL, 0)) {
+            fs_gpu_bvh_free(&b);
+            st = fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory");
+            goto done;
+        }
         for (uint32_t k = 0; k < b.nprims; k++) {
             tris[ntris_stored + k] = s->tris[o->first_tri + b.order[k]];
             tri_src[ntris_stored + k] = (uint32_t)o->first_tri + b.order[k];
@@ -427,7 +466,7 @@ fs_status fs_gpu_bvh_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_err
     /* Top levels: node p is the root of polytope p's tree over its objects (leaves of one object). */
     for (uint32_t p = 0; p < s->npolytopes; p++) {
         const fs_gpu_polytope *pt = &s->polytopes[p];
-        if (pt->nobjects == 0) continue;   /* the shaders test nobjects first; node p stays zero */
+        if (pt->nobjects == 0) continue; /* the shaders test nobjects first; node p stays zero */
         for (uint32_t k = 0; k < pt->nobjects; k++) {
             const fs_gpu_object *g = &s->objects[pt->first_object + k];
             if (g->kind == FS_GPU_OBJ_SPHERE) {
@@ -437,28 +476,44 @@ fs_status fs_gpu_bvh_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_err
                     hi[k][c] = cc + g->a.w;
                 }
             } else {
-                lo[k][0] = g->a.x; lo[k][1] = g->a.y; lo[k][2] = g->a.z;
-                hi[k][0] = g->b.x; hi[k][1] = g->b.y; hi[k][2] = g->b.z;
+                lo[k][0] = g->a.x;
+                lo[k][1] = g->a.y;
+                lo[k][2] = g->a.z;
+                hi[k][0] = g->b.x;
+                hi[k][1] = g->b.y;
+                hi[k][2] = g->b.z;
             }
         }
         fs_gpu_bvh b;
         if ((st = fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, pt->nobjects, 1, &b, err)) != FS_OK) goto done;
-        if (!bvh__place(&A, p, &b, b.order, pt->first_object)) { fs_gpu_bvh_free(&b); st = fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory"); goto done; }
+        if (!bvh__place(&A, p, &b, b.order, pt->first_object)) {
+            fs_gpu_bvh_free(&b);
+            st = fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory");
+            goto done;
+        }
         if (b.depth > stats.max_depth) stats.max_depth = b.depth;
         fs_gpu_bvh_free(&b);
     }
-    if (A.n >= FS_GPU_BVH_MAX_INDEX) { st = fs_error_set(err, FS_ERR_LIMIT, "fs_gpu_bvh: %u nodes (at most %d)", A.n, FS_GPU_BVH_MAX_INDEX - 1); goto done; }
+    if (A.n >= FS_GPU_BVH_MAX_INDEX) {
+        st = fs_error_set(err, FS_ERR_LIMIT, "fs_gpu_bvh: %u nodes (at most %d)", A.n, FS_GPU_BVH_MAX_INDEX - 1);
+        goto done;
+    }
 
     for (uint32_t i = 0; i < nobj; i++)
         if (s->objects[i].kind == FS_GPU_OBJ_MESH) s->objects[i].first_tri = inst[i].first_tri;
     free(s->tris);
-    s->tris = tris; tris = NULL;
+    s->tris = tris;
+    tris = NULL;
     s->ntris = ntris_stored;
-    s->tri_src = tri_src; tri_src = NULL;
-    s->obj_tri_delta = delta; delta = NULL;
-    s->instances = inst; inst = NULL;
+    s->tri_src = tri_src;
+    tri_src = NULL;
+    s->obj_tri_delta = delta;
+    delta = NULL;
+    s->instances = inst;
+    inst = NULL;
     s->ninstances = nobj;
-    s->bvh_nodes = A.v; A.v = NULL;
+    s->bvh_nodes = A.v;
+    A.v = NULL;
     s->nbvh_nodes = A.n;
     stats.nodes = s->nbvh_nodes;
     stats.tris_world = (uint32_t)w->ntris;
@@ -468,7 +523,14 @@ fs_status fs_gpu_bvh_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_err
     stats.build_ms = bvh__now_ms() - t0;
     s->bvh_stats = stats;
 done:
-    free(A.v); free(inst); free(canon); free(delta); free(tris); free(tri_src); free(lo); free(hi);
+    free(A.v);
+    free(inst);
+    free(canon);
+    free(delta);
+    free(tris);
+    free(tri_src);
+    free(lo);
+    free(hi);
     return st;
 }
 
@@ -599,7 +661,11 @@ static bool bvh__mesh_leaf(void *user, uint32_t first, uint32_t cnt, float *best
     for (uint32_t k = 0; k < cnt; k++) {
         uint32_t ti = q->ins->first_tri + first + k;
         float t = bvh__hit_tri(&q->s->tris[ti], q->o, q->d);
-        if (t < *best) { *best = t; *q->tri = ti; q->found = true; }
+        if (t < *best) {
+            *best = t;
+            *q->tri = ti;
+            q->found = true;
+        }
     }
     return q->any && q->found;
 }
@@ -607,7 +673,10 @@ static bool bvh__mesh_leaf(void *user, uint32_t first, uint32_t cnt, float *best
 /* The ray o + t d into the mesh's own coordinates by the instance's map (the same t along it). */
 static void bvh__into_mesh(const fs_gpu_instance *ins, const float o_in[3], const float d_in[3], float o[3], float d[3])
 {
-    for (int i = 0; i < 3; i++) { o[i] = o_in[i]; d[i] = d_in[i]; }
+    for (int i = 0; i < 3; i++) {
+        o[i] = o_in[i];
+        d[i] = d_in[i];
+    }
     if (ins->identity) return;
     const fs_gpu_vec4 *r[3] = { &ins->row0, &ins->row1, &ins->row2 };
     for (int i = 0; i < 3; i++) {
@@ -655,14 +724,20 @@ static bool bvh__object_leaf(void *user, uint32_t first, uint32_t cnt, float *be
     bvh__object_query *q = user;
     uint32_t ti;
     float t = bvh__hit_object(q->s, first, q->o, q->d, q->inv, *best, q->any, &ti);
-    if (t < *best) { *best = t; *q->obj = first; *q->tri = ti; q->found = true; }
+    if (t < *best) {
+        *best = t;
+        *q->obj = first;
+        *q->tri = ti;
+        q->found = true;
+    }
     return q->any && q->found;
 }
 
 float fs_gpu_bvh_hit_objects(const fs_gpu_host_scene *s, uint32_t poly, const float o[3], const float d[3],
                              float tmax, bool any, uint32_t *obj, uint32_t *tri)
 {
-    *obj = 0; *tri = 0;
+    *obj = 0;
+    *tri = 0;
     if (s->polytopes[poly].nobjects == 0) return INFINITY;
     float inv[3];
     bvh__safe_inverse(d, inv);
@@ -675,7 +750,8 @@ float fs_gpu_bvh_hit_objects(const fs_gpu_host_scene *s, uint32_t poly, const fl
 float fs_gpu_bvh_hit_objects_brute(const fs_gpu_host_scene *s, uint32_t poly, const float o[3], const float d[3],
                                    float tmax, uint32_t *obj, uint32_t *tri)
 {
-    *obj = 0; *tri = 0;
+    *obj = 0;
+    *tri = 0;
     const fs_gpu_polytope *pt = &s->polytopes[poly];
     float inv[3];
     bvh__safe_inverse(d, inv);
@@ -694,10 +770,18 @@ float fs_gpu_bvh_hit_objects_brute(const fs_gpu_host_scene *s, uint32_t poly, co
             bvh__into_mesh(ins, o, d, lo, ld);
             for (uint32_t j = 0; j < ob->ntris; j++) {
                 float tt = bvh__hit_tri(&s->tris[ins->first_tri + j], lo, ld);
-                if (tt < t) { t = tt; ti = ins->first_tri + j; }
+                if (tt < t) {
+                    t = tt;
+                    ti = ins->first_tri + j;
+                }
             }
         }
-        if (t < best) { best = t; *obj = i; *tri = ti; found = true; }
+        if (t < best) {
+            best = t;
+            *obj = i;
+            *tri = ti;
+            found = true;
+        }
     }
     return found ? best : INFINITY;
 }

@@ -20,9 +20,11 @@
 /* A BVH over boxes: nodes[0] is the root, the two children of an internal node are adjacent
  * (left = lo.w, right = left + 1); leaf primitives are order[lo.w .. lo.w + hi.w). */
 typedef struct fs_gpu_bvh {
-    fs_gpu_bvh_node *nodes; uint32_t nnodes, cap;
-    uint32_t *order;        uint32_t nprims;
-    int depth;              /* longest root-to-leaf path (edges) */
+    fs_gpu_bvh_node *nodes;
+    uint32_t nnodes, cap;
+    uint32_t *order;
+    uint32_t nprims;
+    int depth; /* longest root-to-leaf path (edges) */
 } fs_gpu_bvh;
 
 /* Binned SAH (16 bins per axis, traversal cost 1, intersection cost 1 per primitive), leaves of at

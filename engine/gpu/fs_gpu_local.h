@@ -14,16 +14,25 @@
 const char *fs_vk_result_name(VkResult r);
 fs_status fs_vk_error(fs_error *err, VkResult r, const char *call, const char *file, int line);
 /* Use in functions with a `fail:` label and an `fs_error *err` in scope. */
-#define FS_VK_TRY(call) do { VkResult vr_ = (call); \
-        if (vr_ < 0) { fs_vk_error(err, vr_, #call, __FILE__, __LINE__); goto fail; } } while (0)
+#define FS_VK_TRY(call)                                       \
+    do {                                                      \
+        VkResult vr_ = (call);                                \
+        if (vr_ < 0) {                                        \
+            fs_vk_error(err, vr_, #call, __FILE__, __LINE__); \
+            goto fail;                                        \
+        }                                                     \
+    } while (0)
 /* Same for fs_status-returning helpers. */
-#define FS_TRY(expr) do { if ((expr) != FS_OK) goto fail; } while (0)
+#define FS_TRY(expr)                    \
+    do {                                \
+        if ((expr) != FS_OK) goto fail; \
+    } while (0)
 
 /* ---- compute programs: the X-macro list of every pipeline the engine builds at context creation
  * (name, SPIR-V array from the generated header, number of bindings, descriptor type of the SCENE
  * bindings of FS_GPU_TRACE_BINDINGS). Later render modes add entries here. ---- */
-#define FS_GPU_PROGRAM_LIST(X) \
-    X(TRACE, fs_trace_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER) \
+#define FS_GPU_PROGRAM_LIST(X)                                                        \
+    X(TRACE, fs_trace_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER)         \
     X(TRACE_UBO, fs_trace_ubo_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER) \
     X(TRACE_TEXEL, fs_trace_texel_comp, FS_BIND_COUNT, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER)
 #define FS_GPU_PROGRAM_ENUM(name, spirv, nbind, scene_type) FS_PROG_##name,
@@ -31,11 +40,11 @@ enum fs_gpu_program_id { FS_GPU_PROGRAM_LIST(FS_GPU_PROGRAM_ENUM) FS_PROG_COUNT 
 
 #define FS_VK_MAX_BINDINGS 32
 typedef struct fs_vk_program {
-    VkShaderModule module;       /* kept for specialized pipelines */
+    VkShaderModule module; /* kept for specialized pipelines */
     VkDescriptorSetLayout set_layout;
     VkPipelineLayout layout;
     VkPipeline pipeline;
-    uint32_t nbindings;          /* bindings 0..nbindings-1 */
+    uint32_t nbindings; /* bindings 0..nbindings-1 */
     VkDescriptorType types[FS_VK_MAX_BINDINGS];
 } fs_vk_program;
 
@@ -43,13 +52,13 @@ typedef struct fs_vk_buffer {
     VkBuffer buffer;
     VkDeviceMemory memory;
     VkDeviceSize size;
-    void *map;                   /* host pointer when the memory is host visible, else NULL */
-    VkBufferView view;           /* RGBA32UI view for texel-buffer bindings, VK_NULL_HANDLE if none */
+    void *map;         /* host pointer when the memory is host visible, else NULL */
+    VkBufferView view; /* RGBA32UI view for texel-buffer bindings, VK_NULL_HANDLE if none */
 } fs_vk_buffer;
 
 typedef enum fs_vk_mem {
-    FS_MEM_DEVICE,               /* device local; host visible too where the device allows it */
-    FS_MEM_HOST                  /* host visible + coherent (staging, readback) */
+    FS_MEM_DEVICE, /* device local; host visible too where the device allows it */
+    FS_MEM_HOST    /* host visible + coherent (staging, readback) */
 } fs_vk_mem;
 
 struct fs_gpu {
@@ -59,22 +68,26 @@ struct fs_gpu {
     VkDevice device;
     VkQueue queue;
     uint32_t queue_family;
-    VkSurfaceKHR surface;        /* the window's, when made through fs_gpu_desc.make_surface */
+    VkSurfaceKHR surface; /* the window's, when made through fs_gpu_desc.make_surface */
     VkPhysicalDeviceMemoryProperties mem_props;
     VkCommandPool cmd_pool;
     VkCommandBuffer cmd;
     VkFence fence;
-    VkQueryPool timestamps;      /* 2 queries, VK_NULL_HANDLE when unsupported */
-    double timestamp_ns;         /* nanoseconds per tick */
+    VkQueryPool timestamps; /* 2 queries, VK_NULL_HANDLE when unsupported */
+    double timestamp_ns;    /* nanoseconds per tick */
     uint64_t timestamp_mask;
     fs_gpu_device_info info;
     VkPhysicalDeviceLimits limits;
     bool validation;
-    fs_gpu_scene_access scene_access;   /* from the desc or env FS_GPU_SCENE */
+    fs_gpu_scene_access scene_access; /* from the desc or env FS_GPU_SCENE */
     bool generic_shader;
     /* Pipelines of a program specialized to a scene's FS_GPU_FEAT_* bits (constant_id 0), shared
      * by the scenes of this context, destroyed with it. */
-    struct { int program; uint32_t features; VkPipeline pipeline; } specialized[64];
+    struct {
+        int program;
+        uint32_t features;
+        VkPipeline pipeline;
+    } specialized[64];
     int nspecialized;
     fs_vk_program programs[FS_PROG_COUNT];
 };
@@ -120,10 +133,12 @@ typedef struct fs_gpu_host_scene {
      * polytopes, facets, doors, edges, objects, tris, materials, lights, path_ranges (one per
      * polytope), paths, walk_doors, skies (one per polytope, fs_gpu_sky.c), sky_texels, bvh_nodes,
      * instances (one per object). */
-#define FS_GPU_HOST_ARRAY(NAME, index, KIND, T, name) T *name; uint32_t n##name;
+#define FS_GPU_HOST_ARRAY(NAME, index, KIND, T, name) \
+    T *name;                                          \
+    uint32_t n##name;
     FS_GPU_SCENE_ARRAYS(FS_GPU_HOST_ARRAY)
 #undef FS_GPU_HOST_ARRAY
-    uint32_t features;          /* FS_GPU_FEAT_* the scene uses */
+    uint32_t features; /* FS_GPU_FEAT_* the scene uses */
     /* Acceleration structure (fs_gpu_bvh.h): tris above are the stored triangles in bottom-level
      * order; tri_src[j] is the world triangle of stored triangle j (of the mesh's first use), and
      * object i's own triangle is tri_src[j] + obj_tri_delta[i]. */
@@ -154,10 +169,10 @@ typedef struct fs_gpu_trace_job {
     fs_gpu_params params;
     VkPipeline pipeline;
     uint32_t gx, gy;
-    int spp, batch;              /* samples in all, per dispatch (path tracing; else 1, 1) */
+    int spp, batch; /* samples in all, per dispatch (path tracing; else 1, 1) */
     int nspheres;
     fs_gpu_dyn_sphere spheres[FS_GPU_MAX_DYN_SPHERES];
-    uint32_t *resident;          /* one word per polytope, owned */
+    uint32_t *resident; /* one word per polytope, owned */
 } fs_gpu_trace_job;
 /* Also grows the scene's output buffers to width x height (waits for the device when they move). */
 fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *d, int width, int height, fs_gpu_trace_job *job,

@@ -36,40 +36,42 @@ typedef struct present_slot {
     VkCommandBuffer cmd;
     VkFence fence;
     VkSemaphore acquired;
-    present_image out;           /* the output picture (sRGB format, output size) */
-    fs_vk_buffer boxes;          /* overlay box pixels, packed 8-bit */
+    present_image out;  /* the output picture (sRGB format, output size) */
+    fs_vk_buffer boxes; /* overlay box pixels, packed 8-bit */
     fs_vk_buffer overlay;
     fs_vk_bindings bind;
-    VkBufferView src_view;       /* RGBA32F view of the scene's colour buffer for this slot's frame */
-    bool busy;                   /* submitted, timing not read yet */
+    VkBufferView src_view; /* RGBA32F view of the scene's colour buffer for this slot's frame */
+    bool busy;             /* submitted, timing not read yet */
     fs_gpu_present_timing timing;
 } present_slot;
 
-typedef struct present_box { int x, y, w, h; } present_box;
+typedef struct present_box {
+    int x, y, w, h;
+} present_box;
 
 struct fs_gpu_present {
     fs_gpu *g;
-    bool swap;                   /* a swapchain (else offscreen) */
+    bool swap; /* a swapchain (else offscreen) */
     int slots;
-    int next;                    /* the slot of the next frame */
-    int last;                    /* the slot of the last submitted frame, -1 none */
+    int next; /* the slot of the next frame */
+    int last; /* the slot of the last submitted frame, -1 none */
     uint64_t frames;
-    int width, height;           /* output size */
+    int width, height; /* output size */
     int want_w, want_h;
     bool rebuild;
     bool bgra;
-    VkFormat fmt;                /* of the output images (the swapchain's when there is one) */
-    VkFilter filter;             /* of the upscale: linear where the device filters RGBA32F, else nearest */
+    VkFormat fmt;    /* of the output images (the swapchain's when there is one) */
+    VkFilter filter; /* of the upscale: linear where the device filters RGBA32F, else nearest */
     VkSwapchainKHR sc;
     uint32_t nimages;
     VkImage images[PRESENT_MAX_IMAGES];
     VkSemaphore rendered[PRESENT_MAX_IMAGES];
     VkCommandPool pool;
-    VkQueryPool queries;         /* 3 per slot, VK_NULL_HANDLE when unsupported */
+    VkQueryPool queries; /* 3 per slot, VK_NULL_HANDLE when unsupported */
     fs_vk_program prog;
     fs_vk_buffer font;
-    fs_vk_buffer dummy;          /* the source binding without a scene */
-    present_image src;           /* the traced picture as RGBA32F (shared by the slots: queue order) */
+    fs_vk_buffer dummy; /* the source binding without a scene */
+    present_image src;  /* the traced picture as RGBA32F (shared by the slots: queue order) */
     present_slot slot[PRESENT_MAX_SLOTS];
     present_box box[PRESENT_MAX_BOXES];
     int nbox;
@@ -94,9 +96,16 @@ static fs_status present__image(fs_gpu *g, int w, int h, VkFormat fmt, VkImageUs
 {
     memset(im, 0, sizeof *im);
     VkImageCreateInfo ci = {
-        .sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO, .imageType = VK_IMAGE_TYPE_2D, .format = fmt,
-        .extent = { (uint32_t)w, (uint32_t)h, 1 }, .mipLevels = 1, .arrayLayers = 1, .samples = VK_SAMPLE_COUNT_1_BIT,
-        .tiling = VK_IMAGE_TILING_OPTIMAL, .usage = usage, .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
+        .sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO,
+        .imageType = VK_IMAGE_TYPE_2D,
+        .format = fmt,
+        .extent = { (uint32_t)w, (uint32_t)h, 1 },
+        .mipLevels = 1,
+        .arrayLayers = 1,
+        .samples = VK_SAMPLE_COUNT_1_BIT,
+        .tiling = VK_IMAGE_TILING_OPTIMAL,
+        .usage = usage,
+        .sharingMode = VK_SHARING_MODE_EXCLUSIVE,
         .initialLayout = VK_IMAGE_LAYOUT_UNDEFINED,
     };
     FS_VK_TRY(vkCreateImage(g->device, &ci, NULL, &im->image));
@@ -106,8 +115,14 @@ static fs_status present__image(fs_gpu *g, int w, int h, VkFormat fmt, VkImageUs
     for (int pass = 0; pass < 2 && type < 0; pass++)
         for (uint32_t i = 0; i < g->mem_props.memoryTypeCount; i++)
             if ((req.memoryTypeBits & (1u << i)) &&
-                (pass == 1 || (g->mem_props.memoryTypes[i].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT))) { type = (int)i; break; }
-    if (type < 0) { fs_error_set(err, FS_ERR_DEVICE, "no memory type for a %dx%d image", w, h); goto fail; }
+                (pass == 1 || (g->mem_props.memoryTypes[i].propertyFlags & VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT))) {
+                type = (int)i;
+                break;
+            }
+    if (type < 0) {
+        fs_error_set(err, FS_ERR_DEVICE, "no memory type for a %dx%d image", w, h);
+        goto fail;
+    }
     VkMemoryAllocateInfo mai = { .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, .allocationSize = req.size, .memoryTypeIndex = (uint32_t)type };
     FS_VK_TRY(vkAllocateMemory(g->device, &mai, NULL, &im->memory));
     FS_VK_TRY(vkBindImageMemory(g->device, im->image, im->memory, 0));
@@ -123,9 +138,15 @@ static void present__destroy_swapchain(fs_gpu_present *p, bool keep_handle)
 {
     fs_gpu *g = p->g;
     for (uint32_t i = 0; i < p->nimages; i++)
-        if (p->rendered[i]) { vkDestroySemaphore(g->device, p->rendered[i], NULL); p->rendered[i] = VK_NULL_HANDLE; }
+        if (p->rendered[i]) {
+            vkDestroySemaphore(g->device, p->rendered[i], NULL);
+            p->rendered[i] = VK_NULL_HANDLE;
+        }
     p->nimages = 0;
-    if (!keep_handle && p->sc) { vkDestroySwapchainKHR(g->device, p->sc, NULL); p->sc = VK_NULL_HANDLE; }
+    if (!keep_handle && p->sc) {
+        vkDestroySwapchainKHR(g->device, p->sc, NULL);
+        p->sc = VK_NULL_HANDLE;
+    }
 }
 
 /* (Re)creates the swapchain for the surface's current extent. A zero extent (minimised) leaves
@@ -142,14 +163,23 @@ static fs_status present__swapchain(fs_gpu_present *p, fs_error *err)
     VkSurfaceFormatKHR fm[64];
     if (nf > 64) nf = 64;
     FS_VK_TRY(vkGetPhysicalDeviceSurfaceFormatsKHR(g->physical, g->surface, &nf, fm));
-    if (nf == 0) { fs_error_set(err, FS_ERR_DEVICE, "the window surface offers no formats (Xvfb needs depth 24)"); goto fail; }
+    if (nf == 0) {
+        fs_error_set(err, FS_ERR_DEVICE, "the window surface offers no formats (Xvfb needs depth 24)");
+        goto fail;
+    }
     /* sRGB: the blit filters in linear light and its store encodes sRGB, as the PNG writer does */
     int pick = -1;
     for (uint32_t i = 0; i < nf; i++)
-        if (fm[i].format == VK_FORMAT_B8G8R8A8_SRGB && fm[i].colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) { pick = (int)i; break; }
+        if (fm[i].format == VK_FORMAT_B8G8R8A8_SRGB && fm[i].colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) {
+            pick = (int)i;
+            break;
+        }
     if (pick < 0)
         for (uint32_t i = 0; i < nf; i++)
-            if (fm[i].format == VK_FORMAT_R8G8B8A8_SRGB && fm[i].colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) { pick = (int)i; break; }
+            if (fm[i].format == VK_FORMAT_R8G8B8A8_SRGB && fm[i].colorSpace == VK_COLOR_SPACE_SRGB_NONLINEAR_KHR) {
+                pick = (int)i;
+                break;
+            }
     if (pick < 0) {
         fs_error_set(err, FS_ERR_DEVICE, "the window surface offers neither B8G8R8A8_SRGB nor R8G8B8A8_SRGB (%u formats)", nf);
         goto fail;
@@ -157,7 +187,10 @@ static fs_status present__swapchain(fs_gpu_present *p, fs_error *err)
     p->fmt = fm[pick].format;
     p->bgra = p->fmt == VK_FORMAT_B8G8R8A8_SRGB;
     VkExtent2D ext = caps.currentExtent;
-    if (ext.width == 0xFFFFFFFFu) { ext.width = (uint32_t)p->want_w; ext.height = (uint32_t)p->want_h; }
+    if (ext.width == 0xFFFFFFFFu) {
+        ext.width = (uint32_t)p->want_w;
+        ext.height = (uint32_t)p->want_h;
+    }
     if (ext.width < caps.minImageExtent.width) ext.width = caps.minImageExtent.width;
     if (ext.height < caps.minImageExtent.height) ext.height = caps.minImageExtent.height;
     if (ext.width > caps.maxImageExtent.width) ext.width = caps.maxImageExtent.width;
@@ -180,25 +213,43 @@ static fs_status present__swapchain(fs_gpu_present *p, fs_error *err)
     /* no vsync wait: the trace is the bottleneck on a CPU device, and a blocked acquire would stall
      * the host's work on the next frame */
     VkPresentModeKHR mode = VK_PRESENT_MODE_FIFO_KHR;
-    for (uint32_t i = 0; i < npm; i++) if (pm[i] == VK_PRESENT_MODE_IMMEDIATE_KHR) mode = pm[i];
-    for (uint32_t i = 0; i < npm; i++) if (pm[i] == VK_PRESENT_MODE_MAILBOX_KHR) mode = pm[i];
+    for (uint32_t i = 0; i < npm; i++)
+        if (pm[i] == VK_PRESENT_MODE_IMMEDIATE_KHR) mode = pm[i];
+    for (uint32_t i = 0; i < npm; i++)
+        if (pm[i] == VK_PRESENT_MODE_MAILBOX_KHR) mode = pm[i];
     VkCompositeAlphaFlagBitsKHR alpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
     if (!(caps.supportedCompositeAlpha & alpha))
-        for (uint32_t b = 1; b; b <<= 1) if (caps.supportedCompositeAlpha & b) { alpha = (VkCompositeAlphaFlagBitsKHR)b; break; }
+        for (uint32_t b = 1; b; b <<= 1)
+            if (caps.supportedCompositeAlpha & b) {
+                alpha = (VkCompositeAlphaFlagBitsKHR)b;
+                break;
+            }
     uint32_t count = caps.minImageCount + 1;
     if (caps.maxImageCount && count > caps.maxImageCount) count = caps.maxImageCount;
     VkSwapchainCreateInfoKHR ci = {
-        .sType = VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR, .surface = g->surface, .minImageCount = count,
-        .imageFormat = p->fmt, .imageColorSpace = fm[pick].colorSpace, .imageExtent = ext, .imageArrayLayers = 1,
-        .imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT, .imageSharingMode = VK_SHARING_MODE_EXCLUSIVE,
-        .preTransform = caps.currentTransform, .compositeAlpha = alpha, .presentMode = mode, .clipped = VK_TRUE,
+        .sType = VK_STRUCTURE_TYPE_SWAPCHAIN_CREATE_INFO_KHR,
+        .surface = g->surface,
+        .minImageCount = count,
+        .imageFormat = p->fmt,
+        .imageColorSpace = fm[pick].colorSpace,
+        .imageExtent = ext,
+        .imageArrayLayers = 1,
+        .imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+        .imageSharingMode = VK_SHARING_MODE_EXCLUSIVE,
+        .preTransform = caps.currentTransform,
+        .compositeAlpha = alpha,
+        .presentMode = mode,
+        .clipped = VK_TRUE,
         .oldSwapchain = old,
     };
     VkSwapchainKHR sc = VK_NULL_HANDLE;
     VkResult r = vkCreateSwapchainKHR(g->device, &ci, NULL, &sc);
     if (old) vkDestroySwapchainKHR(g->device, old, NULL);
     p->sc = VK_NULL_HANDLE;
-    if (r < 0) { fs_vk_error(err, r, "vkCreateSwapchainKHR", __FILE__, __LINE__); goto fail; }
+    if (r < 0) {
+        fs_vk_error(err, r, "vkCreateSwapchainKHR", __FILE__, __LINE__);
+        goto fail;
+    }
     p->sc = sc;
     uint32_t n = 0;
     FS_VK_TRY(vkGetSwapchainImagesKHR(g->device, p->sc, &n, NULL));
@@ -231,7 +282,7 @@ static fs_status present__outputs(fs_gpu_present *p, int rw, int rh, fs_error *e
     }
     if (!p->src.image || p->src.width < rw || p->src.height < rh) {
         int sw = rw > w ? rw : w, sh = rh > h ? rh : h;
-        if (p->src.image) vkDeviceWaitIdle(p->g->device);   /* frames in flight read it */
+        if (p->src.image) vkDeviceWaitIdle(p->g->device); /* frames in flight read it */
         present__image_destroy(p->g, &p->src);
         FS_TRY(present__image(p->g, sw, sh, VK_FORMAT_R32G32B32A32_SFLOAT, VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                               &p->src, err));
@@ -284,7 +335,7 @@ void fs_gpu_present_destroy(fs_gpu_present *p)
     present__destroy_swapchain(p, false);
     present__image_destroy(g, &p->src);
     if (p->queries) vkDestroyQueryPool(g->device, p->queries, NULL);
-    if (p->pool) vkDestroyCommandPool(g->device, p->pool, NULL);   /* frees the command buffers */
+    if (p->pool) vkDestroyCommandPool(g->device, p->pool, NULL); /* frees the command buffers */
     fs_vk_program_destroy(g, &p->prog);
     fs_vk_buffer_destroy(g, &p->font);
     fs_vk_buffer_destroy(g, &p->dummy);
@@ -319,9 +370,9 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
     p->filter = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
 
     static const VkDescriptorType types[4] = { VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                                VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER };
+                                               VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER };
     FS_TRY(fs_vk_program_create(g, fs_present_comp, sizeof fs_present_comp, 4, types, &p->prog, err));
-    {   /* the font: per glyph rows 0-3 in one word, 4-6 in the next (present.comp) */
+    { /* the font: per glyph rows 0-3 in one word, 4-6 in the next (present.comp) */
         uint32_t words[256] = { 0 };
         if (desc->font)
             for (int c = 0; c < 128; c++)
@@ -331,18 +382,20 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
     }
     FS_TRY(fs_vk_buffer_create(g, 16, 0, FS_MEM_DEVICE, &p->dummy, err));
     {
-        VkBufferViewCreateInfo vci = { .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = p->dummy.buffer,
-                                       .format = VK_FORMAT_R32G32B32A32_SFLOAT, .range = VK_WHOLE_SIZE };
+        VkBufferViewCreateInfo vci = { .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = p->dummy.buffer, .format = VK_FORMAT_R32G32B32A32_SFLOAT, .range = VK_WHOLE_SIZE };
         FS_VK_TRY(vkCreateBufferView(g->device, &vci, NULL, &p->dummy.view));
     }
     VkCommandPoolCreateInfo pci = {
-        .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO, .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
+        .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
+        .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
         .queueFamilyIndex = g->queue_family,
     };
     FS_VK_TRY(vkCreateCommandPool(g->device, &pci, NULL, &p->pool));
     if (g->timestamps) {
         VkQueryPoolCreateInfo qpi = {
-            .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP, .queryCount = (uint32_t)(3 * p->slots),
+            .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
+            .queryType = VK_QUERY_TYPE_TIMESTAMP,
+            .queryCount = (uint32_t)(3 * p->slots),
         };
         FS_VK_TRY(vkCreateQueryPool(g->device, &qpi, NULL, &p->queries));
     }
@@ -356,8 +409,10 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
     for (int i = 0; i < p->slots; i++) {
         present_slot *s = &p->slot[i];
         VkCommandBufferAllocateInfo cai = {
-            .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = p->pool,
-            .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 1,
+            .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO,
+            .commandPool = p->pool,
+            .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
+            .commandBufferCount = 1,
         };
         FS_VK_TRY(vkAllocateCommandBuffers(g->device, &cai, &s->cmd));
         VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO, .flags = VK_FENCE_CREATE_SIGNALED_BIT };
@@ -425,14 +480,21 @@ static uint32_t present__overlay(fs_gpu_present *p, const fs_gpu_frame_desc *f, 
     if (nt < 0 || !f->texts) nt = 0;
     p->nbox = 0;
     memset(ov, 0, PRESENT_HDR * 4);
-    ov[0] = (uint32_t)rw; ov[1] = (uint32_t)rh; ov[2] = (uint32_t)p->width; ov[3] = (uint32_t)p->height;
+    ov[0] = (uint32_t)rw;
+    ov[1] = (uint32_t)rh;
+    ov[2] = (uint32_t)p->width;
+    ov[3] = (uint32_t)p->height;
     ov[4] = (p->bgra ? 1u : 0u) | (traced ? 2u : 0u);
-    ov[5] = (uint32_t)nr; ov[6] = (uint32_t)nt;
+    ov[5] = (uint32_t)nr;
+    ov[6] = (uint32_t)nt;
     for (int k = 0; k < 3; k++) present__float(&ov[8 + k], f->background[k]);
     uint32_t w = PRESENT_HDR + 8 * PRESENT_MAX_BOXES;
     for (int i = 0; i < nr; i++, w += 8) {
         const fs_gpu_overlay_rect *r = &f->rects[i];
-        ov[w] = (uint32_t)r->x0; ov[w + 1] = (uint32_t)r->y0; ov[w + 2] = (uint32_t)r->x1; ov[w + 3] = (uint32_t)r->y1;
+        ov[w] = (uint32_t)r->x0;
+        ov[w + 1] = (uint32_t)r->y0;
+        ov[w + 2] = (uint32_t)r->x1;
+        ov[w + 3] = (uint32_t)r->y1;
         for (int k = 0; k < 3; k++) present__float(&ov[w + 4 + k], r->rgb[k]);
         present__float(&ov[w + 7], r->alpha);
         present_box b = { r->x0, r->y0, r->x1 - r->x0, r->y1 - r->y0 };
@@ -441,11 +503,15 @@ static uint32_t present__overlay(fs_gpu_present *p, const fs_gpu_frame_desc *f, 
     uint32_t chars = w + 8 * (uint32_t)nt, c = chars;
     for (int i = 0; i < nt; i++, w += 8) {
         const fs_gpu_overlay_text *t = &f->texts[i];
-        int sc = t->scale < 1 ? 1 : t->scale > 255 ? 255 : t->scale;
+        int sc = t->scale < 1 ? 1 : t->scale > 255 ? 255
+                                                   : t->scale;
         uint32_t first = c, n = 0;
         for (const char *s = t->text ? t->text : ""; *s && c < chars + PRESENT_MAX_CHARS; s++, n++) ov[c++] = (uint32_t)(unsigned char)*s & 127u;
-        ov[w] = (uint32_t)t->x; ov[w + 1] = (uint32_t)t->y; ov[w + 2] = (uint32_t)sc | (t->shadow ? 0x100u : 0u);
-        ov[w + 3] = first; ov[w + 4] = n;
+        ov[w] = (uint32_t)t->x;
+        ov[w + 1] = (uint32_t)t->y;
+        ov[w + 2] = (uint32_t)sc | (t->shadow ? 0x100u : 0u);
+        ov[w + 3] = first;
+        ov[w + 4] = n;
         for (int k = 0; k < 3; k++) present__float(&ov[w + 5 + k], t->rgb[k]);
         present_box b = { t->x, t->y, (int)n * 6 * sc + (t->shadow ? sc : 0), 7 * sc + (t->shadow ? sc : 0) };
         if (n > 0 && present__clip(&b, p->width, p->height)) p->box[p->nbox++] = b;
@@ -467,7 +533,10 @@ static uint32_t present__overlay(fs_gpu_present *p, const fs_gpu_frame_desc *f, 
     uint32_t total = 0;
     for (int i = 0; i < p->nbox; i++) {
         uint32_t *bw = &ov[PRESENT_HDR + 8 * i];
-        bw[0] = (uint32_t)p->box[i].x; bw[1] = (uint32_t)p->box[i].y; bw[2] = (uint32_t)p->box[i].w; bw[3] = (uint32_t)p->box[i].h;
+        bw[0] = (uint32_t)p->box[i].x;
+        bw[1] = (uint32_t)p->box[i].y;
+        bw[2] = (uint32_t)p->box[i].w;
+        bw[3] = (uint32_t)p->box[i].h;
         bw[4] = total;
         total += (uint32_t)(p->box[i].w * p->box[i].h);
     }
@@ -481,9 +550,15 @@ static void present__barrier(VkCommandBuffer cb, VkImage im, VkImageLayout from,
                              VkAccessFlags dst_access, VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage)
 {
     VkImageMemoryBarrier b = {
-        .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER, .srcAccessMask = src_access, .dstAccessMask = dst_access,
-        .oldLayout = from, .newLayout = to, .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED, .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
-        .image = im, .subresourceRange = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1 },
+        .sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER,
+        .srcAccessMask = src_access,
+        .dstAccessMask = dst_access,
+        .oldLayout = from,
+        .newLayout = to,
+        .srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+        .dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED,
+        .image = im,
+        .subresourceRange = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1 },
     };
     vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
 }
@@ -509,24 +584,33 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         p->rebuild = false;
         FS_VK_TRY(vkDeviceWaitIdle(g->device));
         if (p->swap) FS_TRY(present__swapchain(p, err));
-        else if (p->want_w > 0 && p->want_h > 0) { p->width = p->want_w; p->height = p->want_h; }
+        else if (p->want_w > 0 && p->want_h > 0) {
+            p->width = p->want_w;
+            p->height = p->want_h;
+        }
     }
-    if (p->width <= 0 || p->height <= 0 || (p->swap && !p->sc)) return FS_OK;   /* minimised */
+    if (p->width <= 0 || p->height <= 0 || (p->swap && !p->sc)) return FS_OK; /* minimised */
     FS_TRY(present__outputs(p, rw, rh, err));
     if (traced) {
         job = malloc(sizeof *job);
-        if (!job) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
+        if (!job) {
+            fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+            goto fail;
+        }
         /* may wait for the device and move the scene's outputs: before this slot's set points at them */
         if (fs_gpu_trace_prepare(f->scene, f->render, rw, rh, job, err) != FS_OK) goto fail;
     }
     uint32_t box_px = 0, nov = present__overlay(p, f, rw, rh, traced, &box_px);
     if ((VkDeviceSize)box_px * 4 > s->boxes.size) {
-        fs_vk_buffer_destroy(g, &s->boxes);   /* this slot's last frame has finished */
+        fs_vk_buffer_destroy(g, &s->boxes); /* this slot's last frame has finished */
         FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)box_px * 4 * 2, 0, FS_MEM_DEVICE, &s->boxes, err));
     }
     VkDeviceSize src_bytes = 16;
     VkBuffer src = traced ? fs_gpu_scene_color_buffer(f->scene, &src_bytes) : p->dummy.buffer;
-    if (s->src_view) { vkDestroyBufferView(g->device, s->src_view, NULL); s->src_view = VK_NULL_HANDLE; }   /* its frame is done */
+    if (s->src_view) {
+        vkDestroyBufferView(g->device, s->src_view, NULL);
+        s->src_view = VK_NULL_HANDLE;
+    } /* its frame is done */
     if (traced) {
         VkDeviceSize used = (VkDeviceSize)rw * (VkDeviceSize)rh * 16;
         if (used / 16 > g->limits.maxTexelBufferElements) {
@@ -534,33 +618,35 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
                          g->limits.maxTexelBufferElements);
             goto fail;
         }
-        VkBufferViewCreateInfo vci = { .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = src,
-                                       .format = VK_FORMAT_R32G32B32A32_SFLOAT, .range = used };
+        VkBufferViewCreateInfo vci = { .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = src, .format = VK_FORMAT_R32G32B32A32_SFLOAT, .range = used };
         FS_VK_TRY(vkCreateBufferView(g->device, &vci, NULL, &s->src_view));
     }
     VkBufferView view = traced ? s->src_view : p->dummy.view;
     VkDescriptorBufferInfo dst_info = { .buffer = s->boxes.buffer, .range = VK_WHOLE_SIZE };
     VkWriteDescriptorSet writes[2] = {
-        { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 0, .descriptorCount = 1,
-          .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, .pTexelBufferView = &view },
-        { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 1, .descriptorCount = 1,
-          .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &dst_info },
+        { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 0, .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, .pTexelBufferView = &view },
+        { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 1, .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &dst_info },
     };
     vkUpdateDescriptorSets(g->device, 2, writes, 0, NULL);
 
     uint32_t image = 0;
-    s->timing = (fs_gpu_present_timing){ .frame = p->frames, .render_width = traced ? rw : 0, .render_height = traced ? rh : 0,
-                                         .out_width = p->width, .out_height = p->height };
+    s->timing = (fs_gpu_present_timing){ .frame = p->frames, .render_width = traced ? rw : 0, .render_height = traced ? rh : 0, .out_width = p->width, .out_height = p->height };
     if (p->swap) {
         double t0 = present__now_ms();
         VkResult r = vkAcquireNextImageKHR(g->device, p->sc, UINT64_MAX, s->acquired, VK_NULL_HANDLE, &image);
         if (r == VK_ERROR_OUT_OF_DATE_KHR) {
             /* the window changed under us: rebuild at the next frame, skip this one */
             p->rebuild = true;
-            if (job) { fs_gpu_trace_job_free(job); free(job); }
+            if (job) {
+                fs_gpu_trace_job_free(job);
+                free(job);
+            }
             return FS_OK;
         }
-        if (r < 0) { fs_vk_error(err, r, "vkAcquireNextImageKHR", __FILE__, __LINE__); goto fail; }
+        if (r < 0) {
+            fs_vk_error(err, r, "vkAcquireNextImageKHR", __FILE__, __LINE__);
+            goto fail;
+        }
         if (r == VK_SUBOPTIMAL_KHR) p->rebuild = true;
         s->timing.acquire_ms = present__now_ms() - t0;
     }
@@ -583,7 +669,8 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     /* the trace's colour -> the copy into the RGBA32F image and the overlay pass; the overlay words
      * go in through the command buffer */
     VkMemoryBarrier mb = {
-        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT,
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+        .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT | VK_ACCESS_SHADER_READ_BIT,
         .dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
     };
     vkCmdPipelineBarrier(cb, COMP, COMP | XFER, 0, 1, &mb, 0, NULL, 0, NULL);
@@ -592,14 +679,18 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     if (traced) {
         present__barrier(cb, p->src.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, XFER, XFER);
         VkBufferImageCopy cp = {
-            .bufferRowLength = (uint32_t)rw, .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { (uint32_t)rw, (uint32_t)rh, 1 },
+            .bufferRowLength = (uint32_t)rw,
+            .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+            .imageExtent = { (uint32_t)rw, (uint32_t)rh, 1 },
         };
         vkCmdCopyBufferToImage(cb, src, p->src.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &cp);
         present__barrier(cb, p->src.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT,
                          VK_ACCESS_TRANSFER_READ_BIT, XFER, XFER);
         VkImageBlit blit = {
-            .srcSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .srcOffsets = { { 0, 0, 0 }, { rw, rh, 1 } },
-            .dstSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .dstOffsets = { { 0, 0, 0 }, { p->width, p->height, 1 } },
+            .srcSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+            .srcOffsets = { { 0, 0, 0 }, { rw, rh, 1 } },
+            .dstSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+            .dstOffsets = { { 0, 0, 0 }, { p->width, p->height, 1 } },
         };
         vkCmdBlitImage(cb, p->src.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, p->filter);
     } else {
@@ -613,7 +704,8 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
             vkCmdUpdateBuffer(cb, s->overlay.buffer, (VkDeviceSize)off * 4, (VkDeviceSize)n * 4, &p->ov[off]);
         }
         VkMemoryBarrier ob = {
-            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+            .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
             .dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_UNIFORM_READ_BIT,
         };
         vkCmdPipelineBarrier(cb, XFER, COMP, 0, 1, &ob, 0, NULL, 0, NULL);
@@ -621,19 +713,25 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         vkCmdBindDescriptorSets(cb, VK_PIPELINE_BIND_POINT_COMPUTE, p->prog.layout, 0, 1, &s->bind.set, 0, NULL);
         vkCmdDispatch(cb, (box_px + 63) / 64, 1, 1);
         VkMemoryBarrier bb = {
-            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT,
+            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+            .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+            .dstAccessMask = VK_ACCESS_TRANSFER_READ_BIT,
         };
         vkCmdPipelineBarrier(cb, COMP, XFER, 0, 1, &bb, 0, NULL, 0, NULL);
         /* the boxes over the blitted picture (write after write on the output image: ordered) */
         VkMemoryBarrier ww = {
-            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+            .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+            .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+            .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
         };
         vkCmdPipelineBarrier(cb, XFER, XFER, 0, 1, &ww, 0, NULL, 0, NULL);
         VkBufferImageCopy regions[PRESENT_MAX_BOXES];
         for (int i = 0; i < p->nbox; i++)
             regions[i] = (VkBufferImageCopy){
-                .bufferOffset = (VkDeviceSize)p->ov[PRESENT_HDR + 8 * i + 4] * 4, .bufferRowLength = (uint32_t)p->box[i].w,
-                .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageOffset = { p->box[i].x, p->box[i].y, 0 },
+                .bufferOffset = (VkDeviceSize)p->ov[PRESENT_HDR + 8 * i + 4] * 4,
+                .bufferRowLength = (uint32_t)p->box[i].w,
+                .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+                .imageOffset = { p->box[i].x, p->box[i].y, 0 },
                 .imageExtent = { (uint32_t)p->box[i].w, (uint32_t)p->box[i].h, 1 },
             };
         vkCmdCopyBufferToImage(cb, s->boxes.buffer, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, (uint32_t)p->nbox, regions);
@@ -644,7 +742,8 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         VkImage sw = p->images[image];
         present__barrier(cb, sw, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, XFER, XFER);
         VkImageCopy ic = {
-            .srcSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .dstSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+            .srcSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
+            .dstSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
             .extent = { (uint32_t)p->width, (uint32_t)p->height, 1 },
         };
         vkCmdCopyImage(cb, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, sw, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &ic);
@@ -655,9 +754,14 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     FS_VK_TRY(vkEndCommandBuffer(cb));
     VkPipelineStageFlags wait_stage = XFER;
     VkSubmitInfo sub = {
-        .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &cb,
-        .waitSemaphoreCount = p->swap ? 1 : 0, .pWaitSemaphores = &s->acquired, .pWaitDstStageMask = &wait_stage,
-        .signalSemaphoreCount = p->swap ? 1 : 0, .pSignalSemaphores = &p->rendered[image],
+        .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO,
+        .commandBufferCount = 1,
+        .pCommandBuffers = &cb,
+        .waitSemaphoreCount = p->swap ? 1 : 0,
+        .pWaitSemaphores = &s->acquired,
+        .pWaitDstStageMask = &wait_stage,
+        .signalSemaphoreCount = p->swap ? 1 : 0,
+        .pSignalSemaphores = &p->rendered[image],
     };
     FS_VK_TRY(vkQueueSubmit(g->queue, 1, &sub, s->fence));
     s->busy = true;
@@ -667,18 +771,31 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     if (p->swap) {
         double t0 = present__now_ms();
         VkPresentInfoKHR pi = {
-            .sType = VK_STRUCTURE_TYPE_PRESENT_INFO_KHR, .waitSemaphoreCount = 1, .pWaitSemaphores = &p->rendered[image],
-            .swapchainCount = 1, .pSwapchains = &p->sc, .pImageIndices = &image,
+            .sType = VK_STRUCTURE_TYPE_PRESENT_INFO_KHR,
+            .waitSemaphoreCount = 1,
+            .pWaitSemaphores = &p->rendered[image],
+            .swapchainCount = 1,
+            .pSwapchains = &p->sc,
+            .pImageIndices = &image,
         };
         VkResult r = vkQueuePresentKHR(g->queue, &pi);
         s->timing.present_ms = present__now_ms() - t0;
         if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) p->rebuild = true;
-        else if (r < 0) { fs_vk_error(err, r, "vkQueuePresentKHR", __FILE__, __LINE__); goto fail; }
+        else if (r < 0) {
+            fs_vk_error(err, r, "vkQueuePresentKHR", __FILE__, __LINE__);
+            goto fail;
+        }
     }
-    if (job) { fs_gpu_trace_job_free(job); free(job); }
+    if (job) {
+        fs_gpu_trace_job_free(job);
+        free(job);
+    }
     return FS_OK;
 fail:
-    if (job) { fs_gpu_trace_job_free(job); free(job); }
+    if (job) {
+        fs_gpu_trace_job_free(job);
+        free(job);
+    }
     return err->status;
 }
 
@@ -717,8 +834,7 @@ fs_status fs_gpu_present_read(fs_gpu_present *p, uint8_t **rgb, int *width, int 
         if ((st = fs_vk_cmd_begin(g, err)) == FS_OK) {
             VkBufferImageCopy cp = { .imageSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 }, .imageExtent = { (uint32_t)w, (uint32_t)h, 1 } };
             vkCmdCopyImageToBuffer(g->cmd, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, staging.buffer, 1, &cp);
-            VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
-                                   .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
+            VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
             vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
             st = fs_vk_cmd_submit_wait(g, err);
         }
@@ -733,7 +849,10 @@ fs_status fs_gpu_present_read(fs_gpu_present *p, uint8_t **rgb, int *width, int 
             }
         }
         fs_vk_buffer_destroy(g, &staging);
-        if (st != FS_OK) { free(out); return st; }
+        if (st != FS_OK) {
+            free(out);
+            return st;
+        }
         *rgb = out;
         *width = w;
         *height = h;

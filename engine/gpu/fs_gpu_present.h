@@ -19,48 +19,48 @@
 typedef struct fs_gpu_present fs_gpu_present;
 
 typedef struct fs_gpu_present_desc {
-    int width, height;               /* offscreen size, or the window's framebuffer size */
-    bool offscreen;                  /* never a swapchain, even when the context has a surface */
-    const unsigned char (*font)[7];  /* 128 glyphs (ASCII): 7 rows of 5 bits, bit 4 leftmost; NULL: no text */
-    int frames_in_flight;            /* 0: 2; at most 4 */
+    int width, height;              /* offscreen size, or the window's framebuffer size */
+    bool offscreen;                 /* never a swapchain, even when the context has a surface */
+    const unsigned char (*font)[7]; /* 128 glyphs (ASCII): 7 rows of 5 bits, bit 4 leftmost; NULL: no text */
+    int frames_in_flight;           /* 0: 2; at most 4 */
 } fs_gpu_present_desc;
 
 typedef struct fs_gpu_overlay_rect {
-    int x0, y0, x1, y1;              /* output pixels, x1/y1 exclusive */
-    float rgb[3], alpha;             /* linear RGB, blended over the picture */
+    int x0, y0, x1, y1;  /* output pixels, x1/y1 exclusive */
+    float rgb[3], alpha; /* linear RGB, blended over the picture */
 } fs_gpu_overlay_rect;
 
 typedef struct fs_gpu_overlay_text {
-    int x, y, scale;                 /* top-left, output pixels; glyph cells are 6x7 * scale (1..255) */
-    bool shadow;                     /* a black copy one scale step down and right */
+    int x, y, scale; /* top-left, output pixels; glyph cells are 6x7 * scale (1..255) */
+    bool shadow;     /* a black copy one scale step down and right */
     float rgb[3];
     const char *text;
 } fs_gpu_overlay_text;
 
 typedef struct fs_gpu_frame_desc {
-    fs_gpu_scene *scene;                 /* NULL: no trace (loading screen), the background colour */
-    const fs_gpu_render_desc *render;    /* camera, mode, spheres, residency; its steps/progress are not used */
-    int render_width, render_height;     /* the traced size, scaled to the output size */
-    float background[3];                 /* linear RGB, without a scene */
+    fs_gpu_scene *scene;              /* NULL: no trace (loading screen), the background colour */
+    const fs_gpu_render_desc *render; /* camera, mode, spheres, residency; its steps/progress are not used */
+    int render_width, render_height;  /* the traced size, scaled to the output size */
+    float background[3];              /* linear RGB, without a scene */
     const fs_gpu_overlay_rect *rects;
-    int nrects;                          /* at most 64 */
+    int nrects; /* at most 64 */
     const fs_gpu_overlay_text *texts;
-    int ntexts;                          /* at most 64, 4096 characters in all */
+    int ntexts; /* at most 64, 4096 characters in all */
 } fs_gpu_frame_desc;
 
 /* Where the time of one finished frame went. */
 typedef struct fs_gpu_present_timing {
     bool valid;
-    uint64_t frame;                  /* its number (0-based count of fs_gpu_present_frame calls) */
+    uint64_t frame; /* its number (0-based count of fs_gpu_present_frame calls) */
     int render_width, render_height, out_width, out_height;
-    double trace_ms;                 /* device: the trace pass (timestamp queries; 0 if unsupported) */
-    double scale_ms;                 /* device: scaling + overlay pass + copy into the swapchain image */
-    double wait_ms;                  /* host: waiting for the frame slot (the device behind the host) */
-    double acquire_ms, present_ms;   /* host: in vkAcquireNextImageKHR, vkQueuePresentKHR */
+    double trace_ms;               /* device: the trace pass (timestamp queries; 0 if unsupported) */
+    double scale_ms;               /* device: scaling + overlay pass + copy into the swapchain image */
+    double wait_ms;                /* host: waiting for the frame slot (the device behind the host) */
+    double acquire_ms, present_ms; /* host: in vkAcquireNextImageKHR, vkQueuePresentKHR */
 } fs_gpu_present_timing;
 
 fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_gpu_present **out, fs_error *err);
-void fs_gpu_present_destroy(fs_gpu_present *p);   /* waits for the frames in flight; NULL is fine */
+void fs_gpu_present_destroy(fs_gpu_present *p); /* waits for the frames in flight; NULL is fine */
 bool fs_gpu_present_has_swapchain(const fs_gpu_present *p);
 /* The output size now (the swapchain's extent, or the offscreen size). */
 void fs_gpu_present_size(const fs_gpu_present *p, int *width, int *height);

@@ -52,7 +52,8 @@ static int patch_edges(int m, const fs_door *d, const double n[3], fs_gpu_edge *
         return k;
     }
     double c[3] = { 0, 0, 0 };
-    for (int i = 0; i < d->npatch; i++) for (int j = 0; j < 3; j++) c[j] += d->patch[i][j] / d->npatch;
+    for (int i = 0; i < d->npatch; i++)
+        for (int j = 0; j < 3; j++) c[j] += d->patch[i][j] / d->npatch;
     for (int i = 0; i < d->npatch; i++) {
         const double *a = d->patch[i], *b = d->patch[(i + 1) % d->npatch];
         double e[3], en[3], ca[3];
@@ -62,7 +63,8 @@ static int patch_edges(int m, const fs_door *d, const double n[3], fs_gpu_edge *
         if (len < 1e-12) continue;
         for (int j = 0; j < 3; j++) en[j] /= len;
         fs_v3_sub(c, a, ca);
-        if (fs_v3_dot(en, ca) > 0) for (int j = 0; j < 3; j++) en[j] = -en[j];
+        if (fs_v3_dot(en, ca) > 0)
+            for (int j = 0; j < 3; j++) en[j] = -en[j];
         out[k++].plane = v4(en[0], en[1], en[2], fs_v3_dot(en, a));
     }
     return k;
@@ -90,7 +92,8 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
 #define FS_FREE(NAME, index, KIND, T, name) free(s->name);
     FS_GPU_SCENE_ARRAYS(FS_FREE)
 #undef FS_FREE
-    free(s->tri_src); free(s->obj_tri_delta);
+    free(s->tri_src);
+    free(s->obj_tri_delta);
     memset(s, 0, sizeof *s);
 }
 
@@ -117,19 +120,19 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
     s->path_ranges = calloc((size_t)s->npath_ranges + 1, sizeof *s->path_ranges);
     s->paths = calloc((size_t)s->npaths + 1, sizeof *s->paths);
     s->walk_doors = calloc((size_t)s->nwalk_doors + 1, sizeof *s->walk_doors);
-    if (!s->path_ranges || !s->paths || !s->walk_doors) { fs_light_paths_destroy(lp); return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (paths)"); }
+    if (!s->path_ranges || !s->paths || !s->walk_doors) {
+        fs_light_paths_destroy(lp);
+        return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (paths)");
+    }
     for (int i = 0; i < w->npolytopes; i++)
         s->path_ranges[i] = (fs_gpu_path_range){ .first = (uint32_t)lp->poly_first[i], .count = (uint32_t)lp->poly_count[i] };
     for (int i = 0; i < lp->npaths; i++) {
         const fs_light_path *q = &lp->paths[i];
-        s->paths[i] = (fs_gpu_path){ .light_pos = v4a(q->light_pos, q->reach), .polytope = (uint32_t)q->polytope,
-                                     .light = (uint32_t)q->light, .first_door = (uint32_t)q->first_door,
-                                     .door_count = (uint32_t)q->door_count };
+        s->paths[i] = (fs_gpu_path){ .light_pos = v4a(q->light_pos, q->reach), .polytope = (uint32_t)q->polytope, .light = (uint32_t)q->light, .first_door = (uint32_t)q->first_door, .door_count = (uint32_t)q->door_count };
         /* the shadow ray walks back: it leaves the path's polytope through twin(d_k) first */
         for (int j = 0; j < q->door_count; j++) {
             uint32_t d = (uint32_t)w->doors[lp->doors[q->first_door + q->door_count - 1 - j]].twin;
-            s->walk_doors[q->first_door + j] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet,
-                                                                   .from = (uint32_t)w->doors[d].from };
+            s->walk_doors[q->first_door + j] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet, .from = (uint32_t)w->doors[d].from };
         }
     }
     fs_light_paths_destroy(lp);
@@ -199,7 +202,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
             gf->ndoors = (uint32_t)f->door_count;
             gf->material = (uint32_t)f->material;
             int axis = 0;
-            for (int j = 1; j < 3; j++) if (fabs(f->normal[j]) > fabs(f->normal[axis])) axis = j;
+            for (int j = 1; j < 3; j++)
+                if (fabs(f->normal[j]) > fabs(f->normal[axis])) axis = j;
             gf->tex_axis = (uint32_t)axis;
         }
     }
@@ -215,7 +219,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         } else {
             g->a = v4a(o->bmin, 0);
             g->b = v4a(o->bmax, 0);
-            if (w->m == 2) { g->a.z = -1.0f; g->b.z = 1.0f; }   /* rays stay at z = 0: a slab the ray is always in */
+            if (w->m == 2) {
+                g->a.z = -1.0f;
+                g->b.z = 1.0f;
+            } /* rays stay at z = 0: a slab the ray is always in */
             g->first_tri = (uint32_t)o->first_tri;
             g->ntris = o->kind == FS_OBJ_MESH ? (uint32_t)o->tri_count : 0;
         }
@@ -250,27 +257,45 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
 
     /* The BVH (fs_gpu_bvh.h): reorders s->tris, so after everything that reads them by world index. */
     fs_status bst = fs_gpu_bvh_scene_build(w, s, err);
-    if (bst != FS_OK) { fs_gpu_host_scene_free(s); return bst; }
+    if (bst != FS_OK) {
+        fs_gpu_host_scene_free(s);
+        return bst;
+    }
 
     fs_status pst = build_paths(w, light_cfg, s, err);
-    if (pst != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
+    if (pst != FS_OK) {
+        fs_gpu_host_scene_free(s);
+        return pst;
+    }
 
     /* Features, for the specialized trace pipeline. */
     uint32_t f = 0;
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
-    for (uint32_t i = 0; i < s->ndoors; i++) if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
-    for (uint32_t i = 0; i < s->nfacets; i++) if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
+    for (uint32_t i = 0; i < s->ndoors; i++)
+        if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
+    for (uint32_t i = 0; i < s->nfacets; i++)
+        if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
-        f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE : FS_GPU_FEAT_MESH;
-    for (uint32_t i = 0; i < s->npolytopes; i++) if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
+        f |= s->objects[i].kind == FS_GPU_OBJ_BOX ? FS_GPU_FEAT_BOX_OBJ : s->objects[i].kind == FS_GPU_OBJ_SPHERE ? FS_GPU_FEAT_SPHERE
+                                                                                                                  : FS_GPU_FEAT_MESH;
+    for (uint32_t i = 0; i < s->npolytopes; i++)
+        if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     for (uint32_t i = 0; i < s->nobjects; i++)
         if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) f |= FS_GPU_FEAT_MESH_BVH;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
-    for (uint32_t i = 0; i < s->npath_ranges; i++) if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
-    for (uint32_t i = 0; i < s->nmaterials; i++) if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
+    for (uint32_t i = 0; i < s->npath_ranges; i++)
+        if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
+    for (uint32_t i = 0; i < s->nmaterials; i++)
+        if (s->materials[i].specular.w > 0) f |= FS_GPU_FEAT_CHECKER;
     s->features = f;
-    if ((pst = fs_gpu_sky_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
-    if ((pst = fs_gpu_texture_build(w, s, err)) != FS_OK) { fs_gpu_host_scene_free(s); return pst; }
+    if ((pst = fs_gpu_sky_build(w, s, err)) != FS_OK) {
+        fs_gpu_host_scene_free(s);
+        return pst;
+    }
+    if ((pst = fs_gpu_texture_build(w, s, err)) != FS_OK) {
+        fs_gpu_host_scene_free(s);
+        return pst;
+    }
     return FS_OK;
 }
 
@@ -313,30 +338,32 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 
 struct fs_gpu_scene {
     fs_gpu *gpu;
-    int program;                 /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline[4][3];   /* that program specialized to the scene's features, per per-frame
+    int program;               /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
+    VkPipeline pipeline[4][3]; /* that program specialized to the scene's features, per per-frame
                                     feature set (bit 0 residency mask, bit 1 dynamic spheres) and mode
                                     (owned by the context) */
     int nmaterials;
-    uint32_t features;           /* without the mode bits */
+    uint32_t features; /* without the mode bits */
     fs_gpu_scene_access access;
     int m;
     uint32_t npolytopes;
     fs_camera camera;
     fs_render_settings render;
     fs_vk_buffer buffers[FS_BIND_COUNT];
-    size_t out_pixels;           /* capacity of the output buffers */
-    uint32_t npaths;             /* light-ray paths uploaded */
+    size_t out_pixels; /* capacity of the output buffers */
+    uint32_t npaths;   /* light-ray paths uploaded */
     fs_gpu_bvh_stats bvh_stats;
     /* stored triangle -> world triangle (fs_gpu_render_desc.prim): tri_src[j] + obj_tri_delta[object] */
-    uint32_t *tri_src; uint32_t ntris_stored;
-    int32_t *obj_tri_delta; uint32_t nobjects;
+    uint32_t *tri_src;
+    uint32_t ntris_stored;
+    int32_t *obj_tri_delta;
+    uint32_t nobjects;
     uint32_t *poly_first_object;
     /* lavapipe's loop limit (scene__loop_costs): estimated loop iterations of the costliest room
      * visit and light-ray path, the most paths of one polytope; warned once */
     uint32_t room_cost, path_cost, max_poly_paths;
     bool loop_warned;
-    fs_vk_bindings bindings;     /* valid when out_pixels > 0 */
+    fs_vk_bindings bindings; /* valid when out_pixels > 0 */
 };
 
 void fs_gpu_scene_destroy(fs_gpu_scene *s)
@@ -345,7 +372,9 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
     if (s->gpu->device) vkDeviceWaitIdle(s->gpu->device);
     fs_vk_bindings_destroy(s->gpu, &s->bindings);
     for (int i = 0; i < FS_BIND_COUNT; i++) fs_vk_buffer_destroy(s->gpu, &s->buffers[i]);
-    free(s->tri_src); free(s->obj_tri_delta); free(s->poly_first_object);
+    free(s->tri_src);
+    free(s->obj_tri_delta);
+    free(s->poly_first_object);
     free(s);
 }
 
@@ -362,13 +391,18 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s)
 #define FS_LAVAPIPE_LOOP_LIMIT 65535u
 #define FS_LAVAPIPE_LOOP_MARGIN 4096u
 
-static uint32_t scene__sat(uint64_t c) { return c > UINT32_MAX / 4 ? UINT32_MAX / 4 : (uint32_t)c; }
+static uint32_t scene__sat(uint64_t c)
+{
+    return c > UINT32_MAX / 4 ? UINT32_MAX / 4 : (uint32_t)c;
+}
 
 static fs_status scene__loop_costs(const fs_gpu_host_scene *hs, fs_gpu_scene *s, fs_error *err)
 {
     uint32_t max_edges = 0, max_doors = 1;
-    for (uint32_t i = 0; i < hs->ndoors; i++) if (hs->doors[i].nedges > max_edges) max_edges = hs->doors[i].nedges;
-    for (uint32_t i = 0; i < hs->nfacets; i++) if (hs->facets[i].ndoors > max_doors) max_doors = hs->facets[i].ndoors;
+    for (uint32_t i = 0; i < hs->ndoors; i++)
+        if (hs->doors[i].nedges > max_edges) max_edges = hs->doors[i].nedges;
+    for (uint32_t i = 0; i < hs->nfacets; i++)
+        if (hs->facets[i].ndoors > max_doors) max_doors = hs->facets[i].ndoors;
     bool mesh_bvh = (hs->features & FS_GPU_FEAT_MESH_BVH) != 0;
     uint32_t *cost = calloc((size_t)hs->npolytopes + 1, sizeof *cost);
     if (!cost) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
@@ -399,7 +433,9 @@ static fs_status scene__loop_costs(const fs_gpu_host_scene *hs, fs_gpu_scene *s,
         }
     }
     free(cost);
-    s->room_cost = rc; s->path_cost = pc; s->max_poly_paths = mp;
+    s->room_cost = rc;
+    s->path_cost = pc;
+    s->max_poly_paths = mp;
     return FS_OK;
 }
 
@@ -418,7 +454,10 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     fs_status st = fs_gpu_host_scene_build_ex(w, light_cfg, &hs, err);
     if (st != FS_OK) return st;
     fs_gpu_scene *s = calloc(1, sizeof *s);
-    if (!s) { fs_gpu_host_scene_free(&hs); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    if (!s) {
+        fs_gpu_host_scene_free(&hs);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    }
     s->gpu = g;
     s->m = w->m;
     s->npolytopes = hs.npolytopes;
@@ -427,10 +466,17 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->camera = w->camera;
     s->render = w->render;
     s->bvh_stats = hs.bvh_stats;
-    s->tri_src = hs.tri_src; hs.tri_src = NULL; s->ntris_stored = hs.ntris;
-    s->obj_tri_delta = hs.obj_tri_delta; hs.obj_tri_delta = NULL; s->nobjects = hs.nobjects;
+    s->tri_src = hs.tri_src;
+    hs.tri_src = NULL;
+    s->ntris_stored = hs.ntris;
+    s->obj_tri_delta = hs.obj_tri_delta;
+    hs.obj_tri_delta = NULL;
+    s->nobjects = hs.nobjects;
     s->poly_first_object = malloc(((size_t)hs.npolytopes + 1) * sizeof *s->poly_first_object);
-    if (!s->poly_first_object) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); goto fail; }
+    if (!s->poly_first_object) {
+        fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        goto fail;
+    }
     for (uint32_t i = 0; i < hs.npolytopes; i++) s->poly_first_object[i] = hs.polytopes[i].first_object;
     if ((st = scene__loop_costs(&hs, s, err)) != FS_OK) goto fail;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
@@ -443,8 +489,10 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     fs_gpu_scene_access acc = g->scene_access;
     /* the kinds' actions, chosen below by defining FS_BY_KIND_SCENE / _TEXEL / _STORAGE */
 #define FS_NOTHING(NAME, T, name)
-#define FS_UBO_FITS(NAME, T, name) if (hs.n##name > FS_GPU_UBO_CAP(T)) fits = false;
-#define FS_TEXEL_FITS(NAME, T, name) if ((uint64_t)hs.n##name * sizeof *hs.name / 16 > g->limits.maxTexelBufferElements) fits = false;
+#define FS_UBO_FITS(NAME, T, name) \
+    if (hs.n##name > FS_GPU_UBO_CAP(T)) fits = false;
+#define FS_TEXEL_FITS(NAME, T, name) \
+    if ((uint64_t)hs.n##name * sizeof *hs.name / 16 > g->limits.maxTexelBufferElements) fits = false;
 #define FS_BY_KIND_TEXEL FS_NOTHING
 #define FS_BY_KIND_STORAGE FS_NOTHING
     bool fits = true;
@@ -464,7 +512,8 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
 #undef FS_BY_KIND_STORAGE
     bool ubo = acc == FS_GPU_SCENE_UBO;
     s->access = acc;
-    s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO : FS_PROG_TRACE;
+    s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO
+                                                                       : FS_PROG_TRACE;
     s->features = g->generic_shader ? FS_GPU_FEAT_ALL : hs.features;
     /* The Phong pipeline now (a failure shows at creation); Whitted and path on first use. */
     FS_TRY(fs_gpu_specialized_pipeline(g, s->program, s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL : s->features,
@@ -472,24 +521,25 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     const VkBufferUsageFlags usage = 0;
     FS_TRY(fs_vk_buffer_create(g, sizeof(fs_gpu_params), usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_PARAMS], err));
     /* SCENE: in the variant's kind (uniform buffers at the full 64 KiB the shader declares) */
-#define FS_BY_KIND_SCENE(NAME, T, name) \
-    FS_TRY(fs_vk_buffer_create(g, ubo ? FS_GPU_UBO_BYTES : (VkDeviceSize)hs.n##name * sizeof *hs.name, usage, \
-                               FS_MEM_DEVICE, &s->buffers[FS_BIND_##NAME], err)); \
+#define FS_BY_KIND_SCENE(NAME, T, name)                                                                                    \
+    FS_TRY(fs_vk_buffer_create(g, ubo ? FS_GPU_UBO_BYTES : (VkDeviceSize)hs.n##name * sizeof *hs.name, usage,              \
+                               FS_MEM_DEVICE, &s->buffers[FS_BIND_##NAME], err));                                          \
     FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)hs.n##name * sizeof *hs.name, err)); \
     if (acc == FS_GPU_SCENE_TEXEL) FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##NAME], err));
     /* STORAGE: one element longer, as the host array (never an empty buffer) */
-#define FS_BY_KIND_STORAGE(NAME, T, name) \
+#define FS_BY_KIND_STORAGE(NAME, T, name)                                                                 \
     FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)(hs.n##name + 1) * sizeof *hs.name, usage, FS_MEM_DEVICE, \
-                               &s->buffers[FS_BIND_##NAME], err)); \
+                               &s->buffers[FS_BIND_##NAME], err));                                        \
     FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)(hs.n##name + 1) * sizeof *hs.name, err));
     /* TEXEL: texel buffers in every variant, within the device's texel limit */
-#define FS_BY_KIND_TEXEL(NAME, T, name) \
-    if ((uint64_t)hs.n##name * sizeof *hs.name / 16 > g->limits.maxTexelBufferElements) { \
-        fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #name " need %llu texels, the device allows %u", hs.n##name, \
-                     (unsigned long long)((uint64_t)hs.n##name * sizeof *hs.name / 16), g->limits.maxTexelBufferElements); \
-        goto fail; } \
+#define FS_BY_KIND_TEXEL(NAME, T, name)                                                                                                 \
+    if ((uint64_t)hs.n##name * sizeof *hs.name / 16 > g->limits.maxTexelBufferElements) {                                               \
+        fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %u " #name " need %llu texels, the device allows %u", hs.n##name,                      \
+                     (unsigned long long)((uint64_t)hs.n##name * sizeof *hs.name / 16), g->limits.maxTexelBufferElements);              \
+        goto fail;                                                                                                                      \
+    }                                                                                                                                   \
     FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)hs.n##name * sizeof *hs.name, usage, FS_MEM_DEVICE, &s->buffers[FS_BIND_##NAME], err)); \
-    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)hs.n##name * sizeof *hs.name, err)); \
+    FS_TRY(fs_vk_buffer_upload(g, &s->buffers[FS_BIND_##NAME], hs.name, (VkDeviceSize)hs.n##name * sizeof *hs.name, err));              \
     FS_TRY(fs_vk_buffer_make_view(g, &s->buffers[FS_BIND_##NAME], err));
     FS_GPU_SCENE_ARRAYS(FS_BY_KIND)
 #undef FS_BY_KIND_SCENE
@@ -523,7 +573,7 @@ static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
 {
     if (pixels <= s->out_pixels) return FS_OK;
     fs_gpu *g = s->gpu;
-    if (s->out_pixels > 0) vkDeviceWaitIdle(g->device);   /* frames in flight may still use them */
+    if (s->out_pixels > 0) vkDeviceWaitIdle(g->device); /* frames in flight may still use them */
     fs_vk_bindings_destroy(g, &s->bindings);
     /* the per-pixel bindings of FS_GPU_FRAME_BINDINGS (kinds OUT and ACCUM), one T per pixel */
 #define FS_PER_PIXEL_OUT(NAME, x) x
@@ -561,8 +611,15 @@ static const void *output_view(fs_gpu *g, const fs_vk_buffer *b, size_t bytes, v
     *owned = NULL;
     if (b->map) return b->map;
     *owned = malloc(bytes);
-    if (!*owned) { fs_error_set(err, FS_ERR_NOMEM, "out of memory"); return NULL; }
-    if (fs_vk_buffer_download(g, b, *owned, bytes, err) != FS_OK) { free(*owned); *owned = NULL; return NULL; }
+    if (!*owned) {
+        fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        return NULL;
+    }
+    if (fs_vk_buffer_download(g, b, *owned, bytes, err) != FS_OK) {
+        free(*owned);
+        *owned = NULL;
+        return NULL;
+    }
     return *owned;
 }
 
@@ -584,7 +641,8 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
     const fs_render_settings *rs = d.render ? d.render : &s->render;
     fs_status st = fs_gpu_params_make(s->m, s->npolytopes, cam, rs, width, height, d.mode, &job->params, err);
     if (st != FS_OK) return st;
-    int depth = d.depth > 0 ? d.depth : d.mode == FS_GPU_PATH ? 5 : 4;
+    int depth = d.depth > 0 ? d.depth : d.mode == FS_GPU_PATH ? 5
+                                                              : 4;
     if (depth > FS_GPU_MAX_DEPTH) return fs_error_set(err, FS_ERR_VALUE, "depth %d > %d", depth, FS_GPU_MAX_DEPTH);
     job->spp = d.mode == FS_GPU_PATH ? (d.spp > 0 ? d.spp : 256) : 1;
     job->batch = d.spp_per_dispatch > 0 ? d.spp_per_dispatch : (job->spp + 31) / 32;
@@ -603,8 +661,8 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
     int res = (d.resident ? 1 : 0) | (d.nspheres > 0 ? 2 : 0);
     if (!s->pipeline[res][mode]) {
         uint32_t f = s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL
-                   : (s->features & ~FS_GPU_FEAT_MODE_MASK) | ((uint32_t)mode << FS_GPU_FEAT_MODE_SHIFT) |
-                     ((res & 1) ? FS_GPU_FEAT_RESIDENCY : 0) | ((res & 2) ? FS_GPU_FEAT_DYNAMIC : 0);
+                                                    : (s->features & ~FS_GPU_FEAT_MODE_MASK) | ((uint32_t)mode << FS_GPU_FEAT_MODE_SHIFT) |
+                                                          ((res & 1) ? FS_GPU_FEAT_RESIDENCY : 0) | ((res & 2) ? FS_GPU_FEAT_DYNAMIC : 0);
         if ((st = fs_gpu_specialized_pipeline(g, s->program, f, &s->pipeline[res][mode], err)) != FS_OK) return st;
     }
     job->pipeline = s->pipeline[res][mode];
@@ -656,7 +714,8 @@ void fs_gpu_trace_record(fs_gpu_scene *s, VkCommandBuffer cb, const fs_gpu_trace
             cmd_update(cb, s->buffers[FS_BIND_DYN_SPHERES].buffer, job->spheres, (size_t)job->nspheres * sizeof job->spheres[0]);
     }
     VkMemoryBarrier after = {
-        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+        .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
         .dstAccessMask = VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_SHADER_READ_BIT,
     };
     vkCmdPipelineBarrier(cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &after, 0, NULL, 0, NULL);
@@ -686,7 +745,8 @@ static fs_status scene__run(fs_gpu_scene *s, const fs_gpu_trace_job *job, uint32
     }
     fs_gpu_trace_record(s, g->cmd, job, base, samples, first);
     VkMemoryBarrier mb = {
-        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+        .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
         .dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
     };
     vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0,
@@ -715,7 +775,11 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     fs_gpu_trace_job *job = malloc(sizeof *job);
     if (!job) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     fs_status st = fs_gpu_trace_prepare(s, &d, frame->width, frame->height, job, err);
-    if (st != FS_OK) { fs_gpu_trace_job_free(job); free(job); return st; }
+    if (st != FS_OK) {
+        fs_gpu_trace_job_free(job);
+        free(job);
+        return st;
+    }
     size_t pixels = (size_t)frame->width * (size_t)frame->height;
     int spp = job->spp, batch = job->batch;
 
@@ -730,7 +794,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     uint32_t slots = s->max_poly_paths > 0 ? s->max_poly_paths : 1;
     if (cpu && s->max_poly_paths > 0) {
         uint64_t room = (uint64_t)s->room_cost + job->params.ndyn_spheres;
-        uint64_t rays = job->params.mode == FS_GPU_WHITTED ? ((1ull << (job->params.depth + 1)) - 1) : 1;   /* ray tree nodes */
+        uint64_t rays = job->params.mode == FS_GPU_WHITTED ? ((1ull << (job->params.depth + 1)) - 1) : 1; /* ray tree nodes */
         uint64_t walk = rays * ((uint64_t)job->params.max_crossings + 1) * room;
         uint64_t per_path = rays * ((uint64_t)s->path_cost + (uint64_t)job->params.ndyn_spheres * (job->params.max_crossings + 1));
         uint64_t budget = FS_LAVAPIPE_LOOP_LIMIT - FS_LAVAPIPE_LOOP_MARGIN;
@@ -767,8 +831,12 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             if (d.progress) d.progress(d.progress_user, (double)(done + (int)n) / spp);
         }
         if (st != FS_OK) break;
-        free(own_s); own_s = NULL;
-        if (!(steps = output_view(g, &s->buffers[FS_BIND_OUT_STEPS], pixels * 4, &own_s, err))) { st = err->status; break; }
+        free(own_s);
+        own_s = NULL;
+        if (!(steps = output_view(g, &s->buffers[FS_BIND_OUT_STEPS], pixels * 4, &own_s, err))) {
+            st = err->status;
+            break;
+        }
         flagged = 0;
         for (size_t i = 0; i < pixels; i++) flagged += (steps[i] & FS_GPU_STEPS_LOOP_LIMIT) != 0;
         if (flagged == 0) break;
@@ -779,11 +847,14 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
     bool fast_many = job->params.light_mode == FS_GPU_LIGHT_FAST && s->max_poly_paths > FS_GPU_LIGHT_EXACT_MAX;
     fs_gpu_trace_job_free(job);
     free(job);
-    if (st != FS_OK) { free(own_s); return st; }
+    if (st != FS_OK) {
+        free(own_s);
+        return st;
+    }
     if (flagged && !s->loop_warned) {
         s->loop_warned = true;
         fprintf(stderr, "fs_gpu: warning: on %s, %llu of %zu pixels ran into the driver's limit of %u shader loop iterations "
-                "per invocation and may be cut short (too many crossings, light-ray paths or mesh triangles per ray%s)\n",
+                        "per invocation and may be cut short (too many crossings, light-ray paths or mesh triangles per ray%s)\n",
                 fs_gpu_device(g)->name, (unsigned long long)flagged, pixels, FS_LAVAPIPE_LOOP_LIMIT,
                 !path && fast_many ? "; the exact light mode can split the light sum" : "");
     }
@@ -800,11 +871,17 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             frame->id[i] = ids[i];
             total += steps[i] & ~FS_GPU_STEPS_LOOP_LIMIT;
         }
-        if (d.steps) for (size_t i = 0; i < pixels; i++) d.steps[i] = steps[i] & ~FS_GPU_STEPS_LOOP_LIMIT;
+        if (d.steps)
+            for (size_t i = 0; i < pixels; i++) d.steps[i] = steps[i] & ~FS_GPU_STEPS_LOOP_LIMIT;
         if (d.prim) {
             void *own_p = NULL;
             const uint32_t *pr = output_view(g, &s->buffers[FS_BIND_OUT_PRIM], pixels * 4, &own_p, err);
-            if (!pr) { free(own_c); free(own_i); free(own_s); return err->status; }
+            if (!pr) {
+                free(own_c);
+                free(own_i);
+                free(own_s);
+                return err->status;
+            }
             for (size_t i = 0; i < pixels; i++) {
                 uint32_t j = pr[i], id = ids[i];
                 int poly = (int)FS_ID_POLY(id);
@@ -817,10 +894,16 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
             free(own_p);
         }
         if (stats) {
-            stats->gpu_ms = ms_total; stats->rays = pixels; stats->steps = total; stats->dispatches = dispatches;
-            stats->light_passes = passes; stats->loop_limit_pixels = flagged;
+            stats->gpu_ms = ms_total;
+            stats->rays = pixels;
+            stats->steps = total;
+            stats->dispatches = dispatches;
+            stats->light_passes = passes;
+            stats->loop_limit_pixels = flagged;
         }
     }
-    free(own_c); free(own_i); free(own_s);
+    free(own_c);
+    free(own_i);
+    free(own_s);
     return steps ? FS_OK : err->status;
 }

@@ -15,8 +15,11 @@ fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *er
     if (total > (size_t)1 << 28) return fs_error_set(err, FS_ERR_LIMIT, "sky maps of %zu texels in all (at most 2^28)", total);
     uint32_t *first = calloc((size_t)w->nskies + 1, sizeof *first);
     s->skies = calloc((size_t)w->npolytopes + 1, sizeof *s->skies);
-    s->sky_texels = calloc(total + 1, sizeof *s->sky_texels);   /* + 1: never an empty buffer */
-    if (!first || !s->skies || !s->sky_texels) { free(first); return fs_error_set(err, FS_ERR_NOMEM, "out of memory (sky maps)"); }
+    s->sky_texels = calloc(total + 1, sizeof *s->sky_texels); /* + 1: never an empty buffer */
+    if (!first || !s->skies || !s->sky_texels) {
+        free(first);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory (sky maps)");
+    }
     size_t at = 0;
     for (int i = 0; i < w->nskies; i++) {
         const fs_sky *k = &w->skies[i];
@@ -31,8 +34,10 @@ fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *er
         const fs_sky *k = &w->skies[p->sky];
         double a = p->sky_rotation_deg * 3.14159265358979323846 / 180.0;
         s->skies[i] = (fs_gpu_sky){ .frame = { (float)cos(a), (float)sin(a), p->sky_intensity, 0.0f },
-                                    .first_texel = first[p->sky], .width = (uint32_t)k->width,
-                                    .height = (uint32_t)k->height, .open_mask = p->sky_open };
+                                    .first_texel = first[p->sky],
+                                    .width = (uint32_t)k->width,
+                                    .height = (uint32_t)k->height,
+                                    .open_mask = p->sky_open };
         s->features |= FS_GPU_FEAT_SKY;
     }
     s->nskies = (uint32_t)w->npolytopes;

@@ -22,7 +22,7 @@ fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error
     if (texels > (size_t)1 << 27) return fs_error_set(err, FS_ERR_LIMIT, "textures of %zu texels in all (at most 2^27)", texels);
     uint32_t nf = used ? s->nfacets : 0, nt = used ? s->ntris : 0;
     s->tex_levels = calloc(levels + 1, sizeof *s->tex_levels);
-    s->tex_texels = calloc(texels + 1, sizeof *s->tex_texels);   /* + 1: never an empty buffer */
+    s->tex_texels = calloc(texels + 1, sizeof *s->tex_texels); /* + 1: never an empty buffer */
     s->facet_uvs = calloc((size_t)nf + 1, sizeof *s->facet_uvs);
     s->tri_uvs = calloc((size_t)nt + 1, sizeof *s->tri_uvs);
     uint32_t *first_level = calloc((size_t)w->ntextures + 1, sizeof *first_level);
@@ -34,7 +34,10 @@ fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error
     s->ntex_texels = (uint32_t)texels + 1;
     s->nfacet_uvs = nf + 1;
     s->ntri_uvs = nt + 1;
-    if (!used) { free(first_level); return FS_OK; }
+    if (!used) {
+        free(first_level);
+        return FS_OK;
+    }
 
     size_t at = 0, lv = 0;
     for (int i = 0; i < w->ntextures; i++) {
@@ -42,9 +45,8 @@ fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error
         first_level[i] = (uint32_t)lv;
         for (int l = 0; l < t->levels; l++) {
             s->tex_levels[lv + (size_t)l] = (fs_gpu_tex_level){
-                .first_texel = (uint32_t)(at + t->level_off[l]), .width = (uint32_t)t->level_w[l],
-                .height = (uint32_t)t->level_h[l],
-                .info = l == 0 ? (uint32_t)t->levels | (t->wrap == FS_TEX_CLAMP ? FS_GPU_TEX_WRAP_CLAMP : FS_GPU_TEX_WRAP_REPEAT) << 8 : 0 };
+                .first_texel = (uint32_t)(at + t->level_off[l]), .width = (uint32_t)t->level_w[l], .height = (uint32_t)t->level_h[l], .info = l == 0 ? (uint32_t)t->levels | (t->wrap == FS_TEX_CLAMP ? FS_GPU_TEX_WRAP_CLAMP : FS_GPU_TEX_WRAP_REPEAT) << 8 : 0
+            };
         }
         memcpy(s->tex_texels + at, t->texels, t->ntexels * sizeof *s->tex_texels);
         at += t->ntexels;
@@ -70,7 +72,10 @@ fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error
     for (uint32_t j = 0; j < s->ntris; j++) {
         const fs_tri *t = &w->tris[s->tri_src ? s->tri_src[j] : j];
         double e1[3], e2[3], c[3];
-        for (int k = 0; k < 3; k++) { e1[k] = t->v[1][k] - t->v[0][k]; e2[k] = t->v[2][k] - t->v[0][k]; }
+        for (int k = 0; k < 3; k++) {
+            e1[k] = t->v[1][k] - t->v[0][k];
+            e2[k] = t->v[2][k] - t->v[0][k];
+        }
         c[0] = e1[1] * e2[2] - e1[2] * e2[1];
         c[1] = e1[2] * e2[0] - e1[0] * e2[2];
         c[2] = e1[0] * e2[1] - e1[1] * e2[0];

@@ -23,14 +23,31 @@ uint32_t fs_gpu_validation_message_count(void) { return atomic_load(&g_validatio
 const char *fs_vk_result_name(VkResult r)
 {
     switch (r) {
-#define R(x) case x: return #x;
-    R(VK_SUCCESS) R(VK_NOT_READY) R(VK_TIMEOUT) R(VK_EVENT_SET) R(VK_EVENT_RESET) R(VK_INCOMPLETE)
-    R(VK_ERROR_OUT_OF_HOST_MEMORY) R(VK_ERROR_OUT_OF_DEVICE_MEMORY) R(VK_ERROR_INITIALIZATION_FAILED)
-    R(VK_ERROR_DEVICE_LOST) R(VK_ERROR_MEMORY_MAP_FAILED) R(VK_ERROR_LAYER_NOT_PRESENT)
-    R(VK_ERROR_EXTENSION_NOT_PRESENT) R(VK_ERROR_FEATURE_NOT_PRESENT) R(VK_ERROR_INCOMPATIBLE_DRIVER)
-    R(VK_ERROR_TOO_MANY_OBJECTS) R(VK_ERROR_FORMAT_NOT_SUPPORTED) R(VK_ERROR_FRAGMENTED_POOL)
-    R(VK_ERROR_UNKNOWN) R(VK_ERROR_OUT_OF_POOL_MEMORY) R(VK_ERROR_INVALID_EXTERNAL_HANDLE)
-    R(VK_ERROR_FRAGMENTATION) R(VK_ERROR_INVALID_OPAQUE_CAPTURE_ADDRESS)
+#define R(x) \
+    case x: return #x;
+        R(VK_SUCCESS)
+        R(VK_NOT_READY)
+        R(VK_TIMEOUT)
+        R(VK_EVENT_SET)
+        R(VK_EVENT_RESET)
+        R(VK_INCOMPLETE)
+        R(VK_ERROR_OUT_OF_HOST_MEMORY)
+        R(VK_ERROR_OUT_OF_DEVICE_MEMORY)
+        R(VK_ERROR_INITIALIZATION_FAILED)
+        R(VK_ERROR_DEVICE_LOST)
+        R(VK_ERROR_MEMORY_MAP_FAILED)
+        R(VK_ERROR_LAYER_NOT_PRESENT)
+        R(VK_ERROR_EXTENSION_NOT_PRESENT)
+        R(VK_ERROR_FEATURE_NOT_PRESENT)
+        R(VK_ERROR_INCOMPATIBLE_DRIVER)
+        R(VK_ERROR_TOO_MANY_OBJECTS)
+        R(VK_ERROR_FORMAT_NOT_SUPPORTED)
+        R(VK_ERROR_FRAGMENTED_POOL)
+        R(VK_ERROR_UNKNOWN)
+        R(VK_ERROR_OUT_OF_POOL_MEMORY)
+        R(VK_ERROR_INVALID_EXTERNAL_HANDLE)
+        R(VK_ERROR_FRAGMENTATION)
+        R(VK_ERROR_INVALID_OPAQUE_CAPTURE_ADDRESS)
 #undef R
     default: return "VK_RESULT_UNKNOWN";
     }
@@ -65,9 +82,9 @@ const char *fs_gpu_device_type_name(fs_gpu_device_type t)
 }
 
 static VKAPI_ATTR VkBool32 VKAPI_CALL debug_callback(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                    VkDebugUtilsMessageTypeFlagsEXT types,
-                                                    const VkDebugUtilsMessengerCallbackDataEXT *data,
-                                                    void *user)
+                                                     VkDebugUtilsMessageTypeFlagsEXT types,
+                                                     const VkDebugUtilsMessengerCallbackDataEXT *data,
+                                                     void *user)
 {
     (void)user;
     if (!(severity & (VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT)))
@@ -100,7 +117,8 @@ static bool has_instance_layer(const char *name)
     if (!props) return false;
     bool found = false;
     if (vkEnumerateInstanceLayerProperties(&n, props) >= 0)
-        for (uint32_t i = 0; i < n; i++) if (strcmp(props[i].layerName, name) == 0) found = true;
+        for (uint32_t i = 0; i < n; i++)
+            if (strcmp(props[i].layerName, name) == 0) found = true;
     free(props);
     return found;
 }
@@ -127,7 +145,8 @@ static fs_status instance_create(bool validation, const char *const *extra, int 
     static const char *layer = "VK_LAYER_KHRONOS_validation";
     if (validation && !has_instance_layer(layer))
         return fs_error_set(err, FS_ERR_DEVICE, "validation was asked for (FS_VALIDATION=1) but %s is not "
-                            "installed (Debian: vulkan-validationlayers)", layer);
+                                                "installed (Debian: vulkan-validationlayers)",
+                            layer);
     /* the debug messenger's extension, then those the window system needs for its surface */
     const char *ext[24];
     uint32_t next = 0;
@@ -135,22 +154,29 @@ static fs_status instance_create(bool validation, const char *const *extra, int 
     if (nextra > 23) return fs_error_set(err, FS_ERR_VALUE, "%d instance extensions asked for (at most 23)", nextra);
     for (int i = 0; i < nextra; i++) ext[next++] = extra[i];
     VkApplicationInfo app = {
-        .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO, .pApplicationName = "foldspace",
-        .pEngineName = "foldspace", .apiVersion = VK_API_VERSION_1_2,
+        .sType = VK_STRUCTURE_TYPE_APPLICATION_INFO,
+        .pApplicationName = "foldspace",
+        .pEngineName = "foldspace",
+        .apiVersion = VK_API_VERSION_1_2,
     };
     VkInstanceCreateInfo ci = {
-        .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO, .pApplicationInfo = &app,
+        .sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO,
+        .pApplicationInfo = &app,
         .pNext = validation ? &k_messenger_info : NULL,
-        .enabledLayerCount = validation ? 1 : 0, .ppEnabledLayerNames = &layer,
-        .enabledExtensionCount = next, .ppEnabledExtensionNames = ext,
+        .enabledLayerCount = validation ? 1 : 0,
+        .ppEnabledLayerNames = &layer,
+        .enabledExtensionCount = next,
+        .ppEnabledExtensionNames = ext,
     };
     VkResult r = vkCreateInstance(&ci, NULL, out);
     if (r == VK_ERROR_INCOMPATIBLE_DRIVER)
         return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan driver found (vkCreateInstance: %s); install a GPU "
-                            "driver or lavapipe (Debian: mesa-vulkan-drivers)", fs_vk_result_name(r));
+                                                "driver or lavapipe (Debian: mesa-vulkan-drivers)",
+                            fs_vk_result_name(r));
     if (r == VK_ERROR_EXTENSION_NOT_PRESENT && nextra > 0)
         return fs_error_set(err, FS_ERR_DEVICE, "vkCreateInstance: the window system's surface extensions (%s...) "
-                            "are not supported by this Vulkan loader", extra[0]);
+                                                "are not supported by this Vulkan loader",
+                            extra[0]);
     if (r < 0) return fs_vk_error(err, r, "vkCreateInstance", __FILE__, __LINE__);
     return FS_OK;
 }
@@ -194,7 +220,8 @@ static bool has_device_extension(VkPhysicalDevice pd, const char *name)
     if (!props) return false;
     bool found = false;
     if (vkEnumerateDeviceExtensionProperties(pd, NULL, &n, props) >= 0)
-        for (uint32_t i = 0; i < n; i++) if (strcmp(props[i].extensionName, name) == 0) found = true;
+        for (uint32_t i = 0; i < n; i++)
+            if (strcmp(props[i].extensionName, name) == 0) found = true;
     free(props);
     return found;
 }
@@ -214,14 +241,19 @@ static void device_info(VkPhysicalDevice pd, int index, VkSurfaceKHR surface, fs
 
 static fs_status enumerate(VkInstance inst, VkPhysicalDevice **pds, uint32_t *n, fs_error *err)
 {
-    *pds = NULL; *n = 0;
+    *pds = NULL;
+    *n = 0;
     VkResult r = vkEnumeratePhysicalDevices(inst, n, NULL);
     if (r < 0) return fs_vk_error(err, r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__);
     if (*n == 0) return FS_OK;
     *pds = calloc(*n, sizeof **pds);
     if (!*pds) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     r = vkEnumeratePhysicalDevices(inst, n, *pds);
-    if (r < 0) { free(*pds); *pds = NULL; return fs_vk_error(err, r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__); }
+    if (r < 0) {
+        free(*pds);
+        *pds = NULL;
+        return fs_vk_error(err, r, "vkEnumeratePhysicalDevices", __FILE__, __LINE__);
+    }
     return FS_OK;
 }
 
@@ -261,7 +293,10 @@ int fs_gpu_pick_device(const fs_gpu_device_info *devs, int n)
 {
     int best = -1, best_score = -1;
     for (int i = 0; i < n; i++)
-        if (devs[i].usable && device_score(devs[i].type) > best_score) { best = i; best_score = device_score(devs[i].type); }
+        if (devs[i].usable && device_score(devs[i].type) > best_score) {
+            best = i;
+            best_score = device_score(devs[i].type);
+        }
     return best;
 }
 
@@ -274,7 +309,7 @@ static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
     if (n == 0) {
         free(pds);
         return fs_error_set(err, FS_ERR_DEVICE, "no Vulkan device found; install a GPU driver or lavapipe "
-                            "(Debian: mesa-vulkan-drivers)");
+                                                "(Debian: mesa-vulkan-drivers)");
     }
     int best = -1;
     fs_gpu_device_info info;
@@ -293,7 +328,10 @@ static fs_status pick_device(fs_gpu *g, int wanted, fs_error *err)
         best = wanted;
     } else {
         fs_gpu_device_info *all = calloc(n, sizeof *all);
-        if (!all) { free(pds); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+        if (!all) {
+            free(pds);
+            return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        }
         for (uint32_t i = 0; i < n; i++) device_info(pds[i], (int)i, g->surface, &all[i]);
         best = fs_gpu_pick_device(all, (int)n);
         free(all);
@@ -341,7 +379,10 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     if (g->validation) {
         PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)
             vkGetInstanceProcAddr(g->instance, "vkCreateDebugUtilsMessengerEXT");
-        if (!create) { fs_error_set(err, FS_ERR_DEVICE, "vkCreateDebugUtilsMessengerEXT not available"); goto fail; }
+        if (!create) {
+            fs_error_set(err, FS_ERR_DEVICE, "vkCreateDebugUtilsMessengerEXT not available");
+            goto fail;
+        }
         FS_VK_TRY(create(g->instance, &k_messenger_info, NULL, &g->messenger));
     }
     if (desc.make_surface) {
@@ -363,25 +404,33 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
 
     float prio = 1.0f;
     VkDeviceQueueCreateInfo qci = {
-        .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO, .queueFamilyIndex = g->queue_family,
-        .queueCount = 1, .pQueuePriorities = &prio,
+        .sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO,
+        .queueFamilyIndex = g->queue_family,
+        .queueCount = 1,
+        .pQueuePriorities = &prio,
     };
     const char *swapchain_ext = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
     VkDeviceCreateInfo dci = {
-        .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO, .queueCreateInfoCount = 1, .pQueueCreateInfos = &qci,
-        .enabledExtensionCount = g->surface ? 1 : 0, .ppEnabledExtensionNames = &swapchain_ext,
+        .sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO,
+        .queueCreateInfoCount = 1,
+        .pQueueCreateInfos = &qci,
+        .enabledExtensionCount = g->surface ? 1 : 0,
+        .ppEnabledExtensionNames = &swapchain_ext,
     };
     FS_VK_TRY(vkCreateDevice(g->physical, &dci, NULL, &g->device));
     vkGetDeviceQueue(g->device, g->queue_family, 0, &g->queue);
 
     VkCommandPoolCreateInfo pci = {
         .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO,
-        .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, .queueFamilyIndex = g->queue_family,
+        .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT,
+        .queueFamilyIndex = g->queue_family,
     };
     FS_VK_TRY(vkCreateCommandPool(g->device, &pci, NULL, &g->cmd_pool));
     VkCommandBufferAllocateInfo cai = {
-        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = g->cmd_pool,
-        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 1,
+        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO,
+        .commandPool = g->cmd_pool,
+        .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY,
+        .commandBufferCount = 1,
     };
     FS_VK_TRY(vkAllocateCommandBuffers(g->device, &cai, &g->cmd));
     VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
@@ -399,7 +448,9 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
         uint32_t bits = qp[g->queue_family].timestampValidBits;
         if (bits > 0 && p.limits.timestampPeriod > 0) {
             VkQueryPoolCreateInfo qpi = {
-                .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO, .queryType = VK_QUERY_TYPE_TIMESTAMP, .queryCount = 2,
+                .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
+                .queryType = VK_QUERY_TYPE_TIMESTAMP,
+                .queryCount = 2,
             };
             FS_VK_TRY(vkCreateQueryPool(g->device, &qpi, NULL, &g->timestamps));
             g->timestamp_ns = p.limits.timestampPeriod;
@@ -410,19 +461,26 @@ fs_status fs_gpu_create(const fs_gpu_desc *desc_in, fs_gpu **out, fs_error *err)
     /* descriptor kind per binding (shaders/fs_gpu_types.h FS_GPU_TRACE_BINDINGS): the uniform
      * params, the variant's scene type, texel buffers, and storage buffers for the rest */
 #define FS_BIND_TYPE(NAME, index, KIND, T, name) [index] = FS_BIND_KIND_##KIND,
-    enum { FS_BIND_KIND_PARAMS, FS_BIND_KIND_SCENE, FS_BIND_KIND_TEXEL, FS_BIND_KIND_STORAGE,
-           FS_BIND_KIND_OUT = FS_BIND_KIND_STORAGE, FS_BIND_KIND_ACCUM = FS_BIND_KIND_STORAGE, FS_BIND_KIND_FRAME = FS_BIND_KIND_STORAGE };
+    enum { FS_BIND_KIND_PARAMS,
+           FS_BIND_KIND_SCENE,
+           FS_BIND_KIND_TEXEL,
+           FS_BIND_KIND_STORAGE,
+           FS_BIND_KIND_OUT = FS_BIND_KIND_STORAGE,
+           FS_BIND_KIND_ACCUM = FS_BIND_KIND_STORAGE,
+           FS_BIND_KIND_FRAME = FS_BIND_KIND_STORAGE };
     static const int kinds[FS_BIND_COUNT] = { FS_GPU_TRACE_BINDINGS(FS_BIND_TYPE) };
 #undef FS_BIND_TYPE
     /* Shader modules and layouts now; the generic pipelines only when used (a scene normally takes
      * one specialized to its features), since lavapipe spends about half a second compiling each. */
-#define FS_CREATE_PROGRAM(name, spirv, nbind, scene_type) { \
-        VkDescriptorType types[FS_BIND_COUNT]; \
-        for (int b = 0; b < FS_BIND_COUNT; b++) \
-            types[b] = kinds[b] == FS_BIND_KIND_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : \
-                       kinds[b] == FS_BIND_KIND_SCENE ? scene_type : \
-                       kinds[b] == FS_BIND_KIND_TEXEL ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER; \
-        FS_TRY(program_create(g, spirv, sizeof(spirv), nbind, types, false, &g->programs[FS_PROG_##name], err)); }
+#define FS_CREATE_PROGRAM(name, spirv, nbind, scene_type)                                                                                                             \
+    {                                                                                                                                                                 \
+        VkDescriptorType types[FS_BIND_COUNT];                                                                                                                        \
+        for (int b = 0; b < FS_BIND_COUNT; b++)                                                                                                                       \
+            types[b] = kinds[b] == FS_BIND_KIND_PARAMS ? VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER : kinds[b] == FS_BIND_KIND_SCENE ? scene_type                              \
+                                                                                         : kinds[b] == FS_BIND_KIND_TEXEL   ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER \
+                                                                                                                            : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;        \
+        FS_TRY(program_create(g, spirv, sizeof(spirv), nbind, types, false, &g->programs[FS_PROG_##name], err));                                                      \
+    }
     FS_GPU_PROGRAM_LIST(FS_CREATE_PROGRAM)
 #undef FS_CREATE_PROGRAM
 
@@ -462,7 +520,8 @@ fs_status fs_vk_cmd_begin(fs_gpu *g, fs_error *err)
 {
     FS_VK_TRY(vkResetCommandBuffer(g->cmd, 0));
     VkCommandBufferBeginInfo bi = {
-        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO, .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
+        .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO,
+        .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT,
     };
     FS_VK_TRY(vkBeginCommandBuffer(g->cmd, &bi));
     return FS_OK;
@@ -494,9 +553,10 @@ fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags u
                               fs_vk_buffer *out, fs_error *err)
 {
     memset(out, 0, sizeof *out);
-    if (size == 0) size = 16;   /* Vulkan buffers cannot be empty; an empty array still binds */
+    if (size == 0) size = 16; /* Vulkan buffers cannot be empty; an empty array still binds */
     VkBufferCreateInfo bci = {
-        .sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO, .size = size,
+        .sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO,
+        .size = size,
         .usage = usage | VK_BUFFER_USAGE_TRANSFER_SRC_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT |
                  VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_UNIFORM_BUFFER_BIT |
                  VK_BUFFER_USAGE_UNIFORM_TEXEL_BUFFER_BIT,
@@ -511,7 +571,7 @@ fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags u
     VkMemoryPropertyFlags tries[3];
     int ntries = 0;
     if (mem == FS_MEM_DEVICE) {
-        tries[ntries++] = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | HV;   /* lavapipe, integrated, ReBAR */
+        tries[ntries++] = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT | HV; /* lavapipe, integrated, ReBAR */
         tries[ntries++] = VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT;
     } else {
         tries[ntries++] = HV | VK_MEMORY_PROPERTY_HOST_CACHED_BIT;
@@ -522,14 +582,22 @@ fs_status fs_vk_buffer_create(fs_gpu *g, VkDeviceSize size, VkBufferUsageFlags u
         int type = find_memory_type(g, req.memoryTypeBits, tries[i]);
         if (type < 0) continue;
         VkMemoryAllocateInfo mai = {
-            .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO, .allocationSize = req.size, .memoryTypeIndex = (uint32_t)type,
+            .sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO,
+            .allocationSize = req.size,
+            .memoryTypeIndex = (uint32_t)type,
         };
         last = vkAllocateMemory(g->device, &mai, NULL, &out->memory);
-        if (last < 0) { out->memory = VK_NULL_HANDLE; continue; }
+        if (last < 0) {
+            out->memory = VK_NULL_HANDLE;
+            continue;
+        }
         if (tries[i] & VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT)
             FS_VK_TRY(vkMapMemory(g->device, out->memory, 0, VK_WHOLE_SIZE, 0, &out->map));
     }
-    if (!out->memory) { fs_vk_error(err, last, "vkAllocateMemory", __FILE__, __LINE__); goto fail; }
+    if (!out->memory) {
+        fs_vk_error(err, last, "vkAllocateMemory", __FILE__, __LINE__);
+        goto fail;
+    }
     FS_VK_TRY(vkBindBufferMemory(g->device, out->buffer, out->memory, 0));
     return FS_OK;
 fail:
@@ -541,8 +609,11 @@ fs_status fs_vk_buffer_make_view(fs_gpu *g, fs_vk_buffer *b, fs_error *err)
 {
     if (b->view) return FS_OK;
     VkBufferViewCreateInfo ci = {
-        .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = b->buffer,
-        .format = VK_FORMAT_R32G32B32A32_UINT, .offset = 0, .range = VK_WHOLE_SIZE,
+        .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO,
+        .buffer = b->buffer,
+        .format = VK_FORMAT_R32G32B32A32_UINT,
+        .offset = 0,
+        .range = VK_WHOLE_SIZE,
     };
     FS_VK_TRY(vkCreateBufferView(g->device, &ci, NULL, &b->view));
     return FS_OK;
@@ -554,7 +625,7 @@ void fs_vk_buffer_destroy(fs_gpu *g, fs_vk_buffer *b)
 {
     if (b->view) vkDestroyBufferView(g->device, b->view, NULL);
     if (b->buffer) vkDestroyBuffer(g->device, b->buffer, NULL);
-    if (b->memory) vkFreeMemory(g->device, b->memory, NULL);   /* unmaps */
+    if (b->memory) vkFreeMemory(g->device, b->memory, NULL); /* unmaps */
     memset(b, 0, sizeof *b);
 }
 
@@ -563,7 +634,10 @@ fs_status fs_vk_buffer_upload(fs_gpu *g, fs_vk_buffer *b, const void *data, VkDe
     if (size == 0) return FS_OK;
     if (size > b->size) return fs_error_set(err, FS_ERR_INTERNAL, "upload of %llu bytes into a %llu byte buffer",
                                             (unsigned long long)size, (unsigned long long)b->size);
-    if (b->map) { memcpy(b->map, data, size); return FS_OK; }
+    if (b->map) {
+        memcpy(b->map, data, size);
+        return FS_OK;
+    }
     fs_vk_buffer staging;
     fs_status st = fs_vk_buffer_create(g, size, 0, FS_MEM_HOST, &staging, err);
     if (st != FS_OK) return st;
@@ -582,7 +656,10 @@ fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, Vk
     if (size == 0) return FS_OK;
     if (size > b->size) return fs_error_set(err, FS_ERR_INTERNAL, "download of %llu bytes from a %llu byte buffer",
                                             (unsigned long long)size, (unsigned long long)b->size);
-    if (b->map) { memcpy(data, b->map, size); return FS_OK; }
+    if (b->map) {
+        memcpy(data, b->map, size);
+        return FS_OK;
+    }
     fs_vk_buffer staging;
     fs_status st = fs_vk_buffer_create(g, size, 0, FS_MEM_HOST, &staging, err);
     if (st != FS_OK) return st;
@@ -590,7 +667,8 @@ fs_status fs_vk_buffer_download(fs_gpu *g, const fs_vk_buffer *b, void *data, Vk
         VkBufferCopy region = { .size = size };
         vkCmdCopyBuffer(g->cmd, b->buffer, staging.buffer, 1, &region);
         VkMemoryBarrier mb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
-                               .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
+                               .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
+                               .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
         vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &mb, 0, NULL, 0, NULL);
         st = fs_vk_cmd_submit_wait(g, err);
     }
@@ -612,8 +690,7 @@ static fs_status program_generic(fs_gpu *g, fs_vk_program *p, fs_error *err)
     if (p->pipeline) return FS_OK;
     VkComputePipelineCreateInfo cpi = {
         .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
-        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
-                   .module = p->module, .pName = "main" },
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT, .module = p->module, .pName = "main" },
         .layout = p->layout,
     };
     FS_VK_TRY(vkCreateComputePipelines(g->device, VK_NULL_HANDLE, 1, &cpi, NULL, &p->pipeline));
@@ -633,20 +710,28 @@ static fs_status program_create(fs_gpu *g, const uint32_t *spirv, size_t spirv_b
     for (uint32_t i = 0; i < nbindings; i++) {
         p->types[i] = types ? types[i] : VK_DESCRIPTOR_TYPE_STORAGE_BUFFER;
         binds[i] = (VkDescriptorSetLayoutBinding){
-            .binding = i, .descriptorType = p->types[i], .descriptorCount = 1,
+            .binding = i,
+            .descriptorType = p->types[i],
+            .descriptorCount = 1,
             .stageFlags = VK_SHADER_STAGE_COMPUTE_BIT,
         };
     }
     VkDescriptorSetLayoutCreateInfo dli = {
-        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO, .bindingCount = nbindings, .pBindings = binds,
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_LAYOUT_CREATE_INFO,
+        .bindingCount = nbindings,
+        .pBindings = binds,
     };
     FS_VK_TRY(vkCreateDescriptorSetLayout(g->device, &dli, NULL, &p->set_layout));
     VkPipelineLayoutCreateInfo pli = {
-        .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO, .setLayoutCount = 1, .pSetLayouts = &p->set_layout,
+        .sType = VK_STRUCTURE_TYPE_PIPELINE_LAYOUT_CREATE_INFO,
+        .setLayoutCount = 1,
+        .pSetLayouts = &p->set_layout,
     };
     FS_VK_TRY(vkCreatePipelineLayout(g->device, &pli, NULL, &p->layout));
     VkShaderModuleCreateInfo smi = {
-        .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO, .codeSize = spirv_bytes, .pCode = spirv,
+        .sType = VK_STRUCTURE_TYPE_SHADER_MODULE_CREATE_INFO,
+        .codeSize = spirv_bytes,
+        .pCode = spirv,
     };
     FS_VK_TRY(vkCreateShaderModule(g->device, &smi, NULL, &module));
     p->module = module;
@@ -662,7 +747,11 @@ fail:
 fs_status fs_gpu_specialized_pipeline(fs_gpu *g, int prog, uint32_t features, VkPipeline *out, fs_error *err)
 {
     fs_vk_program *p = &g->programs[prog];
-    if (features == FS_GPU_FEAT_ALL) { FS_TRY(program_generic(g, p, err)); *out = p->pipeline; return FS_OK; }
+    if (features == FS_GPU_FEAT_ALL) {
+        FS_TRY(program_generic(g, p, err));
+        *out = p->pipeline;
+        return FS_OK;
+    }
     for (int i = 0; i < g->nspecialized; i++)
         if (g->specialized[i].program == prog && g->specialized[i].features == features) {
             *out = g->specialized[i].pipeline;
@@ -670,15 +759,14 @@ fs_status fs_gpu_specialized_pipeline(fs_gpu *g, int prog, uint32_t features, Vk
         }
     if (g->nspecialized == (int)(sizeof g->specialized / sizeof g->specialized[0])) {
         FS_TRY(program_generic(g, p, err));
-        *out = p->pipeline;   /* cache full: the generic pipeline gives the same picture */
+        *out = p->pipeline; /* cache full: the generic pipeline gives the same picture */
         return FS_OK;
     }
     VkSpecializationMapEntry entry = { .constantID = 0, .offset = 0, .size = sizeof(uint32_t) };
     VkSpecializationInfo spec = { .mapEntryCount = 1, .pMapEntries = &entry, .dataSize = sizeof features, .pData = &features };
     VkComputePipelineCreateInfo cpi = {
         .sType = VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO,
-        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT,
-                   .module = p->module, .pName = "main", .pSpecializationInfo = &spec },
+        .stage = { .sType = VK_STRUCTURE_TYPE_PIPELINE_SHADER_STAGE_CREATE_INFO, .stage = VK_SHADER_STAGE_COMPUTE_BIT, .module = p->module, .pName = "main", .pSpecializationInfo = &spec },
         .layout = p->layout,
     };
     VkPipeline pipe = VK_NULL_HANDLE;
@@ -715,23 +803,35 @@ fs_status fs_vk_bindings_create(fs_gpu *g, const fs_vk_program *p, const fs_vk_b
         used[k].descriptorCount++;
     }
     VkDescriptorPoolCreateInfo dpi = {
-        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO, .maxSets = 1, .poolSizeCount = nused, .pPoolSizes = used,
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_POOL_CREATE_INFO,
+        .maxSets = 1,
+        .poolSizeCount = nused,
+        .pPoolSizes = used,
     };
     FS_VK_TRY(vkCreateDescriptorPool(g->device, &dpi, NULL, &b->pool));
     VkDescriptorSetAllocateInfo dai = {
-        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO, .descriptorPool = b->pool,
-        .descriptorSetCount = 1, .pSetLayouts = &p->set_layout,
+        .sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO,
+        .descriptorPool = b->pool,
+        .descriptorSetCount = 1,
+        .pSetLayouts = &p->set_layout,
     };
     FS_VK_TRY(vkAllocateDescriptorSets(g->device, &dai, &b->set));
     VkDescriptorBufferInfo infos[FS_VK_MAX_BINDINGS];
     VkWriteDescriptorSet writes[FS_VK_MAX_BINDINGS];
     for (uint32_t i = 0; i < p->nbindings; i++) {
         bool texel = p->types[i] == VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER;
-        if (texel && !buffers[i]->view) { fs_error_set(err, FS_ERR_INTERNAL, "binding %u needs a buffer view", i); goto fail; }
+        if (texel && !buffers[i]->view) {
+            fs_error_set(err, FS_ERR_INTERNAL, "binding %u needs a buffer view", i);
+            goto fail;
+        }
         infos[i] = (VkDescriptorBufferInfo){ .buffer = buffers[i]->buffer, .offset = 0, .range = VK_WHOLE_SIZE };
         writes[i] = (VkWriteDescriptorSet){
-            .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = b->set, .dstBinding = i, .descriptorCount = 1,
-            .descriptorType = p->types[i], .pBufferInfo = texel ? NULL : &infos[i],
+            .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET,
+            .dstSet = b->set,
+            .dstBinding = i,
+            .descriptorCount = 1,
+            .descriptorType = p->types[i],
+            .pBufferInfo = texel ? NULL : &infos[i],
             .pTexelBufferView = texel ? &buffers[i]->view : NULL,
         };
     }
@@ -744,7 +844,7 @@ fail:
 
 void fs_vk_bindings_destroy(fs_gpu *g, fs_vk_bindings *b)
 {
-    if (b->pool) vkDestroyDescriptorPool(g->device, b->pool, NULL);   /* frees the set */
+    if (b->pool) vkDestroyDescriptorPool(g->device, b->pool, NULL); /* frees the set */
     memset(b, 0, sizeof *b);
 }
 
@@ -762,7 +862,8 @@ fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings
     vkCmdBindDescriptorSets(g->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, p->layout, 0, 1, &b->set, 0, NULL);
     vkCmdDispatch(g->cmd, gx, gy, gz);
     VkMemoryBarrier mb = {
-        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+        .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+        .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
         .dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT,
     };
     vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT,

@@ -66,14 +66,14 @@ static void exr__set_file(fs_error *err, const char *path)
 
 /* ---------------------------------------------------------------- write */
 
-#define EXR_TRY(call, what)                                                                           \
-    do {                                                                                              \
-        exr_result_t rv_ = (call);                                                                    \
-        if (rv_ != EXR_ERR_SUCCESS) {                                                                 \
-            st = fs_error_set(err, exr__status(rv_) == FS_ERR_SYNTAX ? FS_ERR_IO : exr__status(rv_),  \
+#define EXR_TRY(call, what)                                                                                \
+    do {                                                                                                   \
+        exr_result_t rv_ = (call);                                                                         \
+        if (rv_ != EXR_ERR_SUCCESS) {                                                                      \
+            st = fs_error_set(err, exr__status(rv_) == FS_ERR_SYNTAX ? FS_ERR_IO : exr__status(rv_),       \
                               "%s: %s (%s)", what, exr__why(&mb, rv_), exr_get_error_code_as_string(rv_)); \
-            goto done;                                                                                \
-        }                                                                                             \
+            goto done;                                                                                     \
+        }                                                                                                  \
     } while (0)
 
 static fs_status exr__write(const char *tmp, int w, int h, const float *rgb, fs_exr_pixel type, fs_error *err)
@@ -109,7 +109,8 @@ static fs_status exr__write(const char *tmp, int w, int h, const float *rgb, fs_
         }
         for (int c = 0; c < enc.channel_count; c++) {
             exr_coding_channel_info_t *ch = &enc.channels[c];
-            int k = ch->channel_name[0] == 'R' ? 0 : ch->channel_name[0] == 'G' ? 1 : 2;
+            int k = ch->channel_name[0] == 'R' ? 0 : ch->channel_name[0] == 'G' ? 1
+                                                                                : 2;
             ch->encode_from_ptr = (const uint8_t *)(rgb + ((size_t)(ci.start_y) * (size_t)w) * 3 + k);
             ch->user_pixel_stride = 3 * (int32_t)sizeof(float);
             ch->user_line_stride = 3 * (int32_t)sizeof(float) * w;
@@ -161,14 +162,14 @@ fs_status fs_exr_write_rgb(const char *path, int w, int h, const float *rgb, fs_
 /* ---------------------------------------------------------------- read */
 
 #undef EXR_TRY
-#define EXR_TRY(call, what)                                                                                  \
-    do {                                                                                                     \
-        exr_result_t rv_ = (call);                                                                           \
-        if (rv_ != EXR_ERR_SUCCESS) {                                                                        \
-            st = fs_error_set(err, exr__status(rv_), "%s: %s (%s)", what, exr__why(&mb, rv_),              \
-                              exr_get_error_code_as_string(rv_));                                           \
-            goto done;                                                                                       \
-        }                                                                                                    \
+#define EXR_TRY(call, what)                                                                   \
+    do {                                                                                      \
+        exr_result_t rv_ = (call);                                                            \
+        if (rv_ != EXR_ERR_SUCCESS) {                                                         \
+            st = fs_error_set(err, exr__status(rv_), "%s: %s (%s)", what, exr__why(&mb, rv_), \
+                              exr_get_error_code_as_string(rv_));                             \
+            goto done;                                                                        \
+        }                                                                                     \
     } while (0)
 
 /* Decode one chunk. Every channel of the chunk gets a decode target of its own in `scratch` (a
@@ -201,8 +202,8 @@ static exr_result_t exr__decode_chunk(exr_context_t ctx, const exr_chunk_info_t 
         *scratch = ns;
         *scratch_cap = need;
     }
-    int src[4] = {-1, -1, -1, -1};
-    size_t off[4] = {0, 0, 0, 0}, at = 0;
+    int src[4] = { -1, -1, -1, -1 };
+    size_t off[4] = { 0, 0, 0, 0 }, at = 0;
     for (int c = 0; c < dec->channel_count; c++) {
         exr_coding_channel_info_t *ch = &dec->channels[c];
         ch->decode_to_ptr = (uint8_t *)(*scratch + at);
@@ -211,7 +212,10 @@ static exr_result_t exr__decode_chunk(exr_context_t ctx, const exr_chunk_info_t 
         ch->user_data_type = EXR_PIXEL_FLOAT;
         ch->user_bytes_per_element = (int16_t)sizeof(float);
         for (int k = 0; k < 4; k++)
-            if (strcmp(ch->channel_name, names[k]) == 0) { src[k] = c; off[k] = at; }
+            if (strcmp(ch->channel_name, names[k]) == 0) {
+                src[k] = c;
+                off[k] = at;
+            }
         at += (size_t)ch->width * (size_t)ch->height;
     }
     rv = exr_decoding_choose_default_routines(ctx, 0, dec);
@@ -251,13 +255,13 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
     exr_msgbuf mb;
     exr_context_initializer_t init;
     exr__init(&init, &mb);
-    init.flags |= EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION;   /* a damaged file is an error, not a guess */
+    init.flags |= EXR_CONTEXT_FLAG_DISABLE_CHUNK_RECONSTRUCTION; /* a damaged file is an error, not a guess */
     exr_context_t ctx = NULL;
     exr_decode_pipeline_t dec;
     int dec_live = 0;
-    float *scratch = NULL;   /* one chunk, every channel */
+    float *scratch = NULL; /* one chunk, every channel */
     size_t scratch_cap = 0;
-    static const char *const names[4] = {"R", "G", "B", "Y"};
+    static const char *const names[4] = { "R", "G", "B", "Y" };
     float *rgb = NULL;
     int w = 0, h = 0;
 
@@ -279,7 +283,7 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
     if (comp == EXR_COMPRESSION_DWAA || comp == EXR_COMPRESSION_DWAB) {
         /* OpenEXRCore 3.1 has no DWA decoder (EXR_ERR_FEATURE_NOT_IMPLEMENTED at the first chunk) */
         st = fs_error_set(err, FS_ERR_SCHEMA, "%s compression, which OpenEXRCore 3.1 cannot decode; expected NONE, RLE, "
-                          "ZIP(S), PIZ, PXR24 or B44(A) (re-encode with content/tools/exr_resave_sky.c)",
+                                              "ZIP(S), PIZ, PXR24 or B44(A) (re-encode with content/tools/exr_resave_sky.c)",
                           comp == EXR_COMPRESSION_DWAA ? "DWAA" : "DWAB");
         goto done;
     }
@@ -301,7 +305,7 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
 
     const exr_attr_chlist_t *chl = NULL;
     EXR_TRY(exr_get_channels(ctx, 0, &chl), "exr_get_channels");
-    int have[4] = {0, 0, 0, 0};
+    int have[4] = { 0, 0, 0, 0 };
     for (int c = 0; c < chl->num_channels; c++) {
         const exr_attr_chlist_entry_t *e = &chl->entries[c];
         for (int k = 0; k < 4; k++) {
@@ -327,7 +331,10 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
     }
     size_t npix = (size_t)w * (size_t)h;
     rgb = calloc(npix * 3, sizeof(float));
-    if (!rgb) { st = fs_error_set(err, FS_ERR_NOMEM, "out of memory for %d x %d pixels", w, h); goto done; }
+    if (!rgb) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory for %d x %d pixels", w, h);
+        goto done;
+    }
 
     if (storage == EXR_STORAGE_SCANLINE) {
         int32_t spc = 1;
@@ -336,21 +343,26 @@ fs_status fs_exr_read_rgb(const char *path, int *w_out, int *h_out, float **rgb_
             exr_chunk_info_t ci;
             EXR_TRY(exr_read_scanline_chunk_info(ctx, 0, (int)y, &ci), "corrupt scanline chunk");
             EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb, 0,
-                                      (int)(y - dw.min.y), w, h), "cannot decode pixels");
+                                      (int)(y - dw.min.y), w, h),
+                    "cannot decode pixels");
         }
     } else {
         uint32_t tx = 0, ty = 0;
         exr_tile_level_mode_t lm;
         exr_tile_round_mode_t rm;
         EXR_TRY(exr_get_tile_descriptor(ctx, 0, &tx, &ty, &lm, &rm), "exr_get_tile_descriptor");
-        if (tx == 0 || ty == 0) { st = fs_error_set(err, FS_ERR_SYNTAX, "tile size %u x %u", tx, ty); goto done; }
+        if (tx == 0 || ty == 0) {
+            st = fs_error_set(err, FS_ERR_SYNTAX, "tile size %u x %u", tx, ty);
+            goto done;
+        }
         int ntx = (int)((w + tx - 1) / tx), nty = (int)((h + ty - 1) / ty);
         for (int j = 0; j < nty; j++)
             for (int i = 0; i < ntx; i++) {
                 exr_chunk_info_t ci;
                 EXR_TRY(exr_read_tile_chunk_info(ctx, 0, i, j, 0, 0, &ci), "corrupt tile chunk");
                 EXR_TRY(exr__decode_chunk(ctx, &ci, &dec, &dec_live, &scratch, &scratch_cap, names, use_rgb, rgb,
-                                          i * (int)tx, j * (int)ty, w, h), "cannot decode pixels");
+                                          i * (int)tx, j * (int)ty, w, h),
+                        "cannot decode pixels");
             }
     }
 

@@ -10,8 +10,8 @@
 #include "fs_base.h"
 
 typedef enum fs_exr_pixel {
-    FS_EXR_FLOAT = 0,   /* 32-bit channels: exact round trip */
-    FS_EXR_HALF = 1     /* 16-bit channels: ~3 significant digits, max 65504, half the size */
+    FS_EXR_FLOAT = 0, /* 32-bit channels: exact round trip */
+    FS_EXR_HALF = 1   /* 16-bit channels: ~3 significant digits, max 65504, half the size */
 } fs_exr_pixel;
 
 /* Write R, G, B FLOAT channels, ZIP compressed, scanline. Errors: FS_ERR_VALUE (w or h < 1, NULL
@@ -28,8 +28,8 @@ fs_status fs_exr_write_rgb_as(const char *path, int w, int h, const float *rgb, 
  * (no R, G, B or Y channel; UINT, deep or subsampled data; DWAA/DWAB compression, which
  * OpenEXRCore 3.1 cannot decode), FS_ERR_LIMIT (larger than 16384 x 16384 or FS_EXR_MAX_READ_PIXELS,
  * a file over FS_EXR_MAX_FILE_BYTES), FS_ERR_NOMEM. The file must be a regular file. */
-#define FS_EXR_MAX_READ_PIXELS (1 << 22)          /* 4 Mpixel (e.g. 4096 x 1024): 48 MiB of floats */
-#define FS_EXR_MAX_FILE_BYTES  (256u << 20)
+#define FS_EXR_MAX_READ_PIXELS (1 << 22) /* 4 Mpixel (e.g. 4096 x 1024): 48 MiB of floats */
+#define FS_EXR_MAX_FILE_BYTES (256u << 20)
 fs_status fs_exr_read_rgb(const char *path, int *w, int *h, float **rgb, fs_error *err);
 
 #endif

@@ -99,8 +99,15 @@ fs_status fs_frame_write_id_png(const fs_frame *f, const char *path, fs_error *e
     if (!rgb) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     for (size_t i = 0; i < n; i++) {
         uint32_t h = f->id[i];
-        if (h == 0) { rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = 0; continue; }
-        h ^= h >> 16; h *= 0x7feb352dU; h ^= h >> 15; h *= 0x846ca68bU; h ^= h >> 16;
+        if (h == 0) {
+            rgb[3 * i] = rgb[3 * i + 1] = rgb[3 * i + 2] = 0;
+            continue;
+        }
+        h ^= h >> 16;
+        h *= 0x7feb352dU;
+        h ^= h >> 15;
+        h *= 0x846ca68bU;
+        h ^= h >> 16;
         rgb[3 * i] = (uint8_t)(64 + (h & 0xBF));
         rgb[3 * i + 1] = (uint8_t)(64 + ((h >> 8) & 0xBF));
         rgb[3 * i + 2] = (uint8_t)(64 + ((h >> 16) & 0xBF));

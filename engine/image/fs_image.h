@@ -13,11 +13,11 @@ void fs_progress_stderr(void *user, double fraction);
 
 typedef struct fs_frame {
     int width, height;
-    float *rgb;      /* width*height*3 linear RGB, row-major, top row first */
-    uint32_t *id;    /* width*height pixel ids (shaders/fs_shared.h) */
+    float *rgb;   /* width*height*3 linear RGB, row-major, top row first */
+    uint32_t *id; /* width*height pixel ids (shaders/fs_shared.h) */
 } fs_frame;
 
-fs_frame *fs_frame_create(int width, int height);   /* zeroed; NULL on failure */
+fs_frame *fs_frame_create(int width, int height); /* zeroed; NULL on failure */
 void fs_frame_destroy(fs_frame *f);
 
 /* Linear [0,1] -> sRGB 8-bit (clamped). Both tracers are compared through this. */

@@ -18,13 +18,13 @@
 #include "fs_world.h"
 
 typedef struct fs_import_options {
-    const char *content_dir;   /* --content DIR: where buffer and image URIs may resolve; NULL: the
+    const char *content_dir; /* --content DIR: where buffer and image URIs may resolve; NULL: the
                                   marker rule of fs_io_content_root from the scene's folder */
-    bool no_textures;          /* import base-colour textures as their factor alone */
-    const char *level_path;    /* where the level will be written: each base-colour texture is written
+    bool no_textures;        /* import base-colour textures as their factor alone */
+    const char *level_path;  /* where the level will be written: each base-colour texture is written
                                   beside it as LEVELSTEM.IMAGE.png (or .jpg), its bytes as the scene holds
                                   them; NULL: a textured scene is refused unless no_textures */
-    bool force;                /* those texture files may replace read-only files */
+    bool force;              /* those texture files may replace read-only files */
 } fs_import_options;
 
 /* Convert the glTF scene at `path` (.gltf or .glb) into a finalized world (*out; fs_world_destroy).

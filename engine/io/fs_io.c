@@ -54,10 +54,16 @@ fs_status fs_io_read_file(const char *path, size_t max_bytes, const char *what, 
     fs_status st = FS_OK;
     if (fstat(fd, &sb) != 0) st = fs_error_set(err, FS_ERR_IO, "cannot stat %s: %s", what, strerror(errno));
     else st = io__check_stat(&sb, max_bytes, what, err);
-    if (st) { close(fd); return st; }
+    if (st) {
+        close(fd);
+        return st;
+    }
     size_t size = (size_t)sb.st_size;
     char *buf = malloc(size + 1);
-    if (!buf) { close(fd); return fs_error_set(err, FS_ERR_NOMEM, "out of memory for %s (%zu bytes)", what, size); }
+    if (!buf) {
+        close(fd);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory for %s (%zu bytes)", what, size);
+    }
     size_t got = 0;
     for (;;) {
         /* one byte more than the size: a file that grew since fstat is refused, not truncated */
@@ -76,7 +82,10 @@ fs_status fs_io_read_file(const char *path, size_t max_bytes, const char *what, 
     if (!st && got != size)
         st = fs_error_set(err, FS_ERR_IO, "%s changed size while being read (%zu bytes, then %s%zu)", what, size,
                           got > size ? "more than " : "", got > size ? size : got);
-    if (st) { free(buf); return st; }
+    if (st) {
+        free(buf);
+        return st;
+    }
     buf[size] = '\0';
     *data = buf;
     if (len) *len = size;
@@ -112,12 +121,15 @@ fs_status fs_io_content_root(const char *file_path, const char *root_dir, char o
     memcpy(cur, real, n + 1);
     for (;;) {
         snprintf(probe, sizeof probe, "%s/%s", strcmp(cur, "/") ? cur : "", FS_IO_ROOT_MARKER);
-        if (access(probe, F_OK) == 0) { snprintf(out, FS_IO_PATH_MAX, "%s", cur); return FS_OK; }
+        if (access(probe, F_OK) == 0) {
+            snprintf(out, FS_IO_PATH_MAX, "%s", cur);
+            return FS_OK;
+        }
         char *slash = strrchr(cur, '/');
         if (!slash || slash == cur) break;
         *slash = '\0';
     }
-    snprintf(out, FS_IO_PATH_MAX, "%s", real);   /* no marker: the file's own folder */
+    snprintf(out, FS_IO_PATH_MAX, "%s", real); /* no marker: the file's own folder */
     return FS_OK;
 }
 
@@ -127,13 +139,15 @@ fs_status fs_io_resolve(const char *root, const char *base_dir, const char *rel,
     if (!rel || !rel[0]) return fs_error_set(err, FS_ERR_VALUE, "empty asset path");
     if (rel[0] == '/')
         return fs_error_set(err, FS_ERR_VALUE, "asset path \"%.200s\" is absolute; asset paths are relative to the "
-                            "file that names them and stay inside the content root \"%s\"", rel, root);
+                                               "file that names them and stay inside the content root \"%s\"",
+                            rel, root);
     if (strchr(rel, '\\'))
         return fs_error_set(err, FS_ERR_VALUE, "asset path \"%.200s\" has a backslash; use '/' between folders", rel);
     for (const char *p = rel; *p && *p != '/'; p++)
         if (*p == ':')
             return fs_error_set(err, FS_ERR_VALUE, "asset path \"%.200s\" looks like a URI (has a scheme); only "
-                                "relative file paths are allowed", rel);
+                                                   "relative file paths are allowed",
+                                rel);
     char joined[2 * FS_IO_PATH_MAX + 2], real[PATH_MAX];
     int jn = snprintf(joined, sizeof joined, "%s/%s", base_dir && base_dir[0] ? base_dir : ".", rel);
     if (jn < 0 || (size_t)jn >= FS_IO_PATH_MAX)
@@ -144,7 +158,8 @@ fs_status fs_io_resolve(const char *root, const char *base_dir, const char *rel,
     bool inside = strncmp(real, root, rn) == 0 && (real[rn] == '/' || (rn == 1 && root[0] == '/'));
     if (!inside)
         return fs_error_set(err, FS_ERR_VALUE, "asset path \"%.200s\" leads to \"%.300s\", outside the content root "
-                            "\"%s\" (a content root holds %s; or give --content DIR)", rel, real, root, FS_IO_ROOT_MARKER);
+                                               "\"%s\" (a content root holds %s; or give --content DIR)",
+                            rel, real, root, FS_IO_ROOT_MARKER);
     snprintf(out, FS_IO_PATH_MAX, "%s", real);
     return FS_OK;
 }

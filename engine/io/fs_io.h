@@ -10,11 +10,11 @@
 #define FS_IO_H
 
 #ifdef __cplusplus
-extern "C" {   /* fs_base.h has no guards of its own */
+extern "C" { /* fs_base.h has no guards of its own */
 #endif
 #include <stdbool.h>
 #include <stddef.h>
-#include "fs_base.h"   /* fs_status, fs_error: nothing of the world model */
+#include "fs_base.h" /* fs_status, fs_error: nothing of the world model */
 
 #define FS_IO_PATH_MAX 4096
 /* The file that marks a content root: asset paths of a level resolve inside the nearest folder at or

@@ -18,9 +18,9 @@
 
 /* Limits of the file format itself (the world's limits are in shaders/fs_shared.h). */
 #define FS_LEVEL_MAX_FILE_BYTES (64u * 1024u * 1024u) /* a level file larger than this is refused (fstat, before reading) */
-#define FS_LEVEL_MAX_COORD      1.0e6   /* |coordinate|, size, radius: keeps geometry far from overflow */
-#define FS_LEVEL_MAX_CROSSINGS  4096    /* render.max_crossings */
-#define FS_LEVEL_ORTHO_TOL      1.0e-6  /* pose frames: max |F^T F - I| accepted */
+#define FS_LEVEL_MAX_COORD 1.0e6                      /* |coordinate|, size, radius: keeps geometry far from overflow */
+#define FS_LEVEL_MAX_CROSSINGS 4096                   /* render.max_crossings */
+#define FS_LEVEL_ORTHO_TOL 1.0e-6                     /* pose frames: max |F^T F - I| accepted */
 
 /* Load a level file. On success *out is a finalized world. */
 fs_status fs_level_load(const char *path, fs_world **out, fs_error *err);
@@ -49,17 +49,17 @@ void fs_level_summary(const fs_world *w, char *out, size_t out_size);
 /* What a designer wants to know about a world (level_facts.c, `foldspace validate`). */
 typedef struct fs_level_facts {
     int rooms, doors, self_doors, mirror_doors, components;
-    bool orientable;          /* no loop of doors reverses orientation */
-    bool closed;              /* every facet is covered by door patches */
-    int open_facets;          /* facets with some wall left */
-    double open_measure;      /* wall area (m = 3) or length (m = 2) that is not door */
-    bool euler_known;         /* the doors glue whole facets onto whole facets: a cell complex */
-    int euler;                /* its Euler characteristic (0 for every closed 3-manifold) */
-    int cod2_classes;         /* edges (m = 3) or vertices (m = 2) after gluing */
-    int cod2_interior, cod2_flat, cod2_cone;   /* interior ones; angle sum 360 deg; other sums */
-    double defect_deg;        /* sum over interior ones of 360 - angle (m = 2 closed: 360 chi, Gauss-Bonnet) */
-    char singular[512];       /* the first cone edges/vertices with their angle sums */
-    char note[160];           /* why the cell facts are missing */
+    bool orientable;                         /* no loop of doors reverses orientation */
+    bool closed;                             /* every facet is covered by door patches */
+    int open_facets;                         /* facets with some wall left */
+    double open_measure;                     /* wall area (m = 3) or length (m = 2) that is not door */
+    bool euler_known;                        /* the doors glue whole facets onto whole facets: a cell complex */
+    int euler;                               /* its Euler characteristic (0 for every closed 3-manifold) */
+    int cod2_classes;                        /* edges (m = 3) or vertices (m = 2) after gluing */
+    int cod2_interior, cod2_flat, cod2_cone; /* interior ones; angle sum 360 deg; other sums */
+    double defect_deg;                       /* sum over interior ones of 360 - angle (m = 2 closed: 360 chi, Gauss-Bonnet) */
+    char singular[512];                      /* the first cone edges/vertices with their angle sums */
+    char note[160];                          /* why the cell facts are missing */
 } fs_level_facts;
 void fs_level_facts_compute(const fs_world *w, fs_level_facts *out);
 /* Does this door's gluing reverse orientation (det of its linear part < 0: "mirror": true)? */

@@ -20,17 +20,19 @@
 /* Inside tests use the world's own tolerance (fs_world_finalize): 1e-6 of the polytope's extent. */
 #define LEVEL__INSIDE_REL 1e-6
 
-static const char *const level__box_facet_names[6] = {"-x", "+x", "-y", "+y", "-z", "+z"};
+static const char *const level__box_facet_names[6] = { "-x", "+x", "-y", "+y", "-z", "+z" };
 
 /* ---------------------------------------------------------------- small helpers */
 
 /* max over facets of n.x - d (negative inside), and which facet attains it. */
-static void level__fmt_point(int m, const double x[3], char *out, size_t out_size) {
+static void level__fmt_point(int m, const double x[3], char *out, size_t out_size)
+{
     if (m == 2) snprintf(out, out_size, "(%.6g, %.6g)", x[0], x[1]);
     else snprintf(out, out_size, "(%.6g, %.6g, %.6g)", x[0], x[1], x[2]);
 }
 
-static double level__extent(const fs_polytope *p) {
+static double level__extent(const fs_polytope *p)
+{
     double e = 0;
     for (int i = 0; i < p->nverts; i++)
         for (int k = 0; k < 3; k++) e = fmax(e, fabs(p->verts[i][k] - p->centroid[k]));
@@ -40,7 +42,8 @@ static double level__extent(const fs_polytope *p) {
 /* A point that must lie in polytope `poly`: within tolerance of it, or with strict, at least the
  * tolerance away from every wall (lights: a light on a wall would light both sides of it). */
 static fs_status level__check_inside(level__ctx *c, int poly, const double x[3], double margin, bool strict,
-                                     const char *what) {
+                                     const char *what)
+{
     const fs_polytope *p = &c->w->polytopes[poly];
     const double tol = LEVEL__INSIDE_REL * level__extent(p);
     int f;
@@ -51,17 +54,22 @@ static fs_status level__check_inside(level__ctx *c, int poly, const double x[3],
     level__fmt_point(c->m, x, pt, sizeof pt);
     if (strict && s <= tol)
         return level__fail(c, FS_ERR_GEOMETRY, "%s %s is on the boundary of polytope \"%s\" (facet %d); it must be "
-                           "strictly inside", what, pt, p->name, f);
+                                               "strictly inside",
+                           what, pt, p->name, f);
     return level__fail(c, FS_ERR_GEOMETRY, "%s %s is outside polytope \"%s\": %.6g beyond facet %d", what, pt,
                        p->name, s, f);
 }
 
-static fs_status level__find_material(level__ctx *c, const json_t *j, const char *what, int *out) {
+static fs_status level__find_material(level__ctx *c, const json_t *j, const char *what, int *out)
+{
     const char *name;
     fs_status st = level__str(c, j, 63, what, &name);
     if (st) return st;
     int mi = fs_world_find_material(c->w, name);
-    if (mi >= 0) { *out = mi; return FS_OK; }
+    if (mi >= 0) {
+        *out = mi;
+        return FS_OK;
+    }
     const char *best = NULL;
     int bd = 0;
     for (int i = 0; i < c->w->nmaterials; i++) level__consider(name, c->w->materials[i].name, &best, &bd);
@@ -70,7 +78,8 @@ static fs_status level__find_material(level__ctx *c, const json_t *j, const char
     return level__fail(c, FS_ERR_REFERENCE, "unknown material \"%s\" (not a key of $.materials)", name);
 }
 
-static fs_status level__key_material(level__ctx *c, const json_t *obj, const char *what, int *out) {
+static fs_status level__key_material(level__ctx *c, const json_t *obj, const char *what, int *out)
+{
     json_t *v = json_object_get(obj, "material");
     if (!v) return level__missing(c, "material", what);
     level__push_key(c, "material");
@@ -79,12 +88,16 @@ static fs_status level__key_material(level__ctx *c, const json_t *obj, const cha
     return st;
 }
 
-static fs_status level__find_polytope(level__ctx *c, const json_t *j, int *out) {
+static fs_status level__find_polytope(level__ctx *c, const json_t *j, int *out)
+{
     const char *name;
     fs_status st = level__str(c, j, 63, "a polytope name", &name);
     if (st) return st;
     int pi = fs_world_find_polytope(c->w, name);
-    if (pi >= 0) { *out = pi; return FS_OK; }
+    if (pi >= 0) {
+        *out = pi;
+        return FS_OK;
+    }
     const char *best = NULL;
     int bd = 0;
     for (int i = 0; i < c->w->npolytopes; i++) level__consider(name, c->w->polytopes[i].name, &best, &bd);
@@ -93,7 +106,8 @@ static fs_status level__find_polytope(level__ctx *c, const json_t *j, int *out) 
 }
 
 /* A facet: an index, or for boxes one of -x +x -y +y (-z +z). */
-static fs_status level__facet_index(level__ctx *c, const json_t *j, int poly, int *out) {
+static fs_status level__facet_index(level__ctx *c, const json_t *j, int poly, int *out)
+{
     const fs_polytope *p = &c->w->polytopes[poly];
     if (json_is_string(j)) {
         const char *s = json_string_value(j);
@@ -101,13 +115,15 @@ static fs_status level__facet_index(level__ctx *c, const json_t *j, int poly, in
             if (strcmp(s, level__box_facet_names[i]) == 0) {
                 if (!p->is_box)
                     return level__fail(c, FS_ERR_VALUE, "facet name \"%s\" is only for box polytopes, and \"%s\" is "
-                                       "given by vertices: use a facet index 0..%d", s, p->name, p->nfacets - 1);
+                                                        "given by vertices: use a facet index 0..%d",
+                                       s, p->name, p->nfacets - 1);
                 *out = i;
                 return FS_OK;
             }
         return level__fail(c, FS_ERR_VALUE, "unknown facet name \"%s\": expected a facet index 0..%d%s", s,
                            p->nfacets - 1,
-                           !p->is_box ? "" : c->m == 3 ? " or one of -x, +x, -y, +y, -z, +z" : " or one of -x, +x, -y, +y");
+                           !p->is_box ? "" : c->m == 3 ? " or one of -x, +x, -y, +y, -z, +z"
+                                                       : " or one of -x, +x, -y, +y");
     }
     int f;
     if (!json_is_number(j)) {
@@ -126,7 +142,8 @@ static fs_status level__facet_index(level__ctx *c, const json_t *j, int poly, in
 }
 
 /* Largest |F F^T - I| over the rows F (k vectors in R^n). */
-static double level__ortho_error(int k, int n, const double *rows) {
+static double level__ortho_error(int k, int n, const double *rows)
+{
     double worst = 0.0;
     for (int a = 0; a < k; a++)
         for (int b = 0; b < k; b++) {
@@ -143,7 +160,8 @@ static double level__ortho_error(int k, int n, const double *rows) {
 
 /* `rel` (a path the level names) resolved from the level's folder inside the content root
  * (fs_io_resolve: relative only, never outside the root). what: "mesh file", "texture". */
-static fs_status level__resolve_asset(level__ctx *c, const char *rel, const char *what, char path[FS_IO_PATH_MAX]) {
+static fs_status level__resolve_asset(level__ctx *c, const char *rel, const char *what, char path[FS_IO_PATH_MAX])
+{
     char base[FS_IO_PATH_MAX];
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
@@ -163,8 +181,9 @@ static fs_status level__resolve_asset(level__ctx *c, const char *rel, const char
 /* "texture": {"file", "wrap"} of a material (docs/level-format.md): a PNG or JPEG inside the content
  * root, decoded (sRGB -> linear) through the bounded reader and mip-mapped once; materials naming
  * the same file and wrap share it. */
-static fs_status level__parse_texture(level__ctx *c, const json_t *tj, fs_material *mat) {
-    static const char *const keys[] = {"file", "wrap", NULL};
+static fs_status level__parse_texture(level__ctx *c, const json_t *tj, fs_material *mat)
+{
+    static const char *const keys[] = { "file", "wrap", NULL };
     fs_status st;
     const char *rel = NULL, *wrap_s = NULL;
     level__push_key(c, "texture");
@@ -202,7 +221,7 @@ static fs_status level__parse_texture(level__ctx *c, const json_t *tj, fs_materi
         if (st) st = level__fail(c, st, "cannot load the texture \"%s\": %s", rel, xerr.msg);
         else if ((st = fs_world_add_texture(c->w, path, wrap, tw, th, rgb, &idx, c->err))) st = level__wrap(c, st);
     }
-    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
+    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st); /* play --watch */
     level__pop(c);
     level__pop(c);
     if (!st) mat->texture = idx + 1;
@@ -211,10 +230,11 @@ static fs_status level__parse_texture(level__ctx *c, const json_t *tj, fs_materi
 
 /* ---------------------------------------------------------------- materials */
 
-static fs_status level__parse_material(level__ctx *c, const char *name, const json_t *mj) {
-    static const char *const keys[] = {"diffuse", "specular", "shininess", "checker", "emission",
-                                       "reflectivity", "transparency", "ior", "texture", NULL};
-    static const float zero[3] = {0, 0, 0};
+static fs_status level__parse_material(level__ctx *c, const char *name, const json_t *mj)
+{
+    static const char *const keys[] = { "diffuse", "specular", "shininess", "checker", "emission",
+                                        "reflectivity", "transparency", "ior", "texture", NULL };
+    static const float zero[3] = { 0, 0, 0 };
     fs_status st;
     if ((st = level__expect_object(c, mj, "a material"))) return st;
     if ((st = level__check_keys(c, mj, keys, "a material"))) return st;
@@ -233,7 +253,7 @@ static fs_status level__parse_material(level__ctx *c, const char *name, const js
     mat.shininess = (float)v;
     json_t *ch = json_object_get(mj, "checker");
     if (ch) {
-        static const char *const ckeys[] = {"color", "scale", NULL};
+        static const char *const ckeys[] = { "color", "scale", NULL };
         level__push_key(c, "checker");
         if (!(st = level__expect_object(c, ch, "a checker texture")) &&
             !(st = level__check_keys(c, ch, ckeys, "a checker texture")) &&
@@ -259,7 +279,8 @@ static fs_status level__parse_material(level__ctx *c, const char *name, const js
     return st ? level__wrap(c, st) : FS_OK;
 }
 
-static fs_status level__parse_materials(level__ctx *c, const json_t *root) {
+static fs_status level__parse_materials(level__ctx *c, const json_t *root)
+{
     json_t *mats = json_object_get(root, "materials");
     if (!mats) return level__missing(c, "materials", "the level");
     fs_status st;
@@ -268,20 +289,22 @@ static fs_status level__parse_materials(level__ctx *c, const json_t *root) {
         st = level__fail(c, FS_ERR_VALUE, "expected at least one material, found none");
     const char *key;
     json_t *val;
-    if (!st) json_object_foreach(mats, key, val) {
-        level__push_key(c, key);
-        st = level__parse_material(c, key, val);
-        level__pop(c);
-        if (st) break;
-    }
+    if (!st) json_object_foreach(mats, key, val)
+        {
+            level__push_key(c, key);
+            st = level__parse_material(c, key, val);
+            level__pop(c);
+            if (st) break;
+        }
     level__pop(c);
     return st;
 }
 
 /* ---------------------------------------------------------------- polytope shape */
 
-static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *name, int material, int *idx) {
-    double size[3] = {0, 0, 0};
+static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *name, int material, int *idx)
+{
+    double size[3] = { 0, 0, 0 };
     fs_status st;
     json_t *bj = json_object_get(pj, "box");
     level__push_key(c, "box");
@@ -290,7 +313,8 @@ static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *n
         if (!(size[k] > 0.0)) {
             level__push_index(c, k);
             st = level__fail(c, FS_ERR_VALUE, "box sizes must be positive: the size along %c is %.9g (the box is "
-                             "[0,size] in each coordinate)", "xyz"[k], size[k]);
+                                              "[0,size] in each coordinate)",
+                             "xyz"[k], size[k]);
             level__pop(c);
         }
     level__pop(c);
@@ -304,28 +328,36 @@ static fs_status level__parse_box(level__ctx *c, const json_t *pj, const char *n
  * edge (m = 3) or endpoint (m = 2) is shared by exactly two facets (once: a facet is missing; three
  * or more: facets overlap). The JSON path is the polytope's. */
 static fs_status level__check_closed(level__ctx *c, int nv, const double (*v)[3], int nf, const int *fnv,
-                                     const int *fverts) {
+                                     const int *fverts)
+{
     int m = c->m;
     /* affine span: the farthest point from v0, then from the line, then from the plane */
     double scale = 0;
     for (int i = 1; i < nv; i++)
         for (int k = 0; k < 3; k++) scale = fmax(scale, fabs(v[i][k] - v[0][k]));
     if (!(scale > 0)) return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero %s: all its vertices coincide",
-                                          m == 3 ? "volume" : "area");
-    double e1[3] = {0}, e2[3] = {0}, best = 0;
+                                         m == 3 ? "volume" : "area");
+    double e1[3] = { 0 }, e2[3] = { 0 }, best = 0;
     int i1 = -1;
     for (int i = 1; i < nv; i++) {
-        double d[3] = {v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2]};
+        double d[3] = { v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2] };
         double l = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (l > best) { best = l; i1 = i; for (int k = 0; k < 3; k++) e1[k] = d[k] / l; }
+        if (l > best) {
+            best = l;
+            i1 = i;
+            for (int k = 0; k < 3; k++) e1[k] = d[k] / l;
+        }
     }
     best = 0;
     for (int i = 1; i < nv; i++) {
-        double d[3] = {v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2]};
+        double d[3] = { v[i][0] - v[0][0], v[i][1] - v[0][1], v[i][2] - v[0][2] };
         double t = d[0] * e1[0] + d[1] * e1[1] + d[2] * e1[2];
-        double r[3] = {d[0] - t * e1[0], d[1] - t * e1[1], d[2] - t * e1[2]};
+        double r[3] = { d[0] - t * e1[0], d[1] - t * e1[1], d[2] - t * e1[2] };
         double l = sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
-        if (l > best) { best = l; for (int k = 0; k < 3; k++) e2[k] = r[k] / l; }
+        if (l > best) {
+            best = l;
+            for (int k = 0; k < 3; k++) e2[k] = r[k] / l;
+        }
     }
     (void)i1;
     const double tol = 1e-9 * scale;
@@ -333,7 +365,7 @@ static fs_status level__check_closed(level__ctx *c, int nv, const double (*v)[3]
         return level__fail(c, FS_ERR_GEOMETRY, "the polytope has zero %s: its vertices lie on one line",
                            m == 3 ? "volume" : "area");
     if (m == 3) {
-        double nrm[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+        double nrm[3] = { e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0] };
         double off = 0;
         for (int i = 1; i < nv; i++)
             off = fmax(off, fabs((v[i][0] - v[0][0]) * nrm[0] + (v[i][1] - v[0][1]) * nrm[1] + (v[i][2] - v[0][2]) * nrm[2]));
@@ -378,7 +410,8 @@ static fs_status level__check_closed(level__ctx *c, int nv, const double (*v)[3]
     return FS_OK;
 }
 
-static fs_status level__parse_general(level__ctx *c, const json_t *pj, const char *name, int material, int *idx) {
+static fs_status level__parse_general(level__ctx *c, const json_t *pj, const char *name, int material, int *idx)
+{
     json_t *vj = json_object_get(pj, "vertices"), *fj = json_object_get(pj, "facets");
     if (!vj) return level__missing(c, "vertices", "a polytope given by facets");
     if (!fj) return level__missing(c, "facets", "a polytope given by vertices");
@@ -424,7 +457,8 @@ static fs_status level__parse_general(level__ctx *c, const json_t *pj, const cha
             st = level__int(c, json_array_get(one, (size_t)k), INT_MIN, INT_MAX, &vi);
             if (!st && (vi < 0 || vi >= nv))
                 st = level__fail(c, FS_ERR_VALUE, "vertex index %d is out of range: the polytope has %d vertices "
-                                 "(0..%d)", vi, nv, nv - 1);
+                                                  "(0..%d)",
+                                 vi, nv, nv - 1);
             level__pop(c);
             fverts[nfv++] = vi;
         }
@@ -438,7 +472,8 @@ static fs_status level__parse_general(level__ctx *c, const json_t *pj, const cha
 }
 
 /* A facet key of facet_materials / facet_uv: an index "0".."n-1", or a box facet name ("-x" ...). */
-static fs_status level__facet_key(level__ctx *c, const char *key, int poly, int *out) {
+static fs_status level__facet_key(level__ctx *c, const char *key, int poly, int *out)
+{
     const fs_polytope *p = &c->w->polytopes[poly];
     fs_status st = FS_OK;
     int f = -1;
@@ -455,18 +490,21 @@ static fs_status level__facet_key(level__ctx *c, const char *key, int poly, int 
             if (strcmp(key, level__box_facet_names[i]) == 0) f = i;
         if (f < 0)
             st = level__fail(c, FS_ERR_VALUE, "facet key \"%s\" is neither a facet index (\"0\"..\"%d\") nor a "
-                             "box facet name", key, p->nfacets - 1);
+                                              "box facet name",
+                             key, p->nfacets - 1);
         else if (!p->is_box)
             st = level__fail(c, FS_ERR_VALUE, "facet name \"%s\" is only for box polytopes; \"%s\" is given by "
-                             "vertices: use an index \"0\"..\"%d\"", key, p->name, p->nfacets - 1);
+                                              "vertices: use an index \"0\"..\"%d\"",
+                             key, p->name, p->nfacets - 1);
     }
     *out = f;
     return st;
 }
 
 /* "facet_uv": {facet key: {"origin", "u", "v"}} (docs/level-format.md): a facet's texture frame. */
-static fs_status level__parse_facet_uv(level__ctx *c, const json_t *pj, int poly) {
-    static const char *const keys[] = {"origin", "u", "v", NULL};
+static fs_status level__parse_facet_uv(level__ctx *c, const json_t *pj, int poly)
+{
+    static const char *const keys[] = { "origin", "u", "v", NULL };
     json_t *fu = json_object_get(pj, "facet_uv");
     if (!fu) return FS_OK;
     fs_status st;
@@ -475,25 +513,27 @@ static fs_status level__parse_facet_uv(level__ctx *c, const json_t *pj, int poly
     if (!st && c->m != 3) st = level__fail(c, FS_ERR_VALUE, "facet_uv needs manifold_dim 3 (this level has 2)");
     const char *key;
     json_t *val;
-    if (!st) json_object_foreach(fu, key, val) {
-        level__push_key(c, key);
-        int f = -1;
-        double o[3], u[3], v[3];
-        if (!(st = level__facet_key(c, key, poly, &f)) && !(st = level__expect_object(c, val, "a facet texture frame")) &&
-            !(st = level__check_keys(c, val, keys, "a facet texture frame")) &&
-            !(st = level__key_point(c, val, "origin", "a facet texture frame", true, LEVEL__COORD, o, NULL)) &&
-            !(st = level__key_point(c, val, "u", "a facet texture frame", true, LEVEL__COORD, u, NULL)) &&
-            !(st = level__key_point(c, val, "v", "a facet texture frame", true, LEVEL__COORD, v, NULL)) &&
-            (st = fs_world_set_facet_uv(c->w, poly, f, o, u, v, c->err)))
-            st = level__wrap(c, st);
-        level__pop(c);
-        if (st) break;
-    }
+    if (!st) json_object_foreach(fu, key, val)
+        {
+            level__push_key(c, key);
+            int f = -1;
+            double o[3], u[3], v[3];
+            if (!(st = level__facet_key(c, key, poly, &f)) && !(st = level__expect_object(c, val, "a facet texture frame")) &&
+                !(st = level__check_keys(c, val, keys, "a facet texture frame")) &&
+                !(st = level__key_point(c, val, "origin", "a facet texture frame", true, LEVEL__COORD, o, NULL)) &&
+                !(st = level__key_point(c, val, "u", "a facet texture frame", true, LEVEL__COORD, u, NULL)) &&
+                !(st = level__key_point(c, val, "v", "a facet texture frame", true, LEVEL__COORD, v, NULL)) &&
+                (st = fs_world_set_facet_uv(c->w, poly, f, o, u, v, c->err)))
+                st = level__wrap(c, st);
+            level__pop(c);
+            if (st) break;
+        }
     level__pop(c);
     return st;
 }
 
-static fs_status level__parse_facet_materials(level__ctx *c, const json_t *pj, int poly) {
+static fs_status level__parse_facet_materials(level__ctx *c, const json_t *pj, int poly)
+{
     json_t *fm = json_object_get(pj, "facet_materials");
     if (!fm) return FS_OK;
     fs_status st;
@@ -501,23 +541,25 @@ static fs_status level__parse_facet_materials(level__ctx *c, const json_t *pj, i
     st = level__expect_object(c, fm, "facet_materials (facet -> material name)");
     const char *key;
     json_t *val;
-    if (!st) json_object_foreach(fm, key, val) {
-        fs_polytope *p = &c->w->polytopes[poly];
-        level__push_key(c, key);
-        int f = -1;
-        st = level__facet_key(c, key, poly, &f);
-        int mi;
-        if (!st) st = level__find_material(c, val, "a material name", &mi);
-        if (!st) p->facets[f].material = mi;
-        level__pop(c);
-        if (st) break;
-    }
+    if (!st) json_object_foreach(fm, key, val)
+        {
+            fs_polytope *p = &c->w->polytopes[poly];
+            level__push_key(c, key);
+            int f = -1;
+            st = level__facet_key(c, key, poly, &f);
+            int mi;
+            if (!st) st = level__find_material(c, val, "a material name", &mi);
+            if (!st) p->facets[f].material = mi;
+            level__pop(c);
+            if (st) break;
+        }
     level__pop(c);
     return st;
 }
 
-static fs_status level__parse_pose(level__ctx *c, const json_t *pj, int poly) {
-    static const char *const keys[] = {"origin", "tangents", "normals", NULL};
+static fs_status level__parse_pose(level__ctx *c, const json_t *pj, int poly)
+{
+    static const char *const keys[] = { "origin", "tangents", "normals", NULL };
     json_t *pose = json_object_get(pj, "pose");
     const int m = c->m, n = c->n;
     double origin[FS_NMAX], frame[FS_NMAX * FS_NMAX]; /* rows: m tangents, then n-m normals */
@@ -531,7 +573,10 @@ static fs_status level__parse_pose(level__ctx *c, const json_t *pj, int poly) {
         int count = part == 0 ? m : n - m;
         json_t *arr = json_object_get(pose, key);
         if (!arr) {
-            if (part == 0) { st = level__missing(c, key, "a pose"); goto done; }
+            if (part == 0) {
+                st = level__missing(c, key, "a pose");
+                goto done;
+            }
             continue;
         }
         char what[96];
@@ -549,7 +594,7 @@ static fs_status level__parse_pose(level__ctx *c, const json_t *pj, int poly) {
             double e = level__ortho_error(k, n, frame);
             if (e > FS_LEVEL_ORTHO_TOL)
                 st = level__fail(c, FS_ERR_GEOMETRY, "%s not orthonormal: max |F F^T - I| = %.3g > %.0e (write "
-                                 "frames with at least 9 significant digits)",
+                                                     "frames with at least 9 significant digits)",
                                  part == 0 ? "the tangents are" : "tangents and normals together are", e,
                                  FS_LEVEL_ORTHO_TOL);
         }
@@ -570,7 +615,8 @@ done:
  * folder of name_for_errors for a level given as a string; the current folder when that name has
  * none), canonical, inside the content root (fs_io.h, docs/hardening.md). `what` names the asset in
  * the message. On success out is the canonical path. */
-static fs_status level__asset_path(level__ctx *c, const char *rel, const char *what, char out[FS_IO_PATH_MAX]) {
+static fs_status level__asset_path(level__ctx *c, const char *rel, const char *what, char out[FS_IO_PATH_MAX])
+{
     char base[FS_IO_PATH_MAX];
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
@@ -591,7 +637,8 @@ static fs_status level__asset_path(level__ctx *c, const char *rel, const char *w
  * transformed by translate/scale/rotate_z like inline ones. */
 static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
                                        double rot_z, size_t *nv, double (**verts)[3], double (**uvs)[2], size_t *nt,
-                                       int (**tris)[3]) {
+                                       int (**tris)[3])
+{
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
@@ -607,7 +654,8 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
         st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", rel, aerr.msg);
     } else if ((size_t)c->w->ntris + (size_t)md.ntris > FS_MAX_TRIANGLES) {
         st = level__fail(c, FS_ERR_LIMIT, "too many triangles: \"%s\" has %d and brings the level to %zu, over "
-                         "FS_MAX_TRIANGLES (%d)", path, md.ntris, (size_t)c->w->ntris + (size_t)md.ntris, FS_MAX_TRIANGLES);
+                                          "FS_MAX_TRIANGLES (%d)",
+                         path, md.ntris, (size_t)c->w->ntris + (size_t)md.ntris, FS_MAX_TRIANGLES);
     } else {
         *verts = malloc((size_t)md.nverts * sizeof **verts);
         *tris = malloc((size_t)md.ntris * sizeof **tris);
@@ -623,13 +671,13 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
                 (*verts)[i][2] = v[2] * scale + translate[2];
             }
             memcpy(*tris, md.tris, (size_t)md.ntris * sizeof **tris);
-            if (md.uvs) {   /* TEXCOORD_0: handed over as it is */
+            if (md.uvs) { /* TEXCOORD_0: handed over as it is */
                 *uvs = md.uvs;
                 md.uvs = NULL;
             }
             *nv = (size_t)md.nverts;
             *nt = (size_t)md.ntris;
-            if ((st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
+            if ((st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st); /* play --watch */
         }
     }
     level__pop(c);
@@ -637,19 +685,20 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
     return st;
 }
 
-static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, int material, const char *name) {
+static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, int material, const char *name)
+{
     json_t *vj = json_object_get(oj, "vertices"), *tj = json_object_get(oj, "triangles");
     json_t *fj = json_object_get(oj, "file");
     json_t *uj = json_object_get(oj, "uvs");
-    double (*verts)[3] = NULL, (*uvs)[2] = NULL;
-    int (*tris)[3] = NULL;
-    double translate[3] = {0, 0, 0}, scale = 1.0, rot_z = 0.0;
+    double(*verts)[3] = NULL, (*uvs)[2] = NULL;
+    int(*tris)[3] = NULL;
+    double translate[3] = { 0, 0, 0 }, scale = 1.0, rot_z = 0.0;
     fs_status st;
     if (fj && uj)
         return level__fail(c, FS_ERR_SCHEMA, "\"uvs\" is for inline meshes; a mesh file brings its own (TEXCOORD_0)");
     if (fj && (vj || tj))
         return level__fail(c, FS_ERR_SCHEMA, "a mesh object takes either \"file\" or \"vertices\" and \"triangles\", "
-                           "found both");
+                                             "found both");
     if (!fj && !vj) return level__missing(c, "vertices", "a mesh object (or give \"file\")");
     if (!fj && !tj) return level__missing(c, "triangles", "a mesh object");
     if ((st = level__key_point(c, oj, "translate", "a mesh object", false, LEVEL__COORD, translate, NULL)) ||
@@ -694,7 +743,8 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
         /* Count against the level's limit before reading a million index triples. */
         if (json_is_array(tj) && (size_t)c->w->ntris + json_array_size(tj) > FS_MAX_TRIANGLES)
             st = level__fail(c, FS_ERR_LIMIT, "too many triangles: this mesh has %zu and brings the level to %zu, over "
-                             "FS_MAX_TRIANGLES (%d)", json_array_size(tj), (size_t)c->w->ntris + json_array_size(tj),
+                                              "FS_MAX_TRIANGLES (%d)",
+                             json_array_size(tj), (size_t)c->w->ntris + json_array_size(tj),
                              FS_MAX_TRIANGLES);
         else
             st = level__expect_array(c, tj, 1, FS_MAX_TRIANGLES, "the mesh's triangles");
@@ -732,7 +782,8 @@ check:
         }
     if (!st && !uvs && c->w->materials[material].texture > 0)
         st = level__fail(c, FS_ERR_VALUE, "the material \"%s\" is textured but this mesh has no texture coordinates "
-                         "(%s)", c->w->materials[material].name,
+                                          "(%s)",
+                         c->w->materials[material].name,
                          fj ? "the mesh file has no TEXCOORD_0" : "give \"uvs\", one [u, v] per vertex");
     if (!st) {
         st = fs_world_add_mesh_uv(c->w, poly, (int)nv, (const double(*)[3])verts, (const double(*)[2])uvs, (int)nt,
@@ -745,12 +796,13 @@ check:
     return st;
 }
 
-static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) {
-    static const char *const types[] = {"box", "sphere", "mesh", NULL};
-    static const char *const box_keys[] = {"type", "name", "material", "min", "max", NULL};
-    static const char *const sphere_keys[] = {"type", "name", "material", "center", "radius", NULL};
-    static const char *const mesh_keys[] = {"type", "name", "material", "vertices", "triangles", "file",
-                                            "translate", "scale", "rotate_z", "uvs", NULL};
+static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly)
+{
+    static const char *const types[] = { "box", "sphere", "mesh", NULL };
+    static const char *const box_keys[] = { "type", "name", "material", "min", "max", NULL };
+    static const char *const sphere_keys[] = { "type", "name", "material", "center", "radius", NULL };
+    static const char *const mesh_keys[] = { "type", "name", "material", "vertices", "triangles", "file",
+                                             "translate", "scale", "rotate_z", "uvs", NULL };
     fs_status st;
     const char *type, *name;
     if ((st = level__expect_object(c, oj, "an object"))) return st;
@@ -766,12 +818,14 @@ static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) 
         for (int i = 0; types[i]; i++) level__consider(type, types[i], &best, &bd);
         level__push_key(c, "type");
         if (best) st = level__fail(c, FS_ERR_VALUE, "unknown object type \"%s\": did you mean \"%s\"? (box, sphere, "
-                                   "mesh)", type, best);
+                                                    "mesh)",
+                                   type, best);
         else st = level__fail(c, FS_ERR_VALUE, "unknown object type \"%s\": expected box, sphere or mesh", type);
         level__pop(c);
         return st;
     }
-    const char *const *keys = kind == 0 ? box_keys : kind == 1 ? sphere_keys : mesh_keys;
+    const char *const *keys = kind == 0 ? box_keys : kind == 1 ? sphere_keys
+                                                               : mesh_keys;
     char what[32];
     snprintf(what, sizeof what, "a %s object", type);
     if ((st = level__check_keys(c, oj, keys, what))) return st;
@@ -789,13 +843,14 @@ static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) 
                 level__push_key(c, "max");
                 level__push_index(c, k);
                 st = level__fail(c, FS_ERR_VALUE, "a box object needs min < max in every coordinate: along %c min is "
-                                 "%.9g and max is %.9g", "xyz"[k], bmin[k], bmax[k]);
+                                                  "%.9g and max is %.9g",
+                                 "xyz"[k], bmin[k], bmax[k]);
                 level__pop(c);
                 level__pop(c);
                 return st;
             }
         for (int corner = 0; corner < (1 << c->m); corner++) {
-            double x[3] = {0, 0, 0};
+            double x[3] = { 0, 0, 0 };
             for (int k = 0; k < c->m; k++) x[k] = (corner >> k) & 1 ? bmax[k] : bmin[k];
             if ((st = level__check_inside(c, poly, x, 0.0, false, "corner"))) {
                 level__prefix(c->err, "box object%s%s%s: ", name ? " \"" : "", name ? name : "", name ? "\"" : "");
@@ -822,9 +877,10 @@ static fs_status level__parse_object(level__ctx *c, const json_t *oj, int poly) 
     return st ? level__wrap(c, st) : FS_OK;
 }
 
-static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
-    static const char *const keys[] = {"position", "color", "intensity", "falloff", NULL};
-    static const float white[3] = {1, 1, 1};
+static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly)
+{
+    static const char *const keys[] = { "position", "color", "intensity", "falloff", NULL };
+    static const float white[3] = { 1, 1, 1 };
     fs_status st;
     double pos[3], intensity, falloff;
     float color[3];
@@ -863,7 +919,8 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
         }
         if (in && !st)
             st = level__fail(c, FS_ERR_GEOMETRY, "the light at (%g, %g, %g) is inside %s object \"%s\"", pos[0], pos[1],
-                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : ob->kind == FS_OBJ_SPHERE ? "sphere" : "closed mesh",
+                             pos[2], ob->kind == FS_OBJ_BOX ? "box" : ob->kind == FS_OBJ_SPHERE ? "sphere"
+                                                                                                : "closed mesh",
                              ob->name);
     }
     level__pop(c);
@@ -873,7 +930,8 @@ static fs_status level__parse_light(level__ctx *c, const json_t *lj, int poly) {
 }
 
 /* objects or lights of one polytope */
-static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bool lights) {
+static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bool lights)
+{
     const char *key = lights ? "lights" : "objects";
     json_t *arr = json_object_get(pj, key);
     if (!arr) return FS_OK;
@@ -900,8 +958,9 @@ static fs_status level__parse_list(level__ctx *c, const json_t *pj, int poly, bo
 /* "sky": {"file", "rotation", "intensity", "open"} of an outdoor polytope (docs/level-format.md). The
  * file is an OpenEXR lat-long map relative to the level's folder; polytopes naming the same file share
  * one map. "open" defaults to every facet whose outward normal does not point down (n_z > -0.5). */
-static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
-    static const char *const keys[] = {"file", "rotation", "intensity", "open", NULL};
+static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly)
+{
+    static const char *const keys[] = { "file", "rotation", "intensity", "open", NULL };
     json_t *sj = json_object_get(pj, "sky");
     if (!sj) return FS_OK;
     fs_status st;
@@ -957,16 +1016,17 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly) {
         level__pop(c);
     }
     if (!st && (st = fs_world_set_sky(c->w, poly, idx, rot, (float)inten, open, c->err))) st = level__wrap(c, st);
-    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st);   /* play --watch */
+    if (!st && (st = fs_world_add_source(c->w, path, c->err))) st = level__wrap(c, st); /* play --watch */
     level__pop(c);
     return st;
 }
 
 /* ---------------------------------------------------------------- polytopes */
 
-static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
-    static const char *const keys[] = {"name", "box", "vertices", "facets", "material", "facet_materials",
-                                       "facet_uv", "pose", "objects", "lights", "sky", NULL};
+static fs_status level__parse_polytope(level__ctx *c, const json_t *pj)
+{
+    static const char *const keys[] = { "name", "box", "vertices", "facets", "material", "facet_materials",
+                                        "facet_uv", "pose", "objects", "lights", "sky", NULL };
     fs_status st;
     const char *name;
     int material, idx = -1;
@@ -988,7 +1048,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
         return level__fail(c, FS_ERR_SCHEMA, "a polytope has either \"box\" or \"vertices\" and \"facets\", not both");
     if (!has_box && !has_general)
         return level__fail(c, FS_ERR_SCHEMA, "missing required key \"box\" (or \"vertices\" and \"facets\") in a "
-                           "polytope");
+                                             "polytope");
     st = has_box ? level__parse_box(c, pj, name, material, &idx) : level__parse_general(c, pj, name, material, &idx);
     if (st) return st;
     if ((st = level__parse_facet_materials(c, pj, idx))) return st;
@@ -997,7 +1057,8 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj) {
     if (c->n > 0) {
         if (!json_object_get(pj, "pose"))
             return level__fail(c, FS_ERR_VALUE, "polytope \"%s\" has no pose, but others have: give every polytope a "
-                               "pose or none", name);
+                                                "pose or none",
+                               name);
         if ((st = level__parse_pose(c, pj, idx))) return st;
     }
     if ((st = level__parse_list(c, pj, idx, false))) return st;
@@ -1012,8 +1073,9 @@ typedef struct level__end {
     double patch[FS_MAX_PATCH_VERTS][3];
 } level__end;
 
-static fs_status level__parse_end(level__ctx *c, const json_t *door, const char *key, level__end *e) {
-    static const char *const keys[] = {"polytope", "facet", "patch", NULL};
+static fs_status level__parse_end(level__ctx *c, const json_t *door, const char *key, level__end *e)
+{
+    static const char *const keys[] = { "polytope", "facet", "patch", NULL };
     json_t *ej = json_object_get(door, key);
     if (!ej) return level__missing(c, key, "a door");
     fs_status st;
@@ -1023,8 +1085,14 @@ static fs_status level__parse_end(level__ctx *c, const json_t *door, const char 
         goto done;
     json_t *pj = json_object_get(ej, "polytope"), *fj = json_object_get(ej, "facet"),
            *patch = json_object_get(ej, "patch");
-    if (!pj) { st = level__missing(c, "polytope", "a door side"); goto done; }
-    if (!fj) { st = level__missing(c, "facet", "a door side"); goto done; }
+    if (!pj) {
+        st = level__missing(c, "polytope", "a door side");
+        goto done;
+    }
+    if (!fj) {
+        st = level__missing(c, "facet", "a door side");
+        goto done;
+    }
     level__push_key(c, "polytope");
     st = level__find_polytope(c, pj, &e->poly);
     level__pop(c);
@@ -1058,7 +1126,8 @@ done:
     return st;
 }
 
-static int level__doors_on(const fs_world *w, int poly, int facet) {
+static int level__doors_on(const fs_world *w, int poly, int facet)
+{
     int k = 0;
     for (int i = 0; i < w->ndoors; i++)
         if (w->doors[i].from == poly && w->doors[i].facet == facet) k++;
@@ -1068,7 +1137,8 @@ static int level__doors_on(const fs_world *w, int poly, int facet) {
 /* `turn` and `mirror` (level_door.c): check them, and write the vertex map they select (or the
  * given map, checked for orientation) into map_out. */
 static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__end *a, const level__end *b,
-                                  const int *map, int *map_out) {
+                                  const int *map, int *map_out)
+{
     json_t *tj = json_object_get(dj, "turn"), *mj = json_object_get(dj, "mirror");
     fs_status st;
     double turn = 0;
@@ -1099,8 +1169,8 @@ static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__
     }
     const fs_polytope *A = &c->w->polytopes[a->poly], *B = &c->w->polytopes[b->poly];
     double pa[FS_MAX_PATCH_VERTS][3], pb[FS_MAX_PATCH_VERTS][3];
-    const level__end *ends[2] = {a, b};
-    double (*pts[2])[3] = {pa, pb};
+    const level__end *ends[2] = { a, b };
+    double(*pts[2])[3] = { pa, pb };
     for (int e = 0; e < 2; e++) {
         const fs_polytope *P = e ? B : A;
         const fs_facet *F = &P->facets[ends[e]->facet];
@@ -1108,17 +1178,16 @@ static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__
             for (int k = 0; k < 3; k++)
                 pts[e][i][k] = ends[e]->has_patch ? ends[e]->patch[i][k] : P->verts[F->verts[i]][k];
     }
-    level_door_spec spec = {.m = c->m, .A = A, .B = B, .fa = a->facet, .fb = b->facet, .np = a->np,
-                            .pa = (const double(*)[3])pa, .pb = (const double(*)[3])pb, .has_map = map != NULL,
-                            .map = map, .has_turn = tj != NULL, .turn = turn, .mirror = mirror};
+    level_door_spec spec = { .m = c->m, .A = A, .B = B, .fa = a->facet, .fb = b->facet, .np = a->np, .pa = (const double(*)[3])pa, .pb = (const double(*)[3])pb, .has_map = map != NULL, .map = map, .has_turn = tj != NULL, .turn = turn, .mirror = mirror };
     char msg[700];
     st = level_door_resolve(&spec, map_out, msg, sizeof msg);
     if (st) return level__fail(c, st, "%s", msg);
     return FS_OK;
 }
 
-static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
-    static const char *const keys[] = {"a", "b", "map", "turn", "mirror", NULL};
+static fs_status level__parse_door(level__ctx *c, const json_t *dj)
+{
+    static const char *const keys[] = { "a", "b", "map", "turn", "mirror", NULL };
     fs_status st;
     level__end a, b;
     int map[FS_MAX_PATCH_VERTS];
@@ -1128,7 +1197,8 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
     const fs_world *w = c->w;
     if (a.np != b.np)
         return level__fail(c, FS_ERR_GEOMETRY, "the a side has %d vertices and the b side %d: patches with different "
-                           "vertex counts cannot be congruent", a.np, b.np);
+                                               "vertex counts cannot be congruent",
+                           a.np, b.np);
     json_t *mj = json_object_get(dj, "map");
     if (mj) {
         level__push_key(c, "map");
@@ -1149,10 +1219,14 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
                         json_t *e = json_array_get(mj, (size_t)q);
                         hit = json_is_number(e) && (int)json_number_value(e) == k;
                     }
-                    if (!hit) { unused = k; break; }
+                    if (!hit) {
+                        unused = k;
+                        break;
+                    }
                 }
                 st = level__fail(c, FS_ERR_VALUE, "the map is not a bijection: a vertices %d and %d both go to b "
-                                 "vertex %d, and no a vertex goes to b vertex %d", used_by[map[i]], i, map[i], unused);
+                                                  "vertex %d, and no a vertex goes to b vertex %d",
+                                 used_by[map[i]], i, map[i], unused);
             }
             if (!st) used_by[map[i]] = i;
             level__pop(c);
@@ -1167,7 +1241,8 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
         bool on_a = level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET;
         const level__end *e = on_a ? &a : &b;
         return level__fail(c, FS_ERR_LIMIT, "too many doors on facet %d of polytope \"%s\": over "
-                           "FS_MAX_DOORS_PER_FACET (%d)", e->facet, w->polytopes[e->poly].name, FS_MAX_DOORS_PER_FACET);
+                                            "FS_MAX_DOORS_PER_FACET (%d)",
+                           e->facet, w->polytopes[e->poly].name, FS_MAX_DOORS_PER_FACET);
     }
     st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
@@ -1178,19 +1253,23 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj) {
 
 /* ---------------------------------------------------------------- camera, render */
 
-static fs_status level__parse_camera(level__ctx *c, const json_t *root) {
-    static const char *const keys[] = {"polytope", "position", "look_at", "view", "up", "fov", NULL};
+static fs_status level__parse_camera(level__ctx *c, const json_t *root)
+{
+    static const char *const keys[] = { "polytope", "position", "look_at", "view", "up", "fov", NULL };
     json_t *cj = json_object_get(root, "camera");
     if (!cj) return level__missing(c, "camera", "the level");
     fs_camera *cam = &c->w->camera;
     fs_status st;
-    double look[3], up[3] = {0, 0, 1};
+    double look[3], up[3] = { 0, 0, 1 };
     bool has_look, has_view, has_up;
     level__push_key(c, "camera");
     if ((st = level__expect_object(c, cj, "the camera")) || (st = level__check_keys(c, cj, keys, "the camera")))
         goto done;
     json_t *pj = json_object_get(cj, "polytope");
-    if (!pj) { st = level__missing(c, "polytope", "the camera"); goto done; }
+    if (!pj) {
+        st = level__missing(c, "polytope", "the camera");
+        goto done;
+    }
     level__push_key(c, "polytope");
     st = level__find_polytope(c, pj, &cam->polytope);
     level__pop(c);
@@ -1202,16 +1281,21 @@ static fs_status level__parse_camera(level__ctx *c, const json_t *root) {
     if (st) goto done;
     has_look = json_object_get(cj, "look_at") != NULL;
     has_view = json_object_get(cj, "view") != NULL;
-    if (has_look && has_view) { st = level__fail(c, FS_ERR_SCHEMA, "give either look_at or view, not both"); goto done; }
-    if (!has_look && !has_view) { st = level__missing(c, "look_at\" (or \"view", "the camera"); goto done; }
+    if (has_look && has_view) {
+        st = level__fail(c, FS_ERR_SCHEMA, "give either look_at or view, not both");
+        goto done;
+    }
+    if (!has_look && !has_view) {
+        st = level__missing(c, "look_at\" (or \"view", "the camera");
+        goto done;
+    }
     if ((st = level__key_point(c, cj, has_look ? "look_at" : "view", "the camera", true, LEVEL__COORD, look, NULL)))
         goto done;
     for (int k = 0; k < 3; k++) cam->view[k] = has_look ? look[k] - cam->pos[k] : look[k];
     double vl = sqrt(cam->view[0] * cam->view[0] + cam->view[1] * cam->view[1] + cam->view[2] * cam->view[2]);
     if (!(vl > 1e-12)) {
         level__push_key(c, has_look ? "look_at" : "view");
-        st = level__fail(c, FS_ERR_VALUE, has_look ? "look_at equals the camera position: no view direction"
-                                                   : "view is the zero vector: no view direction");
+        st = level__fail(c, FS_ERR_VALUE, has_look ? "look_at equals the camera position: no view direction" : "view is the zero vector: no view direction");
         level__pop(c);
         goto done;
     }
@@ -1224,8 +1308,8 @@ static fs_status level__parse_camera(level__ctx *c, const json_t *root) {
     }
     if (has_up && (st = level__key_vec(c, cj, "up", "the camera", true, 3, LEVEL__COORD, up, NULL))) goto done;
     if (c->m == 3) {
-        double cr[3] = {cam->view[1] * up[2] - cam->view[2] * up[1], cam->view[2] * up[0] - cam->view[0] * up[2],
-                        cam->view[0] * up[1] - cam->view[1] * up[0]};
+        double cr[3] = { cam->view[1] * up[2] - cam->view[2] * up[1], cam->view[2] * up[0] - cam->view[0] * up[2],
+                         cam->view[0] * up[1] - cam->view[1] * up[0] };
         double ul = sqrt(up[0] * up[0] + up[1] * up[1] + up[2] * up[2]);
         double sn = sqrt(cr[0] * cr[0] + cr[1] * cr[1] + cr[2] * cr[2]) / (vl * (ul > 0 ? ul : 1));
         if (!(ul > 1e-12) || sn < 1e-6) {
@@ -1239,15 +1323,16 @@ static fs_status level__parse_camera(level__ctx *c, const json_t *root) {
         }
     }
     for (int k = 0; k < 3; k++) cam->up[k] = c->m == 3 ? up[k] : (k == 2 ? 1.0 : 0.0);
-    st = level__key_num(c, cj, "fov", "the camera", false, 70.0, ((level__range){0, 179, true, true}), &cam->fov_deg);
+    st = level__key_num(c, cj, "fov", "the camera", false, 70.0, ((level__range){ 0, 179, true, true }), &cam->fov_deg);
 done:
     level__pop(c);
     return st;
 }
 
-static fs_status level__parse_render(level__ctx *c, const json_t *root) {
-    static const char *const keys[] = {"max_crossings", "max_distance", "background", "ambient", NULL};
-    static const float bg[3] = {0.02f, 0.02f, 0.05f}, amb[3] = {0.08f, 0.08f, 0.08f};
+static fs_status level__parse_render(level__ctx *c, const json_t *root)
+{
+    static const char *const keys[] = { "max_crossings", "max_distance", "background", "ambient", NULL };
+    static const float bg[3] = { 0.02f, 0.02f, 0.05f }, amb[3] = { 0.08f, 0.08f, 0.08f };
     fs_render_settings *r = &c->w->render;
     json_t *rj = json_object_get(root, "render");
     json_t *empty = NULL;
@@ -1271,9 +1356,10 @@ static fs_status level__parse_render(level__ctx *c, const json_t *root) {
 
 /* ---------------------------------------------------------------- the document */
 
-static fs_status level__parse_root(level__ctx *c, const json_t *root) {
-    static const char *const keys[] = {"$schema", "format", "name", "manifold_dim", "embedding_dim", "materials",
-                                       "polytopes", "doors", "camera", "render", NULL};
+static fs_status level__parse_root(level__ctx *c, const json_t *root)
+{
+    static const char *const keys[] = { "$schema", "format", "name", "manifold_dim", "embedding_dim", "materials",
+                                        "polytopes", "doors", "camera", "render", NULL };
     fs_status st;
     const char *format, *name, *schema;
     int m, n = 0;
@@ -1318,7 +1404,8 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root) {
         if (st) return st;
     } else if (first_pose >= 0) {
         return level__fail(c, FS_ERR_SCHEMA, "missing required key \"embedding_dim\" in the level (required because "
-                           "$.polytopes[%d] has a pose)", first_pose);
+                                             "$.polytopes[%d] has a pose)",
+                           first_pose);
     }
     c->n = first_pose >= 0 ? n : 0; /* without poses embedding_dim is checked, then has nothing to apply to */
 
@@ -1370,7 +1457,8 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root) {
 }
 
 /* jansson's messages are terse; say what the usual causes mean in level terms. */
-static fs_status level__syntax_error(level__ctx *c, const json_error_t *je) {
+static fs_status level__syntax_error(level__ctx *c, const json_error_t *je)
+{
     fs_error *e = c->err;
     const char *hint = "";
     if (json_error_code(je) == json_error_duplicate_key)
@@ -1395,7 +1483,8 @@ static fs_status level__syntax_error(level__ctx *c, const json_error_t *je) {
 /* The top-level "polytopes" array is counted in the text before jansson builds it: 10^6 polytopes in
  * a file would take the better part of a gigabyte as a JSON tree before FS_MAX_POLYTOPES could refuse
  * them. A plain scan (strings skipped, depth tracked); the parse that follows reports everything else. */
-static size_t level__count_top_array(const char *text, size_t len, const char *key) {
+static size_t level__count_top_array(const char *text, size_t len, const char *key)
+{
     int depth = 0;
     size_t klen = strlen(key), count = 0;
     bool counting = false, any = false;
@@ -1410,7 +1499,12 @@ static size_t level__count_top_array(const char *text, size_t len, const char *k
                 if (k < len && text[k] == ':') {
                     k++;
                     while (k < len && (text[k] == ' ' || text[k] == '\t' || text[k] == '\n' || text[k] == '\r')) k++;
-                    if (k < len && text[k] == '[') { counting = true; depth++; i = k; continue; }
+                    if (k < len && text[k] == '[') {
+                        counting = true;
+                        depth++;
+                        i = k;
+                        continue;
+                    }
                 }
             }
             if (counting && depth == 2) any = true;
@@ -1433,12 +1527,14 @@ static size_t level__count_top_array(const char *text, size_t len, const char *k
 
 static fs_status level__load_text_in(const char *text, size_t len, const char *name, const char *content_dir,
                                      fs_world **out, fs_error *err);
-static fs_status level__load_text(const char *text, size_t len, const char *name, fs_world **out, fs_error *err) {
+static fs_status level__load_text(const char *text, size_t len, const char *name, fs_world **out, fs_error *err)
+{
     return level__load_text_in(text, len, name, NULL, out, err);
 }
 
 static fs_status level__load_text_in(const char *text, size_t len, const char *name, const char *content_dir,
-                                     fs_world **out, fs_error *err) {
+                                     fs_world **out, fs_error *err)
+{
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
@@ -1463,7 +1559,8 @@ static fs_status level__load_text_in(const char *text, size_t len, const char *n
     size_t npoly = level__count_top_array(text, len, "polytopes");
     if (npoly > FS_MAX_POLYTOPES) {
         fs_status lst = level__fail(&c, FS_ERR_LIMIT, "too many polytopes: %zu > FS_MAX_POLYTOPES (%d), counted before "
-                                    "parsing", npoly, FS_MAX_POLYTOPES);
+                                                      "parsing",
+                                    npoly, FS_MAX_POLYTOPES);
         snprintf(err->path, sizeof err->path, "$.polytopes");
         return lst;
     }
@@ -1480,7 +1577,8 @@ static fs_status level__load_text_in(const char *text, size_t len, const char *n
     return FS_OK;
 }
 
-fs_status fs_level_load_string(const char *json_text, const char *name_for_errors, fs_world **out, fs_error *err) {
+fs_status fs_level_load_string(const char *json_text, const char *name_for_errors, fs_world **out, fs_error *err)
+{
     if (!json_text) {
         fs_error local;
         if (!err) err = &local;
@@ -1491,21 +1589,26 @@ fs_status fs_level_load_string(const char *json_text, const char *name_for_error
     return level__load_text(json_text, strlen(json_text), name_for_errors ? name_for_errors : "<string>", out, err);
 }
 
-fs_status fs_level_load(const char *path, fs_world **out, fs_error *err) {
+fs_status fs_level_load(const char *path, fs_world **out, fs_error *err)
+{
     return fs_level_load_in(path, NULL, out, err);
 }
 
-fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world **out, fs_error *err) {
+fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world **out, fs_error *err)
+{
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
     if (out) *out = NULL;
     snprintf(err->file, sizeof err->file, "%s", path ? path : "");
     if (!path) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_load: path is NULL");
-    if (content_dir) {   /* a content root that is no folder is an error before the level is read */
+    if (content_dir) { /* a content root that is no folder is an error before the level is read */
         char root[FS_IO_PATH_MAX];
         fs_status rs = fs_io_content_root(path, content_dir, root, err);
-        if (rs) { snprintf(err->file, sizeof err->file, "%s", path); return rs; }
+        if (rs) {
+            snprintf(err->file, sizeof err->file, "%s", path);
+            return rs;
+        }
     }
     /* a regular file (not /dev/zero, not a FIFO), its size checked before a byte is read */
     char *buf = NULL;
@@ -1525,7 +1628,8 @@ fs_status fs_level_load_in(const char *path, const char *content_dir, fs_world *
     return st;
 }
 
-void fs_level_summary(const fs_world *w, char *out, size_t out_size) {
+void fs_level_summary(const fs_world *w, char *out, size_t out_size)
+{
     int ntri = w->ntris;
     char dims[64];
     if (w->has_poses) snprintf(dims, sizeof dims, "m = %d, poses in R^%d", w->m, w->n);

@@ -18,7 +18,7 @@ typedef struct level__out {
     char *buf;
     size_t len, cap;
     bool oom;
-    bool nonfinite; /* a NaN or infinity was met: JSON cannot hold it, the save fails */
+    bool nonfinite;  /* a NaN or infinity was met: JSON cannot hold it, the save fails */
     const char *dir; /* the folder the level is saved into (sky files are written relative to it), or NULL */
     char **tex_rel;  /* per texture: the path to write (fs_level_save's copies), or NULL: relative to dir */
 } level__out;
@@ -31,26 +31,41 @@ static void level__outf(level__out *o, const char *fmt, ...)
 #endif
     ;
 
-static void level__outf(level__out *o, const char *fmt, ...) {
+static void level__outf(level__out *o, const char *fmt, ...)
+{
     if (o->oom) return;
     for (;;) {
         va_list ap;
         va_start(ap, fmt);
         int k = vsnprintf(o->buf ? o->buf + o->len : NULL, o->buf ? o->cap - o->len : 0, fmt, ap);
         va_end(ap);
-        if (k < 0) { o->oom = true; return; }
-        if (o->buf && o->len + (size_t)k < o->cap) { o->len += (size_t)k; return; }
+        if (k < 0) {
+            o->oom = true;
+            return;
+        }
+        if (o->buf && o->len + (size_t)k < o->cap) {
+            o->len += (size_t)k;
+            return;
+        }
         size_t ncap = o->cap ? o->cap * 2 : 65536;
         while (ncap < o->len + (size_t)k + 1) ncap *= 2;
         char *nb = realloc(o->buf, ncap);
-        if (!nb) { o->oom = true; return; }
+        if (!nb) {
+            o->oom = true;
+            return;
+        }
         o->buf = nb;
         o->cap = ncap;
     }
 }
 
-static void level__out_double(level__out *o, double v) {
-    if (!isfinite(v)) { o->nonfinite = true; level__outf(o, "null"); return; }
+static void level__out_double(level__out *o, double v)
+{
+    if (!isfinite(v)) {
+        o->nonfinite = true;
+        level__outf(o, "null");
+        return;
+    }
     if (v == 0.0) v = 0.0; /* no "-0" */
     char tmp[40];
     for (int prec = 15; prec <= 17; prec++) {
@@ -60,8 +75,13 @@ static void level__out_double(level__out *o, double v) {
     level__outf(o, "%s", tmp);
 }
 
-static void level__out_float(level__out *o, float v) {
-    if (!isfinite(v)) { o->nonfinite = true; level__outf(o, "null"); return; }
+static void level__out_float(level__out *o, float v)
+{
+    if (!isfinite(v)) {
+        o->nonfinite = true;
+        level__outf(o, "null");
+        return;
+    }
     if (v == 0.0f) v = 0.0f;
     char tmp[40];
     for (int prec = 6; prec <= 9; prec++) {
@@ -71,7 +91,8 @@ static void level__out_float(level__out *o, float v) {
     level__outf(o, "%s", tmp);
 }
 
-static void level__out_string(level__out *o, const char *s) {
+static void level__out_string(level__out *o, const char *s)
+{
     level__outf(o, "\"");
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
         if (*p == '"' || *p == '\\') level__outf(o, "\\%c", *p);
@@ -81,7 +102,8 @@ static void level__out_string(level__out *o, const char *s) {
     level__outf(o, "\"");
 }
 
-static void level__out_vec(level__out *o, int count, const double *v) {
+static void level__out_vec(level__out *o, int count, const double *v)
+{
     level__outf(o, "[");
     for (int i = 0; i < count; i++) {
         if (i) level__outf(o, ", ");
@@ -90,7 +112,8 @@ static void level__out_vec(level__out *o, int count, const double *v) {
     level__outf(o, "]");
 }
 
-static void level__out_fvec(level__out *o, int count, const float *v) {
+static void level__out_fvec(level__out *o, int count, const float *v)
+{
     level__outf(o, "[");
     for (int i = 0; i < count; i++) {
         if (i) level__outf(o, ", ");
@@ -108,7 +131,8 @@ typedef struct level__names {
     char (*poly)[72];
 } level__names;
 
-static void level__make_names(const fs_world *w, level__names *nm) {
+static void level__make_names(const fs_world *w, level__names *nm)
+{
     for (int i = 0; i < w->nmaterials; i++) {
         const char *s = w->materials[i].name;
         bool dup = s[0] == '\0';
@@ -125,8 +149,9 @@ static void level__make_names(const fs_world *w, level__names *nm) {
     }
 }
 
-static void level__out_facet(level__out *o, const fs_world *w, int poly, int facet) {
-    static const char *const names[6] = {"-x", "+x", "-y", "+y", "-z", "+z"};
+static void level__out_facet(level__out *o, const fs_world *w, int poly, int facet)
+{
+    static const char *const names[6] = { "-x", "+x", "-y", "+y", "-z", "+z" };
     if (w->polytopes[poly].is_box && facet >= 0 && facet < 2 * w->m) level__outf(o, "\"%s\"", names[facet]);
     else level__outf(o, "%d", facet);
 }
@@ -135,11 +160,12 @@ static void level__out_facet(level__out *o, const fs_world *w, int poly, int fac
 
 typedef struct level__corner {
     double p[3];
-    double uv[2];   /* corners weld only when their texture coordinates agree too (0 without them) */
+    double uv[2]; /* corners weld only when their texture coordinates agree too (0 without them) */
     int idx;
 } level__corner;
 
-static int level__corner_cmp(const void *pa, const void *pb) {
+static int level__corner_cmp(const void *pa, const void *pb)
+{
     const level__corner *a = pa, *b = pb;
     for (int k = 0; k < 3; k++) {
         if (a->p[k] < b->p[k]) return -1;
@@ -154,13 +180,16 @@ static int level__corner_cmp(const void *pa, const void *pb) {
 
 /* The world keeps triangle soup; weld exactly equal corners so the file lists each vertex once. */
 static fs_status level__out_mesh(level__out *o, const fs_world *w, const fs_object *ob, const char *ind,
-                                 fs_error *err) {
+                                 fs_error *err)
+{
     int nc = 3 * ob->tri_count;
     level__corner *cs = malloc((size_t)(nc ? nc : 1) * sizeof *cs);
     int *group = malloc((size_t)(nc ? nc : 1) * sizeof *group);
     int *order = malloc((size_t)(nc ? nc : 1) * sizeof *order);
     if (!cs || !group || !order) {
-        free(cs); free(group); free(order);
+        free(cs);
+        free(group);
+        free(order);
         return fs_error_set(err, FS_ERR_NOMEM, "out of memory saving a mesh");
     }
     for (int t = 0; t < ob->tri_count; t++)
@@ -215,8 +244,9 @@ static fs_status level__out_mesh(level__out *o, const fs_world *w, const fs_obje
 /* ---------------------------------------------------------------- doors */
 
 /* map[i] = the vertex of the twin's patch that door d's patch vertex i lands on. */
-static fs_status level__door_map(const fs_door *d, const fs_door *t, int *map, fs_error *err) {
-    bool used[FS_MAX_PATCH_VERTS] = {false};
+static fs_status level__door_map(const fs_door *d, const fs_door *t, int *map, fs_error *err)
+{
+    bool used[FS_MAX_PATCH_VERTS] = { false };
     if (d->npatch != t->npatch)
         return fs_error_set(err, FS_ERR_INTERNAL, "door patches of twins differ in vertex count (%d, %d)", d->npatch,
                             t->npatch);
@@ -228,7 +258,10 @@ static fs_status level__door_map(const fs_door *d, const fs_door *t, int *map, f
         for (int j = 0; j < t->npatch; j++) {
             double dd = 0;
             for (int k = 0; k < 3; k++) dd += (q[k] - t->patch[j][k]) * (q[k] - t->patch[j][k]);
-            if (dd < bd) { bd = dd; best = j; }
+            if (dd < bd) {
+                bd = dd;
+                best = j;
+            }
         }
         if (best < 0 || used[best])
             return fs_error_set(err, FS_ERR_INTERNAL, "cannot recover the vertex map of a door (patch vertex %d)", i);
@@ -239,7 +272,8 @@ static fs_status level__door_map(const fs_door *d, const fs_door *t, int *map, f
 }
 
 /* A patch equal to its whole facet (same vertices, same order) is written as no patch. */
-static bool level__is_whole_facet(const fs_world *w, int poly, int facet, const fs_door *d) {
+static bool level__is_whole_facet(const fs_world *w, int poly, int facet, const fs_door *d)
+{
     const fs_polytope *p = &w->polytopes[poly];
     const fs_facet *f = &p->facets[facet];
     if (d->npatch != f->nverts) return false;
@@ -250,7 +284,8 @@ static bool level__is_whole_facet(const fs_world *w, int poly, int facet, const 
 }
 
 static void level__out_end(level__out *o, const fs_world *w, const level__names *nm, const char *key,
-                           const fs_door *d) {
+                           const fs_door *d)
+{
     level__outf(o, "\"%s\": {\"polytope\": ", key);
     level__out_string(o, nm->poly[d->from]);
     level__outf(o, ", \"facet\": ");
@@ -268,7 +303,8 @@ static void level__out_end(level__out *o, const fs_world *w, const level__names 
 
 /* ---------------------------------------------------------------- the document */
 
-static fs_status level__emit(const fs_world *w, level__out *o, const level__names *nm, fs_error *err) {
+static fs_status level__emit(const fs_world *w, level__out *o, const level__names *nm, fs_error *err)
+{
     const int m = w->m;
     fs_status st = FS_OK;
     bool any_pose = false, all_pose = w->npolytopes > 0;
@@ -278,13 +314,17 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
     }
     if (any_pose && !all_pose)
         return fs_error_set(err, FS_ERR_VALUE, "cannot save: some polytopes have a pose and some do not (a level "
-                            "gives every polytope a pose or none)");
+                                               "gives every polytope a pose or none)");
     if (any_pose && (w->n <= m || w->n > FS_NMAX))
         return fs_error_set(err, FS_ERR_VALUE, "cannot save: the world has poses but n = %d (need %d < n <= %d)",
                             w->n, m, FS_NMAX);
 
     level__outf(o, "{\n  \"format\": \"%s\",\n", FS_LEVEL_FORMAT);
-    if (w->name[0]) { level__outf(o, "  \"name\": "); level__out_string(o, w->name); level__outf(o, ",\n"); }
+    if (w->name[0]) {
+        level__outf(o, "  \"name\": ");
+        level__out_string(o, w->name);
+        level__outf(o, ",\n");
+    }
     level__outf(o, "  \"manifold_dim\": %d,\n", m);
     if (any_pose) level__outf(o, "  \"embedding_dim\": %d,\n", w->n);
 
@@ -310,9 +350,18 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             level__outf(o, ", \"emission\": ");
             level__out_fvec(o, 3, mt->emission);
         }
-        if (mt->reflectivity != 0) { level__outf(o, ", \"reflectivity\": "); level__out_float(o, mt->reflectivity); }
-        if (mt->transparency != 0) { level__outf(o, ", \"transparency\": "); level__out_float(o, mt->transparency); }
-        if (mt->ior != 1.5f) { level__outf(o, ", \"ior\": "); level__out_float(o, mt->ior); }
+        if (mt->reflectivity != 0) {
+            level__outf(o, ", \"reflectivity\": ");
+            level__out_float(o, mt->reflectivity);
+        }
+        if (mt->transparency != 0) {
+            level__outf(o, ", \"transparency\": ");
+            level__out_float(o, mt->transparency);
+        }
+        if (mt->ior != 1.5f) {
+            level__outf(o, ", \"ior\": ");
+            level__out_float(o, mt->ior);
+        }
         if (mt->texture > 0 && mt->texture <= w->ntextures) {
             const fs_texture *tx = &w->textures[mt->texture - 1];
             char rel[2200];
@@ -355,7 +404,10 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
         for (int f = 0; f < p->nfacets; f++) {
             int cnt = 0;
             for (int g = 0; g < p->nfacets; g++) cnt += p->facets[g].material == p->facets[f].material;
-            if (cnt > best_count) { best_count = cnt; best = p->facets[f].material; }
+            if (cnt > best_count) {
+                best_count = cnt;
+                best = p->facets[f].material;
+            }
         }
         if (best < 0 || best >= w->nmaterials) {
             st = fs_error_set(err, FS_ERR_VALUE, "cannot save: polytope %d has a facet with material %d of %d", pi,
@@ -420,9 +472,13 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             const fs_object *ob = &w->objects[oi];
             if (ob->polytope != pi) continue;
             level__outf(o, "%s\n        {\"type\": \"%s\"", first ? ",\n      \"objects\": [" : ",",
-                        ob->kind == FS_OBJ_BOX ? "box" : ob->kind == FS_OBJ_SPHERE ? "sphere" : "mesh");
+                        ob->kind == FS_OBJ_BOX ? "box" : ob->kind == FS_OBJ_SPHERE ? "sphere"
+                                                                                   : "mesh");
             first = false;
-            if (ob->name[0]) { level__outf(o, ", \"name\": "); level__out_string(o, ob->name); }
+            if (ob->name[0]) {
+                level__outf(o, ", \"name\": ");
+                level__out_string(o, ob->name);
+            }
             if (ob->material < 0 || ob->material >= w->nmaterials) {
                 st = fs_error_set(err, FS_ERR_VALUE, "cannot save: object %d has material %d of %d", oi, ob->material,
                                   w->nmaterials);
@@ -476,7 +532,10 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
             level__outf(o, ", \"open\": [");
             bool f1 = true;
             for (int f = 0; f < p->nfacets; f++)
-                if (p->sky_open >> f & 1u) { level__outf(o, "%s%d", f1 ? "" : ", ", f); f1 = false; }
+                if (p->sky_open >> f & 1u) {
+                    level__outf(o, "%s%d", f1 ? "" : ", ", f);
+                    f1 = false;
+                }
             level__outf(o, "]}");
         }
         level__outf(o, "\n    }");
@@ -521,7 +580,10 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
     level__out_vec(o, m, cam->pos);
     level__outf(o, ", \"view\": ");
     level__out_vec(o, m, cam->view);
-    if (m == 3) { level__outf(o, ", \"up\": "); level__out_vec(o, 3, cam->up); }
+    if (m == 3) {
+        level__outf(o, ", \"up\": ");
+        level__out_vec(o, 3, cam->up);
+    }
     level__outf(o, ", \"fov\": ");
     level__out_double(o, cam->fov_deg);
     level__outf(o, "},\n");
@@ -540,7 +602,8 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
  * map's canonical path relative to the output folder (the current folder for a string). The loader
  * resolves it inside the content root of that folder (fs_io.h), so a map outside that root is
  * refused here rather than written into a level that would not load. */
-static fs_status level__sky_path(const char *stored, const char *dir, char *out, size_t size, fs_error *err) {
+static fs_status level__sky_path(const char *stored, const char *dir, char *out, size_t size, fs_error *err)
+{
     char d[FS_IO_PATH_MAX], probe[FS_IO_PATH_MAX + 16], root[FS_IO_PATH_MAX];
     char *f = realpath(stored, NULL);
     if (!f) return fs_error_set(err, FS_ERR_IO, "cannot save the sky map \"%.300s\": %s", stored, strerror(errno));
@@ -554,12 +617,16 @@ static fs_status level__sky_path(const char *stored, const char *dir, char *out,
     size_t rn = st ? 0 : strlen(root);
     if (!st && !(strncmp(f, root, rn) == 0 && (f[rn] == '/' || (rn == 1 && root[0] == '/'))))
         st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the sky map \"%.300s\" is outside the content root \"%.300s\" "
-                          "of the output folder, so the saved level would not load (save it below the folder holding "
-                          "the map, or put a %s file in a folder above both)", f, root, FS_IO_ROOT_MARKER);
-    if (st) { free(f); return st; }
+                                             "of the output folder, so the saved level would not load (save it below the folder holding "
+                                             "the map, or put a %s file in a folder above both)",
+                          f, root, FS_IO_ROOT_MARKER);
+    if (st) {
+        free(f);
+        return st;
+    }
     /* the common leading folders of d and f: "/a/b" of "/a/b/c" and "/a/b/y/z.exr" */
     size_t cf = 0, dn = strlen(d);
-    if (dn == 1) dn = 0;   /* d is "/" */
+    if (dn == 1) dn = 0; /* d is "/" */
     for (size_t i = 0;; i++) {
         bool d_end = i == dn || d[i] == '/', f_end = f[i] == '/';
         if (d_end && f_end) cf = i;
@@ -567,8 +634,11 @@ static fs_status level__sky_path(const char *stored, const char *dir, char *out,
     }
     size_t len = 0;
     out[0] = '\0';
-    for (size_t i = cf; i < dn; i++)   /* one "../" per folder of d below the common part */
-        if (d[i] == '/' && len + 4 < size) { memcpy(out + len, "../", 4); len += 3; }
+    for (size_t i = cf; i < dn; i++) /* one "../" per folder of d below the common part */
+        if (d[i] == '/' && len + 4 < size) {
+            memcpy(out + len, "../", 4);
+            len += 3;
+        }
     int k = snprintf(out + len, size - len, "%s", f + cf + 1);
     free(f);
     if (k < 0 || (size_t)k >= size - len) return fs_error_set(err, FS_ERR_LIMIT, "sky map path too long to save");
@@ -578,7 +648,8 @@ static fs_status level__sky_path(const char *stored, const char *dir, char *out,
 static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, char **out_text,
                                        fs_error *err);
 
-fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err) {
+fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err)
+{
     return level__save_string_in(w, NULL, NULL, out_text, err);
 }
 
@@ -591,7 +662,8 @@ fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err
  * name is reused only when it holds the same bytes, else the save fails. copied[k] is set for the
  * files this call created (removed again when the save fails). */
 static fs_status level__place_textures(const fs_world *w, const char *path, const char *dir, char **tex_rel,
-                                       bool *copied, fs_error *err) {
+                                       bool *copied, fs_error *err)
+{
     char root[FS_IO_PATH_MAX], got[FS_IO_PATH_MAX];
     fs_error e2;
     memset(&e2, 0, sizeof e2);
@@ -629,7 +701,8 @@ static fs_status level__place_textures(const fs_world *w, const char *path, cons
             if (!same) {
                 free(src);
                 return fs_error_set(err, FS_ERR_IO, "the texture \"%s\" is outside the saved level's content root and "
-                                    "would be copied beside it as \"%s\", which exists with other contents", t->path, dst);
+                                                    "would be copied beside it as \"%s\", which exists with other contents",
+                                    t->path, dst);
             }
         } else {
             char tmp[sizeof dst + 16];
@@ -664,15 +737,16 @@ static fs_status level__place_textures(const fs_world *w, const char *path, cons
 }
 
 static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, char **out_text,
-                                       fs_error *err) {
+                                       fs_error *err)
+{
     fs_error local;
     if (!err) err = &local;
     memset(err, 0, sizeof *err);
     if (out_text) *out_text = NULL;
     if (!w || !out_text) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_save_string: NULL argument");
-    level__names nm = {malloc(sizeof *nm.mat * (size_t)(w->nmaterials + 1)),
-                       malloc(sizeof *nm.poly * (size_t)(w->npolytopes + 1))};
-    level__out o = {0};
+    level__names nm = { malloc(sizeof *nm.mat * (size_t)(w->nmaterials + 1)),
+                        malloc(sizeof *nm.poly * (size_t)(w->npolytopes + 1)) };
+    level__out o = { 0 };
     o.dir = dir;
     o.tex_rel = tex_rel;
     fs_status st;
@@ -684,18 +758,22 @@ static fs_status level__save_string_in(const fs_world *w, const char *dir, char 
         if (!st && o.oom) st = fs_error_set(err, FS_ERR_NOMEM, "out of memory writing the level text");
         if (!st && o.nonfinite)
             st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the world holds a NaN or infinity, which JSON cannot "
-                              "represent");
+                                                 "represent");
     }
     free(nm.mat);
     free(nm.poly);
-    if (st) { free(o.buf); return st; }
+    if (st) {
+        free(o.buf);
+        return st;
+    }
     *out_text = o.buf;
     return FS_OK;
 }
 
 void fs_level_free_string(char *text) { free(text); }
 
-fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err) {
+fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err)
+{
     fs_error local;
     if (!err) err = &local;
     char *text = NULL;
@@ -716,7 +794,7 @@ fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err) {
         if (st) level__prefix(err, "the world does not save as a valid level (nothing written): ");
     }
     for (int k = 0; k < w->ntextures && tex_rel; k++) {
-        if (st && copied && copied[k]) {   /* nothing half-written: the copies go with the failed save */
+        if (st && copied && copied[k]) { /* nothing half-written: the copies go with the failed save */
             char dst[FS_IO_PATH_MAX + 700];
             snprintf(dst, sizeof dst, "%s/%s", dir, tex_rel[k]);
             unlink(dst);
@@ -733,7 +811,10 @@ fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err) {
 
     size_t plen = strlen(path);
     char *tmp = malloc(plen + 16);
-    if (!tmp) { free(text); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    if (!tmp) {
+        free(text);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    }
     snprintf(tmp, plen + 16, "%s.tmp.XXXXXX", path);
     memset(err, 0, sizeof *err);
     snprintf(err->file, sizeof err->file, "%s", path);

@@ -21,31 +21,41 @@
 #define DOOR__MAX_CAND (2 * FS_MAX_PATCH_VERTS)
 #define DOOR__TURN_TOL_DEG 1e-4
 
-static double door__extent(const fs_polytope *p) {   /* as fs_world's tolerance */
+static double door__extent(const fs_polytope *p)
+{ /* as fs_world's tolerance */
     double e = 0;
     for (int i = 0; i < p->nverts; i++)
         for (int k = 0; k < 3; k++) e = fmax(e, fabs(p->verts[i][k] - p->centroid[k]));
     return e > 0 ? e : 1.0;
 }
 
-static void door__unit(double v[3]) {
+static void door__unit(double v[3])
+{
     double l = sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if (l > 0) for (int k = 0; k < 3; k++) v[k] /= l;
+    if (l > 0)
+        for (int k = 0; k < 3; k++) v[k] /= l;
 }
 
 /* The isometry of the correspondence map (as fs_world_add_door derives it): residual, det and turn. */
-static void door__fit(const level_door_spec *s, const int *map, level_door_gluing *g) {
+static void door__fit(const level_door_spec *s, const int *map, level_door_gluing *g)
+{
     const int m = s->m, np = s->np;
     const fs_facet *FA = &s->A->facets[s->fa], *FB = &s->B->facets[s->fb];
     fs_vec src[FS_MAX_PATCH_VERTS + 1], dst[FS_MAX_PATCH_VERTS + 1];
-    double ca[3] = {0, 0, 0}, cb[3] = {0, 0, 0};
+    double ca[3] = { 0, 0, 0 }, cb[3] = { 0, 0, 0 };
     for (int i = 0; i < np; i++) {
         src[i] = fs_vmake(m, s->pa[i]);
         dst[i] = fs_vmake(m, s->pb[map[i]]);
-        for (int k = 0; k < 3; k++) { ca[k] += s->pa[i][k] / np; cb[k] += s->pb[i][k] / np; }
+        for (int k = 0; k < 3; k++) {
+            ca[k] += s->pa[i][k] / np;
+            cb[k] += s->pb[i][k] / np;
+        }
     }
     double outa[3], inb[3];
-    for (int k = 0; k < 3; k++) { outa[k] = ca[k] + FA->normal[k]; inb[k] = cb[k] - FB->normal[k]; }
+    for (int k = 0; k < 3; k++) {
+        outa[k] = ca[k] + FA->normal[k];
+        inb[k] = cb[k] - FB->normal[k];
+    }
     src[np] = fs_vmake(m, outa);
     dst[np] = fs_vmake(m, inb);
     fs_mat q;
@@ -53,8 +63,11 @@ static void door__fit(const level_door_spec *s, const int *map, level_door_gluin
     g->residual = fs_procrustes(m, np + 1, src, dst, true, &q, &t);
     g->mirror = fs_mdet(m, &q) < 0;
     memcpy(g->map, map, sizeof(int) * (size_t)np);
-    double ua[3], ub[3], qa[3] = {0, 0, 0};
-    for (int k = 0; k < 3; k++) { ua[k] = s->pa[1][k] - s->pa[0][k]; ub[k] = s->pb[1][k] - s->pb[0][k]; }
+    double ua[3], ub[3], qa[3] = { 0, 0, 0 };
+    for (int k = 0; k < 3; k++) {
+        ua[k] = s->pa[1][k] - s->pa[0][k];
+        ub[k] = s->pb[1][k] - s->pb[0][k];
+    }
     door__unit(ua);
     door__unit(ub);
     for (int r = 0; r < m; r++)
@@ -64,18 +77,19 @@ static void door__fit(const level_door_spec *s, const int *map, level_door_gluin
         g->turn = c > 0 ? 0.0 : 180.0;
         return;
     }
-    double x[3] = {ub[1] * qa[2] - ub[2] * qa[1], ub[2] * qa[0] - ub[0] * qa[2], ub[0] * qa[1] - ub[1] * qa[0]};
+    double x[3] = { ub[1] * qa[2] - ub[2] * qa[1], ub[2] * qa[0] - ub[0] * qa[2], ub[0] * qa[1] - ub[1] * qa[0] };
     /* about b's inward normal = -FB->normal */
     double sn = -(x[0] * FB->normal[0] + x[1] * FB->normal[1] + x[2] * FB->normal[2]);
     double deg = atan2(sn, c) * 180.0 / M_PI;
     if (deg < 0) deg += 360.0;
     if (fabs(deg - 360.0) < DOOR__TURN_TOL_DEG || fabs(deg) < DOOR__TURN_TOL_DEG) deg = 0.0;
     double r = round(deg);
-    if (fabs(deg - r) < DOOR__TURN_TOL_DEG) deg = r;   /* 90, not 89.99999999999 */
+    if (fabs(deg - r) < DOOR__TURN_TOL_DEG) deg = r; /* 90, not 89.99999999999 */
     g->turn = deg;
 }
 
-int level_door_gluings(const level_door_spec *s, level_door_gluing *out, int cap) {
+int level_door_gluings(const level_door_spec *s, level_door_gluing *out, int cap)
+{
     int n = 0, np = s->np;
     double tol = 1e-6 * fmax(door__extent(s->A), door__extent(s->B));
     int ndir = s->m == 2 ? 1 : 2;
@@ -86,19 +100,21 @@ int level_door_gluings(const level_door_spec *s, level_door_gluing *out, int cap
             level_door_gluing g;
             door__fit(s, map, &g);
             if (!(g.residual <= tol)) continue;
-            bool dup = false;   /* a degenerate patch could repeat a gluing; list each once */
+            bool dup = false; /* a degenerate patch could repeat a gluing; list each once */
             for (int k = 0; k < n && !dup; k++) dup = out[k].mirror == g.mirror && out[k].turn == g.turn;
             if (!dup && n < cap) out[n++] = g;
         }
     return n;
 }
 
-static int door__by_turn(const void *x, const void *y) {
+static int door__by_turn(const void *x, const void *y)
+{
     const level_door_gluing *a = x, *b = y;
     return (a->turn > b->turn) - (a->turn < b->turn);
 }
 
-void level_door_describe(const level_door_gluing *g_in, int n, int which, char *out, size_t size) {
+void level_door_describe(const level_door_gluing *g_in, int n, int which, char *out, size_t size)
+{
     level_door_gluing g[DOOR__MAX_CAND];
     if (n > DOOR__MAX_CAND) n = DOOR__MAX_CAND;
     memcpy(g, g_in, sizeof *g * (size_t)n);
@@ -114,19 +130,22 @@ void level_door_describe(const level_door_gluing *g_in, int n, int which, char *
             len += (size_t)snprintf(out + len, size - len, "%s%s%.10g",
                                     first ? (pass == 0 ? "turn " : len ? "; \"mirror\": true with turn "
                                                                        : "\"mirror\": true with turn ")
-                                          : ", ", "",
+                                          : ", ",
+                                    "",
                                     g[i].turn);
             first = false;
         }
     }
 }
 
-static bool door__same_turn(double a, double b) {
+static bool door__same_turn(double a, double b)
+{
     double d = fmod(fabs(a - b), 360.0);
     return fmin(d, 360.0 - d) < DOOR__TURN_TOL_DEG;
 }
 
-fs_status level_door_resolve(const level_door_spec *s, int map_out[FS_MAX_PATCH_VERTS], char *msg, size_t size) {
+fs_status level_door_resolve(const level_door_spec *s, int map_out[FS_MAX_PATCH_VERTS], char *msg, size_t size)
+{
     level_door_gluing cand[DOOR__MAX_CAND];
     int nc = level_door_gluings(s, cand, DOOR__MAX_CAND);
     char opts[512], proper[512];
@@ -143,8 +162,8 @@ fs_status level_door_resolve(const level_door_spec *s, int map_out[FS_MAX_PATCH_
         if (g.residual <= tol) {
             if (g.mirror && !s->mirror) {
                 snprintf(msg, size, "this gluing reverses orientation (a reflection: the world seen through the "
-                         "door is mirrored; %s): write \"mirror\": true if that is meant; without a mirror the "
-                         "patches are congruent with %s",
+                                    "door is mirrored; %s): write \"mirror\": true if that is meant; without a mirror the "
+                                    "patches are congruent with %s",
                          s->has_map ? "the map pairs the patches' vertices in opposite windings"
                                     : "the two patches are listed with opposite windings",
                          proper[0] ? proper : "no turn (every congruent gluing is a mirror)");
@@ -152,7 +171,8 @@ fs_status level_door_resolve(const level_door_spec *s, int map_out[FS_MAX_PATCH_
             }
             if (!g.mirror && s->mirror) {
                 snprintf(msg, size, "\"mirror\": true, but this gluing preserves orientation (it is turn %.10g); "
-                         "congruent gluings: %s", g.turn, opts);
+                                    "congruent gluings: %s",
+                         g.turn, opts);
                 return FS_ERR_GEOMETRY;
             }
             return FS_OK;
@@ -160,8 +180,9 @@ fs_status level_door_resolve(const level_door_spec *s, int map_out[FS_MAX_PATCH_
         if (nc == 0) return FS_OK; /* congruent under no correspondence: the world says how far apart */
         if (s->has_map) {
             snprintf(msg, size, "door patches are not congruent under the vertex map: after the best isometry "
-                     "corresponding vertices are %.6g apart (tolerance %.3g); the patches are congruent with %s "
-                     "(write \"turn\" instead of \"map\")", g.residual, tol, opts);
+                                "corresponding vertices are %.6g apart (tolerance %.3g); the patches are congruent with %s "
+                                "(write \"turn\" instead of \"map\")",
+                     g.residual, tol, opts);
             return FS_ERR_GEOMETRY;
         }
         /* no map and no turn: turn 0, which is the identity only when that one is congruent */
@@ -180,11 +201,10 @@ fs_status level_door_resolve(const level_door_spec *s, int map_out[FS_MAX_PATCH_
     return FS_ERR_GEOMETRY;
 }
 
-bool fs_level_door_gluing(const fs_world *w, const fs_door *d, bool *mirror, double *turn) {
+bool fs_level_door_gluing(const fs_world *w, const fs_door *d, bool *mirror, double *turn)
+{
     if (!w || !d) return false;
-    level_door_spec s = {.m = w->m, .A = &w->polytopes[d->from], .B = &w->polytopes[d->to], .fa = d->facet,
-                         .fb = d->to_facet, .np = d->npatch, .pa = (const double(*)[3])d->patch,
-                         .pb = (const double(*)[3])w->doors[d->twin].patch};
+    level_door_spec s = { .m = w->m, .A = &w->polytopes[d->from], .B = &w->polytopes[d->to], .fa = d->facet, .fb = d->to_facet, .np = d->npatch, .pa = (const double(*)[3])d->patch, .pb = (const double(*)[3])w->doors[d->twin].patch };
     /* the twin's patch lists b's vertices in the order they were given; find which one each a vertex
      * lands on under the stored isometry */
     int map[FS_MAX_PATCH_VERTS];
@@ -196,7 +216,10 @@ bool fs_level_door_gluing(const fs_world *w, const fs_door *d, bool *mirror, dou
         for (int j = 0; j < s.np; j++) {
             double e = 0;
             for (int k = 0; k < 3; k++) e = fmax(e, fabs(x[k] - s.pb[j][k]));
-            if (e <= 1e-5 * scale) { map[i] = j; break; }
+            if (e <= 1e-5 * scale) {
+                map[i] = j;
+                break;
+            }
         }
         if (map[i] < 0) return false;
     }

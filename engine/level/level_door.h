@@ -18,15 +18,15 @@ typedef struct level_door_spec {
     bool has_map;
     const int *map;
     bool has_turn;
-    double turn;          /* degrees */
+    double turn; /* degrees */
     bool mirror;
 } level_door_spec;
 
 /* One congruent gluing of the two patches. */
 typedef struct level_door_gluing {
     int map[FS_MAX_PATCH_VERTS];
-    bool mirror;          /* orientation-reversing */
-    double turn;          /* degrees in [0, 360) */
+    bool mirror; /* orientation-reversing */
+    double turn; /* degrees in [0, 360) */
     double residual;
 } level_door_gluing;
 

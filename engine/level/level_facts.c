@@ -16,18 +16,24 @@
 
 #include "fs_level.h"
 
-static int facts__find(int *par, int x) {
-    while (par[x] != x) { par[x] = par[par[x]]; x = par[x]; }
+static int facts__find(int *par, int x)
+{
+    while (par[x] != x) {
+        par[x] = par[par[x]];
+        x = par[x];
+    }
     return x;
 }
 
-static void facts__unite(int *par, int a, int b) {
+static void facts__unite(int *par, int a, int b)
+{
     a = facts__find(par, a);
     b = facts__find(par, b);
     if (a != b) par[a < b ? b : a] = a < b ? a : b;
 }
 
-static double facts__det(const fs_door *d, int m) {
+static double facts__det(const fs_door *d, int m)
+{
     const double(*x)[4] = d->xform;
     if (m == 2) return x[0][0] * x[1][1] - x[0][1] * x[1][0];
     return x[0][0] * (x[1][1] * x[2][2] - x[1][2] * x[2][1]) - x[0][1] * (x[1][0] * x[2][2] - x[1][2] * x[2][0]) +
@@ -37,16 +43,20 @@ static double facts__det(const fs_door *d, int m) {
 bool fs_door_reverses_orientation(const fs_world *w, const fs_door *d) { return facts__det(d, w->m) < 0; }
 
 /* Area (m = 3) or length (m = 2) of a convex polygon given in order. */
-static double facts__measure(int m, int n, const double (*p)[3]) {
+static double facts__measure(int m, int n, const double (*p)[3])
+{
     if (m == 2) {
         double s = 0;
         for (int k = 0; k < 3; k++) s += (p[1][k] - p[0][k]) * (p[1][k] - p[0][k]);
         return sqrt(s);
     }
-    double a[3] = {0, 0, 0};
+    double a[3] = { 0, 0, 0 };
     for (int i = 1; i + 1 < n; i++) {
         double u[3], v[3];
-        for (int k = 0; k < 3; k++) { u[k] = p[i][k] - p[0][k]; v[k] = p[i + 1][k] - p[0][k]; }
+        for (int k = 0; k < 3; k++) {
+            u[k] = p[i][k] - p[0][k];
+            v[k] = p[i + 1][k] - p[0][k];
+        }
         a[0] += u[1] * v[2] - u[2] * v[1];
         a[1] += u[2] * v[0] - u[0] * v[2];
         a[2] += u[0] * v[1] - u[1] * v[0];
@@ -54,7 +64,8 @@ static double facts__measure(int m, int n, const double (*p)[3]) {
     return 0.5 * sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
 }
 
-static double facts__extent(const fs_polytope *p) {
+static double facts__extent(const fs_polytope *p)
+{
     double e = 0;
     for (int i = 0; i < p->nverts; i++)
         for (int k = 0; k < 3; k++) e = fmax(e, fabs(p->verts[i][k] - p->centroid[k]));
@@ -62,7 +73,8 @@ static double facts__extent(const fs_polytope *p) {
 }
 
 /* The vertex of p at local point x, or -1. */
-static int facts__vertex_at(const fs_polytope *p, const double x[3]) {
+static int facts__vertex_at(const fs_polytope *p, const double x[3])
+{
     double tol = 1e-6 * facts__extent(p);
     for (int i = 0; i < p->nverts; i++) {
         double e = 0;
@@ -73,7 +85,8 @@ static int facts__vertex_at(const fs_polytope *p, const double x[3]) {
 }
 
 /* Is door d the whole of its facet (its patch is the facet's vertex set)? */
-static bool facts__whole(const fs_world *w, const fs_door *d) {
+static bool facts__whole(const fs_world *w, const fs_door *d)
+{
     const fs_polytope *P = &w->polytopes[d->from];
     const fs_facet *F = &P->facets[d->facet];
     if (F->door_count != 1 || d->npatch != F->nverts) return false;
@@ -86,9 +99,12 @@ static bool facts__whole(const fs_world *w, const fs_door *d) {
     return true;
 }
 
-typedef struct facts__edge { int poly, v0, v1, f0, f1; } facts__edge;
+typedef struct facts__edge {
+    int poly, v0, v1, f0, f1;
+} facts__edge;
 
-void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
+void fs_level_facts_compute(const fs_world *w, fs_level_facts *out)
+{
     memset(out, 0, sizeof *out);
     const int m = w->m, np = w->npolytopes;
     out->rooms = np;
@@ -96,7 +112,10 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
     out->euler_known = false;
     /* doors: self, mirror; orientation by parity union-find over 2 np nodes (room, room') */
     int *par = malloc(sizeof *par * (size_t)(2 * np + 1));
-    if (!par) { snprintf(out->note, sizeof out->note, "out of memory"); return; }
+    if (!par) {
+        snprintf(out->note, sizeof out->note, "out of memory");
+        return;
+    }
     for (int i = 0; i < 2 * np; i++) par[i] = i;
     for (int d = 0; d < w->ndoors; d++) {
         const fs_door *D = &w->doors[d];
@@ -143,19 +162,34 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
     }
     /* cells: vertex ids are global (room's first vertex + index) */
     int *vbase = malloc(sizeof *vbase * (size_t)(np + 1));
-    if (!vbase) { snprintf(out->note, sizeof out->note, "out of memory"); return; }
+    if (!vbase) {
+        snprintf(out->note, sizeof out->note, "out of memory");
+        return;
+    }
     int nv = 0;
-    for (int p = 0; p < np; p++) { vbase[p] = nv; nv += w->polytopes[p].nverts; }
+    for (int p = 0; p < np; p++) {
+        vbase[p] = nv;
+        nv += w->polytopes[p].nverts;
+    }
     vbase[np] = nv;
     /* edges of every room (m = 3: consecutive facet vertices; m = 2 the codim-2 cells are vertices) */
     int cap = 0, ne = 0;
     facts__edge *edges = NULL;
-    int *efirst = calloc((size_t)np + 1, sizeof *efirst);   /* each room's edges: edges[efirst[p] ...] */
-    if (!efirst) { free(vbase); snprintf(out->note, sizeof out->note, "out of memory"); return; }
+    int *efirst = calloc((size_t)np + 1, sizeof *efirst); /* each room's edges: edges[efirst[p] ...] */
+    if (!efirst) {
+        free(vbase);
+        snprintf(out->note, sizeof out->note, "out of memory");
+        return;
+    }
     if (m == 3) {
         for (int p = 0; p < np; p++) cap += w->polytopes[p].nfacets * FS_MAX_FACET_VERTS;
         edges = malloc(sizeof *edges * (size_t)(cap + 1));
-        if (!edges) { free(vbase); free(efirst); snprintf(out->note, sizeof out->note, "out of memory"); return; }
+        if (!edges) {
+            free(vbase);
+            free(efirst);
+            snprintf(out->note, sizeof out->note, "out of memory");
+            return;
+        }
         for (int p = 0; p < np; p++) {
             const fs_polytope *P = &w->polytopes[p];
             int first = ne;
@@ -167,14 +201,20 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
                     for (k = first; k < ne; k++)
                         if (edges[k].v0 == lo && edges[k].v1 == hi) break;
                     if (k < ne) edges[k].f1 = f;
-                    else edges[ne++] = (facts__edge){p, lo, hi, f, -1};
+                    else edges[ne++] = (facts__edge){ p, lo, hi, f, -1 };
                 }
         }
         efirst[np] = ne;
     }
     int ncells = nv + ne;
     int *uf = malloc(sizeof *uf * (size_t)(ncells + 1));
-    if (!uf) { free(vbase); free(edges); free(efirst); snprintf(out->note, sizeof out->note, "out of memory"); return; }
+    if (!uf) {
+        free(vbase);
+        free(edges);
+        free(efirst);
+        snprintf(out->note, sizeof out->note, "out of memory");
+        return;
+    }
     for (int i = 0; i < ncells; i++) uf[i] = i;
     int glued_facets = 0, facets = 0;
     for (int p = 0; p < np; p++) facets += w->polytopes[p].nfacets;
@@ -189,7 +229,10 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
             fs_door_map_point(D, A->verts[F->verts[i]], x);
             img[i] = facts__vertex_at(B, x);
             if (img[i] < 0) {
-                free(vbase); free(edges); free(efirst); free(uf);
+                free(vbase);
+                free(edges);
+                free(efirst);
+                free(uf);
                 snprintf(out->note, sizeof out->note, "a door's vertex does not land on a vertex of \"%s\"", B->name);
                 return;
             }
@@ -210,30 +253,47 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
     int V = 0, E = 0;
     for (int i = 0; i < nv; i++) V += facts__find(uf, i) == i;
     for (int i = 0; i < ne; i++) E += facts__find(uf, nv + i) == nv + i;
-    int F2 = facets - glued_facets / 2;   /* each door pair makes one facet of two */
+    int F2 = facets - glued_facets / 2; /* each door pair makes one facet of two */
     if (m == 3) out->euler = V - E + F2 - np;
-    else out->euler = V - F2 + np;       /* m = 2: vertices - edges (facets) + faces (rooms) */
+    else out->euler = V - F2 + np; /* m = 2: vertices - edges (facets) + faces (rooms) */
     out->euler_known = true;
     /* angles around the codimension-2 cells: sum over members; interior iff every member's two facets
      * are glued */
     int ncod = m == 3 ? ne : nv, base = m == 3 ? nv : 0;
     double *sum = calloc((size_t)ncells + 1, sizeof *sum);
     bool *boundary = calloc((size_t)ncells + 1, sizeof *boundary);
-    if (!sum || !boundary) { free(sum); free(boundary); free(vbase); free(edges); free(efirst); free(uf); return; }
+    if (!sum || !boundary) {
+        free(sum);
+        free(boundary);
+        free(vbase);
+        free(edges);
+        free(efirst);
+        free(uf);
+        return;
+    }
     for (int i = 0; i < ncod; i++) {
         int p, f0, f1;
-        if (m == 3) { p = edges[i].poly; f0 = edges[i].f0; f1 = edges[i].f1; }
-        else {
+        if (m == 3) {
+            p = edges[i].poly;
+            f0 = edges[i].f0;
+            f1 = edges[i].f1;
+        } else {
             for (p = 0; p + 1 < np && vbase[p + 1] <= i; p++) {}
             int v = i - vbase[p];
             f0 = f1 = -1;
             for (int f = 0; f < w->polytopes[p].nfacets; f++)
                 for (int k = 0; k < 2; k++)
-                    if (w->polytopes[p].facets[f].verts[k] == v) { if (f0 < 0) f0 = f; else f1 = f; }
+                    if (w->polytopes[p].facets[f].verts[k] == v) {
+                        if (f0 < 0) f0 = f;
+                        else f1 = f;
+                    }
         }
         const fs_polytope *P = &w->polytopes[p];
         int root = facts__find(uf, base + i);
-        if (f0 < 0 || f1 < 0) { boundary[root] = true; continue; }
+        if (f0 < 0 || f1 < 0) {
+            boundary[root] = true;
+            continue;
+        }
         const double *n0 = P->facets[f0].normal, *n1 = P->facets[f1].normal;
         double c = -(n0[0] * n1[0] + n0[1] * n1[1] + n0[2] * n1[2]);
         sum[root] += acos(fmax(-1.0, fmin(1.0, c)));
@@ -249,12 +309,20 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
         out->cod2_interior++;
         double deg = sum[root] * 180.0 / M_PI;
         out->defect_deg += 360.0 - deg;
-        if (fabs(deg - 360.0) < 1e-6) { out->cod2_flat++; continue; }
+        if (fabs(deg - 360.0) < 1e-6) {
+            out->cod2_flat++;
+            continue;
+        }
         out->cod2_cone++;
         if (out->cod2_cone <= 6 && len + 1 < sizeof out->singular) {
             const fs_polytope *P = &w->polytopes[m == 3 ? edges[i].poly : 0];
             int va = m == 3 ? edges[i].v0 : i, vb = m == 3 ? edges[i].v1 : -1;
-            if (m == 2) { int p = 0; for (; p + 1 < np && vbase[p + 1] <= i; p++) {} P = &w->polytopes[p]; va = i - vbase[p]; }
+            if (m == 2) {
+                int p = 0;
+                for (; p + 1 < np && vbase[p + 1] <= i; p++) {}
+                P = &w->polytopes[p];
+                va = i - vbase[p];
+            }
             if (m == 3)
                 len += (size_t)snprintf(out->singular + len, sizeof out->singular - len,
                                         "%sedge %d-%d of \"%s\": %.6g deg (defect %.6g)", len ? "; " : "", va, vb,
@@ -265,5 +333,10 @@ void fs_level_facts_compute(const fs_world *w, fs_level_facts *out) {
                                         deg, 360.0 - deg);
         }
     }
-    free(sum); free(boundary); free(vbase); free(edges); free(efirst); free(uf);
+    free(sum);
+    free(boundary);
+    free(vbase);
+    free(edges);
+    free(efirst);
+    free(uf);
 }

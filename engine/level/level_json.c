@@ -11,28 +11,33 @@
 
 /* ---------------------------------------------------------------- path */
 
-void level__push_key(level__ctx *c, const char *key) {
-    if (c->depth < LEVEL__MAX_DEPTH) c->segs[c->depth] = (level__seg){key, -1};
+void level__push_key(level__ctx *c, const char *key)
+{
+    if (c->depth < LEVEL__MAX_DEPTH) c->segs[c->depth] = (level__seg){ key, -1 };
     c->depth++;
 }
 
-void level__push_index(level__ctx *c, int index) {
-    if (c->depth < LEVEL__MAX_DEPTH) c->segs[c->depth] = (level__seg){NULL, index};
+void level__push_index(level__ctx *c, int index)
+{
+    if (c->depth < LEVEL__MAX_DEPTH) c->segs[c->depth] = (level__seg){ NULL, index };
     c->depth++;
 }
 
-void level__pop(level__ctx *c) {
+void level__pop(level__ctx *c)
+{
     if (c->depth > 0) c->depth--;
 }
 
-static bool level__is_ident(const char *s) {
+static bool level__is_ident(const char *s)
+{
     if (!*s || isdigit((unsigned char)*s)) return false;
     for (; *s; s++)
         if (!isalnum((unsigned char)*s) && *s != '_') return false;
     return true;
 }
 
-void level__path_string(const level__seg *segs, int depth, char *out, size_t out_size) {
+void level__path_string(const level__seg *segs, int depth, char *out, size_t out_size)
+{
     size_t len = 0;
     if (out_size == 0) return;
     out[0] = '\0';
@@ -51,7 +56,8 @@ void level__path_string(const level__seg *segs, int depth, char *out, size_t out
 
 /* ---------------------------------------------------------------- errors */
 
-static void level__fill_where(level__ctx *c) {
+static void level__fill_where(level__ctx *c)
+{
     fs_error *e = c->err;
     snprintf(e->file, sizeof e->file, "%s", c->file ? c->file : "");
     level__path_string(c->segs, c->depth, e->path, sizeof e->path);
@@ -60,7 +66,8 @@ static void level__fill_where(level__ctx *c) {
     if (c->text) level__locate(c->text, c->text_len, c->segs, depth, &e->line, &e->column);
 }
 
-fs_status level__fail(level__ctx *c, fs_status status, const char *fmt, ...) {
+fs_status level__fail(level__ctx *c, fs_status status, const char *fmt, ...)
+{
     fs_error *e = c->err;
     va_list ap;
     va_start(ap, fmt);
@@ -71,7 +78,8 @@ fs_status level__fail(level__ctx *c, fs_status status, const char *fmt, ...) {
     return status;
 }
 
-fs_status level__wrap(level__ctx *c, fs_status status) {
+fs_status level__wrap(level__ctx *c, fs_status status)
+{
     /* A builder that failed without saying why would leave a blank report: say so instead. */
     if (c->err->msg[0] == '\0') snprintf(c->err->msg, sizeof c->err->msg, "%s", fs_status_name(status));
     c->err->status = status;
@@ -79,7 +87,8 @@ fs_status level__wrap(level__ctx *c, fs_status status) {
     return status;
 }
 
-void level__prefix(fs_error *e, const char *fmt, ...) {
+void level__prefix(fs_error *e, const char *fmt, ...)
+{
     char pre[256];
     va_list ap;
     va_start(ap, fmt);
@@ -101,14 +110,16 @@ typedef struct level__scan {
     size_t len, pos;
 } level__scan;
 
-static void level__ws(level__scan *k) {
+static void level__ws(level__scan *k)
+{
     while (k->pos < k->len && (k->s[k->pos] == ' ' || k->s[k->pos] == '\t' || k->s[k->pos] == '\n' ||
                                k->s[k->pos] == '\r'))
         k->pos++;
 }
 
 /* Skip a string starting at '"'; returns the raw bytes between the quotes. */
-static void level__skip_string(level__scan *k, size_t *raw_start, size_t *raw_len) {
+static void level__skip_string(level__scan *k, size_t *raw_start, size_t *raw_len)
+{
     k->pos++; /* opening quote */
     size_t start = k->pos;
     while (k->pos < k->len && k->s[k->pos] != '"') {
@@ -120,7 +131,8 @@ static void level__skip_string(level__scan *k, size_t *raw_start, size_t *raw_le
     if (k->pos < k->len) k->pos++; /* closing quote */
 }
 
-static void level__skip_value(level__scan *k) {
+static void level__skip_value(level__scan *k)
+{
     level__ws(k);
     if (k->pos >= k->len) return;
     char ch = k->s[k->pos];
@@ -130,11 +142,17 @@ static void level__skip_value(level__scan *k) {
         int nest = 0;
         while (k->pos < k->len) {
             ch = k->s[k->pos];
-            if (ch == '"') { level__skip_string(k, NULL, NULL); continue; }
+            if (ch == '"') {
+                level__skip_string(k, NULL, NULL);
+                continue;
+            }
             if (ch == '{' || ch == '[') nest++;
             if (ch == '}' || ch == ']') {
                 nest--;
-                if (nest == 0) { k->pos++; return; }
+                if (nest == 0) {
+                    k->pos++;
+                    return;
+                }
             }
             k->pos++;
         }
@@ -143,8 +161,9 @@ static void level__skip_value(level__scan *k) {
     }
 }
 
-bool level__locate(const char *text, size_t len, const level__seg *segs, int depth, int *line, int *column) {
-    level__scan k = {text, len, 0};
+bool level__locate(const char *text, size_t len, const level__seg *segs, int depth, int *line, int *column)
+{
+    level__scan k = { text, len, 0 };
     level__ws(&k);
     for (int d = 0; d < depth; d++) {
         level__ws(&k);
@@ -164,10 +183,16 @@ bool level__locate(const char *text, size_t len, const level__seg *segs, int dep
                 level__ws(&k);
                 if (k.pos < k.len && k.s[k.pos] == ':') k.pos++;
                 level__ws(&k);
-                if (match) { found = true; break; }
+                if (match) {
+                    found = true;
+                    break;
+                }
                 level__skip_value(&k);
                 level__ws(&k);
-                if (k.pos < k.len && k.s[k.pos] == ',') { k.pos++; continue; }
+                if (k.pos < k.len && k.s[k.pos] == ',') {
+                    k.pos++;
+                    continue;
+                }
                 return false;
             }
             if (!found) return false;
@@ -187,8 +212,10 @@ bool level__locate(const char *text, size_t len, const level__seg *segs, int dep
     int ln = 1, col = 1;
     for (size_t i = 0; i < k.pos; i++) {
         unsigned char ch = (unsigned char)text[i];
-        if (ch == '\n') { ln++; col = 1; }
-        else if ((ch & 0xC0) != 0x80) col++;
+        if (ch == '\n') {
+            ln++;
+            col = 1;
+        } else if ((ch & 0xC0) != 0x80) col++;
     }
     *line = ln;
     *column = col;
@@ -197,8 +224,12 @@ bool level__locate(const char *text, size_t len, const level__seg *segs, int dep
 
 /* ---------------------------------------------------------------- values */
 
-void level__describe(const json_t *j, char *out, size_t out_size) {
-    if (!j) { snprintf(out, out_size, "nothing"); return; }
+void level__describe(const json_t *j, char *out, size_t out_size)
+{
+    if (!j) {
+        snprintf(out, out_size, "nothing");
+        return;
+    }
     switch (json_typeof(j)) {
     case JSON_OBJECT: snprintf(out, out_size, "an object"); break;
     case JSON_ARRAY:
@@ -219,7 +250,8 @@ void level__describe(const json_t *j, char *out, size_t out_size) {
     }
 }
 
-static int level__edit_distance(const char *a, const char *b) {
+static int level__edit_distance(const char *a, const char *b)
+{
     /* Optimal string alignment (Levenshtein plus adjacent swaps: "bleu" is one step from "blue") over
      * short names; longer words never count as typos of each other. */
     enum { MAXL = 64 };
@@ -241,7 +273,8 @@ static int level__edit_distance(const char *a, const char *b) {
     return d[la][lb];
 }
 
-void level__consider(const char *word, const char *cand, const char **best, int *best_dist) {
+void level__consider(const char *word, const char *cand, const char **best, int *best_dist)
+{
     size_t lw = strlen(word);
     int limit = (int)(lw / 3) > 1 ? (int)(lw / 3) : 1;
     int d = level__edit_distance(word, cand);
@@ -254,16 +287,24 @@ void level__consider(const char *word, const char *cand, const char **best, int 
         if (!same) return;
         d = limit;
     }
-    if (!*best || d < *best_dist) { *best = cand; *best_dist = d; }
+    if (!*best || d < *best_dist) {
+        *best = cand;
+        *best_dist = d;
+    }
 }
 
-fs_status level__check_keys(level__ctx *c, const json_t *obj, const char *const *allowed, const char *what) {
+fs_status level__check_keys(level__ctx *c, const json_t *obj, const char *const *allowed, const char *what)
+{
     const char *key;
     json_t *val;
-    json_object_foreach((json_t *)obj, key, val) {
+    json_object_foreach((json_t *)obj, key, val)
+    {
         bool ok = false;
         for (const char *const *a = allowed; *a; a++)
-            if (strcmp(*a, key) == 0) { ok = true; break; }
+            if (strcmp(*a, key) == 0) {
+                ok = true;
+                break;
+            }
         if (ok) continue;
         const char *best = NULL;
         int bd = 0;
@@ -288,18 +329,21 @@ fs_status level__check_keys(level__ctx *c, const json_t *obj, const char *const 
     return FS_OK;
 }
 
-fs_status level__missing(level__ctx *c, const char *key, const char *what) {
+fs_status level__missing(level__ctx *c, const char *key, const char *what)
+{
     return level__fail(c, FS_ERR_SCHEMA, "missing required key \"%s\" in %s", key, what);
 }
 
-fs_status level__expect_object(level__ctx *c, const json_t *j, const char *what) {
+fs_status level__expect_object(level__ctx *c, const json_t *j, const char *what)
+{
     if (json_is_object(j)) return FS_OK;
     char found[96];
     level__describe(j, found, sizeof found);
     return level__fail(c, FS_ERR_SCHEMA, "expected %s (a JSON object), found %s", what, found);
 }
 
-fs_status level__expect_array(level__ctx *c, const json_t *j, size_t min, size_t max, const char *what) {
+fs_status level__expect_array(level__ctx *c, const json_t *j, size_t min, size_t max, const char *what)
+{
     char found[96];
     if (!json_is_array(j)) {
         level__describe(j, found, sizeof found);
@@ -316,10 +360,11 @@ fs_status level__expect_array(level__ctx *c, const json_t *j, size_t min, size_t
     return level__fail(c, FS_ERR_VALUE, "expected %s with at most %zu elements, found %zu", what, max, nn);
 }
 
-static bool level__looks_nonfinite(const char *s) {
+static bool level__looks_nonfinite(const char *s)
+{
     /* Strings people write for numbers JSON cannot hold. */
-    static const char *const words[] = {"nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "+infinity",
-                                        "-infinity", NULL};
+    static const char *const words[] = { "nan", "+nan", "-nan", "inf", "+inf", "-inf", "infinity", "+infinity",
+                                         "-infinity", NULL };
     for (const char *const *w = words; *w; w++) {
         size_t l = strlen(*w);
         if (strlen(s) != l) continue;
@@ -331,11 +376,13 @@ static bool level__looks_nonfinite(const char *s) {
     return false;
 }
 
-static void level__range_string(level__range r, char *out, size_t out_size) {
+static void level__range_string(level__range r, char *out, size_t out_size)
+{
     snprintf(out, out_size, "%c%.9g, %.9g%c", r.lo_open ? '(' : '[', r.lo, r.hi, r.hi_open ? ')' : ']');
 }
 
-fs_status level__num(level__ctx *c, const json_t *j, level__range r, double *out) {
+fs_status level__num(level__ctx *c, const json_t *j, level__range r, double *out)
+{
     char found[96];
     if (json_is_string(j) && level__looks_nonfinite(json_string_value(j)))
         return level__fail(c, FS_ERR_VALUE,
@@ -360,7 +407,8 @@ fs_status level__num(level__ctx *c, const json_t *j, level__range r, double *out
     return FS_OK;
 }
 
-fs_status level__int(level__ctx *c, const json_t *j, long long lo, long long hi, int *out) {
+fs_status level__int(level__ctx *c, const json_t *j, long long lo, long long hi, int *out)
+{
     char found[96];
     long long v;
     if (json_is_integer(j)) {
@@ -378,7 +426,8 @@ fs_status level__int(level__ctx *c, const json_t *j, long long lo, long long hi,
     return FS_OK;
 }
 
-fs_status level__str(level__ctx *c, const json_t *j, size_t maxlen, const char *what, const char **out) {
+fs_status level__str(level__ctx *c, const json_t *j, size_t maxlen, const char *what, const char **out)
+{
     char found[96];
     if (!json_is_string(j)) {
         level__describe(j, found, sizeof found);
@@ -396,7 +445,8 @@ fs_status level__str(level__ctx *c, const json_t *j, size_t maxlen, const char *
     return FS_OK;
 }
 
-fs_status level__vec(level__ctx *c, const json_t *j, int count, level__range r, double *out) {
+fs_status level__vec(level__ctx *c, const json_t *j, int count, level__range r, double *out)
+{
     char found[96];
     if (!json_is_array(j)) {
         level__describe(j, found, sizeof found);
@@ -417,7 +467,8 @@ fs_status level__vec(level__ctx *c, const json_t *j, int count, level__range r, 
 /* ---------------------------------------------------------------- keyed forms */
 
 fs_status level__key_num(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
-                         double def, level__range r, double *out) {
+                         double def, level__range r, double *out)
+{
     json_t *v = json_object_get(obj, key);
     if (!v) {
         if (required) return level__missing(c, key, what);
@@ -431,7 +482,8 @@ fs_status level__key_num(level__ctx *c, const json_t *obj, const char *key, cons
 }
 
 fs_status level__key_int(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
-                         int def, long long lo, long long hi, int *out) {
+                         int def, long long lo, long long hi, int *out)
+{
     json_t *v = json_object_get(obj, key);
     if (!v) {
         if (required) return level__missing(c, key, what);
@@ -445,7 +497,8 @@ fs_status level__key_int(level__ctx *c, const json_t *obj, const char *key, cons
 }
 
 fs_status level__key_str(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
-                         size_t maxlen, const char **out) {
+                         size_t maxlen, const char **out)
+{
     json_t *v = json_object_get(obj, key);
     if (!v) {
         if (required) return level__missing(c, key, what);
@@ -461,7 +514,8 @@ fs_status level__key_str(level__ctx *c, const json_t *obj, const char *key, cons
 }
 
 fs_status level__key_vec(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
-                         int count, level__range r, double *out, bool *present) {
+                         int count, level__range r, double *out, bool *present)
+{
     json_t *v = json_object_get(obj, key);
     if (present) *present = v != NULL;
     if (!v) return required ? level__missing(c, key, what) : FS_OK;
@@ -472,7 +526,8 @@ fs_status level__key_vec(level__ctx *c, const json_t *obj, const char *key, cons
 }
 
 fs_status level__key_color(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
-                           const float def[3], level__range r, float out[3]) {
+                           const float def[3], level__range r, float out[3])
+{
     double v[3];
     bool present;
     fs_status st = level__key_vec(c, obj, key, what, required, 3, r, v, &present);
@@ -481,7 +536,8 @@ fs_status level__key_color(level__ctx *c, const json_t *obj, const char *key, co
     return FS_OK;
 }
 
-fs_status level__point(level__ctx *c, const json_t *j, level__range r, double out[3]) {
+fs_status level__point(level__ctx *c, const json_t *j, level__range r, double out[3])
+{
     char found[96];
     out[0] = out[1] = out[2] = 0.0;
     if (json_is_array(j) && (int)json_array_size(j) != c->m) {
@@ -493,7 +549,8 @@ fs_status level__point(level__ctx *c, const json_t *j, level__range r, double ou
 }
 
 fs_status level__key_point(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
-                           level__range r, double out[3], bool *present) {
+                           level__range r, double out[3], bool *present)
+{
     json_t *v = json_object_get(obj, key);
     if (present) *present = v != NULL;
     if (!v) return required ? level__missing(c, key, what) : FS_OK;

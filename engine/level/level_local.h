@@ -19,12 +19,12 @@ typedef struct level__seg {
 
 typedef struct level__ctx {
     fs_error *err;
-    const char *file;        /* err->file */
-    const char *text;        /* the document, to turn a path into line:column (may be NULL) */
+    const char *file; /* err->file */
+    const char *text; /* the document, to turn a path into line:column (may be NULL) */
     size_t text_len;
     fs_world *w;
-    int m;                   /* manifold_dim */
-    int n;                   /* embedding_dim, 0 without poses */
+    int m; /* manifold_dim */
+    int n; /* embedding_dim, 0 without poses */
     level__seg segs[LEVEL__MAX_DEPTH];
     int depth;               /* may exceed LEVEL__MAX_DEPTH; deeper steps are not recorded */
     const char *content_dir; /* --content DIR, or NULL: the marker rule of fs_io_content_root */
@@ -37,8 +37,8 @@ typedef struct level__range {
     bool lo_open, hi_open;
 } level__range;
 
-#define LEVEL__RANGE(lo, hi) ((level__range){(lo), (hi), false, false})
-#define LEVEL__POSITIVE(hi) ((level__range){0.0, (hi), true, false})
+#define LEVEL__RANGE(lo, hi) ((level__range){ (lo), (hi), false, false })
+#define LEVEL__POSITIVE(hi) ((level__range){ 0.0, (hi), true, false })
 #define LEVEL__COORD LEVEL__RANGE(-FS_LEVEL_MAX_COORD, FS_LEVEL_MAX_COORD)
 
 /* ---- path ---- */

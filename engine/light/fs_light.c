@@ -30,7 +30,11 @@ static uint64_t light__splitmix(uint64_t *s)
 static double light__radical_inverse(uint32_t i, uint32_t base)
 {
     double inv = 1.0 / base, f = inv, r = 0;
-    while (i) { r += f * (double)(i % base); i /= base; f *= inv; }
+    while (i) {
+        r += f * (double)(i % base);
+        i /= base;
+        f *= inv;
+    }
     return r;
 }
 
@@ -46,20 +50,24 @@ void fs_light_direction(int m, uint64_t seed, uint32_t i, double dir[3])
     u -= floor(u);
     if (m == 2) {
         double phi = 2.0 * LIGHT_PI * u;
-        dir[0] = cos(phi); dir[1] = sin(phi); dir[2] = 0;
+        dir[0] = cos(phi);
+        dir[1] = sin(phi);
+        dir[2] = 0;
         return;
     }
     double v = light__radical_inverse(i, 3) + s2;
     v -= floor(v);
     double z = 1.0 - 2.0 * u, r = sqrt(fmax(0.0, 1.0 - z * z)), phi = 2.0 * LIGHT_PI * v;
-    dir[0] = r * cos(phi); dir[1] = r * sin(phi); dir[2] = z;
+    dir[0] = r * cos(phi);
+    dir[1] = r * sin(phi);
+    dir[2] = z;
 }
 
 /* ---------------------------------------------------------------- the path trie */
 
 typedef struct light_node {
     int parent, door, light, poly, depth;
-    double pos[3];   /* the light in this node's polytope coordinates */
+    double pos[3]; /* the light in this node's polytope coordinates */
     double reach;
 } light_node;
 
@@ -76,11 +84,14 @@ typedef struct light_trie {
      * the beam's stacks, counted in stack_bytes) plus what packing the paths will need, checked
      * before each growth, so the peak stays under max_bytes whatever max_crossings/max_distance ask. */
     size_t max_bytes, stack_bytes;
-    long long total_doors;   /* sum of the nodes' depths: the door indices packing writes */
-    bool over_bytes;         /* overflow came from max_bytes, not max_nodes */
+    long long total_doors; /* sum of the nodes' depths: the door indices packing writes */
+    bool over_bytes;       /* overflow came from max_bytes, not max_nodes */
 } light_trie;
 
-typedef struct light_sort_item { int poly, light, depth, node; const int *seq; } light_sort_item;   /* packing */
+typedef struct light_sort_item {
+    int poly, light, depth, node;
+    const int *seq;
+} light_sort_item; /* packing */
 
 static size_t light__trie_bytes(const light_trie *t)
 {
@@ -107,25 +118,39 @@ static bool light__fits(light_trie *t, size_t more)
 static int light__trie_push(light_trie *t, int parent, int door, int light, int poly, int depth, const double pos[3],
                             double reach)
 {
-    if (t->n >= t->max_nodes) { t->overflow = true; return -1; }
+    if (t->n >= t->max_nodes) {
+        t->overflow = true;
+        return -1;
+    }
     t->total_doors += depth;
     if (!light__fits(t, 0)) return -1;
     if (t->n == t->cap) {
         int nc = t->cap ? 2 * t->cap : 256;
         if (!light__fits(t, sizeof(light_node) * (size_t)nc)) return -1;
         light_node *nn = realloc(t->nodes, sizeof *nn * (size_t)nc);
-        if (!nn) { t->nomem = true; return -1; }
+        if (!nn) {
+            t->nomem = true;
+            return -1;
+        }
         t->nodes = nn;
         t->cap = nc;
     }
     light_node *nd = &t->nodes[t->n];
-    nd->parent = parent; nd->door = door; nd->light = light; nd->poly = poly; nd->depth = depth;
+    nd->parent = parent;
+    nd->door = door;
+    nd->light = light;
+    nd->poly = poly;
+    nd->depth = depth;
     fs_v3_copy(nd->pos, pos);
     nd->reach = reach;
     return t->n++;
 }
 
-static size_t light__hash(long long k) { uint64_t x = (uint64_t)k * 0x9E3779B97F4A7C15ull; return (size_t)(x ^ (x >> 29)); }
+static size_t light__hash(long long k)
+{
+    uint64_t x = (uint64_t)k * 0x9E3779B97F4A7C15ull;
+    return (size_t)(x ^ (x >> 29));
+}
 
 static bool light__hash_grow(light_trie *t)
 {
@@ -133,7 +158,12 @@ static bool light__hash_grow(light_trie *t)
     if (!light__fits(t, (sizeof(long long) + sizeof(int)) * nc)) return false;
     long long *nk = malloc(sizeof *nk * nc);
     int *nv = malloc(sizeof *nv * nc);
-    if (!nk || !nv) { free(nk); free(nv); t->nomem = true; return false; }
+    if (!nk || !nv) {
+        free(nk);
+        free(nv);
+        t->nomem = true;
+        return false;
+    }
     for (size_t i = 0; i < nc; i++) nk[i] = -1;
     for (size_t i = 0; i < t->hcap; i++) {
         if (t->keys[i] < 0) continue;
@@ -144,14 +174,16 @@ static bool light__hash_grow(light_trie *t)
     }
     free(t->keys);
     free(t->vals);
-    t->keys = nk; t->vals = nv; t->hcap = nc;
+    t->keys = nk;
+    t->vals = nv;
+    t->hcap = nc;
     return true;
 }
 
 /* The child of `parent` through `door`, created (with the light mapped through the door) if new. */
 static int light__trie_child(light_trie *t, const fs_world *w, int parent, int door, double reach)
 {
-    if ((size_t)(t->n + 1) * 2 > t->hcap && !light__hash_grow(t)) return -1;   /* nomem or over the byte budget */
+    if ((size_t)(t->n + 1) * 2 > t->hcap && !light__hash_grow(t)) return -1; /* nomem or over the byte budget */
     long long key = (long long)parent * t->ndoors_world + door;
     size_t h = light__hash(key) & (t->hcap - 1);
     while (t->keys[h] >= 0) {
@@ -183,17 +215,22 @@ static void light__trie_free(light_trie *t)
 
 /* One light ray (Fig. 7b): walked intrinsically through doors; every polytope it enters within the
  * budget gets the door sequence so far. Objects are transparent to light rays (see fs_light.h). */
-typedef struct light_ray_state { light_trie *t; const fs_light *L; int node, max_crossings; double max_distance, min_att; } light_ray_state;
+typedef struct light_ray_state {
+    light_trie *t;
+    const fs_light *L;
+    int node, max_crossings;
+    double max_distance, min_att;
+} light_ray_state;
 
 static int light__ray_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
 {
     light_ray_state *rs = user;
     if (s->crossings >= rs->max_crossings || f < 0) return -1;
     double r = s->travelled + te;
-    if (r > rs->max_distance) return -1;   /* reaches the door beyond the budget */
+    if (r > rs->max_distance) return -1; /* reaches the door beyond the budget */
     if (rs->min_att > 0 && rs->L->intensity / (1.0 + rs->L->falloff * r * r) < rs->min_att) return -1;
     int door = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
-    if (door < 0) return -1;               /* a wall stops the light ray */
+    if (door < 0) return -1; /* a wall stops the light ray */
     rs->node = light__trie_child(rs->t, w, rs->node, door, r);
     return rs->node < 0 ? -1 : door;
 }
@@ -209,7 +246,10 @@ static void light__trace_ray(const fs_world *w, light_trie *t, int root, const d
 
 /* A window: the part of a door patch that straight rays from the (unfolded) light reach through
  * all previous doors. m = 3: a convex polygon; m = 2: a segment (2 points). */
-typedef struct light_window { int n; double v[FS_LIGHT_MAX_WINDOW_VERTS][3]; } light_window;
+typedef struct light_window {
+    int n;
+    double v[FS_LIGHT_MAX_WINDOW_VERTS][3];
+} light_window;
 
 typedef struct light_beam {
     const fs_world *w;
@@ -217,11 +257,11 @@ typedef struct light_beam {
     int max_crossings;
     double max_distance;
     double min_att;
-    light_window *stack;   /* one window per depth */
-    struct light_frame *frames;   /* one frame per depth */
-    int cap;               /* entries of stack and frames */
+    light_window *stack;        /* one window per depth */
+    struct light_frame *frames; /* one frame per depth */
+    int cap;                    /* entries of stack and frames */
     long long clipped;
-    bool limit;            /* a window outgrew FS_LIGHT_MAX_WINDOW_VERTS */
+    bool limit; /* a window outgrew FS_LIGHT_MAX_WINDOW_VERTS */
 } light_beam;
 
 static double light__poly_measure(int m, const light_window *wi)
@@ -337,7 +377,9 @@ static bool light__clip_cone(int m, const double apex[3], const light_window *wi
         if (m == 2) {
             /* the line through the apex and endpoint i, facing the other endpoint */
             fs_v3_sub(win->v[i], apex, a);
-            nrm[0] = -a[1]; nrm[1] = a[0]; nrm[2] = 0;
+            nrm[0] = -a[1];
+            nrm[1] = a[0];
+            nrm[2] = 0;
         } else {
             double b[3];
             fs_v3_sub(win->v[i], apex, a);
@@ -349,7 +391,10 @@ static bool light__clip_cone(int m, const double apex[3], const light_window *wi
         if (!(nl > 1e-12 * (fs_v3_dot(a, a) + 1e-300))) continue;
         fs_v3_scale(nrm, 1.0 / nl, nrm);
         double off = fs_v3_dot(nrm, apex);
-        if (fs_v3_dot(nrm, c) - off < 0) { fs_v3_scale(nrm, -1.0, nrm); off = -off; }
+        if (fs_v3_dot(nrm, c) - off < 0) {
+            fs_v3_scale(nrm, -1.0, nrm);
+            off = -off;
+        }
         if (!light__clip(m, cand, nrm, off, &tmp)) return false;
         *cand = tmp;
     }
@@ -357,7 +402,9 @@ static bool light__clip_cone(int m, const double apex[3], const light_window *wi
 }
 
 /* One level of the depth-first beam search: the node, and where its door loop resumes. */
-typedef struct light_frame { int node, f, k; } light_frame;
+typedef struct light_frame {
+    int node, f, k;
+} light_frame;
 
 /* Grow the frame and window stacks to hold depth `need` (windows[depth] is the window that a frame at
  * that depth entered through; windows[depth + 1] its children's candidates). */
@@ -366,17 +413,26 @@ static bool light__beam_reserve(light_beam *b, int need)
     if (need < b->cap) return true;
     int nc = b->cap ? b->cap : 64;
     while (nc <= need) {
-        if (nc > INT_MAX / 2) { b->t->nomem = true; return false; }
+        if (nc > INT_MAX / 2) {
+            b->t->nomem = true;
+            return false;
+        }
         nc *= 2;
     }
     /* the stacks count against the byte budget: 3 KB of window per level of depth */
     const size_t per = sizeof(light_window) + sizeof(light_frame);
     if (!light__fits(b->t, per * (size_t)nc)) return false;
     light_window *ws = realloc(b->stack, sizeof *ws * (size_t)nc);
-    if (!ws) { b->t->nomem = true; return false; }
+    if (!ws) {
+        b->t->nomem = true;
+        return false;
+    }
     b->stack = ws;
     light_frame *fr = realloc(b->frames, sizeof *fr * (size_t)nc);
-    if (!fr) { b->t->nomem = true; return false; }
+    if (!fr) {
+        b->t->nomem = true;
+        return false;
+    }
     b->frames = fr;
     b->t->stack_bytes = per * (size_t)nc;
     b->cap = nc;
@@ -392,15 +448,18 @@ static void light__beam(light_beam *b, int root)
     const fs_world *w = b->w;
     light_trie *t = b->t;
     int m = w->m;
-    if (!light__beam_reserve(b, 1)) return;   /* nomem or over the byte budget (set there) */
+    if (!light__beam_reserve(b, 1)) return; /* nomem or over the byte budget (set there) */
     int top = 0;
     b->frames[0] = (light_frame){ root, 0, 0 };
     while (top >= 0) {
         if (b->limit || t->overflow || t->nomem) return;
         const int depth = top;
         light_frame *fr = &b->frames[top];
-        if (depth >= b->max_crossings) { top--; continue; }
-        const light_node nd = t->nodes[fr->node];   /* copy: the node array may move */
+        if (depth >= b->max_crossings) {
+            top--;
+            continue;
+        }
+        const light_node nd = t->nodes[fr->node]; /* copy: the node array may move */
         const fs_polytope *P = &w->polytopes[nd.poly];
         int entry_facet = nd.door >= 0 ? w->doors[nd.door].to_facet : -1;
         const light_window *win = nd.door >= 0 ? &b->stack[depth] : NULL;
@@ -408,7 +467,7 @@ static void light__beam(light_beam *b, int root)
         int pushed = -1;
         for (; fr->f < P->nfacets && pushed < 0; fr->f++, fr->k = 0) {
             int f = fr->f;
-            if (f == entry_facet) continue;   /* a straight ray cannot leave through the facet it entered */
+            if (f == entry_facet) continue; /* a straight ray cannot leave through the facet it entered */
             while (fr->k < P->facets[f].door_count) {
                 int di = P->facets[f].first_door + fr->k++;
                 const fs_door *D = &w->doors[di];
@@ -416,7 +475,10 @@ static void light__beam(light_beam *b, int root)
                 for (int j = 0; j < D->npatch; j++) fs_v3_copy(next->v[j], D->patch[j]);
                 if (m == 2) next->n = 2;
                 double full = light__poly_measure(m, next);
-                if (win && !light__clip_cone(m, nd.pos, win, next)) { b->limit = true; return; }
+                if (win && !light__clip_cone(m, nd.pos, win, next)) {
+                    b->limit = true;
+                    return;
+                }
                 b->clipped++;
                 /* Positive measure: a beam of rays, not a grazing line (sampling finds only those). */
                 if (next->n == 0 || light__poly_measure(m, next) <= 1e-9 * full) continue;
@@ -433,9 +495,12 @@ static void light__beam(light_beam *b, int root)
                 pushed = c;
                 break;
             }
-            if (pushed >= 0) break;   /* resume this facet's remaining doors when the child is done */
+            if (pushed >= 0) break; /* resume this facet's remaining doors when the child is done */
         }
-        if (pushed < 0) { top--; continue; }
+        if (pushed < 0) {
+            top--;
+            continue;
+        }
         if (!light__beam_reserve(b, depth + 2)) return;
         b->frames[++top] = (light_frame){ pushed, 0, 0 };
     }
@@ -481,7 +546,10 @@ static fs_status light__pack(const fs_world *w, const light_trie *t, fs_light_pa
         const light_node *nd = &t->nodes[i];
         int *s = seqs + at;
         int k = nd->depth, c = i;
-        while (k > 0) { s[--k] = t->nodes[c].door; c = t->nodes[c].parent; }
+        while (k > 0) {
+            s[--k] = t->nodes[c].door;
+            c = t->nodes[c].parent;
+        }
         items[i] = (light_sort_item){ nd->poly, nd->light, nd->depth, i, s };
         at += nd->depth;
     }
@@ -540,7 +608,11 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     light_beam b;
     memset(&b, 0, sizeof b);
     if (cfg.method == FS_LIGHT_EXACT) {
-        b.w = w; b.t = &t; b.max_crossings = maxc; b.max_distance = maxd; b.min_att = cfg.min_attenuation;
+        b.w = w;
+        b.t = &t;
+        b.max_crossings = maxc;
+        b.max_distance = maxd;
+        b.min_att = cfg.min_attenuation;
     }
     for (int l = 0; l < w->nlights && !t.overflow && !t.nomem && !b.limit; l++) {
         const fs_light *L = &w->lights[l];
@@ -564,8 +636,8 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     if (t.nomem) s = fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory");
     else if (t.over_bytes)
         s = fs_error_set(err, FS_ERR_LIMIT, "light paths: the paths within the budget (max_crossings %d, max_distance %g) "
-                         "need more than %zu MiB (%d paths found so far, the byte budget: fs_light_config.max_bytes, "
-                         "default FS_LIGHT_DEFAULT_MAX_BYTES); lower the budget or raise max_bytes",
+                                            "need more than %zu MiB (%d paths found so far, the byte budget: fs_light_config.max_bytes, "
+                                            "default FS_LIGHT_DEFAULT_MAX_BYTES); lower the budget or raise max_bytes",
                          maxc, maxd, t.max_bytes >> 20, t.n);
     else if (t.overflow)
         s = fs_error_set(err, FS_ERR_LIMIT, "light paths: more than %d paths within the budget (max_crossings %d, max_distance %g); lower the budget or raise max_paths",
@@ -574,7 +646,10 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     lp->bytes_peak = light__trie_bytes(&t) + light__pack_bytes((size_t)t.n, (size_t)t.total_doors);
     if (!s) s = light__pack(w, &t, lp, err);
     light__trie_free(&t);
-    if (s) { fs_light_paths_destroy(lp); return s; }
+    if (s) {
+        fs_light_paths_destroy(lp);
+        return s;
+    }
     *out = lp;
     return FS_OK;
 }
@@ -619,9 +694,16 @@ void fs_light_paths_diff(const fs_light_paths *a, const fs_light_paths *b, int *
     int i = 0, j = 0, na = 0, nb = 0;
     while (i < a->npaths && j < b->npaths) {
         int c = light__cmp_path(a, i, b, j);
-        if (c == 0) { i++; j++; }
-        else if (c < 0) { na++; i++; }
-        else { nb++; j++; }
+        if (c == 0) {
+            i++;
+            j++;
+        } else if (c < 0) {
+            na++;
+            i++;
+        } else {
+            nb++;
+            j++;
+        }
     }
     na += a->npaths - i;
     nb += b->npaths - j;

@@ -29,29 +29,29 @@
 /* ---- CPU-side path set ---- */
 typedef struct fs_light_path {
     int polytope, light;
-    double light_pos[3];   /* I' in polytope-local coordinates */
-    double reach;          /* nearest unfolded distance at which the light enters P (0 when k = 0) */
-    int first_door;        /* into fs_light_paths.doors (forward order d_1..d_k) */
+    double light_pos[3]; /* I' in polytope-local coordinates */
+    double reach;        /* nearest unfolded distance at which the light enters P (0 when k = 0) */
+    int first_door;      /* into fs_light_paths.doors (forward order d_1..d_k) */
     int door_count;
 } fs_light_path;
 
 typedef enum fs_light_method {
-    FS_LIGHT_EXACT = 0,    /* beam tracing: door sequences whose clipped window has positive measure */
-    FS_LIGHT_SAMPLED = 1   /* the paper's uniformly sampled light rays */
+    FS_LIGHT_EXACT = 0,  /* beam tracing: door sequences whose clipped window has positive measure */
+    FS_LIGHT_SAMPLED = 1 /* the paper's uniformly sampled light rays */
 } fs_light_method;
 
 typedef struct fs_light_config {
     fs_light_method method;
-    int rays;              /* light rays per light for FS_LIGHT_SAMPLED; 0: 16384 (m = 3), 4096 (m = 2) */
-    uint64_t seed;         /* rotation of the direction set (Cranley-Patterson shift); 0 is a valid seed */
-    int max_crossings;     /* < 0: world->render.max_crossings */
-    double max_distance;   /* <= 0: world->render.max_distance */
-    int max_paths;         /* 0: FS_LIGHT_DEFAULT_MAX_PATHS; more gives FS_ERR_LIMIT */
-    double min_attenuation;/* > 0: drop paths whose light cannot give any point of P more than this
+    int rays;               /* light rays per light for FS_LIGHT_SAMPLED; 0: 16384 (m = 3), 4096 (m = 2) */
+    uint64_t seed;          /* rotation of the direction set (Cranley-Patterson shift); 0 is a valid seed */
+    int max_crossings;      /* < 0: world->render.max_crossings */
+    double max_distance;    /* <= 0: world->render.max_distance */
+    int max_paths;          /* 0: FS_LIGHT_DEFAULT_MAX_PATHS; more gives FS_ERR_LIMIT */
+    double min_attenuation; /* > 0: drop paths whose light cannot give any point of P more than this
                               (intensity / (1 + falloff reach^2) < min_attenuation; reach is a lower
                               bound of the unfolded distance, so this never drops a visible
                               contribution above the threshold). 0: off */
-    size_t max_bytes;      /* 0: FS_LIGHT_DEFAULT_MAX_BYTES. Bytes the enumeration may hold at its peak
+    size_t max_bytes;       /* 0: FS_LIGHT_DEFAULT_MAX_BYTES. Bytes the enumeration may hold at its peak
                               (paths, lookup hash, beam stacks, packing); a set that needs more gives
                               FS_ERR_LIMIT, never a cut set (docs/hardening.md) */
 } fs_light_config;
@@ -68,15 +68,15 @@ typedef struct fs_light_paths {
     int m;
     int max_crossings;
     double max_distance;
-    double min_attenuation;         /* the cutoff the set was built with (0: none) */
+    double min_attenuation; /* the cutoff the set was built with (0: none) */
     int npaths;
-    fs_light_path *paths;           /* grouped by polytope (sorted by polytope, light, length, doors) */
+    fs_light_path *paths; /* grouped by polytope (sorted by polytope, light, length, doors) */
     int ndoors;
-    int *doors;                     /* forward door sequences */
+    int *doors; /* forward door sequences */
     int npolytopes;
-    int *poly_first, *poly_count;   /* paths of polytope p: paths[poly_first[p] ...] */
-    long long rays_traced;          /* sampled: light rays; exact: windows clipped */
-    size_t bytes_peak;              /* the enumeration's peak as the byte budget counts it (max_bytes) */
+    int *poly_first, *poly_count; /* paths of polytope p: paths[poly_first[p] ...] */
+    long long rays_traced;        /* sampled: light rays; exact: windows clipped */
+    size_t bytes_peak;            /* the enumeration's peak as the byte budget counts it (max_bytes) */
 } fs_light_paths;
 
 /* Enumerate the paths of every light of a finalized world. cfg may be NULL (defaults). */
@@ -92,13 +92,13 @@ void fs_light_paths_diff(const fs_light_paths *a, const fs_light_paths *b, int *
 
 /* ---- shadow rays (Fig. 7c-7f) ---- */
 typedef enum fs_light_vis {
-    FS_LIGHT_LIT = 0,        /* reached the light through exactly the path's doors, nothing in between */
-    FS_LIGHT_BLOCKED,        /* an object lies on the segment */
-    FS_LIGHT_WALL,           /* the segment leaves through a wall, into empty space (Fig. 7d) */
-    FS_LIGHT_WRONG_DOOR,     /* the segment leaves through another door / facet than the path's (Fig. 7e) */
-    FS_LIGHT_SHORT,          /* the segment ends (at I') before leaving through the next door */
-    FS_LIGHT_FACING,         /* N.L' <= 0: the surface faces away from this copy of the light */
-    FS_LIGHT_BUDGET          /* |I' - q| > max_distance, or the path is not of polytope poly */
+    FS_LIGHT_LIT = 0,    /* reached the light through exactly the path's doors, nothing in between */
+    FS_LIGHT_BLOCKED,    /* an object lies on the segment */
+    FS_LIGHT_WALL,       /* the segment leaves through a wall, into empty space (Fig. 7d) */
+    FS_LIGHT_WRONG_DOOR, /* the segment leaves through another door / facet than the path's (Fig. 7e) */
+    FS_LIGHT_SHORT,      /* the segment ends (at I') before leaving through the next door */
+    FS_LIGHT_FACING,     /* N.L' <= 0: the surface faces away from this copy of the light */
+    FS_LIGHT_BUDGET      /* |I' - q| > max_distance, or the path is not of polytope poly */
 } fs_light_vis;
 const char *fs_light_vis_name(fs_light_vis v);
 
@@ -113,15 +113,15 @@ fs_light_vis fs_light_visible(const fs_world *w, const fs_light_paths *lp, int p
 
 /* ---- completeness of the sampled method ---- */
 typedef struct fs_light_completeness {
-    int rays;               /* N */
-    int exact;              /* paths found by the exact method */
-    int sampled;            /* paths with N rays per light */
-    int sampled2;           /* paths with 2N rays per light */
-    int added_by_doubling;  /* in 2N but not in N */
-    int lost_by_doubling;   /* in N but not in 2N (0: the direction sets are nested) */
-    int missed;             /* exact paths that N rays miss */
-    int missed2;            /* exact paths that 2N rays miss */
-    int spurious;           /* sampled (N or 2N) paths the exact method does not have (numerical) */
+    int rays;              /* N */
+    int exact;             /* paths found by the exact method */
+    int sampled;           /* paths with N rays per light */
+    int sampled2;          /* paths with 2N rays per light */
+    int added_by_doubling; /* in 2N but not in N */
+    int lost_by_doubling;  /* in N but not in 2N (0: the direction sets are nested) */
+    int missed;            /* exact paths that N rays miss */
+    int missed2;           /* exact paths that 2N rays miss */
+    int spurious;          /* sampled (N or 2N) paths the exact method does not have (numerical) */
     double ms_exact, ms_sampled, ms_sampled2;
 } fs_light_completeness;
 /* base (may be NULL: defaults) gives the budget; its method and rays are ignored. */
@@ -146,9 +146,9 @@ int fs_light_check_point(const fs_world *w, int poly, const double q[3], const d
 typedef struct fs_light_disagreement {
     int poly, light, ndoors;
     double q[3];
-    bool lit_by_paths;      /* true: a path said LIT and the check did not find it; false: the reverse */
-    fs_light_vis vis;       /* what fs_light_visible said for that sequence (BUDGET: no such path) */
-    double margin;          /* how close the segment grazes a door edge or object (a rough measure) */
+    bool lit_by_paths; /* true: a path said LIT and the check did not find it; false: the reverse */
+    fs_light_vis vis;  /* what fs_light_visible said for that sequence (BUDGET: no such path) */
+    double margin;     /* how close the segment grazes a door edge or object (a rough measure) */
 } fs_light_disagreement;
 typedef struct fs_light_agreement {
     int points, skipped, points_agree;

@@ -102,10 +102,16 @@ static int cmp_str(const void *a, const void *b) { return strcmp(*(const char *c
 static int report_path(const char *path, int rays, int agree, long long max_nodes)
 {
     struct stat st;
-    if (stat(path, &st) != 0) { printf("%s: cannot stat\n", path); return 1; }
+    if (stat(path, &st) != 0) {
+        printf("%s: cannot stat\n", path);
+        return 1;
+    }
     if (!S_ISDIR(st.st_mode)) return report_level(path, rays, agree, max_nodes);
     DIR *d = opendir(path);
-    if (!d) { printf("%s: cannot open folder\n", path); return 1; }
+    if (!d) {
+        printf("%s: cannot open folder\n", path);
+        return 1;
+    }
     char **names = NULL;
     int n = 0, cap = 0, rc = 0;
     struct dirent *e;
@@ -117,12 +123,18 @@ static int report_path(const char *path, int rays, int agree, long long max_node
         if (n == cap) {
             cap = cap ? 2 * cap : 16;
             char **nn = realloc(names, sizeof *nn * (size_t)cap);
-            if (!nn) { rc = 1; break; }
+            if (!nn) {
+                rc = 1;
+                break;
+            }
             names = nn;
         }
         size_t sz = strlen(path) + l + 2;
         names[n] = malloc(sz);
-        if (!names[n]) { rc = 1; break; }
+        if (!names[n]) {
+            rc = 1;
+            break;
+        }
         snprintf(names[n], sz, "%s/%s", path, e->d_name);
         n++;
     }
@@ -144,9 +156,15 @@ int main(int argc, char **argv)
         if (!strcmp(argv[i], "--rays") && i + 1 < argc) rays = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--agree") && i + 1 < argc) agree = atoi(argv[++i]);
         else if (!strcmp(argv[i], "--max-nodes") && i + 1 < argc) max_nodes = atoll(argv[++i]);
-        else { rc |= report_path(argv[i], rays, agree, max_nodes); nfiles++; }
+        else {
+            rc |= report_path(argv[i], rays, agree, max_nodes);
+            nfiles++;
+        }
     }
-    if (rays < 1) { fprintf(stderr, "--rays must be >= 1\n"); return 2; }
+    if (rays < 1) {
+        fprintf(stderr, "--rays must be >= 1\n");
+        return 2;
+    }
     if (!nfiles) {
         const char *c = getenv("FS_CONTENT_DIR");
         char buf[1024];

@@ -7,12 +7,22 @@
 
 static double light__rand(uint64_t *s)
 {
-    *s ^= *s >> 12; *s ^= *s << 25; *s ^= *s >> 27;
+    *s ^= *s >> 12;
+    *s ^= *s << 25;
+    *s ^= *s >> 27;
     return (double)((*s * 2685821657736338717ULL) >> 11) * (1.0 / 9007199254740992.0);
 }
 
-typedef struct light_seen { int light, n; int doors[64]; double pos[3]; } light_seen;
-typedef struct light_seen_list { light_seen *v; int n, cap; bool nomem; } light_seen_list;
+typedef struct light_seen {
+    int light, n;
+    int doors[64];
+    double pos[3];
+} light_seen;
+typedef struct light_seen_list {
+    light_seen *v;
+    int n, cap;
+    bool nomem;
+} light_seen_list;
 
 static void light__collect(void *user, int light, int ndoors, const int *doors, const double pos[3])
 {
@@ -20,7 +30,10 @@ static void light__collect(void *user, int light, int ndoors, const int *doors, 
     if (L->n == L->cap) {
         int nc = L->cap ? 2 * L->cap : 16;
         light_seen *nv = realloc(L->v, sizeof *nv * (size_t)nc);
-        if (!nv) { L->nomem = true; return; }
+        if (!nv) {
+            L->nomem = true;
+            return;
+        }
         L->v = nv;
         L->cap = nc;
     }
@@ -44,7 +57,10 @@ static int light__margin_visit(void *user, const fs_world *w, const light_seg *s
         int n = w->m == 2 ? 2 : D->npatch;
         for (int i = 0; i < n; i++) {
             const double *a = D->patch[i], *b = D->patch[(i + 1) % n];
-            if (w->m == 2) { *best = fmin(*best, fs_v3_dist(xe, a)); continue; }
+            if (w->m == 2) {
+                *best = fmin(*best, fs_v3_dist(xe, a));
+                continue;
+            }
             double e[3], r[3], c[3];
             fs_v3_sub(b, a, e);
             fs_v3_sub(xe, a, r);
@@ -73,12 +89,18 @@ static bool light__random_point(const fs_world *w, int poly, uint64_t *s, bool o
     const fs_polytope *P = &w->polytopes[poly];
     double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
     for (int i = 0; i < P->nverts; i++)
-        for (int k = 0; k < 3; k++) { lo[k] = fmin(lo[k], P->verts[i][k]); hi[k] = fmax(hi[k], P->verts[i][k]); }
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], P->verts[i][k]);
+            hi[k] = fmax(hi[k], P->verts[i][k]);
+        }
     for (int tries = 0; tries < 1000; tries++) {
         double x[3] = { 0, 0, 0 };
         for (int k = 0; k < w->m; k++) x[k] = lo[k] + (hi[k] - lo[k]) * light__rand(s);
         if (fs_polytope_sdist(P, x) > -1e-3) continue;
-        if (!on_wall) { fs_v3_copy(q, x); return true; }
+        if (!on_wall) {
+            fs_v3_copy(q, x);
+            return true;
+        }
         int f = (int)(light__rand(s) * P->nfacets) % P->nfacets;
         const fs_facet *fa = &P->facets[f];
         fs_v3_mad(x, fa->normal, -(fs_v3_dot(fa->normal, x) - fa->offset), q);
@@ -113,22 +135,31 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
         const double *np = wall ? nrm : NULL;
         L.n = 0;
         int found = fs_light_check_point(w, poly, q, np, lp->max_crossings, lp->max_distance, max_nodes, light__collect, &L);
-        if (found < 0 || L.nomem) { out->skipped++; continue; }
+        if (found < 0 || L.nomem) {
+            out->skipped++;
+            continue;
+        }
         out->points++;
         bool agree = true;
         double o[3];
-        if (np) fs_v3_mad(q, np, FS_LIGHT_SHADOW_OFFSET, o); else fs_v3_copy(o, q);
+        if (np) fs_v3_mad(q, np, FS_LIGHT_SHADOW_OFFSET, o);
+        else fs_v3_copy(o, q);
         /* check -> paths */
         for (int i = 0; i < L.n; i++) {
             if (light__below_cutoff(w, lp, L.v[i].light, o, L.v[i].pos)) continue;
             int pi = fs_light_paths_find(lp, poly, L.v[i].light, L.v[i].n, L.v[i].doors);
             fs_light_vis v = pi >= 0 ? fs_light_visible(w, lp, pi, poly, q, np, NULL, NULL) : FS_LIGHT_BUDGET;
-            if (v == FS_LIGHT_LIT) { out->pairs_both++; continue; }
+            if (v == FS_LIGHT_LIT) {
+                out->pairs_both++;
+                continue;
+            }
             out->pairs_check_only++;
             agree = false;
             if (out->nkept < 16) {
                 fs_light_disagreement *dg = &out->kept[out->nkept++];
-                dg->poly = poly; dg->light = L.v[i].light; dg->ndoors = L.v[i].n;
+                dg->poly = poly;
+                dg->light = L.v[i].light;
+                dg->ndoors = L.v[i].n;
                 fs_v3_copy(dg->q, q);
                 dg->lit_by_paths = false;
                 dg->vis = v;
@@ -152,7 +183,9 @@ void fs_light_measure_agreement(const fs_world *w, const fs_light_paths *lp, int
             agree = false;
             if (out->nkept < 16) {
                 fs_light_disagreement *dg = &out->kept[out->nkept++];
-                dg->poly = poly; dg->light = p->light; dg->ndoors = p->door_count;
+                dg->poly = poly;
+                dg->light = p->light;
+                dg->ndoors = p->door_count;
                 fs_v3_copy(dg->q, q);
                 dg->lit_by_paths = true;
                 dg->vis = FS_LIGHT_LIT;

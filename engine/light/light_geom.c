@@ -16,7 +16,11 @@ static bool light__hit_box(int m, const fs_object *o, const double x[3], const d
         }
         double inv = 1.0 / d[k];
         double a = (o->bmin[k] - x[k]) * inv, b = (o->bmax[k] - x[k]) * inv;
-        if (a > b) { double s = a; a = b; b = s; }
+        if (a > b) {
+            double s = a;
+            a = b;
+            b = s;
+        }
         if (a > t0) t0 = a;
         if (b < t1) t1 = b;
         if (t0 > t1) return false;
@@ -36,8 +40,14 @@ static bool light__hit_sphere(const fs_object *o, const double x[3], const doubl
     if (disc < 0 || a <= 0) return false;
     double s = sqrt(disc);
     double r0 = (-b - s) / a, r1 = (-b + s) / a;
-    if (r0 > tmin && r0 < tmax) { *t = r0; return true; }
-    if (r0 <= tmin && r1 > tmin) { *t = tmin; return true; } /* starts inside */
+    if (r0 > tmin && r0 < tmax) {
+        *t = r0;
+        return true;
+    }
+    if (r0 <= tmin && r1 > tmin) {
+        *t = tmin;
+        return true;
+    } /* starts inside */
     return false;
 }
 
@@ -79,11 +89,17 @@ int light__nearest_object(const fs_world *w, int poly, const double x[3], const 
         case FS_OBJ_MESH:
             for (int k = 0; k < o->tri_count; k++) {
                 double tk;
-                if (light__hit_tri(&w->tris[o->first_tri + k], x, d, tmin, hit ? tt : bt, &tk)) { tt = tk; hit = true; }
+                if (light__hit_tri(&w->tris[o->first_tri + k], x, d, tmin, hit ? tt : bt, &tk)) {
+                    tt = tk;
+                    hit = true;
+                }
             }
             break;
         }
-        if (hit && tt < bt) { bt = tt; best = P->first_object + i; }
+        if (hit && tt < bt) {
+            bt = tt;
+            best = P->first_object + i;
+        }
     }
     *t = bt;
     return best;
@@ -114,7 +130,10 @@ void light__walk_segment(const fs_world *w, int poly, const double x[3], const d
 
 /* The generic walker's rule: objects and walls stop the segment, any door at the exit point maps
  * it, at most max_crossings doors. */
-typedef struct light_walk_state { int max_crossings, *doors, max_doors, end_poly, n; bool ok; } light_walk_state;
+typedef struct light_walk_state {
+    int max_crossings, *doors, max_doors, end_poly, n;
+    bool ok;
+} light_walk_state;
 
 static int light__walk_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
 {
@@ -122,9 +141,14 @@ static int light__walk_visit(void *user, const fs_world *w, const light_seg *s, 
     double lim = f < 0 ? s->left : fmin(te, s->left);
     double to;
     if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, lim, &to) >= 0) return -1;
-    if (f < 0 || s->left <= te) { ws->ok = true; ws->end_poly = s->poly; ws->n = s->crossings; return -1; } /* ends here */
+    if (f < 0 || s->left <= te) {
+        ws->ok = true;
+        ws->end_poly = s->poly;
+        ws->n = s->crossings;
+        return -1;
+    } /* ends here */
     int door = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
-    if (door < 0) return -1;            /* a wall, or empty space beyond it (Fig. 7d) */
+    if (door < 0) return -1; /* a wall, or empty space beyond it (Fig. 7d) */
     if (s->crossings + 1 > ws->max_crossings) return -1;
     if (s->crossings < ws->max_doors) ws->doors[s->crossings] = door;
     return door;

@@ -10,9 +10,9 @@
 #include "fs_vec3.h"
 
 /* The tolerances of docs/shading.md: object hits need t > 1e-6, door patches are tested at 1e-6. */
-#define LIGHT_T_MIN      1e-6
-#define LIGHT_DOOR_TOL   1e-6
-#define LIGHT_PI         3.14159265358979323846
+#define LIGHT_T_MIN 1e-6
+#define LIGHT_DOOR_TOL 1e-6
+#define LIGHT_PI 3.14159265358979323846
 
 /* Nearest object of polytope `poly` hit by x + t d with tmin < t < tmax; returns the object index
  * (into world->objects) or -1, and writes *t. m = 2 ignores z (objects are 2-D slices). */
@@ -26,9 +26,9 @@ int light__nearest_object(const fs_world *w, int poly, const double x[3], const 
 typedef struct light_seg {
     int poly, skip;
     double x[3], d[3];
-    double left;           /* length still to go (the segment's length minus what was walked) */
-    double travelled;      /* length walked so far */
-    int crossings;         /* doors crossed so far */
+    double left;      /* length still to go (the segment's length minus what was walked) */
+    double travelled; /* length walked so far */
+    int crossings;    /* doors crossed so far */
 } light_seg;
 /* Called once per polytope with its exit: facet f at distance te (f = -1: none found) and the exit
  * point xe (valid when f >= 0). Returns the door to cross there (one of facet f's), or < 0 to stop. */

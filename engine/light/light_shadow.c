@@ -51,7 +51,11 @@ static bool light__in_patch(const fs_world *w, const fs_door *d, const double x[
 
 /* The shadow ray's rule: it must leave through exactly the path's doors (twin(d_k) first), then
  * reach the light in the light's own polytope. */
-typedef struct light_shadow_state { const fs_light_paths *lp; const fs_light_path *p; fs_light_vis vis; } light_shadow_state;
+typedef struct light_shadow_state {
+    const fs_light_paths *lp;
+    const fs_light_path *p;
+    fs_light_vis vis;
+} light_shadow_state;
 
 static int light__shadow_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
 {
@@ -67,9 +71,18 @@ static int light__shadow_visit(void *user, const fs_world *w, const light_seg *s
     }
     int wd = w->doors[ss->lp->doors[p->first_door + p->door_count - 1 - s->crossings]].twin;
     const fs_door *W = &w->doors[wd];
-    if (f < 0) { ss->vis = FS_LIGHT_WALL; return -1; }
-    if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, fmin(te, s->left), &to) >= 0) { ss->vis = FS_LIGHT_BLOCKED; return -1; }
-    if (s->left <= te) { ss->vis = FS_LIGHT_SHORT; return -1; }   /* I' lies before the door: not this path's geometry */
+    if (f < 0) {
+        ss->vis = FS_LIGHT_WALL;
+        return -1;
+    }
+    if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, fmin(te, s->left), &to) >= 0) {
+        ss->vis = FS_LIGHT_BLOCKED;
+        return -1;
+    }
+    if (s->left <= te) {
+        ss->vis = FS_LIGHT_SHORT;
+        return -1;
+    } /* I' lies before the door: not this path's geometry */
     if (f != W->facet || !light__in_patch(w, W, xe, LIGHT_DOOR_TOL)) {
         /* Fig. 7e: another door (an invalid polytope); Fig. 7d: a wall, i.e. empty space beyond */
         ss->vis = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL) >= 0 ? FS_LIGHT_WRONG_DOOR : FS_LIGHT_WALL;
@@ -112,7 +125,7 @@ typedef struct light_check {
     int max_crossings;
     double max_distance;
     long long nodes, max_nodes;
-    int *seq;         /* e_1..e_k: doors taken outward from q's polytope */
+    int *seq; /* e_1..e_k: doors taken outward from q's polytope */
     int *walked;
     int *fwd;
     fs_light_check_fn fn;
@@ -169,7 +182,10 @@ static void light__check_dfs(light_check *ck, int poly, int depth, int entry_fac
 {
     const fs_world *w = ck->w;
     if (ck->overflow) return;
-    if (++ck->nodes > ck->max_nodes) { ck->overflow = true; return; }
+    if (++ck->nodes > ck->max_nodes) {
+        ck->overflow = true;
+        return;
+    }
     const fs_polytope *P = &w->polytopes[poly];
     /* Every light of this polytope, unfolded into q's polytope along e_1..e_k: is the straight
      * segment to that copy a valid ray that crosses exactly these doors? */
@@ -199,11 +215,11 @@ static void light__check_dfs(light_check *ck, int poly, int depth, int entry_fac
             const fs_door *D = &w->doors[e];
             double pv[FS_MAX_PATCH_VERTS][3];
             for (int j = 0; j < D->npatch; j++) fs_m4_point(M, D->patch[j], pv[j]);
-            if (light__patch_dist(w->m, D->npatch, (const double (*)[3])pv, ck->o) > ck->max_distance) continue;
+            if (light__patch_dist(w->m, D->npatch, (const double(*)[3])pv, ck->o) > ck->max_distance) continue;
             double M2[4][4];
-            fs_m4_mul(M, (const double (*)[4])w->doors[D->twin].xform, M2);
+            fs_m4_mul(M, (const double(*)[4])w->doors[D->twin].xform, M2);
             ck->seq[depth] = e;
-            light__check_dfs(ck, D->to, depth + 1, D->to_facet, (const double (*)[4])M2);
+            light__check_dfs(ck, D->to, depth + 1, D->to_facet, (const double(*)[4])M2);
             if (ck->overflow) return;
         }
     }
@@ -228,9 +244,14 @@ int fs_light_check_point(const fs_world *w, int poly, const double q[3], const d
     ck.seq = malloc(sizeof(int) * n);
     ck.walked = malloc(sizeof(int) * n);
     ck.fwd = malloc(sizeof(int) * n);
-    if (!ck.seq || !ck.walked || !ck.fwd) { free(ck.seq); free(ck.walked); free(ck.fwd); return -1; }
+    if (!ck.seq || !ck.walked || !ck.fwd) {
+        free(ck.seq);
+        free(ck.walked);
+        free(ck.fwd);
+        return -1;
+    }
     double I4[4][4] = { { 1, 0, 0, 0 }, { 0, 1, 0, 0 }, { 0, 0, 1, 0 }, { 0, 0, 0, 1 } };
-    light__check_dfs(&ck, poly, 0, -1, (const double (*)[4])I4);
+    light__check_dfs(&ck, poly, 0, -1, (const double(*)[4])I4);
     free(ck.seq);
     free(ck.walked);
     free(ck.fwd);

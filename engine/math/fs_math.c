@@ -6,12 +6,17 @@
 #include <math.h>
 #include <string.h>
 
-#define MATH__JACOBI_SWEEPS 60   /* one-sided / cyclic Jacobi converge quadratically; n <= 8 needs < 15 */
+#define MATH__JACOBI_SWEEPS 60 /* one-sided / cyclic Jacobi converge quadratically; n <= 8 needs < 15 */
 
 static bool math__dim_ok(int n) { return n >= 1 && n <= FS_NMAX; }
 
 /* ---- vectors ---- */
-fs_vec fs_vzero(void) { fs_vec r; memset(&r, 0, sizeof r); return r; }
+fs_vec fs_vzero(void)
+{
+    fs_vec r;
+    memset(&r, 0, sizeof r);
+    return r;
+}
 
 fs_vec fs_vbasis(int n, int i)
 {
@@ -76,7 +81,10 @@ double fs_vnorm(int n, fs_vec a)
     for (int i = 0; i < n; i++) m = fmax(m, fabs(a.v[i]));
     if (m == 0.0 || !isfinite(m)) return m;
     double s = 0.0;
-    for (int i = 0; i < n; i++) { double t = a.v[i] / m; s += t * t; }
+    for (int i = 0; i < n; i++) {
+        double t = a.v[i] / m;
+        s += t * t;
+    }
     return m * sqrt(s);
 }
 
@@ -102,9 +110,16 @@ static bool math__lu(int n, double a[FS_NMAX][FS_NMAX], int piv[FS_NMAX], double
         piv[k] = p;
         if (p != k) {
             sg = -sg;
-            for (int j = 0; j < n; j++) { double t = a[k][j]; a[k][j] = a[p][j]; a[p][j] = t; }
+            for (int j = 0; j < n; j++) {
+                double t = a[k][j];
+                a[k][j] = a[p][j];
+                a[p][j] = t;
+            }
         }
-        if (!(fabs(a[k][k]) > tol_abs)) { if (sign) *sign = sg; return false; }
+        if (!(fabs(a[k][k]) > tol_abs)) {
+            if (sign) *sign = sg;
+            return false;
+        }
         for (int i = k + 1; i < n; i++) {
             double f = a[i][k] / a[k][k];
             a[i][k] = f;
@@ -118,7 +133,11 @@ static bool math__lu(int n, double a[FS_NMAX][FS_NMAX], int piv[FS_NMAX], double
 static void math__lu_solve(int n, double lu[FS_NMAX][FS_NMAX], const int piv[FS_NMAX], double *b)
 {
     for (int k = 0; k < n; k++)
-        if (piv[k] != k) { double t = b[k]; b[k] = b[piv[k]]; b[piv[k]] = t; }
+        if (piv[k] != k) {
+            double t = b[k];
+            b[k] = b[piv[k]];
+            b[piv[k]] = t;
+        }
     for (int i = 1; i < n; i++)
         for (int j = 0; j < i; j++) b[i] -= lu[i][j] * b[j];
     for (int i = n - 1; i >= 0; i--) {
@@ -156,7 +175,12 @@ fs_vec fs_vcross(int n, const fs_vec *v)
 }
 
 /* ---- matrices ---- */
-fs_mat fs_mzero(void) { fs_mat r; memset(&r, 0, sizeof r); return r; }
+fs_mat fs_mzero(void)
+{
+    fs_mat r;
+    memset(&r, 0, sizeof r);
+    return r;
+}
 
 fs_mat fs_mident(int n)
 {
@@ -308,12 +332,15 @@ int fs_gram_schmidt(int n, int k, fs_vec *v, double tol)
         /* Two passes of MGS: one pass leaves errors proportional to the condition number. */
         for (int pass = 0; pass < 2; pass++)
             for (int j = 0; j < i; j++) {
-                double p = fs_vdot(n, v[i], v[j]);   /* zeroed vectors contribute nothing */
+                double p = fs_vdot(n, v[i], v[j]); /* zeroed vectors contribute nothing */
                 v[i] = fs_vmad(n, v[i], v[j], -p);
             }
         double len = fs_vnorm(n, v[i]);
         if (len <= tol || len == 0.0) v[i] = fs_vzero();
-        else { v[i] = fs_vscale(n, v[i], 1.0 / len); rank++; }
+        else {
+            v[i] = fs_vscale(n, v[i], 1.0 / len);
+            rank++;
+        }
     }
     return rank;
 }
@@ -324,9 +351,9 @@ fs_math_status fs_qr(int r, int c, const fs_mat *a, fs_mat *q, fs_mat *rr)
     fs_mat R = fs_mzero(), Q = fs_mident(r);
     for (int i = 0; i < r; i++)
         for (int j = 0; j < c; j++) R.m[i][j] = a->m[i][j];
-    int steps = (r == c) ? c - 1 : c;   /* the last column of a square matrix needs no reflector */
+    int steps = (r == c) ? c - 1 : c; /* the last column of a square matrix needs no reflector */
     for (int k = 0; k < steps; k++) {
-        double hv[FS_NMAX] = {0};
+        double hv[FS_NMAX] = { 0 };
         double alpha = 0.0;
         for (int i = k; i < r; i++) alpha += R.m[i][k] * R.m[i][k];
         alpha = sqrt(alpha);
@@ -388,7 +415,10 @@ static void math__complete_basis(int r, int k, fs_mat *u)
             for (int pass = 0; pass < 2; pass++)
                 for (int j = 0; j < col; j++) w = fs_vmad(r, w, fs_mcol(r, u, j), -fs_vdot(r, w, fs_mcol(r, u, j)));
             double len = fs_vnorm(r, w);
-            if (len > best_len) { best_len = len; best = w; }
+            if (len > best_len) {
+                best_len = len;
+                best = w;
+            }
         }
         fs_mset_col(r, u, col, fs_vscale(r, best, 1.0 / best_len));
     }
@@ -429,18 +459,32 @@ static fs_math_status math__svd_tall(int r, int c, const fs_mat *a, fs_mat *u, f
                     V.m[i][qq] = sn * x + cs * y;
                 }
             }
-        if (!rotated) { st = FS_MATH_OK; break; }
+        if (!rotated) {
+            st = FS_MATH_OK;
+            break;
+        }
     }
     double sv[FS_NMAX];
     for (int j = 0; j < c; j++) sv[j] = fs_vnorm(r, fs_mcol(r, &W, j));
     /* Selection sort, descending, permuting W and V columns along (c <= 8). */
     for (int j = 0; j < c; j++) {
         int m = j;
-        for (int l = j + 1; l < c; l++) if (sv[l] > sv[m]) m = l;
+        for (int l = j + 1; l < c; l++)
+            if (sv[l] > sv[m]) m = l;
         if (m != j) {
-            double t = sv[j]; sv[j] = sv[m]; sv[m] = t;
-            for (int i = 0; i < r; i++) { t = W.m[i][j]; W.m[i][j] = W.m[i][m]; W.m[i][m] = t; }
-            for (int i = 0; i < c; i++) { t = V.m[i][j]; V.m[i][j] = V.m[i][m]; V.m[i][m] = t; }
+            double t = sv[j];
+            sv[j] = sv[m];
+            sv[m] = t;
+            for (int i = 0; i < r; i++) {
+                t = W.m[i][j];
+                W.m[i][j] = W.m[i][m];
+                W.m[i][m] = t;
+            }
+            for (int i = 0; i < c; i++) {
+                t = V.m[i][j];
+                V.m[i][j] = V.m[i][m];
+                V.m[i][m] = t;
+            }
         }
     }
     /* Columns whose singular value is at rounding level carry no direction worth keeping; they are
@@ -455,7 +499,10 @@ static fs_math_status math__svd_tall(int r, int c, const fs_mat *a, fs_mat *u, f
     math__complete_basis(r, k, &U);
     if (u) *u = U;
     if (v) *v = V;
-    if (s) { *s = fs_vzero(); for (int j = 0; j < c; j++) s->v[j] = sv[j]; }
+    if (s) {
+        *s = fs_vzero();
+        for (int j = 0; j < c; j++) s->v[j] = sv[j];
+    }
     return st;
 }
 
@@ -507,7 +554,10 @@ fs_math_status fs_sym_eig(int n, const fs_mat *a, fs_vec *w, fs_mat *v)
         double off = 0.0;
         for (int p = 0; p < n; p++)
             for (int q = p + 1; q < n; q++) off += A.m[p][q] * A.m[p][q];
-        if (sqrt(off) <= DBL_EPSILON * 0.25 * scale || off == 0.0) { st = FS_MATH_OK; break; }
+        if (sqrt(off) <= DBL_EPSILON * 0.25 * scale || off == 0.0) {
+            st = FS_MATH_OK;
+            break;
+        }
         for (int p = 0; p < n - 1; p++)
             for (int q = p + 1; q < n; q++) {
                 double apq = A.m[p][q];
@@ -516,12 +566,12 @@ fs_math_status fs_sym_eig(int n, const fs_mat *a, fs_vec *w, fs_mat *v)
                 double tau = (A.m[q][q] - A.m[p][p]) / (2.0 * apq);
                 double t = (tau >= 0 ? 1.0 : -1.0) / (fabs(tau) + sqrt(1.0 + tau * tau));
                 double cs = 1.0 / sqrt(1.0 + t * t), sn = t * cs;
-                for (int k = 0; k < n; k++) {   /* A <- A J */
+                for (int k = 0; k < n; k++) { /* A <- A J */
                     double x = A.m[k][p], y = A.m[k][q];
                     A.m[k][p] = cs * x - sn * y;
                     A.m[k][q] = sn * x + cs * y;
                 }
-                for (int k = 0; k < n; k++) {   /* A <- J^T A */
+                for (int k = 0; k < n; k++) { /* A <- J^T A */
                     double x = A.m[p][k], y = A.m[q][k];
                     A.m[p][k] = cs * x - sn * y;
                     A.m[q][k] = sn * x + cs * y;
@@ -538,13 +588,23 @@ fs_math_status fs_sym_eig(int n, const fs_mat *a, fs_vec *w, fs_mat *v)
     for (int i = 0; i < n; i++) ev[i] = A.m[i][i];
     for (int j = 0; j < n; j++) {
         int m = j;
-        for (int l = j + 1; l < n; l++) if (ev[l] < ev[m]) m = l;
+        for (int l = j + 1; l < n; l++)
+            if (ev[l] < ev[m]) m = l;
         if (m != j) {
-            double t = ev[j]; ev[j] = ev[m]; ev[m] = t;
-            for (int i = 0; i < n; i++) { t = V.m[i][j]; V.m[i][j] = V.m[i][m]; V.m[i][m] = t; }
+            double t = ev[j];
+            ev[j] = ev[m];
+            ev[m] = t;
+            for (int i = 0; i < n; i++) {
+                t = V.m[i][j];
+                V.m[i][j] = V.m[i][m];
+                V.m[i][m] = t;
+            }
         }
     }
-    if (w) { *w = fs_vzero(); for (int i = 0; i < n; i++) w->v[i] = ev[i]; }
+    if (w) {
+        *w = fs_vzero();
+        for (int i = 0; i < n; i++) w->v[i] = ev[i];
+    }
     if (v) *v = V;
     return st;
 }
@@ -557,8 +617,7 @@ static fs_mat math__rot_frame(int n, fs_vec w1, fs_vec w2, double c, double s)
     fs_mat R = fs_mident(n);
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            R.m[i][j] += (c - 1.0) * (w1.v[i] * w1.v[j] + w2.v[i] * w2.v[j])
-                       + s * (w2.v[i] * w1.v[j] - w1.v[i] * w2.v[j]);
+            R.m[i][j] += (c - 1.0) * (w1.v[i] * w1.v[j] + w2.v[i] * w2.v[j]) + s * (w2.v[i] * w1.v[j] - w1.v[i] * w2.v[j]);
     return R;
 }
 
@@ -569,7 +628,7 @@ fs_mat fs_rot_plane(int n, fs_vec a, fs_vec b, double angle)
     if (la == 0.0 || lb == 0.0) return fs_mident(n);
     fs_vec w1 = fs_vscale(n, a, 1.0 / la);
     fs_vec p = fs_vmad(n, b, w1, -fs_vdot(n, b, w1));
-    p = fs_vmad(n, p, w1, -fs_vdot(n, p, w1));   /* second pass: p is small when a, b are close */
+    p = fs_vmad(n, p, w1, -fs_vdot(n, p, w1)); /* second pass: p is small when a, b are close */
     double lp = fs_vnorm(n, p);
     if (lp <= FS_MATH_PARALLEL_TOL * lb) return fs_mident(n);
     return math__rot_frame(n, w1, fs_vscale(n, p, 1.0 / lp), cos(angle), sin(angle));
@@ -661,8 +720,14 @@ double fs_procrustes(int d, int count, const fs_vec *src, const fs_vec *dst, boo
         return INFINITY;
     }
     fs_vec cs = fs_vzero(), cd = fs_vzero();
-    for (int i = 0; i < count; i++) { cs = fs_vadd(d, cs, src[i]); cd = fs_vadd(d, cd, dst[i]); }
-    if (count > 0) { cs = fs_vscale(d, cs, 1.0 / count); cd = fs_vscale(d, cd, 1.0 / count); }
+    for (int i = 0; i < count; i++) {
+        cs = fs_vadd(d, cs, src[i]);
+        cd = fs_vadd(d, cd, dst[i]);
+    }
+    if (count > 0) {
+        cs = fs_vscale(d, cs, 1.0 / count);
+        cd = fs_vscale(d, cd, 1.0 / count);
+    }
     /* H = sum (src_i - cs)(dst_i - cd)^T; with H = U S V^T the best Q is V U^T (Kabsch). */
     fs_mat H = fs_mzero();
     for (int i = 0; i < count; i++) {

@@ -18,33 +18,37 @@
 /* Tolerances (relative). fs_solve reports FS_MATH_SINGULAR when a pivot is below
  * FS_MATH_PIVOT_RTOL * max|A|. fs_lstsq with rcond <= 0 uses FS_MATH_LSTSQ_RCOND. fs_rot_plane treats
  * b as parallel to a when its part orthogonal to a is below FS_MATH_PARALLEL_TOL * |b|. */
-#define FS_MATH_PIVOT_RTOL   1e-12
-#define FS_MATH_LSTSQ_RCOND  1e-12
+#define FS_MATH_PIVOT_RTOL 1e-12
+#define FS_MATH_LSTSQ_RCOND 1e-12
 #define FS_MATH_PARALLEL_TOL 1e-12
 
-typedef struct fs_vec { double v[FS_NMAX]; } fs_vec;
-typedef struct fs_mat { double m[FS_NMAX][FS_NMAX]; } fs_mat;
+typedef struct fs_vec {
+    double v[FS_NMAX];
+} fs_vec;
+typedef struct fs_mat {
+    double m[FS_NMAX][FS_NMAX];
+} fs_mat;
 
 typedef enum fs_math_status {
     FS_MATH_OK = 0,
-    FS_MATH_SINGULAR,      /* square solve met a pivot below tolerance */
-    FS_MATH_RANK_DEFICIENT,/* least squares: rank < columns; the minimum-norm solution was returned */
-    FS_MATH_BAD_DIM,       /* a dimension out of [1, FS_NMAX] or inconsistent */
-    FS_MATH_NO_CONVERGE    /* an iterative method stopped at its iteration cap */
+    FS_MATH_SINGULAR,       /* square solve met a pivot below tolerance */
+    FS_MATH_RANK_DEFICIENT, /* least squares: rank < columns; the minimum-norm solution was returned */
+    FS_MATH_BAD_DIM,        /* a dimension out of [1, FS_NMAX] or inconsistent */
+    FS_MATH_NO_CONVERGE     /* an iterative method stopped at its iteration cap */
 } fs_math_status;
 
 /* ---- vectors ---- */
 fs_vec fs_vzero(void);
-fs_vec fs_vbasis(int n, int i);                       /* e_i */
-fs_vec fs_vmake(int n, const double *src);            /* copy n doubles */
+fs_vec fs_vbasis(int n, int i);            /* e_i */
+fs_vec fs_vmake(int n, const double *src); /* copy n doubles */
 fs_vec fs_vadd(int n, fs_vec a, fs_vec b);
 fs_vec fs_vsub(int n, fs_vec a, fs_vec b);
 fs_vec fs_vscale(int n, fs_vec a, double s);
-fs_vec fs_vmad(int n, fs_vec a, fs_vec b, double s);  /* a + s*b */
+fs_vec fs_vmad(int n, fs_vec a, fs_vec b, double s); /* a + s*b */
 double fs_vdot(int n, fs_vec a, fs_vec b);
 double fs_vnorm(int n, fs_vec a);
 double fs_vdist(int n, fs_vec a, fs_vec b);
-fs_vec fs_vnormalize(int n, fs_vec a);                /* zero vector stays zero */
+fs_vec fs_vnormalize(int n, fs_vec a); /* zero vector stays zero */
 
 /* Generalized cross product of n-1 vectors in R^n (paper eq. 7, the Hodge star of v1^...^v_{n-1};
  * eq. 2 is misprinted). Convention: the result d satisfies d.x = det[x; v_1; ...; v_{n-1}] for all x
@@ -56,17 +60,17 @@ fs_vec fs_vcross(int n, const fs_vec *v /* n-1 of them */);
 /* ---- matrices ---- */
 fs_mat fs_mzero(void);
 fs_mat fs_mident(int n);
-fs_mat fs_mmul(int r, int k, int c, const fs_mat *a, const fs_mat *b);   /* (r x k)(k x c) */
-fs_mat fs_mtranspose(int r, int c, const fs_mat *a);                      /* -> c x r */
-fs_vec fs_mvmul(int r, int c, const fs_mat *a, fs_vec x);                 /* (r x c) x */
-fs_vec fs_mtvmul(int r, int c, const fs_mat *a, fs_vec x);                /* A^T x, A is r x c */
+fs_mat fs_mmul(int r, int k, int c, const fs_mat *a, const fs_mat *b); /* (r x k)(k x c) */
+fs_mat fs_mtranspose(int r, int c, const fs_mat *a);                   /* -> c x r */
+fs_vec fs_mvmul(int r, int c, const fs_mat *a, fs_vec x);              /* (r x c) x */
+fs_vec fs_mtvmul(int r, int c, const fs_mat *a, fs_vec x);             /* A^T x, A is r x c */
 fs_mat fs_madd(int r, int c, const fs_mat *a, const fs_mat *b);
 fs_mat fs_msub(int r, int c, const fs_mat *a, const fs_mat *b);
 fs_mat fs_mscale(int r, int c, const fs_mat *a, double s);
-fs_mat fs_mouter(int r, int c, fs_vec a, fs_vec b);                        /* a b^T, r x c */
+fs_mat fs_mouter(int r, int c, fs_vec a, fs_vec b); /* a b^T, r x c */
 fs_vec fs_mrow(int c, const fs_mat *a, int row);
 fs_vec fs_mcol(int r, const fs_mat *a, int col);
-void   fs_mset_col(int r, fs_mat *a, int col, fs_vec v);
+void fs_mset_col(int r, fs_mat *a, int col, fs_vec v);
 double fs_mdet(int n, const fs_mat *a);
 double fs_mfrobenius(int r, int c, const fs_mat *a);
 /* max |A^T A - I| over entries: how far an n x n matrix is from orthogonal */

@@ -16,15 +16,15 @@
 #ifndef FS_NAV_H
 #define FS_NAV_H
 
-#include "fs_nav_cam.h"       /* free camera, intrinsic and n-D */
-#include "fs_nav_collide.h"   /* narrow world interface, collision against an fs_world */
-#include "fs_nav_player.h"    /* player body, input, the walk tick */
-#include "fs_nav_clock.h"     /* fixed-step clock */
-#include "fs_nav_script.h"    /* input scripts */
-#include "fs_nav_graph.h"     /* navigation graph, A* / Dijkstra, planning */
-#include "fs_nav_agent.h"     /* agents walking planned paths */
-#include "fs_nav_guide.h"     /* guides of a level */
-#include "fs_nav_stream.h"    /* streaming by distance */
-#include "fs_nav_fly.h"       /* free flight on the collision world */
+#include "fs_nav_cam.h"     /* free camera, intrinsic and n-D */
+#include "fs_nav_collide.h" /* narrow world interface, collision against an fs_world */
+#include "fs_nav_player.h"  /* player body, input, the walk tick */
+#include "fs_nav_clock.h"   /* fixed-step clock */
+#include "fs_nav_script.h"  /* input scripts */
+#include "fs_nav_graph.h"   /* navigation graph, A* / Dijkstra, planning */
+#include "fs_nav_agent.h"   /* agents walking planned paths */
+#include "fs_nav_guide.h"   /* guides of a level */
+#include "fs_nav_stream.h"  /* streaming by distance */
+#include "fs_nav_fly.h"     /* free flight on the collision world */
 
 #endif

@@ -13,8 +13,8 @@
 typedef struct fs_nav_agent {
     fs_nav_player body;
     fs_nav_path path;
-    int next;                 /* index into path.nodes of the waypoint being approached */
-    double speed;             /* fraction of walk_speed, 0..1 */
+    int next;     /* index into path.nodes of the waypoint being approached */
+    double speed; /* fraction of walk_speed, 0..1 */
     bool done;
     int mark_node, mark_crossings; /* door waypoint being passed, and the body's crossings then */
 } fs_nav_agent;

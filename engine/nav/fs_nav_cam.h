@@ -11,7 +11,7 @@
 typedef struct fs_nav_cam {
     int poly;
     double pos[3], view[3], up[3], left[3];
-    int crossings;            /* doors crossed since init */
+    int crossings; /* doors crossed since init */
 } fs_nav_cam;
 
 /* The same camera in R^n from the poses (paper Sec. 3.2: "all operations are made in the embedding

@@ -6,14 +6,14 @@
 #include <stdint.h>
 
 typedef struct fs_nav_clock {
-    double dt;                /* simulation step, seconds */
-    double accum;             /* wall time not yet simulated */
-    double max_frame;         /* frame time clamp: catch-up after a stall is bounded */
+    double dt;        /* simulation step, seconds */
+    double accum;     /* wall time not yet simulated */
+    double max_frame; /* frame time clamp: catch-up after a stall is bounded */
     uint64_t tick;
 } fs_nav_clock;
 void fs_nav_clock_init(fs_nav_clock *c, double tick_rate);
 /* Add one frame's wall time; returns how many ticks to simulate now. */
 int fs_nav_clock_advance(fs_nav_clock *c, double frame_seconds);
-double fs_nav_clock_alpha(const fs_nav_clock *c);   /* for render interpolation */
+double fs_nav_clock_alpha(const fs_nav_clock *c); /* for render interpolation */
 
 #endif

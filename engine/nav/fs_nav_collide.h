@@ -8,12 +8,14 @@
 #include "fs_world.h"
 
 typedef struct fs_nav_trace {
-    double fraction;          /* of the move done before touching, 1 = free */
-    double normal[3];         /* contact normal, pointing from the surface towards the body */
+    double fraction;  /* of the move done before touching, 1 = free */
+    double normal[3]; /* contact normal, pointing from the surface towards the body */
     bool hit;
 } fs_nav_trace;
 
-enum { FS_NAV_IN_ROOM = 0, FS_NAV_CROSSED = 1, FS_NAV_OUTSIDE = 2 };
+enum { FS_NAV_IN_ROOM = 0,
+       FS_NAV_CROSSED = 1,
+       FS_NAV_OUTSIDE = 2 };
 
 typedef struct fs_nav_world_if {
     void *user;

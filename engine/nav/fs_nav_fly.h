@@ -6,13 +6,14 @@
 #ifndef FS_NAV_FLY_H
 #define FS_NAV_FLY_H
 
-#include "fs_nav_cam.h"       /* fs_nav_cam */
-#include "fs_nav_collide.h"   /* fs_nav_world_if */
-#include "fs_nav_player.h"    /* fs_nav_body_params, fs_nav_input */
+#include "fs_nav_cam.h"     /* fs_nav_cam */
+#include "fs_nav_collide.h" /* fs_nav_world_if */
+#include "fs_nav_player.h"  /* fs_nav_body_params, fs_nav_input */
 
 /* Roll buttons of fs_nav_input.buttons (so input scripts record them): roll the up vector towards
  * the left / the right about the view at FS_NAV_FLY_ROLL_RATE radians per second. */
-enum { FS_NAV_BTN_ROLL_LEFT = 4u, FS_NAV_BTN_ROLL_RIGHT = 8u };
+enum { FS_NAV_BTN_ROLL_LEFT = 4u,
+       FS_NAV_BTN_ROLL_RIGHT = 8u };
 #define FS_NAV_FLY_ROLL_RATE 1.5
 
 /* One fixed step: look (in->yaw along left, in->pitch along up, Fig. 3), roll from the buttons,

@@ -9,9 +9,9 @@
 typedef struct fs_nav_graph fs_nav_graph;
 
 typedef struct fs_nav_graph_params {
-    double cell;              /* grid spacing over the floors */
-    double radius;            /* body radius: clearance from walls and objects */
-    double connect;           /* connect nodes of a room closer than this (and with a free segment) */
+    double cell;    /* grid spacing over the floors */
+    double radius;  /* body radius: clearance from walls and objects */
+    double connect; /* connect nodes of a room closer than this (and with a free segment) */
 } fs_nav_graph_params;
 #define FS_NAV_GRAPH_DEFAULT ((fs_nav_graph_params){ .cell = 0.5, .radius = 0.3, .connect = 1.2 })
 /* Grid points over all floors (counted from the rooms' bounds and the cell before anything is
@@ -22,19 +22,21 @@ typedef struct fs_nav_graph_params {
 
 typedef struct fs_nav_node {
     int room;
-    double pos[3];            /* body centre, room-local */
-    int room2;                /* door nodes: the other room (-1 for grid nodes) */
-    double pos2[3];           /* door nodes: the same point in room2 coordinates */
-    int door;                 /* door nodes: the room->room2 door, else -1 */
+    double pos[3];  /* body centre, room-local */
+    int room2;      /* door nodes: the other room (-1 for grid nodes) */
+    double pos2[3]; /* door nodes: the same point in room2 coordinates */
+    int door;       /* door nodes: the room->room2 door, else -1 */
 } fs_nav_node;
 
-typedef enum fs_nav_algo { FS_NAV_ASTAR = 0, FS_NAV_DIJKSTRA = 1 } fs_nav_algo;
+typedef enum fs_nav_algo { FS_NAV_ASTAR = 0,
+                           FS_NAV_DIJKSTRA = 1 } fs_nav_algo;
 
 typedef struct fs_nav_path {
-    int *nodes; int count;    /* start ... goal; empty when unreachable */
-    double cost;              /* intrinsic length; INFINITY when unreachable */
-    int expanded;             /* nodes taken off the open list */
-    bool used_heuristic;      /* false: A* fell back to Dijkstra (no poses) */
+    int *nodes;
+    int count;           /* start ... goal; empty when unreachable */
+    double cost;         /* intrinsic length; INFINITY when unreachable */
+    int expanded;        /* nodes taken off the open list */
+    bool used_heuristic; /* false: A* fell back to Dijkstra (no poses) */
 } fs_nav_path;
 
 fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, fs_nav_graph **out, fs_error *err);

@@ -14,7 +14,7 @@ typedef struct fs_nav_guide_def {
     int start_room, goal_room;
     double start[3], goal[3];
     double speed;
-    int nvia;                              /* stops between start and goal, in order */
+    int nvia; /* stops between start and goal, in order */
     int via_room[FS_NAV_MAX_VIA];
     double via[FS_NAV_MAX_VIA][3];
 } fs_nav_guide_def;

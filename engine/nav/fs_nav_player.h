@@ -10,16 +10,16 @@
 #include "fs_world.h"
 
 typedef struct fs_nav_body_params {
-    double radius;            /* sphere body */
-    double eye_height;        /* eye above the sphere centre */
-    double gravity;           /* m = 3 only; along local -z */
+    double radius;     /* sphere body */
+    double eye_height; /* eye above the sphere centre */
+    double gravity;    /* m = 3 only; along local -z */
     double walk_speed, accel, air_accel, jump_speed;
-    double max_substep;       /* longest straight move per collision step (anti-tunnelling) */
+    double max_substep; /* longest straight move per collision step (anti-tunnelling) */
 } fs_nav_body_params;
-#define FS_NAV_BODY_DEFAULT ((fs_nav_body_params){ .radius = 0.3, .eye_height = 0.35, .gravity = 9.81, \
-    .walk_speed = 3.0, .accel = 12.0, .air_accel = 2.0, .jump_speed = 4.0, .max_substep = 0.1 })
+#define FS_NAV_BODY_DEFAULT ((fs_nav_body_params){ .radius = 0.3, .eye_height = 0.35, .gravity = 9.81, .walk_speed = 3.0, .accel = 12.0, .air_accel = 2.0, .jump_speed = 4.0, .max_substep = 0.1 })
 
-enum { FS_NAV_BTN_JUMP = 1u, FS_NAV_BTN_SHOT = 2u };
+enum { FS_NAV_BTN_JUMP = 1u,
+       FS_NAV_BTN_SHOT = 2u };
 
 /* One tick of input: move axes in [-1, 1], look deltas in radians (yaw > 0 turns left, pitch > 0
  * looks up), buttons. */
@@ -31,10 +31,10 @@ typedef struct fs_nav_input {
 
 typedef struct fs_nav_player {
     int room;
-    double pos[3];            /* sphere centre, room-local */
+    double pos[3]; /* sphere centre, room-local */
     double vel[3];
-    double fwd[3];            /* horizontal heading (unit, z = 0) */
-    double pitch;             /* radians, clamped to +-89 degrees */
+    double fwd[3]; /* horizontal heading (unit, z = 0) */
+    double pitch;  /* radians, clamped to +-89 degrees */
     bool on_ground;
     int crossings;
     uint64_t ticks;

@@ -7,8 +7,8 @@
 #ifndef M_PI
 #define M_PI 3.14159265358979323846
 #endif
-#define NAV__DOOR_TOL 1e-6     /* same patch tolerance as the tracers (docs/shading.md) */
-#define NAV__MAX_SEGMENTS 64   /* crossings + wall slides in one move */
+#define NAV__DOOR_TOL 1e-6   /* same patch tolerance as the tracers (docs/shading.md) */
+#define NAV__MAX_SEGMENTS 64 /* crossings + wall slides in one move */
 
 /* ------------------------------------------------------------------ intrinsic */
 
@@ -228,8 +228,10 @@ static void nd__reorthonormalize(fs_nav_cam_nd *c, const fs_world *w)
     b[k++] = nd__proj_tangent(w, c->poly, c->left);
     fs_gram_schmidt(n, k, b, 1e-12);
     c->view = b[0];
-    if (c->m == 3) { c->up = b[1]; c->left = b[2]; }
-    else c->left = b[1];
+    if (c->m == 3) {
+        c->up = b[1];
+        c->left = b[2];
+    } else c->left = b[1];
 }
 
 int fs_nav_cam_nd_move(fs_nav_cam_nd *c, const fs_world *w, fs_vec delta)
@@ -251,7 +253,11 @@ int fs_nav_cam_nd_move(fs_nav_cam_nd *c, const fs_world *w, fs_vec delta)
             double dn = fs_vdot(n, nf, rem);
             if (dn <= 0) continue;
             double tt = (P->facets[f].offset - fs_vdot(n, nf, rel)) / dn;
-            if (tt < bt) { bt = tt; best = f; bn = nf; }
+            if (tt < bt) {
+                bt = tt;
+                best = f;
+                bn = nf;
+            }
         }
         if (best >= 0 && bt < 0) bt = 0;
         if (best < 0 || bt >= 1.0) {

@@ -8,42 +8,54 @@
 
 #include "nav_local.h"
 
-enum { PK_FACE, PK_EDGE, PK_POINT, PK_SPHERE };
+enum { PK_FACE,
+       PK_EDGE,
+       PK_POINT,
+       PK_SPHERE };
 
 typedef struct coll__poly {
-    int first, count;          /* vertices in pool */
-    int first_hole, nholes;    /* holes (door patches) in holes[] */
+    int first, count;       /* vertices in pool */
+    int first_hole, nholes; /* holes (door patches) in holes[] */
     double n[3], d;
 } coll__poly;
 
-typedef struct coll__hole { int first, count; } coll__hole;
+typedef struct coll__hole {
+    int first, count;
+} coll__hole;
 
 typedef struct coll__prim {
     int kind;
-    int filter;                /* -1: own geometry; else filters[] index (neighbour through a door) */
+    int filter; /* -1: own geometry; else filters[] index (neighbour through a door) */
     double bmin[3], bmax[3];
-    double a[3], b[3];         /* edge a-b; point a; sphere centre a, radius r */
+    double a[3], b[3]; /* edge a-b; point a; sphere centre a, radius r */
     double r;
-    int poly;                  /* faces: polys[] index */
+    int poly; /* faces: polys[] index */
 } coll__prim;
 
 typedef struct coll__filter {
-    double n[3], d;            /* the door's facet plane in the room (outward normal) */
-    int first, count;          /* patch vertices in pool (m = 3: polygon; m = 2: 2 endpoints) */
-    double depth;              /* how far beyond the plane neighbour contacts count */
+    double n[3], d;   /* the door's facet plane in the room (outward normal) */
+    int first, count; /* patch vertices in pool (m = 3: polygon; m = 2: 2 endpoints) */
+    double depth;     /* how far beyond the plane neighbour contacts count */
 } coll__filter;
 
-typedef struct coll__room { int first_prim, nprims; } coll__room;
+typedef struct coll__room {
+    int first_prim, nprims;
+} coll__room;
 
 struct fs_nav_collision {
     const fs_world *w;
     double max_r, hyst;
     coll__room *rooms;
-    coll__prim *prims; int nprims, cap_prims;
-    coll__poly *polys; int npolys, cap_polys;
-    coll__hole *holes; int nholes, cap_holes;
-    coll__filter *filters; int nfilters, cap_filters;
-    double (*pool)[3]; int npool, cap_pool;
+    coll__prim *prims;
+    int nprims, cap_prims;
+    coll__poly *polys;
+    int npolys, cap_polys;
+    coll__hole *holes;
+    int nholes, cap_holes;
+    coll__filter *filters;
+    int nfilters, cap_filters;
+    double (*pool)[3];
+    int npool, cap_pool;
 };
 
 static bool coll__grow(void **p, int *cap, int need, size_t elem)
@@ -68,13 +80,22 @@ static int coll__pool_add(fs_nav_collision *c, const double x[3])
 
 static void coll__bbox_pts(coll__prim *p, const double (*pts)[3], int k)
 {
-    for (int i = 0; i < 3; i++) { p->bmin[i] = INFINITY; p->bmax[i] = -INFINITY; }
+    for (int i = 0; i < 3; i++) {
+        p->bmin[i] = INFINITY;
+        p->bmax[i] = -INFINITY;
+    }
     for (int j = 0; j < k; j++)
-        for (int i = 0; i < 3; i++) { p->bmin[i] = fmin(p->bmin[i], pts[j][i]); p->bmax[i] = fmax(p->bmax[i], pts[j][i]); }
+        for (int i = 0; i < 3; i++) {
+            p->bmin[i] = fmin(p->bmin[i], pts[j][i]);
+            p->bmax[i] = fmax(p->bmax[i], pts[j][i]);
+        }
 }
 
 /* Culling box of a neighbour's geometry: the patch's box grown by the filter depth. */
-typedef struct coll__cull { bool on; double bmin[3], bmax[3]; } coll__cull;
+typedef struct coll__cull {
+    bool on;
+    double bmin[3], bmax[3];
+} coll__cull;
 
 static bool coll__keep(const coll__cull *cu, const coll__prim *p)
 {
@@ -92,7 +113,7 @@ static bool coll__add_edge(fs_nav_collision *c, const coll__cull *cu, int filter
     double pts[2][3];
     fs_v3_copy(pts[0], a);
     fs_v3_copy(pts[1], b);
-    coll__bbox_pts(&e, (const double (*)[3])pts, 2);
+    coll__bbox_pts(&e, (const double(*)[3])pts, 2);
     if (fs_v3_dist(a, b) < 1e-12 || !coll__keep(cu, &e)) return true;
     coll__prim *p = COLL_PUSH(c, prims, nprims, cap_prims);
     if (!p) return false;
@@ -124,7 +145,8 @@ static bool coll__add_polygon(fs_nav_collision *c, const coll__cull *cu, int fil
     if (!pl) return false;
     pl->first = c->npool;
     pl->count = k;
-    for (int i = 0; i < k; i++) if (coll__pool_add(c, pts[i]) < 0) return false;
+    for (int i = 0; i < k; i++)
+        if (coll__pool_add(c, pts[i]) < 0) return false;
     /* Newell normal: robust for any convex polygon. */
     double nn[3] = { 0, 0, 0 };
     for (int i = 0; i < k; i++) {
@@ -143,7 +165,8 @@ static bool coll__add_polygon(fs_nav_collision *c, const coll__cull *cu, int fil
         if (!ho) return false;
         ho->first = c->npool;
         ho->count = hk[h];
-        for (int i = 0; i < hk[h]; i++) if (coll__pool_add(c, hp[h][i]) < 0) return false;
+        for (int i = 0; i < hk[h]; i++)
+            if (coll__pool_add(c, hp[h][i]) < 0) return false;
     }
     f.poly = c->npolys - 1;
     coll__prim *p = COLL_PUSH(c, prims, nprims, cap_prims);
@@ -191,7 +214,13 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
             /* sort intervals by start (pairs) */
             for (int i = 0; i < ni; i += 2)
                 for (int j = i + 2; j < ni; j += 2)
-                    if (iv[j] < iv[i]) { double t0 = iv[i], t1 = iv[i + 1]; iv[i] = iv[j]; iv[i + 1] = iv[j + 1]; iv[j] = t0; iv[j + 1] = t1; }
+                    if (iv[j] < iv[i]) {
+                        double t0 = iv[i], t1 = iv[i + 1];
+                        iv[i] = iv[j];
+                        iv[i + 1] = iv[j + 1];
+                        iv[j] = t0;
+                        iv[j + 1] = t1;
+                    }
             double s = 0;
             for (int i = 0; i <= ni; i += 2) {
                 double e = i < ni ? iv[i] : 1.0;
@@ -207,17 +236,17 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
             }
         } else {
             double hpts[FS_MAX_DOORS_PER_FACET][FS_MAX_PATCH_VERTS][3];
-            const double (*hp[FS_MAX_DOORS_PER_FACET])[3];
+            const double(*hp[FS_MAX_DOORS_PER_FACET])[3];
             int hk[FS_MAX_DOORS_PER_FACET];
             int nh = 0;
             for (int k = 0; k < fa->door_count && nh < FS_MAX_DOORS_PER_FACET; k++) {
                 const fs_door *D = &w->doors[fa->first_door + k];
                 for (int i = 0; i < D->npatch; i++) fs_m4_point(xf, D->patch[i], hpts[nh][i]);
-                hp[nh] = (const double (*)[3])hpts[nh];
+                hp[nh] = (const double(*)[3])hpts[nh];
                 hk[nh] = D->npatch;
                 nh++;
             }
-            if (!coll__add_polygon(c, cu, filter, (const double (*)[3])pts, fa->nverts, nh, hp, hk)) return false;
+            if (!coll__add_polygon(c, cu, filter, (const double(*)[3])pts, fa->nverts, nh, hp, hk)) return false;
         }
     }
     for (int o = P->first_object; o < P->first_object + P->object_count; o++) {
@@ -225,7 +254,10 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
         if (ob->kind == FS_OBJ_SPHERE) {
             coll__prim s = { .kind = PK_SPHERE, .filter = filter, .poly = -1, .r = ob->radius };
             fs_m4_point(xf, ob->center, s.a);
-            for (int i = 0; i < 3; i++) { s.bmin[i] = s.a[i] - s.r; s.bmax[i] = s.a[i] + s.r; }
+            for (int i = 0; i < 3; i++) {
+                s.bmin[i] = s.a[i] - s.r;
+                s.bmax[i] = s.a[i] + s.r;
+            }
             if (w->m == 2) { s.bmin[2] = s.bmax[2] = 0; }
             if (!coll__keep(cu, &s)) continue;
             coll__prim *p = COLL_PUSH(c, prims, nprims, cap_prims);
@@ -245,12 +277,11 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                     if (!coll__add_edge(c, cu, filter, v[q[i]], v[q[(i + 1) % 4]]) || !coll__add_point(c, cu, filter, v[q[i]]))
                         return false;
             } else {
-                static const int F[6][4] = { { 0, 2, 6, 4 }, { 1, 5, 7, 3 }, { 0, 4, 5, 1 },
-                                             { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 6, 7, 5 } };
+                static const int F[6][4] = { { 0, 2, 6, 4 }, { 1, 5, 7, 3 }, { 0, 4, 5, 1 }, { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 6, 7, 5 } };
                 for (int i = 0; i < 6; i++) {
                     double pts[4][3];
                     for (int j = 0; j < 4; j++) fs_v3_copy(pts[j], v[F[i][j]]);
-                    if (!coll__add_polygon(c, cu, filter, (const double (*)[3])pts, 4, 0, NULL, NULL)) return false;
+                    if (!coll__add_polygon(c, cu, filter, (const double(*)[3])pts, 4, 0, NULL, NULL)) return false;
                 }
             }
         } else if (ob->kind == FS_OBJ_MESH && w->m == 3) {
@@ -262,7 +293,7 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 fs_v3_sub(pts[2], pts[0], e2);
                 fs_v3_cross(e1, e2, cr);
                 if (fs_v3_len(cr) < 1e-14) continue; /* degenerate triangle */
-                if (!coll__add_polygon(c, cu, filter, (const double (*)[3])pts, 3, 0, NULL, NULL)) return false;
+                if (!coll__add_polygon(c, cu, filter, (const double(*)[3])pts, 3, 0, NULL, NULL)) return false;
             }
         }
     }
@@ -301,7 +332,7 @@ fs_status fs_nav_collision_create(const fs_world *w, double max_radius, fs_nav_c
     for (int r = 0; r < w->npolytopes; r++) {
         c->rooms[r].first_prim = c->nprims;
         coll__cull none = { .on = false };
-        if (!coll__add_geometry(c, r, (const double (*)[4])id, -1, &none)) goto nomem;
+        if (!coll__add_geometry(c, r, (const double(*)[4])id, -1, &none)) goto nomem;
         const fs_polytope *P = &w->polytopes[r];
         for (int f = 0; f < P->nfacets; f++)
             for (int k = 0; k < P->facets[f].door_count; k++) {
@@ -315,7 +346,10 @@ fs_status fs_nav_collision_create(const fs_world *w, double max_radius, fs_nav_c
                 fl->first = c->npool;
                 fl->count = D->npatch;
                 coll__cull cu = { .on = true };
-                for (int i = 0; i < 3; i++) { cu.bmin[i] = INFINITY; cu.bmax[i] = -INFINITY; }
+                for (int i = 0; i < 3; i++) {
+                    cu.bmin[i] = INFINITY;
+                    cu.bmax[i] = -INFINITY;
+                }
                 for (int i = 0; i < D->npatch; i++) {
                     if (coll__pool_add(c, D->patch[i]) < 0) goto nomem;
                     for (int j = 0; j < 3; j++) {
@@ -325,7 +359,7 @@ fs_status fs_nav_collision_create(const fs_world *w, double max_radius, fs_nav_c
                 }
                 int fi = c->nfilters - 1;
                 const fs_door *T = &w->doors[D->twin]; /* to -> from: maps the neighbour into this room */
-                if (!coll__add_geometry(c, D->to, (const double (*)[4])T->xform, fi, &cu)) goto nomem;
+                if (!coll__add_geometry(c, D->to, (const double(*)[4])T->xform, fi, &cu)) goto nomem;
             }
         c->rooms[r].nprims = c->nprims - c->rooms[r].first_prim;
     }
@@ -344,7 +378,7 @@ void fs_nav_collision_set_hysteresis(fs_nav_collision *c, double h) { c->hyst = 
 static bool coll__in_convex(const fs_nav_collision *c, int first, int count, const double n[3], const double x[3], double tol)
 {
     if (count < 3) return false;
-    return nav__convex_margin(count, (const double (*)[3])(c->pool + first), n, x) >= -tol;
+    return nav__convex_margin(count, (const double(*)[3])(c->pool + first), n, x) >= -tol;
 }
 
 static bool coll__face_contains(const fs_nav_collision *c, const coll__poly *pl, const double x[3])
@@ -437,7 +471,10 @@ static bool coll__sweep_face(const fs_nav_collision *c, const coll__poly *pl, co
     double n[3];
     fs_v3_copy(n, pl->n);
     double s0 = fs_v3_dot(n, p) - pl->d;
-    if (s0 < 0) { fs_v3_scale(n, -1.0, n); s0 = -s0; } /* double-sided */
+    if (s0 < 0) {
+        fs_v3_scale(n, -1.0, n);
+        s0 = -s0;
+    } /* double-sided */
     double dn = fs_v3_dot(n, D);
     if (dn >= 0) return false;
     double tt = s0 >= r ? (s0 - r) / -dn : 0.0;
@@ -469,7 +506,10 @@ static void coll__trace(void *user, int room, const double start[3], const doubl
         const coll__prim *pr = &c->prims[k];
         bool out_box = false;
         for (int i = 0; i < 3; i++) {
-            if (pr->bmax[i] < bmin[i] || pr->bmin[i] > bmax[i]) { out_box = true; break; }
+            if (pr->bmax[i] < bmin[i] || pr->bmin[i] > bmax[i]) {
+                out_box = true;
+                break;
+            }
         }
         if (out_box) continue;
         double t, nrm[3], contact[3];
@@ -504,7 +544,10 @@ static int coll__contents(void *user, int room, const double p[3], int *to_room,
     double bs = c->hyst;
     for (int f = 0; f < P->nfacets; f++) {
         double s = fs_v3_dot(P->facets[f].normal, p) - P->facets[f].offset;
-        if (s > bs) { bs = s; bf = f; }
+        if (s > bs) {
+            bs = s;
+            bf = f;
+        }
     }
     if (bf < 0) return FS_NAV_IN_ROOM;
     double q[3];

@@ -22,7 +22,7 @@ static int fly__transit(fs_nav_cam *c, const fs_nav_world_if *wi)
         int to = -1;
         double xf[4][4];
         if (wi->contents(wi->user, c->poly, c->pos, &to, xf) != FS_NAV_CROSSED) break;
-        const double (*m)[4] = (const double (*)[4])xf;
+        const double(*m)[4] = (const double(*)[4])xf;
         fs_m4_point(m, c->pos, c->pos);
         fs_m4_dir(m, c->view, c->view);
         fs_m4_dir(m, c->up, c->up);
@@ -42,7 +42,9 @@ int fs_nav_fly_tick(fs_nav_cam *c, const fs_nav_body_params *bp, const fs_nav_wo
         double roll = ((in->buttons & FS_NAV_BTN_ROLL_LEFT) ? 1.0 : 0.0) - ((in->buttons & FS_NAV_BTN_ROLL_RIGHT) ? 1.0 : 0.0);
         if (roll != 0) fly__roll(c, roll * FS_NAV_FLY_ROLL_RATE * dt);
     }
-    double upv = m == 3 ? (in->up != 0 ? in->up : (in->buttons & FS_NAV_BTN_JUMP) ? 1.0 : 0.0) : 0.0;
+    double upv = m == 3 ? (in->up != 0 ? in->up : (in->buttons & FS_NAV_BTN_JUMP) ? 1.0
+                                                                                  : 0.0)
+                        : 0.0;
     double wish[3];
     for (int i = 0; i < 3; i++) wish[i] = in->fwd * c->view[i] - in->side * c->left[i] + upv * c->up[i];
     double wl = fs_v3_len(wish);
@@ -75,7 +77,10 @@ void fs_nav_fly_camera(const fs_nav_cam *c, const fs_world *w, double fov_deg, f
     double bs = 0;
     for (int f = 0; f < P->nfacets; f++) {
         double s = fs_v3_dot(P->facets[f].normal, e.pos) - P->facets[f].offset;
-        if (s > bs) { bs = s; bf = f; }
+        if (s > bs) {
+            bs = s;
+            bf = f;
+        }
     }
     if (bf >= 0) {
         double q[3];

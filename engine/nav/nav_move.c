@@ -7,9 +7,9 @@
 
 #define NAV__MAX_BUMPS 4
 #define NAV__OVERBOUNCE 1.001
-#define NAV__BACKOFF 1e-6        /* stay this far short of a contact */
+#define NAV__BACKOFF 1e-6 /* stay this far short of a contact */
 #define NAV__GROUND_PROBE 0.02
-#define NAV__PITCH_MAX 1.5533    /* 89 degrees */
+#define NAV__PITCH_MAX 1.5533 /* 89 degrees */
 
 void fs_nav_player_init(fs_nav_player *p, int room, const double pos[3], const double fwd[3])
 {
@@ -42,20 +42,31 @@ void nav__slide_move(const fs_nav_world_if *wi, int room, double radius, double 
         fs_v3_add(pos, move, end);
         fs_nav_trace tr;
         wi->trace(wi->user, room, pos, end, radius, &tr);
-        if (!tr.hit) { fs_v3_copy(pos, end); break; }
+        if (!tr.hit) {
+            fs_v3_copy(pos, end);
+            break;
+        }
         double f = fmax(0.0, tr.fraction - NAV__BACKOFF / len);
         fs_v3_mad(pos, move, f, pos);
         fs_v3_scale(move, 1.0 - f, move);
         if (np < NAV__MAX_BUMPS) fs_v3_copy(planes[np++], tr.normal);
-        for (int i = 0; i < np; i++) { move__clip(move, planes[i]); move__clip(vel, planes[i]); }
+        for (int i = 0; i < np; i++) {
+            move__clip(move, planes[i]);
+            move__clip(vel, planes[i]);
+        }
         /* still into an earlier plane: slide along the crease of the last two */
         if (np >= 2) {
             bool into = false;
-            for (int i = 0; i < np; i++) if (fs_v3_dot(move, planes[i]) < -1e-12) into = true;
+            for (int i = 0; i < np; i++)
+                if (fs_v3_dot(move, planes[i]) < -1e-12) into = true;
             if (into) {
                 double cr[3];
                 fs_v3_cross(planes[np - 2], planes[np - 1], cr);
-                if (fs_v3_normalize(cr) < 1e-9 || np >= 3) { fs_v3_set(move, 0, 0, 0); fs_v3_set(vel, 0, 0, 0); break; }
+                if (fs_v3_normalize(cr) < 1e-9 || np >= 3) {
+                    fs_v3_set(move, 0, 0, 0);
+                    fs_v3_set(vel, 0, 0, 0);
+                    break;
+                }
                 double s = fs_v3_dot(move, cr);
                 fs_v3_copy(move, cr);
                 fs_v3_scale(move, s, move);
@@ -75,10 +86,10 @@ static void move__transit(fs_nav_player *p, const fs_nav_world_if *wi)
         int to = -1;
         double xf[4][4];
         if (wi->contents(wi->user, p->room, p->pos, &to, xf) != FS_NAV_CROSSED) return;
-        fs_m4_point((const double (*)[4])xf, p->pos, p->pos);
-        fs_m4_dir((const double (*)[4])xf, p->vel, p->vel);
+        fs_m4_point((const double(*)[4])xf, p->pos, p->pos);
+        fs_m4_dir((const double(*)[4])xf, p->vel, p->vel);
         double f[3];
-        fs_m4_dir((const double (*)[4])xf, p->fwd, f);
+        fs_m4_dir((const double(*)[4])xf, p->fwd, f);
         f[2] = 0; /* doors between floors keep +z up; if one tilts, walk on in the new room's horizontal */
         if (fs_v3_normalize(f) > 1e-9) fs_v3_copy(p->fwd, f);
         p->room = to;
@@ -113,7 +124,10 @@ void fs_nav_player_tick(fs_nav_player *p, const fs_nav_body_params *bp, const fs
     } else {
         double k = fmin(1.0, (p->on_ground ? bp->accel : bp->air_accel) * dt);
         for (int i = 0; i < 2; i++) p->vel[i] += (wish[i] - p->vel[i]) * k;
-        if ((in->buttons & FS_NAV_BTN_JUMP) && p->on_ground) { p->vel[2] = bp->jump_speed; p->on_ground = false; }
+        if ((in->buttons & FS_NAV_BTN_JUMP) && p->on_ground) {
+            p->vel[2] = bp->jump_speed;
+            p->on_ground = false;
+        }
         if (!p->on_ground) p->vel[2] -= bp->gravity * dt;
     }
 
@@ -177,7 +191,10 @@ void fs_nav_player_camera(const fs_nav_player *p, const fs_world *w, const fs_na
     double bs = 0;
     for (int f = 0; f < P->nfacets; f++) {
         double s = fs_v3_dot(P->facets[f].normal, pos) - P->facets[f].offset;
-        if (s > bs) { bs = s; bf = f; }
+        if (s > bs) {
+            bs = s;
+            bf = f;
+        }
     }
     if (bf >= 0) {
         double q[3];
@@ -214,7 +231,10 @@ int fs_nav_clock_advance(fs_nav_clock *c, double frame_seconds)
     c->accum += frame_seconds;
     int n = 0;
     /* a tiny tolerance so 1/144 s frames that sum to exactly one tick are not lost to rounding */
-    while (c->accum >= c->dt * (1.0 - 1e-9)) { c->accum -= c->dt; n++; }
+    while (c->accum >= c->dt * (1.0 - 1e-9)) {
+        c->accum -= c->dt;
+        n++;
+    }
     if (c->accum < 0) c->accum = 0;
     c->tick += (uint64_t)n;
     return n;

@@ -14,18 +14,24 @@
 struct fs_nav_graph {
     const fs_world *w;
     fs_nav_graph_params gp;
-    fs_nav_node *nodes; int nnodes, cap_nodes;
-    fs_vec *img;                 /* n-D image of each node (poses), for the heuristic */
-    int *adj_first, *adj_to; double *adj_cost; int nedges;
+    fs_nav_node *nodes;
+    int nnodes, cap_nodes;
+    fs_vec *img; /* n-D image of each node (poses), for the heuristic */
+    int *adj_first, *adj_to;
+    double *adj_cost;
+    int nedges;
     int *room_first, *room_nodes; /* nodes usable in each room (grid, and door nodes on either side) */
     bool heur;
     double margin;
     int ndoor_nodes;
-    int *comp;                   /* connected component of each node */
+    int *comp; /* connected component of each node */
     int *comp_size;
 };
 
-typedef struct path__edge { int a, b; double c; } path__edge;
+typedef struct path__edge {
+    int a, b;
+    double c;
+} path__edge;
 
 static const double *path__pos_in(const fs_nav_graph *g, int i, int room)
 {
@@ -49,7 +55,10 @@ static double path__obj_dist(const fs_world *w, const fs_object *o, const double
 {
     if (o->kind == FS_OBJ_SPHERE) {
         double d = fs_v3_dist(x, o->center) - o->radius;
-        if (w->m == 2) { double a[3] = { x[0], x[1], 0 }, c[3] = { o->center[0], o->center[1], 0 }; d = fs_v3_dist(a, c) - o->radius; }
+        if (w->m == 2) {
+            double a[3] = { x[0], x[1], 0 }, c[3] = { o->center[0], o->center[1], 0 };
+            d = fs_v3_dist(a, c) - o->radius;
+        }
         return d;
     }
     double s = 0;
@@ -127,7 +136,7 @@ static bool path__in_patch(const fs_world *w, const fs_door *D, const double n[3
         double L = fs_v3_len(ab), u = fs_v3_dot(ax, ab) / L;
         return u >= margin && u <= L - margin;
     }
-    return nav__convex_margin(D->npatch, (const double (*)[3])D->patch, n, x) >= margin - 1e-9;
+    return nav__convex_margin(D->npatch, (const double(*)[3])D->patch, n, x) >= margin - 1e-9;
 }
 
 static double path__floor_z(const fs_world *w, int room)
@@ -155,7 +164,10 @@ static bool path__door_nodes(fs_nav_graph *g, int di)
         fs_v3_cross(n, z, t);
         fs_v3_normalize(t);
         double zb = INFINITY, zt = -INFINITY;
-        for (int i = 0; i < D->npatch; i++) { zb = fmin(zb, D->patch[i][2]); zt = fmax(zt, D->patch[i][2]); }
+        for (int i = 0; i < D->npatch; i++) {
+            zb = fmin(zb, D->patch[i][2]);
+            zt = fmax(zt, D->patch[i][2]);
+        }
         double zf = path__floor_z(w, D->from);
         if (zb > zf + 0.05 || zt - zb < 2 * r + 2 * hover) return true; /* a window, or too low to pass */
         fs_v3_copy(base, D->patch[0]);
@@ -244,12 +256,16 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
         if (w->m == 3 && path__floor_facet(w, room) < 0) continue;
         double lo[2] = { INFINITY, INFINITY }, hi[2] = { -INFINITY, -INFINITY };
         for (int v = 0; v < P->nverts; v++)
-            for (int i = 0; i < 2; i++) { lo[i] = fmin(lo[i], P->verts[v][i]); hi[i] = fmax(hi[i], P->verts[v][i]); }
+            for (int i = 0; i < 2; i++) {
+                lo[i] = fmin(lo[i], P->verts[v][i]);
+                hi[i] = fmax(hi[i], P->verts[v][i]);
+            }
         npoints += (floor((hi[0] - lo[0]) / p.cell) + 1) * (floor((hi[1] - lo[1]) / p.cell) + 1);
     }
     if (!(npoints <= FS_NAV_GRAPH_MAX_NODES))
         return fs_error_set(err, FS_ERR_LIMIT, "nav graph: a grid of cell %g over these floors has %.3g points, over "
-                            "FS_NAV_GRAPH_MAX_NODES (%d); use a larger cell", p.cell, npoints, FS_NAV_GRAPH_MAX_NODES);
+                                               "FS_NAV_GRAPH_MAX_NODES (%d); use a larger cell",
+                            p.cell, npoints, FS_NAV_GRAPH_MAX_NODES);
     fs_nav_graph *g = calloc(1, sizeof *g);
     if (!g) return fs_error_set(err, FS_ERR_NOMEM, "nav graph: out of memory");
     g->w = w;
@@ -264,7 +280,10 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
         if (w->m == 3 && ff < 0) continue;
         double lo[3] = { INFINITY, INFINITY, INFINITY }, hi[3] = { -INFINITY, -INFINITY, -INFINITY };
         for (int v = 0; v < P->nverts; v++)
-            for (int i = 0; i < 3; i++) { lo[i] = fmin(lo[i], P->verts[v][i]); hi[i] = fmax(hi[i], P->verts[v][i]); }
+            for (int i = 0; i < 3; i++) {
+                lo[i] = fmin(lo[i], P->verts[v][i]);
+                hi[i] = fmax(hi[i], P->verts[v][i]);
+            }
         double z = w->m == 2 ? 0.0 : path__floor_z(w, room) + r + hover;
         int nx = (int)floor((hi[0] - lo[0]) / p.cell), ny = (int)floor((hi[1] - lo[1]) / p.cell);
         double ox = lo[0] + 0.5 * ((hi[0] - lo[0]) - nx * p.cell), oy = lo[1] + 0.5 * ((hi[1] - lo[1]) - ny * p.cell);
@@ -336,7 +355,10 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
     g->adj_to = malloc(sizeof *g->adj_to * (size_t)(2 * nedges + 1));
     g->adj_cost = malloc(sizeof *g->adj_cost * (size_t)(2 * nedges + 1));
     if (!g->adj_first || !g->adj_to || !g->adj_cost) goto nomem;
-    for (int e = 0; e < nedges; e++) { g->adj_first[edges[e].a + 1]++; g->adj_first[edges[e].b + 1]++; }
+    for (int e = 0; e < nedges; e++) {
+        g->adj_first[edges[e].a + 1]++;
+        g->adj_first[edges[e].b + 1]++;
+    }
     for (int i = 0; i < g->nnodes; i++) g->adj_first[i + 1] += g->adj_first[i];
     {
         int *fill = calloc((size_t)g->nnodes + 1, sizeof *fill);
@@ -344,8 +366,10 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
         for (int e = 0; e < nedges; e++) {
             int a = edges[e].a, b = edges[e].b;
             int ka = g->adj_first[a] + fill[a]++, kb = g->adj_first[b] + fill[b]++;
-            g->adj_to[ka] = b; g->adj_cost[ka] = edges[e].c;
-            g->adj_to[kb] = a; g->adj_cost[kb] = edges[e].c;
+            g->adj_to[ka] = b;
+            g->adj_cost[ka] = edges[e].c;
+            g->adj_to[kb] = a;
+            g->adj_cost[kb] = edges[e].c;
         }
         free(fill);
     }
@@ -356,7 +380,10 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
     g->comp = malloc(sizeof *g->comp * (size_t)(g->nnodes + 1));
     g->comp_size = calloc((size_t)g->nnodes + 1, sizeof *g->comp_size);
     int *stack = malloc(sizeof *stack * (size_t)(g->nnodes + 1));
-    if (!g->comp || !g->comp_size || !stack) { free(stack); goto nomem; }
+    if (!g->comp || !g->comp_size || !stack) {
+        free(stack);
+        goto nomem;
+    }
     for (int i = 0; i < g->nnodes; i++) g->comp[i] = -1;
     for (int i = 0, nc = 0; i < g->nnodes; i++) {
         if (g->comp[i] >= 0) continue;
@@ -367,7 +394,10 @@ fs_status fs_nav_graph_build(const fs_world *w, const fs_nav_graph_params *gp, f
             int u = stack[--sp];
             g->comp_size[nc]++;
             for (int k = g->adj_first[u]; k < g->adj_first[u + 1]; k++)
-                if (g->comp[g->adj_to[k]] < 0) { g->comp[g->adj_to[k]] = nc; stack[sp++] = g->adj_to[k]; }
+                if (g->comp[g->adj_to[k]] < 0) {
+                    g->comp[g->adj_to[k]] = nc;
+                    stack[sp++] = g->adj_to[k];
+                }
         }
         nc++;
     }
@@ -419,7 +449,10 @@ int fs_nav_graph_nearest(const fs_nav_graph *g, int room, const double pos[3])
         const double *q = path__pos_in(g, i, room);
         /* prefer well-connected nodes: a node cut off in a pocket by an object counts as farther */
         double d = fs_v3_dist(q, pos) + (g->comp_size[g->comp[i]] * 4 < g->nnodes ? 100.0 : 0.0);
-        if (d < ad) { ad = d; any = i; }
+        if (d < ad) {
+            ad = d;
+            any = i;
+        }
         if (d >= bd) continue;
         const fs_polytope *P = &g->w->polytopes[room];
         bool clear = true;
@@ -428,17 +461,28 @@ int fs_nav_graph_nearest(const fs_nav_graph *g, int room, const double pos[3])
             for (int k = 0; k <= ns; k++) {
                 double x3[3];
                 for (int j = 0; j < 3; j++) x3[j] = pos[j] + (q[j] - pos[j]) * k / ns;
-                if (path__obj_dist(g->w, &g->w->objects[o], x3) < 0.5 * g->gp.radius) { clear = false; break; }
+                if (path__obj_dist(g->w, &g->w->objects[o], x3) < 0.5 * g->gp.radius) {
+                    clear = false;
+                    break;
+                }
             }
         }
-        if (clear) { bd = d; best = i; }
+        if (clear) {
+            bd = d;
+            best = i;
+        }
     }
     return best >= 0 ? best : any;
 }
 
 /* ------------------------------------------------------------------ search */
 
-typedef struct path__heap { double *f; int *node; double *g; int n, cap; } path__heap;
+typedef struct path__heap {
+    double *f;
+    int *node;
+    double *g;
+    int n, cap;
+} path__heap;
 
 static bool heap__push(path__heap *h, double f, int node, double g)
 {
@@ -459,16 +503,22 @@ static bool heap__push(path__heap *h, double f, int node, double g)
     while (i > 0) {
         int p = (i - 1) / 2;
         if (h->f[p] <= f) break;
-        h->f[i] = h->f[p]; h->node[i] = h->node[p]; h->g[i] = h->g[p];
+        h->f[i] = h->f[p];
+        h->node[i] = h->node[p];
+        h->g[i] = h->g[p];
         i = p;
     }
-    h->f[i] = f; h->node[i] = node; h->g[i] = g;
+    h->f[i] = f;
+    h->node[i] = node;
+    h->g[i] = g;
     return true;
 }
 
 static void heap__pop(path__heap *h, double *f, int *node, double *g)
 {
-    *f = h->f[0]; *node = h->node[0]; *g = h->g[0];
+    *f = h->f[0];
+    *node = h->node[0];
+    *g = h->g[0];
     double lf = h->f[--h->n];
     int ln = h->node[h->n];
     double lg = h->g[h->n];
@@ -478,10 +528,16 @@ static void heap__pop(path__heap *h, double *f, int *node, double *g)
         if (c >= h->n) break;
         if (c + 1 < h->n && h->f[c + 1] < h->f[c]) c++;
         if (h->f[c] >= lf) break;
-        h->f[i] = h->f[c]; h->node[i] = h->node[c]; h->g[i] = h->g[c];
+        h->f[i] = h->f[c];
+        h->node[i] = h->node[c];
+        h->g[i] = h->g[c];
         i = c;
     }
-    if (h->n > 0) { h->f[i] = lf; h->node[i] = ln; h->g[i] = lg; }
+    if (h->n > 0) {
+        h->f[i] = lf;
+        h->node[i] = ln;
+        h->g[i] = lg;
+    }
 }
 
 fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_algo algo, fs_nav_path *out, fs_error *err)
@@ -495,8 +551,15 @@ fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_al
     double *gs = malloc(sizeof *gs * (size_t)g->nnodes);
     int *par = malloc(sizeof *par * (size_t)g->nnodes);
     path__heap h = { 0 };
-    if (!gs || !par) { free(gs); free(par); return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory"); }
-    for (int i = 0; i < g->nnodes; i++) { gs[i] = INFINITY; par[i] = -1; }
+    if (!gs || !par) {
+        free(gs);
+        free(par);
+        return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory");
+    }
+    for (int i = 0; i < g->nnodes; i++) {
+        gs[i] = INFINITY;
+        par[i] = -1;
+    }
     gs[start] = 0;
     if (!heap__push(&h, astar ? fs_nav_graph_heuristic(g, start, goal) : 0, start, 0)) goto nomem;
     while (h.n > 0) {
@@ -527,10 +590,18 @@ fs_status fs_nav_find_path(const fs_nav_graph *g, int start, int goal, fs_nav_al
         for (int v = goal; v >= 0; v = par[v]) out->nodes[--k] = v;
         out->cost = gs[goal];
     }
-    free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    free(gs);
+    free(par);
+    free(h.f);
+    free(h.node);
+    free(h.g);
     return FS_OK;
 nomem:
-    free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    free(gs);
+    free(par);
+    free(h.f);
+    free(h.node);
+    free(h.g);
     return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory");
 }
 
@@ -565,7 +636,7 @@ static fs_status path__stand(const fs_nav_graph *g, int room, const double x[3],
         if (fs_world_door_at(w, room, ff, fl, 1e-6) >= 0)
             return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\": the floor there is a door (nothing to stand on)",
                                 what, pt, P->name);
-        out[2] = path__floor_z(w, room) + g->gp.radius + 1e-3;   /* the walking plane, where the nodes are */
+        out[2] = path__floor_z(w, room) + g->gp.radius + 1e-3; /* the walking plane, where the nodes are */
     }
     double r = g->gp.radius;
     for (int f = 0; f < P->nfacets; f++) {
@@ -577,7 +648,8 @@ static fs_status path__stand(const fs_nav_graph *g, int room, const double x[3],
             fs_v3_mad(out, P->facets[f].normal, -sd, proj);
             bool door = fs_world_door_at(w, room, f, proj, 1e-6) >= 0;
             return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\": a body of radius %.3g there overlaps facet %d "
-                                "(%.3g from it)%s", what, pt, P->name, r, f, -sd,
+                                                      "(%.3g from it)%s",
+                                what, pt, P->name, r, f, -sd,
                                 door ? "; that part of it is a door: stand at least the radius inside, or on the other side" : "");
         }
     }
@@ -585,7 +657,8 @@ static fs_status path__stand(const fs_nav_graph *g, int room, const double x[3],
         double d = path__obj_dist(w, &w->objects[o], out);
         if (d < r)
             return fs_error_set(err, FS_ERR_GEOMETRY, "%s %s in room \"%s\" is %s object %d%s%s%s (a body of radius %.3g "
-                                "there is %.3g from it)", what, pt, P->name, d <= 0 ? "inside" : "too close to", o - P->first_object,
+                                                      "there is %.3g from it)",
+                                what, pt, P->name, d <= 0 ? "inside" : "too close to", o - P->first_object,
                                 w->objects[o].name[0] ? " \"" : "", w->objects[o].name, w->objects[o].name[0] ? "\"" : "", r, fmax(d, 0.0));
     }
     return FS_OK;
@@ -624,7 +697,10 @@ fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int 
     bool astar = algo == FS_NAV_ASTAR && g->heur;
     out->used_heuristic = astar;
     fs_vec gimg = astar ? fs_pose_point(w, room_b, goal) : fs_vzero();
-    for (int i = 0; i < N + 2; i++) { gs[i] = INFINITY; par[i] = -1; }
+    for (int i = 0; i < N + 2; i++) {
+        gs[i] = INFINITY;
+        par[i] = -1;
+    }
     gs[S] = 0;
     if (!heap__push(&h, 0, S, 0)) goto nomem;
     while (h.n > 0) {
@@ -639,9 +715,16 @@ fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int 
         for (int k = k0; k <= k1; k++) {
             int v;
             double c;
-            if (k == k1) { v = T; c = u == S ? direct : leg_t[u]; }
-            else if (u == S) { v = k; c = leg_s[k]; }
-            else { v = g->adj_to[k]; c = g->adj_cost[k]; }
+            if (k == k1) {
+                v = T;
+                c = u == S ? direct : leg_t[u];
+            } else if (u == S) {
+                v = k;
+                c = leg_s[k];
+            } else {
+                v = g->adj_to[k];
+                c = g->adj_cost[k];
+            }
             if (!(c < INFINITY)) continue;
             double ng = gs[u] + c;
             if (ng < gs[v]) {
@@ -664,10 +747,22 @@ fs_status fs_nav_plan(const fs_nav_graph *g, int room_a, const double a[3], int 
         for (int v = par[T]; v >= 0 && v != S; v = par[v]) out->nodes[--k] = v;
         out->cost = gs[T];
     }
-    free(leg_s); free(leg_t); free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    free(leg_s);
+    free(leg_t);
+    free(gs);
+    free(par);
+    free(h.f);
+    free(h.node);
+    free(h.g);
     return FS_OK;
 nomem:
-    free(leg_s); free(leg_t); free(gs); free(par); free(h.f); free(h.node); free(h.g);
+    free(leg_s);
+    free(leg_t);
+    free(gs);
+    free(par);
+    free(h.f);
+    free(h.node);
+    free(h.g);
     return fs_error_set(err, FS_ERR_NOMEM, "path: out of memory");
 }
 
@@ -709,11 +804,17 @@ static int agent__side(const fs_nav_node *d, int room, const double x[3])
 void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_body_params *bp, fs_nav_input *out)
 {
     memset(out, 0, sizeof *out);
-    if (a->done || a->path.count == 0) { a->done = true; return; }
+    if (a->done || a->path.count == 0) {
+        a->done = true;
+        return;
+    }
     const fs_nav_player *b = &a->body;
     const fs_world *w = g->w;
     for (int guard = 0; guard < 8; guard++) {
-        if (a->next >= a->path.count) { a->done = true; return; }
+        if (a->next >= a->path.count) {
+            a->done = true;
+            return;
+        }
         int i = a->path.nodes[a->next];
         const fs_nav_node *nd = &g->nodes[i];
         bool last = a->next == a->path.count - 1;
@@ -723,7 +824,10 @@ void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_bod
             int arrive = agent__side(nd, b->room, b->pos);
             if (arrive < 0) {
                 /* already through (the centre crossed before the waypoint was reached): move on */
-                if (b->crossings > a->mark_crossings && a->mark_node == a->next) { a->next++; continue; }
+                if (b->crossings > a->mark_crossings && a->mark_node == a->next) {
+                    a->next++;
+                    continue;
+                }
                 out->fwd = (float)a->speed;
                 return;
             }
@@ -735,11 +839,17 @@ void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_bod
                 depart = agent__side(nd, kr, kp);
                 if (depart < 0) depart = arrive;
             }
-            if (a->mark_node != a->next) { a->mark_node = a->next; a->mark_crossings = b->crossings; }
+            if (a->mark_node != a->next) {
+                a->mark_node = a->next;
+                a->mark_crossings = b->crossings;
+            }
             const double *dp = arrive == 0 ? nd->pos : nd->pos2;
             if (depart != arrive) {
                 /* to pass the door: aim half a metre beyond the patch, until the body has crossed */
-                if (b->crossings > a->mark_crossings) { a->next++; continue; }
+                if (b->crossings > a->mark_crossings) {
+                    a->next++;
+                    continue;
+                }
                 const fs_door *D = &w->doors[arrive == 0 ? nd->door : w->doors[nd->door].twin];
                 const double *n = w->polytopes[D->from].facets[D->facet].normal;
                 fs_v3_mad(dp, n, 0.5, q);
@@ -756,7 +866,10 @@ void fs_nav_agent_think(fs_nav_agent *a, const fs_nav_graph *g, const fs_nav_bod
         }
         double d[3] = { q[0] - b->pos[0], q[1] - b->pos[1], 0 };
         double dist = fs_v3_len(d);
-        if (dist < reach) { a->next++; continue; }
+        if (dist < reach) {
+            a->next++;
+            continue;
+        }
         double cr = b->fwd[0] * d[1] - b->fwd[1] * d[0], dt = b->fwd[0] * d[0] + b->fwd[1] * d[1];
         double ang = atan2(cr, dt);
         double maxturn = 0.12;

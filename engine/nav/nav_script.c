@@ -29,10 +29,11 @@ fs_status fs_nav_script_push(fs_nav_script *s, const fs_nav_input *in, int repea
     /* subtract, never add: count + repeat overflows for a repeat near INT_MAX */
     if (repeat > FS_NAV_SCRIPT_MAX_TICKS - s->count)
         return fs_error_set(err, FS_ERR_LIMIT, "input script longer than FS_NAV_SCRIPT_MAX_TICKS (%d ticks): %d ticks "
-                            "so far and a repeat of %d", FS_NAV_SCRIPT_MAX_TICKS, s->count, repeat);
+                                               "so far and a repeat of %d",
+                            FS_NAV_SCRIPT_MAX_TICKS, s->count, repeat);
     if (s->count + repeat > s->cap) {
         int nc = s->cap ? s->cap : 1024;
-        while (nc < s->count + repeat) nc *= 2;   /* <= 2 * FS_NAV_SCRIPT_MAX_TICKS: no overflow */
+        while (nc < s->count + repeat) nc *= 2; /* <= 2 * FS_NAV_SCRIPT_MAX_TICKS: no overflow */
         if (nc > FS_NAV_SCRIPT_MAX_TICKS) nc = FS_NAV_SCRIPT_MAX_TICKS;
         fs_nav_input *q = realloc(s->ticks, sizeof *q * (size_t)nc);
         if (!q) return fs_error_set(err, FS_ERR_NOMEM, "input script: out of memory");
@@ -71,7 +72,7 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
                 st = fs_error_set(err, FS_ERR_SYNTAX, "expected \"foldspace-input/1 <tick_rate>\"");
                 break;
             }
-            if (!(rate >= 1 && rate <= 10000)) {   /* 1e-300 Hz made the step 1e300 s and the player NaN */
+            if (!(rate >= 1 && rate <= 10000)) { /* 1e-300 Hz made the step 1e300 s and the player NaN */
                 st = fs_error_set(err, FS_ERR_VALUE, "tick rate %g, expected 1..10000 ticks per second", rate);
                 break;
             }
@@ -114,7 +115,10 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
     fclose(f);
     if (!st && !header) st = fs_error_set(err, FS_ERR_SYNTAX, "empty input script");
     if (st) {
-        if (err) { snprintf(err->file, sizeof err->file, "%s", path); err->line = lineno; }
+        if (err) {
+            snprintf(err->file, sizeof err->file, "%s", path);
+            err->line = lineno;
+        }
         fs_nav_script_free(s);
     }
     return st;
@@ -124,7 +128,7 @@ fs_status fs_nav_script_load(const char *path, fs_nav_script *s, fs_error *err)
  * tests/fuzz/fuzz_script). */
 static bool script__same(const fs_nav_input *a, const fs_nav_input *b)
 {
-    const float fa[5] = {a->fwd, a->side, a->up, a->yaw, a->pitch}, fb[5] = {b->fwd, b->side, b->up, b->yaw, b->pitch};
+    const float fa[5] = { a->fwd, a->side, a->up, a->yaw, a->pitch }, fb[5] = { b->fwd, b->side, b->up, b->yaw, b->pitch };
     return memcmp(fa, fb, sizeof fa) == 0 && a->buttons == b->buttons;
 }
 
@@ -147,8 +151,14 @@ fs_status fs_nav_script_save(const char *path, const fs_nav_script *s, fs_error 
         i = j;
     }
     bool bad = ferror(f) != 0;
-    if (fclose(f) != 0 || bad) { remove(tmp); return fs_error_set(err, FS_ERR_IO, "write failed: %s", tmp); }
-    if (rename(tmp, path) != 0) { remove(tmp); return fs_error_set(err, FS_ERR_IO, "cannot rename to %s", path); }
+    if (fclose(f) != 0 || bad) {
+        remove(tmp);
+        return fs_error_set(err, FS_ERR_IO, "write failed: %s", tmp);
+    }
+    if (rename(tmp, path) != 0) {
+        remove(tmp);
+        return fs_error_set(err, FS_ERR_IO, "cannot rename to %s", path);
+    }
     return FS_OK;
 }
 
@@ -183,7 +193,11 @@ fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_d
     json_t *root = json_load_file(path, JSON_REJECT_DUPLICATES, &je);
     if (!root) {
         st = fs_error_set(err, strstr(je.text, "unable to open") ? FS_ERR_IO : FS_ERR_SYNTAX, "%s", je.text);
-        if (err) { snprintf(err->file, sizeof err->file, "%s", path); err->line = je.line; err->column = je.column; }
+        if (err) {
+            snprintf(err->file, sizeof err->file, "%s", path);
+            err->line = je.line;
+            err->column = je.column;
+        }
         return st;
     }
     json_t *fmt = json_object_get(root, "format"), *gs = json_object_get(root, "guides");
@@ -199,7 +213,10 @@ fs_status fs_nav_guides_load(const char *path, const fs_world *w, fs_nav_guide_d
             json_t *nm = json_object_get(g, "name"), *sp = json_object_get(g, "speed");
             snprintf(d->name, sizeof d->name, "%s", json_is_string(nm) ? json_string_value(nm) : "guide");
             d->speed = json_is_number(sp) ? json_number_value(sp) : 0.7;
-            if (!(d->speed > 0 && d->speed <= 1)) { st = fs_error_set(err, FS_ERR_VALUE, "guides[%zu].speed must be in (0, 1]", i); break; }
+            if (!(d->speed > 0 && d->speed <= 1)) {
+                st = fs_error_set(err, FS_ERR_VALUE, "guides[%zu].speed must be in (0, 1]", i);
+                break;
+            }
             if ((st = guide__place(json_object_get(g, "start"), w, "start", (int)i, &d->start_room, d->start, err))) break;
             if ((st = guide__place(json_object_get(g, "goal"), w, "goal", (int)i, &d->goal_room, d->goal, err))) break;
             json_t *via = json_object_get(g, "via");

@@ -44,7 +44,10 @@ int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double bud
     if (w->has_poses && w->n > w->m) {
         fs_vec c = fs_pose_point(w, poly, pos);
         for (int p = 0; p < np; p++)
-            if (p == poly || fs_nav_poly_l2_lower(w, p, c) <= budget) { mask[p] = 1; count++; }
+            if (p == poly || fs_nav_poly_l2_lower(w, p, c) <= budget) {
+                mask[p] = 1;
+                count++;
+            }
         return count;
     }
     /* Door-graph lower bound: distance to a door >= |x - c| - r for the patch's bounding sphere; between
@@ -52,7 +55,8 @@ int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double bud
     double *best = malloc(sizeof *best * (size_t)(w->ndoors + 1));
     uint8_t *done = calloc((size_t)w->ndoors + 1, 1);
     if (!best || !done) {
-        free(best); free(done);
+        free(best);
+        free(done);
         for (int p = 0; p < np; p++) mask[p] = 1; /* out of memory: everything resident is still correct */
         return np;
     }
@@ -73,7 +77,10 @@ int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double bud
         if (u < 0) break;
         done[u] = 1;
         const fs_door *D = &w->doors[u];
-        if (!mask[D->to]) { mask[D->to] = 1; count++; }
+        if (!mask[D->to]) {
+            mask[D->to] = 1;
+            count++;
+        }
         /* from the entry patch (the twin, in D->to coordinates) to the other doors of D->to */
         double ce[3], re;
         stream__patch_sphere(&w->doors[D->twin], ce, &re);

@@ -8,9 +8,12 @@
 #include <stdbool.h>
 #include <stdint.h>
 
-typedef struct fs_canvas { int w, h; uint8_t *rgb; } fs_canvas;
+typedef struct fs_canvas {
+    int w, h;
+    uint8_t *rgb;
+} fs_canvas;
 
-fs_canvas *fs_canvas_create(int w, int h, uint32_t background);   /* NULL on failure */
+fs_canvas *fs_canvas_create(int w, int h, uint32_t background); /* NULL on failure */
 void fs_canvas_destroy(fs_canvas *c);
 void fs_canvas_pixel(fs_canvas *c, int x, int y, uint32_t color);
 void fs_canvas_line(fs_canvas *c, double x0, double y0, double x1, double y1, uint32_t color, int width);
@@ -26,11 +29,18 @@ const uint8_t *fs_font_rows(char c);
 /* Vertical text (rotated 90 degrees counter-clockwise), for y axis labels. */
 void fs_canvas_text_up(fs_canvas *c, int x, int y, const char *s, uint32_t color, int scale);
 
-typedef struct fs_plot_series { const char *name; uint32_t color; int count; const double *x; const double *y; } fs_plot_series;
+typedef struct fs_plot_series {
+    const char *name;
+    uint32_t color;
+    int count;
+    const double *x;
+    const double *y;
+} fs_plot_series;
 typedef struct fs_plot_desc {
     const char *title, *xlabel, *ylabel;
-    bool log_y;                 /* log10 axis; values <= 0 are clipped to the smallest positive */
-    int nseries; const fs_plot_series *series;
+    bool log_y; /* log10 axis; values <= 0 are clipped to the smallest positive */
+    int nseries;
+    const fs_plot_series *series;
 } fs_plot_desc;
 /* Draws the plot over the whole canvas. x may be NULL (then 0, 1, 2, ...). */
 void fs_plot_lines(fs_canvas *c, const fs_plot_desc *d);
@@ -38,10 +48,12 @@ void fs_plot_lines(fs_canvas *c, const fs_plot_desc *d);
 /* A picture of polytopes in R^n: projected to 3D by principal components when n > 3, then viewed
  * orthographically from a fixed oblique direction. Polygons (filled, painter's order) and edges. */
 typedef struct fs_plot_shape {
-    int n;                      /* dimension of the points */
-    int npts; const double *pts;/* npts * n */
-    bool filled;                /* pts form a planar convex polygon in order */
-    int nedges; const int *edges; /* pairs of indices into pts (may be 0) */
+    int n; /* dimension of the points */
+    int npts;
+    const double *pts; /* npts * n */
+    bool filled;       /* pts form a planar convex polygon in order */
+    int nedges;
+    const int *edges; /* pairs of indices into pts (may be 0) */
     uint32_t color;
 } fs_plot_shape;
 void fs_plot_shapes(fs_canvas *c, int nshapes, const fs_plot_shape *s, const char *title);

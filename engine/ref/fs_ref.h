@@ -47,25 +47,25 @@
 
 /* Tolerances of the walk. FS_REF_TMIN and FS_REF_DOOR_TOL and FS_REF_SHADOW_OFFSET are the numbers
  * of docs/shading.md; the others are the reference's own (see fs_ref_trace.c for why). */
-#define FS_REF_TMIN          1e-6   /* smallest accepted hit / exit distance */
-#define FS_REF_DOOR_TOL      1e-6   /* door patch containment tolerance */
-#define FS_REF_SHADOW_OFFSET 1e-4   /* shadow ray origin offset along the normal */
-#define FS_REF_FACET_TOL     1e-7   /* barycentric slack on facet simplices: fan diagonals leak nothing */
-#define FS_REF_OBJECT_TOL    1e-9   /* barycentric slack on object simplices: no cracks on diagonals */
+#define FS_REF_TMIN 1e-6          /* smallest accepted hit / exit distance */
+#define FS_REF_DOOR_TOL 1e-6      /* door patch containment tolerance */
+#define FS_REF_SHADOW_OFFSET 1e-4 /* shadow ray origin offset along the normal */
+#define FS_REF_FACET_TOL 1e-7     /* barycentric slack on facet simplices: fan diagonals leak nothing */
+#define FS_REF_OBJECT_TOL 1e-9    /* barycentric slack on object simplices: no cracks on diagonals */
 
-#define FS_REF_MAX_PATH      64     /* polytopes recorded per traced ray (more are walked, not recorded) */
+#define FS_REF_MAX_PATH 64 /* polytopes recorded per traced ray (more are walked, not recorded) */
 
 /* ---- eq. 4, the n-D hit test ---- */
 
 /* Solution of p0 + sum_i alpha_i e_i + sum_j beta_j n_j = s + gamma r (eq. 4; eq. 1 and 3 are the
  * cases l = 1, n = 3 and l = 2, n = 4). */
 typedef struct fs_ref_eq4 {
-    double alpha[FS_NMAX];   /* l of them */
-    double beta[FS_NMAX];    /* k = number of normals of them */
+    double alpha[FS_NMAX]; /* l of them */
+    double beta[FS_NMAX];  /* k = number of normals of them */
     double gamma;
-    double residual;         /* |A x - b| (0 for an exact square solve) */
-    bool least_squares;      /* the square solve was singular (or the system not square): fs_lstsq */
-    bool gamma_unique;       /* false when r lies in span(edges, normals): gamma is then undetermined */
+    double residual;    /* |A x - b| (0 for an exact square solve) */
+    bool least_squares; /* the square solve was singular (or the system not square): fs_lstsq */
+    bool gamma_unique;  /* false when r lies in span(edges, normals): gamma is then undetermined */
 } fs_ref_eq4;
 
 /* Solve eq. 4 for an l-simplex given by p0 and its l edge vectors e_i = p_i - p0, with k normals.
@@ -110,25 +110,25 @@ typedef enum fs_ref_end {
 
 typedef struct fs_ref_hit {
     fs_ref_end end;
-    int poly;               /* polytope the ray ended in */
-    int object;             /* world object index (END_OBJECT), else -1 */
-    int tri;                /* mesh objects: the triangle hit, within the object (0 ..), else -1 */
-    int facet;              /* exit facet (END_WALL, END_CROSSINGS), else -1 */
-    int door;               /* door not taken (END_CROSSINGS), else -1 */
-    uint32_t surface;       /* pixel-id surface code (object index within poly, or FS_ID_FACET_BASE + facet) */
-    fs_vec point;           /* n-D end point */
-    fs_vec dir;             /* n-D unit direction at the end */
-    fs_vec normal;          /* n-D unit surface normal at the hit (not flipped), zero if none */
-    double distance;        /* total path length from the origin to point */
-    double spread;          /* the ray cone's angle per unit length, for the texture level (docs/shading.md
+    int poly;         /* polytope the ray ended in */
+    int object;       /* world object index (END_OBJECT), else -1 */
+    int tri;          /* mesh objects: the triangle hit, within the object (0 ..), else -1 */
+    int facet;        /* exit facet (END_WALL, END_CROSSINGS), else -1 */
+    int door;         /* door not taken (END_CROSSINGS), else -1 */
+    uint32_t surface; /* pixel-id surface code (object index within poly, or FS_ID_FACET_BASE + facet) */
+    fs_vec point;     /* n-D end point */
+    fs_vec dir;       /* n-D unit direction at the end */
+    fs_vec normal;    /* n-D unit surface normal at the hit (not flipped), zero if none */
+    double distance;  /* total path length from the origin to point */
+    double spread;    /* the ray cone's angle per unit length, for the texture level (docs/shading.md
                                "Textures"): the renderer sets 2 tan(fov/2) / height; 0 (as traced): level 0 */
-    int crossings;          /* doors crossed */
-    int steps;              /* polytope steps (one per polytope visited, Section 4) */
-    double max_drift;       /* largest re-projection onto a next polytope's affine hull at a crossing */
+    int crossings;    /* doors crossed */
+    int steps;        /* polytope steps (one per polytope visited, Section 4) */
+    double max_drift; /* largest re-projection onto a next polytope's affine hull at a crossing */
     /* The record of the walk: path_poly[0] is the start polytope; path_door[i] the door taken to enter
      * path_poly[i] (-1 for i = 0); path_entry / path_dir where it entered and its direction there. */
     int npath;
-    bool path_truncated;    /* more than FS_REF_MAX_PATH polytopes were visited */
+    bool path_truncated; /* more than FS_REF_MAX_PATH polytopes were visited */
     int path_poly[FS_REF_MAX_PATH];
     int path_door[FS_REF_MAX_PATH];
     fs_vec path_entry[FS_REF_MAX_PATH];
@@ -149,10 +149,10 @@ fs_status fs_ref_trace(const fs_world *w, int poly, fs_vec origin, fs_vec dir, i
 
 typedef struct fs_ref_camera {
     int m, n, poly;
-    fs_vec origin;          /* n-D camera position */
-    fs_vec view, up, left;  /* n-D, orthonormal; up is unused (zero) for m = 2 */
-    double left_sign;       /* the sign applied to the eq. 7 cross product (see ref_camera.c) */
-    double fov_deg;         /* vertical for m = 3, horizontal for m = 2 */
+    fs_vec origin;         /* n-D camera position */
+    fs_vec view, up, left; /* n-D, orthonormal; up is unused (zero) for m = 2 */
+    double left_sign;      /* the sign applied to the eq. 7 cross product (see ref_camera.c) */
+    double fov_deg;        /* vertical for m = 3, horizontal for m = 2 */
 } fs_ref_camera;
 
 /* n-D camera basis from the local camera (orthonormalized on a copy): view, up = pose images, left =
@@ -169,18 +169,18 @@ fs_vec fs_ref_camera_ray(const fs_ref_camera *c, int width, int height, double p
 typedef struct fs_ref_stats {
     uint64_t primary_rays;
     uint64_t shadow_rays;
-    uint64_t polytope_steps;   /* of primary rays: one per polytope visited */
+    uint64_t polytope_steps; /* of primary rays: one per polytope visited */
     uint64_t crossings;
-    uint64_t eq4_solves;       /* eq. 4 systems solved (primary and shadow) */
-    uint64_t lstsq_solves;     /* of which singular: solved by least squares */
-    uint64_t plane_fallbacks;  /* exits found by the facet planes because no facet simplex was hit */
-    double max_drift;          /* largest re-projection at a crossing (0 for exact embeddings) */
-    double seconds;            /* wall-clock time of the render */
+    uint64_t eq4_solves;      /* eq. 4 systems solved (primary and shadow) */
+    uint64_t lstsq_solves;    /* of which singular: solved by least squares */
+    uint64_t plane_fallbacks; /* exits found by the facet planes because no facet simplex was hit */
+    double max_drift;         /* largest re-projection at a crossing (0 for exact embeddings) */
+    double seconds;           /* wall-clock time of the render */
     int threads;
 } fs_ref_stats;
 
 typedef struct fs_ref_options {
-    int threads;               /* 0: one per online core (capped at 16); 1: single-threaded */
+    int threads; /* 0: one per online core (capped at 16); 1: single-threaded */
     /* Light-ray paths (Section 4.2, Fig. 7; docs/lighting.md), built with fs_light_paths_build on the
      * same world; NULL: the own-room rule of docs/shading.md. When set, every hit of polytope P is
      * shaded by the paths of P: the unfolded light I' of each is posed into R^n through P's pose, and

@@ -128,8 +128,14 @@ static bool sphere_hit(const fs_ref_scene *s, const ref_poly *p, const ref_objec
     if (disc < 0.0) return false;
     double sq = sqrt(disc);
     double t0 = -b - sq, t1 = -b + sq;
-    if (t0 > tmin) { *t = t0; return true; }
-    if (t1 > tmin) { *t = t1; return true; }
+    if (t0 > tmin) {
+        *t = t0;
+        return true;
+    }
+    if (t1 > tmin) {
+        *t = t1;
+        return true;
+    }
     return false;
 }
 

@@ -69,7 +69,11 @@ fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, in
         for (int f = 0; f < rp->nfacets; f++) {
             double sd = fs_vdot(n, o, rp->facets[f].out) - rp->facets[f].offset;
             double dn = fs_vdot(n, d, rp->facets[f].out);
-            if (sd > worst && dn > 1e-12) { worst = sd; behind = f; behind_t = -sd / dn; }
+            if (sd > worst && dn > 1e-12) {
+                worst = sd;
+                behind = f;
+                behind_t = -sd / dn;
+            }
         }
     }
     /* Walk back from P towards the light: the doors twin(d_k), ..., twin(d_1) (fs_light.h). */

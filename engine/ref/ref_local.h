@@ -18,30 +18,30 @@ typedef struct ref_simplex {
 } ref_simplex;
 
 typedef struct ref_facet {
-    fs_vec out;              /* n-D outward unit normal: E_P * local normal */
-    double offset;           /* out . x = offset on the facet's hyperplane (within the affine hull) */
+    fs_vec out;    /* n-D outward unit normal: E_P * local normal */
+    double offset; /* out . x = offset on the facet's hyperplane (within the affine hull) */
     int first_simplex, nsimplex;
 } ref_facet;
 
 typedef struct ref_object {
     fs_object_kind kind;
-    fs_vec center;           /* sphere centre, or the centre of a bounding sphere (box, mesh) */
-    double radius;           /* sphere radius, or the bounding radius */
+    fs_vec center; /* sphere centre, or the centre of a bounding sphere (box, mesh) */
+    double radius; /* sphere radius, or the bounding radius */
     int first_simplex, nsimplex;
 } ref_object;
 
 typedef struct ref_poly {
     fs_vec origin;
-    fs_vec tan[3];           /* m tangents (columns 0..m-1 of the pose frame) */
-    fs_vec nrm[FS_NMAX];     /* k = n - m normals (columns m..n-1) */
+    fs_vec tan[3];       /* m tangents (columns 0..m-1 of the pose frame) */
+    fs_vec nrm[FS_NMAX]; /* k = n - m normals (columns m..n-1) */
     int nfacets;
     ref_facet facets[FS_MAX_FACETS];
 } ref_poly;
 
 typedef struct ref_door {
-    fs_vec v1, v2;           /* outward normal of the from-facet, inward normal of the to-facet (n-D) */
-    fs_mat rot;              /* rotation taking v1 to v2, identity on the complement (docs/math.md) */
-    bool folded;             /* v2 = -v1: the next polytope folds back onto this one (see ref_scene.c) */
+    fs_vec v1, v2; /* outward normal of the from-facet, inward normal of the to-facet (n-D) */
+    fs_mat rot;    /* rotation taking v1 to v2, identity on the complement (docs/math.md) */
+    bool folded;   /* v2 = -v1: the next polytope folds back onto this one (see ref_scene.c) */
     /* The door patch posed into R^n (for the shadow rays of light-ray paths, ref_light.c): its vertices
      * and, for m = 3, the unit in-facet normal of each edge (eq. 7's cross product of the edge, the
      * facet's outward normal and the polytope's n-m normals), all pointing to the same side. */
@@ -52,11 +52,11 @@ typedef struct ref_door {
 
 struct fs_ref_scene {
     const fs_world *w;
-    int m, n, k;             /* k = n - m normals */
-    ref_poly *polys;         /* w->npolytopes */
-    ref_object *objects;     /* w->nobjects, same order as the world's */
-    fs_vec *lights;          /* w->nlights n-D positions, same order */
-    ref_door *doors;         /* w->ndoors */
+    int m, n, k;         /* k = n - m normals */
+    ref_poly *polys;     /* w->npolytopes */
+    ref_object *objects; /* w->nobjects, same order as the world's */
+    fs_vec *lights;      /* w->nlights n-D positions, same order */
+    ref_door *doors;     /* w->ndoors */
     ref_simplex *simplices;
     int nsimplices;
 };
@@ -94,7 +94,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
               double max_distance, bool record, fs_ref_hit *hit, ref_counters *c);
 
 /* Small n-D helpers. */
-fs_vec ref_project_point(const fs_ref_scene *s, int p, fs_vec x);  /* onto the affine hull of p */
-fs_vec ref_project_dir(const fs_ref_scene *s, int p, fs_vec v);    /* onto the tangent space of p */
+fs_vec ref_project_point(const fs_ref_scene *s, int p, fs_vec x); /* onto the affine hull of p */
+fs_vec ref_project_dir(const fs_ref_scene *s, int p, fs_vec v);   /* onto the tangent space of p */
 
 #endif

@@ -33,7 +33,7 @@ static int checker_parity(const fs_ref_scene *s, const fs_ref_hit *hit, const fs
         fs_pose_local_dir(s->w, hit->poly, hit->normal, nl);
         fs_pose_local_dir(s->w, hit->poly, hit->dir, dl);
         double dn = nl[0] * dl[0] + nl[1] * dl[1] + nl[2] * dl[2];
-        double sg = dn > 0 ? -1 : 1;   /* sg * nl faces the ray */
+        double sg = dn > 0 ? -1 : 1; /* sg * nl faces the ray */
         for (int i = 0; i < 3; i++) sum += (long long)floor((x[i] - 1e-3 * sc * sg * nl[i]) / sc);
     }
     return (int)(sum & 1);
@@ -66,13 +66,13 @@ static void shade(const fs_ref_scene *s, const fs_light_paths *lp, const fs_ref_
     const float *kd = parity ? mat->checker_color : mat->diffuse;
 
     fs_vec N = hit->normal;
-    if (fs_vdot(n, N, hit->dir) > 0.0) N = fs_vscale(n, N, -1.0);   /* face the incoming ray */
+    if (fs_vdot(n, N, hit->dir) > 0.0) N = fs_vscale(n, N, -1.0); /* face the incoming ray */
     float kd_tex[3];
     if (mat->texture > 0 && mat->texture <= w->ntextures) {
         /* Textures (docs/shading.md "Textures"): texel colour x diffuse, at the level of the ray cone
          * (distance x spread) over the texel footprint at the hit. */
         const fs_texture *tx = &w->textures[mat->texture - 1];
-        double x[3], uv[2] = {0, 0}, dens = 0.0;
+        double x[3], uv[2] = { 0, 0 }, dens = 0.0;
         fs_pose_local_point(w, p, hit->point, x);
         if (hit->end == FS_REF_END_WALL) {
             double o[3], a[3], b[3], r[3];
@@ -174,8 +174,8 @@ void fs_ref_shade_paths(const fs_ref_scene *s, const fs_light_paths *lp, const f
 typedef struct render_job {
     const fs_ref_scene *s;
     const fs_ref_camera *cam;
-    const fs_light_paths *paths;   /* NULL: own-room rule */
-    double spread;                 /* the pixel angle (fs_ref_hit.spread) */
+    const fs_light_paths *paths; /* NULL: own-room rule */
+    double spread;               /* the pixel angle (fs_ref_hit.spread) */
     fs_frame *out;
     atomic_int next_row;
     atomic_int rows_done;
@@ -185,7 +185,7 @@ typedef struct render_worker {
     render_job *job;
     ref_counters c;
     uint64_t rays;
-    fs_progress_fn progress;   /* only the calling thread reports */
+    fs_progress_fn progress; /* only the calling thread reports */
     void *progress_user;
 } render_worker;
 
@@ -253,7 +253,7 @@ fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *ou
 
     /* the vertical angle of one pixel at the image centre (m = 2: the horizontal one) */
     double spread = 2.0 * tan(0.5 * cam->fov_deg * REF_PI / 180.0) / (w->m == 2 ? out->width : out->height);
-    render_job job = {.s = s, .cam = &rc, .paths = lp, .spread = spread, .out = out};
+    render_job job = { .s = s, .cam = &rc, .paths = lp, .spread = spread, .out = out };
     atomic_init(&job.next_row, 0);
     atomic_init(&job.rows_done, 0);
     render_worker wk[16];
@@ -264,7 +264,7 @@ fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *ou
     wk[0].progress = progress;
     wk[0].progress_user = progress_user;
     for (int i = 1; i < nthreads; i++) {
-        if (pthread_create(&th[i], NULL, render_thread, &wk[i]) != 0) break;   /* fewer threads is fine */
+        if (pthread_create(&th[i], NULL, render_thread, &wk[i]) != 0) break; /* fewer threads is fine */
         started++;
     }
     render_rows(&wk[0]);
@@ -304,7 +304,7 @@ fs_status fs_ref_render_lit(const fs_world *w, const fs_camera *cam, fs_frame *o
     fs_light_paths *lp = NULL;
     fs_status st = fs_light_paths_build(w, &cfg, &lp, err);
     if (st != FS_OK) return st;
-    fs_ref_options opt = {.threads = 0, .paths = lp};
+    fs_ref_options opt = { .threads = 0, .paths = lp };
     st = fs_ref_render_ex(w, cam, out, &opt, NULL, progress, progress_user, err);
     fs_light_paths_destroy(lp);
     return st;

@@ -79,7 +79,8 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
     if (!w->has_poses)
         return fs_error_set(err, FS_ERR_VALUE,
                             "reference tracer: world '%s' has no poses in R^n (the n-D reference needs every "
-                            "polytope posed; run the concatenation or give poses)", w->name);
+                            "polytope posed; run the concatenation or give poses)",
+                            w->name);
     if ((w->m != 2 && w->m != 3) || w->n <= w->m || w->n > FS_NMAX)
         return fs_error_set(err, FS_ERR_VALUE, "reference tracer: bad dimensions m = %d, n = %d", w->m, w->n);
 
@@ -131,12 +132,12 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
             rf->first_simplex = s->nsimplices;
             if (m == 3) {
                 for (int i = 1; i + 1 < fc->nverts; i++) {
-                    fs_vec v[3] = {v0, fs_pose_point(w, pi, p->verts[fc->verts[i]]),
-                                   fs_pose_point(w, pi, p->verts[fc->verts[i + 1]])};
+                    fs_vec v[3] = { v0, fs_pose_point(w, pi, p->verts[fc->verts[i]]),
+                                    fs_pose_point(w, pi, p->verts[fc->verts[i + 1]]) };
                     make_simplex(s, pi, v, &s->simplices[s->nsimplices++]);
                 }
             } else {
-                fs_vec v[2] = {v0, fs_pose_point(w, pi, p->verts[fc->verts[1]])};
+                fs_vec v[2] = { v0, fs_pose_point(w, pi, p->verts[fc->verts[1]]) };
                 make_simplex(s, pi, v, &s->simplices[s->nsimplices++]);
             }
             rf->nsimplex = s->nsimplices - rf->first_simplex;
@@ -144,9 +145,8 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
     }
 
     /* Objects. */
-    static const int box_quads[6][4] = {{0, 2, 6, 4}, {1, 3, 7, 5}, {0, 1, 5, 4},
-                                        {2, 3, 7, 6}, {0, 1, 3, 2}, {4, 5, 7, 6}};
-    static const int rect_segs[4][2] = {{0, 1}, {1, 3}, {3, 2}, {2, 0}};
+    static const int box_quads[6][4] = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
+    static const int rect_segs[4][2] = { { 0, 1 }, { 1, 3 }, { 3, 2 }, { 2, 0 } };
     for (int oi = 0; oi < w->nobjects; oi++) {
         const fs_object *o = &w->objects[oi];
         ref_object *ro = &s->objects[oi];
@@ -160,7 +160,10 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
         }
         double lo[3], hi[3];
         if (o->kind == FS_OBJ_BOX) {
-            for (int i = 0; i < 3; i++) { lo[i] = o->bmin[i]; hi[i] = o->bmax[i]; }
+            for (int i = 0; i < 3; i++) {
+                lo[i] = o->bmin[i];
+                hi[i] = o->bmax[i];
+            }
             fs_vec c[8];
             for (int i = 0; i < 8; i++) {
                 double x[3];
@@ -171,19 +174,22 @@ fs_status fs_ref_scene_create(const fs_world *w, fs_ref_scene **out, fs_error *e
             if (m == 3) {
                 for (int q = 0; q < 6; q++) {
                     const int *qd = box_quads[q];
-                    fs_vec t0[3] = {c[qd[0]], c[qd[1]], c[qd[2]]};
-                    fs_vec t1[3] = {c[qd[0]], c[qd[2]], c[qd[3]]};
+                    fs_vec t0[3] = { c[qd[0]], c[qd[1]], c[qd[2]] };
+                    fs_vec t1[3] = { c[qd[0]], c[qd[2]], c[qd[3]] };
                     make_simplex(s, pi, t0, &s->simplices[s->nsimplices++]);
                     make_simplex(s, pi, t1, &s->simplices[s->nsimplices++]);
                 }
             } else {
                 for (int q = 0; q < 4; q++) {
-                    fs_vec sg[2] = {c[rect_segs[q][0]], c[rect_segs[q][1]]};
+                    fs_vec sg[2] = { c[rect_segs[q][0]], c[rect_segs[q][1]] };
                     make_simplex(s, pi, sg, &s->simplices[s->nsimplices++]);
                 }
             }
         } else {
-            for (int i = 0; i < 3; i++) { lo[i] = INFINITY; hi[i] = -INFINITY; }
+            for (int i = 0; i < 3; i++) {
+                lo[i] = INFINITY;
+                hi[i] = -INFINITY;
+            }
             for (int t = 0; t < o->tri_count; t++) {
                 const fs_tri *tr = &w->tris[o->first_tri + t];
                 fs_vec v[3];

@@ -12,7 +12,7 @@
  * it, with FS_REF_FACET_TOL slack so that a ray through a fan diagonal or a facet edge is not lost.
  * If no simplex accepts (a start on an edge, drift), the nearest plane is taken and counted. */
 int ref_find_exit(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, int skip, double *t_exit,
-                     ref_counters *c)
+                  ref_counters *c)
 {
     const ref_poly *p = &s->polys[pi];
     int n = s->n;
@@ -22,7 +22,7 @@ int ref_find_exit(const fs_ref_scene *s, int pi, fs_vec org, fs_vec dir, int ski
     for (int f = 0; f < p->nfacets; f++) {
         if (f == skip) continue;
         double dn = fs_vdot(n, dir, p->facets[f].out);
-        if (!(dn > 1e-12)) continue;   /* the ray does not leave through this facet's hyperplane */
+        if (!(dn > 1e-12)) continue; /* the ray does not leave through this facet's hyperplane */
         double t = (p->facets[f].offset - fs_vdot(n, org, p->facets[f].out)) / dn;
         int j = cnt++;
         while (j > 0 && tplane[j - 1] > t) {
@@ -110,7 +110,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
         int obj = ref_nearest_object(s, poly, org, dir, tmin_obj, f >= 0 ? t_exit : INFINITY, &t_obj, &nrm, &obj_tri, c);
 
         double t_event = obj >= 0 ? t_obj : t_exit;
-        if (obj < 0 && f < 0) return;   /* lost: no exit and nothing hit */
+        if (obj < 0 && f < 0) return; /* lost: no exit and nothing hit */
         if (travelled + t_event > max_distance) {
             /* Budget (docs/shading.md): the next event lies beyond max_distance. */
             double rest = fmax(0.0, max_distance - travelled);

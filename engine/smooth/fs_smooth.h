@@ -18,16 +18,16 @@
 #include "fs_world.h"
 
 typedef enum fs_smooth_kind {
-    FS_SMOOTH_CYLINDER = 0,  /* S^1(r0) x R^2 in R^4: x0^2 + x1^2 = r0^2 (m = 3, Fig. 19) */
-    FS_SMOOTH_SPHERE3,       /* S^3(r0) in R^4: |x| = r0 (m = 3) */
-    FS_SMOOTH_CLIFFORD,      /* S^1(r0) x S^1(r1) in R^4: x0^2 + x1^2 = r0^2, x2^2 + x3^2 = r1^2 (m = 2, codim 2) */
-    FS_SMOOTH_SPHERE2        /* S^2(r0) in R^3 (m = 2) */
+    FS_SMOOTH_CYLINDER = 0, /* S^1(r0) x R^2 in R^4: x0^2 + x1^2 = r0^2 (m = 3, Fig. 19) */
+    FS_SMOOTH_SPHERE3,      /* S^3(r0) in R^4: |x| = r0 (m = 3) */
+    FS_SMOOTH_CLIFFORD,     /* S^1(r0) x S^1(r1) in R^4: x0^2 + x1^2 = r0^2, x2^2 + x3^2 = r1^2 (m = 2, codim 2) */
+    FS_SMOOTH_SPHERE2       /* S^2(r0) in R^3 (m = 2) */
 } fs_smooth_kind;
 
 typedef struct fs_smooth_manifold {
     fs_smooth_kind kind;
-    int n, m;                /* embedding and manifold dimensions; k = n - m constraints */
-    double r[2];             /* radii */
+    int n, m;    /* embedding and manifold dimensions; k = n - m constraints */
+    double r[2]; /* radii */
 } fs_smooth_manifold;
 
 /* Newton projection: stops when every |g_j| <= FS_SMOOTH_PROJ_TOL * scale (scale = the smallest
@@ -69,9 +69,9 @@ double fs_smooth_step(const fs_smooth_manifold *M, fs_vec *x, fs_vec *d, double 
  * manifold and the normals there (interpolated across it, eq. 1/3/4). */
 typedef struct fs_smooth_prim {
     fs_vec v[3];
-    fs_vec vn[3][2];         /* normals at each vertex */
+    fs_vec vn[3][2]; /* normals at each vertex */
     fs_vec centre;
-    double radius;           /* of the vertices around centre (culling) */
+    double radius; /* of the vertices around centre (culling) */
     int material;
 } fs_smooth_prim;
 
@@ -82,9 +82,9 @@ typedef struct fs_smooth_light {
 } fs_smooth_light;
 
 typedef struct fs_smooth_camera {
-    fs_vec pos;              /* on the manifold */
-    fs_vec view, up, left;   /* orthonormal tangents at pos (m = 2: up unused) */
-    double fov_deg;          /* vertical for m = 3, horizontal for m = 2 (as fs_camera) */
+    fs_vec pos;            /* on the manifold */
+    fs_vec view, up, left; /* orthonormal tangents at pos (m = 2: up unused) */
+    double fov_deg;        /* vertical for m = 3, horizontal for m = 2 (as fs_camera) */
 } fs_smooth_camera;
 
 typedef struct fs_smooth_scene {
@@ -97,10 +97,10 @@ typedef struct fs_smooth_scene {
     int nlights;
     fs_smooth_light *lights;
     fs_smooth_camera camera;
-    double step;             /* marching step h */
-    double max_distance;     /* of a camera ray, accounted as the sum of chords */
-    double beta_max;         /* |beta_j| bound of the extrusion (see docs/smooth.md) */
-    bool shadows;            /* shadow rays march along the shortest geodesic to each light */
+    double step;         /* marching step h */
+    double max_distance; /* of a camera ray, accounted as the sum of chords */
+    double beta_max;     /* |beta_j| bound of the extrusion (see docs/smooth.md) */
+    bool shadows;        /* shadow rays march along the shortest geodesic to each light */
     float background[3], ambient[3];
 } fs_smooth_scene;
 
@@ -120,8 +120,8 @@ bool fs_smooth_prim_test(const fs_smooth_scene *s, int p, fs_vec start, fs_vec r
 typedef struct fs_smooth_hit {
     bool hit;
     int prim;
-    fs_vec point;            /* projected onto the manifold */
-    fs_vec dir;              /* unit tangent at point */
+    fs_vec point; /* projected onto the manifold */
+    fs_vec dir;   /* unit tangent at point */
     double distance;
     long steps;
 } fs_smooth_hit;

@@ -31,7 +31,8 @@ static fs_status on_manifold(level__ctx *c, const fs_smooth_manifold *M, const j
     level__push_key(c, key);
     if (!(off <= FS_SMOOTH_ON_TOL)) {
         st = level__fail(c, FS_ERR_GEOMETRY, "%s is not on the %s: its distance from it is %.3g x the radius "
-                         "(tolerance %g)", what, fs_smooth_kind_name(M->kind), off, FS_SMOOTH_ON_TOL);
+                                             "(tolerance %g)",
+                         what, fs_smooth_kind_name(M->kind), off, FS_SMOOTH_ON_TOL);
         level__pop(c);
         return st;
     }
@@ -51,7 +52,8 @@ static fs_status parse_manifold(level__ctx *c, const json_t *j, fs_smooth_manifo
     if ((st = level__key_str(c, j, "type", "a manifold", true, 32, &type))) return st;
     static const fs_smooth_kind kinds[] = { FS_SMOOTH_CYLINDER, FS_SMOOTH_SPHERE3, FS_SMOOTH_CLIFFORD, FS_SMOOTH_SPHERE2 };
     int kind = -1;
-    for (int i = 0; i < 4; i++) if (!strcmp(type, fs_smooth_kind_name(kinds[i]))) kind = i;
+    for (int i = 0; i < 4; i++)
+        if (!strcmp(type, fs_smooth_kind_name(kinds[i]))) kind = i;
     if (kind < 0) {
         level__push_key(c, "type");
         st = level__fail(c, FS_ERR_VALUE, "expected one of \"cylinder\", \"sphere3\", \"clifford\", \"sphere2\", found \"%s\"", type);
@@ -60,11 +62,21 @@ static fs_status parse_manifold(level__ctx *c, const json_t *j, fs_smooth_manifo
     }
     double r[2] = { 1, 1 };
     if (kinds[kind] == FS_SMOOTH_CLIFFORD) {
-        if (json_object_get(j, "radius")) { level__push_key(c, "radius"); st = level__fail(c, FS_ERR_SCHEMA, "the clifford torus has \"radii\": [a, b], not \"radius\""); level__pop(c); return st; }
+        if (json_object_get(j, "radius")) {
+            level__push_key(c, "radius");
+            st = level__fail(c, FS_ERR_SCHEMA, "the clifford torus has \"radii\": [a, b], not \"radius\"");
+            level__pop(c);
+            return st;
+        }
         bool present;
         if ((st = level__key_vec(c, j, "radii", "a clifford torus", true, 2, LEVEL__POSITIVE(1e6), r, &present))) return st;
     } else {
-        if (json_object_get(j, "radii")) { level__push_key(c, "radii"); st = level__fail(c, FS_ERR_SCHEMA, "a %s has one \"radius\", not \"radii\"", type); level__pop(c); return st; }
+        if (json_object_get(j, "radii")) {
+            level__push_key(c, "radii");
+            st = level__fail(c, FS_ERR_SCHEMA, "a %s has one \"radius\", not \"radii\"", type);
+            level__pop(c);
+            return st;
+        }
         if ((st = level__key_num(c, j, "radius", "a manifold", true, 1, LEVEL__POSITIVE(1e6), &r[0]))) return st;
         r[1] = r[0];
     }
@@ -118,19 +130,35 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
     level__push_key(c, "materials");
     if ((st = level__expect_object(c, mats, "materials: an object of name -> material"))) return st;
     size_t nm = json_object_size(mats);
-    if (nm < 1 || nm > SMOOTH_MAX_MATERIALS) { st = level__fail(c, FS_ERR_LIMIT, "expected 1 to %d materials, found %zu", SMOOTH_MAX_MATERIALS, nm); level__pop(c); return st; }
+    if (nm < 1 || nm > SMOOTH_MAX_MATERIALS) {
+        st = level__fail(c, FS_ERR_LIMIT, "expected 1 to %d materials, found %zu", SMOOTH_MAX_MATERIALS, nm);
+        level__pop(c);
+        return st;
+    }
     s->materials = calloc(nm, sizeof *s->materials);
-    if (!s->materials) { level__pop(c); return level__fail(c, FS_ERR_NOMEM, "out of memory"); }
+    if (!s->materials) {
+        level__pop(c);
+        return level__fail(c, FS_ERR_NOMEM, "out of memory");
+    }
     const char *key;
     json_t *val;
-    json_object_foreach(mats, key, val) {
+    json_object_foreach(mats, key, val)
+    {
         level__push_key(c, key);
-        if (strlen(key) < 1 || strlen(key) > 63) { st = level__fail(c, FS_ERR_VALUE, "a material name has 1 to 63 bytes"); level__pop(c); level__pop(c); return st; }
+        if (strlen(key) < 1 || strlen(key) > 63) {
+            st = level__fail(c, FS_ERR_VALUE, "a material name has 1 to 63 bytes");
+            level__pop(c);
+            level__pop(c);
+            return st;
+        }
         fs_material *mt = &s->materials[s->nmaterials];
         snprintf(mt->name, sizeof mt->name, "%s", key);
         st = parse_material(c, val, mt);
         level__pop(c);
-        if (st) { level__pop(c); return st; }
+        if (st) {
+            level__pop(c);
+            return st;
+        }
         s->nmaterials++;
     }
     level__pop(c);
@@ -138,27 +166,59 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
     json_t *prims = json_object_get(root, "primitives");
     if (!prims) return level__missing(c, "primitives", "a smooth scene");
     level__push_key(c, "primitives");
-    if ((st = level__expect_array(c, prims, 0, SMOOTH_MAX_PRIMS, "primitives"))) { level__pop(c); return st; }
+    if ((st = level__expect_array(c, prims, 0, SMOOTH_MAX_PRIMS, "primitives"))) {
+        level__pop(c);
+        return st;
+    }
     s->nprims = (int)json_array_size(prims);
     s->prims = calloc((size_t)s->nprims + 1, sizeof *s->prims);
-    if (!s->prims) { level__pop(c); return level__fail(c, FS_ERR_NOMEM, "out of memory"); }
+    if (!s->prims) {
+        level__pop(c);
+        return level__fail(c, FS_ERR_NOMEM, "out of memory");
+    }
     for (int i = 0; i < s->nprims; i++) {
         static const char *const pkeys[] = { "vertices", "material", NULL };
         json_t *jp = json_array_get(prims, (size_t)i);
         level__push_index(c, i);
         const char *what = m == 3 ? "a primitive (a triangle: 3 vertices)" : "a primitive (a segment: 2 vertices)";
-        if ((st = level__expect_object(c, jp, what)) || (st = level__check_keys(c, jp, pkeys, "a primitive"))) { level__pop(c); level__pop(c); return st; }
+        if ((st = level__expect_object(c, jp, what)) || (st = level__check_keys(c, jp, pkeys, "a primitive"))) {
+            level__pop(c);
+            level__pop(c);
+            return st;
+        }
         const char *mname;
-        if ((st = level__key_str(c, jp, "material", "a primitive", true, 63, &mname))) { level__pop(c); level__pop(c); return st; }
+        if ((st = level__key_str(c, jp, "material", "a primitive", true, 63, &mname))) {
+            level__pop(c);
+            level__pop(c);
+            return st;
+        }
         int mi = -1;
-        for (int k = 0; k < s->nmaterials; k++) if (!strcmp(s->materials[k].name, mname)) mi = k;
-        if (mi < 0) { level__push_key(c, "material"); st = level__fail(c, FS_ERR_REFERENCE, "no material \"%s\"", mname); level__pop(c); level__pop(c); level__pop(c); return st; }
+        for (int k = 0; k < s->nmaterials; k++)
+            if (!strcmp(s->materials[k].name, mname)) mi = k;
+        if (mi < 0) {
+            level__push_key(c, "material");
+            st = level__fail(c, FS_ERR_REFERENCE, "no material \"%s\"", mname);
+            level__pop(c);
+            level__pop(c);
+            level__pop(c);
+            return st;
+        }
         fs_smooth_prim *p = &s->prims[i];
         p->material = mi;
         json_t *jv = json_object_get(jp, "vertices");
-        if (!jv) { st = level__missing(c, "vertices", "a primitive"); level__pop(c); level__pop(c); return st; }
+        if (!jv) {
+            st = level__missing(c, "vertices", "a primitive");
+            level__pop(c);
+            level__pop(c);
+            return st;
+        }
         level__push_key(c, "vertices");
-        if ((st = level__expect_array(c, jv, (size_t)m, (size_t)m, what))) { level__pop(c); level__pop(c); level__pop(c); return st; }
+        if ((st = level__expect_array(c, jv, (size_t)m, (size_t)m, what))) {
+            level__pop(c);
+            level__pop(c);
+            level__pop(c);
+            return st;
+        }
         for (int v = 0; v < m; v++) {
             double tmp[FS_NMAX];
             level__push_index(c, v);
@@ -173,7 +233,12 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
                     st = level__fail(c, FS_ERR_GEOMETRY, "no tangent space at this vertex");
             }
             level__pop(c);
-            if (st) { level__pop(c); level__pop(c); level__pop(c); return st; }
+            if (st) {
+                level__pop(c);
+                level__pop(c);
+                level__pop(c);
+                return st;
+            }
         }
         /* non-degenerate: the edges span an (m-1)-simplex */
         fs_vec e[2];
@@ -181,7 +246,10 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
         double scale = fs_smooth_scale(M);
         if (fs_gram_schmidt(n, m - 1, e, 1e-9 * scale) != m - 1) {
             st = level__fail(c, FS_ERR_GEOMETRY, "degenerate primitive: its vertices coincide or are collinear");
-            level__pop(c); level__pop(c); level__pop(c); return st;
+            level__pop(c);
+            level__pop(c);
+            level__pop(c);
+            return st;
         }
         p->centre = fs_vzero();
         for (int v = 0; v < m; v++) p->centre = fs_vmad(n, p->centre, p->v[v], 1.0 / m);
@@ -194,10 +262,16 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
     json_t *lights = json_object_get(root, "lights");
     if (lights) {
         level__push_key(c, "lights");
-        if ((st = level__expect_array(c, lights, 0, SMOOTH_MAX_LIGHTS, "lights"))) { level__pop(c); return st; }
+        if ((st = level__expect_array(c, lights, 0, SMOOTH_MAX_LIGHTS, "lights"))) {
+            level__pop(c);
+            return st;
+        }
         s->nlights = (int)json_array_size(lights);
         s->lights = calloc((size_t)s->nlights + 1, sizeof *s->lights);
-        if (!s->lights) { level__pop(c); return level__fail(c, FS_ERR_NOMEM, "out of memory"); }
+        if (!s->lights) {
+            level__pop(c);
+            return level__fail(c, FS_ERR_NOMEM, "out of memory");
+        }
         for (int i = 0; i < s->nlights; i++) {
             static const char *const lkeys[] = { "position", "color", "intensity", "falloff", NULL };
             static const float white[3] = { 1, 1, 1 };
@@ -209,7 +283,9 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
                 (st = level__key_color(c, jl, "color", "a light", false, white, LEVEL__RANGE(0, 1e6), L->color)) ||
                 (st = level__key_num(c, jl, "intensity", "a light", false, 1, LEVEL__RANGE(0, 1e6), &L->intensity)) ||
                 (st = level__key_num(c, jl, "falloff", "a light", false, 0.05, LEVEL__RANGE(0, 1e6), &L->falloff))) {
-                level__pop(c); level__pop(c); return st;
+                level__pop(c);
+                level__pop(c);
+                return st;
             }
             level__pop(c);
         }
@@ -226,25 +302,42 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
         bool present = false;
         if ((st = level__expect_object(c, jc, "a camera")) || (st = level__check_keys(c, jc, ckeys, "a camera")) ||
             (st = on_manifold(c, M, jc, "position", "the camera position", &cam->pos)) ||
-            (st = level__key_vec(c, jc, "view", "a camera", true, n, k_coord, tmp, &present))) { level__pop(c); return st; }
+            (st = level__key_vec(c, jc, "view", "a camera", true, n, k_coord, tmp, &present))) {
+            level__pop(c);
+            return st;
+        }
         cam->view = fs_vmake(n, tmp);
         if (m == 3) {
-            if ((st = level__key_vec(c, jc, "up", "a camera (m = 3)", true, n, k_coord, tmp, &present))) { level__pop(c); return st; }
+            if ((st = level__key_vec(c, jc, "up", "a camera (m = 3)", true, n, k_coord, tmp, &present))) {
+                level__pop(c);
+                return st;
+            }
             cam->up = fs_vmake(n, tmp);
         } else if (json_object_get(jc, "up")) {
-            level__push_key(c, "up"); st = level__fail(c, FS_ERR_SCHEMA, "a 2-manifold camera has no \"up\" (its screen is 1-D)"); level__pop(c); level__pop(c); return st;
+            level__push_key(c, "up");
+            st = level__fail(c, FS_ERR_SCHEMA, "a 2-manifold camera has no \"up\" (its screen is 1-D)");
+            level__pop(c);
+            level__pop(c);
+            return st;
         }
         fs_vec hint;
         bool has_hint = false;
         if (json_object_get(jc, "left")) {
-            if ((st = level__key_vec(c, jc, "left", "a camera", false, n, k_coord, tmp, &present))) { level__pop(c); return st; }
+            if ((st = level__key_vec(c, jc, "left", "a camera", false, n, k_coord, tmp, &present))) {
+                level__pop(c);
+                return st;
+            }
             hint = fs_vmake(n, tmp);
             has_hint = true;
         }
-        if ((st = level__key_num(c, jc, "fov", "a camera", false, 70, (level__range){0, 179, true, true}, &cam->fov_deg))) { level__pop(c); return st; }
+        if ((st = level__key_num(c, jc, "fov", "a camera", false, 70, (level__range){ 0, 179, true, true }, &cam->fov_deg))) {
+            level__pop(c);
+            return st;
+        }
         if (!fs_smooth_camera_basis(M, cam, has_hint ? &hint : NULL)) {
             st = level__fail(c, FS_ERR_GEOMETRY, "the camera's view%s has no usable tangent part at its position", m == 3 ? " and up (not parallel)" : "");
-            level__pop(c); return st;
+            level__pop(c);
+            return st;
         }
     }
     level__pop(c);
@@ -267,7 +360,8 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
             (st = level__key_num(c, jr, "beta_max", "render settings", false, s->beta_max, LEVEL__POSITIVE(scale), &s->beta_max)) ||
             (st = level__key_color(c, jr, "background", "render settings", false, bg, LEVEL__RANGE(0, 1e6), s->background)) ||
             (st = level__key_color(c, jr, "ambient", "render settings", false, amb, LEVEL__RANGE(0, 1e6), s->ambient))) {
-            level__pop(c); return st;
+            level__pop(c);
+            return st;
         }
         json_t *sh = json_object_get(jr, "shadows");
         if (sh) {
@@ -276,12 +370,18 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
                 char found[96];
                 level__describe(sh, found, sizeof found);
                 st = level__fail(c, FS_ERR_SCHEMA, "expected true or false, found %s", found);
-                level__pop(c); level__pop(c); return st;
+                level__pop(c);
+                level__pop(c);
+                return st;
             }
             s->shadows = json_is_true(sh);
             level__pop(c);
         }
-        if (s->max_distance / s->step > 1e8) { st = level__fail(c, FS_ERR_LIMIT, "max_distance / step is %.3g steps per ray, over 1e8", s->max_distance / s->step); level__pop(c); return st; }
+        if (s->max_distance / s->step > 1e8) {
+            st = level__fail(c, FS_ERR_LIMIT, "max_distance / step is %.3g steps per ray, over 1e8", s->max_distance / s->step);
+            level__pop(c);
+            return st;
+        }
         level__pop(c);
     }
     return FS_OK;
@@ -310,10 +410,16 @@ fs_status fs_smooth_load_string(const char *text, const char *name, fs_smooth_sc
         return FS_ERR_SYNTAX;
     }
     fs_smooth_scene *s = calloc(1, sizeof *s);
-    if (!s) { json_decref(root); return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); }
+    if (!s) {
+        json_decref(root);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    }
     fs_status st = parse_root(&c, root, s);
     json_decref(root);
-    if (st) { fs_smooth_destroy(s); return st; }
+    if (st) {
+        fs_smooth_destroy(s);
+        return st;
+    }
     *out = s;
     return FS_OK;
 }
@@ -329,8 +435,15 @@ fs_status fs_smooth_load(const char *path, fs_smooth_scene **out, fs_error *err)
     char *buf = NULL;
     size_t len = 0;
     fs_status rs = fs_io_read_file(path, FS_LEVEL_MAX_FILE_BYTES, "the scene", &buf, &len, err);
-    if (rs) { snprintf(err->file, sizeof err->file, "%s", path); return rs; }
-    if (strlen(buf) != len) { free(buf); snprintf(err->file, sizeof err->file, "%s", path); return fs_error_set(err, FS_ERR_SYNTAX, "the scene contains a NUL byte"); }
+    if (rs) {
+        snprintf(err->file, sizeof err->file, "%s", path);
+        return rs;
+    }
+    if (strlen(buf) != len) {
+        free(buf);
+        snprintf(err->file, sizeof err->file, "%s", path);
+        return fs_error_set(err, FS_ERR_SYNTAX, "the scene contains a NUL byte");
+    }
     fs_status st = fs_smooth_load_string(buf, path, out, err);
     free(buf);
     return st;

@@ -15,10 +15,22 @@ bool fs_smooth_manifold_init(fs_smooth_manifold *M, fs_smooth_kind kind, double 
     M->r[0] = r0;
     M->r[1] = kind == FS_SMOOTH_CLIFFORD ? r1 : r0;
     switch (kind) {
-    case FS_SMOOTH_CYLINDER: M->n = 4; M->m = 3; break;
-    case FS_SMOOTH_SPHERE3: M->n = 4; M->m = 3; break;
-    case FS_SMOOTH_CLIFFORD: M->n = 4; M->m = 2; break;
-    case FS_SMOOTH_SPHERE2: M->n = 3; M->m = 2; break;
+    case FS_SMOOTH_CYLINDER:
+        M->n = 4;
+        M->m = 3;
+        break;
+    case FS_SMOOTH_SPHERE3:
+        M->n = 4;
+        M->m = 3;
+        break;
+    case FS_SMOOTH_CLIFFORD:
+        M->n = 4;
+        M->m = 2;
+        break;
+    case FS_SMOOTH_SPHERE2:
+        M->n = 3;
+        M->m = 2;
+        break;
     default: return false;
     }
     return r0 > 0 && M->r[1] > 0 && isfinite(r0) && isfinite(M->r[1]);
@@ -91,7 +103,10 @@ fs_math_status fs_smooth_project(const fs_smooth_manifold *M, fs_vec x, fs_vec *
             b.v[a] = g[a];
             for (int c = 0; c < k; c++) A.m[a][c] = fs_vdot(n, J[a], J[c]);
         }
-        if (fs_solve(k, &A, b, &y) != FS_MATH_OK) { *out = x; return FS_MATH_SINGULAR; }
+        if (fs_solve(k, &A, b, &y) != FS_MATH_OK) {
+            *out = x;
+            return FS_MATH_SINGULAR;
+        }
         for (int a = 0; a < k; a++) x = fs_vmad(n, x, J[a], -y.v[a]);
     }
     *out = x;
@@ -130,7 +145,7 @@ bool fs_smooth_log(const fs_smooth_manifold *M, fs_vec p, fs_vec q, fs_vec *dir,
         double R = M->r[0];
         fs_vec ph = fs_vnormalize(n, p), qh = fs_vnormalize(n, q);
         double c = fmax(-1.0, fmin(1.0, fs_vdot(n, ph, qh)));
-        v = fs_vmad(n, qh, ph, -c);             /* the great circle's direction at p */
+        v = fs_vmad(n, qh, ph, -c); /* the great circle's direction at p */
         double sn = fs_vnorm(n, v);
         *dist = R * atan2(sn, c);
         if (!(sn > 1e-14)) return false;
@@ -147,7 +162,10 @@ bool fs_smooth_log(const fs_smooth_manifold *M, fs_vec p, fs_vec q, fs_vec *dir,
         v.v[i] = -sin(tp) * M->r[a] * dt;
         v.v[i + 1] = cos(tp) * M->r[a] * dt;
     }
-    if (M->kind == FS_SMOOTH_CYLINDER) { v.v[2] = q.v[2] - p.v[2]; v.v[3] = q.v[3] - p.v[3]; }
+    if (M->kind == FS_SMOOTH_CYLINDER) {
+        v.v[2] = q.v[2] - p.v[2];
+        v.v[3] = q.v[3] - p.v[3];
+    }
     *dist = fs_vnorm(n, v);
     if (!(*dist > 0)) return false;
     *dir = fs_vscale(n, v, 1.0 / *dist);

@@ -32,7 +32,10 @@ bool fs_smooth_prim_test(const fs_smooth_scene *s, int pi, fs_vec start, fs_vec 
         /* the extruded simplex within |beta_j| <= beta_max lies in a ball around the centre; the step
          * lies in the ball of radius h around its start */
         double reach = p->radius + sqrt((double)k) * s->beta_max + h, d2 = 0;
-        for (int a = 0; a < n; a++) { double t = p->centre.v[a] - start.v[a]; d2 += t * t; }
+        for (int a = 0; a < n; a++) {
+            double t = p->centre.v[a] - start.v[a];
+            d2 += t * t;
+        }
         if (d2 > reach * reach) return false;
     }
     double w[3];
@@ -61,7 +64,8 @@ bool fs_smooth_prim_test(const fs_smooth_scene *s, int pi, fs_vec start, fs_vec 
         for (int i = 0; i < l; i++) sum += x.v[i];
         /* cheap early exit: far outside even allowing for the normal's change across the simplex */
         if (x.v[n - 1] < -h || x.v[n - 1] > 2 * h) return false;
-        for (int i = 0; i < l; i++) if (x.v[i] < -0.5 || x.v[i] > 1.5) return false;
+        for (int i = 0; i < l; i++)
+            if (x.v[i] < -0.5 || x.v[i] > 1.5) return false;
         w[0] = 1 - sum;
         for (int i = 0; i < l; i++) w[i + 1] = x.v[i];
         for (int i = 0; i < m; i++) w[i] = fmax(0.0, fmin(1.0, w[i]));
@@ -72,14 +76,17 @@ bool fs_smooth_prim_test(const fs_smooth_scene *s, int pi, fs_vec start, fs_vec 
         sum += x.v[i];
     }
     if (sum > 1 + BARY_TOL) return false;
-    for (int j = 0; j < k; j++) if (fabs(x.v[l + j]) > s->beta_max) return false;
+    for (int j = 0; j < k; j++)
+        if (fabs(x.v[l + j]) > s->beta_max) return false;
     double g = x.v[n - 1];
     if (!(g > 0 && g <= h)) return false;
     *gamma = g;
     return true;
 }
 
-typedef struct march_counters { uint64_t steps, tests; } march_counters;
+typedef struct march_counters {
+    uint64_t steps, tests;
+} march_counters;
 
 /* Nearest hit within the step (or any hit when any_hit), -1 if none. */
 static int step_hit(const fs_smooth_scene *s, fs_vec x, fs_vec d, double h, bool any_hit, double *gamma, march_counters *mc)
@@ -257,8 +264,12 @@ fs_status fs_smooth_render(const fs_smooth_scene *s, const fs_smooth_camera *cam
     for (int i = 0; i < started; i++) pthread_join(th[i], NULL);
     if (progress) progress(progress_user, 1.0);
     if (stats) {
-        stats->rays = j.rays; stats->steps = j.steps; stats->prim_tests = j.tests; stats->shadow_rays = j.shadow_rays;
-        stats->seconds = now_s() - t0; stats->threads = started ? started : 1;
+        stats->rays = j.rays;
+        stats->steps = j.steps;
+        stats->prim_tests = j.tests;
+        stats->shadow_rays = j.shadow_rays;
+        stats->seconds = now_s() - t0;
+        stats->threads = started ? started : 1;
     }
     if (atomic_load(&j.failed)) return fs_error_set(err, FS_ERR_INTERNAL, "smooth render: a ray could not be projected onto the manifold");
     return FS_OK;

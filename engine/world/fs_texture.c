@@ -13,7 +13,9 @@ static double tex__dot(const double a[3], const double b[3]) { return a[0] * b[0
 static void tex__cross(const double a[3], const double b[3], double o[3])
 {
     double x = a[1] * b[2] - a[2] * b[1], y = a[2] * b[0] - a[0] * b[2], z = a[0] * b[1] - a[1] * b[0];
-    o[0] = x; o[1] = y; o[2] = z;
+    o[0] = x;
+    o[1] = y;
+    o[2] = z;
 }
 
 static bool tex__grow(void **arr, int *cap, int n, size_t elem)
@@ -101,7 +103,7 @@ fs_status fs_world_add_texture(fs_world *w, const char *path, fs_tex_wrap wrap, 
             }
     }
     /* the mean of the image itself (the last level is it only for power-of-two sides) */
-    double m[3] = {0, 0, 0};
+    double m[3] = { 0, 0, 0 };
     for (size_t i = 0; i < (size_t)width * (size_t)height; i++)
         for (int c = 0; c < 3; c++) m[c] += t.texels[4 * i + c];
     for (int c = 0; c < 3; c++) t.mean[c] = (float)(m[c] / ((double)width * height));
@@ -150,7 +152,7 @@ fs_status fs_world_set_facet_uv(fs_world *w, int poly, int facet, const double o
     double dens = fabs(tex__dot(c, p->facets[facet].normal)) / (uu * vv);
     if (!(dens * sqrt(uu * vv) > 1e-6))
         return fs_error_set(err, FS_ERR_VALUE, "facet_uv: u and v must span the facet's plane (they are parallel, or "
-                            "one is along the facet's normal)");
+                                               "one is along the facet's normal)");
     int idx = p->facets[facet].uv_frame - 1;
     if (idx < 0) {
         if (!tex__grow((void **)&w->facet_uvs, &w->cap_facet_uvs, w->nfacet_uvs, sizeof *w->facet_uvs))
@@ -181,7 +183,7 @@ void fs_facet_uv_frame(const fs_world *w, int poly, int facet, double o[3], doub
         }
     } else {
         const double *v0 = p->verts[f->verts[0]], *v1 = p->verts[f->verts[f->nverts > 1 ? 1 : 0]];
-        double e[3] = {v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2]};
+        double e[3] = { v1[0] - v0[0], v1[1] - v0[1], v1[2] - v0[2] };
         double len = sqrt(tex__dot(e, e));
         for (int k = 0; k < 3; k++) {
             o[k] = v0[k];
@@ -238,11 +240,15 @@ static void tex__bilinear(const fs_texture *t, int l, double u, double v, double
     double x0 = floor(x), y0 = floor(y), fx = x - x0, fy = y - y0;
     int i0 = (int)x0, j0 = (int)y0, i1 = i0 + 1, j1 = j0 + 1;
     if (t->wrap == FS_TEX_REPEAT) {
-        i0 = (i0 % W + W) % W; i1 = (i1 % W + W) % W;
-        j0 = (j0 % H + H) % H; j1 = (j1 % H + H) % H;
+        i0 = (i0 % W + W) % W;
+        i1 = (i1 % W + W) % W;
+        j0 = (j0 % H + H) % H;
+        j1 = (j1 % H + H) % H;
     } else {
-        i0 = i0 < 0 ? 0 : (i0 >= W ? W - 1 : i0); i1 = i1 < 0 ? 0 : (i1 >= W ? W - 1 : i1);
-        j0 = j0 < 0 ? 0 : (j0 >= H ? H - 1 : j0); j1 = j1 < 0 ? 0 : (j1 >= H ? H - 1 : j1);
+        i0 = i0 < 0 ? 0 : (i0 >= W ? W - 1 : i0);
+        i1 = i1 < 0 ? 0 : (i1 >= W ? W - 1 : i1);
+        j0 = j0 < 0 ? 0 : (j0 >= H ? H - 1 : j0);
+        j1 = j1 < 0 ? 0 : (j1 >= H ? H - 1 : j1);
     }
     const float *b = t->texels + 4 * t->level_off[l];
     const float *a00 = b + 4 * ((size_t)j0 * W + i0), *a10 = b + 4 * ((size_t)j0 * W + i1);

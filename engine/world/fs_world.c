@@ -22,7 +22,9 @@ fs_world *fs_world_create(int m)
     w->m = m;
     w->render.max_crossings = 32;
     w->render.max_distance = 200.0;
-    w->render.background[0] = 0.02f; w->render.background[1] = 0.02f; w->render.background[2] = 0.05f;
+    w->render.background[0] = 0.02f;
+    w->render.background[1] = 0.02f;
+    w->render.background[2] = 0.05f;
     w->render.ambient[0] = w->render.ambient[1] = w->render.ambient[2] = 0.08f;
     w->camera.polytope = -1;
     w->camera.view[0] = 1.0;
@@ -78,10 +80,10 @@ fs_status fs_world_add_source(fs_world *w, const char *path, fs_error *err)
     w->sources[w->nsources++] = copy;
     return FS_OK;
 }
-#define WORLD_PUSH(w, arr, count, cap, err)                                                  \
-    do {                                                                                     \
+#define WORLD_PUSH(w, arr, count, cap, err)                                                   \
+    do {                                                                                      \
         if (!world__reserve((void **)&(w)->arr, &(w)->cap, (w)->count + 1, sizeof *(w)->arr)) \
-            return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing " #arr);           \
+            return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing " #arr);            \
     } while (0)
 
 static void world__copy_name(char *dst, size_t size, const char *src)
@@ -168,8 +170,7 @@ fs_status fs_world_add_box(fs_world *w, const char *name, const double size[3], 
         for (int k = 0; k < 3; k++) p->verts[i][k] = (i >> k & 1) ? p->box_size[k] : 0.0;
     /* Canonical facet vertex orders: opposite facets list the same tangential pattern, so the
      * identity correspondence between +x of one box and -x of another is a translation. */
-    static const int f3[6][4] = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 3, 7, 6 },
-                                  { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
+    static const int f3[6][4] = { { 0, 2, 6, 4 }, { 1, 3, 7, 5 }, { 0, 1, 5, 4 }, { 2, 3, 7, 6 }, { 0, 1, 3, 2 }, { 4, 5, 7, 6 } };
     static const int f2[4][2] = { { 0, 2 }, { 1, 3 }, { 0, 1 }, { 2, 3 } };
     p->nfacets = 2 * m;
     for (int f = 0; f < p->nfacets; f++) {
@@ -335,7 +336,10 @@ fs_status fs_world_set_pose(fs_world *w, int poly, int n, const double *origin, 
             for (int j = 0; j < k; j++) cand[j] = cols[j];
             cand[k] = fs_vbasis(n, e);
             int r = fs_gram_schmidt(n, k + 1, cand, 1e-6);
-            if (r == k + 1) { cols[k] = cand[k]; k++; }
+            if (r == k + 1) {
+                cols[k] = cand[k];
+                k++;
+            }
         }
     }
     for (int j = 0; j < n; j++) fs_mset_col(n, &pose.frame, j, cols[j]);
@@ -417,7 +421,7 @@ static fs_status world__patch(const fs_world *w, const fs_polytope *p, int f, in
         if (m == 3) {
             double fpts[FS_MAX_FACET_VERTS][3];
             for (int q = 0; q < fa->nverts; q++) fs_v3_copy(fpts[q], p->verts[fa->verts[q]]);
-            inside = world__in_polygon(fa->nverts, (const double (*)[3])fpts, fa->normal, pts[j], tol);
+            inside = world__in_polygon(fa->nverts, (const double(*)[3])fpts, fa->normal, pts[j], tol);
         } else {
             inside = world__on_segment(p->verts[fa->verts[0]], p->verts[fa->verts[1]], pts[j], tol);
         }
@@ -499,10 +503,16 @@ fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*
     for (int i = 0; i < na; i++) {
         src[i] = fs_vmake(m, PA[i]);
         dst[i] = fs_vmake(m, PB[mp[i]]);
-        for (int k = 0; k < 3; k++) { ca[k] += PA[i][k] / na; cb[k] += PB[i][k] / nb; }
+        for (int k = 0; k < 3; k++) {
+            ca[k] += PA[i][k] / na;
+            cb[k] += PB[i][k] / nb;
+        }
     }
     double outa[3], inb[3];
-    for (int k = 0; k < 3; k++) { outa[k] = ca[k] + A->facets[fa].normal[k]; inb[k] = cb[k] - B->facets[fb].normal[k]; }
+    for (int k = 0; k < 3; k++) {
+        outa[k] = ca[k] + A->facets[fa].normal[k];
+        inb[k] = cb[k] - B->facets[fb].normal[k];
+    }
     src[na] = fs_vmake(m, outa);
     dst[na] = fs_vmake(m, inb);
     fs_mat q;
@@ -520,10 +530,21 @@ fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*
     fs_door *d0 = &w->doors[w->ndoors], *d1 = &w->doors[w->ndoors + 1];
     memset(d0, 0, sizeof *d0);
     memset(d1, 0, sizeof *d1);
-    d0->from = a; d0->facet = fa; d0->to = b; d0->to_facet = fb; d0->twin = w->ndoors + 1;
-    d1->from = b; d1->facet = fb; d1->to = a; d1->to_facet = fa; d1->twin = w->ndoors;
+    d0->from = a;
+    d0->facet = fa;
+    d0->to = b;
+    d0->to_facet = fb;
+    d0->twin = w->ndoors + 1;
+    d1->from = b;
+    d1->facet = fb;
+    d1->to = a;
+    d1->to_facet = fa;
+    d1->twin = w->ndoors;
     d0->npatch = d1->npatch = na;
-    for (int i = 0; i < na; i++) { fs_v3_copy(d0->patch[i], PA[i]); fs_v3_copy(d1->patch[i], PB[i]); }
+    for (int i = 0; i < na; i++) {
+        fs_v3_copy(d0->patch[i], PA[i]);
+        fs_v3_copy(d1->patch[i], PB[i]);
+    }
     d0->residual = d1->residual = resid;
     door__set_xform(d0, m, &q, t);
     fs_mat qt = fs_mtranspose(m, m, &q);
@@ -563,7 +584,8 @@ fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], c
     if (s) return s;
     if (w->materials[material].texture > 0)
         return fs_error_set(err, FS_ERR_VALUE, "box object \"%s\": the textured material \"%s\" is only for mesh objects "
-                            "with texture coordinates and for walls", name ? name : "", w->materials[material].name);
+                                               "with texture coordinates and for walls",
+                            name ? name : "", w->materials[material].name);
     for (int k = 0; k < w->m; k++) {
         if (!isfinite(bmin[k]) || !isfinite(bmax[k])) return fs_error_set(err, FS_ERR_VALUE, "box object bounds are not finite");
         if (!(bmax[k] > bmin[k]))
@@ -573,7 +595,10 @@ fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], c
     if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
     fs_v3_copy(o->bmin, bmin);
     fs_v3_copy(o->bmax, bmax);
-    if (w->m == 2) { o->bmin[2] = -0.5; o->bmax[2] = 0.5; } /* 2-manifold rays stay at z = 0 */
+    if (w->m == 2) {
+        o->bmin[2] = -0.5;
+        o->bmax[2] = 0.5;
+    } /* 2-manifold rays stay at z = 0 */
     for (int k = 0; k < 3; k++) o->center[k] = 0.5 * (o->bmin[k] + o->bmax[k]);
     return FS_OK;
 }
@@ -585,7 +610,8 @@ fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], dou
     if (s) return s;
     if (w->materials[material].texture > 0)
         return fs_error_set(err, FS_ERR_VALUE, "sphere \"%s\": the textured material \"%s\" is only for mesh objects "
-                            "with texture coordinates and for walls", name ? name : "", w->materials[material].name);
+                                               "with texture coordinates and for walls",
+                            name ? name : "", w->materials[material].name);
     if (!fs_v3_finite(center)) return fs_error_set(err, FS_ERR_VALUE, "sphere centre is not finite");
     if (!isfinite(radius) || radius <= 0) return fs_error_set(err, FS_ERR_VALUE, "sphere radius must be positive, found %g", radius);
     fs_object *o = world__push_obj(w, FS_OBJ_SPHERE, poly, material, name);
@@ -593,7 +619,10 @@ fs_status fs_world_add_sphere(fs_world *w, int poly, const double center[3], dou
     fs_v3_copy(o->center, center);
     if (w->m == 2) o->center[2] = 0;
     o->radius = radius;
-    for (int k = 0; k < 3; k++) { o->bmin[k] = o->center[k] - radius; o->bmax[k] = o->center[k] + radius; }
+    for (int k = 0; k < 3; k++) {
+        o->bmin[k] = o->center[k] - radius;
+        o->bmax[k] = o->center[k] + radius;
+    }
     return FS_OK;
 }
 
@@ -632,7 +661,10 @@ fs_status fs_world_add_mesh_uv(fs_world *w, int poly, int nverts, const double (
             fs_v3_copy(w->tris[w->ntris + t].v[j], verts[vi]);
             w->tris[w->ntris + t].uv[j][0] = uvs ? uvs[vi][0] : 0.0;
             w->tris[w->ntris + t].uv[j][1] = uvs ? uvs[vi][1] : 0.0;
-            for (int k = 0; k < 3; k++) { bmin[k] = fmin(bmin[k], verts[vi][k]); bmax[k] = fmax(bmax[k], verts[vi][k]); }
+            for (int k = 0; k < 3; k++) {
+                bmin[k] = fmin(bmin[k], verts[vi][k]);
+                bmax[k] = fmax(bmax[k], verts[vi][k]);
+            }
         }
         double e1[3], e2[3], c[3];
         fs_v3_sub(verts[tris[t][1]], verts[tris[t][0]], e1);
@@ -721,14 +753,21 @@ fs_status fs_world_finalize(fs_world *w, fs_error *err)
     if (w->ndoors) {
         fs_door *tmp = malloc(sizeof *tmp * (size_t)w->ndoors);
         int *newidx = malloc(sizeof *newidx * (size_t)w->ndoors);
-        if (!tmp || !newidx) { free(tmp); free(newidx); return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting doors"); }
+        if (!tmp || !newidx) {
+            free(tmp);
+            free(newidx);
+            return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting doors");
+        }
         int k = 0;
         for (int p = 0; p < w->npolytopes; p++)
             for (int f = 0; f < w->polytopes[p].nfacets; f++) {
                 fs_facet *fa = &w->polytopes[p].facets[f];
                 fa->first_door = k;
                 for (int i = 0; i < w->ndoors; i++)
-                    if (w->doors[i].from == p && w->doors[i].facet == f) { newidx[i] = k; tmp[k++] = w->doors[i]; }
+                    if (w->doors[i].from == p && w->doors[i].facet == f) {
+                        newidx[i] = k;
+                        tmp[k++] = w->doors[i];
+                    }
                 fa->door_count = k - fa->first_door;
             }
         for (int i = 0; i < w->ndoors; i++) tmp[i].twin = newidx[tmp[i].twin];
@@ -822,7 +861,10 @@ double fs_polytope_sdist_facet(const fs_polytope *p, const double x[3], int *fac
     int worst = -1;
     for (int f = 0; f < p->nfacets; f++) {
         double s = fs_v3_dot(p->facets[f].normal, x) - p->facets[f].offset;
-        if (s > d) { d = s; worst = f; }
+        if (s > d) {
+            d = s;
+            worst = f;
+        }
     }
     if (facet) *facet = worst;
     return d;
@@ -839,7 +881,10 @@ int fs_polytope_exit(const fs_polytope *p, const double x[3], const double d[3],
         double dn = fs_v3_dot(p->facets[f].normal, d);
         if (dn <= 0) continue; /* moving away from (or along) this plane: cannot leave through it */
         double tt = (p->facets[f].offset - fs_v3_dot(p->facets[f].normal, x)) / dn;
-        if (tt < bt) { bt = tt; best = f; }
+        if (tt < bt) {
+            bt = tt;
+            best = f;
+        }
     }
     if (best >= 0 && bt < 0) bt = 0; /* starting slightly outside: leave at once */
     *t = bt;
@@ -851,7 +896,7 @@ int fs_world_door_at(const fs_world *w, int poly, int facet, const double x[3], 
     const fs_facet *fa = &w->polytopes[poly].facets[facet];
     for (int i = 0; i < fa->door_count; i++) {
         const fs_door *d = &w->doors[fa->first_door + i];
-        bool in = w->m == 3 ? world__in_polygon(d->npatch, (const double (*)[3])d->patch, fa->normal, x, tol)
+        bool in = w->m == 3 ? world__in_polygon(d->npatch, (const double(*)[3])d->patch, fa->normal, x, tol)
                             : world__on_segment(d->patch[0], d->patch[1], x, tol);
         if (in) return fa->first_door + i;
     }

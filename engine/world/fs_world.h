@@ -28,36 +28,36 @@ typedef struct fs_material {
     float diffuse[3];
     float specular[3];
     float shininess;
-    float checker_color[3];     /* second diffuse colour of a checker texture */
-    float checker_scale;        /* cell size in local units; 0 = no checker */
-    float emission[3];          /* for the path tracer; Phong ignores it */
-    float reflectivity, transparency, ior;   /* used by Whitted and path tracing */
-    int texture;                /* 1 + index into world->textures (its texel colour multiplies diffuse);
+    float checker_color[3];                /* second diffuse colour of a checker texture */
+    float checker_scale;                   /* cell size in local units; 0 = no checker */
+    float emission[3];                     /* for the path tracer; Phong ignores it */
+    float reflectivity, transparency, ior; /* used by Whitted and path tracing */
+    int texture;                           /* 1 + index into world->textures (its texel colour multiplies diffuse);
                                    0: none, so a zeroed material is untextured */
 } fs_material;
 
 typedef struct fs_facet {
     int nverts;
-    int verts[FS_MAX_FACET_VERTS];  /* indices into the polytope's vertices, in order around the facet
+    int verts[FS_MAX_FACET_VERTS]; /* indices into the polytope's vertices, in order around the facet
                                        (m = 2: the two endpoints) */
-    double normal[3];               /* outward unit normal, local coordinates */
-    double offset;                  /* plane: dot(normal, x) = offset */
-    int material;                   /* index into world->materials */
-    int first_door, door_count;     /* this facet's door patches: world->doors[first_door ...] */
-    int uv_frame;                   /* 1 + index into world->facet_uvs (a texture frame the level gave);
+    double normal[3];              /* outward unit normal, local coordinates */
+    double offset;                 /* plane: dot(normal, x) = offset */
+    int material;                  /* index into world->materials */
+    int first_door, door_count;    /* this facet's door patches: world->doors[first_door ...] */
+    int uv_frame;                  /* 1 + index into world->facet_uvs (a texture frame the level gave);
                                        0: the default frame (fs_facet_uv_frame) */
 } fs_facet;
 
 typedef struct fs_pose {
     bool valid;
-    fs_vec origin;  /* R^n */
-    fs_mat frame;   /* n x n orthonormal; columns 0..m-1 tangents (local axes), m..n-1 normals */
+    fs_vec origin; /* R^n */
+    fs_mat frame;  /* n x n orthonormal; columns 0..m-1 tangents (local axes), m..n-1 normals */
 } fs_pose;
 
 typedef struct fs_polytope {
     char name[64];
     bool is_box;
-    double box_size[3];             /* for boxes: the box is [0,size] in local coordinates */
+    double box_size[3]; /* for boxes: the box is [0,size] in local coordinates */
     int nverts;
     double verts[FS_MAX_POLY_VERTS][3];
     int nfacets;
@@ -68,24 +68,29 @@ typedef struct fs_polytope {
     int first_light, light_count;   /* world->lights[first_light ...] */
     /* Sky (outdoor spaces, fs_world_set_sky): a ray leaving through an open facet (bit f of
      * sky_open, outside every door patch) sees world->skies[sky] in this polytope's frame. */
-    int sky;                        /* -1: none */
-    uint32_t sky_open;              /* bit f: facet f opens onto the sky */
-    double sky_rotation_deg;        /* the map turned about local +z */
-    float sky_intensity;            /* radiance scale */
+    int sky;                 /* -1: none */
+    uint32_t sky_open;       /* bit f: facet f opens onto the sky */
+    double sky_rotation_deg; /* the map turned about local +z */
+    float sky_intensity;     /* radiance scale */
 } fs_polytope;
 
 /* An HDR sky map: equirectangular (latitude-longitude), linear RGB, row 0 the zenith; see
  * fs_sky_radiance for how a direction reads it. Shared by the polytopes that name the same file. */
 typedef struct fs_sky {
-    char path[1024];                /* the file it was read from: canonical, inside the content root (fs_io_resolve) */
+    char path[1024]; /* the file it was read from: canonical, inside the content root (fs_io_resolve) */
     int width, height;
-    float *rgb;                     /* width * height * 3, owned by the world */
+    float *rgb; /* width * height * 3, owned by the world */
 } fs_sky;
 
 /* Canonical box facets: 0 -x, 1 +x, 2 -y, 3 +y, 4 -z (floor), 5 +z (ceiling); m = 2 boxes have
  * facets 0..3. The vertex order of opposite facets agrees under translation, so gluing +x of one box
  * to -x of another with the identity correspondence is the translation along x. */
-enum { FS_BOX_NX = 0, FS_BOX_PX, FS_BOX_NY, FS_BOX_PY, FS_BOX_NZ, FS_BOX_PZ };
+enum { FS_BOX_NX = 0,
+       FS_BOX_PX,
+       FS_BOX_NY,
+       FS_BOX_PY,
+       FS_BOX_NZ,
+       FS_BOX_PZ };
 
 /* One directed door patch: leaving polytope `from` through facet `facet` inside the convex polygon
  * `patch` enters polytope `to` through `to_facet`. Every level door makes two of these (twins). */
@@ -94,29 +99,31 @@ typedef struct fs_door {
     int npatch;                          /* m = 3: >= 3 vertices; m = 2: 2 endpoints */
     double patch[FS_MAX_PATCH_VERTS][3]; /* in `from` local coordinates, on the facet plane */
     int to, to_facet;
-    int twin;                            /* the door going back */
-    double xform[4][4];                  /* affine isometry from-local -> to-local, homogeneous, row-major:
+    int twin;           /* the door going back */
+    double xform[4][4]; /* affine isometry from-local -> to-local, homogeneous, row-major:
                                             x' = xform[0..2][0..2] x + xform[0..2][3]; row 3 = 0 0 0 1 */
-    double residual;                     /* congruence residual of the vertex correspondence */
+    double residual;    /* congruence residual of the vertex correspondence */
 } fs_door;
 
-typedef enum fs_object_kind { FS_OBJ_BOX = 0, FS_OBJ_SPHERE = 1, FS_OBJ_MESH = 2 } fs_object_kind;
+typedef enum fs_object_kind { FS_OBJ_BOX = 0,
+                              FS_OBJ_SPHERE = 1,
+                              FS_OBJ_MESH = 2 } fs_object_kind;
 
 typedef struct fs_object {
     char name[64];
     fs_object_kind kind;
     int polytope;
     int material;
-    double bmin[3], bmax[3];   /* box: axis-aligned in local coordinates; mesh: its bounds */
-    double center[3];          /* sphere */
+    double bmin[3], bmax[3]; /* box: axis-aligned in local coordinates; mesh: its bounds */
+    double center[3];        /* sphere */
     double radius;
-    int first_tri, tri_count;  /* mesh: world->tris[first_tri ...] */
-    bool has_uv;               /* mesh: its triangles carry texture coordinates (fs_tri.uv) */
+    int first_tri, tri_count; /* mesh: world->tris[first_tri ...] */
+    bool has_uv;              /* mesh: its triangles carry texture coordinates (fs_tri.uv) */
 } fs_object;
 
 typedef struct fs_tri {
     double v[3][3];
-    double uv[3][2];           /* texture coordinates of the corners (meshes with has_uv; else 0) */
+    double uv[3][2]; /* texture coordinates of the corners (meshes with has_uv; else 0) */
 } fs_tri;
 
 typedef struct fs_light {
@@ -124,20 +131,20 @@ typedef struct fs_light {
     double pos[3];
     float color[3];
     float intensity;
-    float falloff;     /* attenuation 1 / (1 + falloff * d^2) */
+    float falloff; /* attenuation 1 / (1 + falloff * d^2) */
 } fs_light;
 
 typedef struct fs_camera {
     int polytope;
     double pos[3];
-    double view[3], up[3];   /* local, orthonormal after fs_camera_orthonormalize */
-    double fov_deg;          /* vertical field of view for m = 3, horizontal for m = 2 */
+    double view[3], up[3]; /* local, orthonormal after fs_camera_orthonormalize */
+    double fov_deg;        /* vertical field of view for m = 3, horizontal for m = 2 */
 } fs_camera;
 
 typedef struct fs_render_settings {
-    int max_crossings;       /* door crossings before the ray gives up */
-    double max_distance;     /* total path length before the ray gives up */
-    float background[3];     /* colour of a ray that ran out of budget or left into nothing */
+    int max_crossings;   /* door crossings before the ray gives up */
+    double max_distance; /* total path length before the ray gives up */
+    float background[3]; /* colour of a ray that ran out of budget or left into nothing */
     float ambient[3];
 } fs_render_settings;
 
@@ -148,18 +155,19 @@ typedef struct fs_render_settings {
  * the box is clamped to the level), down to 1 x 1. Texels are 4 floats (rgb, a = 1) in one array,
  * level l at texels[4 * level_off[l] ...], the layout the GPU buffer copies. */
 #define FS_TEX_MAX_LEVELS 16
-#define FS_TEX_MAX_SIDE   8192          /* texels per side of level 0 */
-#define FS_TEX_MAX_PIXELS (1 << 22)     /* texels of level 0 (4 Mpixel: 85 MiB of floats with its mips) */
-typedef enum fs_tex_wrap { FS_TEX_REPEAT = 0, FS_TEX_CLAMP = 1 } fs_tex_wrap;
+#define FS_TEX_MAX_SIDE 8192        /* texels per side of level 0 */
+#define FS_TEX_MAX_PIXELS (1 << 22) /* texels of level 0 (4 Mpixel: 85 MiB of floats with its mips) */
+typedef enum fs_tex_wrap { FS_TEX_REPEAT = 0,
+                           FS_TEX_CLAMP = 1 } fs_tex_wrap;
 typedef struct fs_texture {
-    char path[1024];                /* the file it was read from (resolved) */
+    char path[1024]; /* the file it was read from (resolved) */
     fs_tex_wrap wrap;
     int width, height, levels;
     int level_w[FS_TEX_MAX_LEVELS], level_h[FS_TEX_MAX_LEVELS];
-    size_t level_off[FS_TEX_MAX_LEVELS];   /* first texel of each level */
-    size_t ntexels;                 /* all levels */
-    float *texels;                  /* 4 * ntexels floats, owned by the world */
-    float mean[3];                  /* the 1 x 1 level: the mean of the image in linear space */
+    size_t level_off[FS_TEX_MAX_LEVELS]; /* first texel of each level */
+    size_t ntexels;                      /* all levels */
+    float *texels;                       /* 4 * ntexels floats, owned by the world */
+    float mean[3];                       /* the 1 x 1 level: the mean of the image in linear space */
 } fs_texture;
 
 /* A texture frame of one facet, as the level gave it ("facet_uv"): the texture coordinate of a point
@@ -171,22 +179,32 @@ typedef struct fs_facet_uv {
 
 typedef struct fs_world {
     char name[128];
-    int m;                   /* manifold dimension, 2 or 3 */
-    int n;                   /* embedding dimension when poses are known (m < n <= FS_NMAX), else 0 */
-    bool has_poses;          /* every polytope has a valid pose */
+    int m;          /* manifold dimension, 2 or 3 */
+    int n;          /* embedding dimension when poses are known (m < n <= FS_NMAX), else 0 */
+    bool has_poses; /* every polytope has a valid pose */
 
-    fs_material *materials; int nmaterials, cap_materials;
-    fs_polytope *polytopes; int npolytopes, cap_polytopes;
-    fs_door *doors;         int ndoors, cap_doors;
-    fs_object *objects;     int nobjects, cap_objects;
-    fs_tri *tris;           int ntris, cap_tris;
-    fs_light *lights;       int nlights, cap_lights;
-    fs_sky *skies;          int nskies, cap_skies;
-    fs_texture *textures;   int ntextures, cap_textures;
-    fs_facet_uv *facet_uvs; int nfacet_uvs, cap_facet_uvs;
+    fs_material *materials;
+    int nmaterials, cap_materials;
+    fs_polytope *polytopes;
+    int npolytopes, cap_polytopes;
+    fs_door *doors;
+    int ndoors, cap_doors;
+    fs_object *objects;
+    int nobjects, cap_objects;
+    fs_tri *tris;
+    int ntris, cap_tris;
+    fs_light *lights;
+    int nlights, cap_lights;
+    fs_sky *skies;
+    int nskies, cap_skies;
+    fs_texture *textures;
+    int ntextures, cap_textures;
+    fs_facet_uv *facet_uvs;
+    int nfacet_uvs, cap_facet_uvs;
     /* The files the world was read from (the level, its mesh files, skies, textures), as the loader
      * resolved them; `play --watch` reloads when one changes. Empty for worlds built in code. */
-    char **sources;         int nsources, cap_sources;
+    char **sources;
+    int nsources, cap_sources;
 
     fs_camera camera;
     fs_render_settings render;
@@ -198,8 +216,8 @@ void fs_world_destroy(fs_world *w);
 
 /* Builders. Each returns FS_OK and writes the new index to *out_index (may be NULL), or an error. */
 fs_status fs_world_add_material(fs_world *w, const fs_material *mat, int *out_index, fs_error *err);
-int fs_world_find_material(const fs_world *w, const char *name);   /* -1 if absent */
-int fs_world_find_polytope(const fs_world *w, const char *name);   /* -1 if absent */
+int fs_world_find_material(const fs_world *w, const char *name); /* -1 if absent */
+int fs_world_find_polytope(const fs_world *w, const char *name); /* -1 if absent */
 
 /* A box [0,size]^m; all facets get `material`. */
 fs_status fs_world_add_box(fs_world *w, const char *name, const double size[3], int material,

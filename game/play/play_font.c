@@ -29,5 +29,5 @@ const unsigned char (*play_font_table(void))[7]
         }
         made = true;
     }
-    return (const unsigned char (*)[7])table;
+    return (const unsigned char(*)[7])table;
 }

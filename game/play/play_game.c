@@ -8,8 +8,8 @@
 #include "play_local.h"
 
 static const float k_agent_colors[PLAY_MAX_AGENTS][3] = {
-    { 1.0f, 0.55f, 0.1f }, { 0.2f, 0.9f, 0.9f }, { 0.9f, 0.2f, 0.9f }, { 0.95f, 0.95f, 0.2f },
-    { 0.3f, 1.0f, 0.3f }, { 1.0f, 0.3f, 0.3f }, { 0.5f, 0.5f, 1.0f }, { 1.0f, 1.0f, 1.0f } };
+    { 1.0f, 0.55f, 0.1f }, { 0.2f, 0.9f, 0.9f }, { 0.9f, 0.2f, 0.9f }, { 0.95f, 0.95f, 0.2f }, { 0.3f, 1.0f, 0.3f }, { 1.0f, 0.3f, 0.3f }, { 0.5f, 0.5f, 1.0f }, { 1.0f, 1.0f, 1.0f }
+};
 
 static double game__floor_z(const fs_world *w, int room)
 {
@@ -30,8 +30,10 @@ static void game__start_agent(play_game *g, play_agent *a, bool back)
     a->leg = back ? a->leg - 1 : a->leg + 1;
     if (a->leg < 0) a->leg = 0;
     if (a->leg > d->nvia + 1) a->leg = d->nvia + 1;
-    int room = a->leg == 0 ? d->start_room : a->leg > d->nvia ? d->goal_room : d->via_room[a->leg - 1];
-    const double *goal = a->leg == 0 ? d->start : a->leg > d->nvia ? d->goal : d->via[a->leg - 1];
+    int room = a->leg == 0 ? d->start_room : a->leg > d->nvia ? d->goal_room
+                                                              : d->via_room[a->leg - 1];
+    const double *goal = a->leg == 0 ? d->start : a->leg > d->nvia ? d->goal
+                                                                   : d->via[a->leg - 1];
     if (fs_nav_agent_plan(&a->a, g->graph, room, goal, &err) != FS_OK) a->a.done = true;
     a->going_back = back;
 }
@@ -143,7 +145,10 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     play_level l;
     fs_status st = play_level_load(o, g->bp.radius, &l, err);
     if (st == FS_OK) st = game__take_level(g, &l, err);
-    if (st) { play_level_free(&l); return st; }
+    if (st) {
+        play_level_free(&l);
+        return st;
+    }
     fs_nav_clock_init(&g->clock, o->tick_rate > 0 ? o->tick_rate : 60);
     fs_nav_script_init(&g->record, g->clock.dt > 0 ? 1.0 / g->clock.dt : 60);
     g->recording = o->record != NULL;
@@ -205,10 +210,16 @@ fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *fl
         fs_status st = fs_gpu_scene_create(g->gpu, l->w, &scene, err);
         /* frames in flight still read the old scene */
         if (st == FS_OK) st = fs_gpu_present_flush(g->present, flushed, cap, nflushed, err);
-        if (st != FS_OK) { fs_gpu_scene_destroy(scene); return st; }
+        if (st != FS_OK) {
+            fs_gpu_scene_destroy(scene);
+            return st;
+        }
     }
     fs_status st = game__take_level(g, l, err);
-    if (st != FS_OK) { fs_gpu_scene_destroy(scene); return st; }
+    if (st != FS_OK) {
+        fs_gpu_scene_destroy(scene);
+        return st;
+    }
     if (g->gpu) {
         fs_gpu_scene_destroy(g->scene);
         g->scene = scene;
@@ -285,7 +296,7 @@ void play_game_hud(const play_game *g, double fps, int rw, int rh, char *out, si
     play_game_camera(g, &cam);
     char f[32];
     if (fps > 0) snprintf(f, sizeof f, "%.1f", fps);
-    else snprintf(f, sizeof f, "--");   /* nothing measured yet (the first frame) */
+    else snprintf(f, sizeof f, "--"); /* nothing measured yet (the first frame) */
     snprintf(out, n, "FPS %s | ROOM %s | RESIDENT %d/%d | %dx%d | TICK %llu%s", f, g->w->polytopes[cam.polytope].name,
              g->nresident, g->w->npolytopes, rw, rh, (unsigned long long)g->player.ticks, g->replaying ? " | REPLAY" : "");
 }
@@ -296,7 +307,10 @@ static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs
                                double through[3])
 {
     *via = -1;
-    if (b->room == cam->polytope) { memcpy(out, b->pos, sizeof(double) * 3); return true; }
+    if (b->room == cam->polytope) {
+        memcpy(out, b->pos, sizeof(double) * 3);
+        return true;
+    }
     double best = INFINITY;
     for (int d = 0; d < w->ndoors; d++) {
         const fs_door *D = &w->doors[d];
@@ -315,7 +329,12 @@ static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs
         if (fs_world_door_at(w, T->from, T->facet, x, 1e-6) != D->twin) continue;
         double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
                     (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
-        if (dd < best) { best = dd; memcpy(out, p, sizeof p); *via = D->twin; memcpy(through, x, sizeof x); }
+        if (dd < best) {
+            best = dd;
+            memcpy(out, p, sizeof p);
+            *via = D->twin;
+            memcpy(through, x, sizeof x);
+        }
     }
     return best < INFINITY;
 }
@@ -360,8 +379,7 @@ static int game__agent_spheres(const play_game *g, fs_gpu_sphere *out, int cap)
         if (g->agent_material[i] < 0) continue;
         const fs_nav_player *b = &g->agents[i].a.body;
         double r = g->bp.radius;
-        out[n++] = (fs_gpu_sphere){ .polytope = b->room, .center = { b->pos[0], b->pos[1], b->pos[2] }, .radius = r,
-                                    .material = g->agent_material[i] };
+        out[n++] = (fs_gpu_sphere){ .polytope = b->room, .center = { b->pos[0], b->pos[1], b->pos[2] }, .radius = r, .material = g->agent_material[i] };
         const fs_polytope *P = &w->polytopes[b->room];
         for (int f = 0; f < P->nfacets; f++) {
             const fs_facet *fa = &P->facets[f];
@@ -371,8 +389,7 @@ static int game__agent_spheres(const play_game *g, fs_gpu_sphere *out, int cap)
                 const fs_door *d = &w->doors[fa->first_door + k];
                 double c[3];
                 fs_door_map_point(d, b->pos, c);
-                out[n++] = (fs_gpu_sphere){ .polytope = d->to, .center = { c[0], c[1], c[2] }, .radius = r,
-                                            .material = g->agent_material[i] };
+                out[n++] = (fs_gpu_sphere){ .polytope = d->to, .center = { c[0], c[1], c[2] }, .radius = r, .material = g->agent_material[i] };
             }
         }
     }
@@ -404,8 +421,7 @@ static int game__markers(play_game *g, int ow, int oh, const fs_camera *cam, fs_
         if (px < -rad || px > ow + rad || py < -rad || py > oh + rad) continue;
         int sc = oh >= 500 ? 2 : 1;
         const float *c = g->agents[i].color;
-        out[n++] = (fs_gpu_overlay_text){ .x = (int)(px - play_text_width(g->agents[i].def.name, sc) / 2), .y = (int)(py - rad - 10 * sc),
-                                          .scale = sc, .shadow = true, .rgb = { c[0], c[1], c[2] }, .text = g->agents[i].def.name };
+        out[n++] = (fs_gpu_overlay_text){ .x = (int)(px - play_text_width(g->agents[i].def.name, sc) / 2), .y = (int)(py - rad - 10 * sc), .scale = sc, .shadow = true, .rgb = { c[0], c[1], c[2] }, .text = g->agents[i].def.name };
     }
     return n;
 }
@@ -447,7 +463,8 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     char line[256], warn[160];
     if (hud) {
         /* text at output resolution: 2x the 5x7 font from 700 px high, 3x from 1400 */
-        int sc = oh >= 1400 ? 3 : oh >= 700 ? 2 : 1;
+        int sc = oh >= 1400 ? 3 : oh >= 700 ? 2
+                                            : 1;
         play_game_hud(g, fps, rw, rh, line, sizeof line);
         rects[nr++] = (fs_gpu_overlay_rect){ 0, 0, ow, 11 * sc, { 0, 0, 0 }, 0.55f };
         texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 2 * sc, .scale = sc, .rgb = { k_hud_fg[0], k_hud_fg[1], k_hud_fg[2] }, .text = line };
@@ -459,18 +476,16 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
         }
         /* --watch: the reload under way or just done, or the last reload's error (the world kept) */
         int row = nr;
-        const char *rl = g->hud_error[0] ? g->hud_error
-                         : g->hud_reload[0] && (g->hud_reload_until == 0 || g->player.ticks < g->hud_reload_until) ? g->hud_reload : NULL;
+        const char *rl = g->hud_error[0]                                                                           ? g->hud_error
+                         : g->hud_reload[0] && (g->hud_reload_until == 0 || g->player.ticks < g->hud_reload_until) ? g->hud_reload
+                                                                                                                   : NULL;
         if (rl) {
             bool bad = g->hud_error[0] != 0;
             rects[nr++] = (fs_gpu_overlay_rect){ 0, 11 * sc * row, ow, 11 * sc * (row + 1), { bad ? 0.12f : 0.0f, 0, bad ? 0 : 0.1f }, 0.85f };
-            texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 11 * sc * row + 2 * sc, .scale = sc,
-                                                 .rgb = { bad ? k_warn[0] : k_hud_fg[0], bad ? k_warn[1] : k_hud_fg[1], bad ? k_warn[2] : k_hud_fg[2] },
-                                                 .text = rl };
+            texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 11 * sc * row + 2 * sc, .scale = sc, .rgb = { bad ? k_warn[0] : k_hud_fg[0], bad ? k_warn[1] : k_hud_fg[1], bad ? k_warn[2] : k_hud_fg[2] }, .text = rl };
         }
     }
-    fs_gpu_frame_desc fd = { .scene = g->scene, .render = &rd, .render_width = rw, .render_height = rh,
-                             .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
+    fs_gpu_frame_desc fd = { .scene = g->scene, .render = &rd, .render_width = rw, .render_height = rh, .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
     return fs_gpu_present_frame(g->present, &fd, done, err);
 }
 
@@ -478,7 +493,8 @@ fs_status play_game_loading(fs_gpu_present *p, const char *title, const char *st
 {
     int ow, oh;
     fs_gpu_present_size(p, &ow, &oh);
-    int sc = oh >= 1400 ? 6 : oh >= 700 ? 4 : 2;
+    int sc = oh >= 1400 ? 6 : oh >= 700 ? 4
+                                        : 2;
     int bw = ow * 6 / 10, bx = (ow - bw) / 2, by = oh / 2, bh = 4 * sc;
     if (fraction < 0) fraction = 0;
     if (fraction > 1) fraction = 1;

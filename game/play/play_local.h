@@ -22,33 +22,33 @@
 
 typedef struct play_opts {
     const char *level;
-    const char *content;           /* --content DIR: content root of the level's assets (NULL: marker rule) */
-    const char *replay, *record;   /* input scripts */
-    const char *shots;             /* screenshot path prefix: PREFIX_<tick>.png */
-    const char *shot_at;           /* comma-separated ticks to screenshot (headless) */
-    int max_frames;                /* stop after this many frames (0: no limit / end of replay) */
+    const char *content;         /* --content DIR: content root of the level's assets (NULL: marker rule) */
+    const char *replay, *record; /* input scripts */
+    const char *shots;           /* screenshot path prefix: PREFIX_<tick>.png */
+    const char *shot_at;         /* comma-separated ticks to screenshot (headless) */
+    int max_frames;              /* stop after this many frames (0: no limit / end of replay) */
     bool headless;
-    int width, height;             /* window size, or the headless render size */
-    double target_fps;             /* window: the render scale adapts to hold this */
-    double render_scale;           /* > 0: fixed render scale (fraction of the window), no adaptation */
-    int bench;                     /* > 0: a scripted walk of this many frames, timed (play --bench N) */
+    int width, height;   /* window size, or the headless render size */
+    double target_fps;   /* window: the render scale adapts to hold this */
+    double render_scale; /* > 0: fixed render scale (fraction of the window), no adaptation */
+    int bench;           /* > 0: a scripted walk of this many frames, timed (play --bench N) */
     double tick_rate;
     bool no_guides;
-    bool fly;                      /* free flight (fs_nav_fly.h) instead of the walker */
-    bool watch;                    /* reload the level when one of its files changes */
-    const char *wait_at;           /* headless test hook: at these ticks print "wait: ..." and read a line */
+    bool fly;            /* free flight (fs_nav_fly.h) instead of the walker */
+    bool watch;          /* reload the level when one of its files changes */
+    const char *wait_at; /* headless test hook: at these ticks print "wait: ..." and read a line */
     bool quiet;
 } play_opts;
 
 /* Per-frame timings of a run: the exit summary and `play --bench`. */
 typedef struct play_frame_stat {
-    double frame_ms;               /* host wall time from this frame's start to the next's */
-    double sim_ms;                 /* host: the simulation ticks of the frame */
-    double trace_ms, scale_ms;     /* device: trace pass, scaling + HUD pass + copy (timestamps) */
-    double host_present_ms;        /* host: acquire + present + waiting for a frame slot */
-    int rw, rh;                    /* traced size */
-    int ticks;                     /* simulation ticks in the frame */
-    uint64_t pframe;               /* the presenter's number of the frame (fs_gpu_present_count before it) */
+    double frame_ms;           /* host wall time from this frame's start to the next's */
+    double sim_ms;             /* host: the simulation ticks of the frame */
+    double trace_ms, scale_ms; /* device: trace pass, scaling + HUD pass + copy (timestamps) */
+    double host_present_ms;    /* host: acquire + present + waiting for a frame slot */
+    int rw, rh;                /* traced size */
+    int ticks;                 /* simulation ticks in the frame */
+    uint64_t pframe;           /* the presenter's number of the frame (fs_gpu_present_count before it) */
 } play_frame_stat;
 
 typedef struct play_stats {
@@ -67,10 +67,10 @@ void play_stats_print(const play_stats *s, FILE *out, const char *label, int ski
 /* The render scale controller: a per-pixel cost model fitted to the device's trace time of each
  * finished frame, so one measurement sets the next scale (no slow multiplicative crawl). */
 typedef struct play_scaler {
-    double scale;                  /* fraction of the window's width and height */
-    double min_scale;              /* 64 px wide at least, whatever the window */
-    double ns_per_px;              /* fitted trace cost, 0 until the first measurement */
-    double fixed_ms;               /* fitted cost that does not grow with the render size */
+    double scale;     /* fraction of the window's width and height */
+    double min_scale; /* 64 px wide at least, whatever the window */
+    double ns_per_px; /* fitted trace cost, 0 until the first measurement */
+    double fixed_ms;  /* fitted cost that does not grow with the render size */
     bool fixed;
 } play_scaler;
 void play_scaler_init(play_scaler *c, double start, int window_w, bool fixed);
@@ -80,7 +80,7 @@ typedef struct play_agent {
     fs_nav_agent a;
     fs_nav_guide_def def;
     bool going_back;
-    int leg;                       /* stop walked to: 0 start, 1..nvia via, nvia + 1 goal */
+    int leg; /* stop walked to: 0 start, 1..nvia via, nvia + 1 goal */
     float color[3];
 } play_agent;
 
@@ -89,10 +89,10 @@ typedef struct play_agent {
 typedef struct play_level {
     fs_world *w;
     fs_nav_collision *coll;
-    fs_nav_graph *graph;           /* only when there are guides */
+    fs_nav_graph *graph; /* only when there are guides */
     fs_nav_guide_def guides[PLAY_MAX_AGENTS];
     int nguides;
-    char guides_path[1200];        /* LEVEL.game.json (watched whether it exists or not) */
+    char guides_path[1200]; /* LEVEL.game.json (watched whether it exists or not) */
 } play_level;
 /* Reads o->level and its guides (thread-safe: touches nothing shared). On error l holds what was
  * made; play_level_free frees it either way. */
@@ -113,7 +113,7 @@ typedef struct play_game {
     fs_nav_body_params bp;
     fs_nav_player player;
     play_agent agents[PLAY_MAX_AGENTS];
-    int agent_material[PLAY_MAX_AGENTS];  /* world material of each agent's traced sphere, -1 if none */
+    int agent_material[PLAY_MAX_AGENTS]; /* world material of each agent's traced sphere, -1 if none */
     int nagents;
     fs_nav_script replay, record;
     bool replaying, recording;
@@ -126,15 +126,15 @@ typedef struct play_game {
     fs_gpu_scene *scene;
     fs_gpu_present *present;
     bool gpu_tried;
-    double sim_speed;              /* simulated seconds per wall second over the last second (1 when keeping up) */
+    double sim_speed; /* simulated seconds per wall second over the last second (1 when keeping up) */
     double fov;
     int shots_taken;
     bool fly;
-    fs_nav_cam cam;                /* the free body's centre and view (fly mode) */
-    play_watch *watch;             /* --watch */
-    char hud_reload[320];          /* the HUD's reload line: "RELOADING ...", "RELOADED ..." */
-    char hud_error[600];           /* the last reload's error, shown until a reload succeeds */
-    uint64_t hud_reload_until;     /* tick until which hud_reload is shown (0: while set) */
+    fs_nav_cam cam;            /* the free body's centre and view (fly mode) */
+    play_watch *watch;         /* --watch */
+    char hud_reload[320];      /* the HUD's reload line: "RELOADING ...", "RELOADED ..." */
+    char hud_error[600];       /* the last reload's error, shown until a reload succeeds */
+    uint64_t hud_reload_until; /* tick until which hud_reload is shown (0: while set) */
 } play_game;
 
 fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err);

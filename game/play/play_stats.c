@@ -9,7 +9,7 @@ void play_stats_push(play_stats *s, const play_frame_stat *f)
     if (s->n == s->cap) {
         int cap = s->cap ? 2 * s->cap : 1024;
         play_frame_stat *nf = realloc(s->f, (size_t)cap * sizeof *nf);
-        if (!nf) return;   /* the summary then leaves out later frames; the game goes on */
+        if (!nf) return; /* the summary then leaves out later frames; the game goes on */
         s->f = nf;
         s->cap = cap;
     }
@@ -53,7 +53,10 @@ void play_stats_print(const play_stats *s, FILE *out, const char *label, int ski
 {
     if (skip >= s->n) skip = s->n > 1 ? s->n - 1 : 0;
     int n = s->n - skip;
-    if (n <= 0) { fprintf(out, "%s: no frames\n", label); return; }
+    if (n <= 0) {
+        fprintf(out, "%s: no frames\n", label);
+        return;
+    }
     double *ft = malloc((size_t)n * sizeof *ft);
     if (!ft) return;
     double total = 0, sim = 0, trace = 0, scale = 0, host = 0, px = 0;
@@ -79,7 +82,8 @@ void play_stats_print(const play_stats *s, FILE *out, const char *label, int ski
     fprintf(out, "%s: output %dx%d, render %dx%d last (width %d..%d, mean %.0f px), %.1f ticks/frame\n", label, s->out_w, s->out_h,
             last->rw, last->rh, rmin, rmax, px / n, (double)ticks / n);
     fprintf(out, "%s: per frame: trace %.1f ms, present %.1f ms (device scale+HUD+copy %.1f, host acquire+present+wait %.1f), "
-                 "simulation %.2f ms\n", label, trace / n, (scale + host) / n, scale / n, host / n, sim / n);
+                 "simulation %.2f ms\n",
+            label, trace / n, (scale + host) / n, scale / n, host / n, sim / n);
     free(ft);
 }
 

@@ -27,23 +27,23 @@ typedef struct watch__sig {
 struct play_watch {
     int n;
     char **paths;
-    watch__sig *sig;               /* as the running world was read (or last tried) */
-    watch__sig *seen;              /* window: at the last poll, for the debounce */
-    bool pending;                  /* window: seen differs from sig; reload when it holds still */
+    watch__sig *sig;  /* as the running world was read (or last tried) */
+    watch__sig *seen; /* window: at the last poll, for the debounce */
+    bool pending;     /* window: seen differs from sig; reload when it holds still */
     double next_poll;
     /* the worker (window) */
     pthread_t thread;
-    bool running;                  /* a worker was started and not joined */
-    atomic_bool done;              /* it has finished: result, st and err are ready */
-    bool ready;                    /* joined and loaded: adopt at the next poll, after a frame saying so */
+    bool running;     /* a worker was started and not joined */
+    atomic_bool done; /* it has finished: result, st and err are ready */
+    bool ready;       /* joined and loaded: adopt at the next poll, after a frame saying so */
     play_level result;
     fs_status st;
     fs_error err;
     play_opts opts;
     double radius;
-    char changed[1100];            /* the first file seen changed */
-    double load_s;                 /* the worker's time: level, meshes, collision, guides */
-    bool sync;                     /* this load ran in the tick (headless) */
+    char changed[1100]; /* the first file seen changed */
+    double load_s;      /* the worker's time: level, meshes, collision, guides */
+    bool sync;          /* this load ran in the tick (headless) */
 };
 
 static double watch__now(void)
@@ -133,7 +133,10 @@ fs_status play_watch_create(play_game *g, const play_opts *o, fs_error *err)
     char gp[1200];
     play_guides_path(o->level, gp, sizeof gp);
     fs_status st = watch__set(w, g->w, gp, err);
-    if (st != FS_OK) { free(w); return st; }
+    if (st != FS_OK) {
+        free(w);
+        return st;
+    }
     g->watch = w;
     if (!o->quiet) {
         printf("watch: %d file%s (", w->n, w->n == 1 ? "" : "s");
@@ -187,12 +190,13 @@ static void watch__finish(play_game *g, play_watch *w, fs_gpu_present_timing *fl
             if (watch__set(w, g->w, gp, &serr) != FS_OK) fprintf(stderr, "play: --watch: %s\n", serr.msg);
             const fs_world *nw = g->w;
             printf("reload: after tick %llu: %s reloaded (%d polytope%s, %d door%s, %d object%s, %d triangle%s); the new world from tick %llu; "
-                   "%s; took %.3f s to load (%s) + %.3f s for the GPU scene (frame thread)\n", tick, w->opts.level, nw->npolytopes,
+                   "%s; took %.3f s to load (%s) + %.3f s for the GPU scene (frame thread)\n",
+                   tick, w->opts.level, nw->npolytopes,
                    nw->npolytopes == 1 ? "" : "s", nw->ndoors / 2, nw->ndoors / 2 == 1 ? "" : "s", nw->nobjects, nw->nobjects == 1 ? "" : "s",
                    nw->ntris, nw->ntris == 1 ? "" : "s", tick + 1, note, w->load_s, w->sync ? "in the tick" : "worker thread", adopt_s);
             fflush(stdout);
             snprintf(g->hud_reload, sizeof g->hud_reload, "RELOADED %.60s AT TICK %llu: %.200s", watch__base(w->opts.level), tick, note);
-            g->hud_reload_until = g->player.ticks + (uint64_t)(3.0 / g->clock.dt);   /* 3 s of simulation */
+            g->hud_reload_until = g->player.ticks + (uint64_t)(3.0 / g->clock.dt); /* 3 s of simulation */
             g->hud_error[0] = '\0';
             return;
         }
@@ -244,9 +248,15 @@ void play_watch_poll(play_game *g, const play_opts *o, bool sync, double now_s, 
         if (!watch__same(&cur, &w->seen[i])) still = false;
         w->seen[i] = cur;
     }
-    if (first < 0) { w->pending = false; return; }
+    if (first < 0) {
+        w->pending = false;
+        return;
+    }
     /* window: wait until the change holds still for one poll (an editor may be writing it) */
-    if (!sync && (!w->pending || !still)) { w->pending = true; return; }
+    if (!sync && (!w->pending || !still)) {
+        w->pending = true;
+        return;
+    }
     w->pending = false;
     snprintf(w->changed, sizeof w->changed, "%s", w->paths[first]);
     /* the signatures of this load: an edit during the load is seen at the next poll */

@@ -118,7 +118,10 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
         if (win) {
             int nw, nh;
             glfwGetFramebufferSize(win, &nw, &nh);
-            if (nw <= 0 || nh <= 0) { glfwWaitEventsTimeout(0.1); continue; }
+            if (nw <= 0 || nh <= 0) {
+                glfwWaitEventsTimeout(0.1);
+                continue;
+            }
             if (nw != fw || nh != fh) {
                 fs_gpu_present_resize(g->present, nw, nh);
                 fw = nw;
@@ -136,7 +139,7 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
             rc = 2;
             break;
         }
-        st.host_present_ms = (pw__now() - t_frame) * 1000 - done.wait_ms;   /* recording, acquire, submit, present */
+        st.host_present_ms = (pw__now() - t_frame) * 1000 - done.wait_ms; /* recording, acquire, submit, present */
         play_stats_push(&stats, &st);
         play_stats_device(&stats, &done);
         play_scaler_update(&sc, &done, target, fw, fh);
@@ -159,7 +162,10 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
     if (stats.n > 0) stats.f[stats.n - 1].frame_ms = (pw__now() - prev) * 1000;
     fs_gpu_present_timing rest[8];
     int nrest = 0;
-    if (fs_gpu_present_flush(g->present, rest, 8, &nrest, &err) != FS_OK) { pw__error("flush", &err); rc = 2; }
+    if (fs_gpu_present_flush(g->present, rest, 8, &nrest, &err) != FS_OK) {
+        pw__error("flush", &err);
+        rc = 2;
+    }
     for (int i = 0; i < nrest; i++) play_stats_device(&stats, &rest[i]);
     if (stats.n > 0) stats.f[stats.n - 1].frame_ms = (pw__now() - prev) * 1000;
     stats.out_w = fw;
@@ -182,7 +188,10 @@ static const char *pw__basename(const char *path)
 int play_window_run(play_game *g, const play_opts *o)
 {
     memset(g, 0, sizeof *g);
-    if (!glfwInit()) { fprintf(stderr, "play: cannot open a window (no display?); use --headless\n"); return 2; }
+    if (!glfwInit()) {
+        fprintf(stderr, "play: cannot open a window (no display?); use --headless\n");
+        return 2;
+    }
     int rc = 0;
     fs_error err = { 0 };
     fs_gpu *gpu = NULL;
@@ -190,34 +199,66 @@ int play_window_run(play_game *g, const play_opts *o)
     glfwWindowHint(GLFW_CLIENT_API, GLFW_NO_API);
     glfwWindowHint(GLFW_RESIZABLE, GLFW_TRUE);
     GLFWwindow *win = glfwCreateWindow(o->width, o->height, "foldspace", NULL, NULL);
-    if (!win) { fprintf(stderr, "play: glfwCreateWindow failed\n"); glfwTerminate(); return 2; }
-    if (!glfwVulkanSupported()) { fprintf(stderr, "play: GLFW finds no Vulkan loader for windows here\n"); rc = 2; goto out; }
+    if (!win) {
+        fprintf(stderr, "play: glfwCreateWindow failed\n");
+        glfwTerminate();
+        return 2;
+    }
+    if (!glfwVulkanSupported()) {
+        fprintf(stderr, "play: GLFW finds no Vulkan loader for windows here\n");
+        rc = 2;
+        goto out;
+    }
     {
         uint32_t next = 0;
         const char **ext = glfwGetRequiredInstanceExtensions(&next);
-        if (!ext) { fprintf(stderr, "play: GLFW has no Vulkan surface support here\n"); rc = 2; goto out; }
+        if (!ext) {
+            fprintf(stderr, "play: GLFW has no Vulkan surface support here\n");
+            rc = 2;
+            goto out;
+        }
         fs_gpu_desc d = FS_GPU_DESC_DEFAULT;
         d.instance_extensions = ext;
         d.ninstance_extensions = (int)next;
         d.make_surface = pw__make_surface;
         d.surface_user = win;
-        if (fs_gpu_create(&d, &gpu, &err) != FS_OK) { pw__error("no Vulkan device for the window", &err); rc = 2; goto out; }
+        if (fs_gpu_create(&d, &gpu, &err) != FS_OK) {
+            pw__error("no Vulkan device for the window", &err);
+            rc = 2;
+            goto out;
+        }
     }
     int fw, fh;
     glfwGetFramebufferSize(win, &fw, &fh);
     {
         fs_gpu_present_desc pd = { .width = fw > 0 ? fw : o->width, .height = fh > 0 ? fh : o->height, .font = play_font_table() };
-        if (fs_gpu_present_create(gpu, &pd, &present, &err) != FS_OK) { pw__error("presenter", &err); rc = 2; goto out; }
+        if (fs_gpu_present_create(gpu, &pd, &present, &err) != FS_OK) {
+            pw__error("presenter", &err);
+            rc = 2;
+            goto out;
+        }
     }
     /* the loading screen: one frame per stage (the stages run on this thread between them) */
     char title[256];
     snprintf(title, sizeof title, "LOADING %s", pw__basename(o->level));
     glfwPollEvents();
-    if (play_game_loading(present, title, "READING THE LEVEL AND ITS MESHES", 0.05, &err) != FS_OK) { pw__error("loading screen", &err); rc = 2; goto out; }
-    if (play_game_create(g, o, &err) != FS_OK) { pw__error(o->level, &err); rc = 2; goto out; }
+    if (play_game_loading(present, title, "READING THE LEVEL AND ITS MESHES", 0.05, &err) != FS_OK) {
+        pw__error("loading screen", &err);
+        rc = 2;
+        goto out;
+    }
+    if (play_game_create(g, o, &err) != FS_OK) {
+        pw__error(o->level, &err);
+        rc = 2;
+        goto out;
+    }
     glfwPollEvents();
-    if (play_game_loading(present, title, "LIGHT PATHS AND SCENE UPLOAD", 0.4, &err) != FS_OK) { pw__error("loading screen", &err); rc = 2; goto out; }
-    g->present = present;   /* the game owns both from here */
+    if (play_game_loading(present, title, "LIGHT PATHS AND SCENE UPLOAD", 0.4, &err) != FS_OK) {
+        pw__error("loading screen", &err);
+        rc = 2;
+        goto out;
+    }
+    g->present = present; /* the game owns both from here */
     present = NULL;
     if (play_game_gpu(g, gpu, fw, fh, &err) != FS_OK) {
         gpu = NULL;
@@ -227,8 +268,16 @@ int play_window_run(play_game *g, const play_opts *o)
     }
     gpu = NULL;
     glfwPollEvents();
-    if (play_game_loading(g->present, title, "COMPILING THE TRACER FOR THIS LEVEL", 0.7, &err) != FS_OK) { pw__error("loading screen", &err); rc = 2; goto out; }
-    if (o->watch && play_watch_create(g, o, &err) != FS_OK) { pw__error("--watch", &err); rc = 2; goto out; }
+    if (play_game_loading(g->present, title, "COMPILING THE TRACER FOR THIS LEVEL", 0.7, &err) != FS_OK) {
+        pw__error("loading screen", &err);
+        rc = 2;
+        goto out;
+    }
+    if (o->watch && play_watch_create(g, o, &err) != FS_OK) {
+        pw__error("--watch", &err);
+        rc = 2;
+        goto out;
+    }
     rc = pw__loop(g, o, win);
 out:
     fs_gpu_present_destroy(present);
@@ -256,8 +305,14 @@ int play_headless_bench(play_game *g, const play_opts *o)
     fs_error err = { 0 };
     fs_gpu *gpu = NULL;
     fs_gpu_desc d = FS_GPU_DESC_DEFAULT;
-    if (fs_gpu_create(&d, &gpu, &err) != FS_OK) { pw__error("no Vulkan device", &err); return 2; }
-    if (play_game_gpu(g, gpu, o->width, o->height, &err) != FS_OK) { pw__error("GPU scene", &err); return 2; }
+    if (fs_gpu_create(&d, &gpu, &err) != FS_OK) {
+        pw__error("no Vulkan device", &err);
+        return 2;
+    }
+    if (play_game_gpu(g, gpu, o->width, o->height, &err) != FS_OK) {
+        pw__error("GPU scene", &err);
+        return 2;
+    }
     int rc = pw__loop(g, o, NULL);
     if (fs_gpu_validation_message_count()) {
         fprintf(stderr, "play: %u Vulkan validation message(s)\n", fs_gpu_validation_message_count());

@@ -25,7 +25,10 @@ static const char *out_path(const char *name)
 static void write_bytes(const char *path, const void *data, size_t n)
 {
     FILE *f = fopen(path, "wb");
-    if (!f) { fprintf(stderr, "cannot write %s\n", path); exit(2); }
+    if (!f) {
+        fprintf(stderr, "cannot write %s\n", path);
+        exit(2);
+    }
     fwrite(data, 1, n, f);
     fclose(f);
 }
@@ -33,7 +36,10 @@ static void write_bytes(const char *path, const void *data, size_t n)
 static unsigned char *read_bytes(const char *path, size_t *n)
 {
     FILE *f = fopen(path, "rb");
-    if (!f) { fprintf(stderr, "cannot read %s\n", path); exit(2); }
+    if (!f) {
+        fprintf(stderr, "cannot read %s\n", path);
+        exit(2);
+    }
     fseek(f, 0, SEEK_END);
     long len = ftell(f);
     fseek(f, 0, SEEK_SET);
@@ -71,7 +77,7 @@ static void check_content_mesh(const char *rel, int nverts, int ntris, double he
     CHECK_NEAR(lo[0] + hi[0], 0.0, 1e-6);
     CHECK_NEAR(lo[1] + hi[1], 0.0, 1e-6);
     CHECK_NEAR(lo[2], 0.0, 1e-7);
-    CHECK_NEAR(hi[2], height, 1e-6);   /* z is up: the source's y extent over its largest extent */
+    CHECK_NEAR(hi[2], height, 1e-6); /* z is up: the source's y extent over its largest extent */
     fs_mesh_data_free(&m);
     CHECK(is_zeroed(&m));
 }
@@ -111,7 +117,7 @@ static void test_trs(void)
     check_vert(&m, 6, 0, 0, 0);
     check_vert(&m, 9, 1, 1, 0);
     if (m.ntris == 4) {
-        static const int want[4][3] = {{0, 1, 2}, {3, 4, 5}, {6, 7, 8}, {8, 7, 9}};
+        static const int want[4][3] = { { 0, 1, 2 }, { 3, 4, 5 }, { 6, 7, 8 }, { 8, 7, 9 } };
         for (int t = 0; t < 4; t++)
             for (int k = 0; k < 3; k++) CHECK_EQ_INT(m.tris[t][k], want[t][k]);
     }
@@ -126,7 +132,7 @@ static void test_trs(void)
 #define ONE_NODE "\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0}],"
 #define MESH(mode) "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":0},\"indices\":1,\"mode\":" #mode "}]}],"
 #define ACC(pos_ct, pos_count, idx_count) "\"accessors\":[{\"bufferView\":0,\"componentType\":" #pos_ct ",\"count\":" #pos_count \
-    ",\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":5123,\"count\":" #idx_count ",\"type\":\"SCALAR\"}],"
+                                          ",\"type\":\"VEC3\"},{\"bufferView\":1,\"componentType\":5123,\"count\":" #idx_count ",\"type\":\"SCALAR\"}],"
 
 static fs_status load_text(const char *name, const char *text, fs_mesh_data *m, fs_error *err)
 {
@@ -188,16 +194,14 @@ static void test_errors(void)
     expect_text("points.gltf", ASSET ONE_NODE MESH(0) ACC(5126, 3, 3) VIEWS, FS_ERR_VALUE);
     expect_text("nomesh.gltf", ASSET "\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{}]," MESH(4) ACC(5126, 3, 3) VIEWS,
                 FS_ERR_VALUE);
-    expect_text("cycle.gltf", ASSET "\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0,\"children\":[0]}],"
-                MESH(4) ACC(5126, 3, 3) VIEWS, FS_ERR_VALUE);
+    expect_text("cycle.gltf", ASSET "\"scene\":0,\"scenes\":[{\"nodes\":[0]}],\"nodes\":[{\"mesh\":0,\"children\":[0]}]," MESH(4) ACC(5126, 3, 3) VIEWS, FS_ERR_VALUE);
 
     /* bad accessors */
-    expect_text("idx_range.gltf", ASSET ONE_NODE MESH(4) ACC(5126, 2, 3) VIEWS, FS_ERR_VALUE);   /* index 2 >= 2 */
-    expect_text("overrun.gltf", ASSET ONE_NODE MESH(4) ACC(5126, 4, 3) VIEWS, FS_ERR_VALUE);     /* 48 > 36 bytes */
-    expect_text("idx_count.gltf", ASSET ONE_NODE MESH(4) ACC(5126, 3, 2) VIEWS, FS_ERR_VALUE);   /* 2 indices */
-    expect_text("pos_type.gltf", ASSET ONE_NODE MESH(4) ACC(5123, 3, 3) VIEWS, FS_ERR_VALUE);    /* u16 positions */
-    expect_text("acc_index.gltf", ASSET ONE_NODE
-                "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":7},\"mode\":4}]}]," ACC(5126, 3, 3) VIEWS,
+    expect_text("idx_range.gltf", ASSET ONE_NODE MESH(4) ACC(5126, 2, 3) VIEWS, FS_ERR_VALUE); /* index 2 >= 2 */
+    expect_text("overrun.gltf", ASSET ONE_NODE MESH(4) ACC(5126, 4, 3) VIEWS, FS_ERR_VALUE);   /* 48 > 36 bytes */
+    expect_text("idx_count.gltf", ASSET ONE_NODE MESH(4) ACC(5126, 3, 2) VIEWS, FS_ERR_VALUE); /* 2 indices */
+    expect_text("pos_type.gltf", ASSET ONE_NODE MESH(4) ACC(5123, 3, 3) VIEWS, FS_ERR_VALUE);  /* u16 positions */
+    expect_text("acc_index.gltf", ASSET ONE_NODE "\"meshes\":[{\"primitives\":[{\"attributes\":{\"POSITION\":7},\"mode\":4}]}]," ACC(5126, 3, 3) VIEWS,
                 FS_ERR_VALUE);
 
     /* truncated .glb: every cut of the bunny fails cleanly (container checks or tinygltf) */

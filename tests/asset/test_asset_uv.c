@@ -33,18 +33,26 @@ static const char *write_gltf(const char *name, int ct, bool normalized, const c
     static char path[1024];
     unsigned char buf[256];
     size_t n = 0;
-    const float pos[9] = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    const float pos[9] = { 0, 0, 0, 1, 0, 0, 0, 1, 0 };
     memcpy(buf, pos, sizeof pos);
     n = sizeof pos;
     size_t uv_off = n;
-    const double uv[3][2] = {{0, 0}, {1, 0}, {0.25, 0.5}};
+    const double uv[3][2] = { { 0, 0 }, { 1, 0 }, { 0.25, 0.5 } };
     int comps = strcmp(uv_type, "VEC3") == 0 ? 3 : 2;
     for (int i = 0; i < uv_count; i++)
         for (int k = 0; k < comps; k++) {
             double v = k < 2 ? uv[i % 3][k] : 0.0;
-            if (ct == 5126) { float f = (float)v; memcpy(buf + n, &f, 4); n += 4; }
-            else if (ct == 5123) { uint16_t s = (uint16_t)lround(v * 65535); memcpy(buf + n, &s, 2); n += 2; }
-            else { buf[n++] = (unsigned char)lround(v * 255); }
+            if (ct == 5126) {
+                float f = (float)v;
+                memcpy(buf + n, &f, 4);
+                n += 4;
+            } else if (ct == 5123) {
+                uint16_t s = (uint16_t)lround(v * 65535);
+                memcpy(buf + n, &s, 2);
+                n += 2;
+            } else {
+                buf[n++] = (unsigned char)lround(v * 255);
+            }
         }
     while (n % 4) buf[n++] = 0;
     size_t uv_len = n - uv_off;

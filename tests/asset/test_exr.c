@@ -32,18 +32,18 @@ static float *make_image(int w, int h, unsigned long long seed)
     for (int y = 0; y < h; y++)
         for (int x = 0; x < w; x++) {
             float *p = rgb + ((size_t)y * w + x) * 3;
-            p[0] = (float)(x + 1) / (float)w;              /* R ramps in x */
-            p[1] = (float)(y + 1) / (float)h * 4.0f;        /* G ramps in y, above 1 (HDR) */
-            p[2] = (float)(fs_test_rand(&seed) * 1000.0);   /* B noisy and large */
+            p[0] = (float)(x + 1) / (float)w;             /* R ramps in x */
+            p[1] = (float)(y + 1) / (float)h * 4.0f;      /* G ramps in y, above 1 (HDR) */
+            p[2] = (float)(fs_test_rand(&seed) * 1000.0); /* B noisy and large */
         }
     return rgb;
 }
 
 static void test_float_round_trip(void)
 {
-    const int w = 37, h = 53;   /* not multiples of the 16-line ZIP chunk */
+    const int w = 37, h = 53; /* not multiples of the 16-line ZIP chunk */
     float *img = make_image(w, h, 7);
-    img[0] = 1e-30f;            /* extremes survive FLOAT */
+    img[0] = 1e-30f; /* extremes survive FLOAT */
     img[1] = 3e38f;
     img[2] = -2.5f;
     const char *path = out_path("round_float.exr");
@@ -87,7 +87,7 @@ static void test_half_round_trip(void)
     double worst = 0;
     if (back && rw == w && rh == h)
         for (size_t i = 0; i < (size_t)w * h * 3; i++) {
-            double rel = fabs(back[i] - img[i]) / fmax(fabs(img[i]), 6.1e-5);   /* half: 2^-11 relative */
+            double rel = fabs(back[i] - img[i]) / fmax(fabs(img[i]), 6.1e-5); /* half: 2^-11 relative */
             if (rel > worst) worst = rel;
         }
     CHECK(worst <= 1.0 / 2048.0 + 1e-9);
@@ -102,7 +102,7 @@ static void test_half_round_trip(void)
 
 static void test_skies(void)
 {
-    static const char *skies[] = {"forest", "courtyard", "sunset", "night"};
+    static const char *skies[] = { "forest", "courtyard", "sunset", "night" };
     const char *dir = getenv("FS_CONTENT_DIR");
     for (int s = 0; s < 4; s++) {
         char path[1024];
@@ -114,11 +114,11 @@ static void test_skies(void)
         if (st) fprintf(stderr, "%s: %s\n", path, err.msg);
         CHECK_EQ_INT(st, FS_OK);
         CHECK(w > 0 && h > 0);
-        CHECK_EQ_INT(w, 2 * h);   /* equirectangular */
+        CHECK_EQ_INT(w, 2 * h); /* equirectangular */
         if (!rgb) continue;
         size_t n = (size_t)w * h;
         int bad = 0;
-        double sum[3] = {0, 0, 0}, mx = 0;
+        double sum[3] = { 0, 0, 0 }, mx = 0;
         for (size_t i = 0; i < n * 3; i++) {
             bad += !isfinite(rgb[i]) || rgb[i] < 0;
             sum[i % 3] += rgb[i];
@@ -142,7 +142,7 @@ static void test_skies(void)
 
 static void test_errors(void)
 {
-    float px[3 * 4] = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12};
+    float px[3 * 4] = { 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12 };
     fs_error err;
 
     /* a directory that does not exist */

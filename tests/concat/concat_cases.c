@@ -10,17 +10,26 @@
 /* corners of facet f of the box [0,s]^m, in cyclic order */
 static int facet_pts(int m, const double *s, int f, double *out)
 {
-    int ax = f / 2; double fix = (f & 1) ? s[ax] : 0;
-    if (m == 1) { out[0] = fix; return 1; }
+    int ax = f / 2;
+    double fix = (f & 1) ? s[ax] : 0;
+    if (m == 1) {
+        out[0] = fix;
+        return 1;
+    }
     if (m == 2) {
         int o = 1 - ax;
-        for (int k = 0; k < 2; k++) { out[k * 2 + ax] = fix; out[k * 2 + o] = k ? s[o] : 0; }
+        for (int k = 0; k < 2; k++) {
+            out[k * 2 + ax] = fix;
+            out[k * 2 + o] = k ? s[o] : 0;
+        }
         return 2;
     }
     int o1 = ax == 0 ? 1 : 0, o2 = ax == 2 ? 1 : 2;
-    static const int cy[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    static const int cy[4][2] = { { 0, 0 }, { 1, 0 }, { 1, 1 }, { 0, 1 } };
     for (int k = 0; k < 4; k++) {
-        out[k * 3 + ax] = fix; out[k * 3 + o1] = cy[k][0] ? s[o1] : 0; out[k * 3 + o2] = cy[k][1] ? s[o2] : 0;
+        out[k * 3 + ax] = fix;
+        out[k * 3 + o1] = cy[k][0] ? s[o1] : 0;
+        out[k * 3 + o2] = cy[k][1] ? s[o2] : 0;
     }
     return 4;
 }
@@ -40,7 +49,7 @@ static void map_pts(int m, int np, const double *in, const double *M, const doub
 static int cases__box(fs_concat_problem *p, const char *name, const double *size)
 {
     int i = -1;
-    fs_error err = {0};
+    fs_error err = { 0 };
     if (fs_concat_add_box(p, name, size, &i, &err) != FS_OK) fprintf(stderr, "concat_cases: %s\n", err.msg);
     return i;
 }
@@ -48,13 +57,13 @@ static int cases__box(fs_concat_problem *p, const char *name, const double *size
 static int cases__door(fs_concat_problem *p, int a, int b, int np, const double *pa, const double *pb)
 {
     int i = -1;
-    fs_error err = {0};
+    fs_error err = { 0 };
     if (fs_concat_add_door(p, a, b, np, pa, pb, &i, &err) != FS_OK) fprintf(stderr, "concat_cases: %s\n", err.msg);
     return i;
 }
 
-static const double I3[9] = {1, 0, 0, 0, 1, 0, 0, 0, 1};
-static const double I2[4] = {1, 0, 0, 1};
+static const double I3[9] = { 1, 0, 0, 0, 1, 0, 0, 0, 1 };
+static const double I2[4] = { 1, 0, 0, 1 };
 
 static int glue(fs_concat_problem *p, int a, const double *sa, int fa, int b, const double *M, const double *t)
 {
@@ -70,17 +79,19 @@ static int glue_x(fs_concat_problem *p, int a, const double *sa, int b)
 {
     int m = fs_concat_problem_m(p);
     double t[3] = { -sa[0], 0, 0 };
-    return glue(p, a, sa, 1, b, m == 3 ? I3 : m == 2 ? I2 : I3, t);
+    return glue(p, a, sa, 1, b, m == 3 ? I3 : m == 2 ? I2
+                                                     : I3,
+                t);
 }
 
 /* Fig. 8 / Fig. 14: three rooms meeting like three faces of a cube corner (x height for m = 3). */
 static fs_concat_problem *house(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
-    double s[3] = {1, 1, 1};
+    double s[3] = { 1, 1, 1 };
     int A = cases__box(p, "red", s), B = cases__box(p, "blue", s), C = cases__box(p, "gray", s);
     /* A.-x (0,y,z) -> B (y,0,z); A.-y -> C.-y identity; B.-x -> C.-x identity */
-    double M2[4] = {0, 1, 0, 0}, M3[9] = {0, 1, 0, 0, 0, 0, 0, 0, 1};
+    double M2[4] = { 0, 1, 0, 0 }, M3[9] = { 0, 1, 0, 0, 0, 0, 0, 0, 1 };
     glue(p, A, s, 0, B, m == 3 ? M3 : M2, NULL);
     glue(p, A, s, 2, C, m == 3 ? I3 : I2, NULL);
     glue(p, B, s, 0, C, m == 3 ? I3 : I2, NULL);
@@ -95,9 +106,9 @@ static fs_concat_problem *house3(void) { return house(3); }
 static fs_concat_problem *house_yard(void)
 {
     fs_concat_problem *p = house(2);
-    double sy[2] = {3, 3};
+    double sy[2] = { 3, 3 };
     int Y = cases__box(p, "yard", sy);
-    double pa[4] = {1, 0.2, 1, 1}, pb[4] = {0, 0, 0, 0.8};
+    double pa[4] = { 1, 0.2, 1, 1 }, pb[4] = { 0, 0, 0, 0.8 };
     cases__door(p, 0, Y, 2, pa, pb);
     return p;
 }
@@ -106,9 +117,12 @@ static fs_concat_problem *house_yard(void)
 static fs_concat_problem *band8(void)
 {
     fs_concat_problem *p = fs_concat_problem_create(2);
-    double s[2] = {1, 1};
+    double s[2] = { 1, 1 };
     char nm[16];
-    for (int i = 0; i < 8; i++) { snprintf(nm, sizeof nm, "room%d", i); cases__box(p, nm, s); }
+    for (int i = 0; i < 8; i++) {
+        snprintf(nm, sizeof nm, "room%d", i);
+        cases__box(p, nm, s);
+    }
     for (int i = 0; i < 8; i++) glue_x(p, i, s, (i + 1) % 8);
     return p;
 }
@@ -117,7 +131,7 @@ static fs_concat_problem *band8(void)
 static fs_concat_problem *red_blue(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
-    double s[3] = {1, 1, 1};
+    double s[3] = { 1, 1, 1 };
     int R = cases__box(p, "red", s), B = cases__box(p, "blue", s);
     glue_x(p, R, s, B);
     glue_x(p, B, s, R);
@@ -131,17 +145,17 @@ static fs_concat_problem *red_blue3(void) { return red_blue(3); }
 static fs_concat_problem *seasons(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
-    double sr[3] = {2, 2, 2}, ss[3] = {6, 4, 6};
+    double sr[3] = { 2, 2, 2 }, ss[3] = { 6, 4, 6 };
     int room = cases__box(p, "dark", sr);
-    static const char *nm[4] = {"spring", "summer", "autumn", "winter"};
-    static const double nrm[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+    static const char *nm[4] = { "spring", "summer", "autumn", "winter" };
+    static const double nrm[4][2] = { { 1, 0 }, { 0, 1 }, { -1, 0 }, { 0, -1 } };
     for (int k = 0; k < 4; k++) {
         int s = cases__box(p, nm[k], ss);
         double nx = nrm[k][0], ny = nrm[k][1];
-        double wc[2] = { 1 + nx, 1 + ny };              /* window centre on the wall */
-        double tx = -ny, ty = nx;                        /* along the wall */
+        double wc[2] = { 1 + nx, 1 + ny }; /* window centre on the wall */
+        double tx = -ny, ty = nx;          /* along the wall */
         /* rotation taking the outward wall normal to the season's inward +y */
-        double Rm[2][2] = {{ny, -nx}, {nx, ny}};
+        double Rm[2][2] = { { ny, -nx }, { nx, ny } };
         double t[2] = { 3 - (Rm[0][0] * wc[0] + Rm[0][1] * wc[1]), 0 - (Rm[1][0] * wc[0] + Rm[1][1] * wc[1]) };
         if (m == 2) {
             double pa[4] = { wc[0] - 0.5 * tx, wc[1] - 0.5 * ty, wc[0] + 0.5 * tx, wc[1] + 0.5 * ty };
@@ -151,9 +165,11 @@ static fs_concat_problem *seasons(int m)
             cases__door(p, room, s, 2, pa, pb);
         } else {
             double pa[12];
-            static const double cz[4][2] = {{-0.5, 0.5}, {0.5, 0.5}, {0.5, 1.5}, {-0.5, 1.5}};
+            static const double cz[4][2] = { { -0.5, 0.5 }, { 0.5, 0.5 }, { 0.5, 1.5 }, { -0.5, 1.5 } };
             for (int q = 0; q < 4; q++) {
-                pa[q * 3 + 0] = wc[0] + cz[q][0] * tx; pa[q * 3 + 1] = wc[1] + cz[q][0] * ty; pa[q * 3 + 2] = cz[q][1];
+                pa[q * 3 + 0] = wc[0] + cz[q][0] * tx;
+                pa[q * 3 + 1] = wc[1] + cz[q][0] * ty;
+                pa[q * 3 + 2] = cz[q][1];
             }
             double M[9] = { Rm[0][0], Rm[0][1], 0, Rm[1][0], Rm[1][1], 0, 0, 0, 1 };
             double t3[3] = { t[0], t[1], 2 };
@@ -175,17 +191,20 @@ static fs_concat_problem *seasons3(void) { return seasons(3); }
 static fs_concat_problem *pillared(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
-    double s[3] = {2, 1, 1};
+    double s[3] = { 2, 1, 1 };
     char nm[16];
-    static const char *names[4] = {"bunny", "dragon", "third", "fourth"};
-    for (int k = 0; k < 4; k++) { snprintf(nm, sizeof nm, "%s", names[k]); cases__box(p, nm, s); }
+    static const char *names[4] = { "bunny", "dragon", "third", "fourth" };
+    for (int k = 0; k < 4; k++) {
+        snprintf(nm, sizeof nm, "%s", names[k]);
+        cases__box(p, nm, s);
+    }
     for (int k = 0; k < 4; k++) {
         if (m == 2) {
-            double pa[4] = {0, 0, 0.8, 0}, pb[4] = {2, 0, 1.2, 0};
+            double pa[4] = { 0, 0, 0.8, 0 }, pb[4] = { 2, 0, 1.2, 0 };
             cases__door(p, k, (k + 1) % 4, 2, pa, pb);
         } else {
-            double pa[12] = {0, 0, 0, 0.8, 0, 0, 0.8, 0, 1, 0, 0, 1};
-            double pb[12] = {2, 0, 0, 1.2, 0, 0, 1.2, 0, 1, 2, 0, 1};
+            double pa[12] = { 0, 0, 0, 0.8, 0, 0, 0.8, 0, 1, 0, 0, 1 };
+            double pb[12] = { 2, 0, 0, 1.2, 0, 0, 1.2, 0, 1, 2, 0, 1 };
             cases__door(p, k, (k + 1) % 4, 4, pa, pb);
         }
     }
@@ -200,9 +219,12 @@ static fs_concat_problem *pillared3(void) { return pillared(3); }
 static fs_concat_problem *octa(int m)
 {
     fs_concat_problem *p = fs_concat_problem_create(m);
-    double s[3] = {1, 1, 1};
+    double s[3] = { 1, 1, 1 };
     char nm[16];
-    for (int f = 0; f < 6; f++) { snprintf(nm, sizeof nm, "octa%d", f); cases__box(p, nm, s); }
+    for (int f = 0; f < 6; f++) {
+        snprintf(nm, sizeof nm, "octa%d", f);
+        cases__box(p, nm, s);
+    }
     for (int f = 0; f < 6; f++)
         for (int g = f + 1; g < 6; g++) {
             int af = f / 2, ag = g / 2;
@@ -214,22 +236,36 @@ static fs_concat_problem *octa(int m)
             for (int e = 0; e < 2; e++)
                 for (int w = 0; w < (m == 3 ? 2 : 1); w++) {
                     double X[3];
-                    X[af] = sf; X[ag] = sg; X[third] = e;
+                    X[af] = sf;
+                    X[ag] = sg;
+                    X[third] = e;
                     /* local coords of face f: the two other axes in increasing order */
                     int uf[2], ug[2], c = 0;
-                    for (int a = 0; a < 3; a++) if (a != af) uf[c++] = a;
+                    for (int a = 0; a < 3; a++)
+                        if (a != af) uf[c++] = a;
                     c = 0;
-                    for (int a = 0; a < 3; a++) if (a != ag) ug[c++] = a;
-                    pa[np * m + 0] = X[uf[0]]; pa[np * m + 1] = X[uf[1]];
-                    pb[np * m + 0] = X[ug[0]]; pb[np * m + 1] = X[ug[1]];
-                    if (m == 3) { pa[np * m + 2] = w; pb[np * m + 2] = w; }
+                    for (int a = 0; a < 3; a++)
+                        if (a != ag) ug[c++] = a;
+                    pa[np * m + 0] = X[uf[0]];
+                    pa[np * m + 1] = X[uf[1]];
+                    pb[np * m + 0] = X[ug[0]];
+                    pb[np * m + 1] = X[ug[1]];
+                    if (m == 3) {
+                        pa[np * m + 2] = w;
+                        pb[np * m + 2] = w;
+                    }
                     np++;
                 }
-            if (m == 3) {   /* cyclic order: (e0,w0) (e1,w0) (e1,w1) (e0,w1) */
+            if (m == 3) { /* cyclic order: (e0,w0) (e1,w0) (e1,w1) (e0,w1) */
                 double ta[12], tb[12];
-                static const int ord[4] = {0, 2, 3, 1};
-                for (int k = 0; k < 4; k++) for (int q = 0; q < 3; q++) { ta[k * 3 + q] = pa[ord[k] * 3 + q]; tb[k * 3 + q] = pb[ord[k] * 3 + q]; }
-                memcpy(pa, ta, sizeof ta); memcpy(pb, tb, sizeof tb);
+                static const int ord[4] = { 0, 2, 3, 1 };
+                for (int k = 0; k < 4; k++)
+                    for (int q = 0; q < 3; q++) {
+                        ta[k * 3 + q] = pa[ord[k] * 3 + q];
+                        tb[k * 3 + q] = pb[ord[k] * 3 + q];
+                    }
+                memcpy(pa, ta, sizeof ta);
+                memcpy(pb, tb, sizeof tb);
             }
             cases__door(p, f, g, np, pa, pb);
         }
@@ -242,7 +278,7 @@ static fs_concat_problem *octa3(void) { return octa(3); }
 static fs_concat_problem *impossible(void)
 {
     fs_concat_problem *p = fs_concat_problem_create(2);
-    double sl[2] = {3, 1}, ss[2] = {1, 1};
+    double sl[2] = { 3, 1 }, ss[2] = { 1, 1 };
     int L = cases__box(p, "long", sl), S1 = cases__box(p, "short1", ss), S2 = cases__box(p, "short2", ss);
     glue_x(p, L, sl, S1);
     glue_x(p, S1, ss, S2);
@@ -254,35 +290,42 @@ static fs_concat_problem *impossible(void)
 static fs_concat_problem *chain100(void)
 {
     fs_concat_problem *p = fs_concat_problem_create(1);
-    double s[1] = {1};
+    double s[1] = { 1 };
     char nm[16];
-    for (int i = 0; i < 100; i++) { snprintf(nm, sizeof nm, "seg%d", i); cases__box(p, nm, s); }
-    for (int i = 0; i < 100; i++) { double a = 1, b = 0; cases__door(p, i, (i + 1) % 100, 1, &a, &b); }
+    for (int i = 0; i < 100; i++) {
+        snprintf(nm, sizeof nm, "seg%d", i);
+        cases__box(p, nm, s);
+    }
+    for (int i = 0; i < 100; i++) {
+        double a = 1, b = 0;
+        cases__door(p, i, (i + 1) % 100, 1, &a, &b);
+    }
     return p;
 }
 
 /* max_dim / max_joints: what we measured over 20 seeds (docs/concat.md), never more than the paper's */
 const concat_case concat_cases[] = {
-    { "house",        "Fig. 8",   2, house2,     3, 0, 3, 0, FS_CONCAT_OK },
-    { "house_yard",   "Fig. 9",   2, house_yard, 3, 0, 3, 0, FS_CONCAT_OK },
-    { "band8",        "Fig. 10",  2, band8,      3, 0, 3, 0, FS_CONCAT_OK },
-    { "red_blue",     "Fig. 11",  2, red_blue2,  3, 2, 3, 1, FS_CONCAT_OK },
-    { "seasons",      "Fig. 17",  2, seasons2,   4, 4, 4, 0, FS_CONCAT_OK },
-    { "pillared",     "Fig. 18e", 2, pillared2,  4, 4, 3, 0, FS_CONCAT_OK },
-    { "octahedral",   "Fig. 20a", 2, octa2,      0, -1, 3, 0, FS_CONCAT_OK },
-    { "impossible",   "Fig. 20b", 2, impossible, 0, -1, 5, 0, FS_CONCAT_IMPOSSIBLE },
-    { "chain100",     "Fig. 21",  1, chain100,   3, 0, 3, 0, FS_CONCAT_OK },
-    { "house3",       "Fig. 14",  3, house3,     4, 0, 4, 0, FS_CONCAT_OK },
-    { "red_blue3",    "Fig. 13",  3, red_blue3,  4, 2, 4, 1, FS_CONCAT_OK },
-    { "seasons3",     "Fig. 17",  3, seasons3,   5, 4, 5, 0, FS_CONCAT_OK },
-    { "pillared3",    "Fig. 18",  3, pillared3,  5, 4, 4, 0, FS_CONCAT_OK },
-    { "octahedral3",  "Fig. 20a", 3, octa3,      6, -1, 4, 0, FS_CONCAT_OK },
+    { "house", "Fig. 8", 2, house2, 3, 0, 3, 0, FS_CONCAT_OK },
+    { "house_yard", "Fig. 9", 2, house_yard, 3, 0, 3, 0, FS_CONCAT_OK },
+    { "band8", "Fig. 10", 2, band8, 3, 0, 3, 0, FS_CONCAT_OK },
+    { "red_blue", "Fig. 11", 2, red_blue2, 3, 2, 3, 1, FS_CONCAT_OK },
+    { "seasons", "Fig. 17", 2, seasons2, 4, 4, 4, 0, FS_CONCAT_OK },
+    { "pillared", "Fig. 18e", 2, pillared2, 4, 4, 3, 0, FS_CONCAT_OK },
+    { "octahedral", "Fig. 20a", 2, octa2, 0, -1, 3, 0, FS_CONCAT_OK },
+    { "impossible", "Fig. 20b", 2, impossible, 0, -1, 5, 0, FS_CONCAT_IMPOSSIBLE },
+    { "chain100", "Fig. 21", 1, chain100, 3, 0, 3, 0, FS_CONCAT_OK },
+    { "house3", "Fig. 14", 3, house3, 4, 0, 4, 0, FS_CONCAT_OK },
+    { "red_blue3", "Fig. 13", 3, red_blue3, 4, 2, 4, 1, FS_CONCAT_OK },
+    { "seasons3", "Fig. 17", 3, seasons3, 5, 4, 5, 0, FS_CONCAT_OK },
+    { "pillared3", "Fig. 18", 3, pillared3, 5, 4, 4, 0, FS_CONCAT_OK },
+    { "octahedral3", "Fig. 20a", 3, octa3, 6, -1, 4, 0, FS_CONCAT_OK },
 };
 const int concat_ncases = (int)(sizeof concat_cases / sizeof concat_cases[0]);
 
 const concat_case *concat_case_find(const char *name)
 {
-    for (int i = 0; i < concat_ncases; i++) if (!strcmp(concat_cases[i].name, name)) return &concat_cases[i];
+    for (int i = 0; i < concat_ncases; i++)
+        if (!strcmp(concat_cases[i].name, name)) return &concat_cases[i];
     return NULL;
 }
 
@@ -293,9 +336,15 @@ static bool eroded_box(const fs_concat_problem *p, const fs_concat_result *r, in
     int nv = fs_concat_body_verts(p, b, &v);
     if (nv != 1 << m) return false;
     double lo[3], hi[3];
-    for (int k = 0; k < m; k++) { lo[k] = INFINITY; hi[k] = -INFINITY; }
+    for (int k = 0; k < m; k++) {
+        lo[k] = INFINITY;
+        hi[k] = -INFINITY;
+    }
     for (int i = 0; i < nv; i++)
-        for (int k = 0; k < m; k++) { lo[k] = fmin(lo[k], v[3 * i + k]); hi[k] = fmax(hi[k], v[3 * i + k]); }
+        for (int k = 0; k < m; k++) {
+            lo[k] = fmin(lo[k], v[3 * i + k]);
+            hi[k] = fmax(hi[k], v[3 * i + k]);
+        }
     double ext = INFINITY;
     for (int k = 0; k < m; k++) ext = fmin(ext, hi[k] - lo[k]);
     double e = rel * ext, tol = 1e-9 * (ext + 1);
@@ -305,7 +354,7 @@ static bool eroded_box(const fs_concat_problem *p, const fs_concat_result *r, in
             double x = v[3 * i + k];
             if (fabs(x - lo[k]) < tol) q.v[k] = x + e;
             else if (fabs(x - hi[k]) < tol) q.v[k] = x - e;
-            else return false;   /* not a box */
+            else return false; /* not a box */
         }
         out[i] = fs_vadd(n, r->origin[b], fs_mvmul(n, n, &r->frame[b], q));
     }
@@ -320,8 +369,15 @@ int concat_case_overlaps(const fs_concat_problem *p, const fs_concat_result *r, 
     fs_vec *w = calloc((size_t)nb * 8, sizeof(fs_vec));
     bool *ok = calloc((size_t)nb, sizeof(bool));
     int nv = 1 << fs_concat_problem_m(p);
-    if (!w || !ok) { free(w); free(ok); return -1; }
-    for (int b = 0; b < nb; b++) { ok[b] = eroded_box(p, r, b, rel, w + 8 * b); skip += !ok[b]; }
+    if (!w || !ok) {
+        free(w);
+        free(ok);
+        return -1;
+    }
+    for (int b = 0; b < nb; b++) {
+        ok[b] = eroded_box(p, r, b, rel, w + 8 * b);
+        skip += !ok[b];
+    }
     for (int i = 0; i < nb; i++)
         for (int j = i + 1; j < nb; j++) {
             if (!ok[i] || !ok[j]) continue;
@@ -333,7 +389,8 @@ int concat_case_overlaps(const fs_concat_problem *p, const fs_concat_result *r, 
                          fs_concat_body_name(p, j), phi);
             bad++;
         }
-    free(w); free(ok);
+    free(w);
+    free(ok);
     if (skipped) *skipped = skip;
     return bad;
 }

@@ -10,10 +10,10 @@ typedef struct concat_case {
     int m;
     fs_concat_problem *(*build)(void);
     /* what the paper reports (or what we require): largest dimension, most joints, expected status */
-    int paper_dim;          /* 0 = not reported */
-    int paper_joints;       /* -1 = not reported */
-    int max_dim;            /* tests assert final n <= max_dim (our 20-seed result, at most the paper's) */
-    int max_joints;         /* tests assert joints <= max_joints (likewise) */
+    int paper_dim;    /* 0 = not reported */
+    int paper_joints; /* -1 = not reported */
+    int max_dim;      /* tests assert final n <= max_dim (our 20-seed result, at most the paper's) */
+    int max_joints;   /* tests assert joints <= max_joints (likewise) */
     fs_concat_outcome expect;
 } concat_case;
 

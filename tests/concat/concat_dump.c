@@ -11,17 +11,23 @@
 int main(int argc, char **argv)
 {
     int seeds = 3;
-    const char *only[64]; int nonly = 0;
+    const char *only[64];
+    int nonly = 0;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--seeds") && i + 1 < argc) seeds = atoi(argv[++i]);
         else if (nonly < 64) only[nonly++] = argv[i];
     }
     for (int c = 0; c < concat_ncases; c++) {
         const concat_case *cs = &concat_cases[c];
-        if (nonly) { bool f = false; for (int k = 0; k < nonly; k++) if (!strcmp(only[k], cs->name)) f = true; if (!f) continue; }
+        if (nonly) {
+            bool f = false;
+            for (int k = 0; k < nonly; k++)
+                if (!strcmp(only[k], cs->name)) f = true;
+            if (!f) continue;
+        }
         for (int s = 0; s < seeds; s++) {
             fs_concat_problem *p = cs->build();
-            fs_concat_options o = {0};
+            fs_concat_options o = { 0 };
             o.seed = (uint64_t)(s + 1);
             fs_concat_result r;
 #ifdef FS_CONCAT_OLD_API
@@ -42,7 +48,8 @@ int main(int argc, char **argv)
                 printf("  body %d origin", b);
                 for (int k = 0; k < r.n; k++) printf(" %a", r.origin[b].v[k]);
                 printf(" frame");
-                for (int i = 0; i < r.n; i++) for (int k = 0; k < r.n; k++) printf(" %a", r.frame[b].m[i][k]);
+                for (int i = 0; i < r.n; i++)
+                    for (int k = 0; k < r.n; k++) printf(" %a", r.frame[b].m[i][k]);
                 printf("\n");
             }
             fflush(stdout);

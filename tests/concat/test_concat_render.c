@@ -37,7 +37,10 @@
 
 int main(int argc, char **argv)
 {
-    if (argc < 2) { fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n"); return 2; }
+    if (argc < 2) {
+        fprintf(stderr, "usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J]\n");
+        return 2;
+    }
     fs_concat_options o = { 0 };
     o.seed = 1;
     int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1, render = 1;
@@ -54,13 +57,16 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "render")) render = atoi(argv[i + 1]);
     }
     char path[1200];
-    if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]);   /* a test fixture */
+    if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]); /* a test fixture */
     else snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), argv[1]);
     fs_error err = { 0 };
     fs_world *w = NULL, *posed = NULL, *back = NULL, *orig = NULL;
     fs_concat_problem *p = NULL;
     fs_concat_result r = { 0 };
-    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return 1; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        return 1;
+    }
     CHECK(w->m == 3);
     if (want_split) {
         fs_world *cut = NULL;
@@ -69,16 +75,19 @@ int main(int argc, char **argv)
         CHECK(fs_concat_split_self_meeting(w, 16, &cut, &ns, why, sizeof why, &err) == FS_OK);
         printf("%s: %d cut(s): %s\n", argv[1], ns, why);
         CHECK_EQ_INT(ns, want_split);
-        if (!cut) { fs_world_destroy(w); return TEST_RESULT(); }
+        if (!cut) {
+            fs_world_destroy(w);
+            return TEST_RESULT();
+        }
         CHECK_EQ_INT(cut->npolytopes, w->npolytopes + 2 * ns);
         /* the same manifold: the intrinsic GPU renders agree in colour (ids name other polytopes) */
         fs_gpu *g0 = NULL;
         fs_gpu_desc d0 = FS_GPU_DESC_DEFAULT;
         fs_gpu_scene *s0 = NULL, *s1 = NULL;
         fs_frame *f0 = fs_frame_create(W, H), *f1 = fs_frame_create(W, H);
-        if (!render) { /* the cut only (the renders are run by hand for heavy levels) */ }
-        else if (fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
-            fs_gpu_scene_create(g0, cut, &s1, &err) == FS_OK) {
+        if (!render) { /* the cut only (the renders are run by hand for heavy levels) */
+        } else if (fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
+                   fs_gpu_scene_create(g0, cut, &s1, &err) == FS_OK) {
             static const double yaws0[] = { 0.0, 50.0, -65.0 };
             for (int v = 0; v < 3; v++) {
                 fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws0[v]);
@@ -95,26 +104,39 @@ int main(int argc, char **argv)
                 printf("%s view %+4.0f deg: cut vs uncut level (GPU, intrinsic): max colour diff %d/255\n", argv[1], yaws0[v], worst);
                 CHECK(worst <= 1);
             }
-        } else { gpu_test_print_error("gpu (cut vs uncut)", &err); CHECK(0); }
-        fs_frame_destroy(f0); fs_frame_destroy(f1);
-        fs_gpu_scene_destroy(s0); fs_gpu_scene_destroy(s1);
+        } else {
+            gpu_test_print_error("gpu (cut vs uncut)", &err);
+            CHECK(0);
+        }
+        fs_frame_destroy(f0);
+        fs_frame_destroy(f1);
+        fs_gpu_scene_destroy(s0);
+        fs_gpu_scene_destroy(s1);
         fs_gpu_destroy(g0);
-        orig = w;   /* the same-world check below renders the original */
+        orig = w; /* the same-world check below renders the original */
         w = cut;
-        if (!solve) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
+        if (!solve) {
+            fs_world_destroy(w);
+            fs_world_destroy(orig);
+            return TEST_RESULT();
+        }
     }
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;
     {
         fs_world *cut = NULL;
         char why[400];
         CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) == FS_OK);
-        if (!p) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
+        if (!p) {
+            fs_world_destroy(w);
+            fs_world_destroy(orig);
+            return TEST_RESULT();
+        }
         int ncut = 0;
         for (const char *q = why; cut && (q = strstr(q, " cut in ")) != NULL; q++) ncut++;
         printf("%s: %d box(es) cut%s%s\n", argv[1], ncut, cut ? ": " : "", cut ? why : "");
         CHECK_EQ_INT(ncut, want_cuts);
         if (cut) {
-            if (orig) fs_world_destroy(w);   /* keep the very first, uncut level */
+            if (orig) fs_world_destroy(w); /* keep the very first, uncut level */
             else orig = w;
             w = cut;
         }
@@ -123,7 +145,11 @@ int main(int argc, char **argv)
             fs_concat_problem_destroy(p);
             p = NULL;
             CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
-            if (!p) { fs_world_destroy(w); fs_world_destroy(orig); return TEST_RESULT(); }
+            if (!p) {
+                fs_world_destroy(w);
+                fs_world_destroy(orig);
+                return TEST_RESULT();
+            }
             CHECK(fs_concat_solve(p, &o, &r, &err) == FS_OK);
         }
     }
@@ -152,7 +178,8 @@ int main(int argc, char **argv)
     double rot_err, link;
     fs_concat_check_world(posed, &rot_err, &link);
     printf("%s: n = %d, %d joint(s), residual links: largest %.3g (solver %.3g, scale %.3g), "
-           "max |E_B^T Rot E_A - T| = %.3g\n", argv[1], r.n, r.njoints, link, r.max_link, r.scale, rot_err);
+           "max |E_B^T Rot E_A - T| = %.3g\n",
+           argv[1], r.n, r.njoints, link, r.max_link, r.scale, rot_err);
     CHECK(link <= 1e-6 * r.scale);
     CHECK(rot_err <= 1e-6);
 
@@ -163,13 +190,19 @@ int main(int argc, char **argv)
     CHECK(fs_level_save(posed, out, &err) == FS_OK);
     CHECK(fs_level_load(out, &back, &err) == FS_OK);
     remove(out);
-    for (int k = 0; k < 16; k++) {   /* textures the save copied beside the level (docs/level-format.md "Saving") */
+    for (int k = 0; k < 16; k++) { /* textures the save copied beside the level (docs/level-format.md "Saving") */
         char tex[300];
         static const char *const exts[] = { ".png", ".jpg", ".jpeg", "" };
-        for (int x = 0; x < 4; x++) { snprintf(tex, sizeof tex, "%s/posed.texture%d%s", dir, k, exts[x]); remove(tex); }
+        for (int x = 0; x < 4; x++) {
+            snprintf(tex, sizeof tex, "%s/posed.texture%d%s", dir, k, exts[x]);
+            remove(tex);
+        }
     }
     rmdir(dir);
-    if (!back) { gpu_test_print_error("reload", &err); goto done; }
+    if (!back) {
+        gpu_test_print_error("reload", &err);
+        goto done;
+    }
     CHECK(back->has_poses);
     CHECK_EQ_INT(back->n, r.n);
     CHECK_EQ_INT(back->npolytopes, w->npolytopes + r.njoints);
@@ -177,7 +210,11 @@ int main(int argc, char **argv)
 
     fs_gpu *g = NULL;
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
-    if (fs_gpu_create(&desc, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); CHECK(0); goto done; }
+    if (fs_gpu_create(&desc, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        CHECK(0);
+        goto done;
+    }
     /* the GPU renders the designed level: the original when boxes were cut, else the loaded one
      * (its joints included when --allow-joints made any) */
     const fs_world *gw = orig ? orig : back;
@@ -188,7 +225,7 @@ int main(int argc, char **argv)
         int q = fs_world_find_polytope(gw, nm);
         char base[64];
         snprintf(base, sizeof base, "%s", nm);
-        for (int strip = 0; q < 0 && strip < 8; strip++) {   /* pieces of pieces: cell_1_2_3 */
+        for (int strip = 0; q < 0 && strip < 8; strip++) { /* pieces of pieces: cell_1_2_3 */
             char *us = strrchr(base, '_');
             if (!us) break;
             *us = 0;
@@ -225,12 +262,20 @@ int main(int argc, char **argv)
     static const double yaws[] = { 0.0, 50.0, -65.0 };
     for (int v = 0; v < 3 && sc; v++) {
         fs_camera cam = gpu_test_turn(&back->camera, back->m, yaws[v]);
-        if (fs_ref_render_lit(back, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
+        if (fs_ref_render_lit(back, &cam, fr, NULL, NULL, &err) != FS_OK) {
+            gpu_test_print_error("ref", &err);
+            CHECK(0);
+            break;
+        }
         fs_camera gcam = cam;
         gcam.polytope = gw->camera.polytope;
         fs_gpu_render_desc rd = { .camera = &gcam };
-        if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
-        if (orig)   /* the reference's ids name pieces: name the polytopes they were cut from */
+        if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) {
+            gpu_test_print_error("gpu", &err);
+            CHECK(0);
+            break;
+        }
+        if (orig) /* the reference's ids name pieces: name the polytopes they were cut from */
             for (long i = 0; i < (long)W * H; i++) {
                 uint32_t b = fr->id[i];
                 int q = FS_ID_POLY(b);
@@ -238,10 +283,13 @@ int main(int argc, char **argv)
                 uint32_t sf = FS_ID_SURFACE(b);
                 if (sf < FS_ID_FACET_BASE && omap)
                     for (int k = 0; k < back->nobjects; k++)
-                        if (opoly[k] == q && (omap[k] >> 16) == (int)sf) { sf = (uint32_t)(omap[k] & 0xFFFF); break; }
+                        if (opoly[k] == q && (omap[k] >> 16) == (int)sf) {
+                            sf = (uint32_t)(omap[k] & 0xFFFF);
+                            break;
+                        }
                 fr->id[i] = FS_ID_MAKE((uint32_t)(pmap[q] < 0 ? 0xFFFE : pmap[q]), sf, FS_ID_LIGHTMASK(b), FS_ID_PARITY(b));
             }
-        if (orig)   /* the light mask numbers the light paths, which the cuts' extra doors renumber:
+        if (orig) /* the light mask numbers the light paths, which the cuts' extra doors renumber:
                      * compared are polytope, surface and parity, and the colour */
             for (long i = 0; i < (long)W * H; i++) {
                 fr->id[i] &= ~(0xFu << 12);
@@ -250,10 +298,11 @@ int main(int argc, char **argv)
         gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
         double frac = (double)c.same_id / (double)c.pixels;
         printf("%s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, mean %.3f/255, "
-               "%ld over %d/255\n", argv[1], yaws[v], 100.0 * frac, c.same_id, c.pixels, c.max_diff, c.mean_diff,
+               "%ld over %d/255\n",
+               argv[1], yaws[v], 100.0 * frac, c.same_id, c.pixels, c.max_diff, c.mean_diff,
                c.color_bad, COLOR_TOL);
         /* what the disagreeing pixels disagree on (polytope, surface, light mask, checker parity) */
-        int kinds[4] = {0};
+        int kinds[4] = { 0 };
         for (long i = 0; i < (long)W * H; i++) {
             uint32_t a = fg->id[i], b = fr->id[i];
             if (a == b) continue;
@@ -273,7 +322,8 @@ int main(int argc, char **argv)
     }
     fs_frame_destroy(fg);
     fs_frame_destroy(fr);
-    free(omap); free(opoly);
+    free(omap);
+    free(opoly);
     fs_gpu_scene_destroy(sc);
     fs_gpu_destroy(g);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);

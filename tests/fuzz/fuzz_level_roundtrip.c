@@ -46,7 +46,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     fs_error err;
     char *s1 = NULL;
     if (fs_level_load_string(t, "/tmp/fs_fuzz_level/level.json", &w, &err) == FS_OK) {
-        if (fs_level_save_string(w, &s1, &err) != FS_OK) { fprintf(stderr, "save failed: %s\n", err.msg); abort(); }
+        if (fs_level_save_string(w, &s1, &err) != FS_OK) {
+            fprintf(stderr, "save failed: %s\n", err.msg);
+            abort();
+        }
         if (fs_level_load_string(s1, "/tmp/fs_fuzz_level/level.json", &w2, &err) != FS_OK) {
             fprintf(stderr, "a saved level does not load: %s\n%s\n", err.msg, s1);
             abort();

@@ -12,7 +12,10 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         char out[600];
         snprintf(out, sizeof out, "%s.saved", p);
         if (fs_nav_script_save(out, &s, &err) != FS_OK) abort();
-        if (fs_nav_script_load(out, &s2, &err) != FS_OK) { fprintf(stderr, "saved script does not load: %s\n", err.msg); abort(); }
+        if (fs_nav_script_load(out, &s2, &err) != FS_OK) {
+            fprintf(stderr, "saved script does not load: %s\n", err.msg);
+            abort();
+        }
         if (s2.count != s.count || (s.count > 0 && memcmp(s2.ticks, s.ticks, sizeof *s.ticks * (size_t)s.count) != 0)) abort();
         fs_nav_script_free(&s2);
         fs_nav_script_free(&s);

@@ -57,7 +57,10 @@ static inline int gpu_test_levels(char ***out)
     while ((e = readdir(d))) {
         size_t len = strlen(e->d_name);
         if (len < 6 || strcmp(e->d_name + len - 5, ".json")) continue;
-        if (n == cap) { cap = cap ? 2 * cap : 16; list = realloc(list, (size_t)cap * sizeof *list); }
+        if (n == cap) {
+            cap = cap ? 2 * cap : 16;
+            list = realloc(list, (size_t)cap * sizeof *list);
+        }
         list[n] = malloc(strlen(dir) + len + 2);
         sprintf(list[n], "%s/%s", dir, e->d_name);
         if (gpu_test_is_level(list[n])) n++;
@@ -82,8 +85,8 @@ static inline const char *gpu_test_basename(const char *p)
 }
 
 typedef struct gpu_cmp {
-    long pixels, same_id, color_bad;   /* color_bad: same-id pixels over the colour tolerance */
-    int max_diff;                      /* largest 8-bit channel difference on same-id pixels */
+    long pixels, same_id, color_bad; /* color_bad: same-id pixels over the colour tolerance */
+    int max_diff;                    /* largest 8-bit channel difference on same-id pixels */
     double mean_diff;
 } gpu_cmp;
 

@@ -18,7 +18,9 @@
 static uint64_t g_rng = 0x9e3779b97f4a7c15ull;
 static double urand(void)
 {
-    g_rng ^= g_rng << 13; g_rng ^= g_rng >> 7; g_rng ^= g_rng << 17;
+    g_rng ^= g_rng << 13;
+    g_rng ^= g_rng >> 7;
+    g_rng ^= g_rng << 17;
     return (double)(g_rng >> 11) * (1.0 / 9007199254740992.0);
 }
 
@@ -39,16 +41,25 @@ static int check_tree(const fs_gpu_bvh *b, const float (*lo)[3], const float (*h
         uint32_t first = (uint32_t)nd->lo.w, cnt = (uint32_t)nd->hi.w;
         if (cnt > 0) {
             if (strict_leaf && cnt > max_leaf) bad++;
-            if (first + cnt > n) { bad++; continue; }
+            if (first + cnt > n) {
+                bad++;
+                continue;
+            }
             for (uint32_t k = first; k < first + cnt; k++) {
                 uint32_t p = b->order[k];
-                if (p >= n || seen[p]) { bad++; continue; }
+                if (p >= n || seen[p]) {
+                    bad++;
+                    continue;
+                }
                 seen[p] = 1;
                 leaf_prims++;
                 if (!box_contains(nd, lo[p], hi[p])) bad++;
             }
         } else {
-            if (first < 1 || first + 1 >= b->nnodes) { bad++; continue; }
+            if (first < 1 || first + 1 >= b->nnodes) {
+                bad++;
+                continue;
+            }
             for (int c = 0; c < 2; c++) {
                 const fs_gpu_bvh_node *ch = &b->nodes[first + c];
                 float clo[3] = { ch->lo.x, ch->lo.y, ch->lo.z }, chi[3] = { ch->hi.x, ch->hi.y, ch->hi.z };
@@ -66,24 +77,29 @@ static void test_tree_sanity(void)
 {
     fs_error err = { 0 };
     enum { N = 20000 };
-    float (*lo)[3] = malloc(N * sizeof *lo), (*hi)[3] = malloc(N * sizeof *hi);
+    float(*lo)[3] = malloc(N * sizeof *lo), (*hi)[3] = malloc(N * sizeof *hi);
     /* random small boxes */
     for (int i = 0; i < N; i++)
         for (int k = 0; k < 3; k++) {
             float c = (float)(10 * urand()), h = (float)(0.02 * urand());
-            lo[i][k] = c - h; hi[i][k] = c + h;
+            lo[i][k] = c - h;
+            hi[i][k] = c + h;
         }
     fs_gpu_bvh b;
     CHECK(fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, N, 4, &b, &err) == FS_OK);
     CHECK_EQ_INT(check_tree(&b, (const float(*)[3])lo, (const float(*)[3])hi, N, 4, true), 0);
     double cost = fs_gpu_bvh_sah_cost(&b);
     printf("random boxes: %u nodes, depth %d, SAH cost %.1f (a single leaf: %d)\n", b.nnodes, b.depth, cost, N);
-    CHECK(cost < 0.01 * N);   /* ~log n node visits: far below a leaf of everything */
+    CHECK(cost < 0.01 * N); /* ~log n node visits: far below a leaf of everything */
     CHECK(b.depth <= 3 * 15);
     fs_gpu_bvh_free(&b);
 
     /* every box the same: no split has a cost advantage, median splits keep the depth bounded */
-    for (int i = 0; i < N; i++) for (int k = 0; k < 3; k++) { lo[i][k] = 1; hi[i][k] = 2; }
+    for (int i = 0; i < N; i++)
+        for (int k = 0; k < 3; k++) {
+            lo[i][k] = 1;
+            hi[i][k] = 2;
+        }
     CHECK(fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, N, 4, &b, &err) == FS_OK);
     CHECK_EQ_INT(check_tree(&b, (const float(*)[3])lo, (const float(*)[3])hi, N, 4, false), 0);
     printf("coincident boxes: %u nodes, depth %d\n", b.nnodes, b.depth);
@@ -92,7 +108,10 @@ static void test_tree_sanity(void)
     /* an exponentially spaced chain: SAH alone would peel one box per level */
     for (int i = 0; i < N; i++) {
         float x = (float)pow(1.001, i);
-        for (int k = 0; k < 3; k++) { lo[i][k] = k == 0 ? x : 0; hi[i][k] = k == 0 ? x * 1.0001f : 1; }
+        for (int k = 0; k < 3; k++) {
+            lo[i][k] = k == 0 ? x : 0;
+            hi[i][k] = k == 0 ? x * 1.0001f : 1;
+        }
     }
     CHECK(fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, N, 4, &b, &err) == FS_OK);
     CHECK_EQ_INT(check_tree(&b, (const float(*)[3])lo, (const float(*)[3])hi, N, 4, true), 0);
@@ -100,7 +119,8 @@ static void test_tree_sanity(void)
     fs_gpu_bvh_free(&b);
 
     CHECK(fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, 0, 4, &b, &err) == FS_ERR_VALUE);
-    free(lo); free(hi);
+    free(lo);
+    free(hi);
 }
 
 /* ---- the scene ---- */
@@ -124,26 +144,42 @@ static double world_brute(const fs_world *w, int poly, const double o[3], const 
             double oc[3] = { o[0] - ob->center[0], o[1] - ob->center[1], o[2] - ob->center[2] };
             double b = oc[0] * d[0] + oc[1] * d[1] + oc[2] * d[2], c = oc[0] * oc[0] + oc[1] * oc[1] + oc[2] * oc[2] - ob->radius * ob->radius;
             double h = b * b - c;
-            if (h >= 0) { double t = -b - sqrt(h); if (t <= 1e-6) t = -b + sqrt(h); if (t > 1e-6 && t < best) best = t; }
+            if (h >= 0) {
+                double t = -b - sqrt(h);
+                if (t <= 1e-6) t = -b + sqrt(h);
+                if (t > 1e-6 && t < best) best = t;
+            }
         } else if (ob->kind == FS_OBJ_BOX) {
             double tn = -INFINITY, tf = INFINITY;
             for (int k = 0; k < 3; k++) {
                 double inv = 1.0 / (d[k] == 0 ? 1e-30 : d[k]);
                 double t0 = (ob->bmin[k] - o[k]) * inv, t1 = (ob->bmax[k] - o[k]) * inv;
-                tn = fmax(tn, fmin(t0, t1)); tf = fmin(tf, fmax(t0, t1));
+                tn = fmax(tn, fmin(t0, t1));
+                tf = fmin(tf, fmax(t0, t1));
             }
-            if (tf >= tn && tf > 1e-6) { double t = tn > 1e-6 ? tn : tf; if (t < best) best = t; }
+            if (tf >= tn && tf > 1e-6) {
+                double t = tn > 1e-6 ? tn : tf;
+                if (t < best) best = t;
+            }
         } else {
             for (int k = 0; k < ob->tri_count; k++) {
                 const fs_tri *tr = &w->tris[ob->first_tri + k];
                 double e1[3], e2[3], p[3], s[3], q[3];
-                for (int c = 0; c < 3; c++) { e1[c] = tr->v[1][c] - tr->v[0][c]; e2[c] = tr->v[2][c] - tr->v[0][c]; s[c] = o[c] - tr->v[0][c]; }
-                p[0] = d[1] * e2[2] - d[2] * e2[1]; p[1] = d[2] * e2[0] - d[0] * e2[2]; p[2] = d[0] * e2[1] - d[1] * e2[0];
+                for (int c = 0; c < 3; c++) {
+                    e1[c] = tr->v[1][c] - tr->v[0][c];
+                    e2[c] = tr->v[2][c] - tr->v[0][c];
+                    s[c] = o[c] - tr->v[0][c];
+                }
+                p[0] = d[1] * e2[2] - d[2] * e2[1];
+                p[1] = d[2] * e2[0] - d[0] * e2[2];
+                p[2] = d[0] * e2[1] - d[1] * e2[0];
                 double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
                 if (fabs(det) < 1e-14) continue;
                 double u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
                 if (u < 0 || u > 1) continue;
-                q[0] = s[1] * e1[2] - s[2] * e1[1]; q[1] = s[2] * e1[0] - s[0] * e1[2]; q[2] = s[0] * e1[1] - s[1] * e1[0];
+                q[0] = s[1] * e1[2] - s[2] * e1[1];
+                q[1] = s[2] * e1[0] - s[0] * e1[2];
+                q[2] = s[0] * e1[1] - s[1] * e1[0];
                 double v = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
                 if (v < 0 || u + v > 1) continue;
                 double t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
@@ -181,7 +217,12 @@ static void test_scene(void)
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++)
             R[i][j] = (i == j ? cs : 0) + (1 - cs) * ax[i] * ax[j] +
-                      sn * (i == 0 ? (j == 1 ? -ax[2] : j == 2 ? ax[1] : 0) : i == 1 ? (j == 0 ? ax[2] : j == 2 ? -ax[0] : 0) : (j == 0 ? -ax[1] : j == 1 ? ax[0] : 0));
+                      sn * (i == 0   ? (j == 1 ? -ax[2] : j == 2 ? ax[1]
+                                                                 : 0)
+                            : i == 1 ? (j == 0 ? ax[2] : j == 2 ? -ax[0]
+                                                                : 0)
+                                     : (j == 0 ? -ax[1] : j == 1 ? ax[0]
+                                                                 : 0));
     static double moved[3 * NT][3];
     double c0[3] = { 5, 5, 5 }, rc[3], t[3];
     rot_apply(R, (double[3]){ 0, 0, 0 }, c0, rc);
@@ -193,10 +234,20 @@ static void test_scene(void)
     CHECK(fs_world_add_box_object(w, r0, (double[3]){ 3, 14, 3 }, (double[3]){ 6, 17, 8 }, mi, "crate", &err) == FS_OK);
     CHECK(fs_world_add_sphere(w, r1, (double[3]){ 4, 4, 4 }, 2, mi, "ball2", &err) == FS_OK);
     w->camera = (fs_camera){ .polytope = 0, .pos = { 10, 10, 10 }, .view = { 1, 0, 0 }, .up = { 0, 0, 1 }, .fov_deg = 60 };
-    if (fs_world_finalize(w, &err) != FS_OK) { fprintf(stderr, "finalize: %s\n", err.msg); CHECK(0); fs_world_destroy(w); return; }
+    if (fs_world_finalize(w, &err) != FS_OK) {
+        fprintf(stderr, "finalize: %s\n", err.msg);
+        CHECK(0);
+        fs_world_destroy(w);
+        return;
+    }
 
     fs_gpu_host_scene hs;
-    if (fs_gpu_host_scene_build(w, &hs, &err) != FS_OK) { fprintf(stderr, "scene: %s\n", err.msg); CHECK(0); fs_world_destroy(w); return; }
+    if (fs_gpu_host_scene_build(w, &hs, &err) != FS_OK) {
+        fprintf(stderr, "scene: %s\n", err.msg);
+        CHECK(0);
+        fs_world_destroy(w);
+        return;
+    }
     fs_gpu_bvh_stats bs = hs.bvh_stats;
     printf("scene: %u nodes, %u meshes + %u instances, %u of %u triangles stored, %.1f KiB, %.2f ms, max depth %d\n",
            bs.nodes, bs.meshes, bs.instances, bs.tris_stored, bs.tris_world, bs.bytes / 1024.0, bs.build_ms, bs.max_depth);
@@ -211,7 +262,7 @@ static void test_scene(void)
         int poly = r % 3 == 2 ? 1 : 0;
         double od[3], dd[3];
         for (int k = 0; k < 3; k++) od[k] = 0.5 + 19 * urand();
-        if (r % 2 == 0) {   /* aimed at a random triangle's centroid of a random object */
+        if (r % 2 == 0) { /* aimed at a random triangle's centroid of a random object */
             const fs_object *meshes[4];
             int nm = 0;
             for (int i = 0; i < w->nobjects && nm < 4; i++)
@@ -221,7 +272,7 @@ static void test_scene(void)
             for (int k = 0; k < 3; k++) dd[k] = (tr->v[0][k] + tr->v[1][k] + tr->v[2][k]) / 3 - od[k];
         } else {
             for (int k = 0; k < 3; k++) dd[k] = urand() - 0.5;
-            if (r % 10 == 1) dd[r % 3] = 0;   /* axis-parallel components */
+            if (r % 10 == 1) dd[r % 3] = 0; /* axis-parallel components */
         }
         double len = sqrt(dd[0] * dd[0] + dd[1] * dd[1] + dd[2] * dd[2]);
         for (int k = 0; k < 3; k++) dd[k] /= len;
@@ -244,10 +295,11 @@ static void test_scene(void)
         if ((ta < tmax) != (t2 < tmax)) bad_any++;
     }
     printf("rays %d: %d hit; bvh vs brute (same floats) %d differ, %d ties on another triangle at the same t; "
-           "vs double over the world's triangles %d differ; any-hit %d differ\n", rays, hits, bad_same, ties, bad_world, bad_any);
+           "vs double over the world's triangles %d differ; any-hit %d differ\n",
+           rays, hits, bad_same, ties, bad_world, bad_any);
     CHECK(hits > rays / 3);
     CHECK_EQ_INT(bad_same, 0);
-    CHECK(bad_world <= rays / 1000);   /* grazing rays at triangle edges may round either way in float */
+    CHECK(bad_world <= rays / 1000); /* grazing rays at triangle edges may round either way in float */
     CHECK_EQ_INT(bad_any, 0);
     fs_gpu_host_scene_free(&hs);
     fs_world_destroy(w);

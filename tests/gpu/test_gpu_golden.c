@@ -18,7 +18,10 @@ int main(int argc, char **argv)
     bool update = argc > 1 && strcmp(argv[1], "--update") == 0;
     fs_error err = { 0 };
     fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
     char **levels;
     int nlevels = gpu_test_levels(&levels);
     CHECK(nlevels > 0);
@@ -28,16 +31,25 @@ int main(int argc, char **argv)
         char golden[2048];
         snprintf(golden, sizeof golden, "%s/%.*s.png", FS_GOLDEN_DIR, (int)(strlen(base) - 5), base);
         fs_world *w = NULL;
-        if (fs_level_load(levels[li], &w, &err) != FS_OK) { gpu_test_print_error(levels[li], &err); CHECK(!"level loads"); continue; }
+        if (fs_level_load(levels[li], &w, &err) != FS_OK) {
+            gpu_test_print_error(levels[li], &err);
+            CHECK(!"level loads");
+            continue;
+        }
         fs_gpu_scene *s = NULL;
         bool ok = fs_gpu_scene_create(g, w, &s, &err) == FS_OK && fs_gpu_render(s, NULL, f, NULL, &err) == FS_OK;
-        if (!ok) { gpu_test_print_error(base, &err); CHECK(ok); }
+        if (!ok) {
+            gpu_test_print_error(base, &err);
+            CHECK(ok);
+        }
         fs_gpu_scene_destroy(s);
         fs_world_destroy(w);
         if (!ok) continue;
         if (update) {
-            if (fs_frame_write_png(f, golden, &err) != FS_OK) { gpu_test_print_error(golden, &err); CHECK(0); }
-            else printf("wrote %s\n", golden);
+            if (fs_frame_write_png(f, golden, &err) != FS_OK) {
+                gpu_test_print_error(golden, &err);
+                CHECK(0);
+            } else printf("wrote %s\n", golden);
             continue;
         }
         int gw = 0, gh = 0;
@@ -54,7 +66,10 @@ int main(int argc, char **argv)
         double sum = 0;
         for (long i = 0; gw == W && gh == H && i < (long)W * H; i++) {
             int d = 0;
-            for (int k = 0; k < 3; k++) { int e = abs((int)mine[3 * i + k] - (int)ref[3 * i + k]); if (e > d) d = e; }
+            for (int k = 0; k < 3; k++) {
+                int e = abs((int)mine[3 * i + k] - (int)ref[3 * i + k]);
+                if (e > d) d = e;
+            }
             if (d > PIXEL_TOL) bad++;
             if (d > worst) worst = d;
             sum += d;

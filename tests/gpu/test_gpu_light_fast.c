@@ -15,10 +15,15 @@
 #include "fs_light.h"
 #include "fs_test.h"
 #include "gpu_test_util.h"
-#include "fs_gpu_types.h"   /* FS_GPU_LIGHT_EXACT_MAX */
+#include "fs_gpu_types.h" /* FS_GPU_LIGHT_EXACT_MAX */
 
 
-typedef struct err_stats { double mean, signed_lin; int max; double over1; bool ids_same; } err_stats;
+typedef struct err_stats {
+    double mean, signed_lin;
+    int max;
+    double over1;
+    bool ids_same;
+} err_stats;
 
 static err_stats compare(const fs_frame *fast, const fs_frame *exact)
 {
@@ -64,7 +69,8 @@ static int max_paths_per_polytope(const fs_world *w, const fs_light_config *cfg)
     }
     if (st != FS_OK) return -1;
     int mx = 0;
-    for (int p = 0; p < lp->npolytopes; p++) if (lp->poly_count[p] > mx) mx = lp->poly_count[p];
+    for (int p = 0; p < lp->npolytopes; p++)
+        if (lp->poly_count[p] > mx) mx = lp->poly_count[p];
     fs_light_paths_destroy(lp);
     return mx;
 }
@@ -76,10 +82,17 @@ static void check_level(fs_gpu *g, const char *path, const fs_light_config *cfg,
 {
     fs_error err = { 0 };
     fs_world *w = NULL;
-    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); CHECK(!"level loads"); return; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        CHECK(!"level loads");
+        return;
+    }
     int npaths = max_paths_per_polytope(w, cfg);
     CHECK(npaths >= 0);
-    if (npaths <= FS_GPU_LIGHT_EXACT_MAX) { W = 160; H = 90; }
+    if (npaths <= FS_GPU_LIGHT_EXACT_MAX) {
+        W = 160;
+        H = 90;
+    }
     fs_gpu_scene *s = NULL;
     fs_frame *fa = fs_frame_create(W, H), *fb = fs_frame_create(W, H), *ex = fs_frame_create(W, H);
     fs_gpu_render_desc rfast = { .light = FS_GPU_LIGHT_MODE_FAST }, rexact = { .light = FS_GPU_LIGHT_MODE_EXACT };
@@ -87,14 +100,19 @@ static void check_level(fs_gpu *g, const char *path, const fs_light_config *cfg,
     bool ok = fa && fb && ex && fs_gpu_scene_create_ex(g, w, cfg, &s, &err) == FS_OK &&
               fs_gpu_render(s, &rexact, ex, NULL, &err) == FS_OK && fs_gpu_render(s, &rfast, fa, NULL, &err) == FS_OK &&
               fs_gpu_render(s, &rfast, fb, NULL, &err) == FS_OK;
-    if (!ok) { gpu_test_print_error(label, &err); CHECK(ok); goto done; }
-    CHECK(same_frames(fa, fb));   /* deterministic per pixel and seed */
+    if (!ok) {
+        gpu_test_print_error(label, &err);
+        CHECK(ok);
+        goto done;
+    }
+    CHECK(same_frames(fa, fb)); /* deterministic per pixel and seed */
     err_stats e = compare(fa, ex);
     printf("%-30s %3d paths/polytope: fast vs exact mean %.3f/255, max %d/255, %.2f%% of pixels over 1/255, ids %s; "
-           "image mean of fast - exact (linear) %+.3f/255\n", label, npaths, e.mean, e.max, 100.0 * e.over1,
+           "image mean of fast - exact (linear) %+.3f/255\n",
+           label, npaths, e.mean, e.max, 100.0 * e.over1,
            e.ids_same ? "same" : "differ", e.signed_lin);
     if (npaths <= FS_GPU_LIGHT_EXACT_MAX) {
-        CHECK(same_frames(fa, ex));   /* summed exactly: the very same picture */
+        CHECK(same_frames(fa, ex)); /* summed exactly: the very same picture */
     } else {
         if (want_mean > 0) CHECK(e.mean < want_mean);
         /* The tail estimate is unbiased before pooling and the pooling mixes neighbours' tails, so
@@ -125,7 +143,10 @@ int main(void)
 {
     fs_error err = { 0 };
     fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
     char **levels;
     int nlevels = gpu_test_levels(&levels);
     CHECK(nlevels > 0);

@@ -15,13 +15,22 @@ static void check_level(const char *name)
     snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), name);
     fs_error err = { 0 };
     fs_world *w = NULL;
-    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); CHECK(0); return; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        CHECK(0);
+        return;
+    }
     fs_light_config cfg = fs_light_config_default();
     fs_light_paths *lp = NULL;
     fs_gpu_host_scene s;
     CHECK(fs_light_paths_build(w, &cfg, &lp, &err) == FS_OK);
     CHECK(fs_gpu_host_scene_build_ex(w, &cfg, &s, &err) == FS_OK);
-    if (!lp || !s.paths) { gpu_test_print_error(name, &err); fs_light_paths_destroy(lp); fs_world_destroy(w); return; }
+    if (!lp || !s.paths) {
+        gpu_test_print_error(name, &err);
+        fs_light_paths_destroy(lp);
+        fs_world_destroy(w);
+        return;
+    }
     CHECK_EQ_INT(s.npath_ranges, w->npolytopes);
     CHECK_EQ_INT(s.npaths, lp->npaths);
     CHECK_EQ_INT(s.nwalk_doors, lp->ndoors);

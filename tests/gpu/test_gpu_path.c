@@ -20,7 +20,12 @@
 
 static double g_last_progress = -1;
 static int g_progress_calls = 0;
-static void progress(void *user, double f) { (void)user; g_last_progress = f; g_progress_calls++; }
+static void progress(void *user, double f)
+{
+    (void)user;
+    g_last_progress = f;
+    g_progress_calls++;
+}
 
 /* Mean and standard deviation of one sample for depth D. */
 static void furnace_moments(double a, double E, int D, double *mean, double *sd)
@@ -40,9 +45,15 @@ int main(void)
     const double a = 0.5, E = 0.25;
     fs_error err = { 0 };
     fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
     fs_world *w = NULL;
-    if (fs_level_load(FS_GPU_TEST_DATA "/furnace.json", &w, &err) != FS_OK) { gpu_test_print_error("furnace", &err); return 1; }
+    if (fs_level_load(FS_GPU_TEST_DATA "/furnace.json", &w, &err) != FS_OK) {
+        gpu_test_print_error("furnace", &err);
+        return 1;
+    }
     fs_gpu_scene *s = NULL;
     CHECK(fs_gpu_scene_create(g, w, &s, &err) == FS_OK);
     fs_frame *f = fs_frame_create(W, H);
@@ -51,20 +62,24 @@ int main(void)
     furnace_moments(a, E, D, &LD, &sd);
     CHECK(fabs(LD - E * (1 - pow(a, D + 1)) / (1 - a)) < 1e-12);
     printf("furnace a = %.2f, E = %.2f, depth %d: L_D = E (1 - a^%d) / (1 - a) = %.6f (infinite depth %.6f), "
-           "sigma per sample %.5f\n", a, E, D, D + 1, LD, E / (1 - a), sd);
+           "sigma per sample %.5f\n",
+           a, E, D, D + 1, LD, E / (1 - a), sd);
     static const int spps[] = { 16, 64, 256 };
     double rms_at[3] = { 0 };
     for (int k = 0; k < 3 && s; k++) {
         g_last_progress = -1;
         g_progress_calls = 0;
-        fs_gpu_render_desc rd = { .mode = FS_GPU_PATH, .depth = D, .spp = spps[k], .seed = (uint32_t)(1000 + k),
-                                  .progress = progress };
+        fs_gpu_render_desc rd = { .mode = FS_GPU_PATH, .depth = D, .spp = spps[k], .seed = (uint32_t)(1000 + k), .progress = progress };
         fs_gpu_stats st;
-        if (fs_gpu_render(s, &rd, f, &st, &err) != FS_OK) { gpu_test_print_error("path", &err); CHECK(0); break; }
+        if (fs_gpu_render(s, &rd, f, &st, &err) != FS_OK) {
+            gpu_test_print_error("path", &err);
+            CHECK(0);
+            break;
+        }
         double sum = 0, se2 = 0;
         int walls = 0;
         for (int i = 0; i < W * H; i++) {
-            double v = f->rgb[3 * i + 1];   /* grey: every channel the same */
+            double v = f->rgb[3 * i + 1]; /* grey: every channel the same */
             CHECK(f->rgb[3 * i] == f->rgb[3 * i + 1] && f->rgb[3 * i + 2] == f->rgb[3 * i + 1]);
             sum += v;
             se2 += (v - LD) * (v - LD);
@@ -74,7 +89,8 @@ int main(void)
         double se_mean = sd / sqrt((double)spps[k] * W * H), expect_rms = sd / sqrt((double)spps[k]);
         rms_at[k] = rms;
         printf("spp %4d: mean %.6f (error %+.6f = %+.2f standard errors), per-pixel RMS error %.5f (sigma/sqrt(spp) "
-               "%.5f, ratio %.3f), %d dispatches, %.1f ms\n", spps[k], mean, mean - LD, (mean - LD) / se_mean, rms,
+               "%.5f, ratio %.3f), %d dispatches, %.1f ms\n",
+               spps[k], mean, mean - LD, (mean - LD) / se_mean, rms,
                expect_rms, rms / expect_rms, st.dispatches, st.gpu_ms);
         CHECK(fabs(mean - LD) < 5 * se_mean);
         CHECK(rms > 0.75 * expect_rms && rms < 1.33 * expect_rms);

@@ -21,8 +21,12 @@ static void torus(int nu, int nv, const double R[3][3], const double c[3], doubl
             double p[3] = { Rr * cos(u), r * sin(w), Rr * sin(u) };
             for (int k = 0; k < 3; k++) v[i * nv + j][k] = c[k] + R[k][0] * p[0] + R[k][1] * p[1] + R[k][2] * p[2];
             int a = i * nv + j, b = ((i + 1) % nu) * nv + j, cc = ((i + 1) % nu) * nv + (j + 1) % nv, d = i * nv + (j + 1) % nv;
-            t[2 * (i * nv + j)][0] = a; t[2 * (i * nv + j)][1] = b; t[2 * (i * nv + j)][2] = cc;
-            t[2 * (i * nv + j) + 1][0] = a; t[2 * (i * nv + j) + 1][1] = cc; t[2 * (i * nv + j) + 1][2] = d;
+            t[2 * (i * nv + j)][0] = a;
+            t[2 * (i * nv + j)][1] = b;
+            t[2 * (i * nv + j)][2] = cc;
+            t[2 * (i * nv + j) + 1][0] = a;
+            t[2 * (i * nv + j) + 1][1] = cc;
+            t[2 * (i * nv + j) + 1][2] = d;
         }
 }
 
@@ -34,17 +38,28 @@ static int brute(const fs_world *w, const double o[3], const double d[3])
     for (int k = 0; k < w->ntris; k++) {
         const fs_tri *tr = &w->tris[k];
         double e1[3], e2[3], s[3], p[3], q[3];
-        for (int c = 0; c < 3; c++) { e1[c] = tr->v[1][c] - tr->v[0][c]; e2[c] = tr->v[2][c] - tr->v[0][c]; s[c] = o[c] - tr->v[0][c]; }
-        p[0] = d[1] * e2[2] - d[2] * e2[1]; p[1] = d[2] * e2[0] - d[0] * e2[2]; p[2] = d[0] * e2[1] - d[1] * e2[0];
+        for (int c = 0; c < 3; c++) {
+            e1[c] = tr->v[1][c] - tr->v[0][c];
+            e2[c] = tr->v[2][c] - tr->v[0][c];
+            s[c] = o[c] - tr->v[0][c];
+        }
+        p[0] = d[1] * e2[2] - d[2] * e2[1];
+        p[1] = d[2] * e2[0] - d[0] * e2[2];
+        p[2] = d[0] * e2[1] - d[1] * e2[0];
         double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
         if (fabs(det) < 1e-14) continue;
         double u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
         if (u < 0 || u > 1) continue;
-        q[0] = s[1] * e1[2] - s[2] * e1[1]; q[1] = s[2] * e1[0] - s[0] * e1[2]; q[2] = s[0] * e1[1] - s[1] * e1[0];
+        q[0] = s[1] * e1[2] - s[2] * e1[1];
+        q[1] = s[2] * e1[0] - s[0] * e1[2];
+        q[2] = s[0] * e1[1] - s[1] * e1[0];
         double v = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
         if (v < 0 || u + v > 1) continue;
         double t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
-        if (t > 1e-6 && t < best) { best = t; bi = k; }
+        if (t > 1e-6 && t < best) {
+            best = t;
+            bi = k;
+        }
     }
     return bi;
 }
@@ -58,24 +73,39 @@ int main(void)
     const double size[3] = { 10, 10, 10 };
     CHECK(fs_world_add_material(w, &mat, &mi, &err) == FS_OK);
     CHECK(fs_world_add_box(w, "room", size, mi, &room, &err) == FS_OK);
-    enum { NU = 24, NV = 12, NVERT = NU * NV, NTRI = 2 * NU * NV };
+    enum { NU = 24,
+           NV = 12,
+           NVERT = NU * NV,
+           NTRI = 2 * NU * NV };
     static double v[NVERT][3];
     static int t[NTRI][3];
     const double I[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
     double a = 0.9, ca = cos(a), sa = sin(a);
-    const double R[3][3] = { { ca, -sa, 0 }, { sa * 0.6, ca * 0.6, -0.8 }, { sa * 0.8, ca * 0.8, 0.6 } };   /* orthonormal */
+    const double R[3][3] = { { ca, -sa, 0 }, { sa * 0.6, ca * 0.6, -0.8 }, { sa * 0.8, ca * 0.8, 0.6 } }; /* orthonormal */
     torus(NU, NV, I, (double[3]){ 3.2, 5, 5.5 }, v, t);
     CHECK(fs_world_add_mesh(w, room, NVERT, (const double(*)[3])v, NTRI, (const int(*)[3])t, mi, "torus", &err) == FS_OK);
     torus(NU, NV, R, (double[3]){ 6.8, 5, 4.5 }, v, t);
     CHECK(fs_world_add_mesh(w, room, NVERT, (const double(*)[3])v, NTRI, (const int(*)[3])t, mi, "torus2", &err) == FS_OK);
     w->camera = (fs_camera){ .polytope = 0, .pos = { 5, 0.6, 5 }, .view = { 0, 1, 0 }, .up = { 0, 0, 1 }, .fov_deg = 75 };
-    if (fs_world_finalize(w, &err) != FS_OK) { fprintf(stderr, "finalize: %s\n", err.msg); return 1; }
+    if (fs_world_finalize(w, &err) != FS_OK) {
+        fprintf(stderr, "finalize: %s\n", err.msg);
+        return 1;
+    }
 
     fs_gpu *gpu = NULL;
-    if (fs_gpu_create(NULL, &gpu, &err) != FS_OK) { fprintf(stderr, "fs_gpu_create: %s\n", err.msg); fs_world_destroy(w); return 1; }
+    if (fs_gpu_create(NULL, &gpu, &err) != FS_OK) {
+        fprintf(stderr, "fs_gpu_create: %s\n", err.msg);
+        fs_world_destroy(w);
+        return 1;
+    }
     fs_gpu_scene *scene = NULL;
     CHECK(fs_gpu_scene_create(gpu, w, &scene, &err) == FS_OK);
-    if (!scene) { fprintf(stderr, "scene: %s\n", err.msg); fs_gpu_destroy(gpu); fs_world_destroy(w); return 1; }
+    if (!scene) {
+        fprintf(stderr, "scene: %s\n", err.msg);
+        fs_gpu_destroy(gpu);
+        fs_world_destroy(w);
+        return 1;
+    }
     fs_gpu_bvh_stats bs = fs_gpu_scene_bvh_stats(scene);
     CHECK_EQ_INT(bs.meshes, 1);
     CHECK_EQ_INT(bs.instances, 1);
@@ -109,9 +139,10 @@ int main(void)
         }
     double pct = 100.0 * agree / (W * H);
     printf("%dx%d: %d + %d pixels on the torus and its instance (brute force), GPU triangle agrees on %.2f%%, %d ids "
-           "naming another object; BVH %u nodes, %u of %u triangles stored\n", W, H, on[0], on[1], pct, bad_id, bs.nodes,
+           "naming another object; BVH %u nodes, %u of %u triangles stored\n",
+           W, H, on[0], on[1], pct, bad_id, bs.nodes,
            bs.tris_stored, bs.tris_world);
-    CHECK(on[0] > 200 && on[1] > 200);   /* both copies in view */
+    CHECK(on[0] > 200 && on[1] > 200); /* both copies in view */
     CHECK(pct >= 99.5);
     CHECK_EQ_INT(bad_id, 0);
     free(prim);

@@ -18,7 +18,11 @@ static void run(bool generic)
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
     desc.generic_shader = generic;
     fs_gpu *g = NULL;
-    if (fs_gpu_create(&desc, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); CHECK(0); return; }
+    if (fs_gpu_create(&desc, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        CHECK(0);
+        return;
+    }
     char path[1024];
     snprintf(path, sizeof path, "%s/levels/two_shadows.json", gpu_test_content_dir());
     fs_world *w = NULL;
@@ -43,9 +47,13 @@ static void run(bool generic)
         memset(res, 1, sizeof res);
         /* the polytope other than the camera's that the unmasked frame shows most */
         long cnt[16] = { 0 };
-        for (int i = 0; i < W * H; i++) { int p = FS_ID_POLY(a->id[i]); if (p >= 0 && p < 16 && p != cam) cnt[p]++; }
+        for (int i = 0; i < W * H; i++) {
+            int p = FS_ID_POLY(a->id[i]);
+            if (p >= 0 && p < 16 && p != cam) cnt[p]++;
+        }
         int x = cam == 0 ? 1 : 0;
-        for (int k = 0; k < w->npolytopes && k < 16; k++) if (k != cam && cnt[k] > cnt[x]) x = k;
+        for (int k = 0; k < w->npolytopes && k < 16; k++)
+            if (k != cam && cnt[k] > cnt[x]) x = k;
         CHECK(cnt[x] > 0);
         res[x] = 0;
         CHECK(fs_gpu_render(s, &rd, b, NULL, &err) == FS_OK);
@@ -74,7 +82,7 @@ static void run(bool generic)
         for (int i = 0; i < W * H; i++) {
             bool dyn = FS_ID_POLY(b->id[i]) == cam && FS_ID_SURFACE(b->id[i]) == FS_GPU_DYN_SURFACE_BASE;
             shown += dyn;
-            if (!dyn && FS_ID_POLY(a->id[i]) == cam && FS_ID_SURFACE(a->id[i]) == FS_ID_FACET_BASE + 4) {   /* the floor (-z) */
+            if (!dyn && FS_ID_POLY(a->id[i]) == cam && FS_ID_SURFACE(a->id[i]) == FS_ID_FACET_BASE + 4) { /* the floor (-z) */
                 lit_a += FS_ID_LIGHTMASK(a->id[i]) != 0;
                 lit_b += FS_ID_LIGHTMASK(b->id[i]) != 0;
             }

@@ -35,7 +35,8 @@ static void dir_of(double u, double v, double rot, double d[3])
     d[2] = sin(th);
 }
 
-static float tex_val(int i, int j, int c) { return c == 0 ? (float)i : c == 1 ? (float)j * 0.5f : 1.0f + 0.25f * (float)((i * 7 + j) % 5); }
+static float tex_val(int i, int j, int c) { return c == 0 ? (float)i : c == 1 ? (float)j * 0.5f
+                                                                              : 1.0f + 0.25f * (float)((i * 7 + j) % 5); }
 
 static bool write_sky(const char *path, int W, int H, int half)
 {
@@ -76,14 +77,25 @@ static int compare_views(fs_gpu *g, const fs_world *w, const char *what, int W, 
     fs_error err = { 0 };
     fs_gpu_scene *sc = NULL;
     CHECK(fs_gpu_scene_create(g, w, &sc, &err) == FS_OK);
-    if (!sc) { gpu_test_print_error(what, &err); return 0; }
+    if (!sc) {
+        gpu_test_print_error(what, &err);
+        return 0;
+    }
     fs_frame *fg = fs_frame_create(W, H), *fr = fs_frame_create(W, H);
     int done = 0;
     for (int v = 0; v < nv; v++) {
         fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
-        if (fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
+        if (fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) != FS_OK) {
+            gpu_test_print_error("ref", &err);
+            CHECK(0);
+            break;
+        }
         fs_gpu_render_desc rd = { .camera = &cam };
-        if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
+        if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) {
+            gpu_test_print_error("gpu", &err);
+            CHECK(0);
+            break;
+        }
         gpu_cmp c = gpu_test_compare(fg, fr, 1);
         long sky = 0, sky_lit = 0;
         for (long i = 0; i < c.pixels; i++)
@@ -93,10 +105,11 @@ static int compare_views(fs_gpu *g, const fs_world *w, const char *what, int W, 
             }
         double frac = (double)(c.same_id - c.color_bad) / (double)c.pixels;
         printf("%-16s view %+4.0f: same id %.3f%% (%ld/%ld), colour on same id max %d/255 mean %.3f/255, %ld over 1/255; "
-               "%ld sky pixels (%ld not black)\n", what, yaws[v], 100.0 * (double)c.same_id / (double)c.pixels,
+               "%ld sky pixels (%ld not black)\n",
+               what, yaws[v], 100.0 * (double)c.same_id / (double)c.pixels,
                c.same_id, c.pixels, c.max_diff, c.mean_diff, c.color_bad, sky, sky_lit);
         CHECK(frac >= 0.999);
-        CHECK(sky > 0 && sky_lit > sky / 2);   /* the sky is seen, and it is not the black background */
+        CHECK(sky > 0 && sky_lit > sky / 2); /* the sky is seen, and it is not the black background */
         done++;
     }
     fs_frame_destroy(fg);
@@ -124,8 +137,11 @@ int main(void)
     fs_world *w = NULL;
     CHECK(fs_level_load_string(t, FS_TEST_OUT_DIR "/sky_tex.json", &w, &err) == FS_OK);
     free(t);
-    if (!w) { gpu_test_print_error("sky level", &err); return 1; }
-    CHECK_EQ_INT(w->polytopes[0].sky_open, 0x2f);   /* default: every facet but the floor (-z, facet 4) */
+    if (!w) {
+        gpu_test_print_error("sky level", &err);
+        return 1;
+    }
+    CHECK_EQ_INT(w->polytopes[0].sky_open, 0x2f); /* default: every facet but the floor (-z, facet 4) */
     double worst = 0;
     for (int j = 0; j < TH; j++)
         for (int i = 0; i < TW; i++) {
@@ -151,7 +167,10 @@ int main(void)
     fs_world_destroy(w);
 
     fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
 
     /* 2. GPU vs reference */
     t = level_text(tex_rel, 30, 0.7, "[\"+x\", \"-y\", \"+y\", \"+z\", \"-x\"]", true, true);
@@ -159,10 +178,19 @@ int main(void)
     CHECK(fs_level_load_string(t, FS_TEST_OUT_DIR "/sky_posed.json", &w, &err) == FS_OK);
     free(t);
     static const double yaws3[] = { 0.0, 70.0, 180.0 }, yaws2[] = { 0.0, 35.0 };
-    if (w) { CHECK_EQ_INT(compare_views(g, w, "sky room (R^4)", 64, 48, yaws3, 3), 3); fs_world_destroy(w); }
+    if (w) {
+        CHECK_EQ_INT(compare_views(g, w, "sky room (R^4)", 64, 48, yaws3, 3), 3);
+        fs_world_destroy(w);
+    }
     w = NULL;
-    if (fs_level_load(FS_GPU_TEST_DATA "/seasons_posed.json", &w, &err) != FS_OK) { gpu_test_print_error("seasons", &err); CHECK(0); }
-    if (w) { CHECK_EQ_INT(compare_views(g, w, "seasons (R^5)", 96, 54, yaws2, 2), 2); fs_world_destroy(w); }
+    if (fs_level_load(FS_GPU_TEST_DATA "/seasons_posed.json", &w, &err) != FS_OK) {
+        gpu_test_print_error("seasons", &err);
+        CHECK(0);
+    }
+    if (w) {
+        CHECK_EQ_INT(compare_views(g, w, "seasons (R^5)", 96, 54, yaws2, 2), 2);
+        fs_world_destroy(w);
+    }
 
     /* 3. path tracer under the half sky */
     const double a = 0.5;
@@ -187,7 +215,7 @@ int main(void)
                     if (f->id[i] == FS_ID_BACKGROUND) {
                         if (fabs(d[2]) > 0.02 && f->id[i - 1] == FS_ID_BACKGROUND && f->id[i + 1] == FS_ID_BACKGROUND &&
                             f->id[i - W] == FS_ID_BACKGROUND && f->id[i + W] == FS_ID_BACKGROUND) {
-                            sky_px++;   /* the jittered samples of this pixel all see the sky */
+                            sky_px++; /* the jittered samples of this pixel all see the sky */
                             sky_bad += fabs(f->rgb[3 * i + 1] - (d[2] > 0 ? 1.0 : 0.0)) > 1e-6;
                         }
                         continue;
@@ -205,17 +233,24 @@ int main(void)
                     sum_e += f->rgb[3 * i + 1] - p;
                     sum_var += p * (1 - p) / spp;
                     n++;
-                    if (nz > 0.5) { top += f->rgb[3 * i + 1]; ntop++; }
-                    if (nz < -0.5) { bottom += f->rgb[3 * i + 1]; nbot++; }
+                    if (nz > 0.5) {
+                        top += f->rgb[3 * i + 1];
+                        ntop++;
+                    }
+                    if (nz < -0.5) {
+                        bottom += f->rgb[3 * i + 1];
+                        nbot++;
+                    }
                 }
             double mean_e = n ? sum_e / n : 1, se = n ? sqrt(sum_var) / n : 1;
             printf("path, half sky over a sphere of albedo %.2f, %d spp: %d interior sphere pixels, mean error against "
                    "a (1 + n_z) / 2 %+.5f = %+.2f standard errors; mean top (n_z > 0.5) %.4f, bottom (n_z < -0.5) %.4f; "
-                   "%d sky pixels, %d off the sky\n", a, spp, n, mean_e, mean_e / se, ntop ? top / ntop : 0, nbot ? bottom / nbot : 0,
+                   "%d sky pixels, %d off the sky\n",
+                   a, spp, n, mean_e, mean_e / se, ntop ? top / ntop : 0, nbot ? bottom / nbot : 0,
                    sky_px, sky_bad);
             CHECK(n > 300);
             CHECK(fabs(mean_e) < 5 * se);
-            CHECK(ntop > 20 && nbot > 20 && top / ntop > 0.35 && bottom / nbot < 0.15);   /* closed form: 0.375..0.5 and 0..0.125 */
+            CHECK(ntop > 20 && nbot > 20 && top / ntop > 0.35 && bottom / nbot < 0.15); /* closed form: 0.375..0.5 and 0..0.125 */
             CHECK(sky_px > 100 && sky_bad == 0);
         } else {
             gpu_test_print_error("path", &err);

@@ -30,17 +30,24 @@ int main(int argc, char **argv)
     const char *path = argc > 1 ? argv[1] : FS_TEST_DATA_DIR "/tesseract_lit.json";
     fs_error err = { 0 };
     fs_world *w = NULL;
-    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return 1; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        return 1;
+    }
     fs_light_paths *lp = NULL;
     CHECK(fs_light_paths_build(w, NULL, &lp, &err) == FS_OK);
-    if (!lp) { fs_world_destroy(w); return 1; }
+    if (!lp) {
+        fs_world_destroy(w);
+        return 1;
+    }
     int most = 0;
-    for (int p = 0; p < w->npolytopes; p++) if (lp->poly_count[p] > most) most = lp->poly_count[p];
+    for (int p = 0; p < w->npolytopes; p++)
+        if (lp->poly_count[p] > most) most = lp->poly_count[p];
     printf("tesseract_lit: %d light-ray paths, up to %d per cell\n", lp->npaths, most);
-    CHECK(most > 20000);   /* the point of the level: far more than one dispatch's loop budget */
+    CHECK(most > 20000); /* the point of the level: far more than one dispatch's loop budget */
 
     fs_frame *fr = fs_frame_create(W, H), *fg = fs_frame_create(W, H);
-    fs_ref_options opt = {.threads = 0, .paths = lp};
+    fs_ref_options opt = { .threads = 0, .paths = lp };
     CHECK(fs_ref_render_ex(w, NULL, fr, &opt, NULL, NULL, NULL, &err) == FS_OK);
 
     static const bool generic[2] = { false, true };
@@ -48,7 +55,11 @@ int main(int argc, char **argv)
         fs_gpu *g = NULL;
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
         desc.generic_shader = generic[v];
-        if (fs_gpu_create(&desc, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); CHECK(0); break; }
+        if (fs_gpu_create(&desc, &g, &err) != FS_OK) {
+            gpu_test_print_error("fs_gpu_create", &err);
+            CHECK(0);
+            break;
+        }
         fs_gpu_scene *sc = NULL;
         CHECK(fs_gpu_scene_create(g, w, &sc, &err) == FS_OK);
         fs_gpu_stats st = { 0 };

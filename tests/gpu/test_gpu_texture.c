@@ -25,7 +25,10 @@ static fs_world *load(const char *name)
     snprintf(path, sizeof path, "%s/%s", data_dir(), name);
     fs_world *w = NULL;
     fs_error err = { 0 };
-    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return NULL; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        return NULL;
+    }
     return w;
 }
 
@@ -36,11 +39,18 @@ static fs_world *load_text(const char *name, const char *text)
     snprintf(path, sizeof path, "%s/%s", data_dir(), name);
     fs_world *w = NULL;
     fs_error err = { 0 };
-    if (fs_level_load_string(text, path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return NULL; }
+    if (fs_level_load_string(text, path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        return NULL;
+    }
     return w;
 }
 
-static double lin(int c) { double v = c / 255.0; return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4); }
+static double lin(int c)
+{
+    double v = c / 255.0;
+    return v <= 0.04045 ? v / 12.92 : pow((v + 0.055) / 1.055, 2.4);
+}
 
 /* One wall at x = X0 of a box [X0, 4, 4] seen from (2, 2, 2) along +x, 33 x 33 pixels, fov 60: the
  * centre pixel's ray is the view axis and hits (X0, 2, 2). */
@@ -66,7 +76,10 @@ static void render_both(fs_gpu *g, const fs_world *w, const fs_camera *cam, fs_f
     fs_error err = { 0 };
     fs_gpu_scene *sc = NULL;
     CHECK(fs_gpu_scene_create(g, w, &sc, &err) == FS_OK);
-    if (!sc) { gpu_test_print_error("scene", &err); return; }
+    if (!sc) {
+        gpu_test_print_error("scene", &err);
+        return;
+    }
     fs_gpu_render_desc rd = { .camera = cam, .light = FS_GPU_LIGHT_MODE_EXACT };
     CHECK(fs_gpu_render(sc, &rd, fg, NULL, &err) == FS_OK);
     CHECK(fs_ref_render_lit(w, cam, fr, NULL, NULL, &err) == FS_OK);
@@ -84,23 +97,29 @@ int main(void)
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
         desc.scene_access = access[k];
         desc.generic_shader = generic[k];
-        if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+        if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) {
+            gpu_test_print_error("fs_gpu_create", &err);
+            return 1;
+        }
     }
 
     /* 1. the textured room, GPU vs reference, from the level camera and turned round (the picture) */
     fs_world *w = load("tex_room.json");
     CHECK(w != NULL);
     if (w) {
-        CHECK_EQ_INT(w->ntextures, 2);   /* checker4 repeat, ramp8x4 clamp: shared by two materials each */
+        CHECK_EQ_INT(w->ntextures, 2); /* checker4 repeat, ramp8x4 clamp: shared by two materials each */
         fs_frame *fg = fs_frame_create(240, 160), *fr = fs_frame_create(240, 160);
-        static const double yaws[] = { 0.0, 150.0 };   /* the wall and the glTF quad; the picture */
+        static const double yaws[] = { 0.0, 150.0 }; /* the wall and the glTF quad; the picture */
         for (int v = 0; v < 2; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
             CHECK(fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) == FS_OK);
             for (int k = 0; k < NV; k++) {
                 fs_gpu_scene *sc = NULL;
                 CHECK(fs_gpu_scene_create(gs[k], w, &sc, &err) == FS_OK);
-                if (!sc) { gpu_test_print_error("scene", &err); continue; }
+                if (!sc) {
+                    gpu_test_print_error("scene", &err);
+                    continue;
+                }
                 CHECK(generic[k] || (fs_gpu_scene_access_used(sc) == access[k]));
                 fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };
                 CHECK(fs_gpu_render(sc, &rd, fg, NULL, &err) == FS_OK);
@@ -137,7 +156,8 @@ int main(void)
             worst_r = fmax(worst_r, fabs(fr->rgb[3 * px + c] - want));
         }
         printf("closed form (checker 4x4, bilinear at uv (0.3, 0.45)): want (%.6f %.6f %.6f), ref (%.6f %.6f %.6f) "
-               "|err| %.2g, gpu (%.6f %.6f %.6f) |err| %.2g\n", 0.58 * A[0] + 0.42 * B[0], 0.58 * A[1] + 0.42 * B[1],
+               "|err| %.2g, gpu (%.6f %.6f %.6f) |err| %.2g\n",
+               0.58 * A[0] + 0.42 * B[0], 0.58 * A[1] + 0.42 * B[1],
                0.58 * A[2] + 0.42 * B[2], fr->rgb[3 * px], fr->rgb[3 * px + 1], fr->rgb[3 * px + 2], worst_r,
                fg->rgb[3 * px], fg->rgb[3 * px + 1], fg->rgb[3 * px + 2], worst_g);
         CHECK(worst_r < 1e-5);
@@ -165,9 +185,10 @@ int main(void)
                     worst_r = fmax(worst_r, fabs(fr->rgb[3 * px + c] - 0.5));
                 }
         float l0[3];
-        fs_texture_sample(t, 0.5 / 16, 0.5 / 16, 0.0, l0);   /* texel (0, 0), white */
+        fs_texture_sample(t, 0.5 / 16, 0.5 / 16, 0.0, l0); /* texel (0, 0), white */
         printf("mip (checker 16x16, 0.1 m repeat, 58 m away): 7x7 centre pixels vs the mean 0.5: ref max |err| %.2g, gpu "
-               "max |err| %.2g (level 0 at texel (0, 0) gives %.3f)\n", worst_r, worst_g, l0[0]);
+               "max |err| %.2g (level 0 at texel (0, 0) gives %.3f)\n",
+               worst_r, worst_g, l0[0]);
         CHECK(worst_r < 1e-5);
         CHECK(worst_g < 1e-4);
         gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);

@@ -13,14 +13,18 @@
 #include "fs_readback_texel_comp.h"
 #include "fs_test.h"
 
-#define NSTRUCTS FS_GPU_NSTRUCTS   /* FS_GPU_STRUCTS: the READ = ANY ones, then the TEXEL ones */
-#define TYPES_ONE_TEXEL + 1
+#define NSTRUCTS FS_GPU_NSTRUCTS /* FS_GPU_STRUCTS: the READ = ANY ones, then the TEXEL ones */
+#define TYPES_ONE_TEXEL +1
 #define TYPES_ONE_ANY
 #define TYPES_COUNT_TEXEL(T, FIELDS, RB, READ) TYPES_ONE_##READ
-#define NTEXEL_ONLY (0 FS_GPU_STRUCTS(TYPES_COUNT_TEXEL))   /* the last ones: texel buffers in every variant */
+#define NTEXEL_ONLY (0 FS_GPU_STRUCTS(TYPES_COUNT_TEXEL)) /* the last ones: texel buffers in every variant */
 #define MAX_WORDS 4096
 
-typedef struct expect { uint32_t word; const char *structname, *field; int element; } expect;
+typedef struct expect {
+    uint32_t word;
+    const char *structname, *field;
+    int element;
+} expect;
 static expect g_expect[MAX_WORDS];
 static uint32_t g_k;
 
@@ -28,22 +32,36 @@ static uint32_t next_word(const char *s, const char *f, int e, int is_float)
 {
     uint32_t k = g_k;
     uint32_t w;
-    if (is_float) { float v = 1.0f + (float)k * 0.5f; memcpy(&w, &v, 4); }
-    else w = 0xA5000000u + k;
+    if (is_float) {
+        float v = 1.0f + (float)k * 0.5f;
+        memcpy(&w, &v, 4);
+    } else w = 0xA5000000u + k;
     g_expect[k] = (expect){ w, s, f, e };
     g_k++;
     return w;
 }
-static float as_float(uint32_t w) { float v; memcpy(&v, &w, 4); return v; }
+static float as_float(uint32_t w)
+{
+    float v;
+    memcpy(&v, &w, 4);
+    return v;
+}
 
-#define FILL_FS_VEC4(v, S, F, E) v.x = as_float(next_word(S, F, E, 1)); v.y = as_float(next_word(S, F, E, 1)); \
-                                 v.z = as_float(next_word(S, F, E, 1)); v.w = as_float(next_word(S, F, E, 1));
+#define FILL_FS_VEC4(v, S, F, E)           \
+    v.x = as_float(next_word(S, F, E, 1)); \
+    v.y = as_float(next_word(S, F, E, 1)); \
+    v.z = as_float(next_word(S, F, E, 1)); \
+    v.w = as_float(next_word(S, F, E, 1));
 #define FILL_FS_UINT(v, S, F, E) v = next_word(S, F, E, 0);
 #define FILL_FS_FLOAT(v, S, F, E) v = as_float(next_word(S, F, E, 1));
 #define FILL_FIELD(type, name) FILL_##type(s[e].name, sname, #name, e)
-#define FILL_STRUCT(T, FIELDS, RB, READ) \
-    static T T##_data[2]; \
-    { T *s = T##_data; const char *sname = #T; for (int e = 0; e < 2; e++) { FIELDS(FILL_FIELD) } }
+#define FILL_STRUCT(T, FIELDS, RB, READ)                   \
+    static T T##_data[2];                                  \
+    {                                                      \
+        T *s = T##_data;                                   \
+        const char *sname = #T;                            \
+        for (int e = 0; e < 2; e++) { FIELDS(FILL_FIELD) } \
+    }
 
 int main(void)
 {
@@ -62,7 +80,10 @@ int main(void)
     const void *data[NSTRUCTS];
     size_t sizes[NSTRUCTS];
     int si = 0;
-#define COLLECT(T, FIELDS, RB, READ) data[si] = T##_data; sizes[si] = sizeof T##_data; si++;
+#define COLLECT(T, FIELDS, RB, READ) \
+    data[si] = T##_data;             \
+    sizes[si] = sizeof T##_data;     \
+    si++;
     FS_GPU_STRUCTS(COLLECT)
 #undef COLLECT
     CHECK_EQ_INT(si, NSTRUCTS);
@@ -76,13 +97,16 @@ int main(void)
         const char *vname = names[variant];
         VkDescriptorType types[NSTRUCTS + 1];
         for (int i = 0; i <= NSTRUCTS; i++)
-            types[i] = i == NSTRUCTS ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
-                     : i >= NSTRUCTS - NTEXEL_ONLY ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER : in_type[variant];
+            types[i] = i == NSTRUCTS                 ? VK_DESCRIPTOR_TYPE_STORAGE_BUFFER
+                       : i >= NSTRUCTS - NTEXEL_ONLY ? VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER
+                                                     : in_type[variant];
         fs_vk_program prog;
         fs_vk_buffer bufs[NSTRUCTS + 1];
         memset(bufs, 0, sizeof bufs);
-        const uint32_t *code = variant == 0 ? fs_readback_comp : variant == 1 ? fs_readback_ubo_comp : fs_readback_texel_comp;
-        size_t code_size = variant == 0 ? sizeof fs_readback_comp : variant == 1 ? sizeof fs_readback_ubo_comp : sizeof fs_readback_texel_comp;
+        const uint32_t *code = variant == 0 ? fs_readback_comp : variant == 1 ? fs_readback_ubo_comp
+                                                                              : fs_readback_texel_comp;
+        size_t code_size = variant == 0 ? sizeof fs_readback_comp : variant == 1 ? sizeof fs_readback_ubo_comp
+                                                                                 : sizeof fs_readback_texel_comp;
         CHECK(fs_vk_program_create(g, code, code_size, NSTRUCTS + 1, types, &prog, &err) == FS_OK);
         for (int i = 0; i < NSTRUCTS; i++) {
             CHECK(fs_vk_buffer_create(g, sizes[i], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT, FS_MEM_DEVICE, &bufs[i], &err) == FS_OK);
@@ -109,13 +133,14 @@ int main(void)
                             g_expect[k].element, g_expect[k].field, out[k], g_expect[k].word);
             }
         CHECK_EQ_INT(bad, 0);
-        CHECK(out[g_k] == 0);   /* nothing past the last field */
+        CHECK(out[g_k] == 0); /* nothing past the last field */
         printf("readback (%s): %u words over %d structs x 2 elements, %d mismatches, dispatch %.3f ms\n", vname, g_k, NSTRUCTS, bad, ms);
 
         fs_vk_bindings_destroy(g, &b);
         for (int i = 0; i <= NSTRUCTS; i++) fs_vk_buffer_destroy(g, &bufs[i]);
         fs_vk_program_destroy(g, &prog);
-        free(zero); free(out);
+        free(zero);
+        free(out);
     }
     fs_gpu_destroy(g);
     uint32_t msgs = fs_gpu_validation_message_count();

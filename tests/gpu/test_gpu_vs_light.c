@@ -12,7 +12,7 @@
 #include "fs_light.h"
 #include "fs_test.h"
 #include "gpu_test_util.h"
-#include "light_local.h"   /* light__nearest_object: the object hits of fs_light_visible */
+#include "light_local.h" /* light__nearest_object: the object hits of fs_light_visible */
 
 #define W 160
 #define H 90
@@ -49,7 +49,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
     fs_camera_ray(cam, w->m, W, H, i + 0.5, j + 0.5, d);
     int poly = cam->polytope, skip = -1, crossings = 0;
     double dist = 0;
-    int kind = 0, index = -1;   /* 1 wall (facet), 2 object */
+    int kind = 0, index = -1; /* 1 wall (facet), 2 object */
     double t = 0;
     for (;;) {
         double to = INFINITY, te = INFINITY;
@@ -57,14 +57,23 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         int facet = fs_polytope_exit(&w->polytopes[poly], x, d, skip, &te);
         if (te < 0) te = 0;
         if (obj >= 0 && (facet < 0 || to < te)) {
-            if (dist + to <= rs->max_distance) { kind = 2; index = obj; t = to; }
+            if (dist + to <= rs->max_distance) {
+                kind = 2;
+                index = obj;
+                t = to;
+            }
             break;
         }
         if (facet < 0 || dist + te > rs->max_distance) break;
         double xe[3];
         fs_v3_mad(x, d, te, xe);
         int door = fs_world_door_at(w, poly, facet, xe, 1e-6);
-        if (door < 0) { kind = 1; index = facet; t = te; break; }
+        if (door < 0) {
+            kind = 1;
+            index = facet;
+            t = te;
+            break;
+        }
         if (crossings + 1 > rs->max_crossings) break;
         crossings++;
         dist += te;
@@ -83,7 +92,7 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         return FS_ID_BACKGROUND;
     }
     if (kind == 1 && w->polytopes[poly].sky >= 0 && (w->polytopes[poly].sky_open >> index & 1u)) {
-        fs_sky_radiance(w, poly, d, rgb);   /* out through an open side: the sky (background id) */
+        fs_sky_radiance(w, poly, d, rgb); /* out through an open side: the sky (background id) */
         return FS_ID_BACKGROUND;
     }
     double p[3], N[3];
@@ -100,8 +109,10 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         scale = w->materials[mat].checker_scale;
         if (scale > 0) {
             int a = 0;
-            for (int k = 1; k < 3; k++) if (fabs(f->normal[k]) > fabs(f->normal[a])) a = k;
-            parity = a == 0 ? checker2(p[1], p[2], scale) : a == 1 ? checker2(p[2], p[0], scale) : checker2(p[0], p[1], scale);
+            for (int k = 1; k < 3; k++)
+                if (fabs(f->normal[k]) > fabs(f->normal[a])) a = k;
+            parity = a == 0 ? checker2(p[1], p[2], scale) : a == 1 ? checker2(p[2], p[0], scale)
+                                                                   : checker2(p[0], p[1], scale);
         }
     } else {
         const fs_object *o = &w->objects[index];
@@ -111,7 +122,9 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
             fs_v3_sub(p, o->center, N);
         } else if (o->kind == FS_OBJ_MESH) {
             double best = INFINITY;
-            N[0] = 0; N[1] = 0; N[2] = 1;
+            N[0] = 0;
+            N[1] = 0;
+            N[2] = 1;
             for (int k = 0; k < o->tri_count; k++) {
                 const fs_tri *tr = &w->tris[o->first_tri + k];
                 double tk;
@@ -128,12 +141,19 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
             double bmin[3], bmax[3];
             fs_v3_copy(bmin, o->bmin);
             fs_v3_copy(bmax, o->bmax);
-            if (w->m == 2) { bmin[2] = -1; bmax[2] = 1; }
+            if (w->m == 2) {
+                bmin[2] = -1;
+                bmax[2] = 1;
+            }
             double best = INFINITY;
             for (int k = 0; k < 3; k++) {
                 double dl = fabs(p[k] - bmin[k]), dh = fabs(p[k] - bmax[k]);
                 double dm = dl < dh ? dl : dh;
-                if (dm < best) { best = dm; N[0] = N[1] = N[2] = 0; N[k] = dl < dh ? -1 : 1; }
+                if (dm < best) {
+                    best = dm;
+                    N[0] = N[1] = N[2] = 0;
+                    N[k] = dl < dh ? -1 : 1;
+                }
             }
         }
         double l = fs_v3_len(N);
@@ -185,7 +205,10 @@ static uint32_t cpu_pixel(const fs_world *w, const fs_light_paths *lp, const fs_
         const fs_light *li = &w->lights[lp->paths[path].light];
         double att = li->intensity / (1.0 + li->falloff * dl * dl);
         double R[3], V[3];
-        for (int q = 0; q < 3; q++) { R[q] = 2 * ndl * N[q] - L[q]; V[q] = -d[q]; }
+        for (int q = 0; q < 3; q++) {
+            R[q] = 2 * ndl * N[q] - L[q];
+            V[q] = -d[q];
+        }
         double rv = fs_v3_dot(R, V);
         if (rv < 0) rv = 0;
         double spec = rv > 0 ? pow(rv, M->shininess) : (M->shininess == 0 ? 1.0 : 0.0);
@@ -199,7 +222,10 @@ int main(void)
 {
     fs_error err = { 0 };
     fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
     char **levels;
     int nlevels = gpu_test_levels(&levels);
     CHECK(nlevels > 0);
@@ -208,7 +234,11 @@ int main(void)
     for (int li = 0; li < nlevels; li++) {
         const char *base = gpu_test_basename(levels[li]);
         fs_world *w = NULL;
-        if (fs_level_load(levels[li], &w, &err) != FS_OK) { gpu_test_print_error(levels[li], &err); CHECK(!"level loads"); continue; }
+        if (fs_level_load(levels[li], &w, &err) != FS_OK) {
+            gpu_test_print_error(levels[li], &err);
+            CHECK(!"level loads");
+            continue;
+        }
         /* The paths the GPU scene uses: the default, or the fallback budget of fs_gpu_scene_create. */
         fs_light_config cfg = fs_light_config_default();
         fs_light_paths *lp = NULL;
@@ -224,7 +254,11 @@ int main(void)
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
             /* the exact sum over the paths (the fast mode is tested against it in test_gpu_light_fast) */
             fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };
-            if (fs_gpu_render(s, &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
+            if (fs_gpu_render(s, &rd, fg, NULL, &err) != FS_OK) {
+                gpu_test_print_error("gpu", &err);
+                CHECK(0);
+                break;
+            }
             long lit = 0;
             for (int j = 0; j < H; j++)
                 for (int i = 0; i < W; i++) {
@@ -234,7 +268,8 @@ int main(void)
             gpu_cmp c = gpu_test_compare(fg, fc, COLOR_TOL);
             double frac = (double)(c.same_id - c.color_bad) / (double)c.pixels;
             printf("%-18s view %+4.0f deg: %d paths, same id %.3f%% (%ld/%ld, %ld lit by a slot < 4), colour on same id: "
-                   "max %d/255, mean %.3f/255, %ld over %d/255\n", base, yaws[v], lp->npaths, 100.0 * frac,
+                   "max %d/255, mean %.3f/255, %ld over %d/255\n",
+                   base, yaws[v], lp->npaths, 100.0 * frac,
                    c.same_id - c.color_bad, c.pixels, lit, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
             CHECK(frac >= MIN_SAME_ID);
             CHECK(c.color_bad * 2000 <= c.pixels);

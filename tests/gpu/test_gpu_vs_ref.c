@@ -23,7 +23,7 @@ int main(void)
 #define NV 4
     fs_gpu *gs[NV] = { NULL, NULL, NULL, NULL };
     static const fs_gpu_scene_access access[NV] = { FS_GPU_SCENE_TEXEL, FS_GPU_SCENE_UBO, FS_GPU_SCENE_STORAGE, FS_GPU_SCENE_UBO };
-    static const bool generic[NV] = { false, false, false, true };   /* the unspecialized shader */
+    static const bool generic[NV] = { false, false, false, true }; /* the unspecialized shader */
     /* (Sanitizer builds: lavapipe's own leaks with the texel and storage variants are suppressed by
      * tests/gpu/lsan_lavapipe.supp.) */
     const int first_variant = 0, last_variant = NV - 1;
@@ -31,7 +31,10 @@ int main(void)
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
         desc.scene_access = access[k];
         desc.generic_shader = generic[k];
-        if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+        if (fs_gpu_create(&desc, &gs[k], &err) != FS_OK) {
+            gpu_test_print_error("fs_gpu_create", &err);
+            return 1;
+        }
     }
     char **levels;
     int nlevels = gpu_test_levels(&levels);
@@ -58,14 +61,23 @@ int main(void)
         static const double yaws[] = { 0.0, 50.0, -65.0 };
         for (int v = 0; v < 3 && sc[first_variant] && sc[last_variant]; v++) {
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws[v]);
-            if (fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) != FS_OK) { gpu_test_print_error("ref", &err); CHECK(0); break; }
+            if (fs_ref_render_lit(w, &cam, fr, NULL, NULL, &err) != FS_OK) {
+                gpu_test_print_error("ref", &err);
+                CHECK(0);
+                break;
+            }
             for (int k = first_variant; k <= last_variant; k++) {
-                fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };   /* the reference sums every path */
-                if (fs_gpu_render(sc[k], &rd, fg, NULL, &err) != FS_OK) { gpu_test_print_error("gpu", &err); CHECK(0); break; }
+                fs_gpu_render_desc rd = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT }; /* the reference sums every path */
+                if (fs_gpu_render(sc[k], &rd, fg, NULL, &err) != FS_OK) {
+                    gpu_test_print_error("gpu", &err);
+                    CHECK(0);
+                    break;
+                }
                 gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
                 double frac = (double)(c.same_id - c.color_bad) / (double)c.pixels;
                 printf("%-18s %-7s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, "
-                       "mean %.3f/255, %ld over %d/255\n", gpu_test_basename(levels[li]), generic[k] ? "generic" : fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
+                       "mean %.3f/255, %ld over %d/255\n",
+                       gpu_test_basename(levels[li]), generic[k] ? "generic" : fs_gpu_scene_access_name(access[k]), yaws[v], 100.0 * frac,
                        c.same_id - c.color_bad, c.pixels, c.max_diff, c.mean_diff, c.color_bad, COLOR_TOL);
                 CHECK(frac >= MIN_SAME_ID);
                 CHECK(c.color_bad * 10000 <= c.pixels);

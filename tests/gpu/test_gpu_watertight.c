@@ -44,7 +44,10 @@ static bool finalize(fs_world *w, int max_crossings)
     w->camera.pos[0] = w->camera.pos[1] = w->camera.pos[2] = 0.5;
     w->render.max_crossings = max_crossings;
     w->render.max_distance = 1e7;
-    if (fs_world_finalize(w, &err) != FS_OK) { gpu_test_print_error("fs_world_finalize", &err); return false; }
+    if (fs_world_finalize(w, &err) != FS_OK) {
+        gpu_test_print_error("fs_world_finalize", &err);
+        return false;
+    }
     return true;
 }
 
@@ -58,11 +61,14 @@ static fs_world *torus(double s, bool full)
     int box;
     CHECK(fs_world_add_box(w, "cell", size, 0, &box, &err) == FS_OK);
     for (int a = 0; a < 3; a++) {
-        if (full) { CHECK(fs_world_add_door(w, box, 2 * a + 1, 0, NULL, box, 2 * a, 0, NULL, NULL, NULL, &err) == FS_OK); continue; }
+        if (full) {
+            CHECK(fs_world_add_door(w, box, 2 * a + 1, 0, NULL, box, 2 * a, 0, NULL, NULL, NULL, &err) == FS_OK);
+            continue;
+        }
         double pa[4][3], pb[4][3];
         box_patch(size, 2 * a + 1, 0.25 * s, 0.75 * s, pa);
         box_patch(size, 2 * a, 0.25 * s, 0.75 * s, pb);
-        if (fs_world_add_door(w, box, 2 * a + 1, 4, (const double (*)[3])pa, box, 2 * a, 4, (const double (*)[3])pb, NULL, NULL, &err) != FS_OK) {
+        if (fs_world_add_door(w, box, 2 * a + 1, 4, (const double(*)[3])pa, box, 2 * a, 4, (const double(*)[3])pb, NULL, NULL, &err) != FS_OK) {
             gpu_test_print_error("torus door", &err);
             CHECK(0);
         }
@@ -88,22 +94,32 @@ static fs_world *chain(int n)
         /* +x/-x: a 0.4 x 0.4 patch off centre */
         const double uv[4][2] = { { 0.3, 0.2 }, { 0.7, 0.2 }, { 0.7, 0.6 }, { 0.3, 0.6 } };
         for (int k = 0; k < 4; k++) {
-            pa[k][0] = size[0]; pa[k][1] = uv[k][0]; pa[k][2] = uv[k][1];
-            pb[k][0] = 0.0;     pb[k][1] = uv[k][0]; pb[k][2] = uv[k][1];
+            pa[k][0] = size[0];
+            pa[k][1] = uv[k][0];
+            pa[k][2] = uv[k][1];
+            pb[k][0] = 0.0;
+            pb[k][1] = uv[k][0];
+            pb[k][2] = uv[k][1];
         }
-        if (fs_world_add_door(w, i, FS_BOX_PX, 4, (const double (*)[3])pa, j, FS_BOX_NX, 4, (const double (*)[3])pb, NULL, NULL, &err) != FS_OK) {
-            gpu_test_print_error("chain x door", &err); CHECK(0);
+        if (fs_world_add_door(w, i, FS_BOX_PX, 4, (const double(*)[3])pa, j, FS_BOX_NX, 4, (const double(*)[3])pb, NULL, NULL, &err) != FS_OK) {
+            gpu_test_print_error("chain x door", &err);
+            CHECK(0);
         }
         /* +z/-z: a square patch glued with a quarter turn (map shifts the vertex order by one) */
         const double c[2] = { 1.0, 0.75 }, r = 0.3;
         const double sq[4][2] = { { -r, -r }, { r, -r }, { r, r }, { -r, r } };
         for (int k = 0; k < 4; k++) {
-            pa[k][0] = c[0] + sq[k][0]; pa[k][1] = c[1] + sq[k][1]; pa[k][2] = size[2];
-            pb[k][0] = c[0] + sq[k][0]; pb[k][1] = c[1] + sq[k][1]; pb[k][2] = 0.0;
+            pa[k][0] = c[0] + sq[k][0];
+            pa[k][1] = c[1] + sq[k][1];
+            pa[k][2] = size[2];
+            pb[k][0] = c[0] + sq[k][0];
+            pb[k][1] = c[1] + sq[k][1];
+            pb[k][2] = 0.0;
         }
         int map[4] = { 1, 2, 3, 0 };
-        if (fs_world_add_door(w, i, FS_BOX_PZ, 4, (const double (*)[3])pa, j, FS_BOX_NZ, 4, (const double (*)[3])pb, map, NULL, &err) != FS_OK) {
-            gpu_test_print_error("chain z door", &err); CHECK(0);
+        if (fs_world_add_door(w, i, FS_BOX_PZ, 4, (const double(*)[3])pa, j, FS_BOX_NZ, 4, (const double(*)[3])pb, map, NULL, &err) != FS_OK) {
+            gpu_test_print_error("chain z door", &err);
+            CHECK(0);
         }
         if (n >= 3) {
             int k2 = (i + 2) % n;
@@ -120,38 +136,62 @@ static fs_world *level_without_objects(const char *name)
     snprintf(path, sizeof path, "%s/levels/%s", gpu_test_content_dir(), name);
     fs_world *w = NULL;
     fs_error err;
-    if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); CHECK(0); return NULL; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        gpu_test_print_error(path, &err);
+        CHECK(0);
+        return NULL;
+    }
     for (int i = 0; i < w->npolytopes; i++) w->polytopes[i].object_count = 0;
     w->render.max_crossings = 4000;
     w->render.max_distance = 1e7;
     return w;
 }
 
-typedef struct sweep { long pixels, background, walls, bad_steps; int views; } sweep;
+typedef struct sweep {
+    long pixels, background, walls, bad_steps;
+    int views;
+} sweep;
 
 static void render_view(fs_gpu_scene *s, const fs_world *w, const fs_camera *cam, bool full_torus, fs_frame *f,
                         uint32_t *steps, sweep *sw)
 {
     fs_error err;
     fs_gpu_render_desc rd = { .camera = cam, .steps = steps };
-    if (fs_gpu_render(s, &rd, f, NULL, &err) != FS_OK) { gpu_test_print_error("render", &err); CHECK(0); return; }
+    if (fs_gpu_render(s, &rd, f, NULL, &err) != FS_OK) {
+        gpu_test_print_error("render", &err);
+        CHECK(0);
+        return;
+    }
     long bg = 0, walls = 0, bad = 0;
     for (int i = 0; i < W * H; i++) {
-        if (f->id[i] == FS_ID_BACKGROUND) bg++; else walls++;
+        if (f->id[i] == FS_ID_BACKGROUND) bg++;
+        else walls++;
         if (full_torus && steps[i] != (uint32_t)w->render.max_crossings + 1) bad++;
     }
     if ((!full_torus && bg) || (full_torus && (walls || bad))) {
         printf("  LEAK: camera in %d at (%.9g, %.9g, %.9g) view (%.4f, %.4f, %.4f): %ld background, %ld wall, %ld bad steps\n",
                cam->polytope, cam->pos[0], cam->pos[1], cam->pos[2], cam->view[0], cam->view[1], cam->view[2], bg, walls, bad);
     }
-    sw->pixels += W * H; sw->background += bg; sw->walls += walls; sw->bad_steps += bad; sw->views++;
+    sw->pixels += W * H;
+    sw->background += bg;
+    sw->walls += walls;
+    sw->bad_steps += bad;
+    sw->views++;
 }
 
 static void set_view(fs_camera *c, int m, const double pos[3], const double dir[3])
 {
-    for (int i = 0; i < 3; i++) { c->pos[i] = pos[i]; c->view[i] = dir[i]; }
-    c->up[0] = 0; c->up[1] = 0; c->up[2] = 1;
-    if (fabs(dir[2]) > 0.95 * sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2])) { c->up[0] = 1; c->up[2] = 0; }
+    for (int i = 0; i < 3; i++) {
+        c->pos[i] = pos[i];
+        c->view[i] = dir[i];
+    }
+    c->up[0] = 0;
+    c->up[1] = 0;
+    c->up[2] = 1;
+    if (fabs(dir[2]) > 0.95 * sqrt(dir[0] * dir[0] + dir[1] * dir[1] + dir[2] * dir[2])) {
+        c->up[0] = 1;
+        c->up[2] = 0;
+    }
     fs_camera_orthonormalize(c, m);
 }
 
@@ -160,7 +200,10 @@ static void random_dir(double d[3])
     for (;;) {
         for (int i = 0; i < 3; i++) d[i] = 2 * fs_test_rand(&g_rng) - 1;
         double n = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-        if (n > 0.1 && n <= 1) { for (int i = 0; i < 3; i++) d[i] /= n; return; }
+        if (n > 0.1 && n <= 1) {
+            for (int i = 0; i < 3; i++) d[i] /= n;
+            return;
+        }
     }
 }
 
@@ -169,7 +212,12 @@ static void run_world(fs_gpu *g, const char *label, fs_world *w, bool full_torus
     if (!w) return;
     fs_error err;
     fs_gpu_scene *s = NULL;
-    if (fs_gpu_scene_create(g, w, &s, &err) != FS_OK) { gpu_test_print_error(label, &err); CHECK(0); fs_world_destroy(w); return; }
+    if (fs_gpu_scene_create(g, w, &s, &err) != FS_OK) {
+        gpu_test_print_error(label, &err);
+        CHECK(0);
+        fs_world_destroy(w);
+        return;
+    }
     fs_frame *f = fs_frame_create(W, H);
     uint32_t *steps = calloc(W * H, sizeof *steps);
     sweep sw = { 0 };
@@ -197,7 +245,8 @@ static void run_world(fs_gpu *g, const char *label, fs_world *w, bool full_torus
             if (dr->from != pi) continue;
             const double *n = p->facets[dr->facet].normal;
             double c[3] = { 0, 0, 0 };
-            for (int k = 0; k < dr->npatch; k++) for (int i = 0; i < 3; i++) c[i] += dr->patch[k][i] / dr->npatch;
+            for (int k = 0; k < dr->npatch; k++)
+                for (int i = 0; i < 3; i++) c[i] += dr->patch[k][i] / dr->npatch;
             for (int k = 0; k < dr->npatch; k++) {
                 const double *a = dr->patch[k], *b = dr->patch[(k + 1) % dr->npatch];
                 double mid[3], d[3], out[3], in[3];
@@ -212,7 +261,10 @@ static void run_world(fs_gpu *g, const char *label, fs_world *w, bool full_torus
                 /* standing exactly on the patch corner / edge / centre, looking out and in */
                 const double *spots[3] = { a, mid, c };
                 for (int t = 0; t < 3; t++) {
-                    for (int i = 0; i < 3; i++) { out[i] = n[i] + 0.3 * (c[i] - spots[t][i]); in[i] = -n[i] + 0.2 * (mid[i] - c[i]); }
+                    for (int i = 0; i < 3; i++) {
+                        out[i] = n[i] + 0.3 * (c[i] - spots[t][i]);
+                        in[i] = -n[i] + 0.2 * (mid[i] - c[i]);
+                    }
                     set_view(&cam, w->m, spots[t], out);
                     render_view(s, w, &cam, full_torus, f, steps, &sw);
                     set_view(&cam, w->m, spots[t], in);
@@ -241,7 +293,10 @@ int main(void)
 {
     fs_error err = { 0 };
     fs_gpu *g = NULL;
-    if (fs_gpu_create(NULL, &g, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
+    if (fs_gpu_create(NULL, &g, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
     run_world(g, "3-torus, whole faces", torus(3.0, true), true);
     run_world(g, "3-torus, square patches", torus(3.0, false), false);
     run_world(g, "ring of 5 boxes", chain(5), false);

@@ -28,7 +28,7 @@ int harden_exr_make(const char *path, int w, int h, const char *chans, bool half
     if (nc < 1 || nc > 6) return 1;
     memcpy(sorted, chans, (size_t)nc);
     sorted[nc] = 0;
-    qsort(sorted, (size_t)nc, 1, cmp_char);   /* EXR channel lists are sorted by name */
+    qsort(sorted, (size_t)nc, 1, cmp_char); /* EXR channel lists are sorted by name */
     float *planes = malloc(sizeof(float) * (size_t)w * (size_t)h * (size_t)nc);
     if (!planes) return 1;
     for (int c = 0; c < nc; c++)
@@ -44,7 +44,7 @@ int harden_exr_make(const char *path, int w, int h, const char *chans, bool half
     if (exr_initialize_required_attr_simple(ctx, part, w, h, zip ? EXR_COMPRESSION_ZIP : EXR_COMPRESSION_NONE)) goto done;
     if (tiled && exr_set_tile_descriptor(ctx, part, 4, 4, EXR_TILE_ONE_LEVEL, EXR_TILE_ROUND_DOWN)) goto done;
     for (int c = 0; c < nc; c++) {
-        char nm[2] = {sorted[c], 0};
+        char nm[2] = { sorted[c], 0 };
         if (exr_add_channel(ctx, part, nm, half ? EXR_PIXEL_HALF : EXR_PIXEL_FLOAT, EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1))
             goto done;
     }

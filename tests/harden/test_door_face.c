@@ -8,8 +8,9 @@
 #include "fs_test.h"
 #include "gpu_test_util.h"
 
-enum { W = 160, H = 90 };
-#define MAX_DIFF_FRACTION 0.005   /* pixels over 8/255 between touching and 1e-3 behind */
+enum { W = 160,
+       H = 90 };
+#define MAX_DIFF_FRACTION 0.005 /* pixels over 8/255 between touching and 1e-3 behind */
 
 static long count_diff(const fs_frame *a, const fs_frame *b)
 {
@@ -27,22 +28,28 @@ static long count_diff(const fs_frame *a, const fs_frame *b)
 
 int main(void)
 {
-    fs_error err = {0};
+    fs_error err = { 0 };
     fs_gpu *gpu = NULL;
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
-    if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) { gpu_test_print_error("fs_gpu_create", &err); return 1; }
-    static const char *const names[2] = {"touch", "gap"};
-    fs_frame *img[2][2];   /* [level][0 gpu, 1 ref] */
+    if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) {
+        gpu_test_print_error("fs_gpu_create", &err);
+        return 1;
+    }
+    static const char *const names[2] = { "touch", "gap" };
+    fs_frame *img[2][2]; /* [level][0 gpu, 1 ref] */
     for (int l = 0; l < 2; l++) {
         char path[1024];
         snprintf(path, sizeof path, "%s/door_face_%s.json", FS_HARDEN_LEVELS, names[l]);
         fs_world *w = NULL;
-        if (fs_level_load(path, &w, &err) != FS_OK) { gpu_test_print_error(path, &err); return 1; }
+        if (fs_level_load(path, &w, &err) != FS_OK) {
+            gpu_test_print_error(path, &err);
+            return 1;
+        }
         img[l][0] = fs_frame_create(W, H);
         img[l][1] = fs_frame_create(W, H);
         fs_gpu_scene *sc = NULL;
         CHECK(fs_gpu_scene_create(gpu, w, &sc, &err) == FS_OK);
-        fs_gpu_render_desc rd = {.camera = &w->camera};
+        fs_gpu_render_desc rd = { .camera = &w->camera };
         CHECK(sc && fs_gpu_render(sc, &rd, img[l][0], NULL, &err) == FS_OK);
         CHECK(fs_ref_render_lit(w, &w->camera, img[l][1], NULL, NULL, &err) == FS_OK);
         fs_gpu_scene_destroy(sc);

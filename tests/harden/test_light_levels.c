@@ -41,10 +41,10 @@ static bool same_paths(const fs_light_paths *a, const fs_light_paths *b)
 static void check(const char *name, const fs_world *w, const char *what, fs_light_config cfg)
 {
     fs_light_paths *lp = NULL, *un = NULL;
-    fs_error e1 = {0}, e2 = {0};
+    fs_error e1 = { 0 }, e2 = { 0 };
     cfg.max_bytes = 0;
     fs_status s1 = fs_light_paths_build(w, &cfg, &lp, &e1);
-    if (s1 == FS_ERR_LIMIT && LL_ASAN) {   /* the unbounded run is 2^20 paths: slow under ASan */
+    if (s1 == FS_ERR_LIMIT && LL_ASAN) { /* the unbounded run is 2^20 paths: slow under ASan */
         printf("%-22s %-9s over the limit (the unbounded run is skipped under ASan)\n", name, what);
         return;
     }
@@ -84,11 +84,14 @@ int main(void)
         snprintf(path, sizeof path, "%s/%s", dir, names[i]);
         char *text = NULL;
         size_t len = 0;
-        fs_error err = {0};
+        fs_error err = { 0 };
         bool is_level = fs_io_read_file(path, FS_LEVEL_MAX_FILE_BYTES, "level", &text, &len, &err) == FS_OK &&
                         strstr(text, "\"" FS_LEVEL_FORMAT "\"");
         free(text);
-        if (!is_level) { free(names[i]); continue; }
+        if (!is_level) {
+            free(names[i]);
+            continue;
+        }
         fs_world *w = NULL;
         CHECK_EQ_INT(fs_level_load(path, &w, &err), FS_OK);
         if (w) {

@@ -14,13 +14,15 @@
 #include "fs_level.h"
 #include "fs_test.h"
 
-static const fs_door *door_from(const fs_world *w, int poly, int facet) {
+static const fs_door *door_from(const fs_world *w, int poly, int facet)
+{
     for (int i = 0; i < w->ndoors; i++)
         if (w->doors[i].from == poly && w->doors[i].facet == facet) return &w->doors[i];
     return NULL;
 }
 
-static void check_xform(const fs_door *d, const double lin[3][3], const double tr[3]) {
+static void check_xform(const fs_door *d, const double lin[3][3], const double tr[3])
+{
     CHECK(d != NULL);
     if (!d) return;
     for (int r = 0; r < 3; r++) {
@@ -29,14 +31,19 @@ static void check_xform(const fs_door *d, const double lin[3][3], const double t
     }
 }
 
-static const fs_object *object_named(const fs_world *w, const char *name) {
+static const fs_object *object_named(const fs_world *w, const char *name)
+{
     for (int i = 0; i < w->nobjects; i++)
         if (strcmp(w->objects[i].name, name) == 0) return &w->objects[i];
     return NULL;
 }
 
-int main(int argc, char **argv) {
-    if (argc < 2) { fprintf(stderr, "usage: test_import EXAMPLE.glb\n"); return 2; }
+int main(int argc, char **argv)
+{
+    if (argc < 2) {
+        fprintf(stderr, "usage: test_import EXAMPLE.glb\n");
+        return 2;
+    }
     const char *scene = argv[1];
     fs_error err;
     fs_world *w = NULL;
@@ -48,7 +55,7 @@ int main(int argc, char **argv) {
     CHECK(strstr(err.path, "$.materials[") != NULL && strstr(err.msg, "\"tiles\"") && strstr(err.msg, "--no-textures"));
 #endif
 
-    fs_import_options opt = {.no_textures = true};
+    fs_import_options opt = { .no_textures = true };
     fs_status st = fs_import_scene(scene, &opt, &w, &err);
     if (st) {
         char line[1400];
@@ -77,20 +84,20 @@ int main(int argc, char **argv) {
 
     /* doors: 3 level doors, 6 directed */
     CHECK_EQ_INT(w->ndoors, 6);
-    static const double I3[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    static const double I3[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
     /* the arch: hall x = 4 onto the gallery's local x = 0 (the gallery node sits at x = 6) */
-    const double arch_t[3] = {-4, 0, 0};
+    const double arch_t[3] = { -4, 0, 0 };
     check_xform(door_from(w, hall, FS_BOX_PX), I3, arch_t);
     /* the nook: one quad on the shared wall y = 0; the nook's local origin is its low corner (0, -2, 0) */
-    const double nook_t[3] = {0, 2, 0};
+    const double nook_t[3] = { 0, 2, 0 };
     check_xform(door_from(w, hall, FS_BOX_NY), I3, nook_t);
     /* the loop: gallery +x onto its own -y, turn 90 about the travel direction: +x -> +y (the travel),
      * +y -> +z, +z -> +x; the patch centre (4, 2, 1.4) lands on (2, 0, 1.4) */
     const fs_door *loop = door_from(w, gallery, FS_BOX_PX);
-    static const double cyc[3][3] = {{0, 0, 1}, {1, 0, 0}, {0, 1, 0}};
+    static const double cyc[3][3] = { { 0, 0, 1 }, { 1, 0, 0 }, { 0, 1, 0 } };
     CHECK(loop && loop->to == gallery && loop->to_facet == FS_BOX_NY);
     if (loop) {
-        double c[3] = {4, 2, 1.4}, o[3];
+        double c[3] = { 4, 2, 1.4 }, o[3];
         fs_door_map_point(loop, c, o);
         CHECK_NEAR(o[0], 2, 1e-12);
         CHECK_NEAR(o[1], 0, 1e-12);
@@ -109,7 +116,7 @@ int main(int argc, char **argv) {
     CHECK(crate && orn);
     if (crate && orn) {
         CHECK(crate->polytope == hall && orn->polytope == gallery);
-        const double clo[3] = {0.7, 2.5, 0}, chi[3] = {1.7, 3.5, 1}, olo[3] = {1.5, 2, 0.5}, ohi[3] = {2.5, 3, 1.5};
+        const double clo[3] = { 0.7, 2.5, 0 }, chi[3] = { 1.7, 3.5, 1 }, olo[3] = { 1.5, 2, 0.5 }, ohi[3] = { 2.5, 3, 1.5 };
         for (int k = 0; k < 3; k++) {
             CHECK_NEAR(crate->bmin[k], clo[k], 1e-6);
             CHECK_NEAR(crate->bmax[k], chi[k], 1e-6);
@@ -120,19 +127,19 @@ int main(int argc, char **argv) {
         CHECK_EQ_INT(orn->tri_count, 8);
         /* gold: base (1, 0.78, 0.34), metallic 0.5, roughness 0.3 (docs/import.md) */
         const fs_material *m = &w->materials[orn->material];
-        const double base[3] = {1.0, 0.78, 0.34};
+        const double base[3] = { 1.0, 0.78, 0.34 };
         for (int k = 0; k < 3; k++) {
             CHECK_NEAR(m->diffuse[k], 0.5 * base[k], 1e-6);
             CHECK_NEAR(m->specular[k], 0.04 * 0.5 + base[k] * 0.5, 1e-6);
         }
         CHECK_NEAR(m->shininess, 2.0 / pow(0.3, 4) - 2.0, 1e-3);
         CHECK_NEAR(m->reflectivity, 0.5 * 0.7, 1e-6);
-        CHECK_NEAR(w->materials[crate->material].diffuse[0], 1.0, 1e-6);   /* the texture dropped: its factor */
+        CHECK_NEAR(w->materials[crate->material].diffuse[0], 1.0, 1e-6); /* the texture dropped: its factor */
     }
     CHECK_EQ_INT(w->nlights, 2);
     for (int i = 0; i < w->nlights; i++) {
         const fs_light *l = &w->lights[i];
-        const double *want = l->polytope == hall ? (const double[3]){2, 2, 2.6} : (const double[3]){2, 1, 2.6};
+        const double *want = l->polytope == hall ? (const double[3]){ 2, 2, 2.6 } : (const double[3]){ 2, 1, 2.6 };
         CHECK(l->polytope == hall || l->polytope == gallery);
         for (int k = 0; k < 3; k++) CHECK_NEAR(l->pos[k], want[k], 1e-6);
         CHECK_NEAR(l->falloff, 1.0, 0);
@@ -140,7 +147,7 @@ int main(int argc, char **argv) {
     }
     const fs_camera *cam = &w->camera;
     CHECK_EQ_INT(cam->polytope, hall);
-    const double cpos[3] = {0.6, 1.7, 1.5}, cview[3] = {1, 0, 0}, cup[3] = {0, 0, 1};
+    const double cpos[3] = { 0.6, 1.7, 1.5 }, cview[3] = { 1, 0, 0 }, cup[3] = { 0, 0, 1 };
     for (int k = 0; k < 3; k++) {
         CHECK_NEAR(cam->pos[k], cpos[k], 1e-6);
         CHECK_NEAR(cam->view[k], cview[k], 1e-6);
@@ -167,7 +174,7 @@ int main(int argc, char **argv) {
     if (argc > 2) {
         char level[1024];
         snprintf(level, sizeof level, "%s/textured.json", argv[2]);
-        fs_import_options topt = {.level_path = level, .force = true};
+        fs_import_options topt = { .level_path = level, .force = true };
         fs_world *tw = NULL, *tb = NULL;
         st = fs_import_scene(scene, &topt, &tw, &err);
         CHECK(st == FS_OK);
@@ -180,7 +187,7 @@ int main(int argc, char **argv) {
             CHECK(fr >= 0 && fr < tw->nfacet_uvs);
             if (fr >= 0 && fr < tw->nfacet_uvs) {
                 const fs_facet_uv *fu = &tw->facet_uvs[fr];
-                const double wu[3] = {0.5, 0, 0}, wv[3] = {0, -0.5, 0};
+                const double wu[3] = { 0.5, 0, 0 }, wv[3] = { 0, -0.5, 0 };
                 for (int k = 0; k < 3; k++) {
                     CHECK_NEAR(fu->origin[k], 0, 1e-12);
                     CHECK_NEAR(fu->u[k], wu[k], 1e-12);
@@ -189,7 +196,7 @@ int main(int argc, char **argv) {
             }
             fs_scene sc;
             CHECK(fs_asset_load_scene(scene, NULL, &sc, &err) == FS_OK);
-            for (int i = 0; i < sc.nimages; i++) {   /* the files are the embedded bytes */
+            for (int i = 0; i < sc.nimages; i++) { /* the files are the embedded bytes */
                 char png[1100];
                 snprintf(png, sizeof png, "%s/textured.%d.png", argv[2], i);
                 FILE *f = fopen(png, "rb");
@@ -227,7 +234,7 @@ int main(int argc, char **argv) {
         snprintf(orig, sizeof orig, "%s/crate.png", argv[3]);
         char scene_ext[1100];
         snprintf(scene_ext, sizeof scene_ext, "%s/scene.gltf", argv[3]);
-        fs_import_options eopt = {.level_path = level, .force = true};
+        fs_import_options eopt = { .level_path = level, .force = true };
         fs_world *ew = NULL;
         CHECK(fs_import_scene(scene_ext, &eopt, &ew, &err) == FS_OK);
         FILE *fa = fopen(copy, "rb"), *fb = fopen(orig, "rb");

@@ -15,93 +15,95 @@
 #include "fs_level.h"
 #include "fs_test.h"
 
-static const char *g_dir;      /* tests/level */
-static const char *g_content;  /* content/levels, may be missing */
-static const char *g_doc;      /* docs/level-format.md, may be NULL */
+static const char *g_dir;     /* tests/level */
+static const char *g_content; /* content/levels, may be missing */
+static const char *g_doc;     /* docs/level-format.md, may be NULL */
 
 /* ------------------------------------------------------------------------------------ bad levels */
 
 typedef struct bad_case {
-    const char *file;         /* under bad/ */
+    const char *file; /* under bad/ */
     fs_status status;
-    const char *path;         /* expected err.path, "" for none */
-    int line, column;         /* expected position; 0 = the error has none / not checked */
-    const char *must_say;     /* a part of the message that makes it specific (NULL: none checked) */
+    const char *path;     /* expected err.path, "" for none */
+    int line, column;     /* expected position; 0 = the error has none / not checked */
+    const char *must_say; /* a part of the message that makes it specific (NULL: none checked) */
 } bad_case;
 
 static const bad_case bad_cases[] = {
     /* syntax: the position is what jansson reports, pointing at or just after the bad token */
-    {"syntax_missing_comma.json", FS_ERR_SYNTAX, "", 4, 13, "invalid JSON"},
-    {"trailing_garbage.json", FS_ERR_SYNTAX, "", 8, 1, "end of file expected"},
-    {"duplicate_key.json", FS_ERR_SYNTAX, "", 5, 75, "duplicate key"},
-    {"number_overflow.json", FS_ERR_SYNTAX, "", 5, 48, "too large for a double"},
-    {"nan_literal.json", FS_ERR_SYNTAX, "", 4, 44, "no NaN"},
-    {"integer_too_big.json", FS_ERR_SYNTAX, "", 7, 60, "64 bits"},
-    {"empty.json", FS_ERR_SYNTAX, "", 1, 1, "empty"},
+    { "syntax_missing_comma.json", FS_ERR_SYNTAX, "", 4, 13, "invalid JSON" },
+    { "trailing_garbage.json", FS_ERR_SYNTAX, "", 8, 1, "end of file expected" },
+    { "duplicate_key.json", FS_ERR_SYNTAX, "", 5, 75, "duplicate key" },
+    { "number_overflow.json", FS_ERR_SYNTAX, "", 5, 48, "too large for a double" },
+    { "nan_literal.json", FS_ERR_SYNTAX, "", 4, 44, "no NaN" },
+    { "integer_too_big.json", FS_ERR_SYNTAX, "", 7, 60, "64 bits" },
+    { "empty.json", FS_ERR_SYNTAX, "", 1, 1, "empty" },
     /* schema: types, required and unknown keys */
-    {"top_level_array.json", FS_ERR_SCHEMA, "$", 1, 1, "expected a level"},
-    {"wrong_type_manifold_dim.json", FS_ERR_SCHEMA, "$.manifold_dim", 4, 19, "expected an integer, found the string \"3\""},
-    {"wrong_type_box.json", FS_ERR_SCHEMA, "$.polytopes[0].box", 0, 0, "found the string \"4x4x3\""},
-    {"missing_format.json", FS_ERR_SCHEMA, "$", 1, 1, "missing required key \"format\""},
-    {"missing_polytope_material.json", FS_ERR_SCHEMA, "$.polytopes[1]", 0, 0, "missing required key \"material\""},
-    {"missing_camera.json", FS_ERR_SCHEMA, "$", 1, 1, "missing required key \"camera\""},
-    {"unknown_key_typo.json", FS_ERR_SCHEMA, "$.polytopes[1].materail", 0, 0, "did you mean \"material\"?"},
-    {"unknown_top_level_key.json", FS_ERR_SCHEMA, "$.doorz", 0, 0, "did you mean \"doors\"?"},
-    {"look_at_and_view.json", FS_ERR_SCHEMA, "$.camera", 0, 0, "not both"},
-    {"pose_without_embedding_dim.json", FS_ERR_SCHEMA, "$", 1, 1, "\"embedding_dim\""},
+    { "top_level_array.json", FS_ERR_SCHEMA, "$", 1, 1, "expected a level" },
+    { "wrong_type_manifold_dim.json", FS_ERR_SCHEMA, "$.manifold_dim", 4, 19, "expected an integer, found the string \"3\"" },
+    { "wrong_type_box.json", FS_ERR_SCHEMA, "$.polytopes[0].box", 0, 0, "found the string \"4x4x3\"" },
+    { "missing_format.json", FS_ERR_SCHEMA, "$", 1, 1, "missing required key \"format\"" },
+    { "missing_polytope_material.json", FS_ERR_SCHEMA, "$.polytopes[1]", 0, 0, "missing required key \"material\"" },
+    { "missing_camera.json", FS_ERR_SCHEMA, "$", 1, 1, "missing required key \"camera\"" },
+    { "unknown_key_typo.json", FS_ERR_SCHEMA, "$.polytopes[1].materail", 0, 0, "did you mean \"material\"?" },
+    { "unknown_top_level_key.json", FS_ERR_SCHEMA, "$.doorz", 0, 0, "did you mean \"doors\"?" },
+    { "look_at_and_view.json", FS_ERR_SCHEMA, "$.camera", 0, 0, "not both" },
+    { "pose_without_embedding_dim.json", FS_ERR_SCHEMA, "$", 1, 1, "\"embedding_dim\"" },
     /* values */
-    {"manifold_dim_4.json", FS_ERR_VALUE, "$.manifold_dim", 0, 0, "must be 2 or 3, found 4"},
-    {"unsupported_format.json", FS_ERR_VALUE, "$.format", 0, 0, "foldspace-level/2"},
-    {"not_a_level.json", FS_ERR_VALUE, "$.format", 2, 13, "is this a level file?"},
-    {"zero_size_box.json", FS_ERR_VALUE, "$.polytopes[1].box[1]", 0, 0, "size along y is 0"},
-    {"nan_as_string.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].radius", 0, 0, "JSON has no NaN"},
-    {"diffuse_out_of_range.json", FS_ERR_VALUE, "$.materials.red.diffuse[0]", 0, 0, "in [0, 1], found 1.5"},
-    {"facet_out_of_range.json", FS_ERR_VALUE, "$.doors[0].a.facet", 0, 0, "facet 7 is out of range"},
-    {"facet_bad_name.json", FS_ERR_VALUE, "$.doors[0].a.facet", 0, 0, "unknown facet name \"+w\""},
-    {"facet_vertex_out_of_range.json", FS_ERR_VALUE, "$.polytopes[1].facets[3][3]", 0, 0, "vertex index 8"},
-    {"map_not_bijection.json", FS_ERR_VALUE, "$.doors[0].map[2]", 0, 0, "not a bijection"},
-    {"map_out_of_range.json", FS_ERR_VALUE, "$.doors[0].map[3]", 0, 0, "map entry 4 is out of range"},
-    {"point_wrong_arity.json", FS_ERR_VALUE, "$.camera.position", 0, 0, "expected 3 coordinates"},
-    {"mesh_in_2d.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].type", 0, 0, "manifold_dim 3"},
-    {"unknown_object_type.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].type", 0, 0, "did you mean \"sphere\"?"},
-    {"mesh_index_out_of_range.json", FS_ERR_VALUE, "$.polytopes[0].objects[1].triangles[1][2]", 0, 0, "vertex index 3"},
-    {"mesh_file_missing.json", FS_ERR_IO, "$.polytopes[0].objects[1].file", 0, 0, "no_such_mesh.glb"},
-    {"sky_file_missing.json", FS_ERR_IO, "$.polytopes[0].sky.file", 0, 0, "no_such_sky.exr"},
-    {"sky_unknown_key.json", FS_ERR_SCHEMA, "$.polytopes[0].sky.intensty", 0, 0, "did you mean \"intensity\"?"},
-    {"sky_open_twice.json", FS_ERR_VALUE, "$.polytopes[0].sky.open[2]", 0, 0, "listed twice"},
-    {"mesh_file_and_vertices.json", FS_ERR_SCHEMA, "$.polytopes[0].objects[1]", 0, 0, "found both"},
-    {"mesh_file_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[1].file", 0, 0, "vertex of the mesh file"},
-    {"duplicate_polytope_name.json", FS_ERR_VALUE, "$.polytopes[1].name", 0, 0, "duplicate polytope name"},
-    {"pose_missing_on_one.json", FS_ERR_VALUE, "$.polytopes[1]", 0, 0, "has no pose"},
-    {"fov_out_of_range.json", FS_ERR_VALUE, "$.camera.fov", 0, 0, "(0, 179)"},
+    { "manifold_dim_4.json", FS_ERR_VALUE, "$.manifold_dim", 0, 0, "must be 2 or 3, found 4" },
+    { "unsupported_format.json", FS_ERR_VALUE, "$.format", 0, 0, "foldspace-level/2" },
+    { "not_a_level.json", FS_ERR_VALUE, "$.format", 2, 13, "is this a level file?" },
+    { "zero_size_box.json", FS_ERR_VALUE, "$.polytopes[1].box[1]", 0, 0, "size along y is 0" },
+    { "nan_as_string.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].radius", 0, 0, "JSON has no NaN" },
+    { "diffuse_out_of_range.json", FS_ERR_VALUE, "$.materials.red.diffuse[0]", 0, 0, "in [0, 1], found 1.5" },
+    { "facet_out_of_range.json", FS_ERR_VALUE, "$.doors[0].a.facet", 0, 0, "facet 7 is out of range" },
+    { "facet_bad_name.json", FS_ERR_VALUE, "$.doors[0].a.facet", 0, 0, "unknown facet name \"+w\"" },
+    { "facet_vertex_out_of_range.json", FS_ERR_VALUE, "$.polytopes[1].facets[3][3]", 0, 0, "vertex index 8" },
+    { "map_not_bijection.json", FS_ERR_VALUE, "$.doors[0].map[2]", 0, 0, "not a bijection" },
+    { "map_out_of_range.json", FS_ERR_VALUE, "$.doors[0].map[3]", 0, 0, "map entry 4 is out of range" },
+    { "point_wrong_arity.json", FS_ERR_VALUE, "$.camera.position", 0, 0, "expected 3 coordinates" },
+    { "mesh_in_2d.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].type", 0, 0, "manifold_dim 3" },
+    { "unknown_object_type.json", FS_ERR_VALUE, "$.polytopes[0].objects[0].type", 0, 0, "did you mean \"sphere\"?" },
+    { "mesh_index_out_of_range.json", FS_ERR_VALUE, "$.polytopes[0].objects[1].triangles[1][2]", 0, 0, "vertex index 3" },
+    { "mesh_file_missing.json", FS_ERR_IO, "$.polytopes[0].objects[1].file", 0, 0, "no_such_mesh.glb" },
+    { "sky_file_missing.json", FS_ERR_IO, "$.polytopes[0].sky.file", 0, 0, "no_such_sky.exr" },
+    { "sky_unknown_key.json", FS_ERR_SCHEMA, "$.polytopes[0].sky.intensty", 0, 0, "did you mean \"intensity\"?" },
+    { "sky_open_twice.json", FS_ERR_VALUE, "$.polytopes[0].sky.open[2]", 0, 0, "listed twice" },
+    { "mesh_file_and_vertices.json", FS_ERR_SCHEMA, "$.polytopes[0].objects[1]", 0, 0, "found both" },
+    { "mesh_file_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[1].file", 0, 0, "vertex of the mesh file" },
+    { "duplicate_polytope_name.json", FS_ERR_VALUE, "$.polytopes[1].name", 0, 0, "duplicate polytope name" },
+    { "pose_missing_on_one.json", FS_ERR_VALUE, "$.polytopes[1]", 0, 0, "has no pose" },
+    { "fov_out_of_range.json", FS_ERR_VALUE, "$.camera.fov", 0, 0, "(0, 179)" },
     /* limits */
-    {"embedding_dim_over_max.json", FS_ERR_LIMIT, "$.embedding_dim", 0, 0, "FS_NMAX (8)"},
+    { "embedding_dim_over_max.json", FS_ERR_LIMIT, "$.embedding_dim", 0, 0, "FS_NMAX (8)" },
     /* names */
-    {"unknown_polytope_in_door.json", FS_ERR_REFERENCE, "$.doors[0].b.polytope", 0, 0, "did you mean \"blue\"?"},
-    {"unknown_material.json", FS_ERR_REFERENCE, "$.polytopes[1].material", 0, 0, "did you mean \"blue\"?"},
+    { "unknown_polytope_in_door.json", FS_ERR_REFERENCE, "$.doors[0].b.polytope", 0, 0, "did you mean \"blue\"?" },
+    { "unknown_material.json", FS_ERR_REFERENCE, "$.polytopes[1].material", 0, 0, "did you mean \"blue\"?" },
     /* geometry: from the loader's own checks and from the world's builders (path of the element) */
-    {"patches_not_congruent.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "apart"},
-    {"door_reversed_winding.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "reverses orientation"},
-    {"patch_vertex_counts_differ.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "cannot be congruent"},
-    {"patch_off_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "off the plane"},
-    {"patch_outside_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "outside facet"},
-    {"patch_not_convex.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "not convex"},
-    {"polytope_not_convex.json", FS_ERR_GEOMETRY, "$.polytopes[1]", 0, 0, "not convex"},
-    {"sphere_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[0]", 0, 0, "outside polytope \"red\""},
-    {"box_object_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[1]", 0, 0, "box object \"crate\""},
-    {"light_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].lights[0].position", 0, 0, "outside polytope"},
-    {"camera_outside_room.json", FS_ERR_GEOMETRY, "$.camera.position", 0, 0, "outside polytope \"red\""},
-    {"pose_not_orthonormal.json", FS_ERR_GEOMETRY, "$.polytopes[1].pose.tangents", 0, 0, "not orthonormal"},
-    {"poses_disagree_with_doors.json", FS_ERR_GEOMETRY, "", 0, 0, "poses disagree"},
+    { "patches_not_congruent.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "apart" },
+    { "door_reversed_winding.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "reverses orientation" },
+    { "patch_vertex_counts_differ.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "cannot be congruent" },
+    { "patch_off_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "off the plane" },
+    { "patch_outside_facet.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "outside facet" },
+    { "patch_not_convex.json", FS_ERR_GEOMETRY, "$.doors[0]", 0, 0, "not convex" },
+    { "polytope_not_convex.json", FS_ERR_GEOMETRY, "$.polytopes[1]", 0, 0, "not convex" },
+    { "sphere_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[0]", 0, 0, "outside polytope \"red\"" },
+    { "box_object_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].objects[1]", 0, 0, "box object \"crate\"" },
+    { "light_outside_room.json", FS_ERR_GEOMETRY, "$.polytopes[0].lights[0].position", 0, 0, "outside polytope" },
+    { "camera_outside_room.json", FS_ERR_GEOMETRY, "$.camera.position", 0, 0, "outside polytope \"red\"" },
+    { "pose_not_orthonormal.json", FS_ERR_GEOMETRY, "$.polytopes[1].pose.tangents", 0, 0, "not orthonormal" },
+    { "poses_disagree_with_doors.json", FS_ERR_GEOMETRY, "", 0, 0, "poses disagree" },
 };
 
-static void print_error(const char *label, const fs_error *e) {
+static void print_error(const char *label, const fs_error *e)
+{
     char line[1600];
     fs_error_format(e, line, sizeof line);
     printf("  %-34s [%s] %s\n", label, fs_status_name(e->status), line);
 }
 
-static void test_bad_files(void) {
+static void test_bad_files(void)
+{
     printf("broken levels (%zu):\n", sizeof bad_cases / sizeof bad_cases[0]);
     for (size_t i = 0; i < sizeof bad_cases / sizeof bad_cases[0]; i++) {
         const bad_case *bc = &bad_cases[i];
@@ -118,7 +120,10 @@ static void test_bad_files(void) {
         CHECK(e.msg[0] != '\0');
         CHECK(strcmp(e.file, path) == 0);
         if (bc->path) CHECK(strcmp(e.path, bc->path) == 0);
-        if (bc->line) { CHECK_EQ_INT(e.line, bc->line); CHECK_EQ_INT(e.column, bc->column); }
+        if (bc->line) {
+            CHECK_EQ_INT(e.line, bc->line);
+            CHECK_EQ_INT(e.column, bc->column);
+        }
         if (bc->must_say) CHECK(strstr(e.msg, bc->must_say) != NULL);
         if (fs_test_failures != before)
             fprintf(stderr, "  ^ case %s: expected %s at \"%s\" %d:%d saying \"%s\"; got %s at \"%s\" %d:%d\n", bc->file,
@@ -129,7 +134,8 @@ static void test_bad_files(void) {
 }
 
 /* Every bad file in bad/ is in the table: a new file without an expectation is a mistake. */
-static void test_bad_table_complete(void) {
+static void test_bad_table_complete(void)
+{
     char path[1024];
     snprintf(path, sizeof path, "%s/bad", g_dir);
     DIR *d = opendir(path);
@@ -151,7 +157,8 @@ static void test_bad_table_complete(void) {
     CHECK_EQ_INT(files, (long long)(sizeof bad_cases / sizeof bad_cases[0]));
 }
 
-static void test_missing_file(void) {
+static void test_missing_file(void)
+{
     fs_world *w = (fs_world *)1;
     fs_error e;
     char path[1024];
@@ -171,19 +178,29 @@ static void test_missing_file(void) {
 
 /* ------------------------------------------------------------------------ generated big levels */
 
-typedef struct sbuf { char *s; size_t len, cap; } sbuf;
+typedef struct sbuf {
+    char *s;
+    size_t len, cap;
+} sbuf;
 static void sb_add(sbuf *b, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
 #include <stdarg.h>
-static void sb_add(sbuf *b, const char *fmt, ...) {
+static void sb_add(sbuf *b, const char *fmt, ...)
+{
     for (;;) {
         va_list ap;
         va_start(ap, fmt);
         int k = vsnprintf(b->s ? b->s + b->len : NULL, b->s ? b->cap - b->len : 0, fmt, ap);
         va_end(ap);
-        if (b->s && b->len + (size_t)k < b->cap) { b->len += (size_t)k; return; }
+        if (b->s && b->len + (size_t)k < b->cap) {
+            b->len += (size_t)k;
+            return;
+        }
         b->cap = b->cap ? 2 * b->cap + (size_t)k : 1 << 16;
         b->s = realloc(b->s, b->cap);
-        if (!b->s) { fprintf(stderr, "out of memory\n"); exit(1); }
+        if (!b->s) {
+            fprintf(stderr, "out of memory\n");
+            exit(1);
+        }
     }
 }
 
@@ -193,7 +210,8 @@ static const char *const level_head =
     " \"camera\": {\"polytope\": \"p0\", \"position\": [0.5, 0.5, 0.5], \"view\": [1, 0, 0]},\n";
 
 static void expect_load_error(const char *label, const char *text, fs_status want, const char *want_path,
-                              const char *must_say) {
+                              const char *must_say)
+{
     fs_world *w = (fs_world *)1;
     fs_error e;
     fs_status st = fs_level_load_string(text, label, &w, &e);
@@ -205,9 +223,10 @@ static void expect_load_error(const char *label, const char *text, fs_status wan
     if (strcmp(e.path, want_path) != 0) fprintf(stderr, "  ^ path \"%s\", expected \"%s\"\n", e.path, want_path);
 }
 
-static void test_limits(void) {
+static void test_limits(void)
+{
     printf("generated levels over the limits:\n");
-    sbuf b = {0};
+    sbuf b = { 0 };
     /* FS_MAX_POLYTOPES + 1 boxes */
     sb_add(&b, "%s \"polytopes\": [", level_head);
     for (int i = 0; i <= FS_MAX_POLYTOPES; i++)
@@ -232,7 +251,8 @@ static void test_limits(void) {
     for (int mesh = 0; mesh < 2; mesh++) {
         int nt = mesh == 0 ? FS_MAX_TRIANGLES / 2 : FS_MAX_TRIANGLES / 2 + 1;
         sb_add(&b, "%s{\"type\": \"mesh\", \"material\": \"m\", \"vertices\": [[1, 1, 1], [2, 1, 1], [1, 2, 1]], "
-               "\"triangles\": [", mesh ? ",\n" : "");
+                   "\"triangles\": [",
+               mesh ? ",\n" : "");
         for (int t = 0; t < nt; t++) sb_add(&b, t ? ",[0,1,2]" : "[0,1,2]");
         sb_add(&b, "]}");
     }
@@ -268,7 +288,8 @@ static void test_limits(void) {
 }
 
 /* Positions of semantic errors: the path is found in the text and reported as line:column. */
-static void test_positions(void) {
+static void test_positions(void)
+{
     const char *text =
         "{\n"
         "  \"format\": \"foldspace-level/1\",\n"
@@ -300,7 +321,8 @@ static void test_positions(void) {
 static bool near(double a, double b, double tol) { return fabs(a - b) <= tol; }
 
 /* Same world up to the derived quantities' rounding (tol); every stored input must be exact. */
-static bool same_world(const fs_world *a, const fs_world *b) {
+static bool same_world(const fs_world *a, const fs_world *b)
+{
     int before = fs_test_failures;
     CHECK_EQ_INT(a->m, b->m);
     CHECK_EQ_INT(a->n, b->n);
@@ -380,7 +402,8 @@ static bool same_world(const fs_world *a, const fs_world *b) {
     return fs_test_failures == before;
 }
 
-static bool same_text_but_camera(const char *a, const char *b) {
+static bool same_text_but_camera(const char *a, const char *b)
+{
     const char *ca = strstr(a, "\n  \"camera\": "), *cb = strstr(b, "\n  \"camera\": ");
     if (!ca || !cb) return strcmp(a, b) == 0;
     if (ca - a != cb - b || memcmp(a, b, (size_t)(ca - a)) != 0) return false;
@@ -388,11 +411,15 @@ static bool same_text_but_camera(const char *a, const char *b) {
     return ea && eb && strcmp(ea, eb) == 0;
 }
 
-static void round_trip(const char *label, const fs_world *w) {
+static void round_trip(const char *label, const fs_world *w)
+{
     char *text = NULL;
     fs_error e;
     CHECK_EQ_INT(fs_level_save_string(w, &text, &e), FS_OK);
-    if (!text) { print_error(label, &e); return; }
+    if (!text) {
+        print_error(label, &e);
+        return;
+    }
     fs_world *back = NULL;
     fs_status st = fs_level_load_string(text, label, &back, &e);
     if (st) print_error(label, &e);
@@ -410,7 +437,8 @@ static void round_trip(const char *label, const fs_world *w) {
     fs_world_destroy(back);
 }
 
-static void load_ok(const char *path, const char *label) {
+static void load_ok(const char *path, const char *label)
+{
     fs_world *w = NULL;
     fs_error e;
     fs_status st = fs_level_load(path, &w, &e);
@@ -427,7 +455,8 @@ static void load_ok(const char *path, const char *label) {
 
 /* content/levels also holds other foldspace files (game scripts, "foldspace-game/1"); a level is a
  * file that says it is one. */
-static bool is_level_file(const char *path) {
+static bool is_level_file(const char *path)
+{
     FILE *f = fopen(path, "rb");
     if (!f) return true; /* let the loader report it */
     char head[4096];
@@ -437,11 +466,14 @@ static bool is_level_file(const char *path) {
     return strstr(head, "\"foldspace-level/") != NULL || strstr(head, "\"foldspace-") == NULL;
 }
 
-static int load_dir(const char *dir, bool required) {
+static int load_dir(const char *dir, bool required)
+{
     DIR *d = opendir(dir);
     if (!d) {
-        if (required) { fprintf(stderr, "cannot open %s: %s\n", dir, strerror(errno)); CHECK(d != NULL); }
-        else printf("  (no %s: skipped)\n", dir);
+        if (required) {
+            fprintf(stderr, "cannot open %s: %s\n", dir, strerror(errno));
+            CHECK(d != NULL);
+        } else printf("  (no %s: skipped)\n", dir);
         return 0;
     }
     char names[128][256];
@@ -465,27 +497,36 @@ static int load_dir(const char *dir, bool required) {
     return n;
 }
 
-static void test_good_levels(void) {
+static void test_good_levels(void)
+{
     char dir[1024];
     printf("good levels (tests/level/good):\n");
     snprintf(dir, sizeof dir, "%s/good", g_dir);
     CHECK(load_dir(dir, true) >= 4);
 }
 
-static void test_content_levels(void) {
+static void test_content_levels(void)
+{
     printf("content levels:\n");
-    if (!g_content) { printf("  (no content directory given: skipped)\n"); return; }
+    if (!g_content) {
+        printf("  (no content directory given: skipped)\n");
+        return;
+    }
     load_dir(g_content, false);
 }
 
 /* What the loader made of the level that uses every key: the values, not only "it loads". */
-static void test_all_features(void) {
+static void test_all_features(void)
+{
     char path[1024];
     snprintf(path, sizeof path, "%s/good/all_features_3d.json", g_dir);
     fs_world *w = NULL;
     fs_error e;
     CHECK_EQ_INT(fs_level_load(path, &w, &e), FS_OK);
-    if (!w) { print_error("all_features_3d.json", &e); return; }
+    if (!w) {
+        print_error("all_features_3d.json", &e);
+        return;
+    }
     CHECK_EQ_INT(w->m, 3);
     CHECK_EQ_INT(w->n, 0);
     CHECK(!w->has_poses);
@@ -499,7 +540,10 @@ static void test_all_features(void) {
     int wall = fs_world_find_material(w, "wall"), floor_m = fs_world_find_material(w, "floor"),
         glass = fs_world_find_material(w, "glass");
     CHECK(hall == 0 && wedge == 1 && wall >= 0 && floor_m >= 0 && glass >= 0);
-    if (hall < 0 || wedge < 0 || wall < 0 || floor_m < 0 || glass < 0) { fs_world_destroy(w); return; }
+    if (hall < 0 || wedge < 0 || wall < 0 || floor_m < 0 || glass < 0) {
+        fs_world_destroy(w);
+        return;
+    }
     const fs_polytope *h = &w->polytopes[hall];
     CHECK(h->is_box);
     CHECK_EQ_INT(h->facets[FS_BOX_NZ].material, floor_m);
@@ -514,8 +558,8 @@ static void test_all_features(void) {
     CHECK_NEAR(g->emission[2], 0.1, 1e-6);
     CHECK_NEAR(g->shininess, 128, 0);
     const fs_material *wl = &w->materials[wall];
-    CHECK_NEAR(wl->shininess, 16, 0);   /* default */
-    CHECK_NEAR(wl->ior, 1.5, 0);        /* default */
+    CHECK_NEAR(wl->shininess, 16, 0); /* default */
+    CHECK_NEAR(wl->ior, 1.5, 0);      /* default */
     CHECK_NEAR(wl->checker_scale, 0, 0);
     CHECK_NEAR(w->materials[floor_m].checker_scale, 0.5, 0);
     /* mesh: translate [2,1,0.5], scale 0.5 applied to vertex (0,0,1) of triangle 1 */
@@ -526,7 +570,7 @@ static void test_all_features(void) {
     /* the map [1,2,3,0] with the wedge facet listed [3,0,2,5] is the translation by -4 along x */
     int d = h->facets[FS_BOX_PX].first_door;
     CHECK_EQ_INT(h->facets[FS_BOX_PX].door_count, 1);
-    double x[3] = {4, 1, 2}, y[3];
+    double x[3] = { 4, 1, 2 }, y[3];
     fs_door_map_point(&w->doors[d], x, y);
     CHECK_NEAR(y[0], 0, 1e-12);
     CHECK_NEAR(y[1], 1, 1e-12);
@@ -561,7 +605,8 @@ static void test_all_features(void) {
 
 /* fs_level_save: a file that loads back to the same world, no temporary left behind, and errors
  * for what cannot be saved. */
-static void test_save_file(void) {
+static void test_save_file(void)
+{
     char src[1024], dir[] = "/tmp/fs_level_test_XXXXXX", dst[1200];
     snprintf(src, sizeof src, "%s/good/two_rooms_4d.json", g_dir);
     fs_world *w = NULL, *back = NULL;
@@ -617,7 +662,8 @@ static void test_save_file(void) {
 }
 
 /* A world built in code (an unnamed material, numbers with long expansions) saves to a level that loads back. */
-static void test_save_built_world(void) {
+static void test_save_built_world(void)
+{
     fs_world *w = fs_world_create(3);
     fs_error e;
     fs_material mat;
@@ -626,19 +672,28 @@ static void test_save_built_world(void) {
     mat.ior = 1.5f;
     int mi = -1, p = -1;
     CHECK_EQ_INT(fs_world_add_material(w, &mat, &mi, &e), FS_OK);
-    double size[3] = {1.0 / 3.0, 2.0, 0.1 + 0.2};
+    double size[3] = { 1.0 / 3.0, 2.0, 0.1 + 0.2 };
     CHECK_EQ_INT(fs_world_add_box(w, "room", size, mi, &p, &e), FS_OK);
     w->camera.polytope = p;
-    w->camera.pos[0] = 0.1; w->camera.pos[1] = 1; w->camera.pos[2] = 0.15;
-    w->camera.view[0] = 1; w->camera.view[1] = 0; w->camera.view[2] = 0;
-    w->camera.up[0] = 0; w->camera.up[1] = 0; w->camera.up[2] = 1;
+    w->camera.pos[0] = 0.1;
+    w->camera.pos[1] = 1;
+    w->camera.pos[2] = 0.15;
+    w->camera.view[0] = 1;
+    w->camera.view[1] = 0;
+    w->camera.view[2] = 0;
+    w->camera.up[0] = 0;
+    w->camera.up[1] = 0;
+    w->camera.up[2] = 1;
     CHECK_EQ_INT(fs_world_finalize(w, &e), FS_OK);
     char *text = NULL;
     CHECK_EQ_INT(fs_level_save_string(w, &text, &e), FS_OK);
     fs_world *back = NULL;
     if (text) {
         fs_status st = fs_level_load_string(text, "(built world)", &back, &e);
-        if (st) { print_error("(built world)", &e); printf("%s\n", text); }
+        if (st) {
+            print_error("(built world)", &e);
+            printf("%s\n", text);
+        }
         CHECK_EQ_INT(st, FS_OK);
     }
     if (back) {
@@ -653,9 +708,13 @@ static void test_save_built_world(void) {
 }
 
 /* The full example in docs/level-format.md is a level the loader accepts (and round-trips). */
-static void test_doc_example(void) {
+static void test_doc_example(void)
+{
     printf("docs example:\n");
-    if (!g_doc) { printf("  (no docs path given: skipped)\n"); return; }
+    if (!g_doc) {
+        printf("  (no docs path given: skipped)\n");
+        return;
+    }
     FILE *f = fopen(g_doc, "rb");
     CHECK(f != NULL);
     if (!f) return;
@@ -690,10 +749,11 @@ static void test_doc_example(void) {
 
 /* Mutated good levels (deterministic): the loader must never crash or leak, and must either give a
  * finalized world or NULL with a message. Run under ASan this is a small fuzzer. */
-static void test_mutations(void) {
-    static const char *const files[] = {"all_features_3d.json", "flat_2d.json", "two_rooms_4d.json"};
-    static const char *const tokens[] = {"nan", "\"nan\"", "1e999", "-1", "0", "null", "[]", "{}", "\"x\"",
-                                         "true", "1e308", "-0", "99999999999", "\"+x\"", "\"\\u0000\"", ",", "]"};
+static void test_mutations(void)
+{
+    static const char *const files[] = { "all_features_3d.json", "flat_2d.json", "two_rooms_4d.json" };
+    static const char *const tokens[] = { "nan", "\"nan\"", "1e999", "-1", "0", "null", "[]", "{}", "\"x\"",
+                                          "true", "1e308", "-0", "99999999999", "\"+x\"", "\"\\u0000\"", ",", "]" };
     unsigned long long seed = 12345;
     int ok = 0, failed = 0;
     for (size_t fi = 0; fi < sizeof files / sizeof files[0]; fi++) {
@@ -755,7 +815,8 @@ static void test_mutations(void) {
     printf("mutated levels: %d loaded, %d rejected, no crash\n", ok, failed);
 }
 
-int main(int argc, char **argv) {
+int main(int argc, char **argv)
+{
     if (argc < 2) {
         fprintf(stderr, "usage: test_level TESTS_LEVEL_DIR [CONTENT_LEVELS_DIR]\n");
         return 2;

@@ -12,7 +12,8 @@
 #include "fs_test.h"
 
 /* A level of box rooms: rooms is the "polytopes" array text, doors the "doors" array text. */
-static fs_status load(int m, const char *rooms, const char *doors, fs_world **w, fs_error *err) {
+static fs_status load(int m, const char *rooms, const char *doors, fs_world **w, fs_error *err)
+{
     char text[8192];
     snprintf(text, sizeof text,
              "{\"format\": \"foldspace-level/1\", \"manifold_dim\": %d, \"materials\": {\"w\": {\"diffuse\": [0.5, 0.5, 0.5]}},\n"
@@ -34,14 +35,16 @@ static const char *two_cubes = "[{\"name\": \"a\", \"box\": [4, 4, 4], \"materia
 static const char *one_cube = "[{\"name\": \"a\", \"box\": [4, 4, 4], \"material\": \"w\"}]";
 
 /* The a->b door of the level's first door pair (doors are sorted by room and facet). */
-static const fs_door *door_ab(const fs_world *w, int from, int facet) {
+static const fs_door *door_ab(const fs_world *w, int from, int facet)
+{
     for (int i = 0; i < w->ndoors; i++)
         if (w->doors[i].from == from && w->doors[i].facet == facet) return &w->doors[i];
     return NULL;
 }
 
 /* |xform linear part - R| and |xform applied to p - q|. */
-static void check_gluing(const fs_door *d, const double R[3][3], const double p[3], const double q[3]) {
+static void check_gluing(const fs_door *d, const double R[3][3], const double p[3], const double q[3])
+{
     double e = 0;
     for (int r = 0; r < 3; r++)
         for (int c = 0; c < 3; c++) e = fmax(e, fabs(d->xform[r][c] - R[r][c]));
@@ -51,14 +54,15 @@ static void check_gluing(const fs_door *d, const double R[3][3], const double p[
     for (int k = 0; k < 3; k++) CHECK_NEAR(x[k], q[k], 1e-9);
 }
 
-static void test_turns(void) {
+static void test_turns(void)
+{
     fs_world *w;
     fs_error err;
     /* turn 0 is the translation (the identity correspondence of opposite box facets) */
     CHECK(load(3, two_cubes, "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"b\", \"facet\": \"-x\"}, \"turn\": 0}]", &w, &err) == FS_OK);
     if (w) {
-        const double I[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-        check_gluing(door_ab(w, 0, FS_BOX_PX), I, (double[3]){4, 1, 3}, (double[3]){0, 1, 3});
+        const double I[3][3] = { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 1 } };
+        check_gluing(door_ab(w, 0, FS_BOX_PX), I, (double[3]){ 4, 1, 3 }, (double[3]){ 0, 1, 3 });
         bool mir = true;
         double turn = -1;
         CHECK(fs_level_door_gluing(w, door_ab(w, 0, FS_BOX_PX), &mir, &turn));
@@ -68,11 +72,11 @@ static void test_turns(void) {
     fs_world_destroy(w);
     /* turn 90 about the direction of travel +x (right-hand rule): y -> z, z -> -y, about the centre
      * (0, 2, 2) of b's facet */
-    const double R90[3][3] = {{1, 0, 0}, {0, 0, -1}, {0, 1, 0}};
+    const double R90[3][3] = { { 1, 0, 0 }, { 0, 0, -1 }, { 0, 1, 0 } };
     CHECK(load(3, two_cubes, "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"b\", \"facet\": \"-x\"}, \"turn\": 90}]", &w, &err) == FS_OK);
     if (w) {
         /* (4, 3, 2) is 1 along +y from the centre: lands 1 along +z */
-        check_gluing(door_ab(w, 0, FS_BOX_PX), R90, (double[3]){4, 3, 2}, (double[3]){0, 2, 3});
+        check_gluing(door_ab(w, 0, FS_BOX_PX), R90, (double[3]){ 4, 3, 2 }, (double[3]){ 0, 2, 3 });
         double turn = -1;
         bool mir = true;
         CHECK(fs_level_door_gluing(w, door_ab(w, 0, FS_BOX_PX), &mir, &turn));
@@ -83,7 +87,7 @@ static void test_turns(void) {
         CHECK(fs_level_save_string(w, &text, &err) == FS_OK);
         fs_world *w2 = NULL;
         CHECK(text && fs_level_load_string(text, "saved.json", &w2, &err) == FS_OK);
-        if (w2) check_gluing(door_ab(w2, 0, FS_BOX_PX), R90, (double[3]){4, 3, 2}, (double[3]){0, 2, 3});
+        if (w2) check_gluing(door_ab(w2, 0, FS_BOX_PX), R90, (double[3]){ 4, 3, 2 }, (double[3]){ 0, 2, 3 });
         fs_world_destroy(w2);
         fs_level_free_string(text);
     }
@@ -91,8 +95,8 @@ static void test_turns(void) {
     /* -90 is 270 */
     CHECK(load(3, two_cubes, "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"b\", \"facet\": \"-x\"}, \"turn\": -90}]", &w, &err) == FS_OK);
     if (w) {
-        const double R270[3][3] = {{1, 0, 0}, {0, 0, 1}, {0, -1, 0}};
-        check_gluing(door_ab(w, 0, FS_BOX_PX), R270, (double[3]){4, 3, 2}, (double[3]){0, 2, 1});
+        const double R270[3][3] = { { 1, 0, 0 }, { 0, 0, 1 }, { 0, -1, 0 } };
+        check_gluing(door_ab(w, 0, FS_BOX_PX), R270, (double[3]){ 4, 3, 2 }, (double[3]){ 0, 2, 1 });
     }
     fs_world_destroy(w);
     /* a square allows only multiples of 90 */
@@ -117,7 +121,8 @@ static void test_turns(void) {
     fs_world_destroy(w);
 }
 
-static void test_mirror(void) {
+static void test_mirror(void)
+{
     fs_world *w;
     fs_error err;
     /* b's patch is the whole -x facet listed in the opposite winding: with the identity
@@ -138,28 +143,28 @@ static void test_mirror(void) {
     if (w) {
         const fs_door *d = door_ab(w, 0, FS_BOX_PX);
         CHECK(fs_door_reverses_orientation(w, d));
-        const double S[3][3] = {{1, 0, 0}, {0, 0, 1}, {0, 1, 0}};
-        check_gluing(d, S, (double[3]){4, 3, 1}, (double[3]){0, 1, 3});
+        const double S[3][3] = { { 1, 0, 0 }, { 0, 0, 1 }, { 0, 1, 0 } };
+        check_gluing(d, S, (double[3]){ 4, 3, 1 }, (double[3]){ 0, 1, 3 });
         fs_level_facts f;
         fs_level_facts_compute(w, &f);
         CHECK_EQ_INT(f.mirror_doors, 1);
-        CHECK(f.orientable);   /* between two rooms a mirror only flips b's handedness */
+        CHECK(f.orientable); /* between two rooms a mirror only flips b's handedness */
         char *text = NULL;
         CHECK(fs_level_save_string(w, &text, &err) == FS_OK);
         CHECK(text && strstr(text, "\"mirror\": true"));
         fs_world *w2 = NULL;
         CHECK(text && fs_level_load_string(text, "saved.json", &w2, &err) == FS_OK);
-        if (w2) check_gluing(door_ab(w2, 0, FS_BOX_PX), S, (double[3]){4, 3, 1}, (double[3]){0, 1, 3});
+        if (w2) check_gluing(door_ab(w2, 0, FS_BOX_PX), S, (double[3]){ 4, 3, 1 }, (double[3]){ 0, 1, 3 });
         fs_world_destroy(w2);
         fs_level_free_string(text);
     }
     fs_world_destroy(w);
     /* the same patches with a turn and no mirror: turns are measured from b's first edge (here +z)
      * to the image of a's (+y), so turn 90 sends +y to -y: the half turn about x */
-    const double R180[3][3] = {{1, 0, 0}, {0, -1, 0}, {0, 0, -1}};
+    const double R180[3][3] = { { 1, 0, 0 }, { 0, -1, 0 }, { 0, 0, -1 } };
     snprintf(doors, sizeof doors, rev, ", \"turn\": 90");
     CHECK(load(3, two_cubes, doors, &w, &err) == FS_OK);
-    if (w) check_gluing(door_ab(w, 0, FS_BOX_PX), R180, (double[3]){4, 3, 2}, (double[3]){0, 1, 2});
+    if (w) check_gluing(door_ab(w, 0, FS_BOX_PX), R180, (double[3]){ 4, 3, 2 }, (double[3]){ 0, 1, 2 });
     fs_world_destroy(w);
     /* a 2 x 1 patch in the opposite winding: b's first edge is the short one, so turn 0 (the
      * default) does not fit, and the error says which turns do */
@@ -171,7 +176,7 @@ static void test_mirror(void) {
     fs_world_destroy(w);
     snprintf(doors, sizeof doors, rect, ", \"turn\": 90");
     CHECK(load(3, two_cubes, doors, &w, &err) == FS_OK);
-    if (w) check_gluing(door_ab(w, 0, FS_BOX_PX), R180, (double[3]){4, 1, 0}, (double[3]){0, 3, 1});
+    if (w) check_gluing(door_ab(w, 0, FS_BOX_PX), R180, (double[3]){ 4, 1, 0 }, (double[3]){ 0, 3, 1 });
     fs_world_destroy(w);
     /* "mirror": true on a gluing that preserves orientation */
     CHECK(load(3, two_cubes, "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"b\", \"facet\": \"-x\"}, \"map\": [0, 1, 2, 3], \"mirror\": true}]", &w, &err) == FS_ERR_GEOMETRY);
@@ -189,13 +194,15 @@ static void test_mirror(void) {
     CHECK(load(2, squares, "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"b\", \"facet\": \"-x\"}, \"turn\": 180, \"mirror\": true}]", &w, &err) == FS_OK);
     if (w) {
         double x[3];
-        fs_door_map_point(door_ab(w, 0, FS_BOX_PX), (double[3]){4, 1, 0}, x);
-        CHECK_NEAR(x[0], 0, 1e-9); CHECK_NEAR(x[1], 3, 1e-9);
+        fs_door_map_point(door_ab(w, 0, FS_BOX_PX), (double[3]){ 4, 1, 0 }, x);
+        CHECK_NEAR(x[0], 0, 1e-9);
+        CHECK_NEAR(x[1], 3, 1e-9);
     }
     fs_world_destroy(w);
 }
 
-static void test_facts(void) {
+static void test_facts(void)
+{
     fs_world *w;
     fs_error err;
     fs_level_facts f;
@@ -203,7 +210,8 @@ static void test_facts(void) {
     CHECK(load(3, one_cube,
                "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-x\"}},"
                " {\"a\": {\"polytope\": \"a\", \"facet\": \"+y\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}},"
-               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+z\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-z\"}}]", &w, &err) == FS_OK);
+               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+z\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-z\"}}]",
+               &w, &err) == FS_OK);
     if (w) {
         fs_level_facts_compute(w, &f);
         CHECK(f.orientable && f.closed && f.euler_known);
@@ -217,7 +225,8 @@ static void test_facts(void) {
     CHECK(load(3, one_cube,
                "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-x\"}},"
                " {\"a\": {\"polytope\": \"a\", \"facet\": \"+y\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}},"
-               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+z\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-z\"}, \"map\": [1, 0, 3, 2], \"mirror\": true}]", &w, &err) == FS_OK);
+               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+z\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-z\"}, \"map\": [1, 0, 3, 2], \"mirror\": true}]",
+               &w, &err) == FS_OK);
     if (w) {
         fs_level_facts_compute(w, &f);
         CHECK(!f.orientable && f.closed);
@@ -237,7 +246,8 @@ static void test_facts(void) {
     /* 2-manifold: a square with opposite sides glued is the flat torus (chi 0, one vertex of 360) */
     CHECK(load(2, "[{\"name\": \"a\", \"box\": [4, 4], \"material\": \"w\"}]",
                "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-x\"}},"
-               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+y\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}}]", &w, &err) == FS_OK);
+               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+y\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}}]",
+               &w, &err) == FS_OK);
     if (w) {
         fs_level_facts_compute(w, &f);
         CHECK(f.orientable && f.closed);
@@ -250,7 +260,8 @@ static void test_facts(void) {
     /* ... and with one pair glued by a flip: the Klein bottle (chi 0, non-orientable) */
     CHECK(load(2, "[{\"name\": \"a\", \"box\": [4, 4], \"material\": \"w\"}]",
                "[{\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-x\"}},"
-               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+y\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}, \"turn\": 180, \"mirror\": true}]", &w, &err) == FS_OK);
+               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+y\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}, \"turn\": 180, \"mirror\": true}]",
+               &w, &err) == FS_OK);
     if (w) {
         fs_level_facts_compute(w, &f);
         CHECK(!f.orientable && f.closed);
@@ -261,19 +272,21 @@ static void test_facts(void) {
      * (4, 4)) is the sphere: chi 2, two cone vertices of 90 degrees and one of 180 */
     CHECK(load(2, "[{\"name\": \"a\", \"box\": [4, 4], \"material\": \"w\"}]",
                "[{\"a\": {\"polytope\": \"a\", \"facet\": \"-x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"-y\"}},"
-               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"+y\"}}]", &w, &err) == FS_OK);
+               " {\"a\": {\"polytope\": \"a\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"a\", \"facet\": \"+y\"}}]",
+               &w, &err) == FS_OK);
     if (w) {
         fs_level_facts_compute(w, &f);
         printf("  folded square: orientable %d, chi %d, %d vertices (%s)\n", f.orientable, f.euler, f.cod2_classes, f.singular);
         CHECK(f.closed && f.orientable);
         CHECK_EQ_INT(f.euler, 2);
-        CHECK_NEAR(f.defect_deg, 360.0 * f.euler, 1e-9);   /* Gauss-Bonnet for the cone metric */
+        CHECK_NEAR(f.defect_deg, 360.0 * f.euler, 1e-9); /* Gauss-Bonnet for the cone metric */
     }
     fs_world_destroy(w);
 }
 
 /* The door lines of docs/level-format.md ("## Doors", first json block) load as written. */
-static void test_doc(const char *doc) {
+static void test_doc(const char *doc)
+{
     FILE *f = fopen(doc, "rb");
     CHECK(f != NULL);
     if (!f) return;
@@ -306,7 +319,8 @@ static void test_doc(const char *doc) {
     fs_world_destroy(w);
 }
 
-int main(int argc, char **argv) {
+int main(int argc, char **argv)
+{
     if (argc > 1) test_doc(argv[1]);
     test_turns();
     test_mirror();

@@ -54,36 +54,37 @@ typedef struct bad_case {
 
 #define TEX(file) ", \"tex\": {\"diffuse\": [1, 1, 1], \"texture\": {\"file\": \"" file "\"}}"
 static const bad_case bad_cases[] = {
-    {"missing file", TEX("nope.png"), ", \"facet_materials\": {\"+x\": \"tex\"}", "", FS_ERR_IO,
-     "$.materials.tex.texture.file", "nope.png"},
-    {"not an image", TEX("not_image.png"), ", \"facet_materials\": {\"+x\": \"tex\"}", "", FS_ERR_VALUE,
-     "$.materials.tex.texture.file", "not a PNG or JPEG"},
-    {"too many pixels", TEX("huge.png"), ", \"facet_materials\": {\"+x\": \"tex\"}", "", FS_ERR_LIMIT,
-     "$.materials.tex.texture.file", "9000x9000"},
-    {"outside the root", TEX("../../../../../../../../../etc/passwd"), "", "", FS_ERR_VALUE,
-     "$.materials.tex.texture.file", "refused"},
-    {"absolute path", TEX("/etc/passwd"), "", "", FS_ERR_VALUE, "$.materials.tex.texture.file", "refused"},
-    {"inline mesh without uvs", TEX("checker4.png"), "",
-     "{\"type\": \"mesh\", \"material\": \"tex\", \"vertices\": [[1, 1, 1], [2, 1, 1], [1, 2, 1]], \"triangles\": [[0, 1, 2]]}",
-     FS_ERR_VALUE, "$.polytopes[0].objects[0]", "no texture coordinates"},
-    {"glTF mesh without TEXCOORD_0", TEX("checker4.png"), "",
-     "{\"type\": \"mesh\", \"material\": \"tex\", \"file\": \"../../../asset/data/trs_nodes.gltf\", \"translate\": [2, 2, 1], \"scale\": 0.1}",
-     FS_ERR_VALUE, "$.polytopes[0].objects[0]", "no TEXCOORD_0"},
-    {"textured box", TEX("checker4.png"), "",
-     "{\"type\": \"box\", \"material\": \"tex\", \"min\": [1, 1, 0], \"max\": [2, 2, 1]}",
-     FS_ERR_VALUE, "$.polytopes[0].objects[0]", "only for mesh objects"},
-    {"bad wrap", ", \"tex\": {\"diffuse\": [1, 1, 1], \"texture\": {\"file\": \"checker4.png\", \"wrap\": \"mirror\"}}", "", "",
-     FS_ERR_VALUE, "$.materials.tex.texture.wrap", "\"repeat\" or \"clamp\""},
-    {"uvs of the wrong length", TEX("checker4.png"), "",
-     "{\"type\": \"mesh\", \"material\": \"tex\", \"vertices\": [[1, 1, 1], [2, 1, 1], [1, 2, 1]], \"uvs\": [[0, 0], [1, 0]], "
-     "\"triangles\": [[0, 1, 2]]}", FS_ERR_VALUE, "$.polytopes[0].objects[0].uvs", "one [u, v] per vertex"},
-    {"uvs with a file", TEX("checker4.png"), "",
-     "{\"type\": \"mesh\", \"material\": \"tex\", \"file\": \"quad_uv.gltf\", \"uvs\": [[0, 0]], \"translate\": [2, 2, 1]}",
-     FS_ERR_SCHEMA, "$.polytopes[0].objects[0]", "TEXCOORD_0"},
-    {"parallel facet frame", "", ", \"facet_uv\": {\"+x\": {\"origin\": [4, 0, 0], \"u\": [0, 1, 0], \"v\": [0, 2, 0]}}", "",
-     FS_ERR_VALUE, "$.polytopes[0].facet_uv[\"+x\"]", "span the facet's plane"},
-    {"facet frame of no facet", "", ", \"facet_uv\": {\"7\": {\"origin\": [4, 0, 0], \"u\": [0, 1, 0], \"v\": [0, 0, 1]}}", "",
-     FS_ERR_VALUE, "$.polytopes[0].facet_uv[\"7\"]", "out of range"},
+    { "missing file", TEX("nope.png"), ", \"facet_materials\": {\"+x\": \"tex\"}", "", FS_ERR_IO,
+      "$.materials.tex.texture.file", "nope.png" },
+    { "not an image", TEX("not_image.png"), ", \"facet_materials\": {\"+x\": \"tex\"}", "", FS_ERR_VALUE,
+      "$.materials.tex.texture.file", "not a PNG or JPEG" },
+    { "too many pixels", TEX("huge.png"), ", \"facet_materials\": {\"+x\": \"tex\"}", "", FS_ERR_LIMIT,
+      "$.materials.tex.texture.file", "9000x9000" },
+    { "outside the root", TEX("../../../../../../../../../etc/passwd"), "", "", FS_ERR_VALUE,
+      "$.materials.tex.texture.file", "refused" },
+    { "absolute path", TEX("/etc/passwd"), "", "", FS_ERR_VALUE, "$.materials.tex.texture.file", "refused" },
+    { "inline mesh without uvs", TEX("checker4.png"), "",
+      "{\"type\": \"mesh\", \"material\": \"tex\", \"vertices\": [[1, 1, 1], [2, 1, 1], [1, 2, 1]], \"triangles\": [[0, 1, 2]]}",
+      FS_ERR_VALUE, "$.polytopes[0].objects[0]", "no texture coordinates" },
+    { "glTF mesh without TEXCOORD_0", TEX("checker4.png"), "",
+      "{\"type\": \"mesh\", \"material\": \"tex\", \"file\": \"../../../asset/data/trs_nodes.gltf\", \"translate\": [2, 2, 1], \"scale\": 0.1}",
+      FS_ERR_VALUE, "$.polytopes[0].objects[0]", "no TEXCOORD_0" },
+    { "textured box", TEX("checker4.png"), "",
+      "{\"type\": \"box\", \"material\": \"tex\", \"min\": [1, 1, 0], \"max\": [2, 2, 1]}",
+      FS_ERR_VALUE, "$.polytopes[0].objects[0]", "only for mesh objects" },
+    { "bad wrap", ", \"tex\": {\"diffuse\": [1, 1, 1], \"texture\": {\"file\": \"checker4.png\", \"wrap\": \"mirror\"}}", "", "",
+      FS_ERR_VALUE, "$.materials.tex.texture.wrap", "\"repeat\" or \"clamp\"" },
+    { "uvs of the wrong length", TEX("checker4.png"), "",
+      "{\"type\": \"mesh\", \"material\": \"tex\", \"vertices\": [[1, 1, 1], [2, 1, 1], [1, 2, 1]], \"uvs\": [[0, 0], [1, 0]], "
+      "\"triangles\": [[0, 1, 2]]}",
+      FS_ERR_VALUE, "$.polytopes[0].objects[0].uvs", "one [u, v] per vertex" },
+    { "uvs with a file", TEX("checker4.png"), "",
+      "{\"type\": \"mesh\", \"material\": \"tex\", \"file\": \"quad_uv.gltf\", \"uvs\": [[0, 0]], \"translate\": [2, 2, 1]}",
+      FS_ERR_SCHEMA, "$.polytopes[0].objects[0]", "TEXCOORD_0" },
+    { "parallel facet frame", "", ", \"facet_uv\": {\"+x\": {\"origin\": [4, 0, 0], \"u\": [0, 1, 0], \"v\": [0, 2, 0]}}", "",
+      FS_ERR_VALUE, "$.polytopes[0].facet_uv[\"+x\"]", "span the facet's plane" },
+    { "facet frame of no facet", "", ", \"facet_uv\": {\"7\": {\"origin\": [4, 0, 0], \"u\": [0, 1, 0], \"v\": [0, 0, 1]}}", "",
+      FS_ERR_VALUE, "$.polytopes[0].facet_uv[\"7\"]", "out of range" },
 };
 
 static void test_bad(void)
@@ -260,7 +261,10 @@ static void test_good(void)
     char clash[1300];
     snprintf(clash, sizeof clash, "%s/away.texture0.png", dir);
     FILE *f = fopen(clash, "wb");
-    if (f) { fputs("something else", f); fclose(f); }
+    if (f) {
+        fputs("something else", f);
+        fclose(f);
+    }
     st = fs_level_save(w, out, &e);
     print_error("save over another file", &e);
     CHECK_EQ_INT(st, FS_ERR_IO);

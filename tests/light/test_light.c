@@ -45,7 +45,7 @@ static void door(fs_world *w, int a, int fa, int b, int fb, const double *ra /* 
         int np = w->m == 3 ? 4 : 2;
         const int ab[2] = { a, b }, fab[2] = { fa, fb };
         const double *rr[2] = { ra, rb ? rb : ra };
-        double (*pp[2])[3] = { pa, pb };
+        double(*pp[2])[3] = { pa, pb };
         for (int s = 0; s < 2; s++) {
             const fs_polytope *P = &w->polytopes[ab[s]];
             int axis = fab[s] / 2;
@@ -62,7 +62,7 @@ static void door(fs_world *w, int a, int fa, int b, int fb, const double *ra /* 
                 if (w->m == 2) pp[s][i][2] = 0;
             }
         }
-        st = fs_world_add_door(w, a, fa, np, (const double (*)[3])pa, b, fb, np, (const double (*)[3])pb, NULL, NULL, &err);
+        st = fs_world_add_door(w, a, fa, np, (const double(*)[3])pa, b, fb, np, (const double(*)[3])pb, NULL, NULL, &err);
     }
     if (st) fprintf(stderr, "add_door: %s\n", err.msg);
     CHECK(st == FS_OK);
@@ -145,8 +145,8 @@ static void print_completeness(const char *name, const fs_world *w, int rays)
     CHECK(fs_light_measure_completeness(w, NULL, rays, &c, &err) == FS_OK);
     printf("completeness %-22s rays %6d: exact %4d sampled %4d sampled(2N) %4d doubling adds %d, missed vs exact %d / %d, not-in-exact %d\n",
            name, c.rays, c.exact, c.sampled, c.sampled2, c.added_by_doubling, c.missed, c.missed2, c.spurious);
-    CHECK_EQ_INT(c.spurious, 0);          /* sampling never finds what the beam tracer excludes */
-    CHECK_EQ_INT(c.lost_by_doubling, 0);  /* nested direction sets */
+    CHECK_EQ_INT(c.spurious, 0);         /* sampling never finds what the beam tracer excludes */
+    CHECK_EQ_INT(c.lost_by_doubling, 0); /* nested direction sets */
 }
 
 static void check_agreement(const char *name, const fs_world *w, const fs_light_paths *lp, int points)
@@ -292,7 +292,10 @@ static int periodic_expected(double L, double lx, double ly, double y0, double y
 static void test_periodic(void)
 {
     const double L = 4, lx = 1, ly = 1.4, lz = 1.5, y0 = 1.5, y1 = 2.5;
-    const struct { int maxc; double maxd; } budgets[] = { { 32, 100 }, { 5, 100 }, { 32, 20 }, { 2, 8 } };
+    const struct {
+        int maxc;
+        double maxd;
+    } budgets[] = { { 32, 100 }, { 5, 100 }, { 32, 20 }, { 2, 8 } };
     for (int m = 2; m <= 3; m++) {
         for (size_t bi = 0; bi < sizeof budgets / sizeof budgets[0]; bi++) {
             fs_world *w = mk(m);
@@ -388,12 +391,12 @@ static void test_shadow_cases(void)
     CHECK_NEAR(I[0], -3, 1e-12);
     CHECK_NEAR(d, sqrt(36 + 1.8 * 1.8), 1e-12);
     CHECK_EQ_INT(fs_light_visible(w, lp, pb, B, q2, NULL, NULL, NULL), FS_LIGHT_LIT);
-    CHECK_EQ_INT(fs_light_visible(w, lp, pb, B, q3, NULL, NULL, NULL), FS_LIGHT_BLOCKED);   /* the ball */
+    CHECK_EQ_INT(fs_light_visible(w, lp, pb, B, q3, NULL, NULL, NULL), FS_LIGHT_BLOCKED); /* the ball */
     CHECK_EQ_INT(fs_light_visible(w, lp, pb, B, q4, NULL, NULL, NULL), FS_LIGHT_LIT);
     double up[3] = { 0, 0, 1 }, down[3] = { 0, 0, -1 }, floorq[3] = { 3.0, 3.0, 0.0 };
     CHECK_EQ_INT(fs_light_visible(w, lp, pb, B, floorq, up, NULL, NULL), FS_LIGHT_LIT);
     CHECK_EQ_INT(fs_light_visible(w, lp, pb, B, floorq, down, NULL, NULL), FS_LIGHT_FACING);
-    CHECK_EQ_INT(fs_light_visible(w, lp, pb, A, floorq, up, NULL, NULL), FS_LIGHT_BUDGET);  /* wrong polytope */
+    CHECK_EQ_INT(fs_light_visible(w, lp, pb, A, floorq, up, NULL, NULL), FS_LIGHT_BUDGET); /* wrong polytope */
     check_agreement("Fig. 7d + ball", w, lp, 800);
     fs_light_paths_destroy(lp);
     fs_world_destroy(w);
@@ -485,7 +488,10 @@ static void test_two_shadows(void)
                 if (q[0] > 1.7 && q[0] < 2.3 && q[1] > 1.7 && q[1] < 2.3) continue;
                 bool b = fs_light_visible(w, lp, pB, C, q, up, NULL, NULL) == FS_LIGHT_LIT;
                 bool dd = fs_light_visible(w, lp, pD, C, q, up, NULL, NULL) == FS_LIGHT_LIT;
-                onlyB += b && !dd; onlyD += dd && !b; lit2 += b && dd; none += !b && !dd;
+                onlyB += b && !dd;
+                onlyD += dd && !b;
+                lit2 += b && dd;
+                none += !b && !dd;
             }
         printf("two shadows: floor of C, 0.1 cells: lit by both %d, only via B %d, only via D %d, by neither %d\n", lit2,
                onlyB, onlyD, none);
@@ -511,7 +517,7 @@ static void test_sampled_agreement(void)
     fs_light_measure_agreement(w, lp, 600, 7, 400000, &a);
     printf("two shadows with 16 sampled rays: %d paths (exact %d, missed %d): %d/%d points agree, check-only pairs %lld, paths-only %lld\n",
            lp->npaths, ex->npaths, miss, a.points_agree, a.points, a.pairs_check_only, a.pairs_paths_only);
-    CHECK_EQ_INT(a.pairs_paths_only, 0);   /* a sampled path never lights what the check cannot see */
+    CHECK_EQ_INT(a.pairs_paths_only, 0); /* a sampled path never lights what the check cannot see */
     if (miss > 0) CHECK(a.pairs_check_only > 0);
     fs_light_paths_destroy(lp);
     fs_light_paths_destroy(ex);
@@ -523,7 +529,9 @@ static void test_sampled_agreement(void)
  * over the circle, walk them through doors with fs_polytope_exit / fs_world_door_at only, and record
  * (light, door sequence) whenever a ray passes within `r` of a light of the polytope it is in.
  * Compared with the LIT paths of the exact set at random points (worlds without objects). */
-typedef struct bf_hit { int light, n, doors[16]; } bf_hit;
+typedef struct bf_hit {
+    int light, n, doors[16];
+} bf_hit;
 
 static int bf_point(const fs_world *w, int poly0, const double q[3], int rays, double r, int maxc, double maxd,
                     bf_hit *hits, int max_hits)

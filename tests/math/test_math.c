@@ -64,15 +64,15 @@ static double det_rows(int n, fs_vec x, const fs_vec *v)
 
 static void test_vectors(void)
 {
-    fs_vec a = fs_vmake(3, (const double[]){3, 4, 0});
+    fs_vec a = fs_vmake(3, (const double[]){ 3, 4, 0 });
     CHECK_NEAR(fs_vnorm(3, a), 5.0, 1e-15);
     CHECK_NEAR(fs_vnorm(3, fs_vnormalize(3, a)), 1.0, 1e-15);
     CHECK_NEAR(fs_vnorm(3, fs_vnormalize(3, fs_vzero())), 0.0, 0.0);
     CHECK_NEAR(fs_vdist(3, a, fs_vbasis(3, 0)), sqrt(4 + 16), 1e-15);
     CHECK_NEAR(fs_vdot(3, a, fs_vmad(3, a, fs_vbasis(3, 1), 2.0)), 9 + 4 * 6, 1e-15);
-    CHECK(fs_vmake(3, (const double[]){1, 2, 3}).v[5] == 0.0);   /* unused entries are zeroed */
-    fs_vec big = fs_vscale(2, fs_vmake(2, (const double[]){3, 4}), 1e200);
-    CHECK_NEAR(fs_vnorm(2, big) / 1e200, 5.0, 1e-14);           /* no overflow */
+    CHECK(fs_vmake(3, (const double[]){ 1, 2, 3 }).v[5] == 0.0); /* unused entries are zeroed */
+    fs_vec big = fs_vscale(2, fs_vmake(2, (const double[]){ 3, 4 }), 1e200);
+    CHECK_NEAR(fs_vnorm(2, big) / 1e200, 5.0, 1e-14); /* no overflow */
     fs_mat m = rand_mat(3, 5);
     fs_vec x = rand_vec(5), y = rand_vec(3);
     fs_mat mt = fs_mtranspose(3, 5, &m);
@@ -80,8 +80,8 @@ static void test_vectors(void)
     CHECK_NEAR(fs_vdot(3, fs_mvmul(3, 5, &m, x), y), fs_vdot(5, x, fs_mtvmul(3, 5, &m, y)), 1e-14);
     fs_mat o = fs_mouter(3, 5, y, x);
     CHECK_NEAR(o.m[2][4], y.v[2] * x.v[4], 0.0);
-    CHECK_NEAR(fs_mdet(3, &(fs_mat){{{2, 0, 0}, {0, 3, 0}, {0, 0, 4}}}), 24.0, 1e-14);
-    CHECK_NEAR(fs_mdet(2, &(fs_mat){{{0, 1}, {1, 0}}}), -1.0, 0.0);
+    CHECK_NEAR(fs_mdet(3, &(fs_mat){ { { 2, 0, 0 }, { 0, 3, 0 }, { 0, 0, 4 } } }), 24.0, 1e-14);
+    CHECK_NEAR(fs_mdet(2, &(fs_mat){ { { 0, 1 }, { 1, 0 } } }), -1.0, 0.0);
 }
 
 /* Eq. 7 against its definition and invariants for every n. */
@@ -119,20 +119,20 @@ static void test_cross(void)
         }
     }
     /* n = 2: the single input rotated by -90 degrees. */
-    fs_vec v2 = fs_vmake(2, (const double[]){3, 5});
+    fs_vec v2 = fs_vmake(2, (const double[]){ 3, 5 });
     fs_vec d2 = fs_vcross(2, &v2);
     CHECK_NEAR(d2.v[0], 5.0, 0.0);
     CHECK_NEAR(d2.v[1], -3.0, 0.0);
     /* n = 3: the ordinary cross product. */
     for (int trial = 0; trial < 20; trial++) {
-        fs_vec v[2] = {rand_vec(3), rand_vec(3)};
+        fs_vec v[2] = { rand_vec(3), rand_vec(3) };
         fs_vec d = fs_vcross(3, v);
         const double *a = v[0].v, *b = v[1].v;
-        fs_vec ref = fs_vmake(3, (const double[]){a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
-                                                   a[0] * b[1] - a[1] * b[0]});
+        fs_vec ref = fs_vmake(3, (const double[]){ a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                                                   a[0] * b[1] - a[1] * b[0] });
         CHECK(vmax_diff(3, d, ref) < 1e-15);
     }
-    fs_vec xy[2] = {fs_vbasis(3, 0), fs_vbasis(3, 1)};
+    fs_vec xy[2] = { fs_vbasis(3, 0), fs_vbasis(3, 1) };
     CHECK(vmax_diff(3, fs_vcross(3, xy), fs_vbasis(3, 2)) == 0.0);
 }
 
@@ -158,7 +158,7 @@ static void test_cross_eq2_misprint(void)
 {
     double worst_printed = 0.0;
     for (int trial = 0; trial < 20; trial++) {
-        fs_vec v[3] = {rand_vec(4), rand_vec(4), rand_vec(4)};
+        fs_vec v[3] = { rand_vec(4), rand_vec(4), rand_vec(4) };
         fs_vec p = cross4_printed(v[0], v[1], v[2]);
         fs_vec d = fs_vcross(4, v);
         for (int i = 0; i < 3; i++) {
@@ -171,7 +171,7 @@ static void test_cross_eq2_misprint(void)
         CHECK_NEAR(d.v[2], p.v[2], 1e-14);
         CHECK_NEAR(d.v[3], -p.v[3], 1e-14);
     }
-    CHECK(worst_printed > 0.1);   /* the printed formula is far from orthogonal */
+    CHECK(worst_printed > 0.1); /* the printed formula is far from orthogonal */
 }
 
 static void test_gram_schmidt(void)
@@ -180,7 +180,7 @@ static void test_gram_schmidt(void)
         fs_vec v[FS_NMAX];
         int k = n;
         for (int i = 0; i < k; i++) v[i] = rand_vec(n);
-        v[1] = fs_vscale(n, v[0], -3.0);                 /* dependent on v[0] */
+        v[1] = fs_vscale(n, v[0], -3.0); /* dependent on v[0] */
         int rank = fs_gram_schmidt(n, k, v, 1e-10);
         CHECK_EQ_INT(rank, n - 1);
         CHECK(fs_vnorm(n, v[1]) == 0.0);
@@ -191,14 +191,14 @@ static void test_gram_schmidt(void)
         }
     }
     /* Nearly parallel inputs: the second pass keeps orthogonality at rounding level. */
-    fs_vec w[2] = {fs_vmake(3, (const double[]){1, 0, 0}), fs_vmake(3, (const double[]){1, 1e-9, 1e-9})};
+    fs_vec w[2] = { fs_vmake(3, (const double[]){ 1, 0, 0 }), fs_vmake(3, (const double[]){ 1, 1e-9, 1e-9 }) };
     CHECK_EQ_INT(fs_gram_schmidt(3, 2, w, 1e-14), 2);
     CHECK(fabs(fs_vdot(3, w[0], w[1])) < 1e-15);
 }
 
 static void test_qr(void)
 {
-    const int shapes[][2] = {{1, 1}, {2, 2}, {3, 2}, {4, 4}, {5, 3}, {8, 8}, {8, 1}, {7, 5}};
+    const int shapes[][2] = { { 1, 1 }, { 2, 2 }, { 3, 2 }, { 4, 4 }, { 5, 3 }, { 8, 8 }, { 8, 1 }, { 7, 5 } };
     for (unsigned s = 0; s < sizeof shapes / sizeof shapes[0]; s++) {
         int r = shapes[s][0], c = shapes[s][1];
         fs_mat a = rand_mat(r, c), q, rr;
@@ -211,7 +211,11 @@ static void test_qr(void)
     }
     /* Rank-deficient input still factors. */
     fs_mat z = fs_mzero();
-    z.m[0][0] = 1; z.m[1][0] = 1; z.m[0][1] = 2; z.m[1][1] = 2; z.m[2][2] = 1;
+    z.m[0][0] = 1;
+    z.m[1][0] = 1;
+    z.m[0][1] = 2;
+    z.m[1][1] = 2;
+    z.m[2][2] = 1;
     fs_mat q, rr;
     CHECK_EQ_INT(fs_qr(3, 3, &z, &q, &rr), FS_MATH_OK);
     fs_mat qr = fs_mmul(3, 3, 3, &q, &rr);
@@ -232,12 +236,12 @@ static void test_solve(void)
             CHECK(vmax_diff(n, got, x) < 1e-10);
         }
     /* Needs pivoting: a zero leading entry. */
-    fs_mat p = {{{0, 1}, {1, 0}}};
+    fs_mat p = { { { 0, 1 }, { 1, 0 } } };
     fs_vec x;
-    CHECK_EQ_INT(fs_solve(2, &p, fs_vmake(2, (const double[]){2, 3}), &x), FS_MATH_OK);
+    CHECK_EQ_INT(fs_solve(2, &p, fs_vmake(2, (const double[]){ 2, 3 }), &x), FS_MATH_OK);
     CHECK_NEAR(x.v[0], 3.0, 0.0);
     CHECK_NEAR(x.v[1], 2.0, 0.0);
-    fs_mat sing = {{{1, 2, 3}, {2, 4, 6}, {1, 0, 1}}};
+    fs_mat sing = { { { 1, 2, 3 }, { 2, 4, 6 }, { 1, 0, 1 } } };
     CHECK_EQ_INT(fs_solve(3, &sing, fs_vbasis(3, 0), &x), FS_MATH_SINGULAR);
     fs_mat zero = fs_mzero();
     CHECK_EQ_INT(fs_solve(3, &zero, fs_vbasis(3, 0), &x), FS_MATH_SINGULAR);
@@ -267,7 +271,7 @@ static void check_svd(int r, int c, const fs_mat *a, double tol)
 
 static void test_svd(void)
 {
-    const int shapes[][2] = {{1, 1}, {2, 2}, {3, 3}, {4, 4}, {8, 8}, {5, 3}, {3, 5}, {8, 2}, {1, 6}, {6, 1}};
+    const int shapes[][2] = { { 1, 1 }, { 2, 2 }, { 3, 3 }, { 4, 4 }, { 8, 8 }, { 5, 3 }, { 3, 5 }, { 8, 2 }, { 1, 6 }, { 6, 1 } };
     for (unsigned sh = 0; sh < sizeof shapes / sizeof shapes[0]; sh++) {
         int r = shapes[sh][0], c = shapes[sh][1];
         for (int trial = 0; trial < 5; trial++) {
@@ -286,7 +290,9 @@ static void test_svd(void)
     CHECK(s.v[2] < 1e-14);
     /* Known singular values: a permuted, sign-flipped diagonal. */
     fs_mat d = fs_mzero();
-    d.m[0][2] = -2.0; d.m[1][0] = 5.0; d.m[2][1] = 0.5;
+    d.m[0][2] = -2.0;
+    d.m[1][0] = 5.0;
+    d.m[2][1] = 0.5;
     fs_svd(3, 3, &d, &u, &s, &v);
     CHECK_NEAR(s.v[0], 5.0, 1e-15);
     CHECK_NEAR(s.v[1], 2.0, 1e-15);
@@ -296,7 +302,7 @@ static void test_svd(void)
     check_svd(4, 3, &z, 0.0);
     /* Singular values equal those of a random orthogonal times a known diagonal. */
     fs_mat q1 = rand_rotation(5), q2 = rand_rotation(5), dg = fs_mzero();
-    const double sv[5] = {9, 4, 4, 1e-3, 0};
+    const double sv[5] = { 9, 4, 4, 1e-3, 0 };
     for (int i = 0; i < 5; i++) dg.m[i][i] = sv[i];
     fs_mat t = fs_mmul(5, 5, 5, &q1, &dg);
     fs_mat q2t = fs_mtranspose(5, 5, &q2);
@@ -332,8 +338,8 @@ static void test_lstsq(void)
     CHECK(vmax_diff(5, x, xt) < 1e-12);
     CHECK(res < 1e-13);
     /* Closed form: diag(2, 0) x = (4, 3) -> x = (2, 0), residual 3. */
-    fs_mat dg = {{{2, 0}, {0, 0}}};
-    CHECK_EQ_INT(fs_lstsq(2, 2, &dg, fs_vmake(2, (const double[]){4, 3}), 0.0, &x, &res),
+    fs_mat dg = { { { 2, 0 }, { 0, 0 } } };
+    CHECK_EQ_INT(fs_lstsq(2, 2, &dg, fs_vmake(2, (const double[]){ 4, 3 }), 0.0, &x, &res),
                  FS_MATH_RANK_DEFICIENT);
     CHECK_NEAR(x.v[0], 2.0, 1e-15);
     CHECK_NEAR(x.v[1], 0.0, 1e-15);
@@ -341,9 +347,9 @@ static void test_lstsq(void)
 
     /* Eq. 1 with r parallel to n: p0 + alpha (p1 - p0) + beta n = s + gamma r, unknowns
      * (alpha, beta, gamma), columns (p1 - p0, n, -r). With r = n the null space is (0, 1, 1). */
-    fs_vec p0 = fs_vmake(3, (const double[]){0, 0, 0}), p1 = fs_vmake(3, (const double[]){2, 0, 0});
-    fs_vec nrm = fs_vmake(3, (const double[]){0, 0, 1});
-    fs_vec sp = fs_vmake(3, (const double[]){0.5, 0.3, 2.0});
+    fs_vec p0 = fs_vmake(3, (const double[]){ 0, 0, 0 }), p1 = fs_vmake(3, (const double[]){ 2, 0, 0 });
+    fs_vec nrm = fs_vmake(3, (const double[]){ 0, 0, 1 });
+    fs_vec sp = fs_vmake(3, (const double[]){ 0.5, 0.3, 2.0 });
     fs_mat m = fs_mzero();
     fs_mset_col(3, &m, 0, fs_vsub(3, p1, p0));
     fs_mset_col(3, &m, 1, nrm);
@@ -366,7 +372,7 @@ static void test_lstsq(void)
         CHECK_EQ_INT(fs_lstsq(4, 3, &m4, b, 0.0, &x, &res), FS_MATH_RANK_DEFICIENT);
         fs_vec g = fs_mtvmul(4, 3, &m4, fs_vsub(4, fs_mvmul(4, 3, &m4, x), b));
         CHECK(fs_vnorm(3, g) < 1e-13);
-        CHECK(fabs(x.v[1] + x.v[2]) < 1e-13);   /* x . (0, 1, 1) = 0 */
+        CHECK(fabs(x.v[1] + x.v[2]) < 1e-13); /* x . (0, 1, 1) = 0 */
     }
     /* Wide system: always RANK_DEFICIENT (rank < columns); min-norm x = A^T (A A^T)^-1 b. */
     fs_mat w = rand_mat(3, 6);
@@ -386,7 +392,7 @@ static void test_lstsq(void)
 
 static void test_sym_eig(void)
 {
-    fs_mat a = {{{2, 1}, {1, 2}}}, v;
+    fs_mat a = { { { 2, 1 }, { 1, 2 } } }, v;
     fs_vec w;
     CHECK_EQ_INT(fs_sym_eig(2, &a, &w, &v), FS_MATH_OK);
     CHECK_NEAR(w.v[0], 1.0, 1e-15);
@@ -428,7 +434,7 @@ static bool is_rotation(int n, const fs_mat *r, double tol)
 
 static void test_rotations(void)
 {
-    const double angles_deg[3] = {90.0, 45.0, 135.0};
+    const double angles_deg[3] = { 90.0, 45.0, 135.0 };
     for (int n = 2; n <= FS_NMAX; n++)
         for (int ai = 0; ai < 3; ai++)
             for (int trial = 0; trial < 5; trial++) {
@@ -443,7 +449,7 @@ static void test_rotations(void)
                 CHECK(ok);
                 CHECK(is_rotation(n, &r, 1e-14));
                 CHECK(vmax_diff(n, fs_mvmul(n, n, &r, v1), v2) < 1e-15 * 4);
-                for (int i = 2; i < n; i++)   /* the orthogonal complement is fixed */
+                for (int i = 2; i < n; i++) /* the orthogonal complement is fixed */
                     CHECK(vmax_diff(n, fs_mvmul(n, n, &r, basis[i]), basis[i]) < 1e-15 * 4);
                 /* rot_plane by the same angle is the same map; a then -a is the identity. */
                 fs_mat rp = fs_rot_plane(n, fs_vscale(n, v1, 3.0), fs_vadd(n, v2, fs_vscale(n, v1, 0.7)), th);
@@ -457,7 +463,7 @@ static void test_rotations(void)
                 CHECK(max_diff(n, n, &rab, &rs) < 1e-14);
             }
     /* The math notes' 45-degree door, where the printed eq. 5-6 go wrong: v1 must go to v2. */
-    fs_vec v1 = fs_vbasis(3, 0), v2 = fs_vmake(3, (const double[]){sqrt(0.5), sqrt(0.5), 0});
+    fs_vec v1 = fs_vbasis(3, 0), v2 = fs_vmake(3, (const double[]){ sqrt(0.5), sqrt(0.5), 0 });
     fs_mat r = fs_rot_between(3, v1, v2, NULL);
     CHECK(vmax_diff(3, fs_mvmul(3, 3, &r, v1), v2) < 1e-15);
     CHECK(vmax_diff(3, fs_mvmul(3, 3, &r, fs_vbasis(3, 2)), fs_vbasis(3, 2)) == 0.0);
@@ -486,13 +492,15 @@ static void test_mexp(void)
     CHECK(max_diff(4, 4, &e0, &eye) == 0.0);
     /* Diagonal: entrywise exp; nilpotent: I + N. */
     fs_mat d = fs_mzero();
-    d.m[0][0] = 1.0; d.m[1][1] = -2.0; d.m[2][2] = 3.5;
+    d.m[0][0] = 1.0;
+    d.m[1][1] = -2.0;
+    d.m[2][2] = 3.5;
     fs_mat ed = fs_mexp(3, &d);
     CHECK_NEAR(ed.m[0][0], exp(1.0), 1e-15 * exp(1.0) * 4);
     CHECK_NEAR(ed.m[1][1], exp(-2.0), 1e-15);
     CHECK_NEAR(ed.m[2][2], exp(3.5), 1e-15 * exp(3.5) * 8);
     CHECK(fabs(ed.m[0][1]) == 0.0);
-    fs_mat nil = {{{0, 1}, {0, 0}}};
+    fs_mat nil = { { { 0, 1 }, { 0, 0 } } };
     fs_mat en = fs_mexp(2, &nil);
     CHECK_NEAR(en.m[0][0], 1.0, 1e-15);
     CHECK_NEAR(en.m[0][1], 1.0, 1e-15);
@@ -501,9 +509,12 @@ static void test_mexp(void)
     for (int n = 2; n <= FS_NMAX; n++) {
         for (int trial = 0; trial < 5; trial++) {
             fs_mat s = fs_mzero();
-            double scale = trial == 4 ? 6.0 : 1.0;   /* one large norm to exercise the squaring */
+            double scale = trial == 4 ? 6.0 : 1.0; /* one large norm to exercise the squaring */
             for (int i = 0; i < n; i++)
-                for (int j = i + 1; j < n; j++) { s.m[i][j] = scale * rnd(); s.m[j][i] = -s.m[i][j]; }
+                for (int j = i + 1; j < n; j++) {
+                    s.m[i][j] = scale * rnd();
+                    s.m[j][i] = -s.m[i][j];
+                }
             fs_mat r = fs_mexp(n, &s);
             CHECK(is_rotation(n, &r, 1e-13));
             /* exp(S) exp(-S) = I */
@@ -512,12 +523,12 @@ static void test_mexp(void)
             fs_mat p = fs_mmul(n, n, n, &r, &ri), id = fs_mident(n);
             CHECK(max_diff(n, n, &p, &id) < 1e-13);
         }
-        fs_vec b[2] = {rand_vec(n), rand_vec(n)};
+        fs_vec b[2] = { rand_vec(n), rand_vec(n) };
         fs_gram_schmidt(n, 2, b, 1e-12);
         for (int k = 0; k < 3; k++) {
             double th = (k == 0) ? 0.7 : (k == 1 ? FS_PI / 2 : 3.0);
             fs_mat g1 = fs_mouter(n, n, b[1], b[0]), g2 = fs_mouter(n, n, b[0], b[1]);
-            fs_mat g = fs_msub(n, n, &g1, &g2);             /* g b0 = b1 */
+            fs_mat g = fs_msub(n, n, &g1, &g2); /* g b0 = b1 */
             fs_mat gs = fs_mscale(n, n, &g, th);
             fs_mat e = fs_mexp(n, &gs), r = fs_rot_plane(n, b[0], b[1], th);
             CHECK(max_diff(n, n, &e, &r) < 1e-14);
@@ -544,7 +555,9 @@ static void test_reorthonormalize(void)
      * diag(-1, 2, 3) has polar factor diag(-1, 1, 1) (a reflection); the flip along e_0, its
      * smallest singular value, gives the identity. */
     fs_mat a = fs_mzero();
-    a.m[0][0] = -1; a.m[1][1] = 2; a.m[2][2] = 3;
+    a.m[0][0] = -1;
+    a.m[1][1] = 2;
+    a.m[2][2] = 3;
     fs_mat o = fs_reorthonormalize(3, &a), eye = fs_mident(3);
     CHECK(max_diff(3, 3, &o, &eye) < 1e-15);
     /* A perturbed reflection in 5D: still lands in SO(n). */
@@ -556,7 +569,7 @@ static void test_reorthonormalize(void)
     CHECK(fs_morth_error(5, &o) < 1e-14);
     CHECK_NEAR(fs_mdet(5, &o), 1.0, 1e-14);
     /* Rank-deficient input: still a rotation. */
-    fs_mat sing = {{{1, 0, 0}, {0, 1, 0}, {0, 0, 0}}};
+    fs_mat sing = { { { 1, 0, 0 }, { 0, 1, 0 }, { 0, 0, 0 } } };
     o = fs_reorthonormalize(3, &sing);
     CHECK(is_rotation(3, &o, 1e-14));
     CHECK(max_diff(3, 3, &o, &eye) < 1e-15);
@@ -596,9 +609,9 @@ static void test_procrustes(void)
     /* A square facet lying in a hyperplane of R^4 (spans d - 1 dimensions): det = +1 pins Q. */
     fs_mat q = rand_rotation(4), qg;
     fs_vec t = rand_vec(4), tg, src[4], dst[4];
-    const double sq[4][2] = {{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+    const double sq[4][2] = { { 0, 0 }, { 1, 0 }, { 1, 1 }, { 0, 1 } };
     for (int i = 0; i < 4; i++) {
-        src[i] = fs_vmake(4, (const double[]){sq[i][0], sq[i][1], 0.3 * sq[i][0] * sq[i][1], 0});
+        src[i] = fs_vmake(4, (const double[]){ sq[i][0], sq[i][1], 0.3 * sq[i][0] * sq[i][1], 0 });
         dst[i] = fs_vadd(4, fs_mvmul(4, 4, &q, src[i]), t);
     }
     double res = fs_procrustes(4, 4, src, dst, false, &qg, &tg);

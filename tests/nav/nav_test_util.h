@@ -83,7 +83,7 @@ static inline fs_world *nav_test_two_rooms(bool poses, double door_w)
     double y0 = 2 - door_w / 2, y1 = 2 + door_w / 2;
     double pa[4][3] = { { 4, y0, 0 }, { 4, y1, 0 }, { 4, y1, 2.2 }, { 4, y0, 2.2 } };
     double pb[4][3] = { { 0, y0, 0 }, { 0, y1, 0 }, { 0, y1, 2.2 }, { 0, y0, 2.2 } };
-    if (fs_world_add_door(w, a, FS_BOX_PX, 4, (const double (*)[3])pa, b, FS_BOX_NX, 4, (const double (*)[3])pb, NULL, NULL, &err))
+    if (fs_world_add_door(w, a, FS_BOX_PX, 4, (const double(*)[3])pa, b, FS_BOX_NX, 4, (const double(*)[3])pb, NULL, NULL, &err))
         fprintf(stderr, "door: %s\n", err.msg);
     if (poses) {
         double o0[4] = { 0, 0, 0, 0 }, o1[4] = { 4, 0, 0, 0 };
@@ -92,8 +92,12 @@ static inline fs_world *nav_test_two_rooms(bool poses, double door_w)
         fs_world_set_pose(w, b, 4, o1, t, NULL, &err);
     }
     w->camera.polytope = a;
-    w->camera.pos[0] = 1; w->camera.pos[1] = 2; w->camera.pos[2] = 1.5;
-    w->camera.view[0] = 1; w->camera.up[2] = 1; w->camera.fov_deg = 70;
+    w->camera.pos[0] = 1;
+    w->camera.pos[1] = 2;
+    w->camera.pos[2] = 1.5;
+    w->camera.view[0] = 1;
+    w->camera.up[2] = 1;
+    w->camera.fov_deg = 70;
     return w;
 }
 

@@ -86,7 +86,8 @@ static int door_between(const fs_world *w, int a, int b)
 static void patch_centre(const fs_door *D, double c[3])
 {
     c[0] = c[1] = c[2] = 0;
-    for (int i = 0; i < D->npatch; i++) for (int k = 0; k < 3; k++) c[k] += D->patch[i][k] / D->npatch;
+    for (int i = 0; i < D->npatch; i++)
+        for (int k = 0; k < 3; k++) c[k] += D->patch[i][k] / D->npatch;
 }
 
 /* Walk red -> blue -> gray -> red through the centres of rooms and doors without ever turning the
@@ -107,7 +108,8 @@ static void house_loop(const char *name)
     fs_nav_cam_nd nd;
     bool has_nd = fs_nav_cam_nd_init(&nd, w, &c);
     double pred[4][4];
-    for (int i = 0; i < 4; i++) for (int j = 0; j < 4; j++) pred[i][j] = i == j;
+    for (int i = 0; i < 4; i++)
+        for (int j = 0; j < 4; j++) pred[i][j] = i == j;
     for (int leg = 0; leg < 3; leg++) {
         int d = door_between(w, loop[leg], loop[leg + 1]);
         CHECK(d >= 0);
@@ -141,7 +143,8 @@ static void house_loop(const char *name)
     double turned = nav_test_angle_z(view0, c.view) * 180 / M_PI;
     double predicted = nav_test_angle_z(view0, pv) * 180 / M_PI;
     printf("%s: walked red->blue->gray->red, view turned by %.9f degrees (door isometries predict %.9f; "
-           "angle sum at the shared edge 270, so 360 - 270 = 90)\n", name, turned, predicted);
+           "angle sum at the shared edge 270, so 360 - 270 = 90)\n",
+           name, turned, predicted);
     CHECK_NEAR(fabs(turned), 90.0, 1e-7);
     CHECK_NEAR(turned, predicted, 1e-7);
     CHECK_NEAR(c.view[2], 0, 1e-12);
@@ -172,8 +175,12 @@ static void fold_back(void)
     CHECK(fs_world_set_pose(w, a, 4, oa, ta, NULL, &err) == FS_OK);
     CHECK(fs_world_set_pose(w, b, 4, ob, tb, nb, &err) == FS_OK);
     w->camera.polytope = a;
-    w->camera.pos[0] = 1; w->camera.pos[1] = 2; w->camera.pos[2] = 1.5;
-    w->camera.view[0] = 1; w->camera.up[2] = 1; w->camera.fov_deg = 70;
+    w->camera.pos[0] = 1;
+    w->camera.pos[1] = 2;
+    w->camera.pos[2] = 1.5;
+    w->camera.view[0] = 1;
+    w->camera.up[2] = 1;
+    w->camera.fov_deg = 70;
     fs_status st = fs_world_finalize(w, &err);
     if (st) fprintf(stderr, "fold: %s\n", err.msg);
     CHECK(st == FS_OK);

@@ -36,7 +36,10 @@ static bool setup(fly_setup *s, char *path, size_t n)
     memset(s, 0, sizeof *s);
     snprintf(path, n, "%s/curved/s3_120cell_fly.json", nav_test_content());
     fs_error err = { 0 };
-    if (fs_level_load(path, &s->w, &err) != FS_OK) { fprintf(stderr, "%s: %s\n", path, err.msg); return false; }
+    if (fs_level_load(path, &s->w, &err) != FS_OK) {
+        fprintf(stderr, "%s: %s\n", path, err.msg);
+        return false;
+    }
     const fs_world *w = s->w;
     s->start = w->camera.polytope;
     const fs_polytope *P = &w->polytopes[s->start];
@@ -51,8 +54,7 @@ static bool setup(fly_setup *s, char *path, size_t n)
     CHECK_NEAR(fs_v3_dot(P->facets[f].normal, w->camera.view), 1.0, 1e-9);
     s->r_in = P->facets[f].offset - fs_v3_dot(P->facets[f].normal, s->centre);
     /* the neighbour across that facet: its centre's direction from the centre of S^3 (poses) */
-    int d = fs_world_door_at(w, s->start, f, (double[3]){ s->centre[0] + t * w->camera.view[0], s->centre[1] + t * w->camera.view[1],
-                                                            s->centre[2] + t * w->camera.view[2] }, 1e-6);
+    int d = fs_world_door_at(w, s->start, f, (double[3]){ s->centre[0] + t * w->camera.view[0], s->centre[1] + t * w->camera.view[1], s->centre[2] + t * w->camera.view[2] }, 1e-6);
     CHECK(d >= 0 && w->has_poses && w->n == 4);
     if (d < 0 || !w->has_poses) return false;
     int nb = w->doors[d].to;
@@ -67,7 +69,8 @@ static bool setup(fly_setup *s, char *path, size_t n)
     CHECK_NEAR(360.0 / s->theta_deg, (double)s->K, 1e-6);
     s->L = s->K * 2 * s->r_in;
     printf("start %s at its centre, view along facet %d's normal; inradius %.9f, cell centres %.6f degrees apart in R^4: "
-           "the line closes after K = %d cells, L = %.9f\n", w->polytopes[s->start].name, f, s->r_in, s->theta_deg, s->K, s->L);
+           "the line closes after K = %d cells, L = %.9f\n",
+           w->polytopes[s->start].name, f, s->r_in, s->theta_deg, s->K, s->L);
     return true;
 }
 
@@ -75,22 +78,33 @@ static bool setup(fly_setup *s, char *path, size_t n)
 static double tri_dist(const double p[3], const double a[3], const double b[3], const double c[3])
 {
     double ab[3], ac[3], ap[3], q[3];
-    fs_v3_sub(b, a, ab); fs_v3_sub(c, a, ac); fs_v3_sub(p, a, ap);
+    fs_v3_sub(b, a, ab);
+    fs_v3_sub(c, a, ac);
+    fs_v3_sub(p, a, ap);
     double d1 = fs_v3_dot(ab, ap), d2 = fs_v3_dot(ac, ap);
     if (d1 <= 0 && d2 <= 0) return vec_dist(p, a);
-    double bp[3]; fs_v3_sub(p, b, bp);
+    double bp[3];
+    fs_v3_sub(p, b, bp);
     double d3 = fs_v3_dot(ab, bp), d4 = fs_v3_dot(ac, bp);
     if (d3 >= 0 && d4 <= d3) return vec_dist(p, b);
     double vc = d1 * d4 - d3 * d2;
-    if (vc <= 0 && d1 >= 0 && d3 <= 0) { fs_v3_mad(a, ab, d1 / (d1 - d3), q); return vec_dist(p, q); }
-    double cp[3]; fs_v3_sub(p, c, cp);
+    if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+        fs_v3_mad(a, ab, d1 / (d1 - d3), q);
+        return vec_dist(p, q);
+    }
+    double cp[3];
+    fs_v3_sub(p, c, cp);
     double d5 = fs_v3_dot(ab, cp), d6 = fs_v3_dot(ac, cp);
     if (d6 >= 0 && d5 <= d6) return vec_dist(p, c);
     double vb = d5 * d2 - d1 * d6;
-    if (vb <= 0 && d2 >= 0 && d6 <= 0) { fs_v3_mad(a, ac, d2 / (d2 - d6), q); return vec_dist(p, q); }
+    if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+        fs_v3_mad(a, ac, d2 / (d2 - d6), q);
+        return vec_dist(p, q);
+    }
     double va = d3 * d6 - d5 * d4;
     if (va <= 0 && d4 - d3 >= 0 && d5 - d6 >= 0) {
-        double bc[3]; fs_v3_sub(c, b, bc);
+        double bc[3];
+        fs_v3_sub(c, b, bc);
         fs_v3_mad(b, bc, (d4 - d3) / ((d4 - d3) + (d5 - d6)), q);
         return vec_dist(p, q);
     }
@@ -115,7 +129,10 @@ static int in_process(void)
 {
     fly_setup s;
     char path[1100];
-    if (!setup(&s, path, sizeof path)) { fs_world_destroy(s.w); return TEST_RESULT() ? 1 : 1; }
+    if (!setup(&s, path, sizeof path)) {
+        fs_world_destroy(s.w);
+        return TEST_RESULT() ? 1 : 1;
+    }
     fs_world *w = s.w;
     fs_nav_collision *coll = NULL;
     fs_error err = { 0 };
@@ -143,13 +160,14 @@ static int in_process(void)
         int cells[64], ncells = 0;
         bool distinct = true;
         fs_nav_input in = { .fwd = 1 };
-        double min_od = INFINITY;   /* closest approach of the body centre to an object of its cell */
+        double min_od = INFINITY; /* closest approach of the body centre to an object of its cell */
         for (int k = 0; k < N; k++) {
             int before = c.poly;
             fs_nav_fly_tick(&c, &bp, &wi, &in, dt);
             min_od = fmin(min_od, object_dist(w, c.poly, c.pos));
             if (c.poly != before && ncells < 64) {
-                for (int i = 0; i < ncells; i++) if (cells[i] == c.poly) distinct = false;
+                for (int i = 0; i < ncells; i++)
+                    if (cells[i] == c.poly) distinct = false;
                 cells[ncells++] = c.poly;
             }
             fs_nav_cam_nd_move(&nd, w, fs_nav_cam_nd_velocity(&nd, bp.walk_speed, 0, 0, dt));
@@ -172,7 +190,8 @@ static int in_process(void)
             /* not back: an object was in the way. The body touched it (closest approach = its radius)
              * without entering it, and slid off or stopped, as walking does */
             printf("%5d  deflected by an object       %5d  ends in %s, %.3f from the start; closest approach to an object %.6f "
-                   "(radius %.2f)\n", f, c.crossings, w->polytopes[c.poly].name, c.poly == s.start ? pe : NAN, min_od, bp.radius);
+                   "(radius %.2f)\n",
+                   f, c.crossings, w->polytopes[c.poly].name, c.poly == s.start ? pe : NAN, min_od, bp.radius);
             CHECK(min_od >= bp.radius - 1e-6 && min_od <= bp.radius + 1e-3);
             deflected++;
         }
@@ -199,11 +218,14 @@ static int through_play(const char *driver, const char *tmpdir)
 {
     fly_setup s;
     char path[1100];
-    if (!setup(&s, path, sizeof path)) { fs_world_destroy(s.w); return 1; }
+    if (!setup(&s, path, sizeof path)) {
+        fs_world_destroy(s.w);
+        return 1;
+    }
     const fs_world *w = s.w;
     fs_nav_body_params bp = FS_NAV_BODY_DEFAULT;
     int N = (int)lround(s.L / (bp.walk_speed / TICK));
-    double shortfall = s.L - N * bp.walk_speed / TICK;   /* the ticks at 60 Hz do not sum to L exactly */
+    double shortfall = s.L - N * bp.walk_speed / TICK; /* the ticks at 60 Hz do not sum to L exactly */
     char script[1200], cmd[4000];
     snprintf(script, sizeof script, "%s/fly120_forward.txt", tmpdir);
     FILE *f = fopen(script, "w");
@@ -234,7 +256,8 @@ static int through_play(const char *driver, const char *tmpdir)
     CHECK_EQ_INT((long long)tick, N);
     double pe = vec_dist(pos, w->camera.pos), ve = vec_dist(view, w->camera.view);
     printf("play --fly, %d ticks at %g Hz (only forward): %s after %d crossings; %.6f from the start (predicted shortfall %.6f), "
-           "view error %.2e (printed to 6 digits)\n", N, TICK, room, crossings, pe, shortfall, ve);
+           "view error %.2e (printed to 6 digits)\n",
+           N, TICK, room, crossings, pe, shortfall, ve);
     CHECK_NEAR(pe, fabs(shortfall), 2e-6);
     CHECK(ve < 2e-6);
     fs_world_destroy(s.w);
@@ -275,7 +298,7 @@ static void keys_and_walls(void)
     printf("roll left for 1 s: up turned by %.9f rad about the view (%.1f rad/s), towards the left: up.y = %.6f\n", ang,
            FS_NAV_FLY_ROLL_RATE, c.up[1]);
     CHECK_NEAR(ang, FS_NAV_FLY_ROLL_RATE, 1e-9);
-    CHECK(c.up[1] > 0.9);   /* left of +x view with +z up is +y */
+    CHECK(c.up[1] > 0.9); /* left of +x view with +z up is +y */
     CHECK(vec_dist(c.view, view) < 1e-12);
     in = (fs_nav_input){ .buttons = FS_NAV_BTN_ROLL_RIGHT };
     for (int k = 0; k < 60; k++) fs_nav_fly_tick(&c, &bp, &wi, &in, 1 / TICK);

@@ -8,20 +8,32 @@
 /* ---- a tiny world: floor z = 0 and a wall x = 5, as infinite planes ---- */
 static void tiny_trace(void *user, int room, const double s[3], const double e[3], double r, fs_nav_trace *out)
 {
-    (void)user; (void)room;
-    out->fraction = 1; out->hit = false;
+    (void)user;
+    (void)room;
+    out->fraction = 1;
+    out->hit = false;
     const double planes[2][4] = { { 0, 0, 1, 0 }, { -1, 0, 0, -5 } }; /* n.x >= d is free space (n points into it) */
     for (int k = 0; k < 2; k++) {
         const double *n = planes[k];
         double ds = n[0] * s[0] + n[1] * s[1] + n[2] * s[2] - n[3], de = n[0] * e[0] + n[1] * e[1] + n[2] * e[2] - n[3];
         if (de >= ds || de >= r) continue; /* moving away, or never gets within r */
         double t = ds <= r ? 0 : (ds - r) / (ds - de);
-        if (t < out->fraction) { out->fraction = t; out->hit = true; out->normal[0] = n[0]; out->normal[1] = n[1]; out->normal[2] = n[2]; }
+        if (t < out->fraction) {
+            out->fraction = t;
+            out->hit = true;
+            out->normal[0] = n[0];
+            out->normal[1] = n[1];
+            out->normal[2] = n[2];
+        }
     }
 }
 static int tiny_contents(void *user, int room, const double p[3], int *to, double xf[4][4])
 {
-    (void)user; (void)room; (void)p; (void)to; (void)xf;
+    (void)user;
+    (void)room;
+    (void)p;
+    (void)to;
+    (void)xf;
     return FS_NAV_IN_ROOM;
 }
 
@@ -38,7 +50,8 @@ static void test_tiny_world(void)
     CHECK_NEAR(p.pos[2], bp.radius, 1e-4);
     /* walk diagonally into the wall: stop at x = 5 - r, keep sliding along y */
     fs_nav_input walk = { .fwd = 1, .yaw = 0 };
-    p.fwd[0] = cos(0.5); p.fwd[1] = sin(0.5);
+    p.fwd[0] = cos(0.5);
+    p.fwd[1] = sin(0.5);
     for (int i = 0; i < 240; i++) fs_nav_player_tick(&p, &bp, &wi, &walk, 1.0 / 60);
     CHECK(p.pos[0] <= 5 - bp.radius + 1e-9);
     CHECK(p.pos[0] > 5 - bp.radius - 1e-3);
@@ -48,7 +61,10 @@ static void test_tiny_world(void)
     double top = 0;
     fs_nav_input jump = { .buttons = FS_NAV_BTN_JUMP };
     fs_nav_player_tick(&p, &bp, &wi, &jump, 1.0 / 60);
-    for (int i = 0; i < 120; i++) { fs_nav_player_tick(&p, &bp, &wi, &idle, 1.0 / 60); top = fmax(top, p.pos[2]); }
+    for (int i = 0; i < 120; i++) {
+        fs_nav_player_tick(&p, &bp, &wi, &idle, 1.0 / 60);
+        top = fmax(top, p.pos[2]);
+    }
     CHECK_NEAR(top - bp.radius, bp.jump_speed * bp.jump_speed / (2 * bp.gravity), 0.08);
     CHECK(p.on_ground);
     printf("tiny world: rest z %.6f, wall x %.6f, jump apex %.3f (v^2/2g %.3f)\n", p.pos[2], p.pos[0], top - bp.radius,
@@ -199,7 +215,10 @@ static void test_doorway_hysteresis(void)
     for (int i = 0; i < 600; i++) {
         fs_nav_input in = { .fwd = (float)((fs_test_rand(&seed) - 0.5) * 0.004) };
         fs_nav_player_tick(&p, &bp, &wi, &in, 1.0 / 60);
-        if (p.room != room) { changes++; room = p.room; }
+        if (p.room != room) {
+            changes++;
+            room = p.room;
+        }
         double x = p.pos[0] + (p.room == 1 ? 4 : 0); /* B = A + 4 along x */
         maxjump = fmax(maxjump, fabs(x - prev));
         prev = x;
@@ -299,7 +318,10 @@ static void fuzz_level(const char *name)
     CHECK(w != NULL);
     if (!w) return;
     fs_nav_collision *c = make_coll(w);
-    if (!c) { fs_world_destroy(w); return; }
+    if (!c) {
+        fs_world_destroy(w);
+        return;
+    }
     fs_nav_world_if wi = fs_nav_collision_iface(c);
     fs_nav_body_params bp = FS_NAV_BODY_DEFAULT;
     fs_nav_player p;
@@ -316,7 +338,10 @@ static void fuzz_level(const char *name)
             in.buttons = fs_test_rand(&seed) < 0.1 ? FS_NAV_BTN_JUMP : 0;
             in.yaw = (float)((fs_test_rand(&seed) - 0.5) * 0.2);
             hold = (int)(fs_test_rand(&seed) * 60);
-            if (fs_test_rand(&seed) < 0.05) { in.fwd = 1; bp.walk_speed = 40; } else bp.walk_speed = 3; /* bursts of speed */
+            if (fs_test_rand(&seed) < 0.05) {
+                in.fwd = 1;
+                bp.walk_speed = 40;
+            } else bp.walk_speed = 3; /* bursts of speed */
         }
         fs_nav_player_tick(&p, &bp, &wi, &in, 1.0 / 60);
         int to;
@@ -328,11 +353,17 @@ static void fuzz_level(const char *name)
             double s = fs_v3_dot(P->facets[f].normal, p.pos) - P->facets[f].offset, q[3];
             fs_v3_mad(p.pos, P->facets[f].normal, -s, q);
             if (fs_world_door_at(w, p.room, f, q, bp.radius) >= 0) continue;
-            if (s > -bp.radius + 1e-3) { wall++; worst_wall = fmax(worst_wall, s + bp.radius); }
+            if (s > -bp.radius + 1e-3) {
+                wall++;
+                worst_wall = fmax(worst_wall, s + bp.radius);
+            }
         }
         for (int o = P->first_object; o < P->first_object + P->object_count; o++) {
             double d = obj_dist(w, &w->objects[o], p.pos);
-            if (d < bp.radius - 1e-3) { obj++; worst_obj = fmax(worst_obj, bp.radius - d); }
+            if (d < bp.radius - 1e-3) {
+                obj++;
+                worst_obj = fmax(worst_obj, bp.radius - d);
+            }
         }
     }
     printf("fuzz %-18s 20000 ticks, %3d crossings: outside %d (max sdist %.1e), wall %d (%.1e), object %d (%.1e)\n", name,

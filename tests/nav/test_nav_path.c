@@ -14,7 +14,10 @@ static void level_pairs(const char *name, double *ratio_sum, int *nlev)
     fs_error err = { 0 };
     fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
     CHECK(fs_nav_graph_build(w, &gp, &g, &err) == FS_OK);
-    if (!g) { fs_world_destroy(w); return; }
+    if (!g) {
+        fs_world_destroy(w);
+        return;
+    }
     int n = fs_nav_graph_count(g);
     if (n == 0) {
         /* the 3-torus benches: the floor is a door to the ceiling, nothing to stand on */
@@ -56,7 +59,11 @@ static void level_pairs(const char *name, double *ratio_sum, int *nlev)
     printf("%-20s %5d nodes %6d edges | %4d/%d pairs connected | expanded A* %8lld Dijkstra %8lld ratio %.3f | %s\n", name, n,
            fs_nav_graph_edge_count(g), found, pairs, ea, ed, ratio,
            heur ? "L2 heuristic" : "no poses: zero heuristic (= Dijkstra)");
-    if (heur) { CHECK(ratio <= 1.0); *ratio_sum += ratio; (*nlev)++; }
+    if (heur) {
+        CHECK(ratio <= 1.0);
+        *ratio_sum += ratio;
+        (*nlev)++;
+    }
     fs_nav_graph_destroy(g);
     fs_world_destroy(w);
 }

@@ -43,7 +43,10 @@ int main(void)
     snprintf(path, sizeof path, "%s/levels/house3_4d.json", content ? content : "content");
     fs_error err = { 0 };
     fs_world *w = NULL;
-    if (fs_level_load(path, &w, &err) != FS_OK) { fprintf(stderr, "%s\n", err.msg); return 1; }
+    if (fs_level_load(path, &w, &err) != FS_OK) {
+        fprintf(stderr, "%s\n", err.msg);
+        return 1;
+    }
     fs_gpu *g = NULL;
     fs_gpu_scene *s = NULL;
     fs_gpu_present *p = NULL;
@@ -87,7 +90,10 @@ int main(void)
         for (int y = 0; y < oh; y++)
             for (int x = 0; x < ow; x++) {
                 double fx = (x + 0.5) * W / ow - 0.5, fy = (y + 0.5) * H / oh - 0.5;
-                if (!linear) { fx = floor((x + 0.5) * W / ow); fy = floor((y + 0.5) * H / oh); }
+                if (!linear) {
+                    fx = floor((x + 0.5) * W / ow);
+                    fy = floor((y + 0.5) * H / oh);
+                }
                 fx = fmin(fmax(fx, 0), W - 1);
                 fy = fmin(fmax(fy, 0), H - 1);
                 int x0 = (int)fx, y0 = (int)fy, x1 = x0 + 1 < W ? x0 + 1 : x0, y1 = y0 + 1 < H ? y0 + 1 : y0;
@@ -117,7 +123,7 @@ int main(void)
     CHECK(fs_gpu_present_frame(p, &fd, NULL, &err) == FS_OK);
     CHECK(fs_gpu_present_read(p, &out, &ow, &oh, &err) == FS_OK);
     if (out && plain) {
-        const unsigned char (*font)[7] = play_font_table();
+        const unsigned char(*font)[7] = play_font_table();
         int bad_glyph = 0, bad_blend = 0, bad_outside = 0, lit = 0;
         for (int y = 0; y < oh; y++)
             for (int x = 0; x < ow; x++) {
@@ -158,7 +164,10 @@ int main(void)
 
     /* frames in flight: two cameras submitted back to back, each read back right after (the read
      * waits for its own frame only) */
-    fd.rects = NULL; fd.nrects = 0; fd.texts = NULL; fd.ntexts = 0;
+    fd.rects = NULL;
+    fd.nrects = 0;
+    fd.texts = NULL;
+    fd.ntexts = 0;
     fs_gpu_present_resize(p, W, H);
     fs_camera cam2 = w->camera;
     cam2.pos[0] += 0.7;
@@ -173,7 +182,7 @@ int main(void)
     CHECK(fs_gpu_present_frame(p, &fd2, &t1, &err) == FS_OK);
     CHECK(fs_gpu_present_read(p, &out, &ow, &oh, &err) == FS_OK);
     if (out && ref2) CHECK(max_diff(out, ref2, (size_t)W * H * 3) <= 1);
-    CHECK(ref2 && max_diff(ref, ref2, (size_t)W * H * 3) > 10);   /* the two pictures differ */
+    CHECK(ref2 && max_diff(ref, ref2, (size_t)W * H * 3) > 10); /* the two pictures differ */
     free(out);
     fs_gpu_present_timing rest[4];
     int nrest = 0;

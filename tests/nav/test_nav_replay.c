@@ -5,7 +5,13 @@
  * the same position, bit for bit. */
 #include "nav_test_util.h"
 
-typedef struct walk_result { int room; double pos[3]; bool done; int ticks; int crossings; } walk_result;
+typedef struct walk_result {
+    int room;
+    double pos[3];
+    bool done;
+    int ticks;
+    int crossings;
+} walk_result;
 
 static bool walk_agent(const fs_world *w, const fs_nav_graph *g, const fs_nav_world_if *wi, int sroom, const double spos[3],
                        int groom, const double gpos[3], double speed, fs_nav_script *rec, walk_result *res, const char *label)
@@ -22,7 +28,11 @@ static bool walk_agent(const fs_world *w, const fs_nav_graph *g, const fs_nav_wo
     const fs_nav_node *s = fs_nav_graph_node(g, sn);
     fs_nav_player_init(&a.body, s->room, s->pos, fwd);
     fs_status st = fs_nav_agent_plan(&a, g, groom, gpos, &err);
-    if (st) { fprintf(stderr, "%s: plan: %s\n", label, err.msg); CHECK(st == FS_OK); return false; }
+    if (st) {
+        fprintf(stderr, "%s: plan: %s\n", label, err.msg);
+        CHECK(st == FS_OK);
+        return false;
+    }
     const fs_nav_node *goal = fs_nav_graph_node(g, a.path.nodes[a.path.count - 1]);
     int max_ticks = 60 * 90;
     int t = 0;
@@ -35,13 +45,17 @@ static bool walk_agent(const fs_world *w, const fs_nav_graph *g, const fs_nav_wo
     }
     /* let it come to rest */
     fs_nav_input idle = { 0 };
-    for (int k = 0; k < 30; k++) { fs_nav_script_push(rec, &idle, 1, &err); fs_nav_player_tick(&a.body, &bp, wi, &idle, 1.0 / rec->tick_rate); }
+    for (int k = 0; k < 30; k++) {
+        fs_nav_script_push(rec, &idle, 1, &err);
+        fs_nav_player_tick(&a.body, &bp, wi, &idle, 1.0 / rec->tick_rate);
+    }
     res->room = a.body.room;
     memcpy(res->pos, a.body.pos, sizeof res->pos);
     res->done = a.done;
     res->ticks = t;
     res->crossings = a.body.crossings;
-    double miss = a.body.room == goal->room ? fs_v3_dist(a.body.pos, goal->pos) : a.body.room == goal->room2 ? fs_v3_dist(a.body.pos, goal->pos2) : INFINITY;
+    double miss = a.body.room == goal->room ? fs_v3_dist(a.body.pos, goal->pos) : a.body.room == goal->room2 ? fs_v3_dist(a.body.pos, goal->pos2)
+                                                                                                             : INFINITY;
     printf("  %-34s %-6s -> %-6s path %3d nodes %6.2f m, walked %4d ticks, %d doors, ended in %s %.3f from the goal node\n", label,
            w->polytopes[sroom].name, w->polytopes[groom].name, a.path.count, a.path.cost, t, a.body.crossings,
            w->polytopes[a.body.room].name, miss);
@@ -92,7 +106,12 @@ static void level(const char *name)
     fs_nav_collision *c = NULL;
     CHECK(fs_nav_graph_build(w, &gp, &g, &err) == FS_OK);
     CHECK(fs_nav_collision_create(w, bp.radius, &c, &err) == FS_OK);
-    if (!g || !c) { fs_nav_graph_destroy(g); fs_nav_collision_destroy(c); fs_world_destroy(w); return; }
+    if (!g || !c) {
+        fs_nav_graph_destroy(g);
+        fs_nav_collision_destroy(c);
+        fs_world_destroy(w);
+        return;
+    }
     fs_nav_world_if wi = fs_nav_collision_iface(c);
     if (fs_nav_graph_count(g) == 0) {
         printf("  no walkable floor: nothing to walk\n");

@@ -18,7 +18,8 @@ static fs_world *level(const char *rooms, const char *doors)
     snprintf(text, sizeof text,
              "{\"format\": \"foldspace-level/1\", \"manifold_dim\": 3, \"materials\": {\"w\": {\"diffuse\": [0.5, 0.5, 0.5]}},\n"
              " \"polytopes\": %s,\n \"doors\": %s,\n"
-             " \"camera\": {\"polytope\": \"a\", \"position\": [1, 1, 1], \"view\": [1, 0, 0]}}\n", rooms, doors);
+             " \"camera\": {\"polytope\": \"a\", \"position\": [1, 1, 1], \"view\": [1, 0, 0]}}\n",
+             rooms, doors);
     fs_world *w = NULL;
     fs_error err;
     if (fs_level_load_string(text, "selfdoor.json", &w, &err) != FS_OK) {
@@ -90,7 +91,10 @@ static void torus_room(void)
     fs_error err;
     fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
     CHECK(fs_nav_graph_build(w, &gp, &g, &err) == FS_OK);
-    if (!g) { fs_world_destroy(w); return; }
+    if (!g) {
+        fs_world_destroy(w);
+        return;
+    }
     /* the crate in the middle: an error naming it */
     fs_nav_path p;
     double s[3], t[3];
@@ -118,7 +122,8 @@ static void torus_room(void)
         n++;
     }
     printf("periodic room, %d pairs: walk / geodesic at most %.4f (excess at most %.3f); %d walks go through a door "
-           "and are more than 1.0 shorter than the straight line across the room\n", n, worst, worst_excess, through);
+           "and are more than 1.0 shorter than the straight line across the room\n",
+           n, worst, worst_excess, through);
     CHECK(through > n / 2);
     fs_nav_graph_destroy(g);
     fs_world_destroy(w);

@@ -32,7 +32,8 @@ static void ray_visit(const fs_world *w, int poly, const double pos[3], const do
 static void centre_of(const fs_door *D, double c[3])
 {
     c[0] = c[1] = c[2] = 0;
-    for (int i = 0; i < D->npatch; i++) for (int k = 0; k < 3; k++) c[k] += D->patch[i][k] / D->npatch;
+    for (int i = 0; i < D->npatch; i++)
+        for (int k = 0; k < 3; k++) c[k] += D->patch[i][k] / D->npatch;
 }
 
 /* Upper bound of the geodesic distance to each polytope via paths through door patch centres. */
@@ -45,11 +46,16 @@ static void door_path_dist(const fs_world *w, int poly, const double pos[3], dou
     dist[poly] = 0;
     for (int d = 0; d < nd; d++) {
         dd[d] = INFINITY;
-        if (w->doors[d].from == poly) { double c[3]; centre_of(&w->doors[d], c); dd[d] = fs_v3_dist(pos, c); }
+        if (w->doors[d].from == poly) {
+            double c[3];
+            centre_of(&w->doors[d], c);
+            dd[d] = fs_v3_dist(pos, c);
+        }
     }
     for (;;) {
         int u = -1;
-        for (int d = 0; d < nd; d++) if (!done[d] && dd[d] < INFINITY && (u < 0 || dd[d] < dd[u])) u = d;
+        for (int d = 0; d < nd; d++)
+            if (!done[d] && dd[d] < INFINITY && (u < 0 || dd[d] < dd[u])) u = d;
         if (u < 0) break;
         done[u] = 1;
         const fs_door *D = &w->doors[u];
@@ -108,7 +114,9 @@ static void check_level(fs_world *w, const char *name, const double *budgets, in
     CHECK_EQ_INT(missed, 0);
     printf("%-20s %4d polytopes | resident %d..%d over %d positions x %d budgets | %d checks, %d missed | %s\n", name,
            w->npolytopes, *min_res, *max_res, positions, nb, checks, missed, w->has_poses ? "L2 of n-D images" : "door-graph bound");
-    free(mask); free(seen); free(dist);
+    free(mask);
+    free(seen);
+    free(dist);
 }
 
 /* A chain of boxes along x in R^4 bending into w halfway (a 90 degree turn in the x-w plane):
@@ -129,15 +137,28 @@ static fs_world *make_chain(int count)
         double o[4] = { 0 }, t[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
         int half = count / 2;
         if (i < half) o[0] = 3.0 * i;
-        else { o[0] = 3.0 * half; o[3] = 3.0 * (i - half); t[0] = 0; t[3] = 1; } /* tangent x -> w */
+        else {
+            o[0] = 3.0 * half;
+            o[3] = 3.0 * (i - half);
+            t[0] = 0;
+            t[3] = 1;
+        } /* tangent x -> w */
         CHECK(fs_world_set_pose(w, p, 4, o, t, NULL, &err) == FS_OK);
     }
     for (int i = 0; i + 1 < count; i++)
         CHECK(fs_world_add_door(w, i, FS_BOX_PX, 0, NULL, i + 1, FS_BOX_NX, 0, NULL, NULL, NULL, &err) == FS_OK);
     w->camera.polytope = 0;
-    w->camera.pos[0] = 1.5; w->camera.pos[1] = 1.5; w->camera.pos[2] = 1.5;
-    w->camera.view[0] = 1; w->camera.up[2] = 1; w->camera.fov_deg = 70;
-    if (fs_world_finalize(w, &err) != FS_OK) { fprintf(stderr, "chain: %s\n", err.msg); fs_world_destroy(w); return NULL; }
+    w->camera.pos[0] = 1.5;
+    w->camera.pos[1] = 1.5;
+    w->camera.pos[2] = 1.5;
+    w->camera.view[0] = 1;
+    w->camera.up[2] = 1;
+    w->camera.fov_deg = 70;
+    if (fs_world_finalize(w, &err) != FS_OK) {
+        fprintf(stderr, "chain: %s\n", err.msg);
+        fs_world_destroy(w);
+        return NULL;
+    }
     return w;
 }
 

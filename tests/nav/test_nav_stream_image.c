@@ -20,8 +20,7 @@ static fs_world *make_chain(int count)
     fs_world *w = fs_world_create(3);
     fs_error err = { 0 };
     fs_material walls = { .name = "wall", .diffuse = { 0.6f, 0.6f, 0.62f }, .shininess = 16 };
-    fs_material floor = { .name = "floor", .diffuse = { 0.55f, 0.5f, 0.45f }, .checker_color = { 0.3f, 0.27f, 0.24f },
-                          .checker_scale = 0.5f, .shininess = 16 };
+    fs_material floor = { .name = "floor", .diffuse = { 0.55f, 0.5f, 0.45f }, .checker_color = { 0.3f, 0.27f, 0.24f }, .checker_scale = 0.5f, .shininess = 16 };
     fs_material ball = { .name = "ball", .diffuse = { 0.8f, 0.3f, 0.2f }, .specular = { 0.5f, 0.5f, 0.5f }, .shininess = 40 };
     int mw, mf, mb;
     fs_world_add_material(w, &walls, &mw, &err);
@@ -37,7 +36,12 @@ static fs_world *make_chain(int count)
         double o[4] = { 0 }, t[12] = { 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0 };
         int half = count / 2;
         if (i < half) o[0] = 3.0 * i;
-        else { o[0] = 3.0 * half; o[3] = 3.0 * (i - half); t[0] = 0; t[3] = 1; }
+        else {
+            o[0] = 3.0 * half;
+            o[3] = 3.0 * (i - half);
+            t[0] = 0;
+            t[3] = 1;
+        }
         CHECK(fs_world_set_pose(w, p, 4, o, t, NULL, &err) == FS_OK);
         double c[3] = { 1.5, 0.6 + 1.8 * (i % 2), 0.4 }, bmin[3] = { 0.4, 1.2, 0 }, bmax[3] = { 0.8, 1.8, 0.5 };
         CHECK(fs_world_add_sphere(w, p, c, 0.35, mb, "ball", &err) == FS_OK);
@@ -51,8 +55,12 @@ static fs_world *make_chain(int count)
     for (int i = 0; i + 1 < count; i++)
         CHECK(fs_world_add_door(w, i, FS_BOX_PX, 4, pa, i + 1, FS_BOX_NX, 4, pb, NULL, NULL, &err) == FS_OK);
     w->camera.polytope = 0;
-    w->camera.pos[0] = 0.3; w->camera.pos[1] = 1.5; w->camera.pos[2] = 1.4;
-    w->camera.view[0] = 1; w->camera.up[2] = 1; w->camera.fov_deg = 70;
+    w->camera.pos[0] = 0.3;
+    w->camera.pos[1] = 1.5;
+    w->camera.pos[2] = 1.4;
+    w->camera.view[0] = 1;
+    w->camera.up[2] = 1;
+    w->camera.fov_deg = 70;
     w->render.max_distance = 20;
     w->render.max_crossings = 64;
     if (fs_world_finalize(w, &err) != FS_OK) {
@@ -93,8 +101,11 @@ int main(void)
         cam.pos[1] = 0.9 + 1.2 * fs_test_rand(&seed);
         cam.pos[2] = 0.8 + 1.2 * fs_test_rand(&seed);
         double yaw = (k % 4) * 0.5 * M_PI + 0.3 * (fs_test_rand(&seed) - 0.5);
-        cam.view[0] = cos(yaw); cam.view[1] = sin(yaw); cam.view[2] = 0;
-        cam.up[0] = cam.up[1] = 0; cam.up[2] = 1;
+        cam.view[0] = cos(yaw);
+        cam.view[1] = sin(yaw);
+        cam.view[2] = 0;
+        cam.up[0] = cam.up[1] = 0;
+        cam.up[2] = 1;
         int nres = fs_nav_resident(w, cam.polytope, cam.pos, w->render.max_distance, mask);
         CHECK(nres >= 1 && mask[cam.polytope]);
         if (nres > max_resident) max_resident = nres;

@@ -57,7 +57,8 @@ static void write_level(const char *room, double block_x, bool broken)
     char text[2048], objects[256] = "";
     if (block_x > 0)
         snprintf(objects, sizeof objects, ",\n      \"objects\": [{\"type\": \"box\", \"name\": \"block\", \"min\": [%g, 0, 0], \"max\": [%g, 4, 3], "
-                 "\"material\": \"red\"}]", block_x, block_x + 1);
+                                          "\"material\": \"red\"}]",
+                 block_x, block_x + 1);
     int n = snprintf(text, sizeof text,
                      "{\n  \"format\": \"foldspace-level/1\",\n  \"name\": \"watch test\",\n  \"manifold_dim\": 3,\n"
                      "  \"materials\": {\"wall\": {\"diffuse\": [0.7, 0.7, 0.65]}, \"red\": {\"diffuse\": [0.85, 0.2, 0.15]}},\n"
@@ -97,9 +98,15 @@ static int run_play(const char *driver, const char *level, const char *script, c
                     void (*on_wait)(unsigned long long tick), char *out_lines, size_t cap, bool fly)
 {
     int to_child[2], from_child[2];
-    if (pipe(to_child) || pipe(from_child)) { perror("pipe"); return -1; }
+    if (pipe(to_child) || pipe(from_child)) {
+        perror("pipe");
+        return -1;
+    }
     pid_t pid = fork();
-    if (pid < 0) { perror("fork"); return -1; }
+    if (pid < 0) {
+        perror("fork");
+        return -1;
+    }
     if (pid == 0) {
         dup2(to_child[0], 0);
         dup2(from_child[1], 1);
@@ -120,7 +127,10 @@ static int run_play(const char *driver, const char *level, const char *script, c
     while (fgets(line, sizeof line, in)) {
         fputs(line, stdout);
         size_t l = strlen(line);
-        if (used + l < cap) { memcpy(out_lines + used, line, l + 1); used += l; }
+        if (used + l < cap) {
+            memcpy(out_lines + used, line, l + 1);
+            used += l;
+        }
         unsigned long long t;
         if (sscanf(line, "wait: tick %llu", &t) == 1) {
             on_wait(t);
@@ -212,7 +222,11 @@ static void noop_reload_fly(const char *driver, const char *dir, const char *err
     remove(script);
 }
 
-typedef struct wait_state { unsigned long long tick; char room[64]; double pos[3]; } wait_state;
+typedef struct wait_state {
+    unsigned long long tick;
+    char room[64];
+    double pos[3];
+} wait_state;
 
 /* The window (under Xvfb): the reload runs on a worker thread while the frames go on. The level is
  * edited as soon as play says what it watches (before the first frame); the player, walking from
@@ -241,7 +255,10 @@ static int window_mode(const char *xvfb, const char *driver, const char *dir)
     bool edited = false, reloaded = false;
     while (fgets(line, sizeof line, p)) {
         fputs(line, stdout);
-        if (!edited && !strncmp(line, "watch:", 6)) { write_level("hall", 8, false); edited = true; }
+        if (!edited && !strncmp(line, "watch:", 6)) {
+            write_level("hall", 8, false);
+            edited = true;
+        }
         if (!strncmp(line, "reload: ", 8) && strstr(line, "reloaded (1 polytope, 0 doors, 1 object") && strstr(line, "player kept in hall"))
             reloaded = true;
         if (!strncmp(line, "final:", 6)) snprintf(final, sizeof final, "%s", line);
@@ -259,7 +276,10 @@ static int window_mode(const char *xvfb, const char *driver, const char *dir)
 int main(int argc, char **argv)
 {
     if (argc >= 5 && !strcmp(argv[1], "--window")) return window_mode(argv[2], argv[3], argv[4]);
-    if (argc < 3) { fprintf(stderr, "usage: test_play_watch PLAY_DRIVER TMPDIR\n"); return 2; }
+    if (argc < 3) {
+        fprintf(stderr, "usage: test_play_watch PLAY_DRIVER TMPDIR\n");
+        return 2;
+    }
     char script[1100], errpath[1100];
     snprintf(g_level, sizeof g_level, "%s/watch_hall.json", argv[2]);
     snprintf(g_tmp, sizeof g_tmp, "%s/watch_hall.json.tmp", argv[2]);
@@ -275,9 +295,15 @@ int main(int argc, char **argv)
     fclose(f);
 
     int to_child[2], from_child[2];
-    if (pipe(to_child) || pipe(from_child)) { perror("pipe"); return 1; }
+    if (pipe(to_child) || pipe(from_child)) {
+        perror("pipe");
+        return 1;
+    }
     pid_t pid = fork();
-    if (pid < 0) { perror("fork"); return 1; }
+    if (pid < 0) {
+        perror("fork");
+        return 1;
+    }
     if (pid == 0) {
         dup2(to_child[0], 0);
         dup2(from_child[1], 1);
@@ -337,7 +363,8 @@ int main(int argc, char **argv)
     /* 1: the block appears after tick 30; the player is kept where it stood, the new world from 31 */
     char want[2048];
     snprintf(want, sizeof want, "reload: after tick 30: %s reloaded (1 polytope, 0 doors, 1 object, 0 triangles); the new world from tick 31; "
-             "player kept in hall at %.6f %.6f %.6f", g_level, ws[0].pos[0], ws[0].pos[1], ws[0].pos[2]);
+                                "player kept in hall at %.6f %.6f %.6f",
+             g_level, ws[0].pos[0], ws[0].pos[1], ws[0].pos[2]);
     CHECK(!strncmp(reload_ok[0], want, strlen(want)));
     if (strncmp(reload_ok[0], want, strlen(want))) fprintf(stderr, "expected: %s\n     got: %s", want, reload_ok[0]);
     /* 2: at tick 200 it stands at the block: the new world is the one it walks in (without the block
@@ -368,9 +395,9 @@ int main(int argc, char **argv)
     if (band_rgb(20, b20) && band_rgb(100, b100) && band_rgb(201, b201) && band_rgb(232, b232)) {
         printf("HUD line 2, mean sRGB: tick 20 %.1f %.1f %.1f | tick 100 %.1f %.1f %.1f | tick 201 %.1f %.1f %.1f | tick 232 %.1f %.1f %.1f\n",
                b20[0], b20[1], b20[2], b100[0], b100[1], b100[2], b201[0], b201[1], b201[2], b232[0], b232[1], b232[2]);
-        CHECK(b201[0] > b201[2] + 15 && b201[0] > b201[1] + 10);   /* red band, orange text */
-        CHECK(b100[2] - b100[0] > b20[2] - b20[0] + 5 && b232[2] - b232[0] > b20[2] - b20[0] + 5);   /* dark blue band */
-        CHECK(b20[0] + b20[1] + b20[2] > b100[0] + b100[1] + b100[2] + 30);   /* no band: the lit wall */
+        CHECK(b201[0] > b201[2] + 15 && b201[0] > b201[1] + 10);                                   /* red band, orange text */
+        CHECK(b100[2] - b100[0] > b20[2] - b20[0] + 5 && b232[2] - b232[0] > b20[2] - b20[0] + 5); /* dark blue band */
+        CHECK(b20[0] + b20[1] + b20[2] > b100[0] + b100[1] + b100[2] + 30);                        /* no band: the lit wall */
     } else {
         printf("no screenshots (no GPU tracer here): the HUD is not checked\n");
     }

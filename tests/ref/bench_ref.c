@@ -8,7 +8,7 @@
 int main(int argc, char **argv)
 {
     int W = argc > 2 ? atoi(argv[1]) : 160, H = argc > 2 ? atoi(argv[2]) : 120;
-    fs_ref_options opt = {.threads = argc > 3 ? atoi(argv[3]) : 0};
+    fs_ref_options opt = { .threads = argc > 3 ? atoi(argv[3]) : 0 };
     const char *png = argc > 4 && strcmp(argv[4], "-") != 0 ? argv[4] : NULL;
     int n = argc > 5 ? atoi(argv[5]) : 4;
     fs_world *w = rw_build_house(3, 4.0, n, n > 4 ? 7 : 0, true);

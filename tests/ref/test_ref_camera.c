@@ -7,7 +7,7 @@ static void check_pose(int m, int n, unsigned long long *seed)
 {
     fs_world *w = fs_world_create(m);
     int mat = rw_material(w, "wall", 0.5f, 0.5f, 0.5f);
-    double size[3] = {2, 3, 4};
+    double size[3] = { 2, 3, 4 };
     int b;
     fs_error e;
     fs_status st = fs_world_add_box(w, "room", size, mat, &b, &e);
@@ -18,7 +18,9 @@ static void check_pose(int m, int n, unsigned long long *seed)
     rw_pose_frame(w, b, n, &r, org);
     rw_default_render(w);
     w->camera.polytope = b;
-    w->camera.pos[0] = 1; w->camera.pos[1] = 1.5; w->camera.pos[2] = m == 3 ? 2 : 0;
+    w->camera.pos[0] = 1;
+    w->camera.pos[1] = 1.5;
+    w->camera.pos[2] = m == 3 ? 2 : 0;
     for (int i = 0; i < 3; i++) {
         w->camera.view[i] = 2.0 * fs_test_rand(seed) - 1.0;
         w->camera.up[i] = 2.0 * fs_test_rand(seed) - 1.0;
@@ -29,7 +31,10 @@ static void check_pose(int m, int n, unsigned long long *seed)
     fs_ref_scene *s = NULL;
     st = fs_ref_scene_create(w, &s, &e);
     RW_CHECK_OK(st, e);
-    if (!s) { fs_world_destroy(w); return; }
+    if (!s) {
+        fs_world_destroy(w);
+        return;
+    }
     fs_ref_camera c;
     st = fs_ref_camera_setup(s, &w->camera, &c, &e);
     RW_CHECK_OK(st, e);
@@ -66,11 +71,11 @@ int main(void)
     /* A hand example: identity pose in R^4, view +y, up +z: left = up x view = z x y = -x. */
     fs_world *w = fs_world_create(3);
     int mat = rw_material(w, "wall", 0.5f, 0.5f, 0.5f);
-    double size[3] = {2, 2, 2};
+    double size[3] = { 2, 2, 2 };
     fs_error e;
     fs_status st = fs_world_add_box(w, "room", size, mat, NULL, &e);
     RW_CHECK_OK(st, e);
-    int axes[3] = {0, 1, 2};
+    int axes[3] = { 0, 1, 2 };
     rw_pose_axes(w, 0, 4, axes, NULL);
     rw_default_render(w);
     rw_camera(w, 0, 1, 1, 1, 0, 1, 0, 60);

@@ -10,20 +10,20 @@ static fs_world *build_pair(int m, double L, double dihedral_deg, double gap)
     fs_world *w = fs_world_create(m);
     int n = m + 1, F = m;
     int mat = rw_material(w, "wall", 0.7f, 0.7f, 0.7f);
-    double size[3] = {L, L, L};
+    double size[3] = { L, L, L };
     int a, b;
     fs_error e;
     fs_status st = fs_world_add_box(w, "A", size, mat, &a, &e);
     RW_CHECK_OK(st, e);
     st = fs_world_add_box(w, "B", size, mat, &b, &e);
     RW_CHECK_OK(st, e);
-    int axes[3] = {0, 1, 2};
+    int axes[3] = { 0, 1, 2 };
     rw_pose_axes(w, a, n, axes, NULL);
     /* B leaves A's +x facet in the direction (cos phi) e_x + (sin phi) e_F: the interior angle between
      * the two boxes at the facet is 180 - phi. */
     double phi = (180.0 - dihedral_deg) * RW_PI / 180.0;
-    double org[FS_NMAX] = {L}, tan[3 * FS_NMAX] = {0};
-    org[F] = gap;   /* a residual gap in R^n, as a computed embedding leaves */
+    double org[FS_NMAX] = { L }, tan[3 * FS_NMAX] = { 0 };
+    org[F] = gap; /* a residual gap in R^n, as a computed embedding leaves */
     tan[0 * n + 0] = cos(phi);
     tan[0 * n + F] = sin(phi);
     tan[1 * n + 1] = 1.0;
@@ -48,7 +48,10 @@ static void check_angle(int m, double dihedral)
     fs_error e;
     fs_status st = fs_ref_scene_create(w, &s, &e);
     RW_CHECK_OK(st, e);
-    if (!s) { fs_world_destroy(w); return; }
+    if (!s) {
+        fs_world_destroy(w);
+        return;
+    }
 
     /* The gluing isometry against the n-D rotation, both doors, entry by entry. */
     double worst = 0.0;
@@ -58,7 +61,7 @@ static void check_angle(int m, double dihedral)
         CHECK(fs_morth_error(n, &rot) < 1e-12);
         CHECK_NEAR(fs_mdet(n, &rot), 1.0, 1e-12);
         for (int j = 0; j < m; j++) {
-            double ej[3] = {0, 0, 0};
+            double ej[3] = { 0, 0, 0 };
             ej[j] = 1.0;
             fs_vec col = fs_mvmul(n, n, &rot, fs_pose_dir(w, dr->from, ej));
             double loc[3];
@@ -70,13 +73,13 @@ static void check_angle(int m, double dihedral)
     CHECK(fs_ref_scene_door_agreement(s) < 1e-9);
 
     int door = rw_door_of(w, 0, FS_BOX_PX);
-    fs_vec v1 = rw_dir(w, 0, 1, 0, 0);    /* A's outward normal at +x */
-    fs_vec v2 = rw_dir(w, 1, 1, 0, 0);    /* B's inward normal at -x */
+    fs_vec v1 = rw_dir(w, 0, 1, 0, 0); /* A's outward normal at +x */
+    fs_vec v2 = rw_dir(w, 1, 1, 0, 0); /* B's inward normal at -x */
     unsigned long long seed = 0x9e3779b97f4a7c15ULL ^ (unsigned long long)(dihedral * 1000 + m);
     int crossed = 0;
     double eq56_dev = 0.0;
     for (int trial = 0; trial < 200; trial++) {
-        double o[3] = {0, 0, 0}, tg[3] = {L, 0, 0};
+        double o[3] = { 0, 0, 0 }, tg[3] = { L, 0, 0 };
         for (int i = 0; i < m; i++) o[i] = L * (0.1 + 0.8 * fs_test_rand(&seed));
         for (int i = 1; i < m; i++) tg[i] = L * (0.05 + 0.9 * fs_test_rand(&seed));
         fs_vec org = fs_pose_point(w, 0, o), target = fs_pose_point(w, 0, tg);
@@ -144,13 +147,16 @@ static void check_gap(int m)
     fs_error e;
     fs_status st = fs_ref_scene_create(w, &s, &e);
     RW_CHECK_OK(st, e);
-    if (!s) { fs_world_destroy(w); return; }
+    if (!s) {
+        fs_world_destroy(w);
+        return;
+    }
     CHECK_NEAR(fs_world_pose_residual(w), gap, 1e-12);
     int door = rw_door_of(w, 0, FS_BOX_PX);
     unsigned long long seed = 4242;
     double worst_drift = 0, worst_local = 0;
     for (int trial = 0; trial < 100; trial++) {
-        double o[3] = {0, 0, 0}, tg[3] = {L, 0, 0};
+        double o[3] = { 0, 0, 0 }, tg[3] = { L, 0, 0 };
         for (int i = 0; i < m; i++) o[i] = L * (0.1 + 0.8 * fs_test_rand(&seed));
         for (int i = 1; i < m; i++) tg[i] = L * (0.05 + 0.9 * fs_test_rand(&seed));
         fs_vec org = fs_pose_point(w, 0, o), target = fs_pose_point(w, 0, tg);
@@ -169,7 +175,7 @@ static void check_gap(int m)
     }
     CHECK(worst_drift > 0.1 * gap && worst_drift <= gap * (1 + 1e-9));
     CHECK(worst_local <= gap * (1 + 1e-9));
-    CHECK(fs_ref_scene_door_agreement(s) < 1e-9);   /* the rotation depends on normals, not on the gap */
+    CHECK(fs_ref_scene_door_agreement(s) < 1e-9); /* the rotation depends on normals, not on the gap */
     printf("m=%d gap %.0e: drift re-projected at crossings up to %.3g, n-D vs intrinsic entry %.3g\n", m, gap,
            worst_drift, worst_local);
     fs_ref_scene_destroy(s);
@@ -180,7 +186,7 @@ int main(void)
 {
     check_gap(2);
     check_gap(3);
-    const double angles[] = {45.0, 90.0, 120.0, 135.0, 180.0};
+    const double angles[] = { 45.0, 90.0, 120.0, 135.0, 180.0 };
     for (int m = 2; m <= 3; m++)
         for (int i = 0; i < 5; i++) check_angle(m, angles[i]);
     return TEST_RESULT();

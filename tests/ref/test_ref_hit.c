@@ -4,13 +4,18 @@
  * without NaN. */
 #include "ref_worlds.h"
 
-typedef struct frame { int n, m, k; fs_vec o, t[3], nrm[FS_NMAX]; } frame;
+typedef struct frame {
+    int n, m, k;
+    fs_vec o, t[3], nrm[FS_NMAX];
+} frame;
 
 static frame random_frame(int n, int m, unsigned long long *seed)
 {
     frame f;
     memset(&f, 0, sizeof f);
-    f.n = n; f.m = m; f.k = n - m;
+    f.n = n;
+    f.m = m;
+    f.k = n - m;
     fs_mat r = rw_random_rotation(n, seed);
     for (int j = 0; j < m; j++) f.t[j] = fs_mcol(n, &r, j);
     for (int j = 0; j < f.k; j++) f.nrm[j] = fs_mcol(n, &r, m + j);
@@ -50,8 +55,14 @@ static void check_construction(int n, int m, unsigned long long *seed)
         for (int i = 0; i < l; i++) e[i] = fs_vsub(n, v[i + 1], v[0]);
         double alpha[2], beta[FS_NMAX], gamma = 0.1 + 5.0 * fs_test_rand(seed);
         fs_vec q = v[0];
-        for (int i = 0; i < l; i++) { alpha[i] = 2.0 * fs_test_rand(seed) - 0.5; q = fs_vmad(n, q, e[i], alpha[i]); }
-        for (int j = 0; j < f.k; j++) { beta[j] = 2.0 * fs_test_rand(seed) - 1.0; q = fs_vmad(n, q, f.nrm[j], beta[j]); }
+        for (int i = 0; i < l; i++) {
+            alpha[i] = 2.0 * fs_test_rand(seed) - 0.5;
+            q = fs_vmad(n, q, e[i], alpha[i]);
+        }
+        for (int j = 0; j < f.k; j++) {
+            beta[j] = 2.0 * fs_test_rand(seed) - 1.0;
+            q = fs_vmad(n, q, f.nrm[j], beta[j]);
+        }
         fs_vec r = fs_vzero();
         for (int i = 0; i < n; i++) r.v[i] = 2.0 * fs_test_rand(seed) - 1.0;
         r = fs_vnormalize(n, r);
@@ -75,7 +86,10 @@ static void check_construction(int n, int m, unsigned long long *seed)
         if (dev > 1e-8) bad++;
         /* The paper's criterion (alphas in the simplex, gamma > 0) decides the hit. */
         double sum = 0, margin = 1.0;
-        for (int i = 0; i < l; i++) { sum += alpha[i]; margin = fmin(margin, fabs(alpha[i])); }
+        for (int i = 0; i < l; i++) {
+            sum += alpha[i];
+            margin = fmin(margin, fabs(alpha[i]));
+        }
         margin = fmin(margin, fabs(1.0 - sum));
         if (margin < 1e-6) continue;
         bool inside = sum <= 1.0;
@@ -94,12 +108,20 @@ static void check_construction(int n, int m, unsigned long long *seed)
 static double local_triangle(const double *o, const double *d, const double (*p)[3])
 {
     double e1[3], e2[3], pv[3], tv[3], qv[3];
-    for (int i = 0; i < 3; i++) { e1[i] = p[1][i] - p[0][i]; e2[i] = p[2][i] - p[0][i]; tv[i] = o[i] - p[0][i]; }
-    pv[0] = d[1] * e2[2] - d[2] * e2[1]; pv[1] = d[2] * e2[0] - d[0] * e2[2]; pv[2] = d[0] * e2[1] - d[1] * e2[0];
+    for (int i = 0; i < 3; i++) {
+        e1[i] = p[1][i] - p[0][i];
+        e2[i] = p[2][i] - p[0][i];
+        tv[i] = o[i] - p[0][i];
+    }
+    pv[0] = d[1] * e2[2] - d[2] * e2[1];
+    pv[1] = d[2] * e2[0] - d[0] * e2[2];
+    pv[2] = d[0] * e2[1] - d[1] * e2[0];
     double det = e1[0] * pv[0] + e1[1] * pv[1] + e1[2] * pv[2];
     if (fabs(det) < 1e-12) return -1;
     double u = (tv[0] * pv[0] + tv[1] * pv[1] + tv[2] * pv[2]) / det;
-    qv[0] = tv[1] * e1[2] - tv[2] * e1[1]; qv[1] = tv[2] * e1[0] - tv[0] * e1[2]; qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
+    qv[0] = tv[1] * e1[2] - tv[2] * e1[1];
+    qv[1] = tv[2] * e1[0] - tv[0] * e1[2];
+    qv[2] = tv[0] * e1[1] - tv[1] * e1[0];
     double v = (d[0] * qv[0] + d[1] * qv[1] + d[2] * qv[2]) / det;
     double t = (e2[0] * qv[0] + e2[1] * qv[1] + e2[2] * qv[2]) / det;
     if (u < 0 || v < 0 || u + v > 1 || t <= 0) return -1;
@@ -108,7 +130,7 @@ static double local_triangle(const double *o, const double *d, const double (*p)
 
 static double local_segment(const double *o, const double *d, const double (*p)[3])
 {
-    double e[2] = {p[1][0] - p[0][0], p[1][1] - p[0][1]}, w[2] = {o[0] - p[0][0], o[1] - p[0][1]};
+    double e[2] = { p[1][0] - p[0][0], p[1][1] - p[0][1] }, w[2] = { o[0] - p[0][0], o[1] - p[0][1] };
     /* p0 + a e = o + t d  ->  a e - t d = w */
     double det = e[0] * (-d[1]) - e[1] * (-d[0]);
     if (fabs(det) < 1e-12) return -1;
@@ -124,22 +146,25 @@ static void check_tangent_rays(int n, int m, unsigned long long *seed)
     int l = m - 1, hits = 0, agree = 0, total = 0;
     for (int trial = 0; trial < 3000; trial++) {
         frame f = random_frame(n, m, seed);
-        double p[3][3] = {{0}};
+        double p[3][3] = { { 0 } };
         fs_vec v[3];
         for (int i = 0; i <= l; i++) {
             for (int j = 0; j < m; j++) p[i][j] = 2.0 * fs_test_rand(seed) - 1.0;
             v[i] = at(&f, p[i]);
         }
-        double o[3] = {0}, aim[3] = {0}, d[3] = {0};
+        double o[3] = { 0 }, aim[3] = { 0 }, d[3] = { 0 };
         for (int j = 0; j < m; j++) o[j] = 6.0 * fs_test_rand(seed) - 3.0;
         /* Aim at a random point near the simplex, so that about half the rays hit. */
         double w0 = 1.4 * fs_test_rand(seed) - 0.2, w1 = (m == 3 ? 1.4 * fs_test_rand(seed) - 0.2 : 0.0);
         for (int j = 0; j < m; j++) aim[j] = p[0][j] + w0 * (p[1][j] - p[0][j]) + (m == 3 ? w1 * (p[2][j] - p[0][j]) : 0);
         double len = 0;
-        for (int j = 0; j < m; j++) { d[j] = aim[j] - o[j]; len += d[j] * d[j]; }
+        for (int j = 0; j < m; j++) {
+            d[j] = aim[j] - o[j];
+            len += d[j] * d[j];
+        }
         len = sqrt(len);
         for (int j = 0; j < m; j++) d[j] /= len;
-        double tc = m == 3 ? local_triangle(o, d, (const double (*)[3])p) : local_segment(o, d, (const double (*)[3])p);
+        double tc = m == 3 ? local_triangle(o, d, (const double(*)[3])p) : local_segment(o, d, (const double(*)[3])p);
         /* Stay off the boundary where either test may round either way. */
         if (fabs(w0) < 1e-6 || (m == 3 && (fabs(w1) < 1e-6 || fabs(1 - w0 - w1) < 1e-6)) || (m == 2 && fabs(1 - w0) < 1e-6)) continue;
         double g = -1;
@@ -161,12 +186,12 @@ static void check_singular(int n, int m, unsigned long long *seed)
 {
     int l = m - 1;
     frame f = random_frame(n, m, seed);
-    double p[3][3] = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
+    double p[3][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 0, 1, 0 } };
     fs_vec v[3];
     for (int i = 0; i <= l; i++) v[i] = at(&f, p[i]);
     fs_vec e[2];
     for (int i = 0; i < l; i++) e[i] = fs_vsub(n, v[i + 1], v[0]);
-    double inside[3] = {0.2, 0.2, 0.0};
+    double inside[3] = { 0.2, 0.2, 0.0 };
     if (m == 2) inside[1] = 0.0;
 
     /* Ray parallel to a normal, through the simplex's prism: r and n_1 are dependent columns. */
@@ -187,9 +212,12 @@ static void check_singular(int n, int m, unsigned long long *seed)
 
     /* Ray parallel to the simplex (in its plane for m = 3, along the segment for m = 2), offset
      * from it inside the tangent space: inconsistent, no hit. */
-    double off[3] = {0.2, 0.2, 0.5};
-    if (m == 2) { off[0] = -1.0; off[1] = 0.5; }
-    double dl[3] = {1, 0, 0};
+    double off[3] = { 0.2, 0.2, 0.5 };
+    if (m == 2) {
+        off[0] = -1.0;
+        off[1] = 0.5;
+    }
+    double dl[3] = { 1, 0, 0 };
     ok = fs_ref_eq4_solve(n, l, v[0], e, f.k, f.nrm, at(&f, off), dir_at(&f, dl), &sol);
     CHECK(sol.least_squares);
     CHECK(!ok);
@@ -198,10 +226,10 @@ static void check_singular(int n, int m, unsigned long long *seed)
 
     /* A degenerate simplex (collinear triangle) hit edge-on: alpha is not unique but gamma is. */
     if (m == 3) {
-        double pd[3][3] = {{0, 0, 0}, {1, 0, 0}, {2, 0, 0}};
+        double pd[3][3] = { { 0, 0, 0 }, { 1, 0, 0 }, { 2, 0, 0 } };
         fs_vec vd[3];
         for (int i = 0; i < 3; i++) vd[i] = at(&f, pd[i]);
-        double od[3] = {0.5, -1.0, 0.0}, dd[3] = {0, 1, 0};
+        double od[3] = { 0.5, -1.0, 0.0 }, dd[3] = { 0, 1, 0 };
         CHECK(fs_ref_simplex_hit(n, 2, vd, f.k, f.nrm, at(&f, od), dir_at(&f, dd), 1e-9, 1e-9, &g, &sol));
         CHECK(sol.least_squares);
         CHECK_NEAR(g, 1.0, 1e-9);

@@ -46,12 +46,15 @@ static void check_loop(int m, int nn, unsigned long long seed, const int rooms[3
     fs_error e;
     fs_status st = fs_ref_scene_create(w, &s, &e);
     RW_CHECK_OK(st, e);
-    if (!s) { fs_world_destroy(w); return; }
+    if (!s) {
+        fs_world_destroy(w);
+        return;
+    }
     CHECK(fs_world_pose_residual(w) < 1e-12);
     CHECK(fs_ref_scene_door_agreement(s) < 1e-12);
     const double tol = 1e-12 * (seed ? 10 : 1);
 
-    double hc = m == 3 ? L / 2 : 0.0;   /* the centre's third coordinate */
+    double hc = m == 3 ? L / 2 : 0.0; /* the centre's third coordinate */
     int poly = rooms[0];
     fs_vec pos = rw_pt(w, poly, L / 2, L / 2, hc);
     fs_vec heading0 = fs_vzero(), arrival = fs_vzero(), transported = fs_vzero();
@@ -120,7 +123,7 @@ static void check_loop(int m, int nn, unsigned long long seed, const int rooms[3
             fs_mat rot = fs_ref_scene_door_rotation(s, door);
             transported = fs_mvmul(n, n, &rot, transported);
         } else {
-            transported = h.dir;   /* the ray's own transported direction */
+            transported = h.dir; /* the ray's own transported direction */
         }
         total_crossings += h.crossings;
         arrival = h.dir;
@@ -134,7 +137,7 @@ static void check_loop(int m, int nn, unsigned long long seed, const int rooms[3
     double last = rw_angle_deg(n, arrival, heading0);
     CHECK_NEAR(last, 90.0, 1e-9);
     turn_sum += last;
-    CHECK_NEAR(turn_sum, 270.0, 1e-8);   /* Fig. 8: the triangle's angles sum to 270, not 180 + ... 360 */
+    CHECK_NEAR(turn_sum, 270.0, 1e-8); /* Fig. 8: the triangle's angles sum to 270, not 180 + ... 360 */
     /* Holonomy: the heading transported around the loop comes back turned by 360 - 270 = 90 degrees
      * (the house's corner is a cone point of total angle 270). Which way it turns the geometry fixes:
      * the first heading points out through the first door; the transported one points out through
@@ -154,9 +157,9 @@ int main(void)
 {
     for (int m = 2; m <= 3; m++) {
         /* Forward (Fig. 8b): 1 -A-> 2 -B-> 3 -C-> 1. */
-        int fwd_rooms[3] = {0, 1, 2}, fwd_exit[3] = {FS_BOX_NX, FS_BOX_NY, FS_BOX_NY};
+        int fwd_rooms[3] = { 0, 1, 2 }, fwd_exit[3] = { FS_BOX_NX, FS_BOX_NY, FS_BOX_NY };
         /* Reverse (Fig. 8c): 1 -C-> 3 -B-> 2 -A-> 1. */
-        int rev_rooms[3] = {0, 2, 1}, rev_exit[3] = {FS_BOX_NY, FS_BOX_NX, FS_BOX_NX};
+        int rev_rooms[3] = { 0, 2, 1 }, rev_exit[3] = { FS_BOX_NY, FS_BOX_NX, FS_BOX_NX };
         check_loop(m, m + 1, 0, fwd_rooms, fwd_exit);
         check_loop(m, m + 1, 0, rev_rooms, rev_exit);
         /* The same house rotated into R^n, every n up to 8. */

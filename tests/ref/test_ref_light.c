@@ -54,11 +54,14 @@ static void intrinsic_shade(const fs_world *w, const fs_light_paths *lp, const f
         /* textures (docs/shading.md "Textures"): kd times the texel colour at the ray-cone level of
          * hit->spread, from the local hit point */
         const fs_texture *tx = &w->textures[mat->texture - 1];
-        double uv[2] = {0, 0}, dens = 0;
+        double uv[2] = { 0, 0 }, dens = 0;
         if (hit->end == FS_REF_END_WALL) {
             double fo[3], a[3], b[3];
             fs_facet_uv_frame(w, p, hit->facet, fo, a, b, &dens);
-            for (int i = 0; i < 3; i++) { uv[0] += (q[i] - fo[i]) * a[i]; uv[1] += (q[i] - fo[i]) * b[i]; }
+            for (int i = 0; i < 3; i++) {
+                uv[0] += (q[i] - fo[i]) * a[i];
+                uv[1] += (q[i] - fo[i]) * b[i];
+            }
         } else if (hit->tri >= 0) {
             fs_tri_uv(&w->tris[w->objects[hit->object].first_tri + hit->tri], q, uv, &dens);
         }
@@ -95,10 +98,10 @@ static void intrinsic_shade(const fs_world *w, const fs_light_paths *lp, const f
 static bool grazing(const fs_world *w, const fs_light_paths *lp, int path, int p, const double q[3], const double N[3],
                     fs_light_vis v0)
 {
-    static const double eps[3] = {1e-6, -1e-6, 3e-6};
+    static const double eps[3] = { 1e-6, -1e-6, 3e-6 };
     for (int a = 0; a < w->m; a++)
         for (int e = 0; e < 3; e++) {
-            double q2[3] = {q[0], q[1], q[2]};
+            double q2[3] = { q[0], q[1], q[2] };
             q2[a] += eps[e];
             if ((fs_light_visible(w, lp, path, p, q2, N, NULL, NULL) == FS_LIGHT_LIT) != (v0 == FS_LIGHT_LIT)) return true;
         }
@@ -149,7 +152,7 @@ static int make_cameras(const fs_world *w, fs_camera *cams, int maxc)
     cams[nc++] = w->camera;
     for (int p = 0; p < w->npolytopes && nc < maxc; p++) {
         const fs_polytope *P = &w->polytopes[p];
-        double c[3] = {0, 0, 0};
+        double c[3] = { 0, 0, 0 };
         for (int v = 0; v < P->nverts; v++)
             for (int i = 0; i < 3; i++) c[i] += P->verts[v][i] / P->nverts;
         int nd = w->m == 3 ? 6 : 4;
@@ -215,7 +218,7 @@ static void check_level(const char *dir, const char *name)
     /* The frame with fs_ref_options.paths against the intrinsic shading of the same primary hits. */
     const int FW = 64, FH = 48;
     fs_frame *fr = fs_frame_create(FW, FH);
-    fs_ref_options opt = {.threads = 0, .paths = lp};
+    fs_ref_options opt = { .threads = 0, .paths = lp };
     fs_ref_stats rs;
     st = fs_ref_render_ex(w, NULL, fr, &opt, &rs, NULL, NULL, &e);
     RW_CHECK_OK(st, e);
@@ -228,7 +231,7 @@ static void check_level(const char *dir, const char *name)
             fs_ref_hit hit;
             fs_vec d = fs_ref_camera_ray(&rc, FW, FH, i + 0.5, j + 0.5);
             fs_ref_scene_trace(s, rc.poly, rc.origin, d, w->render.max_crossings, w->render.max_distance, &hit, &e);
-            hit.spread = 2.0 * tan(0.5 * w->camera.fov_deg * M_PI / 180.0) / FH;   /* as fs_ref_render sets it */
+            hit.spread = 2.0 * tan(0.5 * w->camera.fov_deg * M_PI / 180.0) / FH; /* as fs_ref_render sets it */
             size_t px = (size_t)j * FW + (size_t)i;
             float rgb[3];
             uint32_t id;
@@ -264,7 +267,7 @@ static void check_level(const char *dir, const char *name)
 static void pose_room(fs_world *w, int poly, int n, const int *axes, const int *sg, const double *org, const fs_mat *rot,
                       fs_vec shift)
 {
-    double o[FS_NMAX] = {0}, tan[3 * FS_NMAX] = {0};
+    double o[FS_NMAX] = { 0 }, tan[3 * FS_NMAX] = { 0 };
     fs_vec ov = fs_vzero();
     for (int i = 0; i < n; i++) ov.v[i] = org ? org[i] : 0.0;
     ov = fs_vadd(n, fs_mvmul(n, n, rot, ov), shift);
@@ -284,8 +287,8 @@ static bool seg_hits_rect(double ax, double ay, double bx, double by, const doub
 {
     /* Slab test of the 2-D segment a->b against [r0, r1] x [r2, r3], and whether it passes within margin
      * of the rectangle's boundary (an ambiguous case the test skips). */
-    double t0 = 0, t1 = 1, d[2] = {bx - ax, by - ay}, a[2] = {ax, ay};
-    double lo[2] = {r[0], r[2]}, hi[2] = {r[1], r[3]};
+    double t0 = 0, t1 = 1, d[2] = { bx - ax, by - ay }, a[2] = { ax, ay };
+    double lo[2] = { r[0], r[2] }, hi[2] = { r[1], r[3] };
     bool hit = true;
     for (int i = 0; i < 2 && hit; i++) {
         if (fabs(d[i]) < 1e-15) {
@@ -293,13 +296,17 @@ static bool seg_hits_rect(double ax, double ay, double bx, double by, const doub
             continue;
         }
         double u = (lo[i] - a[i]) / d[i], v = (hi[i] - a[i]) / d[i];
-        if (u > v) { double tt = u; u = v; v = tt; }
+        if (u > v) {
+            double tt = u;
+            u = v;
+            v = tt;
+        }
         t0 = fmax(t0, u);
         t1 = fmin(t1, v);
         if (t0 > t1) hit = false;
     }
     /* closeness: distance from the segment to the four corners */
-    double cx[4] = {r[0], r[1], r[0], r[1]}, cy[4] = {r[2], r[2], r[3], r[3]};
+    double cx[4] = { r[0], r[1], r[0], r[1] }, cy[4] = { r[2], r[2], r[3], r[3] };
     for (int k = 0; k < 4; k++) {
         double px = cx[k] - ax, py = cy[k] - ay, ll = d[0] * d[0] + d[1] * d[1];
         double t = fmin(1, fmax(0, (px * d[0] + py * d[1]) / ll));
@@ -324,9 +331,9 @@ static fs_world *build_house_lit(int m, int n, unsigned long long seed, const do
     }
     int mat = rw_material(w, "wall", 0.8f, 0.8f, 0.8f);
     int red = rw_material(w, "red", 0.9f, 0.2f, 0.2f);
-    double size[3] = {L, L, L};
-    const char *names[3] = {"W", "X", "Y"};
-    int axes[3][3] = {{0, 1, 2}, {F, 1, 2}, {0, F, 2}};
+    double size[3] = { L, L, L };
+    const char *names[3] = { "W", "X", "Y" };
+    int axes[3][3] = { { 0, 1, 2 }, { F, 1, 2 }, { 0, F, 2 } };
     fs_error e;
     for (int r = 0; r < 3; r++) {
         int idx;
@@ -335,19 +342,19 @@ static fs_world *build_house_lit(int m, int n, unsigned long long seed, const do
         pose_room(w, idx, n, axes[r], NULL, NULL, &q, shift);
     }
     double hz = m == 3 ? L : 0.0;
-    double bx0[3] = {pillar_x[0], pillar_x[2], 0}, bx1[3] = {pillar_x[1], pillar_x[3], hz};
-    double bw0[3] = {pillar_w[0], pillar_w[2], 0}, bw1[3] = {pillar_w[1], pillar_w[3], hz};
+    double bx0[3] = { pillar_x[0], pillar_x[2], 0 }, bx1[3] = { pillar_x[1], pillar_x[3], hz };
+    double bw0[3] = { pillar_w[0], pillar_w[2], 0 }, bw1[3] = { pillar_w[1], pillar_w[3], hz };
     fs_status st = fs_world_add_box_object(w, 1, bx0, bx1, red, "pillar_x", &e);
     RW_CHECK_OK(st, e);
     st = fs_world_add_box_object(w, 0, bw0, bw1, red, "pillar_w", &e);
     RW_CHECK_OK(st, e);
-    double bv0[3] = {pillar_w2[0], pillar_w2[2], 0}, bv1[3] = {pillar_w2[1], pillar_w2[3], hz};
+    double bv0[3] = { pillar_w2[0], pillar_w2[2], 0 }, bv1[3] = { pillar_w2[1], pillar_w2[3], hz };
     st = fs_world_add_box_object(w, 0, bv0, bv1, red, "pillar_w2", &e);
     RW_CHECK_OK(st, e);
-    float white[3] = {1, 1, 1};
+    float white[3] = { 1, 1, 1 };
     st = fs_world_add_light(w, 0, light, white, 1.0f, 0.05f, &e);
     RW_CHECK_OK(st, e);
-    int pairs[3][4] = {{0, FS_BOX_NX, 1, FS_BOX_NX}, {1, FS_BOX_NY, 2, FS_BOX_NX}, {2, FS_BOX_NY, 0, FS_BOX_NY}};
+    int pairs[3][4] = { { 0, FS_BOX_NX, 1, FS_BOX_NX }, { 1, FS_BOX_NY, 2, FS_BOX_NX }, { 2, FS_BOX_NY, 0, FS_BOX_NY } };
     for (int d = 0; d < 3; d++) {
         st = fs_world_add_door(w, pairs[d][0], pairs[d][1], 0, NULL, pairs[d][2], pairs[d][3], 0, NULL, NULL, NULL, &e);
         RW_CHECK_OK(st, e);
@@ -368,10 +375,10 @@ static fs_world *build_house_lit(int m, int n, unsigned long long seed, const do
  * and pillar W; otherwise the via-X shadow ray leaves Y through C, a door off its path (Fig. 7e). */
 static void check_house(int m, int n, unsigned long long seed)
 {
-    const double light[3] = {2.6, 1.4, m == 3 ? 2.5 : 0.0};
-    const double px[4] = {1.0, 1.5, 0.1, 0.45};  /* pillar in X: a' range, b' range */
-    const double pw[4] = {0.3, 0.6, 0.5, 0.7};   /* pillar in W, near door A: in the way of both paths */
-    const double pw2[4] = {1.5, 1.9, 0.15, 0.4}; /* pillar in W near door C: in the way of direct rays only */
+    const double light[3] = { 2.6, 1.4, m == 3 ? 2.5 : 0.0 };
+    const double px[4] = { 1.0, 1.5, 0.1, 0.45 };  /* pillar in X: a' range, b' range */
+    const double pw[4] = { 0.3, 0.6, 0.5, 0.7 };   /* pillar in W, near door A: in the way of both paths */
+    const double pw2[4] = { 1.5, 1.9, 0.15, 0.4 }; /* pillar in W near door C: in the way of direct rays only */
     fs_world *w = build_house_lit(m, n, seed, light, px, pw, pw2);
     fs_error e;
     fs_light_paths *lp = NULL;
@@ -380,21 +387,31 @@ static void check_house(int m, int n, unsigned long long seed)
     fs_ref_scene *s = NULL;
     st = fs_ref_scene_create(w, &s, &e);
     RW_CHECK_OK(st, e);
-    if (!lp || !s) { fs_light_paths_destroy(lp); fs_ref_scene_destroy(s); fs_world_destroy(w); return; }
+    if (!lp || !s) {
+        fs_light_paths_destroy(lp);
+        fs_ref_scene_destroy(s);
+        fs_world_destroy(w);
+        return;
+    }
     int dWX = rw_door_of(w, 0, FS_BOX_NX), dXY = rw_door_of(w, 1, FS_BOX_NY), dWY = rw_door_of(w, 0, FS_BOX_NY);
-    int seqC[1] = {dWY}, seqX[2] = {dWX, dXY};
+    int seqC[1] = { dWY }, seqX[2] = { dWX, dXY };
     int pC = fs_light_paths_find(lp, 2, 0, 1, seqC), pX = fs_light_paths_find(lp, 2, 0, 2, seqX);
     CHECK(pC >= 0);
     CHECK(pX >= 0);
-    if (pC < 0 || pX < 0) { fs_light_paths_destroy(lp); fs_ref_scene_destroy(s); fs_world_destroy(w); return; }
+    if (pC < 0 || pX < 0) {
+        fs_light_paths_destroy(lp);
+        fs_ref_scene_destroy(s);
+        fs_world_destroy(w);
+        return;
+    }
     int slotC = pC - lp->poly_first[2], slotX = pX - lp->poly_first[2];
-    int count[2][2] = {{0, 0}, {0, 0}}, wrong_door = 0, blocked_x = 0, blocked_w = 0, tested = 0, mask_checked = 0;
+    int count[2][2] = { { 0, 0 }, { 0, 0 } }, wrong_door = 0, blocked_x = 0, blocked_w = 0, tested = 0, mask_checked = 0;
     const int G = 24;
     for (int gi = 0; gi < G; gi++)
         for (int gj = 0; gj < G; gj++) {
             double a = 4.0 * (gi + 0.5) / G, b = 4.0 * (gj + 0.5) / G;
             /* m = 3: a point on Y's floor, normal up; m = 2: inside Y, no normal. */
-            double ql[3] = {a, b, 0.0}, nl[3] = {0, 0, 1};
+            double ql[3] = { a, b, 0.0 }, nl[3] = { 0, 0, 1 };
             fs_vec q = fs_pose_point(w, 2, ql), N = fs_vnormalize(n, fs_pose_dir(w, 2, nl));
             const fs_vec *Np = m == 3 ? &N : NULL;
             bool close = false;
@@ -406,7 +423,7 @@ static void check_house(int m, int n, unsigned long long seed)
             double cross = a * light[0] - b * light[1];
             if (fabs(cross) < 1e-2) close = true;
             bool in_x = cross < 0;
-            bool hx = seg_hits_rect(-b, -a, light[0], light[1], (const double[4]){-px[1], -px[0], px[2], px[3]}, 1e-3, &close);
+            bool hx = seg_hits_rect(-b, -a, light[0], light[1], (const double[4]){ -px[1], -px[0], px[2], px[3] }, 1e-3, &close);
             bool hw = seg_hits_rect(-b, -a, light[0], light[1], pw, 1e-3, &close);
             hw = seg_hits_rect(-b, -a, light[0], light[1], pw2, 1e-3, &close) || hw;
             bool lit_x = in_x && !hx && !hw;
@@ -418,7 +435,7 @@ static void check_house(int m, int n, unsigned long long seed)
             CHECK_EQ_INT(vx == FS_LIGHT_LIT, lit_x);
             if (!lit_c) CHECK_EQ_INT(vc, FS_LIGHT_BLOCKED);
             if (!in_x) {
-                CHECK_EQ_INT(vx, FS_LIGHT_WRONG_DOOR);   /* Fig. 7e */
+                CHECK_EQ_INT(vx, FS_LIGHT_WRONG_DOOR); /* Fig. 7e */
                 wrong_door += vx == FS_LIGHT_WRONG_DOOR;
             } else if (!lit_x) {
                 CHECK_EQ_INT(vx, FS_LIGHT_BLOCKED);
@@ -439,8 +456,8 @@ static void check_house(int m, int n, unsigned long long seed)
                 hit.facet = FS_BOX_NZ;
                 hit.surface = FS_ID_FACET_BASE + FS_BOX_NZ;
                 hit.point = q;
-                hit.normal = fs_vnormalize(n, fs_pose_dir(w, 2, (const double[3]){0, 0, -1}));   /* outward: shade flips it */
-                hit.dir = fs_vnormalize(n, fs_pose_dir(w, 2, (const double[3]){0.3, 0.2, -1}));
+                hit.normal = fs_vnormalize(n, fs_pose_dir(w, 2, (const double[3]){ 0, 0, -1 })); /* outward: shade flips it */
+                hit.dir = fs_vnormalize(n, fs_pose_dir(w, 2, (const double[3]){ 0.3, 0.2, -1 }));
                 float rgb[3];
                 uint32_t id;
                 fs_ref_shade_paths(s, lp, &hit, rgb, &id, NULL);
@@ -448,7 +465,7 @@ static void check_house(int m, int n, unsigned long long seed)
                 for (int k = 0; k < lp->poly_count[2] && k < 4; k++) {
                     int pi = lp->poly_first[2] + k;
                     bool lit = pi == pC ? lit_c : pi == pX ? lit_x
-                                        : fs_ref_shadow_path(s, lp, pi, 2, q, &N, NULL, NULL) == FS_LIGHT_LIT;
+                                                           : fs_ref_shadow_path(s, lp, pi, 2, q, &N, NULL, NULL) == FS_LIGHT_LIT;
                     if (lit) want |= 1u << k;
                 }
                 CHECK_EQ_INT(FS_ID_LIGHTMASK(id), want);
@@ -470,10 +487,10 @@ static void check_house(int m, int n, unsigned long long seed)
 
     /* A frame of Y with the paths: both mask bits occur, alone and together. */
     fs_frame *fr = fs_frame_create(48, 36);
-    fs_ref_options opt = {.threads = 2, .paths = lp};
+    fs_ref_options opt = { .threads = 2, .paths = lp };
     st = fs_ref_render_ex(w, NULL, fr, &opt, NULL, NULL, NULL, &e);
     RW_CHECK_OK(st, e);
-    int seen[16] = {0};
+    int seen[16] = { 0 };
     for (int i = 0; i < 48 * 36; i++)
         if (FS_ID_POLY(fr->id[i]) == 2) seen[FS_ID_LIGHTMASK(fr->id[i])]++;
     if (slotC < 4 && slotX < 4) {
@@ -514,36 +531,44 @@ static void check_wall(int m, int n, unsigned long long seed)
         for (int i = 0; i < n; i++) shift.v[i] = 2.0 * fs_test_rand(&seed) - 1.0;
     }
     int mat = rw_material(w, "wall", 0.8f, 0.8f, 0.8f);
-    double size[3] = {L, L, L};
+    double size[3] = { L, L, L };
     fs_error e;
     int a = -1, b = -1;
     fs_status st = fs_world_add_box(w, "A", size, mat, &a, &e);
     RW_CHECK_OK(st, e);
     st = fs_world_add_box(w, "B", size, mat, &b, &e);
     RW_CHECK_OK(st, e);
-    int axA[3] = {0, 1, 2}, axB[3] = {m, 1, 2};   /* B's local x runs along the extra axis */
-    double orgB[FS_NMAX] = {L};
+    int axA[3] = { 0, 1, 2 }, axB[3] = { m, 1, 2 }; /* B's local x runs along the extra axis */
+    double orgB[FS_NMAX] = { L };
     pose_room(w, a, n, axA, NULL, NULL, &q, shift);
     pose_room(w, b, n, axB, NULL, orgB, &q, shift);
     double pa[4][3], pb[4][3];
     int np = m == 3 ? 4 : 2;
     if (m == 3) {
-        double yz[4][2] = {{1.5, 1.5}, {2.5, 1.5}, {2.5, 2.5}, {1.5, 2.5}};
+        double yz[4][2] = { { 1.5, 1.5 }, { 2.5, 1.5 }, { 2.5, 2.5 }, { 1.5, 2.5 } };
         for (int i = 0; i < 4; i++) {
-            pa[i][0] = L; pa[i][1] = yz[i][0]; pa[i][2] = yz[i][1];
-            pb[i][0] = 0; pb[i][1] = yz[i][0]; pb[i][2] = yz[i][1];
+            pa[i][0] = L;
+            pa[i][1] = yz[i][0];
+            pa[i][2] = yz[i][1];
+            pb[i][0] = 0;
+            pb[i][1] = yz[i][0];
+            pb[i][2] = yz[i][1];
         }
     } else {
         for (int i = 0; i < 2; i++) {
-            pa[i][0] = L; pa[i][1] = 1.5 + i; pa[i][2] = 0;
-            pb[i][0] = 0; pb[i][1] = 1.5 + i; pb[i][2] = 0;
+            pa[i][0] = L;
+            pa[i][1] = 1.5 + i;
+            pa[i][2] = 0;
+            pb[i][0] = 0;
+            pb[i][1] = 1.5 + i;
+            pb[i][2] = 0;
         }
     }
-    st = fs_world_add_door(w, a, FS_BOX_PX, np, (const double (*)[3])pa, b, FS_BOX_NX, np, (const double (*)[3])pb, NULL,
+    st = fs_world_add_door(w, a, FS_BOX_PX, np, (const double(*)[3])pa, b, FS_BOX_NX, np, (const double(*)[3])pb, NULL,
                            NULL, &e);
     RW_CHECK_OK(st, e);
-    double lpos[3] = {1.0, 2.0, m == 3 ? 2.0 : 0.0};
-    float white[3] = {1, 1, 1};
+    double lpos[3] = { 1.0, 2.0, m == 3 ? 2.0 : 0.0 };
+    float white[3] = { 1, 1, 1 };
     st = fs_world_add_light(w, a, lpos, white, 1.0f, 0.05f, &e);
     RW_CHECK_OK(st, e);
     rw_default_render(w);
@@ -556,7 +581,12 @@ static void check_wall(int m, int n, unsigned long long seed)
     fs_ref_scene *s = NULL;
     st = fs_ref_scene_create(w, &s, &e);
     RW_CHECK_OK(st, e);
-    if (!lp || !s) { fs_light_paths_destroy(lp); fs_ref_scene_destroy(s); fs_world_destroy(w); return; }
+    if (!lp || !s) {
+        fs_light_paths_destroy(lp);
+        fs_ref_scene_destroy(s);
+        fs_world_destroy(w);
+        return;
+    }
     CHECK_EQ_INT(lp->poly_count[1], 1);
     int pi = lp->poly_first[1];
     int lit = 0, wall = 0, tested = 0;
@@ -571,7 +601,7 @@ static void check_wall(int m, int n, unsigned long long seed)
                 double margin = fmin(fabs(fabs(cy - 2.0) - 0.5), m == 3 ? fabs(fabs(cz - 2.0) - 0.5) : 1.0);
                 if (margin < 1e-3) continue;
                 bool want = fabs(cy - 2.0) < 0.5 && (m == 2 || fabs(cz - 2.0) < 0.5);
-                double ql[3] = {x, y, z};
+                double ql[3] = { x, y, z };
                 fs_light_vis v = fs_ref_shadow_path(s, lp, pi, 1, fs_pose_point(w, 1, ql), NULL, NULL, NULL);
                 CHECK_EQ_INT(v, want ? FS_LIGHT_LIT : FS_LIGHT_WALL);
                 CHECK_EQ_INT(fs_light_visible(w, lp, pi, 1, ql, NULL, NULL, NULL), v);
@@ -602,7 +632,7 @@ int main(int argc, char **argv)
     const char *cd = getenv("FS_CONTENT_DIR");
     if (argc > 1) snprintf(dir, sizeof dir, "%s", argv[1]);
     else snprintf(dir, sizeof dir, "%s/levels", cd ? cd : "content");
-    static const char *levels[] = {"house3_2d", "house3_4d", "ring8_4d"};
+    static const char *levels[] = { "house3_2d", "house3_4d", "ring8_4d" };
     for (int i = 0; i < 3; i++) check_level(dir, levels[i]);
     return TEST_RESULT();
 }

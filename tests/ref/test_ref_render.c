@@ -6,7 +6,11 @@
  * reaches 1, and one thread and all threads give identical frames. */
 #include "ref_worlds.h"
 
-typedef struct progress_log { int calls; double last; bool monotone; } progress_log;
+typedef struct progress_log {
+    int calls;
+    double last;
+    bool monotone;
+} progress_log;
 
 static void on_progress(void *user, double f)
 {
@@ -25,20 +29,23 @@ static void check_box_room(void)
     w->materials[wall].checker_scale = 1.0f;
     w->materials[wall].checker_color[0] = 0.2f;
     int ball = rw_material(w, "ball", 0.9f, 0.2f, 0.2f);
-    double size[3] = {4, 4, 4};
+    double size[3] = { 4, 4, 4 };
     fs_error e;
     fs_status st = fs_world_add_box(w, "room", size, wall, NULL, &e);
     RW_CHECK_OK(st, e);
     unsigned long long seed = 99;
     fs_mat r = rw_random_rotation(4, &seed);
     fs_vec org = fs_vzero();
-    org.v[0] = 3; org.v[1] = -1; org.v[2] = 0.5; org.v[3] = 2;
+    org.v[0] = 3;
+    org.v[1] = -1;
+    org.v[2] = 0.5;
+    org.v[3] = 2;
     rw_pose_frame(w, 0, 4, &r, org);
-    double c[3] = {2, 2, 2};
+    double c[3] = { 2, 2, 2 };
     st = fs_world_add_sphere(w, 0, c, 0.8, ball, "ball", &e);
     RW_CHECK_OK(st, e);
-    float white[3] = {1, 1, 1};
-    double l0[3] = {2, 0.3, 3.5}, l1[3] = {2, 2, 3.7};
+    float white[3] = { 1, 1, 1 };
+    double l0[3] = { 2, 0.3, 3.5 }, l1[3] = { 2, 2, 3.7 };
     st = fs_world_add_light(w, 0, l0, white, 1.0f, 0.05f, &e);
     RW_CHECK_OK(st, e);
     st = fs_world_add_light(w, 0, l1, white, 1.0f, 0.05f, &e);
@@ -50,8 +57,11 @@ static void check_box_room(void)
 
     fs_frame *f = fs_frame_create(160, 120);
     CHECK(f != NULL);
-    if (!f) { fs_world_destroy(w); return; }
-    progress_log pl = {0, 0.0, true};
+    if (!f) {
+        fs_world_destroy(w);
+        return;
+    }
+    progress_log pl = { 0, 0.0, true };
     fs_ref_stats stats;
     st = fs_ref_render_ex(w, &w->camera, f, NULL, &stats, on_progress, &pl, &e);
     RW_CHECK_OK(st, e);
@@ -60,7 +70,7 @@ static void check_box_room(void)
            (unsigned long long)stats.polytope_steps, (unsigned long long)stats.shadow_rays,
            (unsigned long long)stats.eq4_solves);
     CHECK_EQ_INT(stats.primary_rays, 160 * 120);
-    CHECK_EQ_INT(stats.polytope_steps, 160 * 120);   /* one room, one step per ray */
+    CHECK_EQ_INT(stats.polytope_steps, 160 * 120); /* one room, one step per ray */
     CHECK_EQ_INT(stats.crossings, 0);
     CHECK(stats.seconds < 10.0);
     CHECK(pl.calls >= 1 && pl.monotone);
@@ -71,9 +81,9 @@ static void check_box_room(void)
     CHECK_EQ_INT(FS_ID_POLY(idc), 0);
     CHECK_EQ_INT(FS_ID_SURFACE(idc), 0);
     CHECK_EQ_INT(FS_ID_LIGHTMASK(idc), 1);
-    CHECK_EQ_INT(FS_ID_PARITY(idc), 0);   /* ball has no checker */
+    CHECK_EQ_INT(FS_ID_PARITY(idc), 0); /* ball has no checker */
     const float *rgbc = &f->rgb[3 * (60 * 160 + 80)];
-    CHECK(rgbc[0] > 0.1f * 0.9f + 0.05f);  /* more than ambient: lit */
+    CHECK(rgbc[0] > 0.1f * 0.9f + 0.05f); /* more than ambient: lit */
     /* Corners: the side walls (-x on the left, +x on the right; left = up x view = -x). */
     CHECK_EQ_INT(FS_ID_SURFACE(id_at(f, 0, 0)), FS_ID_FACET_BASE + FS_BOX_NX);
     CHECK_EQ_INT(FS_ID_SURFACE(id_at(f, 0, 119)), FS_ID_FACET_BASE + FS_BOX_NX);
@@ -117,7 +127,7 @@ static void check_box_room(void)
 
     /* One thread and all threads give the same frame, bit for bit. */
     fs_frame *g = fs_frame_create(160, 120);
-    fs_ref_options one = {.threads = 1};
+    fs_ref_options one = { .threads = 1 };
     st = fs_ref_render_ex(w, &w->camera, g, &one, NULL, NULL, NULL, &e);
     RW_CHECK_OK(st, e);
     CHECK(memcmp(f->rgb, g->rgb, sizeof(float) * 3 * 160 * 120) == 0);
@@ -135,35 +145,38 @@ static void check_two_rooms(int m)
     int n = m + 1, F = m;
     int wall = rw_material(w, "wall", 0.7f, 0.7f, 0.7f);
     int ball = rw_material(w, "ball", 0.2f, 0.9f, 0.2f);
-    double size[3] = {4, 4, 4};
+    double size[3] = { 4, 4, 4 };
     fs_error e;
     int a, b;
     fs_status st = fs_world_add_box(w, "A", size, wall, &a, &e);
     RW_CHECK_OK(st, e);
     st = fs_world_add_box(w, "B", size, wall, &b, &e);
     RW_CHECK_OK(st, e);
-    int axa[3] = {0, 1, 2}, axb[3] = {0, F, 2};
+    int axa[3] = { 0, 1, 2 }, axb[3] = { 0, F, 2 };
     rw_pose_axes(w, a, n, axa, NULL);
-    double ob[FS_NMAX] = {0, 4, 0, 0};
+    double ob[FS_NMAX] = { 0, 4, 0, 0 };
     rw_pose_axes(w, b, n, axb, ob);
     if (m == 3) {
-        double pa[4][3] = {{1.5, 4, 0}, {2.5, 4, 0}, {2.5, 4, 2.5}, {1.5, 4, 2.5}};
-        double pb[4][3] = {{1.5, 0, 0}, {2.5, 0, 0}, {2.5, 0, 2.5}, {1.5, 0, 2.5}};
-        st = fs_world_add_door(w, a, FS_BOX_PY, 4, (const double (*)[3])pa, b, FS_BOX_NY, 4,
-                               (const double (*)[3])pb, NULL, NULL, &e);
+        double pa[4][3] = { { 1.5, 4, 0 }, { 2.5, 4, 0 }, { 2.5, 4, 2.5 }, { 1.5, 4, 2.5 } };
+        double pb[4][3] = { { 1.5, 0, 0 }, { 2.5, 0, 0 }, { 2.5, 0, 2.5 }, { 1.5, 0, 2.5 } };
+        st = fs_world_add_door(w, a, FS_BOX_PY, 4, (const double(*)[3])pa, b, FS_BOX_NY, 4,
+                               (const double(*)[3])pb, NULL, NULL, &e);
     } else {
-        double pa[2][3] = {{1.5, 4, 0}, {2.5, 4, 0}};
-        double pb[2][3] = {{1.5, 0, 0}, {2.5, 0, 0}};
-        st = fs_world_add_door(w, a, FS_BOX_PY, 2, (const double (*)[3])pa, b, FS_BOX_NY, 2,
-                               (const double (*)[3])pb, NULL, NULL, &e);
+        double pa[2][3] = { { 1.5, 4, 0 }, { 2.5, 4, 0 } };
+        double pb[2][3] = { { 1.5, 0, 0 }, { 2.5, 0, 0 } };
+        st = fs_world_add_door(w, a, FS_BOX_PY, 2, (const double(*)[3])pa, b, FS_BOX_NY, 2,
+                               (const double(*)[3])pb, NULL, NULL, &e);
     }
     RW_CHECK_OK(st, e);
-    double c[3] = {2, 2, m == 3 ? 1.2 : 0};
+    double c[3] = { 2, 2, m == 3 ? 1.2 : 0 };
     st = fs_world_add_sphere(w, b, c, 0.5, ball, "ball", &e);
     RW_CHECK_OK(st, e);
-    float white[3] = {1, 1, 1};
-    double la[3] = {2, 2, m == 3 ? 3.5 : 0}, lb[3] = {2, 0.5, m == 3 ? 3.5 : 0};
-    if (m == 2) { la[0] = 3.5; lb[0] = 3.5; }
+    float white[3] = { 1, 1, 1 };
+    double la[3] = { 2, 2, m == 3 ? 3.5 : 0 }, lb[3] = { 2, 0.5, m == 3 ? 3.5 : 0 };
+    if (m == 2) {
+        la[0] = 3.5;
+        lb[0] = 3.5;
+    }
     st = fs_world_add_light(w, a, la, white, 1.0f, 0.05f, &e);
     RW_CHECK_OK(st, e);
     st = fs_world_add_light(w, b, lb, white, 1.0f, 0.05f, &e);
@@ -197,7 +210,7 @@ static void check_two_rooms(int m)
     }
     CHECK(in_b > 0);
     CHECK_EQ_INT(background, 0);
-    CHECK(stats.crossings == (uint64_t)in_b);   /* every pixel of B crossed exactly once */
+    CHECK(stats.crossings == (uint64_t)in_b); /* every pixel of B crossed exactly once */
     CHECK_EQ_INT(stats.plane_fallbacks, 0);
     printf("two rooms m=%d: %d of %d pixels see room B, %.3f s\n", m, in_b, 160 * 120, stats.seconds);
     fs_frame_destroy(f);
@@ -208,7 +221,7 @@ static void check_no_poses(void)
 {
     fs_world *w = fs_world_create(3);
     int wall = rw_material(w, "wall", 0.7f, 0.7f, 0.7f);
-    double size[3] = {2, 2, 2};
+    double size[3] = { 2, 2, 2 };
     fs_error e;
     fs_status st = fs_world_add_box(w, "A", size, wall, NULL, &e);
     RW_CHECK_OK(st, e);
@@ -237,7 +250,7 @@ static void check_embedding_invariance(int m)
     RW_CHECK_OK(st, e);
     st = fs_ref_render(w8, NULL, f8, NULL, NULL, &e);
     RW_CHECK_OK(st, e);
-    int same = 0, polys[3] = {0, 0, 0};
+    int same = 0, polys[3] = { 0, 0, 0 };
     float worst = 0;
     for (int i = 0; i < 160 * 120; i++) {
         if (f1->id[i] != f8->id[i]) continue;
@@ -248,7 +261,7 @@ static void check_embedding_invariance(int m)
     }
     CHECK(same >= 160 * 120 - 10);
     CHECK(worst < 1e-5f);
-    CHECK(polys[0] > 0 && polys[1] > 0 && polys[2] > 0);   /* all three rooms in view */
+    CHECK(polys[0] > 0 && polys[1] > 0 && polys[2] > 0); /* all three rooms in view */
     printf("house m=%d in R^%d vs R^8: %d/%d same ids (rooms %d/%d/%d), colour diff %.2g\n", m, m + 1, same,
            160 * 120, polys[0], polys[1], polys[2], worst);
     fs_frame_destroy(f1);

@@ -71,7 +71,7 @@ static fs_smooth_camera corresponding_camera(const fs_smooth_scene *s, const fs_
     fs_smooth_camera sc = s->camera;
     double R = s->M.r[0];
     bool sphere = s->M.kind == FS_SMOOTH_SPHERE3;
-    int r_dims = sphere ? 4 : 2;        /* the coordinates g rescales */
+    int r_dims = sphere ? 4 : 2; /* the coordinates g rescales */
     double qn = 0;
     for (int i = 0; i < r_dims; i++) qn += q.v[i] * q.v[i];
     qn = sqrt(qn);
@@ -99,22 +99,36 @@ int main(int argc, char **argv)
     bool pinhole = false;
     int views = 1;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--views") && i + 1 < argc) { views = atoi(argv[++i]); if (views < 1) return 2; continue; }
-        if (!strcmp(argv[i], "--pinhole")) { pinhole = true; continue; }
+        if (!strcmp(argv[i], "--views") && i + 1 < argc) {
+            views = atoi(argv[++i]);
+            if (views < 1) return 2;
+            continue;
+        }
+        if (!strcmp(argv[i], "--pinhole")) {
+            pinhole = true;
+            continue;
+        }
         if (!strcmp(argv[i], "--png") && i + 1 < argc) png = argv[++i];
         else if (!strcmp(argv[i], "--max-distance") && i + 1 < argc) max_distance = atof(argv[++i]);
         else if (!strcmp(argv[i], "--set") && i + 1 < argc) only = argv[++i];
         else if (!strcmp(argv[i], "--tag") && i + 1 < argc) tag = argv[++i];
-        else if (!strcmp(argv[i], "--size") && i + 1 < argc) { if (sscanf(argv[++i], "%dx%d", &W, &H) != 2) return 2; }
-        else content = argv[i];
+        else if (!strcmp(argv[i], "--size") && i + 1 < argc) {
+            if (sscanf(argv[++i], "%dx%d", &W, &H) != 2) return 2;
+        } else content = argv[i];
     }
     fs_error e;
     fs_gpu *g = NULL;
     fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
-    if (fs_gpu_create(&desc, &g, &e) != FS_OK) { fprintf(stderr, "no GPU: %s\n", e.msg); return 1; }
-    static const struct { const char *smooth, *png; const char *levels[4]; const char *names[4]; } sets[3] = {
-        { "s3_dense", "converge_s3d", { "converge/s3d_tesseract", "converge/s3d_24cell", "converge/s3d_120cell", "converge/s3d_600cell" },
-          { "tesseract (8)", "24-cell (24)", "120-cell (120)", "600-cell (600)" } },
+    if (fs_gpu_create(&desc, &g, &e) != FS_OK) {
+        fprintf(stderr, "no GPU: %s\n", e.msg);
+        return 1;
+    }
+    static const struct {
+        const char *smooth, *png;
+        const char *levels[4];
+        const char *names[4];
+    } sets[3] = {
+        { "s3_dense", "converge_s3d", { "converge/s3d_tesseract", "converge/s3d_24cell", "converge/s3d_120cell", "converge/s3d_600cell" }, { "tesseract (8)", "24-cell (24)", "120-cell (120)", "600-cell (600)" } },
         { "s3", "converge_s3", { "s3_tesseract", "s3_24cell", "s3_120cell", "s3_600cell" }, { "tesseract (8)", "24-cell (24)", "120-cell (120)", "600-cell (600)" } },
         { "cylinder", "converge_cyl", { "cyl_k10", "cyl_k20", "cyl_k40", "cyl_k80" }, { "k = 10", "k = 20", "k = 40", "k = 80" } },
     };
@@ -124,19 +138,28 @@ int main(int argc, char **argv)
         char path[1024];
         snprintf(path, sizeof path, "%s/smooth/%s.json", content, sets[si].smooth);
         fs_smooth_scene *s = NULL;
-        if (fs_smooth_load(path, &s, &e) != FS_OK) { fprintf(stderr, "%s: %s\n", path, e.msg); return 1; }
+        if (fs_smooth_load(path, &s, &e) != FS_OK) {
+            fprintf(stderr, "%s: %s\n", path, e.msg);
+            return 1;
+        }
         if (max_distance > 0) s->max_distance = max_distance;
         fs_frame *fs_ = fs_frame_create(W, H), *fg = fs_frame_create(W, H);
         for (int li = 0; li < 4; li++) {
             snprintf(path, sizeof path, "%s/curved/%s.json", content, sets[si].levels[li]);
             fs_world *w = NULL;
-            if (fs_level_load(path, &w, &e) != FS_OK) { fprintf(stderr, "%s: %s\n", path, e.msg); return 1; }
+            if (fs_level_load(path, &w, &e) != FS_OK) {
+                fprintf(stderr, "%s: %s\n", path, e.msg);
+                return 1;
+            }
             if (max_distance > 0) w->render.max_distance = max_distance;
             fs_gpu_scene *sc = NULL;
-            if (fs_gpu_scene_create(g, w, &sc, &e) != FS_OK) { fprintf(stderr, "%s: %s\n", path, e.msg); return 1; }
+            if (fs_gpu_scene_create(g, w, &sc, &e) != FS_OK) {
+                fprintf(stderr, "%s: %s\n", path, e.msg);
+                return 1;
+            }
             fs_gpu_render_desc rd = { 0 };
             fs_gpu_stats gs;
-            fs_gpu_render(sc, &rd, fg, &gs, &e);   /* warm-up: shader compilation */
+            fs_gpu_render(sc, &rd, fg, &gs, &e); /* warm-up: shader compilation */
             double sum_mae = 0, sum_mean = 0, sum_off = 0, t_gpu = 0, t_smooth = 0, gpu_ms = 0, steps = 0;
             const fs_camera cam0 = w->camera;
             for (int vi = 0; vi < views; vi++) {
@@ -150,16 +173,24 @@ int main(int argc, char **argv)
                 if (pinhole && vi > 0) continue;
                 fs_smooth_stats st;
                 double t0 = now_s();
-                if (fs_smooth_render(s, &cam, fs_, 2, &st, NULL, NULL, &e) != FS_OK) { fprintf(stderr, "%s\n", e.msg); return 1; }
+                if (fs_smooth_render(s, &cam, fs_, 2, &st, NULL, NULL, &e) != FS_OK) {
+                    fprintf(stderr, "%s\n", e.msg);
+                    return 1;
+                }
                 t_smooth += now_s() - t0;
                 steps += (double)st.steps / (double)st.rays;
                 t0 = now_s();
-                if (fs_gpu_render(sc, &rd, fg, &gs, &e) != FS_OK) { fprintf(stderr, "%s\n", e.msg); return 1; }
+                if (fs_gpu_render(sc, &rd, fg, &gs, &e) != FS_OK) {
+                    fprintf(stderr, "%s\n", e.msg);
+                    return 1;
+                }
                 t_gpu += now_s() - t0;
                 gpu_ms += gs.gpu_ms;
                 double mean, mae, off;
                 diff(fs_, fg, &mean, &mae, &off);
-                sum_mae += mae; sum_mean += mean; sum_off += off;
+                sum_mae += mae;
+                sum_mean += mean;
+                sum_off += off;
                 if (png && vi == 0) {
                     snprintf(path, sizeof path, "%s/%s%s_smooth_%s.png", png, sets[si].png, tag, strrchr(sets[si].levels[li], '/') ? strrchr(sets[si].levels[li], '/') + 1 : sets[si].levels[li]);
                     fs_frame_write_png(fs_, path, &e);

@@ -24,7 +24,9 @@
 static uint64_t rng = 88172645463325252ull;
 static double urand(void)
 {
-    rng ^= rng << 13; rng ^= rng >> 7; rng ^= rng << 17;
+    rng ^= rng << 13;
+    rng ^= rng >> 7;
+    rng ^= rng << 17;
     return (double)(rng >> 11) / 9007199254740992.0;
 }
 static fs_vec rand_vec(int n)
@@ -92,7 +94,10 @@ static void test_s3_return(void)
             walked += fs_smooth_step(&M, &x, &d, h);
             if (walked > PI * R) {
                 double dd = fs_vdist(4, x, x0);
-                if (dd < best) { best = dd; best_at = walked; }
+                if (dd < best) {
+                    best = dd;
+                    best_at = walked;
+                }
             }
         }
         /* the step lands between samples: interpolate the closest approach along the last chord */
@@ -108,7 +113,7 @@ static void test_s3_return(void)
     /* exact return: step so that 2 pi R is a whole number of chords */
     int N = 1000;
     double arc = 2 * PI / N, chord = 2 * R * sin(arc / 2);
-    double hstep = R * tan(arc);   /* x + h d projected advances the angle by atan(h / R) */
+    double hstep = R * tan(arc); /* x + h d projected advances the angle by atan(h / R) */
     fs_vec x0, d;
     fs_smooth_project(&M, rand_vec(4), &x0, NULL);
     d = fs_vnormalize(4, fs_smooth_tangent(&M, x0, rand_vec(4)));
@@ -117,7 +122,8 @@ static void test_s3_return(void)
     for (int i = 0; i < N; i++) walked += fs_smooth_step(&M, &x, &d, hstep);
     double ret = fs_vdist(4, x, x0) / R;
     printf("S^3 return: 20 random rays at h = %.2f: closest sample to the start after pi R within %.2e (<= h), at %.2e of 2 pi R "
-           "relative; %d steps of one 2pi/%d arc: back to %.2e x R, chord sum %.9f vs %.9f\n", h, worst_miss, worst_len, N, N, ret,
+           "relative; %d steps of one 2pi/%d arc: back to %.2e x R, chord sum %.9f vs %.9f\n",
+           h, worst_miss, worst_len, N, N, ret,
            walked, N * chord);
     CHECK(ret < 1e-9);
     CHECK_NEAR(walked, N * chord, 1e-9 * walked);
@@ -143,12 +149,15 @@ static void test_prim_and_errors(void)
     double g = 0;
     CHECK(fs_smooth_prim_test(s, 0, start, r, 0.1, false, &g));
     CHECK_NEAR(g, 0.05, 1e-9);
-    CHECK(!fs_smooth_prim_test(s, 0, start, r, 0.04, false, &g));   /* the step ends short of it */
+    CHECK(!fs_smooth_prim_test(s, 0, start, r, 0.04, false, &g)); /* the step ends short of it */
     fs_vec away = fs_vmake(4, (double[]){ -1, 0, 0, 0 });
     CHECK(!fs_smooth_prim_test(s, 0, start, away, 0.1, true, &g));
     fs_smooth_destroy(s);
 
-    struct { const char *from, *to, *want; fs_status st; } bad[] = {
+    struct {
+        const char *from, *to, *want;
+        fs_status st;
+    } bad[] = {
         { "\"radius\": 2}", "\"radius\": -2}", "$.manifold.radius", FS_ERR_VALUE },
         { "[0, 0, 2, 0]]", "[0, 0, 2.1, 0]]", "$.primitives[0].vertices[2]", FS_ERR_GEOMETRY },
         { "\"sphere3\"", "\"sphere4\"", "$.manifold.type", FS_ERR_VALUE },
@@ -219,7 +228,8 @@ static void test_cylinder_vs_polytopes(const char *content)
         if (worst <= 8) close++;
     }
     printf("cylinder: smooth tracer (step %.2f) vs GPU on 80 boxes, %dx%d: %.1f%% of pixels within 8/255, mean difference %.2f/255 "
-           "(smooth: %.1f s, %.0f steps per ray)\n", s->step, W, H, 100.0 * close / total, sum / total, st.seconds,
+           "(smooth: %.1f s, %.0f steps per ray)\n",
+           s->step, W, H, 100.0 * close / total, sum / total, st.seconds,
            (double)st.steps / (double)st.rays);
     CHECK(close >= 0.97 * total);
     fs_gpu_scene_destroy(sc);
@@ -232,7 +242,8 @@ static void test_cylinder_vs_polytopes(const char *content)
 
 int main(int argc, char **argv)
 {
-    const char *content = argc > 1 ? argv[1] : getenv("FS_CONTENT_DIR") ? getenv("FS_CONTENT_DIR") : FS_TEST_CONTENT_DIR;
+    const char *content = argc > 1 ? argv[1] : getenv("FS_CONTENT_DIR") ? getenv("FS_CONTENT_DIR")
+                                                                        : FS_TEST_CONTENT_DIR;
     test_manifolds();
     test_s3_return();
     test_prim_and_errors();

@@ -36,25 +36,33 @@ static void test_box_and_translation_door(void)
         /* every facet vertex lies on the facet plane, every vertex inside */
         for (int j = 0; j < 4; j++)
             CHECK_NEAR(pa->facets[f].normal[0] * pa->verts[pa->facets[f].verts[j]][0] + pa->facets[f].normal[1] * pa->verts[pa->facets[f].verts[j]][1] +
-                           pa->facets[f].normal[2] * pa->verts[pa->facets[f].verts[j]][2], pa->facets[f].offset, 1e-12);
+                           pa->facets[f].normal[2] * pa->verts[pa->facets[f].verts[j]][2],
+                       pa->facets[f].offset, 1e-12);
     }
     CHECK(fs_world_add_door(w, a, FS_BOX_PX, 0, NULL, b, FS_BOX_NX, 0, NULL, NULL, &d, &e) == FS_OK);
     /* +x of a glued to -x of b by the identity correspondence: x_b = x_a - 4 */
     const fs_door *door = &w->doors[d];
     double x[3] = { 4, 1.2, 0.7 }, y[3];
     apply(door, x, y);
-    CHECK_NEAR(y[0], 0, 1e-12); CHECK_NEAR(y[1], 1.2, 1e-12); CHECK_NEAR(y[2], 0.7, 1e-12);
+    CHECK_NEAR(y[0], 0, 1e-12);
+    CHECK_NEAR(y[1], 1.2, 1e-12);
+    CHECK_NEAR(y[2], 0.7, 1e-12);
     double v[3] = { 0.6, 0.8, 0 }, vv[3];
     fs_door_map_dir(door, v, vv);
-    CHECK_NEAR(vv[0], 0.6, 1e-12); CHECK_NEAR(vv[1], 0.8, 1e-12);
+    CHECK_NEAR(vv[0], 0.6, 1e-12);
+    CHECK_NEAR(vv[1], 0.8, 1e-12);
     CHECK(door->residual < 1e-12);
     /* twin is the inverse */
     const fs_door *tw = &w->doors[door->twin];
     double z[3];
     apply(tw, y, z);
-    CHECK_NEAR(z[0], x[0], 1e-12); CHECK_NEAR(z[1], x[1], 1e-12); CHECK_NEAR(z[2], x[2], 1e-12);
+    CHECK_NEAR(z[0], x[0], 1e-12);
+    CHECK_NEAR(z[1], x[1], 1e-12);
+    CHECK_NEAR(z[2], x[2], 1e-12);
     w->camera.polytope = a;
-    w->camera.pos[0] = 1; w->camera.pos[1] = 1; w->camera.pos[2] = 1;
+    w->camera.pos[0] = 1;
+    w->camera.pos[1] = 1;
+    w->camera.pos[2] = 1;
     CHECK(fs_world_finalize(w, &e) == FS_OK);
     /* after sorting, the door of a's +x facet is found by a point inside the patch, not outside it */
     double in[3] = { 4, 1.5, 1.0 }, out[3] = { 4, 3.5, 1.0 };
@@ -189,7 +197,8 @@ static void test_poses(void)
             /* local -> R^n -> local round trip */
             double q[3] = { 1.25, 3.5, 0 }, r[3];
             fs_pose_local_point(w, x, fs_pose_point(w, x, q), r);
-            CHECK_NEAR(r[0], q[0], 1e-12); CHECK_NEAR(r[1], q[1], 1e-12);
+            CHECK_NEAR(r[0], q[0], 1e-12);
+            CHECK_NEAR(r[1], q[1], 1e-12);
         } else {
             CHECK(st == FS_ERR_GEOMETRY);
         }
@@ -201,7 +210,10 @@ static void test_camera(void)
 {
     fs_camera c;
     memset(&c, 0, sizeof c);
-    c.view[1] = 2; c.up[2] = 1; c.up[1] = 0.3; c.fov_deg = 90;
+    c.view[1] = 2;
+    c.up[2] = 1;
+    c.up[1] = 0.3;
+    c.fov_deg = 90;
     fs_camera_orthonormalize(&c, 3);
     double d[3];
     fs_camera_ray(&c, 3, 100, 50, 50, 25, d);
