@@ -5,6 +5,7 @@
  */
 #include "fs_asset.h"
 #include "fs_io.h"
+#include "asset_local.h"
 
 #include <cerrno>
 #include <cstdarg>
@@ -67,87 +68,19 @@ void read_whole_file(const char *path, std::vector<unsigned char> &buf)
     std::free(data);
 }
 
-/* tinygltf parses JSON recursively (nlohmann::json): 20,000 nested '[' overflow the stack before it
- * reports anything. Count the nesting ourselves first, outside strings. */
 void check_json_depth(const unsigned char *p, size_t n)
 {
-    int depth = 0;
-    bool in_str = false;
-    for (size_t i = 0; i < n; i++) {
-        unsigned char ch = p[i];
-        if (in_str) {
-            if (ch == '\\') i++;
-            else if (ch == '"') in_str = false;
-        } else if (ch == '"') {
-            in_str = true;
-        } else if (ch == '{' || ch == '[') {
-            if (++depth > FS_ASSET_MAX_JSON_DEPTH)
-                fail(FS_ERR_LIMIT, "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
-                     FS_ASSET_MAX_JSON_DEPTH, i);
-        } else if (ch == '}' || ch == ']') {
-            depth--;
-        }
-    }
+    size_t at = asset::json_too_deep_at(p, n);
+    if (at < n)
+        fail(FS_ERR_LIMIT, "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
+             FS_ASSET_MAX_JSON_DEPTH, at);
 }
 
-/* External buffers: tinygltf asks these callbacks, and only these, for files. A URI resolves against
- * the glTF file's folder and must stay inside the content root (fs_io_resolve); the current
- * directory, which tinygltf also searches, never matches. */
-struct fs_ctx {
-    std::string base;    /* the glTF file's folder, with a trailing '/' */
-    std::string root;    /* canonical content root */
-    std::string refused; /* the last refusal, for the error message */
-};
-
-bool fs_resolve(const std::string &p, fs_ctx *c, char out[FS_IO_PATH_MAX])
-{
-    if (p.compare(0, c->base.size(), c->base) != 0) return false; /* another search folder (the cwd) */
-    std::string rel = p.substr(c->base.size());
-    fs_error e;
-    std::memset(&e, 0, sizeof e);
-    if (fs_io_resolve(c->root.c_str(), c->base.c_str(), rel.c_str(), out, &e) != FS_OK) {
-        c->refused = e.msg;
-        return false;
-    }
-    return true;
-}
-
-bool cb_exists(const std::string &p, void *u)
-{
-    char out[FS_IO_PATH_MAX];
-    return fs_resolve(p, static_cast<fs_ctx *>(u), out);
-}
-
-std::string cb_expand(const std::string &p, void *) { return p; } /* no '~' or $VAR expansion */
-
-bool cb_read(std::vector<unsigned char> *out, std::string *terr, const std::string &p, void *u)
-{
-    fs_ctx *c = static_cast<fs_ctx *>(u);
-    char real[FS_IO_PATH_MAX];
-    if (!fs_resolve(p, c, real)) {
-        if (terr) *terr += c->refused.empty() ? "buffer file not found\n" : c->refused + "\n";
-        return false;
-    }
-    char *data = nullptr;
-    size_t len = 0;
-    fs_error e;
-    std::memset(&e, 0, sizeof e);
-    if (fs_io_read_file(real, FS_ASSET_MAX_FILE_BYTES, "a glTF buffer file", &data, &len, &e) != FS_OK) {
-        c->refused = e.msg;
-        if (terr) *terr += c->refused + "\n";
-        return false;
-    }
-    try {
-        out->assign(data, data + len);
-    } catch (...) {
-        std::free(data);
-        throw;
-    }
-    std::free(data);
-    return true;
-}
-
-bool cb_write(std::string *, const std::string &, const std::vector<unsigned char> &, void *) { return false; }
+using asset::cb_exists;
+using asset::cb_expand;
+using asset::cb_read;
+using asset::cb_write;
+using asset::fs_ctx;
 
 uint32_t le32(const unsigned char *p)
 {
@@ -487,6 +420,7 @@ void load(const char *path, const char *root, fs_mesh_data *out)
     dir = slash == std::string::npos ? std::string("./") : dir.substr(0, slash + 1);
 
     fs_ctx fctx;
+    fctx.what = "a glTF buffer file";
     fctx.base = dir;
     {
         char croot[FS_IO_PATH_MAX];

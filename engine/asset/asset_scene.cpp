@@ -7,6 +7,7 @@
  */
 #include "fs_asset.h"
 #include "fs_io.h"
+#include "asset_local.h"
 
 #include <cmath>
 #include <cstdarg>
@@ -58,72 +59,18 @@ uint32_t le32(const unsigned char *p)
 /* The nesting bound of asset_gltf.cpp (tinygltf's JSON parser recurses). */
 void check_depth(const unsigned char *p, size_t n)
 {
-    int depth = 0;
-    bool in_str = false;
-    for (size_t i = 0; i < n; i++) {
-        unsigned char ch = p[i];
-        if (in_str) {
-            if (ch == '\\') i++;
-            else if (ch == '"') in_str = false;
-        } else if (ch == '"') in_str = true;
-        else if (ch == '{' || ch == '[') {
-            if (++depth > FS_ASSET_MAX_JSON_DEPTH)
-                sfail(FS_ERR_LIMIT, "", "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
-                      FS_ASSET_MAX_JSON_DEPTH, i);
-        } else if (ch == '}' || ch == ']') depth--;
-    }
+    size_t at = asset::json_too_deep_at(p, n);
+    if (at < n)
+        sfail(FS_ERR_LIMIT, "", "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
+              FS_ASSET_MAX_JSON_DEPTH, at);
 }
 
-/* Buffer and image files: only through these callbacks, resolved inside the content root. */
-struct ctx {
-    std::string base, root, refused;
-};
-
-bool resolve(const std::string &p, ctx *c, char out[FS_IO_PATH_MAX])
-{
-    if (p.compare(0, c->base.size(), c->base) != 0) return false; /* tinygltf's other search folders */
-    std::string rel = p.substr(c->base.size());
-    fs_error e;
-    std::memset(&e, 0, sizeof e);
-    if (fs_io_resolve(c->root.c_str(), c->base.c_str(), rel.c_str(), out, &e) != FS_OK) {
-        c->refused = e.msg;
-        return false;
-    }
-    return true;
-}
-bool cb_exists(const std::string &p, void *u)
-{
-    char out[FS_IO_PATH_MAX];
-    return resolve(p, static_cast<ctx *>(u), out);
-}
-std::string cb_expand(const std::string &p, void *) { return p; }
-bool cb_read(std::vector<unsigned char> *out, std::string *terr, const std::string &p, void *u)
-{
-    ctx *c = static_cast<ctx *>(u);
-    char real[FS_IO_PATH_MAX];
-    if (!resolve(p, c, real)) {
-        if (terr) *terr += c->refused.empty() ? "file not found\n" : c->refused + "\n";
-        return false;
-    }
-    char *data = nullptr;
-    size_t len = 0;
-    fs_error e;
-    std::memset(&e, 0, sizeof e);
-    if (fs_io_read_file(real, FS_ASSET_MAX_FILE_BYTES, "a file named by the glTF scene", &data, &len, &e) != FS_OK) {
-        c->refused = e.msg;
-        if (terr) *terr += c->refused + "\n";
-        return false;
-    }
-    try {
-        out->assign(data, data + len);
-    } catch (...) {
-        std::free(data);
-        throw;
-    }
-    std::free(data);
-    return true;
-}
-bool cb_write(std::string *, const std::string &, const std::vector<unsigned char> &, void *) { return false; }
+/* Buffer and image files: only through the content-root callbacks of asset_local.h. */
+using ctx = asset::fs_ctx;
+using asset::cb_exists;
+using asset::cb_expand;
+using asset::cb_read;
+using asset::cb_write;
 
 /* Images are kept encoded, as the file holds them: the importer writes them out as they are. */
 bool keep_image(tinygltf::Image *img, const int, std::string *, std::string *, int, int, const unsigned char *bytes,
@@ -384,6 +331,7 @@ void load(const char *path, const char *root, fs_scene *out)
     size_t slash = dir.find_last_of('/');
     dir = slash == std::string::npos ? std::string("./") : dir.substr(0, slash + 1);
     ctx c;
+    c.what = "a file named by the glTF scene";
     c.base = dir;
     char croot[FS_IO_PATH_MAX];
     if (fs_io_content_root(path, root ? root : dir.c_str(), croot, &e) != FS_OK) sfail(e.status, "", "%s", e.msg);

@@ -85,6 +85,7 @@ bool cc_env_solve(cc_env *s, const double *H, const double *g, double lambda, do
 /* Copies of a world's parts into a world being built (concat_world.c; used by concat_split.c):
  * polytope Q under name (NULL: Q's), with verts replacing its vertices (NULL: Q's own; a box stays
  * a box) and Q's facet lists and facet materials; object ob put into polytope poly. */
+fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err);
 fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
                                      int *idx, fs_error *err);
 bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi);

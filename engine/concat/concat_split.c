@@ -206,16 +206,13 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
                                 P->name, target, axis);
         edges[c] = best;
     }
-    fs_world *o = fs_world_create(m);
-    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-    fs_status st = FS_OK;
+    fs_world *o;
+    fs_status st = cc_world_start_like(w, &o, err);
+    if (st != FS_OK) return st;
 #define TRY(x)                              \
     do {                                    \
         if ((st = (x)) != FS_OK) goto fail; \
     } while (0)
-    snprintf(o->name, sizeof o->name, "%s", w->name);
-    TRY(fs_world_copy_textures(o, w, err)); /* first: the materials name them by index */
-    for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     /* polytopes: poly's place is taken by its pieces; new index of old polytope i */
     int shift = npieces - 1;
 #define NEWIDX(i) ((i) < poly ? (i) : (i) + shift)

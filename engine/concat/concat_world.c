@@ -102,22 +102,37 @@ fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_obje
     return st;
 }
 
+/* A new world of w's dimension with w's name, textures and materials (textures first: the materials
+ * name them by index): where every world derived from w (split, posed) starts. */
+fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err)
+{
+    *out = NULL;
+    fs_world *o = fs_world_create(w->m);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    snprintf(o->name, sizeof o->name, "%s", w->name);
+    fs_status st = fs_world_copy_textures(o, w, err);
+    for (int i = 0; i < w->nmaterials && st == FS_OK; i++) st = fs_world_add_material(o, &w->materials[i], NULL, err);
+    if (st != FS_OK) {
+        fs_world_destroy(o);
+        return st;
+    }
+    *out = o;
+    return FS_OK;
+}
+
 fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p, const fs_concat_result *res,
                                    fs_world **out, fs_error *err)
 {
     *out = NULL;
     int m = w->m;
     if (!res->origin || res->nbodies != p->nb) return fs_error_set(err, FS_ERR_VALUE, "no poses to apply");
-    fs_world *o = fs_world_create(m);
-    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-    fs_status st = FS_OK;
+    fs_world *o;
+    fs_status st = cc_world_start_like(w, &o, err);
+    if (st != FS_OK) return st;
 #define TRY(x)                              \
     do {                                    \
         if ((st = (x)) != FS_OK) goto fail; \
     } while (0)
-    snprintf(o->name, sizeof o->name, "%s", w->name);
-    TRY(fs_world_copy_textures(o, w, err)); /* first: the materials name them by index */
-    for (int i = 0; i < w->nmaterials; i++) TRY(fs_world_add_material(o, &w->materials[i], NULL, err));
     for (int i = 0; i < w->npolytopes; i++) {
         int idx;
         TRY(cc_world_add_polytope_like(o, &w->polytopes[i], NULL, NULL, &idx, err));

@@ -158,8 +158,10 @@ static double level__ortho_error(int k, int n, const double *rows)
 
 /* ---------------------------------------------------------------- asset paths */
 
-/* `rel` (a path the level names) resolved from the level's folder inside the content root
- * (fs_io_resolve: relative only, never outside the root). what: "mesh file", "texture". */
+/* An asset path written in the level (a mesh file, a sky map, a texture): relative to the level's
+ * folder (the folder of name_for_errors for a level given as a string; the current folder when that
+ * name has none), canonical, inside the content root (fs_io.h, docs/hardening.md). `what` names the
+ * asset in the message. On success path is the canonical path. */
 static fs_status level__resolve_asset(level__ctx *c, const char *rel, const char *what, char path[FS_IO_PATH_MAX])
 {
     char base[FS_IO_PATH_MAX];
@@ -611,28 +613,6 @@ done:
 
 /* ---------------------------------------------------------------- objects and lights */
 
-/* An asset path written in the level (a mesh file, a sky map): relative to the level's folder (the
- * folder of name_for_errors for a level given as a string; the current folder when that name has
- * none), canonical, inside the content root (fs_io.h, docs/hardening.md). `what` names the asset in
- * the message. On success out is the canonical path. */
-static fs_status level__asset_path(level__ctx *c, const char *rel, const char *what, char out[FS_IO_PATH_MAX])
-{
-    char base[FS_IO_PATH_MAX];
-    fs_error aerr;
-    memset(&aerr, 0, sizeof aerr);
-    fs_status st;
-    const char *slash = c->file ? strrchr(c->file, '/') : NULL;
-    if (!slash) snprintf(base, sizeof base, ".");
-    else snprintf(base, sizeof base, "%.*s", (int)(slash - c->file) > 0 ? (int)(slash - c->file) : 1, c->file);
-    if (!c->content_root[0] && (st = fs_io_content_root(c->file, c->content_dir, c->content_root, &aerr))) {
-        c->content_root[0] = '\0';
-        return level__fail(c, st, "%s \"%.200s\": %s", what, rel, aerr.msg);
-    }
-    if ((st = fs_io_resolve(c->content_root, base, rel, out, &aerr)))
-        return level__fail(c, st, "%s refused: %s", what, aerr.msg);
-    return FS_OK;
-}
-
 /* A mesh from a glTF file, path relative to the level file's folder. Vertices come back already
  * transformed by translate/scale/rotate_z like inline ones. */
 static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
@@ -648,7 +628,7 @@ static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const do
     fs_error aerr;
     memset(&aerr, 0, sizeof aerr);
     level__push_key(c, "file");
-    if ((st = level__asset_path(c, rel, "mesh file", path))) {
+    if ((st = level__resolve_asset(c, rel, "mesh file", path))) {
         /* refused: the message names the rule */
     } else if ((st = fs_asset_load_gltf_in(path, c->content_root, &md, &aerr))) {
         st = level__fail(c, st, "cannot load the mesh file \"%s\": %s", rel, aerr.msg);
@@ -999,7 +979,7 @@ static fs_status level__parse_sky(level__ctx *c, const json_t *pj, int poly)
     int idx = -1;
     if (!st) {
         level__push_key(c, "file");
-        st = level__asset_path(c, rel, "sky map", path);
+        st = level__resolve_asset(c, rel, "sky map", path);
         if (!st && strlen(path) >= sizeof c->w->skies[0].path)
             st = level__fail(c, FS_ERR_LIMIT, "sky map \"%.200s\": its canonical path has %zu bytes, over %zu", rel,
                              strlen(path), sizeof c->w->skies[0].path - 1);

@@ -1,0 +1,98 @@
+/* asset_local.h - private to engine/asset (C++ only): what the mesh loader (asset_gltf.cpp) and the
+ * scene importer (asset_scene.cpp) both need from tinygltf's file side. External buffers and images
+ * reach tinygltf only through these callbacks: a URI resolves against the glTF file's folder and must
+ * stay inside the content root (fs_io_resolve); the current directory, which tinygltf also searches,
+ * never matches (docs/hardening.md). */
+#pragma once
+
+#include "fs_asset.h"
+#include "fs_io.h"
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+namespace asset {
+
+struct fs_ctx {
+    std::string base;    /* the glTF file's folder, with a trailing '/' */
+    std::string root;    /* canonical content root */
+    std::string refused; /* the last refusal, for the error message */
+    const char *what = "a file"; /* what a read file is, for fs_io's messages ("a glTF buffer file") */
+};
+
+inline bool resolve(const std::string &p, fs_ctx *c, char out[FS_IO_PATH_MAX])
+{
+    if (p.compare(0, c->base.size(), c->base) != 0) return false; /* another search folder (the cwd) */
+    std::string rel = p.substr(c->base.size());
+    fs_error e;
+    std::memset(&e, 0, sizeof e);
+    if (fs_io_resolve(c->root.c_str(), c->base.c_str(), rel.c_str(), out, &e) != FS_OK) {
+        c->refused = e.msg;
+        return false;
+    }
+    return true;
+}
+
+inline bool cb_exists(const std::string &p, void *u)
+{
+    char out[FS_IO_PATH_MAX];
+    return resolve(p, static_cast<fs_ctx *>(u), out);
+}
+
+inline std::string cb_expand(const std::string &p, void *) { return p; } /* no '~' or $VAR expansion */
+
+inline bool cb_read(std::vector<unsigned char> *out, std::string *terr, const std::string &p, void *u)
+{
+    fs_ctx *c = static_cast<fs_ctx *>(u);
+    char real[FS_IO_PATH_MAX];
+    if (!resolve(p, c, real)) {
+        if (terr) *terr += c->refused.empty() ? "file not found\n" : c->refused + "\n";
+        return false;
+    }
+    char *data = nullptr;
+    size_t len = 0;
+    fs_error e;
+    std::memset(&e, 0, sizeof e);
+    if (fs_io_read_file(real, FS_ASSET_MAX_FILE_BYTES, c->what, &data, &len, &e) != FS_OK) {
+        c->refused = e.msg;
+        if (terr) *terr += c->refused + "\n";
+        return false;
+    }
+    try {
+        out->assign(data, data + len);
+    } catch (...) {
+        std::free(data);
+        throw;
+    }
+    std::free(data);
+    return true;
+}
+
+inline bool cb_write(std::string *, const std::string &, const std::vector<unsigned char> &, void *) { return false; }
+
+/* tinygltf parses JSON recursively (nlohmann::json): 20,000 nested '[' overflow the stack before it
+ * reports anything. Counted here first, outside strings: the byte offset where the nesting passes
+ * FS_ASSET_MAX_JSON_DEPTH, or n when it never does. */
+inline size_t json_too_deep_at(const unsigned char *p, size_t n)
+{
+    int depth = 0;
+    bool in_str = false;
+    for (size_t i = 0; i < n; i++) {
+        unsigned char ch = p[i];
+        if (in_str) {
+            if (ch == '\\') i++;
+            else if (ch == '"') in_str = false;
+        } else if (ch == '"') {
+            in_str = true;
+        } else if (ch == '{' || ch == '[') {
+            if (++depth > FS_ASSET_MAX_JSON_DEPTH) return i;
+        } else if (ch == '}' || ch == ']') {
+            depth--;
+        }
+    }
+    return n;
+}
+
+} // namespace asset
