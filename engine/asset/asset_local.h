@@ -16,9 +16,9 @@
 namespace asset {
 
 struct fs_ctx {
-    std::string base;    /* the glTF file's folder, with a trailing '/' */
-    std::string root;    /* canonical content root */
-    std::string refused; /* the last refusal, for the error message */
+    std::string base;            /* the glTF file's folder, with a trailing '/' */
+    std::string root;            /* canonical content root */
+    std::string refused;         /* the last refusal, for the error message */
     const char *what = "a file"; /* what a read file is, for fs_io's messages ("a glTF buffer file") */
 };
 
