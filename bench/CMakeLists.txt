@@ -1,7 +1,7 @@
 # Benchmarks that print tables (not tests). fs_table2: the paper's Table 2 (docs/smooth.md).
 add_executable(fs_table2 table2.c)
-target_link_libraries(fs_table2 PRIVATE fs_smooth fs_level fs_light fs_world m)
-fs_private_headers(fs_table2 light)
+target_link_libraries(fs_table2 PRIVATE fs_smooth fs_level fs_light fs_world fs_gpu fs_shaders m)
+fs_private_headers(fs_table2 light gpu)
 target_compile_definitions(fs_table2 PRIVATE FS_BENCH_CONTENT_DIR="${FS_CONTENT_DIR}")
 
 # Benchmarks that need something the build does not (optional; never needed by the build or tests).

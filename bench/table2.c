@@ -17,10 +17,13 @@
 #include <string.h>
 #include <time.h>
 
+#include "fs_gpu_local.h"
 #include "fs_level.h"
 #include "fs_smooth.h"
 #include "fs_world.h"
 #include "light_local.h"
+#include "fs_table2_comp.h"
+#include "fs_table2_types.h"
 
 static double now_s(void)
 {
@@ -29,19 +32,181 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+static double now_wall_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 static volatile double g_sink;
+
+/* ---- the GPU row (shaders/table2.comp) ----
+ * The ring uploaded as flat arrays: facet planes, one door slot per facet (a door that covers the whole
+ * facet: the ring's), the rooms' triangle ranges and the triangles. One invocation carries the forced
+ * ray; the N visits are split over dispatches of `chunk` visits recorded in one command buffer with a
+ * barrier between them (the state stays in its buffer), timed by GPU timestamps around all of them.
+ * On lavapipe chunk keeps each invocation under its 65535 loop iterations (docs/rendering.md), and the
+ * visit count read back proves no dispatch was cut short. */
+typedef struct t2_gpu_result {
+    double ms[2]; /* mode 0: exit + crossing; mode 1: also the triangles */
+    fs_t2_state end[2];
+    uint32_t chunk[2], dispatches[2];
+    bool timestamps;
+} t2_gpu_result;
+
+static fs_status t2_gpu_run(fs_gpu *g, const fs_world *w, long N, long chunk_opt, t2_gpu_result *res, fs_error *err)
+{
+    fs_status st = FS_OK;
+    int np = w->npolytopes, ntri = 0, maxf = 0, maxt = 0;
+    for (int i = 0; i < np; i++) {
+        const fs_polytope *P = &w->polytopes[i];
+        if (P->nfacets > FS_T2_MAXF) return fs_error_set(err, FS_ERR_LIMIT, "table2 GPU row: polytope \"%s\" has %d facets (at most %d)", P->name, P->nfacets, FS_T2_MAXF);
+        if (P->nfacets > maxf) maxf = P->nfacets;
+        int t = 0;
+        for (int o = P->first_object; o < P->first_object + P->object_count; o++)
+            if (w->objects[o].kind == FS_OBJ_MESH) t += w->objects[o].tri_count;
+        ntri += t;
+        if (t > maxt) maxt = t;
+    }
+    fs_gpu_vec4 *planes = calloc((size_t)np * FS_T2_MAXF, sizeof *planes);
+    fs_t2_door *doors = calloc((size_t)np * FS_T2_MAXF, sizeof *doors);
+    uint32_t(*rooms)[4] = calloc((size_t)np, sizeof *rooms);
+    fs_gpu_vec4 *tris = calloc((size_t)(ntri ? ntri : 1) * 3, sizeof *tris);
+    fs_vk_buffer bufs[5] = { 0 };
+    fs_vk_program prog = { 0 };
+    fs_vk_bindings bind = { 0 };
+    if (!planes || !doors || !rooms || !tris) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "table2 GPU row: out of memory");
+        goto done;
+    }
+    for (int i = 0, tr = 0; i < np; i++) {
+        const fs_polytope *P = &w->polytopes[i];
+        rooms[i][0] = (uint32_t)P->nfacets;
+        rooms[i][1] = (uint32_t)tr;
+        for (int f = 0; f < P->nfacets; f++) {
+            const fs_facet *F = &P->facets[f];
+            planes[i * FS_T2_MAXF + f] = (fs_gpu_vec4){ (float)F->normal[0], (float)F->normal[1], (float)F->normal[2], (float)F->offset };
+            if (F->door_count > 1) {
+                st = fs_error_set(err, FS_ERR_GEOMETRY, "table2 GPU row: facet %d of \"%s\" has %d door patches (one whole-facet door expected)", f, P->name, F->door_count);
+                goto done;
+            }
+            if (F->door_count == 1) {
+                const fs_door *D = &w->doors[F->first_door];
+                fs_t2_door *o = &doors[i * FS_T2_MAXF + f];
+                for (int r = 0; r < 3; r++) o->row[r] = (fs_gpu_vec4){ (float)D->xform[r][0], (float)D->xform[r][1], (float)D->xform[r][2], (float)D->xform[r][3] };
+                o->info[0] = (uint32_t)D->to;
+                o->info[1] = (uint32_t)D->to_facet;
+                o->info[2] = 1;
+            }
+        }
+        for (int ob = P->first_object; ob < P->first_object + P->object_count; ob++) {
+            const fs_object *O = &w->objects[ob];
+            if (O->kind != FS_OBJ_MESH) continue;
+            for (int t = 0; t < O->tri_count; t++, tr++) {
+                const fs_tri *T = &w->tris[O->first_tri + t];
+                tris[3 * tr] = (fs_gpu_vec4){ (float)T->v[0][0], (float)T->v[0][1], (float)T->v[0][2], 0 };
+                tris[3 * tr + 1] = (fs_gpu_vec4){ (float)(T->v[1][0] - T->v[0][0]), (float)(T->v[1][1] - T->v[0][1]), (float)(T->v[1][2] - T->v[0][2]), 0 };
+                tris[3 * tr + 2] = (fs_gpu_vec4){ (float)(T->v[2][0] - T->v[0][0]), (float)(T->v[2][1] - T->v[0][1]), (float)(T->v[2][2] - T->v[0][2]), 0 };
+            }
+        }
+        rooms[i][2] = (uint32_t)tr - rooms[i][1];
+    }
+    const VkDeviceSize sizes[5] = { sizeof *planes * np * FS_T2_MAXF, sizeof *doors * np * FS_T2_MAXF, sizeof *rooms * np, sizeof *tris * 3 * (ntri ? ntri : 1), sizeof(fs_t2_state) };
+    const void *data[4] = { planes, doors, rooms, tris };
+    for (int b = 0; b < 5; b++) {
+        if ((st = fs_vk_buffer_create(g, sizes[b], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
+                                      FS_MEM_DEVICE, &bufs[b], err)) != FS_OK)
+            goto done;
+        if (b < 4 && (st = fs_vk_buffer_upload(g, &bufs[b], data[b], sizes[b], err)) != FS_OK) goto done;
+    }
+    if ((st = fs_vk_program_create(g, fs_table2_comp, sizeof fs_table2_comp, 5, NULL, &prog, err)) != FS_OK) goto done;
+    const fs_vk_buffer *bp[5] = { &bufs[0], &bufs[1], &bufs[2], &bufs[3], &bufs[4] };
+    if ((st = fs_vk_bindings_create(g, &prog, bp, &bind, err)) != FS_OK) goto done;
+    res->timestamps = g->timestamps != VK_NULL_HANDLE;
+    for (int mode = 0; mode < 2; mode++) {
+        /* loop iterations per visit: the visit, its facets and, in mode 1, the room's triangles */
+        long per_visit = 2 + maxf + (mode ? maxt : 0);
+        long chunk = chunk_opt > 0 ? chunk_opt : fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU ? 60000 / per_visit : 65536;
+        if (chunk > N) chunk = N;
+        uint32_t nd = (uint32_t)((N + chunk - 1) / chunk);
+        fs_t2_state s0 = { 0 };
+        s0.pos = (fs_gpu_vec4){ (float)w->camera.pos[0], (float)w->camera.pos[1], (float)w->camera.pos[2], 0 };
+        s0.dir = (fs_gpu_vec4){ 1, 0, 0, 0 };
+        s0.room = (uint32_t)w->camera.polytope;
+        s0.chunk = (uint32_t)chunk;
+        s0.total = (uint32_t)N;
+        s0.mode = (uint32_t)mode;
+        if ((st = fs_vk_buffer_upload(g, &bufs[4], &s0, sizeof s0, err)) != FS_OK) goto done;
+        if ((st = fs_vk_cmd_begin(g, err)) != FS_OK) goto done;
+        if (g->timestamps) {
+            vkCmdResetQueryPool(g->cmd, g->timestamps, 0, 2);
+            vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, g->timestamps, 0);
+        }
+        vkCmdBindPipeline(g->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, prog.pipeline);
+        vkCmdBindDescriptorSets(g->cmd, VK_PIPELINE_BIND_POINT_COMPUTE, prog.layout, 0, 1, &bind.set, 0, NULL);
+        VkMemoryBarrier chain = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+                                  .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+                                  .dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_SHADER_WRITE_BIT };
+        for (uint32_t k = 0; k < nd; k++) {
+            vkCmdDispatch(g->cmd, 1, 1, 1);
+            vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, 0, 1, &chain, 0, NULL, 0, NULL);
+        }
+        VkMemoryBarrier out = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
+                                .srcAccessMask = VK_ACCESS_SHADER_WRITE_BIT,
+                                .dstAccessMask = VK_ACCESS_HOST_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT };
+        vkCmdPipelineBarrier(g->cmd, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_HOST_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &out, 0, NULL, 0, NULL);
+        if (g->timestamps) vkCmdWriteTimestamp(g->cmd, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, g->timestamps, 1);
+        double t0 = now_wall_s();
+        if ((st = fs_vk_cmd_submit_wait(g, err)) != FS_OK) goto done;
+        res->ms[mode] = 1e3 * (now_wall_s() - t0);
+        if (g->timestamps) {
+            uint64_t ts[2];
+            VkResult vr = vkGetQueryPoolResults(g->device, g->timestamps, 0, 2, sizeof ts, ts, sizeof ts[0], VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+            if (vr < 0) {
+                st = fs_vk_error(err, vr, "vkGetQueryPoolResults", __FILE__, __LINE__);
+                goto done;
+            }
+            res->ms[mode] = (double)((ts[1] - ts[0]) & g->timestamp_mask) * g->timestamp_ns * 1e-6;
+        }
+        if ((st = fs_vk_buffer_download(g, &bufs[4], &res->end[mode], sizeof res->end[mode], err)) != FS_OK) goto done;
+        res->chunk[mode] = (uint32_t)chunk;
+        res->dispatches[mode] = nd;
+        if (res->end[mode].error) {
+            st = fs_error_set(err, FS_ERR_GEOMETRY, "table2 GPU row: the ray %s at visit %u", res->end[mode].error == 1 ? "left the ring" : "found no exit",
+                              res->end[mode].visits);
+            goto done;
+        }
+        if (res->end[mode].visits != (uint32_t)N) {
+            st = fs_error_set(err, FS_ERR_INTERNAL, "table2 GPU row: %u of %ld visits made (a dispatch was cut short: the loop limit?)", res->end[mode].visits, N);
+            goto done;
+        }
+    }
+done:
+    fs_vk_bindings_destroy(g, &bind);
+    fs_vk_program_destroy(g, &prog);
+    for (int b = 0; b < 5; b++) fs_vk_buffer_destroy(g, &bufs[b]);
+    free(planes);
+    free(doors);
+    free(rooms);
+    free(tris);
+    return st;
+}
 
 int main(int argc, char **argv)
 {
-    long N = 1000000, H = 20000;
+    long N = 1000000, H = 20000, gpu_chunk = 0;
+    bool gpu = true;
     const char *content = getenv("FS_CONTENT_DIR") ? getenv("FS_CONTENT_DIR") : FS_BENCH_CONTENT_DIR;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--steps") && i + 1 < argc) N = atol(argv[++i]);
         else if (!strcmp(argv[i], "--hit-steps") && i + 1 < argc) H = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--gpu-chunk") && i + 1 < argc) gpu_chunk = atol(argv[++i]);
+        else if (!strcmp(argv[i], "--no-gpu")) gpu = false;
         else content = argv[i];
     }
-    if (N < 1 || H < 1) {
-        fprintf(stderr, "usage: fs_table2 [--steps N] [--hit-steps H] [CONTENT_DIR]\n");
+    if (N < 1 || H < 1 || N > 2000000000L || gpu_chunk < 0) {
+        fprintf(stderr, "usage: fs_table2 [--steps N] [--hit-steps H] [--gpu-chunk C] [--no-gpu] [CONTENT_DIR]\n");
         return 2;
     }
     if (H > N) H = N;
@@ -125,6 +290,8 @@ int main(int argc, char **argv)
         poly = D->to;
         skip = D->to_facet;
     }
+    const int end_poly = poly;
+    const double end_x[3] = { px[0], px[1], px[2] }, end_d[3] = { pd[0], pd[1], pd[2] };
     /* (1) marching: one step per polytope, the exit through the facet planes */
     t0 = now_s();
     double acc = 0;
@@ -179,7 +346,44 @@ int main(int argc, char **argv)
            (0.6851 + 31914.8 + 20.0344) / (0.7689 + 1565.5 + 2.8176));
     printf("(%d prisms, %ld smooth hits over %ld steps; %ld triangle hits over %ld visits; CPU time of this thread; marching step of the manifold %.3g, the ray goes round the ring %.0f times)\n",
            s->nprims, hits, H, tri_hits, N, h, (double)N / w->npolytopes);
+
+    int rc = 0;
+    if (gpu) {
+        fs_gpu *g = NULL;
+        fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+        t2_gpu_result gr = { 0 };
+        if (fs_gpu_create(&desc, &g, &e) != FS_OK || t2_gpu_run(g, w, N, gpu_chunk, &gr, &e) != FS_OK) {
+            char msg[1400];
+            fs_error_format(&e, msg, sizeof msg);
+            fprintf(stderr, "fs_table2: GPU row: %s\n", msg);
+            rc = 1;
+        } else {
+            const double paper_walk = 0.7689 + 2.8176, ms_tri_gpu = gr.ms[1] - gr.ms[0];
+            printf("\nGPU row (%s, shaders/table2.comp: one invocation carries the ray, %u dispatches of %u visits (%u with the triangles), %s)\n",
+                   fs_gpu_device(g)->name, gr.dispatches[0], gr.chunk[0], gr.dispatches[1], gr.timestamps ? "GPU timestamps around all of them" : "wall clock: no timestamps");
+            printf("%-26s %-36s %14s %12s %8s\n", "", "component", "ours", "paper (CPU)", "ratio");
+            snprintf(c1, sizeof c1, "%s steps + crossings", nl);
+            printf("%-26s %-36s %14.4f %12.4f %8.3f   (paper: steps 0.7689 + crossings 2.8176; CPU row: %.4f)\n", "concatenated 3-polytopes", c1, gr.ms[0], paper_walk, gr.ms[0] / paper_walk, ms_step + ms_cross);
+            snprintf(lbl, sizeof lbl, "%s ray hit tests x %d triangles", nl, tris_per_room);
+            printf("%-26s %-36s %14.1f %12.1f %8.3f   (the run with them minus the run without; CPU row: %.1f)\n", "", lbl, ms_tri_gpu, 1565.5, ms_tri_gpu / 1565.5, ms_tri);
+            snprintf(c1, sizeof c1, "%s whole visits", nl);
+            printf("%-26s %-36s %14.1f %12.1f %8.3f   (CPU row: %.1f)\n", "", c1, gr.ms[1], paper_walk + 1565.5, gr.ms[1] / (paper_walk + 1565.5), ms_step + ms_tri + ms_cross);
+            /* the check: the GPU ray must end where the CPU's did, with the same triangle hits */
+            double dx = 0;
+            for (int k = 0; k < 3; k++) {
+                double a = fabs((&gr.end[1].pos.x)[k] - end_x[k]), b = fabs((&gr.end[1].dir.x)[k] - end_d[k]);
+                if (a > dx) dx = a;
+                if (b > dx) dx = b;
+            }
+            bool same = (int)gr.end[0].room == end_poly && (int)gr.end[1].room == end_poly && gr.end[1].hits == (uint32_t)tri_hits &&
+                        gr.end[0].crossings == (uint32_t)N && gr.end[1].crossings == (uint32_t)N && dx < 1e-3;
+            printf("check against the CPU walk: end room GPU %u / %u, CPU %d; triangle hits GPU %u, CPU %ld; crossings %u / %u; end point and direction within %.2g -> %s\n",
+                   gr.end[0].room, gr.end[1].room, end_poly, gr.end[1].hits, tri_hits, gr.end[0].crossings, gr.end[1].crossings, dx, same ? "same" : "DIFFERENT");
+            if (!same) rc = 1;
+        }
+        fs_gpu_destroy(g);
+    }
     fs_smooth_destroy(s);
     fs_world_destroy(w);
-    return 0;
+    return rc;
 }

@@ -20,7 +20,7 @@ corresponding views. Writes content/curved/{s3_*,cyl_k*}.json, the smooth scenes
 content/smooth/{s3,cylinder,clifford,s2}.json and the demo content/curved/s3_120cell_fly.json.
 Run from the repository root: python3 content/tools/make_curved_levels.py
 """
-import itertools, json, math, os
+import itertools, json, math, os, sys
 
 ROOT = os.path.join(os.path.dirname(__file__), "..")
 PHI = (1 + 5 ** 0.5) / 2
@@ -590,9 +590,240 @@ def table2():
           {"position": r([R * math.cos(th), R * math.sin(th), 3.05, 1.55]), "view": r([-math.sin(th), math.cos(th), 0, 0]), "up": [0, 0, 0, 1]},
           {"step": 0.01, "max_distance": 1000}, "Table 2: the cylinder with 1000 triangles"))
 
+# ---------------------------------------------------------------- refinement series (docs/smooth.md)
+
+def v16():
+    V = []
+    for i in range(4):
+        for s in (1, -1):
+            v = [0.0] * 4; v[i] = float(s); V.append(v)
+    # a cell: one of +-e_i for every i (16 tetrahedra)
+    cells = [tuple(2 * i + (0 if s[i] > 0 else 1) for i in range(4)) for s in itertools.product((1, -1), repeat=4)]
+    return V, cells
+
+def subdivide(V, cells):
+    """Each tetrahedron into 8 by its edge midpoints, the new vertices projected onto the unit sphere:
+    4 corner tetrahedra and the middle octahedron cut along its shortest diagonal. A face of the old
+    tetrahedron becomes the same 4 triangles from both sides, so neighbours share whole triangles."""
+    V = [list(v) for v in V]
+    mid = {}
+    def m(a, b):
+        key = (min(a, b), max(a, b))
+        if key not in mid:
+            mid[key] = len(V); V.append(unit(add(V[a], V[b])))
+        return mid[key]
+    out = []
+    for a, b, c, d in cells:
+        ab, ac, ad, bc, bd, cd = m(a, b), m(a, c), m(a, d), m(b, c), m(b, d), m(c, d)
+        out += [(a, ab, ac, ad), (b, ab, bc, bd), (c, ac, bc, cd), (d, ad, bd, cd)]
+        # opposite vertex pairs of the octahedron and its equator (consecutive ones share an old vertex)
+        diags = [(ab, cd, [ac, ad, bd, bc]), (ac, bd, [ab, ad, cd, bc]), (ad, bc, [ab, ac, cd, bd])]
+        p, q, eq = min(diags, key=lambda t: norm(sub(V[t[0]], V[t[1]])))
+        out += [(p, q, eq[i], eq[(i + 1) % 4]) for i in range(4)]
+    return V, out
+
+def normal4(pts):
+    """Unit normal of the hyperplane through 4 points of R^4 (generalised cross product), pointing away
+    from the origin."""
+    e = [sub(p, pts[0]) for p in pts[1:]]
+    n = []
+    for i in range(4):
+        minor = [[row[j] for j in range(4) if j != i] for row in e]
+        d = (minor[0][0] * (minor[1][1] * minor[2][2] - minor[1][2] * minor[2][1])
+             - minor[0][1] * (minor[1][0] * minor[2][2] - minor[1][2] * minor[2][0])
+             + minor[0][2] * (minor[1][0] * minor[2][1] - minor[1][1] * minor[2][0]))
+        n.append((-1) ** i * d)
+    n = unit(n)
+    return n if dot(n, pts[0]) > 0 else scale(n, -1)
+
+def fineness(V, cells, U, R):
+    """(longest edge, shortest edge, max distance of the cells from the sphere), in units of R. The
+    distance is R minus the smallest distance of a cell from the origin: its hyperplane's when the foot
+    of the perpendicular lies in the cell (the centre for the regular cells; checked by barycentric
+    coordinates for tetrahedra), else the nearest of a barycentric sample of the cell."""
+    el, dev = [], 0.0
+    for cv, u in zip(cells, U):
+        pts = [V[i] for i in cv]
+        dmin = min(norm(sub(p, q)) for p, q in itertools.combinations(pts, 2))
+        for p, q in itertools.combinations(pts, 2):
+            if len(cv) == 4 or norm(sub(p, q)) < dmin * (1 + 1e-6): el.append(norm(sub(p, q)))
+        h = dot(pts[0], u)
+        near = h
+        if len(cv) == 4:
+            f = scale(u, h)
+            M = [[pts[j][i] for j in range(4)] for i in range(4)]
+            D = det4(M)
+            lam = [det4([[f[i] if j == k else M[i][j] for j in range(4)] for i in range(4)]) / D for k in range(4)]
+            if min(lam) < 0:
+                n = 8
+                near = min(norm(add(add(scale(pts[0], a / n), scale(pts[1], b / n)), add(scale(pts[2], c / n), scale(pts[3], (n - a - b - c) / n))))
+                           for a in range(n + 1) for b in range(n + 1 - a) for c in range(n + 1 - a - b))
+        dev = max(dev, R - near)
+    return max(el) / R, min(el) / R, dev / R
+
+def clip_poly(poly, planes):
+    """Sutherland-Hodgman: the convex polygon (local 3-D points) cut to {x: n.x <= d} for every plane."""
+    for n, d in planes:
+        out = []
+        for i in range(len(poly)):
+            a, b = poly[i], poly[(i + 1) % len(poly)]
+            da, db = dot(n, a) - d, dot(n, b) - d
+            if da <= 0: out.append(a)
+            if (da < 0 < db) or (db < 0 < da):
+                t = da / (da - db)
+                out.append(add(a, scale(sub(b, a), t)))
+        poly = out
+        if len(poly) < 3: return []
+    return poly
+
+def s3_general_level(R, V, cells, U, objects4, title):
+    """A level of S^3 from any cell complex whose cells are flat in R^4 with vertices on the sphere (V
+    scaled by R, cells as vertex-id lists, U the unit outward cell normals). Every object triangle is
+    carried by the central projection into every cell it crosses and cut to the cell there (so objects
+    may span many rooms: the same map places the scene in every approximation)."""
+    rooms, frames = [], []
+    for ci, cv in enumerate(cells):
+        u = U[ci]
+        origin, T = room_frame([V[i] for i in cv], u)
+        frames.append((origin, T, u, dot(V[cv[0]], u)))
+    vid_cells = {}
+    for ci, cv in enumerate(cells):
+        for v in cv: vid_cells.setdefault(v, []).append(ci)
+    facets, planes = [[] for _ in cells], [[] for _ in cells]
+    for ci, cv in enumerate(cells):
+        origin, T, u, h = frames[ci]
+        loc = {v: to_local(V[v], origin, T) for v in cv}
+        cen = scale([sum(loc[v][k] for v in cv) for k in range(3)], 1 / len(cv))
+        neigh = set(cj for v in cv for cj in vid_cells[v] if cj != ci)
+        for cj in sorted(neigh):
+            shared = sorted(set(cv) & set(cells[cj]))
+            if len(shared) < 3: continue
+            fc = scale([sum(loc[v][k] for v in shared) for k in range(3)], 1 / len(shared))
+            outward = unit(sub(fc, cen))
+            ordered = order_polygon(shared, loc, outward)
+            facets[ci].append((cj, ordered))
+            a, b, c = (loc[v] for v in ordered[:3])
+            n = unit(cross3(sub(b, a), sub(c, a)))
+            if dot(n, sub(cen, a)) > 0: n = scale(n, -1)
+            planes[ci].append((n, dot(n, a) - 1e-9))
+        if len(facets[ci]) != (len(cv) if len(cv) == 4 else len(facets[ci])):
+            raise SystemExit("%s: cell %d has %d facets" % (title, ci, len(facets[ci])))
+    mats = {"cell": {"diffuse": [0.6, 0.6, 0.6]}}
+    for oi, ob in enumerate(objects4):
+        mats["o%d" % oi] = {"diffuse": ob["color"], "specular": [0, 0, 0], "shininess": 1}
+    cell_dir = [unit(scale([sum(V[i][k] for i in cv) for k in range(4)], 1.0)) for cv in cells]
+    cell_rad = [max(math.acos(max(-1.0, min(1.0, dot(unit(V[i]), cell_dir[ci])))) for i in cv) for ci, cv in enumerate(cells)]
+    room_objs = [[] for _ in cells]
+    for oi, ob in enumerate(objects4):
+        oc = unit(ob["centre"])
+        orad = max(math.acos(max(-1.0, min(1.0, dot(unit(p), oc)))) for p in ob["verts"])
+        for ci in range(len(cells)):
+            if math.acos(max(-1.0, min(1.0, dot(oc, cell_dir[ci])))) > cell_rad[ci] + orad + 1e-6: continue
+            origin, T, u, h = frames[ci]
+            if min(dot(unit(p), u) for p in ob["verts"]) < 0.02:
+                # far from the cell's normal: outside the cell (the angular test above is loose), or an
+                # object too large to project
+                vmax = max(math.acos(min(1.0, dot(unit(V[i]), u))) for i in cells[ci])
+                if math.acos(max(-1.0, min(1.0, dot(oc, u)))) - orad > vmax + 1e-6: continue
+                raise SystemExit("%s: object %d too large for the central projection onto cell %d" % (title, oi, ci))
+            loc = [to_local(scale(p, h / dot(p, u)), origin, T) for p in ob["verts"]]
+            verts, tris = [], []
+            for t in ob["tris"]:
+                poly = clip_poly([loc[k] for k in t], planes[ci])
+                if len(poly) < 3: continue
+                area = norm(cross3(sub(poly[1], poly[0]), sub(poly[2], poly[0])))
+                if area < 1e-10 and len(poly) == 3: continue
+                base = len(verts)
+                verts += [r(p) for p in poly]
+                tris += [[base, base + i, base + i + 1] for i in range(1, len(poly) - 1)]
+            if tris:
+                room_objs[ci].append({"type": "mesh", "name": "o%d" % oi, "material": "o%d" % oi, "vertices": verts, "triangles": tris})
+    for ci, cv in enumerate(cells):
+        origin, T, u, h = frames[ci]
+        room = {"name": "c%d" % ci, "material": "cell",
+                "vertices": [r(to_local(V[v], origin, T)) for v in cv],
+                "facets": [[cv.index(v) for v in f[1]] for f in facets[ci]],
+                "pose": {"origin": r(origin), "tangents": [r(t) for t in T]}}
+        if room_objs[ci]: room["objects"] = room_objs[ci]
+        rooms.append(room)
+    doors = []
+    for ci in range(len(cells)):
+        for fi, (cj, fv) in enumerate(facets[ci]):
+            if cj < ci: continue
+            fj = [k for k, (ck, _) in enumerate(facets[cj]) if ck == ci][0]
+            gv = facets[cj][fj][1]
+            doors.append({"a": {"polytope": "c%d" % ci, "facet": fi}, "b": {"polytope": "c%d" % cj, "facet": fj},
+                          "map": [gv.index(v) for v in fv]})
+    # a camera at the centre of cell 0 (fs_smooth_converge places its own views)
+    c0 = scale([sum(to_local(V[v], frames[0][0], frames[0][1])[k] for v in cells[0]) for k in range(3)], 1 / len(cells[0]))
+    cam = {"polytope": "c0", "position": r(c0), "view": [1, 0, 0], "up": [0, 0, 1], "fov": 70}
+    return {"format": "foldspace-level/1", "name": title, "manifold_dim": 3, "embedding_dim": 4,
+            "materials": mats, "polytopes": rooms, "doors": doors, "camera": cam,
+            "render": {"max_crossings": 4096, "max_distance": round(2 * math.pi * R * 1.02, 6),
+                       "background": [0.02, 0.02, 0.05], "ambient": [1, 1, 1]}}
+
+def s3_refine(big_dir=None):
+    """The refinement study (docs/smooth.md): one scene of tetrahedra spread uniformly over S^3, placed
+    by the central projection in every approximation (cut to the rooms they cross), for the four
+    regular polytopes and two true refinements of S^3 by edge-midpoint subdivision: the 16-cell
+    (16 -> 128 -> 1024 tetrahedra) and the 600-cell (600 -> 4800). Writes curved/converge/s3r_*.json,
+    smooth/s3_refine.json and prints the fineness table; big_dir: also the next level of each series
+    (8192 and 38400 rooms, tens of MB) there."""
+    R = 4.0
+    seed = 777
+    def rnd():
+        nonlocal seed
+        seed = (seed * 1103515245 + 12345) % (1 << 31)
+        return seed / float(1 << 31)
+    objs, tries = [], 0
+    while len(objs) < 160 and tries < 40000:
+        tries += 1
+        c = sphere_point(R, math.asin(math.sqrt(rnd())), 2 * math.pi * rnd(), 2 * math.pi * rnd())
+        size = 0.35 + 0.4 * rnd()
+        if all(norm(sub(c, o["centre"])) > size + o["size"] + 0.3 for o in objs):
+            ob = tetra_on_s3(R, c, size, COLORS[len(objs) % len(COLORS)])
+            ob["size"] = size
+            objs.append(ob)
+    series = []
+    for name in ("tesseract", "24cell", "120cell", "600cell"):
+        Vu, Uu = polytope(name)
+        cells = cells_of(Vu, Uu)
+        series.append((name, [scale(v, R) for v in Vu], cells, [unit(u) for u in Uu], name))
+    V16, C16 = v16()
+    chains = [("16cell", V16, C16, 3), ("600cell", v600(), None, 2)]
+    for base, Vb, Cb, nlev in chains:
+        if Cb is None: Cb = cliques600(Vb)
+        V, C = Vb, Cb
+        for lev in range(nlev + (1 if big_dir else 0)):
+            if lev > 0: V, C = subdivide(V, C)
+            VR = [scale(v, R) for v in V]
+            U = [normal4([VR[i] for i in cv]) for cv in C]
+            tag = base if lev == 0 else "%s_x%d" % (base, 8 ** lev)
+            if base == "600cell" and lev == 0: continue   # the regular one is already in the series
+            series.append((tag, VR, [list(c) for c in C], U, tag if lev < nlev else None))
+    print("%-14s %7s %12s %12s %14s" % ("approximation", "cells", "edge max/R", "edge min/R", "max dev/R"))
+    for tag, VR, C, U, out in series:
+        emax, emin, dev = fineness(VR, C, U, R)
+        print("%-14s %7d %12.4f %12.4f %14.5f" % (tag, len(C), emax, emin, dev))
+        lvl = s3_general_level(R, VR, C, U, objs, "S^3 with %d tetrahedra as %d cells (%s)" % (len(objs), len(C), tag))
+        if out is not None: write("curved/converge/s3r_%s.json" % out, lvl)
+        elif big_dir:
+            p = os.path.join(big_dir, "s3r_%s.json" % tag)
+            with open(p, "w") as f: json.dump(lvl, f, separators=(",", ":")); f.write("\n")
+            print("wrote", p)
+    mats = {"o%d" % i: {"diffuse": o["color"], "specular": [0, 0, 0], "shininess": 1} for i, o in enumerate(objs)}
+    prims = [{"material": "o%d" % i, "vertices": [r(o["verts"][k]) for k in t]} for i, o in enumerate(objs) for t in o["tris"]]
+    p = sphere_point(R, 0.3, 0.2, 0.1)
+    Tb = tangent_basis(p)
+    camera = {"position": r(p), "view": r(Tb[0]), "up": r(Tb[2]), "fov": 70}
+    render = {"step": 0.1, "max_distance": round(2 * math.pi * R * 1.02, 6), "ambient": [1, 1, 1], "shadows": False,
+              "background": [0.02, 0.02, 0.05]}
+    write("smooth/s3_refine.json", smooth_scene("sphere3", R, prims, mats, camera, render, "S^3 of radius 4 with %d tetrahedra" % len(objs)))
+
 if __name__ == "__main__":
     table2()
     s3_all()
     s3_dense()
     cyl_all()
     two_manifolds()
+    s3_refine(sys.argv[sys.argv.index("--big") + 1] if "--big" in sys.argv else None)
