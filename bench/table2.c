@@ -10,7 +10,10 @@
  *           isometry applied to position and direction).
  * The prism tests take minutes for 1M steps on a shared CPU: --hit-steps H (default 20000) times H
  * steps and scales the sum to N, which it says. Prints the paper's figures beside ours and the ratios.
- * usage: fs_table2 [--steps N] [--hit-steps H] [CONTENT_DIR] */
+ * Then the polytope hit tests through a per-room BVH (CPU), and the GPU row: shaders/table2.comp walks
+ * the same ring with the ray's state carried over dispatches (t2_gpu_run), timed by GPU timestamps,
+ * and must end where the CPU walk ends with the same triangle hits (else exit 1).
+ * usage: fs_table2 [--steps N] [--hit-steps H] [--gpu-chunk C] [--no-gpu] [CONTENT_DIR] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -49,13 +52,150 @@ static volatile double g_sink;
  * On lavapipe chunk keeps each invocation under its 65535 loop iterations (docs/rendering.md), and the
  * visit count read back proves no dispatch was cut short. */
 typedef struct t2_gpu_result {
-    double ms[2]; /* mode 0: exit + crossing; mode 1: also the triangles */
-    fs_t2_state end[2];
-    uint32_t chunk[2], dispatches[2];
+    double ms[3]; /* mode 0: exit + crossing; 1: also the triangles; 2: them through the room's BVH */
+    fs_t2_state end[3];
+    uint32_t chunk[3], dispatches[3];
     bool timestamps;
 } t2_gpu_result;
 
-static fs_status t2_gpu_run(fs_gpu *g, const fs_world *w, long N, long chunk_opt, t2_gpu_result *res, fs_error *err)
+/* The per-room BVH over the room's triangles (engine/gpu/fs_gpu_bvh.h's builder, leaves of at most 4)
+ * in the layout table2.comp reads: nodes as (lo, hi) vec4 pairs with child and leaf indices rebased
+ * to the global arrays, each room's triangles reordered to its leaves' order (tri_of[j]: the world
+ * triangle of stored triangle j), root[r] room r's root node. */
+typedef struct t2_bvh {
+    fs_gpu_vec4 *nodes; /* 2 per node */
+    uint32_t nnodes, *root, *tri_of, max_nodes;
+} t2_bvh;
+
+static void t2_bvh_free(t2_bvh *b)
+{
+    free(b->nodes);
+    free(b->root);
+    free(b->tri_of);
+    memset(b, 0, sizeof *b);
+}
+
+static fs_status t2_bvh_build(const fs_world *w, t2_bvh *out, fs_error *err)
+{
+    memset(out, 0, sizeof *out);
+    int np = w->npolytopes;
+    out->root = calloc((size_t)np, sizeof *out->root);
+    out->tri_of = calloc((size_t)(w->ntris ? w->ntris : 1), sizeof *out->tri_of);
+    uint32_t cap = 0, ntri = 0;
+    if (!out->root || !out->tri_of) goto oom;
+    for (int i = 0; i < np; i++) {
+        const fs_polytope *P = &w->polytopes[i];
+        uint32_t first = ntri, n = 0;
+        for (int o = P->first_object; o < P->first_object + P->object_count; o++)
+            if (w->objects[o].kind == FS_OBJ_MESH)
+                for (int t = 0; t < w->objects[o].tri_count; t++) out->tri_of[ntri + n++] = (uint32_t)(w->objects[o].first_tri + t);
+        out->root[i] = out->nnodes;
+        if (n == 0) {
+            ntri += n;
+            continue;
+        }
+        float(*lo)[3] = malloc(sizeof *lo * n), (*hi)[3] = malloc(sizeof *hi * n);
+        uint32_t *src = malloc(sizeof *src * n);
+        if (!lo || !hi || !src) {
+            free(lo), free(hi), free(src);
+            goto oom;
+        }
+        for (uint32_t j = 0; j < n; j++) {
+            const fs_tri *T = &w->tris[out->tri_of[first + j]];
+            src[j] = out->tri_of[first + j];
+            for (int k = 0; k < 3; k++) {
+                lo[j][k] = (float)fmin(T->v[0][k], fmin(T->v[1][k], T->v[2][k]));
+                hi[j][k] = (float)fmax(T->v[0][k], fmax(T->v[1][k], T->v[2][k]));
+            }
+        }
+        fs_gpu_bvh b = { 0 };
+        fs_status st = fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, n, 4, &b, err);
+        free(lo), free(hi);
+        if (st != FS_OK) {
+            free(src);
+            return st;
+        }
+        for (uint32_t j = 0; j < n; j++) out->tri_of[first + j] = src[b.order[j]];
+        free(src);
+        if (out->nnodes + b.nnodes > cap) {
+            cap = 2 * (out->nnodes + b.nnodes);
+            fs_gpu_vec4 *nn = realloc(out->nodes, sizeof *nn * 2 * cap);
+            if (!nn) {
+                fs_gpu_bvh_free(&b);
+                goto oom;
+            }
+            out->nodes = nn;
+        }
+        for (uint32_t k = 0; k < b.nnodes; k++) {
+            fs_gpu_vec4 L = b.nodes[k].lo, H = b.nodes[k].hi;
+            L.w += H.w == 0 ? (float)out->nnodes : (float)first; /* exact: far below 2^24 */
+            out->nodes[2 * (out->nnodes + k)] = L;
+            out->nodes[2 * (out->nnodes + k) + 1] = H;
+        }
+        if (b.nnodes > out->max_nodes) out->max_nodes = b.nnodes;
+        out->nnodes += b.nnodes;
+        fs_gpu_bvh_free(&b);
+        ntri += n;
+    }
+    if (!out->nodes) {
+        out->nodes = calloc(2, sizeof *out->nodes);
+        if (!out->nodes) goto oom;
+    }
+    return FS_OK;
+oom:
+    t2_bvh_free(out);
+    return fs_error_set(err, FS_ERR_NOMEM, "table2: out of memory");
+}
+
+/* The CPU row with the BVH: the same nodes, the world's triangles (double, Moller-Trumbore as
+ * engine/light's object test); true when a triangle of room poly is hit in (1e-6, tmax). */
+static bool t2_bvh_hit(const fs_world *w, const t2_bvh *b, int poly, const double x[3], const double d[3], double tmax)
+{
+    double inv[3], best = tmax;
+    for (int k = 0; k < 3; k++) inv[k] = 1.0 / (fabs(d[k]) < 1e-30 ? 1e-30 : d[k]);
+    uint32_t stack[32];
+    int sp = 0;
+    bool hit = false;
+    if (b->nnodes == 0) return false;
+    stack[sp++] = b->root[poly];
+    while (sp > 0) {
+        uint32_t n = stack[--sp];
+        const fs_gpu_vec4 *L = &b->nodes[2 * n], *H = &b->nodes[2 * n + 1];
+        double a = 0, z = best;
+        const float lo[3] = { L->x, L->y, L->z }, hi[3] = { H->x, H->y, H->z };
+        for (int k = 0; k < 3; k++) {
+            double t0 = (lo[k] - x[k]) * inv[k], t1 = (hi[k] - x[k]) * inv[k];
+            a = fmax(a, fmin(t0, t1));
+            z = fmin(z, fmax(t0, t1));
+        }
+        if (a > z) continue;
+        uint32_t first = (uint32_t)L->w;
+        if (H->w == 0) {
+            if (sp > 30) return hit;
+            stack[sp++] = first;
+            stack[sp++] = first + 1;
+            continue;
+        }
+        for (uint32_t j = first; j < first + (uint32_t)H->w; j++) {
+            const fs_tri *T = &w->tris[b->tri_of[j]];
+            double e1[3], e2[3], s[3], p[3], q[3];
+            for (int k = 0; k < 3; k++) e1[k] = T->v[1][k] - T->v[0][k], e2[k] = T->v[2][k] - T->v[0][k], s[k] = x[k] - T->v[0][k];
+            p[0] = d[1] * e2[2] - d[2] * e2[1], p[1] = d[2] * e2[0] - d[0] * e2[2], p[2] = d[0] * e2[1] - d[1] * e2[0];
+            double det = e1[0] * p[0] + e1[1] * p[1] + e1[2] * p[2];
+            if (fabs(det) < 1e-15) continue;
+            double u = (s[0] * p[0] + s[1] * p[1] + s[2] * p[2]) / det;
+            if (u < 0 || u > 1) continue;
+            q[0] = s[1] * e1[2] - s[2] * e1[1], q[1] = s[2] * e1[0] - s[0] * e1[2], q[2] = s[0] * e1[1] - s[1] * e1[0];
+            double v = (d[0] * q[0] + d[1] * q[1] + d[2] * q[2]) / det;
+            if (v < 0 || u + v > 1) continue;
+            double t = (e2[0] * q[0] + e2[1] * q[1] + e2[2] * q[2]) / det;
+            if (t > 1e-6 && t < best) best = t, hit = true;
+        }
+    }
+    return hit;
+}
+
+static fs_status t2_gpu_run(fs_gpu *g, const fs_world *w, const t2_bvh *bvh, long N, long chunk_opt, t2_gpu_result *res, fs_error *err)
 {
     fs_status st = FS_OK;
     int np = w->npolytopes, ntri = 0, maxf = 0, maxt = 0;
@@ -73,7 +213,7 @@ static fs_status t2_gpu_run(fs_gpu *g, const fs_world *w, long N, long chunk_opt
     fs_t2_door *doors = calloc((size_t)np * FS_T2_MAXF, sizeof *doors);
     uint32_t(*rooms)[4] = calloc((size_t)np, sizeof *rooms);
     fs_gpu_vec4 *tris = calloc((size_t)(ntri ? ntri : 1) * 3, sizeof *tris);
-    fs_vk_buffer bufs[5] = { 0 };
+    fs_vk_buffer bufs[6] = { 0 };
     fs_vk_program prog = { 0 };
     fs_vk_bindings bind = { 0 };
     if (!planes || !doors || !rooms || !tris) {
@@ -100,34 +240,41 @@ static fs_status t2_gpu_run(fs_gpu *g, const fs_world *w, long N, long chunk_opt
                 o->info[2] = 1;
             }
         }
+        /* the room's triangles in its BVH's leaf order (brute force does not care about the order) */
         for (int ob = P->first_object; ob < P->first_object + P->object_count; ob++) {
             const fs_object *O = &w->objects[ob];
             if (O->kind != FS_OBJ_MESH) continue;
             for (int t = 0; t < O->tri_count; t++, tr++) {
-                const fs_tri *T = &w->tris[O->first_tri + t];
+                const fs_tri *T = &w->tris[bvh->tri_of[tr]];
                 tris[3 * tr] = (fs_gpu_vec4){ (float)T->v[0][0], (float)T->v[0][1], (float)T->v[0][2], 0 };
                 tris[3 * tr + 1] = (fs_gpu_vec4){ (float)(T->v[1][0] - T->v[0][0]), (float)(T->v[1][1] - T->v[0][1]), (float)(T->v[1][2] - T->v[0][2]), 0 };
                 tris[3 * tr + 2] = (fs_gpu_vec4){ (float)(T->v[2][0] - T->v[0][0]), (float)(T->v[2][1] - T->v[0][1]), (float)(T->v[2][2] - T->v[0][2]), 0 };
             }
         }
         rooms[i][2] = (uint32_t)tr - rooms[i][1];
+        rooms[i][3] = bvh->root[i];
     }
-    const VkDeviceSize sizes[5] = { sizeof *planes * np * FS_T2_MAXF, sizeof *doors * np * FS_T2_MAXF, sizeof *rooms * np, sizeof *tris * 3 * (ntri ? ntri : 1), sizeof(fs_t2_state) };
-    const void *data[4] = { planes, doors, rooms, tris };
-    for (int b = 0; b < 5; b++) {
+    const VkDeviceSize sizes[6] = { sizeof *planes * np * FS_T2_MAXF, sizeof *doors * np * FS_T2_MAXF, sizeof *rooms * np, sizeof *tris * 3 * (ntri ? ntri : 1), sizeof(fs_t2_state),
+                                    sizeof *bvh->nodes * 2 * (bvh->nnodes ? bvh->nnodes : 1) };
+    const void *data[6] = { planes, doors, rooms, tris, NULL, bvh->nodes };
+    for (int b = 0; b < 6; b++) {
         if ((st = fs_vk_buffer_create(g, sizes[b], VK_BUFFER_USAGE_STORAGE_BUFFER_BIT | VK_BUFFER_USAGE_TRANSFER_DST_BIT | VK_BUFFER_USAGE_TRANSFER_SRC_BIT,
                                       FS_MEM_DEVICE, &bufs[b], err)) != FS_OK)
             goto done;
-        if (b < 4 && (st = fs_vk_buffer_upload(g, &bufs[b], data[b], sizes[b], err)) != FS_OK) goto done;
+        if (data[b] && (st = fs_vk_buffer_upload(g, &bufs[b], data[b], sizes[b], err)) != FS_OK) goto done;
     }
-    if ((st = fs_vk_program_create(g, fs_table2_comp, sizeof fs_table2_comp, 5, NULL, &prog, err)) != FS_OK) goto done;
-    const fs_vk_buffer *bp[5] = { &bufs[0], &bufs[1], &bufs[2], &bufs[3], &bufs[4] };
+    if ((st = fs_vk_program_create(g, fs_table2_comp, sizeof fs_table2_comp, 6, NULL, &prog, err)) != FS_OK) goto done;
+    const fs_vk_buffer *bp[6] = { &bufs[0], &bufs[1], &bufs[2], &bufs[3], &bufs[4], &bufs[5] };
     if ((st = fs_vk_bindings_create(g, &prog, bp, &bind, err)) != FS_OK) goto done;
     res->timestamps = g->timestamps != VK_NULL_HANDLE;
-    for (int mode = 0; mode < 2; mode++) {
-        /* loop iterations per visit: the visit, its facets and, in mode 1, the room's triangles */
-        long per_visit = 2 + maxf + (mode ? maxt : 0);
-        long chunk = chunk_opt > 0 ? chunk_opt : fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU ? 60000 / per_visit : 65536;
+    for (int mode = 0; mode < 3; mode++) {
+        /* loop iterations per visit, with room to spare: lavapipe also counts one for every loop
+         * the invocation passes over (its SIMD group runs the branches of the other modes with no
+         * lane active), so: the visit, its facets (+ 1) and the room's triangles, in mode 2 at most
+         * every node with its leaf loop and every triangle. The visit count read back checks it. */
+        long per_visit = 8 + 2 * maxf + (mode ? maxt : 0) + (mode == 2 ? 2 * (long)bvh->max_nodes : 0);
+        long chunk = chunk_opt > 0 ? chunk_opt : fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU ? 60000 / per_visit
+                                                                                             : 65536;
         if (chunk > N) chunk = N;
         uint32_t nd = (uint32_t)((N + chunk - 1) / chunk);
         fs_t2_state s0 = { 0 };
@@ -173,19 +320,20 @@ static fs_status t2_gpu_run(fs_gpu *g, const fs_world *w, long N, long chunk_opt
         res->chunk[mode] = (uint32_t)chunk;
         res->dispatches[mode] = nd;
         if (res->end[mode].error) {
-            st = fs_error_set(err, FS_ERR_GEOMETRY, "table2 GPU row: the ray %s at visit %u", res->end[mode].error == 1 ? "left the ring" : "found no exit",
+            st = fs_error_set(err, FS_ERR_GEOMETRY, "table2 GPU row: the ray %s at visit %u", res->end[mode].error == 1 ? "left the ring" : res->end[mode].error == 2 ? "found no exit"
+                                                                                                                                                                      : "overflowed the BVH stack",
                               res->end[mode].visits);
             goto done;
         }
         if (res->end[mode].visits != (uint32_t)N) {
-            st = fs_error_set(err, FS_ERR_INTERNAL, "table2 GPU row: %u of %ld visits made (a dispatch was cut short: the loop limit?)", res->end[mode].visits, N);
+            st = fs_error_set(err, FS_ERR_INTERNAL, "table2 GPU row, mode %d: %u of %ld visits made in %u dispatches of %ld (a dispatch was cut short: the loop limit?)", mode, res->end[mode].visits, N, nd, chunk);
             goto done;
         }
     }
 done:
     fs_vk_bindings_destroy(g, &bind);
     fs_vk_program_destroy(g, &prog);
-    for (int b = 0; b < 5; b++) fs_vk_buffer_destroy(g, &bufs[b]);
+    for (int b = 0; b < 6; b++) fs_vk_buffer_destroy(g, &bufs[b]);
     free(planes);
     free(doors);
     free(rooms);
@@ -308,6 +456,16 @@ int main(int argc, char **argv)
         tri_hits += light__nearest_object(w, vs[i].poly, vs[i].x, vs[i].d, 1e-6, vs[i].te, &tt) >= 0;
     }
     double ms_tri = 1e3 * (now_s() - t0);
+    /* (2') the same through the room's BVH */
+    t2_bvh bvh;
+    if (t2_bvh_build(w, &bvh, &e) != FS_OK) {
+        fprintf(stderr, "fs_table2: %s\n", e.msg);
+        return 1;
+    }
+    long bvh_hits = 0;
+    t0 = now_s();
+    for (long i = 0; i < N; i++) bvh_hits += t2_bvh_hit(w, &bvh, vs[i].poly, vs[i].x, vs[i].d, vs[i].te);
+    double ms_tri_bvh = 1e3 * (now_s() - t0);
     /* (3) crossings: the door at the exit point and its isometry */
     t0 = now_s();
     for (long i = 0; i < N; i++) {
@@ -341,6 +499,9 @@ int main(int argc, char **argv)
     snprintf(lbl, sizeof lbl, "%s ray hit tests x %d triangles", nl, tris_per_room);
     printf("%-26s %-36s %14.1f %12.1f %8.3f\n", "", lbl, ms_tri, 1565.5, ms_tri / 1565.5);
     printf("%-26s %-36s %14.4f %12.4f %8.3f\n", "", (snprintf(c1, sizeof c1, "%s crossings over polytopes", nl), c1), ms_cross, 2.8176, ms_cross / 2.8176);
+    snprintf(lbl, sizeof lbl, "%s hit tests, per-room BVH", nl);
+    printf("%-26s %-36s %14.1f %12.1f %8.3f   (%u nodes; %ld hits, brute force %ld%s)\n", "  the same with a BVH", lbl, ms_tri_bvh, 1565.5, ms_tri_bvh / 1565.5, bvh.nnodes, bvh_hits, tri_hits,
+           bvh_hits == tri_hits ? "" : ": DIFFERENT");
     printf("hit tests, smooth / polytopes: ours %.1fx, paper %.1fx; whole step: ours %.1fx, paper %.1fx\n",
            ms_hit / fmax(ms_tri, 1e-9), 31914.8 / 1565.5, (ms_march + ms_hit + ms_proj) / fmax(ms_step + ms_tri + ms_cross, 1e-9),
            (0.6851 + 31914.8 + 20.0344) / (0.7689 + 1565.5 + 2.8176));
@@ -352,7 +513,7 @@ int main(int argc, char **argv)
         fs_gpu *g = NULL;
         fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
         t2_gpu_result gr = { 0 };
-        if (fs_gpu_create(&desc, &g, &e) != FS_OK || t2_gpu_run(g, w, N, gpu_chunk, &gr, &e) != FS_OK) {
+        if (fs_gpu_create(&desc, &g, &e) != FS_OK || t2_gpu_run(g, w, &bvh, N, gpu_chunk, &gr, &e) != FS_OK) {
             char msg[1400];
             fs_error_format(&e, msg, sizeof msg);
             fprintf(stderr, "fs_table2: GPU row: %s\n", msg);
@@ -366,6 +527,8 @@ int main(int argc, char **argv)
             printf("%-26s %-36s %14.4f %12.4f %8.3f   (paper: steps 0.7689 + crossings 2.8176; CPU row: %.4f)\n", "concatenated 3-polytopes", c1, gr.ms[0], paper_walk, gr.ms[0] / paper_walk, ms_step + ms_cross);
             snprintf(lbl, sizeof lbl, "%s ray hit tests x %d triangles", nl, tris_per_room);
             printf("%-26s %-36s %14.1f %12.1f %8.3f   (the run with them minus the run without; CPU row: %.1f)\n", "", lbl, ms_tri_gpu, 1565.5, ms_tri_gpu / 1565.5, ms_tri);
+            snprintf(lbl, sizeof lbl, "%s hit tests, per-room BVH", nl);
+            printf("%-26s %-36s %14.1f %12.1f %8.3f   (the BVH run minus the run without triangles; CPU row: %.1f)\n", "", lbl, gr.ms[2] - gr.ms[0], 1565.5, (gr.ms[2] - gr.ms[0]) / 1565.5, ms_tri_bvh);
             snprintf(c1, sizeof c1, "%s whole visits", nl);
             printf("%-26s %-36s %14.1f %12.1f %8.3f   (CPU row: %.1f)\n", "", c1, gr.ms[1], paper_walk + 1565.5, gr.ms[1] / (paper_walk + 1565.5), ms_step + ms_tri + ms_cross);
             /* the check: the GPU ray must end where the CPU's did, with the same triangle hits */
@@ -375,14 +538,16 @@ int main(int argc, char **argv)
                 if (a > dx) dx = a;
                 if (b > dx) dx = b;
             }
-            bool same = (int)gr.end[0].room == end_poly && (int)gr.end[1].room == end_poly && gr.end[1].hits == (uint32_t)tri_hits &&
+            bool same = (int)gr.end[0].room == end_poly && (int)gr.end[1].room == end_poly && gr.end[1].hits == (uint32_t)tri_hits && gr.end[2].hits == (uint32_t)tri_hits && (int)gr.end[2].room == end_poly &&
                         gr.end[0].crossings == (uint32_t)N && gr.end[1].crossings == (uint32_t)N && dx < 1e-3;
-            printf("check against the CPU walk: end room GPU %u / %u, CPU %d; triangle hits GPU %u, CPU %ld; crossings %u / %u; end point and direction within %.2g -> %s\n",
-                   gr.end[0].room, gr.end[1].room, end_poly, gr.end[1].hits, tri_hits, gr.end[0].crossings, gr.end[1].crossings, dx, same ? "same" : "DIFFERENT");
+            printf("check against the CPU walk: end room GPU %u / %u / %u, CPU %d; triangle hits GPU %u (BVH %u), CPU %ld; crossings %u / %u; end point and direction within %.2g -> %s\n",
+                   gr.end[0].room, gr.end[1].room, gr.end[2].room, end_poly, gr.end[1].hits, gr.end[2].hits, tri_hits, gr.end[0].crossings, gr.end[1].crossings, dx, same ? "same" : "DIFFERENT");
             if (!same) rc = 1;
         }
         fs_gpu_destroy(g);
     }
+    if (bvh_hits != tri_hits) rc = 1;
+    t2_bvh_free(&bvh);
     fs_smooth_destroy(s);
     fs_world_destroy(w);
     return rc;

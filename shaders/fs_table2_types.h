@@ -9,20 +9,20 @@
 #define FS_T2_MAXF 8 /* facet slots per room in the planes / doors arrays */
 
 /* The forced ray between dispatches, and the host's settings for the next ones. */
-#define FS_T2_STATE_FIELDS(X)                                                        \
-    X(FS_VEC4, pos) /* xyz: the ray's point, local to `room` */                      \
-    X(FS_VEC4, dir) /* xyz: its direction */                                         \
-    X(FS_UINT, room)                                                                 \
-    X(FS_UINT, skip) /* the facet it entered by + 1 (0: none) */                     \
-    X(FS_UINT, visits) /* visits made so far */                                      \
-    X(FS_UINT, crossings)                                                            \
-    X(FS_UINT, hits) /* visits whose room had a triangle hit before the exit */      \
-    X(FS_UINT, chunk) /* host: visits per dispatch */                                \
-    X(FS_UINT, total) /* host: N */                                                  \
-    X(FS_UINT, mode) /* host: 0 exit + crossing, 1 also the room's triangles */      \
-    X(FS_UINT, error) /* 1: left by a facet without a door, 2: no exit facet */      \
-    X(FS_UINT, pad0)                                                                 \
-    X(FS_UINT, pad1)                                                                 \
+#define FS_T2_STATE_FIELDS(X)                                                       \
+    X(FS_VEC4, pos) /* xyz: the ray's point, local to `room` */                     \
+    X(FS_VEC4, dir) /* xyz: its direction */                                        \
+    X(FS_UINT, room)                                                                \
+    X(FS_UINT, skip)   /* the facet it entered by + 1 (0: none) */                  \
+    X(FS_UINT, visits) /* visits made so far */                                     \
+    X(FS_UINT, crossings)                                                           \
+    X(FS_UINT, hits)  /* visits whose room had a triangle hit before the exit */    \
+    X(FS_UINT, chunk) /* host: visits per dispatch */                               \
+    X(FS_UINT, total) /* host: N */                                                 \
+    X(FS_UINT, mode)  /* host: 0 exit + crossing, 1 + triangles, 2 + them by BVH */ \
+    X(FS_UINT, error) /* 1: a facet without door, 2: no exit, 3: BVH stack */       \
+    X(FS_UINT, pad0)                                                                \
+    X(FS_UINT, pad1)                                                                \
     X(FS_UINT, pad2)
 FS_GPU_STRUCT(fs_t2_state, FS_T2_STATE_FIELDS)
 

@@ -4,7 +4,7 @@
 /* table2.comp - the GPU row of Table 2 (bench/table2.c, docs/smooth.md): one ray forced through N
  * polytope visits of a ring of rooms, as the CPU row. At each visit: the exit facet (one marching step
  * per polytope), optionally the hit test against the room's triangles (Moller-Trumbore, every
- * triangle, the nearest hit before the exit counted), and the crossing (the door's isometry applied
+ * triangle (mode 1) or through the room's BVH (mode 2), the nearest hit before the exit counted), and the crossing (the door's isometry applied
  * to the exit point and the direction). One invocation carries the ray; its state lives in the State
  * buffer, so the host can split the N visits over many dispatches (lavapipe stops every loop of an
  * invocation after 65535 iterations in all, docs/rendering.md "Loop limit") and the ray continues
@@ -21,6 +21,32 @@ layout(std430, binding = 1) readonly buffer Doors { fs_t2_door doors[]; };
 layout(std430, binding = 2) readonly buffer Rooms { uvec4 rooms[]; };
 layout(std430, binding = 3) readonly buffer Tris { vec4 tris[]; };
 layout(std430, binding = 4) buffer StateBuf { fs_t2_state S; };
+/* mode 2: a BVH per room over its triangles (engine/gpu/fs_gpu_bvh.h's builder and node layout: lo.w
+ * the left child (the right one next) when hi.w = 0, else the first triangle of a leaf of hi.w, as
+ * exact float values; the host rebases both to these global arrays); room r's root: rooms[r].w */
+layout(std430, binding = 5) readonly buffer Nodes { vec4 nodes[]; };
+
+/* Moller-Trumbore; best: the nearest t so far (starts at the exit) */
+bool tri_hit(uint t, vec3 x, vec3 d, inout float best)
+{
+    vec3 v0 = tris[3u * t].xyz, e1 = tris[3u * t + 1u].xyz, e2 = tris[3u * t + 2u].xyz;
+    vec3 p = cross(d, e2);
+    float det = dot(e1, p);
+    if (abs(det) < 1e-12) return false;
+    float inv = 1.0 / det;
+    vec3 s = x - v0;
+    float u = dot(s, p) * inv;
+    if (u < 0.0 || u > 1.0) return false;
+    vec3 q = cross(s, e1);
+    float v = dot(d, q) * inv;
+    if (v < 0.0 || u + v > 1.0) return false;
+    float tt = dot(e2, q) * inv;
+    if (tt > 1e-6 && tt < best) {
+        best = tt;
+        return true;
+    }
+    return false;
+}
 
 void main()
 {
@@ -29,7 +55,6 @@ void main()
     int skip = int(S.skip) - 1;
     uint visits = S.visits, crossings = S.crossings, hits = S.hits;
     uint end = min(S.total, visits + S.chunk);
-    bool tri = S.mode == 1u;
     while (visits < end && S.error == 0u) {
         uvec4 R = rooms[room];
         /* the exit: the smallest t over the facets the ray leaves through */
@@ -51,25 +76,34 @@ void main()
             S.error = 2u;
             break;
         }
-        if (tri) {
+        if (S.mode == 1u) {
             float best = te;
             bool hit = false;
-            for (uint t = R.y; t < R.y + R.z; t++) {
-                vec3 v0 = tris[3u * t].xyz, e1 = tris[3u * t + 1u].xyz, e2 = tris[3u * t + 2u].xyz;
-                vec3 p = cross(d, e2);
-                float det = dot(e1, p);
-                if (abs(det) < 1e-12) continue;
-                float inv = 1.0 / det;
-                vec3 s = x - v0;
-                float u = dot(s, p) * inv;
-                if (u < 0.0 || u > 1.0) continue;
-                vec3 q = cross(s, e1);
-                float v = dot(d, q) * inv;
-                if (v < 0.0 || u + v > 1.0) continue;
-                float tt = dot(e2, q) * inv;
-                if (tt > 1e-6 && tt < best) {
-                    best = tt;
-                    hit = true;
+            for (uint t = R.y; t < R.y + R.z; t++) hit = tri_hit(t, x, d, best) || hit;
+            hits += hit ? 1u : 0u;
+        } else if (S.mode == 2u && R.z > 0u) {
+            float best = te;
+            bool hit = false;
+            vec3 inv = vec3(1.0) / mix(d, vec3(1e-30), lessThan(abs(d), vec3(1e-30)));
+            uint stack[32];
+            int sp = 0;
+            stack[sp++] = R.w;
+            while (sp > 0) {
+                uint n = stack[--sp];
+                vec4 lo = nodes[2u * n], hi = nodes[2u * n + 1u];
+                vec3 t0 = (lo.xyz - x) * inv, t1 = (hi.xyz - x) * inv;
+                vec3 tn = min(t0, t1), tf = max(t0, t1);
+                if (max(max(tn.x, tn.y), max(tn.z, 0.0)) > min(min(tf.x, tf.y), min(tf.z, best))) continue;
+                uint first = uint(lo.w);
+                if (hi.w == 0.0) {
+                    if (sp > 30) {
+                        S.error = 3u;
+                        break;
+                    }
+                    stack[sp++] = first;
+                    stack[sp++] = first + 1u;
+                } else {
+                    for (uint t = first; t < first + uint(hi.w); t++) hit = tri_hit(t, x, d, best) || hit;
                 }
             }
             hits += hit ? 1u : 0u;

@@ -10,7 +10,13 @@
  * [--set s3_dense|s3|cylinder] [--tag T] [--pinhole] [--views N] [CONTENT_DIR]. --views N: the mean over N
  * views from the same point, the level's camera turned about its up by 360/N degrees each (the
  * pictures: the first view). --pinhole: the scene's own smooth camera
- * (orthonormal frame) instead of the ray-for-ray corresponding one (corresponding_camera). */
+ * (orthonormal frame) instead of the ray-for-ray corresponding one (corresponding_camera).
+ * The refinement study (docs/smooth.md "Refinement"): --set s3_refine (the four regular polytopes and
+ * the 16-cell / 600-cell subdivision series; s3_refine16, s3_refine600, s3_refine_test: parts of it);
+ * --random N --seed S: N views drawn at random on S^3, the same for every approximation (random_view);
+ * --hit-within D: compare only the pixels whose smooth ray hits within D, the polytope rays getting
+ * 3 D; --check: exit 1 unless the MAE falls strictly from each approximation of the set to the next
+ * (the test smooth_test_refine). */
 #include <math.h>
 #include <stdbool.h>
 #include <stdint.h>
@@ -291,13 +297,11 @@ int main(int argc, char **argv)
         { "s3", "s3", "converge_s3", 4, { "s3_tesseract", "s3_24cell", "s3_120cell", "s3_600cell" }, { "tesseract (8)", "24-cell (24)", "120-cell (120)", "600-cell (600)" } },
         { "cylinder", "cylinder", "converge_cyl", 4, { "cyl_k10", "cyl_k20", "cyl_k40", "cyl_k80" }, { "k = 10", "k = 20", "k = 40", "k = 80" } },
         /* the refinement study: the four regular ones and two edge-midpoint subdivision series */
-        { "s3_refine", "s3_refine", "converge_s3r", 8,
-          { "converge/s3r_tesseract", "converge/s3r_24cell", "converge/s3r_120cell", "converge/s3r_600cell", "converge/s3r_16cell", "converge/s3r_16cell_x8",
-            "converge/s3r_16cell_x64", "converge/s3r_600cell_x8" },
-          { "tesseract (8)", "24-cell (24)", "120-cell (120)", "600-cell (600)", "16-cell (16)", "16-cell/8 (128)", "16-cell/64 (1024)", "600-cell/8 (4800)" } },
+        { "s3_refine", "s3_refine", "converge_s3r", 8, { "converge/s3r_tesseract", "converge/s3r_24cell", "converge/s3r_120cell", "converge/s3r_600cell", "converge/s3r_16cell", "converge/s3r_16cell_x8", "converge/s3r_16cell_x64", "converge/s3r_600cell_x8" }, { "tesseract (8)", "24-cell (24)", "120-cell (120)", "600-cell (600)", "16-cell (16)", "16-cell/8 (128)", "16-cell/64 (1024)", "600-cell/8 (4800)" } },
         /* the test's series (tests/smooth/CMakeLists.txt: --check) */
         { "s3_refine16", "s3_refine", "converge_s3r", 3, { "converge/s3r_16cell", "converge/s3r_16cell_x8", "converge/s3r_16cell_x64" }, { "16-cell (16)", "16-cell/8 (128)", "16-cell/64 (1024)" } },
         { "s3_refine600", "s3_refine", "converge_s3r", 2, { "converge/s3r_600cell", "converge/s3r_600cell_x8" }, { "600-cell (600)", "600-cell/8 (4800)" } },
+        { "s3_refine_test", "s3_refine", "converge_s3r", 3, { "converge/s3r_16cell", "converge/s3r_16cell_x64", "converge/s3r_600cell_x8" }, { "16-cell (16)", "16-cell/64 (1024)", "600-cell/8 (4800)" } },
     };
     const int nsets = (int)(sizeof sets / sizeof sets[0]);
     printf("%-10s %-16s %12s %14s %18s %10s\n", "manifold", "approximation", "MAE (/255)", "mean max-ch", "pixels off >8/255", "time (s)");
