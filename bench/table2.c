@@ -547,6 +547,10 @@ int main(int argc, char **argv)
         fs_gpu_destroy(g);
     }
     if (bvh_hits != tri_hits) rc = 1;
+    if (fs_gpu_validation_message_count() > 0) {
+        fprintf(stderr, "fs_table2: %u Vulkan validation message(s)\n", fs_gpu_validation_message_count());
+        rc = 1;
+    }
     t2_bvh_free(&bvh);
     fs_smooth_destroy(s);
     fs_world_destroy(w);

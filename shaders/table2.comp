@@ -13,7 +13,7 @@
  *   planes[room * FS_T2_MAXF + f]: outward normal xyz, offset w (dot(n, x) = w on the facet plane)
  *   doors[room * FS_T2_MAXF + f]: rows 0..2 of the affine isometry room-local -> next-room-local, and
  *       info = (next room, its facet, 1 when the facet has a door, 0)
- *   rooms[room] = (facets, first triangle, triangles, 0); tris[3 t + k]: v0, e1 = v1 - v0, e2 = v2 - v0 */
+ *   rooms[room] = (facets, first triangle, triangles, BVH root); tris[3 t + k]: v0, e1 = v1 - v0, e2 = v2 - v0 */
 layout(local_size_x = 1) in;
 
 layout(std430, binding = 0) readonly buffer Planes { vec4 planes[]; };

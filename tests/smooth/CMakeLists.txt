@@ -18,3 +18,9 @@ add_test(NAME smooth_test_refine COMMAND fs_smooth_converge --set s3_refine_test
 set_tests_properties(smooth_test_refine PROPERTIES
   ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0" TIMEOUT 300
   LABELS gpu)
+# Table 2's GPU row must walk the ring to the CPU walk's end state with the same triangle hits
+# (bench/table2.c exits 1 otherwise); small N, under the validation layers.
+add_test(NAME smooth_table2_gpu COMMAND fs_table2 --steps 20000 --hit-steps 10)
+set_tests_properties(smooth_table2_gpu PROPERTIES
+  ENVIRONMENT "${FS_TEST_ENV};FS_CONTENT_DIR=${FS_CONTENT_DIR};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0" TIMEOUT 300
+  LABELS gpu)

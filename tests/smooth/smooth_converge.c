@@ -429,5 +429,9 @@ int main(int argc, char **argv)
         fs_smooth_destroy(s);
     }
     fs_gpu_destroy(g);
+    if (fs_gpu_validation_message_count() > 0) {
+        fprintf(stderr, "FAIL: %u Vulkan validation message(s)\n", fs_gpu_validation_message_count());
+        failed = true;
+    }
     return failed ? 1 : 0;
 }
