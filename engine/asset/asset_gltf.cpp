@@ -50,70 +50,6 @@ struct asset_failure {
     throw asset_failure{ st, buf };
 }
 
-void read_whole_file(const char *path, std::vector<unsigned char> &buf)
-{
-    /* a regular file, its size bounded by fstat before a byte is read (not /dev/zero, not 3 GiB) */
-    char *data = nullptr;
-    size_t len = 0;
-    fs_error e;
-    std::memset(&e, 0, sizeof e);
-    fs_status st = fs_io_read_file(path, FS_ASSET_MAX_FILE_BYTES, "the glTF file", &data, &len, &e);
-    if (st) fail(st, "%s", e.msg);
-    try {
-        buf.assign(data, data + len);
-    } catch (...) {
-        std::free(data);
-        throw;
-    }
-    std::free(data);
-}
-
-void check_json_depth(const unsigned char *p, size_t n)
-{
-    size_t at = asset::json_too_deep_at(p, n);
-    if (at < n)
-        fail(FS_ERR_LIMIT, "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
-             FS_ASSET_MAX_JSON_DEPTH, at);
-}
-
-using asset::cb_exists;
-using asset::cb_expand;
-using asset::cb_read;
-using asset::cb_write;
-using asset::fs_ctx;
-
-uint32_t le32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-/* Check the .glb container ourselves so the errors say what was expected and found; returns the
- * container length to hand to tinygltf. */
-size_t check_glb(const std::vector<unsigned char> &b)
-{
-    const size_t n = b.size();
-    if (n < 20) fail(FS_ERR_SYNTAX, "truncated .glb: %zu bytes, expected at least 20 (header + JSON chunk header)", n);
-    uint32_t version = le32(&b[4]), length = le32(&b[8]);
-    if (version != 2) fail(FS_ERR_SYNTAX, ".glb version %u, expected 2", version);
-    if (length > n) fail(FS_ERR_SYNTAX, "truncated .glb: header says %u bytes, file has %zu", length, n);
-    if (length < 20) fail(FS_ERR_SYNTAX, "bad .glb: header length %u, expected at least 20", length);
-    uint32_t c0len = le32(&b[12]), c0type = le32(&b[16]);
-    if (c0type != 0x4E4F534Au) fail(FS_ERR_SYNTAX, "bad .glb: first chunk type 0x%08x, expected JSON (0x4E4F534A)", c0type);
-    if (c0len == 0 || 20ull + c0len > length)
-        fail(FS_ERR_SYNTAX, "truncated .glb: JSON chunk of %u bytes does not fit in %u bytes", c0len, length);
-    uint64_t at = 20ull + c0len;
-    if (at < length) {
-        if (at + 8 > length) fail(FS_ERR_SYNTAX, "truncated .glb: %llu bytes after the JSON chunk, expected a chunk header (8)",
-                                  (unsigned long long)(length - at));
-        uint32_t c1len = le32(&b[at]), c1type = le32(&b[at + 4]);
-        if (c1type != 0x004E4942u) fail(FS_ERR_SYNTAX, "bad .glb: second chunk type 0x%08x, expected BIN (0x004E4942)", c1type);
-        if (at + 8 + c1len > length)
-            fail(FS_ERR_SYNTAX, "truncated .glb: BIN chunk of %u bytes, only %llu left", c1len,
-                 (unsigned long long)(length - at - 8));
-    }
-    return length;
-}
-
 /* Images are irrelevant to meshes: accept them without decoding (and without failing on them). */
 bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int, const unsigned char *, int,
                 void *)
@@ -244,7 +180,7 @@ struct builder {
                 if (iv.data) {
                     const unsigned char *q = iv.data + i * iv.stride;
                     k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8)
-                                                 : le32(q);
+                                                 : asset::le32(q);
                 }
                 if (k >= pv.count)
                     fail(FS_ERR_VALUE, "%s: index %zu is %u, expected < %zu (the POSITION count)", iwhat, i, k, pv.count);
@@ -412,63 +348,11 @@ void load_model(const tinygltf::Model &m, builder &b)
 
 void load(const char *path, const char *root, fs_mesh_data *out)
 {
-    std::vector<unsigned char> bytes;
-    read_whole_file(path, bytes);
-
-    std::string dir(path);
-    size_t slash = dir.find_last_of('/');
-    dir = slash == std::string::npos ? std::string("./") : dir.substr(0, slash + 1);
-
-    fs_ctx fctx;
-    fctx.what = "a glTF buffer file";
-    fctx.base = dir;
-    {
-        char croot[FS_IO_PATH_MAX];
-        fs_error e;
-        std::memset(&e, 0, sizeof e);
-        /* no root given: the glTF file's own folder, the strictest */
-        if (fs_io_content_root(path, root ? root : dir.c_str(), croot, &e) != FS_OK) fail(e.status, "%s", e.msg);
-        fctx.root = croot;
-    }
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(skip_image, nullptr);
-    tinygltf::FsCallbacks cbs = { cb_exists, cb_expand, cb_read, cb_write, &fctx };
-    loader.SetFsCallbacks(cbs);
     tinygltf::Model model;
-    std::string terr, twarn;
-    bool ok;
-    if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
-        size_t len = check_glb(bytes);
-        check_json_depth(bytes.data() + 20, le32(&bytes[12]));
-        ok = loader.LoadBinaryFromMemory(&model, &terr, &twarn, bytes.data(), (unsigned)len, dir);
-    } else {
-        size_t i = 0;
-        if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3; /* UTF-8 BOM */
-        while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n')) i++;
-        if (i == bytes.size()) fail(FS_ERR_SYNTAX, "not glTF: the file is empty, expected a JSON object or .glb ('glTF' magic)");
-        if (bytes[i] != '{') /* the bytes themselves are not echoed: the file may be anything */
-            fail(FS_ERR_SYNTAX, "not glTF: expected a JSON object ('{') or .glb ('glTF' magic) at byte %zu", i);
-        check_json_depth(bytes.data(), bytes.size());
-        if (bytes.size() > UINT_MAX) fail(FS_ERR_LIMIT, "%zu bytes of JSON, at most %u", bytes.size(), UINT_MAX);
-        ok = loader.LoadASCIIFromString(&model, &terr, &twarn, reinterpret_cast<const char *>(bytes.data()),
-                                        (unsigned)bytes.size(), dir);
-    }
-    if (!ok) {
-        while (!terr.empty() && (terr.back() == '\n' || terr.back() == ' ')) terr.pop_back();
-        for (char &c : terr)
-            if (c == '\n') c = ';';
-        /* nlohmann's parse errors quote the bytes last read: keep the file's bytes out of the message */
-        for (size_t at = terr.find("last read: '"); at != std::string::npos; at = terr.find("last read: '", at)) {
-            size_t q = terr.find("'; ", at + 12);
-            size_t end = q == std::string::npos ? terr.size() : q + 1;
-            terr.replace(at, end - at, "(bytes not shown)");
-            at += 17;
-        }
-        /* tinygltf reports JSON failures as parser exceptions ("[json.exception.parse_error...") */
-        bool syntax = terr.find("parse_error") != std::string::npos || terr.find("JSON") != std::string::npos;
-        if (!fctx.refused.empty()) fail(FS_ERR_VALUE, "a buffer URI is refused: %.600s", fctx.refused.c_str());
-        fail(syntax ? FS_ERR_SYNTAX : FS_ERR_SCHEMA, "%s: %.600s", syntax ? "not glTF (bad JSON)" : "bad glTF", terr.c_str());
-    }
+    std::string msg;
+    const asset::load_opts o = { "the glTF file", "a glTF buffer file", "a buffer URI", skip_image };
+    fs_status st = asset::load_model(path, root, o, &model, &msg);
+    if (st != FS_OK) fail(st, "%s", msg.c_str());
 
     builder b{ model, {}, {}, {}, true };
     load_model(model, b);

@@ -8,12 +8,20 @@
 #include "fs_asset.h"
 #include "fs_io.h"
 
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <string>
 #include <vector>
 
+#include <tiny_gltf.h>
+
 namespace asset {
+
+inline uint32_t le32(const unsigned char *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
 
 struct fs_ctx {
     std::string base;            /* the glTF file's folder, with a trailing '/' */
@@ -94,5 +102,18 @@ inline size_t json_too_deep_at(const unsigned char *p, size_t n)
     }
     return n;
 }
+
+/* What load_model says about the files it reads, and how it treats images. */
+struct load_opts {
+    const char *what_file;       /* the glTF file itself, for fs_io's messages ("the glTF file") */
+    const char *what_referenced; /* a buffer or image file it names ("a glTF buffer file") */
+    const char *what_uri;        /* a refused URI, to start the message with ("a buffer URI") */
+    tinygltf::LoadImageDataFunction image_loader;
+};
+
+/* Reads path (size bounded), checks the .glb container or the JSON's first byte and its nesting, and
+ * loads it into m through the content-root callbacks above (root: the content root, or NULL for the
+ * file's own folder). FS_OK, or a status with the message in msg; std::bad_alloc passes through. */
+fs_status load_model(const char *path, const char *root, const load_opts &o, tinygltf::Model *m, std::string *msg);
 
 } // namespace asset

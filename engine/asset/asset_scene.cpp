@@ -51,27 +51,6 @@ struct scene_failure {
 
 std::string npath(int ni) { return "$.nodes[" + std::to_string(ni) + "]"; }
 
-uint32_t le32(const unsigned char *p)
-{
-    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
-}
-
-/* The nesting bound of asset_gltf.cpp (tinygltf's JSON parser recurses). */
-void check_depth(const unsigned char *p, size_t n)
-{
-    size_t at = asset::json_too_deep_at(p, n);
-    if (at < n)
-        sfail(FS_ERR_LIMIT, "", "glTF JSON nested more than FS_ASSET_MAX_JSON_DEPTH (%d) deep (at byte %zu)",
-              FS_ASSET_MAX_JSON_DEPTH, at);
-}
-
-/* Buffer and image files: only through the content-root callbacks of asset_local.h. */
-using ctx = asset::fs_ctx;
-using asset::cb_exists;
-using asset::cb_expand;
-using asset::cb_read;
-using asset::cb_write;
-
 /* Images are kept encoded, as the file holds them: the importer writes them out as they are. */
 bool keep_image(tinygltf::Image *img, const int, std::string *, std::string *, int, int, const unsigned char *bytes,
                 int size, void *)
@@ -255,7 +234,7 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
                 if (iv.data) {
                     const unsigned char *q = iv.data + i * iv.stride;
                     k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8)
-                                                 : le32(q);
+                                                 : asset::le32(q);
                 }
                 if (k >= pv.count) sfail(FS_ERR_VALUE, pp + ".indices", "index %zu is %u, expected < %zu", i, k, pv.count);
                 idx[i] = k;
@@ -312,71 +291,11 @@ void read_extras(const tinygltf::Node &n, int ni, fs_scene_node &sn)
 
 void load(const char *path, const char *root, fs_scene *out)
 {
-    char *data = nullptr;
-    size_t len = 0;
-    fs_error e;
-    std::memset(&e, 0, sizeof e);
-    fs_status st = fs_io_read_file(path, FS_ASSET_MAX_FILE_BYTES, "the glTF scene", &data, &len, &e);
-    if (st) sfail(st, "", "%s", e.msg);
-    std::vector<unsigned char> bytes;
-    try {
-        bytes.assign(data, data + len);
-    } catch (...) {
-        std::free(data);
-        throw;
-    }
-    std::free(data);
-
-    std::string dir(path);
-    size_t slash = dir.find_last_of('/');
-    dir = slash == std::string::npos ? std::string("./") : dir.substr(0, slash + 1);
-    ctx c;
-    c.what = "a file named by the glTF scene";
-    c.base = dir;
-    char croot[FS_IO_PATH_MAX];
-    if (fs_io_content_root(path, root ? root : dir.c_str(), croot, &e) != FS_OK) sfail(e.status, "", "%s", e.msg);
-    c.root = croot;
-
-    tinygltf::TinyGLTF loader;
-    loader.SetImageLoader(keep_image, nullptr);
-    tinygltf::FsCallbacks cbs = { cb_exists, cb_expand, cb_read, cb_write, &c };
-    loader.SetFsCallbacks(cbs);
     tinygltf::Model m;
-    std::string terr, twarn;
-    bool ok;
-    if (bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0) {
-        /* the container is checked as asset_gltf.cpp does, in short */
-        if (bytes.size() < 20) sfail(FS_ERR_SYNTAX, "", "truncated .glb: %zu bytes, expected at least 20", bytes.size());
-        uint32_t length = le32(&bytes[8]), c0len = le32(&bytes[12]);
-        if (le32(&bytes[4]) != 2) sfail(FS_ERR_SYNTAX, "", ".glb version %u, expected 2", le32(&bytes[4]));
-        if (length > bytes.size() || length < 20 || 20ull + c0len > length || le32(&bytes[16]) != 0x4E4F534Au)
-            sfail(FS_ERR_SYNTAX, "", "bad .glb container: header length %u, JSON chunk %u bytes, file %zu bytes", length,
-                  c0len, bytes.size());
-        check_depth(bytes.data() + 20, c0len);
-        ok = loader.LoadBinaryFromMemory(&m, &terr, &twarn, bytes.data(), length, dir);
-    } else {
-        size_t i = 0;
-        while (i < bytes.size() && (bytes[i] == ' ' || bytes[i] == '\t' || bytes[i] == '\r' || bytes[i] == '\n')) i++;
-        if (i == bytes.size() || bytes[i] != '{')
-            sfail(FS_ERR_SYNTAX, "", "not glTF: expected a JSON object ('{') or .glb ('glTF' magic) at byte %zu", i);
-        check_depth(bytes.data(), bytes.size());
-        if (bytes.size() > UINT_MAX) sfail(FS_ERR_LIMIT, "", "%zu bytes of JSON, at most %u", bytes.size(), UINT_MAX);
-        ok = loader.LoadASCIIFromString(&m, &terr, &twarn, reinterpret_cast<const char *>(bytes.data()),
-                                        (unsigned)bytes.size(), dir);
-    }
-    if (!ok) {
-        while (!terr.empty() && (terr.back() == '\n' || terr.back() == ' ')) terr.pop_back();
-        for (char &ch : terr)
-            if (ch == '\n') ch = ';';
-        for (size_t at = terr.find("last read: '"); at != std::string::npos; at = terr.find("last read: '", at)) {
-            size_t q = terr.find("'; ", at + 12);
-            terr.replace(at, (q == std::string::npos ? terr.size() : q + 1) - at, "(bytes not shown)");
-            at += 17;
-        }
-        if (!c.refused.empty()) sfail(FS_ERR_VALUE, "", "a URI is refused: %.600s", c.refused.c_str());
-        bool syntax = terr.find("parse_error") != std::string::npos || terr.find("JSON") != std::string::npos;
-        sfail(syntax ? FS_ERR_SYNTAX : FS_ERR_SCHEMA, "", "%s: %.600s", syntax ? "not glTF (bad JSON)" : "bad glTF", terr.c_str());
-    }
+    std::string msg;
+    const asset::load_opts o = { "the glTF scene", "a file named by the glTF scene", "a URI", keep_image };
+    fs_status st = asset::load_model(path, root, o, &m, &msg);
+    if (st != FS_OK) sfail(st, "", "%s", msg.c_str());
 
     std::vector<fs_scene_node> nodes;
     std::vector<loaded_prim> prims;
