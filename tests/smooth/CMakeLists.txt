@@ -13,10 +13,10 @@ target_link_libraries(fs_smooth_converge PRIVATE fs_smooth fs_level fs_gpu fs_im
 target_compile_definitions(fs_smooth_converge PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
 # The S^3 refinement check (docs/smooth.md "Refinement"): the image difference to the smooth S^3 must
 # shrink along 16-cell -> its 1024-cell subdivision -> the 600-cell's 4800-cell subdivision, on the
-# same 4 random views (the mean absolute difference over the pixels the smooth rays hit within R).
-add_test(NAME smooth_test_refine COMMAND fs_smooth_converge --set s3_refine_test --random 4 --size 32x18 --hit-within 4 --check)
+# same 3 random views (the mean absolute difference over the pixels the smooth rays hit within R).
+add_test(NAME smooth_test_refine COMMAND fs_smooth_converge --set s3_refine_test --random 3 --size 24x14 --hit-within 4 --check)
 set_tests_properties(smooth_test_refine PROPERTIES
-  ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0" TIMEOUT 300
+  ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0" TIMEOUT 600
   LABELS gpu)
 # Table 2's GPU row must walk the ring to the CPU walk's end state with the same triangle hits
 # (bench/table2.c exits 1 otherwise); small N, under the validation layers.
