@@ -157,6 +157,16 @@ struct fs_light_config;
 fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const struct fs_light_config *light_cfg, fs_gpu_host_scene *out,
                                      fs_error *err);
 void fs_gpu_host_scene_free(fs_gpu_host_scene *s);
+/* A device scene from host arrays (what fs_gpu_scene_create_ex does after building them; the
+ * resident scene, fs_gpu_resident.c, makes its slot arrays this way). hs keeps its arrays (tri_src
+ * and obj_tri_delta are taken when set); costs: lavapipe loop-limit estimates {room, path, most
+ * paths of a polytope} to use instead of those of hs (NULL: from hs); force: the access path (AUTO:
+ * the context's choice). fs_gpu_scene_buffer gives a binding's buffer for sub-range writes. */
+fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_scene *hs, const uint32_t *costs,
+                                   fs_gpu_scene_access force, fs_gpu_scene **out, fs_error *err);
+fs_status fs_gpu_host_scene_loop_costs(const fs_gpu_host_scene *hs, uint32_t costs[3], fs_error *err);
+fs_vk_buffer *fs_gpu_scene_buffer(fs_gpu_scene *s, int binding);
+
 /* Frame parameters from a camera and settings (m from the world). */
 fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam, const fs_render_settings *rs,
                              int width, int height, fs_gpu_mode mode, fs_gpu_params *out, fs_error *err);

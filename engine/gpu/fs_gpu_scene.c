@@ -398,6 +398,16 @@ static uint32_t scene__sat(uint64_t c)
 
 static fs_status scene__loop_costs(const fs_gpu_host_scene *hs, fs_gpu_scene *s, fs_error *err)
 {
+    uint32_t c[3];
+    fs_status st = fs_gpu_host_scene_loop_costs(hs, c, err);
+    s->room_cost = c[0];
+    s->path_cost = c[1];
+    s->max_poly_paths = c[2];
+    return st;
+}
+
+fs_status fs_gpu_host_scene_loop_costs(const fs_gpu_host_scene *hs, uint32_t costs[3], fs_error *err)
+{
     uint32_t max_edges = 0, max_doors = 1;
     for (uint32_t i = 0; i < hs->ndoors; i++)
         if (hs->doors[i].nedges > max_edges) max_edges = hs->doors[i].nedges;
@@ -433,9 +443,9 @@ static fs_status scene__loop_costs(const fs_gpu_host_scene *hs, fs_gpu_scene *s,
         }
     }
     free(cost);
-    s->room_cost = rc;
-    s->path_cost = pc;
-    s->max_poly_paths = mp;
+    costs[0] = rc;
+    costs[1] = pc;
+    costs[2] = mp;
     return FS_OK;
 }
 
@@ -453,11 +463,25 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     fs_gpu_host_scene hs;
     fs_status st = fs_gpu_host_scene_build_ex(w, light_cfg, &hs, err);
     if (st != FS_OK) return st;
+    st = fs_gpu_scene_create_host(g, w, &hs, NULL, FS_GPU_SCENE_AUTO, out, err);
+    fs_gpu_host_scene_free(&hs);
+    return st;
+}
+
+fs_vk_buffer *fs_gpu_scene_buffer(fs_gpu_scene *s, int binding) { return &s->buffers[binding]; }
+
+fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_scene *hsp, const uint32_t *costs,
+                                   fs_gpu_scene_access force, fs_gpu_scene **out, fs_error *err)
+{
+    fs_error local;
+    if (!err) err = &local;
+    *out = NULL;
+    fs_status st = FS_OK;
+    fs_gpu_host_scene hs = *hsp; /* a shallow view; only the two maps below are taken */
+    hsp->tri_src = NULL;
+    hsp->obj_tri_delta = NULL;
     fs_gpu_scene *s = calloc(1, sizeof *s);
-    if (!s) {
-        fs_gpu_host_scene_free(&hs);
-        return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-    }
+    if (!s) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     s->gpu = g;
     s->m = w->m;
     s->npolytopes = hs.npolytopes;
@@ -466,19 +490,21 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
     s->camera = w->camera;
     s->render = w->render;
     s->bvh_stats = hs.bvh_stats;
-    s->tri_src = hs.tri_src;
-    hs.tri_src = NULL;
-    s->ntris_stored = hs.ntris;
+    s->tri_src = hs.tri_src; /* taken when there (the stored triangle map of fs_gpu_render_desc.prim) */
+    s->ntris_stored = s->tri_src ? hs.ntris : 0;
     s->obj_tri_delta = hs.obj_tri_delta;
-    hs.obj_tri_delta = NULL;
-    s->nobjects = hs.nobjects;
+    s->nobjects = s->obj_tri_delta ? hs.nobjects : 0;
     s->poly_first_object = malloc(((size_t)hs.npolytopes + 1) * sizeof *s->poly_first_object);
     if (!s->poly_first_object) {
         fs_error_set(err, FS_ERR_NOMEM, "out of memory");
         goto fail;
     }
     for (uint32_t i = 0; i < hs.npolytopes; i++) s->poly_first_object[i] = hs.polytopes[i].first_object;
-    if ((st = scene__loop_costs(&hs, s, err)) != FS_OK) goto fail;
+    if (costs) {
+        s->room_cost = costs[0];
+        s->path_cost = costs[1];
+        s->max_poly_paths = costs[2];
+    } else if ((st = scene__loop_costs(&hs, s, err)) != FS_OK) goto fail;
     /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
      * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
      * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
@@ -486,7 +512,7 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
      * (LeakSanitizer shows them in libvulkan_lvp.so; our views and sets are all destroyed and
      * validation reports nothing alive; tests/gpu/lsan_lavapipe.supp), so texel is only the default
      * where uniform buffers cannot hold the scene. */
-    fs_gpu_scene_access acc = g->scene_access;
+    fs_gpu_scene_access acc = force != FS_GPU_SCENE_AUTO ? force : g->scene_access;
     /* the kinds' actions, chosen below by defining FS_BY_KIND_SCENE / _TEXEL / _STORAGE */
 #define FS_NOTHING(NAME, T, name)
 #define FS_UBO_FITS(NAME, T, name) \
@@ -548,11 +574,9 @@ fs_status fs_gpu_scene_create_ex(fs_gpu *g, const fs_world *w, const fs_light_co
 #undef FS_NOTHING
 #undef FS_UBO_FITS
 #undef FS_TEXEL_FITS
-    fs_gpu_host_scene_free(&hs);
     *out = s;
     return FS_OK;
 fail:
-    fs_gpu_host_scene_free(&hs);
     fs_gpu_scene_destroy(s);
     return err->status;
 }

@@ -2,12 +2,16 @@
  * chain of furnished rooms, frames rendered with only the resident polytopes (fs_nav_resident: L2
  * distance of the n-D images within the ray budget) are identical, pixel for pixel and id for id, to
  * frames of the whole world, from many camera placements; and the resident set is much smaller
- * than the world. Runs the GPU tracer on lavapipe with validation on. */
+ * than the world. The same frames from the resident GPU scene (fs_gpu_resident: only the resident
+ * polytopes and their shadow support on the device, updated in place from one placement to the
+ * next) equal them too, and it holds a fraction of the whole scene's memory. Runs the GPU tracer on
+ * lavapipe with validation on. */
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
 #include "fs_gpu.h"
+#include "fs_gpu_resident.h"
 #include "fs_image.h"
 #include "fs_nav.h"
 #include "fs_test.h"
@@ -87,6 +91,11 @@ int main(void)
         fs_world_destroy(w);
         return TEST_RESULT();
     }
+    fs_gpu_resident *res = NULL;
+    CHECK(fs_gpu_resident_create(g, w, NULL, &res, &err) == FS_OK);
+    long long res_differing = 0;
+    int relayouts = 0, incremental = 0;
+    uint64_t res_bytes_max = 0;
     const int W = 96, H = 54;
     fs_frame *full = fs_frame_create(W, H), *streamed = fs_frame_create(W, H);
     uint8_t *mask = calloc((size_t)w->npolytopes, 1);
@@ -113,6 +122,26 @@ int main(void)
         CHECK(fs_gpu_render(scene, &rd, full, NULL, &err) == FS_OK);
         rd.resident = mask;
         CHECK(fs_gpu_render(scene, &rd, streamed, NULL, &err) == FS_OK);
+        /* the resident scene: what the device holds is the resident set itself */
+        fs_frame *rf = fs_frame_create(W, H);
+        fs_gpu_resident_stats rst;
+        if (res && fs_gpu_resident_update(res, mask, &rst, &err) == FS_OK) {
+            relayouts += rst.relayout;
+            incremental += !rst.relayout && rst.entered + rst.left > 0;
+            if (rst.device_bytes > res_bytes_max) res_bytes_max = rst.device_bytes;
+            fs_gpu_render_desc rr = { .camera = &cam, .mode = FS_GPU_PHONG };
+            CHECK(fs_gpu_resident_render(res, &rr, rf, NULL, &err) == FS_OK);
+            long long before = res_differing;
+            for (int i = 0; i < W * H; i++) {
+                bool dif = streamed->id[i] != rf->id[i] || memcmp(&streamed->rgb[3 * i], &rf->rgb[3 * i], 3 * sizeof(float)) != 0;
+                if (dif && res_differing == before) fprintf(stderr, "placement %d: first differing pixel %d, id %08x vs %08x, red %g vs %g (relayout %d)\n", k, i, streamed->id[i], rf->id[i], streamed->rgb[3*i], rf->rgb[3*i], rst.relayout);
+                res_differing += dif;
+            }
+        } else {
+            fprintf(stderr, "resident: %s\n", err.msg);
+            CHECK(0);
+        }
+        fs_frame_destroy(rf);
         /* control: a set that is too small (the camera's polytope only) must show on screen, or this
          * comparison could not fail */
         uint8_t *only = calloc((size_t)w->npolytopes, 1);
@@ -136,6 +165,13 @@ int main(void)
            "a streaming loader keeps)\n",
            24, pixels, nonbackground, differing, max_resident, w->npolytopes, 100.0 * max_resident / w->npolytopes);
     printf("control (camera polytope only): %lld pixels differ\n", control_differing);
+    printf("resident GPU scene: %lld pixels differ from the whole world's; at most %.1f KiB on the device against %.1f KiB "
+           "for the whole world; %d layouts, %d in-place updates\n",
+           res_differing, res_bytes_max / 1024.0, fs_gpu_scene_memory(scene) / 1024.0, relayouts, incremental);
+    CHECK(res_differing == 0);
+    CHECK(res_bytes_max < fs_gpu_scene_memory(scene));
+    CHECK(incremental > 0);
+    fs_gpu_resident_destroy(res);
     CHECK(differing == 0);
     CHECK(control_differing > pixels / 10);
     CHECK(nonbackground > pixels / 2);
