@@ -715,23 +715,35 @@ static bool world__sort_by_polytope(fs_world *w, void *arr, int n, size_t elem, 
                                     size_t count_off)
 {
     if (n == 0) return true;
+    /* a stable counting sort (a scan of every element per polytope was quadratic in the world's size) */
     char *tmp = malloc(elem * (size_t)n), *a = arr;
-    if (!tmp) return false;
-    int k = 0;
+    int *first = calloc((size_t)w->npolytopes + 2, sizeof *first);
+    if (!tmp || !first) {
+        free(tmp);
+        free(first);
+        return false;
+    }
+    for (int i = 0; i < n; i++) {
+        int pi;
+        memcpy(&pi, a + (size_t)i * elem + poly_off, sizeof pi);
+        first[(pi >= 0 && pi < w->npolytopes ? pi : w->npolytopes) + 1]++; /* out of range: kept at the end */
+    }
+    for (int p = 0; p <= w->npolytopes; p++) first[p + 1] += first[p];
     for (int p = 0; p < w->npolytopes; p++) {
         char *P = (char *)&w->polytopes[p];
-        int first = k;
-        for (int i = 0; i < n; i++) {
-            int pi;
-            memcpy(&pi, a + (size_t)i * elem + poly_off, sizeof pi);
-            if (pi == p) memcpy(tmp + (size_t)k++ * elem, a + (size_t)i * elem, elem);
-        }
-        int count = k - first;
-        memcpy(P + first_off, &first, sizeof first);
+        int f = first[p], count = first[p + 1] - first[p];
+        memcpy(P + first_off, &f, sizeof f);
         memcpy(P + count_off, &count, sizeof count);
+    }
+    for (int i = 0; i < n; i++) {
+        int pi;
+        memcpy(&pi, a + (size_t)i * elem + poly_off, sizeof pi);
+        int k = first[pi >= 0 && pi < w->npolytopes ? pi : w->npolytopes]++;
+        memcpy(tmp + (size_t)k * elem, a + (size_t)i * elem, elem);
     }
     memcpy(arr, tmp, elem * (size_t)n);
     free(tmp);
+    free(first);
     return true;
 }
 
@@ -758,18 +770,47 @@ fs_status fs_world_finalize(fs_world *w, fs_error *err)
             free(newidx);
             return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting doors");
         }
-        int k = 0;
+        /* A stable counting sort by (from, facet): the doors of a facet keep their order. (It was a
+         * scan of every door per facet, quadratic: 40 s of finalize for a 10,000-room grid.) */
+        int nkeys = 0;
+        for (int p = 0; p < w->npolytopes; p++) nkeys += w->polytopes[p].nfacets;
+        int *key_first = calloc((size_t)nkeys + 1, sizeof *key_first), *poly_key = malloc(sizeof *poly_key * ((size_t)w->npolytopes + 1));
+        if (!key_first || !poly_key) {
+            free(tmp);
+            free(newidx);
+            free(key_first);
+            free(poly_key);
+            return fs_error_set(err, FS_ERR_NOMEM, "out of memory sorting doors");
+        }
+        for (int p = 0, at = 0; p < w->npolytopes; p++) {
+            poly_key[p] = at;
+            at += w->polytopes[p].nfacets;
+        }
+        for (int i = 0; i < w->ndoors; i++) {
+            const fs_door *d = &w->doors[i];
+            if (d->from < 0 || d->from >= w->npolytopes || d->facet < 0 || d->facet >= w->polytopes[d->from].nfacets) {
+                free(tmp);
+                free(newidx);
+                free(key_first);
+                free(poly_key);
+                return fs_error_set(err, FS_ERR_INTERNAL, "door %d: polytope %d facet %d out of range", i, d->from, d->facet);
+            }
+            key_first[poly_key[d->from] + d->facet + 1]++;
+        }
+        for (int c = 0; c < nkeys; c++) key_first[c + 1] += key_first[c];
         for (int p = 0; p < w->npolytopes; p++)
             for (int f = 0; f < w->polytopes[p].nfacets; f++) {
                 fs_facet *fa = &w->polytopes[p].facets[f];
-                fa->first_door = k;
-                for (int i = 0; i < w->ndoors; i++)
-                    if (w->doors[i].from == p && w->doors[i].facet == f) {
-                        newidx[i] = k;
-                        tmp[k++] = w->doors[i];
-                    }
-                fa->door_count = k - fa->first_door;
+                fa->first_door = key_first[poly_key[p] + f];
+                fa->door_count = key_first[poly_key[p] + f + 1] - fa->first_door;
             }
+        for (int i = 0; i < w->ndoors; i++) {
+            int k = key_first[poly_key[w->doors[i].from] + w->doors[i].facet]++;
+            newidx[i] = k;
+            tmp[k] = w->doors[i];
+        }
+        free(key_first);
+        free(poly_key);
         for (int i = 0; i < w->ndoors; i++) tmp[i].twin = newidx[tmp[i].twin];
         memcpy(w->doors, tmp, sizeof *tmp * (size_t)w->ndoors);
         free(tmp);
