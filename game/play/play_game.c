@@ -200,29 +200,29 @@ fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *fl
     bool keep = np >= 0 && game__inside(l->w, np, pos);
     /* the new world's GPU scene first (its light paths, upload and tracer): if it cannot be made,
      * the old world goes on. The guides that will walk are those with a graph node at their start. */
-    fs_gpu_scene *scene = NULL;
+    fs_gpu_resident *scene = NULL;
     int material[PLAY_MAX_AGENTS];
     if (g->gpu) {
         int nag = 0;
         for (int i = 0; i < l->nguides && l->graph; i++)
             if (fs_nav_graph_nearest(l->graph, l->guides[i].start_room, l->guides[i].start) >= 0) nag++;
         game__agent_materials(l->w, nag, material);
-        fs_status st = fs_gpu_scene_create(g->gpu, l->w, &scene, err);
+        fs_status st = fs_gpu_resident_create(g->gpu, l->w, NULL, &scene, err);
         /* frames in flight still read the old scene */
         if (st == FS_OK) st = fs_gpu_present_flush(g->present, flushed, cap, nflushed, err);
         if (st != FS_OK) {
-            fs_gpu_scene_destroy(scene);
+            fs_gpu_resident_destroy(scene);
             return st;
         }
     }
     fs_status st = game__take_level(g, l, err);
     if (st != FS_OK) {
-        fs_gpu_scene_destroy(scene);
+        fs_gpu_resident_destroy(scene);
         return st;
     }
     if (g->gpu) {
-        fs_gpu_scene_destroy(g->scene);
-        g->scene = scene;
+        fs_gpu_resident_destroy(g->stream);
+        g->stream = scene;
         memcpy(g->agent_material, material, sizeof material);
     }
     if (keep) {
@@ -244,6 +244,7 @@ void play_game_destroy(play_game *g)
     fs_gpu_present_destroy(g->present);
     for (int i = 0; i < g->nagents; i++) fs_nav_agent_free(&g->agents[i].a);
     fs_gpu_scene_destroy(g->scene);
+    fs_gpu_resident_destroy(g->stream);
     fs_gpu_destroy(g->gpu);
     fs_nav_graph_destroy(g->graph);
     fs_nav_collision_destroy(g->coll);
@@ -431,7 +432,8 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
     g->gpu = gpu;
     g->gpu_tried = true;
     game__agent_materials(g->w, g->nagents, g->agent_material);
-    fs_status st = fs_gpu_scene_create(gpu, g->w, &g->scene, err);
+    /* the device holds the resident set only (fs_gpu_resident.h): made by the first frame's update */
+    fs_status st = fs_gpu_resident_create(gpu, g->w, NULL, &g->stream, err);
     if (st != FS_OK) return st;
     if (!g->present) {
         fs_gpu_present_desc pd = { .width = out_w, .height = out_h, .font = play_font_table() };
@@ -451,12 +453,15 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     fs_gpu_present_size(g->present, &ow, &oh);
     fs_gpu_sphere spheres[4 * PLAY_MAX_AGENTS];
     int ns = game__agent_spheres(g, spheres, 4 * PLAY_MAX_AGENTS);
-    /* the resident set reaches the renderer: rays entering a streamed-out polytope end there (it
-     * lies beyond the ray budget, so the picture is the whole world's; tests/nav nav_stream_image).
-     * Only when it leaves something out: the mask test per crossing doubles the trace time on
-     * lavapipe where every ray crosses many doors (the 3-torus, one polytope, always resident). */
-    const uint8_t *mask = g->nresident < g->w->npolytopes ? g->resident : NULL;
-    fs_gpu_render_desc rd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns, .resident = mask };
+    /* the resident set reaches the renderer: the GPU scene holds it (and the polytopes its shadow
+     * rays cross), updated in place as it changes; rays entering a polytope outside it end there (it
+     * lies beyond the ray budget, so the picture is the whole world's; tests/nav nav_stream_image,
+     * nav_stream_walk). The mask test per crossing is on only when something is left out: it doubles
+     * the trace time on lavapipe where every ray crosses many doors (the 3-torus, one polytope). */
+    fs_status ust = fs_gpu_resident_update(g->stream, g->resident, NULL, err);
+    if (ust != FS_OK) return ust;
+    fs_gpu_render_desc wd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns }, rd;
+    if ((ust = fs_gpu_resident_map_desc(g->stream, &wd, &rd, err)) != FS_OK) return ust;
     fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 3];
     fs_gpu_overlay_rect rects[3];
     int nt = game__markers(g, ow, oh, &cam, texts, PLAY_MAX_AGENTS), nr = 0;
@@ -485,7 +490,7 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
             texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 11 * sc * row + 2 * sc, .scale = sc, .rgb = { bad ? k_warn[0] : k_hud_fg[0], bad ? k_warn[1] : k_hud_fg[1], bad ? k_warn[2] : k_hud_fg[2] }, .text = rl };
         }
     }
-    fs_gpu_frame_desc fd = { .scene = g->scene, .render = &rd, .render_width = rw, .render_height = rh, .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
+    fs_gpu_frame_desc fd = { .scene = fs_gpu_resident_scene(g->stream), .render = &rd, .render_width = rw, .render_height = rh, .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
     return fs_gpu_present_frame(g->present, &fd, done, err);
 }
 

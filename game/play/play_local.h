@@ -10,6 +10,7 @@
 
 #include "fs_gpu.h"
 #include "fs_gpu_present.h"
+#include "fs_gpu_resident.h"
 #include "fs_image.h"
 #include "fs_nav.h"
 #include "fs_nav_fly.h"
@@ -123,7 +124,8 @@ typedef struct play_game {
     int nresident;
     double budget;
     fs_gpu *gpu;
-    fs_gpu_scene *scene;
+    fs_gpu_scene *scene;      /* unused while streaming (NULL): the frames come from `stream` */
+    fs_gpu_resident *stream;  /* the GPU scene of the resident set (fs_gpu_resident.h) */
     fs_gpu_present *present;
     bool gpu_tried;
     double sim_speed; /* simulated seconds per wall second over the last second (1 when keeping up) */

@@ -288,6 +288,8 @@ out:
         g->present = NULL;
         fs_gpu_scene_destroy(g->scene);
         g->scene = NULL;
+        fs_gpu_resident_destroy(g->stream);
+        g->stream = NULL;
         fs_gpu_destroy(g->gpu);
         g->gpu = NULL;
     }
