@@ -1,6 +1,7 @@
 /* scale_bench.c - how frame time, load time and GPU memory grow with the size of the world.
  *
  *   build/bench/scale/fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both]
+ *                                    [--steps S]
  *
  * Generates furnished worlds (no files): a corridor of N cubic rooms along x, and a 3-D grid of N
  * rooms with doors to the six neighbours (floors and ceilings too); every room has a ball and a
@@ -8,7 +9,12 @@
  * the load time (world build + finalize + GPU scene upload with the light-ray paths), the GPU scene
  * memory, the resident count of the camera (fs_nav_resident, budget = max_distance), and the median
  * frame time of K frames (fs_gpu_render, Phong with shadows, residency mask on, as `play` renders),
- * wall and device (timestamps). Then the least-squares exponent b of frame time ~ N^b per shape. */
+ * wall and device (timestamps). Then the least-squares exponent b of frame time ~ N^b per shape.
+ * Then the same world streamed (fs_gpu_resident.h: the device holds the resident set and its shadow
+ * support only): the camera walks S steps of 1.5 m along +x, and each step prints the resident
+ * count, the slots held, what entered and left, the upload time and bytes, the device memory and the
+ * frame time; each streamed frame is compared with the whole world's under the mask (pixels that
+ * differ, which must be 0). The load is split into world build + finalize and GPU scene. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -16,6 +22,7 @@
 #include <time.h>
 
 #include "fs_gpu.h"
+#include "fs_gpu_resident.h"
 #include "fs_image.h"
 #include "fs_light.h"
 #include "fs_nav.h"
@@ -122,7 +129,7 @@ static int cmp_d(const void *x, const void *y)
 
 typedef struct row {
     int rooms;
-    double load_s, frame_ms, gpu_ms;
+    double load_s, frame_ms, gpu_ms, res_frame_ms;
     uint64_t bytes;
     int resident;
     uint32_t paths;
@@ -165,7 +172,7 @@ static void grid_dims(int n, int *nx, int *ny, int *nz)
 
 int main(int argc, char **argv)
 {
-    int sizes[16] = { 10, 100, 1000, 10000 }, nsizes = 4, W = 320, H = 180, K = 5;
+    int sizes[16] = { 10, 100, 1000, 10000 }, nsizes = 4, W = 320, H = 180, K = 5, S = 8;
     const char *shape = "both";
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--sizes") && i + 1 < argc) {
@@ -191,10 +198,16 @@ int main(int argc, char **argv)
                 fprintf(stderr, "scale_bench: --frames 1..1000\n");
                 return 2;
             }
+        } else if (!strcmp(argv[i], "--steps") && i + 1 < argc) {
+            S = atoi(argv[++i]);
+            if (S < 1 || S > 1000) {
+                fprintf(stderr, "scale_bench: --steps 1..1000\n");
+                return 2;
+            }
         } else if (!strcmp(argv[i], "--shape") && i + 1 < argc) {
             shape = argv[++i];
         } else {
-            fprintf(stderr, "usage: fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both]\n");
+            fprintf(stderr, "usage: fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both] [--steps S]\n");
             return 2;
         }
     }
@@ -212,7 +225,7 @@ int main(int argc, char **argv)
         if (strcmp(shape, "both") && strcmp(shape, name)) continue;
         row rows[16];
         int nr = 0;
-        printf("\n%s\n| rooms | dims | load s | GPU scene MiB | light paths | resident | frame ms (wall) | trace ms (device) |\n"
+        printf("\n%s\n| rooms | dims | load s | GPU scene arrays MiB | light paths | resident | frame ms (wall) | trace ms (device) |\n"
                "|---:|---|---:|---:|---:|---:|---:|---:|\n",
                name);
         for (int si = 0; si < nsizes; si++) {
@@ -220,6 +233,7 @@ int main(int argc, char **argv)
             if (sh == 1) grid_dims(n, &nx, &ny, &nz);
             double t0 = now_s();
             fs_world *w = make_world(nx, ny, nz);
+            double t_world = now_s() - t0;
             fs_gpu_scene *s = NULL;
             if (!w || fs_gpu_scene_create(g, w, &s, &err) != FS_OK) {
                 fprintf(stderr, "scale_bench: %s %d: %s\n", name, n, w ? err.msg : "world");
@@ -247,12 +261,72 @@ int main(int argc, char **argv)
             }
             qsort(wall, (size_t)K, sizeof wall[0], cmp_d);
             qsort(dev, (size_t)K, sizeof dev[0], cmp_d);
-            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_memory(s), .resident = resident, .paths = fs_gpu_scene_light_paths(s) };
-            if (ok) rows[nr++] = r;
+            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_array_memory(s), .resident = resident, .paths = fs_gpu_scene_light_paths(s) };
             char dims[32];
             snprintf(dims, sizeof dims, "%dx%dx%d", nx, ny, nz);
-            printf("| %d | %s | %.3f | %.2f | %u | %d | %.1f | %.1f |\n", n, dims, r.load_s, r.bytes / 1048576.0, r.paths, r.resident,
-                   r.frame_ms, r.gpu_ms);
+            printf("| %d | %s | %.3f (world + finalize %.3f) | %.2f | %u | %d | %.1f | %.1f |\n", n, dims, r.load_s, t_world, r.bytes / 1048576.0,
+                   r.paths, r.resident, r.frame_ms, r.gpu_ms);
+            fflush(stdout);
+            /* streamed: the camera walks along +x through the first row of rooms */
+            double t1 = now_s();
+            fs_gpu_resident *rs = NULL;
+            if (ok && fs_gpu_resident_create(g, w, NULL, &rs, &err) != FS_OK) {
+                fprintf(stderr, "scale_bench: resident: %s\n", err.msg);
+                ok = false;
+                rc = 1;
+            }
+            double pack = now_s() - t1;
+            double rwall[1000];
+            int nrw = 0;
+            uint64_t dev_max = 0;
+            long long differ = 0;
+            fs_frame *rf = fs_frame_create(W, H);
+            for (int k = 0; k < S && ok; k++) {
+                fs_camera cam = w->camera;
+                double x = 0.3 + 1.5 * k;
+                int room = (int)(x / 3.0);
+                if (room >= nx) break;
+                cam.polytope = room; /* IDX(room, 0, 0) */
+                cam.pos[0] = x - 3.0 * room;
+                int nres = fs_nav_resident(w, cam.polytope, cam.pos, w->render.max_distance, mask);
+                fs_gpu_resident_stats us;
+                if (fs_gpu_resident_update(rs, mask, &us, &err) != FS_OK) {
+                    fprintf(stderr, "scale_bench: update: %s\n", err.msg);
+                    ok = false;
+                    rc = 1;
+                    break;
+                }
+                fs_gpu_render_desc wr = { .camera = &cam, .mode = FS_GPU_PHONG, .resident = mask };
+                ok = fs_gpu_render(s, &wr, f, &st, &err) == FS_OK; /* the whole world, for the comparison */
+                double a = now_s();
+                ok = ok && fs_gpu_resident_render(rs, &wr, rf, &st, &err) == FS_OK;
+                double ms = (now_s() - a) * 1000;
+                if (!ok) {
+                    fprintf(stderr, "scale_bench: streamed render: %s\n", err.msg);
+                    rc = 1;
+                    break;
+                }
+                if (k > 0) rwall[nrw++] = ms; /* step 0 compiles nothing new but lays out */
+                long long dk = 0;
+                for (int i = 0; i < W * H; i++) dk += f->id[i] != rf->id[i] || memcmp(&f->rgb[3 * i], &rf->rgb[3 * i], 3 * sizeof(float)) != 0;
+                differ += dk;
+                if (us.device_bytes > dev_max) dev_max = us.device_bytes;
+                printf("    step %d: room %d, resident %d, held %d, +%d -%d%s, upload %.2f ms (%.1f KiB), device %.2f MiB, frame %.1f ms, %lld px differ\n", k,
+                       room, nres, us.held, us.entered, us.left, us.relayout ? " (layout)" : "", us.upload_ms, us.bytes_uploaded / 1024.0,
+                       us.device_bytes / 1048576.0, ms, dk);
+            }
+            if (rs) {
+                qsort(rwall, (size_t)nrw, sizeof rwall[0], cmp_d);
+                r.res_frame_ms = nrw ? rwall[nrw / 2] : 0;
+                printf("    streamed: host packing %.3f s, device at most %.2f MiB (whole world %.2f MiB, %.1fx less), frame %.1f ms "
+                       "(whole world %.1f ms, ratio %.2f), %lld pixels differ from the whole world\n",
+                       pack, dev_max / 1048576.0, r.bytes / 1048576.0, dev_max ? (double)r.bytes / dev_max : 0, r.res_frame_ms, r.frame_ms,
+                       r.frame_ms > 0 ? r.res_frame_ms / r.frame_ms : 0, differ);
+                if (differ) rc = 1;
+            }
+            fs_gpu_resident_destroy(rs);
+            fs_frame_destroy(rf);
+            if (ok) rows[nr++] = r;
             fflush(stdout);
             free(mask);
             fs_frame_destroy(f);

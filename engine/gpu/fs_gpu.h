@@ -97,6 +97,8 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s); /* NULL is fine */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
 /* Bytes of device buffers the scene holds (scene arrays and frame outputs), and its light-ray paths. */
 uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s);
+/* The scene arrays alone (FS_GPU_SCENE_ARRAYS: geometry, BVH, paths, materials, textures, skies), without the frame outputs. */
+uint64_t fs_gpu_scene_array_memory(const fs_gpu_scene *s);
 uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s);
 
 /* What the scene build spent on its acceleration structure (fs_gpu_bvh.h, docs/rendering.md

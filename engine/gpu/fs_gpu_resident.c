@@ -784,7 +784,7 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
         st = res__relayout(r, err);
         if (st == FS_OK) {
             for (int s = 0; s < r->nslots; s++) r->slot_mask[s] = r->slots[s].poly >= 0 && r->need[r->slots[s].poly] == 2;
-            bytes = fs_gpu_scene_memory(r->scene);
+            bytes = fs_gpu_scene_array_memory(r->scene);
         }
     }
     r->resident = resident;
@@ -794,7 +794,7 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
     sv.left = left;
     sv.bytes_uploaded = bytes;
     sv.relayout = relayout;
-    sv.device_bytes = r->scene ? fs_gpu_scene_memory(r->scene) : 0;
+    sv.device_bytes = r->scene ? fs_gpu_scene_array_memory(r->scene) : 0;
     sv.upload_ms = res__now_ms() - t0;
     if (stats) *stats = sv;
     return st;

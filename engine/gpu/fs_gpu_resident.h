@@ -32,7 +32,7 @@ typedef struct fs_gpu_resident_stats {
     uint64_t bytes_uploaded; /* scene bytes written to the device by this update */
     double upload_ms;        /* wall time of this update (host packing + device writes) */
     bool relayout;           /* the device scene was laid out again (first update, or a pool was full) */
-    uint64_t device_bytes;   /* fs_gpu_scene_memory of the device scene after the update */
+    uint64_t device_bytes;   /* fs_gpu_scene_array_memory of the device scene after the update (no frame outputs) */
 } fs_gpu_resident_stats;
 
 /* Packs the world (and its light-ray paths, light_cfg as fs_gpu_scene_create_ex) on the host; the

@@ -593,6 +593,15 @@ uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s)
 
 uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s) { return s->npaths; }
 
+uint64_t fs_gpu_scene_array_memory(const fs_gpu_scene *s)
+{
+    uint64_t n = 0;
+#define FS_ARRAY_BYTES(NAME, index, KIND, T, name) n += s->buffers[FS_BIND_##NAME].size;
+    FS_GPU_SCENE_ARRAYS(FS_ARRAY_BYTES)
+#undef FS_ARRAY_BYTES
+    return n;
+}
+
 static fs_status ensure_outputs(fs_gpu_scene *s, size_t pixels, fs_error *err)
 {
     if (pixels <= s->out_pixels) return FS_OK;

@@ -167,9 +167,9 @@ int main(void)
     printf("control (camera polytope only): %lld pixels differ\n", control_differing);
     printf("resident GPU scene: %lld pixels differ from the whole world's; at most %.1f KiB on the device against %.1f KiB "
            "for the whole world; %d layouts, %d in-place updates\n",
-           res_differing, res_bytes_max / 1024.0, fs_gpu_scene_memory(scene) / 1024.0, relayouts, incremental);
+           res_differing, res_bytes_max / 1024.0, fs_gpu_scene_array_memory(scene) / 1024.0, relayouts, incremental);
     CHECK(res_differing == 0);
-    CHECK(res_bytes_max < fs_gpu_scene_memory(scene));
+    CHECK(res_bytes_max < fs_gpu_scene_array_memory(scene));
     CHECK(incremental > 0);
     fs_gpu_resident_destroy(res);
     CHECK(differing == 0);
