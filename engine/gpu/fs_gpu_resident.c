@@ -82,10 +82,18 @@ static bool pool__free(res__pool *p, uint32_t off, uint32_t n)
     return true;
 }
 
-enum { POOL_FACETS, POOL_DOORS, POOL_EDGES, POOL_OBJECTS, POOL_TRIS, POOL_NODES, POOL_PATHS, POOL_WALK, POOL_COUNT };
+enum { POOL_FACETS,
+       POOL_DOORS,
+       POOL_EDGES,
+       POOL_OBJECTS,
+       POOL_TRIS,
+       POOL_NODES,
+       POOL_PATHS,
+       POOL_WALK,
+       POOL_COUNT };
 
 typedef struct res__slot {
-    int poly; /* -1: free */
+    int poly;                                /* -1: free */
     uint32_t fb, db, eb, ob, nb, pb, wb, nw; /* bases of its ranges (nb: top-level nodes after the root) */
 } res__slot;
 
@@ -399,15 +407,15 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
         pool__reset(p, base, base + cap[i]);
     }
     uint32_t n_slot = (uint32_t)nslots, nf = cap[POOL_FACETS], nt = cap[POOL_TRIS];
-#define RES_ALLOC(field, count)                                                                                             \
-    do {                                                                                                                    \
-        M->n##field = (count);                                                                                              \
+#define RES_ALLOC(field, count)                                                                                                       \
+    do {                                                                                                                              \
+        M->n##field = (count);                                                                                                        \
         if (!(M->field = calloc((size_t)M->n##field + 1, sizeof *M->field))) return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); \
     } while (0)
-#define RES_COPY(field)                                                                                                     \
-    do {                                                                                                                    \
-        RES_ALLOC(field, H->n##field);                                                                                      \
-        memcpy(M->field, H->field, ((size_t)H->n##field + 1) * sizeof *M->field);                                           \
+#define RES_COPY(field)                                                           \
+    do {                                                                          \
+        RES_ALLOC(field, H->n##field);                                            \
+        memcpy(M->field, H->field, ((size_t)H->n##field + 1) * sizeof *M->field); \
     } while (0)
     RES_ALLOC(polytopes, n_slot);
     RES_ALLOC(path_ranges, n_slot);
@@ -767,11 +775,11 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
             bool any = false;
             for (int b = 0; b < FS_BIND_COUNT; b++) any = any || r->dirty_hi[b] > r->dirty_lo[b];
             if (any) vkDeviceWaitIdle(r->gpu->device); /* frames in flight read these buffers */
-#define RES_WRITE(NAME, index, KIND, T, name)                                                                                   \
-    if (st == FS_OK && r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                                           \
-        size_t lo = r->dirty_lo[FS_BIND_##NAME], n = r->dirty_hi[FS_BIND_##NAME] - lo, es = sizeof *r->M.name;                \
-        st = res__write(r, FS_BIND_##NAME, (const char *)r->M.name + lo * es, lo * es, n * es, err);                           \
-        bytes += n * es;                                                                                                        \
+#define RES_WRITE(NAME, index, KIND, T, name)                                                                  \
+    if (st == FS_OK && r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                            \
+        size_t lo = r->dirty_lo[FS_BIND_##NAME], n = r->dirty_hi[FS_BIND_##NAME] - lo, es = sizeof *r->M.name; \
+        st = res__write(r, FS_BIND_##NAME, (const char *)r->M.name + lo * es, lo * es, n * es, err);           \
+        bytes += n * es;                                                                                       \
     }
             FS_GPU_SCENE_ARRAYS(RES_WRITE)
 #undef RES_WRITE

@@ -124,8 +124,8 @@ typedef struct play_game {
     int nresident;
     double budget;
     fs_gpu *gpu;
-    fs_gpu_scene *scene;      /* unused while streaming (NULL): the frames come from `stream` */
-    fs_gpu_resident *stream;  /* the GPU scene of the resident set (fs_gpu_resident.h) */
+    fs_gpu_scene *scene;     /* unused while streaming (NULL): the frames come from `stream` */
+    fs_gpu_resident *stream; /* the GPU scene of the resident set (fs_gpu_resident.h) */
     fs_gpu_present *present;
     bool gpu_tried;
     double sim_speed; /* simulated seconds per wall second over the last second (1 when keeping up) */

@@ -74,4 +74,10 @@ if(TARGET fs_gpu)
   add_test(NAME nav_stream_image COMMAND test_nav_stream_image)
   set_tests_properties(nav_stream_image PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
+  # the resident GPU scene on a walk down a long corridor: every frame the whole world's, memory bounded
+  add_executable(test_nav_stream_walk test_nav_stream_walk.c)
+  target_link_libraries(test_nav_stream_walk PRIVATE fs_nav fs_gpu fs_image fs_world fs_math fs_testlib m)
+  add_test(NAME nav_stream_walk COMMAND test_nav_stream_walk)
+  set_tests_properties(nav_stream_walk PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 endif()

@@ -134,7 +134,7 @@ int main(void)
             long long before = res_differing;
             for (int i = 0; i < W * H; i++) {
                 bool dif = streamed->id[i] != rf->id[i] || memcmp(&streamed->rgb[3 * i], &rf->rgb[3 * i], 3 * sizeof(float)) != 0;
-                if (dif && res_differing == before) fprintf(stderr, "placement %d: first differing pixel %d, id %08x vs %08x, red %g vs %g (relayout %d)\n", k, i, streamed->id[i], rf->id[i], streamed->rgb[3*i], rf->rgb[3*i], rst.relayout);
+                if (dif && res_differing == before) fprintf(stderr, "placement %d: first differing pixel %d, id %08x vs %08x, red %g vs %g (relayout %d)\n", k, i, streamed->id[i], rf->id[i], streamed->rgb[3 * i], rf->rgb[3 * i], rst.relayout);
                 res_differing += dif;
             }
         } else {
