@@ -80,4 +80,11 @@ if(TARGET fs_gpu)
   add_test(NAME nav_stream_walk COMMAND test_nav_stream_walk)
   set_tests_properties(nav_stream_walk PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
+  # the resident GPU scene on every demo level (meshes, instances, textures, skies, patches) under changing masks
+  add_executable(test_nav_stream_levels test_nav_stream_levels.c)
+  target_include_directories(test_nav_stream_levels PRIVATE ${FS_ROOT}/engine/nav)
+  target_link_libraries(test_nav_stream_levels PRIVATE fs_nav fs_gpu fs_level fs_image fs_world fs_math fs_testlib m)
+  add_test(NAME nav_stream_levels COMMAND test_nav_stream_levels)
+  set_tests_properties(nav_stream_levels PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 endif()
