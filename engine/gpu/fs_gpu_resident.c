@@ -412,10 +412,10 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
         M->n##field = (count);                                                                                                        \
         if (!(M->field = calloc((size_t)M->n##field + 1, sizeof *M->field))) return fs_error_set(err, FS_ERR_NOMEM, "out of memory"); \
     } while (0)
-#define RES_COPY(field)                                                           \
-    do {                                                                          \
-        RES_ALLOC(field, H->n##field);                                            \
-        memcpy(M->field, H->field, ((size_t)H->n##field + 1) * sizeof *M->field); \
+#define RES_COPY(field, extra)                                                          \
+    do {                                                                                \
+        RES_ALLOC(field, H->n##field);                                                  \
+        memcpy(M->field, H->field, ((size_t)H->n##field + (extra)) * sizeof *M->field); \
     } while (0)
     RES_ALLOC(polytopes, n_slot);
     RES_ALLOC(path_ranges, n_slot);
@@ -431,12 +431,12 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_ALLOC(bvh_nodes, n_slot + cap[POOL_NODES]);
     RES_ALLOC(paths, cap[POOL_PATHS]);
     RES_ALLOC(walk_doors, cap[POOL_WALK]);
-    /* the world's own arrays: copied with their extra element (the STORAGE kind uploads it) */
-    RES_COPY(materials);
-    RES_COPY(lights);
-    RES_COPY(sky_texels);
-    RES_COPY(tex_levels);
-    RES_COPY(tex_texels);
+    /* the world's own arrays; sky_texels (kind STORAGE) with the extra element its upload reads */
+    RES_COPY(materials, 0);
+    RES_COPY(lights, 0);
+    RES_COPY(sky_texels, 1);
+    RES_COPY(tex_levels, 0);
+    RES_COPY(tex_texels, 0);
 #undef RES_ALLOC
 #undef RES_COPY
     M->features = H->features;
