@@ -311,8 +311,8 @@ int main(int argc, char **argv)
                 for (int i = 0; i < W * H; i++) dk += f->id[i] != rf->id[i] || memcmp(&f->rgb[3 * i], &rf->rgb[3 * i], 3 * sizeof(float)) != 0;
                 differ += dk;
                 if (us.device_bytes > dev_max) dev_max = us.device_bytes;
-                printf("    step %d: room %d, resident %d, held %d, +%d -%d%s, upload %.2f ms (%.1f KiB), device %.2f MiB, frame %.1f ms, %lld px differ\n", k,
-                       room, nres, us.held, us.entered, us.left, us.relayout ? " (layout)" : "", us.upload_ms, us.bytes_uploaded / 1024.0,
+                printf("    step %d: room %d, resident %d, held %d, +%d -%d%s, upload %.2f ms (wait %.2f, %.1f KiB), device %.2f MiB, frame %.1f ms, %lld px differ\n", k,
+                       room, nres, us.held, us.entered, us.left, us.relayout ? " (layout)" : "", us.upload_ms, us.wait_ms, us.bytes_uploaded / 1024.0,
                        us.device_bytes / 1048576.0, ms, dk);
             }
             if (rs) {

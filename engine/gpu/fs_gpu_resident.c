@@ -774,7 +774,11 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
             for (int s = 0; s < r->nslots; s++) r->slot_mask[s] = r->slots[s].poly >= 0 && r->need[r->slots[s].poly] == 2;
             bool any = false;
             for (int b = 0; b < FS_BIND_COUNT; b++) any = any || r->dirty_hi[b] > r->dirty_lo[b];
-            if (any) vkDeviceWaitIdle(r->gpu->device); /* frames in flight read these buffers */
+            if (any) {
+                double tw = res__now_ms();
+                vkDeviceWaitIdle(r->gpu->device); /* frames in flight read these buffers */
+                sv.wait_ms = res__now_ms() - tw;
+            }
 #define RES_WRITE(NAME, index, KIND, T, name)                                                                  \
     if (st == FS_OK && r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                            \
         size_t lo = r->dirty_lo[FS_BIND_##NAME], n = r->dirty_hi[FS_BIND_##NAME] - lo, es = sizeof *r->M.name; \

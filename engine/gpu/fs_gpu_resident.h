@@ -30,7 +30,8 @@ typedef struct fs_gpu_resident_stats {
     int held;                /* slots in use: resident + shadow support */
     int entered, left;       /* polytopes uploaded / freed by this update */
     uint64_t bytes_uploaded; /* scene bytes written to the device by this update */
-    double upload_ms;        /* wall time of this update (host packing + device writes) */
+    double upload_ms;        /* wall time of this update (host packing + device writes), wait_ms included */
+    double wait_ms;          /* of which waiting for the device to finish the frames in flight before writing */
     bool relayout;           /* the device scene was laid out again (first update, or a pool was full) */
     uint64_t device_bytes;   /* fs_gpu_scene_array_memory of the device scene after the update (no frame outputs) */
 } fs_gpu_resident_stats;
