@@ -806,6 +806,7 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
     sv.left = left;
     sv.bytes_uploaded = bytes;
     sv.relayout = relayout;
+    for (int m = 0; m < r->nmeshes; m++) sv.meshes += r->meshes[m].refs > 0;
     sv.device_bytes = r->scene ? fs_gpu_scene_array_memory(r->scene) : 0;
     sv.upload_ms = res__now_ms() - t0;
     if (stats) *stats = sv;

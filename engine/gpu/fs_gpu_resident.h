@@ -29,6 +29,7 @@ typedef struct fs_gpu_resident_stats {
     int resident;            /* polytopes of the mask */
     int held;                /* slots in use: resident + shadow support */
     int entered, left;       /* polytopes uploaded / freed by this update */
+    int meshes;              /* distinct meshes (bottom levels) held */
     uint64_t bytes_uploaded; /* scene bytes written to the device by this update */
     double upload_ms;        /* wall time of this update (host packing + device writes), wait_ms included */
     double wait_ms;          /* of which waiting for the device to finish the frames in flight before writing */
