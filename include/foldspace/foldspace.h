@@ -24,6 +24,7 @@
 #include "engine/light/fs_light.h"
 #include "engine/ref/fs_ref.h"
 #include "engine/gpu/fs_gpu.h"
+#include "engine/gpu/fs_gpu_resident.h"
 #include "engine/concat/fs_concat.h"
 #include "engine/plot/fs_plot.h"
 #include "engine/nav/fs_nav.h"
