@@ -7,7 +7,7 @@ fs_public_headers(fs_concat)
 # fs_base is public: fs_concat.h returns fs_status / fs_error
 target_link_libraries(fs_concat PUBLIC fs_base fs_math PRIVATE PkgConfig::QHULL_R)
 if(TARGET fs_world AND NOT FS_CONCAT_CORE_ONLY)
-  target_sources(fs_concat PRIVATE concat_world.c concat_split.c)
+  target_sources(fs_concat PRIVATE concat_world.c concat_split.c concat_cut.c)
   target_link_libraries(fs_concat PUBLIC fs_world)
   target_compile_definitions(fs_concat PUBLIC FS_CONCAT_HAS_WORLD=1)
 endif()

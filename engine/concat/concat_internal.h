@@ -89,6 +89,15 @@ fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err);
 fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
                                      int *idx, fs_error *err);
 bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi);
+/* The part of a convex patch (np points in order) where the affine function with vertex values f
+ * lies in [lo, hi] (Sutherland-Hodgman; concat_split.c); returns the count (0: nothing left). */
+int cc_clip_patch(int np, const double (*pts)[3], const double *f, double lo, double hi, double (*out)[3]);
+/* Measures the fold poses of a cut world (fs_concat_plan_loop_cuts) as the solver accepts a
+ * candidate: fold->outcome OK (message, max_link, max_pen, scale) when its largest link and thick
+ * penetration are within opt's tolerances (NULL: defaults) and no door is folded flat; *pp: the
+ * cut world's problem (caller destroys). */
+fs_status cc_fold_check(const fs_world *w, const fs_concat_options *opt, fs_concat_result *fold, fs_concat_problem **pp,
+                        fs_error *err);
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err);
 #endif
 

@@ -12,7 +12,15 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 #include "concat_internal.h"
+
+static double cuts__cpu_seconds(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
 
 /* Is P an axis-aligned box in its local coordinates (a level box, or a piece of one, which keeps
  * the box's facet order: facet 2k at lo[k], 2k+1 at hi[k])? Its extent then. */
@@ -88,7 +96,7 @@ static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol, boo
  * with vertex values f lies in [lo, hi] (Sutherland-Hodgman against the two planes; f is affine on
  * the patch, so it interpolates along edges). Writes the clipped points and their f values;
  * returns the count. */
-static int clip_patch(int np, const double (*pts)[3], const double *f, double lo, double hi, double (*out)[3])
+int cc_clip_patch(int np, const double (*pts)[3], const double *f, double lo, double hi, double (*out)[3])
 {
     double a[2 * FS_MAX_PATCH_VERTS + 4][3], fa[2 * FS_MAX_PATCH_VERTS + 4];
     double b[2 * FS_MAX_PATCH_VERTS + 4][3], fb[2 * FS_MAX_PATCH_VERTS + 4];
@@ -257,7 +265,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
                 memcpy(sub, d->patch, sizeof(double) * 3 * (size_t)ns);
                 if (d->from == poly) {
                     for (int k = 0; k < ns; k++) fa[k] = sub[k][axis];
-                    ns = clip_patch(ns, (const double(*)[3])sub, fa, edges[ra] - (ra ? 0 : tol), edges[ra + 1] + (ra + 1 < npieces ? 0 : tol), sub2);
+                    ns = cc_clip_patch(ns, (const double(*)[3])sub, fa, edges[ra] - (ra ? 0 : tol), edges[ra + 1] + (ra + 1 < npieces ? 0 : tol), sub2);
                     memcpy(sub, sub2, sizeof(double) * 3 * (size_t)ns);
                 }
                 if (ns && d->to == poly) {
@@ -266,7 +274,7 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
                         fs_door_map_point(d, sub[k], q);
                         fbv[k] = q[axis];
                     }
-                    ns = clip_patch(ns, (const double(*)[3])sub, fbv, edges[rb] - (rb ? 0 : tol), edges[rb + 1] + (rb + 1 < npieces ? 0 : tol), sub2);
+                    ns = cc_clip_patch(ns, (const double(*)[3])sub, fbv, edges[rb] - (rb ? 0 : tol), edges[rb + 1] + (rb + 1 < npieces ? 0 : tol), sub2);
                     memcpy(sub, sub2, sizeof(double) * 3 * (size_t)ns);
                 }
                 if (!ns) continue;
@@ -462,6 +470,74 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
     int attempts = res->attempts, iterations = res->iterations, tried = 0;
     char first_fail[512];
     snprintf(first_fail, sizeof first_fail, "%s", res->message);
+    /* a loop whose holonomy is a translation oblique to its rooms is a flat cylinder that no box
+     * cut can fold: cut its rooms by planes across the translation (concat_cut.c) */
+    {
+        fs_world *pw = NULL;
+        int nplanes = 0;
+        char plog[700];
+        fs_concat_result fold;
+        double t0 = cuts__cpu_seconds();
+        st = fs_concat_plan_loop_cuts(w, &o, &pw, &nplanes, &fold, plog, sizeof plog, err);
+        if (st != FS_OK) {
+            fs_concat_problem_destroy(p);
+            fs_concat_result_free(res);
+            return st;
+        }
+        if (o.log && plog[0]) o.log(o.log_user, plog);
+        if (pw) {
+            fs_concat_problem *q = NULL;
+            fs_concat_result r2 = { 0 };
+            if (fold.outcome == FS_CONCAT_OK) {
+                /* the construction's own embedding, which passed the solver's criteria */
+                st = fs_concat_problem_from_world(pw, &q, err);
+                r2 = fold;
+                r2.cpu_s = cuts__cpu_seconds() - t0;
+                r2.wall_s = r2.cpu_s;
+            } else {
+                if (o.log) {
+                    char line[700];
+                    snprintf(line, sizeof line, "the fold of the cut loop did not pass (%.600s): solving", fold.message);
+                    o.log(o.log_user, line);
+                }
+                fs_concat_result_free(&fold);
+                st = cuts__solve(pw, &o, &q, &r2, err);
+            }
+            if (st != FS_OK) {
+                fs_concat_result_free(&r2);
+                fs_concat_problem_destroy(q);
+                fs_world_destroy(pw);
+                fs_concat_problem_destroy(p);
+                fs_concat_result_free(res);
+                return st;
+            }
+            attempts += r2.attempts;
+            iterations += r2.iterations;
+            spent += r2.wall_s;
+            cpu += r2.cpu_s;
+            if (o.log) {
+                char line[600];
+                snprintf(line, sizeof line, "oblique cuts: %.500s", r2.message);
+                o.log(o.log_user, line);
+            }
+            if (r2.outcome == FS_CONCAT_OK) {
+                fs_concat_problem_destroy(p);
+                fs_concat_result_free(res);
+                *res = r2;
+                res->attempts = attempts;
+                res->iterations = iterations;
+                res->wall_s = spent;
+                res->cpu_s = cpu;
+                if (log && log_size) snprintf(log, log_size, "%s", plog);
+                *cut_out = pw;
+                *p_out = q;
+                return FS_OK;
+            }
+            fs_concat_result_free(&r2);
+            fs_concat_problem_destroy(q);
+            fs_world_destroy(pw);
+        }
+    }
     /* Every box that a designed loop passes through is cut across that axis, in 2 pieces where a
      * clear place exists near the middle, else in 3. One box is not enough in general: red/blue
      * is a loop of two 4 m rooms, and pieces of one room (2.1 + 1.9) against the other (4) still

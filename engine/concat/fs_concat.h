@@ -180,6 +180,27 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
  * times. *out: the cut world, or NULL when nothing needed cutting; log: what was cut and why. */
 fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_world **out, int *nsplits,
                                        char *log, size_t log_size, fs_error *err);
+/* The same manifold with polytope `poly` (m = 3, any convex polytope) cut by the plane
+ * normal.x = offset (poly's local coordinates) into NAME_1 (normal.x <= offset, index poly) and
+ * NAME_2 (index poly + 1), glued back by the identity on the whole cut face (concat_cut.c). Door
+ * patches the plane crosses are cut with it; objects, lights and the camera go to the piece that
+ * holds them (an object the plane crosses is an error); every facet keeps its parent's texture
+ * frame. Poses are dropped. */
+fs_status fs_concat_cut_plane(const fs_world *w, int poly, const double normal[3], double offset, fs_world **out,
+                              fs_error *err);
+/* The planner of oblique cuts (concat_cut.c): develops the rooms along a spanning tree of the door
+ * graph; for the first loop whose holonomy is a translation t oblique to one of its rooms' axes
+ * (a flat cylinder that box cuts cannot fold), cuts every room of the loop by 3 to 6 planes normal
+ * to t (every arc < 45% of |t|), clear of objects, lights, the camera, where possible door patches,
+ * and of the stretch between a door's patch and the facet's points that the gluing makes a third
+ * room share. Each candidate set of planes is cut and its fold measured: the loop's cylinder folded
+ * along the cuts into a convex polygon in R^4, an explicit embedding. *out: the cut world of the
+ * first set whose fold passes the solver's tolerances (opt, NULL: defaults), else of the first set,
+ * or NULL when there is no such loop or no clear place; fold: its poses (n = 4), outcome OK when
+ * they passed, message and measures (freed with fs_concat_result_free); *ncuts: planes applied to
+ * rooms; log: the loop, its holonomy and the cuts. */
+fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *opt, fs_world **out, int *ncuts,
+                                   fs_concat_result *fold, char *log, size_t log_size, fs_error *err);
 /* Cut, do not add (the default of `foldspace concat`): solve w with no joints; when that fails
  * (and the links are not inconsistent), cut one box that a designed loop passes through (doors on
  * both of its facets across an axis) into 2, then 3 slabs across that axis (fs_concat_split_box:
