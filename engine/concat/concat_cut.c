@@ -479,6 +479,15 @@ static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world *
             len += (size_t)snprintf(log + len, log_size - len, "%s %s cut in %d", *ncuts > pieces - 1 ? "," : "", w->polytopes[r].name, pieces);
     }
     if (!cur) goto fail;
+    {
+        int most = 0; /* the most planes cut into one room */
+        for (int k = 0; k < P->nc; k++) {
+            int c = -1;
+            for (int i = 0; i < ncur; i++) c += orig[i] == P->cyc[k];
+            most = c > most ? c : most;
+        }
+        cc_cut_budget(cur, w->render.max_crossings, most);
+    }
     /* the fold in R^4: chart point X goes to X - u uh + Q_j + (u - s_j) d_j on arc j (u = uh.X, s_j
      * its start), Q_j and d_j in the plane of uh and e4; each piece lies in one arc: a rigid pose */
     double L[PLAN_MAX_CUTS] = { 0 }, q[PLAN_MAX_CUTS][2] = { { 0 } }, T = P->T;

@@ -423,6 +423,12 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
 
 /* ---- cut, do not add: the search that keeps the designed loops ---- */
 
+void cc_cut_budget(fs_world *cut, int base, int planes)
+{
+    long b = (long)base + ((long)base + 1) * planes;
+    cut->render.max_crossings = b > 1 << 20 ? 1 << 20 : (int)b;
+}
+
 /* A solve of world w with no joints; *pp receives its problem. */
 static fs_status cuts__solve(const fs_world *w, const fs_concat_options *opt, fs_concat_problem **pp,
                              fs_concat_result *res, fs_error *err)
@@ -554,6 +560,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
                 }
         fs_world *cw = NULL;
         size_t len = 0;
+        int max_planes = 0;
         for (int i = 0; i < nc && (max_cuts <= 0 || tried < max_cuts); i++) {
             const fs_world *cur = cw ? cw : w;
             int poly = fs_world_find_polytope(cur, names[i]);
@@ -569,11 +576,13 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             fs_world_destroy(cw);
             cw = next;
             tried++;
+            if (pieces - 1 > max_planes) max_planes = pieces - 1;
             if (log && len + 1 < log_size)
                 len += (size_t)snprintf(log + len, log_size - len, "%s%s cut in %d across its %c axis", len ? ", " : "",
                                         names[i], pieces, "xyz"[axes[i]]);
         }
         if (cw) {
+            cc_cut_budget(cw, w->render.max_crossings, max_planes);
             fs_concat_problem *q = NULL;
             fs_concat_result r2;
             st = cuts__solve(cw, &o, &q, &r2, err);

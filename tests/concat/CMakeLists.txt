@@ -40,14 +40,21 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
       # cut level's poses is compared with the GPU on the original, uncut level
       set(args joints 0 cuts 2)
     elseif(lv STREQUAL "two_shadows")
-      # no cut across its loops can help (docs/concat.md): its two joints, made with allow_joints
-      # after the cut search failed; 2 restarts per dimension keep the test short
-      set(args joints 2 restarts 2 allow_joints 1 cuts 0)
+      # its loop's holonomy is a translation oblique to the rooms: all four rooms are cut by planes
+      # across it and the loop folds into a polygon in 4D with no joint (docs/concat.md); the GPU
+      # renders of the cut and the uncut level must agree, and the reference on the cut level's
+      # poses must agree with the GPU on the original
+      set(args joints 0 cuts 4)
     endif()
     add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lv}.json ${args})
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   endforeach()
+  # --allow-joints as it was before oblique cuts: two_shadows as designed, with its two joints
+  # (2 restarts per dimension keep the test short)
+  add_test(NAME concat.render.two_shadows_joints COMMAND test_concat_render two_shadows.json joints 2 restarts 2 nocuts 1)
+  set_tests_properties(concat.render.two_shadows_joints PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   add_test(NAME concat.render.tunnel_one_piece COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json impossible 1)
   set_tests_properties(concat.render.tunnel_one_piece PROPERTIES LABELS gpu ENVIRONMENT "${FS_TEST_ENV}")
   # ... and what `foldspace concat` does with it by default: cut the box in 3 (the same manifold,

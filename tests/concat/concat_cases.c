@@ -329,6 +329,86 @@ const concat_case *concat_case_find(const char *name)
     return NULL;
 }
 
+/* A convex 3-body that is not a box (a piece of an oblique cut): eroded by e = rel times its
+ * smallest width, by moving every facet plane of its hull e inwards and taking the vertices of the
+ * shifted planes (every triple that meets inside all of them); up to FS_CONCAT_MAX_VERTS. */
+static int eroded_general(const fs_concat_problem *p, const fs_concat_result *r, int b, double rel, fs_vec *out)
+{
+    const double *v;
+    int nv = fs_concat_body_verts(p, b, &v), n = r->n;
+    double pn[64][3], po[64];
+    int np = 0;
+    double ext = 0;
+    for (int i = 0; i < nv; i++)
+        for (int j = 0; j < nv; j++)
+            for (int k = 0; k < 3; k++) ext = fmax(ext, fabs(v[3 * i + k] - v[3 * j + k]));
+    double eps = 1e-9 * (ext + 1);
+    for (int i = 0; i < nv; i++) /* facet planes: through 3 vertices with all on one side */
+        for (int j = i + 1; j < nv; j++)
+            for (int k = j + 1; k < nv; k++) {
+                double e1[3], e2[3], c[3];
+                for (int q = 0; q < 3; q++) {
+                    e1[q] = v[3 * j + q] - v[3 * i + q];
+                    e2[q] = v[3 * k + q] - v[3 * i + q];
+                }
+                c[0] = e1[1] * e2[2] - e1[2] * e2[1];
+                c[1] = e1[2] * e2[0] - e1[0] * e2[2];
+                c[2] = e1[0] * e2[1] - e1[1] * e2[0];
+                double l = sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+                if (l < 1e-9 * ext * ext) continue;
+                for (int q = 0; q < 3; q++) c[q] /= l;
+                double o = c[0] * v[3 * i] + c[1] * v[3 * i + 1] + c[2] * v[3 * i + 2];
+                int above = 0, below = 0;
+                for (int q = 0; q < nv; q++) {
+                    double d = c[0] * v[3 * q] + c[1] * v[3 * q + 1] + c[2] * v[3 * q + 2] - o;
+                    above += d > eps;
+                    below += d < -eps;
+                }
+                if (above && below) continue;
+                double sg = above ? -1 : 1;
+                bool dup = false;
+                for (int q = 0; q < np && !dup; q++)
+                    dup = fabs(pn[q][0] - sg * c[0]) + fabs(pn[q][1] - sg * c[1]) + fabs(pn[q][2] - sg * c[2]) < 1e-9 && fabs(po[q] - sg * o) < eps;
+                if (dup || np >= 64) continue;
+                for (int q = 0; q < 3; q++) pn[np][q] = sg * c[q];
+                po[np++] = sg * o;
+            }
+    /* the smallest width: over facet normals, the extent of the body along it */
+    double width = INFINITY;
+    for (int q = 0; q < np; q++) {
+        double lo = INFINITY;
+        for (int i = 0; i < nv; i++) lo = fmin(lo, pn[q][0] * v[3 * i] + pn[q][1] * v[3 * i + 1] + pn[q][2] * v[3 * i + 2]);
+        width = fmin(width, po[q] - lo);
+    }
+    double e = rel * width;
+    int cnt = 0;
+    for (int a = 0; a < np; a++)
+        for (int bq = a + 1; bq < np; bq++)
+            for (int c = bq + 1; c < np; c++) {
+                fs_mat A = fs_mzero();
+                fs_vec rhs = fs_vzero(), x;
+                int idx[3] = { a, bq, c };
+                for (int q = 0; q < 3; q++) {
+                    for (int k = 0; k < 3; k++) A.m[q][k] = pn[idx[q]][k];
+                    rhs.v[q] = po[idx[q]] - e;
+                }
+                if (fabs(fs_mdet(3, &A)) < 1e-9 || fs_solve(3, &A, rhs, &x) != FS_MATH_OK) continue;
+                bool in = true;
+                for (int q = 0; q < np && in; q++) in = pn[q][0] * x.v[0] + pn[q][1] * x.v[1] + pn[q][2] * x.v[2] <= po[q] - e + eps;
+                if (!in) continue;
+                bool dup = false;
+                for (int q = 0; q < cnt && !dup; q++) dup = fs_vdist(3, out[q], x) < eps;
+                if (dup || cnt >= FS_CONCAT_MAX_VERTS) continue;
+                out[cnt++] = x;
+            }
+    for (int i = 0; i < cnt; i++) {
+        fs_vec q = fs_vzero();
+        for (int k = 0; k < 3; k++) q.v[k] = out[i].v[k];
+        out[i] = fs_vadd(n, r->origin[b], fs_mvmul(n, n, &r->frame[b], q));
+    }
+    return cnt;
+}
+
 static bool eroded_box(const fs_concat_problem *p, const fs_concat_result *r, int b, double rel, fs_vec *out)
 {
     int m = fs_concat_problem_m(p), n = r->n;
@@ -366,23 +446,24 @@ int concat_case_overlaps(const fs_concat_problem *p, const fs_concat_result *r, 
 {
     int nb = r->nbodies, n = r->n, bad = 0, skip = 0;
     if (msg && msg_size) msg[0] = 0;
-    fs_vec *w = calloc((size_t)nb * 8, sizeof(fs_vec));
-    bool *ok = calloc((size_t)nb, sizeof(bool));
-    int nv = 1 << fs_concat_problem_m(p);
-    if (!w || !ok) {
+    fs_vec *w = calloc((size_t)nb * FS_CONCAT_MAX_VERTS, sizeof(fs_vec));
+    int *cnt = calloc((size_t)nb, sizeof(int));
+    int m = fs_concat_problem_m(p);
+    if (!w || !cnt) {
         free(w);
-        free(ok);
+        free(cnt);
         return -1;
     }
     for (int b = 0; b < nb; b++) {
-        ok[b] = eroded_box(p, r, b, rel, w + 8 * b);
-        skip += !ok[b];
+        if (eroded_box(p, r, b, rel, w + FS_CONCAT_MAX_VERTS * b)) cnt[b] = 1 << m;
+        else if (m == 3) cnt[b] = eroded_general(p, r, b, rel, w + FS_CONCAT_MAX_VERTS * b);
+        skip += cnt[b] < m + 1;
     }
     for (int i = 0; i < nb; i++)
         for (int j = i + 1; j < nb; j++) {
-            if (!ok[i] || !ok[j]) continue;
+            if (cnt[i] < m + 1 || cnt[j] < m + 1) continue;
             fs_vec u, wa, wb;
-            double phi = fs_concat_signed_dist(n, nv, w + 8 * i, nv, w + 8 * j, &u, &wa, &wb);
+            double phi = fs_concat_signed_dist(n, cnt[i], w + FS_CONCAT_MAX_VERTS * i, cnt[j], w + FS_CONCAT_MAX_VERTS * j, &u, &wa, &wb);
             if (phi < 0) continue;
             if (!bad && msg && msg_size)
                 snprintf(msg, msg_size, "%s and %s overlap by %.3g after erosion", fs_concat_body_name(p, i),
@@ -390,7 +471,7 @@ int concat_case_overlaps(const fs_concat_problem *p, const fs_concat_result *r, 
             bad++;
         }
     free(w);
-    free(ok);
+    free(cnt);
     if (skipped) *skipped = skip;
     return bad;
 }

@@ -24,9 +24,10 @@ const concat_case *concat_case_find(const char *name);
 /* Independent check of "nothing interpenetrates", not using the solver's contact model (shrunk
  * neighbours, forced-contact pairs): every body is eroded by rel times its smallest extent and
  * no two eroded bodies may meet (GJK distance > 0), neighbours and joints included. Touching
- * along a shared boundary passes; a crossing deeper than the erosion in both bodies fails. Only
- * box bodies (2^m vertices on their bounding box; all cases and joints here) are eroded; other
- * bodies are counted in *skipped. Returns the number of overlapping pairs; the first is named
+ * along a shared boundary passes; a crossing deeper than the erosion in both bodies fails. Box
+ * bodies (2^m vertices on their bounding box) are eroded along their axes, other 3-bodies (pieces
+ * of oblique cuts) by moving their hull's facet planes inwards; other bodies are counted in
+ * *skipped. Returns the number of overlapping pairs; the first is named
  * in msg. */
 int concat_case_overlaps(const fs_concat_problem *p, const fs_concat_result *r, double rel, int *skipped,
                          char *msg, size_t msg_size);

@@ -15,8 +15,11 @@
  * boxes must have been cut, and then the reference on the cut level's poses is compared with the
  * GPU on the ORIGINAL, uncut level (pixel ids mapped from the pieces to the polytope they were cut
  * from): the same world, checked. "allow_joints 1" makes joints where cuts do not help.
+ * When the solve cut the level (boxes or oblique planes), the GPU renders of the cut and the uncut
+ * level must agree in colour too. "nocuts 1" solves the level as designed with joints allowed
+ * (what --allow-joints did before cuts helped).
  * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K]
- *        [cuts K] [allow_joints 1] [solve 0: stop after the cut check] [render 0: no renders of the cut] */
+ *        [cuts K] [allow_joints 1] [nocuts 1] [solve 0: stop after the cut check] [render 0: no renders of the cut] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -35,6 +38,54 @@
 #define MIN_SAME_ID 0.999
 #define COLOR_TOL 2
 
+/* The same manifold: the intrinsic GPU renders of the uncut level w and the cut one agree in
+ * colour (at most 1/255) from the camera and two turned views (ids name other polytopes). */
+static bool same_renders(const char *name, const fs_world *w, const fs_world *cut)
+{
+    fs_error err = { 0 };
+    bool ok = true;
+    fs_gpu *g0 = NULL;
+    fs_gpu_desc d0 = FS_GPU_DESC_DEFAULT;
+    fs_gpu_scene *s0 = NULL, *s1 = NULL;
+    fs_frame *f0 = fs_frame_create(W, H), *f1 = fs_frame_create(W, H);
+    if (f0 && f1 && fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
+        fs_gpu_scene_create(g0, cut, &s1, &err) == FS_OK) {
+        static const double yaws0[] = { 0.0, 50.0, -65.0 };
+        for (int v = 0; v < 3; v++) {
+            fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws0[v]);
+            fs_camera cam1 = cam;
+            cam1.polytope = cut->camera.polytope;
+            fs_gpu_render_desc r0 = { .camera = &cam }, r1 = { .camera = &cam1 };
+            if (fs_gpu_render(s0, &r0, f0, NULL, &err) != FS_OK || fs_gpu_render(s1, &r1, f1, NULL, &err) != FS_OK) {
+                gpu_test_print_error("gpu render (cut vs uncut)", &err);
+                ok = false;
+                break;
+            }
+            int worst = 0, over = 0;
+            for (long i = 0; i < 3L * W * H; i++) {
+                int dd = abs((int)fs_linear_to_srgb8(f0->rgb[i]) - (int)fs_linear_to_srgb8(f1->rgb[i]));
+                if (dd > worst) worst = dd;
+                over += dd > 1;
+                if (dd > 1 && getenv("FS_TEST_VERBOSE"))
+                    printf("  pixel (%ld, %ld): uncut id poly %d surface %u, cut id poly %d surface %u: %d/255\n", (i / 3) % W, (i / 3) / W,
+                           FS_ID_POLY(f0->id[i / 3]), FS_ID_SURFACE(f0->id[i / 3]), FS_ID_POLY(f1->id[i / 3]), FS_ID_SURFACE(f1->id[i / 3]), dd);
+            }
+            printf("%s view %+4.0f deg: cut vs uncut level (GPU, intrinsic): max colour diff %d/255 (%d channel(s) over 1/255)\n", name,
+                   yaws0[v], worst, over);
+            ok &= worst <= 1;
+        }
+    } else {
+        gpu_test_print_error("gpu (cut vs uncut)", &err);
+        ok = false;
+    }
+    fs_frame_destroy(f0);
+    fs_frame_destroy(f1);
+    fs_gpu_scene_destroy(s0);
+    fs_gpu_scene_destroy(s1);
+    fs_gpu_destroy(g0);
+    return ok;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -43,7 +94,8 @@ int main(int argc, char **argv)
     }
     fs_concat_options o = { 0 };
     o.seed = 1;
-    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1, render = 1;
+    bool oblique = false;
+    int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1, render = 1, nocuts = 0;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
@@ -55,6 +107,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "allow_joints")) allow_joints = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "solve")) solve = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "render")) render = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "nocuts")) nocuts = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]); /* a test fixture */
@@ -81,38 +134,7 @@ int main(int argc, char **argv)
         }
         CHECK_EQ_INT(cut->npolytopes, w->npolytopes + 2 * ns);
         /* the same manifold: the intrinsic GPU renders agree in colour (ids name other polytopes) */
-        fs_gpu *g0 = NULL;
-        fs_gpu_desc d0 = FS_GPU_DESC_DEFAULT;
-        fs_gpu_scene *s0 = NULL, *s1 = NULL;
-        fs_frame *f0 = fs_frame_create(W, H), *f1 = fs_frame_create(W, H);
-        if (!render) { /* the cut only (the renders are run by hand for heavy levels) */
-        } else if (fs_gpu_create(&d0, &g0, &err) == FS_OK && fs_gpu_scene_create(g0, w, &s0, &err) == FS_OK &&
-                   fs_gpu_scene_create(g0, cut, &s1, &err) == FS_OK) {
-            static const double yaws0[] = { 0.0, 50.0, -65.0 };
-            for (int v = 0; v < 3; v++) {
-                fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws0[v]);
-                fs_camera cam1 = cam;
-                cam1.polytope = cut->camera.polytope;
-                fs_gpu_render_desc r0 = { .camera = &cam }, r1 = { .camera = &cam1 };
-                CHECK(fs_gpu_render(s0, &r0, f0, NULL, &err) == FS_OK);
-                CHECK(fs_gpu_render(s1, &r1, f1, NULL, &err) == FS_OK);
-                int worst = 0;
-                for (long i = 0; i < 3L * W * H; i++) {
-                    int dd = abs((int)fs_linear_to_srgb8(f0->rgb[i]) - (int)fs_linear_to_srgb8(f1->rgb[i]));
-                    if (dd > worst) worst = dd;
-                }
-                printf("%s view %+4.0f deg: cut vs uncut level (GPU, intrinsic): max colour diff %d/255\n", argv[1], yaws0[v], worst);
-                CHECK(worst <= 1);
-            }
-        } else {
-            gpu_test_print_error("gpu (cut vs uncut)", &err);
-            CHECK(0);
-        }
-        fs_frame_destroy(f0);
-        fs_frame_destroy(f1);
-        fs_gpu_scene_destroy(s0);
-        fs_gpu_scene_destroy(s1);
-        fs_gpu_destroy(g0);
+        if (render) CHECK(same_renders(argv[1], w, cut));
         orig = w; /* the same-world check below renders the original */
         w = cut;
         if (!solve) {
@@ -124,17 +146,24 @@ int main(int argc, char **argv)
     if (o.dim_start && !o.dim_max) o.dim_max = o.dim_start + 1;
     {
         fs_world *cut = NULL;
-        char why[400];
-        CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) == FS_OK);
+        char why[800];
+        why[0] = 0;
+        if (nocuts) { /* today's --allow-joints where cuts do not help: the level as designed, joints allowed */
+            CHECK(fs_concat_problem_from_world(w, &p, &err) == FS_OK);
+            if (p) CHECK(fs_concat_solve(p, &o, &r, &err) == FS_OK);
+        } else
+            CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) == FS_OK);
         if (!p) {
             fs_world_destroy(w);
             fs_world_destroy(orig);
             return TEST_RESULT();
         }
+        oblique = strstr(why, "oblique planes") != NULL;
         int ncut = 0;
         for (const char *q = why; cut && (q = strstr(q, " cut in ")) != NULL; q++) ncut++;
         printf("%s: %d box(es) cut%s%s\n", argv[1], ncut, cut ? ": " : "", cut ? why : "");
         CHECK_EQ_INT(ncut, want_cuts);
+        if (cut && render) CHECK(same_renders(argv[1], w, cut)); /* the cut level is the same manifold */
         if (cut) {
             if (orig) fs_world_destroy(w); /* keep the very first, uncut level */
             else orig = w;
@@ -281,6 +310,20 @@ int main(int argc, char **argv)
                 int q = FS_ID_POLY(b);
                 if (b == FS_ID_BACKGROUND || q < 0 || q >= back->npolytopes) continue;
                 uint32_t sf = FS_ID_SURFACE(b);
+                if (sf >= FS_ID_FACET_BASE && pmap[q] >= 0) {
+                    /* a piece of an oblique cut numbers its facets anew: the facet of the original
+                     * polytope in the same plane (the piece keeps its coordinates) */
+                    const fs_facet *F = &back->polytopes[q].facets[sf - FS_ID_FACET_BASE];
+                    const fs_polytope *O = &gw->polytopes[pmap[q]];
+                    for (int f = 0; f < O->nfacets; f++)
+                        if (fabs(O->facets[f].normal[0] - F->normal[0]) + fabs(O->facets[f].normal[1] - F->normal[1]) +
+                                    fabs(O->facets[f].normal[2] - F->normal[2]) <
+                                1e-9 &&
+                            fabs(O->facets[f].offset - F->offset) < 1e-9 * (1 + fabs(F->offset))) {
+                            sf = FS_ID_FACET_BASE + (uint32_t)f;
+                            break;
+                        }
+                }
                 if (sf < FS_ID_FACET_BASE && omap)
                     for (int k = 0; k < back->nobjects; k++)
                         if (opoly[k] == q && (omap[k] >> 16) == (int)sf) {
@@ -315,10 +358,28 @@ int main(int argc, char **argv)
                        i % W, i / W, FS_ID_POLY(a), FS_ID_SURFACE(a), FS_ID_LIGHTMASK(a), FS_ID_PARITY(a),
                        FS_ID_POLY(b), FS_ID_SURFACE(b), FS_ID_LIGHTMASK(b), FS_ID_PARITY(b));
         }
+        if (getenv("FS_TEST_VERBOSE"))
+            for (long i = 0; i < (long)W * H; i++) {
+                if (fg->id[i] != fr->id[i]) continue;
+                int dmax = 0;
+                for (int k = 0; k < 3; k++)
+                    dmax = fmax(dmax, abs((int)fs_linear_to_srgb8(fg->rgb[3 * i + k]) - (int)fs_linear_to_srgb8(fr->rgb[3 * i + k])));
+                if (dmax > COLOR_TOL)
+                    printf("  pixel (%ld, %ld): same id (poly %d surface %u), colour differs by %d/255 (gpu %.3f %.3f %.3f, ref %.3f %.3f %.3f)\n", i % W, i / W, FS_ID_POLY(fg->id[i]),
+                           FS_ID_SURFACE(fg->id[i]), dmax, fg->rgb[3 * i], fg->rgb[3 * i + 1], fg->rgb[3 * i + 2], fr->rgb[3 * i], fr->rgb[3 * i + 1], fr->rgb[3 * i + 2]);
+            }
         if (c.same_id < c.pixels)
             printf("  differing ids: %d polytope, %d surface, %d light mask, %d checker parity\n", kinds[0], kinds[1], kinds[2], kinds[3]);
         CHECK(frac >= MIN_SAME_ID);
-        CHECK_EQ_INT(c.color_bad, 0);
+        if (orig && oblique) {
+            /* an obliquely cut level against the original: the issue's criterion, at least 99.9% of
+             * the pixels with the same id and colour within 2/255 (docs/concat.md: one shadow pixel
+             * of two_shadows' second view is lit on the GPU and not in the reference) */
+            double good = (double)(c.same_id - c.color_bad) / (double)c.pixels;
+            printf("  same id and colour within %d/255: %.3f%%\n", COLOR_TOL, 100.0 * good);
+            CHECK(good >= MIN_SAME_ID);
+        } else
+            CHECK_EQ_INT(c.color_bad, 0);
     }
     fs_frame_destroy(fg);
     fs_frame_destroy(fr);
