@@ -285,7 +285,7 @@ int fs_cmd_concat(int argc, char **argv)
         /* cut, do not add: boxes that a designed loop passes through are cut into slabs (the same
          * manifold) until the level concatenates with no joint */
         fs_world *cut = NULL;
-        char why[400];
+        char why[800];
         if (fs_concat_solve_by_cuts(w, &o, 0, &cut, &p, &r, why, sizeof why, &err) != FS_OK) goto fail;
         if (cut) {
             printf("%s: %s\n", in, why);

@@ -84,6 +84,12 @@ if(TARGET foldspace)
            -o ${CMAKE_CURRENT_BINARY_DIR}/red_blue_posed.json --quiet)
   set_tests_properties(concat.cli.red_blue_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "red cut in 2 across its x axis, blue cut in 3 across its x axis.*concatenated in 4D with 0 joint")
+  # two_shadows: its loop's holonomy is a translation oblique to the rooms; cut by planes across it,
+  # it folds into 4D with no joint
+  add_test(NAME concat.cli.two_shadows_cut COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/two_shadows.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/two_shadows_posed.json --quiet)
+  set_tests_properties(concat.cli.two_shadows_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "holonomy a translation by \\(8, -8, 0\\).*planes across it.*oblique planes.*concatenated in 4D with 0 joint")
   # rails along both rooms leave no clear place to cut: no joint without --allow-joints (exit 4) ...
   add_test(NAME concat.cli.rails_no_joints COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_rails.json
            -o ${CMAKE_CURRENT_BINARY_DIR}/rails_posed.json --quiet --restarts 2)
