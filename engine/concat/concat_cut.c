@@ -26,12 +26,12 @@
 #include "concat_internal.h"
 #include "fs_vec3.h"
 
-#define CUT_EPS 1e-9       /* relative to the polytope's extent: a vertex this close to the plane is on it */
-#define PLAN_SAMPLES 2048  /* places along the loop where a cut may go */
-#define PLAN_MAX_CUTS 6    /* planes round one loop */
+#define CUT_EPS 1e-9        /* relative to the polytope's extent: a vertex this close to the plane is on it */
+#define PLAN_SAMPLES 2048   /* places along the loop where a cut may go */
+#define PLAN_MAX_CUTS 6     /* planes round one loop */
 #define PLAN_MAX_CANDS 4096 /* sets of planes considered */
-#define PLAN_MAX_TRIES 64  /* sets of planes cut and their folds measured */
-#define FOLD_SHRINK 1e-3   /* the fold's overlap check: bodies shrunk by this about their centroids */
+#define PLAN_MAX_TRIES 64   /* sets of planes cut and their folds measured */
+#define FOLD_SHRINK 1e-3    /* the fold's overlap check: bodies shrunk by this about their centroids */
 
 typedef struct cut__pt {
     double x[3];
@@ -769,7 +769,7 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
                 double x = c + z * T;
                 if (x <= P.lo[k] || x >= P.hi[k]) continue;
                 if (x < P.lo[k] + sliver || x > P.hi[k] - sliver) hard[s] = 1; /* a sliver piece */
-                double xl = x - P.lt[k];                                         /* the offset in r's local coordinates */
+                double xl = x - P.lt[k];                                       /* the offset in r's local coordinates */
                 for (int i = 0; i < w->nobjects; i++) {
                     const fs_object *ob = &w->objects[i];
                     if (ob->polytope != r) continue;
