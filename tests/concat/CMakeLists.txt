@@ -28,6 +28,14 @@ set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 # as one box: its two mouths are glued into one rim, so two points of the box 10 apart are one
 # point of the manifold, and the test asserts that proof (found before any attempt). The demo level
 # cuts the same tunnel into three boxes, which close a triangle in 4D.
+# Cutting any convex polytope by a plane and the planner of oblique cuts (CPU only)
+if(TARGET fs_level)
+  add_executable(test_concat_cut test_concat_cut.c)
+  target_link_libraries(test_concat_cut PRIVATE fs_concat fs_level fs_testlib)
+  target_compile_definitions(test_concat_cut PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
+  add_test(NAME concat.cut_plane COMMAND test_concat_cut)
+  set_tests_properties(concat.cut_plane PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+endif()
 if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   add_executable(test_concat_render test_concat_render.c)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
