@@ -373,8 +373,10 @@ int main(int argc, char **argv)
         CHECK(frac >= MIN_SAME_ID);
         if (orig && oblique) {
             /* an obliquely cut level against the original: the issue's criterion, at least 99.9% of
-             * the pixels with the same id and colour within 2/255 (docs/concat.md: one shadow pixel
-             * of two_shadows' second view is lit on the GPU and not in the reference) */
+             * the pixels with the same id and colour within 2/255 (docs/concat.md: one pixel of
+             * two_shadows' second view is lit on the GPU and not in the reference, and the CPU's
+             * intrinsic light test on the ORIGINAL level says unlit there too: a grazing shadow
+             * ray on which the GPU and the CPU differ, not the cut) */
             double good = (double)(c.same_id - c.color_bad) / (double)c.pixels;
             printf("  same id and colour within %d/255: %.3f%%\n", COLOR_TOL, 100.0 * good);
             CHECK(good >= MIN_SAME_ID);
