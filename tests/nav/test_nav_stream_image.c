@@ -169,7 +169,11 @@ int main(void)
            "for the whole world; %d layouts, %d in-place updates\n",
            res_differing, res_bytes_max / 1024.0, fs_gpu_scene_array_memory(scene) / 1024.0, relayouts, incremental);
     CHECK(res_differing == 0);
-    CHECK(res_bytes_max < fs_gpu_scene_array_memory(scene));
+    /* Here 42% of the rooms are resident (with the rooms their shadow rays cross) and the pools are
+     * laid out at twice the need, so the resident scene is about the whole world's size, now that the
+     * whole world is held in exact-size texel buffers; that memory follows the resident set, not the
+     * world, is checked on a long corridor (nav_stream_walk). Slots that leaked would pass 2x. */
+    CHECK(res_bytes_max < 2 * fs_gpu_scene_array_memory(scene));
     CHECK(incremental > 0);
     fs_gpu_resident_destroy(res);
     CHECK(differing == 0);
