@@ -581,37 +581,6 @@ vec3 path_phong(fs_gpu_path pa, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float
     return L.color.rgb * att * (kd * ndl + ks * spec);
 }
 
-// Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
-// Phong diffuse + specular (ks = 0 for the path tracer's next-event estimate). mask: bit i = path
-// slot i of poly's range was lit (i < 4).
-vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
-{
-    mask = 0u;
-    vec3 c = vec3(0.0);
-    // Phong and Whitted sum the slots [light_first, light_first + light_count) in this dispatch
-    // (fs_gpu_params; light_count 0: all): the host splits a long sum over dispatches on lavapipe.
-    bool ranged = P.light_count != 0u && (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
-    uint k0 = ranged ? P.light_first : 0u;
-    uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
-    for (uint k = k0; k < k1; k++) {
-        fs_gpu_path pa = paths_at(r.first + k);
-        vec3 Ld = pa.light_pos.xyz - so;
-        float dl = length(Ld);
-        vec3 Lu = Ld / dl;
-        float ndl = dot(N, Lu);
-        if (!(ndl > 0.0) || dl > P.cam_up.w) continue;
-        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
-        if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
-        fs_gpu_light L = lights_at(pa.light);
-        float att = L.color.w / (1.0 + L.pos.w * dl * dl);
-        vec3 R = 2.0 * ndl * N - Lu;
-        float rv = max(dot(R, V), 0.0);
-        float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
-        c += L.color.rgb * att * (kd * ndl + ks * spec);
-    }
-    return c;
-}
-
 // The first window of a path seen from so (the cheap culling test, docs/lighting.md "Many paths"):
 // the segment towards the unfolded light must leave poly (= pt) through the facet of the path's
 // first walk door, inside that door's patch, before reaching the light. A path of length 0 (the
@@ -625,6 +594,52 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
     float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
     if (t == INF || dl <= t || facet != wd.facet) return false;
     return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
+}
+
+// Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
+// Phong diffuse + specular (ks = 0 for the path tracer's next-event estimate). mask: bit i = path
+// slot i of poly's range was lit (i < 4).
+vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
+{
+    mask = 0u;
+    vec3 c = vec3(0.0);
+    // Phong and Whitted sum the slots [light_first, light_first + light_count) in this dispatch
+    // (fs_gpu_params; light_count 0: all): the host splits a long sum over dispatches on lavapipe.
+    bool ranged = P.light_count != 0u && (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    uint k0 = ranged ? P.light_first : 0u;
+    uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
+    fs_gpu_polytope pt = polytopes_at(poly);
+    // Each lane first advances to its next path that faces the point, is within the budget and
+    // passes its first window (path_first_window, the first test of the shadow ray itself), then
+    // the lanes cast their shadow rays together: on a SIMD device (llvmpipe, 8 lanes) a chunk then
+    // costs as many rays as its busiest lane needs, not one for every slot that any lane needs.
+    // Per lane the paths are summed in slot order, as before.
+    for (uint k = k0; k < k1; k++) {
+        fs_gpu_path pa;
+        vec3 Lu;
+        float dl, ndl;
+        bool found = false;
+        for (; k < k1; k++) {
+            pa = paths_at(r.first + k);
+            vec3 Ld = pa.light_pos.xyz - so;
+            dl = length(Ld);
+            Lu = Ld / dl;
+            ndl = dot(N, Lu);
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa)) continue;
+            found = true;
+            break;
+        }
+        if (!found) break;
+        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+        fs_gpu_light L = lights_at(pa.light);
+        float att = L.color.w / (1.0 + L.pos.w * dl * dl);
+        vec3 R = 2.0 * ndl * N - Lu;
+        float rv = max(dot(R, V), 0.0);
+        float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
+        c += L.color.rgb * att * (kd * ndl + ks * spec);
+    }
+    return c;
 }
 
 // Many paths (FS_GPU_LIGHT_FAST, more than FS_GPU_LIGHT_EXACT_MAX paths in poly; docs/lighting.md
@@ -670,35 +685,57 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     float W = wall - (h0 + h1 + h2 + h3 + h4 + h5 + h6 + h7);   // the tail's weight
     bool pool = (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
-    vec3 c = vec3(0.0), uhead = vec3(0.0);
-    float picks = 0.0, lit = 0.0, cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
     uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
-                 uint(h6 > 0.0) + uint(h7 > 0.0), heads_done = 0u;
-    for (uint k = 0u; k < r.count && (h0 > 0.0); k++) {
-        if (heads_done == heads && picks >= float(FS_GPU_LIGHT_TAIL)) break;   // every shadow ray cast
+                 uint(h6 > 0.0) + uint(h7 > 0.0);
+    // Pass 2, only with a tail: the path slots q0..q3 of the tail picks (ascending, repeats allowed).
+    uint q0 = 0u, q1 = 0u, q2 = 0u, q3 = 0u, npicks = 0u;
+    if (W > 0.0) {
+        float cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
+        for (uint k = 0u; k < r.count && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
+            if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
+                (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
+                continue;   // a head path
+            fs_gpu_path pa = paths_at(r.first + k);
+            vec3 Lu; float dl;
+            vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+            float w = u.r + u.g + u.b;
+            if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
+            cum += w;
+            while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
+                if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                npicks++;
+                next += step;
+            }
+        }
+    }
+    // The shadow rays, one slot per loop iteration: slots 0 .. heads-1 are the head, then the tail
+    // picks. On a SIMD device (llvmpipe: 8 lanes) the lanes of a chunk cast their s-th rays together,
+    // so a chunk costs at most HEAD + TAIL rays however the lanes' paths differ (a loop over the path
+    // slots with the ray inside would cost every slot that any lane needs).
+    vec3 c = vec3(0.0), uhead = vec3(0.0);
+    float lit = 0.0, picks = float(npicks), prev_lit = 0.0;
+    uint prev_k = 0xffffffffu;
+    for (uint s = 0u; s < heads + npicks; s++) {
+        bool head = s < heads;
+        uint t = s - heads, k;
+        if (head)
+            k = s == 0u ? i0 : s == 1u ? i1 : s == 2u ? i2 : s == 3u ? i3 : s == 4u ? i4 : s == 5u ? i5 : s == 6u ? i6 : i7;
+        else
+            k = t == 0u ? q0 : t == 1u ? q1 : t == 2u ? q2 : q3;
+        if (!head && k == prev_k) { lit += prev_lit; continue; }   // the same tail path picked again
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
         vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
-        float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
-        bool head = (k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
-                    (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0);
-        float n = 0.0;   // picks of this tail path
-        if (!head) {
-            cum += w;
-            while (next < cum && picks + n < float(FS_GPU_LIGHT_TAIL)) { n += 1.0; next += step; }
-            if (n == 0.0) continue;
-            picks += n;
-        } else {
-            uhead += u;
-            heads_done++;
-        }
-        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        bool sl = shadow_lit(poly, so, Lu, dl, pa);
         if (head) {
+            uhead += u;
+            if (!sl) continue;
             c += u;
             if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
         } else {
-            lit += n;
+            prev_k = k;
+            prev_lit = sl ? 1.0 : 0.0;
+            lit += prev_lit;
         }
     }
     if (pool) {
