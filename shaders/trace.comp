@@ -566,14 +566,15 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
 // Phong terms of one path's light at so (unshadowed): colour x attenuation x (kd N.L + ks spec).
 // Lu, dl: unit direction and distance to the unfolded light. Zero when the surface faces away or the
 // light is beyond the budget.
-vec3 path_phong(fs_gpu_path pa, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out vec3 Lu, out float dl)
+// L: the path's light (lights_at(pa.light)), which the callers keep across paths of one light.
+vec3 path_phong(fs_gpu_path pa, fs_gpu_light L, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out vec3 Lu,
+                out float dl)
 {
     vec3 Ld = pa.light_pos.xyz - so;
     dl = length(Ld);
     Lu = Ld / dl;
     float ndl = dot(N, Lu);
     if (!(ndl > 0.0) || dl > P.cam_up.w) return vec3(0.0);
-    fs_gpu_light L = lights_at(pa.light);
     float att = L.color.w / (1.0 + L.pos.w * dl * dl);
     vec3 R = 2.0 * ndl * N - Lu;
     float rv = max(dot(R, V), 0.0);
@@ -609,6 +610,8 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     uint k0 = ranged ? P.light_first : 0u;
     uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
     fs_gpu_polytope pt = polytopes_at(poly);
+    fs_gpu_light L;
+    uint lcur = 0xffffffffu;
     // Each lane first advances to its next path that faces the point, is within the budget and
     // passes its first window (path_first_window, the first test of the shadow ray itself), then
     // the lanes cast their shadow rays together: on a SIMD device (llvmpipe, 8 lanes) a chunk then
@@ -632,7 +635,9 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
         if (!found) break;
         if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
         if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
-        fs_gpu_light L = lights_at(pa.light);
+        // Paths are grouped by light: a lane reloads the light only when it changes (a per-lane
+        // scene read is a gather on llvmpipe, and most worlds have a light or two).
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
         float att = L.color.w / (1.0 + L.pos.w * dl * dl);
         vec3 R = 2.0 * ndl * N - Lu;
         float rv = max(dot(R, V), 0.0);
@@ -663,6 +668,8 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
 {
     mask = 0u;
     fs_gpu_polytope pt = polytopes_at(poly);
+    fs_gpu_light L;   // the light of the last path read (paths are grouped by light)
+    uint lcur = 0xffffffffu;
     // head weights, h0 >= h1 >= ... >= h7 (0: empty), and their path slots
     float h0 = 0.0, h1 = 0.0, h2 = 0.0, h3 = 0.0, h4 = 0.0, h5 = 0.0, h6 = 0.0, h7 = 0.0;
     uint i0 = 0u, i1 = 0u, i2 = 0u, i3 = 0u, i4 = 0u, i5 = 0u, i6 = 0u, i7 = 0u;
@@ -671,7 +678,8 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     for (uint k = 0u; k < r.count; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
-        vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
         float w = u.r + u.g + u.b;
         if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
         uall += u;
@@ -697,7 +705,8 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
                 continue;   // a head path
             fs_gpu_path pa = paths_at(r.first + k);
             vec3 Lu; float dl;
-            vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+            if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
             float w = u.r + u.g + u.b;
             if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
             cum += w;
@@ -725,7 +734,8 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         if (!head && k == prev_k) { lit += prev_lit; continue; }   // the same tail path picked again
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
-        vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
         bool sl = shadow_lit(poly, so, Lu, dl, pa);
         if (head) {
             uhead += u;
