@@ -47,13 +47,13 @@ typedef struct fs_gpu_vec4 {
  * polytope gets its shadow ray. FAST: a polytope with at most FS_GPU_LIGHT_EXACT_MAX paths is summed
  * exactly as well (the same code, the same picture); one with more gets FS_GPU_LIGHT_HEAD shadow
  * rays for its strongest paths by unshadowed contribution at the point and FS_GPU_LIGHT_TAIL
- * resampled (weighted reservoir) shadow rays for the rest: at most max(EXACT_MAX, HEAD + TAIL) per
+ * resampled (systematic resampling) shadow rays for the rest: at most max(EXACT_MAX, HEAD + TAIL) per
  * shading point however many paths there are. */
 #define FS_GPU_LIGHT_FAST FS_U32(0)
 #define FS_GPU_LIGHT_EXACT FS_U32(1)
 #define FS_GPU_LIGHT_EXACT_MAX 8
 #define FS_GPU_LIGHT_HEAD 8 /* the shader's head list is written out for exactly 8 */
-#define FS_GPU_LIGHT_TAIL 4 /* and its reservoirs for 2 or 4 */
+#define FS_GPU_LIGHT_TAIL 4 /* and its pick slots for at most 4 */
 
 /* object kinds (fs_object_kind values) */
 #define FS_GPU_OBJ_BOX FS_U32(0)

@@ -535,7 +535,9 @@ float rnd()
 // direction L, walked back through the path's doors one polytope at a time: blocked by any object,
 // invalid when it leaves through a door not on the path or a wall (Fig. 7d, 7e) or the light lies
 // before the next door.
-bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
+// t0 >= 0: the caller has passed path_first_window, which found the first exit at t0 (the same
+// exit test on the same ray, so the first step skips it); t0 < 0: not tested yet.
+bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
 {
     vec3 x = so, dir = L;
     float left = len;
@@ -543,16 +545,21 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
     for (uint j = 0u; j < pa.door_count; j++) {
         fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
         fs_gpu_polytope pt = polytopes_at(c);
-        vec3 inv = safe_inverse(dir);
-        uint facet;
-        float t = exit_facet(pt, x, dir, inv, skip, facet);
-        if (t == INF) return false;
-        // The wrong exit (Fig. 7d, 7e) is tested before the objects: the same answer (either way not
-        // lit), but a path that cannot reach the point costs no object tests.
-        if (left <= t || facet != wd.facet) return false;
+        float t;
+        if (j == 0u && t0 >= 0.0) {
+            t = t0;
+        } else {
+            vec3 inv = safe_inverse(dir);
+            uint facet;
+            t = exit_facet(pt, x, dir, inv, skip, facet);
+            if (t == INF) return false;
+            // The wrong exit (Fig. 7d, 7e) is tested before the objects: the same answer (either way
+            // not lit), but a path that cannot reach the point costs no object tests.
+            if (left <= t || facet != wd.facet) return false;
+        }
         vec3 xe = x + t * dir;
         fs_gpu_door dr = doors_at(wd.door);
-        if (HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) return false;
+        if (!(j == 0u && t0 >= 0.0) && HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) return false;
         if (occluded(c, pt, x, dir, min(t, left))) return false;
         x = door_point(dr, xe);
         dir = normalize(door_dir(dr, dir));
@@ -587,12 +594,15 @@ vec3 path_phong(fs_gpu_path pa, fs_gpu_light L, vec3 so, vec3 N, vec3 V, vec3 kd
 // first walk door, inside that door's patch, before reaching the light. A path of length 0 (the
 // light's own polytope) always passes. Necessary for the shadow ray to be lit, so culling by it
 // changes no lit path.
-bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_path pa)
+// t0: the exit distance (0 for a path of length 0), which shadow_lit can take for its first step.
+bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_path pa, out float t0)
 {
+    t0 = 0.0;
     if (pa.door_count == 0u) return true;
     fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
     uint facet;
     float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
+    t0 = t;
     if (t == INF || dl <= t || facet != wd.facet) return false;
     return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
 }
@@ -620,7 +630,7 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     for (uint k = k0; k < k1; k++) {
         fs_gpu_path pa;
         vec3 Lu;
-        float dl, ndl;
+        float dl, ndl, t0;
         bool found = false;
         for (; k < k1; k++) {
             pa = paths_at(r.first + k);
@@ -628,12 +638,12 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
             dl = length(Ld);
             Lu = Ld / dl;
             ndl = dot(N, Lu);
-            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa)) continue;
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
             found = true;
             break;
         }
         if (!found) break;
-        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        if (!shadow_lit(poly, so, Lu, dl, pa, t0)) continue;
         if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
         // Paths are grouped by light: a lane reloads the light only when it changes (a per-lane
         // scene read is a gather on llvmpipe, and most worlds have a light or two).
@@ -652,9 +662,9 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
 // path_first_window) and its weight w_k = u_k.r + u_k.g + u_k.b, and keeps the FS_GPU_LIGHT_HEAD
 // largest (the head); the rest (the tail, total weight W) gets FS_GPU_LIGHT_TAIL picks by
 // systematic resampling: pick s lands on the tail path whose stretch of the cumulative weight holds
-// W (s + o) / TAIL. Pass 2 walks the paths again and casts one shadow ray per head path (added
-// exactly) and per picked tail path; the tail adds (sum of the tail's u) x rho, rho = lit picks /
-// picks. With o uniform in [0, 1) that is unbiased for white light (the path tracer's estimate,
+// W (s + o) / TAIL, found by pass 2 (which stops at the last pick). Then one shadow ray per head
+// path (added exactly) and per picked tail path, in a loop of their own (lockstep across lanes, see
+// below); the tail adds (sum of the tail's u) x rho, rho = lit picks / picks. With o uniform in [0, 1) that is unbiased for white light (the path tracer's estimate,
 // averaged over its samples). Phong and Whitted give the invocations of a subgroup (8 neighbouring
 // pixels on lavapipe) the offsets o = (lane + xi) / size, one stratum each, and pool (lit, picks)
 // over those that shade the same surface of the same polytope with the same normal: the tail's
@@ -677,11 +687,11 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     vec3 uall = vec3(0.0);
     for (uint k = 0u; k < r.count; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
-        vec3 Lu; float dl;
+        vec3 Lu; float dl, t0;
         if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
         vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
         float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
+        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
         uall += u;
         wall += w;
         if (w > h7) {
@@ -704,11 +714,11 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
                 (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
                 continue;   // a head path
             fs_gpu_path pa = paths_at(r.first + k);
-            vec3 Lu; float dl;
+            vec3 Lu; float dl, t0;
             if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
+            vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
             float w = u.r + u.g + u.b;
-            if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
+            if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
             cum += w;
             while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
                 if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
@@ -736,7 +746,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         vec3 Lu; float dl;
         if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
         vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
-        bool sl = shadow_lit(poly, so, Lu, dl, pa);
+        bool sl = shadow_lit(poly, so, Lu, dl, pa, -1.0);
         if (head) {
             uhead += u;
             if (!sl) continue;
