@@ -303,8 +303,7 @@ int main(int argc, char **argv)
         { "s3_refine600", "s3_refine", "converge_s3r", 2, { "converge/s3r_600cell", "converge/s3r_600cell_x8" }, { "600-cell (600)", "600-cell/8 (4800)" } },
         /* the next subdivision of each series: make_curved_levels.py --big DIR writes them (not in the
          * repository); run with a content dir whose curved/converge/ holds them */
-        { "s3_refine_big", "s3_refine", "converge_s3r", 4, { "converge/s3r_16cell_x64", "converge/s3r_16cell_x512", "converge/s3r_600cell_x8", "converge/s3r_600cell_x64" },
-          { "16-cell/64 (1024)", "16-cell/512 (8192)", "600-cell/8 (4800)", "600-cell/64 (38400)" } },
+        { "s3_refine_big", "s3_refine", "converge_s3r", 4, { "converge/s3r_16cell_x64", "converge/s3r_16cell_x512", "converge/s3r_600cell_x8", "converge/s3r_600cell_x64" }, { "16-cell/64 (1024)", "16-cell/512 (8192)", "600-cell/8 (4800)", "600-cell/64 (38400)" } },
         { "s3_refine_test", "s3_refine", "converge_s3r", 3, { "converge/s3r_16cell", "converge/s3r_16cell_x64", "converge/s3r_600cell_x8" }, { "16-cell (16)", "16-cell/64 (1024)", "600-cell/8 (4800)" } },
     };
     const int nsets = (int)(sizeof sets / sizeof sets[0]);
