@@ -21,10 +21,10 @@
 #define PRESENT_MAX_TEXTS 64
 #define PRESENT_MAX_BOXES 128
 #define PRESENT_MAX_CHARS 4096
+#define PRESENT_MAX_PALETTE 1024 /* present.comp's PAL_MAX */
 #define PRESENT_HDR 12
-#define PRESENT_OV_WORDS (PRESENT_HDR + 8 * PRESENT_MAX_BOXES + 8 * PRESENT_MAX_RECTS + 8 * PRESENT_MAX_TEXTS + PRESENT_MAX_CHARS)
-
-_Static_assert(PRESENT_OV_WORDS == 4 * 1539, "present.comp's OV_VEC4");
+#define PRESENT_TS 5 /* timestamps per frame: start, traced, scaled, overlay drawn, copied */
+#define PRESENT_OV_WORDS (PRESENT_HDR + 8 * PRESENT_MAX_BOXES + 4 * PRESENT_MAX_PALETTE)
 
 typedef struct present_image {
     VkImage image;
@@ -39,6 +39,8 @@ typedef struct present_slot {
     present_image out;  /* the output picture (sRGB format, output size) */
     fs_vk_buffer boxes; /* overlay box pixels, packed 8-bit */
     fs_vk_buffer overlay;
+    fs_vk_buffer cls;      /* host-visible: per box pixel its palette index (uint16) */
+    VkBufferView cls_view; /* R16_UINT over cls */
     fs_vk_bindings bind;
     VkBufferView src_view; /* RGBA32F view of the scene's colour buffer for this slot's frame */
     bool busy;             /* submitted, timing not read yet */
@@ -67,15 +69,19 @@ struct fs_gpu_present {
     VkImage images[PRESENT_MAX_IMAGES];
     VkSemaphore rendered[PRESENT_MAX_IMAGES];
     VkCommandPool pool;
-    VkQueryPool queries; /* 3 per slot, VK_NULL_HANDLE when unsupported */
+    VkQueryPool queries; /* PRESENT_TS per slot, VK_NULL_HANDLE when unsupported */
     fs_vk_program prog;
-    fs_vk_buffer font;
-    fs_vk_buffer dummy; /* the source binding without a scene */
-    present_image src;  /* the traced picture as RGBA32F (shared by the slots: queue order) */
+    unsigned char font[128][7]; /* the glyphs' rows (5 bits, bit 4 leftmost), all 0 without a font */
+    bool keep_next;             /* the next window frame also lands in its slot's output image */
+    bool last_kept;             /* the last frame is in its slot's output image (fs_gpu_present_read) */
+    fs_vk_buffer dummy;         /* the source binding without a scene */
+    present_image src;          /* the traced picture as RGBA32F (shared by the slots: queue order) */
     present_slot slot[PRESENT_MAX_SLOTS];
     present_box box[PRESENT_MAX_BOXES];
     int nbox;
     uint32_t ov[PRESENT_OV_WORDS];
+    int npal;
+    int16_t pal_next[PRESENT_MAX_PALETTE][PRESENT_MAX_RECTS]; /* palette entry after one more rectangle, -1 not made yet */
 };
 
 static double present__now_ms(void)
@@ -302,12 +308,16 @@ static fs_status present__wait_slot(fs_gpu_present *p, int i, fs_gpu_present_tim
     FS_VK_TRY(vkWaitForFences(p->g->device, 1, &s->fence, VK_TRUE, UINT64_MAX));
     s->timing.wait_ms += present__now_ms() - t0;
     if (p->queries) {
-        uint64_t ts[3];
-        FS_VK_TRY(vkGetQueryPoolResults(p->g->device, p->queries, (uint32_t)(3 * i), 3, sizeof ts, ts, sizeof ts[0],
+        uint64_t ts[PRESENT_TS];
+        FS_VK_TRY(vkGetQueryPoolResults(p->g->device, p->queries, (uint32_t)(PRESENT_TS * i), PRESENT_TS, sizeof ts, ts, sizeof ts[0],
                                         VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
         double k = p->g->timestamp_ns * 1e-6;
-        s->timing.trace_ms = (double)((ts[1] - ts[0]) & p->g->timestamp_mask) * k;
-        s->timing.scale_ms = (double)((ts[2] - ts[1]) & p->g->timestamp_mask) * k;
+        uint64_t m = p->g->timestamp_mask;
+        s->timing.trace_ms = (double)((ts[1] - ts[0]) & m) * k;
+        s->timing.blit_ms = (double)((ts[2] - ts[1]) & m) * k;
+        s->timing.hud_ms = (double)((ts[3] - ts[2]) & m) * k;
+        s->timing.copy_ms = (double)((ts[4] - ts[3]) & m) * k;
+        s->timing.scale_ms = (double)((ts[4] - ts[1]) & m) * k;
     }
     s->timing.valid = true;
     s->busy = false;
@@ -329,6 +339,8 @@ void fs_gpu_present_destroy(fs_gpu_present *p)
         present__image_destroy(g, &s->out);
         fs_vk_buffer_destroy(g, &s->boxes);
         fs_vk_buffer_destroy(g, &s->overlay);
+        if (s->cls_view) vkDestroyBufferView(g->device, s->cls_view, NULL);
+        fs_vk_buffer_destroy(g, &s->cls);
         if (s->fence) vkDestroyFence(g->device, s->fence, NULL);
         if (s->acquired) vkDestroySemaphore(g->device, s->acquired, NULL);
     }
@@ -337,7 +349,6 @@ void fs_gpu_present_destroy(fs_gpu_present *p)
     if (p->queries) vkDestroyQueryPool(g->device, p->queries, NULL);
     if (p->pool) vkDestroyCommandPool(g->device, p->pool, NULL); /* frees the command buffers */
     fs_vk_program_destroy(g, &p->prog);
-    fs_vk_buffer_destroy(g, &p->font);
     fs_vk_buffer_destroy(g, &p->dummy);
     free(p);
 }
@@ -370,16 +381,11 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
     p->filter = (fp.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR : VK_FILTER_NEAREST;
 
     static const VkDescriptorType types[4] = { VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, VK_DESCRIPTOR_TYPE_STORAGE_BUFFER,
-                                               VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER };
+                                               VK_DESCRIPTOR_TYPE_UNIFORM_BUFFER, VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER };
     FS_TRY(fs_vk_program_create(g, fs_present_comp, sizeof fs_present_comp, 4, types, &p->prog, err));
-    { /* the font: per glyph rows 0-3 in one word, 4-6 in the next (present.comp) */
-        uint32_t words[256] = { 0 };
-        if (desc->font)
-            for (int c = 0; c < 128; c++)
-                for (int r = 0; r < 7; r++) words[2 * c + r / 4] |= (uint32_t)(desc->font[c][r] & 0x1f) << (8 * (r % 4));
-        FS_TRY(fs_vk_buffer_create(g, sizeof words, 0, FS_MEM_DEVICE, &p->font, err));
-        FS_TRY(fs_vk_buffer_upload(g, &p->font, words, sizeof words, err));
-    }
+    if (desc->font)
+        for (int c = 0; c < 128; c++)
+            for (int r = 0; r < 7; r++) p->font[c][r] = desc->font[c][r] & 0x1f;
     FS_TRY(fs_vk_buffer_create(g, 16, 0, FS_MEM_DEVICE, &p->dummy, err));
     {
         VkBufferViewCreateInfo vci = { .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = p->dummy.buffer, .format = VK_FORMAT_R32G32B32A32_SFLOAT, .range = VK_WHOLE_SIZE };
@@ -395,7 +401,7 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
         VkQueryPoolCreateInfo qpi = {
             .sType = VK_STRUCTURE_TYPE_QUERY_POOL_CREATE_INFO,
             .queryType = VK_QUERY_TYPE_TIMESTAMP,
-            .queryCount = (uint32_t)(3 * p->slots),
+            .queryCount = (uint32_t)(PRESENT_TS * p->slots),
         };
         FS_VK_TRY(vkCreateQueryPool(g->device, &qpi, NULL, &p->queries));
     }
@@ -421,7 +427,8 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
         FS_VK_TRY(vkCreateSemaphore(g->device, &sci, NULL, &s->acquired));
         FS_TRY(fs_vk_buffer_create(g, sizeof p->ov, 0, FS_MEM_DEVICE, &s->overlay, err));
         FS_TRY(fs_vk_buffer_create(g, 4096 * 4, 0, FS_MEM_DEVICE, &s->boxes, err));
-        const fs_vk_buffer *bufs[4] = { &p->dummy, &s->boxes, &s->overlay, &p->font };
+        /* the texel bindings (source, classes) are pointed at this frame's views before each use */
+        const fs_vk_buffer *bufs[4] = { &p->dummy, &s->boxes, &s->overlay, &p->dummy };
         FS_TRY(fs_vk_bindings_create(g, &p->prog, bufs, &s->bind, err));
     }
     *out = p;
@@ -432,6 +439,8 @@ fail:
 }
 
 uint64_t fs_gpu_present_count(const fs_gpu_present *p) { return p->frames; }
+
+void fs_gpu_present_keep(fs_gpu_present *p) { p->keep_next = true; }
 
 bool fs_gpu_present_has_swapchain(const fs_gpu_present *p) { return p->swap; }
 
@@ -469,10 +478,48 @@ static bool present__meet(const present_box *a, const present_box *b)
     return a->x < b->x + b->w && b->x < a->x + a->w && a->y < b->y + b->h && b->y < a->y + a->h;
 }
 
-/* The overlay words (present.comp's layout) and the boxes it covers, merged until none overlap
- * (the copies into the output image must not overlap); returns the word count. */
-static uint32_t present__overlay(fs_gpu_present *p, const fs_gpu_frame_desc *f, int rw, int rh, bool traced, uint32_t *pixels)
+static int present__box_of(const fs_gpu_present *p, int x, int y)
 {
+    for (int i = 0; i < p->nbox; i++)
+        if (x >= p->box[i].x && y >= p->box[i].y && x < p->box[i].x + p->box[i].w && y < p->box[i].y + p->box[i].h) return i;
+    return -1;
+}
+
+static int present__pal_add(fs_gpu_present *p, float keep, const float add[3])
+{
+    if (p->npal >= PRESENT_MAX_PALETTE) return -1;
+    float *e = (float *)&p->ov[PRESENT_HDR + 8 * PRESENT_MAX_BOXES + 4 * p->npal];
+    e[0] = keep;
+    e[1] = add[0];
+    e[2] = add[1];
+    e[3] = add[2];
+    for (int r = 0; r < PRESENT_MAX_RECTS; r++) p->pal_next[p->npal][r] = -1;
+    return p->npal++;
+}
+
+/* The palette entry of `from` with rectangle r blended over it (made on first use): the pass's
+ * c * keep + add is then the rectangles blended in order, c * (1 - a) + rgb * a each. Past the
+ * palette's size a pixel gets r alone over the picture (entry 2 + nt + r, made up front). */
+static int present__pal_rect(fs_gpu_present *p, int from, int r, const fs_gpu_overlay_rect *rect, int single)
+{
+    int16_t *next = &p->pal_next[from][r];
+    if (*next >= 0) return *next;
+    const float *e = (const float *)&p->ov[PRESENT_HDR + 8 * PRESENT_MAX_BOXES + 4 * from];
+    float a = rect->alpha, add[3];
+    for (int k = 0; k < 3; k++) add[k] = e[1 + k] * (1.0f - a) + rect->rgb[k] * a;
+    int n = present__pal_add(p, e[0] * (1.0f - a), add);
+    *next = (int16_t)(n >= 0 ? n : single);
+    return *next;
+}
+
+/* The overlay words (present.comp's layout: header, boxes, palette) and the boxes it covers, merged
+ * until none overlap (the copies into the output image must not overlap); then, into the slot's
+ * class buffer, what covers each box pixel: the rectangles in order, then per text its shadow and its
+ * glyphs from the font's bits (later texts over earlier ones). *words: how many words to upload. */
+static fs_status present__overlay(fs_gpu_present *p, present_slot *s, const fs_gpu_frame_desc *f, int rw, int rh, bool traced,
+                                  uint32_t *pixels, uint32_t *words, fs_error *err)
+{
+    fs_gpu *g = p->g;
     uint32_t *ov = p->ov;
     int nr = f->nrects < PRESENT_MAX_RECTS ? f->nrects : PRESENT_MAX_RECTS;
     int nt = f->ntexts < PRESENT_MAX_TEXTS ? f->ntexts : PRESENT_MAX_TEXTS;
@@ -485,35 +532,22 @@ static uint32_t present__overlay(fs_gpu_present *p, const fs_gpu_frame_desc *f, 
     ov[2] = (uint32_t)p->width;
     ov[3] = (uint32_t)p->height;
     ov[4] = (p->bgra ? 1u : 0u) | (traced ? 2u : 0u);
-    ov[5] = (uint32_t)nr;
-    ov[6] = (uint32_t)nt;
     for (int k = 0; k < 3; k++) present__float(&ov[8 + k], f->background[k]);
-    uint32_t w = PRESENT_HDR + 8 * PRESENT_MAX_BOXES;
-    for (int i = 0; i < nr; i++, w += 8) {
+    int tlen[PRESENT_MAX_TEXTS];
+    for (int i = 0; i < nr; i++) {
         const fs_gpu_overlay_rect *r = &f->rects[i];
-        ov[w] = (uint32_t)r->x0;
-        ov[w + 1] = (uint32_t)r->y0;
-        ov[w + 2] = (uint32_t)r->x1;
-        ov[w + 3] = (uint32_t)r->y1;
-        for (int k = 0; k < 3; k++) present__float(&ov[w + 4 + k], r->rgb[k]);
-        present__float(&ov[w + 7], r->alpha);
         present_box b = { r->x0, r->y0, r->x1 - r->x0, r->y1 - r->y0 };
         if (present__clip(&b, p->width, p->height)) p->box[p->nbox++] = b;
     }
-    uint32_t chars = w + 8 * (uint32_t)nt, c = chars;
-    for (int i = 0; i < nt; i++, w += 8) {
+    for (int i = 0, chars = 0; i < nt; i++) {
         const fs_gpu_overlay_text *t = &f->texts[i];
         int sc = t->scale < 1 ? 1 : t->scale > 255 ? 255
                                                    : t->scale;
-        uint32_t first = c, n = 0;
-        for (const char *s = t->text ? t->text : ""; *s && c < chars + PRESENT_MAX_CHARS; s++, n++) ov[c++] = (uint32_t)(unsigned char)*s & 127u;
-        ov[w] = (uint32_t)t->x;
-        ov[w + 1] = (uint32_t)t->y;
-        ov[w + 2] = (uint32_t)sc | (t->shadow ? 0x100u : 0u);
-        ov[w + 3] = first;
-        ov[w + 4] = n;
-        for (int k = 0; k < 3; k++) present__float(&ov[w + 5 + k], t->rgb[k]);
-        present_box b = { t->x, t->y, (int)n * 6 * sc + (t->shadow ? sc : 0), 7 * sc + (t->shadow ? sc : 0) };
+        int n = t->text ? (int)strlen(t->text) : 0;
+        if (n > PRESENT_MAX_CHARS - chars) n = PRESENT_MAX_CHARS - chars;
+        chars += n;
+        tlen[i] = n;
+        present_box b = { t->x, t->y, n * 6 * sc + (t->shadow ? sc : 0), 7 * sc + (t->shadow ? sc : 0) };
         if (n > 0 && present__clip(&b, p->width, p->height)) p->box[p->nbox++] = b;
     }
     for (bool merged = true; merged;) {
@@ -530,20 +564,88 @@ static uint32_t present__overlay(fs_gpu_present *p, const fs_gpu_frame_desc *f, 
                     merged = true;
                 }
     }
-    uint32_t total = 0;
+    uint32_t total = 0, first[PRESENT_MAX_BOXES];
     for (int i = 0; i < p->nbox; i++) {
         uint32_t *bw = &ov[PRESENT_HDR + 8 * i];
         bw[0] = (uint32_t)p->box[i].x;
         bw[1] = (uint32_t)p->box[i].y;
         bw[2] = (uint32_t)p->box[i].w;
         bw[3] = (uint32_t)p->box[i].h;
-        bw[4] = total;
+        bw[4] = first[i] = total;
+        present__float(&bw[5], 1.0f / (float)p->box[i].w);
+        bw[6] = bw[7] = 0;
         total += (uint32_t)(p->box[i].w * p->box[i].h);
     }
-    ov[7] = (uint32_t)p->nbox;
-    ov[11] = total;
+    ov[5] = (uint32_t)p->nbox;
+    ov[6] = total;
     *pixels = total;
-    return c;
+    /* palette: 0 the picture, 1 black (shadows), 2 + i text i's colour, 2 + nt + r rectangle r alone */
+    p->npal = 0;
+    static const float zero[3] = { 0, 0, 0 };
+    present__pal_add(p, 1.0f, zero);
+    present__pal_add(p, 0.0f, zero);
+    for (int i = 0; i < nt; i++) present__pal_add(p, 0.0f, f->texts[i].rgb);
+    for (int r = 0; r < nr; r++) present__pal_rect(p, 0, r, &f->rects[r], 0);
+    *words = PRESENT_HDR + 8 * PRESENT_MAX_BOXES + 4 * (uint32_t)p->npal;
+    if (total == 0) return FS_OK;
+    if ((VkDeviceSize)total * 2 > s->cls.size) {
+        /* this slot's last frame has finished */
+        if (s->cls_view) vkDestroyBufferView(g->device, s->cls_view, NULL);
+        s->cls_view = VK_NULL_HANDLE;
+        fs_vk_buffer_destroy(g, &s->cls);
+        FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)total * 2 * 2, 0, FS_MEM_HOST, &s->cls, err));
+        if (!s->cls.map) {
+            fs_error_set(err, FS_ERR_DEVICE, "present: no host-visible memory for the overlay classes");
+            goto fail;
+        }
+        VkBufferViewCreateInfo vci = { .sType = VK_STRUCTURE_TYPE_BUFFER_VIEW_CREATE_INFO, .buffer = s->cls.buffer, .format = VK_FORMAT_R16_UINT, .range = VK_WHOLE_SIZE };
+        FS_VK_TRY(vkCreateBufferView(g->device, &vci, NULL, &s->cls_view));
+    }
+    uint16_t *cls = s->cls.map;
+    memset(cls, 0, (size_t)total * 2);
+    for (int r = 0; r < nr; r++) {
+        const fs_gpu_overlay_rect *rect = &f->rects[r];
+        present_box b = { rect->x0, rect->y0, rect->x1 - rect->x0, rect->y1 - rect->y0 };
+        if (!present__clip(&b, p->width, p->height)) continue;
+        int bi = present__box_of(p, b.x, b.y);
+        if (bi < 0) continue;
+        const present_box *m = &p->box[bi];
+        for (int y = b.y; y < b.y + b.h; y++) {
+            uint16_t *row = &cls[first[bi] + (size_t)(y - m->y) * (size_t)m->w + (size_t)(b.x - m->x)];
+            for (int x = 0; x < b.w; x++) row[x] = (uint16_t)present__pal_rect(p, row[x], r, rect, 2 + nt + r);
+        }
+    }
+    for (int i = 0; i < nt; i++) {
+        const fs_gpu_overlay_text *t = &f->texts[i];
+        int sc = t->scale < 1 ? 1 : t->scale > 255 ? 255
+                                                   : t->scale;
+        present_box tb = { t->x, t->y, tlen[i] * 6 * sc + (t->shadow ? sc : 0), 7 * sc + (t->shadow ? sc : 0) };
+        if (tlen[i] == 0 || !present__clip(&tb, p->width, p->height)) continue;
+        int bi = present__box_of(p, tb.x, tb.y);
+        if (bi < 0) continue;
+        const present_box *m = &p->box[bi];
+        for (int pass = t->shadow ? 0 : 1; pass < 2; pass++) {
+            int ox = t->x + (pass == 0 ? sc : 0), oy = t->y + (pass == 0 ? sc : 0);
+            uint16_t code = (uint16_t)(pass == 0 ? 1 : 2 + i);
+            for (int ci = 0; ci < tlen[i]; ci++) {
+                const unsigned char *rows = p->font[(unsigned char)t->text[ci] & 127u];
+                for (int row = 0; row < 7; row++)
+                    for (int col = 0; col < 5; col++) {
+                        if (!(rows[row] & (1u << (4 - col)))) continue;
+                        int x0 = ox + (6 * ci + col) * sc, y0 = oy + row * sc;
+                        present_box cell = { x0, y0, sc, sc };
+                        if (!present__clip(&cell, p->width, p->height)) continue;
+                        for (int y = cell.y; y < cell.y + cell.h; y++) {
+                            uint16_t *line = &cls[first[bi] + (size_t)(y - m->y) * (size_t)m->w + (size_t)(cell.x - m->x)];
+                            for (int x = 0; x < cell.w; x++) line[x] = code;
+                        }
+                    }
+            }
+        }
+    }
+    return FS_OK;
+fail:
+    return err->status;
 }
 
 static void present__barrier(VkCommandBuffer cb, VkImage im, VkImageLayout from, VkImageLayout to, VkAccessFlags src_access,
@@ -600,7 +702,8 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         /* may wait for the device and move the scene's outputs: before this slot's set points at them */
         if (fs_gpu_trace_prepare(f->scene, f->render, rw, rh, job, err) != FS_OK) goto fail;
     }
-    uint32_t box_px = 0, nov = present__overlay(p, f, rw, rh, traced, &box_px);
+    uint32_t box_px = 0, nov = 0;
+    FS_TRY(present__overlay(p, s, f, rw, rh, traced, &box_px, &nov, err));
     if ((VkDeviceSize)box_px * 4 > s->boxes.size) {
         fs_vk_buffer_destroy(g, &s->boxes); /* this slot's last frame has finished */
         FS_TRY(fs_vk_buffer_create(g, (VkDeviceSize)box_px * 4 * 2, 0, FS_MEM_DEVICE, &s->boxes, err));
@@ -623,11 +726,13 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     }
     VkBufferView view = traced ? s->src_view : p->dummy.view;
     VkDescriptorBufferInfo dst_info = { .buffer = s->boxes.buffer, .range = VK_WHOLE_SIZE };
-    VkWriteDescriptorSet writes[2] = {
+    VkBufferView cls_view = s->cls_view ? s->cls_view : p->dummy.view;
+    VkWriteDescriptorSet writes[3] = {
         { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 0, .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, .pTexelBufferView = &view },
         { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 1, .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_STORAGE_BUFFER, .pBufferInfo = &dst_info },
+        { .sType = VK_STRUCTURE_TYPE_WRITE_DESCRIPTOR_SET, .dstSet = s->bind.set, .dstBinding = 3, .descriptorCount = 1, .descriptorType = VK_DESCRIPTOR_TYPE_UNIFORM_TEXEL_BUFFER, .pTexelBufferView = &cls_view },
     };
-    vkUpdateDescriptorSets(g->device, 2, writes, 0, NULL);
+    vkUpdateDescriptorSets(g->device, 3, writes, 0, NULL);
 
     uint32_t image = 0;
     s->timing = (fs_gpu_present_timing){ .frame = p->frames, .render_width = traced ? rw : 0, .render_height = traced ? rh : 0, .out_width = p->width, .out_height = p->height };
@@ -657,8 +762,8 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO, .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT };
     FS_VK_TRY(vkBeginCommandBuffer(cb, &bi));
     if (p->queries) {
-        vkCmdResetQueryPool(cb, p->queries, (uint32_t)(3 * si), 3);
-        vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, p->queries, (uint32_t)(3 * si));
+        vkCmdResetQueryPool(cb, p->queries, (uint32_t)(PRESENT_TS * si), PRESENT_TS);
+        vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si));
     }
     const VkPipelineStageFlags XFER = VK_PIPELINE_STAGE_TRANSFER_BIT, COMP = VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT;
     if (traced)
@@ -674,8 +779,14 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         .dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT,
     };
     vkCmdPipelineBarrier(cb, COMP, COMP | XFER, 0, 1, &mb, 0, NULL, 0, NULL);
-    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(3 * si + 1));
-    present__barrier(cb, s->out.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, XFER, XFER);
+    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si + 1));
+    /* A window frame goes straight into the acquired swapchain image (the swapchain's format is the
+     * output format); only a frame that is to be read back (fs_gpu_present_keep) is made in the
+     * slot's output image and copied over: on lavapipe that copy of the whole window was 1-4 ms. */
+    bool direct = p->swap && !p->keep_next;
+    VkImage target = direct ? p->images[image] : s->out.image;
+    p->keep_next = false;
+    present__barrier(cb, target, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, XFER, XFER);
     if (traced) {
         present__barrier(cb, p->src.image, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, XFER, XFER);
         VkBufferImageCopy cp = {
@@ -692,17 +803,20 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
             .dstSubresource = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 0, 1 },
             .dstOffsets = { { 0, 0, 0 }, { p->width, p->height, 1 } },
         };
-        vkCmdBlitImage(cb, p->src.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, p->filter);
+        vkCmdBlitImage(cb, p->src.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &blit, p->filter);
     } else {
         VkClearColorValue cc = { .float32 = { f->background[0], f->background[1], f->background[2], 1.0f } };
         VkImageSubresourceRange range = { VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1 };
-        vkCmdClearColorImage(cb, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &cc, 1, &range);
+        vkCmdClearColorImage(cb, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &cc, 1, &range);
     }
+    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si + 2));
     if (box_px > 0) {
         for (uint32_t off = 0; off < nov; off += 16384) {
             uint32_t n = nov - off < 16384 ? nov - off : 16384;
             vkCmdUpdateBuffer(cb, s->overlay.buffer, (VkDeviceSize)off * 4, (VkDeviceSize)n * 4, &p->ov[off]);
         }
+        /* the overlay words (transfer) and the class buffer, written by the host before the submit
+         * (which makes host writes visible) */
         VkMemoryBarrier ob = {
             .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER,
             .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT,
@@ -734,11 +848,18 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
                 .imageOffset = { p->box[i].x, p->box[i].y, 0 },
                 .imageExtent = { (uint32_t)p->box[i].w, (uint32_t)p->box[i].h, 1 },
             };
-        vkCmdCopyBufferToImage(cb, s->boxes.buffer, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, (uint32_t)p->nbox, regions);
+        vkCmdCopyBufferToImage(cb, s->boxes.buffer, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, (uint32_t)p->nbox, regions);
     }
-    present__barrier(cb, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT,
-                     VK_ACCESS_TRANSFER_READ_BIT, XFER, XFER);
-    if (p->swap) {
+    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si + 3));
+    if (direct) {
+        present__barrier(cb, target, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_ACCESS_TRANSFER_WRITE_BIT, 0, XFER,
+                         VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
+    } else {
+        present__barrier(cb, s->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT,
+                         VK_ACCESS_TRANSFER_READ_BIT, XFER, XFER);
+    }
+    p->last_kept = !direct;
+    if (p->swap && !direct) {
         VkImage sw = p->images[image];
         present__barrier(cb, sw, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT, XFER, XFER);
         VkImageCopy ic = {
@@ -750,7 +871,7 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         present__barrier(cb, sw, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_ACCESS_TRANSFER_WRITE_BIT, 0, XFER,
                          VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
-    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(3 * si + 2));
+    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si + 4));
     FS_VK_TRY(vkEndCommandBuffer(cb));
     VkPipelineStageFlags wait_stage = XFER;
     VkSubmitInfo sub = {
@@ -821,6 +942,7 @@ fs_status fs_gpu_present_read(fs_gpu_present *p, uint8_t **rgb, int *width, int 
     if (!err) err = &local;
     *rgb = NULL;
     if (p->last < 0) return fs_error_set(err, FS_ERR_VALUE, "present: no frame to read yet");
+    if (!p->last_kept) return fs_error_set(err, FS_ERR_VALUE, "present: the last frame went straight to the window (fs_gpu_present_keep before it)");
     present_slot *s = &p->slot[p->last];
     fs_gpu *g = p->g;
     if (s->busy) FS_VK_TRY(vkWaitForFences(g->device, 1, &s->fence, VK_TRUE, UINT64_MAX));

@@ -53,10 +53,11 @@ typedef struct fs_gpu_present_timing {
     bool valid;
     uint64_t frame; /* its number (0-based count of fs_gpu_present_frame calls) */
     int render_width, render_height, out_width, out_height;
-    double trace_ms;               /* device: the trace pass (timestamp queries; 0 if unsupported) */
-    double scale_ms;               /* device: scaling + overlay pass + copy into the swapchain image */
-    double wait_ms;                /* host: waiting for the frame slot (the device behind the host) */
-    double acquire_ms, present_ms; /* host: in vkAcquireNextImageKHR, vkQueuePresentKHR */
+    double trace_ms;                 /* device: the trace pass (timestamp queries; 0 if unsupported) */
+    double scale_ms;                 /* device: scaling + overlay pass + copy into the swapchain image */
+    double blit_ms, hud_ms, copy_ms; /* device: the parts of scale_ms (upscale; overlay pass; final copy) */
+    double wait_ms;                  /* host: waiting for the frame slot (the device behind the host) */
+    double acquire_ms, present_ms;   /* host: in vkAcquireNextImageKHR, vkQueuePresentKHR */
 } fs_gpu_present_timing;
 
 fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_gpu_present **out, fs_error *err);
@@ -77,7 +78,11 @@ void fs_gpu_present_resize(fs_gpu_present *p, int width, int height);
 fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs_gpu_present_timing *done, fs_error *err);
 /* Waits for every frame in flight; their timings into out (up to cap; *n gets how many; out may be NULL). */
 fs_status fs_gpu_present_flush(fs_gpu_present *p, fs_gpu_present_timing *out, int cap, int *n, fs_error *err);
-/* The last submitted frame as 8-bit sRGB RGB at output size (waits for it). Caller frees *rgb. */
+/* The next frame is also kept for fs_gpu_present_read. A window frame otherwise goes straight into
+ * the swapchain image (no copy of the whole window); offscreen frames are always kept. */
+void fs_gpu_present_keep(fs_gpu_present *p);
+/* The last submitted frame as 8-bit sRGB RGB at output size (waits for it); an error when it was a
+ * window frame not asked for with fs_gpu_present_keep. Caller frees *rgb. */
 fs_status fs_gpu_present_read(fs_gpu_present *p, uint8_t **rgb, int *width, int *height, fs_error *err);
 
 #endif

@@ -42,13 +42,15 @@ typedef struct play_opts {
 
 /* Per-frame timings of a run: the exit summary and `play --bench`. */
 typedef struct play_frame_stat {
-    double frame_ms;           /* host wall time from this frame's start to the next's */
-    double sim_ms;             /* host: the simulation ticks of the frame */
-    double trace_ms, scale_ms; /* device: trace pass, scaling + HUD pass + copy (timestamps) */
-    double host_present_ms;    /* host: acquire + present + waiting for a frame slot */
-    int rw, rh;                /* traced size */
-    int ticks;                 /* simulation ticks in the frame */
-    uint64_t pframe;           /* the presenter's number of the frame (fs_gpu_present_count before it) */
+    double frame_ms;                              /* host wall time from this frame's start to the next's */
+    double sim_ms;                                /* host: the simulation ticks of the frame */
+    double trace_ms, scale_ms;                    /* device: trace pass, scaling + HUD pass + copy (timestamps) */
+    double host_present_ms;                       /* host: acquire + present + waiting for a frame slot */
+    double blit_ms, hud_ms, copy_ms;              /* device: the parts of scale_ms */
+    double acquire_ms, queue_present_ms, wait_ms; /* host: in vkAcquireNextImageKHR, vkQueuePresentKHR, the slot's fence */
+    int rw, rh;                                   /* traced size */
+    int ticks;                                    /* simulation ticks in the frame */
+    uint64_t pframe;                              /* the presenter's number of the frame (fs_gpu_present_count before it) */
 } play_frame_stat;
 
 typedef struct play_stats {

@@ -24,6 +24,12 @@ void play_stats_device(play_stats *s, const fs_gpu_present_timing *t)
             s->f[i].trace_ms = t->trace_ms;
             s->f[i].scale_ms = t->scale_ms;
             s->f[i].host_present_ms += t->wait_ms;
+            s->f[i].blit_ms = t->blit_ms;
+            s->f[i].hud_ms = t->hud_ms;
+            s->f[i].copy_ms = t->copy_ms;
+            s->f[i].acquire_ms = t->acquire_ms;
+            s->f[i].queue_present_ms = t->present_ms;
+            s->f[i].wait_ms = t->wait_ms;
             return;
         }
 }
@@ -60,6 +66,7 @@ void play_stats_print(const play_stats *s, FILE *out, const char *label, int ski
     double *ft = malloc((size_t)n * sizeof *ft);
     if (!ft) return;
     double total = 0, sim = 0, trace = 0, scale = 0, host = 0, px = 0;
+    double blit = 0, hud = 0, copy = 0, acq = 0, qp = 0, wait = 0;
     int rmin = 1 << 30, rmax = 0, ticks = 0;
     for (int i = 0; i < n; i++) {
         const play_frame_stat *f = &s->f[skip + i];
@@ -69,6 +76,12 @@ void play_stats_print(const play_stats *s, FILE *out, const char *label, int ski
         trace += f->trace_ms;
         scale += f->scale_ms;
         host += f->host_present_ms;
+        blit += f->blit_ms;
+        hud += f->hud_ms;
+        copy += f->copy_ms;
+        acq += f->acquire_ms;
+        qp += f->queue_present_ms;
+        wait += f->wait_ms;
         ticks += f->ticks;
         px += (double)f->rw * f->rh;
         if (f->rw < rmin) rmin = f->rw;
@@ -84,6 +97,9 @@ void play_stats_print(const play_stats *s, FILE *out, const char *label, int ski
     fprintf(out, "%s: per frame: trace %.1f ms, present %.1f ms (device scale+HUD+copy %.1f, host acquire+present+wait %.1f), "
                  "simulation %.2f ms\n",
             label, trace / n, (scale + host) / n, scale / n, host / n, sim / n);
+    fprintf(out, "%s: present split: device upscale %.1f, overlay %.1f, copy %.1f ms; host acquire %.1f, vkQueuePresentKHR %.1f, "
+                 "frame-slot wait %.1f, recording %.1f ms\n",
+            label, blit / n, hud / n, copy / n, acq / n, qp / n, wait / n, (host - acq - qp - wait) / n);
     free(ft);
 }
 

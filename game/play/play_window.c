@@ -134,6 +134,8 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
         play_frame_stat st = { .sim_ms = sim_ms, .rw = rw, .rh = rh, .ticks = n, .pframe = fs_gpu_present_count(g->present) };
         fs_gpu_present_timing done;
         double t_frame = pw__now();
+        /* a screenshot reads this frame back: kept in an output image (else straight to the window) */
+        if (pending_shot) fs_gpu_present_keep(g->present);
         if (play_game_frame(g, rw, rh, ema_ms > 0 ? 1000.0 / ema_ms : 0, true, &done, &err) != FS_OK) {
             pw__error("frame", &err);
             rc = 2;
