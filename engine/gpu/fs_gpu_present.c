@@ -40,6 +40,7 @@ typedef struct present_slot {
     fs_vk_buffer boxes; /* overlay box pixels, packed 8-bit */
     fs_vk_buffer overlay;
     fs_vk_buffer cls;      /* host-visible: per box pixel its palette index (uint16) */
+    fs_vk_buffer stamps;   /* host-visible: the frame's timestamps, copied there by the frame itself */
     VkBufferView cls_view; /* R16_UINT over cls */
     fs_vk_bindings bind;
     VkBufferView src_view; /* RGBA32F view of the scene's colour buffer for this slot's frame */
@@ -73,9 +74,12 @@ struct fs_gpu_present {
     fs_vk_program prog;
     unsigned char font[128][7]; /* the glyphs' rows (5 bits, bit 4 leftmost), all 0 without a font */
     bool keep_next;             /* the next window frame also lands in its slot's output image */
-    bool last_kept;             /* the last frame is in its slot's output image (fs_gpu_present_read) */
-    fs_vk_buffer dummy;         /* the source binding without a scene */
-    present_image src;          /* the traced picture as RGBA32F (shared by the slots: queue order) */
+    bool pending;               /* a submitted window frame not presented yet (present__pending) */
+    int pending_slot;
+    uint32_t pending_image;
+    bool last_kept;     /* the last frame is in its slot's output image (fs_gpu_present_read) */
+    fs_vk_buffer dummy; /* the source binding without a scene */
+    present_image src;  /* the traced picture as RGBA32F (shared by the slots: queue order) */
     present_slot slot[PRESENT_MAX_SLOTS];
     present_box box[PRESENT_MAX_BOXES];
     int nbox;
@@ -308,9 +312,11 @@ static fs_status present__wait_slot(fs_gpu_present *p, int i, fs_gpu_present_tim
     FS_VK_TRY(vkWaitForFences(p->g->device, 1, &s->fence, VK_TRUE, UINT64_MAX));
     s->timing.wait_ms += present__now_ms() - t0;
     if (p->queries) {
+        /* not vkGetQueryPoolResults: on lavapipe it waits for the device's context, i.e. for the frame
+         * being traced now, which serialised the host behind the device (the frames in flight were
+         * one in practice) */
         uint64_t ts[PRESENT_TS];
-        FS_VK_TRY(vkGetQueryPoolResults(p->g->device, p->queries, (uint32_t)(PRESENT_TS * i), PRESENT_TS, sizeof ts, ts, sizeof ts[0],
-                                        VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT));
+        memcpy(ts, s->stamps.map, sizeof ts);
         double k = p->g->timestamp_ns * 1e-6;
         uint64_t m = p->g->timestamp_mask;
         s->timing.trace_ms = (double)((ts[1] - ts[0]) & m) * k;
@@ -341,6 +347,7 @@ void fs_gpu_present_destroy(fs_gpu_present *p)
         fs_vk_buffer_destroy(g, &s->overlay);
         if (s->cls_view) vkDestroyBufferView(g->device, s->cls_view, NULL);
         fs_vk_buffer_destroy(g, &s->cls);
+        fs_vk_buffer_destroy(g, &s->stamps);
         if (s->fence) vkDestroyFence(g->device, s->fence, NULL);
         if (s->acquired) vkDestroySemaphore(g->device, s->acquired, NULL);
     }
@@ -427,6 +434,13 @@ fs_status fs_gpu_present_create(fs_gpu *g, const fs_gpu_present_desc *desc, fs_g
         FS_VK_TRY(vkCreateSemaphore(g->device, &sci, NULL, &s->acquired));
         FS_TRY(fs_vk_buffer_create(g, sizeof p->ov, 0, FS_MEM_DEVICE, &s->overlay, err));
         FS_TRY(fs_vk_buffer_create(g, 4096 * 4, 0, FS_MEM_DEVICE, &s->boxes, err));
+        if (p->queries) {
+            FS_TRY(fs_vk_buffer_create(g, PRESENT_TS * 8, 0, FS_MEM_HOST, &s->stamps, err));
+            if (!s->stamps.map) {
+                fs_error_set(err, FS_ERR_DEVICE, "present: no host-visible memory for the timestamps");
+                goto fail;
+            }
+        }
         /* the texel bindings (source, classes) are pointed at this frame's views before each use */
         const fs_vk_buffer *bufs[4] = { &p->dummy, &s->boxes, &s->overlay, &p->dummy };
         FS_TRY(fs_vk_bindings_create(g, &p->prog, bufs, &s->bind, err));
@@ -665,6 +679,31 @@ static void present__barrier(VkCommandBuffer cb, VkImage im, VkImageLayout from,
     vkCmdPipelineBarrier(cb, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
 }
 
+/* Presents the frame submitted last, if not yet. On lavapipe (a software WSI) vkQueuePresentKHR
+ * waits until the frame is rendered before it hands the picture to the window system, so a frame
+ * is presented only once the host has prepared the next one (fs_gpu_present_frame): the host's work
+ * on frame k+1 then runs while the device renders frame k, not after it. */
+static fs_status present__pending(fs_gpu_present *p, fs_error *err)
+{
+    if (!p->pending) return FS_OK;
+    p->pending = false;
+    present_slot *ps = &p->slot[p->pending_slot];
+    double t0 = present__now_ms();
+    VkPresentInfoKHR pi = {
+        .sType = VK_STRUCTURE_TYPE_PRESENT_INFO_KHR,
+        .waitSemaphoreCount = 1,
+        .pWaitSemaphores = &p->rendered[p->pending_image],
+        .swapchainCount = 1,
+        .pSwapchains = &p->sc,
+        .pImageIndices = &p->pending_image,
+    };
+    VkResult r = vkQueuePresentKHR(p->g->queue, &pi);
+    ps->timing.present_ms = present__now_ms() - t0;
+    if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) p->rebuild = true;
+    else if (r < 0) return fs_vk_error(err, r, "vkQueuePresentKHR", __FILE__, __LINE__);
+    return FS_OK;
+}
+
 fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs_gpu_present_timing *done, fs_error *err)
 {
     fs_error local;
@@ -682,6 +721,7 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         fs_error_set(err, FS_ERR_VALUE, "present: render size %dx%d", rw, rh);
         goto fail;
     }
+    if (p->rebuild) FS_TRY(present__pending(p, err)); /* before the swapchain goes */
     if (p->rebuild) {
         p->rebuild = false;
         FS_VK_TRY(vkDeviceWaitIdle(g->device));
@@ -734,6 +774,8 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     };
     vkUpdateDescriptorSets(g->device, 3, writes, 0, NULL);
 
+    /* frame k-1 is presented now that frame k's host work is done (present__pending) */
+    FS_TRY(present__pending(p, err));
     uint32_t image = 0;
     s->timing = (fs_gpu_present_timing){ .frame = p->frames, .render_width = traced ? rw : 0, .render_height = traced ? rh : 0, .out_width = p->width, .out_height = p->height };
     if (p->swap) {
@@ -871,7 +913,13 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
         present__barrier(cb, sw, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR, VK_ACCESS_TRANSFER_WRITE_BIT, 0, XFER,
                          VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT);
     }
-    if (p->queries) vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si + 4));
+    if (p->queries) {
+        vkCmdWriteTimestamp(cb, VK_PIPELINE_STAGE_BOTTOM_OF_PIPE_BIT, p->queries, (uint32_t)(PRESENT_TS * si + 4));
+        vkCmdCopyQueryPoolResults(cb, p->queries, (uint32_t)(PRESENT_TS * si), PRESENT_TS, s->stamps.buffer, 0, 8,
+                                  VK_QUERY_RESULT_64_BIT | VK_QUERY_RESULT_WAIT_BIT);
+        VkMemoryBarrier hb = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_HOST_READ_BIT };
+        vkCmdPipelineBarrier(cb, XFER, VK_PIPELINE_STAGE_HOST_BIT, 0, 1, &hb, 0, NULL, 0, NULL);
+    }
     FS_VK_TRY(vkEndCommandBuffer(cb));
     VkPipelineStageFlags wait_stage = XFER;
     VkSubmitInfo sub = {
@@ -890,22 +938,11 @@ fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs
     p->next = (si + 1) % p->slots;
     p->frames++;
     if (p->swap) {
-        double t0 = present__now_ms();
-        VkPresentInfoKHR pi = {
-            .sType = VK_STRUCTURE_TYPE_PRESENT_INFO_KHR,
-            .waitSemaphoreCount = 1,
-            .pWaitSemaphores = &p->rendered[image],
-            .swapchainCount = 1,
-            .pSwapchains = &p->sc,
-            .pImageIndices = &image,
-        };
-        VkResult r = vkQueuePresentKHR(g->queue, &pi);
-        s->timing.present_ms = present__now_ms() - t0;
-        if (r == VK_ERROR_OUT_OF_DATE_KHR || r == VK_SUBOPTIMAL_KHR) p->rebuild = true;
-        else if (r < 0) {
-            fs_vk_error(err, r, "vkQueuePresentKHR", __FILE__, __LINE__);
-            goto fail;
-        }
+        p->pending = true;
+        p->pending_slot = si;
+        p->pending_image = image;
+        /* a loading screen is shown at once: the host's next work is loading, not a frame */
+        if (!traced && present__pending(p, err) != FS_OK) goto fail;
     }
     if (job) {
         fs_gpu_trace_job_free(job);
@@ -925,6 +962,7 @@ fs_status fs_gpu_present_flush(fs_gpu_present *p, fs_gpu_present_timing *out, in
     fs_error local;
     if (!err) err = &local;
     if (n) *n = 0;
+    if (present__pending(p, err) != FS_OK) return err->status;
     /* oldest first: the slots after the next one, in submission order */
     for (int k = 0; k < p->slots; k++) {
         int i = (p->next + k) % p->slots;
