@@ -1,12 +1,13 @@
 /* fs_gpu_present.c - frames on the tracer's device (fs_gpu_present.h). Per frame, one command buffer:
  * trace (fs_gpu_trace_record) -> copy of its colour buffer into an RGBA32F image -> vkCmdBlitImage
- * with VK_FILTER_LINEAR into the output image (sRGB format: the filter works in linear light and the
- * store encodes sRGB) -> present.comp computes the overlay's boxes (HUD band, text) at output
- * resolution into a buffer -> copied into the output image -> copied into the swapchain image.
- * (A compute pass over every output pixel was tried first: on lavapipe it cost more than the trace at
- * a quarter of the window; the blit runs on the driver's optimised path.) Per frame slot: command
- * buffer, fence, acquire semaphore, output image, box buffer, three timestamps; one "rendered"
- * semaphore per swapchain image (a present may still wait on it when the slot comes round again). */
+ * with VK_FILTER_LINEAR into the target (sRGB format: the filter works in linear light and the store
+ * encodes sRGB) -> present.comp computes the overlay's boxes (HUD band, text) at output resolution
+ * into a buffer -> copied into the target. The target is the acquired swapchain image, or for a kept
+ * frame (offscreen, or fs_gpu_present_keep) the slot's output image, then copied into the swapchain
+ * image. Per frame slot: command buffer, fence, acquire semaphore, output image, box and class
+ * buffers, five timestamps and the host buffer they are copied into; one "rendered" semaphore per
+ * swapchain image (a present may still wait on it when the slot comes round again). A window frame
+ * is presented at the next fs_gpu_present_frame, after that frame's host work (present__pending). */
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>

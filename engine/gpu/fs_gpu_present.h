@@ -2,15 +2,17 @@
  * records the trace pass (the same code as fs_gpu_render), scales the traced picture to the output
  * size with vkCmdBlitImage and a linear filter (bilinear, in linear light, into an sRGB image), draws
  * the overlay (HUD rectangles and 5x7 bitmap text at output resolution, shaders/present.comp over
- * the overlay's boxes only) and copies the result into the swapchain image. Nothing goes through
- * the host.
+ * the overlay's boxes only) into the swapchain image. Nothing of the picture goes through the host.
  * Frames in flight (2 by default): fs_gpu_present_frame returns once frame k is submitted, so the
- * host simulates and records frame k+1 while the device traces k and the window shows k-1.
+ * host simulates and prepares frame k+1 while the device traces k; frame k is presented during the
+ * next call, once frame k+1's host work is done (a software WSI such as lavapipe's waits inside
+ * vkQueuePresentKHR until the frame is rendered), or by fs_gpu_present_flush. Frames without a
+ * scene (loading screens) are presented at once.
  *
  * With a context made with fs_gpu_desc.make_surface the output goes to that surface's swapchain;
  * otherwise (or with desc.offscreen) to an offscreen picture of desc.width x desc.height (the headless
- * replay and benchmarks), read back with fs_gpu_present_read in both cases (screenshots at output
- * size). Ownership: fs_gpu_present_create / _destroy, before the context's fs_gpu_destroy. */
+ * replay and benchmarks), read back with fs_gpu_present_read (screenshots at output size; a window
+ * frame only when asked for with fs_gpu_present_keep). Ownership: fs_gpu_present_create / _destroy, before the context's fs_gpu_destroy. */
 #ifndef FS_GPU_PRESENT_H
 #define FS_GPU_PRESENT_H
 
@@ -72,11 +74,11 @@ const char *fs_gpu_present_filter(const fs_gpu_present *p);
 uint64_t fs_gpu_present_count(const fs_gpu_present *p);
 /* The window's framebuffer (or the offscreen picture) has a new size: rebuilt before the next frame. */
 void fs_gpu_present_resize(fs_gpu_present *p, int width, int height);
-/* Records and submits one frame (and presents it, with a swapchain). *done (may be NULL) gets the
+/* Records and submits one frame (with a swapchain: presents the previous one, see above). *done (may be NULL) gets the
  * timing of the frame that last used this frame slot, now finished (valid false if none). A window of
  * size 0 (minimised) skips the frame. */
 fs_status fs_gpu_present_frame(fs_gpu_present *p, const fs_gpu_frame_desc *f, fs_gpu_present_timing *done, fs_error *err);
-/* Waits for every frame in flight; their timings into out (up to cap; *n gets how many; out may be NULL). */
+/* Presents the pending window frame and waits for every frame in flight; their timings into out (up to cap; *n gets how many; out may be NULL). */
 fs_status fs_gpu_present_flush(fs_gpu_present *p, fs_gpu_present_timing *out, int cap, int *n, fs_error *err);
 /* The next frame is also kept for fs_gpu_present_read. A window frame otherwise goes straight into
  * the swapchain image (no copy of the whole window); offscreen frames are always kept. */
