@@ -408,3 +408,160 @@ void cc_random_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
         ps[i].R = Q;
     }
 }
+
+/* Cyclic Jacobi on the symmetric N x N matrix A (row-major, destroyed): eigenvalues in w,
+ * eigenvectors in the columns of V. */
+static void layout_jacobi(int N, double *A, double *V, double *w)
+{
+    for (int i = 0; i < N; i++)
+        for (int j = 0; j < N; j++) V[i * N + j] = i == j;
+    for (int sweep = 0; sweep < 60; sweep++) {
+        double off = 0, diag = 0;
+        for (int i = 0; i < N; i++) {
+            diag += A[i * N + i] * A[i * N + i];
+            for (int j = i + 1; j < N; j++) off += A[i * N + j] * A[i * N + j];
+        }
+        if (off <= 1e-26 * (diag + 1e-300)) break;
+        for (int p = 0; p < N; p++)
+            for (int q = p + 1; q < N; q++) {
+                double apq = A[p * N + q];
+                if (fabs(apq) < 1e-300) continue;
+                double theta = (A[q * N + q] - A[p * N + p]) / (2 * apq);
+                double t = (theta >= 0 ? 1 : -1) / (fabs(theta) + sqrt(theta * theta + 1));
+                double cs = 1 / sqrt(t * t + 1), sn = t * cs;
+                for (int k = 0; k < N; k++) { /* columns p, q */
+                    double akp = A[k * N + p], akq = A[k * N + q];
+                    A[k * N + p] = cs * akp - sn * akq;
+                    A[k * N + q] = sn * akp + cs * akq;
+                }
+                for (int k = 0; k < N; k++) { /* rows p, q */
+                    double apk = A[p * N + k], aqk = A[q * N + k];
+                    A[p * N + k] = cs * apk - sn * aqk;
+                    A[q * N + k] = sn * apk + cs * aqk;
+                }
+                for (int k = 0; k < N; k++) {
+                    double vkp = V[k * N + p], vkq = V[k * N + q];
+                    V[k * N + p] = cs * vkp - sn * vkq;
+                    V[k * N + q] = sn * vkp + cs * vkq;
+                }
+            }
+    }
+    for (int i = 0; i < N; i++) w[i] = A[i * N + i];
+}
+
+static fs_vec patch_centroid(int m, int np, const double (*pts)[3], const double *c)
+{
+    fs_vec s = fs_vzero();
+    for (int k = 0; k < np; k++)
+        for (int a = 0; a < m; a++) s.v[a] += (pts[k][a] - c[a]) / np;
+    return s;
+}
+
+/* Poses from the door graph instead of at random: centroids at the spectral layout of the graph
+ * (the eigenvectors of its Laplacian after the constant one, one per axis, scaled so that
+ * neighbours are as far apart as their door patches' centroids are from their own), and each
+ * body turned (orthogonal Procrustes) so that the directions to its door patches point at the
+ * neighbours behind them. A closed chain lies on a circle, a band on a ring, the cut 3-torus on
+ * the product of three triangles: a loop starts closed instead of knotted, where random poses
+ * jam (chain100 in 2D never closed from random poses in 20 seeds). A small seeded jitter breaks
+ * the layout's symmetry. false: too many bodies for the dense eigensolver, or out of memory (the
+ * caller falls back to random poses). */
+bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
+{
+    const fs_concat_problem *p = c->problem;
+    int N = c->nbodies, n = c->n, m = c->m;
+    if (N < 2 || N > CC_LAYOUT_MAX_BODIES) return false;
+    double *L = calloc((size_t)N * (size_t)N, sizeof(double)), *V = malloc(sizeof(double) * (size_t)N * (size_t)N);
+    double *w = malloc(sizeof(double) * (size_t)N);
+    int *order = malloc(sizeof(int) * (size_t)N);
+    if (!L || !V || !w || !order) {
+        free(L);
+        free(V);
+        free(w);
+        free(order);
+        return false;
+    }
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced || dd->a == dd->b) continue;
+        L[dd->a * N + dd->b] -= 1;
+        L[dd->b * N + dd->a] -= 1;
+        L[dd->a * N + dd->a] += 1;
+        L[dd->b * N + dd->b] += 1;
+    }
+    layout_jacobi(N, L, V, w);
+    for (int i = 0; i < N; i++) order[i] = i;
+    for (int i = 1; i < N; i++) /* ascending eigenvalues (insertion sort: stable, N is small) */
+        for (int j = i; j > 0 && w[order[j]] < w[order[j - 1]]; j--) {
+            int t = order[j];
+            order[j] = order[j - 1];
+            order[j - 1] = t;
+        }
+    for (int i = 0; i < N; i++) {
+        ps[i].p = fs_vzero();
+        for (int k = 0; k < n && k + 1 < N; k++) ps[i].p.v[k] = V[i * N + order[k + 1]];
+    }
+    double want = 0, have = 0;
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced || dd->a == dd->b) continue;
+        fs_vec ua = patch_centroid(m, dd->np, (const double(*)[3])dd->pa, p->b[dd->a].c);
+        fs_vec ub = patch_centroid(m, dd->np, (const double(*)[3])dd->pb, p->b[dd->b].c);
+        want += fs_vnorm(n, ua) + fs_vnorm(n, ub);
+        have += fs_vnorm(n, fs_vsub(n, ps[dd->a].p, ps[dd->b].p));
+    }
+    double s = have > 1e-12 * want && want > 0 ? want / have : c->par.scale;
+    for (int i = 0; i < N; i++) ps[i].p = fs_vscale(n, ps[i].p, s);
+    /* rotations: the body's door directions (local, padded) onto the directions to its neighbours */
+    fs_mat *M = calloc((size_t)N, sizeof(fs_mat));
+    if (!M) {
+        free(L);
+        free(V);
+        free(w);
+        free(order);
+        return false;
+    }
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced || dd->a == dd->b) continue;
+        for (int side = 0; side < 2; side++) {
+            int i = side ? dd->b : dd->a, j = side ? dd->a : dd->b;
+            fs_vec u = patch_centroid(m, dd->np, side ? (const double(*)[3])dd->pb : (const double(*)[3])dd->pa, p->b[i].c);
+            fs_vec t = fs_vsub(n, ps[j].p, ps[i].p);
+            double tl = fs_vnorm(n, t);
+            if (tl <= 0) continue;
+            t = fs_vscale(n, t, fs_vnorm(n, u) / tl);
+            for (int a = 0; a < n; a++)
+                for (int b = 0; b < m; b++) M[i].m[a][b] += t.v[a] * u.v[b];
+        }
+    }
+    for (int i = 0; i < N; i++) {
+        fs_mat U, W, R;
+        fs_vec sv;
+        if (fs_svd(n, n, &M[i], &U, &sv, &W) != FS_MATH_OK) {
+            U = fs_mident(n);
+            W = fs_mident(n);
+        }
+        fs_mat Wt = fs_mtranspose(n, n, &W);
+        R = fs_mmul(n, n, n, &U, &Wt);
+        if (fs_mdet(n, &R) < 0) { /* a proper rotation: flip the direction of the smallest singular value */
+            for (int a = 0; a < n; a++) U.m[a][n - 1] = -U.m[a][n - 1];
+            R = fs_mmul(n, n, n, &U, &Wt);
+        }
+        fs_mat G = fs_mzero();
+        for (int a = 0; a < n; a++)
+            for (int b = a + 1; b < n; b++) {
+                double th = CC_LAYOUT_JITTER_ANGLE * rng_gauss(rs);
+                G.m[a][b] = th;
+                G.m[b][a] = -th;
+            }
+        ps[i].R = rotate_by(n, &R, &G);
+        for (int k = 0; k < n; k++) ps[i].p.v[k] += CC_LAYOUT_JITTER * c->par.scale * rng_gauss(rs);
+    }
+    free(M);
+    free(L);
+    free(V);
+    free(w);
+    free(order);
+    return true;
+}

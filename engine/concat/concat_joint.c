@@ -200,7 +200,10 @@ fs_status cc_prune_joints(fs_concat_problem *p, cc_pose **psp, int n, int nmax, 
         }
         bool ok = false;
         int tries = 0;
-        for (int dim = n; dim <= nmax && !ok; dim++) {
+        /* Without the newest joint the problem is the one the round before it failed on, from
+         * `restarts` random poses in every dimension: only the warm start is new. */
+        bool newest = j == res->njoints - 1;
+        for (int dim = n; dim <= (newest ? n : nmax) && !ok; dim++) {
             cc_solver c;
             if (!cc_solver_init(&c, &q, dim, par)) {
                 cc_solver_free(&c);
@@ -211,7 +214,7 @@ fs_status cc_prune_joints(fs_concat_problem *p, cc_pose **psp, int n, int nmax, 
                 return nomem(err, "solver context");
             }
             /* r = 0: warm start from the solution (its dimension only), then random poses */
-            for (int r = dim == n ? 0 : 1; r <= restarts && !ok; r++, tries++) {
+            for (int r = dim == n ? 0 : 1; r <= (newest ? 0 : restarts) && !ok; r++, tries++) {
                 if (r == 0) memcpy(ps, start, sizeof(cc_pose) * (size_t)q.nb);
                 else {
                     uint64_t rs = seed ^ (0x5bd1e995ULL * (uint64_t)(dim * 31 + r + 7 * j + 1));

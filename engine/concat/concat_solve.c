@@ -185,7 +185,7 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
         for (int r = 0; r < s->restarts; r++) {
             uint64_t rs = s->opt.seed ^ (0x1000193ULL * (uint64_t)(n * 131 + r * 7 + jr * 100003 + 1));
             cc_rng_next(&rs);
-            cc_random_poses(&c, &rs, s->ps);
+            if (r > 0 || !cc_layout_poses(&c, &rs, s->ps)) cc_random_poses(&c, &rs, s->ps);
             c.record = s->opt.record_history;
             c.nhist = 0;
             double cost = 0.0;

@@ -42,6 +42,12 @@
 /* The link-only consistency check (Fig. 20b): attempts per restart and LM iterations per attempt. */
 #define CC_CONSISTENCY_ATTEMPTS_PER_RESTART 2
 #define CC_CONSISTENCY_ITERS 1000
+/* The first attempt of each dimension starts from the door graph's spectral layout
+ * (cc_layout_poses) for problems up to this many bodies (a dense Jacobi eigensolve), jittered by
+ * this fraction of the scale in position and this many radians (per rotation plane) in angle. */
+#define CC_LAYOUT_MAX_BODIES 256
+#define CC_LAYOUT_JITTER 0.02
+#define CC_LAYOUT_JITTER_ANGLE 0.05
 /* Pruning re-solves: LM iterations per attempt. */
 #define CC_PRUNE_ITERS 400
 /* A joint's length: the mean gap of its door in the best attempt clamped to [min, max] x scale. */
@@ -132,6 +138,9 @@ typedef enum cc_attempt_end { CC_ATTEMPT_FAILED = 0,
 cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *cost_out, int *iters);
 cc_attempt_end cc_attempt_sim(cc_solver *c, cc_pose *ps, int rounds, double *cost_out, int *iters);
 void cc_random_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps);
+/* Poses from the spectral layout of the door graph (the first attempt of each dimension); false
+ * when the problem is too large for it or memory ran out (then random poses are used). */
+bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps);
 uint64_t cc_rng_next(uint64_t *s);
 
 /* concat_joint.c */
