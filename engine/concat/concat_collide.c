@@ -304,6 +304,68 @@ double cc_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, f
     return md_depth(n, na, a, nb, b, u, wa, wb);
 }
 
+/* The solver's signed distance: exact (GJK) while the hulls are apart; when they overlap, the
+ * smallest overlap width over the candidate directions dirs (and their opposites) instead of the
+ * exact depth. That is an upper bound of the depth (the exact depth is the smallest width over
+ * every direction), continuous in the poses (a minimum of continuous widths), zero when the hulls
+ * touch, and positive while they overlap along every candidate, so it steers the descent the same
+ * way; an accepted pose has no overlapping hulls at all (its thick penetration is at most
+ * pen_tol < thickness, i.e. GJK distance > 0), so acceptance never rests on it. The exact depth
+ * (qhull on the Minkowski difference) was 75-85% of the time of red_blue3 and of the 6-D torus. */
+double cc_contact_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, int ndirs, const fs_vec *dirs, fs_vec *u, fs_vec *wa,
+                       fs_vec *wb)
+{
+    bool ov;
+    fs_vec pa, pb;
+    double d = gjk(n, na, a, nb, b, &pa, &pb, &ov);
+    if (!ov && d > 0) {
+        *wa = pa;
+        *wb = pb;
+        *u = fs_vscale(n, fs_vsub(n, pa, pb), -1.0 / d); /* phi = u.(a - b) = -d */
+        return -d;
+    }
+    double best = INFINITY, scale2 = 0;
+    int bk = -1;
+    for (int k = 0; k < 2 * ndirs; k++) {
+        const fs_vec *e = &dirs[k / 2];
+        double sg = k & 1 ? -1 : 1, el = cd_dot(n, e, e);
+        if (el < 1e-24) continue;
+        double amax = -INFINITY, bmin = INFINITY;
+        for (int i = 0; i < na; i++) amax = fmax(amax, sg * cd_dot(n, &a[i], e));
+        for (int i = 0; i < nb; i++) bmin = fmin(bmin, sg * cd_dot(n, &b[i], e));
+        double w = (amax - bmin) / sqrt(el);
+        if (w < best) {
+            best = w;
+            bk = k;
+        }
+    }
+    if (bk < 0) return md_depth(n, na, a, nb, b, u, wa, wb);
+    for (int i = 0; i < na; i++) scale2 = fmax(scale2, cd_dot(n, &a[i], &a[i]));
+    for (int i = 0; i < nb; i++) scale2 = fmax(scale2, cd_dot(n, &b[i], &b[i]));
+    double el = sqrt(cd_dot(n, &dirs[bk / 2], &dirs[bk / 2]));
+    *u = fs_vscale(n, dirs[bk / 2], (bk & 1 ? -1 : 1) / el);
+    /* witnesses: the mean of each body's vertices on its supporting plane (a face's centre for
+     * a face contact, so the push does not twist the bodies) */
+    double tol = 1e-9 * (1 + sqrt(scale2)), amax = -INFINITY, bmin = INFINITY;
+    for (int i = 0; i < na; i++) amax = fmax(amax, cd_dot(n, &a[i], u));
+    for (int i = 0; i < nb; i++) bmin = fmin(bmin, cd_dot(n, &b[i], u));
+    fs_vec sa = fs_vzero(), sb = fs_vzero();
+    int ca = 0, cb = 0;
+    for (int i = 0; i < na; i++)
+        if (cd_dot(n, &a[i], u) >= amax - tol) {
+            sa = fs_vadd(n, sa, a[i]);
+            ca++;
+        }
+    for (int i = 0; i < nb; i++)
+        if (cd_dot(n, &b[i], u) <= bmin + tol) {
+            sb = fs_vadd(n, sb, b[i]);
+            cb++;
+        }
+    *wa = fs_vscale(n, sa, 1.0 / ca);
+    *wb = fs_vscale(n, sb, 1.0 / cb);
+    return fmax(best, 0);
+}
+
 double fs_concat_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec *u, fs_vec *wa, fs_vec *wb)
 {
     return cc_signed_dist(n, na, a, nb, b, u, wa, wb);

@@ -171,6 +171,19 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
             const fs_vec *B = (neighbours ? c->shrunk_verts : c->world_verts) + j * FS_CONCAT_MAX_VERTS;
             fs_vec u, wa, wb;
             double phi;
+            /* overlap directions: both bodies' frame axes (a box's facet normals and the normal
+             * directions) and the line between their centroids */
+            fs_vec dirs[2 * FS_NMAX + 1];
+            int nd = 0;
+            for (int k = 0; k < n; k++) {
+                for (int r = 0; r < n; r++) {
+                    dirs[nd].v[r] = ps[i].R.m[r][k];
+                    dirs[nd + 1].v[r] = ps[j].R.m[r][k];
+                }
+                for (int r = n; r < FS_NMAX; r++) dirs[nd].v[r] = dirs[nd + 1].v[r] = 0;
+                nd += 2;
+            }
+            dirs[nd++] = fs_vsub(n, ps[i].p, ps[j].p);
             int t = c->touch_of[i * nb + j];
             if (t >= 0) {
                 /* i cut clear of the shared points against all of j, and the other way round */
@@ -179,10 +192,10 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
                 for (int k = 0; k < q->count_i; k++) Ci[k] = fs_vadd(n, ps[i].p, fs_mvmul(n, n, &ps[i].R, q->verts_i[k]));
                 for (int k = 0; k < q->count_j; k++) Cj[k] = fs_vadd(n, ps[j].p, fs_mvmul(n, n, &ps[j].R, q->verts_j[k]));
                 phi = -INFINITY;
-                if (q->count_i) phi = cc_signed_dist(n, q->count_i, Ci, bj->nv, B, &u, &wa, &wb);
+                if (q->count_i) phi = cc_contact_dist(n, q->count_i, Ci, bj->nv, B, nd, dirs, &u, &wa, &wb);
                 if (q->count_j) {
                     fs_vec u2, wa2, wb2;
-                    double phi2 = cc_signed_dist(n, bi->nv, A, q->count_j, Cj, &u2, &wa2, &wb2);
+                    double phi2 = cc_contact_dist(n, bi->nv, A, q->count_j, Cj, nd, dirs, &u2, &wa2, &wb2);
                     if (phi2 > phi) {
                         phi = phi2;
                         u = u2;
@@ -192,7 +205,7 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
                 }
                 phi += h;
             } else
-                phi = cc_signed_dist(n, bi->nv, A, bj->nv, B, &u, &wa, &wb) + h;
+                phi = cc_contact_dist(n, bi->nv, A, bj->nv, B, nd, dirs, &u, &wa, &wb) + h;
             if (phi <= 0) continue;
             mp = fmax(mp, phi);
             sp += phi;

@@ -47,6 +47,10 @@ typedef struct cc_pose {
 
 /* collision of two point sets (convex hulls), see fs_concat_signed_dist */
 double cc_signed_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, fs_vec *u, fs_vec *wa, fs_vec *wb);
+/* As cc_signed_dist, but an overlap is measured by the smallest width over the candidate
+ * directions (an upper bound of the depth; concat_collide.c says why that suffices). */
+double cc_contact_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b, int ndirs, const fs_vec *dirs, fs_vec *u, fs_vec *wa,
+                       fs_vec *wb);
 double cc_gjk_dist(int n, int na, const fs_vec *a, int nb, const fs_vec *b);
 
 /* Which bodies the gluing forces to share points of R^n (concat_touch.c): classes of points

@@ -182,10 +182,14 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
             return run_nomem(s, err, "solver context");
         }
         res->dims_tried++;
-        for (int r = 0; r < s->restarts; r++) {
+        /* r = -1: from the door graph's layout (an extra attempt, so that the random restarts
+         * keep their seeds); r >= 0: from random poses */
+        for (int r = -1; r < s->restarts; r++) {
             uint64_t rs = s->opt.seed ^ (0x1000193ULL * (uint64_t)(n * 131 + r * 7 + jr * 100003 + 1));
             cc_rng_next(&rs);
-            if (r > 0 || !cc_layout_poses(&c, &rs, s->ps)) cc_random_poses(&c, &rs, s->ps);
+            if (r < 0) {
+                if (!cc_layout_poses(&c, &rs, s->ps)) continue;
+            } else cc_random_poses(&c, &rs, s->ps);
             c.record = s->opt.record_history;
             c.nhist = 0;
             double cost = 0.0;
@@ -202,8 +206,8 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
                 return run_nomem(s, err, "attempt");
             }
             bool ok = end == CC_ATTEMPT_CONVERGED;
-            cc_log(&s->opt, "n=%d attempt %d: %s after %d iterations, largest link %.3g, penetration %.3g",
-                   n, r + 1, ok ? "concatenated" : "not concatenated", it, ml, mp);
+            cc_log(&s->opt, "n=%d attempt %d%s: %s after %d iterations, largest link %.3g, penetration %.3g",
+                   n, r + 2, r < 0 ? " (layout)" : "", ok ? "concatenated" : "not concatenated", it, ml, mp);
             if (s->opt.record_history) {
                 free(res->hist_dist);
                 free(res->hist_pen);
