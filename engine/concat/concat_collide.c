@@ -26,28 +26,10 @@ static inline double cd_dot(int n, const fs_vec *a, const fs_vec *b)
 /* Closest point to the origin of the affine hull of k points (Sum lambda = 1); false if degenerate.
  * The (k-1) x (k-1) Gram system of the edge vectors by LU with partial pivoting (pivots below
  * 1e-12 x its largest entry count as singular, as fs_solve). */
-static bool affine_closest(int n, int k, const fs_vec *y, double *lam)
+/* Solve the q x q Gram system G x = r (destroyed) by LU with partial pivoting (pivots below 1e-12
+ * x amax, its largest entry, count as singular, as fs_solve): x in lam[1..q], lam[0] = 1 - sum. */
+static bool gram_solve(int q, double (*G)[FS_NMAX + 1], double *r, double amax, double *lam)
 {
-    if (k == 1) {
-        lam[0] = 1;
-        return true;
-    }
-    int q = k - 1;
-    double d[FS_NMAX + 1][FS_NMAX], G[FS_NMAX + 1][FS_NMAX + 1], r[FS_NMAX + 1];
-    for (int i = 0; i < q; i++)
-        for (int c = 0; c < n; c++) d[i][c] = y[i + 1].v[c] - y[0].v[c];
-    double amax = 0.0;
-    for (int i = 0; i < q; i++) {
-        for (int j = i; j < q; j++) {
-            double t = 0.0;
-            for (int c = 0; c < n; c++) t += d[i][c] * d[j][c];
-            G[i][j] = G[j][i] = t;
-            amax = fmax(amax, fabs(t));
-        }
-        double t = 0.0;
-        for (int c = 0; c < n; c++) t += d[i][c] * y[0].v[c];
-        r[i] = -t;
-    }
     if (amax == 0.0) return false;
     double tol = 1e-12 * amax;
     for (int c = 0; c < q; c++) {
@@ -82,30 +64,80 @@ static bool affine_closest(int n, int k, const fs_vec *y, double *lam)
     return true;
 }
 
+/* Closest point to the origin of the affine hull of k points (Sum lambda = 1); false if degenerate:
+ * the (k-1) x (k-1) Gram system of the edge vectors from y[0]. */
+static bool affine_closest(int n, int k, const fs_vec *y, double *lam)
+{
+    if (k == 1) {
+        lam[0] = 1;
+        return true;
+    }
+    int q = k - 1;
+    double d[FS_NMAX + 1][FS_NMAX], G[FS_NMAX + 1][FS_NMAX + 1], r[FS_NMAX + 1];
+    for (int i = 0; i < q; i++)
+        for (int c = 0; c < n; c++) d[i][c] = y[i + 1].v[c] - y[0].v[c];
+    double amax = 0.0;
+    for (int i = 0; i < q; i++) {
+        for (int j = i; j < q; j++) {
+            double t = 0.0;
+            for (int c = 0; c < n; c++) t += d[i][c] * d[j][c];
+            G[i][j] = G[j][i] = t;
+            amax = fmax(amax, fabs(t));
+        }
+        double t = 0.0;
+        for (int c = 0; c < n; c++) t += d[i][c] * y[0].v[c];
+        r[i] = -t;
+    }
+    return gram_solve(q, G, r, amax, lam);
+}
+
 /* Johnson's sub-algorithm by enumeration: the closest point of conv(Y) is the smallest of the
  * affine-hull closest points of the faces whose barycentrics are all positive. Y[k-1] is the
  * newest support point, and while GJK makes progress the closest face contains it, so only those
  * faces are enumerated (half the faces; the older ones were the last step's candidates). */
 static fs_vec simplex_closest(int n, int *k, sv *Y)
 {
-    int kk = *k, newest = 1 << (kk - 1), best_mask = newest;
-    double best = INFINITY;
-    fs_vec bestv = Y[kk - 1].w;
-    for (int mask = newest; mask < (1 << kk); mask++) {
-        fs_vec pts[FS_NMAX + 1];
-        int c = 0;
-        for (int i = 0; i < kk; i++)
-            if (mask & (1 << i)) pts[c++] = Y[i].w;
-        double lam[FS_NMAX + 1];
-        if (!affine_closest(n, c, pts, lam)) continue;
+    int kk = *k, q0 = kk - 1, newest = 1 << q0, best_mask = newest;
+    fs_vec bestv = Y[q0].w;
+    double best = cd_dot(n, &bestv, &bestv); /* the newest point alone */
+    /* every face enumerated contains the newest point: the edge vectors from it and their Gram
+     * matrix once, each face's system is a sub-matrix of it */
+    double d[FS_NMAX + 1][FS_NMAX], E[FS_NMAX + 1][FS_NMAX + 1], e[FS_NMAX + 1];
+    const fs_vec *y0 = &Y[q0].w;
+    for (int i = 0; i < q0; i++)
+        for (int c = 0; c < n; c++) d[i][c] = Y[i].w.v[c] - y0->v[c];
+    for (int i = 0; i < q0; i++) {
+        for (int j = i; j < q0; j++) {
+            double t = 0.0;
+            for (int c = 0; c < n; c++) t += d[i][c] * d[j][c];
+            E[i][j] = E[j][i] = t;
+        }
+        double t = 0.0;
+        for (int c = 0; c < n; c++) t += d[i][c] * y0->v[c];
+        e[i] = -t;
+    }
+    for (int mask = newest + 1; mask < (1 << kk); mask++) { /* the newest point alone is bestv */
+        int ix[FS_NMAX + 1], q = 0;
+        for (int i = 0; i < q0; i++)
+            if (mask & (1 << i)) ix[q++] = i;
+        double G[FS_NMAX + 1][FS_NMAX + 1], r[FS_NMAX + 1], amax = 0.0;
+        for (int a = 0; a < q; a++) {
+            for (int b = 0; b < q; b++) {
+                G[a][b] = E[ix[a]][ix[b]];
+                if (b >= a) amax = fmax(amax, fabs(G[a][b]));
+            }
+            r[a] = e[ix[a]];
+        }
+        double lam[FS_NMAX + 2];
+        if (!gram_solve(q, G, r, amax, lam)) continue;
         bool ok = true;
-        for (int i = 0; i < c; i++)
+        for (int i = 0; i <= q; i++)
             if (lam[i] < -1e-12) ok = false;
         if (!ok) continue;
         fs_vec v;
         for (int j = 0; j < n; j++) {
-            double t = 0.0;
-            for (int i = 0; i < c; i++) t += lam[i] * pts[i].v[j];
+            double t = lam[0] * y0->v[j];
+            for (int i = 0; i < q; i++) t += lam[i + 1] * Y[ix[i]].w.v[j];
             v.v[j] = t;
         }
         double d2 = cd_dot(n, &v, &v);
