@@ -142,6 +142,32 @@ fs_vec cc_link_residual(const cc_solver *c, const cc_pose *ps, const cc_link *l)
     return fs_vsub(n, wa, wb);
 }
 
+/* Is conv(A) apart from conv(B) by more than h along one of the directions (either sign)? */
+static bool cc_gap_exceeds(int n, int na, const fs_vec *A, int nb, const fs_vec *B, int nd, const fs_vec *dirs, double h)
+{
+    for (int k = 0; k < nd; k++) {
+        const fs_vec *e = &dirs[k];
+        double el = 0, amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+        for (int r = 0; r < n; r++) el += e->v[r] * e->v[r];
+        if (el < 1e-24) continue;
+        for (int q = 0; q < na; q++) {
+            double t = 0;
+            for (int r = 0; r < n; r++) t += A[q].v[r] * e->v[r];
+            amin = fmin(amin, t);
+            amax = fmax(amax, t);
+        }
+        for (int q = 0; q < nb; q++) {
+            double t = 0;
+            for (int r = 0; r < n; r++) t += B[q].v[r] * e->v[r];
+            bmin = fmin(bmin, t);
+            bmax = fmax(bmax, t);
+        }
+        double gap = fmax(bmin - amax, amin - bmax) / sqrt(el);
+        if (gap > h * (1 + 1e-9)) return true;
+    }
+    return false;
+}
+
 /* Contacts of the bodies thickened by h (Section 5.4): the ball-swept extrusion makes the signed
  * distance of the thick bodies phi + h, so "penetrating" means closer than h. Neighbours use the
  * shrunk copies so that the shared facet does not count (folding flat is caught by the hinge
@@ -184,6 +210,9 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
                 nd += 2;
             }
             dirs[nd++] = fs_vsub(n, ps[i].p, ps[j].p);
+            /* separated by more than h along one of them: no contact, and no GJK (most pairs
+             * that pass the sphere test; exact, so the contact set is the same) */
+            if (cc_gap_exceeds(n, bi->nv, A, bj->nv, B, nd, dirs, h)) continue;
             int t = c->touch_of[i * nb + j];
             if (t >= 0) {
                 /* i cut clear of the shared points against all of j, and the other way round */
