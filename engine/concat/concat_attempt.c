@@ -264,6 +264,7 @@ cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *c
     double lambda = CC_LM_LAMBDA0;
     bool ok = converged(c, ml, mp);
     int it = 0, stall = 0;
+    double ml_ring[CC_LM_ABANDON_WINDOW] = { 0 }; /* largest link of the last iterations */
     record(c, ps);
     for (; it < max_iters && !ok && !c->out_of_memory; it++) {
         build_normal_eq(c, ps);
@@ -297,6 +298,15 @@ cc_attempt_end cc_attempt_lm(cc_solver *c, cc_pose *ps, int max_iters, double *c
             break;
         }
         if (!accepted || stall > CC_LM_STALL_ITERS) {
+            it++;
+            break;
+        }
+        /* a jammed attempt (links and contacts in balance) still decreases E a little at every
+         * step: ended when its largest link has not halved in the last window of iterations */
+        double ml_then = ml_ring[it % CC_LM_ABANDON_WINDOW];
+        ml_ring[it % CC_LM_ABANDON_WINDOW] = ml;
+        if (c->contacts_on && it >= CC_LM_ABANDON_AFTER && ml > CC_LM_ABANDON_ABOVE * c->par.link_tol &&
+            ml > CC_LM_ABANDON_FACTOR * ml_then) {
             it++;
             break;
         }

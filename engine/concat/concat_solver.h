@@ -39,6 +39,13 @@
 #define CC_LM_LAMBDA_SINGULAR 10 /* damping factor when the damped system is not positive definite */
 #define CC_LM_STALL_DECREASE 1e-5
 #define CC_LM_STALL_ITERS 10
+/* Early end of a jammed attempt (with contacts): after CC_LM_ABANDON_AFTER iterations, while the
+ * largest link is above CC_LM_ABANDON_ABOVE x the link tolerance and has not fallen below
+ * CC_LM_ABANDON_FACTOR x its value CC_LM_ABANDON_WINDOW iterations earlier. */
+#define CC_LM_ABANDON_AFTER 60
+#define CC_LM_ABANDON_WINDOW 20
+#define CC_LM_ABANDON_ABOVE 1000
+#define CC_LM_ABANDON_FACTOR 0.5
 /* The link-only consistency check (Fig. 20b): attempts per restart and LM iterations per attempt. */
 #define CC_CONSISTENCY_ATTEMPTS_PER_RESTART 2
 #define CC_CONSISTENCY_ITERS 1000
