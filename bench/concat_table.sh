@@ -13,9 +13,12 @@ HERE=$(cd "$(dirname "$0")/.." && pwd)
 SEEDS=${1:-20}; BASE=${2:-}; BASE_SEEDS=${BASE_SEEDS:-$SEEDS}
 CASES=${CASES:-"house house_yard band8 red_blue seasons pillared octahedral impossible chain100 house3 red_blue3 seasons3 pillared3 octahedral3"}
 # level[:extra flags]; seasons and two_shadows need joints (no cut helps: docs/concat.md)
-LEVELS=${LEVELS:-"house3_2d house3_4d ring8_4d tunnel pillared pillared_fig18 red_blue two_shadows two_shadows:--allow-joints@5 seasons:--allow-joints@5 bench_torus3:--dim,6,--restarts,1@3"}
+LEVELS=${LEVELS:-"house3_2d house3_4d ring8_4d tunnel pillared pillared_fig18 red_blue two_shadows@5 two_shadows:--allow-joints@5 seasons:--allow-joints@5 bench_torus3:--dim,6"}
 BASE_LEVELS=${BASE_LEVELS:-$LEVELS}
 OUT=$(mktemp -d /tmp/concat_table.XXXX)
+# the concatenated levels are written below the repository root (it holds .foldspace-root), since a
+# level whose sky map lies outside the output folder's content root is refused (seasons.json)
+LVOUT=$(mktemp -d "$HERE/build/concat_table_out.XXXX")
 
 levels_table() {   # $1 tree, $2 seeds, $3 levels
   local t=$1 n0=$2
@@ -29,7 +32,7 @@ levels_table() {   # $1 tree, $2 seeds, $3 levels
     flags=${flags//,/ }
     : > "$OUT/rows"
     for s in $(seq 1 "$n"); do
-      /usr/bin/time -f "%U %S" -o "$OUT/time" "$t/build/foldspace" concat "$HERE/content/levels/$lv.json" -o "$OUT/out.json" \
+      /usr/bin/time -f "%U %S" -o "$OUT/time" "$t/build/foldspace" concat "$HERE/content/levels/$lv.json" -o "$LVOUT/out.json" \
           --seed "$s" --quiet $flags > "$OUT/log" 2>&1
       local rc=$?
       local cpu=$(tail -1 "$OUT/time" | awk '{print $1 + $2}')
@@ -97,4 +100,4 @@ for kind, fn in (('cases', cases), ('levels', levels)):
             print(f'- {k}: {b[k]:.3f} -> {a[k]:.3f} s ({ratio})')
 PY
 fi
-rm -rf "$OUT"
+rm -rf "$OUT" "$LVOUT"
