@@ -142,6 +142,32 @@ fs_vec cc_link_residual(const cc_solver *c, const cc_pose *ps, const cc_link *l)
     return fs_vsub(n, wa, wb);
 }
 
+/* Is conv(A) apart from conv(B) by more than h along one of the directions (either sign)? */
+static bool cc_gap_exceeds(int n, int na, const fs_vec *A, int nb, const fs_vec *B, int nd, const fs_vec *dirs, double h)
+{
+    for (int k = 0; k < nd; k++) {
+        const fs_vec *e = &dirs[k];
+        double el = 0, amin = INFINITY, amax = -INFINITY, bmin = INFINITY, bmax = -INFINITY;
+        for (int r = 0; r < n; r++) el += e->v[r] * e->v[r];
+        if (el < 1e-24) continue;
+        for (int q = 0; q < na; q++) {
+            double t = 0;
+            for (int r = 0; r < n; r++) t += A[q].v[r] * e->v[r];
+            amin = fmin(amin, t);
+            amax = fmax(amax, t);
+        }
+        for (int q = 0; q < nb; q++) {
+            double t = 0;
+            for (int r = 0; r < n; r++) t += B[q].v[r] * e->v[r];
+            bmin = fmin(bmin, t);
+            bmax = fmax(bmax, t);
+        }
+        double gap = fmax(bmin - amax, amin - bmax) / sqrt(el);
+        if (gap > h * (1 + 1e-9)) return true;
+    }
+    return false;
+}
+
 /* Contacts of the bodies thickened by h (Section 5.4): the ball-swept extrusion makes the signed
  * distance of the thick bodies phi + h, so "penetrating" means closer than h. Neighbours use the
  * shrunk copies so that the shared facet does not count (folding flat is caught by the hinge
@@ -171,6 +197,22 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
             const fs_vec *B = (neighbours ? c->shrunk_verts : c->world_verts) + j * FS_CONCAT_MAX_VERTS;
             fs_vec u, wa, wb;
             double phi;
+            /* overlap directions: both bodies' frame axes (a box's facet normals and the normal
+             * directions) and the line between their centroids */
+            fs_vec dirs[2 * FS_NMAX + 1];
+            int nd = 0;
+            for (int k = 0; k < n; k++) {
+                for (int r = 0; r < n; r++) {
+                    dirs[nd].v[r] = ps[i].R.m[r][k];
+                    dirs[nd + 1].v[r] = ps[j].R.m[r][k];
+                }
+                for (int r = n; r < FS_NMAX; r++) dirs[nd].v[r] = dirs[nd + 1].v[r] = 0;
+                nd += 2;
+            }
+            dirs[nd++] = fs_vsub(n, ps[i].p, ps[j].p);
+            /* separated by more than h along one of them: no contact, and no GJK (most pairs
+             * that pass the sphere test; exact, so the contact set is the same) */
+            if (cc_gap_exceeds(n, bi->nv, A, bj->nv, B, nd, dirs, h)) continue;
             int t = c->touch_of[i * nb + j];
             if (t >= 0) {
                 /* i cut clear of the shared points against all of j, and the other way round */
@@ -179,10 +221,10 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
                 for (int k = 0; k < q->count_i; k++) Ci[k] = fs_vadd(n, ps[i].p, fs_mvmul(n, n, &ps[i].R, q->verts_i[k]));
                 for (int k = 0; k < q->count_j; k++) Cj[k] = fs_vadd(n, ps[j].p, fs_mvmul(n, n, &ps[j].R, q->verts_j[k]));
                 phi = -INFINITY;
-                if (q->count_i) phi = cc_signed_dist(n, q->count_i, Ci, bj->nv, B, &u, &wa, &wb);
+                if (q->count_i) phi = cc_contact_dist(n, q->count_i, Ci, bj->nv, B, nd, dirs, &u, &wa, &wb);
                 if (q->count_j) {
                     fs_vec u2, wa2, wb2;
-                    double phi2 = cc_signed_dist(n, bi->nv, A, q->count_j, Cj, &u2, &wa2, &wb2);
+                    double phi2 = cc_contact_dist(n, bi->nv, A, q->count_j, Cj, nd, dirs, &u2, &wa2, &wb2);
                     if (phi2 > phi) {
                         phi = phi2;
                         u = u2;
@@ -192,7 +234,7 @@ bool cc_find_contacts(cc_solver *c, const cc_pose *ps, double *max_pen, double *
                 }
                 phi += h;
             } else
-                phi = cc_signed_dist(n, bi->nv, A, bj->nv, B, &u, &wa, &wb) + h;
+                phi = cc_contact_dist(n, bi->nv, A, bj->nv, B, nd, dirs, &u, &wa, &wb) + h;
             if (phi <= 0) continue;
             mp = fmax(mp, phi);
             sp += phi;
