@@ -36,6 +36,11 @@ find_package(glm CONFIG REQUIRED)
 
 set(FS_ROOT ${CMAKE_CURRENT_SOURCE_DIR})
 set(FS_CONTENT_DIR ${CMAKE_CURRENT_SOURCE_DIR}/content)
+# pillared_fig18 needs the full-resolution dragon, which is fetched, not committed (docs/scenes.md).
+if(NOT EXISTS ${FS_CONTENT_DIR}/meshes/dragon_vrip.glb)
+  message(WARNING "content/meshes/dragon_vrip.glb is missing: the tests that load every level fail on "
+                  "pillared_fig18 until you run `bash content/tools/fetch_dragon.sh` (.ci/setup.sh does)")
+endif()
 
 # One folder per subsystem; each builds a static library fs_<name> whose public include directory
 # holds only its public headers (cmake/fs_headers.cmake).

@@ -16,6 +16,8 @@ if [ -n "$missing" ]; then
   $SUDO apt-get update -qq
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends $missing
 fi
+# the full-resolution Stanford dragon of content/levels/pillared_fig18.json (too big for git)
+bash content/tools/fetch_dragon.sh
 BUILD=${1:-build}; shift || true
 cmake -S . -B "$BUILD" -G Ninja "$@" > "$BUILD.configure.log" 2>&1 || { cat "$BUILD.configure.log"; exit 1; }
 cmake --build "$BUILD" -j "$(nproc)"

@@ -50,7 +50,7 @@ def write_guides(name, comment, guide):
     write(name, {"format": "foldspace-game/1", "comment": comment, "guides": [guide]})
 
 
-def pillared_fig18(dragon="../meshes/dragon_res4.glb"):
+def pillared_fig18(dragon="../meshes/dragon_vrip.glb"):
     W, D, H = 8.0, 5.0, 3.0           # room box
     px0, px1, py = 3.6, 4.4, 0.4      # pillar footprint on the -y wall
     names = ["bunny_room", "dragon_room", "third_room", "fourth_room"]

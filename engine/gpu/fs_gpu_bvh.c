@@ -10,10 +10,16 @@
 
 #define BVH__BINS 16
 
+/* One primitive as the builder moves it: its box, centroid and index. The records are partitioned
+ * in place, so every pass over a node's range reads memory in order (870K triangles: the random
+ * index-to-box lookups of a build by index array cost most of its time). */
+typedef struct bvh__prim {
+    float lo[3], hi[3], cen[3];
+    uint32_t id;
+} bvh__prim;
+
 typedef struct bvh__builder {
-    const float (*lo)[3], (*hi)[3];
-    float (*cen)[3];
-    uint32_t *idx;
+    bvh__prim *p;
     fs_gpu_bvh *out;
     uint32_t max_leaf;
 } bvh__builder;
@@ -78,16 +84,17 @@ static void bvh__set_box(fs_gpu_bvh_node *n, const float lo[3], const float hi[3
  * smaller ones before it, larger after (Hoare's selection). */
 static void bvh__nth(bvh__builder *B, int axis, int64_t l, int64_t r, int64_t k)
 {
+    bvh__prim *P = B->p;
     while (l < r) {
-        float pv = B->cen[B->idx[(l + r) / 2]][axis];
+        float pv = P[(l + r) / 2].cen[axis];
         int64_t i = l, j = r;
         while (i <= j) {
-            while (B->cen[B->idx[i]][axis] < pv) i++;
-            while (B->cen[B->idx[j]][axis] > pv) j--;
+            while (P[i].cen[axis] < pv) i++;
+            while (P[j].cen[axis] > pv) j--;
             if (i <= j) {
-                uint32_t t = B->idx[i];
-                B->idx[i] = B->idx[j];
-                B->idx[j] = t;
+                bvh__prim t = P[i];
+                P[i] = P[j];
+                P[j] = t;
                 i++;
                 j--;
             }
@@ -106,10 +113,10 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
     float blo[3], bhi[3], clo[3], chi[3];
     bvh__empty(blo, bhi);
     bvh__empty(clo, chi);
+    const bvh__prim *P = B->p;
     for (uint32_t i = begin; i < end; i++) {
-        uint32_t p = B->idx[i];
-        bvh__grow(blo, bhi, B->lo[p], B->hi[p]);
-        bvh__grow(clo, chi, B->cen[p], B->cen[p]);
+        bvh__grow(blo, bhi, P[i].lo, P[i].hi);
+        bvh__grow(clo, chi, P[i].cen, P[i].cen);
     }
     bvh__set_box(&out->nodes[ni], blo, bhi);
     uint32_t n = end - begin;
@@ -121,21 +128,28 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
     double best_cost = INFINITY;
     if (!leaf && !force_median) {
         double parent_area = bvh__area(blo, bhi);
+        /* one pass bins the range on all three axes */
+        uint32_t cnt3[3][BVH__BINS] = { { 0 } };
+        float lo3[3][BVH__BINS][3], hi3[3][BVH__BINS][3], scale3[3];
+        for (int axis = 0; axis < 3; axis++) {
+            for (int k = 0; k < BVH__BINS; k++) bvh__empty(lo3[axis][k], hi3[axis][k]);
+            float ext = chi[axis] - clo[axis];
+            scale3[axis] = ext > 0 ? BVH__BINS / ext : 0.0f;
+        }
+        for (uint32_t i = begin; i < end; i++) {
+            for (int axis = 0; axis < 3; axis++) {
+                int k = (int)((P[i].cen[axis] - clo[axis]) * scale3[axis]);
+                if (k >= BVH__BINS) k = BVH__BINS - 1;
+                if (k < 0) k = 0;
+                cnt3[axis][k]++;
+                bvh__grow(lo3[axis][k], hi3[axis][k], P[i].lo, P[i].hi);
+            }
+        }
         for (int axis = 0; axis < 3; axis++) {
             float ext = chi[axis] - clo[axis];
             if (!(ext > 0)) continue;
-            uint32_t cnt[BVH__BINS] = { 0 };
-            float lo[BVH__BINS][3], hi[BVH__BINS][3];
-            for (int k = 0; k < BVH__BINS; k++) bvh__empty(lo[k], hi[k]);
-            float scale = BVH__BINS / ext;
-            for (uint32_t i = begin; i < end; i++) {
-                uint32_t p = B->idx[i];
-                int k = (int)((B->cen[p][axis] - clo[axis]) * scale);
-                if (k >= BVH__BINS) k = BVH__BINS - 1;
-                if (k < 0) k = 0;
-                cnt[k]++;
-                bvh__grow(lo[k], hi[k], B->lo[p], B->hi[p]);
-            }
+            uint32_t *cnt = cnt3[axis];
+            float(*lo)[3] = lo3[axis], (*hi)[3] = hi3[axis];
             double right_area[BVH__BINS];
             uint32_t right_cnt[BVH__BINS];
             float rlo[3], rhi[3];
@@ -169,15 +183,16 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
         if (best_axis >= 0 && !force_median) {
             float scale = BVH__BINS / (chi[best_axis] - clo[best_axis]);
             uint32_t i = begin, j = end;
+            bvh__prim *Q = B->p;
             while (i < j) {
-                uint32_t p = B->idx[i];
-                int k = (int)((B->cen[p][best_axis] - clo[best_axis]) * scale);
+                int k = (int)((Q[i].cen[best_axis] - clo[best_axis]) * scale);
                 if (k >= BVH__BINS) k = BVH__BINS - 1;
                 if (k <= best_bin) i++;
                 else {
                     j--;
-                    B->idx[i] = B->idx[j];
-                    B->idx[j] = p;
+                    bvh__prim t = Q[i];
+                    Q[i] = Q[j];
+                    Q[j] = t;
                 }
             }
             mid = i;
@@ -222,25 +237,31 @@ fs_status fs_gpu_bvh_build(const float (*lo)[3], const float (*hi)[3], uint32_t 
     if (n == 0) return fs_error_set(err, FS_ERR_VALUE, "fs_gpu_bvh: no primitives");
     if (n >= FS_GPU_BVH_MAX_INDEX) return fs_error_set(err, FS_ERR_LIMIT, "fs_gpu_bvh: %u primitives (at most %d)", n, FS_GPU_BVH_MAX_INDEX - 1);
     if (max_leaf < 1) max_leaf = 1;
-    bvh__builder B = { .lo = lo, .hi = hi, .out = out, .max_leaf = max_leaf };
-    B.cen = malloc((size_t)n * sizeof *B.cen);
-    B.idx = malloc((size_t)n * sizeof *B.idx);
-    bool ok = B.cen && B.idx && bvh__reserve(out, 2 * (n / max_leaf) + 3);
+    bvh__builder B = { .out = out, .max_leaf = max_leaf };
+    B.p = malloc((size_t)n * sizeof *B.p);
+    uint32_t *order = malloc((size_t)n * sizeof *order);
+    bool ok = B.p && order && bvh__reserve(out, 2 * (n / max_leaf) + 3);
     if (ok) {
         for (uint32_t i = 0; i < n; i++) {
-            B.idx[i] = i;
-            for (int k = 0; k < 3; k++) B.cen[i][k] = 0.5f * (lo[i][k] + hi[i][k]);
+            B.p[i].id = i;
+            for (int k = 0; k < 3; k++) {
+                B.p[i].lo[k] = lo[i][k];
+                B.p[i].hi[k] = hi[i][k];
+                B.p[i].cen[k] = 0.5f * (lo[i][k] + hi[i][k]);
+            }
         }
         out->nnodes = 1;
         ok = bvh__build_node(&B, 0, 0, n, 0);
     }
-    free(B.cen);
+    if (ok)
+        for (uint32_t i = 0; i < n; i++) order[i] = B.p[i].id;
+    free(B.p);
     if (!ok) {
-        free(B.idx);
+        free(order);
         fs_gpu_bvh_free(out);
         return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu_bvh: out of memory (%u primitives)", n);
     }
-    out->order = B.idx;
+    out->order = order;
     out->nprims = n;
     if ((uint64_t)out->nnodes >= FS_GPU_BVH_MAX_INDEX) {
         fs_gpu_bvh_free(out);
