@@ -6,7 +6,10 @@
  * (the GPU's triangle comes from fs_gpu_render_desc.prim). Prints the build times, ms per frame,
  * Mrays/s of each and the ratio. Exit status 1 when the agreement is below 99.9% at some size.
  *
- *   ./build/bench/bvh_embree [--size WxH] [--frames N] [--tris N,N,...]
+ *   ./build/bench/bvh_embree [--size WxH] [--frames N] [--tris N,N,...] [--best]
+ *
+ * --best reports the fastest of the N frames of each (both sides) instead of the mean: on a loaded
+ * machine the fastest frame is the one least disturbed by other processes.
  */
 #include <math.h>
 #include <pthread.h>
@@ -23,6 +26,16 @@ static double now_ms(void)
 {
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+}
+
+/* CPU time of the whole process (every thread: lavapipe's and Embree's workers are ours). On a
+ * machine shared with other work, wall time counts the waits for a core; CPU time counts only the
+ * work, so its ratio is the one that holds on a quiet machine where both sides keep 2 cores busy. */
+static double cpu_ms(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
 }
 
@@ -97,6 +110,7 @@ static void print_error(const char *what, const fs_error *err)
 int main(int argc, char **argv)
 {
     int width = 640, height = 360, frames = 3;
+    bool best = false;
     int sizes[8] = { 100, 4000, 100000, 870000 }, nsizes = 4;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--size") && i + 1 < argc) {
@@ -110,11 +124,13 @@ int main(int argc, char **argv)
                 fprintf(stderr, "bvh_embree: --frames N >= 1\n");
                 return 2;
             }
+        } else if (!strcmp(argv[i], "--best")) {
+            best = true;
         } else if (!strcmp(argv[i], "--tris") && i + 1 < argc) {
             nsizes = 0;
             for (char *tok = strtok(argv[++i], ","); tok && nsizes < 8; tok = strtok(NULL, ",")) sizes[nsizes++] = atoi(tok);
         } else {
-            fprintf(stderr, "usage: bvh_embree [--size WxH] [--frames N] [--tris N,N,...]\n");
+            fprintf(stderr, "usage: bvh_embree [--size WxH] [--frames N] [--tris N,N,...] [--best]\n");
             return 2;
         }
     }
@@ -131,10 +147,13 @@ int main(int argc, char **argv)
         return 1;
     }
     printf("bvh_embree: %dx%d primary rays, one mesh in one room; foldspace on %s (Phong, no lights, GPU timestamps, "
-           "mean of %d after 1 warm-up) vs Embree %d.%d (2 threads, rtcIntersect1, wall clock, mean of %d)\n",
-           width, height, fs_gpu_device(gpu)->name, frames, RTC_VERSION_MAJOR, RTC_VERSION_MINOR, frames);
-    printf("%9s %11s %11s %11s %11s %11s %11s %8s %9s %11s\n", "triangles", "fs build", "fs ms", "fs Mrays/s", "emb build",
-           "emb ms", "emb Mrays/s", "fs/emb", "agree %", "fs ms/log2n");
+           "%s of %d after 1 warm-up) vs Embree %d.%d (2 threads, rtcIntersect1, wall clock, %s of %d)\n",
+           width, height, fs_gpu_device(gpu)->name, best ? "best" : "mean", frames, RTC_VERSION_MAJOR, RTC_VERSION_MINOR,
+           best ? "best" : "mean", frames);
+    printf("(cpu: CPU time of the process per frame, all threads; cpu fs/emb = emb cpu / fs cpu, the throughput ratio "
+           "on a quiet machine)\n");
+    printf("%9s %11s %11s %11s %11s %11s %11s %8s %10s %10s %10s %9s %11s\n", "triangles", "fs build", "fs ms", "fs Mrays/s",
+           "emb build", "emb ms", "emb Mrays/s", "fs/emb", "fs cpu", "emb cpu", "cpu fs/emb", "agree %", "fs ms/log2n");
     int rc = 0;
     int npix = width * height;
     float *dirs = malloc((size_t)npix * 3 * sizeof *dirs);
@@ -180,11 +199,19 @@ int main(int argc, char **argv)
         /* foldspace */
         fs_gpu_render_desc rd = { .mode = FS_GPU_PHONG };
         fs_gpu_stats st;
-        double gpu_ms = 0;
+        double gpu_ms = best ? INFINITY : 0, gpu_cpu = best ? INFINITY : 0;
         ok = fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
         for (int f = 0; ok && f < frames; f++) {
+            double c0 = cpu_ms();
             ok = fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
-            gpu_ms += st.gpu_ms / frames;
+            double c = cpu_ms() - c0;
+            if (best) {
+                gpu_ms = fmin(gpu_ms, st.gpu_ms);
+                gpu_cpu = fmin(gpu_cpu, c);
+            } else {
+                gpu_ms += st.gpu_ms / frames;
+                gpu_cpu += c / frames;
+            }
         }
         rd.prim = prim_gpu;
         ok = ok && fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
@@ -228,15 +255,20 @@ int main(int argc, char **argv)
         double emb_build = now_ms() - t0;
         ray_job jobs[2];
         pthread_t th[2];
-        double emb_ms = 0;
+        double emb_ms = best ? INFINITY : 0, emb_cpu = best ? INFINITY : 0;
         for (int f = 0; f <= frames; f++) {
             t0 = now_ms();
+            double c0 = cpu_ms();
             for (int k = 0; k < 2; k++) {
                 jobs[k] = (ray_job){ .scene = es, .dirs = dirs, .org = { P.cam_pos.x, P.cam_pos.y, P.cam_pos.z }, .npix = npix, .thread = k, .nthreads = 2, .prim = prim_emb };
                 pthread_create(&th[k], NULL, trace_rows, &jobs[k]);
             }
             for (int k = 0; k < 2; k++) pthread_join(th[k], NULL);
-            if (f > 0) emb_ms += (now_ms() - t0) / frames; /* frame 0: warm-up */
+            double ms = now_ms() - t0, c = cpu_ms() - c0;
+            if (f > 0) { /* frame 0: warm-up */
+                emb_ms = best ? fmin(emb_ms, ms) : emb_ms + ms / frames;
+                emb_cpu = best ? fmin(emb_cpu, c) : emb_cpu + c / frames;
+            }
         }
         rtcReleaseScene(es);
 
@@ -247,8 +279,9 @@ int main(int argc, char **argv)
         }
         double pct = 100.0 * agree / npix;
         double fs_mrays = npix / (gpu_ms * 1e3), emb_mrays = npix / (emb_ms * 1e3);
-        printf("%9d %8.1f ms %8.2f ms %11.3f %8.1f ms %8.2f ms %11.3f %7.2fx %9.3f %11.3f\n", w->ntris, bs.build_ms, gpu_ms,
-               fs_mrays, emb_build, emb_ms, emb_mrays, fs_mrays / emb_mrays, pct, gpu_ms / log2((double)w->ntris));
+        printf("%9d %8.1f ms %8.2f ms %11.3f %8.1f ms %8.2f ms %11.3f %7.2fx %7.1f ms %7.1f ms %9.2fx %9.3f %11.3f\n", w->ntris,
+               bs.build_ms, gpu_ms, fs_mrays, emb_build, emb_ms, emb_mrays, fs_mrays / emb_mrays, gpu_cpu, emb_cpu,
+               emb_cpu / gpu_cpu, pct, gpu_ms / log2((double)w->ntris));
         fprintf(stderr, "bvh_embree: %d triangles: %d of %d pixels on the mesh, scene upload %.1f ms (BVH %.1f ms, %.1f MiB, "
                         "%u nodes, depth %d)\n",
                 w->ntris, hits, npix, create_ms, bs.build_ms, bs.bytes / 1048576.0, bs.nodes, bs.max_depth);

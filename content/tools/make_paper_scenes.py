@@ -28,17 +28,17 @@ def mat(diffuse, specular=(0.15, 0.15, 0.15), shininess=24, checker=None, **kw):
     return m
 
 
-def write(name, obj):
-    path = os.path.join(OUT, name)
+def write(name, obj, out=OUT):
+    path = os.path.join(out, name)
     with open(path, "w") as f:
         json.dump(obj, f, indent=1)
         f.write("\n")
     print("wrote", path)
 
 
-def write_level(name, title, mats, polys, doors, camera, render):
+def write_level(name, title, mats, polys, doors, camera, render, out=OUT):
     write(name, {"format": "foldspace-level/1", "name": title, "manifold_dim": 3, "materials": mats,
-                 "polytopes": polys, "doors": doors, "camera": camera, "render": render})
+                 "polytopes": polys, "doors": doors, "camera": camera, "render": render}, out)
 
 
 def stop(room, x, y):
@@ -50,7 +50,11 @@ def write_guides(name, comment, guide):
     write(name, {"format": "foldspace-game/1", "comment": comment, "guides": [guide]})
 
 
-def pillared_fig18(dragon="../meshes/dragon_vrip.glb"):
+def pillared_fig18(meshes="../meshes", dragon="dragon_vrip.glb", out=OUT, name="pillared_fig18.json", guides=True):
+    """The level with the full-resolution dragon (content/meshes/dragon_vrip.glb, fetched by
+    content/tools/fetch_dragon.sh). With dragon="dragon_res4.glb" it writes the same level with the
+    11K-triangle decimation for the concatenation render test (tests/concat/data): that test renders
+    with the brute-force CPU reference, for which 871K triangles take far too long."""
     W, D, H = 8.0, 5.0, 3.0           # room box
     px0, px1, py = 3.6, 4.4, 0.4      # pillar footprint on the -y wall
     names = ["bunny_room", "dragon_room", "third_room", "fourth_room"]
@@ -68,13 +72,13 @@ def pillared_fig18(dragon="../meshes/dragon_vrip.glb"):
     for k, nm in enumerate(names):
         objs = [{"type": "box", "name": "pillar", "min": [px0, 0, 0], "max": [px1, py, H], "material": "pillar"}]
         if k == 0:
-            objs.append({"type": "mesh", "name": "bunny", "file": "../meshes/bunny.glb", "scale": 1.5,
+            objs.append({"type": "mesh", "name": "bunny", "file": meshes + "/bunny.glb", "scale": 1.5,
                          "rotate_z": 250, "translate": [6.2, 1.9, 0.0], "material": "bunny"})
         elif k == 1:
-            objs.append({"type": "mesh", "name": "dragon", "file": dragon, "scale": 2.2,
+            objs.append({"type": "mesh", "name": "dragon", "file": meshes + "/" + dragon, "scale": 2.2,
                          "rotate_z": 110, "translate": [6.2, 1.9, 0.0], "material": "dragon"})
         elif k == 2:
-            objs.append({"type": "mesh", "name": "teapot", "file": "../meshes/teapot.glb", "scale": 1.4,
+            objs.append({"type": "mesh", "name": "teapot", "file": meshes + "/teapot.glb", "scale": 1.4,
                          "rotate_z": 30, "translate": [6.0, 2.0, 0.0], "material": "teapot"})
         else:
             objs += [{"type": "sphere", "name": "ball0", "center": [5.6, 1.7, 0.5], "radius": 0.5, "material": "ball0"},
@@ -87,10 +91,14 @@ def pillared_fig18(dragon="../meshes/dragon_vrip.glb"):
                             "patch": [[0, 0, 0], [px0, 0, 0], [px0, 0, H], [0, 0, H]]},
                       "b": {"polytope": names[(k + 1) % 4], "facet": "-y",
                             "patch": [[W, 0, 0], [px1, 0, 0], [px1, 0, H], [W, 0, H]]}})
-    write_level("pillared_fig18.json", "pillared rooms: bunny, dragon and two more rooms round one pillar (Fig. 18)",
+    write_level(name, "pillared rooms: bunny, dragon and two more rooms round one pillar (Fig. 18)"
+                + ("" if dragon == "dragon_vrip.glb" else " [test copy: dragon %s]" % dragon),
                 mats, polys, doors,
                 {"polytope": "bunny_room", "position": [4.0, 4.7, 1.5], "look_at": [4.0, 0.0, 0.9], "fov": 75},
-                {"max_crossings": 8, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.12, 0.12, 0.12]})
+                {"max_crossings": 8, "max_distance": 60, "background": [0.02, 0.02, 0.05], "ambient": [0.12, 0.12, 0.12]},
+                out)
+    if not guides:
+        return
     # the guide walks round the pillar through the four rooms (twice round: 720 degrees), then back
     write_guides("pillared_fig18.game.json",
                  "a guide walking round the pillar through the four rooms and back (docs/playing.md)",
@@ -176,7 +184,14 @@ def seasons():
                  {"name": "guide", "start": stop("room", 4.0, 4.0), "goal": stop("spring", 6.0, 20.0), "speed": 0.8})
 
 
+def pillared_fig18_res4():
+    """tests/concat/data/pillared_fig18_res4.json (see pillared_fig18)."""
+    pillared_fig18(meshes="../../../content/meshes", dragon="dragon_res4.glb",
+                   out=os.path.join(os.path.dirname(__file__), "..", "..", "tests", "concat", "data"),
+                   name="pillared_fig18_res4.json", guides=False)
+
+
 if __name__ == "__main__":
-    which = sys.argv[1:] or ["pillared_fig18", "seasons"]
+    which = sys.argv[1:] or ["pillared_fig18", "pillared_fig18_res4", "seasons"]
     for w in which:
         globals()[w]()

@@ -33,7 +33,7 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
   target_include_directories(test_concat_render PRIVATE ${CMAKE_SOURCE_DIR}/tests/gpu)
   target_compile_definitions(test_concat_render PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
-  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18)
+  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4)
     set(args joints 0)
     if(lv STREQUAL "red_blue")
       # cut, do not add: red in 2 and blue in 3 slabs close the loop in 4D; the reference on the
@@ -44,7 +44,13 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
       # after the cut search failed; 2 restarts per dimension keep the test short
       set(args joints 2 restarts 2 allow_joints 1 cuts 0)
     endif()
-    add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lv}.json ${args})
+    set(lvfile ${lv}.json)
+    if(lv STREQUAL "pillared_fig18_res4")
+      # pillared_fig18 with its dragon decimated (written by content/tools/make_paper_scenes.py): the
+      # brute-force CPU reference takes far too long on the level's 871K-triangle dragon
+      set(lvfile ${CMAKE_CURRENT_SOURCE_DIR}/data/pillared_fig18_res4.json)
+    endif()
+    add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lvfile} ${args})
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   endforeach()
