@@ -11,7 +11,8 @@
 enum { PK_FACE,
        PK_EDGE,
        PK_POINT,
-       PK_SPHERE };
+       PK_SPHERE,
+       PK_GROUP }; /* the box of the next `poly` prims (one mesh's): a sweep that misses it skips them all */
 
 typedef struct coll__poly {
     int first, count;       /* vertices in pool */
@@ -285,6 +286,12 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 }
             }
         } else if (ob->kind == FS_OBJ_MESH && w->m == 3) {
+            /* a group header first, so that a sweep far from the mesh skips its prims in one box test
+             * (the full-resolution dragon of pillared_fig18 makes about 6M of them) */
+            int head = c->nprims;
+            coll__prim *g = COLL_PUSH(c, prims, nprims, cap_prims);
+            if (!g) return false;
+            *g = (coll__prim){ .kind = PK_GROUP, .filter = filter, .poly = 0 };
             for (int t = ob->first_tri; t < ob->first_tri + ob->tri_count; t++) {
                 double pts[3][3];
                 for (int j = 0; j < 3; j++) fs_m4_point(xf, w->tris[t].v[j], pts[j]);
@@ -295,6 +302,18 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 if (fs_v3_len(cr) < 1e-14) continue; /* degenerate triangle */
                 if (!coll__add_polygon(c, cu, filter, (const double(*)[3])pts, 3, 0, NULL, NULL)) return false;
             }
+            g = &c->prims[head];
+            g->poly = c->nprims - head - 1;
+            if (g->poly == 0) c->nprims = head; /* nothing kept */
+            for (int i = 0; i < 3; i++) {
+                g->bmin[i] = INFINITY;
+                g->bmax[i] = -INFINITY;
+            }
+            for (int k = head + 1; k < c->nprims; k++)
+                for (int i = 0; i < 3; i++) {
+                    g->bmin[i] = fmin(g->bmin[i], c->prims[k].bmin[i]);
+                    g->bmax[i] = fmax(g->bmax[i], c->prims[k].bmax[i]);
+                }
         }
     }
     return true;
@@ -510,6 +529,10 @@ static void coll__trace(void *user, int room, const double start[3], const doubl
                 out_box = true;
                 break;
             }
+        }
+        if (pr->kind == PK_GROUP) {
+            if (out_box) k += pr->poly;
+            continue;
         }
         if (out_box) continue;
         double t, nrm[3], contact[3];
