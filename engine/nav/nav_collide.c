@@ -12,7 +12,7 @@ enum { PK_FACE,
        PK_EDGE,
        PK_POINT,
        PK_SPHERE,
-       PK_GROUP }; /* the box of the next `poly` prims (one mesh's): a sweep that misses it skips them all */
+       PK_GROUP }; /* the box of the next `poly` prims (a mesh, or a chunk of one): a sweep that misses it skips them */
 
 typedef struct coll__poly {
     int first, count;       /* vertices in pool */
@@ -186,6 +186,27 @@ static bool coll__add_polygon(fs_nav_collision *c, const coll__cull *cu, int fil
 }
 
 /* Geometry of polytope X, mapped by xf (X-local -> room-local), tagged with filter. */
+/* Ends the group whose header is prims[head]: it covers every prim pushed since, its box is theirs;
+ * a group left empty is dropped. */
+static void coll__close_group(fs_nav_collision *c, int head)
+{
+    coll__prim *g = &c->prims[head];
+    g->poly = c->nprims - head - 1;
+    if (g->poly == 0) {
+        c->nprims = head;
+        return;
+    }
+    for (int i = 0; i < 3; i++) {
+        g->bmin[i] = INFINITY;
+        g->bmax[i] = -INFINITY;
+    }
+    for (int k = head + 1; k < c->nprims; k++)
+        for (int i = 0; i < 3; i++) {
+            g->bmin[i] = fmin(g->bmin[i], c->prims[k].bmin[i]);
+            g->bmax[i] = fmax(g->bmax[i], c->prims[k].bmax[i]);
+        }
+}
+
 static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4], int filter, const coll__cull *cu)
 {
     const fs_world *w = c->w;
@@ -286,9 +307,12 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 }
             }
         } else if (ob->kind == FS_OBJ_MESH && w->m == 3) {
-            /* a group header first, so that a sweep far from the mesh skips its prims in one box test
-             * (the full-resolution dragon of pillared_fig18 makes about 6M of them) */
-            int head = c->nprims;
+            /* Group headers (PK_GROUP): one for the whole mesh and one per COLL_CHUNK consecutive
+             * triangles inside it, so that a sweep skips a mesh it is far from in one box test and,
+             * near it, all but the chunks it meets (the full-resolution dragon of pillared_fig18
+             * makes about 6M prims; the scan's triangle order keeps a chunk's triangles close). */
+            enum { COLL_CHUNK = 64 };
+            int head = c->nprims, chunk = -1, in_chunk = 0;
             coll__prim *g = COLL_PUSH(c, prims, nprims, cap_prims);
             if (!g) return false;
             *g = (coll__prim){ .kind = PK_GROUP, .filter = filter, .poly = 0 };
@@ -300,20 +324,18 @@ static bool coll__add_geometry(fs_nav_collision *c, int X, const double xf[4][4]
                 fs_v3_sub(pts[2], pts[0], e2);
                 fs_v3_cross(e1, e2, cr);
                 if (fs_v3_len(cr) < 1e-14) continue; /* degenerate triangle */
+                if (chunk < 0 || in_chunk == COLL_CHUNK) {
+                    if (chunk >= 0) coll__close_group(c, chunk);
+                    chunk = c->nprims;
+                    in_chunk = 0;
+                    if (!(g = COLL_PUSH(c, prims, nprims, cap_prims))) return false;
+                    *g = (coll__prim){ .kind = PK_GROUP, .filter = filter, .poly = 0 };
+                }
+                in_chunk++;
                 if (!coll__add_polygon(c, cu, filter, (const double(*)[3])pts, 3, 0, NULL, NULL)) return false;
             }
-            g = &c->prims[head];
-            g->poly = c->nprims - head - 1;
-            if (g->poly == 0) c->nprims = head; /* nothing kept */
-            for (int i = 0; i < 3; i++) {
-                g->bmin[i] = INFINITY;
-                g->bmax[i] = -INFINITY;
-            }
-            for (int k = head + 1; k < c->nprims; k++)
-                for (int i = 0; i < 3; i++) {
-                    g->bmin[i] = fmin(g->bmin[i], c->prims[k].bmin[i]);
-                    g->bmax[i] = fmax(g->bmax[i], c->prims[k].bmax[i]);
-                }
+            if (chunk >= 0) coll__close_group(c, chunk);
+            coll__close_group(c, head);
         }
     }
     return true;
