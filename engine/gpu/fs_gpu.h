@@ -47,8 +47,8 @@ fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_e
 int fs_gpu_pick_device(const fs_gpu_device_info *devs, int n);
 
 /* How the trace pass reads scene arrays: three builds of one shader (shaders/trace.comp) that must
- * give the same picture. AUTO: uniform buffers when every array fits 64 KiB, else texel buffers (else
- * storage buffers where the device limits forbid both). Env FS_GPU_SCENE=texel|ubo|storage overrides
+ * give the same picture. AUTO: texel buffers when the device's texel buffer limit holds every array,
+ * else uniform buffers when every array fits 64 KiB (else storage buffers where the limits forbid both). Env FS_GPU_SCENE=texel|ubo|storage overrides
  * AUTO (benchmarks). lavapipe loads storage buffers lane by lane: the other two are 5-8x faster there. */
 typedef enum fs_gpu_scene_access {
     FS_GPU_SCENE_AUTO = 0,
@@ -97,6 +97,8 @@ void fs_gpu_scene_destroy(fs_gpu_scene *s); /* NULL is fine */
 fs_gpu_scene_access fs_gpu_scene_access_used(const fs_gpu_scene *s);
 /* Bytes of device buffers the scene holds (scene arrays and frame outputs), and its light-ray paths. */
 uint64_t fs_gpu_scene_memory(const fs_gpu_scene *s);
+/* The scene arrays alone (FS_GPU_SCENE_ARRAYS: geometry, BVH, paths, materials, textures, skies), without the frame outputs. */
+uint64_t fs_gpu_scene_array_memory(const fs_gpu_scene *s);
 uint32_t fs_gpu_scene_light_paths(const fs_gpu_scene *s);
 
 /* What the scene build spent on its acceleration structure (fs_gpu_bvh.h, docs/rendering.md

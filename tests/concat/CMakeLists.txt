@@ -28,6 +28,14 @@ set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 # as one box: its two mouths are glued into one rim, so two points of the box 10 apart are one
 # point of the manifold, and the test asserts that proof (found before any attempt). The demo level
 # cuts the same tunnel into three boxes, which close a triangle in 4D.
+# Cutting any convex polytope by a plane and the planner of oblique cuts (CPU only)
+if(TARGET fs_level)
+  add_executable(test_concat_cut test_concat_cut.c)
+  target_link_libraries(test_concat_cut PRIVATE fs_concat fs_level fs_testlib)
+  target_compile_definitions(test_concat_cut PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
+  add_test(NAME concat.cut_plane COMMAND test_concat_cut)
+  set_tests_properties(concat.cut_plane PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+endif()
 if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   add_executable(test_concat_render test_concat_render.c)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
@@ -40,9 +48,11 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
       # cut level's poses is compared with the GPU on the original, uncut level
       set(args joints 0 cuts 2)
     elseif(lv STREQUAL "two_shadows")
-      # no cut across its loops can help (docs/concat.md): its two joints, made with allow_joints
-      # after the cut search failed; 2 restarts per dimension keep the test short
-      set(args joints 2 restarts 2 allow_joints 1 cuts 0)
+      # its loop's holonomy is a translation oblique to the rooms: all four rooms are cut by planes
+      # across it and the loop folds into a polygon in 4D with no joint (docs/concat.md); the GPU
+      # renders of the cut and the uncut level must agree, and the reference on the cut level's
+      # poses must agree with the GPU on the original
+      set(args joints 0 cuts 4)
     endif()
     set(lvfile ${lv}.json)
     if(lv STREQUAL "pillared_fig18_res4")
@@ -54,6 +64,11 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   endforeach()
+  # --allow-joints as it was before oblique cuts: two_shadows as designed, with its two joints
+  # (2 restarts per dimension keep the test short)
+  add_test(NAME concat.render.two_shadows_joints COMMAND test_concat_render two_shadows.json joints 2 restarts 2 nocuts 1)
+  set_tests_properties(concat.render.two_shadows_joints PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   add_test(NAME concat.render.tunnel_one_piece COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json impossible 1)
   set_tests_properties(concat.render.tunnel_one_piece PROPERTIES LABELS gpu ENVIRONMENT "${FS_TEST_ENV}")
   # ... and what `foldspace concat` does with it by default: cut the box in 3 (the same manifold,
@@ -83,6 +98,12 @@ if(TARGET foldspace)
            -o ${CMAKE_CURRENT_BINARY_DIR}/red_blue_posed.json --quiet)
   set_tests_properties(concat.cli.red_blue_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "red cut in 2 across its x axis, blue cut in 3 across its x axis.*concatenated in 4D with 0 joint")
+  # two_shadows: its loop's holonomy is a translation oblique to the rooms; cut by planes across it,
+  # it folds into 4D with no joint
+  add_test(NAME concat.cli.two_shadows_cut COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/two_shadows.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/two_shadows_posed.json --quiet)
+  set_tests_properties(concat.cli.two_shadows_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "holonomy a translation by \\(8, -8, 0\\).*planes across it.*oblique planes.*concatenated in 4D with 0 joint")
   # rails along both rooms leave no clear place to cut: no joint without --allow-joints (exit 4) ...
   add_test(NAME concat.cli.rails_no_joints COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_rails.json
            -o ${CMAKE_CURRENT_BINARY_DIR}/rails_posed.json --quiet --restarts 2)
