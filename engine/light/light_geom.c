@@ -73,6 +73,27 @@ static bool light__hit_tri(const fs_tri *tr, const double x[3], const double d[3
     return true;
 }
 
+/* Can x + t d, tmin < t < tmax, meet the bounds of mesh o (padded by 1e-9 of their size)? Only a
+ * cull that spares the triangle loop for rays that pass the mesh by; every triangle of a mesh whose
+ * bounds the ray meets is still tested (pillared_fig18's dragon has 871K). */
+static bool light__may_hit_bounds(const fs_object *o, const double x[3], const double d[3], double tmin, double tmax)
+{
+    double t0 = tmin, t1 = tmax;
+    for (int i = 0; i < 3; i++) {
+        double pad = 1e-9 * (1.0 + fabs(o->bmin[i]) + fabs(o->bmax[i]));
+        double lo = o->bmin[i] - pad, hi = o->bmax[i] + pad;
+        if (d[i] == 0.0) {
+            if (x[i] < lo || x[i] > hi) return false;
+            continue;
+        }
+        double a = (lo - x[i]) / d[i], b = (hi - x[i]) / d[i];
+        t0 = fmax(t0, fmin(a, b));
+        t1 = fmin(t1, fmax(a, b));
+        if (t0 > t1) return false;
+    }
+    return true;
+}
+
 int light__nearest_object(const fs_world *w, int poly, const double x[3], const double d[3], double tmin, double tmax,
                           double *t)
 {
@@ -87,6 +108,7 @@ int light__nearest_object(const fs_world *w, int poly, const double x[3], const 
         case FS_OBJ_BOX: hit = light__hit_box(w->m, o, x, d, tmin, bt, &tt); break;
         case FS_OBJ_SPHERE: hit = light__hit_sphere(o, x, d, tmin, bt, &tt); break;
         case FS_OBJ_MESH:
+            if (w->m == 3 && !light__may_hit_bounds(o, x, d, tmin, bt)) break;
             for (int k = 0; k < o->tri_count; k++) {
                 double tk;
                 if (light__hit_tri(&w->tris[o->first_tri + k], x, d, tmin, hit ? tt : bt, &tk)) {
