@@ -535,7 +535,9 @@ float rnd()
 // direction L, walked back through the path's doors one polytope at a time: blocked by any object,
 // invalid when it leaves through a door not on the path or a wall (Fig. 7d, 7e) or the light lies
 // before the next door.
-bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
+// t0 >= 0: the caller has passed path_first_window, which found the first exit at t0 (the same
+// exit test on the same ray, so the first step skips it); t0 < 0: not tested yet.
+bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
 {
     vec3 x = so, dir = L;
     float left = len;
@@ -543,16 +545,21 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
     for (uint j = 0u; j < pa.door_count; j++) {
         fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
         fs_gpu_polytope pt = polytopes_at(c);
-        vec3 inv = safe_inverse(dir);
-        uint facet;
-        float t = exit_facet(pt, x, dir, inv, skip, facet);
-        if (t == INF) return false;
-        // The wrong exit (Fig. 7d, 7e) is tested before the objects: the same answer (either way not
-        // lit), but a path that cannot reach the point costs no object tests.
-        if (left <= t || facet != wd.facet) return false;
+        float t;
+        if (j == 0u && t0 >= 0.0) {
+            t = t0;
+        } else {
+            vec3 inv = safe_inverse(dir);
+            uint facet;
+            t = exit_facet(pt, x, dir, inv, skip, facet);
+            if (t == INF) return false;
+            // The wrong exit (Fig. 7d, 7e) is tested before the objects: the same answer (either way
+            // not lit), but a path that cannot reach the point costs no object tests.
+            if (left <= t || facet != wd.facet) return false;
+        }
         vec3 xe = x + t * dir;
         fs_gpu_door dr = doors_at(wd.door);
-        if (HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) return false;
+        if (!(j == 0u && t0 >= 0.0) && HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) return false;
         if (occluded(c, pt, x, dir, min(t, left))) return false;
         x = door_point(dr, xe);
         dir = normalize(door_dir(dr, dir));
@@ -566,19 +573,38 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
 // Phong terms of one path's light at so (unshadowed): colour x attenuation x (kd N.L + ks spec).
 // Lu, dl: unit direction and distance to the unfolded light. Zero when the surface faces away or the
 // light is beyond the budget.
-vec3 path_phong(fs_gpu_path pa, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out vec3 Lu, out float dl)
+// L: the path's light (lights_at(pa.light)), which the callers keep across paths of one light.
+vec3 path_phong(fs_gpu_path pa, fs_gpu_light L, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out vec3 Lu,
+                out float dl)
 {
     vec3 Ld = pa.light_pos.xyz - so;
     dl = length(Ld);
     Lu = Ld / dl;
     float ndl = dot(N, Lu);
     if (!(ndl > 0.0) || dl > P.cam_up.w) return vec3(0.0);
-    fs_gpu_light L = lights_at(pa.light);
     float att = L.color.w / (1.0 + L.pos.w * dl * dl);
     vec3 R = 2.0 * ndl * N - Lu;
     float rv = max(dot(R, V), 0.0);
     float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
     return L.color.rgb * att * (kd * ndl + ks * spec);
+}
+
+// The first window of a path seen from so (the cheap culling test, docs/lighting.md "Many paths"):
+// the segment towards the unfolded light must leave poly (= pt) through the facet of the path's
+// first walk door, inside that door's patch, before reaching the light. A path of length 0 (the
+// light's own polytope) always passes. Necessary for the shadow ray to be lit, so culling by it
+// changes no lit path.
+// t0: the exit distance (0 for a path of length 0), which shadow_lit can take for its first step.
+bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_path pa, out float t0)
+{
+    t0 = 0.0;
+    if (pa.door_count == 0u) return true;
+    fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
+    uint facet;
+    float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
+    t0 = t;
+    if (t == INF || dl <= t || facet != wd.facet) return false;
+    return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
 }
 
 // Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
@@ -593,16 +619,35 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     bool ranged = P.light_count != 0u && (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     uint k0 = ranged ? P.light_first : 0u;
     uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
+    fs_gpu_polytope pt = polytopes_at(poly);
+    fs_gpu_light L;
+    uint lcur = 0xffffffffu;
+    // Each lane first advances to its next path that faces the point, is within the budget and
+    // passes its first window (path_first_window, the first test of the shadow ray itself), then
+    // the lanes cast their shadow rays together: on a SIMD device (llvmpipe, 8 lanes) a chunk then
+    // costs as many rays as its busiest lane needs, not one for every slot that any lane needs.
+    // Per lane the paths are summed in slot order, as before.
     for (uint k = k0; k < k1; k++) {
-        fs_gpu_path pa = paths_at(r.first + k);
-        vec3 Ld = pa.light_pos.xyz - so;
-        float dl = length(Ld);
-        vec3 Lu = Ld / dl;
-        float ndl = dot(N, Lu);
-        if (!(ndl > 0.0) || dl > P.cam_up.w) continue;
-        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        fs_gpu_path pa;
+        vec3 Lu;
+        float dl, ndl, t0;
+        bool found = false;
+        for (; k < k1; k++) {
+            pa = paths_at(r.first + k);
+            vec3 Ld = pa.light_pos.xyz - so;
+            dl = length(Ld);
+            Lu = Ld / dl;
+            ndl = dot(N, Lu);
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+            found = true;
+            break;
+        }
+        if (!found) break;
+        if (!shadow_lit(poly, so, Lu, dl, pa, t0)) continue;
         if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
-        fs_gpu_light L = lights_at(pa.light);
+        // Paths are grouped by light: a lane reloads the light only when it changes (a per-lane
+        // scene read is a gather on llvmpipe, and most worlds have a light or two).
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
         float att = L.color.w / (1.0 + L.pos.w * dl * dl);
         vec3 R = 2.0 * ndl * N - Lu;
         float rv = max(dot(R, V), 0.0);
@@ -612,29 +657,14 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     return c;
 }
 
-// The first window of a path seen from so (the cheap culling test, docs/lighting.md "Many paths"):
-// the segment towards the unfolded light must leave poly (= pt) through the facet of the path's
-// first walk door, inside that door's patch, before reaching the light. A path of length 0 (the
-// light's own polytope) always passes. Necessary for the shadow ray to be lit, so culling by it
-// changes no lit path.
-bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_path pa)
-{
-    if (pa.door_count == 0u) return true;
-    fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
-    uint facet;
-    float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
-    if (t == INF || dl <= t || facet != wd.facet) return false;
-    return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
-}
-
 // Many paths (FS_GPU_LIGHT_FAST, more than FS_GPU_LIGHT_EXACT_MAX paths in poly; docs/lighting.md
 // "Many paths"). Pass 1 computes each path's unshadowed Phong term u_k (zero when culled by
 // path_first_window) and its weight w_k = u_k.r + u_k.g + u_k.b, and keeps the FS_GPU_LIGHT_HEAD
 // largest (the head); the rest (the tail, total weight W) gets FS_GPU_LIGHT_TAIL picks by
 // systematic resampling: pick s lands on the tail path whose stretch of the cumulative weight holds
-// W (s + o) / TAIL. Pass 2 walks the paths again and casts one shadow ray per head path (added
-// exactly) and per picked tail path; the tail adds (sum of the tail's u) x rho, rho = lit picks /
-// picks. With o uniform in [0, 1) that is unbiased for white light (the path tracer's estimate,
+// W (s + o) / TAIL, found by pass 2 (which stops at the last pick). Then one shadow ray per head
+// path (added exactly) and per picked tail path, in a loop of their own (lockstep across lanes, see
+// below); the tail adds (sum of the tail's u) x rho, rho = lit picks / picks. With o uniform in [0, 1) that is unbiased for white light (the path tracer's estimate,
 // averaged over its samples). Phong and Whitted give the invocations of a subgroup (8 neighbouring
 // pixels on lavapipe) the offsets o = (lane + xi) / size, one stratum each, and pool (lit, picks)
 // over those that shade the same surface of the same polytope with the same normal: the tail's
@@ -648,6 +678,8 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
 {
     mask = 0u;
     fs_gpu_polytope pt = polytopes_at(poly);
+    fs_gpu_light L;   // the light of the last path read (paths are grouped by light)
+    uint lcur = 0xffffffffu;
     // head weights, h0 >= h1 >= ... >= h7 (0: empty), and their path slots
     float h0 = 0.0, h1 = 0.0, h2 = 0.0, h3 = 0.0, h4 = 0.0, h5 = 0.0, h6 = 0.0, h7 = 0.0;
     uint i0 = 0u, i1 = 0u, i2 = 0u, i3 = 0u, i4 = 0u, i5 = 0u, i6 = 0u, i7 = 0u;
@@ -655,10 +687,11 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     vec3 uall = vec3(0.0);
     for (uint k = 0u; k < r.count; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
-        vec3 Lu; float dl;
-        vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
+        vec3 Lu; float dl, t0;
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
         float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
+        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
         uall += u;
         wall += w;
         if (w > h7) {
@@ -670,35 +703,59 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     float W = wall - (h0 + h1 + h2 + h3 + h4 + h5 + h6 + h7);   // the tail's weight
     bool pool = (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
-    vec3 c = vec3(0.0), uhead = vec3(0.0);
-    float picks = 0.0, lit = 0.0, cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
     uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
-                 uint(h6 > 0.0) + uint(h7 > 0.0), heads_done = 0u;
-    for (uint k = 0u; k < r.count && (h0 > 0.0); k++) {
-        if (heads_done == heads && picks >= float(FS_GPU_LIGHT_TAIL)) break;   // every shadow ray cast
+                 uint(h6 > 0.0) + uint(h7 > 0.0);
+    // Pass 2, only with a tail: the path slots q0..q3 of the tail picks (ascending, repeats allowed).
+    uint q0 = 0u, q1 = 0u, q2 = 0u, q3 = 0u, npicks = 0u;
+    if (W > 0.0) {
+        float cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
+        for (uint k = 0u; k < r.count && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
+            if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
+                (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
+                continue;   // a head path
+            fs_gpu_path pa = paths_at(r.first + k);
+            vec3 Lu; float dl, t0;
+            if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+            vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
+            float w = u.r + u.g + u.b;
+            if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+            cum += w;
+            while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
+                if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                npicks++;
+                next += step;
+            }
+        }
+    }
+    // The shadow rays, one slot per loop iteration: slots 0 .. heads-1 are the head, then the tail
+    // picks. On a SIMD device (llvmpipe: 8 lanes) the lanes of a chunk cast their s-th rays together,
+    // so a chunk costs at most HEAD + TAIL rays however the lanes' paths differ (a loop over the path
+    // slots with the ray inside would cost every slot that any lane needs).
+    vec3 c = vec3(0.0), uhead = vec3(0.0);
+    float lit = 0.0, picks = float(npicks), prev_lit = 0.0;
+    uint prev_k = 0xffffffffu;
+    for (uint s = 0u; s < heads + npicks; s++) {
+        bool head = s < heads;
+        uint t = s - heads, k;
+        if (head)
+            k = s == 0u ? i0 : s == 1u ? i1 : s == 2u ? i2 : s == 3u ? i3 : s == 4u ? i4 : s == 5u ? i5 : s == 6u ? i6 : i7;
+        else
+            k = t == 0u ? q0 : t == 1u ? q1 : t == 2u ? q2 : q3;
+        if (!head && k == prev_k) { lit += prev_lit; continue; }   // the same tail path picked again
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
-        vec3 u = path_phong(pa, so, N, V, kd, ks, shininess, Lu, dl);
-        float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa)) continue;
-        bool head = (k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
-                    (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0);
-        float n = 0.0;   // picks of this tail path
-        if (!head) {
-            cum += w;
-            while (next < cum && picks + n < float(FS_GPU_LIGHT_TAIL)) { n += 1.0; next += step; }
-            if (n == 0.0) continue;
-            picks += n;
-        } else {
-            uhead += u;
-            heads_done++;
-        }
-        if (!shadow_lit(poly, so, Lu, dl, pa)) continue;
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
+        bool sl = shadow_lit(poly, so, Lu, dl, pa, -1.0);
         if (head) {
+            uhead += u;
+            if (!sl) continue;
             c += u;
             if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
         } else {
-            lit += n;
+            prev_k = k;
+            prev_lit = sl ? 1.0 : 0.0;
+            lit += prev_lit;
         }
     }
     if (pool) {
