@@ -276,6 +276,13 @@ int fs_cmd_concat(int argc, char **argv)
             memset(&err, 0, sizeof err);
         } else if (cut) {
             printf("%s: %s\n", in, why);
+            /* a room glued to itself across k axes closes k circles: start at m + k (fs_concat.h) */
+            int k = fs_concat_self_glued_axes(w);
+            if (k > 1 && !o.dim_start && !o.dim_max) {
+                o.dim_start = w->m + k;
+                o.dim_max = w->m + k;
+                printf("%s: glued to itself across %d axes: the search starts in %dD\n", in, k, o.dim_start);
+            }
             fs_world_destroy(w);
             w = cut;
         }

@@ -342,6 +342,19 @@ fail:
     return st;
 }
 
+int fs_concat_self_glued_axes(const fs_world *w)
+{
+    bool axis[3] = { false, false, false }; /* rooms are 3-polytopes (m <= 3) */
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (d->from == d->to && d->facet / 2 < w->m && d->facet / 2 < 3 && cc_box_extent(w->m, &w->polytopes[d->from], NULL, NULL))
+            axis[d->facet / 2] = true;
+    }
+    int n = 0;
+    for (int k = 0; k < w->m; k++) n += axis[k];
+    return n;
+}
+
 fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_world **out, int *nsplits,
                                        char *log, size_t log_size, fs_error *err)
 {

@@ -178,6 +178,11 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
 /* While some box of w meets itself (two of its points glued to one point of the manifold, which
  * no rigid placement allows), cut it in 3 across the axis between those points, at most max_splits
  * times. *out: the cut world, or NULL when nothing needed cutting; log: what was cut and why. */
+/* The number of box axes across which some box of w is glued to itself (3 for a 3-torus room).
+ * Each such axis closes a circle of the manifold, and the product embedding of those circles (a
+ * polygon each) needs one dimension beyond m per circle: the search for a world cut by
+ * fs_concat_split_self_meeting starts at m + this when it is more than 1. */
+int fs_concat_self_glued_axes(const fs_world *w);
 fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_world **out, int *nsplits,
                                        char *log, size_t log_size, fs_error *err);
 /* The same manifold with polytope `poly` (m = 3, any convex polytope) cut by the plane
