@@ -67,11 +67,11 @@ static void object_extent(const fs_object *o, int k, double *lo, double *hi)
 
 /* A cut at x (on axis k of polytope poly) is allowed when nothing of the polytope straddles it:
  * objects, lights, the camera, door patches on the facets along the axis. */
-static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol, bool cut_patches)
+static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol, bool cut_patches, bool cut_boxes)
 {
     for (int i = 0; i < w->nobjects; i++) {
         const fs_object *o = &w->objects[i];
-        if (o->polytope != poly) continue;
+        if (o->polytope != poly || (cut_boxes && o->kind == FS_OBJ_BOX)) continue;
         double lo, hi;
         object_extent(o, k, &lo, &hi);
         if (lo < x + tol && hi > x - tol) return false;
@@ -199,16 +199,16 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
      * with it (a room glued to itself by whole faces: every cut crosses them) */
     for (int c = 1; c < npieces; c++) {
         double target = L0 + L * c / npieces, best = NAN;
-        for (int s = 0; s <= 400 && isnan(best); s++)
-            for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
-                double x = target + sg * s * (L / npieces / 3) / 400;
-                if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol, false)) best = x;
-            }
-        for (int s = 0; s <= 400 && isnan(best); s++)
-            for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
-                double x = target + sg * s * (L / npieces / 3) / 400;
-                if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol, true)) best = x;
-            }
+        /* then across door patches; last across box objects, which are cut with the room into
+         * one box per piece (a beam of a lattice cell that runs the cell's whole length: every
+         * cut across it crosses it; the pieces together are the same solid) */
+        for (int pass = 0; pass < 3 && isnan(best); pass++)
+            for (int s = 0; s <= 400 && isnan(best); s++)
+                for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
+                    double x = target + sg * s * (L / npieces / 3) / 400;
+                    if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol, pass >= 1, pass >= 2))
+                        best = x;
+                }
         if (isnan(best))
             return fs_error_set(err, FS_ERR_GEOMETRY, "split: no place to cut \"%s\" near %.4g along axis %d clear of its objects, lights and doors",
                                 P->name, target, axis);
@@ -320,6 +320,19 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
             double lo, hi;
             object_extent(ob, axis, &lo, &hi);
             q = poly + piece_of(edges, npieces, lo, hi, tol);
+            if (q < poly && ob->kind == FS_OBJ_BOX) {
+                /* a box the cuts cross (allowed by cut_ok's last pass): its part in each piece */
+                for (int r = 0; r < npieces; r++) {
+                    double bmin[3], bmax[3];
+                    memcpy(bmin, ob->bmin, sizeof bmin);
+                    memcpy(bmax, ob->bmax, sizeof bmax);
+                    bmin[axis] = fmax(bmin[axis], edges[r]);
+                    bmax[axis] = fmin(bmax[axis], edges[r + 1]);
+                    if (bmax[axis] - bmin[axis] <= tol) continue;
+                    TRY(fs_world_add_box_object(o, poly + r, bmin, bmax, ob->material, ob->name, err));
+                }
+                continue;
+            }
         }
         TRY(cc_world_add_object_like(o, w, ob, q, err));
     }

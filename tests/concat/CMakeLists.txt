@@ -79,6 +79,12 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   # checks the cut itself: 13 cuts, 27 boxes, a valid finalized world.
   add_test(NAME concat.render.torus_cut COMMAND test_concat_render bench_torus3.json split 13 solve 0 render 0)
   set_tests_properties(concat.render.torus_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+  # The beam lattice: the same 3-torus room with 12 beams along its edges, which every cut crosses
+  # (box objects are cut with the room into one box per piece): 13 cuts, 27 boxes. Its renders are
+  # not compared: each cut face counts as a door crossing, so the level's crossing budgets (60 for
+  # camera rays, 4 for light-ray paths) reach less far in the cut level (docs/concat.md).
+  add_test(NAME concat.render.lattice_cut COMMAND test_concat_render bench_lattice.json split 13 solve 0 render 0)
+  set_tests_properties(concat.render.lattice_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
   set_tests_properties(concat.render.tunnel_one_piece_cut PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 endif()
