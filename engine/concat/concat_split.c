@@ -177,7 +177,11 @@ static fs_status split__copy_facet_uv(fs_world *dst, int dp, const fs_world *src
     return FS_OK;
 }
 
-fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err)
+/* cut_boxes: where no place clear of objects exists, box objects may be cut with the room (only for
+ * a room that meets itself, which must be cut somewhere; a designed loop's cuts stay clear of the
+ * designer's objects) */
+static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, bool cut_boxes, fs_world **out,
+                            fs_error *err)
 {
     *out = NULL;
     int m = w->m;
@@ -199,10 +203,10 @@ fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces
      * with it (a room glued to itself by whole faces: every cut crosses them) */
     for (int c = 1; c < npieces; c++) {
         double target = L0 + L * c / npieces, best = NAN;
-        /* then across door patches; last across box objects, which are cut with the room into
+        /* then across door patches; last (cut_boxes) across box objects, cut with the room into
          * one box per piece (a beam of a lattice cell that runs the cell's whole length: every
          * cut across it crosses it; the pieces together are the same solid) */
-        for (int pass = 0; pass < 3 && isnan(best); pass++)
+        for (int pass = 0; pass < (cut_boxes ? 3 : 2) && isnan(best); pass++)
             for (int s = 0; s <= 400 && isnan(best); s++)
                 for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
                     double x = target + sg * s * (L / npieces / 3) / 400;
@@ -355,6 +359,11 @@ fail:
     return st;
 }
 
+fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err)
+{
+    return split__box(w, poly, axis, npieces, false, out, err);
+}
+
 int fs_concat_self_glued_axes(const fs_world *w)
 {
     bool axis[3] = { false, false, false }; /* rooms are 3-polytopes (m <= 3) */
@@ -429,7 +438,7 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
                 return fs_error_set(err, FS_ERR_LIMIT, "split: more than %d cuts needed", max_splits);
             }
             fs_world *next = NULL;
-            st = fs_concat_split_box(cur, q, axis, 3, &next, err);
+            st = split__box(cur, q, axis, 3, true, &next, err);
             fs_world_destroy(owned);
             if (st != FS_OK) return st;
             owned = next;
