@@ -25,6 +25,8 @@ static void play__usage(FILE *f)
             "                     split between trace, present and simulation (with --headless: offscreen)\n"
             "  --tick-rate R      simulation ticks per second without a replay (60)\n"
             "  --no-guides        do not load LEVEL.game.json\n"
+            "  --stream           the GPU scene holds only the resident rooms, updated as the player moves\n"
+            "                     (docs/streaming.md; ~20x slower per frame on lavapipe today)\n"
             "  --fly              free flight: the camera of paper Sec. 3.2 on a body with no gravity, through\n"
             "                     doors, stopped by walls and objects (Space / C: up / down, Q / E: roll)\n"
             "  --watch            reload the level when it or a file it uses changes (the player stays\n"
@@ -112,6 +114,7 @@ int fs_cmd_play(int argc, char **argv)
             if (end == v || *end) o.tick_rate = -1; /* refused below */
         } else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
+        else if (!strcmp(a, "--stream")) o.stream = true;
         else if (!strcmp(a, "--watch")) o.watch = true;
         else if (!strcmp(a, "--wait-at") && more) o.wait_at = argv[++i];
         else if (!strcmp(a, "--quiet")) o.quiet = true;

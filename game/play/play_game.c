@@ -161,6 +161,7 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     /* fly mode: the paper's free camera (Sec. 3.2 look update) carried by a sphere body with no
      * gravity, through the walker's collision (fs_nav_fly.h), starting at the level's camera */
     g->fly = o->fly;
+    g->use_stream = o->stream;
     game__player_at_start(g);
     g->sim_speed = 1.0;
     return FS_OK;
@@ -200,29 +201,35 @@ fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *fl
     bool keep = np >= 0 && game__inside(l->w, np, pos);
     /* the new world's GPU scene first (its light paths, upload and tracer): if it cannot be made,
      * the old world goes on. The guides that will walk are those with a graph node at their start. */
-    fs_gpu_resident *scene = NULL;
+    fs_gpu_resident *stream = NULL;
+    fs_gpu_scene *scene = NULL;
     int material[PLAY_MAX_AGENTS];
     if (g->gpu) {
         int nag = 0;
         for (int i = 0; i < l->nguides && l->graph; i++)
             if (fs_nav_graph_nearest(l->graph, l->guides[i].start_room, l->guides[i].start) >= 0) nag++;
         game__agent_materials(l->w, nag, material);
-        fs_status st = fs_gpu_resident_create(g->gpu, l->w, NULL, &scene, err);
+        fs_status st = g->use_stream ? fs_gpu_resident_create(g->gpu, l->w, NULL, &stream, err)
+                                     : fs_gpu_scene_create(g->gpu, l->w, &scene, err);
         /* frames in flight still read the old scene */
         if (st == FS_OK) st = fs_gpu_present_flush(g->present, flushed, cap, nflushed, err);
         if (st != FS_OK) {
-            fs_gpu_resident_destroy(scene);
+            fs_gpu_resident_destroy(stream);
+            fs_gpu_scene_destroy(scene);
             return st;
         }
     }
     fs_status st = game__take_level(g, l, err);
     if (st != FS_OK) {
-        fs_gpu_resident_destroy(scene);
+        fs_gpu_resident_destroy(stream);
+        fs_gpu_scene_destroy(scene);
         return st;
     }
     if (g->gpu) {
         fs_gpu_resident_destroy(g->stream);
-        g->stream = scene;
+        g->stream = stream;
+        fs_gpu_scene_destroy(g->scene);
+        g->scene = scene;
         memcpy(g->agent_material, material, sizeof material);
     }
     if (keep) {
@@ -432,8 +439,9 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
     g->gpu = gpu;
     g->gpu_tried = true;
     game__agent_materials(g->w, g->nagents, g->agent_material);
-    /* the device holds the resident set only (fs_gpu_resident.h): made by the first frame's update */
-    fs_status st = fs_gpu_resident_create(gpu, g->w, NULL, &g->stream, err);
+    /* --stream: the device holds the resident set only (fs_gpu_resident.h), made by the first
+     * frame's update; else the whole world, with the resident set as a mask */
+    fs_status st = g->use_stream ? fs_gpu_resident_create(gpu, g->w, NULL, &g->stream, err) : fs_gpu_scene_create(gpu, g->w, &g->scene, err);
     if (st != FS_OK) return st;
     if (!g->present) {
         fs_gpu_present_desc pd = { .width = out_w, .height = out_h, .font = play_font_table() };
@@ -458,10 +466,16 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
      * lies beyond the ray budget, so the picture is the whole world's; tests/nav nav_stream_image,
      * nav_stream_walk). The mask test per crossing is on only when something is left out: it doubles
      * the trace time on lavapipe where every ray crosses many doors (the 3-torus, one polytope). */
-    fs_status ust = fs_gpu_resident_update(g->stream, g->resident, NULL, err);
-    if (ust != FS_OK) return ust;
-    fs_gpu_render_desc wd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns }, rd;
-    if ((ust = fs_gpu_resident_map_desc(g->stream, &wd, &rd, err)) != FS_OK) return ust;
+    const uint8_t *mask = g->nresident < g->w->npolytopes ? g->resident : NULL;
+    fs_gpu_render_desc wd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns }, rd = wd;
+    rd.resident = mask;
+    if (g->use_stream) {
+        /* an option until its known problem is understood (docs/streaming.md "Known problem"):
+         * its texel-buffer scene runs ~20x slower per frame in the play loop on lavapipe */
+        fs_status ust = fs_gpu_resident_update(g->stream, g->resident, NULL, err);
+        if (ust != FS_OK) return ust;
+        if ((ust = fs_gpu_resident_map_desc(g->stream, &wd, &rd, err)) != FS_OK) return ust;
+    }
     fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 3];
     fs_gpu_overlay_rect rects[3];
     int nt = game__markers(g, ow, oh, &cam, texts, PLAY_MAX_AGENTS), nr = 0;
@@ -490,7 +504,7 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
             texts[nt++] = (fs_gpu_overlay_text){ .x = 3 * sc, .y = 11 * sc * row + 2 * sc, .scale = sc, .rgb = { bad ? k_warn[0] : k_hud_fg[0], bad ? k_warn[1] : k_hud_fg[1], bad ? k_warn[2] : k_hud_fg[2] }, .text = rl };
         }
     }
-    fs_gpu_frame_desc fd = { .scene = fs_gpu_resident_scene(g->stream), .render = &rd, .render_width = rw, .render_height = rh, .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
+    fs_gpu_frame_desc fd = { .scene = g->use_stream ? fs_gpu_resident_scene(g->stream) : g->scene, .render = &rd, .render_width = rw, .render_height = rh, .rects = rects, .nrects = nr, .texts = texts, .ntexts = nt };
     return fs_gpu_present_frame(g->present, &fd, done, err);
 }
 

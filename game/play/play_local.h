@@ -36,6 +36,7 @@ typedef struct play_opts {
     double tick_rate;
     bool no_guides;
     bool fly;            /* free flight (fs_nav_fly.h) instead of the walker */
+    bool stream;         /* the device holds the resident set only (fs_gpu_resident.h), not the world */
     bool watch;          /* reload the level when one of its files changes */
     const char *wait_at; /* headless test hook: at these ticks print "wait: ..." and read a line */
     bool quiet;
@@ -126,8 +127,9 @@ typedef struct play_game {
     int nresident;
     double budget;
     fs_gpu *gpu;
-    fs_gpu_scene *scene;     /* unused while streaming (NULL): the frames come from `stream` */
-    fs_gpu_resident *stream; /* the GPU scene of the resident set (fs_gpu_resident.h) */
+    fs_gpu_scene *scene;     /* the whole world's GPU scene (NULL with --stream) */
+    fs_gpu_resident *stream; /* with --stream: the GPU scene of the resident set (fs_gpu_resident.h) */
+    bool use_stream;
     fs_gpu_present *present;
     bool gpu_tried;
     double sim_speed; /* simulated seconds per wall second over the last second (1 when keeping up) */
