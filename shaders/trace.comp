@@ -33,12 +33,20 @@ layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
     T name##_at(uint i) { return fs_gpu_fetch_##T(name##_tb, i); }
 #define FS_DECL_STORAGE(B, T, name) layout(std430, binding = B) readonly buffer name##_buf { T name[]; }; \
     T name##_at(uint i) { return name[i]; }
-#define FS_DECL_PARAMS(B, T, name) layout(std140, binding = B) uniform name##_buf { T name; };
+// The frame parameters are an array of one, read at an index the compiler cannot fold (P below).
+#define FS_DECL_PARAMS(B, T, name) layout(std140, binding = B) uniform name##_buf { T name##_slot[1]; };
 #define FS_DECL_OUT(B, T, name) layout(std430, binding = B) writeonly buffer name##_buf { T name[]; };
 #define FS_DECL_ACCUM(B, T, name) layout(std430, binding = B) buffer name##_buf { T name[]; };
 #define FS_DECL_FRAME(B, T, name) layout(std430, binding = B) readonly buffer name##_buf { T name[]; };
 #define FS_DECL(NAME, B, KIND, T, name) FS_DECL_##KIND(B, T, name)
 FS_GPU_TRACE_BINDINGS(FS_DECL)
+// P, the frame parameters, read at a run-time index that is always 0 (the dispatch is 2-D, so
+// gl_WorkGroupID.z = 0): no load of P has a constant offset. lavapipe (Mesa 22.3) "inlines" a uniform
+// buffer value into the shader when an if or loop condition depends on a constant-offset load of it,
+// and then rebuilds the shader at every dispatch; a bug there bakes in the word at offset 0
+// (cam_pos.x) instead of the condition's values, so every frame whose camera moved was a full LLVM
+// compile of the trace pass (~0.3-0.8 s; docs/streaming.md "Shader rebuilds on lavapipe").
+#define P P_slot[gl_WorkGroupID.z]
 
 const float INF = 1.0 / 0.0;   // +infinity
 
