@@ -29,26 +29,9 @@
 
 namespace {
 
-/* Internal failure, thrown inside the shim and turned into an fs_error at the C boundary. */
-struct asset_failure {
-    fs_status status;
-    std::string msg;
-};
-
-[[noreturn]] void fail(fs_status st, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-[[noreturn]] void fail(fs_status st, const char *fmt, ...)
-{
-    char buf[768];
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(buf, sizeof buf, fmt, ap);
-    va_end(ap);
-    throw asset_failure{ st, buf };
-}
+using asset::accessor_view;
+using asset::fail;
+using asset::view;
 
 /* Images are irrelevant to meshes: accept them without decoding (and without failing on them). */
 bool skip_image(tinygltf::Image *, const int, std::string *, std::string *, int, int, const unsigned char *, int,
@@ -69,49 +52,6 @@ const char *mode_name(int mode)
     case TINYGLTF_MODE_TRIANGLE_FAN: return "TRIANGLE_FAN";
     default: return "unknown";
     }
-}
-
-/* A validated view of an accessor's elements: element i starts at data + i*stride (data == nullptr:
- * no bufferView, all zeros as the spec says). */
-struct view {
-    const unsigned char *data;
-    size_t stride, count;
-};
-
-view accessor_view(const tinygltf::Model &m, int ai, size_t elem_size, const char *what)
-{
-    if (ai < 0 || (size_t)ai >= m.accessors.size())
-        fail(FS_ERR_VALUE, "%s: accessor %d, expected 0..%zu", what, ai, m.accessors.size() - 1);
-    const tinygltf::Accessor &a = m.accessors[ai];
-    if (a.sparse.isSparse) fail(FS_ERR_VALUE, "%s: accessor %d is sparse (not supported)", what, ai);
-    view v{ nullptr, elem_size, a.count };
-    if (a.bufferView < 0) return v;
-    if ((size_t)a.bufferView >= m.bufferViews.size())
-        fail(FS_ERR_VALUE, "%s: accessor %d names bufferView %d, the file has %zu", what, ai, a.bufferView,
-             m.bufferViews.size());
-    const tinygltf::BufferView &bv = m.bufferViews[a.bufferView];
-    if (bv.buffer < 0 || (size_t)bv.buffer >= m.buffers.size())
-        fail(FS_ERR_VALUE, "%s: bufferView %d names buffer %d, the file has %zu", what, a.bufferView, bv.buffer,
-             m.buffers.size());
-    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
-    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
-        fail(FS_ERR_VALUE, "%s: bufferView %d spans bytes %zu..%zu, buffer %d has %zu", what, a.bufferView,
-             bv.byteOffset, bv.byteOffset + bv.byteLength, bv.buffer, buf.data.size());
-    size_t stride = bv.byteStride ? bv.byteStride : elem_size;
-    if (stride < elem_size)
-        fail(FS_ERR_VALUE, "%s: bufferView %d byteStride %zu, expected >= %zu", what, a.bufferView, stride, elem_size);
-    if (a.count > 0) {
-        size_t avail = bv.byteLength;
-        bool fits = a.byteOffset <= avail && elem_size <= avail - a.byteOffset &&
-                    (a.count - 1) <= (avail - a.byteOffset - elem_size) / stride;
-        if (!fits)
-            fail(FS_ERR_VALUE, "%s: accessor %d (%zu elements of %zu bytes, stride %zu, offset %zu) overruns "
-                               "bufferView %d of %zu bytes",
-                 what, ai, a.count, elem_size, stride, a.byteOffset, a.bufferView, avail);
-    }
-    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
-    v.stride = stride;
-    return v;
 }
 
 struct builder {
@@ -150,48 +90,9 @@ struct builder {
             fail(FS_ERR_LIMIT, "%s: %zu vertices bring the mesh over FS_ASSET_MAX_VERTICES (%d)", pwhat, pv.count,
                  FS_ASSET_MAX_VERTICES);
 
-        /* Indices: explicit, or 0..count-1. */
-        std::vector<uint32_t> idx;
-        if (p.indices >= 0) {
-            char iwhat[200];
-            std::snprintf(iwhat, sizeof iwhat, "%s indices", what);
-            if ((size_t)p.indices >= m.accessors.size())
-                fail(FS_ERR_VALUE, "%s: accessor %d, expected 0..%zu", iwhat, p.indices, m.accessors.size() - 1);
-            const tinygltf::Accessor &a = m.accessors[p.indices];
-            size_t cs = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
-                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
-                                                                                    : 0;
-            if (a.type != TINYGLTF_TYPE_SCALAR || cs == 0)
-                fail(FS_ERR_VALUE, "%s: accessor %d has type %d / componentType %d, expected SCALAR of UNSIGNED_BYTE, "
-                                   "UNSIGNED_SHORT or UNSIGNED_INT",
-                     iwhat, p.indices, a.type, a.componentType);
-            view iv = accessor_view(m, p.indices, cs, iwhat);
-            if (!iv.data && iv.count > FS_ASSET_MAX_ZERO_ELEMENTS)
-                fail(FS_ERR_LIMIT, "%s: accessor %d declares %zu indices with no bufferView (all zeros), over "
-                                   "FS_ASSET_MAX_ZERO_ELEMENTS (%d)",
-                     iwhat, p.indices, iv.count, FS_ASSET_MAX_ZERO_ELEMENTS);
-            if (iv.count / 3 > (size_t)FS_ASSET_MAX_TRIANGLES + 2)
-                fail(FS_ERR_LIMIT, "%s: %zu indices, over 3 x FS_ASSET_MAX_TRIANGLES (%d)", iwhat, iv.count,
-                     FS_ASSET_MAX_TRIANGLES);
-            idx.resize(iv.count);
-            for (size_t i = 0; i < iv.count; i++) {
-                uint32_t k = 0;
-                if (iv.data) {
-                    const unsigned char *q = iv.data + i * iv.stride;
-                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8)
-                                                 : asset::le32(q);
-                }
-                if (k >= pv.count)
-                    fail(FS_ERR_VALUE, "%s: index %zu is %u, expected < %zu (the POSITION count)", iwhat, i, k, pv.count);
-                idx[i] = k;
-            }
-        } else {
-            idx.resize(pv.count);
-            for (size_t i = 0; i < pv.count; i++) idx[i] = (uint32_t)i;
-        }
-        if (mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3 != 0)
-            fail(FS_ERR_VALUE, "%s: %zu indices for TRIANGLES, expected a multiple of 3", what, idx.size());
+        char iwhat[200];
+        std::snprintf(iwhat, sizeof iwhat, "%s indices", what);
+        std::vector<uint32_t> tri = asset::primitive_triangles(m, p, mode, pv.count, iwhat);
 
         size_t base = verts.size() / 3;
         for (size_t i = 0; i < pv.count; i++) {
@@ -250,30 +151,11 @@ struct builder {
             }
         }
 
-        size_t n = idx.size();
-        size_t ntri = mode == TINYGLTF_MODE_TRIANGLES ? n / 3 : (n >= 3 ? n - 2 : 0);
+        size_t ntri = tri.size() / 3;
         if (ntri > (size_t)FS_ASSET_MAX_TRIANGLES - tris.size() / 3)
             fail(FS_ERR_LIMIT, "%s: %zu triangles bring the mesh over FS_ASSET_MAX_TRIANGLES (%d)", what, ntri,
                  FS_ASSET_MAX_TRIANGLES);
-        for (size_t t = 0; t < ntri; t++) {
-            uint32_t a, b, c;
-            if (mode == TINYGLTF_MODE_TRIANGLES) {
-                a = idx[3 * t];
-                b = idx[3 * t + 1];
-                c = idx[3 * t + 2];
-            } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) { /* keep the winding of the first triangle */
-                a = idx[t + (t & 1)];
-                b = idx[t + 1 - (t & 1)];
-                c = idx[t + 2];
-            } else {
-                a = idx[0];
-                b = idx[t + 1];
-                c = idx[t + 2];
-            }
-            tris.push_back((int)(base + a));
-            tris.push_back((int)(base + b));
-            tris.push_back((int)(base + c));
-        }
+        for (uint32_t k : tri) tris.push_back((int)(base + k));
     }
 
     void add_mesh(int mi, const glm::dmat4 &xf)
@@ -407,7 +289,7 @@ extern "C" fs_status fs_asset_load_gltf_in(const char *path, const char *content
         if (!path) return fs_error_set(err, FS_ERR_IO, "fs_asset_load_gltf: path is NULL");
         load(path, content_root, out);
         return FS_OK;
-    } catch (const asset_failure &f) {
+    } catch (const asset::failure &f) {
         st = fs_error_set(err, f.status, "%s", f.msg.c_str());
     } catch (const std::bad_alloc &) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory loading glTF");

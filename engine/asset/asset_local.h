@@ -18,6 +18,19 @@
 
 namespace asset {
 
+/* A failure inside the shims, thrown and turned into an fs_error at the C boundary (each entry point
+ * catches everything). The importer adds a JSON path to it. */
+struct failure {
+    fs_status status;
+    std::string msg;
+};
+
+[[noreturn]] void fail(fs_status st, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+
 inline uint32_t le32(const unsigned char *p)
 {
     return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
@@ -115,5 +128,23 @@ struct load_opts {
  * loads it into m through the content-root callbacks above (root: the content root, or NULL for the
  * file's own folder). FS_OK, or a status with the message in msg; std::bad_alloc passes through. */
 fs_status load_model(const char *path, const char *root, const load_opts &o, tinygltf::Model *m, std::string *msg);
+
+/* A validated view of an accessor's elements: element i starts at data + i*stride (data == nullptr:
+ * no bufferView, all zeros as the spec says). The type is not checked here (callers know what they
+ * expect); sparse accessors, out-of-range views and overruns fail, with what (e.g. "mesh 0 primitive
+ * 1 POSITION") first in the message. */
+struct view {
+    const unsigned char *data;
+    size_t stride, count;
+};
+view accessor_view(const tinygltf::Model &m, int ai, size_t elem_size, const char *what);
+
+/* The primitive's triangles, 3 corners each, as indices into its vertices: from its indices accessor
+ * (SCALAR of UNSIGNED_BYTE, _SHORT or _INT), or 0..npos-1 without one, unrolled from mode (TRIANGLES,
+ * TRIANGLE_STRIP with the first triangle's winding, or TRIANGLE_FAN). Counts are bounded
+ * (FS_ASSET_MAX_ZERO_ELEMENTS, FS_ASSET_MAX_TRIANGLES) before anything is sized by them, and every
+ * index is checked against npos, the POSITION count. */
+std::vector<uint32_t> primitive_triangles(const tinygltf::Model &m, const tinygltf::Primitive &p, int mode, size_t npos,
+                                          const char *what);
 
 } // namespace asset

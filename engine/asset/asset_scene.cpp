@@ -1,8 +1,7 @@
 /* asset_scene.cpp - the C++ shim behind fs_asset_load_scene (fs_asset.h): a glTF scene node by node for
  * the level importer (engine/import). Parsing is tinygltf's; the file rules (bounded reads, buffer and
  * image URIs inside the content root) are engine/io's, through the same callbacks the mesh loader
- * (asset_gltf.cpp) uses. Those helpers are private to that file, which another change owns, so the few
- * that are needed are repeated here in short form. Every entry point catches everything: no C++
+ * (asset_gltf.cpp) uses, and so are the accessor and index readers (asset_local.h). Every entry point catches everything: no C++
  * exception crosses into C.
  */
 #include "fs_asset.h"
@@ -60,47 +59,34 @@ bool keep_image(tinygltf::Image *img, const int, std::string *, std::string *, i
     return true;
 }
 
-struct view {
-    const unsigned char *data;
-    size_t stride, count;
-};
+using asset::view;
+
+/* The shared readers (asset_load.cpp) fail without a JSON path; here each failure gets one. */
+template <class F>
+auto at_path(const std::string &jp, F f) -> decltype(f())
+{
+    try {
+        return f();
+    } catch (const asset::failure &e) {
+        throw scene_failure{ e.status, jp, e.msg };
+    }
+}
 
 view accessor(const tinygltf::Model &m, int ai, int type, int ctype, size_t elem, const std::string &jp, const char *what)
 {
-    if (ai < 0 || (size_t)ai >= m.accessors.size())
-        sfail(FS_ERR_VALUE, jp, "%s: accessor %d, expected 0..%zu", what, ai, m.accessors.size() - 1);
-    const tinygltf::Accessor &a = m.accessors[ai];
-    if (type >= 0 && (a.type != type || a.componentType != ctype))
-        sfail(FS_ERR_VALUE, jp, "%s: accessor %d has type %d / componentType %d, expected %d / %d", what, ai, a.type,
-              a.componentType, type, ctype);
-    if (a.sparse.isSparse) sfail(FS_ERR_VALUE, jp, "%s: accessor %d is sparse (not supported)", what, ai);
-    if (a.count > (size_t)FS_ASSET_MAX_VERTICES * 3)
-        sfail(FS_ERR_LIMIT, jp, "%s: accessor %d declares %zu elements, over 3 x FS_ASSET_MAX_VERTICES", what, ai, a.count);
-    view v{ nullptr, elem, a.count };
-    if (a.bufferView < 0) {
-        if (a.count > FS_ASSET_MAX_ZERO_ELEMENTS)
-            sfail(FS_ERR_LIMIT, jp, "%s: accessor %d: %zu elements without a bufferView, over FS_ASSET_MAX_ZERO_ELEMENTS",
-                  what, ai, a.count);
-        return v;
+    if (ai >= 0 && (size_t)ai < m.accessors.size()) {
+        const tinygltf::Accessor &a = m.accessors[ai];
+        if (type >= 0 && (a.type != type || a.componentType != ctype))
+            sfail(FS_ERR_VALUE, jp, "%s: accessor %d has type %d / componentType %d, expected %d / %d", what, ai, a.type,
+                  a.componentType, type, ctype);
+        if (a.count > (size_t)FS_ASSET_MAX_VERTICES * 3)
+            sfail(FS_ERR_LIMIT, jp, "%s: accessor %d declares %zu elements, over 3 x FS_ASSET_MAX_VERTICES", what, ai,
+                  a.count);
     }
-    if ((size_t)a.bufferView >= m.bufferViews.size())
-        sfail(FS_ERR_VALUE, jp, "%s: accessor %d names bufferView %d of %zu", what, ai, a.bufferView, m.bufferViews.size());
-    const tinygltf::BufferView &bv = m.bufferViews[a.bufferView];
-    if (bv.buffer < 0 || (size_t)bv.buffer >= m.buffers.size())
-        sfail(FS_ERR_VALUE, jp, "%s: bufferView %d names buffer %d of %zu", what, a.bufferView, bv.buffer, m.buffers.size());
-    const tinygltf::Buffer &buf = m.buffers[bv.buffer];
-    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
-        sfail(FS_ERR_VALUE, jp, "%s: bufferView %d runs past its buffer (%zu bytes)", what, a.bufferView, buf.data.size());
-    size_t stride = bv.byteStride ? bv.byteStride : elem;
-    if (stride < elem) sfail(FS_ERR_VALUE, jp, "%s: byteStride %zu, expected >= %zu", what, stride, elem);
-    if (a.count > 0) {
-        size_t avail = bv.byteLength;
-        bool fits = a.byteOffset <= avail && elem <= avail - a.byteOffset &&
-                    (a.count - 1) <= (avail - a.byteOffset - elem) / stride;
-        if (!fits) sfail(FS_ERR_VALUE, jp, "%s: accessor %d overruns bufferView %d", what, ai, a.bufferView);
-    }
-    v.data = buf.data.data() + bv.byteOffset + a.byteOffset;
-    v.stride = stride;
+    view v = at_path(jp, [&] { return asset::accessor_view(m, ai, elem, what); });
+    if (!v.data && v.count > FS_ASSET_MAX_ZERO_ELEMENTS)
+        sfail(FS_ERR_LIMIT, jp, "%s: accessor %d: %zu elements without a bufferView, over FS_ASSET_MAX_ZERO_ELEMENTS",
+              what, ai, v.count);
     return v;
 }
 
@@ -216,54 +202,9 @@ void add_prims(const tinygltf::Model &m, int ni, int gi, int mi, const glm::dmat
                 lp.uv.insert(lp.uv.end(), { f[0], f[1] });
             }
         }
-        std::vector<uint32_t> idx;
-        if (p.indices >= 0) {
-            if ((size_t)p.indices >= m.accessors.size())
-                sfail(FS_ERR_VALUE, pp + ".indices", "accessor %d of %zu", p.indices, m.accessors.size());
-            const tinygltf::Accessor &a = m.accessors[p.indices];
-            size_t cs = a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE    ? 1
-                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ? 2
-                        : a.componentType == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT   ? 4
-                                                                                    : 0;
-            if (a.type != TINYGLTF_TYPE_SCALAR || cs == 0)
-                sfail(FS_ERR_VALUE, pp + ".indices", "expected SCALAR of UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-            view iv = accessor(m, p.indices, -1, 0, cs, pp + ".indices", "indices");
-            idx.resize(iv.count);
-            for (size_t i = 0; i < iv.count; i++) {
-                uint32_t k = 0;
-                if (iv.data) {
-                    const unsigned char *q = iv.data + i * iv.stride;
-                    k = cs == 1 ? q[0] : cs == 2 ? (uint32_t)(q[0] | q[1] << 8)
-                                                 : asset::le32(q);
-                }
-                if (k >= pv.count) sfail(FS_ERR_VALUE, pp + ".indices", "index %zu is %u, expected < %zu", i, k, pv.count);
-                idx[i] = k;
-            }
-        } else {
-            idx.resize(pv.count);
-            for (size_t i = 0; i < pv.count; i++) idx[i] = (uint32_t)i;
-        }
-        if (mode == TINYGLTF_MODE_TRIANGLES && idx.size() % 3 != 0)
-            sfail(FS_ERR_VALUE, pp + ".indices", "%zu indices for TRIANGLES, expected a multiple of 3", idx.size());
-        size_t n = idx.size(), ntri = mode == TINYGLTF_MODE_TRIANGLES ? n / 3 : (n >= 3 ? n - 2 : 0);
-        if (ntri > (size_t)FS_ASSET_MAX_TRIANGLES) sfail(FS_ERR_LIMIT, pp, "over FS_ASSET_MAX_TRIANGLES triangles");
-        for (size_t t = 0; t < ntri; t++) {
-            uint32_t a, b, c;
-            if (mode == TINYGLTF_MODE_TRIANGLES) {
-                a = idx[3 * t];
-                b = idx[3 * t + 1];
-                c = idx[3 * t + 2];
-            } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-                a = idx[t + (t & 1)];
-                b = idx[t + 1 - (t & 1)];
-                c = idx[t + 2];
-            } else {
-                a = idx[0];
-                b = idx[t + 1];
-                c = idx[t + 2];
-            }
-            lp.tris.insert(lp.tris.end(), { (int)a, (int)b, (int)c });
-        }
+        std::vector<uint32_t> tri =
+            at_path(pp + ".indices", [&] { return asset::primitive_triangles(m, p, mode, pv.count, "indices"); });
+        lp.tris.assign(tri.begin(), tri.end());
         out.push_back(std::move(lp));
     }
 }
