@@ -88,12 +88,19 @@ static fs_status level__key_material(level__ctx *c, const json_t *obj, const cha
     return st;
 }
 
+static int level__polytope_index(const level__ctx *c, const char *name)
+{
+    if (!c->poly_names) return fs_world_find_polytope(c->w, name);
+    const json_t *v = json_object_get(c->poly_names, name);
+    return v ? (int)json_integer_value(v) : -1;
+}
+
 static fs_status level__find_polytope(level__ctx *c, const json_t *j, int *out)
 {
     const char *name;
     fs_status st = level__str(c, j, 63, "a polytope name", &name);
     if (st) return st;
-    int pi = fs_world_find_polytope(c->w, name);
+    int pi = level__polytope_index(c, name);
     if (pi >= 0) {
         *out = pi;
         return FS_OK;
@@ -1013,7 +1020,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj)
     if ((st = level__expect_object(c, pj, "a polytope")) || (st = level__check_keys(c, pj, keys, "a polytope")) ||
         (st = level__key_str(c, pj, "name", "a polytope", true, 63, &name)))
         return st;
-    int other = fs_world_find_polytope(c->w, name);
+    int other = level__polytope_index(c, name);
     if (other >= 0) {
         level__push_key(c, "name");
         st = level__fail(c, FS_ERR_VALUE, "duplicate polytope name \"%s\" (also $.polytopes[%d]); names must be unique",
@@ -1404,6 +1411,11 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root)
     for (size_t i = 0; !st && i < json_array_size(polys); i++) {
         level__push_index(c, (int)i);
         st = level__parse_polytope(c, json_array_get(polys, i));
+        if (!st && c->poly_names) {
+            int last = c->w->npolytopes - 1;
+            if (json_object_set_new(c->poly_names, c->w->polytopes[last].name, json_integer(last)) != 0)
+                st = level__fail(c, FS_ERR_NOMEM, "out of memory indexing polytope names");
+        }
         level__pop(c);
     }
     level__pop(c);
@@ -1547,7 +1559,9 @@ static fs_status level__load_text_in(const char *text, size_t len, const char *n
     json_error_t je;
     json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
     if (!root) return level__syntax_error(&c, &je);
-    fs_status st = level__parse_root(&c, root);
+    c.poly_names = json_object();
+    fs_status st = c.poly_names ? level__parse_root(&c, root) : level__fail(&c, FS_ERR_NOMEM, "out of memory");
+    json_decref(c.poly_names);
     json_decref(root);
     if (st) {
         fs_world_destroy(c.w);

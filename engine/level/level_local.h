@@ -29,6 +29,9 @@ typedef struct level__ctx {
     int depth;               /* may exceed LEVEL__MAX_DEPTH; deeper steps are not recorded */
     const char *content_dir; /* --content DIR, or NULL: the marker rule of fs_io_content_root */
     char content_root[4096]; /* canonical content root, found at the first asset path ("" until then) */
+    /* Polytope name -> index while a level loads (a JSON object used as a hash table), so doors and
+     * duplicate checks do not scan every polytope: 10,000-room levels load in linear time. NULL: scan. */
+    json_t *poly_names;
 } level__ctx;
 
 /* A closed or open interval for number checks. */
