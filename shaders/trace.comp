@@ -802,25 +802,20 @@ void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, 
                 out vec3 N, out uint mat, out uint surface, out uint parity)
 {
     fs_gpu_polytope pt = polytopes_at(poly);
-    float scale;
+    uint tex_axis = 0u;
     parity = 0u;
+    bool facet_hit = !(HAS(FS_GPU_FEAT_DYNAMIC) && hit_kind == 3u) && (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS));
     if (HAS(FS_GPU_FEAT_DYNAMIC) && hit_kind == 3u) {
         fs_gpu_dyn_sphere ds = dyn_spheres[hit_index];
         N = normalize(p - ds.sphere.xyz);
         mat = ds.material;
         surface = FS_GPU_DYN_SURFACE_BASE + hit_index;
-        scale = materials_at(mat).specular.w;
     } else if (hit_kind == 1u || !HAS(FS_GPU_FEAT_OBJECTS)) {
         fs_gpu_facet fc = facets_at(pt.first_facet + hit_index);
         N = fc.plane.xyz;
         mat = fc.material;
         surface = FS_ID_FACET_BASE + hit_index;
-        scale = materials_at(mat).specular.w;
-        if (HAS(FS_GPU_FEAT_CHECKER) && scale > 0.0) {
-            uint a = fc.tex_axis;
-            vec2 uv = a == 0u ? p.yz : (a == 1u ? p.zx : p.xy);
-            parity = checker2(uv.x, uv.y, scale);
-        }
+        tex_axis = fc.tex_axis;
     } else {
         fs_gpu_object ob = objects_at(hit_index);
         mat = ob.material;
@@ -838,7 +833,13 @@ void surface_at(uint poly, uint hit_kind, uint hit_index, uint hit_tri, vec3 p, 
             else if (dm.y <= dm.z) N = vec3(0.0, sgn.y, 0.0);
             else N = vec3(0.0, 0.0, sgn.z);
         }
-        scale = materials_at(mat).specular.w;
+    }
+    // One material read for every kind of hit (llvmpipe runs each branch above under a mask, so a
+    // read in each branch would be one read per branch).
+    float scale = materials_at(mat).specular.w;
+    if (HAS(FS_GPU_FEAT_CHECKER) && facet_hit && scale > 0.0) {
+        vec2 uv = tex_axis == 0u ? p.yz : (tex_axis == 1u ? p.zx : p.xy);
+        parity = checker2(uv.x, uv.y, scale);
     }
     if (dot(N, d) > 0.0) N = -N;
     // Objects: the 3-D checker at the hit moved 1e-3 cells into the object (docs/shading.md), so
@@ -981,6 +982,51 @@ void main()
     // pixel and seed give the same picture.
     rng_state = pcg(idx ^ pcg(P.seed + 0x85ebca6bu));
 
+    // A later pass of a split light sum (fs_gpu_params.light_first > 0) adds only its paths' light:
+    // the ambient, emission, background and sky terms and the id come from the first pass.
+    bool first_pass = P.light_first == 0u;
+
+    // Phong compiled in (the specialized pipeline): one camera ray and no ray stack below, whose
+    // dynamically indexed arrays llvmpipe keeps in scratch memory. The same arithmetic as the
+    // stack's one entry (weight 1), so the same picture.
+    if (SPEC_MODE == FS_GPU_MODE_PHONG) {
+        vec3 o = P.cam_pos.xyz, d = primary_dir(vec2(pix) + 0.5), w = vec3(1.0), color = vec3(0.0);
+        uint poly = P.cam_polytope, crossings = 0u, skip = 0xffffffffu;
+        float dist = 0.0;
+        uint hk, hi, ht; float t;
+        walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
+        uint id = FS_ID_BACKGROUND, prim = FS_GPU_NO_PRIM;
+        if (hk == 0u) {
+            if (first_pass) color += w * P.background.rgb;
+        } else if (sky_open(hk, poly, hi)) {
+            if (first_pass) color += w * sky_radiance(poly, d);
+        } else {
+            vec3 p = o + t * d;
+            vec3 N; uint mat, surf, parity;
+            surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
+            fs_gpu_material M = materials_at(mat);
+            vec3 kd = parity == 1u ? M.checker.rgb : M.diffuse.rgb;
+            if (HAS(FS_GPU_FEAT_TEXTURE) && M.optics.z > 0.0) kd *= tex_color(uint(M.optics.z) - 1u, poly, hk, hi, ht, p, d, N, dist + t);
+            uint mask;
+            vec3 dl = direct_light(poly, surf, p, N, -d, kd, M.specular.rgb, M.diffuse.w, mask);
+            vec3 local = first_pass ? P.ambient.rgb * kd + dl : dl;
+            id = FS_ID_MAKE(poly, surf, mask, parity);
+            if (HAS(FS_GPU_FEAT_MESH) && hk == 2u && objects_at(hi).kind == FS_GPU_OBJ_MESH) prim = ht;
+            color += w * local;
+        }
+        if (first_pass) {
+            out_color[idx] = vec4(color, 1.0);
+            out_id[idx] = id;
+            out_steps[idx] = steps | loop_limit_flag();
+            out_prim[idx] = prim;
+        } else {
+            out_color[idx] += vec4(color, 0.0);
+            out_id[idx] |= id & (FS_U32(0xF) << 12);
+            out_steps[idx] |= loop_limit_flag();
+        }
+        return;
+    }
+
     // Phong and Whitted. Whitted: an explicit stack of rays (no recursion in GLSL); each entry
     // carries its state, the budget used so far, its weight and its generation. Phong: depth 0.
     uint max_gen = mode == FS_GPU_MODE_WHITTED ? min(P.depth, uint(FS_GPU_MAX_DEPTH)) : 0u;
@@ -995,9 +1041,6 @@ void main()
     vec3 color = vec3(0.0);
     uint id = FS_ID_BACKGROUND, prim = FS_GPU_NO_PRIM;
     bool primary = true;
-    // A later pass of a split light sum (fs_gpu_params.light_first > 0) adds only its paths' light:
-    // the ambient, emission, background and sky terms and the id come from the first pass.
-    bool first_pass = P.light_first == 0u;
     while (sp > 0) {
         sp--;
         vec3 o = st_o[sp], d = st_d[sp], w = st_w[sp];

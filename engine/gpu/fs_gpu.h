@@ -47,8 +47,8 @@ fs_status fs_gpu_list_devices(fs_gpu_device_info *out, int cap, int *count, fs_e
 int fs_gpu_pick_device(const fs_gpu_device_info *devs, int n);
 
 /* How the trace pass reads scene arrays: three builds of one shader (shaders/trace.comp) that must
- * give the same picture. AUTO: uniform buffers when every array fits 64 KiB, else texel buffers (else
- * storage buffers where the device limits forbid both). Env FS_GPU_SCENE=texel|ubo|storage overrides
+ * give the same picture. AUTO: texel buffers when the device's texel buffer limit holds every array,
+ * else uniform buffers when every array fits 64 KiB (else storage buffers where the limits forbid both). Env FS_GPU_SCENE=texel|ubo|storage overrides
  * AUTO (benchmarks). lavapipe loads storage buffers lane by lane: the other two are 5-8x faster there. */
 typedef enum fs_gpu_scene_access {
     FS_GPU_SCENE_AUTO = 0,

@@ -505,13 +505,15 @@ fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_sce
         s->path_cost = costs[1];
         s->max_poly_paths = costs[2];
     } else if ((st = scene__loop_costs(&hs, s, err)) != FS_OK) goto fail;
-    /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
-     * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
-     * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
-     * lavapipe leaks a few internal allocations when it runs the texel (or storage) variant
-     * (LeakSanitizer shows them in libvulkan_lvp.so; our views and sets are all destroyed and
-     * validation reports nothing alive; tests/gpu/lsan_lavapipe.supp), so texel is only the default
-     * where uniform buffers cannot hold the scene. */
+    /* Scene access path (fs_gpu.h). AUTO: texel buffers when every array fits the device's texel
+     * buffer limit, else uniform buffers when every array fits the shader's fixed capacity (the
+     * buffers are then allocated at the full 64 KiB the shader declares), else storage buffers.
+     * Texel buffers read a 16-byte texel per lane at once where a uniform buffer is read one dword
+     * per lane: on lavapipe the Phong frames of the paper's scenes take 1.07-1.3x less CPU time
+     * (docs/rendering.md "Scene access"). Mesa 22.3's lavapipe leaks a few internal allocations
+     * when it runs the texel (or storage) variant (LeakSanitizer shows them in libvulkan_lvp.so; our
+     * views and sets are all destroyed and validation reports nothing alive;
+     * tests/gpu/lsan_lavapipe.supp). */
     fs_gpu_scene_access acc = force != FS_GPU_SCENE_AUTO ? force : g->scene_access;
     /* the kinds' actions, chosen below by defining FS_BY_KIND_SCENE / _TEXEL / _STORAGE */
 #define FS_NOTHING(NAME, T, name)
@@ -531,7 +533,7 @@ fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_sce
     FS_GPU_SCENE_ARRAYS(FS_BY_KIND)
 #undef FS_BY_KIND_SCENE
     bool texel_fits = fits;
-    if (acc == FS_GPU_SCENE_AUTO) acc = ubo_fits ? FS_GPU_SCENE_UBO : FS_GPU_SCENE_TEXEL;
+    if (acc == FS_GPU_SCENE_AUTO) acc = texel_fits || !ubo_fits ? FS_GPU_SCENE_TEXEL : FS_GPU_SCENE_UBO;
     if (acc == FS_GPU_SCENE_TEXEL && !texel_fits) acc = FS_GPU_SCENE_STORAGE;
     if (acc == FS_GPU_SCENE_UBO && !ubo_fits) acc = FS_GPU_SCENE_STORAGE;
 #undef FS_BY_KIND_TEXEL
