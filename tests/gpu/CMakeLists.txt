@@ -14,6 +14,9 @@ function(fs_gpu_test name)
 endfunction()
 
 fs_gpu_test(test_gpu_types)
+# No constant-offset read of the trace pass's frame parameters in its SPIR-V (lavapipe would rebuild
+# the shader at every dispatch; docs/streaming.md "Shader rebuilds on lavapipe"). No device.
+fs_gpu_test(test_gpu_params_index)
 fs_gpu_test(test_gpu_vs_ref)
 fs_gpu_test(test_gpu_golden)
 target_compile_definitions(test_gpu_golden PRIVATE FS_GOLDEN_DIR="${CMAKE_CURRENT_SOURCE_DIR}/golden")
