@@ -25,8 +25,9 @@ static void play__usage(FILE *f)
             "                     split between trace, present and simulation (with --headless: offscreen)\n"
             "  --tick-rate R      simulation ticks per second without a replay (60)\n"
             "  --no-guides        do not load LEVEL.game.json\n"
-            "  --stream           the GPU scene holds only the resident rooms, updated as the player moves\n"
-            "                     (docs/streaming.md; ~20x slower per frame on lavapipe today)\n"
+            "  --whole-world      the GPU scene holds the whole world, the resident rooms as a mask (by default\n"
+            "                     it holds only the resident rooms, updated as the player moves; docs/streaming.md)\n"
+            "  --stream           the default (kept for old command lines)\n"
             "  --fly              free flight: the camera of paper Sec. 3.2 on a body with no gravity, through\n"
             "                     doors, stopped by walls and objects (Space / C: up / down, Q / E: roll)\n"
             "  --watch            reload the level when it or a file it uses changes (the player stays\n"
@@ -114,7 +115,8 @@ int fs_cmd_play(int argc, char **argv)
             if (end == v || *end) o.tick_rate = -1; /* refused below */
         } else if (!strcmp(a, "--no-guides")) o.no_guides = true;
         else if (!strcmp(a, "--fly")) o.fly = true;
-        else if (!strcmp(a, "--stream")) o.stream = true;
+        else if (!strcmp(a, "--stream")) o.whole_world = false;
+        else if (!strcmp(a, "--whole-world")) o.whole_world = true;
         else if (!strcmp(a, "--watch")) o.watch = true;
         else if (!strcmp(a, "--wait-at") && more) o.wait_at = argv[++i];
         else if (!strcmp(a, "--quiet")) o.quiet = true;

@@ -161,7 +161,7 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     /* fly mode: the paper's free camera (Sec. 3.2 look update) carried by a sphere body with no
      * gravity, through the walker's collision (fs_nav_fly.h), starting at the level's camera */
     g->fly = o->fly;
-    g->use_stream = o->stream;
+    g->use_stream = !o->whole_world;
     game__player_at_start(g);
     g->sim_speed = 1.0;
     return FS_OK;
@@ -439,8 +439,8 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
     g->gpu = gpu;
     g->gpu_tried = true;
     game__agent_materials(g->w, g->nagents, g->agent_material);
-    /* --stream: the device holds the resident set only (fs_gpu_resident.h), made by the first
-     * frame's update; else the whole world, with the resident set as a mask */
+    /* the device holds the resident set only (fs_gpu_resident.h), made by the first frame's update;
+     * with --whole-world the whole world, with the resident set as a mask */
     fs_status st = g->use_stream ? fs_gpu_resident_create(gpu, g->w, NULL, &g->stream, err) : fs_gpu_scene_create(gpu, g->w, &g->scene, err);
     if (st != FS_OK) return st;
     if (!g->present) {
@@ -470,8 +470,6 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     fs_gpu_render_desc wd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns }, rd = wd;
     rd.resident = mask;
     if (g->use_stream) {
-        /* an option until its known problem is understood (docs/streaming.md "Known problem"):
-         * its texel-buffer scene runs ~20x slower per frame in the play loop on lavapipe */
         fs_status ust = fs_gpu_resident_update(g->stream, g->resident, NULL, err);
         if (ust != FS_OK) return ust;
         if ((ust = fs_gpu_resident_map_desc(g->stream, &wd, &rd, err)) != FS_OK) return ust;

@@ -36,7 +36,7 @@ typedef struct play_opts {
     double tick_rate;
     bool no_guides;
     bool fly;            /* free flight (fs_nav_fly.h) instead of the walker */
-    bool stream;         /* the device holds the resident set only (fs_gpu_resident.h), not the world */
+    bool whole_world;    /* the device holds the whole world, the resident set as a mask (else only the resident set, fs_gpu_resident.h) */
     bool watch;          /* reload the level when one of its files changes */
     const char *wait_at; /* headless test hook: at these ticks print "wait: ..." and read a line */
     bool quiet;
