@@ -182,6 +182,145 @@ static void fmt_point(int m, const double *x, char *buf, size_t sz)
     else snprintf(buf, sz, "(%.4g, %.4g, %.4g)", tidy(x[0]), tidy(x[1]), tidy(x[2]));
 }
 
+/* The node of body `body` at x (local), added when new; -1 when the node table is full. */
+static int touch__node(node *N, int *par, int *nn, int m, int body, const double *x, double eps)
+{
+    for (int q = 0; q < *nn; q++) {
+        if (N[q].body != body) continue;
+        double d2 = 0;
+        for (int c = 0; c < m; c++) d2 += (N[q].x[c] - x[c]) * (N[q].x[c] - x[c]);
+        if (d2 <= eps * eps) return q;
+    }
+    if (*nn == MAX_NODES) return -1;
+    int k = (*nn)++;
+    N[k].body = body;
+    for (int c = 0; c < 3; c++) N[k].x[c] = c < m ? x[c] : 0;
+    par[k] = k;
+    return k;
+}
+
+/* One side of a door seen from the body on that side: k's facet plane (point, outward normal),
+ * the body o on the other side and the map from k's local coordinates to o's. */
+typedef struct touch_side {
+    int k, o;
+    const double *p0, *nk;
+    const door_map *to_o;
+} touch_side;
+
+/* The range of t where q + t u lies in o's hull, o's planes taken into k's coordinates through
+ * the map k -> o (n.(L x + t) <= c is (L^T n).x <= c - n.t); false when it is empty. */
+static bool touch__clip_line(int m, const hull *h, const door_map *M, const double *q, const double *u, double eps,
+                             double *t0, double *t1)
+{
+    for (int f = 0; f < h->np; f++) {
+        double a[3] = { 0 }, off = h->o[f];
+        for (int r = 0; r < m; r++) {
+            off -= h->n[f][r] * M->t[r];
+            for (int c = 0; c < m; c++) a[c] += h->n[f][r] * M->L[r][c];
+        }
+        double au = fs_dot_n(m, a, u), rest = off - fs_dot_n(m, a, q);
+        if (fabs(au) < 1e-12) {
+            if (rest < -eps) return false;
+        } else if (au > 0) *t1 = fmin(*t1, rest / au);
+        else *t0 = fmax(*t0, rest / au);
+    }
+    /* the ends exactly on the planes (no slack: they must land on the facets' own corners) */
+    double ul = sqrt(fs_dot_n(m, u, u));
+    if (*t0 > *t1 && (*t0 - *t1) * ul <= eps) *t0 = *t1 = 0.5 * (*t0 + *t1);
+    return *t0 <= *t1;
+}
+
+/* Two doors on facets of one body k put the two other bodies' facet planes onto k's facet planes
+ * (whole planes, also outside k: a patch fixes its plane), so the bodies share every point of k's
+ * planes that lies on both of their facets, wherever it is: two rooms glued beside each other on
+ * one wall share the overlap of their walls, two rooms on adjacent walls share the stretch of the
+ * planes' common line that both of their walls cover, past the corner of k too. These points are
+ * not vertices of anything (the vertex classes below miss them), so they are added here: the ends
+ * of that common line clipped to both facets, or for one plane the ends of each edge line clipped
+ * to both (every corner of the overlap of two convex facets is one of those). */
+static void touch__plane_pairs(int m, const touch_side *S, int ns, const hull *H, double eps, node *N, int *par,
+                               int *nn)
+{
+    if (m < 2) return;
+    for (int e1 = 0; e1 < ns; e1++)
+        for (int e2 = e1 + 1; e2 < ns; e2++) {
+            const touch_side *a = &S[e1], *b = &S[e2];
+            if (a->k != b->k) continue;
+            double cr[3] = { 0 }, q[3] = { 0 };
+            double c1 = fs_dot_n(m, a->nk, a->p0), c2 = fs_dot_n(m, b->nk, b->p0);
+            double lines[2 * MAX_PLANES + 1][2][3];
+            int nl = 0;
+            if (m == 3) {
+                cr[0] = a->nk[1] * b->nk[2] - a->nk[2] * b->nk[1];
+                cr[1] = a->nk[2] * b->nk[0] - a->nk[0] * b->nk[2];
+                cr[2] = a->nk[0] * b->nk[1] - a->nk[1] * b->nk[0];
+            } else cr[0] = a->nk[0] * b->nk[1] - a->nk[1] * b->nk[0];
+            bool parallel = fs_dot_n(m == 3 ? 3 : 1, cr, cr) < 1e-16;
+            if (parallel && (fs_dot_n(m, a->nk, b->nk) < 0 || fabs(c1 - c2) > eps)) continue; /* apart */
+            if (!parallel) {
+                /* the common line (m = 3) or point (m = 2) of the two planes */
+                double A[3][3] = { { 0 } }, rhs[3] = { c1, c2, 0 };
+                for (int c = 0; c < m; c++) {
+                    A[0][c] = a->nk[c];
+                    A[1][c] = b->nk[c];
+                    if (m == 3) A[2][c] = cr[c];
+                }
+                if (m == 3) rhs[2] = fs_dot_n(3, cr, a->p0);
+                if (!solve3(m, A, rhs, q)) continue;
+                memcpy(lines[nl][0], q, sizeof q);
+                memcpy(lines[nl][1], cr, sizeof cr);
+                if (m == 2) memset(lines[nl][1], 0, sizeof cr); /* a point: u = 0 */
+                nl++;
+            } else if (m == 2) {
+                double u[3] = { -a->nk[1], a->nk[0], 0 };
+                memcpy(lines[nl][0], a->p0, sizeof q);
+                memcpy(lines[nl][1], u, sizeof u);
+                nl++;
+            } else {
+                /* one plane: the lines where it meets each facet plane of the two bodies */
+                for (int side = 0; side < 2; side++) {
+                    const touch_side *s = side ? b : a;
+                    const hull *h = &H[s->o];
+                    for (int f = 0; f < h->np && nl < 2 * MAX_PLANES; f++) {
+                        double g[3] = { 0 }, off = h->o[f];
+                        for (int r = 0; r < 3; r++) {
+                            off -= h->n[f][r] * s->to_o->t[r];
+                            for (int c = 0; c < 3; c++) g[c] += h->n[f][r] * s->to_o->L[r][c];
+                        }
+                        double u[3] = { a->nk[1] * g[2] - a->nk[2] * g[1], a->nk[2] * g[0] - a->nk[0] * g[2],
+                                        a->nk[0] * g[1] - a->nk[1] * g[0] };
+                        if (fs_dot_n(3, u, u) < 1e-16 * fs_dot_n(3, g, g)) continue;
+                        double A[3][3] = { { a->nk[0], a->nk[1], a->nk[2] }, { g[0], g[1], g[2] }, { u[0], u[1], u[2] } };
+                        double rhs[3] = { c1, off, fs_dot_n(3, u, a->p0) };
+                        if (!solve3(3, A, rhs, lines[nl][0])) continue;
+                        memcpy(lines[nl][1], u, sizeof u);
+                        nl++;
+                    }
+                }
+            }
+            for (int l = 0; l < nl; l++) {
+                const double *lq = lines[l][0], *lu = lines[l][1];
+                bool point = fs_dot_n(m, lu, lu) == 0;
+                double t0 = point ? 0 : -INFINITY, t1 = point ? 0 : INFINITY;
+                if (!touch__clip_line(m, &H[a->o], a->to_o, lq, lu, eps, &t0, &t1) ||
+                    !touch__clip_line(m, &H[b->o], b->to_o, lq, lu, eps, &t0, &t1) || !isfinite(t0) || !isfinite(t1))
+                    continue;
+                for (int end = 0; end < (point ? 1 : 2); end++) {
+                    double x[3] = { 0 }, ya[3] = { 0 }, yb[3] = { 0 };
+                    for (int c = 0; c < m; c++) x[c] = lq[c] + (end ? t1 : t0) * lu[c];
+                    for (int c = 0; c < m; c++) {
+                        ya[c] = fs_dot_n(m, a->to_o->L[c], x) + a->to_o->t[c];
+                        yb[c] = fs_dot_n(m, b->to_o->L[c], x) + b->to_o->t[c];
+                    }
+                    int ia = touch__node(N, par, nn, m, a->o, ya, eps), ib = touch__node(N, par, nn, m, b->o, yb, eps);
+                    if (ia < 0 || ib < 0) return; /* past the cap: only a stricter contact test */
+                    int ra = uf_find(par, ia), rb = uf_find(par, ib);
+                    if (ra != rb) par[ra] = rb;
+                }
+            }
+        }
+}
+
 struct cc_touch {
     int m, nb, nn;
     node *N;
@@ -231,6 +370,28 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
             par[nn] = nn;
             nn++;
         }
+    touch_side *S = malloc(sizeof(touch_side) * (size_t)(2 * p->nd + 1));
+    if (!S) {
+        free(H);
+        free(M);
+        free(N);
+        free(par);
+        cc_touch_destroy(t);
+        return NULL;
+    }
+    int nsides = 0;
+    for (int d = 0; d < p->nd; d++) {
+        const cc_door *dd = &p->d[d];
+        if (dd->replaced) continue;
+        for (int side = 0; side < 2; side++) {
+            if (!M[d][side].ok) continue;
+            S[nsides++] = (touch_side){ .k = side ? dd->b : dd->a, .o = side ? dd->a : dd->b,
+                                        .p0 = side ? dd->pb[0] : dd->pa[0], .nk = side ? dd->nb : dd->na,
+                                        .to_o = &M[d][side] };
+        }
+    }
+    touch__plane_pairs(m, S, nsides, H, eps, N, par, &nn);
+    free(S);
     for (int head = 0; head < nn; head++) {
         for (int d = 0; d < p->nd; d++) {
             const cc_door *dd = &p->d[d];
