@@ -575,3 +575,162 @@ bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
     free(order);
     return true;
 }
+
+/* The rigid map of a door from its side `from` to its side `to` (local m-D coordinates): the
+ * patch points onto their partners, from's outward normal onto to's inward one. L is orthogonal
+ * for an isometric gluing (det -1 for one that reverses orientation). */
+static bool hinge__door_map(int m, const cc_door *d, int from, fs_mat *L, fs_vec *t)
+{
+    const double(*ps)[3] = from ? d->pb : d->pa, (*pt)[3] = from ? d->pa : d->pb;
+    const double *ns = from ? d->nb : d->na, *nt = from ? d->na : d->nb;
+    fs_mat E = fs_mzero(), F = fs_mzero(); /* orthonormal frames, columns: patch directions, normal */
+    int col = 0;
+    for (int q = 1; q < d->np && col < m - 1; q++) {
+        fs_vec e = fs_vzero(), f = fs_vzero();
+        for (int k = 0; k < m; k++) {
+            e.v[k] = ps[q][k] - ps[0][k];
+            f.v[k] = pt[q][k] - pt[0][k];
+        }
+        for (int c2 = 0; c2 < col; c2++) { /* the same Gram-Schmidt on both sides keeps them paired */
+            double de = 0, df = 0;
+            for (int k = 0; k < m; k++) {
+                de += e.v[k] * E.m[k][c2];
+                df += f.v[k] * F.m[k][c2];
+            }
+            for (int k = 0; k < m; k++) {
+                e.v[k] -= de * E.m[k][c2];
+                f.v[k] -= df * F.m[k][c2];
+            }
+        }
+        double le = fs_vnorm(m, e), lf = fs_vnorm(m, f);
+        if (le < 1e-12 || lf < 1e-12) continue;
+        for (int k = 0; k < m; k++) {
+            E.m[k][col] = e.v[k] / le;
+            F.m[k][col] = f.v[k] / lf;
+        }
+        col++;
+    }
+    if (col != m - 1) return false;
+    for (int k = 0; k < m; k++) {
+        E.m[k][col] = ns[k];
+        F.m[k][col] = -nt[k];
+    }
+    fs_mat Et = fs_mtranspose(m, m, &E);
+    *L = fs_mmul(m, m, m, &F, &Et);
+    *t = fs_vzero();
+    for (int k = 0; k < m; k++) {
+        t->v[k] = pt[0][k];
+        for (int c2 = 0; c2 < m; c2++) t->v[k] -= L->m[k][c2] * ps[0][c2];
+    }
+    return true;
+}
+
+/* Poses of the hinged development: the rooms laid out along a breadth-first spanning tree of the
+ * door graph as the gluing develops them, each child then turned about its door's facet plane out
+ * into the normal directions. The children on one facet of a room are turned into one half-space
+ * (angles spread over (0, pi) from the facet's outward normal, so that they share only that facet's
+ * plane), those on its next door-bearing facet into the opposite half-space, and so on, two facets
+ * per normal axis. A star of rooms glued to a common room (content/levels/seasons.json: four 40 m
+ * yards on two walls of an 8 m room) is then already an embedding, where random poses and the
+ * spectral layout jam among the deep overlaps of the yards; doors off the tree are left for the
+ * solver to close. false when there is no normal direction or a door map is degenerate. */
+bool cc_hinge_poses(const cc_solver *c, cc_pose *ps)
+{
+    const fs_concat_problem *p = c->problem;
+    int N = c->nbodies, n = c->n, m = c->m, extra = n - m;
+    if (N < 2 || extra < 1) return false;
+    int *deg = calloc((size_t)N, sizeof(int)), *queue = malloc(sizeof(int) * (size_t)N);
+    bool *seen = calloc((size_t)N, sizeof(bool));
+    fs_vec *origin = malloc(sizeof(fs_vec) * (size_t)N);
+    fs_mat *frame = malloc(sizeof(fs_mat) * (size_t)N);
+    bool ok = deg && queue && seen && origin && frame;
+    for (int d = 0; ok && d < p->nd; d++)
+        if (!p->d[d].replaced && p->d[d].a != p->d[d].b) {
+            deg[p->d[d].a]++;
+            deg[p->d[d].b]++;
+        }
+    int placed = 0;
+    while (ok && placed < N) {
+        int root = -1; /* the unplaced body with the most doors roots the next component */
+        for (int i = 0; i < N; i++)
+            if (!seen[i] && (root < 0 || deg[i] > deg[root])) root = i;
+        seen[root] = true;
+        origin[root] = fs_vzero();
+        origin[root].v[0] = 4.0 * c->par.scale * placed; /* components apart */
+        frame[root] = fs_mident(n);
+        int head = 0, tail = 0;
+        queue[tail++] = root;
+        placed++;
+        while (ok && head < tail) {
+            int P = queue[head++];
+            double groups[2 * 3 * FS_CONCAT_MAX_VERTS][3]; /* P's facet normals with children, in order */
+            int ngroups = 0;
+            /* two passes: count the children per facet, then place them */
+            int count[2 * 3 * FS_CONCAT_MAX_VERTS] = { 0 }, done[2 * 3 * FS_CONCAT_MAX_VERTS] = { 0 };
+            for (int pass = 0; pass < 2 && ok; pass++)
+                for (int d = 0; d < p->nd && ok; d++) {
+                    const cc_door *dd = &p->d[d];
+                    if (dd->replaced || dd->a == dd->b || (dd->a != P && dd->b != P)) continue;
+                    int side = dd->a == P ? 0 : 1, C = side ? dd->a : dd->b;
+                    if (seen[C]) continue;
+                    const double *np = side ? dd->nb : dd->na;
+                    int g = 0;
+                    while (g < ngroups && groups[g][0] * np[0] + groups[g][1] * np[1] + groups[g][2] * np[2] < 1 - 1e-9) g++;
+                    if (g == ngroups) {
+                        if (ngroups == (int)(sizeof count / sizeof count[0])) continue;
+                        memcpy(groups[ngroups++], np, sizeof groups[0]);
+                    }
+                    if (pass == 0) {
+                        count[g]++;
+                        continue;
+                    }
+                    /* place C: develop it through the door, then turn it about the facet plane */
+                    fs_mat L;
+                    fs_vec t;
+                    if (!hinge__door_map(m, dd, 1 - side, &L, &t)) {
+                        ok = false;
+                        break;
+                    }
+                    int axis = m + (g / 2) % extra;
+                    double sign = g % 2 ? -1.0 : 1.0, th = M_PI * (double)(done[g] + 1) / (double)(count[g] + 1);
+                    done[g]++;
+                    fs_mat Lx = fs_mident(n);
+                    for (int r = 0; r < m; r++)
+                        for (int q = 0; q < m; q++) Lx.m[r][q] = L.m[r][q];
+                    if (fs_mdet(m, &L) < 0) Lx.m[n - 1][n - 1] = -1; /* a proper rotation of R^n */
+                    fs_mat G = fs_mident(n);
+                    fs_vec u = fs_vzero();
+                    for (int k = 0; k < m; k++) u.v[k] = np[k];
+                    for (int r = 0; r < n; r++)
+                        for (int q = 0; q < n; q++) {
+                            double er = r == axis ? 1 : 0, eq = q == axis ? 1 : 0;
+                            G.m[r][q] += (cos(th) - 1) * (u.v[r] * u.v[q] + er * eq) + sign * sin(th) * (er * u.v[q] - u.v[r] * eq);
+                        }
+                    const double *p0 = side ? dd->pb[0] : dd->pa[0];
+                    fs_vec a0 = fs_vzero(), off = fs_vzero();
+                    for (int k = 0; k < m; k++) {
+                        a0.v[k] = p0[k];
+                        off.v[k] = t.v[k] - p0[k];
+                    }
+                    fs_vec in_p = fs_vadd(n, a0, fs_mvmul(n, n, &G, off)); /* C's local origin, P-local */
+                    fs_mat RG = fs_mmul(n, n, n, &frame[P], &G);
+                    frame[C] = fs_mmul(n, n, n, &RG, &Lx);
+                    origin[C] = fs_vadd(n, origin[P], fs_mvmul(n, n, &frame[P], in_p));
+                    seen[C] = true;
+                    queue[tail++] = C;
+                    placed++;
+                }
+        }
+    }
+    if (ok)
+        for (int i = 0; i < N; i++) {
+            ps[i].R = frame[i];
+            ps[i].p = fs_vadd(n, origin[i], fs_mvmul(n, n, &frame[i], cc_pad(m, p->b[i].c, NULL)));
+        }
+    free(deg);
+    free(queue);
+    free(seen);
+    free(origin);
+    free(frame);
+    return ok;
+}

@@ -182,13 +182,16 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
             return run_nomem(s, err, "solver context");
         }
         res->dims_tried++;
-        /* r = -1: from the door graph's layout (an extra attempt, so that the random restarts
-         * keep their seeds); r >= 0: from random poses */
-        for (int r = -1; r < s->restarts; r++) {
-            uint64_t rs = s->opt.seed ^ (0x1000193ULL * (uint64_t)(n * 131 + r * 7 + jr * 100003 + 1));
+        /* r = -2: from the door graph's layout, r = -1: from the hinged development (extra
+         * attempts, so that the random restarts keep their seeds); r >= 0: from random poses */
+        for (int r = -2; r < s->restarts; r++) {
+            int rk = r == -2 ? -1 : r; /* the layout's jitter keeps the seed it had as attempt -1 */
+            uint64_t rs = s->opt.seed ^ (0x1000193ULL * (uint64_t)(n * 131 + rk * 7 + jr * 100003 + 1));
             cc_rng_next(&rs);
-            if (r < 0) {
+            if (r == -2) {
                 if (!cc_layout_poses(&c, &rs, s->ps)) continue;
+            } else if (r == -1) {
+                if (!cc_hinge_poses(&c, s->ps)) continue;
             } else cc_random_poses(&c, &rs, s->ps);
             c.record = s->opt.record_history;
             c.nhist = 0;
@@ -207,7 +210,7 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
             }
             bool ok = end == CC_ATTEMPT_CONVERGED;
             cc_log(&s->opt, "n=%d attempt %d%s: %s after %d iterations, largest link %.3g, penetration %.3g",
-                   n, r + 2, r < 0 ? " (layout)" : "", ok ? "concatenated" : "not concatenated", it, ml, mp);
+                   n, r + 3, r == -2 ? " (layout)" : r == -1 ? " (hinged)" : "", ok ? "concatenated" : "not concatenated", it, ml, mp);
             if (s->opt.record_history) {
                 free(res->hist_dist);
                 free(res->hist_pen);

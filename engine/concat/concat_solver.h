@@ -148,6 +148,10 @@ void cc_random_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps);
 /* Poses from the spectral layout of the door graph (the first attempt of each dimension); false
  * when the problem is too large for it or memory ran out (then random poses are used). */
 bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps);
+/* Poses of the hinged development (the second attempt of each dimension): the bodies developed
+ * along a spanning tree of the door graph, each turned about its door's plane into the normal
+ * directions; false when n = m or a door map is degenerate (concat_attempt.c). */
+bool cc_hinge_poses(const cc_solver *c, cc_pose *ps);
 uint64_t cc_rng_next(uint64_t *s);
 
 /* concat_joint.c */
