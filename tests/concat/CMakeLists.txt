@@ -41,7 +41,7 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
   target_include_directories(test_concat_render PRIVATE ${CMAKE_SOURCE_DIR}/tests/gpu)
   target_compile_definitions(test_concat_render PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
-  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4)
+  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4 seasons)
     set(args joints 0)
     if(lv STREQUAL "red_blue")
       # cut, do not add: red in 2 and blue in 3 slabs close the loop in 4D; the reference on the

@@ -213,7 +213,11 @@ int main(int argc, char **argv)
     CHECK(rot_err <= 1e-6);
 
     /* write with the computed poses, load back */
-    char dir[] = "/tmp/fs_concat_render_XXXXXX", out[256];
+    /* a level with sky maps is written below the build folder (inside the repository's content
+     * root, where the maps it names are: a save refuses a map outside the root of the folder
+     * written to), others into /tmp */
+    char dir[64], out[256];
+    snprintf(dir, sizeof dir, "%s", posed->nskies > 0 ? "fs_concat_render_XXXXXX" : "/tmp/fs_concat_render_XXXXXX");
     CHECK(mkdtemp(dir) != NULL);
     snprintf(out, sizeof out, "%s/posed.json", dir);
     CHECK(fs_level_save(posed, out, &err) == FS_OK);
