@@ -627,6 +627,185 @@ fs_status cc_fold_check(const fs_world *w, const fs_concat_options *opt, fs_conc
     return FS_OK;
 }
 
+/* Development along a breadth-first spanning tree of the door graph: G[r] takes r's local
+ * coordinates into the chart of its tree's root (a door from a to b gives G[b] = G[a] * (b -> a
+ * gluing)); parent (-1 for a root), the tree door into each room, its depth. queue: np ints. */
+static void plan__develop(const fs_world *w, double (*G)[4][4], int *parent, int *pdoor, int *depth, int *queue)
+{
+    int np = w->npolytopes;
+    for (int i = 0; i < np; i++) {
+        parent[i] = -2;
+        depth[i] = 0;
+    }
+    for (int root = 0; root < np; root++) {
+        if (parent[root] != -2) continue;
+        int qh = 0, qt = 0;
+        parent[root] = -1;
+        pdoor[root] = -1;
+        fs_m4_identity(G[root]);
+        queue[qt++] = root;
+        while (qh < qt) {
+            int a = queue[qh++];
+            for (int i = 0; i < w->ndoors; i++) {
+                const fs_door *d = &w->doors[i];
+                if (d->from != a || d->to == a || parent[d->to] != -2) continue;
+                int b = d->to;
+                parent[b] = a;
+                pdoor[b] = i;
+                depth[b] = depth[a] + 1;
+                cut__mul((const double(*)[4])G[a], (const double(*)[4])w->doors[d->twin].xform, G[b]);
+                queue[qt++] = b;
+            }
+        }
+    }
+}
+
+/* Does door i (one of each twin pair, not a room's door to itself) close a loop of the tree? */
+static bool plan__closes_loop(const fs_world *w, const int *pdoor, int i)
+{
+    const fs_door *d = &w->doors[i];
+    return d->twin >= i && d->from != d->to && pdoor[d->to] != i && pdoor[d->from] != d->twin;
+}
+
+/* The holonomy of the loop that door i closes: room b developed through the door from a, against
+ * its tree chart, H = G_a T_{b->a} G_b^-1 (chart coordinates). */
+static void plan__holonomy(const fs_world *w, const double (*G)[4][4], int i, double H[4][4])
+{
+    const fs_door *d = &w->doors[i];
+    double Gb2[4][4], Gbi[4][4];
+    cut__mul(G[d->from], (const double(*)[4])w->doors[d->twin].xform, Gb2);
+    cut__inv(G[d->to], Gbi);
+    cut__mul((const double(*)[4])Gb2, (const double(*)[4])Gbi, H);
+}
+
+/* The rooms of the loop closed by a door from a to b: a up to the common ancestor, then b up to
+ * it, in order round the loop; returns the count. left, right: scratch of np ints. */
+static int plan__loop_rooms(int a, int b, const int *parent, const int *depth, int *left, int *right, int *cyc)
+{
+    int x = a, y = b, nl = 0, nr = 0, nc = 0;
+    while (x != y) {
+        if (depth[x] >= depth[y]) {
+            left[nl++] = x;
+            x = parent[x];
+        } else {
+            right[nr++] = y;
+            y = parent[y];
+        }
+    }
+    for (int k = 0; k < nl; k++) cyc[nc++] = left[k];
+    cyc[nc++] = x;
+    for (int k = nr - 1; k >= 0; k--) cyc[nc++] = right[k];
+    return nc;
+}
+
+int fs_concat_loops(const fs_world *w, fs_concat_loop *out, int max)
+{
+    int np = w->npolytopes, cnt = 0;
+    if (w->m != 3 || np < 1) return 0;
+    double(*G)[4][4] = malloc(sizeof *G * (size_t)np);
+    int *ints = malloc(sizeof(int) * (size_t)np * 7);
+    if (!G || !ints) {
+        free(G);
+        free(ints);
+        return -1;
+    }
+    int *parent = ints, *pdoor = ints + np, *depth = ints + 2 * np, *queue = ints + 3 * np, *left = ints + 4 * np,
+        *right = ints + 5 * np, *cyc = ints + 6 * np;
+    plan__develop(w, G, parent, pdoor, depth, queue);
+    for (int i = 0; i < w->ndoors; i++) {
+        if (!plan__closes_loop(w, pdoor, i)) continue;
+        if (cnt == max) {
+            cnt++;
+            continue;
+        }
+        fs_concat_loop *L = &out[cnt++];
+        memset(L, 0, sizeof *L);
+        L->door = i;
+        double H[4][4], R[3][3];
+        plan__holonomy(w, (const double(*)[4][4])G, i, H);
+        for (int r = 0; r < 3; r++) {
+            L->t[r] = H[r][3];
+            for (int c = 0; c < 3; c++) R[r][c] = H[r][c];
+        }
+        L->det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
+                 R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+        double tr = R[0][0] + R[1][1] + R[2][2], sgn = L->det < 0 ? -1 : 1;
+        /* a reflection's rotation part is -R's: classify by R' = sgn R */
+        double Rp[3][3];
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) Rp[r][c] = sgn * R[r][c];
+        tr *= sgn;
+        L->angle_deg = acos(fmax(-1, fmin(1, (tr - 1) / 2))) * 180 / M_PI;
+        if (L->angle_deg > 1e-6) {
+            /* the axis: the largest column of R' + R'^T + (1 - tr) I = 2 (1 - cos a) u u^T, signed so that
+             * the angle is in [0, 180] */
+            double best = -1;
+            for (int c = 0; c < 3; c++) {
+                double v[3], l;
+                for (int r = 0; r < 3; r++) v[r] = Rp[r][c] + Rp[c][r] + (r == c) * (1 - tr);
+                l = fs_v3_dot(v, v);
+                if (l > best) {
+                    best = l;
+                    for (int r = 0; r < 3; r++) L->axis[r] = v[r] / sqrt(l);
+                }
+            }
+            double s[3] = { Rp[2][1] - Rp[1][2], Rp[0][2] - Rp[2][0], Rp[1][0] - Rp[0][1] };
+            if (fs_v3_dot(s, L->axis) < 0)
+                for (int r = 0; r < 3; r++) L->axis[r] = -L->axis[r];
+            L->t_along = fs_v3_dot(L->t, L->axis);
+            /* a point of the axis line (a pure rotation's fixed line): (I - R') p = t - t_along u on
+             * the plane across u, solved in an orthonormal basis e1, e2 of it */
+            double e1[3], e2[3], a[3] = { 1, 0, 0 };
+            if (fabs(L->axis[0]) > 0.8) a[0] = 0, a[1] = 1;
+            fs_v3_cross(L->axis, a, e1);
+            fs_v3_normalize(e1);
+            fs_v3_cross(L->axis, e1, e2);
+            double M[2][2], rhs[2], tp[3];
+            for (int r = 0; r < 3; r++) tp[r] = L->t[r] - L->t_along * L->axis[r];
+            const double *E[2] = { e1, e2 };
+            for (int r = 0; r < 2; r++) {
+                rhs[r] = fs_v3_dot(E[r], tp);
+                for (int c = 0; c < 2; c++) {
+                    double Re[3];
+                    for (int k = 0; k < 3; k++) Re[k] = E[c][k] - (Rp[k][0] * E[c][0] + Rp[k][1] * E[c][1] + Rp[k][2] * E[c][2]);
+                    M[r][c] = fs_v3_dot(E[r], Re);
+                }
+            }
+            double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+            if (fabs(det) > 1e-12) {
+                double x0 = (rhs[0] * M[1][1] - rhs[1] * M[0][1]) / det, x1 = (M[0][0] * rhs[1] - M[1][0] * rhs[0]) / det;
+                for (int k = 0; k < 3; k++) L->axis_point[k] = x0 * e1[k] + x1 * e2[k];
+            }
+        }
+        int nc = plan__loop_rooms(w->doors[i].from, w->doors[i].to, parent, depth, left, right, cyc);
+        L->nrooms = nc;
+        /* does the axis line meet a room of the loop (a cone singularity along it)? Clip the line
+         * by every room's facet planes, taken into the chart */
+        for (int k = 0; k < nc && L->angle_deg > 1e-6 && !L->axis_meets_rooms; k++) {
+            const fs_polytope *Q = &w->polytopes[cyc[k]];
+            double Gi[4][4], t0 = -INFINITY, t1 = INFINITY, q[3], u[3];
+            cut__inv((const double(*)[4])G[cyc[k]], Gi);
+            fs_m4_point((const double(*)[4])Gi, L->axis_point, q);
+            for (int r = 0; r < 3; r++) u[r] = Gi[r][0] * L->axis[0] + Gi[r][1] * L->axis[1] + Gi[r][2] * L->axis[2];
+            double ext = 0;
+            for (int v = 0; v < Q->nverts; v++) ext = fmax(ext, fabs(Q->verts[v][0]) + fabs(Q->verts[v][1]) + fabs(Q->verts[v][2]));
+            ext = 1e-9 * (1 + ext);
+            bool empty = false;
+            for (int f = 0; f < Q->nfacets && !empty; f++) {
+                const fs_facet *F = &Q->facets[f];
+                double nu = fs_v3_dot(F->normal, u), rest = F->offset + ext - fs_v3_dot(F->normal, q);
+                if (fabs(nu) < 1e-12) empty = rest < 0;
+                else if (nu > 0) t1 = fmin(t1, rest / nu);
+                else t0 = fmax(t0, rest / nu);
+            }
+            L->axis_meets_rooms = !empty && t0 <= t1;
+        }
+    }
+    free(G);
+    free(ints);
+    return cnt;
+}
+
 typedef struct plan__cand {
     int N, spread;
     int pos[PLAN_MAX_CUTS];
@@ -669,60 +848,21 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
         goto done;
     }
-    for (int i = 0; i < np; i++) parent[i] = -2;
-    /* development along a breadth-first spanning tree: G[r] takes r's local coordinates into the
-     * chart of its tree's root (a door from a to b gives G[b] = G[a] * (b -> a gluing)) */
-    for (int root = 0; root < np; root++) {
-        if (parent[root] != -2) continue;
-        int qh = 0, qt = 0;
-        parent[root] = -1;
-        pdoor[root] = -1;
-        fs_m4_identity(P.G[root]);
-        queue[qt++] = root;
-        while (qh < qt) {
-            int a = queue[qh++];
-            for (int i = 0; i < w->ndoors; i++) {
-                const fs_door *d = &w->doors[i];
-                if (d->from != a || d->to == a || parent[d->to] != -2) continue;
-                int b = d->to;
-                parent[b] = a;
-                pdoor[b] = i;
-                depth[b] = depth[a] + 1;
-                cut__mul((const double(*)[4])P.G[a], (const double(*)[4])w->doors[d->twin].xform, P.G[b]);
-                queue[qt++] = b;
-            }
-        }
-    }
+    plan__develop(w, P.G, parent, pdoor, depth, queue);
     /* the loops: each door pair outside the tree; the first whose holonomy is a translation
      * oblique to some room of the loop (a loop along a room axis is the box cuts' case) */
     for (int i = 0; i < w->ndoors && P.loop_door < 0; i++) {
         const fs_door *d = &w->doors[i];
         int a = d->from, b = d->to;
-        if (d->twin < i || a == b || pdoor[b] == i || pdoor[a] == d->twin) continue;
-        double Gb2[4][4], Gbi[4][4], H[4][4];
-        cut__mul((const double(*)[4])P.G[a], (const double(*)[4])w->doors[d->twin].xform, Gb2);
-        cut__inv((const double(*)[4])P.G[b], Gbi);
-        cut__mul((const double(*)[4])Gb2, (const double(*)[4])Gbi, H);
+        if (!plan__closes_loop(w, pdoor, i)) continue;
+        double H[4][4];
+        plan__holonomy(w, (const double(*)[4][4])P.G, i, H);
         double lin = 0;
         for (int r = 0; r < 3; r++)
             for (int c = 0; c < 3; c++) lin = fmax(lin, fabs(H[r][c] - (r == c)));
         double t[3] = { H[0][3], H[1][3], H[2][3] }, tl = sqrt(fs_v3_dot(t, t));
         if (lin > 1e-6 || tl < 1e-6) continue; /* a rotation (or no) holonomy: not a cylinder */
-        /* the loop's rooms: a up to the common ancestor, then b up to it */
-        int x = a, y = b, nl = 0, nr = 0;
-        while (x != y) {
-            if (depth[x] >= depth[y]) {
-                left[nl++] = x;
-                x = parent[x];
-            } else {
-                right[nr++] = y;
-                y = parent[y];
-            }
-        }
-        P.nc = 0;
-        for (int k = 0; k < nl; k++) P.cyc[P.nc++] = left[k];
-        P.cyc[P.nc++] = x;
-        for (int k = nr - 1; k >= 0; k--) P.cyc[P.nc++] = right[k];
+        P.nc = plan__loop_rooms(a, b, parent, depth, left, right, P.cyc);
         bool oblique = false;
         for (int k = 0; k < P.nc; k++) {
             int r = P.cyc[k];

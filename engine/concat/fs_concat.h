@@ -206,6 +206,20 @@ fs_status fs_concat_cut_plane(const fs_world *w, int poly, const double normal[3
  * rooms; log: the loop, its holonomy and the cuts. */
 fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *opt, fs_world **out, int *ncuts,
                                    fs_concat_result *fold, char *log, size_t log_size, fs_error *err);
+/* The loops of w's door graph (m = 3): one per door pair outside a breadth-first spanning tree
+ * (rooms glued to themselves left out), with the holonomy of going round it, chart coordinates
+ * of the tree's root: x -> R x + t. det: +1, or -1 for a loop that reverses orientation (then
+ * angle and axis are those of -R); angle_deg in [0, 180] about axis; t_along: t's part along the
+ * axis (a screw when not 0); axis_point: a point of the axis line of a pure rotation;
+ * axis_meets_rooms: that line meets a room of the loop (a cone singularity along it). Writes at
+ * most max; returns how many loops there are (-1: out of memory). */
+typedef struct fs_concat_loop {
+    int door; /* the door that closes it (w's index) */
+    int nrooms;
+    double det, angle_deg, axis[3], axis_point[3], t[3], t_along;
+    bool axis_meets_rooms;
+} fs_concat_loop;
+int fs_concat_loops(const fs_world *w, fs_concat_loop *out, int max);
 /* Cut, do not add (the default of `foldspace concat`): solve w with no joints; when that fails
  * (and the links are not inconsistent), cut one box that a designed loop passes through (doors on
  * both of its facets across an axis) into 2, then 3 slabs across that axis (fs_concat_split_box:

@@ -154,5 +154,39 @@ int main(void)
         fs_concat_result_free(&fold);
     }
     fs_world_destroy(w);
+    w = NULL;
+    /* the loops of every demo level and their holonomies (docs/concat.md, "Loops whose holonomy is
+     * a rotation"): printed, and the kinds the planner's choices rest on checked */
+    static const char *const levels[] = { "house3_4d", "pillared", "pillared_fig18", "red_blue", "ring8_4d",
+                                          "seasons", "tunnel", "two_shadows" };
+    for (size_t li = 0; li < sizeof levels / sizeof levels[0]; li++) {
+        snprintf(path, sizeof path, "%s/levels/%s.json", FS_TEST_CONTENT_DIR, levels[li]);
+        CHECK(fs_level_load(path, &w, &err) == FS_OK);
+        if (!w) continue;
+        fs_concat_loop L[16];
+        int nl = fs_concat_loops(w, L, 16);
+        CHECK(nl >= 0 && nl <= 16);
+        printf("%s: %d loop(s)\n", levels[li], nl);
+        int rot = 0, cone = 0, trans = 0;
+        for (int k = 0; k < nl && k < 16; k++) {
+            const fs_door *d = &w->doors[L[k].door];
+            printf("  through %s-%s, %d rooms: det %+.0f, rotation %.4g deg about (%.3g, %.3g, %.3g)%s, t = (%.4g, %.4g, %.4g), "
+                   "along the axis %.3g\n",
+                   w->polytopes[d->from].name, w->polytopes[d->to].name, L[k].nrooms, L[k].det, L[k].angle_deg, L[k].axis[0],
+                   L[k].axis[1], L[k].axis[2], L[k].axis_meets_rooms ? ", the axis through its rooms" : "", L[k].t[0], L[k].t[1],
+                   L[k].t[2], L[k].t_along);
+            CHECK(fabs(fabs(L[k].det) - 1) < 1e-9);
+            if (L[k].angle_deg > 1e-6) rot++, cone += L[k].axis_meets_rooms;
+            else trans++;
+        }
+        if (!strcmp(levels[li], "seasons")) CHECK_EQ_INT(nl, 0); /* a star of rooms: no loop at all */
+        if (!strcmp(levels[li], "two_shadows") || !strcmp(levels[li], "red_blue")) CHECK(nl == 1 && trans == 1);
+        /* house3_4d: three rooms round one edge, 270 degrees: a cone whose holonomy is a quarter turn;
+         * pillared: eight quarter-rooms round the pillar, 360 degrees: no holonomy */
+        if (!strcmp(levels[li], "house3_4d")) CHECK(nl == 1 && rot == 1 && cone == 1 && fabs(L[0].angle_deg - 90) < 1e-9);
+        if (!strcmp(levels[li], "pillared")) CHECK(nl == 1 && rot == 0 && fabs(L[0].t[0]) + fabs(L[0].t[1]) + fabs(L[0].t[2]) < 1e-9);
+        fs_world_destroy(w);
+        w = NULL;
+    }
     return TEST_RESULT();
 }
