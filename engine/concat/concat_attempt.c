@@ -484,13 +484,9 @@ bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
     double *L = calloc((size_t)N * (size_t)N, sizeof(double)), *V = malloc(sizeof(double) * (size_t)N * (size_t)N);
     double *w = malloc(sizeof(double) * (size_t)N);
     int *order = malloc(sizeof(int) * (size_t)N);
-    if (!L || !V || !w || !order) {
-        free(L);
-        free(V);
-        free(w);
-        free(order);
-        return false;
-    }
+    fs_mat *M = calloc((size_t)N, sizeof(fs_mat));
+    bool ok = L && V && w && order && M;
+    if (!ok) goto out;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced || dd->a == dd->b) continue;
@@ -523,14 +519,6 @@ bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
     double s = have > 1e-12 * want && want > 0 ? want / have : c->par.scale;
     for (int i = 0; i < N; i++) ps[i].p = fs_vscale(n, ps[i].p, s);
     /* rotations: the body's door directions (local, padded) onto the directions to its neighbours */
-    fs_mat *M = calloc((size_t)N, sizeof(fs_mat));
-    if (!M) {
-        free(L);
-        free(V);
-        free(w);
-        free(order);
-        return false;
-    }
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];
         if (dd->replaced || dd->a == dd->b) continue;
@@ -568,12 +556,13 @@ bool cc_layout_poses(const cc_solver *c, uint64_t *rs, cc_pose *ps)
         ps[i].R = rotate_by(n, &R, &G);
         for (int k = 0; k < n; k++) ps[i].p.v[k] += CC_LAYOUT_JITTER * c->par.scale * rng_gauss(rs);
     }
+out:
     free(M);
     free(L);
     free(V);
     free(w);
     free(order);
-    return true;
+    return ok;
 }
 
 /* The rigid map of a door from its side `from` to its side `to` (local m-D coordinates): the

@@ -346,15 +346,10 @@ fs_status fs_concat_cut_plane(const fs_world *w, int poly, const double normal[3
     o->camera = w->camera;
     o->camera.polytope = NEWIDX(w->camera.polytope);
     if (w->camera.polytope == poly) o->camera.polytope = poly + (fs_v3_dot(nrm, w->camera.pos) > offset);
-    o->render = w->render;
 #undef NEWIDX
-    TRY(fs_world_finalize(o, err));
 #undef TRY
-    *out = o;
-    return FS_OK;
 fail:
-    fs_world_destroy(o);
-    return st;
+    return cc_world_finish(o, w, st, out, err);
 }
 
 /* ---- the planner ---- */

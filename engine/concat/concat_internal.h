@@ -90,6 +90,9 @@ bool cc_env_solve(cc_env *s, const double *H, const double *g, double lambda, do
  * polytope Q under name (NULL: Q's), with verts replacing its vertices (NULL: Q's own; a box stays
  * a box) and Q's facet lists and facet materials; object ob put into polytope poly. */
 fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err);
+/* The end of building world o from w: w's render settings, then finalized; o is destroyed when
+ * st (the building's status so far) or the finalize failed, else *out = o. Returns the status. */
+fs_status cc_world_finish(fs_world *o, const fs_world *w, fs_status st, fs_world **out, fs_error *err);
 fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
                                      int *idx, fs_error *err);
 bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi);

@@ -348,15 +348,10 @@ static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, 
     o->camera = w->camera;
     if (w->camera.polytope == poly) o->camera.polytope = poly + piece_of(edges, npieces, w->camera.pos[axis], w->camera.pos[axis], tol);
     else o->camera.polytope = NEWIDX(w->camera.polytope);
-    o->render = w->render;
 #undef NEWIDX
-    TRY(fs_world_finalize(o, err));
 #undef TRY
-    *out = o;
-    return FS_OK;
 fail:
-    fs_world_destroy(o);
-    return st;
+    return cc_world_finish(o, w, st, out, err);
 }
 
 fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err)
@@ -489,6 +484,44 @@ static bool cuts__through(const fs_world *w, int poly, int k)
     return lo && hi;
 }
 
+/* What the tries of one fs_concat_solve_by_cuts spent, summed over its solves. */
+typedef struct cuts__spent {
+    int attempts, iterations;
+    double wall, cpu;
+} cuts__spent;
+
+static void cuts__add(cuts__spent *s, const fs_concat_result *r)
+{
+    s->attempts += r->attempts;
+    s->iterations += r->iterations;
+    s->wall += r->wall_s;
+    s->cpu += r->cpu_s;
+}
+
+/* res becomes r (taken over; r is not freed by the caller), with the totals of every try. */
+static void cuts__take(fs_concat_result *res, fs_concat_result *r, const cuts__spent *s)
+{
+    fs_concat_result_free(res);
+    *res = *r;
+    memset(r, 0, sizeof *r);
+    res->attempts = s->attempts;
+    res->iterations = s->iterations;
+    res->wall_s = s->wall;
+    res->cpu_s = s->cpu;
+}
+
+/* An error during the tries: everything made so far freed (any may be NULL); returns st. */
+static fs_status cuts__abort(fs_status st, fs_world *cw, fs_concat_problem *q, fs_concat_result *r2, fs_concat_problem *p,
+                             fs_concat_result *res)
+{
+    if (r2) fs_concat_result_free(r2);
+    fs_concat_problem_destroy(q);
+    fs_world_destroy(cw);
+    fs_concat_problem_destroy(p);
+    fs_concat_result_free(res);
+    return st;
+}
+
 fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *opt, int max_cuts, fs_world **cut_out,
                                   fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size,
                                   fs_error *err)
@@ -507,8 +540,9 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
     /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
      * the cut worlds, the same manifold, need not repeat that check */
     o.skip_consistency_check = true;
-    double spent = res->wall_s, cpu = res->cpu_s;
-    int attempts = res->attempts, iterations = res->iterations, tried = 0;
+    cuts__spent spent = { 0 };
+    cuts__add(&spent, res);
+    int tried = 0;
     char first_fail[512];
     snprintf(first_fail, sizeof first_fail, "%s", res->message);
     /* a loop whose holonomy is a translation oblique to its rooms is a flat cylinder that no box
@@ -520,11 +554,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
         fs_concat_result fold;
         double t0 = cuts__cpu_seconds();
         st = fs_concat_plan_loop_cuts(w, &o, &pw, &nplanes, &fold, plog, sizeof plog, err);
-        if (st != FS_OK) {
-            fs_concat_problem_destroy(p);
-            fs_concat_result_free(res);
-            return st;
-        }
+        if (st != FS_OK) return cuts__abort(st, NULL, NULL, NULL, p, res);
         if (o.log && plog[0]) o.log(o.log_user, plog);
         if (pw) {
             fs_concat_problem *q = NULL;
@@ -544,18 +574,8 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
                 fs_concat_result_free(&fold);
                 st = cuts__solve(pw, &o, &q, &r2, err);
             }
-            if (st != FS_OK) {
-                fs_concat_result_free(&r2);
-                fs_concat_problem_destroy(q);
-                fs_world_destroy(pw);
-                fs_concat_problem_destroy(p);
-                fs_concat_result_free(res);
-                return st;
-            }
-            attempts += r2.attempts;
-            iterations += r2.iterations;
-            spent += r2.wall_s;
-            cpu += r2.cpu_s;
+            if (st != FS_OK) return cuts__abort(st, pw, q, &r2, p, res);
+            cuts__add(&spent, &r2);
             if (o.log) {
                 char line[600];
                 snprintf(line, sizeof line, "oblique cuts: %.500s", r2.message);
@@ -563,12 +583,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             }
             if (r2.outcome == FS_CONCAT_OK) {
                 fs_concat_problem_destroy(p);
-                fs_concat_result_free(res);
-                *res = r2;
-                res->attempts = attempts;
-                res->iterations = iterations;
-                res->wall_s = spent;
-                res->cpu_s = cpu;
+                cuts__take(res, &r2, &spent);
                 if (log && log_size) snprintf(log, log_size, "%s", plog);
                 *cut_out = pw;
                 *p_out = q;
@@ -619,18 +634,10 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
         if (cw) {
             cc_cut_budget(cw, w->render.max_crossings, max_planes);
             fs_concat_problem *q = NULL;
-            fs_concat_result r2;
+            fs_concat_result r2 = { 0 };
             st = cuts__solve(cw, &o, &q, &r2, err);
-            if (st != FS_OK) {
-                fs_world_destroy(cw);
-                fs_concat_problem_destroy(p);
-                fs_concat_result_free(res);
-                return st;
-            }
-            attempts += r2.attempts;
-            iterations += r2.iterations;
-            spent += r2.wall_s;
-            cpu += r2.cpu_s;
+            if (st != FS_OK) return cuts__abort(st, cw, q, &r2, p, res);
+            cuts__add(&spent, &r2);
             if (o.log) {
                 char line[600];
                 snprintf(line, sizeof line, "%.300s: %.280s", log ? log : "cut", r2.message);
@@ -638,12 +645,7 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             }
             if (r2.outcome == FS_CONCAT_OK) {
                 fs_concat_problem_destroy(p);
-                fs_concat_result_free(res);
-                *res = r2;
-                res->attempts = attempts;
-                res->iterations = iterations;
-                res->wall_s = spent;
-                res->cpu_s = cpu;
+                cuts__take(res, &r2, &spent);
                 if (log && len + 1 < log_size)
                     snprintf(log + len, log_size - len, " (the designed loops through them could not close with fewer pieces: "
                                                         "%.200s)",
@@ -658,10 +660,10 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
         }
     }
 
-    res->attempts = attempts;
-    res->iterations = iterations;
-    res->wall_s = spent;
-    res->cpu_s = cpu;
+    res->attempts = spent.attempts;
+    res->iterations = spent.iterations;
+    res->wall_s = spent.wall;
+    res->cpu_s = spent.cpu;
     if (tried)
         snprintf(res->message, sizeof res->message, "%.300s; cutting the %d box(es) that designed loops pass through did not help",
                  first_fail, tried);

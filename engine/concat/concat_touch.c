@@ -346,12 +346,14 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
     door_map(*M)[2] = malloc(sizeof *M * (size_t)(p->nd ? p->nd : 1));
     node *N = malloc(sizeof(node) * MAX_NODES);
     int *par = malloc(sizeof(int) * MAX_NODES);
+    touch_side *S = malloc(sizeof(touch_side) * (size_t)(2 * p->nd + 1));
     t->pair = calloc((size_t)nb * (size_t)nb + 1, 1);
-    if (!H || !M || !N || !par || !t->pair) {
+    if (!H || !M || !N || !par || !S || !t->pair) {
         free(H);
         free(M);
         free(N);
         free(par);
+        free(S);
         cc_touch_destroy(t);
         return NULL;
     }
@@ -370,15 +372,6 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
             par[nn] = nn;
             nn++;
         }
-    touch_side *S = malloc(sizeof(touch_side) * (size_t)(2 * p->nd + 1));
-    if (!S) {
-        free(H);
-        free(M);
-        free(N);
-        free(par);
-        cc_touch_destroy(t);
-        return NULL;
-    }
     int nsides = 0;
     for (int d = 0; d < p->nd; d++) {
         const cc_door *dd = &p->d[d];

@@ -120,6 +120,20 @@ fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err)
     return FS_OK;
 }
 
+fs_status cc_world_finish(fs_world *o, const fs_world *w, fs_status st, fs_world **out, fs_error *err)
+{
+    if (st == FS_OK) {
+        o->render = w->render;
+        st = fs_world_finalize(o, err);
+    }
+    if (st != FS_OK) {
+        fs_world_destroy(o);
+        return st;
+    }
+    *out = o;
+    return FS_OK;
+}
+
 fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p, const fs_concat_result *res,
                                    fs_world **out, fs_error *err)
 {
@@ -194,7 +208,6 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
         TRY(fs_world_add_light(o, L->polytope, L->pos, L->color, L->intensity, L->falloff, err));
     }
     o->camera = w->camera;
-    o->render = w->render;
     int n = res->n;
     for (int b = 0; b < p->nb; b++) {
         double org[FS_NMAX], tan[3 * FS_NMAX], nrm[FS_NMAX * FS_NMAX];
@@ -205,13 +218,9 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
             for (int i = 0; i < n; i++) nrm[(j - m) * n + i] = res->frame[b].m[i][j];
         TRY(fs_world_set_pose(o, b, n, org, tan, nrm, err));
     }
-    TRY(fs_world_finalize(o, err));
 #undef TRY
-    *out = o;
-    return FS_OK;
 fail:
-    fs_world_destroy(o);
-    return st;
+    return cc_world_finish(o, w, st, out, err);
 }
 
 void fs_concat_check_world(const fs_world *w, double *max_rot_err, double *max_link)
