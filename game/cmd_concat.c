@@ -9,6 +9,7 @@
 #include "fs_concat.h"
 #include "fs_image.h"
 #include "fs_level.h"
+#include "fs_nav.h"
 #include "fs_plot.h"
 
 static void usage(FILE *f)
@@ -35,6 +36,9 @@ static void usage(FILE *f)
             "  --turntable out_%%03d.png N  N frames turning the projection through the extra dimensions\n"
             "  --quiet           no progress lines\n"
             "  --content DIR     content root: the level's asset files (sky maps) must lie inside DIR\n"
+            "  --game FILE       the guides whose walks cuts keep away from (default: LEVEL.game.json\n"
+            "                    beside the level, when there is one)\n"
+            "  --no-guides       cuts ignore the guides' walks\n"
             "Exit status: 0 concatenated, 1 error, 2 usage, 3 impossible, 4 not concatenated.\n"
             "The many-seed table of the paper's cases is printed by build/tests/concat/concat_bench.\n");
 }
@@ -191,6 +195,122 @@ static fs_status plot(const fs_concat_result *r, const char *path, const char *n
     return st;
 }
 
+/* The guides of the level (its game file) and the world they walk in, for the keep-outs of the cuts. */
+typedef struct concat_guides {
+    const fs_world *w; /* the level as designed */
+    fs_nav_guide_def def[16];
+    int n;
+} concat_guides;
+
+/* One keep-out: the segment a-b of room `room`, appended (grown as needed). */
+static fs_status guides__add(fs_concat_keepout **k, int *n, int *cap, const fs_world *w, int room, const double a[3],
+                             const double b[3], double radius, const char *who, fs_error *err)
+{
+    if (*n == *cap) {
+        int nc = *cap ? 2 * *cap : 64;
+        fs_concat_keepout *g = realloc(*k, sizeof **k * (size_t)nc);
+        if (!g) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        *k = g;
+        *cap = nc;
+    }
+    fs_concat_keepout *q = &(*k)[(*n)++];
+    memset(q, 0, sizeof *q);
+    snprintf(q->room, sizeof q->room, "%s", w->polytopes[room].name);
+    memcpy(q->a, a, sizeof q->a);
+    memcpy(q->b, b, sizeof q->b);
+    q->radius = radius;
+    snprintf(q->what, sizeof q->what, "guide \"%.50s\"", who);
+    return FS_OK;
+}
+
+/* The point of a walk's stop or graph node in room r (a door node stands in both of its rooms; for
+ * a door of a room into itself the image nearer to `near`); NULL when it is not in r. */
+static const double *guides__in(const fs_nav_node *nd, int r, const double *near)
+{
+    bool a = nd->room == r, b = nd->room2 == r;
+    if (a && b && near) {
+        double da = 0, db = 0;
+        for (int k = 0; k < 3; k++) {
+            da += (nd->pos[k] - near[k]) * (nd->pos[k] - near[k]);
+            db += (nd->pos2[k] - near[k]) * (nd->pos2[k] - near[k]);
+        }
+        return da <= db ? nd->pos : nd->pos2;
+    }
+    return a ? nd->pos : b ? nd->pos2
+                           : NULL;
+}
+
+/* keepout_fn: each guide's walk (start -> via... -> goal, planned as foldspace play plans it, on a
+ * navigation graph for a body of the walker's radius) as segments in the rooms it passes, each
+ * with the walker's radius as clearance. */
+static fs_status guides_keepout(void *user, fs_concat_keepout **out, int *count, fs_error *err)
+{
+    concat_guides *G = user;
+    *out = NULL;
+    *count = 0;
+    fs_nav_graph_params gp = FS_NAV_GRAPH_DEFAULT;
+    gp.radius = FS_NAV_BODY_DEFAULT.radius + 0.02; /* as foldspace play plans its guides */
+    fs_nav_graph *g = NULL;
+    fs_status st = fs_nav_graph_build(G->w, &gp, &g, err);
+    if (st != FS_OK) return st;
+    fs_concat_keepout *k = NULL;
+    int n = 0, cap = 0;
+    for (int i = 0; i < G->n && st == FS_OK; i++) {
+        const fs_nav_guide_def *d = &G->def[i];
+        int nstops = d->nvia + 2;
+        for (int leg = 0; leg + 1 < nstops && st == FS_OK; leg++) {
+            int ra = leg == 0 ? d->start_room : d->via_room[leg - 1];
+            int rb = leg + 1 == nstops - 1 ? d->goal_room : d->via_room[leg];
+            const double *pa = leg == 0 ? d->start : d->via[leg - 1], *pb = leg + 1 == nstops - 1 ? d->goal : d->via[leg];
+            int sn = fs_nav_graph_nearest(g, ra, pa), gn = fs_nav_graph_nearest(g, rb, pb);
+            fs_nav_path path = { 0 };
+            if (sn < 0 || gn < 0 || fs_nav_find_path(g, sn, gn, FS_NAV_ASTAR, &path, err) != FS_OK || path.count == 0) {
+                fprintf(stderr, "concat: guide \"%s\": no walk from %s to %s; its cuts ignore that leg\n", d->name,
+                        G->w->polytopes[ra].name, G->w->polytopes[rb].name);
+                memset(err, 0, sizeof *err);
+                fs_nav_path_free(&path);
+                continue;
+            }
+            /* the stop, the graph nodes, the next stop: a segment in every room two consecutive
+             * points are both in */
+            int room = ra;
+            double cur[3];
+            memcpy(cur, pa, sizeof cur);
+            for (int q = 0; q <= path.count && st == FS_OK; q++) {
+                const double *p = NULL;
+                int nroom = room;
+                if (q < path.count) {
+                    const fs_nav_node *nd = fs_nav_graph_node(g, path.nodes[q]);
+                    p = guides__in(nd, room, cur);
+                    if (p) st = guides__add(&k, &n, &cap, G->w, room, cur, p, gp.radius, d->name, err);
+                    /* on a door node the walk may go on in the room beyond: the next point decides */
+                    const fs_nav_node *nx = q + 1 < path.count ? fs_nav_graph_node(g, path.nodes[q + 1]) : NULL;
+                    bool next_here = nx ? guides__in(nx, room, p ? p : cur) != NULL : rb == room;
+                    if (!p || (nd->door >= 0 && !next_here)) {
+                        nroom = p ? (nd->room == room ? nd->room2 : nd->room) : nd->room;
+                        p = guides__in(nd, nroom, NULL);
+                    }
+                } else {
+                    p = pb;
+                    if (rb == room) st = guides__add(&k, &n, &cap, G->w, room, cur, p, gp.radius, d->name, err);
+                    nroom = rb;
+                }
+                room = nroom;
+                if (p) memcpy(cur, p, sizeof cur);
+            }
+            fs_nav_path_free(&path);
+        }
+    }
+    fs_nav_graph_destroy(g);
+    if (st != FS_OK) {
+        free(k);
+        return st;
+    }
+    *out = k;
+    *count = n;
+    return FS_OK;
+}
+
 int fs_cmd_concat(int argc, char **argv)
 {
     const char *content = NULL;
@@ -198,7 +318,8 @@ int fs_cmd_concat(int argc, char **argv)
     int turn_frames = 0;
     fs_concat_options o = { 0 };
     o.seed = 1;
-    bool quiet = false, split = true, allow_joints = false;
+    bool quiet = false, split = true, allow_joints = false, no_guides = false;
+    const char *game = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool more = i + 1 < argc;
@@ -238,6 +359,8 @@ int fs_cmd_concat(int argc, char **argv)
             turn_frames = (int)nf;
         } else if (!strcmp(a, "--quiet")) quiet = true;
         else if (!strcmp(a, "--content") && more) content = argv[++i];
+        else if (!strcmp(a, "--game") && more) game = argv[++i];
+        else if (!strcmp(a, "--no-guides")) no_guides = true;
         else if (a[0] != '-' && !in) in = a;
         else {
             fprintf(stderr, "concat: unexpected argument \"%s\"\n", a);
@@ -258,11 +381,38 @@ int fs_cmd_concat(int argc, char **argv)
     }
     fs_error err = { 0 };
     char msg[1400];
-    fs_world *w = NULL, *posed = NULL;
+    fs_world *w = NULL, *posed = NULL, *designed = NULL;
+    concat_guides *guides = NULL;
     fs_concat_problem *p = NULL;
     fs_concat_result r = { 0 };
     int rc = 1;
     if (fs_level_load_in(in, content, &w, &err) != FS_OK) goto fail;
+    if (!no_guides) {
+        /* the guides' walks, which cuts keep away from (planned only if a cut is needed) */
+        char gpath[1100];
+        size_t l = strlen(in);
+        if (game) snprintf(gpath, sizeof gpath, "%s", game);
+        else if (l > 5 && !strcmp(in + l - 5, ".json")) snprintf(gpath, sizeof gpath, "%.*s.game.json", (int)(l - 5), in);
+        else snprintf(gpath, sizeof gpath, "%s.game.json", in);
+        guides = calloc(1, sizeof *guides);
+        if (!guides) {
+            fs_error_set(&err, FS_ERR_NOMEM, "out of memory");
+            goto fail;
+        }
+        fs_error gerr = { 0 };
+        fs_status gs = fs_nav_guides_load(gpath, w, guides->def, 16, &guides->n, &gerr);
+        if (gs != FS_OK && (game || gs != FS_ERR_IO)) {
+            err = gerr; /* a game file given, or one beside the level that does not read: an error */
+            goto fail;
+        }
+        if (gs != FS_OK) guides->n = 0;
+        if (guides->n > 0) {
+            guides->w = w;
+            o.keepout_fn = guides_keepout;
+            o.keepout_user = guides;
+            if (!quiet) fprintf(stderr, "concat: %d guide(s) in %s: cuts keep away from their walks\n", guides->n, gpath);
+        }
+    }
     if (split) {
         /* a box glued to itself at two distinct points cannot be placed rigidly, but the same
          * manifold cut into slabs can (concat_split.c) */
@@ -283,7 +433,7 @@ int fs_cmd_concat(int argc, char **argv)
                 o.dim_max = w->m + k;
                 printf("%s: glued to itself across %d axes: the search starts in %dD\n", in, k, o.dim_start);
             }
-            fs_world_destroy(w);
+            designed = w; /* the guides' walks are planned on the level as designed */
             w = cut;
         }
     }
@@ -350,5 +500,7 @@ out:
     fs_concat_problem_destroy(p);
     fs_world_destroy(posed);
     fs_world_destroy(w);
+    fs_world_destroy(designed);
+    free(guides);
     return rc;
 }

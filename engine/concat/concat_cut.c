@@ -833,13 +833,13 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
     P.hi = malloc(sizeof(double) * (size_t)np);
     P.lt = malloc(sizeof(double) * (size_t)np);
     P.ln = malloc(sizeof(double[3]) * (size_t)np);
-    unsigned char *hard = calloc(PLAN_SAMPLES, 1), *soft = calloc(PLAN_SAMPLES, 1);
+    unsigned char *hard = calloc(PLAN_SAMPLES, 1), *soft = calloc(PLAN_SAMPLES, 1), *walk = calloc(PLAN_SAMPLES, 1);
     plan__cand *cand = malloc(sizeof(plan__cand) * PLAN_MAX_CANDS);
     fs_concat_problem *up = NULL;
     cc_touch *touch = NULL;
     fs_status st = FS_OK;
     if (!P.G || !parent || !pdoor || !queue || !depth || !left || !right || !P.cyc || !P.lo || !P.hi || !P.lt || !P.ln || !hard ||
-        !soft || !cand) {
+        !soft || !walk || !cand) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
         goto done;
     }
@@ -915,6 +915,7 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
                 for (int i = 0; i < w->nlights; i++)
                     if (w->lights[i].polytope == r && fabs(fs_v3_dot(P.ln[k], w->lights[i].pos) - xl) < clear) hard[s] = 1;
                 if (w->camera.polytope == r && fabs(fs_v3_dot(P.ln[k], w->camera.pos) - xl) < clear) hard[s] = 1;
+                if (cc_keepout_near(w, r, opt, P.ln[k], xl, NULL)) walk[s] = 1; /* a guide walks through here */
                 for (int i = 0; i < w->ndoors; i++) {
                     const fs_door *d = &w->doors[i];
                     if (d->from != r) continue;
@@ -946,7 +947,8 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
      * shorter than the rest together), first clear of door patches too; tried fewest cuts and most
      * even first, each checked by measuring its fold as the solver would */
     int ncand = 0;
-    for (int pass = 0; pass < 2; pass++) {
+    /* pass 0 clear of door patches and the guides' walks, pass 1 of the walks, pass 2 neither */
+    for (int pass = 0; pass < 3; pass++) {
         int first = ncand;
         for (int N = 3; N <= PLAN_MAX_CUTS; N++)
             for (int s0 = 0; s0 < PLAN_SAMPLES / N; s0 += PLAN_SAMPLES / 256)
@@ -959,7 +961,7 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
                             for (int sg = -1; sg <= 1 && found < 0; sg += 2) {
                                 if ((mv == 1 && sg > 0 && off) || (mv == 2 && sg < 0 && off)) continue;
                                 int q = ((target + sg * off) % PLAN_SAMPLES + PLAN_SAMPLES) % PLAN_SAMPLES;
-                                if (!hard[q] && (pass || !soft[q])) found = q;
+                                if (!hard[q] && (pass >= 1 || !soft[q]) && (pass >= 2 || !walk[q])) found = q;
                             }
                         ok = found >= 0;
                         c.pos[j] = found;
@@ -1026,7 +1028,11 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
             *out = cw;
             *fold = f2;
             *ncuts = nk;
-            if (log && len + 1 < log_size) snprintf(log + len, log_size - len, "%s (oblique planes: no box cut puts a fold across this loop)", plog);
+            bool crosses = false;
+            for (int j = 0; j < cand[ci].N; j++) crosses |= walk[cand[ci].pos[j]] != 0;
+            if (log && len + 1 < log_size)
+                snprintf(log + len, log_size - len, "%s (oblique planes: no box cut puts a fold across this loop)%s", plog,
+                         crosses ? "; no set of planes clear of the guides' walks: these cross them" : "");
         } else {
             fs_world_destroy(cw);
             fs_concat_result_free(&f2);
@@ -1050,6 +1056,7 @@ done:
     free(P.ln);
     free(hard);
     free(soft);
+    free(walk);
     free(cand);
     if (st != FS_OK) {
         fs_world_destroy(*out);

@@ -111,6 +111,11 @@ fs_status cc_fold_check(const fs_world *w, const fs_concat_options *opt, fs_conc
  * base + (base + 1) * planes crossings, so that no ray that the designed level continues stops
  * early (one that the designed level stops at its budget may go on in the cut one). */
 void cc_cut_budget(fs_world *cut, int base, int planes);
+/* Does a keep-out of opt (a guide's walk) come within its clearance of the plane n.x = off of
+ * polytope poly (local coordinates; the keep-outs of the room it was cut from count)? The first
+ * one that does in *which (may be NULL). */
+bool cc_keepout_near(const fs_world *w, int poly, const fs_concat_options *opt, const double n[3], double off,
+                     const fs_concat_keepout **which);
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err);
 #endif
 

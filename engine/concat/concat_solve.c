@@ -210,7 +210,9 @@ static fs_status run_round(solve_run *s, int jr, bool *done, int *best_n, fs_err
             }
             bool ok = end == CC_ATTEMPT_CONVERGED;
             cc_log(&s->opt, "n=%d attempt %d%s: %s after %d iterations, largest link %.3g, penetration %.3g",
-                   n, r + 3, r == -2 ? " (layout)" : r == -1 ? " (hinged)" : "", ok ? "concatenated" : "not concatenated", it, ml, mp);
+                   n, r + 3, r == -2 ? " (layout)" : r == -1 ? " (hinged)"
+                                                             : "",
+                   ok ? "concatenated" : "not concatenated", it, ml, mp);
             if (s->opt.record_history) {
                 free(res->hist_dist);
                 free(res->hist_pen);

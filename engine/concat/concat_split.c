@@ -92,6 +92,40 @@ static bool cut_ok(const fs_world *w, int poly, int k, double x, double tol, boo
     return true;
 }
 
+/* Is piece the name of room or of a piece cut from it (NAME_k, NAME_cutk, repeated)? */
+static bool keepout__room_of(const char *piece, const char *room)
+{
+    size_t l = strlen(room);
+    if (strncmp(piece, room, l)) return false;
+    for (const char *s = piece + l; *s;) {
+        if (s[0] != '_') return false;
+        s++;
+        if (!strncmp(s, "cut", 3)) s += 3;
+        if (*s < '0' || *s > '9') return false;
+        while (*s >= '0' && *s <= '9') s++;
+    }
+    return true;
+}
+
+bool cc_keepout_near(const fs_world *w, int poly, const fs_concat_options *opt, const double n[3], double off,
+                     const fs_concat_keepout **which)
+{
+    if (!opt || !opt->keepout || poly < 0 || poly >= w->npolytopes) return false;
+    const char *name = w->polytopes[poly].name;
+    for (int i = 0; i < opt->nkeepout; i++) {
+        const fs_concat_keepout *k = &opt->keepout[i];
+        if (!keepout__room_of(name, k->room)) continue;
+        double fa = n[0] * k->a[0] + n[1] * k->a[1] + n[2] * k->a[2] - off;
+        double fb = n[0] * k->b[0] + n[1] * k->b[1] + n[2] * k->b[2] - off;
+        double d = (fa < 0) != (fb < 0) ? 0 : fmin(fabs(fa), fabs(fb)); /* the segment's distance from the plane */
+        if (d < k->radius) {
+            if (which) *which = k;
+            return true;
+        }
+    }
+    return false;
+}
+
 /* The part of a convex patch (np points in order; a segment when np = 2) where the affine function
  * with vertex values f lies in [lo, hi] (Sutherland-Hodgman against the two planes; f is affine on
  * the patch, so it interpolates along edges). Writes the clipped points and their f values;
@@ -180,10 +214,11 @@ static fs_status split__copy_facet_uv(fs_world *dst, int dp, const fs_world *src
 /* cut_boxes: where no place clear of objects exists, box objects may be cut with the room (only for
  * a room that meets itself, which must be cut somewhere; a designed loop's cuts stay clear of the
  * designer's objects) */
-static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, bool cut_boxes, fs_world **out,
-                            fs_error *err)
+static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, bool cut_boxes, const fs_concat_options *opt,
+                            bool may_cross, const fs_concat_keepout **crossed, fs_world **out, fs_error *err)
 {
     *out = NULL;
+    if (crossed) *crossed = NULL;
     int m = w->m;
     if (poly < 0 || poly >= w->npolytopes || axis < 0 || axis >= m || npieces < 2 || npieces > 8)
         return fs_error_set(err, FS_ERR_VALUE, "split: bad polytope %d, axis %d or piece count %d", poly, axis, npieces);
@@ -199,20 +234,27 @@ static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, 
     double edges[9];
     edges[0] = L0;
     edges[npieces] = bhi[axis];
-    /* first clear of door patches too; where none is, a cut may cross patches, which are then cut
-     * with it (a room glued to itself by whole faces: every cut crosses them) */
+    /* first clear of door patches and the guides' walks too; where none is, a cut may cross
+     * patches, which are then cut with it (a room glued to itself by whole faces: every cut
+     * crosses them) */
+    double axn[3] = { 0, 0, 0 };
+    axn[axis] = 1;
     for (int c = 1; c < npieces; c++) {
         double target = L0 + L * c / npieces, best = NAN;
-        /* then across door patches; last (cut_boxes) across box objects, cut with the room into
-         * one box per piece (a beam of a lattice cell that runs the cell's whole length: every
-         * cut across it crosses it; the pieces together are the same solid) */
-        for (int pass = 0; pass < (cut_boxes ? 3 : 2) && isnan(best); pass++)
-            for (int s = 0; s <= 400 && isnan(best); s++)
+        /* then across door patches; then across the guides' walks (said in the log); last
+         * (cut_boxes) across box objects, cut with the room into one box per piece (a beam of a
+         * lattice cell that runs the cell's whole length: every cut across it crosses it; the
+         * pieces together are the same solid) */
+        const fs_concat_keepout *near = NULL;
+        for (int pass = 0; pass < (cut_boxes ? 4 : 3) && isnan(best); pass++)
+            for (int s = 0; s <= 400 && isnan(best) && (pass != 2 || may_cross); s++)
                 for (int sg = -1; sg <= 1 && isnan(best); sg += 2) {
                     double x = target + sg * s * (L / npieces / 3) / 400;
-                    if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces && cut_ok(w, poly, axis, x, tol, pass >= 1, pass >= 2))
+                    if (x > edges[c - 1] + 0.1 * L / npieces && x < L0 + L - 0.1 * L / npieces &&
+                        cut_ok(w, poly, axis, x, tol, pass >= 1, pass >= 3) && (pass >= 2 || !cc_keepout_near(w, poly, opt, axn, x, NULL)))
                         best = x;
                 }
+        if (!isnan(best) && crossed && !*crossed && cc_keepout_near(w, poly, opt, axn, best, &near)) *crossed = near;
         if (isnan(best))
             return fs_error_set(err, FS_ERR_GEOMETRY, "split: no place to cut \"%s\" near %.4g along axis %d clear of its objects, lights and doors",
                                 P->name, target, axis);
@@ -356,7 +398,7 @@ fail:
 
 fs_status fs_concat_split_box(const fs_world *w, int poly, int axis, int npieces, fs_world **out, fs_error *err)
 {
-    return split__box(w, poly, axis, npieces, false, out, err);
+    return split__box(w, poly, axis, npieces, false, NULL, true, NULL, out, err);
 }
 
 int fs_concat_self_glued_axes(const fs_world *w)
@@ -433,7 +475,7 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
                 return fs_error_set(err, FS_ERR_LIMIT, "split: more than %d cuts needed", max_splits);
             }
             fs_world *next = NULL;
-            st = split__box(cur, q, axis, 3, true, &next, err);
+            st = split__box(cur, q, axis, 3, true, NULL, true, NULL, &next, err);
             fs_world_destroy(owned);
             if (st != FS_OK) return st;
             owned = next;
@@ -522,24 +564,11 @@ static fs_status cuts__abort(fs_status st, fs_world *cw, fs_concat_problem *q, f
     return st;
 }
 
-fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *opt, int max_cuts, fs_world **cut_out,
-                                  fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size,
-                                  fs_error *err)
+/* The cuts, after the level as designed (its problem p, its result res) did not concatenate. */
+static fs_status cuts__try(const fs_world *w, fs_concat_options o, int max_cuts, fs_concat_problem *p, fs_world **cut_out,
+                           fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size, fs_error *err)
 {
-    *cut_out = NULL;
-    *p_out = NULL;
-    memset(res, 0, sizeof *res);
-    if (log && log_size) log[0] = 0;
-    fs_concat_options o = opt ? *opt : (fs_concat_options){ 0 };
-    fs_concat_problem *p = NULL;
-    fs_status st = cuts__solve(w, &o, &p, res, err);
-    if (st != FS_OK || res->outcome != FS_CONCAT_FAILED) {
-        *p_out = p;
-        return st;
-    }
-    /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
-     * the cut worlds, the same manifold, need not repeat that check */
-    o.skip_consistency_check = true;
+    fs_status st = FS_OK;
     cuts__spent spent = { 0 };
     cuts__add(&spent, res);
     int tried = 0;
@@ -616,12 +645,18 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
             int poly = fs_world_find_polytope(cur, names[i]);
             if (poly < 0) continue;
             fs_world *next = NULL;
-            int pieces = 2;
-            fs_error e2 = { 0 };
-            if (fs_concat_split_box(cur, poly, axes[i], 2, &next, &e2) != FS_OK) {
-                pieces = 3;
-                memset(&e2, 0, sizeof e2);
-                if (fs_concat_split_box(cur, poly, axes[i], 3, &next, &e2) != FS_OK) continue; /* no clear place */
+            int pieces = 0;
+            const fs_concat_keepout *crossed = NULL;
+            /* 2 pieces, else 3, clear of the guides' walks; only where neither is, across them */
+            for (int k = 0; k < 4 && !pieces; k++) {
+                fs_error e2 = { 0 };
+                if (split__box(cur, poly, axes[i], 2 + k % 2, false, &o, k >= 2, &crossed, &next, &e2) == FS_OK) pieces = 2 + k % 2;
+            }
+            if (!pieces) continue; /* no clear place */
+            if (crossed && o.log) {
+                char line[300];
+                snprintf(line, sizeof line, "%s: no place to cut clear of the walk of %s; the cut crosses it", names[i], crossed->what);
+                o.log(o.log_user, line);
             }
             fs_world_destroy(cw);
             cw = next;
@@ -674,4 +709,40 @@ fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *op
     if (log) log[0] = 0;
     *p_out = p;
     return FS_OK;
+}
+
+fs_status fs_concat_solve_by_cuts(const fs_world *w, const fs_concat_options *opt, int max_cuts, fs_world **cut_out,
+                                  fs_concat_problem **p_out, fs_concat_result *res, char *log, size_t log_size,
+                                  fs_error *err)
+{
+    *cut_out = NULL;
+    *p_out = NULL;
+    memset(res, 0, sizeof *res);
+    if (log && log_size) log[0] = 0;
+    fs_concat_options o = opt ? *opt : (fs_concat_options){ 0 };
+    fs_concat_problem *p = NULL;
+    fs_status st = cuts__solve(w, &o, &p, res, err);
+    if (st != FS_OK || res->outcome != FS_CONCAT_FAILED) {
+        *p_out = p;
+        return st;
+    }
+    /* the links can close (the solve above ruled out an inconsistent metric before it failed), so
+     * the cut worlds, the same manifold, need not repeat that check */
+    o.skip_consistency_check = true;
+    /* the places cuts keep away from, made now that a cut is needed */
+    fs_concat_keepout *owned = NULL;
+    if (!o.keepout && o.keepout_fn) {
+        int n = 0;
+        if ((st = o.keepout_fn(o.keepout_user, &owned, &n, err)) != FS_OK) return cuts__abort(st, NULL, NULL, NULL, p, res);
+        o.keepout = owned;
+        o.nkeepout = n;
+    }
+    if (o.log && o.nkeepout > 0) {
+        char line[200];
+        snprintf(line, sizeof line, "cuts keep %.3g m clear of %d segment(s) of the guides' walks", o.keepout[0].radius, o.nkeepout);
+        o.log(o.log_user, line);
+    }
+    st = cuts__try(w, o, max_cuts, p, cut_out, p_out, res, log, log_size, err);
+    free(owned);
+    return st;
 }

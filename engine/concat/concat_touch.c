@@ -378,9 +378,7 @@ cc_touch *cc_touch_create(const fs_concat_problem *p)
         if (dd->replaced) continue;
         for (int side = 0; side < 2; side++) {
             if (!M[d][side].ok) continue;
-            S[nsides++] = (touch_side){ .k = side ? dd->b : dd->a, .o = side ? dd->a : dd->b,
-                                        .p0 = side ? dd->pb[0] : dd->pa[0], .nk = side ? dd->nb : dd->na,
-                                        .to_o = &M[d][side] };
+            S[nsides++] = (touch_side){ .k = side ? dd->b : dd->a, .o = side ? dd->a : dd->b, .p0 = side ? dd->pb[0] : dd->pa[0], .nk = side ? dd->nb : dd->na, .to_o = &M[d][side] };
         }
     }
     touch__plane_pairs(m, S, nsides, H, eps, N, par, &nn);

@@ -65,6 +65,18 @@ typedef enum fs_concat_outcome {
 
 typedef void (*fs_concat_log_fn)(void *user, const char *line);
 
+/* A place that cuts keep away from (fs_concat_solve_by_cuts; a guide's walk, read by `foldspace
+ * concat` from the level's game file): a segment of a room's local coordinates and a clearance. */
+typedef struct fs_concat_keepout {
+    char room[64];     /* the polytope's name; its pieces (NAME_1, NAME_2_1, ...) keep its coordinates */
+    double a[3], b[3]; /* the segment (a point when a = b) */
+    double radius;     /* how far a cut plane must stay from it */
+    char what[64];     /* who walks there, for messages */
+} fs_concat_keepout;
+/* The keep-outs, made when a cut is first needed (a walk is planned on a navigation graph, which
+ * is not free): *out malloc'd (freed by the caller of the function), *n its count. */
+typedef fs_status (*fs_concat_keepout_fn)(void *user, fs_concat_keepout **out, int *n, fs_error *err);
+
 /* Zero-initialised options are the defaults. */
 typedef struct fs_concat_options {
     uint64_t seed;
@@ -85,6 +97,12 @@ typedef struct fs_concat_options {
     double contact_weight;       /* weight of the contact penalty against the link energy (LM); 0: 100 */
     fs_concat_log_fn log;
     void *log_user;
+    /* places cuts keep away from (guides' walks); where none is clear of them a cut may cross
+     * them, and the log says so. Either given, or made by keepout_fn when first needed. */
+    const fs_concat_keepout *keepout;
+    int nkeepout;
+    fs_concat_keepout_fn keepout_fn;
+    void *keepout_user;
 } fs_concat_options;
 
 typedef struct fs_concat_joint {

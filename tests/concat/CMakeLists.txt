@@ -110,6 +110,18 @@ if(TARGET foldspace)
            -o ${CMAKE_CURRENT_BINARY_DIR}/two_shadows_posed.json --quiet)
   set_tests_properties(concat.cli.two_shadows_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "holonomy a translation by \\(8, -8, 0\\).*planes across it.*oblique planes.*concatenated in 4D with 0 joint")
+  # the guides' walks (a game file): a guide walking across red at x = 2.1, where red's cut goes
+  # by default, moves it: red is cut in 3 clear of the walk, and the loop still closes with no joint
+  add_test(NAME concat.cli.red_blue_walk COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/red_blue.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/red_blue_walk_posed.json --game ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_walk.game.json)
+  set_tests_properties(concat.cli.red_blue_walk PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "red cut in 3 across its x axis, blue cut in 3 across its x axis.*concatenated in 4D with 0 joint"
+    FAIL_REGULAR_EXPRESSION "crosses it")
+  # seasons: a star of rooms with no loop, 0 joints and no cut (the hinged development closes it)
+  add_test(NAME concat.cli.seasons COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/seasons.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/seasons_posed.json --quiet)
+  set_tests_properties(concat.cli.seasons PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "concatenated in 4D with 0 joint")
   # rails along both rooms leave no clear place to cut: no joint without --allow-joints (exit 4) ...
   add_test(NAME concat.cli.rails_no_joints COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_rails.json
            -o ${CMAKE_CURRENT_BINARY_DIR}/rails_posed.json --quiet --restarts 2)

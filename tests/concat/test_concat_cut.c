@@ -155,6 +155,48 @@ int main(void)
     }
     fs_world_destroy(w);
     w = NULL;
+    /* guides' walks (fs_concat_options.keepout): red/blue's red room is cut at x = 2.1 by default,
+     * between the mirror ball and the red cube; a walk along y at x = 2.1 moves the cut off it (red
+     * is then cut in 3 where the ball and the cube leave room), and it still closes with no joint */
+    snprintf(path, sizeof path, "%s/levels/red_blue.json", FS_TEST_CONTENT_DIR);
+    CHECK(fs_level_load(path, &w, &err) == FS_OK);
+    for (int with = 0; with < 2 && w; with++) {
+        fs_concat_keepout walk = { .room = "red", .a = { 2.1, 0.5, 0.32 }, .b = { 2.1, 2.2, 0.32 }, .radius = 0.32, .what = "a test walk" };
+        fs_concat_options o = { .seed = 1, .restarts = 4 };
+        if (with) {
+            o.keepout = &walk;
+            o.nkeepout = 1;
+        }
+        fs_world *cw = NULL;
+        fs_concat_problem *cp = NULL;
+        fs_concat_result cr;
+        CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cw, &cp, &cr, log, sizeof log, &err) == FS_OK);
+        CHECK_EQ_INT(cr.outcome, FS_CONCAT_OK);
+        CHECK_EQ_INT(cr.njoints, 0);
+        CHECK(cw != NULL);
+        double nearest = INFINITY; /* the red pieces' inner faces against the walk's x */
+        int pieces = 0;
+        for (int i = 0; cw && i < cw->npolytopes; i++) {
+            if (strncmp(cw->polytopes[i].name, "red_", 4)) continue;
+            pieces++;
+            double lo = INFINITY, hi = -INFINITY;
+            for (int v = 0; v < cw->polytopes[i].nverts; v++) {
+                lo = fmin(lo, cw->polytopes[i].verts[v][0]);
+                hi = fmax(hi, cw->polytopes[i].verts[v][0]);
+            }
+            if (lo > 1e-9) nearest = fmin(nearest, fabs(lo - 2.1));
+            if (hi < 4 - 1e-9) nearest = fmin(nearest, fabs(hi - 2.1));
+        }
+        printf("red/blue %s the walk: red in %d piece(s), nearest cut %.3g from x = 2.1: %s\n", with ? "with" : "without", pieces,
+               nearest, log);
+        if (with) CHECK(pieces >= 2 && nearest >= walk.radius);
+        else CHECK(pieces >= 2 && nearest < walk.radius); /* the control: without it a cut does cross the walk */
+        fs_concat_result_free(&cr);
+        fs_concat_problem_destroy(cp);
+        fs_world_destroy(cw);
+    }
+    fs_world_destroy(w);
+    w = NULL;
     /* the loops of every demo level and their holonomies (docs/concat.md, "Loops whose holonomy is
      * a rotation"): printed, and the kinds the planner's choices rest on checked */
     static const char *const levels[] = { "house3_4d", "pillared", "pillared_fig18", "red_blue", "ring8_4d",
