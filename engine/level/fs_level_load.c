@@ -88,19 +88,12 @@ static fs_status level__key_material(level__ctx *c, const json_t *obj, const cha
     return st;
 }
 
-static int level__polytope_index(const level__ctx *c, const char *name)
-{
-    if (!c->poly_names) return fs_world_find_polytope(c->w, name);
-    const json_t *v = json_object_get(c->poly_names, name);
-    return v ? (int)json_integer_value(v) : -1;
-}
-
 static fs_status level__find_polytope(level__ctx *c, const json_t *j, int *out)
 {
     const char *name;
     fs_status st = level__str(c, j, 63, "a polytope name", &name);
     if (st) return st;
-    int pi = level__polytope_index(c, name);
+    int pi = fs_world_find_polytope(c->w, name);
     if (pi >= 0) {
         *out = pi;
         return FS_OK;
@@ -1020,7 +1013,7 @@ static fs_status level__parse_polytope(level__ctx *c, const json_t *pj)
     if ((st = level__expect_object(c, pj, "a polytope")) || (st = level__check_keys(c, pj, keys, "a polytope")) ||
         (st = level__key_str(c, pj, "name", "a polytope", true, 63, &name)))
         return st;
-    int other = level__polytope_index(c, name);
+    int other = fs_world_find_polytope(c->w, name);
     if (other >= 0) {
         level__push_key(c, "name");
         st = level__fail(c, FS_ERR_VALUE, "duplicate polytope name \"%s\" (also $.polytopes[%d]); names must be unique",
@@ -1113,11 +1106,12 @@ done:
     return st;
 }
 
-static int level__doors_on(const fs_world *w, int poly, int facet)
+static int level__doors_on(const level__ctx *c, int poly, int facet)
 {
+    if (c->facet_doors) return c->facet_doors[(size_t)poly * FS_MAX_FACETS + (size_t)facet];
     int k = 0;
-    for (int i = 0; i < w->ndoors; i++)
-        if (w->doors[i].from == poly && w->doors[i].facet == facet) k++;
+    for (int i = 0; i < c->w->ndoors; i++)
+        if (c->w->doors[i].from == poly && c->w->doors[i].facet == facet) k++;
     return k;
 }
 
@@ -1223,9 +1217,9 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj)
     }
     if ((st = level__door_turn(c, dj, &a, &b, mj ? map : NULL, map))) return st;
     int need_a = 1 + (a.poly == b.poly && a.facet == b.facet);
-    if (level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
-        level__doors_on(w, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
-        bool on_a = level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET;
+    if (level__doors_on(c, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
+        level__doors_on(c, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
+        bool on_a = level__doors_on(c, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET;
         const level__end *e = on_a ? &a : &b;
         return level__fail(c, FS_ERR_LIMIT, "too many doors on facet %d of polytope \"%s\": over "
                                             "FS_MAX_DOORS_PER_FACET (%d)",
@@ -1235,7 +1229,12 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj)
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
                            b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
                            map, NULL, c->err);
-    return st ? level__wrap(c, st) : FS_OK;
+    if (st) return level__wrap(c, st);
+    if (c->facet_doors) { /* the door and its twin, leaving a and b */
+        c->facet_doors[(size_t)a.poly * FS_MAX_FACETS + (size_t)a.facet]++;
+        c->facet_doors[(size_t)b.poly * FS_MAX_FACETS + (size_t)b.facet]++;
+    }
+    return FS_OK;
 }
 
 /* ---------------------------------------------------------------- camera, render */
@@ -1411,11 +1410,6 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root)
     for (size_t i = 0; !st && i < json_array_size(polys); i++) {
         level__push_index(c, (int)i);
         st = level__parse_polytope(c, json_array_get(polys, i));
-        if (!st && c->poly_names) {
-            int last = c->w->npolytopes - 1;
-            if (json_object_set_new(c->poly_names, c->w->polytopes[last].name, json_integer(last)) != 0)
-                st = level__fail(c, FS_ERR_NOMEM, "out of memory indexing polytope names");
-        }
         level__pop(c);
     }
     level__pop(c);
@@ -1425,11 +1419,14 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root)
     if (doors) {
         level__push_key(c, "doors");
         st = level__expect_array(c, doors, 0, SIZE_MAX, "the doors");
+        c->facet_doors = st ? NULL : calloc((size_t)c->w->npolytopes * FS_MAX_FACETS, 1);
         for (size_t i = 0; !st && i < json_array_size(doors); i++) {
             level__push_index(c, (int)i);
             st = level__parse_door(c, json_array_get(doors, i));
             level__pop(c);
         }
+        free(c->facet_doors);
+        c->facet_doors = NULL;
         level__pop(c);
         if (st) return st;
     }
@@ -1559,9 +1556,7 @@ static fs_status level__load_text_in(const char *text, size_t len, const char *n
     json_error_t je;
     json_t *root = json_loadb(text, len, JSON_REJECT_DUPLICATES, &je);
     if (!root) return level__syntax_error(&c, &je);
-    c.poly_names = json_object();
-    fs_status st = c.poly_names ? level__parse_root(&c, root) : level__fail(&c, FS_ERR_NOMEM, "out of memory");
-    json_decref(c.poly_names);
+    fs_status st = level__parse_root(&c, root);
     json_decref(root);
     if (st) {
         fs_world_destroy(c.w);

@@ -29,9 +29,10 @@ typedef struct level__ctx {
     int depth;               /* may exceed LEVEL__MAX_DEPTH; deeper steps are not recorded */
     const char *content_dir; /* --content DIR, or NULL: the marker rule of fs_io_content_root */
     char content_root[4096]; /* canonical content root, found at the first asset path ("" until then) */
-    /* Polytope name -> index while a level loads (a JSON object used as a hash table), so doors and
-     * duplicate checks do not scan every polytope: 10,000-room levels load in linear time. NULL: scan. */
-    json_t *poly_names;
+    /* Doors leaving each facet so far, FS_MAX_FACETS per polytope, while the doors are read (so the
+     * per-facet limit is checked without scanning every door: 10,000-room levels load in linear
+     * time); NULL outside that. */
+    unsigned char *facet_doors;
 } level__ctx;
 
 /* A closed or open interval for number checks. */

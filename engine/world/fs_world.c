@@ -49,6 +49,7 @@ void fs_world_destroy(fs_world *w)
     free(w->facet_uvs);
     for (int i = 0; i < w->nsources; i++) free(w->sources[i]);
     free(w->sources);
+    free(w->name_slots);
     free(w);
 }
 
@@ -117,9 +118,42 @@ int fs_world_find_material(const fs_world *w, const char *name)
     return -1;
 }
 
+static uint32_t world__name_hash(const char *s)
+{
+    uint32_t h = 2166136261u; /* FNV-1a */
+    for (; *s; s++) h = (h ^ (unsigned char)*s) * 16777619u;
+    return h;
+}
+
+/* Puts polytope i into the table, which has room (world__name_reserve). */
+static void world__name_insert(fs_world *w, int i)
+{
+    uint32_t mask = (uint32_t)w->name_cap - 1, h = world__name_hash(w->polytopes[i].name) & mask;
+    while (w->name_slots[h] >= 0) h = (h + 1) & mask;
+    w->name_slots[h] = i;
+}
+
+/* Room for one more polytope: the table grows (and is rebuilt) before a polytope is committed, so
+ * committing it cannot fail. */
+static bool world__name_reserve(fs_world *w)
+{
+    if (2 * (w->npolytopes + 1) <= w->name_cap) return true;
+    int cap = w->name_cap ? 2 * w->name_cap : 64;
+    int *slots = malloc((size_t)cap * sizeof *slots);
+    if (!slots) return false;
+    free(w->name_slots);
+    w->name_slots = slots;
+    w->name_cap = cap;
+    for (int k = 0; k < cap; k++) slots[k] = -1;
+    for (int i = 0; i < w->npolytopes; i++) world__name_insert(w, i);
+    return true;
+}
+
 int fs_world_find_polytope(const fs_world *w, const char *name)
 {
-    for (int i = 0; i < w->npolytopes; i++)
+    if (!w->name_cap) return -1;
+    uint32_t mask = (uint32_t)w->name_cap - 1, h = world__name_hash(name) & mask;
+    for (int i; (i = w->name_slots[h]) >= 0; h = (h + 1) & mask)
         if (strcmp(w->polytopes[i].name, name) == 0) return i;
     return -1;
 }
@@ -143,6 +177,7 @@ static fs_status world__new_polytope(fs_world *w, const char *name, int material
         return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_POLYTOPES = %d polytopes", FS_MAX_POLYTOPES);
     if (material < 0 || material >= w->nmaterials)
         return fs_error_set(err, FS_ERR_REFERENCE, "material index %d out of range", material);
+    if (!world__name_reserve(w)) return fs_error_set(err, FS_ERR_NOMEM, "out of memory indexing polytope names");
     WORLD_PUSH(w, polytopes, npolytopes, cap_polytopes, err);
     fs_polytope *p = &w->polytopes[w->npolytopes];
     memset(p, 0, sizeof *p);
@@ -188,6 +223,7 @@ fs_status fs_world_add_box(fs_world *w, const char *name, const double size[3], 
     for (int k = 0; k < 3; k++) p->centroid[k] = 0.5 * p->box_size[k];
     p->pose.valid = false;
     if (out_index) *out_index = w->npolytopes;
+    world__name_insert(w, w->npolytopes);
     w->npolytopes++;
     return FS_OK;
 }
@@ -281,6 +317,7 @@ fs_status fs_world_add_polytope(fs_world *w, const char *name, int nverts, const
     memcpy(p->name, nm, sizeof nm);
     p->sky = -1;
     if (out_index) *out_index = w->npolytopes;
+    world__name_insert(w, w->npolytopes);
     w->npolytopes++;
     return FS_OK;
 }

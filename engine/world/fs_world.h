@@ -209,6 +209,12 @@ typedef struct fs_world {
     fs_camera camera;
     fs_render_settings render;
     bool finalized;
+
+    /* Private to engine/world: polytope name -> index (open addressing, -1 empty, name_cap a power
+     * of two above twice npolytopes), so adding and finding polytopes by name stays O(1) in
+     * 10,000-room worlds. Polytope names are not changed after they are added. */
+    int *name_slots;
+    int name_cap;
 } fs_world;
 
 fs_world *fs_world_create(int m);
