@@ -12,8 +12,9 @@ set -u
 HERE=$(cd "$(dirname "$0")/.." && pwd)
 SEEDS=${1:-20}; BASE=${2:-}; BASE_SEEDS=${BASE_SEEDS:-$SEEDS}
 CASES=${CASES:-"house house_yard band8 red_blue seasons pillared octahedral impossible chain100 house3 red_blue3 seasons3 pillared3 octahedral3"}
-# level[:extra flags]; seasons and two_shadows need joints (no cut helps: docs/concat.md)
-LEVELS=${LEVELS:-"house3_2d house3_4d ring8_4d tunnel pillared pillared_fig18 red_blue two_shadows@5 two_shadows:--allow-joints@5 seasons:--allow-joints@5 bench_torus3:--dim,6"}
+# level[:extra flags]; every demo level concatenates with no joint (red_blue and two_shadows cut
+# across their loops, the bench 3-tori where they meet themselves, seasons uncut)
+LEVELS=${LEVELS:-"house3_2d house3_4d ring8_4d tunnel pillared pillared_fig18 red_blue two_shadows seasons bench_torus3 bench_lattice"}
 BASE_LEVELS=${BASE_LEVELS:-$LEVELS}
 OUT=$(mktemp -d /tmp/concat_table.XXXX)
 # the concatenated levels are written below the repository root (it holds .foldspace-root), since a

@@ -693,6 +693,67 @@ static int plan__loop_rooms(int a, int b, const int *parent, const int *depth, i
     return nc;
 }
 
+/* The holonomy H as a rigid motion: det, rotation angle and axis, a point of the axis line, the
+ * translation and its part along the axis (fs_concat_loop's fields but door, nrooms, axis_meets_rooms). */
+static void plan__rotation(const double H[4][4], fs_concat_loop *L)
+{
+    double R[3][3];
+    for (int r = 0; r < 3; r++) {
+        L->t[r] = H[r][3];
+        for (int c = 0; c < 3; c++) R[r][c] = H[r][c];
+    }
+    L->det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
+             R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
+    double tr = R[0][0] + R[1][1] + R[2][2], sgn = L->det < 0 ? -1 : 1;
+    /* a reflection's rotation part is -R's: classify by R' = sgn R */
+    double Rp[3][3];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) Rp[r][c] = sgn * R[r][c];
+    tr *= sgn;
+    L->angle_deg = acos(fmax(-1, fmin(1, (tr - 1) / 2))) * 180 / M_PI;
+    if (L->angle_deg > 1e-6) {
+        /* the axis: the largest column of R' + R'^T + (1 - tr) I = 2 (1 - cos a) u u^T, signed so that
+         * the angle is in [0, 180] */
+        double best = -1;
+        for (int c = 0; c < 3; c++) {
+            double v[3], l;
+            for (int r = 0; r < 3; r++) v[r] = Rp[r][c] + Rp[c][r] + (r == c) * (1 - tr);
+            l = fs_v3_dot(v, v);
+            if (l > best) {
+                best = l;
+                for (int r = 0; r < 3; r++) L->axis[r] = v[r] / sqrt(l);
+            }
+        }
+        double s[3] = { Rp[2][1] - Rp[1][2], Rp[0][2] - Rp[2][0], Rp[1][0] - Rp[0][1] };
+        if (fs_v3_dot(s, L->axis) < 0)
+            for (int r = 0; r < 3; r++) L->axis[r] = -L->axis[r];
+        L->t_along = fs_v3_dot(L->t, L->axis);
+        /* a point of the axis line (a pure rotation's fixed line): (I - R') p = t - t_along u on
+         * the plane across u, solved in an orthonormal basis e1, e2 of it */
+        double e1[3], e2[3], a[3] = { 1, 0, 0 };
+        if (fabs(L->axis[0]) > 0.8) a[0] = 0, a[1] = 1;
+        fs_v3_cross(L->axis, a, e1);
+        fs_v3_normalize(e1);
+        fs_v3_cross(L->axis, e1, e2);
+        double M[2][2], rhs[2], tp[3];
+        for (int r = 0; r < 3; r++) tp[r] = L->t[r] - L->t_along * L->axis[r];
+        const double *E[2] = { e1, e2 };
+        for (int r = 0; r < 2; r++) {
+            rhs[r] = fs_v3_dot(E[r], tp);
+            for (int c = 0; c < 2; c++) {
+                double Re[3];
+                for (int k = 0; k < 3; k++) Re[k] = E[c][k] - (Rp[k][0] * E[c][0] + Rp[k][1] * E[c][1] + Rp[k][2] * E[c][2]);
+                M[r][c] = fs_v3_dot(E[r], Re);
+            }
+        }
+        double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
+        if (fabs(det) > 1e-12) {
+            double x0 = (rhs[0] * M[1][1] - rhs[1] * M[0][1]) / det, x1 = (M[0][0] * rhs[1] - M[1][0] * rhs[0]) / det;
+            for (int k = 0; k < 3; k++) L->axis_point[k] = x0 * e1[k] + x1 * e2[k];
+        }
+    }
+}
+
 int fs_concat_loops(const fs_world *w, fs_concat_loop *out, int max)
 {
     int np = w->npolytopes, cnt = 0;
@@ -716,62 +777,9 @@ int fs_concat_loops(const fs_world *w, fs_concat_loop *out, int max)
         fs_concat_loop *L = &out[cnt++];
         memset(L, 0, sizeof *L);
         L->door = i;
-        double H[4][4], R[3][3];
+        double H[4][4];
         plan__holonomy(w, (const double(*)[4][4])G, i, H);
-        for (int r = 0; r < 3; r++) {
-            L->t[r] = H[r][3];
-            for (int c = 0; c < 3; c++) R[r][c] = H[r][c];
-        }
-        L->det = R[0][0] * (R[1][1] * R[2][2] - R[1][2] * R[2][1]) - R[0][1] * (R[1][0] * R[2][2] - R[1][2] * R[2][0]) +
-                 R[0][2] * (R[1][0] * R[2][1] - R[1][1] * R[2][0]);
-        double tr = R[0][0] + R[1][1] + R[2][2], sgn = L->det < 0 ? -1 : 1;
-        /* a reflection's rotation part is -R's: classify by R' = sgn R */
-        double Rp[3][3];
-        for (int r = 0; r < 3; r++)
-            for (int c = 0; c < 3; c++) Rp[r][c] = sgn * R[r][c];
-        tr *= sgn;
-        L->angle_deg = acos(fmax(-1, fmin(1, (tr - 1) / 2))) * 180 / M_PI;
-        if (L->angle_deg > 1e-6) {
-            /* the axis: the largest column of R' + R'^T + (1 - tr) I = 2 (1 - cos a) u u^T, signed so that
-             * the angle is in [0, 180] */
-            double best = -1;
-            for (int c = 0; c < 3; c++) {
-                double v[3], l;
-                for (int r = 0; r < 3; r++) v[r] = Rp[r][c] + Rp[c][r] + (r == c) * (1 - tr);
-                l = fs_v3_dot(v, v);
-                if (l > best) {
-                    best = l;
-                    for (int r = 0; r < 3; r++) L->axis[r] = v[r] / sqrt(l);
-                }
-            }
-            double s[3] = { Rp[2][1] - Rp[1][2], Rp[0][2] - Rp[2][0], Rp[1][0] - Rp[0][1] };
-            if (fs_v3_dot(s, L->axis) < 0)
-                for (int r = 0; r < 3; r++) L->axis[r] = -L->axis[r];
-            L->t_along = fs_v3_dot(L->t, L->axis);
-            /* a point of the axis line (a pure rotation's fixed line): (I - R') p = t - t_along u on
-             * the plane across u, solved in an orthonormal basis e1, e2 of it */
-            double e1[3], e2[3], a[3] = { 1, 0, 0 };
-            if (fabs(L->axis[0]) > 0.8) a[0] = 0, a[1] = 1;
-            fs_v3_cross(L->axis, a, e1);
-            fs_v3_normalize(e1);
-            fs_v3_cross(L->axis, e1, e2);
-            double M[2][2], rhs[2], tp[3];
-            for (int r = 0; r < 3; r++) tp[r] = L->t[r] - L->t_along * L->axis[r];
-            const double *E[2] = { e1, e2 };
-            for (int r = 0; r < 2; r++) {
-                rhs[r] = fs_v3_dot(E[r], tp);
-                for (int c = 0; c < 2; c++) {
-                    double Re[3];
-                    for (int k = 0; k < 3; k++) Re[k] = E[c][k] - (Rp[k][0] * E[c][0] + Rp[k][1] * E[c][1] + Rp[k][2] * E[c][2]);
-                    M[r][c] = fs_v3_dot(E[r], Re);
-                }
-            }
-            double det = M[0][0] * M[1][1] - M[0][1] * M[1][0];
-            if (fabs(det) > 1e-12) {
-                double x0 = (rhs[0] * M[1][1] - rhs[1] * M[0][1]) / det, x1 = (M[0][0] * rhs[1] - M[1][0] * rhs[0]) / det;
-                for (int k = 0; k < 3; k++) L->axis_point[k] = x0 * e1[k] + x1 * e2[k];
-            }
-        }
+        plan__rotation((const double(*)[4])H, L);
         int nc = plan__loop_rooms(w->doors[i].from, w->doors[i].to, parent, depth, left, right, cyc);
         L->nrooms = nc;
         /* does the axis line meet a room of the loop (a cone singularity along it)? Clip the line
@@ -811,6 +819,404 @@ static int plan__cand_cmp(const void *a, const void *b)
     const plan__cand *x = a, *y = b;
     if (x->N != y->N) return x->N - y->N;
     return x->spread - y->spread;
+}
+
+/* Sets of cut places round a loop of PLAN_SAMPLES samples (hard: never; soft: door patches;
+ * walk: the guides' walks), best first; returns the count. */
+static int plan__candidates(const unsigned char *hard, const unsigned char *soft, const unsigned char *walk, plan__cand *cand)
+{
+    /* candidates: N = 3..PLAN_MAX_CUTS cuts near the equal division, each moved up to a whole arc
+     * to a clear place, every arc under 45% of the circumference (a closed polygon needs each side
+     * shorter than the rest together), first clear of door patches too; tried fewest cuts and most
+     * even first, each checked by measuring its fold as the solver would */
+    int ncand = 0;
+    /* pass 0 clear of door patches and the guides' walks, pass 1 of the walks, pass 2 neither */
+    for (int pass = 0; pass < 3; pass++) {
+        int first = ncand;
+        for (int N = 3; N <= PLAN_MAX_CUTS; N++)
+            for (int s0 = 0; s0 < PLAN_SAMPLES / N; s0 += PLAN_SAMPLES / 256)
+                for (int mv = 0; mv < 3; mv++) { /* move to the nearest, the nearest below, the nearest above */
+                    plan__cand c = { .N = N };
+                    bool ok = true;
+                    for (int j = 0; j < N && ok; j++) {
+                        int target = s0 + j * PLAN_SAMPLES / N, found = -1;
+                        for (int off = 0; off <= PLAN_SAMPLES / N && found < 0; off++)
+                            for (int sg = -1; sg <= 1 && found < 0; sg += 2) {
+                                if ((mv == 1 && sg > 0 && off) || (mv == 2 && sg < 0 && off)) continue;
+                                int q = ((target + sg * off) % PLAN_SAMPLES + PLAN_SAMPLES) % PLAN_SAMPLES;
+                                if (!hard[q] && (pass >= 1 || !soft[q]) && (pass >= 2 || !walk[q])) found = q;
+                            }
+                        ok = found >= 0;
+                        c.pos[j] = found;
+                    }
+                    if (!ok) continue;
+                    for (int j = 1; j < N; j++)
+                        for (int z = j; z > 0 && c.pos[z] < c.pos[z - 1]; z--) {
+                            int t = c.pos[z];
+                            c.pos[z] = c.pos[z - 1];
+                            c.pos[z - 1] = t;
+                        }
+                    int gmax = 0, gmin = PLAN_SAMPLES;
+                    for (int j = 0; j < N; j++) {
+                        int g = j + 1 < N ? c.pos[j + 1] - c.pos[j] : c.pos[0] + PLAN_SAMPLES - c.pos[j];
+                        gmax = g > gmax ? g : gmax;
+                        gmin = g < gmin ? g : gmin;
+                    }
+                    if (gmin < PLAN_SAMPLES / 50 || gmax > 0.45 * PLAN_SAMPLES) continue;
+                    c.spread = gmax - gmin;
+                    bool dup = false;
+                    for (int i = 0; i < ncand && !dup; i++) dup = cand[i].N == N && !memcmp(cand[i].pos, c.pos, sizeof(int) * (size_t)N);
+                    if (!dup && ncand < PLAN_MAX_CANDS) cand[ncand++] = c;
+                }
+        qsort(cand + first, (size_t)(ncand - first), sizeof *cand, plan__cand_cmp);
+    }
+    return ncand;
+}
+
+/* ---- loops round an edge: a cone ---- */
+
+/* A loop whose holonomy is a rotation by 2 pi - alpha about a line along an edge of its rooms
+ * (no translation along it) closes a cone of angle alpha round that edge: the rooms are wedges
+ * of it. A cone of angle alpha < 2 pi embeds in R^3 as a pyramid over a convex spherical polygon
+ * whose sides are the wedges' angles, when every wedge is less than the rest together; two
+ * 90-degree rooms round one edge (180 degrees) are not, and no rigid placement in any dimension
+ * separates them (each must fill the same quarter of the other's space). Cut by planes through
+ * the axis, the wedges are smaller and the pyramid, times the axis line, is an explicit embedding
+ * in R^4, as the cylinder's polygon is for a translation. */
+typedef struct cone {
+    double a[3], p0[3], e1[3], e2[3]; /* axis, a point of it, a basis across it (chart) */
+    double phi0, alpha;               /* the loop's angles: [phi0, phi0 + alpha] */
+    int nc, cyc[FS_MAX_POLYTOPES];
+    double lo[FS_MAX_POLYTOPES], hi[FS_MAX_POLYTOPES], shift[FS_MAX_POLYTOPES]; /* per loop room: its angles, and the turn added to atan2's */
+} cone;
+
+/* The angle round the axis of chart point X (unwrapped near `near`); false on the axis. */
+static bool cone__angle(const cone *C, const double X[3], double near, double tol, double *phi)
+{
+    double d[3] = { X[0] - C->p0[0], X[1] - C->p0[1], X[2] - C->p0[2] };
+    double x1 = fs_v3_dot(d, C->e1), x2 = fs_v3_dot(d, C->e2);
+    if (x1 * x1 + x2 * x2 < tol * tol) return false;
+    double f = atan2(x2, x1);
+    *phi = f + 2 * M_PI * round((near - f) / (2 * M_PI));
+    return true;
+}
+
+/* The cone of the loop that door i closes, when it is one (see above). */
+static bool cone__of(const fs_world *w, const double (*G)[4][4], const int *parent, const int *depth, int *left, int *right,
+                     int i, cone *C)
+{
+    double H[4][4];
+    fs_concat_loop L;
+    memset(&L, 0, sizeof L);
+    plan__holonomy(w, G, i, H);
+    plan__rotation((const double(*)[4])H, &L);
+    double ext = 0;
+    for (int r = 0; r < w->npolytopes; r++)
+        for (int v = 0; v < w->polytopes[r].nverts; v++)
+            for (int k = 0; k < 3; k++) ext = fmax(ext, fabs(w->polytopes[r].verts[v][k]));
+    double tol = 1e-9 * (1 + ext);
+    if (L.det < 0 || L.angle_deg < 1e-6 || fabs(L.t_along) > 1e-6 * (1 + ext)) return false; /* no turn, or a screw */
+    memcpy(C->a, L.axis, sizeof C->a);
+    memcpy(C->p0, L.axis_point, sizeof C->p0);
+    double ref[3] = { 1, 0, 0 };
+    if (fabs(C->a[0]) > 0.8) ref[0] = 0, ref[1] = 1;
+    fs_v3_cross(C->a, ref, C->e1);
+    fs_v3_normalize(C->e1);
+    fs_v3_cross(C->a, C->e1, C->e2);
+    C->nc = plan__loop_rooms(w->doors[i].from, w->doors[i].to, parent, depth, left, right, C->cyc);
+    double prev = 0;
+    for (int k = 0; k < C->nc; k++) {
+        const fs_polytope *Q = &w->polytopes[C->cyc[k]];
+        double X[3], mid;
+        fs_m4_point(G[C->cyc[k]], Q->centroid, X);
+        if (!cone__angle(C, X, k ? prev : 0, tol, &mid)) return false; /* the axis through a room */
+        C->lo[k] = INFINITY;
+        C->hi[k] = -INFINITY;
+        for (int v = 0; v < Q->nverts; v++) {
+            double phi;
+            fs_m4_point(G[C->cyc[k]], Q->verts[v], X);
+            if (!cone__angle(C, X, mid, 1e-6 * (1 + ext), &phi)) continue;
+            C->lo[k] = fmin(C->lo[k], phi);
+            C->hi[k] = fmax(C->hi[k], phi);
+        }
+        if (!(C->hi[k] - C->lo[k] < M_PI - 1e-9)) return false; /* a room round the axis, not a wedge of it */
+        C->shift[k] = mid;
+        prev = mid;
+    }
+    double lo = INFINITY, hi = -INFINITY;
+    for (int k = 0; k < C->nc; k++) {
+        lo = fmin(lo, C->lo[k]);
+        hi = fmax(hi, C->hi[k]);
+    }
+    C->phi0 = lo;
+    C->alpha = hi - lo;
+    /* the wedges fill the cone once round: its angle and the holonomy's turn add up to 2 pi */
+    return C->alpha < 2 * M_PI - 1e-6 && fabs(2 * M_PI - C->alpha - L.angle_deg * M_PI / 180) < 1e-6;
+}
+
+/* The plane through the axis at chart angle c, in the local coordinates of loop room r. */
+static void cone__plane(const cone *C, const double (*G)[4][4], int r, double c, double ln[3], double *xl)
+{
+    double n[3], t[3] = { G[r][0][3], G[r][1][3], G[r][2][3] };
+    for (int k = 0; k < 3; k++) n[k] = -sin(c) * C->e1[k] + cos(c) * C->e2[k];
+    for (int k = 0; k < 3; k++) ln[k] = G[r][0][k] * n[0] + G[r][1][k] * n[1] + G[r][2][k] * n[2];
+    *xl = fs_v3_dot(n, C->p0) - fs_v3_dot(n, t);
+}
+
+/* Cut the loop rooms by the planes through the axis at angles cut[0..N-1] (ascending in
+ * [phi0, phi0 + alpha)) and fold the result: wedge j (between cut j and j + 1, the last one across
+ * the loop's own door) onto the face of a pyramid in R^3 between rays r_j and r_j+1, the axis onto
+ * e4. */
+static fs_status cone__apply(const fs_world *w, const double (*G)[4][4], const cone *C, int N, const double *cut,
+                             fs_world **out, int *ncuts, fs_concat_result *fold, char *log, size_t log_size, fs_error *err)
+{
+    int np = w->npolytopes;
+    *out = NULL;
+    *ncuts = 0;
+    memset(fold, 0, sizeof *fold);
+    int *orig = malloc(sizeof(int) * (size_t)(np + PLAN_MAX_CUTS * C->nc + 1));
+    if (!orig) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    for (int i = 0; i < np; i++) orig[i] = i;
+    int ncur = np, most = 0;
+    fs_world *cur = NULL;
+    const fs_world *cw = w;
+    fs_status st = FS_OK;
+    size_t len = log && log_size ? strlen(log) : 0;
+    for (int k = 0; k < C->nc; k++) {
+        int r = C->cyc[k], pieces = 1;
+        for (int j = 0; j < N; j++) {
+            if (cut[j] <= C->lo[k] || cut[j] >= C->hi[k]) continue;
+            double ln[3], xl;
+            cone__plane(C, G, r, cut[j], ln, &xl);
+            int q = -1; /* the piece of r the plane crosses: its wedge holds the angle */
+            for (int i = 0; i < ncur && q < 0; i++) {
+                if (orig[i] != r) continue;
+                double a = INFINITY, b = -INFINITY;
+                for (int v = 0; v < cw->polytopes[i].nverts; v++) {
+                    double y = fs_v3_dot(ln, cw->polytopes[i].verts[v]) - xl;
+                    a = fmin(a, y);
+                    b = fmax(b, y);
+                }
+                if (a < -1e-6 * (1 + fabs(xl)) && b > 1e-6 * (1 + fabs(xl))) q = i;
+            }
+            if (q < 0) continue;
+            fs_world *next = NULL;
+            st = fs_concat_cut_plane(cw, q, ln, xl, &next, err);
+            if (st != FS_OK) goto fail;
+            fs_world_destroy(cur);
+            cur = next;
+            cw = cur;
+            memmove(orig + q + 2, orig + q + 1, sizeof(int) * (size_t)(ncur - q - 1));
+            orig[q + 1] = r;
+            ncur++;
+            pieces++;
+            (*ncuts)++;
+        }
+        most = pieces - 1 > most ? pieces - 1 : most;
+        if (pieces > 1 && log && len + 1 < log_size)
+            len += (size_t)snprintf(log + len, log_size - len, "%s %s cut in %d", *ncuts > pieces - 1 ? "," : "", w->polytopes[r].name, pieces);
+    }
+    if (!cur) goto fail;
+    cc_cut_budget(cur, w->render.max_crossings, most);
+    /* the pyramid: rays on a circular cone at the corners of the polygon whose chords are the
+     * wedges' 2 sin(theta / 2), inscribed in a circle of radius sin(half-angle) */
+    double th[PLAN_MAX_CUTS], L[PLAN_MAX_CUTS], q[PLAN_MAX_CUTS][2], ray[PLAN_MAX_CUTS][3], side[PLAN_MAX_CUTS][3];
+    for (int j = 0; j < N; j++) {
+        th[j] = j + 1 < N ? cut[j + 1] - cut[j] : cut[0] + C->alpha - cut[j];
+        L[j] = 2 * sin(th[j] / 2);
+    }
+    cut__polygon(N, L, q);
+    double rho = sqrt(q[0][0] * q[0][0] + q[0][1] * q[0][1]);
+    if (!(rho < 1)) {
+        st = fs_error_set(err, FS_ERR_GEOMETRY, "cone: no pyramid with these wedges");
+        goto fail;
+    }
+    for (int j = 0; j < N; j++) {
+        ray[j][0] = q[j][0];
+        ray[j][1] = q[j][1];
+        ray[j][2] = sqrt(1 - rho * rho);
+    }
+    for (int j = 0; j < N; j++) {
+        const double *r0 = ray[j], *r1 = ray[(j + 1) % N];
+        double c = fs_v3_dot(r0, r1);
+        for (int k = 0; k < 3; k++) side[j][k] = r1[k] - c * r0[k];
+        fs_v3_normalize(side[j]);
+    }
+    int nb = cur->npolytopes, n = 4;
+    fold->origin = calloc((size_t)nb, sizeof(fs_vec));
+    fold->frame = calloc((size_t)nb, sizeof(fs_mat));
+    if (!fold->origin || !fold->frame) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        goto fail;
+    }
+    fold->n = n;
+    fold->nbodies = nb;
+    for (int i = 0; i < nb; i++) {
+        int r = orig[i], k = 0;
+        while (k < C->nc && C->cyc[k] != r) k++;
+        double K[4][3]; /* chart vectors -> R^4 */
+        int j = -1;
+        double base = 0;
+        if (k < C->nc) {
+            double X[3], phi = 0;
+            fs_m4_point(G[r], cur->polytopes[i].centroid, X);
+            cone__angle(C, X, C->shift[k], 0, &phi);
+            for (int z = 0; z < N; z++)
+                if (cut[z] <= phi) j = z;
+            base = j >= 0 ? cut[j] : cut[N - 1] - C->alpha; /* below the first cut: the last wedge, across the loop's door */
+            if (j < 0) j = N - 1;
+        }
+        for (int c = 0; c < 3; c++) {
+            double e[3] = { c == 0, c == 1, c == 2 }, y1, y2, s;
+            if (j < 0) { /* a room off the loop stays where the chart has it, out in e4 = 0: not expected */
+                for (int d = 0; d < 4; d++) K[d][c] = d < 3 ? e[d] : 0;
+                continue;
+            }
+            double x1 = fs_v3_dot(e, C->e1), x2 = fs_v3_dot(e, C->e2);
+            s = fs_v3_dot(e, C->a);
+            y1 = cos(base) * x1 + sin(base) * x2;
+            y2 = -sin(base) * x1 + cos(base) * x2;
+            for (int d = 0; d < 3; d++) K[d][c] = y1 * ray[j][d] + y2 * side[j][d];
+            K[3][c] = s;
+        }
+        double t[3] = { G[r][0][3] - C->p0[0], G[r][1][3] - C->p0[1], G[r][2][3] - C->p0[2] };
+        fs_vec org = fs_vzero();
+        fs_mat F = fs_mzero();
+        for (int d = 0; d < 4; d++) {
+            org.v[d] = K[d][0] * t[0] + K[d][1] * t[1] + K[d][2] * t[2];
+            for (int c = 0; c < 3; c++) F.m[d][c] = K[d][0] * G[r][0][c] + K[d][1] * G[r][1][c] + K[d][2] * G[r][2][c];
+        }
+        if (j >= 0) { /* the normal: across the pyramid's face */
+            double nrm[3];
+            fs_v3_cross(ray[j], side[j], nrm);
+            for (int d = 0; d < 3; d++) F.m[d][3] = nrm[d];
+        } else F.m[3][3] = 1;
+        if (fs_mdet(n, &F) < 0)
+            for (int d = 0; d < 4; d++) F.m[d][3] = -F.m[d][3];
+        fold->origin[i] = org;
+        fold->frame[i] = F;
+    }
+    free(orig);
+    *out = cur;
+    return FS_OK;
+fail:
+    free(orig);
+    fs_world_destroy(cur);
+    fs_concat_result_free(fold);
+    *ncuts = 0;
+    return st;
+}
+
+/* The planner's case of a cone (fs_concat_plan_loop_cuts, when no loop is a translation): the first
+ * loop that closes one round an edge; its wedges cut by 3 to 6 planes through the axis, every wedge
+ * under 45% of the cone's angle, clear of objects, lights, the camera and slivers, where possible
+ * of door patches and the guides' walks; the first set whose fold passes is the result. */
+static fs_status cone__plan(const fs_world *w, const fs_concat_options *opt, const double (*G)[4][4], const int *parent,
+                            const int *pdoor, const int *depth, int *left, int *right, unsigned char *hard, unsigned char *soft,
+                            unsigned char *walk, plan__cand *cand, fs_world **out, int *ncuts, fs_concat_result *fold, char *log,
+                            size_t log_size, fs_error *err)
+{
+    cone *C = malloc(sizeof *C);
+    if (!C) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    int door = -1;
+    for (int i = 0; i < w->ndoors && door < 0; i++)
+        if (plan__closes_loop(w, pdoor, i) && cone__of(w, G, parent, depth, left, right, i, C)) door = i;
+    fs_status st = FS_OK;
+    if (door < 0) goto done;
+    double ext = 0;
+    for (int k = 0; k < C->nc; k++)
+        for (int v = 0; v < w->polytopes[C->cyc[k]].nverts; v++)
+            for (int c = 0; c < 3; c++) ext = fmax(ext, fabs(w->polytopes[C->cyc[k]].verts[v][c]));
+    const double clear = 0.01 * ext; /* clearance of objects, lights and the camera */
+    memset(hard, 0, PLAN_SAMPLES);
+    memset(soft, 0, PLAN_SAMPLES);
+    memset(walk, 0, PLAN_SAMPLES);
+    for (int s = 0; s < PLAN_SAMPLES; s++) {
+        double c = C->phi0 + (s + 0.5) * C->alpha / PLAN_SAMPLES;
+        for (int k = 0; k < C->nc; k++) {
+            int r = C->cyc[k];
+            if (c <= C->lo[k] || c >= C->hi[k]) continue;
+            double span = C->hi[k] - C->lo[k], ln[3], xl;
+            if (c < C->lo[k] + 0.08 * span || c > C->hi[k] - 0.08 * span) hard[s] = 1; /* a sliver wedge */
+            cone__plane(C, G, r, c, ln, &xl);
+            for (int i = 0; i < w->nobjects; i++) {
+                const fs_object *ob = &w->objects[i];
+                if (ob->polytope != r) continue;
+                double a, b;
+                cut__object_extent(w, ob, ln, &a, &b);
+                if (xl > a - clear && xl < b + clear) hard[s] = 1;
+            }
+            for (int i = 0; i < w->nlights; i++)
+                if (w->lights[i].polytope == r && fabs(fs_v3_dot(ln, w->lights[i].pos) - xl) < clear) hard[s] = 1;
+            if (w->camera.polytope == r && fabs(fs_v3_dot(ln, w->camera.pos) - xl) < clear) hard[s] = 1;
+            for (int i = 0; i < w->ndoors; i++) {
+                const fs_door *d = &w->doors[i];
+                if (d->from != r) continue;
+                double a = INFINITY, b = -INFINITY;
+                for (int q = 0; q < d->npatch; q++) {
+                    double v = fs_v3_dot(ln, d->patch[q]);
+                    a = fmin(a, v);
+                    b = fmax(b, v);
+                }
+                if (xl > a - clear && xl < b + clear) soft[s] = 1;
+            }
+            if (cc_keepout_near(w, r, opt, ln, xl, NULL)) walk[s] = 1;
+        }
+    }
+    int ncand = plan__candidates(hard, soft, walk, cand);
+    size_t len = 0;
+    const fs_door *dd = &w->doors[door];
+    if (log && log_size)
+        len += (size_t)snprintf(log, log_size,
+                                "loop through %s-%s: holonomy a rotation by %.4g deg about an edge of its rooms, a cone of %.4g deg round it",
+                                w->polytopes[dd->from].name, w->polytopes[dd->to].name, 360 - C->alpha * 180 / M_PI, C->alpha * 180 / M_PI);
+    if (!ncand && log && len + 1 < log_size)
+        snprintf(log + len, log_size - len, "; no 3 to %d planes through its axis clear of objects, lights and the camera", PLAN_MAX_CUTS);
+    for (int ci = 0, tried = 0; ci < ncand && tried < PLAN_MAX_TRIES; ci++, tried++) {
+        double cut[PLAN_MAX_CUTS];
+        for (int j = 0; j < cand[ci].N; j++) cut[j] = C->phi0 + (cand[ci].pos[j] + 0.5) * C->alpha / PLAN_SAMPLES;
+        char plog[400];
+        snprintf(plog, sizeof plog, "; %d planes through its axis:", cand[ci].N);
+        fs_world *cw = NULL;
+        int nk = 0;
+        fs_concat_result f2;
+        fs_error e2 = { 0 };
+        fs_status s2 = cone__apply(w, G, C, cand[ci].N, cut, &cw, &nk, &f2, plog, sizeof plog, &e2);
+        if (s2 == FS_ERR_NOMEM) {
+            st = fs_error_set(err, s2, "%s", e2.msg);
+            goto done;
+        }
+        if (s2 != FS_OK) continue;
+        fs_concat_problem *cp = NULL;
+        s2 = cc_fold_check(cw, opt, &f2, &cp, err);
+        fs_concat_problem_destroy(cp);
+        if (s2 != FS_OK) {
+            fs_world_destroy(cw);
+            fs_concat_result_free(&f2);
+            st = s2;
+            goto done;
+        }
+        bool better = !*out || (fold->outcome != FS_CONCAT_OK && f2.outcome == FS_CONCAT_OK);
+        if (better) {
+            fs_world_destroy(*out);
+            fs_concat_result_free(fold);
+            *out = cw;
+            *fold = f2;
+            *ncuts = nk;
+            bool crosses = false;
+            for (int j = 0; j < cand[ci].N; j++) crosses |= walk[cand[ci].pos[j]] != 0;
+            if (log && len + 1 < log_size)
+                snprintf(log + len, log_size - len, "%s (radial planes: the wedges fold into a pyramid)%s", plog,
+                         crosses ? "; no set of planes clear of the guides' walks: these cross them" : "");
+        } else {
+            fs_world_destroy(cw);
+            fs_concat_result_free(&f2);
+        }
+        if (fold->outcome == FS_CONCAT_OK) break;
+    }
+done:
+    free(C);
+    return st;
 }
 
 fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *opt, fs_world **out, int *ncuts,
@@ -874,7 +1280,11 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
             P.tv[k] = t[k];
         }
     }
-    if (P.loop_door < 0) goto done;
+    if (P.loop_door < 0) { /* no cylinder: a cone round an edge? */
+        st = cone__plan(w, opt, (const double(*)[4][4])P.G, parent, pdoor, depth, left, right, hard, soft, walk, cand, out, ncuts,
+                        fold, log, log_size, err);
+        goto done;
+    }
     /* the points where the gluing makes a third room meet a door's facet (two rooms on adjacent
      * walls of a third share its corner edge): a cut between such a point and the door's patch
      * leaves it on a piece that no longer touches by construction, and the fold would press it
@@ -942,51 +1352,7 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
             }
         }
     }
-    /* candidates: N = 3..PLAN_MAX_CUTS cuts near the equal division, each moved up to a whole arc
-     * to a clear place, every arc under 45% of the circumference (a closed polygon needs each side
-     * shorter than the rest together), first clear of door patches too; tried fewest cuts and most
-     * even first, each checked by measuring its fold as the solver would */
-    int ncand = 0;
-    /* pass 0 clear of door patches and the guides' walks, pass 1 of the walks, pass 2 neither */
-    for (int pass = 0; pass < 3; pass++) {
-        int first = ncand;
-        for (int N = 3; N <= PLAN_MAX_CUTS; N++)
-            for (int s0 = 0; s0 < PLAN_SAMPLES / N; s0 += PLAN_SAMPLES / 256)
-                for (int mv = 0; mv < 3; mv++) { /* move to the nearest, the nearest below, the nearest above */
-                    plan__cand c = { .N = N };
-                    bool ok = true;
-                    for (int j = 0; j < N && ok; j++) {
-                        int target = s0 + j * PLAN_SAMPLES / N, found = -1;
-                        for (int off = 0; off <= PLAN_SAMPLES / N && found < 0; off++)
-                            for (int sg = -1; sg <= 1 && found < 0; sg += 2) {
-                                if ((mv == 1 && sg > 0 && off) || (mv == 2 && sg < 0 && off)) continue;
-                                int q = ((target + sg * off) % PLAN_SAMPLES + PLAN_SAMPLES) % PLAN_SAMPLES;
-                                if (!hard[q] && (pass >= 1 || !soft[q]) && (pass >= 2 || !walk[q])) found = q;
-                            }
-                        ok = found >= 0;
-                        c.pos[j] = found;
-                    }
-                    if (!ok) continue;
-                    for (int j = 1; j < N; j++)
-                        for (int z = j; z > 0 && c.pos[z] < c.pos[z - 1]; z--) {
-                            int t = c.pos[z];
-                            c.pos[z] = c.pos[z - 1];
-                            c.pos[z - 1] = t;
-                        }
-                    int gmax = 0, gmin = PLAN_SAMPLES;
-                    for (int j = 0; j < N; j++) {
-                        int g = j + 1 < N ? c.pos[j + 1] - c.pos[j] : c.pos[0] + PLAN_SAMPLES - c.pos[j];
-                        gmax = g > gmax ? g : gmax;
-                        gmin = g < gmin ? g : gmin;
-                    }
-                    if (gmin < PLAN_SAMPLES / 50 || gmax > 0.45 * PLAN_SAMPLES) continue;
-                    c.spread = gmax - gmin;
-                    bool dup = false;
-                    for (int i = 0; i < ncand && !dup; i++) dup = cand[i].N == N && !memcmp(cand[i].pos, c.pos, sizeof(int) * (size_t)N);
-                    if (!dup && ncand < PLAN_MAX_CANDS) cand[ncand++] = c;
-                }
-        qsort(cand + first, (size_t)(ncand - first), sizeof *cand, plan__cand_cmp);
-    }
+    int ncand = plan__candidates(hard, soft, walk, cand);
     size_t len = 0;
     if (log && log_size)
         len += (size_t)snprintf(log, log_size, "loop through %s-%s: holonomy a translation by (%.3g, %.3g, %.3g) in %s's frame, %.3g round",

@@ -607,7 +607,7 @@ static fs_status cuts__try(const fs_world *w, fs_concat_options o, int max_cuts,
             cuts__add(&spent, &r2);
             if (o.log) {
                 char line[600];
-                snprintf(line, sizeof line, "oblique cuts: %.500s", r2.message);
+                snprintf(line, sizeof line, "cuts across the loop: %.500s", r2.message);
                 o.log(o.log_user, line);
             }
             if (r2.outcome == FS_CONCAT_OK) {

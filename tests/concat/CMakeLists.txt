@@ -32,7 +32,8 @@ set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 if(TARGET fs_level)
   add_executable(test_concat_cut test_concat_cut.c)
   target_link_libraries(test_concat_cut PRIVATE fs_concat fs_level fs_testlib)
-  target_compile_definitions(test_concat_cut PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
+  target_compile_definitions(test_concat_cut PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}"
+                                                     FS_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_test(NAME concat.cut_plane COMMAND test_concat_cut)
   set_tests_properties(concat.cut_plane PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 endif()
@@ -64,6 +65,12 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   endforeach()
+  # a cone: two 90-degree rooms round one edge (180 degrees), whose loop's holonomy is a half turn;
+  # no rigid placement separates them in any dimension, cut by planes through the edge the wedges
+  # fold into a pyramid in 4D (docs/concat.md, "Loops round an edge")
+  add_test(NAME concat.render.cone180 COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/cone180.json joints 0 cuts 2)
+  set_tests_properties(concat.render.cone180 PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   # --allow-joints as it was before oblique cuts: two_shadows as designed, with its two joints
   # (2 restarts per dimension keep the test short)
   add_test(NAME concat.render.two_shadows_joints COMMAND test_concat_render two_shadows.json joints 2 restarts 2 nocuts 1)

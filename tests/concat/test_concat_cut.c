@@ -197,6 +197,33 @@ int main(void)
     }
     fs_world_destroy(w);
     w = NULL;
+    /* a cone: two 90-degree rooms round one edge (tests/concat/data/cone180.json); the planner cuts
+     * them by planes through the edge and folds the wedges into a pyramid in R^4 */
+    snprintf(path, sizeof path, "%s/data/cone180.json", FS_TEST_SOURCE_DIR);
+    CHECK(fs_level_load(path, &w, &err) == FS_OK);
+    if (w) {
+        fs_concat_loop L[2];
+        CHECK_EQ_INT(fs_concat_loops(w, L, 2), 1);
+        CHECK(fabs(L[0].angle_deg - 180) < 1e-9 && L[0].axis_meets_rooms && fabs(L[0].t_along) < 1e-12);
+        CHECK(fs_concat_plan_loop_cuts(w, NULL, &c, &ncuts, &fold, log, sizeof log, &err) == FS_OK);
+        printf("cone180: %d cut(s): %s\n%s\n", ncuts, log, fold.message);
+        CHECK(c != NULL);
+        CHECK(strstr(log, "a cone of 180 deg") != NULL);
+        CHECK_EQ_INT(fold.outcome, FS_CONCAT_OK);
+        CHECK_EQ_INT(fold.n, 4);
+        if (c) { /* the same rooms: the pieces' volumes add up */
+            double vw = 0, vc = 0;
+            for (int i = 0; i < w->npolytopes; i++) vw += volume(&w->polytopes[i]);
+            for (int i = 0; i < c->npolytopes; i++) vc += volume(&c->polytopes[i]);
+            CHECK_NEAR(vc, vw, 1e-9);
+            CHECK_EQ_INT(c->nobjects, w->nobjects);
+        }
+        fs_concat_result_free(&fold);
+        fs_world_destroy(c);
+        c = NULL;
+    }
+    fs_world_destroy(w);
+    w = NULL;
     /* the loops of every demo level and their holonomies (docs/concat.md, "Loops whose holonomy is
      * a rotation"): printed, and the kinds the planner's choices rest on checked */
     static const char *const levels[] = { "house3_4d", "pillared", "pillared_fig18", "red_blue", "ring8_4d",

@@ -158,7 +158,7 @@ int main(int argc, char **argv)
             fs_world_destroy(orig);
             return TEST_RESULT();
         }
-        oblique = strstr(why, "oblique planes") != NULL;
+        oblique = strstr(why, "oblique planes") != NULL || strstr(why, "radial planes") != NULL; /* pieces of plane cuts */
         int ncut = 0;
         for (const char *q = why; cut && (q = strstr(q, " cut in ")) != NULL; q++) ncut++;
         printf("%s: %d box(es) cut%s%s\n", argv[1], ncut, cut ? ": " : "", cut ? why : "");
