@@ -419,6 +419,38 @@ typedef struct plan {
     double *lo, *hi, (*ln)[3], *lt; /* per loop room: extent of w = uh . G x, uh in local axes, offset */
 } plan;
 
+/* Cut the piece of room r (orig[i] == r; *cur, or the original world w while *cur is NULL) that
+ * the plane ln.x = xl crosses by more than tol, if any: *cur becomes the cut world, orig and
+ * *ncur follow the new piece, *cut says whether one was cut. */
+static fs_status plan__cut_room_in(const fs_world *w, fs_world **cur, int *orig, int *ncur, int r, const double ln[3], double xl,
+                                   double tol, bool *cut, fs_error *err)
+{
+    const fs_world *cw = *cur ? *cur : w;
+    *cut = false;
+    int q = -1;
+    for (int i = 0; i < *ncur && q < 0; i++) {
+        if (orig[i] != r) continue;
+        double a = INFINITY, b = -INFINITY;
+        for (int v = 0; v < cw->polytopes[i].nverts; v++) {
+            double y = fs_v3_dot(ln, cw->polytopes[i].verts[v]) - xl;
+            a = fmin(a, y);
+            b = fmax(b, y);
+        }
+        if (a < -tol && b > tol) q = i;
+    }
+    if (q < 0) return FS_OK;
+    fs_world *next = NULL;
+    fs_status st = fs_concat_cut_plane(cw, q, ln, xl, &next, err);
+    if (st != FS_OK) return st;
+    fs_world_destroy(*cur);
+    *cur = next;
+    memmove(orig + q + 2, orig + q + 1, sizeof(int) * (size_t)(*ncur - q - 1));
+    orig[q + 1] = r;
+    (*ncur)++;
+    *cut = true;
+    return FS_OK;
+}
+
 /* Cut w by the planes uh . X = cut[j] (chart) in every loop room they cross, and build the fold of
  * the result in R^4. *out, *ncuts, fold (origin, frame, n, nbodies); per-room piece counts into log. */
 static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world **out, int *ncuts, fs_concat_result *fold,
@@ -434,7 +466,6 @@ static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world *
     for (int i = 0; i < np; i++) orig[i] = i;
     int ncur = np;
     fs_world *cur = NULL;
-    const fs_world *cw = w;
     fs_status st = FS_OK;
     size_t len = log && log_size ? strlen(log) : 0;
     for (int k = 0; k < P->nc; k++) {
@@ -445,29 +476,11 @@ static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world *
                 double x = c + z * T;
                 if (x <= P->lo[k] || x >= P->hi[k]) continue;
                 double xl = x - P->lt[k];
-                int q = -1; /* the piece of r that the plane crosses */
-                for (int i = 0; i < ncur && q < 0; i++) {
-                    if (orig[i] != r) continue;
-                    double a = INFINITY, b = -INFINITY;
-                    for (int v = 0; v < cw->polytopes[i].nverts; v++) {
-                        double y = fs_v3_dot(P->ln[k], cw->polytopes[i].verts[v]);
-                        a = fmin(a, y);
-                        b = fmax(b, y);
-                    }
-                    if (a < xl - 1e-6 * T && b > xl + 1e-6 * T) q = i;
-                }
-                if (q < 0) continue;
-                fs_world *next = NULL;
-                st = fs_concat_cut_plane(cw, q, P->ln[k], xl, &next, err);
-                if (st != FS_OK) goto fail;
-                fs_world_destroy(cur);
-                cur = next;
-                cw = cur;
-                memmove(orig + q + 2, orig + q + 1, sizeof(int) * (size_t)(ncur - q - 1));
-                orig[q + 1] = r;
-                ncur++;
-                pieces++;
-                (*ncuts)++;
+                bool cut_one = false;
+                if ((st = plan__cut_room_in(w, &cur, orig, &ncur, r, P->ln[k], xl, 1e-6 * T, &cut_one, err)) != FS_OK) goto fail;
+
+                pieces += cut_one;
+                *ncuts += cut_one;
             }
         }
         if (pieces > 1 && log && len + 1 < log_size)
@@ -873,6 +886,66 @@ static int plan__candidates(const unsigned char *hard, const unsigned char *soft
     return ncand;
 }
 
+/* Cuts a world for one set of planes (cut: their coordinates round the loop) and builds its fold. */
+typedef fs_status (*plan__apply_fn)(void *ctx, int N, const double *cut, fs_world **out, int *ncuts, fs_concat_result *fold,
+                                    char *log, size_t log_size, fs_error *err);
+
+/* Each set of planes in turn (cand, best first, at most PLAN_MAX_TRIES): cut, fold, measured as the
+ * solver accepts (cc_fold_check); the first whose fold passes is the result, else the first that
+ * could be cut. Sample s of the loop is at start + (s + 0.5) span / PLAN_SAMPLES. log: len
+ * characters written so far; what/why name the planes in it. */
+static fs_status plan__try_sets(const fs_concat_options *opt, const plan__cand *cand, int ncand, const unsigned char *walk,
+                                double start, double span, const char *what, const char *why, plan__apply_fn apply, void *ctx,
+                                fs_world **out, int *ncuts, fs_concat_result *fold, char *log, size_t len, size_t log_size,
+                                fs_error *err)
+{
+    for (int ci = 0, tried = 0; ci < ncand && tried < PLAN_MAX_TRIES; ci++, tried++) {
+        double cut[PLAN_MAX_CUTS];
+        for (int j = 0; j < cand[ci].N; j++) cut[j] = start + (cand[ci].pos[j] + 0.5) * span / PLAN_SAMPLES;
+        char plog[400];
+        snprintf(plog, sizeof plog, "; %d planes %s:", cand[ci].N, what);
+        fs_world *cw = NULL;
+        int nk = 0;
+        fs_concat_result f2;
+        fs_error e2 = { 0 };
+        fs_status s2 = apply(ctx, cand[ci].N, cut, &cw, &nk, &f2, plog, sizeof plog, &e2);
+        if (s2 == FS_ERR_NOMEM) return fs_error_set(err, s2, "%s", e2.msg);
+        if (s2 != FS_OK) continue; /* this set of planes cannot cut (an object on one): the next */
+        fs_concat_problem *cp = NULL;
+        s2 = cc_fold_check(cw, opt, &f2, &cp, err);
+        fs_concat_problem_destroy(cp);
+        if (s2 != FS_OK) {
+            fs_world_destroy(cw);
+            fs_concat_result_free(&f2);
+            return s2;
+        }
+        bool better = !*out || (fold->outcome != FS_CONCAT_OK && f2.outcome == FS_CONCAT_OK);
+        if (better) {
+            fs_world_destroy(*out);
+            fs_concat_result_free(fold);
+            *out = cw;
+            *fold = f2;
+            *ncuts = nk;
+            bool crosses = false;
+            for (int j = 0; j < cand[ci].N; j++) crosses |= walk[cand[ci].pos[j]] != 0;
+            if (log && len + 1 < log_size)
+                snprintf(log + len, log_size - len, "%s (%s)%s", plog, why,
+                         crosses ? "; no set of planes clear of the guides' walks: these cross them" : "");
+        } else {
+            fs_world_destroy(cw);
+            fs_concat_result_free(&f2);
+        }
+        if (fold->outcome == FS_CONCAT_OK) break;
+    }
+    return FS_OK;
+}
+
+static fs_status plan__apply_cylinder(void *ctx, int N, const double *cut, fs_world **out, int *ncuts, fs_concat_result *fold,
+                                      char *log, size_t log_size, fs_error *err)
+{
+    return plan__apply(ctx, N, cut, out, ncuts, fold, log, log_size, err);
+}
+
 /* ---- loops round an edge: a cone ---- */
 
 /* A loop whose holonomy is a rotation by 2 pi - alpha about a line along an edge of its rooms
@@ -979,7 +1052,6 @@ static fs_status cone__apply(const fs_world *w, const double (*G)[4][4], const c
     for (int i = 0; i < np; i++) orig[i] = i;
     int ncur = np, most = 0;
     fs_world *cur = NULL;
-    const fs_world *cw = w;
     fs_status st = FS_OK;
     size_t len = log && log_size ? strlen(log) : 0;
     for (int k = 0; k < C->nc; k++) {
@@ -988,29 +1060,10 @@ static fs_status cone__apply(const fs_world *w, const double (*G)[4][4], const c
             if (cut[j] <= C->lo[k] || cut[j] >= C->hi[k]) continue;
             double ln[3], xl;
             cone__plane(C, G, r, cut[j], ln, &xl);
-            int q = -1; /* the piece of r the plane crosses: its wedge holds the angle */
-            for (int i = 0; i < ncur && q < 0; i++) {
-                if (orig[i] != r) continue;
-                double a = INFINITY, b = -INFINITY;
-                for (int v = 0; v < cw->polytopes[i].nverts; v++) {
-                    double y = fs_v3_dot(ln, cw->polytopes[i].verts[v]) - xl;
-                    a = fmin(a, y);
-                    b = fmax(b, y);
-                }
-                if (a < -1e-6 * (1 + fabs(xl)) && b > 1e-6 * (1 + fabs(xl))) q = i;
-            }
-            if (q < 0) continue;
-            fs_world *next = NULL;
-            st = fs_concat_cut_plane(cw, q, ln, xl, &next, err);
-            if (st != FS_OK) goto fail;
-            fs_world_destroy(cur);
-            cur = next;
-            cw = cur;
-            memmove(orig + q + 2, orig + q + 1, sizeof(int) * (size_t)(ncur - q - 1));
-            orig[q + 1] = r;
-            ncur++;
-            pieces++;
-            (*ncuts)++;
+            bool cut_one = false; /* the piece whose wedge holds the angle */
+            if ((st = plan__cut_room_in(w, &cur, orig, &ncur, r, ln, xl, 1e-6 * (1 + fabs(xl)), &cut_one, err)) != FS_OK) goto fail;
+            pieces += cut_one;
+            *ncuts += cut_one;
         }
         most = pieces - 1 > most ? pieces - 1 : most;
         if (pieces > 1 && log && len + 1 < log_size)
@@ -1107,6 +1160,19 @@ fail:
     return st;
 }
 
+typedef struct cone__ctx {
+    const fs_world *w;
+    const double (*G)[4][4];
+    const cone *C;
+} cone__ctx;
+
+static fs_status cone__apply_fn(void *ctx, int N, const double *cut, fs_world **out, int *ncuts, fs_concat_result *fold,
+                                char *log, size_t log_size, fs_error *err)
+{
+    const cone__ctx *x = ctx;
+    return cone__apply(x->w, x->G, x->C, N, cut, out, ncuts, fold, log, log_size, err);
+}
+
 /* The planner's case of a cone (fs_concat_plan_loop_cuts, when no loop is a translation): the first
  * loop that closes one round an edge; its wedges cut by 3 to 6 planes through the axis, every wedge
  * under 45% of the cone's angle, clear of objects, lights, the camera and slivers, where possible
@@ -1172,48 +1238,9 @@ static fs_status cone__plan(const fs_world *w, const fs_concat_options *opt, con
                                 w->polytopes[dd->from].name, w->polytopes[dd->to].name, 360 - C->alpha * 180 / M_PI, C->alpha * 180 / M_PI);
     if (!ncand && log && len + 1 < log_size)
         snprintf(log + len, log_size - len, "; no 3 to %d planes through its axis clear of objects, lights and the camera", PLAN_MAX_CUTS);
-    for (int ci = 0, tried = 0; ci < ncand && tried < PLAN_MAX_TRIES; ci++, tried++) {
-        double cut[PLAN_MAX_CUTS];
-        for (int j = 0; j < cand[ci].N; j++) cut[j] = C->phi0 + (cand[ci].pos[j] + 0.5) * C->alpha / PLAN_SAMPLES;
-        char plog[400];
-        snprintf(plog, sizeof plog, "; %d planes through its axis:", cand[ci].N);
-        fs_world *cw = NULL;
-        int nk = 0;
-        fs_concat_result f2;
-        fs_error e2 = { 0 };
-        fs_status s2 = cone__apply(w, G, C, cand[ci].N, cut, &cw, &nk, &f2, plog, sizeof plog, &e2);
-        if (s2 == FS_ERR_NOMEM) {
-            st = fs_error_set(err, s2, "%s", e2.msg);
-            goto done;
-        }
-        if (s2 != FS_OK) continue;
-        fs_concat_problem *cp = NULL;
-        s2 = cc_fold_check(cw, opt, &f2, &cp, err);
-        fs_concat_problem_destroy(cp);
-        if (s2 != FS_OK) {
-            fs_world_destroy(cw);
-            fs_concat_result_free(&f2);
-            st = s2;
-            goto done;
-        }
-        bool better = !*out || (fold->outcome != FS_CONCAT_OK && f2.outcome == FS_CONCAT_OK);
-        if (better) {
-            fs_world_destroy(*out);
-            fs_concat_result_free(fold);
-            *out = cw;
-            *fold = f2;
-            *ncuts = nk;
-            bool crosses = false;
-            for (int j = 0; j < cand[ci].N; j++) crosses |= walk[cand[ci].pos[j]] != 0;
-            if (log && len + 1 < log_size)
-                snprintf(log + len, log_size - len, "%s (radial planes: the wedges fold into a pyramid)%s", plog,
-                         crosses ? "; no set of planes clear of the guides' walks: these cross them" : "");
-        } else {
-            fs_world_destroy(cw);
-            fs_concat_result_free(&f2);
-        }
-        if (fold->outcome == FS_CONCAT_OK) break;
-    }
+    cone__ctx cx = { w, G, C };
+    st = plan__try_sets(opt, cand, ncand, walk, C->phi0, C->alpha, "through its axis", "radial planes: the wedges fold into a pyramid",
+                        cone__apply_fn, &cx, out, ncuts, fold, log, len, log_size, err);
 done:
     free(C);
     return st;
@@ -1362,49 +1389,8 @@ fs_status fs_concat_plan_loop_cuts(const fs_world *w, const fs_concat_options *o
         if (log && len + 1 < log_size) snprintf(log + len, log_size - len, "; no 3 to %d planes across it clear of objects, lights and the camera", PLAN_MAX_CUTS);
         goto done;
     }
-    int tried = 0;
-    for (int ci = 0; ci < ncand && tried < PLAN_MAX_TRIES; ci++, tried++) {
-        double cut[PLAN_MAX_CUTS];
-        for (int j = 0; j < cand[ci].N; j++) cut[j] = (cand[ci].pos[j] + 0.5) * T / PLAN_SAMPLES;
-        char plog[400];
-        snprintf(plog, sizeof plog, "; %d planes across it:", cand[ci].N);
-        fs_world *cw = NULL;
-        int nk = 0;
-        fs_concat_result f2;
-        fs_error e2 = { 0 };
-        fs_status s2 = plan__apply(&P, cand[ci].N, cut, &cw, &nk, &f2, plog, sizeof plog, &e2);
-        if (s2 == FS_ERR_NOMEM) {
-            st = fs_error_set(err, s2, "%s", e2.msg);
-            goto done;
-        }
-        if (s2 != FS_OK) continue; /* this set of planes cannot cut (an object on one): the next */
-        fs_concat_problem *cp = NULL;
-        s2 = cc_fold_check(cw, opt, &f2, &cp, err);
-        fs_concat_problem_destroy(cp);
-        if (s2 != FS_OK) {
-            fs_world_destroy(cw);
-            fs_concat_result_free(&f2);
-            st = s2;
-            goto done;
-        }
-        bool better = !*out || (fold->outcome != FS_CONCAT_OK && f2.outcome == FS_CONCAT_OK);
-        if (better) {
-            fs_world_destroy(*out);
-            fs_concat_result_free(fold);
-            *out = cw;
-            *fold = f2;
-            *ncuts = nk;
-            bool crosses = false;
-            for (int j = 0; j < cand[ci].N; j++) crosses |= walk[cand[ci].pos[j]] != 0;
-            if (log && len + 1 < log_size)
-                snprintf(log + len, log_size - len, "%s (oblique planes: no box cut puts a fold across this loop)%s", plog,
-                         crosses ? "; no set of planes clear of the guides' walks: these cross them" : "");
-        } else {
-            fs_world_destroy(cw);
-            fs_concat_result_free(&f2);
-        }
-        if (fold->outcome == FS_CONCAT_OK) break;
-    }
+    st = plan__try_sets(opt, cand, ncand, walk, 0, T, "across it", "oblique planes: no box cut puts a fold across this loop",
+                        plan__apply_cylinder, &P, out, ncuts, fold, log, len, log_size, err);
 done:
     cc_touch_destroy(touch);
     fs_concat_problem_destroy(up);
