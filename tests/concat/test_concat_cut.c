@@ -154,5 +154,108 @@ int main(void)
         fs_concat_result_free(&fold);
     }
     fs_world_destroy(w);
+    w = NULL;
+    /* guides' walks (fs_concat_options.keepout): red/blue's red room is cut at x = 2.1 by default,
+     * between the mirror ball and the red cube; a walk along y at x = 2.1 moves the cut off it (red
+     * is then cut in 3 where the ball and the cube leave room), and it still closes with no joint */
+    snprintf(path, sizeof path, "%s/levels/red_blue.json", FS_TEST_CONTENT_DIR);
+    CHECK(fs_level_load(path, &w, &err) == FS_OK);
+    for (int with = 0; with < 2 && w; with++) {
+        fs_concat_keepout walk = { .room = "red", .a = { 2.1, 0.5, 0.32 }, .b = { 2.1, 2.2, 0.32 }, .radius = 0.32, .what = "a test walk" };
+        fs_concat_options o = { .seed = 1, .restarts = 4 };
+        if (with) {
+            o.keepout = &walk;
+            o.nkeepout = 1;
+        }
+        fs_world *cw = NULL;
+        fs_concat_problem *cp = NULL;
+        fs_concat_result cr;
+        CHECK(fs_concat_solve_by_cuts(w, &o, 0, &cw, &cp, &cr, log, sizeof log, &err) == FS_OK);
+        CHECK_EQ_INT(cr.outcome, FS_CONCAT_OK);
+        CHECK_EQ_INT(cr.njoints, 0);
+        CHECK(cw != NULL);
+        double nearest = INFINITY; /* the red pieces' inner faces against the walk's x */
+        int pieces = 0;
+        for (int i = 0; cw && i < cw->npolytopes; i++) {
+            if (strncmp(cw->polytopes[i].name, "red_", 4)) continue;
+            pieces++;
+            double lo = INFINITY, hi = -INFINITY;
+            for (int v = 0; v < cw->polytopes[i].nverts; v++) {
+                lo = fmin(lo, cw->polytopes[i].verts[v][0]);
+                hi = fmax(hi, cw->polytopes[i].verts[v][0]);
+            }
+            if (lo > 1e-9) nearest = fmin(nearest, fabs(lo - 2.1));
+            if (hi < 4 - 1e-9) nearest = fmin(nearest, fabs(hi - 2.1));
+        }
+        printf("red/blue %s the walk: red in %d piece(s), nearest cut %.3g from x = 2.1: %s\n", with ? "with" : "without", pieces,
+               nearest, log);
+        if (with) CHECK(pieces >= 2 && nearest >= walk.radius);
+        else CHECK(pieces >= 2 && nearest < walk.radius); /* the control: without it a cut does cross the walk */
+        fs_concat_result_free(&cr);
+        fs_concat_problem_destroy(cp);
+        fs_world_destroy(cw);
+    }
+    fs_world_destroy(w);
+    w = NULL;
+    /* a cone: two 90-degree rooms round one edge (tests/concat/data/cone180.json); the planner cuts
+     * them by planes through the edge and folds the wedges into a pyramid in R^4 */
+    snprintf(path, sizeof path, "%s/data/cone180.json", FS_TEST_SOURCE_DIR);
+    CHECK(fs_level_load(path, &w, &err) == FS_OK);
+    if (w) {
+        fs_concat_loop L[2];
+        CHECK_EQ_INT(fs_concat_loops(w, L, 2), 1);
+        CHECK(fabs(L[0].angle_deg - 180) < 1e-9 && L[0].axis_meets_rooms && fabs(L[0].t_along) < 1e-12);
+        CHECK(fs_concat_plan_loop_cuts(w, NULL, &c, &ncuts, &fold, log, sizeof log, &err) == FS_OK);
+        printf("cone180: %d cut(s): %s\n%s\n", ncuts, log, fold.message);
+        CHECK(c != NULL);
+        CHECK(strstr(log, "a cone of 180 deg") != NULL);
+        CHECK_EQ_INT(fold.outcome, FS_CONCAT_OK);
+        CHECK_EQ_INT(fold.n, 4);
+        if (c) { /* the same rooms: the pieces' volumes add up */
+            double vw = 0, vc = 0;
+            for (int i = 0; i < w->npolytopes; i++) vw += volume(&w->polytopes[i]);
+            for (int i = 0; i < c->npolytopes; i++) vc += volume(&c->polytopes[i]);
+            CHECK_NEAR(vc, vw, 1e-9);
+            CHECK_EQ_INT(c->nobjects, w->nobjects);
+        }
+        fs_concat_result_free(&fold);
+        fs_world_destroy(c);
+        c = NULL;
+    }
+    fs_world_destroy(w);
+    w = NULL;
+    /* the loops of every demo level and their holonomies (docs/concat.md, "Loops whose holonomy is
+     * a rotation"): printed, and the kinds the planner's choices rest on checked */
+    static const char *const levels[] = { "house3_4d", "pillared", "pillared_fig18", "red_blue", "ring8_4d",
+                                          "seasons", "tunnel", "two_shadows" };
+    for (size_t li = 0; li < sizeof levels / sizeof levels[0]; li++) {
+        snprintf(path, sizeof path, "%s/levels/%s.json", FS_TEST_CONTENT_DIR, levels[li]);
+        CHECK(fs_level_load(path, &w, &err) == FS_OK);
+        if (!w) continue;
+        fs_concat_loop L[16];
+        int nl = fs_concat_loops(w, L, 16);
+        CHECK(nl >= 0 && nl <= 16);
+        printf("%s: %d loop(s)\n", levels[li], nl);
+        int rot = 0, cone = 0, trans = 0;
+        for (int k = 0; k < nl && k < 16; k++) {
+            const fs_door *d = &w->doors[L[k].door];
+            printf("  through %s-%s, %d rooms: det %+.0f, rotation %.4g deg about (%.3g, %.3g, %.3g)%s, t = (%.4g, %.4g, %.4g), "
+                   "along the axis %.3g\n",
+                   w->polytopes[d->from].name, w->polytopes[d->to].name, L[k].nrooms, L[k].det, L[k].angle_deg, L[k].axis[0],
+                   L[k].axis[1], L[k].axis[2], L[k].axis_meets_rooms ? ", the axis through its rooms" : "", L[k].t[0], L[k].t[1],
+                   L[k].t[2], L[k].t_along);
+            CHECK(fabs(fabs(L[k].det) - 1) < 1e-9);
+            if (L[k].angle_deg > 1e-6) rot++, cone += L[k].axis_meets_rooms;
+            else trans++;
+        }
+        if (!strcmp(levels[li], "seasons")) CHECK_EQ_INT(nl, 0); /* a star of rooms: no loop at all */
+        if (!strcmp(levels[li], "two_shadows") || !strcmp(levels[li], "red_blue")) CHECK(nl == 1 && trans == 1);
+        /* house3_4d: three rooms round one edge, 270 degrees: a cone whose holonomy is a quarter turn;
+         * pillared: eight quarter-rooms round the pillar, 360 degrees: no holonomy */
+        if (!strcmp(levels[li], "house3_4d")) CHECK(nl == 1 && rot == 1 && cone == 1 && fabs(L[0].angle_deg - 90) < 1e-9);
+        if (!strcmp(levels[li], "pillared")) CHECK(nl == 1 && rot == 0 && fabs(L[0].t[0]) + fabs(L[0].t[1]) + fabs(L[0].t[2]) < 1e-9);
+        fs_world_destroy(w);
+        w = NULL;
+    }
     return TEST_RESULT();
 }
