@@ -510,10 +510,10 @@ fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_sce
      * buffers are then allocated at the full 64 KiB the shader declares), else storage buffers.
      * Texel buffers read a 16-byte texel per lane at once where a uniform buffer is read one dword
      * per lane: on lavapipe the Phong frames of the paper's scenes take 1.07-1.3x less CPU time
-     * (docs/rendering.md "Scene access"). Mesa 22.3's lavapipe leaks a few internal allocations
-     * when it runs the texel (or storage) variant (LeakSanitizer shows them in libvulkan_lvp.so; our
-     * views and sets are all destroyed and validation reports nothing alive;
-     * tests/gpu/lsan_lavapipe.supp). */
+     * (docs/rendering.md "Scene access"). Those builds used to be rebuilt by lavapipe at every
+     * dispatch (its uniform inlining, which also leaked each rebuilt shader: the LeakSanitizer
+     * reports of tests/gpu/lsan_lavapipe.supp); trace.comp now reads its parameters at a run-time
+     * index so that nothing is inlined (docs/streaming.md "Shader rebuilds on lavapipe"). */
     fs_gpu_scene_access acc = force != FS_GPU_SCENE_AUTO ? force : g->scene_access;
     /* the kinds' actions, chosen below by defining FS_BY_KIND_SCENE / _TEXEL / _STORAGE */
 #define FS_NOTHING(NAME, T, name)
