@@ -1,10 +1,13 @@
 /* bvh_embree.c - an independent oracle for the GPU tracer's BVH (docs/rendering.md "Acceleration"):
  * one box room holding one mesh of about 100, 4K, 100K and 870K triangles (a bumpy torus made here,
  * so no mesh file is needed); the same primary rays of a 640x360 camera go through Embree 3 (2
- * threads, rtcIntersect1) and through foldspace's Vulkan tracer (Phong, no lights: primary rays
- * only), and the two must agree on hit or miss and on the triangle hit on >= 99.9% of the pixels
- * (the GPU's triangle comes from fs_gpu_render_desc.prim). Prints the build times, ms per frame,
- * Mrays/s of each and the ratio. Exit status 1 when the agreement is below 99.9% at some size.
+ * threads, rtcIntersect1) and through foldspace's Vulkan tracer in its primary-hit mode
+ * (FS_GPU_HIT: the walk to the first hit, no shading, the same work as rtcIntersect1), and the two
+ * must agree on hit or miss and on the triangle hit on >= 99.9% of the pixels (the GPU's triangle
+ * comes from fs_gpu_render_desc.prim); the hit distances are compared too (largest relative
+ * difference printed). The Phong frame (no lights) is timed beside it. Prints the build times, ms
+ * per frame, Mrays/s of each and the ratio. Exit status 1 when the agreement is below 99.9% at some
+ * size.
  *
  *   ./build/bench/bvh_embree [--size WxH] [--frames N] [--tris N,N,...] [--best]
  *
@@ -73,6 +76,7 @@ typedef struct ray_job {
     float org[3];
     int npix, thread, nthreads;
     uint32_t *prim;
+    float *t; /* hit distance, INFINITY on a miss */
 } ray_job;
 
 static void *trace_rows(void *arg)
@@ -96,6 +100,7 @@ static void *trace_rows(void *arg)
         rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(j->scene, &ctx, &rh);
         j->prim[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? FS_GPU_NO_PRIM : rh.hit.primID;
+        j->t[i] = rh.hit.geomID == RTC_INVALID_GEOMETRY_ID ? INFINITY : rh.ray.tfar;
     }
     return NULL;
 }
@@ -146,20 +151,23 @@ int main(int argc, char **argv)
         fs_gpu_destroy(gpu);
         return 1;
     }
-    printf("bvh_embree: %dx%d primary rays, one mesh in one room; foldspace on %s (Phong, no lights, GPU timestamps, "
-           "%s of %d after 1 warm-up) vs Embree %d.%d (2 threads, rtcIntersect1, wall clock, %s of %d)\n",
+    printf("bvh_embree: %dx%d primary rays, one mesh in one room; foldspace on %s (primary-hit mode, GPU timestamps, "
+           "%s of %d after 1 warm-up; Phong without lights beside it) vs Embree %d.%d (2 threads, rtcIntersect1, wall clock, "
+           "%s of %d)\n",
            width, height, fs_gpu_device(gpu)->name, best ? "best" : "mean", frames, RTC_VERSION_MAJOR, RTC_VERSION_MINOR,
            best ? "best" : "mean", frames);
     printf("(cpu: CPU time of the process per frame, all threads; cpu fs/emb = emb cpu / fs cpu, the throughput ratio "
-           "on a quiet machine)\n");
-    printf("%9s %11s %11s %11s %11s %11s %11s %8s %10s %10s %10s %9s %11s\n", "triangles", "fs build", "fs ms", "fs Mrays/s",
-           "emb build", "emb ms", "emb Mrays/s", "fs/emb", "fs cpu", "emb cpu", "cpu fs/emb", "agree %", "fs ms/log2n");
+           "on a quiet machine; t diff: largest relative difference of the hit distance where both hit the same triangle)\n");
+    printf("%9s %11s %11s %11s %11s %11s %11s %8s %10s %10s %10s %9s %9s %11s %11s\n", "triangles", "fs build", "fs ms", "fs Mrays/s",
+           "emb build", "emb ms", "emb Mrays/s", "fs/emb", "fs cpu", "emb cpu", "cpu fs/emb", "agree %", "t diff", "fs ms/log2n",
+           "phong ms");
     int rc = 0;
     int npix = width * height;
     float *dirs = malloc((size_t)npix * 3 * sizeof *dirs);
     uint32_t *prim_gpu = malloc((size_t)npix * sizeof *prim_gpu), *prim_emb = malloc((size_t)npix * sizeof *prim_emb);
+    float *t_emb = malloc((size_t)npix * sizeof *t_emb);
     fs_frame *frame = fs_frame_create(width, height);
-    if (!dirs || !prim_gpu || !prim_emb || !frame) {
+    if (!dirs || !prim_gpu || !prim_emb || !t_emb || !frame) {
         fprintf(stderr, "bvh_embree: out of memory\n");
         return 1;
     }
@@ -196,23 +204,28 @@ int main(int argc, char **argv)
         }
         fs_gpu_bvh_stats bs = fs_gpu_scene_bvh_stats(scene);
 
-        /* foldspace */
-        fs_gpu_render_desc rd = { .mode = FS_GPU_PHONG };
+        /* foldspace: the primary-hit mode (the measured one), then Phong without lights (for reference) */
+        fs_gpu_render_desc rd = { .mode = FS_GPU_HIT };
         fs_gpu_stats st;
-        double gpu_ms = best ? INFINITY : 0, gpu_cpu = best ? INFINITY : 0;
-        ok = fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
-        for (int f = 0; ok && f < frames; f++) {
-            double c0 = cpu_ms();
-            ok = fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
-            double c = cpu_ms() - c0;
-            if (best) {
-                gpu_ms = fmin(gpu_ms, st.gpu_ms);
-                gpu_cpu = fmin(gpu_cpu, c);
-            } else {
-                gpu_ms += st.gpu_ms / frames;
-                gpu_cpu += c / frames;
+        double gpu_ms = best ? INFINITY : 0, gpu_cpu = best ? INFINITY : 0, phong_ms = best ? INFINITY : 0;
+        for (int pass = 0; pass < 2 && ok; pass++) {
+            rd.mode = pass == 0 ? FS_GPU_HIT : FS_GPU_PHONG;
+            ok = fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK; /* warm-up (and the pipeline's compile) */
+            for (int f = 0; ok && f < frames; f++) {
+                double c0 = cpu_ms();
+                ok = fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
+                double c = cpu_ms() - c0;
+                if (pass == 1) phong_ms = best ? fmin(phong_ms, st.gpu_ms) : phong_ms + st.gpu_ms / frames;
+                else if (best) {
+                    gpu_ms = fmin(gpu_ms, st.gpu_ms);
+                    gpu_cpu = fmin(gpu_cpu, c);
+                } else {
+                    gpu_ms += st.gpu_ms / frames;
+                    gpu_cpu += c / frames;
+                }
             }
         }
+        rd.mode = FS_GPU_HIT;
         rd.prim = prim_gpu;
         ok = ok && fs_gpu_render(scene, &rd, frame, &st, &err) == FS_OK;
         if (!ok) {
@@ -260,7 +273,7 @@ int main(int argc, char **argv)
             t0 = now_ms();
             double c0 = cpu_ms();
             for (int k = 0; k < 2; k++) {
-                jobs[k] = (ray_job){ .scene = es, .dirs = dirs, .org = { P.cam_pos.x, P.cam_pos.y, P.cam_pos.z }, .npix = npix, .thread = k, .nthreads = 2, .prim = prim_emb };
+                jobs[k] = (ray_job){ .scene = es, .dirs = dirs, .org = { P.cam_pos.x, P.cam_pos.y, P.cam_pos.z }, .npix = npix, .thread = k, .nthreads = 2, .prim = prim_emb, .t = t_emb };
                 pthread_create(&th[k], NULL, trace_rows, &jobs[k]);
             }
             for (int k = 0; k < 2; k++) pthread_join(th[k], NULL);
@@ -273,18 +286,26 @@ int main(int argc, char **argv)
         rtcReleaseScene(es);
 
         int agree = 0, hits = 0;
+        double tdiff = 0;
         for (int i = 0; i < npix; i++) {
             agree += prim_gpu[i] == prim_emb[i];
             hits += prim_emb[i] != FS_GPU_NO_PRIM;
+            /* the hit mode's colour is the ray's length to its hit */
+            if (prim_gpu[i] == prim_emb[i] && prim_emb[i] != FS_GPU_NO_PRIM)
+                tdiff = fmax(tdiff, fabs(frame->rgb[3 * (size_t)i] - t_emb[i]) / t_emb[i]);
         }
         double pct = 100.0 * agree / npix;
         double fs_mrays = npix / (gpu_ms * 1e3), emb_mrays = npix / (emb_ms * 1e3);
-        printf("%9d %8.1f ms %8.2f ms %11.3f %8.1f ms %8.2f ms %11.3f %7.2fx %7.1f ms %7.1f ms %9.2fx %9.3f %11.3f\n", w->ntris,
-               bs.build_ms, gpu_ms, fs_mrays, emb_build, emb_ms, emb_mrays, fs_mrays / emb_mrays, gpu_cpu, emb_cpu,
-               emb_cpu / gpu_cpu, pct, gpu_ms / log2((double)w->ntris));
+        printf("%9d %8.1f ms %8.2f ms %11.3f %8.1f ms %8.2f ms %11.3f %7.2fx %7.1f ms %7.1f ms %9.2fx %9.3f %9.1e %11.3f %8.2f ms\n",
+               w->ntris, bs.build_ms, gpu_ms, fs_mrays, emb_build, emb_ms, emb_mrays, fs_mrays / emb_mrays, gpu_cpu, emb_cpu,
+               emb_cpu / gpu_cpu, pct, tdiff, gpu_ms / log2((double)w->ntris), phong_ms);
         fprintf(stderr, "bvh_embree: %d triangles: %d of %d pixels on the mesh, scene upload %.1f ms (BVH %.1f ms, %.1f MiB, "
                         "%u nodes, depth %d)\n",
                 w->ntris, hits, npix, create_ms, bs.build_ms, bs.bytes / 1048576.0, bs.nodes, bs.max_depth);
+        if (tdiff > 1e-3) {
+            fprintf(stderr, "bvh_embree: %d triangles: hit distances differ by up to %.2e (relative)\n", w->ntris, tdiff);
+            rc = 1;
+        }
         if (pct < 99.9) {
             fprintf(stderr, "bvh_embree: %d triangles: only %.3f%% of pixels agree (need 99.9%%)\n", w->ntris, pct);
             rc = 1;
@@ -299,6 +320,7 @@ int main(int argc, char **argv)
     free(dirs);
     free(prim_gpu);
     free(prim_emb);
+    free(t_emb);
     fs_gpu_destroy(gpu);
     return rc;
 }

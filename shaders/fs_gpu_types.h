@@ -60,10 +60,15 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_OBJ_SPHERE FS_U32(1)
 #define FS_GPU_OBJ_MESH FS_U32(2)
 
-/* render modes (FS_GPU_PARAMS.mode; also bits 24..25 of the specialization constant, 3 = read P.mode) */
+/* render modes (FS_GPU_PARAMS.mode; also bits 24..26 of the specialization constant, 7 = read P.mode).
+ * HIT: the primary ray's first hit only (walked through the doors as in Phong), no shading: out_id
+ * (light mask and checker parity 0), out_prim, and out_color = (t, t, t, 1) with t the ray's length
+ * to the hit (0: background), the work a ray-intersection library does (bench/bvh_embree). */
 #define FS_GPU_MODE_PHONG FS_U32(0)
 #define FS_GPU_MODE_WHITTED FS_U32(1)
 #define FS_GPU_MODE_PATH FS_U32(2)
+#define FS_GPU_MODE_HIT FS_U32(3)
+#define FS_GPU_MODE_ANY FS_U32(7)
 
 /* Scene features: the specialization constant FS_FEATURES of the trace pass (bit set: the scene has
  * it). fs_gpu_host_scene_build computes them; all bits set is the generic shader. */
@@ -92,8 +97,8 @@ typedef struct fs_gpu_vec4 {
                                                       traversal's stack costs more than a few triangle tests) */
 #define FS_GPU_BVH_MESH_MIN 32
 #define FS_GPU_FEAT_TEXTURE FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
-#define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
-#define FS_GPU_FEAT_MODE_MASK FS_U32(0x3000000)
+#define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
+#define FS_GPU_FEAT_MODE_MASK FS_U32(0x7000000)
 #define FS_GPU_FEAT_ALL FS_U32(0xffffffff)
 #define FS_GPU_MAX_DEPTH 7 /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
 

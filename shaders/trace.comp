@@ -48,8 +48,8 @@ const float INF = 1.0 / 0.0;   // +infinity
 // default (all bits) is the generic shader.
 layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
 #define HAS(f) ((FS_FEATURES & (f)) != 0u)
-// The render mode compiled in (bits 24..25; 3 in the generic shader: read P.mode at run time).
-const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 3u;
+// The render mode compiled in (bits 24..26; FS_GPU_MODE_ANY in the generic shader: read P.mode at run time).
+const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 7u;
 
 // Slab test. inv = 1 / d with zero components replaced by a huge value (no NaN from 0 * inf).
 float hit_aabb(vec3 o, vec3 inv, vec3 bmin, vec3 bmax)
@@ -616,7 +616,7 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     vec3 c = vec3(0.0);
     // Phong and Whitted sum the slots [light_first, light_first + light_count) in this dispatch
     // (fs_gpu_params; light_count 0: all): the host splits a long sum over dispatches on lavapipe.
-    bool ranged = P.light_count != 0u && (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    bool ranged = P.light_count != 0u && (SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     uint k0 = ranged ? P.light_first : 0u;
     uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
     fs_gpu_polytope pt = polytopes_at(poly);
@@ -701,7 +701,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         }
     }
     float W = wall - (h0 + h1 + h2 + h3 + h4 + h5 + h6 + h7);   // the tail's weight
-    bool pool = (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    bool pool = (SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
     uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
                  uint(h6 > 0.0) + uint(h7 > 0.0);
@@ -939,12 +939,29 @@ void main()
                 uvec2(((li >> 3u) & 1u) * 4u + (li & 3u), (li >> 4u) * 2u + ((li >> 2u) & 1u));
     if (pix.x >= P.width || pix.y >= P.height) return;
     uint idx = pix.y * P.width + pix.x;
-    uint mode = SPEC_MODE == 3u ? P.mode : SPEC_MODE;
+    uint mode = SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE;
     uint steps = 0u;
     if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[P.cam_polytope] == 0u) {
         out_color[idx] = vec4(P.background.rgb, 1.0);
         out_id[idx] = FS_ID_BACKGROUND;
         out_steps[idx] = 0u;
+        return;
+    }
+
+    if (mode == FS_GPU_MODE_HIT) {   // the primary hit only (fs_gpu_types.h FS_GPU_MODE_HIT)
+        vec3 o = P.cam_pos.xyz, d = primary_dir(vec2(pix) + 0.5);
+        uint poly = P.cam_polytope, skip = 0xffffffffu, crossings = 0u, hk, hi, ht;
+        float dist = 0.0, t;
+        walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
+        if (sky_open(hk, poly, hi)) hk = 0u;   // an open side: the sky, background as in Phong's id
+        bool obj = HAS(FS_GPU_FEAT_OBJECTS) && hk == 2u;
+        uint surf = hk == 1u ? FS_ID_FACET_BASE + hi
+                  : hk == 3u ? FS_GPU_DYN_SURFACE_BASE + hi : (obj ? hi - polytopes_at(poly).first_object : 0u);
+        float len = hk == 0u ? 0.0 : dist + t;
+        out_color[idx] = vec4(len, len, len, 1.0);
+        out_id[idx] = hk == 0u ? FS_ID_BACKGROUND : FS_ID_MAKE(poly, surf, 0u, 0u);
+        out_steps[idx] = steps | loop_limit_flag();
+        out_prim[idx] = HAS(FS_GPU_FEAT_MESH) && obj && objects_at(hi).kind == FS_GPU_OBJ_MESH ? ht : FS_GPU_NO_PRIM;
         return;
     }
 

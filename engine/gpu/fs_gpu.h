@@ -118,7 +118,10 @@ fs_gpu_bvh_stats fs_gpu_scene_bvh_stats(const fs_gpu_scene *s);
 typedef enum fs_gpu_mode {
     FS_GPU_PHONG = 0,   /* Phong with shadow rays along the light-ray paths (docs/shading.md) */
     FS_GPU_WHITTED = 1, /* + mirror reflection and Fresnel refraction, tree depth `depth` */
-    FS_GPU_PATH = 2     /* Lambertian path tracing, `spp` samples, `depth` bounces (docs/lighting.md) */
+    FS_GPU_PATH = 2,    /* Lambertian path tracing, `spp` samples, `depth` bounces (docs/lighting.md) */
+    FS_GPU_HIT = 3      /* the primary ray's first hit only, no shading: frame->id (light mask and
+                           parity 0), prim, and frame->rgb = the ray's length to the hit (0: none) in
+                           all three channels: what a ray-intersection library computes */
 } fs_gpu_mode;
 
 /* A sphere that moves from frame to frame (agents): in polytope `polytope`, local centre, radius,
@@ -161,7 +164,7 @@ typedef struct fs_gpu_render_desc {
     fs_gpu_light_mode light; /* light mode (0: fast) */
     uint32_t *prim;          /* optional, width*height: the world triangle (index into
                                             fs_world.tris) the primary ray hit, FS_GPU_NO_PRIM (~0) when
-                                            it hit no mesh (Phong and Whitted; path: always ~0) */
+                                            it hit no mesh (Phong, Whitted and hit; path: always ~0) */
 } fs_gpu_render_desc;
 
 typedef struct fs_gpu_stats {

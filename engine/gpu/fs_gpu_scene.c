@@ -306,7 +306,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     if (width <= 0 || height <= 0) return fs_error_set(err, FS_ERR_VALUE, "frame size %dx%d", width, height);
     if (cam_in->polytope < 0 || (uint32_t)cam_in->polytope >= npolytopes)
         return fs_error_set(err, FS_ERR_VALUE, "camera polytope %d out of range (%u polytopes)", cam_in->polytope, npolytopes);
-    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH)
+    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH && mode != FS_GPU_HIT)
         return fs_error_set(err, FS_ERR_VALUE, "render mode %d unknown", (int)mode);
     fs_camera cam = *cam_in;
     fs_camera_orthonormalize(&cam, m);
@@ -339,7 +339,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;               /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline[4][3]; /* that program specialized to the scene's features, per per-frame
+    VkPipeline pipeline[4][4]; /* that program specialized to the scene's features, per per-frame
                                     feature set (bit 0 residency mask, bit 1 dynamic spheres) and mode
                                     (owned by the context) */
     int nmaterials;
@@ -823,7 +823,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
      * warned about (the walk itself, or the fast light mode, which is not a sum). */
     bool cpu = fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU;
     bool path = job->params.mode == FS_GPU_PATH;
-    bool split_light = cpu && !path && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
+    bool split_light = cpu && !path && job->params.mode != FS_GPU_HIT && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
     uint32_t slots = s->max_poly_paths > 0 ? s->max_poly_paths : 1;
     if (cpu && s->max_poly_paths > 0) {
         uint64_t room = (uint64_t)s->room_cost + job->params.ndyn_spheres;
