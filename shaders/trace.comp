@@ -125,8 +125,18 @@ float hit_node(fs_gpu_bvh_node n, vec3 o, vec3 inv, float tmax)
 }
 
 // Nearest stored triangle of the mesh placed by instance ins hit with t < tmax (any: the first
-// found), by its bottom-level BVH: ordered descent, the far child on a fixed stack with its entry t
-// (skipped when a nearer hit was found since). tri gets the stored triangle.
+// found), by its bottom-level BVH. One loop iteration per internal node: its two children (adjacent
+// nodes, one 64-byte read) are box-tested together, the triangles of the children that are hit
+// leaves are tested in the same iteration (one short loop over both ranges, the nearer leaf first),
+// and of the hit internal children the nearer is next, the farther goes on a stack with its entry t
+// (skipped when a nearer hit was found since). Costs on llvmpipe (8 lanes, every branch run under a
+// mask, docs/rendering.md "Acceleration"): folding the leaves into their parent's iteration halves
+// the iterations; a node is named by its children's index (an internal child's lo.w), so the
+// parent's read is the only one; the top FS_BVH_REGS stack entries live in named registers (a
+// dynamically indexed array is scratch memory, one store per lane), deeper ones spill to an array.
+// tri gets the stored triangle.
+#define FS_BVH_PUSH(n, t) { if (sp >= 4) { stack[sp - 4] = s3; stack_t[sp - 4] = q3; } \
+    s3 = s2; q3 = q2; s2 = s1; q2 = q1; s1 = s0; q1 = q0; s0 = n; q0 = t; sp++; }
 float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout uint tri)
 {
     if (ins.identity == 0u) {   // into the mesh's own coordinates (the same t along the ray)
@@ -134,46 +144,64 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
         d = vec3(dot(ins.row0.xyz, d), dot(ins.row1.xyz, d), dot(ins.row2.xyz, d));
     }
     vec3 inv = safe_inverse(d);
-    uint stack[FS_GPU_BVH_STACK];
+    uint stack[FS_GPU_BVH_STACK];   // entries 4.. (0..3: s0..s3, s0 the top)
     float stack_t[FS_GPU_BVH_STACK];
+    uint s0 = 0u, s1 = 0u, s2 = 0u, s3 = 0u;
+    float q0 = INF, q1 = INF, q2 = INF, q3 = INF;
     int sp = 0;
     float best = tmax;
     bool found = false;
-    uint node = ins.root;
-    if (hit_node(bvh_nodes_at(node), o, inv, best) == INF) return INF;
+    fs_gpu_bvh_node root = bvh_nodes_at(ins.root);
+    // node: the index of the current internal node's first child; a leaf root (a small mesh) is
+    // tested as the left leaf child of an empty first iteration
+    uint node = uint(root.lo.w);
+    bool leaf_root = root.hi.w != 0.0;
+    if (!leaf_root && hit_node(root, o, inv, best) == INF) return INF;
     for (;;) {
-        fs_gpu_bvh_node n = bvh_nodes_at(node);
-        uint first = uint(n.lo.w), cnt = uint(n.hi.w);
-        bool pop = true;
-        if (cnt > 0u) {
-            for (uint k = 0u; k < cnt; k++) {
-                uint ti = ins.first_tri + first + k;
-                float t = hit_tri(o, d, ti);
-                if (t < best) { best = t; tri = ti; found = true; }
-            }
-            if (any && found) break;
+        uint f0 = 0u, c0 = 0u, f1 = 0u, c1 = 0u, in0 = 0u, in1 = 0u;
+        float tl = INF, tr = INF;
+        if (leaf_root) {
+            f0 = node; c0 = uint(root.hi.w);
+            leaf_root = false;
         } else {
-            float tl = hit_node(bvh_nodes_at(first), o, inv, best), tr = hit_node(bvh_nodes_at(first + 1u), o, inv, best);
-            if (tl != INF || tr != INF) {
-                pop = false;
-                bool lnear = tl <= tr;
-                node = lnear ? first : first + 1u;
-                if (tl != INF && tr != INF && sp < FS_GPU_BVH_STACK) {
-                    stack[sp] = lnear ? first + 1u : first;
-                    stack_t[sp] = lnear ? tr : tl;
-                    sp++;
-                }
-            }
+            fs_gpu_bvh_node L = bvh_nodes_at(node), R = bvh_nodes_at(node + 1u);
+            tl = hit_node(L, o, inv, best);
+            tr = hit_node(R, o, inv, best);
+            uint lw = uint(L.lo.w), rw = uint(R.lo.w);
+            if (tl != INF) { if (L.hi.w != 0.0) { f0 = lw; c0 = uint(L.hi.w); } else in0 = lw; }
+            if (tr != INF) { if (R.hi.w != 0.0) { f1 = rw; c1 = uint(R.hi.w); } else in1 = rw; }
         }
-        if (pop) {
-            while (sp > 0 && stack_t[sp - 1] >= best) sp--;
-            if (sp == 0) break;
-            sp--;
-            node = stack[sp];
+        bool swap = c0 != 0u && c1 != 0u && tr < tl;
+        uint fa = swap ? f1 : f0, ca = swap ? c1 : c0, fb = swap ? f0 : f1, n = c0 + c1;
+        for (uint k = 0u; k < n; k++) {
+            uint ti = ins.first_tri + (k < ca ? fa + k : fb + (k - ca));
+            float t = hit_tri(o, d, ti);
+            if (t < best) { best = t; tri = ti; found = true; }
+        }
+        if (any && found) break;
+        // (an internal node's children never start at 0: node 0 is a polytope's top-level root)
+        if (in0 != 0u && !(tl < best)) in0 = 0u;
+        if (in1 != 0u && !(tr < best)) in1 = 0u;
+        if (in0 != 0u || in1 != 0u) {
+            bool lnear = in1 == 0u || (in0 != 0u && tl <= tr);
+            node = lnear ? in0 : in1;
+            if (in0 != 0u && in1 != 0u && sp < FS_GPU_BVH_STACK + 4) FS_BVH_PUSH(lnear ? in1 : in0, lnear ? tr : tl)
+        } else {
+            bool next = false;
+            while (sp > 0) {   // pop until an entry still nearer than the best hit
+                node = s0;
+                float tq = q0;
+                s0 = s1; q0 = q1; s1 = s2; q1 = q2; s2 = s3; q2 = q3;
+                sp--;
+                if (sp >= 4) { s3 = stack[sp - 4]; q3 = stack_t[sp - 4]; }
+                if (tq < best) { next = true; break; }
+            }
+            if (!next) break;
         }
     }
     return found ? best : INF;
 }
+#undef FS_BVH_PUSH
 
 // Nearest hit of object i with t < tmax (INF if none; any: a mesh stops at its first triangle);
 // tri gets the mesh triangle hit (stored index).
