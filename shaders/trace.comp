@@ -125,18 +125,20 @@ float hit_node(fs_gpu_bvh_node n, vec3 o, vec3 inv, float tmax)
 }
 
 // Nearest stored triangle of the mesh placed by instance ins hit with t < tmax (any: the first
-// found), by its bottom-level BVH. One loop iteration per internal node: its two children (adjacent
-// nodes, one 64-byte read) are box-tested together, the triangles of the children that are hit
-// leaves are tested in the same iteration (one short loop over both ranges, the nearer leaf first),
-// and of the hit internal children the nearer is next, the farther goes on a stack with its entry t
-// (skipped when a nearer hit was found since). Costs on llvmpipe (8 lanes, every branch run under a
-// mask, docs/rendering.md "Acceleration"): folding the leaves into their parent's iteration halves
-// the iterations; a node is named by its children's index (an internal child's lo.w), so the
-// parent's read is the only one; the top FS_BVH_REGS stack entries live in named registers (a
-// dynamically indexed array is scratch memory, one store per lane), deeper ones spill to an array.
-// tri gets the stored triangle.
+// found), by its bottom-level BVH; the caller has tested the object's bounds. One loop iteration
+// per internal node: its two children (adjacent nodes, one 64-byte read) are box-tested together,
+// the triangles of the children that are hit leaves are tested in the same iteration (one short loop
+// over both ranges, the nearer leaf first), and of the hit internal children the nearer is next, the
+// farther goes on a stack with its entry t (dropped when a nearer hit was found since). Costs on
+// llvmpipe (8 lanes; every branch and every loop body runs, masked; docs/rendering.md
+// "Acceleration"): the leaves folded into their parent's iteration halve the iterations; a node is
+// named by its children's index (an internal child's lo.w), so the parent's read is the only one; the
+// top 4 stack entries live in named registers (a dynamically indexed array is scratch memory, one
+// store per lane), deeper ones spill to an array. tri gets the stored triangle.
 #define FS_BVH_PUSH(n, t) { if (sp >= 4) { stack[sp - 4] = s3; stack_t[sp - 4] = q3; } \
     s3 = s2; q3 = q2; s2 = s1; q2 = q1; s1 = s0; q1 = q0; s0 = n; q0 = t; sp++; }
+#define FS_BVH_POP() { s0 = s1; q0 = q1; s1 = s2; q1 = q2; s2 = s3; q2 = q3; sp--; \
+    if (sp >= 4) { s3 = stack[sp - 4]; q3 = stack_t[sp - 4]; } }
 float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout uint tri)
 {
     if (ins.identity == 0u) {   // into the mesh's own coordinates (the same t along the ray)
@@ -153,10 +155,9 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
     bool found = false;
     fs_gpu_bvh_node root = bvh_nodes_at(ins.root);
     // node: the index of the current internal node's first child; a leaf root (a small mesh) is
-    // tested as the left leaf child of an empty first iteration
+    // tested as the left leaf child of a first iteration that reads no node
     uint node = uint(root.lo.w);
     bool leaf_root = root.hi.w != 0.0;
-    if (!leaf_root && hit_node(root, o, inv, best) == INF) return INF;
     for (;;) {
         uint f0 = 0u, c0 = 0u, f1 = 0u, c1 = 0u, in0 = 0u, in1 = 0u;
         float tl = INF, tr = INF;
@@ -191,9 +192,7 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
             while (sp > 0) {   // pop until an entry still nearer than the best hit
                 node = s0;
                 float tq = q0;
-                s0 = s1; q0 = q1; s1 = s2; q1 = q2; s2 = s3; q2 = q3;
-                sp--;
-                if (sp >= 4) { s3 = stack[sp - 4]; q3 = stack_t[sp - 4]; }
+                FS_BVH_POP()
                 if (tq < best) { next = true; break; }
             }
             if (!next) break;
@@ -202,6 +201,7 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
     return found ? best : INF;
 }
 #undef FS_BVH_PUSH
+#undef FS_BVH_POP
 
 // Nearest hit of object i with t < tmax (INF if none; any: a mesh stops at its first triangle);
 // tri gets the mesh triangle hit (stored index).
