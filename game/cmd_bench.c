@@ -36,10 +36,11 @@ static void bench_usage(FILE *f)
             "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
             "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
             "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
-            "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
-            "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
+            "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path,\n"
+            "                    hit: the primary hit only, no shading) and print one table, rows = modes,\n"
+            "                    columns = levels (GPU ms per frame)\n"
             "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
-            "                    unless --modes is given; the paper's five scenes first, in its order (red &\n"
+            "                    but hit unless --modes is given; the paper's five scenes first, in its order (red &\n"
             "                    blue, three-room house, tunnel, four seasons, pillared rooms: a pillared level\n"
             "                    whose file mentions the dragon when there is one), then the paper's own Table 1 beside them\n"
             "  --paper           with --table: only the paper's scenes that content/levels has\n"
@@ -57,7 +58,7 @@ static void print_error(const char *what, const fs_error *err);
 /* ---- Table 1 (paper): per-frame times of the modes on several levels ---- */
 typedef struct table_opts {
     int width, height, frames, warmup, device, depth, spp;
-    bool modes[3], measure_full;
+    bool modes[4], measure_full; /* phong, whitted, path, hit */
     fs_gpu_scene_access access;
     const char *content; /* --content DIR (NULL: the marker rule) */
 } table_opts;
@@ -202,7 +203,7 @@ static bool time_mode(fs_gpu_scene *scene, fs_frame *frame, fs_gpu_mode mode, in
 
 static int bench_table(char **levels, int nlevels, const table_opts *o)
 {
-    enum { ROWS = 4 };
+    enum { ROWS = 5 };
     double(*t)[ROWS] = calloc((size_t)nlevels, sizeof *t);
     if (!t) return 1;
     fs_error err = { 0 };
@@ -238,6 +239,7 @@ static int bench_table(char **levels, int nlevels, const table_opts *o)
             if (ok && o->measure_full) ok = time_mode(scene, frame, FS_GPU_PATH, depth_p, o->spp, 1, 0, &t[li][3], &err);
             else if (ok) t[li][3] = t[li][2] * o->spp;
         }
+        if (o->modes[3]) ok = ok && time_mode(scene, frame, FS_GPU_HIT, 0, 1, o->frames, o->warmup, &t[li][4], &err);
         if (!ok) print_error(levels[li], &err);
         fprintf(stderr, "bench: %s done\n", levels[li]);
         fs_gpu_scene_destroy(scene);
@@ -257,8 +259,10 @@ static int bench_table(char **levels, int nlevels, const table_opts *o)
     snprintf(rowname[1], 64, "ray tracing (Whitted, depth %d)", depth_w);
     snprintf(rowname[2], 64, "path tracing, 1 spp (depth %d)", depth_p);
     snprintf(rowname[3], 64, "path tracing, %d spp (%s)", o->spp, o->measure_full ? "measured" : "x spp");
+    snprintf(rowname[4], 64, "primary hits only (no shading)");
     for (int r = 0; r < ROWS; r++) {
-        if (!o->modes[r < 2 ? r : 2]) continue;
+        if (!o->modes[r < 2 ? r : r < 4 ? 2
+                                        : 3]) continue;
         printf("%-34s", rowname[r]);
         for (int li = 0; li < nlevels; li++) {
             if (t[li][r] < 0) printf(" %13s", "-");
@@ -361,18 +365,19 @@ static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames
     return ok;
 }
 
-static bool parse_modes(const char *v, bool modes[3])
+static bool parse_modes(const char *v, bool modes[4])
 {
-    modes[0] = modes[1] = modes[2] = false;
+    modes[0] = modes[1] = modes[2] = modes[3] = false;
     char buf[256];
     snprintf(buf, sizeof buf, "%s", v);
     for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
         if (!strcmp(tok, "phong")) modes[0] = true;
         else if (!strcmp(tok, "whitted")) modes[1] = true;
         else if (!strcmp(tok, "path")) modes[2] = true;
+        else if (!strcmp(tok, "hit")) modes[3] = true;
         else return false;
     }
-    return modes[0] || modes[1] || modes[2];
+    return modes[0] || modes[1] || modes[2] || modes[3];
 }
 
 static double now_s(void)
@@ -404,7 +409,7 @@ int fs_cmd_bench(int argc, char **argv)
     const char *level = NULL, *content = NULL;
     int width = 640, height = 360, frames = 10, warmup = 2, ref_frames = 1, device = -1;
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
-    bool modes[3] = { false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
+    bool modes[4] = { false, false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
     int light = 0; /* 0 fast, 1 exact, 2 compare */
     for (int i = 1; i < argc; i++) {
@@ -429,7 +434,7 @@ int fs_cmd_bench(int argc, char **argv)
             frames_set = true;
         } else if (!strcmp(a, "--modes")) {
             if (!v || !parse_modes(v, modes)) {
-                fprintf(stderr, "foldspace bench: --modes wants a comma list of phong, whitted, path\n");
+                fprintf(stderr, "foldspace bench: --modes wants a comma list of phong, whitted, path, hit\n");
                 return 2;
             }
             have_modes = true;
@@ -508,7 +513,7 @@ int fs_cmd_bench(int argc, char **argv)
     }
     if (table || have_modes) {
         table_opts to = { .width = width, .height = height, .frames = frames_set ? frames : 3, .warmup = warmup < 1 ? 1 : warmup, .device = device, .depth = depth, .spp = spp, .measure_full = measure_full, .access = access, .content = content };
-        for (int k = 0; k < 3; k++) to.modes[k] = have_modes ? modes[k] : true;
+        for (int k = 0; k < 4; k++) to.modes[k] = have_modes ? modes[k] : k < 3;
         char **levels = NULL;
         int n = 0;
         if (table) {

@@ -347,14 +347,15 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
  * FS_GPU_NSTRUCTS is its output). READ: ANY, read through the access variant's kind (storage,
  * uniform block or texel buffer), or TEXEL, read only through texel buffers, in every variant of the
  * trace pass; the readback test reads it that way too (as uniform blocks these would also pass
- * lavapipe's limit of 15 uniform buffers per stage). */
+ * lavapipe's limit of 15 uniform buffers per stage). fs_gpu_tri is ANY here although the trace pass
+ * reads it as a texel buffer in every variant: its layout is checked through all three kinds. */
 #define FS_GPU_STRUCTS(S)                                   \
     S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY)      \
     S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY)            \
     S(fs_gpu_door, FS_GPU_DOOR_FIELDS, 2, ANY)              \
     S(fs_gpu_edge, FS_GPU_EDGE_FIELDS, 3, ANY)              \
     S(fs_gpu_object, FS_GPU_OBJECT_FIELDS, 4, ANY)          \
-    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY) /* read as TEXEL by the trace pass; checked here through all three kinds */ \
+    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY)                \
     S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS, 6, ANY)      \
     S(fs_gpu_light, FS_GPU_LIGHT_FIELDS, 7, ANY)            \
     S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS, 8, ANY)  \
@@ -415,7 +416,7 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(DOORS, 3, SCENE, fs_gpu_door, doors)                                                                               \
     X(EDGES, 4, SCENE, fs_gpu_edge, edges)                                                                               \
     X(OBJECTS, 5, SCENE, fs_gpu_object, objects)                                                                         \
-    X(TRIS, 6, TEXEL, fs_gpu_tri, tris)                    /* texel in every variant: 3 fetches, not 12 gathers */     \
+    X(TRIS, 6, TEXEL, fs_gpu_tri, tris) /* texel in every variant: 3 fetches, not 12 gathers */                          \
     X(MATERIALS, 7, SCENE, fs_gpu_material, materials)                                                                   \
     X(LIGHTS, 8, SCENE, fs_gpu_light, lights)                                                                            \
     X(PATH_RANGES, 9, SCENE, fs_gpu_path_range, path_ranges) /* one per polytope */                                      \

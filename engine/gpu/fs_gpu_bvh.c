@@ -1,6 +1,7 @@
 /* fs_gpu_bvh.c - binned-SAH BVH build, mesh instancing and the C traversal (fs_gpu_bvh.h). */
 #include <float.h>
 #include <math.h>
+#include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
@@ -22,7 +23,11 @@ typedef struct bvh__builder {
     bvh__prim *p;
     fs_gpu_bvh *out;
     uint32_t max_leaf;
+    bool split_thread; /* the root's right subtree may go to a second thread (bvh__build_node) */
 } bvh__builder;
+
+/* Below this many primitives the root's right subtree is built on the calling thread. */
+#define BVH__THREAD_MIN 16384
 
 static double bvh__area(const float lo[3], const float hi[3])
 {
@@ -105,7 +110,44 @@ static void bvh__nth(bvh__builder *B, int axis, int64_t l, int64_t r, int64_t k)
     }
 }
 
-/* Builds node `ni` over idx[begin, end) at `depth`; returns false when out of memory. */
+static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32_t end, int depth);
+
+/* The right subtree of the root, built into its own node array on a second thread: it partitions
+ * only its own range of the shared primitive records, so the two threads never touch the same
+ * memory; bvh__append then moves its nodes behind the left subtree's. */
+typedef struct bvh__job {
+    bvh__builder B;
+    fs_gpu_bvh tree;
+    uint32_t begin, end;
+    bool ok;
+} bvh__job;
+
+static void *bvh__job_run(void *arg)
+{
+    bvh__job *j = arg;
+    j->tree.nnodes = 1;
+    j->ok = bvh__reserve(&j->tree, 2 * ((j->end - j->begin) / j->B.max_leaf) + 3) && bvh__build_node(&j->B, 0, j->begin, j->end, 1);
+    return NULL;
+}
+
+/* Puts tree t (built for node `at` of out) into out: its root at `at`, the rest appended, child
+ * indices moved along (leaf ranges index the shared records and stay). */
+static bool bvh__append(fs_gpu_bvh *out, uint32_t at, const fs_gpu_bvh *t)
+{
+    uint32_t base = out->nnodes;
+    if (!bvh__reserve(out, base + t->nnodes - 1)) return false;
+    for (uint32_t k = 0; k < t->nnodes; k++) {
+        fs_gpu_bvh_node n = t->nodes[k];
+        if (n.hi.w == 0) n.lo.w = (float)(base + (uint32_t)n.lo.w - 1);
+        out->nodes[k == 0 ? at : base + k - 1] = n;
+    }
+    out->nnodes = base + t->nnodes - 1;
+    if (t->depth > out->depth) out->depth = t->depth;
+    return true;
+}
+
+/* Builds node `ni` over idx[begin, end) at `depth`; returns false when out of memory. The same tree
+ * whether or not the root's right subtree is built on a second thread (only the node order differs). */
 static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32_t end, int depth)
 {
     fs_gpu_bvh *out = B->out;
@@ -219,6 +261,24 @@ static bool bvh__build_node(bvh__builder *B, uint32_t ni, uint32_t begin, uint32
     out->nnodes += 2;
     out->nodes[ni].lo.w = (float)left;
     out->nodes[ni].hi.w = 0;
+    if (depth == 0 && B->split_thread && end - mid >= BVH__THREAD_MIN) {
+        bvh__job *j = calloc(1, sizeof *j);
+        pthread_t th;
+        if (j) {
+            j->B = (bvh__builder){ .p = B->p, .out = &j->tree, .max_leaf = B->max_leaf };
+            j->begin = mid;
+            j->end = end;
+        }
+        if (j && pthread_create(&th, NULL, bvh__job_run, j) == 0) {
+            bool ok = bvh__build_node(B, left, begin, mid, depth + 1);
+            pthread_join(th, NULL);
+            ok = ok && j->ok && bvh__append(out, left + 1, &j->tree);
+            free(j->tree.nodes);
+            free(j);
+            return ok;
+        }
+        free(j); /* no thread: build it here */
+    }
     return bvh__build_node(B, left, begin, mid, depth + 1) && bvh__build_node(B, left + 1, mid, end, depth + 1);
 }
 
@@ -237,7 +297,7 @@ fs_status fs_gpu_bvh_build(const float (*lo)[3], const float (*hi)[3], uint32_t 
     if (n == 0) return fs_error_set(err, FS_ERR_VALUE, "fs_gpu_bvh: no primitives");
     if (n >= FS_GPU_BVH_MAX_INDEX) return fs_error_set(err, FS_ERR_LIMIT, "fs_gpu_bvh: %u primitives (at most %d)", n, FS_GPU_BVH_MAX_INDEX - 1);
     if (max_leaf < 1) max_leaf = 1;
-    bvh__builder B = { .out = out, .max_leaf = max_leaf };
+    bvh__builder B = { .out = out, .max_leaf = max_leaf, .split_thread = true };
     B.p = malloc((size_t)n * sizeof *B.p);
     uint32_t *order = malloc((size_t)n * sizeof *order);
     bool ok = B.p && order && bvh__reserve(out, 2 * (n / max_leaf) + 3);

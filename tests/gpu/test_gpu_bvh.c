@@ -121,6 +121,25 @@ static void test_tree_sanity(void)
     CHECK(fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, 0, 4, &b, &err) == FS_ERR_VALUE);
     free(lo);
     free(hi);
+
+    /* enough boxes that the root's right subtree is built on a second thread and appended */
+    const int NB = 100000;
+    lo = malloc(NB * sizeof *lo);
+    hi = malloc(NB * sizeof *hi);
+    CHECK(lo && hi);
+    for (int i = 0; i < NB; i++)
+        for (int k = 0; k < 3; k++) {
+            float c = (float)(10 * urand()), h = (float)(0.02 * urand());
+            lo[i][k] = c - h;
+            hi[i][k] = c + h;
+        }
+    CHECK(fs_gpu_bvh_build((const float(*)[3])lo, (const float(*)[3])hi, NB, 4, &b, &err) == FS_OK);
+    CHECK_EQ_INT(check_tree(&b, (const float(*)[3])lo, (const float(*)[3])hi, NB, 4, true), 0);
+    printf("random boxes (two build threads): %u nodes, depth %d, SAH cost %.1f\n", b.nnodes, b.depth, fs_gpu_bvh_sah_cost(&b));
+    CHECK(fs_gpu_bvh_sah_cost(&b) < 0.01 * NB);
+    fs_gpu_bvh_free(&b);
+    free(lo);
+    free(hi);
 }
 
 /* ---- the scene ---- */
