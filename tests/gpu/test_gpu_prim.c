@@ -3,7 +3,9 @@
  * it once and traces the second copy as an instance with its own transform). The triangle each
  * primary ray hit (fs_gpu_render_desc.prim, as the world's triangle index) must be the one a brute-
  * force double-precision ray cast over the world's own triangles finds, on >= 99.5% of the pixels
- * (grazing edges may round either way), and the pixel ids must name the same object. */
+ * (grazing edges may round either way), and the pixel ids must name the same object. The primary-hit
+ * mode (FS_GPU_HIT) must give Phong's triangle and id (without light mask and parity) on every pixel,
+ * and on the torus its distance must be brute force's within 1e-4 relative. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,8 +32,8 @@ static void torus(int nu, int nv, const double R[3][3], const double c[3], doubl
         }
 }
 
-/* Nearest world triangle hit by (o, d), in double; -1 if none. */
-static int brute(const fs_world *w, const double o[3], const double d[3])
+/* Nearest world triangle hit by (o, d), in double (*tbest its t); -1 if none. */
+static int brute(const fs_world *w, const double o[3], const double d[3], double *tbest)
 {
     double best = INFINITY;
     int bi = -1;
@@ -61,6 +63,7 @@ static int brute(const fs_world *w, const double o[3], const double d[3])
             bi = k;
         }
     }
+    *tbest = best;
     return bi;
 }
 
@@ -116,6 +119,13 @@ int main(void)
     uint32_t *prim = malloc((size_t)W * H * sizeof *prim);
     fs_gpu_render_desc rd = { .mode = FS_GPU_PHONG, .prim = prim };
     CHECK(fs_gpu_render(scene, &rd, frame, NULL, &err) == FS_OK);
+    /* the same view in the primary-hit mode */
+    fs_frame *hframe = fs_frame_create(W, H);
+    uint32_t *hprim = malloc((size_t)W * H * sizeof *hprim);
+    fs_gpu_render_desc hd = { .mode = FS_GPU_HIT, .prim = hprim };
+    CHECK(hframe && hprim && fs_gpu_render(scene, &hd, hframe, NULL, &err) == FS_OK);
+    int hit_bad = 0;
+    double hit_tdiff = 0;
     fs_gpu_params P;
     CHECK(fs_gpu_params_make(3, 1, &w->camera, &w->render, W, H, FS_GPU_PHONG, &P, &err) == FS_OK);
     int agree = 0, on[2] = { 0, 0 }, bad_id = 0;
@@ -129,13 +139,17 @@ int main(void)
             double len = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
             for (int k = 0; k < 3; k++) d[k] /= len;
             double o[3] = { P.cam_pos.x, P.cam_pos.y, P.cam_pos.z };
-            int b = brute(w, o, d);
+            double tb;
+            int b = brute(w, o, d, &tb);
             uint32_t g = prim[y * W + x], id = frame->id[y * W + x];
             uint32_t want = b < 0 ? FS_GPU_NO_PRIM : (uint32_t)b;
             agree += g == want;
             if (b >= 0) on[b >= NTRI]++;
             /* the id names the object whose triangle it is (objects keep their order: torus, torus2) */
             if (g != FS_GPU_NO_PRIM && (FS_ID_SURFACE(id) != (g >= NTRI ? 1u : 0u) || FS_ID_POLY(id) != 0)) bad_id++;
+            const uint32_t no_light = ~(FS_U32(0xF) << 12 | FS_U32(1) << 11);
+            if (hprim[y * W + x] != g || (hframe->id[y * W + x] & no_light) != (id & no_light)) hit_bad++;
+            if (b >= 0 && hprim[y * W + x] == want) hit_tdiff = fmax(hit_tdiff, fabs(hframe->rgb[3 * (y * W + x)] - tb) / tb);
         }
     double pct = 100.0 * agree / (W * H);
     printf("%dx%d: %d + %d pixels on the torus and its instance (brute force), GPU triangle agrees on %.2f%%, %d ids "
@@ -145,6 +159,34 @@ int main(void)
     CHECK(on[0] > 200 && on[1] > 200); /* both copies in view */
     CHECK(pct >= 99.5);
     CHECK_EQ_INT(bad_id, 0);
+    printf("hit mode: %d pixels differ from Phong in triangle or id; distance within %.2e of brute force\n", hit_bad, hit_tdiff);
+    CHECK_EQ_INT(hit_bad, 0);
+    CHECK(hit_tdiff < 1e-4);
+
+    /* the hit mode of the generic shader (every feature compiled in, the mode read from the params) */
+    fs_gpu_desc gd = FS_GPU_DESC_DEFAULT;
+    gd.generic_shader = true;
+    fs_gpu *ggpu = NULL;
+    fs_gpu_scene *gscene = NULL;
+    CHECK(fs_gpu_create(&gd, &ggpu, &err) == FS_OK && fs_gpu_scene_create(ggpu, w, &gscene, &err) == FS_OK);
+    if (gscene) {
+        fs_frame *gframe = fs_frame_create(W, H);
+        uint32_t *gprim = malloc((size_t)W * H * sizeof *gprim);
+        fs_gpu_render_desc gr = { .mode = FS_GPU_HIT, .prim = gprim };
+        CHECK(gframe && gprim && fs_gpu_render(gscene, &gr, gframe, NULL, &err) == FS_OK);
+        int gbad = 0;
+        for (int i = 0; gframe && gprim && i < W * H; i++)
+            gbad += gprim[i] != hprim[i] || gframe->id[i] != hframe->id[i] ||
+                    fabsf(gframe->rgb[3 * i] - hframe->rgb[3 * i]) > 1e-6f * hframe->rgb[3 * i];
+        printf("hit mode, generic shader: %d pixels differ from the specialized one\n", gbad);
+        CHECK_EQ_INT(gbad, 0);
+        free(gprim);
+        fs_frame_destroy(gframe);
+        fs_gpu_scene_destroy(gscene);
+    }
+    fs_gpu_destroy(ggpu);
+    free(hprim);
+    fs_frame_destroy(hframe);
     free(prim);
     fs_frame_destroy(frame);
     fs_gpu_scene_destroy(scene);
