@@ -201,8 +201,22 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
  * rotation about +z, frame.z = intensity; the map is width x height texels (vec4, rgb used) of
  * binding SKY_TEXELS from first_texel, row 0 the zenith, read as fs_sky_radiance says
  * (engine/world/fs_world.h); open_mask bit f: facet f opens onto the sky. width = 0: no sky. */
-#define FS_GPU_SKY_FIELDS(X) X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask)
+/* Importance sampling (docs/shading.md "Sky light"): first_dist is where the map's fs_gpu_sky_dist
+ * tables start; sampled = 1: the path tracer samples this sky at its diffuse vertices (0: the map is
+ * black, or sampling was turned off, and only paths that escape read the sky). */
+#define FS_GPU_SKY_FIELDS(X)                                                                       \
+    X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask) \
+        X(FS_UINT, first_dist) X(FS_UINT, sampled) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+/* The sampling tables of one sky map (binding SKY_DIST; built by fs_gpu_sky.c, C twin
+ * fs_gpu_sky_sample / fs_gpu_sky_pdf): a piecewise-constant density on the map's unit square (u, v)
+ * with one cell per texel, the weight of a cell being its mean luminance (of the bilinear lookup)
+ * times sin(theta) at the row's centre. From fs_gpu_sky.first_dist: height row entries, c.x = the
+ * marginal CDF up to and including row j, c.y = the probability of row j; then width x height cell
+ * entries, row-major, c.x = the conditional CDF within its row up to and including cell i, c.y =
+ * the density p(u, v) of the cell (so the solid-angle pdf is p / (2 pi^2 sin theta)). */
+#define FS_GPU_SKY_DIST_FIELDS(X) X(FS_VEC4, c)
+FS_GPU_STRUCT(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS)
 /* A BVH node (docs/rendering.md "Acceleration"): lo.xyz, hi.xyz the box; lo.w the left child (the
  * right one is the next node) when hi.w = 0, else the first primitive of a leaf of hi.w primitives.
  * The two indices are stored as exact float values (< 2^24, FS_GPU_BVH_MAX_INDEX), not as bit
@@ -329,13 +343,14 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
 #define FS_GPU_SIZEOF_fs_gpu_params 160
-#define FS_GPU_SIZEOF_fs_gpu_sky 32
+#define FS_GPU_SIZEOF_fs_gpu_sky 48
 #define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
 #define FS_GPU_SIZEOF_fs_gpu_instance 64
 #define FS_GPU_SIZEOF_fs_gpu_tex_level 16
 #define FS_GPU_SIZEOF_fs_gpu_texel 16
 #define FS_GPU_SIZEOF_fs_gpu_tri_uv 32
 #define FS_GPU_SIZEOF_fs_gpu_facet_uv 48
+#define FS_GPU_SIZEOF_fs_gpu_sky_dist 16
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
@@ -363,8 +378,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL) \
     S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
     S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
-    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)
-#define FS_GPU_NSTRUCTS 20
+    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)   \
+    S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)
+#define FS_GPU_NSTRUCTS 21
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -423,7 +439,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */          \
+    X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* every sky map's sampling tables (one zero element without skies) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -484,9 +501,11 @@ _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
 _Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
 _Static_assert(offsetof(fs_gpu_params, ndyn_spheres) == 140, "fs_gpu_params.ndyn_spheres");
 _Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.polytope");
-_Static_assert(sizeof(fs_gpu_sky) == 32, "fs_gpu_sky size");
+_Static_assert(sizeof(fs_gpu_sky) == 48, "fs_gpu_sky size");
 _Static_assert(offsetof(fs_gpu_sky, first_texel) == 16, "fs_gpu_sky.first_texel");
 _Static_assert(offsetof(fs_gpu_sky, open_mask) == 28, "fs_gpu_sky.open_mask");
+_Static_assert(offsetof(fs_gpu_sky, first_dist) == 32 && offsetof(fs_gpu_sky, sampled) == 36, "fs_gpu_sky.first_dist");
+_Static_assert(sizeof(fs_gpu_sky_dist) == 16, "fs_gpu_sky_dist");
 _Static_assert(sizeof(fs_gpu_bvh_node) == 32 && offsetof(fs_gpu_bvh_node, hi) == 16, "fs_gpu_bvh_node");
 _Static_assert(sizeof(fs_gpu_instance) == 64, "fs_gpu_instance size");
 _Static_assert(offsetof(fs_gpu_instance, row2) == 32, "fs_gpu_instance.row2");

@@ -334,6 +334,54 @@ vec3 sky_radiance(uint poly, vec3 d)
     return mix(top, bot, fy) * k.frame.z;
 }
 
+// Importance sampling of poly's sky (docs/shading.md "Sky light"; the C twins fs_gpu_sky_sample and
+// fs_gpu_sky_pdf): the piecewise-constant density of the map's fs_gpu_sky_dist tables, a row by its
+// marginal CDF, then a cell of it by the row's CDF, uniform within the cell. The solid-angle pdf is
+// p(u, v) / (2 pi^2 sin theta), theta the angle from the zenith.
+uint sky_search(uint e, uint n, float x)   // first j in [0, n) with CDF entry e + j above x (n - 1: none)
+{
+    uint lo = 0u, hi = n - 1u;
+    while (lo < hi) {
+        uint mid = (lo + hi) >> 1u;
+        if (sky_dist_at(e + mid).c.x > x) hi = mid; else lo = mid + 1u;
+    }
+    return lo;
+}
+bool sky_sample(uint poly, vec2 xi, out vec3 d, out float pdf)
+{
+    fs_gpu_sky k = skies[poly];
+    d = vec3(0.0, 0.0, 1.0); pdf = 0.0;
+    uint W = k.width, H = k.height;
+    uint j = sky_search(k.first_dist, H, xi.x);
+    vec4 rj = sky_dist_at(k.first_dist + j).c;
+    float c0 = j > 0u ? sky_dist_at(k.first_dist + j - 1u).c.x : 0.0;
+    float fv = rj.y > 0.0 ? clamp((xi.x - c0) / rj.y, 0.0, 1.0) : 0.5;
+    uint row = k.first_dist + H + j * W;
+    uint i = sky_search(row, W, xi.y);
+    vec4 ci = sky_dist_at(row + i).c;
+    float a0 = i > 0u ? sky_dist_at(row + i - 1u).c.x : 0.0, pc = ci.x - a0;
+    float fu = pc > 0.0 ? clamp((xi.y - a0) / pc, 0.0, 1.0) : 0.5;
+    float u = (float(i) + fu) / float(W), v = (float(j) + fv) / float(H);
+    float st = sin(3.14159265359 * v);
+    if (!(st > 1e-6) || !(ci.y > 0.0)) return false;
+    float phi = (0.5 - u) * 6.28318530718, el = (0.5 - v) * 3.14159265359;
+    vec2 r = cos(el) * vec2(cos(phi), sin(phi));
+    d = vec3(k.frame.x * r.x - k.frame.y * r.y, k.frame.y * r.x + k.frame.x * r.y, sin(el));   // turned by +rotation
+    pdf = ci.y / (19.7392088022 * st);   // 2 pi^2
+    return true;
+}
+float sky_pdf(uint poly, vec3 d)   // d unit
+{
+    fs_gpu_sky k = skies[poly];
+    vec2 r = vec2(k.frame.x * d.x + k.frame.y * d.y, k.frame.x * d.y - k.frame.y * d.x);
+    float st = length(r);
+    if (!(st > 1e-6)) return 0.0;
+    float u = 0.5 - atan(r.y, r.x) * (1.0 / 6.28318530718), v = 0.5 - asin(clamp(d.z, -1.0, 1.0)) * (1.0 / 3.14159265359);
+    u -= floor(u);
+    uint i = min(uint(u * float(k.width)), k.width - 1u), j = min(uint(max(v * float(k.height), 0.0)), k.height - 1u);
+    return sky_dist_at(k.first_dist + k.height + j * k.width + i).c.y / (19.7392088022 * st);
+}
+
 // ---- textures (docs/shading.md "Textures"; the C twin is engine/world/fs_texture.c) ----
 // Bilinear in level entry e: texel centres at ((i + 0.5) / W, (j + 0.5) / H); repeat takes the
 // fractional part of uv, clamp clamps uv to [0, 1] (then the indices to the edge).
@@ -864,6 +912,37 @@ vec3 cosine_dir(vec3 N)
     return normalize(r * cos(ph) * T + r * sin(ph) * B + sqrt(max(1.0 - u1, 0.0)) * N);
 }
 
+// ---- sky light in the path tracer (docs/shading.md "Sky light") ----
+// Next-event estimation toward the sky at a diffuse vertex of a polytope with a sampled sky: one
+// direction from the sky's distribution, a shadow ray walked with the path's budget (through doors
+// too: whichever open side it leaves by, the sky of that polytope is read in its frame, as an
+// escaping path would), combined with the cosine-weighted continuation by the power heuristic
+// (sky_mis_bsdf weighs the continuation's sky hit), so that no sky light is counted twice.
+bool sky_can_sample(uint poly)
+{
+    return HAS(FS_GPU_FEAT_SKY) && P.m == 3u && skies[poly].sampled != 0u;
+}
+vec3 sky_light(uint poly, vec3 p, vec3 N, vec3 kd, float dist, uint crossings, inout uint steps)
+{
+    vec3 sd; float ps;
+    vec2 xi = vec2(rnd(), rnd());
+    if (!sky_sample(poly, xi, sd, ps)) return vec3(0.0);
+    float c = dot(sd, N);
+    if (!(c > 0.0)) return vec3(0.0);
+    vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
+    uint sp = poly, skip = 0xffffffffu, hk, hi, ht; float t;
+    walk(so, sd, sp, skip, dist, crossings, steps, hk, hi, ht, t);
+    if (!sky_open(hk, sp, hi)) return vec3(0.0);
+    float pb = c * (1.0 / 3.14159265359);
+    float w = ps * ps / (ps * ps + pb * pb);
+    return kd * (c * (1.0 / 3.14159265359) * w / ps) * sky_radiance(sp, sd);
+}
+float sky_mis_bsdf(uint poly, vec3 d, vec3 N)
+{
+    float pb = max(dot(d, N), 0.0) * (1.0 / 3.14159265359), ps = sky_pdf(poly, d);
+    return pb > 0.0 ? pb * pb / (pb * pb + ps * ps) : 1.0;
+}
+
 // One path-tracing sample (docs/lighting.md "Path tracing"): emission at vertices 0..depth, point
 // lights by next-event estimation through the light-ray paths at diffuse vertices 0..depth-1,
 // continuation by Russian roulette on the albedo (probability q = max(kd), weight kd / q), mirror
@@ -873,12 +952,13 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
     vec3 L = vec3(0.0), T = vec3(1.0);
     uint poly = P.cam_polytope, skip = 0xffffffffu, crossings = 0u;
     float dist = 0.0;
+    float sky_w = 1.0;   // MIS weight of the sky this ray may reach (1: no sky sample was taken for it)
     id0 = FS_ID_BACKGROUND;
     for (uint b = 0u; b <= P.depth; b++) {
         uint hk, hi, ht; float t;
         walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
         if (hk == 0u) { L += T * P.background.rgb; break; }
-        if (sky_open(hk, poly, hi)) { L += T * sky_radiance(poly, d); break; }
+        if (sky_open(hk, poly, hi)) { L += T * sky_w * sky_radiance(poly, d); break; }
         vec3 p = o + t * d;
         vec3 N; uint mat, surf, parity;
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
@@ -902,17 +982,20 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
                 float F = fresnel(objects_at(hi), p, d, N, max(M.optics.y, 1.0), refr);
                 if (rnd() >= F) { nd = normalize(refr); no = p - FS_GPU_SHADOW_OFFSET * N; }
             }
-            o = no; d = nd; skip = 0xffffffffu;
+            o = no; d = nd; skip = 0xffffffffu; sky_w = 1.0;
             continue;
         }
         uint mask;
         L += T * direct_light(poly, surf, p, N, -d, kd, vec3(0.0), 0.0, mask);
+        bool nee = sky_can_sample(poly);
+        if (nee) L += T * sky_light(poly, p, N, kd, dist, crossings, steps);
         float q = max(kd.r, max(kd.g, kd.b));
         if (!(q > 0.0) || rnd() >= q) break;
         T *= kd / min(q, 1.0);
         o = p + FS_GPU_SHADOW_OFFSET * N;
         d = cosine_dir(N);
         skip = 0xffffffffu;
+        sky_w = nee ? sky_mis_bsdf(poly, d, N) : 1.0;
     }
     return L;
 }

@@ -131,7 +131,7 @@ fs_status fs_vk_dispatch(fs_gpu *g, const fs_vk_program *p, const fs_vk_bindings
 typedef struct fs_gpu_host_scene {
     /* T *name; uint32_t nname; for each scene array of FS_GPU_SCENE_ARRAYS (shaders/fs_gpu_types.h):
      * polytopes, facets, doors, edges, objects, tris, materials, lights, path_ranges (one per
-     * polytope), paths, walk_doors, skies (one per polytope, fs_gpu_sky.c), sky_texels, bvh_nodes,
+     * polytope), paths, walk_doors, skies (one per polytope, fs_gpu_sky.c), sky_texels, sky_dist, bvh_nodes,
      * instances (one per object). */
 #define FS_GPU_HOST_ARRAY(NAME, index, KIND, T, name) \
     T *name;                                          \
@@ -148,6 +148,12 @@ typedef struct fs_gpu_host_scene {
 } fs_gpu_host_scene;
 /* The sky arrays of s from the world's skies (fs_gpu_sky.c); sets FS_GPU_FEAT_SKY when a polytope has one. */
 fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
+/* Importance sampling of the sky of polytope poly (docs/shading.md "Sky light"), the C twins of
+ * trace.comp sky_sample / sky_pdf on the same tables: a direction d (polytope-local, unit) for the
+ * uniform numbers x1, x2 in [0, 1) and its solid-angle pdf (false, pdf 0: the sky is not sampled, or
+ * a pole); the pdf of a direction (0 where the sky is not sampled). */
+bool fs_gpu_sky_sample(const fs_gpu_host_scene *s, uint32_t poly, double x1, double x2, double d[3], double *pdf);
+double fs_gpu_sky_pdf(const fs_gpu_host_scene *s, uint32_t poly, const double d[3]);
 /* The texture arrays of s (after the BVH); sets FS_GPU_FEAT_TEXTURE when a material is textured. */
 fs_status fs_gpu_texture_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err);
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *out, fs_error *err);
