@@ -40,6 +40,10 @@ fs_gpu_test(test_gpu_resident)
 fs_gpu_test(test_gpu_sky)
 target_compile_definitions(test_gpu_sky PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                                 FS_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+# Sky importance sampling: the distribution on the CPU (chi-square, pdf), furnace floors under a
+# constant and a sun sky against closed forms, sampled vs BSDF-only variance.
+fs_gpu_test(test_gpu_sky_sampling)
+target_compile_definitions(test_gpu_sky_sampling PRIVATE FS_TEST_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
 # The fast light mode against the exact sum over the light-ray paths (docs/lighting.md "Many paths").
 fs_gpu_test(test_gpu_light_fast)
 target_link_libraries(test_gpu_light_fast PRIVATE fs_light)
