@@ -18,3 +18,10 @@ if(FS_EMBREE_INCLUDE AND FS_EMBREE_LIB)
 else()
   message(STATUS "bench/bvh_embree: Embree 3 not found, not built")
 endif()
+
+# fs_sky_converge: sky importance sampling vs BSDF sampling in the path tracer, error vs samples and
+# time against a reference, and the convergence plot (docs/shading.md "Sky light").
+add_executable(fs_sky_converge sky_converge.c)
+target_link_libraries(fs_sky_converge PRIVATE fs_level fs_gpu fs_plot fs_image fs_world m)
+fs_private_headers(fs_sky_converge gpu)
+target_compile_definitions(fs_sky_converge PRIVATE FS_BENCH_CONTENT_DIR="${FS_CONTENT_DIR}")
