@@ -38,8 +38,8 @@ static fs_gpu_scene *make_scene(fs_gpu *g, const fs_world *w, bool sampled, int 
     }
     *nsampled = 0;
     for (uint32_t i = 0; i < hs.nskies; i++) {
-        if (!sampled) hs.skies[i].sampled = 0;
-        *nsampled += hs.skies[i].sampled != 0;
+        if (!sampled) hs.skies[i].sampled = hs.skies[i].nsources = 0;
+        *nsampled += hs.skies[i].sampled != 0 || hs.skies[i].nsources != 0;
     }
     fs_gpu_scene *s = NULL;
     if (fs_gpu_scene_create_host(g, w, &hs, NULL, FS_GPU_SCENE_AUTO, &s, &err) != FS_OK) print_error("scene", &err);
@@ -144,7 +144,7 @@ int main(int argc, char **argv)
     double spp_x[MAXK], err_on[MAXK], err_off[MAXK], ms_on[MAXK], ms_off[MAXK], ms;
     int nk = 0;
     if (!on || !off || !a || !b || !ref || !x) goto done;
-    printf("%s, %dx%d, camera in polytope %d; %d polytope(s) with a sampled sky\n", level, W, H, cam.polytope, n_on);
+    printf("%s, %dx%d, camera in polytope %d; %d polytope(s) sample a sky (their own or a neighbour's)\n", level, W, H, cam.polytope, n_on);
     /* warm-up: lavapipe compiles each pipeline on first use */
     if (!render(on, &cam, 1, 99, x, &ms) || !render(off, &cam, 1, 99, x, &ms)) goto done;
     double ms_ref = 0;

@@ -203,11 +203,18 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
  * (engine/world/fs_world.h); open_mask bit f: facet f opens onto the sky. width = 0: no sky. */
 /* Importance sampling (docs/shading.md "Sky light"): first_dist is where the map's fs_gpu_sky_dist
  * tables start; sampled = 1: the path tracer samples this sky at its diffuse vertices (0: the map is
- * black, or sampling was turned off, and only paths that escape read the sky). */
+ * black, or sampling was turned off, and only paths that escape read the sky). nsources skies of
+ * neighbours one door away (fs_gpu_sky_source from first_source; also for a polytope with no sky of
+ * its own, width 0) are sampled there too, through the door's map. */
 #define FS_GPU_SKY_FIELDS(X)                                                                       \
     X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask) \
-        X(FS_UINT, first_dist) X(FS_UINT, sampled) X(FS_UINT, pad0) X(FS_UINT, pad1)
+        X(FS_UINT, first_dist) X(FS_UINT, sampled) X(FS_UINT, first_source) X(FS_UINT, nsources)
 FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+/* A neighbour's sky sampled from a polytope (binding SKY_SOURCES): polytope poly, whose sky has
+ * sampled = 1, seen through door `door` of the polytope (its linear part maps directions into poly's frame). */
+#define FS_GPU_SKY_SOURCE_FIELDS(X) X(FS_UINT, poly) X(FS_UINT, door) X(FS_UINT, pad0) X(FS_UINT, pad1)
+FS_GPU_STRUCT(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS)
+#define FS_GPU_SKY_MAX_SOURCES 8 /* neighbour skies per polytope (the first ones by door order) */
 /* The sampling tables of one sky map (binding SKY_DIST; built by fs_gpu_sky.c, C twin
  * fs_gpu_sky_sample / fs_gpu_sky_pdf): a piecewise-constant density on the map's unit square (u, v)
  * with one cell per texel, the weight of a cell being its mean luminance (of the bilinear lookup)
@@ -351,6 +358,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_tri_uv 32
 #define FS_GPU_SIZEOF_fs_gpu_facet_uv 48
 #define FS_GPU_SIZEOF_fs_gpu_sky_dist 16
+#define FS_GPU_SIZEOF_fs_gpu_sky_source 16
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
@@ -379,8 +387,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
     S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
     S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)   \
-    S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)
-#define FS_GPU_NSTRUCTS 21
+    S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)   \
+    S(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS, 21, TEXEL)
+#define FS_GPU_NSTRUCTS 22
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -440,7 +449,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
     X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */          \
-    X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* every sky map's sampling tables (one zero element without skies) */
+    X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* every sky map's sampling tables (one zero element without skies) */ \
+    X(SKY_SOURCES, 28, TEXEL, fs_gpu_sky_source, sky_sources) /* neighbour skies, fs_gpu_sky.first_source (one zero element without) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -506,6 +516,8 @@ _Static_assert(offsetof(fs_gpu_sky, first_texel) == 16, "fs_gpu_sky.first_texel"
 _Static_assert(offsetof(fs_gpu_sky, open_mask) == 28, "fs_gpu_sky.open_mask");
 _Static_assert(offsetof(fs_gpu_sky, first_dist) == 32 && offsetof(fs_gpu_sky, sampled) == 36, "fs_gpu_sky.first_dist");
 _Static_assert(sizeof(fs_gpu_sky_dist) == 16, "fs_gpu_sky_dist");
+_Static_assert(offsetof(fs_gpu_sky, nsources) == 44 && sizeof(fs_gpu_sky_source) == 16 && offsetof(fs_gpu_sky_source, door) == 4,
+               "fs_gpu_sky_source");
 _Static_assert(sizeof(fs_gpu_bvh_node) == 32 && offsetof(fs_gpu_bvh_node, hi) == 16, "fs_gpu_bvh_node");
 _Static_assert(sizeof(fs_gpu_instance) == 64, "fs_gpu_instance size");
 _Static_assert(offsetof(fs_gpu_instance, row2) == 32, "fs_gpu_instance.row2");

@@ -913,22 +913,47 @@ vec3 cosine_dir(vec3 N)
 }
 
 // ---- sky light in the path tracer (docs/shading.md "Sky light") ----
-// Next-event estimation toward the sky at a diffuse vertex of a polytope with a sampled sky: one
-// direction from the sky's distribution, a shadow ray walked with the path's budget (through doors
-// too: whichever open side it leaves by, the sky of that polytope is read in its frame, as an
-// escaping path would), combined with the cosine-weighted continuation by the power heuristic
-// (sky_mis_bsdf weighs the continuation's sky hit), so that no sky light is counted twice.
+// Next-event estimation toward the skies at a diffuse vertex: one direction from the mixture of the
+// polytope's own sky (when sampled) and its neighbours' skies one door away (fs_gpu_sky_source, each
+// through its door's map), picked with equal probability; a shadow ray walked with the path's budget
+// (through doors too: whichever open side it leaves by, the sky of that polytope is read in its
+// frame, as an escaping path would); combined with the cosine-weighted continuation by the power
+// heuristic on the mixture's pdf (sky_mis_bsdf weighs the continuation's sky hit), so that no sky
+// light is counted twice.
 bool sky_can_sample(uint poly)
 {
-    return HAS(FS_GPU_FEAT_SKY) && P.m == 3u && skies[poly].sampled != 0u;
+    return HAS(FS_GPU_FEAT_SKY) && P.m == 3u && (skies[poly].sampled != 0u || skies[poly].nsources != 0u);
+}
+// The mixture's solid-angle pdf of direction d (unit, poly's frame).
+float sky_pdf_mix(uint poly, vec3 d)
+{
+    fs_gpu_sky k = skies[poly];
+    uint own = k.sampled != 0u ? 1u : 0u;
+    float p = own != 0u ? sky_pdf(poly, d) : 0.0;
+    for (uint j = 0u; j < k.nsources; j++) {
+        fs_gpu_sky_source src = sky_sources_at(k.first_source + j);
+        p += sky_pdf(src.poly, normalize(door_dir(doors_at(src.door), d)));
+    }
+    return p / float(own + k.nsources);
 }
 vec3 sky_light(uint poly, vec3 p, vec3 N, vec3 kd, float dist, uint crossings, inout uint steps)
 {
+    fs_gpu_sky k = skies[poly];
+    uint own = k.sampled != 0u ? 1u : 0u, n = own + k.nsources;
+    uint s = min(uint(rnd() * float(n)), n - 1u), src = poly, door = 0xffffffffu;
+    if (s >= own) { fs_gpu_sky_source so = sky_sources_at(k.first_source + s - own); src = so.poly; door = so.door; }
     vec3 sd; float ps;
     vec2 xi = vec2(rnd(), rnd());
-    if (!sky_sample(poly, xi, sd, ps)) return vec3(0.0);
+    if (!sky_sample(src, xi, sd, ps)) return vec3(0.0);
+    if (door != 0xffffffffu) {
+        // back through the door: its linear part is a rotation, so the inverse is the transpose
+        fs_gpu_door dr = doors_at(door);
+        sd = normalize(dr.row0.xyz * sd.x + dr.row1.xyz * sd.y + dr.row2.xyz * sd.z);
+    }
     float c = dot(sd, N);
     if (!(c > 0.0)) return vec3(0.0);
+    if (n > 1u) ps = sky_pdf_mix(poly, sd);
+    if (!(ps > 0.0)) return vec3(0.0);
     vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
     uint sp = poly, skip = 0xffffffffu, hk, hi, ht; float t;
     walk(so, sd, sp, skip, dist, crossings, steps, hk, hi, ht, t);
@@ -939,7 +964,7 @@ vec3 sky_light(uint poly, vec3 p, vec3 N, vec3 kd, float dist, uint crossings, i
 }
 float sky_mis_bsdf(uint poly, vec3 d, vec3 N)
 {
-    float pb = max(dot(d, N), 0.0) * (1.0 / 3.14159265359), ps = sky_pdf(poly, d);
+    float pb = max(dot(d, N), 0.0) * (1.0 / 3.14159265359), ps = sky_pdf_mix(poly, d);
     return pb > 0.0 ? pb * pb / (pb * pb + ps * ps) : 1.0;
 }
 

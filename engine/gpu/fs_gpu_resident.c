@@ -436,6 +436,7 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_COPY(lights, 0);
     RES_COPY(sky_texels, 1);
     RES_COPY(sky_dist, 0);
+    RES_ALLOC(sky_sources, 1);
     RES_COPY(tex_levels, 0);
     RES_COPY(tex_texels, 0);
 #undef RES_ALLOC
@@ -505,6 +506,7 @@ static bool res__load(fs_gpu_resident *r, int p)
     gp.first_object = sl.ob;
     M->polytopes[s] = gp;
     M->skies[s] = H->skies[p];
+    M->skies[s].nsources = 0; /* neighbour skies name world polytopes and doors, not slots: own sky only */
     M->path_ranges[s] = (fs_gpu_path_range){ 0 };
     res__dirty(r, FS_BIND_POLYTOPES, (uint32_t)s, 1);
     res__dirty(r, FS_BIND_SKIES, (uint32_t)s, 1);

@@ -129,6 +129,29 @@ fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *er
         s->features |= FS_GPU_FEAT_SKY;
     }
     s->nskies = (uint32_t)w->npolytopes;
+    /* neighbour skies: for each polytope, the doors into a polytope with a sampled sky (another one) */
+    size_t nsrc = 0;
+    for (int i = 0; i < w->ndoors; i++)
+        if (w->doors[i].to != w->doors[i].from && s->skies[w->doors[i].to].sampled) nsrc++;
+    s->sky_sources = calloc(nsrc + 1, sizeof *s->sky_sources); /* a texel buffer: at least one element */
+    if (!s->sky_sources) {
+        free(first);
+        free(first_dist);
+        free(ok);
+        free(scratch);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory (sky sources)");
+    }
+    uint32_t ns = 0;
+    for (int p = 0; p < w->npolytopes; p++) {
+        s->skies[p].first_source = ns;
+        for (int i = 0; i < w->ndoors && s->skies[p].nsources < FS_GPU_SKY_MAX_SOURCES; i++) {
+            const fs_door *d = &w->doors[i];
+            if (d->from != p || d->to == p || !s->skies[d->to].sampled) continue;
+            s->sky_sources[ns++] = (fs_gpu_sky_source){ .poly = (uint32_t)d->to, .door = (uint32_t)i };
+            s->skies[p].nsources++;
+        }
+    }
+    s->nsky_sources = ns > 0 ? ns : 1;
     free(first);
     free(first_dist);
     free(ok);

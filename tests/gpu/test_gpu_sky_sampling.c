@@ -34,6 +34,7 @@ static float sky_val(int kind, int i, int j, int c)
 {
     if (kind == 0) return c == 0 ? 0.5f : c == 1 ? 1.0f : 2.0f;
     if (kind == 2) return 0.0f;
+    if (kind == 3) return 1.0f + 0.9f * (float)cos(2 * PI * (i + 0.5) / SW + c * 2 * PI / 3) * (1.0f - 0.5f * (float)j / SH);
     if ((i == 20 || i == 21) && (j == 10 || j == 11)) return c == 2 ? 1500.0f : 2000.0f;
     return 0.1f + 0.3f * (float)j / SH + 0.05f * (float)c + 0.02f * (float)(i % 7);
 }
@@ -220,7 +221,7 @@ static bool floor_render(fs_gpu *g, const fs_world *w, bool sampled, int spp, co
         gpu_test_print_error("host scene", &err);
         return false;
     }
-    if (!sampled) hs.skies[0].sampled = 0;
+    for (uint32_t i = 0; !sampled && i < hs.nskies; i++) hs.skies[i].sampled = hs.skies[i].nsources = 0;
     fs_gpu_scene *sc = NULL;
     fs_status st = fs_gpu_scene_create_host(g, w, &hs, NULL, FS_GPU_SCENE_AUTO, &sc, &err);
     fs_gpu_host_scene_free(&hs);
@@ -334,14 +335,148 @@ static void test_furnace(fs_gpu *g, const char *const_rel, const char *sun_rel)
     }
 }
 
+/* 3. through doors: a closed room (black walls, floor of albedo a) whose ceiling is a door, turned
+ * 90 degrees, onto an outdoor box under a sky that varies with azimuth, and whose +x wall is a door
+ * onto a second outdoor box under the constant sky. The room has no sky of its own: its floor
+ * samples both neighbours' skies (a mixture of two, each through its door). A floor pixel converges
+ * to a E(q) / pi, E(q) the irradiance through the two openings at the floor point q of the pixel's
+ * centre ray, by quadrature over the openings of L(direction mapped through the door) cos cos' / r^2. */
+static void window_irradiance(const fs_world *w, const double q[3], int out, int out2, const double R[3][3], double E[3])
+{
+    const int G = 96;
+    E[0] = E[1] = E[2] = 0;
+    for (int pass = 0; pass < 2; pass++)
+        for (int a = 0; a < G; a++)
+            for (int b = 0; b < G; b++) {
+                /* pass 0: the ceiling z = 2 over [0,4]^2; pass 1: the wall x = 4, y in [0,4], z in [0,2] */
+                double p[3], dA, n[3];
+                if (pass == 0) {
+                    p[0] = (a + 0.5) * 4.0 / G, p[1] = (b + 0.5) * 4.0 / G, p[2] = 2.0, dA = 16.0 / G / G;
+                    n[0] = 0, n[1] = 0, n[2] = 1;
+                } else {
+                    p[0] = 4.0, p[1] = (a + 0.5) * 4.0 / G, p[2] = (b + 0.5) * 2.0 / G, dA = 8.0 / G / G;
+                    n[0] = 1, n[1] = 0, n[2] = 0;
+                }
+                double r[3] = { p[0] - q[0], p[1] - q[1], p[2] - q[2] }, r2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2];
+                double len = sqrt(r2), d[3] = { r[0] / len, r[1] / len, r[2] / len };
+                double cf = d[2], cw = d[0] * n[0] + d[1] * n[1] + d[2] * n[2];
+                if (!(cf > 0) || !(cw > 0)) continue;
+                float rgb[3];
+                if (pass == 0) {
+                    double dd[3];
+                    for (int i = 0; i < 3; i++) dd[i] = R[i][0] * d[0] + R[i][1] * d[1] + R[i][2] * d[2];
+                    fs_sky_radiance(w, out, dd, rgb);
+                } else {
+                    fs_sky_radiance(w, out2, d, rgb);
+                }
+                for (int c = 0; c < 3; c++) E[c] += rgb[c] * cf * cw / r2 * dA;
+            }
+}
+
+static void test_windows(fs_gpu *g, const char *az_rel, const char *const_rel)
+{
+    const double a = 0.7;
+    char t[4096];
+    snprintf(t, sizeof t,
+             "{\"format\": \"foldspace-level/1\", \"manifold_dim\": 3,"
+             " \"materials\": {\"k\": {\"diffuse\": [0, 0, 0], \"specular\": [0, 0, 0]},"
+             "                 \"f\": {\"diffuse\": [%g, %g, %g], \"specular\": [0, 0, 0]}},"
+             " \"polytopes\": [{\"name\": \"room\", \"box\": [4, 4, 2], \"material\": \"k\", \"facet_materials\": {\"-z\": \"f\"}},"
+             "   {\"name\": \"out\", \"box\": [4, 4, 4], \"material\": \"k\","
+             "    \"sky\": {\"file\": \"%s\", \"rotation\": 20, \"open\": [\"-x\", \"+x\", \"-y\", \"+y\", \"+z\"]}},"
+             "   {\"name\": \"out2\", \"box\": [4, 4, 2], \"material\": \"k\","
+             "    \"sky\": {\"file\": \"%s\", \"intensity\": 1.25, \"open\": [\"+x\", \"-y\", \"+y\", \"+z\"]}}],"
+             " \"doors\": [{\"a\": {\"polytope\": \"room\", \"facet\": \"+z\"}, \"b\": {\"polytope\": \"out\", \"facet\": \"-z\"}, \"turn\": 90},"
+             "           {\"a\": {\"polytope\": \"room\", \"facet\": \"+x\"}, \"b\": {\"polytope\": \"out2\", \"facet\": \"-x\"}}],"
+             " \"camera\": {\"polytope\": \"room\", \"position\": [1.5, 0.4, 1.7], \"look_at\": [2.2, 2.4, 0], \"fov\": 60},"
+             " \"render\": {\"max_distance\": 500, \"background\": [0, 0, 0], \"ambient\": [0, 0, 0]}}",
+             a, a, a, az_rel, const_rel);
+    fs_world *w = NULL;
+    fs_error err = { 0 };
+    if (fs_level_load_string(t, FS_TEST_OUT_DIR "/sky_windows.json", &w, &err) != FS_OK) gpu_test_print_error("windows level", &err);
+    CHECK(w != NULL);
+    if (!w) return;
+    int room = fs_world_find_polytope(w, "room"), out = fs_world_find_polytope(w, "out"), out2 = fs_world_find_polytope(w, "out2");
+    double R[3][3] = { { 0 } };
+    for (int i = 0; i < w->ndoors; i++)
+        if (w->doors[i].from == room && w->doors[i].to == out)
+            for (int r = 0; r < 3; r++)
+                for (int c = 0; c < 3; c++) R[r][c] = w->doors[i].xform[r][c];
+    fs_gpu_host_scene hs;
+    if (fs_gpu_host_scene_build(w, &hs, &err) == FS_OK) {
+        CHECK_EQ_INT(hs.skies[room].sampled, 0);
+        CHECK_EQ_INT(hs.skies[room].nsources, 2);
+        CHECK_EQ_INT(hs.skies[out].nsources, 0); /* its neighbour, the room, has no sky */
+        fs_gpu_host_scene_free(&hs);
+    }
+    const int W = 24, H = 24, spp = 256;
+    static double exact[24 * 24][3];
+    for (int y = 0; y < H; y++)
+        for (int x = 0; x < W; x++) {
+            double d[3];
+            fs_camera_ray(&w->camera, 3, W, H, x + 0.5, y + 0.5, d);
+            const double *o = w->camera.pos;
+            double tt = -o[2] / d[2], q[3] = { o[0] + tt * d[0], o[1] + tt * d[1], 0 };
+            if (d[2] < 0 && q[0] > 0 && q[0] < 4 && q[1] > 0 && q[1] < 4) window_irradiance(w, q, out, out2, R, exact[y * W + x]);
+        }
+    for (int sampled = 1; sampled >= 0; sampled--) {
+        if (fs_gpu_host_scene_build(w, &hs, &err) != FS_OK) break;
+        for (uint32_t i = 0; !sampled && i < hs.nskies; i++) hs.skies[i].sampled = hs.skies[i].nsources = 0;
+        fs_gpu_scene *sc = NULL;
+        fs_status st = fs_gpu_scene_create_host(g, w, &hs, NULL, FS_GPU_SCENE_AUTO, &sc, &err);
+        fs_gpu_host_scene_free(&hs);
+        fs_frame *f = fs_frame_create(W, H);
+        fs_gpu_render_desc rd = { .mode = FS_GPU_PATH, .depth = 2, .spp = spp, .seed = 5 };
+        if (st == FS_OK) st = fs_gpu_render(sc, &rd, f, NULL, &err);
+        if (st != FS_OK) gpu_test_print_error("windows", &err);
+        CHECK(st == FS_OK);
+        double se[3] = { 0 }, sv[3] = { 0 }, e2 = 0, sexact = 0;
+        int n = 0;
+        uint32_t floor_id = FS_ID_MAKE((uint32_t)room, FS_ID_FACET_BASE + 4u, 0u, 0u);
+        for (int y = 1; st == FS_OK && y < H - 1; y++)
+            for (int x = 1; x < W - 1; x++) {
+                int i = y * W + x;
+                if (f->id[i] != floor_id || f->id[i - 1] != floor_id || f->id[i + 1] != floor_id || f->id[i - W] != floor_id ||
+                    f->id[i + W] != floor_id)
+                    continue;
+                for (int c = 0; c < 3; c++) {
+                    double ex = a / PI * exact[i][c], e = f->rgb[3 * i + c] - ex;
+                    se[c] += e;
+                    sv[c] += e * e;
+                    if (c == 1) {
+                        e2 += e * e;
+                        sexact += ex;
+                    }
+                }
+                n++;
+            }
+        double rms = n ? sqrt(e2 / n) : 0, mean_ex = n ? sexact / n : 0;
+        bool ok = n > 100;
+        printf("windows (room lit through a turned ceiling door and a wall door, %s) %d spp, %d floor pixels "
+               "(closed form mean %.4f): mean error",
+               sampled ? "sky sampling + MIS" : "BSDF sampling only", spp, n, mean_ex);
+        for (int c = 0; c < 3 && n > 1; c++) {
+            double m = se[c] / n, sd = sqrt(fmax(sv[c] / n - m * m, 0) / (n - 1));
+            printf(" %+.5f (%+.2f se)", m, m / fmax(sd, 1e-12));
+            ok &= fabs(m) <= 5 * sd + 1e-3 * mean_ex;
+        }
+        printf("; RMS pixel error %.5f\n", rms);
+        CHECK(ok);
+        fs_frame_destroy(f);
+        if (sc) fs_gpu_scene_destroy(sc);
+    }
+    fs_world_destroy(w);
+}
+
 int main(void)
 {
-    char const_rel[64], sun_rel[64], black_rel[64], path[3][600];
+    char const_rel[64], sun_rel[64], black_rel[64], az_rel[64], path[4][600];
     snprintf(const_rel, sizeof const_rel, "sky_const_%d.exr", (int)getpid());
     snprintf(sun_rel, sizeof sun_rel, "sky_sun_%d.exr", (int)getpid());
     snprintf(black_rel, sizeof black_rel, "sky_black_%d.exr", (int)getpid());
-    const char *rel[3] = { const_rel, sun_rel, black_rel };
-    for (int k = 0; k < 3; k++) {
+    snprintf(az_rel, sizeof az_rel, "sky_azimuth_%d.exr", (int)getpid());
+    const char *rel[4] = { const_rel, sun_rel, black_rel, az_rel };
+    for (int k = 0; k < 4; k++) {
         snprintf(path[k], sizeof path[k], "%s/%s", FS_TEST_OUT_DIR, rel[k]);
         CHECK(write_sky(path[k], k));
     }
@@ -354,7 +489,8 @@ int main(void)
         return 1;
     }
     test_furnace(g, const_rel, sun_rel);
-    for (int k = 0; k < 3; k++) remove(path[k]);
+    test_windows(g, az_rel, const_rel);
+    for (int k = 0; k < 4; k++) remove(path[k]);
     fs_gpu_destroy(g);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
     return TEST_RESULT();
