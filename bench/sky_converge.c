@@ -201,13 +201,18 @@ int main(int argc, char **argv)
     printf("equal time: with sky sampling %d spp took %.1f ms for RMSE %.5f; BSDF only at %.1f ms: RMSE %.5f (fit "
            "error ~ time^%.2f), %.2fx the error, %.2fx the MSE\n",
            1 << k, ms_on[k], err_on[k], ms_on[k], e_eq, slope, e_eq / err_on[k], (e_eq * e_eq) / (err_on[k] * err_on[k]));
+    /* the same from the last BSDF-only point alone, with error ~ time^-1/2 */
+    double e_half = err_off[k] * sqrt(ms_off[k] / ms_on[k]);
+    printf("equal time, from the last BSDF-only point with error ~ time^-1/2: %.5f, %.2fx the error, %.2fx the MSE; "
+           "time per sample with / without sky sampling %.2fx\n",
+           e_half, e_half / err_on[k], (e_half * e_half) / (err_on[k] * err_on[k]), ms_on[k] / ms_off[k]);
     if (plot) {
         fs_canvas *c = fs_canvas_create(720, 440, 0xffffff);
         fs_plot_series se2[2] = { { "BSDF sampling only", 0xc03030, nk, spp_x, err_off },
                                   { "sky importance sampling + MIS", 0x2060c0, nk, spp_x, err_on } };
         char title[300];
-        snprintf(title, sizeof title, "%s %dx%d: RMS error vs a %d-spp reference", strrchr(level, '/') ? strrchr(level, '/') + 1 : level,
-                 W, H, ref_spp);
+        snprintf(title, sizeof title, "%s, camera in %.40s, %dx%d: RMS error vs %d spp",
+                 strrchr(level, '/') ? strrchr(level, '/') + 1 : level, w->polytopes[cam.polytope].name, W, H, ref_spp);
         fs_plot_desc pd = { .title = title, .xlabel = "log2 samples per pixel", .ylabel = "RMS error (linear RGB)",
                             .log_y = true, .nseries = 2, .series = se2 };
         if (c) {

@@ -419,8 +419,11 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
  *   TEXEL    a scene array read as an RGBA32UI uniform texel buffer in every variant (the BVH: two
  *            more 64 KiB uniform blocks made lavapipe's ubo variant 2-3x slower on scenes that never
  *            read them, and the texel form has no size cap)
- *   STORAGE  a scene array in a read-only storage buffer in every variant (skies: lavapipe has no
- *            descriptor indexing); allocated one element longer (never an empty buffer)
+ *   STORAGE  a scene array in a read-only storage buffer in every variant (the sky maps' texels:
+ *            lavapipe has no descriptor indexing); allocated one element longer (never an empty
+ *            buffer). The per-polytope skies are TEXEL: the path tracer's sky sampling reads them at
+ *            every diffuse vertex, and lavapipe loads a storage element with a divergent index one
+ *            lane and one dword at a time
  *   OUT      per pixel, written by the pass (one T per pixel)
  *   ACCUM    per pixel, read and written by the pass
  *   FRAME    per-frame input, read only, written through the command buffer (fs_gpu_trace_record)
@@ -441,7 +444,7 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(PATH_RANGES, 9, SCENE, fs_gpu_path_range, path_ranges) /* one per polytope */                                      \
     X(PATHS, 10, SCENE, fs_gpu_path, paths)                                                                              \
     X(WALK_DOORS, 11, SCENE, fs_gpu_walk_door, walk_doors)                                                               \
-    X(SKIES, 18, STORAGE, fs_gpu_sky, skies)               /* one per polytope (fs_gpu_sky.c) */                         \
+    X(SKIES, 18, TEXEL, fs_gpu_sky, skies)                 /* one per polytope (fs_gpu_sky.c) */                         \
     X(SKY_TEXELS, 19, STORAGE, FS_VEC4, sky_texels)        /* every sky map, rgb + 0, fs_gpu_sky.first_texel */          \
     X(BVH_NODES, 20, TEXEL, fs_gpu_bvh_node, bvh_nodes)    /* per-polytope top levels, then the meshes' bottom levels */ \
     X(INSTANCES, 21, TEXEL, fs_gpu_instance, instances)    /* one per object */                                          \

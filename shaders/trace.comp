@@ -303,7 +303,7 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
 // A ray that ended on wall `facet` (hit kind 1) of polytope poly left through an open side.
 bool sky_open(uint hk, uint poly, uint facet)
 {
-    return HAS(FS_GPU_FEAT_SKY) && hk == 1u && skies[poly].width != 0u && ((skies[poly].open_mask >> facet) & 1u) != 0u;
+    return HAS(FS_GPU_FEAT_SKY) && hk == 1u && skies_at(poly).width != 0u && ((skies_at(poly).open_mask >> facet) & 1u) != 0u;
 }
 vec3 sky_texel(fs_gpu_sky k, int i, int j)
 {
@@ -313,7 +313,7 @@ vec3 sky_texel(fs_gpu_sky k, int i, int j)
 // v = 0.5 - theta / pi, bilinear between texel centres (wrap in u, clamp in v), times the intensity.
 vec3 sky_radiance(uint poly, vec3 d)
 {
-    fs_gpu_sky k = skies[poly];
+    fs_gpu_sky k = skies_at(poly);
     vec2 r = vec2(k.frame.x * d.x + k.frame.y * d.y, k.frame.x * d.y - k.frame.y * d.x);   // turned by -rotation
     float len = length(d);
     if (!(len > 0.0)) return vec3(0.0);
@@ -349,7 +349,7 @@ uint sky_search(uint e, uint n, float x)   // first j in [0, n) with CDF entry e
 }
 bool sky_sample(uint poly, vec2 xi, out vec3 d, out float pdf)
 {
-    fs_gpu_sky k = skies[poly];
+    fs_gpu_sky k = skies_at(poly);
     d = vec3(0.0, 0.0, 1.0); pdf = 0.0;
     uint W = k.width, H = k.height;
     uint j = sky_search(k.first_dist, H, xi.x);
@@ -372,7 +372,7 @@ bool sky_sample(uint poly, vec2 xi, out vec3 d, out float pdf)
 }
 float sky_pdf(uint poly, vec3 d)   // d unit
 {
-    fs_gpu_sky k = skies[poly];
+    fs_gpu_sky k = skies_at(poly);
     vec2 r = vec2(k.frame.x * d.x + k.frame.y * d.y, k.frame.x * d.y - k.frame.y * d.x);
     float st = length(r);
     if (!(st > 1e-6)) return 0.0;
@@ -922,12 +922,12 @@ vec3 cosine_dir(vec3 N)
 // light is counted twice.
 bool sky_can_sample(uint poly)
 {
-    return HAS(FS_GPU_FEAT_SKY) && P.m == 3u && (skies[poly].sampled != 0u || skies[poly].nsources != 0u);
+    return HAS(FS_GPU_FEAT_SKY) && P.m == 3u && (skies_at(poly).sampled != 0u || skies_at(poly).nsources != 0u);
 }
 // The mixture's solid-angle pdf of direction d (unit, poly's frame).
 float sky_pdf_mix(uint poly, vec3 d)
 {
-    fs_gpu_sky k = skies[poly];
+    fs_gpu_sky k = skies_at(poly);
     uint own = k.sampled != 0u ? 1u : 0u;
     float p = own != 0u ? sky_pdf(poly, d) : 0.0;
     for (uint j = 0u; j < k.nsources; j++) {
@@ -938,7 +938,7 @@ float sky_pdf_mix(uint poly, vec3 d)
 }
 vec3 sky_light(uint poly, vec3 p, vec3 N, vec3 kd, float dist, uint crossings, inout uint steps)
 {
-    fs_gpu_sky k = skies[poly];
+    fs_gpu_sky k = skies_at(poly);
     uint own = k.sampled != 0u ? 1u : 0u, n = own + k.nsources;
     uint s = min(uint(rnd() * float(n)), n - 1u), src = poly, door = 0xffffffffu;
     if (s >= own) { fs_gpu_sky_source so = sky_sources_at(k.first_source + s - own); src = so.poly; door = so.door; }
