@@ -32,7 +32,8 @@ set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 if(TARGET fs_level)
   add_executable(test_concat_cut test_concat_cut.c)
   target_link_libraries(test_concat_cut PRIVATE fs_concat fs_level fs_testlib)
-  target_compile_definitions(test_concat_cut PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
+  target_compile_definitions(test_concat_cut PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}"
+                                                     FS_TEST_SOURCE_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
   add_test(NAME concat.cut_plane COMMAND test_concat_cut)
   set_tests_properties(concat.cut_plane PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 endif()
@@ -41,7 +42,7 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
   target_include_directories(test_concat_render PRIVATE ${CMAKE_SOURCE_DIR}/tests/gpu)
   target_compile_definitions(test_concat_render PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
-  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4)
+  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4 seasons)
     set(args joints 0)
     if(lv STREQUAL "red_blue")
       # cut, do not add: red in 2 and blue in 3 slabs close the loop in 4D; the reference on the
@@ -64,6 +65,12 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   endforeach()
+  # a cone: two 90-degree rooms round one edge (180 degrees), whose loop's holonomy is a half turn;
+  # no rigid placement separates them in any dimension, cut by planes through the edge the wedges
+  # fold into a pyramid in 4D (docs/concat.md, "Loops round an edge")
+  add_test(NAME concat.render.cone180 COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/cone180.json joints 0 cuts 2)
+  set_tests_properties(concat.render.cone180 PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   # --allow-joints as it was before oblique cuts: two_shadows as designed, with its two joints
   # (2 restarts per dimension keep the test short)
   add_test(NAME concat.render.two_shadows_joints COMMAND test_concat_render two_shadows.json joints 2 restarts 2 nocuts 1)
@@ -110,6 +117,18 @@ if(TARGET foldspace)
            -o ${CMAKE_CURRENT_BINARY_DIR}/two_shadows_posed.json --quiet)
   set_tests_properties(concat.cli.two_shadows_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "holonomy a translation by \\(8, -8, 0\\).*planes across it.*oblique planes.*concatenated in 4D with 0 joint")
+  # the guides' walks (a game file): a guide walking across red at x = 2.1, where red's cut goes
+  # by default, moves it: red is cut in 3 clear of the walk, and the loop still closes with no joint
+  add_test(NAME concat.cli.red_blue_walk COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/red_blue.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/red_blue_walk_posed.json --game ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_walk.game.json)
+  set_tests_properties(concat.cli.red_blue_walk PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "red cut in 3 across its x axis, blue cut in 3 across its x axis.*concatenated in 4D with 0 joint"
+    FAIL_REGULAR_EXPRESSION "crosses it")
+  # seasons: a star of rooms with no loop, 0 joints and no cut (the hinged development closes it)
+  add_test(NAME concat.cli.seasons COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/seasons.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/seasons_posed.json --quiet)
+  set_tests_properties(concat.cli.seasons PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "concatenated in 4D with 0 joint")
   # rails along both rooms leave no clear place to cut: no joint without --allow-joints (exit 4) ...
   add_test(NAME concat.cli.rails_no_joints COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/red_blue_rails.json
            -o ${CMAKE_CURRENT_BINARY_DIR}/rails_posed.json --quiet --restarts 2)
