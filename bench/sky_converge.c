@@ -213,8 +213,7 @@ int main(int argc, char **argv)
         char title[300];
         snprintf(title, sizeof title, "%s, camera in %.40s, %dx%d: RMS error vs %d spp",
                  strrchr(level, '/') ? strrchr(level, '/') + 1 : level, w->polytopes[cam.polytope].name, W, H, ref_spp);
-        fs_plot_desc pd = { .title = title, .xlabel = "log2 samples per pixel", .ylabel = "RMS error (linear RGB)",
-                            .log_y = true, .nseries = 2, .series = se2 };
+        fs_plot_desc pd = { .title = title, .xlabel = "log2 samples per pixel", .ylabel = "RMS error (linear RGB)", .log_y = true, .nseries = 2, .series = se2 };
         if (c) {
             fs_plot_lines(c, &pd);
             if (fs_write_png_rgb8(plot, c->w, c->h, c->rgb, &err) != FS_OK) print_error(plot, &err);

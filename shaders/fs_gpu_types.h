@@ -206,11 +206,18 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
  * black, or sampling was turned off, and only paths that escape read the sky). nsources skies of
  * neighbours one door away (fs_gpu_sky_source from first_source; also for a polytope with no sky of
  * its own, width 0) are sampled there too, through the door's map. */
-#define FS_GPU_SKY_FIELDS(X)                                                                       \
-    X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask) \
-        X(FS_UINT, first_dist) X(FS_UINT, sampled) X(FS_UINT, first_source) X(FS_UINT, nsources)
+#define FS_GPU_SKY_FIELDS(X) \
+    X(FS_VEC4, frame)        \
+    X(FS_UINT, first_texel)  \
+    X(FS_UINT, width)        \
+    X(FS_UINT, height)       \
+    X(FS_UINT, open_mask)    \
+    X(FS_UINT, first_dist)   \
+    X(FS_UINT, sampled)      \
+    X(FS_UINT, first_source) \
+    X(FS_UINT, nsources)
 FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
-/* A neighbour's sky sampled from a polytope (binding SKY_SOURCES): polytope poly, whose sky has
+/* A neighbour's sky sampled from a polytope (binding SKY_SRC): polytope poly, whose sky has
  * sampled = 1, seen through door `door` of the polytope (its linear part maps directions into poly's frame). */
 #define FS_GPU_SKY_SOURCE_FIELDS(X) X(FS_UINT, poly) X(FS_UINT, door) X(FS_UINT, pad0) X(FS_UINT, pad1)
 FS_GPU_STRUCT(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS)
@@ -451,9 +458,9 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */          \
-    X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* every sky map's sampling tables (one zero element without skies) */ \
-    X(SKY_SOURCES, 28, TEXEL, fs_gpu_sky_source, sky_sources) /* neighbour skies, fs_gpu_sky.first_source (one zero element without) */
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */                 \
+    X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* the sky maps' sampling tables (>= 1 element) */            \
+    X(SKY_SRC, 28, TEXEL, fs_gpu_sky_source, sky_src)      /* neighbour skies, fs_gpu_sky.first_source (>= 1 element) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \

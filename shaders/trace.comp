@@ -931,7 +931,7 @@ float sky_pdf_mix(uint poly, vec3 d)
     uint own = k.sampled != 0u ? 1u : 0u;
     float p = own != 0u ? sky_pdf(poly, d) : 0.0;
     for (uint j = 0u; j < k.nsources; j++) {
-        fs_gpu_sky_source src = sky_sources_at(k.first_source + j);
+        fs_gpu_sky_source src = sky_src_at(k.first_source + j);
         p += sky_pdf(src.poly, normalize(door_dir(doors_at(src.door), d)));
     }
     return p / float(own + k.nsources);
@@ -941,7 +941,7 @@ vec3 sky_light(uint poly, vec3 p, vec3 N, vec3 kd, float dist, uint crossings, i
     fs_gpu_sky k = skies_at(poly);
     uint own = k.sampled != 0u ? 1u : 0u, n = own + k.nsources;
     uint s = min(uint(rnd() * float(n)), n - 1u), src = poly, door = 0xffffffffu;
-    if (s >= own) { fs_gpu_sky_source so = sky_sources_at(k.first_source + s - own); src = so.poly; door = so.door; }
+    if (s >= own) { fs_gpu_sky_source so = sky_src_at(k.first_source + s - own); src = so.poly; door = so.door; }
     vec3 sd; float ps;
     vec2 xi = vec2(rnd(), rnd());
     if (!sky_sample(src, xi, sd, ps)) return vec3(0.0);

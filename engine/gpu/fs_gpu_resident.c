@@ -436,7 +436,7 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_COPY(lights, 0);
     RES_COPY(sky_texels, 1);
     RES_COPY(sky_dist, 0);
-    RES_ALLOC(sky_sources, 1);
+    RES_ALLOC(sky_src, 1);
     RES_COPY(tex_levels, 0);
     RES_COPY(tex_texels, 0);
 #undef RES_ALLOC

@@ -133,8 +133,8 @@ fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *er
     size_t nsrc = 0;
     for (int i = 0; i < w->ndoors; i++)
         if (w->doors[i].to != w->doors[i].from && s->skies[w->doors[i].to].sampled) nsrc++;
-    s->sky_sources = calloc(nsrc + 1, sizeof *s->sky_sources); /* a texel buffer: at least one element */
-    if (!s->sky_sources) {
+    s->sky_src = calloc(nsrc + 1, sizeof *s->sky_src); /* a texel buffer: at least one element */
+    if (!s->sky_src) {
         free(first);
         free(first_dist);
         free(ok);
@@ -147,11 +147,11 @@ fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *er
         for (int i = 0; i < w->ndoors && s->skies[p].nsources < FS_GPU_SKY_MAX_SOURCES; i++) {
             const fs_door *d = &w->doors[i];
             if (d->from != p || d->to == p || !s->skies[d->to].sampled) continue;
-            s->sky_sources[ns++] = (fs_gpu_sky_source){ .poly = (uint32_t)d->to, .door = (uint32_t)i };
+            s->sky_src[ns++] = (fs_gpu_sky_source){ .poly = (uint32_t)d->to, .door = (uint32_t)i };
             s->skies[p].nsources++;
         }
     }
-    s->nsky_sources = ns > 0 ? ns : 1;
+    s->nsky_src = ns > 0 ? ns : 1;
     free(first);
     free(first_dist);
     free(ok);

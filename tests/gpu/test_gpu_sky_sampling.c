@@ -26,13 +26,15 @@
 #include "gpu_test_util.h"
 
 #define PI 3.14159265358979323846
-enum { SW = 64, SH = 32 };
+enum { SW = 64,
+       SH = 32 };
 
 /* kind 0: constant (0.5, 1, 2); 1: a gradient with a 2 x 2 texel sun of 2000 at row 10 (about 31
  * degrees up); 2: black. */
 static float sky_val(int kind, int i, int j, int c)
 {
-    if (kind == 0) return c == 0 ? 0.5f : c == 1 ? 1.0f : 2.0f;
+    if (kind == 0) return c == 0 ? 0.5f : c == 1 ? 1.0f
+                                                 : 2.0f;
     if (kind == 2) return 0.0f;
     if (kind == 3) return 1.0f + 0.9f * (float)cos(2 * PI * (i + 0.5) / SW + c * 2 * PI / 3) * (1.0f - 0.5f * (float)j / SH);
     if ((i == 20 || i == 21) && (j == 10 || j == 11)) return c == 2 ? 1500.0f : 2000.0f;
