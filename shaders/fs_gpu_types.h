@@ -81,6 +81,7 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_FEAT_DYNAMIC FS_U32(1024)    /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
 #define FS_GPU_FEAT_MANY_PATHS FS_U32(2048) /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
 #define FS_GPU_MAX_DYN_SPHERES 256
+#define FS_GPU_FEAT_CUT FS_U32(0x80000) /* a cut face (fs_gpu_door.cut): crossed without counting; shadow rays match doors by group */
 #define FS_GPU_FEAT_SKY FS_U32(0x100000)      /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_BVH_TOP FS_U32(0x200000)  /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
@@ -130,7 +131,9 @@ FS_GPU_STRUCT(fs_gpu_facet, FS_GPU_FACET_FIELDS)
 
 /* One directed door patch: rows 0..2 of the affine gluing isometry fs_door.xform (x' = R x + t,
  * row i = (R[i][0..2], t[i])), the polytope and facet it enters, and the patch as nedges edge planes
- * in fs_gpu_edge[first_edge ...] (nedges = 0: the patch is the whole facet, no test). */
+ * in fs_gpu_edge[first_edge ...] (nedges = 0: the patch is the whole facet, no test). cut: 1 for a
+ * cut face (fs_door.cut: no ray budget counts it), else 0; group: fs_door.group (the designed door a
+ * shadow ray may leave by, whichever part of it), FS_GPU_NO_GROUP for a cut face. */
 #define FS_GPU_DOOR_FIELDS(X) \
     X(FS_VEC4, row0)          \
     X(FS_VEC4, row1)          \
@@ -138,7 +141,12 @@ FS_GPU_STRUCT(fs_gpu_facet, FS_GPU_FACET_FIELDS)
     X(FS_UINT, to)            \
     X(FS_UINT, to_facet)      \
     X(FS_UINT, first_edge)    \
-    X(FS_UINT, nedges)
+    X(FS_UINT, nedges)        \
+    X(FS_UINT, group)         \
+    X(FS_UINT, cut)           \
+    X(FS_UINT, pad0)          \
+    X(FS_UINT, pad1)
+#define FS_GPU_NO_GROUP FS_U32(0xffffffff)
 FS_GPU_STRUCT(fs_gpu_door, FS_GPU_DOOR_FIELDS)
 
 /* A door patch edge: a point x of the facet plane is inside the patch when
@@ -318,7 +326,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 /* Sizes in bytes (checked against sizeof on the C side). */
 #define FS_GPU_SIZEOF_fs_gpu_polytope 48
 #define FS_GPU_SIZEOF_fs_gpu_facet 32
-#define FS_GPU_SIZEOF_fs_gpu_door 64
+#define FS_GPU_SIZEOF_fs_gpu_door 80
 #define FS_GPU_SIZEOF_fs_gpu_edge 16
 #define FS_GPU_SIZEOF_fs_gpu_object 48
 #define FS_GPU_SIZEOF_fs_gpu_tri 48
@@ -462,7 +470,8 @@ _Static_assert(offsetof(fs_gpu_polytope, pad0) == 44, "fs_gpu_polytope.pad0");
 _Static_assert(sizeof(fs_gpu_facet) == 32, "fs_gpu_facet size");
 _Static_assert(offsetof(fs_gpu_facet, first_door) == 16, "fs_gpu_facet.first_door");
 _Static_assert(offsetof(fs_gpu_facet, tex_axis) == 28, "fs_gpu_facet.tex_axis");
-_Static_assert(sizeof(fs_gpu_door) == 64, "fs_gpu_door size");
+_Static_assert(sizeof(fs_gpu_door) == 80, "fs_gpu_door size");
+_Static_assert(offsetof(fs_gpu_door, group) == 64 && offsetof(fs_gpu_door, cut) == 68, "fs_gpu_door.group, cut");
 _Static_assert(offsetof(fs_gpu_door, row2) == 32, "fs_gpu_door.row2");
 _Static_assert(offsetof(fs_gpu_door, to) == 48, "fs_gpu_door.to");
 _Static_assert(offsetof(fs_gpu_door, nedges) == 60, "fs_gpu_door.nedges");

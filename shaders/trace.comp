@@ -501,12 +501,14 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
                 if (in_patch(doors_at(fc.first_door + k), x)) { door = fc.first_door + k; break; }
         }
         if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }
-        if (crossings + 1u > P.max_crossings) return;
-
         fs_gpu_door dr = doors_at(door);
+        // A cut face (fs_gpu_door.cut) joins two pieces of one designed room: not a crossing.
+        bool cut = HAS(FS_GPU_FEAT_CUT) && dr.cut != 0u;
+        if (!cut && crossings + 1u > P.max_crossings) return;
+
         // Streaming: a ray entering a polytope that is not resident ends as background.
         if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[dr.to] == 0u) return;
-        crossings++;
+        if (!cut) crossings++;
         dist += t_exit;
         o = door_point(dr, x);
         d = normalize(door_dir(dr, d));
@@ -537,8 +539,10 @@ float rnd()
 // before the next door.
 // t0 >= 0: the caller has passed path_first_window, which found the first exit at t0 (the same
 // exit test on the same ray, so the first step skips it); t0 < 0: not tested yet.
+bool shadow_lit_cut(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa);
 bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
 {
+    if (HAS(FS_GPU_FEAT_CUT)) return shadow_lit_cut(poly, so, L, len, pa);
     vec3 x = so, dir = L;
     float left = len;
     uint c = poly, skip = 0xffffffffu;
@@ -570,6 +574,45 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
     return !occluded(c, polytopes_at(c), x, dir, left);
 }
 
+// The shadow ray in a world with cut faces (docs/lighting.md "Cut faces"): a cut face on the way is
+// crossed without taking one of the path's doors, and the path's door is matched by its group (any
+// part of the designed door), so one path serves every piece of the room; otherwise as shadow_lit.
+// A straight segment crosses each cut plane of a convex room at most once: the steps are bounded.
+bool shadow_lit_cut(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
+{
+    vec3 x = so, dir = L;
+    float left = len;
+    uint c = poly, skip = 0xffffffffu, j = 0u;
+    for (uint step = 0u; step < (pa.door_count + 1u) * 32u; step++) {
+        fs_gpu_polytope pt = polytopes_at(c);
+        vec3 inv = safe_inverse(dir);
+        uint facet;
+        float t = exit_facet(pt, x, dir, inv, skip, facet);
+        bool last = j == pa.door_count; // in the light's room
+        if (last && (t == INF || left <= t)) return !occluded(c, pt, x, dir, left);
+        if (t == INF) return false;
+        if (!last && left <= t) return false;
+        vec3 xe = x + t * dir;
+        fs_gpu_facet fc = facets_at(pt.first_facet + facet);
+        uint door = 0xffffffffu;
+        for (uint k = 0u; k < fc.ndoors; k++)
+            if (in_patch(doors_at(fc.first_door + k), xe)) { door = fc.first_door + k; break; }
+        if (door == 0xffffffffu) return false;
+        fs_gpu_door dr = doors_at(door);
+        if (dr.cut == 0u) {
+            if (last || dr.group != doors_at(walk_doors_at(pa.first_door + j).door).group) return false;
+            j++;
+        }
+        if (occluded(c, pt, x, dir, min(t, left))) return false;
+        x = door_point(dr, xe);
+        dir = normalize(door_dir(dr, dir));
+        left -= t;
+        c = dr.to;
+        skip = dr.to_facet;
+    }
+    return false;
+}
+
 // Phong terms of one path's light at so (unshadowed): colour x attenuation x (kd N.L + ks spec).
 // Lu, dl: unit direction and distance to the unfolded light. Zero when the surface faces away or the
 // light is beyond the budget.
@@ -599,6 +642,8 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
 {
     t0 = 0.0;
     if (pa.door_count == 0u) return true;
+    // With cut faces the first exit may be a cut face, or another piece's part of the door: no cull.
+    if (HAS(FS_GPU_FEAT_CUT)) { t0 = -1.0; return true; }
     fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
     uint facet;
     float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);

@@ -308,7 +308,9 @@ fs_status fs_concat_cut_plane(const fs_world *w, int poly, const double normal[3
                 double mb[FS_MAX_PATCH_VERTS][3];
                 for (int k = 0; k < ns; k++) fs_door_map_point(d, sub[k], mb[k]);
                 int a = d->from == poly ? poly + ra : NEWIDX(d->from), b = d->to == poly ? poly + rb : NEWIDX(d->to);
-                TRY(fs_world_add_door(o, a, fa, ns, (const double(*)[3])sub, b, fb, ns, (const double(*)[3])mb, NULL, NULL, err));
+                int nd;
+                TRY(fs_world_add_door(o, a, fa, ns, (const double(*)[3])sub, b, fb, ns, (const double(*)[3])mb, NULL, &nd, err));
+                if (d->cut) TRY(fs_world_set_door_cut(o, nd, err)); /* an earlier cut stays a cut */
                 made++;
             }
         if (!made) {
@@ -321,8 +323,10 @@ fs_status fs_concat_cut_plane(const fs_world *w, int poly, const double normal[3
         const fs_facet *F = &A->facets[cutf[0]];
         double face[FS_MAX_FACET_VERTS][3];
         for (int k = 0; k < F->nverts; k++) memcpy(face[k], A->verts[F->verts[k]], sizeof face[k]);
+        int nd;
         TRY(fs_world_add_door(o, poly, cutf[0], F->nverts, (const double(*)[3])face, poly + 1, cutf[1], F->nverts,
-                              (const double(*)[3])face, NULL, NULL, err));
+                              (const double(*)[3])face, NULL, &nd, err));
+        TRY(fs_world_set_door_cut(o, nd, err)); /* a cut face: tracers do not count it (fs_door.cut) */
     }
     for (int i = 0; i < w->nobjects; i++) {
         const fs_object *ob = &w->objects[i];

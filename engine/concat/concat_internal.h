@@ -102,11 +102,9 @@ int cc_clip_patch(int np, const double (*pts)[3], const double *f, double lo, do
  * cut world's problem (caller destroys). */
 fs_status cc_fold_check(const fs_world *w, const fs_concat_options *opt, fs_concat_result *fold, fs_concat_problem **pp,
                         fs_error *err);
-/* The ray budget of a cut world: the tracers count every door crossed, the cut faces' too, and a
- * straight ray crosses each cut plane of a convex room at most once, so between two designed doors
- * it crosses at most `planes` more (the most cuts made in one room). The cut world gets
- * base + (base + 1) * planes crossings, so that no ray that the designed level continues stops
- * early (one that the designed level stops at its budget may go on in the cut one). */
+/* The ray budget of a cut world: the designed level's, base. Its cut faces are marked
+ * (fs_door.cut) and no tracer counts them, so the budget reaches exactly as far as in the designed
+ * level (`planes`, the most cuts made in one room, is no longer needed). */
 void cc_cut_budget(fs_world *cut, int base, int planes);
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err);
 #endif

@@ -297,8 +297,10 @@ static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, 
                 double mb[FS_MAX_PATCH_VERTS][3];
                 for (int k = 0; k < ns; k++) fs_door_map_point(d, sub[k], mb[k]);
                 int a = d->from == poly ? poly + ra : NEWIDX(d->from), b = d->to == poly ? poly + rb : NEWIDX(d->to);
+                int nd;
                 TRY(fs_world_add_door(o, a, d->facet, ns, (const double(*)[3])sub, b, d->to_facet, ns,
-                                      (const double(*)[3])mb, NULL, NULL, err));
+                                      (const double(*)[3])mb, NULL, &nd, err));
+                if (d->cut) TRY(fs_world_set_door_cut(o, nd, err)); /* an earlier cut stays a cut */
                 made++;
             }
         if (!made) {
@@ -314,8 +316,10 @@ static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, 
             memcpy(face[k], P->verts[F->verts[k]], sizeof face[k]);
             face[k][axis] = edges[r + 1];
         }
+        int nd;
         TRY(fs_world_add_door(o, poly + r, 2 * axis + 1, F->nverts, (const double(*)[3])face, poly + r + 1, 2 * axis,
-                              F->nverts, (const double(*)[3])face, NULL, NULL, err));
+                              F->nverts, (const double(*)[3])face, NULL, &nd, err));
+        TRY(fs_world_set_door_cut(o, nd, err)); /* a cut face: tracers do not count it (fs_door.cut) */
     }
     for (int i = 0; i < w->nobjects; i++) {
         const fs_object *ob = &w->objects[i];
@@ -460,8 +464,11 @@ fs_status fs_concat_split_self_meeting(const fs_world *w, int max_splits, fs_wor
 
 void cc_cut_budget(fs_world *cut, int base, int planes)
 {
-    long b = (long)base + ((long)base + 1) * planes;
-    cut->render.max_crossings = b > 1 << 20 ? 1 << 20 : (int)b;
+    /* Cut faces are marked (fs_door.cut) and the tracers and the light-path builder do not count
+     * them, so the cut world keeps the designed budget exactly (it was B + (B + 1) planes, an upper
+     * bound, before the mark existed). */
+    (void)planes;
+    cut->render.max_crossings = base;
 }
 
 /* A solve of world w with no joints; *pp receives its problem. */

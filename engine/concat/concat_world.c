@@ -185,8 +185,11 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     for (int d = 0; d < p->nd; d++) {
         const cc_door *D = &p->d[d];
         if (D->replaced) continue;
+        int nd;
         TRY(fs_world_add_door(o, D->a, D->wfa, D->np, (const double(*)[3])D->pa, D->b, D->wfb, D->np,
-                              (const double(*)[3])D->pb, NULL, NULL, err));
+                              (const double(*)[3])D->pb, NULL, &nd, err));
+        /* a cut face of the source world stays one in the written level (fs_door.cut) */
+        if (D->world_door >= 0 && w->doors[D->world_door].cut) TRY(fs_world_set_door_cut(o, nd, err));
     }
     for (int i = 0; i < w->nobjects; i++) TRY(cc_world_add_object_like(o, w, &w->objects[i], w->objects[i].polytope, err));
     for (int i = 0; i < w->nlights; i++) {

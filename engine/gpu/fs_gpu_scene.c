@@ -114,6 +114,8 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
         st = fs_light_paths_build(w, &c, &lp, &e2);
     }
     if (st != FS_OK) return fs_error_set(err, st, "fs_gpu: light-ray paths: %s", e2.msg);
+    if (getenv("FS_DEBUG_PATHS")) { fprintf(stderr, "DEBUG paths %d maxc %d minatt %g polys %d\n", lp->npaths, lp->max_crossings, lp->min_attenuation, w->npolytopes);
+      if (w->has_cut_doors) { int nu=0; for (int i=0;i<lp->npaths;i++){ const fs_light_path*q=&lp->paths[i]; bool dup=false; for(int j=0;j<i&&!dup;j++){const fs_light_path*r=&lp->paths[j]; if (w->polytopes[r->polytope].room==w->polytopes[q->polytope].room && r->light==q->light && r->door_count==q->door_count && !memcmp(lp->doors+r->first_door, lp->doors+q->first_door, sizeof(int)*q->door_count)) dup=true;} nu+=!dup;} fprintf(stderr,"DEBUG unique room paths %d\n", nu);} }
     s->npath_ranges = (uint32_t)w->npolytopes;
     s->npaths = (uint32_t)lp->npaths;
     s->nwalk_doors = (uint32_t)lp->ndoors;
@@ -176,6 +178,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         g->row2 = v4(d->xform[2][0], d->xform[2][1], d->xform[2][2], d->xform[2][3]);
         g->to = (uint32_t)d->to;
         g->to_facet = (uint32_t)d->to_facet;
+        g->cut = d->cut ? 1u : 0u;
+        g->group = d->cut ? FS_GPU_NO_GROUP : (uint32_t)d->group;
         g->first_edge = s->nedges;
         g->nedges = patch_is_whole_facet(p, f, d) ? 0 : (uint32_t)patch_edges(w->m, d, f->normal, s->edges + s->nedges);
         s->nedges += g->nedges;
@@ -271,8 +275,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     /* Features, for the specialized trace pipeline. */
     uint32_t f = 0;
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
-    for (uint32_t i = 0; i < s->ndoors; i++)
+    for (uint32_t i = 0; i < s->ndoors; i++) {
         if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
+        if (s->doors[i].cut) f |= FS_GPU_FEAT_CUT;
+    }
     for (uint32_t i = 0; i < s->nfacets; i++)
         if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)

@@ -1167,7 +1167,7 @@ static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__
 
 static fs_status level__parse_door(level__ctx *c, const json_t *dj)
 {
-    static const char *const keys[] = { "a", "b", "map", "turn", "mirror", NULL };
+    static const char *const keys[] = { "a", "b", "map", "turn", "mirror", "cut", NULL };
     fs_status st;
     level__end a, b;
     int map[FS_MAX_PATCH_VERTS];
@@ -1224,10 +1224,27 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj)
                                             "FS_MAX_DOORS_PER_FACET (%d)",
                            e->facet, w->polytopes[e->poly].name, FS_MAX_DOORS_PER_FACET);
     }
+    /* "cut": true marks a face made by cutting a room into pieces (docs/level-format.md) */
+    bool cut = false;
+    json_t *cj = json_object_get(dj, "cut");
+    if (cj) {
+        level__push_key(c, "cut");
+        if (!json_is_boolean(cj)) {
+            char found[96];
+            level__describe(cj, found, sizeof found);
+            st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"cut\", found %s", found);
+            level__pop(c);
+            return st;
+        }
+        cut = json_is_true(cj);
+        level__pop(c);
+    }
+    int di = -1;
     st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,
                            b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
-                           map, NULL, c->err);
+                           map, &di, c->err);
+    if (!st && cut) st = fs_world_set_door_cut(c->w, di, c->err);
     return st ? level__wrap(c, st) : FS_OK;
 }
 

@@ -566,6 +566,8 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
         }
         /* an orientation-reversing gluing loads only when it says so (level_door.c) */
         if (fs_door_reverses_orientation(w, d)) level__outf(o, ",\n     \"mirror\": true");
+        /* a face made by cutting a room (foldspace concat): not counted as a crossing */
+        if (d->cut) level__outf(o, ",\n     \"cut\": true");
         level__outf(o, "}");
     }
     level__outf(o, "%s],\n", first ? "" : "\n  ");

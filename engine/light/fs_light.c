@@ -67,6 +67,7 @@ void fs_light_direction(int m, uint64_t seed, uint32_t i, double dir[3])
 
 typedef struct light_node {
     int parent, door, light, poly, depth;
+    int ddepth; /* designed doors among the depth (cut faces, fs_door.cut, are not counted) */
     double pos[3]; /* the light in this node's polytope coordinates */
     double reach;
 } light_node;
@@ -79,6 +80,7 @@ typedef struct light_trie {
     int *vals;
     size_t hcap;
     int ndoors_world;
+    const fs_world *w;
     bool overflow, nomem;
     /* The byte budget (fs_light_config.max_bytes): every block the enumeration holds (nodes, hash,
      * the beam's stacks, counted in stack_bytes) plus what packing the paths will need, checked
@@ -141,6 +143,7 @@ static int light__trie_push(light_trie *t, int parent, int door, int light, int 
     nd->light = light;
     nd->poly = poly;
     nd->depth = depth;
+    nd->ddepth = parent >= 0 ? t->nodes[parent].ddepth + (door >= 0 && !t->w->doors[door].cut) : 0;
     fs_v3_copy(nd->pos, pos);
     nd->reach = reach;
     return t->n++;
@@ -225,12 +228,17 @@ typedef struct light_ray_state {
 static int light__ray_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
 {
     light_ray_state *rs = user;
-    if (s->crossings >= rs->max_crossings || f < 0) return -1;
+    if (f < 0) return -1;
+    if (!w->has_cut_doors && s->crossings >= rs->max_crossings) return -1;
     double r = s->travelled + te;
     if (r > rs->max_distance) return -1; /* reaches the door beyond the budget */
-    if (rs->min_att > 0 && rs->L->intensity / (1.0 + rs->L->falloff * r * r) < rs->min_att) return -1;
+    /* with cut faces the attenuation cutoff is applied to whole designed paths when packing */
+    if (!w->has_cut_doors && rs->min_att > 0 && rs->L->intensity / (1.0 + rs->L->falloff * r * r) < rs->min_att) return -1;
     int door = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
     if (door < 0) return -1; /* a wall stops the light ray */
+    /* a cut face is not a crossing: only designed doors count against max_crossings */
+    if (w->has_cut_doors && !w->doors[door].cut && s->crossings - s->cut_crossings >= rs->max_crossings) return -1;
+    if (w->has_cut_doors && w->doors[door].cut && s->crossings > rs->max_crossings + w->ndoors) return -1;
     rs->node = light__trie_child(rs->t, w, rs->node, door, r);
     return rs->node < 0 ? -1 : door;
 }
@@ -455,11 +463,19 @@ static void light__beam(light_beam *b, int root)
         if (b->limit || t->overflow || t->nomem) return;
         const int depth = top;
         light_frame *fr = &b->frames[top];
-        if (depth >= b->max_crossings) {
+        const bool cuts = w->has_cut_doors;
+        if (!cuts && depth >= b->max_crossings) {
             top--;
             continue;
         }
         const light_node nd = t->nodes[fr->node]; /* copy: the node array may move */
+        /* With cut faces (fs_door.cut) only the designed doors count against the budget; the pieces are
+         * convex, so a beam crosses each cut plane of a room once at most, and depth stays bounded. */
+        const bool designed_ok = !cuts || nd.ddepth < b->max_crossings;
+        if (cuts && depth > b->max_crossings + w->ndoors) {
+            top--;
+            continue;
+        }
         const fs_polytope *P = &w->polytopes[nd.poly];
         int entry_facet = nd.door >= 0 ? w->doors[nd.door].to_facet : -1;
         const light_window *win = nd.door >= 0 ? &b->stack[depth] : NULL;
@@ -471,6 +487,7 @@ static void light__beam(light_beam *b, int root)
             while (fr->k < P->facets[f].door_count) {
                 int di = P->facets[f].first_door + fr->k++;
                 const fs_door *D = &w->doors[di];
+                if (!designed_ok && !D->cut) continue;
                 next->n = D->npatch;
                 for (int j = 0; j < D->npatch; j++) fs_v3_copy(next->v[j], D->patch[j]);
                 if (m == 2) next->n = 2;
@@ -484,7 +501,7 @@ static void light__beam(light_beam *b, int root)
                 if (next->n == 0 || light__poly_measure(m, next) <= 1e-9 * full) continue;
                 double reach = light__window_dist(m, next, nd.pos);
                 if (reach > b->max_distance) continue;
-                if (b->min_att > 0) {
+                if (b->min_att > 0 && !cuts) { /* with cuts: applied to whole designed paths when packing */
                     const fs_light *L = &w->lights[nd.light];
                     if (L->intensity / (1.0 + L->falloff * reach * reach) < b->min_att) continue;
                 }
@@ -582,6 +599,157 @@ static fs_status light__pack(const fs_world *w, const light_trie *t, fs_light_pa
     return FS_OK;
 }
 
+/* ---- packing with cut faces (docs/lighting.md "Cut faces") ----
+ * A path is the designed doors only: the trie's nodes that differ only in the cut faces crossed
+ * (the pieces a beam passes on its way) and in which part of a cut designed door they took
+ * (fs_door.group) are one path, so the paths of the cut world are those of the designed world, each
+ * given to the pieces its beam reaches. The attenuation cutoff is applied per designed path of the
+ * room (the nearest reach over all its parts, as the designed world measures it), not per part. */
+typedef struct light_cut_item {
+    int poly, room, light, ddepth, node;
+    const int *gseq; /* the designed doors' groups */
+    double dreach;   /* the reach at the last designed door (0: the light's own room) */
+    bool keep;
+} light_cut_item;
+
+static int light__cmp_cut_path(const void *pa, const void *pb)
+{
+    const light_cut_item *a = *(const light_cut_item *const *)pa, *b = *(const light_cut_item *const *)pb;
+    if (a->poly != b->poly) return a->poly < b->poly ? -1 : 1;
+    if (a->light != b->light) return a->light < b->light ? -1 : 1;
+    int c = light__cmp_seq(a->ddepth, a->gseq, b->ddepth, b->gseq);
+    if (c) return c;
+    return a->node < b->node ? -1 : a->node > b->node;
+}
+
+static int light__cmp_cut_room(const void *pa, const void *pb)
+{
+    const light_cut_item *a = *(const light_cut_item *const *)pa, *b = *(const light_cut_item *const *)pb;
+    if (a->room != b->room) return a->room < b->room ? -1 : 1;
+    if (a->light != b->light) return a->light < b->light ? -1 : 1;
+    int c = light__cmp_seq(a->ddepth, a->gseq, b->ddepth, b->gseq);
+    if (c) return c;
+    return a->node < b->node ? -1 : a->node > b->node;
+}
+
+static fs_status light__pack_cut(const fs_world *w, const light_trie *t, double min_att, fs_light_paths *lp, fs_error *err)
+{
+    int n = t->n;
+    long long total = 0;
+    for (int i = 0; i < n; i++) total += t->nodes[i].ddepth;
+    if (total > INT32_MAX) return fs_error_set(err, FS_ERR_LIMIT, "light paths: %lld door indices, too many", total);
+    int *gseqs = malloc(sizeof *gseqs * (size_t)(total + 1));
+    light_cut_item *items = malloc(sizeof *items * (size_t)(n + 1));
+    light_cut_item **order = malloc(sizeof *order * (size_t)(n + 1));
+    lp->poly_first = calloc((size_t)w->npolytopes, sizeof *lp->poly_first);
+    lp->poly_count = calloc((size_t)w->npolytopes, sizeof *lp->poly_count);
+    if (!gseqs || !items || !order || !lp->poly_first || !lp->poly_count) {
+        free(gseqs);
+        free(items);
+        free(order);
+        return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory packing %d paths", n);
+    }
+    long long at = 0;
+    for (int i = 0; i < n; i++) {
+        const light_node *nd = &t->nodes[i];
+        int k = nd->ddepth, c = i;
+        double dreach = -1;
+        while (c >= 0 && t->nodes[c].door >= 0) {
+            int d = t->nodes[c].door;
+            if (!w->doors[d].cut) {
+                if (dreach < 0) dreach = t->nodes[c].reach;
+                k--;
+                gseqs[at + k] = w->doors[d].group;
+            }
+            c = t->nodes[c].parent;
+        }
+        items[i] = (light_cut_item){ nd->poly, w->polytopes[nd->poly].room, nd->light, nd->ddepth, i, gseqs + at,
+                                     dreach < 0 ? 0.0 : dreach, true };
+        order[i] = &items[i];
+        at += nd->ddepth;
+    }
+    /* the cutoff per designed path of a room: its nearest reach over every part and piece */
+    if (min_att > 0) {
+        qsort(order, (size_t)n, sizeof *order, light__cmp_cut_room);
+        for (int i = 0; i < n;) {
+            int j = i;
+            double r = INFINITY;
+            while (j < n && order[j]->room == order[i]->room && order[j]->light == order[i]->light &&
+                   light__cmp_seq(order[j]->ddepth, order[j]->gseq, order[i]->ddepth, order[i]->gseq) == 0) {
+                r = fmin(r, order[j]->dreach);
+                j++;
+            }
+            const fs_light *L = &w->lights[order[i]->light];
+            bool keep = !(L->intensity / (1.0 + L->falloff * r * r) < min_att);
+            for (int q = i; q < j; q++) order[q]->keep = keep;
+            i = j;
+        }
+    }
+    qsort(order, (size_t)n, sizeof *order, light__cmp_cut_path);
+    int npaths = 0;
+    long long ndoors = 0;
+    for (int i = 0; i < n;) {
+        int j = i + 1;
+        while (j < n && order[j]->poly == order[i]->poly &&
+               order[j]->light == order[i]->light &&
+               light__cmp_seq(order[j]->ddepth, order[j]->gseq, order[i]->ddepth, order[i]->gseq) == 0)
+            j++;
+        if (order[i]->keep) {
+            npaths++;
+            ndoors += order[i]->ddepth;
+        }
+        i = j;
+    }
+    lp->paths = calloc((size_t)npaths + 1, sizeof *lp->paths);
+    lp->doors = malloc(sizeof *lp->doors * (size_t)(ndoors + 1));
+    if (!lp->paths || !lp->doors) {
+        free(gseqs);
+        free(items);
+        free(order);
+        return fs_error_set(err, FS_ERR_NOMEM, "light paths: out of memory packing %d paths", npaths);
+    }
+    lp->npolytopes = w->npolytopes;
+    lp->npaths = npaths;
+    lp->ndoors = (int)ndoors;
+    int pi = 0, dpos = 0;
+    for (int i = 0; i < n;) {
+        int j = i + 1;
+        double reach = t->nodes[order[i]->node].reach;
+        while (j < n && order[j]->poly == order[i]->poly && order[j]->light == order[i]->light &&
+               light__cmp_seq(order[j]->ddepth, order[j]->gseq, order[i]->ddepth, order[i]->gseq) == 0) {
+            reach = fmin(reach, t->nodes[order[j]->node].reach);
+            j++;
+        }
+        const light_cut_item *it = order[i];
+        if (it->keep) {
+            const light_node *nd = &t->nodes[it->node];
+            fs_light_path *p = &lp->paths[pi];
+            p->polytope = it->poly;
+            p->light = it->light;
+            fs_v3_copy(p->light_pos, nd->pos);
+            p->reach = reach;
+            p->first_door = dpos;
+            p->door_count = it->ddepth;
+            /* the doors of a path are its groups (the lowest door of each designed door's parts), so
+             * fs_light_paths_find and _diff compare paths of cut worlds by their designed doors */
+            for (int q = 0; q < it->ddepth; q++) lp->doors[dpos + q] = it->gseq[q];
+            dpos += it->ddepth;
+            if (lp->poly_count[it->poly] == 0) lp->poly_first[it->poly] = pi;
+            lp->poly_count[it->poly]++;
+            pi++;
+        }
+        i = j;
+    }
+    for (int p = 0, acc = 0; p < w->npolytopes; p++) {
+        if (lp->poly_count[p] == 0) lp->poly_first[p] = acc;
+        acc += lp->poly_count[p];
+    }
+    free(gseqs);
+    free(items);
+    free(order);
+    return FS_OK;
+}
+
 /* ---------------------------------------------------------------- public */
 
 fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in, fs_light_paths **out, fs_error *err)
@@ -605,6 +773,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
     t.max_nodes = cfg.max_paths > 0 ? cfg.max_paths : FS_LIGHT_DEFAULT_MAX_PATHS;
     t.max_bytes = cfg.max_bytes > 0 ? cfg.max_bytes : FS_LIGHT_DEFAULT_MAX_BYTES;
     t.ndoors_world = w->ndoors > 0 ? w->ndoors : 1;
+    t.w = w;
     light_beam b;
     memset(&b, 0, sizeof b);
     if (cfg.method == FS_LIGHT_EXACT) {
@@ -644,7 +813,7 @@ fs_status fs_light_paths_build(const fs_world *w, const fs_light_config *cfg_in,
                          t.max_nodes, maxc, maxd);
     else if (b.limit) s = fs_error_set(err, FS_ERR_LIMIT, "light paths: a door window has more than %d vertices", FS_LIGHT_MAX_WINDOW_VERTS);
     lp->bytes_peak = light__trie_bytes(&t) + light__pack_bytes((size_t)t.n, (size_t)t.total_doors);
-    if (!s) s = light__pack(w, &t, lp, err);
+    if (!s) s = w->has_cut_doors ? light__pack_cut(w, &t, cfg.min_attenuation, lp, err) : light__pack(w, &t, lp, err);
     light__trie_free(&t);
     if (s) {
         fs_light_paths_destroy(lp);

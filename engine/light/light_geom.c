@@ -145,6 +145,7 @@ void light__walk_segment(const fs_world *w, int poly, const double x[3], const d
         s.left -= te;
         s.travelled += te;
         s.crossings++;
+        s.cut_crossings += D->cut;
         s.poly = D->to;
         s.skip = D->to_facet;
     }

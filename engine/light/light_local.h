@@ -28,7 +28,8 @@ typedef struct light_seg {
     double x[3], d[3];
     double left;      /* length still to go (the segment's length minus what was walked) */
     double travelled; /* length walked so far */
-    int crossings;    /* doors crossed so far */
+    int crossings;     /* doors crossed so far */
+    int cut_crossings; /* of which cut faces (fs_door.cut), which no budget counts */
 } light_seg;
 /* Called once per polytope with its exit: facet f at distance te (f = -1: none found) and the exit
  * point xe (valid when f >= 0). Returns the door to cross there (one of facet f's), or < 0 to stop. */

@@ -55,21 +55,47 @@ typedef struct light_shadow_state {
     const fs_light_paths *lp;
     const fs_light_path *p;
     fs_light_vis vis;
+    int taken; /* the path's doors crossed so far (cut faces are crossed without taking one) */
 } light_shadow_state;
+
+/* The cut face (fs_door.cut) of facet f of poly that holds xe, or -1. */
+static int light__cut_at(const fs_world *w, int poly, int f, const double xe[3])
+{
+    const fs_facet *fc = &w->polytopes[poly].facets[f];
+    for (int e = fc->first_door; e < fc->first_door + fc->door_count; e++)
+        if (w->doors[e].cut && light__in_patch(w, &w->doors[e], xe, LIGHT_DOOR_TOL)) return e;
+    return -1;
+}
 
 static int light__shadow_visit(void *user, const fs_world *w, const light_seg *s, int f, double te, const double xe[3])
 {
     light_shadow_state *ss = user;
     const fs_light_path *p = ss->p;
     double to;
-    if (s->crossings == p->door_count) {
-        /* In the light's own polytope: convex and the light strictly inside, so only objects can block. */
+    /* A cut face on the way is crossed without taking one of the path's doors (docs/lighting.md "Cut
+     * faces"); the pieces are convex, so a straight segment crosses each cut plane once at most and
+     * a walk with more steps than the world has doors is not a path's. */
+    if (s->crossings > p->door_count + w->ndoors + 1) {
+        ss->vis = FS_LIGHT_WALL;
+        return -1;
+    }
+    if (ss->taken == p->door_count) {
+        /* In the light's own polytope: convex and the light strictly inside, so only objects can block
+         * (in its room: a cut face before the light leads on to the light's piece). */
+        int cd = f >= 0 && te < s->left && w->has_cut_doors ? light__cut_at(w, s->poly, f, xe) : -1;
+        if (cd >= 0) {
+            if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, te, &to) >= 0) {
+                ss->vis = FS_LIGHT_BLOCKED;
+                return -1;
+            }
+            return cd;
+        }
         if (f >= 0 && te < s->left) ss->vis = FS_LIGHT_WALL;
         else if (light__nearest_object(w, s->poly, s->x, s->d, LIGHT_T_MIN, s->left, &to) >= 0) ss->vis = FS_LIGHT_BLOCKED;
         else ss->vis = FS_LIGHT_LIT;
         return -1;
     }
-    int wd = w->doors[ss->lp->doors[p->first_door + p->door_count - 1 - s->crossings]].twin;
+    int wd = w->doors[ss->lp->doors[p->first_door + p->door_count - 1 - ss->taken]].twin;
     const fs_door *W = &w->doors[wd];
     if (f < 0) {
         ss->vis = FS_LIGHT_WALL;
@@ -83,11 +109,22 @@ static int light__shadow_visit(void *user, const fs_world *w, const light_seg *s
         ss->vis = FS_LIGHT_SHORT;
         return -1;
     } /* I' lies before the door: not this path's geometry */
-    if (f != W->facet || !light__in_patch(w, W, xe, LIGHT_DOOR_TOL)) {
-        /* Fig. 7e: another door (an invalid polytope); Fig. 7d: a wall, i.e. empty space beyond */
-        ss->vis = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL) >= 0 ? FS_LIGHT_WRONG_DOOR : FS_LIGHT_WALL;
+    if (s->poly != W->from || f != W->facet || !light__in_patch(w, W, xe, LIGHT_DOOR_TOL)) {
+        /* Fig. 7e: another door (an invalid polytope); Fig. 7d: a wall, i.e. empty space beyond; unless
+         * that door is a cut face or another part of the path's designed door (fs_door.group) */
+        int e = fs_world_door_at(w, s->poly, f, xe, LIGHT_DOOR_TOL);
+        if (e >= 0 && w->has_cut_doors) {
+            int cd = light__cut_at(w, s->poly, f, xe);
+            if (cd >= 0) return cd;
+            if (w->doors[e].group == W->group) {
+                ss->taken++;
+                return e;
+            }
+        }
+        ss->vis = e >= 0 ? FS_LIGHT_WRONG_DOOR : FS_LIGHT_WALL;
         return -1;
     }
+    ss->taken++;
     return wd;
 }
 
@@ -110,7 +147,7 @@ fs_light_vis fs_light_visible(const fs_world *w, const fs_light_paths *lp, int p
      * Walk it one polytope at a time, back through the path's doors in reverse order. */
     double d[3];
     fs_v3_scale(ld, 1.0 / len, d);
-    light_shadow_state ss = { lp, p, FS_LIGHT_LIT };
+    light_shadow_state ss = { lp, p, FS_LIGHT_LIT, 0 };
     light__walk_segment(w, poly, o, d, len, light__shadow_visit, &ss);
     return ss.vis;
 }

@@ -76,36 +76,85 @@ fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, in
             }
         }
     }
-    /* Walk back from P towards the light: the doors twin(d_k), ..., twin(d_1) (fs_light.h). */
-    for (int j = p->door_count - 1; j >= 0; j--) {
-        int wd = w->doors[lp->doors[p->first_door + j]].twin;
-        const fs_door *W = &w->doors[wd];
+    /* Walk back from P towards the light: the doors twin(d_k), ..., twin(d_1) (fs_light.h). A cut face
+     * (fs_door.cut) on the way is crossed without taking a door of the path: the path names the
+     * designed doors only (docs/lighting.md "Cut faces"), and a designed door is matched by its group
+     * (the parts of one door of the designed room). Without cut doors this is the walk of the path's
+     * doors exactly. */
+    int j = p->door_count - 1;
+    if (j < 0 && !w->has_cut_doors) behind = -1; /* the light's own room: its exit is searched as usual */
+    const int max_steps = p->door_count + w->ndoors + 2; /* cut crossings are bounded by the pieces */
+    for (int step = 0; step < max_steps; step++) {
         double te = INFINITY;
         int f;
-        if (behind >= 0) {
+        bool from_behind = behind >= 0;
+        if (from_behind) {
             f = behind;
             te = behind_t;
             behind = -1;
         } else {
             f = ref_find_exit(s, cp, x, d, skip, &te, c);
-            if (f < 0) return FS_LIGHT_WALL;
-            /* "If it intersects any object in a polytope, we judge that q is not lit" (Section 4.2). */
-            if (ref_any_object(s, cp, x, d, FS_REF_TMIN, fmin(te, left), c)) return FS_LIGHT_BLOCKED;
         }
-        if (left <= te) return FS_LIGHT_SHORT;
-        fs_vec xe = fs_vmad(n, x, d, te);
-        if (f != W->facet || !ref_in_patch(s, wd, xe, FS_REF_DOOR_TOL)) {
-            /* Fig. 7e: through another door, into a polytope that is not on the path (invalid);
-             * Fig. 7d: through a wall, into empty space. */
-            const fs_facet *fc = &w->polytopes[cp].facets[f];
-            for (int e = fc->first_door; e < fc->first_door + fc->door_count; e++)
-                if (ref_in_patch(s, e, xe, FS_REF_DOOR_TOL)) return FS_LIGHT_WRONG_DOOR;
-            return FS_LIGHT_WALL;
+        int door = -1; /* the door to cross here */
+        if (j < 0) {
+            /* In the light's room: convex with the light inside, so only objects can be in the way (the
+             * exit is still checked, as the intrinsic walk does), and a cut face before the light
+             * leads on to its piece. */
+            if (f >= 0 && te < left && w->has_cut_doors) {
+                fs_vec xe = fs_vmad(n, x, d, te);
+                const fs_facet *fc = &w->polytopes[cp].facets[f];
+                for (int e = fc->first_door; e < fc->first_door + fc->door_count && door < 0; e++)
+                    if (w->doors[e].cut && ref_in_patch(s, e, xe, FS_REF_DOOR_TOL)) door = e;
+            }
+            if (door < 0 && from_behind) {
+                /* behind a facet that is no cut face: the light's room is left by its own exit */
+                te = INFINITY;
+                f = ref_find_exit(s, cp, x, d, skip, &te, c);
+            }
+            if (door < 0) {
+                if (f >= 0 && te < left) return FS_LIGHT_WALL;
+                if (ref_any_object(s, cp, x, d, FS_REF_TMIN, left, c)) return FS_LIGHT_BLOCKED;
+                return FS_LIGHT_LIT;
+            }
+            if (!from_behind && ref_any_object(s, cp, x, d, FS_REF_TMIN, fmin(te, left), c)) return FS_LIGHT_BLOCKED;
+        } else {
+            int wd = w->doors[lp->doors[p->first_door + j]].twin;
+            const fs_door *W = &w->doors[wd];
+            if (!from_behind) {
+                if (f < 0) return FS_LIGHT_WALL;
+                /* "If it intersects any object in a polytope, we judge that q is not lit" (Section 4.2). */
+                if (ref_any_object(s, cp, x, d, FS_REF_TMIN, fmin(te, left), c)) return FS_LIGHT_BLOCKED;
+            }
+            if (left <= te) return FS_LIGHT_SHORT;
+            fs_vec xe = fs_vmad(n, x, d, te);
+            if (cp == W->from && f == W->facet && ref_in_patch(s, wd, xe, FS_REF_DOOR_TOL)) {
+                door = wd;
+                j--;
+            } else {
+                /* Fig. 7e: through another door, into a polytope that is not on the path (invalid);
+                 * Fig. 7d: through a wall, into empty space. Unless that door is a cut face or another
+                 * part of the path's designed door. */
+                const fs_facet *fc = &w->polytopes[cp].facets[f];
+                int e_hit = -1;
+                for (int e = fc->first_door; e < fc->first_door + fc->door_count && e_hit < 0; e++)
+                    if (ref_in_patch(s, e, xe, FS_REF_DOOR_TOL)) e_hit = e;
+                if (e_hit < 0) return FS_LIGHT_WALL;
+                if (w->doors[e_hit].cut) {
+                    door = e_hit;
+                } else if (w->has_cut_doors && w->doors[e_hit].group == W->group) {
+                    door = e_hit;
+                    j--;
+                } else {
+                    return FS_LIGHT_WRONG_DOOR;
+                }
+            }
         }
         /* Cross as the primary rays do (ref_walk): docs/math.md's rotation, then the re-projections onto the
          * next polytope (no-ops for an exact embedding). */
-        int next = W->to;
-        fs_vec nd = fs_mvmul(n, n, &s->doors[wd].rot, d);
+        const fs_door *D = &w->doors[door];
+        fs_vec xe = fs_vmad(n, x, d, te);
+        int next = D->to;
+        fs_vec nd = fs_mvmul(n, n, &s->doors[door].rot, d);
         nd = fs_vnormalize(n, ref_project_dir(s, next, nd));
         fs_vec nx = ref_project_point(s, next, xe);
         if (c) {
@@ -115,17 +164,11 @@ fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, in
         }
         left -= te;
         cp = next;
-        skip = W->to_facet;
+        skip = D->to_facet;
         x = nx;
         d = nd;
     }
-    /* In the light's polytope: convex with the light inside, so only objects can be in the way (the
-     * exit is still checked, as the intrinsic walk does). */
-    double te = INFINITY;
-    int f = ref_find_exit(s, cp, x, d, skip, &te, c);
-    if (f >= 0 && te < left) return FS_LIGHT_WALL;
-    if (ref_any_object(s, cp, x, d, FS_REF_TMIN, left, c)) return FS_LIGHT_BLOCKED;
-    return FS_LIGHT_LIT;
+    return FS_LIGHT_WALL; /* more steps than the world has doors: a walk that loops (not a path's) */
 }
 
 fs_light_vis fs_ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, int path, int poly, fs_vec q,

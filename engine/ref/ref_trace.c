@@ -145,7 +145,9 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
             hit->normal = s->polys[poly].facets[f].out;
             return;
         }
-        if (hit->crossings + 1 > max_crossings) {
+        /* A cut face (fs_door.cut) joins two pieces of one designed room: not a crossing. */
+        const bool cut = w->doors[door].cut;
+        if (!cut && hit->crossings + 1 > max_crossings) {
             hit->end = FS_REF_END_CROSSINGS;
             hit->door = door;
             return;
@@ -169,7 +171,7 @@ void ref_walk(const fs_ref_scene *s, int poly, fs_vec org, fs_vec dir, int entry
             c->crossings++;
             if (drift > c->max_drift) c->max_drift = drift;
         }
-        hit->crossings++;
+        if (!cut) hit->crossings++;
         travelled += t_exit;
         poly = next;
         org = nq;

@@ -555,6 +555,81 @@ fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*
     return FS_OK;
 }
 
+fs_status fs_world_set_door_cut(fs_world *w, int door, fs_error *err)
+{
+    if (w->finalized) return fs_error_set(err, FS_ERR_INTERNAL, "fs_world_set_door_cut after fs_world_finalize");
+    if (door < 0 || door >= w->ndoors) return fs_error_set(err, FS_ERR_REFERENCE, "cut door: door index %d out of range", door);
+    fs_door *d = &w->doors[door];
+    if (d->from == d->to)
+        return fs_error_set(err, FS_ERR_GEOMETRY, "door of \"%s\" facet %d: a cut face joins two pieces, not a polytope to itself",
+                            w->polytopes[d->from].name, d->facet);
+    d->cut = w->doors[d->twin].cut = true;
+    return FS_OK;
+}
+
+static int world__room_root(int *parent, int p)
+{
+    while (parent[p] != p) {
+        parent[p] = parent[parent[p]];
+        p = parent[p];
+    }
+    return p;
+}
+
+/* Cut faces (fs_door.cut): every one glued by the identity, the pieces joined by them grouped into
+ * rooms (fs_polytope.room: the smallest index of its class), and the designed doors into groups of
+ * the parts of one designed door (fs_door.group). Quadratic in the doors, but only for worlds with
+ * cut doors (the output of foldspace concat: tens to hundreds of doors). */
+static fs_status world__cut_rooms(fs_world *w, fs_error *err)
+{
+    w->has_cut_doors = false;
+    for (int i = 0; i < w->ndoors; i++) w->has_cut_doors |= w->doors[i].cut;
+    for (int p = 0; p < w->npolytopes; p++) w->polytopes[p].room = p;
+    for (int i = 0; i < w->ndoors; i++) w->doors[i].group = w->doors[i].cut ? -1 : i;
+    if (!w->has_cut_doors) return FS_OK;
+    int *parent = malloc(sizeof *parent * (size_t)w->npolytopes);
+    if (!parent) return fs_error_set(err, FS_ERR_NOMEM, "out of memory grouping cut pieces");
+    for (int p = 0; p < w->npolytopes; p++) parent[p] = p;
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (!d->cut) continue;
+        double scale = fmax(polytope__extent(&w->polytopes[d->from]), polytope__extent(&w->polytopes[d->to]));
+        double dev = 0;
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 4; c++) dev = fmax(dev, fabs(d->xform[r][c] - (r == c ? 1.0 : 0.0)) * (c == 3 ? 1.0 : scale));
+        if (!(dev <= 1e-9 * scale) || !w->doors[d->twin].cut) {
+            free(parent);
+            return fs_error_set(err, FS_ERR_GEOMETRY,
+                                "the cut door between \"%s\" facet %d and \"%s\" facet %d does not glue by the identity "
+                                "(off by %.3g): cut faces join pieces of one room in the room's own coordinates",
+                                w->polytopes[d->from].name, d->facet, w->polytopes[d->to].name, d->to_facet, dev);
+        }
+        int a = world__room_root(parent, d->from), b = world__room_root(parent, d->to);
+        if (a != b) parent[a > b ? a : b] = a < b ? a : b;
+    }
+    for (int p = 0; p < w->npolytopes; p++) w->polytopes[p].room = world__room_root(parent, p);
+    free(parent);
+    for (int i = 0; i < w->ndoors; i++) {
+        fs_door *d = &w->doors[i];
+        if (d->cut) continue;
+        double scale = polytope__extent(&w->polytopes[d->from]);
+        for (int j = 0; j < i; j++) {
+            const fs_door *e = &w->doors[j];
+            if (e->cut || e->group != j || w->polytopes[e->from].room != w->polytopes[d->from].room ||
+                w->polytopes[e->to].room != w->polytopes[d->to].room)
+                continue;
+            bool same = true;
+            for (int r = 0; r < 3 && same; r++)
+                for (int c = 0; c < 4 && same; c++) same = fabs(d->xform[r][c] - e->xform[r][c]) * (c == 3 ? 1.0 : scale) <= 1e-9 * scale;
+            if (same) {
+                d->group = j;
+                break;
+            }
+        }
+    }
+    return FS_OK;
+}
+
 /* ---------------------------------------------------------------- objects and lights */
 
 static fs_status world__check_obj(const fs_world *w, int poly, int material, fs_error *err)
@@ -816,6 +891,8 @@ fs_status fs_world_finalize(fs_world *w, fs_error *err)
         free(tmp);
         free(newidx);
     }
+    fs_status cs = world__cut_rooms(w, err);
+    if (cs) return cs;
     for (int p = 0; p < w->npolytopes; p++) {
         const fs_polytope *P = &w->polytopes[p];
         double tol = 1e-6 * polytope__extent(P);

@@ -66,6 +66,8 @@ typedef struct fs_polytope {
     fs_pose pose;
     int first_object, object_count; /* world->objects[first_object ...] */
     int first_light, light_count;   /* world->lights[first_light ...] */
+    int room; /* the designed room this polytope is a piece of: the smallest polytope index joined to it
+                 by cut doors (fs_world_finalize; itself without cuts) */
     /* Sky (outdoor spaces, fs_world_set_sky): a ray leaving through an open facet (bit f of
      * sky_open, outside every door patch) sees world->skies[sky] in this polytope's frame. */
     int sky;                 /* -1: none */
@@ -103,6 +105,15 @@ typedef struct fs_door {
     double xform[4][4]; /* affine isometry from-local -> to-local, homogeneous, row-major:
                                             x' = xform[0..2][0..2] x + xform[0..2][3]; row 3 = 0 0 0 1 */
     double residual;    /* congruence residual of the vertex correspondence */
+    /* A cut face (docs/level-format.md "cut"): this door joins two pieces of one designed room, made
+     * by cutting it (foldspace concat), by the identity in the room's coordinates. Tracers and the
+     * light-path builder do not count crossing it; the designed doors are the others. */
+    bool cut;
+    /* Designed doors that are parts of one door of the room as designed (its patch cut with the
+     * room): the smallest index of the non-cut doors with the same room (fs_polytope.room) on both
+     * sides and the same gluing. fs_world_finalize sets it; without cut doors it is the door's own
+     * index. -1 for a cut door. */
+    int group;
 } fs_door;
 
 typedef enum fs_object_kind { FS_OBJ_BOX = 0,
@@ -208,6 +219,7 @@ typedef struct fs_world {
 
     fs_camera camera;
     fs_render_settings render;
+    bool has_cut_doors; /* some door is a cut face (fs_door.cut); set by fs_world_finalize */
     bool finalized;
 } fs_world;
 
@@ -242,6 +254,10 @@ fs_status fs_world_set_pose(fs_world *w, int poly, int n, const double *origin, 
 fs_status fs_world_add_door(fs_world *w, int a, int fa, int npa, const double (*pa)[3],
                             int b, int fb, int npb, const double (*pb)[3], const int *map,
                             int *out_index /* the a->b door; valid until fs_world_finalize, which sorts the doors */, fs_error *err);
+
+/* Marks door `door` (an index from fs_world_add_door, before fs_world_finalize) and its twin as a cut
+ * face: both sides pieces of one designed room, glued by the identity (checked by fs_world_finalize). */
+fs_status fs_world_set_door_cut(fs_world *w, int door, fs_error *err);
 
 fs_status fs_world_add_box_object(fs_world *w, int poly, const double bmin[3], const double bmax[3],
                                   int material, const char *name, fs_error *err);

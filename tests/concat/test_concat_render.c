@@ -55,7 +55,10 @@ static bool same_renders(const char *name, const fs_world *w, const fs_world *cu
             fs_camera cam = gpu_test_turn(&w->camera, w->m, yaws0[v]);
             fs_camera cam1 = cam;
             cam1.polytope = cut->camera.polytope;
-            fs_gpu_render_desc r0 = { .camera = &cam }, r1 = { .camera = &cam1 };
+            /* exact light: the fast mode resamples the paths of a polytope with more than 8, and the
+             * pieces hold fewer paths than their room (those that reach them), so it would resample
+             * differently */
+            fs_gpu_render_desc r0 = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT }, r1 = { .camera = &cam1, .light = FS_GPU_LIGHT_MODE_EXACT };
             if (fs_gpu_render(s0, &r0, f0, NULL, &err) != FS_OK || fs_gpu_render(s1, &r1, f1, NULL, &err) != FS_OK) {
                 gpu_test_print_error("gpu render (cut vs uncut)", &err);
                 ok = false;
@@ -298,7 +301,7 @@ int main(int argc, char **argv)
         }
         fs_camera gcam = cam;
         gcam.polytope = gw->camera.polytope;
-        fs_gpu_render_desc rd = { .camera = &gcam };
+        fs_gpu_render_desc rd = { .camera = &gcam, .light = FS_GPU_LIGHT_MODE_EXACT }; /* as the reference: every path */
         if (fs_gpu_render(sc, &rd, fg, NULL, &err) != FS_OK) {
             gpu_test_print_error("gpu", &err);
             CHECK(0);
