@@ -219,8 +219,10 @@ fs_status fs_ref_render(const fs_world *w, const fs_camera *cam, fs_frame *out, 
 fs_status fs_ref_render_ex(const fs_world *w, const fs_camera *cam, fs_frame *out, const fs_ref_options *opt,
                            fs_ref_stats *stats, fs_progress_fn progress, void *progress_user, fs_error *err);
 /* fs_ref_render with light-ray paths: builds the paths with fs_light_config_default() (exact method,
- * the camera budget), renders with them (fs_ref_options.paths) and frees them. Errors of the path
- * build (e.g. FS_ERR_LIMIT on periodic levels with a long budget) are returned. */
+ * the camera budget), renders with them (fs_ref_options.paths) and frees them. Where that budget
+ * exceeds the path limits (FS_ERR_LIMIT: periodic levels with a long budget), the lights get the GPU
+ * tracer's own budget instead (max_crossings 2, min_attenuation 1/256), so both render the same path
+ * set; other errors of the path build are returned. */
 fs_status fs_ref_render_lit(const fs_world *w, const fs_camera *cam, fs_frame *out, fs_progress_fn progress,
                             void *progress_user, fs_error *err);
 

@@ -302,8 +302,16 @@ fs_status fs_ref_render_lit(const fs_world *w, const fs_camera *cam, fs_frame *o
     if (!w) return fs_error_set(err, FS_ERR_VALUE, "reference render: no world");
     fs_light_config cfg = fs_light_config_default();
     fs_light_paths *lp = NULL;
-    fs_status st = fs_light_paths_build(w, &cfg, &lp, err);
-    if (st != FS_OK) return st;
+    fs_error e2 = { 0 };
+    fs_status st = fs_light_paths_build(w, &cfg, &lp, &e2);
+    if (st == FS_ERR_LIMIT) {
+        /* A periodic level exceeds the path budget with its own: the lights' budget of the GPU tracer
+         * (engine/gpu build_paths, docs/lighting.md), so both render the same path set. */
+        cfg.max_crossings = 2;
+        cfg.min_attenuation = 1.0 / 256.0;
+        st = fs_light_paths_build(w, &cfg, &lp, &e2);
+    }
+    if (st != FS_OK) return fs_error_set(err, st, "%s", e2.msg);
     fs_ref_options opt = { .threads = 0, .paths = lp };
     st = fs_ref_render_ex(w, cam, out, &opt, NULL, progress, progress_user, err);
     fs_light_paths_destroy(lp);

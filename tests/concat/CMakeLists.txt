@@ -74,17 +74,21 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   # ... and what `foldspace concat` does with it by default: cut the box in 3 (the same manifold,
   # checked by rendering both), then concatenate and compare as for every level.
   add_test(NAME concat.render.tunnel_one_piece_cut COMMAND test_concat_render ${CMAKE_CURRENT_SOURCE_DIR}/data/tunnel_one_piece.json split 1 joints 0)
-  # The 3-torus room, door patches cut too: 13 cuts make 27 boxes. Its renders (cut = uncut, 0/255)
-  # and its 6D solve are run by hand (docs/concat.md: minutes under ASan on lavapipe), so the test
-  # checks the cut itself: 13 cuts, 27 boxes, a valid finalized world.
-  add_test(NAME concat.render.torus_cut COMMAND test_concat_render bench_torus3.json split 13 solve 0 render 0)
-  set_tests_properties(concat.render.torus_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+  # The 3-torus room, door patches cut too: 13 cuts make 27 boxes, glued by cut faces ("cut": true,
+  # which no tracer counts as a crossing). The same world, checked: the GPU renders of the cut and
+  # the uncut level agree, it concatenates in 6D, and the reference on the cut level's 6-D poses
+  # agrees with the GPU on the original, uncut level (docs/concat.md).
+  add_test(NAME concat.render.torus_cut COMMAND test_concat_render bench_torus3.json split 13 dim 6)
+  set_tests_properties(concat.render.torus_cut PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   # The beam lattice: the same 3-torus room with 12 beams along its edges, which every cut crosses
-  # (box objects are cut with the room into one box per piece): 13 cuts, 27 boxes. Its renders are
-  # not compared: each cut face counts as a door crossing, so the level's crossing budgets (60 for
-  # camera rays, 4 for light-ray paths) reach less far in the cut level (docs/concat.md).
-  add_test(NAME concat.render.lattice_cut COMMAND test_concat_render bench_lattice.json split 13 solve 0 render 0)
-  set_tests_properties(concat.render.lattice_cut PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+  # (box objects are cut with the room into one box per piece): 13 cuts, 27 boxes, the same checks.
+  # One pixel of the third view differs between the GPU renders of the cut and the uncut level by
+  # up to 20/255 (a grazing shadow ray; the reference on the cut level's poses agrees with the GPU
+  # on the original there): near 1 allows one such pixel per view.
+  add_test(NAME concat.render.lattice_cut COMMAND test_concat_render bench_lattice.json split 13 dim 6 near 1)
+  set_tests_properties(concat.render.lattice_cut PROPERTIES LABELS gpu
+    ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
   set_tests_properties(concat.render.tunnel_one_piece_cut PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")
 endif()

@@ -19,7 +19,8 @@
  * level must agree in colour too. "nocuts 1" solves the level as designed with joints allowed
  * (what --allow-joints did before cuts helped).
  * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K]
- *        [cuts K] [allow_joints 1] [nocuts 1] [solve 0: stop after the cut check] [render 0: no renders of the cut] */
+ *        [cuts K] [allow_joints 1] [nocuts 1] [solve 0: stop after the cut check] [render 0: no renders of the cut]
+ *        [near P: up to P pixels per view of the cut-vs-uncut GPU renders may differ by more than 2/255] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -39,7 +40,10 @@
 #define COLOR_TOL 2
 
 /* The same manifold: the intrinsic GPU renders of the uncut level w and the cut one agree in
- * colour (at most 1/255) from the camera and two turned views (ids name other polytopes). */
+ * colour (at most 1/255) from the camera and two turned views (ids name other polytopes). With
+ * near_px > 0 (the beam lattice) up to near_px pixels per view may differ by more: the issue's
+ * criterion, colour within 2/255 on at least 99.9% of the pixels. */
+static int near_px = 0;
 static bool same_renders(const char *name, const fs_world *w, const fs_world *cut)
 {
     fs_error err = { 0 };
@@ -64,18 +68,24 @@ static bool same_renders(const char *name, const fs_world *w, const fs_world *cu
                 ok = false;
                 break;
             }
-            int worst = 0, over = 0;
+            int worst = 0, over = 0, bad_px = 0;
             for (long i = 0; i < 3L * W * H; i++) {
                 int dd = abs((int)fs_linear_to_srgb8(f0->rgb[i]) - (int)fs_linear_to_srgb8(f1->rgb[i]));
                 if (dd > worst) worst = dd;
                 over += dd > 1;
+                if (i % 3 == 0) {
+                    int pd = 0;
+                    for (int k = 0; k < 3; k++) pd = fmax(pd, abs((int)fs_linear_to_srgb8(f0->rgb[i + k]) - (int)fs_linear_to_srgb8(f1->rgb[i + k])));
+                    bad_px += pd > COLOR_TOL;
+                }
                 if (dd > 1 && getenv("FS_TEST_VERBOSE"))
                     printf("  pixel (%ld, %ld): uncut id poly %d surface %u, cut id poly %d surface %u: %d/255\n", (i / 3) % W, (i / 3) / W,
                            FS_ID_POLY(f0->id[i / 3]), FS_ID_SURFACE(f0->id[i / 3]), FS_ID_POLY(f1->id[i / 3]), FS_ID_SURFACE(f1->id[i / 3]), dd);
             }
-            printf("%s view %+4.0f deg: cut vs uncut level (GPU, intrinsic): max colour diff %d/255 (%d channel(s) over 1/255)\n", name,
-                   yaws0[v], worst, over);
-            ok &= worst <= 1;
+            printf("%s view %+4.0f deg: cut vs uncut level (GPU, intrinsic): max colour diff %d/255 (%d channel(s) over 1/255, "
+                   "%d pixel(s) over %d/255)\n",
+                   name, yaws0[v], worst, over, bad_px, COLOR_TOL);
+            ok &= near_px > 0 ? bad_px <= near_px && bad_px <= (1.0 - MIN_SAME_ID) * W * H : worst <= 1;
         }
     } else {
         gpu_test_print_error("gpu (cut vs uncut)", &err);
@@ -111,6 +121,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "solve")) solve = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "render")) render = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "nocuts")) nocuts = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "near")) near_px = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]); /* a test fixture */
@@ -266,12 +277,13 @@ int main(int argc, char **argv)
         pmap[i] = q;
     }
     /* an object's surface id is its index within its polytope: per object of the cut level, its
-     * index within its piece (high half) and that of the same object (same kind and geometry)
-     * within the original polytope (low half) */
+     * index within its piece (high half) and that of the same object (same kind and geometry; for a
+     * box cut with the room, the one box of the same material that holds it) within the original
+     * polytope (low half) */
     int *omap = calloc((size_t)back->nobjects + 1, sizeof(int)), *opoly = calloc((size_t)back->nobjects + 1, sizeof(int));
     CHECK(omap && opoly);
     if (omap && opoly && orig) {
-        CHECK_EQ_INT(back->nobjects, gw->nobjects);
+        CHECK(back->nobjects >= gw->nobjects);
         for (int i = 0; i < back->nobjects; i++) {
             const fs_object *ob = &back->objects[i];
             int lc = 0, lo = -1;
@@ -281,6 +293,9 @@ int main(int argc, char **argv)
                 if (og->polytope != pmap[ob->polytope]) continue;
                 if (og->kind == ob->kind && !memcmp(og->bmin, ob->bmin, sizeof og->bmin) && !memcmp(og->bmax, ob->bmax, sizeof og->bmax) &&
                     !memcmp(og->center, ob->center, sizeof og->center) && og->radius == ob->radius) lo = cnt;
+                bool holds = og->kind == FS_OBJ_BOX && ob->kind == FS_OBJ_BOX && og->material == ob->material;
+                for (int a = 0; a < 3 && holds; a++) holds = og->bmin[a] <= ob->bmin[a] + 1e-9 && ob->bmax[a] <= og->bmax[a] + 1e-9;
+                if (lo < 0 && holds) lo = cnt;
                 cnt++;
             }
             CHECK(lo >= 0);
