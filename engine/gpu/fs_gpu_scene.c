@@ -114,8 +114,6 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
         st = fs_light_paths_build(w, &c, &lp, &e2);
     }
     if (st != FS_OK) return fs_error_set(err, st, "fs_gpu: light-ray paths: %s", e2.msg);
-    if (getenv("FS_DEBUG_PATHS")) { fprintf(stderr, "DEBUG paths %d maxc %d minatt %g polys %d\n", lp->npaths, lp->max_crossings, lp->min_attenuation, w->npolytopes);
-      if (w->has_cut_doors) { int nu=0; for (int i=0;i<lp->npaths;i++){ const fs_light_path*q=&lp->paths[i]; bool dup=false; for(int j=0;j<i&&!dup;j++){const fs_light_path*r=&lp->paths[j]; if (w->polytopes[r->polytope].room==w->polytopes[q->polytope].room && r->light==q->light && r->door_count==q->door_count && !memcmp(lp->doors+r->first_door, lp->doors+q->first_door, sizeof(int)*q->door_count)) dup=true;} nu+=!dup;} fprintf(stderr,"DEBUG unique room paths %d\n", nu);} }
     s->npath_ranges = (uint32_t)w->npolytopes;
     s->npaths = (uint32_t)lp->npaths;
     s->nwalk_doors = (uint32_t)lp->ndoors;
