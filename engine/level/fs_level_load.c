@@ -1106,11 +1106,12 @@ done:
     return st;
 }
 
-static int level__doors_on(const fs_world *w, int poly, int facet)
+static int level__doors_on(const level__ctx *c, int poly, int facet)
 {
+    if (c->facet_doors) return c->facet_doors[(size_t)poly * FS_MAX_FACETS + (size_t)facet];
     int k = 0;
-    for (int i = 0; i < w->ndoors; i++)
-        if (w->doors[i].from == poly && w->doors[i].facet == facet) k++;
+    for (int i = 0; i < c->w->ndoors; i++)
+        if (c->w->doors[i].from == poly && c->w->doors[i].facet == facet) k++;
     return k;
 }
 
@@ -1216,9 +1217,9 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj)
     }
     if ((st = level__door_turn(c, dj, &a, &b, mj ? map : NULL, map))) return st;
     int need_a = 1 + (a.poly == b.poly && a.facet == b.facet);
-    if (level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
-        level__doors_on(w, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
-        bool on_a = level__doors_on(w, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET;
+    if (level__doors_on(c, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET ||
+        level__doors_on(c, b.poly, b.facet) + 1 > FS_MAX_DOORS_PER_FACET) {
+        bool on_a = level__doors_on(c, a.poly, a.facet) + need_a > FS_MAX_DOORS_PER_FACET;
         const level__end *e = on_a ? &a : &b;
         return level__fail(c, FS_ERR_LIMIT, "too many doors on facet %d of polytope \"%s\": over "
                                             "FS_MAX_DOORS_PER_FACET (%d)",
@@ -1245,7 +1246,12 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj)
                            b.has_patch ? b.np : 0, b.has_patch ? (const double(*)[3])b.patch : NULL,
                            map, &di, c->err);
     if (!st && cut) st = fs_world_set_door_cut(c->w, di, c->err);
-    return st ? level__wrap(c, st) : FS_OK;
+    if (st) return level__wrap(c, st);
+    if (c->facet_doors) { /* the door and its twin, leaving a and b */
+        c->facet_doors[(size_t)a.poly * FS_MAX_FACETS + (size_t)a.facet]++;
+        c->facet_doors[(size_t)b.poly * FS_MAX_FACETS + (size_t)b.facet]++;
+    }
+    return FS_OK;
 }
 
 /* ---------------------------------------------------------------- camera, render */
@@ -1430,11 +1436,14 @@ static fs_status level__parse_root(level__ctx *c, const json_t *root)
     if (doors) {
         level__push_key(c, "doors");
         st = level__expect_array(c, doors, 0, SIZE_MAX, "the doors");
+        c->facet_doors = st ? NULL : calloc((size_t)c->w->npolytopes * FS_MAX_FACETS, 1);
         for (size_t i = 0; !st && i < json_array_size(doors); i++) {
             level__push_index(c, (int)i);
             st = level__parse_door(c, json_array_get(doors, i));
             level__pop(c);
         }
+        free(c->facet_doors);
+        c->facet_doors = NULL;
         level__pop(c);
         if (st) return st;
     }
