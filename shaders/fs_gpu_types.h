@@ -81,7 +81,7 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_FEAT_DYNAMIC FS_U32(1024)    /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
 #define FS_GPU_FEAT_MANY_PATHS FS_U32(2048) /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
 #define FS_GPU_MAX_DYN_SPHERES 256
-#define FS_GPU_FEAT_CUT FS_U32(0x80000) /* a cut face (fs_gpu_door.cut): crossed without counting; shadow rays match doors by group */
+#define FS_GPU_FEAT_CUT FS_U32(0x80000)       /* a cut face (fs_gpu_door.cut): crossed without counting; shadow rays match doors by group */
 #define FS_GPU_FEAT_SKY FS_U32(0x100000)      /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_BVH_TOP FS_U32(0x200000)  /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every

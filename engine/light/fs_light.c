@@ -67,7 +67,7 @@ void fs_light_direction(int m, uint64_t seed, uint32_t i, double dir[3])
 
 typedef struct light_node {
     int parent, door, light, poly, depth;
-    int ddepth; /* designed doors among the depth (cut faces, fs_door.cut, are not counted) */
+    int ddepth;    /* designed doors among the depth (cut faces, fs_door.cut, are not counted) */
     double pos[3]; /* the light in this node's polytope coordinates */
     double reach;
 } light_node;

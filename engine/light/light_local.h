@@ -26,8 +26,8 @@ int light__nearest_object(const fs_world *w, int poly, const double x[3], const 
 typedef struct light_seg {
     int poly, skip;
     double x[3], d[3];
-    double left;      /* length still to go (the segment's length minus what was walked) */
-    double travelled; /* length walked so far */
+    double left;       /* length still to go (the segment's length minus what was walked) */
+    double travelled;  /* length walked so far */
     int crossings;     /* doors crossed so far */
     int cut_crossings; /* of which cut faces (fs_door.cut), which no budget counts */
 } light_seg;

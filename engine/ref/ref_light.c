@@ -82,7 +82,7 @@ fs_light_vis ref_shadow_path(const fs_ref_scene *s, const fs_light_paths *lp, in
      * (the parts of one door of the designed room). Without cut doors this is the walk of the path's
      * doors exactly. */
     int j = p->door_count - 1;
-    if (j < 0 && !w->has_cut_doors) behind = -1; /* the light's own room: its exit is searched as usual */
+    if (j < 0 && !w->has_cut_doors) behind = -1;         /* the light's own room: its exit is searched as usual */
     const int max_steps = p->door_count + w->ndoors + 2; /* cut crossings are bounded by the pieces */
     for (int step = 0; step < max_steps; step++) {
         double te = INFINITY;

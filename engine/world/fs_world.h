@@ -66,7 +66,7 @@ typedef struct fs_polytope {
     fs_pose pose;
     int first_object, object_count; /* world->objects[first_object ...] */
     int first_light, light_count;   /* world->lights[first_light ...] */
-    int room; /* the designed room this polytope is a piece of: the smallest polytope index joined to it
+    int room;                       /* the designed room this polytope is a piece of: the smallest polytope index joined to it
                  by cut doors (fs_world_finalize; itself without cuts) */
     /* Sky (outdoor spaces, fs_world_set_sky): a ray leaving through an open facet (bit f of
      * sky_open, outside every door patch) sees world->skies[sky] in this polytope's frame. */
