@@ -25,7 +25,7 @@ args_of() {   # the arguments of tests/concat/CMakeLists.txt
   esac
 }
 rc=0
-echo "| level | n | joints | pieces cut | largest residual link | max angle error | same id (3 views) | colour within 2/255 (3 views) | max colour diff | GPU cut vs uncut (max /255) | CPU s | result |"
+echo "| level | n | joints | cuts | largest residual link | max angle error | same id (3 views) | colour within 2/255 (3 views) | max colour diff | GPU cut vs uncut (max /255) | CPU s | result |"
 echo "|---|---|---|---|---|---|---|---|---|---|---|---|"
 for lv in $LEVELS; do
   log=$OUT/$lv.log
@@ -43,7 +43,7 @@ for lv in $LEVELS; do
   maxc=$(sed -nE 's/.*colour on same id: max ([0-9]+)\/255.*/\1/p' "$log" | sort -n | tail -1)
   # colour within 2/255: 100% - (pixels over 2/255) / pixels
   good=$(sed -nE 's/.*same id [0-9.]+% \(([0-9]+)\/([0-9]+)\).* ([0-9]+) over 2\/255$/\1 \2 \3/p' "$log" |
-         awk '{printf "%s%.2f%%", NR > 1 ? "/" : "", 100 * ($1 - $3) / $2}')
+         awk '{printf "%s%.2f%%", (NR > 1 ? "/" : ""), 100 * ($1 - $3) / $2}')
   cvu=$(sed -nE 's/.*cut vs uncut level \(GPU, intrinsic\): max colour diff ([0-9]+)\/255.*/\1/p' "$log" | paste -sd/ -)
   res=passed; [ $st = 0 ] || res="**FAILED** ($log)"
   echo "| $lv | $dim | $joints | ${cuts:-0} | $link | $ang | ${ids:--} | ${good:--} | ${maxc:--}/255 | ${cvu:--} | $(cat "$OUT/$lv.cpu") | $res |"
