@@ -176,6 +176,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         g->row2 = v4(d->xform[2][0], d->xform[2][1], d->xform[2][2], d->xform[2][3]);
         g->to = (uint32_t)d->to;
         g->to_facet = (uint32_t)d->to_facet;
+        g->cut = d->cut ? 1u : 0u;
+        g->group = d->cut ? FS_GPU_NO_GROUP : (uint32_t)d->group;
         g->first_edge = s->nedges;
         g->nedges = patch_is_whole_facet(p, f, d) ? 0 : (uint32_t)patch_edges(w->m, d, f->normal, s->edges + s->nedges);
         s->nedges += g->nedges;
@@ -271,8 +273,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     /* Features, for the specialized trace pipeline. */
     uint32_t f = 0;
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
-    for (uint32_t i = 0; i < s->ndoors; i++)
+    for (uint32_t i = 0; i < s->ndoors; i++) {
         if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
+        if (s->doors[i].cut) f |= FS_GPU_FEAT_CUT;
+    }
     for (uint32_t i = 0; i < s->nfacets; i++)
         if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
