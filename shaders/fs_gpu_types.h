@@ -60,10 +60,15 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_OBJ_SPHERE FS_U32(1)
 #define FS_GPU_OBJ_MESH FS_U32(2)
 
-/* render modes (FS_GPU_PARAMS.mode; also bits 24..25 of the specialization constant, 3 = read P.mode) */
+/* render modes (FS_GPU_PARAMS.mode; also bits 24..26 of the specialization constant, 7 = read P.mode).
+ * HIT: the primary ray's first hit only (walked through the doors as in Phong), no shading: out_id
+ * (light mask and checker parity 0), out_prim, and out_color = (t, t, t, 1) with t the ray's length
+ * to the hit (0: background), the work a ray-intersection library does (bench/bvh_embree). */
 #define FS_GPU_MODE_PHONG FS_U32(0)
 #define FS_GPU_MODE_WHITTED FS_U32(1)
 #define FS_GPU_MODE_PATH FS_U32(2)
+#define FS_GPU_MODE_HIT FS_U32(3)
+#define FS_GPU_MODE_ANY FS_U32(7)
 
 /* Scene features: the specialization constant FS_FEATURES of the trace pass (bit set: the scene has
  * it). fs_gpu_host_scene_build computes them; all bits set is the generic shader. */
@@ -81,6 +86,7 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_FEAT_DYNAMIC FS_U32(1024)    /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
 #define FS_GPU_FEAT_MANY_PATHS FS_U32(2048) /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
 #define FS_GPU_MAX_DYN_SPHERES 256
+#define FS_GPU_FEAT_CUT FS_U32(0x80000)       /* a cut face (fs_gpu_door.cut): crossed without counting; shadow rays match doors by group */
 #define FS_GPU_FEAT_SKY FS_U32(0x100000)      /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
 #define FS_GPU_FEAT_BVH_TOP FS_U32(0x200000)  /* a polytope with more than FS_GPU_BVH_TOP_MIN objects: every
@@ -92,8 +98,8 @@ typedef struct fs_gpu_vec4 {
                                                       traversal's stack costs more than a few triangle tests) */
 #define FS_GPU_BVH_MESH_MIN 32
 #define FS_GPU_FEAT_TEXTURE FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
-#define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..25: the render mode compiled in (3: any, from P.mode) */
-#define FS_GPU_FEAT_MODE_MASK FS_U32(0x3000000)
+#define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
+#define FS_GPU_FEAT_MODE_MASK FS_U32(0x7000000)
 #define FS_GPU_FEAT_ALL FS_U32(0xffffffff)
 #define FS_GPU_MAX_DEPTH 7 /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
 
@@ -130,7 +136,9 @@ FS_GPU_STRUCT(fs_gpu_facet, FS_GPU_FACET_FIELDS)
 
 /* One directed door patch: rows 0..2 of the affine gluing isometry fs_door.xform (x' = R x + t,
  * row i = (R[i][0..2], t[i])), the polytope and facet it enters, and the patch as nedges edge planes
- * in fs_gpu_edge[first_edge ...] (nedges = 0: the patch is the whole facet, no test). */
+ * in fs_gpu_edge[first_edge ...] (nedges = 0: the patch is the whole facet, no test). cut: 1 for a
+ * cut face (fs_door.cut: no ray budget counts it), else 0; group: fs_door.group (the designed door a
+ * shadow ray may leave by, whichever part of it), FS_GPU_NO_GROUP for a cut face. */
 #define FS_GPU_DOOR_FIELDS(X) \
     X(FS_VEC4, row0)          \
     X(FS_VEC4, row1)          \
@@ -138,7 +146,12 @@ FS_GPU_STRUCT(fs_gpu_facet, FS_GPU_FACET_FIELDS)
     X(FS_UINT, to)            \
     X(FS_UINT, to_facet)      \
     X(FS_UINT, first_edge)    \
-    X(FS_UINT, nedges)
+    X(FS_UINT, nedges)        \
+    X(FS_UINT, group)         \
+    X(FS_UINT, cut)           \
+    X(FS_UINT, pad0)          \
+    X(FS_UINT, pad1)
+#define FS_GPU_NO_GROUP FS_U32(0xffffffff)
 FS_GPU_STRUCT(fs_gpu_door, FS_GPU_DOOR_FIELDS)
 
 /* A door patch edge: a point x of the facet plane is inside the patch when
@@ -201,8 +214,36 @@ FS_GPU_STRUCT(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS)
  * rotation about +z, frame.z = intensity; the map is width x height texels (vec4, rgb used) of
  * binding SKY_TEXELS from first_texel, row 0 the zenith, read as fs_sky_radiance says
  * (engine/world/fs_world.h); open_mask bit f: facet f opens onto the sky. width = 0: no sky. */
-#define FS_GPU_SKY_FIELDS(X) X(FS_VEC4, frame) X(FS_UINT, first_texel) X(FS_UINT, width) X(FS_UINT, height) X(FS_UINT, open_mask)
+/* Importance sampling (docs/shading.md "Sky light"): first_dist is where the map's fs_gpu_sky_dist
+ * tables start; sampled = 1: the path tracer samples this sky at its diffuse vertices (0: the map is
+ * black, or sampling was turned off, and only paths that escape read the sky). nsources skies of
+ * neighbours one door away (fs_gpu_sky_source from first_source; also for a polytope with no sky of
+ * its own, width 0) are sampled there too, through the door's map. */
+#define FS_GPU_SKY_FIELDS(X) \
+    X(FS_VEC4, frame)        \
+    X(FS_UINT, first_texel)  \
+    X(FS_UINT, width)        \
+    X(FS_UINT, height)       \
+    X(FS_UINT, open_mask)    \
+    X(FS_UINT, first_dist)   \
+    X(FS_UINT, sampled)      \
+    X(FS_UINT, first_source) \
+    X(FS_UINT, nsources)
 FS_GPU_STRUCT(fs_gpu_sky, FS_GPU_SKY_FIELDS)
+/* A neighbour's sky sampled from a polytope (binding SKY_SRC): polytope poly, whose sky has
+ * sampled = 1, seen through door `door` of the polytope (its linear part maps directions into poly's frame). */
+#define FS_GPU_SKY_SOURCE_FIELDS(X) X(FS_UINT, poly) X(FS_UINT, door) X(FS_UINT, pad0) X(FS_UINT, pad1)
+FS_GPU_STRUCT(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS)
+#define FS_GPU_SKY_MAX_SOURCES 8 /* neighbour skies per polytope (the first ones by door order) */
+/* The sampling tables of one sky map (binding SKY_DIST; built by fs_gpu_sky.c, C twin
+ * fs_gpu_sky_sample / fs_gpu_sky_pdf): a piecewise-constant density on the map's unit square (u, v)
+ * with one cell per texel, the weight of a cell being its mean luminance (of the bilinear lookup)
+ * times sin(theta) at the row's centre. From fs_gpu_sky.first_dist: height row entries, c.x = the
+ * marginal CDF up to and including row j, c.y = the probability of row j; then width x height cell
+ * entries, row-major, c.x = the conditional CDF within its row up to and including cell i, c.y =
+ * the density p(u, v) of the cell (so the solid-angle pdf is p / (2 pi^2 sin theta)). */
+#define FS_GPU_SKY_DIST_FIELDS(X) X(FS_VEC4, c)
+FS_GPU_STRUCT(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS)
 /* A BVH node (docs/rendering.md "Acceleration"): lo.xyz, hi.xyz the box; lo.w the left child (the
  * right one is the next node) when hi.w = 0, else the first primitive of a leaf of hi.w primitives.
  * The two indices are stored as exact float values (< 2^24, FS_GPU_BVH_MAX_INDEX), not as bit
@@ -318,7 +359,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 /* Sizes in bytes (checked against sizeof on the C side). */
 #define FS_GPU_SIZEOF_fs_gpu_polytope 48
 #define FS_GPU_SIZEOF_fs_gpu_facet 32
-#define FS_GPU_SIZEOF_fs_gpu_door 64
+#define FS_GPU_SIZEOF_fs_gpu_door 80
 #define FS_GPU_SIZEOF_fs_gpu_edge 16
 #define FS_GPU_SIZEOF_fs_gpu_object 48
 #define FS_GPU_SIZEOF_fs_gpu_tri 48
@@ -329,20 +370,23 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
 #define FS_GPU_SIZEOF_fs_gpu_params 160
-#define FS_GPU_SIZEOF_fs_gpu_sky 32
+#define FS_GPU_SIZEOF_fs_gpu_sky 48
 #define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
 #define FS_GPU_SIZEOF_fs_gpu_instance 64
 #define FS_GPU_SIZEOF_fs_gpu_tex_level 16
 #define FS_GPU_SIZEOF_fs_gpu_texel 16
 #define FS_GPU_SIZEOF_fs_gpu_tri_uv 32
 #define FS_GPU_SIZEOF_fs_gpu_facet_uv 48
+#define FS_GPU_SIZEOF_fs_gpu_sky_dist 16
+#define FS_GPU_SIZEOF_fs_gpu_sky_source 16
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
  * FS_GPU_NSTRUCTS is its output). READ: ANY, read through the access variant's kind (storage,
  * uniform block or texel buffer), or TEXEL, read only through texel buffers, in every variant of the
  * trace pass; the readback test reads it that way too (as uniform blocks these would also pass
- * lavapipe's limit of 15 uniform buffers per stage). */
+ * lavapipe's limit of 15 uniform buffers per stage). fs_gpu_tri is ANY here although the trace pass
+ * reads it as a texel buffer in every variant: its layout is checked through all three kinds. */
 #define FS_GPU_STRUCTS(S)                                   \
     S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY)      \
     S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY)            \
@@ -363,8 +407,10 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL) \
     S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
     S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
-    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)
-#define FS_GPU_NSTRUCTS 20
+    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)   \
+    S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)   \
+    S(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS, 21, TEXEL)
+#define FS_GPU_NSTRUCTS 22
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -394,8 +440,11 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
  *   TEXEL    a scene array read as an RGBA32UI uniform texel buffer in every variant (the BVH: two
  *            more 64 KiB uniform blocks made lavapipe's ubo variant 2-3x slower on scenes that never
  *            read them, and the texel form has no size cap)
- *   STORAGE  a scene array in a read-only storage buffer in every variant (skies: lavapipe has no
- *            descriptor indexing); allocated one element longer (never an empty buffer)
+ *   STORAGE  a scene array in a read-only storage buffer in every variant (the sky maps' texels:
+ *            lavapipe has no descriptor indexing); allocated one element longer (never an empty
+ *            buffer). The per-polytope skies are TEXEL: the path tracer's sky sampling reads them at
+ *            every diffuse vertex, and lavapipe loads a storage element with a divergent index one
+ *            lane and one dword at a time
  *   OUT      per pixel, written by the pass (one T per pixel)
  *   ACCUM    per pixel, read and written by the pass
  *   FRAME    per-frame input, read only, written through the command buffer (fs_gpu_trace_record)
@@ -410,20 +459,22 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(DOORS, 3, SCENE, fs_gpu_door, doors)                                                                               \
     X(EDGES, 4, SCENE, fs_gpu_edge, edges)                                                                               \
     X(OBJECTS, 5, SCENE, fs_gpu_object, objects)                                                                         \
-    X(TRIS, 6, SCENE, fs_gpu_tri, tris)                                                                                  \
+    X(TRIS, 6, TEXEL, fs_gpu_tri, tris) /* texel in every variant: 3 fetches, not 12 gathers */                          \
     X(MATERIALS, 7, SCENE, fs_gpu_material, materials)                                                                   \
     X(LIGHTS, 8, SCENE, fs_gpu_light, lights)                                                                            \
     X(PATH_RANGES, 9, SCENE, fs_gpu_path_range, path_ranges) /* one per polytope */                                      \
     X(PATHS, 10, SCENE, fs_gpu_path, paths)                                                                              \
     X(WALK_DOORS, 11, SCENE, fs_gpu_walk_door, walk_doors)                                                               \
-    X(SKIES, 18, STORAGE, fs_gpu_sky, skies)               /* one per polytope (fs_gpu_sky.c) */                         \
+    X(SKIES, 18, TEXEL, fs_gpu_sky, skies)                 /* one per polytope (fs_gpu_sky.c) */                         \
     X(SKY_TEXELS, 19, STORAGE, FS_VEC4, sky_texels)        /* every sky map, rgb + 0, fs_gpu_sky.first_texel */          \
     X(BVH_NODES, 20, TEXEL, fs_gpu_bvh_node, bvh_nodes)    /* per-polytope top levels, then the meshes' bottom levels */ \
     X(INSTANCES, 21, TEXEL, fs_gpu_instance, instances)    /* one per object */                                          \
     X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */                 \
+    X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* the sky maps' sampling tables (>= 1 element) */            \
+    X(SKY_SRC, 28, TEXEL, fs_gpu_sky_source, sky_src)      /* neighbour skies, fs_gpu_sky.first_source (>= 1 element) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -462,7 +513,8 @@ _Static_assert(offsetof(fs_gpu_polytope, pad0) == 44, "fs_gpu_polytope.pad0");
 _Static_assert(sizeof(fs_gpu_facet) == 32, "fs_gpu_facet size");
 _Static_assert(offsetof(fs_gpu_facet, first_door) == 16, "fs_gpu_facet.first_door");
 _Static_assert(offsetof(fs_gpu_facet, tex_axis) == 28, "fs_gpu_facet.tex_axis");
-_Static_assert(sizeof(fs_gpu_door) == 64, "fs_gpu_door size");
+_Static_assert(sizeof(fs_gpu_door) == 80, "fs_gpu_door size");
+_Static_assert(offsetof(fs_gpu_door, group) == 64 && offsetof(fs_gpu_door, cut) == 68, "fs_gpu_door.group, cut");
 _Static_assert(offsetof(fs_gpu_door, row2) == 32, "fs_gpu_door.row2");
 _Static_assert(offsetof(fs_gpu_door, to) == 48, "fs_gpu_door.to");
 _Static_assert(offsetof(fs_gpu_door, nedges) == 60, "fs_gpu_door.nedges");
@@ -484,9 +536,13 @@ _Static_assert(offsetof(fs_gpu_params, m) == 112, "fs_gpu_params.m");
 _Static_assert(offsetof(fs_gpu_params, depth) == 124, "fs_gpu_params.depth");
 _Static_assert(offsetof(fs_gpu_params, ndyn_spheres) == 140, "fs_gpu_params.ndyn_spheres");
 _Static_assert(offsetof(fs_gpu_dyn_sphere, polytope) == 16, "fs_gpu_dyn_sphere.polytope");
-_Static_assert(sizeof(fs_gpu_sky) == 32, "fs_gpu_sky size");
+_Static_assert(sizeof(fs_gpu_sky) == 48, "fs_gpu_sky size");
 _Static_assert(offsetof(fs_gpu_sky, first_texel) == 16, "fs_gpu_sky.first_texel");
 _Static_assert(offsetof(fs_gpu_sky, open_mask) == 28, "fs_gpu_sky.open_mask");
+_Static_assert(offsetof(fs_gpu_sky, first_dist) == 32 && offsetof(fs_gpu_sky, sampled) == 36, "fs_gpu_sky.first_dist");
+_Static_assert(sizeof(fs_gpu_sky_dist) == 16, "fs_gpu_sky_dist");
+_Static_assert(offsetof(fs_gpu_sky, nsources) == 44 && sizeof(fs_gpu_sky_source) == 16 && offsetof(fs_gpu_sky_source, door) == 4,
+               "fs_gpu_sky_source");
 _Static_assert(sizeof(fs_gpu_bvh_node) == 32 && offsetof(fs_gpu_bvh_node, hi) == 16, "fs_gpu_bvh_node");
 _Static_assert(sizeof(fs_gpu_instance) == 64, "fs_gpu_instance size");
 _Static_assert(offsetof(fs_gpu_instance, row2) == 32, "fs_gpu_instance.row2");

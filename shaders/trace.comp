@@ -56,8 +56,8 @@ const float INF = 1.0 / 0.0;   // +infinity
 // default (all bits) is the generic shader.
 layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
 #define HAS(f) ((FS_FEATURES & (f)) != 0u)
-// The render mode compiled in (bits 24..25; 3 in the generic shader: read P.mode at run time).
-const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 3u;
+// The render mode compiled in (bits 24..26; FS_GPU_MODE_ANY in the generic shader: read P.mode at run time).
+const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 7u;
 
 // Slab test. inv = 1 / d with zero components replaced by a huge value (no NaN from 0 * inf).
 float hit_aabb(vec3 o, vec3 inv, vec3 bmin, vec3 bmax)
@@ -133,8 +133,20 @@ float hit_node(fs_gpu_bvh_node n, vec3 o, vec3 inv, float tmax)
 }
 
 // Nearest stored triangle of the mesh placed by instance ins hit with t < tmax (any: the first
-// found), by its bottom-level BVH: ordered descent, the far child on a fixed stack with its entry t
-// (skipped when a nearer hit was found since). tri gets the stored triangle.
+// found), by its bottom-level BVH; the caller has tested the object's bounds. One loop iteration
+// per internal node: its two children (adjacent nodes, one 64-byte read) are box-tested together,
+// the triangles of the children that are hit leaves are tested in the same iteration (one short loop
+// over both ranges, the nearer leaf first), and of the hit internal children the nearer is next, the
+// farther goes on a stack with its entry t (dropped when a nearer hit was found since). Costs on
+// llvmpipe (8 lanes; every branch and every loop body runs, masked; docs/rendering.md
+// "Acceleration"): the leaves folded into their parent's iteration halve the iterations; a node is
+// named by its children's index (an internal child's lo.w), so the parent's read is the only one; the
+// top 4 stack entries live in named registers (a dynamically indexed array is scratch memory, one
+// store per lane), deeper ones spill to an array. tri gets the stored triangle.
+#define FS_BVH_PUSH(n, t) { if (sp >= 4) { stack[sp - 4] = s3; stack_t[sp - 4] = q3; } \
+    s3 = s2; q3 = q2; s2 = s1; q2 = q1; s1 = s0; q1 = q0; s0 = n; q0 = t; sp++; }
+#define FS_BVH_POP() { s0 = s1; q0 = q1; s1 = s2; q1 = q2; s2 = s3; q2 = q3; sp--; \
+    if (sp >= 4) { s3 = stack[sp - 4]; q3 = stack_t[sp - 4]; } }
 float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout uint tri)
 {
     if (ins.identity == 0u) {   // into the mesh's own coordinates (the same t along the ray)
@@ -142,46 +154,62 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
         d = vec3(dot(ins.row0.xyz, d), dot(ins.row1.xyz, d), dot(ins.row2.xyz, d));
     }
     vec3 inv = safe_inverse(d);
-    uint stack[FS_GPU_BVH_STACK];
+    uint stack[FS_GPU_BVH_STACK];   // entries 4.. (0..3: s0..s3, s0 the top)
     float stack_t[FS_GPU_BVH_STACK];
+    uint s0 = 0u, s1 = 0u, s2 = 0u, s3 = 0u;
+    float q0 = INF, q1 = INF, q2 = INF, q3 = INF;
     int sp = 0;
     float best = tmax;
     bool found = false;
-    uint node = ins.root;
-    if (hit_node(bvh_nodes_at(node), o, inv, best) == INF) return INF;
+    fs_gpu_bvh_node root = bvh_nodes_at(ins.root);
+    // node: the index of the current internal node's first child; a leaf root (a small mesh) is
+    // tested as the left leaf child of a first iteration that reads no node
+    uint node = uint(root.lo.w);
+    bool leaf_root = root.hi.w != 0.0;
     for (;;) {
-        fs_gpu_bvh_node n = bvh_nodes_at(node);
-        uint first = uint(n.lo.w), cnt = uint(n.hi.w);
-        bool pop = true;
-        if (cnt > 0u) {
-            for (uint k = 0u; k < cnt; k++) {
-                uint ti = ins.first_tri + first + k;
-                float t = hit_tri(o, d, ti);
-                if (t < best) { best = t; tri = ti; found = true; }
-            }
-            if (any && found) break;
+        uint f0 = 0u, c0 = 0u, f1 = 0u, c1 = 0u, in0 = 0u, in1 = 0u;
+        float tl = INF, tr = INF;
+        if (leaf_root) {
+            f0 = node; c0 = uint(root.hi.w);
+            leaf_root = false;
         } else {
-            float tl = hit_node(bvh_nodes_at(first), o, inv, best), tr = hit_node(bvh_nodes_at(first + 1u), o, inv, best);
-            if (tl != INF || tr != INF) {
-                pop = false;
-                bool lnear = tl <= tr;
-                node = lnear ? first : first + 1u;
-                if (tl != INF && tr != INF && sp < FS_GPU_BVH_STACK) {
-                    stack[sp] = lnear ? first + 1u : first;
-                    stack_t[sp] = lnear ? tr : tl;
-                    sp++;
-                }
-            }
+            fs_gpu_bvh_node L = bvh_nodes_at(node), R = bvh_nodes_at(node + 1u);
+            tl = hit_node(L, o, inv, best);
+            tr = hit_node(R, o, inv, best);
+            uint lw = uint(L.lo.w), rw = uint(R.lo.w);
+            if (tl != INF) { if (L.hi.w != 0.0) { f0 = lw; c0 = uint(L.hi.w); } else in0 = lw; }
+            if (tr != INF) { if (R.hi.w != 0.0) { f1 = rw; c1 = uint(R.hi.w); } else in1 = rw; }
         }
-        if (pop) {
-            while (sp > 0 && stack_t[sp - 1] >= best) sp--;
-            if (sp == 0) break;
-            sp--;
-            node = stack[sp];
+        bool swap = c0 != 0u && c1 != 0u && tr < tl;
+        uint fa = swap ? f1 : f0, ca = swap ? c1 : c0, fb = swap ? f0 : f1, n = c0 + c1;
+        for (uint k = 0u; k < n; k++) {
+            uint ti = ins.first_tri + (k < ca ? fa + k : fb + (k - ca));
+            float t = hit_tri(o, d, ti);
+            if (t < best) { best = t; tri = ti; found = true; }
+        }
+        if (any && found) break;
+        // (an internal node's children never start at 0: node 0 is a polytope's top-level root)
+        if (in0 != 0u && !(tl < best)) in0 = 0u;
+        if (in1 != 0u && !(tr < best)) in1 = 0u;
+        if (in0 != 0u || in1 != 0u) {
+            bool lnear = in1 == 0u || (in0 != 0u && tl <= tr);
+            node = lnear ? in0 : in1;
+            if (in0 != 0u && in1 != 0u && sp < FS_GPU_BVH_STACK + 4) FS_BVH_PUSH(lnear ? in1 : in0, lnear ? tr : tl)
+        } else {
+            bool next = false;
+            while (sp > 0) {   // pop until an entry still nearer than the best hit
+                node = s0;
+                float tq = q0;
+                FS_BVH_POP()
+                if (tq < best) { next = true; break; }
+            }
+            if (!next) break;
         }
     }
     return found ? best : INF;
 }
+#undef FS_BVH_PUSH
+#undef FS_BVH_POP
 
 // Nearest hit of object i with t < tmax (INF if none; any: a mesh stops at its first triangle);
 // tri gets the mesh triangle hit (stored index).
@@ -311,7 +339,7 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
 // A ray that ended on wall `facet` (hit kind 1) of polytope poly left through an open side.
 bool sky_open(uint hk, uint poly, uint facet)
 {
-    return HAS(FS_GPU_FEAT_SKY) && hk == 1u && skies[poly].width != 0u && ((skies[poly].open_mask >> facet) & 1u) != 0u;
+    return HAS(FS_GPU_FEAT_SKY) && hk == 1u && skies_at(poly).width != 0u && ((skies_at(poly).open_mask >> facet) & 1u) != 0u;
 }
 vec3 sky_texel(fs_gpu_sky k, int i, int j)
 {
@@ -321,7 +349,7 @@ vec3 sky_texel(fs_gpu_sky k, int i, int j)
 // v = 0.5 - theta / pi, bilinear between texel centres (wrap in u, clamp in v), times the intensity.
 vec3 sky_radiance(uint poly, vec3 d)
 {
-    fs_gpu_sky k = skies[poly];
+    fs_gpu_sky k = skies_at(poly);
     vec2 r = vec2(k.frame.x * d.x + k.frame.y * d.y, k.frame.x * d.y - k.frame.y * d.x);   // turned by -rotation
     float len = length(d);
     if (!(len > 0.0)) return vec3(0.0);
@@ -340,6 +368,54 @@ vec3 sky_radiance(uint poly, vec3 d)
     vec3 top = mix(sky_texel(k, i0, j0), sky_texel(k, i1, j0), fx);
     vec3 bot = mix(sky_texel(k, i0, j1), sky_texel(k, i1, j1), fx);
     return mix(top, bot, fy) * k.frame.z;
+}
+
+// Importance sampling of poly's sky (docs/shading.md "Sky light"; the C twins fs_gpu_sky_sample and
+// fs_gpu_sky_pdf): the piecewise-constant density of the map's fs_gpu_sky_dist tables, a row by its
+// marginal CDF, then a cell of it by the row's CDF, uniform within the cell. The solid-angle pdf is
+// p(u, v) / (2 pi^2 sin theta), theta the angle from the zenith.
+uint sky_search(uint e, uint n, float x)   // first j in [0, n) with CDF entry e + j above x (n - 1: none)
+{
+    uint lo = 0u, hi = n - 1u;
+    while (lo < hi) {
+        uint mid = (lo + hi) >> 1u;
+        if (sky_dist_at(e + mid).c.x > x) hi = mid; else lo = mid + 1u;
+    }
+    return lo;
+}
+bool sky_sample(uint poly, vec2 xi, out vec3 d, out float pdf)
+{
+    fs_gpu_sky k = skies_at(poly);
+    d = vec3(0.0, 0.0, 1.0); pdf = 0.0;
+    uint W = k.width, H = k.height;
+    uint j = sky_search(k.first_dist, H, xi.x);
+    vec4 rj = sky_dist_at(k.first_dist + j).c;
+    float c0 = j > 0u ? sky_dist_at(k.first_dist + j - 1u).c.x : 0.0;
+    float fv = rj.y > 0.0 ? clamp((xi.x - c0) / rj.y, 0.0, 1.0) : 0.5;
+    uint row = k.first_dist + H + j * W;
+    uint i = sky_search(row, W, xi.y);
+    vec4 ci = sky_dist_at(row + i).c;
+    float a0 = i > 0u ? sky_dist_at(row + i - 1u).c.x : 0.0, pc = ci.x - a0;
+    float fu = pc > 0.0 ? clamp((xi.y - a0) / pc, 0.0, 1.0) : 0.5;
+    float u = (float(i) + fu) / float(W), v = (float(j) + fv) / float(H);
+    float st = sin(3.14159265359 * v);
+    if (!(st > 1e-6) || !(ci.y > 0.0)) return false;
+    float phi = (0.5 - u) * 6.28318530718, el = (0.5 - v) * 3.14159265359;
+    vec2 r = cos(el) * vec2(cos(phi), sin(phi));
+    d = vec3(k.frame.x * r.x - k.frame.y * r.y, k.frame.y * r.x + k.frame.x * r.y, sin(el));   // turned by +rotation
+    pdf = ci.y / (19.7392088022 * st);   // 2 pi^2
+    return true;
+}
+float sky_pdf(uint poly, vec3 d)   // d unit
+{
+    fs_gpu_sky k = skies_at(poly);
+    vec2 r = vec2(k.frame.x * d.x + k.frame.y * d.y, k.frame.x * d.y - k.frame.y * d.x);
+    float st = length(r);
+    if (!(st > 1e-6)) return 0.0;
+    float u = 0.5 - atan(r.y, r.x) * (1.0 / 6.28318530718), v = 0.5 - asin(clamp(d.z, -1.0, 1.0)) * (1.0 / 3.14159265359);
+    u -= floor(u);
+    uint i = min(uint(u * float(k.width)), k.width - 1u), j = min(uint(max(v * float(k.height), 0.0)), k.height - 1u);
+    return sky_dist_at(k.first_dist + k.height + j * k.width + i).c.y / (19.7392088022 * st);
 }
 
 // ---- textures (docs/shading.md "Textures"; the C twin is engine/world/fs_texture.c) ----
@@ -509,12 +585,14 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
                 if (in_patch(doors_at(fc.first_door + k), x)) { door = fc.first_door + k; break; }
         }
         if (door == 0xffffffffu) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }
-        if (crossings + 1u > P.max_crossings) return;
-
         fs_gpu_door dr = doors_at(door);
+        // A cut face (fs_gpu_door.cut) joins two pieces of one designed room: not a crossing.
+        bool cut = HAS(FS_GPU_FEAT_CUT) && dr.cut != 0u;
+        if (!cut && crossings + 1u > P.max_crossings) return;
+
         // Streaming: a ray entering a polytope that is not resident ends as background.
         if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[dr.to] == 0u) return;
-        crossings++;
+        if (!cut) crossings++;
         dist += t_exit;
         o = door_point(dr, x);
         d = normalize(door_dir(dr, d));
@@ -545,8 +623,10 @@ float rnd()
 // before the next door.
 // t0 >= 0: the caller has passed path_first_window, which found the first exit at t0 (the same
 // exit test on the same ray, so the first step skips it); t0 < 0: not tested yet.
+bool shadow_lit_cut(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa);
 bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
 {
+    if (HAS(FS_GPU_FEAT_CUT)) return shadow_lit_cut(poly, so, L, len, pa);
     vec3 x = so, dir = L;
     float left = len;
     uint c = poly, skip = 0xffffffffu;
@@ -578,6 +658,45 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
     return !occluded(c, polytopes_at(c), x, dir, left);
 }
 
+// The shadow ray in a world with cut faces (docs/lighting.md "Cut faces"): a cut face on the way is
+// crossed without taking one of the path's doors, and the path's door is matched by its group (any
+// part of the designed door), so one path serves every piece of the room; otherwise as shadow_lit.
+// A straight segment crosses each cut plane of a convex room at most once: the steps are bounded.
+bool shadow_lit_cut(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa)
+{
+    vec3 x = so, dir = L;
+    float left = len;
+    uint c = poly, skip = 0xffffffffu, j = 0u;
+    for (uint step = 0u; step < (pa.door_count + 1u) * 32u; step++) {
+        fs_gpu_polytope pt = polytopes_at(c);
+        vec3 inv = safe_inverse(dir);
+        uint facet;
+        float t = exit_facet(pt, x, dir, inv, skip, facet);
+        bool last = j == pa.door_count; // in the light's room
+        if (last && (t == INF || left <= t)) return !occluded(c, pt, x, dir, left);
+        if (t == INF) return false;
+        if (!last && left <= t) return false;
+        vec3 xe = x + t * dir;
+        fs_gpu_facet fc = facets_at(pt.first_facet + facet);
+        uint door = 0xffffffffu;
+        for (uint k = 0u; k < fc.ndoors; k++)
+            if (in_patch(doors_at(fc.first_door + k), xe)) { door = fc.first_door + k; break; }
+        if (door == 0xffffffffu) return false;
+        fs_gpu_door dr = doors_at(door);
+        if (dr.cut == 0u) {
+            if (last || dr.group != doors_at(walk_doors_at(pa.first_door + j).door).group) return false;
+            j++;
+        }
+        if (occluded(c, pt, x, dir, min(t, left))) return false;
+        x = door_point(dr, xe);
+        dir = normalize(door_dir(dr, dir));
+        left -= t;
+        c = dr.to;
+        skip = dr.to_facet;
+    }
+    return false;
+}
+
 // Phong terms of one path's light at so (unshadowed): colour x attenuation x (kd N.L + ks spec).
 // Lu, dl: unit direction and distance to the unfolded light. Zero when the surface faces away or the
 // light is beyond the budget.
@@ -607,6 +726,8 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
 {
     t0 = 0.0;
     if (pa.door_count == 0u) return true;
+    // With cut faces the first exit may be a cut face, or another piece's part of the door: no cull.
+    if (HAS(FS_GPU_FEAT_CUT)) { t0 = -1.0; return true; }
     fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
     uint facet;
     float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
@@ -624,7 +745,7 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     vec3 c = vec3(0.0);
     // Phong and Whitted sum the slots [light_first, light_first + light_count) in this dispatch
     // (fs_gpu_params; light_count 0: all): the host splits a long sum over dispatches on lavapipe.
-    bool ranged = P.light_count != 0u && (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    bool ranged = P.light_count != 0u && (SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     uint k0 = ranged ? P.light_first : 0u;
     uint k1 = ranged ? min(r.count, k0 + min(P.light_count, r.count)) : r.count;
     fs_gpu_polytope pt = polytopes_at(poly);
@@ -709,7 +830,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         }
     }
     float W = wall - (h0 + h1 + h2 + h3 + h4 + h5 + h6 + h7);   // the tail's weight
-    bool pool = (SPEC_MODE == 3u ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    bool pool = (SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
     float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
     uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
                  uint(h6 > 0.0) + uint(h7 > 0.0);
@@ -873,6 +994,62 @@ vec3 cosine_dir(vec3 N)
     return normalize(r * cos(ph) * T + r * sin(ph) * B + sqrt(max(1.0 - u1, 0.0)) * N);
 }
 
+// ---- sky light in the path tracer (docs/shading.md "Sky light") ----
+// Next-event estimation toward the skies at a diffuse vertex: one direction from the mixture of the
+// polytope's own sky (when sampled) and its neighbours' skies one door away (fs_gpu_sky_source, each
+// through its door's map), picked with equal probability; a shadow ray walked with the path's budget
+// (through doors too: whichever open side it leaves by, the sky of that polytope is read in its
+// frame, as an escaping path would); combined with the cosine-weighted continuation by the power
+// heuristic on the mixture's pdf (sky_mis_bsdf weighs the continuation's sky hit), so that no sky
+// light is counted twice.
+bool sky_can_sample(uint poly)
+{
+    return HAS(FS_GPU_FEAT_SKY) && P.m == 3u && (skies_at(poly).sampled != 0u || skies_at(poly).nsources != 0u);
+}
+// The mixture's solid-angle pdf of direction d (unit, poly's frame).
+float sky_pdf_mix(uint poly, vec3 d)
+{
+    fs_gpu_sky k = skies_at(poly);
+    uint own = k.sampled != 0u ? 1u : 0u;
+    float p = own != 0u ? sky_pdf(poly, d) : 0.0;
+    for (uint j = 0u; j < k.nsources; j++) {
+        fs_gpu_sky_source src = sky_src_at(k.first_source + j);
+        p += sky_pdf(src.poly, normalize(door_dir(doors_at(src.door), d)));
+    }
+    return p / float(own + k.nsources);
+}
+vec3 sky_light(uint poly, vec3 p, vec3 N, vec3 kd, float dist, uint crossings, inout uint steps)
+{
+    fs_gpu_sky k = skies_at(poly);
+    uint own = k.sampled != 0u ? 1u : 0u, n = own + k.nsources;
+    uint s = min(uint(rnd() * float(n)), n - 1u), src = poly, door = 0xffffffffu;
+    if (s >= own) { fs_gpu_sky_source so = sky_src_at(k.first_source + s - own); src = so.poly; door = so.door; }
+    vec3 sd; float ps;
+    vec2 xi = vec2(rnd(), rnd());
+    if (!sky_sample(src, xi, sd, ps)) return vec3(0.0);
+    if (door != 0xffffffffu) {
+        // back through the door: its linear part is a rotation, so the inverse is the transpose
+        fs_gpu_door dr = doors_at(door);
+        sd = normalize(dr.row0.xyz * sd.x + dr.row1.xyz * sd.y + dr.row2.xyz * sd.z);
+    }
+    float c = dot(sd, N);
+    if (!(c > 0.0)) return vec3(0.0);
+    if (n > 1u) ps = sky_pdf_mix(poly, sd);
+    if (!(ps > 0.0)) return vec3(0.0);
+    vec3 so = p + FS_GPU_SHADOW_OFFSET * N;
+    uint sp = poly, skip = 0xffffffffu, hk, hi, ht; float t;
+    walk(so, sd, sp, skip, dist, crossings, steps, hk, hi, ht, t);
+    if (!sky_open(hk, sp, hi)) return vec3(0.0);
+    float pb = c * (1.0 / 3.14159265359);
+    float w = ps * ps / (ps * ps + pb * pb);
+    return kd * (c * (1.0 / 3.14159265359) * w / ps) * sky_radiance(sp, sd);
+}
+float sky_mis_bsdf(uint poly, vec3 d, vec3 N)
+{
+    float pb = max(dot(d, N), 0.0) * (1.0 / 3.14159265359), ps = sky_pdf_mix(poly, d);
+    return pb > 0.0 ? pb * pb / (pb * pb + ps * ps) : 1.0;
+}
+
 // One path-tracing sample (docs/lighting.md "Path tracing"): emission at vertices 0..depth, point
 // lights by next-event estimation through the light-ray paths at diffuse vertices 0..depth-1,
 // continuation by Russian roulette on the albedo (probability q = max(kd), weight kd / q), mirror
@@ -882,12 +1059,13 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
     vec3 L = vec3(0.0), T = vec3(1.0);
     uint poly = P.cam_polytope, skip = 0xffffffffu, crossings = 0u;
     float dist = 0.0;
+    float sky_w = 1.0;   // MIS weight of the sky this ray may reach (1: no sky sample was taken for it)
     id0 = FS_ID_BACKGROUND;
     for (uint b = 0u; b <= P.depth; b++) {
         uint hk, hi, ht; float t;
         walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
         if (hk == 0u) { L += T * P.background.rgb; break; }
-        if (sky_open(hk, poly, hi)) { L += T * sky_radiance(poly, d); break; }
+        if (sky_open(hk, poly, hi)) { L += T * sky_w * sky_radiance(poly, d); break; }
         vec3 p = o + t * d;
         vec3 N; uint mat, surf, parity;
         surface_at(poly, hk, hi, ht, p, d, N, mat, surf, parity);
@@ -911,17 +1089,20 @@ vec3 path_sample(vec3 o, vec3 d, out uint id0, inout uint steps)
                 float F = fresnel(objects_at(hi), p, d, N, max(M.optics.y, 1.0), refr);
                 if (rnd() >= F) { nd = normalize(refr); no = p - FS_GPU_SHADOW_OFFSET * N; }
             }
-            o = no; d = nd; skip = 0xffffffffu;
+            o = no; d = nd; skip = 0xffffffffu; sky_w = 1.0;
             continue;
         }
         uint mask;
         L += T * direct_light(poly, surf, p, N, -d, kd, vec3(0.0), 0.0, mask);
+        bool nee = sky_can_sample(poly);
+        if (nee) L += T * sky_light(poly, p, N, kd, dist, crossings, steps);
         float q = max(kd.r, max(kd.g, kd.b));
         if (!(q > 0.0) || rnd() >= q) break;
         T *= kd / min(q, 1.0);
         o = p + FS_GPU_SHADOW_OFFSET * N;
         d = cosine_dir(N);
         skip = 0xffffffffu;
+        sky_w = nee ? sky_mis_bsdf(poly, d, N) : 1.0;
     }
     return L;
 }
@@ -948,12 +1129,29 @@ void main()
                 uvec2(((li >> 3u) & 1u) * 4u + (li & 3u), (li >> 4u) * 2u + ((li >> 2u) & 1u));
     if (pix.x >= P.width || pix.y >= P.height) return;
     uint idx = pix.y * P.width + pix.x;
-    uint mode = SPEC_MODE == 3u ? P.mode : SPEC_MODE;
+    uint mode = SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE;
     uint steps = 0u;
     if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[P.cam_polytope] == 0u) {
         out_color[idx] = vec4(P.background.rgb, 1.0);
         out_id[idx] = FS_ID_BACKGROUND;
         out_steps[idx] = 0u;
+        return;
+    }
+
+    if (mode == FS_GPU_MODE_HIT) {   // the primary hit only (fs_gpu_types.h FS_GPU_MODE_HIT)
+        vec3 o = P.cam_pos.xyz, d = primary_dir(vec2(pix) + 0.5);
+        uint poly = P.cam_polytope, skip = 0xffffffffu, crossings = 0u, hk, hi, ht;
+        float dist = 0.0, t;
+        walk(o, d, poly, skip, dist, crossings, steps, hk, hi, ht, t);
+        if (sky_open(hk, poly, hi)) hk = 0u;   // an open side: the sky, background as in Phong's id
+        bool obj = HAS(FS_GPU_FEAT_OBJECTS) && hk == 2u;
+        uint surf = hk == 1u ? FS_ID_FACET_BASE + hi
+                  : hk == 3u ? FS_GPU_DYN_SURFACE_BASE + hi : (obj ? hi - polytopes_at(poly).first_object : 0u);
+        float len = hk == 0u ? 0.0 : dist + t;
+        out_color[idx] = vec4(len, len, len, 1.0);
+        out_id[idx] = hk == 0u ? FS_ID_BACKGROUND : FS_ID_MAKE(poly, surf, 0u, 0u);
+        out_steps[idx] = steps | loop_limit_flag();
+        out_prim[idx] = HAS(FS_GPU_FEAT_MESH) && obj && objects_at(hi).kind == FS_GPU_OBJ_MESH ? ht : FS_GPU_NO_PRIM;
         return;
     }
 

@@ -176,6 +176,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         g->row2 = v4(d->xform[2][0], d->xform[2][1], d->xform[2][2], d->xform[2][3]);
         g->to = (uint32_t)d->to;
         g->to_facet = (uint32_t)d->to_facet;
+        g->cut = d->cut ? 1u : 0u;
+        g->group = d->cut ? FS_GPU_NO_GROUP : (uint32_t)d->group;
         g->first_edge = s->nedges;
         g->nedges = patch_is_whole_facet(p, f, d) ? 0 : (uint32_t)patch_edges(w->m, d, f->normal, s->edges + s->nedges);
         s->nedges += g->nedges;
@@ -271,8 +273,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     /* Features, for the specialized trace pipeline. */
     uint32_t f = 0;
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
-    for (uint32_t i = 0; i < s->ndoors; i++)
+    for (uint32_t i = 0; i < s->ndoors; i++) {
         if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
+        if (s->doors[i].cut) f |= FS_GPU_FEAT_CUT;
+    }
     for (uint32_t i = 0; i < s->nfacets; i++)
         if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
@@ -306,7 +310,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     if (width <= 0 || height <= 0) return fs_error_set(err, FS_ERR_VALUE, "frame size %dx%d", width, height);
     if (cam_in->polytope < 0 || (uint32_t)cam_in->polytope >= npolytopes)
         return fs_error_set(err, FS_ERR_VALUE, "camera polytope %d out of range (%u polytopes)", cam_in->polytope, npolytopes);
-    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH)
+    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH && mode != FS_GPU_HIT)
         return fs_error_set(err, FS_ERR_VALUE, "render mode %d unknown", (int)mode);
     fs_camera cam = *cam_in;
     fs_camera_orthonormalize(&cam, m);
@@ -339,7 +343,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;               /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline[4][3]; /* that program specialized to the scene's features, per per-frame
+    VkPipeline pipeline[4][4]; /* that program specialized to the scene's features, per per-frame
                                     feature set (bit 0 residency mask, bit 1 dynamic spheres) and mode
                                     (owned by the context) */
     int nmaterials;
@@ -825,7 +829,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
      * warned about (the walk itself, or the fast light mode, which is not a sum). */
     bool cpu = fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU;
     bool path = job->params.mode == FS_GPU_PATH;
-    bool split_light = cpu && !path && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
+    bool split_light = cpu && !path && job->params.mode != FS_GPU_HIT && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
     uint32_t slots = s->max_poly_paths > 0 ? s->max_poly_paths : 1;
     if (cpu && s->max_poly_paths > 0) {
         uint64_t room = (uint64_t)s->room_cost + job->params.ndyn_spheres;
