@@ -15,6 +15,7 @@
 #include "fs_gpu.h"
 #include "fs_image.h"
 #include "fs_level.h"
+#include "fs_light.h"
 #include "fs_ref.h"
 #include "fs_world.h"
 
@@ -36,6 +37,9 @@ static void bench_usage(FILE *f)
             "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
             "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
             "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
+            "  --light-crossings N  build the light-ray paths with their own budget of N door crossings and\n"
+            "                    the attenuation cutoff 1/256 (docs/lighting.md \"The bound\"; e.g. 4: the 385\n"
+            "                    paths of bench_lattice's room) instead of the GPU scene's default\n"
             "  --modes LIST      Table-1 mode: time these render modes (comma list of phong, whitted, path)\n"
             "                    and print one table, rows = modes, columns = levels (GPU ms per frame)\n"
             "  --table           the same for every demo level (content/levels; LEVEL not needed), all modes\n"
@@ -407,6 +411,7 @@ int fs_cmd_bench(int argc, char **argv)
     bool modes[3] = { false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
     int light = 0; /* 0 fast, 1 exact, 2 compare */
+    int light_crossings = 0; /* 0: the GPU scene's default light config */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -473,6 +478,12 @@ int fs_cmd_bench(int argc, char **argv)
             else if (v && !strcmp(v, "compare")) light = 2;
             else {
                 fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--light-crossings")) {
+            if (!parse_count(v, 1, &light_crossings) || light_crossings > 16) {
+                fprintf(stderr, "foldspace bench: --light-crossings wants 1..16\n");
                 return 2;
             }
             i++;
@@ -570,7 +581,10 @@ int fs_cmd_bench(int argc, char **argv)
         print_error("no usable Vulkan device", &err);
         goto done;
     }
-    if (fs_gpu_scene_create(gpu, w, &scene, &err) != FS_OK) {
+    fs_light_config lcfg = fs_light_config_default();
+    lcfg.max_crossings = light_crossings;
+    lcfg.min_attenuation = 1.0 / 256.0;
+    if (fs_gpu_scene_create_ex(gpu, w, light_crossings > 0 ? &lcfg : NULL, &scene, &err) != FS_OK) {
         print_error("cannot upload the level", &err);
         goto done;
     }

@@ -191,6 +191,17 @@ FS_GPU_STRUCT(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS)
 FS_GPU_STRUCT(fs_gpu_path, FS_GPU_PATH_FIELDS)
 #define FS_GPU_WALK_DOOR_FIELDS(X) X(FS_UINT, door) X(FS_UINT, facet) X(FS_UINT, from) X(FS_UINT, pad0)
 FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
+/* The cone of a path (docs/lighting.md "Culling by the window"), one per path (path_cones[i] goes with
+ * paths[i]): the planes through the unfolded light and the edges of the path's window
+ * (fs_light_path_window), in the path's polytope coordinates, oriented inwards: a point q can be
+ * lit by the path only if dot(p.xyz, q) + p.w >= -FS_GPU_CONE_TOL |q - light| for every plane p.
+ * At most FS_GPU_CONE_PLANES are kept (the longest edges' planes: fewer planes bound a larger cone,
+ * so the test stays necessary); unused planes are 0 (always passed); a path of length 0, or one
+ * whose first door is too close to the light for the angular tolerance, has none. */
+#define FS_GPU_CONE_PLANES 6
+#define FS_GPU_CONE_TOL FS_F32(1e-3)
+#define FS_GPU_PATH_CONE_FIELDS(X) X(FS_VEC4, p0) X(FS_VEC4, p1) X(FS_VEC4, p2) X(FS_VEC4, p3) X(FS_VEC4, p4) X(FS_VEC4, p5)
+FS_GPU_STRUCT(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS)
 
 /* A dynamic sphere (agents), uploaded per frame: sphere.xyz centre in the polytope's local
  * coordinates, sphere.w radius. It blocks camera, secondary and shadow rays of its polytope. */
@@ -336,6 +347,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_texel 16
 #define FS_GPU_SIZEOF_fs_gpu_tri_uv 32
 #define FS_GPU_SIZEOF_fs_gpu_facet_uv 48
+#define FS_GPU_SIZEOF_fs_gpu_path_cone 96
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
@@ -363,8 +375,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL) \
     S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
     S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
-    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)
-#define FS_GPU_NSTRUCTS 20
+    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)   \
+    S(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS, 20, TEXEL)
+#define FS_GPU_NSTRUCTS 21
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -423,7 +436,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */             \
+    X(PATH_CONES, 27, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -496,6 +510,7 @@ _Static_assert(sizeof(fs_gpu_tex_level) == 16 && offsetof(fs_gpu_tex_level, info
 _Static_assert(sizeof(fs_gpu_texel) == 16, "fs_gpu_texel");
 _Static_assert(sizeof(fs_gpu_tri_uv) == 32 && offsetof(fs_gpu_tri_uv, uv2) == 16, "fs_gpu_tri_uv");
 _Static_assert(sizeof(fs_gpu_facet_uv) == 48 && offsetof(fs_gpu_facet_uv, b) == 32, "fs_gpu_facet_uv");
+_Static_assert(sizeof(fs_gpu_path_cone) == 16 * FS_GPU_CONE_PLANES && offsetof(fs_gpu_path_cone, p5) == 80, "fs_gpu_path_cone");
 #endif
 
 #endif

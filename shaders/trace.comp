@@ -607,6 +607,20 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
     return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
 }
 
+// The cone of path slot `path` (an index into paths) seen from so at distance dl from its unfolded
+// light (docs/lighting.md "Culling by the window"): so can be lit by the path only if the segment to
+// the light crosses the path's window, i.e. so lies inside every plane of the cone. The tolerance
+// (angular, FS_GPU_CONE_TOL) is wider than the shadow ray's own, so culling by it removes no lit
+// path; a path without a cone (planes 0) always passes.
+bool path_cone_in(uint path, vec3 so, float dl)
+{
+    fs_gpu_path_cone pc = path_cones_at(path);
+    float tol = -FS_GPU_CONE_TOL * dl;
+    return dot(pc.p0.xyz, so) + pc.p0.w >= tol && dot(pc.p1.xyz, so) + pc.p1.w >= tol &&
+           dot(pc.p2.xyz, so) + pc.p2.w >= tol && dot(pc.p3.xyz, so) + pc.p3.w >= tol &&
+           dot(pc.p4.xyz, so) + pc.p4.w >= tol && dot(pc.p5.xyz, so) + pc.p5.w >= tol;
+}
+
 // Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
 // Phong diffuse + specular (ks = 0 for the path tracer's next-event estimate). mask: bit i = path
 // slot i of poly's range was lit (i < 4).
@@ -638,7 +652,9 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
             dl = length(Ld);
             Lu = Ld / dl;
             ndl = dot(N, Lu);
-            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_cone_in(r.first + k, so, dl) ||
+                !path_first_window(pt, so, Lu, dl, pa, t0))
+                continue;
             found = true;
             break;
         }
@@ -691,7 +707,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
         vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
         float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+        if (!(w > 0.0) || !path_cone_in(r.first + k, so, dl) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
         uall += u;
         wall += w;
         if (w > h7) {
@@ -718,7 +734,8 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
             vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
             float w = u.r + u.g + u.b;
-            if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+            if (!(w > 0.0) || !path_cone_in(r.first + k, so, dl) || !path_first_window(pt, so, Lu, dl, pa, t0))
+                continue;
             cum += w;
             while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
                 if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;

@@ -430,6 +430,7 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_ALLOC(tri_uvs, r->textured ? nt : 1);
     RES_ALLOC(bvh_nodes, n_slot + cap[POOL_NODES]);
     RES_ALLOC(paths, cap[POOL_PATHS]);
+    RES_ALLOC(path_cones, cap[POOL_PATHS]); /* path_cones[i] goes with paths[i] (polytope-local: no rebasing) */
     RES_ALLOC(walk_doors, cap[POOL_WALK]);
     /* the world's own arrays; sky_texels (kind STORAGE) with the extra element its upload reads */
     RES_COPY(materials, 0);
@@ -581,10 +582,12 @@ static bool res__load_paths(fs_gpu_resident *r, int p)
         pa.first_door = at;
         at += pa.door_count;
         M->paths[sl->pb + k] = pa;
+        M->path_cones[sl->pb + k] = H->path_cones[pr->first + k];
     }
     M->path_ranges[s] = (fs_gpu_path_range){ .first = sl->pb, .count = pr->count };
     r->has_paths[p] = 1;
     res__dirty(r, FS_BIND_PATHS, sl->pb, pr->count);
+    res__dirty(r, FS_BIND_PATH_CONES, sl->pb, pr->count);
     res__dirty(r, FS_BIND_WALK_DOORS, sl->wb, sl->nw);
     res__dirty(r, FS_BIND_PATH_RANGES, (uint32_t)s, 1);
     return true;

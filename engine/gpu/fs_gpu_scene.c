@@ -97,6 +97,71 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
     memset(s, 0, sizeof *s);
 }
 
+/* The culling cone of one path (fs_gpu_path_cone, docs/lighting.md "Culling by the window"): the
+ * planes through the unfolded light `apex` and the edges of the window win[0..n) (m = 3; m = 2: the
+ * lines through the apex and the segment's two ends), oriented to hold the window's centroid. More
+ * edges than FS_GPU_CONE_PLANES: the longest edges' planes are kept (a larger cone, still a
+ * necessary test). No planes (always passed) when there is no window or when the light is nearer
+ * than 0.1 to the path's first door: the test's angular tolerance FS_GPU_CONE_TOL must cover the
+ * shadow ray's patch tolerance seen from the light (1e-5 at a door at least first_reach away, with
+ * a factor 10 for float32 rounding), and it does from 0.1 on. */
+static fs_gpu_path_cone path_cone(int m, const double apex[3], double (*win)[3], int n, double first_reach)
+{
+    fs_gpu_path_cone pc;
+    memset(&pc, 0, sizeof pc);
+    if (n < (m == 2 ? 2 : 3) || n > FS_LIGHT_MAX_WINDOW_VERTS || !(first_reach >= 0.1)) return pc;
+    double c[3] = { 0, 0, 0 };
+    for (int i = 0; i < n; i++)
+        for (int k = 0; k < 3; k++) c[k] += win[i][k] / n;
+    double pl[FS_LIGHT_MAX_WINDOW_VERTS][4], len[FS_LIGHT_MAX_WINDOW_VERTS];
+    int np = 0;
+    int nedges = m == 2 ? 2 : n;
+    for (int i = 0; i < nedges; i++) {
+        double a[3], b[3], nrm[3];
+        for (int k = 0; k < 3; k++) {
+            a[k] = win[i][k] - apex[k];
+            b[k] = win[(i + 1) % n][k] - apex[k];
+        }
+        if (m == 2) {
+            nrm[0] = -a[1];
+            nrm[1] = a[0];
+            nrm[2] = 0;
+            len[np] = 1.0;
+        } else {
+            nrm[0] = a[1] * b[2] - a[2] * b[1];
+            nrm[1] = a[2] * b[0] - a[0] * b[2];
+            nrm[2] = a[0] * b[1] - a[1] * b[0];
+            len[np] = sqrt((a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+        }
+        double nl = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+        /* a zero-length edge (a clip plane through a vertex leaves a duplicate) bounds nothing */
+        if (!(nl > 1e-12 * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2] + 1e-300))) continue;
+        double off = 0;
+        for (int k = 0; k < 3; k++) {
+            nrm[k] /= nl;
+            off += nrm[k] * (c[k] - apex[k]);
+        }
+        double sg = off < 0 ? -1.0 : 1.0;
+        for (int k = 0; k < 3; k++) pl[np][k] = sg * nrm[k];
+        pl[np][3] = -(pl[np][0] * apex[0] + pl[np][1] * apex[1] + pl[np][2] * apex[2]);
+        np++;
+    }
+    fs_gpu_vec4 *out[FS_GPU_CONE_PLANES] = { &pc.p0, &pc.p1, &pc.p2, &pc.p3, &pc.p4, &pc.p5 };
+    for (int j = 0; j < FS_GPU_CONE_PLANES && np > 0; j++) {
+        int best = 0;
+        for (int i = 1; i < np; i++)
+            if (len[i] > len[best]) best = i;
+        *out[j] = (fs_gpu_vec4){ (float)pl[best][0], (float)pl[best][1], (float)pl[best][2], (float)pl[best][3] };
+        pl[best][0] = pl[np - 1][0];
+        pl[best][1] = pl[np - 1][1];
+        pl[best][2] = pl[np - 1][2];
+        pl[best][3] = pl[np - 1][3];
+        len[best] = len[np - 1];
+        np--;
+    }
+    return pc;
+}
+
 /* Light-ray paths (docs/lighting.md): the light subsystem's plain CPU paths packed into the shared
  * structs (the light position and reach as float, the shadow ray's walk doors in walk order). With the default config a
  * periodic level can exceed max_paths (FS_ERR_LIMIT): then the lights get their own budget,
@@ -120,7 +185,11 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
     s->path_ranges = calloc((size_t)s->npath_ranges + 1, sizeof *s->path_ranges);
     s->paths = calloc((size_t)s->npaths + 1, sizeof *s->paths);
     s->walk_doors = calloc((size_t)s->nwalk_doors + 1, sizeof *s->walk_doors);
-    if (!s->path_ranges || !s->paths || !s->walk_doors) {
+    s->npath_cones = s->npaths;
+    s->path_cones = calloc((size_t)s->npath_cones + 1, sizeof *s->path_cones);
+    double(*win)[3] = malloc(sizeof(double[3]) * FS_LIGHT_MAX_WINDOW_VERTS);
+    if (!s->path_ranges || !s->paths || !s->walk_doors || !s->path_cones || !win) {
+        free(win);
         fs_light_paths_destroy(lp);
         return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (paths)");
     }
@@ -134,7 +203,11 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
             uint32_t d = (uint32_t)w->doors[lp->doors[q->first_door + q->door_count - 1 - j]].twin;
             s->walk_doors[q->first_door + j] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet, .from = (uint32_t)w->doors[d].from };
         }
+        double r1 = 0;
+        int nv = fs_light_path_window(w, lp, i, win, FS_LIGHT_MAX_WINDOW_VERTS, &r1);
+        s->path_cones[i] = path_cone(w->m, q->light_pos, win, nv, r1);
     }
+    free(win);
     fs_light_paths_destroy(lp);
     return FS_OK;
 }

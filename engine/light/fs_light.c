@@ -506,6 +506,44 @@ static void light__beam(light_beam *b, int root)
     }
 }
 
+/* The window of one path (fs_light.h): the beam search's clipping replayed along the path's doors.
+ * From the light's polytope the first door's patch is wholly visible; each later door's patch is
+ * clipped by the cone from the unfolded light over the window so far (light__clip_cone), and the
+ * window and the light are carried through each door. */
+int fs_light_path_window(const fs_world *w, const fs_light_paths *lp, int path, double (*verts)[3], int max,
+                         double *first_reach)
+{
+    if (first_reach) *first_reach = 0;
+    if (!w || !lp || path < 0 || path >= lp->npaths || max <= 0) return 0;
+    const fs_light_path *pa = &lp->paths[path];
+    if (pa->door_count == 0) return 0;
+    int m = w->m;
+    light_window *win = malloc(2 * sizeof *win);
+    if (!win) return 0;
+    light_window *cur = &win[0], *next = &win[1];
+    double apex[3];
+    fs_v3_copy(apex, w->lights[pa->light].pos);
+    int n = 0;
+    for (int j = 0; j < pa->door_count; j++) {
+        const fs_door *D = &w->doors[lp->doors[pa->first_door + j]];
+        next->n = m == 2 ? 2 : D->npatch;
+        for (int i = 0; i < next->n; i++) fs_v3_copy(next->v[i], D->patch[i]);
+        if (j > 0 && !light__clip_cone(m, apex, cur, next)) goto out; /* over FS_LIGHT_MAX_WINDOW_VERTS */
+        if (next->n == 0) goto out;
+        if (j == 0 && first_reach) *first_reach = light__window_dist(m, next, apex);
+        for (int i = 0; i < next->n; i++) fs_door_map_point(D, next->v[i], next->v[i]);
+        fs_door_map_point(D, apex, apex);
+        light_window *t = cur;
+        cur = next;
+        next = t;
+    }
+    n = cur->n;
+    for (int i = 0; i < n && i < max; i++) fs_v3_copy(verts[i], cur->v[i]);
+out:
+    free(win);
+    return n;
+}
+
 /* ---------------------------------------------------------------- packing */
 
 static int light__cmp_seq(int la, const int *a, int lb, const int *b)

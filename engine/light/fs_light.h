@@ -90,6 +90,19 @@ int fs_light_paths_find(const fs_light_paths *lp, int poly, int light, int ndoor
 /* Paths in a but not in b, and in b but not in a (same light and same door sequence = same path). */
 void fs_light_paths_diff(const fs_light_paths *a, const fs_light_paths *b, int *only_a, int *only_b);
 
+/* The window of path `path` (docs/lighting.md "Culling by the window"): the part of its last door's
+ * patch that straight rays from the light reach through all its doors, in the path's polytope
+ * coordinates (on the entry facet: a convex polygon for m = 3, a segment for m = 2), computed by
+ * the beam search's clipping replayed along the path (for a path of either method). A point q of
+ * the polytope can be lit by the path only if the segment from q to the unfolded light crosses the
+ * window, i.e. q lies in the cone from the unfolded light over the window. Returns the vertex
+ * count and writes the first min(count, max): 0 for a path of length 0 (no window: every point of
+ * the light's own convex polytope sees it) or an empty clip (float rounding of a grazing beam).
+ * first_reach (may be NULL): the distance from the light to its first door's patch (the nearest a
+ * door of the path comes to the light, so the angle that the shadow ray's patch tolerance makes). */
+int fs_light_path_window(const fs_world *w, const fs_light_paths *lp, int path, double (*verts)[3], int max,
+                         double *first_reach);
+
 /* ---- shadow rays (Fig. 7c-7f) ---- */
 typedef enum fs_light_vis {
     FS_LIGHT_LIT = 0,    /* reached the light through exactly the path's doors, nothing in between */
