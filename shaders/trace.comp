@@ -701,6 +701,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     uint i0 = 0u, i1 = 0u, i2 = 0u, i3 = 0u, i4 = 0u, i5 = 0u, i6 = 0u, i7 = 0u;
     float wall = 0.0;
     vec3 uall = vec3(0.0);
+    uint npass = 0u;   // paths that pass the culling
     for (uint k = 0u; k < r.count; k++) {
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl, t0;
@@ -710,6 +711,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         if (!(w > 0.0) || !path_cone_in(r.first + k, so, dl) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
         uall += u;
         wall += w;
+        npass++;
         if (w > h7) {
             h7 = w; i7 = k;
             FS_HEAD_UP(6, 7) FS_HEAD_UP(5, 6) FS_HEAD_UP(4, 5) FS_HEAD_UP(3, 4)
@@ -722,8 +724,11 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
                  uint(h6 > 0.0) + uint(h7 > 0.0);
     // Pass 2, only with a tail: the path slots q0..q3 of the tail picks (ascending, repeats allowed).
+    // A tail of at most TAIL paths gets them all, each with its own shadow ray (exact_tail: then the
+    // point is summed exactly with at most HEAD + TAIL rays).
     uint q0 = 0u, q1 = 0u, q2 = 0u, q3 = 0u, npicks = 0u;
-    if (W > 0.0) {
+    bool exact_tail = npass - heads <= uint(FS_GPU_LIGHT_TAIL);
+    if (npass > heads) {
         float cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
         for (uint k = 0u; k < r.count && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
             if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
@@ -737,6 +742,11 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             if (!(w > 0.0) || !path_cone_in(r.first + k, so, dl) || !path_first_window(pt, so, Lu, dl, pa, t0))
                 continue;
             cum += w;
+            if (exact_tail) {
+                if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                npicks++;
+                continue;
+            }
             while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
                 if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
                 npicks++;
@@ -749,12 +759,12 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     // so a chunk costs at most HEAD + TAIL rays however the lanes' paths differ (a loop over the path
     // slots with the ray inside would cost every slot that any lane needs).
     vec3 c = vec3(0.0), uhead = vec3(0.0);
-    float lit = 0.0, picks = float(npicks), prev_lit = 0.0;
+    float lit = 0.0, picks = exact_tail ? 0.0 : float(npicks), prev_lit = 0.0;
     uint prev_k = 0xffffffffu;
     for (uint s = 0u; s < heads + npicks; s++) {
-        bool head = s < heads;
+        bool head = s < heads || exact_tail;
         uint t = s - heads, k;
-        if (head)
+        if (s < heads)
             k = s == 0u ? i0 : s == 1u ? i1 : s == 2u ? i2 : s == 3u ? i3 : s == 4u ? i4 : s == 5u ? i5 : s == 6u ? i6 : i7;
         else
             k = t == 0u ? q0 : t == 1u ? q1 : t == 2u ? q2 : q3;
@@ -788,7 +798,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             if (mine) { lit = gl; picks = gp; served = true; }
         }
     }
-    if (picks > 0.0) c += max(uall - uhead, vec3(0.0)) * (lit / picks);
+    if (!exact_tail && picks > 0.0) c += max(uall - uhead, vec3(0.0)) * (lit / picks);
     return c;
 }
 

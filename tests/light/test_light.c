@@ -1,6 +1,7 @@
 /* test_light.c - light-ray paths (paper Section 4.2, Fig. 7) on small worlds with closed-form
  * answers, the shadow-ray cases of Fig. 7d/7e/7f, the GPU packing, the agreement of the shadow rays
  * with the path-free check, and the completeness of sampled light rays (printed). */
+#include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -686,6 +687,128 @@ static void test_limits(void)
     fs_world_destroy(w);
 }
 
+/* ---------------------------------------------------------------- windows (the GPU's culling cone) */
+
+/* fs_light_path_window against the shadow ray: at random points q of box polytopes, for every path
+ * of q's polytope, the smallest signed angle of q inside the cone from the unfolded light over the
+ * window (sin of the angle to the nearest cone plane; > 0 inside) against fs_light_visible without a
+ * normal. A path that the shadow ray finds geometrically open (LIT or BLOCKED: it crosses exactly
+ * the path's doors) lies inside the cone (the GPU culls at -1e-3: never a lit path), and one it finds
+ * closed (WALL, WRONG_DOOR, SHORT) does not lie strictly inside (the cone is the whole test). */
+static void check_windows(const char *name, const fs_world *w, const fs_light_paths *lp, int points, uint64_t seed)
+{
+    double(*win)[3] = malloc(sizeof(double[3]) * FS_LIGHT_MAX_WINDOW_VERTS);
+    CHECK(win != NULL);
+    if (!win) return;
+    long long open = 0, closed = 0, culled = 0, bad_open = 0, bad_closed = 0;
+    double worst_open = 1;
+    uint64_t st = seed;
+    for (int i = 0; i < points; i++) {
+        int poly = (int)((st = st * 6364136223846793005ull + 1442695040888963407ull) >> 33) % w->npolytopes;
+        const fs_polytope *P = &w->polytopes[poly];
+        double q[3] = { 0, 0, 0 };
+        for (int k = 0; k < w->m; k++) {
+            st = st * 6364136223846793005ull + 1442695040888963407ull;
+            q[k] = P->box_size[k] * (0.001 + 0.998 * (double)(st >> 11) / 9007199254740992.0);
+        }
+        for (int pi = lp->poly_first[poly]; pi < lp->poly_first[poly] + lp->poly_count[poly]; pi++) {
+            const fs_light_path *pa = &lp->paths[pi];
+            if (pa->door_count == 0) continue;
+            int n = fs_light_path_window(w, lp, pi, win, FS_LIGHT_MAX_WINDOW_VERTS, NULL);
+            fs_light_vis v = fs_light_visible(w, lp, pi, poly, q, NULL, NULL, NULL);
+            if (v == FS_LIGHT_BUDGET) continue;
+            bool is_open = v == FS_LIGHT_LIT || v == FS_LIGHT_BLOCKED;
+            CHECK(n >= (w->m == 2 ? 2 : 3) && n <= FS_LIGHT_MAX_WINDOW_VERTS);
+            if (n < (w->m == 2 ? 2 : 3)) continue;
+            double c[3] = { 0, 0, 0 }, d[3], dl = 0;
+            for (int j = 0; j < n; j++)
+                for (int k = 0; k < 3; k++) c[k] += win[j][k] / n;
+            for (int k = 0; k < 3; k++) {
+                d[k] = q[k] - pa->light_pos[k];
+                dl += d[k] * d[k];
+            }
+            dl = sqrt(dl);
+            double s = 1;
+            for (int j = 0; j < (w->m == 2 ? 2 : n); j++) {
+                double a[3], b[3], nrm[3];
+                for (int k = 0; k < 3; k++) {
+                    a[k] = win[j][k] - pa->light_pos[k];
+                    b[k] = win[(j + 1) % n][k] - pa->light_pos[k];
+                }
+                if (w->m == 2) {
+                    nrm[0] = -a[1];
+                    nrm[1] = a[0];
+                    nrm[2] = 0;
+                } else {
+                    nrm[0] = a[1] * b[2] - a[2] * b[1];
+                    nrm[1] = a[2] * b[0] - a[0] * b[2];
+                    nrm[2] = a[0] * b[1] - a[1] * b[0];
+                }
+                double nl = sqrt(nrm[0] * nrm[0] + nrm[1] * nrm[1] + nrm[2] * nrm[2]);
+                if (!(nl > 1e-12 * (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]))) continue;
+                double sc = 0, sd = 0;
+                for (int k = 0; k < 3; k++) {
+                    sc += nrm[k] * (c[k] - pa->light_pos[k]);
+                    sd += nrm[k] * d[k];
+                }
+                double sj = (sc < 0 ? -sd : sd) / (nl * dl);
+                if (sj < s) s = sj;
+            }
+            if (is_open) {
+                open++;
+                if (s < worst_open) worst_open = s;
+                if (s < -1e-6) bad_open++;
+            } else {
+                closed++;
+                if (s < -1e-3) culled++;
+                if (s > 1e-6) bad_closed++;
+            }
+        }
+    }
+    printf("%-28s windows: %lld open (worst angle inside the cone %+.2e), %lld closed, %lld of them culled at "
+           "-1e-3; disagreements: %lld open outside, %lld closed inside\n",
+           name, open, worst_open, closed, culled, bad_open, bad_closed);
+    CHECK(open > 0 && closed > 0 && culled > 0);
+    CHECK_EQ_INT((int)bad_open, 0);
+    CHECK_EQ_INT((int)bad_closed, 0);
+    free(win);
+}
+
+static void test_windows(void)
+{
+    for (int m = 2; m <= 3; m++) {
+        fs_world *w = make_house(m);
+        fs_light_paths *lp = build(w, FS_LIGHT_EXACT, 0);
+        check_windows(m == 2 ? "house m=2" : "house m=3", w, lp, 400, 1);
+        fs_light_paths_destroy(lp);
+        fs_world_destroy(w);
+    }
+    /* a patch door (the periodic corridor), and the 3-torus of the bench levels at 3 doors */
+    for (int m = 2; m <= 3; m++) {
+        fs_world *w = mk(m);
+        int P = box(w, "corridor", 4, 4, m == 3 ? 3 : 0);
+        const double r[4] = { 1.5, 2.5, 0, 3 };
+        door(w, P, FS_BOX_PX, P, FS_BOX_NX, r, NULL);
+        light(w, P, 1, 1.4, m == 3 ? 1.5 : 0);
+        finish(w, P, 12, 60);
+        fs_light_paths *lp = build(w, FS_LIGHT_EXACT, 0);
+        check_windows(m == 2 ? "periodic m=2" : "periodic m=3", w, lp, 400, 2);
+        fs_light_paths_destroy(lp);
+        fs_world_destroy(w);
+    }
+    fs_world *w = mk(3);
+    int P = box(w, "cell", 4, 4, 4);
+    door(w, P, FS_BOX_PX, P, FS_BOX_NX, NULL, NULL);
+    door(w, P, FS_BOX_PY, P, FS_BOX_NY, NULL, NULL);
+    door(w, P, FS_BOX_PZ, P, FS_BOX_NZ, NULL, NULL);
+    light(w, P, 2, 2, 2);
+    finish(w, P, 3, 1000);
+    fs_light_paths *lp = build(w, FS_LIGHT_EXACT, 0);
+    check_windows("3-torus centre, 3 doors", w, lp, 100, 3);
+    fs_light_paths_destroy(lp);
+    fs_world_destroy(w);
+}
+
 int main(void)
 {
     test_directions();
@@ -697,6 +820,7 @@ int main(void)
     test_two_shadows();
     test_sampled_agreement();
     test_limits();
+    test_windows();
     {
         fs_world *w = make_house(2);
         test_dense_2d("house m=2", w);
