@@ -199,7 +199,7 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
  * so the test stays necessary); unused planes are 0 (always passed); a path of length 0, or one
  * whose first door is too close to the light for the angular tolerance, has none. */
 #define FS_GPU_CONE_PLANES 6
-#define FS_GPU_CONE_TOL FS_F32(1e-3)
+#define FS_GPU_CONE_TOL FS_F32(2e-4)
 #define FS_GPU_PATH_CONE_FIELDS(X) X(FS_VEC4, p0) X(FS_VEC4, p1) X(FS_VEC4, p2) X(FS_VEC4, p3) X(FS_VEC4, p4) X(FS_VEC4, p5)
 FS_GPU_STRUCT(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS)
 

@@ -609,16 +609,47 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
 
 // The cone of path slot `path` (an index into paths) seen from so at distance dl from its unfolded
 // light (docs/lighting.md "Culling by the window"): so can be lit by the path only if the segment to
-// the light crosses the path's window, i.e. so lies inside every plane of the cone. The tolerance
-// (angular, FS_GPU_CONE_TOL) is wider than the shadow ray's own, so culling by it removes no lit
-// path; a path without a cone (planes 0) always passes.
-bool path_cone_in(uint path, vec3 so, float dl)
+// the light crosses the path's window, i.e. so lies inside every plane of the cone, here up to the
+// angle ang. The exact sum takes ang = FS_GPU_CONE_TOL, wider than what the float32 shadow ray lets
+// through, so culling by it removes no lit path; the fast mode takes 0 (the window's own boundary:
+// on the lattice the cell edges, where the beams are, are window edges, and a band around them
+// would let in paths whose segment passes the wrong door, only to be found unlit). A path without a
+// cone (planes 0) always passes.
+bool path_cone_in(uint path, vec3 so, float dl, float ang, out bool has_cone)
 {
     fs_gpu_path_cone pc = path_cones_at(path);
-    float tol = -FS_GPU_CONE_TOL * dl;
+    float tol = -ang * dl;
+    has_cone = pc.p0 != vec4(0.0);
     return dot(pc.p0.xyz, so) + pc.p0.w >= tol && dot(pc.p1.xyz, so) + pc.p1.w >= tol &&
            dot(pc.p2.xyz, so) + pc.p2.w >= tol && dot(pc.p3.xyz, so) + pc.p3.w >= tol &&
            dot(pc.p4.xyz, so) + pc.p4.w >= tol && dot(pc.p5.xyz, so) + pc.p5.w >= tol;
+}
+
+// The fast mode's culling of path slot k of range r at so (facing, budget, the cone; the first
+// window only for a path without a cone, which the cone implies otherwise), then its unshadowed
+// Phong term u (path_phong's) and weight w = u.r + u.g + u.b; false: culled (u, w not set). The
+// specular power comes after the culling, so a culled path costs no pow.
+bool path_fast_term(fs_gpu_path_range r, uint k, fs_gpu_polytope pt, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks,
+                    float shininess, inout fs_gpu_light L, inout uint lcur, out fs_gpu_path pa, out vec3 u, out float w)
+{
+    pa = paths_at(r.first + k);
+    vec3 Ld = pa.light_pos.xyz - so;
+    float dl = length(Ld);
+    vec3 Lu = Ld / dl;
+    float ndl = dot(N, Lu);
+    bool has_cone;
+    float t0;
+    if (!(ndl > 0.0) || dl > P.cam_up.w || !path_cone_in(r.first + k, so, dl, 0.0, has_cone) ||
+        (!has_cone && !path_first_window(pt, so, Lu, dl, pa, t0)))
+        return false;
+    if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+    float att = L.color.w / (1.0 + L.pos.w * dl * dl);
+    vec3 R = 2.0 * ndl * N - Lu;
+    float rv = max(dot(R, V), 0.0);
+    float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
+    u = L.color.rgb * att * (kd * ndl + ks * spec);
+    w = u.r + u.g + u.b;
+    return w > 0.0;
 }
 
 // Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
@@ -652,7 +683,8 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
             dl = length(Ld);
             Lu = Ld / dl;
             ndl = dot(N, Lu);
-            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_cone_in(r.first + k, so, dl) ||
+            bool has_cone;
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL, has_cone) ||
                 !path_first_window(pt, so, Lu, dl, pa, t0))
                 continue;
             found = true;
@@ -703,12 +735,10 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     vec3 uall = vec3(0.0);
     uint npass = 0u;   // paths that pass the culling
     for (uint k = 0u; k < r.count; k++) {
-        fs_gpu_path pa = paths_at(r.first + k);
-        vec3 Lu; float dl, t0;
-        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
-        float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_cone_in(r.first + k, so, dl) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+        fs_gpu_path pa;
+        vec3 u;
+        float w;
+        if (!path_fast_term(r, k, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w)) continue;
         uall += u;
         wall += w;
         npass++;
@@ -734,13 +764,10 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
                 (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
                 continue;   // a head path
-            fs_gpu_path pa = paths_at(r.first + k);
-            vec3 Lu; float dl, t0;
-            if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-            vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
-            float w = u.r + u.g + u.b;
-            if (!(w > 0.0) || !path_cone_in(r.first + k, so, dl) || !path_first_window(pt, so, Lu, dl, pa, t0))
-                continue;
+            fs_gpu_path pa;
+            vec3 u;
+            float w;
+            if (!path_fast_term(r, k, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w)) continue;
             cum += w;
             if (exact_tail) {
                 if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;

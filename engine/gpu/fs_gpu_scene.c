@@ -102,14 +102,15 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
  * lines through the apex and the segment's two ends), oriented to hold the window's centroid. More
  * edges than FS_GPU_CONE_PLANES: the longest edges' planes are kept (a larger cone, still a
  * necessary test). No planes (always passed) when there is no window or when the light is nearer
- * than 0.1 to the path's first door: the test's angular tolerance FS_GPU_CONE_TOL must cover the
- * shadow ray's patch tolerance seen from the light (1e-5 at a door at least first_reach away, with
- * a factor 10 for float32 rounding), and it does from 0.1 on. */
+ * than 0.25 to the path's first door: the test's angular tolerance FS_GPU_CONE_TOL must cover what
+ * the float32 shadow ray lets through beside the window, seen from the light: the patch tolerance
+ * (1e-5) and the rounding of the exit points after a few crossings (about 1e-5 more), at a door at
+ * least first_reach away: 2e-5 / 0.25 = 8e-5, under the 2e-4 of FS_GPU_CONE_TOL. */
 static fs_gpu_path_cone path_cone(int m, const double apex[3], double (*win)[3], int n, double first_reach)
 {
     fs_gpu_path_cone pc;
     memset(&pc, 0, sizeof pc);
-    if (n < (m == 2 ? 2 : 3) || n > FS_LIGHT_MAX_WINDOW_VERTS || !(first_reach >= 0.1)) return pc;
+    if (n < (m == 2 ? 2 : 3) || n > FS_LIGHT_MAX_WINDOW_VERTS || !(first_reach >= 0.25)) return pc;
     double c[3] = { 0, 0, 0 };
     for (int i = 0; i < n; i++)
         for (int k = 0; k < 3; k++) c[k] += win[i][k] / n;
