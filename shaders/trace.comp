@@ -720,6 +720,10 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
 // picks form one stratified sample of the tail. Exact where at most HEAD paths pass the culling.
 // The head is kept in named registers, not an array: llvmpipe puts a dynamically indexed local
 // array in scratch memory. rng_state must be seeded per pixel.
+// The head's weight among slots below x (an empty head entry weighs 0).
+#define FS_HEAD_BELOW(x) ((i0 < (x) ? h0 : 0.0) + (i1 < (x) ? h1 : 0.0) + (i2 < (x) ? h2 : 0.0) + (i3 < (x) ? h3 : 0.0) + \
+                          (i4 < (x) ? h4 : 0.0) + (i5 < (x) ? h5 : 0.0) + (i6 < (x) ? h6 : 0.0) + (i7 < (x) ? h7 : 0.0))
+#define FS_LIGHT_BLOCKS 32
 #define FS_HEAD_UP(a, b) if (h##b > h##a) { float tw = h##a; uint ti = i##a; h##a = h##b; i##a = i##b; h##b = tw; i##b = ti; }
 vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess,
                        out uint mask)
@@ -734,7 +738,14 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     float wall = 0.0;
     vec3 uall = vec3(0.0);
     uint npass = 0u;   // paths that pass the culling
-    for (uint k = 0u; k < r.count; k++) {
+    // Checkpoints for pass 2: cps[b] is the passing weight of slots [0, b bs), so that pass 2 can
+    // skip the blocks of bs slots that hold no pick (a handful of scratch words per pixel, against
+    // a second evaluation of every path).
+    float cps[FS_LIGHT_BLOCKS];
+    uint bs = max(16u, (r.count + uint(FS_LIGHT_BLOCKS) - 1u) / uint(FS_LIGHT_BLOCKS));
+    uint nb = (r.count + bs - 1u) / bs;
+    for (uint k = 0u, kb = 0u; k < r.count; k++) {
+        if (k == kb) { cps[k / bs] = wall; kb += bs; }
         fs_gpu_path pa;
         vec3 u;
         float w;
@@ -760,24 +771,31 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     bool exact_tail = npass - heads <= uint(FS_GPU_LIGHT_TAIL);
     if (npass > heads) {
         float cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
-        for (uint k = 0u; k < r.count && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
-            if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
-                (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
-                continue;   // a head path
-            fs_gpu_path pa;
-            vec3 u;
-            float w;
-            if (!path_fast_term(r, k, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w)) continue;
-            cum += w;
-            if (exact_tail) {
-                if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
-                npicks++;
-                continue;
-            }
-            while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
-                if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
-                npicks++;
-                next += step;
+        for (uint b = 0u; b < nb && npicks < uint(FS_GPU_LIGHT_TAIL); b++) {
+            uint k0 = b * bs, k1 = min(k0 + bs, r.count);
+            // The tail's weight before the block and at its end: the checkpoints less the head's paths.
+            float start = cps[b] - FS_HEAD_BELOW(k0), end = (b + 1u < nb ? cps[b + 1u] : wall) - FS_HEAD_BELOW(k1);
+            if (exact_tail ? !(end - start > 0.0) : end <= next) continue;   // no tail path / no pick here
+            cum = start;
+            for (uint k = k0; k < k1 && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
+                if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
+                    (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
+                    continue;   // a head path
+                fs_gpu_path pa;
+                vec3 u;
+                float w;
+                if (!path_fast_term(r, k, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w)) continue;
+                cum += w;
+                if (exact_tail) {
+                    if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                    npicks++;
+                    continue;
+                }
+                while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
+                    if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                    npicks++;
+                    next += step;
+                }
             }
         }
     }
