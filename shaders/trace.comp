@@ -615,18 +615,22 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
 // on the lattice the cell edges, where the beams are, are window edges, and a band around them
 // would let in paths whose segment passes the wrong door, only to be found unlit). A path without a
 // cone (planes 0) always passes.
-bool path_cone_in(uint path, vec3 so, float dl, float ang, out bool has_cone)
+bool path_cone_in(uint path, vec3 so, float dl, float ang)
 {
-    fs_gpu_path_cone pc = path_cones_at(path);
+    // Read plane by plane (the planes are packed first, longest window edge first, zeros after): a
+    // lane stops at its first failed plane, and the loop ends when the chunk's lanes all have.
+    int base = int(path) * FS_GPU_CONE_PLANES;
     float tol = -ang * dl;
-    has_cone = pc.p0 != vec4(0.0);
-    return dot(pc.p0.xyz, so) + pc.p0.w >= tol && dot(pc.p1.xyz, so) + pc.p1.w >= tol &&
-           dot(pc.p2.xyz, so) + pc.p2.w >= tol && dot(pc.p3.xyz, so) + pc.p3.w >= tol &&
-           dot(pc.p4.xyz, so) + pc.p4.w >= tol && dot(pc.p5.xyz, so) + pc.p5.w >= tol;
+    for (int j = 0; j < FS_GPU_CONE_PLANES; j++) {
+        vec4 pl = uintBitsToFloat(texelFetch(path_cones_tb, base + j));
+        if (pl == vec4(0.0)) break;
+        if (dot(pl.xyz, so) + pl.w < tol) return false;
+    }
+    return true;
 }
 
-// The fast mode's culling of path slot k of range r at so (facing, budget, the cone; the first
-// window only for a path without a cone, which the cone implies otherwise), then its unshadowed
+// The fast mode's culling of path slot k of range r at so (facing, budget, the first window, and for
+// a path of two doors or more the cone at the window's exact boundary), then its unshadowed
 // Phong term u (path_phong's) and weight w = u.r + u.g + u.b; false: culled (u, w not set). The
 // specular power comes after the culling, so a culled path costs no pow.
 bool path_fast_term(fs_gpu_path_range r, uint k, fs_gpu_polytope pt, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks,
@@ -637,10 +641,9 @@ bool path_fast_term(fs_gpu_path_range r, uint k, fs_gpu_polytope pt, vec3 so, ve
     float dl = length(Ld);
     vec3 Lu = Ld / dl;
     float ndl = dot(N, Lu);
-    bool has_cone;
     float t0;
-    if (!(ndl > 0.0) || dl > P.cam_up.w || !path_cone_in(r.first + k, so, dl, 0.0, has_cone) ||
-        (!has_cone && !path_first_window(pt, so, Lu, dl, pa, t0)))
+    if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
+        (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, 0.0)))
         return false;
     if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
     float att = L.color.w / (1.0 + L.pos.w * dl * dl);
@@ -683,9 +686,8 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
             dl = length(Ld);
             Lu = Ld / dl;
             ndl = dot(N, Lu);
-            bool has_cone;
-            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL, has_cone) ||
-                !path_first_window(pt, so, Lu, dl, pa, t0))
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
+                (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL)))
                 continue;
             found = true;
             break;
