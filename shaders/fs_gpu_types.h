@@ -194,7 +194,8 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 /* The cone of a path (docs/lighting.md "Culling by the window"), one per path (path_cones[i] goes with
  * paths[i]): the planes through the unfolded light and the edges of the path's window
  * (fs_light_path_window), in the path's polytope coordinates, oriented inwards: a point q can be
- * lit by the path only if dot(p.xyz, q) + p.w >= -FS_GPU_CONE_TOL |q - light| for every plane p.
+ * lit by the path only if dot(p.xyz, q) + p.w >= 0 for every plane p (up to rounding; the exact
+ * light sum culls at -FS_GPU_CONE_TOL |q - light|, wider than the float32 shadow ray's tolerance).
  * At most FS_GPU_CONE_PLANES are kept (the longest edges' planes: fewer planes bound a larger cone,
  * so the test stays necessary); unused planes are 0 (always passed); a path of length 0, or one
  * whose first door is too close to the light for the angular tolerance, has none. */

@@ -7,8 +7,9 @@
  *    under 1/255 (per pixel the largest 8-bit sRGB channel difference), printed with the max;
  *  - where fast differs from exact, the image mean of the difference is near 0 (no bias), also with
  *    the light budget raised to 4 crossings (385 paths in the room; each shading point still gets at
- *    most HEAD + TAIL = 12 shadow rays; there the mean error is about 8.7/255, bounded by 10/255
- *    against regressions only);
+ *    most HEAD + TAIL = 12 shadow rays; there the mean error is 5.0/255 since the paths are culled
+ *    by their windows' cones (8.7/255 with the first window alone), bounded by 5.5/255: not the
+ *    issue's 1/255);
  *  - the fast mode is deterministic (same seed, same picture) and the seed changes only tail picks.
  * Figures printed per level; the many-path levels at 320x180 (the pooling tile is 4x2 pixels, so
  * the error grows as the image shrinks: this is half the bench size). */
@@ -158,10 +159,11 @@ int main(void)
     fs_light_config c = fs_light_config_default();
     c.max_crossings = 4;
     c.min_attenuation = 1.0 / 256.0;
-    /* 385 paths: the 12 shadow rays per point leave a tail of about 180 lit-or-not paths whose
-     * pooled estimate is noisy (mean error 8.7/255, docs/lighting.md; the issue's 1/255 is not met
-     * here): the unbiasedness check and a regression bound of 10/255 on the mean, not the target. */
-    check_level(g, path, &c, "bench_lattice (4 crossings)", 10.0, 160, 90);
+    /* 385 paths: after the culling by the windows' cones at most one path per facing copy of the
+     * light can reach a point, and the 12 shadow rays leave a tail of dozens of lit-or-not paths
+     * whose pooled estimate is noisy (mean error 5.0/255, docs/lighting.md; the issue's 1/255 is not
+     * met here): the unbiasedness check and the bound 5.5/255 on the mean. */
+    check_level(g, path, &c, "bench_lattice (4 crossings)", 5.5, 160, 90);
     gpu_test_free_levels(levels, nlevels);
     fs_gpu_destroy(g);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);

@@ -55,6 +55,31 @@ static void check_level(const char *name)
             CHECK_EQ_INT(wd->facet, w->doors[D->twin].facet);
             CHECK_EQ_INT(wd->from, w->doors[D->twin].from);
         }
+        /* The path's cone (fs_gpu_path_cone, docs/lighting.md "Culling by the window"): planes packed
+         * first, then zeros; each plane a unit normal through the unfolded light with the window's
+         * centroid on its inner side; none for the direct path. */
+        const fs_gpu_vec4 *pl[FS_GPU_CONE_PLANES] = { &s.path_cones[i].p0, &s.path_cones[i].p1, &s.path_cones[i].p2,
+                                                      &s.path_cones[i].p3, &s.path_cones[i].p4, &s.path_cones[i].p5 };
+        double win[FS_LIGHT_MAX_WINDOW_VERTS][3], c[3] = { 0, 0, 0 };
+        int nv = fs_light_path_window(w, lp, i, win, FS_LIGHT_MAX_WINDOW_VERTS, NULL);
+        for (int j = 0; j < nv; j++)
+            for (int k = 0; k < 3; k++) c[k] += win[j][k] / nv;
+        int nplanes = 0;
+        bool zero_seen = false;
+        for (int j = 0; j < FS_GPU_CONE_PLANES; j++) {
+            const fs_gpu_vec4 *q = pl[j];
+            bool zero = q->x == 0 && q->y == 0 && q->z == 0 && q->w == 0;
+            CHECK(!(zero_seen && !zero));
+            zero_seen = zero_seen || zero;
+            if (zero) continue;
+            nplanes++;
+            CHECK_NEAR(q->x * q->x + q->y * q->y + q->z * q->z, 1.0, 1e-5);
+            CHECK_NEAR(q->x * p->light_pos[0] + q->y * p->light_pos[1] + q->z * p->light_pos[2] + q->w, 0.0,
+                       1e-5 * (1 + fabs(q->w)));
+            CHECK(q->x * c[0] + q->y * c[1] + q->z * c[2] + q->w > 0);
+        }
+        if (p->door_count == 0) CHECK_EQ_INT(nplanes, 0);
+        else CHECK(nplanes == (nv > FS_GPU_CONE_PLANES ? FS_GPU_CONE_PLANES : nv) || nplanes == 0);
     }
     printf("%s: %d paths, %d walk doors packed\n", name, lp->npaths, lp->ndoors);
     fs_gpu_host_scene_free(&s);
