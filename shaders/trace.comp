@@ -746,8 +746,9 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     float cps[FS_LIGHT_BLOCKS];
     uint bs = max(16u, (r.count + uint(FS_LIGHT_BLOCKS) - 1u) / uint(FS_LIGHT_BLOCKS));
     uint nb = (r.count + bs - 1u) / bs;
+    bool blocks = nb > 4u;   // with at most 4 blocks pass 2 would visit them all anyway
     for (uint k = 0u, kb = 0u; k < r.count; k++) {
-        if (k == kb) { cps[k / bs] = wall; kb += bs; }
+        if (blocks && k == kb) { cps[k / bs] = wall; kb += bs; }
         fs_gpu_path pa;
         vec3 u;
         float w;
@@ -776,9 +777,12 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
         for (uint b = 0u; b < nb && npicks < uint(FS_GPU_LIGHT_TAIL); b++) {
             uint k0 = b * bs, k1 = min(k0 + bs, r.count);
             // The tail's weight before the block and at its end: the checkpoints less the head's paths.
-            float start = cps[b] - FS_HEAD_BELOW(k0), end = (b + 1u < nb ? cps[b + 1u] : wall) - FS_HEAD_BELOW(k1);
-            if (exact_tail ? !(end - start > 0.0) : end <= next) continue;   // no tail path / no pick here
-            cum = start;
+            float start = blocks ? cps[b] - FS_HEAD_BELOW(k0) : 0.0;
+            float end = blocks ? (b + 1u < nb ? cps[b + 1u] : wall) - FS_HEAD_BELOW(k1) : 0.0;
+            if (blocks) {
+                if (exact_tail ? !(end - start > 0.0) : end <= next) continue;   // no tail path / no pick here
+                cum = start;
+            }
             for (uint k = k0; k < k1 && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
                 if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
                     (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))

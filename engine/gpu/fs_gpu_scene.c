@@ -106,11 +106,35 @@ void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
  * the float32 shadow ray lets through beside the window, seen from the light: the patch tolerance
  * (1e-5) and the rounding of the exit points after a few crossings (about 1e-5 more), at a door at
  * least first_reach away: 2e-5 / 0.25 = 8e-5, under the 2e-4 of FS_GPU_CONE_TOL. */
-static fs_gpu_path_cone path_cone(int m, const double apex[3], double (*win)[3], int n, double first_reach)
+/* Length (m = 2) or area of a convex polygon. */
+static double poly_measure(int m, const double (*v)[3], int n)
+{
+    if (m == 2) return n == 2 ? sqrt((v[1][0] - v[0][0]) * (v[1][0] - v[0][0]) + (v[1][1] - v[0][1]) * (v[1][1] - v[0][1])) : 0.0;
+    double a[3] = { 0, 0, 0 };
+    for (int i = 1; i + 1 < n; i++) {
+        double e1[3], e2[3];
+        for (int k = 0; k < 3; k++) {
+            e1[k] = v[i][k] - v[0][k];
+            e2[k] = v[i + 1][k] - v[0][k];
+        }
+        a[0] += e1[1] * e2[2] - e1[2] * e2[1];
+        a[1] += e1[2] * e2[0] - e1[0] * e2[2];
+        a[2] += e1[0] * e2[1] - e1[1] * e2[0];
+    }
+    return 0.5 * sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2]);
+}
+
+/* patch: the path's last door's patch in its polytope (the window's polygon before clipping). A
+ * window that is the whole patch adds nothing to the first window (the cone over the patch is what
+ * the first window tests), so such a path gets no planes either: the shader then reads one zero
+ * plane instead of the cone (every 2-door path of the lattice at 37 paths). */
+static fs_gpu_path_cone path_cone(int m, const double apex[3], double (*win)[3], int n, double first_reach,
+                                  const double (*patch)[3], int npatch)
 {
     fs_gpu_path_cone pc;
     memset(&pc, 0, sizeof pc);
     if (n < (m == 2 ? 2 : 3) || n > FS_LIGHT_MAX_WINDOW_VERTS || !(first_reach >= 0.25)) return pc;
+    if (patch && poly_measure(m, (const double(*)[3])win, n) >= (1.0 - 1e-9) * poly_measure(m, patch, npatch)) return pc;
     double c[3] = { 0, 0, 0 };
     for (int i = 0; i < n; i++)
         for (int k = 0; k < 3; k++) c[k] += win[i][k] / n;
@@ -206,7 +230,9 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
         }
         double r1 = 0;
         int nv = fs_light_path_window(w, lp, i, win, FS_LIGHT_MAX_WINDOW_VERTS, &r1);
-        s->path_cones[i] = path_cone(w->m, q->light_pos, win, nv, r1);
+        const fs_door *last = q->door_count > 0 ? &w->doors[w->doors[lp->doors[q->first_door + q->door_count - 1]].twin] : NULL;
+        s->path_cones[i] = path_cone(w->m, q->light_pos, win, nv, r1, last ? (const double(*)[3])last->patch : NULL,
+                                     last ? last->npatch : 0);
     }
     free(win);
     fs_light_paths_destroy(lp);
