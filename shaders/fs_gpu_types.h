@@ -437,7 +437,7 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */             \
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */                 \
     X(PATH_CONES, 27, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
