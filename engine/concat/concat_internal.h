@@ -90,6 +90,9 @@ bool cc_env_solve(cc_env *s, const double *H, const double *g, double lambda, do
  * polytope Q under name (NULL: Q's), with verts replacing its vertices (NULL: Q's own; a box stays
  * a box) and Q's facet lists and facet materials; object ob put into polytope poly. */
 fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err);
+/* The end of building world o from w: w's render settings, then finalized; o is destroyed when
+ * st (the building's status so far) or the finalize failed, else *out = o. Returns the status. */
+fs_status cc_world_finish(fs_world *o, const fs_world *w, fs_status st, fs_world **out, fs_error *err);
 fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
                                      int *idx, fs_error *err);
 bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi);
@@ -108,6 +111,11 @@ fs_status cc_fold_check(const fs_world *w, const fs_concat_options *opt, fs_conc
  * base + (base + 1) * planes crossings, so that no ray that the designed level continues stops
  * early (one that the designed level stops at its budget may go on in the cut one). */
 void cc_cut_budget(fs_world *cut, int base, int planes);
+/* Does a keep-out of opt (a guide's walk) come within its clearance of the plane n.x = off of
+ * polytope poly (local coordinates; the keep-outs of the room it was cut from count)? The first
+ * one that does in *which (may be NULL). */
+bool cc_keepout_near(const fs_world *w, int poly, const fs_concat_options *opt, const double n[3], double off,
+                     const fs_concat_keepout **which);
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err);
 #endif
 
