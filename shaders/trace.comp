@@ -736,6 +736,54 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
     return !HAS(FS_GPU_FEAT_PATCH) || in_patch(doors_at(wd.door), so + t * Lu);
 }
 
+// The cone of path slot `path` (an index into paths) seen from so at distance dl from its unfolded
+// light (docs/lighting.md "Culling by the window"): so can be lit by the path only if the segment to
+// the light crosses the path's window, i.e. so lies inside every plane of the cone, here up to the
+// angle ang. The exact sum takes ang = FS_GPU_CONE_TOL, wider than what the float32 shadow ray lets
+// through, so culling by it removes no lit path; the fast mode takes 0 (the window's own boundary:
+// on the lattice the cell edges, where the beams are, are window edges, and a band around them
+// would let in paths whose segment passes the wrong door, only to be found unlit). A path without a
+// cone (planes 0) always passes.
+bool path_cone_in(uint path, vec3 so, float dl, float ang)
+{
+    // Read plane by plane (the planes are packed first, longest window edge first, zeros after): a
+    // lane stops at its first failed plane, and the loop ends when the chunk's lanes all have.
+    int base = int(path) * FS_GPU_CONE_PLANES;
+    float tol = -ang * dl;
+    for (int j = 0; j < FS_GPU_CONE_PLANES; j++) {
+        vec4 pl = uintBitsToFloat(texelFetch(path_cones_tb, base + j));
+        if (pl == vec4(0.0)) break;
+        if (dot(pl.xyz, so) + pl.w < tol) return false;
+    }
+    return true;
+}
+
+// The fast mode's culling of path slot k of range r at so (facing, budget, the first window, and for
+// a path of two doors or more the cone at the window's exact boundary), then its unshadowed
+// Phong term u (path_phong's) and weight w = u.r + u.g + u.b; false: culled (u, w not set). The
+// specular power comes after the culling, so a culled path costs no pow.
+bool path_fast_term(fs_gpu_path_range r, uint k, fs_gpu_polytope pt, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks,
+                    float shininess, inout fs_gpu_light L, inout uint lcur, out fs_gpu_path pa, out vec3 u, out float w)
+{
+    pa = paths_at(r.first + k);
+    vec3 Ld = pa.light_pos.xyz - so;
+    float dl = length(Ld);
+    vec3 Lu = Ld / dl;
+    float ndl = dot(N, Lu);
+    float t0;
+    if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
+        (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, 0.0)))
+        return false;
+    if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+    float att = L.color.w / (1.0 + L.pos.w * dl * dl);
+    vec3 R = 2.0 * ndl * N - Lu;
+    float rv = max(dot(R, V), 0.0);
+    float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
+    u = L.color.rgb * att * (kd * ndl + ks * spec);
+    w = u.r + u.g + u.b;
+    return w > 0.0;
+}
+
 // Sum over the light-ray paths of polytope poly that reach p (Fig. 7f: each valid path on its own):
 // Phong diffuse + specular (ks = 0 for the path tracer's next-event estimate). mask: bit i = path
 // slot i of poly's range was lit (i < 4).
@@ -767,7 +815,9 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
             dl = length(Ld);
             Lu = Ld / dl;
             ndl = dot(N, Lu);
-            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+            if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
+                (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL)))
+                continue;
             found = true;
             break;
         }
@@ -801,6 +851,10 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
 // picks form one stratified sample of the tail. Exact where at most HEAD paths pass the culling.
 // The head is kept in named registers, not an array: llvmpipe puts a dynamically indexed local
 // array in scratch memory. rng_state must be seeded per pixel.
+// The head's weight among slots below x (an empty head entry weighs 0).
+#define FS_HEAD_BELOW(x) ((i0 < (x) ? h0 : 0.0) + (i1 < (x) ? h1 : 0.0) + (i2 < (x) ? h2 : 0.0) + (i3 < (x) ? h3 : 0.0) + \
+                          (i4 < (x) ? h4 : 0.0) + (i5 < (x) ? h5 : 0.0) + (i6 < (x) ? h6 : 0.0) + (i7 < (x) ? h7 : 0.0))
+#define FS_LIGHT_BLOCKS 32
 #define FS_HEAD_UP(a, b) if (h##b > h##a) { float tw = h##a; uint ti = i##a; h##a = h##b; i##a = i##b; h##b = tw; i##b = ti; }
 vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess,
                        out uint mask)
@@ -814,15 +868,23 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     uint i0 = 0u, i1 = 0u, i2 = 0u, i3 = 0u, i4 = 0u, i5 = 0u, i6 = 0u, i7 = 0u;
     float wall = 0.0;
     vec3 uall = vec3(0.0);
-    for (uint k = 0u; k < r.count; k++) {
-        fs_gpu_path pa = paths_at(r.first + k);
-        vec3 Lu; float dl, t0;
-        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
-        float w = u.r + u.g + u.b;
-        if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
+    uint npass = 0u;   // paths that pass the culling
+    // Checkpoints for pass 2: cps[b] is the passing weight of slots [0, b bs), so that pass 2 can
+    // skip the blocks of bs slots that hold no pick (a handful of scratch words per pixel, against
+    // a second evaluation of every path).
+    float cps[FS_LIGHT_BLOCKS];
+    uint bs = max(16u, (r.count + uint(FS_LIGHT_BLOCKS) - 1u) / uint(FS_LIGHT_BLOCKS));
+    uint nb = (r.count + bs - 1u) / bs;
+    bool blocks = nb > 4u;   // with at most 4 blocks pass 2 would visit them all anyway
+    for (uint k = 0u, kb = 0u; k < r.count; k++) {
+        if (blocks && k == kb) { cps[k / bs] = wall; kb += bs; }
+        fs_gpu_path pa;
+        vec3 u;
+        float w;
+        if (!path_fast_term(r, k, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w)) continue;
         uall += u;
         wall += w;
+        npass++;
         if (w > h7) {
             h7 = w; i7 = k;
             FS_HEAD_UP(6, 7) FS_HEAD_UP(5, 6) FS_HEAD_UP(4, 5) FS_HEAD_UP(3, 4)
@@ -835,24 +897,40 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     uint heads = uint(h0 > 0.0) + uint(h1 > 0.0) + uint(h2 > 0.0) + uint(h3 > 0.0) + uint(h4 > 0.0) + uint(h5 > 0.0) +
                  uint(h6 > 0.0) + uint(h7 > 0.0);
     // Pass 2, only with a tail: the path slots q0..q3 of the tail picks (ascending, repeats allowed).
+    // A tail of at most TAIL paths gets them all, each with its own shadow ray (exact_tail: then the
+    // point is summed exactly with at most HEAD + TAIL rays).
     uint q0 = 0u, q1 = 0u, q2 = 0u, q3 = 0u, npicks = 0u;
-    if (W > 0.0) {
+    bool exact_tail = npass - heads <= uint(FS_GPU_LIGHT_TAIL);
+    if (npass > heads) {
         float cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
-        for (uint k = 0u; k < r.count && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
-            if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
-                (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
-                continue;   // a head path
-            fs_gpu_path pa = paths_at(r.first + k);
-            vec3 Lu; float dl, t0;
-            if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-            vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
-            float w = u.r + u.g + u.b;
-            if (!(w > 0.0) || !path_first_window(pt, so, Lu, dl, pa, t0)) continue;
-            cum += w;
-            while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
-                if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
-                npicks++;
-                next += step;
+        for (uint b = 0u; b < nb && npicks < uint(FS_GPU_LIGHT_TAIL); b++) {
+            uint k0 = b * bs, k1 = min(k0 + bs, r.count);
+            // The tail's weight before the block and at its end: the checkpoints less the head's paths.
+            float start = blocks ? cps[b] - FS_HEAD_BELOW(k0) : 0.0;
+            float end = blocks ? (b + 1u < nb ? cps[b + 1u] : wall) - FS_HEAD_BELOW(k1) : 0.0;
+            if (blocks) {
+                if (exact_tail ? !(end - start > 0.0) : end <= next) continue;   // no tail path / no pick here
+                cum = start;
+            }
+            for (uint k = k0; k < k1 && npicks < uint(FS_GPU_LIGHT_TAIL); k++) {
+                if ((k == i0 && h0 > 0.0) || (k == i1 && h1 > 0.0) || (k == i2 && h2 > 0.0) || (k == i3 && h3 > 0.0) ||
+                    (k == i4 && h4 > 0.0) || (k == i5 && h5 > 0.0) || (k == i6 && h6 > 0.0) || (k == i7 && h7 > 0.0))
+                    continue;   // a head path
+                fs_gpu_path pa;
+                vec3 u;
+                float w;
+                if (!path_fast_term(r, k, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w)) continue;
+                cum += w;
+                if (exact_tail) {
+                    if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                    npicks++;
+                    continue;
+                }
+                while (next < cum && npicks < uint(FS_GPU_LIGHT_TAIL)) {
+                    if (npicks == 0u) q0 = k; else if (npicks == 1u) q1 = k; else if (npicks == 2u) q2 = k; else q3 = k;
+                    npicks++;
+                    next += step;
+                }
             }
         }
     }
@@ -861,12 +939,12 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     // so a chunk costs at most HEAD + TAIL rays however the lanes' paths differ (a loop over the path
     // slots with the ray inside would cost every slot that any lane needs).
     vec3 c = vec3(0.0), uhead = vec3(0.0);
-    float lit = 0.0, picks = float(npicks), prev_lit = 0.0;
+    float lit = 0.0, picks = exact_tail ? 0.0 : float(npicks), prev_lit = 0.0;
     uint prev_k = 0xffffffffu;
     for (uint s = 0u; s < heads + npicks; s++) {
-        bool head = s < heads;
+        bool head = s < heads || exact_tail;
         uint t = s - heads, k;
-        if (head)
+        if (s < heads)
             k = s == 0u ? i0 : s == 1u ? i1 : s == 2u ? i2 : s == 3u ? i3 : s == 4u ? i4 : s == 5u ? i5 : s == 6u ? i6 : i7;
         else
             k = t == 0u ? q0 : t == 1u ? q1 : t == 2u ? q2 : q3;
@@ -900,7 +978,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
             if (mine) { lit = gl; picks = gp; served = true; }
         }
     }
-    if (picks > 0.0) c += max(uall - uhead, vec3(0.0)) * (lit / picks);
+    if (!exact_tail && picks > 0.0) c += max(uall - uhead, vec3(0.0)) * (lit / picks);
     return c;
 }
 
