@@ -382,6 +382,15 @@ static double now_s(void)
     return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
 }
 
+/* CPU time of the whole process (every thread: lavapipe's workers included), in seconds. On a CPU
+ * device under load the wall clock also counts other processes' time slices; this does not. */
+static double cpu_s(void)
+{
+    struct timespec t;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+    return (double)t.tv_sec + 1e-9 * (double)t.tv_nsec;
+}
+
 static bool parse_count(const char *s, int lo, int *out)
 {
     char *end;
@@ -597,7 +606,7 @@ int fs_cmd_bench(int argc, char **argv)
             print_error("GPU render failed", &err);
             goto done;
         }
-    double sum_ms = 0, min_ms = 1e300, wall = 0;
+    double sum_ms = 0, min_ms = 1e300, wall = 0, cpu0 = cpu_s();
     uint64_t steps = 0, rays = 0;
     for (int i = 0; i < frames; i++) {
         double t0 = now_s();
@@ -611,6 +620,7 @@ int fs_cmd_bench(int argc, char **argv)
         steps = st.steps;
         rays = st.rays;
     }
+    double cpu_ms = 1e3 * (cpu_s() - cpu0) / frames;
     /* Distribution of polytope steps per ray (one more untimed frame with the per-pixel counts). */
     uint32_t *px_steps = malloc((size_t)width * height * sizeof *px_steps);
     uint32_t pct[3] = { 0, 0, 0 };
@@ -637,6 +647,8 @@ int fs_cmd_bench(int argc, char **argv)
     double gpu_rays = (double)rays / (gpu_ms * 1e-3), gpu_steps = (double)steps / (gpu_ms * 1e-3);
     printf("gpu: %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up; min %.2f ms; %.2f ms wall incl. readback)\n",
            gpu_ms, frames, warmup, min_ms, 1e3 * wall / frames);
+    if (fs_gpu_device(gpu)->type == FS_GPU_DEVICE_CPU)
+        printf("cpu: %.2f ms/frame of CPU time, all threads (less sensitive than the wall clock to other processes)\n", cpu_ms);
     printf("gpu: %.3f Mrays/s, %.3f M polytope steps/s, %.2f steps/ray (%llu steps/frame; per ray p10 %u, "
            "median %u, p90 %u)\n",
            gpu_rays * 1e-6, gpu_steps * 1e-6, (double)steps / (double)rays,

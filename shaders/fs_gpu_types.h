@@ -76,10 +76,12 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_FEAT_MESH FS_U32(64)
 #define FS_GPU_FEAT_OBJECTS (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
 #define FS_GPU_FEAT_LIGHTS FS_U32(128)
-#define FS_GPU_FEAT_CHECKER FS_U32(256)     /* a material with a checker texture */
-#define FS_GPU_FEAT_RESIDENCY FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
-#define FS_GPU_FEAT_DYNAMIC FS_U32(1024)    /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
-#define FS_GPU_FEAT_MANY_PATHS FS_U32(2048) /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
+#define FS_GPU_FEAT_CHECKER FS_U32(256)       /* a material with a checker texture */
+#define FS_GPU_FEAT_RESIDENCY FS_U32(512)     /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
+#define FS_GPU_FEAT_DYNAMIC FS_U32(1024)      /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
+#define FS_GPU_FEAT_MANY_PATHS FS_U32(2048)   /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
+#define FS_GPU_FEAT_PRIM_MESH FS_U32(0x10000) /* a small mesh in the shadow primitives (GATE and TRI entries: the triangle test compiled in) */
+#define FS_GPU_FEAT_PRIM_SLOW FS_U32(0x20000) /* a slow object in the shadow primitives (the loop over them compiled in) */
 #define FS_GPU_MAX_DYN_SPHERES 256
 #define FS_GPU_FEAT_SKY FS_U32(0x100000)      /* an outdoor polytope with a sky (fs_gpu_sky) */
 #define FS_GPU_DYN_SURFACE_BASE FS_U32(0x600) /* id surface of dynamic sphere k: FS_GPU_DYN_SURFACE_BASE + k */
@@ -104,7 +106,8 @@ typedef struct fs_gpu_vec4 {
 
 /* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0);
  * box_size.w: 1 for such a box, else 0 (the same bit as flags, in the 16 bytes the walk reads first,
- * so a box step needs two texel fetches of its polytope, not three). */
+ * so a box step needs two texel fetches of its polytope, not three). first_prim: the header of its
+ * block of shadow primitives (fs_gpu_prim). */
 #define FS_GPU_POLYTOPE_FIELDS(X) \
     X(FS_VEC4, box_size)          \
     X(FS_UINT, first_facet)       \
@@ -114,7 +117,7 @@ typedef struct fs_gpu_vec4 {
     X(FS_UINT, first_light)       \
     X(FS_UINT, nlights)           \
     X(FS_UINT, flags)             \
-    X(FS_UINT, pad0)
+    X(FS_UINT, first_prim)
 FS_GPU_STRUCT(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS)
 
 /* One facet: plane.xyz outward unit normal, plane.w offset (dot(n, x) = w on the facet).
@@ -160,6 +163,26 @@ FS_GPU_STRUCT(fs_gpu_object, FS_GPU_OBJECT_FIELDS)
 /* A triangle as v0 and the two edges v1 - v0, v2 - v0 (Moller-Trumbore needs only these). */
 #define FS_GPU_TRI_FIELDS(X) X(FS_VEC4, v0) X(FS_VEC4, e1) X(FS_VEC4, e2)
 FS_GPU_STRUCT(fs_gpu_tri, FS_GPU_TRI_FIELDS)
+
+/* Shadow primitives (docs/rendering.md "Shadow rays on lavapipe"): polytope p's objects as one flat
+ * list that a shadow ray tests in a single loop, no loop nested in it and no read of the object's
+ * kind first (llvmpipe runs every branch and every inner loop under a mask, so each object of the
+ * old loop cost the box, sphere and mesh code and a triangle loop). Block of p at
+ * prims[polytopes[p].first_prim]: a header (a.x = n, the simple entries that follow; a.y = m, the
+ * slow objects after them, both exact small integers), then n entries by c.w (FS_GPU_PRIM_*):
+ *   BOX     a.xyz = min, b.xyz = max (the object's own floats)
+ *   SPHERE  a = centre, radius
+ *   GATE    a.xyz, b.xyz = a small mesh's bounds, which the triangles after it need to be hit
+ *   TRI     a, b, c .xyz = v0, e1, e2 of one of that mesh's stored triangles
+ * then m entries whose a.x is the local index of an object tested as before (hit_object: a mesh with
+ * a BVH or with a non-identity instance map). Copies of the objects' and triangles' floats, so every
+ * test computes what it did; the entries hold no indices into other arrays (relocatable as is). */
+#define FS_GPU_PRIM_BOX FS_F32(0)
+#define FS_GPU_PRIM_SPHERE FS_F32(1)
+#define FS_GPU_PRIM_GATE FS_F32(2)
+#define FS_GPU_PRIM_TRI FS_F32(3)
+#define FS_GPU_PRIM_FIELDS(X) X(FS_VEC4, a) X(FS_VEC4, b) X(FS_VEC4, c)
+FS_GPU_STRUCT(fs_gpu_prim, FS_GPU_PRIM_FIELDS)
 
 /* A material. diffuse.w = shininess, specular.w = checker_scale (0: none), checker.xyz = second
  * diffuse colour; emission (w: reflectivity) and optics (x transparency, y ior) for later modes. */
@@ -336,6 +359,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_texel 16
 #define FS_GPU_SIZEOF_fs_gpu_tri_uv 32
 #define FS_GPU_SIZEOF_fs_gpu_facet_uv 48
+#define FS_GPU_SIZEOF_fs_gpu_prim 48
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
@@ -363,8 +387,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL) \
     S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
     S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
-    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)
-#define FS_GPU_NSTRUCTS 20
+    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)   \
+    S(fs_gpu_prim, FS_GPU_PRIM_FIELDS, 20, TEXEL)
+#define FS_GPU_NSTRUCTS 21
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -423,7 +448,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(TEX_LEVELS, 23, TEXEL, fs_gpu_tex_level, tex_levels) /* every texture's levels (fs_gpu_texture.c) */               \
     X(TEX_TEXELS, 24, TEXEL, fs_gpu_texel, tex_texels)     /* every texture's mip chain */                               \
     X(TRI_UVS, 25, TEXEL, fs_gpu_tri_uv, tri_uvs)          /* per stored triangle (one zero element untextured) */       \
-    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */
+    X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */                 \
+    X(PRIMS, 27, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -458,7 +484,7 @@ _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet")
 _Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
 _Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
 _Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");
-_Static_assert(offsetof(fs_gpu_polytope, pad0) == 44, "fs_gpu_polytope.pad0");
+_Static_assert(offsetof(fs_gpu_polytope, first_prim) == 44, "fs_gpu_polytope.first_prim");
 _Static_assert(sizeof(fs_gpu_facet) == 32, "fs_gpu_facet size");
 _Static_assert(offsetof(fs_gpu_facet, first_door) == 16, "fs_gpu_facet.first_door");
 _Static_assert(offsetof(fs_gpu_facet, tex_axis) == 28, "fs_gpu_facet.tex_axis");
@@ -496,6 +522,7 @@ _Static_assert(sizeof(fs_gpu_tex_level) == 16 && offsetof(fs_gpu_tex_level, info
 _Static_assert(sizeof(fs_gpu_texel) == 16, "fs_gpu_texel");
 _Static_assert(sizeof(fs_gpu_tri_uv) == 32 && offsetof(fs_gpu_tri_uv, uv2) == 16, "fs_gpu_tri_uv");
 _Static_assert(sizeof(fs_gpu_facet_uv) == 48 && offsetof(fs_gpu_facet_uv, b) == 32, "fs_gpu_facet_uv");
+_Static_assert(sizeof(fs_gpu_prim) == 48 && offsetof(fs_gpu_prim, c) == 32, "fs_gpu_prim");
 #endif
 
 #endif

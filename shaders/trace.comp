@@ -74,16 +74,14 @@ float hit_sphere(vec3 o, vec3 d, vec4 s)
     return t > FS_GPU_T_MIN ? t : INF;
 }
 
-// Moller-Trumbore.
-float hit_tri(vec3 o, vec3 d, uint i)
+// Moller-Trumbore (hit_tri_at: the triangle's v0, e1, e2 given, e.g. from a shadow primitive).
+float hit_tri_at(vec3 o, vec3 d, vec3 v0, vec3 e1, vec3 e2)
 {
-    fs_gpu_tri tr = tris_at(i);
-    vec3 e1 = tr.e1.xyz, e2 = tr.e2.xyz;
     vec3 p = cross(d, e2);
     float det = dot(e1, p);
     if (abs(det) < 1e-12) return INF;
     float inv_det = 1.0 / det;
-    vec3 s = o - tr.v0.xyz;
+    vec3 s = o - v0;
     float u = dot(s, p) * inv_det;
     if (u < 0.0 || u > 1.0) return INF;
     vec3 q = cross(s, e1);
@@ -91,6 +89,11 @@ float hit_tri(vec3 o, vec3 d, uint i)
     if (v < 0.0 || u + v > 1.0) return INF;
     float t = dot(e2, q) * inv_det;
     return t > FS_GPU_T_MIN ? t : INF;
+}
+float hit_tri(vec3 o, vec3 d, uint i)
+{
+    fs_gpu_tri tr = tris_at(i);
+    return hit_tri_at(o, d, tr.v0.xyz, tr.e1.xyz, tr.e2.xyz);
 }
 
 // A dielectric object hit at p along d (N faces the ray): the Fresnel-Schlick reflectance, and in
@@ -291,12 +294,33 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     uint obj, tri;
     if (HAS(FS_GPU_FEAT_BVH_TOP)) {
         return hit_objects(poly, pt, so, sd, inv, len, true, obj, tri) < len;
-    } else {
-        // A few objects (no FS_GPU_FEAT_BVH_TOP): one by one, cheaper on lavapipe than a tree walk.
-        for (uint k = 0u; k < pt.nobjects; k++)
-            if (hit_object(pt.first_object + k, so, sd, inv, len, true, tri) < len) return true;
-        return false;
     }
+    // A few objects (no FS_GPU_FEAT_BVH_TOP): the polytope's shadow primitives (fs_gpu_types.h
+    // fs_gpu_prim) in one loop, cheaper on lavapipe than a tree walk or a loop over the objects
+    // (docs/rendering.md "Shadow rays on lavapipe"). Each entry runs the tests of every kind the
+    // scene has (llvmpipe would run them under a mask anyway) and keeps its own kind's; a triangle
+    // counts only when the last gate (its mesh's bounds, hit_object's first test) was passed. Any
+    // blocker ends the ray, so the order of the tests does not change the answer.
+    fs_gpu_prim h = prims_at(pt.first_prim);
+    uint n = uint(h.a.x);
+    bool gate = false;
+    for (uint k = 1u; k <= n; k++) {
+        fs_gpu_prim q = prims_at(pt.first_prim + k);
+        float kind = q.c.w, t = INF;
+        if (HAS(FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_PRIM_MESH)) {
+            float tb = hit_aabb(so, inv, q.a.xyz, q.b.xyz);
+            if (kind == FS_GPU_PRIM_BOX) t = tb;
+            if (HAS(FS_GPU_FEAT_PRIM_MESH) && kind == FS_GPU_PRIM_GATE) gate = tb != INF;
+        }
+        if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(so, sd, q.a);
+        if (HAS(FS_GPU_FEAT_PRIM_MESH) && kind == FS_GPU_PRIM_TRI && gate) t = hit_tri_at(so, sd, q.a.xyz, q.b.xyz, q.c.xyz);
+        if (t < len) return true;
+    }
+    // Meshes with a BVH or a non-identity instance map: as before, object by object.
+    for (uint k = 0u; HAS(FS_GPU_FEAT_PRIM_SLOW) && k < uint(h.a.y); k++)
+        if (hit_object(pt.first_object + uint(prims_at(pt.first_prim + 1u + n + k).a.x), so, sd, inv, len, true, tri) < len)
+            return true;
+    return false;
 }
 
 // ---- skies of outdoor polytopes (fs_gpu_sky; the same lookup as fs_sky_radiance on the CPU) ----

@@ -90,11 +90,13 @@ enum { POOL_FACETS,
        POOL_NODES,
        POOL_PATHS,
        POOL_WALK,
+       POOL_PRIMS,
        POOL_COUNT };
 
 typedef struct res__slot {
     int poly;                                /* -1: free */
     uint32_t fb, db, eb, ob, nb, pb, wb, nw; /* bases of its ranges (nb: top-level nodes after the root) */
+    uint32_t qb;                             /* its block of shadow primitives */
 } res__slot;
 
 typedef struct res__mesh {
@@ -147,6 +149,13 @@ static void res__dirty(fs_gpu_resident *r, int bind, uint32_t first, uint32_t n)
     if (n == 0) return;
     if (first < r->dirty_lo[bind]) r->dirty_lo[bind] = first;
     if (first + n > r->dirty_hi[bind]) r->dirty_hi[bind] = first + n;
+}
+
+/* The length of polytope p's block of shadow primitives in H (its header and entries). */
+static uint32_t res__nprims(const fs_gpu_host_scene *H, int p)
+{
+    const fs_gpu_prim *h = &H->prims[H->polytopes[p].first_prim];
+    return 1u + (uint32_t)h->a.x + (uint32_t)h->a.y;
 }
 
 static void res__clean(fs_gpu_resident *r)
@@ -431,6 +440,7 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_ALLOC(bvh_nodes, n_slot + cap[POOL_NODES]);
     RES_ALLOC(paths, cap[POOL_PATHS]);
     RES_ALLOC(walk_doors, cap[POOL_WALK]);
+    RES_ALLOC(prims, cap[POOL_PRIMS]);
     /* the world's own arrays; sky_texels (kind STORAGE) with the extra element its upload reads */
     RES_COPY(materials, 0);
     RES_COPY(lights, 0);
@@ -494,7 +504,11 @@ static bool res__load(fs_gpu_resident *r, int p)
     sl.eb = pool__alloc(&r->pools[POOL_EDGES], r->ne[p]);
     sl.ob = pool__alloc(&r->pools[POOL_OBJECTS], pt->nobjects);
     sl.nb = pool__alloc(&r->pools[POOL_NODES], r->tnn[p]);
-    if (sl.fb == UINT32_MAX || sl.db == UINT32_MAX || sl.eb == UINT32_MAX || sl.ob == UINT32_MAX || sl.nb == UINT32_MAX) return false;
+    uint32_t nq = res__nprims(H, p);
+    sl.qb = pool__alloc(&r->pools[POOL_PRIMS], nq);
+    if (sl.fb == UINT32_MAX || sl.db == UINT32_MAX || sl.eb == UINT32_MAX || sl.ob == UINT32_MAX || sl.nb == UINT32_MAX ||
+        sl.qb == UINT32_MAX)
+        return false;
     int s = r->free_slots[--r->nfree_slots];
     r->slots[s] = sl;
     r->slot[p] = s;
@@ -502,7 +516,11 @@ static bool res__load(fs_gpu_resident *r, int p)
     fs_gpu_polytope gp = *pt;
     gp.first_facet = sl.fb;
     gp.first_object = sl.ob;
+    gp.first_prim = sl.qb;
     M->polytopes[s] = gp;
+    /* shadow primitives: copies of geometry and local object indices, nothing to rebase */
+    memcpy(&M->prims[sl.qb], &H->prims[pt->first_prim], (size_t)nq * sizeof *M->prims);
+    res__dirty(r, FS_BIND_PRIMS, sl.qb, nq);
     M->skies[s] = H->skies[p];
     M->path_ranges[s] = (fs_gpu_path_range){ 0 };
     res__dirty(r, FS_BIND_POLYTOPES, (uint32_t)s, 1);
@@ -612,6 +630,7 @@ static void res__unload(fs_gpu_resident *r, int p)
     pool__free(&r->pools[POOL_EDGES], sl->eb, r->ne[p]);
     pool__free(&r->pools[POOL_OBJECTS], sl->ob, pt->nobjects);
     pool__free(&r->pools[POOL_NODES], sl->nb, r->tnn[p]);
+    pool__free(&r->pools[POOL_PRIMS], sl->qb, res__nprims(&r->H, p));
     for (uint32_t k = 0; k < pt->nobjects; k++)
         if (r->mesh_of_obj[pt->first_object + k] >= 0) res__mesh_release(r, r->mesh_of_obj[pt->first_object + k]);
     /* nothing points at the slot any more (its neighbours' doors are redirected), but zero it so a
@@ -667,6 +686,7 @@ static fs_status res__relayout(fs_gpu_resident *r, fs_error *err)
         need[POOL_EDGES] += r->ne[p];
         need[POOL_OBJECTS] += pt->nobjects;
         need[POOL_NODES] += r->tnn[p];
+        need[POOL_PRIMS] += res__nprims(H, p);
         for (uint32_t k = 0; k < pt->nobjects; k++) {
             int mi = r->mesh_of_obj[pt->first_object + k];
             if (mi < 0 || mesh_seen[mi]) continue;

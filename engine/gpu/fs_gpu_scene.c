@@ -139,6 +139,64 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
     return FS_OK;
 }
 
+/* The shadow primitives (fs_gpu_types.h fs_gpu_prim), after the BVH build (which reorders the stored
+ * triangles and sets the meshes' first_tri). A mesh goes through the triangle test of the primitive
+ * loop only where hit_object tests its stored triangles one by one in its own coordinates: no
+ * FS_GPU_FEAT_MESH_BVH in the scene and an identity instance; any other mesh is a slow entry, tested
+ * by hit_object as before. A mesh without triangles hits nothing and gets no entry. */
+static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
+{
+    bool mesh_bvh = false;
+    for (uint32_t i = 0; i < s->nobjects; i++)
+        if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) mesh_bvh = true;
+    size_t n = s->npolytopes;
+    for (uint32_t i = 0; i < s->nobjects; i++) n += s->objects[i].kind == FS_GPU_OBJ_MESH ? 1u + (size_t)s->objects[i].ntris : 1u;
+    if (n >= FS_GPU_BVH_MAX_INDEX) return fs_error_set(err, FS_ERR_LIMIT, "fs_gpu: %zu shadow primitives (at most %d)", n, FS_GPU_BVH_MAX_INDEX - 1);
+    s->prims = calloc(n + 1, sizeof *s->prims);
+    if (!s->prims) return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (shadow primitives)");
+    uint32_t at = 0;
+    for (uint32_t p = 0; p < s->npolytopes; p++) {
+        fs_gpu_polytope *pt = &s->polytopes[p];
+        uint32_t head = at++, nsimple = 0, nslow = 0;
+        pt->first_prim = head;
+        for (int pass = 0; pass < 2; pass++)
+            for (uint32_t k = 0; k < pt->nobjects; k++) {
+                const fs_gpu_object *o = &s->objects[pt->first_object + k];
+                bool mesh = o->kind == FS_GPU_OBJ_MESH;
+                if (mesh && o->ntris == 0) continue;
+                bool slow = mesh && (mesh_bvh || s->instances[pt->first_object + k].identity == 0);
+                if (slow != (pass == 1)) continue;
+                fs_gpu_prim *q = &s->prims[at++];
+                if (slow) {
+                    q->a.x = (float)k;
+                    nslow++;
+                    s->features |= FS_GPU_FEAT_PRIM_SLOW;
+                    continue;
+                }
+                nsimple++;
+                q->a = o->a;
+                q->b = o->b;
+                q->c.w = o->kind == FS_GPU_OBJ_BOX ? FS_GPU_PRIM_BOX : o->kind == FS_GPU_OBJ_SPHERE ? FS_GPU_PRIM_SPHERE
+                                                                                                    : FS_GPU_PRIM_GATE;
+                if (!mesh) continue;
+                s->features |= FS_GPU_FEAT_PRIM_MESH;
+                for (uint32_t j = 0; j < o->ntris; j++) {
+                    const fs_gpu_tri *t = &s->tris[o->first_tri + j];
+                    q = &s->prims[at++];
+                    q->a = t->v0;
+                    q->b = t->e1;
+                    q->c = t->e2;
+                    q->c.w = FS_GPU_PRIM_TRI;
+                    nsimple++;
+                }
+            }
+        s->prims[head].a.x = (float)nsimple;
+        s->prims[head].a.y = (float)nslow;
+    }
+    s->nprims = at;
+    return FS_OK;
+}
+
 fs_status fs_gpu_host_scene_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *err)
 {
     return fs_gpu_host_scene_build_ex(w, NULL, s, err);
@@ -262,14 +320,19 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         return bst;
     }
 
-    fs_status pst = build_paths(w, light_cfg, s, err);
+    fs_status pst = build_prims(s, err);
+    if (pst != FS_OK) {
+        fs_gpu_host_scene_free(s);
+        return pst;
+    }
+    pst = build_paths(w, light_cfg, s, err);
     if (pst != FS_OK) {
         fs_gpu_host_scene_free(s);
         return pst;
     }
 
-    /* Features, for the specialized trace pipeline. */
-    uint32_t f = 0;
+    /* Features, for the specialized trace pipeline (build_prims set its own). */
+    uint32_t f = s->features & (FS_GPU_FEAT_PRIM_MESH | FS_GPU_FEAT_PRIM_SLOW);
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
     for (uint32_t i = 0; i < s->ndoors; i++)
         if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
