@@ -168,14 +168,17 @@ FS_GPU_STRUCT(fs_gpu_tri, FS_GPU_TRI_FIELDS)
  * list that a shadow ray tests in a single loop, no loop nested in it and no read of the object's
  * kind first (llvmpipe runs every branch and every inner loop under a mask, so each object of the
  * old loop cost the box, sphere and mesh code and a triangle loop). Block of p at
- * prims[polytopes[p].first_prim]: a header (a.x = n, the simple entries that follow; a.y = m, the
- * slow objects after them, both exact small integers), then n entries by c.w (FS_GPU_PRIM_*):
- *   BOX     a.xyz = min, b.xyz = max (the object's own floats)
- *   SPHERE  a = centre, radius
- *   GATE    a.xyz, b.xyz = a small mesh's bounds, which the triangles after it need to be hit
- *   TRI     a, b, c .xyz = v0, e1, e2 of one of that mesh's stored triangles
- * then m entries whose a.x is the local index of an object tested as before (hit_object: a mesh with
- * a BVH or with a non-identity instance map). Copies of the objects' and triangles' floats, so every
+ * prims[polytopes[p].first_prim], the objects in order (the walk needs it for exact ties): a header (a.x = n, the simple entries that follow; a.y = m, the
+ * slow objects after them; every count and index here an exact small integer in a float), then n
+ * entries by b.w, the kind (FS_GPU_PRIM_*; a, b: the two texels a box or sphere test reads):
+ *   BOX     a.xyz = min, b.xyz = max (the object's own floats), a.w its local object index
+ *   SPHERE  a = centre, radius; b.x its local object index
+ *   GATE    a.xyz, b.xyz = a small mesh's bounds, which the triangles after it need to be hit; a.w
+ *           its local object index
+ *   TRI     a, b, c .xyz = v0, e1, e2 of one of that mesh's stored triangles, in stored order; a.w
+ *           its index in the mesh, c.w = 1 on the mesh's last triangle (else 0)
+ * then m slow entries, meshes tested as hit_object tests them (a mesh with a BVH or with a
+ * non-identity instance map): a.xyz, b.xyz its bounds, a.w its local object index, b.w its ntris. Copies of the objects' and triangles' floats, so every
  * test computes what it did; the entries hold no indices into other arrays (relocatable as is). */
 #define FS_GPU_PRIM_BOX FS_F32(0)
 #define FS_GPU_PRIM_SPHERE FS_F32(1)

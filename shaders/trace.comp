@@ -178,6 +178,28 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
     return found ? best : INF;
 }
 
+// Nearest hit of mesh object i (bounds bmin, bmax, ntris stored triangles) with t < tmax (INF if
+// none; any: stop at its first triangle); tri gets the triangle hit (stored index).
+float hit_mesh_object(uint i, vec3 bmin, vec3 bmax, uint ntris, vec3 o, vec3 d, vec3 inv, float tmax, bool any, out uint tri)
+{
+    tri = 0u;
+    if (hit_aabb(o, inv, bmin, bmax) == INF) return INF;
+    if (HAS(FS_GPU_FEAT_MESH_BVH)) return hit_mesh(instances_at(i), o, d, tmax, any, tri);
+    // Only small meshes in the scene: every stored triangle of the instance, in the mesh's coordinates.
+    fs_gpu_instance ins = instances_at(i);
+    if (ins.identity == 0u) {
+        o = vec3(dot(ins.row0.xyz, o) + ins.row0.w, dot(ins.row1.xyz, o) + ins.row1.w, dot(ins.row2.xyz, o) + ins.row2.w);
+        d = vec3(dot(ins.row0.xyz, d), dot(ins.row1.xyz, d), dot(ins.row2.xyz, d));
+    }
+    float best = tmax;
+    bool found = false;
+    for (uint k = 0u; k < ntris; k++) {
+        float t = hit_tri(o, d, ins.first_tri + k);
+        if (t < best) { best = t; tri = ins.first_tri + k; found = true; }
+    }
+    return found ? best : INF;
+}
+
 // Nearest hit of object i with t < tmax (INF if none; any: a mesh stops at its first triangle);
 // tri gets the mesh triangle hit (stored index).
 float hit_object(uint i, vec3 o, vec3 d, vec3 inv, float tmax, bool any, out uint tri)
@@ -188,21 +210,7 @@ float hit_object(uint i, vec3 o, vec3 d, vec3 inv, float tmax, bool any, out uin
     if (HAS(FS_GPU_FEAT_BOX_OBJ) && ob.kind == FS_GPU_OBJ_BOX) return hit_aabb(o, inv, ob.a.xyz, ob.b.xyz);
     if (HAS(FS_GPU_FEAT_SPHERE) && ob.kind == FS_GPU_OBJ_SPHERE) return hit_sphere(o, d, ob.a);
     if (!HAS(FS_GPU_FEAT_MESH)) return INF;
-    if (hit_aabb(o, inv, ob.a.xyz, ob.b.xyz) == INF) return INF;
-    if (HAS(FS_GPU_FEAT_MESH_BVH)) return hit_mesh(instances_at(i), o, d, tmax, any, tri);
-    // Only small meshes in the scene: every stored triangle of the instance, in the mesh's coordinates.
-    fs_gpu_instance ins = instances_at(i);
-    if (ins.identity == 0u) {
-        o = vec3(dot(ins.row0.xyz, o) + ins.row0.w, dot(ins.row1.xyz, o) + ins.row1.w, dot(ins.row2.xyz, o) + ins.row2.w);
-        d = vec3(dot(ins.row0.xyz, d), dot(ins.row1.xyz, d), dot(ins.row2.xyz, d));
-    }
-    float best = tmax;
-    bool found = false;
-    for (uint k = 0u; k < ob.ntris; k++) {
-        float t = hit_tri(o, d, ins.first_tri + k);
-        if (t < best) { best = t; tri = ins.first_tri + k; found = true; }
-    }
-    return found ? best : INF;
+    return hit_mesh_object(i, ob.a.xyz, ob.b.xyz, ob.ntris, o, d, inv, tmax, any, tri);
 }
 
 // Nearest object of polytope poly (= pt) hit with t < tmax, by the polytope's top-level BVH (root:
@@ -306,7 +314,7 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     bool gate = false;
     for (uint k = 1u; k <= n; k++) {
         fs_gpu_prim q = prims_at(pt.first_prim + k);
-        float kind = q.c.w, t = INF;
+        float kind = q.b.w, t = INF;
         if (HAS(FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_PRIM_MESH)) {
             float tb = hit_aabb(so, inv, q.a.xyz, q.b.xyz);
             if (kind == FS_GPU_PRIM_BOX) t = tb;
@@ -316,10 +324,13 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
         if (HAS(FS_GPU_FEAT_PRIM_MESH) && kind == FS_GPU_PRIM_TRI && gate) t = hit_tri_at(so, sd, q.a.xyz, q.b.xyz, q.c.xyz);
         if (t < len) return true;
     }
-    // Meshes with a BVH or a non-identity instance map: as before, object by object.
-    for (uint k = 0u; HAS(FS_GPU_FEAT_PRIM_SLOW) && k < uint(h.a.y); k++)
-        if (hit_object(pt.first_object + uint(prims_at(pt.first_prim + 1u + n + k).a.x), so, sd, inv, len, true, tri) < len)
+    // Meshes with a BVH or a non-identity instance map: as hit_object tests them, from the entry's
+    // copy of the bounds (no read of the object).
+    for (uint k = 0u; HAS(FS_GPU_FEAT_PRIM_SLOW) && k < uint(h.a.y); k++) {
+        fs_gpu_prim q = prims_at(pt.first_prim + 1u + n + k);
+        if (hit_mesh_object(pt.first_object + uint(q.a.w), q.a.xyz, q.b.xyz, uint(q.b.w), so, sd, inv, len, true, tri) < len)
             return true;
+    }
     return false;
 }
 
@@ -492,6 +503,43 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         vec3 ob_o = o - back * d;
         if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_BVH_TOP)) {
             t_obj = hit_objects(poly, pt, ob_o, d, inv, INF, false, obj, obj_tri) - back;
+        } else if (HAS(FS_GPU_FEAT_OBJECTS) && !HAS(FS_GPU_FEAT_PRIM_SLOW)) {
+            // The shadow primitives (fs_gpu_prim) in one loop, in object order, each object's
+            // test and comparison exactly as the loop below makes them (the same t, the same ties:
+            // the first object wins): a mesh's triangles get hit_object's tmax (t_obj + back at its
+            // gate) and its best hit is compared after its last triangle.
+            fs_gpu_prim h = prims_at(pt.first_prim);
+            uint n = uint(h.a.x), mobj = 0u, mtri = 0u;
+            bool gate = false, mfound = false;
+            float mbest = INF;
+            for (uint k = 1u; k <= n; k++) {
+                fs_gpu_prim q = prims_at(pt.first_prim + k);
+                float kind = q.b.w, t = INF;
+                uint local = uint(kind == FS_GPU_PRIM_SPHERE ? q.b.x : q.a.w);
+                if (HAS(FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_PRIM_MESH)) {
+                    float tb = hit_aabb(ob_o, inv, q.a.xyz, q.b.xyz);
+                    if (kind == FS_GPU_PRIM_BOX) t = tb;
+                    if (HAS(FS_GPU_FEAT_PRIM_MESH) && kind == FS_GPU_PRIM_GATE) {
+                        gate = tb != INF; mbest = t_obj + back; mfound = false; mobj = local;
+                    }
+                }
+                if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(ob_o, d, q.a);
+                if (kind != FS_GPU_PRIM_TRI) {
+                    t -= back;
+                    if (t < t_obj) { t_obj = t; obj = pt.first_object + local; obj_tri = 0u; }
+                } else if (HAS(FS_GPU_FEAT_PRIM_MESH)) {
+                    float tt = gate ? hit_tri_at(ob_o, d, q.a.xyz, q.b.xyz, q.c.xyz) : INF;
+                    if (tt < mbest) { mbest = tt; mtri = uint(q.a.w); mfound = true; }
+                    if (q.c.w != 0.0 && mfound && mbest - back < t_obj) {   // the mesh's last triangle
+                        t_obj = mbest - back; obj = pt.first_object + mobj; obj_tri = mtri;
+                    }
+                }
+            }
+            // a triangle's local index -> the stored one (hit_object's tri)
+            if (HAS(FS_GPU_FEAT_PRIM_MESH) && t_obj != INF) {
+                fs_gpu_object ob = objects_at(obj);
+                if (ob.kind == FS_GPU_OBJ_MESH) obj_tri += ob.first_tri;
+            }
         } else {
             // A few objects (no FS_GPU_FEAT_BVH_TOP): one by one, cheaper on lavapipe than a tree walk.
             for (uint k = 0u; HAS(FS_GPU_FEAT_OBJECTS) && k < pt.nobjects; k++) {

@@ -168,16 +168,18 @@ static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
                 if (slow != (pass == 1)) continue;
                 fs_gpu_prim *q = &s->prims[at++];
                 if (slow) {
-                    q->a.x = (float)k;
+                    q->a = v4f(&o->a.x, (float)k);
+                    q->b = v4f(&o->b.x, (float)o->ntris);
                     nslow++;
                     s->features |= FS_GPU_FEAT_PRIM_SLOW;
                     continue;
                 }
                 nsimple++;
-                q->a = o->a;
-                q->b = o->b;
-                q->c.w = o->kind == FS_GPU_OBJ_BOX ? FS_GPU_PRIM_BOX : o->kind == FS_GPU_OBJ_SPHERE ? FS_GPU_PRIM_SPHERE
-                                                                                                    : FS_GPU_PRIM_GATE;
+                bool sphere = o->kind == FS_GPU_OBJ_SPHERE;
+                q->a = sphere ? o->a : v4f(&o->a.x, (float)k);
+                q->b = sphere ? (fs_gpu_vec4){ (float)k, 0, 0, 0 } : o->b;
+                q->b.w = o->kind == FS_GPU_OBJ_BOX ? FS_GPU_PRIM_BOX : sphere ? FS_GPU_PRIM_SPHERE
+                                                                              : FS_GPU_PRIM_GATE;
                 if (!mesh) continue;
                 s->features |= FS_GPU_FEAT_PRIM_MESH;
                 for (uint32_t j = 0; j < o->ntris; j++) {
@@ -186,7 +188,9 @@ static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
                     q->a = t->v0;
                     q->b = t->e1;
                     q->c = t->e2;
-                    q->c.w = FS_GPU_PRIM_TRI;
+                    q->a.w = (float)j;
+                    q->b.w = FS_GPU_PRIM_TRI;
+                    q->c.w = j + 1 == o->ntris ? 1.0f : 0.0f;
                     nsimple++;
                 }
             }
