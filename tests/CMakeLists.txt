@@ -17,7 +17,7 @@ endforeach()
 # only their public fs_*.h: cmake/fs_headers.cmake).
 fs_private_headers(test_concat concat)                  # concat_internal.h: the touch analysis
 fs_private_headers(fs_validate_driver concat)           # game/cmd_validate.c: the touch conflict report
-foreach(t test_gpu_types test_gpu_bvh test_gpu_prim test_gpu_pack test_gpu_texture)
+foreach(t test_gpu_types test_gpu_bvh test_gpu_prim test_gpu_pack test_gpu_texture test_gpu_shadow_prims)
   fs_private_headers(${t} gpu)                          # fs_gpu_local.h: host scene, programs, buffers
 endforeach()
 fs_private_headers(test_gpu_vs_light light)             # light_local.h: the CPU walk and hit tests

@@ -30,6 +30,8 @@ target_link_libraries(test_gpu_vs_light PRIVATE fs_light)
 # The light subsystem's CPU paths as the GPU packs them (no device).
 fs_gpu_test(test_gpu_pack)
 target_link_libraries(test_gpu_pack PRIVATE fs_light)
+# The shadow primitives decoded back against the objects and triangles they copy (no device).
+fs_gpu_test(test_gpu_shadow_prims)
 # Path tracer vs the closed form on a furnace (tests/gpu/data/furnace.json), 32x32.
 fs_gpu_test(test_gpu_path)
 target_compile_definitions(test_gpu_path PRIVATE FS_GPU_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data")
