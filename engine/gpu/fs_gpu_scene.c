@@ -238,6 +238,8 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         g->row2 = v4(d->xform[2][0], d->xform[2][1], d->xform[2][2], d->xform[2][3]);
         g->to = (uint32_t)d->to;
         g->to_facet = (uint32_t)d->to_facet;
+        g->cut = d->cut ? 1u : 0u;
+        g->group = d->cut ? FS_GPU_NO_GROUP : (uint32_t)d->group;
         g->first_edge = s->nedges;
         g->nedges = patch_is_whole_facet(p, f, d) ? 0 : (uint32_t)patch_edges(w->m, d, f->normal, s->edges + s->nedges);
         s->nedges += g->nedges;
@@ -338,8 +340,10 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
     /* Features, for the specialized trace pipeline (build_prims set its own). */
     uint32_t f = s->features & (FS_GPU_FEAT_PRIM_MESH | FS_GPU_FEAT_PRIM_SLOW);
     for (uint32_t i = 0; i < s->npolytopes; i++) f |= (s->polytopes[i].flags & FS_GPU_POLY_BOX) ? FS_GPU_FEAT_BOX_ROOM : FS_GPU_FEAT_GENERAL_ROOM;
-    for (uint32_t i = 0; i < s->ndoors; i++)
+    for (uint32_t i = 0; i < s->ndoors; i++) {
         if (s->doors[i].nedges > 0) f |= FS_GPU_FEAT_PATCH;
+        if (s->doors[i].cut) f |= FS_GPU_FEAT_CUT;
+    }
     for (uint32_t i = 0; i < s->nfacets; i++)
         if (s->facets[i].ndoors > 1) f |= FS_GPU_FEAT_MULTIDOOR;
     for (uint32_t i = 0; i < s->nobjects; i++)
@@ -373,7 +377,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
     if (width <= 0 || height <= 0) return fs_error_set(err, FS_ERR_VALUE, "frame size %dx%d", width, height);
     if (cam_in->polytope < 0 || (uint32_t)cam_in->polytope >= npolytopes)
         return fs_error_set(err, FS_ERR_VALUE, "camera polytope %d out of range (%u polytopes)", cam_in->polytope, npolytopes);
-    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH)
+    if (mode != FS_GPU_PHONG && mode != FS_GPU_WHITTED && mode != FS_GPU_PATH && mode != FS_GPU_HIT)
         return fs_error_set(err, FS_ERR_VALUE, "render mode %d unknown", (int)mode);
     fs_camera cam = *cam_in;
     fs_camera_orthonormalize(&cam, m);
@@ -406,7 +410,7 @@ fs_status fs_gpu_params_make(int m, uint32_t npolytopes, const fs_camera *cam_in
 struct fs_gpu_scene {
     fs_gpu *gpu;
     int program;               /* FS_PROG_TRACE_TEXEL, FS_PROG_TRACE_UBO or FS_PROG_TRACE */
-    VkPipeline pipeline[4][3]; /* that program specialized to the scene's features, per per-frame
+    VkPipeline pipeline[4][4]; /* that program specialized to the scene's features, per per-frame
                                     feature set (bit 0 residency mask, bit 1 dynamic spheres) and mode
                                     (owned by the context) */
     int nmaterials;
@@ -572,13 +576,15 @@ fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_sce
         s->path_cost = costs[1];
         s->max_poly_paths = costs[2];
     } else if ((st = scene__loop_costs(&hs, s, err)) != FS_OK) goto fail;
-    /* Scene access path (fs_gpu.h). AUTO: uniform buffers when every array fits the shader's fixed
-     * capacity (the buffers are then allocated at the full 64 KiB the shader declares), else texel
-     * buffers, else storage buffers. Texel buffers are ~10-20% faster on lavapipe, but Mesa 22.3's
-     * lavapipe leaks a few internal allocations when it runs the texel (or storage) variant
-     * (LeakSanitizer shows them in libvulkan_lvp.so; our views and sets are all destroyed and
-     * validation reports nothing alive; tests/gpu/lsan_lavapipe.supp), so texel is only the default
-     * where uniform buffers cannot hold the scene. */
+    /* Scene access path (fs_gpu.h). AUTO: texel buffers when every array fits the device's texel
+     * buffer limit, else uniform buffers when every array fits the shader's fixed capacity (the
+     * buffers are then allocated at the full 64 KiB the shader declares), else storage buffers.
+     * Texel buffers read a 16-byte texel per lane at once where a uniform buffer is read one dword
+     * per lane: on lavapipe the Phong frames of the paper's scenes take 1.07-1.3x less CPU time
+     * (docs/rendering.md "Scene access"). Those builds used to be rebuilt by lavapipe at every
+     * dispatch (its uniform inlining, which also leaked each rebuilt shader: the LeakSanitizer
+     * reports of tests/gpu/lsan_lavapipe.supp); trace.comp now reads its parameters at a run-time
+     * index so that nothing is inlined (docs/streaming.md "Shader rebuilds on lavapipe"). */
     fs_gpu_scene_access acc = force != FS_GPU_SCENE_AUTO ? force : g->scene_access;
     /* the kinds' actions, chosen below by defining FS_BY_KIND_SCENE / _TEXEL / _STORAGE */
 #define FS_NOTHING(NAME, T, name)
@@ -598,7 +604,7 @@ fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_sce
     FS_GPU_SCENE_ARRAYS(FS_BY_KIND)
 #undef FS_BY_KIND_SCENE
     bool texel_fits = fits;
-    if (acc == FS_GPU_SCENE_AUTO) acc = ubo_fits ? FS_GPU_SCENE_UBO : FS_GPU_SCENE_TEXEL;
+    if (acc == FS_GPU_SCENE_AUTO) acc = texel_fits || !ubo_fits ? FS_GPU_SCENE_TEXEL : FS_GPU_SCENE_UBO;
     if (acc == FS_GPU_SCENE_TEXEL && !texel_fits) acc = FS_GPU_SCENE_STORAGE;
     if (acc == FS_GPU_SCENE_UBO && !ubo_fits) acc = FS_GPU_SCENE_STORAGE;
 #undef FS_BY_KIND_TEXEL
@@ -890,7 +896,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
      * warned about (the walk itself, or the fast light mode, which is not a sum). */
     bool cpu = fs_gpu_device(g)->type == FS_GPU_DEVICE_CPU;
     bool path = job->params.mode == FS_GPU_PATH;
-    bool split_light = cpu && !path && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
+    bool split_light = cpu && !path && job->params.mode != FS_GPU_HIT && job->params.light_mode == FS_GPU_LIGHT_EXACT && s->max_poly_paths > 0;
     uint32_t slots = s->max_poly_paths > 0 ? s->max_poly_paths : 1;
     if (cpu && s->max_poly_paths > 0) {
         uint64_t room = (uint64_t)s->room_cost + job->params.ndyn_spheres;
