@@ -81,10 +81,12 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_FEAT_MESH FS_U32(64)
 #define FS_GPU_FEAT_OBJECTS (FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_SPHERE | FS_GPU_FEAT_MESH)
 #define FS_GPU_FEAT_LIGHTS FS_U32(128)
-#define FS_GPU_FEAT_CHECKER FS_U32(256)     /* a material with a checker texture */
-#define FS_GPU_FEAT_RESIDENCY FS_U32(512)   /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
-#define FS_GPU_FEAT_DYNAMIC FS_U32(1024)    /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
-#define FS_GPU_FEAT_MANY_PATHS FS_U32(2048) /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
+#define FS_GPU_FEAT_CHECKER FS_U32(256)       /* a material with a checker texture */
+#define FS_GPU_FEAT_RESIDENCY FS_U32(512)     /* set per frame: a residency mask is given (fs_gpu_render_desc.resident) */
+#define FS_GPU_FEAT_DYNAMIC FS_U32(1024)      /* set per frame: dynamic spheres are given (fs_gpu_render_desc.spheres) */
+#define FS_GPU_FEAT_MANY_PATHS FS_U32(2048)   /* a polytope with more than FS_GPU_LIGHT_EXACT_MAX light-ray paths (the fast light's code) */
+#define FS_GPU_FEAT_PRIM_MESH FS_U32(0x10000) /* a small mesh in the shadow primitives (GATE and TRI entries: the triangle test compiled in) */
+#define FS_GPU_FEAT_PRIM_SLOW FS_U32(0x20000) /* a slow object in the shadow primitives (the loop over them compiled in) */
 #define FS_GPU_MAX_DYN_SPHERES 256
 #define FS_GPU_FEAT_CUT FS_U32(0x80000)       /* a cut face (fs_gpu_door.cut): crossed without counting; shadow rays match doors by group */
 #define FS_GPU_FEAT_SKY FS_U32(0x100000)      /* an outdoor polytope with a sky (fs_gpu_sky) */
@@ -110,7 +112,8 @@ typedef struct fs_gpu_vec4 {
 
 /* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0);
  * box_size.w: 1 for such a box, else 0 (the same bit as flags, in the 16 bytes the walk reads first,
- * so a box step needs two texel fetches of its polytope, not three). */
+ * so a box step needs two texel fetches of its polytope, not three). first_prim: the header of its
+ * block of shadow primitives (fs_gpu_prim). */
 #define FS_GPU_POLYTOPE_FIELDS(X) \
     X(FS_VEC4, box_size)          \
     X(FS_UINT, first_facet)       \
@@ -120,7 +123,7 @@ typedef struct fs_gpu_vec4 {
     X(FS_UINT, first_light)       \
     X(FS_UINT, nlights)           \
     X(FS_UINT, flags)             \
-    X(FS_UINT, pad0)
+    X(FS_UINT, first_prim)
 FS_GPU_STRUCT(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS)
 
 /* One facet: plane.xyz outward unit normal, plane.w offset (dot(n, x) = w on the facet).
@@ -173,6 +176,29 @@ FS_GPU_STRUCT(fs_gpu_object, FS_GPU_OBJECT_FIELDS)
 /* A triangle as v0 and the two edges v1 - v0, v2 - v0 (Moller-Trumbore needs only these). */
 #define FS_GPU_TRI_FIELDS(X) X(FS_VEC4, v0) X(FS_VEC4, e1) X(FS_VEC4, e2)
 FS_GPU_STRUCT(fs_gpu_tri, FS_GPU_TRI_FIELDS)
+
+/* Shadow primitives (docs/rendering.md "Shadow rays on lavapipe"): polytope p's objects as one flat
+ * list that a shadow ray tests in a single loop, no loop nested in it and no read of the object's
+ * kind first (llvmpipe runs every branch and every inner loop under a mask, so each object of the
+ * old loop cost the box, sphere and mesh code and a triangle loop). Block of p at
+ * prims[polytopes[p].first_prim], the objects in order (the walk needs it for exact ties): a header (a.x = n, the simple entries that follow; a.y = m, the
+ * slow objects after them; every count and index here an exact small integer in a float), then n
+ * entries by b.w, the kind (FS_GPU_PRIM_*; a, b: the two texels a box or sphere test reads):
+ *   BOX     a.xyz = min, b.xyz = max (the object's own floats), a.w its local object index
+ *   SPHERE  a = centre, radius; b.x its local object index
+ *   GATE    a.xyz, b.xyz = a small mesh's bounds, which the triangles after it need to be hit; a.w
+ *           its local object index
+ *   TRI     a, b, c .xyz = v0, e1, e2 of one of that mesh's stored triangles, in stored order; a.w
+ *           its index in the mesh, c.w = 1 on the mesh's last triangle (else 0)
+ * then m slow entries, meshes tested as hit_object tests them (a mesh with a BVH or with a
+ * non-identity instance map): a.xyz, b.xyz its bounds, a.w its local object index, b.w its ntris. Copies of the objects' and triangles' floats, so every
+ * test computes what it did; the entries hold no indices into other arrays (relocatable as is). */
+#define FS_GPU_PRIM_BOX FS_F32(0)
+#define FS_GPU_PRIM_SPHERE FS_F32(1)
+#define FS_GPU_PRIM_GATE FS_F32(2)
+#define FS_GPU_PRIM_TRI FS_F32(3)
+#define FS_GPU_PRIM_FIELDS(X) X(FS_VEC4, a) X(FS_VEC4, b) X(FS_VEC4, c)
+FS_GPU_STRUCT(fs_gpu_prim, FS_GPU_PRIM_FIELDS)
 
 /* A material. diffuse.w = shininess, specular.w = checker_scale (0: none), checker.xyz = second
  * diffuse colour; emission (w: reflectivity) and optics (x transparency, y ior) for later modes. */
@@ -392,6 +418,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_sky_dist 16
 #define FS_GPU_SIZEOF_fs_gpu_sky_source 16
 #define FS_GPU_SIZEOF_fs_gpu_path_cone 96
+#define FS_GPU_SIZEOF_fs_gpu_prim 48
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
@@ -400,31 +427,32 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
  * trace pass; the readback test reads it that way too (as uniform blocks these would also pass
  * lavapipe's limit of 15 uniform buffers per stage). fs_gpu_tri is ANY here although the trace pass
  * reads it as a texel buffer in every variant: its layout is checked through all three kinds. */
-#define FS_GPU_STRUCTS(S)                                   \
-    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY)      \
-    S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY)            \
-    S(fs_gpu_door, FS_GPU_DOOR_FIELDS, 2, ANY)              \
-    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS, 3, ANY)              \
-    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS, 4, ANY)          \
-    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY)                \
-    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS, 6, ANY)      \
-    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS, 7, ANY)            \
-    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS, 8, ANY)  \
-    S(fs_gpu_path, FS_GPU_PATH_FIELDS, 9, ANY)              \
-    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS, 10, ANY)   \
-    S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS, 11, ANY) \
-    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS, 12, ANY)         \
-    S(fs_gpu_sky, FS_GPU_SKY_FIELDS, 13, ANY)               \
-    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS, 14, TEXEL)   \
-    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS, 15, TEXEL)   \
-    S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL) \
-    S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)         \
-    S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)       \
-    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)   \
-    S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)   \
+#define FS_GPU_STRUCTS(S)                                     \
+    S(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS, 0, ANY)        \
+    S(fs_gpu_facet, FS_GPU_FACET_FIELDS, 1, ANY)              \
+    S(fs_gpu_door, FS_GPU_DOOR_FIELDS, 2, ANY)                \
+    S(fs_gpu_edge, FS_GPU_EDGE_FIELDS, 3, ANY)                \
+    S(fs_gpu_object, FS_GPU_OBJECT_FIELDS, 4, ANY)            \
+    S(fs_gpu_tri, FS_GPU_TRI_FIELDS, 5, ANY)                  \
+    S(fs_gpu_material, FS_GPU_MATERIAL_FIELDS, 6, ANY)        \
+    S(fs_gpu_light, FS_GPU_LIGHT_FIELDS, 7, ANY)              \
+    S(fs_gpu_path_range, FS_GPU_PATH_RANGE_FIELDS, 8, ANY)    \
+    S(fs_gpu_path, FS_GPU_PATH_FIELDS, 9, ANY)                \
+    S(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS, 10, ANY)     \
+    S(fs_gpu_dyn_sphere, FS_GPU_DYN_SPHERE_FIELDS, 11, ANY)   \
+    S(fs_gpu_params, FS_GPU_PARAMS_FIELDS, 12, ANY)           \
+    S(fs_gpu_sky, FS_GPU_SKY_FIELDS, 13, ANY)                 \
+    S(fs_gpu_bvh_node, FS_GPU_BVH_NODE_FIELDS, 14, TEXEL)     \
+    S(fs_gpu_instance, FS_GPU_INSTANCE_FIELDS, 15, TEXEL)     \
+    S(fs_gpu_tex_level, FS_GPU_TEX_LEVEL_FIELDS, 16, TEXEL)   \
+    S(fs_gpu_texel, FS_GPU_TEXEL_FIELDS, 17, TEXEL)           \
+    S(fs_gpu_tri_uv, FS_GPU_TRI_UV_FIELDS, 18, TEXEL)         \
+    S(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS, 19, TEXEL)     \
+    S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)     \
     S(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS, 21, TEXEL) \
-    S(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS, 22, TEXEL)
-#define FS_GPU_NSTRUCTS 23
+    S(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS, 22, TEXEL)   \
+    S(fs_gpu_prim, FS_GPU_PRIM_FIELDS, 23, TEXEL)
+#define FS_GPU_NSTRUCTS 24
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -489,7 +517,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */                 \
     X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* the sky maps' sampling tables (>= 1 element) */            \
     X(SKY_SRC, 28, TEXEL, fs_gpu_sky_source, sky_src)      /* neighbour skies, fs_gpu_sky.first_source (>= 1 element) */ \
-    X(PATH_CONES, 29, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */
+    X(PATH_CONES, 29, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */ \
+    X(PRIMS, 30, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -524,7 +553,7 @@ _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet")
 _Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
 _Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
 _Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");
-_Static_assert(offsetof(fs_gpu_polytope, pad0) == 44, "fs_gpu_polytope.pad0");
+_Static_assert(offsetof(fs_gpu_polytope, first_prim) == 44, "fs_gpu_polytope.first_prim");
 _Static_assert(sizeof(fs_gpu_facet) == 32, "fs_gpu_facet size");
 _Static_assert(offsetof(fs_gpu_facet, first_door) == 16, "fs_gpu_facet.first_door");
 _Static_assert(offsetof(fs_gpu_facet, tex_axis) == 28, "fs_gpu_facet.tex_axis");
@@ -568,6 +597,7 @@ _Static_assert(sizeof(fs_gpu_texel) == 16, "fs_gpu_texel");
 _Static_assert(sizeof(fs_gpu_tri_uv) == 32 && offsetof(fs_gpu_tri_uv, uv2) == 16, "fs_gpu_tri_uv");
 _Static_assert(sizeof(fs_gpu_facet_uv) == 48 && offsetof(fs_gpu_facet_uv, b) == 32, "fs_gpu_facet_uv");
 _Static_assert(sizeof(fs_gpu_path_cone) == 16 * FS_GPU_CONE_PLANES && offsetof(fs_gpu_path_cone, p5) == 80, "fs_gpu_path_cone");
+_Static_assert(sizeof(fs_gpu_prim) == 48 && offsetof(fs_gpu_prim, c) == 32, "fs_gpu_prim");
 #endif
 
 #endif
