@@ -517,7 +517,7 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(FACET_UVS, 26, TEXEL, fs_gpu_facet_uv, facet_uvs)    /* per facet (one zero element untextured) */                 \
     X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* the sky maps' sampling tables (>= 1 element) */            \
     X(SKY_SRC, 28, TEXEL, fs_gpu_sky_source, sky_src)      /* neighbour skies, fs_gpu_sky.first_source (>= 1 element) */ \
-    X(PATH_CONES, 29, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */ \
+    X(PATH_CONES, 29, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */           \
     X(PRIMS, 30, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
