@@ -1120,7 +1120,7 @@ static int level__doors_on(const level__ctx *c, int poly, int facet)
 static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__end *a, const level__end *b,
                                   const int *map, int *map_out)
 {
-    json_t *tj = json_object_get(dj, "turn"), *mj = json_object_get(dj, "mirror");
+    json_t *tj = json_object_get(dj, "turn");
     fs_status st;
     double turn = 0;
     bool mirror = false;
@@ -1136,18 +1136,7 @@ static fs_status level__door_turn(level__ctx *c, const json_t *dj, const level__
         level__pop(c);
         if (st) return st;
     }
-    if (mj) {
-        level__push_key(c, "mirror");
-        if (!json_is_boolean(mj)) {
-            char found[96];
-            level__describe(mj, found, sizeof found);
-            st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"mirror\", found %s", found);
-            level__pop(c);
-            return st;
-        }
-        mirror = json_is_true(mj);
-        level__pop(c);
-    }
+    if ((st = level__key_bool(c, dj, "mirror", &mirror))) return st;
     const fs_polytope *A = &c->w->polytopes[a->poly], *B = &c->w->polytopes[b->poly];
     double pa[FS_MAX_PATCH_VERTS][3], pb[FS_MAX_PATCH_VERTS][3];
     const level__end *ends[2] = { a, b };
@@ -1227,19 +1216,7 @@ static fs_status level__parse_door(level__ctx *c, const json_t *dj)
     }
     /* "cut": true marks a face made by cutting a room into pieces (docs/level-format.md) */
     bool cut = false;
-    json_t *cj = json_object_get(dj, "cut");
-    if (cj) {
-        level__push_key(c, "cut");
-        if (!json_is_boolean(cj)) {
-            char found[96];
-            level__describe(cj, found, sizeof found);
-            st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"cut\", found %s", found);
-            level__pop(c);
-            return st;
-        }
-        cut = json_is_true(cj);
-        level__pop(c);
-    }
+    if ((st = level__key_bool(c, dj, "cut", &cut))) return st;
     int di = -1;
     st = fs_world_add_door(c->w, a.poly, a.facet, a.has_patch ? a.np : 0,
                            a.has_patch ? (const double(*)[3])a.patch : NULL, b.poly, b.facet,

@@ -481,6 +481,23 @@ fs_status level__key_num(level__ctx *c, const json_t *obj, const char *key, cons
     return st;
 }
 
+fs_status level__key_bool(level__ctx *c, const json_t *obj, const char *key, bool *out)
+{
+    json_t *v = json_object_get(obj, key);
+    if (!v) return FS_OK;
+    level__push_key(c, key);
+    fs_status st = FS_OK;
+    if (json_is_boolean(v)) {
+        *out = json_is_true(v);
+    } else {
+        char found[96];
+        level__describe(v, found, sizeof found);
+        st = level__fail(c, FS_ERR_SCHEMA, "expected true or false for \"%s\", found %s", key, found);
+    }
+    level__pop(c);
+    return st;
+}
+
 fs_status level__key_int(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
                          int def, long long lo, long long hi, int *out)
 {

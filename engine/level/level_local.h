@@ -104,6 +104,8 @@ fs_status level__key_int(level__ctx *c, const json_t *obj, const char *key, cons
                          int def, long long lo, long long hi, int *out);
 fs_status level__key_str(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
                          size_t maxlen, const char **out);
+/* An optional true/false: absent leaves *out as it is. */
+fs_status level__key_bool(level__ctx *c, const json_t *obj, const char *key, bool *out);
 fs_status level__key_vec(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,
                          int count, level__range r, double *out, bool *present);
 fs_status level__key_point(level__ctx *c, const json_t *obj, const char *key, const char *what, bool required,

@@ -363,19 +363,9 @@ static fs_status parse_root(level__ctx *c, const json_t *root, fs_smooth_scene *
             level__pop(c);
             return st;
         }
-        json_t *sh = json_object_get(jr, "shadows");
-        if (sh) {
-            level__push_key(c, "shadows");
-            if (!json_is_boolean(sh)) {
-                char found[96];
-                level__describe(sh, found, sizeof found);
-                st = level__fail(c, FS_ERR_SCHEMA, "expected true or false, found %s", found);
-                level__pop(c);
-                level__pop(c);
-                return st;
-            }
-            s->shadows = json_is_true(sh);
+        if ((st = level__key_bool(c, jr, "shadows", &s->shadows))) {
             level__pop(c);
+            return st;
         }
         if (s->max_distance / s->step > 1e8) {
             st = level__fail(c, FS_ERR_LIMIT, "max_distance / step is %.3g steps per ray, over 1e8", s->max_distance / s->step);
