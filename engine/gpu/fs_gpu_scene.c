@@ -222,8 +222,7 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
         s->path_ranges[i] = (fs_gpu_path_range){ .first = (uint32_t)lp->poly_first[i], .count = (uint32_t)lp->poly_count[i] };
     /* A world with cut faces gets no culling cones: a path's light may come through any part of its
      * designed door (a door group), and the window is computed through one part only. */
-    bool cut_world = false;
-    for (int i = 0; i < w->ndoors && !cut_world; i++) cut_world = w->doors[i].cut;
+    bool cut_world = w->has_cut_doors;
     for (int i = 0; i < lp->npaths; i++) {
         const fs_light_path *q = &lp->paths[i];
         s->paths[i] = (fs_gpu_path){ .light_pos = v4a(q->light_pos, q->reach), .polytope = (uint32_t)q->polytope, .light = (uint32_t)q->light, .first_door = (uint32_t)q->first_door, .door_count = (uint32_t)q->door_count };

@@ -163,8 +163,7 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     g->fly = o->fly;
     /* A level cut by concat: a light path's walk may cross a cut face into a piece that is not
      * resident, so it would render dark in the resident scene; such levels play the whole world. */
-    bool cut = false;
-    for (int i = 0; i < g->w->ndoors && !cut; i++) cut = g->w->doors[i].cut;
+    bool cut = g->w->has_cut_doors;
     g->use_stream = !o->whole_world && !cut;
     if (cut && !o->whole_world)
         fprintf(stderr, "play: the level has cut faces, so the GPU scene holds the whole world (docs/streaming.md)\n");
