@@ -366,8 +366,16 @@ FS_GPU_STRUCT(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS)
     X(FS_UINT, light_mode)      \
     X(FS_UINT, light_first)     \
     X(FS_UINT, light_count)     \
-    X(FS_UINT, loop_probe)
+    X(FS_UINT, loop_probe)      \
+    X(FS_UINT, scene_flags)     \
+    X(FS_UINT, pad_p0)          \
+    X(FS_UINT, pad_p1)          \
+    X(FS_UINT, pad_p2)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+/* fs_gpu_params.scene_flags: facts of the scene that the generic shader (every feature bit) reads at
+ * run time where a specialized one has them as feature bits. CUT: the scene has cut faces
+ * (FS_GPU_FEAT_CUT), so shadow rays take the cut walk. */
+#define FS_GPU_SCENE_CUT FS_U32(1)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
  * texel buffer (one texel per 16 bytes), field by field from the same lists; k counts 4-byte words
@@ -407,7 +415,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_path 32
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
-#define FS_GPU_SIZEOF_fs_gpu_params 160
+#define FS_GPU_SIZEOF_fs_gpu_params 176
 #define FS_GPU_SIZEOF_fs_gpu_sky 48
 #define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
 #define FS_GPU_SIZEOF_fs_gpu_instance 64
@@ -572,7 +580,8 @@ _Static_assert(sizeof(fs_gpu_material) == 80, "fs_gpu_material size");
 _Static_assert(offsetof(fs_gpu_material, optics) == 64, "fs_gpu_material.optics");
 _Static_assert(sizeof(fs_gpu_light) == 32, "fs_gpu_light size");
 _Static_assert(offsetof(fs_gpu_light, color) == 16, "fs_gpu_light.color");
-_Static_assert(sizeof(fs_gpu_params) == 160, "fs_gpu_params size");
+_Static_assert(sizeof(fs_gpu_params) == 176, "fs_gpu_params size");
+_Static_assert(offsetof(fs_gpu_params, scene_flags) == 160, "fs_gpu_params.scene_flags");
 _Static_assert(offsetof(fs_gpu_params, light_mode) == 144, "fs_gpu_params.light_mode");
 _Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.background");
 _Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");

@@ -58,6 +58,13 @@ layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
 #define HAS(f) ((FS_FEATURES & (f)) != 0u)
 // The render mode compiled in (bits 24..26; FS_GPU_MODE_ANY in the generic shader: read P.mode at run time).
 const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 7u;
+// The scene has cut faces (FS_GPU_FEAT_CUT): shadow rays take the cut walk and have no first window.
+// A specialized shader has it as a feature bit; the generic one (every bit) reads it per scene from
+// P.scene_flags, so that an uncut scene keeps its first-window cull there too.
+bool cut_world()
+{
+    return HAS(FS_GPU_FEAT_CUT) && (FS_FEATURES != FS_GPU_FEAT_ALL || (P.scene_flags & FS_GPU_SCENE_CUT) != 0u);
+}
 
 // Slab test. inv = 1 / d with zero components replaced by a huge value (no NaN from 0 * inf).
 float hit_aabb(vec3 o, vec3 inv, vec3 bmin, vec3 bmax)
@@ -698,7 +705,7 @@ float rnd()
 bool shadow_lit_cut(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa);
 bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
 {
-    if (HAS(FS_GPU_FEAT_CUT)) return shadow_lit_cut(poly, so, L, len, pa);
+    if (cut_world()) return shadow_lit_cut(poly, so, L, len, pa);
     vec3 x = so, dir = L;
     float left = len;
     uint c = poly, skip = 0xffffffffu;
@@ -798,8 +805,9 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
 {
     t0 = 0.0;
     if (pa.door_count == 0u) return true;
-    // With cut faces the first exit may be a cut face, or another piece's part of the door: no cull.
-    if (HAS(FS_GPU_FEAT_CUT)) { t0 = -1.0; return true; }
+    // With cut faces the first exit may be a cut face, or another piece's part of the door: no cull
+    // here; the path's cone, which then covers its first door too, culls instead (cone_from).
+    if (cut_world()) { t0 = -1.0; return true; }
     fs_gpu_walk_door wd = walk_doors_at(pa.first_door);
     uint facet;
     float t = exit_facet(pt, so, Lu, safe_inverse(Lu), 0xffffffffu, facet);
@@ -816,6 +824,13 @@ bool path_first_window(fs_gpu_polytope pt, vec3 so, vec3 Lu, float dl, fs_gpu_pa
 // on the lattice the cell edges, where the beams are, are window edges, and a band around them
 // would let in paths whose segment passes the wrong door, only to be found unlit). A path without a
 // cone (planes 0) always passes.
+// The shortest path whose cone is tested: 2 doors (the first window has covered the cone over one
+// door's whole patch), or 1 in a world with cut faces (no first window there; the cone of a path of
+// one door is that door's whole designed patch seen from the light).
+uint cone_from()
+{
+    return cut_world() ? 1u : 2u;
+}
 bool path_cone_in(uint path, vec3 so, float dl, float ang)
 {
     // Read plane by plane (the planes are packed first, longest window edge first, zeros after): a
@@ -844,7 +859,7 @@ bool path_fast_term(fs_gpu_path_range r, uint k, fs_gpu_polytope pt, vec3 so, ve
     float ndl = dot(N, Lu);
     float t0;
     if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
-        (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, 0.0)))
+        (pa.door_count >= cone_from() && !path_cone_in(r.first + k, so, dl, 0.0)))
         return false;
     if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
     float att = L.color.w / (1.0 + L.pos.w * dl * dl);
@@ -888,7 +903,7 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
             Lu = Ld / dl;
             ndl = dot(N, Lu);
             if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
-                (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL)))
+                (pa.door_count >= cone_from() && !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL)))
                 continue;
             found = true;
             break;

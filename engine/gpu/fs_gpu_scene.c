@@ -220,8 +220,10 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
     }
     for (int i = 0; i < w->npolytopes; i++)
         s->path_ranges[i] = (fs_gpu_path_range){ .first = (uint32_t)lp->poly_first[i], .count = (uint32_t)lp->poly_count[i] };
-    /* A world with cut faces gets no culling cones: a path's light may come through any part of its
-     * designed door (a door group), and the window is computed through one part only. */
+    /* With cut faces the window is the designed world's (fs_light_path_window takes each designed
+     * door whole, every part of its group), and the shader has no first window there (the first exit
+     * may be a cut face): every path with a window gets its planes, the whole patch's too, and the
+     * shader tests them from the first door on. */
     bool cut_world = w->has_cut_doors;
     for (int i = 0; i < lp->npaths; i++) {
         const fs_light_path *q = &lp->paths[i];
@@ -231,10 +233,9 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
             uint32_t d = (uint32_t)w->doors[lp->doors[q->first_door + q->door_count - 1 - j]].twin;
             s->walk_doors[q->first_door + j] = (fs_gpu_walk_door){ .door = d, .facet = (uint32_t)w->doors[d].facet, .from = (uint32_t)w->doors[d].from };
         }
-        if (cut_world) continue;
         double r1 = 0;
         int nv = fs_light_path_window(w, lp, i, win, FS_LIGHT_MAX_WINDOW_VERTS, &r1);
-        const fs_door *last = q->door_count > 0 ? &w->doors[w->doors[lp->doors[q->first_door + q->door_count - 1]].twin] : NULL;
+        const fs_door *last = q->door_count > 0 && !cut_world ? &w->doors[w->doors[lp->doors[q->first_door + q->door_count - 1]].twin] : NULL;
         s->path_cones[i] = path_cone(w->m, q->light_pos, win, nv, r1, last ? (const double(*)[3])last->patch : NULL,
                                      last ? last->npatch : 0);
     }
@@ -519,6 +520,7 @@ struct fs_gpu_scene {
                                     (owned by the context) */
     int nmaterials;
     uint32_t features; /* without the mode bits */
+    uint32_t scene_flags; /* fs_gpu_params.scene_flags: the scene's own facts, read by the generic shader */
     fs_gpu_scene_access access;
     int m;
     uint32_t npolytopes;
@@ -718,6 +720,7 @@ fs_status fs_gpu_scene_create_host(fs_gpu *g, const fs_world *w, fs_gpu_host_sce
     s->program = acc == FS_GPU_SCENE_TEXEL ? FS_PROG_TRACE_TEXEL : ubo ? FS_PROG_TRACE_UBO
                                                                        : FS_PROG_TRACE;
     s->features = g->generic_shader ? FS_GPU_FEAT_ALL : hs.features;
+    s->scene_flags = (hs.features & FS_GPU_FEAT_CUT) ? FS_GPU_SCENE_CUT : 0u;
     /* The Phong pipeline now (a failure shows at creation); Whitted and path on first use. */
     FS_TRY(fs_gpu_specialized_pipeline(g, s->program, s->features == FS_GPU_FEAT_ALL ? FS_GPU_FEAT_ALL : s->features,
                                        &s->pipeline[0][FS_GPU_PHONG], err));
@@ -863,6 +866,7 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
         return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
     job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT : FS_GPU_LIGHT_FAST;
     job->params.loop_probe = FS_GPU_LOOP_PROBE;
+    job->params.scene_flags = s->scene_flags;
     size_t pixels = (size_t)width * (size_t)height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
     int mode = (int)d.mode;

@@ -523,10 +523,123 @@ static void light__beam(light_beam *b, int root)
     }
 }
 
+/* The patch of designed door `g` as one convex polygon (m = 2: a segment), in the coordinates of
+ * g's polytope. Without cut faces that is g's own patch. With cut faces (fs_door.cut) a door of the
+ * room as designed is cut into parts (fs_door.group: the doors of one group have the same rooms on
+ * both sides and the same gluing, and their patches lie in one plane of the room, whose pieces share
+ * its coordinates): light comes through any part, so the patch is the convex hull of every part's
+ * vertices, which is the designed patch itself when the parts tile it (concat's cuts do), and a
+ * larger polygon otherwise (a looser cull, never a wrong one). false: more vertices than a window
+ * holds (the caller then gives no window, which culls nothing). */
+static bool light__group_patch(const fs_world *w, int g, light_window *out)
+{
+    const fs_door *D = &w->doors[g];
+    const int m = w->m;
+    if (!w->has_cut_doors) {
+        out->n = m == 2 ? 2 : D->npatch;
+        for (int i = 0; i < out->n; i++) fs_v3_copy(out->v[i], D->patch[i]);
+        return true;
+    }
+    /* every part's vertices, projected onto the facet plane's axes (u, v) */
+    const double *nrm = w->polytopes[D->from].facets[D->facet].normal;
+    double u[3], v[3], a[3] = { 0, 0, 0 };
+    a[fabs(nrm[0]) < 0.6 ? 0 : fabs(nrm[1]) < 0.6 ? 1 : 2] = 1;
+    fs_v3_cross(nrm, a, u);
+    fs_v3_normalize(u);
+    fs_v3_cross(nrm, u, v);
+    enum { CAP = 4 * FS_LIGHT_MAX_WINDOW_VERTS };
+    double(*pts)[3] = malloc(sizeof(double[3]) * CAP * 2);
+    if (!pts) return false;
+    double(*uv)[2] = (double(*)[2])(pts + CAP); /* u, v */
+    int n = 0;
+    bool ok = true;
+    for (int d = 0; d < w->ndoors && ok; d++) {
+        const fs_door *E = &w->doors[d];
+        if (E->group != D->group) continue;
+        int ne = m == 2 ? 2 : E->npatch;
+        if (n + ne > CAP) ok = false;
+        for (int i = 0; i < ne && ok; i++, n++) {
+            fs_v3_copy(pts[n], E->patch[i]);
+            uv[n][0] = fs_v3_dot(E->patch[i], u);
+            uv[n][1] = fs_v3_dot(E->patch[i], v);
+        }
+    }
+    if (ok && m == 2) {
+        /* a segment: the two extreme points along it */
+        int lo = 0, hi = 0;
+        for (int i = 1; i < n; i++) {
+            if (uv[i][0] < uv[lo][0]) lo = i;
+            if (uv[i][0] > uv[hi][0]) hi = i;
+        }
+        out->n = 2;
+        fs_v3_copy(out->v[0], pts[lo]);
+        fs_v3_copy(out->v[1], pts[hi]);
+    } else if (ok) {
+        /* Andrew's monotone chain on a grid of 2^-30 of the extent: the parts share their corners, and
+         * a shared corner's copies must be the same point exactly (a tolerance on nearly equal
+         * copies can drop a true corner); the integer cross products are exact. Points on a hull
+         * edge are dropped; the hull's vertices are the parts' own. */
+        double lo[2] = { INFINITY, INFINITY }, hi[2] = { -INFINITY, -INFINITY };
+        for (int i = 0; i < n; i++)
+            for (int c = 0; c < 2; c++) {
+                lo[c] = fmin(lo[c], uv[i][c]);
+                hi[c] = fmax(hi[c], uv[i][c]);
+            }
+        double ext = fmax(hi[0] - lo[0], hi[1] - lo[1]);
+        long long(*gq)[3] = malloc(sizeof *gq * (size_t)(n + 1));
+        int *hull = malloc(sizeof *hull * (size_t)(2 * n + 1));
+        if (!gq || !hull || !(ext > 0)) {
+            free(gq);
+            free(hull);
+            free(pts);
+            return false;
+        }
+        for (int i = 0; i < n; i++) {
+            gq[i][0] = llround((uv[i][0] - lo[0]) / ext * 1073741824.0);
+            gq[i][1] = llround((uv[i][1] - lo[1]) / ext * 1073741824.0);
+            gq[i][2] = i;
+        }
+        for (int i = 1; i < n; i++) /* insertion sort by (u, v): a few dozen points */
+            for (int j = i; j > 0 && (gq[j - 1][0] > gq[j][0] || (gq[j - 1][0] == gq[j][0] && gq[j - 1][1] > gq[j][1])); j--) {
+                long long t[3];
+                memcpy(t, gq[j], sizeof t);
+                memcpy(gq[j], gq[j - 1], sizeof t);
+                memcpy(gq[j - 1], t, sizeof t);
+            }
+        int nu = 0; /* without repeats */
+        for (int i = 0; i < n; i++)
+            if (nu == 0 || gq[i][0] != gq[nu - 1][0] || gq[i][1] != gq[nu - 1][1]) memcpy(gq[nu++], gq[i], sizeof gq[0]);
+        int k = 0;
+        for (int s = 0, lower = 0; s < 2 * nu - 1; s++) {
+            /* s < nu: the lower chain left to right; then the upper chain back, from nu - 2 */
+            int i = s < nu ? s : 2 * nu - 2 - s;
+            if (s == nu) lower = k + 1;
+            int least = s < nu ? 2 : lower;
+            while (k >= least) {
+                const long long *o = gq[hull[k - 2]], *p1 = gq[hull[k - 1]], *q = gq[i];
+                long long cr = (p1[0] - o[0]) * (q[1] - o[1]) - (p1[1] - o[1]) * (q[0] - o[0]);
+                if (cr > 0) break;
+                k--;
+            }
+            hull[k++] = i;
+        }
+        k--; /* the chains' last point is the first */
+        if (k > FS_LIGHT_MAX_WINDOW_VERTS || k < 3) ok = false;
+        out->n = ok ? k : 0;
+        for (int i = 0; i < out->n; i++) fs_v3_copy(out->v[i], pts[gq[hull[i]][2]]);
+        free(hull);
+        free(gq);
+    }
+    free(pts);
+    return ok;
+}
+
 /* The window of one path (fs_light.h): the beam search's clipping replayed along the path's doors.
  * From the light's polytope the first door's patch is wholly visible; each later door's patch is
  * clipped by the cone from the unfolded light over the window so far (light__clip_cone), and the
- * window and the light are carried through each door. */
+ * window and the light are carried through each door. With cut faces the path's doors are designed
+ * doors (their groups) and each patch is the whole designed door's (light__group_patch): the pieces
+ * of a room share its coordinates and the room is convex, so the window is the designed world's. */
 int fs_light_path_window(const fs_world *w, const fs_light_paths *lp, int path, double (*verts)[3], int max,
                          double *first_reach)
 {
@@ -543,8 +656,7 @@ int fs_light_path_window(const fs_world *w, const fs_light_paths *lp, int path, 
     int n = 0;
     for (int j = 0; j < pa->door_count; j++) {
         const fs_door *D = &w->doors[lp->doors[pa->first_door + j]];
-        next->n = m == 2 ? 2 : D->npatch;
-        for (int i = 0; i < next->n; i++) fs_v3_copy(next->v[i], D->patch[i]);
+        if (!light__group_patch(w, lp->doors[pa->first_door + j], next)) goto out;
         if (j > 0 && !light__clip_cone(m, apex, cur, next)) goto out; /* over FS_LIGHT_MAX_WINDOW_VERTS */
         if (next->n == 0) goto out;
         if (j == 0 && first_reach) *first_reach = light__window_dist(m, next, apex);

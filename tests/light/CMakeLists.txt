@@ -2,6 +2,11 @@
 # check, completeness of sampling; and the per-level report over content/levels.
 add_executable(test_light test_light.c)
 target_link_libraries(test_light PRIVATE fs_light fs_testlib)
+if(TARGET fs_concat AND TARGET fs_level)
+  # the window check on cut worlds: demo levels cut as foldspace concat cuts them
+  target_link_libraries(test_light PRIVATE fs_concat fs_level)
+  target_compile_definitions(test_light PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
+endif()
 add_test(NAME light COMMAND test_light)
 set_tests_properties(light PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 

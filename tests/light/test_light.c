@@ -7,6 +7,10 @@
 
 #include "fs_light.h"
 #include "fs_test.h"
+#ifdef FS_TEST_CONTENT_DIR
+#include "fs_concat.h"
+#include "fs_level.h"
+#endif
 
 /* ---------------------------------------------------------------- world helpers */
 
@@ -689,35 +693,63 @@ static void test_limits(void)
 
 /* ---------------------------------------------------------------- windows (the GPU's culling cone) */
 
+/* The bounding box of P's vertices; true when P is the box [0, box_size] (a box room as made). */
+static bool poly_bounds(const fs_world *w, const fs_polytope *P, double lo[3], double hi[3])
+{
+    for (int k = 0; k < 3; k++) lo[k] = hi[k] = P->nverts > 0 ? P->verts[0][k] : 0.0;
+    for (int i = 1; i < P->nverts; i++)
+        for (int k = 0; k < 3; k++) {
+            lo[k] = fmin(lo[k], P->verts[i][k]);
+            hi[k] = fmax(hi[k], P->verts[i][k]);
+        }
+    bool at_origin = P->nverts > 0;
+    for (int k = 0; k < w->m; k++) at_origin = at_origin && lo[k] == 0.0 && hi[k] == P->box_size[k] && hi[k] > 0;
+    return at_origin;
+}
+
 /* fs_light_path_window against the shadow ray: at random points q of box polytopes, for every path
  * of q's polytope, the smallest signed angle of q inside the cone from the unfolded light over the
  * window (sin of the angle to the nearest cone plane; > 0 inside) against fs_light_visible without a
- * normal. A path that the shadow ray finds geometrically open (LIT or BLOCKED: it crosses exactly
- * the path's doors) lies inside the cone (the GPU culls at -1e-3: never a lit path), and one it finds
+ * normal. A path that the shadow ray finds open (LIT: it crosses exactly the path's doors; BLOCKED,
+ * an object first, is left out) lies inside the cone (the GPU culls at -1e-3: never a lit path), and one it finds
  * closed (WALL, WRONG_DOOR, SHORT) does not lie strictly inside (the cone is the whole test). */
 static void check_windows(const char *name, const fs_world *w, const fs_light_paths *lp, int points, uint64_t seed)
 {
     double(*win)[3] = malloc(sizeof(double[3]) * FS_LIGHT_MAX_WINDOW_VERTS);
     CHECK(win != NULL);
     if (!win) return;
-    long long open = 0, closed = 0, culled = 0, bad_open = 0, bad_closed = 0;
+    long long open = 0, closed = 0, culled = 0, bad_open = 0, bad_closed = 0, blocked = 0;
     double worst_open = 1;
     uint64_t st = seed;
     for (int i = 0; i < points; i++) {
         int poly = (int)((st = st * 6364136223846793005ull + 1442695040888963407ull) >> 33) % w->npolytopes;
         const fs_polytope *P = &w->polytopes[poly];
-        double q[3] = { 0, 0, 0 };
-        for (int k = 0; k < w->m; k++) {
-            st = st * 6364136223846793005ull + 1442695040888963407ull;
-            q[k] = P->box_size[k] * (0.001 + 0.998 * (double)(st >> 11) / 9007199254740992.0);
+        double q[3] = { 0, 0, 0 }, lo[3], hi[3];
+        bool at_origin = poly_bounds(w, P, lo, hi);
+        for (int tries = 0; tries < 64; tries++) {
+            for (int k = 0; k < w->m; k++) {
+                st = st * 6364136223846793005ull + 1442695040888963407ull;
+                double u = 0.001 + 0.998 * (double)(st >> 11) / 9007199254740992.0;
+                q[k] = at_origin ? P->box_size[k] * u : lo[k] + (hi[k] - lo[k]) * u;
+            }
+            /* a box at the origin: the whole box (as before); any other polytope (a cut piece): a
+             * point of its bounding box strictly inside it */
+            if (at_origin || fs_polytope_sdist(P, q) < -1e-3) break;
         }
+        if (!at_origin && !(fs_polytope_sdist(P, q) < -1e-3)) continue;
         for (int pi = lp->poly_first[poly]; pi < lp->poly_first[poly] + lp->poly_count[poly]; pi++) {
             const fs_light_path *pa = &lp->paths[pi];
             if (pa->door_count == 0) continue;
             int n = fs_light_path_window(w, lp, pi, win, FS_LIGHT_MAX_WINDOW_VERTS, NULL);
             fs_light_vis v = fs_light_visible(w, lp, pi, poly, q, NULL, NULL, NULL);
             if (v == FS_LIGHT_BUDGET) continue;
-            bool is_open = v == FS_LIGHT_LIT || v == FS_LIGHT_BLOCKED;
+            /* BLOCKED says nothing about the doors: the shadow ray stops at the first object, before
+             * it reaches the exit that would tell a wrong door (the lattice's beams, red_blue's balls) */
+            if (v == FS_LIGHT_BLOCKED) {
+                blocked++;
+                continue;
+            }
+            bool is_open = v == FS_LIGHT_LIT;
             CHECK(n >= (w->m == 2 ? 2 : 3) && n <= FS_LIGHT_MAX_WINDOW_VERTS);
             if (n < (w->m == 2 ? 2 : 3)) continue;
             double c[3] = { 0, 0, 0 }, d[3], dl = 0;
@@ -766,8 +798,8 @@ static void check_windows(const char *name, const fs_world *w, const fs_light_pa
         }
     }
     printf("%-28s windows: %lld open (worst angle inside the cone %+.2e), %lld closed, %lld of them culled at "
-           "-1e-3; disagreements: %lld open outside, %lld closed inside\n",
-           name, open, worst_open, closed, culled, bad_open, bad_closed);
+           "-1e-3, %lld blocked by an object first; disagreements: %lld open outside, %lld closed inside\n",
+           name, open, worst_open, closed, culled, blocked, bad_open, bad_closed);
     CHECK(open > 0 && closed > 0 && culled > 0);
     CHECK_EQ_INT((int)bad_open, 0);
     CHECK_EQ_INT((int)bad_closed, 0);
@@ -809,6 +841,70 @@ static void test_windows(void)
     fs_world_destroy(w);
 }
 
+#ifdef FS_TEST_CONTENT_DIR
+/* Cut worlds (fs_door.cut, made as foldspace concat makes them): a path's light comes through any
+ * part of each designed door it takes, and its window is taken through the whole designed door
+ * (every part of the door's group). The same check as above, at random points of the pieces: the
+ * bench 3-torus cell and the beam lattice cut into 27 boxes (torus_cut, lattice_cut), and red_blue
+ * with red cut into 2 slabs and blue into 3. */
+static fs_world *load_level(const char *name)
+{
+    char path[1200];
+    snprintf(path, sizeof path, "%s/levels/%s.json", FS_TEST_CONTENT_DIR, name);
+    fs_world *w = NULL;
+    fs_error err = { 0 };
+    fs_status st = fs_level_load(path, &w, &err);
+    if (st) fprintf(stderr, "%s: %s\n", path, err.msg);
+    CHECK(st == FS_OK);
+    return w;
+}
+
+static void test_windows_cut(void)
+{
+    const char *cells[2] = { "bench_torus3", "bench_lattice" };
+    for (int i = 0; i < 2; i++) {
+        fs_world *w0 = load_level(cells[i]), *wc = NULL;
+        if (!w0) continue;
+        int ns = 0;
+        char why[2400];
+        fs_error err = { 0 };
+        CHECK(fs_concat_split_self_meeting(w0, 16, &wc, &ns, why, sizeof why, &err) == FS_OK);
+        CHECK_EQ_INT(ns, 13);
+        if (wc) {
+            CHECK(wc->has_cut_doors && wc->npolytopes == 27);
+            /* the budget the GPU scene gives these periodic levels, one crossing more */
+            fs_light_config c = fs_light_config_default();
+            c.max_crossings = 3;
+            c.min_attenuation = 1.0 / 256.0;
+            fs_light_paths *lp = NULL;
+            CHECK(fs_light_paths_build(wc, &c, &lp, &err) == FS_OK);
+            if (lp) check_windows(i == 0 ? "torus_cut, 3 doors" : "lattice_cut, 3 doors", wc, lp, 150, 5 + i);
+            fs_light_paths_destroy(lp);
+        }
+        fs_world_destroy(wc);
+        fs_world_destroy(w0);
+    }
+    fs_world *w0 = load_level("red_blue");
+    if (!w0) return;
+    fs_world *w1 = NULL, *w2 = NULL;
+    fs_error err = { 0 };
+    int red = fs_world_find_polytope(w0, "red");
+    CHECK(red >= 0 && fs_concat_split_box(w0, red, 0, 2, &w1, &err) == FS_OK);
+    int blue = w1 ? fs_world_find_polytope(w1, "blue") : -1;
+    CHECK(blue >= 0 && fs_concat_split_box(w1, blue, 0, 3, &w2, &err) == FS_OK);
+    if (!w2) fprintf(stderr, "red_blue cut: %s\n", err.msg);
+    if (w2) {
+        CHECK(w2->has_cut_doors && w2->npolytopes == w0->npolytopes + 3);
+        fs_light_paths *lp = build(w2, FS_LIGHT_EXACT, 0);
+        if (lp) check_windows("red_blue cut 2 + 3", w2, lp, 400, 8);
+        fs_light_paths_destroy(lp);
+    }
+    fs_world_destroy(w2);
+    fs_world_destroy(w1);
+    fs_world_destroy(w0);
+}
+#endif
+
 int main(void)
 {
     test_directions();
@@ -821,6 +917,9 @@ int main(void)
     test_sampled_agreement();
     test_limits();
     test_windows();
+#ifdef FS_TEST_CONTENT_DIR
+    test_windows_cut();
+#endif
     {
         fs_world *w = make_house(2);
         test_dense_2d("house m=2", w);
