@@ -257,7 +257,7 @@ fs_status fs_gpu_resident_create(fs_gpu *g, const fs_world *w, const struct fs_l
     r->meshes = calloc((size_t)H->nobjects + 1, sizeof *r->meshes);
     int *stamp = malloc(np * sizeof *stamp);
     uint32_t *stack = malloc((2 * FS_GPU_BVH_STACK + 4) * sizeof *stack);
-    int *mesh_at_root = NULL;
+    int *mesh_at_root = NULL, *room_first = NULL, *room_of = NULL, *room_stamp = NULL;
     if (!r->twin || !r->door_from || !r->d0 || !r->nd || !r->e0 || !r->ne || !r->tn0 || !r->tnn || !r->nwalk || !r->sup_first || !r->slot ||
         !r->has_paths || !r->need || !r->mesh_of_obj || !r->meshes || !stamp || !stack) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
@@ -308,25 +308,58 @@ fs_status fs_gpu_resident_create(fs_gpu *g, const fs_world *w, const struct fs_l
             }
         }
     }
-    /* shadow support: the polytopes the walks of p's paths go through (and end in) */
+    /* shadow support: the polytopes the walks of p's paths go through (and end in). With cut faces
+     * (fs_door.cut) a walk crosses any piece of the designed rooms it passes and leaves by any part
+     * of a designed door, so the support is closed over rooms (fs_polytope.room): every piece of
+     * p's room and of the rooms on both sides of each of its paths' doors. */
+    room_first = calloc(np + 1, sizeof *room_first);
+    room_of = malloc(np * sizeof *room_of);
+    room_stamp = malloc(np * sizeof *room_stamp);
+    if (!room_first || !room_of || !room_stamp) {
+        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+        goto done;
+    }
+    const bool cut = w->has_cut_doors;
+    /* the pieces of room q: room_of[room_first[q] .. room_first[q + 1]) (CSR by room) */
+    for (int p = 0; p < r->np; p++) room_first[w->polytopes[p].room + 1]++;
+    for (int q = 0; q < r->np; q++) room_first[q + 1] += room_first[q];
+    for (int p = 0, *at = room_stamp; p < r->np; p++) at[p] = room_first[p];
+    for (int p = 0; p < r->np; p++) room_of[room_stamp[w->polytopes[p].room]++] = p;
+    for (int p = 0; p < r->np; p++) room_stamp[p] = -1;
     int total = 0;
     for (int pass = 0; pass < 2; pass++) {
         total = 0;
         for (int p = 0; p < r->np; p++) {
             r->sup_first[p] = total;
             const fs_gpu_path_range *pr = &H->path_ranges[p];
+            const int mark = p + pass * r->np;
             uint32_t walk = 0;
-            for (uint32_t k = 0; k < pr->count; k++) {
-                const fs_gpu_path *pa = &H->paths[pr->first + k];
-                walk += pa->door_count;
-                for (uint32_t j = 0; j < pa->door_count; j++) {
-                    const fs_gpu_walk_door *wd = &H->walk_doors[pa->first_door + j];
-                    int two[2] = { (int)wd->from, (int)H->doors[wd->door].to };
+            for (uint32_t k = 0; k <= pr->count; k++) {
+                /* k = count: p itself (with cut faces, a walk that takes no door still crosses
+                 * the pieces of p's room to the light's) */
+                const fs_gpu_path *pa = k < pr->count ? &H->paths[pr->first + k] : NULL;
+                if (pa) walk += pa->door_count;
+                uint32_t nd2 = pa ? pa->door_count : (cut && pr->count > 0 ? 1u : 0u);
+                for (uint32_t j = 0; j < nd2; j++) {
+                    const fs_gpu_walk_door *wd = pa ? &H->walk_doors[pa->first_door + j] : NULL;
+                    int two[2] = { wd ? (int)wd->from : p, wd ? (int)H->doors[wd->door].to : p };
                     for (int t = 0; t < 2; t++) {
-                        if (two[t] == p || stamp[two[t]] == p + pass * r->np) continue;
-                        stamp[two[t]] = p + pass * r->np;
-                        if (pass == 1) r->sup[total] = two[t];
-                        total++;
+                        int q0 = two[t], nq = 1;
+                        const int *qs = &two[t];
+                        if (cut) {
+                            int room = w->polytopes[q0].room;
+                            if (room_stamp[room] == mark) continue;
+                            room_stamp[room] = mark;
+                            qs = room_of + room_first[room];
+                            nq = room_first[room + 1] - room_first[room];
+                        }
+                        for (int i = 0; i < nq; i++) {
+                            int q = qs[i];
+                            if (q == p || stamp[q] == mark) continue;
+                            stamp[q] = mark;
+                            if (pass == 1) r->sup[total] = q;
+                            total++;
+                        }
                     }
                 }
             }
@@ -370,6 +403,9 @@ fs_status fs_gpu_resident_create(fs_gpu *g, const fs_world *w, const struct fs_l
     *out = r;
     r = NULL;
 done:
+    free(room_first);
+    free(room_of);
+    free(room_stamp);
     free(stamp);
     free(stack);
     free(mesh_at_root);

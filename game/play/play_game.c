@@ -161,12 +161,9 @@ fs_status play_game_create(play_game *g, const play_opts *o, fs_error *err)
     /* fly mode: the paper's free camera (Sec. 3.2 look update) carried by a sphere body with no
      * gravity, through the walker's collision (fs_nav_fly.h), starting at the level's camera */
     g->fly = o->fly;
-    /* A level cut by concat: a light path's walk may cross a cut face into a piece that is not
-     * resident, so it would render dark in the resident scene; such levels play the whole world. */
-    bool cut = g->w->has_cut_doors;
-    g->use_stream = !o->whole_world && !cut;
-    if (cut && !o->whole_world)
-        fprintf(stderr, "play: the level has cut faces, so the GPU scene holds the whole world (docs/streaming.md)\n");
+    /* Levels cut by concat play from the resident scene too: its shadow support is closed over the
+     * designed rooms and door groups that a light path's walk crosses (fs_gpu_resident.c). */
+    g->use_stream = !o->whole_world;
     game__player_at_start(g);
     g->sim_speed = 1.0;
     return FS_OK;

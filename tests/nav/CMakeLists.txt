@@ -70,7 +70,7 @@ endif()
 # Streaming changes nothing on screen: the GPU tracer with and without the residency mask.
 if(TARGET fs_gpu)
   add_executable(test_nav_stream_image test_nav_stream_image.c)
-  target_link_libraries(test_nav_stream_image PRIVATE fs_nav fs_gpu fs_image fs_world fs_math fs_testlib m)
+  target_link_libraries(test_nav_stream_image PRIVATE fs_nav fs_gpu fs_image fs_world fs_math fs_concat fs_testlib m)
   add_test(NAME nav_stream_image COMMAND test_nav_stream_image)
   set_tests_properties(nav_stream_image PROPERTIES LABELS gpu
     ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${FS_ROOT}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")

@@ -10,6 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "fs_concat.h"
 #include "fs_gpu.h"
 #include "fs_gpu_resident.h"
 #include "fs_image.h"
@@ -75,25 +76,22 @@ static fs_world *make_chain(int count)
     return w;
 }
 
-int main(void)
+/* The frames of world w from 24 camera placements: whole world, whole world under the resident
+ * mask, and the resident GPU scene, compared. cut: w is the chain cut into pieces, whose light
+ * paths' shadow walks cross cut faces into other pieces of a room (the resident scene must hold
+ * them: its support is closed over rooms). */
+static void run(fs_world *w, fs_gpu *g, const char *name, bool cut)
 {
-    fs_world *w = make_chain(40);
-    CHECK(w != NULL);
-    if (!w) return TEST_RESULT();
     fs_error err = { 0 };
-    fs_gpu *g = NULL;
     fs_gpu_scene *scene = NULL;
-    fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
-    if (fs_gpu_create(&desc, &g, &err) != FS_OK || fs_gpu_scene_create(g, w, &scene, &err) != FS_OK) {
+    if (fs_gpu_scene_create(g, w, &scene, &err) != FS_OK) {
         fprintf(stderr, "gpu: %s\n", err.msg);
         CHECK(0);
-        fs_gpu_destroy(g);
-        fs_world_destroy(w);
-        return TEST_RESULT();
+        return;
     }
     fs_gpu_resident *res = NULL;
     CHECK(fs_gpu_resident_create(g, w, NULL, &res, &err) == FS_OK);
-    long long res_differing = 0;
+    long long res_differing = 0, rnd_differing = 0;
     int relayouts = 0, incremental = 0;
     uint64_t res_bytes_max = 0;
     const int W = 96, H = 54;
@@ -115,6 +113,10 @@ int main(void)
         cam.view[2] = 0;
         cam.up[0] = cam.up[1] = 0;
         cam.up[2] = 1;
+        /* a cut room: the piece that holds the point (the pieces share the room's coordinates) */
+        for (int p = 0; cut && p < w->npolytopes; p++)
+            if (w->polytopes[p].room == w->polytopes[cam.polytope].room && fs_polytope_sdist(&w->polytopes[p], cam.pos) < -1e-6)
+                cam.polytope = p;
         int nres = fs_nav_resident(w, cam.polytope, cam.pos, w->render.max_distance, mask);
         CHECK(nres >= 1 && mask[cam.polytope]);
         if (nres > max_resident) max_resident = nres;
@@ -141,6 +143,25 @@ int main(void)
             fprintf(stderr, "resident: %s\n", err.msg);
             CHECK(0);
         }
+        /* A cut world also under a random mask holding the camera's piece: pieces whose sibling
+         * pieces (and the light's piece) are not resident, which the resident scene must hold as
+         * shadow support, or their shadow walks leave through a missing piece. The whole world under
+         * the same mask is the reference. */
+        if (cut && res) {
+            uint8_t *rnd = calloc((size_t)w->npolytopes, 1);
+            for (int p = 0; p < w->npolytopes; p++) rnd[p] = fs_test_rand(&seed) < 0.5;
+            rnd[cam.polytope] = 1;
+            fs_frame *wf = fs_frame_create(W, H);
+            fs_gpu_render_desc rr = { .camera = &cam, .mode = FS_GPU_PHONG, .resident = rnd };
+            CHECK(fs_gpu_render(scene, &rr, wf, NULL, &err) == FS_OK);
+            rr.resident = NULL;
+            CHECK(fs_gpu_resident_update(res, rnd, NULL, &err) == FS_OK);
+            CHECK(fs_gpu_resident_render(res, &rr, rf, NULL, &err) == FS_OK);
+            for (int i = 0; i < W * H; i++)
+                rnd_differing += wf->id[i] != rf->id[i] || memcmp(&wf->rgb[3 * i], &rf->rgb[3 * i], 3 * sizeof(float)) != 0;
+            fs_frame_destroy(wf);
+            free(rnd);
+        }
         fs_frame_destroy(rf);
         /* control: a set that is too small (the camera's polytope only) must show on screen, or this
          * comparison could not fail */
@@ -160,15 +181,17 @@ int main(void)
                 differing++;
         }
     }
-    printf("streaming: %d camera placements, %lld pixels (%lld not background), %lld differ between the whole world "
+    printf("%s streaming: %d camera placements, %lld pixels (%lld not background), %lld differ between the whole world "
            "and the resident set; at most %d of %d polytopes resident (%.0f%% of the polytopes, objects and lights "
            "a streaming loader keeps)\n",
-           24, pixels, nonbackground, differing, max_resident, w->npolytopes, 100.0 * max_resident / w->npolytopes);
-    printf("control (camera polytope only): %lld pixels differ\n", control_differing);
-    printf("resident GPU scene: %lld pixels differ from the whole world's; at most %.1f KiB on the device against %.1f KiB "
+           name, 24, pixels, nonbackground, differing, max_resident, w->npolytopes, 100.0 * max_resident / w->npolytopes);
+    printf("%s control (camera polytope only): %lld pixels differ\n", name, control_differing);
+    printf("%s resident GPU scene: %lld pixels differ from the whole world's; at most %.1f KiB on the device against %.1f KiB "
            "for the whole world; %d layouts, %d in-place updates\n",
-           res_differing, res_bytes_max / 1024.0, fs_gpu_scene_array_memory(scene) / 1024.0, relayouts, incremental);
+           name, res_differing, res_bytes_max / 1024.0, fs_gpu_scene_array_memory(scene) / 1024.0, relayouts, incremental);
     CHECK(res_differing == 0);
+    if (cut) printf("%s resident GPU scene under random masks: %lld pixels differ from the whole world's under them\n", name, rnd_differing);
+    CHECK(rnd_differing == 0);
     /* Here 42% of the rooms are resident (with the rooms their shadow rays cross) and the pools are
      * laid out at twice the need, so the resident scene is about the whole world's size, now that the
      * whole world is held in exact-size texel buffers; that memory follows the resident set, not the
@@ -185,7 +208,65 @@ int main(void)
     fs_frame_destroy(full);
     fs_frame_destroy(streamed);
     fs_gpu_scene_destroy(scene);
+}
+
+/* The chain with every other room cut across the chain into 2 or 3 slabs (as foldspace concat
+ * cuts a box: the same manifold, cut faces marked, pieces in the room's coordinates). */
+static fs_world *cut_chain(fs_world *w)
+{
+    fs_error err = { 0 };
+    for (int i = 0; i < 40; i += 2) {
+        char nm[32];
+        snprintf(nm, sizeof nm, "c%d", i);
+        int p = fs_world_find_polytope(w, nm);
+        fs_world *c = NULL;
+        CHECK(p >= 0 && fs_concat_split_box(w, p, 0, 2 + (i / 2) % 2, &c, &err) == FS_OK);
+        if (!c) {
+            fprintf(stderr, "cut %s: %s\n", nm, err.msg);
+            return w;
+        }
+        fs_world_destroy(w);
+        w = c;
+    }
+    return w;
+}
+
+int main(void)
+{
+    fs_world *w = make_chain(40);
+    CHECK(w != NULL);
+    if (!w) return TEST_RESULT();
+    fs_error err = { 0 };
+    fs_gpu *g = NULL;
+    fs_gpu_desc desc = FS_GPU_DESC_DEFAULT;
+    if (fs_gpu_create(&desc, &g, &err) != FS_OK) {
+        fprintf(stderr, "gpu: %s\n", err.msg);
+        CHECK(0);
+        fs_world_destroy(w);
+        return TEST_RESULT();
+    }
+    run(w, g, "chain", false);
+    fs_world *wc = cut_chain(make_chain(40));
+    CHECK(wc && wc->has_cut_doors && wc->npolytopes == 40 + 10 * 1 + 10 * 2);
+    if (wc && wc->has_cut_doors) {
+        /* the cut drops the poses; a piece keeps its room's coordinates, so its pose is the room's
+         * (the residency set is then the L2 one, as for the chain) */
+        for (int p = 0; p < wc->npolytopes; p++) {
+            char nm[64];
+            snprintf(nm, sizeof nm, "%s", wc->polytopes[p].name);
+            char *us = strchr(nm, '_');
+            if (us) *us = 0;
+            int q = fs_world_find_polytope(w, nm);
+            CHECK(q >= 0);
+            if (q >= 0) wc->polytopes[p].pose = w->polytopes[q].pose;
+        }
+        wc->n = w->n;
+        wc->has_poses = true;
+        run(wc, g, "cut chain", true);
+    }
+    CHECK(fs_gpu_validation_message_count() == 0);
     fs_gpu_destroy(g);
+    fs_world_destroy(wc);
     fs_world_destroy(w);
     return TEST_RESULT();
 }
