@@ -106,14 +106,16 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_MAX_DEPTH 7 /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
 
 /* polytope flags */
-#define FS_GPU_POLY_BOX FS_U32(1) /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
+#define FS_GPU_POLY_BOX FS_U32(1) /* [0,size] box (a cut piece: [box_lo, size]): exit by slabs, facet = 2 axis + (d > 0) */
 
 /* ---- structs ---- */
 
 /* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0);
  * box_size.w: 1 for such a box, else 0 (the same bit as flags, in the 16 bytes the walk reads first,
  * so a box step needs two texel fetches of its polytope, not three). first_prim: the header of its
- * block of shadow primitives (fs_gpu_prim). */
+ * block of shadow primitives (fs_gpu_prim). box_lo.xyz: the box's low corner, read only in scenes
+ * with cut faces (FS_GPU_FEAT_CUT), whose pieces are boxes in their room's coordinates; 0 for a
+ * [0,size] box. */
 #define FS_GPU_POLYTOPE_FIELDS(X) \
     X(FS_VEC4, box_size)          \
     X(FS_UINT, first_facet)       \
@@ -123,7 +125,8 @@ typedef struct fs_gpu_vec4 {
     X(FS_UINT, first_light)       \
     X(FS_UINT, nlights)           \
     X(FS_UINT, flags)             \
-    X(FS_UINT, first_prim)
+    X(FS_UINT, first_prim)        \
+    X(FS_VEC4, box_lo)
 FS_GPU_STRUCT(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS)
 
 /* One facet: plane.xyz outward unit normal, plane.w offset (dot(n, x) = w on the facet).
@@ -403,7 +406,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #endif
 
 /* Sizes in bytes (checked against sizeof on the C side). */
-#define FS_GPU_SIZEOF_fs_gpu_polytope 48
+#define FS_GPU_SIZEOF_fs_gpu_polytope 64
 #define FS_GPU_SIZEOF_fs_gpu_facet 32
 #define FS_GPU_SIZEOF_fs_gpu_door 80
 #define FS_GPU_SIZEOF_fs_gpu_edge 16
@@ -558,7 +561,8 @@ _Static_assert(sizeof(fs_gpu_vec4) == 16, "vec4");
 _Static_assert(offsetof(fs_gpu_path, polytope) == 16 && offsetof(fs_gpu_path, door_count) == 28, "fs_gpu_path offsets");
 _Static_assert(offsetof(fs_gpu_path_range, count) == 4, "fs_gpu_path_range.count");
 _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet");
-_Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
+_Static_assert(sizeof(fs_gpu_polytope) == 64, "fs_gpu_polytope size");
+_Static_assert(offsetof(fs_gpu_polytope, box_lo) == 48, "fs_gpu_polytope.box_lo");
 _Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
 _Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");
 _Static_assert(offsetof(fs_gpu_polytope, first_prim) == 44, "fs_gpu_polytope.first_prim");

@@ -543,7 +543,8 @@ float exit_facet(fs_gpu_polytope pt, vec3 o, vec3 d, vec3 inv, uint skip, out ui
         // Box [0,size]: the exit plane on each axis is size where d > 0, 0 where d < 0.
         // (No dynamic vector indexing here: llvmpipe spills it to scratch memory.)
         bvec3 pos = greaterThan(d, vec3(0.0));
-        vec3 tt = (mix(vec3(0.0), pt.box_size.xyz, pos) - o) * inv;
+        // (a cut piece is a box off the origin, [box_lo, box_size]: only scenes with cut faces read it)
+        vec3 tt = (mix(HAS(FS_GPU_FEAT_CUT) ? pt.box_lo.xyz : vec3(0.0), pt.box_size.xyz, pos) - o) * inv;
         tt = mix(tt, vec3(INF), equal(d, vec3(0.0)));
         uvec3 fid = uvec3(0u, 2u, 4u) + uvec3(pos);
         if (tt.x <= tt.y && tt.x <= tt.z) { t_exit = tt.x; facet = fid.x; }

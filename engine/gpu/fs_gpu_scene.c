@@ -87,6 +87,27 @@ static bool canonical_box(int m, const fs_polytope *p)
     return true;
 }
 
+/* A piece of a cut room (a world with cut faces): a box [lo, hi] in the room's coordinates, its
+ * facets in the canonical order (as concat's box cuts make them), so that the walk leaves it by
+ * slabs as a box room. Only in cut worlds: a level's own polytopes keep the walk they had (the
+ * facet-plane exit rounds differently, and a speed-up must not change a picture). */
+static bool offset_box(int m, const fs_polytope *p, double lo[3], double hi[3])
+{
+    if (p->nfacets != 2 * m) return false;
+    lo[2] = hi[2] = 0;
+    for (int f = 0; f < p->nfacets; f++) {
+        int axis = f / 2;
+        double want = (f & 1) ? 1.0 : -1.0;
+        for (int j = 0; j < 3; j++)
+            if (fabs((j == axis ? want : 0.0) - p->facets[f].normal[j]) > 1e-12) return false;
+        if (f & 1) hi[axis] = p->facets[f].offset;
+        else lo[axis] = -p->facets[f].offset;
+    }
+    for (int k = 0; k < m; k++)
+        if (!(hi[k] > lo[k])) return false;
+    return true;
+}
+
 void fs_gpu_host_scene_free(fs_gpu_host_scene *s)
 {
 #define FS_FREE(NAME, index, KIND, T, name) free(s->name);
@@ -356,6 +377,13 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         fs_gpu_polytope *g = &s->polytopes[i];
         bool box = canonical_box(w->m, p);
         g->box_size = box ? v4(p->box_size[0], p->box_size[1], w->m == 3 ? p->box_size[2] : 0.0, 1) : v4(0, 0, 0, 0);
+        g->box_lo = v4(0, 0, 0, 0);
+        double lo[3], hi[3];
+        if (!box && w->has_cut_doors && offset_box(w->m, p, lo, hi)) {
+            box = true;
+            g->box_size = v4(hi[0], hi[1], hi[2], 1);
+            g->box_lo = v4(lo[0], lo[1], lo[2], 0);
+        }
         g->flags = box ? FS_GPU_POLY_BOX : 0;
         g->first_facet = s->nfacets;
         g->nfacets = (uint32_t)p->nfacets;
