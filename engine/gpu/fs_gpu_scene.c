@@ -547,7 +547,7 @@ struct fs_gpu_scene {
                                     feature set (bit 0 residency mask, bit 1 dynamic spheres) and mode
                                     (owned by the context) */
     int nmaterials;
-    uint32_t features; /* without the mode bits */
+    uint32_t features;    /* without the mode bits */
     uint32_t scene_flags; /* fs_gpu_params.scene_flags: the scene's own facts, read by the generic shader */
     fs_gpu_scene_access access;
     int m;

@@ -543,7 +543,8 @@ static bool light__group_patch(const fs_world *w, int g, light_window *out)
     /* every part's vertices, projected onto the facet plane's axes (u, v) */
     const double *nrm = w->polytopes[D->from].facets[D->facet].normal;
     double u[3], v[3], a[3] = { 0, 0, 0 };
-    a[fabs(nrm[0]) < 0.6 ? 0 : fabs(nrm[1]) < 0.6 ? 1 : 2] = 1;
+    a[fabs(nrm[0]) < 0.6 ? 0 : fabs(nrm[1]) < 0.6 ? 1
+                                                  : 2] = 1;
     fs_v3_cross(nrm, a, u);
     fs_v3_normalize(u);
     fs_v3_cross(nrm, u, v);
