@@ -8,6 +8,7 @@
 #include "fs_commands.h"
 #include "fs_concat.h"
 #include "fs_image.h"
+#include "fs_io.h"
 #include "fs_level.h"
 #include "fs_nav.h"
 #include "fs_plot.h"
@@ -39,6 +40,8 @@ static void usage(FILE *f)
             "  --game FILE       the guides whose walks cuts keep away from (default: LEVEL.game.json\n"
             "                    beside the level, when there is one)\n"
             "  --no-guides       cuts ignore the guides' walks\n"
+            "  --inline-meshes   write the triangles of meshes read from a file into OUT (default: OUT refers to\n"
+            "                    the file, relative to OUT's folder, when it lies inside that folder's content root)\n"
             "Exit status: 0 concatenated, 1 error, 2 usage, 3 impossible, 4 not concatenated.\n"
             "The many-seed table of the paper's cases is printed by build/tests/concat/concat_bench.\n");
 }
@@ -318,7 +321,7 @@ int fs_cmd_concat(int argc, char **argv)
     int turn_frames = 0;
     fs_concat_options o = { 0 };
     o.seed = 1;
-    bool quiet = false, split = true, allow_joints = false, no_guides = false;
+    bool quiet = false, split = true, allow_joints = false, no_guides = false, inline_meshes = false;
     const char *game = NULL;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -361,6 +364,7 @@ int fs_cmd_concat(int argc, char **argv)
         else if (!strcmp(a, "--content") && more) content = argv[++i];
         else if (!strcmp(a, "--game") && more) game = argv[++i];
         else if (!strcmp(a, "--no-guides")) no_guides = true;
+        else if (!strcmp(a, "--inline-meshes")) inline_meshes = true;
         else if (a[0] != '-' && !in) in = a;
         else {
             fprintf(stderr, "concat: unexpected argument \"%s\"\n", a);
@@ -386,6 +390,8 @@ int fs_cmd_concat(int argc, char **argv)
     fs_concat_problem *p = NULL;
     fs_concat_result r = { 0 };
     int rc = 1;
+    /* the output's folder is checked before any work: a level that cannot be written is not solved */
+    if (fs_io_check_output(out, false, &err) != FS_OK) goto fail;
     if (fs_level_load_in(in, content, &w, &err) != FS_OK) goto fail;
     if (!no_guides) {
         /* the guides' walks, which cuts keep away from (planned only if a cut is needed) */
@@ -480,7 +486,15 @@ int fs_cmd_concat(int argc, char **argv)
     printf("embedding dimension %d, %d joint(s), %d attempt(s), %d iteration(s), %.2f s\n", r.n, r.njoints, r.attempts, r.iterations, r.wall_s);
     printf("largest residual link %.3g, largest penetration %.3g, door rotation vs intrinsic xform: max |E_B^T Rot E_A - T| = %.3g\n",
            link, r.max_pen, rot_err);
-    if (fs_level_save(posed, out, &err) != FS_OK) goto fail;
+    {
+        /* meshes read from a file are written as references to it (a level holding the 871K-triangle
+         * dragon inline is 55 MB, and writing it was most of the command's time) */
+        fs_level_save_options so = { .mesh_files = !inline_meshes };
+        if (fs_level_save_opts(posed, out, &so, &err) != FS_OK) goto fail;
+        if (so.meshes_inlined)
+            fprintf(stderr, "concat: %d mesh file(s) lie outside the content root of %s's folder: their triangles are written "
+                            "into it\n", so.meshes_inlined, out);
+    }
     if (plot_path && plot(&r, plot_path, w->name, &err) != FS_OK) goto fail;
     if (pic_path && picture(posed, pic_path, NAN, &err) != FS_OK) goto fail;
     for (int f = 0; f < turn_frames; f++) {

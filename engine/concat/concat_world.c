@@ -76,30 +76,9 @@ fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const ch
 
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err)
 {
-    if (ob->kind == FS_OBJ_BOX) return fs_world_add_box_object(o, poly, ob->bmin, ob->bmax, ob->material, ob->name, err);
-    if (ob->kind == FS_OBJ_SPHERE) return fs_world_add_sphere(o, poly, ob->center, ob->radius, ob->material, ob->name, err);
-    int nt = ob->tri_count;
-    double(*vv)[3] = malloc(sizeof(double[3]) * (size_t)(3 * nt + 1));
-    double(*uv)[2] = malloc(sizeof(double[2]) * (size_t)(3 * nt + 1));
-    int(*tt)[3] = malloc(sizeof(int[3]) * (size_t)(nt + 1));
-    if (!vv || !uv || !tt) {
-        free(vv);
-        free(uv);
-        free(tt);
-        return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-    }
-    for (int t = 0; t < nt; t++)
-        for (int k = 0; k < 3; k++) {
-            memcpy(vv[3 * t + k], w->tris[ob->first_tri + t].v[k], sizeof(double[3]));
-            memcpy(uv[3 * t + k], w->tris[ob->first_tri + t].uv[k], sizeof(double[2]));
-            tt[t][k] = 3 * t + k;
-        }
-    fs_status st = fs_world_add_mesh_uv(o, poly, 3 * nt, (const double(*)[3])vv, ob->has_uv ? (const double(*)[2])uv : NULL,
-                                        nt, (const int(*)[3])tt, ob->material, ob->name, err);
-    free(vv);
-    free(uv);
-    free(tt);
-    return st;
+    /* a mesh's triangles go over as they are, with the file they came from (a saved level can then
+     * refer to it instead of holding them) */
+    return fs_world_copy_object(o, poly, w, (int)(ob - w->objects), err);
 }
 
 /* A new world of w's dimension with w's name, textures and materials (textures first: the materials

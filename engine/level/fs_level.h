@@ -37,6 +37,17 @@ fs_status fs_level_load_string(const char *json_text, const char *name_for_error
  * when the world has them. The text is checked by loading it back before anything is written, so
  * a saved level always loads. Numbers are written with the fewest digits that read back exactly. */
 fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err);
+/* Options of fs_level_save_opts (zero: as fs_level_save). */
+typedef struct fs_level_save_options {
+    /* A mesh read from a glTF file (fs_object.mesh_file) is written as a reference to that file, with
+     * its placement, instead of its triangles: the path relative to the output folder, where the file
+     * lies inside that folder's content root (else its triangles are written, as by fs_level_save).
+     * The level read back must give every such mesh exactly the world's triangles, else nothing is
+     * written (a file that changed since the world was read). */
+    bool mesh_files;
+    int meshes_inlined; /* out: meshes read from a file that were written inline all the same */
+} fs_level_save_options;
+fs_status fs_level_save_opts(const fs_world *w, const char *path, fs_level_save_options *opts, fs_error *err);
 /* Same, into a malloc'd string (*out_text, free with fs_level_free_string); no reload check. Asset
  * paths (sky maps) are written relative to the current folder, as for a file saved there. Both
  * refuse a map outside the content root of the folder written to (the level would not load). */

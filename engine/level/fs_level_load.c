@@ -617,12 +617,11 @@ done:
  * transformed by translate/scale/rotate_z like inline ones. */
 static fs_status level__load_mesh_file(level__ctx *c, const json_t *oj, const double translate[3], double scale,
                                        double rot_z, size_t *nv, double (**verts)[3], double (**uvs)[2], size_t *nt,
-                                       int (**tris)[3])
+                                       int (**tris)[3], char path[FS_IO_PATH_MAX])
 {
     const char *rel;
     fs_status st;
     if ((st = level__key_str(c, oj, "file", "a mesh object", true, 4095, &rel))) return st;
-    char path[FS_IO_PATH_MAX];
     fs_mesh_data md;
     memset(&md, 0, sizeof md);
     fs_error aerr;
@@ -690,8 +689,9 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
         return level__fail(c, FS_ERR_SCHEMA, "\"rotate_z\" applies to mesh files only; rotate inline vertices in place");
 
     size_t nv = 0, nt = 0;
+    char path[FS_IO_PATH_MAX] = "";
     if (fj) {
-        st = level__load_mesh_file(c, oj, translate, scale, rot_z, &nv, &verts, &uvs, &nt, &tris);
+        st = level__load_mesh_file(c, oj, translate, scale, rot_z, &nv, &verts, &uvs, &nt, &tris, path);
         goto check;
     }
     level__push_key(c, "vertices");
@@ -748,18 +748,34 @@ static fs_status level__parse_mesh(level__ctx *c, const json_t *oj, int poly, in
     level__pop(c);
 
 check:
-    /* Every used vertex, after translate and scale, must be in the room. */
-    for (size_t t = 0; !st && t < nt; t++)
-        for (int k = 0; !st && k < 3; k++) {
-            /* a file's triangles have no JSON path of their own: point at "file" */
-            level__push_key(c, fj ? "file" : "triangles");
-            if (!fj) level__push_index(c, (int)t);
-            st = level__check_inside(c, poly, verts[tris[t][k]], 0.0, false,
-                                     fj ? "a vertex of the mesh file (after translate/scale/rotate_z)"
-                                        : "a mesh vertex (after translate/scale)");
-            if (!fj) level__pop(c);
-            level__pop(c);
-        }
+    /* Every used vertex, after translate and scale, must be in the room. Each vertex is tested once,
+     * in the order the triangles first use it (so the first one outside is the one reported), with
+     * the room's tolerance computed once: a million-triangle mesh has six times as many corners as
+     * vertices. */
+    if (!st && nt > 0) {
+        unsigned char *seen = calloc(nv ? nv : 1, 1);
+        const fs_polytope *P = &c->w->polytopes[poly];
+        const double tol = LEVEL__INSIDE_REL * level__extent(P);
+        if (!seen) st = level__fail(c, FS_ERR_NOMEM, "out of memory");
+        for (size_t t = 0; !st && t < nt; t++)
+            for (int k = 0; !st && k < 3; k++) {
+                int vi = tris[t][k];
+                int f;
+                if (seen[vi] || fs_polytope_sdist_facet(P, verts[vi], &f) <= tol) {
+                    seen[vi] = 1;
+                    continue;
+                }
+                /* a file's triangles have no JSON path of their own: point at "file" */
+                level__push_key(c, fj ? "file" : "triangles");
+                if (!fj) level__push_index(c, (int)t);
+                st = level__check_inside(c, poly, verts[vi], 0.0, false,
+                                         fj ? "a vertex of the mesh file (after translate/scale/rotate_z)"
+                                            : "a mesh vertex (after translate/scale)");
+                if (!fj) level__pop(c);
+                level__pop(c);
+            }
+        free(seen);
+    }
     if (!st && !uvs && c->w->materials[material].texture > 0)
         st = level__fail(c, FS_ERR_VALUE, "the material \"%s\" is textured but this mesh has no texture coordinates "
                                           "(%s)",
@@ -768,6 +784,8 @@ check:
     if (!st) {
         st = fs_world_add_mesh_uv(c->w, poly, (int)nv, (const double(*)[3])verts, (const double(*)[2])uvs, (int)nt,
                                   (const int(*)[3])tris, material, name, c->err);
+        /* where the triangles came from: a saved copy of the level can refer to the file (fs_level.h) */
+        if (!st && fj) st = fs_world_set_mesh_file(c->w, c->w->nobjects - 1, path, translate, scale, rot_z, c->err);
         if (st) st = level__wrap(c, st);
     }
     free(verts);

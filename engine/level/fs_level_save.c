@@ -21,9 +21,13 @@ typedef struct level__out {
     bool nonfinite;  /* a NaN or infinity was met: JSON cannot hold it, the save fails */
     const char *dir; /* the folder the level is saved into (sky files are written relative to it), or NULL */
     char **tex_rel;  /* per texture: the path to write (fs_level_save's copies), or NULL: relative to dir */
+    bool mesh_refs;  /* meshes read from a file are written as a reference to it where it can be (fs_level_save_opts) */
+    int inlined;     /* meshes read from a file whose triangles were written all the same */
 } level__out;
 
 static fs_status level__sky_path(const char *stored, const char *dir, char *out, size_t size, fs_error *err);
+static fs_status level__asset_rel(const char *stored, const char *what, const char *dir, char *out, size_t size,
+                                  fs_error *err);
 
 static void level__outf(level__out *o, const char *fmt, ...)
 #if defined(__GNUC__)
@@ -238,6 +242,42 @@ static fs_status level__out_mesh(level__out *o, const fs_world *w, const fs_obje
     free(cs);
     free(group);
     free(order);
+    return FS_OK;
+}
+
+/* A mesh read from a file, written as that file and its placement (with mesh_refs): the path is
+ * the file's relative to the output folder, as for a sky map, so it must lie inside that folder's
+ * content root; where it does not, false (the caller writes the triangles). The loader computes the
+ * same vertices from the same file and numbers, so the level loads to the same triangles bit for
+ * bit; fs_level_save_opts checks that on the text before writing it. */
+static fs_status level__out_mesh_ref(level__out *o, const fs_world *w, const fs_object *ob, bool *written, fs_error *err)
+{
+    *written = false;
+    if (!o->mesh_refs || ob->mesh_file <= 0 || ob->mesh_file > w->nmesh_files) return FS_OK;
+    const fs_mesh_file *mf = &w->mesh_files[ob->mesh_file - 1];
+    char rel[FS_IO_PATH_MAX], root[FS_IO_PATH_MAX], got[FS_IO_PATH_MAX], probe[FS_IO_PATH_MAX + 16];
+    /* a file gone since it was read is an error, not a reason to write the triangles: the level
+     * asked for refers to it */
+    if (access(mf->path, R_OK) != 0)
+        return fs_error_set(err, FS_ERR_IO, "cannot save: the mesh file \"%.300s\" of mesh \"%s\" cannot be read any more: %s",
+                            mf->path, ob->name, strerror(errno));
+    fs_error e2;
+    memset(&e2, 0, sizeof e2);
+    if (level__asset_rel(mf->path, "mesh file", o->dir, rel, sizeof rel, &e2) != FS_OK) return FS_OK;
+    /* and it resolves back to the same file by the loader's rule */
+    snprintf(probe, sizeof probe, "%s/level.json", o->dir ? o->dir : ".");
+    if (fs_io_content_root(probe, NULL, root, &e2) != FS_OK || fs_io_resolve(root, o->dir ? o->dir : ".", rel, got, &e2) != FS_OK ||
+        strcmp(got, mf->path) != 0)
+        return FS_OK;
+    *written = true;
+    level__outf(o, ", \"file\": ");
+    level__out_string(o, rel);
+    level__outf(o, ", \"translate\": ");
+    level__out_vec(o, 3, mf->translate);
+    level__outf(o, ", \"scale\": ");
+    level__out_double(o, mf->scale);
+    level__outf(o, ", \"rotate_z\": ");
+    level__out_double(o, mf->rotate_z);
     return FS_OK;
 }
 
@@ -497,9 +537,14 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
                 level__outf(o, ", \"radius\": ");
                 level__out_double(o, ob->radius);
             } else {
-                level__outf(o, ",\n");
-                st = level__out_mesh(o, w, ob, "        ", err);
-                level__outf(o, "\n        ");
+                bool ref = false;
+                st = level__out_mesh_ref(o, w, ob, &ref, err);
+                if (!st && !ref) {
+                    if (o->mesh_refs && ob->mesh_file > 0) o->inlined++;
+                    level__outf(o, ",\n");
+                    st = level__out_mesh(o, w, ob, "        ", err);
+                    level__outf(o, "\n        ");
+                }
             }
             level__outf(o, "}");
         }
@@ -606,9 +651,16 @@ static fs_status level__emit(const fs_world *w, level__out *o, const level__name
  * refused here rather than written into a level that would not load. */
 static fs_status level__sky_path(const char *stored, const char *dir, char *out, size_t size, fs_error *err)
 {
+    return level__asset_rel(stored, "sky map", dir, out, size, err);
+}
+
+/* The same for any asset file of the level (`what` names it in messages: "sky map", "mesh file"). */
+static fs_status level__asset_rel(const char *stored, const char *what, const char *dir, char *out, size_t size,
+                                  fs_error *err)
+{
     char d[FS_IO_PATH_MAX], probe[FS_IO_PATH_MAX + 16], root[FS_IO_PATH_MAX];
     char *f = realpath(stored, NULL);
-    if (!f) return fs_error_set(err, FS_ERR_IO, "cannot save the sky map \"%.300s\": %s", stored, strerror(errno));
+    if (!f) return fs_error_set(err, FS_ERR_IO, "cannot save the %s \"%.300s\": %s", what, stored, strerror(errno));
     if (!realpath(dir ? dir : ".", d)) {
         fs_status st = fs_error_set(err, FS_ERR_IO, "output folder \"%.300s\": %s", dir ? dir : ".", strerror(errno));
         free(f);
@@ -618,10 +670,10 @@ static fs_status level__sky_path(const char *stored, const char *dir, char *out,
     fs_status st = fs_io_content_root(probe, NULL, root, err);
     size_t rn = st ? 0 : strlen(root);
     if (!st && !(strncmp(f, root, rn) == 0 && (f[rn] == '/' || (rn == 1 && root[0] == '/'))))
-        st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the sky map \"%.300s\" is outside the content root \"%.300s\" "
+        st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the %s \"%.300s\" is outside the content root \"%.300s\" "
                                              "of the output folder, so the saved level would not load (save it below the folder holding "
-                                             "the map, or put a %s file in a folder above both)",
-                          f, root, FS_IO_ROOT_MARKER);
+                                             "the file, or put a %s file in a folder above both)",
+                          what, f, root, FS_IO_ROOT_MARKER);
     if (st) {
         free(f);
         return st;
@@ -643,16 +695,17 @@ static fs_status level__sky_path(const char *stored, const char *dir, char *out,
         }
     int k = snprintf(out + len, size - len, "%s", f + cf + 1);
     free(f);
-    if (k < 0 || (size_t)k >= size - len) return fs_error_set(err, FS_ERR_LIMIT, "sky map path too long to save");
+    if (k < 0 || (size_t)k >= size - len) return fs_error_set(err, FS_ERR_LIMIT, "%s path too long to save", what);
     return FS_OK;
 }
 
-static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, char **out_text,
-                                       fs_error *err);
+static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, level__out *o,
+                                       char **out_text, fs_error *err);
 
 fs_status fs_level_save_string(const fs_world *w, char **out_text, fs_error *err)
 {
-    return level__save_string_in(w, NULL, NULL, out_text, err);
+    level__out o = { 0 };
+    return level__save_string_in(w, NULL, NULL, &o, out_text, err);
 }
 
 /* ---------------------------------------------------------------- textures beside a saved level */
@@ -738,8 +791,9 @@ static fs_status level__place_textures(const fs_world *w, const char *path, cons
     return FS_OK;
 }
 
-static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, char **out_text,
-                                       fs_error *err)
+/* o: zeroed, with mesh_refs set as wanted; its buffer becomes *out_text. */
+static fs_status level__save_string_in(const fs_world *w, const char *dir, char **tex_rel, level__out *o,
+                                       char **out_text, fs_error *err)
 {
     fs_error local;
     if (!err) err = &local;
@@ -748,27 +802,54 @@ static fs_status level__save_string_in(const fs_world *w, const char *dir, char 
     if (!w || !out_text) return fs_error_set(err, FS_ERR_INTERNAL, "fs_level_save_string: NULL argument");
     level__names nm = { malloc(sizeof *nm.mat * (size_t)(w->nmaterials + 1)),
                         malloc(sizeof *nm.poly * (size_t)(w->npolytopes + 1)) };
-    level__out o = { 0 };
-    o.dir = dir;
-    o.tex_rel = tex_rel;
+    o->dir = dir;
+    o->tex_rel = tex_rel;
     fs_status st;
     if (!nm.mat || !nm.poly) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory saving the level");
     } else {
         level__make_names(w, &nm);
-        st = level__emit(w, &o, &nm, err);
-        if (!st && o.oom) st = fs_error_set(err, FS_ERR_NOMEM, "out of memory writing the level text");
-        if (!st && o.nonfinite)
+        st = level__emit(w, o, &nm, err);
+        if (!st && o->oom) st = fs_error_set(err, FS_ERR_NOMEM, "out of memory writing the level text");
+        if (!st && o->nonfinite)
             st = fs_error_set(err, FS_ERR_VALUE, "cannot save: the world holds a NaN or infinity, which JSON cannot "
                                                  "represent");
     }
     free(nm.mat);
     free(nm.poly);
     if (st) {
-        free(o.buf);
+        free(o->buf);
+        o->buf = NULL;
         return st;
     }
-    *out_text = o.buf;
+    *out_text = o->buf;
+    o->buf = NULL;
+    return FS_OK;
+}
+
+/* The level read back from a text written with mesh references holds, for every mesh, exactly the
+ * triangles of w (objects in the same order per polytope: the saver writes them so and the loader's
+ * sort is stable). A mesh file that changed since w was read would make another level. */
+static fs_status level__same_meshes(const fs_world *w, const fs_world *back, fs_error *err)
+{
+    if (back->npolytopes != w->npolytopes || back->nobjects != w->nobjects)
+        return fs_error_set(err, FS_ERR_INTERNAL, "the level read back has %d objects, the world %d", back->nobjects,
+                            w->nobjects);
+    for (int pi = 0; pi < w->npolytopes; pi++) {
+        int k = 0;
+        for (int oi = 0; oi < w->nobjects; oi++) {
+            const fs_object *a = &w->objects[oi];
+            if (a->polytope != pi) continue;
+            const fs_object *b = &back->objects[back->polytopes[pi].first_object + k++];
+            if (a->kind != FS_OBJ_MESH || a->mesh_file <= 0) continue;
+            const char *file = a->mesh_file <= w->nmesh_files ? w->mesh_files[a->mesh_file - 1].path : "?";
+            if (b->kind != FS_OBJ_MESH || b->tri_count != a->tri_count || b->has_uv != a->has_uv ||
+                memcmp(back->tris + b->first_tri, w->tris + a->first_tri, sizeof *w->tris * (size_t)a->tri_count) != 0)
+                return fs_error_set(err, FS_ERR_IO, "the mesh file \"%.300s\" of mesh \"%s\" no longer gives the triangles "
+                                                    "the world holds (did it change since the level was read?)",
+                                    file, a->name);
+        }
+    }
     return FS_OK;
 }
 
@@ -776,8 +857,16 @@ void fs_level_free_string(char *text) { free(text); }
 
 fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err)
 {
+    return fs_level_save_opts(w, path, NULL, err);
+}
+
+fs_status fs_level_save_opts(const fs_world *w, const char *path, fs_level_save_options *opts, fs_error *err)
+{
     fs_error local;
     if (!err) err = &local;
+    level__out o = { 0 };
+    o.mesh_refs = opts && opts->mesh_files;
+    if (opts) opts->meshes_inlined = 0;
     char *text = NULL;
     char dir[4096] = ".";
     const char *slash = path ? strrchr(path, '/') : NULL;
@@ -787,14 +876,17 @@ fs_status fs_level_save(const fs_world *w, const char *path, fs_error *err)
     bool *copied = calloc((size_t)w->ntextures + 1, sizeof *copied);
     fs_status st = !tex_rel || !copied ? fs_error_set(err, FS_ERR_NOMEM, "out of memory")
                                        : level__place_textures(w, path, dir, tex_rel, copied, err);
-    if (!st) st = level__save_string_in(w, dir, tex_rel, &text, err);
+    if (!st) st = level__save_string_in(w, dir, tex_rel, &o, &text, err);
     /* Never write a file that would not load: check the text with the loader first. */
     if (!st) {
         fs_world *back = NULL;
         st = fs_level_load_string(text, path, &back, err);
-        fs_world_destroy(back);
         if (st) level__prefix(err, "the world does not save as a valid level (nothing written): ");
+        else if (o.mesh_refs && (st = level__same_meshes(w, back, err)))
+            level__prefix(err, "nothing written: ");
+        fs_world_destroy(back);
     }
+    if (!st && opts) opts->meshes_inlined = o.inlined;
     for (int k = 0; k < w->ntextures && tex_rel; k++) {
         if (st && copied && copied[k]) { /* nothing half-written: the copies go with the failed save */
             char dst[FS_IO_PATH_MAX + 700];

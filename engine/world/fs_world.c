@@ -49,22 +49,30 @@ void fs_world_destroy(fs_world *w)
     free(w->facet_uvs);
     for (int i = 0; i < w->nsources; i++) free(w->sources[i]);
     free(w->sources);
+    for (int i = 0; i < w->nmesh_files; i++) free(w->mesh_files[i].path);
+    free(w->mesh_files);
     free(w->name_slots);
     free(w);
 }
 
-/* Grow a dynamic array to hold `need` elements. */
-static bool world__reserve(void **arr, int *cap, int need, size_t elem)
+/* Grow a dynamic array to hold `need` elements; the new ones are zeroed unless `raw` (the caller
+ * writes them all at once: a million triangles are 120 MB, and zeroing first doubles the work). */
+static bool world__reserve_as(void **arr, int *cap, int need, size_t elem, bool raw)
 {
     if (need <= *cap) return true;
     int nc = *cap ? *cap : 8;
     while (nc < need) nc *= 2;
     void *p = realloc(*arr, (size_t)nc * elem);
     if (!p) return false;
-    memset((char *)p + (size_t)*cap * elem, 0, (size_t)(nc - *cap) * elem);
+    if (!raw) memset((char *)p + (size_t)*cap * elem, 0, (size_t)(nc - *cap) * elem);
     *arr = p;
     *cap = nc;
     return true;
+}
+
+static bool world__reserve(void **arr, int *cap, int need, size_t elem)
+{
+    return world__reserve_as(arr, cap, need, elem, false);
 }
 
 fs_status fs_world_add_source(fs_world *w, const char *path, fs_error *err)
@@ -762,7 +770,7 @@ fs_status fs_world_add_mesh_uv(fs_world *w, int poly, int nverts, const double (
                             FS_MAX_TRIANGLES, w->ntris, ntris);
     for (int i = 0; i < nverts; i++)
         if (!fs_v3_finite(verts[i])) return fs_error_set(err, FS_ERR_VALUE, "mesh vertex %d is not finite", i);
-    if (!world__reserve((void **)&w->tris, &w->cap_tris, w->ntris + ntris, sizeof *w->tris))
+    if (!world__reserve_as((void **)&w->tris, &w->cap_tris, w->ntris + ntris, sizeof *w->tris, true))
         return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing triangles");
     double bmin[3] = { INFINITY, INFINITY, INFINITY }, bmax[3] = { -INFINITY, -INFINITY, -INFINITY };
     for (int t = 0; t < ntris; t++) {
@@ -793,6 +801,63 @@ fs_status fs_world_add_mesh_uv(fs_world *w, int poly, int nverts, const double (
     fs_v3_copy(o->bmin, bmin);
     fs_v3_copy(o->bmax, bmax);
     for (int k = 0; k < 3; k++) o->center[k] = 0.5 * (bmin[k] + bmax[k]);
+    return FS_OK;
+}
+
+fs_status fs_world_set_mesh_file(fs_world *w, int object, const char *path, const double translate[3], double scale,
+                                 double rotate_z, fs_error *err)
+{
+    if (object < 0 || object >= w->nobjects || w->objects[object].kind != FS_OBJ_MESH)
+        return fs_error_set(err, FS_ERR_REFERENCE, "object %d is not a mesh of the world", object);
+    if (!path || !path[0] || !fs_v3_finite(translate) || !(scale > 0) || !isfinite(scale) || !isfinite(rotate_z))
+        return fs_error_set(err, FS_ERR_VALUE, "mesh file record: empty path or non-finite placement");
+    char *copy = malloc(strlen(path) + 1);
+    if (copy) strcpy(copy, path);
+    if (!copy || !world__reserve((void **)&w->mesh_files, &w->cap_mesh_files, w->nmesh_files + 1, sizeof *w->mesh_files)) {
+        free(copy);
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory recording a mesh file");
+    }
+    fs_mesh_file *f = &w->mesh_files[w->nmesh_files++];
+    f->path = copy;
+    fs_v3_copy(f->translate, translate);
+    f->scale = scale;
+    f->rotate_z = rotate_z;
+    w->objects[object].mesh_file = w->nmesh_files;
+    return FS_OK;
+}
+
+fs_status fs_world_copy_object(fs_world *dst, int poly, const fs_world *src, int object, fs_error *err)
+{
+    if (object < 0 || object >= src->nobjects) return fs_error_set(err, FS_ERR_REFERENCE, "object %d out of range", object);
+    const fs_object *ob = &src->objects[object];
+    if (ob->kind == FS_OBJ_BOX) return fs_world_add_box_object(dst, poly, ob->bmin, ob->bmax, ob->material, ob->name, err);
+    if (ob->kind == FS_OBJ_SPHERE) return fs_world_add_sphere(dst, poly, ob->center, ob->radius, ob->material, ob->name, err);
+    /* a mesh: its triangles were checked when src got them; what depends on dst is checked again */
+    if (dst->m != 3) return fs_error_set(err, FS_ERR_VALUE, "meshes are only allowed in 3-manifolds");
+    fs_status s = world__check_obj(dst, poly, ob->material, err);
+    if (s) return s;
+    if (!ob->has_uv && dst->materials[ob->material].texture > 0)
+        return fs_error_set(err, FS_ERR_VALUE, "mesh \"%s\" has the textured material \"%s\" but no texture coordinates",
+                            ob->name, dst->materials[ob->material].name);
+    if (ob->tri_count <= 0 || ob->first_tri < 0 || ob->first_tri + ob->tri_count > src->ntris)
+        return fs_error_set(err, FS_ERR_VALUE, "mesh \"%s\" has no triangles", ob->name);
+    if ((long long)dst->ntris + ob->tri_count > FS_MAX_TRIANGLES)
+        return fs_error_set(err, FS_ERR_LIMIT, "more than FS_MAX_TRIANGLES = %d triangles in the level (%d so far + %d)",
+                            FS_MAX_TRIANGLES, dst->ntris, ob->tri_count);
+    if (!world__reserve_as((void **)&dst->tris, &dst->cap_tris, dst->ntris + ob->tri_count, sizeof *dst->tris, true))
+        return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing triangles");
+    const fs_mesh_file *mf = ob->mesh_file > 0 && ob->mesh_file <= src->nmesh_files ? &src->mesh_files[ob->mesh_file - 1] : NULL;
+    fs_object *o = world__push_obj(dst, FS_OBJ_MESH, poly, ob->material, ob->name);
+    if (!o) return fs_error_set(err, FS_ERR_NOMEM, "out of memory growing objects");
+    memcpy(dst->tris + dst->ntris, src->tris + ob->first_tri, sizeof *dst->tris * (size_t)ob->tri_count);
+    o->first_tri = dst->ntris;
+    o->tri_count = ob->tri_count;
+    o->has_uv = ob->has_uv;
+    dst->ntris += ob->tri_count;
+    fs_v3_copy(o->bmin, ob->bmin);
+    fs_v3_copy(o->bmax, ob->bmax);
+    fs_v3_copy(o->center, ob->center);
+    if (mf) return fs_world_set_mesh_file(dst, dst->nobjects - 1, mf->path, mf->translate, mf->scale, mf->rotate_z, err);
     return FS_OK;
 }
 

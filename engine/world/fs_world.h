@@ -130,7 +130,16 @@ typedef struct fs_object {
     double radius;
     int first_tri, tri_count; /* mesh: world->tris[first_tri ...] */
     bool has_uv;              /* mesh: its triangles carry texture coordinates (fs_tri.uv) */
+    int mesh_file;            /* mesh read from a file: 1 + its index in world->mesh_files; 0: given inline */
 } fs_object;
+
+/* Where a mesh object's triangles came from when a level read them from a glTF file: its canonical
+ * path and the placement the level gave (a vertex v lands at scale * Rz(rotate_z) v + translate).
+ * The level saver can then refer to the file instead of writing the triangles out (fs_level.h). */
+typedef struct fs_mesh_file {
+    char *path; /* owned by the world */
+    double translate[3], scale, rotate_z;
+} fs_mesh_file;
 
 typedef struct fs_tri {
     double v[3][3];
@@ -216,6 +225,8 @@ typedef struct fs_world {
      * resolved them; `play --watch` reloads when one changes. Empty for worlds built in code. */
     char **sources;
     int nsources, cap_sources;
+    fs_mesh_file *mesh_files; /* fs_object.mesh_file */
+    int nmesh_files, cap_mesh_files;
 
     fs_camera camera;
     fs_render_settings render;
@@ -324,6 +335,14 @@ double fs_texture_level(const fs_texture *t, double cone, double density, double
 /* Trilinear sample: bilinear (texel centres, the texture's wrap; repeat takes u - floor(u), clamp
  * clamps u to [0, 1]) in levels floor(level) and the next, mixed by the fraction. Linear RGB. */
 void fs_texture_sample(const fs_texture *t, double u, double v, double level, float rgb[3]);
+/* Records that mesh object `object` (an index of w->objects) was read from the glTF file `path`
+ * (canonical) with that placement (fs_mesh_file). */
+fs_status fs_world_set_mesh_file(fs_world *w, int object, const char *path, const double translate[3], double scale,
+                                 double rotate_z, fs_error *err);
+/* Appends to dst, in its polytope `poly`, a copy of src's object `object` (for a mesh: its triangles,
+ * texture coordinates, bounds and file record, copied as they are; dst keeps its own material
+ * indices, which must name the same materials). */
+fs_status fs_world_copy_object(fs_world *dst, int poly, const fs_world *src, int object, fs_error *err);
 /* Records a file the world was read from (a copy of path; a path already listed is not added twice). */
 fs_status fs_world_add_source(fs_world *w, const char *path, fs_error *err);
 

@@ -67,6 +67,11 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
       # brute-force CPU reference takes far too long on the level's 871K-triangle dragon
       set(lvfile ${CMAKE_CURRENT_SOURCE_DIR}/data/pillared_fig18_res4.json)
     endif()
+    if(lv STREQUAL "pillared_fig18_res4")
+      # written as foldspace concat writes it, its three meshes as references to their files:
+      # checked against the level written inline (same triangles, identical GPU renders)
+      list(APPEND args meshref 1)
+    endif()
     add_test(NAME concat.render.${lv} COMMAND test_concat_render ${lvfile} ${args})
     set_tests_properties(concat.render.${lv} PROPERTIES LABELS gpu
       ENVIRONMENT "${FS_TEST_ENV};LSAN_OPTIONS=suppressions=${CMAKE_SOURCE_DIR}/tests/gpu/lsan_lavapipe.supp:print_suppressions=0")

@@ -20,7 +20,10 @@
  * (what --allow-joints did before cuts helped).
  * Usage: test_concat_render LEVEL.json [seed S] [restarts K] [dim N] [joints J] [impossible 1] [split K]
  *        [cuts K] [allow_joints 1] [nocuts 1] [solve 0: stop after the cut check] [render 0: no renders of the cut]
- *        [near P: up to P pixels per view of the cut-vs-uncut GPU renders may differ by more than 2/255] */
+ *        [near P: up to P pixels per view of the cut-vs-uncut GPU renders may differ by more than 2/255]
+ *        [meshref 1: write the posed level with its file meshes as references (fs_level_save_opts), check it
+ *        against the same level written inline (same triangles, identical GPU renders) and the bad cases
+ *        of a mesh file changed or removed after reading; the same-world check then runs on it] */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -99,6 +102,175 @@ static bool same_renders(const char *name, const fs_world *w, const fs_world *cu
     return ok;
 }
 
+/* Meshes read from a file, written as references to it (fs_level_save_opts, what `foldspace concat`
+ * does): the level written so and the one with the triangles inline load to the same triangles bit
+ * for bit, and the GPU renders of the two (camera and two turned views) are identical in colour and
+ * id. Then the bad cases: a mesh file that changed or vanished after the world was read makes the
+ * save fail with nothing written. */
+static bool file_size(const char *path, long *size)
+{
+    FILE *f = fopen(path, "rb");
+    if (!f) return false;
+    fseek(f, 0, SEEK_END);
+    *size = ftell(f);
+    fclose(f);
+    return true;
+}
+
+static bool copy_file(const char *from, const char *to)
+{
+    FILE *a = fopen(from, "rb"), *b = fopen(to, "wb");
+    bool ok = a && b;
+    char buf[65536];
+    size_t n;
+    while (ok && (n = fread(buf, 1, sizeof buf, a)) > 0) ok = fwrite(buf, 1, n, b) == n;
+    if (a) fclose(a);
+    if (b && fclose(b) != 0) ok = false;
+    return ok;
+}
+
+static bool mesh_refs_same(const char *name, const fs_world *posed)
+{
+    bool ok = true;
+    fs_error err = { 0 };
+    char dir[64] = "fs_concat_meshref_XXXXXX", refs[128], inl[128];
+    if (!mkdtemp(dir)) return false; /* below the build folder: inside the content root of the meshes */
+    snprintf(refs, sizeof refs, "%s/refs.json", dir);
+    snprintf(inl, sizeof inl, "%s/inline.json", dir);
+    int nfile = 0;
+    for (int i = 0; i < posed->nobjects; i++) nfile += posed->objects[i].mesh_file > 0;
+    fs_level_save_options so = { .mesh_files = true };
+    fs_world *a = NULL, *b = NULL;
+    CHECK(fs_level_save_opts(posed, refs, &so, &err) == FS_OK);
+    CHECK_EQ_INT(so.meshes_inlined, 0);
+    CHECK(fs_level_save(posed, inl, &err) == FS_OK);
+    long sa = 0, sb = 0;
+    CHECK(file_size(refs, &sa) && file_size(inl, &sb));
+    printf("%s: %d mesh(es) from files; level written with references %ld bytes, inline %ld bytes\n", name, nfile, sa, sb);
+    CHECK(nfile > 0);
+    CHECK(fs_level_load(refs, &a, &err) == FS_OK);
+    CHECK(fs_level_load(inl, &b, &err) == FS_OK);
+    if (!a || !b) {
+        gpu_test_print_error("reload", &err);
+        ok = false;
+        goto done;
+    }
+    CHECK_EQ_INT(a->ntris, b->ntris);
+    CHECK_EQ_INT(a->ntris, posed->ntris);
+    CHECK_EQ_INT(a->nobjects, b->nobjects);
+    if (a->ntris != b->ntris || a->ntris != posed->ntris || a->nobjects != b->nobjects) {
+        ok = false;
+        goto done;
+    }
+    CHECK(memcmp(a->tris, b->tris, sizeof *a->tris * (size_t)a->ntris) == 0);
+    CHECK(memcmp(a->tris, posed->tris, sizeof *a->tris * (size_t)a->ntris) == 0);
+    int na = 0, nb = 0;
+    for (int i = 0; i < a->nobjects; i++) {
+        const fs_object *x = &a->objects[i], *y = &b->objects[i];
+        CHECK(x->kind == y->kind && x->polytope == y->polytope && x->first_tri == y->first_tri && x->tri_count == y->tri_count &&
+              x->has_uv == y->has_uv && !memcmp(x->bmin, y->bmin, sizeof x->bmin) && !memcmp(x->bmax, y->bmax, sizeof x->bmax));
+        na += x->mesh_file > 0;
+        nb += y->mesh_file > 0;
+    }
+    CHECK_EQ_INT(na, nfile); /* the references were read as files again ... */
+    CHECK_EQ_INT(nb, 0);     /* ... and the inline level holds none */
+    {
+        fs_gpu *g = NULL;
+        fs_gpu_desc d = FS_GPU_DESC_DEFAULT;
+        fs_gpu_scene *s0 = NULL, *s1 = NULL;
+        fs_frame *f0 = fs_frame_create(W, H), *f1 = fs_frame_create(W, H);
+        bool up = f0 && f1 && fs_gpu_create(&d, &g, &err) == FS_OK && fs_gpu_scene_create(g, a, &s0, &err) == FS_OK &&
+                  fs_gpu_scene_create(g, b, &s1, &err) == FS_OK;
+        if (!up) gpu_test_print_error("gpu (references vs inline)", &err);
+        CHECK(up);
+        static const double yaws[] = { 0.0, 50.0, -65.0 };
+        for (int v = 0; v < 3 && up; v++) {
+            fs_camera cam = gpu_test_turn(&a->camera, a->m, yaws[v]);
+            fs_gpu_render_desc r = { .camera = &cam, .light = FS_GPU_LIGHT_MODE_EXACT };
+            if (fs_gpu_render(s0, &r, f0, NULL, &err) != FS_OK || fs_gpu_render(s1, &r, f1, NULL, &err) != FS_OK) {
+                gpu_test_print_error("gpu render (references vs inline)", &err);
+                CHECK(0);
+                break;
+            }
+            long same_rgb = 0, same_id = 0;
+            for (long i = 0; i < (long)W * H; i++) {
+                same_rgb += !memcmp(&f0->rgb[3 * i], &f1->rgb[3 * i], 3 * sizeof f0->rgb[0]);
+                same_id += f0->id[i] == f1->id[i];
+            }
+            printf("%s view %+4.0f deg: level with mesh references vs inline (GPU): %ld/%ld pixels same colour bit for bit, "
+                   "%ld same id\n",
+                   name, yaws[v], same_rgb, (long)W * H, same_id);
+            CHECK_EQ_INT(same_rgb, W * H);
+            CHECK_EQ_INT(same_id, W * H);
+        }
+        fs_frame_destroy(f0);
+        fs_frame_destroy(f1);
+        fs_gpu_scene_destroy(s0);
+        fs_gpu_scene_destroy(s1);
+        fs_gpu_destroy(g);
+    }
+    {
+        /* bad input: the first mesh file, copied beside the level and read from there; then changed
+         * (another mesh in its place), then removed: each save fails and writes nothing */
+        const fs_object *mo = NULL;
+        for (int i = 0; i < posed->nobjects && !mo; i++)
+            if (posed->objects[i].mesh_file > 0) mo = &posed->objects[i];
+        char mesh[128], lvl[128], out[128];
+        snprintf(mesh, sizeof mesh, "%s/m.glb", dir);
+        snprintf(lvl, sizeof lvl, "%s/one.json", dir);
+        snprintf(out, sizeof out, "%s/one_out.json", dir);
+        const fs_mesh_file *mf = mo ? &posed->mesh_files[mo->mesh_file - 1] : NULL;
+        CHECK(mf && copy_file(mf->path, mesh));
+        FILE *f = fopen(lvl, "w");
+        CHECK(f != NULL);
+        if (f && mf) {
+            /* a room big enough for any placement of the test meshes */
+            fprintf(f, "{\"format\": \"foldspace-level/1\", \"name\": \"one mesh\", \"manifold_dim\": 3,\n"
+                       " \"materials\": {\"m\": {\"diffuse\": [0.5, 0.5, 0.5]}},\n"
+                       " \"polytopes\": [{\"name\": \"room\", \"box\": [40, 40, 40], \"material\": \"m\",\n"
+                       "   \"objects\": [{\"type\": \"mesh\", \"material\": \"m\", \"file\": \"m.glb\", \"translate\": [20, 20, 20]}]}],\n"
+                       " \"doors\": [], \"camera\": {\"polytope\": \"room\", \"position\": [1, 1, 1], \"look_at\": [20, 20, 20]}}\n");
+            fclose(f);
+        }
+        fs_world *one = NULL;
+        CHECK(fs_level_load(lvl, &one, &err) == FS_OK);
+        if (!one) gpu_test_print_error(lvl, &err);
+        if (one) {
+            CHECK(one->nobjects == 1 && one->objects[0].mesh_file > 0);
+            fs_level_save_options o1 = { .mesh_files = true };
+            memset(&err, 0, sizeof err);
+            CHECK(fs_level_save_opts(one, out, &o1, &err) == FS_OK); /* as read: fine */
+            remove(out);
+            /* another mesh of the same folder in its place (the teapot or the bunny) */
+            char other[1200];
+            snprintf(other, sizeof other, "%s/meshes/%s", gpu_test_content_dir(), strstr(mf->path, "teapot") ? "bunny.glb" : "teapot.glb");
+            CHECK(copy_file(other, mesh));
+            memset(&err, 0, sizeof err);
+            CHECK(fs_level_save_opts(one, out, &o1, &err) != FS_OK);
+            printf("%s: mesh file changed after reading: %s\n", name, err.msg);
+            CHECK(strstr(err.msg, "no longer gives the triangles") != NULL);
+            CHECK(access(out, F_OK) != 0);
+            remove(mesh);
+            memset(&err, 0, sizeof err);
+            CHECK(fs_level_save_opts(one, out, &o1, &err) != FS_OK);
+            printf("%s: mesh file removed after reading: %s\n", name, err.msg);
+            CHECK(strstr(err.msg, "m.glb") != NULL);
+            CHECK(access(out, F_OK) != 0);
+            fs_world_destroy(one);
+        }
+        remove(mesh);
+        remove(lvl);
+        remove(out);
+    }
+done:
+    fs_world_destroy(a);
+    fs_world_destroy(b);
+    remove(refs);
+    remove(inl);
+    rmdir(dir);
+    return ok;
+}
+
 int main(int argc, char **argv)
 {
     if (argc < 2) {
@@ -109,6 +281,7 @@ int main(int argc, char **argv)
     o.seed = 1;
     bool oblique = false;
     int want_joints = -1, want_impossible = 0, want_split = 0, want_cuts = 0, allow_joints = 0, solve = 1, render = 1, nocuts = 0;
+    int meshref = 0;
     for (int i = 2; i + 1 < argc; i += 2) {
         if (!strcmp(argv[i], "seed")) o.seed = strtoull(argv[i + 1], NULL, 10);
         else if (!strcmp(argv[i], "restarts")) o.restarts = atoi(argv[i + 1]);
@@ -122,6 +295,7 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "render")) render = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "nocuts")) nocuts = atoi(argv[i + 1]);
         else if (!strcmp(argv[i], "near")) near_px = atoi(argv[i + 1]);
+        else if (!strcmp(argv[i], "meshref")) meshref = atoi(argv[i + 1]);
     }
     char path[1200];
     if (strchr(argv[1], '/')) snprintf(path, sizeof path, "%s", argv[1]); /* a test fixture */
@@ -231,10 +405,15 @@ int main(int argc, char **argv)
      * root, where the maps it names are: a save refuses a map outside the root of the folder
      * written to), others into /tmp */
     char dir[64], out[256];
-    snprintf(dir, sizeof dir, "%s", posed->nskies > 0 ? "fs_concat_render_XXXXXX" : "/tmp/fs_concat_render_XXXXXX");
+    /* with "meshref 1" the level is written as `foldspace concat` writes it, its file meshes as
+     * references (below the build folder too), and the checks below run on that */
+    if (meshref) CHECK(mesh_refs_same(argv[1], posed));
+    snprintf(dir, sizeof dir, "%s", posed->nskies > 0 || meshref ? "fs_concat_render_XXXXXX" : "/tmp/fs_concat_render_XXXXXX");
     CHECK(mkdtemp(dir) != NULL);
     snprintf(out, sizeof out, "%s/posed.json", dir);
-    CHECK(fs_level_save(posed, out, &err) == FS_OK);
+    fs_level_save_options so = { .mesh_files = meshref != 0 };
+    CHECK(fs_level_save_opts(posed, out, &so, &err) == FS_OK);
+    CHECK_EQ_INT(so.meshes_inlined, 0);
     CHECK(fs_level_load(out, &back, &err) == FS_OK);
     remove(out);
     for (int k = 0; k < 16; k++) { /* textures the save copied beside the level (docs/level-format.md "Saving") */
