@@ -3,13 +3,14 @@
 # concatenates: for each, tests/concat/test_concat_render concatenates it (cutting rooms where it
 # must), renders the reference on the computed poses and the GPU on the original, uncut level from
 # the level camera and two turned views (96x54), and, for a cut level, the GPU on the cut level
-# against the GPU on the original. Prints one markdown table row per level.
+# against the GPU on the original. 2-manifold levels (house3_2d) are checked the same way: both
+# tracers render m = 2 as a 1-D view stretched over the rows. Prints one markdown table row per level.
 # Usage: bench/concat_same_world.sh [BUILD_DIR] [LEVEL ...]   (default build/, every level below)
 # Exit 0 when every level's test passed. Logs in $SAME_WORLD_OUT (default /tmp/concat_same_world).
 set -u
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 B=${1:-$ROOT/build}; shift 2>/dev/null || true
-LEVELS=${*:-"house3_4d ring8_4d tunnel pillared pillared_fig18 red_blue two_shadows bench_torus3 bench_lattice"}
+LEVELS=${*:-"house3_2d house3_4d ring8_4d tunnel pillared pillared_fig18 red_blue two_shadows seasons bench_torus3 bench_lattice"}
 OUT=${SAME_WORLD_OUT:-/tmp/concat_same_world}
 mkdir -p "$OUT"
 T=$B/tests/concat/test_concat_render
@@ -18,7 +19,7 @@ args_of() {   # the arguments of tests/concat/CMakeLists.txt
   case $1 in
     red_blue) echo "red_blue.json joints 0 cuts 2" ;;
     two_shadows) echo "two_shadows.json joints 0 cuts 4" ;;
-    pillared_fig18) echo "$ROOT/tests/concat/data/pillared_fig18_res4.json joints 0" ;;   # the brute-force reference on the full dragon takes too long
+    pillared_fig18) echo "$ROOT/tests/concat/data/pillared_fig18_res4.json joints 0 meshref 1" ;;   # the brute-force reference on the full dragon takes too long
     bench_torus3) echo "bench_torus3.json split 13 dim 6" ;;
     bench_lattice) echo "bench_lattice.json split 13 dim 6 near 1" ;;
     *) echo "$1.json joints 0" ;;

@@ -20,11 +20,12 @@ foreach(c house house_yard band8 red_blue seasons pillared octahedral impossible
   add_test(NAME concat.case.${c} COMMAND test_concat case ${c})
 endforeach()
 set_tests_properties(concat.rigid PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
-# Consistency with rendering: concatenate a 3-manifold demo level, save + reload it with the computed
+# Consistency with rendering: concatenate a demo level, save + reload it with the computed
 # poses, render it with the reference (n-D, poses) and the GPU tracer (intrinsic); GPU tests run with
 # validation on (FS_TEST_ENV) and lavapipe's own leaks suppressed as in tests/gpu.
-# Every 3-manifold demo level is here but the render benchmarks (bench_*: no concatenation
-# content, large polytope counts). data/tunnel_one_piece.json is the tunnel level with its tunnel
+# Every demo level is here but the render benchmarks (bench_*: no concatenation content, large
+# polytope counts; their cut 3-tori are below). house3_2d is a 2-manifold: both tracers render it as
+# a 1-D view stretched over the rows (docs/shading.md), and the same checks apply. data/tunnel_one_piece.json is the tunnel level with its tunnel
 # as one box: its two mouths are glued into one rim, so two points of the box 10 apart are one
 # point of the manifold, and the test asserts that proof (found before any attempt). The demo level
 # cuts the same tunnel into three boxes, which close a triangle in 4D.
@@ -48,7 +49,7 @@ if(TARGET fs_gpu AND TARGET fs_level AND TARGET fs_ref)
   target_link_libraries(test_concat_render PRIVATE concat_cases fs_gpu fs_testlib fs_level fs_ref fs_image fs_concat)
   target_include_directories(test_concat_render PRIVATE ${CMAKE_SOURCE_DIR}/tests/gpu)
   target_compile_definitions(test_concat_render PRIVATE FS_TEST_CONTENT_DIR="${FS_CONTENT_DIR}")
-  foreach(lv house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4 seasons)
+  foreach(lv house3_2d house3_4d ring8_4d red_blue pillared two_shadows tunnel pillared_fig18_res4 seasons)
     set(args joints 0)
     if(lv STREQUAL "red_blue")
       # cut, do not add: red in 2 and blue in 3 slabs close the loop in 4D; the reference on the
@@ -139,6 +140,22 @@ if(TARGET foldspace)
   set_tests_properties(concat.cli.red_blue_walk PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "red cut in 3 across its x axis, blue cut in 3 across its x axis.*concatenated in 4D with 0 joint"
     FAIL_REGULAR_EXPRESSION "crosses it")
+  # pillared_fig18 (the 871K-triangle dragon): written with its meshes as references to their files,
+  # not inline (concat.render.pillared_fig18_res4 checks such a level against the inline one)
+  add_test(NAME concat.cli.pillared_fig18_refs COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/pillared_fig18.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/pillared_fig18_posed.json)
+  set_tests_properties(concat.cli.pillared_fig18_refs PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "concatenated in 4D with 0 joint" FAIL_REGULAR_EXPRESSION "triangles are written into it")
+  # bad input: a mesh file that does not exist (the error names the JSON path and the file), and an
+  # output folder that does not exist (refused before any work, nothing written)
+  add_test(NAME concat.cli.mesh_missing COMMAND foldspace concat ${CMAKE_CURRENT_SOURCE_DIR}/data/mesh_missing.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/mesh_missing_posed.json --quiet)
+  set_tests_properties(concat.cli.mesh_missing PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "objects\\[0\\]\\.file: mesh file refused: asset path \"no_such_mesh.glb\".*No such file")
+  add_test(NAME concat.cli.output_folder COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/pillared_fig18.json
+           -o ${CMAKE_CURRENT_BINARY_DIR}/no_such_folder/posed.json --quiet)
+  set_tests_properties(concat.cli.output_folder PROPERTIES ENVIRONMENT "${FS_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "output folder \"[^\"]*no_such_folder\": No such file or directory")
   # seasons: a star of rooms with no loop, 0 joints and no cut (the hinged development closes it)
   add_test(NAME concat.cli.seasons COMMAND foldspace concat ${FS_CONTENT_DIR}/levels/seasons.json
            -o ${CMAKE_CURRENT_BINARY_DIR}/seasons_posed.json --quiet)

@@ -1,7 +1,8 @@
-/* test_concat_render.c - consistency of a concatenation with rendering: concatenate a 3-manifold demo
- * level (poses and joints by fs_concat), write it with its computed poses (fs_level_save to a temp
+/* test_concat_render.c - consistency of a concatenation with rendering: concatenate a demo level (a
+ * 3-manifold, or a 2-manifold such as house3_2d, which both tracers render as a 1-D view stretched
+ * over the rows) (poses and joints by fs_concat), write it with its computed poses (fs_level_save to a temp
  * dir), load it back, and render the loaded level lit through the light-ray paths with the CPU
- * reference (n-D, from the computed poses: fs_ref_render_lit) and with the GPU tracer (intrinsic, the same loaded level, joints included). At least 99.5%
+ * reference (n-D, from the computed poses: fs_ref_render_lit) and with the GPU tracer (intrinsic, the same loaded level, joints included). At least 99.9%
  * of the pixels must carry the same id and same-id pixels may differ by at most 2/255 per 8-bit sRGB
  * channel (the criteria of tests/gpu/test_gpu_vs_ref.c). Prints the figures and the residual link
  * lengths (how far the n-D picture is from the intrinsic one).
@@ -308,7 +309,7 @@ int main(int argc, char **argv)
         gpu_test_print_error(path, &err);
         return 1;
     }
-    CHECK(w->m == 3);
+    CHECK(w->m == 3 || w->m == 2);
     if (want_split) {
         fs_world *cut = NULL;
         int ns = 0;
@@ -541,6 +542,25 @@ int main(int argc, char **argv)
             }
         gpu_cmp c = gpu_test_compare(fg, fr, COLOR_TOL);
         double frac = (double)c.same_id / (double)c.pixels;
+        {
+            /* what the view shows (a check on a view of one wall would prove little): the designed
+             * polytopes and the (polytope, surface) pairs the GPU frame sees */
+            int npoly = 0, nsurf = 0;
+            static uint32_t seen[W * H];
+            int nseen = 0;
+            for (long i = 0; i < (long)W * H; i++) {
+                uint32_t key = fg->id[i] == FS_ID_BACKGROUND ? 0xFFFFFFFFu : (uint32_t)FS_ID_POLY(fg->id[i]) << 16 | FS_ID_SURFACE(fg->id[i]);
+                bool dup = false;
+                for (int k = 0; k < nseen && !dup; k++) dup = seen[k] == key;
+                if (dup) continue;
+                seen[nseen++] = key;
+                nsurf += key != 0xFFFFFFFFu;
+                bool pdup = false;
+                for (int k = 0; k + 1 < nseen && !pdup; k++) pdup = seen[k] != 0xFFFFFFFFu && seen[k] >> 16 == key >> 16;
+                npoly += !pdup && key != 0xFFFFFFFFu;
+            }
+            printf("%s view %+4.0f deg: the GPU frame shows %d polytope(s), %d surface(s)\n", argv[1], yaws[v], npoly, nsurf);
+        }
         printf("%s view %+4.0f deg: same id %.3f%% (%ld/%ld), colour on same id: max %d/255, mean %.3f/255, "
                "%ld over %d/255\n",
                argv[1], yaws[v], 100.0 * frac, c.same_id, c.pixels, c.max_diff, c.mean_diff,
