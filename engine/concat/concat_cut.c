@@ -457,6 +457,42 @@ static fs_status plan__cut_room_in(const fs_world *w, fs_world **cur, int *orig,
 
 /* Cut w by the planes uh . X = cut[j] (chart) in every loop room they cross, and build the fold of
  * the result in R^4. *out, *ncuts, fold (origin, frame, n, nbodies); per-room piece counts into log. */
+/* A fold of nb pieces into R^n: its pose arrays, zeroed. */
+static fs_status plan__fold_start(fs_concat_result *fold, int nb, int n, fs_error *err)
+{
+    fold->origin = calloc((size_t)nb, sizeof(fs_vec));
+    fold->frame = calloc((size_t)nb, sizeof(fs_mat));
+    if (!fold->origin || !fold->frame) return fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+    fold->n = n;
+    fold->nbodies = nb;
+    return FS_OK;
+}
+
+/* Piece i of a fold into R^4 gets the pose (org, F); F's last column, the normal, is turned so that
+ * det F = +1 (a proper rotation: the gluing's orientation is kept). */
+static void plan__fold_pose(fs_concat_result *fold, int i, int n, fs_vec org, fs_mat F)
+{
+    if (fs_mdet(n, &F) < 0)
+        for (int k = 0; k < n; k++) F.m[k][n - 1] = -F.m[k][n - 1];
+    fold->origin[i] = org;
+    fold->frame[i] = F;
+}
+
+/* The end of a fold (plan__apply, cone__apply): with st FS_OK and a cut world, that world goes out;
+ * otherwise what was made is freed, the fold emptied and st returned. */
+static fs_status plan__fold_end(fs_status st, int *orig, fs_world *cur, fs_world **out, fs_concat_result *fold, int *ncuts)
+{
+    free(orig);
+    if (st == FS_OK && cur) {
+        *out = cur;
+        return FS_OK;
+    }
+    fs_world_destroy(cur);
+    fs_concat_result_free(fold);
+    *ncuts = 0;
+    return st;
+}
+
 static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world **out, int *ncuts, fs_concat_result *fold,
                              char *log, size_t log_size, fs_error *err)
 {
@@ -506,14 +542,7 @@ static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world *
     for (int j = 0; j < N; j++) L[j] = j + 1 < N ? cut[j + 1] - cut[j] : cut[0] + T - cut[j];
     cut__polygon(N, L, q);
     int nb = cur->npolytopes, n = 4;
-    fold->origin = calloc((size_t)nb, sizeof(fs_vec));
-    fold->frame = calloc((size_t)nb, sizeof(fs_mat));
-    if (!fold->origin || !fold->frame) {
-        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-        goto fail;
-    }
-    fold->n = n;
-    fold->nbodies = nb;
+    if ((st = plan__fold_start(fold, nb, n, err)) != FS_OK) goto fail;
     const double *uh = P->uh;
     for (int i = 0; i < nb; i++) {
         const fs_polytope *Q = &cur->polytopes[i];
@@ -540,20 +569,10 @@ static fs_status plan__apply(const plan *P, int N, const double *cut, fs_world *
             for (int k = 0; k < 4; k++) F.m[k][c] = (k < 3 ? v[k] : 0) - uv * U[k] + uv * D[k];
         }
         for (int k = 0; k < 4; k++) F.m[k][3] = -dj[1] * U[k] + (k == 3) * dj[0]; /* the normal */
-        if (fs_mdet(n, &F) < 0)
-            for (int k = 0; k < 4; k++) F.m[k][3] = -F.m[k][3];
-        fold->origin[i] = org;
-        fold->frame[i] = F;
+        plan__fold_pose(fold, i, n, org, F);
     }
-    free(orig);
-    *out = cur;
-    return FS_OK;
 fail:
-    free(orig);
-    fs_world_destroy(cur);
-    fs_concat_result_free(fold);
-    *ncuts = 0;
-    return st;
+    return plan__fold_end(st, orig, cur, out, fold, ncuts);
 }
 
 fs_status cc_fold_check(const fs_world *w, const fs_concat_options *opt, fs_concat_result *fold, fs_concat_problem **pp,
@@ -1100,14 +1119,7 @@ static fs_status cone__apply(const fs_world *w, const double (*G)[4][4], const c
         fs_v3_normalize(side[j]);
     }
     int nb = cur->npolytopes, n = 4;
-    fold->origin = calloc((size_t)nb, sizeof(fs_vec));
-    fold->frame = calloc((size_t)nb, sizeof(fs_mat));
-    if (!fold->origin || !fold->frame) {
-        st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
-        goto fail;
-    }
-    fold->n = n;
-    fold->nbodies = nb;
+    if ((st = plan__fold_start(fold, nb, n, err)) != FS_OK) goto fail;
     for (int i = 0; i < nb; i++) {
         int r = orig[i], k = 0;
         while (k < C->nc && C->cyc[k] != r) k++;
@@ -1148,20 +1160,10 @@ static fs_status cone__apply(const fs_world *w, const double (*G)[4][4], const c
             fs_v3_cross(ray[j], side[j], nrm);
             for (int d = 0; d < 3; d++) F.m[d][3] = nrm[d];
         } else F.m[3][3] = 1;
-        if (fs_mdet(n, &F) < 0)
-            for (int d = 0; d < 4; d++) F.m[d][3] = -F.m[d][3];
-        fold->origin[i] = org;
-        fold->frame[i] = F;
+        plan__fold_pose(fold, i, n, org, F);
     }
-    free(orig);
-    *out = cur;
-    return FS_OK;
 fail:
-    free(orig);
-    fs_world_destroy(cur);
-    fs_concat_result_free(fold);
-    *ncuts = 0;
-    return st;
+    return plan__fold_end(st, orig, cur, out, fold, ncuts);
 }
 
 typedef struct cone__ctx {
