@@ -239,18 +239,12 @@ fs_status fs_concat_cut_plane(const fs_world *w, int poly, const double normal[3
         const fs_polytope *Q = &w->polytopes[i];
         int idx;
         if (i != poly) {
-            TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err));
-            TRY(fs_world_copy_sky(o, idx, w, i, err));
-            for (int f = 0; f < Q->nfacets; f++) {
-                int fi = Q->facets[f].uv_frame - 1;
-                if (fi >= 0) TRY(fs_world_set_facet_uv(o, idx, f, w->facet_uvs[fi].origin, w->facet_uvs[fi].u, w->facet_uvs[fi].v, err));
-            }
+            TRY(cc_world_copy_polytope(o, w, i, NULL, NULL, &idx, err));
             continue;
         }
         for (int sd = 0; sd < 2; sd++) {
             char name[64];
-            snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + sd));
-            if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + sd));
+            cc_piece_name(w, Q->name, sd, name);
             TRY(fs_world_add_polytope(o, name, pnv[sd], (const double(*)[3])pv[sd], pnf[sd], pfnv[sd], pfv[sd], Q->facets[0].material,
                                       &idx, err));
             fs_polytope *R = &o->polytopes[idx];

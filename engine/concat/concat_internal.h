@@ -95,6 +95,13 @@ fs_status cc_world_start_like(const fs_world *w, fs_world **out, fs_error *err);
 fs_status cc_world_finish(fs_world *o, const fs_world *w, fs_status st, fs_world **out, fs_error *err);
 fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const char *name, const double (*verts)[3],
                                      int *idx, fs_error *err);
+/* cc_world_add_polytope_like of w's polytope i, with its sky and its facets' texture frames (the
+ * room, or a piece of it with the same facet lists: the room's local frame). */
+fs_status cc_world_copy_polytope(fs_world *o, const fs_world *w, int i, const char *name, const double (*verts)[3],
+                                 int *idx, fs_error *err);
+/* The name of piece k (0-based) of room `room`: NAME_1, NAME_2, ... or NAME_cut1, ... when w has a
+ * polytope named like that already. */
+void cc_piece_name(const fs_world *w, const char *room, int k, char name[64]);
 bool cc_box_extent(int m, const fs_polytope *P, double *lo, double *hi);
 /* The part of a convex patch (np points in order) where the affine function with vertex values f
  * lies in [lo, hi] (Sutherland-Hodgman; concat_split.c); returns the count (0: nothing left). */

@@ -197,20 +197,6 @@ static int piece_of(const double *edges, int np, double lo, double hi, double to
     return -1;
 }
 
-
-/* The texture frames the level gave the facets of src's polytope sp, onto dst's polytope dp. */
-static fs_status split__copy_facet_uv(fs_world *dst, int dp, const fs_world *src, int sp, fs_error *err)
-{
-    for (int f = 0; f < src->polytopes[sp].nfacets; f++) {
-        int fi = src->polytopes[sp].facets[f].uv_frame - 1;
-        if (fi < 0) continue;
-        fs_status st = fs_world_set_facet_uv(dst, dp, f, src->facet_uvs[fi].origin, src->facet_uvs[fi].u,
-                                             src->facet_uvs[fi].v, err);
-        if (st != FS_OK) return st;
-    }
-    return FS_OK;
-}
-
 /* cut_boxes: where no place clear of objects exists, box objects may be cut with the room (only for
  * a room that meets itself, which must be cut somewhere; a designed loop's cuts stay clear of the
  * designer's objects) */
@@ -274,9 +260,7 @@ static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, 
         const fs_polytope *Q = &w->polytopes[i];
         int idx;
         if (i != poly) {
-            TRY(cc_world_add_polytope_like(o, Q, NULL, NULL, &idx, err));
-            TRY(fs_world_copy_sky(o, idx, w, i, err));
-            TRY(split__copy_facet_uv(o, idx, w, i, err));
+            TRY(cc_world_copy_polytope(o, w, i, NULL, NULL, &idx, err));
             continue;
         }
         for (int r = 0; r < npieces; r++) {
@@ -287,11 +271,9 @@ static fs_status split__box(const fs_world *w, int poly, int axis, int npieces, 
                 v[k][axis] = Q->verts[k][axis] < L0 + 0.5 * L ? edges[r] : edges[r + 1];
             }
             char name[64];
-            snprintf(name, sizeof name, "%.56s_%c", Q->name, (char)('1' + r));
-            if (fs_world_find_polytope(w, name) >= 0) snprintf(name, sizeof name, "%.52s_cut%c", Q->name, (char)('1' + r));
-            TRY(cc_world_add_polytope_like(o, Q, name, (const double(*)[3])v, &idx, err));
-            TRY(fs_world_copy_sky(o, idx, w, i, err));    /* the pieces keep the box's facet lists */
-            TRY(split__copy_facet_uv(o, idx, w, i, err)); /* and its local frame: the same texture frames */
+            cc_piece_name(w, Q->name, r, name);
+            /* the pieces keep the box's facet lists and its local frame: the same sky and texture frames */
+            TRY(cc_world_copy_polytope(o, w, i, name, (const double(*)[3])v, &idx, err));
         }
     }
     /* doors: one per twin pair; a side on poly goes to the piece holding its patch, and a patch

@@ -74,6 +74,25 @@ fs_status cc_world_add_polytope_like(fs_world *o, const fs_polytope *Q, const ch
     return FS_OK;
 }
 
+fs_status cc_world_copy_polytope(fs_world *o, const fs_world *w, int i, const char *name, const double (*verts)[3],
+                                 int *idx, fs_error *err)
+{
+    const fs_polytope *Q = &w->polytopes[i];
+    fs_status st = cc_world_add_polytope_like(o, Q, name, verts, idx, err);
+    if (st == FS_OK) st = fs_world_copy_sky(o, *idx, w, i, err);
+    for (int f = 0; f < Q->nfacets && st == FS_OK; f++) {
+        int fi = Q->facets[f].uv_frame - 1;
+        if (fi >= 0) st = fs_world_set_facet_uv(o, *idx, f, w->facet_uvs[fi].origin, w->facet_uvs[fi].u, w->facet_uvs[fi].v, err);
+    }
+    return st;
+}
+
+void cc_piece_name(const fs_world *w, const char *room, int k, char name[64])
+{
+    snprintf(name, 64, "%.56s_%c", room, (char)('1' + k));
+    if (fs_world_find_polytope(w, name) >= 0) snprintf(name, 64, "%.52s_cut%c", room, (char)('1' + k));
+}
+
 fs_status cc_world_add_object_like(fs_world *o, const fs_world *w, const fs_object *ob, int poly, fs_error *err)
 {
     /* a mesh's triangles go over as they are, with the file they came from (a saved level can then
@@ -126,14 +145,9 @@ fs_status fs_concat_apply_to_world(const fs_world *w, const fs_concat_problem *p
     do {                                    \
         if ((st = (x)) != FS_OK) goto fail; \
     } while (0)
-    for (int i = 0; i < w->npolytopes; i++) {
+    for (int i = 0; i < w->npolytopes; i++) { /* the rooms keep their local frames */
         int idx;
-        TRY(cc_world_add_polytope_like(o, &w->polytopes[i], NULL, NULL, &idx, err));
-        TRY(fs_world_copy_sky(o, idx, w, i, err));
-        for (int f = 0; f < w->polytopes[i].nfacets; f++) { /* the rooms keep their local frames */
-            int fi = w->polytopes[i].facets[f].uv_frame - 1;
-            if (fi >= 0) TRY(fs_world_set_facet_uv(o, idx, f, w->facet_uvs[fi].origin, w->facet_uvs[fi].u, w->facet_uvs[fi].v, err));
-        }
+        TRY(cc_world_copy_polytope(o, w, i, NULL, NULL, &idx, err));
     }
     /* joints: prisms over the door patch, facet 0 bottom, 1 top, then the sides */
     for (int b = w->npolytopes; b < p->nb; b++) {
