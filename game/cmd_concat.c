@@ -493,7 +493,8 @@ int fs_cmd_concat(int argc, char **argv)
         if (fs_level_save_opts(posed, out, &so, &err) != FS_OK) goto fail;
         if (so.meshes_inlined)
             fprintf(stderr, "concat: %d mesh file(s) lie outside the content root of %s's folder: their triangles are written "
-                            "into it\n", so.meshes_inlined, out);
+                            "into it\n",
+                    so.meshes_inlined, out);
     }
     if (plot_path && plot(&r, plot_path, w->name, &err) != FS_OK) goto fail;
     if (pic_path && picture(posed, pic_path, NAN, &err) != FS_OK) goto fail;
