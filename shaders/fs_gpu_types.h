@@ -182,7 +182,9 @@ FS_GPU_STRUCT(fs_gpu_tri, FS_GPU_TRI_FIELDS)
  * kind first (llvmpipe runs every branch and every inner loop under a mask, so each object of the
  * old loop cost the box, sphere and mesh code and a triangle loop). Block of p at
  * prims[polytopes[p].first_prim], the objects in order (the walk needs it for exact ties): a header (a.x = n, the simple entries that follow; a.y = m, the
- * slow objects after them; every count and index here an exact small integer in a float), then n
+ * slow objects after them; every count and index here an exact small integer in a float; with n > 0,
+ * b.xyz and c.xyz the union of the n entries' boxes, mesh bounds and spheres (a sphere's box grown by
+ * a margin above hit_sphere's rounding), b.w = 1: a shadow ray missing it skips the entries; else 0), then n
  * entries by b.w, the kind (FS_GPU_PRIM_*; a, b: the two texels a box or sphere test reads):
  *   BOX     a.xyz = min, b.xyz = max (the object's own floats), a.w its local object index
  *   SPHERE  a = centre, radius; b.x its local object index

@@ -308,10 +308,12 @@ vec3 mesh_normal(uint obj, uint tri)
 
 bool in_patch(fs_gpu_door dr, vec3 x)
 {
-    for (uint k = 0u; k < dr.nedges; k++) {
+    uint k = 0u;
+    if (dr.nedges != 0u) do {
         vec4 e = edges_at(dr.first_edge + k).plane;
         if (dot(e.xyz, x) > e.w + FS_GPU_PATCH_TOL) return false;
-    }
+        k++;
+    } while (k < dr.nedges);
     return true;
 }
 
@@ -347,8 +349,15 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     // blocker ends the ray, so the order of the tests does not change the answer.
     fs_gpu_prim h = prims_at(pt.first_prim);
     uint n = uint(h.a.x);
+    // The block's bounds (the header's b, c: every box, mesh bounds and sphere, the spheres with a
+    // margin): a segment whose ray misses them misses every simple entry, and its lane leaves the
+    // loop below at once (on llvmpipe the loop then costs one masked pass, not n, when a chunk's
+    // rays all miss). The slab test is hit_aabb's and monotone in the planes: exact for the boxes and
+    // the mesh gates, which are tested as hit_aabb tests them.
+    if (h.b.w != 0.0 && hit_aabb(so, inv, h.b.xyz, h.c.xyz) == INF) n = 0u;
     bool gate = false;
-    for (uint k = 1u; k <= n; k++) {
+    uint k = 1u;
+    if (n != 0u) do {
         fs_gpu_prim q = prims_at(pt.first_prim + k);
         float kind = q.b.w, t = INF;
         if (HAS(FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_PRIM_MESH)) {
@@ -359,14 +368,18 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
         if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(so, sd, q.a);
         if (HAS(FS_GPU_FEAT_PRIM_MESH) && kind == FS_GPU_PRIM_TRI && gate) t = hit_tri_at(so, sd, q.a.xyz, q.b.xyz, q.c.xyz);
         if (t < len) return true;
-    }
+        k++;
+    } while (k <= n);
     // Meshes with a BVH or a non-identity instance map: as hit_object tests them, from the entry's
     // copy of the bounds (no read of the object).
-    for (uint k = 0u; HAS(FS_GPU_FEAT_PRIM_SLOW) && k < uint(h.a.y); k++) {
+    uint m = uint(h.a.y);
+    k = 0u;
+    if (HAS(FS_GPU_FEAT_PRIM_SLOW) && m != 0u) do {
         fs_gpu_prim q = prims_at(pt.first_prim + 1u + n + k);
         if (hit_mesh_object(pt.first_object + uint(q.a.w), q.a.xyz, q.b.xyz, uint(q.b.w), so, sd, inv, len, true, tri) < len)
             return true;
-    }
+        k++;
+    } while (k < m);
     return false;
 }
 
@@ -702,7 +715,8 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
     vec3 x = so, dir = L;
     float left = len;
     uint c = poly, skip = 0xffffffffu;
-    for (uint j = 0u; j < pa.door_count; j++) {
+    uint j = 0u;
+    if (pa.door_count != 0u) do {
         fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
         fs_gpu_polytope pt = polytopes_at(c);
         float t;
@@ -726,7 +740,8 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
         left -= t;
         c = dr.to;
         skip = dr.to_facet;
-    }
+        j++;
+    } while (j < pa.door_count);
     return !occluded(c, polytopes_at(c), x, dir, left);
 }
 
@@ -822,11 +837,13 @@ bool path_cone_in(uint path, vec3 so, float dl, float ang)
     // lane stops at its first failed plane, and the loop ends when the chunk's lanes all have.
     int base = int(path) * FS_GPU_CONE_PLANES;
     float tol = -ang * dl;
-    for (int j = 0; j < FS_GPU_CONE_PLANES; j++) {
+    int j = 0;
+    do {
         vec4 pl = uintBitsToFloat(texelFetch(path_cones_tb, base + j));
         if (pl == vec4(0.0)) break;
         if (dot(pl.xyz, so) + pl.w < tol) return false;
-    }
+        j++;
+    } while (j < FS_GPU_CONE_PLANES);
     return true;
 }
 
@@ -871,40 +888,113 @@ vec3 direct_light_exact(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V,
     fs_gpu_polytope pt = polytopes_at(poly);
     fs_gpu_light L;
     uint lcur = 0xffffffffu;
-    // Each lane first advances to its next path that faces the point, is within the budget and
-    // passes its first window (path_first_window, the first test of the shadow ray itself), then
-    // the lanes cast their shadow rays together: on a SIMD device (llvmpipe, 8 lanes) a chunk then
-    // costs as many rays as its busiest lane needs, not one for every slot that any lane needs.
-    // Per lane the paths are summed in slot order, as before.
-    for (uint k = k0; k < k1; k++) {
-        fs_gpu_path pa;
-        vec3 Lu;
-        float dl, ndl, t0;
-        bool found = false;
-        for (; k < k1; k++) {
-            pa = paths_at(r.first + k);
+    // Three passes over each block of up to 32 slots (docs/shading.md "The exact light sum on
+    // lavapipe"): llvmpipe runs every branch and every loop body under a mask (a loop as long as its
+    // busiest lane), and a loop tested at the top runs its body once more, masked, after its last
+    // trip; so the loops here are do-while loops, and each pass is one flat loop.
+    // Pass 1 culls every slot (facing, within the budget, path_first_window, the cone): a bit mask of
+    // the candidates. Pass 2 walks their shadow rays one segment per iteration (a segment: through
+    // one polytope, to the next door of the path or to the light), so a lane whose ray ended goes on
+    // with its next candidate while the others walk, and the object tests (occluded: the BVH of a
+    // large mesh included) are one copy in one loop: a mask of the lit slots. Pass 3 adds their
+    // Phong terms in slot order. Every test is the one shadow_lit makes (the same arithmetic on the
+    // same values), so the same paths are lit and the sum is the same.
+    uint b0 = k0;
+    if (k0 < k1) do {
+        uint b1 = min(b0 + 32u, k1), cand = 0u;
+        uint k = b0;
+        do {   // pass 1
+            fs_gpu_path pa = paths_at(r.first + k);
             vec3 Ld = pa.light_pos.xyz - so;
-            dl = length(Ld);
-            Lu = Ld / dl;
-            ndl = dot(N, Lu);
+            float dl = length(Ld);
+            vec3 Lu = Ld / dl;
+            float ndl = dot(N, Lu), t0;
             if (!(ndl > 0.0) || dl > P.cam_up.w || !path_first_window(pt, so, Lu, dl, pa, t0) ||
-                (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL)))
+                (pa.door_count > 1u && !path_cone_in(r.first + k, so, dl, FS_GPU_CONE_TOL))) {
+                k++;
                 continue;
-            found = true;
-            break;
+            }
+            cand |= 1u << (k - b0);
+            k++;
+        } while (k < b1);
+        uint lit = 0u;
+        if (HAS(FS_GPU_FEAT_CUT)) {
+            // cut faces: shadow_lit_cut per candidate (its own walk)
+            if (cand != 0u) do {
+                uint kc = b0 + uint(findLSB(cand));
+                cand &= cand - 1u;
+                fs_gpu_path pa = paths_at(r.first + kc);
+                vec3 Ld = pa.light_pos.xyz - so;
+                float dl = length(Ld);
+                if (shadow_lit(poly, so, Ld / dl, dl, pa, -1.0)) lit |= 1u << (kc - b0);
+            } while (cand != 0u);
+        } else if (cand != 0u) {   // pass 2
+            uint kc = b0 + uint(findLSB(cand));
+            cand &= cand - 1u;
+            fs_gpu_path pa = paths_at(r.first + kc);
+            vec3 Ld = pa.light_pos.xyz - so;
+            float left = length(Ld);
+            vec3 x = so, dir = Ld / left;
+            uint cp = poly, skip = 0xffffffffu, j = 0u;
+            for (;;) {
+                // segment j of candidate kc in polytope cp: as shadow_lit's step j (j = door_count:
+                // its last test, towards the light); its first exit is path_first_window's (passed)
+                fs_gpu_polytope pc = polytopes_at(cp);
+                bool last = j == pa.door_count, ok = true;
+                float t = left;
+                vec3 xe = x;
+                fs_gpu_door dr;
+                if (!last) {
+                    fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
+                    uint facet;
+                    t = exit_facet(pc, x, dir, safe_inverse(dir), skip, facet);
+                    if (t == INF || left <= t || facet != wd.facet) ok = false;
+                    xe = x + t * dir;
+                    dr = doors_at(wd.door);
+                    if (ok && HAS(FS_GPU_FEAT_PATCH) && !in_patch(dr, xe)) ok = false;
+                }
+                if (ok && occluded(cp, pc, x, dir, last ? left : min(t, left))) ok = false;
+                if (ok && !last) {
+                    x = door_point(dr, xe);
+                    dir = normalize(door_dir(dr, dir));
+                    left -= t;
+                    cp = dr.to;
+                    skip = dr.to_facet;
+                    j++;
+                    continue;
+                }
+                if (ok) lit |= 1u << (kc - b0);
+                if (cand == 0u) break;
+                kc = b0 + uint(findLSB(cand));
+                cand &= cand - 1u;
+                pa = paths_at(r.first + kc);
+                Ld = pa.light_pos.xyz - so;
+                left = length(Ld);
+                x = so; dir = Ld / left;
+                cp = poly; skip = 0xffffffffu; j = 0u;
+            }
         }
-        if (!found) break;
-        if (!shadow_lit(poly, so, Lu, dl, pa, t0)) continue;
-        if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
-        // Paths are grouped by light: a lane reloads the light only when it changes (a per-lane
-        // scene read is a gather on llvmpipe, and most worlds have a light or two).
-        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-        float att = L.color.w / (1.0 + L.pos.w * dl * dl);
-        vec3 R = 2.0 * ndl * N - Lu;
-        float rv = max(dot(R, V), 0.0);
-        float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
-        c += L.color.rgb * att * (kd * ndl + ks * spec);
-    }
+        if (lit != 0u) do {   // pass 3
+            k = b0 + uint(findLSB(lit));
+            lit &= lit - 1u;
+            // the same arithmetic as pass 1, so the same Lu, dl and ndl
+            fs_gpu_path pa = paths_at(r.first + k);
+            vec3 Ld = pa.light_pos.xyz - so;
+            float dl = length(Ld);
+            vec3 Lu = Ld / dl;
+            float ndl = dot(N, Lu);
+            if (k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+            // Paths are grouped by light: a lane reloads the light only when it changes (a per-lane
+            // scene read is a gather on llvmpipe, and most worlds have a light or two).
+            if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+            float att = L.color.w / (1.0 + L.pos.w * dl * dl);
+            vec3 R = 2.0 * ndl * N - Lu;
+            float rv = max(dot(R, V), 0.0);
+            float spec = rv > 0.0 ? pow(rv, shininess) : (shininess == 0.0 ? 1.0 : 0.0);
+            c += L.color.rgb * att * (kd * ndl + ks * spec);
+        } while (lit != 0u);
+        b0 += 32u;
+    } while (b0 < k1);
     return c;
 }
 

@@ -248,7 +248,18 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
  * loop only where hit_object tests its stored triangles one by one in its own coordinates: no
  * FS_GPU_FEAT_MESH_BVH in the scene and an identity instance; any other mesh is a slow entry, tested
  * by hit_object as before. A mesh without triangles hits nothing and gets no entry. */
-static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
+/* The header's bounds of a block (fs_gpu_types.h fs_gpu_prim): the box bmin, bmax grown to hold
+ * box or mesh bounds lo, hi, whose floats the shadow ray's slab test reads as they are (a slab test
+ * is monotone in the box's planes, so a ray that hits lo, hi hits the union). */
+static void prims__grow(float *bmin, float *bmax, const float *lo, const float *hi)
+{
+    for (int i = 0; i < 3; i++) {
+        bmin[i] = fminf(bmin[i], lo[i]);
+        bmax[i] = fmaxf(bmax[i], hi[i]);
+    }
+}
+
+static fs_status build_prims(fs_gpu_host_scene *s, const fs_world *w, fs_error *err)
 {
     bool mesh_bvh = false;
     for (uint32_t i = 0; i < s->nobjects; i++)
@@ -263,6 +274,21 @@ static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
         fs_gpu_polytope *pt = &s->polytopes[p];
         uint32_t head = at++, nsimple = 0, nslow = 0;
         pt->first_prim = head;
+        float bmin[3] = { INFINITY, INFINITY, INFINITY }, bmax[3] = { -INFINITY, -INFINITY, -INFINITY };
+        /* The polytope's diameter bounds the distance from a shadow ray's origin to a sphere's centre
+         * (the sphere margin below). */
+        const fs_polytope *wp = &w->polytopes[p];
+        double vlo[3] = { INFINITY, INFINITY, INFINITY }, vhi[3] = { -INFINITY, -INFINITY, -INFINITY };
+        for (int v = 0; v < wp->nverts; v++)
+            for (int i = 0; i < 3; i++) {
+                vlo[i] = fmin(vlo[i], wp->verts[v][i]);
+                vhi[i] = fmax(vhi[i], wp->verts[v][i]);
+            }
+        if (wp->is_box)
+            for (int i = 0; i < 3; i++) { vlo[i] = fmin(vlo[i], 0.0); vhi[i] = fmax(vhi[i], wp->box_size[i]); }
+        double diam = 0.0;
+        for (int i = 0; i < 3; i++) diam += vhi[i] > vlo[i] ? (vhi[i] - vlo[i]) * (vhi[i] - vlo[i]) : 0.0;
+        diam = sqrt(diam) + 1.0;
         for (int pass = 0; pass < 2; pass++)
             for (uint32_t k = 0; k < pt->nobjects; k++) {
                 const fs_gpu_object *o = &s->objects[pt->first_object + k];
@@ -284,6 +310,21 @@ static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
                 q->b = sphere ? (fs_gpu_vec4){ (float)k, 0, 0, 0 } : o->b;
                 q->b.w = o->kind == FS_GPU_OBJ_BOX ? FS_GPU_PRIM_BOX : sphere ? FS_GPU_PRIM_SPHERE
                                                                               : FS_GPU_PRIM_GATE;
+                if (sphere) {
+                    /* hit_sphere's float discriminant lets through lines a little farther than the
+                     * radius from the centre (rounding of |oc|^2 and b^2, |oc| < diam): a margin far
+                     * above that error, rounded outwards. */
+                    double r = fabs((double)o->a.w), R = r + 1e-3 + 1e-3 * r + 1e-5 * diam * diam / fmax(r, 1e-3);
+                    float lo[3], hi[3];
+                    for (int i = 0; i < 3; i++) {
+                        const double c = i == 0 ? o->a.x : i == 1 ? o->a.y : o->a.z;
+                        lo[i] = nextafterf((float)(c - R), -INFINITY);
+                        hi[i] = nextafterf((float)(c + R), INFINITY);
+                    }
+                    prims__grow(bmin, bmax, lo, hi);
+                } else {
+                    prims__grow(bmin, bmax, &o->a.x, &o->b.x);
+                }
                 if (!mesh) continue;
                 s->features |= FS_GPU_FEAT_PRIM_MESH;
                 for (uint32_t j = 0; j < o->ntris; j++) {
@@ -300,6 +341,10 @@ static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
             }
         s->prims[head].a.x = (float)nsimple;
         s->prims[head].a.y = (float)nslow;
+        if (nsimple > 0) {
+            s->prims[head].b = (fs_gpu_vec4){ bmin[0], bmin[1], bmin[2], 1.0f };
+            s->prims[head].c = (fs_gpu_vec4){ bmax[0], bmax[1], bmax[2], 0.0f };
+        }
     }
     s->nprims = at;
     return FS_OK;
@@ -430,7 +475,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         return bst;
     }
 
-    fs_status pst = build_prims(s, err);
+    fs_status pst = build_prims(s, w, err);
     if (pst != FS_OK) {
         fs_gpu_host_scene_free(s);
         return pst;
