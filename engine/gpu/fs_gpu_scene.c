@@ -285,7 +285,10 @@ static fs_status build_prims(fs_gpu_host_scene *s, const fs_world *w, fs_error *
                 vhi[i] = fmax(vhi[i], wp->verts[v][i]);
             }
         if (wp->is_box)
-            for (int i = 0; i < 3; i++) { vlo[i] = fmin(vlo[i], 0.0); vhi[i] = fmax(vhi[i], wp->box_size[i]); }
+            for (int i = 0; i < 3; i++) {
+                vlo[i] = fmin(vlo[i], 0.0);
+                vhi[i] = fmax(vhi[i], wp->box_size[i]);
+            }
         double diam = 0.0;
         for (int i = 0; i < 3; i++) diam += vhi[i] > vlo[i] ? (vhi[i] - vlo[i]) * (vhi[i] - vlo[i]) : 0.0;
         diam = sqrt(diam) + 1.0;
@@ -317,7 +320,8 @@ static fs_status build_prims(fs_gpu_host_scene *s, const fs_world *w, fs_error *
                     double r = fabs((double)o->a.w), R = r + 1e-3 + 1e-3 * r + 1e-5 * diam * diam / fmax(r, 1e-3);
                     float lo[3], hi[3];
                     for (int i = 0; i < 3; i++) {
-                        const double c = i == 0 ? o->a.x : i == 1 ? o->a.y : o->a.z;
+                        const double c = i == 0 ? o->a.x : i == 1 ? o->a.y
+                                                                  : o->a.z;
                         lo[i] = nextafterf((float)(c - R), -INFINITY);
                         hi[i] = nextafterf((float)(c + R), INFINITY);
                     }
