@@ -51,6 +51,21 @@ static void check_level(const char *name)
                 continue;
             }
             const fs_gpu_prim *e = &s.prims[q++];
+            /* the header's bounds (occluded's gate) hold the entry: a box or mesh gate as it is, a
+             * sphere's box with at least 1e-3 to spare */
+            CHECK(h->b.w == 1.0f);
+            for (int i = 0; i < 3; i++) {
+                const float lo = i == 0 ? o->a.x : i == 1 ? o->a.y
+                                                          : o->a.z,
+                            hi = i == 0 ? o->b.x : i == 1 ? o->b.y
+                                                          : o->b.z;
+                const float hlo = i == 0 ? h->b.x : i == 1 ? h->b.y
+                                                           : h->b.z,
+                            hhi = i == 0 ? h->c.x : i == 1 ? h->c.y
+                                                           : h->c.z;
+                if (o->kind == FS_GPU_OBJ_SPHERE) CHECK(hlo <= lo - o->a.w - 1e-3f && hhi >= lo + o->a.w + 1e-3f);
+                else CHECK(hlo <= lo && hhi >= hi);
+            }
             if (o->kind == FS_GPU_OBJ_SPHERE) {
                 CHECK(e->b.w == FS_GPU_PRIM_SPHERE && same4(e->a, o->a, true) && e->b.x == (float)k);
                 continue;
@@ -66,6 +81,7 @@ static void check_level(const char *name)
                 CHECK(same4(t->a, tr->v0, false) && same4(t->b, tr->e1, false) && same4(t->c, tr->e2, false));
             }
         }
+        if (n == 0) CHECK(h->b.w == 0.0f);
         CHECK_EQ_INT(q, at + 1 + n);
         CHECK_EQ_INT(slow, at + 1 + n + m);
         nsimple_all += n;
