@@ -354,10 +354,11 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     // loop below at once (on llvmpipe the loop then costs one masked pass, not n, when a chunk's
     // rays all miss). The slab test is hit_aabb's and monotone in the planes: exact for the boxes and
     // the mesh gates, which are tested as hit_aabb tests them.
-    if (h.b.w != 0.0 && hit_aabb(so, inv, h.b.xyz, h.c.xyz) == INF) n = 0u;
+    uint ns = n;   // the simple entries this lane tests (n still locates the slow entries)
+    if (h.b.w != 0.0 && hit_aabb(so, inv, h.b.xyz, h.c.xyz) == INF) ns = 0u;
     bool gate = false;
     uint k = 1u;
-    if (n != 0u) do {
+    if (ns != 0u) do {
         fs_gpu_prim q = prims_at(pt.first_prim + k);
         float kind = q.b.w, t = INF;
         if (HAS(FS_GPU_FEAT_BOX_OBJ | FS_GPU_FEAT_PRIM_MESH)) {
@@ -369,7 +370,7 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
         if (HAS(FS_GPU_FEAT_PRIM_MESH) && kind == FS_GPU_PRIM_TRI && gate) t = hit_tri_at(so, sd, q.a.xyz, q.b.xyz, q.c.xyz);
         if (t < len) return true;
         k++;
-    } while (k <= n);
+    } while (k <= ns);
     // Meshes with a BVH or a non-identity instance map: as hit_object tests them, from the entry's
     // copy of the bounds (no read of the object).
     uint m = uint(h.a.y);
