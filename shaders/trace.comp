@@ -165,49 +165,51 @@ float hit_mesh(fs_gpu_instance ins, vec3 o, vec3 d, float tmax, bool any, inout 
     float best = tmax;
     bool found = false;
     fs_gpu_bvh_node root = bvh_nodes_at(ins.root);
-    // node: the index of the current internal node's first child; a leaf root (a small mesh) is
-    // tested as the left leaf child of a first iteration that reads no node
-    uint node = uint(root.lo.w);
-    bool leaf_root = root.hi.w != 0.0;
+    // node: the next internal node to open, named by its children's index (0: none; an internal
+    // node's children never start at 0, node 0 being a polytope's top-level root), node_t its entry t.
+    // f0, c0 (the nearer) and f1, c1: the hit leaf children waiting for their triangles.
+    uint node = 0u, f0 = 0u, c0 = 0u, f1 = 0u, c1 = 0u;
+    float node_t = 0.0;
+    if (root.hi.w != 0.0) { f0 = uint(root.lo.w); c0 = uint(root.hi.w); } else node = uint(root.lo.w);
     for (;;) {
-        uint f0 = 0u, c0 = 0u, f1 = 0u, c1 = 0u, in0 = 0u, in1 = 0u;
-        float tl = INF, tr = INF;
-        if (leaf_root) {
-            f0 = node; c0 = uint(root.hi.w);
-            leaf_root = false;
-        } else {
+        // 1. open internal nodes, the nearer child first, until a hit leaf turns up or none is left
+        while (c0 == 0u) {
+            if (node == 0u) {
+                while (sp > 0) {   // pop until an entry still nearer than the best hit
+                    node = s0;
+                    node_t = q0;
+                    FS_BVH_POP()
+                    if (node_t < best) break;
+                    node = 0u;
+                }
+                if (node == 0u) break;
+            }
             fs_gpu_bvh_node L = bvh_nodes_at(node), R = bvh_nodes_at(node + 1u);
-            tl = hit_node(L, o, inv, best);
-            tr = hit_node(R, o, inv, best);
-            uint lw = uint(L.lo.w), rw = uint(R.lo.w);
+            float tl = hit_node(L, o, inv, best), tr = hit_node(R, o, inv, best);
+            uint lw = uint(L.lo.w), rw = uint(R.lo.w), in0 = 0u, in1 = 0u;
             if (tl != INF) { if (L.hi.w != 0.0) { f0 = lw; c0 = uint(L.hi.w); } else in0 = lw; }
-            if (tr != INF) { if (R.hi.w != 0.0) { f1 = rw; c1 = uint(R.hi.w); } else in1 = rw; }
+            if (tr != INF) {
+                if (R.hi.w == 0.0) in1 = rw;
+                else if (c0 == 0u) { f0 = rw; c0 = uint(R.hi.w); }
+                else if (tr < tl) { f1 = f0; c1 = c0; f0 = rw; c0 = uint(R.hi.w); }
+                else { f1 = rw; c1 = uint(R.hi.w); }
+            }
+            bool lnear = in1 == 0u || (in0 != 0u && tl <= tr);
+            node = lnear ? in0 : in1;
+            node_t = lnear ? tl : tr;
+            if (in0 != 0u && in1 != 0u && sp < FS_GPU_BVH_STACK + 4) FS_BVH_PUSH(lnear ? in1 : in0, lnear ? tr : tl)
         }
-        bool swap = c0 != 0u && c1 != 0u && tr < tl;
-        uint fa = swap ? f1 : f0, ca = swap ? c1 : c0, fb = swap ? f0 : f1, n = c0 + c1;
+        if (c0 == 0u) break;
+        // 2. the waiting leaves' triangles, the nearer leaf first
+        uint n = c0 + c1;
         for (uint k = 0u; k < n; k++) {
-            uint ti = ins.first_tri + (k < ca ? fa + k : fb + (k - ca));
+            uint ti = ins.first_tri + (k < c0 ? f0 + k : f1 + (k - c0));
             float t = hit_tri(o, d, ti);
             if (t < best) { best = t; tri = ti; found = true; }
         }
+        c0 = 0u; c1 = 0u;
         if (any && found) break;
-        // (an internal node's children never start at 0: node 0 is a polytope's top-level root)
-        if (in0 != 0u && !(tl < best)) in0 = 0u;
-        if (in1 != 0u && !(tr < best)) in1 = 0u;
-        if (in0 != 0u || in1 != 0u) {
-            bool lnear = in1 == 0u || (in0 != 0u && tl <= tr);
-            node = lnear ? in0 : in1;
-            if (in0 != 0u && in1 != 0u && sp < FS_GPU_BVH_STACK + 4) FS_BVH_PUSH(lnear ? in1 : in0, lnear ? tr : tl)
-        } else {
-            bool next = false;
-            while (sp > 0) {   // pop until an entry still nearer than the best hit
-                node = s0;
-                float tq = q0;
-                FS_BVH_POP()
-                if (tq < best) { next = true; break; }
-            }
-            if (!next) break;
-        }
+        if (node != 0u && !(node_t < best)) node = 0u;
     }
     return found ? best : INF;
 }
