@@ -136,16 +136,17 @@ float hit_node(fs_gpu_bvh_node n, vec3 o, vec3 inv, float tmax)
 }
 
 // Nearest stored triangle of the mesh placed by instance ins hit with t < tmax (any: the first
-// found), by its bottom-level BVH; the caller has tested the object's bounds. One loop iteration
-// per internal node: its two children (adjacent nodes, one 64-byte read) are box-tested together,
-// the triangles of the children that are hit leaves are tested in the same iteration (one short loop
-// over both ranges, the nearer leaf first), and of the hit internal children the nearer is next, the
-// farther goes on a stack with its entry t (dropped when a nearer hit was found since). Costs on
-// llvmpipe (8 lanes; every branch and every loop body runs, masked; docs/rendering.md
-// "Acceleration"): the leaves folded into their parent's iteration halve the iterations; a node is
-// named by its children's index (an internal child's lo.w), so the parent's read is the only one; the
-// top 4 stack entries live in named registers (a dynamically indexed array is scratch memory, one
-// store per lane), deeper ones spill to an array. tri gets the stored triangle.
+// found), by its bottom-level BVH; the caller has tested the object's bounds. Two loops in turn
+// ("while-while"): the node loop opens internal nodes (both children of one node, adjacent, one
+// 64-byte read, box-tested together; of the hit internal children the nearer is next, the farther
+// goes on a stack with its entry t, dropped when a nearer hit was found since) until the lane has a
+// hit leaf child waiting (or nothing is left); then the triangle loop tests the waiting leaves, the
+// nearer first. Costs on llvmpipe (8 lanes; every branch and every loop body runs, masked;
+// docs/rendering.md "Acceleration"): a ray opens ~20 nodes but tests only 1-2 leaves, so the
+// triangle code, which an if-if loop ran (masked) in every node iteration, now runs once per leaf
+// round; a node is named by its children's index (an internal child's lo.w), so the parent's read is
+// the only one; the top 4 stack entries live in named registers (a dynamically indexed array is
+// scratch memory, one store per lane), deeper ones spill to an array. tri gets the stored triangle.
 #define FS_BVH_PUSH(n, t) { if (sp >= 4) { stack[sp - 4] = s3; stack_t[sp - 4] = q3; } \
     s3 = s2; q3 = q2; s2 = s1; q2 = q1; s1 = s0; q1 = q0; s0 = n; q0 = t; sp++; }
 #define FS_BVH_POP() { s0 = s1; q0 = q1; s1 = s2; q1 = q2; s2 = s3; q2 = q3; sp--; \
