@@ -106,14 +106,16 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_MAX_DEPTH 7 /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
 
 /* polytope flags */
-#define FS_GPU_POLY_BOX FS_U32(1) /* [0,size] box: exit by slabs, facet = 2 axis + (d > 0) */
+#define FS_GPU_POLY_BOX FS_U32(1) /* [0,size] box (a cut piece: [box_lo, size]): exit by slabs, facet = 2 axis + (d > 0) */
 
 /* ---- structs ---- */
 
 /* One polytope (room). box_size.xyz: the box extent when flags has FS_GPU_POLY_BOX (m = 2: z = 0);
  * box_size.w: 1 for such a box, else 0 (the same bit as flags, in the 16 bytes the walk reads first,
  * so a box step needs two texel fetches of its polytope, not three). first_prim: the header of its
- * block of shadow primitives (fs_gpu_prim). */
+ * block of shadow primitives (fs_gpu_prim). box_lo.xyz: the box's low corner, read only in scenes
+ * with cut faces (FS_GPU_FEAT_CUT), whose pieces are boxes in their room's coordinates; 0 for a
+ * [0,size] box. */
 #define FS_GPU_POLYTOPE_FIELDS(X) \
     X(FS_VEC4, box_size)          \
     X(FS_UINT, first_facet)       \
@@ -123,7 +125,8 @@ typedef struct fs_gpu_vec4 {
     X(FS_UINT, first_light)       \
     X(FS_UINT, nlights)           \
     X(FS_UINT, flags)             \
-    X(FS_UINT, first_prim)
+    X(FS_UINT, first_prim)        \
+    X(FS_VEC4, box_lo)
 FS_GPU_STRUCT(fs_gpu_polytope, FS_GPU_POLYTOPE_FIELDS)
 
 /* One facet: plane.xyz outward unit normal, plane.w offset (dot(n, x) = w on the facet).
@@ -366,8 +369,16 @@ FS_GPU_STRUCT(fs_gpu_facet_uv, FS_GPU_FACET_UV_FIELDS)
     X(FS_UINT, light_mode)      \
     X(FS_UINT, light_first)     \
     X(FS_UINT, light_count)     \
-    X(FS_UINT, loop_probe)
+    X(FS_UINT, loop_probe)      \
+    X(FS_UINT, scene_flags)     \
+    X(FS_UINT, pad_p0)          \
+    X(FS_UINT, pad_p1)          \
+    X(FS_UINT, pad_p2)
 FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
+/* fs_gpu_params.scene_flags: facts of the scene that the generic shader (every feature bit) reads at
+ * run time where a specialized one has them as feature bits. CUT: the scene has cut faces
+ * (FS_GPU_FEAT_CUT), so shadow rays take the cut walk. */
+#define FS_GPU_SCENE_CUT FS_U32(1)
 
 /* GLSL: fs_gpu_fetch_T(usamplerBuffer tb, uint i) reads element i of a T array bound as an RGBA32UI
  * texel buffer (one texel per 16 bytes), field by field from the same lists; k counts 4-byte words
@@ -395,7 +406,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #endif
 
 /* Sizes in bytes (checked against sizeof on the C side). */
-#define FS_GPU_SIZEOF_fs_gpu_polytope 48
+#define FS_GPU_SIZEOF_fs_gpu_polytope 64
 #define FS_GPU_SIZEOF_fs_gpu_facet 32
 #define FS_GPU_SIZEOF_fs_gpu_door 80
 #define FS_GPU_SIZEOF_fs_gpu_edge 16
@@ -407,7 +418,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_path 32
 #define FS_GPU_SIZEOF_fs_gpu_walk_door 16
 #define FS_GPU_SIZEOF_fs_gpu_dyn_sphere 32
-#define FS_GPU_SIZEOF_fs_gpu_params 160
+#define FS_GPU_SIZEOF_fs_gpu_params 176
 #define FS_GPU_SIZEOF_fs_gpu_sky 48
 #define FS_GPU_SIZEOF_fs_gpu_bvh_node 32
 #define FS_GPU_SIZEOF_fs_gpu_instance 64
@@ -550,7 +561,8 @@ _Static_assert(sizeof(fs_gpu_vec4) == 16, "vec4");
 _Static_assert(offsetof(fs_gpu_path, polytope) == 16 && offsetof(fs_gpu_path, door_count) == 28, "fs_gpu_path offsets");
 _Static_assert(offsetof(fs_gpu_path_range, count) == 4, "fs_gpu_path_range.count");
 _Static_assert(offsetof(fs_gpu_walk_door, facet) == 4, "fs_gpu_walk_door.facet");
-_Static_assert(sizeof(fs_gpu_polytope) == 48, "fs_gpu_polytope size");
+_Static_assert(sizeof(fs_gpu_polytope) == 64, "fs_gpu_polytope size");
+_Static_assert(offsetof(fs_gpu_polytope, box_lo) == 48, "fs_gpu_polytope.box_lo");
 _Static_assert(offsetof(fs_gpu_polytope, first_facet) == 16, "fs_gpu_polytope.first_facet");
 _Static_assert(offsetof(fs_gpu_polytope, first_light) == 32, "fs_gpu_polytope.first_light");
 _Static_assert(offsetof(fs_gpu_polytope, first_prim) == 44, "fs_gpu_polytope.first_prim");
@@ -572,7 +584,8 @@ _Static_assert(sizeof(fs_gpu_material) == 80, "fs_gpu_material size");
 _Static_assert(offsetof(fs_gpu_material, optics) == 64, "fs_gpu_material.optics");
 _Static_assert(sizeof(fs_gpu_light) == 32, "fs_gpu_light size");
 _Static_assert(offsetof(fs_gpu_light, color) == 16, "fs_gpu_light.color");
-_Static_assert(sizeof(fs_gpu_params) == 160, "fs_gpu_params size");
+_Static_assert(sizeof(fs_gpu_params) == 176, "fs_gpu_params size");
+_Static_assert(offsetof(fs_gpu_params, scene_flags) == 160, "fs_gpu_params.scene_flags");
 _Static_assert(offsetof(fs_gpu_params, light_mode) == 144, "fs_gpu_params.light_mode");
 _Static_assert(offsetof(fs_gpu_params, background) == 64, "fs_gpu_params.background");
 _Static_assert(offsetof(fs_gpu_params, width) == 96, "fs_gpu_params.width");
