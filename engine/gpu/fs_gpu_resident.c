@@ -99,6 +99,19 @@ typedef struct res__slot {
     uint32_t qb;                             /* its block of shadow primitives */
 } res__slot;
 
+/* One update's writes: the changed element ranges packed into a host-visible staging buffer and
+ * copied into the scene's buffers by a command buffer submitted to the queue. Queue order puts the
+ * copies after every frame submitted before the update and before every frame after it, so the
+ * host never waits for the device (the old vkDeviceWaitIdle cost a frame's overlap). A ring entry is
+ * reused once its fence says its copies ran: with RES_RING entries that is RES_RING updates later. */
+#define RES_RING 4
+typedef struct res__upload {
+    fs_vk_buffer staging;
+    VkCommandBuffer cb;
+    VkFence fence;
+    bool busy;
+} res__upload;
+
 typedef struct res__mesh {
     uint32_t root, nnodes, t0, ntris; /* in H */
     int refs;
@@ -132,6 +145,11 @@ struct fs_gpu_resident {
     int held, resident;
     uint32_t dirty_lo[FS_BIND_COUNT], dirty_hi[FS_BIND_COUNT];
     fs_gpu_scene *scene;
+    /* queue-ordered uploads (res__flush): a ring of staging buffers, each with its command buffer and
+     * fence, so an update never waits for the frames in flight */
+    VkCommandPool pool;
+    res__upload ring[RES_RING];
+    int ring_next;
     /* fs_gpu_resident_map_desc's output storage */
     fs_camera cam;
     fs_gpu_sphere spheres[FS_GPU_MAX_DYN_SPHERES];
@@ -192,6 +210,13 @@ static uint32_t res__subtree(const fs_gpu_host_scene *H, uint32_t root, uint32_t
 void fs_gpu_resident_destroy(fs_gpu_resident *r)
 {
     if (!r) return;
+    for (int i = 0; i < RES_RING; i++) {
+        res__upload *u = &r->ring[i];
+        if (u->busy) vkWaitForFences(r->gpu->device, 1, &u->fence, VK_TRUE, UINT64_MAX);
+        if (u->fence) vkDestroyFence(r->gpu->device, u->fence, NULL);
+        fs_vk_buffer_destroy(r->gpu, &u->staging);
+    }
+    if (r->pool) vkDestroyCommandPool(r->gpu->device, r->pool, NULL); /* frees the command buffers */
     fs_gpu_scene_destroy(r->scene);
     fs_gpu_host_scene_free(&r->H);
     fs_gpu_host_scene_free(&r->M);
@@ -729,27 +754,90 @@ static fs_status res__relayout(fs_gpu_resident *r, fs_error *err)
                                     &r->scene, err);
 }
 
-/* bytes [off, off + n) of binding b from host memory into the device scene */
-static fs_status res__write(fs_gpu_resident *r, int b, const void *data, size_t off, size_t n, fs_error *err)
+/* The dirty element ranges of every binding into a staging buffer of the ring, and a command
+ * buffer copying them into the scene, submitted without waiting (see res__upload). *bytes gets the
+ * scene bytes written, *wait_ms the time spent waiting for a ring entry (normally 0). */
+static fs_status res__flush(fs_gpu_resident *r, uint64_t *bytes, double *wait_ms, fs_error *err)
 {
     fs_gpu *g = r->gpu;
-    fs_vk_buffer *buf = fs_gpu_scene_buffer(r->scene, b);
-    if (off + n > buf->size) return fs_error_set(err, FS_ERR_INTERNAL, "fs_gpu_resident: write past binding %d", b);
-    if (buf->map) {
-        memcpy((char *)buf->map + off, data, n);
-        return FS_OK;
+    struct {
+        int b;
+        VkDeviceSize src, dst, n;
+        const void *data;
+    } parts[FS_BIND_COUNT];
+    int nparts = 0;
+    VkDeviceSize total = 0;
+#define RES_PART(NAME, index, KIND, T, name)                                                                                  \
+    if (r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                                                          \
+        VkDeviceSize es = sizeof *r->M.name, lo = r->dirty_lo[FS_BIND_##NAME], n = (r->dirty_hi[FS_BIND_##NAME] - lo) * es; \
+        parts[nparts].b = FS_BIND_##NAME;                                                                                     \
+        parts[nparts].src = total;                                                                                            \
+        parts[nparts].dst = lo * es;                                                                                          \
+        parts[nparts].n = n;                                                                                                  \
+        parts[nparts].data = (const char *)r->M.name + lo * es;                                                               \
+        nparts++;                                                                                                             \
+        total += (n + 15) & ~(VkDeviceSize)15;                                                                                \
     }
-    fs_vk_buffer staging;
-    fs_status st = fs_vk_buffer_create(g, n, 0, FS_MEM_HOST, &staging, err);
-    if (st != FS_OK) return st;
-    memcpy(staging.map, data, n);
-    if ((st = fs_vk_cmd_begin(g, err)) == FS_OK) {
-        VkBufferCopy region = { .srcOffset = 0, .dstOffset = off, .size = n };
-        vkCmdCopyBuffer(g->cmd, staging.buffer, buf->buffer, 1, &region);
-        st = fs_vk_cmd_submit_wait(g, err);
+    FS_GPU_SCENE_ARRAYS(RES_PART)
+#undef RES_PART
+    *bytes = 0;
+    *wait_ms = 0;
+    if (nparts == 0) return FS_OK;
+    if (!r->pool) {
+        VkCommandPoolCreateInfo pci = { .sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO, .flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT, .queueFamilyIndex = g->queue_family };
+        FS_VK_TRY(vkCreateCommandPool(g->device, &pci, NULL, &r->pool));
     }
-    fs_vk_buffer_destroy(g, &staging);
-    return st;
+    res__upload *u = &r->ring[r->ring_next];
+    if (!u->cb) {
+        VkCommandBufferAllocateInfo ai = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO, .commandPool = r->pool, .level = VK_COMMAND_BUFFER_LEVEL_PRIMARY, .commandBufferCount = 1 };
+        FS_VK_TRY(vkAllocateCommandBuffers(g->device, &ai, &u->cb));
+        VkFenceCreateInfo fci = { .sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO };
+        FS_VK_TRY(vkCreateFence(g->device, &fci, NULL, &u->fence));
+    }
+    if (u->busy) {
+        double tw = res__now_ms();
+        FS_VK_TRY(vkWaitForFences(g->device, 1, &u->fence, VK_TRUE, UINT64_MAX));
+        *wait_ms = res__now_ms() - tw;
+        u->busy = false;
+    }
+    FS_VK_TRY(vkResetFences(g->device, 1, &u->fence));
+    if (u->staging.size < total) {
+        fs_vk_buffer_destroy(g, &u->staging);
+        /* room for growth: most updates are of a similar size */
+        fs_status st = fs_vk_buffer_create(g, total * 2, 0, FS_MEM_HOST, &u->staging, err);
+        if (st != FS_OK) return st;
+    }
+    VkBufferCopy region[1];
+    FS_VK_TRY(vkResetCommandBuffer(u->cb, 0));
+    VkCommandBufferBeginInfo bi = { .sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO, .flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT };
+    FS_VK_TRY(vkBeginCommandBuffer(u->cb, &bi));
+    /* the frames submitted before have read the old contents (and written nothing here) */
+    VkMemoryBarrier before = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT };
+    vkCmdPipelineBarrier(u->cb, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &before, 0,
+                         NULL, 0, NULL);
+    for (int i = 0; i < nparts; i++) {
+        fs_vk_buffer *buf = fs_gpu_scene_buffer(r->scene, parts[i].b);
+        if (parts[i].dst + parts[i].n > buf->size) {
+            vkEndCommandBuffer(u->cb);
+            return fs_error_set(err, FS_ERR_INTERNAL, "fs_gpu_resident: write past binding %d", parts[i].b);
+        }
+        memcpy((char *)u->staging.map + parts[i].src, parts[i].data, parts[i].n);
+        region[0] = (VkBufferCopy){ .srcOffset = parts[i].src, .dstOffset = parts[i].dst, .size = parts[i].n };
+        vkCmdCopyBuffer(u->cb, u->staging.buffer, buf->buffer, 1, region);
+        *bytes += parts[i].n;
+    }
+    /* ... and the frames submitted after read the new ones */
+    VkMemoryBarrier after = { .sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER, .srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT, .dstAccessMask = VK_ACCESS_SHADER_READ_BIT | VK_ACCESS_UNIFORM_READ_BIT | VK_ACCESS_TRANSFER_READ_BIT };
+    vkCmdPipelineBarrier(u->cb, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT | VK_PIPELINE_STAGE_TRANSFER_BIT, 0, 1, &after, 0,
+                         NULL, 0, NULL);
+    FS_VK_TRY(vkEndCommandBuffer(u->cb));
+    VkSubmitInfo si = { .sType = VK_STRUCTURE_TYPE_SUBMIT_INFO, .commandBufferCount = 1, .pCommandBuffers = &u->cb };
+    FS_VK_TRY(vkQueueSubmit(g->queue, 1, &si, u->fence));
+    u->busy = true;
+    r->ring_next = (r->ring_next + 1) % RES_RING;
+    return FS_OK;
+fail:
+    return err->status;
 }
 
 fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu_resident_stats *stats, fs_error *err)
@@ -798,21 +886,7 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
         free(changed);
         if (!relayout) {
             for (int s = 0; s < r->nslots; s++) r->slot_mask[s] = r->slots[s].poly >= 0 && r->need[r->slots[s].poly] == 2;
-            bool any = false;
-            for (int b = 0; b < FS_BIND_COUNT; b++) any = any || r->dirty_hi[b] > r->dirty_lo[b];
-            if (any) {
-                double tw = res__now_ms();
-                vkDeviceWaitIdle(r->gpu->device); /* frames in flight read these buffers */
-                sv.wait_ms = res__now_ms() - tw;
-            }
-#define RES_WRITE(NAME, index, KIND, T, name)                                                                  \
-    if (st == FS_OK && r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                            \
-        size_t lo = r->dirty_lo[FS_BIND_##NAME], n = r->dirty_hi[FS_BIND_##NAME] - lo, es = sizeof *r->M.name; \
-        st = res__write(r, FS_BIND_##NAME, (const char *)r->M.name + lo * es, lo * es, n * es, err);           \
-        bytes += n * es;                                                                                       \
-    }
-            FS_GPU_SCENE_ARRAYS(RES_WRITE)
-#undef RES_WRITE
+            st = res__flush(r, &bytes, &sv.wait_ms, err);
             res__clean(r);
         }
     }

@@ -11,8 +11,8 @@
  * whole-world scene does with the residency mask (fs_gpu_render_desc.resident). Materials, lights
  * (at most FS_MAX_LIGHTS), textures and sky maps are per world and stay whole.
  *
- * fs_gpu_resident_update uploads what enters into freed ranges (sub-buffer writes of the changed
- * elements only) and frees what leaves; when a range no longer fits, the device scene is laid out
+ * fs_gpu_resident_update uploads what enters into freed ranges (queue-ordered copies of the changed
+ * elements only, no device wait) and frees what leaves; when a range no longer fits, the device scene is laid out
  * again at twice the capacity (stats.relayout). The images equal the whole world's under the mask,
  * pixel for pixel and id for id (tests/nav/test_nav_stream_image.c, test_nav_stream_walk.c).
  * Not thread-safe; destroy before the context. */
@@ -31,8 +31,8 @@ typedef struct fs_gpu_resident_stats {
     int entered, left;       /* polytopes uploaded / freed by this update */
     int meshes;              /* distinct meshes (bottom levels) held */
     uint64_t bytes_uploaded; /* scene bytes written to the device by this update */
-    double upload_ms;        /* wall time of this update (host packing + device writes), wait_ms included */
-    double wait_ms;          /* of which waiting for the device to finish the frames in flight before writing */
+    double upload_ms;        /* wall time of this update (host packing, staging writes, submit), wait_ms included */
+    double wait_ms;          /* of which waiting for a staging buffer of the ring (its copies of RES_RING updates ago) */
     bool relayout;           /* the device scene was laid out again (first update, or a pool was full) */
     uint64_t device_bytes;   /* fs_gpu_scene_array_memory of the device scene after the update (no frame outputs) */
 } fs_gpu_resident_stats;
@@ -43,8 +43,9 @@ fs_status fs_gpu_resident_create(fs_gpu *g, const fs_world *w, const struct fs_l
                                  fs_gpu_resident **out, fs_error *err);
 void fs_gpu_resident_destroy(fs_gpu_resident *r); /* NULL is fine */
 /* Makes the device scene hold the polytopes of mask (one byte per world polytope, nonzero:
- * resident) and their shadow support. Waits for the device when something changes (frames in
- * flight read the scene). stats may be NULL. */
+ * resident) and their shadow support. The changed ranges go through a staging ring and are copied
+ * in queue order (after the frames already submitted, before the next): no wait for the frames in
+ * flight, except on a relayout (a new device scene). stats may be NULL. */
 fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu_resident_stats *stats, fs_error *err);
 
 /* A render of the world under the current mask (desc in world terms: camera polytope, dynamic

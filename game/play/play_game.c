@@ -475,8 +475,17 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     fs_gpu_render_desc wd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns }, rd = wd;
     rd.resident = mask;
     if (g->use_stream) {
-        fs_status ust = fs_gpu_resident_update(g->stream, g->resident, NULL, err);
+        fs_gpu_resident_stats us;
+        fs_status ust = fs_gpu_resident_update(g->stream, g->resident, &us, err);
         if (ust != FS_OK) return ust;
+        g->res_updates++;
+        if (us.entered || us.left || us.bytes_uploaded) g->res_changes++;
+        g->res_relayouts += us.relayout;
+        g->res_upload_ms += us.upload_ms;
+        g->res_wait_ms += us.wait_ms;
+        g->res_bytes += us.bytes_uploaded;
+        if (us.held > g->res_held_max) g->res_held_max = us.held;
+        if (us.device_bytes > g->res_device_max) g->res_device_max = us.device_bytes;
         if ((ust = fs_gpu_resident_map_desc(g->stream, &wd, &rd, err)) != FS_OK) return ust;
     }
     fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 3];

@@ -130,6 +130,10 @@ typedef struct play_game {
     fs_gpu_scene *scene;     /* the whole world's GPU scene (NULL with --stream) */
     fs_gpu_resident *stream; /* with --stream: the GPU scene of the resident set (fs_gpu_resident.h) */
     bool use_stream;
+    /* the resident scene's updates over the run (play --bench prints them) */
+    int res_updates, res_changes, res_relayouts, res_held_max;
+    double res_upload_ms, res_wait_ms;
+    uint64_t res_bytes, res_device_max;
     fs_gpu_present *present;
     bool gpu_tried;
     double sim_speed; /* simulated seconds per wall second over the last second (1 when keeping up) */

@@ -176,6 +176,11 @@ static int pw__loop(play_game *g, const play_opts *o, GLFWwindow *win)
         if (win) printf("window: %d frames, last render %dx%d\n", frames, last_rw, last_rh);
         /* the first frames compile the trace pipeline for the level: the bench leaves 5 out */
         play_stats_print(&stats, stdout, o->bench ? "bench" : "frames", o->bench ? 5 : 0);
+        if (g->use_stream)
+            printf("%s: resident scene: %d updates, %d changed the set (%d layouts), %.2f ms in updates of which %.2f ms waiting for "
+                   "the device, %.1f KiB uploaded, at most %d polytopes held of %d, device scene at most %.2f MiB\n",
+                   o->bench ? "bench" : "frames", g->res_updates, g->res_changes, g->res_relayouts, g->res_upload_ms, g->res_wait_ms,
+                   g->res_bytes / 1024.0, g->res_held_max, g->w->npolytopes, g->res_device_max / 1048576.0);
     }
     play_stats_free(&stats);
     return rc;
