@@ -141,15 +141,24 @@ fs_status fs_gpu_sky_build(const fs_world *w, fs_gpu_host_scene *s, fs_error *er
         free(scratch);
         return fs_error_set(err, FS_ERR_NOMEM, "out of memory (sky sources)");
     }
+    /* per polytope its first FS_GPU_SKY_MAX_SOURCES such doors in door order, the polytopes one after
+     * the other: counted first, then filled in one pass over the doors (a scan of every door per
+     * polytope was O(polytopes x doors): most of the load time of a 10,000-room world) */
     uint32_t ns = 0;
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        if (d->to != d->from && s->skies[d->to].sampled && s->skies[d->from].nsources < FS_GPU_SKY_MAX_SOURCES) s->skies[d->from].nsources++;
+    }
     for (int p = 0; p < w->npolytopes; p++) {
         s->skies[p].first_source = ns;
-        for (int i = 0; i < w->ndoors && s->skies[p].nsources < FS_GPU_SKY_MAX_SOURCES; i++) {
-            const fs_door *d = &w->doors[i];
-            if (d->from != p || d->to == p || !s->skies[d->to].sampled) continue;
-            s->sky_src[ns++] = (fs_gpu_sky_source){ .poly = (uint32_t)d->to, .door = (uint32_t)i };
-            s->skies[p].nsources++;
-        }
+        ns += s->skies[p].nsources;
+        s->skies[p].nsources = 0;
+    }
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        fs_gpu_sky *k = &s->skies[d->from];
+        if (d->to == d->from || !s->skies[d->to].sampled || k->nsources >= FS_GPU_SKY_MAX_SOURCES) continue;
+        s->sky_src[k->first_source + k->nsources++] = (fs_gpu_sky_source){ .poly = (uint32_t)d->to, .door = (uint32_t)i };
     }
     s->nsky_src = ns > 0 ? ns : 1;
     free(first);
