@@ -26,6 +26,7 @@
 #include "fs_image.h"
 #include "fs_light.h"
 #include "fs_nav.h"
+#include "fs_plot.h"
 #include "fs_world.h"
 
 static double now_s(void)
@@ -129,17 +130,21 @@ static int cmp_d(const void *x, const void *y)
 
 typedef struct row {
     int rooms;
-    double load_s, frame_ms, gpu_ms, res_frame_ms;
-    uint64_t bytes;
-    int resident;
+    double load_s, frame_ms, gpu_ms, res_frame_ms, steps_per_ray;
+    uint64_t bytes, res_bytes;
+    int resident, held;
     uint32_t paths;
 } row;
 
-static double fit_exponent(const row *r, int n)
+/* Least-squares slope of log(frame ms) against log(rooms) over rows [from, n): whole world, or
+ * streamed (the resident scene, as play renders). */
+static double fit_exponent(const row *r, int from, int n, bool streamed)
 {
     double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    r += from;
+    n -= from;
     for (int i = 0; i < n; i++) {
-        double x = log((double)r[i].rooms), y = log(r[i].frame_ms);
+        double x = log((double)r[i].rooms), y = log(streamed ? r[i].res_frame_ms : r[i].frame_ms);
         sx += x;
         sy += y;
         sxx += x * x;
@@ -173,7 +178,7 @@ static void grid_dims(int n, int *nx, int *ny, int *nz)
 int main(int argc, char **argv)
 {
     int sizes[16] = { 10, 100, 1000, 10000 }, nsizes = 4, W = 320, H = 180, K = 5, S = 8;
-    const char *shape = "both";
+    const char *shape = "both", *plot = NULL;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--sizes") && i + 1 < argc) {
             nsizes = 0;
@@ -204,10 +209,12 @@ int main(int argc, char **argv)
                 fprintf(stderr, "scale_bench: --steps 1..1000\n");
                 return 2;
             }
+        } else if (!strcmp(argv[i], "--plot") && i + 1 < argc) {
+            plot = argv[++i];
         } else if (!strcmp(argv[i], "--shape") && i + 1 < argc) {
             shape = argv[++i];
         } else {
-            fprintf(stderr, "usage: fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both] [--steps S]\n");
+            fprintf(stderr, "usage: fs_scale_bench [--sizes 10,100,1000,10000] [--size WxH] [--frames K] [--shape corridor|grid|both] [--steps S] [--plot FILE.png]\n");
             return 2;
         }
     }
@@ -220,13 +227,15 @@ int main(int argc, char **argv)
     }
     printf("device: %s; render %dx%d, Phong with shadows, residency mask on, median of %d frames\n", fs_gpu_device(g)->name, W, H, K);
     int rc = 0;
+    row all[2][16];
+    int nall[2] = { 0, 0 };
     for (int sh = 0; sh < 2; sh++) {
         const char *name = sh == 0 ? "corridor" : "grid";
         if (strcmp(shape, "both") && strcmp(shape, name)) continue;
         row rows[16];
         int nr = 0;
-        printf("\n%s\n| rooms | dims | load s | GPU scene arrays MiB | light paths | resident | frame ms (wall) | trace ms (device) |\n"
-               "|---:|---|---:|---:|---:|---:|---:|---:|\n",
+        printf("\n%s\n| rooms | dims | load s | GPU scene arrays MiB | light paths | resident | polytopes per ray | frame ms (wall) | trace ms (device) |\n"
+               "|---:|---|---:|---:|---:|---:|---:|---:|---:|\n",
                name);
         for (int si = 0; si < nsizes; si++) {
             int n = sizes[si], nx = n, ny = 1, nz = 1;
@@ -261,11 +270,11 @@ int main(int argc, char **argv)
             }
             qsort(wall, (size_t)K, sizeof wall[0], cmp_d);
             qsort(dev, (size_t)K, sizeof dev[0], cmp_d);
-            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_array_memory(s), .resident = resident, .paths = fs_gpu_scene_light_paths(s) };
+            row r = { .rooms = n, .load_s = load, .frame_ms = wall[K / 2], .gpu_ms = dev[K / 2], .bytes = fs_gpu_scene_array_memory(s), .resident = resident, .paths = fs_gpu_scene_light_paths(s), .steps_per_ray = st.rays ? (double)st.steps / (double)st.rays : 0 };
             char dims[32];
             snprintf(dims, sizeof dims, "%dx%dx%d", nx, ny, nz);
-            printf("| %d | %s | %.3f (world + finalize %.3f) | %.2f | %u | %d | %.1f | %.1f |\n", n, dims, r.load_s, t_world, r.bytes / 1048576.0,
-                   r.paths, r.resident, r.frame_ms, r.gpu_ms);
+            printf("| %d | %s | %.3f (world + finalize %.3f) | %.2f | %u | %d | %.2f | %.1f | %.1f |\n", n, dims, r.load_s, t_world, r.bytes / 1048576.0,
+                   r.paths, r.resident, r.steps_per_ray, r.frame_ms, r.gpu_ms);
             fflush(stdout);
             /* streamed: the camera walks along +x through the first row of rooms */
             double t1 = now_s();
@@ -311,6 +320,7 @@ int main(int argc, char **argv)
                 for (int i = 0; i < W * H; i++) dk += f->id[i] != rf->id[i] || memcmp(&f->rgb[3 * i], &rf->rgb[3 * i], 3 * sizeof(float)) != 0;
                 differ += dk;
                 if (us.device_bytes > dev_max) dev_max = us.device_bytes;
+                if (us.held > r.held) r.held = us.held;
                 printf("    step %d: room %d, resident %d, held %d, +%d -%d%s, upload %.2f ms (wait %.2f, %.1f KiB), device %.2f MiB, frame %.1f ms, %lld px differ\n", k,
                        room, nres, us.held, us.entered, us.left, us.relayout ? " (layout)" : "", us.upload_ms, us.wait_ms, us.bytes_uploaded / 1024.0,
                        us.device_bytes / 1048576.0, ms, dk);
@@ -318,6 +328,7 @@ int main(int argc, char **argv)
             if (rs) {
                 qsort(rwall, (size_t)nrw, sizeof rwall[0], cmp_d);
                 r.res_frame_ms = nrw ? rwall[nrw / 2] : 0;
+                r.res_bytes = dev_max;
                 printf("    streamed: host packing %.3f s, device at most %.2f MiB (whole world %.2f MiB, %.1fx less), frame %.1f ms "
                        "(whole world %.1f ms, ratio %.2f), %lld pixels differ from the whole world\n",
                        pack, dev_max / 1048576.0, r.bytes / 1048576.0, dev_max ? (double)r.bytes / dev_max : 0, r.res_frame_ms, r.frame_ms,
@@ -333,8 +344,51 @@ int main(int argc, char **argv)
             fs_gpu_scene_destroy(s);
             fs_world_destroy(w);
         }
-        if (nr >= 2) printf("%s: frame time ~ rooms^%.3f (least squares over %d sizes, wall time)\n", name, fit_exponent(rows, nr), nr);
+        if (nr >= 2) {
+            bool streamed = true;
+            for (int i = 0; i < nr; i++) streamed = streamed && rows[i].res_frame_ms > 0;
+            printf("%s: frame time ~ rooms^%.3f whole world", name, fit_exponent(rows, 0, nr, false));
+            if (streamed) printf(", rooms^%.3f streamed (the resident scene, as play renders)", fit_exponent(rows, 0, nr, true));
+            printf(" (least squares over %d sizes, wall time)\n", nr);
+            /* the worlds that are larger than the camera's budget: the same view at every size */
+            int from = 0;
+            while (from < nr && rows[from].resident >= rows[from].rooms) from++;
+            if (nr - from >= 2 && from > 0)
+                printf("%s: over the %d sizes from %d rooms (larger than the resident set): rooms^%.3f whole world, rooms^%.3f streamed\n", name,
+                       nr - from, rows[from].rooms, fit_exponent(rows, from, nr, false), streamed ? fit_exponent(rows, from, nr, true) : 0.0);
+        }
+        memcpy(all[sh], rows, (size_t)nr * sizeof *rows);
+        nall[sh] = nr;
     }
     fs_gpu_destroy(g);
+    if (plot) {
+        /* frame time against log10(rooms), log y: whole world and streamed per shape */
+        double xs[2][16], yw[2][16], ys[2][16];
+        fs_plot_series ser[4];
+        int ns = 0;
+        static const char *names[4] = { "corridor, whole world", "corridor, streamed", "grid, whole world", "grid, streamed" };
+        static const uint32_t colors[4] = { 0x9aa7c7, 0x1f4fbf, 0xe3a27a, 0xc2410c };
+        for (int sh = 0; sh < 2; sh++) {
+            if (nall[sh] < 1) continue;
+            for (int i = 0; i < nall[sh]; i++) {
+                xs[sh][i] = log10((double)all[sh][i].rooms);
+                yw[sh][i] = all[sh][i].frame_ms;
+                ys[sh][i] = all[sh][i].res_frame_ms;
+            }
+            ser[ns++] = (fs_plot_series){ names[2 * sh], colors[2 * sh], nall[sh], xs[sh], yw[sh] };
+            ser[ns++] = (fs_plot_series){ names[2 * sh + 1], colors[2 * sh + 1], nall[sh], xs[sh], ys[sh] };
+        }
+        fs_canvas *c = fs_canvas_create(720, 440, 0xffffff);
+        if (!c) return 1;
+        char title[160];
+        snprintf(title, sizeof title, "frame time against world size (%dx%d, %s)", W, H, "lavapipe");
+        fs_plot_desc pd = { .title = title, .xlabel = "log10 rooms", .ylabel = "frame ms", .log_y = true, .nseries = ns, .series = ser };
+        fs_plot_lines(c, &pd);
+        if (fs_write_png_rgb8(plot, c->w, c->h, c->rgb, &err) != FS_OK) {
+            fprintf(stderr, "scale_bench: %s: %s\n", plot, err.msg);
+            rc = 1;
+        } else printf("plot: %s\n", plot);
+        fs_canvas_destroy(c);
+    }
     return rc;
 }
