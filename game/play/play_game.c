@@ -193,6 +193,21 @@ static void game__agent_materials(fs_world *w, int nagents, int *material)
     }
 }
 
+/* The resident scene's first update (its layout, upload and the tracer's pipeline for the level's
+ * features, seconds on lavapipe) for the camera where it is: at load time, under the loading
+ * screen, and not in the first frame. */
+static fs_status game__stream_prime(play_game *g, fs_error *err)
+{
+    if (!g->stream) return FS_OK;
+    fs_camera cam;
+    play_game_camera(g, &cam);
+    g->nresident = fs_nav_resident(g->w, cam.polytope, cam.pos, g->budget, g->resident);
+    fs_gpu_resident_stats us;
+    fs_status st = fs_gpu_resident_update(g->stream, g->resident, &us, err);
+    if (st == FS_OK && us.held > g->res_held_max) g->res_held_max = us.held;
+    return st;
+}
+
 fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *flushed, int cap, int *nflushed, char *note,
                           size_t nnote, fs_error *err)
 {
@@ -247,6 +262,9 @@ fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *fl
         snprintf(note, nnote, "%s %s %s: back to the level's start in %s at %.6f %.6f %.6f", np < 0 ? "room" : "the player's position in",
                  room, np < 0 ? "is gone" : "is outside it", g->w->polytopes[g->fly ? g->cam.poly : g->player.room].name, p[0], p[1], p[2]);
     }
+    /* the new world is adopted now; should its first update fail, the next frame's update says so */
+    fs_error perr = { 0 };
+    (void)game__stream_prime(g, &perr);
     return FS_OK;
 }
 
@@ -444,9 +462,10 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
     g->gpu = gpu;
     g->gpu_tried = true;
     game__agent_materials(g->w, g->nagents, g->agent_material);
-    /* the device holds the resident set only (fs_gpu_resident.h), made by the first frame's update;
+    /* the device holds the resident set only (fs_gpu_resident.h), laid out here for the start;
      * with --whole-world the whole world, with the resident set as a mask */
     fs_status st = g->use_stream ? fs_gpu_resident_create(gpu, g->w, NULL, &g->stream, err) : fs_gpu_scene_create(gpu, g->w, &g->scene, err);
+    if (st == FS_OK) st = game__stream_prime(g, err);
     if (st != FS_OK) return st;
     if (!g->present) {
         fs_gpu_present_desc pd = { .width = out_w, .height = out_h, .font = play_font_table() };
