@@ -297,7 +297,9 @@ int main(int argc, char **argv)
                 if (room >= nx) break;
                 cam.polytope = room; /* IDX(room, 0, 0) */
                 cam.pos[0] = x - 3.0 * room;
+                double ts = now_s();
                 int nres = fs_nav_resident(w, cam.polytope, cam.pos, w->render.max_distance, mask);
+                double set_ms = (now_s() - ts) * 1000;
                 fs_gpu_resident_stats us;
                 if (fs_gpu_resident_update(rs, mask, &us, &err) != FS_OK) {
                     fprintf(stderr, "scale_bench: update: %s\n", err.msg);
@@ -321,8 +323,8 @@ int main(int argc, char **argv)
                 differ += dk;
                 if (us.device_bytes > dev_max) dev_max = us.device_bytes;
                 if (us.held > r.held) r.held = us.held;
-                printf("    step %d: room %d, resident %d, held %d, +%d -%d%s, upload %.2f ms (wait %.2f, %.1f KiB), device %.2f MiB, frame %.1f ms, %lld px differ\n", k,
-                       room, nres, us.held, us.entered, us.left, us.relayout ? " (layout)" : "", us.upload_ms, us.wait_ms, us.bytes_uploaded / 1024.0,
+                printf("    step %d: room %d, resident %d (set %.2f ms), held %d, +%d -%d%s, update %.2f ms (wait %.2f, %.1f KiB), device %.2f MiB, frame %.1f ms, %lld px differ\n",
+                       k, room, nres, set_ms, us.held, us.entered, us.left, us.relayout ? " (layout)" : "", us.upload_ms, us.wait_ms, us.bytes_uploaded / 1024.0,
                        us.device_bytes / 1048576.0, ms, dk);
             }
             if (rs) {

@@ -10,7 +10,8 @@
 /* Lower bound of the distance in R^n from the n-D point c to the image of polytope `poly`. */
 double fs_nav_poly_l2_lower(const fs_world *w, int poly, fs_vec c);
 /* Residency set of a camera at (poly, pos): polytopes whose L2 distance (of the n-D images, a lower
- * bound of the geodesic distance) is within `budget`. Without poses, a door-graph lower bound is
+ * bound of the geodesic distance) is within `budget` and that are reached from `poly` through doors
+ * and such polytopes only (a walk whose cost follows the set, not the world). Without poses, a door-graph lower bound is
  * used instead. mask[npolytopes] is set to 0/1; returns the number resident. */
 int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double budget, uint8_t *mask);
 

@@ -1,5 +1,6 @@
 /* nav_stream.c - streaming by distance (paper Sec. 7.5, last paragraph): only polytopes whose L2
- * distance in R^n from the camera is within the ray-marching budget (Sec. 7.3) are resident. The L2
+ * distance in R^n from the camera is within the ray-marching budget (Sec. 7.3) are resident (those
+ * reached from the camera's polytope through doors and such polytopes: stream__l2_walk). The L2
  * distance between n-D images is a lower bound of the geodesic distance when the embedding is exact,
  * so no polytope a ray can reach within the budget is left out. We use a lower bound of the L2
  * distance itself (normal offset plus the farthest violated facet half-space in the flat), which keeps
@@ -37,12 +38,57 @@ static void stream__patch_sphere(const fs_door *D, double c[3], double *r)
     for (int i = 0; i < D->npatch; i++) *r = fmax(*r, fs_v3_dist(c, D->patch[i]));
 }
 
+/* The L2 rule by a breadth-first walk over the doors from the camera's polytope, entering only
+ * polytopes within the budget: the cost follows the resident set, not the world (a scan of every
+ * polytope took 2-10 ms per frame at 10,000 rooms). A ray of length at most `budget` passes only
+ * through polytopes within the bound (every point of it is that close in R^n when the embedding is
+ * exact), one door after the other from the camera's polytope, so the walk finds each of them. Where
+ * a polytope within the bound is reached only through one beyond it, rays stop at that one (it is
+ * not resident) whether or not the farther one is resident, so the pictures are the same as with
+ * every polytope within the bound. Returns -1 when out of memory. */
+static int stream__l2_walk(const fs_world *w, int poly, const double pos[3], double budget, uint8_t *mask)
+{
+    int np = w->npolytopes;
+    int *queue = malloc(sizeof *queue * (size_t)np), *rejected = malloc(sizeof *rejected * (size_t)np);
+    if (!queue || !rejected) {
+        free(queue);
+        free(rejected);
+        return -1;
+    }
+    fs_vec c = fs_pose_point(w, poly, pos);
+    int head = 0, tail = 0, nrej = 0;
+    mask[poly] = 1;
+    queue[tail++] = poly;
+    while (head < tail) {
+        const fs_polytope *P = &w->polytopes[queue[head++]];
+        for (int f = 0; f < P->nfacets; f++)
+            for (int k = 0; k < P->facets[f].door_count; k++) {
+                int q = w->doors[P->facets[f].first_door + k].to;
+                if (mask[q]) continue; /* resident (1) or tested and beyond the budget (2) */
+                if (fs_nav_poly_l2_lower(w, q, c) <= budget) {
+                    mask[q] = 1;
+                    queue[tail++] = q;
+                } else {
+                    mask[q] = 2;
+                    rejected[nrej++] = q;
+                }
+            }
+    }
+    for (int i = 0; i < nrej; i++) mask[rejected[i]] = 0;
+    free(queue);
+    free(rejected);
+    return tail;
+}
+
 int fs_nav_resident(const fs_world *w, int poly, const double pos[3], double budget, uint8_t *mask)
 {
     int np = w->npolytopes, count = 0;
     memset(mask, 0, (size_t)np);
     if (w->has_poses && w->n > w->m) {
-        fs_vec c = fs_pose_point(w, poly, pos);
+        if ((count = stream__l2_walk(w, poly, pos, budget, mask)) >= 0) return count;
+        fs_vec c = fs_pose_point(w, poly, pos); /* out of memory: every polytope within the bound */
+        memset(mask, 0, (size_t)np);
+        count = 0;
         for (int p = 0; p < np; p++)
             if (p == poly || fs_nav_poly_l2_lower(w, p, c) <= budget) {
                 mask[p] = 1;
