@@ -343,30 +343,33 @@ static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs
         return true;
     }
     double best = INFINITY;
-    for (int d = 0; d < w->ndoors; d++) {
-        const fs_door *D = &w->doors[d];
-        if (D->from != b->room || D->to != cam->polytope) continue;
-        double p[3];
-        fs_door_map_point(D, b->pos, p);
-        /* only if the line of sight passes through this door's patch (the camera's side of it) */
-        const fs_door *T = &w->doors[D->twin];
-        const fs_facet *fa = &w->polytopes[T->from].facets[T->facet];
-        double seg[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
-        double dn = fa->normal[0] * seg[0] + fa->normal[1] * seg[1] + fa->normal[2] * seg[2];
-        if (dn <= 1e-12) continue;
-        double t = (fa->offset - (fa->normal[0] * cam->pos[0] + fa->normal[1] * cam->pos[1] + fa->normal[2] * cam->pos[2])) / dn;
-        if (t < 0 || t > 1) continue;
-        double x[3] = { cam->pos[0] + t * seg[0], cam->pos[1] + t * seg[1], cam->pos[2] + t * seg[2] };
-        if (fs_world_door_at(w, T->from, T->facet, x, 1e-6) != D->twin) continue;
-        double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
-                    (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
-        if (dd < best) {
-            best = dd;
-            memcpy(out, p, sizeof p);
-            *via = D->twin;
-            memcpy(through, x, sizeof x);
+    /* the doors of the guide's room only (its facets' door lists), not every door of the world */
+    const fs_polytope *R = &w->polytopes[b->room];
+    for (int fi = 0; fi < R->nfacets; fi++)
+        for (int k = 0; k < R->facets[fi].door_count; k++) {
+            const fs_door *D = &w->doors[R->facets[fi].first_door + k];
+            if (D->from != b->room || D->to != cam->polytope) continue;
+            double p[3];
+            fs_door_map_point(D, b->pos, p);
+            /* only if the line of sight passes through this door's patch (the camera's side of it) */
+            const fs_door *T = &w->doors[D->twin];
+            const fs_facet *fa = &w->polytopes[T->from].facets[T->facet];
+            double seg[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
+            double dn = fa->normal[0] * seg[0] + fa->normal[1] * seg[1] + fa->normal[2] * seg[2];
+            if (dn <= 1e-12) continue;
+            double t = (fa->offset - (fa->normal[0] * cam->pos[0] + fa->normal[1] * cam->pos[1] + fa->normal[2] * cam->pos[2])) / dn;
+            if (t < 0 || t > 1) continue;
+            double x[3] = { cam->pos[0] + t * seg[0], cam->pos[1] + t * seg[1], cam->pos[2] + t * seg[2] };
+            if (fs_world_door_at(w, T->from, T->facet, x, 1e-6) != D->twin) continue;
+            double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
+                        (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
+            if (dd < best) {
+                best = dd;
+                memcpy(out, p, sizeof p);
+                *via = D->twin;
+                memcpy(through, x, sizeof x);
+            }
         }
-    }
     return best < INFINITY;
 }
 
