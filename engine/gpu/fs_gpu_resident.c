@@ -132,6 +132,8 @@ struct fs_gpu_resident {
     int *sup_first, *sup;
     int *slot;
     uint8_t *has_paths, *need;
+    uint8_t *last_mask; /* the mask of the last successful update (valid: last_ok) */
+    bool last_ok;
     int *mesh_of_obj; /* H object -> mesh index (-1: not a mesh) */
     res__mesh *meshes;
     int nmeshes;
@@ -235,6 +237,7 @@ void fs_gpu_resident_destroy(fs_gpu_resident *r)
     free(r->slot);
     free(r->has_paths);
     free(r->need);
+    free(r->last_mask);
     free(r->mesh_of_obj);
     free(r->meshes);
     free(r->slots);
@@ -278,13 +281,14 @@ fs_status fs_gpu_resident_create(fs_gpu *g, const fs_world *w, const struct fs_l
     r->slot = malloc(np * sizeof *r->slot);
     r->has_paths = calloc(np, 1);
     r->need = calloc(np, 1);
+    r->last_mask = calloc(np, 1);
     r->mesh_of_obj = malloc(((size_t)H->nobjects + 1) * sizeof *r->mesh_of_obj);
     r->meshes = calloc((size_t)H->nobjects + 1, sizeof *r->meshes);
     int *stamp = malloc(np * sizeof *stamp);
     uint32_t *stack = malloc((2 * FS_GPU_BVH_STACK + 4) * sizeof *stack);
     int *mesh_at_root = NULL;
     if (!r->twin || !r->door_from || !r->d0 || !r->nd || !r->e0 || !r->ne || !r->tn0 || !r->tnn || !r->nwalk || !r->sup_first || !r->slot ||
-        !r->has_paths || !r->need || !r->mesh_of_obj || !r->meshes || !stamp || !stack) {
+        !r->has_paths || !r->need || !r->last_mask || !r->mesh_of_obj || !r->meshes || !stamp || !stack) {
         st = fs_error_set(err, FS_ERR_NOMEM, "out of memory");
         goto done;
     }
@@ -846,6 +850,20 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
     if (!err) err = &local;
     double t0 = res__now_ms();
     fs_gpu_resident_stats sv = { 0 };
+    /* the same set as last time (most frames): nothing to do, and no pass over the world's
+     * polytopes beyond this compare */
+    if (r->scene && r->last_ok && memcmp(mask, r->last_mask, (size_t)r->np) == 0) {
+        if (stats) {
+            sv.resident = r->resident;
+            sv.held = r->held;
+            for (int m = 0; m < r->nmeshes; m++) sv.meshes += r->meshes[m].refs > 0;
+            sv.device_bytes = fs_gpu_scene_array_memory(r->scene);
+            sv.upload_ms = res__now_ms() - t0;
+            *stats = sv;
+        }
+        return FS_OK;
+    }
+    r->last_ok = false;
     int count = 0, resident = 0;
     for (int p = 0; p < r->np; p++) r->need[p] = mask[p] ? 2 : 0;
     for (int p = 0; p < r->np; p++) {
@@ -910,6 +928,10 @@ fs_status fs_gpu_resident_update(fs_gpu_resident *r, const uint8_t *mask, fs_gpu
     sv.device_bytes = r->scene ? fs_gpu_scene_array_memory(r->scene) : 0;
     sv.upload_ms = res__now_ms() - t0;
     if (stats) *stats = sv;
+    if (st == FS_OK) {
+        memcpy(r->last_mask, mask, (size_t)r->np);
+        r->last_ok = true;
+    }
     return st;
 }
 
