@@ -771,16 +771,16 @@ static fs_status res__flush(fs_gpu_resident *r, uint64_t *bytes, double *wait_ms
     } parts[FS_BIND_COUNT];
     int nparts = 0;
     VkDeviceSize total = 0;
-#define RES_PART(NAME, index, KIND, T, name)                                                                                  \
-    if (r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                                                          \
+#define RES_PART(NAME, index, KIND, T, name)                                                                                \
+    if (r->dirty_hi[FS_BIND_##NAME] > r->dirty_lo[FS_BIND_##NAME]) {                                                        \
         VkDeviceSize es = sizeof *r->M.name, lo = r->dirty_lo[FS_BIND_##NAME], n = (r->dirty_hi[FS_BIND_##NAME] - lo) * es; \
-        parts[nparts].b = FS_BIND_##NAME;                                                                                     \
-        parts[nparts].src = total;                                                                                            \
-        parts[nparts].dst = lo * es;                                                                                          \
-        parts[nparts].n = n;                                                                                                  \
-        parts[nparts].data = (const char *)r->M.name + lo * es;                                                               \
-        nparts++;                                                                                                             \
-        total += (n + 15) & ~(VkDeviceSize)15;                                                                                \
+        parts[nparts].b = FS_BIND_##NAME;                                                                                   \
+        parts[nparts].src = total;                                                                                          \
+        parts[nparts].dst = lo * es;                                                                                        \
+        parts[nparts].n = n;                                                                                                \
+        parts[nparts].data = (const char *)r->M.name + lo * es;                                                             \
+        nparts++;                                                                                                           \
+        total += (n + 15) & ~(VkDeviceSize)15;                                                                              \
     }
     FS_GPU_SCENE_ARRAYS(RES_PART)
 #undef RES_PART
