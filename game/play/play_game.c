@@ -190,6 +190,21 @@ static void game__agent_materials(fs_world *w, int nagents, int *material)
     }
 }
 
+/* The resident scene's first update (its layout, upload and the tracer's pipeline for the level's
+ * features, seconds on lavapipe) for the camera where it is: at load time, under the loading
+ * screen, and not in the first frame. */
+static fs_status game__stream_prime(play_game *g, fs_error *err)
+{
+    if (!g->stream) return FS_OK;
+    fs_camera cam;
+    play_game_camera(g, &cam);
+    g->nresident = fs_nav_resident(g->w, cam.polytope, cam.pos, g->budget, g->resident);
+    fs_gpu_resident_stats us;
+    fs_status st = fs_gpu_resident_update(g->stream, g->resident, &us, err);
+    if (st == FS_OK && us.held > g->res_held_max) g->res_held_max = us.held;
+    return st;
+}
+
 fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *flushed, int cap, int *nflushed, char *note,
                           size_t nnote, fs_error *err)
 {
@@ -244,6 +259,9 @@ fs_status play_game_adopt(play_game *g, play_level *l, fs_gpu_present_timing *fl
         snprintf(note, nnote, "%s %s %s: back to the level's start in %s at %.6f %.6f %.6f", np < 0 ? "room" : "the player's position in",
                  room, np < 0 ? "is gone" : "is outside it", g->w->polytopes[g->fly ? g->cam.poly : g->player.room].name, p[0], p[1], p[2]);
     }
+    /* the new world is adopted now; should its first update fail, the next frame's update says so */
+    fs_error perr = { 0 };
+    (void)game__stream_prime(g, &perr);
     return FS_OK;
 }
 
@@ -322,30 +340,33 @@ static bool game__agent_in_cam(const fs_world *w, const fs_camera *cam, const fs
         return true;
     }
     double best = INFINITY;
-    for (int d = 0; d < w->ndoors; d++) {
-        const fs_door *D = &w->doors[d];
-        if (D->from != b->room || D->to != cam->polytope) continue;
-        double p[3];
-        fs_door_map_point(D, b->pos, p);
-        /* only if the line of sight passes through this door's patch (the camera's side of it) */
-        const fs_door *T = &w->doors[D->twin];
-        const fs_facet *fa = &w->polytopes[T->from].facets[T->facet];
-        double seg[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
-        double dn = fa->normal[0] * seg[0] + fa->normal[1] * seg[1] + fa->normal[2] * seg[2];
-        if (dn <= 1e-12) continue;
-        double t = (fa->offset - (fa->normal[0] * cam->pos[0] + fa->normal[1] * cam->pos[1] + fa->normal[2] * cam->pos[2])) / dn;
-        if (t < 0 || t > 1) continue;
-        double x[3] = { cam->pos[0] + t * seg[0], cam->pos[1] + t * seg[1], cam->pos[2] + t * seg[2] };
-        if (fs_world_door_at(w, T->from, T->facet, x, 1e-6) != D->twin) continue;
-        double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
-                    (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
-        if (dd < best) {
-            best = dd;
-            memcpy(out, p, sizeof p);
-            *via = D->twin;
-            memcpy(through, x, sizeof x);
+    /* the doors of the guide's room only (its facets' door lists), not every door of the world */
+    const fs_polytope *R = &w->polytopes[b->room];
+    for (int fi = 0; fi < R->nfacets; fi++)
+        for (int k = 0; k < R->facets[fi].door_count; k++) {
+            const fs_door *D = &w->doors[R->facets[fi].first_door + k];
+            if (D->from != b->room || D->to != cam->polytope) continue;
+            double p[3];
+            fs_door_map_point(D, b->pos, p);
+            /* only if the line of sight passes through this door's patch (the camera's side of it) */
+            const fs_door *T = &w->doors[D->twin];
+            const fs_facet *fa = &w->polytopes[T->from].facets[T->facet];
+            double seg[3] = { p[0] - cam->pos[0], p[1] - cam->pos[1], p[2] - cam->pos[2] };
+            double dn = fa->normal[0] * seg[0] + fa->normal[1] * seg[1] + fa->normal[2] * seg[2];
+            if (dn <= 1e-12) continue;
+            double t = (fa->offset - (fa->normal[0] * cam->pos[0] + fa->normal[1] * cam->pos[1] + fa->normal[2] * cam->pos[2])) / dn;
+            if (t < 0 || t > 1) continue;
+            double x[3] = { cam->pos[0] + t * seg[0], cam->pos[1] + t * seg[1], cam->pos[2] + t * seg[2] };
+            if (fs_world_door_at(w, T->from, T->facet, x, 1e-6) != D->twin) continue;
+            double dd = (p[0] - cam->pos[0]) * (p[0] - cam->pos[0]) + (p[1] - cam->pos[1]) * (p[1] - cam->pos[1]) +
+                        (p[2] - cam->pos[2]) * (p[2] - cam->pos[2]);
+            if (dd < best) {
+                best = dd;
+                memcpy(out, p, sizeof p);
+                *via = D->twin;
+                memcpy(through, x, sizeof x);
+            }
         }
-    }
     return best < INFINITY;
 }
 
@@ -441,9 +462,10 @@ fs_status play_game_gpu(play_game *g, fs_gpu *gpu, int out_w, int out_h, fs_erro
     g->gpu = gpu;
     g->gpu_tried = true;
     game__agent_materials(g->w, g->nagents, g->agent_material);
-    /* the device holds the resident set only (fs_gpu_resident.h), made by the first frame's update;
+    /* the device holds the resident set only (fs_gpu_resident.h), laid out here for the start;
      * with --whole-world the whole world, with the resident set as a mask */
     fs_status st = g->use_stream ? fs_gpu_resident_create(gpu, g->w, NULL, &g->stream, err) : fs_gpu_scene_create(gpu, g->w, &g->scene, err);
+    if (st == FS_OK) st = game__stream_prime(g, err);
     if (st != FS_OK) return st;
     if (!g->present) {
         fs_gpu_present_desc pd = { .width = out_w, .height = out_h, .font = play_font_table() };
@@ -472,8 +494,17 @@ fs_status play_game_frame(play_game *g, int rw, int rh, double fps, bool hud, fs
     fs_gpu_render_desc wd = { .camera = &cam, .mode = FS_GPU_PHONG, .spheres = spheres, .nspheres = ns }, rd = wd;
     rd.resident = mask;
     if (g->use_stream) {
-        fs_status ust = fs_gpu_resident_update(g->stream, g->resident, NULL, err);
+        fs_gpu_resident_stats us;
+        fs_status ust = fs_gpu_resident_update(g->stream, g->resident, &us, err);
         if (ust != FS_OK) return ust;
+        g->res_updates++;
+        if (us.entered || us.left || us.bytes_uploaded) g->res_changes++;
+        g->res_relayouts += us.relayout;
+        g->res_upload_ms += us.upload_ms;
+        g->res_wait_ms += us.wait_ms;
+        g->res_bytes += us.bytes_uploaded;
+        if (us.held > g->res_held_max) g->res_held_max = us.held;
+        if (us.device_bytes > g->res_device_max) g->res_device_max = us.device_bytes;
         if ((ust = fs_gpu_resident_map_desc(g->stream, &wd, &rd, err)) != FS_OK) return ust;
     }
     fs_gpu_overlay_text texts[PLAY_MAX_AGENTS + 3];
