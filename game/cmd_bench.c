@@ -34,9 +34,11 @@ static void bench_usage(FILE *f)
             "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
             "  --device N        Vulkan device index (see foldspace render --device list)\n"
             "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
-            "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
-            "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
-            "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
+            "  --light MODE      fast (default), exact (every light-ray path's shadow ray), tree (the light\n"
+            "                    tree's cut, docs/lighting.md \"The light tree\"), or compare: time all three\n"
+            "                    and print the speed-ups and the fast and tree modes' errors against exact\n"
+            "                    (mean and max per pixel over the 8-bit sRGB channels, in 1/255), then the\n"
+            "                    tree mode averaged over 2, 4, ... --light-accum seeds (default 16)\n"
             "  --light-crossings N  build the light-ray paths with their own budget of N door crossings and\n"
             "                    the attenuation cutoff 1/256 (docs/lighting.md \"The bound\"; e.g. 4: the 385\n"
             "                    paths of bench_lattice's room) instead of the GPU scene's default\n"
@@ -306,65 +308,81 @@ done:
     return rc;
 }
 
-/* --light compare: the exact and the fast light modes timed alternately on the same view (so that
- * load on the machine hits both alike), then the fast picture's error against the exact one over the
- * 8-bit sRGB channels (per pixel the largest channel difference). */
-static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames, int warmup, fs_error *err)
+/* Per pixel the largest 8-bit sRGB channel difference of a against b: mean, max, share over 1/255. */
+static void bench__err(const fs_frame *a, const fs_frame *b, double *mean, int *mx, double *over)
 {
-    fs_frame *ex = fs_frame_create(frame->width, frame->height);
-    if (!ex) return fs_error_set(err, FS_ERR_NOMEM, "out of memory") == FS_OK;
+    size_t n = (size_t)a->width * a->height, no = 0;
+    double sum = 0;
+    *mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        int d = 0;
+        for (int c = 0; c < 3; c++) {
+            int e = abs((int)fs_linear_to_srgb8(a->rgb[3 * i + c]) - (int)fs_linear_to_srgb8(b->rgb[3 * i + c]));
+            if (e > d) d = e;
+        }
+        sum += d;
+        if (d > *mx) *mx = d;
+        if (d > 1) no++;
+    }
+    *mean = sum / (double)n;
+    *over = 100.0 * (double)no / (double)n;
+}
+
+/* --light compare: the exact, the fast and the tree light modes timed alternately on the same view
+ * (so that load on the machine hits them alike), then each one's error against the exact picture
+ * over the 8-bit sRGB channels (per pixel the largest channel difference); then the tree mode
+ * averaged over `accum` seeds (a still camera accumulating frames: unbiased, it converges to the
+ * exact sum). */
+static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames, int warmup, int accum, fs_error *err)
+{
+    fs_frame *ex = fs_frame_create(frame->width, frame->height), *tr = fs_frame_create(frame->width, frame->height);
+    float *sum = calloc((size_t)frame->width * frame->height * 3, sizeof *sum);
+    bool ok = ex && tr && sum;
+    if (!ok) fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     fs_gpu_render_desc rd_fast = { .light = FS_GPU_LIGHT_MODE_FAST }, rd_exact = { .light = FS_GPU_LIGHT_MODE_EXACT };
+    fs_gpu_render_desc rd_tree = { .light = FS_GPU_LIGHT_MODE_TREE };
     fs_gpu_stats st;
-    double ms[2] = { 0, 0 };
-    bool ok = true;
+    double ms[3] = { 0, 0, 0 };
     for (int i = 0; ok && i < warmup + frames; i++) {
         ok = fs_gpu_render(scene, &rd_exact, ex, &st, err) == FS_OK;
         if (ok && i >= warmup) ms[1] += st.gpu_ms;
         ok = ok && fs_gpu_render(scene, &rd_fast, frame, &st, err) == FS_OK;
         if (ok && i >= warmup) ms[0] += st.gpu_ms;
+        ok = ok && fs_gpu_render(scene, &rd_tree, tr, &st, err) == FS_OK;
+        if (ok && i >= warmup) ms[2] += st.gpu_ms;
     }
-    uint8_t *a = ok ? fs_frame_to_rgb8(frame) : NULL, *b = ok ? fs_frame_to_rgb8(ex) : NULL;
-    if (ok && a && b) {
-        size_t n = (size_t)frame->width * frame->height, over = 0;
-        double sum = 0;
-        int mx = 0;
-        for (size_t i = 0; i < n; i++) {
-            int d = 0;
-            for (int c = 0; c < 3; c++) {
-                int e = abs((int)a[3 * i + c] - (int)b[3 * i + c]);
-                if (e > d) d = e;
-            }
-            sum += d;
-            if (d > mx) mx = d;
-            if (d > 1) over++;
-        }
-        double lsum = 0, lmax = 0; /* the same in linear radiance, each value clamped to [0, 1] first */
-        for (size_t i = 0; i < n; i++) {
-            double d = 0;
-            for (int c = 0; c < 3; c++) {
-                double x = frame->rgb[3 * i + c], y = ex->rgb[3 * i + c];
-                x = x < 0 ? 0 : x > 1 ? 1
-                                      : x;
-                y = y < 0 ? 0 : y > 1 ? 1
-                                      : y;
-                if (fabs(x - y) > d) d = fabs(x - y);
-            }
-            lsum += d;
-            if (d > lmax) lmax = d;
-        }
-        printf("light compare: exact %.2f ms/frame, fast %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up, "
-               "alternating), speed-up %.2fx\n",
-               ms[1] / frames, ms[0] / frames, frames, warmup, ms[1] / ms[0]);
+    if (ok) {
+        double m;
+        int mx;
+        double over;
+        printf("light compare: exact %.2f ms/frame, fast %.2f ms/frame, tree %.2f ms/frame (GPU timestamps, mean of %d after "
+               "%d warm-up, alternating); speed-up over exact: fast %.2fx, tree %.2fx\n",
+               ms[1] / frames, ms[0] / frames, ms[2] / frames, frames, warmup, ms[1] / ms[0], ms[1] / ms[2]);
+        bench__err(frame, ex, &m, &mx, &over);
         printf("light compare: fast vs exact per pixel (largest 8-bit sRGB channel difference): mean %.3f/255, max %d/255, "
-               "%.2f%% of pixels over 1/255; linear radiance: mean %.3f/255, max %.1f/255\n",
-               sum / (double)n, mx,
-               100.0 * (double)over / (double)n, 255.0 * lsum / (double)n, 255.0 * lmax);
-    } else if (ok) {
-        ok = false;
-        fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+               "%.2f%% of pixels over 1/255\n",
+               m, mx, over);
+        bench__err(tr, ex, &m, &mx, &over);
+        printf("light compare: tree vs exact, 1 frame: mean %.3f/255, max %d/255, %.2f%% of pixels over 1/255\n", m, mx, over);
     }
-    free(a);
-    free(b);
+    size_t nv = (size_t)frame->width * frame->height * 3;
+    for (int f = 0; ok && f < accum; f++) {
+        rd_tree.seed = (uint32_t)f;
+        ok = fs_gpu_render(scene, &rd_tree, tr, &st, err) == FS_OK;
+        for (size_t i = 0; ok && i < nv; i++) sum[i] += tr->rgb[i];
+        int nf = f + 1;
+        if (ok && (nf & (nf - 1)) == 0 && nf > 1) {
+            for (size_t i = 0; i < nv; i++) frame->rgb[i] = sum[i] / (float)nf;
+            double m, over;
+            int mx;
+            bench__err(frame, ex, &m, &mx, &over);
+            printf("light compare: tree vs exact, mean of %d frames (seeds 0..%d, a still camera): mean %.3f/255, max %d/255, "
+                   "%.2f%% of pixels over 1/255\n",
+                   nf, f, m, mx, over);
+        }
+    }
+    free(sum);
+    fs_frame_destroy(tr);
     fs_frame_destroy(ex);
     return ok;
 }
@@ -426,6 +444,7 @@ int fs_cmd_bench(int argc, char **argv)
     int depth = 0, spp = 256;
     int light = 0;           /* 0 fast, 1 exact, 2 compare */
     int light_crossings = 0; /* 0: the GPU scene's default light config */
+    int light_accum = 16;    /* --light compare: frames the tree mode is averaged over */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -490,8 +509,15 @@ int fs_cmd_bench(int argc, char **argv)
             if (v && !strcmp(v, "fast")) light = 0;
             else if (v && !strcmp(v, "exact")) light = 1;
             else if (v && !strcmp(v, "compare")) light = 2;
+            else if (v && !strcmp(v, "tree")) light = 3;
             else {
-                fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n");
+                fprintf(stderr, "foldspace bench: --light must be fast, exact, tree or compare\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--light-accum")) {
+            if (!parse_count(v, 0, &light_accum) || light_accum > 4096) {
+                fprintf(stderr, "foldspace bench: --light-accum wants 0..4096\n");
                 return 2;
             }
             i++;
@@ -614,12 +640,14 @@ int fs_cmd_bench(int argc, char **argv)
                bs.build_ms, bs.bytes / 1024.0, bs.nodes, bs.max_depth, bs.meshes, bs.instances, bs.tris_stored, bs.tris_world);
     }
     fs_gpu_stats st;
-    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : FS_GPU_LIGHT_MODE_FAST };
-    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, &err)) {
+    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : light == 3 ? FS_GPU_LIGHT_MODE_TREE : FS_GPU_LIGHT_MODE_FAST };
+    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, light_accum, &err)) {
         print_error("GPU render failed", &err);
         goto done;
     }
-    printf("light: %s\n", light == 1 ? "exact (every path)" : "fast (docs/lighting.md \"Many paths\")");
+    printf("light: %s\n", light == 1 ? "exact (every path)"
+                          : light == 3 ? "tree (docs/lighting.md \"The light tree\")"
+                                       : "fast (docs/lighting.md \"Many paths\")");
     for (int i = 0; i < warmup; i++)
         if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) {
             print_error("GPU render failed", &err);

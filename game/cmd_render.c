@@ -77,7 +77,8 @@ static void render_usage(FILE *f)
             "  --spp N               path: samples per pixel (default 256)\n"
             "  --seed N              path: random seed (default 0; also the fast light mode's)\n"
             "  --light MODE          fast (default: polytopes with more than 8 light-ray paths get a bounded\n"
-            "                        number of shadow rays per point, docs/lighting.md) or exact (every path)\n"
+            "                        number of shadow rays per point, docs/lighting.md), exact (every path)\n"
+            "                        or tree (a cut of the polytope's light tree, unbiased over seeds)\n"
             "  --exr PATH            path: also write the linear HDR image as OpenEXR (-o X.exr does the same\n"
             "                        and writes the tone-mapped PNG next to it as X.png)\n"
             "  --camera P:X,Y,Z:LX,LY,LZ\n"
@@ -224,8 +225,9 @@ static int parse_render_args(int argc, char **argv, render_opts *o)
             NEED_VALUE();
             if (!strcmp(v, "fast")) o->light = FS_GPU_LIGHT_MODE_FAST;
             else if (!strcmp(v, "exact")) o->light = FS_GPU_LIGHT_MODE_EXACT;
+            else if (!strcmp(v, "tree")) o->light = FS_GPU_LIGHT_MODE_TREE;
             else {
-                fprintf(stderr, "foldspace render: --light must be fast or exact, not \"%s\"\n", v);
+                fprintf(stderr, "foldspace render: --light must be fast, exact or tree, not \"%s\"\n", v);
                 return 2;
             }
         } else if (!strcmp(a, "--exr")) {

@@ -51,6 +51,11 @@ typedef struct fs_gpu_vec4 {
  * shading point however many paths there are. */
 #define FS_GPU_LIGHT_FAST FS_U32(0)
 #define FS_GPU_LIGHT_EXACT FS_U32(1)
+/* TREE: a polytope with more than FS_GPU_LIGHT_EXACT_MAX paths refines a cut of at most
+ * FS_GPU_LIGHT_CUT nodes of its light tree (docs/lighting.md "The light tree") and casts one shadow
+ * ray per cut node: a leaf exactly, an inner node for one of its paths sampled down the tree. */
+#define FS_GPU_LIGHT_TREE FS_U32(2)
+#define FS_GPU_LIGHT_CUT 12
 #define FS_GPU_LIGHT_EXACT_MAX 8
 #define FS_GPU_LIGHT_HEAD 8 /* the shader's head list is written out for exactly 8 */
 #define FS_GPU_LIGHT_TAIL 4 /* and its pick slots for at most 4 */
@@ -242,6 +247,15 @@ FS_GPU_STRUCT(fs_gpu_walk_door, FS_GPU_WALK_DOOR_FIELDS)
 #define FS_GPU_CONE_TOL FS_F32(2e-4)
 #define FS_GPU_PATH_CONE_FIELDS(X) X(FS_VEC4, p0) X(FS_VEC4, p1) X(FS_VEC4, p2) X(FS_VEC4, p3) X(FS_VEC4, p4) X(FS_VEC4, p5)
 FS_GPU_STRUCT(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS)
+/* The light tree of a polytope (docs/lighting.md "The light tree"; engine/light/fs_light_tree.h),
+ * one node per path (light_nodes[range.first + j] is internal node j of the polytope's tree, node 0
+ * the root; a range of count paths uses count - 1): lo.xyz, hi.xyz the box of the unfolded lights,
+ * lo.w the power (sum of intensity x brightest channel), hi.w the least falloff; rlo.xyz, rhi.xyz
+ * the box of the points the paths can light; rlo.w, rhi.w (as uint bits) the two children: a node
+ * index j, or FS_GPU_LNODE_LEAF | slot, a path slot of the range. Range-local: no rebasing. */
+#define FS_GPU_LNODE_LEAF FS_U32(0x80000000)
+#define FS_GPU_LIGHT_NODE_FIELDS(X) X(FS_VEC4, lo) X(FS_VEC4, hi) X(FS_VEC4, rlo) X(FS_VEC4, rhi)
+FS_GPU_STRUCT(fs_gpu_light_node, FS_GPU_LIGHT_NODE_FIELDS)
 
 /* A dynamic sphere (agents), uploaded per frame: sphere.xyz centre in the polytope's local
  * coordinates, sphere.w radius. It blocks camera, secondary and shadow rays of its polytope. */
@@ -419,6 +433,7 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
 #define FS_GPU_SIZEOF_fs_gpu_sky_source 16
 #define FS_GPU_SIZEOF_fs_gpu_path_cone 96
 #define FS_GPU_SIZEOF_fs_gpu_prim 48
+#define FS_GPU_SIZEOF_fs_gpu_light_node 64
 
 /* All structs, for code that walks every one (the readback test): S(T, FIELDS, RB, READ). RB: the
  * binding readback.comp reads T from (consecutive from 0 in list order, checked below; binding
@@ -451,8 +466,9 @@ FS_GPU_STRUCT(fs_gpu_params, FS_GPU_PARAMS_FIELDS)
     S(fs_gpu_sky_dist, FS_GPU_SKY_DIST_FIELDS, 20, TEXEL)     \
     S(fs_gpu_sky_source, FS_GPU_SKY_SOURCE_FIELDS, 21, TEXEL) \
     S(fs_gpu_path_cone, FS_GPU_PATH_CONE_FIELDS, 22, TEXEL)   \
-    S(fs_gpu_prim, FS_GPU_PRIM_FIELDS, 23, TEXEL)
-#define FS_GPU_NSTRUCTS 24
+    S(fs_gpu_prim, FS_GPU_PRIM_FIELDS, 23, TEXEL)             \
+    S(fs_gpu_light_node, FS_GPU_LIGHT_NODE_FIELDS, 24, TEXEL)
+#define FS_GPU_NSTRUCTS 25
 
 #ifdef FS_GLSL
 #define FS_GPU_FETCH_FN4(T, FIELDS, RB, READ) FS_GPU_FETCH_FN(T, FIELDS)
@@ -518,7 +534,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* the sky maps' sampling tables (>= 1 element) */            \
     X(SKY_SRC, 28, TEXEL, fs_gpu_sky_source, sky_src)      /* neighbour skies, fs_gpu_sky.first_source (>= 1 element) */ \
     X(PATH_CONES, 29, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */           \
-    X(PRIMS, 30, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */
+    X(PRIMS, 30, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */ \
+    X(LIGHT_NODES, 31, TEXEL, fs_gpu_light_node, light_nodes) /* one per path (the light tree of its polytope) */
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \
@@ -598,6 +615,8 @@ _Static_assert(sizeof(fs_gpu_tri_uv) == 32 && offsetof(fs_gpu_tri_uv, uv2) == 16
 _Static_assert(sizeof(fs_gpu_facet_uv) == 48 && offsetof(fs_gpu_facet_uv, b) == 32, "fs_gpu_facet_uv");
 _Static_assert(sizeof(fs_gpu_path_cone) == 16 * FS_GPU_CONE_PLANES && offsetof(fs_gpu_path_cone, p5) == 80, "fs_gpu_path_cone");
 _Static_assert(sizeof(fs_gpu_prim) == 48 && offsetof(fs_gpu_prim, c) == 32, "fs_gpu_prim");
+_Static_assert(sizeof(fs_gpu_light_node) == 64 && offsetof(fs_gpu_light_node, rlo) == 32 && offsetof(fs_gpu_light_node, rhi) == 48,
+               "fs_gpu_light_node");
 #endif
 
 #endif

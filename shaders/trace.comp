@@ -1054,6 +1054,108 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
     return c;
 }
 
+// ---- the light tree (FS_GPU_LIGHT_TREE; docs/lighting.md "The light tree") ----
+// The bound of inner node j of range r at so (fs_light_tree_bound, the C twin): an upper bound of
+// the summed weights w of its paths (path_fast_term's w = u.r + u.g + u.b), 0 where none can light
+// so (outside the lit box, beyond the budget, the light box behind the surface). kd, ks: the
+// material's channel sums.
+float lnode_bound(fs_gpu_light_node n, vec3 so, vec3 N, float kd, float ks)
+{
+    if (any(lessThan(so, n.rlo.xyz)) || any(greaterThan(so, n.rhi.xyz))) return 0.0;
+    vec3 e = max(max(n.lo.xyz - so, so - n.hi.xyz), vec3(0.0));
+    float d2 = dot(e, e), dmin = sqrt(d2);
+    float mx = dot(N, 0.5 * (n.lo.xyz + n.hi.xyz) - so) + dot(abs(N), 0.5 * (n.hi.xyz - n.lo.xyz));
+    if (dmin > P.cam_up.w || !(mx > 0.0)) return 0.0;
+    float cosb = dmin > 0.0 ? min(1.0, mx / dmin) : 1.0;
+    return n.lo.w / (1.0 + n.hi.w * d2) * (kd * cosb + ks);
+}
+// The weight of child code c of range r: a path slot's exact w (0 when culled, path_fast_term), an
+// inner node's bound.
+float lchild_weight(fs_gpu_path_range r, uint c, fs_gpu_polytope pt, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks,
+                    float shininess, inout fs_gpu_light L, inout uint lcur)
+{
+    if ((c & FS_GPU_LNODE_LEAF) != 0u) {
+        fs_gpu_path pa;
+        vec3 u;
+        float w;
+        return path_fast_term(r, c & ~FS_GPU_LNODE_LEAF, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w) ? w : 0.0;
+    }
+    return lnode_bound(light_nodes_at(r.first + c), so, N, kd.r + kd.g + kd.b, ks.r + ks.g + ks.b);
+}
+// The cut (lightcuts): starting from the root, the inner entry of the largest bound is replaced by
+// its children (dropping those of weight 0) while the cut has room and for at most 2 CUT steps; then
+// each entry gets one shadow ray: a leaf is added exactly, an inner node contributes u V / pdf of
+// one path drawn down its subtree, each child taken with probability proportional to its weight
+// (its bound, or a path's exact w). The parent's bound is at least its children's sum, so
+// u / pdf <= the entry's bound: the estimate of an entry and its true value both lie in
+// [0, bound], and the pixel's error is at most the sum of its inner entries' bounds; the mean over
+// seeds is the exact sum (every path that can be lit has a non-zero probability). Node visits:
+// O(CUT log count), shadow rays at most CUT, however many paths the polytope has. The cut is in
+// small arrays (scratch on llvmpipe; 2 x CUT words).
+vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess,
+                       out uint mask)
+{
+    mask = 0u;
+    fs_gpu_polytope pt = polytopes_at(poly);
+    fs_gpu_light L;
+    uint lcur = 0xffffffffu;
+    const int CUT = FS_GPU_LIGHT_CUT;
+    uint cid[CUT];
+    float cw[CUT];
+    int n = 0;
+    float w0 = lchild_weight(r, 0u, pt, so, N, V, kd, ks, shininess, L, lcur);
+    if (w0 > 0.0) { cid[0] = 0u; cw[0] = w0; n = 1; }
+    for (int it = 0; it < 2 * CUT; it++) {
+        int j = -1;
+        float best = 0.0;
+        for (int i = 0; i < n; i++)
+            if ((cid[i] & FS_GPU_LNODE_LEAF) == 0u && cw[i] > best) { best = cw[i]; j = i; }
+        if (j < 0) break;
+        fs_gpu_light_node nd = light_nodes_at(r.first + cid[j]);
+        uint c0 = floatBitsToUint(nd.rlo.w), c1 = floatBitsToUint(nd.rhi.w);
+        float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur);
+        float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur);
+        if (a > 0.0 && b > 0.0) {
+            if (n == CUT) break;
+            cid[j] = c0; cw[j] = a; cid[n] = c1; cw[n] = b; n++;
+        } else if (a > 0.0 || b > 0.0) {
+            cid[j] = a > 0.0 ? c0 : c1; cw[j] = max(a, b);
+        } else {
+            n--; cid[j] = cid[n]; cw[j] = cw[n];
+        }
+    }
+    // Draw each inner entry's path (its slot replaces the entry; cw becomes 1 / pdf).
+    for (int i = 0; i < n; i++) {
+        uint c = cid[i];
+        float inv = 1.0;
+        for (int depth = 0; depth < 40 && (c & FS_GPU_LNODE_LEAF) == 0u; depth++) {
+            fs_gpu_light_node nd = light_nodes_at(r.first + c);
+            uint c0 = floatBitsToUint(nd.rlo.w), c1 = floatBitsToUint(nd.rhi.w);
+            float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur);
+            float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur);
+            float t = a + b;
+            if (!(t > 0.0)) { c = 0xffffffffu; break; }
+            if (rnd() * t < a) { c = c0; inv *= t / a; } else { c = c1; inv *= t / b; }
+        }
+        cid[i] = c;
+        cw[i] = (c & FS_GPU_LNODE_LEAF) != 0u ? inv : 0.0;
+    }
+    // The shadow rays, one entry per iteration (lockstep across lanes, as direct_light_fast).
+    vec3 col = vec3(0.0);
+    for (int i = 0; i < n; i++) {
+        if (!(cw[i] > 0.0)) continue;
+        uint k = cid[i] & ~FS_GPU_LNODE_LEAF;
+        fs_gpu_path pa = paths_at(r.first + k);
+        vec3 Lu; float dl;
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
+        if (!shadow_lit(poly, so, Lu, dl, pa, -1.0)) continue;
+        col += u * cw[i];
+        if (cw[i] == 1.0 && k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+    }
+    return col;
+}
+
 // Direct light at p of polytope poly (docs/lighting.md): the exact sum over the paths, or, in the
 // fast light mode on a polytope with many paths, a bounded number of shadow rays.
 vec3 direct_light(uint poly, uint key, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess, out uint mask)
@@ -1065,6 +1167,7 @@ vec3 direct_light(uint poly, uint key, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks,
     // (Without a polytope of many paths the fast code is compiled out: llvmpipe would run it masked.)
     if (!HAS(FS_GPU_FEAT_MANY_PATHS) || P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
         return direct_light_exact(r, poly, so, N, V, kd, ks, shininess, mask);
+    if (P.light_mode == FS_GPU_LIGHT_TREE) return direct_light_tree(r, poly, so, N, V, kd, ks, shininess, mask);
     return direct_light_fast(r, poly, key, so, N, V, kd, ks, shininess, mask);
 }
 

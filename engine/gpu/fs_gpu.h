@@ -137,10 +137,14 @@ typedef struct fs_gpu_sphere {
 /* Light through doors (docs/lighting.md "Many paths"). FAST (the default): a polytope with at most
  * FS_GPU_LIGHT_EXACT_MAX (8) light-ray paths is summed exactly, one with more gets a bounded number
  * of shadow rays per shading point (the strongest paths exactly, the rest resampled); EXACT: every
- * path's shadow ray, the reference. */
+ * path's shadow ray, the reference. TREE: as FAST, but a polytope with more paths refines a cut of
+ * its light tree (docs/lighting.md "The light tree"): at most FS_GPU_LIGHT_CUT shadow rays and a
+ * number of node visits that grows with the log of the path count; unbiased (a still view averaged
+ * over seeds converges to EXACT). */
 typedef enum fs_gpu_light_mode {
     FS_GPU_LIGHT_MODE_FAST = 0,
-    FS_GPU_LIGHT_MODE_EXACT = 1
+    FS_GPU_LIGHT_MODE_EXACT = 1,
+    FS_GPU_LIGHT_MODE_TREE = 2
 } fs_gpu_light_mode;
 
 typedef struct fs_gpu_render_desc {

@@ -440,6 +440,7 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_ALLOC(bvh_nodes, n_slot + cap[POOL_NODES]);
     RES_ALLOC(paths, cap[POOL_PATHS]);
     RES_ALLOC(path_cones, cap[POOL_PATHS]); /* path_cones[i] goes with paths[i] (polytope-local: no rebasing) */
+    RES_ALLOC(light_nodes, cap[POOL_PATHS]); /* light_nodes[i] goes with paths[i] (range-local: no rebasing) */
     RES_ALLOC(walk_doors, cap[POOL_WALK]);
     RES_ALLOC(prims, cap[POOL_PRIMS]);
     /* the world's own arrays; sky_texels (kind STORAGE) with the extra element its upload reads */
@@ -604,11 +605,13 @@ static bool res__load_paths(fs_gpu_resident *r, int p)
         at += pa.door_count;
         M->paths[sl->pb + k] = pa;
         M->path_cones[sl->pb + k] = H->path_cones[pr->first + k];
+        M->light_nodes[sl->pb + k] = H->light_nodes[pr->first + k];
     }
     M->path_ranges[s] = (fs_gpu_path_range){ .first = sl->pb, .count = pr->count };
     r->has_paths[p] = 1;
     res__dirty(r, FS_BIND_PATHS, sl->pb, pr->count);
     res__dirty(r, FS_BIND_PATH_CONES, sl->pb, pr->count);
+    res__dirty(r, FS_BIND_LIGHT_NODES, sl->pb, pr->count);
     res__dirty(r, FS_BIND_WALK_DOORS, sl->wb, sl->nw);
     res__dirty(r, FS_BIND_PATH_RANGES, (uint32_t)s, 1);
     return true;

@@ -9,6 +9,7 @@
 
 #include "fs_gpu_local.h"
 #include "fs_light.h"
+#include "fs_light_tree.h"
 #include "fs_vec3.h"
 
 static fs_gpu_vec4 v4(double x, double y, double z, double w)
@@ -187,6 +188,50 @@ static fs_gpu_path_cone path_cone(int m, const double apex[3], double (*win)[3],
     return pc;
 }
 
+/* float32 bounds rounded outwards (so that the packed node still holds what the double one did). */
+static float f32_down(double x) { float f = (float)x; return (double)f > x ? nextafterf(f, -INFINITY) : f; }
+static float f32_up(double x) { float f = (float)x; return (double)f < x ? nextafterf(f, INFINITY) : f; }
+
+/* The light trees (fs_gpu_light_node, docs/lighting.md "The light tree") of the polytopes with more
+ * than FS_GPU_LIGHT_EXACT_MAX paths, one node per path slot (range-local indices). */
+static fs_status build_light_trees(const fs_world *w, const fs_light_paths *lp, fs_gpu_host_scene *s, fs_error *err)
+{
+    s->nlight_nodes = s->npaths;
+    s->light_nodes = calloc((size_t)s->nlight_nodes + 1, sizeof *s->light_nodes);
+    int mx = 0;
+    for (int p = 0; p < lp->npolytopes; p++)
+        if (lp->poly_count[p] > mx) mx = lp->poly_count[p];
+    fs_light_tree_node *nodes = mx > FS_GPU_LIGHT_EXACT_MAX ? malloc(sizeof *nodes * (size_t)mx) : NULL;
+    if (!s->light_nodes || (mx > FS_GPU_LIGHT_EXACT_MAX && !nodes)) {
+        free(nodes);
+        return fs_error_set(err, FS_ERR_NOMEM, "fs_gpu: out of memory (light tree)");
+    }
+    for (int p = 0; p < lp->npolytopes; p++) {
+        int n = lp->poly_count[p];
+        if (n <= FS_GPU_LIGHT_EXACT_MAX) continue;
+        fs_status st = fs_light_tree_build(w, lp, p, nodes, NULL, err);
+        if (st != FS_OK) {
+            free(nodes);
+            return st;
+        }
+        for (int j = 0; j < n - 1; j++) {
+            const fs_light_tree_node *a = &nodes[j];
+            uint32_t c[2];
+            for (int i = 0; i < 2; i++) c[i] = a->child[i] >= 0 ? (uint32_t)a->child[i] : (FS_GPU_LNODE_LEAF | (uint32_t)(-a->child[i] - 1));
+            fs_gpu_light_node *g = &s->light_nodes[lp->poly_first[p] + j];
+            g->lo = (fs_gpu_vec4){ f32_down(a->lo[0]), f32_down(a->lo[1]), f32_down(a->lo[2]), f32_up(a->power) };
+            g->hi = (fs_gpu_vec4){ f32_up(a->hi[0]), f32_up(a->hi[1]), f32_up(a->hi[2]), f32_down(a->falloff) };
+            float w0, w1;
+            memcpy(&w0, &c[0], 4);
+            memcpy(&w1, &c[1], 4);
+            g->rlo = (fs_gpu_vec4){ f32_down(a->rlo[0]), f32_down(a->rlo[1]), f32_down(a->rlo[2]), w0 };
+            g->rhi = (fs_gpu_vec4){ f32_up(a->rhi[0]), f32_up(a->rhi[1]), f32_up(a->rhi[2]), w1 };
+        }
+    }
+    free(nodes);
+    return FS_OK;
+}
+
 /* Light-ray paths (docs/lighting.md): the light subsystem's plain CPU paths packed into the shared
  * structs (the light position and reach as float, the shadow ray's walk doors in walk order). With the default config a
  * periodic level can exceed max_paths (FS_ERR_LIMIT): then the lights get their own budget,
@@ -239,8 +284,9 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
                                      last ? last->npatch : 0);
     }
     free(win);
+    st = build_light_trees(w, lp, s, err);
     fs_light_paths_destroy(lp);
-    return FS_OK;
+    return st;
 }
 
 /* The shadow primitives (fs_gpu_types.h fs_gpu_prim), after the BVH build (which reorders the stored
@@ -859,9 +905,10 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
     if (job->batch > job->spp) job->batch = job->spp;
     job->params.depth = (uint32_t)depth;
     job->params.seed = d.seed;
-    if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT)
+    if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT && d.light != FS_GPU_LIGHT_MODE_TREE)
         return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
-    job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT : FS_GPU_LIGHT_FAST;
+    job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT
+                           : d.light == FS_GPU_LIGHT_MODE_TREE ? FS_GPU_LIGHT_TREE : FS_GPU_LIGHT_FAST;
     job->params.loop_probe = FS_GPU_LOOP_PROBE;
     size_t pixels = (size_t)width * (size_t)height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;
@@ -1054,7 +1101,7 @@ fs_status fs_gpu_render(fs_gpu_scene *s, const fs_gpu_render_desc *desc, fs_fram
         else if (path && batch > 1) batch = batch / 4 > 0 ? batch / 4 : 1;
         else break;
     }
-    bool fast_many = job->params.light_mode == FS_GPU_LIGHT_FAST && s->max_poly_paths > FS_GPU_LIGHT_EXACT_MAX;
+    bool fast_many = job->params.light_mode != FS_GPU_LIGHT_EXACT && s->max_poly_paths > FS_GPU_LIGHT_EXACT_MAX;
     fs_gpu_trace_job_free(job);
     free(job);
     if (st != FS_OK) {

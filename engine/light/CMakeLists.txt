@@ -1,5 +1,5 @@
 # Light-ray paths (paper Section 4.2): enumeration, GPU packing, intrinsic shadow rays.
-add_library(fs_light STATIC fs_light.c light_geom.c light_shadow.c light_agree.c)
+add_library(fs_light STATIC fs_light.c light_geom.c light_shadow.c light_agree.c fs_light_tree.c)
 fs_public_headers(fs_light)
 target_link_libraries(fs_light PUBLIC fs_world fs_math)
 
