@@ -56,6 +56,7 @@ typedef struct fs_gpu_vec4 {
  * ray per cut node: a leaf exactly, an inner node for one of its paths sampled down the tree. */
 #define FS_GPU_LIGHT_TREE FS_U32(2)
 #define FS_GPU_LIGHT_CUT 12
+#define FS_GPU_LIGHT_RIS 4 /* candidate paths per inner cut node, resampled to one shadow ray */
 #define FS_GPU_LIGHT_EXACT_MAX 8
 #define FS_GPU_LIGHT_HEAD 8 /* the shader's head list is written out for exactly 8 */
 #define FS_GPU_LIGHT_TAIL 4 /* and its pick slots for at most 4 */

@@ -1124,21 +1124,34 @@ vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, 
             n--; cid[j] = cid[n]; cw[j] = cw[n];
         }
     }
-    // Draw each inner entry's path (its slot replaces the entry; cw becomes 1 / pdf).
+    // Each inner entry: FS_GPU_LIGHT_RIS candidate paths drawn down its subtree (each child with
+    // probability proportional to its weight), one of them kept by resampling on its exact weight w
+    // (reservoir of r = w / pdf), so the entry's estimate is (u / w) V x mean(r): the slot replaces
+    // the entry, cw becomes mean(r) / w (1 for a leaf of the cut).
     for (int i = 0; i < n; i++) {
-        uint c = cid[i];
-        float inv = 1.0;
-        for (int depth = 0; depth < 40 && (c & FS_GPU_LNODE_LEAF) == 0u; depth++) {
-            fs_gpu_light_node nd = light_nodes_at(r.first + c);
-            uint c0 = floatBitsToUint(nd.rlo.w), c1 = floatBitsToUint(nd.rhi.w);
-            float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur);
-            float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur);
-            float t = a + b;
-            if (!(t > 0.0)) { c = 0xffffffffu; break; }
-            if (rnd() * t < a) { c = c0; inv *= t / a; } else { c = c1; inv *= t / b; }
+        uint c0i = cid[i];
+        if ((c0i & FS_GPU_LNODE_LEAF) != 0u) { cw[i] = 1.0; continue; }
+        float rsum = 0.0, wk = 0.0;
+        uint keep = 0xffffffffu;
+        for (int m = 0; m < FS_GPU_LIGHT_RIS; m++) {
+            uint c = c0i;
+            float inv = 1.0, wl = 0.0;
+            for (int depth = 0; depth < 40 && (c & FS_GPU_LNODE_LEAF) == 0u; depth++) {
+                fs_gpu_light_node nd = light_nodes_at(r.first + c);
+                uint c0 = floatBitsToUint(nd.rlo.w), c1 = floatBitsToUint(nd.rhi.w);
+                float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur);
+                float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur);
+                float t = a + b;
+                if (!(t > 0.0)) { c = 0xffffffffu; break; }
+                if (rnd() * t < a) { c = c0; inv *= t / a; wl = a; } else { c = c1; inv *= t / b; wl = b; }
+            }
+            if (c == 0xffffffffu) continue;
+            float rr = wl * inv;
+            rsum += rr;
+            if (rnd() * rsum < rr) { keep = c; wk = wl; }
         }
-        cid[i] = c;
-        cw[i] = (c & FS_GPU_LNODE_LEAF) != 0u ? inv : 0.0;
+        cid[i] = keep;
+        cw[i] = keep != 0xffffffffu ? rsum / (float(FS_GPU_LIGHT_RIS) * wk) : 0.0;
     }
     // The shadow rays, one entry per iteration (lockstep across lanes, as direct_light_fast).
     vec3 col = vec3(0.0);

@@ -9,3 +9,11 @@ if(TARGET fs_light_report)
   add_test(NAME light_report COMMAND fs_light_report --rays 16384 --agree 300 ${FS_CONTENT_DIR}/levels)
   set_tests_properties(light_report PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
 endif()
+
+# The light tree's bounds against the CPU shadow ray (docs/lighting.md "The light tree").
+if(TARGET fs_level)
+  add_executable(test_light_tree test_light_tree.c)
+  target_link_libraries(test_light_tree PRIVATE fs_light fs_level fs_testlib m)
+  add_test(NAME light_tree COMMAND test_light_tree ${FS_CONTENT_DIR})
+  set_tests_properties(light_tree PROPERTIES ENVIRONMENT "${FS_TEST_ENV}")
+endif()
