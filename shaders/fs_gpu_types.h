@@ -52,11 +52,11 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_LIGHT_FAST FS_U32(0)
 #define FS_GPU_LIGHT_EXACT FS_U32(1)
 /* TREE: a polytope with more than FS_GPU_LIGHT_EXACT_MAX paths refines a cut of at most
- * FS_GPU_LIGHT_CUT nodes of its light tree (docs/lighting.md "The light tree") and casts one shadow
- * ray per cut node: a leaf exactly, an inner node for one of its paths sampled down the tree. */
+ * FS_GPU_LIGHT_CUT nodes of its light tree (docs/lighting.md "The light tree"), draws one path per
+ * inner node of the cut, and casts HEAD + TAIL shadow rays over the cut as FAST does over all paths. */
 #define FS_GPU_LIGHT_TREE FS_U32(2)
-#define FS_GPU_LIGHT_CUT 12
-#define FS_GPU_LIGHT_RIS 4 /* candidate paths per inner cut node, resampled to one shadow ray */
+#define FS_GPU_LIGHT_CUT 32 /* at most 32: the head is a bit mask over the entries */
+#define FS_GPU_LIGHT_RIS 2 /* candidate paths per inner cut node, resampled to one shadow ray */
 #define FS_GPU_LIGHT_EXACT_MAX 8
 #define FS_GPU_LIGHT_HEAD 8 /* the shader's head list is written out for exactly 8 */
 #define FS_GPU_LIGHT_TAIL 4 /* and its pick slots for at most 4 */

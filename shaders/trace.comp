@@ -1059,7 +1059,7 @@ vec3 direct_light_fast(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N
 // the summed weights w of its paths (path_fast_term's w = u.r + u.g + u.b), 0 where none can light
 // so (outside the lit box, beyond the budget, the light box behind the surface). kd, ks: the
 // material's channel sums.
-float lnode_bound(fs_gpu_light_node n, vec3 so, vec3 N, float kd, float ks)
+float lnode_bound(fs_gpu_light_node n, vec3 so, vec3 N, float kd, float ks, bool imp)
 {
     if (any(lessThan(so, n.rlo.xyz)) || any(greaterThan(so, n.rhi.xyz))) return 0.0;
     vec3 e = max(max(n.lo.xyz - so, so - n.hi.xyz), vec3(0.0));
@@ -1067,12 +1067,17 @@ float lnode_bound(fs_gpu_light_node n, vec3 so, vec3 N, float kd, float ks)
     float mx = dot(N, 0.5 * (n.lo.xyz + n.hi.xyz) - so) + dot(abs(N), 0.5 * (n.hi.xyz - n.lo.xyz));
     if (dmin > P.cam_up.w || !(mx > 0.0)) return 0.0;
     float cosb = dmin > 0.0 ? min(1.0, mx / dmin) : 1.0;
-    return n.lo.w / (1.0 + n.hi.w * d2) * (kd * cosb + ks);
+    // imp: the sampling importance, the attenuation at the box's centre instead of its nearest point
+    // (positive where the bound is; the bound itself, with dmin near 0 for every box around the
+    // room, tells near copies from far ones poorly)
+    vec3 cc = 0.5 * (n.lo.xyz + n.hi.xyz) - so;
+    float dd = imp ? dot(cc, cc) : d2;
+    return n.lo.w / (1.0 + n.hi.w * dd) * (kd * cosb + ks);
 }
 // The weight of child code c of range r: a path slot's exact w (0 when culled, path_fast_term), an
 // inner node's bound.
 float lchild_weight(fs_gpu_path_range r, uint c, fs_gpu_polytope pt, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks,
-                    float shininess, inout fs_gpu_light L, inout uint lcur)
+                    float shininess, inout fs_gpu_light L, inout uint lcur, bool imp)
 {
     if ((c & FS_GPU_LNODE_LEAF) != 0u) {
         fs_gpu_path pa;
@@ -1080,20 +1085,23 @@ float lchild_weight(fs_gpu_path_range r, uint c, fs_gpu_polytope pt, vec3 so, ve
         float w;
         return path_fast_term(r, c & ~FS_GPU_LNODE_LEAF, pt, so, N, V, kd, ks, shininess, L, lcur, pa, u, w) ? w : 0.0;
     }
-    return lnode_bound(light_nodes_at(r.first + c), so, N, kd.r + kd.g + kd.b, ks.r + ks.g + ks.b);
+    return lnode_bound(light_nodes_at(r.first + c), so, N, kd.r + kd.g + kd.b, ks.r + ks.g + ks.b, imp);
 }
 // The cut (lightcuts): starting from the root, the inner entry of the largest bound is replaced by
-// its children (dropping those of weight 0) while the cut has room and for at most 2 CUT steps; then
-// each entry gets one shadow ray: a leaf is added exactly, an inner node contributes u V / pdf of
-// one path drawn down its subtree, each child taken with probability proportional to its weight
-// (its bound, or a path's exact w). The parent's bound is at least its children's sum, so
-// u / pdf <= the entry's bound: the estimate of an entry and its true value both lie in
-// [0, bound], and the pixel's error is at most the sum of its inner entries' bounds; the mean over
-// seeds is the exact sum (every path that can be lit has a non-zero probability). Node visits:
-// O(CUT log count), shadow rays at most CUT, however many paths the polytope has. The cut is in
-// small arrays (scratch on llvmpipe; 2 x CUT words).
-vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks, float shininess,
-                       out uint mask)
+// its children (dropping those of weight 0) while the cut has room (FS_GPU_LIGHT_CUT entries) and
+// for at most 2 CUT steps. Each entry then stands for one path: a leaf for itself (multiplier 1),
+// an inner node for one of FS_GPU_LIGHT_RIS candidates drawn down its subtree (each child with
+// probability proportional to its importance), kept by resampling on the exact weight, multiplier
+// mean(r) / w (r = w / pdf): e = u x multiplier estimates the entry's unshadowed sum without bias.
+// Then the shadow rays as in direct_light_fast, over the cut's entries instead of all paths: the
+// FS_GPU_LIGHT_HEAD entries of largest e get their own ray (e V), the rest (the tail) gets
+// FS_GPU_LIGHT_TAIL systematic picks by e, and adds (sum of the tail's e) x lit picks / picks,
+// pooled over the subgroup in Phong and Whitted. Node visits: O(CUT x RIS x log count); shadow
+// rays at most HEAD + TAIL, however many paths the polytope has. Exact where the cut resolves
+// every path that can light the point into leaves and at most HEAD + TAIL of them remain.
+// The cut is kept in small arrays (scratch on llvmpipe).
+vec3 direct_light_tree(fs_gpu_path_range r, uint poly, uint key, vec3 so, vec3 N, vec3 V, vec3 kd, vec3 ks,
+                       float shininess, out uint mask)
 {
     mask = 0u;
     fs_gpu_polytope pt = polytopes_at(poly);
@@ -1101,9 +1109,9 @@ vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, 
     uint lcur = 0xffffffffu;
     const int CUT = FS_GPU_LIGHT_CUT;
     uint cid[CUT];
-    float cw[CUT];
+    float cw[CUT], ce[CUT];
     int n = 0;
-    float w0 = lchild_weight(r, 0u, pt, so, N, V, kd, ks, shininess, L, lcur);
+    float w0 = lchild_weight(r, 0u, pt, so, N, V, kd, ks, shininess, L, lcur, false);
     if (w0 > 0.0) { cid[0] = 0u; cw[0] = w0; n = 1; }
     for (int it = 0; it < 2 * CUT; it++) {
         int j = -1;
@@ -1113,8 +1121,8 @@ vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, 
         if (j < 0) break;
         fs_gpu_light_node nd = light_nodes_at(r.first + cid[j]);
         uint c0 = floatBitsToUint(nd.rlo.w), c1 = floatBitsToUint(nd.rhi.w);
-        float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur);
-        float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur);
+        float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur, false);
+        float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur, false);
         if (a > 0.0 && b > 0.0) {
             if (n == CUT) break;
             cid[j] = c0; cw[j] = a; cid[n] = c1; cw[n] = b; n++;
@@ -1124,13 +1132,10 @@ vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, 
             n--; cid[j] = cid[n]; cw[j] = cw[n];
         }
     }
-    // Each inner entry: FS_GPU_LIGHT_RIS candidate paths drawn down its subtree (each child with
-    // probability proportional to its weight), one of them kept by resampling on its exact weight w
-    // (reservoir of r = w / pdf), so the entry's estimate is (u / w) V x mean(r): the slot replaces
-    // the entry, cw becomes mean(r) / w (1 for a leaf of the cut).
+    // One path per entry: cid becomes its leaf code, cw its multiplier, ce its estimated weight.
     for (int i = 0; i < n; i++) {
         uint c0i = cid[i];
-        if ((c0i & FS_GPU_LNODE_LEAF) != 0u) { cw[i] = 1.0; continue; }
+        if ((c0i & FS_GPU_LNODE_LEAF) != 0u) { ce[i] = cw[i]; cw[i] = 1.0; continue; }
         float rsum = 0.0, wk = 0.0;
         uint keep = 0xffffffffu;
         for (int m = 0; m < FS_GPU_LIGHT_RIS; m++) {
@@ -1139,8 +1144,8 @@ vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, 
             for (int depth = 0; depth < 40 && (c & FS_GPU_LNODE_LEAF) == 0u; depth++) {
                 fs_gpu_light_node nd = light_nodes_at(r.first + c);
                 uint c0 = floatBitsToUint(nd.rlo.w), c1 = floatBitsToUint(nd.rhi.w);
-                float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur);
-                float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur);
+                float a = lchild_weight(r, c0, pt, so, N, V, kd, ks, shininess, L, lcur, true);
+                float b = lchild_weight(r, c1, pt, so, N, V, kd, ks, shininess, L, lcur, true);
                 float t = a + b;
                 if (!(t > 0.0)) { c = 0xffffffffu; break; }
                 if (rnd() * t < a) { c = c0; inv *= t / a; wl = a; } else { c = c1; inv *= t / b; wl = b; }
@@ -1152,21 +1157,95 @@ vec3 direct_light_tree(fs_gpu_path_range r, uint poly, vec3 so, vec3 N, vec3 V, 
         }
         cid[i] = keep;
         cw[i] = keep != 0xffffffffu ? rsum / (float(FS_GPU_LIGHT_RIS) * wk) : 0.0;
+        ce[i] = keep != 0xffffffffu ? rsum / float(FS_GPU_LIGHT_RIS) : 0.0;
     }
-    // The shadow rays, one entry per iteration (lockstep across lanes, as direct_light_fast).
-    vec3 col = vec3(0.0);
+    // The head: the HEAD entries of largest ce (a bit mask over the entries, CUT <= 32).
+    uint hm = 0u;
+    int heads = 0;
+    for (int h = 0; h < FS_GPU_LIGHT_HEAD; h++) {
+        int j = -1;
+        float best = 0.0;
+        for (int i = 0; i < n; i++)
+            if (((hm >> uint(i)) & 1u) == 0u && ce[i] > best) { best = ce[i]; j = i; }
+        if (j < 0) break;
+        hm |= 1u << uint(j);
+        heads++;
+    }
+    float W = 0.0;
+    int ntail = 0;
+    for (int i = 0; i < n; i++)
+        if (((hm >> uint(i)) & 1u) == 0u && ce[i] > 0.0) { W += ce[i]; ntail++; }
+    bool exact_tail = ntail <= FS_GPU_LIGHT_TAIL;
+    bool pool = (SPEC_MODE == FS_GPU_MODE_ANY ? P.mode : SPEC_MODE) != FS_GPU_MODE_PATH;
+    float o = pool ? (float(gl_SubgroupInvocationID) + rnd()) / float(gl_SubgroupSize) : rnd();
+    // The tail picks (entry indices, ascending, repeats allowed), or the whole tail when it is short.
+    int q0 = 0, q1 = 0, q2 = 0, q3 = 0, npicks = 0;
+    {
+        float cum = 0.0, step = W / float(FS_GPU_LIGHT_TAIL), next = o * step;
+        for (int i = 0; i < n && npicks < FS_GPU_LIGHT_TAIL; i++) {
+            if (((hm >> uint(i)) & 1u) != 0u || !(ce[i] > 0.0)) continue;
+            cum += ce[i];
+            while ((exact_tail || next < cum) && npicks < FS_GPU_LIGHT_TAIL) {
+                if (npicks == 0) q0 = i; else if (npicks == 1) q1 = i; else if (npicks == 2) q2 = i; else q3 = i;
+                npicks++;
+                next += step;
+                if (exact_tail) break;
+            }
+        }
+    }
+    // The shadow rays, one per iteration (lockstep across lanes): the head entries, then the picks.
+    vec3 c = vec3(0.0), utail = vec3(0.0);
+    float lit = 0.0, picks = exact_tail ? 0.0 : float(npicks), prev_lit = 0.0;
+    int prev_e = -1, hi = 0;
+    for (int s = 0; s < heads + npicks; s++) {
+        int e;
+        bool head = s < heads || exact_tail;
+        if (s < heads) {
+            for (; hi < n && ((hm >> uint(hi)) & 1u) == 0u; hi++) {}
+            e = hi++;
+        } else {
+            int t = s - heads;
+            e = t == 0 ? q0 : t == 1 ? q1 : t == 2 ? q2 : q3;
+        }
+        if (!head && e == prev_e) { lit += prev_lit; continue; }
+        uint k = cid[e] & ~FS_GPU_LNODE_LEAF;
+        fs_gpu_path pa = paths_at(r.first + k);
+        vec3 Lu; float dl;
+        if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
+        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl) * cw[e];
+        bool sl = shadow_lit(poly, so, Lu, dl, pa, -1.0);
+        if (head) {
+            if (!sl) continue;
+            c += u;
+            if (cw[e] == 1.0 && k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+        } else {
+            prev_e = e;
+            prev_lit = sl ? 1.0 : 0.0;
+            lit += prev_lit;
+        }
+    }
+    if (exact_tail || picks == 0.0) return c;
+    // The tail's unshadowed estimate (its entries' e, summed in a second pass: no ray).
     for (int i = 0; i < n; i++) {
-        if (!(cw[i] > 0.0)) continue;
+        if (((hm >> uint(i)) & 1u) != 0u || !(ce[i] > 0.0)) continue;
         uint k = cid[i] & ~FS_GPU_LNODE_LEAF;
         fs_gpu_path pa = paths_at(r.first + k);
         vec3 Lu; float dl;
         if (pa.light != lcur) { L = lights_at(pa.light); lcur = pa.light; }
-        vec3 u = path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl);
-        if (!shadow_lit(poly, so, Lu, dl, pa, -1.0)) continue;
-        col += u * cw[i];
-        if (cw[i] == 1.0 && k < FS_GPU_MAX_LIGHT_MASK) mask |= 1u << k;
+        utail += path_phong(pa, L, so, N, V, kd, ks, shininess, Lu, dl) * cw[i];
     }
-    return col;
+    if (pool) {
+        bool served = false;
+        for (;;) {
+            if (served) break;
+            uint lkey = subgroupBroadcastFirst(key), lpoly = subgroupBroadcastFirst(poly);
+            vec3 lN = subgroupBroadcastFirst(N);
+            bool mine = key == lkey && poly == lpoly && dot(N, lN) > 0.999;
+            float gl = subgroupAdd(mine ? lit : 0.0), gp = subgroupAdd(mine ? picks : 0.0);
+            if (mine) { lit = gl; picks = gp; served = true; }
+        }
+    }
+    return c + utail * (lit / picks);
 }
 
 // Direct light at p of polytope poly (docs/lighting.md): the exact sum over the paths, or, in the
@@ -1180,7 +1259,7 @@ vec3 direct_light(uint poly, uint key, vec3 p, vec3 N, vec3 V, vec3 kd, vec3 ks,
     // (Without a polytope of many paths the fast code is compiled out: llvmpipe would run it masked.)
     if (!HAS(FS_GPU_FEAT_MANY_PATHS) || P.light_mode == FS_GPU_LIGHT_EXACT || r.count <= uint(FS_GPU_LIGHT_EXACT_MAX))
         return direct_light_exact(r, poly, so, N, V, kd, ks, shininess, mask);
-    if (P.light_mode == FS_GPU_LIGHT_TREE) return direct_light_tree(r, poly, so, N, V, kd, ks, shininess, mask);
+    if (P.light_mode == FS_GPU_LIGHT_TREE) return direct_light_tree(r, poly, key, so, N, V, kd, ks, shininess, mask);
     return direct_light_fast(r, poly, key, so, N, V, kd, ks, shininess, mask);
 }
 
