@@ -10,7 +10,10 @@
  *    most HEAD + TAIL = 12 shadow rays; there the mean error is 5.0/255 since the paths are culled
  *    by their windows' cones (8.7/255 with the first window alone), bounded by 5.5/255: not the
  *    issue's 1/255);
- *  - the fast mode is deterministic (same seed, same picture) and the seed changes only tail picks.
+ *  - the fast mode is deterministic (same seed, same picture) and the seed changes only tail picks;
+ *  - the tree mode (docs/lighting.md "The light tree") is the exact sum on the levels of few paths,
+ *    has a mean error under 1/255 at 37 paths and under 9.5/255 at 385, no bias over the image, and
+ *    at 385 paths the mean of 4 seeds is at most 0.75 of one frame's error (it converges).
  * Figures printed per level; the many-path levels at 320x180 (the pooling tile is 4x2 pixels, so
  * the error grows as the image shrinks: this is half the bench size). */
 #include "fs_level.h"
@@ -18,6 +21,13 @@
 #include "fs_test.h"
 #include "gpu_test_util.h"
 #include "fs_gpu_types.h" /* FS_GPU_LIGHT_EXACT_MAX */
+#include <stdlib.h>
+#include <string.h>
+
+/* The tree mode's bounds on the mean error: at 37 paths, 320x180, measured 0.969/255 (the issue's
+ * 1/255); at 385 paths, 160x90, measured 8.75/255 one frame and 4.46/255 over 4 seeds */
+#define TREE_MEAN_37 1.0
+#define TREE_MEAN_385 9.5
 
 
 typedef struct err_stats {
@@ -80,7 +90,7 @@ static int max_paths_per_polytope(const fs_world *w, const fs_light_config *cfg)
 /* want_mean: the bound asserted on the mean error (0: none, figures only). Levels summed exactly
  * either way are compared at 160x90 (the same code runs), the others at w x h. */
 static void check_level(fs_gpu *g, const char *path, const fs_light_config *cfg, const char *label, double want_mean,
-                        int W, int H)
+                        double want_tree, int accum, int W, int H)
 {
     fs_error err = { 0 };
     fs_world *w = NULL;
@@ -113,6 +123,41 @@ static void check_level(fs_gpu *g, const char *path, const fs_light_config *cfg,
            "image mean of fast - exact (linear) %+.3f/255\n",
            label, npaths, e.mean, e.max, 100.0 * e.over1,
            e.ids_same ? "same" : "differ", e.signed_lin);
+    /* The tree mode (docs/lighting.md "The light tree"): the same exact sum on polytopes of at most
+     * FS_GPU_LIGHT_EXACT_MAX paths; with more, a bounded error, no bias over the image, and a still
+     * view averaged over seeds closer to exact than one frame (it converges). */
+    fs_gpu_render_desc rtree = { .light = FS_GPU_LIGHT_MODE_TREE };
+    ok = fs_gpu_render(s, &rtree, fb, NULL, &err) == FS_OK;
+    CHECK(ok);
+    if (ok && npaths <= FS_GPU_LIGHT_EXACT_MAX) {
+        CHECK(same_frames(fb, ex));
+    } else if (ok) {
+        err_stats et = compare(fb, ex);
+        printf("%-30s tree vs exact mean %.3f/255, max %d/255, %.2f%% of pixels over 1/255; image mean of tree - exact "
+               "%+.3f/255\n",
+               label, et.mean, et.max, 100.0 * et.over1, et.signed_lin);
+        if (want_tree > 0) CHECK(et.mean < want_tree);
+        CHECK(fabs(et.signed_lin) < 0.25);
+        if (accum > 1) {
+            size_t nv = (size_t)W * H * 3;
+            float *sum = calloc(nv, sizeof *sum);
+            CHECK(sum != NULL);
+            for (int f = 0; sum && ok && f < accum; f++) {
+                rtree.seed = (uint32_t)f;
+                ok = fs_gpu_render(s, &rtree, fb, NULL, &err) == FS_OK;
+                for (size_t i = 0; ok && i < nv; i++) sum[i] += fb->rgb[i] / (float)accum;
+            }
+            CHECK(ok);
+            if (sum && ok) {
+                memcpy(fb->rgb, sum, nv * sizeof *sum);
+                err_stats ea = compare(fb, ex);
+                printf("%-30s tree, mean of %d seeds: mean %.3f/255, max %d/255 (one frame: %.3f/255)\n", label, accum,
+                       ea.mean, ea.max, et.mean);
+                CHECK(ea.mean < 0.75 * et.mean);
+            }
+            free(sum);
+        }
+    }
     if (npaths <= FS_GPU_LIGHT_EXACT_MAX) {
         CHECK(same_frames(fa, ex)); /* summed exactly: the very same picture */
     } else {
@@ -152,7 +197,7 @@ int main(void)
     char **levels;
     int nlevels = gpu_test_levels(&levels);
     CHECK(nlevels > 0);
-    for (int li = 0; li < nlevels; li++) check_level(g, levels[li], NULL, gpu_test_basename(levels[li]), 1.0, 320, 180);
+    for (int li = 0; li < nlevels; li++) check_level(g, levels[li], NULL, gpu_test_basename(levels[li]), 1.0, TREE_MEAN_37, 0, 320, 180);
     /* Many more paths: the lattice's light through up to 4 doors. */
     char path[2048];
     snprintf(path, sizeof path, "%s/levels/bench_lattice.json", gpu_test_content_dir());
@@ -163,7 +208,7 @@ int main(void)
      * light can reach a point, and the 12 shadow rays leave a tail of dozens of lit-or-not paths
      * whose pooled estimate is noisy (mean error 5.0/255, docs/lighting.md; the issue's 1/255 is not
      * met here): the unbiasedness check and the bound 5.5/255 on the mean. */
-    check_level(g, path, &c, "bench_lattice (4 crossings)", 5.5, 160, 90);
+    check_level(g, path, &c, "bench_lattice (4 crossings)", 5.5, TREE_MEAN_385, 4, 160, 90);
     gpu_test_free_levels(levels, nlevels);
     fs_gpu_destroy(g);
     CHECK_EQ_INT(fs_gpu_validation_message_count(), 0);
