@@ -641,6 +641,17 @@ int fs_cmd_bench(int argc, char **argv)
     }
     fs_gpu_stats st;
     fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : light == 3 ? FS_GPU_LIGHT_MODE_TREE : FS_GPU_LIGHT_MODE_FAST };
+    if (light == 2 && light_crossings > 0) { /* the path count the comparison is at */
+        fs_light_paths *lp = NULL;
+        fs_error e2 = { 0 };
+        if (fs_light_paths_build(w, &lcfg, &lp, &e2) == FS_OK) {
+            int mx = 0;
+            for (int p = 0; p < lp->npolytopes; p++)
+                if (lp->poly_count[p] > mx) mx = lp->poly_count[p];
+            printf("light paths: %d in all, at most %d in one polytope (%d crossings, cutoff 1/256)\n", lp->npaths, mx, light_crossings);
+            fs_light_paths_destroy(lp);
+        }
+    }
     if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, light_accum, &err)) {
         print_error("GPU render failed", &err);
         goto done;
