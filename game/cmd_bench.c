@@ -640,7 +640,8 @@ int fs_cmd_bench(int argc, char **argv)
                bs.build_ms, bs.bytes / 1024.0, bs.nodes, bs.max_depth, bs.meshes, bs.instances, bs.tris_stored, bs.tris_world);
     }
     fs_gpu_stats st;
-    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : light == 3 ? FS_GPU_LIGHT_MODE_TREE : FS_GPU_LIGHT_MODE_FAST };
+    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : light == 3 ? FS_GPU_LIGHT_MODE_TREE
+                                                                                          : FS_GPU_LIGHT_MODE_FAST };
     if (light == 2 && light_crossings > 0) { /* the path count the comparison is at */
         fs_light_paths *lp = NULL;
         fs_error e2 = { 0 };
@@ -656,7 +657,7 @@ int fs_cmd_bench(int argc, char **argv)
         print_error("GPU render failed", &err);
         goto done;
     }
-    printf("light: %s\n", light == 1 ? "exact (every path)"
+    printf("light: %s\n", light == 1   ? "exact (every path)"
                           : light == 3 ? "tree (docs/lighting.md \"The light tree\")"
                                        : "fast (docs/lighting.md \"Many paths\")");
     for (int i = 0; i < warmup; i++)

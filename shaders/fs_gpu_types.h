@@ -56,7 +56,7 @@ typedef struct fs_gpu_vec4 {
  * inner node of the cut, and casts HEAD + TAIL shadow rays over the cut as FAST does over all paths. */
 #define FS_GPU_LIGHT_TREE FS_U32(2)
 #define FS_GPU_LIGHT_CUT 32 /* at most 32: the head is a bit mask over the entries */
-#define FS_GPU_LIGHT_RIS 2 /* candidate paths per inner cut node, resampled to one shadow ray */
+#define FS_GPU_LIGHT_RIS 2  /* candidate paths per inner cut node, resampled to one shadow ray */
 #define FS_GPU_LIGHT_EXACT_MAX 8
 #define FS_GPU_LIGHT_HEAD 8 /* the shader's head list is written out for exactly 8 */
 #define FS_GPU_LIGHT_TAIL 4 /* and its pick slots for at most 4 */
@@ -535,8 +535,8 @@ _Static_assert(FS_GPU_POS_COUNT_ == FS_GPU_NSTRUCTS, "FS_GPU_NSTRUCTS");
     X(SKY_DIST, 27, TEXEL, fs_gpu_sky_dist, sky_dist)      /* the sky maps' sampling tables (>= 1 element) */            \
     X(SKY_SRC, 28, TEXEL, fs_gpu_sky_source, sky_src)      /* neighbour skies, fs_gpu_sky.first_source (>= 1 element) */ \
     X(PATH_CONES, 29, TEXEL, fs_gpu_path_cone, path_cones) /* one per path (the culling cone of its window) */           \
-    X(PRIMS, 30, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */ \
-    X(LIGHT_NODES, 31, TEXEL, fs_gpu_light_node, light_nodes) /* one per path (the light tree of its polytope) */
+    X(PRIMS, 30, TEXEL, fs_gpu_prim, prims)                /* per polytope a block of shadow primitives */               \
+    X(LIGHT_NODES, 31, TEXEL, fs_gpu_light_node, light_nodes)
 #define FS_GPU_FRAME_BINDINGS(X)                                                                                                                          \
     X(OUT_COLOR, 12, ACCUM, FS_VEC4, out_color)               /* linear RGB (path tracing: the running mean); read-write: a split light sum adds to it */ \
     X(OUT_ID, 13, ACCUM, FS_UINT, out_id)                     /* fs_shared.h id; read-write: later light passes or in their mask bits */                  \

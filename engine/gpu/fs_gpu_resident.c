@@ -439,7 +439,7 @@ static fs_status res__layout(fs_gpu_resident *r, int nslots, const uint32_t cap[
     RES_ALLOC(tri_uvs, r->textured ? nt : 1);
     RES_ALLOC(bvh_nodes, n_slot + cap[POOL_NODES]);
     RES_ALLOC(paths, cap[POOL_PATHS]);
-    RES_ALLOC(path_cones, cap[POOL_PATHS]); /* path_cones[i] goes with paths[i] (polytope-local: no rebasing) */
+    RES_ALLOC(path_cones, cap[POOL_PATHS]);  /* path_cones[i] goes with paths[i] (polytope-local: no rebasing) */
     RES_ALLOC(light_nodes, cap[POOL_PATHS]); /* light_nodes[i] goes with paths[i] (range-local: no rebasing) */
     RES_ALLOC(walk_doors, cap[POOL_WALK]);
     RES_ALLOC(prims, cap[POOL_PRIMS]);

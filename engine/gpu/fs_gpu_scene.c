@@ -189,8 +189,16 @@ static fs_gpu_path_cone path_cone(int m, const double apex[3], double (*win)[3],
 }
 
 /* float32 bounds rounded outwards (so that the packed node still holds what the double one did). */
-static float f32_down(double x) { float f = (float)x; return (double)f > x ? nextafterf(f, -INFINITY) : f; }
-static float f32_up(double x) { float f = (float)x; return (double)f < x ? nextafterf(f, INFINITY) : f; }
+static float f32_down(double x)
+{
+    float f = (float)x;
+    return (double)f > x ? nextafterf(f, -INFINITY) : f;
+}
+static float f32_up(double x)
+{
+    float f = (float)x;
+    return (double)f < x ? nextafterf(f, INFINITY) : f;
+}
 
 /* The light trees (fs_gpu_light_node, docs/lighting.md "The light tree") of the polytopes with more
  * than FS_GPU_LIGHT_EXACT_MAX paths, one node per path slot (range-local indices). */
@@ -907,8 +915,9 @@ fs_status fs_gpu_trace_prepare(fs_gpu_scene *s, const fs_gpu_render_desc *desc, 
     job->params.seed = d.seed;
     if (d.light != FS_GPU_LIGHT_MODE_FAST && d.light != FS_GPU_LIGHT_MODE_EXACT && d.light != FS_GPU_LIGHT_MODE_TREE)
         return fs_error_set(err, FS_ERR_VALUE, "light mode %d unknown", (int)d.light);
-    job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT ? FS_GPU_LIGHT_EXACT
-                           : d.light == FS_GPU_LIGHT_MODE_TREE ? FS_GPU_LIGHT_TREE : FS_GPU_LIGHT_FAST;
+    job->params.light_mode = d.light == FS_GPU_LIGHT_MODE_EXACT  ? FS_GPU_LIGHT_EXACT
+                             : d.light == FS_GPU_LIGHT_MODE_TREE ? FS_GPU_LIGHT_TREE
+                                                                 : FS_GPU_LIGHT_FAST;
     job->params.loop_probe = FS_GPU_LOOP_PROBE;
     size_t pixels = (size_t)width * (size_t)height;
     if ((st = ensure_outputs(s, pixels, err)) != FS_OK) return st;

@@ -142,7 +142,8 @@ typedef struct tree_key {
 static int key_cmp(const void *a, const void *b)
 {
     const tree_key *x = a, *y = b;
-    return x->key < y->key ? -1 : x->key > y->key ? 1 : x->slot - y->slot;
+    return x->key < y->key ? -1 : x->key > y->key ? 1
+                                                  : x->slot - y->slot;
 }
 
 typedef struct tree_ctx {

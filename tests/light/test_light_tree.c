@@ -204,8 +204,12 @@ int main(int argc, char **argv)
         int crossings;
         int points;
     } cases[] = {
-        { "bench_lattice", 4, 40 }, { "bench_lattice", 2, 40 }, { "bench_torus3", 4, 40 },
-        { "torus m=2", 6, 100 },    { "corridor m=2", 12, 100 }, { "corridor m=3", 12, 60 },
+        { "bench_lattice", 4, 40 },
+        { "bench_lattice", 2, 40 },
+        { "bench_torus3", 4, 40 },
+        { "torus m=2", 6, 100 },
+        { "corridor m=2", 12, 100 },
+        { "corridor m=3", 12, 60 },
     };
     for (size_t c = 0; c < sizeof cases / sizeof cases[0]; c++) {
         char path[1024];
