@@ -39,6 +39,9 @@ static void bench_usage(FILE *f)
             "                    and print the speed-ups and the fast and tree modes' errors against exact\n"
             "                    (mean and max per pixel over the 8-bit sRGB channels, in 1/255), then the\n"
             "                    tree mode averaged over 2, 4, ... --light-accum seeds (default 16)\n"
+            "  --light-scale LIST  time exact, fast and tree round-robin on GPU scenes whose paths are built at\n"
+            "                    each of these crossing budgets (e.g. 2,4,5: 37, 385, 937 paths on bench_lattice),\n"
+            "                    cutoff 1/256; prints ms per frame per budget and mode (the tree's stays flat)\n"
             "  --light-crossings N  build the light-ray paths with their own budget of N door crossings and\n"
             "                    the attenuation cutoff 1/256 (docs/lighting.md \"The bound\"; e.g. 4: the 385\n"
             "                    paths of bench_lattice's room) instead of the GPU scene's default\n"
@@ -387,6 +390,50 @@ static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames
     return ok;
 }
 
+/* --light-scale: the same view with the light-ray paths built at several budgets (one GPU scene each,
+ * all held at once), the exact, fast and tree light modes timed round-robin over every scene and mode
+ * in each round, so that the machine's load hits all of them alike; prints per budget the path count
+ * and the mean GPU ms per frame of each mode, with the ratio to the first budget's. */
+#define BENCH_MAX_SCALE 8
+static bool bench_light_scale(fs_gpu *gpu, const fs_world *w, const int *xs, int nx, fs_frame *frame, int frames, int warmup,
+                              fs_error *err)
+{
+    fs_gpu_scene *sc[BENCH_MAX_SCALE] = { 0 };
+    int npaths[BENCH_MAX_SCALE] = { 0 };
+    double ms[BENCH_MAX_SCALE][3] = { { 0 } };
+    bool ok = true;
+    for (int i = 0; ok && i < nx; i++) {
+        fs_light_config c = fs_light_config_default();
+        c.max_crossings = xs[i];
+        c.min_attenuation = 1.0 / 256.0;
+        fs_light_paths *lp = NULL;
+        ok = fs_light_paths_build(w, &c, &lp, err) == FS_OK;
+        for (int p = 0; ok && p < lp->npolytopes; p++)
+            if (lp->poly_count[p] > npaths[i]) npaths[i] = lp->poly_count[p];
+        fs_light_paths_destroy(lp);
+        ok = ok && fs_gpu_scene_create_ex(gpu, w, &c, &sc[i], err) == FS_OK;
+    }
+    static const fs_gpu_light_mode modes[3] = { FS_GPU_LIGHT_MODE_EXACT, FS_GPU_LIGHT_MODE_FAST, FS_GPU_LIGHT_MODE_TREE };
+    for (int r = 0; ok && r < warmup + frames; r++)
+        for (int i = 0; ok && i < nx; i++)
+            for (int m = 0; ok && m < 3; m++) {
+                fs_gpu_render_desc rd = { .light = modes[m] };
+                fs_gpu_stats st;
+                ok = fs_gpu_render(sc[i], &rd, frame, &st, err) == FS_OK;
+                if (ok && r >= warmup) ms[i][m] += st.gpu_ms / frames;
+            }
+    if (ok) {
+        printf("light scale: %dx%d, GPU ms per frame (mean of %d after %d warm-up, round-robin over budgets and modes)\n",
+               frame->width, frame->height, frames, warmup);
+        printf("  crossings  paths   exact ms (x first)   fast ms (x first)   tree ms (x first)   exact/tree\n");
+        for (int i = 0; i < nx; i++)
+            printf("  %9d  %5d  %9.1f (%5.2fx)  %9.1f (%5.2fx)  %9.1f (%5.2fx)  %9.2fx\n", xs[i], npaths[i], ms[i][0],
+                   ms[i][0] / ms[0][0], ms[i][1], ms[i][1] / ms[0][1], ms[i][2], ms[i][2] / ms[0][2], ms[i][0] / ms[i][2]);
+    }
+    for (int i = 0; i < nx; i++) fs_gpu_scene_destroy(sc[i]);
+    return ok;
+}
+
 static bool parse_modes(const char *v, bool modes[4])
 {
     modes[0] = modes[1] = modes[2] = modes[3] = false;
@@ -445,6 +492,7 @@ int fs_cmd_bench(int argc, char **argv)
     int light = 0;           /* 0 fast, 1 exact, 2 compare */
     int light_crossings = 0; /* 0: the GPU scene's default light config */
     int light_accum = 16;    /* --light compare: frames the tree mode is averaged over */
+    int scale_x[BENCH_MAX_SCALE], nscale = 0; /* --light-scale: light budgets */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -512,6 +560,23 @@ int fs_cmd_bench(int argc, char **argv)
             else if (v && !strcmp(v, "tree")) light = 3;
             else {
                 fprintf(stderr, "foldspace bench: --light must be fast, exact, tree or compare\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--light-scale")) {
+            char buf[256];
+            snprintf(buf, sizeof buf, "%s", v ? v : "");
+            nscale = 0;
+            for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+                int x = 0;
+                if (nscale == BENCH_MAX_SCALE || !parse_count(tok, 1, &x) || x > 16) {
+                    nscale = 0;
+                    break;
+                }
+                scale_x[nscale++] = x;
+            }
+            if (nscale == 0) {
+                fprintf(stderr, "foldspace bench: --light-scale wants a comma list of 1 to %d crossings (1..16)\n", BENCH_MAX_SCALE);
                 return 2;
             }
             i++;
@@ -619,6 +684,14 @@ int fs_cmd_bench(int argc, char **argv)
     desc.scene_access = access;
     if (fs_gpu_create(&desc, &gpu, &err) != FS_OK) {
         print_error("no usable Vulkan device", &err);
+        goto done;
+    }
+    if (nscale > 0) {
+        if (!bench_light_scale(gpu, w, scale_x, nscale, frame, frames, warmup, &err)) {
+            print_error("light scale", &err);
+            goto done;
+        }
+        rc = 0;
         goto done;
     }
     fs_light_config lcfg = fs_light_config_default();
