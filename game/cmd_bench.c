@@ -489,9 +489,9 @@ int fs_cmd_bench(int argc, char **argv)
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
     bool modes[4] = { false, false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
-    int light = 0;           /* 0 fast, 1 exact, 2 compare */
-    int light_crossings = 0; /* 0: the GPU scene's default light config */
-    int light_accum = 16;    /* --light compare: frames the tree mode is averaged over */
+    int light = 0;                            /* 0 fast, 1 exact, 2 compare */
+    int light_crossings = 0;                  /* 0: the GPU scene's default light config */
+    int light_accum = 16;                     /* --light compare: frames the tree mode is averaged over */
     int scale_x[BENCH_MAX_SCALE], nscale = 0; /* --light-scale: light budgets */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
