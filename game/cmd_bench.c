@@ -34,9 +34,14 @@ static void bench_usage(FILE *f)
             "  --ref-frames N    timed reference frames (default 1; 0 skips the reference)\n"
             "  --device N        Vulkan device index (see foldspace render --device list)\n"
             "  --scene-access A  how the trace pass reads the scene: auto (default), ubo, texel or storage\n"
-            "  --light MODE      fast (default), exact (every light-ray path's shadow ray), or compare: time\n"
-            "                    both and print the speed-up and the fast mode's error against exact (mean and\n"
-            "                    max per pixel over the 8-bit sRGB channels, in 1/255)\n"
+            "  --light MODE      fast (default), exact (every light-ray path's shadow ray), tree (the light\n"
+            "                    tree's cut, docs/lighting.md \"The light tree\"), or compare: time all three\n"
+            "                    and print the speed-ups and the fast and tree modes' errors against exact\n"
+            "                    (mean and max per pixel over the 8-bit sRGB channels, in 1/255), then the\n"
+            "                    tree mode averaged over 2, 4, ... --light-accum seeds (default 16)\n"
+            "  --light-scale LIST  time exact, fast and tree round-robin on GPU scenes whose paths are built at\n"
+            "                    each of these crossing budgets (e.g. 2,4,5: 37, 385, 937 paths on bench_lattice),\n"
+            "                    cutoff 1/256; prints ms per frame per budget and mode (the tree's stays flat)\n"
             "  --light-crossings N  build the light-ray paths with their own budget of N door crossings and\n"
             "                    the attenuation cutoff 1/256 (docs/lighting.md \"The bound\"; e.g. 4: the 385\n"
             "                    paths of bench_lattice's room) instead of the GPU scene's default\n"
@@ -306,66 +311,126 @@ done:
     return rc;
 }
 
-/* --light compare: the exact and the fast light modes timed alternately on the same view (so that
- * load on the machine hits both alike), then the fast picture's error against the exact one over the
- * 8-bit sRGB channels (per pixel the largest channel difference). */
-static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames, int warmup, fs_error *err)
+/* Per pixel the largest 8-bit sRGB channel difference of a against b: mean, max, share over 1/255. */
+static void bench__err(const fs_frame *a, const fs_frame *b, double *mean, int *mx, double *over)
 {
-    fs_frame *ex = fs_frame_create(frame->width, frame->height);
-    if (!ex) return fs_error_set(err, FS_ERR_NOMEM, "out of memory") == FS_OK;
+    size_t n = (size_t)a->width * a->height, no = 0;
+    double sum = 0;
+    *mx = 0;
+    for (size_t i = 0; i < n; i++) {
+        int d = 0;
+        for (int c = 0; c < 3; c++) {
+            int e = abs((int)fs_linear_to_srgb8(a->rgb[3 * i + c]) - (int)fs_linear_to_srgb8(b->rgb[3 * i + c]));
+            if (e > d) d = e;
+        }
+        sum += d;
+        if (d > *mx) *mx = d;
+        if (d > 1) no++;
+    }
+    *mean = sum / (double)n;
+    *over = 100.0 * (double)no / (double)n;
+}
+
+/* --light compare: the exact, the fast and the tree light modes timed alternately on the same view
+ * (so that load on the machine hits them alike), then each one's error against the exact picture
+ * over the 8-bit sRGB channels (per pixel the largest channel difference); then the tree mode
+ * averaged over `accum` seeds (a still camera accumulating frames: unbiased, it converges to the
+ * exact sum). */
+static bool bench_light_compare(fs_gpu_scene *scene, fs_frame *frame, int frames, int warmup, int accum, fs_error *err)
+{
+    fs_frame *ex = fs_frame_create(frame->width, frame->height), *tr = fs_frame_create(frame->width, frame->height);
+    float *sum = calloc((size_t)frame->width * frame->height * 3, sizeof *sum);
+    bool ok = ex && tr && sum;
+    if (!ok) fs_error_set(err, FS_ERR_NOMEM, "out of memory");
     fs_gpu_render_desc rd_fast = { .light = FS_GPU_LIGHT_MODE_FAST }, rd_exact = { .light = FS_GPU_LIGHT_MODE_EXACT };
+    fs_gpu_render_desc rd_tree = { .light = FS_GPU_LIGHT_MODE_TREE };
     fs_gpu_stats st;
-    double ms[2] = { 0, 0 };
-    bool ok = true;
+    double ms[3] = { 0, 0, 0 };
     for (int i = 0; ok && i < warmup + frames; i++) {
         ok = fs_gpu_render(scene, &rd_exact, ex, &st, err) == FS_OK;
         if (ok && i >= warmup) ms[1] += st.gpu_ms;
         ok = ok && fs_gpu_render(scene, &rd_fast, frame, &st, err) == FS_OK;
         if (ok && i >= warmup) ms[0] += st.gpu_ms;
+        ok = ok && fs_gpu_render(scene, &rd_tree, tr, &st, err) == FS_OK;
+        if (ok && i >= warmup) ms[2] += st.gpu_ms;
     }
-    uint8_t *a = ok ? fs_frame_to_rgb8(frame) : NULL, *b = ok ? fs_frame_to_rgb8(ex) : NULL;
-    if (ok && a && b) {
-        size_t n = (size_t)frame->width * frame->height, over = 0;
-        double sum = 0;
-        int mx = 0;
-        for (size_t i = 0; i < n; i++) {
-            int d = 0;
-            for (int c = 0; c < 3; c++) {
-                int e = abs((int)a[3 * i + c] - (int)b[3 * i + c]);
-                if (e > d) d = e;
-            }
-            sum += d;
-            if (d > mx) mx = d;
-            if (d > 1) over++;
-        }
-        double lsum = 0, lmax = 0; /* the same in linear radiance, each value clamped to [0, 1] first */
-        for (size_t i = 0; i < n; i++) {
-            double d = 0;
-            for (int c = 0; c < 3; c++) {
-                double x = frame->rgb[3 * i + c], y = ex->rgb[3 * i + c];
-                x = x < 0 ? 0 : x > 1 ? 1
-                                      : x;
-                y = y < 0 ? 0 : y > 1 ? 1
-                                      : y;
-                if (fabs(x - y) > d) d = fabs(x - y);
-            }
-            lsum += d;
-            if (d > lmax) lmax = d;
-        }
-        printf("light compare: exact %.2f ms/frame, fast %.2f ms/frame (GPU timestamps, mean of %d after %d warm-up, "
-               "alternating), speed-up %.2fx\n",
-               ms[1] / frames, ms[0] / frames, frames, warmup, ms[1] / ms[0]);
+    if (ok) {
+        double m;
+        int mx;
+        double over;
+        printf("light compare: exact %.2f ms/frame, fast %.2f ms/frame, tree %.2f ms/frame (GPU timestamps, mean of %d after "
+               "%d warm-up, alternating); speed-up over exact: fast %.2fx, tree %.2fx\n",
+               ms[1] / frames, ms[0] / frames, ms[2] / frames, frames, warmup, ms[1] / ms[0], ms[1] / ms[2]);
+        bench__err(frame, ex, &m, &mx, &over);
         printf("light compare: fast vs exact per pixel (largest 8-bit sRGB channel difference): mean %.3f/255, max %d/255, "
-               "%.2f%% of pixels over 1/255; linear radiance: mean %.3f/255, max %.1f/255\n",
-               sum / (double)n, mx,
-               100.0 * (double)over / (double)n, 255.0 * lsum / (double)n, 255.0 * lmax);
-    } else if (ok) {
-        ok = false;
-        fs_error_set(err, FS_ERR_NOMEM, "out of memory");
+               "%.2f%% of pixels over 1/255\n",
+               m, mx, over);
+        bench__err(tr, ex, &m, &mx, &over);
+        printf("light compare: tree vs exact, 1 frame: mean %.3f/255, max %d/255, %.2f%% of pixels over 1/255\n", m, mx, over);
     }
-    free(a);
-    free(b);
+    size_t nv = (size_t)frame->width * frame->height * 3;
+    for (int f = 0; ok && f < accum; f++) {
+        rd_tree.seed = (uint32_t)f;
+        ok = fs_gpu_render(scene, &rd_tree, tr, &st, err) == FS_OK;
+        for (size_t i = 0; ok && i < nv; i++) sum[i] += tr->rgb[i];
+        int nf = f + 1;
+        if (ok && (nf & (nf - 1)) == 0 && nf > 1) {
+            for (size_t i = 0; i < nv; i++) frame->rgb[i] = sum[i] / (float)nf;
+            double m, over;
+            int mx;
+            bench__err(frame, ex, &m, &mx, &over);
+            printf("light compare: tree vs exact, mean of %d frames (seeds 0..%d, a still camera): mean %.3f/255, max %d/255, "
+                   "%.2f%% of pixels over 1/255\n",
+                   nf, f, m, mx, over);
+        }
+    }
+    free(sum);
+    fs_frame_destroy(tr);
     fs_frame_destroy(ex);
+    return ok;
+}
+
+/* --light-scale: the same view with the light-ray paths built at several budgets (one GPU scene each,
+ * all held at once), the exact, fast and tree light modes timed round-robin over every scene and mode
+ * in each round, so that the machine's load hits all of them alike; prints per budget the path count
+ * and the mean GPU ms per frame of each mode, with the ratio to the first budget's. */
+#define BENCH_MAX_SCALE 8
+static bool bench_light_scale(fs_gpu *gpu, const fs_world *w, const int *xs, int nx, fs_frame *frame, int frames, int warmup,
+                              fs_error *err)
+{
+    fs_gpu_scene *sc[BENCH_MAX_SCALE] = { 0 };
+    int npaths[BENCH_MAX_SCALE] = { 0 };
+    double ms[BENCH_MAX_SCALE][3] = { { 0 } };
+    bool ok = true;
+    for (int i = 0; ok && i < nx; i++) {
+        fs_light_config c = fs_light_config_default();
+        c.max_crossings = xs[i];
+        c.min_attenuation = 1.0 / 256.0;
+        fs_light_paths *lp = NULL;
+        ok = fs_light_paths_build(w, &c, &lp, err) == FS_OK;
+        for (int p = 0; ok && p < lp->npolytopes; p++)
+            if (lp->poly_count[p] > npaths[i]) npaths[i] = lp->poly_count[p];
+        fs_light_paths_destroy(lp);
+        ok = ok && fs_gpu_scene_create_ex(gpu, w, &c, &sc[i], err) == FS_OK;
+    }
+    static const fs_gpu_light_mode modes[3] = { FS_GPU_LIGHT_MODE_EXACT, FS_GPU_LIGHT_MODE_FAST, FS_GPU_LIGHT_MODE_TREE };
+    for (int r = 0; ok && r < warmup + frames; r++)
+        for (int i = 0; ok && i < nx; i++)
+            for (int m = 0; ok && m < 3; m++) {
+                fs_gpu_render_desc rd = { .light = modes[m] };
+                fs_gpu_stats st;
+                ok = fs_gpu_render(sc[i], &rd, frame, &st, err) == FS_OK;
+                if (ok && r >= warmup) ms[i][m] += st.gpu_ms / frames;
+            }
+    if (ok) {
+        printf("light scale: %dx%d, GPU ms per frame (mean of %d after %d warm-up, round-robin over budgets and modes)\n",
+               frame->width, frame->height, frames, warmup);
+        printf("  crossings  paths   exact ms (x first)   fast ms (x first)   tree ms (x first)   exact/tree\n");
+        for (int i = 0; i < nx; i++)
+            printf("  %9d  %5d  %9.1f (%5.2fx)  %9.1f (%5.2fx)  %9.1f (%5.2fx)  %9.2fx\n", xs[i], npaths[i], ms[i][0],
+                   ms[i][0] / ms[0][0], ms[i][1], ms[i][1] / ms[0][1], ms[i][2], ms[i][2] / ms[0][2], ms[i][0] / ms[i][2]);
+    }
+    for (int i = 0; i < nx; i++) fs_gpu_scene_destroy(sc[i]);
     return ok;
 }
 
@@ -424,8 +489,10 @@ int fs_cmd_bench(int argc, char **argv)
     fs_gpu_scene_access access = FS_GPU_SCENE_AUTO;
     bool modes[4] = { false, false, false, false }, have_modes = false, table = false, paper = false, measure_full = false, frames_set = false;
     int depth = 0, spp = 256;
-    int light = 0;           /* 0 fast, 1 exact, 2 compare */
-    int light_crossings = 0; /* 0: the GPU scene's default light config */
+    int light = 0;                            /* 0 fast, 1 exact, 2 compare */
+    int light_crossings = 0;                  /* 0: the GPU scene's default light config */
+    int light_accum = 16;                     /* --light compare: frames the tree mode is averaged over */
+    int scale_x[BENCH_MAX_SCALE], nscale = 0; /* --light-scale: light budgets */
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i], *v = i + 1 < argc ? argv[i + 1] : NULL;
         if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
@@ -490,8 +557,32 @@ int fs_cmd_bench(int argc, char **argv)
             if (v && !strcmp(v, "fast")) light = 0;
             else if (v && !strcmp(v, "exact")) light = 1;
             else if (v && !strcmp(v, "compare")) light = 2;
+            else if (v && !strcmp(v, "tree")) light = 3;
             else {
-                fprintf(stderr, "foldspace bench: --light must be fast, exact or compare\n");
+                fprintf(stderr, "foldspace bench: --light must be fast, exact, tree or compare\n");
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--light-scale")) {
+            char buf[256];
+            snprintf(buf, sizeof buf, "%s", v ? v : "");
+            nscale = 0;
+            for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+                int x = 0;
+                if (nscale == BENCH_MAX_SCALE || !parse_count(tok, 1, &x) || x > 16) {
+                    nscale = 0;
+                    break;
+                }
+                scale_x[nscale++] = x;
+            }
+            if (nscale == 0) {
+                fprintf(stderr, "foldspace bench: --light-scale wants a comma list of 1 to %d crossings (1..16)\n", BENCH_MAX_SCALE);
+                return 2;
+            }
+            i++;
+        } else if (!strcmp(a, "--light-accum")) {
+            if (!parse_count(v, 0, &light_accum) || light_accum > 4096) {
+                fprintf(stderr, "foldspace bench: --light-accum wants 0..4096\n");
                 return 2;
             }
             i++;
@@ -595,6 +686,14 @@ int fs_cmd_bench(int argc, char **argv)
         print_error("no usable Vulkan device", &err);
         goto done;
     }
+    if (nscale > 0) {
+        if (!bench_light_scale(gpu, w, scale_x, nscale, frame, frames, warmup, &err)) {
+            print_error("light scale", &err);
+            goto done;
+        }
+        rc = 0;
+        goto done;
+    }
     fs_light_config lcfg = fs_light_config_default();
     lcfg.max_crossings = light_crossings;
     lcfg.min_attenuation = 1.0 / 256.0;
@@ -614,12 +713,26 @@ int fs_cmd_bench(int argc, char **argv)
                bs.build_ms, bs.bytes / 1024.0, bs.nodes, bs.max_depth, bs.meshes, bs.instances, bs.tris_stored, bs.tris_world);
     }
     fs_gpu_stats st;
-    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : FS_GPU_LIGHT_MODE_FAST };
-    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, &err)) {
+    fs_gpu_render_desc lrd = { .light = light == 1 ? FS_GPU_LIGHT_MODE_EXACT : light == 3 ? FS_GPU_LIGHT_MODE_TREE
+                                                                                          : FS_GPU_LIGHT_MODE_FAST };
+    if (light == 2 && light_crossings > 0) { /* the path count the comparison is at */
+        fs_light_paths *lp = NULL;
+        fs_error e2 = { 0 };
+        if (fs_light_paths_build(w, &lcfg, &lp, &e2) == FS_OK) {
+            int mx = 0;
+            for (int p = 0; p < lp->npolytopes; p++)
+                if (lp->poly_count[p] > mx) mx = lp->poly_count[p];
+            printf("light paths: %d in all, at most %d in one polytope (%d crossings, cutoff 1/256)\n", lp->npaths, mx, light_crossings);
+            fs_light_paths_destroy(lp);
+        }
+    }
+    if (light == 2 && !bench_light_compare(scene, frame, frames, warmup, light_accum, &err)) {
         print_error("GPU render failed", &err);
         goto done;
     }
-    printf("light: %s\n", light == 1 ? "exact (every path)" : "fast (docs/lighting.md \"Many paths\")");
+    printf("light: %s\n", light == 1   ? "exact (every path)"
+                          : light == 3 ? "tree (docs/lighting.md \"The light tree\")"
+                                       : "fast (docs/lighting.md \"Many paths\")");
     for (int i = 0; i < warmup; i++)
         if (fs_gpu_render(scene, &lrd, frame, &st, &err) != FS_OK) {
             print_error("GPU render failed", &err);
