@@ -100,6 +100,9 @@ typedef struct fs_gpu_vec4 {
                                                       traversal's stack costs more than a few triangle tests) */
 #define FS_GPU_BVH_MESH_MIN 32
 #define FS_GPU_FEAT_TEXTURE FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
+#define FS_GPU_FEAT_SELF_SHIFT FS_U32(0x8000000) /* every polytope a box whose doors glue it to itself by a pure translation
+                                                      (identity linear part; no patch, cut or second door on a facet): a ray
+                                                      never leaves its room and keeps the signs of its direction */
 #define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK FS_U32(0x7000000)
 #define FS_GPU_FEAT_ALL FS_U32(0xffffffff)

@@ -577,9 +577,33 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     // would skip (the box rendered hollow): objects are tested from a point backed off behind the
     // door plane, where nothing of this polytope lies. 1e-4 is well above float rounding of o.
     float back = 0.0;
+    uint max_crossings = P.max_crossings;
+    // A world of self-glued box rooms whose doors are pure translations (FS_GPU_FEAT_SELF_SHIFT, e.g.
+    // the 3-torus): the ray never leaves its room and the signs of d never change, so it can only exit
+    // through one facet per axis, the same on every step. The room and those three facets' doors are
+    // read once here instead of on every step (on lavapipe each read is a gather per lane); every
+    // step then computes exactly what the generic step computes, from the same values.
+    fs_gpu_polytope pt0;
+    uvec3 sh_fid = uvec3(0u, 2u, 4u) + uvec3(greaterThan(d, vec3(0.0)));
+    bvec3 sh_has = bvec3(false);
+    uvec3 sh_to_facet = uvec3(0u);
+    vec4 sh_x0 = vec4(0.0), sh_x1 = vec4(0.0), sh_x2 = vec4(0.0), sh_y0 = vec4(0.0), sh_y1 = vec4(0.0), sh_y2 = vec4(0.0);
+    vec4 sh_z0 = vec4(0.0), sh_z1 = vec4(0.0), sh_z2 = vec4(0.0);
+    if (HAS(FS_GPU_FEAT_SELF_SHIFT)) {
+        pt0 = polytopes_at(poly);
+        fs_gpu_facet fx = facets_at(pt0.first_facet + sh_fid.x), fy = facets_at(pt0.first_facet + sh_fid.y),
+                     fz = facets_at(pt0.first_facet + sh_fid.z);
+        sh_has = bvec3(fx.ndoors > 0u, fy.ndoors > 0u, fz.ndoors > 0u);
+        fs_gpu_door dx = doors_at(sh_has.x ? fx.first_door : 0u), dy = doors_at(sh_has.y ? fy.first_door : 0u),
+                    dz = doors_at(sh_has.z ? fz.first_door : 0u);
+        sh_x0 = dx.row0; sh_x1 = dx.row1; sh_x2 = dx.row2;
+        sh_y0 = dy.row0; sh_y1 = dy.row1; sh_y2 = dy.row2;
+        sh_z0 = dz.row0; sh_z1 = dz.row1; sh_z2 = dz.row2;
+        sh_to_facet = uvec3(dx.to_facet, dy.to_facet, dz.to_facet);
+    }
     for (;;) {
         steps++;
-        fs_gpu_polytope pt = polytopes_at(poly);
+        fs_gpu_polytope pt = HAS(FS_GPU_FEAT_SELF_SHIFT) ? pt0 : polytopes_at(poly);
         vec3 inv = safe_inverse(d);
 
         float t_obj = INF;
@@ -648,6 +672,24 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         if (t_exit == INF || dist + t_exit > max_dist) return;
 
         vec3 x = o + t_exit * d;
+        if (HAS(FS_GPU_FEAT_SELF_SHIFT)) {
+            // facet is sh_fid's component of its axis (the slab exit above, with the same signs of d)
+            bool ax = facet == sh_fid.x, ay = facet == sh_fid.y;
+            if (!(ax ? sh_has.x : ay ? sh_has.y : sh_has.z)) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }
+            if (crossings + 1u > max_crossings) return;
+            if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[poly] == 0u) return;
+            crossings++;
+            dist += t_exit;
+            fs_gpu_door dr;
+            dr.row0 = ax ? sh_x0 : ay ? sh_y0 : sh_z0;
+            dr.row1 = ax ? sh_x1 : ay ? sh_y1 : sh_z1;
+            dr.row2 = ax ? sh_x2 : ay ? sh_y2 : sh_z2;
+            o = door_point(dr, x);
+            d = normalize(door_dir(dr, d));
+            skip = ax ? sh_to_facet.x : ay ? sh_to_facet.y : sh_to_facet.z;
+            back = 1e-4;
+            continue;
+        }
         fs_gpu_facet fc = facets_at(pt.first_facet + facet);
         uint door = 0xffffffffu;
         if (!HAS(FS_GPU_FEAT_PATCH | FS_GPU_FEAT_MULTIDOOR)) {
@@ -660,7 +702,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         fs_gpu_door dr = doors_at(door);
         // A cut face (fs_gpu_door.cut) joins two pieces of one designed room: not a crossing.
         bool cut = HAS(FS_GPU_FEAT_CUT) && dr.cut != 0u;
-        if (!cut && crossings + 1u > P.max_crossings) return;
+        if (!cut && crossings + 1u > max_crossings) return;
 
         // Streaming: a ray entering a polytope that is not resident ends as background.
         if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[dr.to] == 0u) return;

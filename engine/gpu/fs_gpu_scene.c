@@ -248,6 +248,32 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
  * loop only where hit_object tests its stored triangles one by one in its own coordinates: no
  * FS_GPU_FEAT_MESH_BVH in the scene and an identity instance; any other mesh is a slow entry, tested
  * by hit_object as before. A mesh without triangles hits nothing and gets no entry. */
+/* FS_GPU_FEAT_SELF_SHIFT: every polytope is a 3-D box (six facets) and every door on it glues it to
+ * itself by a pure translation, one whole-facet door per facet at most, no cut face. The walk then
+ * reads the room and its three exit doors once per ray (shaders/trace.comp walk). The linear part
+ * must be exactly the identity, so that the direction's signs, and with them the exit facet of each
+ * axis, never change along the ray. */
+static bool self_shift_world(const fs_gpu_host_scene *s)
+{
+    if (s->npolytopes == 0) return false;
+    for (uint32_t p = 0; p < s->npolytopes; p++) {
+        const fs_gpu_polytope *pt = &s->polytopes[p];
+        if (!(pt->flags & FS_GPU_POLY_BOX) || pt->nfacets != 6) return false;
+        for (uint32_t f = pt->first_facet; f < pt->first_facet + pt->nfacets; f++) {
+            const fs_gpu_facet *fc = &s->facets[f];
+            if (fc->ndoors > 1) return false;
+            for (uint32_t k = fc->first_door; k < fc->first_door + fc->ndoors; k++) {
+                const fs_gpu_door *d = &s->doors[k];
+                if (d->to != p || d->nedges != 0 || d->cut != 0) return false;
+                if (d->row0.x != 1.0f || d->row0.y != 0.0f || d->row0.z != 0.0f || d->row1.x != 0.0f || d->row1.y != 1.0f ||
+                    d->row1.z != 0.0f || d->row2.x != 0.0f || d->row2.y != 0.0f || d->row2.z != 1.0f)
+                    return false;
+            }
+        }
+    }
+    return true;
+}
+
 static fs_status build_prims(fs_gpu_host_scene *s, fs_error *err)
 {
     bool mesh_bvh = false;
@@ -457,6 +483,7 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     for (uint32_t i = 0; i < s->nobjects; i++)
         if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) f |= FS_GPU_FEAT_MESH_BVH;
+    if (self_shift_world(s)) f |= FS_GPU_FEAT_SELF_SHIFT;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->npath_ranges; i++)
         if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
