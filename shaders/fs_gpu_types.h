@@ -103,6 +103,10 @@ typedef struct fs_gpu_vec4 {
 #define FS_GPU_FEAT_SELF_SHIFT FS_U32(0x8000000) /* every polytope a box whose doors glue it to itself by a pure translation
                                                       (identity linear part; no patch, cut or second door on a facet): a ray
                                                       never leaves its room and keeps the signs of its direction */
+#define FS_GPU_FEAT_SELF_PRIMS FS_U32(0x10000000) /* with SELF_SHIFT: every polytope's shadow primitives are at most
+                                                        FS_GPU_SELF_PRIMS_MAX boxes and spheres (no mesh, no top BVH): read once
+                                                        per walk into registers, for the walk and the shadow rays */
+#define FS_GPU_SELF_PRIMS_MAX 16
 #define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK FS_U32(0x7000000)
 #define FS_GPU_FEAT_ALL FS_U32(0xffffffff)

@@ -10,6 +10,7 @@
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_EXT_control_flow_attributes : require
 #include "fs_gpu_types.h"
 
 layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
@@ -328,6 +329,22 @@ float hit_dynamic(uint poly, vec3 o, vec3 d, out uint k)
     return best;
 }
 
+// FS_GPU_FEAT_SELF_PRIMS: the shadow primitives of the one room a ray (and every shadow ray of its
+// pixel) stays in, held in registers: the walk's object test and occluded() read them at constant
+// indices (unrolled loops) instead of gathering them from the scene on every step and segment.
+// Loaded by walk(), which every shading of a pixel follows in the same room.
+vec4 sp_a[FS_GPU_SELF_PRIMS_MAX], sp_b[FS_GPU_SELF_PRIMS_MAX];
+uint sp_n;
+void self_prims_load(fs_gpu_polytope pt)
+{
+    sp_n = uint(prims_at(pt.first_prim).a.x);
+    [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
+        fs_gpu_prim q = prims_at(k < sp_n ? pt.first_prim + 1u + k : pt.first_prim);
+        sp_a[k] = q.a;
+        sp_b[k] = q.b;
+    }
+}
+
 // Any object (or dynamic sphere) of polytope poly (= pt) between so and so + len * sd.
 bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
 {
@@ -345,6 +362,19 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     // scene has (llvmpipe would run them under a mask anyway) and keeps its own kind's; a triangle
     // counts only when the last gate (its mesh's bounds, hit_object's first test) was passed. Any
     // blocker ends the ray, so the order of the tests does not change the answer.
+    if (HAS(FS_GPU_FEAT_SELF_PRIMS)) {   // the room's primitives in registers (self_prims_load)
+        bool hit = false;
+        [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
+            float kind = sp_b[k].w, t = INF;
+            if (HAS(FS_GPU_FEAT_BOX_OBJ)) {
+                float tb = hit_aabb(so, inv, sp_a[k].xyz, sp_b[k].xyz);
+                if (kind == FS_GPU_PRIM_BOX) t = tb;
+            }
+            if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(so, sd, sp_a[k]);
+            hit = hit || (k < sp_n && t < len);
+        }
+        return hit;
+    }
     fs_gpu_prim h = prims_at(pt.first_prim);
     uint n = uint(h.a.x);
     bool gate = false;
@@ -591,6 +621,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     vec4 sh_z0 = vec4(0.0), sh_z1 = vec4(0.0), sh_z2 = vec4(0.0);
     if (HAS(FS_GPU_FEAT_SELF_SHIFT)) {
         pt0 = polytopes_at(poly);
+        if (HAS(FS_GPU_FEAT_SELF_PRIMS)) self_prims_load(pt0);
         fs_gpu_facet fx = facets_at(pt0.first_facet + sh_fid.x), fy = facets_at(pt0.first_facet + sh_fid.y),
                      fz = facets_at(pt0.first_facet + sh_fid.z);
         sh_has = bvec3(fx.ndoors > 0u, fy.ndoors > 0u, fz.ndoors > 0u);
@@ -611,6 +642,20 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         vec3 ob_o = o - back * d;
         if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_BVH_TOP)) {
             t_obj = hit_objects(poly, pt, ob_o, d, inv, INF, false, obj, obj_tri) - back;
+        } else if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_SELF_PRIMS)) {
+            // The loop below on the primitives held in registers (boxes and spheres only): the same
+            // tests, in the same order, with the same comparisons.
+            [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
+                float kind = sp_b[k].w, t = INF;
+                uint local = uint(kind == FS_GPU_PRIM_SPHERE ? sp_b[k].x : sp_a[k].w);
+                if (HAS(FS_GPU_FEAT_BOX_OBJ)) {
+                    float tb = hit_aabb(ob_o, inv, sp_a[k].xyz, sp_b[k].xyz);
+                    if (kind == FS_GPU_PRIM_BOX) t = tb;
+                }
+                if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(ob_o, d, sp_a[k]);
+                t -= back;
+                if (k < sp_n && t < t_obj) { t_obj = t; obj = pt.first_object + local; obj_tri = 0u; }
+            }
         } else if (HAS(FS_GPU_FEAT_OBJECTS) && !HAS(FS_GPU_FEAT_PRIM_SLOW)) {
             // The shadow primitives (fs_gpu_prim) in one loop, in object order, each object's
             // test and comparison exactly as the loop below makes them (the same t, the same ties:

@@ -483,7 +483,14 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     for (uint32_t i = 0; i < s->nobjects; i++)
         if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) f |= FS_GPU_FEAT_MESH_BVH;
-    if (self_shift_world(s)) f |= FS_GPU_FEAT_SELF_SHIFT;
+    if (self_shift_world(s)) {
+        f |= FS_GPU_FEAT_SELF_SHIFT;
+        /* Few plain primitives in every room: held in registers (shaders/trace.comp self_prims_load). */
+        bool few = s->nobjects > 0 && !(f & (FS_GPU_FEAT_PRIM_MESH | FS_GPU_FEAT_PRIM_SLOW | FS_GPU_FEAT_BVH_TOP));
+        for (uint32_t i = 0; few && i < s->npolytopes; i++)
+            few = s->prims[s->polytopes[i].first_prim].a.x <= (float)FS_GPU_SELF_PRIMS_MAX;
+        if (few) f |= FS_GPU_FEAT_SELF_PRIMS;
+    }
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->npath_ranges; i++)
         if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
