@@ -100,12 +100,13 @@ typedef struct fs_gpu_vec4 {
                                                       traversal's stack costs more than a few triangle tests) */
 #define FS_GPU_BVH_MESH_MIN 32
 #define FS_GPU_FEAT_TEXTURE FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
-#define FS_GPU_FEAT_SELF_SHIFT FS_U32(0x8000000) /* every polytope a box whose doors glue it to itself by a pure translation
-                                                      (identity linear part; no patch, cut or second door on a facet): a ray
-                                                      never leaves its room and keeps the signs of its direction */
-#define FS_GPU_FEAT_SELF_PRIMS FS_U32(0x10000000) /* with SELF_SHIFT: every polytope's shadow primitives are at most
-                                                        FS_GPU_SELF_PRIMS_MAX boxes and spheres (no mesh, no top BVH): read once
-                                                        per walk into registers, for the walk and the shadow rays */
+#define FS_GPU_FEAT_DOOR_MOVES FS_U32(0x8000000) /* a polytope that is not a 3-D box, or a door that leads to another polytope,
+                                                      is not a pure translation (identity linear part), is a patch, a cut or a
+                                                      facet's second door. Without it (e.g. the 3-torus) a ray never leaves its
+                                                      room and keeps the signs of its direction: the walk's self-glued path */
+#define FS_GPU_FEAT_MANY_PRIMS FS_U32(0x10000000) /* a polytope with more than FS_GPU_SELF_PRIMS_MAX shadow primitives; without
+                                                        it, DOOR_MOVES and mesh primitives, a room's primitives are read once per
+                                                        walk into registers for the walk and the shadow rays */
 #define FS_GPU_SELF_PRIMS_MAX 16
 #define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK FS_U32(0x7000000)

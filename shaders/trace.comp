@@ -57,6 +57,11 @@ const float INF = 1.0 / 0.0;   // +infinity
 // default (all bits) is the generic shader.
 layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
 #define HAS(f) ((FS_FEATURES & (f)) != 0u)
+// Self-glued box rooms with translation doors (walk's fast path), and with them few plain shadow
+// primitives per room held in registers (self_prims_load). The generic shader (all bits) has neither.
+#define SELF_SHIFT ((FS_FEATURES & FS_GPU_FEAT_DOOR_MOVES) == 0u)
+#define SELF_PRIMS (SELF_SHIFT && HAS(FS_GPU_FEAT_OBJECTS) && \
+                    (FS_FEATURES & (FS_GPU_FEAT_MANY_PRIMS | FS_GPU_FEAT_PRIM_MESH | FS_GPU_FEAT_PRIM_SLOW | FS_GPU_FEAT_BVH_TOP)) == 0u)
 // The render mode compiled in (bits 24..26; FS_GPU_MODE_ANY in the generic shader: read P.mode at run time).
 const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 7u;
 
@@ -329,7 +334,7 @@ float hit_dynamic(uint poly, vec3 o, vec3 d, out uint k)
     return best;
 }
 
-// FS_GPU_FEAT_SELF_PRIMS: the shadow primitives of the one room a ray (and every shadow ray of its
+// SELF_PRIMS: the shadow primitives of the one room a ray (and every shadow ray of its
 // pixel) stays in, held in registers: the walk's object test and occluded() read them at constant
 // indices (unrolled loops) instead of gathering them from the scene on every step and segment.
 // Loaded by walk(), which every shading of a pixel follows in the same room.
@@ -362,7 +367,7 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     // scene has (llvmpipe would run them under a mask anyway) and keeps its own kind's; a triangle
     // counts only when the last gate (its mesh's bounds, hit_object's first test) was passed. Any
     // blocker ends the ray, so the order of the tests does not change the answer.
-    if (HAS(FS_GPU_FEAT_SELF_PRIMS)) {   // the room's primitives in registers (self_prims_load)
+    if (SELF_PRIMS) {   // the room's primitives in registers (self_prims_load)
         bool hit = false;
         [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
             float kind = sp_b[k].w, t = INF;
@@ -608,7 +613,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     // door plane, where nothing of this polytope lies. 1e-4 is well above float rounding of o.
     float back = 0.0;
     uint max_crossings = P.max_crossings;
-    // A world of self-glued box rooms whose doors are pure translations (FS_GPU_FEAT_SELF_SHIFT, e.g.
+    // A world of self-glued box rooms whose doors are pure translations (no FS_GPU_FEAT_DOOR_MOVES, e.g.
     // the 3-torus): the ray never leaves its room and the signs of d never change, so it can only exit
     // through one facet per axis, the same on every step. The room and those three facets' doors are
     // read once here instead of on every step (on lavapipe each read is a gather per lane); every
@@ -619,9 +624,9 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     uvec3 sh_to_facet = uvec3(0u);
     vec4 sh_x0 = vec4(0.0), sh_x1 = vec4(0.0), sh_x2 = vec4(0.0), sh_y0 = vec4(0.0), sh_y1 = vec4(0.0), sh_y2 = vec4(0.0);
     vec4 sh_z0 = vec4(0.0), sh_z1 = vec4(0.0), sh_z2 = vec4(0.0);
-    if (HAS(FS_GPU_FEAT_SELF_SHIFT)) {
+    if (SELF_SHIFT) {
         pt0 = polytopes_at(poly);
-        if (HAS(FS_GPU_FEAT_SELF_PRIMS)) self_prims_load(pt0);
+        if (SELF_PRIMS) self_prims_load(pt0);
         fs_gpu_facet fx = facets_at(pt0.first_facet + sh_fid.x), fy = facets_at(pt0.first_facet + sh_fid.y),
                      fz = facets_at(pt0.first_facet + sh_fid.z);
         sh_has = bvec3(fx.ndoors > 0u, fy.ndoors > 0u, fz.ndoors > 0u);
@@ -634,7 +639,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     }
     for (;;) {
         steps++;
-        fs_gpu_polytope pt = HAS(FS_GPU_FEAT_SELF_SHIFT) ? pt0 : polytopes_at(poly);
+        fs_gpu_polytope pt = SELF_SHIFT ? pt0 : polytopes_at(poly);
         vec3 inv = safe_inverse(d);
 
         float t_obj = INF;
@@ -642,7 +647,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         vec3 ob_o = o - back * d;
         if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_BVH_TOP)) {
             t_obj = hit_objects(poly, pt, ob_o, d, inv, INF, false, obj, obj_tri) - back;
-        } else if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_SELF_PRIMS)) {
+        } else if (HAS(FS_GPU_FEAT_OBJECTS) && SELF_PRIMS) {
             // The loop below on the primitives held in registers (boxes and spheres only): the same
             // tests, in the same order, with the same comparisons.
             [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
@@ -717,7 +722,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         if (t_exit == INF || dist + t_exit > max_dist) return;
 
         vec3 x = o + t_exit * d;
-        if (HAS(FS_GPU_FEAT_SELF_SHIFT)) {
+        if (SELF_SHIFT) {
             // facet is sh_fid's component of its axis (the slab exit above, with the same signs of d)
             bool ax = facet == sh_fid.x, ay = facet == sh_fid.y;
             if (!(ax ? sh_has.x : ay ? sh_has.y : sh_has.z)) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }

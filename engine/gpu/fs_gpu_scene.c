@@ -248,7 +248,7 @@ static fs_status build_paths(const fs_world *w, const fs_light_config *cfg, fs_g
  * loop only where hit_object tests its stored triangles one by one in its own coordinates: no
  * FS_GPU_FEAT_MESH_BVH in the scene and an identity instance; any other mesh is a slow entry, tested
  * by hit_object as before. A mesh without triangles hits nothing and gets no entry. */
-/* FS_GPU_FEAT_SELF_SHIFT: every polytope is a 3-D box (six facets) and every door on it glues it to
+/* Without FS_GPU_FEAT_DOOR_MOVES: every polytope is a 3-D box (six facets) and every door on it glues it to
  * itself by a pure translation, one whole-facet door per facet at most, no cut face. The walk then
  * reads the room and its three exit doors once per ray (shaders/trace.comp walk). The linear part
  * must be exactly the identity, so that the direction's signs, and with them the exit facet of each
@@ -483,14 +483,9 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     for (uint32_t i = 0; i < s->nobjects; i++)
         if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) f |= FS_GPU_FEAT_MESH_BVH;
-    if (self_shift_world(s)) {
-        f |= FS_GPU_FEAT_SELF_SHIFT;
-        /* Few plain primitives in every room: held in registers (shaders/trace.comp self_prims_load). */
-        bool few = s->nobjects > 0 && !(f & (FS_GPU_FEAT_PRIM_MESH | FS_GPU_FEAT_PRIM_SLOW | FS_GPU_FEAT_BVH_TOP));
-        for (uint32_t i = 0; few && i < s->npolytopes; i++)
-            few = s->prims[s->polytopes[i].first_prim].a.x <= (float)FS_GPU_SELF_PRIMS_MAX;
-        if (few) f |= FS_GPU_FEAT_SELF_PRIMS;
-    }
+    if (!self_shift_world(s)) f |= FS_GPU_FEAT_DOOR_MOVES;
+    for (uint32_t i = 0; i < s->npolytopes; i++)
+        if (s->prims[s->polytopes[i].first_prim].a.x > (float)FS_GPU_SELF_PRIMS_MAX) f |= FS_GPU_FEAT_MANY_PRIMS;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->npath_ranges; i++)
         if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
