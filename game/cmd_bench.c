@@ -643,6 +643,10 @@ int fs_cmd_bench(int argc, char **argv)
     /* Distribution of polytope steps per ray (one more untimed frame with the per-pixel counts). */
     uint32_t *px_steps = malloc((size_t)width * height * sizeof *px_steps);
     uint32_t pct[3] = { 0, 0, 0 };
+    /* llvmpipe's 8 lanes of 32 bits (256-bit vectors) are a row of the trace pass's 8x4 workgroup
+     * (shaders/fs_gpu_types.h FS_GPU_LOCAL_X) */
+    enum { LANES = 8 };
+    double lane_use = 0; /* steps / (LANES x the slowest ray's) over rows of LANES pixels */
     if (px_steps) {
         fs_gpu_render_desc rd = { .steps = px_steps, .light = lrd.light };
         if (fs_gpu_render(scene, &rd, frame, &st, &err) != FS_OK) {
@@ -660,6 +664,20 @@ int fs_cmd_bench(int argc, char **argv)
             while (v < 4096 && acc + hist[v] <= want) acc += hist[v++];
             pct[k] = v;
         }
+        /* Lanes idle after their ray ended: llvmpipe runs a row of LANES pixels as one SIMD chunk,
+         * whose walk loop lasts as long as its slowest ray. */
+        uint64_t busy = 0, held = 0;
+        for (int y = 0; y < height; y++)
+            for (int x0 = 0; x0 < width; x0 += LANES) {
+                uint32_t mx = 0;
+                for (int x = x0; x < x0 + LANES && x < width; x++) {
+                    uint32_t v = px_steps[(size_t)y * width + x];
+                    busy += v;
+                    if (v > mx) mx = v;
+                }
+                held += (uint64_t)mx * LANES;
+            }
+        lane_use = held ? (double)busy / (double)held : 0;
         free(px_steps);
     }
     double gpu_ms = sum_ms / frames;
@@ -672,6 +690,8 @@ int fs_cmd_bench(int argc, char **argv)
            "median %u, p90 %u)\n",
            gpu_rays * 1e-6, gpu_steps * 1e-6, (double)steps / (double)rays,
            (unsigned long long)steps, pct[0], pct[1], pct[2]);
+    printf("gpu: lane use %.1f%% (walk steps / %d x the slowest ray's, over rows of %d pixels: one SIMD chunk on llvmpipe)\n",
+           100.0 * lane_use, (int)LANES, (int)LANES);
 
     if (ref_frames == 0) {
         printf("ref: skipped (--ref-frames 0)\n");

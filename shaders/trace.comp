@@ -340,6 +340,7 @@ float hit_dynamic(uint poly, vec3 o, vec3 d, out uint k)
 // Loaded by walk(), which every shading of a pixel follows in the same room.
 vec4 sp_a[FS_GPU_SELF_PRIMS_MAX], sp_b[FS_GPU_SELF_PRIMS_MAX];
 uint sp_n;
+fs_gpu_polytope sp_pt;   // SELF_SHIFT: the room of the pixel's rays (set by walk), for the shadow rays
 void self_prims_load(fs_gpu_polytope pt)
 {
     sp_n = uint(prims_at(pt.first_prim).a.x);
@@ -626,6 +627,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     vec4 sh_z0 = vec4(0.0), sh_z1 = vec4(0.0), sh_z2 = vec4(0.0);
     if (SELF_SHIFT) {
         pt0 = polytopes_at(poly);
+        sp_pt = pt0;
         if (SELF_PRIMS) self_prims_load(pt0);
         fs_gpu_facet fx = facets_at(pt0.first_facet + sh_fid.x), fy = facets_at(pt0.first_facet + sh_fid.y),
                      fz = facets_at(pt0.first_facet + sh_fid.z);
@@ -796,7 +798,7 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
     uint c = poly, skip = 0xffffffffu;
     for (uint j = 0u; j < pa.door_count; j++) {
         fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
-        fs_gpu_polytope pt = polytopes_at(c);
+        fs_gpu_polytope pt = SELF_SHIFT ? sp_pt : polytopes_at(c);   // c never changes there
         float t;
         if (j == 0u && t0 >= 0.0) {
             t = t0;
@@ -819,7 +821,7 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
         c = dr.to;
         skip = dr.to_facet;
     }
-    return !occluded(c, polytopes_at(c), x, dir, left);
+    return !occluded(c, SELF_SHIFT ? sp_pt : polytopes_at(c), x, dir, left);
 }
 
 // The shadow ray in a world with cut faces (docs/lighting.md "Cut faces"): a cut face on the way is

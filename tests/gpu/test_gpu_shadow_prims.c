@@ -3,7 +3,8 @@
  * polytope a header, then its boxes, spheres and small identity meshes in object order (a mesh as its
  * gate and its stored triangles, the last one flagged), then its slow meshes (a mesh BVH in the scene
  * or a non-identity instance); every float bit for bit the object's or triangle's, blocks back to
- * back, the feature bits set exactly when such entries exist. No device needed. */
+ * back, the feature bits set exactly when such entries exist; the self-glued bits (DOOR_MOVES,
+ * MANY_PRIMS) against the world's doors and the blocks. No device needed. */
 #include <string.h>
 
 #include "fs_gpu_local.h"
@@ -75,6 +76,25 @@ static void check_level(const char *name)
     CHECK_EQ_INT(s.nprims, at);
     CHECK(((s.features & FS_GPU_FEAT_PRIM_MESH) != 0) == any_mesh);
     CHECK(((s.features & FS_GPU_FEAT_PRIM_SLOW) != 0) == any_slow);
+    /* The walk's self-glued path (FS_GPU_FEAT_DOOR_MOVES absent) from the world itself: 3-D box rooms
+     * whose every door leads back to its own room by a pure translation, no cut (none of these levels
+     * has a patch smaller than its facet, nor two doors on a facet). */
+    bool moves = w->m != 3;
+    for (int p = 0; p < w->npolytopes; p++) moves = moves || !(s.polytopes[p].flags & FS_GPU_POLY_BOX) || s.polytopes[p].nfacets != 6;
+    for (int i = 0; i < w->ndoors; i++) {
+        const fs_door *d = &w->doors[i];
+        moves = moves || d->to != d->from || d->cut;
+        for (int r = 0; r < 3; r++)
+            for (int c = 0; c < 3; c++) moves = moves || d->xform[r][c] != (r == c ? 1.0 : 0.0);
+    }
+    CHECK(((s.features & FS_GPU_FEAT_DOOR_MOVES) != 0) == moves);
+    bool many = false;
+    for (uint32_t p = 0; p < s.npolytopes; p++) many = many || s.prims[s.polytopes[p].first_prim].a.x > FS_GPU_SELF_PRIMS_MAX;
+    CHECK(((s.features & FS_GPU_FEAT_MANY_PRIMS) != 0) == many);
+    /* the bench levels take the self-glued path, the paper's scenes do not */
+    bool self = strncmp(name, "bench_", 6) == 0;
+    CHECK(moves == !self);
+    printf("%s: %s\n", name, moves ? "doors move between rooms (generic walk)" : "self-glued translation rooms (fast walk)");
     printf("%s: %u shadow primitives (%u simple, %u slow) in %u blocks\n", name, s.nprims, nsimple_all, nslow_all, s.npolytopes);
     fs_gpu_host_scene_free(&s);
     fs_world_destroy(w);
