@@ -99,8 +99,8 @@ typedef struct fs_gpu_vec4 {
                                                       and its triangles are tested one by one (on lavapipe the
                                                       traversal's stack costs more than a few triangle tests) */
 #define FS_GPU_BVH_MESH_MIN 32
-#define FS_GPU_FEAT_TEXTURE FS_U32(0x800000) /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
-#define FS_GPU_FEAT_DOOR_MOVES FS_U32(0x8000000) /* a polytope that is not a 3-D box, or a door that leads to another polytope,
+#define FS_GPU_FEAT_TEXTURE FS_U32(0x800000)      /* a textured material (fs_gpu_tex_level; the lookup is compiled in) */
+#define FS_GPU_FEAT_DOOR_MOVES FS_U32(0x8000000)  /* a polytope that is not a 3-D box, or a door that leads to another polytope,
                                                       is not a pure translation (identity linear part), is a patch, a cut or a
                                                       facet's second door. Without it (e.g. the 3-torus) a ray never leaves its
                                                       room and keeps the signs of its direction: the walk's self-glued path */
@@ -108,7 +108,7 @@ typedef struct fs_gpu_vec4 {
                                                         it, DOOR_MOVES and mesh primitives, a room's primitives are read once per
                                                         walk into registers for the walk and the shadow rays */
 #define FS_GPU_SELF_PRIMS_MAX 16
-#define FS_GPU_FEAT_MODE_SHIFT 24            /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
+#define FS_GPU_FEAT_MODE_SHIFT 24 /* bits 24..26: the render mode compiled in (7: any, from P.mode) */
 #define FS_GPU_FEAT_MODE_MASK FS_U32(0x7000000)
 #define FS_GPU_FEAT_ALL FS_U32(0xffffffff)
 #define FS_GPU_MAX_DEPTH 7 /* Whitted tree depth / path-tracer bounces (stack of depth + 1) */
