@@ -10,6 +10,7 @@
 #extension GL_KHR_shader_subgroup_basic : require
 #extension GL_KHR_shader_subgroup_ballot : require
 #extension GL_KHR_shader_subgroup_arithmetic : require
+#extension GL_EXT_control_flow_attributes : require
 #include "fs_gpu_types.h"
 
 layout(local_size_x = FS_GPU_LOCAL_X, local_size_y = FS_GPU_LOCAL_Y) in;
@@ -56,6 +57,11 @@ const float INF = 1.0 / 0.0;   // +infinity
 // default (all bits) is the generic shader.
 layout(constant_id = 0) const uint FS_FEATURES = 0xffffffffu;
 #define HAS(f) ((FS_FEATURES & (f)) != 0u)
+// Self-glued box rooms with translation doors (walk's fast path), and with them few plain shadow
+// primitives per room held in registers (self_prims_load). The generic shader (all bits) has neither.
+#define SELF_SHIFT ((FS_FEATURES & FS_GPU_FEAT_DOOR_MOVES) == 0u)
+#define SELF_PRIMS (SELF_SHIFT && HAS(FS_GPU_FEAT_OBJECTS) && \
+                    (FS_FEATURES & (FS_GPU_FEAT_MANY_PRIMS | FS_GPU_FEAT_PRIM_MESH | FS_GPU_FEAT_PRIM_SLOW | FS_GPU_FEAT_BVH_TOP)) == 0u)
 // The render mode compiled in (bits 24..26; FS_GPU_MODE_ANY in the generic shader: read P.mode at run time).
 const uint SPEC_MODE = (FS_FEATURES >> FS_GPU_FEAT_MODE_SHIFT) & 7u;
 // The scene has cut faces (FS_GPU_FEAT_CUT): shadow rays take the cut walk and have no first window.
@@ -340,6 +346,23 @@ float hit_dynamic(uint poly, vec3 o, vec3 d, out uint k)
     return best;
 }
 
+// SELF_PRIMS: the shadow primitives of the one room a ray (and every shadow ray of its
+// pixel) stays in, held in registers: the walk's object test and occluded() read them at constant
+// indices (unrolled loops) instead of gathering them from the scene on every step and segment.
+// Loaded by walk(), which every shading of a pixel follows in the same room.
+vec4 sp_a[FS_GPU_SELF_PRIMS_MAX], sp_b[FS_GPU_SELF_PRIMS_MAX];
+uint sp_n;
+fs_gpu_polytope sp_pt;   // SELF_SHIFT: the room of the pixel's rays (set by walk), for the shadow rays
+void self_prims_load(fs_gpu_polytope pt)
+{
+    sp_n = uint(prims_at(pt.first_prim).a.x);
+    [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
+        fs_gpu_prim q = prims_at(k < sp_n ? pt.first_prim + 1u + k : pt.first_prim);
+        sp_a[k] = q.a;
+        sp_b[k] = q.b;
+    }
+}
+
 // Any object (or dynamic sphere) of polytope poly (= pt) between so and so + len * sd.
 bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
 {
@@ -357,6 +380,19 @@ bool occluded(uint poly, fs_gpu_polytope pt, vec3 so, vec3 sd, float len)
     // scene has (llvmpipe would run them under a mask anyway) and keeps its own kind's; a triangle
     // counts only when the last gate (its mesh's bounds, hit_object's first test) was passed. Any
     // blocker ends the ray, so the order of the tests does not change the answer.
+    if (SELF_PRIMS) {   // the room's primitives in registers (self_prims_load)
+        bool hit = false;
+        [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
+            float kind = sp_b[k].w, t = INF;
+            if (HAS(FS_GPU_FEAT_BOX_OBJ)) {
+                float tb = hit_aabb(so, inv, sp_a[k].xyz, sp_b[k].xyz);
+                if (kind == FS_GPU_PRIM_BOX) t = tb;
+            }
+            if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(so, sd, sp_a[k]);
+            hit = hit || (k < sp_n && t < len);
+        }
+        return hit;
+    }
     fs_gpu_prim h = prims_at(pt.first_prim);
     uint n = uint(h.a.x);
     // The block's bounds (the header's b, c: every box, mesh bounds and sphere, the spheres with a
@@ -602,9 +638,35 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
     // would skip (the box rendered hollow): objects are tested from a point backed off behind the
     // door plane, where nothing of this polytope lies. 1e-4 is well above float rounding of o.
     float back = 0.0;
+    uint max_crossings = P.max_crossings;
+    // A world of self-glued box rooms whose doors are pure translations (no FS_GPU_FEAT_DOOR_MOVES, e.g.
+    // the 3-torus): the ray never leaves its room and the signs of d never change, so it can only exit
+    // through one facet per axis, the same on every step. The room and those three facets' doors are
+    // read once here instead of on every step (on lavapipe each read is a gather per lane); every
+    // step then computes exactly what the generic step computes, from the same values.
+    fs_gpu_polytope pt0;
+    uvec3 sh_fid = uvec3(0u, 2u, 4u) + uvec3(greaterThan(d, vec3(0.0)));
+    bvec3 sh_has = bvec3(false);
+    uvec3 sh_to_facet = uvec3(0u);
+    vec4 sh_x0 = vec4(0.0), sh_x1 = vec4(0.0), sh_x2 = vec4(0.0), sh_y0 = vec4(0.0), sh_y1 = vec4(0.0), sh_y2 = vec4(0.0);
+    vec4 sh_z0 = vec4(0.0), sh_z1 = vec4(0.0), sh_z2 = vec4(0.0);
+    if (SELF_SHIFT) {
+        pt0 = polytopes_at(poly);
+        sp_pt = pt0;
+        if (SELF_PRIMS) self_prims_load(pt0);
+        fs_gpu_facet fx = facets_at(pt0.first_facet + sh_fid.x), fy = facets_at(pt0.first_facet + sh_fid.y),
+                     fz = facets_at(pt0.first_facet + sh_fid.z);
+        sh_has = bvec3(fx.ndoors > 0u, fy.ndoors > 0u, fz.ndoors > 0u);
+        fs_gpu_door dx = doors_at(sh_has.x ? fx.first_door : 0u), dy = doors_at(sh_has.y ? fy.first_door : 0u),
+                    dz = doors_at(sh_has.z ? fz.first_door : 0u);
+        sh_x0 = dx.row0; sh_x1 = dx.row1; sh_x2 = dx.row2;
+        sh_y0 = dy.row0; sh_y1 = dy.row1; sh_y2 = dy.row2;
+        sh_z0 = dz.row0; sh_z1 = dz.row1; sh_z2 = dz.row2;
+        sh_to_facet = uvec3(dx.to_facet, dy.to_facet, dz.to_facet);
+    }
     for (;;) {
         steps++;
-        fs_gpu_polytope pt = polytopes_at(poly);
+        fs_gpu_polytope pt = SELF_SHIFT ? pt0 : polytopes_at(poly);
         vec3 inv = safe_inverse(d);
 
         float t_obj = INF;
@@ -612,6 +674,20 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         vec3 ob_o = o - back * d;
         if (HAS(FS_GPU_FEAT_OBJECTS) && HAS(FS_GPU_FEAT_BVH_TOP)) {
             t_obj = hit_objects(poly, pt, ob_o, d, inv, INF, false, obj, obj_tri) - back;
+        } else if (HAS(FS_GPU_FEAT_OBJECTS) && SELF_PRIMS) {
+            // The loop below on the primitives held in registers (boxes and spheres only): the same
+            // tests, in the same order, with the same comparisons.
+            [[unroll]] for (uint k = 0u; k < FS_GPU_SELF_PRIMS_MAX; k++) {
+                float kind = sp_b[k].w, t = INF;
+                uint local = uint(kind == FS_GPU_PRIM_SPHERE ? sp_b[k].x : sp_a[k].w);
+                if (HAS(FS_GPU_FEAT_BOX_OBJ)) {
+                    float tb = hit_aabb(ob_o, inv, sp_a[k].xyz, sp_b[k].xyz);
+                    if (kind == FS_GPU_PRIM_BOX) t = tb;
+                }
+                if (HAS(FS_GPU_FEAT_SPHERE) && kind == FS_GPU_PRIM_SPHERE) t = hit_sphere(ob_o, d, sp_a[k]);
+                t -= back;
+                if (k < sp_n && t < t_obj) { t_obj = t; obj = pt.first_object + local; obj_tri = 0u; }
+            }
         } else if (HAS(FS_GPU_FEAT_OBJECTS) && !HAS(FS_GPU_FEAT_PRIM_SLOW)) {
             // The shadow primitives (fs_gpu_prim) in one loop, in object order, each object's
             // test and comparison exactly as the loop below makes them (the same t, the same ties:
@@ -673,6 +749,24 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         if (t_exit == INF || dist + t_exit > max_dist) return;
 
         vec3 x = o + t_exit * d;
+        if (SELF_SHIFT) {
+            // facet is sh_fid's component of its axis (the slab exit above, with the same signs of d)
+            bool ax = facet == sh_fid.x, ay = facet == sh_fid.y;
+            if (!(ax ? sh_has.x : ay ? sh_has.y : sh_has.z)) { hit_kind = 1u; hit_index = facet; hit_t = t_exit; return; }
+            if (crossings + 1u > max_crossings) return;
+            if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[poly] == 0u) return;
+            crossings++;
+            dist += t_exit;
+            fs_gpu_door dr;
+            dr.row0 = ax ? sh_x0 : ay ? sh_y0 : sh_z0;
+            dr.row1 = ax ? sh_x1 : ay ? sh_y1 : sh_z1;
+            dr.row2 = ax ? sh_x2 : ay ? sh_y2 : sh_z2;
+            o = door_point(dr, x);
+            d = normalize(door_dir(dr, d));
+            skip = ax ? sh_to_facet.x : ay ? sh_to_facet.y : sh_to_facet.z;
+            back = 1e-4;
+            continue;
+        }
         fs_gpu_facet fc = facets_at(pt.first_facet + facet);
         uint door = 0xffffffffu;
         if (!HAS(FS_GPU_FEAT_PATCH | FS_GPU_FEAT_MULTIDOOR)) {
@@ -685,7 +779,7 @@ void walk(inout vec3 o, inout vec3 d, inout uint poly, inout uint skip, inout fl
         fs_gpu_door dr = doors_at(door);
         // A cut face (fs_gpu_door.cut) joins two pieces of one designed room: not a crossing.
         bool cut = HAS(FS_GPU_FEAT_CUT) && dr.cut != 0u;
-        if (!cut && crossings + 1u > P.max_crossings) return;
+        if (!cut && crossings + 1u > max_crossings) return;
 
         // Streaming: a ray entering a polytope that is not resident ends as background.
         if (HAS(FS_GPU_FEAT_RESIDENCY) && resident[dr.to] == 0u) return;
@@ -730,7 +824,7 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
     uint j = 0u;
     if (pa.door_count != 0u) do {
         fs_gpu_walk_door wd = walk_doors_at(pa.first_door + j);
-        fs_gpu_polytope pt = polytopes_at(c);
+        fs_gpu_polytope pt = SELF_SHIFT ? sp_pt : polytopes_at(c);   // c never changes there
         float t;
         if (j == 0u && t0 >= 0.0) {
             t = t0;
@@ -754,7 +848,7 @@ bool shadow_lit(uint poly, vec3 so, vec3 L, float len, fs_gpu_path pa, float t0)
         skip = dr.to_facet;
         j++;
     } while (j < pa.door_count);
-    return !occluded(c, polytopes_at(c), x, dir, left);
+    return !occluded(c, SELF_SHIFT ? sp_pt : polytopes_at(c), x, dir, left);
 }
 
 // The shadow ray in a world with cut faces (docs/lighting.md "Cut faces"): a cut face on the way is

@@ -335,6 +335,32 @@ static void prims__grow(float *bmin, float *bmax, const float *lo, const float *
     }
 }
 
+/* Without FS_GPU_FEAT_DOOR_MOVES: every polytope is a 3-D box (six facets) and every door on it glues it to
+ * itself by a pure translation, one whole-facet door per facet at most, no cut face. The walk then
+ * reads the room and its three exit doors once per ray (shaders/trace.comp walk). The linear part
+ * must be exactly the identity, so that the direction's signs, and with them the exit facet of each
+ * axis, never change along the ray. */
+static bool self_shift_world(const fs_gpu_host_scene *s)
+{
+    if (s->npolytopes == 0) return false;
+    for (uint32_t p = 0; p < s->npolytopes; p++) {
+        const fs_gpu_polytope *pt = &s->polytopes[p];
+        if (!(pt->flags & FS_GPU_POLY_BOX) || pt->nfacets != 6) return false;
+        for (uint32_t f = pt->first_facet; f < pt->first_facet + pt->nfacets; f++) {
+            const fs_gpu_facet *fc = &s->facets[f];
+            if (fc->ndoors > 1) return false;
+            for (uint32_t k = fc->first_door; k < fc->first_door + fc->ndoors; k++) {
+                const fs_gpu_door *d = &s->doors[k];
+                if (d->to != p || d->nedges != 0 || d->cut != 0) return false;
+                if (d->row0.x != 1.0f || d->row0.y != 0.0f || d->row0.z != 0.0f || d->row1.x != 0.0f || d->row1.y != 1.0f ||
+                    d->row1.z != 0.0f || d->row2.x != 0.0f || d->row2.y != 0.0f || d->row2.z != 1.0f)
+                    return false;
+            }
+        }
+    }
+    return true;
+}
+
 static fs_status build_prims(fs_gpu_host_scene *s, const fs_world *w, fs_error *err)
 {
     bool mesh_bvh = false;
@@ -589,6 +615,9 @@ fs_status fs_gpu_host_scene_build_ex(const fs_world *w, const fs_light_config *l
         if (s->polytopes[i].nobjects > FS_GPU_BVH_TOP_MIN) f |= FS_GPU_FEAT_BVH_TOP;
     for (uint32_t i = 0; i < s->nobjects; i++)
         if (s->objects[i].kind == FS_GPU_OBJ_MESH && s->objects[i].ntris > FS_GPU_BVH_MESH_MIN) f |= FS_GPU_FEAT_MESH_BVH;
+    if (!self_shift_world(s)) f |= FS_GPU_FEAT_DOOR_MOVES;
+    for (uint32_t i = 0; i < s->npolytopes; i++)
+        if (s->prims[s->polytopes[i].first_prim].a.x > (float)FS_GPU_SELF_PRIMS_MAX) f |= FS_GPU_FEAT_MANY_PRIMS;
     if (s->npaths) f |= FS_GPU_FEAT_LIGHTS;
     for (uint32_t i = 0; i < s->npath_ranges; i++)
         if (s->path_ranges[i].count > FS_GPU_LIGHT_EXACT_MAX) f |= FS_GPU_FEAT_MANY_PATHS;
